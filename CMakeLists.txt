@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.18)
+project(jounce VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(JOUNCE_WERROR "Treat warnings as errors" OFF)
+option(JOUNCE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(JOUNCE_TESTS "Build the tests" ON)
+
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode nvecserial sunlinsolklu
+             sunmatrixsparse sunmatrixdense sunlinsoldense sunnonlinsolfixedpoint)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+find_library(LAPACKE_LIB lapacke REQUIRED)
+find_package(LAPACK REQUIRED)
+
+add_compile_definitions(_POSIX_C_SOURCE=200809L JOUNCE_VERSION="${PROJECT_VERSION}")
+set(JOUNCE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(JOUNCE_WERROR)
+  list(APPEND JOUNCE_WARNINGS -Werror)
+endif()
+if(JOUNCE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+file(GLOB JOUNCE_LIB_SOURCES CONFIGURE_DEPENDS
+     core/*.c switching/*.c models/*.c analysis/*.c)
+set(JOUNCE_DEPS SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunlinsolklu
+    SUNDIALS::sunmatrixsparse SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
+    SUNDIALS::sunnonlinsolfixedpoint PkgConfig::INIH PkgConfig::CJSON ${LAPACKE_LIB}
+    ${LAPACK_LIBRARIES} m)
+
+# One set of objects, two libraries: static for the program and the tests, shared for users.
+add_library(jounce_obj OBJECT ${JOUNCE_LIB_SOURCES})
+set_target_properties(jounce_obj PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(jounce_obj PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}
+                           /usr/include/suitesparse)
+target_compile_options(jounce_obj PRIVATE ${JOUNCE_WARNINGS})
+target_link_libraries(jounce_obj PUBLIC ${JOUNCE_DEPS})
+
+add_library(jounce_static STATIC $<TARGET_OBJECTS:jounce_obj>)
+add_library(jounce_shared SHARED $<TARGET_OBJECTS:jounce_obj>)
+foreach(t jounce_static jounce_shared)
+  set_target_properties(${t} PROPERTIES OUTPUT_NAME jounce)
+  target_include_directories(${t} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                             $<INSTALL_INTERFACE:include>)
+  target_link_libraries(${t} PUBLIC ${JOUNCE_DEPS})
+endforeach()
+set_target_properties(jounce_shared PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+
+file(GLOB JOUNCE_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
+add_executable(jounce ${JOUNCE_CLI_SOURCES})
+target_include_directories(jounce PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(jounce PRIVATE ${JOUNCE_WARNINGS})
+target_link_libraries(jounce PRIVATE jounce_static)
+
+include(GNUInstallDirs)
+install(TARGETS jounce jounce_static jounce_shared)
+install(DIRECTORY include/jounce DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+if(JOUNCE_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

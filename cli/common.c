@@ -1,0 +1,205 @@
+/* The program's shared plumbing: one error line per failure with a documented exit status,
+ * model loading from the common options, initial conditions by state name, and output files
+ * that are written under a temporary name in the same directory and renamed only when
+ * complete. The temporary names are the program's only global state: the signal handler
+ * needs them to remove partial files on SIGINT or SIGTERM. */
+#include "cli/cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+int cli_fail_status(int status, const char *msg) {
+  fprintf(stderr, "jounce: error: %s\n", msg);
+  switch (status) {
+  case JN_ERR_INPUT: return EXIT_INPUT;
+  case JN_ERR_SOLVER:
+  case JN_ERR_ZENO:
+  case JN_ERR_CALLBACK: return EXIT_SOLVER;
+  default: return EXIT_OTHER;
+  }
+}
+
+int cli_fail(jn_ctx *ctx) { return cli_fail_status(jn_ctx_status(ctx), jn_ctx_errmsg(ctx)); }
+
+int cli_usage_error(const char *cmd, const char *fmt, ...) {
+  char msg[512];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  fprintf(stderr, "jounce: error: %s (see jounce %s --help)\n", msg, cmd);
+  return EXIT_INPUT;
+}
+
+int cli_push(const char ***list, int *n, const char *arg) {
+  const char **l = realloc((void *)*list, (size_t)(*n + 1) * sizeof *l);
+  if (!l) return -1;
+  l[(*n)++] = arg;
+  *list = l;
+  return 0;
+}
+
+void cli_model_args_free(cli_model_args *a) {
+  free((void *)a->sets);
+  free((void *)a->ics);
+  a->sets = a->ics = NULL;
+  a->n_sets = a->n_ics = 0;
+}
+
+int cli_load_model(jn_ctx *ctx, const cli_model_args *a, jn_model **out) {
+  if (!a->model)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "--model is required (a preset, see `jounce models`, or FILE.ini)");
+  return jn_model_load(ctx, a->model, a->sets, a->n_sets, a->linearized ? JN_MODEL_LINEARIZED : 0,
+                       out);
+}
+
+int cli_initial_state(jn_ctx *ctx, const jn_system *sys, const cli_model_args *a, double *y0) {
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  memset(y0, 0, (size_t)d->n * sizeof *y0);
+  for (int i = 0; i < a->n_ics; i++) {
+    const char *eq = strchr(a->ics[i], '=');
+    char name[64];
+    size_t len = eq ? (size_t)(eq - a->ics[i]) : 0;
+    if (!eq || len == 0 || len >= sizeof name)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "--ic %s: expected name=value, e.g. --ic x1=0.05 or --ic z=100mm", a->ics[i]);
+    memcpy(name, a->ics[i], len);
+    name[len] = '\0';
+    int idx = jn_system_state_index(sys, name);
+    if (idx < 0) {
+      char list[512] = "";
+      for (int k = 0; k < d->n && strlen(list) < sizeof list - 80; k++) {
+        strcat(list, k ? ", " : "");
+        strcat(list, d->names[k]);
+      }
+      return jn_fail(ctx, JN_ERR_INPUT, "--ic %s: '%s' names no state; the states are %s",
+                     a->ics[i], name, list);
+    }
+    if (jn_parse_quantity(eq + 1, &y0[idx]) != JN_OK)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "--ic %s: '%s' is not a finite number (SI, or with a mm, cm or deg suffix)",
+                     a->ics[i], eq + 1);
+  }
+  return JN_OK;
+}
+
+int cli_number(const char *opt, const char *arg, double lo, double hi, double *out) {
+  double v;
+  if (jn_parse_number(arg, &v) != JN_OK) {
+    fprintf(stderr, "jounce: error: %s %s: not a finite number\n", opt, arg);
+    return EXIT_INPUT;
+  }
+  if (v < lo || v > hi) {
+    fprintf(stderr, "jounce: error: %s %s: out of range, allowed %g .. %g\n", opt, arg, lo, hi);
+    return EXIT_INPUT;
+  }
+  *out = v;
+  return EXIT_OK;
+}
+
+/* ---- output files ----------------------------------------------------------------------- */
+
+#define MAX_PENDING 16
+#define PATH_LEN 4096
+
+static char pending[MAX_PENDING][PATH_LEN];
+static volatile sig_atomic_t pending_used[MAX_PENDING];
+
+struct cli_out {
+  FILE *f;
+  int slot;
+  char *final;
+};
+
+static void on_signal(int sig) {
+  for (int i = 0; i < MAX_PENDING; i++)
+    if (pending_used[i]) unlink(pending[i]);
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+void cli_install_signal_handlers(void) {
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+  sigaction(SIGHUP, &sa, NULL);
+}
+
+cli_out *cli_out_open(jn_ctx *ctx, const char *path) {
+  int slot = -1;
+  for (int i = 0; i < MAX_PENDING && slot < 0; i++)
+    if (!pending_used[i]) slot = i;
+  if (slot < 0 || strlen(path) + 16 >= PATH_LEN) {
+    jn_fail(ctx, JN_ERR_IO, "%s: too many outputs or too long a path", path);
+    return NULL;
+  }
+  cli_out *o = calloc(1, sizeof *o);
+  if (!o || !(o->final = strdup(path))) {
+    free(o);
+    jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+    return NULL;
+  }
+  snprintf(pending[slot], PATH_LEN, "%s.tmp.XXXXXX", path);
+  int fd = mkstemp(pending[slot]);
+  if (fd < 0) {
+    jn_fail(ctx, JN_ERR_IO, "%s: cannot create a file here: %s", path, strerror(errno));
+    free(o->final);
+    free(o);
+    return NULL;
+  }
+  pending_used[slot] = 1;
+  o->slot = slot;
+  mode_t mask = umask(0); /* mkstemp makes 0600; the final file gets the usual mode */
+  umask(mask);
+  fchmod(fd, 0666 & ~mask);
+  o->f = fdopen(fd, "w");
+  if (!o->f) {
+    jn_fail(ctx, JN_ERR_IO, "%s: %s", path, strerror(errno));
+    close(fd);
+    cli_out_abort(o);
+    return NULL;
+  }
+  return o;
+}
+
+FILE *cli_out_file(cli_out *o) { return o->f; }
+
+void cli_out_abort(cli_out *o) {
+  if (!o) return;
+  if (o->f) fclose(o->f);
+  unlink(pending[o->slot]);
+  pending_used[o->slot] = 0;
+  free(o->final);
+  free(o);
+}
+
+int cli_out_commit(jn_ctx *ctx, cli_out *o) {
+  int status = JN_OK;
+  if (fflush(o->f) != 0 || ferror(o->f) || fsync(fileno(o->f)) != 0) {
+    status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s", o->final, strerror(errno));
+  }
+  if (fclose(o->f) != 0 && status == JN_OK)
+    status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s", o->final, strerror(errno));
+  o->f = NULL;
+  if (status == JN_OK && rename(pending[o->slot], o->final) != 0)
+    status = jn_fail(ctx, JN_ERR_IO, "%s: cannot rename the finished file: %s", o->final,
+                     strerror(errno));
+  if (status == JN_OK) {
+    pending_used[o->slot] = 0;
+    free(o->final);
+    free(o);
+  } else {
+    cli_out_abort(o);
+  }
+  return status;
+}

@@ -1,0 +1,101 @@
+/* The jounce program: one subcommand per job. This file dispatches, and holds the small
+ * commands that only read models (models, show) and the top-level help. */
+#include <getopt.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/cli.h"
+
+static const char main_help[] =
+    "usage: jounce <command> [options]      (jounce <command> --help for each)\n"
+    "\n"
+    "Event-driven simulation and nonlinear-mode analysis of piecewise-smooth suspensions.\n"
+    "\n"
+    "commands:\n"
+    "  demo       quarter-car transient across absorber switches, written to files\n"
+    "  simulate   one run of a model with every damper switch located\n"
+    "  models     list the built-in presets\n"
+    "  show       print a resolved model as an INI file that loads back to it\n"
+    "  version    print the version\n"
+    "\n"
+    "Units are SI (m, rad, s, N, kg) in every file; --ic also takes mm, cm and deg.\n"
+    "Exit status: 0 done, 1 other failure, 2 bad input, 3 solver failure or chattering.\n";
+
+static int cmd_models(int argc, char **argv) {
+  if (argc > 1 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+    puts("usage: jounce models\n\nLists the built-in presets; use one with --model NAME, see "
+         "its keys with jounce show --model NAME.");
+    return EXIT_OK;
+  }
+  if (argc > 1) return cli_usage_error("models", "unexpected argument '%s'", argv[1]);
+  for (int i = 0; i < jn_model_n_presets(); i++)
+    printf("%-20s %s\n", jn_model_preset_name(i), jn_model_preset_summary(i));
+  return EXIT_OK;
+}
+
+static int cmd_show(int argc, char **argv) {
+  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
+                                           {"set", required_argument, 0, 's'},
+                                           {"linearized", no_argument, 0, 'l'},
+                                           {"help", no_argument, 0, 'h'},
+                                           {0, 0, 0, 0}};
+  cli_model_args a;
+  memset(&a, 0, sizeof a);
+  int c, rc = EXIT_OK;
+  opterr = 0;
+  optind = 1;
+  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
+    if (c == 'm')
+      a.model = optarg;
+    else if (c == 's')
+      rc = cli_push(&a.sets, &a.n_sets, optarg) ? EXIT_OTHER : EXIT_OK;
+    else if (c == 'l')
+      a.linearized = 1;
+    else if (c == 'h') {
+      puts("usage: jounce show --model M [--set S.K=V]...\n\nPrints the resolved model as an "
+           "INI file; `jounce simulate --model` that file gives the same model.");
+      cli_model_args_free(&a);
+      return EXIT_OK;
+    } else
+      rc = cli_usage_error("show", "unknown or incomplete option '%s'", argv[optind - 1]);
+  }
+  if (rc == EXIT_OK && optind < argc)
+    rc = cli_usage_error("show", "unexpected argument '%s'", argv[optind]);
+  if (rc == EXIT_OK && !a.model) rc = cli_usage_error("show", "--model is required");
+  if (rc == EXIT_OK) {
+    jn_ctx *ctx = jn_ctx_create(NULL);
+    jn_model *model = NULL;
+    if (!ctx)
+      rc = cli_fail_status(JN_ERR_NOMEM, "out of memory");
+    else if (cli_load_model(ctx, &a, &model) != JN_OK)
+      rc = cli_fail(ctx);
+    else if (jn_model_write_ini(model, stdout) != JN_OK)
+      rc = EXIT_OTHER;
+    jn_model_free(model);
+    jn_ctx_free(ctx);
+  }
+  cli_model_args_free(&a);
+  return rc;
+}
+
+int main(int argc, char **argv) {
+  static const struct {
+    const char *name;
+    int (*fn)(int, char **);
+  } cmds[] = {
+      {"simulate", cmd_simulate}, {"demo", cmd_demo}, {"models", cmd_models}, {"show", cmd_show}};
+  cli_install_signal_handlers();
+  if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
+      strcmp(argv[1], "help") == 0) {
+    fputs(main_help, stdout);
+    return argc < 2 ? EXIT_INPUT : EXIT_OK;
+  }
+  if (strcmp(argv[1], "version") == 0 || strcmp(argv[1], "--version") == 0) {
+    printf("jounce %s\n", jn_version());
+    return EXIT_OK;
+  }
+  for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
+    if (strcmp(argv[1], cmds[i].name) == 0) return cmds[i].fn(argc - 1, argv + 1);
+  fprintf(stderr, "jounce: error: unknown command '%s' (jounce --help lists them)\n", argv[1]);
+  return EXIT_INPUT;
+}

@@ -1,0 +1,280 @@
+/* `jounce simulate` and `jounce demo`: one run of a model with every switch located, the
+ * trajectory and the event log streamed to CSV files that appear only when complete, and a
+ * summary on stdout (one JSON object with --json). */
+#include <cjson/cJSON.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "cli/cli.h"
+
+static const char simulate_help[] =
+    "usage: jounce simulate --model M [options]\n"
+    "\n"
+    "Integrates model M from t0 with every damper switch located by CVODE's root-finding.\n"
+    "\n"
+    "  --model M           a preset (jounce models) or a model file FILE.ini\n"
+    "  --set S.K=V         override key K of section S (repeatable), e.g. damper.c1_rebound=3500\n"
+    "  --linearized        run the linearised twin (linear springs, mean linear dampers)\n"
+    "  --ic NAME=VALUE     initial state (repeatable; others 0), SI or with mm, cm, deg:\n"
+    "                      --ic x1=0.05  --ic z=100mm  --ic beta=6deg  --ic x1_dot=0.1\n"
+    "  --t0 T              start time, s (default 0)\n"
+    "  --t-end T           end time, s (required)\n"
+    "  --dt-out H          output grid spacing, s (default 1e-3; dense output, no forced steps)\n"
+    "  --out FILE          trajectory CSV: t,<states>,mode (SI units; mode = damper branch mask)\n"
+    "  --events FILE       events CSV: t,guard,direction,from,to (one row per guard)\n"
+    "  --integrator I      cvode-bdf-klu (default) | cvode-bdf-dense | cvode-adams\n"
+    "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
+    "  --max-steps N       steps per segment between switches (default 100000)\n"
+    "  --zeno-events N     chattering: stop after more than N switches ... (default 50)\n"
+    "  --zeno-window W     ... within W seconds (default 1e-3 of the shortest period)\n"
+    "  --json              print the run summary as one JSON object\n"
+    "\n"
+    "Branch (mode) b of a model with k piecewise dampers is a k-bit mask: bit j set = damper j\n"
+    "in rebound (V >= 0). A start from rest takes the branch the motion enters; no event is\n"
+    "recorded at t0. Exit status: 0 done, 2 bad input, 3 solver failure or chattering, 1 other.\n";
+
+typedef struct {
+  FILE *traj, *events;
+  const jn_system_desc *d;
+  long n_events;
+} sink;
+
+static int on_output(double t, const double *y, int branch, int kind, void *ud) {
+  sink *s = ud;
+  (void)kind;
+  if (!s->traj) return 0;
+  fprintf(s->traj, "%.15g", t);
+  for (int i = 0; i < s->d->n; i++)
+    fprintf(s->traj, ",%.15g", y[i]);
+  fprintf(s->traj, ",%d\n", branch);
+  return ferror(s->traj) ? 1 : 0;
+}
+
+static int on_event(const jn_event *ev, void *ud) {
+  sink *s = ud;
+  for (int i = 0; i < ev->n_fired; i++) {
+    s->n_events++;
+    if (s->events)
+      fprintf(s->events, "%.15g,%s,%s,%d,%d\n", ev->t, s->d->guard_names[ev->guard[i]],
+              ev->dir[i] > 0 ? "rising" : "falling", ev->from, ev->to);
+  }
+  return s->events && ferror(s->events) ? 1 : 0;
+}
+
+typedef struct {
+  cli_model_args m;
+  jn_sim_opts o;
+  const char *out, *events;
+  int json, t_end_given;
+} sim_args;
+
+enum {
+  OPT_SET = 256,
+  OPT_IC,
+  OPT_T0,
+  OPT_TEND,
+  OPT_DT,
+  OPT_OUT,
+  OPT_EVENTS,
+  OPT_INT,
+  OPT_RTOL,
+  OPT_ATOL,
+  OPT_JSON,
+  OPT_LIN,
+  OPT_MAXSTEPS,
+  OPT_ZENO_N,
+  OPT_ZENO_W,
+  OPT_HELP
+};
+
+static int parse_args(int argc, char **argv, sim_args *a) {
+  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
+                                           {"set", required_argument, 0, OPT_SET},
+                                           {"ic", required_argument, 0, OPT_IC},
+                                           {"t0", required_argument, 0, OPT_T0},
+                                           {"t-end", required_argument, 0, OPT_TEND},
+                                           {"dt-out", required_argument, 0, OPT_DT},
+                                           {"out", required_argument, 0, OPT_OUT},
+                                           {"events", required_argument, 0, OPT_EVENTS},
+                                           {"integrator", required_argument, 0, OPT_INT},
+                                           {"rtol", required_argument, 0, OPT_RTOL},
+                                           {"atol", required_argument, 0, OPT_ATOL},
+                                           {"json", no_argument, 0, OPT_JSON},
+                                           {"linearized", no_argument, 0, OPT_LIN},
+                                           {"max-steps", required_argument, 0, OPT_MAXSTEPS},
+                                           {"zeno-events", required_argument, 0, OPT_ZENO_N},
+                                           {"zeno-window", required_argument, 0, OPT_ZENO_W},
+                                           {"help", no_argument, 0, OPT_HELP},
+                                           {0, 0, 0, 0}};
+  int c, rc = EXIT_OK;
+  double v;
+  opterr = 0;
+  optind = 1;
+  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
+    switch (c) {
+    case 'm': a->m.model = optarg; break;
+    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
+    case OPT_IC: rc = cli_push(&a->m.ics, &a->m.n_ics, optarg) ? EXIT_OTHER : EXIT_OK; break;
+    case OPT_T0: rc = cli_number("--t0", optarg, -1e12, 1e12, &a->o.t0); break;
+    case OPT_TEND:
+      rc = cli_number("--t-end", optarg, -1e12, 1e12, &a->o.t_end);
+      a->t_end_given = 1;
+      break;
+    case OPT_DT: rc = cli_number("--dt-out", optarg, 0, 1e12, &a->o.dt_out); break;
+    case OPT_OUT: a->out = optarg; break;
+    case OPT_EVENTS: a->events = optarg; break;
+    case OPT_INT:
+      if (jn_integrator_from_name(optarg, &a->o.integrator) != JN_OK)
+        rc = cli_usage_error("simulate",
+                             "--integrator %s: unknown; allowed: cvode-bdf-klu, "
+                             "cvode-bdf-dense, cvode-adams",
+                             optarg);
+      break;
+    case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->o.rtol); break;
+    case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1.0, &a->o.atol); break;
+    case OPT_JSON: a->json = 1; break;
+    case OPT_LIN: a->m.linearized = 1; break;
+    case OPT_MAXSTEPS:
+      rc = cli_number("--max-steps", optarg, 1, 1e12, &v);
+      a->o.max_steps = (long)v;
+      break;
+    case OPT_ZENO_N:
+      rc = cli_number("--zeno-events", optarg, 1, 1e9, &v);
+      a->o.zeno_events = (int)v;
+      break;
+    case OPT_ZENO_W: rc = cli_number("--zeno-window", optarg, 0, 1e12, &a->o.zeno_window); break;
+    case OPT_HELP:
+    case 'h': fputs(simulate_help, stdout); return -1;
+    default:
+      return cli_usage_error("simulate", "unknown or incomplete option '%s'", argv[optind - 1]);
+    }
+  }
+  if (rc == EXIT_OK && optind < argc)
+    rc = cli_usage_error("simulate", "unexpected argument '%s'", argv[optind]);
+  if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("simulate", "--model is required");
+  if (rc == EXIT_OK && !a->t_end_given) rc = cli_usage_error("simulate", "--t-end is required");
+  if (rc == EXIT_OK && !(a->o.t_end > a->o.t0))
+    rc = cli_usage_error("simulate", "--t-end %g must be after --t0 %g", a->o.t_end, a->o.t0);
+  return rc;
+}
+
+static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim_stats *st,
+                          const double *y, int b0, int b, int status, jn_ctx *ctx) {
+  if (a->json) {
+    cJSON *root = cJSON_CreateObject(), *fs = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "model", a->m.model);
+    cJSON_AddBoolToObject(root, "linearized", a->m.linearized);
+    cJSON_AddStringToObject(root, "integrator", jn_integrator_name(a->o.integrator));
+    cJSON_AddStringToObject(root, "status", status == JN_OK ? "ok" : "failed");
+    if (status != JN_OK) cJSON_AddStringToObject(root, "error", jn_ctx_errmsg(ctx));
+    cJSON_AddNumberToObject(root, "steps", (double)st->steps);
+    cJSON_AddNumberToObject(root, "rhs_evals", (double)st->rhs_evals);
+    cJSON_AddNumberToObject(root, "jac_evals", (double)st->jac_evals);
+    cJSON_AddNumberToObject(root, "events", (double)st->events);
+    cJSON_AddNumberToObject(root, "initial_branch", b0);
+    cJSON_AddNumberToObject(root, "final_branch", b);
+    cJSON_AddNumberToObject(root, "t_final", st->t_final);
+    for (int i = 0; i < d->n; i++)
+      cJSON_AddNumberToObject(fs, d->names[i], y[i]);
+    cJSON_AddItemToObject(root, "final_state", fs);
+    cJSON_AddNumberToObject(root, "wall_time", st->wall_time);
+    char *txt = cJSON_Print(root);
+    if (txt) puts(txt);
+    free(txt);
+    cJSON_Delete(root);
+    return;
+  }
+  if (status != JN_OK) return;
+  printf("%s%s: t = %g .. %g s, %ld switches, %ld steps, %ld RHS and %ld Jacobian "
+         "evaluations, %.3g ms\n",
+         a->m.model, a->m.linearized ? " (linearised)" : "", a->o.t0, st->t_final, st->events,
+         st->steps, st->rhs_evals, st->jac_evals, 1e3 * st->wall_time);
+  printf("branch %d at t0, %d at the end; final state:", b0, b);
+  for (int i = 0; i < d->n; i++)
+    printf(" %s=%.6g", d->names[i], y[i]);
+  printf("\n");
+}
+
+/* Runs one simulation as the arguments say; shared by simulate and demo. */
+static int run(sim_args *a) {
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
+  cli_out *traj = NULL, *events = NULL;
+  double *y0 = NULL, *y = NULL;
+  int status, rc = EXIT_OK, b = 0;
+  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  if ((status = cli_load_model(ctx, &a->m, &model)) ||
+      (status = jn_mech_system(ctx, jn_model_mech(model), 0, &sys)))
+    goto cleanup;
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  y0 = calloc((size_t)d->n, sizeof *y0);
+  y = calloc((size_t)d->n, sizeof *y);
+  if (!y0 || !y) {
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+    goto cleanup;
+  }
+  if ((status = cli_initial_state(ctx, sys, &a->m, y0)) ||
+      (status = jn_sim_create(ctx, sys, &a->o, &sim)))
+    goto cleanup;
+  sink s = {NULL, NULL, d, 0};
+  if (a->out) {
+    if (!(traj = cli_out_open(ctx, a->out))) {
+      status = jn_ctx_status(ctx);
+      goto cleanup;
+    }
+    s.traj = cli_out_file(traj);
+    fprintf(s.traj, "t");
+    for (int i = 0; i < d->n; i++)
+      fprintf(s.traj, ",%s", d->names[i]);
+    fprintf(s.traj, ",mode\n");
+  }
+  if (a->events) {
+    if (!(events = cli_out_open(ctx, a->events))) {
+      status = jn_ctx_status(ctx);
+      goto cleanup;
+    }
+    s.events = cli_out_file(events);
+    fprintf(s.events, "t,guard,direction,from,to\n");
+  }
+  jn_sim_set_output(sim, on_output, &s);
+  jn_sim_set_event_handler(sim, on_event, &s);
+  status = jn_sim_run(sim, y0, y, &b);
+  if (status == JN_ERR_CALLBACK && ((s.traj && ferror(s.traj)) || (s.events && ferror(s.events))))
+    status = jn_fail(ctx, JN_ERR_IO, "writing the output failed (disk full?)");
+  print_summary(a, d, jn_sim_get_stats(sim), y, jn_sim_initial_branch(sim), b, status, ctx);
+  if (status == JN_OK && traj) {
+    status = cli_out_commit(ctx, traj);
+    traj = NULL;
+  }
+  if (status == JN_OK && events) {
+    status = cli_out_commit(ctx, events);
+    events = NULL;
+  }
+
+cleanup:
+  if (status != JN_OK) rc = cli_fail(ctx);
+  cli_out_abort(traj);
+  cli_out_abort(events);
+  free(y0);
+  free(y);
+  jn_sim_free(sim);
+  jn_system_free(sys);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+  return rc;
+}
+
+int cmd_simulate(int argc, char **argv) {
+  sim_args a;
+  memset(&a, 0, sizeof a);
+  jn_sim_opts_default(&a.o);
+  int rc = parse_args(argc, argv, &a);
+  if (rc == EXIT_OK) rc = run(&a);
+  cli_model_args_free(&a.m);
+  return rc < 0 ? EXIT_OK : rc;
+}

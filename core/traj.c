@@ -1,0 +1,111 @@
+/* jn_traj: an in-memory trajectory and event log filled by the simulator's observers, for
+ * library users and tests that want the whole run at hand rather than streamed to a file. */
+#include "core/internal.h"
+
+#include <string.h>
+
+typedef struct {
+  double t;
+  int guard, dir, from, to;
+} ev_row;
+
+struct jn_traj {
+  jn_ctx *ctx;
+  int n;
+  long len, cap, n_ev, cap_ev;
+  double *t, *y;
+  int *branch, *kind;
+  ev_row *ev;
+};
+
+int jn_traj_create(jn_ctx *ctx, int n, jn_traj **out) {
+  *out = NULL;
+  if (n <= 0) return jn_fail(ctx, JN_ERR_INPUT, "trajectory: n must be positive");
+  jn_traj *tr = jn_calloc(ctx, 1, sizeof *tr);
+  if (!tr) return JN_ERR_NOMEM;
+  tr->ctx = ctx;
+  tr->n = n;
+  *out = tr;
+  return JN_OK;
+}
+
+void jn_traj_free(jn_traj *tr) {
+  if (!tr) return;
+  jn_ctx *ctx = tr->ctx;
+  jn_dealloc(ctx, tr->t);
+  jn_dealloc(ctx, tr->y);
+  jn_dealloc(ctx, tr->branch);
+  jn_dealloc(ctx, tr->kind);
+  jn_dealloc(ctx, tr->ev);
+  jn_dealloc(ctx, tr);
+}
+
+static int grow(jn_traj *tr) {
+  long cap = tr->cap ? 2 * tr->cap : 256;
+  double *t = jn_realloc(tr->ctx, tr->t, (size_t)cap * sizeof *t);
+  if (!t) return JN_ERR_NOMEM;
+  tr->t = t;
+  double *y = jn_realloc(tr->ctx, tr->y, (size_t)cap * (size_t)tr->n * sizeof *y);
+  if (!y) return JN_ERR_NOMEM;
+  tr->y = y;
+  int *b = jn_realloc(tr->ctx, tr->branch, (size_t)cap * sizeof *b);
+  if (!b) return JN_ERR_NOMEM;
+  tr->branch = b;
+  int *k = jn_realloc(tr->ctx, tr->kind, (size_t)cap * sizeof *k);
+  if (!k) return JN_ERR_NOMEM;
+  tr->kind = k;
+  tr->cap = cap;
+  return JN_OK;
+}
+
+static int on_output(double t, const double *y, int branch, int kind, void *ud) {
+  jn_traj *tr = ud;
+  if (tr->len == tr->cap && grow(tr) != JN_OK) return 1;
+  tr->t[tr->len] = t;
+  memcpy(tr->y + tr->len * tr->n, y, (size_t)tr->n * sizeof *y);
+  tr->branch[tr->len] = branch;
+  tr->kind[tr->len] = kind;
+  tr->len++;
+  return 0;
+}
+
+static int on_event(const jn_event *ev, void *ud) {
+  jn_traj *tr = ud;
+  for (int i = 0; i < ev->n_fired; i++) {
+    if (tr->n_ev == tr->cap_ev) {
+      long cap = tr->cap_ev ? 2 * tr->cap_ev : 64;
+      ev_row *e = jn_realloc(tr->ctx, tr->ev, (size_t)cap * sizeof *e);
+      if (!e) return 1;
+      tr->ev = e;
+      tr->cap_ev = cap;
+    }
+    tr->ev[tr->n_ev++] = (ev_row){ev->t, ev->guard[i], ev->dir[i], ev->from, ev->to};
+  }
+  return 0;
+}
+
+void jn_traj_attach(jn_traj *tr, jn_sim *sim) {
+  jn_sim_set_output(sim, on_output, tr);
+  jn_sim_set_event_handler(sim, on_event, tr);
+}
+
+void jn_traj_clear(jn_traj *tr) {
+  tr->len = 0;
+  tr->n_ev = 0;
+}
+
+long jn_traj_len(const jn_traj *tr) { return tr->len; }
+double jn_traj_t(const jn_traj *tr, long i) { return tr->t[i]; }
+const double *jn_traj_y(const jn_traj *tr, long i) { return tr->y + i * tr->n; }
+int jn_traj_branch(const jn_traj *tr, long i) { return tr->branch[i]; }
+int jn_traj_kind(const jn_traj *tr, long i) { return tr->kind[i]; }
+long jn_traj_n_events(const jn_traj *tr) { return tr->n_ev; }
+
+void jn_traj_event(const jn_traj *tr, long i, double *t, int *guard, int *dir, int *from, int *to) {
+  const ev_row *e = &tr->ev[i];
+  if (t) *t = e->t;
+  if (guard) *guard = e->guard;
+  if (dir) *dir = e->dir;
+  if (from) *from = e->from;
+  if (to) *to = e->to;
+}

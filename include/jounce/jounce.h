@@ -1,0 +1,12 @@
+/* libjounce: event-driven simulation and nonlinear-mode analysis of piecewise-smooth
+ * mechanical systems. This umbrella header includes every public module. */
+#ifndef JOUNCE_JOUNCE_H
+#define JOUNCE_JOUNCE_H
+
+#include "jounce/ctx.h"
+#include "jounce/mech.h"
+#include "jounce/model.h"
+#include "jounce/sim.h"
+#include "jounce/system.h"
+
+#endif

@@ -1,0 +1,95 @@
+/* The mechanical form behind every model: coordinates x with a diagonal mass matrix M, a
+ * constant sparse map B from x to element deflections (U = B x, V = B x'), and one scalar law
+ * per element, F_e(U_e, V_e) = spring(U_e) + damper(V_e), so that M x'' = -B^T F(Bx, Bx').
+ * From it come the automaton (a flow and a sparse Jacobian per branch, one guard V_e = 0 per
+ * piecewise damper), the energy, the dissipated power and the linearised twin. */
+#ifndef JOUNCE_MECH_H
+#define JOUNCE_MECH_H
+
+#include "jounce/system.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define JN_SPRING_MAX_DEGREE 9
+
+typedef enum {
+  JN_DAMPER_NONE = 0,
+  JN_DAMPER_LINEAR,           /* c1 V */
+  JN_DAMPER_PIECEWISE_LINEAR, /* c1[b] V, b = 0 compression (V < 0), 1 rebound (V >= 0) */
+  JN_DAMPER_PIECEWISE_CUBIC   /* c1[b] V + c3[b] V^3 */
+} jn_damper_law;
+
+/* "none", "linear", "piecewise-linear", "piecewise-cubic". */
+const char *jn_damper_law_name(jn_damper_law law);
+int jn_damper_law_from_name(const char *name, jn_damper_law *out);
+
+typedef struct {
+  /* spring force sum_{p=1..9} k[p] U^p; k[0] must be 0 (deflections are measured from
+   * static equilibrium). */
+  double k[JN_SPRING_MAX_DEGREE + 1];
+  jn_damper_law damper;
+  double c1[2], c3[2]; /* [0] compression, [1] rebound; LINEAR uses c1[0] == c1[1] */
+} jn_law;
+
+/* The element force and its partial derivatives, in damper branch `rebound` (0 or 1). */
+double jn_law_force(const jn_law *law, double U, double V, int rebound);
+double jn_law_dF_dU(const jn_law *law, double U);
+double jn_law_dF_dV(const jn_law *law, double V, int rebound);
+/* Potential energy of the spring, integral of the spring force from 0 to U. */
+double jn_law_potential(const jn_law *law, double U);
+int jn_law_is_piecewise(const jn_law *law);
+
+typedef struct jn_mech jn_mech;
+
+int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out);
+void jn_mech_free(jn_mech *m);
+/* A deep copy (names, rows, laws), made in the copy's own context use `ctx`. */
+int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out);
+
+/* Coordinate i: its name (a C identifier) and mass (> 0, finite). */
+int jn_mech_set_coord(jn_mech *m, int i, const char *name, double mass);
+/* An element whose deflection is U = sum_k coef[k] x[coord[k]]. */
+int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coord,
+                        const double *coef, const jn_law *law);
+
+int jn_mech_ndof(const jn_mech *m);
+const char *jn_mech_coord_name(const jn_mech *m, int i);
+double jn_mech_mass(const jn_mech *m, int i);
+int jn_mech_n_elements(const jn_mech *m);
+const char *jn_mech_element_name(const jn_mech *m, int e);
+const jn_law *jn_mech_element_law(const jn_mech *m, int e);
+/* Row e of B: its length, and pointers to its coordinate indices and coefficients. */
+int jn_mech_element_row(const jn_mech *m, int e, const int **coord, const double **coef);
+/* Piecewise dampers in element order; guard j (and branch bit j) belongs to element
+ * jn_mech_guard_element(m, j). */
+int jn_mech_n_guards(const jn_mech *m);
+int jn_mech_guard_element(const jn_mech *m, int j);
+
+/* The linearised twin: each spring keeps its linear term, each damper becomes linear with
+ * the mean of its branches' linear coefficients (cubic terms dropped). */
+int jn_mech_linearize(jn_ctx *ctx, const jn_mech *m, jn_mech **out);
+
+/* State y = [x, x'] (2 ndof values). Energy: kinetic plus spring potentials. */
+double jn_mech_energy(const jn_mech *m, const double *y);
+/* Power dissipated by the dampers, sum_e V_e * damper_e(V_e), in `branch`. */
+double jn_mech_dissipation(const jn_mech *m, const double *y, int branch);
+/* Deflections U = B x and relative velocities V = B x' of every element. */
+void jn_mech_deflections(const jn_mech *m, const double *y, double *U, double *V);
+
+/* The start rule: each piecewise damper starts in the branch of sign(V); where V == 0 that of
+ * sign(V'), then of sign(V''); where all vanish, rebound (V >= 0). */
+int jn_mech_initial_branch(const jn_mech *m, const double *y);
+
+enum {
+  JN_MECH_DISSIPATION = 1 /* append a state "dissipated" with d/dt = dissipated power */
+};
+/* The automaton of the mechanical form. The system keeps a pointer to `m`, which must not be
+ * changed or freed while the system lives. */
+int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,50 @@
+/* Models as users name them: a preset or an INI model file, with `section.key=value`
+ * overrides, resolved into the mechanical form. Presets are INI texts built into the library,
+ * read by the same parser as files, so `jounce show` prints what loads back to the same
+ * model. Every bad input gives JN_ERR_INPUT and a message "SOURCE:LINE: key: what is wrong;
+ * what is allowed". */
+#ifndef JOUNCE_MODEL_H
+#define JOUNCE_MODEL_H
+
+#include <stdio.h>
+
+#include "jounce/mech.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct jn_model jn_model;
+
+enum {
+  JN_MODEL_LINEARIZED = 1 /* replace the model by its linearised twin */
+};
+
+/* `name` is a preset name or the path of an INI file; `sets` are n_sets "section.key=value"
+ * overrides applied in order after the file. */
+int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_sets,
+                  unsigned flags, jn_model **out);
+void jn_model_free(jn_model *model);
+
+/* The model's name (the preset name or the file path) and type ("quarter-car", ...). */
+const char *jn_model_name(const jn_model *model);
+const char *jn_model_type(const jn_model *model);
+const jn_mech *jn_model_mech(const jn_model *model);
+
+/* The resolved model as an INI file that loads back to the same model. */
+int jn_model_write_ini(const jn_model *model, FILE *f);
+
+/* Built-in presets. */
+int jn_model_n_presets(void);
+const char *jn_model_preset_name(int i);
+const char *jn_model_preset_summary(int i);
+
+/* A finite decimal number and nothing else (no junk, no trailing characters, no inf/nan). */
+int jn_parse_number(const char *s, double *out);
+/* The same with an optional unit suffix turned into SI: "mm", "cm", "deg". */
+int jn_parse_quantity(const char *s, double *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

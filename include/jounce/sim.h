@@ -1,0 +1,105 @@
+/* The simulator: integrates a jn_system from t0 to t_end with every guard crossing located by
+ * the integrator's root-finding, switches branch there, restarts, and reports the trajectory
+ * on a user grid (from dense output, never by forcing steps) together with every event. */
+#ifndef JOUNCE_SIM_H
+#define JOUNCE_SIM_H
+
+#include "jounce/system.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum {
+  JN_INT_CVODE_BDF_KLU = 0, /* default: BDF, Newton with the KLU sparse direct solver */
+  JN_INT_CVODE_BDF_DENSE,   /* BDF, Newton with a dense LU (the Jacobian scattered dense) */
+  JN_INT_CVODE_ADAMS,       /* Adams-Moulton with fixed-point iteration (non-stiff) */
+  JN_INT_COUNT
+} jn_integrator;
+
+/* Name <-> enum: "cvode-bdf-klu", "cvode-bdf-dense", "cvode-adams". */
+const char *jn_integrator_name(jn_integrator integ);
+int jn_integrator_from_name(const char *name, jn_integrator *out);
+
+typedef struct {
+  double t0, t_end;
+  double rtol, atol; /* scalar tolerances */
+  double dt_out;     /* output grid spacing; <= 0: one point at t0 and one at t_end */
+  jn_integrator integrator;
+  int initial_branch; /* used when the system has no initial_branch rule; -1 = 0 */
+  long max_steps;     /* per restart segment; CVODE's mxstep */
+  /* Chattering: more than zeno_events events inside zeno_window seconds stop the run.
+   * zeno_window <= 0 takes 1e-3 of the system's min_period. */
+  int zeno_events;
+  double zeno_window;
+  long max_events; /* total; 0 = unlimited */
+} jn_sim_opts;
+
+/* Defaults: t0 0, t_end 1, rtol 1e-10, atol 1e-12 (switch times to about 1e-9 s), dt_out 1e-3,
+ * BDF+KLU, max_steps 100000, zeno_events 50, zeno_window from min_period, max_events 0. */
+void jn_sim_opts_default(jn_sim_opts *opts);
+
+/* One event: one or more guards that fired at the same instant, handled as one switch. */
+typedef struct {
+  double t;
+  int from, to;     /* branches before and after */
+  int n_fired;      /* how many guards fired */
+  const int *guard; /* their indices */
+  const int *dir;   /* their directions, JN_DIR_RISING or JN_DIR_FALLING */
+  const double *y;  /* the state at t after the reset (n values) */
+} jn_event;
+
+/* Called for every output point (kind JN_OUT_GRID) and at every event instant (kind
+ * JN_OUT_EVENT, with the branch after the switch). Return non-zero to stop the run. */
+enum { JN_OUT_GRID = 0, JN_OUT_EVENT = 1 };
+typedef int (*jn_output_fn)(double t, const double *y, int branch, int kind, void *user_data);
+typedef int (*jn_event_fn)(const jn_event *ev, void *user_data);
+
+typedef struct {
+  long steps, rhs_evals, jac_evals, lin_setups, root_evals;
+  long err_test_fails, nonlin_conv_fails;
+  long events;   /* switches */
+  long restarts; /* integrator re-initialisations */
+  double t_final;
+  double wall_time; /* seconds */
+} jn_sim_stats;
+
+typedef struct jn_sim jn_sim;
+
+/* A simulator bound to one system; reusable for many runs (each run re-initialises). */
+int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn_sim **out);
+void jn_sim_free(jn_sim *sim);
+
+/* Observers; either may be NULL. */
+void jn_sim_set_output(jn_sim *sim, jn_output_fn fn, void *user_data);
+void jn_sim_set_event_handler(jn_sim *sim, jn_event_fn fn, void *user_data);
+
+/* Runs from y0 (n values) at opts.t0. On return y_final (may be NULL) holds the last state and
+ * *branch_final (may be NULL) the last branch. On failure the context names the time and the
+ * cause; the statistics still describe the part that ran. */
+int jn_sim_run(jn_sim *sim, const double *y0, double *y_final, int *branch_final);
+const jn_sim_stats *jn_sim_get_stats(const jn_sim *sim);
+/* The branch the run started in (after the start rule). */
+int jn_sim_initial_branch(const jn_sim *sim);
+
+/* An in-memory trajectory and event log, for library users and tests. Attach it with
+ * jn_traj_attach, which installs both observers. */
+typedef struct jn_traj jn_traj;
+int jn_traj_create(jn_ctx *ctx, int n, jn_traj **out);
+void jn_traj_free(jn_traj *tr);
+void jn_traj_attach(jn_traj *tr, jn_sim *sim);
+void jn_traj_clear(jn_traj *tr);
+long jn_traj_len(const jn_traj *tr);
+/* Row i: time, state (n values), branch, kind. */
+double jn_traj_t(const jn_traj *tr, long i);
+const double *jn_traj_y(const jn_traj *tr, long i);
+int jn_traj_branch(const jn_traj *tr, long i);
+int jn_traj_kind(const jn_traj *tr, long i);
+/* Events: one entry per fired guard (simultaneous guards give several entries with one t). */
+long jn_traj_n_events(const jn_traj *tr);
+void jn_traj_event(const jn_traj *tr, long i, double *t, int *guard, int *dir, int *from, int *to);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,86 @@
+/* The hybrid automaton a model hands to the simulator: n continuous states with names, a
+ * discrete branch (a small integer; for k two-branch dampers a k-bit mask), a smooth flow and
+ * an analytic sparse Jacobian per branch, guards with directions, and a transition rule with
+ * an optional reset map. A model author fills a jn_system_desc with plain C functions over a
+ * `void *` parameter block; nothing about the integrator appears here. */
+#ifndef JOUNCE_SYSTEM_H
+#define JOUNCE_SYSTEM_H
+
+#include "jounce/ctx.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Direction of a guard crossing that counts as an event. */
+enum { JN_DIR_FALLING = -1, JN_DIR_EITHER = 0, JN_DIR_RISING = 1 };
+
+/* y' = f(t, y) in `branch`. Return 0 on success, non-zero to stop the run. */
+typedef int (*jn_flow_fn)(double t, const double *y, double *ydot, int branch, void *user_data);
+
+/* The Jacobian df/dy in `branch`, written as the nnz values of the CSC pattern given in the
+ * description (column by column, rows ascending within a column). */
+typedef int (*jn_jac_fn)(double t, const double *y, double *values, int branch, void *user_data);
+
+/* The n_guards guard functions g_j(t, y) in `branch`; an event is a zero crossing. */
+typedef int (*jn_guard_fn)(double t, const double *y, double *g, int branch, void *user_data);
+
+/* Optional: the crossing directions that count in `branch` (dir[j] one of JN_DIR_*). When
+ * absent, the fixed `guard_dir` of the description applies in every branch. */
+typedef int (*jn_guard_dir_fn)(int branch, int *dir, void *user_data);
+
+/* The next branch after guards fired at (t, y): fired[j] is +1 (rising), -1 (falling) or 0.
+ * Returning *next == branch means the crossing changes nothing (no event is recorded). */
+typedef int (*jn_transition_fn)(double t, const double *y, const int *fired, int branch, int *next,
+                                void *user_data);
+
+/* Optional reset map, applied after the transition: y is updated in place. Identity when
+ * absent. */
+typedef int (*jn_reset_fn)(double t, double *y, int from, int to, void *user_data);
+
+/* Optional: the branch the motion starts in at (t0, y0). Needed where a guard is exactly zero
+ * at t0 (a start from rest); the simulator never records an event at t0. When absent, the
+ * branch given in the simulation options is used. */
+typedef int (*jn_branch_fn)(double t, const double *y, int *branch, void *user_data);
+
+typedef struct {
+  int n;                    /* number of continuous states */
+  const char *const *names; /* n state names (copied) */
+  int n_branches;           /* branches are 0 .. n_branches - 1 */
+  int n_guards;
+  const int *guard_dir;           /* n_guards entries, JN_DIR_*; NULL = JN_DIR_EITHER for all */
+  const char *const *guard_names; /* n_guards names (copied); NULL = "g0", "g1", ... */
+  /* Jacobian sparsity, CSC, the same in every branch (the union of the branches' patterns).
+   * It must contain the whole diagonal, so that I - gamma J keeps the pattern. */
+  int nnz;
+  const int *colptr; /* n + 1 */
+  const int *rowind; /* nnz */
+  double min_period; /* shortest period of the system, s (> 0); sets the chattering window */
+  jn_flow_fn flow;
+  jn_jac_fn jac;
+  jn_guard_fn guards;          /* may be NULL when n_guards == 0 */
+  jn_guard_dir_fn guard_dirs;  /* optional */
+  jn_transition_fn transition; /* may be NULL when n_guards == 0 */
+  jn_reset_fn reset;           /* optional */
+  jn_branch_fn initial_branch; /* optional */
+  void *user_data;             /* referenced by the system */
+  /* Optional: called on user_data by jn_system_free, for systems that own their block. */
+  void (*free_user_data)(void *user_data);
+} jn_system_desc;
+
+typedef struct jn_system jn_system;
+
+/* Validates and copies the description (names, pattern); user_data is referenced, not
+ * copied, and must outlive the system (or be handed over with free_user_data). On failure
+ * free_user_data is not called: the caller still owns the block. */
+int jn_system_create(jn_ctx *ctx, const jn_system_desc *desc, jn_system **out);
+void jn_system_free(jn_system *sys);
+
+const jn_system_desc *jn_system_get_desc(const jn_system *sys);
+/* Index of the state called `name`, or -1. */
+int jn_system_state_index(const jn_system *sys, const char *name);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

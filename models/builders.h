@@ -1,0 +1,22 @@
+/* The model types: each reads its keys from a jn_kv (marking what it used, so that
+ * anything left over is an unknown key) and builds the mechanical form. */
+#ifndef JOUNCE_MODELS_BUILDERS_H
+#define JOUNCE_MODELS_BUILDERS_H
+
+#include "models/kv.h"
+
+typedef struct {
+  const char *type;
+  int (*build)(jn_kv *kv, jn_mech **out);
+  const char *(*known)(const char *section); /* allowed keys of a section, NULL if unknown */
+} jn_model_kind;
+
+extern const jn_model_kind jn_type_quarter_car;
+extern const jn_model_kind jn_type_network;
+
+/* The damper of [section]: its law at key `lawkey` (one of `laws`; `dflt` when absent, NULL
+ * if required) and the coefficients that law takes. */
+int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char *laws,
+                 const char *dflt, jn_law *law);
+
+#endif

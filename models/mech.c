@@ -1,0 +1,641 @@
+/* The mechanical form M x'' = -B^T F(Bx, Bx') and the automaton made from it: the flow, the
+ * sparse Jacobian assembled from precomputed slots (each element adds coef_a coef_b dF/dU and
+ * dF/dV to fixed positions of the CSC value array, so the pattern of B^T B is never formed
+ * dense), one guard V_e = 0 per piecewise damper with the branch bit telling which crossing
+ * can come next, the start rule, the energy and the dissipated power. */
+#include "jounce/mech.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define JN_PI 3.14159265358979323846
+
+typedef struct {
+  char *name;
+  int nterms;
+  int *coord;
+  double *coef;
+  jn_law law;
+  int guard; /* guard index, or -1 for a smooth element */
+} element;
+
+struct jn_mech {
+  jn_ctx *ctx;
+  int n;
+  char **names;
+  double *mass;
+  int ne, cap;
+  element *el;
+  int ng;
+  int *guard_el;
+};
+
+int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
+  *out = NULL;
+  if (ndof <= 0)
+    return jn_fail(ctx, JN_ERR_INPUT, "a mechanical model needs at least one coordinate");
+  jn_mech *m = jn_calloc(ctx, 1, sizeof *m);
+  if (!m) return JN_ERR_NOMEM;
+  m->ctx = ctx;
+  m->n = ndof;
+  m->names = jn_calloc(ctx, (size_t)ndof, sizeof *m->names);
+  m->mass = jn_calloc(ctx, (size_t)ndof, sizeof *m->mass);
+  if (!m->names || !m->mass) {
+    jn_mech_free(m);
+    return JN_ERR_NOMEM;
+  }
+  *out = m;
+  return JN_OK;
+}
+
+void jn_mech_free(jn_mech *m) {
+  if (!m) return;
+  jn_ctx *ctx = m->ctx;
+  if (m->names)
+    for (int i = 0; i < m->n; i++)
+      jn_dealloc(ctx, m->names[i]);
+  for (int e = 0; e < m->ne; e++) {
+    jn_dealloc(ctx, m->el[e].name);
+    jn_dealloc(ctx, m->el[e].coord);
+    jn_dealloc(ctx, m->el[e].coef);
+  }
+  jn_dealloc(ctx, m->names);
+  jn_dealloc(ctx, m->mass);
+  jn_dealloc(ctx, m->el);
+  jn_dealloc(ctx, m->guard_el);
+  jn_dealloc(ctx, m);
+}
+
+int jn_mech_set_coord(jn_mech *m, int i, const char *name, double mass) {
+  if (i < 0 || i >= m->n) return jn_fail(m->ctx, JN_ERR_INPUT, "coordinate %d out of range", i);
+  if (!(mass > 0) || !isfinite(mass))
+    return jn_fail(m->ctx, JN_ERR_INPUT, "mass of %s must be positive and finite (got %g)", name,
+                   mass);
+  char *copy = jn_strdup(m->ctx, name);
+  if (!copy) return JN_ERR_NOMEM;
+  jn_dealloc(m->ctx, m->names[i]);
+  m->names[i] = copy;
+  m->mass[i] = mass;
+  return JN_OK;
+}
+
+static int check_law(jn_ctx *ctx, const char *name, const jn_law *law) {
+  for (int p = 0; p <= JN_SPRING_MAX_DEGREE; p++)
+    if (!isfinite(law->k[p]))
+      return jn_fail(ctx, JN_ERR_INPUT, "element %s: spring coefficient k%d is not finite", name,
+                     p);
+  if (law->k[0] != 0.0)
+    return jn_fail(ctx, JN_ERR_INPUT, "element %s: k0 must be 0 (equilibrium at U = 0)", name);
+  for (int b = 0; b < 2; b++)
+    if (!isfinite(law->c1[b]) || !isfinite(law->c3[b]))
+      return jn_fail(ctx, JN_ERR_INPUT, "element %s: damper coefficients must be finite", name);
+  int ok = 1;
+  switch (law->damper) {
+  case JN_DAMPER_NONE:
+    ok = law->c1[0] == 0 && law->c1[1] == 0 && law->c3[0] == 0 && law->c3[1] == 0;
+    break;
+  case JN_DAMPER_LINEAR: ok = law->c1[0] == law->c1[1] && law->c3[0] == 0 && law->c3[1] == 0; break;
+  case JN_DAMPER_PIECEWISE_LINEAR: ok = law->c3[0] == 0 && law->c3[1] == 0; break;
+  case JN_DAMPER_PIECEWISE_CUBIC: break;
+  default: ok = 0;
+  }
+  if (!ok)
+    return jn_fail(ctx, JN_ERR_INPUT, "element %s: damper coefficients do not fit law %s", name,
+                   jn_damper_law_name(law->damper));
+  return JN_OK;
+}
+
+int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coord,
+                        const double *coef, const jn_law *law) {
+  jn_ctx *ctx = m->ctx;
+  int status;
+  if (nterms <= 0) return jn_fail(ctx, JN_ERR_INPUT, "element %s has no coordinates", name);
+  for (int k = 0; k < nterms; k++) {
+    if (coord[k] < 0 || coord[k] >= m->n)
+      return jn_fail(ctx, JN_ERR_INPUT, "element %s: coordinate %d out of range", name, coord[k]);
+    if (!isfinite(coef[k]))
+      return jn_fail(ctx, JN_ERR_INPUT, "element %s: coefficient is not finite", name);
+    for (int l = 0; l < k; l++)
+      if (coord[l] == coord[k])
+        return jn_fail(ctx, JN_ERR_INPUT, "element %s names a coordinate twice", name);
+  }
+  if ((status = check_law(ctx, name, law)) != JN_OK) return status;
+  if (m->ne == m->cap) {
+    int cap = m->cap ? 2 * m->cap : 8;
+    element *el = jn_realloc(ctx, m->el, (size_t)cap * sizeof *el);
+    if (!el) return JN_ERR_NOMEM;
+    m->el = el;
+    m->cap = cap;
+  }
+  int piecewise = jn_law_is_piecewise(law);
+  if (piecewise) {
+    int *g = jn_realloc(ctx, m->guard_el, (size_t)(m->ng + 1) * sizeof *g);
+    if (!g) return JN_ERR_NOMEM;
+    m->guard_el = g;
+  }
+  element e = {jn_strdup(ctx, name),
+               nterms,
+               jn_calloc(ctx, (size_t)nterms, sizeof(int)),
+               jn_calloc(ctx, (size_t)nterms, sizeof(double)),
+               *law,
+               -1};
+  if (!e.name || !e.coord || !e.coef) {
+    jn_dealloc(ctx, e.name);
+    jn_dealloc(ctx, e.coord);
+    jn_dealloc(ctx, e.coef);
+    return JN_ERR_NOMEM;
+  }
+  memcpy(e.coord, coord, (size_t)nterms * sizeof(int));
+  memcpy(e.coef, coef, (size_t)nterms * sizeof(double));
+  if (piecewise) {
+    e.guard = m->ng;
+    m->guard_el[m->ng++] = m->ne;
+  }
+  m->el[m->ne++] = e;
+  return JN_OK;
+}
+
+int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
+  jn_mech *c = NULL;
+  int status = jn_mech_create(ctx, m->n, &c);
+  for (int i = 0; status == JN_OK && i < m->n; i++)
+    status = jn_mech_set_coord(c, i, m->names[i] ? m->names[i] : "", m->mass[i]);
+  for (int e = 0; status == JN_OK && e < m->ne; e++)
+    status = jn_mech_add_element(c, m->el[e].name, m->el[e].nterms, m->el[e].coord, m->el[e].coef,
+                                 &m->el[e].law);
+  if (status != JN_OK) {
+    jn_mech_free(c);
+    c = NULL;
+  }
+  *out = c;
+  return status;
+}
+
+int jn_mech_linearize(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
+  int status = jn_mech_clone(ctx, m, out);
+  if (status != JN_OK) return status;
+  jn_mech *c = *out;
+  for (int e = 0; e < c->ne; e++) {
+    jn_law *law = &c->el[e].law;
+    for (int p = 2; p <= JN_SPRING_MAX_DEGREE; p++)
+      law->k[p] = 0.0;
+    if (law->damper != JN_DAMPER_NONE) {
+      double mean = 0.5 * (law->c1[0] + law->c1[1]);
+      law->damper = JN_DAMPER_LINEAR;
+      law->c1[0] = law->c1[1] = mean;
+    }
+    law->c3[0] = law->c3[1] = 0.0;
+    c->el[e].guard = -1;
+  }
+  c->ng = 0;
+  return JN_OK;
+}
+
+int jn_mech_ndof(const jn_mech *m) { return m->n; }
+const char *jn_mech_coord_name(const jn_mech *m, int i) { return m->names[i]; }
+double jn_mech_mass(const jn_mech *m, int i) { return m->mass[i]; }
+int jn_mech_n_elements(const jn_mech *m) { return m->ne; }
+const char *jn_mech_element_name(const jn_mech *m, int e) { return m->el[e].name; }
+const jn_law *jn_mech_element_law(const jn_mech *m, int e) { return &m->el[e].law; }
+int jn_mech_n_guards(const jn_mech *m) { return m->ng; }
+int jn_mech_guard_element(const jn_mech *m, int j) { return m->guard_el[j]; }
+
+int jn_mech_element_row(const jn_mech *m, int e, const int **coord, const double **coef) {
+  *coord = m->el[e].coord;
+  *coef = m->el[e].coef;
+  return m->el[e].nterms;
+}
+
+static int rebound_bit(const element *e, int branch) {
+  return e->guard >= 0 ? (branch >> e->guard) & 1 : 0;
+}
+
+static void element_uv(const element *e, const double *x, const double *v, double *U, double *V) {
+  double u = 0.0, w = 0.0;
+  for (int k = 0; k < e->nterms; k++) {
+    u += e->coef[k] * x[e->coord[k]];
+    w += e->coef[k] * v[e->coord[k]];
+  }
+  *U = u;
+  *V = w;
+}
+
+void jn_mech_deflections(const jn_mech *m, const double *y, double *U, double *V) {
+  for (int e = 0; e < m->ne; e++)
+    element_uv(&m->el[e], y, y + m->n, &U[e], &V[e]);
+}
+
+double jn_mech_energy(const jn_mech *m, const double *y) {
+  double E = 0.0, U, V;
+  for (int i = 0; i < m->n; i++)
+    E += 0.5 * m->mass[i] * y[m->n + i] * y[m->n + i];
+  for (int e = 0; e < m->ne; e++) {
+    element_uv(&m->el[e], y, y + m->n, &U, &V);
+    E += jn_law_potential(&m->el[e].law, U);
+  }
+  return E;
+}
+
+static double damper_force(const jn_law *law, double V, int rebound) {
+  return jn_law_force(law, 0.0, V, rebound);
+}
+
+double jn_mech_dissipation(const jn_mech *m, const double *y, int branch) {
+  double P = 0.0, U, V;
+  for (int e = 0; e < m->ne; e++) {
+    element_uv(&m->el[e], y, y + m->n, &U, &V);
+    P += V * damper_force(&m->el[e].law, V, rebound_bit(&m->el[e], branch));
+  }
+  return P;
+}
+
+/* Accelerations a = -M^{-1} B^T F in `branch`. */
+static void accelerations(const jn_mech *m, const double *y, int branch, double *a) {
+  const double *x = y, *v = y + m->n;
+  memset(a, 0, (size_t)m->n * sizeof *a);
+  for (int e = 0; e < m->ne; e++) {
+    const element *el = &m->el[e];
+    double U, V;
+    element_uv(el, x, v, &U, &V);
+    double F = jn_law_force(&el->law, U, V, rebound_bit(el, branch));
+    for (int k = 0; k < el->nterms; k++)
+      a[el->coord[k]] -= el->coef[k] * F;
+  }
+  for (int i = 0; i < m->n; i++)
+    a[i] /= m->mass[i];
+}
+
+/* The rate of V_e along the flow, B_e a. */
+static double element_rate(const element *el, const double *a) {
+  double r = 0.0;
+  for (int k = 0; k < el->nterms; k++)
+    r += el->coef[k] * a[el->coord[k]];
+  return r;
+}
+
+int jn_mech_initial_branch(const jn_mech *m, const double *y) {
+  int n = m->n, branch = 0, undecided = 0;
+  double U, V;
+  for (int j = 0; j < m->ng; j++) {
+    element_uv(&m->el[m->guard_el[j]], y, y + n, &U, &V);
+    if (V > 0)
+      branch |= 1 << j;
+    else if (V == 0)
+      undecided |= 1 << j;
+  }
+  if (!undecided) return branch;
+  /* At V_e = 0 the damper force vanishes in both branches, so V_e' does not depend on the
+   * undecided bits; V_e'' is taken by a forward difference along the flow. */
+  double *a = calloc((size_t)(4 * n), sizeof *a);
+  if (!a) return branch | undecided;
+  double *a2 = a + n, *y2 = a + 2 * n;
+  accelerations(m, y, branch, a);
+  double h = 1e-7;
+  for (int i = 0; i < n; i++) {
+    y2[i] = y[i] + h * y[n + i];
+    y2[n + i] = y[n + i] + h * a[i];
+  }
+  accelerations(m, y2, branch, a2);
+  for (int j = 0; j < m->ng; j++) {
+    if (!(undecided & (1 << j))) continue;
+    const element *el = &m->el[m->guard_el[j]];
+    double r1 = element_rate(el, a);
+    double r2 = (element_rate(el, a2) - r1) / h;
+    if (r1 > 0 || (r1 == 0 && r2 >= 0)) branch |= 1 << j;
+  }
+  free(a);
+  return branch;
+}
+
+/* ---- the automaton ---------------------------------------------------------------------- */
+
+typedef struct {
+  const jn_mech *m;
+  int n, ns, diss;
+  int nnz;
+  int *colptr, *rowind;
+  int *pair_x, *pair_v; /* per element term pair (a, b): slot of (row n+coord_a, col coord_b) */
+  double *pair_w;       /* -coef_a coef_b / mass_a */
+  int *pair_off;        /* ne + 1 offsets into the pair arrays */
+  int *ident;           /* n slots of the identity block d x / d v */
+  int *diss_slot;       /* per coordinate: slot in the dissipation row, or -1 */
+  char **names;
+} mech_sys;
+
+static void mech_sys_free(void *ud) {
+  mech_sys *s = ud;
+  if (!s) return;
+  jn_ctx *ctx = s->m->ctx;
+  if (s->names)
+    for (int i = 0; i < s->ns; i++)
+      jn_dealloc(ctx, s->names[i]);
+  jn_dealloc(ctx, s->names);
+  jn_dealloc(ctx, s->colptr);
+  jn_dealloc(ctx, s->rowind);
+  jn_dealloc(ctx, s->pair_x);
+  jn_dealloc(ctx, s->pair_v);
+  jn_dealloc(ctx, s->pair_w);
+  jn_dealloc(ctx, s->pair_off);
+  jn_dealloc(ctx, s->ident);
+  jn_dealloc(ctx, s->diss_slot);
+  jn_dealloc(ctx, s);
+}
+
+static int mech_flow(double t, const double *y, double *ydot, int branch, void *ud) {
+  (void)t;
+  const mech_sys *s = ud;
+  int n = s->n;
+  memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
+  accelerations(s->m, y, branch, ydot + n);
+  if (s->diss) ydot[2 * n] = jn_mech_dissipation(s->m, y, branch);
+  return 0;
+}
+
+static int mech_jac(double t, const double *y, double *val, int branch, void *ud) {
+  (void)t;
+  const mech_sys *s = ud;
+  const jn_mech *m = s->m;
+  int n = s->n;
+  memset(val, 0, (size_t)s->nnz * sizeof *val);
+  for (int i = 0; i < n; i++)
+    val[s->ident[i]] = 1.0;
+  for (int e = 0; e < m->ne; e++) {
+    const element *el = &m->el[e];
+    double U, V;
+    element_uv(el, y, y + n, &U, &V);
+    int rb = rebound_bit(el, branch);
+    double dU = jn_law_dF_dU(&el->law, U), dV = jn_law_dF_dV(&el->law, V, rb);
+    for (int p = s->pair_off[e]; p < s->pair_off[e + 1]; p++) {
+      val[s->pair_x[p]] += s->pair_w[p] * dU;
+      val[s->pair_v[p]] += s->pair_w[p] * dV;
+    }
+    if (s->diss && el->law.damper != JN_DAMPER_NONE) {
+      /* d(V d(V))/dV = d(V) + V d'(V) */
+      double g = damper_force(&el->law, V, rb) + V * dV;
+      for (int k = 0; k < el->nterms; k++)
+        val[s->diss_slot[el->coord[k]]] += g * el->coef[k];
+    }
+  }
+  return 0;
+}
+
+static int mech_guards(double t, const double *y, double *g, int branch, void *ud) {
+  (void)t, (void)branch;
+  const mech_sys *s = ud;
+  double U;
+  for (int j = 0; j < s->m->ng; j++)
+    element_uv(&s->m->el[s->m->guard_el[j]], y, y + s->n, &U, &g[j]);
+  return 0;
+}
+
+/* In rebound (bit set, V >= 0) only a falling crossing can come next; in compression only a
+ * rising one. This keeps a guard that sits at zero after a restart from firing twice. */
+static int mech_guard_dirs(int branch, int *dir, void *ud) {
+  const mech_sys *s = ud;
+  for (int j = 0; j < s->m->ng; j++)
+    dir[j] = ((branch >> j) & 1) ? JN_DIR_FALLING : JN_DIR_RISING;
+  return 0;
+}
+
+static int mech_transition(double t, const double *y, const int *fired, int branch, int *next,
+                           void *ud) {
+  (void)t, (void)y;
+  const mech_sys *s = ud;
+  int b = branch;
+  for (int j = 0; j < s->m->ng; j++) {
+    if (fired[j] > 0) b |= 1 << j;
+    if (fired[j] < 0) b &= ~(1 << j);
+  }
+  *next = b;
+  return 0;
+}
+
+static int mech_initial(double t, const double *y, int *branch, void *ud) {
+  (void)t;
+  *branch = jn_mech_initial_branch(((const mech_sys *)ud)->m, y);
+  return 0;
+}
+
+static int cmp_int(const void *a, const void *b) {
+  int x = *(const int *)a, y = *(const int *)b;
+  return (x > y) - (x < y);
+}
+
+static int find_slot(const mech_sys *s, int row, int col) {
+  const int *lo = s->rowind + s->colptr[col];
+  const int *hit =
+      bsearch(&row, lo, (size_t)(s->colptr[col + 1] - s->colptr[col]), sizeof(int), cmp_int);
+  return hit ? (int)(hit - s->rowind) : -1;
+}
+
+/* Shortest period estimate (Gershgorin bounds on M^{-1}K and M^{-1}C at rest), for the
+ * chattering window only. */
+static double min_period(const jn_mech *m) {
+  double kmax = 0.0, cmax = 0.0;
+  double *ks = calloc((size_t)(2 * m->n), sizeof *ks);
+  if (!ks) return 1e-3;
+  double *cs = ks + m->n;
+  for (int e = 0; e < m->ne; e++) {
+    const element *el = &m->el[e];
+    double sum = 0.0;
+    for (int k = 0; k < el->nterms; k++)
+      sum += fabs(el->coef[k]);
+    double c = fmax(el->law.c1[0], el->law.c1[1]);
+    for (int k = 0; k < el->nterms; k++) {
+      ks[el->coord[k]] += fabs(el->coef[k]) * sum * fabs(el->law.k[1]);
+      cs[el->coord[k]] += fabs(el->coef[k]) * sum * fabs(c);
+    }
+  }
+  for (int i = 0; i < m->n; i++) {
+    kmax = fmax(kmax, ks[i] / m->mass[i]);
+    cmax = fmax(cmax, cs[i] / m->mass[i]);
+  }
+  free(ks);
+  double p = 1.0;
+  if (kmax > 0) p = fmin(p, 2 * JN_PI / sqrt(kmax));
+  if (cmax > 0) p = fmin(p, 2 * JN_PI / cmax);
+  return p;
+}
+
+/* The CSC pattern: column c < n holds its diagonal and rows n + P(:, c); column n + c holds
+ * row c (identity), rows n + P(:, c) and, with dissipation, row 2n; P is the pattern of
+ * B^T B plus the diagonal. */
+static int build_pattern(jn_ctx *ctx, mech_sys *s) {
+  const jn_mech *m = s->m;
+  int n = s->n, ns = s->ns, status = JN_ERR_NOMEM;
+  int *cnt = NULL, *mark = NULL, *adj_off = NULL, *adj = NULL, *prow = NULL, *poff = NULL;
+  int *touch = NULL;
+  long npairs = 0, nadj = 0;
+  for (int e = 0; e < m->ne; e++) {
+    npairs += (long)m->el[e].nterms * m->el[e].nterms;
+    nadj += m->el[e].nterms;
+  }
+  adj_off = jn_calloc(ctx, (size_t)n + 1, sizeof *adj_off);
+  adj = jn_calloc(ctx, (size_t)nadj + 1, sizeof *adj);
+  mark = jn_calloc(ctx, (size_t)n, sizeof *mark);
+  cnt = jn_calloc(ctx, (size_t)n + 1, sizeof *cnt);
+  touch = jn_calloc(ctx, (size_t)n, sizeof *touch);
+  if (!adj_off || !adj || !mark || !cnt || !touch) goto cleanup;
+  /* elements touching each coordinate (the columns of B) */
+  for (int e = 0; e < m->ne; e++)
+    for (int k = 0; k < m->el[e].nterms; k++)
+      adj_off[m->el[e].coord[k] + 1]++;
+  for (int i = 0; i < n; i++)
+    adj_off[i + 1] += adj_off[i];
+  memcpy(cnt, adj_off, (size_t)n * sizeof *cnt);
+  for (int e = 0; e < m->ne; e++)
+    for (int k = 0; k < m->el[e].nterms; k++) {
+      adj[cnt[m->el[e].coord[k]]++] = e;
+      if (m->el[e].law.damper != JN_DAMPER_NONE) touch[m->el[e].coord[k]] = 1;
+    }
+  /* P column by column, with a marker array: O(nnz) */
+  poff = jn_calloc(ctx, (size_t)n + 1, sizeof *poff);
+  prow = jn_calloc(ctx, (size_t)(npairs + n), sizeof *prow);
+  if (!poff || !prow) goto cleanup;
+  for (int i = 0; i < n; i++)
+    mark[i] = -1;
+  for (int c = 0; c < n; c++) {
+    int len = 0, *col = prow + poff[c];
+    col[len++] = c;
+    mark[c] = c;
+    for (int a = adj_off[c]; a < adj_off[c + 1]; a++) {
+      const element *el = &m->el[adj[a]];
+      for (int k = 0; k < el->nterms; k++)
+        if (mark[el->coord[k]] != c) {
+          mark[el->coord[k]] = c;
+          col[len++] = el->coord[k];
+        }
+    }
+    qsort(col, (size_t)len, sizeof *col, cmp_int);
+    poff[c + 1] = poff[c] + len;
+  }
+  int pnnz = poff[n];
+  s->nnz = n /* diag of x columns */ + pnnz /* dv/dx */ + n /* identity */ + pnnz /* dv/dv */;
+  if (s->diss) {
+    for (int i = 0; i < n; i++)
+      s->nnz += touch[i];
+    s->nnz += 1;
+  }
+  s->colptr = jn_calloc(ctx, (size_t)ns + 1, sizeof *s->colptr);
+  s->rowind = jn_calloc(ctx, (size_t)s->nnz, sizeof *s->rowind);
+  s->ident = jn_calloc(ctx, (size_t)n, sizeof *s->ident);
+  s->diss_slot = jn_calloc(ctx, (size_t)n, sizeof *s->diss_slot);
+  if (!s->colptr || !s->rowind || !s->ident || !s->diss_slot) goto cleanup;
+  int k = 0;
+  for (int c = 0; c < n; c++) {
+    s->colptr[c] = k;
+    s->rowind[k++] = c;
+    for (int p = poff[c]; p < poff[c + 1]; p++)
+      s->rowind[k++] = n + prow[p];
+  }
+  for (int c = 0; c < n; c++) {
+    s->colptr[n + c] = k;
+    s->ident[c] = k;
+    s->rowind[k++] = c;
+    for (int p = poff[c]; p < poff[c + 1]; p++)
+      s->rowind[k++] = n + prow[p];
+    s->diss_slot[c] = -1;
+    if (s->diss && touch[c]) {
+      s->diss_slot[c] = k;
+      s->rowind[k++] = 2 * n;
+    }
+  }
+  if (s->diss) {
+    s->colptr[2 * n] = k;
+    s->rowind[k++] = 2 * n;
+  }
+  s->colptr[ns] = k;
+  /* slots of each element's term pairs */
+  s->pair_off = jn_calloc(ctx, (size_t)m->ne + 1, sizeof *s->pair_off);
+  s->pair_x = jn_calloc(ctx, (size_t)npairs + 1, sizeof *s->pair_x);
+  s->pair_v = jn_calloc(ctx, (size_t)npairs + 1, sizeof *s->pair_v);
+  s->pair_w = jn_calloc(ctx, (size_t)npairs + 1, sizeof *s->pair_w);
+  if (!s->pair_off || !s->pair_x || !s->pair_v || !s->pair_w) goto cleanup;
+  int p = 0;
+  for (int e = 0; e < m->ne; e++) {
+    const element *el = &m->el[e];
+    s->pair_off[e] = p;
+    for (int a = 0; a < el->nterms; a++)
+      for (int b = 0; b < el->nterms; b++, p++) {
+        int r = el->coord[a], c = el->coord[b];
+        s->pair_x[p] = find_slot(s, n + r, c);
+        s->pair_v[p] = find_slot(s, n + r, n + c);
+        s->pair_w[p] = -el->coef[a] * el->coef[b] / m->mass[r];
+      }
+  }
+  s->pair_off[m->ne] = p;
+  status = JN_OK;
+
+cleanup:
+  if (status == JN_ERR_NOMEM)
+    jn_fail(ctx, JN_ERR_NOMEM, "out of memory building the Jacobian pattern");
+  jn_dealloc(ctx, cnt);
+  jn_dealloc(ctx, mark);
+  jn_dealloc(ctx, adj_off);
+  jn_dealloc(ctx, adj);
+  jn_dealloc(ctx, prow);
+  jn_dealloc(ctx, poff);
+  jn_dealloc(ctx, touch);
+  return status;
+}
+
+int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
+  int status = JN_ERR_NOMEM;
+  *out = NULL;
+  for (int i = 0; i < m->n; i++)
+    if (!m->names[i]) return jn_fail(ctx, JN_ERR_INPUT, "coordinate %d has no name", i);
+  if (m->ng > 30)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "%d piecewise dampers: at most 30 fit the branch mask of one system", m->ng);
+  mech_sys *s = jn_calloc(ctx, 1, sizeof *s);
+  if (!s) return JN_ERR_NOMEM;
+  s->m = m;
+  s->n = m->n;
+  s->diss = (flags & JN_MECH_DISSIPATION) != 0;
+  s->ns = 2 * m->n + s->diss;
+  s->names = jn_calloc(ctx, (size_t)s->ns, sizeof *s->names);
+  if (!s->names) goto cleanup;
+  for (int i = 0; i < m->n; i++) {
+    size_t len = strlen(m->names[i]);
+    s->names[i] = jn_strdup(ctx, m->names[i]);
+    s->names[m->n + i] = jn_alloc(ctx, len + 5);
+    if (!s->names[i] || !s->names[m->n + i]) goto cleanup;
+    memcpy(s->names[m->n + i], m->names[i], len);
+    memcpy(s->names[m->n + i] + len, "_dot", 5);
+  }
+  if (s->diss && !(s->names[2 * m->n] = jn_strdup(ctx, "dissipated"))) goto cleanup;
+  if ((status = build_pattern(ctx, s)) != JN_OK) goto cleanup;
+
+  char **gnames = NULL;
+  if (m->ng > 0 && !(gnames = jn_calloc(ctx, (size_t)m->ng, sizeof *gnames))) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  for (int j = 0; j < m->ng; j++)
+    gnames[j] = m->el[m->guard_el[j]].name;
+  jn_system_desc d = {0};
+  d.n = s->ns;
+  d.names = (const char *const *)s->names;
+  d.n_branches = 1 << m->ng;
+  d.n_guards = m->ng;
+  d.guard_names = (const char *const *)gnames;
+  d.nnz = s->nnz;
+  d.colptr = s->colptr;
+  d.rowind = s->rowind;
+  d.min_period = min_period(m);
+  d.flow = mech_flow;
+  d.jac = mech_jac;
+  d.guards = m->ng ? mech_guards : NULL;
+  d.guard_dirs = m->ng ? mech_guard_dirs : NULL;
+  d.transition = m->ng ? mech_transition : NULL;
+  d.initial_branch = m->ng ? mech_initial : NULL;
+  d.user_data = s;
+  d.free_user_data = mech_sys_free;
+  status = jn_system_create(ctx, &d, out);
+  jn_dealloc(ctx, gnames);
+
+cleanup:
+  if (status != JN_OK) mech_sys_free(s);
+  return status;
+}

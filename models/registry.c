@@ -1,0 +1,156 @@
+/* Model resolution: a preset name or a file path, then --set overrides, dispatched on
+ * [model] type to the builder of that type, optionally linearised. Presets are INI texts, so
+ * they go through the same parser and checks as users' files, and `jounce show` writes back
+ * exactly the entries the builder used. */
+#include "models/builders.h"
+
+#include <math.h>
+#include <string.h>
+
+struct jn_model {
+  jn_ctx *ctx;
+  char *name;
+  const jn_model_kind *type;
+  jn_kv kv;
+  jn_mech *mech;
+  unsigned flags;
+};
+
+typedef struct {
+  const char *name, *summary, *ini;
+} preset;
+
+#define QC_COMMON                                                                                  \
+  "[model]\ntype = quarter-car\n\n[body]\nmass = 592.25\n\n[wheel]\nmass = 108.5\n\n"              \
+  "[tyre]\nstiffness = 258000\n\n"
+
+static const preset presets[] = {
+    {"quarter-car-linear", "quarter car, Table 2, linear spring, linear damper 2000 N s/m",
+     QC_COMMON "[spring]\nlaw = linear\nk1 = 55000\n\n[damper]\nlaw = linear\nc = 2000\n"},
+    {"quarter-car-pwl",
+     "quarter car, Table 2, linear spring, piecewise-linear damper 1000 / 3000 N s/m",
+     QC_COMMON "[spring]\nlaw = linear\nk1 = 55000\n\n[damper]\nlaw = piecewise-linear\n"
+               "c1_compression = 1000\nc1_rebound = 3000\n"},
+    {"quarter-car-pwc", "quarter car, cubic spring 55000 U + 5.5e6 U^3, piecewise-cubic damper",
+     QC_COMMON "[spring]\nlaw = cubic\nk1 = 55000\nk3 = 5.5e6\n\n[damper]\nlaw = piecewise-cubic\n"
+               "c1_compression = 1000\nc3_compression = 4000\nc1_rebound = 3000\n"
+               "c3_rebound = 12000\n"},
+};
+
+static const jn_model_kind *const types[] = {&jn_type_quarter_car, &jn_type_network};
+
+int jn_model_n_presets(void) { return (int)(sizeof presets / sizeof presets[0]); }
+const char *jn_model_preset_name(int i) { return presets[i].name; }
+const char *jn_model_preset_summary(int i) { return presets[i].summary; }
+
+void jn_model_free(jn_model *model) {
+  if (!model) return;
+  jn_ctx *ctx = model->ctx;
+  jn_kv_free(&model->kv);
+  jn_mech_free(model->mech);
+  jn_dealloc(ctx, model->name);
+  jn_dealloc(ctx, model);
+}
+
+int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_sets,
+                  unsigned flags, jn_model **out) {
+  int status = JN_OK;
+  jn_model *model = NULL;
+  *out = NULL;
+  if (!name || !*name) return jn_fail(ctx, JN_ERR_INPUT, "no model given (--model NAME|FILE.ini)");
+  model = jn_calloc(ctx, 1, sizeof *model);
+  if (!model) return JN_ERR_NOMEM;
+  model->ctx = ctx;
+  model->flags = flags;
+  jn_kv_init(&model->kv, ctx);
+  if (!(model->name = jn_strdup(ctx, name))) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  const preset *p = NULL;
+  for (int i = 0; i < jn_model_n_presets(); i++)
+    if (strcmp(presets[i].name, name) == 0) p = &presets[i];
+  if (p) {
+    char source[96];
+    snprintf(source, sizeof source, "preset:%s", p->name);
+    status = jn_kv_parse(&model->kv, p->ini, source);
+  } else if (strchr(name, '/') || strchr(name, '.')) {
+    status = jn_kv_parse_file(&model->kv, name);
+  } else {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "unknown model '%s': not a preset (`jounce models` lists them) and not a "
+                     "file path (a model file ends in .ini)",
+                     name);
+  }
+  for (int i = 0; status == JN_OK && i < n_sets; i++)
+    status = jn_kv_set(&model->kv, sets[i]);
+  if (status != JN_OK) goto cleanup;
+  const char *type;
+  if ((status = jn_kv_word(&model->kv, "model", "type", "quarter-car|network", NULL, &type)))
+    goto cleanup;
+  for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
+    if (strcmp(types[i]->type, type) == 0) model->type = types[i];
+  if ((status = model->type->build(&model->kv, &model->mech))) goto cleanup;
+  if (flags & JN_MODEL_LINEARIZED) {
+    jn_mech *lin = NULL;
+    if ((status = jn_mech_linearize(ctx, model->mech, &lin))) goto cleanup;
+    jn_mech_free(model->mech);
+    model->mech = lin;
+  }
+  *out = model;
+  return JN_OK;
+
+cleanup:
+  jn_model_free(model);
+  return status;
+}
+
+const char *jn_model_name(const jn_model *model) { return model->name; }
+const char *jn_model_type(const jn_model *model) { return model->type->type; }
+const jn_mech *jn_model_mech(const jn_model *model) { return model->mech; }
+
+int jn_model_write_ini(const jn_model *model, FILE *f) {
+  const jn_kv *kv = &model->kv;
+  fprintf(f, "; jounce model, resolved from %s%s\n", model->name,
+          (model->flags & JN_MODEL_LINEARIZED) ? " (the file describes the nonlinear model; "
+                                                 "--linearized was given)"
+                                               : "");
+  /* sections in order of first appearance */
+  for (int i = 0; i < kv->n; i++) {
+    const char *sec = kv->e[i].section;
+    int seen = 0;
+    for (int k = 0; k < i; k++)
+      seen |= strcmp(kv->e[k].section, sec) == 0;
+    if (seen) continue;
+    fprintf(f, "\n[%s]\n", sec);
+    for (int k = i; k < kv->n; k++)
+      if (kv->e[k].used && strcmp(kv->e[k].section, sec) == 0)
+        fprintf(f, "%s = %s\n", kv->e[k].key, kv->e[k].value);
+  }
+  return ferror(f) ? JN_ERR_IO : JN_OK;
+}
+int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char *laws,
+                 const char *dflt, jn_law *law) {
+  const char *name;
+  int status = jn_kv_word(kv, section, lawkey, laws, dflt, &name);
+  if (status != JN_OK) return status;
+  jn_damper_law_from_name(name, &law->damper);
+  law->c1[0] = law->c1[1] = law->c3[0] = law->c3[1] = 0.0;
+  switch (law->damper) {
+  case JN_DAMPER_NONE: return JN_OK;
+  case JN_DAMPER_LINEAR:
+    status = jn_kv_number(kv, section, "c", 0, HUGE_VAL, 1, 0, &law->c1[0]);
+    law->c1[1] = law->c1[0];
+    return status;
+  case JN_DAMPER_PIECEWISE_LINEAR:
+  case JN_DAMPER_PIECEWISE_CUBIC:
+    if ((status = jn_kv_number(kv, section, "c1_compression", 0, HUGE_VAL, 1, 0, &law->c1[0])) ||
+        (status = jn_kv_number(kv, section, "c1_rebound", 0, HUGE_VAL, 1, 0, &law->c1[1])))
+      return status;
+    if (law->damper == JN_DAMPER_PIECEWISE_LINEAR) return JN_OK;
+    if ((status = jn_kv_number(kv, section, "c3_compression", 0, HUGE_VAL, 1, 0, &law->c3[0])))
+      return status;
+    return jn_kv_number(kv, section, "c3_rebound", 0, HUGE_VAL, 1, 0, &law->c3[1]);
+  }
+  return JN_ERR_INTERNAL;
+}
