@@ -103,6 +103,16 @@ static char *reader(char *str, int num, void *stream) {
                          ps->line, content, KV_MAX_LINE);
     return NULL;
   }
+  size_t lead = 0;
+  while (lead < content && (ps->pos[lead] == ' ' || ps->pos[lead] == '\t'))
+    lead++;
+  if (lead < content && ps->pos[lead] == '[' && !memchr(ps->pos + lead, ']', content - lead)) {
+    /* libinih would report it but go on in the previous section; stop here instead */
+    ps->status =
+        jn_fail(ps->kv->ctx, JN_ERR_INPUT, "%s:%d: not an INI line: unterminated [section] header",
+                ps->source, ps->line);
+    return NULL;
+  }
   memcpy(str, ps->pos, len);
   str[len] = '\0';
   ps->pos += len;

@@ -7,3 +7,12 @@ function(jn_add_test name)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
 endfunction()
+jn_add_test(test_laws)
+jn_add_test(test_events)
+
+# The command line: every bad input gives its message and exit status 2.
+add_test(NAME cli_bad_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:jounce>)
+# The issue's acceptance run against an independent closed form (SciPy expm + Brent).
+add_test(NAME peer_quarter_pwl_events
+         COMMAND sh -c "$0 simulate --model quarter-car-pwl --ic x1=0.05 --t-end 3 --events ev_pwl.csv && /usr/bin/python3 $1 ev_pwl.csv 0.05 3 1e-8"
+                 $<TARGET_FILE:jounce> ${CMAKE_CURRENT_SOURCE_DIR}/peer/quarter_pwl_events.py)

@@ -1,0 +1,297 @@
+/* Events and the integrator: switch times of a 1-DOF oscillator with piecewise-linear damping
+ * against the closed form (each half-cycle between velocity zeros is a damped linear
+ * oscillator started from rest, so it lasts exactly pi / omega_d of its branch); the energy
+ * balance E(0) - E(T) = dissipated energy; no double events after a restart; simultaneous
+ * guards handled as one event; the start rule at t0; the chattering stop; all integrators. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "jounce/jounce.h"
+#include "testutil.h"
+
+static const double PI = 3.14159265358979323846;
+static const double MASS = 1.0, K = 100.0, C_COMP = 1.0, C_REB = 4.0;
+
+/* mass on a spring k and a piecewise-linear damper to ground, n copies side by side */
+static jn_mech *oscillators(jn_ctx *ctx, int copies) {
+  jn_mech *m = NULL;
+  assert_int_equal(jn_mech_create(ctx, copies, &m), JN_OK);
+  for (int i = 0; i < copies; i++) {
+    char name[24];
+    snprintf(name, sizeof name, "x%d", i + 1);
+    assert_int_equal(jn_mech_set_coord(m, i, name, MASS), JN_OK);
+    jn_law law = {0};
+    law.k[1] = K;
+    law.damper = JN_DAMPER_PIECEWISE_LINEAR;
+    law.c1[0] = C_COMP, law.c1[1] = C_REB;
+    int c[1] = {i};
+    double one[1] = {1.0};
+    snprintf(name, sizeof name, "damper%d", i + 1);
+    assert_int_equal(jn_mech_add_element(m, name, 1, c, one, &law), JN_OK);
+  }
+  return m;
+}
+
+static double half_period(double c) {
+  double w = sqrt(K / MASS), zeta = c / (2 * sqrt(K * MASS));
+  return PI / (w * sqrt(1 - zeta * zeta));
+}
+
+static void run_oscillator(jn_integrator integ, double rtol, double t_end, double tol) {
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_mech *m = oscillators(ctx, 1);
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
+  jn_traj *tr = NULL;
+  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.t_end = t_end;
+  o.rtol = rtol;
+  o.atol = 1e-14;
+  o.integrator = integ;
+  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  assert_int_equal(jn_traj_create(ctx, 2, &tr), JN_OK);
+  jn_traj_attach(tr, sim);
+  double y0[2] = {0.1, 0.0};
+  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  /* from rest at x > 0 the mass moves down: compression (V < 0), no event at t0 */
+  assert_int_equal(jn_sim_initial_branch(sim), 0);
+  double t_expect = 0.0, worst = 0.0;
+  int branch = 0;
+  long n = jn_traj_n_events(tr), expected = 0;
+  for (double t = half_period(C_COMP); t < o.t_end; expected++) {
+    t += half_period(expected % 2 == 0 ? C_REB : C_COMP);
+  }
+  assert_int_equal(n, expected);
+  for (long i = 0; i < n; i++) {
+    double t;
+    int guard, dir, from, to;
+    jn_traj_event(tr, i, &t, &guard, &dir, &from, &to);
+    t_expect += half_period(branch ? C_REB : C_COMP);
+    assert_int_equal(from, branch);
+    assert_int_equal(to, 1 - branch);
+    assert_int_equal(dir, branch ? JN_DIR_FALLING : JN_DIR_RISING);
+    worst = fmax(worst, fabs(t - t_expect));
+    branch = 1 - branch;
+  }
+  print_message("%s rtol %.0e, %g s: %ld switches, largest error against the closed form %.2e s\n",
+                jn_integrator_name(integ), rtol, t_end, n, worst);
+  assert_true(worst < tol);
+  /* the output grid is dense output: points on the grid, plus the event rows */
+  long grid = 0;
+  for (long i = 0; i < jn_traj_len(tr); i++)
+    grid += jn_traj_kind(tr, i) == JN_OUT_GRID;
+  assert_int_equal(grid, (long)floor(t_end / o.dt_out + 0.5) + 1);
+  assert_int_equal(jn_traj_len(tr) - grid, n);
+  jn_traj_free(tr);
+  jn_sim_free(sim);
+  jn_system_free(sys);
+  jn_mech_free(m);
+  jn_ctx_free(ctx);
+}
+
+static void test_closed_form_switch_times(void **state) {
+  (void)state;
+  /* BDF's phase error accumulates (about 3e-10 s per period at rtol 1e-10): a few periods
+   * at rtol 1e-10, the long run at rtol 1e-12 */
+  run_oscillator(JN_INT_CVODE_BDF_KLU, 1e-10, 2.5, 1e-9);
+  run_oscillator(JN_INT_CVODE_BDF_DENSE, 1e-10, 2.5, 1e-9);
+  run_oscillator(JN_INT_CVODE_ADAMS, 1e-10, 2.5, 1e-9);
+  run_oscillator(JN_INT_CVODE_BDF_KLU, 1e-12, 6.0, 1e-9);
+  run_oscillator(JN_INT_CVODE_ADAMS, 1e-12, 6.0, 1e-9);
+}
+
+/* Two identical oscillators started identically: their guards vanish at the same instant and
+ * must make one event with both bits flipped, not two. */
+static int count_events(const jn_event *ev, void *ud) {
+  int *c = ud;
+  assert_int_equal(ev->n_fired, 2);
+  assert_int_equal(ev->from ^ ev->to, 3);
+  c[0]++;
+  return 0;
+}
+
+static void test_simultaneous_guards(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_mech *m = oscillators(ctx, 2);
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
+  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.t_end = 3.0;
+  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  int count[1] = {0};
+  jn_sim_set_event_handler(sim, count_events, count);
+  double y0[4] = {0.1, 0.1, 0.0, 0.0};
+  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  assert_true(count[0] >= 8);
+  assert_int_equal(jn_sim_get_stats(sim)->events, count[0]);
+  assert_int_equal(jn_sim_get_stats(sim)->restarts, count[0]);
+  jn_sim_free(sim);
+  jn_system_free(sys);
+  jn_mech_free(m);
+  jn_ctx_free(ctx);
+}
+
+/* Energy balance with nonlinear springs and piecewise-cubic dampers: the dissipated energy is
+ * a state of the system (JN_MECH_DISSIPATION), integrated with the motion. */
+static void test_energy_balance(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
+  assert_int_equal(jn_model_load(ctx, "quarter-car-pwc", NULL, 0, 0, &model), JN_OK);
+  const jn_mech *m = jn_model_mech(model);
+  assert_int_equal(jn_mech_system(ctx, m, JN_MECH_DISSIPATION, &sys), JN_OK);
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.t_end = 3.0;
+  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  double y0[5] = {0.08, -0.01, 0.3, 0.0, 0.0}, y[5];
+  assert_int_equal(jn_sim_run(sim, y0, y, NULL), JN_OK);
+  double e0 = jn_mech_energy(m, y0), e1 = jn_mech_energy(m, y), lost = e0 - e1;
+  double rel = fabs(lost - y[4]) / y[4];
+  print_message("energy: E0 %.9g J, E(T) %.9g J, dissipated %.9g J, relative mismatch %.2e, "
+                "%ld switches\n",
+                e0, e1, y[4], rel, jn_sim_get_stats(sim)->events);
+  assert_true(jn_sim_get_stats(sim)->events >= 4);
+  assert_true(lost > 0.5 * e0);
+  assert_true(rel < 1e-6);
+  jn_sim_free(sim);
+  jn_system_free(sys);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
+/* No double events: along a long run every switch of the guard alternates direction and the
+ * gap between switches never collapses. */
+static void test_no_double_events(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
+  jn_traj *tr = NULL;
+  assert_int_equal(jn_model_load(ctx, "quarter-car-pwl", NULL, 0, 0, &model), JN_OK);
+  assert_int_equal(jn_mech_system(ctx, jn_model_mech(model), 0, &sys), JN_OK);
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.t_end = 10.0;
+  o.rtol = 1e-6; /* coarse: the guard sits well off zero at restarts */
+  o.atol = 1e-9;
+  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  assert_int_equal(jn_traj_create(ctx, 4, &tr), JN_OK);
+  jn_traj_attach(tr, sim);
+  double y0[4] = {0.05, 0.0, 0.0, 0.0};
+  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  long n = jn_traj_n_events(tr);
+  assert_true(n >= 10);
+  double t_prev = -1.0;
+  int dir_prev = 0;
+  for (long i = 0; i < n; i++) {
+    double t;
+    int dir, from, to;
+    jn_traj_event(tr, i, &t, NULL, &dir, &from, &to);
+    assert_true(dir != dir_prev);
+    assert_true(from != to);
+    assert_true(t - t_prev > 1e-3);
+    t_prev = t;
+    dir_prev = dir;
+  }
+  jn_traj_free(tr);
+  jn_sim_free(sim);
+  jn_system_free(sys);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
+/* A relay x' = -sign(x): at x = 0 each branch pushes the state back across the guard, so the
+ * switches accumulate; the run must stop with a chattering error, not hang. */
+static int relay_flow(double t, const double *y, double *yd, int b, void *ud) {
+  (void)t, (void)y, (void)ud;
+  yd[0] = b ? -1.0 : 1.0;
+  return 0;
+}
+static int relay_jac(double t, const double *y, double *v, int b, void *ud) {
+  (void)t, (void)y, (void)b, (void)ud;
+  v[0] = 0.0;
+  return 0;
+}
+static int relay_guard(double t, const double *y, double *g, int b, void *ud) {
+  (void)t, (void)b, (void)ud;
+  g[0] = y[0];
+  return 0;
+}
+static int relay_next(double t, const double *y, const int *fired, int b, int *next, void *ud) {
+  (void)t, (void)y, (void)b, (void)ud;
+  *next = fired[0] > 0 ? 1 : 0;
+  return 0;
+}
+
+static void test_chattering_stops(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
+  const char *names[1] = {"x"};
+  int colptr[2] = {0, 1}, rowind[1] = {0};
+  jn_system_desc d = {0};
+  d.n = 1, d.names = names, d.n_branches = 2, d.n_guards = 1;
+  d.nnz = 1, d.colptr = colptr, d.rowind = rowind, d.min_period = 1.0;
+  d.flow = relay_flow, d.jac = relay_jac, d.guards = relay_guard, d.transition = relay_next;
+  assert_int_equal(jn_system_create(ctx, &d, &sys), JN_OK);
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.t_end = 5.0;
+  o.initial_branch = 1;
+  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  double y0[1] = {1.0};
+  int status = jn_sim_run(sim, y0, NULL, NULL);
+  print_message("relay: status %d after %ld switches: %s\n", status, jn_sim_get_stats(sim)->events,
+                jn_ctx_errmsg(ctx));
+  assert_int_equal(status, JN_ERR_ZENO);
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), "chattering"));
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), "guard g0"));
+  assert_true(fabs(jn_sim_get_stats(sim)->t_final - 1.0) < 1e-3);
+  jn_sim_free(sim);
+  jn_system_free(sys);
+  jn_ctx_free(ctx);
+}
+
+/* The start rule: at rest V = 0; the branch is the sign of V' (here from the displacement),
+ * and with V' = 0 too, the sign of V''. */
+static void test_start_rule(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  assert_int_equal(jn_model_load(ctx, "quarter-car-pwl", NULL, 0, 0, &model), JN_OK);
+  const jn_mech *m = jn_model_mech(model);
+  double up[4] = {0.05, 0, 0, 0}, down[4] = {-0.05, 0, 0, 0};
+  double moving_up[4] = {0, 0, 0.1, 0}, wheel_up[4] = {0, 0.01, 0, 0};
+  assert_int_equal(jn_mech_initial_branch(m, up), 0);   /* body falls: compression */
+  assert_int_equal(jn_mech_initial_branch(m, down), 1); /* body rises: rebound */
+  assert_int_equal(jn_mech_initial_branch(m, moving_up), 1);
+  /* wheel above equilibrium: tyre and spring push it down and the body up: rebound */
+  assert_int_equal(jn_mech_initial_branch(m, wheel_up), 1);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_closed_form_switch_times), cmocka_unit_test(test_simultaneous_guards),
+      cmocka_unit_test(test_energy_balance),           cmocka_unit_test(test_no_double_events),
+      cmocka_unit_test(test_chattering_stops),         cmocka_unit_test(test_start_rule),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
