@@ -48,6 +48,11 @@ int cli_out_commit(jn_ctx *ctx, cli_out *o); /* flush, check, rename; frees o */
 void cli_out_abort(cli_out *o);              /* removes the temporary; frees o; NULL ok */
 void cli_install_signal_handlers(void);
 
+/* CSV rows as every command writes them: t,<states>,mode and t,guard,direction,from,to. */
+void cli_csv_header(FILE *f, const jn_system_desc *d);
+void cli_csv_row(FILE *f, double t, const double *y, int n, int branch);
+void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to);
+
 int cmd_simulate(int argc, char **argv);
 int cmd_demo(int argc, char **argv);
 

@@ -104,6 +104,24 @@ int cli_number(const char *opt, const char *arg, double lo, double hi, double *o
   return EXIT_OK;
 }
 
+void cli_csv_header(FILE *f, const jn_system_desc *d) {
+  fprintf(f, "t");
+  for (int i = 0; i < d->n; i++)
+    fprintf(f, ",%s", d->names[i]);
+  fprintf(f, ",mode\n");
+}
+
+void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
+  fprintf(f, "%.15g", t);
+  for (int i = 0; i < n; i++)
+    fprintf(f, ",%.15g", y[i]);
+  fprintf(f, ",%d\n", branch);
+}
+
+void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to) {
+  fprintf(f, "%.15g,%s,%s,%d,%d\n", t, guard, dir > 0 ? "rising" : "falling", from, to);
+}
+
 /* ---- output files ----------------------------------------------------------------------- */
 
 #define MAX_PENDING 16

@@ -1,6 +1,119 @@
-/* `jounce demo`: the main job of the README. */
+/* `jounce demo`: the README's main job. The piecewise-linear quarter car of the paper's
+ * Section 4.2, released from a 50 mm body displacement, runs for 3 s across its absorber
+ * switches; the trajectory and the event log go to files and a one-screen summary to stdout:
+ * every switch, and the energy the two damper branches took out. */
+#include <errno.h>
+#include <getopt.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
 #include "cli/cli.h"
+
+static const char demo_help[] =
+    "usage: jounce demo [--out-dir DIR]\n"
+    "\n"
+    "Runs the piecewise-linear quarter car (preset quarter-car-pwl) from x1 = 50 mm at rest\n"
+    "for 3 s and writes DIR/trajectory.csv (t,x1,x2,x1_dot,x2_dot,dissipated,mode) and\n"
+    "DIR/events.csv (t,guard,direction,from,to). DIR defaults to jounce-demo.\n";
+
+static int write_files(jn_ctx *ctx, const char *dir, const jn_system_desc *d, const jn_traj *tr) {
+  char path[4096];
+  cli_out *o = NULL;
+  snprintf(path, sizeof path, "%s/trajectory.csv", dir);
+  if (!(o = cli_out_open(ctx, path))) return jn_ctx_status(ctx);
+  FILE *f = cli_out_file(o);
+  cli_csv_header(f, d);
+  for (long i = 0; i < jn_traj_len(tr); i++)
+    cli_csv_row(f, jn_traj_t(tr, i), jn_traj_y(tr, i), d->n, jn_traj_branch(tr, i));
+  int status = cli_out_commit(ctx, o);
+  if (status != JN_OK) return status;
+  snprintf(path, sizeof path, "%s/events.csv", dir);
+  if (!(o = cli_out_open(ctx, path))) return jn_ctx_status(ctx);
+  f = cli_out_file(o);
+  fprintf(f, "t,guard,direction,from,to\n");
+  for (long i = 0; i < jn_traj_n_events(tr); i++) {
+    double t;
+    int guard, dir_, from, to;
+    jn_traj_event(tr, i, &t, &guard, &dir_, &from, &to);
+    cli_csv_event(f, t, d->guard_names[guard], dir_, from, to);
+  }
+  return cli_out_commit(ctx, o);
+}
+
 int cmd_demo(int argc, char **argv) {
-  (void)argc, (void)argv;
-  return EXIT_OTHER;
+  static const struct option longopts[] = {
+      {"out-dir", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+  const char *dir = "jounce-demo";
+  int c;
+  opterr = 0;
+  optind = 1;
+  while ((c = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+    if (c == 'o')
+      dir = optarg;
+    else if (c == 'h') {
+      fputs(demo_help, stdout);
+      return EXIT_OK;
+    } else
+      return cli_usage_error("demo", "unknown or incomplete option '%s'", argv[optind - 1]);
+  }
+  if (optind < argc) return cli_usage_error("demo", "unexpected argument '%s'", argv[optind]);
+  if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+    fprintf(stderr, "jounce: error: %s: cannot create the directory: %s\n", dir, strerror(errno));
+    return EXIT_OTHER;
+  }
+
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
+  jn_traj *tr = NULL;
+  int status, rc = EXIT_OK;
+  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  if ((status = jn_model_load(ctx, "quarter-car-pwl", NULL, 0, 0, &model)) ||
+      (status = jn_mech_system(ctx, jn_model_mech(model), JN_MECH_DISSIPATION, &sys)))
+    goto cleanup;
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.t_end = 3.0;
+  double y0[5] = {0.05, 0, 0, 0, 0}, y[5];
+  int b;
+  if ((status = jn_sim_create(ctx, sys, &o, &sim)) || (status = jn_traj_create(ctx, d->n, &tr)))
+    goto cleanup;
+  jn_traj_attach(tr, sim);
+  if ((status = jn_sim_run(sim, y0, y, &b)) || (status = write_files(ctx, dir, d, tr)))
+    goto cleanup;
+
+  const jn_sim_stats *st = jn_sim_get_stats(sim);
+  const jn_mech *m = jn_model_mech(model);
+  printf("jounce demo: quarter car with a piecewise-linear absorber (preset quarter-car-pwl)\n"
+         "  body 592.25 kg, wheel 108.5 kg, spring 55000 N/m, tyre 258000 N/m,\n"
+         "  damper 1000 N s/m in compression (V < 0), 3000 N s/m in rebound (V >= 0)\n"
+         "  released at rest from x1 = 50 mm; 3 s; CVODE BDF + KLU, rtol %g, atol %g\n\n",
+         o.rtol, o.atol);
+  printf("  %-4s %-14s %-9s %s\n", "#", "t [s]", "V", "branch");
+  for (long i = 0; i < jn_traj_n_events(tr); i++) {
+    double t;
+    int dir_, from, to;
+    jn_traj_event(tr, i, &t, NULL, &dir_, &from, &to);
+    printf("  %-4ld %-14.9f %-9s %d -> %d  (%s)\n", i + 1, t, dir_ > 0 ? "rises" : "falls", from,
+           to, to ? "compression -> rebound" : "rebound -> compression");
+  }
+  double e0 = jn_mech_energy(m, y0), e1 = jn_mech_energy(m, y);
+  printf("\n  energy %.4f J -> %.6f J; dissipated %.4f J (balance error %.1e)\n", e0, e1, y[4],
+         (e0 - e1 - y[4]) / e0);
+  printf("  %ld steps, %ld RHS and %ld Jacobian evaluations, %.1f ms\n", st->steps, st->rhs_evals,
+         st->jac_evals, 1e3 * st->wall_time);
+  printf("  wrote %s/trajectory.csv (%ld rows) and %s/events.csv (%ld switches)\n", dir,
+         jn_traj_len(tr), dir, jn_traj_n_events(tr));
+
+cleanup:
+  if (status != JN_OK) rc = cli_fail(ctx);
+  jn_traj_free(tr);
+  jn_sim_free(sim);
+  jn_system_free(sys);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+  return rc;
 }

@@ -58,8 +58,8 @@ static int on_event(const jn_event *ev, void *ud) {
   for (int i = 0; i < ev->n_fired; i++) {
     s->n_events++;
     if (s->events)
-      fprintf(s->events, "%.15g,%s,%s,%d,%d\n", ev->t, s->d->guard_names[ev->guard[i]],
-              ev->dir[i] > 0 ? "rising" : "falling", ev->from, ev->to);
+      cli_csv_event(s->events, ev->t, s->d->guard_names[ev->guard[i]], ev->dir[i], ev->from,
+                    ev->to);
   }
   return s->events && ferror(s->events) ? 1 : 0;
 }

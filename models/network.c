@@ -105,7 +105,7 @@ static int net_build(jn_kv *kv, jn_mech **out) {
       break;
     }
     between->used = 1;
-    int coord[2], nterms;
+    int coord[2] = {0, 0}, nterms = 0;
     double coef[2];
     jn_law law = {0};
     if ((status = parse_between(kv, between, coord, coef, &nterms))) break;
