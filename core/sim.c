@@ -383,8 +383,21 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
   if (n_grid < 1) n_grid = 1;
   if ((status = emit(s, t, y, JN_OUT_GRID)) != JN_OK) goto cleanup;
 
+  long seg_steps = 0, seg_events = 0;
   while (t < o->t_end) {
     int flag = CVode(s->cvode, o->t_end, s->y, &t, CV_ONE_STEP);
+    /* one-step mode bypasses CVODE's own mxstep, so the limit per segment is kept here */
+    if (s->stats.events != seg_events) {
+      seg_events = s->stats.events;
+      seg_steps = 0;
+    }
+    if (++seg_steps > o->max_steps) {
+      status = jn_fail(s->ctx, JN_ERR_SOLVER,
+                       "CVODE failed at t = %.9g: CV_TOO_MUCH_WORK (more than %ld steps since the "
+                       "last switch; raise --max-steps or loosen the tolerances)",
+                       t, o->max_steps);
+      goto cleanup;
+    }
     if (flag < 0) {
       if (s->cb_status != JN_OK) {
         status = s->cb_status;

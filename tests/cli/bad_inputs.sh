@@ -87,6 +87,41 @@ expect 2 "--atol -1: out of range" -- sim quarter-car-pwl --atol -1
 expect 2 "--integrator euler: unknown" -- sim quarter-car-pwl --integrator euler
 expect 2 "unknown or incomplete option '--frobnicate'" -- sim quarter-car-pwl --frobnicate
 expect 2 "unknown command 'simualte'" -- "$J" simualte
+# a solver failure: exit 3 with CVODE's flag name and the time, and no output file left
+rm -f "$dir/fail.csv"
+expect 3 "CVODE failed at t = [0-9.e-]+: CV_TOO_MUCH_WORK" -- sim quarter-car-pwl --ic x1=0.05 --max-steps 5 --out "$dir/fail.csv"
+if ls "$dir" | grep -q '^fail.csv'; then fail=$((fail + 1)); echo "FAIL: a failed run left $(ls "$dir" | grep fail.csv)"; else pass=$((pass + 1)); fi
+# chattering is a solver failure too (a zero-width window never fits, a huge one always does)
+expect 3 "chattering: more than 2 switches within 1e\+03 s" -- sim quarter-car-pwl --ic x1=0.05 --t-end 3 --zeno-events 2 --zeno-window 1000
+# a network model file loads, runs and round-trips
+cat > "$dir/chain.ini" <<'INI'
+[model]
+type = network
+[mass.a]
+mass = 2
+[mass.b]
+mass = 1
+[element.ground_a]
+between = a ground
+k1 = 1000
+k3 = 1e5
+damper = piecewise-cubic
+c1_compression = 5
+c1_rebound = 15
+c3_compression = 1
+c3_rebound = 3
+[element.a_b]
+between = a b
+k1 = 500
+damper = linear
+c = 2
+INI
+"$J" simulate --model "$dir/chain.ini" --ic a=0.01 --t-end 2 --events "$dir/chain-ev.csv" >/dev/null &&
+  [ "$(head -1 "$dir/chain-ev.csv")" = "t,guard,direction,from,to" ] && grep -q ground_a "$dir/chain-ev.csv" &&
+  "$J" show --model "$dir/chain.ini" > "$dir/chain2.ini" && "$J" show --model "$dir/chain2.ini" | grep -v '^;' | cmp -s - <(grep -v '^;' "$dir/chain2.ini") &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: network model"; }
+f=$(mk x 's/x/x/'); printf '[model]\ntype = network\n[mass.a]\nmass = 1\n[element.e]\nbetween = a nowhere\nk1 = 1\n' > "$dir/badnet.ini"
+expect 2 "badnet.ini:6: element.e.between: no mass called 'nowhere'" -- sim "$dir/badnet.ini"
 # a good run still works, and round-trips through show
 "$J" show --model "$good" > "$dir/again.ini" && cmp -s <(grep -v '^;' "$good") <(grep -v '^;' "$dir/again.ini") &&
   pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: show round trip"; }
