@@ -13,6 +13,7 @@ typedef struct {
 
 extern const jn_model_kind jn_type_quarter_car;
 extern const jn_model_kind jn_type_network;
+extern const jn_model_kind jn_type_full_car;
 
 /* The damper of [section]: its law at key `lawkey` (one of `laws`; `dflt` when absent, NULL
  * if required) and the coefficients that law takes. */

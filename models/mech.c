@@ -1,8 +1,9 @@
 /* The mechanical form M x'' = -B^T F(Bx, Bx') and the automaton made from it: the flow, the
  * sparse Jacobian assembled from precomputed slots (each element adds coef_a coef_b dF/dU and
  * dF/dV to fixed positions of the CSC value array, so the pattern of B^T B is never formed
- * dense), one guard V_e = 0 per piecewise damper with the branch bit telling which crossing
- * can come next, the start rule, the energy and the dissipated power. */
+ * dense), one guard V_e = 0 per piecewise damper and one guard on the load of each unilateral
+ * contact, with the branch bit telling which crossing can come next, the start rule, the
+ * energy and the dissipated power. */
 #include "jounce/mech.h"
 
 #include <math.h>
@@ -17,7 +18,8 @@ typedef struct {
   int *coord;
   double *coef;
   jn_law law;
-  int guard; /* guard index, or -1 for a smooth element */
+  int guard;  /* guard index of the piecewise damper, or -1 for a smooth damper */
+  int cguard; /* guard index of the unilateral contact, or -1 for a bilateral element */
 } element;
 
 struct jn_mech {
@@ -29,6 +31,7 @@ struct jn_mech {
   element *el;
   int ng;
   int *guard_el;
+  int *guard_contact; /* per guard: 1 for a contact, 0 for a damper */
 };
 
 int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
@@ -64,6 +67,7 @@ void jn_mech_free(jn_mech *m) {
   jn_dealloc(ctx, m->mass);
   jn_dealloc(ctx, m->el);
   jn_dealloc(ctx, m->guard_el);
+  jn_dealloc(ctx, m->guard_contact);
   jn_dealloc(ctx, m);
 }
 
@@ -103,6 +107,13 @@ static int check_law(jn_ctx *ctx, const char *name, const jn_law *law) {
   if (!ok)
     return jn_fail(ctx, JN_ERR_INPUT, "element %s: damper coefficients do not fit law %s", name,
                    jn_damper_law_name(law->damper));
+  if (law->contact != 0 && law->contact != 1)
+    return jn_fail(ctx, JN_ERR_INPUT, "element %s: contact must be 0 or 1", name);
+  if (!law->contact && law->preload != 0.0)
+    return jn_fail(ctx, JN_ERR_INPUT, "element %s: a preload needs a unilateral contact", name);
+  if (law->contact && (!isfinite(law->preload) || law->preload < 0 || !(law->k[1] > 0)))
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "element %s: a unilateral contact needs a finite preload >= 0 and k1 > 0", name);
   return JN_OK;
 }
 
@@ -128,17 +139,22 @@ int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coo
     m->el = el;
     m->cap = cap;
   }
-  int piecewise = jn_law_is_piecewise(law);
-  if (piecewise) {
-    int *g = jn_realloc(ctx, m->guard_el, (size_t)(m->ng + 1) * sizeof *g);
+  int piecewise = jn_law_is_piecewise(law), contact = law->contact;
+  if (piecewise || contact) {
+    size_t cap = (size_t)(m->ng + piecewise + contact);
+    int *g = jn_realloc(ctx, m->guard_el, cap * sizeof *g);
     if (!g) return JN_ERR_NOMEM;
     m->guard_el = g;
+    int *gc = jn_realloc(ctx, m->guard_contact, cap * sizeof *gc);
+    if (!gc) return JN_ERR_NOMEM;
+    m->guard_contact = gc;
   }
   element e = {jn_strdup(ctx, name),
                nterms,
                jn_calloc(ctx, (size_t)nterms, sizeof(int)),
                jn_calloc(ctx, (size_t)nterms, sizeof(double)),
                *law,
+               -1,
                -1};
   if (!e.name || !e.coord || !e.coef) {
     jn_dealloc(ctx, e.name);
@@ -150,6 +166,12 @@ int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coo
   memcpy(e.coef, coef, (size_t)nterms * sizeof(double));
   if (piecewise) {
     e.guard = m->ng;
+    m->guard_contact[m->ng] = 0;
+    m->guard_el[m->ng++] = m->ne;
+  }
+  if (contact) {
+    e.cguard = m->ng;
+    m->guard_contact[m->ng] = 1;
     m->guard_el[m->ng++] = m->ne;
   }
   m->el[m->ne++] = e;
@@ -186,7 +208,10 @@ int jn_mech_linearize(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
       law->c1[0] = law->c1[1] = mean;
     }
     law->c3[0] = law->c3[1] = 0.0;
+    law->contact = 0;
+    law->preload = 0.0;
     c->el[e].guard = -1;
+    c->el[e].cguard = -1;
   }
   c->ng = 0;
   return JN_OK;
@@ -200,6 +225,7 @@ const char *jn_mech_element_name(const jn_mech *m, int e) { return m->el[e].name
 const jn_law *jn_mech_element_law(const jn_mech *m, int e) { return &m->el[e].law; }
 int jn_mech_n_guards(const jn_mech *m) { return m->ng; }
 int jn_mech_guard_element(const jn_mech *m, int j) { return m->guard_el[j]; }
+int jn_mech_guard_is_contact(const jn_mech *m, int j) { return m->guard_contact[j]; }
 
 int jn_mech_element_row(const jn_mech *m, int e, const int **coord, const double **coef) {
   *coord = m->el[e].coord;
@@ -209,6 +235,15 @@ int jn_mech_element_row(const jn_mech *m, int e, const int **coord, const double
 
 static int rebound_bit(const element *e, int branch) {
   return e->guard >= 0 ? (branch >> e->guard) & 1 : 0;
+}
+
+static int lifted_bit(const element *e, int branch) {
+  return e->cguard >= 0 ? (branch >> e->cguard) & 1 : 0;
+}
+
+static double element_force(const element *e, double U, double V, int branch) {
+  if (lifted_bit(e, branch)) return jn_law_lifted_force(&e->law);
+  return jn_law_force(&e->law, U, V, rebound_bit(e, branch));
 }
 
 static void element_uv(const element *e, const double *x, const double *v, double *U, double *V) {
@@ -232,7 +267,7 @@ double jn_mech_energy(const jn_mech *m, const double *y) {
     E += 0.5 * m->mass[i] * y[m->n + i] * y[m->n + i];
   for (int e = 0; e < m->ne; e++) {
     element_uv(&m->el[e], y, y + m->n, &U, &V);
-    E += jn_law_potential(&m->el[e].law, U);
+    E += jn_law_element_potential(&m->el[e].law, U);
   }
   return E;
 }
@@ -244,6 +279,7 @@ static double damper_force(const jn_law *law, double V, int rebound) {
 double jn_mech_dissipation(const jn_mech *m, const double *y, int branch) {
   double P = 0.0, U, V;
   for (int e = 0; e < m->ne; e++) {
+    if (lifted_bit(&m->el[e], branch)) continue;
     element_uv(&m->el[e], y, y + m->n, &U, &V);
     P += V * damper_force(&m->el[e].law, V, rebound_bit(&m->el[e], branch));
   }
@@ -258,7 +294,7 @@ static void accelerations(const jn_mech *m, const double *y, int branch, double 
     const element *el = &m->el[e];
     double U, V;
     element_uv(el, x, v, &U, &V);
-    double F = jn_law_force(&el->law, U, V, rebound_bit(el, branch));
+    double F = element_force(el, U, V, branch);
     for (int k = 0; k < el->nterms; k++)
       a[el->coord[k]] -= el->coef[k] * F;
   }
@@ -278,15 +314,18 @@ int jn_mech_initial_branch(const jn_mech *m, const double *y) {
   int n = m->n, branch = 0, undecided = 0;
   double U, V;
   for (int j = 0; j < m->ng; j++) {
-    element_uv(&m->el[m->guard_el[j]], y, y + n, &U, &V);
-    if (V > 0)
+    const element *el = &m->el[m->guard_el[j]];
+    element_uv(el, y, y + n, &U, &V);
+    double g = m->guard_contact[j] ? -jn_law_contact_load(&el->law, U) : V;
+    if (g > 0)
       branch |= 1 << j;
-    else if (V == 0)
+    else if (g == 0)
       undecided |= 1 << j;
   }
   if (!undecided) return branch;
-  /* At V_e = 0 the damper force vanishes in both branches, so V_e' does not depend on the
-   * undecided bits; V_e'' is taken by a forward difference along the flow. */
+  /* At V_e = 0 the damper force vanishes in both branches, and at zero load a contact's force
+   * is the same lifted or not, so the accelerations do not depend on the undecided bits;
+   * V_e'' is taken by a forward difference along the flow. */
   double *a = calloc((size_t)(4 * n), sizeof *a);
   if (!a) return branch | undecided;
   double *a2 = a + n, *y2 = a + 2 * n;
@@ -300,6 +339,14 @@ int jn_mech_initial_branch(const jn_mech *m, const double *y) {
   for (int j = 0; j < m->ng; j++) {
     if (!(undecided & (1 << j))) continue;
     const element *el = &m->el[m->guard_el[j]];
+    if (m->guard_contact[j]) {
+      /* load' = -k'(U) V_e and, where V_e = 0, load'' = -k'(U) V_e' */
+      element_uv(el, y, y + n, &U, &V);
+      double k = jn_law_dF_dU(&el->law, U);
+      double r1 = -k * V, r2 = -k * element_rate(el, a);
+      if (r1 < 0 || (r1 == 0 && r2 < 0)) branch |= 1 << j;
+      continue;
+    }
     double r1 = element_rate(el, a);
     double r2 = (element_rate(el, a2) - r1) / h;
     if (r1 > 0 || (r1 == 0 && r2 >= 0)) branch |= 1 << j;
@@ -364,6 +411,7 @@ static int mech_jac(double t, const double *y, double *val, int branch, void *ud
     const element *el = &m->el[e];
     double U, V;
     element_uv(el, y, y + n, &U, &V);
+    if (lifted_bit(el, branch)) continue; /* a constant force: no derivatives */
     int rb = rebound_bit(el, branch);
     double dU = jn_law_dF_dU(&el->law, U), dV = jn_law_dF_dV(&el->law, V, rb);
     for (int p = s->pair_off[e]; p < s->pair_off[e + 1]; p++) {
@@ -380,17 +428,25 @@ static int mech_jac(double t, const double *y, double *val, int branch, void *ud
   return 0;
 }
 
+/* A damper's guard is V_e; a contact's is the tension it would have to carry, spring(U_e) -
+ * preload (minus its load), a function of the position only, evaluated with the contact
+ * spring in both branches so that it is smooth. For both, bit j is set exactly where g_j >= 0. */
 static int mech_guards(double t, const double *y, double *g, int branch, void *ud) {
   (void)t, (void)branch;
   const mech_sys *s = ud;
-  double U;
-  for (int j = 0; j < s->m->ng; j++)
-    element_uv(&s->m->el[s->m->guard_el[j]], y, y + s->n, &U, &g[j]);
+  const jn_mech *m = s->m;
+  double U, V;
+  for (int j = 0; j < m->ng; j++) {
+    const element *el = &m->el[m->guard_el[j]];
+    element_uv(el, y, y + s->n, &U, &V);
+    g[j] = m->guard_contact[j] ? -jn_law_contact_load(&el->law, U) : V;
+  }
   return 0;
 }
 
-/* In rebound (bit set, V >= 0) only a falling crossing can come next; in compression only a
- * rising one. This keeps a guard that sits at zero after a restart from firing twice. */
+/* With the bit set (rebound, V >= 0; lifted) only a falling crossing can come next, with it
+ * clear (compression; in contact) only a rising one. This keeps a guard that sits at zero
+ * after a restart from firing twice. */
 static int mech_guard_dirs(int branch, int *dir, void *ud) {
   const mech_sys *s = ud;
   for (int j = 0; j < s->m->ng; j++)
@@ -587,7 +643,9 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
     if (!m->names[i]) return jn_fail(ctx, JN_ERR_INPUT, "coordinate %d has no name", i);
   if (m->ng > 30)
     return jn_fail(ctx, JN_ERR_INPUT,
-                   "%d piecewise dampers: at most 30 fit the branch mask of one system", m->ng);
+                   "%d guards (piecewise dampers and contacts): at most 30 fit the branch mask "
+                   "of one system",
+                   m->ng);
   mech_sys *s = jn_calloc(ctx, 1, sizeof *s);
   if (!s) return JN_ERR_NOMEM;
   s->m = m;
@@ -607,13 +665,29 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   if (s->diss && !(s->names[2 * m->n] = jn_strdup(ctx, "dissipated"))) goto cleanup;
   if ((status = build_pattern(ctx, s)) != JN_OK) goto cleanup;
 
-  char **gnames = NULL;
-  if (m->ng > 0 && !(gnames = jn_calloc(ctx, (size_t)m->ng, sizeof *gnames))) {
+  /* A guard is named after its element; the contact of an element that also has a piecewise
+   * damper is "<element>_contact", so that names stay unique. */
+  char **gnames = NULL, **owned = NULL;
+  if (m->ng > 0 && (!(gnames = jn_calloc(ctx, (size_t)m->ng, sizeof *gnames)) ||
+                    !(owned = jn_calloc(ctx, (size_t)m->ng, sizeof *owned)))) {
+    jn_dealloc(ctx, gnames);
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
-  for (int j = 0; j < m->ng; j++)
-    gnames[j] = m->el[m->guard_el[j]].name;
+  for (int j = 0; j < m->ng; j++) {
+    const element *el = &m->el[m->guard_el[j]];
+    gnames[j] = el->name;
+    if (m->guard_contact[j] && el->guard >= 0) {
+      size_t len = strlen(el->name);
+      if (!(owned[j] = jn_alloc(ctx, len + 9))) {
+        status = JN_ERR_NOMEM;
+        break;
+      }
+      memcpy(owned[j], el->name, len);
+      memcpy(owned[j] + len, "_contact", 9);
+      gnames[j] = owned[j];
+    }
+  }
   jn_system_desc d = {0};
   d.n = s->ns;
   d.names = (const char *const *)s->names;
@@ -632,7 +706,13 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   d.initial_branch = m->ng ? mech_initial : NULL;
   d.user_data = s;
   d.free_user_data = mech_sys_free;
-  status = jn_system_create(ctx, &d, out);
+  if (status == JN_ERR_NOMEM) /* a guard name could not be made */
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory naming the guards");
+  else
+    status = jn_system_create(ctx, &d, out);
+  for (int j = 0; owned && j < m->ng; j++)
+    jn_dealloc(ctx, owned[j]);
+  jn_dealloc(ctx, owned);
   jn_dealloc(ctx, gnames);
 
 cleanup:

@@ -24,6 +24,14 @@ typedef struct {
   "[model]\ntype = quarter-car\n\n[body]\nmass = 592.25\n\n[wheel]\nmass = 108.5\n\n"              \
   "[tyre]\nstiffness = 258000\n\n"
 
+/* The full car, Table 1; springs and the piecewise dampers as assumed in the design notes. */
+#define FC_BODY                                                                                    \
+  "[model]\ntype = full-car\n\n[body]\nmass = 2369\npitch_inertia = 4108\nroll_inertia = 938\n\n"  \
+  "[geometry]\nl1 = 1.459\nl2 = 1.486\nd1 = 0.868\nd2 = 0.837\n\n"
+#define FC_FRONT "[front]\nunsprung_mass = 77\nk1 = 55000\nk3 = 1.0e6\nk5 = 0\nk7 = 1.0e10\n"
+#define FC_REAR "\n[rear]\nunsprung_mass = 108.5\nk1 = 60000\nk3 = 1.2e6\nk5 = 0\nk7 = 1.2e10\n"
+#define FC_TYRE "\n[tyre]\nstiffness = 258000\ncontact = bilateral\n"
+
 static const preset presets[] = {
     {"quarter-car-linear", "quarter car, Table 2, linear spring, linear damper 2000 N s/m",
      QC_COMMON "[spring]\nlaw = linear\nk1 = 55000\n\n[damper]\nlaw = linear\nc = 2000\n"},
@@ -35,9 +43,22 @@ static const preset presets[] = {
      QC_COMMON "[spring]\nlaw = cubic\nk1 = 55000\nk3 = 5.5e6\n\n[damper]\nlaw = piecewise-cubic\n"
                "c1_compression = 1000\nc3_compression = 4000\nc1_rebound = 3000\n"
                "c3_rebound = 12000\n"},
+    {"full-car", "full car, Table 1, 7th-degree springs, linear dampers 700 / 900 N s/m",
+     FC_BODY FC_FRONT "damper = linear\nc = 700\n" FC_REAR "damper = linear\nc = 900\n" FC_TYRE},
+    {"full-car-pwl",
+     "full car, piecewise-linear dampers front 700 / 2100, rear 900 / 2700 N s/m (16 branches)",
+     FC_BODY FC_FRONT
+     "damper = piecewise-linear\nc1_compression = 700\nc1_rebound = 2100\n" FC_REAR
+     "damper = piecewise-linear\nc1_compression = 900\nc1_rebound = 2700\n" FC_TYRE},
+    {"full-car-pwc", "full car, piecewise-cubic dampers (16 branches)",
+     FC_BODY FC_FRONT "damper = piecewise-cubic\nc1_compression = 700\nc3_compression = 2800\n"
+                      "c1_rebound = 2100\nc3_rebound = 8400\n" FC_REAR
+                      "damper = piecewise-cubic\nc1_compression = 900\nc3_compression = 3600\n"
+                      "c1_rebound = 2700\nc3_rebound = 10800\n" FC_TYRE},
 };
 
-static const jn_model_kind *const types[] = {&jn_type_quarter_car, &jn_type_network};
+static const jn_model_kind *const types[] = {&jn_type_quarter_car, &jn_type_full_car,
+                                             &jn_type_network};
 
 int jn_model_n_presets(void) { return (int)(sizeof presets / sizeof presets[0]); }
 const char *jn_model_preset_name(int i) { return presets[i].name; }
@@ -86,7 +107,8 @@ int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_
     status = jn_kv_set(&model->kv, sets[i]);
   if (status != JN_OK) goto cleanup;
   const char *type;
-  if ((status = jn_kv_word(&model->kv, "model", "type", "quarter-car|network", NULL, &type)))
+  if ((status =
+           jn_kv_word(&model->kv, "model", "type", "quarter-car|full-car|network", NULL, &type)))
     goto cleanup;
   for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
     if (strcmp(types[i]->type, type) == 0) model->type = types[i];

@@ -2,7 +2,8 @@
  * constant sparse map B from x to element deflections (U = B x, V = B x'), and one scalar law
  * per element, F_e(U_e, V_e) = spring(U_e) + damper(V_e), so that M x'' = -B^T F(Bx, Bx').
  * From it come the automaton (a flow and a sparse Jacobian per branch, one guard V_e = 0 per
- * piecewise damper), the energy, the dissipated power and the linearised twin. */
+ * piecewise damper, one guard on U_e per unilateral contact), the energy, the dissipated power
+ * and the linearised twin. */
 #ifndef JOUNCE_MECH_H
 #define JOUNCE_MECH_H
 
@@ -31,6 +32,14 @@ typedef struct {
   double k[JN_SPRING_MAX_DEGREE + 1];
   jn_damper_law damper;
   double c1[2], c3[2]; /* [0] compression, [1] rebound; LINEAR uses c1[0] == c1[1] */
+  /* Unilateral contact (a tyre that can leave the road). The element carries the static load
+   * `preload` (>= 0) at U = 0, so its total load is preload - spring(U); while that is >= 0 the
+   * element is in contact and F = spring(U) + damper(V) as usual. Where it would turn tensile
+   * the element is lifted: it carries nothing, which about static equilibrium is the constant
+   * F = preload (no spring, no damper). contact = 0 is the ordinary bilateral element and
+   * requires preload == 0. A contact law needs k[1] > 0. */
+  int contact;
+  double preload;
 } jn_law;
 
 /* The element force and its partial derivatives, in damper branch `rebound` (0 or 1). */
@@ -40,6 +49,16 @@ double jn_law_dF_dV(const jn_law *law, double V, int rebound);
 /* Potential energy of the spring, integral of the spring force from 0 to U. */
 double jn_law_potential(const jn_law *law, double U);
 int jn_law_is_piecewise(const jn_law *law);
+/* The total load of a contact element, preload - spring(U): >= 0 in contact, < 0 where the
+ * element would have to pull. Its zero is the contact guard (which is minus the load). */
+double jn_law_contact_load(const jn_law *law, double U);
+/* The force of a lifted contact element (preload); its derivatives vanish. */
+double jn_law_lifted_force(const jn_law *law);
+/* The deflection at which a contact element lifts (spring(U) = preload), for energies. */
+double jn_law_lift_deflection(const jn_law *law);
+/* Potential of the element force along U. For a contact law this follows the lifted branch
+ * beyond the lift deflection (F = preload there), so the energy is a function of the state. */
+double jn_law_element_potential(const jn_law *law, double U);
 
 typedef struct jn_mech jn_mech;
 
@@ -62,24 +81,32 @@ const char *jn_mech_element_name(const jn_mech *m, int e);
 const jn_law *jn_mech_element_law(const jn_mech *m, int e);
 /* Row e of B: its length, and pointers to its coordinate indices and coefficients. */
 int jn_mech_element_row(const jn_mech *m, int e, const int **coord, const double **coef);
-/* Piecewise dampers in element order; guard j (and branch bit j) belongs to element
- * jn_mech_guard_element(m, j). */
+/* Guards in element order, per element first its piecewise damper (g = V_e; branch bit set =
+ * rebound, V_e >= 0), then its contact (g = spring(U_e) - preload, minus the load; branch bit
+ * set = lifted). For every guard the bit is set exactly where g >= 0. Guard j (and branch bit
+ * j) belongs to element jn_mech_guard_element(m, j). */
 int jn_mech_n_guards(const jn_mech *m);
 int jn_mech_guard_element(const jn_mech *m, int j);
+int jn_mech_guard_is_contact(const jn_mech *m, int j);
 
 /* The linearised twin: each spring keeps its linear term, each damper becomes linear with
- * the mean of its branches' linear coefficients (cubic terms dropped). */
+ * the mean of its branches' linear coefficients (cubic terms dropped), and every contact
+ * becomes bilateral (no preload, no guard): one branch, a linear ODE. */
 int jn_mech_linearize(jn_ctx *ctx, const jn_mech *m, jn_mech **out);
 
-/* State y = [x, x'] (2 ndof values). Energy: kinetic plus spring potentials. */
+/* State y = [x, x'] (2 ndof values). Energy: kinetic plus element potentials
+ * (jn_law_element_potential). */
 double jn_mech_energy(const jn_mech *m, const double *y);
-/* Power dissipated by the dampers, sum_e V_e * damper_e(V_e), in `branch`. */
+/* Power dissipated by the dampers, sum_e V_e * damper_e(V_e), in `branch` (a lifted element
+ * dissipates nothing). */
 double jn_mech_dissipation(const jn_mech *m, const double *y, int branch);
 /* Deflections U = B x and relative velocities V = B x' of every element. */
 void jn_mech_deflections(const jn_mech *m, const double *y, double *U, double *V);
 
 /* The start rule: each piecewise damper starts in the branch of sign(V); where V == 0 that of
- * sign(V'), then of sign(V''); where all vanish, rebound (V >= 0). */
+ * sign(V'), then of sign(V''); where all vanish, rebound (V >= 0). Each contact starts lifted
+ * where its load is negative; where the load is exactly zero, lifted when the load's first
+ * (then second) rate is negative, otherwise in contact. */
 int jn_mech_initial_branch(const jn_mech *m, const double *y);
 
 enum {

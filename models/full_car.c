@@ -1,0 +1,115 @@
+/* The full car of the paper's Section 2, eq. (2.1)-(2.3): a rigid body q = [z, alpha, beta]
+ * (heave, pitch, roll) on four corners over four unsprung masses x1..x4 (1 front left, 2 front
+ * right, 3 rear left, 4 rear right), each on a tyre. Written in the mechanical form: element
+ * "suspension<i>" has U_i = H_i q - x_i with H the matrix of eq. (2.1), a 7th-degree odd
+ * spring per axle and a linear, piecewise-linear or piecewise-cubic damper per axle; element
+ * "tyre<i>" has U = x_i and the tyre stiffness, optionally a unilateral contact preloaded by
+ * the static axle load. Guards and branch bits follow the element order: the piecewise
+ * dampers of corners 1..4 first, then the contacts of wheels 1..4. */
+#include "models/builders.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#define FC_DAMPER_KEYS                                                                             \
+  "damper (linear|piecewise-linear|piecewise-cubic), c (linear), c1_compression, c1_rebound, "     \
+  "c3_compression, c3_rebound (piecewise-cubic)"
+
+static const char *fc_known(const char *section) {
+  static const struct {
+    const char *section, *keys;
+  } k[] = {{"model", "type"},
+           {"body", "mass, pitch_inertia, roll_inertia"},
+           {"geometry", "l1, l2 (centre of gravity to front / rear axle), d1, d2 (front / rear "
+                        "half track)"},
+           {"front", "unsprung_mass, k1, k3, k5, k7, " FC_DAMPER_KEYS},
+           {"rear", "unsprung_mass, k1, k3, k5, k7, " FC_DAMPER_KEYS},
+           {"tyre", "stiffness, contact (bilateral|unilateral), gravity (unilateral)"}};
+  for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
+    if (strcmp(section, k[i].section) == 0) return k[i].keys;
+  return NULL;
+}
+
+/* One axle's corner law and unsprung mass from [front] or [rear]. */
+static int read_axle(jn_kv *kv, const char *section, jn_law *law, double *mass) {
+  int status;
+  static const char *const odd[3] = {"k3", "k5", "k7"};
+  memset(law, 0, sizeof *law);
+  if ((status = jn_kv_number(kv, section, "unsprung_mass", JN_KV_POSITIVE, HUGE_VAL, 1, 0, mass)) ||
+      (status = jn_kv_number(kv, section, "k1", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &law->k[1])))
+    return status;
+  for (int i = 0; i < 3; i++)
+    if ((status =
+             jn_kv_number(kv, section, odd[i], -HUGE_VAL, HUGE_VAL, 0, 0.0, &law->k[3 + 2 * i])))
+      return status;
+  return jn_kv_damper(kv, section, "damper", "linear|piecewise-linear|piecewise-cubic", NULL, law);
+}
+
+static int fc_build(jn_kv *kv, jn_mech **out) {
+  int status;
+  double M, Ip, Ir, l1, l2, d1, d2, m[2], ct, g = 9.81;
+  const char *contact;
+  jn_law axle[2], tyre[2];
+  jn_mech *mech = NULL;
+  *out = NULL;
+  if ((status = jn_kv_number(kv, "body", "mass", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &M)) ||
+      (status = jn_kv_number(kv, "body", "pitch_inertia", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &Ip)) ||
+      (status = jn_kv_number(kv, "body", "roll_inertia", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &Ir)) ||
+      (status = jn_kv_number(kv, "geometry", "l1", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &l1)) ||
+      (status = jn_kv_number(kv, "geometry", "l2", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &l2)) ||
+      (status = jn_kv_number(kv, "geometry", "d1", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &d1)) ||
+      (status = jn_kv_number(kv, "geometry", "d2", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &d2)) ||
+      (status = read_axle(kv, "front", &axle[0], &m[0])) ||
+      (status = read_axle(kv, "rear", &axle[1], &m[1])) ||
+      (status = jn_kv_number(kv, "tyre", "stiffness", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &ct)) ||
+      (status = jn_kv_word(kv, "tyre", "contact", "bilateral|unilateral", "bilateral", &contact)))
+    return status;
+  int unilateral = strcmp(contact, "unilateral") == 0;
+  if (unilateral &&
+      (status = jn_kv_number(kv, "tyre", "gravity", JN_KV_POSITIVE, HUGE_VAL, 0, 9.81, &g)))
+    return status;
+  if ((status = jn_kv_check_unused(kv, fc_known))) return status;
+  for (int a = 0; a < 2; a++) {
+    memset(&tyre[a], 0, sizeof tyre[a]);
+    tyre[a].k[1] = ct;
+    tyre[a].damper = JN_DAMPER_NONE;
+    tyre[a].contact = unilateral;
+  }
+  if (unilateral) {
+    /* Static load of one wheel: half its axle's share of the body (lever rule on l1, l2) plus
+     * its own weight. */
+    tyre[0].preload = 0.5 * M * g * l2 / (l1 + l2) + m[0] * g;
+    tyre[1].preload = 0.5 * M * g * l1 / (l1 + l2) + m[1] * g;
+  }
+
+  /* Rows of H, eq. (2.1): corner i moves with z - l alpha +- d beta (front l = l1, rear -l2). */
+  const double H[4][3] = {{1, -l1, d1}, {1, -l1, -d1}, {1, l2, d2}, {1, l2, -d2}};
+  static const char *const coords[7] = {"z", "alpha", "beta", "x1", "x2", "x3", "x4"};
+  const double mass[7] = {M, Ip, Ir, m[0], m[0], m[1], m[1]};
+  if ((status = jn_mech_create(kv->ctx, 7, &mech))) return status;
+  for (int i = 0; i < 7 && status == JN_OK; i++)
+    status = jn_mech_set_coord(mech, i, coords[i], mass[i]);
+  for (int c = 0; c < 4 && status == JN_OK; c++) {
+    char name[32];
+    const int coord[4] = {0, 1, 2, 3 + c};
+    const double coef[4] = {H[c][0], H[c][1], H[c][2], -1.0};
+    snprintf(name, sizeof name, "suspension%d", c + 1);
+    status = jn_mech_add_element(mech, name, 4, coord, coef, &axle[c / 2]);
+  }
+  for (int c = 0; c < 4 && status == JN_OK; c++) {
+    char name[32];
+    const int coord[1] = {3 + c};
+    const double coef[1] = {1.0};
+    snprintf(name, sizeof name, "tyre%d", c + 1);
+    status = jn_mech_add_element(mech, name, 1, coord, coef, &tyre[c / 2]);
+  }
+  if (status != JN_OK) {
+    jn_mech_free(mech);
+    return status;
+  }
+  *out = mech;
+  return JN_OK;
+}
+
+const jn_model_kind jn_type_full_car = {"full-car", fc_build, fc_known};
