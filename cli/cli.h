@@ -36,6 +36,8 @@ int cli_push(const char ***list, int *n, const char *arg);
 int cli_load_model(jn_ctx *ctx, const cli_model_args *a, jn_model **out);
 /* Fills y0 (zeros, then --ic name=value, with mm/cm/deg suffixes) for system `sys`. */
 int cli_initial_state(jn_ctx *ctx, const jn_system *sys, const cli_model_args *a, double *y0);
+/* "cvode-bdf-klu, cvode-bdf-dense, ...": every integrator name, for messages. */
+const char *cli_integrator_list(void);
 /* A number option: the value must parse, be finite and lie in [lo, hi]. */
 int cli_number(const char *opt, const char *arg, double lo, double hi, double *out);
 

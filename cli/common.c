@@ -90,6 +90,16 @@ int cli_initial_state(jn_ctx *ctx, const jn_system *sys, const cli_model_args *a
   return JN_OK;
 }
 
+const char *cli_integrator_list(void) {
+  static char list[256]; /* built once; the same text every time */
+  if (!list[0])
+    for (int i = 0; i < JN_INT_COUNT; i++) {
+      if (i) strcat(list, ", ");
+      strcat(list, jn_integrator_name((jn_integrator)i));
+    }
+  return list;
+}
+
 int cli_number(const char *opt, const char *arg, double lo, double hi, double *out) {
   double v;
   if (jn_parse_number(arg, &v) != JN_OK) {

@@ -25,7 +25,10 @@ static const char simulate_help[] =
     "  --dt-out H          output grid spacing, s (default 1e-3; dense output, no forced steps)\n"
     "  --out FILE          trajectory CSV: t,<states>,mode (SI units; mode = damper branch mask)\n"
     "  --events FILE       events CSV: t,guard,direction,from,to (one row per guard)\n"
-    "  --integrator I      cvode-bdf-klu (default) | cvode-bdf-dense | cvode-adams\n"
+    "  --integrator I      cvode-bdf-klu (default) | cvode-bdf-dense | cvode-adams |\n"
+    "                      arkode-erk | arkode-erk8 | arkode-dirk, with root-finding; the naive\n"
+    "                      baselines cvode-bdf-noroot | rk4-fixed pick the branch by sign\n"
+    "  --h-fixed H         step of rk4-fixed, s (default 1e-4)\n"
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
     "  --max-steps N       steps per segment between switches (default 100000)\n"
     "  --zeno-events N     chattering: stop after more than N switches ... (default 50)\n"
@@ -87,6 +90,7 @@ enum {
   OPT_MAXSTEPS,
   OPT_ZENO_N,
   OPT_ZENO_W,
+  OPT_HFIXED,
   OPT_HELP
 };
 
@@ -128,10 +132,8 @@ static int parse_args(int argc, char **argv, sim_args *a) {
     case OPT_EVENTS: a->events = optarg; break;
     case OPT_INT:
       if (jn_integrator_from_name(optarg, &a->o.integrator) != JN_OK)
-        rc = cli_usage_error("simulate",
-                             "--integrator %s: unknown; allowed: cvode-bdf-klu, "
-                             "cvode-bdf-dense, cvode-adams",
-                             optarg);
+        rc = cli_usage_error("simulate", "--integrator %s: unknown; allowed: %s", optarg,
+                             cli_integrator_list());
       break;
     case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->o.rtol); break;
     case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1.0, &a->o.atol); break;
@@ -145,6 +147,7 @@ static int parse_args(int argc, char **argv, sim_args *a) {
       rc = cli_number("--zeno-events", optarg, 1, 1e9, &v);
       a->o.zeno_events = (int)v;
       break;
+    case OPT_HFIXED: rc = cli_number("--h-fixed", optarg, 1e-12, 1e12, &a->o.h_fixed); break;
     case OPT_ZENO_W: rc = cli_number("--zeno-window", optarg, 0, 1e12, &a->o.zeno_window); break;
     case OPT_HELP:
     case 'h': fputs(simulate_help, stdout); return -1;

@@ -1,50 +1,20 @@
-/* The simulator: drives CVODE over a hybrid automaton. It owns the SUNDIALS context, the
- * integrator memory and the linear solver (KLU on the model's CSC pattern, or dense), steps in
- * one-step mode so that the output grid is filled from dense output (CVodeGetDky) without
- * forcing steps, hands every root to switching/ and restarts the integrator in the new branch,
- * and keeps the counters across restarts (CVodeReInit clears CVODE's own). */
-#include "core/internal.h"
-#include "switching/switching.h"
-
-#include <cvode/cvode.h>
+/* The simulator: drives CVODE or ARKODE over a hybrid automaton. It owns the SUNDIALS
+ * context, the integrator memory and the linear solver (KLU on the model's CSC pattern, or
+ * dense), steps in one-step mode so that the output grid is filled from dense output
+ * (CVodeGetDky / ARKStepGetDky) without forcing steps, hands every root to switching/ and
+ * restarts the integrator in the new branch, and keeps the counters across restarts (ReInit
+ * clears the integrator's own). It also runs the two naive baselines users often write, for
+ * the benchmarks: BDF without root-finding (the branch picked from the state inside the
+ * right-hand side) and fixed-step RK4 (the branch picked by the sign at each step). */
 #include <math.h>
-#include <nvector/nvector_serial.h>
 #include <string.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunlinsol/sunlinsol_klu.h>
-#include <sunmatrix/sunmatrix_dense.h>
-#include <sunmatrix/sunmatrix_sparse.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include <time.h>
 
-struct jn_sim {
-  jn_ctx *ctx;
-  const jn_system *sys;
-  jn_sim_opts opts;
-  SUNContext sunctx;
-  void *cvode;
-  N_Vector y, ytmp;
-  SUNMatrix J;
-  SUNLinearSolver LS;
-  SUNNonlinearSolver NLS;
-  sunindextype *colptr, *rowind; /* the pattern in SUNDIALS' index type */
-  double *jac_values;            /* scratch for the dense path */
-  int *roots, *dirs, *fired_guard, *fired_dir;
-  jn_zeno zeno;
-  int branch, branch0;
-  int initialised;
-  double t_fail; /* time of a callback failure, reported in the message */
-  int cb_status; /* JN_OK, or the failure a callback recorded */
-  jn_output_fn out_fn;
-  void *out_ud;
-  jn_event_fn ev_fn;
-  void *ev_ud;
-  jn_sim_stats stats;
-};
+#include "core/sim_internal.h"
 
-static const char *const integrator_names[JN_INT_COUNT] = {"cvode-bdf-klu", "cvode-bdf-dense",
-                                                           "cvode-adams"};
+static const char *const integrator_names[JN_INT_COUNT] = {
+    "cvode-bdf-klu", "cvode-bdf-dense", "cvode-adams",      "arkode-erk",
+    "arkode-erk8",   "arkode-dirk",     "cvode-bdf-noroot", "rk4-fixed"};
 
 const char *jn_integrator_name(jn_integrator integ) {
   return (integ >= 0 && integ < JN_INT_COUNT) ? integrator_names[integ] : "unknown";
@@ -72,6 +42,7 @@ void jn_sim_opts_default(jn_sim_opts *o) {
   o->zeno_events = 50;
   o->zeno_window = 0.0;
   o->max_events = 0;
+  o->h_fixed = 1e-4;
 }
 
 static double now_seconds(void) {
@@ -80,84 +51,17 @@ static double now_seconds(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* A callback failure is recorded once, with the time, and turned into CVODE's unrecoverable
- * return so that the integrator stops at once. */
-static int callback_failed(jn_sim *s, double t, int status, const char *what) {
-  if (s->cb_status == JN_OK) {
-    s->t_fail = t;
-    s->cb_status = status;
-    if (status != JN_OK && jn_ctx_status(s->ctx) == JN_OK)
-      jn_fail(s->ctx, status, "%s at t = %.9g", what, t);
-  }
-  return -1;
-}
-
-static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud) {
-  jn_sim *s = ud;
-  const jn_system_desc *d = &s->sys->d;
-  double *yd = N_VGetArrayPointer(ydot);
-  if (d->flow(t, N_VGetArrayPointer(y), yd, s->branch, d->user_data) != 0)
-    return callback_failed(s, t, JN_ERR_CALLBACK, "the model's flow failed");
-  for (int i = 0; i < d->n; i++)
-    if (!isfinite(yd[i])) {
-      jn_fail(s->ctx, JN_ERR_CALLBACK,
-              "the right-hand side is not finite at t = %.9g: d/dt %s = %g in branch %d", t,
-              d->names[i], yd[i], s->branch);
-      return callback_failed(s, t, JN_ERR_CALLBACK, "");
-    }
-  return 0;
-}
-
-static int guard_fn(sunrealtype t, N_Vector y, sunrealtype *g, void *ud) {
-  jn_sim *s = ud;
-  const jn_system_desc *d = &s->sys->d;
-  if (d->guards(t, N_VGetArrayPointer(y), g, s->branch, d->user_data) != 0)
-    return callback_failed(s, t, JN_ERR_CALLBACK, "the model's guards failed");
-  return 0;
-}
-
-static int jac_sparse(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector t1,
-                      N_Vector t2, N_Vector t3) {
-  (void)fy, (void)t1, (void)t2, (void)t3;
-  jn_sim *s = ud;
-  const jn_system_desc *d = &s->sys->d;
-  /* CVODE may have rebuilt the structure of J; the pattern is ours, so restore it. */
-  memcpy(SM_INDEXPTRS_S(J), s->colptr, ((size_t)d->n + 1) * sizeof(sunindextype));
-  memcpy(SM_INDEXVALS_S(J), s->rowind, (size_t)d->nnz * sizeof(sunindextype));
-  if (d->jac(t, N_VGetArrayPointer(y), SM_DATA_S(J), s->branch, d->user_data) != 0)
-    return callback_failed(s, t, JN_ERR_CALLBACK, "the model's Jacobian failed");
-  return 0;
-}
-
-static int jac_dense(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector t1,
-                     N_Vector t2, N_Vector t3) {
-  (void)fy, (void)t1, (void)t2, (void)t3;
-  jn_sim *s = ud;
-  const jn_system_desc *d = &s->sys->d;
-  if (d->jac(t, N_VGetArrayPointer(y), s->jac_values, s->branch, d->user_data) != 0)
-    return callback_failed(s, t, JN_ERR_CALLBACK, "the model's Jacobian failed");
-  SUNMatZero(J);
-  for (int c = 0; c < d->n; c++) {
-    double *col = SM_COLUMN_D(J, c);
-    for (int k = d->colptr[c]; k < d->colptr[c + 1]; k++)
-      col[d->rowind[k]] = s->jac_values[k];
-  }
-  return 0;
-}
-
 void jn_sim_free(jn_sim *s) {
   if (!s) return;
   jn_ctx *ctx = s->ctx;
-  if (s->cvode) CVodeFree(&s->cvode);
-  if (s->LS) SUNLinSolFree(s->LS);
-  if (s->NLS) SUNNonlinSolFree(s->NLS);
-  if (s->J) SUNMatDestroy(s->J);
+  jn_integ_free(s);
   if (s->y) N_VDestroy(s->y);
   if (s->ytmp) N_VDestroy(s->ytmp);
   if (s->sunctx) SUNContext_Free(&s->sunctx);
   jn_dealloc(ctx, s->colptr);
   jn_dealloc(ctx, s->rowind);
   jn_dealloc(ctx, s->jac_values);
+  jn_dealloc(ctx, s->g);
   jn_dealloc(ctx, s->roots);
   jn_dealloc(ctx, s->dirs);
   jn_dealloc(ctx, s->fired_guard);
@@ -190,21 +94,32 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   *out = NULL;
   if ((status = check_opts(ctx, opts)) != JN_OK) return status;
   const jn_system_desc *d = &sys->d;
+  int naive = opts->integrator == JN_INT_CVODE_BDF_NOROOT || opts->integrator == JN_INT_RK4_FIXED;
+  if (naive && d->n_guards > 0 && !d->sign_branches)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "integrator %s picks the branch from the guard signs, which this system does "
+                   "not allow (sign_branches)",
+                   jn_integrator_name(opts->integrator));
+  if (opts->integrator == JN_INT_RK4_FIXED &&
+      !(opts->h_fixed > 0 && opts->h_fixed <= opts->t_end - opts->t0))
+    return jn_fail(ctx, JN_ERR_INPUT, "rk4-fixed needs a step h_fixed in (0, t_end - t0]");
   size_t ng = (size_t)(d->n_guards > 0 ? d->n_guards : 1);
   s = jn_calloc(ctx, 1, sizeof *s);
   if (!s) return JN_ERR_NOMEM;
   s->ctx = ctx;
   s->sys = sys;
   s->opts = *opts;
+  s->naive = naive;
   s->colptr = jn_calloc(ctx, (size_t)d->n + 1, sizeof *s->colptr);
   s->rowind = jn_calloc(ctx, (size_t)d->nnz, sizeof *s->rowind);
   s->jac_values = jn_calloc(ctx, (size_t)d->nnz, sizeof *s->jac_values);
+  s->g = jn_calloc(ctx, ng, sizeof *s->g);
   s->roots = jn_calloc(ctx, ng, sizeof *s->roots);
   s->dirs = jn_calloc(ctx, ng, sizeof *s->dirs);
   s->fired_guard = jn_calloc(ctx, ng, sizeof *s->fired_guard);
   s->fired_dir = jn_calloc(ctx, ng, sizeof *s->fired_dir);
-  if (!s->colptr || !s->rowind || !s->jac_values || !s->roots || !s->dirs || !s->fired_guard ||
-      !s->fired_dir) {
+  if (!s->colptr || !s->rowind || !s->jac_values || !s->g || !s->roots || !s->dirs ||
+      !s->fired_guard || !s->fired_dir) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
@@ -214,7 +129,6 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
     s->colptr[i] = d->colptr[i];
   for (int k = 0; k < d->nnz; k++)
     s->rowind[k] = d->rowind[k];
-
   if (SUNContext_Create(NULL, &s->sunctx) != 0) {
     status = jn_fail(ctx, JN_ERR_NOMEM, "SUNContext_Create failed");
     goto cleanup;
@@ -225,12 +139,7 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
     status = jn_fail(ctx, JN_ERR_NOMEM, "could not allocate the state vectors");
     goto cleanup;
   }
-  int lmm = opts->integrator == JN_INT_CVODE_ADAMS ? CV_ADAMS : CV_BDF;
-  s->cvode = CVodeCreate(lmm, s->sunctx);
-  if (!s->cvode) {
-    status = jn_fail(ctx, JN_ERR_NOMEM, "CVodeCreate failed");
-    goto cleanup;
-  }
+  if ((status = jn_integ_create(s)) != JN_OK) goto cleanup;
   *out = s;
   return JN_OK;
 
@@ -239,100 +148,23 @@ cleanup:
   return status;
 }
 
-/* CVodeInit and the solver attachments are made at the first run (they need an initial
- * state); later runs and restarts use CVodeReInit. */
-static int first_init(jn_sim *s, double t0) {
-  const jn_system_desc *d = &s->sys->d;
-  jn_ctx *ctx = s->ctx;
-  int flag = CVodeInit(s->cvode, rhs, t0, s->y);
-  if (flag == CV_SUCCESS) flag = CVodeSetUserData(s->cvode, s);
-  if (flag == CV_SUCCESS) flag = CVodeSStolerances(s->cvode, s->opts.rtol, s->opts.atol);
-  if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(s->cvode, s->opts.max_steps);
-  if (flag == CV_SUCCESS) flag = CVodeSetStopTime(s->cvode, s->opts.t_end);
-  if (flag == CV_SUCCESS && d->n_guards > 0) flag = CVodeRootInit(s->cvode, d->n_guards, guard_fn);
-  if (flag != CV_SUCCESS)
-    return jn_fail(ctx, JN_ERR_SOLVER, "CVODE set-up failed: %s", CVodeGetReturnFlagName(flag));
-  switch (s->opts.integrator) {
-  case JN_INT_CVODE_BDF_KLU:
-    s->J = SUNSparseMatrix(d->n, d->n, d->nnz, CSC_MAT, s->sunctx);
-    if (s->J) s->LS = SUNLinSol_KLU(s->y, s->J, s->sunctx);
-    if (!s->LS) return jn_fail(ctx, JN_ERR_NOMEM, "could not create the KLU solver");
-    flag = CVodeSetLinearSolver(s->cvode, s->LS, s->J);
-    if (flag == CV_SUCCESS) flag = CVodeSetJacFn(s->cvode, jac_sparse);
-    break;
-  case JN_INT_CVODE_BDF_DENSE:
-    s->J = SUNDenseMatrix(d->n, d->n, s->sunctx);
-    if (s->J) s->LS = SUNLinSol_Dense(s->y, s->J, s->sunctx);
-    if (!s->LS) return jn_fail(ctx, JN_ERR_NOMEM, "could not create the dense solver");
-    flag = CVodeSetLinearSolver(s->cvode, s->LS, s->J);
-    if (flag == CV_SUCCESS) flag = CVodeSetJacFn(s->cvode, jac_dense);
-    break;
-  default:
-    s->NLS = SUNNonlinSol_FixedPoint(s->y, 0, s->sunctx);
-    if (!s->NLS) return jn_fail(ctx, JN_ERR_NOMEM, "could not create the fixed-point solver");
-    flag = CVodeSetNonlinearSolver(s->cvode, s->NLS);
-    break;
-  }
-  if (flag != CV_SUCCESS)
-    return jn_fail(ctx, JN_ERR_SOLVER, "CVODE solver set-up failed: %d", flag);
-  s->initialised = 1;
-  return JN_OK;
-}
-
-/* Adds CVODE's counters to ours; called before every restart after an event and at the
- * end of a run. */
-static void harvest_stats(jn_sim *s) {
-  long v;
-  jn_sim_stats *st = &s->stats;
-  if (CVodeGetNumSteps(s->cvode, &v) == CV_SUCCESS) st->steps += v;
-  if (CVodeGetNumRhsEvals(s->cvode, &v) == CV_SUCCESS) st->rhs_evals += v;
-  if (CVodeGetNumErrTestFails(s->cvode, &v) == CV_SUCCESS) st->err_test_fails += v;
-  if (CVodeGetNumNonlinSolvConvFails(s->cvode, &v) == CV_SUCCESS) st->nonlin_conv_fails += v;
-  if (CVodeGetNumGEvals(s->cvode, &v) == CV_SUCCESS) st->root_evals += v;
-  if (s->LS) {
-    if (CVodeGetNumJacEvals(s->cvode, &v) == CV_SUCCESS) st->jac_evals += v;
-    if (CVodeGetNumLinSolvSetups(s->cvode, &v) == CV_SUCCESS) st->lin_setups += v;
-    if (CVodeGetNumLinRhsEvals(s->cvode, &v) == CV_SUCCESS) st->rhs_evals += v;
-  }
-}
-
-/* (Re)starts the integrator at (t, y) in the current branch. */
-static int restart(jn_sim *s, double t) {
-  const jn_system_desc *d = &s->sys->d;
-  int flag = CVodeReInit(s->cvode, t, s->y);
-  if (flag == CV_SUCCESS && d->n_guards > 0) {
-    int status = jn_switching_directions(s->ctx, s->sys, s->branch, s->dirs);
-    if (status != JN_OK) return status;
-    flag = CVodeSetRootDirection(s->cvode, s->dirs);
-  }
-  if (flag != CV_SUCCESS)
-    return jn_fail(s->ctx, JN_ERR_SOLVER, "CVODE restart failed at t = %.9g: %s", t,
-                   CVodeGetReturnFlagName(flag));
-  s->stats.restarts++;
-  return JN_OK;
-}
-
 static int emit(jn_sim *s, double t, const double *y, int kind) {
   if (s->out_fn && s->out_fn(t, y, s->branch, kind, s->out_ud) != 0)
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the output observer stopped the run at t = %.9g", t);
   return JN_OK;
 }
 
-static int handle_root(jn_sim *s, double t) {
+/* Reports a switch from s->branch to `next` (already in the state y) and watches for
+ * chattering; the caller restarts the integrator when it locates events. */
+static int record_event(jn_sim *s, double t, const double *y, int next, int n_fired) {
   const jn_system_desc *d = &s->sys->d;
-  double *y = N_VGetArrayPointer(s->y);
-  int next, n_fired, status;
-  if (CVodeGetRootInfo(s->cvode, s->roots) != CV_SUCCESS)
-    return jn_fail(s->ctx, JN_ERR_INTERNAL, "CVodeGetRootInfo failed at t = %.9g", t);
-  status = jn_switching_apply(s->ctx, s->sys, t, y, s->branch, s->roots, &next, s->fired_guard,
-                              s->fired_dir, &n_fired);
-  if (status != JN_OK || next == s->branch) return status;
   jn_event ev = {t, s->branch, next, n_fired, s->fired_guard, s->fired_dir, y};
   s->branch = next;
   s->stats.events++;
   if (s->ev_fn && s->ev_fn(&ev, s->ev_ud) != 0)
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the event observer stopped the run at t = %.9g", t);
-  if ((status = emit(s, t, y, JN_OUT_EVENT)) != JN_OK) return status;
+  int status = emit(s, t, y, JN_OUT_EVENT);
+  if (status != JN_OK) return status;
   if (jn_zeno_push(&s->zeno, t))
     return jn_fail(s->ctx, JN_ERR_ZENO,
                    "chattering: more than %d switches within %.3g s, the last at t = %.12g on "
@@ -343,8 +175,38 @@ static int handle_root(jn_sim *s, double t) {
   if (s->opts.max_events > 0 && s->stats.events >= s->opts.max_events)
     return jn_fail(s->ctx, JN_ERR_ZENO, "the event limit (%ld) was reached at t = %.9g",
                    s->opts.max_events, t);
-  harvest_stats(s); /* CVodeReInit clears CVODE's counters */
-  return restart(s, t);
+  return JN_OK;
+}
+
+static int handle_root(jn_sim *s, double t) {
+  double *y = N_VGetArrayPointer(s->y);
+  int next, n_fired, status;
+  if (jn_integ_root_info(s, s->roots) != JN_OK)
+    return jn_fail(s->ctx, JN_ERR_INTERNAL, "root information failed at t = %.9g", t);
+  status = jn_switching_apply(s->ctx, s->sys, t, y, s->branch, s->roots, &next, s->fired_guard,
+                              s->fired_dir, &n_fired);
+  if (status != JN_OK || next == s->branch) return status;
+  if ((status = record_event(s, t, y, next, n_fired)) != JN_OK) return status;
+  jn_integ_harvest(s); /* ReInit clears the integrator's counters */
+  if ((status = jn_integ_reinit(s, t)) == JN_OK) s->stats.restarts++;
+  return status;
+}
+
+/* Naive baselines: the branch is whatever the guard signs say after the step; a change is
+ * reported at the end of the step that made it, with no location and no restart. */
+static int naive_switch(jn_sim *s, double t) {
+  const jn_system_desc *d = &s->sys->d;
+  const double *y = N_VGetArrayPointer(s->y);
+  int next, n_fired = 0;
+  if (jn_sim_state_branch(s, t, y, &next) != JN_OK)
+    return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);
+  if (next == s->branch) return JN_OK;
+  for (int j = 0; j < d->n_guards; j++)
+    if (((next ^ s->branch) >> j) & 1) {
+      s->fired_guard[n_fired] = j;
+      s->fired_dir[n_fired++] = ((next >> j) & 1) ? JN_DIR_RISING : JN_DIR_FALLING;
+    }
+  return record_event(s, t, y, next, n_fired);
 }
 
 static int start_branch(jn_sim *s, const double *y0) {
@@ -366,7 +228,7 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
   double *y = N_VGetArrayPointer(s->y), *ytmp = N_VGetArrayPointer(s->ytmp);
   double t = o->t0, wall0 = now_seconds();
   int status = JN_OK;
-  long k = 1, n_grid = 1;
+  long k = 1, n_grid = 1, seg_steps = 0, seg_events = 0;
 
   memset(&s->stats, 0, sizeof s->stats);
   s->cb_status = JN_OK;
@@ -376,55 +238,47 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
       return jn_fail(s->ctx, JN_ERR_INPUT, "initial %s is not finite", d->names[i]);
   memcpy(y, y0, (size_t)d->n * sizeof *y);
   if ((status = start_branch(s, y0)) != JN_OK) goto cleanup;
-  if (!s->initialised && (status = first_init(s, o->t0)) != JN_OK) goto cleanup;
-  if ((status = restart(s, o->t0)) != JN_OK) goto cleanup;
-  s->stats.restarts = 0;
+  if (!s->initialised && (status = jn_integ_init(s, o->t0)) != JN_OK) goto cleanup;
+  if ((status = jn_integ_reinit(s, o->t0)) != JN_OK) goto cleanup;
   if (o->dt_out > 0) n_grid = (long)ceil((o->t_end - o->t0) / o->dt_out - 1e-9);
   if (n_grid < 1) n_grid = 1;
   if ((status = emit(s, t, y, JN_OUT_GRID)) != JN_OK) goto cleanup;
 
-  long seg_steps = 0, seg_events = 0;
   while (t < o->t_end) {
-    int flag = CVode(s->cvode, o->t_end, s->y, &t, CV_ONE_STEP);
-    /* one-step mode bypasses CVODE's own mxstep, so the limit per segment is kept here */
+    int step = jn_integ_step(s, o->t_end, &t);
+    if (step < 0) {
+      status = step;
+      goto cleanup;
+    }
+    /* one-step mode bypasses the integrators' own step limit, so it is kept here */
     if (s->stats.events != seg_events) {
       seg_events = s->stats.events;
       seg_steps = 0;
     }
     if (++seg_steps > o->max_steps) {
       status = jn_fail(s->ctx, JN_ERR_SOLVER,
-                       "CVODE failed at t = %.9g: CV_TOO_MUCH_WORK (more than %ld steps since the "
+                       "%s failed at t = %.9g: CV_TOO_MUCH_WORK (more than %ld steps since the "
                        "last switch; raise --max-steps or loosen the tolerances)",
-                       t, o->max_steps);
+                       s->fam == FAM_ARKODE ? "ARKODE" : "CVODE", t, o->max_steps);
       goto cleanup;
     }
-    if (flag < 0) {
-      if (s->cb_status != JN_OK) {
-        status = s->cb_status;
-      } else {
-        double tcur = t;
-        CVodeGetCurrentTime(s->cvode, &tcur);
-        status = jn_fail(s->ctx, JN_ERR_SOLVER, "CVODE failed at t = %.9g: %s", tcur,
-                         CVodeGetReturnFlagName(flag));
-      }
-      goto cleanup;
-    }
-    /* Grid points passed by this step, from the interpolant of the current branch. */
+    /* grid points passed by this step, from the interpolant of the current branch */
     for (; k <= n_grid; k++) {
       double tk = k == n_grid ? o->t_end : o->t0 + (double)k * o->dt_out;
       if (tk > t) break;
-      if (CVodeGetDky(s->cvode, tk, 0, s->ytmp) != CV_SUCCESS) {
+      if (jn_integ_dky(s, tk, s->ytmp) != JN_OK) {
         status = jn_fail(s->ctx, JN_ERR_INTERNAL, "dense output failed at t = %.9g", tk);
         goto cleanup;
       }
       if ((status = emit(s, tk, ytmp, JN_OUT_GRID)) != JN_OK) goto cleanup;
     }
-    if (flag == CV_ROOT_RETURN && (status = handle_root(s, t)) != JN_OK) goto cleanup;
-    if (flag == CV_TSTOP_RETURN) break;
+    if (step == STEP_ROOT && (status = handle_root(s, t)) != JN_OK) goto cleanup;
+    if (s->naive && (status = naive_switch(s, t)) != JN_OK) goto cleanup;
+    if (step == STEP_TSTOP) break;
   }
 
 cleanup:
-  harvest_stats(s);
+  jn_integ_harvest(s);
   s->stats.t_final = t;
   s->stats.wall_time = now_seconds() - wall0;
   if (y_final) memcpy(y_final, y, (size_t)d->n * sizeof *y);

@@ -698,6 +698,7 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   d.colptr = s->colptr;
   d.rowind = s->rowind;
   d.min_period = min_period(m);
+  d.sign_branches = 1; /* bit j is set exactly where guard j is >= 0 */
   d.flow = mech_flow;
   d.jac = mech_jac;
   d.guards = m->ng ? mech_guards : NULL;

@@ -106,6 +106,15 @@ static void test_closed_form_switch_times(void **state) {
   run_oscillator(JN_INT_CVODE_ADAMS, 1e-10, 2.5, 1e-9);
   run_oscillator(JN_INT_CVODE_BDF_KLU, 1e-12, 6.0, 1e-9);
   run_oscillator(JN_INT_CVODE_ADAMS, 1e-12, 6.0, 1e-9);
+  /* ARKODE: the explicit pair locates to 1e-11; the 8th-order pair takes long steps and its
+   * degree-5 interpolant bounds the location (6e-8 s measured); SDIRK 4(3) is itself less
+   * accurate at a given rtol (6e-8 m on a linear run) */
+  run_oscillator(JN_INT_ARKODE_ERK, 1e-10, 6.0, 1e-9);
+  run_oscillator(JN_INT_ARKODE_ERK8, 1e-10, 6.0, 2e-7);
+  run_oscillator(JN_INT_ARKODE_DIRK, 1e-10, 6.0, 1e-5);
+  /* the naive baselines see a switch only at the end of the step that made it */
+  run_oscillator(JN_INT_CVODE_BDF_NOROOT, 1e-10, 6.0, 1e-4);
+  run_oscillator(JN_INT_RK4_FIXED, 1e-10, 6.0, 1.01e-4);
 }
 
 /* Two identical oscillators started identically: their guards vanish at the same instant and

@@ -14,10 +14,17 @@ typedef enum {
   JN_INT_CVODE_BDF_KLU = 0, /* default: BDF, Newton with the KLU sparse direct solver */
   JN_INT_CVODE_BDF_DENSE,   /* BDF, Newton with a dense LU (the Jacobian scattered dense) */
   JN_INT_CVODE_ADAMS,       /* Adams-Moulton with fixed-point iteration (non-stiff) */
+  JN_INT_ARKODE_ERK,        /* explicit Dormand-Prince 5(4), ARKODE root-finding */
+  JN_INT_ARKODE_ERK8,       /* explicit Fehlberg 8(7), ARKODE root-finding */
+  JN_INT_ARKODE_DIRK,       /* implicit SDIRK 4(3) with KLU, ARKODE root-finding */
+  /* Naive baselines, for benchmarks: they need a system with sign_branches. */
+  JN_INT_CVODE_BDF_NOROOT, /* BDF + KLU, the branch picked from the state inside the RHS */
+  JN_INT_RK4_FIXED,        /* classic RK4, fixed step h_fixed, branch by the sign per step */
   JN_INT_COUNT
 } jn_integrator;
 
-/* Name <-> enum: "cvode-bdf-klu", "cvode-bdf-dense", "cvode-adams". */
+/* Name <-> enum: "cvode-bdf-klu", "cvode-bdf-dense", "cvode-adams", "arkode-erk",
+ * "arkode-erk8", "arkode-dirk", "cvode-bdf-noroot", "rk4-fixed". */
 const char *jn_integrator_name(jn_integrator integ);
 int jn_integrator_from_name(const char *name, jn_integrator *out);
 
@@ -33,10 +40,12 @@ typedef struct {
   int zeno_events;
   double zeno_window;
   long max_events; /* total; 0 = unlimited */
+  double h_fixed;  /* step of rk4-fixed, s */
 } jn_sim_opts;
 
-/* Defaults: t0 0, t_end 1, rtol 1e-10, atol 1e-12 (switch times to about 1e-9 s), dt_out 1e-3,
- * BDF+KLU, max_steps 100000, zeno_events 50, zeno_window from min_period, max_events 0. */
+/* Defaults: t0 0, t_end 1, rtol 1e-10, atol 1e-12 (switch times to about 1e-9 s), dt_out
+ * 1e-3, BDF+KLU, max_steps 100000, zeno_events 50, zeno_window from min_period, max_events 0,
+ * h_fixed 1e-4. */
 void jn_sim_opts_default(jn_sim_opts *opts);
 
 /* One event: one or more guards that fired at the same instant, handled as one switch. */

@@ -56,6 +56,9 @@ typedef struct {
   const int *colptr; /* n + 1 */
   const int *rowind; /* nnz */
   double min_period; /* shortest period of the system, s (> 0); sets the chattering window */
+  /* Non-zero when branch bit j is 1 exactly where g_j >= 0 (at most 30 guards). Then the
+   * branch follows from the state, which the naive baselines (no root-finding) rely on. */
+  int sign_branches;
   jn_flow_fn flow;
   jn_jac_fn jac;
   jn_guard_fn guards;          /* may be NULL when n_guards == 0 */

@@ -1,0 +1,374 @@
+/* The integrator back-ends behind one small interface (create, init, reinit, one step, dense
+ * output, root information, counters): CVODE (BDF with KLU or dense LU, Adams with fixed-point
+ * iteration, BDF without root-finding), ARKODE's ARKStep (explicit Dormand-Prince 5(4) and
+ * Fehlberg 8(7), implicit SDIRK with KLU) and a fixed-step classic RK4 with cubic Hermite dense
+ * output. The callbacks evaluate the model in the simulator's current branch, or, for the
+ * naive baselines, in the branch the state's guard signs give. */
+#include <arkode/arkode_arkstep.h>
+#include <cvode/cvode.h>
+#include <math.h>
+#include <string.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include "core/sim_internal.h"
+
+/* A callback failure is recorded once and turned into the integrator's unrecoverable return,
+ * so that it stops at once; the run loop reports the recorded message. */
+static int callback_failed(jn_sim *s, double t, const char *what) {
+  if (s->cb_status == JN_OK) {
+    s->cb_status = JN_ERR_CALLBACK;
+    if (what) jn_fail(s->ctx, JN_ERR_CALLBACK, "%s at t = %.9g", what, t);
+  }
+  return -1;
+}
+
+int jn_sim_state_branch(jn_sim *s, double t, const double *y, int *branch) {
+  const jn_system_desc *d = &s->sys->d;
+  if (d->n_guards == 0) {
+    *branch = 0;
+    return JN_OK;
+  }
+  if (d->guards(t, y, s->g, s->branch, d->user_data) != 0) return JN_ERR_CALLBACK;
+  int b = 0;
+  for (int j = 0; j < d->n_guards; j++)
+    if (s->g[j] >= 0) b |= 1 << j;
+  *branch = b;
+  return JN_OK;
+}
+
+static int eval_flow(jn_sim *s, double t, const double *y, double *yd, int branch) {
+  const jn_system_desc *d = &s->sys->d;
+  if (d->flow(t, y, yd, branch, d->user_data) != 0)
+    return callback_failed(s, t, "the model's flow failed");
+  for (int i = 0; i < d->n; i++)
+    if (!isfinite(yd[i])) {
+      jn_fail(s->ctx, JN_ERR_CALLBACK,
+              "the right-hand side is not finite at t = %.9g: d/dt %s = %g in branch %d", t,
+              d->names[i], yd[i], branch);
+      return callback_failed(s, t, NULL);
+    }
+  return 0;
+}
+
+/* The branch the model is evaluated in: the simulator's, or the state's for naive runs. */
+static int eval_branch(jn_sim *s, double t, const double *y, int *branch) {
+  *branch = s->branch;
+  if (s->naive && jn_sim_state_branch(s, t, y, branch) != JN_OK)
+    return callback_failed(s, t, "the model's guards failed");
+  return 0;
+}
+
+static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud) {
+  jn_sim *s = ud;
+  int b;
+  const double *yy = N_VGetArrayPointer(y);
+  if (eval_branch(s, t, yy, &b) != 0) return -1;
+  return eval_flow(s, t, yy, N_VGetArrayPointer(ydot), b);
+}
+
+static int guard_fn(sunrealtype t, N_Vector y, sunrealtype *g, void *ud) {
+  jn_sim *s = ud;
+  const jn_system_desc *d = &s->sys->d;
+  if (d->guards(t, N_VGetArrayPointer(y), g, s->branch, d->user_data) != 0)
+    return callback_failed(s, t, "the model's guards failed");
+  return 0;
+}
+
+static int jac_sparse(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector t1,
+                      N_Vector t2, N_Vector t3) {
+  (void)fy, (void)t1, (void)t2, (void)t3;
+  jn_sim *s = ud;
+  const jn_system_desc *d = &s->sys->d;
+  const double *yy = N_VGetArrayPointer(y);
+  int b;
+  if (eval_branch(s, t, yy, &b) != 0) return -1;
+  /* the integrator may have rebuilt the structure of J; the pattern is ours, so restore it */
+  memcpy(SM_INDEXPTRS_S(J), s->colptr, ((size_t)d->n + 1) * sizeof(sunindextype));
+  memcpy(SM_INDEXVALS_S(J), s->rowind, (size_t)d->nnz * sizeof(sunindextype));
+  if (d->jac(t, yy, SM_DATA_S(J), b, d->user_data) != 0)
+    return callback_failed(s, t, "the model's Jacobian failed");
+  return 0;
+}
+
+static int jac_dense(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector t1,
+                     N_Vector t2, N_Vector t3) {
+  (void)fy, (void)t1, (void)t2, (void)t3;
+  jn_sim *s = ud;
+  const jn_system_desc *d = &s->sys->d;
+  const double *yy = N_VGetArrayPointer(y);
+  int b;
+  if (eval_branch(s, t, yy, &b) != 0) return -1;
+  if (d->jac(t, yy, s->jac_values, b, d->user_data) != 0)
+    return callback_failed(s, t, "the model's Jacobian failed");
+  SUNMatZero(J);
+  for (int c = 0; c < d->n; c++) {
+    double *col = SM_COLUMN_D(J, c);
+    for (int k = d->colptr[c]; k < d->colptr[c + 1]; k++)
+      col[d->rowind[k]] = s->jac_values[k];
+  }
+  return 0;
+}
+
+int jn_integ_create(jn_sim *s) {
+  const jn_system_desc *d = &s->sys->d;
+  switch (s->opts.integrator) {
+  case JN_INT_CVODE_BDF_KLU:
+  case JN_INT_CVODE_BDF_DENSE:
+  case JN_INT_CVODE_BDF_NOROOT:
+    s->fam = FAM_CVODE;
+    s->mem = CVodeCreate(CV_BDF, s->sunctx);
+    break;
+  case JN_INT_CVODE_ADAMS:
+    s->fam = FAM_CVODE;
+    s->mem = CVodeCreate(CV_ADAMS, s->sunctx);
+    break;
+  case JN_INT_ARKODE_ERK:
+  case JN_INT_ARKODE_ERK8:
+  case JN_INT_ARKODE_DIRK:
+    s->fam = FAM_ARKODE;
+    return JN_OK; /* ARKStepCreate needs the initial state: made at init */
+  case JN_INT_RK4_FIXED:
+    s->fam = FAM_RK4;
+    s->rk = jn_calloc(s->ctx, 8 * (size_t)d->n, sizeof *s->rk);
+    return s->rk ? JN_OK : JN_ERR_NOMEM;
+  default: return jn_fail(s->ctx, JN_ERR_INPUT, "unknown integrator %d", (int)s->opts.integrator);
+  }
+  return s->mem ? JN_OK : jn_fail(s->ctx, JN_ERR_NOMEM, "could not create the integrator");
+}
+
+static int attach_linear_solver(jn_sim *s, int dense) {
+  const jn_system_desc *d = &s->sys->d;
+  int flag;
+  if (dense) {
+    s->J = SUNDenseMatrix(d->n, d->n, s->sunctx);
+    if (s->J) s->LS = SUNLinSol_Dense(s->y, s->J, s->sunctx);
+  } else {
+    s->J = SUNSparseMatrix(d->n, d->n, d->nnz, CSC_MAT, s->sunctx);
+    if (s->J) s->LS = SUNLinSol_KLU(s->y, s->J, s->sunctx);
+  }
+  if (!s->LS) return jn_fail(s->ctx, JN_ERR_NOMEM, "could not create the linear solver");
+  if (s->fam == FAM_CVODE) {
+    flag = CVodeSetLinearSolver(s->mem, s->LS, s->J);
+    if (flag == CV_SUCCESS) flag = CVodeSetJacFn(s->mem, dense ? jac_dense : jac_sparse);
+  } else {
+    flag = ARKStepSetLinearSolver(s->mem, s->LS, s->J);
+    if (flag == ARK_SUCCESS) flag = ARKStepSetJacFn(s->mem, dense ? jac_dense : jac_sparse);
+  }
+  return flag == 0 ? JN_OK
+                   : jn_fail(s->ctx, JN_ERR_SOLVER, "linear solver set-up failed (%d)", flag);
+}
+
+static int init_cvode(jn_sim *s, double t0) {
+  const jn_system_desc *d = &s->sys->d;
+  const jn_sim_opts *o = &s->opts;
+  int flag = CVodeInit(s->mem, rhs, t0, s->y);
+  if (flag == CV_SUCCESS) flag = CVodeSetUserData(s->mem, s);
+  if (flag == CV_SUCCESS) flag = CVodeSStolerances(s->mem, o->rtol, o->atol);
+  if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(s->mem, o->max_steps);
+  if (flag == CV_SUCCESS) flag = CVodeSetStopTime(s->mem, o->t_end);
+  if (flag == CV_SUCCESS && d->n_guards > 0 && !s->naive)
+    flag = CVodeRootInit(s->mem, d->n_guards, guard_fn);
+  if (flag != CV_SUCCESS)
+    return jn_fail(s->ctx, JN_ERR_SOLVER, "CVODE set-up failed: %s", CVodeGetReturnFlagName(flag));
+  if (o->integrator == JN_INT_CVODE_ADAMS) {
+    s->NLS = SUNNonlinSol_FixedPoint(s->y, 0, s->sunctx);
+    if (!s->NLS) return jn_fail(s->ctx, JN_ERR_NOMEM, "could not create the fixed-point solver");
+    flag = CVodeSetNonlinearSolver(s->mem, s->NLS);
+    return flag == CV_SUCCESS ? JN_OK : jn_fail(s->ctx, JN_ERR_SOLVER, "CVODE set-up failed");
+  }
+  return attach_linear_solver(s, o->integrator == JN_INT_CVODE_BDF_DENSE);
+}
+
+static int init_arkode(jn_sim *s, double t0) {
+  const jn_system_desc *d = &s->sys->d;
+  const jn_sim_opts *o = &s->opts;
+  int implicit = o->integrator == JN_INT_ARKODE_DIRK, flag;
+  s->mem = ARKStepCreate(implicit ? NULL : rhs, implicit ? rhs : NULL, t0, s->y, s->sunctx);
+  if (!s->mem) return jn_fail(s->ctx, JN_ERR_NOMEM, "could not create ARKStep");
+  if (implicit)
+    flag = ARKStepSetTableNum(s->mem, ARKODE_SDIRK_5_3_4, ARKODE_ERK_NONE);
+  else
+    flag = ARKStepSetTableNum(s->mem, ARKODE_DIRK_NONE,
+                              o->integrator == JN_INT_ARKODE_ERK8 ? ARKODE_FEHLBERG_13_7_8
+                                                                  : ARKODE_DORMAND_PRINCE_7_4_5);
+  /* root location and the output grid both read the interpolant: take its highest degree */
+  if (flag == ARK_SUCCESS) flag = ARKStepSetInterpolantDegree(s->mem, ARK_INTERP_MAX_DEGREE);
+  if (flag == ARK_SUCCESS) flag = ARKStepSetUserData(s->mem, s);
+  if (flag == ARK_SUCCESS) flag = ARKStepSStolerances(s->mem, o->rtol, o->atol);
+  if (flag == ARK_SUCCESS) flag = ARKStepSetMaxNumSteps(s->mem, o->max_steps);
+  if (flag == ARK_SUCCESS) flag = ARKStepSetStopTime(s->mem, o->t_end);
+  if (flag == ARK_SUCCESS && d->n_guards > 0) flag = ARKStepRootInit(s->mem, d->n_guards, guard_fn);
+  if (flag != ARK_SUCCESS)
+    return jn_fail(s->ctx, JN_ERR_SOLVER, "ARKODE set-up failed: %s",
+                   ARKStepGetReturnFlagName(flag));
+  return implicit ? attach_linear_solver(s, 0) : JN_OK;
+}
+
+int jn_integ_init(jn_sim *s, double t0) {
+  int status = JN_OK;
+  if (s->fam == FAM_CVODE)
+    status = init_cvode(s, t0);
+  else if (s->fam == FAM_ARKODE)
+    status = init_arkode(s, t0);
+  if (status == JN_OK) s->initialised = 1;
+  return status;
+}
+
+int jn_integ_reinit(jn_sim *s, double t) {
+  const jn_system_desc *d = &s->sys->d;
+  int flag = 0, status;
+  if (s->fam == FAM_RK4) {
+    s->rk_t = t;
+    s->rk_h = 0.0;
+    return JN_OK;
+  }
+  int implicit = s->opts.integrator == JN_INT_ARKODE_DIRK;
+  /* the stop time is set again after every restart: ARKStepReInit forgets it */
+  if (s->fam == FAM_CVODE) {
+    flag = CVodeReInit(s->mem, t, s->y);
+    if (flag == CV_SUCCESS) flag = CVodeSetStopTime(s->mem, s->opts.t_end);
+  } else {
+    flag = ARKStepReInit(s->mem, implicit ? NULL : rhs, implicit ? rhs : NULL, t, s->y);
+    if (flag == ARK_SUCCESS) flag = ARKStepSetStopTime(s->mem, s->opts.t_end);
+  }
+  if (flag == 0 && d->n_guards > 0 && !s->naive) {
+    if ((status = jn_switching_directions(s->ctx, s->sys, s->branch, s->dirs)) != JN_OK)
+      return status;
+    flag = s->fam == FAM_CVODE ? CVodeSetRootDirection(s->mem, s->dirs)
+                               : ARKStepSetRootDirection(s->mem, s->dirs);
+  }
+  if (flag != 0)
+    return jn_fail(s->ctx, JN_ERR_SOLVER, "integrator restart failed at t = %.9g: %s", t,
+                   s->fam == FAM_CVODE ? CVodeGetReturnFlagName(flag)
+                                       : ARKStepGetReturnFlagName(flag));
+  return JN_OK;
+}
+
+/* One classic RK4 step in the branch of its start, and f at its end for Hermite output. */
+static int rk4_step(jn_sim *s, double t_end, double *t) {
+  int n = s->sys->d.n, b = s->branch;
+  double *k1 = s->rk, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n, *y0 = k4 + n, *f0 = y0 + n;
+  double *f1 = f0 + n, *tmp = f1 + n, *y = N_VGetArrayPointer(s->y);
+  double t0 = s->rk_t + s->rk_h, h = fmin(s->opts.h_fixed, t_end - t0);
+  memcpy(y0, y, (size_t)n * sizeof *y);
+  if (eval_flow(s, t0, y0, k1, b)) return s->cb_status;
+  for (int i = 0; i < n; i++)
+    tmp[i] = y0[i] + 0.5 * h * k1[i];
+  if (eval_flow(s, t0 + 0.5 * h, tmp, k2, b)) return s->cb_status;
+  for (int i = 0; i < n; i++)
+    tmp[i] = y0[i] + 0.5 * h * k2[i];
+  if (eval_flow(s, t0 + 0.5 * h, tmp, k3, b)) return s->cb_status;
+  for (int i = 0; i < n; i++)
+    tmp[i] = y0[i] + h * k3[i];
+  if (eval_flow(s, t0 + h, tmp, k4, b)) return s->cb_status;
+  for (int i = 0; i < n; i++)
+    y[i] = y0[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+  memcpy(f0, k1, (size_t)n * sizeof *f0);
+  if (eval_flow(s, t0 + h, y, f1, b)) return s->cb_status;
+  s->rk_t = t0;
+  s->rk_h = h;
+  s->rk_steps++;
+  s->rk_rhs += 5;
+  *t = t0 + h >= t_end ? t_end : t0 + h;
+  return *t >= t_end ? STEP_TSTOP : STEP_OK;
+}
+
+int jn_integ_step(jn_sim *s, double t_end, double *t) {
+  int flag;
+  if (s->fam == FAM_RK4) return rk4_step(s, t_end, t);
+  if (s->fam == FAM_CVODE)
+    flag = CVode(s->mem, t_end, s->y, t, CV_ONE_STEP);
+  else
+    flag = ARKStepEvolve(s->mem, t_end, s->y, t, ARK_ONE_STEP);
+  if (flag == CV_ROOT_RETURN) return STEP_ROOT; /* ARK_ROOT_RETURN has the same value */
+  if (flag == CV_TSTOP_RETURN) return STEP_TSTOP;
+  if (flag >= 0) return STEP_OK;
+  if (s->cb_status != JN_OK) return s->cb_status;
+  double tcur = *t;
+  if (s->fam == FAM_CVODE)
+    CVodeGetCurrentTime(s->mem, &tcur);
+  else
+    ARKStepGetCurrentTime(s->mem, &tcur);
+  return jn_fail(
+      s->ctx, JN_ERR_SOLVER, "%s failed at t = %.9g: %s", s->fam == FAM_CVODE ? "CVODE" : "ARKODE",
+      tcur, s->fam == FAM_CVODE ? CVodeGetReturnFlagName(flag) : ARKStepGetReturnFlagName(flag));
+}
+
+int jn_integ_dky(jn_sim *s, double t, N_Vector out) {
+  if (s->fam == FAM_CVODE)
+    return CVodeGetDky(s->mem, t, 0, out) == CV_SUCCESS ? JN_OK : JN_ERR_INTERNAL;
+  if (s->fam == FAM_ARKODE)
+    return ARKStepGetDky(s->mem, t, 0, out) == ARK_SUCCESS ? JN_OK : JN_ERR_INTERNAL;
+  /* cubic Hermite on the last RK4 step */
+  int n = s->sys->d.n;
+  const double *y0 = s->rk + 4 * n, *f0 = y0 + n, *f1 = f0 + n, *y1 = N_VGetArrayPointer(s->y);
+  double *o = N_VGetArrayPointer(out), h = s->rk_h;
+  if (h <= 0) {
+    memcpy(o, y1, (size_t)n * sizeof *o);
+    return JN_OK;
+  }
+  double th = (t - s->rk_t) / h, h00 = (1 + 2 * th) * (1 - th) * (1 - th),
+         h10 = th * (1 - th) * (1 - th);
+  double h01 = th * th * (3 - 2 * th), h11 = th * th * (th - 1);
+  for (int i = 0; i < n; i++)
+    o[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i];
+  return JN_OK;
+}
+
+int jn_integ_root_info(jn_sim *s, int *roots) {
+  int flag =
+      s->fam == FAM_CVODE ? CVodeGetRootInfo(s->mem, roots) : ARKStepGetRootInfo(s->mem, roots);
+  return flag == 0 ? JN_OK : JN_ERR_INTERNAL;
+}
+
+void jn_integ_harvest(jn_sim *s) {
+  long v, w;
+  jn_sim_stats *st = &s->stats;
+  if (s->fam == FAM_RK4) {
+    st->steps += s->rk_steps;
+    st->rhs_evals += s->rk_rhs;
+    s->rk_steps = s->rk_rhs = 0;
+    return;
+  }
+  if (!s->mem || !s->initialised) return;
+  int roots = s->sys->d.n_guards > 0 && !s->naive; /* asking without root-finding is an error */
+  if (s->fam == FAM_CVODE) {
+    if (CVodeGetNumSteps(s->mem, &v) == CV_SUCCESS) st->steps += v;
+    if (CVodeGetNumRhsEvals(s->mem, &v) == CV_SUCCESS) st->rhs_evals += v;
+    if (CVodeGetNumErrTestFails(s->mem, &v) == CV_SUCCESS) st->err_test_fails += v;
+    if (CVodeGetNumNonlinSolvConvFails(s->mem, &v) == CV_SUCCESS) st->nonlin_conv_fails += v;
+    if (roots && CVodeGetNumGEvals(s->mem, &v) == CV_SUCCESS) st->root_evals += v;
+    if (s->LS) {
+      if (CVodeGetNumJacEvals(s->mem, &v) == CV_SUCCESS) st->jac_evals += v;
+      if (CVodeGetNumLinSolvSetups(s->mem, &v) == CV_SUCCESS) st->lin_setups += v;
+      if (CVodeGetNumLinRhsEvals(s->mem, &v) == CV_SUCCESS) st->rhs_evals += v;
+    }
+    return;
+  }
+  if (ARKStepGetNumSteps(s->mem, &v) == ARK_SUCCESS) st->steps += v;
+  if (ARKStepGetNumRhsEvals(s->mem, &v, &w) == ARK_SUCCESS) st->rhs_evals += v + w;
+  if (ARKStepGetNumErrTestFails(s->mem, &v) == ARK_SUCCESS) st->err_test_fails += v;
+  if (roots && ARKStepGetNumGEvals(s->mem, &v) == ARK_SUCCESS) st->root_evals += v;
+  if (s->LS) {
+    if (ARKStepGetNumNonlinSolvConvFails(s->mem, &v) == ARK_SUCCESS) st->nonlin_conv_fails += v;
+    if (ARKStepGetNumJacEvals(s->mem, &v) == ARK_SUCCESS) st->jac_evals += v;
+    if (ARKStepGetNumLinSolvSetups(s->mem, &v) == ARK_SUCCESS) st->lin_setups += v;
+  }
+}
+
+void jn_integ_free(jn_sim *s) {
+  if (s->mem) {
+    if (s->fam == FAM_CVODE)
+      CVodeFree(&s->mem);
+    else
+      ARKStepFree(&s->mem);
+  }
+  if (s->LS) SUNLinSolFree(s->LS);
+  if (s->NLS) SUNNonlinSolFree(s->NLS);
+  if (s->J) SUNMatDestroy(s->J);
+  jn_dealloc(s->ctx, s->rk);
+}

@@ -1,0 +1,63 @@
+/* The simulator's private state, shared by the run loop (core/sim.c) and the integrator
+ * back-ends (core/integrators.c). */
+#ifndef JOUNCE_CORE_SIM_INTERNAL_H
+#define JOUNCE_CORE_SIM_INTERNAL_H
+
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_matrix.h>
+#include <sundials/sundials_nonlinearsolver.h>
+
+#include "core/internal.h"
+#include "switching/switching.h"
+
+typedef enum { FAM_CVODE, FAM_ARKODE, FAM_RK4 } jn_family;
+
+/* What one step ended with. */
+enum { STEP_OK = 0, STEP_ROOT = 1, STEP_TSTOP = 2 };
+
+struct jn_sim {
+  jn_ctx *ctx;
+  const jn_system *sys;
+  jn_sim_opts opts;
+  jn_family fam;
+  int naive; /* the branch follows from the state: no root-finding, no restarts */
+  SUNContext sunctx;
+  void *mem; /* CVODE or ARKODE memory */
+  N_Vector y, ytmp;
+  SUNMatrix J;
+  SUNLinearSolver LS;
+  SUNNonlinearSolver NLS;
+  sunindextype *colptr, *rowind; /* the pattern in SUNDIALS' index type */
+  double *jac_values;            /* scratch for the dense path */
+  double *g;                     /* guard values, for the naive branch */
+  double *rk;                    /* RK4: k1..k4, y_n, f_n, f_{n+1}, scratch: 8 n */
+  double rk_t, rk_h;             /* RK4: start and length of the last step */
+  long rk_steps, rk_rhs;
+  int *roots, *dirs, *fired_guard, *fired_dir;
+  jn_zeno zeno;
+  int branch, branch0;
+  int initialised;
+  int cb_status; /* JN_OK, or the failure a callback recorded */
+  jn_output_fn out_fn;
+  void *out_ud;
+  jn_event_fn ev_fn;
+  void *ev_ud;
+  jn_sim_stats stats;
+};
+
+/* The branch that the signs of the guards at y give (systems with sign_branches). */
+int jn_sim_state_branch(jn_sim *s, double t, const double *y, int *branch);
+
+/* The integrator back-ends. */
+int jn_integ_create(jn_sim *s);                        /* at jn_sim_create: the memory */
+int jn_integ_init(jn_sim *s, double t0);               /* at the first run: solvers, root-finding */
+int jn_integ_reinit(jn_sim *s, double t);              /* at every (re)start, in s->branch */
+int jn_integ_step(jn_sim *s, double t_end, double *t); /* STEP_* or a JN_ERR_* status */
+int jn_integ_dky(jn_sim *s, double t, N_Vector out);   /* dense output inside the last step */
+int jn_integ_root_info(jn_sim *s, int *roots);
+void jn_integ_harvest(jn_sim *s); /* adds the integrator's counters to s->stats */
+void jn_integ_free(jn_sim *s);
+
+#endif
