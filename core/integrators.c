@@ -228,11 +228,20 @@ int jn_integ_reinit(jn_sim *s, double t) {
   }
   int implicit = s->opts.integrator == JN_INT_ARKODE_DIRK;
   /* the stop time is set again after every restart: ARKStepReInit forgets it */
+  double h_last = 0.0;
+  if (s->opts.restart == JN_RESTART_KEEP_STEP && s->stats.events > 0) {
+    if (s->fam == FAM_CVODE)
+      CVodeGetLastStep(s->mem, &h_last);
+    else
+      ARKStepGetLastStep(s->mem, &h_last);
+  }
   if (s->fam == FAM_CVODE) {
     flag = CVodeReInit(s->mem, t, s->y);
+    if (flag == CV_SUCCESS) flag = CVodeSetInitStep(s->mem, h_last);
     if (flag == CV_SUCCESS) flag = CVodeSetStopTime(s->mem, s->opts.t_end);
   } else {
     flag = ARKStepReInit(s->mem, implicit ? NULL : rhs, implicit ? rhs : NULL, t, s->y);
+    if (flag == ARK_SUCCESS) flag = ARKStepSetInitStep(s->mem, h_last);
     if (flag == ARK_SUCCESS) flag = ARKStepSetStopTime(s->mem, s->opts.t_end);
   }
   if (flag == 0 && d->n_guards > 0 && !s->naive) {
@@ -246,6 +255,17 @@ int jn_integ_reinit(jn_sim *s, double t) {
                    s->fam == FAM_CVODE ? CVodeGetReturnFlagName(flag)
                                        : ARKStepGetReturnFlagName(flag));
   return JN_OK;
+}
+
+/* The branch changed but the integrator goes on with its history: only the root directions
+ * follow the new branch. The step that crossed the guard was taken in the old branch. */
+int jn_integ_continue(jn_sim *s) {
+  const jn_system_desc *d = &s->sys->d;
+  int status = jn_switching_directions(s->ctx, s->sys, s->branch, s->dirs), flag;
+  if (status != JN_OK || d->n_guards == 0 || s->fam == FAM_RK4) return status;
+  flag = s->fam == FAM_CVODE ? CVodeSetRootDirection(s->mem, s->dirs)
+                             : ARKStepSetRootDirection(s->mem, s->dirs);
+  return flag == 0 ? JN_OK : jn_fail(s->ctx, JN_ERR_SOLVER, "setting root directions failed");
 }
 
 /* One classic RK4 step in the branch of its start, and f at its end for Hermite output. */

@@ -81,6 +81,8 @@ static int check_opts(jn_ctx *ctx, const jn_sim_opts *o) {
   if (!isfinite(o->dt_out)) return jn_fail(ctx, JN_ERR_INPUT, "dt_out must be finite");
   if (o->integrator < 0 || o->integrator >= JN_INT_COUNT)
     return jn_fail(ctx, JN_ERR_INPUT, "unknown integrator %d", (int)o->integrator);
+  if (o->restart < JN_RESTART_REINIT || o->restart > JN_RESTART_CONTINUE)
+    return jn_fail(ctx, JN_ERR_INPUT, "unknown restart policy %d", (int)o->restart);
   if (o->max_steps <= 0 || o->zeno_events <= 0 || o->max_events < 0 || !(o->zeno_window >= 0))
     return jn_fail(ctx, JN_ERR_INPUT,
                    "max_steps and zeno_events must be positive, zeno_window and max_events not "
@@ -187,6 +189,7 @@ static int handle_root(jn_sim *s, double t) {
                               s->fired_dir, &n_fired);
   if (status != JN_OK || next == s->branch) return status;
   if ((status = record_event(s, t, y, next, n_fired)) != JN_OK) return status;
+  if (s->opts.restart == JN_RESTART_CONTINUE) return jn_integ_continue(s);
   jn_integ_harvest(s); /* ReInit clears the integrator's counters */
   if ((status = jn_integ_reinit(s, t)) == JN_OK) s->stats.restarts++;
   return status;

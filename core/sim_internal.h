@@ -54,6 +54,7 @@ int jn_sim_state_branch(jn_sim *s, double t, const double *y, int *branch);
 int jn_integ_create(jn_sim *s);                        /* at jn_sim_create: the memory */
 int jn_integ_init(jn_sim *s, double t0);               /* at the first run: solvers, root-finding */
 int jn_integ_reinit(jn_sim *s, double t);              /* at every (re)start, in s->branch */
+int jn_integ_continue(jn_sim *s);                      /* a switch without re-initialisation */
 int jn_integ_step(jn_sim *s, double t_end, double *t); /* STEP_* or a JN_ERR_* status */
 int jn_integ_dky(jn_sim *s, double t, N_Vector out);   /* dense output inside the last step */
 int jn_integ_root_info(jn_sim *s, int *roots);

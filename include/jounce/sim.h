@@ -28,6 +28,14 @@ typedef enum {
 const char *jn_integrator_name(jn_integrator integ);
 int jn_integrator_from_name(const char *name, jn_integrator *out);
 
+/* What the simulator does to the integrator at a switch. */
+typedef enum {
+  JN_RESTART_REINIT = 0, /* default: re-initialise at the event (order 1, a fresh first step) */
+  JN_RESTART_KEEP_STEP,  /* re-initialise, but start with the last step size taken */
+  JN_RESTART_CONTINUE    /* no re-initialisation: change the branch and go on (exact only where
+                            the flow is smooth across the guard; for measurements) */
+} jn_restart;
+
 typedef struct {
   double t0, t_end;
   double rtol, atol; /* scalar tolerances */
@@ -41,6 +49,7 @@ typedef struct {
   double zeno_window;
   long max_events; /* total; 0 = unlimited */
   double h_fixed;  /* step of rk4-fixed, s */
+  jn_restart restart;
 } jn_sim_opts;
 
 /* Defaults: t0 0, t_end 1, rtol 1e-10, atol 1e-12 (switch times to about 1e-9 s), dt_out
