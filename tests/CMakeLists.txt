@@ -18,3 +18,5 @@ add_test(NAME peer_quarter_pwl_events
          COMMAND sh -c "$0 simulate --model quarter-car-pwl --ic x1=0.05 --t-end 3 --events ev_pwl.csv && /usr/bin/python3 $1 ev_pwl.csv 0.05 3 1e-8"
                  $<TARGET_FILE:jounce> ${CMAKE_CURRENT_SOURCE_DIR}/peer/quarter_pwl_events.py)
 jn_add_test(test_full_car)
+jn_add_test(test_modes)
+jn_add_test(test_nnm)

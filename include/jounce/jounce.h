@@ -6,6 +6,8 @@
 #include "jounce/ctx.h"
 #include "jounce/mech.h"
 #include "jounce/model.h"
+#include "jounce/modes.h"
+#include "jounce/nnm.h"
 #include "jounce/sim.h"
 #include "jounce/system.h"
 

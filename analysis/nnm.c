@@ -1,0 +1,681 @@
+/* The Shaw-Pierre recursion and the evaluation of its manifolds. The solve runs in time scaled
+ * by 1/|lambda| (velocities divided by |lambda|, each law rescaled to match), so that every
+ * degree's linear system has O(1) entries and its rcond means something; the coefficients are
+ * turned back into SI at the end. Degree 1 is the real invariant plane of the damped
+ * eigenpair(s) written over the masters; at degree d the residual of the invariance equations
+ * is computed with the degree-d slave terms still zero, by exact truncated-series arithmetic
+ * on each element law, and the degree-d terms are the solution of L_d c = -R_d, L_d the
+ * homological operator (the linear flow's Lie derivative along the master dynamics, minus the
+ * linear flow, plus the coupling through the master forces). */
+#include "jounce/nnm.h"
+
+#include <complex.h>
+#include <lapacke.h>
+#include <math.h>
+#include <string.h>
+
+#include "analysis/internal.h"
+#include "analysis/series.h"
+#include "jounce/modes.h"
+
+struct jn_nnm {
+  jn_ctx *ctx;
+  jn_mech *mech; /* own copy */
+  int n, dim, order, branch;
+  int num[2], master[2];
+  int mc[4];    /* master state components: x_k1, x_k1', (x_k2, x_k2') */
+  double omega; /* |lambda| of the first mode: the time scale */
+  double lam_re[2], lam_im[2];
+  int *rebound; /* per element: the damper branch bit in this branch */
+  jn_series_space sp;
+  double *coef; /* 2n x nmono, SI */
+  double *rate; /* 2 dim x nmono, SI: the series of the reduced dynamics */
+  jn_nnm_order_info *info;
+  double lin_res;
+};
+
+/* ---- the solver ------------------------------------------------------------------------- */
+
+typedef struct {
+  jn_nnm *o;
+  int n, ns, nm2;    /* ndof, slave components, 2 dim */
+  int *slave;        /* ns state components */
+  double *A;         /* scaled linear state matrix, 2n x 2n column-major */
+  double *S1;        /* 2n x nm2: the linear manifold */
+  double *G;         /* nm2 x nm2: linear master dynamics (row-major [b][b']) */
+  double *cpl;       /* ns x ns coupling [s][s'] */
+  double *kh;        /* per element: 10 scaled spring coefficients, c1, c3 */
+  double *S, *F, *R; /* 2n x nmono series (state, flow), ns x nmono residual */
+  double *U, *V, *t1, *t2, *t3;
+  double complex *eig; /* 2n eigenvalues of the linear flow, scaled, with the mode numbers */
+  int *eig_num, n_eig;
+} solver;
+
+static void solver_free(jn_ctx *ctx, solver *s) {
+  jn_dealloc(ctx, s->slave);
+  jn_dealloc(ctx, s->A);
+  jn_dealloc(ctx, s->S1);
+  jn_dealloc(ctx, s->G);
+  jn_dealloc(ctx, s->cpl);
+  jn_dealloc(ctx, s->kh);
+  jn_dealloc(ctx, s->S);
+  jn_dealloc(ctx, s->F);
+  jn_dealloc(ctx, s->R);
+  jn_dealloc(ctx, s->U);
+  jn_dealloc(ctx, s->V);
+  jn_dealloc(ctx, s->t1);
+  jn_dealloc(ctx, s->t2);
+  jn_dealloc(ctx, s->t3);
+  jn_dealloc(ctx, s->eig);
+  jn_dealloc(ctx, s->eig_num);
+}
+
+/* The flow series F (2n x nmono) of the state series S, truncated at degree d, in scaled time:
+ * position rows are the velocity series, velocity rows -M^-1 B^T F_e(U_e, V_e) with each law
+ * applied to the element's deflection series by Horner's rule. */
+static void flow_series(solver *s, int d) {
+  const jn_nnm *o = s->o;
+  const jn_series_space *sp = &o->sp;
+  int n = s->n, nm = sp->nmono;
+  size_t bytes = (size_t)nm * sizeof(double);
+  memcpy(s->F, s->S + (size_t)n * (size_t)nm, (size_t)n * bytes);
+  memset(s->F + (size_t)n * (size_t)nm, 0, (size_t)n * bytes);
+  for (int e = 0; e < jn_mech_n_elements(o->mech); e++) {
+    const int *coord;
+    const double *coef;
+    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
+    memset(s->U, 0, bytes);
+    memset(s->V, 0, bytes);
+    for (int k = 0; k < nt; k++)
+      for (int i = 0; i < sp->deg_off[d + 1]; i++) {
+        s->U[i] += coef[k] * s->S[(size_t)coord[k] * (size_t)nm + (size_t)i];
+        s->V[i] += coef[k] * s->S[(size_t)(n + coord[k]) * (size_t)nm + (size_t)i];
+      }
+    const double *kh = s->kh + 12 * e;
+    jn_series_poly(sp, kh, JN_SPRING_MAX_DEGREE, s->U, s->t1, s->t2, d);
+    double c1 = kh[10], c3 = kh[11];
+    for (int i = 0; i < nm; i++)
+      s->t1[i] += c1 * s->V[i];
+    if (c3 != 0.0) {
+      jn_series_mul(sp, s->V, s->V, s->t2, d);
+      jn_series_muladd(sp, c3, s->t2, s->V, s->t1, d);
+    }
+    for (int k = 0; k < nt; k++) {
+      double w = -coef[k] / jn_mech_mass(o->mech, coord[k]);
+      double *Fi = s->F + (size_t)(n + coord[k]) * (size_t)nm;
+      for (int i = 0; i < nm; i++)
+        Fi[i] += w * s->t1[i];
+    }
+  }
+}
+
+/* R_c = sum_b dS_c/dw_b F_mc[b] - F_c for the slave components, truncated at degree d. */
+static void residual_series(solver *s, int d) {
+  const jn_series_space *sp = &s->o->sp;
+  int nm = sp->nmono;
+  flow_series(s, d);
+  for (int k = 0; k < s->ns; k++) {
+    int c = s->slave[k];
+    double *R = s->R + (size_t)k * (size_t)nm;
+    const double *Sc = s->S + (size_t)c * (size_t)nm;
+    for (int i = 0; i < nm; i++)
+      R[i] = -s->F[(size_t)c * (size_t)nm + (size_t)i];
+    for (int b = 0; b < s->nm2; b++) {
+      jn_series_deriv(sp, Sc, b, s->t3);
+      jn_series_muladd(sp, 1.0, s->t3, s->F + (size_t)s->o->mc[b] * (size_t)nm, R, d);
+    }
+  }
+}
+
+static double complex lam_scaled(const jn_nnm *o, int a) {
+  return (o->lam_re[a] + I * o->lam_im[a]) / o->omega;
+}
+
+/* The nearest internal resonance at degree d: over the degree-d monomials of the complex
+ * normal coordinates of the master modes (exponents read off the series table, which has the
+ * same number of variables) and every slave eigenvalue mu. */
+static void resonance(const solver *s, int d, jn_nnm_order_info *inf) {
+  const jn_nnm *o = s->o;
+  const jn_series_space *sp = &o->sp;
+  inf->resonance = HUGE_VAL;
+  for (int i = sp->deg_off[d]; i < sp->deg_off[d + 1]; i++) {
+    double complex z = 0;
+    int p = 0, q = 0;
+    for (int a = 0; a < o->dim; a++) {
+      int ea = jn_series_exp(sp, i, 2 * a), eb = jn_series_exp(sp, i, 2 * a + 1);
+      z += (double)ea * lam_scaled(o, a) + (double)eb * conj(lam_scaled(o, a));
+      p += ea;
+      q += eb;
+    }
+    for (int j = 0; j < s->n_eig; j++) {
+      double dist = cabs(z - s->eig[j]);
+      if (dist < inf->resonance) {
+        inf->resonance = dist;
+        inf->resonance_nnm = s->eig_num[j];
+        inf->resonance_conj = cimag(s->eig[j]) < 0;
+        inf->p = p;
+        inf->q = q;
+      }
+    }
+  }
+}
+
+/* Assembles L_d (column-major), factors it, records rcond, and solves for the degree-d
+ * terms of every slave component. */
+static int solve_degree(solver *s, int d, jn_nnm_order_info *inf) {
+  jn_nnm *o = s->o;
+  const jn_series_space *sp = &o->sp;
+  jn_ctx *ctx = o->ctx;
+  int nm = sp->nmono, d0 = sp->deg_off[d], nd = sp->deg_off[d + 1] - d0, nv = sp->nvar;
+  int N = s->ns * nd, status = JN_OK;
+  double *L = jn_calloc(ctx, (size_t)N * (size_t)N, sizeof *L);
+  double *rhs = jn_calloc(ctx, (size_t)N, sizeof *rhs);
+  lapack_int *piv = jn_calloc(ctx, (size_t)N, sizeof *piv);
+  if (!L || !rhs || !piv) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  residual_series(s, d);
+  for (int k = 0; k < s->ns; k++) {
+    for (int mu = 0; mu < nd; mu++) {
+      int col = k * nd + mu, imu = d0 + mu;
+      rhs[col] = -s->R[(size_t)k * (size_t)nm + (size_t)imu];
+      /* the Lie derivative along the linear master dynamics */
+      for (int b = 0; b < nv; b++) {
+        int eb = jn_series_exp(sp, imu, b);
+        if (!eb) continue;
+        int lo = sp->down[imu * nv + b];
+        for (int b2 = 0; b2 < nv; b2++) {
+          double g = s->G[b * nv + b2];
+          if (g == 0.0) continue;
+          int nu = sp->up[lo * nv + b2] - d0;
+          L[(size_t)col * (size_t)N + (size_t)(k * nd + nu)] += (double)eb * g;
+        }
+      }
+      for (int k2 = 0; k2 < s->ns; k2++)
+        L[(size_t)(k2 * nd + mu) * (size_t)N + (size_t)col] += s->cpl[k * s->ns + k2];
+    }
+  }
+  double anorm = LAPACKE_dlange(LAPACK_COL_MAJOR, '1', N, N, L, N);
+  lapack_int info = LAPACKE_dgetrf(LAPACK_COL_MAJOR, N, N, L, N, piv);
+  double rcond = 0.0;
+  if (info == 0) LAPACKE_dgecon(LAPACK_COL_MAJOR, '1', N, L, N, anorm, &rcond);
+  inf->degree = d;
+  inf->n_unknowns = N;
+  inf->rcond = rcond;
+  resonance(s, d, inf);
+  inf->warn = rcond < JN_NNM_RCOND_WARN || inf->resonance < JN_NNM_RESONANCE_WARN;
+  if (info != 0) {
+    status = jn_fail(ctx, JN_ERR_SOLVER,
+                     "NNM series: the degree-%d system is singular (an exact internal "
+                     "resonance, %d:%d with mode %d); ask for a two-mode manifold or a lower order",
+                     d, inf->p, inf->q, inf->resonance_nnm);
+    goto cleanup;
+  }
+  LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'N', N, 1, L, N, piv, rhs, N);
+  for (int k = 0; k < s->ns; k++)
+    for (int mu = 0; mu < nd; mu++) {
+      if (!isfinite(rhs[k * nd + mu])) {
+        status = jn_fail(ctx, JN_ERR_SOLVER, "NNM series: degree %d gave a non-finite term", d);
+        goto cleanup;
+      }
+      s->S[(size_t)s->slave[k] * (size_t)nm + (size_t)(d0 + mu)] = rhs[k * nd + mu];
+    }
+
+cleanup:
+  jn_dealloc(ctx, L);
+  jn_dealloc(ctx, rhs);
+  jn_dealloc(ctx, piv);
+  return status;
+}
+
+/* The linear order: the real invariant plane(s) of the damped eigenpair(s), W (2n x 2 dim,
+ * real and imaginary parts of the scaled state eigenvectors [phi; lambda phi / w]), written
+ * over the masters: S1 = W R^-1 with R the master rows of W. */
+static int linear_order(solver *s, const jn_modes *md) {
+  jn_nnm *o = s->o;
+  int n = s->n, N = 2 * n, nv = s->nm2;
+  double W[2 * 64 * 4], Rm[16], Ri[16];
+  lapack_int piv[4];
+  for (int a = 0; a < o->dim; a++) {
+    const double *pr = jn_modes_shape_re(md, o->num[a] - 1);
+    const double *pi = jn_modes_shape_im(md, o->num[a] - 1);
+    double complex lam = lam_scaled(o, a);
+    for (int i = 0; i < n; i++) {
+      double complex phi = pr[i] + I * pi[i], vel = lam * phi;
+      W[(2 * a) * N + i] = creal(phi);
+      W[(2 * a + 1) * N + i] = cimag(phi);
+      W[(2 * a) * N + n + i] = creal(vel);
+      W[(2 * a + 1) * N + n + i] = cimag(vel);
+    }
+  }
+  for (int b = 0; b < nv; b++)
+    for (int c = 0; c < nv; c++) {
+      Rm[c * nv + b] = W[c * N + o->mc[b]];
+      Ri[c * nv + b] = b == c ? 1.0 : 0.0;
+    }
+  double anorm = LAPACKE_dlange(LAPACK_COL_MAJOR, '1', nv, nv, Rm, nv), rc = 0.0;
+  lapack_int info = LAPACKE_dgetrf(LAPACK_COL_MAJOR, nv, nv, Rm, nv, piv);
+  if (info == 0) LAPACKE_dgecon(LAPACK_COL_MAJOR, '1', nv, Rm, nv, anorm, &rc);
+  if (info != 0 || rc < 1e-8)
+    return jn_fail(o->ctx, JN_ERR_INPUT,
+                   "NNM %d: the master coordinate%s hardly move%s in the linear mode, so the "
+                   "manifold is no graph over %s; choose another --master",
+                   o->num[0], o->dim > 1 ? "s" : "", o->dim > 1 ? "" : "s",
+                   o->dim > 1 ? "them" : "it");
+  LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'N', nv, nv, Rm, nv, piv, Ri, nv);
+  /* S1 = W R^-1 */
+  for (int c = 0; c < N; c++)
+    for (int b = 0; b < nv; b++) {
+      double sum = 0.0;
+      for (int k = 0; k < nv; k++)
+        sum += W[k * N + c] * Ri[b * nv + k];
+      s->S1[b * N + c] = sum;
+    }
+  for (int b = 0; b < nv; b++) /* exactly the identity on the masters, not R R^-1 */
+    for (int c = 0; c < nv; c++)
+      s->S1[c * N + o->mc[b]] = b == c ? 1.0 : 0.0;
+  /* G = A[mc rows] S1 */
+  for (int b = 0; b < nv; b++)
+    for (int b2 = 0; b2 < nv; b2++) {
+      double sum = 0.0;
+      for (int c = 0; c < N; c++)
+        sum += s->A[c * N + o->mc[b]] * s->S1[b2 * N + c];
+      s->G[b * nv + b2] = sum;
+    }
+  /* degree-1 residual S1 G - A S1 (zero for an exact eigenplane) */
+  o->lin_res = 0.0;
+  for (int c = 0; c < N; c++)
+    for (int b2 = 0; b2 < nv; b2++) {
+      double r = 0.0;
+      for (int b = 0; b < nv; b++)
+        r += s->S1[b * N + c] * s->G[b * nv + b2];
+      for (int k = 0; k < N; k++)
+        r -= s->A[k * N + c] * s->S1[b2 * N + k];
+      o->lin_res = fmax(o->lin_res, fabs(r));
+    }
+  /* the coupling of degree-d terms through the master forces, and the linear flow */
+  for (int k = 0; k < s->ns; k++)
+    for (int k2 = 0; k2 < s->ns; k2++) {
+      int c = s->slave[k], c2 = s->slave[k2];
+      double sum = -s->A[c2 * N + c];
+      for (int b = 0; b < nv; b++)
+        sum += s->S1[b * N + c] * s->A[c2 * N + o->mc[b]];
+      s->cpl[k * s->ns + k2] = sum;
+    }
+  return JN_OK;
+}
+
+static int solver_init(solver *s, jn_nnm *o, const jn_modes *md) {
+  jn_ctx *ctx = o->ctx;
+  int n = o->n, N = 2 * n, nm = o->sp.nmono, ne = jn_mech_n_elements(o->mech);
+  memset(s, 0, sizeof *s);
+  s->o = o;
+  s->n = n;
+  s->nm2 = 2 * o->dim;
+  s->ns = N - s->nm2;
+  s->slave = jn_calloc(ctx, (size_t)N, sizeof *s->slave);
+  s->A = jn_calloc(ctx, (size_t)(N * N), sizeof *s->A);
+  s->S1 = jn_calloc(ctx, (size_t)(N * 4), sizeof *s->S1);
+  s->G = jn_calloc(ctx, 16, sizeof *s->G);
+  s->cpl = jn_calloc(ctx, (size_t)(N * N), sizeof *s->cpl);
+  s->kh = jn_calloc(ctx, (size_t)(12 * ne + 1), sizeof *s->kh);
+  s->S = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->S);
+  s->F = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->F);
+  s->R = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->R);
+  s->U = jn_calloc(ctx, (size_t)nm, sizeof(double));
+  s->V = jn_calloc(ctx, (size_t)nm, sizeof(double));
+  s->t1 = jn_calloc(ctx, (size_t)nm, sizeof(double));
+  s->t2 = jn_calloc(ctx, (size_t)nm, sizeof(double));
+  s->t3 = jn_calloc(ctx, (size_t)nm, sizeof(double));
+  s->eig = jn_calloc(ctx, (size_t)N, sizeof *s->eig);
+  s->eig_num = jn_calloc(ctx, (size_t)N, sizeof *s->eig_num);
+  if (!s->slave || !s->A || !s->S1 || !s->G || !s->cpl || !s->kh || !s->S || !s->F || !s->R ||
+      !s->U || !s->V || !s->t1 || !s->t2 || !s->t3 || !s->eig || !s->eig_num)
+    return JN_ERR_NOMEM;
+  int k = 0;
+  for (int c = 0; c < N; c++) {
+    int is_master = 0;
+    for (int b = 0; b < s->nm2; b++)
+      is_master |= o->mc[b] == c;
+    if (!is_master) s->slave[k++] = c;
+  }
+  /* scaled laws: F(U, w Vh) / w^2 */
+  double w = o->omega;
+  for (int e = 0; e < ne; e++) {
+    const jn_law *law = jn_mech_element_law(o->mech, e);
+    double *kh = s->kh + 12 * e;
+    for (int p = 0; p <= JN_SPRING_MAX_DEGREE; p++)
+      kh[p] = law->k[p] / (w * w);
+    kh[10] = law->c1[o->rebound[e]] / w;
+    kh[11] = law->c3[o->rebound[e]] * w;
+  }
+  /* the scaled linear state matrix, assembled from the same scaled laws */
+  for (int i = 0; i < n; i++)
+    s->A[(n + i) * N + i] = 1.0;
+  for (int e = 0; e < ne; e++) {
+    const int *coord;
+    const double *coef;
+    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
+    const double *kh = s->kh + 12 * e;
+    for (int a = 0; a < nt; a++)
+      for (int b = 0; b < nt; b++) {
+        double wab = -coef[a] * coef[b] / jn_mech_mass(o->mech, coord[a]);
+        s->A[coord[b] * N + n + coord[a]] += wab * kh[1];
+        s->A[(n + coord[b]) * N + n + coord[a]] += wab * kh[10];
+      }
+  }
+  /* slave eigenvalues: every linear mode of the branch except the masters' */
+  s->n_eig = 0;
+  for (int j = 0; j < jn_modes_count(md); j++) {
+    int skip = 0;
+    for (int a = 0; a < o->dim; a++)
+      skip |= o->num[a] == j + 1;
+    if (skip) continue;
+    double re, im;
+    jn_modes_eigenvalue(md, j, &re, &im);
+    s->eig[s->n_eig] = (re + I * im) / w;
+    s->eig_num[s->n_eig++] = j + 1;
+    if (jn_modes_oscillatory(md, j)) {
+      s->eig[s->n_eig] = (re - I * im) / w;
+      s->eig_num[s->n_eig++] = j + 1;
+    }
+  }
+  return JN_OK;
+}
+
+/* ---- creation --------------------------------------------------------------------------- */
+
+void jn_nnm_free(jn_nnm *o) {
+  if (!o) return;
+  jn_ctx *ctx = o->ctx;
+  jn_series_space_free(&o->sp);
+  jn_mech_free(o->mech);
+  jn_dealloc(ctx, o->rebound);
+  jn_dealloc(ctx, o->coef);
+  jn_dealloc(ctx, o->rate);
+  jn_dealloc(ctx, o->info);
+  jn_dealloc(ctx, o);
+}
+
+/* The default master of mode j: its largest shape component, skipping `taken`. */
+static int dominant(const jn_modes *md, int j, int taken) {
+  const double *pr = jn_modes_shape_re(md, j), *pi = jn_modes_shape_im(md, j);
+  int best = -1;
+  double bmax = -1.0;
+  for (int i = 0; i < jn_modes_ndof(md); i++) {
+    double a = hypot(pr[i], pi[i]);
+    if (i != taken && a > bmax) {
+      bmax = a;
+      best = i;
+    }
+  }
+  return best;
+}
+
+static int create(jn_ctx *ctx, const jn_mech *m, int branch, int dim, const int *nums,
+                  const int *masters, int order, jn_nnm **out) {
+  int n = jn_mech_ndof(m), status = JN_OK, nb = 1 << jn_mech_n_guards(m);
+  jn_modes *md = NULL;
+  jn_nnm *o = NULL;
+  solver s;
+  memset(&s, 0, sizeof s);
+  *out = NULL;
+  if (n > 64)
+    return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most 64 coordinates (the model has %d)", n);
+  if (branch < 0 || branch >= nb)
+    return jn_fail(ctx, JN_ERR_INPUT, "branch %d: out of range, the model has branches 0 .. %d",
+                   branch, nb - 1);
+  if (order < 1 || order > JN_NNM_MAX_ORDER)
+    return jn_fail(ctx, JN_ERR_INPUT, "order %d: out of range, allowed 1 .. %d", order,
+                   JN_NNM_MAX_ORDER);
+  if (n <= dim)
+    return jn_fail(ctx, JN_ERR_INPUT, "a %d-mode manifold of a %d-coordinate model has no slaves",
+                   dim, n);
+  if ((status = jn_modes_damped(ctx, m, branch, &md)) != JN_OK) return status;
+  if (!(o = jn_calloc(ctx, 1, sizeof *o))) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  o->ctx = ctx;
+  o->n = n;
+  o->dim = dim;
+  o->order = order;
+  o->branch = branch;
+  for (int a = 0; a < dim; a++) {
+    int j = nums[a] - 1;
+    if (j < 0 || j >= jn_modes_count(md)) {
+      status = jn_fail(ctx, JN_ERR_INPUT, "NNM %d: out of range, branch %d has modes 1 .. %d",
+                       nums[a], branch, jn_modes_count(md));
+      goto cleanup;
+    }
+    if (!jn_modes_oscillatory(md, j)) {
+      status = jn_fail(ctx, JN_ERR_INPUT,
+                       "NNM %d of branch %d is overdamped (a real eigenvalue %.6g 1/s): it has no "
+                       "oscillating invariant plane",
+                       nums[a], branch, jn_modes_omega(md, j));
+      goto cleanup;
+    }
+    if (a == 1 && nums[1] == nums[0]) {
+      status = jn_fail(ctx, JN_ERR_INPUT, "a pair manifold needs two different NNMs");
+      goto cleanup;
+    }
+    o->num[a] = nums[a];
+    jn_modes_eigenvalue(md, j, &o->lam_re[a], &o->lam_im[a]);
+    int k = masters[a];
+    if (k < 0) k = dominant(md, j, a == 1 ? o->master[0] : -1);
+    if (k < 0 || k >= n || (a == 1 && k == o->master[0])) {
+      status = jn_fail(ctx, JN_ERR_INPUT, "master coordinate %d: out of range or repeated", k);
+      goto cleanup;
+    }
+    o->master[a] = k;
+    o->mc[2 * a] = k;
+    o->mc[2 * a + 1] = n + k;
+  }
+  o->omega = hypot(o->lam_re[0], o->lam_im[0]);
+  if ((status = jn_series_space_init(ctx, 2 * dim, order, &o->sp)) != JN_OK) goto cleanup;
+  if (o->sp.nmono > JN_NNM_MAX_TERMS) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "order %d: %d series terms, at most %d (a pair manifold allows a lower order)",
+                     order, o->sp.nmono, JN_NNM_MAX_TERMS);
+    goto cleanup;
+  }
+  if ((status = jn_mech_clone(ctx, m, &o->mech)) != JN_OK) goto cleanup;
+  int ne = jn_mech_n_elements(m), nm = o->sp.nmono;
+  o->rebound = jn_calloc(ctx, (size_t)ne + 1, sizeof *o->rebound);
+  o->coef = jn_calloc(ctx, (size_t)(2 * n) * (size_t)nm, sizeof *o->coef);
+  o->rate = jn_calloc(ctx, (size_t)(2 * dim) * (size_t)nm, sizeof *o->rate);
+  o->info = jn_calloc(ctx, (size_t)order + 1, sizeof *o->info);
+  if (!o->rebound || !o->coef || !o->rate || !o->info) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  if (jn_an_branch_bits(m, branch, o->rebound, NULL) > 0) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "branch %d has a lifted contact: the origin is no equilibrium there, so the "
+                     "branch has no normal modes (use a branch with every wheel on the road)",
+                     branch);
+    goto cleanup;
+  }
+  if ((status = solver_init(&s, o, md)) != JN_OK) goto cleanup;
+  if ((status = linear_order(&s, md)) != JN_OK) goto cleanup;
+  int N = 2 * n;
+  for (int c = 0; c < N; c++)
+    for (int b = 0; b < 2 * dim; b++)
+      s.S[(size_t)c * (size_t)nm + (size_t)o->sp.deg_off[1] + (size_t)b] = s.S1[b * N + c];
+  for (int d = 2; d <= order; d++)
+    if ((status = solve_degree(&s, d, &o->info[d])) != JN_OK) goto cleanup;
+  /* the reduced dynamics as a series, and everything back to SI: a term with velocity
+   * exponents summing to q carries w^-q, velocity rows one more w, rates of velocities w^2 */
+  flow_series(&s, order);
+  for (int t = 0; t < nm; t++) {
+    int q = 0;
+    for (int a = 0; a < dim; a++)
+      q += jn_series_exp(&o->sp, t, 2 * a + 1);
+    double sc = pow(o->omega, -(double)q);
+    for (int c = 0; c < N; c++)
+      o->coef[(size_t)c * (size_t)nm + (size_t)t] =
+          s.S[(size_t)c * (size_t)nm + (size_t)t] * sc * (c >= n ? o->omega : 1.0);
+    for (int b = 0; b < 2 * dim; b++)
+      o->rate[(size_t)b * (size_t)nm + (size_t)t] =
+          s.F[(size_t)o->mc[b] * (size_t)nm + (size_t)t] * sc * o->omega * (b % 2 ? o->omega : 1.0);
+  }
+  *out = o;
+  o = NULL;
+
+cleanup:
+  if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory computing an NNM");
+  solver_free(ctx, &s);
+  jn_nnm_free(o);
+  jn_modes_free(md);
+  return status;
+}
+
+int jn_nnm_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,
+                  jn_nnm **out) {
+  return create(ctx, m, branch, 1, &nnm, &master, order, out);
+}
+
+int jn_nnm_create_pair(jn_ctx *ctx, const jn_mech *m, int branch, const int nnm[2],
+                       const int master[2], int order, jn_nnm **out) {
+  return create(ctx, m, branch, 2, nnm, master, order, out);
+}
+
+/* ---- queries and evaluation ------------------------------------------------------------- */
+
+int jn_nnm_ndof(const jn_nnm *o) { return o->n; }
+int jn_nnm_dim(const jn_nnm *o) { return o->dim; }
+int jn_nnm_order(const jn_nnm *o) { return o->order; }
+int jn_nnm_branch(const jn_nnm *o) { return o->branch; }
+int jn_nnm_number(const jn_nnm *o, int a) { return o->num[a]; }
+int jn_nnm_master(const jn_nnm *o, int a) { return o->master[a]; }
+double jn_nnm_omega(const jn_nnm *o, int a) { return hypot(o->lam_re[a], o->lam_im[a]); }
+void jn_nnm_lambda(const jn_nnm *o, int a, double *re, double *im) {
+  *re = o->lam_re[a];
+  *im = o->lam_im[a];
+}
+const jn_nnm_order_info *jn_nnm_info(const jn_nnm *o, int d) {
+  return (d >= 2 && d <= o->order) ? &o->info[d] : NULL;
+}
+double jn_nnm_linear_residual(const jn_nnm *o) { return o->lin_res; }
+int jn_nnm_n_terms(const jn_nnm *o) { return o->sp.nmono; }
+void jn_nnm_term_exps(const jn_nnm *o, int t, int *exps) {
+  for (int a = 0; a < o->sp.nvar; a++)
+    exps[a] = jn_series_exp(&o->sp, t, a);
+}
+double jn_nnm_coef(const jn_nnm *o, int c, int t) {
+  return o->coef[(size_t)c * (size_t)o->sp.nmono + (size_t)t];
+}
+
+void jn_nnm_eval(const jn_nnm *o, const double *w, double *y) {
+  double mono[JN_NNM_MAX_TERMS];
+  int nm = o->sp.nmono;
+  jn_series_monomials(&o->sp, w, mono);
+  for (int c = 0; c < 2 * o->n; c++) {
+    const double *a = o->coef + (size_t)c * (size_t)nm;
+    double sum = 0.0;
+    for (int t = nm - 1; t >= 0; t--)
+      sum += a[t] * mono[t];
+    y[c] = sum;
+  }
+  for (int b = 0; b < 2 * o->dim; b++)
+    y[o->mc[b]] = w[b];
+}
+
+void jn_nnm_eval_tangent(const jn_nnm *o, const double *w, double *y, double *dy) {
+  double mono[JN_NNM_MAX_TERMS];
+  const jn_series_space *sp = &o->sp;
+  int nm = sp->nmono, nv = sp->nvar, N = 2 * o->n;
+  jn_series_monomials(sp, w, mono);
+  jn_nnm_eval(o, w, y);
+  memset(dy, 0, (size_t)(N * nv) * sizeof *dy);
+  for (int t = 1; t < nm; t++)
+    for (int b = 0; b < nv; b++) {
+      int lo = sp->down[t * nv + b];
+      if (lo < 0) continue;
+      double dm = (double)sp->ex[t * nv + b] * mono[lo];
+      for (int c = 0; c < N; c++)
+        dy[b * N + c] += o->coef[(size_t)c * (size_t)nm + (size_t)t] * dm;
+    }
+  for (int b = 0; b < nv; b++)
+    for (int b2 = 0; b2 < nv; b2++)
+      dy[b2 * N + o->mc[b]] = b == b2 ? 1.0 : 0.0;
+}
+
+void jn_nnm_flow(const jn_nnm *o, const double *y, double *ydot) {
+  int n = o->n;
+  memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
+  memset(ydot + n, 0, (size_t)n * sizeof *ydot);
+  for (int e = 0; e < jn_mech_n_elements(o->mech); e++) {
+    const int *coord;
+    const double *coef;
+    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
+    double U = 0.0, V = 0.0;
+    for (int k = 0; k < nt; k++) {
+      U += coef[k] * y[coord[k]];
+      V += coef[k] * y[n + coord[k]];
+    }
+    double F = jn_law_force(jn_mech_element_law(o->mech, e), U, V, o->rebound[e]);
+    for (int k = 0; k < nt; k++)
+      ydot[n + coord[k]] -= coef[k] * F;
+  }
+  for (int i = 0; i < n; i++)
+    ydot[n + i] /= jn_mech_mass(o->mech, i);
+}
+
+void jn_nnm_master_rate(const jn_nnm *o, const double *w, double *wdot) {
+  double y[128], f[128];
+  jn_nnm_eval(o, w, y);
+  jn_nnm_flow(o, y, f);
+  for (int b = 0; b < 2 * o->dim; b++)
+    wdot[b] = f[o->mc[b]];
+}
+
+void jn_nnm_master_rate_series(const jn_nnm *o, const double *w, double *wdot) {
+  double mono[JN_NNM_MAX_TERMS];
+  int nm = o->sp.nmono;
+  jn_series_monomials(&o->sp, w, mono);
+  for (int b = 0; b < 2 * o->dim; b++) {
+    double sum = 0.0;
+    for (int t = nm - 1; t >= 0; t--)
+      sum += o->rate[(size_t)b * (size_t)nm + (size_t)t] * mono[t];
+    wdot[b] = sum;
+  }
+}
+
+void jn_nnm_residual(const jn_nnm *o, const double *w, double *r) {
+  double y[128], f[128], dy[128 * 4], wdot[4];
+  int N = 2 * o->n, nv = 2 * o->dim;
+  jn_nnm_eval_tangent(o, w, y, dy);
+  jn_nnm_flow(o, y, f);
+  for (int b = 0; b < nv; b++)
+    wdot[b] = f[o->mc[b]];
+  for (int c = 0; c < N; c++) {
+    double sum = -f[c];
+    for (int b = 0; b < nv; b++)
+      sum += dy[b * N + c] * wdot[b];
+    r[c] = sum;
+  }
+  for (int b = 0; b < nv; b++)
+    r[o->mc[b]] = 0.0;
+}
+
+void jn_nnm_masters(const jn_nnm *o, const double *y, double *w) {
+  for (int b = 0; b < 2 * o->dim; b++)
+    w[b] = y[o->mc[b]];
+}
+
+double jn_nnm_deviation(const jn_nnm *o, const double *y, double *r) {
+  double w[4], ym[128], rr = 0.0, ss = 0.0;
+  int n = o->n;
+  jn_nnm_masters(o, y, w);
+  jn_nnm_eval(o, w, ym);
+  for (int c = 0; c < 2 * n; c++) {
+    double sc = c >= n ? 1.0 / o->omega : 1.0;
+    double rc = (y[c] - ym[c]) * sc;
+    if (r) r[c] = rc;
+    rr += rc * rc;
+    ss += y[c] * sc * y[c] * sc;
+  }
+  return ss > 0 ? sqrt(rr / ss) : 0.0;
+}

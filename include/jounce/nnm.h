@@ -1,0 +1,102 @@
+/* Nonlinear normal modes by the Shaw-Pierre method (the paper's eqs. 3.1-3.4): the invariant
+ * manifold of the damped flow of one branch, tangent at the origin to the real plane of a
+ * damped eigenpair, written as a graph over a master pair (u, v) = (x_k, x_k'), every other
+ * coordinate and velocity a power series x_i = X_i(u, v), x_i' = Y_i(u, v) to total degree K.
+ * The series is solved degree by degree, one linear system per degree, with every element law
+ * applied exactly to truncated series. A two-mode (four-dimensional) manifold over two master
+ * pairs (u1, v1, u2, v2) is built the same way, for modes in internal resonance. Each branch of
+ * a piecewise model has its own manifold (its laws are smooth polynomials).
+ *
+ * NNMs are numbered 1, 2, ... by increasing |lambda| of the damped eigenvalue in that branch,
+ * like the JSON and the command line (jounce/modes.h indices are 0-based array indices: NNM j
+ * is linear mode j - 1). The master vector w holds (u, v) (or (u1, v1, u2, v2)) in SI units;
+ * states are [x, x'] (2 ndof values). */
+#ifndef JOUNCE_NNM_H
+#define JOUNCE_NNM_H
+
+#include "jounce/mech.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define JN_NNM_DEFAULT_ORDER 7
+#define JN_NNM_MAX_ORDER 40
+/* Series terms (monomials up to the order) an object may hold: evaluation works on the stack. */
+#define JN_NNM_MAX_TERMS 2048
+/* At a degree whose linear system has rcond below this, or whose nearest internal resonance
+ * |p lambda + q conj(lambda) - mu| / |lambda| is below this, the order info says warn. */
+#define JN_NNM_RCOND_WARN 1e-10
+#define JN_NNM_RESONANCE_WARN 0.05
+
+typedef struct {
+  int degree;
+  int n_unknowns;     /* size of the degree's linear system */
+  double rcond;       /* LAPACK dgecon (1-norm), the system in time scaled by 1/|lambda| */
+  double resonance;   /* min |sum_a (p_a lambda_a + q_a conj lambda_a) - mu| / |lambda_1| */
+  int resonance_nnm;  /* the slave mode (1-based number) of that mu */
+  int p, q;           /* exponents on lambda and on conj(lambda) (summed over master modes) */
+  int resonance_conj; /* mu is the conjugate (Im < 0) of that mode's eigenvalue */
+  int warn;           /* rcond or resonance below its threshold */
+} jn_nnm_order_info;
+
+typedef struct jn_nnm jn_nnm;
+
+/* NNM `nnm` (1-based) of `branch`, master coordinate `master` (0 .. ndof-1, or -1 for the
+ * coordinate that dominates the linear mode shape), to total degree `order` (1 .. 40). The
+ * object keeps its own copy of the model. Fails (JN_ERR_INPUT) for an overdamped mode or a
+ * master that does not move in the mode (the graph over it would not exist). */
+int jn_nnm_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,
+                  jn_nnm **out);
+/* The four-dimensional manifold of two modes over two master coordinates (masters may hold
+ * -1 for the default; they must differ). */
+int jn_nnm_create_pair(jn_ctx *ctx, const jn_mech *m, int branch, const int nnm[2],
+                       const int master[2], int order, jn_nnm **out);
+void jn_nnm_free(jn_nnm *nnm);
+
+int jn_nnm_ndof(const jn_nnm *nnm);
+int jn_nnm_dim(const jn_nnm *nnm); /* master pairs: 1, or 2 for a pair manifold */
+int jn_nnm_order(const jn_nnm *nnm);
+int jn_nnm_branch(const jn_nnm *nnm);
+int jn_nnm_number(const jn_nnm *nnm, int a); /* the NNM number of master pair a */
+int jn_nnm_master(const jn_nnm *nnm, int a); /* the master coordinate of pair a */
+/* |lambda| (rad/s) and lambda (Im > 0) of the linear mode of pair a. */
+double jn_nnm_omega(const jn_nnm *nnm, int a);
+void jn_nnm_lambda(const jn_nnm *nnm, int a, double *re, double *im);
+/* Degree d = 2 .. order: the conditioning of that degree's solve. */
+const jn_nnm_order_info *jn_nnm_info(const jn_nnm *nnm, int degree);
+/* max |residual| of the linear order (the eigenplane in the invariance equations), scaled. */
+double jn_nnm_linear_residual(const jn_nnm *nnm);
+
+/* The series: n_terms monomials; term t has exponents exps[2 dim] over (u1, v1[, u2, v2]);
+ * coef(c, t) is the SI coefficient of state component c (0 .. 2 ndof - 1) on that monomial.
+ * Master components have coefficient 1 on their own variable and 0 elsewhere. */
+int jn_nnm_n_terms(const jn_nnm *nnm);
+void jn_nnm_term_exps(const jn_nnm *nnm, int t, int *exps);
+double jn_nnm_coef(const jn_nnm *nnm, int c, int t);
+
+/* The state on the manifold at master vector w (2 dim values) into y (2 ndof values). */
+void jn_nnm_eval(const jn_nnm *nnm, const double *w, double *y);
+/* The same and its tangent: dy (2 ndof x 2 dim, column-major, column b = d y / d w_b). */
+void jn_nnm_eval_tangent(const jn_nnm *nnm, const double *w, double *y, double *dy);
+/* The reduced dynamics w' on the manifold, (v_a, f_{k_a}) with the forces of the full model
+ * evaluated at the manifold point (exact), or the truncated series of that composition. */
+void jn_nnm_master_rate(const jn_nnm *nnm, const double *w, double *wdot);
+void jn_nnm_master_rate_series(const jn_nnm *nnm, const double *w, double *wdot);
+/* The invariance residual of eq. (3.3) at w: r = (d y / d w) w' - f(y), 2 ndof values (m/s in
+ * the position rows, m/s^2 in the velocity rows; zero in the master rows). */
+void jn_nnm_residual(const jn_nnm *nnm, const double *w, double *r);
+/* The masters of a full state y. */
+void jn_nnm_masters(const jn_nnm *nnm, const double *y, double *w);
+/* Deviation of state y from the manifold (design notes): r = slave x_i - X_i(u, v) and
+ * (y_i - Y_i(u, v)) / w, delta = |r| / |s|, s = y with every velocity divided by w, w =
+ * |lambda| of the (first) mode. r (may be NULL) gets 2 ndof values, zero in the master rows.
+ * Returns delta (0 for y = 0). */
+double jn_nnm_deviation(const jn_nnm *nnm, const double *y, double *r);
+/* The flow of the full model in the manifold's branch at state y: ydot = [x', x''] (2 ndof). */
+void jn_nnm_flow(const jn_nnm *nnm, const double *y, double *ydot);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
