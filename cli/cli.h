@@ -55,7 +55,35 @@ void cli_csv_header(FILE *f, const jn_system_desc *d);
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch);
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to);
 
+/* Figures (cli/plot.c): stacked panels of lines drawn by gnuplot from a CSV data file with
+ * one header line, columns named by their header. */
+typedef struct {
+  const char *column; /* header name in the data file */
+  const char *title;  /* legend entry */
+  int dashed;
+} cli_plot_line;
+typedef struct {
+  const char *ylabel;
+  double scale; /* what is drawn is the column times scale (1e3 for mm, 180/pi for deg) */
+  int n_lines;
+  const cli_plot_line *lines;
+} cli_plot_panel;
+typedef struct {
+  const char *title; /* NULL for none */
+  const char *xcolumn, *xlabel;
+  int n_panels;
+  const cli_plot_panel *panels;
+} cli_plot_spec;
+/* "svg", "png" or "pdf" from the image's extension; NULL for anything else. */
+const char *cli_plot_format(const char *image);
+/* The path beside `image` with its extension replaced by `ext` ("gp", "csv"); -1 if too long. */
+int cli_plot_sibling(const char *image, const char *ext, char *buf, size_t size);
+/* Draws `spec` from the CSV file `data` into `image`, keeping the script as the image's
+ * sibling .gp; both appear only when gnuplot succeeded (else JN_ERR_IO with its message). */
+int cli_plot(jn_ctx *ctx, const char *image, const char *data, const cli_plot_spec *spec);
+
 int cmd_simulate(int argc, char **argv);
 int cmd_demo(int argc, char **argv);
+int cmd_compare(int argc, char **argv);
 
 #endif

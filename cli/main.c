@@ -14,6 +14,7 @@ static const char main_help[] =
     "commands:\n"
     "  demo       quarter-car transient across absorber switches, written to files\n"
     "  simulate   one run of a model with every damper switch located\n"
+    "  compare    a model against its linearised twin from one start, as data and a figure\n"
     "  models     list the built-in presets\n"
     "  show       print a resolved model as an INI file that loads back to it\n"
     "  version    print the version\n"
@@ -82,8 +83,11 @@ int main(int argc, char **argv) {
   static const struct {
     const char *name;
     int (*fn)(int, char **);
-  } cmds[] = {
-      {"simulate", cmd_simulate}, {"demo", cmd_demo}, {"models", cmd_models}, {"show", cmd_show}};
+  } cmds[] = {{"simulate", cmd_simulate},
+              {"demo", cmd_demo},
+              {"models", cmd_models},
+              {"show", cmd_show},
+              {"compare", cmd_compare}};
   cli_install_signal_handlers();
   if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
       strcmp(argv[1], "help") == 0) {

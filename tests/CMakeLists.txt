@@ -20,3 +20,4 @@ add_test(NAME peer_quarter_pwl_events
 jn_add_test(test_full_car)
 jn_add_test(test_modes)
 jn_add_test(test_nnm)
+add_test(NAME cli_compare COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare.sh $<TARGET_FILE:jounce>)
