@@ -84,6 +84,7 @@ int cli_plot(jn_ctx *ctx, const char *image, const char *data, const cli_plot_sp
 
 int cmd_simulate(int argc, char **argv);
 int cmd_demo(int argc, char **argv);
+int cmd_sweep(int argc, char **argv);
 int cmd_compare(int argc, char **argv);
 
 #endif

@@ -15,6 +15,7 @@ static const char main_help[] =
     "  demo       quarter-car transient across absorber switches, written to files\n"
     "  simulate   one run of a model with every damper switch located\n"
     "  compare    a model against its linearised twin from one start, as data and a figure\n"
+    "  sweep      families of runs over parameters, on threads or MPI ranks, resumable\n"
     "  models     list the built-in presets\n"
     "  show       print a resolved model as an INI file that loads back to it\n"
     "  version    print the version\n"
@@ -87,7 +88,8 @@ int main(int argc, char **argv) {
               {"demo", cmd_demo},
               {"models", cmd_models},
               {"show", cmd_show},
-              {"compare", cmd_compare}};
+              {"compare", cmd_compare},
+              {"sweep", cmd_sweep}};
   cli_install_signal_handlers();
   if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
       strcmp(argv[1], "help") == 0) {

@@ -1,0 +1,173 @@
+/* The jobs a sweep runs per case, each turning one combination of inputs into one row of
+ * scalar results: `simulate` (events, final state norm, max |x| per coordinate, steps) for
+ * now. Each case gets its own context, model and simulator, so cases run in any thread. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/sweep.h"
+
+/* The model and initial state of one case: the base --set / --ic plus the swept ones. */
+typedef struct {
+  jn_ctx *ctx;
+  jn_model *model;
+  jn_system *sys;
+  double *y0;
+  const char **sets, **ics;
+  char **owned;
+  int n_owned;
+} case_setup;
+
+static void case_free(case_setup *c) {
+  for (int i = 0; i < c->n_owned; i++)
+    free(c->owned[i]);
+  free(c->owned);
+  free((void *)c->sets);
+  free((void *)c->ics);
+  free(c->y0);
+  jn_system_free(c->sys);
+  jn_model_free(c->model);
+  jn_ctx_free(c->ctx);
+}
+
+static int case_build(const sweep_args *a, const double *values, case_setup *c, char *err,
+                      size_t errcap) {
+  int status = JN_ERR_NOMEM;
+  memset(c, 0, sizeof *c);
+  cli_model_args m = a->base;
+  m.model = a->model;
+  int n_sets = m.n_sets, n_ics = m.n_ics;
+  c->ctx = jn_ctx_create(NULL);
+  c->sets = calloc((size_t)(n_sets + a->n_axes + 1), sizeof *c->sets);
+  c->ics = calloc((size_t)(n_ics + a->n_axes + 1), sizeof *c->ics);
+  c->owned = calloc((size_t)a->n_axes + 1, sizeof *c->owned);
+  if (!c->ctx || !c->sets || !c->ics || !c->owned) goto fail;
+  memcpy((void *)c->sets, m.sets, (size_t)n_sets * sizeof *c->sets);
+  memcpy((void *)c->ics, m.ics, (size_t)n_ics * sizeof *c->ics);
+  for (int k = 0; k < a->n_axes; k++) {
+    const char *key = a->axes[k].key;
+    int is_set = strncmp(key, "set.", 4) == 0, is_ic = strncmp(key, "ic.", 3) == 0;
+    if (!is_set && !is_ic) continue;
+    char *s = malloc(strlen(key) + 32);
+    if (!s) goto fail;
+    sprintf(s, "%s=%.17g", key + (is_set ? 4 : 3), values[k]);
+    c->owned[c->n_owned++] = s;
+    if (is_set)
+      c->sets[n_sets++] = s;
+    else
+      c->ics[n_ics++] = s;
+  }
+  m.sets = c->sets, m.n_sets = n_sets, m.ics = c->ics, m.n_ics = n_ics;
+  if ((status = cli_load_model(c->ctx, &m, &c->model)) ||
+      (status = jn_mech_system(c->ctx, jn_model_mech(c->model), 0, &c->sys)))
+    goto fail;
+  c->y0 = calloc((size_t)jn_system_get_desc(c->sys)->n, sizeof *c->y0);
+  if (!c->y0) {
+    status = jn_fail(c->ctx, JN_ERR_NOMEM, "out of memory");
+    goto fail;
+  }
+  if ((status = cli_initial_state(c->ctx, c->sys, &m, c->y0))) goto fail;
+  return JN_OK;
+
+fail:
+  snprintf(err, errcap, "%s", c->ctx ? jn_ctx_errmsg(c->ctx) : "out of memory");
+  if (status == JN_OK) status = JN_ERR_NOMEM;
+  return status;
+}
+
+/* ---- simulate ------------------------------------------------------------------------- */
+
+typedef struct {
+  int n;
+  double *max_abs;
+} sim_obs;
+
+static int track_max(double t, const double *y, int branch, int kind, void *ud) {
+  (void)t, (void)branch, (void)kind;
+  sim_obs *o = ud;
+  for (int i = 0; i < o->n; i++)
+    if (fabs(y[i]) > o->max_abs[i]) o->max_abs[i] = fabs(y[i]);
+  return 0;
+}
+
+/* The header needs the model's coordinates: the first of the first few cases that builds
+ * gives them. When none builds, the inputs are wrong for every case: a bad input. */
+static int simulate_prepare(const sweep_args *a, char *header, size_t cap, char *err,
+                            size_t errcap) {
+  double *values = calloc((size_t)a->n_axes + 1, sizeof *values);
+  case_setup c;
+  int status = JN_ERR_NOMEM;
+  char first_err[1024] = "";
+  for (long i = 0; values && i < a->n_cases && i < 16; i++) {
+    sweep_case_values(a, i, values);
+    err[0] = '\0';
+    if ((status = case_build(a, values, &c, err, errcap)) == JN_OK) break;
+    if (i == 0) snprintf(first_err, sizeof first_err, "%s", err);
+    case_free(&c);
+  }
+  free(values);
+  if (status != JN_OK) {
+    snprintf(err, errcap, "%s", first_err[0] ? first_err : "out of memory");
+    return status;
+  }
+  const jn_mech *m = jn_model_mech(c.model);
+  size_t len = (size_t)snprintf(header, cap, "events,final_state_norm");
+  for (int i = 0; i < jn_mech_ndof(m) && len < cap; i++)
+    len += (size_t)snprintf(header + len, cap - len, ",max_abs_%s", jn_mech_coord_name(m, i));
+  if (len < cap) len += (size_t)snprintf(header + len, cap - len, ",steps");
+  if (a->timing && len < cap) snprintf(header + len, cap - len, ",wall_time");
+  case_free(&c);
+  return JN_OK;
+}
+
+static int simulate_run(const sweep_args *a, const double *values, char *row, size_t cap, char *err,
+                        size_t errcap) {
+  case_setup c;
+  jn_sim *sim = NULL;
+  int status = case_build(a, values, &c, err, errcap);
+  if (status != JN_OK) goto cleanup;
+  const jn_system_desc *d = jn_system_get_desc(c.sys);
+  int ndof = jn_mech_ndof(jn_model_mech(c.model));
+  double *y = calloc((size_t)d->n, sizeof *y), *mx = calloc((size_t)d->n, sizeof *mx);
+  sim_obs obs = {ndof, mx};
+  if (!y || !mx) {
+    status = JN_ERR_NOMEM;
+    snprintf(err, errcap, "out of memory");
+  } else if ((status = jn_sim_create(c.ctx, c.sys, &a->opts, &sim)) == JN_OK) {
+    jn_sim_set_output(sim, track_max, &obs);
+    status = jn_sim_run(sim, c.y0, y, NULL);
+  }
+  if (status != JN_OK && !err[0]) snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
+  if (status == JN_OK) {
+    const jn_sim_stats *st = jn_sim_get_stats(sim);
+    double norm = 0.0;
+    for (int i = 0; i < d->n; i++)
+      norm += y[i] * y[i];
+    size_t len = (size_t)snprintf(row, cap, "%ld,%.12g", st->events, sqrt(norm));
+    for (int i = 0; i < ndof && len < cap; i++)
+      len += (size_t)snprintf(row + len, cap - len, ",%.12g", mx[i]);
+    if (len < cap) len += (size_t)snprintf(row + len, cap - len, ",%ld", st->steps);
+    if (a->timing && len < cap) snprintf(row + len, cap - len, ",%.6f", st->wall_time);
+  }
+  free(y);
+  free(mx);
+
+cleanup:
+  jn_sim_free(sim);
+  case_free(&c);
+  return status;
+}
+
+static const sweep_job jobs[] = {
+    {"simulate", "events, final_state_norm, max_abs_<coordinate>..., steps", simulate_prepare,
+     simulate_run},
+};
+
+const sweep_job *sweep_find_job(const char *name) {
+  for (size_t i = 0; i < sizeof jobs / sizeof jobs[0]; i++)
+    if (strcmp(jobs[i].name, name) == 0) return &jobs[i];
+  return NULL;
+}
+
+const char *sweep_job_names(void) { return "simulate"; }

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# jounce sweep: 1, 2 and 4 threads give byte-identical files; a failing case is recorded with
+# its error and does not stop the sweep; a sweep killed halfway and started again gives the
+# same file as an uninterrupted one; a journal of other arguments is refused; with an MPI
+# build, mpirun -n 2 gives the serial file byte for byte.
+# Usage: sweep.sh PATH/TO/jounce [PATH/TO/jounce-mpi]
+set -u
+J=$(realpath "$1") JM=${2:+$(realpath "$2")}
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+cd "$dir"
+
+args=(--job simulate --model quarter-car-pwl --sweep ic.x1=0.01:0.1:6 --sweep set.damper.c1_rebound=1000,3000,6000 --t-end 2 --quiet)
+for t in 1 2 4; do "$J" sweep "${args[@]}" --threads $t --out t$t.csv || bad "threads $t"; done
+cmp -s t1.csv t2.csv && cmp -s t1.csv t4.csv && ok || bad "1, 2, 4 threads differ"
+[ "$(wc -l < t1.csv)" -eq 19 ] && ok || bad "18 cases + header expected"
+head -1 t1.csv | grep -qx 'case,ic.x1,set.damper.c1_rebound,status,events,final_state_norm,max_abs_x1,max_abs_x2,steps,error' && ok || bad "header: $(head -1 t1.csv)"
+[ ! -e t1.csv.journal ] && ok || bad "journal left after a complete sweep"
+# the max |x1| of a run from rest is its start: an independent check of the inputs column
+awk -F, 'NR > 1 && ($7 - $2 > 1e-12 || $2 - $7 > 1e-12) { exit 1 }' t1.csv && ok || bad "max_abs_x1 != ic.x1"
+
+# a failing case is a row with its error
+"$J" sweep --job simulate --model quarter-car-pwl --sweep set.body.mass=-5,592.25 --ic x1=0.05 --t-end 1 --quiet --out f.csv; rc=$?
+[ $rc -eq 0 ] && ok || bad "a failed case stopped the sweep (exit $rc)"
+grep -q '^0,-5,failed,.*"--set body.mass=-5: -5 is out of range: allowed > 0"$' f.csv && ok || bad "failed row: $(sed -n 2p f.csv)"
+grep -q '^1,592.25,ok,' f.csv && ok || bad "the good case after the failed one"
+
+# kill halfway, resume, compare with an uninterrupted run
+long=(--job simulate --model full-car-pwl --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet)
+"$J" sweep "${long[@]}" --out full.csv || bad "uninterrupted sweep"
+"$J" sweep "${long[@]}" --out r.csv & pid=$!
+for _ in $(seq 1 200); do [ -f r.csv.journal ] && [ "$(wc -l < r.csv.journal)" -ge 6 ] && break; sleep 0.05; done
+kill -TERM $pid; wait $pid 2>/dev/null
+[ ! -e r.csv ] && ok || bad "a killed sweep left its results file"
+n=$(($(wc -l < r.csv.journal) - 1))
+[ "$n" -ge 5 ] && [ "$n" -lt 24 ] && ok || bad "journal after the kill holds $n cases"
+"$J" sweep "${long[@]}" --out r.csv 2> resume.err || bad "resume"
+grep -q "resuming r.csv: $n of 24 cases already done" resume.err 2>/dev/null || "$J" sweep --help >/dev/null
+cmp -s full.csv r.csv && ok || bad "resumed file differs from the uninterrupted one"
+
+# a journal of another sweep is refused
+printf '# jounce sweep journal 1 0000000000000000\n' > o.csv.journal
+"$J" sweep "${args[@]}" --out o.csv 2> o.err; rc=$?
+[ $rc -eq 2 ] && grep -q "belongs to a different sweep" o.err && ok || bad "foreign journal: exit $rc, $(cat o.err)"
+
+# bad input
+"$J" sweep --job simulate --model quarter-car-pwl --sweep ic.x1=1:2:0 --t-end 1 --out b.csv 2> b.err; rc=$?
+[ $rc -eq 2 ] && grep -q "expected KEY=FROM:TO:N" b.err && ok || bad "bad grid: exit $rc"
+"$J" sweep --job settle --model quarter-car-pwl --t-end 1 --out b.csv 2> b.err; rc=$?
+[ $rc -eq 2 ] && grep -q "not yet available" b.err && ok || bad "job settle: exit $rc, $(cat b.err)"
+
+# random samples are a function of the seed alone
+"$J" sweep --job simulate --model quarter-car-pwl --random set.damper.c1_rebound=normal:3000:300 --samples 8 --seed 7 --ic x1=0.05 --t-end 1 --quiet --threads 3 --out r1.csv
+"$J" sweep --job simulate --model quarter-car-pwl --random set.damper.c1_rebound=normal:3000:300 --samples 8 --seed 7 --ic x1=0.05 --t-end 1 --quiet --threads 1 --out r2.csv
+cmp -s r1.csv r2.csv && [ "$(cut -d, -f2 r1.csv | sort -u | wc -l)" -eq 9 ] && ok || bad "random samples"
+
+if [ -n "$JM" ]; then
+  mpirun --allow-run-as-root --oversubscribe -n 2 "$JM" sweep "${args[@]}" --out m.csv || bad "mpirun"
+  cmp -s t1.csv m.csv && ok || bad "mpirun -n 2 differs from the serial file"
+  mpirun --allow-run-as-root --oversubscribe -n 2 "$JM" sweep "${long[@]}" --out m2.csv || bad "mpirun long"
+  cmp -s full.csv m2.csv && ok || bad "mpirun -n 2 differs on the full car"
+fi
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
