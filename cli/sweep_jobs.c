@@ -43,8 +43,8 @@ static int case_build(const sweep_args *a, const double *values, case_setup *c, 
   c->ics = calloc((size_t)(n_ics + a->n_axes + 1), sizeof *c->ics);
   c->owned = calloc((size_t)a->n_axes + 1, sizeof *c->owned);
   if (!c->ctx || !c->sets || !c->ics || !c->owned) goto fail;
-  memcpy((void *)c->sets, m.sets, (size_t)n_sets * sizeof *c->sets);
-  memcpy((void *)c->ics, m.ics, (size_t)n_ics * sizeof *c->ics);
+  if (n_sets) memcpy((void *)c->sets, m.sets, (size_t)n_sets * sizeof *c->sets);
+  if (n_ics) memcpy((void *)c->ics, m.ics, (size_t)n_ics * sizeof *c->ics);
   for (int k = 0; k < a->n_axes; k++) {
     const char *key = a->axes[k].key;
     int is_set = strncmp(key, "set.", 4) == 0, is_ic = strncmp(key, "ic.", 3) == 0;
