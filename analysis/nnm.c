@@ -623,6 +623,31 @@ void jn_nnm_flow(const jn_nnm *o, const double *y, double *ydot) {
     ydot[n + i] /= jn_mech_mass(o->mech, i);
 }
 
+void jn_nnm_flow_jacobian(const jn_nnm *o, const double *y, double *J) {
+  int n = o->n, N = 2 * n;
+  memset(J, 0, (size_t)(N * N) * sizeof *J);
+  for (int i = 0; i < n; i++)
+    J[(n + i) * N + i] = 1.0;
+  for (int e = 0; e < jn_mech_n_elements(o->mech); e++) {
+    const int *coord;
+    const double *coef;
+    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
+    const jn_law *law = jn_mech_element_law(o->mech, e);
+    double U = 0.0, V = 0.0;
+    for (int k = 0; k < nt; k++) {
+      U += coef[k] * y[coord[k]];
+      V += coef[k] * y[n + coord[k]];
+    }
+    double dU = jn_law_dF_dU(law, U), dV = jn_law_dF_dV(law, V, o->rebound[e]);
+    for (int a = 0; a < nt; a++)
+      for (int b = 0; b < nt; b++) {
+        double w = -coef[a] * coef[b] / jn_mech_mass(o->mech, coord[a]);
+        J[coord[b] * N + n + coord[a]] += w * dU;
+        J[(n + coord[b]) * N + n + coord[a]] += w * dV;
+      }
+  }
+}
+
 void jn_nnm_master_rate(const jn_nnm *o, const double *w, double *wdot) {
   double y[128], f[128];
   jn_nnm_eval(o, w, y);

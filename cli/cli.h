@@ -86,5 +86,7 @@ int cmd_simulate(int argc, char **argv);
 int cmd_demo(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
 int cmd_compare(int argc, char **argv);
+int cmd_modes(int argc, char **argv); /* cli/modes.c */
+int cmd_nnm(int argc, char **argv);   /* cli/nnm.c */
 
 #endif

@@ -16,6 +16,8 @@ static const char main_help[] =
     "  simulate   one run of a model with every damper switch located\n"
     "  compare    a model against its linearised twin from one start, as data and a figure\n"
     "  sweep      families of runs over parameters, on threads or MPI ranks, resumable\n"
+    "  modes      linear modes, undamped or damped per branch, as a table, JSON or figure\n"
+    "  nnm        a nonlinear normal mode (Shaw-Pierre series), its accuracy and surfaces\n"
     "  models     list the built-in presets\n"
     "  show       print a resolved model as an INI file that loads back to it\n"
     "  version    print the version\n"
@@ -89,7 +91,9 @@ int main(int argc, char **argv) {
               {"models", cmd_models},
               {"show", cmd_show},
               {"compare", cmd_compare},
-              {"sweep", cmd_sweep}};
+              {"sweep", cmd_sweep},
+              {"modes", cmd_modes},
+              {"nnm", cmd_nnm}};
   cli_install_signal_handlers();
   if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
       strcmp(argv[1], "help") == 0) {

@@ -15,6 +15,7 @@
 #define JOUNCE_NNM_H
 
 #include "jounce/mech.h"
+#include "jounce/system.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -95,6 +96,30 @@ void jn_nnm_masters(const jn_nnm *nnm, const double *y, double *w);
 double jn_nnm_deviation(const jn_nnm *nnm, const double *y, double *r);
 /* The flow of the full model in the manifold's branch at state y: ydot = [x', x''] (2 ndof). */
 void jn_nnm_flow(const jn_nnm *nnm, const double *y, double *ydot);
+/* Its Jacobian d ydot / d y, dense 2 ndof x 2 ndof, column-major. */
+void jn_nnm_flow_jacobian(const jn_nnm *nnm, const double *y, double *J);
+
+/* ---- accuracy (analysis/nnm_check.c) ---------------------------------------------------- */
+
+/* The smooth flow of the manifold's branch as a one-branch system (no guards): for a smooth
+ * model the full model itself, for a piecewise one the branch's laws held fixed. The system
+ * references `nnm`, which must outlive it. */
+int jn_nnm_branch_system(jn_ctx *ctx, const jn_nnm *nnm, jn_system **out);
+
+typedef struct {
+  double amp;          /* the amplitude checked, m (or rad) */
+  double residual;     /* max over the disc |(u, v / w)| <= amp of |(r_x / w, r_y / w^2)|, m */
+  double drift;        /* max over the run of |r| of jn_nnm_deviation (velocities / w), m */
+  double max_delta;    /* max over the run of delta (design notes) while |s| >= amp / 100 */
+  double t_end;        /* the run: `periods` damped periods 2 pi / Im(lambda), s */
+  int residual_points; /* points sampled on the disc */
+} jn_nnm_check_result;
+
+/* (a) the invariance residual of eq. (3.3) over the disc (polar grid; random points on the
+ * 4-D ball for a pair manifold) and (b) the drift off the manifold of the branch's flow started
+ * on it at u = amp, v = 0, integrated by jn_sim (rtol 1e-11) for `periods` periods. */
+int jn_nnm_check(jn_ctx *ctx, const jn_nnm *nnm, double amp, double periods,
+                 jn_nnm_check_result *out);
 
 #ifdef __cplusplus
 }

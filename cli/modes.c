@@ -1,0 +1,242 @@
+/* `jounce modes`: the linear modes of a model, undamped (K phi = w^2 M phi) or damped in one
+ * branch (the state matrix), as a table, one JSON object, and a figure of the shapes as bars
+ * per coordinate in the manner of the paper's Fig. 3; near-degenerate and near-resonant pairs
+ * are listed under the table. */
+#include <cjson/cJSON.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/modes_cli.h"
+
+static const char modes_help[] =
+    "usage: jounce modes --model M [--set S.K=V]... [--branch B] [--damped] [--json]\n"
+    "                    [--plot FILE.svg|png|pdf]\n"
+    "\n"
+    "Linear modes of model M, numbered 1, 2, ... by increasing frequency.\n"
+    "\n"
+    "  --model M        a preset (jounce models) or a model file FILE.ini\n"
+    "  --set S.K=V      override a model key (repeatable)\n"
+    "  --damped         damped modes of one branch: eigenvalues lambda of the state matrix\n"
+    "                   [[0, I], [-M^-1 K, -M^-1 C_B]]; frequency |lambda| / 2 pi (Hz), damping\n"
+    "                   ratio -Re(lambda) / |lambda|, complex shapes (magnitude and phase)\n"
+    "  --branch B       the branch (damper mask) for --damped (default 0: all in compression)\n"
+    "  --json           print one JSON object instead of the table\n"
+    "  --plot FILE      draw the shapes as bars per coordinate, one panel per mode (Fig. 3);\n"
+    "                   the gnuplot script is kept as FILE's sibling .gp\n"
+    "\n"
+    "Without --damped: K phi = w^2 M phi, K = B^T diag(k1) B from each spring's linear term;\n"
+    "shapes of unit Euclidean length (m and rad mixed, as in the paper), the largest component\n"
+    "positive. Pairs whose frequencies differ by less than 5% are flagged near-degenerate, pairs\n"
+    "within 2% of an integer ratio 2..9 near-resonant (small divisors for the NNM series).\n";
+
+typedef struct {
+  cli_model_args m;
+  int damped, json, branch;
+  const char *plot;
+} modes_args;
+
+enum { OPT_SET = 256, OPT_BRANCH, OPT_DAMPED, OPT_JSON, OPT_PLOT, OPT_HELP };
+
+static int parse(int argc, char **argv, modes_args *a) {
+  static const struct option longopts[] = {
+      {"model", required_argument, 0, 'm'},         {"set", required_argument, 0, OPT_SET},
+      {"branch", required_argument, 0, OPT_BRANCH}, {"damped", no_argument, 0, OPT_DAMPED},
+      {"json", no_argument, 0, OPT_JSON},           {"plot", required_argument, 0, OPT_PLOT},
+      {"help", no_argument, 0, OPT_HELP},           {0, 0, 0, 0}};
+  int c, rc = EXIT_OK;
+  double v;
+  opterr = 0;
+  optind = 1;
+  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
+    switch (c) {
+    case 'm': a->m.model = optarg; break;
+    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
+    case OPT_BRANCH:
+      rc = cli_number("--branch", optarg, 0, 1 << 30, &v);
+      a->branch = (int)v;
+      if (rc == EXIT_OK && v != floor(v))
+        rc = cli_usage_error("modes", "--branch %s: not an integer", optarg);
+      break;
+    case OPT_DAMPED: a->damped = 1; break;
+    case OPT_JSON: a->json = 1; break;
+    case OPT_PLOT: a->plot = optarg; break;
+    case OPT_HELP:
+    case 'h': fputs(modes_help, stdout); return -1;
+    default: return cli_usage_error("modes", "unknown or incomplete option '%s'", argv[optind - 1]);
+    }
+  }
+  if (rc == EXIT_OK && optind < argc)
+    rc = cli_usage_error("modes", "unexpected argument '%s'", argv[optind]);
+  if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("modes", "--model is required");
+  return rc;
+}
+
+static const char *pair_kind(const jn_mode_pair *p) {
+  return p->ratio == 1 ? "near-degenerate" : "near-resonant";
+}
+
+static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *md) {
+  int n = jn_mech_ndof(m);
+  if (a->damped)
+    printf("%s: damped linear modes of branch %d (state matrix; frequency |lambda| / 2 pi)\n",
+           a->m.model, a->branch);
+  else
+    printf("%s: undamped linear modes (K phi = w^2 M phi; damping ignored)\n", a->m.model);
+  printf("%-5s %11s %11s", "mode", "f [Hz]", "w [rad/s]");
+  if (a->damped) printf(" %8s %12s %12s", "zeta", "Re lambda", "Im lambda");
+  printf("   shape:");
+  for (int i = 0; i < n; i++)
+    printf(a->damped ? " %16s" : " %9s", jn_mech_coord_name(m, i));
+  printf("\n");
+  for (int j = 0; j < jn_modes_count(md); j++) {
+    printf("%-5d %11.6f %11.5f", j + 1, jn_modes_frequency_hz(md, j), jn_modes_omega(md, j));
+    if (a->damped) {
+      double re, im;
+      jn_modes_eigenvalue(md, j, &re, &im);
+      printf(" %8.5f %12.5f %12.5f", jn_modes_damping_ratio(md, j), re, im);
+    }
+    printf("         ");
+    const double *pr = jn_modes_shape_re(md, j), *pi = jn_modes_shape_im(md, j);
+    for (int i = 0; i < n; i++) {
+      if (a->damped)
+        printf(" %8.5f@%6.1f", hypot(pr[i], pi[i]), atan2(pi[i], pr[i]) * 180 / 3.14159265358979);
+      else
+        printf(" %9.5f", fabs(pr[i]) < 5e-6 ? 0.0 : pr[i]); /* no "-0.00000" */
+    }
+    printf("%s\n", jn_modes_oscillatory(md, j) ? "" : "   (overdamped: a real eigenvalue)");
+  }
+  if (a->damped) printf("(complex shapes as magnitude@phase in degrees)\n");
+  for (int i = 0; i < jn_modes_n_pairs(md); i++) {
+    const jn_mode_pair *p = jn_modes_pair(md, i);
+    if (p->ratio == 1)
+      printf("modes %d and %d: near-degenerate (frequencies %.3g%% apart)\n", p->a + 1, p->b + 1,
+             100 * p->detuning);
+    else
+      printf("modes %d and %d: near-resonant %d:1 (detuning %.3g%%)\n", p->a + 1, p->b + 1,
+             p->ratio, 100 * p->detuning);
+  }
+}
+
+static int print_json(const modes_args *a, const jn_mech *m, const jn_modes *md) {
+  cJSON *root = cJSON_CreateObject(), *arr = cJSON_CreateArray(), *pairs = cJSON_CreateArray();
+  int n = jn_mech_ndof(m);
+  cJSON_AddStringToObject(root, "model", a->m.model);
+  cJSON_AddBoolToObject(root, "damped", a->damped);
+  if (a->damped) cJSON_AddNumberToObject(root, "branch", a->branch);
+  for (int j = 0; j < jn_modes_count(md); j++) {
+    cJSON *o = cJSON_CreateObject(), *sr = cJSON_CreateObject(), *si = cJSON_CreateObject();
+    double re, im;
+    jn_modes_eigenvalue(md, j, &re, &im);
+    cJSON_AddNumberToObject(o, "mode", j + 1);
+    cJSON_AddNumberToObject(o, "frequency_hz", jn_modes_frequency_hz(md, j));
+    cJSON_AddNumberToObject(o, "omega", jn_modes_omega(md, j));
+    cJSON_AddNumberToObject(o, "damping_ratio", jn_modes_damping_ratio(md, j));
+    cJSON_AddBoolToObject(o, "oscillatory", jn_modes_oscillatory(md, j));
+    if (a->damped) {
+      cJSON_AddNumberToObject(o, "lambda_re", re);
+      cJSON_AddNumberToObject(o, "lambda_im", im);
+    }
+    cJSON_AddStringToObject(o, "dominant", jn_mech_coord_name(m, jn_modes_dominant(md, j)));
+    for (int i = 0; i < n; i++) {
+      cJSON_AddNumberToObject(sr, jn_mech_coord_name(m, i), jn_modes_shape_re(md, j)[i]);
+      cJSON_AddNumberToObject(si, jn_mech_coord_name(m, i), jn_modes_shape_im(md, j)[i]);
+    }
+    cJSON_AddItemToObject(o, "shape", sr);
+    if (a->damped)
+      cJSON_AddItemToObject(o, "shape_im", si);
+    else
+      cJSON_Delete(si);
+    cJSON_AddItemToArray(arr, o);
+  }
+  cJSON_AddItemToObject(root, "modes", arr);
+  for (int i = 0; i < jn_modes_n_pairs(md); i++) {
+    const jn_mode_pair *p = jn_modes_pair(md, i);
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "a", p->a + 1);
+    cJSON_AddNumberToObject(o, "b", p->b + 1);
+    cJSON_AddStringToObject(o, "kind", pair_kind(p));
+    cJSON_AddNumberToObject(o, "ratio", p->ratio);
+    cJSON_AddNumberToObject(o, "detuning", p->detuning);
+    cJSON_AddItemToArray(pairs, o);
+  }
+  cJSON_AddItemToObject(root, "pairs", pairs);
+  char *txt = cJSON_Print(root);
+  int ok = txt != NULL;
+  if (txt) puts(txt);
+  free(txt);
+  cJSON_Delete(root);
+  return ok ? JN_OK : JN_ERR_NOMEM;
+}
+
+/* Bars per coordinate, one panel per mode; a damped shape is drawn as its magnitude signed by
+ * the cosine of its phase (the real shape up to the mode's own phase). */
+static int plot(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const jn_modes *md) {
+  int n = jn_mech_ndof(m), nm = jn_modes_count(md), status;
+  int cols = nm <= 2 ? nm : (nm <= 4 ? 2 : (nm <= 9 ? 3 : 4)), rows = (nm + cols - 1) / cols;
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  if (!f) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  fprintf(f, "$shapes << EOD\n");
+  for (int i = 0; i < n; i++) {
+    fprintf(f, "%d \"%s\"", i, jn_mech_coord_name(m, i));
+    for (int j = 0; j < nm; j++) {
+      double re = jn_modes_shape_re(md, j)[i], im = jn_modes_shape_im(md, j)[i];
+      double v = a->damped ? (re >= 0 ? 1 : -1) * hypot(re, im) : re;
+      fprintf(f, " %.10g", v);
+    }
+    fprintf(f, "\n");
+  }
+  fprintf(f,
+          "EOD\nset style fill solid 0.8 border -1\nset boxwidth 0.6\nset grid ytics\n"
+          "set xtics font ',8'\nset yrange [-1.05:1.05]\nset xrange [-0.6:%g]\nset xzeroaxis lt -1\n",
+          n - 0.4);
+  fprintf(f, "set multiplot layout %d,%d title '%s: %s linear modes%s'\n", rows, cols, a->m.model,
+          a->damped ? "damped" : "undamped", a->damped ? " (|phi| signed by cos phase)" : "");
+  for (int j = 0; j < nm; j++) {
+    fprintf(f, "set title 'mode %d: %.4g Hz'\n", j + 1, jn_modes_frequency_hz(md, j));
+    fprintf(f, "plot $shapes using 1:%d:xtic(2) with boxes lc rgb '#1f4e9c' notitle\n", j + 3);
+  }
+  fprintf(f, "unset multiplot\n");
+  fclose(f);
+  status = mcli_gnuplot(ctx, a->plot, buf, 300 * cols + 60, 230 * rows + 60);
+  free(buf);
+  return status;
+}
+
+int cmd_modes(int argc, char **argv) {
+  modes_args a;
+  memset(&a, 0, sizeof a);
+  int rc = parse(argc, argv, &a), status = JN_OK;
+  if (rc != EXIT_OK) {
+    cli_model_args_free(&a.m);
+    return rc < 0 ? EXIT_OK : rc;
+  }
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  jn_modes *md = NULL;
+  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
+  const jn_mech *m = jn_model_mech(model);
+  if (!a.damped && a.branch != 0) {
+    status = jn_fail(ctx, JN_ERR_INPUT, "--branch needs --damped (undamped modes have no branch)");
+    goto cleanup;
+  }
+  status = a.damped ? jn_modes_damped(ctx, m, a.branch, &md) : jn_modes_undamped(ctx, m, &md);
+  if (status) goto cleanup;
+  if (a.json)
+    status = print_json(&a, m, md);
+  else
+    print_table(&a, m, md);
+  if (status == JN_OK && a.plot) status = plot(ctx, &a, m, md);
+
+cleanup:
+  if (status != JN_OK) rc = cli_fail(ctx);
+  jn_modes_free(md);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+  cli_model_args_free(&a.m);
+  return rc;
+}

@@ -1,0 +1,463 @@
+/* `jounce nnm`: one Shaw-Pierre NNM (or a two-mode manifold) of one branch: the per-degree
+ * conditioning and nearest internal resonance with warnings, the coefficients as the JSON of
+ * the design notes, the accuracy check order by order (invariance residual over a disc and
+ * drift of a trajectory started on the manifold), and the surfaces X_i(u, v), Y_i(u, v) on a
+ * grid with a trajectory of the full model, as CSV and as a figure in the manner of Fig. 4. */
+#include <cjson/cJSON.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/modes_cli.h"
+
+#define PI 3.14159265358979323846
+
+static const char nnm_help[] =
+    "usage: jounce nnm --model M --nnm J [--branch B] [--order K] [--master NAME]\n"
+    "                  [--pair J2 [--master2 NAME]] [--json FILE] [--check AMP [--periods P]]\n"
+    "                  [--surface FILE.csv [--amp A] [--plot FILE.svg|png|pdf]]\n"
+    "\n"
+    "The nonlinear normal mode J (1-based, numbered by |lambda| in the branch) of model M by the\n"
+    "Shaw-Pierre method: x_i = X_i(u, v), x_i' = Y_i(u, v) as power series to total degree K in\n"
+    "the master pair u = x_k, v = x_k', one linear system per degree.\n"
+    "\n"
+    "  --model M, --set S.K=V   the model, as for simulate\n"
+    "  --nnm J           the mode (required)\n"
+    "  --branch B        the damper branch (default 0); each branch has its own manifold\n"
+    "  --order K         total degree, 1 .. 40 (default 7)\n"
+    "  --master NAME     the master coordinate (default: the one that dominates the linear mode)\n"
+    "  --pair J2         a two-mode (4-D) manifold of NNMs J and J2 over (u1, v1, u2, v2), for\n"
+    "                    modes in internal resonance; --master2 names the second master\n"
+    "  --json FILE       write the coefficients (design-notes format; '-' for stdout)\n"
+    "  --check AMP       for every order 1 .. K: (a) the max invariance residual of eq. (3.3)\n"
+    "                    over the disc |(u, v / w)| <= AMP, |(r_x / w, r_y / w^2)| in m, and\n"
+    "                    (b) the drift: max |deviation| (m; velocities / w) of the branch's flow\n"
+    "                    started on the manifold at u = AMP, v = 0, over P periods (default 10)\n"
+    "  --surface FILE    X_i, Y_i on a 41 x 41 grid over |u| <= A, |v| <= A w (default A 0.05),\n"
+    "                    and FILE's sibling .traj.csv: the full model's trajectory from u = A\n"
+    "  --plot FILE       with --surface: four surfaces with the trajectory on them (Fig. 4)\n"
+    "\n"
+    "A degree whose linear system has rcond < 1e-10, or a near internal resonance\n"
+    "|p lambda + q conj(lambda) - mu| / |lambda| < 0.05 with a slave eigenvalue mu, is warned\n"
+    "about on stderr; a two-mode manifold (--pair) removes a resonance between the pair.\n"
+    "For a piecewise model the check and the trajectory run the branch's own smooth flow.\n";
+
+typedef struct {
+  cli_model_args m;
+  int nnm, pair, branch, order, periods_given;
+  const char *master, *master2, *json, *surface, *plot;
+  double check, amp, periods;
+} nnm_args;
+
+enum {
+  OPT_SET = 256,
+  OPT_NNM,
+  OPT_BRANCH,
+  OPT_ORDER,
+  OPT_MASTER,
+  OPT_PAIR,
+  OPT_MASTER2,
+  OPT_JSON,
+  OPT_CHECK,
+  OPT_PERIODS,
+  OPT_SURFACE,
+  OPT_AMP,
+  OPT_PLOT,
+  OPT_HELP
+};
+
+static int int_opt(const char *opt, const char *arg, int lo, int hi, int *out) {
+  double v;
+  int rc = cli_number(opt, arg, lo, hi, &v);
+  if (rc == EXIT_OK && v != floor(v))
+    rc = cli_usage_error("nnm", "%s %s: not an integer", opt, arg);
+  if (rc == EXIT_OK) *out = (int)v;
+  return rc;
+}
+
+static int parse(int argc, char **argv, nnm_args *a) {
+  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
+                                           {"set", required_argument, 0, OPT_SET},
+                                           {"nnm", required_argument, 0, OPT_NNM},
+                                           {"branch", required_argument, 0, OPT_BRANCH},
+                                           {"order", required_argument, 0, OPT_ORDER},
+                                           {"master", required_argument, 0, OPT_MASTER},
+                                           {"pair", required_argument, 0, OPT_PAIR},
+                                           {"master2", required_argument, 0, OPT_MASTER2},
+                                           {"json", required_argument, 0, OPT_JSON},
+                                           {"check", required_argument, 0, OPT_CHECK},
+                                           {"periods", required_argument, 0, OPT_PERIODS},
+                                           {"surface", required_argument, 0, OPT_SURFACE},
+                                           {"amp", required_argument, 0, OPT_AMP},
+                                           {"plot", required_argument, 0, OPT_PLOT},
+                                           {"help", no_argument, 0, OPT_HELP},
+                                           {0, 0, 0, 0}};
+  int c, rc = EXIT_OK;
+  opterr = 0;
+  optind = 1;
+  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
+    switch (c) {
+    case 'm': a->m.model = optarg; break;
+    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
+    case OPT_NNM: rc = int_opt("--nnm", optarg, 1, 1000, &a->nnm); break;
+    case OPT_BRANCH: rc = int_opt("--branch", optarg, 0, 1 << 30, &a->branch); break;
+    case OPT_ORDER: rc = int_opt("--order", optarg, 1, JN_NNM_MAX_ORDER, &a->order); break;
+    case OPT_MASTER: a->master = optarg; break;
+    case OPT_PAIR: rc = int_opt("--pair", optarg, 1, 1000, &a->pair); break;
+    case OPT_MASTER2: a->master2 = optarg; break;
+    case OPT_JSON: a->json = optarg; break;
+    case OPT_CHECK: rc = cli_number("--check", optarg, 1e-9, 10, &a->check); break;
+    case OPT_PERIODS: rc = cli_number("--periods", optarg, 0.1, 1e4, &a->periods); break;
+    case OPT_SURFACE: a->surface = optarg; break;
+    case OPT_AMP: rc = cli_number("--amp", optarg, 1e-9, 10, &a->amp); break;
+    case OPT_PLOT: a->plot = optarg; break;
+    case OPT_HELP:
+    case 'h': fputs(nnm_help, stdout); return -1;
+    default: return cli_usage_error("nnm", "unknown or incomplete option '%s'", argv[optind - 1]);
+    }
+  }
+  if (rc == EXIT_OK && optind < argc)
+    rc = cli_usage_error("nnm", "unexpected argument '%s'", argv[optind]);
+  if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("nnm", "--model is required");
+  if (rc == EXIT_OK && !a->nnm) rc = cli_usage_error("nnm", "--nnm J is required");
+  if (rc == EXIT_OK && a->master2 && !a->pair)
+    rc = cli_usage_error("nnm", "--master2 needs --pair");
+  if (rc == EXIT_OK && a->plot && !a->surface)
+    rc = cli_usage_error("nnm", "--plot draws the surfaces: it needs --surface FILE.csv");
+  if (rc == EXIT_OK && a->surface && a->pair)
+    rc = cli_usage_error("nnm", "--surface draws a two-dimensional manifold; drop --pair");
+  return rc;
+}
+
+static int build(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *masters, int order,
+                 jn_nnm **out) {
+  if (a->pair) {
+    const int nums[2] = {a->nnm, a->pair};
+    return jn_nnm_create_pair(ctx, m, a->branch, nums, masters, order, out);
+  }
+  return jn_nnm_create(ctx, m, a->branch, a->nnm, masters[0], order, out);
+}
+
+static void print_summary(const nnm_args *a, const jn_mech *m, const jn_nnm *nn, FILE *f) {
+  int dim = jn_nnm_dim(nn);
+  fprintf(f, "%s, branch %d: ", a->m.model, a->branch);
+  for (int k = 0; k < dim; k++) {
+    double re, im;
+    jn_nnm_lambda(nn, k, &re, &im);
+    double w = jn_nnm_omega(nn, k);
+    fprintf(f, "%sNNM %d lambda = %.6g %+.6gi (%.6g Hz, zeta %.4g), master %s", k ? "; " : "",
+            jn_nnm_number(nn, k), re, im, w / (2 * PI), -re / w,
+            jn_mech_coord_name(m, jn_nnm_master(nn, k)));
+  }
+  fprintf(f, "; order %d, %d terms per component\n", jn_nnm_order(nn), jn_nnm_n_terms(nn));
+  fprintf(f, "%-7s %9s %10s   %s\n", "degree", "unknowns", "rcond",
+          "nearest internal resonance |sum p lambda + q conj lambda - mu| / |lambda|");
+  for (int d = 2; d <= jn_nnm_order(nn); d++) {
+    const jn_nnm_order_info *in = jn_nnm_info(nn, d);
+    fprintf(f, "%-7d %9d %10.3e   %d*lambda + %d*conj(lambda) ~ %slambda_%d: %.4f%s\n", d,
+            in->n_unknowns, in->rcond, in->p, in->q, in->resonance_conj ? "conj " : "",
+            in->resonance_nnm, in->resonance, in->warn ? "  << small divisor" : "");
+  }
+  if (jn_nnm_order(nn) == 1) fprintf(f, "(order 1: the linear invariant plane only)\n");
+}
+
+static void warn_small_divisors(const jn_nnm *nn) {
+  for (int d = 2; d <= jn_nnm_order(nn); d++) {
+    const jn_nnm_order_info *in = jn_nnm_info(nn, d);
+    if (!in->warn) continue;
+    fprintf(stderr,
+            "jounce: warning: degree %d: rcond %.2e, %d*lambda + %d*conj(lambda) within %.3g of "
+            "the eigenvalue of mode %d: a small divisor; the series may lose accuracy from here "
+            "(consider --pair %d for a two-mode manifold)\n",
+            d, in->rcond, in->p, in->q, in->resonance, in->resonance_nnm, in->resonance_nnm);
+  }
+}
+
+static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nnm *nn) {
+  int n = jn_mech_ndof(m), dim = jn_nnm_dim(nn), nv = 2 * dim, status = JN_OK;
+  cJSON *root = cJSON_CreateObject(), *slaves = cJSON_CreateArray();
+  char vname[80];
+  cJSON_AddStringToObject(root, "model", a->m.model);
+  cJSON_AddNumberToObject(root, "branch", a->branch);
+  cJSON_AddNumberToObject(root, "nnm", a->nnm);
+  cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, jn_nnm_master(nn, 0)));
+  cJSON_AddNumberToObject(root, "order", jn_nnm_order(nn));
+  cJSON_AddNumberToObject(root, "frequency_hz", jn_nnm_omega(nn, 0) / (2 * PI));
+  for (int i = 0; i < n; i++) {
+    int is_master = 0;
+    for (int k = 0; k < dim; k++)
+      is_master |= jn_nnm_master(nn, k) == i;
+    if (is_master) continue;
+    cJSON *s = cJSON_CreateObject(), *X = cJSON_CreateArray(), *Y = cJSON_CreateArray();
+    cJSON_AddStringToObject(s, "name", jn_mech_coord_name(m, i));
+    for (int t = 0; t < jn_nnm_n_terms(nn); t++) {
+      int e[4];
+      jn_nnm_term_exps(nn, t, e);
+      for (int pass = 0; pass < 2; pass++) {
+        double c = jn_nnm_coef(nn, pass ? n + i : i, t);
+        if (c == 0.0) continue;
+        cJSON *term = cJSON_CreateArray();
+        for (int k = 0; k < nv; k++)
+          cJSON_AddItemToArray(term, cJSON_CreateNumber(e[k]));
+        cJSON_AddItemToArray(term, cJSON_CreateNumber(c));
+        cJSON_AddItemToArray(pass ? Y : X, term);
+      }
+    }
+    cJSON_AddItemToObject(s, "X", X);
+    cJSON_AddItemToObject(s, "Y", Y);
+    cJSON_AddItemToArray(slaves, s);
+  }
+  cJSON_AddItemToObject(root, "slaves", slaves);
+  /* beyond the design-notes keys: what a reader needs to trust or reuse the series */
+  double re, im;
+  jn_nnm_lambda(nn, 0, &re, &im);
+  cJSON_AddNumberToObject(root, "omega", jn_nnm_omega(nn, 0));
+  cJSON_AddNumberToObject(root, "damping_ratio", -re / jn_nnm_omega(nn, 0));
+  cJSON_AddNumberToObject(root, "lambda_re", re);
+  cJSON_AddNumberToObject(root, "lambda_im", im);
+  if (dim == 2) {
+    cJSON *ms = cJSON_CreateArray(), *nums = cJSON_CreateArray();
+    for (int k = 0; k < 2; k++) {
+      snprintf(vname, sizeof vname, "%s", jn_mech_coord_name(m, jn_nnm_master(nn, k)));
+      cJSON_AddItemToArray(ms, cJSON_CreateString(vname));
+      cJSON_AddItemToArray(nums, cJSON_CreateNumber(jn_nnm_number(nn, k)));
+    }
+    cJSON_AddItemToObject(root, "masters", ms);
+    cJSON_AddItemToObject(root, "nnms", nums);
+    cJSON_AddStringToObject(root, "terms",
+                            "[p1, q1, p2, q2, coefficient] on u1^p1 v1^q1 u2^p2 v2^q2");
+  }
+  cJSON *deg = cJSON_CreateArray();
+  for (int d = 2; d <= jn_nnm_order(nn); d++) {
+    const jn_nnm_order_info *in = jn_nnm_info(nn, d);
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "degree", d);
+    cJSON_AddNumberToObject(o, "rcond", in->rcond);
+    cJSON_AddNumberToObject(o, "resonance", in->resonance);
+    cJSON_AddNumberToObject(o, "resonance_nnm", in->resonance_nnm);
+    cJSON_AddBoolToObject(o, "warn", in->warn);
+    cJSON_AddItemToArray(deg, o);
+  }
+  cJSON_AddItemToObject(root, "degrees", deg);
+  char *txt = cJSON_Print(root);
+  cJSON_Delete(root);
+  if (!txt) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory writing the JSON");
+  if (strcmp(a->json, "-") == 0) {
+    puts(txt);
+  } else {
+    cli_out *o = cli_out_open(ctx, a->json);
+    if (!o)
+      status = jn_ctx_status(ctx);
+    else {
+      fprintf(cli_out_file(o), "%s\n", txt);
+      status = cli_out_commit(ctx, o);
+    }
+  }
+  free(txt);
+  return status;
+}
+
+/* Order by order: the NNM to each order 1 .. K with the same masters, checked at AMP. */
+static int check(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *masters, FILE *f) {
+  int K = a->order, status = JN_OK;
+  double prev_r = HUGE_VAL, prev_d = HUGE_VAL, r1 = 0, d1 = 0;
+  int piecewise = jn_mech_n_guards(m) > 0;
+  fprintf(f,
+          "\ncheck at amplitude %g: residual over |(u, v/w)| <= %g; drift over %g periods "
+          "of the %s from u = %g, v = 0\n",
+          a->check, a->check, a->periods,
+          piecewise ? "branch's own smooth flow (the model is piecewise)" : "full model", a->check);
+  fprintf(f, "%-6s %12s %12s %12s %12s %10s  %s\n", "order", "residual[m]", "residual/A",
+          "drift[m]", "drift/A", "max delta", "still improving?");
+  for (int k = 1; k <= K && status == JN_OK; k++) {
+    jn_nnm *nn = NULL;
+    jn_nnm_check_result r;
+    if ((status = build(ctx, a, m, masters, k, &nn)) == JN_OK &&
+        (status = jn_nnm_check(ctx, nn, a->check, a->periods, &r)) == JN_OK) {
+      if (k == 1) r1 = r.residual, d1 = r.drift;
+      const char *imp = "no";
+      if (k == 1)
+        imp = "-";
+      else if (r.residual == prev_r && r.drift == prev_d)
+        imp = "unchanged (no terms of this degree: odd laws)";
+      else if (r.residual < prev_r && r.drift < prev_d)
+        imp = "yes";
+      else if (r.residual < prev_r)
+        imp = "residual only";
+      else if (r.drift < prev_d)
+        imp = "drift only";
+      fprintf(f, "%-6d %12.4e %12.4e %12.4e %12.4e %10.3e  %s\n", k, r.residual,
+              r.residual / a->check, r.drift, r.drift / a->check, r.max_delta, imp);
+      prev_r = r.residual;
+      prev_d = r.drift;
+      if (k == K && K > 1)
+        fprintf(f,
+                "order %d against the linear mode (order 1): residual %.3g times smaller, "
+                "drift %.3g times smaller\n",
+                K, r1 / r.residual, d1 / r.drift);
+    }
+    jn_nnm_free(nn);
+  }
+  return status;
+}
+
+static int surface(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nnm *nn) {
+  int n = jn_mech_ndof(m), status = JN_OK, ku = jn_nnm_master(nn, 0);
+  double A = a->amp > 0 ? a->amp : 0.05, w = jn_nnm_omega(nn, 0), y[128];
+  char traj[4096], *tbuf = NULL;
+  size_t stem = strlen(a->surface);
+  if (stem > 4 && strcmp(a->surface + stem - 4, ".csv") == 0) stem -= 4;
+  if (stem + 12 >= sizeof traj) return jn_fail(ctx, JN_ERR_INPUT, "%s: path too long", a->surface);
+  snprintf(traj, sizeof traj, "%.*s.traj.csv", (int)stem, a->surface);
+  cli_out *so = cli_out_open(ctx, a->surface), *to = NULL;
+  if (!so) return jn_ctx_status(ctx);
+  FILE *f = cli_out_file(so);
+  fprintf(f, "u,v");
+  for (int c = 0; c < 2 * n; c++)
+    if (c != ku && c != n + ku)
+      fprintf(f, ",%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
+  fprintf(f, "\n");
+  for (int i = 0; i <= 40; i++) {
+    for (int j = 0; j <= 40; j++) {
+      double wv[2] = {A * (i - 20) / 20.0, A * w * (j - 20) / 20.0};
+      jn_nnm_eval(nn, wv, y);
+      fprintf(f, "%.10g,%.10g", wv[0], wv[1]);
+      for (int c = 0; c < 2 * n; c++)
+        if (c != ku && c != n + ku) fprintf(f, ",%.10g", y[c]);
+      fprintf(f, "\n");
+    }
+    fprintf(f, "\n"); /* gnuplot's grid format: a blank line after each u row */
+  }
+  if ((status = cli_out_commit(ctx, so)) != JN_OK) return status;
+  /* the trajectory of the branch's flow from the manifold point (A, 0) */
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
+  jn_traj *tr = NULL;
+  double re, im;
+  jn_nnm_lambda(nn, 0, &re, &im);
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.t_end = 10 * 2 * PI / im;
+  o.dt_out = o.t_end / 2000;
+  double wv[2] = {A, 0};
+  jn_nnm_eval(nn, wv, y);
+  if ((status = jn_nnm_branch_system(ctx, nn, &sys)) ||
+      (status = jn_sim_create(ctx, sys, &o, &sim)) || (status = jn_traj_create(ctx, 2 * n, &tr)))
+    goto cleanup;
+  jn_traj_attach(tr, sim);
+  if ((status = jn_sim_run(sim, y, NULL, NULL))) goto cleanup;
+  if (!(to = cli_out_open(ctx, traj))) {
+    status = jn_ctx_status(ctx);
+    goto cleanup;
+  }
+  f = cli_out_file(to);
+  fprintf(f, "t");
+  for (int c = 0; c < 2 * n; c++)
+    fprintf(f, ",%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
+  fprintf(f, ",delta\n");
+  for (long k = 0; k < jn_traj_len(tr); k++) {
+    const double *yk = jn_traj_y(tr, k);
+    fprintf(f, "%.10g", jn_traj_t(tr, k));
+    for (int c = 0; c < 2 * n; c++)
+      fprintf(f, ",%.10g", yk[c]);
+    fprintf(f, ",%.6g\n", jn_nnm_deviation(nn, yk, NULL));
+  }
+  status = cli_out_commit(ctx, to);
+  to = NULL;
+  if (status != JN_OK || !a->plot) goto cleanup;
+  /* Fig. 4: the two slave coordinates with the largest linear coefficient on u, and their
+   * velocities, over (u, v), with the trajectory (u(t), v(t), x_i(t)) on each surface */
+  int pick[2] = {-1, -1};
+  for (int round = 0; round < 2; round++) {
+    double best = -1.0;
+    for (int c = 0; c < n; c++) {
+      double lc = fabs(jn_nnm_coef(nn, c, 1));
+      /* skip the master, the first pick and its mirror image (left/right twins) */
+      if (c == ku || c == pick[0] ||
+          (round == 1 && fabs(lc - fabs(jn_nnm_coef(nn, pick[0], 1))) <= 1e-9 * lc))
+        continue;
+      if (lc > best) best = lc, pick[round] = c;
+    }
+  }
+  size_t tlen = 0;
+  FILE *g = open_memstream(&tbuf, &tlen);
+  if (!g) {
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+    goto cleanup;
+  }
+  const char *sb = strrchr(a->surface, '/') ? strrchr(a->surface, '/') + 1 : a->surface;
+  const char *tb = strrchr(traj, '/') ? strrchr(traj, '/') + 1 : traj;
+  fprintf(g,
+          "set datafile separator ','\nset ticslevel 0\nset key off\n"
+          "set multiplot layout 2,2 title '%s NNM %d, branch %d, order %d (u = %s, v = %s_dot)' "
+          "noenhanced\n",
+          a->m.model, a->nnm, a->branch, jn_nnm_order(nn), jn_mech_coord_name(m, ku),
+          jn_mech_coord_name(m, ku));
+  int sl = 3; /* column of the first slave in the surface file */
+  for (int p = 0; p < 4; p++) {
+    int c = pick[p % 2] + (p >= 2 ? n : 0);
+    if (pick[p % 2] < 0) continue;
+    int col = sl, tcol = 2 + c;
+    for (int k = 0; k < 2 * n; k++)
+      if (k != ku && k != n + ku && k < c) col++;
+    const char *nm = jn_mech_coord_name(m, c % n);
+    fprintf(g, "set title '%s%s' noenhanced\nset xlabel 'u'\nset ylabel 'v'\n", nm,
+            c >= n ? "_dot" : "");
+    fprintf(g,
+            "splot '%s' skip 1 using 1:2:%d with lines lc rgb '#9bb0d0', \\\n"
+            "      '%s' skip 1 using %d:%d:%d with lines lw 2 lc rgb '#d62728'\n",
+            sb, col, tb, 2 + ku, 2 + n + ku, tcol);
+  }
+  fprintf(g, "unset multiplot\n");
+  fclose(g);
+  status = mcli_gnuplot(ctx, a->plot, tbuf, 1100, 900);
+
+cleanup:
+  free(tbuf);
+  cli_out_abort(to);
+  jn_traj_free(tr);
+  jn_sim_free(sim);
+  jn_system_free(sys);
+  return status;
+}
+
+int cmd_nnm(int argc, char **argv) {
+  nnm_args a;
+  memset(&a, 0, sizeof a);
+  a.order = JN_NNM_DEFAULT_ORDER;
+  a.periods = 10;
+  int rc = parse(argc, argv, &a), status = JN_OK;
+  if (rc != EXIT_OK) {
+    cli_model_args_free(&a.m);
+    return rc < 0 ? EXIT_OK : rc;
+  }
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  jn_nnm *nn = NULL;
+  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
+  const jn_mech *m = jn_model_mech(model);
+  int masters[2] = {-1, -1};
+  if ((a.master && (status = mcli_coord(ctx, m, "--master", a.master, &masters[0]))) ||
+      (a.master2 && (status = mcli_coord(ctx, m, "--master2", a.master2, &masters[1]))))
+    goto cleanup;
+  if ((status = build(ctx, &a, m, masters, a.order, &nn))) goto cleanup;
+  int to_stdout = a.json && strcmp(a.json, "-") == 0;
+  FILE *out = to_stdout ? stderr : stdout; /* the JSON alone on stdout when it goes there */
+  print_summary(&a, m, nn, out);
+  warn_small_divisors(nn);
+  if (a.json && (status = write_json(ctx, &a, m, nn))) goto cleanup;
+  for (int k = 0; k < jn_nnm_dim(nn); k++)
+    masters[k] = jn_nnm_master(nn, k);
+  if (a.check > 0 && (status = check(ctx, &a, m, masters, out))) goto cleanup;
+  if (a.surface && (status = surface(ctx, &a, m, nn))) goto cleanup;
+
+cleanup:
+  if (status != JN_OK) rc = cli_fail(ctx);
+  jn_nnm_free(nn);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+  cli_model_args_free(&a.m);
+  return rc;
+}
