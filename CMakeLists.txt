@@ -51,9 +51,13 @@ foreach(t jounce_static jounce_shared)
   set_target_properties(${t} PROPERTIES OUTPUT_NAME jounce)
   target_include_directories(${t} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                              $<INSTALL_INTERFACE:include>)
-  target_link_libraries(${t} PUBLIC ${JOUNCE_DEPS})
 endforeach()
-set_target_properties(jounce_shared PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+# The public headers include only the C library's, so the shared library keeps its
+# dependencies private: a downstream program needs nothing but libjounce.so.
+target_link_libraries(jounce_static PUBLIC ${JOUNCE_DEPS})
+target_link_libraries(jounce_shared PRIVATE ${JOUNCE_DEPS})
+set_target_properties(jounce_shared PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
+                                               EXPORT_NAME jounce)
 
 file(GLOB JOUNCE_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
 add_executable(jounce ${JOUNCE_CLI_SOURCES})
@@ -70,9 +74,24 @@ if(JOUNCE_MPI)
   target_compile_definitions(jounce PRIVATE JOUNCE_HAVE_MPI=1)
 endif()
 
+# Install: the program, both libraries, the headers, a pkg-config file and a CMake package
+# (find_package(jounce) gives jounce::jounce, the shared library).
 include(GNUInstallDirs)
-install(TARGETS jounce jounce_static jounce_shared)
+include(CMakePackageConfigHelpers)
+install(TARGETS jounce jounce_static)
+install(TARGETS jounce_shared EXPORT jounceTargets)
 install(DIRECTORY include/jounce DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(JOUNCE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/jounce)
+install(EXPORT jounceTargets NAMESPACE jounce:: DESTINATION ${JOUNCE_CMAKE_DIR})
+configure_package_config_file(cmake/jounceConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/jounceConfig.cmake
+                              INSTALL_DESTINATION ${JOUNCE_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/jounceConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/jounceConfig.cmake
+              ${PROJECT_BINARY_DIR}/jounceConfigVersion.cmake DESTINATION ${JOUNCE_CMAKE_DIR})
+configure_file(cmake/jounce.pc.in ${PROJECT_BINARY_DIR}/jounce.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/jounce.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 if(JOUNCE_TESTS)
   enable_testing()
