@@ -81,6 +81,13 @@ int cli_plot_sibling(const char *image, const char *ext, char *buf, size_t size)
 /* Draws `spec` from the CSV file `data` into `image`, keeping the script as the image's
  * sibling .gp; both appear only when gnuplot succeeded (else JN_ERR_IO with its message). */
 int cli_plot(jn_ctx *ctx, const char *image, const char *data, const cli_plot_spec *spec);
+/* A heat map of column z over the grid of columns x and y (rows whose status column is not
+ * "ok" are left blank), for sweeps over two keys. */
+typedef struct {
+  const char *title, *xcolumn, *ycolumn, *zcolumn;
+} cli_heatmap_spec;
+int cli_plot_heatmap(jn_ctx *ctx, const char *image, const char *data,
+                     const cli_heatmap_spec *spec);
 
 int cmd_simulate(int argc, char **argv);
 int cmd_demo(int argc, char **argv);
@@ -88,5 +95,6 @@ int cmd_sweep(int argc, char **argv);
 int cmd_compare(int argc, char **argv);
 int cmd_modes(int argc, char **argv); /* cli/modes.c */
 int cmd_nnm(int argc, char **argv);   /* cli/nnm.c */
+int cmd_rom(int argc, char **argv);   /* cli/rom.c */
 
 #endif

@@ -18,6 +18,7 @@ static const char main_help[] =
     "  sweep      families of runs over parameters, on threads or MPI ranks, resumable\n"
     "  modes      linear modes, undamped or damped per branch, as a table, JSON or figure\n"
     "  nnm        a nonlinear normal mode (Shaw-Pierre series), its accuracy and surfaces\n"
+    "  rom        the reduced-order model on an NNM against the full model\n"
     "  models     list the built-in presets\n"
     "  show       print a resolved model as an INI file that loads back to it\n"
     "  version    print the version\n"
@@ -93,7 +94,8 @@ int main(int argc, char **argv) {
               {"compare", cmd_compare},
               {"sweep", cmd_sweep},
               {"modes", cmd_modes},
-              {"nnm", cmd_nnm}};
+              {"nnm", cmd_nnm},
+              {"rom", cmd_rom}};
   cli_install_signal_handlers();
   if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
       strcmp(argv[1], "help") == 0) {

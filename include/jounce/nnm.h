@@ -121,6 +121,25 @@ typedef struct {
 int jn_nnm_check(jn_ctx *ctx, const jn_nnm *nnm, double amp, double periods,
                  jn_nnm_check_result *out);
 
+/* ---- reduced-order model (analysis/rom.c) ----------------------------------------------- */
+
+/* The one-degree-of-freedom dynamics on NNM `nnm` as a hybrid automaton over w = (u, v): in
+ * branch b the flow is the master rate on branch b's manifold (jn_nnm_master_rate), each
+ * damper's guard is its V_e evaluated on that manifold, and at a switch the master pair is
+ * kept and the state moves to the next branch's manifold. The manifolds of every branch are
+ * built to `order` over one master (given, or the coordinate that dominates branch 0's mode).
+ * Models with unilateral contacts are refused (a lifted branch has no NNM). */
+typedef struct jn_rom jn_rom;
+int jn_rom_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int order, jn_rom **out);
+void jn_rom_free(jn_rom *rom);
+const jn_system *jn_rom_system(const jn_rom *rom);
+const jn_nnm *jn_rom_manifold(const jn_rom *rom, int branch);
+/* The full state y0 on the manifold at w0 = (u, v), in the branch the motion starts in (the
+ * model's start rule applied on that branch's manifold). */
+void jn_rom_start(const jn_rom *rom, const double *w0, double *y0, int *branch);
+/* Every coordinate and velocity from the reduced state w in `branch`. */
+void jn_rom_rebuild(const jn_rom *rom, const double *w, int branch, double *y);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,221 @@
+/* `jounce rom`: the reduced-order model on an NNM against the full model. The reduced
+ * automaton (one manifold per branch, the master pair as its state) and the full model are run
+ * by the same simulator from the same manifold point on the same output grid; every coordinate
+ * is rebuilt from the master pair and the error is printed per coordinate. */
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/modes_cli.h"
+
+static const char rom_help[] =
+    "usage: jounce rom --model M --nnm J --amp A --t-end T [--order K] [--master NAME]\n"
+    "                  [--dt-out H] [--out FILE.csv]\n"
+    "\n"
+    "Integrates the one-degree-of-freedom dynamics u' = v, v' = f_k(X(u, v), Y(u, v)) on NNM J\n"
+    "(the forces of the full model evaluated on the manifold), switching manifold at every\n"
+    "damper switch of a piecewise model (guards V_e = 0 on the manifold, master pair kept),\n"
+    "rebuilds every coordinate x_i = X_i(u, v), x_i' = Y_i(u, v), and compares with the full\n"
+    "simulation from the same start (u = A, v = 0 on the manifold).\n"
+    "\n"
+    "  --model M, --set S.K=V   the model\n"
+    "  --nnm J        the mode (1-based, by |lambda|)\n"
+    "  --amp A        the master's initial displacement (SI, or with mm, cm, deg)\n"
+    "  --t-end T      end time, s\n"
+    "  --order K      series order of the manifolds (default 7)\n"
+    "  --master NAME  master coordinate (default: the dominant one of the mode in branch 0)\n"
+    "  --dt-out H     comparison grid (default T / 2000)\n"
+    "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI)\n";
+
+typedef struct {
+  cli_model_args m;
+  int nnm, order, have_amp, have_t;
+  double amp, t_end, dt;
+  const char *master, *out;
+} rom_args;
+
+enum {
+  OPT_SET = 256,
+  OPT_NNM,
+  OPT_AMP,
+  OPT_TEND,
+  OPT_ORDER,
+  OPT_MASTER,
+  OPT_DT,
+  OPT_OUT,
+  OPT_HELP
+};
+
+static int parse(int argc, char **argv, rom_args *a) {
+  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
+                                           {"set", required_argument, 0, OPT_SET},
+                                           {"nnm", required_argument, 0, OPT_NNM},
+                                           {"amp", required_argument, 0, OPT_AMP},
+                                           {"t-end", required_argument, 0, OPT_TEND},
+                                           {"order", required_argument, 0, OPT_ORDER},
+                                           {"master", required_argument, 0, OPT_MASTER},
+                                           {"dt-out", required_argument, 0, OPT_DT},
+                                           {"out", required_argument, 0, OPT_OUT},
+                                           {"help", no_argument, 0, OPT_HELP},
+                                           {0, 0, 0, 0}};
+  int c, rc = EXIT_OK;
+  double v;
+  opterr = 0;
+  optind = 1;
+  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
+    switch (c) {
+    case 'm': a->m.model = optarg; break;
+    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
+    case OPT_NNM:
+      rc = cli_number("--nnm", optarg, 1, 1000, &v);
+      a->nnm = (int)v;
+      break;
+    case OPT_AMP:
+      if (jn_parse_quantity(optarg, &a->amp) != JN_OK || !(fabs(a->amp) > 0))
+        rc = cli_usage_error("rom", "--amp %s: not a non-zero number (SI, mm, cm, deg)", optarg);
+      a->have_amp = 1;
+      break;
+    case OPT_TEND:
+      rc = cli_number("--t-end", optarg, 1e-9, 1e9, &a->t_end);
+      a->have_t = 1;
+      break;
+    case OPT_ORDER:
+      rc = cli_number("--order", optarg, 1, JN_NNM_MAX_ORDER, &v);
+      a->order = (int)v;
+      break;
+    case OPT_MASTER: a->master = optarg; break;
+    case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e9, &a->dt); break;
+    case OPT_OUT: a->out = optarg; break;
+    case OPT_HELP:
+    case 'h': fputs(rom_help, stdout); return -1;
+    default: return cli_usage_error("rom", "unknown or incomplete option '%s'", argv[optind - 1]);
+    }
+  }
+  if (rc == EXIT_OK && optind < argc)
+    rc = cli_usage_error("rom", "unexpected argument '%s'", argv[optind]);
+  if (rc == EXIT_OK && (!a->m.model || !a->nnm || !a->have_amp || !a->have_t))
+    rc = cli_usage_error("rom", "--model, --nnm, --amp and --t-end are required");
+  return rc;
+}
+
+int cmd_rom(int argc, char **argv) {
+  rom_args a;
+  memset(&a, 0, sizeof a);
+  a.order = JN_NNM_DEFAULT_ORDER;
+  int rc = parse(argc, argv, &a), status = JN_OK;
+  if (rc != EXIT_OK) {
+    cli_model_args_free(&a.m);
+    return rc < 0 ? EXIT_OK : rc;
+  }
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  jn_rom *rom = NULL;
+  jn_system *full = NULL;
+  jn_sim *s_rom = NULL, *s_full = NULL;
+  jn_traj *t_rom = NULL, *t_full = NULL;
+  cli_out *out = NULL;
+  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
+  const jn_mech *m = jn_model_mech(model);
+  int n = jn_mech_ndof(m), master = -1, b0;
+  if (a.master && (status = mcli_coord(ctx, m, "--master", a.master, &master))) goto cleanup;
+  if ((status = jn_rom_create(ctx, m, a.nnm, master, a.order, &rom)) ||
+      (status = jn_mech_system(ctx, m, 0, &full)))
+    goto cleanup;
+  master = jn_nnm_master(jn_rom_manifold(rom, 0), 0);
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.t_end = a.t_end;
+  o.dt_out = a.dt > 0 ? a.dt : a.t_end / 2000;
+  double w0[2] = {a.amp, 0.0}, y0[128];
+  jn_rom_start(rom, w0, y0, &b0);
+  if ((status = jn_sim_create(ctx, jn_rom_system(rom), &o, &s_rom)) ||
+      (status = jn_sim_create(ctx, full, &o, &s_full)) ||
+      (status = jn_traj_create(ctx, 2, &t_rom)) || (status = jn_traj_create(ctx, 2 * n, &t_full)))
+    goto cleanup;
+  jn_traj_attach(t_rom, s_rom);
+  jn_traj_attach(t_full, s_full);
+  const jn_sim_stats *st;
+  if ((status = jn_sim_run(s_rom, w0, NULL, NULL))) goto cleanup;
+  st = jn_sim_get_stats(s_rom);
+  double wall_rom = st->wall_time;
+  long ev_rom = st->events;
+  if ((status = jn_sim_run(s_full, y0, NULL, NULL))) goto cleanup;
+  st = jn_sim_get_stats(s_full);
+  if (a.out) {
+    if (!(out = cli_out_open(ctx, a.out))) {
+      status = jn_ctx_status(ctx);
+      goto cleanup;
+    }
+    fprintf(cli_out_file(out), "t,u,v,rom_mode,mode");
+    for (int c = 0; c < 2 * n; c++)
+      fprintf(cli_out_file(out), ",%s%s_rom,%s%s", jn_mech_coord_name(m, c % n),
+              c >= n ? "_dot" : "", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
+    fprintf(cli_out_file(out), "\n");
+  }
+  double err[128] = {0}, amp[128] = {0}, y[128];
+  long i = 0, k = 0, rows = 0;
+  /* walk both grids together (event rows differ between the two runs) */
+  while (i < jn_traj_len(t_rom) && k < jn_traj_len(t_full)) {
+    if (jn_traj_kind(t_rom, i) != JN_OUT_GRID) {
+      i++;
+      continue;
+    }
+    if (jn_traj_kind(t_full, k) != JN_OUT_GRID) {
+      k++;
+      continue;
+    }
+    const double *w = jn_traj_y(t_rom, i), *yf = jn_traj_y(t_full, k);
+    jn_rom_rebuild(rom, w, jn_traj_branch(t_rom, i), y);
+    for (int c = 0; c < 2 * n; c++) {
+      err[c] = fmax(err[c], fabs(y[c] - yf[c]));
+      amp[c] = fmax(amp[c], fabs(yf[c]));
+    }
+    if (out) {
+      FILE *f = cli_out_file(out);
+      fprintf(f, "%.10g,%.10g,%.10g,%d,%d", jn_traj_t(t_rom, i), w[0], w[1],
+              jn_traj_branch(t_rom, i), jn_traj_branch(t_full, k));
+      for (int c = 0; c < 2 * n; c++)
+        fprintf(f, ",%.10g,%.10g", y[c], yf[c]);
+      fprintf(f, "\n");
+    }
+    i++, k++, rows++;
+  }
+  printf("%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %d, "
+         "t = 0 .. %g s\n",
+         a.m.model, a.nnm, a.order, jn_mech_coord_name(m, master), a.amp, b0, a.t_end);
+  printf("reduced model: %ld switches, %.3g ms; full model: %ld switches, %.3g ms; %ld grid "
+         "points compared\n",
+         ev_rom, 1e3 * wall_rom, st->events, 1e3 * st->wall_time, rows);
+  printf("%-12s %14s %14s %12s\n", "state", "max |error|", "max |full|",
+         "error/max(|full|, A/1000)");
+  double worst = 0.0;
+  for (int c = 0; c < 2 * n; c++) {
+    /* a coordinate the mode leaves at rest (by symmetry) is judged against the master's scale */
+    double rel = err[c] / fmax(amp[c], 1e-3 * fabs(a.amp));
+    char nm[80];
+    snprintf(nm, sizeof nm, "%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
+    printf("%-12s %14.4e %14.4e %12.4e\n", nm, err[c], amp[c], rel);
+    worst = fmax(worst, c < n ? rel : 0.0);
+  }
+  printf("worst position error relative to its own amplitude: %.3e\n", worst);
+  if (out) {
+    status = cli_out_commit(ctx, out);
+    out = NULL;
+  }
+
+cleanup:
+  if (status != JN_OK) rc = cli_fail(ctx);
+  cli_out_abort(out);
+  jn_traj_free(t_rom);
+  jn_traj_free(t_full);
+  jn_sim_free(s_rom);
+  jn_sim_free(s_full);
+  jn_system_free(full);
+  jn_rom_free(rom);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+  cli_model_args_free(&a.m);
+  return rc;
+}
