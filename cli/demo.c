@@ -15,7 +15,8 @@ static const char demo_help[] =
     "\n"
     "Runs the piecewise-linear quarter car (preset quarter-car-pwl) from x1 = 50 mm at rest\n"
     "for 3 s and writes DIR/trajectory.csv (t,x1,x2,x1_dot,x2_dot,dissipated,mode) and\n"
-    "DIR/events.csv (t,guard,direction,from,to). DIR defaults to jounce-demo.\n";
+    "DIR/events.csv (t,guard,direction,from,to) and the figure DIR/demo.png (with its\n"
+    "gnuplot script DIR/demo.gp). DIR defaults to jounce-demo.\n";
 
 static int write_files(jn_ctx *ctx, const char *dir, const jn_system_desc *d, const jn_traj *tr) {
   char path[4096];
@@ -39,6 +40,20 @@ static int write_files(jn_ctx *ctx, const char *dir, const jn_system_desc *d, co
     cli_csv_event(f, t, d->guard_names[guard], dir_, from, to);
   }
   return cli_out_commit(ctx, o);
+}
+
+/* Displacements, velocities and the damper branch over time, from the trajectory file. */
+static int plot(jn_ctx *ctx, const char *dir) {
+  char image[4096], data[4096];
+  snprintf(image, sizeof image, "%s/demo.png", dir);
+  snprintf(data, sizeof data, "%s/trajectory.csv", dir);
+  const cli_plot_line pos[2] = {{"x1", "body x1", 0}, {"x2", "wheel x2", 0}};
+  const cli_plot_line vel[2] = {{"x1_dot", "body x1'", 0}, {"x2_dot", "wheel x2'", 0}};
+  const cli_plot_line br[1] = {{"mode", "damper branch (0 compression, 1 rebound)", 0}};
+  const cli_plot_panel panels[3] = {
+      {"displacement [mm]", 1e3, 2, pos}, {"velocity [m/s]", 1.0, 2, vel}, {"branch", 1.0, 1, br}};
+  const cli_plot_spec spec = {"quarter-car-pwl released from x1 = 50 mm", "t", "t [s]", 3, panels};
+  return cli_plot(ctx, image, data, &spec);
 }
 
 int cmd_demo(int argc, char **argv) {
@@ -107,6 +122,10 @@ int cmd_demo(int argc, char **argv) {
          st->jac_evals, 1e3 * st->wall_time);
   printf("  wrote %s/trajectory.csv (%ld rows) and %s/events.csv (%ld switches)\n", dir,
          jn_traj_len(tr), dir, jn_traj_n_events(tr));
+  if (plot(ctx, dir) == JN_OK)
+    printf("  figure %s/demo.png (gnuplot script %s/demo.gp)\n", dir, dir);
+  else
+    printf("  no figure: %s\n", jn_ctx_errmsg(ctx));
 
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);

@@ -60,14 +60,11 @@ static void put_quoted(FILE *f, const char *s) {
   fputc('\'', f);
 }
 
-static int write_script(jn_ctx *ctx, FILE *f, const char *image, const char *gp, const char *data,
-                        const char *header, const cli_plot_spec *spec) {
+/* The script's preamble: the terminal for the image's format at height h, and the output. */
+static void write_preamble(FILE *f, const char *image, const char *gp, const char *title, int h) {
   const char *fmt = cli_plot_format(image);
-  int xcol = find_column(header, spec->xcolumn);
-  if (!xcol) return jn_fail(ctx, JN_ERR_INPUT, "plot: %s has no column %s", data, spec->xcolumn);
-  int h = 260 * spec->n_panels + 80;
   fprintf(f, "# %s\n# Written by jounce; remake the figure with `gnuplot %s` in this folder.\n",
-          spec->title ? spec->title : "jounce figure", base_name(gp));
+          title ? title : "jounce figure", base_name(gp));
   fprintf(f, "set datafile separator ','\n");
   if (strcmp(fmt, "svg") == 0)
     fprintf(f,
@@ -84,7 +81,16 @@ static int write_script(jn_ctx *ctx, FILE *f, const char *image, const char *gp,
   fprintf(f, "# jounce runs this with to_stdout set and keeps the image only when it succeeds\n");
   fprintf(f, "if (!exists('to_stdout')) set output ");
   put_quoted(f, base_name(image));
-  fprintf(f, "\nset grid\nset key top right\nset multiplot layout %d,1", spec->n_panels);
+  fprintf(f, "\n");
+}
+
+static int write_script(jn_ctx *ctx, FILE *f, const char *image, const char *gp, const char *data,
+                        const char *header, const void *arg) {
+  const cli_plot_spec *spec = arg;
+  int xcol = find_column(header, spec->xcolumn);
+  if (!xcol) return jn_fail(ctx, JN_ERR_INPUT, "plot: %s has no column %s", data, spec->xcolumn);
+  write_preamble(f, image, gp, spec->title, 260 * spec->n_panels + 80);
+  fprintf(f, "set grid\nset key top right\nset multiplot layout %d,1", spec->n_panels);
   if (spec->title) {
     fprintf(f, " title ");
     put_quoted(f, spec->title);
@@ -110,8 +116,10 @@ static int write_script(jn_ctx *ctx, FILE *f, const char *image, const char *gp,
         fprintf(f, " skip 1 using %d:%d", xcol, col);
       else
         fprintf(f, " skip 1 using %d:($%d*%.17g)", xcol, col, pn->scale);
+      static const char *const palette[] = {"#1f4e9c", "#2ca02c", "#ff7f0e", "#9467bd",
+                                            "#8c564b", "#17becf", "#7f7f7f"};
       fprintf(f, " with lines lw %s lc rgb '%s' dt %d title ", ln->dashed ? "1.5" : "2",
-              ln->dashed ? "#d62728" : "#1f4e9c", ln->dashed ? 2 : 1);
+              ln->dashed ? "#d62728" : palette[l % 7], ln->dashed ? 2 : 1);
       put_quoted(f, ln->title);
     }
     fprintf(f, "\n");
@@ -199,7 +207,12 @@ cleanup:
   return status;
 }
 
-int cli_plot(jn_ctx *ctx, const char *image, const char *data, const cli_plot_spec *spec) {
+typedef int (*script_writer)(jn_ctx *ctx, FILE *f, const char *image, const char *gp,
+                             const char *data, const char *header, const void *arg);
+
+/* Writes the script with `writer`, runs gnuplot, and commits script and image together. */
+static int render(jn_ctx *ctx, const char *image, const char *data, script_writer writer,
+                  const void *spec) {
   int status = JN_OK;
   char gp[4096], dir[4096], header[4096] = "";
   char *text = NULL;
@@ -240,7 +253,7 @@ int cli_plot(jn_ctx *ctx, const char *image, const char *data, const cli_plot_sp
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
     goto cleanup;
   }
-  status = write_script(ctx, mem, image, gp, data_ref, header, spec);
+  status = writer(ctx, mem, image, gp, data_ref, header, spec);
   if (fclose(mem) != 0 && status == JN_OK) status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
   mem = NULL;
   if (status != JN_OK) goto cleanup;
@@ -264,4 +277,47 @@ cleanup:
   cli_out_abort(script);
   cli_out_abort(img);
   return status;
+}
+
+int cli_plot(jn_ctx *ctx, const char *image, const char *data, const cli_plot_spec *spec) {
+  return render(ctx, image, data, write_script, spec);
+}
+
+static int write_heatmap(jn_ctx *ctx, FILE *f, const char *image, const char *gp, const char *data,
+                         const char *header, const void *arg) {
+  const cli_heatmap_spec *hm = arg;
+  int x = find_column(header, hm->xcolumn), y = find_column(header, hm->ycolumn);
+  int z = find_column(header, hm->zcolumn), st = find_column(header, "status");
+  if (!x || !y || !z)
+    return jn_fail(ctx, JN_ERR_INPUT, "plot: %s lacks column %s, %s or %s", data, hm->xcolumn,
+                   hm->ycolumn, hm->zcolumn);
+  write_preamble(f, image, gp, hm->title, 620);
+  fprintf(f, "set xlabel ");
+  put_quoted(f, hm->xcolumn);
+  fprintf(f, " noenhanced\nset ylabel ");
+  put_quoted(f, hm->ycolumn);
+  fprintf(f, " noenhanced\nset cblabel ");
+  put_quoted(f, hm->zcolumn);
+  fprintf(f, " noenhanced\n");
+  if (hm->title) {
+    fprintf(f, "set title ");
+    put_quoted(f, hm->title);
+    fprintf(f, " noenhanced\n");
+  }
+  /* viridis, and failed cases (status not ok) left blank */
+  fprintf(f, "set palette defined (0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', "
+             "4 '#fde725')\nset autoscale fix\nset tics out\n");
+  fprintf(f, "plot ");
+  put_quoted(f, data);
+  if (st)
+    fprintf(f, " skip 1 using %d:%d:(strcol(%d) eq 'ok' ? column(%d) : NaN) with image notitle\n",
+            x, y, st, z);
+  else
+    fprintf(f, " skip 1 using %d:%d:%d with image notitle\n", x, y, z);
+  return ferror(f) ? jn_fail(ctx, JN_ERR_IO, "plot: could not write the script") : JN_OK;
+}
+
+int cli_plot_heatmap(jn_ctx *ctx, const char *image, const char *data,
+                     const cli_heatmap_spec *spec) {
+  return render(ctx, image, data, write_heatmap, spec);
 }

@@ -34,6 +34,8 @@ static const char simulate_help[] =
     "  --zeno-events N     chattering: stop after more than N switches ... (default 50)\n"
     "  --zeno-window W     ... within W seconds (default 1e-3 of the shortest period)\n"
     "  --json              print the run summary as one JSON object\n"
+    "  --plot FILE         figure of the positions and the branch (svg, png, pdf); the script\n"
+    "                      is kept as FILE.gp, the data as --out or FILE.csv\n"
     "\n"
     "Branch (mode) b of a model with k piecewise dampers is a k-bit mask: bit j set = damper j\n"
     "in rebound (V >= 0). A start from rest takes the branch the motion enters; no event is\n"
@@ -70,7 +72,8 @@ static int on_event(const jn_event *ev, void *ud) {
 typedef struct {
   cli_model_args m;
   jn_sim_opts o;
-  const char *out, *events;
+  const char *out, *events, *plot;
+  char plot_data[4096];
   int json, t_end_given;
 } sim_args;
 
@@ -91,6 +94,7 @@ enum {
   OPT_ZENO_N,
   OPT_ZENO_W,
   OPT_HFIXED,
+  OPT_PLOT,
   OPT_HELP
 };
 
@@ -112,6 +116,8 @@ static int parse_args(int argc, char **argv, sim_args *a) {
                                            {"zeno-events", required_argument, 0, OPT_ZENO_N},
                                            {"zeno-window", required_argument, 0, OPT_ZENO_W},
                                            {"help", no_argument, 0, OPT_HELP},
+                                           {"h-fixed", required_argument, 0, OPT_HFIXED},
+                                           {"plot", required_argument, 0, OPT_PLOT},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   double v;
@@ -129,6 +135,7 @@ static int parse_args(int argc, char **argv, sim_args *a) {
       break;
     case OPT_DT: rc = cli_number("--dt-out", optarg, 0, 1e12, &a->o.dt_out); break;
     case OPT_OUT: a->out = optarg; break;
+    case OPT_PLOT: a->plot = optarg; break;
     case OPT_EVENTS: a->events = optarg; break;
     case OPT_INT:
       if (jn_integrator_from_name(optarg, &a->o.integrator) != JN_OK)
@@ -159,6 +166,13 @@ static int parse_args(int argc, char **argv, sim_args *a) {
     rc = cli_usage_error("simulate", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("simulate", "--model is required");
   if (rc == EXIT_OK && !a->t_end_given) rc = cli_usage_error("simulate", "--t-end is required");
+  if (rc == EXIT_OK && a->plot && !cli_plot_format(a->plot))
+    rc = cli_usage_error("simulate", "--plot %s: use a .svg, .png or .pdf file", a->plot);
+  if (rc == EXIT_OK && a->plot && !a->out) {
+    if (cli_plot_sibling(a->plot, "csv", a->plot_data, sizeof a->plot_data) != 0)
+      rc = cli_usage_error("simulate", "--plot %s: path too long", a->plot);
+    a->out = a->plot_data;
+  }
   if (rc == EXIT_OK && !(a->o.t_end > a->o.t0))
     rc = cli_usage_error("simulate", "--t-end %g must be after --t0 %g", a->o.t_end, a->o.t0);
   return rc;
@@ -201,7 +215,26 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
   printf("\n");
 }
 
-/* Runs one simulation as the arguments say; shared by simulate and demo. */
+/* Positions in one panel (mm) and, for a piecewise model, the branch in a second. */
+static int plot(jn_ctx *ctx, const sim_args *a, const jn_mech *m, int n_guards) {
+  int n = jn_mech_ndof(m);
+  cli_plot_line *lines = calloc((size_t)n, sizeof *lines);
+  if (!lines) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  for (int i = 0; i < n; i++)
+    lines[i] = (cli_plot_line){jn_mech_coord_name(m, i), jn_mech_coord_name(m, i), 0};
+  const cli_plot_line br = {"mode", "branch (bit j set: damper j in rebound)", 0};
+  const cli_plot_panel panels[2] = {{"position [mm or mrad]", 1e3, n, lines},
+                                    {"branch", 1.0, 1, &br}};
+  char title[512];
+  snprintf(title, sizeof title, "jounce simulate --model %s%s", a->m.model,
+           a->m.linearized ? " --linearized" : "");
+  const cli_plot_spec spec = {title, "t", "t [s]", n_guards > 0 ? 2 : 1, panels};
+  int status = cli_plot(ctx, a->plot, a->out, &spec);
+  free(lines);
+  return status;
+}
+
+/* Runs one simulation as the arguments say. */
 static int run(sim_args *a) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_model *model = NULL;
@@ -258,6 +291,7 @@ static int run(sim_args *a) {
     status = cli_out_commit(ctx, events);
     events = NULL;
   }
+  if (status == JN_OK && a->plot) status = plot(ctx, a, jn_model_mech(model), d->n_guards);
 
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);

@@ -36,6 +36,9 @@ static const char sweep_help[] =
     "  --timing            add a wall_time column (then files differ from run to run)\n"
     "  --quiet             no progress line (it is shown only when stderr is a terminal)\n"
     "  --out FILE          results CSV: case,<keys>,status,<results>,error\n"
+    "  --plot FILE         a figure of the results (svg, png, pdf; script kept as FILE.gp):\n"
+    "                      a heat map over two swept keys, a curve over one\n"
+    "  --plot-value COL    the result column drawn (default: the job's first)\n"
     "\n"
     "Each finished case is flushed to FILE.journal; run the same command again after an\n"
     "interruption and the finished cases are skipped. A failed case is recorded with its\n"
@@ -167,6 +170,8 @@ enum {
   O_INT,
   O_DT,
   O_AMP,
+  O_PLOT,
+  O_PLOTVAL,
   O_HELP
 };
 
@@ -191,6 +196,8 @@ static int parse(int argc, char **argv, sweep_args *a) {
                                      {"integrator", required_argument, 0, O_INT},
                                      {"dt-out", required_argument, 0, O_DT},
                                      {"amp", required_argument, 0, O_AMP},
+                                     {"plot", required_argument, 0, O_PLOT},
+                                     {"plot-value", required_argument, 0, O_PLOTVAL},
                                      {"help", no_argument, 0, O_HELP},
                                      {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
@@ -222,6 +229,8 @@ static int parse(int argc, char **argv, sweep_args *a) {
       a->seed = (unsigned long long)v;
       break;
     case O_OUT: a->out = optarg; break;
+    case O_PLOT: a->plot = optarg; break;
+    case O_PLOTVAL: a->plot_value = optarg; break;
     case O_THREADS:
       rc = cli_number("--threads", optarg, 1, 1024, &v);
       a->threads = (int)v;
@@ -261,6 +270,13 @@ static int parse(int argc, char **argv, sweep_args *a) {
         return cli_usage_error("sweep", "key %s is swept twice", a->axes[k].key);
     if (a->n_cases > 100000000L) return cli_usage_error("sweep", "more than 1e8 cases");
   }
+  int grid_axes = 0;
+  for (int k = 0; k < a->n_axes; k++)
+    grid_axes += !a->axes[k].random;
+  if (a->plot && !cli_plot_format(a->plot))
+    return cli_usage_error("sweep", "--plot %s: use a .svg, .png or .pdf file", a->plot);
+  if (a->plot && (grid_axes < 1 || grid_axes > 2 || has_random))
+    return cli_usage_error("sweep", "--plot draws one or two swept grid keys (no --random)");
   if (a->samples > 1 && !has_random)
     return cli_usage_error("sweep", "--samples needs at least one --random key");
   a->n_cases *= a->samples;
@@ -347,6 +363,34 @@ static int run_local(const sweep_args *a, const sweep_job *job, sweep_store *st)
   return st->io_error ? EXIT_OTHER : EXIT_OK;
 }
 
+/* The figure of a finished sweep: a heat map over two keys, a curve over one. */
+static int plot_results(const sweep_args *a, const char *job_header) {
+  char value[256];
+  const char *keys[2] = {NULL, NULL};
+  int n = 0;
+  for (int k = 0; k < a->n_axes; k++)
+    if (!a->axes[k].random) keys[n++] = a->axes[k].key;
+  snprintf(value, sizeof value, "%.*s", (int)strcspn(job_header, ","), job_header);
+  const char *z = a->plot_value ? a->plot_value : value;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  if (!ctx) return EXIT_OTHER;
+  char title[512];
+  snprintf(title, sizeof title, "jounce sweep --job %s --model %s: %s", a->job, a->model, z);
+  int status;
+  if (n == 2) {
+    cli_heatmap_spec hm = {title, keys[0], keys[1], z};
+    status = cli_plot_heatmap(ctx, a->plot, a->out, &hm);
+  } else {
+    cli_plot_line line = {z, z, 0};
+    cli_plot_panel panel = {z, 1.0, 1, &line};
+    cli_plot_spec spec = {title, keys[0], keys[0], 1, &panel};
+    status = cli_plot(ctx, a->plot, a->out, &spec);
+  }
+  int rc = status == JN_OK ? EXIT_OK : cli_fail(ctx);
+  jn_ctx_free(ctx);
+  return rc;
+}
+
 int cmd_sweep(int argc, char **argv) {
   sweep_args a;
   memset(&a, 0, sizeof a);
@@ -376,6 +420,7 @@ int cmd_sweep(int argc, char **argv) {
     rc = EXIT_INPUT;
   } else {
     rc = sweep_mpi_or_local(argc, argv, &a, job, header, &st, run_local);
+    if (rc == EXIT_OK && a.plot && st.header) rc = plot_results(&a, header);
   }
   sweep_store_close(&st);
   free_args(&a);

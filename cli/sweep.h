@@ -19,7 +19,7 @@ typedef struct {
 } sweep_axis;
 
 typedef struct {
-  const char *job, *model, *out;
+  const char *job, *model, *out, *plot, *plot_value;
   cli_model_args base; /* --set / --ic / --linearized given once for every case */
   jn_sim_opts opts;    /* tolerances, t_end, integrator */
   sweep_axis *axes;

@@ -57,6 +57,14 @@ printf '# jounce sweep journal 1 0000000000000000\n' > o.csv.journal
 "$J" sweep --job simulate --model quarter-car-pwl --random set.damper.c1_rebound=normal:3000:300 --samples 8 --seed 7 --ic x1=0.05 --t-end 1 --quiet --threads 1 --out r2.csv
 cmp -s r1.csv r2.csv && [ "$(cut -d, -f2 r1.csv | sort -u | wc -l)" -eq 9 ] && ok || bad "random samples"
 
+# figures: a heat map over two keys, a curve over one, the gnuplot script beside each
+"$J" sweep "${args[@]}" --threads 2 --out h.csv --plot h.png --plot-value final_state_norm &&
+  [ "$(head -c 4 h.png | od -An -c | tr -d ' ')" = "211PNG" ] && grep -q "with image" h.gp && ok || bad "heat map"
+"$J" sweep --job simulate --model quarter-car-pwl --sweep ic.x1=0.01:0.05:3 --t-end 1 --quiet --out c.csv --plot c.svg &&
+  grep -q "<svg" c.svg && grep -q "with lines" c.gp && ok || bad "curve over one key"
+"$J" sweep "${args[@]}" --out h2.csv --plot h2.txt 2>/dev/null; [ $? -eq 2 ] && ok || bad "--plot with a bad extension"
+"$J" simulate --model quarter-car-pwl --ic x1=0.05 --t-end 1 --plot s.png >/dev/null && [ -s s.png ] && [ -s s.csv ] && [ -s s.gp ] && ok || bad "simulate --plot"
+
 if [ -n "$JM" ]; then
   mpirun --allow-run-as-root --oversubscribe -n 2 "$JM" sweep "${args[@]}" --out m.csv || bad "mpirun"
   cmp -s t1.csv m.csv && ok || bad "mpirun -n 2 differs from the serial file"
