@@ -326,8 +326,8 @@ int jn_mech_initial_branch(const jn_mech *m, const double *y) {
   /* At V_e = 0 the damper force vanishes in both branches, and at zero load a contact's force
    * is the same lifted or not, so the accelerations do not depend on the undecided bits;
    * V_e'' is taken by a forward difference along the flow. */
-  double *a = calloc((size_t)(4 * n), sizeof *a);
-  if (!a) return branch | undecided;
+  double *a = jn_calloc(m->ctx, (size_t)(4 * n), sizeof *a);
+  if (!a) return JN_ERR_NOMEM;
   double *a2 = a + n, *y2 = a + 2 * n;
   accelerations(m, y, branch, a);
   double h = 1e-7;
@@ -351,7 +351,7 @@ int jn_mech_initial_branch(const jn_mech *m, const double *y) {
     double r2 = (element_rate(el, a2) - r1) / h;
     if (r1 > 0 || (r1 == 0 && r2 >= 0)) branch |= 1 << j;
   }
-  free(a);
+  jn_dealloc(m->ctx, a);
   return branch;
 }
 
@@ -470,6 +470,7 @@ static int mech_transition(double t, const double *y, const int *fired, int bran
 static int mech_initial(double t, const double *y, int *branch, void *ud) {
   (void)t;
   *branch = jn_mech_initial_branch(((const mech_sys *)ud)->m, y);
+  if (*branch < 0) return 1; /* out of memory */
   return 0;
 }
 
@@ -487,10 +488,10 @@ static int find_slot(const mech_sys *s, int row, int col) {
 
 /* Shortest period estimate (Gershgorin bounds on M^{-1}K and M^{-1}C at rest), for the
  * chattering window only. */
-static double min_period(const jn_mech *m) {
+static int min_period(const jn_mech *m, double *out) {
   double kmax = 0.0, cmax = 0.0;
-  double *ks = calloc((size_t)(2 * m->n), sizeof *ks);
-  if (!ks) return 1e-3;
+  double *ks = jn_calloc(m->ctx, (size_t)(2 * m->n), sizeof *ks);
+  if (!ks) return JN_ERR_NOMEM;
   double *cs = ks + m->n;
   for (int e = 0; e < m->ne; e++) {
     const element *el = &m->el[e];
@@ -507,11 +508,12 @@ static double min_period(const jn_mech *m) {
     kmax = fmax(kmax, ks[i] / m->mass[i]);
     cmax = fmax(cmax, cs[i] / m->mass[i]);
   }
-  free(ks);
+  jn_dealloc(m->ctx, ks);
   double p = 1.0;
   if (kmax > 0) p = fmin(p, 2 * JN_PI / sqrt(kmax));
   if (cmax > 0) p = fmin(p, 2 * JN_PI / cmax);
-  return p;
+  *out = p;
+  return JN_OK;
 }
 
 /* The CSC pattern: column c < n holds its diagonal and rows n + P(:, c); column n + c holds
@@ -663,7 +665,9 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
     memcpy(s->names[m->n + i] + len, "_dot", 5);
   }
   if (s->diss && !(s->names[2 * m->n] = jn_strdup(ctx, "dissipated"))) goto cleanup;
-  if ((status = build_pattern(ctx, s)) != JN_OK) goto cleanup;
+  double period;
+  if ((status = build_pattern(ctx, s)) != JN_OK || (status = min_period(m, &period)) != JN_OK)
+    goto cleanup;
 
   /* A guard is named after its element; the contact of an element that also has a piecewise
    * damper is "<element>_contact", so that names stay unique. */
@@ -697,7 +701,7 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   d.nnz = s->nnz;
   d.colptr = s->colptr;
   d.rowind = s->rowind;
-  d.min_period = min_period(m);
+  d.min_period = period;
   d.sign_branches = 1; /* bit j is set exactly where guard j is >= 0 */
   d.flow = mech_flow;
   d.jac = mech_jac;

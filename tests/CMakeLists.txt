@@ -10,6 +10,7 @@ endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_events)
 jn_add_test(test_models)
+jn_add_test(test_alloc)
 
 # The command line: every bad input gives its message and exit status 2.
 add_test(NAME cli_bad_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:jounce>)
