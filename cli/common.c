@@ -164,6 +164,20 @@ void cli_install_signal_handlers(void) {
 }
 
 cli_out *cli_out_open(jn_ctx *ctx, const char *path) {
+  struct stat sb;
+  if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) {
+    /* a device or a pipe (/dev/stdout, /dev/full, a FIFO) is written in place: renaming a
+     * temporary over it would replace it */
+    cli_out *o = calloc(1, sizeof *o);
+    if (!o || !(o->final = strdup(path)) || !(o->f = fopen(path, "w"))) {
+      jn_fail(ctx, JN_ERR_IO, "%s: cannot write: %s", path, o ? strerror(errno) : "out of memory");
+      if (o) free(o->final);
+      free(o);
+      return NULL;
+    }
+    o->slot = -1;
+    return o;
+  }
   int slot = -1;
   for (int i = 0; i < MAX_PENDING && slot < 0; i++)
     if (!pending_used[i]) slot = i;
@@ -205,25 +219,27 @@ FILE *cli_out_file(cli_out *o) { return o->f; }
 void cli_out_abort(cli_out *o) {
   if (!o) return;
   if (o->f) fclose(o->f);
-  unlink(pending[o->slot]);
-  pending_used[o->slot] = 0;
+  if (o->slot >= 0) {
+    unlink(pending[o->slot]);
+    pending_used[o->slot] = 0;
+  }
   free(o->final);
   free(o);
 }
 
 int cli_out_commit(jn_ctx *ctx, cli_out *o) {
   int status = JN_OK;
-  if (fflush(o->f) != 0 || ferror(o->f) || fsync(fileno(o->f)) != 0) {
+  if (fflush(o->f) != 0 || ferror(o->f) || (o->slot >= 0 && fsync(fileno(o->f)) != 0)) {
     status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s", o->final, strerror(errno));
   }
   if (fclose(o->f) != 0 && status == JN_OK)
     status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s", o->final, strerror(errno));
   o->f = NULL;
-  if (status == JN_OK && rename(pending[o->slot], o->final) != 0)
+  if (status == JN_OK && o->slot >= 0 && rename(pending[o->slot], o->final) != 0)
     status = jn_fail(ctx, JN_ERR_IO, "%s: cannot rename the finished file: %s", o->final,
                      strerror(errno));
   if (status == JN_OK) {
-    pending_used[o->slot] = 0;
+    if (o->slot >= 0) pending_used[o->slot] = 0;
     free(o->final);
     free(o);
   } else {

@@ -2,6 +2,7 @@
  * trajectory and the event log streamed to CSV files that appear only when complete, and a
  * summary on stdout (one JSON object with --json). */
 #include <cjson/cJSON.h>
+#include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
@@ -281,7 +282,8 @@ static int run(sim_args *a) {
   jn_sim_set_event_handler(sim, on_event, &s);
   status = jn_sim_run(sim, y0, y, &b);
   if (status == JN_ERR_CALLBACK && ((s.traj && ferror(s.traj)) || (s.events && ferror(s.events))))
-    status = jn_fail(ctx, JN_ERR_IO, "writing the output failed (disk full?)");
+    status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s",
+                     s.traj && ferror(s.traj) ? a->out : a->events, strerror(errno));
   print_summary(a, d, jn_sim_get_stats(sim), y, jn_sim_initial_branch(sim), b, status, ctx);
   if (status == JN_OK && traj) {
     status = cli_out_commit(ctx, traj);

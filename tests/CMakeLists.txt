@@ -28,3 +28,5 @@ if(JOUNCE_MPI)
 else()
   add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:jounce>)
 endif()
+# Faults: full disk, read-only directory, failing run over an old file, SIGINT and SIGTERM.
+add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TARGET_FILE:jounce>)
