@@ -11,6 +11,7 @@ endif()
 option(JOUNCE_WERROR "Treat warnings as errors" OFF)
 option(JOUNCE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(JOUNCE_TESTS "Build the tests" ON)
+option(JOUNCE_BENCH "Build the benchmark driver (bench/)" ON)
 
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode nvecserial sunlinsolklu
              sunmatrixsparse sunmatrixdense sunlinsoldense sunnonlinsolfixedpoint)
@@ -24,6 +25,11 @@ add_compile_definitions(_POSIX_C_SOURCE=200809L JOUNCE_VERSION="${PROJECT_VERSIO
 set(JOUNCE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(JOUNCE_WERROR)
   list(APPEND JOUNCE_WARNINGS -Werror)
+endif()
+option(JOUNCE_TSAN "Build with ThreadSanitizer" OFF)
+if(JOUNCE_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 if(JOUNCE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -96,4 +102,8 @@ install(FILES ${PROJECT_BINARY_DIR}/jounce.pc DESTINATION ${CMAKE_INSTALL_LIBDIR
 if(JOUNCE_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(JOUNCE_BENCH)
+  add_subdirectory(bench)
 endif()

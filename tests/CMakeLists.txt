@@ -11,6 +11,9 @@ jn_add_test(test_laws)
 jn_add_test(test_events)
 jn_add_test(test_models)
 jn_add_test(test_alloc)
+jn_add_test(test_threads)
+find_package(Threads REQUIRED)
+target_link_libraries(test_threads PRIVATE Threads::Threads)
 
 # The command line: every bad input gives its message and exit status 2.
 add_test(NAME cli_bad_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:jounce>)
