@@ -93,8 +93,9 @@ int cmd_simulate(int argc, char **argv);
 int cmd_demo(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
 int cmd_compare(int argc, char **argv);
-int cmd_modes(int argc, char **argv); /* cli/modes.c */
-int cmd_nnm(int argc, char **argv);   /* cli/nnm.c */
-int cmd_rom(int argc, char **argv);   /* cli/rom.c */
+int cmd_modes(int argc, char **argv);    /* cli/modes.c */
+int cmd_nnm(int argc, char **argv);      /* cli/nnm.c */
+int cmd_rom(int argc, char **argv);      /* cli/rom.c */
+int cmd_skeleton(int argc, char **argv); /* cli/skeleton.c */
 
 #endif

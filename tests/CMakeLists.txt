@@ -33,3 +33,4 @@ else()
 endif()
 # Faults: full disk, read-only directory, failing run over an old file, SIGINT and SIGTERM.
 add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TARGET_FILE:jounce>)
+jn_add_test(test_skeleton)

@@ -9,6 +9,7 @@
 #include "jounce/modes.h"
 #include "jounce/nnm.h"
 #include "jounce/sim.h"
+#include "jounce/skeleton.h"
 #include "jounce/system.h"
 
 #endif

@@ -1,0 +1,570 @@
+/* Skeleton curves of the conservative system, three ways: harmonic linearisation with MAC
+ * tracking, shooting with pseudo-arclength continuation and Floquet multipliers, and the
+ * period of the reduced dynamics on the conservative NNM. The shooting integrates the state
+ * with its variational equations by an embedded Dormand-Prince 5(4) pair written here (the
+ * augmented system is small and smooth; an explicit adaptive method is the cheapest). */
+#include "jounce/skeleton.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "jounce/modes.h"
+#include "jounce/nnm.h"
+
+#define JN_PI 3.14159265358979323846
+#define MAXN 32
+
+typedef struct {
+  double amp, freq;
+  double amps[MAXN];
+  double floquet;
+  int stable;
+} point;
+
+struct jn_skeleton {
+  jn_ctx *ctx;
+  int n, master, count, cap;
+  point *p;
+  char stop[256];
+  double seconds;
+};
+
+const char *jn_skel_method_name(jn_skel_method m) {
+  static const char *const names[] = {"harmonic", "shooting", "nnm"};
+  return (m >= JN_SKEL_HARMONIC && m <= JN_SKEL_NNM) ? names[m] : "unknown";
+}
+
+void jn_skeleton_free(jn_skeleton *s) {
+  if (!s) return;
+  jn_dealloc(s->ctx, s->p);
+  jn_dealloc(s->ctx, s);
+}
+
+int jn_skeleton_n_points(const jn_skeleton *s) { return s->count; }
+int jn_skeleton_master(const jn_skeleton *s) { return s->master; }
+double jn_skeleton_amp(const jn_skeleton *s, int i) { return s->p[i].amp; }
+double jn_skeleton_freq_hz(const jn_skeleton *s, int i) { return s->p[i].freq; }
+const double *jn_skeleton_amps(const jn_skeleton *s, int i) { return s->p[i].amps; }
+double jn_skeleton_floquet_max(const jn_skeleton *s, int i) { return s->p[i].floquet; }
+int jn_skeleton_stable(const jn_skeleton *s, int i) { return s->p[i].stable; }
+const char *jn_skeleton_stop(const jn_skeleton *s) { return s->stop; }
+double jn_skeleton_seconds(const jn_skeleton *s) { return s->seconds; }
+
+static int push(jn_skeleton *s, const point *pt) {
+  if (s->count == s->cap) {
+    int cap = s->cap ? 2 * s->cap : 256;
+    point *p = jn_realloc(s->ctx, s->p, (size_t)cap * sizeof *p);
+    if (!p) return JN_ERR_NOMEM;
+    s->p = p;
+    s->cap = cap;
+  }
+  s->p[s->count++] = *pt;
+  return JN_OK;
+}
+
+/* The conservative twin: every damper removed, contacts made bilateral. */
+static int undamped(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
+  int n = jn_mech_ndof(m), st = jn_mech_create(ctx, n, out);
+  for (int i = 0; i < n && !st; i++)
+    st = jn_mech_set_coord(*out, i, jn_mech_coord_name(m, i), jn_mech_mass(m, i));
+  for (int e = 0; e < jn_mech_n_elements(m) && !st; e++) {
+    const int *coord;
+    const double *coef;
+    int nt = jn_mech_element_row(m, e, &coord, &coef);
+    jn_law law = *jn_mech_element_law(m, e);
+    law.damper = JN_DAMPER_NONE;
+    law.c1[0] = law.c1[1] = law.c3[0] = law.c3[1] = 0.0;
+    law.contact = 0;
+    law.preload = 0.0;
+    st = jn_mech_add_element(*out, jn_mech_element_name(m, e), nt, coord, coef, &law);
+  }
+  if (st) {
+    jn_mech_free(*out);
+    *out = NULL;
+  }
+  return st;
+}
+
+/* ---- the conservative flow and its variational equations ------------------------------- */
+
+typedef struct {
+  const jn_mech *m;
+  int n, ns; /* sensitivity columns carried along */
+} cflow;
+
+static void accel_and_stiffness(const jn_mech *m, const double *x, double *a, double *Kt) {
+  int n = jn_mech_ndof(m);
+  memset(a, 0, (size_t)n * sizeof *a);
+  if (Kt) memset(Kt, 0, (size_t)(n * n) * sizeof *Kt);
+  for (int e = 0; e < jn_mech_n_elements(m); e++) {
+    const int *coord;
+    const double *coef;
+    int nt = jn_mech_element_row(m, e, &coord, &coef);
+    const jn_law *law = jn_mech_element_law(m, e);
+    double U = 0.0;
+    for (int k = 0; k < nt; k++)
+      U += coef[k] * x[coord[k]];
+    double F = jn_law_force(law, U, 0.0, 0), dF = jn_law_dF_dU(law, U);
+    for (int k = 0; k < nt; k++) {
+      a[coord[k]] -= coef[k] * F;
+      if (Kt)
+        for (int l = 0; l < nt; l++)
+          Kt[coord[l] * n + coord[k]] += coef[k] * coef[l] * dF;
+    }
+  }
+  for (int i = 0; i < n; i++)
+    a[i] /= jn_mech_mass(m, i);
+}
+
+/* y = [x, v, S (2n x ns, column-major)]; S' = [[0, I], [-M^-1 Kt, 0]] S. */
+static void cflow_rhs(const cflow *c, const double *y, double *dy) {
+  int n = c->n, N = 2 * n;
+  double Kt[MAXN * MAXN];
+  memcpy(dy, y + n, (size_t)n * sizeof *dy);
+  accel_and_stiffness(c->m, y, dy + n, c->ns ? Kt : NULL);
+  for (int s = 0; s < c->ns; s++) {
+    const double *S = y + N + s * N;
+    double *dS = dy + N + s * N;
+    memcpy(dS, S + n, (size_t)n * sizeof *dS);
+    for (int i = 0; i < n; i++) {
+      double sum = 0.0;
+      for (int k = 0; k < n; k++)
+        sum += Kt[k * n + i] * S[k];
+      dS[n + i] = -sum / jn_mech_mass(c->m, i);
+    }
+  }
+}
+
+/* Dormand-Prince 5(4) from t = 0 to t_end (either sign) on dimension dim, in place. */
+static int dopri(const cflow *c, int dim, double *y, double t_end, double rtol, double *work) {
+  static const double a21 = 1.0 / 5, a31 = 3.0 / 40, a32 = 9.0 / 40, a41 = 44.0 / 45,
+                      a42 = -56.0 / 15, a43 = 32.0 / 9, a51 = 19372.0 / 6561, a52 = -25360.0 / 2187,
+                      a53 = 64448.0 / 6561, a54 = -212.0 / 729, a61 = 9017.0 / 3168,
+                      a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176,
+                      a65 = -5103.0 / 18656, b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192,
+                      b5 = -2187.0 / 6784, b6 = 11.0 / 84, e1 = 71.0 / 57600, e3 = -71.0 / 16695,
+                      e4 = 71.0 / 1920, e5 = -17253.0 / 339200, e6 = 22.0 / 525, e7 = -1.0 / 40;
+  double *k1 = work, *k2 = k1 + dim, *k3 = k2 + dim, *k4 = k3 + dim, *k5 = k4 + dim, *k6 = k5 + dim,
+         *k7 = k6 + dim, *yt = k7 + dim, *yn = yt + dim;
+  double t = 0.0, dir = t_end >= 0 ? 1.0 : -1.0, h = 1e-3 * dir;
+  if (t_end == 0.0) return 0;
+  cflow_rhs(c, y, k1);
+  for (long steps = 0; steps < 1000000; steps++) {
+    if ((t + h - t_end) * dir > 0) h = t_end - t;
+    for (int i = 0; i < dim; i++)
+      yt[i] = y[i] + h * a21 * k1[i];
+    cflow_rhs(c, yt, k2);
+    for (int i = 0; i < dim; i++)
+      yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
+    cflow_rhs(c, yt, k3);
+    for (int i = 0; i < dim; i++)
+      yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
+    cflow_rhs(c, yt, k4);
+    for (int i = 0; i < dim; i++)
+      yt[i] = y[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
+    cflow_rhs(c, yt, k5);
+    for (int i = 0; i < dim; i++)
+      yt[i] = y[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
+    cflow_rhs(c, yt, k6);
+    for (int i = 0; i < dim; i++)
+      yn[i] = y[i] + h * (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
+    cflow_rhs(c, yn, k7);
+    /* error control on the state only: the sensitivities ride along on the same steps */
+    double err = 0.0;
+    for (int i = 0; i < 2 * c->n; i++) {
+      double sc = 1e-13 + rtol * fmax(fabs(y[i]), fabs(yn[i]));
+      double ei =
+          h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]) / sc;
+      err += ei * ei;
+    }
+    err = sqrt(err / (2 * c->n));
+    if (!isfinite(err)) return -1;
+    if (err <= 1.0) {
+      t += h;
+      memcpy(y, yn, (size_t)dim * sizeof *y);
+      memcpy(k1, k7, (size_t)dim * sizeof *k1);
+      if ((t - t_end) * dir >= 0) return 0;
+    }
+    double fac = err > 0 ? 0.9 * pow(err, -0.2) : 5.0;
+    h *= fmin(5.0, fmax(0.2, fac));
+  }
+  return -1;
+}
+
+/* ---- harmonic linearisation ------------------------------------------------------------- */
+
+/* First-harmonic coefficient of U^p for U = A cos(theta): A^p C(p, (p-1)/2) / 2^(p-1) for odd
+ * p, 0 for even p. */
+static double k_equivalent(const jn_law *law, double A) {
+  double k = 0.0;
+  for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p += 2) {
+    double c = 1.0;
+    for (int i = 1; i <= (p - 1) / 2; i++)
+      c = c * (double)(p - (p - 1) / 2 + i) / (double)i;
+    k += law->k[p] * c / pow(2.0, p - 1) * pow(A, p - 1);
+  }
+  return k;
+}
+
+static double mac(const jn_mech *m, const double *a, const double *b) {
+  double ab = 0, aa = 0, bb = 0;
+  for (int i = 0; i < jn_mech_ndof(m); i++) {
+    double w = jn_mech_mass(m, i);
+    ab += a[i] * w * b[i];
+    aa += a[i] * w * a[i];
+    bb += b[i] * w * b[i];
+  }
+  return ab * ab / (aa * bb);
+}
+
+static int harmonic(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, const double *phi0,
+                    double w0) {
+  int n = jn_mech_ndof(m), k = s->master;
+  double phi[MAXN], prev[MAXN], K[MAXN * MAXN], Mm[MAXN * MAXN], w[MAXN];
+  for (int i = 0; i < n; i++)
+    phi[i] = phi0[i] / phi0[k];
+  (void)w0;
+  for (int step = 1; step <= o->n_points; step++) {
+    double a = o->amp_max * step / o->n_points, freq = 0.0, best = 0.0;
+    int conv = 0;
+    memcpy(prev, phi, (size_t)n * sizeof *phi);
+    for (int it = 0; it < 1000 && !conv; it++) {
+      memset(K, 0, sizeof K);
+      memset(Mm, 0, sizeof Mm);
+      for (int e = 0; e < jn_mech_n_elements(m); e++) {
+        const int *coord;
+        const double *coef;
+        int nt = jn_mech_element_row(m, e, &coord, &coef);
+        double Ue = 0.0;
+        for (int q = 0; q < nt; q++)
+          Ue += coef[q] * phi[coord[q]];
+        double ke = k_equivalent(jn_mech_element_law(m, e), fabs(a * Ue));
+        for (int q = 0; q < nt; q++)
+          for (int r = 0; r < nt; r++)
+            K[coord[r] * n + coord[q]] += ke * coef[q] * coef[r];
+      }
+      for (int i = 0; i < n; i++)
+        Mm[i * n + i] = jn_mech_mass(m, i);
+      if (LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'V', 'U', n, K, n, Mm, n, w) != 0) {
+        snprintf(s->stop, sizeof s->stop, "harmonic: eigenproblem failed at amplitude %g", a);
+        return JN_OK;
+      }
+      /* follow the mode by shape correlation with the previous amplitude, never by order */
+      int jb = 0;
+      best = -1.0;
+      for (int j = 0; j < n; j++) {
+        double c = mac(m, prev, K + j * n);
+        if (c > best) best = c, jb = j;
+      }
+      double *v = K + jb * n, nrm = v[k];
+      if (fabs(nrm) < 1e-12) {
+        snprintf(s->stop, sizeof s->stop,
+                 "harmonic: the master stops moving in the mode at amplitude %g (branch lost)", a);
+        return JN_OK;
+      }
+      /* plain fixed-point iteration, under-relaxed once it is slow to contract */
+      double change = 0.0, relax = it < 50 ? 1.0 : 0.5;
+      for (int i = 0; i < n; i++) {
+        change = fmax(change, fabs(v[i] / nrm - phi[i]));
+        phi[i] += relax * (v[i] / nrm - phi[i]);
+      }
+      freq = sqrt(fmax(w[jb], 0.0)) / (2 * JN_PI);
+      conv = change < 1e-10;
+    }
+    if (!conv || best < 0.9) {
+      snprintf(s->stop, sizeof s->stop,
+               "harmonic: %s at amplitude %g (MAC %.3f with the previous shape); stopped there",
+               !conv ? "the fixed point did not converge" : "the mode jumps", a, best);
+      return JN_OK;
+    }
+    point pt = {a, freq, {0}, NAN, -1};
+    for (int i = 0; i < n; i++)
+      pt.amps[i] = fabs(a * phi[i]);
+    if (push(s, &pt)) return JN_ERR_NOMEM;
+  }
+  return JN_OK;
+}
+
+/* ---- shooting --------------------------------------------------------------------------- */
+
+/* v(T/2) from rest at x0 and its Jacobian [dv/dx0 (n x n) | dv/dT (n)], row-major n x (n+1);
+ * also x(T/2). */
+static int half_orbit(const cflow *c, const double *x0, double T, double *H, double *J, double *xh,
+                      double *work) {
+  int n = c->n, N = 2 * n, dim = N + N * n;
+  double *y = work, *w = work + dim;
+  memset(y, 0, (size_t)dim * sizeof *y);
+  memcpy(y, x0, (size_t)n * sizeof *y);
+  for (int s = 0; s < n; s++)
+    y[N + s * N + s] = 1.0;
+  cflow cc = *c;
+  cc.ns = n;
+  if (dopri(&cc, dim, y, T / 2, 1e-11, w) != 0) return -1;
+  double a[MAXN];
+  accel_and_stiffness(c->m, y, a, NULL);
+  for (int i = 0; i < n; i++) {
+    H[i] = y[n + i];
+    xh[i] = y[i];
+    for (int s = 0; s < n; s++)
+      J[i * (n + 1) + s] = y[N + s * N + n + i];
+    J[i * (n + 1) + n] = 0.5 * a[i];
+  }
+  return 0;
+}
+
+/* Newton on [v(T/2) = 0; extra] with extra = tau . (z - zp) (tau != NULL) or x0_k = a. */
+static int correct(const cflow *c, double *z, const double *tau, const double *zp, int k, double a,
+                   double *xh, double *work) {
+  int n = c->n, n1 = n + 1;
+  double H[MAXN], J[MAXN * (MAXN + 1)], A[(MAXN + 1) * (MAXN + 1)], r[MAXN + 1];
+  lapack_int piv[MAXN + 1];
+  for (int it = 0; it < 12; it++) {
+    if (half_orbit(c, z, z[n], H, J, xh, work) != 0) return -1;
+    double hn = 0.0, scale = 0.0;
+    for (int i = 0; i < n; i++) {
+      hn = fmax(hn, fabs(H[i]));
+      scale = fmax(scale, fabs(z[i]));
+    }
+    for (int i = 0; i < n; i++) {
+      for (int j = 0; j < n1; j++)
+        A[j * n1 + i] = J[i * n1 + j];
+      r[i] = -H[i];
+    }
+    if (tau) {
+      double d = 0.0;
+      for (int j = 0; j < n1; j++) {
+        A[j * n1 + n] = tau[j];
+        d += tau[j] * (z[j] - zp[j]);
+      }
+      r[n] = -d;
+    } else {
+      for (int j = 0; j < n1; j++)
+        A[j * n1 + n] = j == k ? 1.0 : 0.0;
+      r[n] = a - z[k];
+    }
+    if (LAPACKE_dgesv(LAPACK_COL_MAJOR, n1, 1, A, n1, piv, r, n1) != 0) return -1;
+    double dz = 0.0;
+    for (int j = 0; j < n1; j++) {
+      z[j] += r[j];
+      dz = fmax(dz, fabs(r[j]));
+    }
+    if (!(z[n] > 0)) return -1;
+    (void)hn;
+    if (dz < 1e-11 * (scale + z[n])) return 0;
+  }
+  return -1;
+}
+
+/* Floquet multipliers over the full period from the monodromy matrix. */
+static double floquet(const cflow *c, const double *x0, double T, int *stable, double *work) {
+  int n = c->n, N = 2 * n, dim = N + N * N;
+  double *y = work, *w = work + dim, wr[2 * MAXN], wi[2 * MAXN], Mo[4 * MAXN * MAXN];
+  memset(y, 0, (size_t)dim * sizeof *y);
+  memcpy(y, x0, (size_t)n * sizeof *y);
+  for (int s = 0; s < N; s++)
+    y[N + s * N + s] = 1.0;
+  cflow cc = *c;
+  cc.ns = N;
+  *stable = -1;
+  if (dopri(&cc, dim, y, T, 1e-11, w) != 0) return NAN;
+  memcpy(Mo, y + N, (size_t)(N * N) * sizeof *Mo);
+  if (LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'N', N, Mo, N, wr, wi, NULL, 1, NULL, 1) != 0)
+    return NAN;
+  double mx = 0.0;
+  for (int i = 0; i < N; i++)
+    mx = fmax(mx, hypot(wr[i], wi[i]));
+  *stable = mx <= 1.0 + 1e-6;
+  return mx;
+}
+
+static int shooting(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, const double *phi0,
+                    double w0, double *work) {
+  int n = jn_mech_ndof(m), k = s->master, n1 = n + 1;
+  cflow c = {m, n, 0};
+  double z[MAXN + 1], zp[MAXN + 1], tau[MAXN + 1], xh[MAXN];
+  double target = o->amp_max / o->n_points, a0 = 0.5 * target;
+  for (int i = 0; i < n; i++)
+    z[i] = a0 * phi0[i] / phi0[k];
+  z[n] = 2 * JN_PI / w0;
+  if (correct(&c, z, NULL, NULL, k, a0, xh, work) != 0) {
+    snprintf(s->stop, sizeof s->stop, "shooting: no periodic orbit near the linear mode");
+    return JN_OK;
+  }
+  /* the first tangent: along the amplitude */
+  memset(tau, 0, sizeof tau);
+  tau[k] = 1.0;
+  double ds = target;
+  for (int guard = 0; guard < 50 * o->n_points; guard++) {
+    int stable;
+    double fm = floquet(&c, z, z[n], &stable, work);
+    point pt = {z[k], 1.0 / z[n], {0}, fm, stable};
+    for (int i = 0; i < n; i++)
+      pt.amps[i] = fmax(fabs(z[i]), fabs(xh[i]));
+    if (push(s, &pt)) return JN_ERR_NOMEM;
+    if (z[k] >= o->amp_max * (1 - 1e-12)) return JN_OK;
+    /* tangent: [J; tau_prev] t = [0; 1] */
+    double H[MAXN], J[MAXN * (MAXN + 1)], A[(MAXN + 1) * (MAXN + 1)], t[MAXN + 1];
+    lapack_int piv[MAXN + 1];
+    if (half_orbit(&c, z, z[n], H, J, xh, work) != 0) break;
+    for (int i = 0; i < n; i++) {
+      for (int j = 0; j < n1; j++)
+        A[j * n1 + i] = J[i * n1 + j];
+      t[i] = 0.0;
+    }
+    for (int j = 0; j < n1; j++)
+      A[j * n1 + n] = tau[j];
+    t[n] = 1.0;
+    if (LAPACKE_dgesv(LAPACK_COL_MAJOR, n1, 1, A, n1, piv, t, n1) != 0) break;
+    double nrm = 0.0;
+    for (int j = 0; j < n1; j++)
+      nrm += t[j] * t[j];
+    nrm = sqrt(nrm);
+    for (int j = 0; j < n1; j++)
+      tau[j] = t[j] / nrm * (t[k] >= 0 ? 1 : -1);
+    int ok = 0;
+    for (int tries = 0; tries < 12 && !ok; tries++) {
+      double last = z[k];
+      for (int j = 0; j < n1; j++)
+        zp[j] = z[j] + ds * tau[j];
+      if (zp[k] > o->amp_max) { /* land exactly on amp_max */
+        memcpy(zp, z, sizeof zp);
+        ok = correct(&c, zp, NULL, NULL, k, o->amp_max, xh, work) == 0;
+      } else {
+        double zz[MAXN + 1];
+        memcpy(zz, zp, sizeof zz);
+        ok = correct(&c, zz, tau, zp, k, 0, xh, work) == 0 && zz[k] > last;
+        if (ok) memcpy(zp, zz, sizeof zz);
+      }
+      if (ok) {
+        double da = zp[k] - last;
+        memcpy(z, zp, sizeof z);
+        ds *= fmin(2.0, fmax(0.5, target / fmax(da, 1e-3 * target)));
+      } else {
+        ds *= 0.5;
+      }
+    }
+    if (!ok) {
+      snprintf(s->stop, sizeof s->stop,
+               "shooting: continuation stalled at amplitude %g (no convergence)", z[k]);
+      return JN_OK;
+    }
+  }
+  if (!s->stop[0]) snprintf(s->stop, sizeof s->stop, "shooting: stopped at amplitude %g", z[k]);
+  return JN_OK;
+}
+
+/* ---- the reduced dynamics on the conservative NNM --------------------------------------- */
+
+static int reduced(jn_skeleton *s, jn_ctx *ctx, const jn_mech *m, const jn_skel_opts *o) {
+  jn_nnm *nn = NULL;
+  int n = jn_mech_ndof(m), status = jn_nnm_create(ctx, m, 0, o->nnm, s->master, o->order, &nn);
+  if (status != JN_OK) return status;
+  double w = jn_nnm_omega(nn, 0), thalf = JN_PI / w, y[2 * MAXN];
+  for (int step = 1; step <= o->n_points; step++) {
+    double a = o->amp_max * step / o->n_points, wv[2] = {a, 0.0}, t = 0.0;
+    int ok = 0;
+    /* Newton on t for v(t) = 0 past the first half swing, integrating the reduced dynamics
+     * from the last iterate (RK4 substeps; the reduced system is 2-D and smooth) */
+    for (int it = 0; it < 30 && !ok; it++) {
+      double dt = thalf - t;
+      int sub = (int)ceil(fabs(dt) * w / 0.01) + 1;
+      double h = dt / sub;
+      for (int q = 0; q < sub; q++) {
+        double k1[2], k2[2], k3[2], k4[2], tmp[2];
+        jn_nnm_master_rate(nn, wv, k1);
+        tmp[0] = wv[0] + 0.5 * h * k1[0], tmp[1] = wv[1] + 0.5 * h * k1[1];
+        jn_nnm_master_rate(nn, tmp, k2);
+        tmp[0] = wv[0] + 0.5 * h * k2[0], tmp[1] = wv[1] + 0.5 * h * k2[1];
+        jn_nnm_master_rate(nn, tmp, k3);
+        tmp[0] = wv[0] + h * k3[0], tmp[1] = wv[1] + h * k3[1];
+        jn_nnm_master_rate(nn, tmp, k4);
+        for (int i = 0; i < 2; i++)
+          wv[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+      }
+      t = thalf;
+      double rate[2];
+      jn_nnm_master_rate(nn, wv, rate);
+      if (!(fabs(rate[1]) > 0) || !isfinite(wv[0])) break;
+      double corr = -wv[1] / rate[1];
+      thalf = t + corr;
+      ok = fabs(corr) < 1e-13 * t;
+    }
+    if (!ok || !(thalf > 0)) {
+      snprintf(s->stop, sizeof s->stop,
+               "nnm: the reduced dynamics has no half period at amplitude %g (outside the "
+               "series' reach)",
+               a);
+      break;
+    }
+    point pt = {a, 1.0 / (2 * thalf), {0}, NAN, -1};
+    double w0v[2] = {a, 0.0}, y0[2 * MAXN];
+    jn_nnm_eval(nn, w0v, y0);
+    jn_nnm_eval(nn, wv, y);
+    for (int i = 0; i < n; i++)
+      pt.amps[i] = fmax(fabs(y0[i]), fabs(y[i]));
+    if ((status = push(s, &pt))) break;
+  }
+  jn_nnm_free(nn);
+  return status;
+}
+
+int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
+                       const jn_skel_opts *opts, jn_skeleton **out) {
+  int n = jn_mech_ndof(m0), status;
+  jn_mech *m = NULL;
+  jn_modes *md = NULL;
+  jn_skeleton *s = NULL;
+  double *work = NULL;
+  jn_skel_opts o = *opts;
+  clock_t c0 = clock();
+  *out = NULL;
+  if (n > MAXN) return jn_fail(ctx, JN_ERR_INPUT, "skeleton: at most %d coordinates", MAXN);
+  if (o.n_points <= 0) o.n_points = 200;
+  if (o.order <= 0) o.order = 9;
+  if (!(o.amp_max > 0) || !isfinite(o.amp_max))
+    return jn_fail(ctx, JN_ERR_INPUT, "skeleton: --amp-max must be positive");
+  if ((status = undamped(ctx, m0, &m)) || (status = jn_modes_undamped(ctx, m, &md))) goto cleanup;
+  if (o.nnm < 1 || o.nnm > jn_modes_count(md)) {
+    status = jn_fail(ctx, JN_ERR_INPUT, "skeleton: NNM %d out of range 1 .. %d", o.nnm,
+                     jn_modes_count(md));
+    goto cleanup;
+  }
+  int j = o.nnm - 1, k = o.master >= 0 ? o.master : jn_modes_dominant(md, j);
+  const double *phi = jn_modes_shape_re(md, j);
+  if (k >= n || fabs(phi[k]) < 1e-6) {
+    status =
+        jn_fail(ctx, JN_ERR_INPUT, "skeleton: the master does not move in linear mode %d", o.nnm);
+    goto cleanup;
+  }
+  if (!(s = jn_calloc(ctx, 1, sizeof *s)) ||
+      !(work = jn_calloc(ctx, (size_t)(12 * (2 * n + 4 * n * n)), sizeof *work))) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  s->ctx = ctx;
+  s->n = n;
+  s->master = k;
+  o.master = k;
+  if (method == JN_SKEL_HARMONIC)
+    status = harmonic(s, m, &o, phi, jn_modes_omega(md, j));
+  else if (method == JN_SKEL_SHOOTING)
+    status = shooting(s, m, &o, phi, jn_modes_omega(md, j), work);
+  else
+    status = reduced(s, ctx, m, &o);
+  s->seconds = (double)(clock() - c0) / CLOCKS_PER_SEC;
+  if (status == JN_OK) {
+    *out = s;
+    s = NULL;
+  }
+
+cleanup:
+  if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory (skeleton)");
+  jn_dealloc(ctx, work);
+  jn_skeleton_free(s);
+  jn_modes_free(md);
+  jn_mech_free(m);
+  return status;
+}

@@ -1,0 +1,53 @@
+/* Skeleton (backbone) curves of the conservative system (every damper removed): the frequency
+ * of NNM j against its amplitude, three ways. Harmonic linearisation (the paper's method):
+ * each spring replaced by its first-harmonic equivalent stiffness at the amplitude of its
+ * deflection, the amplitude-dependent eigenproblem followed from the linear mode by mode-shape
+ * correlation (MAC), stopping where the branch is lost or jumps. Shooting: exact periodic
+ * orbits from rest (all velocities zero at t = 0 and T/2) by Newton with the variational
+ * equations and pseudo-arclength continuation, with Floquet multipliers (the reference).
+ * NNM: the period of the reduced dynamics on the conservative Shaw-Pierre manifold. The
+ * amplitude is that of the master coordinate (default: the one dominating the linear mode). */
+#ifndef JOUNCE_SKELETON_H
+#define JOUNCE_SKELETON_H
+
+#include "jounce/mech.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum { JN_SKEL_HARMONIC = 0, JN_SKEL_SHOOTING, JN_SKEL_NNM } jn_skel_method;
+const char *jn_skel_method_name(jn_skel_method m); /* "harmonic", "shooting", "nnm" */
+
+typedef struct jn_skeleton jn_skeleton;
+
+typedef struct {
+  int nnm;        /* 1-based, numbered by the undamped frequencies */
+  int master;     /* coordinate index, -1 = dominant in the linear mode */
+  double amp_max; /* continue the master amplitude from ~0 to this */
+  int n_points;   /* points along the curve (default 200 when <= 0) */
+  int order;      /* series order for JN_SKEL_NNM (default 9 when <= 0) */
+} jn_skel_opts;
+
+/* Computes one curve. A curve that stops early (branch lost, jump, no convergence) is not a
+ * failure: jn_skeleton_stop says where and why ("" when it reached amp_max). */
+int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m, jn_skel_method method,
+                       const jn_skel_opts *opts, jn_skeleton **out);
+void jn_skeleton_free(jn_skeleton *s);
+
+int jn_skeleton_n_points(const jn_skeleton *s);
+int jn_skeleton_master(const jn_skeleton *s);
+double jn_skeleton_amp(const jn_skeleton *s, int i);         /* master amplitude */
+double jn_skeleton_freq_hz(const jn_skeleton *s, int i);     /* w / 2 pi */
+const double *jn_skeleton_amps(const jn_skeleton *s, int i); /* every coordinate's amplitude */
+/* Shooting only: the largest |Floquet multiplier| and whether all lie on the unit circle
+ * (1e-6; conservative orbits are at best neutrally stable); NAN / -1 otherwise. */
+double jn_skeleton_floquet_max(const jn_skeleton *s, int i);
+int jn_skeleton_stable(const jn_skeleton *s, int i);
+const char *jn_skeleton_stop(const jn_skeleton *s);
+double jn_skeleton_seconds(const jn_skeleton *s); /* wall time of the computation */
+
+#ifdef __cplusplus
+}
+#endif
+#endif
