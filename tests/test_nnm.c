@@ -266,6 +266,18 @@ static void test_full_car(void **state) {
     assert_true(in->rcond > 0 && in->rcond <= 1);
     assert_int_equal(in->n_unknowns, 12 * (d + 1));
   }
+  /* the drift of the full model started on the manifold, through jn_nnm_check */
+  jn_nnm_check_result c1, c9;
+  assert_int_equal(jn_nnm_check(ctx, n1, 0.05, 10, &c1), JN_OK);
+  assert_int_equal(jn_nnm_check(ctx, n9, 0.05, 10, &c9), JN_OK);
+  print_message("full car NNM 1 drift at 0.05: K=1 %.3e, K=9 %.3e\n", c1.drift, c9.drift);
+  assert_close(c9.residual, r9, 0.05 * r9); /* the check's disc includes the circle */
+  assert_true(c9.drift < c1.drift / 100);
+  jn_nnm *n3 = make(ctx, m, 0, 1, -1, 3);
+  jn_nnm_check_result c3;
+  assert_int_equal(jn_nnm_check(ctx, n3, 0.05, 10, &c3), JN_OK);
+  assert_true(c9.drift < c3.drift && c3.drift < c1.drift);
+  jn_nnm_free(n3);
   jn_nnm_free(n1);
   jn_nnm_free(n9);
   /* order 15 works for every NNM */
