@@ -11,6 +11,7 @@ endif()
 option(JOUNCE_WERROR "Treat warnings as errors" OFF)
 option(JOUNCE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(JOUNCE_TESTS "Build the tests" ON)
+option(JOUNCE_BENCH "Build the benchmark driver (bench/)" ON)
 
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode nvecserial sunlinsolklu
              sunmatrixsparse sunmatrixdense sunlinsoldense sunnonlinsolfixedpoint)
@@ -101,4 +102,8 @@ install(FILES ${PROJECT_BINARY_DIR}/jounce.pc DESTINATION ${CMAKE_INSTALL_LIBDIR
 if(JOUNCE_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(JOUNCE_BENCH)
+  add_subdirectory(bench)
 endif()
