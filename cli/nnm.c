@@ -37,6 +37,8 @@ static const char nnm_help[] =
     "  --surface FILE    X_i, Y_i on a 41 x 41 grid over |u| <= A, |v| <= A w (default A 0.05),\n"
     "                    and FILE's sibling .traj.csv: the full model's trajectory from u = A\n"
     "  --plot FILE       with --surface: four surfaces with the trajectory on them (Fig. 4)\n"
+    "  --method graph    the graph-style series (the only one so far; the normal-form\n"
+    "                    parametrisation method is not implemented yet)\n"
     "\n"
     "A degree whose linear system has rcond < 1e-10, or a near internal resonance\n"
     "|p lambda + q conj(lambda) - mu| / |lambda| < 0.05 with a slave eigenvalue mu, is warned\n"
@@ -64,6 +66,7 @@ enum {
   OPT_SURFACE,
   OPT_AMP,
   OPT_PLOT,
+  OPT_METHOD,
   OPT_HELP
 };
 
@@ -91,6 +94,7 @@ static int parse(int argc, char **argv, nnm_args *a) {
                                            {"surface", required_argument, 0, OPT_SURFACE},
                                            {"amp", required_argument, 0, OPT_AMP},
                                            {"plot", required_argument, 0, OPT_PLOT},
+                                           {"method", required_argument, 0, OPT_METHOD},
                                            {"help", no_argument, 0, OPT_HELP},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
@@ -112,6 +116,15 @@ static int parse(int argc, char **argv, nnm_args *a) {
     case OPT_SURFACE: a->surface = optarg; break;
     case OPT_AMP: rc = cli_number("--amp", optarg, 1e-9, 10, &a->amp); break;
     case OPT_PLOT: a->plot = optarg; break;
+    case OPT_METHOD:
+      if (strcmp(optarg, "parametrisation") == 0)
+        rc = cli_usage_error("nnm",
+                             "--method parametrisation: not implemented yet; only the graph "
+                             "style (Shaw-Pierre, --method graph) is (docs/theory.md, section 9)");
+      else if (strcmp(optarg, "graph") != 0)
+        rc =
+            cli_usage_error("nnm", "--method %s: allowed graph (parametrisation: not yet)", optarg);
+      break;
     case OPT_HELP:
     case 'h': fputs(nnm_help, stdout); return -1;
     default: return cli_usage_error("nnm", "unknown or incomplete option '%s'", argv[optind - 1]);
