@@ -5,14 +5,20 @@
 
 #include "cli/sweep_store.h"
 
-#ifndef JOUNCE_HAVE_MPI
-int sweep_mpi_or_local(int argc, char **argv, sweep_args *a, const sweep_job *job,
-                       const char *job_header, sweep_store *st, sweep_local_fn run_local) {
+/* The whole sweep on this process: open (or resume) the store, run, write the file. */
+static int run_here(int argc, char **argv, sweep_args *a, const sweep_job *job,
+                    const char *job_header, sweep_store *st, sweep_local_fn run_local) {
   int rc = sweep_store_open(st, a, job_header, sweep_signature(argc, argv));
   if (rc == EXIT_OK) rc = run_local(a, job, st);
   sweep_progress(st, 1);
   if (rc == EXIT_OK) rc = sweep_store_finish(st, a);
   return rc;
+}
+
+#ifndef JOUNCE_HAVE_MPI
+int sweep_mpi_or_local(int argc, char **argv, sweep_args *a, const sweep_job *job,
+                       const char *job_header, sweep_store *st, sweep_local_fn run_local) {
+  return run_here(argc, argv, a, job, job_header, st, run_local);
 }
 #endif
 
@@ -114,14 +120,14 @@ static void work_remote(const sweep_args *a, const sweep_job *job, int tid) {
 int sweep_mpi_or_local(int argc, char **argv, sweep_args *a, const sweep_job *job,
                        const char *job_header, sweep_store *st, sweep_local_fn run_local) {
   int provided, rank, size, rc = EXIT_OK;
+  /* not started by mpirun: no MPI at all (a singleton MPI_Init costs time and memory) */
+  if (!getenv("OMPI_COMM_WORLD_SIZE") && !getenv("PMIX_RANK") && !getenv("PMI_SIZE"))
+    return run_here(argc, argv, a, job, job_header, st, run_local);
   MPI_Init_thread(&argc, &argv, MPI_THREAD_MULTIPLE, &provided);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   if (size == 1) {
-    rc = sweep_store_open(st, a, job_header, sweep_signature(argc, argv));
-    if (rc == EXIT_OK) rc = run_local(a, job, st);
-    sweep_progress(st, 1);
-    if (rc == EXIT_OK) rc = sweep_store_finish(st, a);
+    rc = run_here(argc, argv, a, job, job_header, st, run_local);
     MPI_Finalize();
     return rc;
   }
