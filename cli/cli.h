@@ -97,5 +97,6 @@ int cmd_modes(int argc, char **argv);    /* cli/modes.c */
 int cmd_nnm(int argc, char **argv);      /* cli/nnm.c */
 int cmd_rom(int argc, char **argv);      /* cli/rom.c */
 int cmd_skeleton(int argc, char **argv); /* cli/skeleton.c */
+int cmd_settle(int argc, char **argv);   /* cli/settle.c */
 
 #endif

@@ -20,6 +20,7 @@ static const char main_help[] =
     "  nnm        a nonlinear normal mode (Shaw-Pierre series), its accuracy and surfaces\n"
     "  rom        the reduced-order model on an NNM against the full model\n"
     "  skeleton   backbone curves of an NNM: harmonic linearisation, shooting, the NNM\n"
+    "  settle     per damper switch: deviation from the new branch's NNM, time to settle\n"
     "  models     list the built-in presets\n"
     "  show       print a resolved model as an INI file that loads back to it\n"
     "  version    print the version\n"
@@ -97,7 +98,8 @@ int main(int argc, char **argv) {
               {"modes", cmd_modes},
               {"nnm", cmd_nnm},
               {"rom", cmd_rom},
-              {"skeleton", cmd_skeleton}};
+              {"skeleton", cmd_skeleton},
+              {"settle", cmd_settle}};
   cli_install_signal_handlers();
   if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
       strcmp(argv[1], "help") == 0) {

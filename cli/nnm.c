@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "cli/modes_cli.h"
+#include "cli/settle_cli.h"
 
 #define PI 3.14159265358979323846
 
@@ -37,6 +38,9 @@ static const char nnm_help[] =
     "  --surface FILE    X_i, Y_i on a 41 x 41 grid over |u| <= A, |v| <= A w (default A 0.05),\n"
     "                    and FILE's sibling .traj.csv: the full model's trajectory from u = A\n"
     "  --plot FILE       with --surface: four surfaces with the trajectory on them (Fig. 4)\n"
+    "  --all-branches    with --json FILE: the manifold table, NNM J (or, without --nnm, every\n"
+    "                    NNM) of every branch, each over one master, as a list of the NNM\n"
+    "                    objects above (jounce settle uses the same table)\n"
     "  --method graph    the graph-style series (the only one so far; the normal-form\n"
     "                    parametrisation method is not implemented yet)\n"
     "\n"
@@ -47,7 +51,7 @@ static const char nnm_help[] =
 
 typedef struct {
   cli_model_args m;
-  int nnm, pair, branch, order, periods_given;
+  int nnm, pair, branch, order, periods_given, all_branches;
   const char *master, *master2, *json, *surface, *plot;
   double check, amp, periods;
 } nnm_args;
@@ -67,6 +71,7 @@ enum {
   OPT_AMP,
   OPT_PLOT,
   OPT_METHOD,
+  OPT_ALL,
   OPT_HELP
 };
 
@@ -95,6 +100,7 @@ static int parse(int argc, char **argv, nnm_args *a) {
                                            {"amp", required_argument, 0, OPT_AMP},
                                            {"plot", required_argument, 0, OPT_PLOT},
                                            {"method", required_argument, 0, OPT_METHOD},
+                                           {"all-branches", no_argument, 0, OPT_ALL},
                                            {"help", no_argument, 0, OPT_HELP},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
@@ -125,6 +131,7 @@ static int parse(int argc, char **argv, nnm_args *a) {
         rc =
             cli_usage_error("nnm", "--method %s: allowed graph (parametrisation: not yet)", optarg);
       break;
+    case OPT_ALL: a->all_branches = 1; break; /* cli/settle_table.c */
     case OPT_HELP:
     case 'h': fputs(nnm_help, stdout); return -1;
     default: return cli_usage_error("nnm", "unknown or incomplete option '%s'", argv[optind - 1]);
@@ -133,7 +140,11 @@ static int parse(int argc, char **argv, nnm_args *a) {
   if (rc == EXIT_OK && optind < argc)
     rc = cli_usage_error("nnm", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("nnm", "--model is required");
-  if (rc == EXIT_OK && !a->nnm) rc = cli_usage_error("nnm", "--nnm J is required");
+  if (rc == EXIT_OK && !a->nnm && !a->all_branches)
+    rc = cli_usage_error("nnm", "--nnm J is required");
+  if (rc == EXIT_OK && a->all_branches && (!a->json || a->pair || a->check > 0 || a->surface))
+    rc = cli_usage_error("nnm", "--all-branches writes the table with --json FILE; it takes no "
+                                "--pair, --check or --surface");
   if (rc == EXIT_OK && a->master2 && !a->pair)
     rc = cli_usage_error("nnm", "--master2 needs --pair");
   if (rc == EXIT_OK && a->plot && !a->surface)
@@ -455,6 +466,10 @@ int cmd_nnm(int argc, char **argv) {
   if ((a.master && (status = mcli_coord(ctx, m, "--master", a.master, &masters[0]))) ||
       (a.master2 && (status = mcli_coord(ctx, m, "--master2", a.master2, &masters[1]))))
     goto cleanup;
+  if (a.all_branches) { /* the per-branch manifold table, cli/settle_table.c */
+    status = settle_write_table(ctx, a.m.model, m, a.nnm, masters[0], a.order, a.json);
+    goto cleanup;
+  }
   if ((status = build(ctx, &a, m, masters, a.order, &nn))) goto cleanup;
   int to_stdout = a.json && strcmp(a.json, "-") == 0;
   FILE *out = to_stdout ? stderr : stdout; /* the JSON alone on stdout when it goes there */

@@ -1,0 +1,734 @@
+/* `jounce settle`: the paper's Section 4 as a measurement. The run starts on NNM J of a
+ * self-consistent branch at u = A, v = 0, every damper switch is located, and for every switch
+ * the command reports delta just after it, the time-to-settle onto NNM J of the new branch and
+ * delta just before the next switch (definitions in the design notes); delta(t) goes to a CSV
+ * and a figure (log delta with the switches marked, the motion against the manifold of the
+ * active branch, as in Figs. 13, 14 and 19). Where the series cannot resolve delta down to the
+ * tolerance at the amplitude reached, the command says so with the measured invariance
+ * residual. With --sweep it hands a grid over to the sweep engine's `settle` job. */
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/modes_cli.h"
+#include "cli/settle_cli.h"
+
+#define PI 3.14159265358979323846
+
+static const char settle_help[] =
+    "usage: jounce settle --model M --nnm J --amp A [--order K] [--tol T] [--t-end T]\n"
+    "                     [--branch B] [--master NAME] [--out FILE.csv] [--json]\n"
+    "                     [--plot FILE.svg|png|pdf [--show NAME]]\n"
+    "       jounce settle --model M --nnm J --amp A ... --sweep KEY=FROM:TO:N ... --out MAP.csv\n"
+    "\n"
+    "Starts model M on its nonlinear normal mode J at master amplitude A (u = A, v = 0), runs it\n"
+    "with every damper switch located, and for every switch reports the time, the branches, the\n"
+    "deviation delta just after the switch from NNM J of the new branch, the time-to-settle\n"
+    "tau (the smallest tau >= 0 with delta <= T from t_s + tau to the next switch; null when\n"
+    "delta does not stay below T before it) and delta just before the next switch.\n"
+    "delta = |r| / |s|: r the slave residuals x_i - X_i(u, v), (x_i' - Y_i(u, v)) / w, s the "
+    "state\n"
+    "with velocities / w, w = |lambda| of NNM J in the branch (see docs/settle.md).\n"
+    "\n"
+    "  --model M, --set S.K=V  the model, as for simulate\n"
+    "  --nnm J          the mode (1-based, numbered by |lambda| in each branch; required)\n"
+    "  --amp A          master amplitude at the start, SI or with mm/cm/deg (required)\n"
+    "  --order K        NNM series order, 1 .. 40 (default 7)\n"
+    "  --master NAME    the master coordinate (default: the one that dominates mode J in\n"
+    "                   branch 0; the same master in every branch)\n"
+    "  --tol T          settle tolerance on delta (default 1e-3)\n"
+    "  --t-end T        end of the run, s (default: five periods of NNM J in the start branch)\n"
+    "  --branch B       start branch; it must be self-consistent: the start rule puts the\n"
+    "                   manifold point at (A, 0) of B's NNM in B (default: the lowest such)\n"
+    "  --dt-out H       output grid, s (default 1e-3); tau is located between grid points\n"
+    "  --rtol R --atol A --integrator I   as in simulate (defaults 1e-10, 1e-12, cvode-bdf-klu)\n"
+    "  --out FILE       delta(t) as CSV: t,mode,kind,delta,u,v, then per slave coordinate c:\n"
+    "                   c,c_nnm,c_dot,c_dot_nnm (the state and the manifold point of the branch\n"
+    "                   in column mode at (u, v)); kind 0 grid point, 1 just after a switch,\n"
+    "                   2 just before it (SI units)\n"
+    "  --json           print the analysis as one JSON object\n"
+    "  --plot FILE      delta(t) on a log scale with the switches and T marked, and the motion\n"
+    "                   of coordinate --show (default: the slave that moves most in the mode)\n"
+    "                   against the manifold of the active branch; the data is FILE's sibling\n"
+    "                   .csv, the gnuplot script its sibling .gp\n"
+    "  --sweep KEY=...  a map: one row per combination (KEY = amp or set.SECTION.KEY, as in\n"
+    "                   jounce sweep); --out is then the map, --threads N and --quiet apply\n"
+    "\n"
+    "For every branch visited the invariance residual of eq. (3.3) is measured over the disc\n"
+    "|(u, v / w)| <= the largest amplitude reached there; where residual / amplitude exceeds T,\n"
+    "delta cannot be resolved down to T, the settle times depend on the order, and a warning\n"
+    "says so. Exit status: 0 done, 2 bad input (none self-consistent, ...), 3 solver failure.\n";
+
+typedef struct {
+  cli_model_args m;
+  jn_settle_opts o;
+  const char *out, *plot, *show, *master;
+  const char **sweeps;
+  int n_sweeps, json, quiet, timing, threads, t_end_given, nnm_given, amp_given;
+} settle_args;
+
+enum {
+  OPT_SET = 256,
+  OPT_NNM,
+  OPT_AMP,
+  OPT_ORDER,
+  OPT_TOL,
+  OPT_TEND,
+  OPT_BRANCH,
+  OPT_MASTER,
+  OPT_DT,
+  OPT_RTOL,
+  OPT_ATOL,
+  OPT_INT,
+  OPT_OUT,
+  OPT_JSON,
+  OPT_PLOT,
+  OPT_SHOW,
+  OPT_SWEEP,
+  OPT_THREADS,
+  OPT_QUIET,
+  OPT_TIMING,
+  OPT_HELP
+};
+
+static int int_opt(const char *opt, const char *arg, int lo, int hi, int *out) {
+  double v;
+  int rc = cli_number(opt, arg, lo, hi, &v);
+  if (rc == EXIT_OK && v != floor(v))
+    rc = cli_usage_error("settle", "%s %s: not an integer", opt, arg);
+  if (rc == EXIT_OK) *out = (int)v;
+  return rc;
+}
+
+static int parse(int argc, char **argv, settle_args *a) {
+  static const struct option lo[] = {{"model", required_argument, 0, 'm'},
+                                     {"set", required_argument, 0, OPT_SET},
+                                     {"nnm", required_argument, 0, OPT_NNM},
+                                     {"amp", required_argument, 0, OPT_AMP},
+                                     {"order", required_argument, 0, OPT_ORDER},
+                                     {"tol", required_argument, 0, OPT_TOL},
+                                     {"t-end", required_argument, 0, OPT_TEND},
+                                     {"branch", required_argument, 0, OPT_BRANCH},
+                                     {"master", required_argument, 0, OPT_MASTER},
+                                     {"dt-out", required_argument, 0, OPT_DT},
+                                     {"rtol", required_argument, 0, OPT_RTOL},
+                                     {"atol", required_argument, 0, OPT_ATOL},
+                                     {"integrator", required_argument, 0, OPT_INT},
+                                     {"out", required_argument, 0, OPT_OUT},
+                                     {"json", no_argument, 0, OPT_JSON},
+                                     {"plot", required_argument, 0, OPT_PLOT},
+                                     {"show", required_argument, 0, OPT_SHOW},
+                                     {"sweep", required_argument, 0, OPT_SWEEP},
+                                     {"threads", required_argument, 0, OPT_THREADS},
+                                     {"quiet", no_argument, 0, OPT_QUIET},
+                                     {"timing", no_argument, 0, OPT_TIMING},
+                                     {"help", no_argument, 0, OPT_HELP},
+                                     {0, 0, 0, 0}};
+  int c, rc = EXIT_OK;
+  opterr = 0;
+  optind = 1;
+  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", lo, NULL)) != -1) {
+    switch (c) {
+    case 'm': a->m.model = optarg; break;
+    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
+    case OPT_NNM:
+      rc = int_opt("--nnm", optarg, 1, 1000, &a->o.nnm);
+      a->nnm_given = 1;
+      break;
+    case OPT_AMP:
+      if (jn_parse_quantity(optarg, &a->o.amp) != JN_OK || a->o.amp == 0.0 || fabs(a->o.amp) > 10)
+        rc = cli_usage_error("settle",
+                             "--amp %s: expected a non-zero amplitude, |A| <= 10 (SI, "
+                             "or with mm, cm, deg)",
+                             optarg);
+      a->amp_given = 1;
+      break;
+    case OPT_ORDER: rc = int_opt("--order", optarg, 1, JN_NNM_MAX_ORDER, &a->o.order); break;
+    case OPT_TOL: rc = cli_number("--tol", optarg, 1e-14, 1, &a->o.tol); break;
+    case OPT_TEND:
+      rc = cli_number("--t-end", optarg, -1e12, 1e12, &a->o.sim.t_end);
+      a->t_end_given = 1;
+      break;
+    case OPT_BRANCH: rc = int_opt("--branch", optarg, 0, 1 << 20, &a->o.branch); break;
+    case OPT_MASTER: a->master = optarg; break;
+    case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e6, &a->o.sim.dt_out); break;
+    case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->o.sim.rtol); break;
+    case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1.0, &a->o.sim.atol); break;
+    case OPT_INT:
+      if (jn_integrator_from_name(optarg, &a->o.sim.integrator) != JN_OK)
+        rc = cli_usage_error("settle", "--integrator %s: unknown; allowed: %s", optarg,
+                             cli_integrator_list());
+      break;
+    case OPT_OUT: a->out = optarg; break;
+    case OPT_JSON: a->json = 1; break;
+    case OPT_PLOT: a->plot = optarg; break;
+    case OPT_SHOW: a->show = optarg; break;
+    case OPT_SWEEP: rc = cli_push(&a->sweeps, &a->n_sweeps, optarg) ? EXIT_OTHER : EXIT_OK; break;
+    case OPT_THREADS: rc = int_opt("--threads", optarg, 1, 1024, &a->threads); break;
+    case OPT_QUIET: a->quiet = 1; break;
+    case OPT_TIMING: a->timing = 1; break;
+    case OPT_HELP:
+    case 'h': fputs(settle_help, stdout); return -1;
+    default:
+      return cli_usage_error("settle", "unknown or incomplete option '%s'", argv[optind - 1]);
+    }
+  }
+  if (rc != EXIT_OK) return rc;
+  if (optind < argc) return cli_usage_error("settle", "unexpected argument '%s'", argv[optind]);
+  if (!a->m.model) return cli_usage_error("settle", "--model is required");
+  if (!a->nnm_given) return cli_usage_error("settle", "--nnm J is required");
+  if (!a->amp_given) return cli_usage_error("settle", "--amp A is required");
+  if (a->t_end_given && !(a->o.sim.t_end > a->o.sim.t0))
+    return cli_usage_error("settle", "--t-end %g must be after the start, 0", a->o.sim.t_end);
+  if (a->show && !a->plot) return cli_usage_error("settle", "--show chooses what --plot draws");
+  if (a->plot && !cli_plot_format(a->plot))
+    return cli_usage_error("settle", "--plot %s: use .svg, .png or .pdf", a->plot);
+  if (a->n_sweeps) {
+    if (!a->out) return cli_usage_error("settle", "--sweep needs --out MAP.csv for the map");
+    if (a->json || a->plot || a->master)
+      return cli_usage_error("settle", "--sweep writes a map: drop --json, --plot and --master");
+  } else if (a->threads || a->quiet || a->timing) {
+    return cli_usage_error("settle", "--threads, --quiet and --timing go with --sweep");
+  }
+  return EXIT_OK;
+}
+
+/* ---- the delta(t) file ------------------------------------------------------------------ */
+
+typedef struct {
+  FILE *f[2];
+  const jn_mech *m;
+  int n, master;
+} sink;
+
+static int on_delta(double t, const double *y, int branch, int kind, const double *w,
+                    const double *ym, double delta, void *ud) {
+  sink *s = ud;
+  for (int k = 0; k < 2; k++) {
+    FILE *f = s->f[k];
+    if (!f) continue;
+    fprintf(f, "%.15g,%d,%d,%.10e,%.15g,%.15g", t, branch, kind, delta, w[0], w[1]);
+    for (int i = 0; i < s->n; i++)
+      if (i != s->master)
+        fprintf(f, ",%.12g,%.12g,%.12g,%.12g", y[i], ym[i], y[s->n + i], ym[s->n + i]);
+    fputc('\n', f);
+    if (ferror(f)) return 1;
+  }
+  return 0;
+}
+
+static void csv_header(FILE *f, const jn_mech *m, int master) {
+  fprintf(f, "t,mode,kind,delta,u,v");
+  for (int i = 0; i < jn_mech_ndof(m); i++) {
+    const char *c = jn_mech_coord_name(m, i);
+    if (i != master) fprintf(f, ",%s,%s_nnm,%s_dot,%s_dot_nnm", c, c, c, c);
+  }
+  fputc('\n', f);
+}
+
+/* ---- summaries -------------------------------------------------------------------------- */
+
+typedef struct {
+  int n_switches, n_settled;
+  double first_t, first_tau, mean_tau, delta_after_first;
+} summary;
+
+static void summarise(const jn_settle *s, summary *o) {
+  int ns = jn_settle_n_segments(s);
+  double sum = 0.0;
+  memset(o, 0, sizeof *o);
+  o->n_switches = ns > 0 ? ns - 1 : 0;
+  o->first_t = o->first_tau = o->delta_after_first = o->mean_tau = NAN;
+  for (int i = 1; i < ns; i++) {
+    const jn_settle_segment *g = jn_settle_segment_at(s, i);
+    if (i == 1) {
+      o->first_t = g->t;
+      o->first_tau = g->tau;
+      o->delta_after_first = g->delta_after;
+    }
+    if (!isnan(g->tau)) {
+      sum += g->tau;
+      o->n_settled++;
+    }
+  }
+  if (o->n_settled) o->mean_tau = sum / o->n_settled;
+}
+
+static double max_relative(const jn_settle_residual *r, int n) {
+  double mx = 0.0;
+  for (int i = 0; i < n; i++)
+    mx = fmax(mx, r[i].relative);
+  return mx;
+}
+
+/* An empty field for a null, else the number. */
+static void put_opt(char *buf, size_t cap, double v) {
+  if (isnan(v))
+    buf[0] = '\0';
+  else
+    snprintf(buf, cap, "%.12g", v);
+}
+
+int settle_row(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, char *row, size_t cap) {
+  jn_settle *s = NULL;
+  jn_settle_residual *res = NULL;
+  int status = jn_settle_run(ctx, m, o, NULL, NULL, NULL, &s), nres = 0;
+  if (status != JN_OK) return status;
+  int nb = jn_nnm_table_n_branches(jn_settle_table(s));
+  if (!(res = calloc((size_t)nb, sizeof *res))) {
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+    goto cleanup;
+  }
+  if ((status = jn_settle_residuals(s, res, nb, &nres)) != JN_OK) goto cleanup;
+  summary su;
+  summarise(s, &su);
+  char ft[32], tau[32], mt[32], da[32];
+  put_opt(ft, sizeof ft, su.first_t);
+  put_opt(tau, sizeof tau, su.first_tau);
+  put_opt(mt, sizeof mt, su.mean_tau);
+  put_opt(da, sizeof da, su.delta_after_first);
+  snprintf(row, cap, "%d,%d,%d,%s,%s,%s,%d,%s,%.6g,%d", jn_settle_initial_branch(s),
+           jn_settle_n_consistent(s), su.n_switches, ft, tau, mt, su.n_settled, da,
+           max_relative(res, nres), jn_settle_reliable(res, nres, o->tol));
+
+cleanup:
+  free(res);
+  jn_settle_free(s);
+  return status;
+}
+
+/* ---- output ----------------------------------------------------------------------------- */
+
+static cJSON *num_or_null(double v) {
+  return isnan(v) ? cJSON_CreateNull() : cJSON_CreateNumber(v);
+}
+
+static void print_json(const settle_args *a, const jn_settle *s, const jn_settle_residual *res,
+                       int nres, const char *warning) {
+  jn_nnm_table *t = jn_settle_table(s);
+  const jn_mech *m = jn_nnm_table_mech(t);
+  summary su;
+  summarise(s, &su);
+  cJSON *root = cJSON_CreateObject();
+  cJSON_AddStringToObject(root, "model", a->m.model);
+  cJSON_AddNumberToObject(root, "nnm", a->o.nnm);
+  cJSON_AddNumberToObject(root, "order", a->o.order);
+  cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, jn_nnm_table_master(t)));
+  cJSON_AddNumberToObject(root, "amp", a->o.amp);
+  cJSON_AddNumberToObject(root, "tol", a->o.tol);
+  cJSON_AddNumberToObject(root, "t_end", jn_settle_t_end(s));
+  cJSON_AddNumberToObject(root, "dt_out", a->o.sim.dt_out);
+  cJSON_AddNumberToObject(root, "rtol", a->o.sim.rtol);
+  cJSON_AddNumberToObject(root, "atol", a->o.sim.atol);
+  cJSON *cons = cJSON_AddArrayToObject(root, "consistent_branches");
+  for (int i = 0; i < jn_settle_n_consistent(s); i++)
+    cJSON_AddItemToArray(cons, cJSON_CreateNumber(jn_settle_consistent_branch(s, i)));
+  cJSON_AddNumberToObject(root, "initial_branch", jn_settle_initial_branch(s));
+  cJSON_AddStringToObject(root, "initial_branch_choice",
+                          a->o.branch >= 0 ? "--branch" : "lowest self-consistent");
+  const jn_settle_segment *g0 = jn_settle_segment_at(s, 0);
+  if (g0) {
+    cJSON *st = cJSON_AddObjectToObject(root, "start");
+    cJSON_AddNumberToObject(st, "t", g0->t);
+    cJSON_AddNumberToObject(st, "branch", g0->to);
+    cJSON_AddNumberToObject(st, "delta", g0->delta_after);
+    cJSON_AddItemToObject(st, "tau", num_or_null(g0->tau));
+    cJSON_AddNumberToObject(st, "t_next", g0->t_next);
+    cJSON_AddNumberToObject(st, "delta_before_next", g0->delta_before_next);
+    cJSON_AddNumberToObject(st, "delta_max", g0->delta_max);
+  }
+  cJSON *sw = cJSON_AddArrayToObject(root, "switches");
+  for (int i = 1; i < jn_settle_n_segments(s); i++) {
+    const jn_settle_segment *g = jn_settle_segment_at(s, i);
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddNumberToObject(e, "t", g->t);
+    cJSON_AddNumberToObject(e, "from", g->from);
+    cJSON_AddNumberToObject(e, "to", g->to);
+    cJSON_AddNumberToObject(e, "delta_after", g->delta_after);
+    cJSON_AddItemToObject(e, "tau", num_or_null(g->tau));
+    cJSON_AddNumberToObject(e, "t_next", g->t_next);
+    cJSON_AddStringToObject(e, "next", g->next_is_switch ? "switch" : "end");
+    cJSON_AddNumberToObject(e, "delta_before_next", g->delta_before_next);
+    cJSON_AddNumberToObject(e, "delta_max", g->delta_max);
+    cJSON_AddNumberToObject(e, "amp_max", g->amp_max);
+    cJSON_AddItemToArray(sw, e);
+  }
+  cJSON *sm = cJSON_AddObjectToObject(root, "summary");
+  cJSON_AddNumberToObject(sm, "n_switches", su.n_switches);
+  cJSON_AddItemToObject(sm, "first_tau", num_or_null(su.first_tau));
+  cJSON_AddItemToObject(sm, "mean_tau", num_or_null(su.mean_tau));
+  cJSON_AddNumberToObject(sm, "n_settled", su.n_settled);
+  cJSON_AddItemToObject(sm, "delta_after_first_switch", num_or_null(su.delta_after_first));
+  cJSON *rel = cJSON_AddObjectToObject(root, "series_check");
+  cJSON_AddBoolToObject(rel, "reliable", jn_settle_reliable(res, nres, a->o.tol));
+  cJSON *br = cJSON_AddArrayToObject(rel, "branches");
+  for (int i = 0; i < nres; i++) {
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddNumberToObject(e, "branch", res[i].branch);
+    cJSON_AddNumberToObject(e, "amp", res[i].amp);
+    cJSON_AddNumberToObject(e, "residual", res[i].residual);
+    cJSON_AddNumberToObject(e, "relative_residual", res[i].relative);
+    cJSON_AddItemToArray(br, e);
+  }
+  if (warning) cJSON_AddStringToObject(rel, "warning", warning);
+  const jn_sim_stats *st = jn_settle_stats(s);
+  cJSON_AddNumberToObject(root, "steps", (double)st->steps);
+  cJSON_AddNumberToObject(root, "nnms_computed", jn_nnm_table_n_computed(t));
+  char *txt = cJSON_Print(root);
+  if (txt) puts(txt);
+  free(txt);
+  cJSON_Delete(root);
+}
+
+static void print_text(const settle_args *a, const jn_settle *s, const jn_settle_residual *res,
+                       int nres, int reliable) {
+  jn_nnm_table *t = jn_settle_table(s);
+  const jn_mech *m = jn_nnm_table_mech(t);
+  const char *mn = jn_mech_coord_name(m, jn_nnm_table_master(t));
+  summary su;
+  summarise(s, &su);
+  printf("%s: NNM %d over %s (order %d), tol %g, t = 0 .. %g s, output every %g s\n", a->m.model,
+         a->o.nnm, mn, a->o.order, a->o.tol, jn_settle_t_end(s), a->o.sim.dt_out);
+  printf("start: %s = %g, %s_dot = 0 on the manifold; self-consistent branches:", mn, a->o.amp, mn);
+  for (int i = 0; i < jn_settle_n_consistent(s); i++)
+    printf("%s %d", i ? "," : "", jn_settle_consistent_branch(s, i));
+  if (a->o.branch >= 0)
+    printf("; starting in branch %d (--branch)\n", jn_settle_initial_branch(s));
+  else
+    printf("; starting in branch %d (the lowest; --branch B for another)\n",
+           jn_settle_initial_branch(s));
+  printf("%-4s %-12s %-10s %-12s %-12s %-12s %s\n", "#", "t [s]", "branches", "delta after",
+         "tau [s]", "delta before", "next at [s]");
+  for (int i = 0; i < jn_settle_n_segments(s); i++) {
+    const jn_settle_segment *g = jn_settle_segment_at(s, i);
+    char br[32], tau[32];
+    if (g->from < 0)
+      snprintf(br, sizeof br, "start %d", g->to);
+    else
+      snprintf(br, sizeof br, "%d -> %d", g->from, g->to);
+    if (isnan(g->tau))
+      snprintf(tau, sizeof tau, "null");
+    else
+      snprintf(tau, sizeof tau, "%.6f%s", g->tau, reliable ? "" : "?");
+    printf("%-4d %-12.6f %-10s %-12.4e %-12s %-12.4e %.6f%s\n", i, g->t, br, g->delta_after, tau,
+           g->delta_before_next, g->t_next, g->next_is_switch ? "" : " (end)");
+  }
+  printf("%d switches; first tau ", su.n_switches);
+  if (isnan(su.first_tau))
+    printf("null");
+  else
+    printf("%.6f s", su.first_tau);
+  printf("; %d settled", su.n_settled);
+  if (su.n_settled) printf(", mean tau %.6f s", su.mean_tau);
+  printf("\nseries check (invariance residual over the disc reached, relative to its radius):");
+  for (int i = 0; i < nres; i++)
+    printf("%s branch %d %.3g (amp %.4g)", i ? ";" : "", res[i].branch, res[i].relative,
+           res[i].amp);
+  printf(" -> %s\n",
+         reliable ? "below tol, the taus resolve" : "ABOVE tol, taus marked ? are order-dependent");
+}
+
+/* The warning, or NULL when every visited branch's series resolves delta down to tol. */
+static char *warning_text(const settle_args *a, const jn_settle_residual *res, int nres) {
+  if (jn_settle_reliable(res, nres, a->o.tol)) return NULL;
+  size_t cap = 2048, len = 0;
+  char *w = malloc(cap);
+  if (!w) return NULL;
+  len +=
+      (size_t)snprintf(w + len, cap - len,
+                       "the NNM series of order %d is unreliable at this amplitude:", a->o.order);
+  for (int i = 0; i < nres && len + 200 < cap; i++)
+    if (!(res[i].relative <= a->o.tol))
+      len +=
+          (size_t)snprintf(w + len, cap - len,
+                           " branch %d: invariance residual %.3g m over |(u, v/w)| <= %.4g m "
+                           "(relative %.3g > tol %g);",
+                           res[i].branch, res[i].residual, res[i].amp, res[i].relative, a->o.tol);
+  snprintf(w + len, cap - len,
+           " delta cannot be resolved down to tol there, so the settle times depend on the order "
+           "(lower --amp, or compare orders with jounce nnm --check)");
+  return w;
+}
+
+/* ---- the figure ------------------------------------------------------------------------- */
+
+static int draw(jn_ctx *ctx, const settle_args *a, const jn_settle *s, const char *data, int show) {
+  jn_nnm_table *t = jn_settle_table(s);
+  const jn_mech *m = jn_nnm_table_mech(t);
+  int n = jn_mech_ndof(m), master = jn_nnm_table_master(t), col = 7, status;
+  for (int i = 0; i < show; i++)
+    if (i != master) col += 4;
+  const char *sn = jn_mech_coord_name(m, show), *mn = jn_mech_coord_name(m, master);
+  const char *db = strrchr(data, '/') ? strrchr(data, '/') + 1 : data;
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *g = open_memstream(&buf, &len);
+  if (!g) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  (void)n;
+  fprintf(g, "set datafile separator ','\nset grid\nset key top right\n");
+  fprintf(g,
+          "set multiplot layout 3,1 title '%s: NNM %d (u = %s), start %s = %g in branch %d, "
+          "order %d' noenhanced\n",
+          a->m.model, a->o.nnm, mn, mn, a->o.amp, jn_settle_initial_branch(s), a->o.order);
+  /* the switches as vertical lines in every panel */
+  for (int i = 1; i < jn_settle_n_segments(s); i++)
+    fprintf(g, "set arrow %d from %.15g, graph 0 to %.15g, graph 1 nohead lc rgb '#999999' dt 3\n",
+            i, jn_settle_segment_at(s, i)->t, jn_settle_segment_at(s, i)->t);
+  /* below tol / 1000 is the series' and the integrator's floor, not the story */
+  fprintf(g, "set xrange [%.17g:%.17g]\n", jn_settle_segment_at(s, 0)->t, jn_settle_t_end(s));
+  fprintf(g,
+          "set logscale y\nset format y '10^{%%L}'\nset yrange [%.17g:*]\nset ylabel 'delta'\n"
+          "set xlabel ''\nset key bottom right opaque box\n",
+          a->o.tol / 1000);
+  fprintf(g,
+          "plot '%s' skip 1 using 1:($4 > 0 ? $4 : NaN) with lines lw 2 lc rgb '#1f4e9c' title "
+          "'delta from NNM %d of the active branch', \\\n"
+          "     %.17g with lines lc rgb '#d62728' dt 2 title 'tol %g', \\\n"
+          "     '%s' skip 1 using 1:(($3 == 1) && $4 > 0 ? $4 : NaN) with points pt 7 ps 0.6 "
+          "lc rgb '#d62728' title 'just after a switch'\n",
+          db, a->o.nnm, a->o.tol, a->o.tol, db);
+  fprintf(g, "unset logscale y\nset format y '%%g'\nset yrange [*:*]\nset key top right opaque\n");
+  fprintf(g,
+          "set ylabel '%s [m or rad]' noenhanced\n"
+          "plot '%s' skip 1 using 1:%d with lines lw 2 lc rgb '#1f4e9c' title 'motion %s' "
+          "noenhanced, \\\n"
+          "     '%s' skip 1 using 1:%d with lines lw 1.5 lc rgb '#d62728' dt 2 title "
+          "'manifold X(u, v) of the active branch'\n",
+          sn, db, col, sn, db, col + 1);
+  fprintf(g,
+          "set ylabel '%s_dot [m/s or rad/s]' noenhanced\nset xlabel 't [s]'\n"
+          "plot '%s' skip 1 using 1:%d with lines lw 2 lc rgb '#1f4e9c' title 'motion %s_dot' "
+          "noenhanced, \\\n"
+          "     '%s' skip 1 using 1:%d with lines lw 1.5 lc rgb '#d62728' dt 2 title "
+          "'manifold Y(u, v) of the active branch'\n",
+          sn, db, col + 2, sn, db, col + 3);
+  fprintf(g, "unset multiplot\n");
+  fclose(g);
+  status = mcli_gnuplot(ctx, a->plot, buf, 1000, 1000);
+  free(buf);
+  return status;
+}
+
+/* The slave with the largest linear coefficient on u in the start branch. */
+static int default_show(const jn_settle *s) {
+  jn_nnm_table *t = jn_settle_table(s);
+  const jn_nnm *nn = jn_nnm_table_peek(t, jn_settle_initial_branch(s));
+  int n = jn_mech_ndof(jn_nnm_table_mech(t)), best = -1, lin = -1;
+  double bmax = -1.0;
+  for (int k = 0; k < jn_nnm_n_terms(nn); k++) {
+    int e[4];
+    jn_nnm_term_exps(nn, k, e);
+    if (e[0] == 1 && e[1] == 0) lin = k;
+  }
+  for (int i = 0; i < n; i++) {
+    double c = lin >= 0 ? fabs(jn_nnm_coef(nn, i, lin)) : 0.0;
+    if (i != jn_nnm_table_master(t) && c > bmax) bmax = c, best = i;
+  }
+  return best;
+}
+
+/* ---- the map ---------------------------------------------------------------------------- */
+
+/* jounce settle --sweep: the sweep engine with the `settle` job and these parameters. The
+ * default end time comes from the base case, so that every cell of the map is observed over
+ * the same window. */
+static int run_sweep(settle_args *a) {
+  char nnm[32], order[32], tol[32], amp[32], tend[32], dt[32], rtol[32], atol[32], br[32], thr[32];
+  int rc;
+  if (!a->t_end_given) {
+    jn_ctx *ctx = jn_ctx_create(NULL);
+    jn_model *model = NULL;
+    jn_nnm_table *t = NULL;
+    if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+    int status = cli_load_model(ctx, &a->m, &model);
+    const jn_nnm *nn = NULL;
+    int cons[1 << 10], ncons = 0;
+    if (status == JN_OK)
+      status = jn_nnm_table_create(ctx, jn_model_mech(model), a->o.nnm, -1, a->o.order, &t);
+    if (status == JN_OK && jn_nnm_table_n_branches(t) <= (int)(sizeof cons / sizeof cons[0]))
+      status = jn_nnm_table_consistent(t, a->o.amp, cons, &ncons, NULL);
+    int b0 = a->o.branch >= 0 ? a->o.branch : ncons ? cons[0] : 0;
+    if (status == JN_OK) status = jn_nnm_table_get(t, b0, &nn);
+    if (status == JN_OK) {
+      double re, im;
+      jn_nnm_lambda(nn, 0, &re, &im);
+      a->o.sim.t_end = 5 * 2 * PI / im;
+    }
+    rc = status == JN_OK ? EXIT_OK : cli_fail(ctx);
+    jn_nnm_table_free(t);
+    jn_model_free(model);
+    jn_ctx_free(ctx);
+    if (rc != EXIT_OK) return rc;
+  }
+  snprintf(nnm, sizeof nnm, "%d", a->o.nnm);
+  snprintf(order, sizeof order, "%d", a->o.order);
+  snprintf(tol, sizeof tol, "%.17g", a->o.tol);
+  snprintf(amp, sizeof amp, "%.17g", a->o.amp);
+  snprintf(tend, sizeof tend, "%.17g", a->o.sim.t_end);
+  snprintf(dt, sizeof dt, "%.17g", a->o.sim.dt_out);
+  snprintf(rtol, sizeof rtol, "%.17g", a->o.sim.rtol);
+  snprintf(atol, sizeof atol, "%.17g", a->o.sim.atol);
+  snprintf(br, sizeof br, "%d", a->o.branch);
+  snprintf(thr, sizeof thr, "%d", a->threads);
+  int cap = 40 + 2 * (a->m.n_sets + a->n_sweeps), n = 0;
+  char **av = calloc((size_t)cap, sizeof *av);
+  if (!av) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+#define ARG(s) av[n++] = (char *)(s)
+  ARG("sweep");
+  ARG("--job");
+  ARG("settle");
+  ARG("--model");
+  ARG(a->m.model);
+  for (int i = 0; i < a->m.n_sets; i++) {
+    ARG("--set");
+    ARG(a->m.sets[i]);
+  }
+  for (int i = 0; i < a->n_sweeps; i++) {
+    ARG("--sweep");
+    ARG(a->sweeps[i]);
+  }
+  ARG("--nnm");
+  ARG(nnm);
+  ARG("--order");
+  ARG(order);
+  ARG("--tol");
+  ARG(tol);
+  ARG("--amp");
+  ARG(amp);
+  ARG("--t-end");
+  ARG(tend);
+  ARG("--dt-out");
+  ARG(dt);
+  ARG("--rtol");
+  ARG(rtol);
+  ARG("--atol");
+  ARG(atol);
+  ARG("--integrator");
+  ARG(jn_integrator_name(a->o.sim.integrator));
+  if (a->o.branch >= 0) {
+    ARG("--branch");
+    ARG(br);
+  }
+  if (a->threads) {
+    ARG("--threads");
+    ARG(thr);
+  }
+  if (a->quiet) ARG("--quiet");
+  if (a->timing) ARG("--timing");
+  ARG("--out");
+  ARG(a->out);
+#undef ARG
+  rc = cmd_sweep(n, av);
+  free(av);
+  return rc;
+}
+
+/* ---- the command ------------------------------------------------------------------------ */
+
+int cmd_settle(int argc, char **argv) {
+  settle_args a;
+  memset(&a, 0, sizeof a);
+  jn_settle_opts_default(&a.o);
+  int rc = parse(argc, argv, &a), status = JN_OK, nres = 0;
+  if (rc != EXIT_OK) {
+    cli_model_args_free(&a.m);
+    free((void *)a.sweeps);
+    return rc < 0 ? EXIT_OK : rc;
+  }
+  if (a.n_sweeps) {
+    rc = run_sweep(&a);
+    cli_model_args_free(&a.m);
+    free((void *)a.sweeps);
+    return rc;
+  }
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  jn_nnm_table *table = NULL;
+  jn_settle *s = NULL;
+  jn_settle_residual *res = NULL;
+  cli_out *out = NULL, *pdata = NULL;
+  char *warning = NULL, data[4096] = "";
+  int show = -1;
+  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
+  const jn_mech *m = jn_model_mech(model);
+  if (a.master && (status = mcli_coord(ctx, m, "--master", a.master, &a.o.master))) goto cleanup;
+  if (a.show && (status = mcli_coord(ctx, m, "--show", a.show, &show))) goto cleanup;
+  if (jn_mech_n_guards(m) == 0)
+    fprintf(stderr, "jounce: warning: %s has no piecewise element: one branch, no switches\n",
+            a.m.model);
+  if ((status = jn_nnm_table_create(ctx, m, a.o.nnm, a.o.master, a.o.order, &table))) goto cleanup;
+  int master = jn_nnm_table_master(table);
+  if (show == master) {
+    status =
+        jn_fail(ctx, JN_ERR_INPUT, "--show %s is the master; choose a slave coordinate", a.show);
+    goto cleanup;
+  }
+  sink sk = {{NULL, NULL}, m, jn_mech_ndof(m), master};
+  if (a.out) {
+    if (!(out = cli_out_open(ctx, a.out))) {
+      status = jn_ctx_status(ctx);
+      goto cleanup;
+    }
+    sk.f[0] = cli_out_file(out);
+    csv_header(sk.f[0], m, master);
+  }
+  if (a.plot) {
+    if (cli_plot_sibling(a.plot, "csv", data, sizeof data) != 0) {
+      status = jn_fail(ctx, JN_ERR_INPUT, "%s: path too long", a.plot);
+      goto cleanup;
+    }
+    if (!a.out || strcmp(a.out, data) != 0) {
+      if (!(pdata = cli_out_open(ctx, data))) {
+        status = jn_ctx_status(ctx);
+        goto cleanup;
+      }
+      sk.f[1] = cli_out_file(pdata);
+      csv_header(sk.f[1], m, master);
+    }
+  }
+  status = jn_settle_run(ctx, m, &a.o, table, on_delta, &sk, &s);
+  if (status == JN_ERR_CALLBACK && ((sk.f[0] && ferror(sk.f[0])) || (sk.f[1] && ferror(sk.f[1]))))
+    status = jn_fail(ctx, JN_ERR_IO, "writing the delta file failed (disk full?)");
+  if (status != JN_OK) goto cleanup;
+  int nb = jn_nnm_table_n_branches(table);
+  if (!(res = calloc((size_t)nb, sizeof *res))) {
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+    goto cleanup;
+  }
+  if ((status = jn_settle_residuals(s, res, nb, &nres))) goto cleanup;
+  int reliable = jn_settle_reliable(res, nres, a.o.tol);
+  warning = warning_text(&a, res, nres);
+  if (a.json)
+    print_json(&a, s, res, nres, warning);
+  else
+    print_text(&a, s, res, nres, reliable);
+  fflush(stdout); /* the warning after the table it qualifies */
+  if (warning) fprintf(stderr, "jounce: warning: %s\n", warning);
+  if (out) {
+    status = cli_out_commit(ctx, out);
+    out = NULL;
+    if (status) goto cleanup;
+  }
+  if (pdata) {
+    status = cli_out_commit(ctx, pdata);
+    pdata = NULL;
+    if (status) goto cleanup;
+  }
+  if (a.plot) status = draw(ctx, &a, s, data, show >= 0 ? show : default_show(s));
+
+cleanup:
+  if (status != JN_OK) rc = cli_fail(ctx);
+  cli_out_abort(out);
+  cli_out_abort(pdata);
+  free(warning);
+  free(res);
+  jn_settle_free(s);
+  jn_nnm_table_free(table);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+  cli_model_args_free(&a.m);
+  free((void *)a.sweeps);
+  return rc;
+}

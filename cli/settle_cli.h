@@ -1,0 +1,30 @@
+/* Shared pieces of the switching-analysis commands: the manifold table as JSON (jounce nnm
+ * --all-branches, cli/settle_table.c), and one settle analysis as a row of scalars (the
+ * `settle` job of jounce sweep and jounce settle --sweep, cli/settle.c). */
+#ifndef JOUNCE_CLI_SETTLE_CLI_H
+#define JOUNCE_CLI_SETTLE_CLI_H
+
+#include <cjson/cJSON.h>
+
+#include "cli/cli.h"
+#include "jounce/settle.h"
+
+/* One NNM as the JSON object of the design notes ("model", "branch", "nnm", "master",
+ * "order", "frequency_hz", "slaves"), plus omega, lambda and the damping ratio. */
+cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn);
+
+/* The manifold table of model m: NNM `nnm` of every branch (nnm = 0: every NNM of every
+ * branch), each NNM number over one master (`master`, -1 for the dominant one of branch 0),
+ * to `order`, written to `path` ('-' for stdout). A branch without that NNM is listed with
+ * its error. */
+int settle_write_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm, int master,
+                       int order, const char *path);
+
+/* The sweep row of one analysis: the columns of SETTLE_ROW_HEADER. A tau that is null is an
+ * empty field. */
+#define SETTLE_ROW_HEADER                                                                          \
+  "initial_branch,n_consistent,n_switches,first_switch_t,first_tau,mean_tau,n_settled,"            \
+  "delta_after_first_switch,max_relative_residual,reliable"
+int settle_row(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, char *row, size_t cap);
+
+#endif

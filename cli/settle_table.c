@@ -1,0 +1,121 @@
+/* The per-branch manifold table as one JSON file (`jounce nnm --all-branches --json FILE`):
+ * every entry is the NNM object of the design notes, so a reader that understands one NNM file
+ * understands the table; the table adds which NNM numbers and branches it covers. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/settle_cli.h"
+#include "jounce/modes.h"
+
+#define PI 3.14159265358979323846
+
+cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn) {
+  int n = jn_mech_ndof(m), ku = jn_nnm_master(nn, 0);
+  double re, im, w = jn_nnm_omega(nn, 0);
+  cJSON *o = cJSON_CreateObject(), *slaves = cJSON_CreateArray();
+  cJSON_AddStringToObject(o, "model", model);
+  cJSON_AddNumberToObject(o, "branch", jn_nnm_branch(nn));
+  cJSON_AddNumberToObject(o, "nnm", jn_nnm_number(nn, 0));
+  cJSON_AddStringToObject(o, "master", jn_mech_coord_name(m, ku));
+  cJSON_AddNumberToObject(o, "order", jn_nnm_order(nn));
+  cJSON_AddNumberToObject(o, "frequency_hz", w / (2 * PI));
+  for (int i = 0; i < n; i++) {
+    if (i == ku) continue;
+    cJSON *s = cJSON_CreateObject(), *X = cJSON_CreateArray(), *Y = cJSON_CreateArray();
+    cJSON_AddStringToObject(s, "name", jn_mech_coord_name(m, i));
+    for (int t = 0; t < jn_nnm_n_terms(nn); t++) {
+      int e[4];
+      jn_nnm_term_exps(nn, t, e);
+      for (int pass = 0; pass < 2; pass++) {
+        double c = jn_nnm_coef(nn, pass ? n + i : i, t);
+        if (c == 0.0) continue;
+        cJSON *term = cJSON_CreateArray();
+        cJSON_AddItemToArray(term, cJSON_CreateNumber(e[0]));
+        cJSON_AddItemToArray(term, cJSON_CreateNumber(e[1]));
+        cJSON_AddItemToArray(term, cJSON_CreateNumber(c));
+        cJSON_AddItemToArray(pass ? Y : X, term);
+      }
+    }
+    cJSON_AddItemToObject(s, "X", X);
+    cJSON_AddItemToObject(s, "Y", Y);
+    cJSON_AddItemToArray(slaves, s);
+  }
+  cJSON_AddItemToObject(o, "slaves", slaves);
+  jn_nnm_lambda(nn, 0, &re, &im);
+  cJSON_AddNumberToObject(o, "omega", w);
+  cJSON_AddNumberToObject(o, "lambda_re", re);
+  cJSON_AddNumberToObject(o, "lambda_im", im);
+  cJSON_AddNumberToObject(o, "damping_ratio", -re / w);
+  return o;
+}
+
+/* The entries of one NNM number: every branch, or its error. */
+static int add_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm, int master,
+                     int order, cJSON *list, int *n_ok) {
+  jn_nnm_table *t = NULL;
+  int status = jn_nnm_table_create(ctx, m, nnm, master, order, &t);
+  if (status != JN_OK) return status;
+  for (int b = 0; b < jn_nnm_table_n_branches(t); b++) {
+    const jn_nnm *nn;
+    status = jn_nnm_table_get(t, b, &nn);
+    if (status == JN_ERR_NOMEM) break;
+    if (status == JN_OK) {
+      cJSON_AddItemToArray(list, settle_nnm_json(model, m, nn));
+      (*n_ok)++;
+    } else {
+      cJSON *e = cJSON_CreateObject();
+      cJSON_AddNumberToObject(e, "branch", b);
+      cJSON_AddNumberToObject(e, "nnm", nnm);
+      cJSON_AddStringToObject(e, "error", jn_ctx_errmsg(ctx));
+      cJSON_AddItemToArray(list, e);
+      status = JN_OK;
+    }
+  }
+  jn_nnm_table_free(t);
+  return status;
+}
+
+int settle_write_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm, int master,
+                       int order, const char *path) {
+  int status = JN_OK, n_ok = 0, first = nnm, last = nnm;
+  jn_modes *md = NULL;
+  if (nnm == 0) { /* every NNM of branch 0's numbering */
+    if ((status = jn_modes_damped(ctx, m, 0, &md)) != JN_OK) return status;
+    first = 1;
+    last = jn_modes_count(md);
+    jn_modes_free(md);
+  }
+  cJSON *root = cJSON_CreateObject(), *list = cJSON_CreateArray();
+  cJSON_AddStringToObject(root, "model", model);
+  cJSON_AddNumberToObject(root, "order", order);
+  cJSON_AddNumberToObject(root, "n_branches", 1 << jn_mech_n_guards(m));
+  cJSON *guards = cJSON_AddArrayToObject(root, "branch_bits");
+  for (int j = 0; j < jn_mech_n_guards(m); j++) { /* bit j of a branch: element, kind */
+    char name[160];
+    snprintf(name, sizeof name, "%s %s", jn_mech_element_name(m, jn_mech_guard_element(m, j)),
+             jn_mech_guard_is_contact(m, j) ? "lifted" : "rebound");
+    cJSON_AddItemToArray(guards, cJSON_CreateString(name));
+  }
+  for (int j = first; j <= last && status == JN_OK; j++)
+    status = add_table(ctx, model, m, j, master, order, list, &n_ok);
+  cJSON_AddItemToObject(root, "nnms", list);
+  char *txt = status == JN_OK ? cJSON_Print(root) : NULL;
+  cJSON_Delete(root);
+  if (status != JN_OK) return status;
+  if (!txt) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory writing the JSON");
+  if (strcmp(path, "-") == 0) {
+    puts(txt);
+  } else {
+    cli_out *o = cli_out_open(ctx, path);
+    if (!o)
+      status = jn_ctx_status(ctx);
+    else {
+      fprintf(cli_out_file(o), "%s\n", txt);
+      status = cli_out_commit(ctx, o);
+    }
+  }
+  free(txt);
+  if (status == JN_OK && n_ok == 0)
+    status = jn_fail(ctx, JN_ERR_INPUT, "no branch has NNM %d (the table lists the errors)", nnm);
+  return status;
+}
