@@ -36,3 +36,14 @@ add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TAR
 jn_add_test(test_skeleton)
 # The mode-analysis commands end to end (modes, nnm, rom, skeleton) and their bad inputs.
 add_test(NAME cli_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/modes.sh $<TARGET_FILE:jounce>)
+# NNM files read back: what `jounce nnm --json` writes evaluates to the library's manifold.
+add_executable(test_nnm_file test_nnm_file.c)
+target_include_directories(test_nnm_file PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
+target_compile_options(test_nnm_file PRIVATE ${JOUNCE_WARNINGS})
+target_link_libraries(test_nnm_file PRIVATE jounce_static ${CMOCKA_LIB})
+add_test(NAME nnm_file_full_car
+         COMMAND sh -c "$0 nnm --model full-car --nnm 1 --order 5 --json t_full.json > /dev/null && $1 t_full.json full-car 5"
+                 $<TARGET_FILE:jounce> $<TARGET_FILE:test_nnm_file>)
+add_test(NAME nnm_file_all_branches
+         COMMAND sh -c "$0 nnm --model quarter-car-pwc --all-branches --order 7 --json t_qc.json > /dev/null && $1 t_qc.json quarter-car-pwc 7"
+                 $<TARGET_FILE:jounce> $<TARGET_FILE:test_nnm_file>)
