@@ -108,12 +108,10 @@ static void test_malformed(void **state) {
 }
 
 int main(int argc, char **argv) {
-  if (argc != 4) {
-    fprintf(stderr, "usage: test_nnm_table TABLE.json MODEL ORDER\n");
-    return 2;
-  }
+  /* without a table (as valgrind runs every test program) only the malformed cases */
+  const struct CMUnitTest all[] = {cmocka_unit_test(test_malformed),
+                                   cmocka_unit_test(test_written_table)};
+  if (argc != 4) return _cmocka_run_group_tests("malformed", all, 1, NULL, NULL);
   g_path = argv[1], g_model = argv[2], g_order = atoi(argv[3]);
-  const struct CMUnitTest tests[] = {cmocka_unit_test(test_written_table),
-                                     cmocka_unit_test(test_malformed)};
-  return cmocka_run_group_tests(tests, NULL, NULL);
+  return cmocka_run_group_tests(all, NULL, NULL);
 }
