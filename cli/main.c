@@ -23,7 +23,7 @@ static const char main_help[] =
     "  settle     per damper switch: deviation from the new branch's NNM, time to settle\n"
     "  models     list the built-in presets\n"
     "  show       print a resolved model as an INI file that loads back to it\n"
-    "  version    print the version\n"
+    "  version    print the version (also --version)\n"
     "\n"
     "Units are SI (m, rad, s, N, kg) in every file; --ic also takes mm, cm and deg.\n"
     "Exit status: 0 done, 1 other failure, 2 bad input, 3 solver failure or chattering.\n";
@@ -59,8 +59,13 @@ static int cmd_show(int argc, char **argv) {
     else if (c == 'l')
       a.linearized = 1;
     else if (c == 'h') {
-      puts("usage: jounce show --model M [--set S.K=V]...\n\nPrints the resolved model as an "
-           "INI file; `jounce simulate --model` that file gives the same model.");
+      puts("usage: jounce show --model M [--set S.K=V]... [--linearized]\n\nPrints the "
+           "resolved model as an INI file; `jounce simulate --model`\nthat file gives the same "
+           "model.\n\n"
+           "  --model M       a preset (jounce models) or a model file FILE.ini\n"
+           "  --set S.K=V     override key K of section S (repeatable)\n"
+           "  --linearized    only noted in the header comment: the file still describes the\n"
+           "                  nonlinear model (simulate it with --linearized for the twin)");
       cli_model_args_free(&a);
       return EXIT_OK;
     } else

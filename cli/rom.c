@@ -20,12 +20,12 @@ static const char rom_help[] =
     "simulation from the same start (u = A, v = 0 on the manifold).\n"
     "\n"
     "  --model M, --set S.K=V   the model\n"
-    "  --nnm J        the mode (1-based, by |lambda|)\n"
-    "  --amp A        the master's initial displacement (SI, or with mm, cm, deg)\n"
-    "  --t-end T      end time, s\n"
+    "  --nnm J        the mode (1-based, by |lambda|; required)\n"
+    "  --amp A        the master's initial displacement (SI, or with mm, cm, deg; required)\n"
+    "  --t-end T      end time, s (required; the runs start at 0)\n"
     "  --order K      series order of the manifolds (default 7)\n"
     "  --master NAME  master coordinate (default: the dominant one of the mode in branch 0)\n"
-    "  --dt-out H     comparison grid (default T / 2000)\n"
+    "  --dt-out H     comparison grid, s (default T / 2000)\n"
     "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI)\n";
 
 typedef struct {

@@ -26,11 +26,19 @@ static const char skel_help[] =
     "  nnm        the period of the reduced dynamics on the conservative NNM of order K (9)\n"
     "  all        the three (default), each compared with shooting\n"
     "\n"
+    "  --model M, --set S.K=V   the model, as for simulate\n"
+    "  --nnm J         the mode (1-based, numbered by |lambda|; required)\n"
+    "  --amp-max A     largest amplitude of the master coordinate, SI or with mm, cm, deg\n"
+    "                  (required)\n"
+    "  --method M      harmonic, shooting, nnm or all (default all)\n"
+    "  --order K       NNM series order for the nnm method, 1 .. 40 (default 9)\n"
     "  --master NAME   the amplitude coordinate (default: the one dominating the linear mode)\n"
     "  --second NAME   the coordinate of the second panel (default: the largest other one)\n"
     "  --points N      points per curve (default 200)\n"
     "  --out FILE      CSV method,amp,frequency_hz,floquet_max,stable,amp_<coordinate>...\n"
-    "  --plot FILE     frequency against the master's and the second coordinate's amplitude\n";
+    "                  (amplitudes in m or rad, frequency in Hz)\n"
+    "  --plot FILE     frequency against the master's and the second coordinate's amplitude\n"
+    "                  (svg, png, pdf; the gnuplot script is kept as FILE's sibling .gp)\n";
 
 typedef struct {
   cli_model_args m;
