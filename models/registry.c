@@ -73,8 +73,10 @@ void jn_model_free(jn_model *model) {
   jn_dealloc(ctx, model);
 }
 
-int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_sets,
-                  unsigned flags, jn_model **out) {
+/* The common path: `text` is INI text named `source`, or NULL to read the preset or file
+ * `name`; then the overrides, the type's builder and the optional linearisation. */
+static int load(jn_ctx *ctx, const char *name, const char *text, const char *const *sets,
+                int n_sets, unsigned flags, jn_model **out) {
   int status = JN_OK;
   jn_model *model = NULL;
   *out = NULL;
@@ -89,9 +91,11 @@ int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_
     goto cleanup;
   }
   const preset *p = NULL;
-  for (int i = 0; i < jn_model_n_presets(); i++)
+  for (int i = 0; !text && i < jn_model_n_presets(); i++)
     if (strcmp(presets[i].name, name) == 0) p = &presets[i];
-  if (p) {
+  if (text) {
+    status = jn_kv_parse(&model->kv, text, name);
+  } else if (p) {
     char source[96];
     snprintf(source, sizeof source, "preset:%s", p->name);
     status = jn_kv_parse(&model->kv, p->ini, source);
@@ -125,6 +129,18 @@ int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_
 cleanup:
   jn_model_free(model);
   return status;
+}
+
+int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_sets,
+                  unsigned flags, jn_model **out) {
+  return load(ctx, name, NULL, sets, n_sets, flags, out);
+}
+
+int jn_model_load_text(jn_ctx *ctx, const char *text, const char *source, const char *const *sets,
+                       int n_sets, unsigned flags, jn_model **out) {
+  *out = NULL;
+  if (!text) return jn_fail(ctx, JN_ERR_INPUT, "no model text given");
+  return load(ctx, source ? source : "text", text, sets, n_sets, flags, out);
 }
 
 const char *jn_model_name(const jn_model *model) { return model->name; }

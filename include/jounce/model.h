@@ -24,6 +24,9 @@ enum {
  * overrides applied in order after the file. */
 int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_sets,
                   unsigned flags, jn_model **out);
+/* The same from INI text held in memory (NUL-terminated); `source` names it in messages. */
+int jn_model_load_text(jn_ctx *ctx, const char *text, const char *source, const char *const *sets,
+                       int n_sets, unsigned flags, jn_model **out);
 void jn_model_free(jn_model *model);
 
 /* The model's name (the preset name or the file path) and type ("quarter-car", ...). */
