@@ -99,6 +99,40 @@ install(FILES ${PROJECT_BINARY_DIR}/jounceConfig.cmake
 configure_file(cmake/jounce.pc.in ${PROJECT_BINARY_DIR}/jounce.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/jounce.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
+# Documentation: `man` writes jounce.1 from the --help texts (help2man, scripts/make-man),
+# `docs` the API reference from the public headers (Doxygen) into docs/api of the build tree.
+# Neither tool is needed to configure or to build anything else.
+find_program(HELP2MAN help2man)
+if(HELP2MAN)
+  add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/jounce.1
+                     COMMAND ${CMAKE_COMMAND} -E env HELP2MAN=${HELP2MAN}
+                             ${PROJECT_SOURCE_DIR}/scripts/make-man $<TARGET_FILE:jounce>
+                             ${PROJECT_BINARY_DIR}/jounce.1
+                     DEPENDS jounce ${PROJECT_SOURCE_DIR}/scripts/make-man
+                     COMMENT "jounce.1 from jounce --help and every jounce CMD --help" VERBATIM)
+  add_custom_target(man DEPENDS ${PROJECT_BINARY_DIR}/jounce.1)
+else()
+  add_custom_target(man COMMAND ${CMAKE_COMMAND} -E echo "man: help2man not found (scripts/setup-deps installs it)"
+                        COMMAND ${CMAKE_COMMAND} -E false)
+endif()
+install(FILES ${PROJECT_BINARY_DIR}/jounce.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 OPTIONAL)
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  set(JOUNCE_API_DIR ${PROJECT_BINARY_DIR}/docs/api)
+  configure_file(docs/Doxyfile.in ${PROJECT_BINARY_DIR}/Doxyfile @ONLY)
+  file(GLOB JOUNCE_PUBLIC_HEADERS CONFIGURE_DEPENDS include/jounce/*.h)
+  add_custom_command(OUTPUT ${JOUNCE_API_DIR}/html/index.html
+                     COMMAND ${CMAKE_COMMAND} -E make_directory ${JOUNCE_API_DIR}
+                     COMMAND Doxygen::doxygen ${PROJECT_BINARY_DIR}/Doxyfile
+                     DEPENDS ${JOUNCE_PUBLIC_HEADERS} ${PROJECT_BINARY_DIR}/Doxyfile
+                     WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+                     COMMENT "API reference from include/jounce: docs/api/html/index.html" VERBATIM)
+  add_custom_target(docs DEPENDS ${JOUNCE_API_DIR}/html/index.html)
+else()
+  add_custom_target(docs COMMAND ${CMAKE_COMMAND} -E echo "docs: doxygen not found (scripts/setup-deps installs it)"
+                         COMMAND ${CMAKE_COMMAND} -E false)
+endif()
+
 if(JOUNCE_TESTS)
   enable_testing()
   add_subdirectory(tests)
