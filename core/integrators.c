@@ -40,24 +40,56 @@ int jn_sim_state_branch(jn_sim *s, double t, const double *y, int *branch) {
   return JN_OK;
 }
 
-static int eval_flow(jn_sim *s, double t, const double *y, double *yd, int branch) {
+int jn_sim_state_bits(jn_sim *s, double t, const double *y, jn_bits *bits) {
   const jn_system_desc *d = &s->sys->d;
-  if (d->flow(t, y, yd, branch, d->user_data) != 0)
-    return callback_failed(s, t, "the model's flow failed");
+  memset(bits, 0, (size_t)s->nwords * sizeof *bits);
+  if (d->n_guards == 0) return JN_OK;
+  if (d->guards(t, y, s->g, s->wide ? -1 : s->branch, d->user_data) != 0) return JN_ERR_CALLBACK;
+  for (int j = 0; j < d->n_guards; j++)
+    if (s->g[j] >= 0) bits[j >> 6] |= (jn_bits)1 << (j & 63);
+  return JN_OK;
+}
+
+int jn_sim_directions(jn_sim *s, int *dir) {
+  const jn_system_desc *d = &s->sys->d;
+  if (!s->wide) return jn_switching_directions(s->ctx, s->sys, s->branch, dir);
+  for (int j = 0; j < d->n_guards; j++)
+    dir[j] = JN_BITS_GET(s->bits, j) ? JN_DIR_FALLING : JN_DIR_RISING;
+  return JN_OK;
+}
+
+static int eval_flow(jn_sim *s, double t, const double *y, double *yd, int branch,
+                     const jn_bits *bits) {
+  const jn_system_desc *d = &s->sys->d;
+  int failed = s->wide ? d->flow_bits(t, y, yd, bits, d->user_data)
+                       : d->flow(t, y, yd, branch, d->user_data);
+  if (failed != 0) return callback_failed(s, t, "the model's flow failed");
+  /* x * 0 is 0 for every finite x and NaN otherwise: one pass without branches, and the
+   * culprit is looked for only when there is one */
+  double probe = 0.0;
+  for (int i = 0; i < d->n; i++)
+    probe += yd[i] * 0.0;
+  if (probe == 0.0) return 0;
   for (int i = 0; i < d->n; i++)
     if (!isfinite(yd[i])) {
       jn_fail(s->ctx, JN_ERR_CALLBACK,
               "the right-hand side is not finite at t = %.9g: d/dt %s = %g in branch %d", t,
               d->names[i], yd[i], branch);
-      return callback_failed(s, t, NULL);
+      break;
     }
-  return 0;
+  return callback_failed(s, t, NULL);
 }
 
 /* The branch the model is evaluated in: the simulator's, or the state's for naive runs. */
-static int eval_branch(jn_sim *s, double t, const double *y, int *branch) {
+static int eval_branch(jn_sim *s, double t, const double *y, int *branch, const jn_bits **bits) {
   *branch = s->branch;
-  if (s->naive && jn_sim_state_branch(s, t, y, branch) != JN_OK)
+  *bits = s->bits;
+  if (!s->naive) return 0;
+  if (s->wide) {
+    *bits = s->nbits;
+    if (jn_sim_state_bits(s, t, y, s->nbits) != JN_OK)
+      return callback_failed(s, t, "the model's guards failed");
+  } else if (jn_sim_state_branch(s, t, y, branch) != JN_OK)
     return callback_failed(s, t, "the model's guards failed");
   return 0;
 }
@@ -65,17 +97,28 @@ static int eval_branch(jn_sim *s, double t, const double *y, int *branch) {
 static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud) {
   jn_sim *s = ud;
   int b;
+  const jn_bits *bits;
   const double *yy = N_VGetArrayPointer(y);
-  if (eval_branch(s, t, yy, &b) != 0) return -1;
-  return eval_flow(s, t, yy, N_VGetArrayPointer(ydot), b);
+  if (eval_branch(s, t, yy, &b, &bits) != 0) return -1;
+  return eval_flow(s, t, yy, N_VGetArrayPointer(ydot), b, bits);
 }
 
 static int guard_fn(sunrealtype t, N_Vector y, sunrealtype *g, void *ud) {
   jn_sim *s = ud;
   const jn_system_desc *d = &s->sys->d;
-  if (d->guards(t, N_VGetArrayPointer(y), g, s->branch, d->user_data) != 0)
+  if (d->guards(t, N_VGetArrayPointer(y), g, s->wide ? -1 : s->branch, d->user_data) != 0)
     return callback_failed(s, t, "the model's guards failed");
   return 0;
+}
+
+static int eval_jac(jn_sim *s, double t, const double *y, double *values) {
+  const jn_system_desc *d = &s->sys->d;
+  int b;
+  const jn_bits *bits;
+  if (eval_branch(s, t, y, &b, &bits) != 0) return -1;
+  int failed = s->wide ? d->jac_bits(t, y, values, bits, d->user_data)
+                       : d->jac(t, y, values, b, d->user_data);
+  return failed != 0 ? callback_failed(s, t, "the model's Jacobian failed") : 0;
 }
 
 static int jac_sparse(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector t1,
@@ -83,15 +126,10 @@ static int jac_sparse(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void 
   (void)fy, (void)t1, (void)t2, (void)t3;
   jn_sim *s = ud;
   const jn_system_desc *d = &s->sys->d;
-  const double *yy = N_VGetArrayPointer(y);
-  int b;
-  if (eval_branch(s, t, yy, &b) != 0) return -1;
   /* the integrator may have rebuilt the structure of J; the pattern is ours, so restore it */
   memcpy(SM_INDEXPTRS_S(J), s->colptr, ((size_t)d->n + 1) * sizeof(sunindextype));
   memcpy(SM_INDEXVALS_S(J), s->rowind, (size_t)d->nnz * sizeof(sunindextype));
-  if (d->jac(t, yy, SM_DATA_S(J), b, d->user_data) != 0)
-    return callback_failed(s, t, "the model's Jacobian failed");
-  return 0;
+  return eval_jac(s, t, N_VGetArrayPointer(y), SM_DATA_S(J));
 }
 
 static int jac_dense(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector t1,
@@ -99,11 +137,7 @@ static int jac_dense(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *
   (void)fy, (void)t1, (void)t2, (void)t3;
   jn_sim *s = ud;
   const jn_system_desc *d = &s->sys->d;
-  const double *yy = N_VGetArrayPointer(y);
-  int b;
-  if (eval_branch(s, t, yy, &b) != 0) return -1;
-  if (d->jac(t, yy, s->jac_values, b, d->user_data) != 0)
-    return callback_failed(s, t, "the model's Jacobian failed");
+  if (eval_jac(s, t, N_VGetArrayPointer(y), s->jac_values) != 0) return -1;
   SUNMatZero(J);
   for (int c = 0; c < d->n; c++) {
     double *col = SM_COLUMN_D(J, c);
@@ -245,8 +279,7 @@ int jn_integ_reinit(jn_sim *s, double t) {
     if (flag == ARK_SUCCESS) flag = ARKStepSetStopTime(s->mem, s->opts.t_end);
   }
   if (flag == 0 && d->n_guards > 0 && !s->naive) {
-    if ((status = jn_switching_directions(s->ctx, s->sys, s->branch, s->dirs)) != JN_OK)
-      return status;
+    if ((status = jn_sim_directions(s, s->dirs)) != JN_OK) return status;
     flag = s->fam == FAM_CVODE ? CVodeSetRootDirection(s->mem, s->dirs)
                                : ARKStepSetRootDirection(s->mem, s->dirs);
   }
@@ -261,7 +294,7 @@ int jn_integ_reinit(jn_sim *s, double t) {
  * follow the new branch. The step that crossed the guard was taken in the old branch. */
 int jn_integ_continue(jn_sim *s) {
   const jn_system_desc *d = &s->sys->d;
-  int status = jn_switching_directions(s->ctx, s->sys, s->branch, s->dirs), flag;
+  int status = jn_sim_directions(s, s->dirs), flag;
   if (status != JN_OK || d->n_guards == 0 || s->fam == FAM_RK4) return status;
   flag = s->fam == FAM_CVODE ? CVodeSetRootDirection(s->mem, s->dirs)
                              : ARKStepSetRootDirection(s->mem, s->dirs);
@@ -271,24 +304,25 @@ int jn_integ_continue(jn_sim *s) {
 /* One classic RK4 step in the branch of its start, and f at its end for Hermite output. */
 static int rk4_step(jn_sim *s, double t_end, double *t) {
   int n = s->sys->d.n, b = s->branch;
+  const jn_bits *bits = s->bits;
   double *k1 = s->rk, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n, *y0 = k4 + n, *f0 = y0 + n;
   double *f1 = f0 + n, *tmp = f1 + n, *y = N_VGetArrayPointer(s->y);
   double t0 = s->rk_t + s->rk_h, h = fmin(s->opts.h_fixed, t_end - t0);
   memcpy(y0, y, (size_t)n * sizeof *y);
-  if (eval_flow(s, t0, y0, k1, b)) return s->cb_status;
+  if (eval_flow(s, t0, y0, k1, b, bits)) return s->cb_status;
   for (int i = 0; i < n; i++)
     tmp[i] = y0[i] + 0.5 * h * k1[i];
-  if (eval_flow(s, t0 + 0.5 * h, tmp, k2, b)) return s->cb_status;
+  if (eval_flow(s, t0 + 0.5 * h, tmp, k2, b, bits)) return s->cb_status;
   for (int i = 0; i < n; i++)
     tmp[i] = y0[i] + 0.5 * h * k2[i];
-  if (eval_flow(s, t0 + 0.5 * h, tmp, k3, b)) return s->cb_status;
+  if (eval_flow(s, t0 + 0.5 * h, tmp, k3, b, bits)) return s->cb_status;
   for (int i = 0; i < n; i++)
     tmp[i] = y0[i] + h * k3[i];
-  if (eval_flow(s, t0 + h, tmp, k4, b)) return s->cb_status;
+  if (eval_flow(s, t0 + h, tmp, k4, b, bits)) return s->cb_status;
   for (int i = 0; i < n; i++)
     y[i] = y0[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
   memcpy(f0, k1, (size_t)n * sizeof *f0);
-  if (eval_flow(s, t0 + h, y, f1, b)) return s->cb_status;
+  if (eval_flow(s, t0 + h, y, f1, b, bits)) return s->cb_status;
   s->rk_t = t0;
   s->rk_h = h;
   s->rk_steps++;

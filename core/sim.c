@@ -5,7 +5,9 @@
  * restarts the integrator in the new branch, and keeps the counters across restarts (ReInit
  * clears the integrator's own). It also runs the two naive baselines users often write, for
  * the benchmarks: BDF without root-finding (the branch picked from the state inside the
- * right-hand side) and fixed-step RK4 (the branch picked by the sign at each step). */
+ * right-hand side) and fixed-step RK4 (the branch picked by the sign at each step). A system
+ * with more guards than an int holds (wide branches, jounce/system.h) keeps its branch as a
+ * bit vector here, with the sign rule applied in place of the transition rule. */
 #include <math.h>
 #include <string.h>
 #include <time.h>
@@ -66,6 +68,8 @@ void jn_sim_free(jn_sim *s) {
   jn_dealloc(ctx, s->dirs);
   jn_dealloc(ctx, s->fired_guard);
   jn_dealloc(ctx, s->fired_dir);
+  jn_dealloc(ctx, s->bits);
+  jn_dealloc(ctx, s->nbits);
   jn_zeno_free(ctx, &s->zeno);
   jn_dealloc(ctx, s);
 }
@@ -112,6 +116,8 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   s->sys = sys;
   s->opts = *opts;
   s->naive = naive;
+  s->wide = d->wide;
+  s->nwords = d->n_guards > 0 ? JN_BITS_WORDS(d->n_guards) : 1;
   s->colptr = jn_calloc(ctx, (size_t)d->n + 1, sizeof *s->colptr);
   s->rowind = jn_calloc(ctx, (size_t)d->nnz, sizeof *s->rowind);
   s->jac_values = jn_calloc(ctx, (size_t)d->nnz, sizeof *s->jac_values);
@@ -120,8 +126,10 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   s->dirs = jn_calloc(ctx, ng, sizeof *s->dirs);
   s->fired_guard = jn_calloc(ctx, ng, sizeof *s->fired_guard);
   s->fired_dir = jn_calloc(ctx, ng, sizeof *s->fired_dir);
+  s->bits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->bits);
+  s->nbits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->nbits);
   if (!s->colptr || !s->rowind || !s->jac_values || !s->g || !s->roots || !s->dirs ||
-      !s->fired_guard || !s->fired_dir) {
+      !s->fired_guard || !s->fired_dir || !s->bits || !s->nbits) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
@@ -162,6 +170,7 @@ static int record_event(jn_sim *s, double t, const double *y, int next, int n_fi
   const jn_system_desc *d = &s->sys->d;
   jn_event ev = {t, s->branch, next, n_fired, s->fired_guard, s->fired_dir, y};
   s->branch = next;
+  if (!s->wide) s->bits[0] = (jn_bits)(unsigned)next;
   s->stats.events++;
   if (s->ev_fn && s->ev_fn(&ev, s->ev_ud) != 0)
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the event observer stopped the run at t = %.9g", t);
@@ -180,14 +189,37 @@ static int record_event(jn_sim *s, double t, const double *y, int next, int n_fi
   return JN_OK;
 }
 
+/* The fixed rule of wide branches: every guard that fired flips its bit (the directions
+ * allow only the crossing that leaves the current sign). */
+static int flip_fired(jn_sim *s, int *n_fired) {
+  const jn_system_desc *d = &s->sys->d;
+  *n_fired = 0;
+  for (int j = 0; j < d->n_guards; j++) {
+    if (s->roots[j] == 0) continue;
+    jn_bits mask = (jn_bits)1 << (j & 63);
+    if (s->roots[j] > 0)
+      s->bits[j >> 6] |= mask;
+    else
+      s->bits[j >> 6] &= ~mask;
+    s->fired_guard[*n_fired] = j;
+    s->fired_dir[(*n_fired)++] = s->roots[j] > 0 ? JN_DIR_RISING : JN_DIR_FALLING;
+  }
+  return JN_OK;
+}
+
 static int handle_root(jn_sim *s, double t) {
   double *y = N_VGetArrayPointer(s->y);
   int next, n_fired, status;
   if (jn_integ_root_info(s, s->roots) != JN_OK)
     return jn_fail(s->ctx, JN_ERR_INTERNAL, "root information failed at t = %.9g", t);
-  status = jn_switching_apply(s->ctx, s->sys, t, y, s->branch, s->roots, &next, s->fired_guard,
-                              s->fired_dir, &n_fired);
-  if (status != JN_OK || next == s->branch) return status;
+  if (s->wide) {
+    next = -1;
+    if ((status = flip_fired(s, &n_fired)) != JN_OK || n_fired == 0) return status;
+  } else {
+    status = jn_switching_apply(s->ctx, s->sys, t, y, s->branch, s->roots, &next, s->fired_guard,
+                                s->fired_dir, &n_fired);
+    if (status != JN_OK || next == s->branch) return status;
+  }
   if ((status = record_event(s, t, y, next, n_fired)) != JN_OK) return status;
   if (s->opts.restart == JN_RESTART_CONTINUE) return jn_integ_continue(s);
   jn_integ_harvest(s); /* ReInit clears the integrator's counters */
@@ -201,6 +233,18 @@ static int naive_switch(jn_sim *s, double t) {
   const jn_system_desc *d = &s->sys->d;
   const double *y = N_VGetArrayPointer(s->y);
   int next, n_fired = 0;
+  if (s->wide) {
+    if (jn_sim_state_bits(s, t, y, s->nbits) != JN_OK)
+      return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);
+    for (int j = 0; j < d->n_guards; j++)
+      if (JN_BITS_GET(s->nbits, j) != JN_BITS_GET(s->bits, j)) {
+        s->fired_guard[n_fired] = j;
+        s->fired_dir[n_fired++] = JN_BITS_GET(s->nbits, j) ? JN_DIR_RISING : JN_DIR_FALLING;
+      }
+    if (n_fired == 0) return JN_OK;
+    memcpy(s->bits, s->nbits, (size_t)s->nwords * sizeof *s->bits);
+    return record_event(s, t, y, -1, n_fired);
+  }
   if (jn_sim_state_branch(s, t, y, &next) != JN_OK)
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);
   if (next == s->branch) return JN_OK;
@@ -214,6 +258,13 @@ static int naive_switch(jn_sim *s, double t) {
 
 static int start_branch(jn_sim *s, const double *y0) {
   const jn_system_desc *d = &s->sys->d;
+  memset(s->bits, 0, (size_t)s->nwords * sizeof *s->bits);
+  if (s->wide) {
+    s->branch = s->branch0 = -1;
+    if (d->initial_bits && d->initial_bits(s->opts.t0, y0, s->bits, d->user_data) != 0)
+      return jn_fail(s->ctx, JN_ERR_CALLBACK, "the start rule failed at t0");
+    return JN_OK;
+  }
   int b = s->opts.initial_branch >= 0 ? s->opts.initial_branch : 0;
   if (d->initial_branch && s->opts.initial_branch < 0 &&
       d->initial_branch(s->opts.t0, y0, &b, d->user_data) != 0)
@@ -222,6 +273,7 @@ static int start_branch(jn_sim *s, const double *y0) {
     return jn_fail(s->ctx, JN_ERR_INPUT, "initial branch %d is out of range (0 .. %d)", b,
                    d->n_branches - 1);
   s->branch = s->branch0 = b;
+  s->bits[0] = (jn_bits)(unsigned)b;
   return JN_OK;
 }
 
@@ -291,6 +343,7 @@ cleanup:
 
 const jn_sim_stats *jn_sim_get_stats(const jn_sim *s) { return &s->stats; }
 int jn_sim_initial_branch(const jn_sim *s) { return s->branch0; }
+const jn_bits *jn_sim_branch_bits(const jn_sim *s) { return s->bits; }
 
 void jn_sim_set_output(jn_sim *s, jn_output_fn fn, void *ud) {
   s->out_fn = fn;

@@ -36,6 +36,9 @@ struct jn_sim {
   double rk_t, rk_h;             /* RK4: start and length of the last step */
   long rk_steps, rk_rhs;
   int *roots, *dirs, *fired_guard, *fired_dir;
+  int wide;              /* the system's branch is a bit vector (jn_system_desc.wide) */
+  int nwords;            /* JN_BITS_WORDS(n_guards), at least 1 */
+  jn_bits *bits, *nbits; /* the branch as bits (for every system); scratch for naive runs */
   jn_zeno zeno;
   int branch, branch0;
   int initialised;
@@ -47,8 +50,12 @@ struct jn_sim {
   jn_sim_stats stats;
 };
 
-/* The branch that the signs of the guards at y give (systems with sign_branches). */
+/* The branch that the signs of the guards at y give (systems with sign_branches), as an int
+ * (narrow systems) or as bits (every system; bits has s->nwords words). */
 int jn_sim_state_branch(jn_sim *s, double t, const double *y, int *branch);
+int jn_sim_state_bits(jn_sim *s, double t, const double *y, jn_bits *bits);
+/* The crossing directions that count in the current branch (CVODE's +1, -1, 0). */
+int jn_sim_directions(jn_sim *s, int *dir);
 
 /* The integrator back-ends. */
 int jn_integ_create(jn_sim *s);                        /* at jn_sim_create: the memory */

@@ -60,11 +60,20 @@ int jn_system_create(jn_ctx *ctx, const jn_system_desc *desc, jn_system **out) {
   int status = JN_OK;
   jn_system *sys = NULL;
   *out = NULL;
-  if (!desc || desc->n <= 0 || !desc->flow || !desc->jac || desc->n_branches <= 0 ||
-      desc->n_guards < 0)
-    return jn_fail(ctx, JN_ERR_INPUT, "system: need n > 0, a flow, a Jacobian and branches");
-  if (desc->n_guards > 0 && (!desc->guards || !desc->transition))
-    return jn_fail(ctx, JN_ERR_INPUT, "system: guards need a guard function and a transition");
+  if (desc && desc->wide) {
+    /* a sign automaton whose branch is a bit vector: the rule is the simulator's */
+    if (desc->n <= 0 || desc->n_guards <= 0 || !desc->guards || !desc->flow_bits ||
+        !desc->jac_bits || !desc->sign_branches || desc->reset)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "system: wide branches need n > 0, guards, flow_bits, jac_bits, "
+                     "sign_branches and no reset map");
+  } else {
+    if (!desc || desc->n <= 0 || !desc->flow || !desc->jac || desc->n_branches <= 0 ||
+        desc->n_guards < 0)
+      return jn_fail(ctx, JN_ERR_INPUT, "system: need n > 0, a flow, a Jacobian and branches");
+    if (desc->n_guards > 0 && (!desc->guards || !desc->transition))
+      return jn_fail(ctx, JN_ERR_INPUT, "system: guards need a guard function and a transition");
+  }
   if (!(desc->min_period > 0) || !isfinite(desc->min_period))
     return jn_fail(ctx, JN_ERR_INPUT, "system: min_period must be positive and finite");
   if ((status = check_pattern(ctx, desc)) != JN_OK) return status;

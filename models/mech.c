@@ -3,7 +3,8 @@
  * dF/dV to fixed positions of the CSC value array, so the pattern of B^T B is never formed
  * dense), one guard V_e = 0 per piecewise damper and one guard on the load of each unilateral
  * contact, with the branch bit telling which crossing can come next, the start rule, the
- * energy and the dissipated power. */
+ * energy and the dissipated power. The branch is a bit vector inside (one int word for up to
+ * 30 guards, wide branches beyond), so a chain with a piecewise damper at every mass works. */
 #include "jounce/mech.h"
 
 #include <math.h>
@@ -233,17 +234,26 @@ int jn_mech_element_row(const jn_mech *m, int e, const int **coord, const double
   return m->el[e].nterms;
 }
 
-static int rebound_bit(const element *e, int branch) {
-  return e->guard >= 0 ? (branch >> e->guard) & 1 : 0;
+/* Internally the branch is always a bit vector (jounce/system.h); an int branch of at most
+ * 30 guards is its one-word form. */
+static int rebound_bit(const element *e, const jn_bits *bits) {
+  return e->guard >= 0 ? JN_BITS_GET(bits, e->guard) : 0;
 }
 
-static int lifted_bit(const element *e, int branch) {
-  return e->cguard >= 0 ? (branch >> e->cguard) & 1 : 0;
+static int lifted_bit(const element *e, const jn_bits *bits) {
+  return e->cguard >= 0 ? JN_BITS_GET(bits, e->cguard) : 0;
 }
 
-static double element_force(const element *e, double U, double V, int branch) {
-  if (lifted_bit(e, branch)) return jn_law_lifted_force(&e->law);
-  return jn_law_force(&e->law, U, V, rebound_bit(e, branch));
+/* jn_law_force, written out here so that the flow, evaluated at every stage of every step,
+ * makes no call per element; the same operations in the same order, so the same result. */
+static double element_force(const element *e, double U, double V, const jn_bits *bits) {
+  const jn_law *law = &e->law;
+  if (lifted_bit(e, bits)) return law->preload;
+  int b = rebound_bit(e, bits);
+  double s = 0.0;
+  for (int p = JN_SPRING_MAX_DEGREE; p >= 1; p--)
+    s = (s + law->k[p]) * U;
+  return s + V * (law->c1[b] + law->c3[b] * V * V);
 }
 
 static void element_uv(const element *e, const double *x, const double *v, double *U, double *V) {
@@ -276,25 +286,30 @@ static double damper_force(const jn_law *law, double V, int rebound) {
   return jn_law_force(law, 0.0, V, rebound);
 }
 
-double jn_mech_dissipation(const jn_mech *m, const double *y, int branch) {
+static double dissipation(const jn_mech *m, const double *y, const jn_bits *bits) {
   double P = 0.0, U, V;
   for (int e = 0; e < m->ne; e++) {
-    if (lifted_bit(&m->el[e], branch)) continue;
+    if (lifted_bit(&m->el[e], bits)) continue;
     element_uv(&m->el[e], y, y + m->n, &U, &V);
-    P += V * damper_force(&m->el[e].law, V, rebound_bit(&m->el[e], branch));
+    P += V * damper_force(&m->el[e].law, V, rebound_bit(&m->el[e], bits));
   }
   return P;
 }
 
-/* Accelerations a = -M^{-1} B^T F in `branch`. */
-static void accelerations(const jn_mech *m, const double *y, int branch, double *a) {
+double jn_mech_dissipation(const jn_mech *m, const double *y, int branch) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return dissipation(m, y, &w);
+}
+
+/* Accelerations a = -M^{-1} B^T F in branch `bits`. */
+static void accelerations(const jn_mech *m, const double *y, const jn_bits *bits, double *a) {
   const double *x = y, *v = y + m->n;
   memset(a, 0, (size_t)m->n * sizeof *a);
   for (int e = 0; e < m->ne; e++) {
     const element *el = &m->el[e];
     double U, V;
     element_uv(el, x, v, &U, &V);
-    double F = element_force(el, U, V, branch);
+    double F = element_force(el, U, V, bits);
     for (int k = 0; k < el->nterms; k++)
       a[el->coord[k]] -= el->coef[k] * F;
   }
@@ -310,49 +325,72 @@ static double element_rate(const element *el, const double *a) {
   return r;
 }
 
-int jn_mech_initial_branch(const jn_mech *m, const double *y) {
-  int n = m->n, branch = 0, undecided = 0;
-  double U, V;
-  for (int j = 0; j < m->ng; j++) {
-    const element *el = &m->el[m->guard_el[j]];
-    element_uv(el, y, y + n, &U, &V);
-    double g = m->guard_contact[j] ? -jn_law_contact_load(&el->law, U) : V;
-    if (g > 0)
-      branch |= 1 << j;
-    else if (g == 0)
-      undecided |= 1 << j;
+/* Guard j at state y: V_e of a damper, minus the load of a contact. */
+static double guard_value(const jn_mech *m, int j, const double *y) {
+  const element *el = &m->el[m->guard_el[j]];
+  double U = 0.0, V = 0.0;
+  if (!m->guard_contact[j]) {
+    for (int k = 0; k < el->nterms; k++)
+      V += el->coef[k] * y[m->n + el->coord[k]];
+    return V;
   }
-  if (!undecided) return branch;
+  element_uv(el, y, y + m->n, &U, &V);
+  return -jn_law_contact_load(&el->law, U);
+}
+
+static void set_bit(jn_bits *bits, int j) { bits[j >> 6] |= (jn_bits)1 << (j & 63); }
+
+int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits) {
+  int n = m->n, undecided = 0;
+  double U, V;
+  memset(bits, 0, (size_t)JN_BITS_WORDS(m->ng) * sizeof *bits);
+  for (int j = 0; j < m->ng; j++) {
+    double g = guard_value(m, j, y);
+    if (g > 0)
+      set_bit(bits, j);
+    else if (g == 0)
+      undecided++;
+  }
+  if (!undecided) return JN_OK;
   /* At V_e = 0 the damper force vanishes in both branches, and at zero load a contact's force
    * is the same lifted or not, so the accelerations do not depend on the undecided bits;
    * V_e'' is taken by a forward difference along the flow. */
   double *a = jn_calloc(m->ctx, (size_t)(4 * n), sizeof *a);
   if (!a) return JN_ERR_NOMEM;
   double *a2 = a + n, *y2 = a + 2 * n;
-  accelerations(m, y, branch, a);
+  accelerations(m, y, bits, a);
   double h = 1e-7;
   for (int i = 0; i < n; i++) {
     y2[i] = y[i] + h * y[n + i];
     y2[n + i] = y[n + i] + h * a[i];
   }
-  accelerations(m, y2, branch, a2);
+  accelerations(m, y2, bits, a2);
   for (int j = 0; j < m->ng; j++) {
-    if (!(undecided & (1 << j))) continue;
+    if (guard_value(m, j, y) != 0) continue;
     const element *el = &m->el[m->guard_el[j]];
     if (m->guard_contact[j]) {
       /* load' = -k'(U) V_e and, where V_e = 0, load'' = -k'(U) V_e' */
       element_uv(el, y, y + n, &U, &V);
       double k = jn_law_dF_dU(&el->law, U);
       double r1 = -k * V, r2 = -k * element_rate(el, a);
-      if (r1 < 0 || (r1 == 0 && r2 < 0)) branch |= 1 << j;
+      if (r1 < 0 || (r1 == 0 && r2 < 0)) set_bit(bits, j);
       continue;
     }
     double r1 = element_rate(el, a);
     double r2 = (element_rate(el, a2) - r1) / h;
-    if (r1 > 0 || (r1 == 0 && r2 >= 0)) branch |= 1 << j;
+    if (r1 > 0 || (r1 == 0 && r2 >= 0)) set_bit(bits, j);
   }
   jn_dealloc(m->ctx, a);
-  return branch;
+  return JN_OK;
+}
+
+int jn_mech_initial_branch(const jn_mech *m, const double *y) {
+  if (m->ng > JN_BRANCH_MAX_BITS)
+    return jn_fail(m->ctx, JN_ERR_INPUT,
+                   "%d guards: the branch does not fit an int (jn_mech_initial_bits)", m->ng);
+  jn_bits w = 0;
+  int status = jn_mech_initial_bits(m, y, &w);
+  return status != JN_OK ? status : (int)w;
 }
 
 /* ---- the automaton ---------------------------------------------------------------------- */
@@ -389,17 +427,22 @@ static void mech_sys_free(void *ud) {
   jn_dealloc(ctx, s);
 }
 
-static int mech_flow(double t, const double *y, double *ydot, int branch, void *ud) {
+static int mech_flow_bits(double t, const double *y, double *ydot, const jn_bits *bits, void *ud) {
   (void)t;
   const mech_sys *s = ud;
   int n = s->n;
   memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
-  accelerations(s->m, y, branch, ydot + n);
-  if (s->diss) ydot[2 * n] = jn_mech_dissipation(s->m, y, branch);
+  accelerations(s->m, y, bits, ydot + n);
+  if (s->diss) ydot[2 * n] = dissipation(s->m, y, bits);
   return 0;
 }
 
-static int mech_jac(double t, const double *y, double *val, int branch, void *ud) {
+static int mech_flow(double t, const double *y, double *ydot, int branch, void *ud) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return mech_flow_bits(t, y, ydot, &w, ud);
+}
+
+static int mech_jac_bits(double t, const double *y, double *val, const jn_bits *bits, void *ud) {
   (void)t;
   const mech_sys *s = ud;
   const jn_mech *m = s->m;
@@ -411,8 +454,8 @@ static int mech_jac(double t, const double *y, double *val, int branch, void *ud
     const element *el = &m->el[e];
     double U, V;
     element_uv(el, y, y + n, &U, &V);
-    if (lifted_bit(el, branch)) continue; /* a constant force: no derivatives */
-    int rb = rebound_bit(el, branch);
+    if (lifted_bit(el, bits)) continue; /* a constant force: no derivatives */
+    int rb = rebound_bit(el, bits);
     double dU = jn_law_dF_dU(&el->law, U), dV = jn_law_dF_dV(&el->law, V, rb);
     for (int p = s->pair_off[e]; p < s->pair_off[e + 1]; p++) {
       val[s->pair_x[p]] += s->pair_w[p] * dU;
@@ -428,19 +471,19 @@ static int mech_jac(double t, const double *y, double *val, int branch, void *ud
   return 0;
 }
 
+static int mech_jac(double t, const double *y, double *val, int branch, void *ud) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return mech_jac_bits(t, y, val, &w, ud);
+}
+
 /* A damper's guard is V_e; a contact's is the tension it would have to carry, spring(U_e) -
  * preload (minus its load), a function of the position only, evaluated with the contact
  * spring in both branches so that it is smooth. For both, bit j is set exactly where g_j >= 0. */
 static int mech_guards(double t, const double *y, double *g, int branch, void *ud) {
   (void)t, (void)branch;
   const mech_sys *s = ud;
-  const jn_mech *m = s->m;
-  double U, V;
-  for (int j = 0; j < m->ng; j++) {
-    const element *el = &m->el[m->guard_el[j]];
-    element_uv(el, y, y + s->n, &U, &V);
-    g[j] = m->guard_contact[j] ? -jn_law_contact_load(&el->law, U) : V;
-  }
+  for (int j = 0; j < s->m->ng; j++)
+    g[j] = guard_value(s->m, j, y);
   return 0;
 }
 
@@ -472,6 +515,11 @@ static int mech_initial(double t, const double *y, int *branch, void *ud) {
   *branch = jn_mech_initial_branch(((const mech_sys *)ud)->m, y);
   if (*branch < 0) return 1; /* out of memory */
   return 0;
+}
+
+static int mech_initial_bits(double t, const double *y, jn_bits *bits, void *ud) {
+  (void)t;
+  return jn_mech_initial_bits(((const mech_sys *)ud)->m, y, bits) != JN_OK;
 }
 
 static int cmp_int(const void *a, const void *b) {
@@ -643,11 +691,6 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   *out = NULL;
   for (int i = 0; i < m->n; i++)
     if (!m->names[i]) return jn_fail(ctx, JN_ERR_INPUT, "coordinate %d has no name", i);
-  if (m->ng > 30)
-    return jn_fail(ctx, JN_ERR_INPUT,
-                   "%d guards (piecewise dampers and contacts): at most 30 fit the branch mask "
-                   "of one system",
-                   m->ng);
   mech_sys *s = jn_calloc(ctx, 1, sizeof *s);
   if (!s) return JN_ERR_NOMEM;
   s->m = m;
@@ -695,7 +738,9 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   jn_system_desc d = {0};
   d.n = s->ns;
   d.names = (const char *const *)s->names;
-  d.n_branches = 1 << m->ng;
+  /* beyond 30 guards the branch is a bit vector (wide); the rule is the same sign rule */
+  int wide = m->ng > JN_BRANCH_MAX_BITS;
+  d.n_branches = wide ? 0 : 1 << m->ng;
   d.n_guards = m->ng;
   d.guard_names = (const char *const *)gnames;
   d.nnz = s->nnz;
@@ -709,6 +754,14 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   d.guard_dirs = m->ng ? mech_guard_dirs : NULL;
   d.transition = m->ng ? mech_transition : NULL;
   d.initial_branch = m->ng ? mech_initial : NULL;
+  if (wide) {
+    d.wide = 1;
+    d.flow = NULL, d.jac = NULL, d.guard_dirs = NULL, d.transition = NULL;
+    d.initial_branch = NULL;
+    d.flow_bits = mech_flow_bits;
+    d.jac_bits = mech_jac_bits;
+    d.initial_bits = mech_initial_bits;
+  }
   d.user_data = s;
   d.free_user_data = mech_sys_free;
   if (status == JN_ERR_NOMEM) /* a guard name could not be made */

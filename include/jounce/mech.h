@@ -108,12 +108,16 @@ void jn_mech_deflections(const jn_mech *m, const double *y, double *U, double *V
  * where its load is negative; where the load is exactly zero, lifted when the load's first
  * (then second) rate is negative, otherwise in contact. */
 int jn_mech_initial_branch(const jn_mech *m, const double *y);
+/* The same as a bit vector of JN_BITS_WORDS(jn_mech_n_guards(m)) words, for any number of
+ * guards (jn_mech_initial_branch needs at most JN_BRANCH_MAX_BITS). Returns a status. */
+int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits);
 
 enum {
   JN_MECH_DISSIPATION = 1 /* append a state "dissipated" with d/dt = dissipated power */
 };
 /* The automaton of the mechanical form. The system keeps a pointer to `m`, which must not be
- * changed or freed while the system lives. */
+ * changed or freed while the system lives. With more than JN_BRANCH_MAX_BITS guards it has
+ * wide branches (a bit vector, jounce/system.h): the same automaton, without an int branch. */
 int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out);
 
 #ifdef __cplusplus

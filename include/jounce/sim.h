@@ -60,7 +60,7 @@ void jn_sim_opts_default(jn_sim_opts *opts);
 /* One event: one or more guards that fired at the same instant, handled as one switch. */
 typedef struct {
   double t;
-  int from, to;     /* branches before and after */
+  int from, to;     /* branches before and after (-1 for wide branches: see guard and dir) */
   int n_fired;      /* how many guards fired */
   const int *guard; /* their indices */
   const int *dir;   /* their directions, JN_DIR_RISING or JN_DIR_FALLING */
@@ -97,8 +97,12 @@ void jn_sim_set_event_handler(jn_sim *sim, jn_event_fn fn, void *user_data);
  * cause; the statistics still describe the part that ran. */
 int jn_sim_run(jn_sim *sim, const double *y0, double *y_final, int *branch_final);
 const jn_sim_stats *jn_sim_get_stats(const jn_sim *sim);
-/* The branch the run started in (after the start rule). */
+/* The branch the run started in (after the start rule); -1 for a system with wide branches. */
 int jn_sim_initial_branch(const jn_sim *sim);
+/* The current branch as a bit vector (JN_BITS_WORDS(n_guards) words), for every system: for
+ * wide branches the only form, otherwise word 0 holds the int branch. Valid during a run (in
+ * the observers: the branch after the switch) and after it, until the next run. */
+const jn_bits *jn_sim_branch_bits(const jn_sim *sim);
 
 /* An in-memory trajectory and event log, for library users and tests. Attach it with
  * jn_traj_attach, which installs both observers. */

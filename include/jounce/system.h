@@ -6,11 +6,22 @@
 #ifndef JOUNCE_SYSTEM_H
 #define JOUNCE_SYSTEM_H
 
+#include <stdint.h>
+
 #include "jounce/ctx.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* A branch is an int: for k two-branch guards a k-bit mask, so at most JN_BRANCH_MAX_BITS of
+ * them. A system with more guards (a chain with a piecewise damper at every mass) describes
+ * its branch as a bit vector instead, a "wide" branch: bit j (guard j) is bit j % 64 of word
+ * j / 64 of an array of JN_BITS_WORDS(n_guards) jn_bits. */
+#define JN_BRANCH_MAX_BITS 30
+typedef uint64_t jn_bits;
+#define JN_BITS_WORDS(n_guards) (((n_guards) + 63) / 64)
+#define JN_BITS_GET(bits, j) ((int)(((bits)[(j) >> 6] >> ((j)&63)) & 1u))
 
 /* Direction of a guard crossing that counts as an event. */
 enum { JN_DIR_FALLING = -1, JN_DIR_EITHER = 0, JN_DIR_RISING = 1 };
@@ -43,6 +54,14 @@ typedef int (*jn_reset_fn)(double t, double *y, int from, int to, void *user_dat
  * branch given in the simulation options is used. */
 typedef int (*jn_branch_fn)(double t, const double *y, int *branch, void *user_data);
 
+/* The flow, the Jacobian and the start rule of a system with wide branches: the branch is the
+ * bit vector `bits` (see JN_BITS_WORDS). */
+typedef int (*jn_flow_bits_fn)(double t, const double *y, double *ydot, const jn_bits *bits,
+                               void *user_data);
+typedef int (*jn_jac_bits_fn)(double t, const double *y, double *values, const jn_bits *bits,
+                              void *user_data);
+typedef int (*jn_branch_bits_fn)(double t, const double *y, jn_bits *bits, void *user_data);
+
 typedef struct {
   int n;                    /* number of continuous states */
   const char *const *names; /* n state names (copied) */
@@ -69,6 +88,18 @@ typedef struct {
   void *user_data;             /* referenced by the system */
   /* Optional: called on user_data by jn_system_free, for systems that own their block. */
   void (*free_user_data)(void *user_data);
+  /* Wide branches, for more than JN_BRANCH_MAX_BITS guards: wide = 1, and flow_bits and
+   * jac_bits (and optionally initial_bits, else every bit starts clear) replace flow, jac and
+   * initial_branch; n_branches is 0. Such a system is a sign automaton with a fixed rule, so
+   * transition, guard_dirs and reset are not used (reset must be NULL): bit j is set exactly
+   * where g_j >= 0 (sign_branches must be 1), a crossing of guard j flips bit j, and with bit j
+   * set only a falling crossing counts, with it clear only a rising one. The guard function is
+   * called with branch -1 (it must not depend on the branch); the simulator reports branch -1
+   * in events and output, and jn_sim_branch_bits gives the bits. */
+  int wide;
+  jn_flow_bits_fn flow_bits;
+  jn_jac_bits_fn jac_bits;
+  jn_branch_bits_fn initial_bits;
 } jn_system_desc;
 
 typedef struct jn_system jn_system;
