@@ -7,9 +7,10 @@
  * it, one process per case and integrator, so that the memory column belongs to that case.
  *
  *   jn_bench list [--quick]
- *   jn_bench ref --case C --dir D [--budget S]
+ *   jn_bench ref --case C --dir D [--ref-rtol R] [--budget S]
  *   jn_bench run --case C --integrator I [--restart P] [--rtol a,b,..] [--repeats R] --dir D
  *                [--budget S] [--header]
+ *   jn_bench score --dir D [--runs DIR] < peer-rows.csv
  *   jn_bench smoke */
 #include <errno.h>
 #include <getopt.h>
@@ -229,35 +230,69 @@ static int write_ref(const char *dir, const bench_case *c, const recorder *r) {
   return bad ? -1 : 0;
 }
 
-static int read_ref(const char *dir, const bench_case *c, recorder *r) {
-  char gp[512], ep[512];
-  ref_paths(dir, c->name, gp, ep, sizeof gp);
-  FILE *f = fopen(gp, "r");
+/* A grid file (a header of state names, then BENCH_GRID + 1 rows) into r, its columns found
+ * by name, so that peers may write their states in any order. */
+static int read_grid(const char *path, const bench_case *c, recorder *r) {
+  FILE *f = fopen(path, "r");
+  if (!f) return -1;
+  static char line[1 << 20];
+  int *col = malloc((size_t)r->width * sizeof *col), ncol = 0, status = -1;
+  double *vals = NULL;
+  if (!col || !fgets(line, sizeof line, f)) goto done;
+  for (int k = 0; k < r->width; k++)
+    col[k] = -1;
+  line[strcspn(line, "\r\n")] = 0;
+  for (char *tok = strtok(line, ","); tok; tok = strtok(NULL, ","), ncol++) {
+    int idx = jn_system_state_index(c->sys, tok);
+    for (int k = 0; idx >= 0 && k < c->n_obs; k++) {
+      if (idx == c->obs[k]) col[k] = ncol;
+      if (idx == c->ndof + c->obs[k]) col[c->n_obs + k] = ncol;
+    }
+  }
+  for (int k = 0; k < r->width; k++)
+    if (col[k] < 0) goto done;
+  if (!(vals = malloc((size_t)ncol * sizeof *vals))) goto done;
+  r->rows = 0;
+  while (r->rows <= BENCH_GRID && fgets(line, sizeof line, f)) {
+    char *p = line, *end;
+    int got = 0;
+    for (; got < ncol; got++) {
+      vals[got] = strtod(p, &end);
+      if (end == p) break;
+      p = *end == ',' ? end + 1 : end;
+    }
+    if (got != ncol) break;
+    for (int k = 0; k < r->width; k++)
+      r->val[r->rows * r->width + k] = vals[col[k]];
+    r->rows++;
+  }
+  status = r->rows == BENCH_GRID + 1 ? 0 : -1;
+done:
+  free(col);
+  free(vals);
+  fclose(f);
+  return status;
+}
+
+static int read_events(const char *path, recorder *r) {
+  FILE *f = fopen(path, "r");
   if (!f) return -1;
   int ch;
   while ((ch = fgetc(f)) != EOF && ch != '\n') {
   }
-  r->rows = 0;
-  for (long i = 0; i <= BENCH_GRID; i++) {
-    double t;
-    if (fscanf(f, "%lf", &t) != 1) break;
-    for (int k = 0; k < r->width; k++)
-      if (fscanf(f, ",%lf", &r->val[i * r->width + k]) != 1) {
-        fclose(f);
-        return -1;
-      }
-    r->rows++;
-  }
-  fclose(f);
-  if (r->rows != BENCH_GRID + 1 || !(f = fopen(ep, "r"))) return -1;
-  while ((ch = fgetc(f)) != EOF && ch != '\n') {
-  }
   double t;
   int g, gdir;
-  while (fscanf(f, "%lf,%d,%d,%*[^\n]\n", &t, &g, &gdir) == 3)
+  r->ev.n = 0;
+  while (fscanf(f, "%lf,%d,%d%*[^\n]\n", &t, &g, &gdir) == 3)
     if (push_event(&r->ev, t, g, gdir)) break;
   fclose(f);
   return 0;
+}
+
+static int read_ref(const char *dir, const bench_case *c, recorder *r) {
+  char gp[512], ep[512];
+  ref_paths(dir, c->name, gp, ep, sizeof gp);
+  return read_grid(gp, c, r) || read_events(ep, r) ? -1 : 0;
 }
 
 /* ---- one run --------------------------------------------------------------------------- */
@@ -273,6 +308,8 @@ typedef struct {
   const char *dir;
   int header;
   int quick;
+  double ref_rtol;
+  const char *runs;
 } bench_args;
 
 static const char *restart_names[] = {"reinit", "keep-step", "continue"};
@@ -458,22 +495,25 @@ static int cmd_ref(jn_ctx *ctx, const bench_args *a) {
     fprintf(stderr, "jn_bench: %s\n", jn_ctx_errmsg(ctx));
     return 2;
   }
-  /* non-stiff cases: Adams (its Nordsieck interpolant is of the method's order, so the grid
-   * and the root location are as good as the steps), checked by Dormand-Prince; the stiff
-   * chains: BDF + KLU, checked by SDIRK + KLU. Not Fehlberg 8(7): ARKODE's Hermite interpolant
-   * is of degree 5 at most, so at rtol 1e-13 its long steps leave grid and event errors near
-   * 1e-8. */
+  /* Non-stiff cases: Adams (its Nordsieck interpolant is of the method's order, so the grid
+   * and the root location are as good as the steps), checked by Dormand-Prince. Not Fehlberg
+   * 8(7): ARKODE's Hermite interpolant is of degree 5 at most, so at rtol 1e-13 its long steps
+   * leave grid and event errors near 1e-8. The stiff chains: BDF + KLU, checked by Adams while
+   * the stiffness allows it (N <= 1000); beyond, only by BDF at a tenfold rtol (ARKODE's SDIRK
+   * stays at 1e-7 .. 1e-5 on the chains even at rtol 1e-13, so it cannot check them). */
   jn_integrator ia = c.stiff ? JN_INT_CVODE_BDF_KLU : JN_INT_CVODE_ADAMS;
-  jn_integrator ib = c.stiff ? JN_INT_ARKODE_DIRK : JN_INT_ARKODE_ERK;
+  jn_integrator ib =
+      !c.stiff ? JN_INT_ARKODE_ERK : (c.ndof <= 1000 ? JN_INT_CVODE_ADAMS : JN_INT_CVODE_BDF_KLU);
+  double rb_tol = ib == ia ? 10 * a->ref_rtol : a->ref_rtol;
   double wa = 0, wb = 0;
   if (recorder_init(&ra, &c, 1024) || recorder_init(&rb, &c, 1024)) goto cleanup;
-  if (reference_run(ctx, &c, ia, BENCH_REF_RTOL, a->budget, &ra, &wa) != JN_OK) goto cleanup;
+  if (reference_run(ctx, &c, ia, a->ref_rtol, a->budget, &ra, &wa) != JN_OK) goto cleanup;
   if (write_ref(a->dir, &c, &ra)) {
     fprintf(stderr, "jn_bench: cannot write the reference of %s into %s: %s\n", c.name, a->dir,
             strerror(errno));
     goto cleanup;
   }
-  int sb = reference_run(ctx, &c, ib, BENCH_REF_RTOL, a->budget, &rb, &wb);
+  int sb = reference_run(ctx, &c, ib, rb_tol, a->budget, &rb, &wb);
   match_result mr = {0, -1, -1, NAN};
   double diff = NAN;
   if (sb == JN_OK) {
@@ -481,10 +521,10 @@ static int cmd_ref(jn_ctx *ctx, const bench_args *a) {
     mr = match_events(&ra.ev, &rb.ev, c.n_guards);
   }
   if (a->header)
-    printf("case,ref,check,rtol,ref_wall_s,check_wall_s,check_status,state_diff,event_diff,"
-           "events,missed,spurious,n_states,n_guards,what,start\n");
-  printf("%s,%s,%s,%.3g,%.4g,%.4g,%s,%.4g,%.4g,%ld,%ld,%ld,%d,%d,\"%s\",\"%s\"\n", c.name,
-         jn_integrator_name(ia), jn_integrator_name(ib), BENCH_REF_RTOL, wa, wb,
+    printf("case,ref,check,rtol,check_rtol,ref_wall_s,check_wall_s,check_status,state_diff,"
+           "event_diff,events,missed,spurious,n_states,n_guards,what,start\n");
+  printf("%s,%s,%s,%.3g,%.3g,%.4g,%.4g,%s,%.4g,%.4g,%ld,%ld,%ld,%d,%d,\"%s\",\"%s\"\n", c.name,
+         jn_integrator_name(ia), jn_integrator_name(ib), a->ref_rtol, rb_tol, wa, wb,
          sb == JN_OK ? "ok" : (rb.over ? "budget" : "fail"), diff, mr.max_dt, ra.ev.n, mr.missed,
          mr.spurious, c.n, c.n_guards, c.what, c.start);
   rc = 0;
@@ -494,6 +534,86 @@ cleanup:
   recorder_free(&rb);
   bench_case_close(&c);
   return rc;
+}
+
+/* ---- scoring the peers' runs ----------------------------------------------------------- */
+
+#define NCOL 30
+
+/* Rows of jn_bench's CSV on stdin, from a peer that left the event and error columns empty;
+ * each is completed from the grid and event files the peer wrote beside it,
+ * <runs>/<case>.<integrator>.<rtol as %.0e>.{grid,events}.csv, so that peers and jounce are
+ * scored by the same code. */
+static int cmd_score(jn_ctx *ctx, const bench_args *a, const char *runs) {
+  static char line[8192];
+  bench_case c;
+  recorder ref, run;
+  int open = 0;
+  memset(&c, 0, sizeof c);
+  memset(&ref, 0, sizeof ref);
+  memset(&run, 0, sizeof run);
+  while (fgets(line, sizeof line, stdin)) {
+    line[strcspn(line, "\r\n")] = 0;
+    char *f[NCOL], *p = line;
+    int nf = 0;
+    while (nf < NCOL) {
+      f[nf++] = p;
+      char *comma = strchr(p, ',');
+      if (!comma) break;
+      *comma = 0;
+      p = comma + 1;
+    }
+    if (nf != NCOL || strcmp(f[0], "case") == 0) {
+      if (nf == NCOL) print_header();
+      continue;
+    }
+    if (!open || strcmp(c.name, f[0]) != 0) {
+      if (open) {
+        recorder_free(&ref);
+        recorder_free(&run);
+        bench_case_close(&c);
+        open = 0;
+      }
+      if (bench_case_open(ctx, f[0], &c) != JN_OK || recorder_init(&ref, &c, 0) ||
+          recorder_init(&run, &c, 0) || read_ref(a->dir, &c, &ref)) {
+        fprintf(stderr, "jn_bench score: no case or reference for %s\n", f[0]);
+        return 1;
+      }
+      open = 1;
+    }
+    char gp[700], ep[700];
+    double rtol = strtod(f[3], NULL);
+    snprintf(gp, sizeof gp, "%s/%s.%s.%.0e.grid.csv", runs, f[0], f[1], rtol);
+    snprintf(ep, sizeof ep, "%s/%s.%s.%.0e.events.csv", runs, f[0], f[1], rtol);
+    double serr = NAN;
+    match_result m = {0, -1, -1, NAN};
+    long nev = -1;
+    if (read_grid(gp, &c, &run) == 0) serr = state_error(&ref, &run);
+    if (read_events(ep, &run) == 0) {
+      m = match_events(&ref.ev, &run.ev, c.n_guards);
+      nev = run.ev.n;
+      if (m.matched == 0) m.max_dt = NAN;
+    }
+    char buf[6][32];
+    snprintf(buf[0], 32, "%ld", nev);
+    snprintf(buf[1], 32, "%ld", ref.ev.n);
+    snprintf(buf[2], 32, "%ld", m.matched);
+    snprintf(buf[3], 32, "%ld", m.missed);
+    snprintf(buf[4], 32, "%ld", m.spurious);
+    snprintf(buf[5], 32, "%.4g", serr);
+    char dt[32];
+    snprintf(dt, sizeof dt, "%.4g", m.max_dt);
+    f[19] = buf[0], f[20] = buf[1], f[21] = buf[2], f[22] = buf[3], f[23] = buf[4];
+    f[24] = buf[5], f[25] = dt;
+    for (int k = 0; k < NCOL; k++)
+      printf("%s%s", f[k], k + 1 < NCOL ? "," : "\n");
+  }
+  if (open) {
+    recorder_free(&ref);
+    recorder_free(&run);
+    bench_case_close(&c);
+  }
+  return 0;
 }
 
 /* ---- the smoke test (ctest): a few seconds at most, no timing ---------------------------- */
@@ -531,6 +651,9 @@ cleanup:
 static int cmd_smoke(jn_ctx *ctx) {
   int bad = smoke_case(ctx, "qc-pwl", JN_INT_CVODE_BDF_KLU, 1e-7);
   bad |= smoke_case(ctx, "chain-a-10", JN_INT_CVODE_BDF_KLU, 1e-7);
+  /* 40 guards: wide branches, with root-finding and with the naive baseline */
+  bad |= smoke_case(ctx, "chain-b-40", JN_INT_CVODE_BDF_KLU, 1e-7);
+  bad |= smoke_case(ctx, "chain-b-40", JN_INT_RK4_FIXED, 1e-6);
   return bad;
 }
 
@@ -560,9 +683,10 @@ static int parse_rtols(const char *s, bench_args *a) {
 static void usage(void) {
   fprintf(stderr,
           "usage: jn_bench list [--quick]\n"
-          "       jn_bench ref --case C --dir D [--budget S] [--header]\n"
+          "       jn_bench ref --case C --dir D [--ref-rtol R] [--budget S] [--header]\n"
           "       jn_bench run --case C --integrator I [--restart reinit|keep-step|continue]\n"
           "                    [--rtol a,b,...] [--repeats R] [--budget S] --dir D [--header]\n"
+          "       jn_bench score --dir D [--runs DIR] < peer-rows.csv\n"
           "       jn_bench smoke\n");
 }
 
@@ -574,6 +698,7 @@ int main(int argc, char **argv) {
   a.repeats = 5;
   a.budget = 60.0;
   a.dir = "bench/results";
+  a.ref_rtol = BENCH_REF_RTOL;
   parse_rtols("1e-3,1e-4,1e-5,1e-6,1e-7,1e-8,1e-9,1e-10", &a);
   if (argc < 2) {
     usage();
@@ -585,7 +710,8 @@ int main(int argc, char **argv) {
       {"restart", required_argument, NULL, 'p'}, {"rtol", required_argument, NULL, 't'},
       {"repeats", required_argument, NULL, 'r'}, {"budget", required_argument, NULL, 'b'},
       {"dir", required_argument, NULL, 'd'},     {"header", no_argument, NULL, 'H'},
-      {"quick", no_argument, NULL, 'q'},         {NULL, 0, NULL, 0}};
+      {"quick", no_argument, NULL, 'q'},         {"ref-rtol", required_argument, NULL, 'R'},
+      {"runs", required_argument, NULL, 'U'},    {NULL, 0, NULL, 0}};
   int opt;
   optind = 2;
   while ((opt = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
@@ -604,6 +730,14 @@ int main(int argc, char **argv) {
     case 'd': a.dir = optarg; break;
     case 'H': a.header = 1; break;
     case 'q': a.quick = 1; break;
+    case 'U': a.runs = optarg; break;
+    case 'R':
+      a.ref_rtol = strtod(optarg, NULL);
+      if (!(a.ref_rtol >= 1e-14 && a.ref_rtol <= 1e-6)) {
+        fprintf(stderr, "jn_bench: --ref-rtol must be in [1e-14, 1e-6]\n");
+        return 2;
+      }
+      break;
     default: usage(); return 2;
     }
   }
@@ -624,6 +758,8 @@ int main(int argc, char **argv) {
   int rc;
   if (strcmp(cmd, "smoke") == 0)
     rc = cmd_smoke(ctx);
+  else if (strcmp(cmd, "score") == 0)
+    rc = cmd_score(ctx, &a, a.runs ? a.runs : a.dir);
   else if (!a.case_name) {
     usage();
     rc = 2;

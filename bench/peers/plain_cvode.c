@@ -1,0 +1,423 @@
+/* The hand-written peer: the full car with piecewise-linear dampers (paper eq. 2.1-2.3, the
+ * parameter table of the design notes) as one C right-hand side, integrated by a plain loop
+ * over CVODE with its root-finding, no jounce code at all: one-step mode, the 1000-interval
+ * output grid from CVodeGetDky, CVodeReInit at every switch with the root directions of the
+ * new branch. It is what a user would write by hand, and the yardstick for jounce's overhead:
+ * the same method, tolerances and restarts give the same steps, so the time ratio is the cost
+ * of jounce's layers. Prints CSV rows in jn_bench's format (the error columns are filled in by
+ * `jn_bench score` from the grid and event files it writes).
+ *
+ *   plain_cvode [--method bdf|adams] [--lsolver klu|dense|dense-fd] [--rtol a,b,..]
+ *               [--repeats R] [--start heave|roll] --out DIR */
+#include <cvode/cvode.h>
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+#include <sys/resource.h>
+#include <time.h>
+
+#define NQ 7 /* z, alpha, beta, x1..x4 */
+#define NS 14
+#define GRID 1000
+#define T_END 5.0
+
+/* Table 1 and the design notes' assumed springs and dampers. */
+static const double M_BODY = 2369, I_PITCH = 4108, I_ROLL = 938, M_FRONT = 77, M_REAR = 108.5;
+static const double C_TYRE = 258000, L1 = 1.459, L2 = 1.486, D1 = 0.868, D2 = 0.837;
+static const double K_FRONT[4] = {55000, 1.0e6, 0, 1.0e10}; /* U, U^3, U^5, U^7 */
+static const double K_REAR[4] = {60000, 1.2e6, 0, 1.2e10};
+static const double C_FRONT[2] = {700, 2100}; /* compression, rebound */
+static const double C_REAR[2] = {900, 2700};
+
+/* corner i moves with H_i q, eq. (2.1): 1 front left, 2 front right, 3 rear left, 4 rear right */
+static const double H[4][3] = {{1, -L1, D1}, {1, -L1, -D1}, {1, L2, D2}, {1, L2, -D2}};
+
+typedef struct {
+  int branch; /* bit i set: damper i in rebound (V_i >= 0) */
+  long nrhs;
+} car;
+
+static double spring(int i, double U) {
+  const double *k = i < 2 ? K_FRONT : K_REAR;
+  double U2 = U * U;
+  return U * (k[0] + U2 * (k[1] + U2 * (k[2] + U2 * k[3])));
+}
+
+static double spring_rate(int i, double U) {
+  const double *k = i < 2 ? K_FRONT : K_REAR;
+  double U2 = U * U;
+  return k[0] + U2 * (3 * k[1] + U2 * (5 * k[2] + U2 * 7 * k[3]));
+}
+
+static double damping(int i, int branch) { return (i < 2 ? C_FRONT : C_REAR)[(branch >> i) & 1]; }
+
+static void deflections(const double *y, int i, double *U, double *V) {
+  *U = H[i][0] * y[0] + H[i][1] * y[1] + H[i][2] * y[2] - y[3 + i];
+  *V = H[i][0] * y[NQ] + H[i][1] * y[NQ + 1] + H[i][2] * y[NQ + 2] - y[NQ + 3 + i];
+}
+
+static void accelerations(const double *y, int branch, double *a) {
+  double F[4];
+  for (int i = 0; i < 4; i++) {
+    double U, V;
+    deflections(y, i, &U, &V);
+    F[i] = spring(i, U) + damping(i, branch) * V;
+  }
+  a[0] = -(F[0] + F[1] + F[2] + F[3]) / M_BODY;
+  a[1] = -(H[0][1] * F[0] + H[1][1] * F[1] + H[2][1] * F[2] + H[3][1] * F[3]) / I_PITCH;
+  a[2] = -(H[0][2] * F[0] + H[1][2] * F[1] + H[2][2] * F[2] + H[3][2] * F[3]) / I_ROLL;
+  for (int i = 0; i < 4; i++)
+    a[3 + i] = (F[i] - C_TYRE * y[3 + i]) / (i < 2 ? M_FRONT : M_REAR);
+}
+
+static int rhs(double t, N_Vector Y, N_Vector Ydot, void *ud) {
+  (void)t;
+  car *c = ud;
+  const double *y = N_VGetArrayPointer(Y);
+  double *yd = N_VGetArrayPointer(Ydot);
+  memcpy(yd, y + NQ, NQ * sizeof *yd);
+  accelerations(y, c->branch, yd + NQ);
+  c->nrhs++;
+  return 0;
+}
+
+static int guards(double t, N_Vector Y, double *g, void *ud) {
+  (void)t, (void)ud;
+  const double *y = N_VGetArrayPointer(Y);
+  for (int i = 0; i < 4; i++) {
+    double U;
+    deflections(y, i, &U, &g[i]);
+  }
+  return 0;
+}
+
+/* The dense Jacobian: d(x')/dv = I, d(v')/dx = -Minv B^T K B, d(v')/dv = -Minv B^T C B, with
+ * B the 4 x 7 map of the suspension deflections plus the tyres on the wheel diagonal. */
+static void jacobian_dense(const double *y, int branch, double J[NS][NS]) {
+  static const double inv_m[NQ] = {1 / 2369.0, 1 / 4108.0, 1 / 938.0, 1 / 77.0,
+                                   1 / 77.0,   1 / 108.5,  1 / 108.5};
+  memset(J, 0, sizeof(double) * NS * NS);
+  for (int i = 0; i < NQ; i++)
+    J[i][NQ + i] = 1.0;
+  for (int i = 0; i < 4; i++) {
+    double U, V, row[NQ] = {H[i][0], H[i][1], H[i][2], 0, 0, 0, 0};
+    row[3 + i] = -1.0;
+    deflections(y, i, &U, &V);
+    double k = spring_rate(i, U), c = damping(i, branch);
+    for (int a = 0; a < NQ; a++)
+      for (int b = 0; b < NQ; b++) {
+        J[NQ + a][b] -= inv_m[a] * row[a] * row[b] * k;
+        J[NQ + a][NQ + b] -= inv_m[a] * row[a] * row[b] * c;
+      }
+  }
+  for (int i = 0; i < 4; i++)
+    J[NQ + 3 + i][3 + i] -= C_TYRE * inv_m[3 + i];
+}
+
+static int jac_dense(double t, N_Vector Y, N_Vector fy, SUNMatrix Jm, void *ud, N_Vector t1,
+                     N_Vector t2, N_Vector t3) {
+  (void)t, (void)fy, (void)t1, (void)t2, (void)t3;
+  car *c = ud;
+  double J[NS][NS];
+  jacobian_dense(N_VGetArrayPointer(Y), c->branch, J);
+  for (int col = 0; col < NS; col++) {
+    double *dst = SM_COLUMN_D(Jm, col);
+    for (int r = 0; r < NS; r++)
+      dst[r] = J[r][col];
+  }
+  return 0;
+}
+
+/* The CSC pattern: every entry the dense Jacobian can make non-zero, and the diagonal. */
+static int pattern_colptr[NS + 1], pattern_rowind[NS * NS], pattern_nnz;
+
+static void make_pattern(void) {
+  double y[NS];
+  for (int i = 0; i < NS; i++)
+    y[i] = 0.01 * (i + 1);
+  double J[NS][NS];
+  jacobian_dense(y, 0, J);
+  pattern_nnz = 0;
+  for (int col = 0; col < NS; col++) {
+    pattern_colptr[col] = pattern_nnz;
+    for (int r = 0; r < NS; r++)
+      if (J[r][col] != 0 || r == col) pattern_rowind[pattern_nnz++] = r;
+  }
+  pattern_colptr[NS] = pattern_nnz;
+}
+
+static int jac_sparse(double t, N_Vector Y, N_Vector fy, SUNMatrix Jm, void *ud, N_Vector t1,
+                      N_Vector t2, N_Vector t3) {
+  (void)t, (void)fy, (void)t1, (void)t2, (void)t3;
+  car *c = ud;
+  double J[NS][NS];
+  jacobian_dense(N_VGetArrayPointer(Y), c->branch, J);
+  sunindextype *cp = SM_INDEXPTRS_S(Jm), *ri = SM_INDEXVALS_S(Jm);
+  double *v = SM_DATA_S(Jm);
+  for (int col = 0; col <= NS; col++)
+    cp[col] = pattern_colptr[col];
+  for (int k = 0; k < pattern_nnz; k++)
+    ri[k] = pattern_rowind[k];
+  for (int col = 0; col < NS; col++)
+    for (int k = pattern_colptr[col]; k < pattern_colptr[col + 1]; k++)
+      v[k] = J[pattern_rowind[k]][col];
+  return 0;
+}
+
+/* From rest every V_i is 0: the damper starts in the branch of sign(V_i') (rebound at 0). */
+static int start_branch(const double *y) {
+  double a[NQ];
+  int b = 0;
+  accelerations(y, 0, a);
+  for (int i = 0; i < 4; i++) {
+    double r = H[i][0] * a[0] + H[i][1] * a[1] + H[i][2] * a[2] - a[3 + i];
+    double U, V;
+    deflections(y, i, &U, &V);
+    if (V > 0 || (V == 0 && r >= 0)) b |= 1 << i;
+  }
+  return b;
+}
+
+static void root_directions(int branch, int *dir) {
+  for (int i = 0; i < 4; i++)
+    dir[i] = ((branch >> i) & 1) ? -1 : 1;
+}
+
+static double now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+typedef struct {
+  double grid[GRID + 1][NS];
+  double ev_t[4096];
+  int ev_g[4096], ev_d[4096];
+  int n_ev;
+  long steps, rhs, jac, setups, roots, restarts;
+} record;
+
+typedef struct {
+  int adams, lsolver; /* lsolver 0 klu, 1 dense, 2 dense with CVODE's difference quotients */
+  double rtol;
+} config;
+
+/* CVodeReInit clears the counters: they are collected before every restart. */
+static void collect(void *mem, int lsolve, record *r) {
+  long v;
+  if (CVodeGetNumSteps(mem, &v) == 0) r->steps += v;
+  if (CVodeGetNumRhsEvals(mem, &v) == 0) r->rhs += v;
+  if (CVodeGetNumGEvals(mem, &v) == 0) r->roots += v;
+  if (!lsolve) return;
+  if (CVodeGetNumJacEvals(mem, &v) == 0) r->jac += v;
+  if (CVodeGetNumLinSolvSetups(mem, &v) == 0) r->setups += v;
+  if (CVodeGetNumLinRhsEvals(mem, &v) == 0) r->rhs += v;
+}
+
+/* One run from y0 to T_END; the integrator is made once and re-initialised at every run. */
+static int run(void *mem, int lsolve, N_Vector y, const double *y0, car *c, record *r) {
+  double *yy = N_VGetArrayPointer(y), t = 0.0;
+  int dir[4], roots[4], status = 0;
+  long k = 1;
+  memcpy(yy, y0, NS * sizeof *yy);
+  c->branch = start_branch(y0);
+  r->n_ev = 0;
+  r->steps = r->rhs = r->jac = r->setups = r->roots = r->restarts = 0;
+  memcpy(r->grid[0], y0, NS * sizeof *yy);
+  N_Vector out = N_VClone(y);
+  CVodeReInit(mem, 0.0, y);
+  CVodeSetStopTime(mem, T_END);
+  root_directions(c->branch, dir);
+  CVodeSetRootDirection(mem, dir);
+  while (t < T_END) {
+    int flag = CVode(mem, T_END, y, &t, CV_ONE_STEP);
+    if (flag < 0) {
+      status = flag;
+      break;
+    }
+    for (; k <= GRID; k++) {
+      double tk = k == GRID ? T_END : (double)k * (T_END / GRID);
+      if (tk > t) break;
+      CVodeGetDky(mem, tk, 0, out);
+      memcpy(r->grid[k], N_VGetArrayPointer(out), NS * sizeof *yy);
+    }
+    if (flag == CV_ROOT_RETURN) {
+      CVodeGetRootInfo(mem, roots);
+      for (int i = 0; i < 4; i++) {
+        if (!roots[i]) continue;
+        c->branch ^= 1 << i;
+        if (r->n_ev < 4096) {
+          r->ev_t[r->n_ev] = t;
+          r->ev_g[r->n_ev] = i;
+          r->ev_d[r->n_ev++] = roots[i];
+        }
+      }
+      collect(mem, lsolve, r);
+      CVodeReInit(mem, t, y);
+      CVodeSetStopTime(mem, T_END);
+      root_directions(c->branch, dir);
+      CVodeSetRootDirection(mem, dir);
+      r->restarts++;
+    }
+    if (flag == CV_TSTOP_RETURN) break;
+  }
+  collect(mem, lsolve, r);
+  N_VDestroy(out);
+  return status;
+}
+
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+static const char *const state_names[NS] = {"z",      "alpha",  "beta",   "x1",        "x2",
+                                            "x3",     "x4",     "z_dot",  "alpha_dot", "beta_dot",
+                                            "x1_dot", "x2_dot", "x3_dot", "x4_dot"};
+
+static int write_files(const char *dir, const char *cname, const char *name, double rtol,
+                       const record *r) {
+  char path[600];
+  snprintf(path, sizeof path, "%s/%s.%s.%.0e.grid.csv", dir, cname, name, rtol);
+  FILE *f = fopen(path, "w");
+  if (!f) return -1;
+  fprintf(f, "t");
+  for (int i = 0; i < NS; i++)
+    fprintf(f, ",%s", state_names[i]);
+  fprintf(f, "\n");
+  for (int k = 0; k <= GRID; k++) {
+    fprintf(f, "%.17g", k == GRID ? T_END : k * (T_END / GRID));
+    for (int i = 0; i < NS; i++)
+      fprintf(f, ",%.17g", r->grid[k][i]);
+    fprintf(f, "\n");
+  }
+  fclose(f);
+  snprintf(path, sizeof path, "%s/%s.%s.%.0e.events.csv", dir, cname, name, rtol);
+  if (!(f = fopen(path, "w"))) return -1;
+  fprintf(f, "t,guard,dir,name\n");
+  for (int i = 0; i < r->n_ev; i++)
+    fprintf(f, "%.17g,%d,%d,suspension%d\n", r->ev_t[i], r->ev_g[i], r->ev_d[i], r->ev_g[i] + 1);
+  fclose(f);
+  return 0;
+}
+
+int main(int argc, char **argv) {
+  config cfg = {0, 0, 0};
+  double rtols[16];
+  int n_rtols = 0, repeats = 5, roll = 0;
+  const char *out_dir = ".";
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : "";
+    if (!strcmp(a, "--method")) {
+      cfg.adams = !strcmp(v, "adams");
+      i++;
+    } else if (!strcmp(a, "--lsolver")) {
+      cfg.lsolver = !strcmp(v, "dense") ? 1 : !strcmp(v, "dense-fd") ? 2 : 0;
+      i++;
+    } else if (!strcmp(a, "--rtol")) {
+      for (char *s = argv[++i], *end; *s && n_rtols < 16; s = *end ? end + 1 : end) {
+        rtols[n_rtols++] = strtod(s, &end);
+        if (end == s) break;
+      }
+    } else if (!strcmp(a, "--repeats")) {
+      repeats = atoi(v) > 0 ? atoi(v) : 5;
+      i++;
+    } else if (!strcmp(a, "--start")) {
+      roll = !strcmp(v, "roll");
+      i++;
+    } else if (!strcmp(a, "--out")) {
+      out_dir = v;
+      i++;
+    } else {
+      fprintf(stderr, "usage: plain_cvode [--method bdf|adams] [--lsolver klu|dense|dense-fd] "
+                      "[--rtol a,b,..] [--repeats R] [--start heave|roll] --out DIR\n");
+      return 2;
+    }
+  }
+  if (n_rtols == 0) rtols[n_rtols++] = 1e-8;
+  const char *lsname[3] = {"klu", "dense", "dense-fd"};
+  char name[64];
+  if (cfg.adams)
+    snprintf(name, sizeof name, "plain-cvode-adams");
+  else
+    snprintf(name, sizeof name, "plain-cvode-bdf-%s", lsname[cfg.lsolver]);
+  make_pattern();
+  double y0[NS] = {0};
+  if (roll)
+    y0[2] = 6.0 * 3.14159265358979323846 / 180.0;
+  else
+    y0[0] = 0.1;
+  record *rec = calloc(1, sizeof *rec);
+  if (!rec) return 1;
+  for (int ti = 0; ti < n_rtols; ti++) {
+    cfg.rtol = rtols[ti];
+    SUNContext sunctx;
+    SUNContext_Create(NULL, &sunctx);
+    N_Vector y = N_VNew_Serial(NS, sunctx);
+    memcpy(N_VGetArrayPointer(y), y0, sizeof y0);
+    car c = {0, 0};
+    void *mem = CVodeCreate(cfg.adams ? CV_ADAMS : CV_BDF, sunctx);
+    SUNMatrix J = NULL;
+    SUNLinearSolver LS = NULL;
+    SUNNonlinearSolver NLS = NULL;
+    CVodeInit(mem, rhs, 0.0, y);
+    CVodeSetUserData(mem, &c);
+    CVodeSStolerances(mem, cfg.rtol, 1e-3 * cfg.rtol);
+    CVodeSetMaxNumSteps(mem, 100000000L);
+    CVodeRootInit(mem, 4, guards);
+    if (cfg.adams) {
+      NLS = SUNNonlinSol_FixedPoint(y, 0, sunctx);
+      CVodeSetNonlinearSolver(mem, NLS);
+    } else if (cfg.lsolver == 0) {
+      J = SUNSparseMatrix(NS, NS, pattern_nnz, CSC_MAT, sunctx);
+      LS = SUNLinSol_KLU(y, J, sunctx);
+      CVodeSetLinearSolver(mem, LS, J);
+      CVodeSetJacFn(mem, jac_sparse);
+    } else {
+      J = SUNDenseMatrix(NS, NS, sunctx);
+      LS = SUNLinSol_Dense(y, J, sunctx);
+      CVodeSetLinearSolver(mem, LS, J);
+      if (cfg.lsolver == 1) CVodeSetJacFn(mem, jac_dense);
+    }
+    double walls[64];
+    int nrep = 0, status = 0;
+    double total = 0;
+    status = run(mem, !cfg.adams, y, y0, &c, rec); /* warm-up */
+    while (status == 0 && nrep < 64 && (nrep < repeats || (total < 0.2 && nrep < 25))) {
+      double t0 = now();
+      status = run(mem, !cfg.adams, y, y0, &c, rec);
+      walls[nrep] = now() - t0;
+      total += walls[nrep++];
+    }
+    qsort(walls, (size_t)nrep, sizeof walls[0], cmp_double);
+    double med = nrep == 0  ? NAN
+                 : nrep % 2 ? walls[nrep / 2]
+                            : 0.5 * (walls[nrep / 2 - 1] + walls[nrep / 2]);
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    const char *cname = roll ? "fc-pwl-roll" : "fc-pwl-heave";
+    write_files(out_dir, cname, name, cfg.rtol, rec);
+    /* jn_bench's columns; the error columns are left for `jn_bench score` */
+    printf("%s,%s,reinit,%.3g,%.3g,0,%s,%d,%.6g,%.6g,%.6g,%ld,%ld,%ld,%ld,%ld,,,%ld,%d,,,,,,,"
+           "%ld,%d,4,%g\n",
+           cname, name, cfg.rtol, 1e-3 * cfg.rtol, status == 0 ? "ok" : "fail", nrep, med,
+           nrep ? walls[0] : NAN, nrep ? walls[nrep - 1] : NAN, rec->steps, rec->rhs, rec->jac,
+           rec->setups, rec->roots, rec->restarts, rec->n_ev, ru.ru_maxrss, NS, T_END);
+    fflush(stdout);
+    CVodeFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (NLS) SUNNonlinSolFree(NLS);
+    if (J) SUNMatDestroy(J);
+    N_VDestroy(y);
+    SUNContext_Free(&sunctx);
+  }
+  free(rec);
+  return 0;
+}
