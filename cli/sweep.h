@@ -33,6 +33,10 @@ typedef struct {
   long n_cases;
 } sweep_args;
 
+/* Parses a --sweep (random = 0) or --random (1) specification into ax; prints the error and
+ * returns an exit status on bad input. The caller frees ax->key and ax->values. */
+int sweep_parse_axis(const char *spec, int random, sweep_axis *ax);
+
 /* The input values of case i, one per axis. */
 void sweep_case_values(const sweep_args *a, long i, double *values);
 
