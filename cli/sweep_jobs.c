@@ -1,11 +1,14 @@
 /* The jobs a sweep runs per case, each turning one combination of inputs into one row of
- * scalar results: `simulate` (events, final state norm, max |x| per coordinate, steps) for
- * now. Each case gets its own context, model and simulator, so cases run in any thread. */
+ * scalar results: `simulate` (events, final state norm, max |x| per coordinate, steps) and
+ * `settle` (time-to-settle after the switches, cli/settle.c). Each case gets its own context,
+ * model and simulator, so cases run in any thread. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
+#include "cli/settle_cli.h"
 #include "cli/sweep.h"
 
 /* The model and initial state of one case: the base --set / --ic plus the swept ones. */
@@ -159,9 +162,70 @@ cleanup:
   return status;
 }
 
+/* ---- settle --------------------------------------------------------------------------- */
+
+/* The model must build for some case, as for simulate; the columns are fixed. */
+static int settle_prepare(const sweep_args *a, char *header, size_t cap, char *err, size_t errcap) {
+  double *values = calloc((size_t)a->n_axes + 1, sizeof *values);
+  case_setup c;
+  int status = JN_ERR_NOMEM;
+  char first_err[1024] = "";
+  for (long i = 0; values && i < a->n_cases && i < 16; i++) {
+    sweep_case_values(a, i, values);
+    err[0] = '\0';
+    status = case_build(a, values, &c, err, errcap);
+    if (status != JN_OK && i == 0) snprintf(first_err, sizeof first_err, "%s", err);
+    case_free(&c);
+    if (status == JN_OK) break;
+  }
+  free(values);
+  if (status != JN_OK) {
+    snprintf(err, errcap, "%s", first_err[0] ? first_err : "out of memory");
+    return status;
+  }
+  snprintf(header, cap, "%s%s", SETTLE_ROW_HEADER, a->timing ? ",wall_time" : "");
+  return JN_OK;
+}
+
+static double wall_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int settle_run(const sweep_args *a, const double *values, char *row, size_t cap, char *err,
+                      size_t errcap) {
+  case_setup c;
+  int status = case_build(a, values, &c, err, errcap);
+  if (status == JN_OK) {
+    jn_settle_opts o;
+    jn_settle_opts_default(&o);
+    o.nnm = a->nnm;
+    o.order = a->order;
+    o.tol = a->tol;
+    o.branch = a->branch;
+    o.amp = a->amp;
+    o.sim = a->opts;
+    for (int k = 0; k < a->n_axes; k++)
+      if (strcmp(a->axes[k].key, "amp") == 0) o.amp = values[k];
+    double t0 = wall_now();
+    status = settle_row(c.ctx, jn_model_mech(c.model), &o, row, cap);
+    if (status != JN_OK)
+      snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
+    else if (a->timing)
+      snprintf(row + strlen(row), cap - strlen(row), ",%.6f", wall_now() - t0);
+  }
+  case_free(&c);
+  return status;
+}
+
 static const sweep_job jobs[] = {
     {"simulate", "events, final_state_norm, max_abs_<coordinate>..., steps", simulate_prepare,
      simulate_run},
+    {"settle",
+     "initial_branch, n_consistent, n_switches, first_switch_t, first_tau, mean_tau, n_settled, "
+     "delta_after_first_switch, max_relative_residual, reliable",
+     settle_prepare, settle_run},
 };
 
 const sweep_job *sweep_find_job(const char *name) {
@@ -170,4 +234,4 @@ const sweep_job *sweep_find_job(const char *name) {
   return NULL;
 }
 
-const char *sweep_job_names(void) { return "simulate"; }
+const char *sweep_job_names(void) { return "simulate, settle"; }

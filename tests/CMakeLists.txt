@@ -47,3 +47,20 @@ add_test(NAME nnm_file_full_car
 add_test(NAME nnm_file_all_branches
          COMMAND sh -c "$0 nnm --model quarter-car-pwc --all-branches --order 7 --json t_qc.json > /dev/null && $1 t_qc.json quarter-car-pwc 7"
                  $<TARGET_FILE:jounce> $<TARGET_FILE:test_nnm_file>)
+# Switching analysis: the table, projection and time-to-settle against closed forms and direct
+# evaluation; the "Done when" runs against an independent SciPy integration (the NNM
+# coefficients are the only shared data).
+jn_add_test(test_settle)
+add_test(NAME peer_settle_quarter_pwl
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
+                 --model quarter-car-pwl --nnm 1 --amp 0.05)
+add_test(NAME peer_settle_quarter_pwc
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
+                 --model quarter-car-pwc --nnm 1 --amp 0.02 --order 7)
+add_test(NAME peer_settle_full_pwl
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
+                 --model full-car-pwl --nnm 1 --amp 0.05 --all-consistent --t-end 1.5)
+# at tol 0.2 the full car settles after some switches, so the taus themselves are compared
+add_test(NAME peer_settle_full_pwl_tol
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
+                 --model full-car-pwl --nnm 1 --amp 0.05 --tol 0.2 --all-consistent --t-end 1.5)

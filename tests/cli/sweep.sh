@@ -49,8 +49,23 @@ printf '# jounce sweep journal 1 0000000000000000\n' > o.csv.journal
 # bad input
 "$J" sweep --job simulate --model quarter-car-pwl --sweep ic.x1=1:2:0 --t-end 1 --out b.csv 2> b.err; rc=$?
 [ $rc -eq 2 ] && grep -q "expected KEY=FROM:TO:N" b.err && ok || bad "bad grid: exit $rc"
-"$J" sweep --job settle --model quarter-car-pwl --t-end 1 --out b.csv 2> b.err; rc=$?
-[ $rc -eq 2 ] && grep -q "not yet available" b.err && ok || bad "job settle: exit $rc, $(cat b.err)"
+"$J" sweep --job nnm --model quarter-car-pwl --t-end 1 --out b.csv 2> b.err; rc=$?
+[ $rc -eq 2 ] && grep -q "not yet available" b.err && ok || bad "job nnm: exit $rc, $(cat b.err)"
+
+# the settle job: with equal compression and rebound coefficients one branch is in effect, so
+# delta after every switch is at rounding level and every tau is 0; with 1000 / 3000 the first
+# switch (1 -> 0, into the lightly damped branch) does not settle (an empty first_tau) and the
+# row equals what jounce settle itself prints for that case
+"$J" sweep --job settle --model quarter-car-pwl --sweep set.damper.c1_rebound=1000,3000 --amp 0.05 --t-end 2 --threads 2 --quiet --out s.csv || bad "job settle"
+head -1 s.csv | grep -qx 'case,set.damper.c1_rebound,status,initial_branch,n_consistent,n_switches,first_switch_t,first_tau,mean_tau,n_settled,delta_after_first_switch,max_relative_residual,reliable,error' && ok || bad "settle header: $(head -1 s.csv)"
+awk -F, 'NR == 2 && $3 == "ok" && $8 == 0 && $9 == 0 && $10 == $6 && $11 < 1e-12 { f = 1 } END { exit !f }' s.csv && ok || bad "settle, equal coefficients: $(sed -n 2p s.csv)"
+awk -F, 'NR == 3 && $3 == "ok" && $8 == "" && $9 > 0.3 && $9 < 0.35 && $11 > 0.01 { f = 1 } END { exit !f }' s.csv && ok || bad "settle, 1000 / 3000: $(sed -n 3p s.csv)"
+"$J" settle --model quarter-car-pwl --nnm 1 --amp 0.05 --t-end 2 --json > s.json || bad "settle --json"
+tau2=$(/usr/bin/python3 -c 'import json,sys; print("%.12g" % json.load(open(sys.argv[1]))["summary"]["mean_tau"])' s.json)
+[ "$tau2" = "$(awk -F, 'NR == 3 { printf "%.12g", $9 }' s.csv)" ] && ok || bad "sweep mean_tau $(awk -F, 'NR == 3 { print $9 }' s.csv) != settle's $tau2"
+# jounce settle --sweep builds the same sweep
+"$J" settle --model quarter-car-pwl --nnm 1 --amp 0.05 --t-end 2 --sweep set.damper.c1_rebound=1000,3000 --quiet --out s2.csv || bad "settle --sweep"
+cmp -s s.csv s2.csv && ok || bad "settle --sweep differs from sweep --job settle"
 
 # random samples are a function of the seed alone
 "$J" sweep --job simulate --model quarter-car-pwl --random set.damper.c1_rebound=normal:3000:300 --samples 8 --seed 7 --ic x1=0.05 --t-end 1 --quiet --threads 3 --out r1.csv
