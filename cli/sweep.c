@@ -88,7 +88,7 @@ void sweep_case_values(const sweep_args *a, long i, double *values) {
   }
 }
 
-static int parse_axis(const char *spec, int random, sweep_axis *ax) {
+int sweep_parse_axis(const char *spec, int random, sweep_axis *ax) {
   const char *eq = strchr(spec, '=');
   memset(ax, 0, sizeof *ax);
   if (!eq || eq == spec || !eq[1]) {
@@ -101,12 +101,13 @@ static int parse_axis(const char *spec, int random, sweep_axis *ax) {
   int rc = EXIT_OK;
   if (!ax->key || !body) rc = EXIT_OTHER;
   if (rc == EXIT_OK && random) {
-    char *dist = strtok(body, ":"), *p1 = strtok(NULL, ":"), *p2 = strtok(NULL, ":");
+    char *save = NULL, *dist = strtok_r(body, ":", &save), *p1 = strtok_r(NULL, ":", &save);
+    char *p2 = strtok_r(NULL, ":", &save);
     ax->random = dist && strcmp(dist, "normal") == 0    ? 1
                  : dist && strcmp(dist, "uniform") == 0 ? 2
                                                         : 0;
     ax->n = 1;
-    if (!ax->random || !p1 || !p2 || strtok(NULL, ":") || jn_parse_number(p1, &ax->a) ||
+    if (!ax->random || !p1 || !p2 || strtok_r(NULL, ":", &save) || jn_parse_number(p1, &ax->a) ||
         jn_parse_number(p2, &ax->b) || (ax->random == 1 && !(ax->b >= 0)) ||
         (ax->random == 2 && !(ax->b > ax->a))) {
       fprintf(stderr,
@@ -116,9 +117,10 @@ static int parse_axis(const char *spec, int random, sweep_axis *ax) {
       rc = EXIT_INPUT;
     }
   } else if (rc == EXIT_OK && strchr(body, ':')) {
-    char *p1 = strtok(body, ":"), *p2 = strtok(NULL, ":"), *p3 = strtok(NULL, ":");
+    char *save = NULL, *p1 = strtok_r(body, ":", &save), *p2 = strtok_r(NULL, ":", &save);
+    char *p3 = strtok_r(NULL, ":", &save);
     double from, to, n;
-    if (!p1 || !p2 || !p3 || strtok(NULL, ":") || jn_parse_number(p1, &from) ||
+    if (!p1 || !p2 || !p3 || strtok_r(NULL, ":", &save) || jn_parse_number(p1, &from) ||
         jn_parse_number(p2, &to) || jn_parse_number(p3, &n) || n < 1 || n > 1e7 || n != floor(n) ||
         (n == 1 && from != to)) {
       fprintf(stderr,
@@ -138,8 +140,8 @@ static int parse_axis(const char *spec, int random, sweep_axis *ax) {
       ax->n += *p == ',';
     ax->n++;
     ax->values = calloc((size_t)ax->n, sizeof *ax->values);
-    char *tok = strtok(body, ",");
-    for (int i = 0; rc == EXIT_OK && i < ax->n; i++, tok = strtok(NULL, ","))
+    char *save = NULL, *tok = strtok_r(body, ",", &save);
+    for (int i = 0; rc == EXIT_OK && i < ax->n; i++, tok = strtok_r(NULL, ",", &save))
       if (!ax->values || !tok || jn_parse_number(tok, &ax->values[i])) {
         fprintf(stderr, "jounce: error: --sweep %s: value %d is not a finite number\n", spec,
                 i + 1);
@@ -233,7 +235,7 @@ static int parse(int argc, char **argv, sweep_args *a) {
       sweep_axis *ax = realloc(a->axes, (size_t)(a->n_axes + 1) * sizeof *ax);
       if (!ax) return EXIT_OTHER;
       a->axes = ax;
-      rc = parse_axis(optarg, c == O_RANDOM, &a->axes[a->n_axes]);
+      rc = sweep_parse_axis(optarg, c == O_RANDOM, &a->axes[a->n_axes]);
       a->n_axes++;
       break;
     }
