@@ -64,3 +64,5 @@ add_test(NAME peer_settle_full_pwl
 add_test(NAME peer_settle_full_pwl_tol
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
                  --model full-car-pwl --nnm 1 --amp 0.05 --tol 0.2 --all-consistent --t-end 1.5)
+jn_add_test(test_limits)
+add_test(NAME cli_limits COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/limits.sh $<TARGET_FILE:jounce>)
