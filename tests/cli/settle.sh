@@ -1,0 +1,97 @@
+#!/bin/sh
+# jounce settle: the text, JSON, CSV and figure of one analysis agree with each other (switch
+# count, delta after each switch in the CSV's kind-1 rows, the start branch said in the text);
+# the order warning carries the measured residual; the start rule's failures and bad inputs
+# exit 2 with one line; jounce nnm --all-branches writes the whole table.
+# Usage: settle.sh JOUNCE
+set -u
+J=$(realpath "$1")
+D=$(mktemp -d)
+trap 'rm -rf "$D"' EXIT
+cd "$D" || exit 1
+fail() {
+  echo "FAIL: $*"
+  exit 1
+}
+PY=/usr/bin/python3
+
+"$J" settle --model quarter-car-pwl --nnm 1 --amp 50mm --json --out d.csv > s.json 2> s.err ||
+  fail "json run: exit $?"
+[ -s s.err ] && fail "unexpected stderr: $(cat s.err)"
+head -1 d.csv | grep -qx 't,mode,kind,delta,u,v,x2,x2_nnm,x2_dot,x2_dot_nnm' ||
+  fail "csv header: $(head -1 d.csv)"
+# every switch of the JSON is one kind-1 row of the CSV, with the same time, branch and delta
+$PY - s.json d.csv << 'EOF' || fail "JSON and CSV disagree"
+import csv, json, sys
+j = json.load(open(sys.argv[1]))
+rows = [r for r in csv.DictReader(open(sys.argv[2])) if r["kind"] == "1"]
+sw = j["switches"]
+assert j["amp"] == 0.05 and j["initial_branch"] == 1 and j["consistent_branches"] == [1], j
+assert len(sw) == len(rows) == j["summary"]["n_switches"] == 10, (len(sw), len(rows))
+for s, r in zip(sw, rows):
+    assert abs(float(r["t"]) - s["t"]) < 1e-12 and int(r["mode"]) == s["to"], (s, r)
+    assert abs(float(r["delta"]) - s["delta_after"]) <= 1e-9 * s["delta_after"], (s, r)
+taus = [s["tau"] for s in sw]
+assert taus[0::2] == [None] * 5 and all(0.3 < t < 0.33 for t in taus[1::2]), taus
+assert j["series_check"]["reliable"] and "warning" not in j["series_check"]
+EOF
+"$J" settle --model quarter-car-pwl --nnm 1 --amp 0.05 > s.txt || fail "text run"
+grep -q "self-consistent branches: 1; starting in branch 1 (the lowest" s.txt || fail "start: $(sed -n 2p s.txt)"
+grep -q "^10 switches; first tau null; 5 settled" s.txt || fail "summary: $(grep switches s.txt)"
+
+# the figure: image, script and data beside it, no temporaries
+"$J" settle --model quarter-car-pwc --nnm 1 --amp 0.02 --plot f.png > /dev/null || fail "plot: exit $?"
+for f in f.png f.gp f.csv; do [ -s "$f" ] || fail "no $f"; done
+[ "$(head -c 4 f.png | od -An -c | tr -d ' ')" = "211PNG" ] || fail "f.png: not a PNG"
+grep -q "set logscale y" f.gp || fail "f.gp: delta not on a log scale"
+[ "$(grep -c '^set arrow' f.gp)" -eq 10 ] || fail "f.gp: expected the 10 switches marked"
+ls ./*.tmp.* > /dev/null 2>&1 && fail "temporary files left"
+
+# the order / radius warning, with the residual, for orders 3 and 5 at 0.05 m; order 7 there
+# has no self-consistent start, and says why
+for k in 3 5; do
+  "$J" settle --model quarter-car-pwc --nnm 1 --amp 0.05 --order $k > w.txt 2> w.err || fail "order $k: exit $?"
+  grep -q "warning: the NNM series of order $k is unreliable at this amplitude: branch 0: invariance residual" w.err ||
+    fail "order $k: $(cat w.err)"
+  grep -q "?" w.txt || fail "order $k: taus not marked"
+done
+"$J" settle --model quarter-car-pwc --nnm 1 --amp 0.05 --order 7 > /dev/null 2> e.err; rc=$?
+[ $rc -eq 2 ] && grep -q "no branch is self-consistent.*unreliable at this amplitude" e.err ||
+  fail "order 7: exit $rc, $(cat e.err)"
+"$J" settle --model quarter-car-pwc --nnm 1 --amp 0.02 --order 7 > /dev/null 2> ok.err || fail "0.02"
+[ -s ok.err ] && fail "0.02 m, order 7 warned: $(cat ok.err)"
+
+# the full car: five self-consistent starts, the lowest taken; --branch chooses, and must be one
+"$J" settle --model full-car-pwl --nnm 1 --amp 0.05 --t-end 0.5 2> /dev/null | grep -q "branches: 3, 5, 10, 12, 15; starting in branch 3" ||
+  fail "full car start"
+"$J" settle --model full-car-pwl --nnm 1 --amp 0.05 --t-end 0.5 --branch 4 > /dev/null 2> b.err; rc=$?
+[ $rc -eq 2 ] && grep -q "branch 4 is not self-consistent .*self-consistent: 3, 5, 10, 12, 15" b.err ||
+  fail "--branch 4: exit $rc, $(cat b.err)"
+
+# the table
+"$J" nnm --model full-car-pwl --nnm 1 --all-branches --json t.json > /dev/null || fail "table"
+$PY -c 'import json,sys; d=json.load(open("t.json")); assert d["n_branches"] == 16 and sorted(e["branch"] for e in d["nnms"]) == list(range(16)) and all(e["master"] == "z" and e["nnm"] == 1 for e in d["nnms"])' ||
+  fail "table contents"
+"$J" nnm --model full-car-pwl --all-branches > /dev/null 2> t.err; rc=$?
+[ $rc -eq 2 ] && grep -q "all-branches writes the table with --json" t.err || fail "table without --json: exit $rc"
+
+# bad input: one line, exit 2
+bad() {
+  "$J" settle "$@" > /dev/null 2> x.err; rc=$?
+  [ $rc -eq 2 ] || fail "settle $*: exit $rc"
+  [ "$(wc -l < x.err)" -eq 1 ] || fail "settle $*: $(cat x.err)"
+}
+bad --model quarter-car-pwl --amp 0.05
+bad --model quarter-car-pwl --nnm 1
+bad --model quarter-car-pwl --nnm 1 --amp 0
+bad --model quarter-car-pwl --nnm 0 --amp 0.05
+bad --model quarter-car-pwl --nnm 3 --amp 0.05
+bad --model quarter-car-pwl --nnm 1 --amp 0.05 --tol 0
+bad --model quarter-car-pwl --nnm 1 --amp 0.05 --order 41
+bad --model quarter-car-pwl --nnm 1 --amp 0.05 --plot f.jpg
+bad --model quarter-car-pwl --nnm 1 --amp 0.05 --master x9
+bad --model quarter-car-pwl --nnm 1 --amp 0.05 --plot g.png --show x1
+bad --model quarter-car-pwl --nnm 1 --amp 0.05 --sweep amp=0.01:0.02:2
+bad --model nonesuch --nnm 1 --amp 0.05
+[ -e g.png ] && fail "a failed run left its figure"
+echo "settle.sh: all passed"
