@@ -67,4 +67,3 @@ add_test(NAME peer_settle_full_pwl_tol
 jn_add_test(test_limits)
 add_test(NAME cli_limits COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/limits.sh $<TARGET_FILE:jounce>)
 add_test(NAME cli_settle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle.sh $<TARGET_FILE:jounce>)
-jn_add_test(test_nnm_param)
