@@ -304,16 +304,21 @@ static int write_heatmap(jn_ctx *ctx, FILE *f, const char *image, const char *gp
     put_quoted(f, hm->title);
     fprintf(f, " noenhanced\n");
   }
-  /* viridis, and failed cases (status not ok) left blank */
+  /* viridis; failed cases (status not ok) and empty values (a null tau) left blank: an
+   * empty field read as a number would drop the row and break the image's grid */
   fprintf(f, "set palette defined (0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', "
              "4 '#fde725')\nset autoscale fix\nset tics out\n");
   fprintf(f, "plot ");
   put_quoted(f, data);
   if (st)
-    fprintf(f, " skip 1 using %d:%d:(strcol(%d) eq 'ok' ? column(%d) : NaN) with image notitle\n",
-            x, y, st, z);
+    fprintf(f,
+            " skip 1 using %d:%d:((strcol(%d) eq 'ok' && strcol(%d) ne '') ? real(strcol(%d)) : "
+            "NaN) with image notitle\n",
+            x, y, st, z, z);
   else
-    fprintf(f, " skip 1 using %d:%d:%d with image notitle\n", x, y, z);
+    fprintf(f,
+            " skip 1 using %d:%d:(strcol(%d) ne '' ? real(strcol(%d)) : NaN) with image notitle\n",
+            x, y, z, z);
   return ferror(f) ? jn_fail(ctx, JN_ERR_IO, "plot: could not write the script") : JN_OK;
 }
 

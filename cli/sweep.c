@@ -50,7 +50,8 @@ static const char sweep_help[] =
     "                      delta_after_first_switch, max_relative_residual, reliable (0 or 1)\n"
     "  --plot FILE         a figure of the results (svg, png, pdf; script kept as FILE.gp):\n"
     "                      a heat map over two swept keys, a curve over one\n"
-    "  --plot-value COL    the result column drawn (default: the job's first)\n"
+    "  --plot-value COL    the result column drawn (default: final_state_norm for simulate,\n"
+    "                      mean_tau for settle)\n"
     "\n"
     "Each finished case is flushed to FILE.journal; run the same command again after an\n"
     "interruption and the finished cases are skipped. A failed case is recorded with its\n"
@@ -399,13 +400,13 @@ static int run_local(const sweep_args *a, const sweep_job *job, sweep_store *st)
 }
 
 /* The figure of a finished sweep: a heat map over two keys, a curve over one. */
-static int plot_results(const sweep_args *a, const char *job_header) {
+static int plot_results(const sweep_args *a, const sweep_job *job) {
   char value[256];
   const char *keys[2] = {NULL, NULL};
   int n = 0;
   for (int k = 0; k < a->n_axes; k++)
     if (!a->axes[k].random) keys[n++] = a->axes[k].key;
-  snprintf(value, sizeof value, "%.*s", (int)strcspn(job_header, ","), job_header);
+  snprintf(value, sizeof value, "%s", job->plot_value);
   const char *z = a->plot_value ? a->plot_value : value;
   jn_ctx *ctx = jn_ctx_create(NULL);
   if (!ctx) return EXIT_OTHER;
@@ -459,7 +460,7 @@ int cmd_sweep(int argc, char **argv) {
     rc = EXIT_INPUT;
   } else {
     rc = sweep_mpi_or_local(argc, argv, &a, job, header, &st, run_local);
-    if (rc == EXIT_OK && a.plot && st.header) rc = plot_results(&a, header);
+    if (rc == EXIT_OK && a.plot && st.header) rc = plot_results(&a, job);
   }
   sweep_store_close(&st);
   free_args(&a);

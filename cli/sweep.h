@@ -46,6 +46,7 @@ void sweep_case_values(const sweep_args *a, long i, double *values);
 typedef struct {
   const char *name;
   const char *help;
+  const char *plot_value; /* the result column --plot draws by default */
   int (*prepare)(const sweep_args *a, char *header, size_t cap, char *err, size_t errcap);
   int (*run)(const sweep_args *a, const double *values, char *row, size_t cap, char *err,
              size_t errcap);

@@ -220,12 +220,12 @@ static int settle_run(const sweep_args *a, const double *values, char *row, size
 }
 
 static const sweep_job jobs[] = {
-    {"simulate", "events, final_state_norm, max_abs_<coordinate>..., steps", simulate_prepare,
-     simulate_run},
+    {"simulate", "events, final_state_norm, max_abs_<coordinate>..., steps", "final_state_norm",
+     simulate_prepare, simulate_run},
     {"settle",
      "initial_branch, n_consistent, n_switches, first_switch_t, first_tau, mean_tau, n_settled, "
      "delta_after_first_switch, max_relative_residual, reliable",
-     settle_prepare, settle_run},
+     "mean_tau", settle_prepare, settle_run},
 };
 
 const sweep_job *sweep_find_job(const char *name) {
