@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "cli/modes_cli.h"
+#include "cli/nnm_param_cli.h"
 #include "cli/settle_cli.h"
 
 #define PI 3.14159265358979323846
@@ -44,8 +45,18 @@ static const char nnm_help[] =
     "  --all-branches    with --json FILE: the manifold table, NNM J (or, without --nnm, every\n"
     "                    NNM) of every branch, each over one master, as a list of the NNM\n"
     "                    objects above (jounce settle uses the same table)\n"
-    "  --method graph    the graph-style series (the only one so far; the normal-form\n"
-    "                    parametrisation method is not implemented yet)\n"
+    "  --method M        graph (default): the Shaw-Pierre graph over (u, v) above;\n"
+    "                    parametrisation: the manifold y = W(z, conj z) and its reduced dynamics\n"
+    "                    z' = R(z, conj z) both as series in a complex normal coordinate z\n"
+    "                    (docs/theory.md, section 9); takes --branch, --order, --master (which\n"
+    "                    only normalises z), --json (keys: model, method, style, branch, nnm,\n"
+    "                    master, order, frequency_hz, omega, damping_ratio, lambda_re,\n"
+    "                    lambda_im, terms, W [{name, X, Y}] and R as [p, q, re, im] terms of\n"
+    "                    z^p conj(z)^q, degrees) and --check AMP (the same measures at the same\n"
+    "                    master values, plus the residual with R and the backbone frequency)\n"
+    "  --style S         with --method parametrisation: normal-form (default; R keeps only\n"
+    "                    z^(q+1) conj(z)^q, so the backbone is R / z) or graph (R keeps every\n"
+    "                    monomial, W nothing along the linear eigenvectors)\n"
     "\n"
     "A degree whose linear system has rcond < 1e-10, or a near internal resonance\n"
     "|p lambda + q conj(lambda) - mu| / |lambda| < 0.05 with a slave eigenvalue mu, is warned\n"
@@ -54,8 +65,9 @@ static const char nnm_help[] =
 
 typedef struct {
   cli_model_args m;
-  int nnm, pair, branch, order, periods_given, all_branches;
-  const char *master, *master2, *json, *surface, *plot;
+  int nnm, pair, branch, order, periods_given, all_branches, param;
+  jn_param_style style;
+  const char *master, *master2, *json, *surface, *plot, *style_name;
   double check, amp, periods;
 } nnm_args;
 
@@ -74,6 +86,7 @@ enum {
   OPT_AMP,
   OPT_PLOT,
   OPT_METHOD,
+  OPT_STYLE,
   OPT_ALL,
   OPT_HELP
 };
@@ -103,6 +116,7 @@ static int parse(int argc, char **argv, nnm_args *a) {
                                            {"amp", required_argument, 0, OPT_AMP},
                                            {"plot", required_argument, 0, OPT_PLOT},
                                            {"method", required_argument, 0, OPT_METHOD},
+                                           {"style", required_argument, 0, OPT_STYLE},
                                            {"all-branches", no_argument, 0, OPT_ALL},
                                            {"help", no_argument, 0, OPT_HELP},
                                            {0, 0, 0, 0}};
@@ -127,12 +141,16 @@ static int parse(int argc, char **argv, nnm_args *a) {
     case OPT_PLOT: a->plot = optarg; break;
     case OPT_METHOD:
       if (strcmp(optarg, "parametrisation") == 0)
-        rc = cli_usage_error("nnm",
-                             "--method parametrisation: not implemented yet; only the graph "
-                             "style (Shaw-Pierre, --method graph) is (docs/theory.md, section 9)");
-      else if (strcmp(optarg, "graph") != 0)
-        rc =
-            cli_usage_error("nnm", "--method %s: allowed graph (parametrisation: not yet)", optarg);
+        a->param = 1;
+      else if (strcmp(optarg, "graph") == 0)
+        a->param = 0;
+      else
+        rc = cli_usage_error("nnm", "--method %s: allowed graph, parametrisation", optarg);
+      break;
+    case OPT_STYLE:
+      a->style_name = optarg;
+      if (jn_param_style_from_name(optarg, &a->style) != JN_OK)
+        rc = cli_usage_error("nnm", "--style %s: allowed normal-form, graph", optarg);
       break;
     case OPT_ALL: a->all_branches = 1; break; /* cli/settle_table.c */
     case OPT_HELP:
@@ -154,6 +172,11 @@ static int parse(int argc, char **argv, nnm_args *a) {
     rc = cli_usage_error("nnm", "--plot draws the surfaces: it needs --surface FILE.csv");
   if (rc == EXIT_OK && a->surface && a->pair)
     rc = cli_usage_error("nnm", "--surface draws a two-dimensional manifold; drop --pair");
+  if (rc == EXIT_OK && a->style_name && !a->param)
+    rc = cli_usage_error("nnm", "--style needs --method parametrisation");
+  if (rc == EXIT_OK && a->param && (a->pair || a->surface || a->all_branches))
+    rc = cli_usage_error("nnm", "--method parametrisation takes no --pair, --surface or "
+                                "--all-branches (one mode; use --method graph for those)");
   return rc;
 }
 
@@ -471,6 +494,13 @@ int cmd_nnm(int argc, char **argv) {
     goto cleanup;
   if (a.all_branches) { /* the per-branch manifold table, cli/settle_table.c */
     status = settle_write_table(ctx, a.m.model, m, a.nnm, masters[0], a.order, a.json);
+    goto cleanup;
+  }
+  if (a.param) { /* cli/nnm_param.c */
+    nnm_param_args pa = {a.m.model, a.branch, a.nnm,   masters[0], a.order,
+                         a.style,   a.json,   a.check, a.periods};
+    int json_stdout = a.json && strcmp(a.json, "-") == 0;
+    status = nnm_param_command(ctx, &pa, m, json_stdout ? stderr : stdout);
     goto cleanup;
   }
   if ((status = build(ctx, &a, m, masters, a.order, &nn))) goto cleanup;

@@ -67,3 +67,6 @@ add_test(NAME peer_settle_full_pwl_tol
 jn_add_test(test_limits)
 add_test(NAME cli_limits COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/limits.sh $<TARGET_FILE:jounce>)
 add_test(NAME cli_settle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle.sh $<TARGET_FILE:jounce>)
+jn_add_test(test_nnm_param)
+# jounce nnm --method parametrisation end to end (JSON keys, the check, bad inputs).
+add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh $<TARGET_FILE:jounce>)

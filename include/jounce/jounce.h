@@ -8,6 +8,7 @@
 #include "jounce/model.h"
 #include "jounce/modes.h"
 #include "jounce/nnm.h"
+#include "jounce/nnm_param.h"
 #include "jounce/settle.h"
 #include "jounce/sim.h"
 #include "jounce/skeleton.h"

@@ -1,0 +1,786 @@
+/* The parametrisation method for one damped eigenpair: the solve of the invariance equation
+ * DW(z) R(z) = F(W(z)) degree by degree in the complex normal coordinates (z, conj z), the
+ * evaluation of W and R, the inversion of the master values (z from (u, v)) and the backbone
+ * that the normal form gives. The solve runs in time scaled by 1/|lambda| like the graph
+ * method (analysis/nnm.c), and the forces are composed with the series exactly, on the
+ * monomial tables of analysis/series.c with complex coefficients. At degree d every monomial
+ * z^p conj(z)^q is its own small complex system (the linear part of the invariance equation
+ * does not mix monomials in eigen-coordinates):
+ *   (s I - A) W_pq + phi R_pq + conj(phi) R'_pq = -E_pq,   s = p lambda + q conj(lambda),
+ * E_pq the degree-d part of DW R - F(W) with the degree-d unknowns zero, R_pq kept only where
+ * the style says, and each kept R bordered by the condition that W_pq has no component along
+ * its eigenvector. Only p >= q is solved; p < q are the conjugates (W is real). */
+#include "jounce/nnm_param.h"
+
+#include <complex.h>
+#include <lapacke.h>
+#include <math.h>
+#include <string.h>
+
+#include "analysis/internal.h"
+#include "analysis/series.h"
+#include "jounce/modes.h"
+
+#define JN_PI 3.14159265358979323846
+
+struct jn_nnm_param {
+  jn_ctx *ctx;
+  jn_mech *mech; /* own copy */
+  int n, order, branch, num, master;
+  jn_param_style style;
+  double omega, lam_re, lam_im;
+  int *rebound; /* per element: the damper branch bit in this branch */
+  jn_series_space sp;
+  int *mirror;       /* nmono: the index of z^q conj(z)^p for z^p conj(z)^q */
+  double complex *W; /* 2n x nmono, SI */
+  double complex *R; /* nmono, SI (1/s): z' */
+  jn_nnm_order_info *info;
+};
+
+const char *jn_param_style_name(jn_param_style style) {
+  return style == JN_PARAM_GRAPH_STYLE ? "graph" : "normal-form";
+}
+
+int jn_param_style_from_name(const char *name, jn_param_style *out) {
+  if (strcmp(name, "normal-form") == 0)
+    *out = JN_PARAM_NORMAL_FORM;
+  else if (strcmp(name, "graph") == 0)
+    *out = JN_PARAM_GRAPH_STYLE;
+  else
+    return JN_ERR_INPUT;
+  return JN_OK;
+}
+
+/* ---- complex series on the real monomial tables ----------------------------------------- */
+
+static void cs_muladd(const jn_series_space *sp, double complex alpha, const double complex *a,
+                      const double complex *b, double complex *out, int d) {
+  if (d > sp->order) d = sp->order;
+  const int *pr = sp->pair;
+  int end = sp->pair_off[d + 1];
+  for (int k = 0; k < end; k++, pr += 3) {
+    double complex x = a[pr[0]];
+    if (x != 0.0) out[pr[2]] += alpha * x * b[pr[1]];
+  }
+}
+
+static void cs_deriv(const jn_series_space *sp, const double complex *a, int var,
+                     double complex *out) {
+  memset(out, 0, (size_t)sp->nmono * sizeof *out);
+  for (int i = 0; i < sp->nmono; i++) {
+    int lo = sp->down[i * sp->nvar + var];
+    if (lo >= 0) out[lo] = (double)sp->ex[i * sp->nvar + var] * a[i];
+  }
+}
+
+/* out = sum_{p=1..deg} c[p] a^p truncated at degree d (Horner), tmp: nmono values. */
+static void cs_poly(const jn_series_space *sp, const double *c, int deg, const double complex *a,
+                    double complex *out, double complex *tmp, int d) {
+  size_t bytes = (size_t)sp->nmono * sizeof *out;
+  memset(out, 0, bytes);
+  while (deg > 0 && c[deg] == 0.0)
+    deg--;
+  if (deg == 0) return;
+  memset(tmp, 0, bytes);
+  tmp[0] = c[deg];
+  for (int p = deg - 1; p >= 1; p--) {
+    memset(out, 0, bytes);
+    cs_muladd(sp, 1.0, tmp, a, out, d);
+    out[0] += c[p];
+    memcpy(tmp, out, bytes);
+  }
+  memset(out, 0, bytes);
+  cs_muladd(sp, 1.0, tmp, a, out, d);
+}
+
+/* ---- the solver ------------------------------------------------------------------------- */
+
+typedef struct {
+  jn_nnm_param *o;
+  int n, N, nm;
+  double *A;                     /* scaled real state matrix, N x N column-major */
+  double *kh;                    /* per element: 10 scaled spring coefficients, c1, c3 */
+  double complex lam, *phi, *l1; /* scaled eigenvalue, right eigenvector, left (row) */
+  double complex *eig;           /* N eigenvalues of A (scaled) ... */
+  int *eig_num;                  /* ... and the mode number of each */
+  double complex *W, *R1, *R2, *F, *E, *U, *V, *t1, *t2;
+} solver;
+
+static void solver_free(jn_ctx *ctx, solver *s) {
+  jn_dealloc(ctx, s->A);
+  jn_dealloc(ctx, s->kh);
+  jn_dealloc(ctx, s->phi);
+  jn_dealloc(ctx, s->l1);
+  jn_dealloc(ctx, s->eig);
+  jn_dealloc(ctx, s->eig_num);
+  jn_dealloc(ctx, s->W);
+  jn_dealloc(ctx, s->R1);
+  jn_dealloc(ctx, s->R2);
+  jn_dealloc(ctx, s->F);
+  jn_dealloc(ctx, s->E);
+  jn_dealloc(ctx, s->U);
+  jn_dealloc(ctx, s->V);
+  jn_dealloc(ctx, s->t1);
+  jn_dealloc(ctx, s->t2);
+}
+
+/* F (N x nmono) = the scaled flow of the series W, truncated at degree d. */
+static void flow_series(solver *s, int d) {
+  const jn_nnm_param *o = s->o;
+  const jn_series_space *sp = &o->sp;
+  int n = s->n, nm = s->nm;
+  size_t bytes = (size_t)nm * sizeof(double complex);
+  memcpy(s->F, s->W + (size_t)n * (size_t)nm, (size_t)n * bytes);
+  memset(s->F + (size_t)n * (size_t)nm, 0, (size_t)n * bytes);
+  for (int e = 0; e < jn_mech_n_elements(o->mech); e++) {
+    const int *coord;
+    const double *coef;
+    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
+    memset(s->U, 0, bytes);
+    memset(s->V, 0, bytes);
+    for (int k = 0; k < nt; k++)
+      for (int i = 0; i < sp->deg_off[d + 1]; i++) {
+        s->U[i] += coef[k] * s->W[(size_t)coord[k] * (size_t)nm + (size_t)i];
+        s->V[i] += coef[k] * s->W[(size_t)(n + coord[k]) * (size_t)nm + (size_t)i];
+      }
+    const double *kh = s->kh + 12 * e;
+    cs_poly(sp, kh, JN_SPRING_MAX_DEGREE, s->U, s->t1, s->t2, d);
+    for (int i = 0; i < nm; i++)
+      s->t1[i] += kh[10] * s->V[i];
+    if (kh[11] != 0.0) {
+      memset(s->t2, 0, bytes);
+      cs_muladd(sp, 1.0, s->V, s->V, s->t2, d);
+      cs_muladd(sp, kh[11], s->t2, s->V, s->t1, d);
+    }
+    for (int k = 0; k < nt; k++) {
+      double w = -coef[k] / jn_mech_mass(o->mech, coord[k]);
+      double complex *Fi = s->F + (size_t)(n + coord[k]) * (size_t)nm;
+      for (int i = 0; i < nm; i++)
+        Fi[i] += w * s->t1[i];
+    }
+  }
+}
+
+/* E = DW R - F(W) truncated at degree d (R2, the rate of conj z, from R1 by symmetry). */
+static void error_series(solver *s, int d) {
+  const jn_series_space *sp = &s->o->sp;
+  int nm = s->nm;
+  for (int t = 0; t < nm; t++)
+    s->R2[t] = conj(s->R1[s->o->mirror[t]]);
+  flow_series(s, d);
+  for (int c = 0; c < s->N; c++) {
+    double complex *E = s->E + (size_t)c * (size_t)nm;
+    const double complex *Wc = s->W + (size_t)c * (size_t)nm;
+    for (int i = 0; i < nm; i++)
+      E[i] = -s->F[(size_t)c * (size_t)nm + (size_t)i];
+    cs_deriv(sp, Wc, 0, s->t1);
+    cs_muladd(sp, 1.0, s->t1, s->R1, E, d);
+    cs_deriv(sp, Wc, 1, s->t1);
+    cs_muladd(sp, 1.0, s->t1, s->R2, E, d);
+  }
+}
+
+/* The bordered system of monomial t (p >= q): unknowns W_pq, then R_pq if kept1, then the
+ * conj(z) rate R'_pq if kept2; the resonance and rcond go into inf. */
+static int solve_monomial(solver *s, int t, int p, int q, jn_nnm_order_info *inf) {
+  jn_nnm_param *o = s->o;
+  jn_ctx *ctx = o->ctx;
+  int N = s->N, nm = s->nm, status = JN_OK;
+  int kept1 = o->style == JN_PARAM_GRAPH_STYLE || p - q == 1;
+  int kept2 = o->style == JN_PARAM_GRAPH_STYLE;
+  int Ns = N + kept1 + kept2;
+  double complex sv = (double)p * s->lam + (double)q * conj(s->lam);
+  double complex *M = jn_calloc(ctx, (size_t)Ns * (size_t)Ns, sizeof *M);
+  double complex *x = jn_calloc(ctx, (size_t)Ns, sizeof *x);
+  lapack_int *piv = jn_calloc(ctx, (size_t)Ns, sizeof *piv);
+  if (!M || !x || !piv) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  for (int j = 0; j < N; j++) {
+    for (int i = 0; i < N; i++)
+      M[(size_t)j * (size_t)Ns + (size_t)i] = -s->A[j * N + i];
+    M[(size_t)j * (size_t)Ns + (size_t)j] += sv;
+  }
+  int b = N;
+  if (kept1) {
+    for (int i = 0; i < N; i++) {
+      M[(size_t)b * (size_t)Ns + (size_t)i] = s->phi[i];
+      M[(size_t)i * (size_t)Ns + (size_t)b] = s->l1[i];
+    }
+    b++;
+  }
+  if (kept2)
+    for (int i = 0; i < N; i++) {
+      M[(size_t)b * (size_t)Ns + (size_t)i] = conj(s->phi[i]);
+      M[(size_t)i * (size_t)Ns + (size_t)b] = conj(s->l1[i]);
+    }
+  for (int i = 0; i < N; i++)
+    x[i] = -s->E[(size_t)i * (size_t)nm + (size_t)t];
+  /* the outer resonances: eigenvalues the kept rates do not absorb */
+  for (int j = 0; j < N; j++) {
+    int own = cabs(s->eig[j] - s->lam) < 1e-12, own_c = cabs(s->eig[j] - conj(s->lam)) < 1e-12;
+    if ((own && kept1) || (own_c && kept2)) continue;
+    double dist = cabs(sv - s->eig[j]);
+    if (dist < inf->resonance) {
+      inf->resonance = dist;
+      inf->resonance_nnm = s->eig_num[j];
+      inf->resonance_conj = cimag(s->eig[j]) < 0;
+      inf->p = p;
+      inf->q = q;
+    }
+  }
+  double anorm = LAPACKE_zlange(LAPACK_COL_MAJOR, '1', Ns, Ns, M, Ns), rcond = 0.0;
+  lapack_int info = LAPACKE_zgetrf(LAPACK_COL_MAJOR, Ns, Ns, M, Ns, piv);
+  if (info == 0) LAPACKE_zgecon(LAPACK_COL_MAJOR, '1', Ns, M, Ns, anorm, &rcond);
+  inf->rcond = fmin(inf->rcond, rcond);
+  inf->n_unknowns += Ns;
+  if (info != 0) {
+    status = jn_fail(ctx, JN_ERR_SOLVER,
+                     "parametrisation: the system of z^%d conj(z)^%d is singular (an exact "
+                     "resonance with mode %d); lower the order",
+                     p, q, inf->resonance_nnm);
+    goto cleanup;
+  }
+  LAPACKE_zgetrs(LAPACK_COL_MAJOR, 'N', Ns, 1, M, Ns, piv, x, Ns);
+  for (int i = 0; i < Ns; i++)
+    if (!isfinite(creal(x[i])) || !isfinite(cimag(x[i]))) {
+      status = jn_fail(ctx, JN_ERR_SOLVER,
+                       "parametrisation: z^%d conj(z)^%d gave a non-finite "
+                       "term",
+                       p, q);
+      goto cleanup;
+    }
+  int tm = o->mirror[t];
+  for (int c = 0; c < N; c++) {
+    double complex v = x[c];
+    if (tm == t) v = creal(v); /* z^p conj(z)^p: a real coefficient, exactly */
+    s->W[(size_t)c * (size_t)nm + (size_t)t] = v;
+    s->W[(size_t)c * (size_t)nm + (size_t)tm] = conj(v);
+  }
+  double complex r1 = kept1 ? x[N] : 0.0, r2 = kept2 ? x[N + kept1] : 0.0;
+  if (tm == t) {
+    s->R1[t] = 0.5 * (r1 + conj(r2)); /* the two are conjugate up to rounding */
+  } else {
+    s->R1[t] = r1;
+    s->R1[tm] = conj(r2);
+  }
+
+cleanup:
+  jn_dealloc(ctx, M);
+  jn_dealloc(ctx, x);
+  jn_dealloc(ctx, piv);
+  return status;
+}
+
+static int solve_degree(solver *s, int d, jn_nnm_order_info *inf) {
+  const jn_series_space *sp = &s->o->sp;
+  int status = JN_OK;
+  memset(inf, 0, sizeof *inf);
+  inf->degree = d;
+  inf->rcond = HUGE_VAL;
+  inf->resonance = HUGE_VAL;
+  error_series(s, d);
+  for (int t = sp->deg_off[d]; t < sp->deg_off[d + 1] && status == JN_OK; t++) {
+    int p = jn_series_exp(sp, t, 0), q = jn_series_exp(sp, t, 1);
+    if (p >= q) status = solve_monomial(s, t, p, q, inf);
+  }
+  inf->resonance /= cabs(s->lam); /* |lambda| is 1 in scaled time; kept for clarity */
+  inf->warn = inf->rcond < JN_NNM_RCOND_WARN || inf->resonance < JN_NNM_RESONANCE_WARN;
+  return status;
+}
+
+/* Scaled laws, the scaled state matrix, and its eigen-decomposition: the master pair's right
+ * eigenvector phi (normalised so that the master component is 1/2: u = Re z at degree 1), the
+ * left eigenvector l1 (l1 A = lambda l1, l1 phi = 1), and every eigenvalue with the number of
+ * its mode (matched to jn_modes, so the numbering is the library's). */
+static int solver_init(solver *s, jn_nnm_param *o, const jn_modes *md) {
+  jn_ctx *ctx = o->ctx;
+  int n = o->n, N = 2 * n, nm = o->sp.nmono, ne = jn_mech_n_elements(o->mech), status = JN_OK;
+  memset(s, 0, sizeof *s);
+  s->o = o;
+  s->n = n;
+  s->N = N;
+  s->nm = nm;
+  s->A = jn_calloc(ctx, (size_t)(N * N), sizeof *s->A);
+  s->kh = jn_calloc(ctx, (size_t)(12 * ne + 1), sizeof *s->kh);
+  s->phi = jn_calloc(ctx, (size_t)N, sizeof *s->phi);
+  s->l1 = jn_calloc(ctx, (size_t)N, sizeof *s->l1);
+  s->eig = jn_calloc(ctx, (size_t)N, sizeof *s->eig);
+  s->eig_num = jn_calloc(ctx, (size_t)N, sizeof *s->eig_num);
+  s->W = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->W);
+  s->F = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->F);
+  s->E = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->E);
+  s->R1 = jn_calloc(ctx, (size_t)nm, sizeof *s->R1);
+  s->R2 = jn_calloc(ctx, (size_t)nm, sizeof *s->R2);
+  s->U = jn_calloc(ctx, (size_t)nm, sizeof *s->U);
+  s->V = jn_calloc(ctx, (size_t)nm, sizeof *s->V);
+  s->t1 = jn_calloc(ctx, (size_t)nm, sizeof *s->t1);
+  s->t2 = jn_calloc(ctx, (size_t)nm, sizeof *s->t2);
+  double *Ac = jn_calloc(ctx, (size_t)(N * N), sizeof *Ac);
+  double *VL = jn_calloc(ctx, (size_t)(N * N), sizeof *VL);
+  double *VR = jn_calloc(ctx, (size_t)(N * N), sizeof *VR);
+  double *wr = jn_calloc(ctx, (size_t)N, sizeof *wr), *wi = jn_calloc(ctx, (size_t)N, sizeof *wi);
+  if (!s->A || !s->kh || !s->phi || !s->l1 || !s->eig || !s->eig_num || !s->W || !s->F || !s->E ||
+      !s->R1 || !s->R2 || !s->U || !s->V || !s->t1 || !s->t2 || !Ac || !VL || !VR || !wr || !wi) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  double w = o->omega;
+  for (int e = 0; e < ne; e++) { /* F(U, w Vh) / w^2 */
+    const jn_law *law = jn_mech_element_law(o->mech, e);
+    double *kh = s->kh + 12 * e;
+    for (int p = 0; p <= JN_SPRING_MAX_DEGREE; p++)
+      kh[p] = law->k[p] / (w * w);
+    kh[10] = law->c1[o->rebound[e]] / w;
+    kh[11] = law->c3[o->rebound[e]] * w;
+  }
+  for (int i = 0; i < n; i++)
+    s->A[(n + i) * N + i] = 1.0;
+  for (int e = 0; e < ne; e++) {
+    const int *coord;
+    const double *coef;
+    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
+    const double *kh = s->kh + 12 * e;
+    for (int a = 0; a < nt; a++)
+      for (int b = 0; b < nt; b++) {
+        double wab = -coef[a] * coef[b] / jn_mech_mass(o->mech, coord[a]);
+        s->A[coord[b] * N + n + coord[a]] += wab * kh[1];
+        s->A[(n + coord[b]) * N + n + coord[a]] += wab * kh[10];
+      }
+  }
+  memcpy(Ac, s->A, (size_t)(N * N) * sizeof *Ac);
+  if (LAPACKE_dgeev(LAPACK_COL_MAJOR, 'V', 'V', N, Ac, N, wr, wi, VL, N, VR, N) != 0) {
+    status = jn_fail(ctx, JN_ERR_SOLVER, "parametrisation: the eigenproblem of branch %d failed",
+                     o->branch);
+    goto cleanup;
+  }
+  double complex lam_m = (o->lam_re + I * o->lam_im) / w;
+  int jm = -1;
+  for (int j = 0; j < N; j++) {
+    s->eig[j] = wr[j] + I * wi[j];
+    if (wi[j] > 0 && (jm < 0 || cabs(s->eig[j] - lam_m) < cabs(s->eig[jm] - lam_m))) jm = j;
+    double best = HUGE_VAL;
+    for (int k = 0; k < jn_modes_count(md); k++) {
+      double re, im;
+      jn_modes_eigenvalue(md, k, &re, &im);
+      double dist = fmin(cabs(s->eig[j] - (re + I * im) / w), cabs(s->eig[j] - (re - I * im) / w));
+      if (dist < best) best = dist, s->eig_num[j] = k + 1;
+    }
+  }
+  if (jm < 0 || cabs(s->eig[jm] - lam_m) > 1e-8) {
+    status =
+        jn_fail(ctx, JN_ERR_INTERNAL, "parametrisation: the eigenvalue of NNM %d is lost", o->num);
+    goto cleanup;
+  }
+  s->lam = s->eig[jm];
+  double pmax = 0.0;
+  for (int i = 0; i < N; i++) {
+    s->phi[i] = VR[jm * N + i] + I * VR[(jm + 1) * N + i];
+    s->l1[i] = VL[jm * N + i] - I * VL[(jm + 1) * N + i]; /* u^H: a row */
+    if (i < n) pmax = fmax(pmax, cabs(s->phi[i]));
+  }
+  double complex pk = s->phi[o->master];
+  if (!(cabs(pk) > 1e-8 * pmax)) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "NNM %d: the master coordinate hardly moves in the linear mode, so it cannot "
+                     "normalise z; choose another --master",
+                     o->num);
+    goto cleanup;
+  }
+  double complex lp = 0.0;
+  for (int i = 0; i < N; i++)
+    s->phi[i] /= 2.0 * pk;
+  for (int i = 0; i < N; i++)
+    lp += s->l1[i] * s->phi[i];
+  for (int i = 0; i < N; i++)
+    s->l1[i] /= lp;
+
+cleanup:
+  jn_dealloc(ctx, Ac);
+  jn_dealloc(ctx, VL);
+  jn_dealloc(ctx, VR);
+  jn_dealloc(ctx, wr);
+  jn_dealloc(ctx, wi);
+  return status;
+}
+
+/* ---- creation --------------------------------------------------------------------------- */
+
+void jn_nnm_param_free(jn_nnm_param *o) {
+  if (!o) return;
+  jn_ctx *ctx = o->ctx;
+  jn_series_space_free(&o->sp);
+  jn_mech_free(o->mech);
+  jn_dealloc(ctx, o->rebound);
+  jn_dealloc(ctx, o->mirror);
+  jn_dealloc(ctx, o->W);
+  jn_dealloc(ctx, o->R);
+  jn_dealloc(ctx, o->info);
+  jn_dealloc(ctx, o);
+}
+
+int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,
+                        jn_param_style style, jn_nnm_param **out) {
+  int n = jn_mech_ndof(m), status = JN_OK, nb = 1 << jn_mech_n_guards(m);
+  jn_modes *md = NULL;
+  jn_nnm_param *o = NULL;
+  solver s;
+  memset(&s, 0, sizeof s);
+  *out = NULL;
+  if (n > 64)
+    return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most 64 coordinates (the model has %d)", n);
+  if (branch < 0 || branch >= nb)
+    return jn_fail(ctx, JN_ERR_INPUT, "branch %d: out of range, the model has branches 0 .. %d",
+                   branch, nb - 1);
+  if (order < 1 || order > JN_NNM_MAX_ORDER)
+    return jn_fail(ctx, JN_ERR_INPUT, "order %d: out of range, allowed 1 .. %d", order,
+                   JN_NNM_MAX_ORDER);
+  if (style != JN_PARAM_NORMAL_FORM && style != JN_PARAM_GRAPH_STYLE)
+    return jn_fail(ctx, JN_ERR_INPUT, "parametrisation style %d: unknown", (int)style);
+  if ((status = jn_modes_damped(ctx, m, branch, &md)) != JN_OK) return status;
+  if (!(o = jn_calloc(ctx, 1, sizeof *o))) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  o->ctx = ctx;
+  o->n = n;
+  o->order = order;
+  o->branch = branch;
+  o->num = nnm;
+  o->style = style;
+  if (nnm < 1 || nnm > jn_modes_count(md)) {
+    status = jn_fail(ctx, JN_ERR_INPUT, "NNM %d: out of range, branch %d has modes 1 .. %d", nnm,
+                     branch, jn_modes_count(md));
+    goto cleanup;
+  }
+  if (!jn_modes_oscillatory(md, nnm - 1)) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "NNM %d of branch %d is overdamped (a real eigenvalue %.6g 1/s): it has no "
+                     "oscillating invariant plane",
+                     nnm, branch, jn_modes_omega(md, nnm - 1));
+    goto cleanup;
+  }
+  jn_modes_eigenvalue(md, nnm - 1, &o->lam_re, &o->lam_im);
+  o->omega = hypot(o->lam_re, o->lam_im);
+  o->master = master >= 0 ? master : jn_modes_dominant(md, nnm - 1);
+  if (o->master < 0 || o->master >= n) {
+    status =
+        jn_fail(ctx, JN_ERR_INPUT, "master coordinate %d: out of range 0 .. %d", o->master, n - 1);
+    goto cleanup;
+  }
+  if ((status = jn_series_space_init(ctx, 2, order, &o->sp)) != JN_OK) goto cleanup;
+  if ((status = jn_mech_clone(ctx, m, &o->mech)) != JN_OK) goto cleanup;
+  int ne = jn_mech_n_elements(m), nm = o->sp.nmono, N = 2 * n;
+  o->rebound = jn_calloc(ctx, (size_t)ne + 1, sizeof *o->rebound);
+  o->mirror = jn_calloc(ctx, (size_t)nm, sizeof *o->mirror);
+  o->W = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *o->W);
+  o->R = jn_calloc(ctx, (size_t)nm, sizeof *o->R);
+  o->info = jn_calloc(ctx, (size_t)order + 1, sizeof *o->info);
+  if (!o->rebound || !o->mirror || !o->W || !o->R || !o->info) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  for (int t = 0; t < nm; t++) {
+    int e[2] = {jn_series_exp(&o->sp, t, 1), jn_series_exp(&o->sp, t, 0)};
+    o->mirror[t] = jn_series_index(&o->sp, e);
+  }
+  if (jn_an_branch_bits(m, branch, o->rebound, NULL) > 0) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "branch %d has a lifted contact: the origin is no equilibrium there, so the "
+                     "branch has no normal modes (use a branch with every wheel on the road)",
+                     branch);
+    goto cleanup;
+  }
+  if ((status = solver_init(&s, o, md)) != JN_OK) goto cleanup;
+  int t10 = o->sp.deg_off[1], t01 = o->mirror[t10];
+  for (int c = 0; c < N; c++) {
+    s.W[(size_t)c * (size_t)nm + (size_t)t10] = s.phi[c];
+    s.W[(size_t)c * (size_t)nm + (size_t)t01] = conj(s.phi[c]);
+  }
+  s.R1[t10] = s.lam;
+  for (int d = 2; d <= order; d++)
+    if ((status = solve_degree(&s, d, &o->info[d])) != JN_OK) goto cleanup;
+  /* back to SI: z keeps the master's unit, only time is scaled */
+  for (int c = 0; c < N; c++)
+    for (int t = 0; t < nm; t++)
+      o->W[(size_t)c * (size_t)nm + (size_t)t] =
+          s.W[(size_t)c * (size_t)nm + (size_t)t] * (c >= n ? o->omega : 1.0);
+  for (int t = 0; t < nm; t++)
+    o->R[t] = s.R1[t] * o->omega;
+  *out = o;
+  o = NULL;
+
+cleanup:
+  if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory computing an NNM");
+  solver_free(ctx, &s);
+  jn_nnm_param_free(o);
+  jn_modes_free(md);
+  return status;
+}
+
+/* ---- queries and evaluation ------------------------------------------------------------- */
+
+int jn_nnm_param_ndof(const jn_nnm_param *o) { return o->n; }
+int jn_nnm_param_order(const jn_nnm_param *o) { return o->order; }
+int jn_nnm_param_branch(const jn_nnm_param *o) { return o->branch; }
+int jn_nnm_param_number(const jn_nnm_param *o) { return o->num; }
+int jn_nnm_param_master(const jn_nnm_param *o) { return o->master; }
+const jn_mech *jn_nnm_param_mech(const jn_nnm_param *o) { return o->mech; }
+jn_param_style jn_nnm_param_style(const jn_nnm_param *o) { return o->style; }
+double jn_nnm_param_omega(const jn_nnm_param *o) { return o->omega; }
+void jn_nnm_param_lambda(const jn_nnm_param *o, double *re, double *im) {
+  *re = o->lam_re;
+  *im = o->lam_im;
+}
+const jn_nnm_order_info *jn_nnm_param_info(const jn_nnm_param *o, int d) {
+  return (d >= 2 && d <= o->order) ? &o->info[d] : NULL;
+}
+int jn_nnm_param_n_terms(const jn_nnm_param *o) { return o->sp.nmono; }
+void jn_nnm_param_term_exps(const jn_nnm_param *o, int t, int *exps) {
+  exps[0] = jn_series_exp(&o->sp, t, 0);
+  exps[1] = jn_series_exp(&o->sp, t, 1);
+}
+void jn_nnm_param_w_coef(const jn_nnm_param *o, int c, int t, double *re, double *im) {
+  double complex v = o->W[(size_t)c * (size_t)o->sp.nmono + (size_t)t];
+  *re = creal(v);
+  *im = cimag(v);
+}
+void jn_nnm_param_r_coef(const jn_nnm_param *o, int t, double *re, double *im) {
+  *re = creal(o->R[t]);
+  *im = cimag(o->R[t]);
+}
+
+static void monomials(const jn_nnm_param *o, const double *xi, double complex *mono) {
+  const jn_series_space *sp = &o->sp;
+  double complex w[2] = {xi[0] + I * xi[1], xi[0] - I * xi[1]};
+  mono[0] = 1.0;
+  for (int i = 1; i < sp->nmono; i++)
+    mono[i] = mono[sp->parent[i]] * w[sp->pvar[i]];
+}
+
+void jn_nnm_param_eval(const jn_nnm_param *o, const double *xi, double *y) {
+  double complex mono[JN_NNM_MAX_TERMS];
+  int nm = o->sp.nmono;
+  monomials(o, xi, mono);
+  for (int c = 0; c < 2 * o->n; c++) {
+    const double complex *a = o->W + (size_t)c * (size_t)nm;
+    double complex sum = 0.0;
+    for (int t = nm - 1; t >= 0; t--)
+      sum += a[t] * mono[t];
+    y[c] = creal(sum);
+  }
+}
+
+void jn_nnm_param_eval_tangent(const jn_nnm_param *o, const double *xi, double *y, double *dy) {
+  double complex mono[JN_NNM_MAX_TERMS];
+  const jn_series_space *sp = &o->sp;
+  int nm = sp->nmono, N = 2 * o->n;
+  monomials(o, xi, mono);
+  for (int c = 0; c < N; c++) {
+    const double complex *a = o->W + (size_t)c * (size_t)nm;
+    double complex sum = 0.0, d1 = 0.0, d2 = 0.0;
+    for (int t = nm - 1; t >= 0; t--) {
+      sum += a[t] * mono[t];
+      int lo1 = sp->down[2 * t], lo2 = sp->down[2 * t + 1];
+      if (lo1 >= 0) d1 += a[t] * (double)sp->ex[2 * t] * mono[lo1];
+      if (lo2 >= 0) d2 += a[t] * (double)sp->ex[2 * t + 1] * mono[lo2];
+    }
+    y[c] = creal(sum);
+    dy[c] = creal(d1 + d2);      /* d/d Re z */
+    dy[N + c] = -cimag(d1 - d2); /* d/d Im z = Re(i (d1 - d2)) */
+  }
+}
+
+void jn_nnm_param_rate(const jn_nnm_param *o, const double *xi, double *xidot) {
+  double complex mono[JN_NNM_MAX_TERMS], sum = 0.0;
+  monomials(o, xi, mono);
+  for (int t = o->sp.nmono - 1; t >= 0; t--)
+    sum += o->R[t] * mono[t];
+  xidot[0] = creal(sum);
+  xidot[1] = cimag(sum);
+}
+
+void jn_nnm_param_flow(const jn_nnm_param *o, const double *y, double *ydot) {
+  int n = o->n;
+  memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
+  memset(ydot + n, 0, (size_t)n * sizeof *ydot);
+  for (int e = 0; e < jn_mech_n_elements(o->mech); e++) {
+    const int *coord;
+    const double *coef;
+    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
+    double U = 0.0, V = 0.0;
+    for (int k = 0; k < nt; k++) {
+      U += coef[k] * y[coord[k]];
+      V += coef[k] * y[n + coord[k]];
+    }
+    double F = jn_law_force(jn_mech_element_law(o->mech, e), U, V, o->rebound[e]);
+    for (int k = 0; k < nt; k++)
+      ydot[n + coord[k]] -= coef[k] * F;
+  }
+  for (int i = 0; i < n; i++)
+    ydot[n + i] /= jn_mech_mass(o->mech, i);
+}
+
+void jn_nnm_param_residual(const jn_nnm_param *o, const double *xi, double *r) {
+  double y[128], dy[256], f[128], xd[2];
+  int N = 2 * o->n;
+  jn_nnm_param_eval_tangent(o, xi, y, dy);
+  jn_nnm_param_rate(o, xi, xd);
+  jn_nnm_param_flow(o, y, f);
+  for (int c = 0; c < N; c++)
+    r[c] = dy[c] * xd[0] + dy[N + c] * xd[1] - f[c];
+}
+
+void jn_nnm_param_residual_graph(const jn_nnm_param *o, const double *xi, double *r) {
+  double y[128], dy[256], f[128];
+  int N = 2 * o->n, k = o->master, kv = o->n + o->master;
+  jn_nnm_param_eval_tangent(o, xi, y, dy);
+  jn_nnm_param_flow(o, y, f);
+  /* the tangent vector with the master rates of F: solve the 2x2 master rows */
+  double a = dy[k], b = dy[N + k], c = dy[kv], d = dy[N + kv], det = a * d - b * c;
+  double x0 = (d * f[k] - b * f[kv]) / det, x1 = (a * f[kv] - c * f[k]) / det;
+  for (int i = 0; i < N; i++)
+    r[i] = dy[i] * x0 + dy[N + i] * x1 - f[i];
+  r[k] = r[kv] = 0.0;
+}
+
+int jn_nnm_param_from_masters(const jn_nnm_param *o, const double *w, const double *guess,
+                              double *xi) {
+  int n = o->n, N = 2 * n, k = o->master;
+  double om = o->omega, y[128], dy[256];
+  double tu = w[0], tv = w[1] / om, scale = hypot(tu, tv);
+  if (scale == 0.0) {
+    xi[0] = xi[1] = 0.0;
+    return JN_OK;
+  }
+  if (guess) {
+    xi[0] = guess[0];
+    xi[1] = guess[1];
+  } else { /* degree 1: u = Re z, v / w = Re(lambda z / w) */
+    double lr = o->lam_re / om, li = o->lam_im / om;
+    xi[0] = tu;
+    xi[1] = (lr * tu - tv) / li;
+  }
+  jn_nnm_param_eval_tangent(o, xi, y, dy);
+  double f0 = y[k] - tu, f1 = y[n + k] / om - tv, fn = hypot(f0, f1);
+  for (int it = 0; it < 60; it++) {
+    if (fn <= 1e-14 * scale) return JN_OK;
+    double a = dy[k], b = dy[N + k], c = dy[n + k] / om, d = dy[N + n + k] / om;
+    double det = a * d - b * c;
+    if (!(fabs(det) > 0) || !isfinite(det)) return JN_ERR_SOLVER;
+    double s0 = (d * f0 - b * f1) / det, s1 = (a * f1 - c * f0) / det;
+    /* backtracking: a full Newton step may leave the series' disc of convergence */
+    double lam = 1.0, x0 = xi[0], x1 = xi[1], gn = HUGE_VAL;
+    for (int h = 0; h < 30; h++, lam *= 0.5) {
+      xi[0] = x0 - lam * s0;
+      xi[1] = x1 - lam * s1;
+      jn_nnm_param_eval_tangent(o, xi, y, dy);
+      f0 = y[k] - tu;
+      f1 = y[n + k] / om - tv;
+      gn = hypot(f0, f1);
+      if (gn < fn) break;
+    }
+    if (!(gn < fn)) return gn <= 1e-11 * scale ? JN_OK : JN_ERR_SOLVER;
+    fn = gn;
+  }
+  return fn <= 1e-11 * scale ? JN_OK : JN_ERR_SOLVER;
+}
+
+double jn_nnm_param_deviation(const jn_nnm_param *o, const double *y, double *xi, double *r) {
+  double w[2] = {y[o->master], y[o->n + o->master]}, z[2], ym[128], rr = 0.0, ss = 0.0;
+  int n = o->n;
+  if (jn_nnm_param_from_masters(o, w, xi, z) != JN_OK) return -1.0;
+  if (xi) {
+    xi[0] = z[0];
+    xi[1] = z[1];
+  }
+  jn_nnm_param_eval(o, z, ym);
+  for (int c = 0; c < 2 * n; c++) {
+    double sc = c >= n ? 1.0 / o->omega : 1.0;
+    double rc = (c == o->master || c == n + o->master) ? 0.0 : (y[c] - ym[c]) * sc;
+    if (r) r[c] = rc;
+    rr += rc * rc;
+    ss += y[c] * sc * y[c] * sc;
+  }
+  return ss > 0 ? sqrt(rr / ss) : 0.0;
+}
+
+/* ---- backbone --------------------------------------------------------------------------- */
+
+static double master_at(const jn_nnm_param *o, double rho, double th) {
+  double xi[2] = {rho * cos(th), rho * sin(th)}, y[128];
+  jn_nnm_param_eval(o, xi, y);
+  return fabs(y[o->master]);
+}
+
+int jn_nnm_param_backbone(jn_ctx *ctx, const jn_nnm_param *o, double rho,
+                          jn_nnm_param_backbone_point *out) {
+  memset(out, 0, sizeof *out);
+  if (o->style != JN_PARAM_NORMAL_FORM)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "backbone: needs the normal-form style (the %s style's R depends on arg z)",
+                   jn_param_style_name(o->style));
+  if (!(rho >= 0) || !isfinite(rho))
+    return jn_fail(ctx, JN_ERR_INPUT, "backbone: rho must be finite and >= 0");
+  double complex g = o->lam_re + I * o->lam_im;
+  if (rho > 0) {
+    double xi[2] = {rho, 0.0}, rd[2];
+    jn_nnm_param_rate(o, xi, rd);
+    g = (rd[0] + I * rd[1]) / rho;
+  }
+  /* the master's extreme over the orbit: a fine scan, then golden-section refinement */
+  double best = -1.0, tb = 0.0, h = 2 * JN_PI / 96;
+  for (int k = 0; k < 96; k++) {
+    double v = master_at(o, rho, k * h);
+    if (v > best) best = v, tb = k * h;
+  }
+  double a = tb - h, b = tb + h, gr = 0.5 * (sqrt(5.0) - 1.0);
+  for (int it = 0; it < 60; it++) {
+    double c = b - gr * (b - a), d = a + gr * (b - a);
+    if (master_at(o, rho, c) > master_at(o, rho, d))
+      b = d;
+    else
+      a = c;
+  }
+  out->rho = rho;
+  out->amp = fmax(best, master_at(o, rho, 0.5 * (a + b)));
+  out->omega = cimag(g);
+  out->frequency_hz = cimag(g) / (2 * JN_PI);
+  out->decay = -creal(g);
+  out->damping = -creal(g) / cabs(g);
+  return JN_OK;
+}
+
+int jn_nnm_param_backbone_at(jn_ctx *ctx, const jn_nnm_param *o, double amp,
+                             jn_nnm_param_backbone_point *out) {
+  int status;
+  if (!(amp > 0) || !isfinite(amp))
+    return jn_fail(ctx, JN_ERR_INPUT, "backbone: the amplitude must be positive");
+  /* march rho outward and bisect in the first step that passes amp: past the series' range
+   * amp(rho) turns back, and a bracket found by jumping could land on a spurious branch */
+  double h = amp / 64, lo = 0.0, prev = 0.0;
+  for (int k = 1; k <= 256; k++) {
+    if ((status = jn_nnm_param_backbone(ctx, o, k * h, out)) != JN_OK) return status;
+    if (!isfinite(out->amp) || out->amp < prev)
+      return jn_fail(ctx, JN_ERR_SOLVER,
+                     "backbone: the master amplitude stops growing at %.4g before reaching %g "
+                     "(beyond the range of the series)",
+                     prev, amp);
+    if (out->amp >= amp) {
+      double hi = k * h;
+      for (int it = 0; it < 100 && hi - lo > 1e-14 * hi; it++) {
+        double mid = 0.5 * (lo + hi);
+        if ((status = jn_nnm_param_backbone(ctx, o, mid, out)) != JN_OK) return status;
+        if (out->amp < amp)
+          lo = mid;
+        else
+          hi = mid;
+      }
+      return jn_nnm_param_backbone(ctx, o, 0.5 * (lo + hi), out);
+    }
+    lo = k * h;
+    prev = out->amp;
+  }
+  return jn_fail(ctx, JN_ERR_SOLVER, "backbone: the manifold does not reach amplitude %g", amp);
+}

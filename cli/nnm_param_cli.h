@@ -1,0 +1,24 @@
+/* `jounce nnm --method parametrisation`: the part of the nnm command that builds, prints,
+ * writes and checks an NNM by the parametrisation method (cli/nnm_param.c); cli/nnm.c parses
+ * the options and hands them over in this block. */
+#ifndef JOUNCE_CLI_NNM_PARAM_CLI_H
+#define JOUNCE_CLI_NNM_PARAM_CLI_H
+
+#include <stdio.h>
+
+#include "cli/cli.h"
+#include "jounce/nnm_param.h"
+
+typedef struct {
+  const char *model; /* as the user named it, for the output */
+  int branch, nnm, master, order;
+  jn_param_style style;
+  const char *json; /* NULL, a path, or "-" */
+  double check, periods;
+} nnm_param_args;
+
+/* Builds the NNM, prints the summary (to `out`), writes the JSON and runs the check order by
+ * order; returns a library status (the context holds the message). */
+int nnm_param_command(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m, FILE *out);
+
+#endif
