@@ -156,53 +156,12 @@ static void test_jacobian_network(void **state) {
   jn_ctx_free(ctx);
 }
 
-/* A chain of N masses has a tridiagonal B^T B: the Jacobian pattern holds 8N - 4 entries
- * (diagonal and identity blocks, two tridiagonal blocks), never N^2, and KLU runs it. */
-static void test_chain_is_sparse(void **state) {
-  (void)state;
-  const int N = 2000;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = NULL;
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  assert_int_equal(jn_mech_create(ctx, N, &m), JN_OK);
-  jn_law law = {0};
-  law.k[1] = 1e4;
-  law.damper = JN_DAMPER_LINEAR, law.c1[0] = law.c1[1] = 2.0;
-  for (int i = 0; i < N; i++) {
-    char name[16];
-    snprintf(name, sizeof name, "m%d", i);
-    assert_int_equal(jn_mech_set_coord(m, i, name, 1.0), JN_OK);
-    int c[2] = {i, i - 1};
-    double pm[2] = {1, -1};
-    snprintf(name, sizeof name, "e%d", i);
-    assert_int_equal(jn_mech_add_element(m, name, i == 0 ? 1 : 2, c, pm, &law), JN_OK);
-  }
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
-  assert_int_equal(jn_system_get_desc(sys)->nnz, 8 * N - 4);
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.t_end = 0.05;
-  o.rtol = 1e-6, o.atol = 1e-9;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
-  double *y0 = calloc((size_t)(2 * N), sizeof *y0);
-  y0[N - 1] = 0.01;
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
-  assert_true(jn_sim_get_stats(sim)->jac_evals > 0);
-  free(y0);
-  jn_sim_free(sim);
-  jn_system_free(sys);
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
-}
-
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_law_values),
       cmocka_unit_test(test_law_derivatives),
       cmocka_unit_test(test_jacobian_quarter_cars),
       cmocka_unit_test(test_jacobian_network),
-      cmocka_unit_test(test_chain_is_sparse),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,6 +1,7 @@
 /* The limits docs/limits.md states, each exercised here: ten thousand switches in one run,
  * the highest series order (40) on the quarter car and order 15 on the full car, and a chain
- * of 10000 masses built sparse and integrated with KLU. */
+ * of 10000 masses built sparse (B^T B is tridiagonal, so the Jacobian holds 8N - 4 entries,
+ * never N^2) and integrated with KLU. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
