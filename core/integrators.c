@@ -7,6 +7,7 @@
 #include <arkode/arkode_arkstep.h>
 #include <cvode/cvode.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunlinsol/sunlinsol_klu.h>
@@ -72,12 +73,25 @@ static int eval_flow(jn_sim *s, double t, const double *y, double *yd, int branc
   if (probe == 0.0) return 0;
   for (int i = 0; i < d->n; i++)
     if (!isfinite(yd[i])) {
+      char state[512];
+      size_t len = 0;
+      for (int k = 0; k < d->n && k < 16 && len < sizeof state - 64; k++)
+        len += (size_t)snprintf(state + len, sizeof state - len, "%s%s = %.6g", k ? ", " : "",
+                                d->names[k], y[k]);
       jn_fail(s->ctx, JN_ERR_CALLBACK,
-              "the right-hand side is not finite at t = %.9g: d/dt %s = %g in branch %d", t,
-              d->names[i], yd[i], branch);
+              "the right-hand side is not finite at t = %.9g: d/dt %s = %g in branch %d, at "
+              "the state %s%s",
+              t, d->names[i], yd[i], branch, state, d->n > 16 ? ", ..." : "");
       break;
     }
   return callback_failed(s, t, NULL);
+}
+
+/* The integrators' own messages are kept, not printed: the run's error quotes the last. */
+static void keep_message(int code, const char *module, const char *function, char *msg, void *ud) {
+  (void)module, (void)function;
+  jn_sim *s = ud;
+  if (code < 0) snprintf(s->integ_msg, sizeof s->integ_msg, "%s", msg);
 }
 
 /* The branch the model is evaluated in: the simulator's, or the state's for naive runs. */
@@ -201,6 +215,7 @@ static int init_cvode(jn_sim *s, double t0) {
   const jn_sim_opts *o = &s->opts;
   int flag = CVodeInit(s->mem, rhs, t0, s->y);
   if (flag == CV_SUCCESS) flag = CVodeSetUserData(s->mem, s);
+  if (flag == CV_SUCCESS) flag = CVodeSetErrHandlerFn(s->mem, keep_message, s);
   if (flag == CV_SUCCESS) flag = CVodeSStolerances(s->mem, o->rtol, o->atol);
   if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(s->mem, o->max_steps);
   if (flag == CV_SUCCESS) flag = CVodeSetStopTime(s->mem, o->t_end);
@@ -232,6 +247,7 @@ static int init_arkode(jn_sim *s, double t0) {
   /* root location and the output grid both read the interpolant: take its highest degree */
   if (flag == ARK_SUCCESS) flag = ARKStepSetInterpolantDegree(s->mem, ARK_INTERP_MAX_DEGREE);
   if (flag == ARK_SUCCESS) flag = ARKStepSetUserData(s->mem, s);
+  if (flag == ARK_SUCCESS) flag = ARKStepSetErrHandlerFn(s->mem, keep_message, s);
   if (flag == ARK_SUCCESS) flag = ARKStepSStolerances(s->mem, o->rtol, o->atol);
   if (flag == ARK_SUCCESS) flag = ARKStepSetMaxNumSteps(s->mem, o->max_steps);
   if (flag == ARK_SUCCESS) flag = ARKStepSetStopTime(s->mem, o->t_end);
@@ -347,9 +363,11 @@ int jn_integ_step(jn_sim *s, double t_end, double *t) {
     CVodeGetCurrentTime(s->mem, &tcur);
   else
     ARKStepGetCurrentTime(s->mem, &tcur);
-  return jn_fail(
-      s->ctx, JN_ERR_SOLVER, "%s failed at t = %.9g: %s", s->fam == FAM_CVODE ? "CVODE" : "ARKODE",
-      tcur, s->fam == FAM_CVODE ? CVodeGetReturnFlagName(flag) : ARKStepGetReturnFlagName(flag));
+  return jn_fail(s->ctx, JN_ERR_SOLVER, "%s failed at t = %.9g: %s%s%s%s",
+                 s->fam == FAM_CVODE ? "CVODE" : "ARKODE", tcur,
+                 s->fam == FAM_CVODE ? CVodeGetReturnFlagName(flag)
+                                     : ARKStepGetReturnFlagName(flag),
+                 s->integ_msg[0] ? " (" : "", s->integ_msg, s->integ_msg[0] ? ")" : "");
 }
 
 int jn_integ_dky(jn_sim *s, double t, N_Vector out) {

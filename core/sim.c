@@ -149,6 +149,11 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
     status = jn_fail(ctx, JN_ERR_NOMEM, "could not allocate the state vectors");
     goto cleanup;
   }
+  /* before the integrator clones its work vectors from y */
+  if (!opts->stock_kernels) {
+    jn_kernels_install(s->y);
+    jn_kernels_install(s->ytmp);
+  }
   if ((status = jn_integ_create(s)) != JN_OK) goto cleanup;
   *out = s;
   return JN_OK;

@@ -42,7 +42,8 @@ struct jn_sim {
   jn_zeno zeno;
   int branch, branch0;
   int initialised;
-  int cb_status; /* JN_OK, or the failure a callback recorded */
+  int cb_status;       /* JN_OK, or the failure a callback recorded */
+  char integ_msg[256]; /* the integrator's last error message, kept off stderr */
   jn_output_fn out_fn;
   void *out_ud;
   jn_event_fn ev_fn;

@@ -50,6 +50,11 @@ typedef struct {
   long max_events; /* total; 0 = unlimited */
   double h_fixed;  /* step of rk4-fixed, s */
   jn_restart restart;
+  /* Non-zero: run on SUNDIALS' own serial vector and sparse-matrix kernels and let KLU redo its
+   * analysis at every restart, instead of jounce's kernels (which give the same numbers bit for
+   * bit; only KLU's refactorisation rounds differently) -- slower where SUNDIALS is built
+   * without optimisation. For measuring jounce against a hand-written CVODE loop. */
+  int stock_kernels;
 } jn_sim_opts;
 
 /* Defaults: t0 0, t_end 1, rtol 1e-10, atol 1e-12 (switch times to about 1e-9 s), dt_out
