@@ -196,7 +196,10 @@ static int attach_linear_solver(jn_sim *s, int dense) {
     if (s->J) s->LS = SUNLinSol_Dense(s->y, s->J, s->sunctx);
   } else {
     s->J = SUNSparseMatrix(d->n, d->n, d->nnz, CSC_MAT, s->sunctx);
+    /* before the integrator clones its saved Jacobian from J */
+    if (!s->opts.stock_kernels) jn_kernels_install_matrix(s->J);
     if (s->J) s->LS = SUNLinSol_KLU(s->y, s->J, s->sunctx);
+    if (!s->opts.stock_kernels) jn_kernels_install_klu(s->LS);
   }
   if (!s->LS) return jn_fail(s->ctx, JN_ERR_NOMEM, "could not create the linear solver");
   if (s->fam == FAM_CVODE) {

@@ -58,6 +58,13 @@ int jn_sim_state_bits(jn_sim *s, double t, const double *y, jn_bits *bits);
 /* The crossing directions that count in the current branch (CVODE's +1, -1, 0). */
 int jn_sim_directions(jn_sim *s, int *dir);
 
+/* Optimised serial vector operations in v's ops table (core/kernels.c), bit for bit those
+ * of SUNDIALS' serial vectors; not installed when opts.stock_kernels is set. */
+void jn_kernels_install(N_Vector v);
+/* The same for the sparse matrix of the Newton iteration, and KLU keeping its analysis. */
+void jn_kernels_install_matrix(SUNMatrix A);
+void jn_kernels_install_klu(SUNLinearSolver S);
+
 /* The integrator back-ends. */
 int jn_integ_create(jn_sim *s);                        /* at jn_sim_create: the memory */
 int jn_integ_init(jn_sim *s, double t0);               /* at the first run: solvers, root-finding */
