@@ -401,13 +401,11 @@ static int run_local(const sweep_args *a, const sweep_job *job, sweep_store *st)
 
 /* The figure of a finished sweep: a heat map over two keys, a curve over one. */
 static int plot_results(const sweep_args *a, const sweep_job *job) {
-  char value[256];
   const char *keys[2] = {NULL, NULL};
   int n = 0;
   for (int k = 0; k < a->n_axes; k++)
     if (!a->axes[k].random) keys[n++] = a->axes[k].key;
-  snprintf(value, sizeof value, "%s", job->plot_value);
-  const char *z = a->plot_value ? a->plot_value : value;
+  const char *z = a->plot_value ? a->plot_value : job->plot_value;
   jn_ctx *ctx = jn_ctx_create(NULL);
   if (!ctx) return EXIT_OTHER;
   char title[512];
