@@ -84,11 +84,12 @@ int jn_nnm_param_check(jn_ctx *ctx, const jn_nnm_param *p, double amp, double pe
   out->t_end = periods * 2 * JN_PI / im;
   if (n < 2) return JN_OK; /* no slaves: nothing can drift */
   double w0[2] = {amp, 0.0}, xi0[2], y0[128];
-  if (jn_nnm_param_from_masters(p, w0, NULL, xi0) != JN_OK)
-    return jn_fail(ctx, JN_ERR_SOLVER,
-                   "check: the parametrised manifold has no point with master value %g (the "
-                   "series does not reach it)",
-                   amp);
+  if (jn_nnm_param_from_masters(p, w0, NULL, xi0) != JN_OK) {
+    /* past the series' range the manifold may fold back before u = amp: no start point */
+    out->drift = out->max_delta = NAN;
+    out->unreached++;
+    return JN_OK;
+  }
   jn_nnm_param_eval(p, xi0, y0);
   jn_nnm *g = NULL;
   jn_system *sys = NULL;

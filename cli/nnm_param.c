@@ -171,7 +171,7 @@ static int check(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m, int mas
           a->check);
   fprintf(f, "%-6s %12s %12s %12s %12s %12s %10s %s\n", "order", "residual[m]", "residual/A",
           "with R[m]", "drift[m]", "drift/A", "max delta",
-          a->style == JN_PARAM_NORMAL_FORM ? " f(A)[Hz]" : "");
+          a->style == JN_PARAM_NORMAL_FORM ? "   f(A)[Hz]" : "");
   for (int k = 1; k <= a->order && status == JN_OK; k++) {
     jn_nnm_param *p = NULL;
     jn_nnm_param_check_result r;
@@ -179,15 +179,19 @@ static int check(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m, int mas
             JN_OK &&
         (status = jn_nnm_param_check(ctx, p, a->check, a->periods, &r)) == JN_OK) {
       if (k == 1) r1 = r.residual, d1 = r.drift;
-      fprintf(f, "%-6d %12.4e %12.4e %12.4e %12.4e %12.4e %10.3e", k, r.residual,
-              r.residual / a->check, r.residual_r, r.drift, r.drift / a->check, r.max_delta);
+      if (isnan(r.drift)) /* no start point: the series' manifold folds before u = AMP */
+        fprintf(f, "%-6d %12.4e %12.4e %12.4e %12s %12s %10s", k, r.residual, r.residual / a->check,
+                r.residual_r, "unreached", "-", "-");
+      else
+        fprintf(f, "%-6d %12.4e %12.4e %12.4e %12.4e %12.4e %10.3e", k, r.residual,
+                r.residual / a->check, r.residual_r, r.drift, r.drift / a->check, r.max_delta);
       if (a->style == JN_PARAM_NORMAL_FORM) {
         jn_nnm_param_backbone_point b;
         int st = jn_nnm_param_backbone_at(ctx, p, a->check, &b);
         if (st == JN_OK) {
-          fprintf(f, " %9.5f", b.frequency_hz);
+          fprintf(f, " %11.7f", b.frequency_hz);
         } else if (st == JN_ERR_SOLVER) { /* past the series' range: no frequency to give */
-          fprintf(f, " %9s", "-");
+          fprintf(f, " %11s", "-");
           jn_ctx_clear(ctx);
         } else {
           status = st;

@@ -136,7 +136,8 @@ typedef struct {
  * jn_nnm_param_from_masters, continued ring by ring), and (b) the drift of the branch's smooth
  * flow (the system of jn_nnm_branch_system, so the same ODE) started at W(z) with masters
  * (amp, 0), integrated by jn_sim at rtol 1e-11 for `periods` periods on the same output grid.
- * A one-coordinate model has no slaves: its drift is 0. */
+ * A one-coordinate model has no slaves: its drift is 0. Where no z has the start's master
+ * values (the truncated manifold folds back before u = amp), drift and max_delta are NaN. */
 int jn_nnm_param_check(jn_ctx *ctx, const jn_nnm_param *p, double amp, double periods,
                        jn_nnm_param_check_result *out);
 
