@@ -603,24 +603,7 @@ void jn_nnm_eval_tangent(const jn_nnm *o, const double *w, double *y, double *dy
 }
 
 void jn_nnm_flow(const jn_nnm *o, const double *y, double *ydot) {
-  int n = o->n;
-  memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
-  memset(ydot + n, 0, (size_t)n * sizeof *ydot);
-  for (int e = 0; e < jn_mech_n_elements(o->mech); e++) {
-    const int *coord;
-    const double *coef;
-    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
-    double U = 0.0, V = 0.0;
-    for (int k = 0; k < nt; k++) {
-      U += coef[k] * y[coord[k]];
-      V += coef[k] * y[n + coord[k]];
-    }
-    double F = jn_law_force(jn_mech_element_law(o->mech, e), U, V, o->rebound[e]);
-    for (int k = 0; k < nt; k++)
-      ydot[n + coord[k]] -= coef[k] * F;
-  }
-  for (int i = 0; i < n; i++)
-    ydot[n + i] /= jn_mech_mass(o->mech, i);
+  jn_mech_flow(o->mech, y, o->branch, ydot);
 }
 
 void jn_nnm_flow_jacobian(const jn_nnm *o, const double *y, double *J) {

@@ -317,6 +317,12 @@ static void accelerations(const jn_mech *m, const double *y, const jn_bits *bits
     a[i] /= m->mass[i];
 }
 
+void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot) {
+  jn_bits bits = (jn_bits)(unsigned)branch;
+  memcpy(ydot, y + m->n, (size_t)m->n * sizeof *ydot);
+  accelerations(m, y, &bits, ydot + m->n);
+}
+
 /* The rate of V_e along the flow, B_e a. */
 static double element_rate(const element *el, const double *a) {
   double r = 0.0;
