@@ -282,7 +282,9 @@ int jn_integ_reinit(jn_sim *s, double t) {
   int implicit = s->opts.integrator == JN_INT_ARKODE_DIRK;
   /* the stop time is set again after every restart: ARKStepReInit forgets it */
   double h_last = 0.0;
-  if (s->opts.restart == JN_RESTART_KEEP_STEP && s->stats.events > 0) {
+  int keep = s->opts.restart == JN_RESTART_KEEP_STEP ||
+             (s->opts.restart == JN_RESTART_AUTO && s->fam == FAM_ARKODE);
+  if (keep && s->stats.events > 0) {
     if (s->fam == FAM_CVODE)
       CVodeGetLastStep(s->mem, &h_last);
     else

@@ -45,6 +45,7 @@ void jn_sim_opts_default(jn_sim_opts *o) {
   o->zeno_window = 0.0;
   o->max_events = 0;
   o->h_fixed = 1e-4;
+  o->restart = JN_RESTART_AUTO;
 }
 
 static double now_seconds(void) {
@@ -85,7 +86,7 @@ static int check_opts(jn_ctx *ctx, const jn_sim_opts *o) {
   if (!isfinite(o->dt_out)) return jn_fail(ctx, JN_ERR_INPUT, "dt_out must be finite");
   if (o->integrator < 0 || o->integrator >= JN_INT_COUNT)
     return jn_fail(ctx, JN_ERR_INPUT, "unknown integrator %d", (int)o->integrator);
-  if (o->restart < JN_RESTART_REINIT || o->restart > JN_RESTART_CONTINUE)
+  if (o->restart < JN_RESTART_REINIT || o->restart > JN_RESTART_AUTO)
     return jn_fail(ctx, JN_ERR_INPUT, "unknown restart policy %d", (int)o->restart);
   if (o->max_steps <= 0 || o->zeno_events <= 0 || o->max_events < 0 || !(o->zeno_window >= 0))
     return jn_fail(ctx, JN_ERR_INPUT,

@@ -30,10 +30,16 @@ int jn_integrator_from_name(const char *name, jn_integrator *out);
 
 /* What the simulator does to the integrator at a switch. */
 typedef enum {
-  JN_RESTART_REINIT = 0, /* default: re-initialise at the event (order 1, a fresh first step) */
+  JN_RESTART_REINIT = 0, /* re-initialise at the event (order 1, a fresh first step) */
   JN_RESTART_KEEP_STEP,  /* re-initialise, but start with the last step size taken */
-  JN_RESTART_CONTINUE    /* no re-initialisation: change the branch and go on (exact only where
+  JN_RESTART_CONTINUE,   /* no re-initialisation: change the branch and go on (exact only where
                             the flow is smooth across the guard; for measurements) */
+  /* default: reinit for CVODE's multistep methods, keep-step for ARKODE's one-step methods.
+   * Measured on the benchmark (bench/README.md): keeping the step saves ARKODE 17-40% of the
+   * right-hand sides (the fresh first-step estimate and its ramp-up at every switch) at about
+   * the same error, while CVODE, which restarts at order 1 either way, gains no steps and
+   * spends 3-11% more right-hand sides on a first step too long for order 1. */
+  JN_RESTART_AUTO
 } jn_restart;
 
 typedef struct {
@@ -59,7 +65,7 @@ typedef struct {
 
 /* Defaults: t0 0, t_end 1, rtol 1e-10, atol 1e-12 (switch times to about 1e-9 s), dt_out
  * 1e-3, BDF+KLU, max_steps 100000, zeno_events 50, zeno_window from min_period, max_events 0,
- * h_fixed 1e-4. */
+ * h_fixed 1e-4, restart JN_RESTART_AUTO. */
 void jn_sim_opts_default(jn_sim_opts *opts);
 
 /* One event: one or more guards that fired at the same instant, handled as one switch. */
