@@ -9,8 +9,9 @@
  *   jn_bench list [--quick]
  *   jn_bench ref --case C --dir D [--ref-rtol R] [--budget S]
  *   jn_bench run --case C --integrator I [--restart P] [--rtol a,b,..] [--repeats R] --dir D
- *                [--budget S] [--header]
+ *                [--min-time S] [--budget S] [--stock] [--header]
  *   jn_bench score --dir D [--runs DIR] < peer-rows.csv
+ *   jn_bench header
  *   jn_bench smoke */
 #include <errno.h>
 #include <getopt.h>
@@ -49,6 +50,12 @@ typedef struct {
 static double now(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double cpu_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -310,9 +317,11 @@ typedef struct {
   int quick;
   double ref_rtol;
   const char *runs;
+  int stock;
+  double min_time;
 } bench_args;
 
-static const char *restart_names[] = {"reinit", "keep-step", "continue"};
+static const char *restart_names[] = {"reinit", "keep-step", "continue", "auto"};
 
 static void set_opts(const bench_case *c, jn_integrator integ, jn_restart restart, double rtol,
                      double h, jn_sim_opts *o) {
@@ -327,15 +336,19 @@ static void set_opts(const bench_case *c, jn_integrator integ, jn_restart restar
   o->h_fixed = h;
 }
 
-/* Runs once; returns the jn status (JN_ERR_CALLBACK with r->over set: the budget ran out). */
-static int run_once(jn_sim *sim, const bench_case *c, recorder *r, double budget, double *wall) {
+/* Runs once; returns the jn status (JN_ERR_CALLBACK with r->over set: the budget ran out),
+ * the wall time and the CPU time of this thread (which other processes on the machine do not
+ * inflate). */
+static int run_once(jn_sim *sim, const bench_case *c, recorder *r, double budget, double *wall,
+                    double *cpu) {
   r->rows = 0;
   r->ev.n = 0;
   r->over = 0;
-  double t0 = now();
+  double t0 = now(), c0 = cpu_now();
   r->deadline = t0 + budget;
   int status = jn_sim_run(sim, c->y0, NULL, NULL);
   *wall = now() - t0;
+  if (cpu) *cpu = cpu_now() - c0;
   return status;
 }
 
@@ -348,7 +361,7 @@ static void print_header(void) {
   printf("case,integrator,restart,rtol,atol,h,status,repeats,wall_s,wall_min_s,wall_max_s,steps,"
          "rhs_evals,jac_evals,lin_setups,root_evals,err_test_fails,nonlin_conv_fails,restarts,"
          "events,events_ref,matched,missed,spurious,state_err,event_err,peak_rss_kb,n_states,"
-         "n_guards,t_end\n");
+         "n_guards,t_end,cpu_s\n");
 }
 
 /* The step ladder of rk4-fixed, matched to the tolerance ladder: h = h0 / {1, 2, 5, 10, 20,
@@ -365,7 +378,7 @@ static double rk4_step_for(const bench_case *c, double rtol) {
 static int cmd_run(jn_ctx *ctx, const bench_args *a) {
   bench_case c;
   jn_integrator integ;
-  jn_restart restart = JN_RESTART_REINIT;
+  jn_restart restart = JN_RESTART_AUTO;
   int status, rc = 1;
   recorder ref, run;
   memset(&ref, 0, sizeof ref);
@@ -374,7 +387,7 @@ static int cmd_run(jn_ctx *ctx, const bench_args *a) {
     fprintf(stderr, "jn_bench: unknown integrator %s\n", a->integrator);
     return 2;
   }
-  for (int i = 0; i < 3; i++)
+  for (int i = 0; i < 4; i++)
     if (a->restart && strcmp(a->restart, restart_names[i]) == 0) restart = (jn_restart)i;
   if ((status = bench_case_open(ctx, a->case_name, &c)) != JN_OK) {
     fprintf(stderr, "jn_bench: %s\n", jn_ctx_errmsg(ctx));
@@ -387,14 +400,17 @@ static int cmd_run(jn_ctx *ctx, const bench_args *a) {
   }
   if (recorder_init(&run, &c, 4 * ref.ev.n + 64)) goto cleanup;
   if (a->header) print_header();
+  char label[64];
+  snprintf(label, sizeof label, "%s%s", a->integrator, a->stock ? "[stock]" : "");
   for (int ti = 0; ti < a->n_rtols; ti++) {
     double rtol = a->rtols[ti], h = integ == JN_INT_RK4_FIXED ? rk4_step_for(&c, rtol) : 0.0;
     jn_sim_opts o;
     jn_sim *sim = NULL;
     set_opts(&c, integ, restart, rtol, h > 0 ? h : 1e-4, &o);
+    o.stock_kernels = a->stock;
     const char *state = "ok";
     char fail[64] = "";
-    double walls[64], wall = 0;
+    double walls[64], cpus[64], wall = 0;
     int nrep = 0;
     if ((status = jn_sim_create(ctx, c.sys, &o, &sim)) != JN_OK) {
       snprintf(fail, sizeof fail, "fail:create");
@@ -403,7 +419,7 @@ static int cmd_run(jn_ctx *ctx, const bench_args *a) {
       jn_sim_set_output(sim, on_output, &run);
       jn_sim_set_event_handler(sim, on_event, &run);
       /* the warm-up: the first run also sets up the linear solver */
-      status = run_once(sim, &c, &run, a->budget, &wall);
+      status = run_once(sim, &c, &run, a->budget, &wall, NULL);
       if (status != JN_OK) {
         if (run.over)
           state = "budget";
@@ -414,10 +430,11 @@ static int cmd_run(jn_ctx *ctx, const bench_args *a) {
                   jn_ctx_errmsg(ctx));
         }
       } else {
-        /* at least `repeats`; short runs are repeated until they add up to 0.2 s */
+        /* at least `repeats`; short runs are repeated until they add up to min_time */
         double total = 0;
-        while (nrep < 64 && (nrep < a->repeats || (total < 0.2 && nrep < 25))) {
-          if ((status = run_once(sim, &c, &run, a->budget, &walls[nrep])) != JN_OK) break;
+        while (nrep < 64 && (nrep < a->repeats || (total < a->min_time && nrep < 25))) {
+          if ((status = run_once(sim, &c, &run, a->budget, &walls[nrep], &cpus[nrep])) != JN_OK)
+            break;
           total += walls[nrep++];
         }
         if (status != JN_OK) {
@@ -426,14 +443,16 @@ static int cmd_run(jn_ctx *ctx, const bench_args *a) {
         }
       }
     }
-    double med = NAN, lo = NAN, hi = NAN, serr = NAN;
+    double med = NAN, lo = NAN, hi = NAN, serr = NAN, cmed = NAN;
     match_result mr = {0, 0, 0, NAN};
     jn_sim_stats st;
     memset(&st, 0, sizeof st);
     if (sim) st = *jn_sim_get_stats(sim);
     if (nrep > 0) {
       qsort(walls, (size_t)nrep, sizeof walls[0], cmp_double);
+      qsort(cpus, (size_t)nrep, sizeof cpus[0], cmp_double);
       med = nrep % 2 ? walls[nrep / 2] : 0.5 * (walls[nrep / 2 - 1] + walls[nrep / 2]);
+      cmed = nrep % 2 ? cpus[nrep / 2] : 0.5 * (cpus[nrep / 2 - 1] + cpus[nrep / 2]);
       lo = walls[0];
       hi = walls[nrep - 1];
       serr = state_error(&ref, &run);
@@ -443,12 +462,12 @@ static int cmd_run(jn_ctx *ctx, const bench_args *a) {
       med = wall; /* a lower bound, for the table */
     }
     printf("%s,%s,%s,%.3g,%.3g,%.6g,%s,%d,%.6g,%.6g,%.6g,%ld,%ld,%ld,%ld,%ld,%ld,%ld,%ld,%ld,"
-           "%ld,%ld,%ld,%ld,%.4g,%.4g,%ld,%d,%d,%g\n",
-           c.name, a->integrator, restart_names[restart], rtol, o.atol, h, state, nrep, med, lo, hi,
+           "%ld,%ld,%ld,%ld,%.4g,%.4g,%ld,%d,%d,%g,%.6g\n",
+           c.name, label, restart_names[restart], rtol, o.atol, h, state, nrep, med, lo, hi,
            st.steps, st.rhs_evals, st.jac_evals, st.lin_setups, st.root_evals, st.err_test_fails,
            st.nonlin_conv_fails, st.restarts, nrep > 0 ? run.ev.n : -1, ref.ev.n, mr.matched,
            nrep > 0 ? mr.missed : -1, nrep > 0 ? mr.spurious : -1, serr, mr.max_dt, peak_rss_kb(),
-           c.n, c.n_guards, c.t_end);
+           c.n, c.n_guards, c.t_end, cmed);
     fflush(stdout);
     jn_sim_free(sim);
     jn_ctx_clear(ctx);
@@ -476,7 +495,7 @@ static int reference_run(jn_ctx *ctx, const bench_case *c, jn_integrator integ, 
   if (status == JN_OK) {
     jn_sim_set_output(sim, on_output, r);
     jn_sim_set_event_handler(sim, on_event, r);
-    status = run_once(sim, c, r, budget, wall);
+    status = run_once(sim, c, r, budget, wall, NULL);
   }
   if (status != JN_OK)
     fprintf(stderr, "jn_bench: reference %s of %s: %s\n", jn_integrator_name(integ), c->name,
@@ -538,7 +557,7 @@ cleanup:
 
 /* ---- scoring the peers' runs ----------------------------------------------------------- */
 
-#define NCOL 30
+#define NCOL 31
 
 /* Rows of jn_bench's CSV on stdin, from a peer that left the event and error columns empty;
  * each is completed from the grid and event files the peer wrote beside it,
@@ -681,24 +700,28 @@ static int parse_rtols(const char *s, bench_args *a) {
 }
 
 static void usage(void) {
-  fprintf(stderr,
-          "usage: jn_bench list [--quick]\n"
-          "       jn_bench ref --case C --dir D [--ref-rtol R] [--budget S] [--header]\n"
-          "       jn_bench run --case C --integrator I [--restart reinit|keep-step|continue]\n"
-          "                    [--rtol a,b,...] [--repeats R] [--budget S] --dir D [--header]\n"
-          "       jn_bench score --dir D [--runs DIR] < peer-rows.csv\n"
-          "       jn_bench smoke\n");
+  fprintf(
+      stderr,
+      "usage: jn_bench list [--quick]\n"
+      "       jn_bench ref --case C --dir D [--ref-rtol R] [--budget S] [--header]\n"
+      "       jn_bench run --case C --integrator I [--restart auto|reinit|keep-step|continue]\n"
+      "                    [--rtol a,b,...] [--repeats R] [--min-time S] [--budget S] [--stock]\n"
+      "                    --dir D [--header]\n"
+      "       jn_bench score --dir D [--runs DIR] < peer-rows.csv\n"
+      "       jn_bench header\n"
+      "       jn_bench smoke\n");
 }
 
 int main(int argc, char **argv) {
   bench_args a;
   memset(&a, 0, sizeof a);
   a.integrator = "cvode-bdf-klu";
-  a.restart = "reinit";
+  a.restart = "auto";
   a.repeats = 5;
   a.budget = 60.0;
   a.dir = "bench/results";
   a.ref_rtol = BENCH_REF_RTOL;
+  a.min_time = 0.2;
   parse_rtols("1e-3,1e-4,1e-5,1e-6,1e-7,1e-8,1e-9,1e-10", &a);
   if (argc < 2) {
     usage();
@@ -706,12 +729,13 @@ int main(int argc, char **argv) {
   }
   const char *cmd = argv[1];
   static const struct option longopts[] = {
-      {"case", required_argument, NULL, 'c'},    {"integrator", required_argument, NULL, 'i'},
-      {"restart", required_argument, NULL, 'p'}, {"rtol", required_argument, NULL, 't'},
-      {"repeats", required_argument, NULL, 'r'}, {"budget", required_argument, NULL, 'b'},
-      {"dir", required_argument, NULL, 'd'},     {"header", no_argument, NULL, 'H'},
-      {"quick", no_argument, NULL, 'q'},         {"ref-rtol", required_argument, NULL, 'R'},
-      {"runs", required_argument, NULL, 'U'},    {NULL, 0, NULL, 0}};
+      {"case", required_argument, NULL, 'c'},     {"integrator", required_argument, NULL, 'i'},
+      {"restart", required_argument, NULL, 'p'},  {"rtol", required_argument, NULL, 't'},
+      {"repeats", required_argument, NULL, 'r'},  {"budget", required_argument, NULL, 'b'},
+      {"dir", required_argument, NULL, 'd'},      {"header", no_argument, NULL, 'H'},
+      {"quick", no_argument, NULL, 'q'},          {"ref-rtol", required_argument, NULL, 'R'},
+      {"runs", required_argument, NULL, 'U'},     {"stock", no_argument, NULL, 'S'},
+      {"min-time", required_argument, NULL, 'M'}, {NULL, 0, NULL, 0}};
   int opt;
   optind = 2;
   while ((opt = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
@@ -731,6 +755,8 @@ int main(int argc, char **argv) {
     case 'H': a.header = 1; break;
     case 'q': a.quick = 1; break;
     case 'U': a.runs = optarg; break;
+    case 'S': a.stock = 1; break;
+    case 'M': a.min_time = strtod(optarg, NULL); break;
     case 'R':
       a.ref_rtol = strtod(optarg, NULL);
       if (!(a.ref_rtol >= 1e-14 && a.ref_rtol <= 1e-6)) {
@@ -742,9 +768,13 @@ int main(int argc, char **argv) {
     }
   }
   if (strcmp(a.restart, "reinit") && strcmp(a.restart, "keep-step") &&
-      strcmp(a.restart, "continue")) {
+      strcmp(a.restart, "continue") && strcmp(a.restart, "auto")) {
     fprintf(stderr, "jn_bench: unknown restart policy %s\n", a.restart);
     return 2;
+  }
+  if (strcmp(cmd, "header") == 0) {
+    print_header();
+    return 0;
   }
   if (strcmp(cmd, "list") == 0) {
     size_t n =

@@ -196,6 +196,12 @@ static double now(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+static double cpu_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 typedef struct {
   double grid[GRID + 1][NS];
   double ev_t[4096];
@@ -386,17 +392,22 @@ int main(int argc, char **argv) {
       CVodeSetLinearSolver(mem, LS, J);
       if (cfg.lsolver == 1) CVodeSetJacFn(mem, jac_dense);
     }
-    double walls[64];
+    double walls[64], cpus[64];
     int nrep = 0, status = 0;
     double total = 0;
     status = run(mem, !cfg.adams, y, y0, &c, rec); /* warm-up */
     while (status == 0 && nrep < 64 && (nrep < repeats || (total < 0.2 && nrep < 25))) {
-      double t0 = now();
+      double t0 = now(), c0 = cpu_now();
       status = run(mem, !cfg.adams, y, y0, &c, rec);
       walls[nrep] = now() - t0;
+      cpus[nrep] = cpu_now() - c0;
       total += walls[nrep++];
     }
     qsort(walls, (size_t)nrep, sizeof walls[0], cmp_double);
+    qsort(cpus, (size_t)nrep, sizeof cpus[0], cmp_double);
+    double cmed = nrep == 0  ? NAN
+                  : nrep % 2 ? cpus[nrep / 2]
+                             : 0.5 * (cpus[nrep / 2 - 1] + cpus[nrep / 2]);
     double med = nrep == 0  ? NAN
                  : nrep % 2 ? walls[nrep / 2]
                             : 0.5 * (walls[nrep / 2 - 1] + walls[nrep / 2]);
@@ -406,10 +417,10 @@ int main(int argc, char **argv) {
     write_files(out_dir, cname, name, cfg.rtol, rec);
     /* jn_bench's columns; the error columns are left for `jn_bench score` */
     printf("%s,%s,reinit,%.3g,%.3g,0,%s,%d,%.6g,%.6g,%.6g,%ld,%ld,%ld,%ld,%ld,,,%ld,%d,,,,,,,"
-           "%ld,%d,4,%g\n",
+           "%ld,%d,4,%g,%.6g\n",
            cname, name, cfg.rtol, 1e-3 * cfg.rtol, status == 0 ? "ok" : "fail", nrep, med,
            nrep ? walls[0] : NAN, nrep ? walls[nrep - 1] : NAN, rec->steps, rec->rhs, rec->jac,
-           rec->setups, rec->roots, rec->restarts, rec->n_ev, ru.ru_maxrss, NS, T_END);
+           rec->setups, rec->roots, rec->restarts, rec->n_ev, ru.ru_maxrss, NS, T_END, cmed);
     fflush(stdout);
     CVodeFree(&mem);
     if (LS) SUNLinSolFree(LS);

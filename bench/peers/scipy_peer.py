@@ -243,24 +243,28 @@ def main():
             "case,integrator,restart,rtol,atol,h,status,repeats,wall_s,wall_min_s,wall_max_s,"
             "steps,rhs_evals,jac_evals,lin_setups,root_evals,err_test_fails,nonlin_conv_fails,"
             "restarts,events,events_ref,matched,missed,spurious,state_err,event_err,peak_rss_kb,"
-            "n_states,n_guards,t_end"
+            "n_states,n_guards,t_end,cpu_s"
         )
     for rtol in [float(s) for s in a.rtol.split(",")]:
         atol = 1e-3 * rtol
-        walls, status, res = [], "ok", None
+        walls, cpus, status, res = [], [], "ok", None
         try:
             deadline = time.monotonic() + a.budget
             t = time.perf_counter()
             res = simulate(model, y0, t_end, a.method, rtol, atol, deadline)  # warm-up
             first = time.perf_counter() - t
             total = 0.0
-            while len(walls) < a.repeats or (total < 0.2 and len(walls) < 25):
-                if first * (len(walls) + 1) > a.budget:
-                    break
+            # the repeats would not fit the budget: the warm-up's time stands as a lower bound
+            if first * a.repeats > a.budget:
+                walls_lb = first
+            while first * a.repeats <= a.budget and (
+                len(walls) < a.repeats or (total < 0.2 and len(walls) < 25)
+            ):
                 deadline = time.monotonic() + a.budget
-                t = time.perf_counter()
+                t, c = time.perf_counter(), time.thread_time()
                 res = simulate(model, y0, t_end, a.method, rtol, atol, deadline)
                 walls.append(time.perf_counter() - t)
+                cpus.append(time.thread_time() - c)
                 total += walls[-1]
             if len(walls) < a.repeats:
                 status = "budget"
@@ -283,13 +287,16 @@ def main():
         else:
             nfev = njev = restarts = -1
         med = statistics.median(walls) if walls else float("nan")
+        if not walls and status == "budget" and "walls_lb" in locals():
+            med = walls_lb
+        cmed = statistics.median(cpus) if cpus else float("nan")
         lo = min(walls) if walls else float("nan")
         hi = max(walls) if walls else float("nan")
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         print(
             f"{a.case},{name},reinit,{rtol:.3g},{atol:.3g},0,{status},{len(walls)},"
             f"{med:.6g},{lo:.6g},{hi:.6g},-1,{nfev},{njev},-1,-1,,,{restarts},,,,,,,,"
-            f"{rss},{2 * (len(model.names) // 2)},{model.n_guards},{t_end:g}",
+            f"{rss},{2 * (len(model.names) // 2)},{model.n_guards},{t_end:g},{cmed:.6g}",
             flush=True,
         )
         if status != "ok":
