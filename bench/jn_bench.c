@@ -334,6 +334,10 @@ static void set_opts(const bench_case *c, jn_integrator integ, jn_restart restar
   o->restart = restart;
   o->max_steps = 100000000L;
   o->h_fixed = h;
+  /* The chattering watch counts the switches of all guards together; in the chain with a
+   * damper at every mass, neighbouring masses turn round within a fraction of a microsecond
+   * of each other, so a window that suits one guard would call that chattering. */
+  if (c->n_guards > 25) o->zeno_events = 2 * c->n_guards;
 }
 
 /* Runs once; returns the jn status (JN_ERR_CALLBACK with r->over set: the budget ran out),
