@@ -74,7 +74,7 @@ static int add_entry(jn_kv *kv, const char *section, const char *key, const char
 
 typedef struct {
   jn_kv *kv;
-  const char *text, *pos, *source;
+  const char *pos, *source;
   int line;
   int status; /* the first failure */
 } parse_state;
@@ -145,7 +145,7 @@ static int handler(void *user, const char *section, const char *name, const char
 }
 
 int jn_kv_parse(jn_kv *kv, const char *text, const char *source) {
-  parse_state ps = {kv, text, text, source, 0, JN_OK};
+  parse_state ps = {kv, text, source, 0, JN_OK};
   int rc = ini_parse_stream(reader, &ps, handler, &ps);
   if (ps.status != JN_OK) return ps.status;
   if (rc > 0)
