@@ -8,6 +8,7 @@
 #include <cvode/cvode.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunlinsol/sunlinsol_klu.h>
@@ -25,6 +26,15 @@ static int callback_failed(jn_sim *s, double t, const char *what) {
     if (what) jn_fail(s->ctx, JN_ERR_CALLBACK, "%s at t = %.9g", what, t);
   }
   return -1;
+}
+
+/* The name of an integrator return flag in buf. SUNDIALS' Get*ReturnFlagName allocate the
+ * string they return, which the caller must free. */
+static const char *flag_name(jn_family fam, int flag, char *buf, size_t len) {
+  char *name = fam == FAM_CVODE ? CVodeGetReturnFlagName(flag) : ARKStepGetReturnFlagName(flag);
+  snprintf(buf, len, "%s", name ? name : "unknown flag");
+  free(name);
+  return buf;
 }
 
 int jn_sim_state_branch(jn_sim *s, double t, const double *y, int *branch) {
@@ -224,8 +234,11 @@ static int init_cvode(jn_sim *s, double t0) {
   if (flag == CV_SUCCESS) flag = CVodeSetStopTime(s->mem, o->t_end);
   if (flag == CV_SUCCESS && d->n_guards > 0 && !s->naive)
     flag = CVodeRootInit(s->mem, d->n_guards, guard_fn);
-  if (flag != CV_SUCCESS)
-    return jn_fail(s->ctx, JN_ERR_SOLVER, "CVODE set-up failed: %s", CVodeGetReturnFlagName(flag));
+  if (flag != CV_SUCCESS) {
+    char nm[64];
+    return jn_fail(s->ctx, JN_ERR_SOLVER, "CVODE set-up failed: %s",
+                   flag_name(FAM_CVODE, flag, nm, sizeof nm));
+  }
   if (o->integrator == JN_INT_CVODE_ADAMS) {
     s->NLS = SUNNonlinSol_FixedPoint(s->y, 0, s->sunctx);
     if (!s->NLS) return jn_fail(s->ctx, JN_ERR_NOMEM, "could not create the fixed-point solver");
@@ -255,9 +268,11 @@ static int init_arkode(jn_sim *s, double t0) {
   if (flag == ARK_SUCCESS) flag = ARKStepSetMaxNumSteps(s->mem, o->max_steps);
   if (flag == ARK_SUCCESS) flag = ARKStepSetStopTime(s->mem, o->t_end);
   if (flag == ARK_SUCCESS && d->n_guards > 0) flag = ARKStepRootInit(s->mem, d->n_guards, guard_fn);
-  if (flag != ARK_SUCCESS)
+  if (flag != ARK_SUCCESS) {
+    char nm[64];
     return jn_fail(s->ctx, JN_ERR_SOLVER, "ARKODE set-up failed: %s",
-                   ARKStepGetReturnFlagName(flag));
+                   flag_name(FAM_ARKODE, flag, nm, sizeof nm));
+  }
   return implicit ? attach_linear_solver(s, 0) : JN_OK;
 }
 
@@ -304,10 +319,11 @@ int jn_integ_reinit(jn_sim *s, double t) {
     flag = s->fam == FAM_CVODE ? CVodeSetRootDirection(s->mem, s->dirs)
                                : ARKStepSetRootDirection(s->mem, s->dirs);
   }
-  if (flag != 0)
+  if (flag != 0) {
+    char nm[64];
     return jn_fail(s->ctx, JN_ERR_SOLVER, "integrator restart failed at t = %.9g: %s", t,
-                   s->fam == FAM_CVODE ? CVodeGetReturnFlagName(flag)
-                                       : ARKStepGetReturnFlagName(flag));
+                   flag_name(s->fam, flag, nm, sizeof nm));
+  }
   return JN_OK;
 }
 
@@ -364,15 +380,15 @@ int jn_integ_step(jn_sim *s, double t_end, double *t) {
   if (flag >= 0) return STEP_OK;
   if (s->cb_status != JN_OK) return s->cb_status;
   double tcur = *t;
+  char nm[64];
   if (s->fam == FAM_CVODE)
     CVodeGetCurrentTime(s->mem, &tcur);
   else
     ARKStepGetCurrentTime(s->mem, &tcur);
   return jn_fail(s->ctx, JN_ERR_SOLVER, "%s failed at t = %.9g: %s%s%s%s",
                  s->fam == FAM_CVODE ? "CVODE" : "ARKODE", tcur,
-                 s->fam == FAM_CVODE ? CVodeGetReturnFlagName(flag)
-                                     : ARKStepGetReturnFlagName(flag),
-                 s->integ_msg[0] ? " (" : "", s->integ_msg, s->integ_msg[0] ? ")" : "");
+                 flag_name(s->fam, flag, nm, sizeof nm), s->integ_msg[0] ? " (" : "", s->integ_msg,
+                 s->integ_msg[0] ? ")" : "");
 }
 
 int jn_integ_dky(jn_sim *s, double t, N_Vector out) {
