@@ -340,31 +340,9 @@ static int solver_init(solver *s, jn_nnm *o, const jn_modes *md) {
       is_master |= o->mc[b] == c;
     if (!is_master) s->slave[k++] = c;
   }
-  /* scaled laws: F(U, w Vh) / w^2 */
+  /* scaled laws F(U, w Vh) / w^2 and the scaled linear state matrix they give */
   double w = o->omega;
-  for (int e = 0; e < ne; e++) {
-    const jn_law *law = jn_mech_element_law(o->mech, e);
-    double *kh = s->kh + 12 * e;
-    for (int p = 0; p <= JN_SPRING_MAX_DEGREE; p++)
-      kh[p] = law->k[p] / (w * w);
-    kh[10] = law->c1[o->rebound[e]] / w;
-    kh[11] = law->c3[o->rebound[e]] * w;
-  }
-  /* the scaled linear state matrix, assembled from the same scaled laws */
-  for (int i = 0; i < n; i++)
-    s->A[(n + i) * N + i] = 1.0;
-  for (int e = 0; e < ne; e++) {
-    const int *coord;
-    const double *coef;
-    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
-    const double *kh = s->kh + 12 * e;
-    for (int a = 0; a < nt; a++)
-      for (int b = 0; b < nt; b++) {
-        double wab = -coef[a] * coef[b] / jn_mech_mass(o->mech, coord[a]);
-        s->A[coord[b] * N + n + coord[a]] += wab * kh[1];
-        s->A[(n + coord[b]) * N + n + coord[a]] += wab * kh[10];
-      }
-  }
+  jn_an_scaled_laws(o->mech, o->rebound, w, s->kh, s->A);
   /* slave eigenvalues: every linear mode of the branch except the masters' */
   s->n_eig = 0;
   for (int j = 0; j < jn_modes_count(md); j++) {

@@ -327,28 +327,7 @@ static int solver_init(solver *s, jn_nnm_param *o, const jn_modes *md) {
     goto cleanup;
   }
   double w = o->omega;
-  for (int e = 0; e < ne; e++) { /* F(U, w Vh) / w^2 */
-    const jn_law *law = jn_mech_element_law(o->mech, e);
-    double *kh = s->kh + 12 * e;
-    for (int p = 0; p <= JN_SPRING_MAX_DEGREE; p++)
-      kh[p] = law->k[p] / (w * w);
-    kh[10] = law->c1[o->rebound[e]] / w;
-    kh[11] = law->c3[o->rebound[e]] * w;
-  }
-  for (int i = 0; i < n; i++)
-    s->A[(n + i) * N + i] = 1.0;
-  for (int e = 0; e < ne; e++) {
-    const int *coord;
-    const double *coef;
-    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
-    const double *kh = s->kh + 12 * e;
-    for (int a = 0; a < nt; a++)
-      for (int b = 0; b < nt; b++) {
-        double wab = -coef[a] * coef[b] / jn_mech_mass(o->mech, coord[a]);
-        s->A[coord[b] * N + n + coord[a]] += wab * kh[1];
-        s->A[(n + coord[b]) * N + n + coord[a]] += wab * kh[10];
-      }
-  }
+  jn_an_scaled_laws(o->mech, o->rebound, w, s->kh, s->A);
   memcpy(Ac, s->A, (size_t)(N * N) * sizeof *Ac);
   if (LAPACKE_dgeev(LAPACK_COL_MAJOR, 'V', 'V', N, Ac, N, wr, wi, VL, N, VR, N) != 0) {
     status = jn_fail(ctx, JN_ERR_SOLVER, "parametrisation: the eigenproblem of branch %d failed",
