@@ -223,7 +223,7 @@ def main():
     if any(r["case"] == head_case for r in rows):
         jd = curve(rows, head_case, DEFAULT)
         levels = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
-        w(f"**SciPy at equal achieved error** ({head_case}, 5 s): wall time of the fastest SciPy "
+        w(f"**SciPy at equal achieved error** ({head_case}, 5 s): time of the fastest SciPy "
           f"method that reaches the error, over jounce's default `{DEFAULT}` and over the "
           "fastest jounce integrator with root-finding (log-log interpolation on each "
           "method's Pareto front).\n")
@@ -345,7 +345,7 @@ def main():
                 got[int(c.split("-")[-1])] = r
         return [got[k] for k in sorted(got)]
 
-    w("**How the cost grows** (wall time per simulated second at rtol 1e-4; the exponent p of "
+    w("**How the cost grows** (time per simulated second at rtol 1e-4, median CPU time; the exponent p of "
       "time ~ N^p by least squares over the N measured, and between consecutive N):\n")
     w("| family | integrator | N | time per simulated s | steps | events | peak RSS | p (fit) | "
       "p (local) |")
@@ -486,10 +486,10 @@ def main():
             f.write(f"""# chain scaling: written by bench/summary.py, run by bench/run
 set terminal pngcairo size 900,620 font ",10"
 set output "chains.png"
-set title "chains: wall time per simulated second at rtol 1e-4"
+set title "chains: time per simulated second at rtol 1e-4"
 set logscale xy
 set xlabel "N (masses)"
-set ylabel "wall time per simulated second (s)"
+set ylabel "time per simulated second (s), median CPU time"
 set key left top
 set grid
 nlogn(x) = 2e-5 * x * log(x)
