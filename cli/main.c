@@ -94,17 +94,10 @@ int main(int argc, char **argv) {
   static const struct {
     const char *name;
     int (*fn)(int, char **);
-  } cmds[] = {{"simulate", cmd_simulate},
-              {"demo", cmd_demo},
-              {"models", cmd_models},
-              {"show", cmd_show},
-              {"compare", cmd_compare},
-              {"sweep", cmd_sweep},
-              {"modes", cmd_modes},
-              {"nnm", cmd_nnm},
-              {"rom", cmd_rom},
-              {"skeleton", cmd_skeleton},
-              {"settle", cmd_settle}};
+  } cmds[] = {{"simulate", cmd_simulate}, {"demo", cmd_demo},       {"models", cmd_models},
+              {"show", cmd_show},         {"compare", cmd_compare}, {"sweep", cmd_sweep},
+              {"modes", cmd_modes},       {"nnm", cmd_nnm},         {"rom", cmd_rom},
+              {"skeleton", cmd_skeleton}, {"settle", cmd_settle}};
   cli_install_signal_handlers();
   if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
       strcmp(argv[1], "help") == 0) {

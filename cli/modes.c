@@ -189,10 +189,11 @@ static int plot(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const jn_mod
     }
     fprintf(f, "\n");
   }
-  fprintf(f,
-          "EOD\nset style fill solid 0.8 border -1\nset boxwidth 0.6\nset grid ytics\n"
-          "set xtics font ',8'\nset yrange [-1.05:1.05]\nset xrange [-0.6:%g]\nset xzeroaxis lt -1\n",
-          n - 0.4);
+  fprintf(
+      f,
+      "EOD\nset style fill solid 0.8 border -1\nset boxwidth 0.6\nset grid ytics\n"
+      "set xtics font ',8'\nset yrange [-1.05:1.05]\nset xrange [-0.6:%g]\nset xzeroaxis lt -1\n",
+      n - 0.4);
   fprintf(f, "set multiplot layout %d,%d title '%s: %s linear modes%s'\n", rows, cols, a->m.model,
           a->damped ? "damped" : "undamped", a->damped ? " (|phi| signed by cos phase)" : "");
   for (int j = 0; j < nm; j++) {

@@ -86,8 +86,8 @@ static void run_all(const char *preset, int ndof) {
     counter c = {0, k, 0};
     if (scenario(&c, preset, ndof)) break;
   }
-  print_message("%s: the scenario makes %ld allocations; every one failed once, cleanly\n",
-                preset, k - 1);
+  print_message("%s: the scenario makes %ld allocations; every one failed once, cleanly\n", preset,
+                k - 1);
   assert_true(k > 10 && k < 100000);
 }
 
