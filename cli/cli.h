@@ -89,6 +89,14 @@ typedef struct {
 int cli_plot_heatmap(jn_ctx *ctx, const char *image, const char *data,
                      const cli_heatmap_spec *spec);
 
+/* Writes `root` (then freed) as indented JSON to `path`, or to stdout when path is "-";
+ * through cli_out, so a failed write leaves no file. */
+struct cJSON;
+int cli_write_json(jn_ctx *ctx, const char *path, struct cJSON *root);
+/* The JSON object of one degree of an NNM series: degree, rcond, resonance, resonance_nnm,
+ * warn. */
+struct cJSON *cli_json_degree(int degree, const jn_nnm_order_info *info);
+
 int cmd_simulate(int argc, char **argv);
 int cmd_demo(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);

@@ -5,6 +5,8 @@
  * needs them to remove partial files on SIGINT or SIGTERM. */
 #include "cli/cli.h"
 
+#include <cjson/cJSON.h>
+
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -246,4 +248,34 @@ int cli_out_commit(jn_ctx *ctx, cli_out *o) {
     cli_out_abort(o);
   }
   return status;
+}
+
+int cli_write_json(jn_ctx *ctx, const char *path, cJSON *root) {
+  char *txt = cJSON_Print(root);
+  int status = JN_OK;
+  cJSON_Delete(root);
+  if (!txt) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory writing the JSON");
+  if (strcmp(path, "-") == 0) {
+    puts(txt);
+  } else {
+    cli_out *o = cli_out_open(ctx, path);
+    if (!o) {
+      status = jn_ctx_status(ctx);
+    } else {
+      fprintf(cli_out_file(o), "%s\n", txt);
+      status = cli_out_commit(ctx, o);
+    }
+  }
+  free(txt);
+  return status;
+}
+
+cJSON *cli_json_degree(int degree, const jn_nnm_order_info *in) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddNumberToObject(o, "degree", degree);
+  cJSON_AddNumberToObject(o, "rcond", in->rcond);
+  cJSON_AddNumberToObject(o, "resonance", in->resonance);
+  cJSON_AddNumberToObject(o, "resonance_nnm", in->resonance_nnm);
+  cJSON_AddBoolToObject(o, "warn", in->warn);
+  return o;
 }

@@ -225,7 +225,7 @@ static void warn_small_divisors(const jn_nnm *nn) {
 }
 
 static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nnm *nn) {
-  int n = jn_mech_ndof(m), dim = jn_nnm_dim(nn), nv = 2 * dim, status = JN_OK;
+  int n = jn_mech_ndof(m), dim = jn_nnm_dim(nn), nv = 2 * dim;
   cJSON *root = cJSON_CreateObject(), *slaves = cJSON_CreateArray();
   char vname[80];
   cJSON_AddStringToObject(root, "model", a->m.model);
@@ -280,32 +280,10 @@ static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn
   }
   cJSON *deg = cJSON_CreateArray();
   for (int d = 2; d <= jn_nnm_order(nn); d++) {
-    const jn_nnm_order_info *in = jn_nnm_info(nn, d);
-    cJSON *o = cJSON_CreateObject();
-    cJSON_AddNumberToObject(o, "degree", d);
-    cJSON_AddNumberToObject(o, "rcond", in->rcond);
-    cJSON_AddNumberToObject(o, "resonance", in->resonance);
-    cJSON_AddNumberToObject(o, "resonance_nnm", in->resonance_nnm);
-    cJSON_AddBoolToObject(o, "warn", in->warn);
-    cJSON_AddItemToArray(deg, o);
+    cJSON_AddItemToArray(deg, cli_json_degree(d, jn_nnm_info(nn, d)));
   }
   cJSON_AddItemToObject(root, "degrees", deg);
-  char *txt = cJSON_Print(root);
-  cJSON_Delete(root);
-  if (!txt) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory writing the JSON");
-  if (strcmp(a->json, "-") == 0) {
-    puts(txt);
-  } else {
-    cli_out *o = cli_out_open(ctx, a->json);
-    if (!o)
-      status = jn_ctx_status(ctx);
-    else {
-      fprintf(cli_out_file(o), "%s\n", txt);
-      status = cli_out_commit(ctx, o);
-    }
-  }
-  free(txt);
-  return status;
+  return cli_write_json(ctx, a->json, root);
 }
 
 /* Order by order: the NNM to each order 1 .. K with the same masters, checked at AMP. */

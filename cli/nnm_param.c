@@ -85,7 +85,7 @@ static cJSON *term(int p, int q, double re, double im) {
 
 static int write_json(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m,
                       const jn_nnm_param *p) {
-  int n = jn_mech_ndof(m), status = JN_OK;
+  int n = jn_mech_ndof(m);
   double re, im, w = jn_nnm_param_omega(p);
   jn_nnm_param_lambda(p, &re, &im);
   cJSON *root = cJSON_CreateObject(), *W = cJSON_CreateArray(), *R = cJSON_CreateArray();
@@ -130,32 +130,10 @@ static int write_json(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m,
   cJSON_AddItemToObject(root, "R", R);
   cJSON *deg = cJSON_CreateArray();
   for (int d = 2; d <= jn_nnm_param_order(p); d++) {
-    const jn_nnm_order_info *in = jn_nnm_param_info(p, d);
-    cJSON *o = cJSON_CreateObject();
-    cJSON_AddNumberToObject(o, "degree", d);
-    cJSON_AddNumberToObject(o, "rcond", in->rcond);
-    cJSON_AddNumberToObject(o, "resonance", in->resonance);
-    cJSON_AddNumberToObject(o, "resonance_nnm", in->resonance_nnm);
-    cJSON_AddBoolToObject(o, "warn", in->warn);
-    cJSON_AddItemToArray(deg, o);
+    cJSON_AddItemToArray(deg, cli_json_degree(d, jn_nnm_param_info(p, d)));
   }
   cJSON_AddItemToObject(root, "degrees", deg);
-  char *txt = cJSON_Print(root);
-  cJSON_Delete(root);
-  if (!txt) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory writing the JSON");
-  if (strcmp(a->json, "-") == 0) {
-    puts(txt);
-  } else {
-    cli_out *o = cli_out_open(ctx, a->json);
-    if (!o)
-      status = jn_ctx_status(ctx);
-    else {
-      fprintf(cli_out_file(o), "%s\n", txt);
-      status = cli_out_commit(ctx, o);
-    }
-  }
-  free(txt);
-  return status;
+  return cli_write_json(ctx, a->json, root);
 }
 
 /* Order by order, as the graph method's check: the manifold to each order 1 .. K. */

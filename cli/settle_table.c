@@ -99,22 +99,11 @@ int settle_write_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm
   for (int j = first; j <= last && status == JN_OK; j++)
     status = add_table(ctx, model, m, j, master, order, list, &n_ok);
   cJSON_AddItemToObject(root, "nnms", list);
-  char *txt = status == JN_OK ? cJSON_Print(root) : NULL;
-  cJSON_Delete(root);
-  if (status != JN_OK) return status;
-  if (!txt) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory writing the JSON");
-  if (strcmp(path, "-") == 0) {
-    puts(txt);
-  } else {
-    cli_out *o = cli_out_open(ctx, path);
-    if (!o)
-      status = jn_ctx_status(ctx);
-    else {
-      fprintf(cli_out_file(o), "%s\n", txt);
-      status = cli_out_commit(ctx, o);
-    }
+  if (status != JN_OK) {
+    cJSON_Delete(root);
+    return status;
   }
-  free(txt);
+  status = cli_write_json(ctx, path, root);
   if (status == JN_OK && n_ok == 0)
     status = jn_fail(ctx, JN_ERR_INPUT, "no branch has NNM %d (the table lists the errors)", nnm);
   return status;
