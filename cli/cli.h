@@ -11,14 +11,26 @@
 /* Exit statuses, as documented in `jounce --help` and docs/errors.md. */
 enum { EXIT_OK = 0, EXIT_OTHER = 1, EXIT_INPUT = 2, EXIT_SOLVER = 3, EXIT_SIGNAL = 130 };
 
-/* Prints "jounce: error: <message>" to stderr and returns the exit status for `status`. */
+/* Prints "jounce: error: <message>" to stderr and returns the exit status for `status`. Every
+ * error and warning line goes through these: control characters in it (a newline in a file
+ * name) are printed as escapes, so that it stays one line. */
 int cli_fail_status(int status, const char *msg);
 int cli_fail(jn_ctx *ctx); /* the context's message and status */
-int cli_usage_error(const char *cmd, const char *fmt, ...)
 #if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
+#define CLI_PRINTF(i, j) __attribute__((format(printf, i, j)))
+#else
+#define CLI_PRINTF(i, j)
 #endif
-    ;
+int cli_usage_error(const char *cmd, const char *fmt, ...) CLI_PRINTF(2, 3);
+void cli_error(const char *fmt, ...) CLI_PRINTF(1, 2);   /* "jounce: error: ..." */
+void cli_warning(const char *fmt, ...) CLI_PRINTF(1, 2); /* "jounce: warning: ..." */
+
+/* The bound on what one run writes: at most max_rows rows on the output grid t0, t0 + dt, ...,
+ * t_end (CLI_MAX_ROWS unless --max-rows), refused before anything runs (exit 2, with the
+ * number it would write); dt = 0 (no grid) passes. */
+#define CLI_MAX_ROWS 1e7
+int cli_check_rows(const char *cmd, double t0, double t_end, double dt, double max_rows);
+int cli_max_rows_opt(const char *arg, double *out); /* parses --max-rows N */
 
 /* Options common to the model commands, collected by cli_model_opt. */
 typedef struct {
@@ -41,14 +53,48 @@ const char *cli_integrator_list(void);
 /* A number option: the value must parse, be finite and lie in [lo, hi]. */
 int cli_number(const char *opt, const char *arg, double lo, double hi, double *out);
 
-/* An output file written under a temporary name and renamed at commit. A run that fails, or
- * is stopped by SIGINT or SIGTERM, never leaves a file under the final name. */
+/* An output file (cli/output.c). `-`, or the file that already is stdout, is written on
+ * stdout; a character device or a FIFO in place; anything else (a regular file, a link to
+ * one, a new name) under a temporary name beside the link's target, renamed over it at
+ * commit. The file a commit replaced is kept until the command ends: cli_finish() drops it
+ * when the command succeeded and otherwise puts every output of the run back as it was (as
+ * does a fatal signal), so that the outputs of a run appear together or not at all. */
 typedef struct cli_out cli_out;
 cli_out *cli_out_open(jn_ctx *ctx, const char *path);
 FILE *cli_out_file(cli_out *o);
 int cli_out_commit(jn_ctx *ctx, cli_out *o); /* flush, check, rename; frees o */
 void cli_out_abort(cli_out *o);              /* removes the temporary; frees o; NULL ok */
+/* 1 when `path` is written through a temporary and a rename (a regular file or a new name),
+ * 0 for stdout, a device, a FIFO: a sweep keeps its journal only beside such a file. */
+int cli_output_is_file(const char *path);
 void cli_install_signal_handlers(void);
+void cli_guard_std_streams(void); /* a closed 0, 1 or 2 is never reused for a file */
+/* The end of every command: checks that stdout was written (exit 1 if not), then keeps or
+ * undoes the run's outputs by the final status. Returns the final status. */
+int cli_finish(int rc);
+
+/* The files one command names, checked before anything runs (cli_files_check, exit 2): no
+ * two outputs and no output and input may be the same file (same device and inode, or the
+ * same resolved path for a file not yet there; stdout counts, a character device such as
+ * /dev/null does not), and no output may be a directory or a socket. */
+#define CLI_MAX_FILES 16
+enum { CLI_FILE_OUTPUT, CLI_FILE_INPUT, CLI_FILE_RESULT };
+typedef struct {
+  int n;
+  struct {
+    char label[96], path[4096];
+    int role;
+  } f[CLI_MAX_FILES];
+} cli_files;
+void cli_files_output(cli_files *fs, const char *opt, const char *path); /* NULL: none */
+void cli_files_result(cli_files *fs, const char *opt);  /* the command's result on stdout */
+void cli_files_model(cli_files *fs, const char *model); /* an input unless a preset */
+/* A figure: the image, its script (the image's sibling .gp) and, when given, its data file. */
+void cli_files_plot(cli_files *fs, const char *opt, const char *image, const char *data);
+int cli_files_check(const char *cmd, const cli_files *fs);
+/* Where the command's text summary goes: stderr when an output is on stdout, else stdout. */
+FILE *cli_files_report(const cli_files *fs);
+int cli_same_file(const char *a, const char *b);
 
 /* CSV rows as every command writes them: t,<states>,mode and t,guard,direction,from,to. */
 void cli_csv_header(FILE *f, const jn_system_desc *d);

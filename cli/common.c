@@ -1,8 +1,7 @@
-/* The program's shared plumbing: one error line per failure with a documented exit status,
- * model loading from the common options, initial conditions by state name, and output files
- * that are written under a temporary name in the same directory and renamed only when
- * complete. The temporary names are the program's only global state: the signal handler
- * needs them to remove partial files on SIGINT or SIGTERM. */
+/* The program's shared plumbing: one error line per failure with a documented exit status
+ * (user text in it escaped, so that it stays one line), model loading from the common
+ * options, initial conditions by state name, the bound on output rows, and the CSV rows.
+ * Output files are cli/output.c's. */
 #include "cli/cli.h"
 
 #include <cjson/cJSON.h>
@@ -16,8 +15,47 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+/* Prints "jounce: KIND: MSG" as one line: a newline, a tab or another control character in
+ * the message (a file name, a value given by the user) is written as an escape. */
+static void put_line(const char *kind, const char *msg) {
+  fprintf(stderr, "jounce: %s: ", kind);
+  for (const unsigned char *p = (const unsigned char *)msg; *p; p++) {
+    if (*p == '\n')
+      fputs("\\n", stderr);
+    else if (*p == '\r')
+      fputs("\\r", stderr);
+    else if (*p == '\t')
+      fputs("\\t", stderr);
+    else if (*p < 0x20 || *p == 0x7f)
+      fprintf(stderr, "\\x%02x", *p);
+    else
+      fputc(*p, stderr);
+  }
+  fputc('\n', stderr);
+}
+
+static void put_linev(const char *kind, const char *fmt, va_list ap) {
+  char msg[2048];
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  put_line(kind, msg);
+}
+
+void cli_error(const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  put_linev("error", fmt, ap);
+  va_end(ap);
+}
+
+void cli_warning(const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  put_linev("warning", fmt, ap);
+  va_end(ap);
+}
+
 int cli_fail_status(int status, const char *msg) {
-  fprintf(stderr, "jounce: error: %s\n", msg);
+  put_line("error", msg);
   switch (status) {
   case JN_ERR_INPUT: return EXIT_INPUT;
   case JN_ERR_SOLVER:
@@ -30,12 +68,12 @@ int cli_fail_status(int status, const char *msg) {
 int cli_fail(jn_ctx *ctx) { return cli_fail_status(jn_ctx_status(ctx), jn_ctx_errmsg(ctx)); }
 
 int cli_usage_error(const char *cmd, const char *fmt, ...) {
-  char msg[512];
+  char msg[2048];
   va_list ap;
   va_start(ap, fmt);
   vsnprintf(msg, sizeof msg, fmt, ap);
   va_end(ap);
-  fprintf(stderr, "jounce: error: %s (see jounce %s --help)\n", msg, cmd);
+  cli_error("%s (see jounce %s --help)", msg, cmd);
   return EXIT_INPUT;
 }
 
@@ -105,15 +143,34 @@ const char *cli_integrator_list(void) {
 int cli_number(const char *opt, const char *arg, double lo, double hi, double *out) {
   double v;
   if (jn_parse_number(arg, &v) != JN_OK) {
-    fprintf(stderr, "jounce: error: %s %s: not a finite number\n", opt, arg);
+    cli_error("%s %s: not a finite number", opt, arg);
     return EXIT_INPUT;
   }
   if (v < lo || v > hi) {
-    fprintf(stderr, "jounce: error: %s %s: out of range, allowed %g .. %g\n", opt, arg, lo, hi);
+    cli_error("%s %s: out of range, allowed %g .. %g", opt, arg, lo, hi);
     return EXIT_INPUT;
   }
   *out = v;
   return EXIT_OK;
+}
+
+int cli_check_rows(const char *cmd, double t0, double t_end, double dt, double max_rows) {
+  if (!(dt > 0)) return EXIT_OK; /* no grid: the start, the end and the switches only */
+  double rows = ceil((t_end - t0) / dt - 1e-9) + 1; /* as jn_sim_run lays out the grid */
+  if (rows <= max_rows) return EXIT_OK;
+  return cli_usage_error(cmd,
+                         "--t-end %g with --dt-out %g is %.0f output rows, more than the %.0f "
+                         "allowed; raise --max-rows or use a coarser --dt-out",
+                         t_end, dt, rows, max_rows);
+}
+
+int cli_max_rows_opt(const char *arg, double *out) {
+  int rc = cli_number("--max-rows", arg, 1, 1e15, out);
+  if (rc == EXIT_OK && *out != floor(*out)) {
+    cli_error("--max-rows %s: not a whole number", arg);
+    rc = EXIT_INPUT;
+  }
+  return rc;
 }
 
 void cli_csv_header(FILE *f, const jn_system_desc *d) {
@@ -132,142 +189,6 @@ void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
 
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to) {
   fprintf(f, "%.15g,%s,%s,%d,%d\n", t, guard, dir > 0 ? "rising" : "falling", from, to);
-}
-
-/* ---- output files ----------------------------------------------------------------------- */
-
-#define MAX_PENDING 16
-#define PATH_LEN 4096
-
-static char pending[MAX_PENDING][PATH_LEN];
-static volatile sig_atomic_t pending_used[MAX_PENDING];
-
-struct cli_out {
-  FILE *f;
-  int slot;
-  char *final;
-};
-
-static void on_signal(int sig) {
-  for (int i = 0; i < MAX_PENDING; i++)
-    if (pending_used[i]) unlink(pending[i]);
-  signal(sig, SIG_DFL);
-  raise(sig);
-}
-
-void cli_install_signal_handlers(void) {
-  struct sigaction sa;
-  memset(&sa, 0, sizeof sa);
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
-  sigaction(SIGHUP, &sa, NULL);
-}
-
-cli_out *cli_out_open(jn_ctx *ctx, const char *path) {
-  struct stat sb;
-  if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) {
-    /* a device or a pipe (/dev/stdout, /dev/full, a FIFO) is written in place: renaming a
-     * temporary over it would replace it */
-    cli_out *o = calloc(1, sizeof *o);
-    if (!o || !(o->final = strdup(path)) || !(o->f = fopen(path, "w"))) {
-      jn_fail(ctx, JN_ERR_IO, "%s: cannot write: %s", path, o ? strerror(errno) : "out of memory");
-      if (o) free(o->final);
-      free(o);
-      return NULL;
-    }
-    o->slot = -1;
-    return o;
-  }
-  int slot = -1;
-  for (int i = 0; i < MAX_PENDING && slot < 0; i++)
-    if (!pending_used[i]) slot = i;
-  if (slot < 0 || strlen(path) + 16 >= PATH_LEN) {
-    jn_fail(ctx, JN_ERR_IO, "%s: too many outputs or too long a path", path);
-    return NULL;
-  }
-  cli_out *o = calloc(1, sizeof *o);
-  if (!o || !(o->final = strdup(path))) {
-    free(o);
-    jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-    return NULL;
-  }
-  snprintf(pending[slot], PATH_LEN, "%s.tmp.XXXXXX", path);
-  int fd = mkstemp(pending[slot]);
-  if (fd < 0) {
-    jn_fail(ctx, JN_ERR_IO, "%s: cannot create a file here: %s", path, strerror(errno));
-    free(o->final);
-    free(o);
-    return NULL;
-  }
-  pending_used[slot] = 1;
-  o->slot = slot;
-  mode_t mask = umask(0); /* mkstemp makes 0600; the final file gets the usual mode */
-  umask(mask);
-  fchmod(fd, 0666 & ~mask);
-  o->f = fdopen(fd, "w");
-  if (!o->f) {
-    jn_fail(ctx, JN_ERR_IO, "%s: %s", path, strerror(errno));
-    close(fd);
-    cli_out_abort(o);
-    return NULL;
-  }
-  return o;
-}
-
-FILE *cli_out_file(cli_out *o) { return o->f; }
-
-void cli_out_abort(cli_out *o) {
-  if (!o) return;
-  if (o->f) fclose(o->f);
-  if (o->slot >= 0) {
-    unlink(pending[o->slot]);
-    pending_used[o->slot] = 0;
-  }
-  free(o->final);
-  free(o);
-}
-
-int cli_out_commit(jn_ctx *ctx, cli_out *o) {
-  int status = JN_OK;
-  if (fflush(o->f) != 0 || ferror(o->f) || (o->slot >= 0 && fsync(fileno(o->f)) != 0)) {
-    status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s", o->final, strerror(errno));
-  }
-  if (fclose(o->f) != 0 && status == JN_OK)
-    status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s", o->final, strerror(errno));
-  o->f = NULL;
-  if (status == JN_OK && o->slot >= 0 && rename(pending[o->slot], o->final) != 0)
-    status = jn_fail(ctx, JN_ERR_IO, "%s: cannot rename the finished file: %s", o->final,
-                     strerror(errno));
-  if (status == JN_OK) {
-    if (o->slot >= 0) pending_used[o->slot] = 0;
-    free(o->final);
-    free(o);
-  } else {
-    cli_out_abort(o);
-  }
-  return status;
-}
-
-int cli_write_json(jn_ctx *ctx, const char *path, cJSON *root) {
-  char *txt = cJSON_Print(root);
-  int status = JN_OK;
-  cJSON_Delete(root);
-  if (!txt) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory writing the JSON");
-  if (strcmp(path, "-") == 0) {
-    puts(txt);
-  } else {
-    cli_out *o = cli_out_open(ctx, path);
-    if (!o) {
-      status = jn_ctx_status(ctx);
-    } else {
-      fprintf(cli_out_file(o), "%s\n", txt);
-      status = cli_out_commit(ctx, o);
-    }
-  }
-  free(txt);
-  return status;
 }
 
 cJSON *cli_json_degree(int degree, const jn_nnm_order_info *in) {

@@ -36,6 +36,8 @@ static const char compare_help[] =
     "  --title TEXT        figure title (default: the model and the initial state)\n"
     "  --integrator I      as for simulate (default cvode-bdf-klu)\n"
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
+    "  --max-rows N        refuse a grid of more than N rows (default 1e7; both runs are held\n"
+    "                      in memory, 16 (n + 1) bytes per row each for n states)\n"
     "\n"
     "Figures show lengths in mm and angles in deg; files are SI. Exit status: 0 done, 2 bad\n"
     "input, 3 solver failure, 1 other (gnuplot missing or failing).\n";
@@ -45,6 +47,8 @@ typedef struct {
   jn_sim_opts o;
   const char *out, *plot, *plot_vars, *title;
   int t_end_given;
+  double max_rows;
+  FILE *report; /* the summary: stdout, or stderr when --out is stdout */
 } cmp_args;
 
 /* The grid rows of one run. */
@@ -93,18 +97,26 @@ enum {
   OPT_INT,
   OPT_RTOL,
   OPT_ATOL,
+  OPT_MAXROWS,
   OPT_HELP
 };
 
 static int parse_args(int argc, char **argv, cmp_args *a) {
-  static const struct option longopts[] = {
-      {"model", required_argument, 0, 'm'},       {"set", required_argument, 0, OPT_SET},
-      {"ic", required_argument, 0, OPT_IC},       {"t-end", required_argument, 0, OPT_TEND},
-      {"dt-out", required_argument, 0, OPT_DT},   {"out", required_argument, 0, OPT_OUT},
-      {"plot", required_argument, 0, OPT_PLOT},   {"plot-vars", required_argument, 0, OPT_VARS},
-      {"title", required_argument, 0, OPT_TITLE}, {"integrator", required_argument, 0, OPT_INT},
-      {"rtol", required_argument, 0, OPT_RTOL},   {"atol", required_argument, 0, OPT_ATOL},
-      {"help", no_argument, 0, OPT_HELP},         {0, 0, 0, 0}};
+  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
+                                           {"set", required_argument, 0, OPT_SET},
+                                           {"ic", required_argument, 0, OPT_IC},
+                                           {"t-end", required_argument, 0, OPT_TEND},
+                                           {"dt-out", required_argument, 0, OPT_DT},
+                                           {"out", required_argument, 0, OPT_OUT},
+                                           {"plot", required_argument, 0, OPT_PLOT},
+                                           {"plot-vars", required_argument, 0, OPT_VARS},
+                                           {"title", required_argument, 0, OPT_TITLE},
+                                           {"integrator", required_argument, 0, OPT_INT},
+                                           {"rtol", required_argument, 0, OPT_RTOL},
+                                           {"atol", required_argument, 0, OPT_ATOL},
+                                           {"help", no_argument, 0, OPT_HELP},
+                                           {"max-rows", required_argument, 0, OPT_MAXROWS},
+                                           {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   opterr = 0;
   optind = 1;
@@ -129,6 +141,7 @@ static int parse_args(int argc, char **argv, cmp_args *a) {
       break;
     case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->o.rtol); break;
     case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1.0, &a->o.atol); break;
+    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
     case OPT_HELP:
     case 'h': fputs(compare_help, stdout); return -1;
     default:
@@ -146,6 +159,19 @@ static int parse_args(int argc, char **argv, cmp_args *a) {
                          a->plot);
   if (rc == EXIT_OK && a->plot_vars && !a->plot)
     rc = cli_usage_error("compare", "--plot-vars needs --plot FILE");
+  if (rc == EXIT_OK) rc = cli_check_rows("compare", 0, a->o.t_end, a->o.dt_out, a->max_rows);
+  if (rc == EXIT_OK) {
+    cli_files fs = {0};
+    char data[4096] = "";
+    if (a->plot && cli_plot_sibling(a->plot, "csv", data, sizeof data) != 0)
+      return cli_usage_error("compare", "--plot %s: path too long", a->plot);
+    cli_files_model(&fs, a->m.model);
+    cli_files_output(&fs, "--out", a->out);
+    cli_files_plot(&fs, "--plot", a->plot,
+                   a->plot && (!a->out || !cli_same_file(a->out, data)) ? data : NULL);
+    rc = cli_files_check("compare", &fs);
+    a->report = cli_files_report(&fs);
+  }
   return rc;
 }
 
@@ -277,11 +303,13 @@ static int run_one(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *o, cons
 
 static void print_summary(const cmp_args *a, const jn_system_desc *d, int ndof, const grid *nl,
                           const grid *lin, const jn_sim_stats *snl, const jn_sim_stats *slin) {
-  printf("%s: nonlinear %ld switches, %ld steps, %.3g ms; linearised %ld steps, %.3g ms; "
-         "%ld grid points to t = %g s\n",
-         a->m.model, snl->events, snl->steps, 1e3 * snl->wall_time, slin->steps,
-         1e3 * slin->wall_time, nl->len, a->o.t_end);
-  printf("largest |nonlinear - linearised|:");
+  FILE *f = a->report;
+  fprintf(f,
+          "%s: nonlinear %ld switches, %ld steps, %.3g ms; linearised %ld steps, %.3g ms; "
+          "%ld grid points to t = %g s\n",
+          a->m.model, snl->events, snl->steps, 1e3 * snl->wall_time, slin->steps,
+          1e3 * slin->wall_time, nl->len, a->o.t_end);
+  fprintf(f, "largest |nonlinear - linearised|:");
   for (int i = 0; i < ndof; i++) {
     double worst = 0, at = 0;
     for (long r = 0; r < nl->len; r++) {
@@ -289,11 +317,11 @@ static void print_summary(const cmp_args *a, const jn_system_desc *d, int ndof, 
       if (diff > worst) worst = diff, at = nl->t[r];
     }
     if (is_angle(d->names[i]))
-      printf(" %s %.3g deg (t=%.3g)", d->names[i], worst * DEG_PER_RAD, at);
+      fprintf(f, " %s %.3g deg (t=%.3g)", d->names[i], worst * DEG_PER_RAD, at);
     else
-      printf(" %s %.3g mm (t=%.3g)", d->names[i], worst * 1e3, at);
+      fprintf(f, " %s %.3g mm (t=%.3g)", d->names[i], worst * 1e3, at);
   }
-  printf("\n");
+  fprintf(f, "\n");
 }
 
 static int compare(cmp_args *a) {
@@ -339,10 +367,10 @@ static int compare(cmp_args *a) {
       status = jn_fail(ctx, JN_ERR_INPUT, "--plot %s: path too long", a->plot);
       goto cleanup;
     }
-    if ((!a->out || strcmp(a->out, data) != 0) && (status = write_csv(ctx, data, d, &nl, &lin)))
+    if ((!a->out || !cli_same_file(a->out, data)) && (status = write_csv(ctx, data, d, &nl, &lin)))
       goto cleanup;
     if ((status = make_plot(ctx, a, d, vars, n_vars, data))) goto cleanup;
-    printf("figure %s (script beside it, data %s)\n", a->plot, data);
+    fprintf(a->report, "figure %s (script beside it, data %s)\n", a->plot, data);
   }
 
 cleanup:
@@ -362,6 +390,8 @@ int cmd_compare(int argc, char **argv) {
   cmp_args a;
   memset(&a, 0, sizeof a);
   jn_sim_opts_default(&a.o);
+  a.max_rows = CLI_MAX_ROWS;
+  a.report = stdout;
   int rc = parse_args(argc, argv, &a);
   if (rc == EXIT_OK) rc = compare(&a);
   cli_model_args_free(&a.m);

@@ -74,7 +74,7 @@ int cmd_demo(int argc, char **argv) {
   }
   if (optind < argc) return cli_usage_error("demo", "unexpected argument '%s'", argv[optind]);
   if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-    fprintf(stderr, "jounce: error: %s: cannot create the directory: %s\n", dir, strerror(errno));
+    cli_error("%s: cannot create the directory: %s", dir, strerror(errno));
     return EXIT_OTHER;
   }
 

@@ -98,18 +98,19 @@ int main(int argc, char **argv) {
               {"show", cmd_show},         {"compare", cmd_compare}, {"sweep", cmd_sweep},
               {"modes", cmd_modes},       {"nnm", cmd_nnm},         {"rom", cmd_rom},
               {"skeleton", cmd_skeleton}, {"settle", cmd_settle}};
+  cli_guard_std_streams();
   cli_install_signal_handlers();
   if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
       strcmp(argv[1], "help") == 0) {
     fputs(main_help, stdout);
-    return argc < 2 ? EXIT_INPUT : EXIT_OK;
+    return cli_finish(argc < 2 ? EXIT_INPUT : EXIT_OK);
   }
   if (strcmp(argv[1], "version") == 0 || strcmp(argv[1], "--version") == 0) {
     printf("jounce %s\n", jn_version());
-    return EXIT_OK;
+    return cli_finish(EXIT_OK);
   }
   for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
-    if (strcmp(argv[1], cmds[i].name) == 0) return cmds[i].fn(argc - 1, argv + 1);
-  fprintf(stderr, "jounce: error: unknown command '%s' (jounce --help lists them)\n", argv[1]);
+    if (strcmp(argv[1], cmds[i].name) == 0) return cli_finish(cmds[i].fn(argc - 1, argv + 1));
+  cli_error("unknown command '%s' (jounce --help lists them)", argv[1]);
   return EXIT_INPUT;
 }

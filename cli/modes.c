@@ -70,6 +70,12 @@ static int parse(int argc, char **argv, modes_args *a) {
   if (rc == EXIT_OK && optind < argc)
     rc = cli_usage_error("modes", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("modes", "--model is required");
+  if (rc == EXIT_OK) {
+    cli_files fs = {0};
+    cli_files_model(&fs, a->m.model);
+    cli_files_plot(&fs, "--plot", a->plot, NULL);
+    rc = cli_files_check("modes", &fs);
+  }
   return rc;
 }
 

@@ -69,6 +69,7 @@ typedef struct {
   jn_param_style style;
   const char *master, *master2, *json, *surface, *plot, *style_name;
   double check, amp, periods;
+  FILE *report; /* the tables: stdout, or stderr when an output is on stdout */
 } nnm_args;
 
 enum {
@@ -98,6 +99,13 @@ static int int_opt(const char *opt, const char *arg, int lo, int hi, int *out) {
     rc = cli_usage_error("nnm", "%s %s: not an integer", opt, arg);
   if (rc == EXIT_OK) *out = (int)v;
   return rc;
+}
+
+/* The trajectory file beside the --surface file: FILE.traj.csv for FILE.csv. */
+static int traj_name(const char *surface, char *buf, size_t cap) {
+  size_t stem = strlen(surface);
+  if (stem > 4 && strcmp(surface + stem - 4, ".csv") == 0) stem -= 4;
+  return snprintf(buf, cap, "%.*s.traj.csv", (int)stem, surface) >= (int)cap ? -1 : 0;
 }
 
 static int parse(int argc, char **argv, nnm_args *a) {
@@ -177,6 +185,23 @@ static int parse(int argc, char **argv, nnm_args *a) {
   if (rc == EXIT_OK && a->param && (a->pair || a->surface || a->all_branches))
     rc = cli_usage_error("nnm", "--method parametrisation takes no --pair, --surface or "
                                 "--all-branches (one mode; use --method graph for those)");
+  char traj[4096] = "";
+  if (rc == EXIT_OK && a->surface &&
+      (!cli_output_is_file(a->surface) || traj_name(a->surface, traj, sizeof traj) != 0))
+    rc = cli_usage_error("nnm",
+                         "--surface %s: must be a file (the trajectory is written "
+                         "beside it, the figure reads both)",
+                         a->surface);
+  if (rc == EXIT_OK) {
+    cli_files fs = {0};
+    cli_files_model(&fs, a->m.model);
+    cli_files_output(&fs, "--json", a->json);
+    cli_files_output(&fs, "--surface", a->surface);
+    cli_files_output(&fs, "--surface's trajectory", traj[0] ? traj : NULL);
+    cli_files_plot(&fs, "--plot", a->plot, NULL);
+    rc = cli_files_check("nnm", &fs);
+    a->report = cli_files_report(&fs);
+  }
   return rc;
 }
 
@@ -216,11 +241,10 @@ static void warn_small_divisors(const jn_nnm *nn) {
   for (int d = 2; d <= jn_nnm_order(nn); d++) {
     const jn_nnm_order_info *in = jn_nnm_info(nn, d);
     if (!in->warn) continue;
-    fprintf(stderr,
-            "jounce: warning: degree %d: rcond %.2e, %d*lambda + %d*conj(lambda) within %.3g of "
-            "the eigenvalue of mode %d: a small divisor; the series may lose accuracy from here "
-            "(consider --pair %d for a two-mode manifold)\n",
-            d, in->rcond, in->p, in->q, in->resonance, in->resonance_nnm, in->resonance_nnm);
+    cli_warning("degree %d: rcond %.2e, %d*lambda + %d*conj(lambda) within %.3g of the "
+                "eigenvalue of mode %d: a small divisor; the series may lose accuracy from here "
+                "(consider --pair %d for a two-mode manifold)",
+                d, in->rcond, in->p, in->q, in->resonance, in->resonance_nnm, in->resonance_nnm);
   }
 }
 
@@ -334,10 +358,8 @@ static int surface(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nn
   int n = jn_mech_ndof(m), status = JN_OK, ku = jn_nnm_master(nn, 0);
   double A = a->amp > 0 ? a->amp : 0.05, w = jn_nnm_omega(nn, 0), y[128];
   char traj[4096], *tbuf = NULL;
-  size_t stem = strlen(a->surface);
-  if (stem > 4 && strcmp(a->surface + stem - 4, ".csv") == 0) stem -= 4;
-  if (stem + 12 >= sizeof traj) return jn_fail(ctx, JN_ERR_INPUT, "%s: path too long", a->surface);
-  snprintf(traj, sizeof traj, "%.*s.traj.csv", (int)stem, a->surface);
+  if (traj_name(a->surface, traj, sizeof traj) != 0)
+    return jn_fail(ctx, JN_ERR_INPUT, "%s: path too long", a->surface);
   cli_out *so = cli_out_open(ctx, a->surface), *to = NULL;
   if (!so) return jn_ctx_status(ctx);
   FILE *f = cli_out_file(so);
@@ -455,6 +477,7 @@ int cmd_nnm(int argc, char **argv) {
   memset(&a, 0, sizeof a);
   a.order = JN_NNM_DEFAULT_ORDER;
   a.periods = 10;
+  a.report = stdout;
   int rc = parse(argc, argv, &a), status = JN_OK;
   if (rc != EXIT_OK) {
     cli_model_args_free(&a.m);
@@ -477,13 +500,11 @@ int cmd_nnm(int argc, char **argv) {
   if (a.param) { /* cli/nnm_param.c */
     nnm_param_args pa = {a.m.model, a.branch, a.nnm,   masters[0], a.order,
                          a.style,   a.json,   a.check, a.periods};
-    int json_stdout = a.json && strcmp(a.json, "-") == 0;
-    status = nnm_param_command(ctx, &pa, m, json_stdout ? stderr : stdout);
+    status = nnm_param_command(ctx, &pa, m, a.report);
     goto cleanup;
   }
   if ((status = build(ctx, &a, m, masters, a.order, &nn))) goto cleanup;
-  int to_stdout = a.json && strcmp(a.json, "-") == 0;
-  FILE *out = to_stdout ? stderr : stdout; /* the JSON alone on stdout when it goes there */
+  FILE *out = a.report; /* the JSON alone on stdout when it goes there */
   print_summary(&a, m, nn, out);
   warn_small_divisors(nn);
   if (a.json && (status = write_json(ctx, &a, m, nn))) goto cleanup;

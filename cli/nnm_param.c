@@ -48,10 +48,9 @@ static void warn_small_divisors(const jn_nnm_param *p) {
   for (int d = 2; d <= jn_nnm_param_order(p); d++) {
     const jn_nnm_order_info *in = jn_nnm_param_info(p, d);
     if (!in->warn) continue;
-    fprintf(stderr,
-            "jounce: warning: degree %d: rcond %.2e, %d*lambda + %d*conj(lambda) within %.3g of "
-            "the eigenvalue of mode %d: a small divisor; the series may lose accuracy from here\n",
-            d, in->rcond, in->p, in->q, in->resonance, in->resonance_nnm);
+    cli_warning("degree %d: rcond %.2e, %d*lambda + %d*conj(lambda) within %.3g of the "
+                "eigenvalue of mode %d: a small divisor; the series may lose accuracy from here",
+                d, in->rcond, in->p, in->q, in->resonance, in->resonance_nnm);
   }
 }
 

@@ -26,13 +26,17 @@ static const char rom_help[] =
     "  --order K      series order of the manifolds (default 7)\n"
     "  --master NAME  master coordinate (default: the dominant one of the mode in branch 0)\n"
     "  --dt-out H     comparison grid, s (default T / 2000)\n"
-    "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI)\n";
+    "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI); '-' for\n"
+    "                 stdout (the table then goes to stderr)\n"
+    "  --max-rows N   refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n";
 
 typedef struct {
   cli_model_args m;
   int nnm, order, have_amp, have_t;
   double amp, t_end, dt;
   const char *master, *out;
+  double max_rows;
+  FILE *report; /* the table: stdout, or stderr when --out is stdout */
 } rom_args;
 
 enum {
@@ -44,6 +48,7 @@ enum {
   OPT_MASTER,
   OPT_DT,
   OPT_OUT,
+  OPT_MAXROWS,
   OPT_HELP
 };
 
@@ -58,6 +63,7 @@ static int parse(int argc, char **argv, rom_args *a) {
                                            {"dt-out", required_argument, 0, OPT_DT},
                                            {"out", required_argument, 0, OPT_OUT},
                                            {"help", no_argument, 0, OPT_HELP},
+                                           {"max-rows", required_argument, 0, OPT_MAXROWS},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   double v;
@@ -87,6 +93,7 @@ static int parse(int argc, char **argv, rom_args *a) {
     case OPT_MASTER: a->master = optarg; break;
     case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e9, &a->dt); break;
     case OPT_OUT: a->out = optarg; break;
+    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
     case OPT_HELP:
     case 'h': fputs(rom_help, stdout); return -1;
     default: return cli_usage_error("rom", "unknown or incomplete option '%s'", argv[optind - 1]);
@@ -96,6 +103,14 @@ static int parse(int argc, char **argv, rom_args *a) {
     rc = cli_usage_error("rom", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && (!a->m.model || !a->nnm || !a->have_amp || !a->have_t))
     rc = cli_usage_error("rom", "--model, --nnm, --amp and --t-end are required");
+  if (rc == EXIT_OK && a->dt > 0) rc = cli_check_rows("rom", 0, a->t_end, a->dt, a->max_rows);
+  if (rc == EXIT_OK) {
+    cli_files fs = {0};
+    cli_files_model(&fs, a->m.model);
+    cli_files_output(&fs, "--out", a->out);
+    rc = cli_files_check("rom", &fs);
+    a->report = cli_files_report(&fs);
+  }
   return rc;
 }
 
@@ -103,6 +118,8 @@ int cmd_rom(int argc, char **argv) {
   rom_args a;
   memset(&a, 0, sizeof a);
   a.order = JN_NNM_DEFAULT_ORDER;
+  a.max_rows = CLI_MAX_ROWS;
+  a.report = stdout;
   int rc = parse(argc, argv, &a), status = JN_OK;
   if (rc != EXIT_OK) {
     cli_model_args_free(&a.m);
@@ -182,24 +199,26 @@ int cmd_rom(int argc, char **argv) {
     }
     i++, k++, rows++;
   }
-  printf("%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %d, "
-         "t = 0 .. %g s\n",
-         a.m.model, a.nnm, a.order, jn_mech_coord_name(m, master), a.amp, b0, a.t_end);
-  printf("reduced model: %ld switches, %.3g ms; full model: %ld switches, %.3g ms; %ld grid "
-         "points compared\n",
-         ev_rom, 1e3 * wall_rom, st->events, 1e3 * st->wall_time, rows);
-  printf("%-12s %14s %14s %12s\n", "state", "max |error|", "max |full|",
-         "error/max(|full|, A/1000)");
+  fprintf(a.report,
+          "%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %d, "
+          "t = 0 .. %g s\n",
+          a.m.model, a.nnm, a.order, jn_mech_coord_name(m, master), a.amp, b0, a.t_end);
+  fprintf(a.report,
+          "reduced model: %ld switches, %.3g ms; full model: %ld switches, %.3g ms; %ld grid "
+          "points compared\n",
+          ev_rom, 1e3 * wall_rom, st->events, 1e3 * st->wall_time, rows);
+  fprintf(a.report, "%-12s %14s %14s %12s\n", "state", "max |error|", "max |full|",
+          "error/max(|full|, A/1000)");
   double worst = 0.0;
   for (int c = 0; c < 2 * n; c++) {
     /* a coordinate the mode leaves at rest (by symmetry) is judged against the master's scale */
     double rel = err[c] / fmax(amp[c], 1e-3 * fabs(a.amp));
     char nm[80];
     snprintf(nm, sizeof nm, "%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
-    printf("%-12s %14.4e %14.4e %12.4e\n", nm, err[c], amp[c], rel);
+    fprintf(a.report, "%-12s %14.4e %14.4e %12.4e\n", nm, err[c], amp[c], rel);
     worst = fmax(worst, c < n ? rel : 0.0);
   }
-  printf("worst position error relative to its own amplitude: %.3e\n", worst);
+  fprintf(a.report, "worst position error relative to its own amplitude: %.3e\n", worst);
   if (out) {
     status = cli_out_commit(ctx, out);
     out = NULL;

@@ -42,11 +42,13 @@ static const char settle_help[] =
     "  --branch B       start branch; it must be self-consistent: the start rule puts the\n"
     "                   manifold point at (A, 0) of B's NNM in B (default: the lowest such)\n"
     "  --dt-out H       output grid, s (default 1e-3); tau is located between grid points\n"
+    "  --max-rows N     refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n"
     "  --rtol R --atol A --integrator I   as in simulate (defaults 1e-10, 1e-12, cvode-bdf-klu)\n"
     "  --out FILE       delta(t) as CSV: t,mode,kind,delta,u,v, then per slave coordinate c:\n"
     "                   c,c_nnm,c_dot,c_dot_nnm (the state and the manifold point of the branch\n"
     "                   in column mode at (u, v)); kind 0 grid point, 1 just after a switch,\n"
-    "                   2 just before it (SI units)\n"
+    "                   2 just before it (SI units); '-' for stdout (the table then goes to\n"
+    "                   stderr)\n"
     "  --json           print the analysis as one JSON object\n"
     "  --plot FILE      delta(t) on a log scale with the switches and T marked, and the motion\n"
     "                   of coordinate --show (default: the slave that moves most in the mode)\n"
@@ -68,6 +70,8 @@ typedef struct {
   const char *out, *plot, *show, *master;
   const char **sweeps;
   int n_sweeps, json, quiet, timing, threads, t_end_given, nnm_given, amp_given;
+  double max_rows;
+  FILE *report; /* the text: stdout, or stderr when --out is stdout */
 } settle_args;
 
 enum {
@@ -91,6 +95,7 @@ enum {
   OPT_THREADS,
   OPT_QUIET,
   OPT_TIMING,
+  OPT_MAXROWS,
   OPT_HELP
 };
 
@@ -126,6 +131,7 @@ static int parse(int argc, char **argv, settle_args *a) {
                                      {"quiet", no_argument, 0, OPT_QUIET},
                                      {"timing", no_argument, 0, OPT_TIMING},
                                      {"help", no_argument, 0, OPT_HELP},
+                                     {"max-rows", required_argument, 0, OPT_MAXROWS},
                                      {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   opterr = 0;
@@ -170,6 +176,7 @@ static int parse(int argc, char **argv, settle_args *a) {
     case OPT_THREADS: rc = int_opt("--threads", optarg, 1, 1024, &a->threads); break;
     case OPT_QUIET: a->quiet = 1; break;
     case OPT_TIMING: a->timing = 1; break;
+    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
     case OPT_HELP:
     case 'h': fputs(settle_help, stdout); return -1;
     default:
@@ -193,7 +200,23 @@ static int parse(int argc, char **argv, settle_args *a) {
   } else if (a->threads || a->quiet || a->timing) {
     return cli_usage_error("settle", "--threads, --quiet and --timing go with --sweep");
   }
-  return EXIT_OK;
+  /* the grid is where delta is evaluated: its length bounds the run time as well */
+  int rc2 = a->t_end_given
+                ? cli_check_rows("settle", 0, a->o.sim.t_end, a->o.sim.dt_out, a->max_rows)
+                : EXIT_OK;
+  if (rc2 != EXIT_OK || a->n_sweeps) return rc2; /* a map's files are the sweep's to check */
+  cli_files fs = {0};
+  char data[4096] = "";
+  if (a->plot && cli_plot_sibling(a->plot, "csv", data, sizeof data) != 0)
+    return cli_usage_error("settle", "--plot %s: path too long", a->plot);
+  cli_files_model(&fs, a->m.model);
+  cli_files_output(&fs, "--out", a->out);
+  cli_files_plot(&fs, "--plot", a->plot,
+                 a->plot && (!a->out || !cli_same_file(a->out, data)) ? data : NULL);
+  if (a->json) cli_files_result(&fs, "--json");
+  rc2 = cli_files_check("settle", &fs);
+  a->report = cli_files_report(&fs);
+  return rc2;
 }
 
 /* ---- the delta(t) file ------------------------------------------------------------------ */
@@ -390,18 +413,19 @@ static void print_text(const settle_args *a, const jn_settle *s, const jn_settle
   const char *mn = jn_mech_coord_name(m, jn_nnm_table_master(t));
   summary su;
   summarise(s, &su);
-  printf("%s: NNM %d over %s (order %d), tol %g, t = 0 .. %g s, output every %g s\n", a->m.model,
-         a->o.nnm, mn, a->o.order, a->o.tol, jn_settle_t_end(s), a->o.sim.dt_out);
-  printf("start: %s = %g, %s_dot = 0 on the manifold; self-consistent branches:", mn, a->o.amp, mn);
+  fprintf(a->report, "%s: NNM %d over %s (order %d), tol %g, t = 0 .. %g s, output every %g s\n",
+          a->m.model, a->o.nnm, mn, a->o.order, a->o.tol, jn_settle_t_end(s), a->o.sim.dt_out);
+  fprintf(a->report, "start: %s = %g, %s_dot = 0 on the manifold; self-consistent branches:", mn,
+          a->o.amp, mn);
   for (int i = 0; i < jn_settle_n_consistent(s); i++)
-    printf("%s %d", i ? "," : "", jn_settle_consistent_branch(s, i));
+    fprintf(a->report, "%s %d", i ? "," : "", jn_settle_consistent_branch(s, i));
   if (a->o.branch >= 0)
-    printf("; starting in branch %d (--branch)\n", jn_settle_initial_branch(s));
+    fprintf(a->report, "; starting in branch %d (--branch)\n", jn_settle_initial_branch(s));
   else
-    printf("; starting in branch %d (the lowest; --branch B for another)\n",
-           jn_settle_initial_branch(s));
-  printf("%-4s %-12s %-10s %-12s %-12s %-12s %s\n", "#", "t [s]", "branches", "delta after",
-         "tau [s]", "delta before", "next at [s]");
+    fprintf(a->report, "; starting in branch %d (the lowest; --branch B for another)\n",
+            jn_settle_initial_branch(s));
+  fprintf(a->report, "%-4s %-12s %-10s %-12s %-12s %-12s %s\n", "#", "t [s]", "branches",
+          "delta after", "tau [s]", "delta before", "next at [s]");
   for (int i = 0; i < jn_settle_n_segments(s); i++) {
     const jn_settle_segment *g = jn_settle_segment_at(s, i);
     char br[32], tau[32];
@@ -413,22 +437,25 @@ static void print_text(const settle_args *a, const jn_settle *s, const jn_settle
       snprintf(tau, sizeof tau, "null");
     else
       snprintf(tau, sizeof tau, "%.6f%s", g->tau, reliable ? "" : "?");
-    printf("%-4d %-12.6f %-10s %-12.4e %-12s %-12.4e %.6f%s\n", i, g->t, br, g->delta_after, tau,
-           g->delta_before_next, g->t_next, g->next_is_switch ? "" : " (end)");
+    fprintf(a->report, "%-4d %-12.6f %-10s %-12.4e %-12s %-12.4e %.6f%s\n", i, g->t, br,
+            g->delta_after, tau, g->delta_before_next, g->t_next,
+            g->next_is_switch ? "" : " (end)");
   }
-  printf("%d switches; first tau ", su.n_switches);
+  fprintf(a->report, "%d switches; first tau ", su.n_switches);
   if (isnan(su.first_tau))
-    printf("null");
+    fprintf(a->report, "null");
   else
-    printf("%.6f s", su.first_tau);
-  printf("; %d settled", su.n_settled);
-  if (su.n_settled) printf(", mean tau %.6f s", su.mean_tau);
-  printf("\nseries check (invariance residual over the disc reached, relative to its radius):");
+    fprintf(a->report, "%.6f s", su.first_tau);
+  fprintf(a->report, "; %d settled", su.n_settled);
+  if (su.n_settled) fprintf(a->report, ", mean tau %.6f s", su.mean_tau);
+  fprintf(a->report,
+          "\nseries check (invariance residual over the disc reached, relative to its radius):");
   for (int i = 0; i < nres; i++)
-    printf("%s branch %d %.3g (amp %.4g)", i ? ";" : "", res[i].branch, res[i].relative,
-           res[i].amp);
-  printf(" -> %s\n",
-         reliable ? "below tol, the taus resolve" : "ABOVE tol, taus marked ? are order-dependent");
+    fprintf(a->report, "%s branch %d %.3g (amp %.4g)", i ? ";" : "", res[i].branch, res[i].relative,
+            res[i].amp);
+  fprintf(a->report, " -> %s\n",
+          reliable ? "below tol, the taus resolve"
+                   : "ABOVE tol, taus marked ? are order-dependent");
 }
 
 /* The warning, or NULL when every visited branch's series resolves delta down to tol. */
@@ -632,6 +659,8 @@ int cmd_settle(int argc, char **argv) {
   settle_args a;
   memset(&a, 0, sizeof a);
   jn_settle_opts_default(&a.o);
+  a.max_rows = CLI_MAX_ROWS;
+  a.report = stdout;
   int rc = parse(argc, argv, &a), status = JN_OK, nres = 0;
   if (rc != EXIT_OK) {
     cli_model_args_free(&a.m);
@@ -658,8 +687,7 @@ int cmd_settle(int argc, char **argv) {
   if (a.master && (status = mcli_coord(ctx, m, "--master", a.master, &a.o.master))) goto cleanup;
   if (a.show && (status = mcli_coord(ctx, m, "--show", a.show, &show))) goto cleanup;
   if (jn_mech_n_guards(m) == 0)
-    fprintf(stderr, "jounce: warning: %s has no piecewise element: one branch, no switches\n",
-            a.m.model);
+    cli_warning("%s has no piecewise element: one branch, no switches", a.m.model);
   if ((status = jn_nnm_table_create(ctx, m, a.o.nnm, a.o.master, a.o.order, &table))) goto cleanup;
   int master = jn_nnm_table_master(table);
   if (show == master) {
@@ -681,7 +709,7 @@ int cmd_settle(int argc, char **argv) {
       status = jn_fail(ctx, JN_ERR_INPUT, "%s: path too long", a.plot);
       goto cleanup;
     }
-    if (!a.out || strcmp(a.out, data) != 0) {
+    if (!a.out || !cli_same_file(a.out, data)) {
       if (!(pdata = cli_out_open(ctx, data))) {
         status = jn_ctx_status(ctx);
         goto cleanup;
@@ -707,7 +735,7 @@ int cmd_settle(int argc, char **argv) {
   else
     print_text(&a, s, res, nres, reliable);
   fflush(stdout); /* the warning after the table it qualifies */
-  if (warning) fprintf(stderr, "jounce: warning: %s\n", warning);
+  if (warning) cli_warning("%s", warning);
   if (out) {
     status = cli_out_commit(ctx, out);
     out = NULL;

@@ -24,8 +24,9 @@ static const char simulate_help[] =
     "  --t0 T              start time, s (default 0)\n"
     "  --t-end T           end time, s (required)\n"
     "  --dt-out H          output grid spacing, s (default 1e-3; dense output, no forced steps)\n"
-    "  --out FILE          trajectory CSV: t,<states>,mode (SI units; mode = damper branch mask)\n"
-    "  --events FILE       events CSV: t,guard,direction,from,to (one row per guard)\n"
+    "  --out FILE          trajectory CSV: t,<states>,mode (SI units; mode = damper branch mask);\n"
+    "                      '-' for stdout (the summary then goes to stderr)\n"
+    "  --events FILE       events CSV: t,guard,direction,from,to (one row per guard); '-' too\n"
     "  --integrator I      cvode-bdf-klu (default) | cvode-bdf-dense | cvode-adams |\n"
     "                      arkode-erk | arkode-erk8 | arkode-dirk, with root-finding; the naive\n"
     "                      baselines cvode-bdf-noroot | rk4-fixed pick the branch by sign\n"
@@ -35,6 +36,8 @@ static const char simulate_help[] =
     "  --zeno-events N     chattering: stop after more than N switches ... (default 50)\n"
     "  --zeno-window W     ... within W seconds (default 1e-3 of the shortest period)\n"
     "  --json              print the run summary as one JSON object\n"
+    "  --max-rows N        at most N rows on the --dt-out grid (refused before the run) and N\n"
+    "                      rows at switches (the run stops there); default 1e7\n"
     "  --plot FILE         figure of the positions and the branch (svg, png, pdf); the script\n"
     "                      is kept as FILE.gp, the data as --out or FILE.csv\n"
     "\n"
@@ -46,16 +49,14 @@ typedef struct {
   FILE *traj, *events;
   const jn_system_desc *d;
   long n_events;
+  double switch_rows, max_rows; /* the grid was checked up front, the switch rows here */
 } sink;
 
 static int on_output(double t, const double *y, int branch, int kind, void *ud) {
   sink *s = ud;
-  (void)kind;
   if (!s->traj) return 0;
-  fprintf(s->traj, "%.15g", t);
-  for (int i = 0; i < s->d->n; i++)
-    fprintf(s->traj, ",%.15g", y[i]);
-  fprintf(s->traj, ",%d\n", branch);
+  if (kind != JN_OUT_GRID && ++s->switch_rows > s->max_rows) return 1;
+  cli_csv_row(s->traj, t, y, s->d->n, branch);
   return ferror(s->traj) ? 1 : 0;
 }
 
@@ -76,6 +77,9 @@ typedef struct {
   const char *out, *events, *plot;
   char plot_data[4096];
   int json, t_end_given;
+  double max_rows;
+  cli_files files;
+  FILE *report; /* the text summary: stdout, or stderr when an output is on stdout */
 } sim_args;
 
 enum {
@@ -96,6 +100,7 @@ enum {
   OPT_ZENO_W,
   OPT_HFIXED,
   OPT_PLOT,
+  OPT_MAXROWS,
   OPT_HELP
 };
 
@@ -119,6 +124,7 @@ static int parse_args(int argc, char **argv, sim_args *a) {
                                            {"help", no_argument, 0, OPT_HELP},
                                            {"h-fixed", required_argument, 0, OPT_HFIXED},
                                            {"plot", required_argument, 0, OPT_PLOT},
+                                           {"max-rows", required_argument, 0, OPT_MAXROWS},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   double v;
@@ -157,6 +163,7 @@ static int parse_args(int argc, char **argv, sim_args *a) {
       break;
     case OPT_HFIXED: rc = cli_number("--h-fixed", optarg, 1e-12, 1e12, &a->o.h_fixed); break;
     case OPT_ZENO_W: rc = cli_number("--zeno-window", optarg, 0, 1e12, &a->o.zeno_window); break;
+    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
     case OPT_HELP:
     case 'h': fputs(simulate_help, stdout); return -1;
     default:
@@ -176,6 +183,22 @@ static int parse_args(int argc, char **argv, sim_args *a) {
   }
   if (rc == EXIT_OK && !(a->o.t_end > a->o.t0))
     rc = cli_usage_error("simulate", "--t-end %g must be after --t0 %g", a->o.t_end, a->o.t0);
+  if (rc == EXIT_OK && a->plot && !cli_output_is_file(a->out))
+    rc = cli_usage_error("simulate",
+                         "--plot %s: gnuplot reads the trajectory from --out %s, "
+                         "which must then be a file",
+                         a->plot, a->out);
+  if (rc == EXIT_OK) rc = cli_check_rows("simulate", a->o.t0, a->o.t_end, a->o.dt_out, a->max_rows);
+  if (rc == EXIT_OK) {
+    cli_files *fs = &a->files;
+    cli_files_model(fs, a->m.model);
+    cli_files_output(fs, a->out == a->plot_data ? "--plot's data" : "--out", a->out);
+    cli_files_output(fs, "--events", a->events);
+    cli_files_plot(fs, "--plot", a->plot, NULL);
+    if (a->json) cli_files_result(fs, "--json");
+    rc = cli_files_check("simulate", fs);
+    a->report = cli_files_report(fs);
+  }
   return rc;
 }
 
@@ -206,14 +229,16 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
     return;
   }
   if (status != JN_OK) return;
-  printf("%s%s: t = %g .. %g s, %ld switches, %ld steps, %ld RHS and %ld Jacobian "
-         "evaluations, %.3g ms\n",
-         a->m.model, a->m.linearized ? " (linearised)" : "", a->o.t0, st->t_final, st->events,
-         st->steps, st->rhs_evals, st->jac_evals, 1e3 * st->wall_time);
-  printf("branch %d at t0, %d at the end; final state:", b0, b);
+  FILE *f = a->report;
+  fprintf(f,
+          "%s%s: t = %g .. %g s, %ld switches, %ld steps, %ld RHS and %ld Jacobian "
+          "evaluations, %.3g ms\n",
+          a->m.model, a->m.linearized ? " (linearised)" : "", a->o.t0, st->t_final, st->events,
+          st->steps, st->rhs_evals, st->jac_evals, 1e3 * st->wall_time);
+  fprintf(f, "branch %d at t0, %d at the end; final state:", b0, b);
   for (int i = 0; i < d->n; i++)
-    printf(" %s=%.6g", d->names[i], y[i]);
-  printf("\n");
+    fprintf(f, " %s=%.6g", d->names[i], y[i]);
+  fprintf(f, "\n");
 }
 
 /* Positions in one panel (mm) and, for a piecewise model, the branch in a second. */
@@ -258,17 +283,14 @@ static int run(sim_args *a) {
   if ((status = cli_initial_state(ctx, sys, &a->m, y0)) ||
       (status = jn_sim_create(ctx, sys, &a->o, &sim)))
     goto cleanup;
-  sink s = {NULL, NULL, d, 0};
+  sink s = {NULL, NULL, d, 0, 0, a->max_rows};
   if (a->out) {
     if (!(traj = cli_out_open(ctx, a->out))) {
       status = jn_ctx_status(ctx);
       goto cleanup;
     }
     s.traj = cli_out_file(traj);
-    fprintf(s.traj, "t");
-    for (int i = 0; i < d->n; i++)
-      fprintf(s.traj, ",%s", d->names[i]);
-    fprintf(s.traj, ",mode\n");
+    cli_csv_header(s.traj, d);
   }
   if (a->events) {
     if (!(events = cli_out_open(ctx, a->events))) {
@@ -284,6 +306,11 @@ static int run(sim_args *a) {
   if (status == JN_ERR_CALLBACK && ((s.traj && ferror(s.traj)) || (s.events && ferror(s.events))))
     status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s",
                      s.traj && ferror(s.traj) ? a->out : a->events, strerror(errno));
+  else if (status == JN_ERR_CALLBACK && s.switch_rows > s.max_rows)
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "more than %.0f rows at switches by t = %.9g; raise --max-rows (each of the "
+                     "grid and the switch rows may have that many)",
+                     s.max_rows, jn_sim_get_stats(sim)->t_final);
   print_summary(a, d, jn_sim_get_stats(sim), y, jn_sim_initial_branch(sim), b, status, ctx);
   if (status == JN_OK && traj) {
     status = cli_out_commit(ctx, traj);
@@ -312,6 +339,8 @@ int cmd_simulate(int argc, char **argv) {
   sim_args a;
   memset(&a, 0, sizeof a);
   jn_sim_opts_default(&a.o);
+  a.max_rows = CLI_MAX_ROWS;
+  a.report = stdout;
   int rc = parse_args(argc, argv, &a);
   if (rc == EXIT_OK) rc = run(&a);
   cli_model_args_free(&a.m);

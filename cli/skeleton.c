@@ -36,7 +36,8 @@ static const char skel_help[] =
     "  --second NAME   the coordinate of the second panel (default: the largest other one)\n"
     "  --points N      points per curve (default 200)\n"
     "  --out FILE      CSV method,amp,frequency_hz,floquet_max,stable,amp_<coordinate>...\n"
-    "                  (amplitudes in m or rad, frequency in Hz)\n"
+    "                  (amplitudes in m or rad, frequency in Hz); '-' for stdout (the table\n"
+    "                  then goes to stderr)\n"
     "  --plot FILE     frequency against the master's and the second coordinate's amplitude\n"
     "                  (svg, png, pdf; the gnuplot script is kept as FILE's sibling .gp)\n";
 
@@ -45,6 +46,7 @@ typedef struct {
   int nnm, points, order, have_amp;
   double amp_max;
   const char *method, *master, *second, *out, *plot;
+  FILE *report; /* the table: stdout, or stderr when --out is stdout */
 } skel_args;
 
 enum {
@@ -119,6 +121,22 @@ static int parse(int argc, char **argv, skel_args *a) {
       strcmp(a->method, "shooting") && strcmp(a->method, "nnm"))
     rc =
         cli_usage_error("skeleton", "--method %s: allowed harmonic, shooting, nnm, all", a->method);
+  if (rc == EXIT_OK && a->plot && a->out && !cli_output_is_file(a->out))
+    rc = cli_usage_error("skeleton",
+                         "--plot %s: gnuplot reads the curves from --out %s, which "
+                         "must then be a file",
+                         a->plot, a->out);
+  if (rc == EXIT_OK) {
+    cli_files fs = {0};
+    char data[4200] = "";
+    if (a->plot && !a->out && cli_plot_sibling(a->plot, "csv", data, sizeof data) != 0)
+      return cli_usage_error("skeleton", "--plot %s: path too long", a->plot);
+    cli_files_model(&fs, a->m.model);
+    cli_files_output(&fs, "--out", a->out);
+    cli_files_plot(&fs, "--plot", a->plot, data[0] ? data : NULL);
+    rc = cli_files_check("skeleton", &fs);
+    a->report = cli_files_report(&fs);
+  }
   return rc;
 }
 
@@ -137,6 +155,7 @@ static double freq_at(const jn_skeleton *s, double x) {
 int cmd_skeleton(int argc, char **argv) {
   skel_args a;
   memset(&a, 0, sizeof a);
+  a.report = stdout;
   int rc = parse(argc, argv, &a), status = JN_OK;
   if (rc != EXIT_OK) {
     cli_model_args_free(&a.m);
@@ -171,25 +190,28 @@ int cmd_skeleton(int argc, char **argv) {
       if (i != master && jn_skeleton_amps(any, 0)[i] > best)
         best = jn_skeleton_amps(any, 0)[i], second = i;
   }
-  printf("%s NNM %d (conservative: dampers removed), master %s, amplitude 0 .. %g\n", a.m.model,
-         a.nnm, jn_mech_coord_name(m, master), a.amp_max);
-  printf("%-9s %7s %10s %12s %12s %10s  %s\n", "method", "points", "time[s]", "f(0+)[Hz]",
-         "f(end)[Hz]", "a(end)", "note");
+  fprintf(a.report, "%s NNM %d (conservative: dampers removed), master %s, amplitude 0 .. %g\n",
+          a.m.model, a.nnm, jn_mech_coord_name(m, master), a.amp_max);
+  fprintf(a.report, "%-9s %7s %10s %12s %12s %10s  %s\n", "method", "points", "time[s]",
+          "f(0+)[Hz]", "f(end)[Hz]", "a(end)", "note");
   for (int k = 0; k < 3; k++) {
     if (!sk[k]) continue;
     int np = jn_skeleton_n_points(sk[k]);
-    printf("%-9s %7d %10.3f %12.6f %12.6f %10.4g  %s\n", jn_skel_method_name((jn_skel_method)k), np,
-           jn_skeleton_seconds(sk[k]), np ? jn_skeleton_freq_hz(sk[k], 0) : NAN,
-           np ? jn_skeleton_freq_hz(sk[k], np - 1) : NAN, np ? jn_skeleton_amp(sk[k], np - 1) : NAN,
-           *jn_skeleton_stop(sk[k]) ? jn_skeleton_stop(sk[k]) : "reached the end");
+    fprintf(a.report, "%-9s %7d %10.3f %12.6f %12.6f %10.4g  %s\n",
+            jn_skel_method_name((jn_skel_method)k), np, jn_skeleton_seconds(sk[k]),
+            np ? jn_skeleton_freq_hz(sk[k], 0) : NAN, np ? jn_skeleton_freq_hz(sk[k], np - 1) : NAN,
+            np ? jn_skeleton_amp(sk[k], np - 1) : NAN,
+            *jn_skeleton_stop(sk[k]) ? jn_skeleton_stop(sk[k]) : "reached the end");
   }
   if (sk[JN_SKEL_SHOOTING]) {
     const jn_skeleton *ref = sk[JN_SKEL_SHOOTING];
     int unstable = 0;
     for (int i = 0; i < jn_skeleton_n_points(ref); i++)
       unstable += jn_skeleton_stable(ref, i) == 0;
-    printf("shooting: %d of %d orbits with a Floquet multiplier off the unit circle (> 1 + 1e-6)\n",
-           unstable, jn_skeleton_n_points(ref));
+    fprintf(
+        a.report,
+        "shooting: %d of %d orbits with a Floquet multiplier off the unit circle (> 1 + 1e-6)\n",
+        unstable, jn_skeleton_n_points(ref));
     for (int k = 0; k < 3; k++) {
       if (!sk[k] || k == JN_SKEL_SHOOTING) continue;
       double worst = 0.0, at = 0.0;
@@ -199,8 +221,9 @@ int cmd_skeleton(int argc, char **argv) {
         double d = fabs(jn_skeleton_freq_hz(sk[k], i) - f) / f;
         if (d > worst) worst = d, at = jn_skeleton_amp(sk[k], i);
       }
-      printf("%s against shooting: max relative frequency difference %.3e (at amplitude %g)\n",
-             jn_skel_method_name((jn_skel_method)k), worst, at);
+      fprintf(a.report,
+              "%s against shooting: max relative frequency difference %.3e (at amplitude %g)\n",
+              jn_skel_method_name((jn_skel_method)k), worst, at);
     }
   }
   const char *csv = a.out;

@@ -35,6 +35,8 @@ static const char sweep_help[] =
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
     "  --integrator I      as in simulate (default cvode-bdf-klu)\n"
     "  --dt-out H          output grid of each run, s (default 1e-3)\n"
+    "  --max-rows N        refuse a grid (--t-end / --dt-out) of more than N points per case\n"
+    "                      (default 1e7)\n"
     "  --amp A             the job parameter amp for every case: settle's master amplitude,\n"
     "                      SI (default 0.05; unused by simulate)\n"
     "  --nnm J, --order K, --tol T, --branch B   settle's parameters, as in jounce settle\n"
@@ -96,8 +98,8 @@ int sweep_parse_axis(const char *spec, int random, sweep_axis *ax) {
   const char *eq = strchr(spec, '=');
   memset(ax, 0, sizeof *ax);
   if (!eq || eq == spec || !eq[1]) {
-    fprintf(stderr, "jounce: error: --%s %s: expected KEY=%s\n", random ? "random" : "sweep", spec,
-            random ? "normal:MEAN:SD" : "FROM:TO:N or KEY=v1,v2,...");
+    cli_error("--%s %s: expected KEY=%s", random ? "random" : "sweep", spec,
+              random ? "normal:MEAN:SD" : "FROM:TO:N or KEY=v1,v2,...");
     return EXIT_INPUT;
   }
   ax->key = strndup(spec, (size_t)(eq - spec));
@@ -114,10 +116,8 @@ int sweep_parse_axis(const char *spec, int random, sweep_axis *ax) {
     if (!ax->random || !p1 || !p2 || strtok_r(NULL, ":", &save) || jn_parse_number(p1, &ax->a) ||
         jn_parse_number(p2, &ax->b) || (ax->random == 1 && !(ax->b >= 0)) ||
         (ax->random == 2 && !(ax->b > ax->a))) {
-      fprintf(stderr,
-              "jounce: error: --random %s: expected KEY=normal:MEAN:SD (SD >= 0) or "
-              "KEY=uniform:LO:HI (LO < HI)\n",
-              spec);
+      cli_error("--random %s: expected KEY=normal:MEAN:SD (SD >= 0) or KEY=uniform:LO:HI (LO < HI)",
+                spec);
       rc = EXIT_INPUT;
     }
   } else if (rc == EXIT_OK && strchr(body, ':')) {
@@ -127,10 +127,9 @@ int sweep_parse_axis(const char *spec, int random, sweep_axis *ax) {
     if (!p1 || !p2 || !p3 || strtok_r(NULL, ":", &save) || jn_parse_number(p1, &from) ||
         jn_parse_number(p2, &to) || jn_parse_number(p3, &n) || n < 1 || n > 1e7 || n != floor(n) ||
         (n == 1 && from != to)) {
-      fprintf(stderr,
-              "jounce: error: --sweep %s: expected KEY=FROM:TO:N with N a whole number "
-              ">= 1 (N = 1 needs FROM = TO)\n",
-              spec);
+      cli_error("--sweep %s: expected KEY=FROM:TO:N with N a whole number >= 1 (N = 1 needs "
+                "FROM = TO)",
+                spec);
       rc = EXIT_INPUT;
     } else {
       ax->n = (int)n;
@@ -147,17 +146,14 @@ int sweep_parse_axis(const char *spec, int random, sweep_axis *ax) {
     char *save = NULL, *tok = strtok_r(body, ",", &save);
     for (int i = 0; rc == EXIT_OK && i < ax->n; i++, tok = strtok_r(NULL, ",", &save))
       if (!ax->values || !tok || jn_parse_number(tok, &ax->values[i])) {
-        fprintf(stderr, "jounce: error: --sweep %s: value %d is not a finite number\n", spec,
-                i + 1);
+        cli_error("--sweep %s: value %d is not a finite number", spec, i + 1);
         rc = EXIT_INPUT;
       }
   }
   if (rc == EXIT_OK && strncmp(ax->key, "set.", 4) != 0 && strncmp(ax->key, "ic.", 3) != 0 &&
       strcmp(ax->key, "amp") != 0) {
-    fprintf(stderr,
-            "jounce: error: --%s %s: unknown key '%s'; allowed: set.SECTION.KEY, "
-            "ic.NAME, amp\n",
-            random ? "random" : "sweep", spec, ax->key);
+    cli_error("--%s %s: unknown key '%s'; allowed: set.SECTION.KEY, ic.NAME, amp",
+              random ? "random" : "sweep", spec, ax->key);
     rc = EXIT_INPUT;
   }
   free(body);
@@ -191,6 +187,7 @@ enum {
   O_BRANCH,
   O_PLOT,
   O_PLOTVAL,
+  O_MAXROWS,
   O_HELP
 };
 
@@ -222,9 +219,10 @@ static int parse(int argc, char **argv, sweep_args *a) {
                                      {"plot", required_argument, 0, O_PLOT},
                                      {"plot-value", required_argument, 0, O_PLOTVAL},
                                      {"help", no_argument, 0, O_HELP},
+                                     {"max-rows", required_argument, 0, O_MAXROWS},
                                      {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
-  double v;
+  double v, max_rows = CLI_MAX_ROWS;
   opterr = 0;
   optind = 1;
   while (rc == EXIT_OK && (c = getopt_long(argc, argv, "h", lo, NULL)) != -1) {
@@ -254,6 +252,7 @@ static int parse(int argc, char **argv, sweep_args *a) {
     case O_OUT: a->out = optarg; break;
     case O_PLOT: a->plot = optarg; break;
     case O_PLOTVAL: a->plot_value = optarg; break;
+    case O_MAXROWS: rc = cli_max_rows_opt(optarg, &max_rows); break;
     case O_THREADS:
       rc = cli_number("--threads", optarg, 1, 1024, &v);
       a->threads = (int)v;
@@ -296,6 +295,9 @@ static int parse(int argc, char **argv, sweep_args *a) {
   if (!a->out) return cli_usage_error("sweep", "--out is required");
   if (!(a->opts.t_end > a->opts.t0))
     return cli_usage_error("sweep", "--t-end %g must be after --t0 %g", a->opts.t_end, a->opts.t0);
+  /* every case evaluates its grid: the bound on one run's rows bounds each case's time */
+  if ((rc = cli_check_rows("sweep", a->opts.t0, a->opts.t_end, a->opts.dt_out, max_rows)))
+    return rc;
   int has_random = 0;
   a->n_cases = 1;
   for (int k = 0; k < a->n_axes; k++) {
@@ -315,6 +317,20 @@ static int parse(int argc, char **argv, sweep_args *a) {
     return cli_usage_error("sweep", "--plot draws one or two swept grid keys (no --random)");
   if (a->samples > 1 && !has_random)
     return cli_usage_error("sweep", "--samples needs at least one --random key");
+  if (a->plot && !cli_output_is_file(a->out))
+    return cli_usage_error("sweep",
+                           "--plot %s: gnuplot reads the results from --out %s, which "
+                           "must then be a file",
+                           a->plot, a->out);
+  char journal[4200];
+  snprintf(journal, sizeof journal, "%s.journal", a->out);
+  cli_files fs = {0};
+  cli_files_model(&fs, a->model);
+  cli_files_output(&fs, "--out", a->out);
+  if (cli_output_is_file(a->out)) cli_files_output(&fs, "--out's journal", journal);
+  cli_files_plot(&fs, "--plot", a->plot, NULL);
+  int rc_files = cli_files_check("sweep", &fs);
+  if (rc_files != EXIT_OK) return rc_files;
   a->n_cases *= a->samples;
   if (a->n_cases > 100000000L) return cli_usage_error("sweep", "more than 1e8 cases");
   return EXIT_OK;
@@ -454,11 +470,12 @@ int cmd_sweep(int argc, char **argv) {
                              : "unknown",
                          sweep_job_names());
   } else if (job->prepare(&a, header, sizeof header, err, sizeof err) != JN_OK) {
-    fprintf(stderr, "jounce: error: %s\n", err);
+    cli_error("%s", err);
     rc = EXIT_INPUT;
   } else {
     rc = sweep_mpi_or_local(argc, argv, &a, job, header, &st, run_local);
     if (rc == EXIT_OK && a.plot && st.header) rc = plot_results(&a, job);
+    if (rc == EXIT_OK) sweep_store_drop_journal(&st);
   }
   sweep_store_close(&st);
   free_args(&a);

@@ -45,10 +45,9 @@ static int load_journal(sweep_store *st, unsigned long long signature) {
   char want[64];
   snprintf(want, sizeof want, JOURNAL_MAGIC "%016llx\n", signature);
   if (len <= 0 || strcmp(line, want) != 0) {
-    fprintf(stderr,
-            "jounce: error: %s belongs to a different sweep (other arguments); remove it, or "
-            "run the command that made it\n",
-            st->journal_path);
+    cli_error("%s belongs to a different sweep (other arguments); remove it, or run the command "
+              "that made it",
+              st->journal_path);
     free(line);
     fclose(f);
     return EXIT_INPUT;
@@ -80,7 +79,7 @@ int sweep_store_open(sweep_store *st, const sweep_args *a, const char *job_heade
   st->header = malloc(hlen);
   st->journal_path = malloc(strlen(a->out) + 16);
   if (!st->rows || !st->header || !st->journal_path) {
-    fprintf(stderr, "jounce: error: out of memory for %ld cases\n", a->n_cases);
+    cli_error("out of memory for %ld cases", a->n_cases);
     return EXIT_OTHER;
   }
   size_t len = (size_t)sprintf(st->header, "case");
@@ -88,22 +87,26 @@ int sweep_store_open(sweep_store *st, const sweep_args *a, const char *job_heade
     len += (size_t)sprintf(st->header + len, ",%s", a->axes[k].key);
   sprintf(st->header + len, ",status,%s,error", job_header);
   sprintf(st->journal_path, "%s.journal", a->out);
+  st->show_progress = !a->quiet && isatty(STDERR_FILENO);
+  st->t_start = st->last_sync = now();
+  /* results on stdout, a device or a FIFO have no folder to keep a journal in: no resume */
+  if (!cli_output_is_file(a->out) || !cli_output_is_file(st->journal_path)) {
+    st->journal_path[0] = '\0';
+    return EXIT_OK;
+  }
   int rc = load_journal(st, signature);
   if (rc != EXIT_OK) return rc;
   int fresh = st->done == 0 && access(st->journal_path, F_OK) != 0;
   st->journal = fopen(st->journal_path, fresh ? "w" : "a");
   if (!st->journal) {
-    fprintf(stderr, "jounce: error: %s: cannot write the journal: %s\n", st->journal_path,
-            strerror(errno));
+    cli_error("%s: cannot write the journal: %s", st->journal_path, strerror(errno));
     return EXIT_OTHER;
   }
   if (fresh) fprintf(st->journal, JOURNAL_MAGIC "%016llx\n", signature);
   if (fflush(st->journal) != 0) {
-    fprintf(stderr, "jounce: error: %s: %s\n", st->journal_path, strerror(errno));
+    cli_error("%s: %s", st->journal_path, strerror(errno));
     return EXIT_OTHER;
   }
-  st->show_progress = !a->quiet && isatty(STDERR_FILENO);
-  st->t_start = st->last_sync = now();
   if (st->done > 0 && !a->quiet)
     fprintf(stderr, "jounce: resuming %s: %ld of %ld cases already done\n", a->out, st->done,
             st->n_cases);
@@ -121,6 +124,7 @@ void sweep_store_put(sweep_store *st, long i, char *row, int failed) {
   st->done++;
   st->done_now++;
   st->failed += failed;
+  if (!st->journal) return;
   if (fprintf(st->journal, "%ld\t%s\n", i, row) < 0 || fflush(st->journal) != 0) st->io_error = 1;
   double t = now();
   if (t - st->last_sync > 1.0) {
@@ -134,10 +138,9 @@ int sweep_store_finish(sweep_store *st, const sweep_args *a) {
   int rc = EXIT_OK;
   if (!ctx) return EXIT_OTHER;
   if (st->io_error) {
-    fprintf(stderr,
-            "jounce: error: %s: writing the journal failed; the finished cases are "
-            "kept there, run again to resume\n",
-            st->journal_path);
+    cli_error("%s: writing the journal failed; the finished cases are kept there, run again to "
+              "resume",
+              st->journal_path);
     jn_ctx_free(ctx);
     return EXIT_OTHER;
   }
@@ -152,14 +155,19 @@ int sweep_store_finish(sweep_store *st, const sweep_args *a) {
     if (cli_out_commit(ctx, o) != JN_OK) rc = cli_fail(ctx);
   }
   if (rc == EXIT_OK) {
-    fclose(st->journal);
-    st->journal = NULL;
-    unlink(st->journal_path);
+    st->finished = 1; /* the journal goes once the whole command has succeeded */
     if (!a->quiet)
       fprintf(stderr, "jounce: %s: %ld cases, %ld failed\n", a->out, st->n_cases, st->failed);
   }
   jn_ctx_free(ctx);
   return rc;
+}
+
+void sweep_store_drop_journal(sweep_store *st) {
+  if (!st->finished || !st->journal) return;
+  fclose(st->journal);
+  st->journal = NULL;
+  unlink(st->journal_path);
 }
 
 void sweep_store_close(sweep_store *st) {

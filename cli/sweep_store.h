@@ -12,7 +12,7 @@ typedef struct {
   char **rows;
   char *header, *journal_path;
   FILE *journal;
-  int io_error, show_progress;
+  int io_error, show_progress, finished; /* finished: the results file was committed */
   double t_start, last_print, last_sync;
 } sweep_store;
 
@@ -23,8 +23,11 @@ int sweep_store_open(sweep_store *st, const sweep_args *a, const char *job_heade
 int sweep_store_is_done(const sweep_store *st, long i);
 /* Takes ownership of row (NULL = out of memory in the case, recorded as failed). */
 void sweep_store_put(sweep_store *st, long i, char *row, int failed);
-/* Writes OUT in case order and removes the journal; returns an exit status. */
+/* Writes OUT in case order; returns an exit status. The journal stays until
+ * sweep_store_drop_journal, called when the whole command (the figure too) has succeeded. A
+ * sweep whose OUT is not a file (stdout, a device) keeps no journal. */
 int sweep_store_finish(sweep_store *st, const sweep_args *a);
+void sweep_store_drop_journal(sweep_store *st);
 void sweep_store_close(sweep_store *st);
 void sweep_progress(sweep_store *st, int force);
 

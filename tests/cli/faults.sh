@@ -35,7 +35,7 @@ ls | grep -q '\.tmp\.' && bad "a temporary was left: $(ls)" || ok
 # SIGINT and SIGTERM mid-run: killed by the signal (128 + n), nothing under the final name
 for sig in INT TERM; do
   echo "previous" > sig.csv
-  "$J" simulate --model full-car-pwl --ic z=100mm --t-end 100000 --dt-out 1e-4 --out sig.csv > /dev/null 2>&1 & pid=$!
+  "$J" simulate --model full-car-pwl --ic z=100mm --t-end 100000 --dt-out 1e-4 --max-rows 2e9 --out sig.csv > /dev/null 2>&1 & pid=$!
   for _ in $(seq 1 100); do ls | grep -q 'sig.csv.tmp' && break; sleep 0.05; done
   sleep 0.3
   kill -$sig $pid; wait $pid; rc=$?
