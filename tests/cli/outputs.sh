@@ -42,6 +42,10 @@ expect() { # expect STATUS PATTERN -- command...
 rows=$(wc -l < ref.csv)
 # the command: /dev/stdout stays the system's link, the rows reach the redirection
 "${sim[@]}" --out /dev/stdout > f.txt 2> e; rc=$?
+if [ ! -L /dev/stdout ] && [ "$(id -u)" -eq 0 ]; then # the defect itself: put the link back
+  rm -f /dev/stdout && ln -s /proc/self/fd/1 /dev/stdout
+  bad "/dev/stdout was replaced by a file (restored)"
+fi
 [ $rc -eq 0 ] && [ -L /dev/stdout ] && cmp -s f.txt ref.csv && ok ||
   bad "--out /dev/stdout > f.txt: exit $rc, link $(ls -l /dev/stdout), $(head -c 80 f.txt)"
 grep -q "switches" e && ok || bad "--out /dev/stdout: the summary should go to stderr: $(cat e)"
