@@ -91,6 +91,9 @@ void cli_files_result(cli_files *fs, const char *opt);  /* the command's result 
 void cli_files_model(cli_files *fs, const char *model); /* an input unless a preset */
 /* A figure: the image, its script (the image's sibling .gp) and, when given, its data file. */
 void cli_files_plot(cli_files *fs, const char *opt, const char *image, const char *data);
+/* --out and a --plot whose data is the image's sibling .csv, written beside --out unless it is
+ * that very file (compare, settle); an exit status. */
+int cli_files_out_and_plot(cli_files *fs, const char *cmd, const char *out, const char *plot);
 int cli_files_check(const char *cmd, const cli_files *fs);
 /* Where the command's text summary goes: stderr when an output is on stdout, else stdout. */
 FILE *cli_files_report(const cli_files *fs);

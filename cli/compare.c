@@ -162,14 +162,9 @@ static int parse_args(int argc, char **argv, cmp_args *a) {
   if (rc == EXIT_OK) rc = cli_check_rows("compare", 0, a->o.t_end, a->o.dt_out, a->max_rows);
   if (rc == EXIT_OK) {
     cli_files fs = {0};
-    char data[4096] = "";
-    if (a->plot && cli_plot_sibling(a->plot, "csv", data, sizeof data) != 0)
-      return cli_usage_error("compare", "--plot %s: path too long", a->plot);
     cli_files_model(&fs, a->m.model);
-    cli_files_output(&fs, "--out", a->out);
-    cli_files_plot(&fs, "--plot", a->plot,
-                   a->plot && (!a->out || !cli_same_file(a->out, data)) ? data : NULL);
-    rc = cli_files_check("compare", &fs);
+    rc = cli_files_out_and_plot(&fs, "compare", a->out, a->plot);
+    if (rc == EXIT_OK) rc = cli_files_check("compare", &fs);
     a->report = cli_files_report(&fs);
   }
   return rc;

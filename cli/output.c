@@ -420,6 +420,16 @@ void cli_files_plot(cli_files *fs, const char *opt, const char *image, const cha
   }
 }
 
+int cli_files_out_and_plot(cli_files *fs, const char *cmd, const char *out, const char *plot) {
+  char data[PATH_LEN];
+  cli_files_output(fs, "--out", out);
+  if (!plot) return EXIT_OK;
+  if (cli_plot_sibling(plot, "csv", data, sizeof data) != 0)
+    return cli_usage_error(cmd, "--plot %s: path too long", plot);
+  cli_files_plot(fs, "--plot", plot, !out || !cli_same_file(out, data) ? data : NULL);
+  return EXIT_OK;
+}
+
 int cli_files_check(const char *cmd, const cli_files *fs) {
   file_id *ids = calloc((size_t)fs->n + 1, sizeof *ids);
   int rc = EXIT_OK;

@@ -206,14 +206,9 @@ static int parse(int argc, char **argv, settle_args *a) {
                 : EXIT_OK;
   if (rc2 != EXIT_OK || a->n_sweeps) return rc2; /* a map's files are the sweep's to check */
   cli_files fs = {0};
-  char data[4096] = "";
-  if (a->plot && cli_plot_sibling(a->plot, "csv", data, sizeof data) != 0)
-    return cli_usage_error("settle", "--plot %s: path too long", a->plot);
   cli_files_model(&fs, a->m.model);
-  cli_files_output(&fs, "--out", a->out);
-  cli_files_plot(&fs, "--plot", a->plot,
-                 a->plot && (!a->out || !cli_same_file(a->out, data)) ? data : NULL);
   if (a->json) cli_files_result(&fs, "--json");
+  if ((rc2 = cli_files_out_and_plot(&fs, "settle", a->out, a->plot)) != EXIT_OK) return rc2;
   rc2 = cli_files_check("settle", &fs);
   a->report = cli_files_report(&fs);
   return rc2;
