@@ -50,7 +50,9 @@ set(JOUNCE_DEPS SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::
 
 # One set of objects, two libraries: static for the program and the tests, shared for users.
 add_library(jounce_obj OBJECT ${JOUNCE_LIB_SOURCES})
-set_target_properties(jounce_obj PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Hidden by default: only what include/jounce/*.h marks JN_API leaves libjounce.so, so the
+# helpers shared between core/, switching/, models/ and analysis/ are not an interface.
+set_target_properties(jounce_obj PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
 target_include_directories(jounce_obj PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}
                            /usr/include/suitesparse)
 target_compile_options(jounce_obj PRIVATE ${JOUNCE_WARNINGS})

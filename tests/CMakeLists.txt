@@ -70,3 +70,7 @@ add_test(NAME cli_settle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle.sh $<TAR
 jn_add_test(test_nnm_param)
 # jounce nnm --method parametrisation end to end (JSON keys, the check, bad inputs).
 add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh $<TARGET_FILE:jounce>)
+# libjounce.so exports exactly the functions include/jounce/*.h declares with JN_API.
+add_test(NAME public_symbols
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/public_symbols.py
+                 ${PROJECT_SOURCE_DIR}/include $<TARGET_FILE:jounce_shared>)

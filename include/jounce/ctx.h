@@ -6,6 +6,8 @@
 
 #include <stddef.h>
 
+#include "jounce/export.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -34,18 +36,18 @@ typedef struct {
 
 /* Creates a context with the default allocator, or with `alloc` when it is not NULL.
  * Returns NULL only when the allocation of the context itself fails. */
-jn_ctx *jn_ctx_create(const jn_allocator *alloc);
-void jn_ctx_free(jn_ctx *ctx);
+JN_API jn_ctx *jn_ctx_create(const jn_allocator *alloc);
+JN_API void jn_ctx_free(jn_ctx *ctx);
 
 /* The message of the last failure ("" when none). Valid until the next failing call. */
-const char *jn_ctx_errmsg(const jn_ctx *ctx);
+JN_API const char *jn_ctx_errmsg(const jn_ctx *ctx);
 /* The status of the last failure (JN_OK when none). */
-int jn_ctx_status(const jn_ctx *ctx);
-void jn_ctx_clear(jn_ctx *ctx);
+JN_API int jn_ctx_status(const jn_ctx *ctx);
+JN_API void jn_ctx_clear(jn_ctx *ctx);
 
 /* Records a failure: formats the message into the context and returns `status`, so that
  * callers can write `return jn_fail(ctx, JN_ERR_INPUT, "...", ...)`. */
-int jn_fail(jn_ctx *ctx, int status, const char *fmt, ...)
+JN_API int jn_fail(jn_ctx *ctx, int status, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
 #endif
@@ -53,14 +55,14 @@ int jn_fail(jn_ctx *ctx, int status, const char *fmt, ...)
 
 /* Allocation through the context's allocator; jn_alloc records JN_ERR_NOMEM on failure.
  * jn_calloc zeroes and checks n * size for overflow. */
-void *jn_alloc(jn_ctx *ctx, size_t size);
-void *jn_calloc(jn_ctx *ctx, size_t n, size_t size);
-void *jn_realloc(jn_ctx *ctx, void *ptr, size_t size);
-void jn_dealloc(jn_ctx *ctx, void *ptr);
-char *jn_strdup(jn_ctx *ctx, const char *s);
+JN_API void *jn_alloc(jn_ctx *ctx, size_t size);
+JN_API void *jn_calloc(jn_ctx *ctx, size_t n, size_t size);
+JN_API void *jn_realloc(jn_ctx *ctx, void *ptr, size_t size);
+JN_API void jn_dealloc(jn_ctx *ctx, void *ptr);
+JN_API char *jn_strdup(jn_ctx *ctx, const char *s);
 
 /* Library version, "MAJOR.MINOR.PATCH". */
-const char *jn_version(void);
+JN_API const char *jn_version(void);
 
 #ifdef __cplusplus
 }

@@ -23,8 +23,8 @@ typedef enum {
 } jn_damper_law;
 
 /* "none", "linear", "piecewise-linear", "piecewise-cubic". */
-const char *jn_damper_law_name(jn_damper_law law);
-int jn_damper_law_from_name(const char *name, jn_damper_law *out);
+JN_API const char *jn_damper_law_name(jn_damper_law law);
+JN_API int jn_damper_law_from_name(const char *name, jn_damper_law *out);
 
 typedef struct {
   /* spring force sum_{p=1..9} k[p] U^p; k[0] must be 0 (deflections are measured from
@@ -43,76 +43,76 @@ typedef struct {
 } jn_law;
 
 /* The element force and its partial derivatives, in damper branch `rebound` (0 or 1). */
-double jn_law_force(const jn_law *law, double U, double V, int rebound);
-double jn_law_dF_dU(const jn_law *law, double U);
-double jn_law_dF_dV(const jn_law *law, double V, int rebound);
+JN_API double jn_law_force(const jn_law *law, double U, double V, int rebound);
+JN_API double jn_law_dF_dU(const jn_law *law, double U);
+JN_API double jn_law_dF_dV(const jn_law *law, double V, int rebound);
 /* Potential energy of the spring, integral of the spring force from 0 to U. */
-double jn_law_potential(const jn_law *law, double U);
-int jn_law_is_piecewise(const jn_law *law);
+JN_API double jn_law_potential(const jn_law *law, double U);
+JN_API int jn_law_is_piecewise(const jn_law *law);
 /* The total load of a contact element, preload - spring(U): >= 0 in contact, < 0 where the
  * element would have to pull. Its zero is the contact guard (which is minus the load). */
-double jn_law_contact_load(const jn_law *law, double U);
+JN_API double jn_law_contact_load(const jn_law *law, double U);
 /* The force of a lifted contact element (preload); its derivatives vanish. */
-double jn_law_lifted_force(const jn_law *law);
+JN_API double jn_law_lifted_force(const jn_law *law);
 /* The deflection at which a contact element lifts (spring(U) = preload), for energies. */
-double jn_law_lift_deflection(const jn_law *law);
+JN_API double jn_law_lift_deflection(const jn_law *law);
 /* Potential of the element force along U. For a contact law this follows the lifted branch
  * beyond the lift deflection (F = preload there), so the energy is a function of the state. */
-double jn_law_element_potential(const jn_law *law, double U);
+JN_API double jn_law_element_potential(const jn_law *law, double U);
 
 typedef struct jn_mech jn_mech;
 
-int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out);
-void jn_mech_free(jn_mech *m);
+JN_API int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out);
+JN_API void jn_mech_free(jn_mech *m);
 /* A deep copy (names, rows, laws), made in the copy's own context use `ctx`. */
-int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out);
+JN_API int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out);
 
 /* Coordinate i: its name (a C identifier) and mass (> 0, finite). */
-int jn_mech_set_coord(jn_mech *m, int i, const char *name, double mass);
+JN_API int jn_mech_set_coord(jn_mech *m, int i, const char *name, double mass);
 /* An element whose deflection is U = sum_k coef[k] x[coord[k]]. */
-int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coord,
-                        const double *coef, const jn_law *law);
+JN_API int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coord,
+                               const double *coef, const jn_law *law);
 
-int jn_mech_ndof(const jn_mech *m);
-const char *jn_mech_coord_name(const jn_mech *m, int i);
-double jn_mech_mass(const jn_mech *m, int i);
-int jn_mech_n_elements(const jn_mech *m);
-const char *jn_mech_element_name(const jn_mech *m, int e);
-const jn_law *jn_mech_element_law(const jn_mech *m, int e);
+JN_API int jn_mech_ndof(const jn_mech *m);
+JN_API const char *jn_mech_coord_name(const jn_mech *m, int i);
+JN_API double jn_mech_mass(const jn_mech *m, int i);
+JN_API int jn_mech_n_elements(const jn_mech *m);
+JN_API const char *jn_mech_element_name(const jn_mech *m, int e);
+JN_API const jn_law *jn_mech_element_law(const jn_mech *m, int e);
 /* Row e of B: its length, and pointers to its coordinate indices and coefficients. */
-int jn_mech_element_row(const jn_mech *m, int e, const int **coord, const double **coef);
+JN_API int jn_mech_element_row(const jn_mech *m, int e, const int **coord, const double **coef);
 /* Guards in element order, per element first its piecewise damper (g = V_e; branch bit set =
  * rebound, V_e >= 0), then its contact (g = spring(U_e) - preload, minus the load; branch bit
  * set = lifted). For every guard the bit is set exactly where g >= 0. Guard j (and branch bit
  * j) belongs to element jn_mech_guard_element(m, j). */
-int jn_mech_n_guards(const jn_mech *m);
-int jn_mech_guard_element(const jn_mech *m, int j);
-int jn_mech_guard_is_contact(const jn_mech *m, int j);
+JN_API int jn_mech_n_guards(const jn_mech *m);
+JN_API int jn_mech_guard_element(const jn_mech *m, int j);
+JN_API int jn_mech_guard_is_contact(const jn_mech *m, int j);
 
 /* The linearised twin: each spring keeps its linear term, each damper becomes linear with
  * the mean of its branches' linear coefficients (cubic terms dropped), and every contact
  * becomes bilateral (no preload, no guard): one branch, a linear ODE. */
-int jn_mech_linearize(jn_ctx *ctx, const jn_mech *m, jn_mech **out);
+JN_API int jn_mech_linearize(jn_ctx *ctx, const jn_mech *m, jn_mech **out);
 
 /* State y = [x, x'] (2 ndof values). Energy: kinetic plus element potentials
  * (jn_law_element_potential). */
-double jn_mech_energy(const jn_mech *m, const double *y);
+JN_API double jn_mech_energy(const jn_mech *m, const double *y);
 /* Power dissipated by the dampers, sum_e V_e * damper_e(V_e), in `branch` (a lifted element
  * dissipates nothing). */
-double jn_mech_dissipation(const jn_mech *m, const double *y, int branch);
+JN_API double jn_mech_dissipation(const jn_mech *m, const double *y, int branch);
 /* The flow y' = [x', -M^{-1} B^T F(Bx, Bx')] in `branch` (2 ndof values). */
-void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot);
+JN_API void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot);
 /* Deflections U = B x and relative velocities V = B x' of every element. */
-void jn_mech_deflections(const jn_mech *m, const double *y, double *U, double *V);
+JN_API void jn_mech_deflections(const jn_mech *m, const double *y, double *U, double *V);
 
 /* The start rule: each piecewise damper starts in the branch of sign(V); where V == 0 that of
  * sign(V'), then of sign(V''); where all vanish, rebound (V >= 0). Each contact starts lifted
  * where its load is negative; where the load is exactly zero, lifted when the load's first
  * (then second) rate is negative, otherwise in contact. */
-int jn_mech_initial_branch(const jn_mech *m, const double *y);
+JN_API int jn_mech_initial_branch(const jn_mech *m, const double *y);
 /* The same as a bit vector of JN_BITS_WORDS(jn_mech_n_guards(m)) words, for any number of
  * guards (jn_mech_initial_branch needs at most JN_BRANCH_MAX_BITS). Returns a status. */
-int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits);
+JN_API int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits);
 
 enum {
   JN_MECH_DISSIPATION = 1 /* append a state "dissipated" with d/dt = dissipated power */
@@ -120,7 +120,7 @@ enum {
 /* The automaton of the mechanical form. The system keeps a pointer to `m`, which must not be
  * changed or freed while the system lives. With more than JN_BRANCH_MAX_BITS guards it has
  * wide branches (a bit vector, jounce/system.h): the same automaton, without an int branch. */
-int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out);
+JN_API int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out);
 
 #ifdef __cplusplus
 }

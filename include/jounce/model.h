@@ -22,30 +22,30 @@ enum {
 
 /* `name` is a preset name or the path of an INI file; `sets` are n_sets "section.key=value"
  * overrides applied in order after the file. */
-int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_sets,
-                  unsigned flags, jn_model **out);
+JN_API int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_sets,
+                         unsigned flags, jn_model **out);
 /* The same from INI text held in memory (NUL-terminated); `source` names it in messages. */
-int jn_model_load_text(jn_ctx *ctx, const char *text, const char *source, const char *const *sets,
-                       int n_sets, unsigned flags, jn_model **out);
-void jn_model_free(jn_model *model);
+JN_API int jn_model_load_text(jn_ctx *ctx, const char *text, const char *source,
+                              const char *const *sets, int n_sets, unsigned flags, jn_model **out);
+JN_API void jn_model_free(jn_model *model);
 
 /* The model's name (the preset name or the file path) and type ("quarter-car", ...). */
-const char *jn_model_name(const jn_model *model);
-const char *jn_model_type(const jn_model *model);
-const jn_mech *jn_model_mech(const jn_model *model);
+JN_API const char *jn_model_name(const jn_model *model);
+JN_API const char *jn_model_type(const jn_model *model);
+JN_API const jn_mech *jn_model_mech(const jn_model *model);
 
 /* The resolved model as an INI file that loads back to the same model. */
-int jn_model_write_ini(const jn_model *model, FILE *f);
+JN_API int jn_model_write_ini(const jn_model *model, FILE *f);
 
 /* Built-in presets. */
-int jn_model_n_presets(void);
-const char *jn_model_preset_name(int i);
-const char *jn_model_preset_summary(int i);
+JN_API int jn_model_n_presets(void);
+JN_API const char *jn_model_preset_name(int i);
+JN_API const char *jn_model_preset_summary(int i);
 
 /* A finite decimal number and nothing else (no junk, no trailing characters, no inf/nan). */
-int jn_parse_number(const char *s, double *out);
+JN_API int jn_parse_number(const char *s, double *out);
 /* The same with an optional unit suffix turned into SI: "mm", "cm", "deg". */
-int jn_parse_quantity(const char *s, double *out);
+JN_API int jn_parse_quantity(const char *s, double *out);
 
 #ifdef __cplusplus
 }

@@ -32,36 +32,36 @@ typedef struct jn_modes jn_modes;
 
 /* The linear stiffness K = B^T diag(k1) B and damping C = B^T diag(c1[branch bits]) B, dense
  * n x n, column-major (symmetric, so the layout is moot). Either pointer may be NULL. */
-void jn_mech_linear_matrices(const jn_mech *m, int branch, double *K, double *C);
+JN_API void jn_mech_linear_matrices(const jn_mech *m, int branch, double *K, double *C);
 
 /* Undamped modes (damping ignored). */
-int jn_modes_undamped(jn_ctx *ctx, const jn_mech *m, jn_modes **out);
+JN_API int jn_modes_undamped(jn_ctx *ctx, const jn_mech *m, jn_modes **out);
 /* Damped modes of `branch` (0 .. 2^guards - 1). */
-int jn_modes_damped(jn_ctx *ctx, const jn_mech *m, int branch, jn_modes **out);
-void jn_modes_free(jn_modes *modes);
+JN_API int jn_modes_damped(jn_ctx *ctx, const jn_mech *m, int branch, jn_modes **out);
+JN_API void jn_modes_free(jn_modes *modes);
 
-int jn_modes_count(const jn_modes *modes);
-int jn_modes_ndof(const jn_modes *modes);
-int jn_modes_is_damped(const jn_modes *modes);
-int jn_modes_branch(const jn_modes *modes);
+JN_API int jn_modes_count(const jn_modes *modes);
+JN_API int jn_modes_ndof(const jn_modes *modes);
+JN_API int jn_modes_is_damped(const jn_modes *modes);
+JN_API int jn_modes_branch(const jn_modes *modes);
 /* Mode j (0-based): w in rad/s (|lambda|, or the undamped natural frequency), w / (2 pi),
  * the damping ratio -Re(lambda)/|lambda| (0 undamped), lambda itself (Im >= 0; undamped:
  * i w), whether it is oscillatory (a complex pair; always for undamped). */
-double jn_modes_omega(const jn_modes *modes, int j);
-double jn_modes_frequency_hz(const jn_modes *modes, int j);
-double jn_modes_damping_ratio(const jn_modes *modes, int j);
-void jn_modes_eigenvalue(const jn_modes *modes, int j, double *re, double *im);
-int jn_modes_oscillatory(const jn_modes *modes, int j);
+JN_API double jn_modes_omega(const jn_modes *modes, int j);
+JN_API double jn_modes_frequency_hz(const jn_modes *modes, int j);
+JN_API double jn_modes_damping_ratio(const jn_modes *modes, int j);
+JN_API void jn_modes_eigenvalue(const jn_modes *modes, int j, double *re, double *im);
+JN_API int jn_modes_oscillatory(const jn_modes *modes, int j);
 /* The shape of mode j over the n coordinates: unit Euclidean length, the largest component
  * real and positive. Undamped shapes are real (imaginary part zero). For a damped mode this
  * is the position part phi of the state eigenvector [phi; lambda phi]. */
-const double *jn_modes_shape_re(const jn_modes *modes, int j);
-const double *jn_modes_shape_im(const jn_modes *modes, int j);
+JN_API const double *jn_modes_shape_re(const jn_modes *modes, int j);
+JN_API const double *jn_modes_shape_im(const jn_modes *modes, int j);
 /* The coordinate with the largest |phi_i| in mode j. */
-int jn_modes_dominant(const jn_modes *modes, int j);
+JN_API int jn_modes_dominant(const jn_modes *modes, int j);
 
-int jn_modes_n_pairs(const jn_modes *modes);
-const jn_mode_pair *jn_modes_pair(const jn_modes *modes, int i);
+JN_API int jn_modes_n_pairs(const jn_modes *modes);
+JN_API const jn_mode_pair *jn_modes_pair(const jn_modes *modes, int i);
 
 #ifdef __cplusplus
 }

@@ -47,64 +47,64 @@ typedef struct jn_nnm jn_nnm;
  * coordinate that dominates the linear mode shape), to total degree `order` (1 .. 40). The
  * object keeps its own copy of the model. Fails (JN_ERR_INPUT) for an overdamped mode or a
  * master that does not move in the mode (the graph over it would not exist). */
-int jn_nnm_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,
-                  jn_nnm **out);
+JN_API int jn_nnm_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,
+                         jn_nnm **out);
 /* The four-dimensional manifold of two modes over two master coordinates (masters may hold
  * -1 for the default; they must differ). */
-int jn_nnm_create_pair(jn_ctx *ctx, const jn_mech *m, int branch, const int nnm[2],
-                       const int master[2], int order, jn_nnm **out);
-void jn_nnm_free(jn_nnm *nnm);
+JN_API int jn_nnm_create_pair(jn_ctx *ctx, const jn_mech *m, int branch, const int nnm[2],
+                              const int master[2], int order, jn_nnm **out);
+JN_API void jn_nnm_free(jn_nnm *nnm);
 
-int jn_nnm_ndof(const jn_nnm *nnm);
-int jn_nnm_dim(const jn_nnm *nnm); /* master pairs: 1, or 2 for a pair manifold */
-int jn_nnm_order(const jn_nnm *nnm);
-int jn_nnm_branch(const jn_nnm *nnm);
-int jn_nnm_number(const jn_nnm *nnm, int a); /* the NNM number of master pair a */
-int jn_nnm_master(const jn_nnm *nnm, int a); /* the master coordinate of pair a */
+JN_API int jn_nnm_ndof(const jn_nnm *nnm);
+JN_API int jn_nnm_dim(const jn_nnm *nnm); /* master pairs: 1, or 2 for a pair manifold */
+JN_API int jn_nnm_order(const jn_nnm *nnm);
+JN_API int jn_nnm_branch(const jn_nnm *nnm);
+JN_API int jn_nnm_number(const jn_nnm *nnm, int a); /* the NNM number of master pair a */
+JN_API int jn_nnm_master(const jn_nnm *nnm, int a); /* the master coordinate of pair a */
 /* |lambda| (rad/s) and lambda (Im > 0) of the linear mode of pair a. */
-double jn_nnm_omega(const jn_nnm *nnm, int a);
-void jn_nnm_lambda(const jn_nnm *nnm, int a, double *re, double *im);
+JN_API double jn_nnm_omega(const jn_nnm *nnm, int a);
+JN_API void jn_nnm_lambda(const jn_nnm *nnm, int a, double *re, double *im);
 /* Degree d = 2 .. order: the conditioning of that degree's solve. */
-const jn_nnm_order_info *jn_nnm_info(const jn_nnm *nnm, int degree);
+JN_API const jn_nnm_order_info *jn_nnm_info(const jn_nnm *nnm, int degree);
 /* max |residual| of the linear order (the eigenplane in the invariance equations), scaled. */
-double jn_nnm_linear_residual(const jn_nnm *nnm);
+JN_API double jn_nnm_linear_residual(const jn_nnm *nnm);
 
 /* The series: n_terms monomials; term t has exponents exps[2 dim] over (u1, v1[, u2, v2]);
  * coef(c, t) is the SI coefficient of state component c (0 .. 2 ndof - 1) on that monomial.
  * Master components have coefficient 1 on their own variable and 0 elsewhere. */
-int jn_nnm_n_terms(const jn_nnm *nnm);
-void jn_nnm_term_exps(const jn_nnm *nnm, int t, int *exps);
-double jn_nnm_coef(const jn_nnm *nnm, int c, int t);
+JN_API int jn_nnm_n_terms(const jn_nnm *nnm);
+JN_API void jn_nnm_term_exps(const jn_nnm *nnm, int t, int *exps);
+JN_API double jn_nnm_coef(const jn_nnm *nnm, int c, int t);
 
 /* The state on the manifold at master vector w (2 dim values) into y (2 ndof values). */
-void jn_nnm_eval(const jn_nnm *nnm, const double *w, double *y);
+JN_API void jn_nnm_eval(const jn_nnm *nnm, const double *w, double *y);
 /* The same and its tangent: dy (2 ndof x 2 dim, column-major, column b = d y / d w_b). */
-void jn_nnm_eval_tangent(const jn_nnm *nnm, const double *w, double *y, double *dy);
+JN_API void jn_nnm_eval_tangent(const jn_nnm *nnm, const double *w, double *y, double *dy);
 /* The reduced dynamics w' on the manifold, (v_a, f_{k_a}) with the forces of the full model
  * evaluated at the manifold point (exact), or the truncated series of that composition. */
-void jn_nnm_master_rate(const jn_nnm *nnm, const double *w, double *wdot);
-void jn_nnm_master_rate_series(const jn_nnm *nnm, const double *w, double *wdot);
+JN_API void jn_nnm_master_rate(const jn_nnm *nnm, const double *w, double *wdot);
+JN_API void jn_nnm_master_rate_series(const jn_nnm *nnm, const double *w, double *wdot);
 /* The invariance residual of eq. (3.3) at w: r = (d y / d w) w' - f(y), 2 ndof values (m/s in
  * the position rows, m/s^2 in the velocity rows; zero in the master rows). */
-void jn_nnm_residual(const jn_nnm *nnm, const double *w, double *r);
+JN_API void jn_nnm_residual(const jn_nnm *nnm, const double *w, double *r);
 /* The masters of a full state y. */
-void jn_nnm_masters(const jn_nnm *nnm, const double *y, double *w);
+JN_API void jn_nnm_masters(const jn_nnm *nnm, const double *y, double *w);
 /* Deviation of state y from the manifold (design notes): r = slave x_i - X_i(u, v) and
  * (y_i - Y_i(u, v)) / w, delta = |r| / |s|, s = y with every velocity divided by w, w =
  * |lambda| of the (first) mode. r (may be NULL) gets 2 ndof values, zero in the master rows.
  * Returns delta (0 for y = 0). */
-double jn_nnm_deviation(const jn_nnm *nnm, const double *y, double *r);
+JN_API double jn_nnm_deviation(const jn_nnm *nnm, const double *y, double *r);
 /* The flow of the full model in the manifold's branch at state y: ydot = [x', x''] (2 ndof). */
-void jn_nnm_flow(const jn_nnm *nnm, const double *y, double *ydot);
+JN_API void jn_nnm_flow(const jn_nnm *nnm, const double *y, double *ydot);
 /* Its Jacobian d ydot / d y, dense 2 ndof x 2 ndof, column-major. */
-void jn_nnm_flow_jacobian(const jn_nnm *nnm, const double *y, double *J);
+JN_API void jn_nnm_flow_jacobian(const jn_nnm *nnm, const double *y, double *J);
 
 /* ---- accuracy (analysis/nnm_check.c) ---------------------------------------------------- */
 
 /* The smooth flow of the manifold's branch as a one-branch system (no guards): for a smooth
  * model the full model itself, for a piecewise one the branch's laws held fixed. The system
  * references `nnm`, which must outlive it. */
-int jn_nnm_branch_system(jn_ctx *ctx, const jn_nnm *nnm, jn_system **out);
+JN_API int jn_nnm_branch_system(jn_ctx *ctx, const jn_nnm *nnm, jn_system **out);
 
 typedef struct {
   double amp;          /* the amplitude checked, m (or rad) */
@@ -118,8 +118,8 @@ typedef struct {
 /* (a) the invariance residual of eq. (3.3) over the disc (polar grid; random points on the
  * 4-D ball for a pair manifold) and (b) the drift off the manifold of the branch's flow started
  * on it at u = amp, v = 0, integrated by jn_sim (rtol 1e-11) for `periods` periods. */
-int jn_nnm_check(jn_ctx *ctx, const jn_nnm *nnm, double amp, double periods,
-                 jn_nnm_check_result *out);
+JN_API int jn_nnm_check(jn_ctx *ctx, const jn_nnm *nnm, double amp, double periods,
+                        jn_nnm_check_result *out);
 
 /* ---- reduced-order model (analysis/rom.c) ----------------------------------------------- */
 
@@ -130,15 +130,16 @@ int jn_nnm_check(jn_ctx *ctx, const jn_nnm *nnm, double amp, double periods,
  * built to `order` over one master (given, or the coordinate that dominates branch 0's mode).
  * Models with unilateral contacts are refused (a lifted branch has no NNM). */
 typedef struct jn_rom jn_rom;
-int jn_rom_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int order, jn_rom **out);
-void jn_rom_free(jn_rom *rom);
-const jn_system *jn_rom_system(const jn_rom *rom);
-const jn_nnm *jn_rom_manifold(const jn_rom *rom, int branch);
+JN_API int jn_rom_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int order,
+                         jn_rom **out);
+JN_API void jn_rom_free(jn_rom *rom);
+JN_API const jn_system *jn_rom_system(const jn_rom *rom);
+JN_API const jn_nnm *jn_rom_manifold(const jn_rom *rom, int branch);
 /* The full state y0 on the manifold at w0 = (u, v), in the branch the motion starts in (the
  * model's start rule applied on that branch's manifold). */
-void jn_rom_start(const jn_rom *rom, const double *w0, double *y0, int *branch);
+JN_API void jn_rom_start(const jn_rom *rom, const double *w0, double *y0, int *branch);
 /* Every coordinate and velocity from the reduced state w in `branch`. */
-void jn_rom_rebuild(const jn_rom *rom, const double *w, int branch, double *y);
+JN_API void jn_rom_rebuild(const jn_rom *rom, const double *w, int branch, double *y);
 
 #ifdef __cplusplus
 }

@@ -32,8 +32,8 @@ typedef enum {
 } jn_param_style;
 
 /* "normal-form", "graph". */
-const char *jn_param_style_name(jn_param_style style);
-int jn_param_style_from_name(const char *name, jn_param_style *out);
+JN_API const char *jn_param_style_name(jn_param_style style);
+JN_API int jn_param_style_from_name(const char *name, jn_param_style *out);
 
 typedef struct jn_nnm_param jn_nnm_param;
 
@@ -42,61 +42,62 @@ typedef struct jn_nnm_param jn_nnm_param;
  * normalises z. The object keeps its own copy of the model. Fails (JN_ERR_INPUT) for an
  * overdamped mode, a master that does not move in the mode or a branch with a lifted contact;
  * (JN_ERR_SOLVER) where a degree's system is singular (an exact outer resonance). */
-int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,
-                        jn_param_style style, jn_nnm_param **out);
-void jn_nnm_param_free(jn_nnm_param *p);
+JN_API int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master,
+                               int order, jn_param_style style, jn_nnm_param **out);
+JN_API void jn_nnm_param_free(jn_nnm_param *p);
 
-int jn_nnm_param_ndof(const jn_nnm_param *p);
-int jn_nnm_param_order(const jn_nnm_param *p);
-int jn_nnm_param_branch(const jn_nnm_param *p);
-int jn_nnm_param_number(const jn_nnm_param *p);
-int jn_nnm_param_master(const jn_nnm_param *p);
-jn_param_style jn_nnm_param_style(const jn_nnm_param *p);
+JN_API int jn_nnm_param_ndof(const jn_nnm_param *p);
+JN_API int jn_nnm_param_order(const jn_nnm_param *p);
+JN_API int jn_nnm_param_branch(const jn_nnm_param *p);
+JN_API int jn_nnm_param_number(const jn_nnm_param *p);
+JN_API int jn_nnm_param_master(const jn_nnm_param *p);
+JN_API jn_param_style jn_nnm_param_style(const jn_nnm_param *p);
 /* The object's own copy of the model. */
-const jn_mech *jn_nnm_param_mech(const jn_nnm_param *p);
+JN_API const jn_mech *jn_nnm_param_mech(const jn_nnm_param *p);
 /* |lambda| (rad/s) and lambda (Im > 0) of the linear mode. */
-double jn_nnm_param_omega(const jn_nnm_param *p);
-void jn_nnm_param_lambda(const jn_nnm_param *p, double *re, double *im);
+JN_API double jn_nnm_param_omega(const jn_nnm_param *p);
+JN_API void jn_nnm_param_lambda(const jn_nnm_param *p, double *re, double *im);
 /* Degree d = 2 .. order: the smallest rcond of that degree's monomial systems (each one
  * complex, 2 ndof + kept unknowns, in time scaled by 1/|lambda|), the nearest outer resonance
  * |p lambda + q conj(lambda) - mu| / |lambda| over the eigenvalues mu the style does not absorb
  * into R, and the total number of unknowns; NULL outside 2 .. order. */
-const jn_nnm_order_info *jn_nnm_param_info(const jn_nnm_param *p, int degree);
+JN_API const jn_nnm_order_info *jn_nnm_param_info(const jn_nnm_param *p, int degree);
 
 /* The series: n_terms monomials z^p conj(z)^q (exps[0] = p, exps[1] = q). W's coefficient of
  * state component c (0 .. 2 ndof - 1) and R's (z' = sum r_pq z^p conj(z)^q) are complex, SI
  * (m per m^(p+q), velocity rows per s, R per s); W is real: w_qp = conj(w_pq). */
-int jn_nnm_param_n_terms(const jn_nnm_param *p);
-void jn_nnm_param_term_exps(const jn_nnm_param *p, int t, int *exps);
-void jn_nnm_param_w_coef(const jn_nnm_param *p, int c, int t, double *re, double *im);
-void jn_nnm_param_r_coef(const jn_nnm_param *p, int t, double *re, double *im);
+JN_API int jn_nnm_param_n_terms(const jn_nnm_param *p);
+JN_API void jn_nnm_param_term_exps(const jn_nnm_param *p, int t, int *exps);
+JN_API void jn_nnm_param_w_coef(const jn_nnm_param *p, int c, int t, double *re, double *im);
+JN_API void jn_nnm_param_r_coef(const jn_nnm_param *p, int t, double *re, double *im);
 
 /* The state on the manifold at z = xi[0] + i xi[1] into y (2 ndof values). */
-void jn_nnm_param_eval(const jn_nnm_param *p, const double *xi, double *y);
+JN_API void jn_nnm_param_eval(const jn_nnm_param *p, const double *xi, double *y);
 /* The same and its tangent dy (2 ndof x 2, column-major: d y / d xi_0, d y / d xi_1). */
-void jn_nnm_param_eval_tangent(const jn_nnm_param *p, const double *xi, double *y, double *dy);
+JN_API void jn_nnm_param_eval_tangent(const jn_nnm_param *p, const double *xi, double *y,
+                                      double *dy);
 /* The reduced dynamics: xidot = (Re R, Im R) at z. */
-void jn_nnm_param_rate(const jn_nnm_param *p, const double *xi, double *xidot);
+JN_API void jn_nnm_param_rate(const jn_nnm_param *p, const double *xi, double *xidot);
 /* The flow of the full model in the manifold's branch, ydot = [x', x''] (2 ndof values). */
-void jn_nnm_param_flow(const jn_nnm_param *p, const double *y, double *ydot);
+JN_API void jn_nnm_param_flow(const jn_nnm_param *p, const double *y, double *ydot);
 /* The invariance residual DW(z) R(z) - F(W(z)) (2 ndof values, m/s and m/s^2): it includes
  * the error of the truncated R as well as that of the manifold. */
-void jn_nnm_param_residual(const jn_nnm_param *p, const double *xi, double *r);
+JN_API void jn_nnm_param_residual(const jn_nnm_param *p, const double *xi, double *r);
 /* The residual of the manifold as a set, defined exactly as jn_nnm_residual for the graph
  * method: at y = W(z), the tangent vector whose master components are the master components
  * of F(y), minus F(y) (zero in the master rows). Independent of R and of how z parametrises
  * the manifold, so both methods are measured by one yardstick. */
-void jn_nnm_param_residual_graph(const jn_nnm_param *p, const double *xi, double *r);
+JN_API void jn_nnm_param_residual_graph(const jn_nnm_param *p, const double *xi, double *r);
 
 /* The z on the manifold whose master values are w = (u, v) (SI): Newton on (xi_0, xi_1) from
  * `guess` (NULL: the linear inverse). Returns JN_OK, or JN_ERR_SOLVER where it does not
  * converge (the manifold folds over the master, or does not reach w within its series). */
-int jn_nnm_param_from_masters(const jn_nnm_param *p, const double *w, const double *guess,
-                              double *xi);
+JN_API int jn_nnm_param_from_masters(const jn_nnm_param *p, const double *w, const double *guess,
+                                     double *xi);
 /* Deviation of state y from the manifold, as jn_nnm_deviation for the graph: r = y - W(z) with
  * z from y's master values (velocities divided by w = |lambda|), delta = |r| / |s|. `xi` holds
  * a guess (may be NULL) and receives z. Returns delta, or -1 where z is not found. */
-double jn_nnm_param_deviation(const jn_nnm_param *p, const double *y, double *xi, double *r);
+JN_API double jn_nnm_param_deviation(const jn_nnm_param *p, const double *y, double *xi, double *r);
 
 /* Backbone, normal-form style only: at |z| = rho, g = R(z) / z = lambda + sum_q r_q rho^(2q)
  * does not depend on arg z, so rho' = Re(g) rho and arg(z)' = Im(g) exactly on the reduced
@@ -110,11 +111,11 @@ typedef struct {
   double decay;        /* -Re g, 1/s */
   double damping;      /* -Re g / |g| */
 } jn_nnm_param_backbone_point;
-int jn_nnm_param_backbone(jn_ctx *ctx, const jn_nnm_param *p, double rho,
-                          jn_nnm_param_backbone_point *out);
+JN_API int jn_nnm_param_backbone(jn_ctx *ctx, const jn_nnm_param *p, double rho,
+                                 jn_nnm_param_backbone_point *out);
 /* The rho whose backbone amp equals `amp` (bisection); JN_ERR_SOLVER where not reached. */
-int jn_nnm_param_backbone_at(jn_ctx *ctx, const jn_nnm_param *p, double amp,
-                             jn_nnm_param_backbone_point *out);
+JN_API int jn_nnm_param_backbone_at(jn_ctx *ctx, const jn_nnm_param *p, double amp,
+                                    jn_nnm_param_backbone_point *out);
 
 /* ---- accuracy (analysis/nnm_param_check.c) --------------------------------------------- */
 
@@ -138,8 +139,8 @@ typedef struct {
  * (amp, 0), integrated by jn_sim at rtol 1e-11 for `periods` periods on the same output grid.
  * A one-coordinate model has no slaves: its drift is 0. Where no z has the start's master
  * values (the truncated manifold folds back before u = amp), drift and max_delta are NaN. */
-int jn_nnm_param_check(jn_ctx *ctx, const jn_nnm_param *p, double amp, double periods,
-                       jn_nnm_param_check_result *out);
+JN_API int jn_nnm_param_check(jn_ctx *ctx, const jn_nnm_param *p, double amp, double periods,
+                              jn_nnm_param_check_result *out);
 
 #ifdef __cplusplus
 }

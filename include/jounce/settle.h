@@ -37,33 +37,33 @@ typedef struct jn_nnm_table jn_nnm_table;
  * for the coordinate that dominates linear mode `nnm` of branch 0), so that u means the same
  * thing in every branch. Only the master is decided here; a branch's NNM is computed on first
  * use. The table keeps its own copy of the model. */
-int jn_nnm_table_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int order,
-                        jn_nnm_table **out);
-void jn_nnm_table_free(jn_nnm_table *t);
+JN_API int jn_nnm_table_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int order,
+                               jn_nnm_table **out);
+JN_API void jn_nnm_table_free(jn_nnm_table *t);
 
-const jn_mech *jn_nnm_table_mech(const jn_nnm_table *t);
-int jn_nnm_table_n_branches(const jn_nnm_table *t);
-int jn_nnm_table_nnm(const jn_nnm_table *t);
-int jn_nnm_table_order(const jn_nnm_table *t);
-int jn_nnm_table_master(const jn_nnm_table *t);
+JN_API const jn_mech *jn_nnm_table_mech(const jn_nnm_table *t);
+JN_API int jn_nnm_table_n_branches(const jn_nnm_table *t);
+JN_API int jn_nnm_table_nnm(const jn_nnm_table *t);
+JN_API int jn_nnm_table_order(const jn_nnm_table *t);
+JN_API int jn_nnm_table_master(const jn_nnm_table *t);
 
 /* The NNM of `branch`, computing it when it is not yet computed. A failure (an overdamped
  * mode, a lifted contact, a master that does not move) is remembered with its message:
  * asking again fails the same way without recomputing. */
-int jn_nnm_table_get(jn_nnm_table *t, int branch, const jn_nnm **out);
+JN_API int jn_nnm_table_get(jn_nnm_table *t, int branch, const jn_nnm **out);
 /* The NNM of `branch` if it is computed, else NULL; never computes. */
-const jn_nnm *jn_nnm_table_peek(const jn_nnm_table *t, int branch);
+JN_API const jn_nnm *jn_nnm_table_peek(const jn_nnm_table *t, int branch);
 /* Computes every branch; returns the first failure (the other branches are still tried). */
-int jn_nnm_table_fill(jn_nnm_table *t);
-int jn_nnm_table_n_computed(const jn_nnm_table *t);
+JN_API int jn_nnm_table_fill(jn_nnm_table *t);
+JN_API int jn_nnm_table_n_computed(const jn_nnm_table *t);
 
 /* ---- projection ------------------------------------------------------------------------ */
 
 /* For state y (2 ndof values) in `branch`: the masters w = (u, v), the manifold point
  * y_manifold (2 ndof values) at w, and delta (design notes). w, y_manifold and delta may be
  * NULL. Computes the branch's NNM on first use. */
-int jn_nnm_table_project(jn_nnm_table *t, int branch, const double *y, double *w,
-                         double *y_manifold, double *delta);
+JN_API int jn_nnm_table_project(jn_nnm_table *t, int branch, const double *y, double *w,
+                                double *y_manifold, double *delta);
 
 /* The start rule on the manifold: branch b is self-consistent at amplitude `amp` when the
  * start rule of the mechanical form (jn_mech_initial_branch) puts the manifold point of b's
@@ -72,7 +72,8 @@ int jn_nnm_table_project(jn_nnm_table *t, int branch, const double *y, double *w
  * when `entered` is not NULL, for every branch b the branch its manifold point enters (-1
  * where b has no such NNM). Computes every branch's NNM; branches without one (overdamped,
  * lifted) are not self-consistent. */
-int jn_nnm_table_consistent(jn_nnm_table *t, double amp, int *branches, int *n, int *entered);
+JN_API int jn_nnm_table_consistent(jn_nnm_table *t, double amp, int *branches, int *n,
+                                   int *entered);
 
 /* ---- time-to-settle (analysis/settle.c) ------------------------------------------------ */
 
@@ -107,28 +108,28 @@ typedef struct jn_settle jn_settle;
 
 /* An observer measuring delta against the NNMs of `table` (which it references: the table must
  * outlive it), with settle tolerance tol > 0. */
-int jn_settle_create(jn_ctx *ctx, jn_nnm_table *table, double tol, jn_settle **out);
-void jn_settle_free(jn_settle *s);
+JN_API int jn_settle_create(jn_ctx *ctx, jn_nnm_table *table, double tol, jn_settle **out);
+JN_API void jn_settle_free(jn_settle *s);
 /* Locate tau between samples on the Hermite interpolant (default 1), or take the first sample
  * after the last one above tol (0: the grid's resolution, for comparison). */
-void jn_settle_set_refine(jn_settle *s, int refine);
+JN_API void jn_settle_set_refine(jn_settle *s, int refine);
 /* Guard crossings less than dt after a switch belong to it (default 1e-9 s, the simulator's
  * event-location accuracy at its default tolerances): the left and right dampers of a
  * symmetric motion cross together, up to rounding, and the zero-length segment between the
  * two crossings would carry no information. */
-void jn_settle_set_merge_window(jn_settle *s, double dt);
+JN_API void jn_settle_set_merge_window(jn_settle *s, double dt);
 /* Forward every delta sample to fn (NULL to stop). */
-void jn_settle_set_sample_fn(jn_settle *s, jn_delta_fn fn, void *user_data);
+JN_API void jn_settle_set_sample_fn(jn_settle *s, jn_delta_fn fn, void *user_data);
 /* Installs the simulator's output observer and event handler (replacing any) and clears the
  * segments, for one run. */
-void jn_settle_attach(jn_settle *s, jn_sim *sim);
+JN_API void jn_settle_attach(jn_settle *s, jn_sim *sim);
 /* After jn_sim_run: closes the last segment at the last sample. Returns the failure that
  * stopped the run from inside the observer (a branch whose NNM could not be computed), with
  * its message in the context, or JN_OK. */
-int jn_settle_finish(jn_settle *s);
-int jn_settle_n_segments(const jn_settle *s);
-const jn_settle_segment *jn_settle_segment_at(const jn_settle *s, int i);
-double jn_settle_tol(const jn_settle *s);
+JN_API int jn_settle_finish(jn_settle *s);
+JN_API int jn_settle_n_segments(const jn_settle *s);
+JN_API const jn_settle_segment *jn_settle_segment_at(const jn_settle *s, int i);
+JN_API double jn_settle_tol(const jn_settle *s);
 
 /* How far to trust the series at the amplitude the motion reached. */
 typedef struct {
@@ -141,10 +142,10 @@ typedef struct {
 
 /* For every branch the run visited (in increasing branch order, at most `cap`): the residual
  * over the disc it used. *n gets the number of visited branches. */
-int jn_settle_residuals(jn_settle *s, jn_settle_residual *out, int cap, int *n);
+JN_API int jn_settle_residuals(jn_settle *s, jn_settle_residual *out, int cap, int *n);
 /* A series whose relative residual exceeds tol cannot resolve delta down to tol: the settle
  * times would depend on the order. 1 when every visited branch has relative <= tol. */
-int jn_settle_reliable(const jn_settle_residual *r, int n, double tol);
+JN_API int jn_settle_reliable(const jn_settle_residual *r, int n, double tol);
 
 /* ---- the whole analysis ---------------------------------------------------------------- */
 
@@ -160,23 +161,23 @@ typedef struct {
                       NNM in the start branch */
 } jn_settle_opts;
 
-void jn_settle_opts_default(jn_settle_opts *o);
+JN_API void jn_settle_opts_default(jn_settle_opts *o);
 
 /* Builds the table (or uses `table` when not NULL: it must be of the same model, NNM and
  * order), finds the self-consistent branches, starts on the manifold of opts->branch (or the
  * lowest consistent one) at (amp, 0), runs the model with every switch located and measures
  * every segment. fn (may be NULL) gets every delta sample. Fails with JN_ERR_INPUT naming the
  * branches when none is self-consistent, or when opts->branch is not. */
-int jn_settle_run(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *opts, jn_nnm_table *table,
-                  jn_delta_fn fn, void *user_data, jn_settle **out);
+JN_API int jn_settle_run(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *opts,
+                         jn_nnm_table *table, jn_delta_fn fn, void *user_data, jn_settle **out);
 /* What jn_settle_run decided: the self-consistent branches, the start branch, the t_end used,
  * the table (owned by the analysis unless it was given), the run's statistics. */
-int jn_settle_n_consistent(const jn_settle *s);
-int jn_settle_consistent_branch(const jn_settle *s, int i);
-int jn_settle_initial_branch(const jn_settle *s);
-double jn_settle_t_end(const jn_settle *s);
-jn_nnm_table *jn_settle_table(const jn_settle *s);
-const jn_sim_stats *jn_settle_stats(const jn_settle *s);
+JN_API int jn_settle_n_consistent(const jn_settle *s);
+JN_API int jn_settle_consistent_branch(const jn_settle *s, int i);
+JN_API int jn_settle_initial_branch(const jn_settle *s);
+JN_API double jn_settle_t_end(const jn_settle *s);
+JN_API jn_nnm_table *jn_settle_table(const jn_settle *s);
+JN_API const jn_sim_stats *jn_settle_stats(const jn_settle *s);
 
 #ifdef __cplusplus
 }

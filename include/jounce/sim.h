@@ -25,8 +25,8 @@ typedef enum {
 
 /* Name <-> enum: "cvode-bdf-klu", "cvode-bdf-dense", "cvode-adams", "arkode-erk",
  * "arkode-erk8", "arkode-dirk", "cvode-bdf-noroot", "rk4-fixed". */
-const char *jn_integrator_name(jn_integrator integ);
-int jn_integrator_from_name(const char *name, jn_integrator *out);
+JN_API const char *jn_integrator_name(jn_integrator integ);
+JN_API int jn_integrator_from_name(const char *name, jn_integrator *out);
 
 /* What the simulator does to the integrator at a switch. */
 typedef enum {
@@ -66,7 +66,7 @@ typedef struct {
 /* Defaults: t0 0, t_end 1, rtol 1e-10, atol 1e-12 (switch times to about 1e-9 s), dt_out
  * 1e-3, BDF+KLU, max_steps 100000, zeno_events 50, zeno_window from min_period, max_events 0,
  * h_fixed 1e-4, restart JN_RESTART_AUTO. */
-void jn_sim_opts_default(jn_sim_opts *opts);
+JN_API void jn_sim_opts_default(jn_sim_opts *opts);
 
 /* One event: one or more guards that fired at the same instant, handled as one switch. */
 typedef struct {
@@ -96,41 +96,42 @@ typedef struct {
 typedef struct jn_sim jn_sim;
 
 /* A simulator bound to one system; reusable for many runs (each run re-initialises). */
-int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn_sim **out);
-void jn_sim_free(jn_sim *sim);
+JN_API int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn_sim **out);
+JN_API void jn_sim_free(jn_sim *sim);
 
 /* Observers; either may be NULL. */
-void jn_sim_set_output(jn_sim *sim, jn_output_fn fn, void *user_data);
-void jn_sim_set_event_handler(jn_sim *sim, jn_event_fn fn, void *user_data);
+JN_API void jn_sim_set_output(jn_sim *sim, jn_output_fn fn, void *user_data);
+JN_API void jn_sim_set_event_handler(jn_sim *sim, jn_event_fn fn, void *user_data);
 
 /* Runs from y0 (n values) at opts.t0. On return y_final (may be NULL) holds the last state and
  * *branch_final (may be NULL) the last branch. On failure the context names the time and the
  * cause; the statistics still describe the part that ran. */
-int jn_sim_run(jn_sim *sim, const double *y0, double *y_final, int *branch_final);
-const jn_sim_stats *jn_sim_get_stats(const jn_sim *sim);
+JN_API int jn_sim_run(jn_sim *sim, const double *y0, double *y_final, int *branch_final);
+JN_API const jn_sim_stats *jn_sim_get_stats(const jn_sim *sim);
 /* The branch the run started in (after the start rule); -1 for a system with wide branches. */
-int jn_sim_initial_branch(const jn_sim *sim);
+JN_API int jn_sim_initial_branch(const jn_sim *sim);
 /* The current branch as a bit vector (JN_BITS_WORDS(n_guards) words), for every system: for
  * wide branches the only form, otherwise word 0 holds the int branch. Valid during a run (in
  * the observers: the branch after the switch) and after it, until the next run. */
-const jn_bits *jn_sim_branch_bits(const jn_sim *sim);
+JN_API const jn_bits *jn_sim_branch_bits(const jn_sim *sim);
 
 /* An in-memory trajectory and event log, for library users and tests. Attach it with
  * jn_traj_attach, which installs both observers. */
 typedef struct jn_traj jn_traj;
-int jn_traj_create(jn_ctx *ctx, int n, jn_traj **out);
-void jn_traj_free(jn_traj *tr);
-void jn_traj_attach(jn_traj *tr, jn_sim *sim);
-void jn_traj_clear(jn_traj *tr);
-long jn_traj_len(const jn_traj *tr);
+JN_API int jn_traj_create(jn_ctx *ctx, int n, jn_traj **out);
+JN_API void jn_traj_free(jn_traj *tr);
+JN_API void jn_traj_attach(jn_traj *tr, jn_sim *sim);
+JN_API void jn_traj_clear(jn_traj *tr);
+JN_API long jn_traj_len(const jn_traj *tr);
 /* Row i: time, state (n values), branch, kind. */
-double jn_traj_t(const jn_traj *tr, long i);
-const double *jn_traj_y(const jn_traj *tr, long i);
-int jn_traj_branch(const jn_traj *tr, long i);
-int jn_traj_kind(const jn_traj *tr, long i);
+JN_API double jn_traj_t(const jn_traj *tr, long i);
+JN_API const double *jn_traj_y(const jn_traj *tr, long i);
+JN_API int jn_traj_branch(const jn_traj *tr, long i);
+JN_API int jn_traj_kind(const jn_traj *tr, long i);
 /* Events: one entry per fired guard (simultaneous guards give several entries with one t). */
-long jn_traj_n_events(const jn_traj *tr);
-void jn_traj_event(const jn_traj *tr, long i, double *t, int *guard, int *dir, int *from, int *to);
+JN_API long jn_traj_n_events(const jn_traj *tr);
+JN_API void jn_traj_event(const jn_traj *tr, long i, double *t, int *guard, int *dir, int *from,
+                          int *to);
 
 #ifdef __cplusplus
 }

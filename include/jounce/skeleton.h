@@ -17,7 +17,7 @@ extern "C" {
 #endif
 
 typedef enum { JN_SKEL_HARMONIC = 0, JN_SKEL_SHOOTING, JN_SKEL_NNM } jn_skel_method;
-const char *jn_skel_method_name(jn_skel_method m); /* "harmonic", "shooting", "nnm" */
+JN_API const char *jn_skel_method_name(jn_skel_method m); /* "harmonic", "shooting", "nnm" */
 
 typedef struct jn_skeleton jn_skeleton;
 
@@ -31,21 +31,22 @@ typedef struct {
 
 /* Computes one curve. A curve that stops early (branch lost, jump, no convergence) is not a
  * failure: jn_skeleton_stop says where and why ("" when it reached amp_max). */
-int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m, jn_skel_method method,
-                       const jn_skel_opts *opts, jn_skeleton **out);
-void jn_skeleton_free(jn_skeleton *s);
+JN_API int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m, jn_skel_method method,
+                              const jn_skel_opts *opts, jn_skeleton **out);
+JN_API void jn_skeleton_free(jn_skeleton *s);
 
-int jn_skeleton_n_points(const jn_skeleton *s);
-int jn_skeleton_master(const jn_skeleton *s);
-double jn_skeleton_amp(const jn_skeleton *s, int i);         /* master amplitude */
-double jn_skeleton_freq_hz(const jn_skeleton *s, int i);     /* w / 2 pi */
-const double *jn_skeleton_amps(const jn_skeleton *s, int i); /* every coordinate's amplitude */
+JN_API int jn_skeleton_n_points(const jn_skeleton *s);
+JN_API int jn_skeleton_master(const jn_skeleton *s);
+JN_API double jn_skeleton_amp(const jn_skeleton *s, int i);     /* master amplitude */
+JN_API double jn_skeleton_freq_hz(const jn_skeleton *s, int i); /* w / 2 pi */
+JN_API const double *jn_skeleton_amps(const jn_skeleton *s,
+                                      int i); /* every coordinate's amplitude */
 /* Shooting only: the largest |Floquet multiplier| and whether all lie on the unit circle
  * (1e-6; conservative orbits are at best neutrally stable); NAN / -1 otherwise. */
-double jn_skeleton_floquet_max(const jn_skeleton *s, int i);
-int jn_skeleton_stable(const jn_skeleton *s, int i);
-const char *jn_skeleton_stop(const jn_skeleton *s);
-double jn_skeleton_seconds(const jn_skeleton *s); /* wall time of the computation */
+JN_API double jn_skeleton_floquet_max(const jn_skeleton *s, int i);
+JN_API int jn_skeleton_stable(const jn_skeleton *s, int i);
+JN_API const char *jn_skeleton_stop(const jn_skeleton *s);
+JN_API double jn_skeleton_seconds(const jn_skeleton *s); /* wall time of the computation */
 
 #ifdef __cplusplus
 }

@@ -107,12 +107,12 @@ typedef struct jn_system jn_system;
 /* Validates and copies the description (names, pattern); user_data is referenced, not
  * copied, and must outlive the system (or be handed over with free_user_data). On failure
  * free_user_data is not called: the caller still owns the block. */
-int jn_system_create(jn_ctx *ctx, const jn_system_desc *desc, jn_system **out);
-void jn_system_free(jn_system *sys);
+JN_API int jn_system_create(jn_ctx *ctx, const jn_system_desc *desc, jn_system **out);
+JN_API void jn_system_free(jn_system *sys);
 
-const jn_system_desc *jn_system_get_desc(const jn_system *sys);
+JN_API const jn_system_desc *jn_system_get_desc(const jn_system *sys);
 /* Index of the state called `name`, or -1. */
-int jn_system_state_index(const jn_system *sys, const char *name);
+JN_API int jn_system_state_index(const jn_system *sys, const char *name);
 
 #ifdef __cplusplus
 }
