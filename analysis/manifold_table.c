@@ -4,6 +4,7 @@
  * the projection of a state onto a branch's manifold and the start rule on the manifold (which
  * branches are self-consistent at a given amplitude). A failed branch keeps its status and
  * message, so the lookup in a simulator callback never repeats an expensive failure. */
+#include "jounce/limits.h"
 #include "jounce/settle.h"
 
 #include <math.h>
@@ -21,19 +22,15 @@ struct jn_nnm_table {
   char **error; /* per branch: the failure's message */
 };
 
-/* The branch count is 2^guards; beyond 2^20 a table of every branch is not what anyone wants
- * (and the mask would not fit the simulator's branch ids much longer). */
-#define TABLE_MAX_GUARDS 20
-
 int jn_nnm_table_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int order,
                         jn_nnm_table **out) {
   int ng = jn_mech_n_guards(m), n = jn_mech_ndof(m), status = JN_OK;
   jn_modes *md = NULL;
   jn_nnm_table *t = NULL;
   *out = NULL;
-  if (ng > TABLE_MAX_GUARDS)
+  if (ng > JN_TABLE_MAX_GUARDS)
     return jn_fail(ctx, JN_ERR_INPUT, "manifold table: %d guards, at most %d", ng,
-                   TABLE_MAX_GUARDS);
+                   JN_TABLE_MAX_GUARDS);
   if (order < 1 || order > JN_NNM_MAX_ORDER)
     return jn_fail(ctx, JN_ERR_INPUT, "order %d: out of range, allowed 1 .. %d", order,
                    JN_NNM_MAX_ORDER);
@@ -151,7 +148,7 @@ int jn_nnm_table_project(jn_nnm_table *t, int branch, const double *y, double *w
   const jn_nnm *nn;
   int status = jn_nnm_table_get(t, branch, &nn);
   if (status != JN_OK) return status;
-  double wl[4], ym[128];
+  double wl[4], ym[JN_NNM_MAX_STATES];
   jn_nnm_masters(nn, y, wl);
   if (w) memcpy(w, wl, 2 * sizeof *w);
   if (y_manifold) {
@@ -172,7 +169,7 @@ int jn_nnm_table_consistent(jn_nnm_table *t, double amp, int *branches, int *n, 
     if (entered) entered[b] = -1;
     if (status == JN_ERR_NOMEM) return status;
     if (status != JN_OK) continue; /* no NNM j in this branch: it cannot be the start */
-    double w[4] = {amp, 0.0, 0.0, 0.0}, y[128];
+    double w[4] = {amp, 0.0, 0.0, 0.0}, y[JN_NNM_MAX_STATES];
     jn_nnm_eval(nn, w, y);
     int e = jn_mech_initial_branch(t->mech, y);
     if (entered) entered[b] = e;

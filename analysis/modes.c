@@ -4,14 +4,13 @@
  * eigensolver on the state matrix (dgeev), the numbering by |lambda|, the shape normalisation
  * of the paper's Fig. 3, and the flags for near-degenerate and near-resonant pairs. */
 #include "jounce/modes.h"
+#include "jounce/limits.h"
 
 #include <complex.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-#define JN_TWO_PI 6.28318530717958647692
 
 typedef struct {
   double re, im; /* lambda, Im >= 0 */
@@ -256,7 +255,7 @@ int jn_modes_ndof(const jn_modes *md) { return md->n; }
 int jn_modes_is_damped(const jn_modes *md) { return md->damped; }
 int jn_modes_branch(const jn_modes *md) { return md->branch; }
 double jn_modes_omega(const jn_modes *md, int j) { return md->m[j].omega; }
-double jn_modes_frequency_hz(const jn_modes *md, int j) { return md->m[j].omega / JN_TWO_PI; }
+double jn_modes_frequency_hz(const jn_modes *md, int j) { return md->m[j].omega / (2 * JN_PI); }
 double jn_modes_damping_ratio(const jn_modes *md, int j) {
   return md->m[j].omega > 0 ? -md->m[j].re / md->m[j].omega : 0.0;
 }

@@ -8,6 +8,7 @@
  * homological operator (the linear flow's Lie derivative along the master dynamics, minus the
  * linear flow, plus the coupling through the master forces). */
 #include "jounce/nnm.h"
+#include "jounce/limits.h"
 
 #include <complex.h>
 #include <lapacke.h>
@@ -235,7 +236,7 @@ cleanup:
 static int linear_order(solver *s, const jn_modes *md) {
   jn_nnm *o = s->o;
   int n = s->n, N = 2 * n, nv = s->nm2;
-  double W[2 * 64 * 4], Rm[16], Ri[16];
+  double W[JN_NNM_MAX_STATES * 4], Rm[16], Ri[16];
   lapack_int piv[4];
   for (int a = 0; a < o->dim; a++) {
     const double *pr = jn_modes_shape_re(md, o->num[a] - 1);
@@ -399,8 +400,9 @@ static int create(jn_ctx *ctx, const jn_mech *m, int branch, int dim, const int 
   solver s;
   memset(&s, 0, sizeof s);
   *out = NULL;
-  if (n > 64)
-    return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most 64 coordinates (the model has %d)", n);
+  if (n > JN_NNM_MAX_COORDS)
+    return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most %d coordinates (the model has %d)",
+                   JN_NNM_MAX_COORDS, n);
   if (branch < 0 || branch >= nb)
     return jn_fail(ctx, JN_ERR_INPUT, "branch %d: out of range, the model has branches 0 .. %d",
                    branch, nb - 1);
@@ -610,7 +612,7 @@ void jn_nnm_flow_jacobian(const jn_nnm *o, const double *y, double *J) {
 }
 
 void jn_nnm_master_rate(const jn_nnm *o, const double *w, double *wdot) {
-  double y[128], f[128];
+  double y[JN_NNM_MAX_STATES], f[JN_NNM_MAX_STATES];
   jn_nnm_eval(o, w, y);
   jn_nnm_flow(o, y, f);
   for (int b = 0; b < 2 * o->dim; b++)
@@ -630,7 +632,7 @@ void jn_nnm_master_rate_series(const jn_nnm *o, const double *w, double *wdot) {
 }
 
 void jn_nnm_residual(const jn_nnm *o, const double *w, double *r) {
-  double y[128], f[128], dy[128 * 4], wdot[4];
+  double y[JN_NNM_MAX_STATES], f[JN_NNM_MAX_STATES], dy[JN_NNM_MAX_STATES * 4], wdot[4];
   int N = 2 * o->n, nv = 2 * o->dim;
   jn_nnm_eval_tangent(o, w, y, dy);
   jn_nnm_flow(o, y, f);
@@ -652,7 +654,7 @@ void jn_nnm_masters(const jn_nnm *o, const double *y, double *w) {
 }
 
 double jn_nnm_deviation(const jn_nnm *o, const double *y, double *r) {
-  double w[4], ym[128], rr = 0.0, ss = 0.0;
+  double w[4], ym[JN_NNM_MAX_STATES], rr = 0.0, ss = 0.0;
   int n = o->n;
   jn_nnm_masters(o, y, w);
   jn_nnm_eval(o, w, ym);

@@ -3,18 +3,13 @@
  * coefficients, unique slave names, bounded sizes — so that nothing malformed reaches the
  * evaluation, and each message names the path of the offending field. */
 #include "jounce/nnm_file.h"
+#include "jounce/limits.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
-
-#define TABLE_MAX_FILE (64L << 20)
-#define TABLE_MAX_ORDER 40
-#define TABLE_MAX_TERMS 4096
-#define TABLE_MAX_ENTRIES 4096
-#define TABLE_MAX_SLAVES 4096
 
 typedef struct {
   char *name;
@@ -77,9 +72,9 @@ static int get_terms(jn_ctx *ctx, const cJSON *arr, int order, int *n, int **p, 
   if (!cJSON_IsArray(arr))
     return jn_fail(ctx, JN_ERR_INPUT, "%s: %s: needs an array of [p, q, coefficient]", src, path);
   int len = cJSON_GetArraySize(arr);
-  if (len > TABLE_MAX_TERMS)
+  if (len > JN_NNM_FILE_MAX_TERMS)
     return jn_fail(ctx, JN_ERR_INPUT, "%s: %s: %d terms, at most %d", src, path, len,
-                   TABLE_MAX_TERMS);
+                   JN_NNM_FILE_MAX_TERMS);
   *p = jn_calloc(ctx, (size_t)len + 1, sizeof **p);
   *q = jn_calloc(ctx, (size_t)len + 1, sizeof **q);
   *a = jn_calloc(ctx, (size_t)len + 1, sizeof **a);
@@ -114,7 +109,7 @@ static int parse_entry(jn_ctx *ctx, const cJSON *o, entry *en, const char *src, 
   if (!cJSON_IsObject(o)) return jn_fail(ctx, JN_ERR_INPUT, "%s: %s: needs an object", src, at);
   if ((status = get_int(ctx, o, "branch", 0, 1 << 30, &en->branch, src, at)) ||
       (status = get_int(ctx, o, "nnm", 1, 1 << 20, &en->nnm, src, at)) ||
-      (status = get_int(ctx, o, "order", 1, TABLE_MAX_ORDER, &en->order, src, at)))
+      (status = get_int(ctx, o, "order", 1, JN_NNM_MAX_ORDER, &en->order, src, at)))
     return status;
   const cJSON *master = cJSON_GetObjectItemCaseSensitive(o, "master");
   const cJSON *freq = cJSON_GetObjectItemCaseSensitive(o, "frequency_hz");
@@ -123,9 +118,9 @@ static int parse_entry(jn_ctx *ctx, const cJSON *o, entry *en, const char *src, 
     return jn_fail(ctx, JN_ERR_INPUT, "%s: %smaster: needs a coordinate name", src, at);
   if (!cJSON_IsNumber(freq) || !(freq->valuedouble > 0) || !isfinite(freq->valuedouble))
     return jn_fail(ctx, JN_ERR_INPUT, "%s: %sfrequency_hz: needs a positive number", src, at);
-  if (!cJSON_IsArray(slaves) || cJSON_GetArraySize(slaves) > TABLE_MAX_SLAVES)
+  if (!cJSON_IsArray(slaves) || cJSON_GetArraySize(slaves) > JN_NNM_FILE_MAX_SLAVES)
     return jn_fail(ctx, JN_ERR_INPUT, "%s: %sslaves: needs an array (at most %d)", src, at,
-                   TABLE_MAX_SLAVES);
+                   JN_NNM_FILE_MAX_SLAVES);
   en->freq_hz = freq->valuedouble;
   if (!(en->master = jn_strdup(ctx, master->valuestring))) return JN_ERR_NOMEM;
   int ns = cJSON_GetArraySize(slaves);
@@ -177,10 +172,11 @@ int jn_nnm_file_parse(jn_ctx *ctx, const char *text, size_t len, const char *sou
   t->ctx = ctx;
   const cJSON *list = cJSON_GetObjectItemCaseSensitive(root, "nnms");
   int n = list ? cJSON_GetArraySize(list) : 1;
-  if (!cJSON_IsObject(root) || (list && !cJSON_IsArray(list)) || n < 1 || n > TABLE_MAX_ENTRIES) {
+  if (!cJSON_IsObject(root) || (list && !cJSON_IsArray(list)) || n < 1 ||
+      n > JN_NNM_FILE_MAX_ENTRIES) {
     status = jn_fail(ctx, JN_ERR_INPUT,
                      "%s: needs one NNM object or an object with an \"nnms\" array (1 .. %d)",
-                     source, TABLE_MAX_ENTRIES);
+                     source, JN_NNM_FILE_MAX_ENTRIES);
     goto cleanup;
   }
   if (!(t->e = jn_calloc(ctx, (size_t)n, sizeof *t->e))) {
@@ -219,9 +215,9 @@ int jn_nnm_file_read(jn_ctx *ctx, const char *path, jn_nnm_file **out) {
   if (!f) return jn_fail(ctx, JN_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
   long size = -1;
   if (fseek(f, 0, SEEK_END) == 0) size = ftell(f);
-  if (size < 0 || size > TABLE_MAX_FILE) {
+  if (size < 0 || size > JN_NNM_FILE_MAX_BYTES) {
     status = jn_fail(ctx, JN_ERR_INPUT, "%s: not a regular file of at most %ld bytes", path,
-                     TABLE_MAX_FILE);
+                     JN_NNM_FILE_MAX_BYTES);
     goto cleanup;
   }
   rewind(f);
@@ -279,7 +275,7 @@ int jn_nnm_file_slave(const jn_nnm_file *t, int i, const char *name, double u, d
 double jn_nnm_file_deviation(const jn_nnm_file *t, int i, const jn_mech *m, const double *y) {
   const entry *en = &t->e[i];
   int n = jn_mech_ndof(m), k = -1;
-  double w = 2.0 * 3.14159265358979323846 * en->freq_hz, r2 = 0.0, s2 = 0.0;
+  double w = 2.0 * JN_PI * en->freq_hz, r2 = 0.0, s2 = 0.0;
   for (int c = 0; c < n; c++)
     if (strcmp(jn_mech_coord_name(m, c), en->master) == 0) k = c;
   if (k < 0)

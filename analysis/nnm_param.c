@@ -11,6 +11,7 @@
  * the style says, and each kept R bordered by the condition that W_pq has no component along
  * its eigenvector. Only p >= q is solved; p < q are the conjugates (W is real). */
 #include "jounce/nnm_param.h"
+#include "jounce/limits.h"
 
 #include <complex.h>
 #include <lapacke.h>
@@ -20,8 +21,6 @@
 #include "analysis/internal.h"
 #include "analysis/series.h"
 #include "jounce/modes.h"
-
-#define JN_PI 3.14159265358979323846
 
 struct jn_nnm_param {
   jn_ctx *ctx;
@@ -407,8 +406,9 @@ int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int 
   solver s;
   memset(&s, 0, sizeof s);
   *out = NULL;
-  if (n > 64)
-    return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most 64 coordinates (the model has %d)", n);
+  if (n > JN_NNM_MAX_COORDS)
+    return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most %d coordinates (the model has %d)",
+                   JN_NNM_MAX_COORDS, n);
   if (branch < 0 || branch >= nb)
     return jn_fail(ctx, JN_ERR_INPUT, "branch %d: out of range, the model has branches 0 .. %d",
                    branch, nb - 1);
@@ -585,7 +585,7 @@ void jn_nnm_param_flow(const jn_nnm_param *o, const double *y, double *ydot) {
 }
 
 void jn_nnm_param_residual(const jn_nnm_param *o, const double *xi, double *r) {
-  double y[128], dy[256], f[128], xd[2];
+  double y[JN_NNM_MAX_STATES], dy[2 * JN_NNM_MAX_STATES], f[JN_NNM_MAX_STATES], xd[2];
   int N = 2 * o->n;
   jn_nnm_param_eval_tangent(o, xi, y, dy);
   jn_nnm_param_rate(o, xi, xd);
@@ -595,7 +595,7 @@ void jn_nnm_param_residual(const jn_nnm_param *o, const double *xi, double *r) {
 }
 
 void jn_nnm_param_residual_graph(const jn_nnm_param *o, const double *xi, double *r) {
-  double y[128], dy[256], f[128];
+  double y[JN_NNM_MAX_STATES], dy[2 * JN_NNM_MAX_STATES], f[JN_NNM_MAX_STATES];
   int N = 2 * o->n, k = o->master, kv = o->n + o->master;
   jn_nnm_param_eval_tangent(o, xi, y, dy);
   jn_nnm_param_flow(o, y, f);
@@ -610,7 +610,7 @@ void jn_nnm_param_residual_graph(const jn_nnm_param *o, const double *xi, double
 int jn_nnm_param_from_masters(const jn_nnm_param *o, const double *w, const double *guess,
                               double *xi) {
   int n = o->n, N = 2 * n, k = o->master;
-  double om = o->omega, y[128], dy[256];
+  double om = o->omega, y[JN_NNM_MAX_STATES], dy[2 * JN_NNM_MAX_STATES];
   double tu = w[0], tv = w[1] / om, scale = hypot(tu, tv);
   if (scale == 0.0) {
     xi[0] = xi[1] = 0.0;
@@ -650,7 +650,8 @@ int jn_nnm_param_from_masters(const jn_nnm_param *o, const double *w, const doub
 }
 
 double jn_nnm_param_deviation(const jn_nnm_param *o, const double *y, double *xi, double *r) {
-  double w[2] = {y[o->master], y[o->n + o->master]}, z[2], ym[128], rr = 0.0, ss = 0.0;
+  double w[2] = {y[o->master], y[o->n + o->master]}, z[2], ym[JN_NNM_MAX_STATES], rr = 0.0,
+         ss = 0.0;
   int n = o->n;
   if (jn_nnm_param_from_masters(o, w, xi, z) != JN_OK) return -1.0;
   if (xi) {
@@ -671,7 +672,7 @@ double jn_nnm_param_deviation(const jn_nnm_param *o, const double *y, double *xi
 /* ---- backbone --------------------------------------------------------------------------- */
 
 static double master_at(const jn_nnm_param *o, double rho, double th) {
-  double xi[2] = {rho * cos(th), rho * sin(th)}, y[128];
+  double xi[2] = {rho * cos(th), rho * sin(th)}, y[JN_NNM_MAX_STATES];
   jn_nnm_param_eval(o, xi, y);
   return fabs(y[o->master]);
 }

@@ -5,9 +5,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "jounce/limits.h"
 #include "jounce/nnm.h"
-
-#define JN_PI 3.14159265358979323846
 
 struct jn_rom {
   jn_ctx *ctx;
@@ -54,7 +53,7 @@ static int rom_jac(double t, const double *w, double *val, int branch, void *ud)
 static int rom_guards(double t, const double *w, double *g, int branch, void *ud) {
   (void)t;
   const jn_rom *r = ud;
-  double y[128];
+  double y[JN_NNM_MAX_STATES];
   jn_nnm_eval(r->nnm[branch], w, y);
   for (int j = 0; j < r->ng; j++)
     g[j] = guard_value(r, y, j);
@@ -101,7 +100,7 @@ void jn_rom_start(const jn_rom *r, const double *w0, double *y0, int *branch) {
 
 static int rom_initial(double t, const double *w, int *branch, void *ud) {
   (void)t;
-  double y[128];
+  double y[JN_NNM_MAX_STATES];
   jn_rom_start(ud, w, y, branch);
   return 0;
 }

@@ -4,6 +4,7 @@
  * exactly (no finite differences). The tables are built once per solver; a product is one
  * pass over a precomputed list of index triples. */
 #include "analysis/series.h"
+#include "jounce/limits.h"
 
 #include <string.h>
 
@@ -55,7 +56,7 @@ int jn_series_index(const jn_series_space *s, const int *e) {
 /* Monomials of degree d in reverse lexicographic order of the exponents: for two variables
  * (u, v) that is u^d, u^(d-1) v, ..., v^d. */
 static void enumerate(unsigned char *ex, int nvar, int d, int *count) {
-  int e[16] = {0};
+  int e[JN_SERIES_MAX_VARS] = {0};
   e[0] = d;
   for (;;) {
     for (int a = 0; a < nvar; a++)
@@ -75,7 +76,7 @@ static void enumerate(unsigned char *ex, int nvar, int d, int *count) {
 
 int jn_series_space_init(jn_ctx *ctx, int nvar, int order, jn_series_space *s) {
   memset(s, 0, sizeof *s);
-  if (nvar < 1 || nvar > 16 || order < 0 || order > 60)
+  if (nvar < 1 || nvar > JN_SERIES_MAX_VARS || order < 0 || order > JN_SERIES_MAX_ORDER)
     return jn_fail(ctx, JN_ERR_INPUT, "series: %d variables to order %d is out of range", nvar,
                    order);
   s->ctx = ctx;
@@ -83,7 +84,7 @@ int jn_series_space_init(jn_ctx *ctx, int nvar, int order, jn_series_space *s) {
   s->order = order;
   s->nmono = (int)binom(order + nvar, nvar);
   long npairs = binom(order + 2 * nvar, 2 * nvar);
-  if (npairs > 20000000L)
+  if (npairs > JN_SERIES_MAX_PAIRS)
     return jn_fail(ctx, JN_ERR_INPUT, "series: %d variables to order %d is too large", nvar, order);
   int nm = s->nmono;
   s->deg_off = jn_calloc(ctx, (size_t)order + 2, sizeof *s->deg_off);
@@ -105,7 +106,7 @@ int jn_series_space_init(jn_ctx *ctx, int nvar, int order, jn_series_space *s) {
     enumerate(s->ex, nvar, d, &count);
   }
   s->deg_off[order + 1] = count;
-  int e[16];
+  int e[JN_SERIES_MAX_VARS];
   for (int i = 0; i < nm; i++) {
     s->parent[i] = -1;
     s->pvar[i] = 0;

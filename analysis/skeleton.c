@@ -4,6 +4,7 @@
  * with its variational equations by an embedded Dormand-Prince 5(4) pair written here (the
  * augmented system is small and smooth; an explicit adaptive method is the cheapest). */
 #include "jounce/skeleton.h"
+#include "jounce/limits.h"
 
 #include <lapacke.h>
 #include <math.h>
@@ -14,8 +15,7 @@
 #include "jounce/modes.h"
 #include "jounce/nnm.h"
 
-#define JN_PI 3.14159265358979323846
-#define MAXN 32
+#define MAXN JN_SKELETON_MAX_COORDS
 
 typedef struct {
   double amp, freq;
@@ -52,6 +52,14 @@ double jn_skeleton_floquet_max(const jn_skeleton *s, int i) { return s->p[i].flo
 int jn_skeleton_stable(const jn_skeleton *s, int i) { return s->p[i].stable; }
 const char *jn_skeleton_stop(const jn_skeleton *s) { return s->stop; }
 double jn_skeleton_seconds(const jn_skeleton *s) { return s->seconds; }
+
+/* Wall time, what jn_skeleton_seconds reports: clock() would give the process CPU time, which
+ * counts every thread of a parallel caller. */
+static double wall_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static int push(jn_skeleton *s, const point *pt) {
   if (s->count == s->cap) {
@@ -519,7 +527,7 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
   jn_skeleton *s = NULL;
   double *work = NULL;
   jn_skel_opts o = *opts;
-  clock_t c0 = clock();
+  double t0 = wall_seconds();
   *out = NULL;
   if (n > MAXN) return jn_fail(ctx, JN_ERR_INPUT, "skeleton: at most %d coordinates", MAXN);
   if (o.n_points <= 0) o.n_points = 200;
@@ -554,7 +562,7 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
     status = shooting(s, m, &o, phi, jn_modes_omega(md, j), work);
   else
     status = reduced(s, ctx, m, &o);
-  s->seconds = (double)(clock() - c0) / CLOCKS_PER_SEC;
+  s->seconds = wall_seconds() - t0;
   if (status == JN_OK) {
     *out = s;
     s = NULL;

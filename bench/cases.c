@@ -5,13 +5,12 @@
  * one piecewise damper per mass). Every case is a model in the mechanical form; the chains are
  * built here with jn_mech_create / jn_mech_add_element. */
 #include "bench/bench.h"
+#include "jounce/limits.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-static const double PI = 3.14159265358979323846;
 
 /* The chains discretise one continuous bar, so that every N simulates the same physics: total
  * mass CH_MASS, stiffness CH_STIFF of the whole bar (fixed at one end, free at the other; the
@@ -172,7 +171,7 @@ int bench_case_open(jn_ctx *ctx, const char *name, bench_case *c) {
   if (strncmp(name, "qc-", 3) == 0) {
     if ((status = nnm_start(ctx, c, 0.05)) != JN_OK) goto cleanup;
   } else if (strcmp(name, "fc-pwl-roll") == 0) {
-    c->y0[2] = 6.0 * PI / 180.0;
+    c->y0[2] = 6.0 * JN_PI / 180.0;
     snprintf(c->start, sizeof c->start, "beta = 6 deg, at rest");
   } else if (preset) {
     c->y0[0] = 0.1;
@@ -181,7 +180,8 @@ int bench_case_open(jn_ctx *ctx, const char *name, bench_case *c) {
     /* three modes of the bar, so that the guards switch at spread-out instants */
     for (int i = 0; i < N; i++) {
       double s = (double)(i + 1) / N;
-      c->y0[i] = CH_AMP * (sin(0.5 * PI * s) + 0.5 * sin(1.5 * PI * s) + 0.25 * sin(2.5 * PI * s));
+      c->y0[i] = CH_AMP *
+                 (sin(0.5 * JN_PI * s) + 0.5 * sin(1.5 * JN_PI * s) + 0.25 * sin(2.5 * JN_PI * s));
     }
     snprintf(c->start, sizeof c->start,
              "x_i = %g m (sin(pi s/2) + sin(3 pi s/2)/2 + sin(5 pi s/2)/4), s = (i+1)/N, at rest",

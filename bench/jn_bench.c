@@ -321,8 +321,6 @@ typedef struct {
   double min_time;
 } bench_args;
 
-static const char *restart_names[] = {"reinit", "keep-step", "continue", "auto"};
-
 static void set_opts(const bench_case *c, jn_integrator integ, jn_restart restart, double rtol,
                      double h, jn_sim_opts *o) {
   jn_sim_opts_default(o);
@@ -391,8 +389,7 @@ static int cmd_run(jn_ctx *ctx, const bench_args *a) {
     fprintf(stderr, "jn_bench: unknown integrator %s\n", a->integrator);
     return 2;
   }
-  for (int i = 0; i < 4; i++)
-    if (a->restart && strcmp(a->restart, restart_names[i]) == 0) restart = (jn_restart)i;
+  if (a->restart) jn_restart_from_name(a->restart, &restart); /* checked in main */
   if ((status = bench_case_open(ctx, a->case_name, &c)) != JN_OK) {
     fprintf(stderr, "jn_bench: %s\n", jn_ctx_errmsg(ctx));
     return 2;
@@ -467,7 +464,7 @@ static int cmd_run(jn_ctx *ctx, const bench_args *a) {
     }
     printf("%s,%s,%s,%.3g,%.3g,%.6g,%s,%d,%.6g,%.6g,%.6g,%ld,%ld,%ld,%ld,%ld,%ld,%ld,%ld,%ld,"
            "%ld,%ld,%ld,%ld,%.4g,%.4g,%ld,%d,%d,%g,%.6g\n",
-           c.name, label, restart_names[restart], rtol, o.atol, h, state, nrep, med, lo, hi,
+           c.name, label, jn_restart_name(restart), rtol, o.atol, h, state, nrep, med, lo, hi,
            st.steps, st.rhs_evals, st.jac_evals, st.lin_setups, st.root_evals, st.err_test_fails,
            st.nonlin_conv_fails, st.restarts, nrep > 0 ? run.ev.n : -1, ref.ev.n, mr.matched,
            nrep > 0 ? mr.missed : -1, nrep > 0 ? mr.spurious : -1, serr, mr.max_dt, peak_rss_kb(),
@@ -771,8 +768,8 @@ int main(int argc, char **argv) {
     default: usage(); return 2;
     }
   }
-  if (strcmp(a.restart, "reinit") && strcmp(a.restart, "keep-step") &&
-      strcmp(a.restart, "continue") && strcmp(a.restart, "auto")) {
+  jn_restart restart;
+  if (jn_restart_from_name(a.restart, &restart) != JN_OK) {
     fprintf(stderr, "jn_bench: unknown restart policy %s\n", a.restart);
     return 2;
   }

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "cli/modes_cli.h"
+#include "jounce/limits.h"
 
 static const char modes_help[] =
     "usage: jounce modes --model M [--set S.K=V]... [--branch B] [--damped] [--json]\n"
@@ -101,7 +102,7 @@ static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *m
     const double *pr = jn_modes_shape_re(md, j), *pi = jn_modes_shape_im(md, j);
     for (int i = 0; i < n; i++) {
       if (a->damped)
-        printf(" %8.5f@%6.1f", hypot(pr[i], pi[i]), atan2(pi[i], pr[i]) * 180 / 3.14159265358979);
+        printf(" %8.5f@%6.1f", hypot(pr[i], pi[i]), atan2(pi[i], pr[i]) * 180 / JN_PI);
       else
         printf(" %9.5f", fabs(pr[i]) < 5e-6 ? 0.0 : pr[i]); /* no "-0.00000" */
     }

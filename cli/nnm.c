@@ -12,8 +12,7 @@
 #include "cli/modes_cli.h"
 #include "cli/nnm_param_cli.h"
 #include "cli/settle_cli.h"
-
-#define PI 3.14159265358979323846
+#include "jounce/limits.h"
 
 static const char nnm_help[] =
     "usage: jounce nnm --model M --nnm J [--branch B] [--order K] [--master NAME]\n"
@@ -197,7 +196,7 @@ static void print_summary(const nnm_args *a, const jn_mech *m, const jn_nnm *nn,
     jn_nnm_lambda(nn, k, &re, &im);
     double w = jn_nnm_omega(nn, k);
     fprintf(f, "%sNNM %d lambda = %.6g %+.6gi (%.6g Hz, zeta %.4g), master %s", k ? "; " : "",
-            jn_nnm_number(nn, k), re, im, w / (2 * PI), -re / w,
+            jn_nnm_number(nn, k), re, im, w / (2 * JN_PI), -re / w,
             jn_mech_coord_name(m, jn_nnm_master(nn, k)));
   }
   fprintf(f, "; order %d, %d terms per component\n", jn_nnm_order(nn), jn_nnm_n_terms(nn));
@@ -233,7 +232,7 @@ static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn
   cJSON_AddNumberToObject(root, "nnm", a->nnm);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, jn_nnm_master(nn, 0)));
   cJSON_AddNumberToObject(root, "order", jn_nnm_order(nn));
-  cJSON_AddNumberToObject(root, "frequency_hz", jn_nnm_omega(nn, 0) / (2 * PI));
+  cJSON_AddNumberToObject(root, "frequency_hz", jn_nnm_omega(nn, 0) / (2 * JN_PI));
   for (int i = 0; i < n; i++) {
     int is_master = 0;
     for (int k = 0; k < dim; k++)
@@ -332,7 +331,7 @@ static int check(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *ma
 
 static int surface(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nnm *nn) {
   int n = jn_mech_ndof(m), status = JN_OK, ku = jn_nnm_master(nn, 0);
-  double A = a->amp > 0 ? a->amp : 0.05, w = jn_nnm_omega(nn, 0), y[128];
+  double A = a->amp > 0 ? a->amp : 0.05, w = jn_nnm_omega(nn, 0), y[JN_NNM_MAX_STATES];
   char traj[4096], *tbuf = NULL;
   size_t stem = strlen(a->surface);
   if (stem > 4 && strcmp(a->surface + stem - 4, ".csv") == 0) stem -= 4;
@@ -366,7 +365,7 @@ static int surface(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nn
   jn_nnm_lambda(nn, 0, &re, &im);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
-  o.t_end = 10 * 2 * PI / im;
+  o.t_end = 10 * 2 * JN_PI / im;
   o.dt_out = o.t_end / 2000;
   double wv[2] = {A, 0};
   jn_nnm_eval(nn, wv, y);

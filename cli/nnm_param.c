@@ -10,8 +10,7 @@
 #include <string.h>
 
 #include "cli/nnm_param_cli.h"
-
-#define PI 3.14159265358979323846
+#include "jounce/limits.h"
 
 static void print_summary(const nnm_param_args *a, const jn_mech *m, const jn_nnm_param *p,
                           FILE *f) {
@@ -21,7 +20,7 @@ static void print_summary(const nnm_param_args *a, const jn_mech *m, const jn_nn
           "%s, branch %d: NNM %d lambda = %.6g %+.6gi (%.6g Hz, zeta %.4g); parametrisation, %s "
           "style, order %d, %d terms per component; z normalised by master %s (u = Re z + "
           "O(|z|^2))\n",
-          a->model, a->branch, a->nnm, re, im, w / (2 * PI), -re / w,
+          a->model, a->branch, a->nnm, re, im, w / (2 * JN_PI), -re / w,
           jn_param_style_name(jn_nnm_param_style(p)), jn_nnm_param_order(p),
           jn_nnm_param_n_terms(p), jn_mech_coord_name(m, jn_nnm_param_master(p)));
   fprintf(f, "%-7s %9s %10s   %s\n", "degree", "unknowns", "rcond",
@@ -96,7 +95,7 @@ static int write_json(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m,
   cJSON_AddNumberToObject(root, "nnm", a->nnm);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, jn_nnm_param_master(p)));
   cJSON_AddNumberToObject(root, "order", jn_nnm_param_order(p));
-  cJSON_AddNumberToObject(root, "frequency_hz", w / (2 * PI));
+  cJSON_AddNumberToObject(root, "frequency_hz", w / (2 * JN_PI));
   cJSON_AddNumberToObject(root, "omega", w);
   cJSON_AddNumberToObject(root, "damping_ratio", -re / w);
   cJSON_AddNumberToObject(root, "lambda_re", re);

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "cli/modes_cli.h"
+#include "jounce/limits.h"
 
 static const char rom_help[] =
     "usage: jounce rom --model M --nnm J --amp A --t-end T [--order K] [--master NAME]\n"
@@ -128,7 +129,7 @@ int cmd_rom(int argc, char **argv) {
   jn_sim_opts_default(&o);
   o.t_end = a.t_end;
   o.dt_out = a.dt > 0 ? a.dt : a.t_end / 2000;
-  double w0[2] = {a.amp, 0.0}, y0[128];
+  double w0[2] = {a.amp, 0.0}, y0[JN_NNM_MAX_STATES];
   jn_rom_start(rom, w0, y0, &b0);
   if ((status = jn_sim_create(ctx, jn_rom_system(rom), &o, &s_rom)) ||
       (status = jn_sim_create(ctx, full, &o, &s_full)) ||
@@ -154,7 +155,7 @@ int cmd_rom(int argc, char **argv) {
               c >= n ? "_dot" : "", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
     fprintf(cli_out_file(out), "\n");
   }
-  double err[128] = {0}, amp[128] = {0}, y[128];
+  double err[JN_NNM_MAX_STATES] = {0}, amp[JN_NNM_MAX_STATES] = {0}, y[JN_NNM_MAX_STATES];
   long i = 0, k = 0, rows = 0;
   /* walk both grids together (event rows differ between the two runs) */
   while (i < jn_traj_len(t_rom) && k < jn_traj_len(t_full)) {

@@ -13,8 +13,7 @@
 
 #include "cli/modes_cli.h"
 #include "cli/settle_cli.h"
-
-#define PI 3.14159265358979323846
+#include "jounce/limits.h"
 
 static const char settle_help[] =
     "usage: jounce settle --model M --nnm J --amp A [--order K] [--tol T] [--t-end T]\n"
@@ -555,7 +554,7 @@ static int run_sweep(settle_args *a) {
     if (status == JN_OK) {
       double re, im;
       jn_nnm_lambda(nn, 0, &re, &im);
-      a->o.sim.t_end = 5 * 2 * PI / im;
+      a->o.sim.t_end = 5 * 2 * JN_PI / im;
     }
     rc = status == JN_OK ? EXIT_OK : cli_fail(ctx);
     jn_nnm_table_free(t);

@@ -5,9 +5,8 @@
 #include <string.h>
 
 #include "cli/settle_cli.h"
+#include "jounce/limits.h"
 #include "jounce/modes.h"
-
-#define PI 3.14159265358979323846
 
 cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn) {
   int n = jn_mech_ndof(m), ku = jn_nnm_master(nn, 0);
@@ -18,7 +17,7 @@ cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn) {
   cJSON_AddNumberToObject(o, "nnm", jn_nnm_number(nn, 0));
   cJSON_AddStringToObject(o, "master", jn_mech_coord_name(m, ku));
   cJSON_AddNumberToObject(o, "order", jn_nnm_order(nn));
-  cJSON_AddNumberToObject(o, "frequency_hz", w / (2 * PI));
+  cJSON_AddNumberToObject(o, "frequency_hz", w / (2 * JN_PI));
   for (int i = 0; i < n; i++) {
     if (i == ku) continue;
     cJSON *s = cJSON_CreateObject(), *X = cJSON_CreateArray(), *Y = cJSON_CreateArray();

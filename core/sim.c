@@ -18,17 +18,35 @@ static const char *const integrator_names[JN_INT_COUNT] = {
     "cvode-bdf-klu", "cvode-bdf-dense", "cvode-adams",      "arkode-erk",
     "arkode-erk8",   "arkode-dirk",     "cvode-bdf-noroot", "rk4-fixed"};
 
-const char *jn_integrator_name(jn_integrator integ) {
-  return (integ >= 0 && integ < JN_INT_COUNT) ? integrator_names[integ] : "unknown";
+static const char *const restart_names[JN_RESTART_COUNT] = {"reinit", "keep-step", "continue",
+                                                            "auto"};
+
+/* The index of `name` in names[0 .. n - 1], or -1; and the name of index i, or "unknown". */
+static int name_index(const char *const *names, int n, const char *name) {
+  for (int i = 0; name && i < n; i++)
+    if (strcmp(name, names[i]) == 0) return i;
+  return -1;
+}
+static const char *index_name(const char *const *names, int n, int i) {
+  return i >= 0 && i < n ? names[i] : "unknown";
 }
 
+const char *jn_integrator_name(jn_integrator integ) {
+  return index_name(integrator_names, JN_INT_COUNT, (int)integ);
+}
 int jn_integrator_from_name(const char *name, jn_integrator *out) {
-  for (int i = 0; i < JN_INT_COUNT; i++)
-    if (strcmp(name, integrator_names[i]) == 0) {
-      *out = (jn_integrator)i;
-      return JN_OK;
-    }
-  return JN_ERR_INPUT;
+  int i = name_index(integrator_names, JN_INT_COUNT, name);
+  if (i >= 0) *out = (jn_integrator)i;
+  return i >= 0 ? JN_OK : JN_ERR_INPUT;
+}
+
+const char *jn_restart_name(jn_restart restart) {
+  return index_name(restart_names, JN_RESTART_COUNT, (int)restart);
+}
+int jn_restart_from_name(const char *name, jn_restart *out) {
+  int i = name_index(restart_names, JN_RESTART_COUNT, name);
+  if (i >= 0) *out = (jn_restart)i;
+  return i >= 0 ? JN_OK : JN_ERR_INPUT;
 }
 
 void jn_sim_opts_default(jn_sim_opts *o) {

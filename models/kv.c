@@ -3,6 +3,7 @@
  * parser's buffer instead of letting it split them, and stops at binary data. Entries keep
  * their source and line so that every message points at the offending line. */
 #include "models/kv.h"
+#include "jounce/limits.h"
 
 #include <errno.h>
 #include <ini.h>
@@ -12,8 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define KV_MAX_LINE 199 /* libinih's INI_MAX_LINE is 200, terminator included */
-#define KV_MAX_FILE (16L << 20)
+#define KV_MAX_LINE JN_MODEL_LINE_MAX
+#define KV_MAX_FILE JN_MODEL_FILE_MAX_BYTES
 
 void jn_kv_init(jn_kv *kv, jn_ctx *ctx) {
   memset(kv, 0, sizeof *kv);

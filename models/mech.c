@@ -6,12 +6,11 @@
  * energy and the dissipated power. The branch is a bit vector inside (one int word for up to
  * 30 guards, wide branches beyond), so a chain with a piecewise damper at every mass works. */
 #include "jounce/mech.h"
+#include "jounce/limits.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-#define JN_PI 3.14159265358979323846
 
 typedef struct {
   char *name;

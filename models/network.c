@@ -3,6 +3,7 @@
  * k1 U + ... + k9 U^9 in parallel with a damper (none, linear, piecewise-linear or
  * piecewise-cubic in V). An element "between = a b" has U = x_a - x_b. Each piecewise damper
  * adds a guard and a branch bit, in the order the elements appear. */
+#include "jounce/limits.h"
 #include "models/builders.h"
 
 #include <math.h>
@@ -25,7 +26,7 @@ static int is_identifier(const char *s) {
     if (!((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9') ||
           *p == '_'))
       return 0;
-  return strlen(s) < 64;
+  return strlen(s) <= JN_NAME_MAX;
 }
 
 /* The coordinate index of mass `name` among the [mass.*] sections, in order; -1 if none. */

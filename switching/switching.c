@@ -8,7 +8,7 @@
 #include <string.h>
 
 int jn_switching_directions(jn_ctx *ctx, const jn_system *sys, int branch, int *dir) {
-  const jn_system_desc *d = &sys->d;
+  const jn_system_desc *d = jn_system_get_desc(sys);
   if (d->n_guards == 0) return JN_OK;
   memcpy(dir, d->guard_dir, (size_t)d->n_guards * sizeof *dir);
   if (d->guard_dirs && d->guard_dirs(branch, dir, d->user_data) != 0)
@@ -19,7 +19,7 @@ int jn_switching_directions(jn_ctx *ctx, const jn_system *sys, int branch, int *
 int jn_switching_apply(jn_ctx *ctx, const jn_system *sys, double t, double *y, int branch,
                        const int *roots, int *next, int *fired_guard, int *fired_dir,
                        int *n_fired) {
-  const jn_system_desc *d = &sys->d;
+  const jn_system_desc *d = jn_system_get_desc(sys);
   *n_fired = 0;
   *next = branch;
   for (int j = 0; j < d->n_guards; j++) {

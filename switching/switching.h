@@ -1,9 +1,11 @@
 /* What happens at a guard crossing: which guards count in a branch, the next branch and the
- * reset, and the chattering (Zeno) watch. Private to the library; core/sim.c drives it. */
+ * reset, and the chattering (Zeno) watch. This is switching/'s interface inside the library
+ * (core/sim.c drives it); switching/ sees a system only through the public jounce/system.h,
+ * never core's private layout, so the two folders depend on each other in one direction. */
 #ifndef JOUNCE_SWITCHING_H
 #define JOUNCE_SWITCHING_H
 
-#include "core/internal.h"
+#include "jounce/system.h"
 
 /* The crossing directions that count in `branch`, in CVODE's convention (+1, -1, 0). */
 int jn_switching_directions(jn_ctx *ctx, const jn_system *sys, int branch, int *dir);

@@ -74,3 +74,8 @@ add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh
 add_test(NAME public_symbols
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/public_symbols.py
                  ${PROJECT_SOURCE_DIR}/include $<TARGET_FILE:jounce_shared>)
+# A user's program: only include/ on the path, only jounce/jounce.h included, the shared library.
+add_executable(umbrella umbrella.c)
+target_compile_options(umbrella PRIVATE ${JOUNCE_WARNINGS} -Werror=implicit-function-declaration)
+target_link_libraries(umbrella PRIVATE jounce_shared m)
+add_test(NAME umbrella COMMAND umbrella)

@@ -6,8 +6,9 @@ preprocessor lines, struct/enum bodies and typedefs stripped), requires JN_API o
 compares the set of names with the symbols that `nm -D --defined-only` finds in libjounce.so.
 Fails on a declaration without JN_API, on a declared function the library does not export
 (declared but never defined, or defined static) and on an exported symbol no header declares
-(a helper that lost its hidden visibility). Nothing here comes from jounce's own output: the
-headers are the specification, nm reads the ELF dynamic symbol table.
+(a helper that lost its hidden visibility), and on a header the umbrella jounce.h does not
+include. Nothing here comes from jounce's own output: the headers are the specification, nm
+reads the ELF dynamic symbol table.
 
 usage: public_symbols.py INCLUDE_DIR LIBJOUNCE_SO
 """
@@ -79,6 +80,12 @@ def main():
                 bad.append("%s: %s is declared without JN_API" % (os.path.basename(h), name))
     if not declared:
         sys.exit("public_symbols: found no declarations (parser broken?)")
+    with open(os.path.join(inc, "jounce", "jounce.h"), encoding="utf-8") as f:
+        umbrella = set(re.findall(r'^\s*#\s*include\s+"jounce/([^"]+)"', f.read(), re.M))
+    for h in headers:
+        b = os.path.basename(h)
+        if b != "jounce.h" and b not in umbrella:
+            bad.append("jounce.h does not include jounce/%s" % b)
     syms = exported(lib)
     missing = sorted(set(declared) - syms)
     extra = sorted(syms - set(declared))

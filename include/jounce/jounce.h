@@ -4,10 +4,13 @@
 #define JOUNCE_JOUNCE_H
 
 #include "jounce/ctx.h"
+#include "jounce/export.h"
+#include "jounce/limits.h"
 #include "jounce/mech.h"
 #include "jounce/model.h"
 #include "jounce/modes.h"
 #include "jounce/nnm.h"
+#include "jounce/nnm_file.h"
 #include "jounce/nnm_param.h"
 #include "jounce/settle.h"
 #include "jounce/sim.h"

@@ -14,6 +14,7 @@
 #ifndef JOUNCE_NNM_H
 #define JOUNCE_NNM_H
 
+#include "jounce/limits.h"
 #include "jounce/mech.h"
 #include "jounce/system.h"
 
@@ -22,9 +23,7 @@ extern "C" {
 #endif
 
 #define JN_NNM_DEFAULT_ORDER 7
-#define JN_NNM_MAX_ORDER 40
-/* Series terms (monomials up to the order) an object may hold: evaluation works on the stack. */
-#define JN_NNM_MAX_TERMS 2048
+/* JN_NNM_MAX_ORDER, JN_NNM_MAX_TERMS and JN_NNM_MAX_COORDS: jounce/limits.h */
 /* At a degree whose linear system has rcond below this, or whose nearest internal resonance
  * |p lambda + q conj(lambda) - mu| / |lambda| is below this, the order info says warn. */
 #define JN_NNM_RCOND_WARN 1e-10

@@ -39,8 +39,13 @@ typedef enum {
    * right-hand sides (the fresh first-step estimate and its ramp-up at every switch) at about
    * the same error, while CVODE, which restarts at order 1 either way, gains no steps and
    * spends 3-11% more right-hand sides on a first step too long for order 1. */
-  JN_RESTART_AUTO
+  JN_RESTART_AUTO,
+  JN_RESTART_COUNT
 } jn_restart;
+
+/* Name <-> enum: "reinit", "keep-step", "continue", "auto". */
+JN_API const char *jn_restart_name(jn_restart restart);
+JN_API int jn_restart_from_name(const char *name, jn_restart *out);
 
 typedef struct {
   double t0, t_end;
