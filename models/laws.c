@@ -3,20 +3,77 @@
  * their derivatives and the spring potential, and the unilateral contact (the load that
  * decides lifting, the lifted force, the element potential across lift-off). Every law is
  * stored as c1[b] V + c3[b] V^3 per branch b, so that evaluation never branches on the law. */
-#include "jounce/mech.h"
+#include "models/kernel.h"
 
 #include <math.h>
 #include <string.h>
 
-static const char *const law_names[] = {"none", "linear", "piecewise-linear", "piecewise-cubic"};
+/* ---- the law table: one line per law ----------------------------------------------------
+ * A law is registered by one line here and written in one place: its coefficient check, its
+ * decoding into the effective law of each damper side (models/kernel.h), and its linearised
+ * twin. Forces, derivatives, series forms, energies and guards all follow from the decoded
+ * law, so nothing else in the library names a law. */
+
+static const char *check_none(const jn_law *law) {
+  return law->c1[0] == 0 && law->c1[1] == 0 && law->c3[0] == 0 && law->c3[1] == 0
+             ? NULL
+             : "a law without damper takes no coefficients";
+}
+
+static const char *check_linear(const jn_law *law) {
+  return law->c1[0] == law->c1[1] && law->c3[0] == 0 && law->c3[1] == 0 ? NULL : "c1 only";
+}
+
+static const char *check_pwl(const jn_law *law) {
+  return law->c3[0] == 0 && law->c3[1] == 0 ? NULL : "no cubic term";
+}
+
+static const char *check_any(const jn_law *law) {
+  (void)law;
+  return NULL;
+}
+
+/* The built-in laws are already in effective form: c1[side] V + c3[side] V^3. */
+static void decode_direct(const jn_law *law, int side, jn_elaw *out) {
+  out->c1 = law->c1[side];
+  out->c3 = law->c3[side];
+}
+
+/* The linearised twin of every damper: linear with the mean of the sides' c1. */
+static void linearize_mean(jn_law *law) {
+  if (law->damper == JN_DAMPER_NONE) return;
+  double mean = 0.5 * (law->c1[0] + law->c1[1]);
+  law->damper = JN_DAMPER_LINEAR;
+  law->c1[0] = law->c1[1] = mean;
+  law->c3[0] = law->c3[1] = 0.0;
+}
+
+static const jn_law_kind law_none = {"none", 0, check_none, decode_direct, linearize_mean};
+static const jn_law_kind law_linear = {"linear", 0, check_linear, decode_direct, linearize_mean};
+static const jn_law_kind law_pwl = {"piecewise-linear", 1, check_pwl, decode_direct,
+                                    linearize_mean};
+static const jn_law_kind law_pwc = {"piecewise-cubic", 1, check_any, decode_direct, linearize_mean};
+extern const jn_law_kind jn_law_stiffening; /* models/law_stiffening.c */
+
+/* The law id (jn_damper_law) is the position in this table; the built-in ones are named in
+ * jounce/mech.h, a law added here is found by its name (jn_damper_law_from_name). */
+static const jn_law_kind *const kinds[] = {
+    &law_none, &law_linear, &law_pwl, &law_pwc, &jn_law_stiffening,
+};
+#define N_KINDS ((int)(sizeof kinds / sizeof *kinds))
+
+const jn_law_kind *jn_law_kind_get(jn_damper_law id) {
+  return (int)id >= 0 && (int)id < N_KINDS ? kinds[id] : NULL;
+}
 
 const char *jn_damper_law_name(jn_damper_law law) {
-  return (law >= JN_DAMPER_NONE && law <= JN_DAMPER_PIECEWISE_CUBIC) ? law_names[law] : "unknown";
+  const jn_law_kind *k = jn_law_kind_get(law);
+  return k ? k->name : "unknown";
 }
 
 int jn_damper_law_from_name(const char *name, jn_damper_law *out) {
-  for (int i = 0; i <= (int)JN_DAMPER_PIECEWISE_CUBIC; i++)
-    if (strcmp(name, law_names[i]) == 0) {
+  for (int i = 0; i < N_KINDS; i++)
+    if (strcmp(name, kinds[i]->name) == 0) {
       *out = (jn_damper_law)i;
       return JN_OK;
     }
@@ -24,37 +81,53 @@ int jn_damper_law_from_name(const char *name, jn_damper_law *out) {
 }
 
 int jn_law_is_piecewise(const jn_law *law) {
-  return law->damper == JN_DAMPER_PIECEWISE_LINEAR || law->damper == JN_DAMPER_PIECEWISE_CUBIC;
+  const jn_law_kind *k = jn_law_kind_get(law->damper);
+  return k && k->piecewise;
 }
 
+/* The spring of the decoded law (a law may add to the spring, models/law_stiffening.c). */
 static double spring(const jn_law *law, double U) {
-  double s = 0.0;
-  for (int p = JN_SPRING_MAX_DEGREE; p >= 1; p--)
-    s = (s + law->k[p]) * U;
-  return s;
+  jn_elaw l;
+  jn_law_decode(law, 0, &l);
+  return jn_elaw_spring(&l, U);
+}
+
+void jn_law_decode(const jn_law *law, int side, jn_elaw *out) {
+  memset(out, 0, sizeof *out);
+  memcpy(out->k, law->k, sizeof out->k);
+  const jn_law_kind *kind = jn_law_kind_get(law->damper);
+  if (kind) kind->decode(law, side, out);
+  out->k[0] = 0.0;
+  out->deg = 0;
+  for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p++) {
+    if (out->k[p] != 0.0) out->deg = p;
+  }
 }
 
 double jn_law_force(const jn_law *law, double U, double V, int rebound) {
-  int b = rebound ? 1 : 0;
-  return spring(law, U) + V * (law->c1[b] + law->c3[b] * V * V);
+  jn_elaw l;
+  jn_law_decode(law, rebound ? 1 : 0, &l);
+  return jn_elaw_force(&l, U, V);
 }
 
 double jn_law_dF_dU(const jn_law *law, double U) {
-  double s = 0.0;
-  for (int p = JN_SPRING_MAX_DEGREE; p >= 2; p--)
-    s = (s + (double)p * law->k[p]) * U;
-  return s + law->k[1];
+  jn_elaw l;
+  jn_law_decode(law, 0, &l);
+  return jn_elaw_dU(&l, U);
 }
 
 double jn_law_dF_dV(const jn_law *law, double V, int rebound) {
-  int b = rebound ? 1 : 0;
-  return law->c1[b] + 3.0 * law->c3[b] * V * V;
+  jn_elaw l;
+  jn_law_decode(law, rebound ? 1 : 0, &l);
+  return jn_elaw_dV(&l, V);
 }
 
 double jn_law_potential(const jn_law *law, double U) {
+  jn_elaw l;
+  jn_law_decode(law, 0, &l);
   double s = 0.0;
-  for (int p = JN_SPRING_MAX_DEGREE; p >= 1; p--)
-    s = (s + law->k[p] / (double)(p + 1)) * U;
+  for (int p = l.deg; p >= 1; p--)
+    s = (s + l.k[p] / (double)(p + 1)) * U;
   return s * U;
 }
 

@@ -5,35 +5,13 @@
  * contact, with the branch bit telling which crossing can come next, the start rule, the
  * energy and the dissipated power. The branch is a bit vector inside (one int word for up to
  * 30 guards, wide branches beyond), so a chain with a piecewise damper at every mass works. */
-#include "jounce/mech.h"
-
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "models/kernel.h"
+
 #define JN_PI 3.14159265358979323846
-
-typedef struct {
-  char *name;
-  int nterms;
-  int *coord;
-  double *coef;
-  jn_law law;
-  int guard;  /* guard index of the piecewise damper, or -1 for a smooth damper */
-  int cguard; /* guard index of the unilateral contact, or -1 for a bilateral element */
-} element;
-
-struct jn_mech {
-  jn_ctx *ctx;
-  int n;
-  char **names;
-  double *mass;
-  int ne, cap;
-  element *el;
-  int ng;
-  int *guard_el;
-  int *guard_contact; /* per guard: 1 for a contact, 0 for a damper */
-};
 
 int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
   *out = NULL;
@@ -45,7 +23,8 @@ int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
   m->n = ndof;
   m->names = jn_calloc(ctx, (size_t)ndof, sizeof *m->names);
   m->mass = jn_calloc(ctx, (size_t)ndof, sizeof *m->mass);
-  if (!m->names || !m->mass) {
+  m->row = jn_calloc(ctx, 1, sizeof *m->row);
+  if (!m->names || !m->mass || !m->row) {
     jn_mech_free(m);
     return JN_ERR_NOMEM;
   }
@@ -59,16 +38,13 @@ void jn_mech_free(jn_mech *m) {
   if (m->names)
     for (int i = 0; i < m->n; i++)
       jn_dealloc(ctx, m->names[i]);
-  for (int e = 0; e < m->ne; e++) {
-    jn_dealloc(ctx, m->el[e].name);
-    jn_dealloc(ctx, m->el[e].coord);
-    jn_dealloc(ctx, m->el[e].coef);
-  }
-  jn_dealloc(ctx, m->names);
-  jn_dealloc(ctx, m->mass);
-  jn_dealloc(ctx, m->el);
-  jn_dealloc(ctx, m->guard_el);
-  jn_dealloc(ctx, m->guard_contact);
+  for (int e = 0; e < m->ne; e++)
+    jn_dealloc(ctx, m->ename[e]);
+  void *arrays[] = {m->names, m->mass, m->ename,    m->law,          m->eff, m->row,
+                    m->col,   m->val,  m->guard,    m->cguard,       m->rw,  m->lw,
+                    m->rm,    m->lm,   m->guard_el, m->guard_contact};
+  for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
+    jn_dealloc(ctx, arrays[i]);
   jn_dealloc(ctx, m);
 }
 
@@ -95,19 +71,14 @@ static int check_law(jn_ctx *ctx, const char *name, const jn_law *law) {
   for (int b = 0; b < 2; b++)
     if (!isfinite(law->c1[b]) || !isfinite(law->c3[b]))
       return jn_fail(ctx, JN_ERR_INPUT, "element %s: damper coefficients must be finite", name);
-  int ok = 1;
-  switch (law->damper) {
-  case JN_DAMPER_NONE:
-    ok = law->c1[0] == 0 && law->c1[1] == 0 && law->c3[0] == 0 && law->c3[1] == 0;
-    break;
-  case JN_DAMPER_LINEAR: ok = law->c1[0] == law->c1[1] && law->c3[0] == 0 && law->c3[1] == 0; break;
-  case JN_DAMPER_PIECEWISE_LINEAR: ok = law->c3[0] == 0 && law->c3[1] == 0; break;
-  case JN_DAMPER_PIECEWISE_CUBIC: break;
-  default: ok = 0;
-  }
-  if (!ok)
-    return jn_fail(ctx, JN_ERR_INPUT, "element %s: damper coefficients do not fit law %s", name,
-                   jn_damper_law_name(law->damper));
+  for (int i = 0; i < JN_LAW_MAX_PARAMS; i++)
+    if (!isfinite(law->p[i]))
+      return jn_fail(ctx, JN_ERR_INPUT, "element %s: law coefficient p%d is not finite", name, i);
+  const jn_law_kind *kind = jn_law_kind_get(law->damper);
+  const char *why = kind ? kind->check(law) : "no such law";
+  if (why)
+    return jn_fail(ctx, JN_ERR_INPUT, "element %s: damper coefficients do not fit law %s (%s)",
+                   name, jn_damper_law_name(law->damper), why);
   if (law->contact != 0 && law->contact != 1)
     return jn_fail(ctx, JN_ERR_INPUT, "element %s: contact must be 0 or 1", name);
   if (!law->contact && law->preload != 0.0)
@@ -116,6 +87,63 @@ static int check_law(jn_ctx *ctx, const char *name, const jn_law *law) {
     return jn_fail(ctx, JN_ERR_INPUT,
                    "element %s: a unilateral contact needs a finite preload >= 0 and k1 > 0", name);
   return JN_OK;
+}
+
+static int grow(jn_ctx *ctx, void **p, size_t count, size_t size) {
+  void *q = jn_realloc(ctx, *p, count * size);
+  if (!q) return JN_ERR_NOMEM;
+  *p = q;
+  return JN_OK;
+}
+
+/* Room for `ne` elements, `nnzb` terms of B and `ng` guards. */
+static int reserve(jn_mech *m, int ne, int nnzb, int ng) {
+  jn_ctx *ctx = m->ctx;
+  if (ne > m->cap) {
+    int cap = m->cap ? 2 * m->cap : 8;
+    while (cap < ne)
+      cap *= 2;
+    size_t c = (size_t)cap;
+    if (grow(ctx, (void **)&m->ename, c, sizeof *m->ename) ||
+        grow(ctx, (void **)&m->law, c, sizeof *m->law) ||
+        grow(ctx, (void **)&m->eff, 3 * c, sizeof *m->eff) ||
+        grow(ctx, (void **)&m->row, c + 1, sizeof *m->row) ||
+        grow(ctx, (void **)&m->guard, c, sizeof *m->guard) ||
+        grow(ctx, (void **)&m->cguard, c, sizeof *m->cguard) ||
+        grow(ctx, (void **)&m->rw, c, sizeof *m->rw) ||
+        grow(ctx, (void **)&m->lw, c, sizeof *m->lw) ||
+        grow(ctx, (void **)&m->rm, c, sizeof *m->rm) ||
+        grow(ctx, (void **)&m->lm, c, sizeof *m->lm))
+      return JN_ERR_NOMEM;
+    m->cap = cap;
+  }
+  if (nnzb > m->capb) {
+    int cap = m->capb ? 2 * m->capb : 32;
+    while (cap < nnzb)
+      cap *= 2;
+    if (grow(ctx, (void **)&m->col, (size_t)cap, sizeof *m->col) ||
+        grow(ctx, (void **)&m->val, (size_t)cap, sizeof *m->val))
+      return JN_ERR_NOMEM;
+    m->capb = cap;
+  }
+  if (ng > m->ng && (grow(ctx, (void **)&m->guard_el, (size_t)ng, sizeof *m->guard_el) ||
+                     grow(ctx, (void **)&m->guard_contact, (size_t)ng, sizeof *m->guard_contact)))
+    return JN_ERR_NOMEM;
+  return JN_OK;
+}
+
+/* The element's effective laws and the word/mask pairs of its guard bits, from its law and
+ * guard indices: done when the element is added or its law changes, never per call. */
+static void decode_element(jn_mech *m, int e) {
+  for (int side = 0; side < 2; side++)
+    jn_law_decode(&m->law[e], side, &m->eff[3 * e + side]);
+  memset(&m->eff[3 * e + 2], 0, sizeof m->eff[3 * e + 2]);
+  m->eff[3 * e + 2].f0 = m->law[e].preload; /* lifted: the static load, nothing else */
+  int g = m->guard[e], c = m->cguard[e];
+  m->rw[e] = g >= 0 ? g >> 6 : 0;
+  m->rm[e] = g >= 0 ? (jn_bits)1 << (g & 63) : 0;
+  m->lw[e] = c >= 0 ? c >> 6 : 0;
+  m->lm[e] = c >= 0 ? (jn_bits)1 << (c & 63) : 0;
 }
 
 int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coord,
@@ -133,49 +161,31 @@ int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coo
         return jn_fail(ctx, JN_ERR_INPUT, "element %s names a coordinate twice", name);
   }
   if ((status = check_law(ctx, name, law)) != JN_OK) return status;
-  if (m->ne == m->cap) {
-    int cap = m->cap ? 2 * m->cap : 8;
-    element *el = jn_realloc(ctx, m->el, (size_t)cap * sizeof *el);
-    if (!el) return JN_ERR_NOMEM;
-    m->el = el;
-    m->cap = cap;
-  }
-  int piecewise = jn_law_is_piecewise(law), contact = law->contact;
-  if (piecewise || contact) {
-    size_t cap = (size_t)(m->ng + piecewise + contact);
-    int *g = jn_realloc(ctx, m->guard_el, cap * sizeof *g);
-    if (!g) return JN_ERR_NOMEM;
-    m->guard_el = g;
-    int *gc = jn_realloc(ctx, m->guard_contact, cap * sizeof *gc);
-    if (!gc) return JN_ERR_NOMEM;
-    m->guard_contact = gc;
-  }
-  element e = {jn_strdup(ctx, name),
-               nterms,
-               jn_calloc(ctx, (size_t)nterms, sizeof(int)),
-               jn_calloc(ctx, (size_t)nterms, sizeof(double)),
-               *law,
-               -1,
-               -1};
-  if (!e.name || !e.coord || !e.coef) {
-    jn_dealloc(ctx, e.name);
-    jn_dealloc(ctx, e.coord);
-    jn_dealloc(ctx, e.coef);
+  int piecewise = jn_law_is_piecewise(law), contact = law->contact, e = m->ne;
+  int nb = m->row[e];
+  char *copy = jn_strdup(ctx, name);
+  if (!copy || reserve(m, e + 1, nb + nterms, m->ng + piecewise + contact) != JN_OK) {
+    jn_dealloc(ctx, copy);
     return JN_ERR_NOMEM;
   }
-  memcpy(e.coord, coord, (size_t)nterms * sizeof(int));
-  memcpy(e.coef, coef, (size_t)nterms * sizeof(double));
+  m->ename[e] = copy;
+  m->law[e] = *law;
+  memcpy(m->col + nb, coord, (size_t)nterms * sizeof *coord);
+  memcpy(m->val + nb, coef, (size_t)nterms * sizeof *coef);
+  m->row[e + 1] = nb + nterms;
+  m->guard[e] = m->cguard[e] = -1;
   if (piecewise) {
-    e.guard = m->ng;
+    m->guard[e] = m->ng;
     m->guard_contact[m->ng] = 0;
-    m->guard_el[m->ng++] = m->ne;
+    m->guard_el[m->ng++] = e;
   }
   if (contact) {
-    e.cguard = m->ng;
+    m->cguard[e] = m->ng;
     m->guard_contact[m->ng] = 1;
-    m->guard_el[m->ng++] = m->ne;
+    m->guard_el[m->ng++] = e;
   }
-  m->el[m->ne++] = e;
+  decode_element(m, e);
+  m->ne++;
   return JN_OK;
 }
 
@@ -185,8 +195,8 @@ int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
   for (int i = 0; status == JN_OK && i < m->n; i++)
     status = jn_mech_set_coord(c, i, m->names[i] ? m->names[i] : "", m->mass[i]);
   for (int e = 0; status == JN_OK && e < m->ne; e++)
-    status = jn_mech_add_element(c, m->el[e].name, m->el[e].nterms, m->el[e].coord, m->el[e].coef,
-                                 &m->el[e].law);
+    status = jn_mech_add_element(c, m->ename[e], m->row[e + 1] - m->row[e], m->col + m->row[e],
+                                 m->val + m->row[e], &m->law[e]);
   if (status != JN_OK) {
     jn_mech_free(c);
     c = NULL;
@@ -200,19 +210,15 @@ int jn_mech_linearize(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
   if (status != JN_OK) return status;
   jn_mech *c = *out;
   for (int e = 0; e < c->ne; e++) {
-    jn_law *law = &c->el[e].law;
+    jn_law *law = &c->law[e];
     for (int p = 2; p <= JN_SPRING_MAX_DEGREE; p++)
       law->k[p] = 0.0;
-    if (law->damper != JN_DAMPER_NONE) {
-      double mean = 0.5 * (law->c1[0] + law->c1[1]);
-      law->damper = JN_DAMPER_LINEAR;
-      law->c1[0] = law->c1[1] = mean;
-    }
-    law->c3[0] = law->c3[1] = 0.0;
+    jn_law_kind_get(law->damper)->linearize(law);
     law->contact = 0;
     law->preload = 0.0;
-    c->el[e].guard = -1;
-    c->el[e].cguard = -1;
+    c->guard[e] = -1;
+    c->cguard[e] = -1;
+    decode_element(c, e);
   }
   c->ng = 0;
   return JN_OK;
@@ -222,133 +228,63 @@ int jn_mech_ndof(const jn_mech *m) { return m->n; }
 const char *jn_mech_coord_name(const jn_mech *m, int i) { return m->names[i]; }
 double jn_mech_mass(const jn_mech *m, int i) { return m->mass[i]; }
 int jn_mech_n_elements(const jn_mech *m) { return m->ne; }
-const char *jn_mech_element_name(const jn_mech *m, int e) { return m->el[e].name; }
-const jn_law *jn_mech_element_law(const jn_mech *m, int e) { return &m->el[e].law; }
+const char *jn_mech_element_name(const jn_mech *m, int e) { return m->ename[e]; }
+const jn_law *jn_mech_element_law(const jn_mech *m, int e) { return &m->law[e]; }
 int jn_mech_n_guards(const jn_mech *m) { return m->ng; }
 int jn_mech_guard_element(const jn_mech *m, int j) { return m->guard_el[j]; }
 int jn_mech_guard_is_contact(const jn_mech *m, int j) { return m->guard_contact[j]; }
 
 int jn_mech_element_row(const jn_mech *m, int e, const int **coord, const double **coef) {
-  *coord = m->el[e].coord;
-  *coef = m->el[e].coef;
-  return m->el[e].nterms;
-}
-
-/* Internally the branch is always a bit vector (jounce/system.h); an int branch of at most
- * 30 guards is its one-word form. */
-static int rebound_bit(const element *e, const jn_bits *bits) {
-  return e->guard >= 0 ? JN_BITS_GET(bits, e->guard) : 0;
-}
-
-static int lifted_bit(const element *e, const jn_bits *bits) {
-  return e->cguard >= 0 ? JN_BITS_GET(bits, e->cguard) : 0;
-}
-
-/* jn_law_force, written out here so that the flow, evaluated at every stage of every step,
- * makes no call per element; the same operations in the same order, so the same result. */
-static double element_force(const element *e, double U, double V, const jn_bits *bits) {
-  const jn_law *law = &e->law;
-  if (lifted_bit(e, bits)) return law->preload;
-  int b = rebound_bit(e, bits);
-  double s = 0.0;
-  for (int p = JN_SPRING_MAX_DEGREE; p >= 1; p--)
-    s = (s + law->k[p]) * U;
-  return s + V * (law->c1[b] + law->c3[b] * V * V);
-}
-
-static void element_uv(const element *e, const double *x, const double *v, double *U, double *V) {
-  double u = 0.0, w = 0.0;
-  for (int k = 0; k < e->nterms; k++) {
-    u += e->coef[k] * x[e->coord[k]];
-    w += e->coef[k] * v[e->coord[k]];
-  }
-  *U = u;
-  *V = w;
+  *coord = m->col + m->row[e];
+  *coef = m->val + m->row[e];
+  return m->row[e + 1] - m->row[e];
 }
 
 void jn_mech_deflections(const jn_mech *m, const double *y, double *U, double *V) {
-  for (int e = 0; e < m->ne; e++)
-    element_uv(&m->el[e], y, y + m->n, &U[e], &V[e]);
+  jn_kernel_uv(m, y, U, V);
+}
+
+static double element_u(const jn_mech *m, int e, const double *x) {
+  double u = 0.0;
+  for (int k = m->row[e]; k < m->row[e + 1]; k++)
+    u += m->val[k] * x[m->col[k]];
+  return u;
 }
 
 double jn_mech_energy(const jn_mech *m, const double *y) {
-  double E = 0.0, U, V;
+  double E = 0.0;
   for (int i = 0; i < m->n; i++)
     E += 0.5 * m->mass[i] * y[m->n + i] * y[m->n + i];
-  for (int e = 0; e < m->ne; e++) {
-    element_uv(&m->el[e], y, y + m->n, &U, &V);
-    E += jn_law_element_potential(&m->el[e].law, U);
-  }
+  for (int e = 0; e < m->ne; e++)
+    E += jn_law_element_potential(&m->law[e], element_u(m, e, y));
   return E;
-}
-
-static double damper_force(const jn_law *law, double V, int rebound) {
-  return jn_law_force(law, 0.0, V, rebound);
-}
-
-static double dissipation(const jn_mech *m, const double *y, const jn_bits *bits) {
-  double P = 0.0, U, V;
-  for (int e = 0; e < m->ne; e++) {
-    if (lifted_bit(&m->el[e], bits)) continue;
-    element_uv(&m->el[e], y, y + m->n, &U, &V);
-    P += V * damper_force(&m->el[e].law, V, rebound_bit(&m->el[e], bits));
-  }
-  return P;
 }
 
 double jn_mech_dissipation(const jn_mech *m, const double *y, int branch) {
   jn_bits w = (jn_bits)(unsigned)branch;
-  return dissipation(m, y, &w);
-}
-
-/* Accelerations a = -M^{-1} B^T F in branch `bits`. */
-static void accelerations(const jn_mech *m, const double *y, const jn_bits *bits, double *a) {
-  const double *x = y, *v = y + m->n;
-  memset(a, 0, (size_t)m->n * sizeof *a);
-  for (int e = 0; e < m->ne; e++) {
-    const element *el = &m->el[e];
-    double U, V;
-    element_uv(el, x, v, &U, &V);
-    double F = element_force(el, U, V, bits);
-    for (int k = 0; k < el->nterms; k++)
-      a[el->coord[k]] -= el->coef[k] * F;
-  }
-  for (int i = 0; i < m->n; i++)
-    a[i] /= m->mass[i];
+  return jn_kernel_dissipation(m, y, &w);
 }
 
 void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot) {
   jn_bits bits = (jn_bits)(unsigned)branch;
   memcpy(ydot, y + m->n, (size_t)m->n * sizeof *ydot);
-  accelerations(m, y, &bits, ydot + m->n);
+  jn_kernel_accel(m, y, &bits, ydot + m->n);
 }
 
 /* The rate of V_e along the flow, B_e a. */
-static double element_rate(const element *el, const double *a) {
-  double r = 0.0;
-  for (int k = 0; k < el->nterms; k++)
-    r += el->coef[k] * a[el->coord[k]];
-  return r;
-}
+static double element_rate(const jn_mech *m, int e, const double *a) { return element_u(m, e, a); }
 
 /* Guard j at state y: V_e of a damper, minus the load of a contact. */
 static double guard_value(const jn_mech *m, int j, const double *y) {
-  const element *el = &m->el[m->guard_el[j]];
-  double U = 0.0, V = 0.0;
-  if (!m->guard_contact[j]) {
-    for (int k = 0; k < el->nterms; k++)
-      V += el->coef[k] * y[m->n + el->coord[k]];
-    return V;
-  }
-  element_uv(el, y, y + m->n, &U, &V);
-  return -jn_law_contact_load(&el->law, U);
+  int e = m->guard_el[j];
+  if (!m->guard_contact[j]) return element_u(m, e, y + m->n);
+  return -(m->law[e].preload - jn_elaw_spring(&m->eff[3 * e], element_u(m, e, y)));
 }
 
 static void set_bit(jn_bits *bits, int j) { bits[j >> 6] |= (jn_bits)1 << (j & 63); }
 
 int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits) {
   int n = m->n, undecided = 0;
-  double U, V;
   memset(bits, 0, (size_t)JN_BITS_WORDS(m->ng) * sizeof *bits);
   for (int j = 0; j < m->ng; j++) {
     double g = guard_value(m, j, y);
@@ -364,26 +300,25 @@ int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits) {
   double *a = jn_calloc(m->ctx, (size_t)(4 * n), sizeof *a);
   if (!a) return JN_ERR_NOMEM;
   double *a2 = a + n, *y2 = a + 2 * n;
-  accelerations(m, y, bits, a);
+  jn_kernel_accel(m, y, bits, a);
   double h = 1e-7;
   for (int i = 0; i < n; i++) {
     y2[i] = y[i] + h * y[n + i];
     y2[n + i] = y[n + i] + h * a[i];
   }
-  accelerations(m, y2, bits, a2);
+  jn_kernel_accel(m, y2, bits, a2);
   for (int j = 0; j < m->ng; j++) {
     if (guard_value(m, j, y) != 0) continue;
-    const element *el = &m->el[m->guard_el[j]];
+    int e = m->guard_el[j];
     if (m->guard_contact[j]) {
       /* load' = -k'(U) V_e and, where V_e = 0, load'' = -k'(U) V_e' */
-      element_uv(el, y, y + n, &U, &V);
-      double k = jn_law_dF_dU(&el->law, U);
-      double r1 = -k * V, r2 = -k * element_rate(el, a);
+      double k = jn_elaw_dU(&m->eff[3 * e], element_u(m, e, y));
+      double r1 = -k * element_u(m, e, y + n), r2 = -k * element_rate(m, e, a);
       if (r1 < 0 || (r1 == 0 && r2 < 0)) set_bit(bits, j);
       continue;
     }
-    double r1 = element_rate(el, a);
-    double r2 = (element_rate(el, a2) - r1) / h;
+    double r1 = element_rate(m, e, a);
+    double r2 = (element_rate(m, e, a2) - r1) / h;
     if (r1 > 0 || (r1 == 0 && r2 >= 0)) set_bit(bits, j);
   }
   jn_dealloc(m->ctx, a);
@@ -412,7 +347,16 @@ typedef struct {
   int *ident;           /* n slots of the identity block d x / d v */
   int *diss_slot;       /* per coordinate: slot in the dissipation row, or -1 */
   char **names;
+  /* The flow specialised at creation: for an int branch b (when the table is not too big),
+   * tab + b ne holds the effective law of every element, decoded once, so a call of the flow
+   * reads one pointer per element; wide branches resolve the laws from the bits. */
+  const jn_elaw **tab;
+  int *dguard_row; /* per guard of a damper: its element (V_e is the guard), else -1 */
 } mech_sys;
+
+/* Branch tables up to this many entries (branches x elements): 16 branches of the full car
+ * take 128, a 2^20 x 1 table 8 MB. */
+#define MECH_TABLE_MAX (1L << 20)
 
 static void mech_sys_free(void *ud) {
   mech_sys *s = ud;
@@ -430,6 +374,8 @@ static void mech_sys_free(void *ud) {
   jn_dealloc(ctx, s->pair_off);
   jn_dealloc(ctx, s->ident);
   jn_dealloc(ctx, s->diss_slot);
+  jn_dealloc(ctx, (void *)s->tab);
+  jn_dealloc(ctx, s->dguard_row);
   jn_dealloc(ctx, s);
 }
 
@@ -438,14 +384,25 @@ static int mech_flow_bits(double t, const double *y, double *ydot, const jn_bits
   const mech_sys *s = ud;
   int n = s->n;
   memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
-  accelerations(s->m, y, bits, ydot + n);
-  if (s->diss) ydot[2 * n] = dissipation(s->m, y, bits);
+  jn_kernel_accel(s->m, y, bits, ydot + n);
+  if (s->diss) ydot[2 * n] = jn_kernel_dissipation(s->m, y, bits);
   return 0;
 }
 
 static int mech_flow(double t, const double *y, double *ydot, int branch, void *ud) {
-  jn_bits w = (jn_bits)(unsigned)branch;
-  return mech_flow_bits(t, y, ydot, &w, ud);
+  const mech_sys *s = ud;
+  if (!s->tab) {
+    jn_bits w = (jn_bits)(unsigned)branch;
+    return mech_flow_bits(t, y, ydot, &w, ud);
+  }
+  int n = s->n;
+  memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
+  jn_kernel_accel_laws(s->m, y, s->tab + (size_t)branch * (size_t)s->m->ne, ydot + n);
+  if (s->diss) {
+    jn_bits w = (jn_bits)(unsigned)branch;
+    ydot[2 * n] = jn_kernel_dissipation(s->m, y, &w);
+  }
+  return 0;
 }
 
 static int mech_jac_bits(double t, const double *y, double *val, const jn_bits *bits, void *ud) {
@@ -457,21 +414,23 @@ static int mech_jac_bits(double t, const double *y, double *val, const jn_bits *
   for (int i = 0; i < n; i++)
     val[s->ident[i]] = 1.0;
   for (int e = 0; e < m->ne; e++) {
-    const element *el = &m->el[e];
-    double U, V;
-    element_uv(el, y, y + n, &U, &V);
-    if (lifted_bit(el, bits)) continue; /* a constant force: no derivatives */
-    int rb = rebound_bit(el, bits);
-    double dU = jn_law_dF_dU(&el->law, U), dV = jn_law_dF_dV(&el->law, V, rb);
+    if (jn_kernel_lifted(m, e, bits)) continue; /* a constant force: no derivatives */
+    double U = 0.0, V = 0.0;
+    for (int k = m->row[e]; k < m->row[e + 1]; k++) {
+      U += m->val[k] * y[m->col[k]];
+      V += m->val[k] * y[n + m->col[k]];
+    }
+    const jn_elaw *l = jn_kernel_law(m, e, bits);
+    double dU = jn_elaw_dU(l, U), dV = jn_elaw_dV(l, V);
     for (int p = s->pair_off[e]; p < s->pair_off[e + 1]; p++) {
       val[s->pair_x[p]] += s->pair_w[p] * dU;
       val[s->pair_v[p]] += s->pair_w[p] * dV;
     }
-    if (s->diss && el->law.damper != JN_DAMPER_NONE) {
+    if (s->diss && m->law[e].damper != JN_DAMPER_NONE) {
       /* d(V d(V))/dV = d(V) + V d'(V) */
-      double g = damper_force(&el->law, V, rb) + V * dV;
-      for (int k = 0; k < el->nterms; k++)
-        val[s->diss_slot[el->coord[k]]] += g * el->coef[k];
+      double g = jn_elaw_damper(l, V) + V * dV;
+      for (int k = m->row[e]; k < m->row[e + 1]; k++)
+        val[s->diss_slot[m->col[k]]] += g * m->val[k];
     }
   }
   return 0;
@@ -488,8 +447,19 @@ static int mech_jac(double t, const double *y, double *val, int branch, void *ud
 static int mech_guards(double t, const double *y, double *g, int branch, void *ud) {
   (void)t, (void)branch;
   const mech_sys *s = ud;
-  for (int j = 0; j < s->m->ng; j++)
-    g[j] = guard_value(s->m, j, y);
+  const jn_mech *m = s->m;
+  const double *v = y + m->n;
+  for (int j = 0; j < m->ng; j++) {
+    int e = s->dguard_row[j];
+    if (e < 0) {
+      g[j] = guard_value(m, j, y);
+      continue;
+    }
+    double V = 0.0; /* a damper's guard, V_e, inline: it is evaluated at every step */
+    for (int k = m->row[e]; k < m->row[e + 1]; k++)
+      V += m->val[k] * v[m->col[k]];
+    g[j] = V;
+  }
   return 0;
 }
 
@@ -548,14 +518,13 @@ static int min_period(const jn_mech *m, double *out) {
   if (!ks) return JN_ERR_NOMEM;
   double *cs = ks + m->n;
   for (int e = 0; e < m->ne; e++) {
-    const element *el = &m->el[e];
     double sum = 0.0;
-    for (int k = 0; k < el->nterms; k++)
-      sum += fabs(el->coef[k]);
-    double c = fmax(el->law.c1[0], el->law.c1[1]);
-    for (int k = 0; k < el->nterms; k++) {
-      ks[el->coord[k]] += fabs(el->coef[k]) * sum * fabs(el->law.k[1]);
-      cs[el->coord[k]] += fabs(el->coef[k]) * sum * fabs(c);
+    for (int k = m->row[e]; k < m->row[e + 1]; k++)
+      sum += fabs(m->val[k]);
+    double c = fmax(m->eff[3 * e].c1, m->eff[3 * e + 1].c1);
+    for (int k = m->row[e]; k < m->row[e + 1]; k++) {
+      ks[m->col[k]] += fabs(m->val[k]) * sum * fabs(m->eff[3 * e].k[1]);
+      cs[m->col[k]] += fabs(m->val[k]) * sum * fabs(c);
     }
   }
   for (int i = 0; i < m->n; i++) {
@@ -580,8 +549,9 @@ static int build_pattern(jn_ctx *ctx, mech_sys *s) {
   int *touch = NULL;
   long npairs = 0, nadj = 0;
   for (int e = 0; e < m->ne; e++) {
-    npairs += (long)m->el[e].nterms * m->el[e].nterms;
-    nadj += m->el[e].nterms;
+    long nt = m->row[e + 1] - m->row[e];
+    npairs += nt * nt;
+    nadj += nt;
   }
   adj_off = jn_calloc(ctx, (size_t)n + 1, sizeof *adj_off);
   adj = jn_calloc(ctx, (size_t)nadj + 1, sizeof *adj);
@@ -591,15 +561,15 @@ static int build_pattern(jn_ctx *ctx, mech_sys *s) {
   if (!adj_off || !adj || !mark || !cnt || !touch) goto cleanup;
   /* elements touching each coordinate (the columns of B) */
   for (int e = 0; e < m->ne; e++)
-    for (int k = 0; k < m->el[e].nterms; k++)
-      adj_off[m->el[e].coord[k] + 1]++;
+    for (int k = m->row[e]; k < m->row[e + 1]; k++)
+      adj_off[m->col[k] + 1]++;
   for (int i = 0; i < n; i++)
     adj_off[i + 1] += adj_off[i];
   memcpy(cnt, adj_off, (size_t)n * sizeof *cnt);
   for (int e = 0; e < m->ne; e++)
-    for (int k = 0; k < m->el[e].nterms; k++) {
-      adj[cnt[m->el[e].coord[k]]++] = e;
-      if (m->el[e].law.damper != JN_DAMPER_NONE) touch[m->el[e].coord[k]] = 1;
+    for (int k = m->row[e]; k < m->row[e + 1]; k++) {
+      adj[cnt[m->col[k]]++] = e;
+      if (m->law[e].damper != JN_DAMPER_NONE) touch[m->col[k]] = 1;
     }
   /* P column by column, with a marker array: O(nnz) */
   poff = jn_calloc(ctx, (size_t)n + 1, sizeof *poff);
@@ -612,11 +582,11 @@ static int build_pattern(jn_ctx *ctx, mech_sys *s) {
     col[len++] = c;
     mark[c] = c;
     for (int a = adj_off[c]; a < adj_off[c + 1]; a++) {
-      const element *el = &m->el[adj[a]];
-      for (int k = 0; k < el->nterms; k++)
-        if (mark[el->coord[k]] != c) {
-          mark[el->coord[k]] = c;
-          col[len++] = el->coord[k];
+      int el = adj[a];
+      for (int k = m->row[el]; k < m->row[el + 1]; k++)
+        if (mark[m->col[k]] != c) {
+          mark[m->col[k]] = c;
+          col[len++] = m->col[k];
         }
     }
     qsort(col, (size_t)len, sizeof *col, cmp_int);
@@ -666,14 +636,13 @@ static int build_pattern(jn_ctx *ctx, mech_sys *s) {
   if (!s->pair_off || !s->pair_x || !s->pair_v || !s->pair_w) goto cleanup;
   int p = 0;
   for (int e = 0; e < m->ne; e++) {
-    const element *el = &m->el[e];
     s->pair_off[e] = p;
-    for (int a = 0; a < el->nterms; a++)
-      for (int b = 0; b < el->nterms; b++, p++) {
-        int r = el->coord[a], c = el->coord[b];
+    for (int a = m->row[e]; a < m->row[e + 1]; a++)
+      for (int b = m->row[e]; b < m->row[e + 1]; b++, p++) {
+        int r = m->col[a], c = m->col[b];
         s->pair_x[p] = find_slot(s, n + r, c);
         s->pair_v[p] = find_slot(s, n + r, n + c);
-        s->pair_w[p] = -el->coef[a] * el->coef[b] / m->mass[r];
+        s->pair_w[p] = -m->val[a] * m->val[b] / m->mass[r];
       }
   }
   s->pair_off[m->ne] = p;
@@ -717,26 +686,42 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   double period;
   if ((status = build_pattern(ctx, s)) != JN_OK || (status = min_period(m, &period)) != JN_OK)
     goto cleanup;
+  status = JN_ERR_NOMEM;
+  if (m->ng <= JN_BRANCH_MAX_BITS && ((long)m->ne << m->ng) <= MECH_TABLE_MAX) {
+    long nb = 1L << m->ng;
+    if (!(s->tab = jn_calloc(ctx, (size_t)(nb * m->ne) + 1, sizeof *s->tab))) goto cleanup;
+    for (long b = 0; b < nb; b++) {
+      jn_bits w = (jn_bits)b;
+      jn_kernel_resolve(m, &w, s->tab + b * m->ne);
+    }
+  }
+  if (m->ng && !(s->dguard_row = jn_calloc(ctx, (size_t)m->ng, sizeof *s->dguard_row)))
+    goto cleanup;
+  for (int j = 0; j < m->ng; j++)
+    s->dguard_row[j] = m->guard_contact[j] ? -1 : m->guard_el[j];
+  status = JN_OK;
 
   /* A guard is named after its element; the contact of an element that also has a piecewise
    * damper is "<element>_contact", so that names stay unique. */
-  char **gnames = NULL, **owned = NULL;
+  const char **gnames = NULL;
+  char **owned = NULL;
   if (m->ng > 0 && (!(gnames = jn_calloc(ctx, (size_t)m->ng, sizeof *gnames)) ||
                     !(owned = jn_calloc(ctx, (size_t)m->ng, sizeof *owned)))) {
-    jn_dealloc(ctx, gnames);
+    jn_dealloc(ctx, (void *)gnames);
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
   for (int j = 0; j < m->ng; j++) {
-    const element *el = &m->el[m->guard_el[j]];
-    gnames[j] = el->name;
-    if (m->guard_contact[j] && el->guard >= 0) {
-      size_t len = strlen(el->name);
+    int el = m->guard_el[j];
+    const char *ename = m->ename[el];
+    gnames[j] = ename;
+    if (m->guard_contact[j] && m->guard[el] >= 0) {
+      size_t len = strlen(ename);
       if (!(owned[j] = jn_alloc(ctx, len + 9))) {
         status = JN_ERR_NOMEM;
         break;
       }
-      memcpy(owned[j], el->name, len);
+      memcpy(owned[j], ename, len);
       memcpy(owned[j] + len, "_contact", 9);
       gnames[j] = owned[j];
     }
@@ -748,7 +733,7 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   int wide = m->ng > JN_BRANCH_MAX_BITS;
   d.n_branches = wide ? 0 : 1 << m->ng;
   d.n_guards = m->ng;
-  d.guard_names = (const char *const *)gnames;
+  d.guard_names = gnames;
   d.nnz = s->nnz;
   d.colptr = s->colptr;
   d.rowind = s->rowind;
@@ -777,7 +762,7 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   for (int j = 0; owned && j < m->ng; j++)
     jn_dealloc(ctx, owned[j]);
   jn_dealloc(ctx, owned);
-  jn_dealloc(ctx, gnames);
+  jn_dealloc(ctx, (void *)gnames);
 
 cleanup:
   if (status != JN_OK) mech_sys_free(s);

@@ -14,6 +14,7 @@ extern "C" {
 #endif
 
 #define JN_SPRING_MAX_DEGREE 9
+#define JN_LAW_MAX_PARAMS 4
 
 typedef enum {
   JN_DAMPER_NONE = 0,
@@ -22,7 +23,8 @@ typedef enum {
   JN_DAMPER_PIECEWISE_CUBIC   /* c1[b] V + c3[b] V^3 */
 } jn_damper_law;
 
-/* "none", "linear", "piecewise-linear", "piecewise-cubic". */
+/* "none", "linear", "piecewise-linear", "piecewise-cubic", and the laws registered after
+ * them in the law table (models/laws.c), whose ids follow. */
 const char *jn_damper_law_name(jn_damper_law law);
 int jn_damper_law_from_name(const char *name, jn_damper_law *out);
 
@@ -40,6 +42,9 @@ typedef struct {
    * requires preload == 0. A contact law needs k[1] > 0. */
   int contact;
   double preload;
+  /* Coefficients of a law registered beyond the four above (found by name with
+   * jn_damper_law_from_name); their meaning is that law's (docs/models.md). Zero otherwise. */
+  double p[JN_LAW_MAX_PARAMS];
 } jn_law;
 
 /* The element force and its partial derivatives, in damper branch `rebound` (0 or 1). */
