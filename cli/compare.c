@@ -34,7 +34,7 @@ static const char compare_help[] =
     "                      start z; x1,x3 after a pitch start alpha; x1 after a roll start\n"
     "                      beta; otherwise the coordinates started away from 0)\n"
     "  --title TEXT        figure title (default: the model and the initial state)\n"
-    "  --integrator I      as for simulate (default cvode-bdf-klu)\n"
+    "  --integrator I      as for simulate (default auto)\n"
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
     "\n"
     "Figures show lengths in mm and angles in deg; files are SI. Exit status: 0 done, 2 bad\n"

@@ -42,7 +42,7 @@ static const char settle_help[] =
     "  --branch B       start branch; it must be self-consistent: the start rule puts the\n"
     "                   manifold point at (A, 0) of B's NNM in B (default: the lowest such)\n"
     "  --dt-out H       output grid, s (default 1e-3); tau is located between grid points\n"
-    "  --rtol R --atol A --integrator I   as in simulate (defaults 1e-10, 1e-12, cvode-bdf-klu)\n"
+    "  --rtol R --atol A --integrator I   as in simulate (defaults 1e-10, 1e-12, auto)\n"
     "  --out FILE       delta(t) as CSV: t,mode,kind,delta,u,v, then per slave coordinate c:\n"
     "                   c,c_nnm,c_dot,c_dot_nnm (the state and the manifold point of the branch\n"
     "                   in column mode at (u, v)); kind 0 grid point, 1 just after a switch,\n"

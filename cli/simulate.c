@@ -26,7 +26,8 @@ static const char simulate_help[] =
     "  --dt-out H          output grid spacing, s (default 1e-3; dense output, no forced steps)\n"
     "  --out FILE          trajectory CSV: t,<states>,mode (SI units; mode = damper branch mask)\n"
     "  --events FILE       events CSV: t,guard,direction,from,to (one row per guard)\n"
-    "  --integrator I      cvode-bdf-klu (default) | cvode-bdf-dense | cvode-adams |\n"
+    "  --integrator I      auto (default: dop853, handed to cvode-bdf-klu if the run turns\n"
+    "                      out stiff) | dop853 | cvode-bdf-klu | cvode-bdf-dense | cvode-adams |\n"
     "                      arkode-erk | arkode-erk8 | arkode-dirk, with root-finding; the naive\n"
     "                      baselines cvode-bdf-noroot | rk4-fixed pick the branch by sign\n"
     "  --h-fixed H         step of rk4-fixed, s (default 1e-4)\n"
@@ -186,6 +187,12 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
     cJSON_AddStringToObject(root, "model", a->m.model);
     cJSON_AddBoolToObject(root, "linearized", a->m.linearized);
     cJSON_AddStringToObject(root, "integrator", jn_integrator_name(a->o.integrator));
+    /* what ran: for auto dop853, or cvode-bdf-klu from stiff_from on */
+    cJSON_AddStringToObject(root, "integrator_used", jn_integrator_name(st->integrator));
+    if (isnan(st->t_stiff))
+      cJSON_AddNullToObject(root, "stiff_from");
+    else
+      cJSON_AddNumberToObject(root, "stiff_from", st->t_stiff);
     cJSON_AddStringToObject(root, "status", status == JN_OK ? "ok" : "failed");
     if (status != JN_OK) cJSON_AddStringToObject(root, "error", jn_ctx_errmsg(ctx));
     cJSON_AddNumberToObject(root, "steps", (double)st->steps);
@@ -210,6 +217,12 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
          "evaluations, %.3g ms\n",
          a->m.model, a->m.linearized ? " (linearised)" : "", a->o.t0, st->t_final, st->events,
          st->steps, st->rhs_evals, st->jac_evals, 1e3 * st->wall_time);
+  if (a->o.integrator == JN_INT_AUTO) {
+    if (isnan(st->t_stiff))
+      printf("integrator auto: dop853 (not stiff)\n");
+    else
+      printf("integrator auto: dop853, then cvode-bdf-klu from t = %.9g (stiff)\n", st->t_stiff);
+  }
   printf("branch %d at t0, %d at the end; final state:", b0, b);
   for (int i = 0; i < d->n; i++)
     printf(" %s=%.6g", d->names[i], y[i]);

@@ -33,7 +33,7 @@ static const char sweep_help[] =
     "  --samples N         random samples per grid point (default 1); --seed S (default 1)\n"
     "  --t-end T           end time, s (required); --t0 T start, s (default 0)\n"
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
-    "  --integrator I      as in simulate (default cvode-bdf-klu)\n"
+    "  --integrator I      as in simulate (default auto)\n"
     "  --dt-out H          output grid of each run, s (default 1e-3)\n"
     "  --amp A             the job parameter amp for every case: settle's master amplitude,\n"
     "                      SI (default 0.05; unused by simulate)\n"

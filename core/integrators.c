@@ -135,6 +135,20 @@ static int guard_fn(sunrealtype t, N_Vector y, sunrealtype *g, void *ud) {
   return 0;
 }
 
+/* The same two for the native integrator, on plain arrays. */
+static int erk_rhs(double t, const double *y, double *f, void *ud) {
+  jn_sim *s = ud;
+  return eval_flow(s, t, y, f, s->branch, s->bits);
+}
+
+static int erk_guards(double t, const double *y, double *g, void *ud) {
+  jn_sim *s = ud;
+  const jn_system_desc *d = &s->sys->d;
+  if (d->guards(t, y, g, s->wide ? -1 : s->branch, d->user_data) != 0)
+    return callback_failed(s, t, "the model's guards failed");
+  return 0;
+}
+
 static int eval_jac(jn_sim *s, double t, const double *y, double *values) {
   const jn_system_desc *d = &s->sys->d;
   int b;
@@ -193,6 +207,11 @@ int jn_integ_create(jn_sim *s) {
     s->fam = FAM_RK4;
     s->rk = jn_calloc(s->ctx, 8 * (size_t)d->n, sizeof *s->rk);
     return s->rk ? JN_OK : JN_ERR_NOMEM;
+  case JN_INT_DOP853:
+  case JN_INT_AUTO: /* BDF's memory is made if and when the run turns out stiff */
+    s->fam = FAM_ERK;
+    return jn_erk_create(s->ctx, d->n, d->n_guards, erk_rhs, erk_guards, s, s->opts.rtol,
+                         s->opts.atol, &s->erk);
   default: return jn_fail(s->ctx, JN_ERR_INPUT, "unknown integrator %d", (int)s->opts.integrator);
   }
   return s->mem ? JN_OK : jn_fail(s->ctx, JN_ERR_NOMEM, "could not create the integrator");
@@ -276,6 +295,30 @@ static int init_arkode(jn_sim *s, double t0) {
   return implicit ? attach_linear_solver(s, 0) : JN_OK;
 }
 
+int jn_integ_start(jn_sim *s) {
+  if (s->opts.integrator == JN_INT_AUTO) s->fam = FAM_ERK; /* every run starts explicit */
+  s->stats.integrator = s->opts.integrator == JN_INT_AUTO ? JN_INT_DOP853 : s->opts.integrator;
+  s->stats.t_stiff = NAN;
+  return JN_OK;
+}
+
+/* auto: the run is stiff from t on; BDF + KLU takes it over in the current branch. */
+static int hand_over(jn_sim *s, double t) {
+  int status;
+  jn_integ_harvest(s);
+  s->fam = FAM_CVODE;
+  if (!s->mem) {
+    s->mem = CVodeCreate(CV_BDF, s->sunctx);
+    if (!s->mem) return jn_fail(s->ctx, JN_ERR_NOMEM, "could not create the integrator");
+    if ((status = init_cvode(s, t)) != JN_OK) return status;
+  }
+  if ((status = jn_integ_reinit(s, t)) != JN_OK) return status;
+  s->stats.restarts++;
+  s->stats.integrator = JN_INT_CVODE_BDF_KLU;
+  s->stats.t_stiff = t;
+  return JN_OK;
+}
+
 int jn_integ_init(jn_sim *s, double t0) {
   int status = JN_OK;
   if (s->fam == FAM_CVODE)
@@ -293,6 +336,13 @@ int jn_integ_reinit(jn_sim *s, double t) {
     s->rk_t = t;
     s->rk_h = 0.0;
     return JN_OK;
+  }
+  if (s->fam == FAM_ERK) {
+    /* one-step: nothing to restart but the step, kept unless the policy says reinit */
+    double h0 =
+        s->opts.restart != JN_RESTART_REINIT && s->stats.events > 0 ? jn_erk_h_next(s->erk) : 0.0;
+    if (d->n_guards > 0 && (status = jn_sim_directions(s, s->dirs)) != JN_OK) return status;
+    return jn_erk_restart(s->erk, t, N_VGetArrayPointer(s->y), h0, s->dirs);
   }
   int implicit = s->opts.integrator == JN_INT_ARKODE_DIRK;
   /* the stop time is set again after every restart: ARKStepReInit forgets it */
@@ -333,6 +383,7 @@ int jn_integ_continue(jn_sim *s) {
   const jn_system_desc *d = &s->sys->d;
   int status = jn_sim_directions(s, s->dirs), flag;
   if (status != JN_OK || d->n_guards == 0 || s->fam == FAM_RK4) return status;
+
   flag = s->fam == FAM_CVODE ? CVodeSetRootDirection(s->mem, s->dirs)
                              : ARKStepSetRootDirection(s->mem, s->dirs);
   return flag == 0 ? JN_OK : jn_fail(s->ctx, JN_ERR_SOLVER, "setting root directions failed");
@@ -368,9 +419,20 @@ static int rk4_step(jn_sim *s, double t_end, double *t) {
   return *t >= t_end ? STEP_TSTOP : STEP_OK;
 }
 
+static int erk_step(jn_sim *s, double t_end, double *t) {
+  int r = jn_erk_step(s->erk, t_end, s->opts.integrator == JN_INT_AUTO);
+  if (r < 0) return s->cb_status != JN_OK ? s->cb_status : r;
+  *t = jn_erk_t(s->erk);
+  memcpy(N_VGetArrayPointer(s->y), jn_erk_y(s->erk), (size_t)s->sys->d.n * sizeof(double));
+  if (r != JN_ERK_STIFF) return r;
+  int status = hand_over(s, *t);
+  return status == JN_OK ? STEP_OK : status;
+}
+
 int jn_integ_step(jn_sim *s, double t_end, double *t) {
   int flag;
   if (s->fam == FAM_RK4) return rk4_step(s, t_end, t);
+  if (s->fam == FAM_ERK) return erk_step(s, t_end, t);
   if (s->fam == FAM_CVODE)
     flag = CVode(s->mem, t_end, s->y, t, CV_ONE_STEP);
   else
@@ -396,6 +458,7 @@ int jn_integ_dky(jn_sim *s, double t, N_Vector out) {
     return CVodeGetDky(s->mem, t, 0, out) == CV_SUCCESS ? JN_OK : JN_ERR_INTERNAL;
   if (s->fam == FAM_ARKODE)
     return ARKStepGetDky(s->mem, t, 0, out) == ARK_SUCCESS ? JN_OK : JN_ERR_INTERNAL;
+  if (s->fam == FAM_ERK) return jn_erk_dense(s->erk, t, N_VGetArrayPointer(out));
   /* cubic Hermite on the last RK4 step */
   int n = s->sys->d.n;
   const double *y0 = s->rk + 4 * n, *f0 = y0 + n, *f1 = f0 + n, *y1 = N_VGetArrayPointer(s->y);
@@ -412,7 +475,33 @@ int jn_integ_dky(jn_sim *s, double t, N_Vector out) {
   return JN_OK;
 }
 
+double jn_integ_dense_end(jn_sim *s) {
+  double t = 0.0;
+  if (s->fam == FAM_ERK) return jn_erk_dense_end(s->erk);
+  if (s->fam == FAM_RK4) return s->rk_t + s->rk_h;
+  if (s->fam == FAM_CVODE)
+    CVodeGetCurrentTime(s->mem, &t);
+  else
+    ARKStepGetCurrentTime(s->mem, &t);
+  return t;
+}
+
+double jn_integ_last_step(jn_sim *s) {
+  double h = 0.0;
+  if (s->fam == FAM_ERK) return jn_erk_h_next(s->erk);
+  if (s->fam == FAM_RK4) return s->rk_h;
+  if (s->fam == FAM_CVODE)
+    CVodeGetLastStep(s->mem, &h);
+  else
+    ARKStepGetLastStep(s->mem, &h);
+  return h;
+}
+
 int jn_integ_root_info(jn_sim *s, int *roots) {
+  if (s->fam == FAM_ERK) {
+    memcpy(roots, jn_erk_roots(s->erk), (size_t)s->sys->d.n_guards * sizeof *roots);
+    return JN_OK;
+  }
   int flag =
       s->fam == FAM_CVODE ? CVodeGetRootInfo(s->mem, roots) : ARKStepGetRootInfo(s->mem, roots);
   return flag == 0 ? JN_OK : JN_ERR_INTERNAL;
@@ -421,6 +510,15 @@ int jn_integ_root_info(jn_sim *s, int *roots) {
 void jn_integ_harvest(jn_sim *s) {
   long v, w;
   jn_sim_stats *st = &s->stats;
+  if (s->fam == FAM_ERK) {
+    jn_erk_stats e = {0};
+    jn_erk_harvest(s->erk, &e);
+    st->steps += e.steps;
+    st->rhs_evals += e.rhs;
+    st->root_evals += e.guard_evals;
+    st->err_test_fails += e.rejected;
+    return;
+  }
   if (s->fam == FAM_RK4) {
     st->steps += s->rk_steps;
     st->rhs_evals += s->rk_rhs;
@@ -455,7 +553,7 @@ void jn_integ_harvest(jn_sim *s) {
 
 void jn_integ_free(jn_sim *s) {
   if (s->mem) {
-    if (s->fam == FAM_CVODE)
+    if (s->fam == FAM_CVODE || s->opts.integrator == JN_INT_AUTO)
       CVodeFree(&s->mem);
     else
       ARKStepFree(&s->mem);
@@ -464,4 +562,5 @@ void jn_integ_free(jn_sim *s) {
   if (s->NLS) SUNNonlinSolFree(s->NLS);
   if (s->J) SUNMatDestroy(s->J);
   jn_dealloc(s->ctx, s->rk);
+  jn_erk_free(s->erk);
 }

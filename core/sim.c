@@ -15,8 +15,8 @@
 #include "core/sim_internal.h"
 
 static const char *const integrator_names[JN_INT_COUNT] = {
-    "cvode-bdf-klu", "cvode-bdf-dense", "cvode-adams",      "arkode-erk",
-    "arkode-erk8",   "arkode-dirk",     "cvode-bdf-noroot", "rk4-fixed"};
+    "cvode-bdf-klu", "cvode-bdf-dense",  "cvode-adams", "arkode-erk", "arkode-erk8",
+    "arkode-dirk",   "cvode-bdf-noroot", "rk4-fixed",   "dop853",     "auto"};
 
 const char *jn_integrator_name(jn_integrator integ) {
   return (integ >= 0 && integ < JN_INT_COUNT) ? integrator_names[integ] : "unknown";
@@ -38,7 +38,7 @@ void jn_sim_opts_default(jn_sim_opts *o) {
   o->rtol = 1e-10;
   o->atol = 1e-12;
   o->dt_out = 1e-3;
-  o->integrator = JN_INT_CVODE_BDF_KLU;
+  o->integrator = JN_INT_AUTO;
   o->initial_branch = -1;
   o->max_steps = 100000;
   o->zeno_events = 50;
@@ -122,7 +122,7 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   s->colptr = jn_calloc(ctx, (size_t)d->n + 1, sizeof *s->colptr);
   s->rowind = jn_calloc(ctx, (size_t)d->nnz, sizeof *s->rowind);
   s->jac_values = jn_calloc(ctx, (size_t)d->nnz, sizeof *s->jac_values);
-  s->g = jn_calloc(ctx, ng, sizeof *s->g);
+  s->g = jn_calloc(ctx, 2 * ng, sizeof *s->g); /* two sets: see merge_simultaneous */
   s->roots = jn_calloc(ctx, ng, sizeof *s->roots);
   s->dirs = jn_calloc(ctx, ng, sizeof *s->dirs);
   s->fired_guard = jn_calloc(ctx, ng, sizeof *s->fired_guard);
@@ -213,11 +213,38 @@ static int flip_fired(jn_sim *s, int *n_fired) {
   return JN_OK;
 }
 
+/* The guards that fired at t (in s->roots), and those that cross, in a direction that counts,
+ * by t + JN_SIMULTANEOUS (|t| + |h|) on the dense output: then the event moves to that time. */
+static int merge_simultaneous(jn_sim *s, double *t) {
+  const jn_system_desc *d = &s->sys->d;
+  if (jn_integ_root_info(s, s->roots) != JN_OK)
+    return jn_fail(s->ctx, JN_ERR_INTERNAL, "root information failed at t = %.9g", *t);
+  if (d->n_guards < 2) return JN_OK;
+  double h = fabs(jn_integ_last_step(s));
+  double t_hi = fmin(*t + JN_SIMULTANEOUS * (fabs(*t) + h), jn_integ_dense_end(s));
+  if (!(t_hi > *t) || jn_integ_dky(s, t_hi, s->ytmp) != JN_OK) return JN_OK;
+  double *ga = s->g, *gb = s->g + d->n_guards;
+  int b = s->wide ? -1 : s->branch, any = 0;
+  if (d->guards(*t, N_VGetArrayPointer(s->y), ga, b, d->user_data) != 0 ||
+      d->guards(t_hi, N_VGetArrayPointer(s->ytmp), gb, b, d->user_data) != 0)
+    return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", *t);
+  for (int j = 0; j < d->n_guards; j++) {
+    if (s->roots[j]) continue;
+    int rising = ga[j] < 0 && gb[j] >= 0, falling = ga[j] > 0 && gb[j] <= 0;
+    if ((rising && s->dirs[j] != JN_DIR_FALLING) || (falling && s->dirs[j] != JN_DIR_RISING))
+      s->roots[j] = rising ? 1 : -1, any = 1;
+  }
+  if (any) {
+    N_VScale(1.0, s->ytmp, s->y);
+    *t = t_hi;
+  }
+  return JN_OK;
+}
+
+/* A located crossing (s->roots, from merge_simultaneous): the switch and the restart. */
 static int handle_root(jn_sim *s, double t) {
   double *y = N_VGetArrayPointer(s->y);
   int next, n_fired, status;
-  if (jn_integ_root_info(s, s->roots) != JN_OK)
-    return jn_fail(s->ctx, JN_ERR_INTERNAL, "root information failed at t = %.9g", t);
   if (s->wide) {
     next = -1;
     if ((status = flip_fired(s, &n_fired)) != JN_OK || n_fired == 0) return status;
@@ -227,7 +254,8 @@ static int handle_root(jn_sim *s, double t) {
     if (status != JN_OK || next == s->branch) return status;
   }
   if ((status = record_event(s, t, y, next, n_fired)) != JN_OK) return status;
-  if (s->opts.restart == JN_RESTART_CONTINUE) return jn_integ_continue(s);
+  /* a one-step method has no history to continue: there it is the same as keeping the step */
+  if (s->opts.restart == JN_RESTART_CONTINUE && s->fam != FAM_ERK) return jn_integ_continue(s);
   jn_integ_harvest(s); /* ReInit clears the integrator's counters */
   if ((status = jn_integ_reinit(s, t)) == JN_OK) s->stats.restarts++;
   return status;
@@ -294,6 +322,7 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
   memset(&s->stats, 0, sizeof s->stats);
   s->cb_status = JN_OK;
   jn_zeno_reset(&s->zeno);
+  jn_integ_start(s);
   for (int i = 0; i < d->n; i++)
     if (!isfinite(y0[i]))
       return jn_fail(s->ctx, JN_ERR_INPUT, "initial %s is not finite", d->names[i]);
@@ -318,11 +347,15 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
     }
     if (++seg_steps > o->max_steps) {
       status = jn_fail(s->ctx, JN_ERR_SOLVER,
-                       "%s failed at t = %.9g: CV_TOO_MUCH_WORK (more than %ld steps since the "
+                       "%s failed at t = %.9g: %s (more than %ld steps since the "
                        "last switch; raise --max-steps or loosen the tolerances)",
-                       s->fam == FAM_ARKODE ? "ARKODE" : "CVODE", t, o->max_steps);
+                       s->fam == FAM_ERK      ? "DOP853"
+                       : s->fam == FAM_ARKODE ? "ARKODE"
+                                              : "CVODE",
+                       t, s->fam == FAM_ERK ? "too much work" : "CV_TOO_MUCH_WORK", o->max_steps);
       goto cleanup;
     }
+    if (step == STEP_ROOT && (status = merge_simultaneous(s, &t)) != JN_OK) goto cleanup;
     /* grid points passed by this step, from the interpolant of the current branch */
     for (; k <= n_grid; k++) {
       double tk = k == n_grid ? o->t_end : o->t0 + (double)k * o->dt_out;

@@ -3,16 +3,25 @@
 #ifndef JOUNCE_CORE_SIM_INTERNAL_H
 #define JOUNCE_CORE_SIM_INTERNAL_H
 
+#include <float.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>
 #include <sundials/sundials_nonlinearsolver.h>
 
+#include "core/erk.h"
 #include "core/internal.h"
 #include "switching/switching.h"
 
-typedef enum { FAM_CVODE, FAM_ARKODE, FAM_RK4 } jn_family;
+typedef enum { FAM_CVODE, FAM_ARKODE, FAM_RK4, FAM_ERK } jn_family;
+
+/* Crossings closer together than JN_SIMULTANEOUS (|t| + |h|), h the step, are one instant:
+ * about a thousand roundoffs, ten times the integrators' own root tolerance (100 eps (|t| +
+ * |h|) in CVODE, ARKODE and dop853), so that guards that cross together in exact arithmetic (a
+ * symmetric start switches left and right dampers in pairs) give one event and one restart
+ * however their located roots scatter, and far below any switch time the tolerances resolve. */
+#define JN_SIMULTANEOUS (1e3 * DBL_EPSILON)
 
 /* What one step ended with. */
 enum { STEP_OK = 0, STEP_ROOT = 1, STEP_TSTOP = 2 };
@@ -35,6 +44,8 @@ struct jn_sim {
   double *rk;                    /* RK4: k1..k4, y_n, f_n, f_{n+1}, scratch: 8 n */
   double rk_t, rk_h;             /* RK4: start and length of the last step */
   long rk_steps, rk_rhs;
+  jn_erk *erk;         /* dop853 and auto */
+  jn_erk_stats erk_st; /* its counters not yet in stats */
   int *roots, *dirs, *fired_guard, *fired_dir;
   int wide;              /* the system's branch is a bit vector (jn_system_desc.wide) */
   int nwords;            /* JN_BITS_WORDS(n_guards), at least 1 */
@@ -67,11 +78,14 @@ void jn_kernels_install_klu(SUNLinearSolver S);
 
 /* The integrator back-ends. */
 int jn_integ_create(jn_sim *s);                        /* at jn_sim_create: the memory */
+int jn_integ_start(jn_sim *s);                         /* at every run, first: auto's choice */
 int jn_integ_init(jn_sim *s, double t0);               /* at the first run: solvers, root-finding */
 int jn_integ_reinit(jn_sim *s, double t);              /* at every (re)start, in s->branch */
 int jn_integ_continue(jn_sim *s);                      /* a switch without re-initialisation */
 int jn_integ_step(jn_sim *s, double t_end, double *t); /* STEP_* or a JN_ERR_* status */
 int jn_integ_dky(jn_sim *s, double t, N_Vector out);   /* dense output inside the last step */
+double jn_integ_dense_end(jn_sim *s);                  /* where that dense output ends */
+double jn_integ_last_step(jn_sim *s);
 int jn_integ_root_info(jn_sim *s, int *roots);
 void jn_integ_harvest(jn_sim *s); /* adds the integrator's counters to s->stats */
 void jn_integ_free(jn_sim *s);

@@ -115,7 +115,14 @@ static void test_closed_form_switch_times(void **state) {
   /* the naive baselines see a switch only at the end of the step that made it */
   run_oscillator(JN_INT_CVODE_BDF_NOROOT, 1e-10, 6.0, 1e-4);
   run_oscillator(JN_INT_RK4_FIXED, 1e-10, 6.0, 1.01e-4);
+  /* the native DOP853 locates on its order-7 interpolant and steps to the crossing */
+  run_oscillator(JN_INT_DOP853, 1e-10, 6.0, 1e-9);
+  run_oscillator(JN_INT_DOP853, 1e-12, 6.0, 1e-10);
+  run_oscillator(JN_INT_AUTO, 1e-10, 6.0, 1e-9);
 }
+
+/* The tests below run on the CVODE path, the explicit path and the default (cmocka's state). */
+static jn_integrator integ_of(void **state) { return *(const jn_integrator *)*state; }
 
 /* Two identical oscillators started identically: their guards vanish at the same instant and
  * must make one event with both bits flipped, not two. */
@@ -128,7 +135,6 @@ static int count_events(const jn_event *ev, void *ud) {
 }
 
 static void test_simultaneous_guards(void **state) {
-  (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = oscillators(ctx, 2);
   jn_system *sys = NULL;
@@ -136,6 +142,7 @@ static void test_simultaneous_guards(void **state) {
   assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
+  o.integrator = integ_of(state);
   o.t_end = 3.0;
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
   int count[1] = {0};
@@ -154,7 +161,6 @@ static void test_simultaneous_guards(void **state) {
 /* Energy balance with nonlinear springs and piecewise-cubic dampers: the dissipated energy is
  * a state of the system (JN_MECH_DISSIPATION), integrated with the motion. */
 static void test_energy_balance(void **state) {
-  (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_model *model = NULL;
   jn_system *sys = NULL;
@@ -164,6 +170,7 @@ static void test_energy_balance(void **state) {
   assert_int_equal(jn_mech_system(ctx, m, JN_MECH_DISSIPATION, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
+  o.integrator = integ_of(state);
   o.t_end = 3.0;
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
   double y0[5] = {0.08, -0.01, 0.3, 0.0, 0.0}, y[5];
@@ -185,7 +192,6 @@ static void test_energy_balance(void **state) {
 /* No double events: along a long run every switch of the guard alternates direction and the
  * gap between switches never collapses. */
 static void test_no_double_events(void **state) {
-  (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_model *model = NULL;
   jn_system *sys = NULL;
@@ -195,6 +201,7 @@ static void test_no_double_events(void **state) {
   assert_int_equal(jn_mech_system(ctx, jn_model_mech(model), 0, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
+  o.integrator = integ_of(state);
   o.t_end = 10.0;
   o.rtol = 1e-6; /* coarse: the guard sits well off zero at restarts */
   o.atol = 1e-9;
@@ -248,7 +255,6 @@ static int relay_next(double t, const double *y, const int *fired, int b, int *n
 }
 
 static void test_chattering_stops(void **state) {
-  (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_system *sys = NULL;
   jn_sim *sim = NULL;
@@ -261,6 +267,7 @@ static void test_chattering_stops(void **state) {
   assert_int_equal(jn_system_create(ctx, &d, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
+  o.integrator = integ_of(state);
   o.t_end = 5.0;
   o.initial_branch = 1;
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
@@ -296,11 +303,25 @@ static void test_start_rule(void **state) {
   jn_ctx_free(ctx);
 }
 
+static jn_integrator int_bdf = JN_INT_CVODE_BDF_KLU, int_erk = JN_INT_ARKODE_ERK,
+                     int_dop = JN_INT_DOP853, int_auto = JN_INT_AUTO;
+
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_closed_form_switch_times), cmocka_unit_test(test_simultaneous_guards),
-      cmocka_unit_test(test_energy_balance),           cmocka_unit_test(test_no_double_events),
-      cmocka_unit_test(test_chattering_stops),         cmocka_unit_test(test_start_rule),
+      cmocka_unit_test(test_closed_form_switch_times),
+      cmocka_unit_test_prestate(test_simultaneous_guards, &int_bdf),
+      cmocka_unit_test_prestate(test_simultaneous_guards, &int_erk),
+      cmocka_unit_test_prestate(test_simultaneous_guards, &int_dop),
+      cmocka_unit_test_prestate(test_simultaneous_guards, &int_auto),
+      cmocka_unit_test_prestate(test_energy_balance, &int_bdf),
+      cmocka_unit_test_prestate(test_energy_balance, &int_dop),
+      cmocka_unit_test_prestate(test_energy_balance, &int_auto),
+      cmocka_unit_test_prestate(test_no_double_events, &int_bdf),
+      cmocka_unit_test_prestate(test_no_double_events, &int_dop),
+      cmocka_unit_test_prestate(test_chattering_stops, &int_bdf),
+      cmocka_unit_test_prestate(test_chattering_stops, &int_dop),
+      cmocka_unit_test_prestate(test_chattering_stops, &int_auto),
+      cmocka_unit_test(test_start_rule),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -194,10 +194,11 @@ static void test_jacobian_all_branches(void **state) {
 
 /* ---- simulation helpers ------------------------------------------------------------------ */
 
-static jn_traj *run(jn_ctx *ctx, const jn_system *sys, const double *y0, double t_end,
-                    double dt_out, double rtol, double atol) {
+static jn_traj *run_with(jn_ctx *ctx, const jn_system *sys, const double *y0, double t_end,
+                         double dt_out, double rtol, double atol, jn_integrator integ) {
   jn_sim_opts o;
   jn_sim_opts_default(&o);
+  o.integrator = integ;
   o.t_end = t_end;
   o.dt_out = dt_out;
   if (rtol > 0) o.rtol = rtol, o.atol = atol;
@@ -211,6 +212,11 @@ static jn_traj *run(jn_ctx *ctx, const jn_system *sys, const double *y0, double 
   assert_int_equal(status, JN_OK);
   jn_sim_free(sim);
   return tr;
+}
+
+static jn_traj *run(jn_ctx *ctx, const jn_system *sys, const double *y0, double t_end,
+                    double dt_out, double rtol, double atol) {
+  return run_with(ctx, sys, y0, t_end, dt_out, rtol, atol, JN_INT_AUTO);
 }
 
 /* A heave start keeps the car left-right symmetric: beta, x1 - x2 and x3 - x4 stay zero. */
@@ -537,9 +543,9 @@ static void ref_run(const ref_car *r, const double *y0, double t_end, double h, 
 
 /* Runs jounce and the reference from y0 and compares every switch (per guard, in order) and
  * the positions on the grid. */
-static void compare_with_reference(const char *preset, int damper_kind, int unilateral,
-                                   const double *y0, double t_end, double time_tol, double pos_tol,
-                                   int min_events) {
+static void compare_with_reference(jn_integrator integ, const char *preset, int damper_kind,
+                                   int unilateral, const double *y0, double t_end, double time_tol,
+                                   double pos_tol, int min_events) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   const char *sets[] = {"tyre.contact=unilateral"};
   jn_model *model = load(ctx, preset, sets, unilateral, 0);
@@ -548,7 +554,7 @@ static void compare_with_reference(const char *preset, int damper_kind, int unil
   const jn_system_desc *d = jn_system_get_desc(sys);
   double dt = 1e-3;
   long n_grid = (long)ceil(t_end / dt - 1e-9);
-  jn_traj *tr = run(ctx, sys, y0, t_end, dt, 0, 0);
+  jn_traj *tr = run_with(ctx, sys, y0, t_end, dt, 0, 0, integ);
 
   ref_car r;
   ref_init(&r, damper_kind, unilateral);
@@ -568,8 +574,8 @@ static void compare_with_reference(const char *preset, int damper_kind, int unil
     map[j] = i;
   }
   long ne = jn_traj_n_events(tr);
-  print_message("%s%s: %ld switches in jounce, %d in the reference\n", preset,
-                unilateral ? " unilateral" : "", ne, ev->n);
+  print_message("%s%s, %s: %ld switches in jounce, %d in the reference\n", preset,
+                unilateral ? " unilateral" : "", jn_integrator_name(integ), ne, ev->n);
   assert_int_equal(ne, ev->n);
   assert_true(ne >= min_events);
   double worst_t = 0;
@@ -611,38 +617,109 @@ static void compare_with_reference(const char *preset, int damper_kind, int unil
 }
 
 static void test_reference_smooth(void **state) {
-  (void)state;
+  jn_integrator integ = *(const jn_integrator *)*state;
   const double heave[NS] = {0.1}, roll[NS] = {0, 0, 6 * DEG};
-  compare_with_reference("full-car", 0, 0, heave, 5.0, 0, 1e-7, 0);
-  compare_with_reference("full-car", 0, 0, roll, 5.0, 0, 1e-7, 0);
+  compare_with_reference(integ, "full-car", 0, 0, heave, 5.0, 0, 1e-7, 0);
+  compare_with_reference(integ, "full-car", 0, 0, roll, 5.0, 0, 1e-7, 0);
 }
 
 /* Damper switch times at the default tolerances (rtol 1e-10) are good to a few 1e-9 s; with
  * rtol 1e-12 the differences fall to about 1e-10 s, so they are jounce's, not the reference's. */
 static void test_reference_dampers(void **state) {
-  (void)state;
+  jn_integrator integ = *(const jn_integrator *)*state;
   const double heave[NS] = {0.1}, pitch[NS] = {0, 3.5 * DEG};
-  compare_with_reference("full-car-pwl", 1, 0, heave, 5.0, 2e-8, 1e-7, 20);
-  compare_with_reference("full-car-pwc", 2, 0, pitch, 5.0, 2e-8, 1e-7, 10);
+  compare_with_reference(integ, "full-car-pwl", 1, 0, heave, 5.0, 2e-8, 1e-7, 20);
+  compare_with_reference(integ, "full-car-pwc", 2, 0, pitch, 5.0, 2e-8, 1e-7, 10);
 }
 
 static void test_reference_liftoff(void **state) {
-  (void)state;
+  jn_integrator integ = *(const jn_integrator *)*state;
   const double heave[NS] = {0.1}, pitch[NS] = {0, 3.5 * DEG}, roll[NS] = {0, 0, 6 * DEG};
-  compare_with_reference("full-car", 0, 1, roll, 3.0, 1e-9, 1e-7, 4);
-  compare_with_reference("full-car", 0, 1, heave, 3.0, 1e-9, 1e-7, 8);
-  compare_with_reference("full-car", 0, 1, pitch, 3.0, 1e-9, 1e-7, 4);
+  compare_with_reference(integ, "full-car", 0, 1, roll, 3.0, 1e-9, 1e-7, 4);
+  compare_with_reference(integ, "full-car", 0, 1, heave, 3.0, 1e-9, 1e-7, 8);
+  compare_with_reference(integ, "full-car", 0, 1, pitch, 3.0, 1e-9, 1e-7, 4);
   /* dampers and contacts switching together: 256 branches */
-  compare_with_reference("full-car-pwl", 1, 1, roll, 3.0, 2e-8, 1e-7, 8);
+  compare_with_reference(integ, "full-car-pwl", 1, 1, roll, 3.0, 2e-8, 1e-7, 8);
 }
+
+/* One event per instant: from a heave start the car stays left-right symmetric, so the left
+ * and right dampers of an axle cross V = 0 together (in exact arithmetic); every event must
+ * fire such a pair, and the number of events must be the same for every integrator at every
+ * tolerance (the located roots of a pair scatter by roundoff, not by the tolerance). */
+static int heave_pairs(const jn_event *ev, void *ud) {
+  long *count = ud;
+  assert_int_equal(ev->n_fired, 2);
+  /* guards 0-3 are suspension1..4: 1 and 2 the front axle, 3 and 4 the rear */
+  assert_int_equal(ev->guard[0] / 2, ev->guard[1] / 2);
+  assert_int_not_equal(ev->guard[0], ev->guard[1]);
+  assert_int_equal(ev->dir[0], ev->dir[1]);
+  (*count)++;
+  return 0;
+}
+
+static void test_heave_one_event_per_instant(void **state) {
+  (void)state;
+  static const jn_integrator integs[] = {
+      JN_INT_CVODE_BDF_KLU, JN_INT_CVODE_BDF_DENSE, JN_INT_CVODE_ADAMS, JN_INT_ARKODE_ERK,
+      JN_INT_ARKODE_ERK8,   JN_INT_DOP853,          JN_INT_AUTO};
+  static const double rtols[] = {1e-6, 1e-8, 1e-10, 1e-12};
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = load(ctx, "full-car-pwl", NULL, 0, 0);
+  jn_system *sys = NULL;
+  assert_int_equal(jn_mech_system(ctx, jn_model_mech(model), 0, &sys), JN_OK);
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  for (int j = 0; j < 4; j++) {
+    char want[16];
+    snprintf(want, sizeof want, "suspension%d", j + 1);
+    assert_string_equal(d->guard_names[j], want);
+  }
+  long first = -1;
+  for (size_t i = 0; i < sizeof integs / sizeof *integs; i++)
+    for (size_t r = 0; r < sizeof rtols / sizeof *rtols; r++) {
+      jn_sim_opts o;
+      jn_sim_opts_default(&o);
+      o.t_end = 5.0, o.dt_out = 0.0, o.integrator = integs[i];
+      o.rtol = rtols[r], o.atol = 1e-3 * rtols[r];
+      jn_sim *sim = NULL;
+      long count = 0;
+      assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+      jn_sim_set_event_handler(sim, heave_pairs, &count);
+      const double y0[NS] = {0.1};
+      assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+      print_message("%s rtol %g: %ld events, %ld restarts\n", jn_integrator_name(integs[i]),
+                    rtols[r], count, jn_sim_get_stats(sim)->restarts);
+      assert_int_equal(jn_sim_get_stats(sim)->events, count);
+      assert_int_equal(jn_sim_get_stats(sim)->restarts, count);
+      if (first < 0) first = count;
+      assert_int_equal(count, first);
+      jn_sim_free(sim);
+    }
+  assert_true(first >= 20);
+  jn_system_free(sys);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
+/* The reference comparisons run on the CVODE path, the explicit path and the default. */
+static jn_integrator int_bdf = JN_INT_CVODE_BDF_KLU, int_dop = JN_INT_DOP853,
+                     int_auto = JN_INT_AUTO;
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_structure),          cmocka_unit_test(test_jacobian_all_branches),
-      cmocka_unit_test(test_heave_symmetry),     cmocka_unit_test(test_front_rear_identical),
-      cmocka_unit_test(test_linearized_presets), cmocka_unit_test(test_energy_balance),
-      cmocka_unit_test(test_reference_smooth),   cmocka_unit_test(test_reference_dampers),
-      cmocka_unit_test(test_reference_liftoff),
+      cmocka_unit_test(test_structure),
+      cmocka_unit_test(test_jacobian_all_branches),
+      cmocka_unit_test(test_heave_symmetry),
+      cmocka_unit_test(test_front_rear_identical),
+      cmocka_unit_test(test_linearized_presets),
+      cmocka_unit_test(test_energy_balance),
+      cmocka_unit_test_prestate(test_reference_smooth, &int_bdf),
+      cmocka_unit_test_prestate(test_reference_smooth, &int_dop),
+      cmocka_unit_test_prestate(test_reference_dampers, &int_bdf),
+      cmocka_unit_test_prestate(test_reference_dampers, &int_dop),
+      cmocka_unit_test_prestate(test_reference_dampers, &int_auto),
+      cmocka_unit_test_prestate(test_reference_liftoff, &int_bdf),
+      cmocka_unit_test_prestate(test_reference_liftoff, &int_dop),
+      cmocka_unit_test(test_heave_one_event_per_instant),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -34,10 +34,12 @@ static jn_model *load(jn_ctx *ctx, const char *name, const char *const *sets, in
   return model;
 }
 
-static jn_settle *run(jn_ctx *ctx, const jn_mech *m, int nnm, double amp, int order, double tol,
-                      double dt, double t_end) {
+static jn_settle *run_tols(jn_ctx *ctx, const jn_mech *m, int nnm, double amp, int order,
+                           double tol, double dt, double t_end, double rtol, double atol) {
   jn_settle_opts o;
   jn_settle_opts_default(&o);
+  o.sim.rtol = rtol;
+  o.sim.atol = atol;
   o.nnm = nnm;
   o.amp = amp;
   o.order = order;
@@ -49,6 +51,11 @@ static jn_settle *run(jn_ctx *ctx, const jn_mech *m, int nnm, double amp, int or
   if (st != JN_OK) print_error("jn_settle_run: %s\n", jn_ctx_errmsg(ctx));
   assert_int_equal(st, JN_OK);
   return s;
+}
+
+static jn_settle *run(jn_ctx *ctx, const jn_mech *m, int nnm, double amp, int order, double tol,
+                      double dt, double t_end) {
+  return run_tols(ctx, m, nnm, amp, order, tol, dt, t_end, 1e-10, 1e-12);
 }
 
 /* ---- closed forms of the linear quarter car (Table 2, typed in) ------------------------ */
@@ -308,10 +315,13 @@ static void test_equal_coefficients(void **state) {
   }
   jn_settle_free(s);
   jn_model_free(model);
-  /* the same for the cubic quarter car with equal laws, at an amplitude its series resolves */
+  /* the same for the cubic quarter car with equal laws, at an amplitude its series resolves;
+   * here and for the full car the tolerances are tighter than the default, so that the
+   * integration error on the grid (DOP853's order-7 interpolant: about 100 rtol on it) stays
+   * below the bound for every integrator */
   const char *sets3[2] = {"damper.c1_rebound=1000", "damper.c3_rebound=4000"};
   model = load(ctx, "quarter-car-pwc", sets3, 2);
-  s = run(ctx, jn_model_mech(model), 1, 0.002, 9, 1e-3, 1e-3, 2.0);
+  s = run_tols(ctx, jn_model_mech(model), 1, 0.002, 9, 1e-3, 1e-3, 2.0, 1e-10, 1e-14);
   assert_true(jn_settle_n_segments(s) >= 4);
   for (int i = 0; i < jn_settle_n_segments(s); i++)
     assert_true(jn_settle_segment_at(s, i)->delta_max < 1e-8);
@@ -320,7 +330,7 @@ static void test_equal_coefficients(void **state) {
   /* and the full car: four dampers switching, every branch the same flow */
   const char *setsf[2] = {"front.c1_rebound=700", "rear.c1_rebound=900"};
   model = load(ctx, "full-car-pwl", setsf, 2);
-  s = run(ctx, jn_model_mech(model), 1, 0.005, 9, 1e-3, 1e-3, 2.0);
+  s = run_tols(ctx, jn_model_mech(model), 1, 0.005, 9, 1e-3, 1e-3, 2.0, 1e-12, 1e-14);
   assert_true(jn_settle_n_segments(s) >= 8);
   for (int i = 0; i < jn_settle_n_segments(s); i++)
     assert_true(jn_settle_segment_at(s, i)->delta_max < 1e-8);

@@ -11,7 +11,7 @@ extern "C" {
 #endif
 
 typedef enum {
-  JN_INT_CVODE_BDF_KLU = 0, /* default: BDF, Newton with the KLU sparse direct solver */
+  JN_INT_CVODE_BDF_KLU = 0, /* BDF, Newton with the KLU sparse direct solver (the stiff path) */
   JN_INT_CVODE_BDF_DENSE,   /* BDF, Newton with a dense LU (the Jacobian scattered dense) */
   JN_INT_CVODE_ADAMS,       /* Adams-Moulton with fixed-point iteration (non-stiff) */
   JN_INT_ARKODE_ERK,        /* explicit Dormand-Prince 5(4), ARKODE root-finding */
@@ -20,11 +20,18 @@ typedef enum {
   /* Naive baselines, for benchmarks: they need a system with sign_branches. */
   JN_INT_CVODE_BDF_NOROOT, /* BDF + KLU, the branch picked from the state inside the RHS */
   JN_INT_RK4_FIXED,        /* classic RK4, fixed step h_fixed, branch by the sign per step */
+  JN_INT_DOP853, /* jounce's own explicit Dormand-Prince 8(5,3) on plain arrays, guards located
+                    on its order-7 dense output (core/erk.c) */
+  /* default: DOP853, handed over to BDF + KLU (cvode-bdf-klu) for the rest of the run once
+   * the step size is held at DOP853's stability boundary -- h times the local Lipschitz
+   * estimate above 6.1 on 15 checks in a row (Hairer's stiffness test). jn_sim_stats says
+   * which ran. */
+  JN_INT_AUTO,
   JN_INT_COUNT
 } jn_integrator;
 
 /* Name <-> enum: "cvode-bdf-klu", "cvode-bdf-dense", "cvode-adams", "arkode-erk",
- * "arkode-erk8", "arkode-dirk", "cvode-bdf-noroot", "rk4-fixed". */
+ * "arkode-erk8", "arkode-dirk", "cvode-bdf-noroot", "rk4-fixed", "dop853", "auto". */
 const char *jn_integrator_name(jn_integrator integ);
 int jn_integrator_from_name(const char *name, jn_integrator *out);
 
@@ -64,7 +71,7 @@ typedef struct {
 } jn_sim_opts;
 
 /* Defaults: t0 0, t_end 1, rtol 1e-10, atol 1e-12 (switch times to about 1e-9 s), dt_out
- * 1e-3, BDF+KLU, max_steps 100000, zeno_events 50, zeno_window from min_period, max_events 0,
+ * 1e-3, auto, max_steps 100000, zeno_events 50, zeno_window from min_period, max_events 0,
  * h_fixed 1e-4, restart JN_RESTART_AUTO. */
 void jn_sim_opts_default(jn_sim_opts *opts);
 
@@ -87,10 +94,14 @@ typedef int (*jn_event_fn)(const jn_event *ev, void *user_data);
 typedef struct {
   long steps, rhs_evals, jac_evals, lin_setups, root_evals;
   long err_test_fails, nonlin_conv_fails;
-  long events;   /* switches */
+  long events;   /* switches: instants, however many guards fired at each */
   long restarts; /* integrator re-initialisations */
   double t_final;
   double wall_time; /* seconds */
+  /* The method that ran: the integrator asked for, or for auto dop853 -- cvode-bdf-klu when
+   * the run was handed over, at t_stiff (NaN when it was not). */
+  jn_integrator integrator;
+  double t_stiff;
 } jn_sim_stats;
 
 typedef struct jn_sim jn_sim;

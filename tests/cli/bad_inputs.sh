@@ -89,16 +89,19 @@ expect 2 "unknown or incomplete option '--frobnicate'" -- sim quarter-car-pwl --
 expect 2 "unknown command 'simualte'" -- "$J" simualte
 # a solver failure: exit 3 with CVODE's flag name and the time, and no output file left
 rm -f "$dir/fail.csv"
-expect 3 "CVODE failed at t = [0-9.e-]+: CV_TOO_MUCH_WORK" -- sim quarter-car-pwl --ic x1=0.05 --max-steps 5 --out "$dir/fail.csv"
+expect 3 "CVODE failed at t = [0-9.e-]+: CV_TOO_MUCH_WORK" -- sim quarter-car-pwl --ic x1=0.05 --max-steps 5 --integrator cvode-bdf-klu --out "$dir/fail.csv"
+expect 3 "DOP853 failed at t = [0-9.e-]+: too much work \(more than 5 steps" -- sim quarter-car-pwl --ic x1=0.05 --max-steps 5 --out "$dir/fail.csv"
 if ls "$dir" | grep -q '^fail.csv'; then fail=$((fail + 1)); echo "FAIL: a failed run left $(ls "$dir" | grep fail.csv)"; else pass=$((pass + 1)); fi
 # chattering is a solver failure too (a zero-width window never fits, a huge one always does)
 expect 3 "chattering: more than 2 switches within 1e\+03 s" -- sim quarter-car-pwl --ic x1=0.05 --t-end 3 --zeno-events 2 --zeno-window 1000
 # a right-hand side that overflows mid-run: stopped with the time, the component and the state
 printf '[model]\ntype = network\n[mass.a]\nmass = 1\n[element.e]\nbetween = a ground\nk1 = -1000\nk9 = -1e10\ndamper = linear\nc = 1\n' > "$dir/blowup.ini"
-expect 3 "the right-hand side is not finite at t = 0.11[0-9]+: d/dt a_dot = -?inf in branch 0, at the state a = [-0-9.e+]+, a_dot = " -- "$J" simulate --model "$dir/blowup.ini" --ic a=0.01 --t-end 1
+expect 3 "the right-hand side is not finite at t = 0.11[0-9]+: d/dt a_dot = -?inf in branch 0, at the state a = [-0-9.e+]+, a_dot = " -- "$J" simulate --model "$dir/blowup.ini" --ic a=0.01 --t-end 1 --integrator cvode-bdf-klu
+# the explicit default stops on the same blow-up when its step can no longer shrink
+expect 3 "DOP853 failed at t = 0.11[0-9]+: the step size fell below" -- "$J" simulate --model "$dir/blowup.ini" --ic a=0.01 --t-end 1
 # an error-test failure quotes CVODE's own words instead of printing them
 printf '[model]\ntype = network\n[mass.a]\nmass = 1\n[element.e]\nbetween = a ground\nk1 = -1000\nk9 = 1e200\ndamper = linear\nc = 1\n' > "$dir/stiff.ini"
-expect 3 "CVODE failed at t = 0: CV_ERR_FAILURE \(At t = 0 and h = .*the error test failed repeatedly" -- "$J" simulate --model "$dir/stiff.ini" --ic a=0.01 --t-end 1
+expect 3 "CVODE failed at t = 0: CV_ERR_FAILURE \(At t = 0 and h = .*the error test failed repeatedly" -- "$J" simulate --model "$dir/stiff.ini" --ic a=0.01 --t-end 1 --integrator cvode-bdf-klu
 # a network model file loads, runs and round-trips
 cat > "$dir/chain.ini" <<'INI'
 [model]

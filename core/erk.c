@@ -1,0 +1,401 @@
+/* The native explicit integrator: Dormand and Prince's DOP853 (order 8, with Hairer's
+ * combined 5th/3rd-order error estimate and step-size control as in dop853.f / SciPy) on plain
+ * arrays, with no vector library underneath. The guards are evaluated once per accepted step;
+ * only on a step where one changes sign in a direction that counts are the three extra stages
+ * of the order-7 dense output computed, and the crossing is located on that interpolant by
+ * the Illinois method, so a switch costs 3 right-hand sides and a few interpolations instead
+ * of a step-size cut. The output grid reads the same interpolant (computed on demand, once per
+ * step). Hairer's stiffness test (h times the local Lipschitz estimate beyond the stability
+ * boundary, 6.1, on 15 checks in a row) is offered to the caller, which hands a stiff run to
+ * BDF. */
+#include "core/erk.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+#include "core/dop853_tab.h"
+#include "core/sim_internal.h"
+
+enum { NK = DOP_STAGES_EXT, STIFF_STEPS = 15, NONSTIFF_RESET = 6, ILLINOIS_MAX = 200 };
+static const double SAFETY = 0.9, MIN_FACTOR = 0.2, MAX_FACTOR = 10.0;
+static const double STIFF_BOUND = 6.1; /* DOP853's stability boundary on the negative axis */
+
+struct jn_erk {
+  jn_ctx *ctx;
+  int n, ng;
+  jn_erk_rhs_fn f;
+  jn_erk_guard_fn g;
+  void *ud;
+  double rtol, atol;
+  double t, h_next;
+  double t_old, h_old;   /* the last accepted step: [t_old, t_old + h_old] */
+  double *y, *fy;        /* state at t and f there (FSAL) */
+  double *y_old, *f_old; /* at t_old */
+  double *y_new;         /* the end of the last step (y may be moved back to a crossing) */
+  double *K;             /* NK stages of n values; K[12] is f(t_old + h_old, y_new) */
+  double *tmp, *y12;     /* a stage argument; the argument of stage 12 (stiffness test) */
+  double *F;             /* DOP_DENSE_POWER x n dense-output coefficients */
+  int dense_ready;
+  double *gp, *gn, *gm, *glo, *ghi; /* guards at the step start, its end, scratch; brackets */
+  int *active, *dirs, *roots;
+  int stiff_hits, nonstiff_hits;
+  jn_erk_stats st;
+};
+
+void jn_erk_free(jn_erk *e) {
+  if (!e) return;
+  jn_ctx *ctx = e->ctx;
+  jn_dealloc(ctx, e->y);
+  jn_dealloc(ctx, e->gp);
+  jn_dealloc(ctx, e->active);
+  jn_dealloc(ctx, e);
+}
+
+int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guard_fn g, void *ud,
+                  double rtol, double atol, jn_erk **out) {
+  *out = NULL;
+  jn_erk *e = jn_calloc(ctx, 1, sizeof *e);
+  if (!e) return JN_ERR_NOMEM;
+  size_t nn = (size_t)n, ng = (size_t)(n_guards > 0 ? n_guards : 1);
+  e->ctx = ctx, e->n = n, e->ng = n_guards, e->f = f, e->g = g, e->ud = ud;
+  e->rtol = rtol, e->atol = atol;
+  /* one block of doubles: y fy y_old f_old y_new tmp y12 (7 n), K (NK n), F (7 n) */
+  e->y = jn_calloc(ctx, (7 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
+  e->gp = jn_calloc(ctx, 5 * ng, sizeof *e->gp);
+  e->active = jn_calloc(ctx, 3 * ng, sizeof *e->active);
+  if (!e->y || !e->gp || !e->active) {
+    jn_erk_free(e);
+    return JN_ERR_NOMEM;
+  }
+  e->fy = e->y + nn, e->y_old = e->fy + nn, e->f_old = e->y_old + nn, e->y_new = e->f_old + nn;
+  e->tmp = e->y_new + nn, e->y12 = e->tmp + nn, e->K = e->y12 + nn, e->F = e->K + NK * nn;
+  e->gn = e->gp + ng, e->gm = e->gn + ng, e->glo = e->gm + ng, e->ghi = e->glo + ng;
+  e->dirs = e->active + ng, e->roots = e->dirs + ng;
+  *out = e;
+  return JN_OK;
+}
+
+static int rhs(jn_erk *e, double t, const double *y, double *f) {
+  e->st.rhs++;
+  return e->f(t, y, f, e->ud) != 0 ? JN_ERR_CALLBACK : JN_OK;
+}
+
+static int guards(jn_erk *e, double t, const double *y, double *g) {
+  e->st.guard_evals++;
+  return e->g(t, y, g, e->ud) != 0 ? JN_ERR_CALLBACK : JN_OK;
+}
+
+/* The RMS norm of v scaled by atol + rtol |y|. */
+static double scaled_norm(const jn_erk *e, const double *v, const double *y) {
+  double s = 0.0;
+  for (int i = 0; i < e->n; i++) {
+    double w = v[i] / (e->atol + e->rtol * fabs(y[i]));
+    s += w * w;
+  }
+  return sqrt(s / e->n);
+}
+
+/* Hairer's starting step (Solving ODEs I, II.4), for the error estimator's order 7. */
+static int initial_step(jn_erk *e, double t_stop, double *h) {
+  int n = e->n, status;
+  double d0 = scaled_norm(e, e->y, e->y), d1 = scaled_norm(e, e->fy, e->y);
+  double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+  h0 = fmin(h0, t_stop - e->t);
+  for (int i = 0; i < n; i++)
+    e->tmp[i] = e->y[i] + h0 * e->fy[i];
+  if ((status = rhs(e, e->t + h0, e->tmp, e->K + n)) != JN_OK) return status;
+  for (int i = 0; i < n; i++)
+    e->K[n + i] -= e->fy[i];
+  double d2 = scaled_norm(e, e->K + n, e->y) / h0;
+  double h1 = (d1 <= 1e-15 && d2 <= 1e-15) ? fmax(1e-6, h0 * 1e-3)
+                                           : pow(0.01 / fmax(d1, d2), 1.0 / (7 + 1));
+  *h = fmin(100 * h0, h1);
+  return JN_OK;
+}
+
+int jn_erk_restart(jn_erk *e, double t, const double *y, double h0, const int *dirs) {
+  int status;
+  e->t = t;
+  memcpy(e->y, y, (size_t)e->n * sizeof *y);
+  e->dense_ready = 0;
+  e->t_old = t, e->h_old = 0.0;
+  if ((status = rhs(e, t, e->y, e->fy)) != JN_OK) return status;
+  e->h_next = h0;
+  if (e->ng > 0) {
+    memcpy(e->dirs, dirs, (size_t)e->ng * sizeof *dirs);
+    if ((status = guards(e, t, e->y, e->gp)) != JN_OK) return status;
+    /* a guard exactly at zero at the start is watched only once it has left zero, as in
+     * CVODE: the crossing that put it there is the one that was just handled */
+    for (int j = 0; j < e->ng; j++)
+      e->active[j] = e->gp[j] != 0.0;
+  }
+  return JN_OK;
+}
+
+/* Stages 1..11, y_new, f_new = K[12]; K[0] = f(t, y) on entry. */
+static int rk_step(jn_erk *e, double h) {
+  int n = e->n, status;
+  double *K = e->K;
+  memcpy(K, e->fy, (size_t)n * sizeof *K);
+  for (int s = 1; s < DOP_STAGES; s++) {
+    double *arg = s == DOP_STAGES - 1 ? e->y12 : e->tmp;
+    memcpy(arg, e->y, (size_t)n * sizeof *arg);
+    for (int j = 0; j < s; j++) {
+      double a = h * dop_a[s][j];
+      if (a == 0.0) continue;
+      const double *kj = K + (size_t)j * n;
+      for (int i = 0; i < n; i++)
+        arg[i] += a * kj[i];
+    }
+    if ((status = rhs(e, e->t + dop_c[s] * h, arg, K + (size_t)s * n)) != JN_OK) return status;
+  }
+  memcpy(e->y_new, e->y, (size_t)n * sizeof *e->y_new);
+  for (int s = 0; s < DOP_STAGES; s++) {
+    double b = h * dop_b[s];
+    if (b == 0.0) continue;
+    const double *ks = K + (size_t)s * n;
+    for (int i = 0; i < n; i++)
+      e->y_new[i] += b * ks[i];
+  }
+  return rhs(e, e->t + h, e->y_new, K + (size_t)DOP_STAGES * n);
+}
+
+/* Hairer's error norm: the 5th-order estimate, damped by the 3rd-order one where they
+ * disagree, which makes it behave like an order-8 estimate. */
+static double error_norm(const jn_erk *e, double h) {
+  double e5 = 0.0, e3 = 0.0;
+  for (int i = 0; i < e->n; i++) {
+    double a5 = 0.0, a3 = 0.0;
+    for (int s = 0; s <= DOP_STAGES; s++) {
+      double k = e->K[(size_t)s * e->n + i];
+      a5 += dop_e5[s] * k;
+      a3 += dop_e3[s] * k;
+    }
+    double sc = e->atol + e->rtol * fmax(fabs(e->y[i]), fabs(e->y_new[i]));
+    a5 /= sc, a3 /= sc;
+    e5 += a5 * a5, e3 += a3 * a3;
+  }
+  if (e5 == 0.0 && e3 == 0.0) return 0.0;
+  return fabs(h) * e5 / sqrt((e5 + 0.01 * e3) * e->n);
+}
+
+/* The three extra stages and the coefficients of the order-7 interpolant of the last step. */
+static int make_dense(jn_erk *e) {
+  if (e->dense_ready) return JN_OK;
+  int n = e->n, status;
+  double h = e->h_old, *K = e->K;
+  for (int s = DOP_STAGES + 1; s < NK; s++) {
+    memcpy(e->tmp, e->y_old, (size_t)n * sizeof *e->tmp);
+    for (int j = 0; j < s; j++) {
+      double a = h * dop_a[s][j];
+      if (a == 0.0) continue;
+      const double *kj = K + (size_t)j * n;
+      for (int i = 0; i < n; i++)
+        e->tmp[i] += a * kj[i];
+    }
+    if ((status = rhs(e, e->t_old + dop_c[s] * h, e->tmp, K + (size_t)s * n)) != JN_OK)
+      return status;
+  }
+  const double *fn = K + (size_t)DOP_STAGES * n;
+  double *F = e->F;
+  for (int i = 0; i < n; i++) {
+    double dy = e->y_new[i] - e->y_old[i];
+    F[i] = dy;
+    F[n + i] = h * e->f_old[i] - dy;
+    F[2 * n + i] = 2 * dy - h * (fn[i] + e->f_old[i]);
+  }
+  for (int r = 0; r < DOP_DENSE_POWER - 3; r++) {
+    double *Fr = F + (size_t)(3 + r) * n;
+    memset(Fr, 0, (size_t)n * sizeof *Fr);
+    for (int s = 0; s < NK; s++) {
+      double dc = h * dop_d[r][s];
+      if (dc == 0.0) continue;
+      const double *ks = K + (size_t)s * n;
+      for (int i = 0; i < n; i++)
+        Fr[i] += dc * ks[i];
+    }
+  }
+  e->dense_ready = 1;
+  return JN_OK;
+}
+
+static void dense_eval(const jn_erk *e, double t, double *out) {
+  int n = e->n;
+  double x = e->h_old > 0 ? (t - e->t_old) / e->h_old : 0.0, x1 = 1.0 - x;
+  for (int i = 0; i < n; i++) {
+    double v = 0.0;
+    for (int r = DOP_DENSE_POWER - 1; r >= 0; r--) {
+      v += e->F[(size_t)r * n + i];
+      v *= ((DOP_DENSE_POWER - 1 - r) % 2 == 0) ? x : x1;
+    }
+    out[i] = v + e->y_old[i];
+  }
+}
+
+int jn_erk_dense(jn_erk *e, double t, double *out) {
+  if (e->h_old <= 0) {
+    memcpy(out, e->y, (size_t)e->n * sizeof *out);
+    return JN_OK;
+  }
+  int status = make_dense(e);
+  if (status == JN_OK) dense_eval(e, t, out);
+  return status;
+}
+
+/* Whether g has reached the other side of zero from a start of sign `side` (+1 or -1). */
+static int crossed(double g, int side) { return side > 0 ? g <= 0.0 : g >= 0.0; }
+
+/* The crossing of guard j inside the last step, by the Illinois method on the interpolant:
+ * [*lo, *hi] brackets it to CVODE's time tolerance, *hi on the far side. */
+static int locate(jn_erk *e, int j, double *lo_out, double *hi_out) {
+  int side = e->gp[j] > 0 ? 1 : -1, last = 0, status;
+  double lo = e->t_old, glo = e->gp[j], hi = e->t_old + e->h_old, ghi = e->gn[j];
+  double ttol = 100 * DBL_EPSILON * (fabs(hi) + fabs(e->h_old));
+  for (int it = 0; it < ILLINOIS_MAX && hi - lo > ttol; it++) {
+    double tm = ghi != glo ? hi - ghi * (hi - lo) / (ghi - glo) : 0.5 * (lo + hi);
+    tm = fmin(fmax(tm, lo + 0.25 * ttol), hi - 0.25 * ttol);
+    dense_eval(e, tm, e->tmp);
+    if ((status = guards(e, tm, e->tmp, e->gm)) != JN_OK) return status;
+    double gm = e->gm[j];
+    if (crossed(gm, side)) {
+      hi = tm, ghi = gm;
+      if (last > 0) glo *= 0.5; /* Illinois: the stale end's value halved */
+      last = 1;
+    } else {
+      lo = tm, glo = gm;
+      if (last < 0) ghi *= 0.5;
+      last = -1;
+    }
+  }
+  *lo_out = lo, *hi_out = hi;
+  return JN_OK;
+}
+
+/* After an accepted step: the guards at its end, and the first counted crossing located. */
+static int check_guards(jn_erk *e, int *rooted) {
+  int status, any = 0;
+  *rooted = 0;
+  if ((status = guards(e, e->t, e->y, e->gn)) != JN_OK) return status;
+  for (int j = 0; j < e->ng; j++) {
+    e->roots[j] = 0;
+    if (!e->active[j]) continue;
+    double a = e->gp[j], b = e->gn[j];
+    int rising = a < 0 && b >= 0, falling = a > 0 && b <= 0;
+    if ((rising && e->dirs[j] != JN_DIR_FALLING) || (falling && e->dirs[j] != JN_DIR_RISING))
+      e->roots[j] = rising ? 1 : -1, any = 1;
+  }
+  if (!any) {
+    for (int j = 0; j < e->ng; j++) {
+      if (!e->active[j] && e->gn[j] != 0.0) e->active[j] = 1;
+      e->gp[j] = e->gn[j];
+    }
+    return JN_OK;
+  }
+  if ((status = make_dense(e)) != JN_OK) return status;
+  /* every crossing located; guards whose crossing is bracketed within JN_SIMULTANEOUS of the
+   * earliest fire with it, at the latest of their located times */
+  double t_first = e->t, t_ev = e->t_old;
+  for (int j = 0; j < e->ng; j++) {
+    if (!e->roots[j]) continue;
+    if ((status = locate(e, j, &e->glo[j], &e->ghi[j])) != JN_OK) return status;
+    if (e->ghi[j] < t_first) t_first = e->ghi[j];
+  }
+  double window = t_first + JN_SIMULTANEOUS * (fabs(t_first) + e->h_old);
+  for (int j = 0; j < e->ng; j++) {
+    if (!e->roots[j]) continue;
+    if (e->glo[j] > window)
+      e->roots[j] = 0;
+    else if (e->ghi[j] > t_ev)
+      t_ev = e->ghi[j];
+  }
+  /* the state at the crossing by a step of full order from the step's start rather than from
+   * the order-7 interpolant, whose error is not controlled: a switch must not cost accuracy */
+  memcpy(e->y, e->y_old, (size_t)e->n * sizeof *e->y);
+  memcpy(e->fy, e->f_old, (size_t)e->n * sizeof *e->fy);
+  e->t = e->t_old;
+  if ((status = rk_step(e, t_ev - e->t_old)) != JN_OK) return status;
+  e->h_old = t_ev - e->t_old;
+  e->t = t_ev;
+  memcpy(e->y, e->y_new, (size_t)e->n * sizeof *e->y);
+  memcpy(e->fy, e->K + (size_t)DOP_STAGES * e->n, (size_t)e->n * sizeof *e->fy);
+  e->dense_ready = 0;
+  if ((status = guards(e, t_ev, e->y, e->gp)) != JN_OK) return status;
+  for (int j = 0; j < e->ng; j++)
+    if (!e->active[j] && e->gp[j] != 0.0) e->active[j] = 1;
+  *rooted = 1;
+  return JN_OK;
+}
+
+/* Hairer's test: h |f(y_new) - f(y12)| / |y_new - y12| estimates h times the dominant
+ * eigenvalue (stage 12 is evaluated at t + h, like y_new). */
+static int stiff_check(jn_erk *e, double h) {
+  const double *fn = e->K + (size_t)DOP_STAGES * e->n,
+               *k12 = e->K + (size_t)(DOP_STAGES - 1) * e->n;
+  double num = 0.0, den = 0.0;
+  for (int i = 0; i < e->n; i++) {
+    double a = fn[i] - k12[i], b = e->y_new[i] - e->y12[i];
+    num += a * a, den += b * b;
+  }
+  if (den > 0 && h * sqrt(num / den) > STIFF_BOUND) {
+    e->nonstiff_hits = 0;
+    return ++e->stiff_hits >= STIFF_STEPS;
+  }
+  if (++e->nonstiff_hits >= NONSTIFF_RESET) e->stiff_hits = 0;
+  return 0;
+}
+
+int jn_erk_step(jn_erk *e, double t_stop, int detect_stiff) {
+  int status, n = e->n, rejected = 0, stop = 0;
+  double h = e->h_next;
+  if (!(h > 0) && (status = initial_step(e, t_stop, &h)) != JN_OK) return status;
+  double min_step = 10 * fabs(nextafter(e->t, HUGE_VAL) - e->t), err;
+  for (;;) {
+    if (h >= t_stop - e->t) h = t_stop - e->t, stop = 1;
+    if (h < min_step && !stop)
+      return jn_fail(e->ctx, JN_ERR_SOLVER,
+                     "DOP853 failed at t = %.9g: the step size fell below %.3g (the flow may be "
+                     "stiff or singular here; try --integrator cvode-bdf-klu)",
+                     e->t, min_step);
+    if ((status = rk_step(e, h)) != JN_OK) return status;
+    err = error_norm(e, h);
+    if (err < 1.0) break;
+    h *= fmax(MIN_FACTOR, SAFETY * pow(err, -1.0 / 8));
+    rejected = 1, stop = 0;
+    e->st.rejected++;
+  }
+  double factor = err == 0.0 ? MAX_FACTOR : fmin(MAX_FACTOR, SAFETY * pow(err, -1.0 / 8));
+  if (rejected) factor = fmin(1.0, factor);
+  e->st.steps++;
+  e->t_old = e->t, e->h_old = h;
+  memcpy(e->y_old, e->y, (size_t)n * sizeof *e->y);
+  memcpy(e->f_old, e->fy, (size_t)n * sizeof *e->fy);
+  memcpy(e->y, e->y_new, (size_t)n * sizeof *e->y);
+  memcpy(e->fy, e->K + (size_t)DOP_STAGES * n, (size_t)n * sizeof *e->fy);
+  e->t = stop ? t_stop : e->t_old + h;
+  e->dense_ready = 0;
+  /* keep the grown step only if the stop time did not cut this one short */
+  e->h_next = stop && h < e->h_next ? e->h_next : h * factor;
+  int stiff = detect_stiff && stiff_check(e, h);
+  if (e->ng > 0) {
+    int rooted;
+    if ((status = check_guards(e, &rooted)) != JN_OK) return status;
+    if (rooted) return STEP_ROOT;
+  }
+  if (stop) return STEP_TSTOP;
+  return stiff ? JN_ERK_STIFF : STEP_OK;
+}
+
+const double *jn_erk_y(const jn_erk *e) { return e->y; }
+double jn_erk_t(const jn_erk *e) { return e->t; }
+double jn_erk_h_next(const jn_erk *e) { return e->h_next; }
+double jn_erk_dense_end(const jn_erk *e) { return e->t_old + e->h_old; }
+const int *jn_erk_roots(const jn_erk *e) { return e->roots; }
+
+void jn_erk_harvest(jn_erk *e, jn_erk_stats *st) {
+  st->steps += e->st.steps;
+  st->rhs += e->st.rhs;
+  st->guard_evals += e->st.guard_evals;
+  st->rejected += e->st.rejected;
+  memset(&e->st, 0, sizeof e->st);
+}
