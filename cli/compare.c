@@ -34,7 +34,7 @@ static const char compare_help[] =
     "                      start z; x1,x3 after a pitch start alpha; x1 after a roll start\n"
     "                      beta; otherwise the coordinates started away from 0)\n"
     "  --title TEXT        figure title (default: the model and the initial state)\n"
-    "  --integrator I      as for simulate (default cvode-bdf-klu)\n"
+    "  --integrator I      as for simulate (default auto)\n"
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
     "  --max-rows N        refuse a grid of more than N rows (default 1e7; both runs are held\n"
     "                      in memory, 16 (n + 1) bytes per row each for n states)\n"
