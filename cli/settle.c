@@ -5,7 +5,8 @@
  * and a figure (log delta with the switches marked, the motion against the manifold of the
  * active branch, as in Figs. 13, 14 and 19). Where the series cannot resolve delta down to the
  * tolerance at the amplitude reached, the command says so with the measured invariance
- * residual. With --sweep it hands a grid over to the sweep engine's `settle` job. */
+ * residual. With --sweep it runs a sweep of the `settle` job through the sweep engine
+ * (sweep_execute), as jounce sweep --job settle would. */
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
@@ -13,6 +14,7 @@
 
 #include "cli/modes_cli.h"
 #include "cli/settle_cli.h"
+#include "cli/sweep.h"
 
 #define PI 3.14159265358979323846
 
@@ -229,77 +231,6 @@ static void csv_header(FILE *f, const jn_mech *m, int master) {
   fputc('\n', f);
 }
 
-/* ---- summaries -------------------------------------------------------------------------- */
-
-typedef struct {
-  int n_switches, n_settled;
-  double first_t, first_tau, mean_tau, delta_after_first;
-} summary;
-
-static void summarise(const jn_settle *s, summary *o) {
-  int ns = jn_settle_n_segments(s);
-  double sum = 0.0;
-  memset(o, 0, sizeof *o);
-  o->n_switches = ns > 0 ? ns - 1 : 0;
-  o->first_t = o->first_tau = o->delta_after_first = o->mean_tau = NAN;
-  for (int i = 1; i < ns; i++) {
-    const jn_settle_segment *g = jn_settle_segment_at(s, i);
-    if (i == 1) {
-      o->first_t = g->t;
-      o->first_tau = g->tau;
-      o->delta_after_first = g->delta_after;
-    }
-    if (!isnan(g->tau)) {
-      sum += g->tau;
-      o->n_settled++;
-    }
-  }
-  if (o->n_settled) o->mean_tau = sum / o->n_settled;
-}
-
-static double max_relative(const jn_settle_residual *r, int n) {
-  double mx = 0.0;
-  for (int i = 0; i < n; i++)
-    mx = fmax(mx, r[i].relative);
-  return mx;
-}
-
-/* An empty field for a null, else the number. */
-static void put_opt(char *buf, size_t cap, double v) {
-  if (isnan(v))
-    buf[0] = '\0';
-  else
-    snprintf(buf, cap, "%.12g", v);
-}
-
-int settle_row(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, char *row, size_t cap) {
-  jn_settle *s = NULL;
-  jn_settle_residual *res = NULL;
-  int status = jn_settle_run(ctx, m, o, NULL, NULL, NULL, &s), nres = 0;
-  if (status != JN_OK) return status;
-  int nb = jn_nnm_table_n_branches(jn_settle_table(s));
-  if (!(res = calloc((size_t)nb, sizeof *res))) {
-    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-    goto cleanup;
-  }
-  if ((status = jn_settle_residuals(s, res, nb, &nres)) != JN_OK) goto cleanup;
-  summary su;
-  summarise(s, &su);
-  char ft[32], tau[32], mt[32], da[32];
-  put_opt(ft, sizeof ft, su.first_t);
-  put_opt(tau, sizeof tau, su.first_tau);
-  put_opt(mt, sizeof mt, su.mean_tau);
-  put_opt(da, sizeof da, su.delta_after_first);
-  snprintf(row, cap, "%d,%d,%d,%s,%s,%s,%d,%s,%.6g,%d", jn_settle_initial_branch(s),
-           jn_settle_n_consistent(s), su.n_switches, ft, tau, mt, su.n_settled, da,
-           max_relative(res, nres), jn_settle_reliable(res, nres, o->tol));
-
-cleanup:
-  free(res);
-  jn_settle_free(s);
-  return status;
-}
-
 /* ---- output ----------------------------------------------------------------------------- */
 
 static cJSON *num_or_null(double v) {
@@ -310,8 +241,8 @@ static void print_json(const settle_args *a, const jn_settle *s, const jn_settle
                        int nres, const char *warning) {
   jn_nnm_table *t = jn_settle_table(s);
   const jn_mech *m = jn_nnm_table_mech(t);
-  summary su;
-  summarise(s, &su);
+  settle_summary su;
+  settle_summarise(s, &su);
   cJSON *root = cJSON_CreateObject();
   cJSON_AddStringToObject(root, "model", a->m.model);
   cJSON_AddNumberToObject(root, "nnm", a->o.nnm);
@@ -388,8 +319,8 @@ static void print_text(const settle_args *a, const jn_settle *s, const jn_settle
   jn_nnm_table *t = jn_settle_table(s);
   const jn_mech *m = jn_nnm_table_mech(t);
   const char *mn = jn_mech_coord_name(m, jn_nnm_table_master(t));
-  summary su;
-  summarise(s, &su);
+  settle_summary su;
+  settle_summarise(s, &su);
   printf("%s: NNM %d over %s (order %d), tol %g, t = 0 .. %g s, output every %g s\n", a->m.model,
          a->o.nnm, mn, a->o.order, a->o.tol, jn_settle_t_end(s), a->o.sim.dt_out);
   printf("start: %s = %g, %s_dot = 0 on the manifold; self-consistent branches:", mn, a->o.amp, mn);
@@ -536,8 +467,7 @@ static int default_show(const jn_settle *s) {
  * default end time comes from the base case, so that every cell of the map is observed over
  * the same window. */
 static int run_sweep(settle_args *a) {
-  char nnm[32], order[32], tol[32], amp[32], tend[32], dt[32], rtol[32], atol[32], br[32], thr[32];
-  int rc;
+  int rc = EXIT_OK;
   if (!a->t_end_given) {
     jn_ctx *ctx = jn_ctx_create(NULL);
     jn_model *model = NULL;
@@ -563,66 +493,30 @@ static int run_sweep(settle_args *a) {
     jn_ctx_free(ctx);
     if (rc != EXIT_OK) return rc;
   }
-  snprintf(nnm, sizeof nnm, "%d", a->o.nnm);
-  snprintf(order, sizeof order, "%d", a->o.order);
-  snprintf(tol, sizeof tol, "%.17g", a->o.tol);
-  snprintf(amp, sizeof amp, "%.17g", a->o.amp);
-  snprintf(tend, sizeof tend, "%.17g", a->o.sim.t_end);
-  snprintf(dt, sizeof dt, "%.17g", a->o.sim.dt_out);
-  snprintf(rtol, sizeof rtol, "%.17g", a->o.sim.rtol);
-  snprintf(atol, sizeof atol, "%.17g", a->o.sim.atol);
-  snprintf(br, sizeof br, "%d", a->o.branch);
-  snprintf(thr, sizeof thr, "%d", a->threads);
-  int cap = 40 + 2 * (a->m.n_sets + a->n_sweeps), n = 0;
-  char **av = calloc((size_t)cap, sizeof *av);
-  if (!av) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-#define ARG(s) av[n++] = (char *)(s)
-  ARG("sweep");
-  ARG("--job");
-  ARG("settle");
-  ARG("--model");
-  ARG(a->m.model);
-  for (int i = 0; i < a->m.n_sets; i++) {
-    ARG("--set");
-    ARG(a->m.sets[i]);
-  }
-  for (int i = 0; i < a->n_sweeps; i++) {
-    ARG("--sweep");
-    ARG(a->sweeps[i]);
-  }
-  ARG("--nnm");
-  ARG(nnm);
-  ARG("--order");
-  ARG(order);
-  ARG("--tol");
-  ARG(tol);
-  ARG("--amp");
-  ARG(amp);
-  ARG("--t-end");
-  ARG(tend);
-  ARG("--dt-out");
-  ARG(dt);
-  ARG("--rtol");
-  ARG(rtol);
-  ARG("--atol");
-  ARG(atol);
-  ARG("--integrator");
-  ARG(jn_integrator_name(a->o.sim.integrator));
-  if (a->o.branch >= 0) {
-    ARG("--branch");
-    ARG(br);
-  }
-  if (a->threads) {
-    ARG("--threads");
-    ARG(thr);
-  }
-  if (a->quiet) ARG("--quiet");
-  if (a->timing) ARG("--timing");
-  ARG("--out");
-  ARG(a->out);
-#undef ARG
-  rc = cmd_sweep(n, av);
-  free(av);
+  sweep_args sw;
+  sweep_args_init(&sw);
+  sw.cmd = "settle";
+  sw.job = "settle";
+  sw.model = a->m.model;
+  sw.out = a->out;
+  sw.base.linearized = a->m.linearized;
+  for (int i = 0; rc == EXIT_OK && i < a->m.n_sets; i++)
+    if (cli_push(&sw.base.sets, &sw.base.n_sets, a->m.sets[i]))
+      rc = cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  for (int i = 0; rc == EXIT_OK && i < a->n_sweeps; i++)
+    rc = sweep_add_axis(&sw, a->sweeps[i], 0);
+  sw.opts = a->o.sim;
+  sw.nnm = a->o.nnm;
+  sw.order = a->o.order;
+  sw.tol = a->o.tol;
+  sw.amp = a->o.amp;
+  sw.branch = a->o.branch;
+  sw.threads = a->threads;
+  sw.quiet = a->quiet;
+  sw.timing = a->timing;
+  if (rc == EXIT_OK) rc = sweep_check(&sw);
+  if (rc == EXIT_OK) rc = sweep_execute(&sw);
+  sweep_args_free(&sw);
   return rc;
 }
 

@@ -1,6 +1,6 @@
 /* Shared pieces of the switching-analysis commands: the manifold table as JSON (jounce nnm
- * --all-branches, cli/settle_table.c), and one settle analysis as a row of scalars (the
- * `settle` job of jounce sweep and jounce settle --sweep, cli/settle.c). */
+ * --all-branches, cli/settle_table.c), and one settle analysis as a summary and a row of
+ * scalars (the `settle` job of jounce sweep and jounce settle --sweep, cli/settle_summary.c). */
 #ifndef JOUNCE_CLI_SETTLE_CLI_H
 #define JOUNCE_CLI_SETTLE_CLI_H
 
@@ -20,11 +20,19 @@ cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn);
 int settle_write_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm, int master,
                        int order, const char *path);
 
+/* The switches of one analysis, summed up; a quantity with no value is NAN. */
+typedef struct {
+  int n_switches, n_settled;
+  double first_t, first_tau, mean_tau, delta_after_first;
+} settle_summary;
+void settle_summarise(const jn_settle *s, settle_summary *o);
+
 /* The sweep row of one analysis: the columns of SETTLE_ROW_HEADER. A tau that is null is an
  * empty field. */
 #define SETTLE_ROW_HEADER                                                                          \
   "initial_branch,n_consistent,n_switches,first_switch_t,first_tau,mean_tau,n_settled,"            \
   "delta_after_first_switch,max_relative_residual,reliable"
+#define SETTLE_ROW_MAX 512 /* ten numbers of at most 20 characters */
 int settle_row(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, char *row, size_t cap);
 
 #endif

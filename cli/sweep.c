@@ -1,21 +1,16 @@
-/* `jounce sweep`: families of runs. The cases are the Cartesian product of the swept inputs
- * (last axis fastest) times the random samples; each runs in its own context on an OpenMP
- * thread (or an MPI rank, cli/sweep_mpi.c). Every finished case is appended and flushed to a
- * journal beside the results file, so a killed sweep started again with the same arguments
- * skips what it finished; the results file is written in case order at the end, under a
- * temporary name, and is byte-identical whatever the parallelism. */
+/* `jounce sweep`: families of runs. The command parses its options into a sweep (cli/sweep.h)
+ * and runs it through sweep_execute, the entry that jounce settle --sweep calls too: the job's
+ * header from a first case, the cases on OpenMP threads or MPI ranks (cli/sweep_mpi.c), each
+ * finished case flushed to a journal beside the results file (cli/sweep_store.c) so that a
+ * killed sweep started again skips what it finished, the results file written in case order
+ * at the end, under a temporary name, byte-identical whatever the parallelism, and the
+ * figure. */
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-#include <unistd.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 #include "cli/sweep.h"
-#include "cli/sweep_store.h"
 
 static const char sweep_help[] =
     "usage: jounce sweep --job JOB --model M [--sweep KEY=FROM:TO:N | --sweep KEY=v1,v2,...]...\n"
@@ -57,112 +52,6 @@ static const char sweep_help[] =
     "interruption and the finished cases are skipped. A failed case is recorded with its\n"
     "error and never stops the sweep. Exit status: 0 done (even with failed cases), 2 bad\n"
     "input, 1 other. With -DJOUNCE_MPI=ON: mpirun -n P jounce sweep ... spreads the cases.\n";
-
-/* splitmix64: a tiny, well-mixed generator; seeding it from (seed, sample, axis) makes every
- * draw a pure function of the case, whatever order the cases run in. */
-static unsigned long long mix64(unsigned long long x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-static double uniform01(unsigned long long *state) {
-  *state = mix64(*state);
-  return ((double)(*state >> 11) + 0.5) / 9007199254740992.0;
-}
-
-void sweep_case_values(const sweep_args *a, long i, double *values) {
-  long sample = i % a->samples, grid = i / a->samples;
-  for (int k = a->n_axes - 1; k >= 0; k--) {
-    const sweep_axis *ax = &a->axes[k];
-    if (ax->random) continue;
-    values[k] = ax->values[grid % ax->n];
-    grid /= ax->n;
-  }
-  for (int k = 0; k < a->n_axes; k++) {
-    const sweep_axis *ax = &a->axes[k];
-    if (!ax->random) continue;
-    unsigned long long st = mix64(a->seed ^ mix64((unsigned long long)sample * 131 + (unsigned)k));
-    double u1 = uniform01(&st), u2 = uniform01(&st);
-    if (ax->random == 1)
-      values[k] = ax->a + ax->b * sqrt(-2.0 * log(u1)) * cos(6.283185307179586 * u2);
-    else
-      values[k] = ax->a + (ax->b - ax->a) * u1;
-  }
-}
-
-int sweep_parse_axis(const char *spec, int random, sweep_axis *ax) {
-  const char *eq = strchr(spec, '=');
-  memset(ax, 0, sizeof *ax);
-  if (!eq || eq == spec || !eq[1]) {
-    fprintf(stderr, "jounce: error: --%s %s: expected KEY=%s\n", random ? "random" : "sweep", spec,
-            random ? "normal:MEAN:SD" : "FROM:TO:N or KEY=v1,v2,...");
-    return EXIT_INPUT;
-  }
-  ax->key = strndup(spec, (size_t)(eq - spec));
-  char *body = strdup(eq + 1);
-  int rc = EXIT_OK;
-  if (!ax->key || !body) rc = EXIT_OTHER;
-  if (rc == EXIT_OK && random) {
-    char *save = NULL, *dist = strtok_r(body, ":", &save), *p1 = strtok_r(NULL, ":", &save);
-    char *p2 = strtok_r(NULL, ":", &save);
-    ax->random = dist && strcmp(dist, "normal") == 0    ? 1
-                 : dist && strcmp(dist, "uniform") == 0 ? 2
-                                                        : 0;
-    ax->n = 1;
-    if (!ax->random || !p1 || !p2 || strtok_r(NULL, ":", &save) || jn_parse_number(p1, &ax->a) ||
-        jn_parse_number(p2, &ax->b) || (ax->random == 1 && !(ax->b >= 0)) ||
-        (ax->random == 2 && !(ax->b > ax->a))) {
-      fprintf(stderr,
-              "jounce: error: --random %s: expected KEY=normal:MEAN:SD (SD >= 0) or "
-              "KEY=uniform:LO:HI (LO < HI)\n",
-              spec);
-      rc = EXIT_INPUT;
-    }
-  } else if (rc == EXIT_OK && strchr(body, ':')) {
-    char *save = NULL, *p1 = strtok_r(body, ":", &save), *p2 = strtok_r(NULL, ":", &save);
-    char *p3 = strtok_r(NULL, ":", &save);
-    double from, to, n;
-    if (!p1 || !p2 || !p3 || strtok_r(NULL, ":", &save) || jn_parse_number(p1, &from) ||
-        jn_parse_number(p2, &to) || jn_parse_number(p3, &n) || n < 1 || n > 1e7 || n != floor(n) ||
-        (n == 1 && from != to)) {
-      fprintf(stderr,
-              "jounce: error: --sweep %s: expected KEY=FROM:TO:N with N a whole number "
-              ">= 1 (N = 1 needs FROM = TO)\n",
-              spec);
-      rc = EXIT_INPUT;
-    } else {
-      ax->n = (int)n;
-      ax->values = calloc((size_t)ax->n, sizeof *ax->values);
-      if (!ax->values) rc = EXIT_OTHER;
-      for (int i = 0; rc == EXIT_OK && i < ax->n; i++)
-        ax->values[i] = ax->n == 1 ? from : from + (to - from) * i / (ax->n - 1);
-    }
-  } else if (rc == EXIT_OK) {
-    for (const char *p = body; *p; p++)
-      ax->n += *p == ',';
-    ax->n++;
-    ax->values = calloc((size_t)ax->n, sizeof *ax->values);
-    char *save = NULL, *tok = strtok_r(body, ",", &save);
-    for (int i = 0; rc == EXIT_OK && i < ax->n; i++, tok = strtok_r(NULL, ",", &save))
-      if (!ax->values || !tok || jn_parse_number(tok, &ax->values[i])) {
-        fprintf(stderr, "jounce: error: --sweep %s: value %d is not a finite number\n", spec,
-                i + 1);
-        rc = EXIT_INPUT;
-      }
-  }
-  if (rc == EXIT_OK && strncmp(ax->key, "set.", 4) != 0 && strncmp(ax->key, "ic.", 3) != 0 &&
-      strcmp(ax->key, "amp") != 0) {
-    fprintf(stderr,
-            "jounce: error: --%s %s: unknown key '%s'; allowed: set.SECTION.KEY, "
-            "ic.NAME, amp\n",
-            random ? "random" : "sweep", spec, ax->key);
-    rc = EXIT_INPUT;
-  }
-  free(body);
-  return rc;
-}
 
 enum {
   O_JOB = 256,
@@ -235,14 +124,7 @@ static int parse(int argc, char **argv, sweep_args *a) {
     case O_IC: rc = cli_push(&a->base.ics, &a->base.n_ics, optarg) ? EXIT_OTHER : EXIT_OK; break;
     case O_LIN: a->base.linearized = 1; break;
     case O_SWEEP:
-    case O_RANDOM: {
-      sweep_axis *ax = realloc(a->axes, (size_t)(a->n_axes + 1) * sizeof *ax);
-      if (!ax) return EXIT_OTHER;
-      a->axes = ax;
-      rc = sweep_parse_axis(optarg, c == O_RANDOM, &a->axes[a->n_axes]);
-      a->n_axes++;
-      break;
-    }
+    case O_RANDOM: rc = sweep_add_axis(a, optarg, c == O_RANDOM); break;
     case O_SAMPLES:
       rc = cli_number("--samples", optarg, 1, 1e9, &v);
       a->samples = (long)v;
@@ -294,8 +176,31 @@ static int parse(int argc, char **argv, sweep_args *a) {
   if (!a->job) return cli_usage_error("sweep", "--job is required (%s)", sweep_job_names());
   if (!a->model) return cli_usage_error("sweep", "--model is required");
   if (!a->out) return cli_usage_error("sweep", "--out is required");
+  return sweep_check(a);
+}
+
+/* The largest sweep: its rows are held in memory until the file is written. */
+#define SWEEP_MAX_CASES 100000000L
+
+void sweep_args_init(sweep_args *a) {
+  memset(a, 0, sizeof *a);
+  a->cmd = "sweep";
+  jn_sim_opts_default(&a->opts);
+  a->opts.t_end = 0.0;
+  a->samples = 1;
+  a->seed = 1;
+  a->amp = 0.05;
+  a->nnm = 1;
+  a->order = 7;
+  a->tol = 1e-3;
+  a->branch = -1;
+}
+
+int sweep_check(sweep_args *a) {
+  const char *cmd = a->cmd;
+  if (!a->model) return cli_usage_error(cmd, "--model is required");
   if (!(a->opts.t_end > a->opts.t0))
-    return cli_usage_error("sweep", "--t-end %g must be after --t0 %g", a->opts.t_end, a->opts.t0);
+    return cli_usage_error(cmd, "--t-end %g must be after --t0 %g", a->opts.t_end, a->opts.t0);
   int has_random = 0;
   a->n_cases = 1;
   for (int k = 0; k < a->n_axes; k++) {
@@ -303,100 +208,34 @@ static int parse(int argc, char **argv, sweep_args *a) {
     if (!a->axes[k].random) a->n_cases *= a->axes[k].n;
     for (int l = 0; l < k; l++)
       if (strcmp(a->axes[l].key, a->axes[k].key) == 0)
-        return cli_usage_error("sweep", "key %s is swept twice", a->axes[k].key);
-    if (a->n_cases > 100000000L) return cli_usage_error("sweep", "more than 1e8 cases");
+        return cli_usage_error(cmd, "key %s is swept twice", a->axes[k].key);
+    if (a->n_cases > SWEEP_MAX_CASES)
+      return cli_usage_error(cmd, "more than %ld cases", SWEEP_MAX_CASES);
   }
   int grid_axes = 0;
   for (int k = 0; k < a->n_axes; k++)
     grid_axes += !a->axes[k].random;
   if (a->plot && !cli_plot_format(a->plot))
-    return cli_usage_error("sweep", "--plot %s: use a .svg, .png or .pdf file", a->plot);
+    return cli_usage_error(cmd, "--plot %s: use a .svg, .png or .pdf file", a->plot);
   if (a->plot && (grid_axes < 1 || grid_axes > 2 || has_random))
-    return cli_usage_error("sweep", "--plot draws one or two swept grid keys (no --random)");
+    return cli_usage_error(cmd, "--plot draws one or two swept grid keys (no --random)");
   if (a->samples > 1 && !has_random)
-    return cli_usage_error("sweep", "--samples needs at least one --random key");
+    return cli_usage_error(cmd, "--samples needs at least one --random key");
+  if ((double)a->n_cases * (double)a->samples > (double)SWEEP_MAX_CASES)
+    return cli_usage_error(cmd, "more than %ld cases", SWEEP_MAX_CASES);
   a->n_cases *= a->samples;
-  if (a->n_cases > 100000000L) return cli_usage_error("sweep", "more than 1e8 cases");
   return EXIT_OK;
 }
 
-static void free_args(sweep_args *a) {
+void sweep_args_free(sweep_args *a) {
   for (int k = 0; k < a->n_axes; k++) {
     free(a->axes[k].key);
     free(a->axes[k].values);
   }
   free(a->axes);
+  a->axes = NULL;
+  a->n_axes = 0;
   cli_model_args_free(&a->base);
-}
-
-char *sweep_run_case(const sweep_args *a, const sweep_job *job, long i, int *failed) {
-  double *values = calloc((size_t)a->n_axes + 1, sizeof *values);
-  size_t cap = 8192;
-  char *row = malloc(cap), *res = malloc(cap), err[1024] = "";
-  if (!values || !row || !res) {
-    free(values), free(row), free(res);
-    return NULL;
-  }
-  sweep_case_values(a, i, values);
-  res[0] = '\0';
-  int status = job->run(a, values, res, cap, err, sizeof err);
-  *failed = status != JN_OK;
-  size_t len = (size_t)snprintf(row, cap, "%ld", i);
-  for (int k = 0; k < a->n_axes && len < cap; k++)
-    len += (size_t)snprintf(row + len, cap - len, ",%.12g", values[k]);
-  if (len < cap)
-    len += (size_t)snprintf(row + len, cap - len, ",%s,%s,", *failed ? "failed" : "ok", res);
-  if (*failed && len < cap) { /* the message quoted, CSV style */
-    row[len++] = '"';
-    for (const char *p = err; *p && len + 3 < cap; p++) {
-      if (*p == '"') row[len++] = '"';
-      row[len++] = *p == '\n' ? ' ' : *p;
-    }
-    row[len++] = '"';
-    row[len] = '\0';
-  }
-  free(values);
-  free(res);
-  return row;
-}
-
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-void sweep_progress(sweep_store *st, int force) {
-  double t = now();
-  if (!st->show_progress || (!force && t - st->last_print < 0.25)) return;
-  st->last_print = t;
-  double rate = (double)st->done_now / fmax(t - st->t_start, 1e-9);
-  long left = st->n_cases - st->done;
-  fprintf(stderr, "\rsweep: %ld/%ld done, %ld failed, %.3g cases/s, ~%.0f s left   ", st->done,
-          st->n_cases, st->failed, rate, rate > 0 ? (double)left / rate : 0.0);
-  if (force) fputc('\n', stderr);
-}
-
-static int run_local(const sweep_args *a, const sweep_job *job, sweep_store *st) {
-  int threads = a->threads;
-#ifdef _OPENMP
-  if (threads <= 0) threads = omp_get_num_procs();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-#endif
-  for (long i = 0; i < a->n_cases; i++) {
-    if (sweep_store_is_done(st, i)) continue;
-    int failed = 0;
-    char *row = sweep_run_case(a, job, i, &failed);
-#ifdef _OPENMP
-#pragma omp critical(sweep_store)
-#endif
-    {
-      sweep_store_put(st, i, row, failed);
-      sweep_progress(st, 0);
-    }
-  }
-  (void)threads;
-  return st->io_error ? EXIT_OTHER : EXIT_OK;
 }
 
 /* The figure of a finished sweep: a heat map over two keys, a curve over one. */
@@ -425,42 +264,36 @@ static int plot_results(const sweep_args *a, const sweep_job *job) {
   return rc;
 }
 
-int cmd_sweep(int argc, char **argv) {
-  sweep_args a;
-  memset(&a, 0, sizeof a);
-  jn_sim_opts_default(&a.opts);
-  a.opts.t_end = 0.0;
-  a.samples = 1;
-  a.seed = 1;
-  a.amp = 0.05;
-  a.nnm = 1;
-  a.order = 7;
-  a.tol = 1e-3;
-  a.branch = -1;
-  int rc = parse(argc, argv, &a);
-  if (rc != EXIT_OK) {
-    free_args(&a);
-    return rc < 0 ? EXIT_OK : rc;
-  }
-  const sweep_job *job = sweep_find_job(a.job);
-  char header[8192] = "", err[1024] = "";
-  sweep_store st;
-  memset(&st, 0, sizeof st);
+int sweep_execute(sweep_args *a) {
+  const sweep_job *job = sweep_find_job(a->job);
+  sweep_text header = {0}, model_ini = {0};
+  char err[1024] = "";
+  int rc;
   if (!job) {
-    rc = cli_usage_error("sweep", "--job %s: %s; available: %s", a.job,
-                         strcmp(a.job, "settle") == 0 || strcmp(a.job, "skeleton") == 0 ||
-                                 strcmp(a.job, "nnm") == 0
+    rc = cli_usage_error(a->cmd, "--job %s: %s; available: %s", a->job,
+                         strcmp(a->job, "skeleton") == 0 || strcmp(a->job, "nnm") == 0
                              ? "not yet available in this version"
                              : "unknown",
                          sweep_job_names());
-  } else if (job->prepare(&a, header, sizeof header, err, sizeof err) != JN_OK) {
+  } else if (job->prepare(a, &header, &model_ini, err, sizeof err) != JN_OK) {
     fprintf(stderr, "jounce: error: %s\n", err);
     rc = EXIT_INPUT;
+  } else if (header.failed || model_ini.failed) {
+    rc = cli_fail_status(JN_ERR_NOMEM, "out of memory");
   } else {
-    rc = sweep_mpi_or_local(argc, argv, &a, job, header, &st, run_local);
-    if (rc == EXIT_OK && a.plot && st.header) rc = plot_results(&a, job);
+    rc = sweep_run_all(a, job, header.s, model_ini.s);
+    if (rc == EXIT_OK && a->plot) rc = plot_results(a, job);
   }
-  sweep_store_close(&st);
-  free_args(&a);
+  sweep_text_free(&header);
+  sweep_text_free(&model_ini);
   return rc;
+}
+
+int cmd_sweep(int argc, char **argv) {
+  sweep_args a;
+  sweep_args_init(&a);
+  int rc = parse(argc, argv, &a);
+  if (rc == EXIT_OK) rc = sweep_execute(&a);
+  sweep_args_free(&a);
+  return rc < 0 ? EXIT_OK : rc;
 }

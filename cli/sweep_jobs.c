@@ -1,7 +1,7 @@
 /* The jobs a sweep runs per case, each turning one combination of inputs into one row of
  * scalar results: `simulate` (events, final state norm, max |x| per coordinate, steps) and
- * `settle` (time-to-settle after the switches, cli/settle.c). Each case gets its own context,
- * model and simulator, so cases run in any thread. */
+ * `settle` (time-to-settle after the switches, cli/settle_summary.c). Each case gets its own
+ * context, model and simulator, so cases run in any thread. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -94,37 +94,55 @@ static int track_max(double t, const double *y, int branch, int kind, void *ud) 
   return 0;
 }
 
-/* The header needs the model's coordinates: the first of the first few cases that builds
- * gives them. When none builds, the inputs are wrong for every case: a bad input. */
-static int simulate_prepare(const sweep_args *a, char *header, size_t cap, char *err,
-                            size_t errcap) {
+/* The header needs the model: the first of the first few cases that builds gives it, and the
+ * resolved model for the journal's signature. When none builds, the inputs are wrong for
+ * every case: a bad input. On success the caller frees c. */
+static int prepare_first(const sweep_args *a, case_setup *c, sweep_text *model_ini, char *err,
+                         size_t errcap) {
   double *values = calloc((size_t)a->n_axes + 1, sizeof *values);
-  case_setup c;
   int status = JN_ERR_NOMEM;
   char first_err[1024] = "";
   for (long i = 0; values && i < a->n_cases && i < 16; i++) {
     sweep_case_values(a, i, values);
     err[0] = '\0';
-    if ((status = case_build(a, values, &c, err, errcap)) == JN_OK) break;
+    if ((status = case_build(a, values, c, err, errcap)) == JN_OK) break;
     if (i == 0) snprintf(first_err, sizeof first_err, "%s", err);
-    case_free(&c);
+    case_free(c);
   }
   free(values);
   if (status != JN_OK) {
     snprintf(err, errcap, "%s", first_err[0] ? first_err : "out of memory");
     return status;
   }
+  char *text = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&text, &len);
+  if (!f || jn_model_write_ini(c->model, f) != JN_OK) status = JN_ERR_NOMEM;
+  if (f && fclose(f) != 0) status = JN_ERR_NOMEM;
+  if (status == JN_OK) sweep_text_printf(model_ini, "%s", text);
+  free(text);
+  if (status != JN_OK) {
+    snprintf(err, errcap, "out of memory");
+    case_free(c);
+  }
+  return status;
+}
+
+static int simulate_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini,
+                            char *err, size_t errcap) {
+  case_setup c;
+  int status = prepare_first(a, &c, model_ini, err, errcap);
+  if (status != JN_OK) return status;
   const jn_mech *m = jn_model_mech(c.model);
-  size_t len = (size_t)snprintf(header, cap, "events,final_state_norm");
-  for (int i = 0; i < jn_mech_ndof(m) && len < cap; i++)
-    len += (size_t)snprintf(header + len, cap - len, ",max_abs_%s", jn_mech_coord_name(m, i));
-  if (len < cap) len += (size_t)snprintf(header + len, cap - len, ",steps");
-  if (a->timing && len < cap) snprintf(header + len, cap - len, ",wall_time");
+  sweep_text_printf(header, "events,final_state_norm");
+  for (int i = 0; i < jn_mech_ndof(m); i++)
+    sweep_text_printf(header, ",max_abs_%s", jn_mech_coord_name(m, i));
+  sweep_text_printf(header, ",steps%s", a->timing ? ",wall_time" : "");
   case_free(&c);
   return JN_OK;
 }
 
-static int simulate_run(const sweep_args *a, const double *values, char *row, size_t cap, char *err,
+static int simulate_run(const sweep_args *a, const double *values, sweep_text *row, char *err,
                         size_t errcap) {
   case_setup c;
   jn_sim *sim = NULL;
@@ -147,11 +165,11 @@ static int simulate_run(const sweep_args *a, const double *values, char *row, si
     double norm = 0.0;
     for (int i = 0; i < d->n; i++)
       norm += y[i] * y[i];
-    size_t len = (size_t)snprintf(row, cap, "%ld,%.12g", st->events, sqrt(norm));
-    for (int i = 0; i < ndof && len < cap; i++)
-      len += (size_t)snprintf(row + len, cap - len, ",%.12g", mx[i]);
-    if (len < cap) len += (size_t)snprintf(row + len, cap - len, ",%ld", st->steps);
-    if (a->timing && len < cap) snprintf(row + len, cap - len, ",%.6f", st->wall_time);
+    sweep_text_printf(row, "%ld,%.12g", st->events, sqrt(norm));
+    for (int i = 0; i < ndof; i++)
+      sweep_text_printf(row, ",%.12g", mx[i]);
+    sweep_text_printf(row, ",%ld", st->steps);
+    if (a->timing) sweep_text_printf(row, ",%.6f", st->wall_time);
   }
   free(y);
   free(mx);
@@ -165,25 +183,13 @@ cleanup:
 /* ---- settle --------------------------------------------------------------------------- */
 
 /* The model must build for some case, as for simulate; the columns are fixed. */
-static int settle_prepare(const sweep_args *a, char *header, size_t cap, char *err, size_t errcap) {
-  double *values = calloc((size_t)a->n_axes + 1, sizeof *values);
+static int settle_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
+                          size_t errcap) {
   case_setup c;
-  int status = JN_ERR_NOMEM;
-  char first_err[1024] = "";
-  for (long i = 0; values && i < a->n_cases && i < 16; i++) {
-    sweep_case_values(a, i, values);
-    err[0] = '\0';
-    status = case_build(a, values, &c, err, errcap);
-    if (status != JN_OK && i == 0) snprintf(first_err, sizeof first_err, "%s", err);
-    case_free(&c);
-    if (status == JN_OK) break;
-  }
-  free(values);
-  if (status != JN_OK) {
-    snprintf(err, errcap, "%s", first_err[0] ? first_err : "out of memory");
-    return status;
-  }
-  snprintf(header, cap, "%s%s", SETTLE_ROW_HEADER, a->timing ? ",wall_time" : "");
+  int status = prepare_first(a, &c, model_ini, err, errcap);
+  if (status != JN_OK) return status;
+  case_free(&c);
+  sweep_text_printf(header, "%s%s", SETTLE_ROW_HEADER, a->timing ? ",wall_time" : "");
   return JN_OK;
 }
 
@@ -193,7 +199,7 @@ static double wall_now(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int settle_run(const sweep_args *a, const double *values, char *row, size_t cap, char *err,
+static int settle_run(const sweep_args *a, const double *values, sweep_text *row, char *err,
                       size_t errcap) {
   case_setup c;
   int status = case_build(a, values, &c, err, errcap);
@@ -209,11 +215,13 @@ static int settle_run(const sweep_args *a, const double *values, char *row, size
     for (int k = 0; k < a->n_axes; k++)
       if (strcmp(a->axes[k].key, "amp") == 0) o.amp = values[k];
     double t0 = wall_now();
-    status = settle_row(c.ctx, jn_model_mech(c.model), &o, row, cap);
+    char buf[SETTLE_ROW_MAX];
+    status = settle_row(c.ctx, jn_model_mech(c.model), &o, buf, sizeof buf);
     if (status != JN_OK)
       snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
-    else if (a->timing)
-      snprintf(row + strlen(row), cap - strlen(row), ",%.6f", wall_now() - t0);
+    else
+      sweep_text_printf(row, "%s", buf);
+    if (status == JN_OK && a->timing) sweep_text_printf(row, ",%.6f", wall_now() - t0);
   }
   case_free(&c);
   return status;

@@ -1,25 +1,70 @@
-/* Spreading a sweep over processes. Without JOUNCE_MPI, or with one process, the sweep runs
- * on this process's threads. The MPI distribution is described where it is implemented. */
+/* Spreading a sweep over threads and processes. Without JOUNCE_MPI, or with one process, the
+ * sweep runs on this process's OpenMP threads; under mpirun with more processes, rank 0 keeps
+ * the store and hands out cases (the distribution is described where it is implemented). */
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "cli/sweep_store.h"
 
+/* The cases not yet done, on this process's threads, in any order: rows go to the store by
+ * case index. */
+static int run_local(const sweep_args *a, const sweep_job *job, int n_results, sweep_store *st) {
+  int threads = a->threads;
+#ifdef _OPENMP
+  if (threads <= 0) threads = omp_get_num_procs();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+#endif
+  for (long i = 0; i < a->n_cases; i++) {
+    if (sweep_store_is_done(st, i)) continue;
+    int failed = 0;
+    char *row = sweep_run_case(a, job, n_results, i, &failed);
+#ifdef _OPENMP
+#pragma omp critical(sweep_store)
+#endif
+    {
+      sweep_store_put(st, i, row, failed);
+      sweep_progress(st, 0);
+    }
+  }
+  (void)threads;
+  return st->io_error ? EXIT_OTHER : EXIT_OK;
+}
+
+/* What every runner needs: the sweep, its job, and what the store and journal are opened with. */
+typedef struct {
+  const sweep_args *a;
+  const sweep_job *job;
+  const char *job_header, *model_ini;
+  int n_results;
+} run_spec;
+
 /* The whole sweep on this process: open (or resume) the store, run, write the file. */
-static int run_here(int argc, char **argv, sweep_args *a, const sweep_job *job,
-                    const char *job_header, sweep_store *st, sweep_local_fn run_local) {
-  int rc = sweep_store_open(st, a, job_header, sweep_signature(argc, argv));
-  if (rc == EXIT_OK) rc = run_local(a, job, st);
+static int run_here(const run_spec *r, sweep_store *st) {
+  const sweep_args *a = r->a;
+  int rc = sweep_store_open(st, a, r->job_header, r->model_ini);
+  if (rc == EXIT_OK) rc = run_local(a, r->job, r->n_results, st);
   sweep_progress(st, 1);
   if (rc == EXIT_OK) rc = sweep_store_finish(st, a);
   return rc;
 }
 
-#ifndef JOUNCE_HAVE_MPI
-int sweep_mpi_or_local(int argc, char **argv, sweep_args *a, const sweep_job *job,
-                       const char *job_header, sweep_store *st, sweep_local_fn run_local) {
-  return run_here(argc, argv, a, job, job_header, st, run_local);
+static int distribute(const run_spec *r, sweep_store *st);
+
+int sweep_run_all(const sweep_args *a, const sweep_job *job, const char *job_header,
+                  const char *model_ini) {
+  sweep_store st;
+  memset(&st, 0, sizeof st);
+  run_spec r = {a, job, job_header, model_ini, sweep_csv_fields(job_header)};
+  int rc = distribute(&r, &st);
+  sweep_store_close(&st);
+  return rc;
 }
+
+#ifndef JOUNCE_HAVE_MPI
+static int distribute(const run_spec *r, sweep_store *st) { return run_here(r, st); }
 #endif
 
 #ifdef JOUNCE_HAVE_MPI
@@ -31,7 +76,6 @@ int sweep_mpi_or_local(int argc, char **argv, sweep_args *a, const sweep_job *jo
  * finished row back. Threads talk MPI directly (MPI_THREAD_MULTIPLE); with less thread
  * support each worker rank computes on one thread. */
 #include <mpi.h>
-#include <omp.h>
 #include <time.h>
 
 enum { TAG_REQUEST = 1, TAG_RESULT = 2, TAG_CASE = 1000 };
@@ -98,14 +142,14 @@ static void serve(dispatch *dp, sweep_store *st, long n_cases, int open_ok, int 
 }
 
 /* A remote compute thread: ask, run, send back, until told -1. */
-static void work_remote(const sweep_args *a, const sweep_job *job, int tid) {
+static void work_remote(const run_spec *r, int tid) {
   for (;;) {
     long i;
     MPI_Send(&tid, 1, MPI_INT, 0, TAG_REQUEST, MPI_COMM_WORLD);
     MPI_Recv(&i, 1, MPI_LONG, 0, TAG_CASE + tid, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     if (i < 0) return;
     int failed = 1;
-    char *row = sweep_run_case(a, job, i, &failed);
+    char *row = sweep_run_case(r->a, r->job, r->n_results, i, &failed);
     size_t len = (row ? strlen(row) : 0) + 48;
     char *msg = malloc(len);
     if (!msg)
@@ -117,17 +161,17 @@ static void work_remote(const sweep_args *a, const sweep_job *job, int tid) {
   }
 }
 
-int sweep_mpi_or_local(int argc, char **argv, sweep_args *a, const sweep_job *job,
-                       const char *job_header, sweep_store *st, sweep_local_fn run_local) {
+static int distribute(const run_spec *r, sweep_store *st) {
+  const sweep_args *a = r->a;
   int provided, rank, size, rc = EXIT_OK;
   /* not started by mpirun: no MPI at all (a singleton MPI_Init costs time and memory) */
   if (!getenv("OMPI_COMM_WORLD_SIZE") && !getenv("PMIX_RANK") && !getenv("PMI_SIZE"))
-    return run_here(argc, argv, a, job, job_header, st, run_local);
-  MPI_Init_thread(&argc, &argv, MPI_THREAD_MULTIPLE, &provided);
+    return run_here(r, st);
+  MPI_Init_thread(NULL, NULL, MPI_THREAD_MULTIPLE, &provided);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   if (size == 1) {
-    rc = run_here(argc, argv, a, job, job_header, st, run_local);
+    rc = run_here(r, st);
     MPI_Finalize();
     return rc;
   }
@@ -144,7 +188,7 @@ int sweep_mpi_or_local(int argc, char **argv, sweep_args *a, const sweep_job *jo
   MPI_Reduce(&mine, &remote, 1, MPI_INT, MPI_SUM, 0, MPI_COMM_WORLD);
   if (rank == 0) {
     dispatch dp = {0};
-    rc = sweep_store_open(st, a, job_header, sweep_signature(argc, argv));
+    rc = sweep_store_open(st, a, r->job_header, r->model_ini);
     int open_ok = rc == EXIT_OK;
     /* thread 0 dispatches; the others compute on rank 0 (the dispatcher mostly sleeps) */
 #pragma omp parallel num_threads(threads + 1)
@@ -155,7 +199,7 @@ int sweep_mpi_or_local(int argc, char **argv, sweep_args *a, const sweep_job *jo
         long i;
         while ((i = next_case(&dp, st, a->n_cases, open_ok)) >= 0) {
           int failed = 0;
-          char *row = sweep_run_case(a, job, i, &failed);
+          char *row = sweep_run_case(a, r->job, r->n_results, i, &failed);
           store_row(st, i, row, failed);
         }
       }
@@ -165,10 +209,10 @@ int sweep_mpi_or_local(int argc, char **argv, sweep_args *a, const sweep_job *jo
       rc = st->io_error ? EXIT_OTHER : sweep_store_finish(st, a);
     }
   } else if (threads == 1) {
-    work_remote(a, job, 0);
+    work_remote(r, 0);
   } else {
 #pragma omp parallel num_threads(threads)
-    work_remote(a, job, omp_get_thread_num());
+    work_remote(r, omp_get_thread_num());
   }
   MPI_Finalize();
   return rc;

@@ -1,8 +1,14 @@
-/* The sweep's store and journal. The journal starts with a line naming the sweep's signature;
- * each finished case is one line "INDEX<TAB>ROW", flushed at once (and synced at most once a
- * second), so a kill loses at most the case being written, whose partial line is ignored on
- * resume. The final file is written under a temporary name and renamed; only then is the
- * journal removed. */
+/* The sweep's store and journal. The journal's first line names the format and the sweep's
+ * signature: a hash of the program version, one of the resolved model (the canonical INI of
+ * a first case, so an edited model file counts, its name does not) and one of every option
+ * that determines a row (not --threads, --quiet, --out or --plot). Each finished case is one
+ * line "INDEX<TAB>CHECK<TAB>ROW", CHECK a hash of the signature, the index and the row,
+ * flushed at once (and synced at most once a second), so a kill loses at most the case being
+ * written. On resume a row is taken only when its check, its index, its input columns and its
+ * number of columns are right; any other row (edited, truncated, from another sweep) is
+ * computed again. A journal of another version or model is stale: it is started afresh, with
+ * a warning. A journal of other options is refused: it belongs to a different sweep. The final
+ * file is written under a temporary name and renamed; only then is the journal removed. */
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -12,7 +18,7 @@
 
 #include "cli/sweep_store.h"
 
-#define JOURNAL_MAGIC "# jounce sweep journal 1 "
+#define JOURNAL_MAGIC "# jounce sweep journal 2"
 
 static double now(void) {
   struct timespec ts;
@@ -20,84 +26,196 @@ static double now(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-unsigned long long sweep_signature(int argc, char **argv) {
-  unsigned long long h = 1469598103934665603ULL; /* FNV-1a */
-  for (int i = 0; i < argc; i++) {
-    if (strcmp(argv[i], "--quiet") == 0) continue;
-    if (strcmp(argv[i], "--threads") == 0) {
-      i++;
-      continue;
-    }
-    if (strncmp(argv[i], "--threads=", 10) == 0) continue;
-    for (const char *p = argv[i]; *p; p++)
-      h = (h ^ (unsigned char)*p) * 1099511628211ULL;
-    h = (h ^ 0xff) * 1099511628211ULL;
+/* FNV-1a, 64 bits */
+static unsigned long long fnv(unsigned long long h, const char *s) {
+  for (const char *p = s; *p; p++)
+    h = (h ^ (unsigned char)*p) * 1099511628211ULL;
+  return (h ^ 0xff) * 1099511628211ULL; /* a terminator, so that "ab","c" != "a","bc" */
+}
+#define FNV_START 1469598103934665603ULL
+
+/* Every option that determines a row, as text. A new field of jn_sim_opts must be added
+ * here: the assertion below makes the build say so. */
+_Static_assert(sizeof(jn_sim_opts) == 96, "a jn_sim_opts field changed: update the sweep "
+                                          "signature in cli/sweep_store.c, then this size");
+static unsigned long long options_hash(const sweep_args *a) {
+  sweep_text t = {0};
+  const jn_sim_opts *o = &a->opts;
+  sweep_text_printf(&t, "job=%s\nmodel=%s\nlinearized=%d\n", a->job, a->model, a->base.linearized);
+  for (int i = 0; i < a->base.n_sets; i++)
+    sweep_text_printf(&t, "set=%s\n", a->base.sets[i]);
+  for (int i = 0; i < a->base.n_ics; i++)
+    sweep_text_printf(&t, "ic=%s\n", a->base.ics[i]);
+  for (int k = 0; k < a->n_axes; k++) {
+    const sweep_axis *ax = &a->axes[k];
+    sweep_text_printf(&t, "axis=%s %d %d %a %a:", ax->key, ax->random, ax->n, ax->a, ax->b);
+    for (int i = 0; !ax->random && i < ax->n; i++)
+      sweep_text_printf(&t, " %a", ax->values[i]);
+    sweep_text_printf(&t, "\n");
   }
+  sweep_text_printf(&t, "samples=%ld seed=%llu timing=%d\n", a->samples, a->seed, a->timing);
+  sweep_text_printf(&t, "amp=%a tol=%a nnm=%d order=%d branch=%d\n", a->amp, a->tol, a->nnm,
+                    a->order, a->branch);
+  sweep_text_printf(&t, "t0=%a t_end=%a rtol=%a atol=%a dt_out=%a integrator=%s\n", o->t0, o->t_end,
+                    o->rtol, o->atol, o->dt_out, jn_integrator_name(o->integrator));
+  sweep_text_printf(&t,
+                    "initial_branch=%d max_steps=%ld zeno_events=%d zeno_window=%a "
+                    "max_events=%ld h_fixed=%a restart=%d stock_kernels=%d\n",
+                    o->initial_branch, o->max_steps, o->zeno_events, o->zeno_window, o->max_events,
+                    o->h_fixed, (int)o->restart, o->stock_kernels);
+  /* out of memory: a hash no journal has, so nothing is resumed */
+  unsigned long long h = t.failed ? 0 : fnv(FNV_START, t.s);
+  sweep_text_free(&t);
   return h;
 }
 
-static int load_journal(sweep_store *st, unsigned long long signature) {
-  FILE *f = fopen(st->journal_path, "r");
-  if (!f) return EXIT_OK; /* a new sweep */
+static unsigned long long row_check(const sweep_store *st, long i, const char *row) {
+  char idx[32];
+  snprintf(idx, sizeof idx, "%ld", i);
+  unsigned long long h = FNV_START;
+  for (int k = 0; k < 3; k++) {
+    char s[24];
+    snprintf(s, sizeof s, "%016llx", st->sig[k]);
+    h = fnv(h, s);
+  }
+  return fnv(fnv(h, idx), row);
+}
+
+/* A journal row is taken only when everything about it is right. */
+static int row_valid(const sweep_store *st, const sweep_args *a, long i, const char *row) {
+  sweep_text in = {0};
+  sweep_case_inputs(a, i, &in);
+  size_t n = in.failed ? 0 : in.len;
+  int ok = n > 0 && strncmp(row, in.s, n) == 0 &&
+           (strncmp(row + n, ",ok,", 4) == 0 || strncmp(row + n, ",failed,", 8) == 0) &&
+           sweep_csv_fields(row) == st->n_fields;
+  sweep_text_free(&in);
+  return ok;
+}
+
+/* The journal's rows that are valid for this sweep; how many others there were. */
+static int load_rows(sweep_store *st, const sweep_args *a, FILE *f, long *invalid) {
   char *line = NULL;
   size_t cap = 0;
-  ssize_t len = getline(&line, &cap, f);
-  char want[64];
-  snprintf(want, sizeof want, JOURNAL_MAGIC "%016llx\n", signature);
-  if (len <= 0 || strcmp(line, want) != 0) {
-    fprintf(stderr,
-            "jounce: error: %s belongs to a different sweep (other arguments); remove it, or "
-            "run the command that made it\n",
-            st->journal_path);
-    free(line);
-    fclose(f);
-    return EXIT_INPUT;
-  }
+  ssize_t len;
   while ((len = getline(&line, &cap, f)) > 0) {
     if (line[len - 1] != '\n') break; /* the partial last line of a killed run */
     line[len - 1] = '\0';
-    char *tab = strchr(line, '\t'), *end;
-    long i = tab ? strtol(line, &end, 10) : -1;
-    if (!tab || end != tab || i < 0 || i >= st->n_cases || st->rows[i]) continue;
-    st->rows[i] = strdup(tab + 1);
-    if (!st->rows[i]) break;
+    char *tab = strchr(line, '\t'), *tab2 = tab ? strchr(tab + 1, '\t') : NULL, *end;
+    errno = 0;
+    long i = tab2 ? strtol(line, &end, 10) : -1;
+    unsigned long long check = tab2 ? strtoull(tab + 1, &end, 16) : 0;
+    if (!tab2 || errno || end != tab2 || i < 0 || i >= st->n_cases || st->rows[i] ||
+        check != row_check(st, i, tab2 + 1) || !row_valid(st, a, i, tab2 + 1)) {
+      (*invalid)++;
+      continue;
+    }
+    if (!(st->rows[i] = strdup(tab2 + 1))) {
+      free(line);
+      return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+    }
     st->done++;
-    if (strstr(tab + 1, ",failed,")) st->failed++;
+    if (strstr(tab2 + 1, ",failed,")) st->failed++;
   }
   free(line);
-  fclose(f);
   return EXIT_OK;
 }
 
+/* Reads the journal if there is one: *fresh = 1 when it is to be started afresh. */
+static int load_journal(sweep_store *st, const sweep_args *a, int *fresh) {
+  FILE *f = fopen(st->journal_path, "r");
+  *fresh = 1;
+  if (!f) return EXIT_OK; /* a new sweep */
+  char *line = NULL;
+  size_t cap = 0;
+  unsigned long long sig[3];
+  int rc = EXIT_OK, n = 0;
+  ssize_t len = getline(&line, &cap, f);
+  if (len > 0 &&
+      sscanf(line, JOURNAL_MAGIC " version=%16llx model=%16llx options=%16llx\n%n", &sig[0],
+             &sig[1], &sig[2], &n) == 3 &&
+      n == len) {
+    if (sig[2] != st->sig[2]) {
+      fprintf(stderr,
+              "jounce: error: %s belongs to a different sweep (other options); remove it, or "
+              "run the command that made it\n",
+              st->journal_path);
+      rc = EXIT_INPUT;
+    } else if (sig[0] != st->sig[0] || sig[1] != st->sig[1]) {
+      fprintf(stderr, "jounce: warning: %s was written %s; its cases are computed again\n",
+              st->journal_path,
+              sig[0] != st->sig[0] ? "by another version of jounce"
+                                   : "for other model contents (the model changed)");
+    } else {
+      long invalid = 0;
+      *fresh = 0;
+      rc = load_rows(st, a, f, &invalid);
+      if (rc == EXIT_OK && invalid)
+        fprintf(stderr,
+                "jounce: warning: %s: %ld rows are not valid for this sweep (changed, cut or "
+                "from another sweep); those cases are computed again\n",
+                st->journal_path, invalid);
+    }
+  } else if (len > 0 && strncmp(line, "# jounce sweep journal ", 23) == 0) {
+    fprintf(stderr,
+            "jounce: warning: %s was written by another version of jounce; its cases are "
+            "computed again\n",
+            st->journal_path);
+  } else {
+    fprintf(stderr,
+            "jounce: error: %s exists and is not a jounce sweep journal; remove it or choose "
+            "another --out\n",
+            st->journal_path);
+    rc = EXIT_INPUT;
+  }
+  free(line);
+  fclose(f);
+  return rc;
+}
+
+/* Whether the journal ends in the middle of a line (a killed run's partial row). */
+static int ends_mid_line(FILE *f) {
+  if (fseek(f, -1, SEEK_END) != 0) return 0;
+  int c = fgetc(f);
+  fseek(f, 0, SEEK_END);
+  return c != '\n' && c != EOF;
+}
+
 int sweep_store_open(sweep_store *st, const sweep_args *a, const char *job_header,
-                     unsigned long long signature) {
+                     const char *model_ini) {
   memset(st, 0, sizeof *st);
   st->n_cases = a->n_cases;
   st->rows = calloc((size_t)a->n_cases, sizeof *st->rows);
-  size_t hlen = strlen(job_header) + 64;
+  sweep_text header = {0};
+  sweep_text_printf(&header, "case");
   for (int k = 0; k < a->n_axes; k++)
-    hlen += strlen(a->axes[k].key) + 1;
-  st->header = malloc(hlen);
+    sweep_text_printf(&header, ",%s", a->axes[k].key);
+  sweep_text_printf(&header, ",status,%s,error", job_header);
+  st->header = header.s;
   st->journal_path = malloc(strlen(a->out) + 16);
-  if (!st->rows || !st->header || !st->journal_path) {
+  if (!st->rows || header.failed || !st->journal_path) {
     fprintf(stderr, "jounce: error: out of memory for %ld cases\n", a->n_cases);
     return EXIT_OTHER;
   }
-  size_t len = (size_t)sprintf(st->header, "case");
-  for (int k = 0; k < a->n_axes; k++)
-    len += (size_t)sprintf(st->header + len, ",%s", a->axes[k].key);
-  sprintf(st->header + len, ",status,%s,error", job_header);
+  st->n_fields = sweep_csv_fields(st->header);
+  st->sig[0] = fnv(FNV_START, jn_version());
+  st->sig[1] = fnv(FNV_START, model_ini);
+  st->sig[2] = options_hash(a);
   sprintf(st->journal_path, "%s.journal", a->out);
-  int rc = load_journal(st, signature);
+  int fresh;
+  int rc = load_journal(st, a, &fresh);
   if (rc != EXIT_OK) return rc;
-  int fresh = st->done == 0 && access(st->journal_path, F_OK) != 0;
-  st->journal = fopen(st->journal_path, fresh ? "w" : "a");
+  st->journal = fopen(st->journal_path, fresh ? "w" : "a+");
   if (!st->journal) {
     fprintf(stderr, "jounce: error: %s: cannot write the journal: %s\n", st->journal_path,
             strerror(errno));
     return EXIT_OTHER;
   }
-  if (fresh) fprintf(st->journal, JOURNAL_MAGIC "%016llx\n", signature);
+  if (fresh)
+    fprintf(st->journal, JOURNAL_MAGIC " version=%016llx model=%016llx options=%016llx\n",
+            st->sig[0], st->sig[1], st->sig[2]);
+  else if (ends_mid_line(st->journal))
+    fputc('\n', st->journal); /* so that the next row starts a line of its own */
   if (fflush(st->journal) != 0) {
     fprintf(stderr, "jounce: error: %s: %s\n", st->journal_path, strerror(errno));
     return EXIT_OTHER;
@@ -121,12 +239,25 @@ void sweep_store_put(sweep_store *st, long i, char *row, int failed) {
   st->done++;
   st->done_now++;
   st->failed += failed;
-  if (fprintf(st->journal, "%ld\t%s\n", i, row) < 0 || fflush(st->journal) != 0) st->io_error = 1;
+  if (fprintf(st->journal, "%ld\t%016llx\t%s\n", i, row_check(st, i, row), row) < 0 ||
+      fflush(st->journal) != 0)
+    st->io_error = 1;
   double t = now();
   if (t - st->last_sync > 1.0) {
     fdatasync(fileno(st->journal));
     st->last_sync = t;
   }
+}
+
+void sweep_progress(sweep_store *st, int force) {
+  double t = now();
+  if (!st->show_progress || (!force && t - st->last_print < 0.25)) return;
+  st->last_print = t;
+  double rate = (double)st->done_now / fmax(t - st->t_start, 1e-9);
+  long left = st->n_cases - st->done;
+  fprintf(stderr, "\rsweep: %ld/%ld done, %ld failed, %.3g cases/s, ~%.0f s left   ", st->done,
+          st->n_cases, st->failed, rate, rate > 0 ? (double)left / rate : 0.0);
+  if (force) fputc('\n', stderr);
 }
 
 int sweep_store_finish(sweep_store *st, const sweep_args *a) {

@@ -13,13 +13,17 @@ typedef struct {
   char *header, *journal_path;
   FILE *journal;
   int io_error, show_progress;
+  int n_fields;              /* columns of the header, which every row has */
+  unsigned long long sig[3]; /* the signature: version, model, options */
   double t_start, last_print, last_sync;
 } sweep_store;
 
-/* Opens (or resumes from) OUT.journal; `signature` identifies the sweep's arguments. Prints
- * the error and returns an exit status on failure. */
+/* Opens (or resumes from) OUT.journal. The journal's signature covers the program version,
+ * the resolved model `model_ini` and every option that determines a row; rows of a journal
+ * that is stale (another version or model) or that fail their check are computed again.
+ * Prints the error and returns an exit status on failure. */
 int sweep_store_open(sweep_store *st, const sweep_args *a, const char *job_header,
-                     unsigned long long signature);
+                     const char *model_ini);
 int sweep_store_is_done(const sweep_store *st, long i);
 /* Takes ownership of row (NULL = out of memory in the case, recorded as failed). */
 void sweep_store_put(sweep_store *st, long i, char *row, int failed);
@@ -27,14 +31,5 @@ void sweep_store_put(sweep_store *st, long i, char *row, int failed);
 int sweep_store_finish(sweep_store *st, const sweep_args *a);
 void sweep_store_close(sweep_store *st);
 void sweep_progress(sweep_store *st, int force);
-
-/* The signature of a command line: every argument but --threads N and --quiet. */
-unsigned long long sweep_signature(int argc, char **argv);
-
-/* Runs the sweep, spread over MPI ranks when built with JOUNCE_MPI and started by mpirun with
- * more than one process, else with run_local on this process's threads. */
-typedef int (*sweep_local_fn)(const sweep_args *a, const sweep_job *job, sweep_store *st);
-int sweep_mpi_or_local(int argc, char **argv, sweep_args *a, const sweep_job *job,
-                       const char *job_header, sweep_store *st, sweep_local_fn run_local);
 
 #endif

@@ -31,6 +31,9 @@ if(JOUNCE_MPI)
 else()
   add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:jounce>)
 endif()
+# Issue 12 item 4: no files of cli/ call each other in a circle (nm on the program's objects).
+add_test(NAME cli_call_cycles COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/call_cycles.py
+                                      "$<TARGET_OBJECTS:jounce>" COMMAND_EXPAND_LISTS)
 # Faults: full disk, read-only directory, failing run over an old file, SIGINT and SIGTERM.
 add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)

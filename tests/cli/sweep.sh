@@ -27,6 +27,21 @@ awk -F, 'NR > 1 && ($7 - $2 > 1e-12 || $2 - $7 > 1e-12) { exit 1 }' t1.csv && ok
 [ $rc -eq 0 ] && ok || bad "a failed case stopped the sweep (exit $rc)"
 grep -q '^0,-5,failed,.*"--set body.mass=-5: -5 is out of range: allowed > 0"$' f.csv && ok || bad "failed row: $(sed -n 2p f.csv)"
 grep -q '^1,592.25,ok,' f.csv && ok || bad "the good case after the failed one"
+# issue 11 item 8: a failed row has the header's number of columns (the simulate and the
+# settle job), and neither the header nor a row is cut at any length: a chain of 1000 masses
+# has 1008 columns over two keys (case, ic.m1, set.mass.m2.mass, status, events,
+# final_state_norm, 1000 max_abs_, steps, error)
+columns() { /usr/bin/python3 -c 'import csv, sys; print(" ".join(sorted({str(len(r)) for r in csv.reader(open(sys.argv[1]))})))' "$1"; }
+[ "$(columns f.csv)" = 9 ] && ok || bad "simulate: failed and good rows have $(columns f.csv) columns"
+"$J" sweep --job settle --model quarter-car-pwl --sweep set.body.mass=-5,592.25 --t-end 1 --quiet --out fs.csv
+[ "$(columns fs.csv)" = 14 ] && grep -q ',failed,' fs.csv && ok || bad "settle: failed and good rows have $(columns fs.csv) columns"
+awk 'BEGIN { n = 1000; print "[model]\ntype = network"
+  for (i = 1; i <= n; i++) printf "[mass.m%d]\nmass = 1\n", i
+  for (i = 1; i <= n; i++) printf "[element.e%d]\nbetween = m%d %s\nk1 = 1e4\ndamper = %s\n%s\n", i, i,
+    i == 1 ? "ground" : "m" i - 1, i == 1 ? "piecewise-linear" : "linear", i == 1 ? "c1_compression = 1\nc1_rebound = 3" : "c = 2" }' > chain.ini
+"$J" sweep --job simulate --model chain.ini --sweep ic.m1=0.01,0.02 --sweep set.mass.m2.mass=1,-1 --t-end 0.01 --quiet --out chain.csv || bad "chain sweep"
+[ "$(head -1 chain.csv | tr , '\n' | wc -l)" -eq 1008 ] && head -1 chain.csv | grep -q ',max_abs_m1000,steps,error$' && ok || bad "chain header: $(head -1 chain.csv | tr , '\n' | wc -l) columns"
+[ "$(columns chain.csv)" = 1008 ] && [ "$(grep -c ',failed,' chain.csv)" -eq 2 ] && ok || bad "chain rows: $(columns chain.csv) columns"
 
 # kill halfway, resume, compare with an uninterrupted run
 long=(--job simulate --model full-car-pwl --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet)
@@ -41,10 +56,72 @@ n=$(($(wc -l < r.csv.journal) - 1))
 grep -q "resuming r.csv: $n of 24 cases already done" resume.err 2>/dev/null || "$J" sweep --help >/dev/null
 cmp -s full.csv r.csv && ok || bad "resumed file differs from the uninterrupted one"
 
-# a journal of another sweep is refused
-printf '# jounce sweep journal 1 0000000000000000\n' > o.csv.journal
+# a journal of another sweep (other options) is refused; a file that is no journal too; a
+# journal of another version of jounce is stale: computed again, the file as if uninterrupted
+printf '# jounce sweep journal 2 version=0000000000000000 model=0000000000000000 options=0000000000000000\n' > o.csv.journal
 "$J" sweep "${args[@]}" --out o.csv 2> o.err; rc=$?
-[ $rc -eq 2 ] && grep -q "belongs to a different sweep" o.err && ok || bad "foreign journal: exit $rc, $(cat o.err)"
+[ $rc -eq 2 ] && grep -q "belongs to a different sweep (other options)" o.err && ok || bad "foreign journal: exit $rc, $(cat o.err)"
+printf 'my notes\n' > n.csv.journal
+"$J" sweep "${args[@]}" --out n.csv 2> n.err; rc=$?
+[ $rc -eq 2 ] && grep -q "is not a jounce sweep journal" n.err && grep -qx 'my notes' n.csv.journal && ok || bad "not a journal: exit $rc, $(cat n.err)"
+printf '# jounce sweep journal 1 0000000000000000\n0\t0,0.01,1000,ok,1,1,1,1,1,\n' > v.csv.journal
+"$J" sweep "${args[@]}" --threads 1 --out v.csv 2> v.err || bad "journal of version 1"
+grep -q "written by another version of jounce" v.err && cmp -s t1.csv v.csv && ok || bad "journal of version 1: $(cat v.err)"
+
+# issue 11 item 4: the signature covers the model's contents. Kill a sweep of a model file,
+# edit the file, run again: nothing of the old model is resumed, and the file equals an
+# uninterrupted run of the new model (which differs from the old model's)
+"$J" show --model full-car-pwl > fc.ini
+mlong=(--job simulate --model fc.ini --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet)
+kill_halfway() { # OUT: start the sweep, kill it once 6 cases are in the journal
+  "$J" sweep "${mlong[@]}" --out "$1" & local p=$!
+  for _ in $(seq 1 200); do [ -f "$1.journal" ] && [ "$(wc -l < "$1.journal")" -ge 7 ] && break; sleep 0.05; done
+  kill -TERM $p; wait $p 2>/dev/null
+}
+kill_halfway e.csv
+[ -f e.csv.journal ] && [ ! -e e.csv ] && ok || bad "the killed sweep of fc.ini left no journal"
+sed -i '0,/c1_rebound = 2100/s//c1_rebound = 2500/' fc.ini
+"$J" sweep "${mlong[@]}" --out e.csv 2> e.err || bad "rerun after the edit"
+grep -q "for other model contents (the model changed)" e.err && ! grep -q resuming e.err && ok || bad "edited model resumed: $(cat e.err)"
+"$J" sweep "${mlong[@]}" --out e-fresh.csv || bad "uninterrupted run of the edited model"
+cmp -s e.csv e-fresh.csv && ok || bad "rerun after the edit differs from an uninterrupted run"
+! cmp -s <(cut -d, -f4- full.csv) <(cut -d, -f4- e.csv) && ok || bad "the edit changed no row (the test cannot fail)"
+# every option counts: another --rtol is another sweep
+kill_halfway o2.csv
+"$J" sweep "${mlong[@]}" --rtol 1e-9 --out o2.csv 2> o2.err; rc=$?
+[ $rc -eq 2 ] && grep -q "other options" o2.err && ok || bad "another --rtol resumed: exit $rc"
+# journal rows are validated: a changed value, a cut row, a row of another case with a valid
+# check and a row of another sweep are computed again, never copied
+/usr/bin/python3 - o2.csv.journal <<'PY' || bad "journal edit"
+import re, sys
+p = sys.argv[1]
+lines = open(p).read().split("\n")
+head, rows = lines[0], [l for l in lines[1:] if l.count("\t") == 2]
+sig = re.findall(r"=([0-9a-f]{16})", head)
+def fnv(h, s):
+    for b in s.encode():
+        h = ((h ^ b) * 1099511628211) % 2**64
+    return ((h ^ 0xff) * 1099511628211) % 2**64
+def check(i, row):
+    h = 1469598103934665603
+    for s in sig:
+        h = fnv(h, s)
+    return fnv(fnv(h, str(i)), row)
+i0, c0, r0 = rows[0].split("\t")
+assert int(c0, 16) == check(int(i0), r0), "the check is not FNV-1a as documented"
+f = r0.split(",")
+f[5] = "%.12g" % (float(f[5]) * 2)                                  # a changed value
+rows[0] = "\t".join([i0, c0, ",".join(f)])
+i1, c1, r1 = rows[1].split("\t")
+rows[1] = "\t".join([i1, c1, r1[: len(r1) // 2]])                   # a cut row
+i2, c2, r2 = rows[2].split("\t")
+r2 = ",".join([i2, "0.5"] + r2.split(",")[2:])                      # another case's inputs
+rows[2] = "\t".join([i2, "%016x" % check(int(i2), r2), r2])          # ... with a valid check
+rows.append("\t".join(["20", "0123456789abcdef", "20,0.0882608695652,ok,1,2,3"]))  # foreign
+open(p, "w").write("\n".join([head] + rows) + "\n")
+PY
+"$J" sweep "${mlong[@]}" --out o2.csv 2>&1 | grep -q "o2.csv.journal: 4 rows are not valid" && ok || bad "invalid journal rows not reported"
+cmp -s o2.csv e-fresh.csv && ok || bad "a resumed sweep with invalid rows differs from an uninterrupted run"
 
 # bad input
 "$J" sweep --job simulate --model quarter-car-pwl --sweep ic.x1=1:2:0 --t-end 1 --out b.csv 2> b.err; rc=$?
