@@ -34,8 +34,19 @@ void cli_model_args_free(cli_model_args *a);
 /* Appends an argument to a growable list; returns 0, or -1 when out of memory. */
 int cli_push(const char ***list, int *n, const char *arg);
 int cli_load_model(jn_ctx *ctx, const cli_model_args *a, jn_model **out);
-/* Fills y0 (zeros, then --ic name=value, with mm/cm/deg suffixes) for system `sys`. */
-int cli_initial_state(jn_ctx *ctx, const jn_system *sys, const cli_model_args *a, double *y0);
+/* Fills y0 (zeros, then --ic name=value) for system `sys` of `model`; a value is SI or has a
+ * unit of its state: m, mm, cm for a length, rad, deg for an angle, m/s, mm/s, cm/s or
+ * rad/s, deg/s for their velocities. */
+int cli_initial_state(jn_ctx *ctx, const jn_model *model, const jn_system *sys,
+                      const cli_model_args *a, double *y0);
+/* The number `text` as a quantity of `unit`, in SI; otherwise a JN_ERR_INPUT that names the
+ * option (`what`, e.g. "--amp 3deg"), what the number is for (`subject`, e.g. "z") and what
+ * is allowed. */
+int cli_quantity(jn_ctx *ctx, const char *what, const char *subject, const char *text, jn_unit unit,
+                 double *out);
+/* The amplitude `text` of option `opt` for master coordinate `master` of `model`. */
+int cli_amplitude(jn_ctx *ctx, const char *opt, const char *text, const jn_model *model, int master,
+                  double *out);
 /* "cvode-bdf-klu, cvode-bdf-dense, ...": every integrator name, for messages. */
 const char *cli_integrator_list(void);
 /* A number option: the value must parse, be finite and lie in [lo, hi]. */

@@ -62,32 +62,68 @@ int cli_load_model(jn_ctx *ctx, const cli_model_args *a, jn_model **out) {
                        out);
 }
 
-int cli_initial_state(jn_ctx *ctx, const jn_system *sys, const cli_model_args *a, double *y0) {
+int cli_quantity(jn_ctx *ctx, const char *what, const char *subject, const char *text, jn_unit unit,
+                 double *out) {
+  static const char *const kind[] = {"a plain number", "a length", "an angle", "a velocity",
+                                     "an angular velocity"};
+  if (jn_parse_quantity_as(text, unit, out) == JN_OK) return JN_OK;
+  double v;
+  for (int u = JN_UNIT_LENGTH; u <= JN_UNIT_ANGULAR_VELOCITY; u++)
+    if (u != (int)unit && jn_parse_quantity_as(text, (jn_unit)u, &v) == JN_OK)
+      return jn_fail(ctx, JN_ERR_INPUT, "%s: '%s' is %s, but %s is %s: give it in SI%s%s", what,
+                     text, kind[u], subject, kind[unit], unit == JN_UNIT_NONE ? "" : " or with ",
+                     jn_unit_suffixes(unit));
+  return jn_fail(ctx, JN_ERR_INPUT, "%s: '%s' is not a finite number (%s: in SI%s%s)", what, text,
+                 kind[unit], unit == JN_UNIT_NONE ? "" : " or with ", jn_unit_suffixes(unit));
+}
+
+int cli_amplitude(jn_ctx *ctx, const char *opt, const char *text, const jn_model *model, int master,
+                  double *out) {
+  char what[96], subject[96];
+  snprintf(what, sizeof what, "%s %.60s", opt, text);
+  snprintf(subject, sizeof subject, "the master %.60s",
+           jn_mech_coord_name(jn_model_mech(model), master));
+  return cli_quantity(ctx, what, subject, text, jn_model_coord_unit(model, master), out);
+}
+
+/* The quantity of state i of a mechanical system: positions, then velocities, then any
+ * extra state (the dissipated energy), which takes bare numbers. */
+static jn_unit state_unit(const jn_model *model, int i) {
+  int n = jn_mech_ndof(jn_model_mech(model));
+  if (i < n) return jn_model_coord_unit(model, i);
+  if (i < 2 * n) return jn_unit_rate(jn_model_coord_unit(model, i - n));
+  return JN_UNIT_NONE;
+}
+
+int cli_initial_state(jn_ctx *ctx, const jn_model *model, const jn_system *sys,
+                      const cli_model_args *a, double *y0) {
   const jn_system_desc *d = jn_system_get_desc(sys);
   memset(y0, 0, (size_t)d->n * sizeof *y0);
   for (int i = 0; i < a->n_ics; i++) {
     const char *eq = strchr(a->ics[i], '=');
-    char name[64];
     size_t len = eq ? (size_t)(eq - a->ics[i]) : 0;
-    if (!eq || len == 0 || len >= sizeof name)
+    if (!eq || len == 0)
       return jn_fail(ctx, JN_ERR_INPUT,
                      "--ic %s: expected name=value, e.g. --ic x1=0.05 or --ic z=100mm", a->ics[i]);
-    memcpy(name, a->ics[i], len);
-    name[len] = '\0';
+    char *name = strndup(a->ics[i], len);
+    if (!name) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
     int idx = jn_system_state_index(sys, name);
+    free(name);
     if (idx < 0) {
       char list[512] = "";
-      for (int k = 0; k < d->n && strlen(list) < sizeof list - 80; k++) {
-        strcat(list, k ? ", " : "");
-        strcat(list, d->names[k]);
-      }
-      return jn_fail(ctx, JN_ERR_INPUT, "--ic %s: '%s' names no state; the states are %s",
-                     a->ics[i], name, list);
+      size_t used = 0;
+      int k = 0;
+      for (; k < d->n && used + strlen(d->names[k]) + 2 < sizeof list - 32; k++)
+        used +=
+            (size_t)snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "", d->names[k]);
+      if (k < d->n) snprintf(list + used, sizeof list - used, " ... (%d states)", d->n);
+      return jn_fail(ctx, JN_ERR_INPUT, "--ic %s: '%.*s' names no state; the states are %s",
+                     a->ics[i], (int)len, a->ics[i], list);
     }
-    if (jn_parse_quantity(eq + 1, &y0[idx]) != JN_OK)
-      return jn_fail(ctx, JN_ERR_INPUT,
-                     "--ic %s: '%s' is not a finite number (SI, or with a mm, cm or deg suffix)",
-                     a->ics[i], eq + 1);
+    char what[96];
+    snprintf(what, sizeof what, "--ic %.80s", a->ics[i]);
+    int status = cli_quantity(ctx, what, d->names[idx], eq + 1, state_unit(model, idx), &y0[idx]);
+    if (status != JN_OK) return status;
   }
   return JN_OK;
 }
@@ -102,6 +138,16 @@ const char *cli_integrator_list(void) {
   return list;
 }
 
+/* The shortest text that reads back as v: a stated limit is the limit (%g would print
+ * 9007199254740992 as 9.0072e+15, a larger number, and 1048576 as 1.04858e+06). */
+static const char *shortest(char *buf, size_t cap, double v) {
+  for (int prec = 1; prec <= 17; prec++) {
+    snprintf(buf, cap, "%.*g", prec, v);
+    if (strtod(buf, NULL) == v) break;
+  }
+  return buf;
+}
+
 int cli_number(const char *opt, const char *arg, double lo, double hi, double *out) {
   double v;
   if (jn_parse_number(arg, &v) != JN_OK) {
@@ -109,7 +155,9 @@ int cli_number(const char *opt, const char *arg, double lo, double hi, double *o
     return EXIT_INPUT;
   }
   if (v < lo || v > hi) {
-    fprintf(stderr, "jounce: error: %s %s: out of range, allowed %g .. %g\n", opt, arg, lo, hi);
+    char l[32], h[32];
+    fprintf(stderr, "jounce: error: %s %s: out of range, allowed %s .. %s\n", opt, arg,
+            shortest(l, sizeof l, lo), shortest(h, sizeof h, hi));
     return EXIT_INPUT;
   }
   *out = v;

@@ -23,7 +23,8 @@ static const char compare_help[] =
     "\n"
     "  --model M           a preset (jounce models) or a model file FILE.ini\n"
     "  --set S.K=V         override key K of section S (repeatable)\n"
-    "  --ic NAME=VALUE     initial state (repeatable; others 0), SI or with mm, cm, deg\n"
+    "  --ic NAME=VALUE     initial state (repeatable; others 0), SI or with a unit of the state\n"
+    "                      (m, mm, cm; rad, deg; m/s, mm/s, cm/s; rad/s, deg/s)\n"
     "  --t-end T           end time, s (required; the runs start at 0)\n"
     "  --dt-out H          time grid spacing, s (default 1e-3)\n"
     "  --out FILE          CSV: t, then <name>,<name>_lin for every state, then mode (the\n"
@@ -318,7 +319,7 @@ static int compare(cmp_args *a) {
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
     goto cleanup;
   }
-  if ((status = cli_initial_state(ctx, sys, &a->m, y0))) goto cleanup;
+  if ((status = cli_initial_state(ctx, model, sys, &a->m, y0))) goto cleanup;
   if (a->plot && a->plot_vars && (status = parse_vars(ctx, sys, a->plot_vars, vars, &n_vars)))
     goto cleanup;
   if (a->plot && !a->plot_vars) n_vars = default_vars(sys, y0, ndof, vars);

@@ -25,7 +25,8 @@ static const char main_help[] =
     "  show       print a resolved model as an INI file that loads back to it\n"
     "  version    print the version (also --version)\n"
     "\n"
-    "Units are SI (m, rad, s, N, kg) in every file; --ic also takes mm, cm and deg.\n"
+    "Units are SI (m, rad, s, N, kg) in every file; --ic and --amp also take a unit of\n"
+    "their quantity: m, mm, cm; rad, deg; m/s, mm/s, cm/s; rad/s, deg/s.\n"
     "Exit status: 0 done, 1 other failure, 2 bad input, 3 solver failure or chattering.\n";
 
 static int cmd_models(int argc, char **argv) {

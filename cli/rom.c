@@ -21,7 +21,8 @@ static const char rom_help[] =
     "\n"
     "  --model M, --set S.K=V   the model\n"
     "  --nnm J        the mode (1-based, by |lambda|; required)\n"
-    "  --amp A        the master's initial displacement (SI, or with mm, cm, deg; required)\n"
+    "  --amp A        the master's initial displacement (SI, or m, mm, cm / rad, deg as the "
+    "master; required)\n"
     "  --t-end T      end time, s (required; the runs start at 0)\n"
     "  --order K      series order of the manifolds (default 7)\n"
     "  --master NAME  master coordinate (default: the dominant one of the mode in branch 0)\n"
@@ -32,6 +33,7 @@ typedef struct {
   cli_model_args m;
   int nnm, order, have_amp, have_t;
   double amp, t_end, dt;
+  const char *amp_text; /* its unit is checked against the master's once that is known */
   const char *master, *out;
 } rom_args;
 
@@ -75,6 +77,7 @@ static int parse(int argc, char **argv, rom_args *a) {
       if (jn_parse_quantity(optarg, &a->amp) != JN_OK || !(fabs(a->amp) > 0))
         rc = cli_usage_error("rom", "--amp %s: not a non-zero number (SI, mm, cm, deg)", optarg);
       a->have_amp = 1;
+      a->amp_text = optarg;
       break;
     case OPT_TEND:
       rc = cli_number("--t-end", optarg, 1e-9, 1e9, &a->t_end);
@@ -124,6 +127,7 @@ int cmd_rom(int argc, char **argv) {
       (status = jn_mech_system(ctx, m, 0, &full)))
     goto cleanup;
   master = jn_nnm_master(jn_rom_manifold(rom, 0), 0);
+  if ((status = cli_amplitude(ctx, "--amp", a.amp_text, model, master, &a.amp))) goto cleanup;
   jn_sim_opts o;
   jn_sim_opts_default(&o);
   o.t_end = a.t_end;

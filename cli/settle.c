@@ -35,7 +35,8 @@ static const char settle_help[] =
     "\n"
     "  --model M, --set S.K=V  the model, as for simulate\n"
     "  --nnm J          the mode (1-based, numbered by |lambda| in each branch; required)\n"
-    "  --amp A          master amplitude at the start, SI or with mm/cm/deg (required)\n"
+    "  --amp A          master amplitude at the start, SI or with a unit of the master\n"
+    "                   (m, mm, cm for a length, rad, deg for an angle; required)\n"
     "  --order K        NNM series order, 1 .. 40 (default 7)\n"
     "  --master NAME    the master coordinate (default: the one that dominates mode J in\n"
     "                   branch 0; the same master in every branch)\n"
@@ -68,6 +69,7 @@ typedef struct {
   cli_model_args m;
   jn_settle_opts o;
   const char *out, *plot, *show, *master;
+  const char *amp_text; /* its unit is checked against the master's once that is known */
   const char **sweeps;
   int n_sweeps, json, quiet, timing, threads, t_end_given, nnm_given, amp_given;
 } settle_args;
@@ -147,6 +149,7 @@ static int parse(int argc, char **argv, settle_args *a) {
                              "or with mm, cm, deg)",
                              optarg);
       a->amp_given = 1;
+      a->amp_text = optarg;
       break;
     case OPT_ORDER: rc = int_opt("--order", optarg, 1, JN_NNM_MAX_ORDER, &a->o.order); break;
     case OPT_TOL: rc = cli_number("--tol", optarg, 1e-14, 1, &a->o.tol); break;
@@ -463,21 +466,23 @@ static int default_show(const jn_settle *s) {
 
 /* ---- the map ---------------------------------------------------------------------------- */
 
-/* jounce settle --sweep: the sweep engine with the `settle` job and these parameters. The
- * default end time comes from the base case, so that every cell of the map is observed over
- * the same window. */
+/* jounce settle --sweep: the sweep engine with the `settle` job and these parameters. The base
+ * case gives the master (whose unit --amp must have) and the default end time, so that every
+ * cell of the map is observed over the same window. */
 static int run_sweep(settle_args *a) {
   int rc = EXIT_OK;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  jn_nnm_table *t = NULL;
+  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  int status = cli_load_model(ctx, &a->m, &model);
+  const jn_nnm *nn = NULL;
+  int cons[1 << 10], ncons = 0;
+  if (status == JN_OK)
+    status = jn_nnm_table_create(ctx, jn_model_mech(model), a->o.nnm, -1, a->o.order, &t);
+  if (status == JN_OK)
+    status = cli_amplitude(ctx, "--amp", a->amp_text, model, jn_nnm_table_master(t), &a->o.amp);
   if (!a->t_end_given) {
-    jn_ctx *ctx = jn_ctx_create(NULL);
-    jn_model *model = NULL;
-    jn_nnm_table *t = NULL;
-    if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-    int status = cli_load_model(ctx, &a->m, &model);
-    const jn_nnm *nn = NULL;
-    int cons[1 << 10], ncons = 0;
-    if (status == JN_OK)
-      status = jn_nnm_table_create(ctx, jn_model_mech(model), a->o.nnm, -1, a->o.order, &t);
     if (status == JN_OK && jn_nnm_table_n_branches(t) <= (int)(sizeof cons / sizeof cons[0]))
       status = jn_nnm_table_consistent(t, a->o.amp, cons, &ncons, NULL);
     int b0 = a->o.branch >= 0 ? a->o.branch : ncons ? cons[0] : 0;
@@ -487,12 +492,12 @@ static int run_sweep(settle_args *a) {
       jn_nnm_lambda(nn, 0, &re, &im);
       a->o.sim.t_end = 5 * 2 * PI / im;
     }
-    rc = status == JN_OK ? EXIT_OK : cli_fail(ctx);
-    jn_nnm_table_free(t);
-    jn_model_free(model);
-    jn_ctx_free(ctx);
-    if (rc != EXIT_OK) return rc;
   }
+  rc = status == JN_OK ? EXIT_OK : cli_fail(ctx);
+  jn_nnm_table_free(t);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+  if (rc != EXIT_OK) return rc;
   sweep_args sw;
   sweep_args_init(&sw);
   sw.cmd = "settle";
@@ -556,6 +561,7 @@ int cmd_settle(int argc, char **argv) {
             a.m.model);
   if ((status = jn_nnm_table_create(ctx, m, a.o.nnm, a.o.master, a.o.order, &table))) goto cleanup;
   int master = jn_nnm_table_master(table);
+  if ((status = cli_amplitude(ctx, "--amp", a.amp_text, model, master, &a.o.amp))) goto cleanup;
   if (show == master) {
     status =
         jn_fail(ctx, JN_ERR_INPUT, "--show %s is the master; choose a slave coordinate", a.show);

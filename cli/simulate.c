@@ -19,8 +19,9 @@ static const char simulate_help[] =
     "  --model M           a preset (jounce models) or a model file FILE.ini\n"
     "  --set S.K=V         override key K of section S (repeatable), e.g. damper.c1_rebound=3500\n"
     "  --linearized        run the linearised twin (linear springs, mean linear dampers)\n"
-    "  --ic NAME=VALUE     initial state (repeatable; others 0), SI or with mm, cm, deg:\n"
-    "                      --ic x1=0.05  --ic z=100mm  --ic beta=6deg  --ic x1_dot=0.1\n"
+    "  --ic NAME=VALUE     initial state (repeatable; others 0), SI or with a unit of the state:\n"
+    "                      m, mm, cm (lengths), rad, deg (angles), m/s, mm/s, cm/s, rad/s, deg/s:\n"
+    "                      --ic x1=0.05  --ic z=100mm  --ic beta=6deg  --ic x1_dot=100mm/s\n"
     "  --t0 T              start time, s (default 0)\n"
     "  --t-end T           end time, s (required)\n"
     "  --dt-out H          output grid spacing, s (default 1e-3; dense output, no forced steps)\n"
@@ -255,7 +256,7 @@ static int run(sim_args *a) {
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
     goto cleanup;
   }
-  if ((status = cli_initial_state(ctx, sys, &a->m, y0)) ||
+  if ((status = cli_initial_state(ctx, model, sys, &a->m, y0)) ||
       (status = jn_sim_create(ctx, sys, &a->o, &sim)))
     goto cleanup;
   sink s = {NULL, NULL, d, 0};

@@ -28,7 +28,8 @@ static const char skel_help[] =
     "\n"
     "  --model M, --set S.K=V   the model, as for simulate\n"
     "  --nnm J         the mode (1-based, numbered by |lambda|; required)\n"
-    "  --amp-max A     largest amplitude of the master coordinate, SI or with mm, cm, deg\n"
+    "  --amp-max A     largest amplitude of the master coordinate, SI or with its unit\n"
+    "                  (m, mm, cm for a length, rad, deg for an angle)\n"
     "                  (required)\n"
     "  --method M      harmonic, shooting, nnm or all (default all)\n"
     "  --order K       NNM series order for the nnm method, 1 .. 40 (default 9)\n"
@@ -44,6 +45,7 @@ typedef struct {
   cli_model_args m;
   int nnm, points, order, have_amp;
   double amp_max;
+  const char *amp_text; /* its unit is checked against the master's */
   const char *method, *master, *second, *out, *plot;
 } skel_args;
 
@@ -91,6 +93,7 @@ static int parse(int argc, char **argv, skel_args *a) {
       if (jn_parse_quantity(optarg, &a->amp_max) != JN_OK || !(a->amp_max > 0))
         rc = cli_usage_error("skeleton", "--amp-max %s: not a positive number", optarg);
       a->have_amp = 1;
+      a->amp_text = optarg;
       break;
     case OPT_METHOD: a->method = optarg; break;
     case OPT_MASTER: a->master = optarg; break;
@@ -155,6 +158,9 @@ int cmd_skeleton(int argc, char **argv) {
   if ((a.master && (status = mcli_coord(ctx, m, "--master", a.master, &master))) ||
       (a.second && (status = mcli_coord(ctx, m, "--second", a.second, &second))))
     goto cleanup;
+  if (master >= 0 &&
+      (status = cli_amplitude(ctx, "--amp-max", a.amp_text, model, master, &a.amp_max)))
+    goto cleanup;
   jn_skel_opts o = {a.nnm, master, a.amp_max, a.points, a.order};
   int want[3];
   for (int k = 0; k < 3; k++)
@@ -165,6 +171,10 @@ int cmd_skeleton(int argc, char **argv) {
       goto cleanup;
   const jn_skeleton *any = sk[0] ? sk[0] : (sk[1] ? sk[1] : sk[2]);
   master = jn_skeleton_master(any);
+  /* the default master is known only now: a suffix of the wrong quantity still fails */
+  if (!a.master &&
+      (status = cli_amplitude(ctx, "--amp-max", a.amp_text, model, master, &a.amp_max)))
+    goto cleanup;
   if (second < 0) { /* the coordinate that moves most, after the master, at the first point */
     double best = -1;
     for (int i = 0; i < n; i++)

@@ -70,7 +70,7 @@ static int case_build(const sweep_args *a, const double *values, case_setup *c, 
     status = jn_fail(c->ctx, JN_ERR_NOMEM, "out of memory");
     goto fail;
   }
-  if ((status = cli_initial_state(c->ctx, c->sys, &m, c->y0))) goto fail;
+  if ((status = cli_initial_state(c->ctx, c->model, c->sys, &m, c->y0))) goto fail;
   return JN_OK;
 
 fail:

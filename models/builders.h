@@ -9,6 +9,7 @@ typedef struct {
   const char *type;
   int (*build)(jn_kv *kv, jn_mech **out);
   const char *(*known)(const char *section); /* allowed keys of a section, NULL if unknown */
+  jn_unit (*coord_unit)(int i);              /* NULL: every coordinate is a length */
 } jn_model_kind;
 
 extern const jn_model_kind jn_type_quarter_car;

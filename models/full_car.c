@@ -112,4 +112,7 @@ static int fc_build(jn_kv *kv, jn_mech **out) {
   return JN_OK;
 }
 
-const jn_model_kind jn_type_full_car = {"full-car", fc_build, fc_known};
+/* q = [z, alpha, beta, x1 .. x4]: pitch and roll are angles */
+static jn_unit fc_unit(int i) { return i == 1 || i == 2 ? JN_UNIT_ANGLE : JN_UNIT_LENGTH; }
+
+const jn_model_kind jn_type_full_car = {"full-car", fc_build, fc_known, fc_unit};

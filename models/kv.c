@@ -1,19 +1,25 @@
 /* The model-file store: INI text parsed by libinih through a line reader of ours, which
  * counts lines (Debian's libinih reports none to the handler), rejects lines longer than the
- * parser's buffer instead of letting it split them, and stops at binary data. Entries keep
- * their source and line so that every message points at the offending line. */
+ * parser's buffer instead of letting it split them, drops indentation (which libinih would
+ * take for a continued value) and stops at binary data. Entries keep their source and line
+ * so that every message points at the offending line; a hash index over them makes every
+ * lookup O(1). */
 #include "models/kv.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <ini.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #define KV_MAX_LINE 199 /* libinih's INI_MAX_LINE is 200, terminator included */
 #define KV_MAX_FILE (16L << 20)
+#define KV_MAX_SECTION 49 /* libinih's INI_MAX_SECTION is 50, terminator included */
 
 void jn_kv_init(jn_kv *kv, jn_ctx *ctx) {
   memset(kv, 0, sizeof *kv);
@@ -28,14 +34,81 @@ void jn_kv_free(jn_kv *kv) {
     jn_dealloc(kv->ctx, kv->e[i].source);
   }
   jn_dealloc(kv->ctx, kv->e);
+  jn_dealloc(kv->ctx, kv->slot);
+  jn_dealloc(kv->ctx, kv->sec_slot);
   kv->e = NULL;
-  kv->n = kv->cap = 0;
+  kv->slot = kv->sec_slot = NULL;
+  kv->n = kv->cap = kv->n_slots = 0;
+}
+
+/* FNV-1a over the section and, when given, the key */
+static unsigned hash(const char *section, const char *key) {
+  unsigned h = 2166136261u;
+  for (const char *p = section; *p; p++)
+    h = (h ^ (unsigned char)*p) * 16777619u;
+  if (key) {
+    h = (h ^ 0xffu) * 16777619u; /* a separator no name holds */
+    for (const char *p = key; *p; p++)
+      h = (h ^ (unsigned char)*p) * 16777619u;
+  }
+  /* FNV's low bits, which pick the slot, are poorly mixed for names that differ only in
+   * their last digits (m1 .. m16000): a final avalanche keeps the probe chains short */
+  h ^= h >> 16;
+  h *= 0x85ebca6bu;
+  h ^= h >> 13;
+  h *= 0xc2b2ae35u;
+  return h ^ (h >> 16);
+}
+
+/* The slot of (section, key) in the entry index, or of section in the section index (key
+ * NULL): where it is, or the free slot where it goes. */
+static int probe(const jn_kv *kv, const char *section, const char *key) {
+  const int *slots = key ? kv->slot : kv->sec_slot;
+  unsigned mask = (unsigned)kv->n_slots - 1;
+  for (unsigned s = hash(section, key) & mask;; s = (s + 1) & mask) {
+    int i = slots[s];
+    if (i < 0 ||
+        (strcmp(kv->e[i].section, section) == 0 && (!key || strcmp(kv->e[i].key, key) == 0)))
+      return (int)s;
+  }
+}
+
+/* Adds entry i to both indexes, growing (and rebuilding) them at half full. */
+static int index_entry(jn_kv *kv, int i) {
+  if (2 * (i + 1) > kv->n_slots) {
+    int n_slots = kv->n_slots ? 2 * kv->n_slots : 64;
+    int *slot = jn_alloc(kv->ctx, (size_t)n_slots * sizeof *slot);
+    int *sec = jn_alloc(kv->ctx, (size_t)n_slots * sizeof *sec);
+    if (!slot || !sec) {
+      jn_dealloc(kv->ctx, slot);
+      jn_dealloc(kv->ctx, sec);
+      return JN_ERR_NOMEM;
+    }
+    jn_dealloc(kv->ctx, kv->slot);
+    jn_dealloc(kv->ctx, kv->sec_slot);
+    kv->slot = slot;
+    kv->sec_slot = sec;
+    kv->n_slots = n_slots;
+    for (int s = 0; s < n_slots; s++)
+      slot[s] = sec[s] = -1;
+    for (int k = 0; k < i; k++) /* in order, so that a section keeps its first entry */
+      if (index_entry(kv, k) != JN_OK) return JN_ERR_INTERNAL;
+  }
+  kv->slot[probe(kv, kv->e[i].section, kv->e[i].key)] = i;
+  int s = probe(kv, kv->e[i].section, NULL);
+  if (kv->sec_slot[s] < 0) kv->sec_slot[s] = i;
+  return JN_OK;
 }
 
 jn_kv_entry *jn_kv_find(jn_kv *kv, const char *section, const char *key) {
-  for (int i = 0; i < kv->n; i++)
-    if (strcmp(kv->e[i].section, section) == 0 && strcmp(kv->e[i].key, key) == 0) return &kv->e[i];
-  return NULL;
+  if (kv->n_slots == 0) return NULL;
+  int i = kv->slot[probe(kv, section, key)];
+  return i < 0 ? NULL : &kv->e[i];
+}
+
+int jn_kv_section_first(const jn_kv *kv, const char *section) {
+  if (kv->n_slots == 0) return -1;
+  return kv->sec_slot[probe(kv, section, NULL)];
 }
 
 int jn_kv_fail(jn_kv *kv, const jn_kv_entry *e, const char *fmt, ...) {
@@ -68,8 +141,15 @@ static int add_entry(jn_kv *kv, const char *section, const char *key, const char
   e->source = source ? jn_strdup(kv->ctx, source) : NULL;
   e->line = line;
   kv->n++; /* counted even when incomplete, so that jn_kv_free releases it */
-  if (!e->section || !e->key || !e->value || (source && !e->source)) return JN_ERR_NOMEM;
-  return JN_OK;
+  if (!e->section || !e->key || !e->value || (source && !e->source)) {
+    kv->n--; /* but never indexed: the index holds complete entries only */
+    jn_dealloc(kv->ctx, e->section);
+    jn_dealloc(kv->ctx, e->key);
+    jn_dealloc(kv->ctx, e->value);
+    jn_dealloc(kv->ctx, e->source);
+    return JN_ERR_NOMEM;
+  }
+  return index_entry(kv, kv->n - 1);
 }
 
 typedef struct {
@@ -106,15 +186,27 @@ static char *reader(char *str, int num, void *stream) {
   size_t lead = 0;
   while (lead < content && (ps->pos[lead] == ' ' || ps->pos[lead] == '\t'))
     lead++;
-  if (lead < content && ps->pos[lead] == '[' && !memchr(ps->pos + lead, ']', content - lead)) {
+  const char *close =
+      lead < content && ps->pos[lead] == '[' ? memchr(ps->pos + lead, ']', content - lead) : NULL;
+  if (close && (size_t)(close - (ps->pos + lead) - 1) > KV_MAX_SECTION) {
+    /* libinih would cut the name silently, and two long names could merge into one */
+    ps->status =
+        jn_fail(ps->kv->ctx, JN_ERR_INPUT,
+                "%s:%d: section name is %zu characters long; at most %d are allowed", ps->source,
+                ps->line, (size_t)(close - (ps->pos + lead) - 1), KV_MAX_SECTION);
+    return NULL;
+  }
+  if (lead < content && ps->pos[lead] == '[' && !close) {
     /* libinih would report it but go on in the previous section; stop here instead */
     ps->status =
         jn_fail(ps->kv->ctx, JN_ERR_INPUT, "%s:%d: not an INI line: unterminated [section] header",
                 ps->source, ps->line);
     return NULL;
   }
-  memcpy(str, ps->pos, len);
-  str[len] = '\0';
+  /* Without its indentation: Debian's libinih takes an indented line as the continuation of
+   * the previous key's value, so "  k3 = 5" would be reported as that key, on its line. */
+  memcpy(str, ps->pos + lead, len - lead);
+  str[len - lead] = '\0';
   ps->pos += len;
   return str;
 }
@@ -126,6 +218,17 @@ static int handler(void *user, const char *section, const char *name, const char
   if (!*section) {
     ps->status = jn_fail(kv->ctx, JN_ERR_INPUT, "%s:%d: %s: key outside any [section]", ps->source,
                          ps->line, name);
+    return 0;
+  }
+  /* a [section] given twice would merge silently into one (two elements into one) */
+  int first = jn_kv_section_first(kv, section);
+  const jn_kv_entry *last = kv->n ? &kv->e[kv->n - 1] : NULL;
+  if (first >= 0 && kv->e[first].source && strcmp(kv->e[first].source, ps->source) == 0 &&
+      !(last && strcmp(last->section, section) == 0)) {
+    ps->status = jn_fail(kv->ctx, JN_ERR_INPUT,
+                         "%s:%d: [%s] appears a second time (its first key is on line %d); give "
+                         "each section once",
+                         ps->source, ps->line, section, kv->e[first].line);
     return 0;
   }
   jn_kv_entry *old = jn_kv_find(kv, section, name);
@@ -156,33 +259,64 @@ int jn_kv_parse(jn_kv *kv, const char *text, const char *source) {
   return JN_OK;
 }
 
+/* What a path that is not a regular file is, for the message. */
+static const char *file_kind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISFIFO(mode)) return "a FIFO (pipe)";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
 int jn_kv_parse_file(jn_kv *kv, const char *path) {
   int status = JN_OK;
   char *text = NULL;
-  FILE *f = fopen(path, "rb");
-  if (!f) return jn_fail(kv->ctx, JN_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
-  if (fseek(f, 0, SEEK_END) != 0) {
-    status = jn_fail(kv->ctx, JN_ERR_INPUT, "%s: not a regular file", path);
-    goto cleanup;
+  FILE *f = NULL;
+  struct stat st;
+  /* non-blocking, so that a FIFO without a writer cannot hang the open; a model is read
+   * only from a regular file (a directory, /dev/zero or a pipe has no size to check) */
+  int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return jn_fail(kv->ctx, JN_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
+  if (fstat(fd, &st) != 0) {
+    status = jn_fail(kv->ctx, JN_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
+    close(fd);
+    return status;
   }
-  long size = ftell(f);
-  if (size < 0 || size > KV_MAX_FILE) {
-    status = jn_fail(kv->ctx, JN_ERR_INPUT, "%s: %ld bytes; a model file may have at most %ld",
-                     path, size, KV_MAX_FILE);
-    goto cleanup;
+  if (!S_ISREG(st.st_mode)) {
+    close(fd);
+    return jn_fail(kv->ctx, JN_ERR_INPUT, "%s: is %s; a model is read from a regular file", path,
+                   file_kind(st.st_mode));
   }
-  rewind(f);
-  if (!(text = jn_alloc(kv->ctx, (size_t)size + 1))) {
+  if (st.st_size > KV_MAX_FILE) {
+    close(fd);
+    return jn_fail(kv->ctx, JN_ERR_INPUT, "%s: %lld bytes; a model file may have at most %ld", path,
+                   (long long)st.st_size, KV_MAX_FILE);
+  }
+  if (st.st_size == 0) {
+    close(fd);
+    return jn_fail(kv->ctx, JN_ERR_INPUT,
+                   "%s: is empty; a model file is INI text that begins with [model]", path);
+  }
+  if (!(f = fdopen(fd, "rb"))) {
+    close(fd);
+    return jn_fail(kv->ctx, JN_ERR_NOMEM, "%s: cannot read: %s", path, strerror(errno));
+  }
+  size_t size = (size_t)st.st_size;
+  if (!(text = jn_alloc(kv->ctx, size + 2))) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
-  if (fread(text, 1, (size_t)size, f) != (size_t)size) {
-    status = jn_fail(kv->ctx, JN_ERR_INPUT, "%s: read error", path);
+  /* one byte more than its size: a file that grew since fstat is refused, not cut */
+  size_t got = fread(text, 1, size + 1, f);
+  if (ferror(f) || got != size) {
+    status = jn_fail(kv->ctx, JN_ERR_INPUT, "%s: read error%s", path,
+                     ferror(f) ? "" : " (the file changed while it was read)");
     goto cleanup;
   }
   text[size] = '\0';
-  if (memchr(text, '\0', (size_t)size)) {
-    const char *nul = memchr(text, '\0', (size_t)size);
+  if (memchr(text, '\0', size)) {
+    const char *nul = memchr(text, '\0', size);
     int line = 1;
     for (const char *p = text; p < nul; p++)
       line += *p == '\n';
@@ -247,26 +381,69 @@ int jn_parse_number(const char *s, double *out) {
   return JN_OK;
 }
 
+static const struct {
+  const char *suffix;
+  double scale;
+  jn_unit unit;
+} units[] = {
+    {"m", 1.0, JN_UNIT_LENGTH},
+    {"mm", 1e-3, JN_UNIT_LENGTH},
+    {"cm", 1e-2, JN_UNIT_LENGTH},
+    {"rad", 1.0, JN_UNIT_ANGLE},
+    {"deg", 0.017453292519943295, JN_UNIT_ANGLE},
+    {"m/s", 1.0, JN_UNIT_VELOCITY},
+    {"mm/s", 1e-3, JN_UNIT_VELOCITY},
+    {"cm/s", 1e-2, JN_UNIT_VELOCITY},
+    {"rad/s", 1.0, JN_UNIT_ANGULAR_VELOCITY},
+    {"deg/s", 0.017453292519943295, JN_UNIT_ANGULAR_VELOCITY},
+};
+#define N_UNITS (sizeof units / sizeof units[0])
+
+/* The number before the suffix of unit u; JN_ERR_INPUT unless s is NUMBER SUFFIX. */
+static int parse_with(const char *s, size_t u, double *out) {
+  size_t len = strlen(s), ls = strlen(units[u].suffix);
+  char buf[64];
+  if (len <= ls || strcmp(s + len - ls, units[u].suffix) != 0 || len - ls >= sizeof buf)
+    return JN_ERR_INPUT;
+  memcpy(buf, s, len - ls);
+  buf[len - ls] = '\0';
+  double v;
+  if (jn_parse_number(buf, &v) != JN_OK || !isfinite(v * units[u].scale)) return JN_ERR_INPUT;
+  *out = v * units[u].scale;
+  return JN_OK;
+}
+
 int jn_parse_quantity(const char *s, double *out) {
-  static const struct {
-    const char *suffix;
-    double scale;
-  } units[] = {{"mm", 1e-3}, {"cm", 1e-2}, {"deg", 0.017453292519943295}};
-  size_t len = strlen(s);
-  for (size_t u = 0; u < sizeof units / sizeof units[0]; u++) {
-    size_t ls = strlen(units[u].suffix);
-    if (len > ls && strcmp(s + len - ls, units[u].suffix) == 0) {
-      char buf[64];
-      if (len - ls >= sizeof buf) return JN_ERR_INPUT;
-      memcpy(buf, s, len - ls);
-      buf[len - ls] = '\0';
-      double v;
-      if (jn_parse_number(buf, &v) != JN_OK) return JN_ERR_INPUT;
-      *out = v * units[u].scale;
+  for (size_t u = 0; u < N_UNITS; u++)
+    if ((units[u].unit == JN_UNIT_LENGTH || units[u].unit == JN_UNIT_ANGLE) &&
+        parse_with(s, u, out) == JN_OK)
       return JN_OK;
-    }
-  }
   return jn_parse_number(s, out);
+}
+
+int jn_parse_quantity_as(const char *s, jn_unit unit, double *out) {
+  if (jn_parse_number(s, out) == JN_OK) return JN_OK;
+  for (size_t u = 0; u < N_UNITS; u++)
+    if (unit != JN_UNIT_NONE && units[u].unit == unit && parse_with(s, u, out) == JN_OK)
+      return JN_OK;
+  return JN_ERR_INPUT;
+}
+
+const char *jn_unit_suffixes(jn_unit unit) {
+  switch (unit) {
+  case JN_UNIT_LENGTH: return "m, mm, cm";
+  case JN_UNIT_ANGLE: return "rad, deg";
+  case JN_UNIT_VELOCITY: return "m/s, mm/s, cm/s";
+  case JN_UNIT_ANGULAR_VELOCITY: return "rad/s, deg/s";
+  case JN_UNIT_NONE: break;
+  }
+  return "";
+}
+
+jn_unit jn_unit_rate(jn_unit position) {
+  return position == JN_UNIT_ANGLE    ? JN_UNIT_ANGULAR_VELOCITY
+         : position == JN_UNIT_LENGTH ? JN_UNIT_VELOCITY
+                                      : JN_UNIT_NONE;
 }
 
 int jn_kv_number(jn_kv *kv, const char *section, const char *key, double lo, double hi,
@@ -284,11 +461,12 @@ int jn_kv_number(jn_kv *kv, const char *section, const char *key, double lo, dou
   double v;
   if (jn_parse_number(e->value, &v) != JN_OK)
     return jn_kv_fail(kv, e, "'%s' is not a finite number", e->value);
-  if (v < lo || v > hi) {
+  if (v < lo || v > hi) { /* the value as given: %g would round what it reports */
     if (lo == JN_KV_POSITIVE && hi == HUGE_VAL)
-      return jn_kv_fail(kv, e, "%g is out of range: allowed > 0", v);
-    if (hi == HUGE_VAL) return jn_kv_fail(kv, e, "%g is out of range: allowed >= %g", v, lo);
-    return jn_kv_fail(kv, e, "%g is out of range: allowed %g .. %g", v, lo, hi);
+      return jn_kv_fail(kv, e, "%s is out of range: allowed > 0", e->value);
+    if (hi == HUGE_VAL)
+      return jn_kv_fail(kv, e, "%s is out of range: allowed >= %.17g", e->value, lo);
+    return jn_kv_fail(kv, e, "%s is out of range: allowed %.17g .. %.17g", e->value, lo, hi);
   }
   *out = v;
   return JN_OK;

@@ -13,10 +13,15 @@ typedef struct {
   int used;
 } jn_kv_entry;
 
+/* Entries in order of appearance, with two hash indexes over them (open addressing, sized
+ * to at least twice the entries): (section, key) -> entry, and section -> its first entry.
+ * Lookups are O(1), so loading is linear in the file (10^4 elements: issue 11 item 12). */
 typedef struct {
   jn_ctx *ctx;
   int n, cap;
   jn_kv_entry *e;
+  int *slot, *sec_slot; /* entry indices, -1 for a free slot */
+  int n_slots;          /* a power of two, or 0 before the first entry */
 } jn_kv;
 
 void jn_kv_init(jn_kv *kv, jn_ctx *ctx);
@@ -29,6 +34,8 @@ int jn_kv_parse_file(jn_kv *kv, const char *path);
 int jn_kv_set(jn_kv *kv, const char *assignment);
 
 jn_kv_entry *jn_kv_find(jn_kv *kv, const char *section, const char *key);
+/* The index of the first entry of [section], or -1. */
+int jn_kv_section_first(const jn_kv *kv, const char *section);
 /* Fails with "SOURCE:LINE: section.key: <message>" for entry e. */
 int jn_kv_fail(jn_kv *kv, const jn_kv_entry *e, const char *fmt, ...)
 #if defined(__GNUC__)

@@ -7,6 +7,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static const char *net_known(const char *section) {
@@ -19,38 +20,115 @@ static const char *net_known(const char *section) {
   return NULL;
 }
 
+/* The longest name of a mass or an element: names go into CSV headers, JSON and messages. */
+#define NET_MAX_NAME 63
+
 static int is_identifier(const char *s) {
   if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || *s == '_')) return 0;
   for (const char *p = s + 1; *p; p++)
     if (!((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9') ||
           *p == '_'))
       return 0;
-  return strlen(s) < 64;
+  return strlen(s) <= NET_MAX_NAME;
 }
 
-/* The coordinate index of mass `name` among the [mass.*] sections, in order; -1 if none. */
-static int mass_index(const jn_kv *kv, const char *name) {
-  int idx = 0;
-  for (int i = 0; i < kv->n; i++) {
-    const jn_kv_entry *e = &kv->e[i];
-    if (strncmp(e->section, "mass.", 5) != 0 || strcmp(e->key, "mass") != 0) continue;
-    if (strcmp(e->section + 5, name) == 0) return idx;
-    idx++;
+/* Every name the outputs make of a mass, beside the fixed column names, must be unique: a
+ * mass x1_dot beside a mass x1 would give two columns x1_dot and set the wrong state with
+ * --ic x1_dot=. The made names are the state names (NAME, NAME_dot: --ic, CSV, JSON) and
+ * settle's columns (NAME_nnm, NAME_dot_nnm); the fixed ones are the columns beside them. */
+static const char *const net_reserved[] = {"t", "mode", "kind",       "delta", "u",
+                                           "v", "case", "dissipated", "ground"};
+static const char *const net_made[] = {"%s", "%s_dot", "%s_nnm", "%s_dot_nnm"};
+
+typedef struct {
+  char name[NET_MAX_NAME + 16];
+  int mass; /* index of the mass entry, -1 for a fixed name */
+  int form;
+} made_name;
+
+/* By name; among equal names the fixed one first, then the made one (NAME_dot of x1 before
+ * the mass called x1_dot), so that a message names the mass that is in the way. */
+static int cmp_made(const void *pa, const void *pb) {
+  const made_name *a = pa, *b = pb;
+  int c = strcmp(a->name, b->name);
+  if (c) return c;
+  if ((a->mass < 0) != (b->mass < 0)) return a->mass < 0 ? -1 : 1;
+  if (a->form != b->form) return a->form > b->form ? -1 : 1;
+  return (a->mass > b->mass) - (a->mass < b->mass);
+}
+
+static int check_names(jn_kv *kv, const int *mass_entry, int n) {
+  size_t nf = sizeof net_made / sizeof net_made[0];
+  size_t nr = sizeof net_reserved / sizeof net_reserved[0], total = (size_t)n * nf + nr, k = 0;
+  made_name *all = jn_alloc(kv->ctx, total * sizeof *all);
+  int status = JN_OK;
+  if (!all) return JN_ERR_NOMEM;
+  for (size_t r = 0; r < nr; r++, k++) {
+    snprintf(all[k].name, sizeof all[k].name, "%s", net_reserved[r]);
+    all[k].mass = -1, all[k].form = 0;
   }
-  return -1;
+  for (int i = 0; i < n; i++)
+    for (size_t f = 0; f < nf; f++, k++) {
+      snprintf(all[k].name, sizeof all[k].name, net_made[f], kv->e[mass_entry[i]].section + 5);
+      all[k].mass = mass_entry[i], all[k].form = (int)f;
+    }
+  qsort(all, total, sizeof *all, cmp_made);
+  for (k = 1; k < total && status == JN_OK; k++) {
+    if (strcmp(all[k - 1].name, all[k].name) != 0) continue;
+    const made_name *a = &all[k - 1], *b = &all[k]; /* a: the fixed or the made name */
+    const jn_kv_entry *eb = &kv->e[b->mass];
+    const char *what[] = {"", "the velocity of", "settle's manifold column of",
+                          "settle's manifold velocity column of"};
+    if (a->mass < 0)
+      status =
+          jn_kv_fail(kv, eb, "mass '%s' makes the name %s, which is %s", eb->section + 5, b->name,
+                     strcmp(a->name, "ground") == 0 ? "reserved for the fixed frame"
+                                                    : "a column of jounce's outputs");
+    else
+      status = jn_kv_fail(kv, eb, "mass '%s' makes the name %s, which is also %s mass '%s'%s",
+                          eb->section + 5, b->name, what[a->form], kv->e[a->mass].section + 5,
+                          "; rename one of them");
+  }
+  jn_dealloc(kv->ctx, all);
+  return status;
 }
 
-static int parse_between(jn_kv *kv, jn_kv_entry *e, int *coord, double *coef, int *nterms) {
-  char a[64], b[64], extra[2];
-  int got = sscanf(e->value, "%63s %63s %1s", a, b, extra);
+/* "A B" or "A ground": the two names of a `between`, each an identifier. */
+static int split_between(jn_kv *kv, jn_kv_entry *e, char names[2][NET_MAX_NAME + 1]) {
+  const char *p = e->value;
+  int got = 0;
+  while (*p) {
+    while (*p == ' ' || *p == '\t')
+      p++;
+    if (!*p) break;
+    size_t len = strcspn(p, " \t");
+    if (got == 2 || len > NET_MAX_NAME) {
+      got = 3;
+      break;
+    }
+    memcpy(names[got], p, len);
+    names[got++][len] = '\0';
+    p += len;
+  }
   if (got != 2)
     return jn_kv_fail(kv, e, "'%s': expected two names, e.g. 'body wheel' or 'wheel ground'",
                       e->value);
+  return JN_OK;
+}
+
+/* mass_coord: the coordinate of each entry that is a [mass.NAME] mass, -1 for the others. */
+static int parse_between(jn_kv *kv, jn_kv_entry *e, const int *mass_coord, int *coord, double *coef,
+                         int *nterms) {
+  char names[2][NET_MAX_NAME + 1];
+  int status = split_between(kv, e, names);
+  if (status != JN_OK) return status;
   *nterms = 0;
-  const char *names[2] = {a, b};
   for (int k = 0; k < 2; k++) {
     if (strcmp(names[k], "ground") == 0) continue;
-    int idx = mass_index(kv, names[k]);
+    char sec[NET_MAX_NAME + 8];
+    snprintf(sec, sizeof sec, "mass.%s", names[k]);
+    jn_kv_entry *m = jn_kv_find(kv, sec, "mass");
+    int idx = m ? mass_coord[m - kv->e] : -1;
     if (idx < 0)
       return jn_kv_fail(kv, e, "no mass called '%s' (define [mass.%s])", names[k], names[k]);
     coord[*nterms] = idx;
@@ -66,49 +144,66 @@ static int parse_between(jn_kv *kv, jn_kv_entry *e, int *coord, double *coef, in
 static int net_build(jn_kv *kv, jn_mech **out) {
   int status = JN_OK, n = 0;
   jn_mech *mech = NULL;
+  int *mass_coord = NULL, *mass_entry = NULL;
   *out = NULL;
-  for (int i = 0; i < kv->n; i++) {
-    jn_kv_entry *e = &kv->e[i];
-    if (strncmp(e->section, "mass.", 5) == 0 && strcmp(e->key, "mass") == 0) {
-      if (!is_identifier(e->section + 5))
-        return jn_kv_fail(kv, e, "mass name '%s' must be an identifier (letters, digits, _)",
-                          e->section + 5);
-      if (strcmp(e->section + 5, "ground") == 0)
-        return jn_kv_fail(kv, e, "'ground' is reserved for the fixed frame");
-      n++;
-    }
+  if (!(mass_coord = jn_alloc(kv->ctx, ((size_t)kv->n + 1) * sizeof *mass_coord)) ||
+      !(mass_entry = jn_alloc(kv->ctx, ((size_t)kv->n + 1) * sizeof *mass_entry))) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
   }
-  if (n == 0)
-    return jn_fail(kv->ctx, JN_ERR_INPUT, "a network needs at least one [mass.NAME] section");
-  if ((status = jn_mech_create(kv->ctx, n, &mech))) return status;
-  int idx = 0;
   for (int i = 0; i < kv->n && status == JN_OK; i++) {
     jn_kv_entry *e = &kv->e[i];
-    if (strncmp(e->section, "mass.", 5) != 0 || strcmp(e->key, "mass") != 0) continue;
+    mass_coord[i] = -1;
+    if (strncmp(e->section, "mass.", 5) == 0 && strcmp(e->key, "mass") == 0) {
+      if (!is_identifier(e->section + 5))
+        status = jn_kv_fail(kv, e,
+                            "mass name '%s' must be an identifier (a letter or _, then letters, "
+                            "digits, _; at most %d)",
+                            e->section + 5, NET_MAX_NAME);
+      mass_entry[n] = i;
+      mass_coord[i] = n++;
+    }
+  }
+  if (status != JN_OK) goto cleanup;
+  if (n == 0) {
+    status = jn_fail(kv->ctx, JN_ERR_INPUT, "a network needs at least one [mass.NAME] section");
+    goto cleanup;
+  }
+  if ((status = check_names(kv, mass_entry, n)) || (status = jn_mech_create(kv->ctx, n, &mech)))
+    goto cleanup;
+  for (int c = 0; c < n && status == JN_OK; c++) {
+    const jn_kv_entry *e = &kv->e[mass_entry[c]];
     double mass;
     status = jn_kv_number(kv, e->section, "mass", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &mass);
-    if (status == JN_OK) status = jn_mech_set_coord(mech, idx++, e->section + 5, mass);
+    if (status == JN_OK) status = jn_mech_set_coord(mech, c, e->section + 5, mass);
   }
   int n_el = 0;
   for (int i = 0; i < kv->n && status == JN_OK; i++) {
     jn_kv_entry *e = &kv->e[i];
-    if (strncmp(e->section, "element.", 8) != 0) continue;
-    int first = 1; /* handle each element section once, at its first key */
-    for (int k = 0; k < i; k++)
-      if (strcmp(kv->e[k].section, e->section) == 0) first = 0;
-    if (!first) continue;
-    char sec[160];
-    snprintf(sec, sizeof sec, "%s", e->section);
+    /* each element section once, at its first key */
+    if (strncmp(e->section, "element.", 8) != 0 || jn_kv_section_first(kv, e->section) != i)
+      continue;
+    const char *sec = e->section;
+    if (!is_identifier(sec + 8)) {
+      status = jn_kv_fail(kv, e,
+                          "element name '%s' must be an identifier (a letter or _, then letters, "
+                          "digits, _; at most %d)",
+                          sec + 8, NET_MAX_NAME);
+      break;
+    }
     jn_kv_entry *between = jn_kv_find(kv, sec, "between");
     if (!between) {
-      status = jn_fail(kv->ctx, JN_ERR_INPUT, "[%s]: missing key 'between'", sec);
+      status = jn_kv_fail(kv, e,
+                          "[%s] has no key 'between' (two mass names, or a mass name and "
+                          "'ground')",
+                          sec);
       break;
     }
     between->used = 1;
     int coord[2] = {0, 0}, nterms = 0;
     double coef[2];
     jn_law law = {0};
-    if ((status = parse_between(kv, between, coord, coef, &nterms))) break;
+    if ((status = parse_between(kv, between, mass_coord, coord, coef, &nterms))) break;
     for (int p = 1; p <= JN_SPRING_MAX_DEGREE && status == JN_OK; p++) {
       char key[4];
       snprintf(key, sizeof key, "k%d", p);
@@ -123,6 +218,10 @@ static int net_build(jn_kv *kv, jn_mech **out) {
   if (status == JN_OK && n_el == 0)
     status = jn_fail(kv->ctx, JN_ERR_INPUT, "a network needs at least one [element.NAME] section");
   if (status == JN_OK) status = jn_kv_check_unused(kv, net_known);
+
+cleanup:
+  jn_dealloc(kv->ctx, mass_coord);
+  jn_dealloc(kv->ctx, mass_entry);
   if (status != JN_OK) {
     jn_mech_free(mech);
     return status;
@@ -131,4 +230,4 @@ static int net_build(jn_kv *kv, jn_mech **out) {
   return JN_OK;
 }
 
-const jn_model_kind jn_type_network = {"network", net_build, net_known};
+const jn_model_kind jn_type_network = {"network", net_build, net_known, NULL};

@@ -60,4 +60,4 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
   return JN_OK;
 }
 
-const jn_model_kind jn_type_quarter_car = {"quarter-car", qc_build, qc_known};
+const jn_model_kind jn_type_quarter_car = {"quarter-car", qc_build, qc_known, NULL};

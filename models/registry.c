@@ -5,6 +5,7 @@
 #include "models/builders.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 struct jn_model {
@@ -147,24 +148,40 @@ const char *jn_model_name(const jn_model *model) { return model->name; }
 const char *jn_model_type(const jn_model *model) { return model->type->type; }
 const jn_mech *jn_model_mech(const jn_model *model) { return model->mech; }
 
+jn_unit jn_model_coord_unit(const jn_model *model, int i) {
+  return model->type->coord_unit ? model->type->coord_unit(i) : JN_UNIT_LENGTH;
+}
+
+/* Entry indices ordered by the first appearance of their section, then by their own. */
+typedef struct {
+  int first, i;
+} ini_order;
+
+static int cmp_order(const void *pa, const void *pb) {
+  const ini_order *a = pa, *b = pb;
+  if (a->first != b->first) return a->first < b->first ? -1 : 1;
+  return (a->i > b->i) - (a->i < b->i);
+}
+
 int jn_model_write_ini(const jn_model *model, FILE *f) {
   const jn_kv *kv = &model->kv;
+  ini_order *order = jn_alloc(model->ctx, ((size_t)kv->n + 1) * sizeof *order);
+  if (!order) return JN_ERR_NOMEM;
   fprintf(f, "; jounce model, resolved from %s%s\n", model->name,
           (model->flags & JN_MODEL_LINEARIZED) ? " (the file describes the nonlinear model; "
                                                  "--linearized was given)"
                                                : "");
-  /* sections in order of first appearance */
   for (int i = 0; i < kv->n; i++) {
-    const char *sec = kv->e[i].section;
-    int seen = 0;
-    for (int k = 0; k < i; k++)
-      seen |= strcmp(kv->e[k].section, sec) == 0;
-    if (seen) continue;
-    fprintf(f, "\n[%s]\n", sec);
-    for (int k = i; k < kv->n; k++)
-      if (kv->e[k].used && strcmp(kv->e[k].section, sec) == 0)
-        fprintf(f, "%s = %s\n", kv->e[k].key, kv->e[k].value);
+    order[i].first = jn_kv_section_first(kv, kv->e[i].section);
+    order[i].i = i;
   }
+  qsort(order, (size_t)kv->n, sizeof *order, cmp_order); /* sections in order of appearance */
+  for (int k = 0; k < kv->n; k++) {
+    const jn_kv_entry *e = &kv->e[order[k].i];
+    if (order[k].i == order[k].first) fprintf(f, "\n[%s]\n", e->section);
+    if (e->used) fprintf(f, "%s = %s\n", e->key, e->value);
+  }
+  jn_dealloc(model->ctx, order);
   return ferror(f) ? JN_ERR_IO : JN_OK;
 }
 int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char *laws,

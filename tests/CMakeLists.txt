@@ -31,6 +31,9 @@ if(JOUNCE_MPI)
 else()
   add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:jounce>)
 endif()
+# Issue 11, model loading: colliding names, units against the quantity, non-regular model
+# inputs, indented keys, stated limits, a 10^4-element network.
+add_test(NAME cli_model_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/model_inputs.sh $<TARGET_FILE:jounce>)
 # Issue 12 item 4: no files of cli/ call each other in a circle (nm on the program's objects).
 add_test(NAME cli_call_cycles COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/call_cycles.py
                                       "$<TARGET_OBJECTS:jounce>" COMMAND_EXPAND_LISTS)

@@ -1,7 +1,7 @@
 /* The limits docs/limits.md states, each exercised here: ten thousand switches in one run,
- * the highest series order (40) on the quarter car and order 15 on the full car, and a chain
+ * the highest series order (40) on the quarter car and order 15 on the full car, a chain
  * of 10000 masses built sparse (B^T B is tridiagonal, so the Jacobian holds 8N - 4 entries,
- * never N^2) and integrated with KLU. */
+ * never N^2) and integrated with KLU, and a network file of 10^4 elements loaded. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -123,9 +123,57 @@ static void test_chain_of_ten_thousand(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* Issue 11 item 12: a network file of 10^4 masses and 10^4 elements loads (every lookup of
+ * the model store is hashed; the scan it replaced made this take minutes) with every
+ * element in its place: the mass matrix and B are checked against the text. */
+static void test_load_ten_thousand_elements(void **state) {
+  (void)state;
+  const int N = 10000;
+  size_t cap = (size_t)N * 160 + 64, len = 0;
+  char *text = malloc(cap);
+  assert_non_null(text);
+  len += (size_t)snprintf(text + len, cap - len, "[model]\ntype = network\n");
+  for (int i = 0; i < N; i++)
+    len += (size_t)snprintf(text + len, cap - len, "[mass.m%d]\nmass = %d\n", i, 1 + i % 7);
+  for (int i = 0; i < N; i++) {
+    char other[16] = "ground";
+    if (i > 0) snprintf(other, sizeof other, "m%d", i - 1);
+    len += (size_t)snprintf(text + len, cap - len,
+                            "[element.e%d]\nbetween = m%d %s\nk1 = %d\ndamper = linear\nc = 2\n", i,
+                            i, other, 1000 + i);
+  }
+  assert_true(len < cap);
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  assert_int_equal(jn_model_load_text(ctx, text, "chain.ini", NULL, 0, 0, &model), JN_OK);
+  const jn_mech *m = jn_model_mech(model);
+  assert_int_equal(jn_mech_ndof(m), N);
+  assert_int_equal(jn_mech_n_elements(m), N);
+  for (int i = 0; i < N; i += 997) {
+    char name[16];
+    snprintf(name, sizeof name, "m%d", i);
+    assert_string_equal(jn_mech_coord_name(m, i), name);
+    snprintf(name, sizeof name, "e%d", i);
+    assert_string_equal(jn_mech_element_name(m, i), name);
+    assert_true(jn_mech_mass(m, i) == 1 + i % 7);
+    assert_true(jn_mech_element_law(m, i)->k[1] == 1000 + i);
+    const int *coord;
+    const double *coef;
+    int nt = jn_mech_element_row(m, i, &coord, &coef);
+    assert_int_equal(nt, i == 0 ? 1 : 2);
+    assert_int_equal(coord[0], i);
+    assert_true(coef[0] == 1.0);
+    if (i > 0) assert_true(coord[1] == i - 1 && coef[1] == -1.0);
+  }
+  free(text);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {cmocka_unit_test(test_ten_thousand_switches),
                                      cmocka_unit_test(test_series_orders),
-                                     cmocka_unit_test(test_chain_of_ten_thousand)};
+                                     cmocka_unit_test(test_chain_of_ten_thousand),
+                                     cmocka_unit_test(test_load_ten_thousand_elements)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

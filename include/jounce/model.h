@@ -44,8 +44,29 @@ const char *jn_model_preset_summary(int i);
 
 /* A finite decimal number and nothing else (no junk, no trailing characters, no inf/nan). */
 int jn_parse_number(const char *s, double *out);
-/* The same with an optional unit suffix turned into SI: "mm", "cm", "deg". */
+/* The same with an optional suffix of a length or an angle turned into SI: "m", "mm", "cm",
+ * "rad", "deg", whatever the quantity; jn_parse_quantity_as checks the suffix against what
+ * the number is. */
 int jn_parse_quantity(const char *s, double *out);
+
+/* What a number given for a coordinate means: a bare number is SI (m, rad, m/s, rad/s); a
+ * suffix must be a unit of that quantity. */
+typedef enum {
+  JN_UNIT_NONE = 0,         /* a bare number only */
+  JN_UNIT_LENGTH,           /* m, mm, cm */
+  JN_UNIT_ANGLE,            /* rad, deg */
+  JN_UNIT_VELOCITY,         /* m/s, mm/s, cm/s */
+  JN_UNIT_ANGULAR_VELOCITY, /* rad/s, deg/s */
+} jn_unit;
+/* A finite number with an optional suffix allowed for `unit`, in SI. JN_ERR_INPUT for a bad
+ * number or a suffix of another quantity; jn_unit_suffixes says what is allowed. */
+int jn_parse_quantity_as(const char *s, jn_unit unit, double *out);
+/* "m, mm, cm" and so on, for messages; "" for JN_UNIT_NONE. */
+const char *jn_unit_suffixes(jn_unit unit);
+/* The quantity of coordinate i of the model (JN_UNIT_LENGTH or JN_UNIT_ANGLE), and of its
+ * velocity, JN_UNIT_VELOCITY or JN_UNIT_ANGULAR_VELOCITY. */
+jn_unit jn_model_coord_unit(const jn_model *model, int i);
+jn_unit jn_unit_rate(jn_unit position);
 
 #ifdef __cplusplus
 }

@@ -8,23 +8,7 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 pass=0 fail=0
 
-# expect STATUS PATTERN -- command...
-expect() {
-  local want=$1 pattern=$2
-  shift 3
-  local err rc
-  err=$("$@" 2>&1 >/dev/null)
-  rc=$?
-  local lines
-  lines=$(printf '%s\n' "$err" | grep -c .)
-  if [ "$rc" -eq "$want" ] && printf '%s' "$err" | grep -qE -- "$pattern" && [ "$lines" -eq 1 ] &&
-     printf '%s' "$err" | grep -q '^jounce: error: '; then
-    pass=$((pass + 1))
-  else
-    fail=$((fail + 1))
-    echo "FAIL: $* -> status $rc (want $want), stderr: $err (want /$pattern/)"
-  fi
-}
+. "$(dirname "$0")/expect.sh"
 
 good="$dir/good.ini"
 "$J" show --model quarter-car-pwl > "$good" || { echo "FAIL: show"; exit 1; }
