@@ -5,6 +5,7 @@
  * so that every message points at the offending line; a hash index over them makes every
  * lookup O(1). */
 #include "models/kv.h"
+#include "jounce/limits.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -17,9 +18,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#define KV_MAX_LINE 199 /* libinih's INI_MAX_LINE is 200, terminator included */
-#define KV_MAX_FILE (16L << 20)
-#define KV_MAX_SECTION 49 /* libinih's INI_MAX_SECTION is 50, terminator included */
+#define KV_MAX_LINE JN_MODEL_LINE_MAX
+#define KV_MAX_FILE JN_MODEL_FILE_MAX_BYTES
+#define KV_MAX_SECTION JN_MODEL_SECTION_MAX
 
 void jn_kv_init(jn_kv *kv, jn_ctx *ctx) {
   memset(kv, 0, sizeof *kv);

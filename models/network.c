@@ -3,6 +3,7 @@
  * k1 U + ... + k9 U^9 in parallel with a damper (none, linear, piecewise-linear or
  * piecewise-cubic in V). An element "between = a b" has U = x_a - x_b. Each piecewise damper
  * adds a guard and a branch bit, in the order the elements appear. */
+#include "jounce/limits.h"
 #include "models/builders.h"
 
 #include <math.h>
@@ -20,16 +21,13 @@ static const char *net_known(const char *section) {
   return NULL;
 }
 
-/* The longest name of a mass or an element: names go into CSV headers, JSON and messages. */
-#define NET_MAX_NAME 63
-
 static int is_identifier(const char *s) {
   if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || *s == '_')) return 0;
   for (const char *p = s + 1; *p; p++)
     if (!((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9') ||
           *p == '_'))
       return 0;
-  return strlen(s) <= NET_MAX_NAME;
+  return strlen(s) <= JN_NAME_MAX;
 }
 
 /* Every name the outputs make of a mass, beside the fixed column names, must be unique: a
@@ -41,7 +39,7 @@ static const char *const net_reserved[] = {"t", "mode", "kind",       "delta", "
 static const char *const net_made[] = {"%s", "%s_dot", "%s_nnm", "%s_dot_nnm"};
 
 typedef struct {
-  char name[NET_MAX_NAME + 16];
+  char name[JN_NAME_MAX + 16];
   int mass; /* index of the mass entry, -1 for a fixed name */
   int form;
 } made_name;
@@ -94,7 +92,7 @@ static int check_names(jn_kv *kv, const int *mass_entry, int n) {
 }
 
 /* "A B" or "A ground": the two names of a `between`, each an identifier. */
-static int split_between(jn_kv *kv, jn_kv_entry *e, char names[2][NET_MAX_NAME + 1]) {
+static int split_between(jn_kv *kv, jn_kv_entry *e, char names[2][JN_NAME_MAX + 1]) {
   const char *p = e->value;
   int got = 0;
   while (*p) {
@@ -102,7 +100,7 @@ static int split_between(jn_kv *kv, jn_kv_entry *e, char names[2][NET_MAX_NAME +
       p++;
     if (!*p) break;
     size_t len = strcspn(p, " \t");
-    if (got == 2 || len > NET_MAX_NAME) {
+    if (got == 2 || len > JN_NAME_MAX) {
       got = 3;
       break;
     }
@@ -119,13 +117,13 @@ static int split_between(jn_kv *kv, jn_kv_entry *e, char names[2][NET_MAX_NAME +
 /* mass_coord: the coordinate of each entry that is a [mass.NAME] mass, -1 for the others. */
 static int parse_between(jn_kv *kv, jn_kv_entry *e, const int *mass_coord, int *coord, double *coef,
                          int *nterms) {
-  char names[2][NET_MAX_NAME + 1];
+  char names[2][JN_NAME_MAX + 1];
   int status = split_between(kv, e, names);
   if (status != JN_OK) return status;
   *nterms = 0;
   for (int k = 0; k < 2; k++) {
     if (strcmp(names[k], "ground") == 0) continue;
-    char sec[NET_MAX_NAME + 8];
+    char sec[JN_NAME_MAX + 8];
     snprintf(sec, sizeof sec, "mass.%s", names[k]);
     jn_kv_entry *m = jn_kv_find(kv, sec, "mass");
     int idx = m ? mass_coord[m - kv->e] : -1;
@@ -159,7 +157,7 @@ static int net_build(jn_kv *kv, jn_mech **out) {
         status = jn_kv_fail(kv, e,
                             "mass name '%s' must be an identifier (a letter or _, then letters, "
                             "digits, _; at most %d)",
-                            e->section + 5, NET_MAX_NAME);
+                            e->section + 5, JN_NAME_MAX);
       mass_entry[n] = i;
       mass_coord[i] = n++;
     }
@@ -188,7 +186,7 @@ static int net_build(jn_kv *kv, jn_mech **out) {
       status = jn_kv_fail(kv, e,
                           "element name '%s' must be an identifier (a letter or _, then letters, "
                           "digits, _; at most %d)",
-                          sec + 8, NET_MAX_NAME);
+                          sec + 8, JN_NAME_MAX);
       break;
     }
     jn_kv_entry *between = jn_kv_find(kv, sec, "between");

@@ -22,32 +22,32 @@ enum {
 
 /* `name` is a preset name or the path of an INI file; `sets` are n_sets "section.key=value"
  * overrides applied in order after the file. */
-int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_sets,
-                  unsigned flags, jn_model **out);
+JN_API int jn_model_load(jn_ctx *ctx, const char *name, const char *const *sets, int n_sets,
+                         unsigned flags, jn_model **out);
 /* The same from INI text held in memory (NUL-terminated); `source` names it in messages. */
-int jn_model_load_text(jn_ctx *ctx, const char *text, const char *source, const char *const *sets,
-                       int n_sets, unsigned flags, jn_model **out);
-void jn_model_free(jn_model *model);
+JN_API int jn_model_load_text(jn_ctx *ctx, const char *text, const char *source,
+                              const char *const *sets, int n_sets, unsigned flags, jn_model **out);
+JN_API void jn_model_free(jn_model *model);
 
 /* The model's name (the preset name or the file path) and type ("quarter-car", ...). */
-const char *jn_model_name(const jn_model *model);
-const char *jn_model_type(const jn_model *model);
-const jn_mech *jn_model_mech(const jn_model *model);
+JN_API const char *jn_model_name(const jn_model *model);
+JN_API const char *jn_model_type(const jn_model *model);
+JN_API const jn_mech *jn_model_mech(const jn_model *model);
 
 /* The resolved model as an INI file that loads back to the same model. */
-int jn_model_write_ini(const jn_model *model, FILE *f);
+JN_API int jn_model_write_ini(const jn_model *model, FILE *f);
 
 /* Built-in presets. */
-int jn_model_n_presets(void);
-const char *jn_model_preset_name(int i);
-const char *jn_model_preset_summary(int i);
+JN_API int jn_model_n_presets(void);
+JN_API const char *jn_model_preset_name(int i);
+JN_API const char *jn_model_preset_summary(int i);
 
 /* A finite decimal number and nothing else (no junk, no trailing characters, no inf/nan). */
-int jn_parse_number(const char *s, double *out);
+JN_API int jn_parse_number(const char *s, double *out);
 /* The same with an optional suffix of a length or an angle turned into SI: "m", "mm", "cm",
  * "rad", "deg", whatever the quantity; jn_parse_quantity_as checks the suffix against what
  * the number is. */
-int jn_parse_quantity(const char *s, double *out);
+JN_API int jn_parse_quantity(const char *s, double *out);
 
 /* What a number given for a coordinate means: a bare number is SI (m, rad, m/s, rad/s); a
  * suffix must be a unit of that quantity. */
@@ -60,13 +60,13 @@ typedef enum {
 } jn_unit;
 /* A finite number with an optional suffix allowed for `unit`, in SI. JN_ERR_INPUT for a bad
  * number or a suffix of another quantity; jn_unit_suffixes says what is allowed. */
-int jn_parse_quantity_as(const char *s, jn_unit unit, double *out);
+JN_API int jn_parse_quantity_as(const char *s, jn_unit unit, double *out);
 /* "m, mm, cm" and so on, for messages; "" for JN_UNIT_NONE. */
-const char *jn_unit_suffixes(jn_unit unit);
+JN_API const char *jn_unit_suffixes(jn_unit unit);
 /* The quantity of coordinate i of the model (JN_UNIT_LENGTH or JN_UNIT_ANGLE), and of its
  * velocity, JN_UNIT_VELOCITY or JN_UNIT_ANGULAR_VELOCITY. */
-jn_unit jn_model_coord_unit(const jn_model *model, int i);
-jn_unit jn_unit_rate(jn_unit position);
+JN_API jn_unit jn_model_coord_unit(const jn_model *model, int i);
+JN_API jn_unit jn_unit_rate(jn_unit position);
 
 #ifdef __cplusplus
 }
