@@ -13,24 +13,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-static const char *extension(const char *path) {
-  const char *slash = strrchr(path, '/'), *dot = strrchr(path, '.');
-  return dot && (!slash || dot > slash) && dot[1] ? dot + 1 : NULL;
-}
-
 const char *cli_plot_format(const char *image) {
   static const char *const formats[] = {"svg", "png", "pdf"};
-  const char *ext = extension(image);
+  const char *ext = cli_path_extension(image);
   for (size_t i = 0; ext && i < sizeof formats / sizeof formats[0]; i++)
     if (strcmp(ext, formats[i]) == 0) return formats[i];
   return NULL;
-}
-
-int cli_plot_sibling(const char *image, const char *ext, char *buf, size_t size) {
-  const char *e = extension(image);
-  size_t stem = e ? (size_t)(e - 1 - image) : strlen(image);
-  int len = snprintf(buf, size, "%.*s.%s", (int)stem, image, ext);
-  return len < 0 || (size_t)len >= size ? -1 : 0;
 }
 
 static const char *base_name(const char *path) {
