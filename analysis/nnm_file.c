@@ -4,6 +4,7 @@
  * evaluation, and each message names the path of the offending field. */
 #include "jounce/nnm_file.h"
 #include "jounce/limits.h"
+#include "core/readfile.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
@@ -208,32 +209,12 @@ cleanup:
 }
 
 int jn_nnm_file_read(jn_ctx *ctx, const char *path, jn_nnm_file **out) {
-  int status;
   char *text = NULL;
+  size_t size = 0;
   *out = NULL;
-  FILE *f = fopen(path, "rb");
-  if (!f) return jn_fail(ctx, JN_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
-  long size = -1;
-  if (fseek(f, 0, SEEK_END) == 0) size = ftell(f);
-  if (size < 0 || size > JN_NNM_FILE_MAX_BYTES) {
-    status = jn_fail(ctx, JN_ERR_INPUT, "%s: not a regular file of at most %ld bytes", path,
-                     JN_NNM_FILE_MAX_BYTES);
-    goto cleanup;
-  }
-  rewind(f);
-  if (!(text = jn_alloc(ctx, (size_t)size + 1))) {
-    status = JN_ERR_NOMEM;
-    goto cleanup;
-  }
-  if (fread(text, 1, (size_t)size, f) != (size_t)size) {
-    status = jn_fail(ctx, JN_ERR_INPUT, "%s: read error", path);
-    goto cleanup;
-  }
-  status = jn_nnm_file_parse(ctx, text, (size_t)size, path, out);
-
-cleanup:
+  int status = jn_read_file(ctx, path, JN_NNM_FILE_MAX_BYTES, "an NNM file", &text, &size);
+  if (status == JN_OK) status = jn_nnm_file_parse(ctx, text, size, path, out);
   jn_dealloc(ctx, text);
-  fclose(f);
   return status;
 }
 

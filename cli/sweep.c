@@ -246,20 +246,25 @@ static int plot_results(const sweep_args *a, const sweep_job *job) {
     if (!a->axes[k].random) keys[n++] = a->axes[k].key;
   const char *z = a->plot_value ? a->plot_value : job->plot_value;
   jn_ctx *ctx = jn_ctx_create(NULL);
-  if (!ctx) return EXIT_OTHER;
-  char title[512];
-  snprintf(title, sizeof title, "jounce sweep --job %s --model %s: %s", a->job, a->model, z);
+  sweep_text title = {0}; /* a model path of any length */
+  sweep_text_printf(&title, "jounce sweep --job %s --model %s: %s", a->job, a->model, z);
+  if (!ctx || title.failed) {
+    jn_ctx_free(ctx);
+    sweep_text_free(&title);
+    return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  }
   int status;
   if (n == 2) {
-    cli_heatmap_spec hm = {title, keys[0], keys[1], z};
+    cli_heatmap_spec hm = {title.s, keys[0], keys[1], z};
     status = cli_plot_heatmap(ctx, a->plot, a->out, &hm);
   } else {
     cli_plot_line line = {z, z, 0};
     cli_plot_panel panel = {z, 1.0, 1, &line};
-    cli_plot_spec spec = {title, keys[0], keys[0], 1, &panel};
+    cli_plot_spec spec = {title.s, keys[0], keys[0], 1, &panel};
     status = cli_plot(ctx, a->plot, a->out, &spec);
   }
   int rc = status == JN_OK ? EXIT_OK : cli_fail(ctx);
+  sweep_text_free(&title);
   jn_ctx_free(ctx);
   return rc;
 }

@@ -5,18 +5,16 @@
  * so that every message points at the offending line; a hash index over them makes every
  * lookup O(1). */
 #include "models/kv.h"
+#include "core/readfile.h"
 #include "jounce/limits.h"
 
 #include <errno.h>
-#include <fcntl.h>
 #include <ini.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #define KV_MAX_LINE JN_MODEL_LINE_MAX
 #define KV_MAX_FILE JN_MODEL_FILE_MAX_BYTES
@@ -260,76 +258,22 @@ int jn_kv_parse(jn_kv *kv, const char *text, const char *source) {
   return JN_OK;
 }
 
-/* What a path that is not a regular file is, for the message. */
-static const char *file_kind(mode_t mode) {
-  if (S_ISDIR(mode)) return "a directory";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISFIFO(mode)) return "a FIFO (pipe)";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "not a regular file";
-}
-
 int jn_kv_parse_file(jn_kv *kv, const char *path) {
-  int status = JN_OK;
   char *text = NULL;
-  FILE *f = NULL;
-  struct stat st;
-  /* non-blocking, so that a FIFO without a writer cannot hang the open; a model is read
-   * only from a regular file (a directory, /dev/zero or a pipe has no size to check) */
-  int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return jn_fail(kv->ctx, JN_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
-  if (fstat(fd, &st) != 0) {
-    status = jn_fail(kv->ctx, JN_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
-    close(fd);
-    return status;
-  }
-  if (!S_ISREG(st.st_mode)) {
-    close(fd);
-    return jn_fail(kv->ctx, JN_ERR_INPUT, "%s: is %s; a model is read from a regular file", path,
-                   file_kind(st.st_mode));
-  }
-  if (st.st_size > KV_MAX_FILE) {
-    close(fd);
-    return jn_fail(kv->ctx, JN_ERR_INPUT, "%s: %lld bytes; a model file may have at most %ld", path,
-                   (long long)st.st_size, KV_MAX_FILE);
-  }
-  if (st.st_size == 0) {
-    close(fd);
-    return jn_fail(kv->ctx, JN_ERR_INPUT,
-                   "%s: is empty; a model file is INI text that begins with [model]", path);
-  }
-  if (!(f = fdopen(fd, "rb"))) {
-    close(fd);
-    return jn_fail(kv->ctx, JN_ERR_NOMEM, "%s: cannot read: %s", path, strerror(errno));
-  }
-  size_t size = (size_t)st.st_size;
-  if (!(text = jn_alloc(kv->ctx, size + 2))) {
-    status = JN_ERR_NOMEM;
-    goto cleanup;
-  }
-  /* one byte more than its size: a file that grew since fstat is refused, not cut */
-  size_t got = fread(text, 1, size + 1, f);
-  if (ferror(f) || got != size) {
-    status = jn_fail(kv->ctx, JN_ERR_INPUT, "%s: read error%s", path,
-                     ferror(f) ? "" : " (the file changed while it was read)");
-    goto cleanup;
-  }
-  text[size] = '\0';
-  if (memchr(text, '\0', size)) {
-    const char *nul = memchr(text, '\0', size);
+  size_t size = 0;
+  int status = jn_read_file(kv->ctx, path, KV_MAX_FILE, "a model", &text, &size);
+  if (status != JN_OK) return status;
+  const char *nul = memchr(text, '\0', size);
+  if (nul) {
     int line = 1;
     for (const char *p = text; p < nul; p++)
       line += *p == '\n';
     status = jn_fail(kv->ctx, JN_ERR_INPUT,
                      "%s:%d: binary data (byte 0x00); a model file is INI text", path, line);
-    goto cleanup;
+  } else {
+    status = jn_kv_parse(kv, text, path);
   }
-  status = jn_kv_parse(kv, text, path);
-
-cleanup:
   jn_dealloc(kv->ctx, text);
-  fclose(f);
   return status;
 }
 
@@ -403,15 +347,15 @@ static const struct {
 /* The number before the suffix of unit u; JN_ERR_INPUT unless s is NUMBER SUFFIX. */
 static int parse_with(const char *s, size_t u, double *out) {
   size_t len = strlen(s), ls = strlen(units[u].suffix);
-  char buf[64];
-  if (len <= ls || strcmp(s + len - ls, units[u].suffix) != 0 || len - ls >= sizeof buf)
-    return JN_ERR_INPUT;
-  memcpy(buf, s, len - ls);
-  buf[len - ls] = '\0';
+  if (len <= ls || strcmp(s + len - ls, units[u].suffix) != 0) return JN_ERR_INPUT;
+  char *num = strndup(s, len - ls); /* any length: a long number is still a number */
   double v;
-  if (jn_parse_number(buf, &v) != JN_OK || !isfinite(v * units[u].scale)) return JN_ERR_INPUT;
-  *out = v * units[u].scale;
-  return JN_OK;
+  int status = num && jn_parse_number(num, &v) == JN_OK && isfinite(v * units[u].scale)
+                   ? JN_OK
+                   : JN_ERR_INPUT;
+  free(num);
+  if (status == JN_OK) *out = v * units[u].scale;
+  return status;
 }
 
 int jn_parse_quantity(const char *s, double *out) {
@@ -447,16 +391,29 @@ jn_unit jn_unit_rate(jn_unit position) {
                                       : JN_UNIT_NONE;
 }
 
+/* "FILE:LINE: " of the first key of [section] when a file gave it, else "": a missing key is
+ * reported where its section is. */
+static const char *section_at(const jn_kv *kv, const char *section, char *buf, size_t cap) {
+  int first = jn_kv_section_first(kv, section);
+  buf[0] = '\0';
+  if (first >= 0 && kv->e[first].source)
+    snprintf(buf, cap, "%s:%d: ", kv->e[first].source, kv->e[first].line);
+  return buf;
+}
+
 int jn_kv_number(jn_kv *kv, const char *section, const char *key, double lo, double hi,
                  int required, double dflt, double *out) {
   jn_kv_entry *e = jn_kv_find(kv, section, key);
   if (!e) {
-    if (required)
-      return jn_fail(kv->ctx, JN_ERR_INPUT,
-                     "%s.%s: missing; give it in [%s] or with --set %s.%s=...", section, key,
-                     section, section, key);
-    *out = dflt;
-    return JN_OK;
+    if (!required) {
+      *out = dflt;
+      return JN_OK;
+    }
+    char at[320];
+    section_at(kv, section, at, sizeof at); /* before the arguments that read it */
+    return jn_fail(kv->ctx, JN_ERR_INPUT,
+                   "%s%s.%s: missing; give it in [%s]%s or with --set %s.%s=...", at, section, key,
+                   section, at[0] ? " (its first key is on this line)" : "", section, key);
   }
   e->used = 1;
   double v;
@@ -477,8 +434,10 @@ int jn_kv_word(jn_kv *kv, const char *section, const char *key, const char *allo
                const char *dflt, const char **out) {
   jn_kv_entry *e = jn_kv_find(kv, section, key);
   if (!e) {
+    char at[320];
     if (!dflt)
-      return jn_fail(kv->ctx, JN_ERR_INPUT, "%s.%s: missing; allowed: %s", section, key, allowed);
+      return jn_fail(kv->ctx, JN_ERR_INPUT, "%s%s.%s: missing; allowed: %s",
+                     section_at(kv, section, at, sizeof at), section, key, allowed);
     *out = dflt;
     return JN_OK;
   }

@@ -1,6 +1,7 @@
 /* Models: the presets carry the design notes' parameter tables; every preset written by
  * jn_model_write_ini loads back to the same mechanical form; --set overrides; the linearised
- * twin keeps linear terms and mean damping; numbers with unit suffixes. */
+ * twin keeps linear terms and mean damping; numbers with unit suffixes, checked against the
+ * quantity; inputs that are not regular files. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -8,6 +9,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmocka.h>
 
@@ -99,11 +102,94 @@ static void test_numbers(void **state) {
   assert_int_equal(jn_parse_number("100mm", &v), JN_ERR_INPUT);
 }
 
+/* Issue 11 item 17: a suffix must be a unit of the quantity; the scales are the SI
+ * definitions (1 deg = pi/180 rad, 1 mm = 1e-3 m). */
+#define PI 3.14159265358979323846
+
+static void test_units(void **state) {
+  (void)state;
+  double v;
+  struct {
+    const char *text;
+    jn_unit unit;
+    double si;
+  } good[] = {
+      {"0.05", JN_UNIT_LENGTH, 0.05},          {"5cm", JN_UNIT_LENGTH, 0.05},
+      {"50mm", JN_UNIT_LENGTH, 0.05},          {"0.05m", JN_UNIT_LENGTH, 0.05},
+      {"3deg", JN_UNIT_ANGLE, 3 * PI / 180},   {"0.1rad", JN_UNIT_ANGLE, 0.1},
+      {"100mm/s", JN_UNIT_VELOCITY, 0.1},      {"2cm/s", JN_UNIT_VELOCITY, 0.02},
+      {"1m/s", JN_UNIT_VELOCITY, 1},           {"90deg/s", JN_UNIT_ANGULAR_VELOCITY, PI / 2},
+      {"2rad/s", JN_UNIT_ANGULAR_VELOCITY, 2}, {"-7", JN_UNIT_NONE, -7}};
+  for (size_t i = 0; i < sizeof good / sizeof good[0]; i++) {
+    assert_int_equal(jn_parse_quantity_as(good[i].text, good[i].unit, &v), JN_OK);
+    assert_close(v, good[i].si, 1e-15);
+  }
+  struct {
+    const char *text;
+    jn_unit unit;
+  } bad[] = {{"3deg", JN_UNIT_LENGTH},    {"50mm", JN_UNIT_ANGLE},
+             {"100mm", JN_UNIT_VELOCITY}, {"1mm/s", JN_UNIT_ANGULAR_VELOCITY},
+             {"1rad/s", JN_UNIT_ANGLE},   {"5kg", JN_UNIT_LENGTH},
+             {"5mm", JN_UNIT_NONE},       {"m", JN_UNIT_LENGTH},
+             {"1e308mm/s", JN_UNIT_NONE}, {"deg/s", JN_UNIT_ANGULAR_VELOCITY}};
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
+    assert_int_equal(jn_parse_quantity_as(bad[i].text, bad[i].unit, &v), JN_ERR_INPUT);
+  /* the full car's pitch and roll are angles, everything else a length */
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  assert_int_equal(jn_model_load(ctx, "full-car-pwl", NULL, 0, 0, &model), JN_OK);
+  const jn_mech *m = jn_model_mech(model);
+  for (int i = 0; i < jn_mech_ndof(m); i++) {
+    const char *name = jn_mech_coord_name(m, i);
+    int angle = strcmp(name, "alpha") == 0 || strcmp(name, "beta") == 0;
+    assert_int_equal(jn_model_coord_unit(model, i), angle ? JN_UNIT_ANGLE : JN_UNIT_LENGTH);
+  }
+  assert_int_equal(jn_unit_rate(JN_UNIT_ANGLE), JN_UNIT_ANGULAR_VELOCITY);
+  assert_int_equal(jn_unit_rate(JN_UNIT_LENGTH), JN_UNIT_VELOCITY);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
+/* Issue 11, low: inputs that are not regular files are refused by what they are, for model
+ * files and NNM files alike; a FIFO without a writer does not block. */
+static void test_input_kinds(void **state) {
+  (void)state;
+  char dir[] = "/tmp/jn_inputs_XXXXXX", fifo[64], empty[64];
+  assert_non_null(mkdtemp(dir));
+  snprintf(fifo, sizeof fifo, "%s/f.ini", dir);
+  snprintf(empty, sizeof empty, "%s/e.ini", dir);
+  assert_int_equal(mkfifo(fifo, 0600), 0);
+  FILE *f = fopen(empty, "w");
+  assert_non_null(f);
+  fclose(f);
+  struct {
+    const char *path, *says;
+  } cases[] = {{dir, "is a directory"},
+               {"/dev/zero", "is a character device"},
+               {fifo, "is a FIFO (pipe)"},
+               {empty, "is empty"}};
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    jn_model *model = NULL;
+    jn_nnm_file *nf = NULL;
+    assert_int_equal(jn_model_load(ctx, cases[i].path, NULL, 0, 0, &model), JN_ERR_INPUT);
+    assert_non_null(strstr(jn_ctx_errmsg(ctx), cases[i].says));
+    assert_int_equal(jn_nnm_file_read(ctx, cases[i].path, &nf), JN_ERR_INPUT);
+    assert_non_null(strstr(jn_ctx_errmsg(ctx), cases[i].says));
+    assert_null(model);
+    assert_null(nf);
+  }
+  jn_ctx_free(ctx);
+  unlink(fifo);
+  unlink(empty);
+  rmdir(dir);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_round_trip),
-      cmocka_unit_test(test_quarter_car_tables),
-      cmocka_unit_test(test_numbers),
+      cmocka_unit_test(test_round_trip),  cmocka_unit_test(test_quarter_car_tables),
+      cmocka_unit_test(test_numbers),     cmocka_unit_test(test_units),
+      cmocka_unit_test(test_input_kinds),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

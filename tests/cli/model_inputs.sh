@@ -88,7 +88,7 @@ expect 2 "/dev/null: is a character device" -- "$J" show --model /dev/null
 mkfifo fifo.ini
 expect 2 "fifo.ini: is a FIFO \(pipe\); a model is read from a regular file" -- sim fifo.ini
 : > empty.ini
-expect 2 "empty.ini: is empty; a model file is INI text" -- sim empty.ini
+expect 2 "empty.ini: is empty$" -- sim empty.ini
 ln -s "$dir/fine.ini" link.ini
 sim link.ini --ic y=0.01 >/dev/null && ok || bad "a symbolic link to a model file"
 
@@ -103,6 +103,13 @@ sed 's/^\(mass\|k1\|law\|c1_rebound\) = /    \1 = /; s/^\[wheel\]/  [wheel]/' go
 sed 's/^c1_rebound = 3000$/c1_rebound = 3000\n\tc1_rebound = 1/' good.ini > ind3.ini
 n=$(grep -n $'^\tc1_rebound' ind3.ini | cut -d: -f1)
 expect 2 "ind3.ini:$n: damper.c1_rebound: duplicate key \(first set on line $((n - 1))\)" -- sim ind3.ini
+
+# a missing key is reported at its section (the line of the section's first key)
+grep -v '^k1 = ' good.ini > nok1.ini
+n=$(($(grep -n '^\[spring\]' nok1.ini | cut -d: -f1) + 1))
+expect 2 "^jounce: error: nok1.ini:$n: spring.k1: missing; give it in \[spring\] \(its first key is on this line\)" -- sim nok1.ini
+printf '[model]\nfoo = 1\n' > notype.ini
+expect 2 "^jounce: error: notype.ini:2: model.type: missing; allowed: quarter-car\|full-car\|network$" -- sim notype.ini
 
 # ---- low: the limits messages state ---------------------------------------------------------
 expect 2 "--sweep ic.x1=0:1:1000000000: .*N a whole number from 1 to 10000000" -- "$J" sweep --job simulate --model quarter-car-pwl --sweep ic.x1=0:1:1000000000 --t-end 1 --out s.csv

@@ -44,16 +44,16 @@ awk 'BEGIN { n = 1000; print "[model]\ntype = network"
 [ "$(columns chain.csv)" = 1008 ] && [ "$(grep -c ',failed,' chain.csv)" -eq 2 ] && ok || bad "chain rows: $(columns chain.csv) columns"
 
 # kill halfway, resume, compare with an uninterrupted run
-long=(--job simulate --model full-car-pwl --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet)
+long=(--job simulate --model full-car-pwl --sweep ic.z=0.01:0.1:120 --t-end 3 --threads 1 --quiet)
 "$J" sweep "${long[@]}" --out full.csv || bad "uninterrupted sweep"
 "$J" sweep "${long[@]}" --out r.csv & pid=$!
 for _ in $(seq 1 200); do [ -f r.csv.journal ] && [ "$(wc -l < r.csv.journal)" -ge 6 ] && break; sleep 0.05; done
 kill -TERM $pid; wait $pid 2>/dev/null
 [ ! -e r.csv ] && ok || bad "a killed sweep left its results file"
 n=$(($(wc -l < r.csv.journal) - 1))
-[ "$n" -ge 5 ] && [ "$n" -lt 24 ] && ok || bad "journal after the kill holds $n cases"
+[ "$n" -ge 5 ] && [ "$n" -lt 120 ] && ok || bad "journal after the kill holds $n cases"
 "$J" sweep "${long[@]}" --out r.csv 2> resume.err || bad "resume"
-grep -q "resuming r.csv: $n of 24 cases already done" resume.err 2>/dev/null || "$J" sweep --help >/dev/null
+grep -q "resuming r.csv: $n of 120 cases already done" resume.err 2>/dev/null || "$J" sweep --help >/dev/null
 cmp -s full.csv r.csv && ok || bad "resumed file differs from the uninterrupted one"
 
 # a journal of another sweep (other options) is refused; a file that is no journal too; a
@@ -72,7 +72,7 @@ grep -q "written by another version of jounce" v.err && cmp -s t1.csv v.csv && o
 # edit the file, run again: nothing of the old model is resumed, and the file equals an
 # uninterrupted run of the new model (which differs from the old model's)
 "$J" show --model full-car-pwl > fc.ini
-mlong=(--job simulate --model fc.ini --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet)
+mlong=(--job simulate --model fc.ini --sweep ic.z=0.01:0.1:120 --t-end 3 --threads 1 --quiet)
 kill_halfway() { # OUT: start the sweep, kill it once 6 cases are in the journal
   "$J" sweep "${mlong[@]}" --out "$1" & local p=$!
   for _ in $(seq 1 200); do [ -f "$1.journal" ] && [ "$(wc -l < "$1.journal")" -ge 7 ] && break; sleep 0.05; done
