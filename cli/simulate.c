@@ -179,8 +179,14 @@ static int parse_args(int argc, char **argv, sim_args *a) {
   return rc;
 }
 
-static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim_stats *st,
-                          const double *y, int b0, int b, int status, jn_ctx *ctx) {
+static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim *sim,
+                          const double *y, int b, int status, jn_ctx *ctx) {
+  const jn_sim_stats *st = jn_sim_get_stats(sim);
+  int b0 = jn_sim_initial_branch(sim);
+  /* what the run's own diagnostics say is wrong with an answer that came out, one line each
+   * (a failed run has its one error line; --json keeps the warnings either way) */
+  for (int i = 0; status == JN_OK && i < jn_sim_n_warnings(sim); i++)
+    fprintf(stderr, "jounce: warning: %s\n", jn_sim_warning(sim, i));
   if (a->json) {
     cJSON *root = cJSON_CreateObject(), *fs = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "model", a->m.model);
@@ -199,6 +205,9 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
       cJSON_AddNumberToObject(fs, d->names[i], y[i]);
     cJSON_AddItemToObject(root, "final_state", fs);
     cJSON_AddNumberToObject(root, "wall_time", st->wall_time);
+    cJSON *warnings = cJSON_AddArrayToObject(root, "warnings");
+    for (int i = 0; warnings && i < jn_sim_n_warnings(sim); i++)
+      cJSON_AddItemToArray(warnings, cJSON_CreateString(jn_sim_warning(sim, i)));
     char *txt = cJSON_Print(root);
     if (txt) puts(txt);
     free(txt);
@@ -284,7 +293,7 @@ static int run(sim_args *a) {
   if (status == JN_ERR_CALLBACK && ((s.traj && ferror(s.traj)) || (s.events && ferror(s.events))))
     status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s",
                      s.traj && ferror(s.traj) ? a->out : a->events, strerror(errno));
-  print_summary(a, d, jn_sim_get_stats(sim), y, jn_sim_initial_branch(sim), b, status, ctx);
+  print_summary(a, d, sim, y, b, status, ctx);
   if (status == JN_OK && traj) {
     status = cli_out_commit(ctx, traj);
     traj = NULL;

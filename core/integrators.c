@@ -46,7 +46,7 @@ int jn_sim_state_branch(jn_sim *s, double t, const double *y, int *branch) {
   if (d->guards(t, y, s->g, s->branch, d->user_data) != 0) return JN_ERR_CALLBACK;
   int b = 0;
   for (int j = 0; j < d->n_guards; j++)
-    if (s->g[j] >= 0) b |= 1 << j;
+    if (s->g[j] + s->shift[j] >= 0) b |= 1 << j; /* the sign, beyond the band */
   *branch = b;
   return JN_OK;
 }
@@ -57,7 +57,7 @@ int jn_sim_state_bits(jn_sim *s, double t, const double *y, jn_bits *bits) {
   if (d->n_guards == 0) return JN_OK;
   if (d->guards(t, y, s->g, s->wide ? -1 : s->branch, d->user_data) != 0) return JN_ERR_CALLBACK;
   for (int j = 0; j < d->n_guards; j++)
-    if (s->g[j] >= 0) bits[j >> 6] |= (jn_bits)1 << (j & 63);
+    if (s->g[j] + s->shift[j] >= 0) bits[j >> 6] |= (jn_bits)1 << (j & 63);
   return JN_OK;
 }
 
@@ -66,6 +66,18 @@ int jn_sim_directions(jn_sim *s, int *dir) {
   if (!s->wide) return jn_switching_directions(s->ctx, s->sys, s->branch, dir);
   for (int j = 0; j < d->n_guards; j++)
     dir[j] = JN_BITS_GET(s->bits, j) ? JN_DIR_FALLING : JN_DIR_RISING;
+  return JN_OK;
+}
+
+int jn_sim_band_update(jn_sim *s, double t) {
+  const jn_system_desc *d = &s->sys->d;
+  int status;
+  if (d->n_guards == 0) return JN_OK;
+  if ((status = jn_sim_directions(s, s->dirs)) != JN_OK) return status;
+  /* the raw guard values decide the side only for guards that count either way */
+  if (d->guards(t, N_VGetArrayPointer(s->y), s->g, s->wide ? -1 : s->branch, d->user_data) != 0)
+    return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);
+  jn_switching_band_shift(d->n_guards, s->tau, s->dirs, s->g, s->shift);
   return JN_OK;
 }
 
@@ -127,11 +139,15 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud) {
   return eval_flow(s, t, yy, N_VGetArrayPointer(ydot), b, bits);
 }
 
+/* The integrator's root functions: the guards with the level moved by the band, so that a
+ * guard inside what the tolerances resolve never reaches it (and is never exactly zero). */
 static int guard_fn(sunrealtype t, N_Vector y, sunrealtype *g, void *ud) {
   jn_sim *s = ud;
   const jn_system_desc *d = &s->sys->d;
   if (d->guards(t, N_VGetArrayPointer(y), g, s->wide ? -1 : s->branch, d->user_data) != 0)
     return callback_failed(s, t, "the model's guards failed");
+  for (int j = 0; j < d->n_guards; j++)
+    g[j] += s->shift[j];
   return 0;
 }
 
@@ -290,9 +306,10 @@ int jn_integ_reinit(jn_sim *s, double t) {
   const jn_system_desc *d = &s->sys->d;
   int flag = 0, status;
   if (s->fam == FAM_RK4) {
-    s->rk_t = t;
+    s->rk_t = s->rk_base = t;
     s->rk_h = 0.0;
-    return JN_OK;
+    s->rk_k = 0;
+    return jn_sim_band_update(s, t);
   }
   int implicit = s->opts.integrator == JN_INT_ARKODE_DIRK;
   /* the stop time is set again after every restart: ARKStepReInit forgets it */
@@ -314,11 +331,10 @@ int jn_integ_reinit(jn_sim *s, double t) {
     if (flag == ARK_SUCCESS) flag = ARKStepSetInitStep(s->mem, h_last);
     if (flag == ARK_SUCCESS) flag = ARKStepSetStopTime(s->mem, s->opts.t_end);
   }
-  if (flag == 0 && d->n_guards > 0 && !s->naive) {
-    if ((status = jn_sim_directions(s, s->dirs)) != JN_OK) return status;
+  if (flag == 0 && (status = jn_sim_band_update(s, t)) != JN_OK) return status;
+  if (flag == 0 && d->n_guards > 0 && !s->naive)
     flag = s->fam == FAM_CVODE ? CVodeSetRootDirection(s->mem, s->dirs)
                                : ARKStepSetRootDirection(s->mem, s->dirs);
-  }
   if (flag != 0) {
     char nm[64];
     return jn_fail(s->ctx, JN_ERR_SOLVER, "integrator restart failed at t = %.9g: %s", t,
@@ -329,9 +345,9 @@ int jn_integ_reinit(jn_sim *s, double t) {
 
 /* The branch changed but the integrator goes on with its history: only the root directions
  * follow the new branch. The step that crossed the guard was taken in the old branch. */
-int jn_integ_continue(jn_sim *s) {
+int jn_integ_continue(jn_sim *s, double t) {
   const jn_system_desc *d = &s->sys->d;
-  int status = jn_sim_directions(s, s->dirs), flag;
+  int status = jn_sim_band_update(s, t), flag;
   if (status != JN_OK || d->n_guards == 0 || s->fam == FAM_RK4) return status;
   flag = s->fam == FAM_CVODE ? CVodeSetRootDirection(s->mem, s->dirs)
                              : ARKStepSetRootDirection(s->mem, s->dirs);
@@ -344,7 +360,11 @@ static int rk4_step(jn_sim *s, double t_end, double *t) {
   const jn_bits *bits = s->bits;
   double *k1 = s->rk, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n, *y0 = k4 + n, *f0 = y0 + n;
   double *f1 = f0 + n, *tmp = f1 + n, *y = N_VGetArrayPointer(s->y);
-  double t0 = s->rk_t + s->rk_h, h = fmin(s->opts.h_fixed, t_end - t0);
+  /* step ends as multiples of h from the start, not sums of h: n steps of t_end / n end at
+   * t_end, without a sliver of a step after them */
+  double t0 = s->rk_t + s->rk_h, t1 = s->rk_base + (double)(s->rk_k + 1) * s->opts.h_fixed;
+  if (t1 > t_end || t_end - t1 < 1e-9 * s->opts.h_fixed) t1 = t_end;
+  double h = t1 - t0;
   memcpy(y0, y, (size_t)n * sizeof *y);
   if (eval_flow(s, t0, y0, k1, b, bits)) return s->cb_status;
   for (int i = 0; i < n; i++)
@@ -362,10 +382,11 @@ static int rk4_step(jn_sim *s, double t_end, double *t) {
   if (eval_flow(s, t0 + h, y, f1, b, bits)) return s->cb_status;
   s->rk_t = t0;
   s->rk_h = h;
+  s->rk_k++;
   s->rk_steps++;
   s->rk_rhs += 5;
-  *t = t0 + h >= t_end ? t_end : t0 + h;
-  return *t >= t_end ? STEP_TSTOP : STEP_OK;
+  *t = t1;
+  return t1 >= t_end ? STEP_TSTOP : STEP_OK;
 }
 
 int jn_integ_step(jn_sim *s, double t_end, double *t) {
@@ -410,6 +431,18 @@ int jn_integ_dky(jn_sim *s, double t, N_Vector out) {
   for (int i = 0; i < n; i++)
     o[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i];
   return JN_OK;
+}
+
+int jn_integ_fail_steps(jn_sim *s, double t) {
+  const char *who = s->fam == FAM_CVODE ? "CVODE" : s->fam == FAM_ARKODE ? "ARKODE" : "rk4-fixed";
+  const char *flag = s->fam == FAM_CVODE    ? "CV_TOO_MUCH_WORK"
+                     : s->fam == FAM_ARKODE ? "ARK_TOO_MUCH_WORK"
+                                            : "too many steps";
+  return jn_fail(s->ctx, JN_ERR_SOLVER,
+                 "%s failed at t = %.9g: %s (more than %ld steps since the last switch; raise "
+                 "--max-steps or %s)",
+                 who, t, flag, s->opts.max_steps,
+                 s->fam == FAM_RK4 ? "take a longer --h-fixed" : "loosen the tolerances");
 }
 
 int jn_integ_root_info(jn_sim *s, int *roots) {

@@ -71,6 +71,9 @@ void jn_sim_free(jn_sim *s) {
   jn_dealloc(ctx, s->fired_dir);
   jn_dealloc(ctx, s->bits);
   jn_dealloc(ctx, s->nbits);
+  jn_dealloc(ctx, s->tau);
+  jn_dealloc(ctx, s->shift);
+  jn_dealloc(ctx, s->gband);
   jn_zeno_free(ctx, &s->zeno);
   jn_dealloc(ctx, s);
 }
@@ -129,8 +132,12 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   s->fired_dir = jn_calloc(ctx, ng, sizeof *s->fired_dir);
   s->bits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->bits);
   s->nbits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->nbits);
+  s->tau = jn_calloc(ctx, ng, sizeof *s->tau);
+  s->shift = jn_calloc(ctx, ng, sizeof *s->shift);
+  s->gband = jn_calloc(ctx, 2 * ng, sizeof *s->gband);
   if (!s->colptr || !s->rowind || !s->jac_values || !s->g || !s->roots || !s->dirs ||
-      !s->fired_guard || !s->fired_dir || !s->bits || !s->nbits) {
+      !s->fired_guard || !s->fired_dir || !s->bits || !s->nbits || !s->tau || !s->shift ||
+      !s->gband) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
@@ -165,6 +172,7 @@ cleanup:
 }
 
 static int emit(jn_sim *s, double t, const double *y, int kind) {
+  jn_diag_observe(s, t, y);
   if (s->out_fn && s->out_fn(t, y, s->branch, kind, s->out_ud) != 0)
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the output observer stopped the run at t = %.9g", t);
   return JN_OK;
@@ -182,13 +190,21 @@ static int record_event(jn_sim *s, double t, const double *y, int next, int n_fi
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the event observer stopped the run at t = %.9g", t);
   int status = emit(s, t, y, JN_OUT_EVENT);
   if (status != JN_OK) return status;
-  if (jn_zeno_push(&s->zeno, t))
+  jn_zeno_verdict zeno = jn_zeno_push(&s->zeno, t, s->seg_steps);
+  if (zeno != JN_ZENO_NONE) {
+    char why[128];
+    if (zeno == JN_ZENO_ACCUMULATING)
+      snprintf(why, sizeof why, "their spacing shrinking toward an accumulation point at t = %.9g",
+               s->zeno.t_limit);
+    else
+      snprintf(why, sizeof why, "at most 2 integrator steps apart (no motion resolved between)");
     return jn_fail(s->ctx, JN_ERR_ZENO,
-                   "chattering: more than %d switches within %.3g s, the last at t = %.12g on "
+                   "chattering: more than %d switches within %.3g s, %s, the last at t = %.12g on "
                    "guard %s (branch %d -> %d); the model may need a sliding mode, or raise "
                    "--zeno-events / lower --zeno-window",
-                   s->zeno.limit, s->zeno.window, t, d->guard_names[s->fired_guard[0]], ev.from,
-                   ev.to);
+                   s->zeno.limit, s->zeno.window, why, t, d->guard_names[s->fired_guard[0]],
+                   ev.from, ev.to);
+  }
   if (s->opts.max_events > 0 && s->stats.events >= s->opts.max_events)
     return jn_fail(s->ctx, JN_ERR_ZENO, "the event limit (%ld) was reached at t = %.9g",
                    s->opts.max_events, t);
@@ -227,7 +243,7 @@ static int handle_root(jn_sim *s, double t) {
     if (status != JN_OK || next == s->branch) return status;
   }
   if ((status = record_event(s, t, y, next, n_fired)) != JN_OK) return status;
-  if (s->opts.restart == JN_RESTART_CONTINUE) return jn_integ_continue(s);
+  if (s->opts.restart == JN_RESTART_CONTINUE) return jn_integ_continue(s, t);
   jn_integ_harvest(s); /* ReInit clears the integrator's counters */
   if ((status = jn_integ_reinit(s, t)) == JN_OK) s->stats.restarts++;
   return status;
@@ -249,7 +265,8 @@ static int naive_switch(jn_sim *s, double t) {
       }
     if (n_fired == 0) return JN_OK;
     memcpy(s->bits, s->nbits, (size_t)s->nwords * sizeof *s->bits);
-    return record_event(s, t, y, -1, n_fired);
+    int status = record_event(s, t, y, -1, n_fired);
+    return status == JN_OK ? jn_sim_band_update(s, t) : status;
   }
   if (jn_sim_state_branch(s, t, y, &next) != JN_OK)
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);
@@ -259,7 +276,8 @@ static int naive_switch(jn_sim *s, double t) {
       s->fired_guard[n_fired] = j;
       s->fired_dir[n_fired++] = ((next >> j) & 1) ? JN_DIR_RISING : JN_DIR_FALLING;
     }
-  return record_event(s, t, y, next, n_fired);
+  int status = record_event(s, t, y, next, n_fired);
+  return status == JN_OK ? jn_sim_band_update(s, t) : status;
 }
 
 static int start_branch(jn_sim *s, const double *y0) {
@@ -289,16 +307,22 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
   double *y = N_VGetArrayPointer(s->y), *ytmp = N_VGetArrayPointer(s->ytmp);
   double t = o->t0, wall0 = now_seconds();
   int status = JN_OK;
-  long k = 1, n_grid = 1, seg_steps = 0, seg_events = 0;
+  long k = 1, n_grid = 1, seg_events = 0;
 
   memset(&s->stats, 0, sizeof s->stats);
+  memset(&s->diag, 0, sizeof s->diag);
   s->cb_status = JN_OK;
   jn_zeno_reset(&s->zeno);
   for (int i = 0; i < d->n; i++)
     if (!isfinite(y0[i]))
       return jn_fail(s->ctx, JN_ERR_INPUT, "initial %s is not finite", d->names[i]);
   memcpy(y, y0, (size_t)d->n * sizeof *y);
-  if ((status = start_branch(s, y0)) != JN_OK) goto cleanup;
+  s->seg_steps = 0;
+  if ((status = start_branch(s, y0)) != JN_OK ||
+      (status = jn_switching_band(s->ctx, s->sys, o->t0, y, s->wide ? -1 : s->branch, o->atol,
+                                  s->tau, s->gband)) != JN_OK ||
+      (status = jn_diag_start(s, o->t0, y0)) != JN_OK)
+    goto cleanup;
   if (!s->initialised && (status = jn_integ_init(s, o->t0)) != JN_OK) goto cleanup;
   if ((status = jn_integ_reinit(s, o->t0)) != JN_OK) goto cleanup;
   if (o->dt_out > 0) n_grid = (long)ceil((o->t_end - o->t0) / o->dt_out - 1e-9);
@@ -314,13 +338,10 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
     /* one-step mode bypasses the integrators' own step limit, so it is kept here */
     if (s->stats.events != seg_events) {
       seg_events = s->stats.events;
-      seg_steps = 0;
+      s->seg_steps = 0;
     }
-    if (++seg_steps > o->max_steps) {
-      status = jn_fail(s->ctx, JN_ERR_SOLVER,
-                       "%s failed at t = %.9g: CV_TOO_MUCH_WORK (more than %ld steps since the "
-                       "last switch; raise --max-steps or loosen the tolerances)",
-                       s->fam == FAM_ARKODE ? "ARKODE" : "CVODE", t, o->max_steps);
+    if (++s->seg_steps > o->max_steps) {
+      status = jn_integ_fail_steps(s, t);
       goto cleanup;
     }
     /* grid points passed by this step, from the interpolant of the current branch */
@@ -340,6 +361,8 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
 
 cleanup:
   jn_integ_harvest(s);
+  if (status == JN_OK) jn_diag_observe(s, t, y);
+  jn_diag_finish(s);
   s->stats.t_final = t;
   s->stats.wall_time = now_seconds() - wall0;
   if (y_final) memcpy(y_final, y, (size_t)d->n * sizeof *y);

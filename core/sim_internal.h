@@ -14,6 +14,16 @@
 
 typedef enum { FAM_CVODE, FAM_ARKODE, FAM_RK4 } jn_family;
 
+/* What a run's own diagnostics say about its answer (core/diagnose.c): warnings, each one
+ * sentence, and the energy watch of a passive system. */
+#define JN_DIAG_MAX 8
+typedef struct {
+  int n;
+  char text[JN_DIAG_MAX][320];
+  int energy_on;           /* the system is passive and has an energy */
+  double e0, e_max, t_max; /* energy at t0, the largest seen after it and when */
+} jn_diag;
+
 /* What one step ended with. */
 enum { STEP_OK = 0, STEP_ROOT = 1, STEP_TSTOP = 2 };
 
@@ -34,12 +44,19 @@ struct jn_sim {
   double *g;                     /* guard values, for the naive branch */
   double *rk;                    /* RK4: k1..k4, y_n, f_n, f_{n+1}, scratch: 8 n */
   double rk_t, rk_h;             /* RK4: start and length of the last step */
+  double rk_base;                /* RK4: the (re)start; step k ends at rk_base + k h_fixed */
+  long rk_k;
   long rk_steps, rk_rhs;
   int *roots, *dirs, *fired_guard, *fired_dir;
   int wide;              /* the system's branch is a bit vector (jn_system_desc.wide) */
   int nwords;            /* JN_BITS_WORDS(n_guards), at least 1 */
   jn_bits *bits, *nbits; /* the branch as bits (for every system); scratch for naive runs */
   jn_zeno zeno;
+  long seg_steps; /* integrator steps since the last switch (the segment's length) */
+  /* the guard band (switching/): tau per guard, the shift of the level each crossing must
+   * pass in the current branch, and scratch for the band's gradient */
+  double *tau, *shift, *gband;
+  jn_diag diag; /* the run's own diagnostics: the warnings (core/diagnose.c) */
   int branch, branch0;
   int initialised;
   int cb_status;       /* JN_OK, or the failure a callback recorded */
@@ -57,6 +74,8 @@ int jn_sim_state_branch(jn_sim *s, double t, const double *y, int *branch);
 int jn_sim_state_bits(jn_sim *s, double t, const double *y, jn_bits *bits);
 /* The crossing directions that count in the current branch (CVODE's +1, -1, 0). */
 int jn_sim_directions(jn_sim *s, int *dir);
+/* After a (re)start at the state in s->y: s->dirs and the band's shifts for the new branch. */
+int jn_sim_band_update(jn_sim *s, double t);
 
 /* Optimised serial vector operations in v's ops table (core/kernels.c), bit for bit those
  * of SUNDIALS' serial vectors; not installed when opts.stock_kernels is set. */
@@ -65,14 +84,22 @@ void jn_kernels_install(N_Vector v);
 void jn_kernels_install_matrix(SUNMatrix A);
 void jn_kernels_install_klu(SUNLinearSolver S);
 
+/* The run's diagnostics (core/diagnose.c): at the start (tolerances, the fixed step's
+ * stability, the energy at t0), at every output point and event (the energy), at the end. */
+int jn_diag_start(jn_sim *s, double t0, const double *y0);
+void jn_diag_observe(jn_sim *s, double t, const double *y);
+void jn_diag_finish(jn_sim *s);
+
 /* The integrator back-ends. */
 int jn_integ_create(jn_sim *s);                        /* at jn_sim_create: the memory */
 int jn_integ_init(jn_sim *s, double t0);               /* at the first run: solvers, root-finding */
 int jn_integ_reinit(jn_sim *s, double t);              /* at every (re)start, in s->branch */
-int jn_integ_continue(jn_sim *s);                      /* a switch without re-initialisation */
+int jn_integ_continue(jn_sim *s, double t);            /* a switch without re-initialisation */
 int jn_integ_step(jn_sim *s, double t_end, double *t); /* STEP_* or a JN_ERR_* status */
 int jn_integ_dky(jn_sim *s, double t, N_Vector out);   /* dense output inside the last step */
 int jn_integ_root_info(jn_sim *s, int *roots);
+/* The failure "more than max_steps steps since the last switch", in the integrator's words. */
+int jn_integ_fail_steps(jn_sim *s, double t);
 void jn_integ_harvest(jn_sim *s); /* adds the integrator's counters to s->stats */
 void jn_integ_free(jn_sim *s);
 

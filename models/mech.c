@@ -523,6 +523,10 @@ static int mech_initial(double t, const double *y, int *branch, void *ud) {
   return 0;
 }
 
+static double mech_energy_of(const double *y, void *ud) {
+  return jn_mech_energy(((const mech_sys *)ud)->m, y);
+}
+
 static int mech_initial_bits(double t, const double *y, jn_bits *bits, void *ud) {
   (void)t;
   return jn_mech_initial_bits(((const mech_sys *)ud)->m, y, bits) != JN_OK;
@@ -760,6 +764,13 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   d.guard_dirs = m->ng ? mech_guard_dirs : NULL;
   d.transition = m->ng ? mech_transition : NULL;
   d.initial_branch = m->ng ? mech_initial : NULL;
+  /* springs and lifted contacts store energy, dampers with c >= 0 only take it out, and
+   * nothing forces the mechanical form: passive (a forcing added here must clear it) */
+  d.energy = mech_energy_of;
+  d.passive = 1;
+  for (int e = 0; e < m->ne; e++)
+    for (int r = 0; r < 2; r++)
+      if (m->el[e].law.c1[r] < 0 || m->el[e].law.c3[r] < 0) d.passive = 0;
   if (wide) {
     d.wide = 1;
     d.flow = NULL, d.jac = NULL, d.guard_dirs = NULL, d.transition = NULL;

@@ -1,5 +1,7 @@
 /* What happens at a guard crossing: which guards count in a branch, the next branch and the
- * reset, and the chattering (Zeno) watch. Private to the library; core/sim.c drives it. */
+ * reset, the band of guard values the tolerances cannot resolve (a crossing inside it is not a
+ * switch), and the chattering (Zeno) watch. Private to the library; core/sim.c drives it, for
+ * every integrator alike. */
 #ifndef JOUNCE_SWITCHING_H
 #define JOUNCE_SWITCHING_H
 
@@ -14,18 +16,44 @@ int jn_switching_directions(jn_ctx *ctx, const jn_system *sys, int branch, int *
 int jn_switching_apply(jn_ctx *ctx, const jn_system *sys, double t, double *y, int branch,
                        const int *roots, int *next, int *fired_guard, int *fired_dir, int *n_fired);
 
-/* The chattering watch: more than `limit` events within `window` seconds is chattering. */
+/* The guard band. The integrator resolves each state to about atol, so guard j is resolved to
+ *     tau_j = atol * sum_i |dg_j/dy_i|
+ * (the gradient by forward differences at (t, y), in `branch`; -1 for wide systems). A guard
+ * that stays inside (-tau_j, tau_j) -- one that is identically zero by symmetry, or a motion
+ * decayed below atol -- does not switch: the level a crossing must pass is moved tau_j beyond
+ * zero, on the side the next crossing goes to (jn_switching_band_shift). scratch holds
+ * 2 n_guards doubles; y is perturbed in place and restored. */
+int jn_switching_band(jn_ctx *ctx, const jn_system *sys, double t, double *y, int branch,
+                      double atol, double *tau, double *scratch);
+/* The shifts added to the guard values so that a crossing is located where g_j passes
+ * -tau_j (falling), +tau_j (rising) or, for a guard that counts either way, the far side of
+ * zero from g_j now (g the guard values at the (re)start; 0 there: no shift). */
+void jn_switching_band_shift(int n_guards, const double *tau, const int *dir, const double *g,
+                             double *shift);
+
+/* The chattering watch. More than `limit` events within `window` seconds trigger it; the run
+ * stops only when those events are not a resolved motion:
+ *  - accumulating: the spacings shrink geometrically toward a finite time (a Zeno point): the
+ *    newer half of the spacings sums to less than half of the older half, or
+ *  - unresolved: the integrator took at most two steps per switch on average (each segment
+ *    is a restart and the step that crosses back: chattering on the switching surface).
+ * A steady fast oscillation, with the motion between switches resolved by several steps, is
+ * neither and runs on. */
+typedef enum { JN_ZENO_NONE = 0, JN_ZENO_ACCUMULATING, JN_ZENO_UNRESOLVED } jn_zeno_verdict;
+
 typedef struct {
   int limit;
   double window;
   double *times; /* ring of the last limit + 1 event times */
+  long *steps;   /* and the integrator steps of the segment each of them ended */
   int count, head;
+  double t_limit; /* JN_ZENO_ACCUMULATING: where the spacings' geometric series ends */
 } jn_zeno;
 
 int jn_zeno_init(jn_ctx *ctx, jn_zeno *z, int limit, double window);
 void jn_zeno_reset(jn_zeno *z);
 void jn_zeno_free(jn_ctx *ctx, jn_zeno *z);
-/* Records an event at t; returns 1 when the last limit + 1 events fit inside the window. */
-int jn_zeno_push(jn_zeno *z, double t);
+/* Records an event at t that ended a segment of `steps` integrator steps. */
+jn_zeno_verdict jn_zeno_push(jn_zeno *z, double t, long steps);
 
 #endif

@@ -108,6 +108,13 @@ void jn_sim_set_event_handler(jn_sim *sim, jn_event_fn fn, void *user_data);
  * cause; the statistics still describe the part that ran. */
 int jn_sim_run(jn_sim *sim, const double *y0, double *y_final, int *branch_final);
 const jn_sim_stats *jn_sim_get_stats(const jn_sim *sim);
+/* Warnings of the last run: what its own diagnostics show to be wrong with an answer that
+ * still came out (each one sentence, no newline): tolerances looser than the documented range
+ * (rtol <= 1e-3, atol <= 1e-6), a fixed step beyond the stability limit of a branch's
+ * Jacobian, energy that grows in a passive system. Valid until the next run; nothing is
+ * printed. */
+int jn_sim_n_warnings(const jn_sim *sim);
+const char *jn_sim_warning(const jn_sim *sim, int i);
 /* The branch the run started in (after the start rule); -1 for a system with wide branches. */
 int jn_sim_initial_branch(const jn_sim *sim);
 /* The current branch as a bit vector (JN_BITS_WORDS(n_guards) words), for every system: for

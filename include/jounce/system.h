@@ -62,6 +62,9 @@ typedef int (*jn_jac_bits_fn)(double t, const double *y, double *values, const j
                               void *user_data);
 typedef int (*jn_branch_bits_fn)(double t, const double *y, jn_bits *bits, void *user_data);
 
+/* The energy of the state y (the first n values). */
+typedef double (*jn_energy_fn)(const double *y, void *user_data);
+
 typedef struct {
   int n;                    /* number of continuous states */
   const char *const *names; /* n state names (copied) */
@@ -100,6 +103,12 @@ typedef struct {
   jn_flow_bits_fn flow_bits;
   jn_jac_bits_fn jac_bits;
   jn_branch_bits_fn initial_bits;
+  /* Optional: the system's energy at the state y. With `passive` set (nothing feeds energy
+   * in: no forcing, every element conservative or dissipative, in every branch), the energy
+   * can only fall along the exact motion, and the simulator warns when a run's rises
+   * (jn_sim_warning). A forced system leaves passive 0. */
+  jn_energy_fn energy;
+  int passive;
 } jn_system_desc;
 
 typedef struct jn_system jn_system;

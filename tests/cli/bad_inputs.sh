@@ -91,8 +91,9 @@ expect 2 "unknown command 'simualte'" -- "$J" simualte
 rm -f "$dir/fail.csv"
 expect 3 "CVODE failed at t = [0-9.e-]+: CV_TOO_MUCH_WORK" -- sim quarter-car-pwl --ic x1=0.05 --max-steps 5 --out "$dir/fail.csv"
 if ls "$dir" | grep -q '^fail.csv'; then fail=$((fail + 1)); echo "FAIL: a failed run left $(ls "$dir" | grep fail.csv)"; else pass=$((pass + 1)); fi
-# chattering is a solver failure too (a zero-width window never fits, a huge one always does)
-expect 3 "chattering: more than 2 switches within 1e\+03 s" -- sim quarter-car-pwl --ic x1=0.05 --t-end 3 --zeno-events 2 --zeno-window 1000
+# chattering is a solver failure too: a switch at every step of a fixed step that does not
+# resolve the motion (a resolved steady oscillation is not chattering: tests/cli/numerics.sh)
+expect 3 "chattering: more than 4 switches within 1e\+03 s, at most 2 integrator steps apart" -- sim quarter-car-pwl --ic x1=0.05 --t-end 3 --integrator rk4-fixed --h-fixed 0.1 --zeno-events 4 --zeno-window 1000
 # a right-hand side that overflows mid-run: stopped with the time, the component and the state
 printf '[model]\ntype = network\n[mass.a]\nmass = 1\n[element.e]\nbetween = a ground\nk1 = -1000\nk9 = -1e10\ndamper = linear\nc = 1\n' > "$dir/blowup.ini"
 expect 3 "the right-hand side is not finite at t = 0.11[0-9]+: d/dt a_dot = -?inf in branch 0, at the state a = [-0-9.e+]+, a_dot = " -- "$J" simulate --model "$dir/blowup.ini" --ic a=0.01 --t-end 1
