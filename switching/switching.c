@@ -118,18 +118,21 @@ jn_zeno_verdict jn_zeno_push(jn_zeno *z, double t, long steps) {
   const double *tk = z->times;
   int h = z->head;
   if (!(t - tk[h] < z->window)) return JN_ZENO_NONE;
-  long total = 0;
-  for (int k = 1; k <= n; k++)
-    total += z->steps[(h + k) % cap];
-  if (total <= 2L * n) return JN_ZENO_UNRESOLVED;
   /* Whole cycles of alternating spacings (compression and rebound differ) cancel in an even
    * number of them, so the two halves compared hold m spacings each, m even. */
   int m = (n / 4) * 2;
-  if (m < 2) return JN_ZENO_NONE;
-  double s_old = tk[(h + m) % cap] - tk[h], s_new = t - tk[(h + n - m) % cap];
-  if (!(s_new < 0.5 * s_old)) return JN_ZENO_NONE;
-  /* spacings shrinking by q per event end after last * q / (1 - q) more seconds */
-  double q = pow(s_new / s_old, 1.0 / m), last = t - tk[(h + n - 1) % cap];
-  z->t_limit = t + last * q / (1.0 - q);
-  return JN_ZENO_ACCUMULATING;
+  if (m >= 2) {
+    double s_old = tk[(h + m) % cap] - tk[h], s_new = t - tk[(h + n - m) % cap];
+    if (s_new < 0.5 * s_old) {
+      /* the newer half starts n - m spacings after the older one; spacings shrinking by q
+       * per event end after last * q / (1 - q) more seconds */
+      double q = pow(s_new / s_old, 1.0 / (n - m)), last = t - tk[(h + n - 1) % cap];
+      z->t_limit = t + last * q / (1.0 - q);
+      return JN_ZENO_ACCUMULATING;
+    }
+  }
+  long total = 0;
+  for (int k = 1; k <= n; k++)
+    total += z->steps[(h + k) % cap];
+  return total <= 2L * n ? JN_ZENO_UNRESOLVED : JN_ZENO_NONE;
 }

@@ -9,6 +9,8 @@ function(jn_add_test name)
 endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_events)
+# The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
+jn_add_test(test_numerics)
 jn_add_test(test_models)
 jn_add_test(test_alloc)
 jn_add_test(test_threads)
@@ -70,3 +72,8 @@ add_test(NAME cli_settle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle.sh $<TAR
 jn_add_test(test_nnm_param)
 # jounce nnm --method parametrisation end to end (JSON keys, the check, bad inputs).
 add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh $<TARGET_FILE:jounce>)
+# Issue 11 items 10, 11, 16: a guard at zero by symmetry against an independent SciPy
+# integration; warnings, the chattering watch and the guard band from the command line.
+add_test(NAME peer_symmetric_duffing
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
+add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
