@@ -230,6 +230,10 @@ static void test_bouncing_ball_accumulates(void **state) {
   jn_sim_opts_default(&o);
   o.t_end = 20.0;
   o.zeno_window = 10.0; /* 51 bounces fit in it from the start */
+  /* CVODE, which restarts every bounce with a fresh step: the one-step methods keep the last
+   * step across a switch, and a step longer than the next flight ends below the floor, as it
+   * started, so that flight's crossing is never seen (a limit of sign-change detection) */
+  o.integrator = JN_INT_CVODE_BDF_KLU;
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
   double y0[2] = {H, 0.0};
   int status = jn_sim_run(sim, y0, NULL, NULL);

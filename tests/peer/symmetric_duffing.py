@@ -50,6 +50,8 @@ CASES = {
     "arkode-erk8": 1e-6,
     "cvode-bdf-noroot": 1e-4,
     "rk4-fixed": 1e-6,
+    "dop853": 1e-6,
+    "auto": 1e-6,
 }
 
 
