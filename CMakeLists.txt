@@ -45,8 +45,10 @@ file(GLOB JOUNCE_LIB_SOURCES CONFIGURE_DEPENDS
      core/*.c switching/*.c models/*.c analysis/*.c)
 set(JOUNCE_DEPS SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunlinsolklu
     SUNDIALS::sunmatrixsparse SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
-    SUNDIALS::sunnonlinsolfixedpoint PkgConfig::INIH PkgConfig::CJSON ${LAPACKE_LIB}
-    ${LAPACK_LIBRARIES} m)
+    SUNDIALS::sunnonlinsolfixedpoint PkgConfig::INIH PkgConfig::CJSON ${CMAKE_DL_LIBS} m)
+# LAPACK is not linked: core/lapack.c loads liblapacke.so.3 when an analysis first needs it,
+# so that a simulation never loads or initialises LAPACK/OpenBLAS (start-up, ulimit -v).
+# The headers are still needed; tests that call LAPACK themselves link it (tests/).
 
 # One set of objects, two libraries: static for the program and the tests, shared for users.
 add_library(jounce_obj OBJECT ${JOUNCE_LIB_SOURCES})

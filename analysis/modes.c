@@ -5,8 +5,8 @@
  * of the paper's Fig. 3, and the flags for near-degenerate and near-resonant pairs. */
 #include "jounce/modes.h"
 
+#include "core/lapack.h"
 #include <complex.h>
-#include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

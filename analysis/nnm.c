@@ -9,8 +9,8 @@
  * linear flow, plus the coupling through the master forces). */
 #include "jounce/nnm.h"
 
+#include "core/lapack.h"
 #include <complex.h>
-#include <lapacke.h>
 #include <math.h>
 #include <string.h>
 

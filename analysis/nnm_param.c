@@ -12,8 +12,8 @@
  * its eigenvector. Only p >= q is solved; p < q are the conjugates (W is real). */
 #include "jounce/nnm_param.h"
 
+#include "core/lapack.h"
 #include <complex.h>
-#include <lapacke.h>
 #include <math.h>
 #include <string.h>
 

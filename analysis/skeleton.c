@@ -5,7 +5,7 @@
  * augmented system is small and smooth; an explicit adaptive method is the cheapest). */
 #include "jounce/skeleton.h"
 
-#include <lapacke.h>
+#include "core/lapack.h"
 #include <math.h>
 #include <stdio.h>
 #include <string.h>

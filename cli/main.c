@@ -91,13 +91,20 @@ static int cmd_show(int argc, char **argv) {
 }
 
 int main(int argc, char **argv) {
+  /* lapack: the command's analysis needs LAPACK, loaded before it starts so that a failure to
+   * load is one clean error (simulate, compare and sweep never load it; a settle sweep loads it
+   * in the case that needs it) */
   static const struct {
     const char *name;
     int (*fn)(int, char **);
-  } cmds[] = {{"simulate", cmd_simulate}, {"demo", cmd_demo},       {"models", cmd_models},
-              {"show", cmd_show},         {"compare", cmd_compare}, {"sweep", cmd_sweep},
-              {"modes", cmd_modes},       {"nnm", cmd_nnm},         {"rom", cmd_rom},
-              {"skeleton", cmd_skeleton}, {"settle", cmd_settle}};
+    int lapack;
+  } cmds[] = {{"simulate", cmd_simulate, 0}, {"demo", cmd_demo, 0},       {"models", cmd_models, 0},
+              {"show", cmd_show, 0},         {"compare", cmd_compare, 0}, {"sweep", cmd_sweep, 0},
+              {"modes", cmd_modes, 1},       {"nnm", cmd_nnm, 1},         {"rom", cmd_rom, 1},
+              {"skeleton", cmd_skeleton, 1}, {"settle", cmd_settle, 1}};
+  /* BLAS on one thread (the matrices are small; sweeps are parallel across cases): set
+   * before LAPACK is loaded, since OpenBLAS sizes its thread pool and buffers at load */
+  setenv("OPENBLAS_NUM_THREADS", "1", 0);
   cli_install_signal_handlers();
   if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
       strcmp(argv[1], "help") == 0) {
@@ -108,8 +115,21 @@ int main(int argc, char **argv) {
     printf("jounce %s\n", jn_version());
     return EXIT_OK;
   }
-  for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
-    if (strcmp(argv[1], cmds[i].name) == 0) return cmds[i].fn(argc - 1, argv + 1);
+  for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+    if (strcmp(argv[1], cmds[i].name) != 0) continue;
+    int help = 0;
+    for (int k = 2; k < argc; k++)
+      help |= strcmp(argv[k], "--help") == 0 || strcmp(argv[k], "-h") == 0;
+    if (cmds[i].lapack && !help) {
+      jn_ctx *ctx = jn_ctx_create(NULL);
+      int rc = !ctx                           ? cli_fail_status(JN_ERR_NOMEM, "out of memory")
+               : jn_lapack_load(ctx) != JN_OK ? cli_fail(ctx)
+                                              : EXIT_OK;
+      jn_ctx_free(ctx);
+      if (rc != EXIT_OK) return rc;
+    }
+    return cmds[i].fn(argc - 1, argv + 1);
+  }
   fprintf(stderr, "jounce: error: unknown command '%s' (jounce --help lists them)\n", argv[1]);
   return EXIT_INPUT;
 }

@@ -24,6 +24,8 @@ add_test(NAME peer_quarter_pwl_events
 jn_add_test(test_full_car)
 jn_add_test(test_modes)
 jn_add_test(test_nnm)
+# these call LAPACK themselves for their independent checks; the library loads its own on demand
+target_link_libraries(test_nnm PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 add_test(NAME cli_compare COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare.sh $<TARGET_FILE:jounce>)
 # Sweeps: threads, failures, kill and resume, and (in an MPI build) mpirun -n 2 vs serial.
 if(JOUNCE_MPI)
@@ -51,6 +53,7 @@ add_test(NAME nnm_file_all_branches
 # evaluation; the "Done when" runs against an independent SciPy integration (the NNM
 # coefficients are the only shared data).
 jn_add_test(test_settle)
+target_link_libraries(test_settle PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 add_test(NAME peer_settle_quarter_pwl
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
                  --model quarter-car-pwl --nnm 1 --amp 0.05)
@@ -68,5 +71,11 @@ jn_add_test(test_limits)
 add_test(NAME cli_limits COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/limits.sh $<TARGET_FILE:jounce>)
 add_test(NAME cli_settle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_nnm_param)
+target_link_libraries(test_nnm_param PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 # jounce nnm --method parametrisation end to end (JSON keys, the check, bad inputs).
 add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh $<TARGET_FILE:jounce>)
+# LAPACK on demand: a simulation leaves it unloaded, an analysis loads it on one BLAS thread.
+jn_add_test(test_lapack)
+target_link_libraries(test_lapack PRIVATE ${CMAKE_DL_LIBS})
+# The same from the command line, and under `ulimit -v` (issue 11 item 14): no hang.
+add_test(NAME cli_blas COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/blas.sh $<TARGET_FILE:jounce>)

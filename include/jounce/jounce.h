@@ -4,6 +4,7 @@
 #define JOUNCE_JOUNCE_H
 
 #include "jounce/ctx.h"
+#include "jounce/lapack.h"
 #include "jounce/mech.h"
 #include "jounce/model.h"
 #include "jounce/modes.h"
