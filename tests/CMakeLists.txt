@@ -79,3 +79,12 @@ jn_add_test(test_lapack)
 target_link_libraries(test_lapack PRIVATE ${CMAKE_DL_LIBS})
 # The same from the command line, and under `ulimit -v` (issue 11 item 14): no hang.
 add_test(NAME cli_blas COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/blas.sh $<TARGET_FILE:jounce>)
+# libjounce.so exports exactly the functions include/jounce/*.h declares with JN_API.
+add_test(NAME public_symbols
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/public_symbols.py
+                 ${PROJECT_SOURCE_DIR}/include $<TARGET_FILE:jounce_shared>)
+# A user's program: only include/ on the path, only jounce/jounce.h included, the shared library.
+add_executable(umbrella umbrella.c)
+target_compile_options(umbrella PRIVATE ${JOUNCE_WARNINGS} -Werror=implicit-function-declaration)
+target_link_libraries(umbrella PRIVATE jounce_shared m)
+add_test(NAME umbrella COMMAND umbrella)

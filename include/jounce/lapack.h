@@ -6,6 +6,7 @@
 #define JOUNCE_LAPACK_H
 
 #include "jounce/ctx.h"
+#include "jounce/export.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -15,7 +16,7 @@ extern "C" {
  * address-space limit (ulimit -v) is too small for OpenBLAS, which retries a failed mmap for
  * ever at load. The BLAS underneath is held to one thread (OpenBLAS, BLIS): the matrices are
  * small and the parallelism belongs to the sweeps. */
-int jn_lapack_load(jn_ctx *ctx);
+JN_API int jn_lapack_load(jn_ctx *ctx);
 
 #ifdef __cplusplus
 }

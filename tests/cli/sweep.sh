@@ -28,8 +28,10 @@ awk -F, 'NR > 1 && ($7 - $2 > 1e-12 || $2 - $7 > 1e-12) { exit 1 }' t1.csv && ok
 grep -q '^0,-5,failed,.*"--set body.mass=-5: -5 is out of range: allowed > 0"$' f.csv && ok || bad "failed row: $(sed -n 2p f.csv)"
 grep -q '^1,592.25,ok,' f.csv && ok || bad "the good case after the failed one"
 
-# kill halfway, resume, compare with an uninterrupted run
-long=(--job simulate --model full-car-pwl --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet)
+# kill halfway, resume, compare with an uninterrupted run (BDF at rtol 1e-13: about 50 ms a
+# case, slow on purpose, so that the kill lands halfway; the default takes 2 ms a case)
+long=(--job simulate --model full-car-pwl --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet
+  --integrator cvode-bdf-klu --rtol 1e-13 --atol 1e-15)
 "$J" sweep "${long[@]}" --out full.csv || bad "uninterrupted sweep"
 "$J" sweep "${long[@]}" --out r.csv & pid=$!
 for _ in $(seq 1 200); do [ -f r.csv.journal ] && [ "$(wc -l < r.csv.journal)" -ge 6 ] && break; sleep 0.05; done
