@@ -10,8 +10,8 @@
 #include "jounce/nnm.h"
 #include "jounce/limits.h"
 
+#include "core/lapack.h"
 #include <complex.h>
-#include <lapacke.h>
 #include <math.h>
 #include <string.h>
 
