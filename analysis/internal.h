@@ -1,61 +1,47 @@
-/* Private helpers shared by the analysis/ modules: what a branch mask means for each element
- * of the mechanical form. */
+/* Private to analysis/: what a branch is for an analysis (a bit vector of any width, with its
+ * int form where it fits), and the front end both NNM methods share: the validation of a
+ * request, the damped modes of the branch, the element laws of the branch scaled to time
+ * 1/|lambda| and the scaled linear state matrix they give. */
 #ifndef JOUNCE_ANALYSIS_INTERNAL_H
 #define JOUNCE_ANALYSIS_INTERNAL_H
 
-#include "jounce/mech.h"
+#include "jounce/modes.h"
+#include "jounce/nnm.h"
+#include "models/kernel.h"
 
-/* Per element: rebound[e] = the damper's branch bit (0 for a smooth damper), lifted[e] = 1
- * where the element's unilateral contact is lifted in `branch` (either array may be NULL).
- * Returns the number of lifted elements: the origin is no equilibrium of such a branch. */
-static inline int jn_an_branch_bits(const jn_mech *m, int branch, int *rebound, int *lifted) {
-  int ne = jn_mech_n_elements(m), nl = 0;
-  for (int e = 0; e < ne; e++) {
-    if (rebound) rebound[e] = 0;
-    if (lifted) lifted[e] = 0;
-  }
-  for (int j = 0; j < jn_mech_n_guards(m); j++) {
-    int e = jn_mech_guard_element(m, j), bit = (branch >> j) & 1;
-    if (jn_mech_guard_is_contact(m, j)) {
-      if (lifted) lifted[e] = bit;
-      nl += bit;
-    } else if (rebound) {
-      rebound[e] = bit;
-    }
-  }
-  return nl;
+/* The bit vector of int branch `branch` into bits (JN_BITS_WORDS(guards), at least one word):
+ * 0 .. 2^guards - 1 with up to JN_BRANCH_MAX_BITS guards, any branch >= 0 beyond (its bits
+ * are the low ones, the others clear). Returns a status with the message in ctx. */
+int jn_an_branch_bits(jn_ctx *ctx, const jn_mech *m, int branch, jn_bits *bits);
+/* Checks that bits names a branch of m (no bit beyond the guards); the int form, or -1 when
+ * it does not fit an int, into *branch. */
+int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *branch);
+/* The number of words a branch of m takes (at least one). */
+static inline int jn_an_branch_words(const jn_mech *m) {
+  int w = JN_BITS_WORDS(jn_mech_n_guards(m));
+  return w > 0 ? w : 1;
 }
 
-/* The element laws in time scaled by 1/w, F(U, w Vh) / w^2, 12 values per element in kh (the
- * spring k0..k9, then c1 and c3 of the element's branch), and the scaled linear state matrix
- * they give, added into A (2 ndof square, row-major, zeroed by the caller). Both NNM methods
- * solve their recursions in this scaling, so that the conditioning they report means
- * something. */
-static inline void jn_an_scaled_laws(const jn_mech *m, const int *rebound, double w, double *kh,
-                                     double *A) {
-  int n = jn_mech_ndof(m), N = 2 * n, ne = jn_mech_n_elements(m);
-  for (int e = 0; e < ne; e++) {
-    const jn_law *law = jn_mech_element_law(m, e);
-    double *k = kh + 12 * e;
-    for (int p = 0; p <= JN_SPRING_MAX_DEGREE; p++)
-      k[p] = law->k[p] / (w * w);
-    k[10] = law->c1[rebound[e]] / w;
-    k[11] = law->c3[rebound[e]] * w;
-  }
-  for (int i = 0; i < n; i++)
-    A[(n + i) * N + i] = 1.0;
-  for (int e = 0; e < ne; e++) {
-    const int *coord;
-    const double *coef;
-    int nt = jn_mech_element_row(m, e, &coord, &coef);
-    const double *k = kh + 12 * e;
-    for (int a = 0; a < nt; a++)
-      for (int b = 0; b < nt; b++) {
-        double wab = -coef[a] * coef[b] / jn_mech_mass(m, coord[a]);
-        A[coord[b] * N + n + coord[a]] += wab * k[1];
-        A[(n + coord[b]) * N + n + coord[a]] += wab * k[10];
-      }
-  }
-}
+/* What both NNM methods start from. */
+typedef struct {
+  jn_mech *mech; /* a copy of the model, handed to the object */
+  jn_modes *md;  /* the damped modes of the branch */
+  jn_bits *bits; /* the branch */
+  int words;     /* its length */
+  int branch;    /* its int form, or -1 */
+  int dim;       /* master pairs: 1 or 2 */
+  int num[2];    /* the NNMs (1-based) */
+  double lam_re[2], lam_im[2];
+  double omega;  /* |lambda| of the first NNM: the time scale */
+  jn_elaw *laws; /* per element, F(U, w Vh) / w^2 in the branch */
+  double *A;     /* the scaled linear state matrix, 2 ndof square, column-major */
+} jn_an_front;
+
+/* Validates (coordinates <= JN_NNM_MAX_COORDS, the branch, the order, the
+ * NNMs: in range, oscillating, distinct; no lifted contact in the branch) and builds the
+ * front. On failure f holds nothing to free; otherwise jn_an_front_free. */
+int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, const int *nums,
+                     int order, jn_an_front *f);
+void jn_an_front_free(jn_ctx *ctx, jn_an_front *f);
 
 #endif

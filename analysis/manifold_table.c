@@ -151,7 +151,7 @@ int jn_nnm_table_project(jn_nnm_table *t, int branch, const double *y, double *w
   const jn_nnm *nn;
   int status = jn_nnm_table_get(t, branch, &nn);
   if (status != JN_OK) return status;
-  double wl[4], ym[128];
+  double wl[4], ym[2 * JN_NNM_MAX_COORDS];
   jn_nnm_masters(nn, y, wl);
   if (w) memcpy(w, wl, 2 * sizeof *w);
   if (y_manifold) {
@@ -172,7 +172,7 @@ int jn_nnm_table_consistent(jn_nnm_table *t, double amp, int *branches, int *n, 
     if (entered) entered[b] = -1;
     if (status == JN_ERR_NOMEM) return status;
     if (status != JN_OK) continue; /* no NNM j in this branch: it cannot be the start */
-    double w[4] = {amp, 0.0, 0.0, 0.0}, y[128];
+    double w[4] = {amp, 0.0, 0.0, 0.0}, y[2 * JN_NNM_MAX_COORDS];
     jn_nnm_eval(nn, w, y);
     int e = jn_mech_initial_branch(t->mech, y);
     if (entered) entered[b] = e;

@@ -11,6 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "analysis/internal.h"
+
 #define JN_TWO_PI 6.28318530717958647692
 
 typedef struct {
@@ -30,32 +32,13 @@ struct jn_modes {
   jn_mode_pair *pairs;
 };
 
+void jn_mech_linear_matrices_bits(const jn_mech *m, const jn_bits *bits, double *K, double *C) {
+  jn_kernel_linear(m, bits, K, C);
+}
+
 void jn_mech_linear_matrices(const jn_mech *m, int branch, double *K, double *C) {
-  int n = jn_mech_ndof(m), ne = jn_mech_n_elements(m);
-  if (K) memset(K, 0, (size_t)(n * n) * sizeof *K);
-  if (C) memset(C, 0, (size_t)(n * n) * sizeof *C);
-  for (int e = 0; e < ne; e++) {
-    const int *coord;
-    const double *coef;
-    int nt = jn_mech_element_row(m, e, &coord, &coef), rb = 0, lift = 0;
-    /* one element at a time keeps this allocation-free; guards per element are few */
-    for (int j = 0; j < jn_mech_n_guards(m); j++)
-      if (jn_mech_guard_element(m, j) == e) {
-        if (jn_mech_guard_is_contact(m, j))
-          lift = (branch >> j) & 1;
-        else
-          rb = (branch >> j) & 1;
-      }
-    if (lift) continue; /* a lifted element carries a constant load: no stiffness, no damping */
-    const jn_law *law = jn_mech_element_law(m, e);
-    double k = law->k[1], c = law->c1[rb];
-    for (int a = 0; a < nt; a++)
-      for (int b = 0; b < nt; b++) {
-        size_t at = (size_t)coord[b] * (size_t)n + (size_t)coord[a];
-        if (K) K[at] += k * coef[a] * coef[b];
-        if (C) C[at] += c * coef[a] * coef[b];
-      }
-  }
+  jn_bits w = (jn_bits)(unsigned)branch;
+  jn_kernel_linear(m, &w, K, C);
 }
 
 void jn_modes_free(jn_modes *modes) {
@@ -145,7 +128,8 @@ int jn_modes_undamped(jn_ctx *ctx, const jn_mech *m, jn_modes **out) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
-  jn_mech_linear_matrices(m, 0, K, NULL);
+  jn_bits rest = 0; /* the stiffness is the same in every branch without a lifted contact */
+  jn_kernel_linear(m, &rest, K, NULL);
   for (int i = 0; i < n; i++)
     Mm[i * n + i] = jn_mech_mass(m, i);
   lapack_int info = LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'V', 'U', n, K, n, Mm, n, w);
@@ -185,12 +169,21 @@ static int cmp_omega(const void *x, const void *y) {
 }
 
 int jn_modes_damped(jn_ctx *ctx, const jn_mech *m, int branch, jn_modes **out) {
-  int n = jn_mech_ndof(m), N = 2 * n, status = JN_OK;
-  int nb = 1 << jn_mech_n_guards(m);
+  jn_bits *bits = jn_calloc(ctx, (size_t)jn_an_branch_words(m), sizeof *bits);
   *out = NULL;
-  if (branch < 0 || branch >= nb)
-    return jn_fail(ctx, JN_ERR_INPUT, "branch %d: out of range, the model has branches 0 .. %d",
-                   branch, nb - 1);
+  if (!bits) return JN_ERR_NOMEM;
+  int status = jn_an_branch_bits(ctx, m, branch, bits);
+  if (status == JN_OK) status = jn_modes_damped_bits(ctx, m, bits, out);
+  jn_dealloc(ctx, bits);
+  return status;
+}
+
+int jn_modes_damped_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, jn_modes **out) {
+  int n = jn_mech_ndof(m), N = 2 * n, status = JN_OK, branch;
+  char name[64];
+  *out = NULL;
+  if ((status = jn_an_branch_check(ctx, m, bits, &branch)) != JN_OK) return status;
+  jn_bits_format(bits, jn_mech_n_guards(m), name, sizeof name);
   double *K = jn_calloc(ctx, (size_t)(n * n), sizeof *K);
   double *C = jn_calloc(ctx, (size_t)(n * n), sizeof *C);
   double *A = jn_calloc(ctx, (size_t)(N * N), sizeof *A);
@@ -201,7 +194,7 @@ int jn_modes_damped(jn_ctx *ctx, const jn_mech *m, int branch, jn_modes **out) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
-  jn_mech_linear_matrices(m, branch, K, C);
+  jn_kernel_linear(m, bits, K, C);
   for (int i = 0; i < n; i++) {
     A[(size_t)((n + i) * N + i)] = 1.0;
     double mi = jn_mech_mass(m, i);
@@ -212,8 +205,8 @@ int jn_modes_damped(jn_ctx *ctx, const jn_mech *m, int branch, jn_modes **out) {
   }
   lapack_int info = LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'V', N, A, N, wr, wi, NULL, 1, VR, N);
   if (info != 0) {
-    status = jn_fail(ctx, JN_ERR_SOLVER, "damped modes of branch %d: LAPACK dgeev failed (%d)",
-                     branch, (int)info);
+    status = jn_fail(ctx, JN_ERR_SOLVER, "damped modes of branch %s: LAPACK dgeev failed (%d)",
+                     name, (int)info);
     goto cleanup;
   }
   int count = 0;

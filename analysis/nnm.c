@@ -16,7 +16,6 @@
 
 #include "analysis/internal.h"
 #include "analysis/series.h"
-#include "jounce/modes.h"
 
 struct jn_nnm {
   jn_ctx *ctx;
@@ -26,7 +25,7 @@ struct jn_nnm {
   int mc[4];    /* master state components: x_k1, x_k1', (x_k2, x_k2') */
   double omega; /* |lambda| of the first mode: the time scale */
   double lam_re[2], lam_im[2];
-  int *rebound; /* per element: the damper branch bit in this branch */
+  jn_bits *bits; /* the branch */
   jn_series_space sp;
   double *coef; /* 2n x nmono, SI */
   double *rate; /* 2 dim x nmono, SI: the series of the reduced dynamics */
@@ -38,15 +37,15 @@ struct jn_nnm {
 
 typedef struct {
   jn_nnm *o;
-  int n, ns, nm2;    /* ndof, slave components, 2 dim */
-  int *slave;        /* ns state components */
-  double *A;         /* scaled linear state matrix, 2n x 2n column-major */
-  double *S1;        /* 2n x nm2: the linear manifold */
-  double *G;         /* nm2 x nm2: linear master dynamics (row-major [b][b']) */
-  double *cpl;       /* ns x ns coupling [s][s'] */
-  double *kh;        /* per element: 10 scaled spring coefficients, c1, c3 */
-  double *S, *F, *R; /* 2n x nmono series (state, flow), ns x nmono residual */
-  double *U, *V, *t1, *t2, *t3;
+  int n, ns, nm2;      /* ndof, slave components, 2 dim */
+  int *slave;          /* ns state components */
+  double *A;           /* scaled linear state matrix, 2n x 2n column-major */
+  double *S1;          /* 2n x nm2: the linear manifold */
+  double *G;           /* nm2 x nm2: linear master dynamics (row-major [b][b']) */
+  double *cpl;         /* ns x ns coupling [s][s'] */
+  const jn_elaw *laws; /* per element, scaled (the front end's) */
+  double *S, *F, *R;   /* 2n x nmono series (state, flow), ns x nmono residual */
+  double *work, *t3;   /* 4 nmono for the flow series, nmono */
   double complex *eig; /* 2n eigenvalues of the linear flow, scaled, with the mode numbers */
   int *eig_num, n_eig;
 } solver;
@@ -57,56 +56,19 @@ static void solver_free(jn_ctx *ctx, solver *s) {
   jn_dealloc(ctx, s->S1);
   jn_dealloc(ctx, s->G);
   jn_dealloc(ctx, s->cpl);
-  jn_dealloc(ctx, s->kh);
   jn_dealloc(ctx, s->S);
   jn_dealloc(ctx, s->F);
   jn_dealloc(ctx, s->R);
-  jn_dealloc(ctx, s->U);
-  jn_dealloc(ctx, s->V);
-  jn_dealloc(ctx, s->t1);
-  jn_dealloc(ctx, s->t2);
+  jn_dealloc(ctx, s->work);
   jn_dealloc(ctx, s->t3);
   jn_dealloc(ctx, s->eig);
   jn_dealloc(ctx, s->eig_num);
 }
 
-/* The flow series F (2n x nmono) of the state series S, truncated at degree d, in scaled time:
- * position rows are the velocity series, velocity rows -M^-1 B^T F_e(U_e, V_e) with each law
- * applied to the element's deflection series by Horner's rule. */
+/* The flow series F (2n x nmono) of the state series S, truncated at degree d, in scaled time
+ * (every element law applied to its deflection series, analysis/series.c). */
 static void flow_series(solver *s, int d) {
-  const jn_nnm *o = s->o;
-  const jn_series_space *sp = &o->sp;
-  int n = s->n, nm = sp->nmono;
-  size_t bytes = (size_t)nm * sizeof(double);
-  memcpy(s->F, s->S + (size_t)n * (size_t)nm, (size_t)n * bytes);
-  memset(s->F + (size_t)n * (size_t)nm, 0, (size_t)n * bytes);
-  for (int e = 0; e < jn_mech_n_elements(o->mech); e++) {
-    const int *coord;
-    const double *coef;
-    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
-    memset(s->U, 0, bytes);
-    memset(s->V, 0, bytes);
-    for (int k = 0; k < nt; k++)
-      for (int i = 0; i < sp->deg_off[d + 1]; i++) {
-        s->U[i] += coef[k] * s->S[(size_t)coord[k] * (size_t)nm + (size_t)i];
-        s->V[i] += coef[k] * s->S[(size_t)(n + coord[k]) * (size_t)nm + (size_t)i];
-      }
-    const double *kh = s->kh + 12 * e;
-    jn_series_poly(sp, kh, JN_SPRING_MAX_DEGREE, s->U, s->t1, s->t2, d);
-    double c1 = kh[10], c3 = kh[11];
-    for (int i = 0; i < nm; i++)
-      s->t1[i] += c1 * s->V[i];
-    if (c3 != 0.0) {
-      jn_series_mul(sp, s->V, s->V, s->t2, d);
-      jn_series_muladd(sp, c3, s->t2, s->V, s->t1, d);
-    }
-    for (int k = 0; k < nt; k++) {
-      double w = -coef[k] / jn_mech_mass(o->mech, coord[k]);
-      double *Fi = s->F + (size_t)(n + coord[k]) * (size_t)nm;
-      for (int i = 0; i < nm; i++)
-        Fi[i] += w * s->t1[i];
-    }
-  }
+  jn_series_flow(&s->o->sp, s->o->mech, s->laws, s->S, s->F, s->work, d);
 }
 
 /* R_c = sum_b dS_c/dw_b F_mc[b] - F_c for the slave components, truncated at degree d. */
@@ -235,7 +197,7 @@ cleanup:
 static int linear_order(solver *s, const jn_modes *md) {
   jn_nnm *o = s->o;
   int n = s->n, N = 2 * n, nv = s->nm2;
-  double W[2 * 64 * 4], Rm[16], Ri[16];
+  double W[2 * JN_NNM_MAX_COORDS * 4], Rm[16], Ri[16];
   lapack_int piv[4];
   for (int a = 0; a < o->dim; a++) {
     const double *pr = jn_modes_shape_re(md, o->num[a] - 1);
@@ -306,9 +268,10 @@ static int linear_order(solver *s, const jn_modes *md) {
   return JN_OK;
 }
 
-static int solver_init(solver *s, jn_nnm *o, const jn_modes *md) {
+static int solver_init(solver *s, jn_nnm *o, const jn_an_front *f) {
   jn_ctx *ctx = o->ctx;
-  int n = o->n, N = 2 * n, nm = o->sp.nmono, ne = jn_mech_n_elements(o->mech);
+  const jn_modes *md = f->md;
+  int n = o->n, N = 2 * n, nm = o->sp.nmono;
   memset(s, 0, sizeof *s);
   s->o = o;
   s->n = n;
@@ -319,19 +282,15 @@ static int solver_init(solver *s, jn_nnm *o, const jn_modes *md) {
   s->S1 = jn_calloc(ctx, (size_t)(N * 4), sizeof *s->S1);
   s->G = jn_calloc(ctx, 16, sizeof *s->G);
   s->cpl = jn_calloc(ctx, (size_t)(N * N), sizeof *s->cpl);
-  s->kh = jn_calloc(ctx, (size_t)(12 * ne + 1), sizeof *s->kh);
   s->S = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->S);
   s->F = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->F);
   s->R = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->R);
-  s->U = jn_calloc(ctx, (size_t)nm, sizeof(double));
-  s->V = jn_calloc(ctx, (size_t)nm, sizeof(double));
-  s->t1 = jn_calloc(ctx, (size_t)nm, sizeof(double));
-  s->t2 = jn_calloc(ctx, (size_t)nm, sizeof(double));
+  s->work = jn_calloc(ctx, (size_t)(4 * nm), sizeof(double));
   s->t3 = jn_calloc(ctx, (size_t)nm, sizeof(double));
   s->eig = jn_calloc(ctx, (size_t)N, sizeof *s->eig);
   s->eig_num = jn_calloc(ctx, (size_t)N, sizeof *s->eig_num);
-  if (!s->slave || !s->A || !s->S1 || !s->G || !s->cpl || !s->kh || !s->S || !s->F || !s->R ||
-      !s->U || !s->V || !s->t1 || !s->t2 || !s->t3 || !s->eig || !s->eig_num)
+  if (!s->slave || !s->A || !s->S1 || !s->G || !s->cpl || !s->S || !s->F || !s->R || !s->work ||
+      !s->t3 || !s->eig || !s->eig_num)
     return JN_ERR_NOMEM;
   int k = 0;
   for (int c = 0; c < N; c++) {
@@ -342,7 +301,8 @@ static int solver_init(solver *s, jn_nnm *o, const jn_modes *md) {
   }
   /* scaled laws F(U, w Vh) / w^2 and the scaled linear state matrix they give */
   double w = o->omega;
-  jn_an_scaled_laws(o->mech, o->rebound, w, s->kh, s->A);
+  s->laws = f->laws;
+  memcpy(s->A, f->A, (size_t)(N * N) * sizeof *s->A);
   /* slave eigenvalues: every linear mode of the branch except the masters' */
   s->n_eig = 0;
   for (int j = 0; j < jn_modes_count(md); j++) {
@@ -369,7 +329,7 @@ void jn_nnm_free(jn_nnm *o) {
   jn_ctx *ctx = o->ctx;
   jn_series_space_free(&o->sp);
   jn_mech_free(o->mech);
-  jn_dealloc(ctx, o->rebound);
+  jn_dealloc(ctx, o->bits);
   jn_dealloc(ctx, o->coef);
   jn_dealloc(ctx, o->rate);
   jn_dealloc(ctx, o->info);
@@ -391,26 +351,19 @@ static int dominant(const jn_modes *md, int j, int taken) {
   return best;
 }
 
-static int create(jn_ctx *ctx, const jn_mech *m, int branch, int dim, const int *nums,
+static int create(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, const int *nums,
                   const int *masters, int order, jn_nnm **out) {
-  int n = jn_mech_ndof(m), status = JN_OK, nb = 1 << jn_mech_n_guards(m);
-  jn_modes *md = NULL;
+  int n = jn_mech_ndof(m), status = JN_OK;
+  jn_an_front f;
   jn_nnm *o = NULL;
   solver s;
   memset(&s, 0, sizeof s);
   *out = NULL;
-  if (n > 64)
-    return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most 64 coordinates (the model has %d)", n);
-  if (branch < 0 || branch >= nb)
-    return jn_fail(ctx, JN_ERR_INPUT, "branch %d: out of range, the model has branches 0 .. %d",
-                   branch, nb - 1);
-  if (order < 1 || order > JN_NNM_MAX_ORDER)
-    return jn_fail(ctx, JN_ERR_INPUT, "order %d: out of range, allowed 1 .. %d", order,
-                   JN_NNM_MAX_ORDER);
-  if (n <= dim)
+  if (n <= dim) /* the graph needs slaves; the parametrisation does not */
     return jn_fail(ctx, JN_ERR_INPUT, "a %d-mode manifold of a %d-coordinate model has no slaves",
                    dim, n);
-  if ((status = jn_modes_damped(ctx, m, branch, &md)) != JN_OK) return status;
+  if ((status = jn_an_front_init(ctx, m, bits, dim, nums, order, &f)) != JN_OK) return status;
+  const jn_modes *md = f.md;
   if (!(o = jn_calloc(ctx, 1, sizeof *o))) {
     status = JN_ERR_NOMEM;
     goto cleanup;
@@ -419,27 +372,16 @@ static int create(jn_ctx *ctx, const jn_mech *m, int branch, int dim, const int 
   o->n = n;
   o->dim = dim;
   o->order = order;
-  o->branch = branch;
+  o->branch = f.branch;
+  o->bits = f.bits;
+  f.bits = NULL;
+  o->mech = f.mech;
+  f.mech = NULL;
   for (int a = 0; a < dim; a++) {
     int j = nums[a] - 1;
-    if (j < 0 || j >= jn_modes_count(md)) {
-      status = jn_fail(ctx, JN_ERR_INPUT, "NNM %d: out of range, branch %d has modes 1 .. %d",
-                       nums[a], branch, jn_modes_count(md));
-      goto cleanup;
-    }
-    if (!jn_modes_oscillatory(md, j)) {
-      status = jn_fail(ctx, JN_ERR_INPUT,
-                       "NNM %d of branch %d is overdamped (a real eigenvalue %.6g 1/s): it has no "
-                       "oscillating invariant plane",
-                       nums[a], branch, jn_modes_omega(md, j));
-      goto cleanup;
-    }
-    if (a == 1 && nums[1] == nums[0]) {
-      status = jn_fail(ctx, JN_ERR_INPUT, "a pair manifold needs two different NNMs");
-      goto cleanup;
-    }
     o->num[a] = nums[a];
-    jn_modes_eigenvalue(md, j, &o->lam_re[a], &o->lam_im[a]);
+    o->lam_re[a] = f.lam_re[a];
+    o->lam_im[a] = f.lam_im[a];
     int k = masters[a];
     if (k < 0) k = dominant(md, j, a == 1 ? o->master[0] : -1);
     if (k < 0 || k >= n || (a == 1 && k == o->master[0])) {
@@ -458,24 +400,15 @@ static int create(jn_ctx *ctx, const jn_mech *m, int branch, int dim, const int 
                      order, o->sp.nmono, JN_NNM_MAX_TERMS);
     goto cleanup;
   }
-  if ((status = jn_mech_clone(ctx, m, &o->mech)) != JN_OK) goto cleanup;
-  int ne = jn_mech_n_elements(m), nm = o->sp.nmono;
-  o->rebound = jn_calloc(ctx, (size_t)ne + 1, sizeof *o->rebound);
+  int nm = o->sp.nmono;
   o->coef = jn_calloc(ctx, (size_t)(2 * n) * (size_t)nm, sizeof *o->coef);
   o->rate = jn_calloc(ctx, (size_t)(2 * dim) * (size_t)nm, sizeof *o->rate);
   o->info = jn_calloc(ctx, (size_t)order + 1, sizeof *o->info);
-  if (!o->rebound || !o->coef || !o->rate || !o->info) {
+  if (!o->coef || !o->rate || !o->info) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
-  if (jn_an_branch_bits(m, branch, o->rebound, NULL) > 0) {
-    status = jn_fail(ctx, JN_ERR_INPUT,
-                     "branch %d has a lifted contact: the origin is no equilibrium there, so the "
-                     "branch has no normal modes (use a branch with every wheel on the road)",
-                     branch);
-    goto cleanup;
-  }
-  if ((status = solver_init(&s, o, md)) != JN_OK) goto cleanup;
+  if ((status = solver_init(&s, o, &f)) != JN_OK) goto cleanup;
   if ((status = linear_order(&s, md)) != JN_OK) goto cleanup;
   int N = 2 * n;
   for (int c = 0; c < N; c++)
@@ -505,18 +438,35 @@ cleanup:
   if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory computing an NNM");
   solver_free(ctx, &s);
   jn_nnm_free(o);
-  jn_modes_free(md);
+  jn_an_front_free(ctx, &f);
+  return status;
+}
+
+/* The int branch as a bit vector, then create. */
+static int create_int(jn_ctx *ctx, const jn_mech *m, int branch, int dim, const int *nums,
+                      const int *masters, int order, jn_nnm **out) {
+  jn_bits *bits = jn_calloc(ctx, (size_t)jn_an_branch_words(m), sizeof *bits);
+  *out = NULL;
+  if (!bits) return JN_ERR_NOMEM;
+  int status = jn_an_branch_bits(ctx, m, branch, bits);
+  if (status == JN_OK) status = create(ctx, m, bits, dim, nums, masters, order, out);
+  jn_dealloc(ctx, bits);
   return status;
 }
 
 int jn_nnm_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,
                   jn_nnm **out) {
-  return create(ctx, m, branch, 1, &nnm, &master, order, out);
+  return create_int(ctx, m, branch, 1, &nnm, &master, order, out);
 }
 
 int jn_nnm_create_pair(jn_ctx *ctx, const jn_mech *m, int branch, const int nnm[2],
                        const int master[2], int order, jn_nnm **out) {
-  return create(ctx, m, branch, 2, nnm, master, order, out);
+  return create_int(ctx, m, branch, 2, nnm, master, order, out);
+}
+
+int jn_nnm_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int nnm, int master,
+                       int order, jn_nnm **out) {
+  return create(ctx, m, branch, 1, &nnm, &master, order, out);
 }
 
 /* ---- queries and evaluation ------------------------------------------------------------- */
@@ -525,6 +475,7 @@ int jn_nnm_ndof(const jn_nnm *o) { return o->n; }
 int jn_nnm_dim(const jn_nnm *o) { return o->dim; }
 int jn_nnm_order(const jn_nnm *o) { return o->order; }
 int jn_nnm_branch(const jn_nnm *o) { return o->branch; }
+const jn_bits *jn_nnm_branch_bits(const jn_nnm *o) { return o->bits; }
 int jn_nnm_number(const jn_nnm *o, int a) { return o->num[a]; }
 int jn_nnm_master(const jn_nnm *o, int a) { return o->master[a]; }
 double jn_nnm_omega(const jn_nnm *o, int a) { return hypot(o->lam_re[a], o->lam_im[a]); }
@@ -581,36 +532,15 @@ void jn_nnm_eval_tangent(const jn_nnm *o, const double *w, double *y, double *dy
 }
 
 void jn_nnm_flow(const jn_nnm *o, const double *y, double *ydot) {
-  jn_mech_flow(o->mech, y, o->branch, ydot);
+  jn_mech_flow_bits(o->mech, y, o->bits, ydot);
 }
 
 void jn_nnm_flow_jacobian(const jn_nnm *o, const double *y, double *J) {
-  int n = o->n, N = 2 * n;
-  memset(J, 0, (size_t)(N * N) * sizeof *J);
-  for (int i = 0; i < n; i++)
-    J[(n + i) * N + i] = 1.0;
-  for (int e = 0; e < jn_mech_n_elements(o->mech); e++) {
-    const int *coord;
-    const double *coef;
-    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
-    const jn_law *law = jn_mech_element_law(o->mech, e);
-    double U = 0.0, V = 0.0;
-    for (int k = 0; k < nt; k++) {
-      U += coef[k] * y[coord[k]];
-      V += coef[k] * y[n + coord[k]];
-    }
-    double dU = jn_law_dF_dU(law, U), dV = jn_law_dF_dV(law, V, o->rebound[e]);
-    for (int a = 0; a < nt; a++)
-      for (int b = 0; b < nt; b++) {
-        double w = -coef[a] * coef[b] / jn_mech_mass(o->mech, coord[a]);
-        J[coord[b] * N + n + coord[a]] += w * dU;
-        J[(n + coord[b]) * N + n + coord[a]] += w * dV;
-      }
-  }
+  jn_kernel_jacobian(o->mech, y, o->bits, J);
 }
 
 void jn_nnm_master_rate(const jn_nnm *o, const double *w, double *wdot) {
-  double y[128], f[128];
+  double y[2 * JN_NNM_MAX_COORDS], f[2 * JN_NNM_MAX_COORDS];
   jn_nnm_eval(o, w, y);
   jn_nnm_flow(o, y, f);
   for (int b = 0; b < 2 * o->dim; b++)
@@ -630,7 +560,8 @@ void jn_nnm_master_rate_series(const jn_nnm *o, const double *w, double *wdot) {
 }
 
 void jn_nnm_residual(const jn_nnm *o, const double *w, double *r) {
-  double y[128], f[128], dy[128 * 4], wdot[4];
+  double y[2 * JN_NNM_MAX_COORDS], f[2 * JN_NNM_MAX_COORDS], dy[2 * JN_NNM_MAX_COORDS * 4];
+  double wdot[4];
   int N = 2 * o->n, nv = 2 * o->dim;
   jn_nnm_eval_tangent(o, w, y, dy);
   jn_nnm_flow(o, y, f);
@@ -652,7 +583,7 @@ void jn_nnm_masters(const jn_nnm *o, const double *y, double *w) {
 }
 
 double jn_nnm_deviation(const jn_nnm *o, const double *y, double *r) {
-  double w[4], ym[128], rr = 0.0, ss = 0.0;
+  double w[4], ym[2 * JN_NNM_MAX_COORDS], rr = 0.0, ss = 0.0;
   int n = o->n;
   jn_nnm_masters(o, y, w);
   jn_nnm_eval(o, w, ym);

@@ -40,7 +40,7 @@ static void bs_free(void *ud) {
 
 int jn_nnm_branch_system(jn_ctx *ctx, const jn_nnm *nnm, jn_system **out) {
   int n = jn_nnm_ndof(nnm), N = 2 * n, status = JN_ERR_NOMEM;
-  char *names[128], buf[128][16];
+  char *names[2 * JN_NNM_MAX_COORDS], buf[2 * JN_NNM_MAX_COORDS][16];
   *out = NULL;
   branch_sys *b = jn_calloc(ctx, 1, sizeof *b);
   if (!b) return JN_ERR_NOMEM;
@@ -89,7 +89,7 @@ typedef struct {
 static int on_out(double t, const double *y, int branch, int kind, void *ud) {
   (void)t, (void)branch, (void)kind;
   drift_acc *a = ud;
-  double r[128], rr = 0.0, ss = 0.0, w = jn_nnm_omega(a->nnm, 0);
+  double r[2 * JN_NNM_MAX_COORDS], rr = 0.0, ss = 0.0, w = jn_nnm_omega(a->nnm, 0);
   int n = jn_nnm_ndof(a->nnm);
   double delta = jn_nnm_deviation(a->nnm, y, r);
   for (int c = 0; c < 2 * n; c++) {
@@ -114,7 +114,7 @@ static double scaled_norm(const jn_nnm *nnm, const double *r) {
 int jn_nnm_check(jn_ctx *ctx, const jn_nnm *nnm, double amp, double periods,
                  jn_nnm_check_result *out) {
   int status, dim = jn_nnm_dim(nnm);
-  double w = jn_nnm_omega(nnm, 0), r[128], re, im;
+  double w = jn_nnm_omega(nnm, 0), r[2 * JN_NNM_MAX_COORDS], re, im;
   memset(out, 0, sizeof *out);
   if (!(amp > 0) || !isfinite(amp) || !(periods > 0))
     return jn_fail(ctx, JN_ERR_INPUT, "check: amplitude and periods must be positive");
@@ -159,7 +159,7 @@ int jn_nnm_check(jn_ctx *ctx, const jn_nnm *nnm, double amp, double periods,
   out->t_end = o.t_end;
   if ((status = jn_sim_create(ctx, sys, &o, &sim)) == JN_OK) {
     drift_acc acc = {nnm, 0.0, 0.0, amp / 100};
-    double wv[4] = {amp, 0, 0, 0}, y0[128];
+    double wv[4] = {amp, 0, 0, 0}, y0[2 * JN_NNM_MAX_COORDS];
     jn_nnm_eval(nnm, wv, y0);
     jn_sim_set_output(sim, on_out, &acc);
     status = jn_sim_run(sim, y0, NULL, NULL);

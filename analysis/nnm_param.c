@@ -19,7 +19,6 @@
 
 #include "analysis/internal.h"
 #include "analysis/series.h"
-#include "jounce/modes.h"
 
 #define JN_PI 3.14159265358979323846
 
@@ -29,7 +28,7 @@ struct jn_nnm_param {
   int n, order, branch, num, master;
   jn_param_style style;
   double omega, lam_re, lam_im;
-  int *rebound; /* per element: the damper branch bit in this branch */
+  jn_bits *bits; /* the branch */
   jn_series_space sp;
   int *mirror;       /* nmono: the index of z^q conj(z)^p for z^p conj(z)^q */
   double complex *W; /* 2n x nmono, SI */
@@ -51,64 +50,21 @@ int jn_param_style_from_name(const char *name, jn_param_style *out) {
   return JN_OK;
 }
 
-/* ---- complex series on the real monomial tables ----------------------------------------- */
-
-static void cs_muladd(const jn_series_space *sp, double complex alpha, const double complex *a,
-                      const double complex *b, double complex *out, int d) {
-  if (d > sp->order) d = sp->order;
-  const int *pr = sp->pair;
-  int end = sp->pair_off[d + 1];
-  for (int k = 0; k < end; k++, pr += 3) {
-    double complex x = a[pr[0]];
-    if (x != 0.0) out[pr[2]] += alpha * x * b[pr[1]];
-  }
-}
-
-static void cs_deriv(const jn_series_space *sp, const double complex *a, int var,
-                     double complex *out) {
-  memset(out, 0, (size_t)sp->nmono * sizeof *out);
-  for (int i = 0; i < sp->nmono; i++) {
-    int lo = sp->down[i * sp->nvar + var];
-    if (lo >= 0) out[lo] = (double)sp->ex[i * sp->nvar + var] * a[i];
-  }
-}
-
-/* out = sum_{p=1..deg} c[p] a^p truncated at degree d (Horner), tmp: nmono values. */
-static void cs_poly(const jn_series_space *sp, const double *c, int deg, const double complex *a,
-                    double complex *out, double complex *tmp, int d) {
-  size_t bytes = (size_t)sp->nmono * sizeof *out;
-  memset(out, 0, bytes);
-  while (deg > 0 && c[deg] == 0.0)
-    deg--;
-  if (deg == 0) return;
-  memset(tmp, 0, bytes);
-  tmp[0] = c[deg];
-  for (int p = deg - 1; p >= 1; p--) {
-    memset(out, 0, bytes);
-    cs_muladd(sp, 1.0, tmp, a, out, d);
-    out[0] += c[p];
-    memcpy(tmp, out, bytes);
-  }
-  memset(out, 0, bytes);
-  cs_muladd(sp, 1.0, tmp, a, out, d);
-}
-
 /* ---- the solver ------------------------------------------------------------------------- */
 
 typedef struct {
   jn_nnm_param *o;
   int n, N, nm;
   double *A;                     /* scaled real state matrix, N x N column-major */
-  double *kh;                    /* per element: 10 scaled spring coefficients, c1, c3 */
+  const jn_elaw *laws;           /* per element, scaled (the front end's) */
   double complex lam, *phi, *l1; /* scaled eigenvalue, right eigenvector, left (row) */
   double complex *eig;           /* N eigenvalues of A (scaled) ... */
   int *eig_num;                  /* ... and the mode number of each */
-  double complex *W, *R1, *R2, *F, *E, *U, *V, *t1, *t2;
+  double complex *W, *R1, *R2, *F, *E, *work, *t1; /* work: 4 nmono for the flow series */
 } solver;
 
 static void solver_free(jn_ctx *ctx, solver *s) {
   jn_dealloc(ctx, s->A);
-  jn_dealloc(ctx, s->kh);
   jn_dealloc(ctx, s->phi);
   jn_dealloc(ctx, s->l1);
   jn_dealloc(ctx, s->eig);
@@ -118,47 +74,13 @@ static void solver_free(jn_ctx *ctx, solver *s) {
   jn_dealloc(ctx, s->R2);
   jn_dealloc(ctx, s->F);
   jn_dealloc(ctx, s->E);
-  jn_dealloc(ctx, s->U);
-  jn_dealloc(ctx, s->V);
+  jn_dealloc(ctx, s->work);
   jn_dealloc(ctx, s->t1);
-  jn_dealloc(ctx, s->t2);
 }
 
 /* F (N x nmono) = the scaled flow of the series W, truncated at degree d. */
 static void flow_series(solver *s, int d) {
-  const jn_nnm_param *o = s->o;
-  const jn_series_space *sp = &o->sp;
-  int n = s->n, nm = s->nm;
-  size_t bytes = (size_t)nm * sizeof(double complex);
-  memcpy(s->F, s->W + (size_t)n * (size_t)nm, (size_t)n * bytes);
-  memset(s->F + (size_t)n * (size_t)nm, 0, (size_t)n * bytes);
-  for (int e = 0; e < jn_mech_n_elements(o->mech); e++) {
-    const int *coord;
-    const double *coef;
-    int nt = jn_mech_element_row(o->mech, e, &coord, &coef);
-    memset(s->U, 0, bytes);
-    memset(s->V, 0, bytes);
-    for (int k = 0; k < nt; k++)
-      for (int i = 0; i < sp->deg_off[d + 1]; i++) {
-        s->U[i] += coef[k] * s->W[(size_t)coord[k] * (size_t)nm + (size_t)i];
-        s->V[i] += coef[k] * s->W[(size_t)(n + coord[k]) * (size_t)nm + (size_t)i];
-      }
-    const double *kh = s->kh + 12 * e;
-    cs_poly(sp, kh, JN_SPRING_MAX_DEGREE, s->U, s->t1, s->t2, d);
-    for (int i = 0; i < nm; i++)
-      s->t1[i] += kh[10] * s->V[i];
-    if (kh[11] != 0.0) {
-      memset(s->t2, 0, bytes);
-      cs_muladd(sp, 1.0, s->V, s->V, s->t2, d);
-      cs_muladd(sp, kh[11], s->t2, s->V, s->t1, d);
-    }
-    for (int k = 0; k < nt; k++) {
-      double w = -coef[k] / jn_mech_mass(o->mech, coord[k]);
-      double complex *Fi = s->F + (size_t)(n + coord[k]) * (size_t)nm;
-      for (int i = 0; i < nm; i++)
-        Fi[i] += w * s->t1[i];
-    }
-  }
+  jn_cseries_flow(&s->o->sp, s->o->mech, s->laws, s->W, s->F, s->work, d);
 }
 
 /* E = DW R - F(W) truncated at degree d (R2, the rate of conj z, from R1 by symmetry). */
@@ -173,10 +95,10 @@ static void error_series(solver *s, int d) {
     const double complex *Wc = s->W + (size_t)c * (size_t)nm;
     for (int i = 0; i < nm; i++)
       E[i] = -s->F[(size_t)c * (size_t)nm + (size_t)i];
-    cs_deriv(sp, Wc, 0, s->t1);
-    cs_muladd(sp, 1.0, s->t1, s->R1, E, d);
-    cs_deriv(sp, Wc, 1, s->t1);
-    cs_muladd(sp, 1.0, s->t1, s->R2, E, d);
+    jn_cseries_deriv(sp, Wc, 0, s->t1);
+    jn_cseries_muladd(sp, 1.0, s->t1, s->R1, E, d);
+    jn_cseries_deriv(sp, Wc, 1, s->t1);
+    jn_cseries_muladd(sp, 1.0, s->t1, s->R2, E, d);
   }
 }
 
@@ -294,16 +216,16 @@ static int solve_degree(solver *s, int d, jn_nnm_order_info *inf) {
  * eigenvector phi (normalised so that the master component is 1/2: u = Re z at degree 1), the
  * left eigenvector l1 (l1 A = lambda l1, l1 phi = 1), and every eigenvalue with the number of
  * its mode (matched to jn_modes, so the numbering is the library's). */
-static int solver_init(solver *s, jn_nnm_param *o, const jn_modes *md) {
+static int solver_init(solver *s, jn_nnm_param *o, const jn_an_front *f) {
   jn_ctx *ctx = o->ctx;
-  int n = o->n, N = 2 * n, nm = o->sp.nmono, ne = jn_mech_n_elements(o->mech), status = JN_OK;
+  const jn_modes *md = f->md;
+  int n = o->n, N = 2 * n, nm = o->sp.nmono, status = JN_OK;
   memset(s, 0, sizeof *s);
   s->o = o;
   s->n = n;
   s->N = N;
   s->nm = nm;
   s->A = jn_calloc(ctx, (size_t)(N * N), sizeof *s->A);
-  s->kh = jn_calloc(ctx, (size_t)(12 * ne + 1), sizeof *s->kh);
   s->phi = jn_calloc(ctx, (size_t)N, sizeof *s->phi);
   s->l1 = jn_calloc(ctx, (size_t)N, sizeof *s->l1);
   s->eig = jn_calloc(ctx, (size_t)N, sizeof *s->eig);
@@ -313,21 +235,20 @@ static int solver_init(solver *s, jn_nnm_param *o, const jn_modes *md) {
   s->E = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->E);
   s->R1 = jn_calloc(ctx, (size_t)nm, sizeof *s->R1);
   s->R2 = jn_calloc(ctx, (size_t)nm, sizeof *s->R2);
-  s->U = jn_calloc(ctx, (size_t)nm, sizeof *s->U);
-  s->V = jn_calloc(ctx, (size_t)nm, sizeof *s->V);
+  s->work = jn_calloc(ctx, (size_t)(4 * nm), sizeof *s->work);
   s->t1 = jn_calloc(ctx, (size_t)nm, sizeof *s->t1);
-  s->t2 = jn_calloc(ctx, (size_t)nm, sizeof *s->t2);
   double *Ac = jn_calloc(ctx, (size_t)(N * N), sizeof *Ac);
   double *VL = jn_calloc(ctx, (size_t)(N * N), sizeof *VL);
   double *VR = jn_calloc(ctx, (size_t)(N * N), sizeof *VR);
   double *wr = jn_calloc(ctx, (size_t)N, sizeof *wr), *wi = jn_calloc(ctx, (size_t)N, sizeof *wi);
-  if (!s->A || !s->kh || !s->phi || !s->l1 || !s->eig || !s->eig_num || !s->W || !s->F || !s->E ||
-      !s->R1 || !s->R2 || !s->U || !s->V || !s->t1 || !s->t2 || !Ac || !VL || !VR || !wr || !wi) {
+  if (!s->A || !s->phi || !s->l1 || !s->eig || !s->eig_num || !s->W || !s->F || !s->E || !s->R1 ||
+      !s->R2 || !s->work || !s->t1 || !Ac || !VL || !VR || !wr || !wi) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
   double w = o->omega;
-  jn_an_scaled_laws(o->mech, o->rebound, w, s->kh, s->A);
+  s->laws = f->laws;
+  memcpy(s->A, f->A, (size_t)(N * N) * sizeof *s->A);
   memcpy(Ac, s->A, (size_t)(N * N) * sizeof *Ac);
   if (LAPACKE_dgeev(LAPACK_COL_MAJOR, 'V', 'V', N, Ac, N, wr, wi, VL, N, VR, N) != 0) {
     status = jn_fail(ctx, JN_ERR_SOLVER, "parametrisation: the eigenproblem of branch %d failed",
@@ -391,7 +312,7 @@ void jn_nnm_param_free(jn_nnm_param *o) {
   jn_ctx *ctx = o->ctx;
   jn_series_space_free(&o->sp);
   jn_mech_free(o->mech);
-  jn_dealloc(ctx, o->rebound);
+  jn_dealloc(ctx, o->bits);
   jn_dealloc(ctx, o->mirror);
   jn_dealloc(ctx, o->W);
   jn_dealloc(ctx, o->R);
@@ -399,25 +320,18 @@ void jn_nnm_param_free(jn_nnm_param *o) {
   jn_dealloc(ctx, o);
 }
 
-int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,
-                        jn_param_style style, jn_nnm_param **out) {
-  int n = jn_mech_ndof(m), status = JN_OK, nb = 1 << jn_mech_n_guards(m);
-  jn_modes *md = NULL;
+int jn_nnm_param_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int nnm,
+                             int master, int order, jn_param_style style, jn_nnm_param **out) {
+  int n = jn_mech_ndof(m), status = JN_OK;
+  jn_an_front f;
   jn_nnm_param *o = NULL;
   solver s;
   memset(&s, 0, sizeof s);
+  memset(&f, 0, sizeof f);
   *out = NULL;
-  if (n > 64)
-    return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most 64 coordinates (the model has %d)", n);
-  if (branch < 0 || branch >= nb)
-    return jn_fail(ctx, JN_ERR_INPUT, "branch %d: out of range, the model has branches 0 .. %d",
-                   branch, nb - 1);
-  if (order < 1 || order > JN_NNM_MAX_ORDER)
-    return jn_fail(ctx, JN_ERR_INPUT, "order %d: out of range, allowed 1 .. %d", order,
-                   JN_NNM_MAX_ORDER);
   if (style != JN_PARAM_NORMAL_FORM && style != JN_PARAM_GRAPH_STYLE)
     return jn_fail(ctx, JN_ERR_INPUT, "parametrisation style %d: unknown", (int)style);
-  if ((status = jn_modes_damped(ctx, m, branch, &md)) != JN_OK) return status;
+  if ((status = jn_an_front_init(ctx, m, branch, 1, &nnm, order, &f)) != JN_OK) return status;
   if (!(o = jn_calloc(ctx, 1, sizeof *o))) {
     status = JN_ERR_NOMEM;
     goto cleanup;
@@ -425,38 +339,29 @@ int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int 
   o->ctx = ctx;
   o->n = n;
   o->order = order;
-  o->branch = branch;
+  o->branch = f.branch;
+  o->bits = f.bits;
+  f.bits = NULL;
+  o->mech = f.mech;
+  f.mech = NULL;
   o->num = nnm;
   o->style = style;
-  if (nnm < 1 || nnm > jn_modes_count(md)) {
-    status = jn_fail(ctx, JN_ERR_INPUT, "NNM %d: out of range, branch %d has modes 1 .. %d", nnm,
-                     branch, jn_modes_count(md));
-    goto cleanup;
-  }
-  if (!jn_modes_oscillatory(md, nnm - 1)) {
-    status = jn_fail(ctx, JN_ERR_INPUT,
-                     "NNM %d of branch %d is overdamped (a real eigenvalue %.6g 1/s): it has no "
-                     "oscillating invariant plane",
-                     nnm, branch, jn_modes_omega(md, nnm - 1));
-    goto cleanup;
-  }
-  jn_modes_eigenvalue(md, nnm - 1, &o->lam_re, &o->lam_im);
-  o->omega = hypot(o->lam_re, o->lam_im);
-  o->master = master >= 0 ? master : jn_modes_dominant(md, nnm - 1);
+  o->lam_re = f.lam_re[0];
+  o->lam_im = f.lam_im[0];
+  o->omega = f.omega;
+  o->master = master >= 0 ? master : jn_modes_dominant(f.md, nnm - 1);
   if (o->master < 0 || o->master >= n) {
     status =
         jn_fail(ctx, JN_ERR_INPUT, "master coordinate %d: out of range 0 .. %d", o->master, n - 1);
     goto cleanup;
   }
   if ((status = jn_series_space_init(ctx, 2, order, &o->sp)) != JN_OK) goto cleanup;
-  if ((status = jn_mech_clone(ctx, m, &o->mech)) != JN_OK) goto cleanup;
-  int ne = jn_mech_n_elements(m), nm = o->sp.nmono, N = 2 * n;
-  o->rebound = jn_calloc(ctx, (size_t)ne + 1, sizeof *o->rebound);
+  int nm = o->sp.nmono, N = 2 * n;
   o->mirror = jn_calloc(ctx, (size_t)nm, sizeof *o->mirror);
   o->W = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *o->W);
   o->R = jn_calloc(ctx, (size_t)nm, sizeof *o->R);
   o->info = jn_calloc(ctx, (size_t)order + 1, sizeof *o->info);
-  if (!o->rebound || !o->mirror || !o->W || !o->R || !o->info) {
+  if (!o->mirror || !o->W || !o->R || !o->info) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
@@ -464,14 +369,7 @@ int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int 
     int e[2] = {jn_series_exp(&o->sp, t, 1), jn_series_exp(&o->sp, t, 0)};
     o->mirror[t] = jn_series_index(&o->sp, e);
   }
-  if (jn_an_branch_bits(m, branch, o->rebound, NULL) > 0) {
-    status = jn_fail(ctx, JN_ERR_INPUT,
-                     "branch %d has a lifted contact: the origin is no equilibrium there, so the "
-                     "branch has no normal modes (use a branch with every wheel on the road)",
-                     branch);
-    goto cleanup;
-  }
-  if ((status = solver_init(&s, o, md)) != JN_OK) goto cleanup;
+  if ((status = solver_init(&s, o, &f)) != JN_OK) goto cleanup;
   int t10 = o->sp.deg_off[1], t01 = o->mirror[t10];
   for (int c = 0; c < N; c++) {
     s.W[(size_t)c * (size_t)nm + (size_t)t10] = s.phi[c];
@@ -494,7 +392,19 @@ cleanup:
   if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory computing an NNM");
   solver_free(ctx, &s);
   jn_nnm_param_free(o);
-  jn_modes_free(md);
+  jn_an_front_free(ctx, &f);
+  return status;
+}
+
+int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,
+                        jn_param_style style, jn_nnm_param **out) {
+  jn_bits *bits = jn_calloc(ctx, (size_t)jn_an_branch_words(m), sizeof *bits);
+  *out = NULL;
+  if (!bits) return JN_ERR_NOMEM;
+  int status = jn_an_branch_bits(ctx, m, branch, bits);
+  if (status == JN_OK)
+    status = jn_nnm_param_create_bits(ctx, m, bits, nnm, master, order, style, out);
+  jn_dealloc(ctx, bits);
   return status;
 }
 
@@ -531,11 +441,8 @@ void jn_nnm_param_r_coef(const jn_nnm_param *o, int t, double *re, double *im) {
 }
 
 static void monomials(const jn_nnm_param *o, const double *xi, double complex *mono) {
-  const jn_series_space *sp = &o->sp;
   double complex w[2] = {xi[0] + I * xi[1], xi[0] - I * xi[1]};
-  mono[0] = 1.0;
-  for (int i = 1; i < sp->nmono; i++)
-    mono[i] = mono[sp->parent[i]] * w[sp->pvar[i]];
+  jn_cseries_monomials(&o->sp, w, mono);
 }
 
 void jn_nnm_param_eval(const jn_nnm_param *o, const double *xi, double *y) {
@@ -581,11 +488,12 @@ void jn_nnm_param_rate(const jn_nnm_param *o, const double *xi, double *xidot) {
 }
 
 void jn_nnm_param_flow(const jn_nnm_param *o, const double *y, double *ydot) {
-  jn_mech_flow(o->mech, y, o->branch, ydot);
+  jn_mech_flow_bits(o->mech, y, o->bits, ydot);
 }
 
 void jn_nnm_param_residual(const jn_nnm_param *o, const double *xi, double *r) {
-  double y[128], dy[256], f[128], xd[2];
+  double y[2 * JN_NNM_MAX_COORDS], dy[4 * JN_NNM_MAX_COORDS], f[2 * JN_NNM_MAX_COORDS];
+  double xd[2];
   int N = 2 * o->n;
   jn_nnm_param_eval_tangent(o, xi, y, dy);
   jn_nnm_param_rate(o, xi, xd);
@@ -595,7 +503,7 @@ void jn_nnm_param_residual(const jn_nnm_param *o, const double *xi, double *r) {
 }
 
 void jn_nnm_param_residual_graph(const jn_nnm_param *o, const double *xi, double *r) {
-  double y[128], dy[256], f[128];
+  double y[2 * JN_NNM_MAX_COORDS], dy[4 * JN_NNM_MAX_COORDS], f[2 * JN_NNM_MAX_COORDS];
   int N = 2 * o->n, k = o->master, kv = o->n + o->master;
   jn_nnm_param_eval_tangent(o, xi, y, dy);
   jn_nnm_param_flow(o, y, f);
@@ -610,7 +518,7 @@ void jn_nnm_param_residual_graph(const jn_nnm_param *o, const double *xi, double
 int jn_nnm_param_from_masters(const jn_nnm_param *o, const double *w, const double *guess,
                               double *xi) {
   int n = o->n, N = 2 * n, k = o->master;
-  double om = o->omega, y[128], dy[256];
+  double om = o->omega, y[2 * JN_NNM_MAX_COORDS], dy[4 * JN_NNM_MAX_COORDS];
   double tu = w[0], tv = w[1] / om, scale = hypot(tu, tv);
   if (scale == 0.0) {
     xi[0] = xi[1] = 0.0;
@@ -650,7 +558,8 @@ int jn_nnm_param_from_masters(const jn_nnm_param *o, const double *w, const doub
 }
 
 double jn_nnm_param_deviation(const jn_nnm_param *o, const double *y, double *xi, double *r) {
-  double w[2] = {y[o->master], y[o->n + o->master]}, z[2], ym[128], rr = 0.0, ss = 0.0;
+  double w[2] = {y[o->master], y[o->n + o->master]}, z[2], ym[2 * JN_NNM_MAX_COORDS];
+  double rr = 0.0, ss = 0.0;
   int n = o->n;
   if (jn_nnm_param_from_masters(o, w, xi, z) != JN_OK) return -1.0;
   if (xi) {
@@ -671,7 +580,7 @@ double jn_nnm_param_deviation(const jn_nnm_param *o, const double *y, double *xi
 /* ---- backbone --------------------------------------------------------------------------- */
 
 static double master_at(const jn_nnm_param *o, double rho, double th) {
-  double xi[2] = {rho * cos(th), rho * sin(th)}, y[128];
+  double xi[2] = {rho * cos(th), rho * sin(th)}, y[2 * JN_NNM_MAX_COORDS];
   jn_nnm_param_eval(o, xi, y);
   return fabs(y[o->master]);
 }

@@ -32,7 +32,7 @@ typedef struct {
 static int on_out(double t, const double *y, int branch, int kind, void *ud) {
   (void)t, (void)branch, (void)kind;
   drift_acc *a = ud;
-  double r[128], rr = 0.0, ss = 0.0, w = jn_nnm_param_omega(a->p);
+  double r[2 * JN_NNM_MAX_COORDS], rr = 0.0, ss = 0.0, w = jn_nnm_param_omega(a->p);
   int n = jn_nnm_param_ndof(a->p);
   /* a->xi is the previous point's z: the guess, and on success the new z */
   double delta = jn_nnm_param_deviation(a->p, y, a->xi, r);
@@ -53,7 +53,7 @@ static int on_out(double t, const double *y, int branch, int kind, void *ud) {
 int jn_nnm_param_check(jn_ctx *ctx, const jn_nnm_param *p, double amp, double periods,
                        jn_nnm_param_check_result *out) {
   int n = jn_nnm_param_ndof(p), status = JN_OK;
-  double w = jn_nnm_param_omega(p), r[128], re, im;
+  double w = jn_nnm_param_omega(p), r[2 * JN_NNM_MAX_COORDS], re, im;
   memset(out, 0, sizeof *out);
   if (!(amp > 0) || !isfinite(amp) || !(periods > 0))
     return jn_fail(ctx, JN_ERR_INPUT, "check: amplitude and periods must be positive");
@@ -83,7 +83,7 @@ int jn_nnm_param_check(jn_ctx *ctx, const jn_nnm_param *p, double amp, double pe
   jn_nnm_param_lambda(p, &re, &im);
   out->t_end = periods * 2 * JN_PI / im;
   if (n < 2) return JN_OK; /* no slaves: nothing can drift */
-  double w0[2] = {amp, 0.0}, xi0[2], y0[128];
+  double w0[2] = {amp, 0.0}, xi0[2], y0[2 * JN_NNM_MAX_COORDS];
   if (jn_nnm_param_from_masters(p, w0, NULL, xi0) != JN_OK) {
     /* past the series' range the manifold may fold back before u = amp: no start point */
     out->drift = out->max_delta = NAN;

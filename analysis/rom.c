@@ -54,7 +54,7 @@ static int rom_jac(double t, const double *w, double *val, int branch, void *ud)
 static int rom_guards(double t, const double *w, double *g, int branch, void *ud) {
   (void)t;
   const jn_rom *r = ud;
-  double y[128];
+  double y[2 * JN_NNM_MAX_COORDS];
   jn_nnm_eval(r->nnm[branch], w, y);
   for (int j = 0; j < r->ng; j++)
     g[j] = guard_value(r, y, j);
@@ -101,7 +101,7 @@ void jn_rom_start(const jn_rom *r, const double *w0, double *y0, int *branch) {
 
 static int rom_initial(double t, const double *w, int *branch, void *ud) {
   (void)t;
-  double y[128];
+  double y[2 * JN_NNM_MAX_COORDS];
   jn_rom_start(ud, w, y, branch);
   return 0;
 }

@@ -144,50 +144,15 @@ int jn_series_space_init(jn_ctx *ctx, int nvar, int order, jn_series_space *s) {
   return JN_OK;
 }
 
-void jn_series_muladd(const jn_series_space *s, double alpha, const double *a, const double *b,
-                      double *out, int d) {
-  if (d > s->order) d = s->order;
-  const int *pr = s->pair;
-  int end = s->pair_off[d + 1];
-  for (int k = 0; k < end; k++, pr += 3) {
-    double x = a[pr[0]];
-    if (x != 0.0) out[pr[2]] += alpha * x * b[pr[1]];
-  }
-}
-
-void jn_series_mul(const jn_series_space *s, const double *a, const double *b, double *out, int d) {
-  memset(out, 0, (size_t)s->nmono * sizeof *out);
-  jn_series_muladd(s, 1.0, a, b, out, d);
-}
-
-void jn_series_deriv(const jn_series_space *s, const double *a, int var, double *out) {
-  memset(out, 0, (size_t)s->nmono * sizeof *out);
-  for (int i = 0; i < s->nmono; i++) {
-    int lo = s->down[i * s->nvar + var];
-    if (lo >= 0) out[lo] = (double)s->ex[i * s->nvar + var] * a[i];
-  }
-}
-
-void jn_series_poly(const jn_series_space *s, const double *c, int deg, const double *a,
-                    double *out, double *tmp, int d) {
-  int nm = s->nmono;
-  memset(out, 0, (size_t)nm * sizeof *out);
-  while (deg > 0 && c[deg] == 0.0)
-    deg--;
-  if (deg == 0) return;
-  /* Horner: q = c[deg]; q = q a + c[p] for p = deg-1 .. 1; out = q a */
-  memset(tmp, 0, (size_t)nm * sizeof *tmp);
-  tmp[0] = c[deg];
-  for (int p = deg - 1; p >= 1; p--) {
-    jn_series_mul(s, tmp, a, out, d);
-    out[0] += c[p];
-    memcpy(tmp, out, (size_t)nm * sizeof *tmp);
-  }
-  jn_series_mul(s, tmp, a, out, d);
-}
-
-void jn_series_monomials(const jn_series_space *s, const double *w, double *mono) {
-  mono[0] = 1.0;
-  for (int i = 1; i < s->nmono; i++)
-    mono[i] = mono[s->parent[i]] * w[s->pvar[i]];
-}
+/* The arithmetic, once for real and once for complex coefficients (analysis/series_ops.h is
+ * the one body of both). */
+#define SR_T double
+#define SR(name) jn_series_##name
+#include "analysis/series_ops.h"
+#undef SR_T
+#undef SR
+#define SR_T double complex
+#define SR(name) jn_cseries_##name
+#include "analysis/series_ops.h"
+#undef SR_T
+#undef SR

@@ -7,7 +7,9 @@
 #ifndef JOUNCE_ANALYSIS_SERIES_H
 #define JOUNCE_ANALYSIS_SERIES_H
 
-#include "jounce/ctx.h"
+#include <complex.h>
+
+#include "models/kernel.h"
 
 typedef struct {
   jn_ctx *ctx;
@@ -29,18 +31,36 @@ int jn_series_degree(const jn_series_space *s, int i);
 /* Index of the monomial with the given exponents (nvar values), or -1 beyond the order. */
 int jn_series_index(const jn_series_space *s, const int *exps);
 
-/* out = a * b truncated at total degree d (out must not alias a or b). */
-void jn_series_mul(const jn_series_space *s, const double *a, const double *b, double *out, int d);
-/* out += alpha * a * b, truncated at degree d. */
-void jn_series_muladd(const jn_series_space *s, double alpha, const double *a, const double *b,
-                      double *out, int d);
-/* out = d a / d w_var (the top degree of out is then zero). */
-void jn_series_deriv(const jn_series_space *s, const double *a, int var, double *out);
-/* out = sum_p c[p] a^p for p = 1 .. deg (a without constant term), truncated at degree d;
- * tmp has room for nmono values. */
-void jn_series_poly(const jn_series_space *s, const double *c, int deg, const double *a,
-                    double *out, double *tmp, int d);
-/* All monomial values at point w (nvar values) into mono (nmono values). */
-void jn_series_monomials(const jn_series_space *s, const double *w, double *mono);
+/* Every operation comes twice, jn_series_* on real and jn_cseries_* on complex coefficients
+ * (one body, analysis/series_ops.h). */
+#define JN_SERIES_DECLARE(T, SR)                                                                   \
+  /* out = a * b truncated at total degree d (out must not alias a or b). */                       \
+  void SR(mul)(const jn_series_space *s, const T *a, const T *b, T *out, int d);                   \
+  /* out += alpha * a * b, truncated at degree d. */                                               \
+  void SR(muladd)(const jn_series_space *s, T alpha, const T *a, const T *b, T *out, int d);       \
+  /* out = d a / d w_var (the top degree of out is then zero). */                                  \
+  void SR(deriv)(const jn_series_space *s, const T *a, int var, T *out);                           \
+  /* out = sum_p c[p] a^p for p = 1 .. deg (a without constant term), truncated at degree d;       \
+   * tmp has room for nmono values. */                                                             \
+  void SR(poly)(const jn_series_space *s, const double *c, int deg, const T *a, T *out, T *tmp,    \
+                int d);                                                                            \
+  /* All monomial values at point w (nvar values) into mono (nmono values). */                     \
+  void SR(monomials)(const jn_series_space *s, const T *w, T *mono);                               \
+  /* The effective law l applied to deflection series U and V: out = F(U, V) truncated at d;       \
+   * tmp has room for nmono values. */                                                             \
+  void SR(law)(const jn_series_space *s, const jn_elaw *l, const T *U, const T *V, T *out, T *tmp, \
+               int d);                                                                             \
+  /* The flow of the mechanical form m on the state series S (2 ndof x nmono, row by row):         \
+   * F's position rows are S's velocity rows, its velocity rows -M^-1 B^T F_e(B S) with element    \
+   * e's law laws[e], truncated at degree d; work has room for 4 nmono values. */                  \
+  void SR(flow)(const jn_series_space *s, const jn_mech *m, const jn_elaw *laws, const T *S, T *F, \
+                T *work, int d);
+
+#define JN_SERIES_REAL(name) jn_series_##name
+#define JN_SERIES_COMPLEX(name) jn_cseries_##name
+JN_SERIES_DECLARE(double, JN_SERIES_REAL)
+JN_SERIES_DECLARE(double complex, JN_SERIES_COMPLEX)
+#undef JN_SERIES_REAL
+#undef JN_SERIES_COMPLEX
 
 #endif

@@ -376,7 +376,7 @@ int jn_settle_finish(jn_settle *s) {
 /* max over the disc |(u, v / w)| <= amp of the invariance residual, scaled as in jn_nnm_check
  * (rings of radius amp k / 8, 48 angles each), so that the numbers match jounce nnm --check. */
 static double disc_residual(const jn_nnm *nn, double amp) {
-  double w = jn_nnm_omega(nn, 0), res = 0.0, r[128];
+  double w = jn_nnm_omega(nn, 0), res = 0.0, r[2 * JN_NNM_MAX_COORDS];
   int nd = jn_nnm_ndof(nn);
   amp = fabs(amp);
   for (int k = 1; k <= 8 && amp > 0; k++)
@@ -525,7 +525,7 @@ int jn_settle_run(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, jn_nnm
   s->initial_branch = start;
   const jn_nnm *nn0;
   if ((status = jn_nnm_table_get(table, start, &nn0)) != JN_OK) goto cleanup;
-  double w0[4] = {o->amp, 0, 0, 0}, y0[128], re, im;
+  double w0[4] = {o->amp, 0, 0, 0}, y0[2 * JN_NNM_MAX_COORDS], re, im;
   jn_nnm_eval(nn0, w0, y0);
   jn_nnm_lambda(nn0, 0, &re, &im);
   jn_sim_opts so = o->sim;

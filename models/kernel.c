@@ -96,6 +96,28 @@ void jn_kernel_dense(const jn_mech *m, const double *dU, const double *dV, doubl
       }
 }
 
+void jn_kernel_jacobian(const jn_mech *m, const double *y, const jn_bits *bits, double *J) {
+  int n = m->n, N = 2 * n;
+  memset(J, 0, (size_t)N * (size_t)N * sizeof *J);
+  for (int i = 0; i < n; i++)
+    J[(n + i) * N + i] = 1.0;
+  for (int e = 0; e < m->ne; e++) {
+    double U = 0.0, V = 0.0;
+    for (int k = m->row[e]; k < m->row[e + 1]; k++) {
+      U += m->val[k] * y[m->col[k]];
+      V += m->val[k] * y[n + m->col[k]];
+    }
+    const jn_elaw *l = jn_kernel_law(m, e, bits);
+    double dU = jn_elaw_dU(l, U), dV = jn_elaw_dV(l, V);
+    for (int a = m->row[e]; a < m->row[e + 1]; a++)
+      for (int b = m->row[e]; b < m->row[e + 1]; b++) {
+        double w = -m->val[a] * m->val[b] / m->mass[m->col[a]];
+        J[m->col[b] * N + n + m->col[a]] += w * dU;
+        J[(n + m->col[b]) * N + n + m->col[a]] += w * dV;
+      }
+  }
+}
+
 void jn_kernel_linear(const jn_mech *m, const jn_bits *bits, double *K, double *C) {
   int n = m->n;
   if (K) memset(K, 0, (size_t)n * (size_t)n * sizeof *K);

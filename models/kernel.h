@@ -109,6 +109,9 @@ void jn_kernel_tangents(const jn_mech *m, const double *y, const jn_bits *bits, 
 /* K = B^T diag(dU) B and C = B^T diag(dV) B, n x n column-major, overwritten (either may be
  * NULL; dU or dV NULL when its matrix is). */
 void jn_kernel_dense(const jn_mech *m, const double *dU, const double *dV, double *K, double *C);
+/* The Jacobian of the flow y' = [x', a(y)] at y in branch `bits`, 2n x 2n column-major,
+ * overwritten: [[0, I], [-M^-1 B^T dU B, -M^-1 B^T dV B]]. */
+void jn_kernel_jacobian(const jn_mech *m, const double *y, const jn_bits *bits, double *J);
 /* The linear stiffness and damping of branch `bits` at rest, n x n column-major. */
 void jn_kernel_linear(const jn_mech *m, const jn_bits *bits, double *K, double *C);
 /* Power dissipated by the dampers in branch `bits`. */

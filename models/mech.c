@@ -265,10 +265,14 @@ double jn_mech_dissipation(const jn_mech *m, const double *y, int branch) {
   return jn_kernel_dissipation(m, y, &w);
 }
 
+void jn_mech_flow_bits(const jn_mech *m, const double *y, const jn_bits *bits, double *ydot) {
+  memcpy(ydot, y + m->n, (size_t)m->n * sizeof *ydot);
+  jn_kernel_accel(m, y, bits, ydot + m->n);
+}
+
 void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot) {
   jn_bits bits = (jn_bits)(unsigned)branch;
-  memcpy(ydot, y + m->n, (size_t)m->n * sizeof *ydot);
-  jn_kernel_accel(m, y, &bits, ydot + m->n);
+  jn_mech_flow_bits(m, y, &bits, ydot);
 }
 
 /* The rate of V_e along the flow, B_e a. */

@@ -107,6 +107,8 @@ double jn_mech_energy(const jn_mech *m, const double *y);
 double jn_mech_dissipation(const jn_mech *m, const double *y, int branch);
 /* The flow y' = [x', -M^{-1} B^T F(Bx, Bx')] in `branch` (2 ndof values). */
 void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot);
+/* The same in the branch `bits` (any number of guards, jounce/system.h). */
+void jn_mech_flow_bits(const jn_mech *m, const double *y, const jn_bits *bits, double *ydot);
 /* Deflections U = B x and relative velocities V = B x' of every element. */
 void jn_mech_deflections(const jn_mech *m, const double *y, double *U, double *V);
 

@@ -33,11 +33,16 @@ typedef struct jn_modes jn_modes;
 /* The linear stiffness K = B^T diag(k1) B and damping C = B^T diag(c1[branch bits]) B, dense
  * n x n, column-major (symmetric, so the layout is moot). Either pointer may be NULL. */
 void jn_mech_linear_matrices(const jn_mech *m, int branch, double *K, double *C);
+/* The same for a branch given as a bit vector (any number of guards, jounce/system.h). */
+void jn_mech_linear_matrices_bits(const jn_mech *m, const jn_bits *bits, double *K, double *C);
 
 /* Undamped modes (damping ignored). */
 int jn_modes_undamped(jn_ctx *ctx, const jn_mech *m, jn_modes **out);
 /* Damped modes of `branch` (0 .. 2^guards - 1). */
 int jn_modes_damped(jn_ctx *ctx, const jn_mech *m, int branch, jn_modes **out);
+/* Damped modes of the branch `bits` (JN_BITS_WORDS(guards) words, at least one), for any
+ * number of guards; jn_modes_damped is its int form, for masks that fit an int. */
+int jn_modes_damped_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, jn_modes **out);
 void jn_modes_free(jn_modes *modes);
 
 int jn_modes_count(const jn_modes *modes);

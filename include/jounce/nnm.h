@@ -22,6 +22,8 @@ extern "C" {
 #endif
 
 #define JN_NNM_DEFAULT_ORDER 7
+/* Coordinates an NNM may have: the evaluations work on the stack (states of 2 x this). */
+#define JN_NNM_MAX_COORDS 64
 #define JN_NNM_MAX_ORDER 40
 /* Series terms (monomials up to the order) an object may hold: evaluation works on the stack. */
 #define JN_NNM_MAX_TERMS 2048
@@ -53,12 +55,18 @@ int jn_nnm_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master
  * -1 for the default; they must differ). */
 int jn_nnm_create_pair(jn_ctx *ctx, const jn_mech *m, int branch, const int nnm[2],
                        const int master[2], int order, jn_nnm **out);
+/* The same for a branch given as a bit vector (any number of guards, jounce/system.h);
+ * jn_nnm_create is its int form. */
+int jn_nnm_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int nnm, int master,
+                       int order, jn_nnm **out);
 void jn_nnm_free(jn_nnm *nnm);
 
 int jn_nnm_ndof(const jn_nnm *nnm);
 int jn_nnm_dim(const jn_nnm *nnm); /* master pairs: 1, or 2 for a pair manifold */
 int jn_nnm_order(const jn_nnm *nnm);
+/* The branch: its int form (-1 when the mask does not fit an int), its bit vector. */
 int jn_nnm_branch(const jn_nnm *nnm);
+const jn_bits *jn_nnm_branch_bits(const jn_nnm *nnm);
 int jn_nnm_number(const jn_nnm *nnm, int a); /* the NNM number of master pair a */
 int jn_nnm_master(const jn_nnm *nnm, int a); /* the master coordinate of pair a */
 /* |lambda| (rad/s) and lambda (Im > 0) of the linear mode of pair a. */

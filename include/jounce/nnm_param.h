@@ -44,6 +44,9 @@ typedef struct jn_nnm_param jn_nnm_param;
  * (JN_ERR_SOLVER) where a degree's system is singular (an exact outer resonance). */
 int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,
                         jn_param_style style, jn_nnm_param **out);
+/* The same for a branch given as a bit vector (any number of guards, jounce/system.h). */
+int jn_nnm_param_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int nnm,
+                             int master, int order, jn_param_style style, jn_nnm_param **out);
 void jn_nnm_param_free(jn_nnm_param *p);
 
 int jn_nnm_param_ndof(const jn_nnm_param *p);

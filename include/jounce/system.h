@@ -6,6 +6,7 @@
 #ifndef JOUNCE_SYSTEM_H
 #define JOUNCE_SYSTEM_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "jounce/ctx.h"
@@ -22,6 +23,15 @@ extern "C" {
 typedef uint64_t jn_bits;
 #define JN_BITS_WORDS(n_guards) (((n_guards) + 63) / 64)
 #define JN_BITS_GET(bits, j) ((int)(((bits)[(j) >> 6] >> ((j)&63)) & 1u))
+
+/* A branch as text, for any number of guards: a decimal integer (the int form, bit j of the
+ * number = guard j), or "0x" and hexadecimal digits of any length for the same mask (the last
+ * digit holds guards 0-3). jn_bits_parse fills JN_BITS_WORDS(n_guards) words (at least one)
+ * and fails (JN_ERR_INPUT) on anything else or on a bit beyond the guards. jn_bits_format
+ * writes the decimal form where the mask is below 2^30, the hexadecimal one otherwise, and
+ * returns the length it needs (as snprintf; the text is cut to fit len). */
+int jn_bits_parse(const char *text, int n_guards, jn_bits *bits);
+int jn_bits_format(const jn_bits *bits, int n_guards, char *buf, size_t len);
 
 /* Direction of a guard crossing that counts as an event. */
 enum { JN_DIR_FALLING = -1, JN_DIR_EITHER = 0, JN_DIR_RISING = 1 };

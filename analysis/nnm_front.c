@@ -1,0 +1,146 @@
+/* The branch of an analysis and the front end of both NNM methods (analysis/internal.h): the
+ * int branch as a convenience over the bit vector, the checks every NNM request passes, the
+ * damped modes, and the laws of the branch scaled by the time scale 1/|lambda|, with the linear
+ * state matrix they give, so that the graph method (nnm.c) and the parametrisation
+ * (nnm_param.c) solve in the same scaling from the same data. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "analysis/internal.h"
+
+int jn_an_branch_bits(jn_ctx *ctx, const jn_mech *m, int branch, jn_bits *bits) {
+  int ng = jn_mech_n_guards(m);
+  memset(bits, 0, (size_t)jn_an_branch_words(m) * sizeof *bits);
+  if (ng <= JN_BRANCH_MAX_BITS && (branch < 0 || branch >= 1 << ng))
+    return jn_fail(ctx, JN_ERR_INPUT, "branch %d: out of range, the model has branches 0 .. %d",
+                   branch, (1 << ng) - 1);
+  if (branch < 0)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "branch %d: out of range, a branch is a mask of the %d guards (>= 0)", branch,
+                   ng);
+  bits[0] = (jn_bits)(unsigned)branch;
+  return JN_OK;
+}
+
+int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *branch) {
+  int ng = jn_mech_n_guards(m), words = jn_an_branch_words(m);
+  for (int j = ng; j < 64 * words; j++)
+    if (JN_BITS_GET(bits, j))
+      return jn_fail(ctx, JN_ERR_INPUT, "branch: bit %d is set, the model has %d guards", j, ng);
+  *branch = -1;
+  if (ng <= JN_BRANCH_MAX_BITS || bits[0] < ((jn_bits)1 << JN_BRANCH_MAX_BITS)) {
+    int wide = 0;
+    for (int w = 1; w < words; w++)
+      wide |= bits[w] != 0;
+    if (!wide) *branch = (int)bits[0];
+  }
+  return JN_OK;
+}
+
+/* ---- the front end ---------------------------------------------------------------------- */
+
+void jn_an_front_free(jn_ctx *ctx, jn_an_front *f) {
+  jn_mech_free(f->mech);
+  jn_modes_free(f->md);
+  jn_dealloc(ctx, f->bits);
+  jn_dealloc(ctx, f->laws);
+  jn_dealloc(ctx, f->A);
+  memset(f, 0, sizeof *f);
+}
+
+/* Element laws in time scaled by 1/w, F(U, w Vh) / w^2, and the scaled linear state matrix
+ * they give, added into A (zeroed). */
+static void scaled_laws(const jn_mech *m, const jn_bits *bits, double w, jn_elaw *laws, double *A) {
+  int n = jn_mech_ndof(m), N = 2 * n, ne = jn_mech_n_elements(m);
+  for (int e = 0; e < ne; e++) {
+    const jn_elaw *l = jn_kernel_law(m, e, bits);
+    jn_elaw *k = &laws[e];
+    *k = *l;
+    for (int p = 0; p <= JN_SPRING_MAX_DEGREE; p++)
+      k->k[p] = l->k[p] / (w * w);
+    k->c1 = l->c1 / w;
+    k->c3 = l->c3 * w;
+    k->f0 = l->f0 / (w * w);
+  }
+  for (int i = 0; i < n; i++)
+    A[(n + i) * N + i] = 1.0;
+  for (int e = 0; e < ne; e++) {
+    const int *coord;
+    const double *coef;
+    int nt = jn_mech_element_row(m, e, &coord, &coef);
+    for (int a = 0; a < nt; a++)
+      for (int b = 0; b < nt; b++) {
+        double wab = -coef[a] * coef[b] / jn_mech_mass(m, coord[a]);
+        A[coord[b] * N + n + coord[a]] += wab * laws[e].k[1];
+        A[(n + coord[b]) * N + n + coord[a]] += wab * laws[e].c1;
+      }
+  }
+}
+
+int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, const int *nums,
+                     int order, jn_an_front *f) {
+  int n = jn_mech_ndof(m), ne = jn_mech_n_elements(m), status = JN_OK, branch = -1;
+  char name[64];
+  memset(f, 0, sizeof *f);
+  if (n > JN_NNM_MAX_COORDS)
+    return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most %d coordinates (the model has %d)",
+                   JN_NNM_MAX_COORDS, n);
+  if ((status = jn_an_branch_check(ctx, m, bits, &branch)) != JN_OK) return status;
+  if (order < 1 || order > JN_NNM_MAX_ORDER)
+    return jn_fail(ctx, JN_ERR_INPUT, "order %d: out of range, allowed 1 .. %d", order,
+                   JN_NNM_MAX_ORDER);
+  f->words = jn_an_branch_words(m);
+  f->branch = branch;
+  f->dim = dim;
+  jn_bits_format(bits, jn_mech_n_guards(m), name, sizeof name);
+  if (!(f->bits = jn_calloc(ctx, (size_t)f->words, sizeof *f->bits))) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  memcpy(f->bits, bits, (size_t)f->words * sizeof *bits);
+  if ((status = jn_modes_damped_bits(ctx, m, bits, &f->md)) != JN_OK) goto cleanup;
+  for (int a = 0; a < dim; a++) {
+    int j = nums[a] - 1;
+    if (j < 0 || j >= jn_modes_count(f->md)) {
+      status = jn_fail(ctx, JN_ERR_INPUT, "NNM %d: out of range, branch %s has modes 1 .. %d",
+                       nums[a], name, jn_modes_count(f->md));
+      goto cleanup;
+    }
+    if (!jn_modes_oscillatory(f->md, j)) {
+      status = jn_fail(ctx, JN_ERR_INPUT,
+                       "NNM %d of branch %s is overdamped (a real eigenvalue %.6g 1/s): it has no "
+                       "oscillating invariant plane",
+                       nums[a], name, jn_modes_omega(f->md, j));
+      goto cleanup;
+    }
+    if (a == 1 && nums[1] == nums[0]) {
+      status = jn_fail(ctx, JN_ERR_INPUT, "a pair manifold needs two different NNMs");
+      goto cleanup;
+    }
+    f->num[a] = nums[a];
+    jn_modes_eigenvalue(f->md, j, &f->lam_re[a], &f->lam_im[a]);
+  }
+  f->omega = hypot(f->lam_re[0], f->lam_im[0]);
+  for (int e = 0; e < ne; e++)
+    if (jn_kernel_lifted(m, e, bits)) {
+      status = jn_fail(ctx, JN_ERR_INPUT,
+                       "branch %s has a lifted contact: the origin is no equilibrium there, so "
+                       "the branch has no normal modes (use a branch with every wheel on the road)",
+                       name);
+      goto cleanup;
+    }
+  if ((status = jn_mech_clone(ctx, m, &f->mech)) != JN_OK) goto cleanup;
+  f->laws = jn_calloc(ctx, (size_t)ne + 1, sizeof *f->laws);
+  f->A = jn_calloc(ctx, (size_t)(4 * n * n), sizeof *f->A);
+  if (!f->laws || !f->A) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  scaled_laws(f->mech, bits, f->omega, f->laws, f->A);
+
+cleanup:
+  if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory computing an NNM");
+  if (status != JN_OK) jn_an_front_free(ctx, f);
+  return status;
+}
