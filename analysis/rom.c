@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "jounce/nnm.h"
+#include "models/kernel.h"
 
 #define JN_PI 3.14159265358979323846
 
@@ -18,14 +19,7 @@ struct jn_rom {
 };
 
 static double guard_value(const jn_rom *r, const double *y, int j) {
-  const int *coord;
-  const double *coef;
-  int nt = jn_mech_element_row(r->m, jn_mech_guard_element(r->m, j), &coord, &coef);
-  int n = jn_mech_ndof(r->m);
-  double V = 0.0;
-  for (int k = 0; k < nt; k++)
-    V += coef[k] * y[n + coord[k]];
-  return V;
+  return jn_kernel_row_dot(r->m, jn_mech_guard_element(r->m, j), y + jn_mech_ndof(r->m));
 }
 
 static int rom_flow(double t, const double *w, double *wdot, int branch, void *ud) {

@@ -13,6 +13,7 @@
 
 #include "jounce/modes.h"
 #include "jounce/nnm.h"
+#include "models/kernel.h"
 
 #define JN_PI 3.14159265358979323846
 #define MAXN 32
@@ -92,31 +93,19 @@ static int undamped(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
 
 typedef struct {
   const jn_mech *m;
-  int n, ns; /* sensitivity columns carried along */
+  int n, ns;   /* sensitivity columns carried along */
+  double *tan; /* 2 ne: the elements' dF/dU and dF/dV (scratch) */
 } cflow;
 
-static void accel_and_stiffness(const jn_mech *m, const double *x, double *a, double *Kt) {
-  int n = jn_mech_ndof(m);
-  memset(a, 0, (size_t)n * sizeof *a);
-  if (Kt) memset(Kt, 0, (size_t)(n * n) * sizeof *Kt);
-  for (int e = 0; e < jn_mech_n_elements(m); e++) {
-    const int *coord;
-    const double *coef;
-    int nt = jn_mech_element_row(m, e, &coord, &coef);
-    const jn_law *law = jn_mech_element_law(m, e);
-    double U = 0.0;
-    for (int k = 0; k < nt; k++)
-      U += coef[k] * x[coord[k]];
-    double F = jn_law_force(law, U, 0.0, 0), dF = jn_law_dF_dU(law, U);
-    for (int k = 0; k < nt; k++) {
-      a[coord[k]] -= coef[k] * F;
-      if (Kt)
-        for (int l = 0; l < nt; l++)
-          Kt[coord[l] * n + coord[k]] += coef[k] * coef[l] * dF;
-    }
-  }
-  for (int i = 0; i < n; i++)
-    a[i] /= jn_mech_mass(m, i);
+/* Accelerations at positions y (velocities y + n are not used: the twin has no dampers) and,
+ * when Kt is given, the tangent stiffness B^T diag(dF/dU) B (n x n), both by the kernel. */
+static void accel_and_stiffness(const cflow *c, const double *y, double *a, double *Kt) {
+  jn_bits rest = 0; /* the conservative twin has one branch */
+  jn_kernel_accel(c->m, y, &rest, a);
+  if (!Kt) return;
+  double *dU = c->tan, *dV = c->tan + jn_mech_n_elements(c->m);
+  jn_kernel_tangents(c->m, y, &rest, dU, dV);
+  jn_kernel_dense(c->m, dU, NULL, Kt, NULL);
 }
 
 /* y = [x, v, S (2n x ns, column-major)]; S' = [[0, I], [-M^-1 Kt, 0]] S. */
@@ -124,7 +113,7 @@ static void cflow_rhs(const cflow *c, const double *y, double *dy) {
   int n = c->n, N = 2 * n;
   double Kt[MAXN * MAXN];
   memcpy(dy, y + n, (size_t)n * sizeof *dy);
-  accel_and_stiffness(c->m, y, dy + n, c->ns ? Kt : NULL);
+  accel_and_stiffness(c, y, dy + n, c->ns ? Kt : NULL);
   for (int s = 0; s < c->ns; s++) {
     const double *S = y + N + s * N;
     double *dS = dy + N + s * N;
@@ -198,7 +187,7 @@ static int dopri(const cflow *c, int dim, double *y, double t_end, double rtol, 
 
 /* First-harmonic coefficient of U^p for U = A cos(theta): A^p C(p, (p-1)/2) / 2^(p-1) for odd
  * p, 0 for even p. */
-static double k_equivalent(const jn_law *law, double A) {
+static double k_equivalent(const jn_elaw *law, double A) {
   double k = 0.0;
   for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p += 2) {
     double c = 1.0;
@@ -221,31 +210,23 @@ static double mac(const jn_mech *m, const double *a, const double *b) {
 }
 
 static int harmonic(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, const double *phi0,
-                    double w0) {
-  int n = jn_mech_ndof(m), k = s->master;
-  double phi[MAXN], prev[MAXN], K[MAXN * MAXN], Mm[MAXN * MAXN], w[MAXN];
+                    double *tan) {
+  int n = jn_mech_ndof(m), k = s->master, ne = jn_mech_n_elements(m);
+  double phi[2 * MAXN] = {0}, prev[MAXN], K[MAXN * MAXN], Mm[MAXN * MAXN], w[MAXN];
+  double *ke = tan, *Ue = tan + ne;
+  jn_bits rest = 0;
   for (int i = 0; i < n; i++)
     phi[i] = phi0[i] / phi0[k];
-  (void)w0;
   for (int step = 1; step <= o->n_points; step++) {
     double a = o->amp_max * step / o->n_points, freq = 0.0, best = 0.0;
     int conv = 0;
     memcpy(prev, phi, (size_t)n * sizeof *phi);
     for (int it = 0; it < 1000 && !conv; it++) {
-      memset(K, 0, sizeof K);
       memset(Mm, 0, sizeof Mm);
-      for (int e = 0; e < jn_mech_n_elements(m); e++) {
-        const int *coord;
-        const double *coef;
-        int nt = jn_mech_element_row(m, e, &coord, &coef);
-        double Ue = 0.0;
-        for (int q = 0; q < nt; q++)
-          Ue += coef[q] * phi[coord[q]];
-        double ke = k_equivalent(jn_mech_element_law(m, e), fabs(a * Ue));
-        for (int q = 0; q < nt; q++)
-          for (int r = 0; r < nt; r++)
-            K[coord[r] * n + coord[q]] += ke * coef[q] * coef[r];
-      }
+      jn_kernel_uv(m, phi, Ue, ke); /* ke: the velocities' V, overwritten below */
+      for (int e = 0; e < ne; e++)
+        ke[e] = k_equivalent(jn_kernel_law(m, e, &rest), fabs(a * Ue[e]));
+      jn_kernel_dense(m, ke, NULL, K, NULL);
       for (int i = 0; i < n; i++)
         Mm[i * n + i] = jn_mech_mass(m, i);
       if (LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'V', 'U', n, K, n, Mm, n, w) != 0) {
@@ -304,7 +285,7 @@ static int half_orbit(const cflow *c, const double *x0, double T, double *H, dou
   cc.ns = n;
   if (dopri(&cc, dim, y, T / 2, 1e-11, w) != 0) return -1;
   double a[MAXN];
-  accel_and_stiffness(c->m, y, a, NULL);
+  accel_and_stiffness(c, y, a, NULL);
   for (int i = 0; i < n; i++) {
     H[i] = y[n + i];
     xh[i] = y[i];
@@ -383,7 +364,7 @@ static double floquet(const cflow *c, const double *x0, double T, int *stable, d
 static int shooting(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, const double *phi0,
                     double w0, double *work) {
   int n = jn_mech_ndof(m), k = s->master, n1 = n + 1;
-  cflow c = {m, n, 0};
+  cflow c = {m, n, 0, work + 12 * (2 * n + 4 * n * n)};
   double z[MAXN + 1], zp[MAXN + 1], tau[MAXN + 1], xh[MAXN];
   double target = o->amp_max / o->n_points, a0 = 0.5 * target;
   for (int i = 0; i < n; i++)
@@ -540,7 +521,8 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
     goto cleanup;
   }
   if (!(s = jn_calloc(ctx, 1, sizeof *s)) ||
-      !(work = jn_calloc(ctx, (size_t)(12 * (2 * n + 4 * n * n)), sizeof *work))) {
+      !(work = jn_calloc(ctx, (size_t)(12 * (2 * n + 4 * n * n) + 2 * jn_mech_n_elements(m) + 1),
+                         sizeof *work))) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
@@ -549,7 +531,7 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
   s->master = k;
   o.master = k;
   if (method == JN_SKEL_HARMONIC)
-    status = harmonic(s, m, &o, phi, jn_modes_omega(md, j));
+    status = harmonic(s, m, &o, phi, work);
   else if (method == JN_SKEL_SHOOTING)
     status = shooting(s, m, &o, phi, jn_modes_omega(md, j), work);
   else

@@ -8,16 +8,8 @@
 #include "models/kernel.h"
 
 void jn_kernel_uv(const jn_mech *m, const double *y, double *U, double *V) {
-  const double *x = y, *v = y + m->n;
-  for (int e = 0; e < m->ne; e++) {
-    double u = 0.0, w = 0.0;
-    for (int k = m->row[e]; k < m->row[e + 1]; k++) {
-      u += m->val[k] * x[m->col[k]];
-      w += m->val[k] * v[m->col[k]];
-    }
-    U[e] = u;
-    V[e] = w;
-  }
+  for (int e = 0; e < m->ne; e++)
+    jn_kernel_uv_of(m, e, y, &U[e], &V[e]);
 }
 
 double jn_kernel_force(const jn_mech *m, int e, double U, double V, const jn_bits *bits) {
@@ -70,13 +62,9 @@ void jn_kernel_accel_laws(const jn_mech *m, const double *y, const jn_elaw *cons
 
 void jn_kernel_tangents(const jn_mech *m, const double *y, const jn_bits *bits, double *dU,
                         double *dV) {
-  const double *x = y, *v = y + m->n;
   for (int e = 0; e < m->ne; e++) {
-    double U = 0.0, V = 0.0;
-    for (int k = m->row[e]; k < m->row[e + 1]; k++) {
-      U += m->val[k] * x[m->col[k]];
-      V += m->val[k] * v[m->col[k]];
-    }
+    double U, V;
+    jn_kernel_uv_of(m, e, y, &U, &V);
     const jn_elaw *l = jn_kernel_law(m, e, bits);
     dU[e] = jn_elaw_dU(l, U);
     dV[e] = jn_elaw_dV(l, V);
@@ -102,11 +90,8 @@ void jn_kernel_jacobian(const jn_mech *m, const double *y, const jn_bits *bits, 
   for (int i = 0; i < n; i++)
     J[(n + i) * N + i] = 1.0;
   for (int e = 0; e < m->ne; e++) {
-    double U = 0.0, V = 0.0;
-    for (int k = m->row[e]; k < m->row[e + 1]; k++) {
-      U += m->val[k] * y[m->col[k]];
-      V += m->val[k] * y[n + m->col[k]];
-    }
+    double U, V;
+    jn_kernel_uv_of(m, e, y, &U, &V);
     const jn_elaw *l = jn_kernel_law(m, e, bits);
     double dU = jn_elaw_dU(l, U), dV = jn_elaw_dV(l, V);
     for (int a = m->row[e]; a < m->row[e + 1]; a++)
@@ -135,12 +120,9 @@ void jn_kernel_linear(const jn_mech *m, const jn_bits *bits, double *K, double *
 }
 
 double jn_kernel_dissipation(const jn_mech *m, const double *y, const jn_bits *bits) {
-  const double *v = y + m->n;
   double P = 0.0;
   for (int e = 0; e < m->ne; e++) {
-    double V = 0.0;
-    for (int k = m->row[e]; k < m->row[e + 1]; k++)
-      V += m->val[k] * v[m->col[k]];
+    double V = jn_kernel_row_dot(m, e, y + m->n);
     P += V * jn_elaw_damper(jn_kernel_law(m, e, bits), V);
   }
   return P;

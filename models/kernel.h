@@ -97,6 +97,26 @@ struct jn_mech {
   int *guard_contact;
 };
 
+/* Row e of B times x: U_e for x the positions, V_e for the velocities, its rate for the
+ * accelerations. */
+static inline double jn_kernel_row_dot(const jn_mech *m, int e, const double *x) {
+  double u = 0.0;
+  for (int k = m->row[e]; k < m->row[e + 1]; k++)
+    u += m->val[k] * x[m->col[k]];
+  return u;
+}
+/* U_e and V_e of element e at y = [x, x'], in one pass. */
+static inline void jn_kernel_uv_of(const jn_mech *m, int e, const double *y, double *U, double *V) {
+  const double *v = y + m->n;
+  double u = 0.0, w = 0.0;
+  for (int k = m->row[e]; k < m->row[e + 1]; k++) {
+    u += m->val[k] * y[m->col[k]];
+    w += m->val[k] * v[m->col[k]];
+  }
+  *U = u;
+  *V = w;
+}
+
 /* U = B x and V = B x' of every element (y = [x, x']). */
 void jn_kernel_uv(const jn_mech *m, const double *y, double *U, double *V);
 /* The force of element e at (U, V) in branch `bits`. */

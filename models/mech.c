@@ -245,10 +245,7 @@ void jn_mech_deflections(const jn_mech *m, const double *y, double *U, double *V
 }
 
 static double element_u(const jn_mech *m, int e, const double *x) {
-  double u = 0.0;
-  for (int k = m->row[e]; k < m->row[e + 1]; k++)
-    u += m->val[k] * x[m->col[k]];
-  return u;
+  return jn_kernel_row_dot(m, e, x);
 }
 
 double jn_mech_energy(const jn_mech *m, const double *y) {
@@ -419,11 +416,8 @@ static int mech_jac_bits(double t, const double *y, double *val, const jn_bits *
     val[s->ident[i]] = 1.0;
   for (int e = 0; e < m->ne; e++) {
     if (jn_kernel_lifted(m, e, bits)) continue; /* a constant force: no derivatives */
-    double U = 0.0, V = 0.0;
-    for (int k = m->row[e]; k < m->row[e + 1]; k++) {
-      U += m->val[k] * y[m->col[k]];
-      V += m->val[k] * y[n + m->col[k]];
-    }
+    double U, V;
+    jn_kernel_uv_of(m, e, y, &U, &V);
     const jn_elaw *l = jn_kernel_law(m, e, bits);
     double dU = jn_elaw_dU(l, U), dV = jn_elaw_dV(l, V);
     for (int p = s->pair_off[e]; p < s->pair_off[e + 1]; p++) {
@@ -459,10 +453,7 @@ static int mech_guards(double t, const double *y, double *g, int branch, void *u
       g[j] = guard_value(m, j, y);
       continue;
     }
-    double V = 0.0; /* a damper's guard, V_e, inline: it is evaluated at every step */
-    for (int k = m->row[e]; k < m->row[e + 1]; k++)
-      V += m->val[k] * v[m->col[k]];
-    g[j] = V;
+    g[j] = jn_kernel_row_dot(m, e, v); /* a damper's guard, V_e, inline */
   }
   return 0;
 }
