@@ -464,6 +464,11 @@ int jn_nnm_create_pair(jn_ctx *ctx, const jn_mech *m, int branch, const int nnm[
   return create_int(ctx, m, branch, 2, nnm, master, order, out);
 }
 
+int jn_nnm_create_pair_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, const int nnm[2],
+                            const int master[2], int order, jn_nnm **out) {
+  return create(ctx, m, branch, 2, nnm, master, order, out);
+}
+
 int jn_nnm_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int nnm, int master,
                        int order, jn_nnm **out) {
   return create(ctx, m, branch, 1, &nnm, &master, order, out);

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/branch.h"
 #include "cli/modes_cli.h"
 
 static const char modes_help[] =
@@ -33,7 +34,8 @@ static const char modes_help[] =
 
 typedef struct {
   cli_model_args m;
-  int damped, json, branch;
+  int damped, json;
+  cli_branch br;
   const char *plot;
 } modes_args;
 
@@ -46,19 +48,13 @@ static int parse(int argc, char **argv, modes_args *a) {
       {"json", no_argument, 0, OPT_JSON},           {"plot", required_argument, 0, OPT_PLOT},
       {"help", no_argument, 0, OPT_HELP},           {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
-  double v;
   opterr = 0;
   optind = 1;
   while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
     switch (c) {
     case 'm': a->m.model = optarg; break;
     case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_BRANCH:
-      rc = cli_number("--branch", optarg, 0, 1 << 30, &v);
-      a->branch = (int)v;
-      if (rc == EXIT_OK && v != floor(v))
-        rc = cli_usage_error("modes", "--branch %s: not an integer", optarg);
-      break;
+    case OPT_BRANCH: a->br.text = optarg; break; /* read against the model: cli/branch.c */
     case OPT_DAMPED: a->damped = 1; break;
     case OPT_JSON: a->json = 1; break;
     case OPT_PLOT: a->plot = optarg; break;
@@ -80,8 +76,8 @@ static const char *pair_kind(const jn_mode_pair *p) {
 static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *md) {
   int n = jn_mech_ndof(m);
   if (a->damped)
-    printf("%s: damped linear modes of branch %d (state matrix; frequency |lambda| / 2 pi)\n",
-           a->m.model, a->branch);
+    printf("%s: damped linear modes of branch %s (state matrix; frequency |lambda| / 2 pi)\n",
+           a->m.model, a->br.name);
   else
     printf("%s: undamped linear modes (K phi = w^2 M phi; damping ignored)\n", a->m.model);
   printf("%-5s %11s %11s", "mode", "f [Hz]", "w [rad/s]");
@@ -124,7 +120,7 @@ static int print_json(const modes_args *a, const jn_mech *m, const jn_modes *md)
   int n = jn_mech_ndof(m);
   cJSON_AddStringToObject(root, "model", a->m.model);
   cJSON_AddBoolToObject(root, "damped", a->damped);
-  if (a->damped) cJSON_AddNumberToObject(root, "branch", a->branch);
+  if (a->damped) cli_branch_json(root, &a->br);
   for (int j = 0; j < jn_modes_count(md); j++) {
     cJSON *o = cJSON_CreateObject(), *sr = cJSON_CreateObject(), *si = cJSON_CreateObject();
     double re, im;
@@ -221,11 +217,12 @@ int cmd_modes(int argc, char **argv) {
   if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
   if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
   const jn_mech *m = jn_model_mech(model);
-  if (!a.damped && a.branch != 0) {
+  if (!a.damped && a.br.text && strcmp(a.br.text, "0") != 0) {
     status = jn_fail(ctx, JN_ERR_INPUT, "--branch needs --damped (undamped modes have no branch)");
     goto cleanup;
   }
-  status = a.damped ? jn_modes_damped(ctx, m, a.branch, &md) : jn_modes_undamped(ctx, m, &md);
+  if ((status = cli_branch_resolve(ctx, m, &a.br))) goto cleanup;
+  status = a.damped ? jn_modes_damped_bits(ctx, m, a.br.bits, &md) : jn_modes_undamped(ctx, m, &md);
   if (status) goto cleanup;
   if (a.json)
     status = print_json(&a, m, md);
@@ -236,6 +233,7 @@ int cmd_modes(int argc, char **argv) {
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);
   jn_modes_free(md);
+  cli_branch_free(&a.br);
   jn_model_free(model);
   jn_ctx_free(ctx);
   cli_model_args_free(&a.m);

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/branch.h"
 #include "cli/modes_cli.h"
 #include "cli/nnm_param_cli.h"
 #include "cli/settle_cli.h"
@@ -65,7 +66,8 @@ static const char nnm_help[] =
 
 typedef struct {
   cli_model_args m;
-  int nnm, pair, branch, order, periods_given, all_branches, param;
+  int nnm, pair, order, periods_given, all_branches, param;
+  cli_branch br;
   jn_param_style style;
   const char *master, *master2, *json, *surface, *plot, *style_name;
   double check, amp, periods;
@@ -128,7 +130,7 @@ static int parse(int argc, char **argv, nnm_args *a) {
     case 'm': a->m.model = optarg; break;
     case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
     case OPT_NNM: rc = int_opt("--nnm", optarg, 1, 1000, &a->nnm); break;
-    case OPT_BRANCH: rc = int_opt("--branch", optarg, 0, 1 << 30, &a->branch); break;
+    case OPT_BRANCH: a->br.text = optarg; break; /* read against the model: cli/branch.c */
     case OPT_ORDER: rc = int_opt("--order", optarg, 1, JN_NNM_MAX_ORDER, &a->order); break;
     case OPT_MASTER: a->master = optarg; break;
     case OPT_PAIR: rc = int_opt("--pair", optarg, 1, 1000, &a->pair); break;
@@ -184,14 +186,14 @@ static int build(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *ma
                  jn_nnm **out) {
   if (a->pair) {
     const int nums[2] = {a->nnm, a->pair};
-    return jn_nnm_create_pair(ctx, m, a->branch, nums, masters, order, out);
+    return jn_nnm_create_pair_bits(ctx, m, a->br.bits, nums, masters, order, out);
   }
-  return jn_nnm_create(ctx, m, a->branch, a->nnm, masters[0], order, out);
+  return jn_nnm_create_bits(ctx, m, a->br.bits, a->nnm, masters[0], order, out);
 }
 
 static void print_summary(const nnm_args *a, const jn_mech *m, const jn_nnm *nn, FILE *f) {
   int dim = jn_nnm_dim(nn);
-  fprintf(f, "%s, branch %d: ", a->m.model, a->branch);
+  fprintf(f, "%s, branch %s: ", a->m.model, a->br.name);
   for (int k = 0; k < dim; k++) {
     double re, im;
     jn_nnm_lambda(nn, k, &re, &im);
@@ -229,7 +231,7 @@ static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn
   cJSON *root = cJSON_CreateObject(), *slaves = cJSON_CreateArray();
   char vname[80];
   cJSON_AddStringToObject(root, "model", a->m.model);
-  cJSON_AddNumberToObject(root, "branch", a->branch);
+  cli_branch_json(root, &a->br);
   cJSON_AddNumberToObject(root, "nnm", a->nnm);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, jn_nnm_master(nn, 0)));
   cJSON_AddNumberToObject(root, "order", jn_nnm_order(nn));
@@ -418,9 +420,9 @@ static int surface(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nn
   const char *tb = strrchr(traj, '/') ? strrchr(traj, '/') + 1 : traj;
   fprintf(g,
           "set datafile separator ','\nset ticslevel 0\nset key off\n"
-          "set multiplot layout 2,2 title '%s NNM %d, branch %d, order %d (u = %s, v = %s_dot)' "
+          "set multiplot layout 2,2 title '%s NNM %d, branch %s, order %d (u = %s, v = %s_dot)' "
           "noenhanced\n",
-          a->m.model, a->nnm, a->branch, jn_nnm_order(nn), jn_mech_coord_name(m, ku),
+          a->m.model, a->nnm, a->br.name, jn_nnm_order(nn), jn_mech_coord_name(m, ku),
           jn_mech_coord_name(m, ku));
   int sl = 3; /* column of the first slave in the surface file */
   for (int p = 0; p < 4; p++) {
@@ -470,13 +472,14 @@ int cmd_nnm(int argc, char **argv) {
   if ((a.master && (status = mcli_coord(ctx, m, "--master", a.master, &masters[0]))) ||
       (a.master2 && (status = mcli_coord(ctx, m, "--master2", a.master2, &masters[1]))))
     goto cleanup;
+  if ((status = cli_branch_resolve(ctx, m, &a.br))) goto cleanup;
   if (a.all_branches) { /* the per-branch manifold table, cli/settle_table.c */
     status = settle_write_table(ctx, a.m.model, m, a.nnm, masters[0], a.order, a.json);
     goto cleanup;
   }
   if (a.param) { /* cli/nnm_param.c */
-    nnm_param_args pa = {a.m.model, a.branch, a.nnm,   masters[0], a.order,
-                         a.style,   a.json,   a.check, a.periods};
+    nnm_param_args pa = {a.m.model, &a.br,  a.nnm,   masters[0], a.order,
+                         a.style,   a.json, a.check, a.periods};
     int json_stdout = a.json && strcmp(a.json, "-") == 0;
     status = nnm_param_command(ctx, &pa, m, json_stdout ? stderr : stdout);
     goto cleanup;
@@ -495,6 +498,7 @@ int cmd_nnm(int argc, char **argv) {
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);
   jn_nnm_free(nn);
+  cli_branch_free(&a.br);
   jn_model_free(model);
   jn_ctx_free(ctx);
   cli_model_args_free(&a.m);

@@ -18,10 +18,10 @@ static void print_summary(const nnm_param_args *a, const jn_mech *m, const jn_nn
   double re, im, w = jn_nnm_param_omega(p);
   jn_nnm_param_lambda(p, &re, &im);
   fprintf(f,
-          "%s, branch %d: NNM %d lambda = %.6g %+.6gi (%.6g Hz, zeta %.4g); parametrisation, %s "
+          "%s, branch %s: NNM %d lambda = %.6g %+.6gi (%.6g Hz, zeta %.4g); parametrisation, %s "
           "style, order %d, %d terms per component; z normalised by master %s (u = Re z + "
           "O(|z|^2))\n",
-          a->model, a->branch, a->nnm, re, im, w / (2 * PI), -re / w,
+          a->model, a->br->name, a->nnm, re, im, w / (2 * PI), -re / w,
           jn_param_style_name(jn_nnm_param_style(p)), jn_nnm_param_order(p),
           jn_nnm_param_n_terms(p), jn_mech_coord_name(m, jn_nnm_param_master(p)));
   fprintf(f, "%-7s %9s %10s   %s\n", "degree", "unknowns", "rcond",
@@ -92,7 +92,7 @@ static int write_json(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m,
   cJSON_AddStringToObject(root, "model", a->model);
   cJSON_AddStringToObject(root, "method", "parametrisation");
   cJSON_AddStringToObject(root, "style", jn_param_style_name(jn_nnm_param_style(p)));
-  cJSON_AddNumberToObject(root, "branch", a->branch);
+  cli_branch_json(root, a->br);
   cJSON_AddNumberToObject(root, "nnm", a->nnm);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, jn_nnm_param_master(p)));
   cJSON_AddNumberToObject(root, "order", jn_nnm_param_order(p));
@@ -153,7 +153,7 @@ static int check(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m, int mas
   for (int k = 1; k <= a->order && status == JN_OK; k++) {
     jn_nnm_param *p = NULL;
     jn_nnm_param_check_result r;
-    if ((status = jn_nnm_param_create(ctx, m, a->branch, a->nnm, master, k, a->style, &p)) ==
+    if ((status = jn_nnm_param_create_bits(ctx, m, a->br->bits, a->nnm, master, k, a->style, &p)) ==
             JN_OK &&
         (status = jn_nnm_param_check(ctx, p, a->check, a->periods, &r)) == JN_OK) {
       if (k == 1) r1 = r.residual, d1 = r.drift;
@@ -190,7 +190,8 @@ static int check(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m, int mas
 
 int nnm_param_command(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m, FILE *out) {
   jn_nnm_param *p = NULL;
-  int status = jn_nnm_param_create(ctx, m, a->branch, a->nnm, a->master, a->order, a->style, &p);
+  int status =
+      jn_nnm_param_create_bits(ctx, m, a->br->bits, a->nnm, a->master, a->order, a->style, &p);
   if (status != JN_OK) return status;
   print_summary(a, m, p, out);
   warn_small_divisors(p);

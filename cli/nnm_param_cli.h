@@ -6,12 +6,14 @@
 
 #include <stdio.h>
 
+#include "cli/branch.h"
 #include "cli/cli.h"
 #include "jounce/nnm_param.h"
 
 typedef struct {
-  const char *model; /* as the user named it, for the output */
-  int branch, nnm, master, order;
+  const char *model;    /* as the user named it, for the output */
+  const cli_branch *br; /* resolved against the model */
+  int nnm, master, order;
   jn_param_style style;
   const char *json; /* NULL, a path, or "-" */
   double check, periods;

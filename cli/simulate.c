@@ -179,8 +179,28 @@ static int parse_args(int argc, char **argv, sim_args *a) {
   return rc;
 }
 
+/* A branch for the summary: the int, or for wide branches their text (jounce/system.h). */
+static void branch_text(int b, const jn_bits *bits, int n_guards, char *buf, size_t len) {
+  if (b >= 0 || !bits)
+    snprintf(buf, len, "%d", b);
+  else
+    jn_bits_format(bits, n_guards, buf, len);
+}
+
+/* A number where the text is one (an int branch, or a wide one below 2^30), else 0x... */
+static void add_branch(cJSON *root, const char *key, const char *text) {
+  if (strncmp(text, "0x", 2) != 0)
+    cJSON_AddNumberToObject(root, key, atof(text));
+  else
+    cJSON_AddStringToObject(root, key, text);
+}
+
 static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim_stats *st,
-                          const double *y, int b0, int b, int status, jn_ctx *ctx) {
+                          const double *y, int b0, int b, int status, jn_ctx *ctx,
+                          const jn_bits *bits0, const jn_bits *bits) {
+  char t0[72], t1[72];
+  branch_text(b0, bits0, d->n_guards, t0, sizeof t0);
+  branch_text(b, bits, d->n_guards, t1, sizeof t1);
   if (a->json) {
     cJSON *root = cJSON_CreateObject(), *fs = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "model", a->m.model);
@@ -192,8 +212,8 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
     cJSON_AddNumberToObject(root, "rhs_evals", (double)st->rhs_evals);
     cJSON_AddNumberToObject(root, "jac_evals", (double)st->jac_evals);
     cJSON_AddNumberToObject(root, "events", (double)st->events);
-    cJSON_AddNumberToObject(root, "initial_branch", b0);
-    cJSON_AddNumberToObject(root, "final_branch", b);
+    add_branch(root, "initial_branch", t0);
+    add_branch(root, "final_branch", t1);
     cJSON_AddNumberToObject(root, "t_final", st->t_final);
     for (int i = 0; i < d->n; i++)
       cJSON_AddNumberToObject(fs, d->names[i], y[i]);
@@ -210,7 +230,7 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
          "evaluations, %.3g ms\n",
          a->m.model, a->m.linearized ? " (linearised)" : "", a->o.t0, st->t_final, st->events,
          st->steps, st->rhs_evals, st->jac_evals, 1e3 * st->wall_time);
-  printf("branch %d at t0, %d at the end; final state:", b0, b);
+  printf("branch %s at t0, %s at the end; final state:", t0, t1);
   for (int i = 0; i < d->n; i++)
     printf(" %s=%.6g", d->names[i], y[i]);
   printf("\n");
@@ -280,11 +300,19 @@ static int run(sim_args *a) {
   }
   jn_sim_set_output(sim, on_output, &s);
   jn_sim_set_event_handler(sim, on_event, &s);
+  jn_bits *bits0 = NULL; /* the start rule's branch, for a model with wide branches */
+  if (d->wide && (bits0 = calloc((size_t)JN_BITS_WORDS(d->n_guards), sizeof *bits0)) &&
+      jn_mech_initial_bits(jn_model_mech(model), y0, bits0) != JN_OK) {
+    free(bits0);
+    bits0 = NULL;
+  }
   status = jn_sim_run(sim, y0, y, &b);
   if (status == JN_ERR_CALLBACK && ((s.traj && ferror(s.traj)) || (s.events && ferror(s.events))))
     status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s",
                      s.traj && ferror(s.traj) ? a->out : a->events, strerror(errno));
-  print_summary(a, d, jn_sim_get_stats(sim), y, jn_sim_initial_branch(sim), b, status, ctx);
+  print_summary(a, d, jn_sim_get_stats(sim), y, jn_sim_initial_branch(sim), b, status, ctx, bits0,
+                jn_sim_branch_bits(sim));
+  free(bits0);
   if (status == JN_OK && traj) {
     status = cli_out_commit(ctx, traj);
     traj = NULL;

@@ -18,6 +18,9 @@ target_link_libraries(test_threads PRIVATE Threads::Threads)
 # The command line: every bad input gives its message and exit status 2.
 add_test(NAME cli_bad_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:jounce>)
 # The issue's acceptance run against an independent closed form (SciPy expm + Brent).
+# every command at 31, 64 and 200 piecewise dampers, against NumPy/SciPy
+add_test(NAME peer_wide_branches
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/wide_branches.py $<TARGET_FILE:jounce>)
 add_test(NAME peer_quarter_pwl_events
          COMMAND sh -c "$0 simulate --model quarter-car-pwl --ic x1=0.05 --t-end 3 --events ev_pwl.csv && /usr/bin/python3 $1 ev_pwl.csv 0.05 3 1e-8"
                  $<TARGET_FILE:jounce> ${CMAKE_CURRENT_SOURCE_DIR}/peer/quarter_pwl_events.py)

@@ -59,6 +59,8 @@ int jn_nnm_create_pair(jn_ctx *ctx, const jn_mech *m, int branch, const int nnm[
  * jn_nnm_create is its int form. */
 int jn_nnm_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int nnm, int master,
                        int order, jn_nnm **out);
+int jn_nnm_create_pair_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, const int nnm[2],
+                            const int master[2], int order, jn_nnm **out);
 void jn_nnm_free(jn_nnm *nnm);
 
 int jn_nnm_ndof(const jn_nnm *nnm);

@@ -1,0 +1,48 @@
+/* --branch for any number of guards (cli/branch.h): the one parser behind modes, nnm and
+ * settle, so that a model with 200 piecewise dampers is addressed the way the quarter car is,
+ * and the one writer of a branch into JSON. */
+#include "cli/branch.h"
+
+#include <limits.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+int cli_branch_resolve(jn_ctx *ctx, const jn_mech *m, cli_branch *b) {
+  int ng = jn_mech_n_guards(m), words = ng > 0 ? JN_BITS_WORDS(ng) : 1;
+  const char *text = b->text ? b->text : "0";
+  if (!(b->bits = calloc((size_t)words, sizeof *b->bits)))
+    return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  /* a decimal branch beyond the guards of a narrow model keeps the library's message */
+  char *end;
+  long v = strtol(text, &end, 10);
+  if (*text != '-' && *end == '\0' && end != text && v <= INT_MAX && ng <= JN_BRANCH_MAX_BITS &&
+      v >= 1L << ng)
+    return jn_fail(ctx, JN_ERR_INPUT, "branch %ld: out of range, the model has branches 0 .. %d", v,
+                   (1 << ng) - 1);
+  if (jn_bits_parse(text, ng, b->bits) != JN_OK)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "--branch %s: not a branch of this model (a decimal mask or 0x and hex "
+                   "digits, bit j = guard j, %d guards)",
+                   text, ng);
+  int fits = 1;
+  for (int w = 1; w < words; w++)
+    fits &= b->bits[w] == 0;
+  /* the int form where jn_bits_format writes it as a number */
+  b->branch = fits && b->bits[0] < ((jn_bits)1 << JN_BRANCH_MAX_BITS) ? (int)b->bits[0] : -1;
+  jn_bits_format(b->bits, ng, b->name, sizeof b->name);
+  return JN_OK;
+}
+
+void cli_branch_free(cli_branch *b) {
+  free(b->bits);
+  b->bits = NULL;
+}
+
+void cli_branch_json(struct cJSON *obj, const cli_branch *b) {
+  if (b->branch >= 0)
+    cJSON_AddNumberToObject(obj, "branch", b->branch);
+  else
+    cJSON_AddStringToObject(obj, "branch", b->name);
+}

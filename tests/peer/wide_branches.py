@@ -1,0 +1,264 @@
+#!/usr/bin/python3
+"""Every command at 31, 64 and 200 piecewise dampers (wide branches, beyond an int mask).
+
+A network of three masses (a, b, c) on springs, with N piecewise-linear dampers in parallel on
+three pairs (a-b, b-c, a-ground), each with its own coefficients, so that N guards give N
+branch bits. Everything jounce says is checked against what is computed here from the model's
+parameters, with NumPy and SciPy, never from jounce's output:
+  modes --damped --branch B: the eigenvalues of the branch's state matrix (numpy.linalg.eig);
+  nnm --branch B (graph): the frequency and the linear terms of the slave series, the real
+    invariant plane of the eigenpair written over the master, S1 = W R^-1;
+  nnm --method parametrisation: the frequency and the degree-1 term, phi / (2 phi_master);
+  simulate: the final state against solve_ivp (DOP853, rtol 1e-12) of the same piecewise
+    right-hand side (continuous: a damper's force vanishes at V = 0), and the branch it
+    reports at the end against the signs of the dampers' V there;
+  compare: its linearised twin (mean damping, springs linear) against solve_ivp of that ODE;
+  sweep: each row's final-state norm against solve_ivp from that start;
+  skeleton --method harmonic: at small amplitude, the undamped linear frequency.
+Branches B: 0 (all in compression), every bit set (all in rebound), and a mixed mask, written
+as 0x... (bit j = guard j). rom and settle do not take wide branches (they need one manifold
+per visited branch keyed by the mask); that they say so with exit 2 is checked too.
+Usage: wide_branches.py PATH/TO/jounce
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+J = sys.argv[1]
+MASS = {"a": 2.0, "b": 1.0, "c": 1.5}
+NAMES = ["a", "b", "c"]
+SPRINGS = [("ga", "a", None, 1000.0, 1e5), ("ab", "a", "b", 500.0, 0.0),
+           ("bc", "b", "c", 800.0, 0.0), ("cg", "c", None, 600.0, 0.0)]
+PAIRS = [("a", "b"), ("b", "c"), ("a", None)]
+failures = []
+passes = 0
+
+
+def check(ok, what):
+    global passes
+    if ok:
+        passes += 1
+    else:
+        failures.append(what)
+        print("FAIL", what)
+
+
+def dampers(N):
+    return [(PAIRS[i % 3], 0.05 + 0.001 * i, 0.15 + 0.002 * i) for i in range(N)]
+
+
+def write_model(N, path):
+    L = ["[model]", "type = network"]
+    for m in NAMES:
+        L += ["[mass.%s]" % m, "mass = %r" % MASS[m]]
+    for name, p, q, k1, k3 in SPRINGS:
+        L += ["[element.%s]" % name, "between = %s %s" % (p, q or "ground"), "k1 = %r" % k1]
+        if k3:
+            L.append("k3 = %r" % k3)
+    for i, ((p, q), cc, cr) in enumerate(dampers(N)):
+        L += ["[element.d%d]" % i, "between = %s %s" % (p, q or "ground"),
+              "damper = piecewise-linear", "c1_compression = %r" % cc, "c1_rebound = %r" % cr]
+    open(path, "w").write("\n".join(L) + "\n")
+
+
+def row(p, q):
+    b = np.zeros(3)
+    b[NAMES.index(p)] = 1.0
+    if q:
+        b[NAMES.index(q)] = -1.0
+    return b
+
+
+def matrices(N, bits, linear=False):
+    """K (linear springs) and C of the branch (bits[i]: damper i in rebound); or the twin."""
+    K = np.zeros((3, 3))
+    C = np.zeros((3, 3))
+    for _, p, q, k1, _ in SPRINGS:
+        b = row(p, q)
+        K += k1 * np.outer(b, b)
+    for i, ((p, q), cc, cr) in enumerate(dampers(N)):
+        b = row(p, q)
+        c = 0.5 * (cc + cr) if linear else (cr if bits[i] else cc)
+        C += c * np.outer(b, b)
+    return K, C
+
+
+def state_matrix(K, C):
+    M = np.diag([MASS[m] for m in NAMES])
+    Mi = np.linalg.inv(M)
+    return np.block([[np.zeros((3, 3)), np.eye(3)], [-Mi @ K, -Mi @ C]])
+
+
+def rhs(N, linear=False):
+    D = dampers(N)
+    B = np.array([row(p, q) for (p, q), _, _ in D])
+    cc = np.array([d[1] for d in D])
+    cr = np.array([d[2] for d in D])
+    cm = 0.5 * (cc + cr)
+    Bs = np.array([row(p, q) for _, p, q, _, _ in SPRINGS])
+    k1 = np.array([s[3] for s in SPRINGS])
+    k3 = np.zeros(len(SPRINGS)) if linear else np.array([s[4] for s in SPRINGS])
+    m = np.array([MASS[n] for n in NAMES])
+
+    def f(t, y):
+        x, v = y[:3], y[3:]
+        U = Bs @ x
+        V = B @ v
+        Fs = k1 * U + k3 * U ** 3
+        Fd = (cm if linear else np.where(V >= 0, cr, cc)) * V
+        a = -(Bs.T @ Fs + B.T @ Fd) / m
+        return np.concatenate([v, a])
+    return f, B
+
+
+def reference(N, y0, t_end, linear=False):
+    f, _ = rhs(N, linear)
+    sol = solve_ivp(f, (0, t_end), y0, method="DOP853", rtol=1e-12, atol=1e-14)
+    return sol.y[:, -1]
+
+
+def run(*args, expect=0):
+    p = subprocess.run([J] + [str(a) for a in args], capture_output=True, text=True)
+    if p.returncode != expect:
+        failures.append("%s: exit %d (%s)" % (" ".join(map(str, args)), p.returncode,
+                                                p.stderr.strip()))
+        print("FAIL", failures[-1])
+        return None
+    return p
+
+
+def hexmask(bits):
+    v = sum(1 << i for i, b in enumerate(bits) if b)
+    return "0x%x" % v if v else "0"
+
+
+def json_branch(bits):
+    """A branch as the JSON holds it: a number below 2^30, else the 0x text."""
+    v = sum(1 << i for i, b in enumerate(bits) if b)
+    return v if v < 2 ** 30 else "0x%x" % v
+
+
+def by_modulus(lams):
+    return sorted(lams, key=lambda z: (abs(z), -z.imag))
+
+
+def main():
+    tmp = tempfile.mkdtemp()
+    for N in (31, 64, 200):
+        model = os.path.join(tmp, "w%d.ini" % N)
+        write_model(N, model)
+        rng = np.random.default_rng(N)
+        masks = [[0] * N, [1] * N, list(rng.integers(0, 2, N))]
+        for bits in masks:
+            B = hexmask(bits)
+            K, C = matrices(N, bits)
+            A = state_matrix(K, C)
+            lam, vec = np.linalg.eig(A)
+            # modes --damped
+            p = run("modes", "--model", model, "--damped", "--branch", B, "--json")
+            if p:
+                js = json.loads(p.stdout)
+                got = by_modulus([complex(m["lambda_re"], m["lambda_im"]) for m in js["modes"]])
+                want = by_modulus([z for z in lam if z.imag >= 0])
+                check(len(got) == len(want) and
+                      max(abs(g - w) / abs(w) for g, w in zip(got, want)) < 1e-9,
+                      "N=%d modes --branch %s: eigenvalues" % (N, B))
+                check(js["branch"] == json_branch(bits),
+                      "N=%d modes --branch %s: the branch in the JSON" % (N, B))
+            # NNM 1, the graph method over master b
+            j1 = min((i for i in range(6) if lam[i].imag > 0), key=lambda i: abs(lam[i]))
+            phi, lam1 = vec[:, j1], lam[j1]
+            out = os.path.join(tmp, "n.json")
+            if run("nnm", "--model", model, "--nnm", 1, "--branch", B, "--order", 5,
+                   "--master", "b", "--json", out):
+                js = json.load(open(out))
+                check(abs(js["frequency_hz"] - abs(lam1) / (2 * np.pi)) < 1e-9 * abs(lam1),
+                      "N=%d nnm --branch %s: frequency" % (N, B))
+                W = np.column_stack([phi.real, phi.imag])  # state components x, x'
+                R = W[[1, 4], :]
+                S1 = W @ np.linalg.inv(R)
+                err = 0.0
+                for sl in js["slaves"]:
+                    i = NAMES.index(sl["name"])
+                    for key, comp in (("X", i), ("Y", 3 + i)):
+                        terms = {(t[0], t[1]): t[2] for t in sl[key]}
+                        err = max(err, abs(terms[(1, 0)] - S1[comp, 0]),
+                                  abs(terms[(0, 1)] - S1[comp, 1]))
+                check(err < 1e-8, "N=%d nnm --branch %s: linear terms (err %g)" % (N, B, err))
+            # the parametrisation: frequency and W_10 = phi / (2 phi_b)
+            if run("nnm", "--model", model, "--nnm", 1, "--branch", B, "--order", 3,
+                   "--method", "parametrisation", "--master", "b", "--json", out):
+                js = json.load(open(out))
+                w10 = phi / (2 * phi[1])
+                err = 0.0
+                for sl in js["W"]:
+                    i = NAMES.index(sl["name"])
+                    for key, comp in (("X", i), ("Y", 3 + i)):
+                        t = [t for t in sl[key] if t[0] == 1 and t[1] == 0][0]
+                        err = max(err, abs(complex(t[2], t[3]) - w10[comp]) / abs(w10[comp]))
+                check(abs(js["frequency_hz"] - abs(lam1) / (2 * np.pi)) < 1e-9 * abs(lam1) and
+                      err < 1e-8, "N=%d nnm parametrisation --branch %s (err %g)" % (N, B, err))
+        # simulate from a = 0.1 against SciPy, and the final branch against the signs of V
+        y0 = np.array([0.1, 0, 0, 0, 0, 0])
+        ref = reference(N, y0, 2.0)
+        p = run("simulate", "--model", model, "--ic", "a=0.1", "--t-end", 2, "--json")
+        if p:
+            js = json.loads(p.stdout)
+            y = np.array([js["final_state"][k] for k in
+                          ["a", "b", "c", "a_dot", "b_dot", "c_dot"]])
+            check(np.max(np.abs(y - ref)) < 1e-6,
+                  "N=%d simulate: final state off by %g" % (N, np.max(np.abs(y - ref))))
+            _, Bd = rhs(N)
+            V = Bd @ y[3:]
+            check(js["events"] > 0 and js["final_branch"] == json_branch(list(V >= 0)),
+                  "N=%d simulate: final branch %s" % (N, js["final_branch"]))
+        # compare: the linearised twin
+        csv = os.path.join(tmp, "c.csv")
+        if run("compare", "--model", model, "--ic", "a=0.1", "--t-end", 1, "--dt-out", 0.5,
+               "--out", csv):
+            rows = [l.strip().split(",") for l in open(csv)]
+            head, last = rows[0], rows[-1]
+            lin = reference(N, y0, 1.0, linear=True)
+            got = np.array([float(last[head.index(k + "_lin")]) for k in
+                            ["a", "b", "c", "a_dot", "b_dot", "c_dot"]])
+            check(float(last[0]) == 1.0 and np.max(np.abs(got - lin)) < 1e-6,
+                  "N=%d compare: linearised twin off by %g" % (N, np.max(np.abs(got - lin))))
+        # sweep over the start
+        csv = os.path.join(tmp, "s.csv")
+        if run("sweep", "--job", "simulate", "--model", model, "--sweep", "ic.a=0.02:0.1:3",
+               "--t-end", 0.5, "--quiet", "--out", csv):
+            rows = [l.strip().split(",") for l in open(csv)]
+            head, err = rows[0], 0.0
+            for r in rows[1:]:
+                a0 = float(r[head.index("ic.a")])
+                ref = reference(N, np.array([a0, 0, 0, 0, 0, 0]), 0.5)
+                err = max(err, abs(float(r[head.index("final_state_norm")]) -
+                                   np.linalg.norm(ref)))
+            check(len(rows) == 4 and all(r[head.index("status")] == "ok" for r in rows[1:]) and
+                  err < 1e-6, "N=%d sweep: %d rows, norm off by %g" % (N, len(rows) - 1, err))
+        # skeleton: the undamped linear frequency at small amplitude
+        csv = os.path.join(tmp, "k.csv")
+        if run("skeleton", "--model", model, "--nnm", 1, "--method", "harmonic",
+               "--amp-max", 1e-5, "--points", 2, "--out", csv):
+            rows = [l.strip().split(",") for l in open(csv)]
+            f = float(rows[1][rows[0].index("frequency_hz")])
+            K, _ = matrices(N, [0] * N)
+            M = np.diag([MASS[m] for m in NAMES])
+            w0 = np.sqrt(np.min(np.linalg.eigvals(np.linalg.inv(M) @ K).real))
+            check(abs(f - w0 / (2 * np.pi)) < 1e-6 * w0,
+                  "N=%d skeleton: frequency %s vs %g" % (N, f, w0 / (2 * np.pi)))
+        # not built for wide branches: said so, exit 2
+        for args in (("rom", "--model", model, "--nnm", 1, "--amp", 0.05, "--t-end", 1),
+                     ("settle", "--model", model, "--nnm", 1, "--amp", 0.05)):
+            p = run(*args, expect=2)
+            check(p is not None and "at most" in p.stderr, "N=%d %s: the limit" % (N, args[0]))
+    print("%d passed, %d failed" % (passes, len(failures)))
+    sys.exit(1 if failures else 0)
+
+
+main()
