@@ -8,6 +8,7 @@
  * homological operator (the linear flow's Lie derivative along the master dynamics, minus the
  * linear flow, plus the coupling through the master forces). */
 #include "jounce/nnm.h"
+#include "jounce/limits.h"
 
 #include <complex.h>
 #include <lapacke.h>
@@ -197,7 +198,7 @@ cleanup:
 static int linear_order(solver *s, const jn_modes *md) {
   jn_nnm *o = s->o;
   int n = s->n, N = 2 * n, nv = s->nm2;
-  double W[2 * JN_NNM_MAX_COORDS * 4], Rm[16], Ri[16];
+  double W[JN_NNM_MAX_STATES * 4], Rm[16], Ri[16];
   lapack_int piv[4];
   for (int a = 0; a < o->dim; a++) {
     const double *pr = jn_modes_shape_re(md, o->num[a] - 1);
@@ -545,7 +546,7 @@ void jn_nnm_flow_jacobian(const jn_nnm *o, const double *y, double *J) {
 }
 
 void jn_nnm_master_rate(const jn_nnm *o, const double *w, double *wdot) {
-  double y[2 * JN_NNM_MAX_COORDS], f[2 * JN_NNM_MAX_COORDS];
+  double y[JN_NNM_MAX_STATES], f[JN_NNM_MAX_STATES];
   jn_nnm_eval(o, w, y);
   jn_nnm_flow(o, y, f);
   for (int b = 0; b < 2 * o->dim; b++)
@@ -565,8 +566,7 @@ void jn_nnm_master_rate_series(const jn_nnm *o, const double *w, double *wdot) {
 }
 
 void jn_nnm_residual(const jn_nnm *o, const double *w, double *r) {
-  double y[2 * JN_NNM_MAX_COORDS], f[2 * JN_NNM_MAX_COORDS], dy[2 * JN_NNM_MAX_COORDS * 4];
-  double wdot[4];
+  double y[JN_NNM_MAX_STATES], f[JN_NNM_MAX_STATES], dy[JN_NNM_MAX_STATES * 4], wdot[4];
   int N = 2 * o->n, nv = 2 * o->dim;
   jn_nnm_eval_tangent(o, w, y, dy);
   jn_nnm_flow(o, y, f);
@@ -588,7 +588,7 @@ void jn_nnm_masters(const jn_nnm *o, const double *y, double *w) {
 }
 
 double jn_nnm_deviation(const jn_nnm *o, const double *y, double *r) {
-  double w[4], ym[2 * JN_NNM_MAX_COORDS], rr = 0.0, ss = 0.0;
+  double w[4], ym[JN_NNM_MAX_STATES], rr = 0.0, ss = 0.0;
   int n = o->n;
   jn_nnm_masters(o, y, w);
   jn_nnm_eval(o, w, ym);

@@ -10,6 +10,7 @@
 
 #include "cli/branch.h"
 #include "cli/modes_cli.h"
+#include "jounce/limits.h"
 
 static const char modes_help[] =
     "usage: jounce modes --model M [--set S.K=V]... [--branch B] [--damped] [--json]\n"
@@ -66,6 +67,12 @@ static int parse(int argc, char **argv, modes_args *a) {
   if (rc == EXIT_OK && optind < argc)
     rc = cli_usage_error("modes", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("modes", "--model is required");
+  if (rc == EXIT_OK) {
+    cli_files fs = {0};
+    cli_files_model(&fs, a->m.model);
+    cli_files_plot(&fs, "--plot", a->plot, NULL);
+    rc = cli_files_check("modes", &fs);
+  }
   return rc;
 }
 
@@ -97,7 +104,7 @@ static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *m
     const double *pr = jn_modes_shape_re(md, j), *pi = jn_modes_shape_im(md, j);
     for (int i = 0; i < n; i++) {
       if (a->damped)
-        printf(" %8.5f@%6.1f", hypot(pr[i], pi[i]), atan2(pi[i], pr[i]) * 180 / 3.14159265358979);
+        printf(" %8.5f@%6.1f", hypot(pr[i], pi[i]), atan2(pi[i], pr[i]) * 180 / JN_PI);
       else
         printf(" %9.5f", fabs(pr[i]) < 5e-6 ? 0.0 : pr[i]); /* no "-0.00000" */
     }

@@ -9,9 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "jounce/limits.h"
 #include "models/kernel.h"
-
-#define JN_PI 3.14159265358979323846
 
 int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
   *out = NULL;

@@ -36,6 +36,9 @@ else()
 endif()
 # Faults: full disk, read-only directory, failing run over an old file, SIGINT and SIGTERM.
 add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TARGET_FILE:jounce>)
+# Outputs as a class (issue 11): links, stdout and devices, collisions, results committed
+# together, stdout write errors, row bounds, every fatal signal, one-line errors.
+add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)
 # The mode-analysis commands end to end (modes, nnm, rom, skeleton) and their bad inputs.
 add_test(NAME cli_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/modes.sh $<TARGET_FILE:jounce>)
@@ -73,3 +76,12 @@ add_test(NAME cli_settle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle.sh $<TAR
 jn_add_test(test_nnm_param)
 # jounce nnm --method parametrisation end to end (JSON keys, the check, bad inputs).
 add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh $<TARGET_FILE:jounce>)
+# libjounce.so exports exactly the functions include/jounce/*.h declares with JN_API.
+add_test(NAME public_symbols
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/public_symbols.py
+                 ${PROJECT_SOURCE_DIR}/include $<TARGET_FILE:jounce_shared>)
+# A user's program: only include/ on the path, only jounce/jounce.h included, the shared library.
+add_executable(umbrella umbrella.c)
+target_compile_options(umbrella PRIVATE ${JOUNCE_WARNINGS} -Werror=implicit-function-declaration)
+target_link_libraries(umbrella PRIVATE jounce_shared m)
+add_test(NAME umbrella COMMAND umbrella)

@@ -30,8 +30,8 @@ typedef uint64_t jn_bits;
  * and fails (JN_ERR_INPUT) on anything else or on a bit beyond the guards. jn_bits_format
  * writes the decimal form where the mask is below 2^30, the hexadecimal one otherwise, and
  * returns the length it needs (as snprintf; the text is cut to fit len). */
-int jn_bits_parse(const char *text, int n_guards, jn_bits *bits);
-int jn_bits_format(const jn_bits *bits, int n_guards, char *buf, size_t len);
+JN_API int jn_bits_parse(const char *text, int n_guards, jn_bits *bits);
+JN_API int jn_bits_format(const jn_bits *bits, int n_guards, char *buf, size_t len);
 
 /* Direction of a guard crossing that counts as an event. */
 enum { JN_DIR_FALLING = -1, JN_DIR_EITHER = 0, JN_DIR_RISING = 1 };
@@ -117,12 +117,12 @@ typedef struct jn_system jn_system;
 /* Validates and copies the description (names, pattern); user_data is referenced, not
  * copied, and must outlive the system (or be handed over with free_user_data). On failure
  * free_user_data is not called: the caller still owns the block. */
-int jn_system_create(jn_ctx *ctx, const jn_system_desc *desc, jn_system **out);
-void jn_system_free(jn_system *sys);
+JN_API int jn_system_create(jn_ctx *ctx, const jn_system_desc *desc, jn_system **out);
+JN_API void jn_system_free(jn_system *sys);
 
-const jn_system_desc *jn_system_get_desc(const jn_system *sys);
+JN_API const jn_system_desc *jn_system_get_desc(const jn_system *sys);
 /* Index of the state called `name`, or -1. */
-int jn_system_state_index(const jn_system *sys, const char *name);
+JN_API int jn_system_state_index(const jn_system *sys, const char *name);
 
 #ifdef __cplusplus
 }
