@@ -7,6 +7,7 @@
 
 #include "jounce/limits.h"
 #include "jounce/nnm.h"
+#include "models/kernel.h"
 
 struct jn_rom {
   jn_ctx *ctx;
@@ -17,14 +18,7 @@ struct jn_rom {
 };
 
 static double guard_value(const jn_rom *r, const double *y, int j) {
-  const int *coord;
-  const double *coef;
-  int nt = jn_mech_element_row(r->m, jn_mech_guard_element(r->m, j), &coord, &coef);
-  int n = jn_mech_ndof(r->m);
-  double V = 0.0;
-  for (int k = 0; k < nt; k++)
-    V += coef[k] * y[n + coord[k]];
-  return V;
+  return jn_kernel_row_dot(r->m, jn_mech_guard_element(r->m, j), y + jn_mech_ndof(r->m));
 }
 
 static int rom_flow(double t, const double *w, double *wdot, int branch, void *ud) {
