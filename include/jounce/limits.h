@@ -48,6 +48,12 @@
 #define JN_NNM_FILE_MAX_SLAVES 4096
 #define JN_NNM_FILE_MAX_TERMS 4096
 
+/* Road profiles (jounce/road.h). A random road is tabulated on a grid of at most this many
+ * points per track (4 M points, 64 MiB with the slopes: 52 km of road at 8 points per 0.1 m
+ * wave); a road file is read whole, likewise bounded. */
+#define JN_ROAD_MAX_GRID (1L << 22)
+#define JN_ROAD_FILE_MAX_BYTES (64L << 20)
+
 /* Model files are read whole before parsing, likewise bounded. Lines: libinih's INI_MAX_LINE
  * is 200 characters, the terminator included, and longer lines would be split silently. */
 #define JN_MODEL_FILE_MAX_BYTES (16L << 20)
