@@ -254,15 +254,26 @@ static int iso_build(jn_ctx *ctx, profile *p, double gd0, uint64_t seed, double 
   }
   p->n = n;
   p->ds = L / (double)n;
-  /* two independent phase streams; the right track mixes the second into the first */
+  /* The right track's phase is the left's plus a shift uniform in [-w, w], w chosen so that
+   * E[cos shift] = sin(w) / w = coherence: both tracks keep the exact amplitude of every
+   * harmonic (the ISO PSD), and their correlation in every band is the coherence (w = pi at
+   * coherence 0: independent phases). */
   uint64_t s1 = seed, s2 = seed ^ 0x5851f42d4c957f2dULL;
-  double c2 = sqrt(1.0 - coherence * coherence);
+  double lo = 0.0, hi = JN_PI;
+  for (int it = 0; it < 200 && coherence < 1.0; it++) {
+    double w = 0.5 * (lo + hi);
+    if (sin(w) / w > coherence)
+      lo = w;
+    else
+      hi = w;
+  }
+  double width = coherence < 1.0 ? 0.5 * (lo + hi) : 0.0;
   for (long k = 1; k < n / 2; k++) {
     double nk = (double)k / L, a = 0.0;
-    double p1 = phase(&s1), p2 = phase(&s2); /* drawn for every k: phases depend on k only */
+    double p1 = phase(&s1), p2 = p1 + width * (phase(&s2) / JN_PI - 1.0); /* drawn for every k */
     if (nk >= ISO_N_MIN && nk <= ISO_N_MAX) a = sqrt(2.0 * gd0 * pow(nk / 0.1, -2.0) / L);
     zl[k] = a * (cos(p1) + I * sin(p1));
-    zr[k] = coherence * zl[k] + c2 * a * (cos(p2) + I * sin(p2));
+    zr[k] = a * (cos(p2) + I * sin(p2));
   }
   if (p->tracks & 1u) iso_grid(zl, work, n, L, p->v[0], p->d[0]);
   if (p->tracks & 2u) iso_grid(p->tracks == 3u ? zr : zl, work, n, L, p->v[1], p->d[1]);
@@ -426,7 +437,7 @@ static void file_eval(const profile *p, int t, double s, double *r, double *drds
   const double *k = p->s, *v = p->v[t];
   long n = p->n;
   *drds = 0.0;
-  if (s <= k[0]) {
+  if (s < k[0]) {
     *r = v[0];
     return;
   }

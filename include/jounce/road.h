@@ -33,8 +33,9 @@ JN_API void jn_road_free(jn_road *road);
  *   chirp:amplitude=A,f0=F0,f1=F1,duration=T   r = A sin(2 pi (F0 t + (F1 - F0) t^2 / (2 T)))
  *                                  on [0, T], else 0: a linear sweep          (in time)
  *   iso8608:class=C,length=L[,seed=S][,coherence=G]   a random road of ISO 8608 class C
- *                                  (A .. H), L long and repeating after L, seed S (default 1),
- *                                  left/right coherence G in [0, 1] (default 0: independent)
+ *                                  (A .. H), L long and repeating after L, seed S (default 1);
+ *                                  both tracks have the ISO PSD, and their correlation in
+ *                                  every band is G in [0, 1] (default 0: independent)
  *   file:path=F.csv                columns s,height (both tracks) or s,left,right; linear
  *                                  between the knots, the end heights held beyond them
  * Profiles in time are the same at every wheel; delay=yes delays one by offset / speed.
