@@ -86,3 +86,4 @@ target_compile_options(road_dump PRIVATE ${JOUNCE_WARNINGS})
 target_link_libraries(road_dump PRIVATE jounce_static)
 add_test(NAME peer_road_psd
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_psd.py $<TARGET_FILE:road_dump>)
+jn_add_test(test_ride)

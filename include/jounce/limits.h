@@ -54,6 +54,10 @@
 #define JN_ROAD_MAX_GRID (1L << 22)
 #define JN_ROAD_FILE_MAX_BYTES (64L << 20)
 
+/* Points of the transform that applies the ride weighting (jounce/ride.h: the record plus
+ * its padding, rounded up to a power of two): 32 M complex doubles, 512 MiB. */
+#define JN_RIDE_MAX_FFT (1L << 25)
+
 /* Model files are read whole before parsing, likewise bounded. Lines: libinih's INI_MAX_LINE
  * is 200 characters, the terminator included, and longer lines would be split silently. */
 #define JN_MODEL_FILE_MAX_BYTES (16L << 20)
