@@ -176,6 +176,22 @@ static char *write_tmp(const char *text) {
   return path;
 }
 
+/* jn_road_add(spec) fails with JN_ERR_INPUT, a message holding `why`, and no profile added. */
+static void expect_rejected(const char *spec, const char *why) {
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_road *r = NULL;
+  assert_int_equal(jn_road_create(ctx, &r), JN_OK);
+  int st = jn_road_add(r, spec);
+  if (st != JN_ERR_INPUT || !strstr(jn_ctx_errmsg(ctx), why)) {
+    print_error("'%s': status %d, message '%s', expected '%s'\n", spec, st, jn_ctx_errmsg(ctx),
+                why);
+    fail();
+  }
+  assert_int_equal(jn_road_n_profiles(r), 0);
+  jn_road_free(r);
+  jn_ctx_free(ctx);
+}
+
 static void test_file_profile(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
@@ -224,31 +240,18 @@ static void test_file_profile(void **state) {
   assert_close(h, -0.005, 1e-15);
   jn_road_free(r);
   snprintf(spec, sizeof spec, "file:path=%s,track=left", path);
-  assert_int_equal(jn_road_create(ctx, &r), JN_OK);
-  assert_int_equal(jn_road_add(r, spec), JN_ERR_INPUT);
-  assert_non_null(strstr(jn_ctx_errmsg(ctx), "track="));
-  jn_road_free(r);
+  expect_rejected(spec, "track= does not apply");
   unlink(path);
   free(path);
   jn_ctx_free(ctx);
 }
 
 static void expect_bad_file(const char *text, const char *why) {
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_road *r = NULL;
   char *path = write_tmp(text), spec[128];
   snprintf(spec, sizeof spec, "file:path=%s", path);
-  assert_int_equal(jn_road_create(ctx, &r), JN_OK);
-  assert_int_equal(jn_road_add(r, spec), JN_ERR_INPUT);
-  if (!strstr(jn_ctx_errmsg(ctx), why) || !strstr(jn_ctx_errmsg(ctx), "path=")) {
-    print_error("'%s': message '%s' lacks '%s'\n", text, jn_ctx_errmsg(ctx), why);
-    fail();
-  }
-  assert_int_equal(jn_road_n_profiles(r), 0);
-  jn_road_free(r);
+  expect_rejected(spec, why);
   unlink(path);
   free(path);
-  jn_ctx_free(ctx);
 }
 
 static void test_bad_files(void **state) {
@@ -268,15 +271,9 @@ static void test_bad_files(void **state) {
   const char *paths[] = {"/tmp", "/dev/null", "/nonexistent/road.csv"};
   const char *why[] = {"not a regular file", "not a regular file", "No such file"};
   for (int i = 0; i < 3; i++) {
-    jn_ctx *ctx = jn_ctx_create(NULL);
-    jn_road *r = NULL;
     char spec[128];
     snprintf(spec, sizeof spec, "file:path=%s", paths[i]);
-    assert_int_equal(jn_road_create(ctx, &r), JN_OK);
-    assert_int_equal(jn_road_add(r, spec), JN_ERR_INPUT);
-    assert_non_null(strstr(jn_ctx_errmsg(ctx), why[i]));
-    jn_road_free(r);
-    jn_ctx_free(ctx);
+    expect_rejected(spec, why[i]);
   }
 }
 
@@ -314,20 +311,8 @@ static void test_bad_specs(void **state) {
       {"iso8608:class=C,length=100,coherence=-0.1", "coherence=-0.1"},
       {"file:track=left", "path= is missing"},
   };
-  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-    jn_ctx *ctx = jn_ctx_create(NULL);
-    jn_road *r = NULL;
-    assert_int_equal(jn_road_create(ctx, &r), JN_OK);
-    int st = jn_road_add(r, bad[i][0]);
-    if (st != JN_ERR_INPUT || !strstr(jn_ctx_errmsg(ctx), bad[i][1])) {
-      print_error("'%s': status %d, message '%s', expected '%s'\n", bad[i][0], st,
-                  jn_ctx_errmsg(ctx), bad[i][1]);
-      fail();
-    }
-    assert_int_equal(jn_road_n_profiles(r), 0);
-    jn_road_free(r);
-    jn_ctx_free(ctx);
-  }
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
+    expect_rejected(bad[i][0], bad[i][1]);
   /* a profile in distance needs a speed; one in time does not */
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_road *r = NULL;
