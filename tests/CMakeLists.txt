@@ -107,3 +107,11 @@ add_test(NAME umbrella COMMAND umbrella)
 add_test(NAME peer_symmetric_duffing
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
+jn_add_test(test_road)
+target_link_libraries(test_road PRIVATE Threads::Threads)
+add_executable(road_dump road_dump.c)
+target_compile_options(road_dump PRIVATE ${JOUNCE_WARNINGS})
+target_link_libraries(road_dump PRIVATE jounce_static)
+add_test(NAME peer_road_psd
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_psd.py $<TARGET_FILE:road_dump>)
+jn_add_test(test_ride)
