@@ -1,0 +1,42 @@
+"""jounce: event-driven simulation of piecewise-smooth suspensions, from Python.
+
+    import jounce
+    car = jounce.Model.preset("full-car-pwl")
+    r = jounce.simulate(car, ic={"z": 0.1}, t_end=5)
+    r.t, r.y, r["z"], r.events, r.stats
+
+A binding over libjounce's public C API (docs/python.md): the runs release the GIL, so
+threads run in parallel; errors raise InputError (what the command line reports with exit
+status 2) or SolverError (exit status 3) with the same message.
+"""
+from . import _jounce
+from ._analysis import NNM, Modes, Settle, modes, nnm, settle
+from ._model import Model, presets
+from ._run import EVENT, GRID, Event, Events, Result, simulate
+from ._sweep import sweep
+
+Error = _jounce.Error
+InputError = _jounce.InputError
+SolverError = _jounce.SolverError
+__version__ = _jounce.version
+
+
+def integrators():
+    """The integrator names simulate() takes (besides "auto")."""
+    return list(_jounce.integrators())
+
+
+def ride(*_args, **_kw):
+    """Not there yet: ride comfort on a road needs road inputs (issue 14)."""
+    raise InputError("jounce.ride: not there yet (road inputs, issue 14, are not built)")
+
+
+def frc(*_args, **_kw):
+    """Not there yet: frequency-response curves are issue 16."""
+    raise InputError("jounce.frc: not there yet (frequency-response curves, issue 16, are not "
+                     "built)")
+
+
+__all__ = ["Model", "presets", "integrators", "simulate", "Result", "Events", "Event", "GRID",
+           "EVENT", "modes", "Modes", "nnm", "NNM", "settle", "Settle", "sweep", "ride", "frc",
+           "Error", "InputError", "SolverError"]

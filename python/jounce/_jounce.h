@@ -1,0 +1,57 @@
+/* What the three C files of the extension module jounce._jounce share: the exception types,
+ * the model object (a loaded jn_model with the context it was loaded in, immutable once made,
+ * so any number of threads may run it at once), and the helpers that turn a library status
+ * into a Python exception and C buffers into NumPy arrays. Only the headers of include/jounce/ are
+ * used: the module links against the shared library's public API and nothing else. */
+#ifndef JOUNCE_PY_JOUNCE_H
+#define JOUNCE_PY_JOUNCE_H
+
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#ifndef JN_PY_MAIN
+#define NO_IMPORT_ARRAY
+#endif
+#define PY_ARRAY_UNIQUE_SYMBOL jn_py_array_api
+#include <numpy/arrayobject.h>
+
+#include "jounce/jounce.h"
+
+/* jounce.Error and its subclasses, created at import (module state would buy nothing: the
+ * module cannot be imported twice into one interpreter with different types). */
+extern PyObject *jn_py_error, *jn_py_input_error, *jn_py_solver_error;
+
+/* Sets the Python exception for a failed library call (status < 0, message in ctx) and
+ * returns NULL: JN_ERR_INPUT -> InputError, solver failures and chattering -> SolverError,
+ * JN_ERR_NOMEM -> MemoryError, the rest -> jounce.Error. */
+PyObject *jn_py_fail(const jn_ctx *ctx, int status);
+/* The exception type for a status (borrowed). */
+PyObject *jn_py_error_type(int status);
+
+typedef struct {
+  PyObject_HEAD jn_ctx *ctx; /* the context the model was loaded in (its mech refers to it) */
+  jn_model *model;
+  int n_states, n_guards, ndof;
+  PyObject *states, *guards, *coords; /* tuples of str */
+} jn_py_model;
+
+extern PyTypeObject jn_py_model_type;
+/* The model object of `obj`, or NULL with a TypeError set. */
+jn_py_model *jn_py_model_check(PyObject *obj);
+
+/* A 1-D or 2-D NumPy array that owns `data` (malloc'd; freed with the array). On failure
+ * `data` is freed and NULL returned with the exception set. */
+PyObject *jn_py_array_own(void *data, int nd, const npy_intp *dims, int typenum);
+/* A C double array from a sequence of n numbers (a NumPy array or anything float() takes);
+ * NULL with InputError naming `what` when the length or a value is wrong. */
+int jn_py_doubles(PyObject *seq, Py_ssize_t n, const char *what, double *out);
+
+/* Defined in _sim.c and _analysis.c, registered by the module. */
+PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *jn_py_modes(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *jn_py_nnm_create(PyObject *self, PyObject *args, PyObject *kw);
+extern PyTypeObject jn_py_nnm_type;
+
+#endif

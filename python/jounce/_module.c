@@ -1,0 +1,398 @@
+/* The extension module jounce._jounce: module set-up, the exception types, the model object
+ * (presets, model files and INI text through jn_model_load / jn_model_load_text, with the
+ * `section.key=value` overrides applied by the library exactly as `jounce --set` applies them),
+ * the lookup tables (presets, integrators) and small helpers. Arguments are checked here as
+ * well as in the Python layer: the C entry points must not crash whatever they are given. */
+#define JN_PY_MAIN
+#include "_jounce.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+PyObject *jn_py_error, *jn_py_input_error, *jn_py_solver_error;
+
+PyObject *jn_py_error_type(int status) {
+  switch (status) {
+  case JN_ERR_INPUT: return jn_py_input_error;
+  case JN_ERR_SOLVER:
+  case JN_ERR_ZENO:
+  case JN_ERR_CALLBACK: return jn_py_solver_error;
+  case JN_ERR_NOMEM: return PyExc_MemoryError;
+  default: return jn_py_error;
+  }
+}
+
+PyObject *jn_py_fail(const jn_ctx *ctx, int status) {
+  const char *msg = ctx ? jn_ctx_errmsg(ctx) : "";
+  PyErr_SetString(jn_py_error_type(status), msg && msg[0] ? msg : "out of memory");
+  return NULL;
+}
+
+static void free_capsule(PyObject *cap) { free(PyCapsule_GetPointer(cap, "jounce.buffer")); }
+
+PyObject *jn_py_array_own(void *data, int nd, const npy_intp *dims, int typenum) {
+  PyObject *arr = NULL, *cap = NULL;
+  if (!data) {
+    PyErr_NoMemory();
+    return NULL;
+  }
+  arr = PyArray_SimpleNewFromData(nd, (npy_intp *)dims, typenum, data);
+  if (!arr) goto fail;
+  cap = PyCapsule_New(data, "jounce.buffer", free_capsule);
+  if (!cap) goto fail;
+  if (PyArray_SetBaseObject((PyArrayObject *)arr, cap) < 0) { /* steals cap even on failure */
+    Py_DECREF(arr);
+    return NULL;
+  }
+  return arr;
+fail:
+  Py_XDECREF(arr);
+  free(data);
+  return NULL;
+}
+
+int jn_py_doubles(PyObject *seq, Py_ssize_t n, const char *what, double *out) {
+  PyArrayObject *a = (PyArrayObject *)PyArray_FROMANY(seq, NPY_DOUBLE, 1, 1, NPY_ARRAY_CARRAY);
+  if (!a) {
+    PyErr_Clear();
+    PyErr_Format(jn_py_input_error, "%s: expected a sequence of %zd numbers", what, n);
+    return -1;
+  }
+  int rc = 0;
+  if (PyArray_DIM(a, 0) != n) {
+    PyErr_Format(jn_py_input_error, "%s: expected %zd numbers, got %zd", what, n,
+                 (Py_ssize_t)PyArray_DIM(a, 0));
+    rc = -1;
+  } else {
+    const double *d = PyArray_DATA(a);
+    for (Py_ssize_t i = 0; i < n && rc == 0; i++) {
+      if (!isfinite(d[i])) {
+        PyErr_Format(jn_py_input_error, "%s: value %zd is not a finite number", what, i);
+        rc = -1;
+      }
+      out[i] = d[i];
+    }
+  }
+  Py_DECREF(a);
+  return rc;
+}
+
+/* ---- the model object ------------------------------------------------------------------- */
+
+static void model_dealloc(jn_py_model *self) {
+  jn_model_free(self->model);
+  jn_ctx_free(self->ctx);
+  Py_XDECREF(self->states);
+  Py_XDECREF(self->guards);
+  Py_XDECREF(self->coords);
+  Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+static PyObject *str_tuple(int n, const char *const *names) {
+  PyObject *t = PyTuple_New(n);
+  for (int i = 0; t && i < n; i++) {
+    PyObject *s = PyUnicode_FromString(names[i]);
+    if (!s) {
+      Py_DECREF(t);
+      return NULL;
+    }
+    PyTuple_SET_ITEM(t, i, s);
+  }
+  return t;
+}
+
+/* The state and guard names come from the automaton, so that they are exactly the CSV
+ * headers and guard names of the command line. */
+static int model_describe(jn_py_model *self) {
+  jn_system *sys = NULL;
+  const jn_mech *m = jn_model_mech(self->model);
+  int status = jn_mech_system(self->ctx, m, 0, &sys);
+  if (status != JN_OK) {
+    jn_py_fail(self->ctx, status);
+    return -1;
+  }
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  self->n_states = d->n;
+  self->n_guards = d->n_guards;
+  self->ndof = jn_mech_ndof(m);
+  self->states = str_tuple(d->n, d->names);
+  self->guards = str_tuple(d->n_guards, d->guard_names);
+  self->coords = PyTuple_New(self->ndof);
+  for (int i = 0; self->coords && i < self->ndof; i++) {
+    PyObject *s = PyUnicode_FromString(jn_mech_coord_name(m, i));
+    if (!s) break;
+    PyTuple_SET_ITEM(self->coords, i, s);
+  }
+  jn_system_free(sys);
+  return self->states && self->guards && self->coords && !PyErr_Occurred() ? 0 : -1;
+}
+
+/* load(name, text, source, sets, linearized): name is a preset or a path (text None), or
+ * text is INI text named `source` in messages. */
+static PyObject *py_load(PyObject *self, PyObject *args) {
+  (void)self;
+  PyObject *name_o, *text_o, *sets_o;
+  const char *source;
+  int linearized;
+  if (!PyArg_ParseTuple(args, "OOsO!p", &name_o, &text_o, &source, &PyTuple_Type, &sets_o,
+                        &linearized))
+    return NULL;
+  Py_ssize_t n_sets = PyTuple_GET_SIZE(sets_o);
+  if (n_sets > 100000) return PyErr_Format(jn_py_input_error, "too many overrides");
+  const char **sets = calloc((size_t)n_sets + 1, sizeof *sets);
+  const char *name = NULL, *text = NULL;
+  jn_py_model *m = NULL;
+  if (!sets) return PyErr_NoMemory();
+  for (Py_ssize_t i = 0; i < n_sets; i++) {
+    Py_ssize_t len;
+    PyObject *s = PyTuple_GET_ITEM(sets_o, i);
+    if (!PyUnicode_Check(s) || !(sets[i] = PyUnicode_AsUTF8AndSize(s, &len)) ||
+        strlen(sets[i]) != (size_t)len) {
+      PyErr_Clear();
+      PyErr_SetString(jn_py_input_error, "an override is not a string without NUL characters");
+      goto fail;
+    }
+  }
+  Py_ssize_t len;
+  if (name_o != Py_None &&
+      (!PyUnicode_Check(name_o) || !(name = PyUnicode_AsUTF8AndSize(name_o, &len)) ||
+       strlen(name) != (size_t)len)) {
+    PyErr_Clear();
+    PyErr_SetString(jn_py_input_error, "the model name is not a string without NUL characters");
+    goto fail;
+  }
+  if (text_o != Py_None &&
+      (!PyUnicode_Check(text_o) || !(text = PyUnicode_AsUTF8AndSize(text_o, &len)) ||
+       strlen(text) != (size_t)len)) {
+    PyErr_Clear();
+    PyErr_SetString(jn_py_input_error, "the INI text contains a NUL character");
+    goto fail;
+  }
+  if (!name == !text) {
+    PyErr_SetString(jn_py_input_error, "give a model name or INI text");
+    goto fail;
+  }
+  m = PyObject_New(jn_py_model, &jn_py_model_type);
+  if (!m) goto fail;
+  m->model = NULL;
+  m->states = m->guards = m->coords = NULL;
+  if (!(m->ctx = jn_ctx_create(NULL))) {
+    PyErr_NoMemory();
+    goto fail;
+  }
+  int status;
+  unsigned flags = linearized ? JN_MODEL_LINEARIZED : 0;
+  Py_BEGIN_ALLOW_THREADS;
+  status = text ? jn_model_load_text(m->ctx, text, source, sets, (int)n_sets, flags, &m->model)
+                : jn_model_load(m->ctx, name, sets, (int)n_sets, flags, &m->model);
+  Py_END_ALLOW_THREADS;
+  if (status != JN_OK) {
+    jn_py_fail(m->ctx, status);
+    goto fail;
+  }
+  if (model_describe(m) != 0) goto fail;
+  free(sets);
+  return (PyObject *)m;
+fail:
+  free(sets);
+  Py_XDECREF(m);
+  return NULL;
+}
+
+jn_py_model *jn_py_model_check(PyObject *obj) {
+  if (!PyObject_TypeCheck(obj, &jn_py_model_type)) {
+    PyErr_SetString(jn_py_input_error, "model: expected a jounce.Model");
+    return NULL;
+  }
+  return (jn_py_model *)obj;
+}
+
+static PyObject *model_ini(jn_py_model *self, PyObject *unused) {
+  (void)unused;
+  char *buf = NULL;
+  size_t size = 0;
+  FILE *f = open_memstream(&buf, &size);
+  if (!f) return PyErr_NoMemory();
+  int status = jn_model_write_ini(self->model, f);
+  if (fclose(f) != 0 && status == JN_OK) status = JN_ERR_IO;
+  PyObject *r = status == JN_OK ? PyUnicode_DecodeUTF8(buf, (Py_ssize_t)size, "replace")
+                                : PyErr_Format(jn_py_error, "the model could not be written");
+  free(buf);
+  return r;
+}
+
+/* The energy of every row of a (rows x 2 ndof) state array. */
+static PyObject *model_energy(jn_py_model *self, PyObject *arg) {
+  PyArrayObject *a = (PyArrayObject *)PyArray_FROMANY(arg, NPY_DOUBLE, 2, 2, NPY_ARRAY_CARRAY);
+  if (!a) return NULL;
+  npy_intp rows = PyArray_DIM(a, 0), cols = PyArray_DIM(a, 1);
+  if (cols != 2 * self->ndof) {
+    Py_DECREF(a);
+    return PyErr_Format(jn_py_input_error, "energy: expected %d columns (positions, velocities)",
+                        2 * self->ndof);
+  }
+  double *e = malloc((size_t)(rows ? rows : 1) * sizeof *e);
+  if (e) {
+    const double *y = PyArray_DATA(a);
+    const jn_mech *m = jn_model_mech(self->model);
+    Py_BEGIN_ALLOW_THREADS;
+    for (npy_intp i = 0; i < rows; i++)
+      e[i] = jn_mech_energy(m, y + i * cols);
+    Py_END_ALLOW_THREADS;
+  }
+  Py_DECREF(a);
+  return jn_py_array_own(e, 1, &rows, NPY_DOUBLE);
+}
+
+static PyObject *model_get(jn_py_model *self, void *which) {
+  PyObject *r = NULL;
+  switch ((int)(intptr_t)which) {
+  case 0: r = self->states; break;
+  case 1: r = self->guards; break;
+  case 2: r = self->coords; break;
+  case 3: return PyUnicode_FromString(jn_model_name(self->model));
+  case 4: return PyUnicode_FromString(jn_model_type(self->model));
+  default: break;
+  }
+  Py_XINCREF(r);
+  return r;
+}
+
+static PyMethodDef model_methods[] = {
+    {"ini", (PyCFunction)model_ini, METH_NOARGS, "the resolved model as INI text"},
+    {"energy", (PyCFunction)model_energy, METH_O, "energy of each row of a state array"},
+    {NULL, NULL, 0, NULL}};
+
+static PyGetSetDef model_getset[] = {
+    {"states", (getter)model_get, NULL, "state names", (void *)0},
+    {"guards", (getter)model_get, NULL, "guard names", (void *)1},
+    {"coords", (getter)model_get, NULL, "coordinate names", (void *)2},
+    {"name", (getter)model_get, NULL, "preset name or path", (void *)3},
+    {"type", (getter)model_get, NULL, "model type", (void *)4},
+    {NULL, NULL, NULL, NULL, NULL}};
+
+PyTypeObject jn_py_model_type = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "jounce._jounce.CModel",
+    .tp_basicsize = sizeof(jn_py_model),
+    .tp_dealloc = (destructor)model_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "a loaded model (immutable)",
+    .tp_methods = model_methods,
+    .tp_getset = model_getset,
+};
+
+/* ---- tables and helpers ----------------------------------------------------------------- */
+
+static PyObject *py_presets(PyObject *self, PyObject *unused) {
+  (void)self, (void)unused;
+  int n = jn_model_n_presets();
+  PyObject *l = PyList_New(n);
+  for (int i = 0; l && i < n; i++) {
+    PyObject *t = Py_BuildValue("(ss)", jn_model_preset_name(i), jn_model_preset_summary(i));
+    if (!t) {
+      Py_DECREF(l);
+      return NULL;
+    }
+    PyList_SET_ITEM(l, i, t);
+  }
+  return l;
+}
+
+static PyObject *py_integrators(PyObject *self, PyObject *unused) {
+  (void)self, (void)unused;
+  PyObject *l = PyList_New(JN_INT_COUNT);
+  for (int i = 0; l && i < JN_INT_COUNT; i++) {
+    PyObject *s = PyUnicode_FromString(jn_integrator_name((jn_integrator)i));
+    if (!s) {
+      Py_DECREF(l);
+      return NULL;
+    }
+    PyList_SET_ITEM(l, i, s);
+  }
+  return l;
+}
+
+/* A quantity as `--ic` reads it (SI, or with mm, cm, deg); None when it does not parse. */
+static PyObject *py_parse_quantity(PyObject *self, PyObject *arg) {
+  (void)self;
+  Py_ssize_t len;
+  const char *s = PyUnicode_Check(arg) ? PyUnicode_AsUTF8AndSize(arg, &len) : NULL;
+  double v;
+  if (!s) {
+    PyErr_Clear();
+    Py_RETURN_NONE;
+  }
+  if (strlen(s) != (size_t)len || jn_parse_quantity(s, &v) != JN_OK) Py_RETURN_NONE;
+  return PyFloat_FromDouble(v);
+}
+
+static PyObject *py_defaults(PyObject *self, PyObject *unused) {
+  (void)self, (void)unused;
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  return Py_BuildValue("{s:d,s:d,s:d,s:d,s:s,s:l,s:i,s:d,s:d}", "t0", o.t0, "rtol", o.rtol, "atol",
+                       o.atol, "dt_out", o.dt_out, "integrator", jn_integrator_name(o.integrator),
+                       "max_steps", o.max_steps, "zeno_events", o.zeno_events, "zeno_window",
+                       o.zeno_window, "h_fixed", o.h_fixed);
+}
+
+static PyMethodDef module_methods[] = {
+    {"load", py_load, METH_VARARGS, "load(name, text, source, sets, linearized) -> CModel"},
+    {"presets", py_presets, METH_NOARGS, "[(name, summary)] of the built-in presets"},
+    {"integrators", py_integrators, METH_NOARGS, "the integrator names"},
+    {"parse_quantity", py_parse_quantity, METH_O, "a number with mm/cm/deg, or None"},
+    {"sim_defaults", py_defaults, METH_NOARGS, "the simulator's default options"},
+    {"simulate", (PyCFunction)(void (*)(void))jn_py_simulate, METH_VARARGS | METH_KEYWORDS,
+     "one run (see jounce.simulate)"},
+    {"modes", (PyCFunction)(void (*)(void))jn_py_modes, METH_VARARGS | METH_KEYWORDS,
+     "linear modes"},
+    {"nnm", (PyCFunction)(void (*)(void))jn_py_nnm_create, METH_VARARGS | METH_KEYWORDS,
+     "a nonlinear normal mode"},
+    {"settle", (PyCFunction)(void (*)(void))jn_py_settle, METH_VARARGS | METH_KEYWORDS,
+     "the time-to-settle analysis"},
+    {NULL, NULL, 0, NULL}};
+
+static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT,
+                                        "jounce._jounce",
+                                        "C core of the jounce package (use the jounce package).",
+                                        -1,
+                                        module_methods,
+                                        NULL,
+                                        NULL,
+                                        NULL,
+                                        NULL};
+
+PyMODINIT_FUNC PyInit__jounce(void) {
+  import_array();
+  if (PyType_Ready(&jn_py_model_type) < 0 || PyType_Ready(&jn_py_nnm_type) < 0) return NULL;
+  PyObject *m = PyModule_Create(&module_def);
+  if (!m) return NULL;
+  jn_py_error = PyErr_NewExceptionWithDoc("jounce.Error", "any failure of jounce", NULL, NULL);
+  /* InputError is also a ValueError and a TypeError, so the usual Python idioms catch it */
+  PyObject *ib =
+      jn_py_error ? PyTuple_Pack(3, jn_py_error, PyExc_ValueError, PyExc_TypeError) : NULL;
+  PyObject *sb = jn_py_error ? PyTuple_Pack(2, jn_py_error, PyExc_RuntimeError) : NULL;
+  jn_py_input_error =
+      ib ? PyErr_NewExceptionWithDoc("jounce.InputError", "bad input (the command line's exit 2)",
+                                     ib, NULL)
+         : NULL;
+  jn_py_solver_error =
+      sb ? PyErr_NewExceptionWithDoc("jounce.SolverError",
+                                     "the integrator failed or chattered (exit 3)", sb, NULL)
+         : NULL;
+  Py_XDECREF(ib);
+  Py_XDECREF(sb);
+  if (!jn_py_input_error || !jn_py_solver_error ||
+      PyModule_AddObject(m, "Error", Py_NewRef(jn_py_error)) < 0 ||
+      PyModule_AddObject(m, "InputError", Py_NewRef(jn_py_input_error)) < 0 ||
+      PyModule_AddObject(m, "SolverError", Py_NewRef(jn_py_solver_error)) < 0 ||
+      PyModule_AddStringConstant(m, "version", jn_version()) < 0 ||
+      PyModule_AddObject(m, "CModel", Py_NewRef((PyObject *)&jn_py_model_type)) < 0 ||
+      PyModule_AddObject(m, "CNNM", Py_NewRef((PyObject *)&jn_py_nnm_type)) < 0) {
+    Py_DECREF(m);
+    return NULL;
+  }
+  return m;
+}

@@ -1,0 +1,237 @@
+"""jounce.simulate and what it returns.
+
+simulate() checks and converts its arguments (initial state by name with the command line's
+units, tolerances and grid in the command line's ranges), runs the C simulator with the GIL
+released, and wraps the NumPy arrays it returns: a Result with the trajectory on the output
+grid plus a row at every switch (the CLI's trajectory CSV), the event log with one row per
+fired guard (the events CSV), and the solver's counters.
+"""
+import collections
+import math
+
+import numpy as np
+
+from . import _check, _jounce
+from ._model import Model
+
+InputError = _jounce.InputError
+
+# Output rows: the grid, or the state at a switch (after it, in the new branch).
+GRID, EVENT = 0, 1
+# The most output rows a run may ask for (t_end - t0) / dt_out: a typo must not fill memory.
+MAX_POINTS = 50_000_000
+
+Event = collections.namedtuple("Event", "t guard direction from_branch to_branch")
+
+
+class Events:
+    """The event log: one entry per guard that fired (simultaneous guards share one t).
+
+    Arrays: t (s), guard (names), guard_index, direction (+1 rising, -1 falling),
+    from_branch, to_branch (branch masks before and after the switch)."""
+
+    def __init__(self, t, guard_index, direction, from_branch, to_branch, guard_names):
+        self.t = t
+        self.guard_index = guard_index
+        self.direction = direction
+        self.from_branch = from_branch
+        self.to_branch = to_branch
+        names = np.array(list(guard_names) or [""], dtype=object)
+        self.guard = names[guard_index] if len(guard_index) else np.array([], dtype=object)
+
+    def __len__(self):
+        return len(self.t)
+
+    def __getitem__(self, i):
+        return Event(float(self.t[i]), self.guard[i], int(self.direction[i]),
+                     int(self.from_branch[i]), int(self.to_branch[i]))
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+    def to_pandas(self):
+        import pandas  # optional: only this method needs it
+
+        return pandas.DataFrame({"t": self.t, "guard": self.guard,
+                                 "direction": np.where(self.direction > 0, "rising", "falling"),
+                                 "from": self.from_branch, "to": self.to_branch})
+
+    def __repr__(self):
+        lines = [f"Events({len(self)} guard crossings)"]
+        show = range(len(self)) if len(self) <= 20 else list(range(10)) + list(
+            range(len(self) - 5, len(self)))
+        last = -1
+        for i in show:
+            if i != last + 1:
+                lines.append("  ...")
+            e = self[i]
+            lines.append(f"  t={e.t:.9f} {e.guard} {'rising' if e.direction > 0 else 'falling'}"
+                         f" {e.from_branch}->{e.to_branch}")
+            last = i
+        return "\n".join(lines)
+
+
+class Result:
+    """One run: t (n,), y (n, columns), columns (names), branch (n,), kind (n,: 0 grid point,
+    1 switch), events, stats (solver counters, initial/final branch, final_state), stopped
+    (the callback ended the run). result["z"] is a column by name."""
+
+    def __init__(self, model, t, y, columns, branch, kind, events, stats, stopped):
+        self.model = model
+        self.t, self.y, self.columns = t, y, list(columns)
+        self.branch, self.kind = branch, kind
+        self.events, self.stats, self.stopped = events, stats, stopped
+
+    def __getitem__(self, name):
+        try:
+            return self.y[:, self.columns.index(name)]
+        except ValueError:
+            raise KeyError(f"{name!r}: the columns are {', '.join(self.columns)}") from None
+
+    @property
+    def final_state(self):
+        """The state at the end of the run, {name: value} over every state."""
+        return dict(zip(self.model.states, self.stats["final_state"].tolist()))
+
+    def to_pandas(self):
+        """A DataFrame t, <columns>, mode (needs pandas, which jounce does not require)."""
+        import pandas
+
+        df = pandas.DataFrame(self.y, columns=self.columns)
+        df.insert(0, "t", self.t)
+        df["mode"] = self.branch
+        return df
+
+    def __repr__(self):
+        return (f"<jounce.Result {self.model.name}: {len(self.t)} rows x {len(self.columns)} "
+                f"columns, t = {self.t[0] if len(self.t) else math.nan:g} .. "
+                f"{self.stats['t_final']:g} s, {self.stats['events']} switches, "
+                f"{self.stats['steps']} steps>")
+
+
+def _model(model):
+    if not isinstance(model, Model):
+        raise InputError(f"model={_check._show(model)}: expected a jounce.Model")
+    return model
+
+
+def initial_state(model, ic):
+    """The initial state: None (zeros), {name: value} (value SI, or a string with mm, cm or
+    deg as --ic takes it), or a sequence of every state's value."""
+    states = model.states
+    y0 = [0.0] * len(states)
+    if ic is None:
+        return y0
+    if isinstance(ic, collections.abc.Mapping):
+        for name, value in ic.items():
+            if not isinstance(name, str) or name not in states:
+                raise InputError(f"ic {_check._show(name)}: names no state; the states are "
+                                 f"{', '.join(states)}")
+            if isinstance(value, str):
+                v = _jounce.parse_quantity(value) if "\0" not in value else None
+                if v is None:
+                    raise InputError(f"ic {name}={_check._show(value)}: not a finite number "
+                                     "(SI, or with a mm, cm or deg suffix)")
+            else:
+                v = _check.number(f"ic {name}", value)
+            y0[states.index(name)] = v
+        return y0
+    if isinstance(ic, (str, bytes)) or not hasattr(ic, "__len__"):
+        raise InputError(f"ic={_check._show(ic)}: expected {{name: value}} or a sequence of "
+                         f"{len(states)} numbers")
+    if len(ic) != len(states):
+        raise InputError(f"ic: expected {len(states)} values ({', '.join(states)}), got {len(ic)}")
+    return [_check.number(f"ic {states[i]}", v) for i, v in enumerate(ic)]
+
+
+def sim_options(t_end, t0=0.0, dt_out=1e-3, integrator="auto", rtol=None, atol=None,
+                max_steps=None, zeno_events=None, zeno_window=None, h_fixed=None):
+    """The run options, each checked in the command line's range."""
+    d = _jounce.sim_defaults()
+    if t_end is None:
+        raise InputError("t_end is required (the end time, s)")
+    o = {"t0": _check.number("t0", t0, -1e12, 1e12),
+         "t_end": _check.number("t_end", t_end, -1e12, 1e12),
+         "dt_out": _check.number("dt_out", d["dt_out"] if dt_out is None else dt_out, 0, 1e12)}
+    if not o["t_end"] > o["t0"]:
+        raise InputError(f"t_end {o['t_end']:g} must be after t0 {o['t0']:g}")
+    if o["dt_out"] > 0 and (o["t_end"] - o["t0"]) / o["dt_out"] > MAX_POINTS:
+        raise InputError(f"dt_out={o['dt_out']:g}: more than {MAX_POINTS} output points over "
+                         f"t0 .. t_end; use a coarser grid, or dt_out=0 for the end points")
+    name = _check.text("integrator", integrator)
+    if name == "auto":
+        name = d["integrator"]
+    if name not in _jounce.integrators():
+        raise InputError(f"integrator {name}: unknown; allowed: auto, "
+                         f"{', '.join(_jounce.integrators())}")
+    o["integrator"] = name
+    o["rtol"] = _check.number("rtol", d["rtol"] if rtol is None else rtol, 1e-14, 0.1)
+    o["atol"] = _check.number("atol", d["atol"] if atol is None else atol, 1e-300, 1.0)
+    o["max_steps"] = _check.integer("max_steps", d["max_steps"] if max_steps is None else
+                                    max_steps, 1, 10**12)
+    o["zeno_events"] = _check.integer("zeno_events", d["zeno_events"] if zeno_events is None
+                                      else zeno_events, 1, 10**9)
+    o["zeno_window"] = _check.number("zeno_window", d["zeno_window"] if zeno_window is None
+                                     else zeno_window, 0, 1e12)
+    o["h_fixed"] = _check.number("h_fixed", d["h_fixed"] if h_fixed is None else h_fixed,
+                                 1e-12, 1e12)
+    return o
+
+
+def no_road(road):
+    if road is not None:
+        raise InputError("road=: road inputs are not there yet (issue 14); jounce.ride and "
+                         "jounce.frc (issues 14 and 16) neither")
+
+
+def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, outputs=None,
+             integrator="auto", rtol=None, atol=None, t0=0.0, max_steps=None, zeno_events=None,
+             zeno_window=None, h_fixed=None, callback=None):
+    """Integrates `model` from t0 to t_end with every damper switch located.
+
+    ic: {state: value} (SI, or "100mm", "6deg"), a sequence of every state, or None (rest).
+    dt_out: output grid spacing, s (0: only t0 and t_end). outputs: state names to keep (and
+    "energy"), default every state. integrator: "auto" (cvode-bdf-klu) or any name of
+    jounce.integrators(). rtol, atol: default 1e-10, 1e-12.
+    callback(t, y, branch, event): called at every grid point (event None) and every switch
+    (event a list of (guard, direction, from, to)); return True to stop the run there (the
+    result then has stopped=True); an exception it raises propagates.
+    Raises InputError for bad input, SolverError when the integrator fails or chatters."""
+    model = _model(model)
+    no_road(road)
+    o = sim_options(t_end, t0, dt_out, integrator, rtol, atol, max_steps, zeno_events,
+                    zeno_window, h_fixed)
+    y0 = initial_state(model, ic)
+    columns, energy = _outputs(model, outputs)
+    if callback is not None and not callable(callback):
+        raise InputError(f"callback={_check._show(callback)}: expected a callable or None")
+    arrays, stats, stopped = _jounce.simulate(model._c, y0, callback=callback, keep=True, **o)
+    y = arrays["y"]
+    if columns is not None:
+        idx = [model.states.index(c) for c in columns if c != "energy"]
+        sel = y[:, idx]
+        if energy:
+            e = model.energy(y[:, :2 * len(model.coords)])
+            sel = np.insert(sel, columns.index("energy"), e, axis=1)
+        y = sel
+    events = Events(arrays["event_t"], arrays["event_guard"], arrays["event_dir"],
+                    arrays["event_from"], arrays["event_to"], model.guards)
+    return Result(model, arrays["t"], y, columns or model.states, arrays["branch"],
+                  arrays["kind"], events, stats, stopped)
+
+
+def _outputs(model, outputs):
+    if outputs is None:
+        return None, False
+    if isinstance(outputs, str) or not isinstance(outputs, collections.abc.Iterable):
+        raise InputError(f"outputs={_check._show(outputs)}: expected a list of state names")
+    cols = []
+    for c in outputs:
+        if not isinstance(c, str) or (c not in model.states and c != "energy"):
+            raise InputError(f"outputs: {_check._show(c)} names no state; the states are "
+                             f"{', '.join(model.states)} (and energy)")
+        cols.append(c)
+    if not cols or len(set(cols)) != len(cols):
+        raise InputError("outputs: expected distinct state names, at least one")
+    return cols, "energy" in cols
+

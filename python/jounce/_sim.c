@@ -1,0 +1,316 @@
+/* jounce._jounce.simulate: one run of a model, with the GIL released while the library
+ * integrates. The trajectory (every output point and every event instant, as the CLI's
+ * trajectory CSV) and the event log (one row per fired guard, as the events CSV) are
+ * collected by C observers into growing buffers that become NumPy arrays without a copy. A
+ * Python callback, when given, is called with the GIL taken back for every grid point and
+ * every event; it stops the run by returning True, and an exception it raises is kept and
+ * raised again once the library has unwound. In summary mode (keep = False, for sweeps) only
+ * the largest |x| per coordinate is kept. */
+#include "_jounce.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+  int n, ndof, keep;
+  long len, cap; /* trajectory rows */
+  double *t, *y;
+  int *branch;
+  signed char *kind;
+  long ne, ecap; /* event rows */
+  double *et;
+  int *eguard, *efrom, *eto;
+  signed char *edir;
+  double *max_abs; /* ndof values, summary mode */
+  int nomem;
+  PyObject *callback, *guard_names;        /* borrowed */
+  PyObject *exc_type, *exc_value, *exc_tb; /* what the callback raised */
+  int stopped;                             /* the callback asked to stop */
+} run_state;
+
+static int grow(void **p, long cap, size_t size) {
+  void *q = realloc(*p, (size_t)cap * size);
+  if (!q) return -1;
+  *p = q;
+  return 0;
+}
+
+static int push_row(run_state *s, double t, const double *y, int branch, int kind) {
+  if (!s->keep) {
+    for (int i = 0; i < s->ndof; i++)
+      if (fabs(y[i]) > s->max_abs[i]) s->max_abs[i] = fabs(y[i]);
+    return 0;
+  }
+  if (s->len == s->cap) {
+    long cap = s->cap * 2;
+    if (grow((void **)&s->t, cap, sizeof *s->t) || grow((void **)&s->y, cap, s->n * sizeof *s->y) ||
+        grow((void **)&s->branch, cap, sizeof *s->branch) ||
+        grow((void **)&s->kind, cap, sizeof *s->kind)) {
+      s->nomem = 1;
+      return 1;
+    }
+    s->cap = cap;
+  }
+  s->t[s->len] = t;
+  memcpy(s->y + s->len * s->n, y, (size_t)s->n * sizeof *y);
+  s->branch[s->len] = branch;
+  s->kind[s->len] = (signed char)kind;
+  s->len++;
+  return 0;
+}
+
+/* Calls the Python callback with (t, y, branch, event); returns non-zero to stop the run. */
+static int call_back(run_state *s, double t, const double *y, int branch, PyObject *event) {
+  int stop = 0;
+  npy_intp n = s->n;
+  double *copy = malloc((size_t)n * sizeof *copy);
+  if (copy) memcpy(copy, y, (size_t)n * sizeof *y);
+  PyObject *arr = jn_py_array_own(copy, 1, &n, NPY_DOUBLE);
+  PyObject *r = arr ? PyObject_CallFunction(s->callback, "dOiO", t, arr, branch, event) : NULL;
+  Py_XDECREF(arr);
+  if (!r) {
+    PyErr_Fetch(&s->exc_type, &s->exc_value, &s->exc_tb);
+    stop = 1;
+  } else {
+    int truth = r == Py_None ? 0 : PyObject_IsTrue(r);
+    Py_DECREF(r);
+    if (truth < 0) {
+      PyErr_Fetch(&s->exc_type, &s->exc_value, &s->exc_tb);
+      stop = 1;
+    } else if (truth) {
+      s->stopped = stop = 1;
+    }
+  }
+  return stop;
+}
+
+static int on_output(double t, const double *y, int branch, int kind, void *ud) {
+  run_state *s = ud;
+  if (push_row(s, t, y, branch, kind)) return 1;
+  if (!s->callback || kind != JN_OUT_GRID) return 0; /* events go to the callback from on_event */
+  PyGILState_STATE g = PyGILState_Ensure();
+  int stop = call_back(s, t, y, branch, Py_None);
+  PyGILState_Release(g);
+  return stop;
+}
+
+static int on_event(const jn_event *ev, void *ud) {
+  run_state *s = ud;
+  if (s->keep && s->ne + ev->n_fired > s->ecap) {
+    long cap = 2 * (s->ne + ev->n_fired);
+    if (grow((void **)&s->et, cap, sizeof *s->et) ||
+        grow((void **)&s->eguard, cap, sizeof *s->eguard) ||
+        grow((void **)&s->edir, cap, sizeof *s->edir) ||
+        grow((void **)&s->efrom, cap, sizeof *s->efrom) ||
+        grow((void **)&s->eto, cap, sizeof *s->eto)) {
+      s->nomem = 1;
+      return 1;
+    }
+    s->ecap = cap;
+  }
+  for (int i = 0; s->keep && i < ev->n_fired; i++, s->ne++) {
+    s->et[s->ne] = ev->t;
+    s->eguard[s->ne] = ev->guard[i];
+    s->edir[s->ne] = (signed char)ev->dir[i];
+    s->efrom[s->ne] = ev->from;
+    s->eto[s->ne] = ev->to;
+  }
+  if (!s->callback) return 0;
+  PyGILState_STATE g = PyGILState_Ensure();
+  int stop = 0;
+  PyObject *list = PyList_New(ev->n_fired);
+  for (int i = 0; list && i < ev->n_fired; i++) {
+    PyObject *name = PyTuple_GetItem(s->guard_names, ev->guard[i]);
+    PyObject *item = name ? Py_BuildValue("(Oiii)", name, ev->dir[i], ev->from, ev->to) : NULL;
+    if (!item) {
+      Py_CLEAR(list);
+      break;
+    }
+    PyList_SET_ITEM(list, i, item);
+  }
+  if (!list) {
+    PyErr_Fetch(&s->exc_type, &s->exc_value, &s->exc_tb);
+    stop = 1;
+  } else {
+    stop = call_back(s, ev->t, ev->y, ev->to, list);
+    Py_DECREF(list);
+  }
+  PyGILState_Release(g);
+  return stop;
+}
+
+static void state_free(run_state *s) {
+  free(s->t);
+  free(s->y);
+  free(s->branch);
+  free(s->kind);
+  free(s->et);
+  free(s->eguard);
+  free(s->edir);
+  free(s->efrom);
+  free(s->eto);
+  free(s->max_abs);
+  Py_XDECREF(s->exc_type);
+  Py_XDECREF(s->exc_value);
+  Py_XDECREF(s->exc_tb);
+}
+
+/* The arrays of the trajectory and the event log; the buffers pass to the arrays. */
+static PyObject *build_arrays(run_state *s) {
+  npy_intp d1 = s->len, d2[2] = {s->len, s->n}, de = s->ne;
+  PyObject *t = jn_py_array_own(s->t, 1, &d1, NPY_DOUBLE);
+  s->t = NULL;
+  PyObject *y = jn_py_array_own(s->y, 2, d2, NPY_DOUBLE);
+  s->y = NULL;
+  PyObject *b = jn_py_array_own(s->branch, 1, &d1, NPY_INT);
+  s->branch = NULL;
+  PyObject *k = jn_py_array_own(s->kind, 1, &d1, NPY_BYTE);
+  s->kind = NULL;
+  PyObject *et = jn_py_array_own(s->et, 1, &de, NPY_DOUBLE);
+  s->et = NULL;
+  PyObject *eg = jn_py_array_own(s->eguard, 1, &de, NPY_INT);
+  s->eguard = NULL;
+  PyObject *ed = jn_py_array_own(s->edir, 1, &de, NPY_BYTE);
+  s->edir = NULL;
+  PyObject *ef = jn_py_array_own(s->efrom, 1, &de, NPY_INT);
+  s->efrom = NULL;
+  PyObject *eto = jn_py_array_own(s->eto, 1, &de, NPY_INT);
+  s->eto = NULL;
+  PyObject *r = NULL;
+  if (t && y && b && k && et && eg && ed && ef && eto)
+    r = Py_BuildValue("{s:O,s:O,s:O,s:O,s:O,s:O,s:O,s:O,s:O}", "t", t, "y", y, "branch", b, "kind",
+                      k, "event_t", et, "event_guard", eg, "event_dir", ed, "event_from", ef,
+                      "event_to", eto);
+  Py_XDECREF(t);
+  Py_XDECREF(y);
+  Py_XDECREF(b);
+  Py_XDECREF(k);
+  Py_XDECREF(et);
+  Py_XDECREF(eg);
+  Py_XDECREF(ed);
+  Py_XDECREF(ef);
+  Py_XDECREF(eto);
+  return r;
+}
+
+static PyObject *stats_dict(const jn_sim_stats *st, int b0, int b, const double *yf, int n) {
+  npy_intp dn = n;
+  double *copy = malloc((size_t)n * sizeof *copy);
+  if (copy) memcpy(copy, yf, (size_t)n * sizeof *copy);
+  PyObject *yarr = jn_py_array_own(copy, 1, &dn, NPY_DOUBLE);
+  if (!yarr) return NULL;
+  PyObject *d = Py_BuildValue(
+      "{s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:d,s:d,s:i,s:i,s:O}", "steps", st->steps, "rhs_evals",
+      st->rhs_evals, "jac_evals", st->jac_evals, "lin_setups", st->lin_setups, "root_evals",
+      st->root_evals, "err_test_fails", st->err_test_fails, "nonlin_conv_fails",
+      st->nonlin_conv_fails, "events", st->events, "restarts", st->restarts, "t_final", st->t_final,
+      "wall_time", st->wall_time, "initial_branch", b0, "final_branch", b, "final_state", yarr);
+  Py_DECREF(yarr);
+  return d;
+}
+
+PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
+  (void)self;
+  static char *kwlist[] = {"model",       "y0",      "t0",       "t_end",     "dt_out",
+                           "integrator",  "rtol",    "atol",     "max_steps", "zeno_events",
+                           "zeno_window", "h_fixed", "callback", "keep",      NULL};
+  PyObject *model_o, *y0_o, *callback = Py_None;
+  const char *integ_name;
+  jn_sim_opts o;
+  int keep = 1;
+  jn_sim_opts_default(&o);
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "OOdddsddlidd|Op", kwlist, &model_o, &y0_o, &o.t0,
+                                   &o.t_end, &o.dt_out, &integ_name, &o.rtol, &o.atol, &o.max_steps,
+                                   &o.zeno_events, &o.zeno_window, &o.h_fixed, &callback, &keep))
+    return NULL;
+  jn_py_model *pm = jn_py_model_check(model_o);
+  if (!pm) return NULL;
+  if (callback != Py_None && !PyCallable_Check(callback))
+    return PyErr_Format(jn_py_input_error, "callback: expected a callable or None");
+  if (jn_integrator_from_name(integ_name, &o.integrator) != JN_OK)
+    return PyErr_Format(jn_py_input_error, "integrator %s: unknown", integ_name);
+
+  run_state s;
+  memset(&s, 0, sizeof s);
+  s.n = pm->n_states;
+  s.ndof = pm->ndof;
+  s.keep = keep;
+  s.callback = callback == Py_None ? NULL : callback;
+  s.guard_names = pm->guards;
+  s.cap = s.ecap = 64;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_mech *mech = NULL;
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
+  double *y0 = calloc((size_t)s.n, sizeof *y0), *yf = calloc((size_t)s.n, sizeof *yf);
+  PyObject *result = NULL;
+  int status = JN_OK, b = 0;
+  if (!ctx || !y0 || !yf ||
+      (keep && (!(s.t = malloc((size_t)s.cap * sizeof *s.t)) ||
+                !(s.y = malloc((size_t)s.cap * s.n * sizeof *s.y)) ||
+                !(s.branch = malloc((size_t)s.cap * sizeof *s.branch)) ||
+                !(s.kind = malloc((size_t)s.cap * sizeof *s.kind)) ||
+                !(s.et = malloc((size_t)s.ecap * sizeof *s.et)) ||
+                !(s.eguard = malloc((size_t)s.ecap * sizeof *s.eguard)) ||
+                !(s.edir = malloc((size_t)s.ecap * sizeof *s.edir)) ||
+                !(s.efrom = malloc((size_t)s.ecap * sizeof *s.efrom)) ||
+                !(s.eto = malloc((size_t)s.ecap * sizeof *s.eto)))) ||
+      (!keep && !(s.max_abs = calloc((size_t)s.ndof, sizeof *s.max_abs)))) {
+    PyErr_NoMemory();
+    goto cleanup;
+  }
+  if (jn_py_doubles(y0_o, s.n, "ic", y0) != 0) goto cleanup;
+
+  /* The run works on its own copy of the model, in its own context: the model object may be
+   * run by other threads at the same time, and its mech reports errors into its own context. */
+  Py_BEGIN_ALLOW_THREADS;
+  status = jn_mech_clone(ctx, jn_model_mech(pm->model), &mech);
+  if (status == JN_OK) status = jn_mech_system(ctx, mech, 0, &sys);
+  if (status == JN_OK) status = jn_sim_create(ctx, sys, &o, &sim);
+  if (status == JN_OK) {
+    jn_sim_set_output(sim, on_output, &s);
+    jn_sim_set_event_handler(sim, on_event, &s);
+    status = jn_sim_run(sim, y0, yf, &b);
+  }
+  Py_END_ALLOW_THREADS;
+
+  if (s.exc_type) { /* the callback raised: that exception, not the library's stop message */
+    PyErr_Restore(s.exc_type, s.exc_value, s.exc_tb);
+    s.exc_type = s.exc_value = s.exc_tb = NULL;
+    goto cleanup;
+  }
+  if (s.nomem) {
+    PyErr_NoMemory();
+    goto cleanup;
+  }
+  if (status != JN_OK && !(s.stopped && status == JN_ERR_CALLBACK)) {
+    /* the callback's own stop (status JN_ERR_CALLBACK with s.stopped) is not a failure */
+    jn_py_fail(ctx, status);
+    goto cleanup;
+  }
+  const jn_sim_stats *st = jn_sim_get_stats(sim);
+  PyObject *stats = stats_dict(st, jn_sim_initial_branch(sim), b, yf, s.n);
+  PyObject *arrays = NULL;
+  if (stats && keep)
+    arrays = build_arrays(&s);
+  else if (stats) {
+    npy_intp nd = s.ndof;
+    arrays = Py_BuildValue("{s:N}", "max_abs", jn_py_array_own(s.max_abs, 1, &nd, NPY_DOUBLE));
+    s.max_abs = NULL;
+  }
+  if (stats && arrays)
+    result = Py_BuildValue("(OOO)", arrays, stats, s.stopped ? Py_True : Py_False);
+  Py_XDECREF(stats);
+  Py_XDECREF(arrays);
+
+cleanup:
+  state_free(&s);
+  free(y0);
+  free(yf);
+  jn_sim_free(sim);
+  jn_system_free(sys);
+  jn_mech_free(mech);
+  jn_ctx_free(ctx);
+  return result;
+}
