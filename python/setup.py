@@ -4,7 +4,7 @@ Where libjounce comes from, in this order:
   1. JOUNCE_PREFIX=<prefix>: an installed copy (<prefix>/include, <prefix>/lib);
   2. pkg-config jounce (cmake --install puts jounce.pc in <prefix>/lib/pkgconfig);
   3. JOUNCE_BUILD_DIR=<dir>, or else ../build: a CMake build tree beside this directory
-     (headers from ../include).
+     (headers from ../include, or from JOUNCE_INCLUDE_DIR).
 The extension is linked with an RPATH to the library's directory, so nothing else is needed
 at run time. Offline: pip install --no-build-isolation ./python (Debian's setuptools, NumPy).
 """
@@ -44,7 +44,8 @@ def locate():
             "jounce: libjounce.so not found: build the library first (cmake -S . -B build && "
             "cmake --build build), or set JOUNCE_PREFIX to an installed prefix or "
             "JOUNCE_BUILD_DIR to a build tree")
-    return [os.path.abspath(os.path.join(HERE, "..", "include"))], [build]
+    include = os.environ.get("JOUNCE_INCLUDE_DIR", os.path.join(HERE, "..", "include"))
+    return [os.path.abspath(include)], [build]
 
 
 include_dirs, library_dirs = locate()

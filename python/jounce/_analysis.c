@@ -203,14 +203,10 @@ static PyObject *nnm_apply(jn_py_nnm *self, PyObject *arg, int op) {
   int nw = 2 * self->dim, ny = 2 * self->ndof;
   int in = op == OP_DEVIATION || op == OP_MASTERS ? ny : nw;
   int out = op == OP_DEVIATION ? 1 : op == OP_RATE || op == OP_MASTERS ? nw : ny;
-  PyArrayObject *a = (PyArrayObject *)PyArray_FROMANY(arg, NPY_DOUBLE, 2, 2, NPY_ARRAY_CARRAY);
+  PyArrayObject *a =
+      jn_py_rows(arg, in, op == OP_DEVIATION || op == OP_MASTERS ? "states" : "masters");
   if (!a) return NULL;
   npy_intp rows = PyArray_DIM(a, 0);
-  if (PyArray_DIM(a, 1) != in) {
-    Py_DECREF(a);
-    return PyErr_Format(jn_py_input_error, "expected %d columns, got %zd", in,
-                        (Py_ssize_t)PyArray_DIM(a, 1));
-  }
   double *res = alloc_doubles(rows * out);
   if (res) {
     const double *x = PyArray_DATA(a);

@@ -91,7 +91,10 @@ class NNM:
                        for i, name in enumerate(self.coords) if name not in self.masters}
 
     def _rows(self, cols, *args):
-        arrs = np.broadcast_arrays(*[np.asarray(a, dtype=float) for a in args])
+        try:
+            arrs = np.broadcast_arrays(*[np.asarray(a, dtype=float) for a in args])
+        except (TypeError, ValueError, OverflowError):
+            raise InputError("the master values must be numbers or arrays of numbers") from None
         shape = arrs[0].shape
         w = np.stack([a.ravel() for a in arrs], axis=1) if arrs[0].size else np.zeros((0, cols))
         if not np.all(np.isfinite(w)):
@@ -109,7 +112,10 @@ class NNM:
 
     def deviation(self, y):
         """delta (design notes) of states y (..., 2 ndof) from the manifold."""
-        y = np.asarray(y, dtype=float)
+        try:
+            y = np.asarray(y, dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            raise InputError("deviation: expected states as an array of numbers") from None
         if y.shape[-1:] != (2 * self.ndof,) or not np.all(np.isfinite(y)):
             raise InputError(f"deviation: expected finite states of {2 * self.ndof} values")
         return self._c.deviation(y.reshape(-1, 2 * self.ndof)).reshape(y.shape[:-1])

@@ -47,6 +47,10 @@ PyObject *jn_py_array_own(void *data, int nd, const npy_intp *dims, int typenum)
  * NULL with InputError naming `what` when the length or a value is wrong. */
 int jn_py_doubles(PyObject *seq, Py_ssize_t n, const char *what, double *out);
 
+/* A C-contiguous 2-D double array of `cols` finite columns from any array-like; NULL with
+ * InputError naming `what` otherwise. */
+PyArrayObject *jn_py_rows(PyObject *arg, npy_intp cols, const char *what);
+
 /* Defined in _sim.c and _analysis.c, registered by the module. */
 PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_modes(PyObject *self, PyObject *args, PyObject *kw);

@@ -79,6 +79,28 @@ int jn_py_doubles(PyObject *seq, Py_ssize_t n, const char *what, double *out) {
   return rc;
 }
 
+PyArrayObject *jn_py_rows(PyObject *arg, npy_intp cols, const char *what) {
+  PyArrayObject *a = (PyArrayObject *)PyArray_FROMANY(arg, NPY_DOUBLE, 2, 2, NPY_ARRAY_CARRAY);
+  if (!a) {
+    PyErr_Clear();
+    PyErr_Format(jn_py_input_error, "%s: expected a 2-D array of numbers with %zd columns", what,
+                 (Py_ssize_t)cols);
+    return NULL;
+  }
+  npy_intp n = PyArray_SIZE(a);
+  const double *d = PyArray_DATA(a);
+  int finite = 1;
+  for (npy_intp i = 0; i < n && finite; i++)
+    finite = isfinite(d[i]);
+  if (PyArray_DIM(a, 1) != cols || !finite) {
+    PyErr_Format(jn_py_input_error, "%s: expected %zd columns of finite numbers, got %zd columns",
+                 what, (Py_ssize_t)cols, (Py_ssize_t)PyArray_DIM(a, 1));
+    Py_DECREF(a);
+    return NULL;
+  }
+  return a;
+}
+
 /* ---- the model object ------------------------------------------------------------------- */
 
 static void model_dealloc(jn_py_model *self) {
@@ -225,14 +247,9 @@ static PyObject *model_ini(jn_py_model *self, PyObject *unused) {
 
 /* The energy of every row of a (rows x 2 ndof) state array. */
 static PyObject *model_energy(jn_py_model *self, PyObject *arg) {
-  PyArrayObject *a = (PyArrayObject *)PyArray_FROMANY(arg, NPY_DOUBLE, 2, 2, NPY_ARRAY_CARRAY);
+  PyArrayObject *a = jn_py_rows(arg, 2 * self->ndof, "energy");
   if (!a) return NULL;
   npy_intp rows = PyArray_DIM(a, 0), cols = PyArray_DIM(a, 1);
-  if (cols != 2 * self->ndof) {
-    Py_DECREF(a);
-    return PyErr_Format(jn_py_input_error, "energy: expected %d columns (positions, velocities)",
-                        2 * self->ndof);
-  }
   double *e = malloc((size_t)(rows ? rows : 1) * sizeof *e);
   if (e) {
     const double *y = PyArray_DATA(a);

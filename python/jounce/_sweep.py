@@ -58,7 +58,7 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
     as_array=True: a NumPy structured array instead (None becomes NaN, or -1 for counts)."""
     model = _model(model)
     no_road(road)
-    if job not in ("simulate", "settle"):
+    if not isinstance(job, str) or job not in ("simulate", "settle"):
         raise InputError(f"job={_check._show(job)}: unknown; allowed: simulate, settle")
     axes = _axes(grid)
     if threads is None:

@@ -1,0 +1,94 @@
+"""The shape of the Python API: results by name, outputs, pandas frames, initial states in
+every accepted form, model overrides, NNM evaluation over arrays, failed sweep cases."""
+import os
+
+import numpy as np
+import pandas
+
+import jounce
+
+
+def test_result_columns_outputs_and_pandas():
+    car = jounce.Model.preset("full-car-pwl")
+    r = jounce.simulate(car, ic={"z": 0.1}, t_end=1)
+    assert r.columns == car.states and r.y.shape == (len(r.t), 14)
+    assert np.array_equal(r["z"], r.y[:, 0]) and np.array_equal(r["x4_dot"], r.y[:, 13])
+    df = r.to_pandas()
+    assert list(df.columns) == ["t"] + car.states + ["mode"]
+    assert np.array_equal(df["t"].to_numpy(), r.t) and np.array_equal(df["mode"], r.branch)
+    ev = r.events.to_pandas()
+    assert list(ev.columns) == ["t", "guard", "direction", "from", "to"] and len(ev) == len(r.events)
+    sub = jounce.simulate(car, ic={"z": 0.1}, t_end=1, outputs=["alpha", "z", "energy"])
+    assert sub.columns == ["alpha", "z", "energy"]
+    assert np.array_equal(sub["z"], r["z"]) and np.array_equal(sub["alpha"], r["alpha"])
+    assert np.array_equal(sub["energy"], car.energy(r.y))
+    # the grid: every dt_out plus a row per switch, kinds marked
+    grid = r.t[r.kind == jounce.GRID]
+    assert len(grid) == 1001 and np.allclose(np.diff(grid), 1e-3)
+    assert (r.kind == jounce.EVENT).sum() == r.stats["events"]
+
+
+def test_initial_states_in_every_form():
+    qc = jounce.Model.preset("quarter-car-pwl")
+    a = jounce.simulate(qc, ic={"x1": 0.05}, t_end=0.5)
+    b = jounce.simulate(qc, ic={"x1": "50mm"}, t_end=0.5)
+    c = jounce.simulate(qc, ic=[0.05, 0, 0, 0], t_end=0.5)
+    d = jounce.simulate(qc, ic=np.array([0.05, 0, 0, 0]), t_end=0.5)
+    for x in (b, c, d):
+        assert np.array_equal(a.y, x.y)
+    car = jounce.Model.preset("full-car")
+    e = jounce.simulate(car, ic={"beta": "6deg"}, t_end=0.1)
+    assert np.isclose(e.y[0, 2], 6 * np.pi / 180, rtol=1e-15, atol=0)
+    rest = jounce.simulate(qc, t_end=0.5)
+    assert not rest.y.any() and len(rest.events) == 0
+
+
+def test_model_overrides_and_sources(tmp_path):
+    m = jounce.Model.preset("quarter-car-pwl")
+    m.set("damper.c1_rebound", 3500).set("spring.k1", 60000.5)
+    assert m.overrides == ["damper.c1_rebound=3500", "spring.k1=60000.5"]
+    text = m.ini()
+    assert "c1_rebound = 3500" in text and "k1 = 60000.5" in text
+    again = jounce.Model.from_ini(text, source="mine")
+    r1 = jounce.simulate(m, ic={"x1": 0.05}, t_end=1)
+    r2 = jounce.simulate(again, ic={"x1": 0.05}, t_end=1)
+    assert np.array_equal(r1.y, r2.y)
+    # a file whose name is a preset name is read as the file
+    os.chdir(tmp_path)
+    (tmp_path / "quarter-car-pwl").write_text(text)
+    f = jounce.Model.from_file("quarter-car-pwl")
+    assert np.array_equal(jounce.simulate(f, ic={"x1": 0.05}, t_end=1).y, r1.y)
+    assert set(jounce.presets()) >= {"quarter-car-pwl", "full-car-pwl"}
+    assert "cvode-bdf-klu" in jounce.integrators()
+    lin = m.linearized()
+    assert lin.is_linearized and lin.overrides == m.overrides and not m.is_linearized
+    assert lin.guards == [] and m.guards == ["suspension"]
+
+
+def test_nnm_evaluation_over_arrays():
+    n = jounce.nnm(jounce.Model.preset("full-car-pwc"), order=5)
+    assert n.master == "z" and n.coef.shape == (14, len(n.exps))
+    u = np.linspace(-0.05, 0.05, 7)
+    v = np.zeros((3, 1))
+    y = n.evaluate(u, v)
+    assert y.shape == (3, 7, 14)
+    assert np.array_equal(y[1, 4], n.evaluate(u[4], 0.0))
+    assert np.allclose(y[..., 0], np.broadcast_to(u, (3, 7)))  # the master is itself
+    assert np.allclose(n.deviation(y), 0, atol=1e-12)  # points on the manifold
+    x1_coef, x1dot_coef = n.slaves["x1"]
+    # evaluation is the series: sum of coef * u^p v^q
+    p, q = n.exps[:, 0], n.exps[:, 1]
+    uu, vv = 0.03, -0.1
+    assert np.isclose(np.sum(x1_coef * uu**p * vv**q), n.evaluate(uu, vv)[3], rtol=1e-13)
+
+
+def test_sweep_failed_cases_are_rows():
+    rows = jounce.sweep(jounce.Model.preset("quarter-car-pwl"),
+                        {"set.body.mass": [592.25, -1.0]}, t_end=0.5, threads=2, ic={"x1": 0.05})
+    assert [r["status"] for r in rows] == ["ok", "failed"]
+    assert rows[1]["events"] is None and "mass" in rows[1]["error"]
+    assert rows[0]["error"] == "" and rows[0]["events"] >= 1
+    arr = jounce.sweep(jounce.Model.preset("quarter-car-pwl"),
+                       {"set.body.mass": [592.25, -1.0]}, t_end=0.5, as_array=True)
+    assert arr["events"][1] == -1 and np.isnan(arr["final_state_norm"][1])
+    assert isinstance(pandas.DataFrame(rows), pandas.DataFrame)

@@ -1,0 +1,193 @@
+"""Errors: InputError where the command line exits 2, SolverError where it exits 3, with the
+same one-line message; and no crash on any bad input (the argument conversion fuzzed)."""
+import itertools
+import math
+import random
+import re
+
+import numpy as np
+import pytest
+
+import jounce
+from jounce import _jounce
+
+
+def cli_error(cli, *args):
+    p = cli(*args, check=False)
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("jounce: error: "), p.stderr
+    return p.returncode, lines[0][len("jounce: error: "):]
+
+
+def test_library_messages_match_the_cli(tmp_path, cli):
+    """Where the library words the message, binding and CLI say the same thing."""
+    code, msg = cli_error(cli, "simulate", "--model", "full-car", "--set", "damper.c1=3",
+                          "--t-end", 1)
+    with pytest.raises(jounce.InputError) as e:
+        jounce.Model.preset("full-car").set("damper.c1", 3)
+    assert (code, str(e.value)) == (2, msg)
+
+    code, msg = cli_error(cli, "simulate", "--model", "full-car-pwl", "--set",
+                          "front.damper=foo", "--t-end", 1)
+    with pytest.raises(jounce.InputError) as e:
+        jounce.Model.preset("full-car-pwl").set("front.damper", "foo")
+    assert (code, str(e.value)) == (2, msg)
+
+    bad = tmp_path / "bad.ini"
+    bad.write_text("[model]\ntype = quarter-car\n[body]\nmass = -3\n")
+    code, msg = cli_error(cli, "simulate", "--model", bad, "--t-end", 1)
+    with pytest.raises(jounce.InputError) as e:
+        jounce.Model.from_file(bad)
+    assert (code, str(e.value)) == (2, msg)
+
+    missing = tmp_path / "none.ini"
+    code, msg = cli_error(cli, "simulate", "--model", missing, "--t-end", 1)
+    with pytest.raises(jounce.InputError) as e:
+        jounce.Model.from_file(missing)
+    assert (code, str(e.value)) == (2, msg)
+
+
+def test_solver_failures_match_the_cli(cli):
+    for args, kw in ((["--max-steps", 3], {"max_steps": 3}),
+                     (["--zeno-events", 1, "--zeno-window", 1],
+                      {"zeno_events": 1, "zeno_window": 1})):
+        code, msg = cli_error(cli, "simulate", "--model", "quarter-car-pwl", "--ic", "x1=0.05",
+                              "--t-end", 3, *args)
+        with pytest.raises(jounce.SolverError) as e:
+            jounce.simulate(jounce.Model.preset("quarter-car-pwl"), ic={"x1": 0.05}, t_end=3,
+                            **kw)
+        assert (code, str(e.value)) == (3, msg)
+
+
+def test_option_messages_name_the_keyword(cli):
+    """Where the command line words the message around an option, the binding says the same
+    with the keyword in place of the option ("--rtol 1: ..." is "rtol=1: ...")."""
+    m = jounce.Model.preset("quarter-car-pwl")
+    for opt, kw, value in (("--rtol", "rtol", 1), ("--atol", "atol", 2), ("--t-end", "t_end",
+                                                                            1e13),
+                           ("--dt-out", "dt_out", -1)):
+        code, msg = cli_error(cli, "simulate", "--model", "quarter-car-pwl", "--t-end", 1,
+                              opt, value)
+        args = {"t_end": 1, kw: value}
+        with pytest.raises(jounce.InputError) as e:
+            jounce.simulate(m, **args)
+        assert code == 2
+        want = re.sub(rf"^{opt} ([^:]*):", lambda g: f"{kw}={value!r}:", msg)
+        assert str(e.value) == want
+
+
+def test_error_classes():
+    assert issubclass(jounce.InputError, jounce.Error)
+    assert issubclass(jounce.InputError, ValueError)
+    assert issubclass(jounce.InputError, TypeError)
+    assert issubclass(jounce.SolverError, jounce.Error)
+    assert issubclass(jounce.SolverError, RuntimeError)
+    with pytest.raises(jounce.InputError, match="not there yet"):
+        jounce.simulate(jounce.Model.preset("quarter-car-pwl"), t_end=1, road="iso8608:C")
+    with pytest.raises(jounce.InputError, match="not there yet"):
+        jounce.ride()
+    with pytest.raises(jounce.InputError, match="not there yet"):
+        jounce.frc()
+    with pytest.raises(jounce.InputError, match="t_end is required"):
+        jounce.simulate(jounce.Model.preset("quarter-car-pwl"))
+    with pytest.raises(jounce.InputError, match="names no state"):
+        jounce.simulate(jounce.Model.preset("quarter-car-pwl"), ic={"z": 1}, t_end=1)
+    with pytest.raises(jounce.InputError, match="unknown preset"):
+        jounce.Model.preset("no-such-car")
+    with pytest.raises(TypeError):
+        jounce.Model()
+    # a failed set() leaves the model as it was
+    m = jounce.Model.preset("quarter-car-pwl").set("damper.c1_rebound", 3500)
+    with pytest.raises(jounce.InputError):
+        m.set("damper.c1_rebound", "lots")
+    assert m.overrides == ["damper.c1_rebound=3500"]
+    assert "c1_rebound = 3500" in m.ini()
+
+
+JUNK = [None, math.nan, math.inf, -math.inf, 10**400, -10**400, 2**63, 2**64 + 1, -1, 0, -0.0,
+        1e308, -1e308, 5e-324, True, False, b"bytes", bytearray(b"x"), "", "x", "\0", "1\0",
+        "100mm", "nan", "inf", "1e999", " 1", [1, [2]], [[[]]], {"a": {}}, {"x1": None},
+        {None: 1}, {1: 2}, (1,) * 100, object(), np.float64("nan"), np.array([1.0, np.nan]),
+        np.int64(-5), np.array([[1, 2], [3, 4]]), np.zeros(0), 1j, lambda *a: None, range(-3),
+        "x1=0.05", "../../etc/passwd", "/dev/zero", "a" * 5000, -2**31, 2**31, 4.5, -0.5,
+        float("1e-310")]
+
+
+def call(fn, *a, **kw):
+    """The call returns or raises jounce.Error; anything else (and a crash) fails the test."""
+    try:
+        fn(*a, **kw)
+    except jounce.Error:
+        pass
+
+
+def test_fuzz_argument_conversion():
+    rng = random.Random(17)
+    qc = jounce.Model.preset("quarter-car-pwl")
+    base = {"ic": {"x1": 0.01}, "t_end": 0.05, "dt_out": 0.01}
+    keys = ["ic", "t_end", "dt_out", "outputs", "integrator", "rtol", "atol", "t0", "max_steps",
+            "zeno_events", "zeno_window", "h_fixed", "callback", "road"]
+    for key, junk in itertools.product(keys, JUNK):
+        call(jounce.simulate, qc, **{**base, key: junk})
+    for _ in range(300):  # several bad arguments at once
+        kw = dict(base)
+        for key in rng.sample(keys, 3):
+            kw[key] = rng.choice(JUNK)
+        call(jounce.simulate, qc, **kw)
+    for junk in JUNK:
+        call(jounce.simulate, junk, t_end=0.01)
+        call(jounce.Model.preset, junk)
+        call(jounce.Model.from_file, junk)
+        call(jounce.Model.from_ini, junk)
+        call(jounce.Model.from_ini, "[model]\ntype = quarter-car\n", source=junk)
+        call(qc.copy().set, junk, 1)
+        call(qc.copy().set, "damper.c1_rebound", junk)
+        call(qc.copy().set, "spring.k1", junk)
+        call(jounce.Model.preset, "quarter-car-pwl", linearized=junk)
+        call(jounce.modes, qc, damped=junk)
+        call(jounce.modes, qc, damped=True, branch=junk)
+        for key in ("nnm", "branch", "master", "order", "pair", "master2"):
+            call(jounce.nnm, qc, **{key: junk})
+        for key in ("nnm", "amp", "order", "master", "tol", "branch", "t_end", "dt_out"):
+            call(jounce.settle, qc, **{"amp": 0.02, "t_end": 0.2, key: junk})
+        for key in ("grid", "job", "threads", "t_end", "ic"):
+            call(jounce.sweep, qc, **{"grid": {"ic.x1": [0.01]}, "t_end": 0.05, key: junk})
+        call(jounce.sweep, qc, {"ic.x1": [junk]}, t_end=0.05)
+        try:
+            grid = {junk: [0.01]}
+        except TypeError:  # unhashable: no dict can hold it as a key
+            grid = None
+        call(jounce.sweep, qc, grid, t_end=0.05)
+        n = jounce.nnm(qc, order=3)
+        call(n.evaluate, junk, 0.0)
+        call(n.evaluate, 0.01, junk)
+        call(n.deviation, junk)
+        call(n.residual, junk, junk)
+        call(qc.energy, junk)
+
+
+def test_fuzz_the_c_entry_points():
+    """The private C functions check their arguments too: junk raises, never crashes."""
+    qc = jounce.Model.preset("quarter-car-pwl")._c
+    rng = random.Random(5)
+    good = (qc, [0.01, 0, 0, 0], 0.0, 0.02, 0.01, "cvode-bdf-klu", 1e-8, 1e-10, 1000, 50, 0.0,
+            1e-4)
+    for _ in range(600):
+        args = list(good)
+        for i in rng.sample(range(len(args)), rng.randint(1, 3)):
+            args[i] = rng.choice(JUNK)
+        try:
+            _jounce.simulate(*args)
+        except (jounce.Error, TypeError, ValueError, OverflowError):
+            pass
+    for junk in JUNK:
+        for fn, a in ((_jounce.load, (junk, None, "s", (), False)),
+                      (_jounce.load, (None, junk, "s", (), False)),
+                      (_jounce.load, ("quarter-car-pwl", None, "s", (junk,), False)),
+                      (_jounce.modes, (junk, False, 0)), (_jounce.nnm, (qc, junk, 1, -1, 3)),
+                      (_jounce.nnm, (qc, 0, junk, -1, 3)), (_jounce.nnm, (qc, 0, 1, junk, 3)),
+                      (_jounce.nnm, (qc, 0, 1, -1, junk)), (_jounce.parse_quantity, (junk,))):
+            try:
+                fn(*a)
+            except (jounce.Error, TypeError, ValueError, OverflowError):
+                pass
