@@ -47,3 +47,9 @@ if(JOUNCE_TESTS)
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;JOUNCE_CLI=$<TARGET_FILE:jounce>;JOUNCE_BUILD_DIR=${PROJECT_BINARY_DIR};JOUNCE_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()
+
+# The C side of python/examples/overhead.py (the binding's overhead against jn_sim_run).
+add_executable(jn_py_overhead examples/overhead_c.c)
+target_compile_options(jn_py_overhead PRIVATE ${JOUNCE_WARNINGS})
+target_link_libraries(jn_py_overhead PRIVATE jounce_shared)
+set_target_properties(jn_py_overhead PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

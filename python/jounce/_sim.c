@@ -238,7 +238,10 @@ PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
   s.keep = keep;
   s.callback = callback == Py_None ? NULL : callback;
   s.guard_names = pm->guards;
-  s.cap = s.ecap = 64;
+  /* room for the whole grid at once (plus some switches): no reallocation in the usual run */
+  double n_grid = o.dt_out > 0 ? (o.t_end - o.t0) / o.dt_out : 1.0;
+  s.cap = n_grid > 0 && n_grid < 4e6 ? (long)n_grid + 256 : 4096;
+  s.ecap = 64;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *mech = NULL;
   jn_system *sys = NULL;

@@ -177,3 +177,25 @@ def test_nnm_invariance_by_finite_differences():
         assert abs(np.log2(big / small) - (order + 2)) < 0.7, order
         assert big < 0.05 * prev
         prev = big
+
+
+def test_full_car_against_solve_ivp():
+    """The docs' timing script's hand-written full car (solve_ivp with one event per damper)
+    finds the same switches at the same times and ends in the same state."""
+    import os
+    import sys
+
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "examples"))
+    import vs_solve_ivp as peer
+
+    y0 = np.zeros(14)
+    y0[0], y0[2] = 0.1, 0.02  # heave and roll: the four dampers switch at different times
+    times, guards, yend, _ = peer.solve_scipy(y0, 3.0, 1e-11, 1e-13)
+    r = jounce.simulate(jounce.Model.preset("full-car-pwl"), ic=y0, t_end=3, dt_out=0,
+                        rtol=1e-11, atol=1e-13)
+    assert len(r.events) == len(times) > 20
+    assert np.max(np.abs(r.events.t - times)) < 1e-8
+    order_j = sorted(zip(np.round(r.events.t, 7), r.events.guard_index))
+    order_s = sorted(zip(np.round(times, 7), guards))
+    assert order_j == order_s
+    assert np.max(np.abs(r.stats["final_state"] - yend)) < 1e-8
