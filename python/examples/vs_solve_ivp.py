@@ -5,7 +5,9 @@
 The SciPy side is what a SciPy user writes: the full car by hand (the design notes' Table 1,
 eq. (2.1)), one terminal event per damper on its relative velocity V_i = H_i q' - x_i', and a
 restart in the new branch at every switch. Both sides run at the same rtol/atol; the error of
-each is measured against a jounce run at rtol 1e-12. Usage:
+each is measured against a jounce run at rtol 1e-12. Times are CPU seconds of this process
+(both sides are single-threaded; CPU time is steadier than wall time on a shared machine),
+the best of --repeat runs. Usage:
 
     /usr/bin/python3 python/examples/vs_solve_ivp.py [--repeat N] [--method DOP853|RK45|Radau|LSODA]
 """
@@ -99,19 +101,19 @@ def main():
     yref = ref.stats["final_state"]
     print(f"full-car-pwl, z0 = 100 mm, {a.t_end:g} s; error = max |y(t_end) - reference| "
           f"(reference: jounce at rtol 1e-12, {len(ref.events)} guard crossings); best of "
-          f"{a.repeat}")
-    print(f"{'rtol':>7} {'jounce s':>10} {'scipy s':>10} {'ratio':>7} {'jounce err':>11} "
+          f"{a.repeat}, CPU seconds; SciPy method {a.method}")
+    print(f"{'rtol':>7} {'jounce':>10} {'scipy':>10} {'ratio':>7} {'jounce err':>11} "
           f"{'scipy err':>11} {'events j/s':>11} {'RHS j/s':>15}")
     for rtol in (1e-6, 1e-8, 1e-10):
         atol = rtol * 1e-2
         tj, ts = [], []
         for _ in range(a.repeat):
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             r = jounce.simulate(car, ic=y0, t_end=a.t_end, dt_out=0, rtol=rtol, atol=atol)
-            tj.append(time.perf_counter() - t0)
-            t0 = time.perf_counter()
+            tj.append(time.process_time() - t0)
+            t0 = time.process_time()
             times, guards, ys, nfev = solve_scipy(y0, a.t_end, rtol, atol, a.method)
-            ts.append(time.perf_counter() - t0)
+            ts.append(time.process_time() - t0)
         ej = np.max(np.abs(r.stats["final_state"] - yref))
         es = np.max(np.abs(ys - yref))
         print(f"{rtol:7.0e} {min(tj):10.4f} {min(ts):10.4f} {min(ts) / min(tj):7.1f} {ej:11.2e} "

@@ -94,6 +94,21 @@ def test_error_classes():
         jounce.simulate(jounce.Model.preset("quarter-car-pwl"), ic={"z": 1}, t_end=1)
     with pytest.raises(jounce.InputError, match="unknown preset"):
         jounce.Model.preset("no-such-car")
+    qc = jounce.Model.preset("quarter-car-pwl")
+    for kw, msg in (({"t_end": math.nan}, "t_end=nan: not a finite number"),
+                    ({"t_end": 10**400}, "t_end=1000"),
+                    ({"t_end": True}, "t_end=True: not a finite number"),
+                    ({"t_end": 0}, "t_end 0 must be after t0 0"),
+                    ({"t_end": 1, "dt_out": 1e-12}, "dt_out=1e-12: more than 50000000 output "
+                                                    "points"),
+                    ({"t_end": 1, "ic": {"x1": "5 furlongs"}}, "ic x1='5 furlongs': not a "
+                                                               "finite number"),
+                    ({"t_end": 1, "ic": {"z": 1}}, "ic 'z': names no state; the states are "
+                                                   "x1, x2, x1_dot, x2_dot"),
+                    ({"t_end": 1, "integrator": "euler"}, "integrator euler: unknown")):
+        with pytest.raises(jounce.InputError) as e:
+            jounce.simulate(qc, **kw)
+        assert str(e.value).startswith(msg), (kw, str(e.value))
     with pytest.raises(TypeError):
         jounce.Model()
     # a failed set() leaves the model as it was
