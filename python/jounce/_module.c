@@ -319,16 +319,10 @@ static PyObject *py_presets(PyObject *self, PyObject *unused) {
 
 static PyObject *py_integrators(PyObject *self, PyObject *unused) {
   (void)self, (void)unused;
-  PyObject *l = PyList_New(JN_INT_COUNT);
-  for (int i = 0; l && i < JN_INT_COUNT; i++) {
-    PyObject *s = PyUnicode_FromString(jn_integrator_name((jn_integrator)i));
-    if (!s) {
-      Py_DECREF(l);
-      return NULL;
-    }
-    PyList_SET_ITEM(l, i, s);
-  }
-  return l;
+  const char *names[JN_INT_COUNT];
+  for (int i = 0; i < JN_INT_COUNT; i++)
+    names[i] = jn_integrator_name((jn_integrator)i);
+  return str_tuple(JN_INT_COUNT, names);
 }
 
 /* A quantity as `--ic` reads it (SI, or with mm, cm, deg); None when it does not parse. */

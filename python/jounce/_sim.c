@@ -12,16 +12,30 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The columns collected during a run: the trajectory's (one row per output point) and the
+ * event log's (one row per fired guard), each a growing buffer that becomes one NumPy array. */
+enum { C_T, C_Y, C_BRANCH, C_KIND, C_EV_T, C_EV_GUARD, C_EV_DIR, C_EV_FROM, C_EV_TO, N_COLS };
+#define FIRST_EVENT_COL C_EV_T
+static const struct {
+  const char *key;
+  int type;      /* NumPy type */
+  size_t size;   /* bytes of one value */
+  int per_state; /* a row holds n values (the 2-D y) */
+} cols[N_COLS] = {{"t", NPY_DOUBLE, sizeof(double), 0},
+                  {"y", NPY_DOUBLE, sizeof(double), 1},
+                  {"branch", NPY_INT, sizeof(int), 0},
+                  {"kind", NPY_BYTE, 1, 0},
+                  {"event_t", NPY_DOUBLE, sizeof(double), 0},
+                  {"event_guard", NPY_INT, sizeof(int), 0},
+                  {"event_dir", NPY_BYTE, 1, 0},
+                  {"event_from", NPY_INT, sizeof(int), 0},
+                  {"event_to", NPY_INT, sizeof(int), 0}};
+
 typedef struct {
   int n, ndof, keep;
   long len, cap; /* trajectory rows */
-  double *t, *y;
-  int *branch;
-  signed char *kind;
   long ne, ecap; /* event rows */
-  double *et;
-  int *eguard, *efrom, *eto;
-  signed char *edir;
+  void *col[N_COLS];
   double *max_abs; /* ndof values, summary mode */
   int nomem;
   PyObject *callback, *guard_names;        /* borrowed */
@@ -29,10 +43,13 @@ typedef struct {
   int stopped;                             /* the callback asked to stop */
 } run_state;
 
-static int grow(void **p, long cap, size_t size) {
-  void *q = realloc(*p, (size_t)cap * size);
-  if (!q) return -1;
-  *p = q;
+/* Resizes columns [first, last) to `cap` rows; -1 when out of memory (the old buffers stay). */
+static int resize(run_state *s, int first, int last, long cap) {
+  for (int c = first; c < last; c++) {
+    void *q = realloc(s->col[c], (size_t)cap * cols[c].size * (cols[c].per_state ? s->n : 1));
+    if (!q) return -1;
+    s->col[c] = q;
+  }
   return 0;
 }
 
@@ -43,19 +60,16 @@ static int push_row(run_state *s, double t, const double *y, int branch, int kin
     return 0;
   }
   if (s->len == s->cap) {
-    long cap = s->cap * 2;
-    if (grow((void **)&s->t, cap, sizeof *s->t) || grow((void **)&s->y, cap, s->n * sizeof *s->y) ||
-        grow((void **)&s->branch, cap, sizeof *s->branch) ||
-        grow((void **)&s->kind, cap, sizeof *s->kind)) {
+    if (resize(s, 0, FIRST_EVENT_COL, 2 * s->cap)) {
       s->nomem = 1;
       return 1;
     }
-    s->cap = cap;
+    s->cap *= 2;
   }
-  s->t[s->len] = t;
-  memcpy(s->y + s->len * s->n, y, (size_t)s->n * sizeof *y);
-  s->branch[s->len] = branch;
-  s->kind[s->len] = (signed char)kind;
+  ((double *)s->col[C_T])[s->len] = t;
+  memcpy((double *)s->col[C_Y] + s->len * s->n, y, (size_t)s->n * sizeof *y);
+  ((int *)s->col[C_BRANCH])[s->len] = branch;
+  ((signed char *)s->col[C_KIND])[s->len] = (signed char)kind;
   s->len++;
   return 0;
 }
@@ -99,22 +113,18 @@ static int on_event(const jn_event *ev, void *ud) {
   run_state *s = ud;
   if (s->keep && s->ne + ev->n_fired > s->ecap) {
     long cap = 2 * (s->ne + ev->n_fired);
-    if (grow((void **)&s->et, cap, sizeof *s->et) ||
-        grow((void **)&s->eguard, cap, sizeof *s->eguard) ||
-        grow((void **)&s->edir, cap, sizeof *s->edir) ||
-        grow((void **)&s->efrom, cap, sizeof *s->efrom) ||
-        grow((void **)&s->eto, cap, sizeof *s->eto)) {
+    if (resize(s, FIRST_EVENT_COL, N_COLS, cap)) {
       s->nomem = 1;
       return 1;
     }
     s->ecap = cap;
   }
   for (int i = 0; s->keep && i < ev->n_fired; i++, s->ne++) {
-    s->et[s->ne] = ev->t;
-    s->eguard[s->ne] = ev->guard[i];
-    s->edir[s->ne] = (signed char)ev->dir[i];
-    s->efrom[s->ne] = ev->from;
-    s->eto[s->ne] = ev->to;
+    ((double *)s->col[C_EV_T])[s->ne] = ev->t;
+    ((int *)s->col[C_EV_GUARD])[s->ne] = ev->guard[i];
+    ((signed char *)s->col[C_EV_DIR])[s->ne] = (signed char)ev->dir[i];
+    ((int *)s->col[C_EV_FROM])[s->ne] = ev->from;
+    ((int *)s->col[C_EV_TO])[s->ne] = ev->to;
   }
   if (!s->callback) return 0;
   PyGILState_STATE g = PyGILState_Ensure();
@@ -141,57 +151,26 @@ static int on_event(const jn_event *ev, void *ud) {
 }
 
 static void state_free(run_state *s) {
-  free(s->t);
-  free(s->y);
-  free(s->branch);
-  free(s->kind);
-  free(s->et);
-  free(s->eguard);
-  free(s->edir);
-  free(s->efrom);
-  free(s->eto);
+  for (int c = 0; c < N_COLS; c++)
+    free(s->col[c]);
   free(s->max_abs);
   Py_XDECREF(s->exc_type);
   Py_XDECREF(s->exc_value);
   Py_XDECREF(s->exc_tb);
 }
 
-/* The arrays of the trajectory and the event log; the buffers pass to the arrays. */
+/* The arrays of the trajectory and the event log, by column key; the buffers pass to the
+ * arrays. */
 static PyObject *build_arrays(run_state *s) {
-  npy_intp d1 = s->len, d2[2] = {s->len, s->n}, de = s->ne;
-  PyObject *t = jn_py_array_own(s->t, 1, &d1, NPY_DOUBLE);
-  s->t = NULL;
-  PyObject *y = jn_py_array_own(s->y, 2, d2, NPY_DOUBLE);
-  s->y = NULL;
-  PyObject *b = jn_py_array_own(s->branch, 1, &d1, NPY_INT);
-  s->branch = NULL;
-  PyObject *k = jn_py_array_own(s->kind, 1, &d1, NPY_BYTE);
-  s->kind = NULL;
-  PyObject *et = jn_py_array_own(s->et, 1, &de, NPY_DOUBLE);
-  s->et = NULL;
-  PyObject *eg = jn_py_array_own(s->eguard, 1, &de, NPY_INT);
-  s->eguard = NULL;
-  PyObject *ed = jn_py_array_own(s->edir, 1, &de, NPY_BYTE);
-  s->edir = NULL;
-  PyObject *ef = jn_py_array_own(s->efrom, 1, &de, NPY_INT);
-  s->efrom = NULL;
-  PyObject *eto = jn_py_array_own(s->eto, 1, &de, NPY_INT);
-  s->eto = NULL;
-  PyObject *r = NULL;
-  if (t && y && b && k && et && eg && ed && ef && eto)
-    r = Py_BuildValue("{s:O,s:O,s:O,s:O,s:O,s:O,s:O,s:O,s:O}", "t", t, "y", y, "branch", b, "kind",
-                      k, "event_t", et, "event_guard", eg, "event_dir", ed, "event_from", ef,
-                      "event_to", eto);
-  Py_XDECREF(t);
-  Py_XDECREF(y);
-  Py_XDECREF(b);
-  Py_XDECREF(k);
-  Py_XDECREF(et);
-  Py_XDECREF(eg);
-  Py_XDECREF(ed);
-  Py_XDECREF(ef);
-  Py_XDECREF(eto);
-  return r;
+  PyObject *d = PyDict_New();
+  for (int c = 0; d && c < N_COLS; c++) {
+    npy_intp dims[2] = {c < FIRST_EVENT_COL ? s->len : s->ne, s->n};
+    PyObject *a = jn_py_array_own(s->col[c], cols[c].per_state ? 2 : 1, dims, cols[c].type);
+    s->col[c] = NULL;
+    if (!a || PyDict_SetItemString(d, cols[c].key, a) < 0) Py_CLEAR(d);
+    Py_XDECREF(a);
+  }
+  return d;
 }
 
 static PyObject *stats_dict(const jn_sim_stats *st, int b0, int b, const double *yf, int n) {
@@ -250,15 +229,8 @@ PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
   PyObject *result = NULL;
   int status = JN_OK, b = 0;
   if (!ctx || !y0 || !yf ||
-      (keep && (!(s.t = malloc((size_t)s.cap * sizeof *s.t)) ||
-                !(s.y = malloc((size_t)s.cap * s.n * sizeof *s.y)) ||
-                !(s.branch = malloc((size_t)s.cap * sizeof *s.branch)) ||
-                !(s.kind = malloc((size_t)s.cap * sizeof *s.kind)) ||
-                !(s.et = malloc((size_t)s.ecap * sizeof *s.et)) ||
-                !(s.eguard = malloc((size_t)s.ecap * sizeof *s.eguard)) ||
-                !(s.edir = malloc((size_t)s.ecap * sizeof *s.edir)) ||
-                !(s.efrom = malloc((size_t)s.ecap * sizeof *s.efrom)) ||
-                !(s.eto = malloc((size_t)s.ecap * sizeof *s.eto)))) ||
+      (keep &&
+       (resize(&s, 0, FIRST_EVENT_COL, s.cap) || resize(&s, FIRST_EVENT_COL, N_COLS, s.ecap))) ||
       (!keep && !(s.max_abs = calloc((size_t)s.ndof, sizeof *s.max_abs)))) {
     PyErr_NoMemory();
     goto cleanup;

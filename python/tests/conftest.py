@@ -13,6 +13,7 @@ def cli():
     path = os.environ.get("JOUNCE_CLI")
     if not path or not os.access(path, os.X_OK):
         pytest.fail("JOUNCE_CLI must name the jounce program of this build")
+    path = os.path.abspath(path)
 
     def run(*args, check=True):
         p = subprocess.run([path, *map(str, args)], capture_output=True, text=True)

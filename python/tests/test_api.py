@@ -1,6 +1,5 @@
 """The shape of the Python API: results by name, outputs, pandas frames, initial states in
 every accepted form, model overrides, NNM evaluation over arrays, failed sweep cases."""
-import os
 
 import numpy as np
 import pandas
@@ -43,7 +42,7 @@ def test_initial_states_in_every_form():
     assert not rest.y.any() and len(rest.events) == 0
 
 
-def test_model_overrides_and_sources(tmp_path):
+def test_model_overrides_and_sources(tmp_path, monkeypatch):
     m = jounce.Model.preset("quarter-car-pwl")
     m.set("damper.c1_rebound", 3500).set("spring.k1", 60000.5)
     assert m.overrides == ["damper.c1_rebound=3500", "spring.k1=60000.5"]
@@ -54,7 +53,7 @@ def test_model_overrides_and_sources(tmp_path):
     r2 = jounce.simulate(again, ic={"x1": 0.05}, t_end=1)
     assert np.array_equal(r1.y, r2.y)
     # a file whose name is a preset name is read as the file
-    os.chdir(tmp_path)
+    monkeypatch.chdir(tmp_path)
     (tmp_path / "quarter-car-pwl").write_text(text)
     f = jounce.Model.from_file("quarter-car-pwl")
     assert np.array_equal(jounce.simulate(f, ic={"x1": 0.05}, t_end=1).y, r1.y)
