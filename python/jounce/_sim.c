@@ -180,11 +180,12 @@ static PyObject *stats_dict(const jn_sim_stats *st, int b0, int b, const double 
   PyObject *yarr = jn_py_array_own(copy, 1, &dn, NPY_DOUBLE);
   if (!yarr) return NULL;
   PyObject *d = Py_BuildValue(
-      "{s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:d,s:d,s:i,s:i,s:O}", "steps", st->steps, "rhs_evals",
-      st->rhs_evals, "jac_evals", st->jac_evals, "lin_setups", st->lin_setups, "root_evals",
-      st->root_evals, "err_test_fails", st->err_test_fails, "nonlin_conv_fails",
+      "{s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:d,s:d,s:i,s:i,s:O,s:s,s:d}", "steps", st->steps,
+      "rhs_evals", st->rhs_evals, "jac_evals", st->jac_evals, "lin_setups", st->lin_setups,
+      "root_evals", st->root_evals, "err_test_fails", st->err_test_fails, "nonlin_conv_fails",
       st->nonlin_conv_fails, "events", st->events, "restarts", st->restarts, "t_final", st->t_final,
-      "wall_time", st->wall_time, "initial_branch", b0, "final_branch", b, "final_state", yarr);
+      "wall_time", st->wall_time, "initial_branch", b0, "final_branch", b, "final_state", yarr,
+      "integrator", jn_integrator_name(st->integrator), "t_stiff", st->t_stiff);
   Py_DECREF(yarr);
   return d;
 }
