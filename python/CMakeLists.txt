@@ -48,8 +48,3 @@ if(JOUNCE_TESTS)
   endforeach()
 endif()
 
-# The C side of python/examples/overhead.py (the binding's overhead against jn_sim_run).
-add_executable(jn_py_overhead examples/overhead_c.c)
-target_compile_options(jn_py_overhead PRIVATE ${JOUNCE_WARNINGS})
-target_link_libraries(jn_py_overhead PRIVATE jounce_shared)
-set_target_properties(jn_py_overhead PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,52 +1,107 @@
 #!/usr/bin/python3
 """The binding's call overhead on the issue's case (full-car-pwl, z = 0.1, 5 s, dt_out 1e-3):
-jounce.simulate() timed from Python against jn_sim_run in C on the same case and the same
-shared library (python/examples/overhead_c.c, built as jn_py_overhead with -DJOUNCE_PYTHON=ON),
-medians of N runs each, wall and CPU time, in alternating rounds (the machine may be shared).
-The binding's time is everything a Python user waits for: argument checks, the model copy,
-system and simulator set-up, the run with the trajectory and events collected into NumPy
-arrays, and the result objects.
+jounce.simulate() against jn_sim_run called directly in C, in the same process, on the same
+libjounce.so the binding has loaded (through ctypes, so the C run pays nothing of the binding).
+The three runs rotate round by round, and the CPU time of each is taken (the machine may be
+shared: wall time measures the neighbours too). Reported: the medians, and the median of the
+per-round ratios. The binding's time is everything a Python user waits for: argument checks, the model
+copy, the automaton and simulator set-up, the run with every row and event collected into NumPy
+arrays, and the result objects. The C runs reuse one simulator: without an observer (the
+least a C program can spend on this case) and with the library's jn_traj keeping the same
+rows (what a C program that wants the trajectory spends).
 
-    /usr/bin/python3 python/examples/overhead.py [--c build/jn_py_overhead] [--repeat 21]
+    PYTHONPATH=build/python /usr/bin/python3 python/examples/overhead.py [--repeat 200]
 """
 import argparse
-import json
+import ctypes
 import statistics
-import subprocess
+import struct
 import time
 
 import jounce
 
 
+def loaded_libjounce():
+    """The path of the libjounce.so this process has mapped (the binding's)."""
+    with open("/proc/self/maps") as f:
+        for line in f:
+            path = line.split()[-1]
+            if "/libjounce.so" in path:
+                return path
+    raise SystemExit("libjounce.so is not loaded")
+
+
+def c_simulator(lib, t_end):
+    vp = ctypes.c_void_p
+    for name, res, args in (("jn_ctx_create", vp, [vp]),
+                            ("jn_model_load", ctypes.c_int, [vp, ctypes.c_char_p, vp,
+                                                             ctypes.c_int, ctypes.c_uint,
+                                                             ctypes.POINTER(vp)]),
+                            ("jn_model_mech", vp, [vp]),
+                            ("jn_mech_system", ctypes.c_int, [vp, vp, ctypes.c_uint,
+                                                              ctypes.POINTER(vp)]),
+                            ("jn_sim_opts_default", None, [vp]),
+                            ("jn_sim_create", ctypes.c_int, [vp, vp, vp, ctypes.POINTER(vp)]),
+                            ("jn_sim_run", ctypes.c_int, [vp, vp, vp, vp]),
+                            ("jn_traj_create", ctypes.c_int, [vp, ctypes.c_int,
+                                                              ctypes.POINTER(vp)]),
+                            ("jn_traj_attach", None, [vp, vp]), ("jn_traj_clear", None, [vp]),
+                            ("jn_sim_set_output", None, [vp, vp, vp]),
+                            ("jn_sim_set_event_handler", None, [vp, vp, vp])):
+        fn = getattr(lib, name)
+        fn.restype, fn.argtypes = res, args
+    ctx, model, sys_, sim = lib.jn_ctx_create(None), vp(), vp(), vp()
+    opts = ctypes.create_string_buffer(4096)  # room for jn_sim_opts
+    lib.jn_sim_opts_default(opts)
+    struct.pack_into("d", opts, 8, t_end)  # jn_sim_opts starts with double t0, t_end
+    if (lib.jn_model_load(ctx, b"full-car-pwl", None, 0, 0, ctypes.byref(model))
+            or lib.jn_mech_system(ctx, lib.jn_model_mech(model), 0, ctypes.byref(sys_))
+            or lib.jn_sim_create(ctx, sys_, opts, ctypes.byref(sim))):
+        raise SystemExit("the C set-up failed")
+    y0, y = (ctypes.c_double * 14)(0.1), (ctypes.c_double * 14)()
+    tr = vp()
+    if lib.jn_traj_create(ctx, 14, ctypes.byref(tr)):
+        raise SystemExit("the C set-up failed")
+
+    def bare():
+        lib.jn_sim_set_output(sim, None, None)
+        lib.jn_sim_set_event_handler(sim, None, None)
+        return lib.jn_sim_run(sim, y0, y, None)
+
+    def rows():  # the same rows kept, in the library's own jn_traj
+        lib.jn_traj_clear(tr)
+        lib.jn_traj_attach(tr, sim)
+        return lib.jn_sim_run(sim, y0, y, None)
+
+    return bare, rows
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--c", default="build/jn_py_overhead", help="the C timing program")
-    ap.add_argument("--repeat", type=int, default=21)
-    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=200)
     a = ap.parse_args()
     car = jounce.Model.preset("full-car-pwl")
-    c, py_wall, py_cpu = [], [], []
-    for _ in range(a.rounds):
-        c.append(json.loads(subprocess.run([a.c, str(a.repeat)], check=True, capture_output=True,
-                                           text=True).stdout))
-        for _ in range(a.repeat):
-            w0, c0 = time.perf_counter(), time.process_time()
-            r = jounce.simulate(car, ic={"z": 0.1}, t_end=5)
-            py_wall.append(time.perf_counter() - w0)
-            py_cpu.append(time.process_time() - c0)
+    r = jounce.simulate(car, ic={"z": 0.1}, t_end=5)
+    lib = ctypes.CDLL(loaded_libjounce())
+    runs = c_simulator(lib, 5.0) + (lambda: jounce.simulate(car, ic={"z": 0.1}, t_end=5),)
+    cpu = [[], [], []]
+    for i in range(a.repeat):
+        for k in (i % 3, (i + 1) % 3, (i + 2) % 3):  # rotate the order
+            t0 = time.process_time()
+            if runs[k]() not in (0, None) and k < 2:
+                raise SystemExit("the C run failed")
+            cpu[k].append(time.process_time() - t0)
     med = statistics.median
-    cw, cc = med(x["wall"] for x in c), med(x["cpu"] for x in c)
-    tw, tc = med(x["traj_wall"] for x in c), med(x["traj_cpu"] for x in c)
-    pw, pc = med(py_wall), med(py_cpu)
-    print(f"full-car-pwl, z = 0.1, 5 s: {len(r.t)} rows ({c[0]['rows']} in C), {len(r.events)} "
-          f"guard crossings; medians of {a.rounds} x {a.repeat} runs")
-    print(f"{'':44s} {'wall ms':>8s} {'CPU ms':>8s}")
-    print(f"{'jn_sim_run in C, no observer':44s} {1e3 * cw:8.2f} {1e3 * cc:8.2f}")
-    print(f"{'jn_sim_run in C, rows kept in a jn_traj':44s} {1e3 * tw:8.2f} {1e3 * tc:8.2f}")
-    print(f"{'jounce.simulate() from Python':44s} {1e3 * pw:8.2f} {1e3 * pc:8.2f}")
-    print(f"overhead vs jn_sim_run: {100 * (pw / cw - 1):+.1f} % wall, {100 * (pc / cc - 1):+.1f} "
-          f"% CPU; vs the C run keeping rows: {100 * (pw / tw - 1):+.1f} % wall, "
-          f"{100 * (pc / tc - 1):+.1f} % CPU")
+    bare, rows, py = (med(c) for c in cpu)
+    pair = [med(p / c for p, c in zip(cpu[2], cpu[k])) for k in (0, 1)]
+    print(f"full-car-pwl, z = 0.1, 5 s: {len(r.t)} rows, {len(r.events)} guard crossings, "
+          f"integrator {r.stats['integrator']}; {a.repeat} rounds, CPU time, medians")
+    print(f"  jn_sim_run in C, no observer (one simulator, ctypes): {1e3 * bare:7.3f} ms")
+    print(f"  jn_sim_run in C, the rows kept in a jn_traj:          {1e3 * rows:7.3f} ms")
+    print(f"  jounce.simulate() from Python:                        {1e3 * py:7.3f} ms")
+    print(f"  overhead vs the bare C run: {100 * (py / bare - 1):+.1f} % (median of the pairs "
+          f"{100 * (pair[0] - 1):+.1f} %); vs the C run keeping the rows: "
+          f"{100 * (py / rows - 1):+.1f} % ({100 * (pair[1] - 1):+.1f} %)")
 
 
 if __name__ == "__main__":

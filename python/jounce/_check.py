@@ -16,6 +16,10 @@ InputError = _jounce.InputError
 
 def number(name, value, lo=-math.inf, hi=math.inf):
     """A finite float in [lo, hi]; the CLI's "--opt X: not a finite number" as "name=X: ..."."""
+    if type(value) is float and lo <= value <= hi:  # the common cases first (ABCs are slow)
+        return value
+    if type(value) is int and -2**53 <= value <= 2**53 and lo <= value <= hi:
+        return float(value)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InputError(f"{name}={_show(value)}: not a finite number")
     try:

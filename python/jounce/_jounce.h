@@ -53,6 +53,8 @@ PyArrayObject *jn_py_rows(PyObject *arg, npy_intp cols, const char *what);
 
 /* Defined in _sim.c and _analysis.c, registered by the module. */
 PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *jn_py_runner_create(PyObject *self, PyObject *args, PyObject *kw);
+extern PyTypeObject jn_py_runner_type;
 PyObject *jn_py_modes(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_nnm_create(PyObject *self, PyObject *args, PyObject *kw);

@@ -10,6 +10,8 @@ import math
 import numbers
 import os
 
+import numpy as np
+
 from . import _check, _jounce
 
 InputError = _jounce.InputError
@@ -81,6 +83,11 @@ class Model:
         """The linearised twin (linear springs, mean linear dampers), overrides kept."""
         name, ini_text, source, _ = self._spec
         return type(self)._load(name, ini_text, source, self._sets, True)
+
+    @property
+    def _guard_array(self):
+        """The guard names as an object array (events index it)."""
+        return np.array(list(self._c.guards) or [""], dtype=object)
 
     @property
     def states(self):

@@ -355,8 +355,10 @@ static PyMethodDef module_methods[] = {
     {"integrators", py_integrators, METH_NOARGS, "the integrator names"},
     {"parse_quantity", py_parse_quantity, METH_O, "a number with mm/cm/deg, or None"},
     {"sim_defaults", py_defaults, METH_NOARGS, "the simulator's default options"},
+    {"runner", (PyCFunction)(void (*)(void))jn_py_runner_create, METH_VARARGS | METH_KEYWORDS,
+     "a simulator for one model and one set of options"},
     {"simulate", (PyCFunction)(void (*)(void))jn_py_simulate, METH_VARARGS | METH_KEYWORDS,
-     "one run (see jounce.simulate)"},
+     "one run on a runner (see jounce.simulate)"},
     {"modes", (PyCFunction)(void (*)(void))jn_py_modes, METH_VARARGS | METH_KEYWORDS,
      "linear modes"},
     {"nnm", (PyCFunction)(void (*)(void))jn_py_nnm_create, METH_VARARGS | METH_KEYWORDS,
@@ -377,7 +379,9 @@ static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT,
 
 PyMODINIT_FUNC PyInit__jounce(void) {
   import_array();
-  if (PyType_Ready(&jn_py_model_type) < 0 || PyType_Ready(&jn_py_nnm_type) < 0) return NULL;
+  if (PyType_Ready(&jn_py_model_type) < 0 || PyType_Ready(&jn_py_nnm_type) < 0 ||
+      PyType_Ready(&jn_py_runner_type) < 0)
+    return NULL;
   PyObject *m = PyModule_Create(&module_def);
   if (!m) return NULL;
   jn_py_error = PyErr_NewExceptionWithDoc("jounce.Error", "any failure of jounce", NULL, NULL);

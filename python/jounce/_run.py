@@ -8,6 +8,7 @@ fired guard (the events CSV), and the solver's counters.
 """
 import collections
 import math
+import threading
 
 import numpy as np
 
@@ -36,8 +37,7 @@ class Events:
         self.direction = direction
         self.from_branch = from_branch
         self.to_branch = to_branch
-        names = np.array(list(guard_names) or [""], dtype=object)
-        self.guard = names[guard_index] if len(guard_index) else np.array([], dtype=object)
+        self.guard = guard_names[guard_index] if len(guard_index) else np.array([], dtype=object)
 
     def __len__(self):
         return len(self.t)
@@ -118,7 +118,7 @@ def _model(model):
 def initial_state(model, ic):
     """The initial state: None (zeros), {name: value} (value SI, or a string with mm, cm or
     deg as --ic takes it), or a sequence of every state's value."""
-    states = model.states
+    states = model._c.states
     y0 = [0.0] * len(states)
     if ic is None:
         return y0
@@ -144,10 +144,14 @@ def initial_state(model, ic):
     return [_check.number(f"ic {states[i]}", v) for i, v in enumerate(ic)]
 
 
+_DEFAULTS = _jounce.sim_defaults()
+_INTEGRATORS = tuple(_jounce.integrators())
+
+
 def sim_options(t_end, t0=0.0, dt_out=1e-3, integrator="auto", rtol=None, atol=None,
                 max_steps=None, zeno_events=None, zeno_window=None, h_fixed=None):
     """The run options, each checked in the command line's range."""
-    d = _jounce.sim_defaults()
+    d = _DEFAULTS
     if t_end is None:
         raise InputError("t_end is required (the end time, s)")
     o = {"t0": _check.number("t0", t0, -1e12, 1e12),
@@ -159,23 +163,45 @@ def sim_options(t_end, t0=0.0, dt_out=1e-3, integrator="auto", rtol=None, atol=N
         raise InputError(f"dt_out={o['dt_out']:g}: more than {MAX_POINTS} output points over "
                          f"t0 .. t_end; use a coarser grid, or dt_out=0 for the end points")
     name = _check.text("integrator", integrator)
-    if name == "auto":
-        name = d["integrator"]
-    if name not in _jounce.integrators():
-        raise InputError(f"integrator {name}: unknown; allowed: auto, "
-                         f"{', '.join(_jounce.integrators())}")
+    if name not in _INTEGRATORS:
+        raise InputError(f"integrator {name}: unknown; allowed: {', '.join(_INTEGRATORS)}")
     o["integrator"] = name
-    o["rtol"] = _check.number("rtol", d["rtol"] if rtol is None else rtol, 1e-14, 0.1)
-    o["atol"] = _check.number("atol", d["atol"] if atol is None else atol, 1e-300, 1.0)
-    o["max_steps"] = _check.integer("max_steps", d["max_steps"] if max_steps is None else
-                                    max_steps, 1, 10**12)
-    o["zeno_events"] = _check.integer("zeno_events", d["zeno_events"] if zeno_events is None
-                                      else zeno_events, 1, 10**9)
-    o["zeno_window"] = _check.number("zeno_window", d["zeno_window"] if zeno_window is None
-                                     else zeno_window, 0, 1e12)
-    o["h_fixed"] = _check.number("h_fixed", d["h_fixed"] if h_fixed is None else h_fixed,
-                                 1e-12, 1e12)
+    # a default needs no check; a given value is checked in the command line's range
+    o["rtol"] = d["rtol"] if rtol is None else _check.number("rtol", rtol, 1e-14, 0.1)
+    o["atol"] = d["atol"] if atol is None else _check.number("atol", atol, 1e-300, 1.0)
+    o["max_steps"] = (d["max_steps"] if max_steps is None else
+                      _check.integer("max_steps", max_steps, 1, 10**12))
+    o["zeno_events"] = (d["zeno_events"] if zeno_events is None else
+                        _check.integer("zeno_events", zeno_events, 1, 10**9))
+    o["zeno_window"] = (d["zeno_window"] if zeno_window is None else
+                        _check.number("zeno_window", zeno_window, 0, 1e12))
+    o["h_fixed"] = (d["h_fixed"] if h_fixed is None else
+                    _check.number("h_fixed", h_fixed, 1e-12, 1e12))
     return o
+
+
+# Runners (a simulator per model and options, reused run after run) kept per thread: a thread
+# runs one at a time, so a runner never serves two threads; the few most recent are kept.
+_local = threading.local()
+_RUNNERS_PER_THREAD = 8
+
+
+def run(model, y0, opts, callback=None, keep=True):
+    """One run of the C simulator on a runner of this thread for (model, opts)."""
+    cache = getattr(_local, "runners", None)
+    if cache is None:
+        cache = _local.runners = collections.OrderedDict()
+    key = (model._c, tuple(opts.items()))
+    runner = cache.get(key)
+    if runner is None or runner.busy:  # busy: a callback running simulate() again
+        runner = _jounce.runner(model._c, **opts)
+        if key not in cache:
+            cache[key] = runner
+            if len(cache) > _RUNNERS_PER_THREAD:
+                cache.popitem(last=False)
+    else:
+        cache.move_to_end(key)
+    return _jounce.simulate(runner, y0, callback=callback, keep=keep)
 
 
 def no_road(road):
@@ -191,7 +217,8 @@ def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, outputs=None,
 
     ic: {state: value} (SI, or "100mm", "6deg"), a sequence of every state, or None (rest).
     dt_out: output grid spacing, s (0: only t0 and t_end). outputs: state names to keep (and
-    "energy"), default every state. integrator: "auto" (cvode-bdf-klu) or any name of
+    "energy"), default every state. integrator: "auto" (the library default: DOP853, handed
+    over to BDF + KLU where the run turns stiff) or any name of
     jounce.integrators(). rtol, atol: default 1e-10, 1e-12.
     callback(t, y, branch, event): called at every grid point (event None) and every switch
     (event a list of (guard, direction, from, to)); return True to stop the run there (the
@@ -205,7 +232,7 @@ def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, outputs=None,
     columns, energy = _outputs(model, outputs)
     if callback is not None and not callable(callback):
         raise InputError(f"callback={_check._show(callback)}: expected a callable or None")
-    arrays, stats, stopped = _jounce.simulate(model._c, y0, callback=callback, keep=True, **o)
+    arrays, stats, stopped = run(model, y0, o, callback=callback)
     y = arrays["y"]
     if columns is not None:
         idx = [model.states.index(c) for c in columns if c != "energy"]
@@ -215,8 +242,8 @@ def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, outputs=None,
             sel = np.insert(sel, columns.index("energy"), e, axis=1)
         y = sel
     events = Events(arrays["event_t"], arrays["event_guard"], arrays["event_dir"],
-                    arrays["event_from"], arrays["event_to"], model.guards)
-    return Result(model, arrays["t"], y, columns or model.states, arrays["branch"],
+                    arrays["event_from"], arrays["event_to"], model._guard_array)
+    return Result(model, arrays["t"], y, columns or model._c.states, arrays["branch"],
                   arrays["kind"], events, stats, stopped)
 
 

@@ -190,26 +190,102 @@ static PyObject *stats_dict(const jn_sim_stats *st, int b0, int b, const double 
   return d;
 }
 
-PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
+/* ---- the runner: one simulator kept for many runs ---------------------------------------- */
+
+/* A model copy, its automaton and a simulator for one set of options, reused run after run
+ * (jn_sim_run re-initialises), so that a Python loop of runs pays the set-up once and runs on
+ * warm workspaces. The Python layer keeps runners per thread; `busy` (read and written with the
+ * GIL held) keeps a callback that calls simulate() again from using the runner it runs in. */
+typedef struct {
+  PyObject_HEAD jn_ctx *ctx;
+  jn_mech *mech;
+  jn_system *sys;
+  jn_sim *sim;
+  PyObject *model; /* the jn_py_model it runs (a reference) */
+  jn_sim_opts opts;
+  int busy;
+} jn_py_runner;
+
+static void runner_dealloc(jn_py_runner *self) {
+  jn_sim_free(self->sim);
+  jn_system_free(self->sys);
+  jn_mech_free(self->mech);
+  jn_ctx_free(self->ctx);
+  Py_XDECREF(self->model);
+  Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+static PyObject *runner_busy(jn_py_runner *self, void *unused) {
+  (void)unused;
+  return PyBool_FromLong(self->busy);
+}
+
+static PyGetSetDef runner_getset[] = {
+    {"busy", (getter)runner_busy, NULL, "a run is going on", NULL}, {NULL, NULL, NULL, NULL, NULL}};
+
+PyTypeObject jn_py_runner_type = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "jounce._jounce.CRunner",
+    .tp_basicsize = sizeof(jn_py_runner),
+    .tp_dealloc = (destructor)runner_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "a simulator for one model and one set of options",
+    .tp_getset = runner_getset,
+};
+
+PyObject *jn_py_runner_create(PyObject *self, PyObject *args, PyObject *kw) {
   (void)self;
-  static char *kwlist[] = {"model",       "y0",      "t0",       "t_end",     "dt_out",
-                           "integrator",  "rtol",    "atol",     "max_steps", "zeno_events",
-                           "zeno_window", "h_fixed", "callback", "keep",      NULL};
-  PyObject *model_o, *y0_o, *callback = Py_None;
+  static char *kwlist[] = {"model", "t0",        "t_end",       "dt_out",      "integrator", "rtol",
+                           "atol",  "max_steps", "zeno_events", "zeno_window", "h_fixed",    NULL};
+  PyObject *model_o;
   const char *integ_name;
   jn_sim_opts o;
-  int keep = 1;
   jn_sim_opts_default(&o);
-  if (!PyArg_ParseTupleAndKeywords(args, kw, "OOdddsddlidd|Op", kwlist, &model_o, &y0_o, &o.t0,
-                                   &o.t_end, &o.dt_out, &integ_name, &o.rtol, &o.atol, &o.max_steps,
-                                   &o.zeno_events, &o.zeno_window, &o.h_fixed, &callback, &keep))
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "Odddsddlidd", kwlist, &model_o, &o.t0, &o.t_end,
+                                   &o.dt_out, &integ_name, &o.rtol, &o.atol, &o.max_steps,
+                                   &o.zeno_events, &o.zeno_window, &o.h_fixed))
     return NULL;
   jn_py_model *pm = jn_py_model_check(model_o);
   if (!pm) return NULL;
-  if (callback != Py_None && !PyCallable_Check(callback))
-    return PyErr_Format(jn_py_input_error, "callback: expected a callable or None");
   if (jn_integrator_from_name(integ_name, &o.integrator) != JN_OK)
     return PyErr_Format(jn_py_input_error, "integrator %s: unknown", integ_name);
+  jn_py_runner *r = PyObject_New(jn_py_runner, &jn_py_runner_type);
+  if (!r) return NULL;
+  r->mech = NULL, r->sys = NULL, r->sim = NULL, r->busy = 0, r->opts = o;
+  r->model = Py_NewRef(model_o);
+  if (!(r->ctx = jn_ctx_create(NULL))) {
+    Py_DECREF(r);
+    return PyErr_NoMemory();
+  }
+  int status;
+  /* its own copy of the model in its own context: the model object may be run by other
+   * threads at the same time, and a mech reports errors into the context it was made in */
+  Py_BEGIN_ALLOW_THREADS;
+  status = jn_mech_clone(r->ctx, jn_model_mech(pm->model), &r->mech);
+  if (status == JN_OK) status = jn_mech_system(r->ctx, r->mech, 0, &r->sys);
+  if (status == JN_OK) status = jn_sim_create(r->ctx, r->sys, &o, &r->sim);
+  Py_END_ALLOW_THREADS;
+  if (status != JN_OK) {
+    jn_py_fail(r->ctx, status);
+    Py_DECREF(r);
+    return NULL;
+  }
+  return (PyObject *)r;
+}
+
+PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
+  (void)self;
+  static char *kwlist[] = {"runner", "y0", "callback", "keep", NULL};
+  PyObject *runner_o, *y0_o, *callback = Py_None;
+  int keep = 1;
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "O!O|Op", kwlist, &jn_py_runner_type, &runner_o, &y0_o,
+                                   &callback, &keep))
+    return NULL;
+  jn_py_runner *rn = (jn_py_runner *)runner_o;
+  jn_py_model *pm = (jn_py_model *)rn->model;
+  if (callback != Py_None && !PyCallable_Check(callback))
+    return PyErr_Format(jn_py_input_error, "callback: expected a callable or None");
+  if (rn->busy) return PyErr_Format(jn_py_error, "this runner is running (use another)");
+  const jn_sim_opts *op = &rn->opts;
 
   run_state s;
   memset(&s, 0, sizeof s);
@@ -219,17 +295,15 @@ PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
   s.callback = callback == Py_None ? NULL : callback;
   s.guard_names = pm->guards;
   /* room for the whole grid at once (plus some switches): no reallocation in the usual run */
-  double n_grid = o.dt_out > 0 ? (o.t_end - o.t0) / o.dt_out : 1.0;
+  double n_grid = op->dt_out > 0 ? (op->t_end - op->t0) / op->dt_out : 1.0;
   s.cap = n_grid > 0 && n_grid < 4e6 ? (long)n_grid + 256 : 4096;
   s.ecap = 64;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *mech = NULL;
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
+  jn_ctx *ctx = rn->ctx;
+  jn_sim *sim = rn->sim;
   double *y0 = calloc((size_t)s.n, sizeof *y0), *yf = calloc((size_t)s.n, sizeof *yf);
   PyObject *result = NULL;
   int status = JN_OK, b = 0;
-  if (!ctx || !y0 || !yf ||
+  if (!y0 || !yf ||
       (keep &&
        (resize(&s, 0, FIRST_EVENT_COL, s.cap) || resize(&s, FIRST_EVENT_COL, N_COLS, s.ecap))) ||
       (!keep && !(s.max_abs = calloc((size_t)s.ndof, sizeof *s.max_abs)))) {
@@ -238,18 +312,16 @@ PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
   }
   if (jn_py_doubles(y0_o, s.n, "ic", y0) != 0) goto cleanup;
 
-  /* The run works on its own copy of the model, in its own context: the model object may be
-   * run by other threads at the same time, and its mech reports errors into its own context. */
+  rn->busy = 1;
+  jn_ctx_clear(ctx);
   Py_BEGIN_ALLOW_THREADS;
-  status = jn_mech_clone(ctx, jn_model_mech(pm->model), &mech);
-  if (status == JN_OK) status = jn_mech_system(ctx, mech, 0, &sys);
-  if (status == JN_OK) status = jn_sim_create(ctx, sys, &o, &sim);
-  if (status == JN_OK) {
-    jn_sim_set_output(sim, on_output, &s);
-    jn_sim_set_event_handler(sim, on_event, &s);
-    status = jn_sim_run(sim, y0, yf, &b);
-  }
+  jn_sim_set_output(sim, on_output, &s);
+  jn_sim_set_event_handler(sim, on_event, &s);
+  status = jn_sim_run(sim, y0, yf, &b);
+  jn_sim_set_output(sim, NULL, NULL);
+  jn_sim_set_event_handler(sim, NULL, NULL);
   Py_END_ALLOW_THREADS;
+  rn->busy = 0;
 
   if (s.exc_type) { /* the callback raised: that exception, not the library's stop message */
     PyErr_Restore(s.exc_type, s.exc_value, s.exc_tb);
@@ -284,9 +356,5 @@ cleanup:
   state_free(&s);
   free(y0);
   free(yf);
-  jn_sim_free(sim);
-  jn_system_free(sys);
-  jn_mech_free(mech);
-  jn_ctx_free(ctx);
   return result;
 }

@@ -18,7 +18,7 @@ import numpy as np
 from . import _check, _jounce
 from ._analysis import settle
 from ._model import Model, _value_text
-from ._run import _model, initial_state, no_road, sim_options
+from ._run import _model, initial_state, no_road, run, sim_options
 
 InputError = _jounce.InputError
 
@@ -127,7 +127,7 @@ def _simulate_case(model, axes, values, base_ic, opts):
     for (key, _), v in zip(axes, values):
         if key.startswith("ic."):
             y0[model.states.index(key[3:])] = v
-    arrays, stats, _ = _jounce.simulate(model._c, y0, keep=False, **opts)
+    arrays, stats, _ = run(model, y0, opts, keep=False)
     y = stats["final_state"]
     res = {"events": stats["events"], "final_state_norm": math.sqrt(float(np.dot(y, y)))}
     res.update({f"max_abs_{c}": float(m) for c, m in zip(model.coords, arrays["max_abs"])})

@@ -181,18 +181,26 @@ def test_fuzz_argument_conversion():
         call(qc.energy, junk)
 
 
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # numpy: truth of an empty array
 def test_fuzz_the_c_entry_points():
     """The private C functions check their arguments too: junk raises, never crashes."""
     qc = jounce.Model.preset("quarter-car-pwl")._c
     rng = random.Random(5)
-    good = (qc, [0.01, 0, 0, 0], 0.0, 0.02, 0.01, "cvode-bdf-klu", 1e-8, 1e-10, 1000, 50, 0.0,
-            1e-4)
-    for _ in range(600):
+    good = (qc, 0.0, 0.02, 0.01, "cvode-bdf-klu", 1e-8, 1e-10, 1000, 50, 0.0, 1e-4)
+    runner = _jounce.runner(*good)
+    for _ in range(400):
         args = list(good)
         for i in rng.sample(range(len(args)), rng.randint(1, 3)):
             args[i] = rng.choice(JUNK)
         try:
-            _jounce.simulate(*args)
+            _jounce.runner(*args)
+        except (jounce.Error, TypeError, ValueError, OverflowError):
+            pass
+        sargs = [runner, [0.01, 0, 0, 0], None, True]
+        for i in rng.sample(range(4), rng.randint(1, 2)):
+            sargs[i] = rng.choice(JUNK)
+        try:
+            _jounce.simulate(*sargs)
         except (jounce.Error, TypeError, ValueError, OverflowError):
             pass
     for junk in JUNK:

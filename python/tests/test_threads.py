@@ -59,7 +59,8 @@ def test_gil_is_released_during_a_run():
 
     def worker():
         started.set()
-        out["r"] = jounce.simulate(model, ic={"z": 0.1}, t_end=30, dt_out=0)
+        out["r"] = jounce.simulate(model, ic={"z": 0.1}, t_end=100, dt_out=0,
+                                   integrator="cvode-bdf-klu")
         done.set()
 
     old = sys.getswitchinterval()
@@ -164,3 +165,27 @@ def test_callbacks_from_several_threads():
     for t in ts:
         t.join()
     assert len(set(counts)) == 1 and counts[0] > 1000
+
+
+def test_reused_simulator_equals_a_fresh_one_and_nested_runs():
+    """Runs reuse a simulator per thread, model and options: the numbers are those of a fresh
+    one, also after a failed run; a callback may call simulate() again (it gets another)."""
+    from jounce import _jounce, _run
+
+    model = jounce.Model.preset("quarter-car-pwl")
+    first = jounce.simulate(model, ic={"x1": 0.05}, t_end=1)
+    with pytest.raises(jounce.SolverError):
+        jounce.simulate(model, ic={"x1": 0.05}, t_end=1, max_steps=3)
+    again = jounce.simulate(model, ic={"x1": 0.03}, t_end=1)
+    again = jounce.simulate(model, ic={"x1": 0.05}, t_end=1)
+    o = _run.sim_options(1)
+    fresh = _jounce.simulate(_jounce.runner(model._c, **o), [0.05, 0, 0, 0])
+    assert np.array_equal(first.y, again.y) and np.array_equal(first.y, fresh[0]["y"])
+    inner = []
+
+    def cb(t, y, branch, event):
+        if event is not None and not inner:
+            inner.append(jounce.simulate(model, ic={"x1": 0.05}, t_end=1))
+
+    outer = jounce.simulate(model, ic={"x1": 0.05}, t_end=1, callback=cb)
+    assert np.array_equal(outer.y, first.y) and np.array_equal(inner[0].y, first.y)
