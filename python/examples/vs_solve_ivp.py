@@ -93,15 +93,18 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--method", default="DOP853")
     ap.add_argument("--t-end", type=float, default=5.0)
+    ap.add_argument("--integrator", default="auto", help="jounce's integrator (default auto)")
     a = ap.parse_args()
     car = jounce.Model.preset("full-car-pwl")
     y0 = np.zeros(14)
     y0[0] = 0.1
     ref = jounce.simulate(car, ic=y0, t_end=a.t_end, dt_out=0, rtol=1e-12, atol=1e-14)
     yref = ref.stats["final_state"]
+    r0 = jounce.simulate(car, ic=y0, t_end=a.t_end, dt_out=0, integrator=a.integrator)
     print(f"full-car-pwl, z0 = 100 mm, {a.t_end:g} s; error = max |y(t_end) - reference| "
           f"(reference: jounce at rtol 1e-12, {len(ref.events)} guard crossings); best of "
-          f"{a.repeat}, CPU seconds; SciPy method {a.method}")
+          f"{a.repeat}, CPU seconds; jounce {a.integrator} (ran {r0.stats['integrator']}), "
+          f"SciPy {a.method}")
     print(f"{'rtol':>7} {'jounce':>10} {'scipy':>10} {'ratio':>7} {'jounce err':>11} "
           f"{'scipy err':>11} {'events j/s':>11} {'RHS j/s':>15}")
     for rtol in (1e-6, 1e-8, 1e-10):
@@ -109,7 +112,8 @@ def main():
         tj, ts = [], []
         for _ in range(a.repeat):
             t0 = time.process_time()
-            r = jounce.simulate(car, ic=y0, t_end=a.t_end, dt_out=0, rtol=rtol, atol=atol)
+            r = jounce.simulate(car, ic=y0, t_end=a.t_end, dt_out=0, rtol=rtol, atol=atol,
+                                integrator=a.integrator)
             tj.append(time.process_time() - t0)
             t0 = time.process_time()
             times, guards, ys, nfev = solve_scipy(y0, a.t_end, rtol, atol, a.method)

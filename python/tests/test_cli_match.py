@@ -204,3 +204,23 @@ def test_sweep_settle_csv(tmp_path, cli):
                 conv.append(("%.6g" if h == "max_relative_residual" else "%.12g") % v)
         assert row == conv
     assert not math.isnan(mine[0]["n_switches"])
+
+
+def test_heave_figure_script_matches_jounce_compare(tmp_path, cli, capsys):
+    """docs/python.md's figure script runs, and the differences it prints are those of
+    `jounce compare` on the same case."""
+    import os
+    import re
+
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "examples"))
+    import heave_figure
+
+    heave_figure.main(str(tmp_path / "heave.png"))
+    mine = capsys.readouterr().out
+    assert (tmp_path / "heave.png").stat().st_size > 10000
+    line = cli("compare", "--model", "full-car", "--ic", "z=100mm", "--t-end", 5).stdout
+    for name in ("z", "alpha", "x1"):
+        want = re.search(rf"\b{name} ([0-9.e+-]+) (mm|deg) \(t=([0-9.e+-]+)\)", line)
+        got = re.search(rf"^{name}: largest difference ([0-9.e+-]+) (mm|deg) at t = ([0-9.e+-]+) s",
+                        mine, re.M)
+        assert want and got and want.groups() == got.groups(), name
