@@ -150,6 +150,17 @@ static int parse_axis(const char *cmd, const char *spec, int random, sweep_axis 
         rc = cli_usage_error(cmd, "%s %s: value %d is not a finite number in SI units", opt, spec,
                              i + 1);
   }
+  /* the key is a column name of the results: nothing that would break the CSV header (a comma,
+   * a quote, a space, a control character) */
+  size_t bad = rc == EXIT_OK
+                   ? strspn(ax->key, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                     "0123456789_.-")
+                   : 0;
+  if (rc == EXIT_OK && ax->key[bad])
+    rc = cli_usage_error(cmd,
+                         "%s %s: the key may hold letters, digits, '_', '.' and '-' only (it "
+                         "names a column of the results)",
+                         opt, spec);
   if (rc == EXIT_OK && strncmp(ax->key, "set.", 4) != 0 && strncmp(ax->key, "ic.", 3) != 0 &&
       strcmp(ax->key, "amp") != 0)
     rc = cli_usage_error(cmd, "%s %s: unknown key '%s'; allowed: set.SECTION.KEY, ic.NAME, amp",

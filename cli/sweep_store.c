@@ -152,9 +152,10 @@ static int load_journal(sweep_store *st, const sweep_args *a, int *fresh) {
       rc = load_rows(st, a, f, &invalid);
       if (rc == EXIT_OK && invalid)
         fprintf(stderr,
-                "jounce: warning: %s: %ld rows are not valid for this sweep (changed, cut or "
-                "from another sweep); those cases are computed again\n",
-                st->journal_path, invalid);
+                "jounce: warning: %s: %ld %s not valid for this sweep (changed, cut or from "
+                "another sweep); %s computed again\n",
+                st->journal_path, invalid, invalid == 1 ? "row is" : "rows are",
+                invalid == 1 ? "its case is" : "those cases are");
     }
   } else if (len > 0 && strncmp(line, "# jounce sweep journal ", 23) == 0) {
     fprintf(stderr,

@@ -73,6 +73,9 @@ expect 2 "--amp-max 5deg: '5deg' is an angle, but the master x1 is a length" -- 
 expect 2 "--amp-max 5deg: '5deg' is an angle, but the master x1 is a length" -- "$J" skeleton --model quarter-car-pwc --nnm 1 --master x1 --amp-max 5deg
 expect 2 "--set body.mass=5kg: '5kg' is not a finite number" -- sim quarter-car-pwl --set body.mass=5kg
 expect 2 "--sweep ic.x1=10mm:20mm:2: expected KEY=FROM:TO:N, FROM and TO numbers in SI units" -- "$J" sweep --job simulate --model quarter-car-pwl --sweep ic.x1=10mm:20mm:2 --t-end 1 --out s.csv
+# a sweep key names a column: nothing that breaks the CSV header
+expect 2 "--sweep set.body.ma,ss=1,2: the key may hold letters, digits" -- "$J" sweep --job simulate --model quarter-car-pwl --sweep "set.body.ma,ss=1,2" --t-end 1 --out s.csv
+expect 2 "the key may hold letters, digits, '_', '.' and '-' only" -- "$J" sweep --job simulate --model quarter-car-pwl --random 'ic."x1=uniform:0:1' --t-end 1 --out s.csv
 # what a suffix means: deg is pi/180 (Python's own), mm/s and cm are 1e-3 and 1e-2 of SI
 rad=$(/usr/bin/python3 -c 'import math; print(repr(6 * (math.pi / 180)))')
 fc --ic beta=6deg --ic z_dot=100mm/s --ic x1=2cm --out u1.csv >/dev/null && fc --ic beta="$rad" --ic z_dot=0.1 --ic x1=0.02 --out u2.csv >/dev/null &&
