@@ -1,6 +1,7 @@
 /* libFuzzer harness: the command-line value parsers. Each line of the input is tried as a
- * --set override of two presets, as a quantity (--ic values with mm/cm/deg), and as a
- * --sweep and a --random specification. Every input is accepted or refused cleanly. */
+ * --set override of two presets, as a quantity (--ic values with their units, checked against
+ * each quantity), and as a --sweep and a --random specification. Every input is accepted or refused
+ * cleanly. */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,14 +22,16 @@ static void try_line(const char *line) {
   }
   double v;
   if (jn_parse_quantity(line, &v) == JN_OK && v != v) abort();
+  for (int u = JN_UNIT_NONE; u <= JN_UNIT_ANGULAR_VELOCITY; u++)
+    if (jn_parse_quantity_as(line, (jn_unit)u, &v) == JN_OK && !(v - v == 0)) abort();
   for (int random = 0; random < 2; random++) {
-    sweep_axis ax;
-    int rc = sweep_parse_axis(line, random, &ax);
+    sweep_args a;
+    sweep_args_init(&a);
+    int rc = sweep_add_axis(&a, line, random);
     if (rc == EXIT_OK && !random)
-      for (int i = 0; i < ax.n; i++)
-        if (ax.values[i] != ax.values[i]) abort();
-    free(ax.key);
-    free(ax.values);
+      for (int i = 0; i < a.axes[0].n; i++)
+        if (a.axes[0].values[i] != a.axes[0].values[i]) abort();
+    sweep_args_free(&a);
   }
 }
 
