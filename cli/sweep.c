@@ -30,6 +30,8 @@ static const char sweep_help[] =
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
     "  --integrator I      as in simulate (default auto)\n"
     "  --dt-out H          output grid of each run, s (default 1e-3)\n"
+    "  --max-rows N        refuse a grid (--t-end / --dt-out) of more than N points per case\n"
+    "                      (default 1e7)\n"
     "  --amp A             the job parameter amp for every case: settle's master amplitude,\n"
     "                      SI (default 0.05; unused by simulate)\n"
     "  --nnm J, --order K, --tol T, --branch B   settle's parameters, as in jounce settle\n"
@@ -80,6 +82,7 @@ enum {
   O_BRANCH,
   O_PLOT,
   O_PLOTVAL,
+  O_MAXROWS,
   O_HELP
 };
 
@@ -111,6 +114,7 @@ static int parse(int argc, char **argv, sweep_args *a) {
                                      {"plot", required_argument, 0, O_PLOT},
                                      {"plot-value", required_argument, 0, O_PLOTVAL},
                                      {"help", no_argument, 0, O_HELP},
+                                     {"max-rows", required_argument, 0, O_MAXROWS},
                                      {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   double v;
@@ -136,6 +140,7 @@ static int parse(int argc, char **argv, sweep_args *a) {
     case O_OUT: a->out = optarg; break;
     case O_PLOT: a->plot = optarg; break;
     case O_PLOTVAL: a->plot_value = optarg; break;
+    case O_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
     case O_THREADS:
       rc = cli_number("--threads", optarg, 1, 1024, &v);
       a->threads = (int)v;
@@ -194,6 +199,7 @@ void sweep_args_init(sweep_args *a) {
   a->order = 7;
   a->tol = 1e-3;
   a->branch = -1;
+  a->max_rows = CLI_MAX_ROWS;
 }
 
 int sweep_check(sweep_args *a) {
@@ -201,6 +207,9 @@ int sweep_check(sweep_args *a) {
   if (!a->model) return cli_usage_error(cmd, "--model is required");
   if (!(a->opts.t_end > a->opts.t0))
     return cli_usage_error(cmd, "--t-end %g must be after --t0 %g", a->opts.t_end, a->opts.t0);
+  /* every case evaluates its grid: the bound on one run's rows bounds each case's time */
+  int rc = cli_check_rows(cmd, a->opts.t0, a->opts.t_end, a->opts.dt_out, a->max_rows);
+  if (rc != EXIT_OK) return rc;
   int has_random = 0;
   a->n_cases = 1;
   for (int k = 0; k < a->n_axes; k++) {
@@ -223,6 +232,19 @@ int sweep_check(sweep_args *a) {
     return cli_usage_error(cmd, "--samples needs at least one --random key");
   if ((double)a->n_cases * (double)a->samples > (double)SWEEP_MAX_CASES)
     return cli_usage_error(cmd, "more than %ld cases", SWEEP_MAX_CASES);
+  if (a->plot && !cli_output_is_file(a->out))
+    return cli_usage_error(cmd,
+                           "--plot %s: gnuplot reads the results from --out %s, which "
+                           "must then be a file",
+                           a->plot, a->out);
+  char journal[4200];
+  snprintf(journal, sizeof journal, "%s.journal", a->out);
+  cli_files fs = {0};
+  cli_files_model(&fs, a->model);
+  cli_files_output(&fs, "--out", a->out);
+  if (cli_output_is_file(a->out)) cli_files_output(&fs, "--out's journal", journal);
+  cli_files_plot(&fs, "--plot", a->plot, NULL);
+  if ((rc = cli_files_check(cmd, &fs)) != EXIT_OK) return rc;
   a->n_cases *= a->samples;
   return EXIT_OK;
 }
@@ -281,13 +303,12 @@ int sweep_execute(sweep_args *a) {
                              : "unknown",
                          sweep_job_names());
   } else if (job->prepare(a, &header, &model_ini, err, sizeof err) != JN_OK) {
-    fprintf(stderr, "jounce: error: %s\n", err);
+    cli_error("%s", err);
     rc = EXIT_INPUT;
   } else if (header.failed || model_ini.failed) {
     rc = cli_fail_status(JN_ERR_NOMEM, "out of memory");
   } else {
-    rc = sweep_run_all(a, job, header.s, model_ini.s);
-    if (rc == EXIT_OK && a->plot) rc = plot_results(a, job);
+    rc = sweep_run_all(a, job, header.s, model_ini.s, a->plot ? plot_results : NULL);
   }
   sweep_text_free(&header);
   sweep_text_free(&model_ini);

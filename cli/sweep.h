@@ -31,6 +31,7 @@ typedef struct {
   long samples;
   unsigned long long seed;
   int threads, quiet, timing;
+  double max_rows; /* --max-rows: the bound on each case's output grid (CLI_MAX_ROWS) */
   /* job parameters with defaults, overridable per case by a swept bare key */
   double amp, tol;
   int nnm, order, branch;
@@ -89,9 +90,11 @@ const char *sweep_job_names(void);
 /* Runs every case not yet in the journal, on this process's threads or, with JOUNCE_MPI and
  * more than one process under mpirun, over MPI ranks, and writes the results file
  * (cli/sweep_mpi.c); `job_header` is the job's result columns, `model_ini` the resolved model
- * of a first case, which the journal's signature covers. Returns an exit status. */
+ * of a first case, which the journal's signature covers. `then` (NULL: nothing), run on the
+ * process that wrote the results file once it is written (the figure), must succeed too before
+ * the journal is removed. Returns an exit status. */
 int sweep_run_all(const sweep_args *a, const sweep_job *job, const char *job_header,
-                  const char *model_ini);
+                  const char *model_ini, int (*then)(const sweep_args *, const sweep_job *));
 
 /* The input columns of case i ("i,v1,v2,..."), as rows and the journal check write them. */
 void sweep_case_inputs(const sweep_args *a, long i, sweep_text *t);

@@ -54,11 +54,13 @@ static int run_here(const run_spec *r, sweep_store *st) {
 static int distribute(const run_spec *r, sweep_store *st);
 
 int sweep_run_all(const sweep_args *a, const sweep_job *job, const char *job_header,
-                  const char *model_ini) {
+                  const char *model_ini, int (*then)(const sweep_args *, const sweep_job *)) {
   sweep_store st;
   memset(&st, 0, sizeof st);
   run_spec r = {a, job, job_header, model_ini, sweep_csv_fields(job_header)};
   int rc = distribute(&r, &st);
+  if (rc == EXIT_OK && st.finished && then) rc = then(a, job);
+  if (rc == EXIT_OK) sweep_store_drop_journal(&st);
   sweep_store_close(&st);
   return rc;
 }

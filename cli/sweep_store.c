@@ -136,37 +136,30 @@ static int load_journal(sweep_store *st, const sweep_args *a, int *fresh) {
              &sig[1], &sig[2], &n) == 3 &&
       n == len) {
     if (sig[2] != st->sig[2]) {
-      fprintf(stderr,
-              "jounce: error: %s belongs to a different sweep (other options); remove it, or "
-              "run the command that made it\n",
-              st->journal_path);
+      cli_error("%s belongs to a different sweep (other options); remove it, or run the command "
+                "that made it",
+                st->journal_path);
       rc = EXIT_INPUT;
     } else if (sig[0] != st->sig[0] || sig[1] != st->sig[1]) {
-      fprintf(stderr, "jounce: warning: %s was written %s; its cases are computed again\n",
-              st->journal_path,
-              sig[0] != st->sig[0] ? "by another version of jounce"
-                                   : "for other model contents (the model changed)");
+      cli_warning("%s was written %s; its cases are computed again", st->journal_path,
+                  sig[0] != st->sig[0] ? "by another version of jounce"
+                                       : "for other model contents (the model changed)");
     } else {
       long invalid = 0;
       *fresh = 0;
       rc = load_rows(st, a, f, &invalid);
       if (rc == EXIT_OK && invalid)
-        fprintf(stderr,
-                "jounce: warning: %s: %ld %s not valid for this sweep (changed, cut or from "
-                "another sweep); %s computed again\n",
-                st->journal_path, invalid, invalid == 1 ? "row is" : "rows are",
-                invalid == 1 ? "its case is" : "those cases are");
+        cli_warning("%s: %ld %s not valid for this sweep (changed, cut or from another "
+                    "sweep); %s computed again",
+                    st->journal_path, invalid, invalid == 1 ? "row is" : "rows are",
+                    invalid == 1 ? "its case is" : "those cases are");
     }
   } else if (len > 0 && strncmp(line, "# jounce sweep journal ", 23) == 0) {
-    fprintf(stderr,
-            "jounce: warning: %s was written by another version of jounce; its cases are "
-            "computed again\n",
-            st->journal_path);
+    cli_warning("%s was written by another version of jounce; its cases are computed again",
+                st->journal_path);
   } else {
-    fprintf(stderr,
-            "jounce: error: %s exists and is not a jounce sweep journal; remove it or choose "
-            "another --out\n",
-            st->journal_path);
+    cli_error("%s exists and is not a jounce sweep journal; remove it or choose another --out",
+              st->journal_path);
     rc = EXIT_INPUT;
   }
   free(line);
@@ -195,7 +188,7 @@ int sweep_store_open(sweep_store *st, const sweep_args *a, const char *job_heade
   st->header = header.s;
   st->journal_path = malloc(strlen(a->out) + 16);
   if (!st->rows || header.failed || !st->journal_path) {
-    fprintf(stderr, "jounce: error: out of memory for %ld cases\n", a->n_cases);
+    cli_error("out of memory for %ld cases", a->n_cases);
     return EXIT_OTHER;
   }
   st->n_fields = sweep_csv_fields(st->header);
@@ -203,13 +196,19 @@ int sweep_store_open(sweep_store *st, const sweep_args *a, const char *job_heade
   st->sig[1] = fnv(FNV_START, model_ini);
   st->sig[2] = options_hash(a);
   sprintf(st->journal_path, "%s.journal", a->out);
+  st->show_progress = !a->quiet && isatty(STDERR_FILENO);
+  st->t_start = st->last_sync = now();
+  /* results on stdout, a device or a FIFO have no folder to keep a journal in: no resume */
+  if (!cli_output_is_file(a->out) || !cli_output_is_file(st->journal_path)) {
+    st->journal_path[0] = '\0';
+    return EXIT_OK;
+  }
   int fresh;
   int rc = load_journal(st, a, &fresh);
   if (rc != EXIT_OK) return rc;
   st->journal = fopen(st->journal_path, fresh ? "w" : "a+");
   if (!st->journal) {
-    fprintf(stderr, "jounce: error: %s: cannot write the journal: %s\n", st->journal_path,
-            strerror(errno));
+    cli_error("%s: cannot write the journal: %s", st->journal_path, strerror(errno));
     return EXIT_OTHER;
   }
   if (fresh)
@@ -218,11 +217,9 @@ int sweep_store_open(sweep_store *st, const sweep_args *a, const char *job_heade
   else if (ends_mid_line(st->journal))
     fputc('\n', st->journal); /* so that the next row starts a line of its own */
   if (fflush(st->journal) != 0) {
-    fprintf(stderr, "jounce: error: %s: %s\n", st->journal_path, strerror(errno));
+    cli_error("%s: %s", st->journal_path, strerror(errno));
     return EXIT_OTHER;
   }
-  st->show_progress = !a->quiet && isatty(STDERR_FILENO);
-  st->t_start = st->last_sync = now();
   if (st->done > 0 && !a->quiet)
     fprintf(stderr, "jounce: resuming %s: %ld of %ld cases already done\n", a->out, st->done,
             st->n_cases);
@@ -240,6 +237,7 @@ void sweep_store_put(sweep_store *st, long i, char *row, int failed) {
   st->done++;
   st->done_now++;
   st->failed += failed;
+  if (!st->journal) return;
   if (fprintf(st->journal, "%ld\t%016llx\t%s\n", i, row_check(st, i, row), row) < 0 ||
       fflush(st->journal) != 0)
     st->io_error = 1;
@@ -266,10 +264,9 @@ int sweep_store_finish(sweep_store *st, const sweep_args *a) {
   int rc = EXIT_OK;
   if (!ctx) return EXIT_OTHER;
   if (st->io_error) {
-    fprintf(stderr,
-            "jounce: error: %s: writing the journal failed; the finished cases are "
-            "kept there, run again to resume\n",
-            st->journal_path);
+    cli_error(
+        "%s: writing the journal failed; the finished cases are kept there, run again to resume",
+        st->journal_path);
     jn_ctx_free(ctx);
     return EXIT_OTHER;
   }
@@ -284,14 +281,19 @@ int sweep_store_finish(sweep_store *st, const sweep_args *a) {
     if (cli_out_commit(ctx, o) != JN_OK) rc = cli_fail(ctx);
   }
   if (rc == EXIT_OK) {
-    fclose(st->journal);
-    st->journal = NULL;
-    unlink(st->journal_path);
+    st->finished = 1; /* the journal goes once the whole command has succeeded */
     if (!a->quiet)
       fprintf(stderr, "jounce: %s: %ld cases, %ld failed\n", a->out, st->n_cases, st->failed);
   }
   jn_ctx_free(ctx);
   return rc;
+}
+
+void sweep_store_drop_journal(sweep_store *st) {
+  if (!st->finished || !st->journal) return;
+  fclose(st->journal);
+  st->journal = NULL;
+  unlink(st->journal_path);
 }
 
 void sweep_store_close(sweep_store *st) {

@@ -9,6 +9,8 @@ function(jn_add_test name)
 endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_events)
+# The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
+jn_add_test(test_numerics)
 jn_add_test(test_models)
 jn_add_test(test_alloc)
 jn_add_test(test_threads)
@@ -39,6 +41,9 @@ add_test(NAME cli_call_cycles COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DI
                                       "$<TARGET_OBJECTS:jounce>" COMMAND_EXPAND_LISTS)
 # Faults: full disk, read-only directory, failing run over an old file, SIGINT and SIGTERM.
 add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TARGET_FILE:jounce>)
+# Outputs as a class (issue 11): links, stdout and devices, collisions, results committed
+# together, stdout write errors, row bounds, every fatal signal, one-line errors.
+add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)
 # The mode-analysis commands end to end (modes, nnm, rom, skeleton) and their bad inputs.
 add_test(NAME cli_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/modes.sh $<TARGET_FILE:jounce>)
@@ -85,3 +90,8 @@ add_executable(umbrella umbrella.c)
 target_compile_options(umbrella PRIVATE ${JOUNCE_WARNINGS} -Werror=implicit-function-declaration)
 target_link_libraries(umbrella PRIVATE jounce_shared m)
 add_test(NAME umbrella COMMAND umbrella)
+# Issue 11 items 10, 11, 16: a guard at zero by symmetry against an independent SciPy
+# integration; warnings, the chattering watch and the guard band from the command line.
+add_test(NAME peer_symmetric_duffing
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
+add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
