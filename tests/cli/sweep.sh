@@ -162,6 +162,9 @@ if [ -n "$JM" ]; then
   cmp -s t1.csv m.csv && ok || bad "mpirun -n 2 differs from the serial file"
   mpirun --allow-run-as-root --oversubscribe -n 2 "$JM" sweep "${long[@]}" --out m2.csv || bad "mpirun long"
   cmp -s full.csv m2.csv && ok || bad "mpirun -n 2 differs on the full car"
+  # settle --sweep runs the sweep engine itself (no argv handed to jounce sweep), on ranks too
+  mpirun --allow-run-as-root --oversubscribe -n 2 "$JM" settle --model quarter-car-pwl --nnm 1 --amp 0.05 --t-end 2 --sweep set.damper.c1_rebound=1000,3000 --quiet --out m3.csv || bad "mpirun settle --sweep"
+  cmp -s s2.csv m3.csv && ok || bad "mpirun -n 2 settle --sweep differs from the serial map"
 fi
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
