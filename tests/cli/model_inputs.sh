@@ -58,6 +58,10 @@ expect 2 "between.ini:6: element.e.between: 'a y+': expected two names" -- sim b
 net fine.ini x_dot y
 sim fine.ini --ic x_dot=0.01 --out fine.csv >/dev/null && [ "$(head -1 fine.csv)" = "t,x_dot,y,x_dot_dot,y_dot,mode" ] && ok || bad "x_dot alone: $(head -1 fine.csv 2>&1)"
 
+# the list of states in a message is cut with the count, never in the middle of a name
+net many.ini $(seq -f 'mass%g' 1 300)
+expect 2 "--ic nope=1: 'nope' names no state; the states are mass1, mass2, .*, mass[0-9]+ \.\.\. \(600 states\)$" -- sim many.ini --ic nope=1
+
 # ---- item 17: units against the quantity ---------------------------------------------------
 fc() { "$J" simulate --model full-car-pwl --t-end 0.01 "$@"; }
 expect 2 "^jounce: error: --ic z=3deg: '3deg' is an angle, but z is a length: give it in SI or with m, mm, cm$" -- fc --ic z=3deg
