@@ -204,10 +204,30 @@ static int parse_args(int argc, char **argv, sim_args *a) {
   return rc;
 }
 
+/* A branch for the summary: the int, or for wide branches their text (jounce/system.h). */
+static void branch_text(int b, const jn_bits *bits, int n_guards, char *buf, size_t len) {
+  if (b >= 0 || !bits)
+    snprintf(buf, len, "%d", b);
+  else
+    jn_bits_format(bits, n_guards, buf, len);
+}
+
+/* A number where the text is one (an int branch, or a wide one below 2^30), else 0x... */
+static void add_branch(cJSON *root, const char *key, const char *text) {
+  if (strncmp(text, "0x", 2) != 0)
+    cJSON_AddNumberToObject(root, key, atof(text));
+  else
+    cJSON_AddStringToObject(root, key, text);
+}
+
 static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim *sim,
-                          const double *y, int b, int status, jn_ctx *ctx) {
+                          const double *y, int b, int status, jn_ctx *ctx, const jn_bits *bits0) {
   const jn_sim_stats *st = jn_sim_get_stats(sim);
   int b0 = jn_sim_initial_branch(sim);
+  const jn_bits *bits = jn_sim_branch_bits(sim);
+  char t0[72], t1[72];
+  branch_text(b0, bits0, d->n_guards, t0, sizeof t0);
+  branch_text(b, bits, d->n_guards, t1, sizeof t1);
   /* what the run's own diagnostics say is wrong with an answer that came out, one line each
    * (a failed run has its one error line; --json keeps the warnings either way) */
   for (int i = 0; status == JN_OK && i < jn_sim_n_warnings(sim); i++)
@@ -229,8 +249,8 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
     cJSON_AddNumberToObject(root, "rhs_evals", (double)st->rhs_evals);
     cJSON_AddNumberToObject(root, "jac_evals", (double)st->jac_evals);
     cJSON_AddNumberToObject(root, "events", (double)st->events);
-    cJSON_AddNumberToObject(root, "initial_branch", b0);
-    cJSON_AddNumberToObject(root, "final_branch", b);
+    add_branch(root, "initial_branch", t0);
+    add_branch(root, "final_branch", t1);
     cJSON_AddNumberToObject(root, "t_final", st->t_final);
     for (int i = 0; i < d->n; i++)
       cJSON_AddNumberToObject(fs, d->names[i], y[i]);
@@ -259,7 +279,7 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
       fprintf(f, "integrator auto: dop853, then cvode-bdf-klu from t = %.9g (stiff)\n",
               st->t_stiff);
   }
-  fprintf(f, "branch %d at t0, %d at the end; final state:", b0, b);
+  fprintf(f, "branch %s at t0, %s at the end; final state:", t0, t1);
   for (int i = 0; i < d->n; i++)
     fprintf(f, " %s=%.6g", d->names[i], y[i]);
   fprintf(f, "\n");
@@ -326,6 +346,12 @@ static int run(sim_args *a) {
   }
   jn_sim_set_output(sim, on_output, &s);
   jn_sim_set_event_handler(sim, on_event, &s);
+  jn_bits *bits0 = NULL; /* the start rule's branch, for a model with wide branches */
+  if (d->wide && (bits0 = calloc((size_t)JN_BITS_WORDS(d->n_guards), sizeof *bits0)) &&
+      jn_mech_initial_bits(jn_model_mech(model), y0, bits0) != JN_OK) {
+    free(bits0);
+    bits0 = NULL;
+  }
   status = jn_sim_run(sim, y0, y, &b);
   if (status == JN_ERR_CALLBACK && ((s.traj && ferror(s.traj)) || (s.events && ferror(s.events))))
     status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s",
@@ -335,7 +361,8 @@ static int run(sim_args *a) {
                      "more than %.0f rows at switches by t = %.9g; raise --max-rows (each of the "
                      "grid and the switch rows may have that many)",
                      s.max_rows, jn_sim_get_stats(sim)->t_final);
-  print_summary(a, d, sim, y, b, status, ctx);
+  print_summary(a, d, sim, y, b, status, ctx, bits0);
+  free(bits0);
   if (status == JN_OK && traj) {
     status = cli_out_commit(ctx, traj);
     traj = NULL;

@@ -97,6 +97,26 @@ struct jn_mech {
   int *guard_contact;
 };
 
+/* Row e of B times x: U_e for x the positions, V_e for the velocities, its rate for the
+ * accelerations. */
+static inline double jn_kernel_row_dot(const jn_mech *m, int e, const double *x) {
+  double u = 0.0;
+  for (int k = m->row[e]; k < m->row[e + 1]; k++)
+    u += m->val[k] * x[m->col[k]];
+  return u;
+}
+/* U_e and V_e of element e at y = [x, x'], in one pass. */
+static inline void jn_kernel_uv_of(const jn_mech *m, int e, const double *y, double *U, double *V) {
+  const double *v = y + m->n;
+  double u = 0.0, w = 0.0;
+  for (int k = m->row[e]; k < m->row[e + 1]; k++) {
+    u += m->val[k] * y[m->col[k]];
+    w += m->val[k] * v[m->col[k]];
+  }
+  *U = u;
+  *V = w;
+}
+
 /* U = B x and V = B x' of every element (y = [x, x']). */
 void jn_kernel_uv(const jn_mech *m, const double *y, double *U, double *V);
 /* The force of element e at (U, V) in branch `bits`. */
@@ -109,6 +129,9 @@ void jn_kernel_tangents(const jn_mech *m, const double *y, const jn_bits *bits, 
 /* K = B^T diag(dU) B and C = B^T diag(dV) B, n x n column-major, overwritten (either may be
  * NULL; dU or dV NULL when its matrix is). */
 void jn_kernel_dense(const jn_mech *m, const double *dU, const double *dV, double *K, double *C);
+/* The Jacobian of the flow y' = [x', a(y)] at y in branch `bits`, 2n x 2n column-major,
+ * overwritten: [[0, I], [-M^-1 B^T dU B, -M^-1 B^T dV B]]. */
+void jn_kernel_jacobian(const jn_mech *m, const double *y, const jn_bits *bits, double *J);
 /* The linear stiffness and damping of branch `bits` at rest, n x n column-major. */
 void jn_kernel_linear(const jn_mech *m, const jn_bits *bits, double *K, double *C);
 /* Power dissipated by the dampers in branch `bits`. */
