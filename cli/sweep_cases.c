@@ -154,6 +154,17 @@ static int parse_axis(const char *cmd, const char *spec, int random, sweep_axis 
       strcmp(ax->key, "amp") != 0)
     rc = cli_usage_error(cmd, "%s %s: unknown key '%s'; allowed: set.SECTION.KEY, ic.NAME, amp",
                          opt, spec, ax->key);
+  /* the key is a column name of the results: nothing that would break the CSV header (a comma,
+   * a quote, a space, a control character) */
+  size_t bad = rc == EXIT_OK
+                   ? strspn(ax->key, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                     "0123456789_.-")
+                   : 0;
+  if (rc == EXIT_OK && ax->key[bad])
+    rc = cli_usage_error(cmd,
+                         "%s %s: the key may hold letters, digits, '_', '.' and '-' only (it "
+                         "names a column of the results)",
+                         opt, spec);
   free(body);
   return rc;
 }
