@@ -82,31 +82,48 @@ int jn_sim_band_update(jn_sim *s, double t) {
   return JN_OK;
 }
 
+/* The index of the first non-finite of n values, or -1. x * 0 is 0 for every finite x and NaN
+ * otherwise: one pass without branches, and the culprit is looked for only when there is one. */
+static int first_nonfinite(const double *v, int n) {
+  double probe = 0.0;
+  for (int i = 0; i < n; i++)
+    probe += v[i] * 0.0;
+  if (probe == 0.0) return -1;
+  for (int i = 0; i < n; i++)
+    if (!isfinite(v[i])) return i;
+  return -1;
+}
+
+/* The state as "a = 0.1, a_dot = 0" (at most 16 values), for messages. */
+static const char *state_text(const jn_system_desc *d, const double *y, char *buf, size_t size) {
+  size_t len = 0;
+  buf[0] = '\0';
+  for (int k = 0; k < d->n && k < 16 && len + 64 < size; k++)
+    len += (size_t)snprintf(buf + len, size - len, "%s%s = %.6g", k ? ", " : "", d->names[k], y[k]);
+  if (d->n > 16 && len + 8 < size) snprintf(buf + len, size - len, ", ...");
+  return buf;
+}
+
 static int eval_flow(jn_sim *s, double t, const double *y, double *yd, int branch,
                      const jn_bits *bits) {
   const jn_system_desc *d = &s->sys->d;
   int failed = s->wide ? d->flow_bits(t, y, yd, bits, d->user_data)
                        : d->flow(t, y, yd, branch, d->user_data);
   if (failed != 0) return callback_failed(s, t, "the model's flow failed");
-  /* x * 0 is 0 for every finite x and NaN otherwise: one pass without branches, and the
-   * culprit is looked for only when there is one */
-  double probe = 0.0;
-  for (int i = 0; i < d->n; i++)
-    probe += yd[i] * 0.0;
-  if (probe == 0.0) return 0;
-  for (int i = 0; i < d->n; i++)
-    if (!isfinite(yd[i])) {
-      char state[512];
-      size_t len = 0;
-      for (int k = 0; k < d->n && k < 16 && len < sizeof state - 64; k++)
-        len += (size_t)snprintf(state + len, sizeof state - len, "%s%s = %.6g", k ? ", " : "",
-                                d->names[k], y[k]);
-      jn_fail(s->ctx, JN_ERR_CALLBACK,
-              "the right-hand side is not finite at t = %.9g: d/dt %s = %g in branch %d, at "
-              "the state %s%s",
-              t, d->names[i], yd[i], branch, state, d->n > 16 ? ", ..." : "");
-      break;
-    }
+  int i = first_nonfinite(yd, d->n), k;
+  if (i < 0) return 0;
+  char state[512];
+  if ((k = first_nonfinite(y, d->n)) >= 0)
+    /* the run only ever hands finite states on: this one is an integrator's trial */
+    jn_fail(s->ctx, JN_ERR_CALLBACK,
+            "the integrator's trial state is not finite in the step from t = %.9g: %s = %g, "
+            "reached from a finite state (its step or Newton iteration diverged)",
+            s->t_accepted, d->names[k], y[k]);
+  else
+    jn_fail(s->ctx, JN_ERR_CALLBACK,
+            "the right-hand side is not finite at t = %.9g: d/dt %s = %g in branch %d, at the "
+            "state %s",
+            t, d->names[i], yd[i], branch, state_text(d, y, state, sizeof state));
   return callback_failed(s, t, NULL);
 }
 
@@ -174,7 +191,20 @@ static int eval_jac(jn_sim *s, double t, const double *y, double *values) {
   if (eval_branch(s, t, y, &b, &bits) != 0) return -1;
   int failed = s->wide ? d->jac_bits(t, y, values, bits, d->user_data)
                        : d->jac(t, y, values, b, d->user_data);
-  return failed != 0 ? callback_failed(s, t, "the model's Jacobian failed") : 0;
+  if (failed != 0) return callback_failed(s, t, "the model's Jacobian failed");
+  /* a non-finite Jacobian turns the Newton iteration's states into NaN: named here, at the
+   * finite state where it arises, not later at a state of NaNs */
+  int k = first_nonfinite(values, d->nnz), c = 0;
+  if (k < 0) return 0;
+  while (d->colptr[c + 1] <= k)
+    c++;
+  char state[512];
+  jn_fail(s->ctx, JN_ERR_CALLBACK,
+          "the Jacobian is not finite at t = %.9g: d(d/dt %s)/d %s = %g in branch %d, at the "
+          "state %s",
+          t, d->names[d->rowind[k]], d->names[c], values[k], b,
+          state_text(d, y, state, sizeof state));
+  return callback_failed(s, t, NULL);
 }
 
 static int jac_sparse(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector t1,

@@ -365,6 +365,7 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
       return jn_fail(s->ctx, JN_ERR_INPUT, "initial %s is not finite", d->names[i]);
   memcpy(y, y0, (size_t)d->n * sizeof *y);
   s->seg_steps = 0;
+  s->t_accepted = o->t0;
   if ((status = start_branch(s, y0)) != JN_OK ||
       (status = jn_switching_band(s->ctx, s->sys, o->t0, y, s->wide ? -1 : s->branch, o->atol,
                                   s->tau, s->gband)) != JN_OK ||
@@ -382,6 +383,7 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
       status = step;
       goto cleanup;
     }
+    s->t_accepted = t;
     /* one-step mode bypasses the integrators' own step limit, so it is kept here */
     if (s->stats.events != seg_events) {
       seg_events = s->stats.events;

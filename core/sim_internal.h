@@ -63,7 +63,8 @@ struct jn_sim {
   int nwords;            /* JN_BITS_WORDS(n_guards), at least 1 */
   jn_bits *bits, *nbits; /* the branch as bits (for every system); scratch for naive runs */
   jn_zeno zeno;
-  long seg_steps; /* integrator steps since the last switch (the segment's length) */
+  long seg_steps;    /* integrator steps since the last switch (the segment's length) */
+  double t_accepted; /* the end of the last accepted step (or t0): where trouble began */
   /* the guard band (switching/): tau per guard, the shift of the level each crossing must
    * pass in the current branch, and scratch for the band's gradient */
   double *tau, *shift, *gband;

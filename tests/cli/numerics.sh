@@ -147,6 +147,20 @@ run 3 -- "$J" simulate --model "$dir/stiff.ini" --ic a=0.01 --t-end 1 --integrat
 run 3 -- "$J" simulate --model quarter-car-pwl --ic x1=0.05 --t-end 1 --integrator rk4-fixed --max-steps 10 &&
   grep -qE "^jounce: error: rk4-fixed failed at t = 0.0011: too much work \(more than 10 steps since the last switch; raise --max-steps or take a longer --h-fixed\)" "$dir/err" &&
   ok || bad "rk4-fixed step limit: $(cat "$dir/err")"
+# a state that turns non-finite inside a step is named where it began, at a finite state: a
+# Jacobian that overflows (9 k9 = inf) at t = 0 from a = 0.9 (was: "the right-hand side is not
+# finite at t = 0 ... at the state a = -nan"), the same after a first step, and a fixed-point
+# iteration that diverges in its first step (was: "at t = nan")
+printf '[model]\ntype = network\n[mass.a]\nmass = 1\n[element.e]\nbetween = a ground\nk1 = 1000\nk9 = 1e308\ndamper = linear\nc = 1\n' > "$dir/jinf.ini"
+run 3 -- "$J" simulate --model "$dir/jinf.ini" --ic a=0.9 --t-end 1 --integrator cvode-bdf-klu &&
+  grep -qxE "jounce: error: the Jacobian is not finite at t = 0: d\(d/dt a_dot\)/d a = -inf in branch 0, at the state a = 0.9, a_dot = 0" "$dir/err" &&
+  ok || bad "non-finite Jacobian at t0: $(cat "$dir/err")"
+run 3 -- "$J" simulate --model "$dir/jinf.ini" --ic a_dot=30 --t-end 1 --integrator arkode-dirk &&
+  grep -qE "^jounce: error: the Jacobian is not finite at t = [0-9.e-]+: .* at the state a = [-0-9.e]+, a_dot = 30$" "$dir/err" &&
+  ok || bad "non-finite Jacobian after a step: $(cat "$dir/err")"
+run 3 -- "$J" simulate --model "$dir/jinf.ini" --ic a=0.9 --t-end 1 --integrator cvode-adams &&
+  grep -qE "^jounce: error: the integrator's trial state is not finite in the step from t = 0: a = -?nan, reached from a finite state" "$dir/err" &&
+  ok || bad "diverged trial state: $(cat "$dir/err")"
 # and 1e5 steps of 1e-4 s end at 10 s, with no sliver of a step beyond the budget
 run 0 -- "$J" simulate --model quarter-car-linear --ic x1=0.05 --t-end 10 --integrator rk4-fixed &&
   grep -q " 100000 steps" "$dir/out" && ok || bad "rk4-fixed over 1e5 steps: $(cat "$dir/out")"
