@@ -22,18 +22,24 @@ static const char rom_help[] =
     "\n"
     "  --model M, --set S.K=V   the model\n"
     "  --nnm J        the mode (1-based, by |lambda|; required)\n"
-    "  --amp A        the master's initial displacement (SI, or with mm, cm, deg; required)\n"
+    "  --amp A        the master's initial displacement (SI, or m, mm, cm / rad, deg as the "
+    "master; required)\n"
     "  --t-end T      end time, s (required; the runs start at 0)\n"
     "  --order K      series order of the manifolds (default 7)\n"
     "  --master NAME  master coordinate (default: the dominant one of the mode in branch 0)\n"
     "  --dt-out H     comparison grid, s (default T / 2000)\n"
-    "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI)\n";
+    "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI); '-' for\n"
+    "                 stdout (the table then goes to stderr)\n"
+    "  --max-rows N   refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n";
 
 typedef struct {
   cli_model_args m;
   int nnm, order, have_amp, have_t;
   double amp, t_end, dt;
+  const char *amp_text; /* its unit is checked against the master's once that is known */
   const char *master, *out;
+  double max_rows;
+  FILE *report; /* the table: stdout, or stderr when --out is stdout */
 } rom_args;
 
 enum {
@@ -45,6 +51,7 @@ enum {
   OPT_MASTER,
   OPT_DT,
   OPT_OUT,
+  OPT_MAXROWS,
   OPT_HELP
 };
 
@@ -59,6 +66,7 @@ static int parse(int argc, char **argv, rom_args *a) {
                                            {"dt-out", required_argument, 0, OPT_DT},
                                            {"out", required_argument, 0, OPT_OUT},
                                            {"help", no_argument, 0, OPT_HELP},
+                                           {"max-rows", required_argument, 0, OPT_MAXROWS},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   double v;
@@ -76,6 +84,7 @@ static int parse(int argc, char **argv, rom_args *a) {
       if (jn_parse_quantity(optarg, &a->amp) != JN_OK || !(fabs(a->amp) > 0))
         rc = cli_usage_error("rom", "--amp %s: not a non-zero number (SI, mm, cm, deg)", optarg);
       a->have_amp = 1;
+      a->amp_text = optarg;
       break;
     case OPT_TEND:
       rc = cli_number("--t-end", optarg, 1e-9, 1e9, &a->t_end);
@@ -88,6 +97,7 @@ static int parse(int argc, char **argv, rom_args *a) {
     case OPT_MASTER: a->master = optarg; break;
     case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e9, &a->dt); break;
     case OPT_OUT: a->out = optarg; break;
+    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
     case OPT_HELP:
     case 'h': fputs(rom_help, stdout); return -1;
     default: return cli_usage_error("rom", "unknown or incomplete option '%s'", argv[optind - 1]);
@@ -97,6 +107,14 @@ static int parse(int argc, char **argv, rom_args *a) {
     rc = cli_usage_error("rom", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && (!a->m.model || !a->nnm || !a->have_amp || !a->have_t))
     rc = cli_usage_error("rom", "--model, --nnm, --amp and --t-end are required");
+  if (rc == EXIT_OK && a->dt > 0) rc = cli_check_rows("rom", 0, a->t_end, a->dt, a->max_rows);
+  if (rc == EXIT_OK) {
+    cli_files fs = {0};
+    cli_files_model(&fs, a->m.model);
+    cli_files_output(&fs, "--out", a->out);
+    rc = cli_files_check("rom", &fs);
+    a->report = cli_files_report(&fs);
+  }
   return rc;
 }
 
@@ -104,6 +122,8 @@ int cmd_rom(int argc, char **argv) {
   rom_args a;
   memset(&a, 0, sizeof a);
   a.order = JN_NNM_DEFAULT_ORDER;
+  a.max_rows = CLI_MAX_ROWS;
+  a.report = stdout;
   int rc = parse(argc, argv, &a), status = JN_OK;
   if (rc != EXIT_OK) {
     cli_model_args_free(&a.m);
@@ -125,6 +145,7 @@ int cmd_rom(int argc, char **argv) {
       (status = jn_mech_system(ctx, m, 0, &full)))
     goto cleanup;
   master = jn_nnm_master(jn_rom_manifold(rom, 0), 0);
+  if ((status = cli_amplitude(ctx, "--amp", a.amp_text, model, master, &a.amp))) goto cleanup;
   jn_sim_opts o;
   jn_sim_opts_default(&o);
   o.t_end = a.t_end;
@@ -183,24 +204,26 @@ int cmd_rom(int argc, char **argv) {
     }
     i++, k++, rows++;
   }
-  printf("%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %d, "
-         "t = 0 .. %g s\n",
-         a.m.model, a.nnm, a.order, jn_mech_coord_name(m, master), a.amp, b0, a.t_end);
-  printf("reduced model: %ld switches, %.3g ms; full model: %ld switches, %.3g ms; %ld grid "
-         "points compared\n",
-         ev_rom, 1e3 * wall_rom, st->events, 1e3 * st->wall_time, rows);
-  printf("%-12s %14s %14s %12s\n", "state", "max |error|", "max |full|",
-         "error/max(|full|, A/1000)");
+  fprintf(a.report,
+          "%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %d, "
+          "t = 0 .. %g s\n",
+          a.m.model, a.nnm, a.order, jn_mech_coord_name(m, master), a.amp, b0, a.t_end);
+  fprintf(a.report,
+          "reduced model: %ld switches, %.3g ms; full model: %ld switches, %.3g ms; %ld grid "
+          "points compared\n",
+          ev_rom, 1e3 * wall_rom, st->events, 1e3 * st->wall_time, rows);
+  fprintf(a.report, "%-12s %14s %14s %12s\n", "state", "max |error|", "max |full|",
+          "error/max(|full|, A/1000)");
   double worst = 0.0;
   for (int c = 0; c < 2 * n; c++) {
     /* a coordinate the mode leaves at rest (by symmetry) is judged against the master's scale */
     double rel = err[c] / fmax(amp[c], 1e-3 * fabs(a.amp));
     char nm[80];
     snprintf(nm, sizeof nm, "%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
-    printf("%-12s %14.4e %14.4e %12.4e\n", nm, err[c], amp[c], rel);
+    fprintf(a.report, "%-12s %14.4e %14.4e %12.4e\n", nm, err[c], amp[c], rel);
     worst = fmax(worst, c < n ? rel : 0.0);
   }
-  printf("worst position error relative to its own amplitude: %.3e\n", worst);
+  fprintf(a.report, "worst position error relative to its own amplitude: %.3e\n", worst);
   if (out) {
     status = cli_out_commit(ctx, out);
     out = NULL;
