@@ -43,14 +43,22 @@ void jn_skeleton_free(jn_skeleton *s) {
   jn_dealloc(s->ctx, s);
 }
 
-int jn_skeleton_n_points(const jn_skeleton *s) { return s->count; }
-int jn_skeleton_master(const jn_skeleton *s) { return s->master; }
-double jn_skeleton_amp(const jn_skeleton *s, int i) { return s->p[i].amp; }
-double jn_skeleton_freq_hz(const jn_skeleton *s, int i) { return s->p[i].freq; }
-const double *jn_skeleton_amps(const jn_skeleton *s, int i) { return s->p[i].amps; }
-double jn_skeleton_floquet_max(const jn_skeleton *s, int i) { return s->p[i].floquet; }
-int jn_skeleton_stable(const jn_skeleton *s, int i) { return s->p[i].stable; }
-const char *jn_skeleton_stop(const jn_skeleton *s) { return s->stop; }
+/* an index outside 0 .. count - 1 (count may be 0) gives NAN, NULL or -1, never a read */
+static int in_range(const jn_skeleton *s, int i) { return s && i >= 0 && i < s->count; }
+int jn_skeleton_n_points(const jn_skeleton *s) { return s ? s->count : 0; }
+int jn_skeleton_master(const jn_skeleton *s) { return s ? s->master : -1; }
+double jn_skeleton_amp(const jn_skeleton *s, int i) { return in_range(s, i) ? s->p[i].amp : NAN; }
+double jn_skeleton_freq_hz(const jn_skeleton *s, int i) {
+  return in_range(s, i) ? s->p[i].freq : NAN;
+}
+const double *jn_skeleton_amps(const jn_skeleton *s, int i) {
+  return in_range(s, i) ? s->p[i].amps : NULL;
+}
+double jn_skeleton_floquet_max(const jn_skeleton *s, int i) {
+  return in_range(s, i) ? s->p[i].floquet : NAN;
+}
+int jn_skeleton_stable(const jn_skeleton *s, int i) { return in_range(s, i) ? s->p[i].stable : -1; }
+const char *jn_skeleton_stop(const jn_skeleton *s) { return s ? s->stop : ""; }
 double jn_skeleton_seconds(const jn_skeleton *s) { return s->seconds; }
 
 static int push(jn_skeleton *s, const point *pt) {
@@ -138,8 +146,10 @@ static void cflow_rhs(const cflow *c, const double *y, double *dy) {
   }
 }
 
-/* Dormand-Prince 5(4) from t = 0 to t_end (either sign) on dimension dim, in place. */
-static int dopri(const cflow *c, int dim, double *y, double t_end, double rtol, double *work) {
+/* Dormand-Prince 5(4) from t = 0 to t_end (either sign) on dimension dim, in place, the error
+ * controlled on the first ctl components. */
+static int dopri(const cflow *c, int dim, int ctl, double *y, double t_end, double rtol,
+                 double *work) {
   static const double a21 = 1.0 / 5, a31 = 3.0 / 40, a32 = 9.0 / 40, a41 = 44.0 / 45,
                       a42 = -56.0 / 15, a43 = 32.0 / 9, a51 = 19372.0 / 6561, a52 = -25360.0 / 2187,
                       a53 = 64448.0 / 6561, a54 = -212.0 / 729, a61 = 9017.0 / 3168,
@@ -172,15 +182,14 @@ static int dopri(const cflow *c, int dim, double *y, double t_end, double rtol, 
     for (int i = 0; i < dim; i++)
       yn[i] = y[i] + h * (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
     cflow_rhs(c, yn, k7);
-    /* error control on the state only: the sensitivities ride along on the same steps */
     double err = 0.0;
-    for (int i = 0; i < 2 * c->n; i++) {
+    for (int i = 0; i < ctl; i++) {
       double sc = 1e-13 + rtol * fmax(fabs(y[i]), fabs(yn[i]));
       double ei =
           h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]) / sc;
       err += ei * ei;
     }
-    err = sqrt(err / (2 * c->n));
+    err = sqrt(err / ctl);
     if (!isfinite(err)) return -1;
     if (err <= 1.0) {
       t += h;
@@ -302,7 +311,8 @@ static int half_orbit(const cflow *c, const double *x0, double T, double *H, dou
     y[N + s * N + s] = 1.0;
   cflow cc = *c;
   cc.ns = n;
-  if (dopri(&cc, dim, y, T / 2, 1e-11, w) != 0) return -1;
+  /* error control on the state only: Newton's sensitivities ride along on the same steps */
+  if (dopri(&cc, dim, 2 * c->n, y, T / 2, 1e-11, w) != 0) return -1;
   double a[MAXN];
   accel_and_stiffness(c->m, y, a, NULL);
   for (int i = 0; i < n; i++) {
@@ -369,14 +379,17 @@ static double floquet(const cflow *c, const double *x0, double T, int *stable, d
   cflow cc = *c;
   cc.ns = N;
   *stable = -1;
-  if (dopri(&cc, dim, y, T, 1e-11, w) != 0) return NAN;
+  /* error control on the monodromy matrix too: on the state alone, a small orbit (whose
+   * states are near the absolute floor) gets steps too long for the sensitivities, and the
+   * multipliers leave the unit circle by integration error, not by instability */
+  if (dopri(&cc, dim, dim, y, T, 1e-11, w) != 0) return NAN;
   memcpy(Mo, y + N, (size_t)(N * N) * sizeof *Mo);
   if (LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'N', N, Mo, N, wr, wi, NULL, 1, NULL, 1) != 0)
     return NAN;
   double mx = 0.0;
   for (int i = 0; i < N; i++)
     mx = fmax(mx, hypot(wr[i], wi[i]));
-  *stable = mx <= 1.0 + 1e-6;
+  *stable = mx <= 1.0 + JN_SKEL_FLOQUET_TOL;
   return mx;
 }
 

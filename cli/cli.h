@@ -9,6 +9,8 @@
 #include "jounce/jounce.h"
 
 /* Exit statuses, as documented in `jounce --help` and docs/errors.md. */
+#define JN_CLI_PI 3.14159265358979323846 /* until the library's one pi (issue 12 item 6) */
+
 enum { EXIT_OK = 0, EXIT_OTHER = 1, EXIT_INPUT = 2, EXIT_SOLVER = 3, EXIT_SIGNAL = 130 };
 
 /* Prints "jounce: error: <message>" to stderr and returns the exit status for `status`. */
@@ -55,37 +57,77 @@ void cli_csv_header(FILE *f, const jn_system_desc *d);
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch);
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to);
 
-/* Figures (cli/plot.c): stacked panels of lines drawn by gnuplot from a CSV data file with
- * one header line, columns named by their header. */
+/* Figures (cli/plot.c), the one gnuplot runner. User text reaches a script only through
+ * cli_gp_text (a literal: quotes doubled, control characters shown as \n, \xHH) and paths only
+ * through cli_gp_data (refused when gnuplot cannot name them), and the terminal sets text
+ * noenhanced, so an underscore is an underscore. */
+/* "svg", "png" or "pdf" from the image's extension; NULL for anything else. */
+const char *cli_plot_format(const char *image);
+/* The path beside `image` with its extension replaced by `ext` ("gp", "csv"); -1 if too long. */
+int cli_plot_sibling(const char *image, const char *ext, char *buf, size_t size);
+/* Option checks before anything runs: EXIT_OK, or a usage error (exit 2) naming `opt` when an
+ * image path has a control character or no .svg/.png/.pdf extension (cli_plot_arg), or when
+ * a data file a figure reads has a control character (cli_plot_data_arg). NULL paths pass. */
+int cli_plot_arg(const char *cmd, const char *opt, const char *path);
+int cli_plot_data_arg(const char *cmd, const char *opt, const char *path);
+/* `s` as a gnuplot string literal, shown as written. */
+void cli_gp_text(FILE *f, const char *s);
+/* The data file `data` as a gnuplot file name seen from the image's folder (where gnuplot
+ * runs); JN_ERR_INPUT when the name has a control character. */
+int cli_gp_data(jn_ctx *ctx, FILE *f, const char *image, const char *data);
+/* The legend above each panel (margins fixed, so stacked panels line up). */
+void cli_gp_key_outside(FILE *f);
+/* Draws `body` (gnuplot commands after the terminal) into `image` (width x height pixels),
+ * keeping the script as the image's sibling .gp; both appear only when gnuplot finished
+ * within the time limit (JOUNCE_PLOT_TIMEOUT seconds, default 60), exited 0 and wrote a
+ * non-empty image (else JN_ERR_IO with the cause, and neither file). */
+int cli_gnuplot(jn_ctx *ctx, const char *image, int width, int height, const char *body,
+                size_t body_len);
+
+/* The unit a figure draws coordinate `name` in (a state name; `_dot` for a velocity) and the
+ * factor from SI: lengths in "m" (and "m/s"), angles in "deg" (and "deg/s") in every figure. */
+const char *cli_coord_unit(const jn_model *model, const char *name, double *scale);
+
+/* The tick spacing of a branch axis of a model with n_guards piecewise elements. */
+int cli_branch_ticks(int n_guards);
+
+/* Stacked panels of lines over a shared x column, from a CSV data file with one header line,
+ * columns named by their header. */
 typedef struct {
   const char *column; /* header name in the data file */
   const char *title;  /* legend entry */
   int dashed;
 } cli_plot_line;
 typedef struct {
-  const char *ylabel;
-  double scale; /* what is drawn is the column times scale (1e3 for mm, 180/pi for deg) */
+  const char *ylabel; /* the quantity and its unit: "z [m]" */
+  double scale;       /* what is drawn is the column times scale (180/pi for deg) */
   int n_lines;
   const cli_plot_line *lines;
+  int steps; /* 0: lines; k > 0: an integer (a branch) drawn as steps, ticks every k */
 } cli_plot_panel;
 typedef struct {
   const char *title; /* NULL for none */
   const char *xcolumn, *xlabel;
   int n_panels;
   const cli_plot_panel *panels;
+  double xscale; /* the x column times this (0: 1) */
 } cli_plot_spec;
-/* "svg", "png" or "pdf" from the image's extension; NULL for anything else. */
-const char *cli_plot_format(const char *image);
-/* The path beside `image` with its extension replaced by `ext` ("gp", "csv"); -1 if too long. */
-int cli_plot_sibling(const char *image, const char *ext, char *buf, size_t size);
-/* Draws `spec` from the CSV file `data` into `image`, keeping the script as the image's
- * sibling .gp; both appear only when gnuplot succeeded (else JN_ERR_IO with its message). */
+/* Draws `spec` from the CSV file `data` into `image` through cli_gnuplot. */
 int cli_plot(jn_ctx *ctx, const char *image, const char *data, const cli_plot_spec *spec);
 /* A heat map of column z over the grid of columns x and y (rows whose status column is not
- * "ok" are left blank), for sweeps over two keys. */
+ * "ok" are left blank), for sweeps over two keys; labels default to the column names; cells
+ * whose mark_column is 0 are marked (a ring) and named mark_title in the legend. */
 typedef struct {
   const char *title, *xcolumn, *ycolumn, *zcolumn;
+  const char *xlabel, *ylabel, *zlabel;
+  const char *mark_column, *mark_title;
+  double xscale, yscale, zscale; /* the columns times these (0: 1) */
 } cli_heatmap_spec;
+/* The axis label of a sweep column (an input key or a result) with its quantity and unit,
+ * and the factor from the file's SI value; `model` (may be NULL) and `master` (the NNM's
+ * master coordinate, NULL if unknown) decide the units of coordinates. */
+void cli_sweep_label(const jn_model *model, const char *master, const char *col, char *buf,
+                     size_t size, double *scale);
 int cli_plot_heatmap(jn_ctx *ctx, const char *image, const char *data,
                      const cli_heatmap_spec *spec);
 

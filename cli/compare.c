@@ -37,7 +37,7 @@ static const char compare_help[] =
     "  --integrator I      as for simulate (default cvode-bdf-klu)\n"
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
     "\n"
-    "Figures show lengths in mm and angles in deg; files are SI. Exit status: 0 done, 2 bad\n"
+    "Figures show lengths in m and angles in deg; files are SI. Exit status: 0 done, 2 bad\n"
     "input, 3 solver failure, 1 other (gnuplot missing or failing).\n";
 
 typedef struct {
@@ -141,9 +141,7 @@ static int parse_args(int argc, char **argv, cmp_args *a) {
   if (rc == EXIT_OK && !a->t_end_given) rc = cli_usage_error("compare", "--t-end is required");
   if (rc == EXIT_OK && !(a->o.t_end > 0))
     rc = cli_usage_error("compare", "--t-end %g must be positive", a->o.t_end);
-  if (rc == EXIT_OK && a->plot && !cli_plot_format(a->plot))
-    rc = cli_usage_error("compare", "--plot %s: unknown image format; use .svg, .png or .pdf",
-                         a->plot);
+  if (rc == EXIT_OK) rc = cli_plot_arg("compare", "--plot", a->plot);
   if (rc == EXIT_OK && a->plot_vars && !a->plot)
     rc = cli_usage_error("compare", "--plot-vars needs --plot FILE");
   return rc;
@@ -231,8 +229,8 @@ static int write_csv(jn_ctx *ctx, const char *path, const jn_system_desc *d, con
   return cli_out_commit(ctx, o);
 }
 
-static int make_plot(jn_ctx *ctx, const cmp_args *a, const jn_system_desc *d, const int *vars,
-                     int n_vars, const char *data) {
+static int make_plot(jn_ctx *ctx, const cmp_args *a, const jn_model *model, const jn_system_desc *d,
+                     const int *vars, int n_vars, const char *data) {
   char title[512], ylabel[MAX_VARS][80], lin_col[MAX_VARS][80];
   cli_plot_line lines[MAX_VARS][2];
   cli_plot_panel panels[MAX_VARS];
@@ -246,15 +244,15 @@ static int make_plot(jn_ctx *ctx, const cmp_args *a, const jn_system_desc *d, co
   }
   for (int p = 0; p < n_vars; p++) {
     const char *name = d->names[vars[p]];
-    int angle = is_angle(name), rate = strstr(name, "_dot") != NULL;
-    snprintf(ylabel[p], sizeof ylabel[p], "%s (%s%s)", name, angle ? "deg" : "mm",
-             rate ? "/s" : "");
+    double scale;
+    const char *unit = cli_coord_unit(model, name, &scale);
+    snprintf(ylabel[p], sizeof ylabel[p], "%s [%s]", name, unit);
     snprintf(lin_col[p], sizeof lin_col[p], "%s_lin", name);
     lines[p][0] = (cli_plot_line){name, "nonlinear", 0};
     lines[p][1] = (cli_plot_line){lin_col[p], "linearised", 1};
-    panels[p] = (cli_plot_panel){ylabel[p], angle ? DEG_PER_RAD : 1e3, 2, lines[p]};
+    panels[p] = (cli_plot_panel){ylabel[p], scale, 2, lines[p], 0};
   }
-  cli_plot_spec spec = {title, "t", "t (s)", n_vars, panels};
+  cli_plot_spec spec = {title, "t", "t [s]", n_vars, panels, 1.0};
   return cli_plot(ctx, a->plot, data, &spec);
 }
 
@@ -341,7 +339,7 @@ static int compare(cmp_args *a) {
     }
     if ((!a->out || strcmp(a->out, data) != 0) && (status = write_csv(ctx, data, d, &nl, &lin)))
       goto cleanup;
-    if ((status = make_plot(ctx, a, d, vars, n_vars, data))) goto cleanup;
+    if ((status = make_plot(ctx, a, model, d, vars, n_vars, data))) goto cleanup;
     printf("figure %s (script beside it, data %s)\n", a->plot, data);
   }
 

@@ -48,11 +48,13 @@ static int plot(jn_ctx *ctx, const char *dir) {
   snprintf(image, sizeof image, "%s/demo.png", dir);
   snprintf(data, sizeof data, "%s/trajectory.csv", dir);
   const cli_plot_line pos[2] = {{"x1", "body x1", 0}, {"x2", "wheel x2", 0}};
-  const cli_plot_line vel[2] = {{"x1_dot", "body x1'", 0}, {"x2_dot", "wheel x2'", 0}};
-  const cli_plot_line br[1] = {{"mode", "damper branch (0 compression, 1 rebound)", 0}};
-  const cli_plot_panel panels[3] = {
-      {"displacement [mm]", 1e3, 2, pos}, {"velocity [m/s]", 1.0, 2, vel}, {"branch", 1.0, 1, br}};
-  const cli_plot_spec spec = {"quarter-car-pwl released from x1 = 50 mm", "t", "t [s]", 3, panels};
+  const cli_plot_line vel[2] = {{"x1_dot", "body x1_dot", 0}, {"x2_dot", "wheel x2_dot", 0}};
+  const cli_plot_line br[1] = {{"mode", "damper branch: 0 compression, 1 rebound", 0}};
+  const cli_plot_panel panels[3] = {{"displacement [m]", 1.0, 2, pos, 0},
+                                    {"velocity [m/s]", 1.0, 2, vel, 0},
+                                    {"branch [-]", 1.0, 1, br, 1}};
+  const cli_plot_spec spec = {
+      "quarter-car-pwl released from x1 = 50 mm", "t", "t [s]", 3, panels, 1.0};
   return cli_plot(ctx, image, data, &spec);
 }
 

@@ -70,6 +70,7 @@ static int parse(int argc, char **argv, modes_args *a) {
   if (rc == EXIT_OK && optind < argc)
     rc = cli_usage_error("modes", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("modes", "--model is required");
+  if (rc == EXIT_OK) rc = cli_plot_arg("modes", "--plot", a->plot);
   return rc;
 }
 
@@ -174,35 +175,50 @@ static int print_json(const modes_args *a, const jn_mech *m, const jn_modes *md)
  * the cosine of its phase (the real shape up to the mode's own phase). */
 static int plot(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const jn_modes *md) {
   int n = jn_mech_ndof(m), nm = jn_modes_count(md), status;
+  if (nm == 0)
+    return jn_fail(ctx, JN_ERR_INPUT, "--plot %s: the model has no mode to draw", a->plot);
   int cols = nm <= 2 ? nm : (nm <= 4 ? 2 : (nm <= 9 ? 3 : 4)), rows = (nm + cols - 1) / cols;
-  char *buf = NULL;
+  char *buf = NULL, text[600];
   size_t len = 0;
   FILE *f = open_memstream(&buf, &len);
   if (!f) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  /* the coordinate names are tick labels, written as gnuplot strings, never as data text */
   fprintf(f, "$shapes << EOD\n");
   for (int i = 0; i < n; i++) {
-    fprintf(f, "%d \"%s\"", i, jn_mech_coord_name(m, i));
+    fprintf(f, "%d", i);
     for (int j = 0; j < nm; j++) {
       double re = jn_modes_shape_re(md, j)[i], im = jn_modes_shape_im(md, j)[i];
       double v = a->damped ? (re >= 0 ? 1 : -1) * hypot(re, im) : re;
-      fprintf(f, " %.10g", v);
+      fprintf(f, ",%.10g", v); /* the preamble sets the datafile separator to ',' */
     }
     fprintf(f, "\n");
   }
-  fprintf(
-      f,
-      "EOD\nset style fill solid 0.8 border -1\nset boxwidth 0.6\nset grid ytics\n"
-      "set xtics font ',8'\nset yrange [-1.05:1.05]\nset xrange [-0.6:%g]\nset xzeroaxis lt -1\n",
-      n - 0.4);
-  fprintf(f, "set multiplot layout %d,%d title '%s: %s linear modes%s'\n", rows, cols, a->m.model,
-          a->damped ? "damped" : "undamped", a->damped ? " (|phi| signed by cos phase)" : "");
+  fprintf(f, "EOD\nset xtics (");
+  for (int i = 0; i < n; i++) {
+    fprintf(f, "%s", i ? ", " : "");
+    cli_gp_text(f, jn_mech_coord_name(m, i));
+    fprintf(f, " %d", i);
+  }
+  fprintf(f,
+          ") font ',8'\nset style fill solid 0.8 border -1\nset boxwidth 0.6\nset grid ytics\n"
+          "set yrange [-1.05:1.05]\nset xrange [-0.6:%g]\nset xzeroaxis lt -1\nset key off\n"
+          "set ylabel 'component [-]'\n",
+          n - 0.4);
+  snprintf(text, sizeof text, "%s: %s linear modes%s", a->m.model,
+           a->damped ? "damped" : "undamped", a->damped ? " (|phi| signed by cos phase)" : "");
+  fprintf(f, "set multiplot layout %d,%d title ", rows, cols);
+  cli_gp_text(f, text);
+  fprintf(f, "\n");
   for (int j = 0; j < nm; j++) {
     fprintf(f, "set title 'mode %d: %.4g Hz'\n", j + 1, jn_modes_frequency_hz(md, j));
-    fprintf(f, "plot $shapes using 1:%d:xtic(2) with boxes lc rgb '#1f4e9c' notitle\n", j + 3);
+    fprintf(f, "plot $shapes using 1:%d with boxes lc rgb '#1f4e9c' notitle\n", j + 2);
   }
   fprintf(f, "unset multiplot\n");
-  fclose(f);
-  status = mcli_gnuplot(ctx, a->plot, buf, 300 * cols + 60, 230 * rows + 60);
+  if (fclose(f) != 0) {
+    free(buf);
+    return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  }
+  status = cli_gnuplot(ctx, a->plot, 300 * cols + 60, 230 * rows + 60, buf, len);
   free(buf);
   return status;
 }

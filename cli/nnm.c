@@ -170,6 +170,8 @@ static int parse(int argc, char **argv, nnm_args *a) {
     rc = cli_usage_error("nnm", "--master2 needs --pair");
   if (rc == EXIT_OK && a->plot && !a->surface)
     rc = cli_usage_error("nnm", "--plot draws the surfaces: it needs --surface FILE.csv");
+  if (rc == EXIT_OK) rc = cli_plot_arg("nnm", "--plot", a->plot);
+  if (rc == EXIT_OK && a->plot) rc = cli_plot_data_arg("nnm", "--surface", a->surface);
   if (rc == EXIT_OK && a->surface && a->pair)
     rc = cli_usage_error("nnm", "--surface draws a two-dimensional manifold; drop --pair");
   if (rc == EXIT_OK && a->style_name && !a->param)
@@ -330,7 +332,8 @@ static int check(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *ma
   return status;
 }
 
-static int surface(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nnm *nn) {
+static int surface(jn_ctx *ctx, const nnm_args *a, const jn_model *model, const jn_nnm *nn) {
+  const jn_mech *m = jn_model_mech(model);
   int n = jn_mech_ndof(m), status = JN_OK, ku = jn_nnm_master(nn, 0);
   double A = a->amp > 0 ? a->amp : 0.05, w = jn_nnm_omega(nn, 0), y[128];
   char traj[4096], *tbuf = NULL;
@@ -414,32 +417,59 @@ static int surface(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nn
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
     goto cleanup;
   }
-  const char *sb = strrchr(a->surface, '/') ? strrchr(a->surface, '/') + 1 : a->surface;
-  const char *tb = strrchr(traj, '/') ? strrchr(traj, '/') + 1 : traj;
-  fprintf(g,
-          "set datafile separator ','\nset ticslevel 0\nset key off\n"
-          "set multiplot layout 2,2 title '%s NNM %d, branch %d, order %d (u = %s, v = %s_dot)' "
-          "noenhanced\n",
-          a->m.model, a->nnm, a->branch, jn_nnm_order(nn), jn_mech_coord_name(m, ku),
-          jn_mech_coord_name(m, ku));
+  const char *un = jn_mech_coord_name(m, ku);
+  double us;
+  const char *uu = cli_coord_unit(model, un, &us);
+  char text[700], vname[300];
+  snprintf(vname, sizeof vname, "%s_dot", un);
+  double vs;
+  const char *vu = cli_coord_unit(model, vname, &vs);
+  snprintf(text, sizeof text,
+           "%s NNM %d, branch %d, order %d: the manifold (mesh) and the full model's "
+           "trajectory from %s = %g on it (red)",
+           a->m.model, a->nnm, a->branch, jn_nnm_order(nn), un, A);
+  /* hidden lines: the mesh is opaque, so the trajectory shows where it runs on the surface
+   * and disappears behind it */
+  fprintf(g, "set hidden3d front\nset xyplane 0\nset key off\nset multiplot layout 2,2 title ");
+  cli_gp_text(g, text);
+  fprintf(g, "\nset xlabel ");
+  snprintf(text, sizeof text, "%s [%s]", un, uu);
+  cli_gp_text(g, text);
+  fprintf(g, "\nset ylabel ");
+  snprintf(text, sizeof text, "%s [%s]", vname, vu);
+  cli_gp_text(g, text);
+  fprintf(g, "\n");
   int sl = 3; /* column of the first slave in the surface file */
-  for (int p = 0; p < 4; p++) {
+  for (int p = 0; p < 4 && status == JN_OK; p++) {
     int c = pick[p % 2] + (p >= 2 ? n : 0);
     if (pick[p % 2] < 0) continue;
     int col = sl, tcol = 2 + c;
     for (int k = 0; k < 2 * n; k++)
       if (k != ku && k != n + ku && k < c) col++;
-    const char *nm = jn_mech_coord_name(m, c % n);
-    fprintf(g, "set title '%s%s' noenhanced\nset xlabel 'u'\nset ylabel 'v'\n", nm,
-            c >= n ? "_dot" : "");
+    char nm[300];
+    snprintf(nm, sizeof nm, "%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
+    double zs;
+    const char *zu = cli_coord_unit(model, nm, &zs);
+    snprintf(text, sizeof text, "%s [%s]", nm, zu);
+    /* a slave position follows u and a slave velocity v: each surface is seen across the
+     * axis it rises along, so that it is never edge-on */
+    fprintf(g, "set view 50, %d\nset zlabel ", p < 2 ? 20 : 110);
+    cli_gp_text(g, text);
+    fprintf(g, " rotate parallel\nsplot ");
+    status = cli_gp_data(ctx, g, a->plot, a->surface);
+    fprintf(
+        g,
+        " skip 1 using ($1*%.17g):($2*%.17g):($%d*%.17g) with lines lc rgb '#7f9cc8', \\\n      ",
+        us, vs, col, zs);
+    if (status == JN_OK) status = cli_gp_data(ctx, g, a->plot, traj);
     fprintf(g,
-            "splot '%s' skip 1 using 1:2:%d with lines lc rgb '#9bb0d0', \\\n"
-            "      '%s' skip 1 using %d:%d:%d with lines lw 2 lc rgb '#d62728'\n",
-            sb, col, tb, 2 + ku, 2 + n + ku, tcol);
+            " skip 1 using ($%d*%.17g):($%d*%.17g):($%d*%.17g) with lines lw 2.5 lc rgb '#d62728' "
+            "nohidden3d\n",
+            2 + ku, us, 2 + n + ku, vs, tcol, zs);
   }
   fprintf(g, "unset multiplot\n");
-  fclose(g);
-  status = mcli_gnuplot(ctx, a->plot, tbuf, 1100, 900);
+  if (fclose(g) != 0 && status == JN_OK) status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  if (status == JN_OK) status = cli_gnuplot(ctx, a->plot, 1100, 900, tbuf, tlen);
 
 cleanup:
   free(tbuf);
@@ -490,7 +520,7 @@ int cmd_nnm(int argc, char **argv) {
   for (int k = 0; k < jn_nnm_dim(nn); k++)
     masters[k] = jn_nnm_master(nn, k);
   if (a.check > 0 && (status = check(ctx, &a, m, masters, out))) goto cleanup;
-  if (a.surface && (status = surface(ctx, &a, m, nn))) goto cleanup;
+  if (a.surface && (status = surface(ctx, &a, model, nn))) goto cleanup;
 
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);

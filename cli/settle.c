@@ -184,8 +184,8 @@ static int parse(int argc, char **argv, settle_args *a) {
   if (a->t_end_given && !(a->o.sim.t_end > a->o.sim.t0))
     return cli_usage_error("settle", "--t-end %g must be after the start, 0", a->o.sim.t_end);
   if (a->show && !a->plot) return cli_usage_error("settle", "--show chooses what --plot draws");
-  if (a->plot && !cli_plot_format(a->plot))
-    return cli_usage_error("settle", "--plot %s: use .svg, .png or .pdf", a->plot);
+  if (a->plot && !a->n_sweeps && cli_plot_arg("settle", "--plot", a->plot) != EXIT_OK)
+    return EXIT_INPUT;
   if (a->n_sweeps) {
     if (!a->out) return cli_usage_error("settle", "--sweep needs --out MAP.csv for the map");
     if (a->json || a->plot || a->master)
@@ -455,59 +455,73 @@ static char *warning_text(const settle_args *a, const jn_settle_residual *res, i
 
 /* ---- the figure ------------------------------------------------------------------------- */
 
-static int draw(jn_ctx *ctx, const settle_args *a, const jn_settle *s, const char *data, int show) {
+static int draw(jn_ctx *ctx, const settle_args *a, const jn_model *model, const jn_settle *s,
+                const char *data, int show) {
   jn_nnm_table *t = jn_settle_table(s);
   const jn_mech *m = jn_nnm_table_mech(t);
-  int n = jn_mech_ndof(m), master = jn_nnm_table_master(t), col = 7, status;
+  int master = jn_nnm_table_master(t), col = 7, status = JN_OK;
   for (int i = 0; i < show; i++)
     if (i != master) col += 4;
   const char *sn = jn_mech_coord_name(m, show), *mn = jn_mech_coord_name(m, master);
-  const char *db = strrchr(data, '/') ? strrchr(data, '/') + 1 : data;
-  char *buf = NULL;
+  char *buf = NULL, text[700], vn[300];
   size_t len = 0;
+  double xs, vs;
+  snprintf(vn, sizeof vn, "%s_dot", sn);
+  const char *xu = cli_coord_unit(model, sn, &xs), *vu = cli_coord_unit(model, vn, &vs);
   FILE *g = open_memstream(&buf, &len);
   if (!g) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-  (void)n;
-  fprintf(g, "set datafile separator ','\nset grid\nset key top right\n");
-  fprintf(g,
-          "set multiplot layout 3,1 title '%s: NNM %d (u = %s), start %s = %g in branch %d, "
-          "order %d' noenhanced\n",
-          a->m.model, a->o.nnm, mn, mn, a->o.amp, jn_settle_initial_branch(s), a->o.order);
+  fprintf(g, "set grid\n");
+  cli_gp_key_outside(g);
+  snprintf(text, sizeof text, "%s: NNM %d (u = %s), start %s = %g in branch %d, order %d",
+           a->m.model, a->o.nnm, mn, mn, a->o.amp, jn_settle_initial_branch(s), a->o.order);
+  fprintf(g, "set multiplot layout 3,1 title ");
+  cli_gp_text(g, text);
+  fprintf(g, "\n");
   /* the switches as vertical lines in every panel */
   for (int i = 1; i < jn_settle_n_segments(s); i++)
     fprintf(g, "set arrow %d from %.15g, graph 0 to %.15g, graph 1 nohead lc rgb '#999999' dt 3\n",
             i, jn_settle_segment_at(s, i)->t, jn_settle_segment_at(s, i)->t);
+  if (jn_settle_n_segments(s) > 0)
+    fprintf(g, "set xrange [%.17g:%.17g]\n", jn_settle_segment_at(s, 0)->t, jn_settle_t_end(s));
   /* below tol / 1000 is the series' and the integrator's floor, not the story */
-  fprintf(g, "set xrange [%.17g:%.17g]\n", jn_settle_segment_at(s, 0)->t, jn_settle_t_end(s));
   fprintf(g,
-          "set logscale y\nset format y '10^{%%L}'\nset yrange [%.17g:*]\nset ylabel 'delta'\n"
-          "set xlabel ''\nset key bottom right opaque box\n",
+          "set logscale y\nset format y '1e%%L'\nset yrange [%.17g:*]\n"
+          "set ylabel 'deviation delta [-]'\nset xlabel ''\n",
           a->o.tol / 1000);
+  fprintf(g, "plot ");
+  status = cli_gp_data(ctx, g, a->plot, data);
   fprintf(g,
-          "plot '%s' skip 1 using 1:($4 > 0 ? $4 : NaN) with lines lw 2 lc rgb '#1f4e9c' title "
+          " skip 1 using 1:($4 > 0 ? $4 : NaN) with lines lw 2 lc rgb '#1f4e9c' title "
           "'delta from NNM %d of the active branch', \\\n"
-          "     %.17g with lines lc rgb '#d62728' dt 2 title 'tol %g', \\\n"
-          "     '%s' skip 1 using 1:(($3 == 1) && $4 > 0 ? $4 : NaN) with points pt 7 ps 0.6 "
-          "lc rgb '#d62728' title 'just after a switch'\n",
-          db, a->o.nnm, a->o.tol, a->o.tol, db);
-  fprintf(g, "unset logscale y\nset format y '%%g'\nset yrange [*:*]\nset key top right opaque\n");
-  fprintf(g,
-          "set ylabel '%s [m or rad]' noenhanced\n"
-          "plot '%s' skip 1 using 1:%d with lines lw 2 lc rgb '#1f4e9c' title 'motion %s' "
-          "noenhanced, \\\n"
-          "     '%s' skip 1 using 1:%d with lines lw 1.5 lc rgb '#d62728' dt 2 title "
-          "'manifold X(u, v) of the active branch'\n",
-          sn, db, col, sn, db, col + 1);
-  fprintf(g,
-          "set ylabel '%s_dot [m/s or rad/s]' noenhanced\nset xlabel 't [s]'\n"
-          "plot '%s' skip 1 using 1:%d with lines lw 2 lc rgb '#1f4e9c' title 'motion %s_dot' "
-          "noenhanced, \\\n"
-          "     '%s' skip 1 using 1:%d with lines lw 1.5 lc rgb '#d62728' dt 2 title "
-          "'manifold Y(u, v) of the active branch'\n",
-          sn, db, col + 2, sn, db, col + 3);
+          "     %.17g with lines lc rgb '#d62728' dt 2 title 'tol %g', \\\n     ",
+          a->o.nnm, a->o.tol, a->o.tol);
+  if (status == JN_OK) status = cli_gp_data(ctx, g, a->plot, data);
+  fprintf(g, " skip 1 using 1:(($3 == 1) && $4 > 0 ? $4 : NaN) with points pt 7 ps 0.6 "
+             "lc rgb '#d62728' title 'just after a switch'\n");
+  fprintf(g, "unset logscale y\nset format y '%%g'\nset yrange [*:*]\n");
+  for (int p = 0; p < 2 && status == JN_OK; p++) {
+    const char *nm = p ? vn : sn, *unit = p ? vu : xu;
+    double sc = p ? vs : xs;
+    snprintf(text, sizeof text, "%s [%s]", nm, unit);
+    fprintf(g, "set ylabel ");
+    cli_gp_text(g, text);
+    if (p) fprintf(g, "\nset xlabel 't [s]'");
+    fprintf(g, "\nplot ");
+    status = cli_gp_data(ctx, g, a->plot, data);
+    snprintf(text, sizeof text, "motion %s", nm);
+    fprintf(g, " skip 1 using 1:($%d*%.17g) with lines lw 2 lc rgb '#1f4e9c' title ", col + 2 * p,
+            sc);
+    cli_gp_text(g, text);
+    fprintf(g, ", \\\n     ");
+    if (status == JN_OK) status = cli_gp_data(ctx, g, a->plot, data);
+    fprintf(g,
+            " skip 1 using 1:($%d*%.17g) with lines lw 1.5 lc rgb '#d62728' dt 2 title "
+            "'manifold %s(u, v) of the active branch'\n",
+            col + 2 * p + 1, sc, p ? "Y" : "X");
+  }
   fprintf(g, "unset multiplot\n");
-  fclose(g);
-  status = mcli_gnuplot(ctx, a->plot, buf, 1000, 1000);
+  if (fclose(g) != 0 && status == JN_OK) status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  if (status == JN_OK) status = cli_gnuplot(ctx, a->plot, 1000, 1000, buf, len);
   free(buf);
   return status;
 }
@@ -718,7 +732,7 @@ int cmd_settle(int argc, char **argv) {
     pdata = NULL;
     if (status) goto cleanup;
   }
-  if (a.plot) status = draw(ctx, &a, s, data, show >= 0 ? show : default_show(s));
+  if (a.plot) status = draw(ctx, &a, model, s, data, show >= 0 ? show : default_show(s));
 
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);

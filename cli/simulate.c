@@ -167,8 +167,8 @@ static int parse_args(int argc, char **argv, sim_args *a) {
     rc = cli_usage_error("simulate", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("simulate", "--model is required");
   if (rc == EXIT_OK && !a->t_end_given) rc = cli_usage_error("simulate", "--t-end is required");
-  if (rc == EXIT_OK && a->plot && !cli_plot_format(a->plot))
-    rc = cli_usage_error("simulate", "--plot %s: use a .svg, .png or .pdf file", a->plot);
+  if (rc == EXIT_OK) rc = cli_plot_arg("simulate", "--plot", a->plot);
+  if (rc == EXIT_OK && a->plot) rc = cli_plot_data_arg("simulate", "--out", a->out);
   if (rc == EXIT_OK && a->plot && !a->out) {
     if (cli_plot_sibling(a->plot, "csv", a->plot_data, sizeof a->plot_data) != 0)
       rc = cli_usage_error("simulate", "--plot %s: path too long", a->plot);
@@ -216,20 +216,29 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
   printf("\n");
 }
 
-/* Positions in one panel (mm) and, for a piecewise model, the branch in a second. */
-static int plot(jn_ctx *ctx, const sim_args *a, const jn_mech *m, int n_guards) {
-  int n = jn_mech_ndof(m);
+/* Lengths in one panel (m), angles in another (deg) and, for a piecewise model, the branch. */
+static int plot(jn_ctx *ctx, const sim_args *a, const jn_model *model, int n_guards) {
+  const jn_mech *m = jn_model_mech(model);
+  int n = jn_mech_ndof(m), nl = 0, na = 0, np = 0;
   cli_plot_line *lines = calloc((size_t)n, sizeof *lines);
   if (!lines) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-  for (int i = 0; i < n; i++)
-    lines[i] = (cli_plot_line){jn_mech_coord_name(m, i), jn_mech_coord_name(m, i), 0};
-  const cli_plot_line br = {"mode", "branch (bit j set: damper j in rebound)", 0};
-  const cli_plot_panel panels[2] = {{"position [mm or mrad]", 1e3, n, lines},
-                                    {"branch", 1.0, 1, &br}};
+  for (int pass = 0; pass < 2; pass++) /* the lengths first, then the angles */
+    for (int i = 0; i < n; i++) {
+      int angle = strcmp(cli_coord_unit(model, jn_mech_coord_name(m, i), NULL), "deg") == 0;
+      if (angle != pass) continue;
+      lines[nl + na] = (cli_plot_line){jn_mech_coord_name(m, i), jn_mech_coord_name(m, i), 0};
+      *(pass ? &na : &nl) += 1;
+    }
+  const cli_plot_line br = {"mode", "branch: bit j set while damper j is in rebound", 0};
+  cli_plot_panel panels[3];
+  if (nl) panels[np++] = (cli_plot_panel){"position [m]", 1.0, nl, lines, 0};
+  if (na) panels[np++] = (cli_plot_panel){"angle [deg]", 180.0 / JN_CLI_PI, na, lines + nl, 0};
+  if (n_guards > 0)
+    panels[np++] = (cli_plot_panel){"branch [-]", 1.0, 1, &br, cli_branch_ticks(n_guards)};
   char title[512];
   snprintf(title, sizeof title, "jounce simulate --model %s%s", a->m.model,
            a->m.linearized ? " --linearized" : "");
-  const cli_plot_spec spec = {title, "t", "t [s]", n_guards > 0 ? 2 : 1, panels};
+  const cli_plot_spec spec = {title, "t", "t [s]", np, panels, 1.0};
   int status = cli_plot(ctx, a->plot, a->out, &spec);
   free(lines);
   return status;
@@ -293,7 +302,7 @@ static int run(sim_args *a) {
     status = cli_out_commit(ctx, events);
     events = NULL;
   }
-  if (status == JN_OK && a->plot) status = plot(ctx, a, jn_model_mech(model), d->n_guards);
+  if (status == JN_OK && a->plot) status = plot(ctx, a, model, d->n_guards);
 
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);

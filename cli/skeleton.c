@@ -115,12 +115,17 @@ static int parse(int argc, char **argv, skel_args *a) {
     rc = cli_usage_error("skeleton", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && (!a->m.model || !a->nnm || !a->have_amp))
     rc = cli_usage_error("skeleton", "--model, --nnm and --amp-max are required");
+  if (rc == EXIT_OK) rc = cli_plot_arg("skeleton", "--plot", a->plot);
+  if (rc == EXIT_OK && a->plot) rc = cli_plot_data_arg("skeleton", "--out", a->out);
   if (rc == EXIT_OK && a->method && strcmp(a->method, "all") && strcmp(a->method, "harmonic") &&
       strcmp(a->method, "shooting") && strcmp(a->method, "nnm"))
     rc =
         cli_usage_error("skeleton", "--method %s: allowed harmonic, shooting, nnm, all", a->method);
   return rc;
 }
+
+#define SKEL_STR_(x) #x
+#define SKEL_STR(x) SKEL_STR_(x) /* the tolerance as written: 1e-6 */
 
 /* Frequency of curve s at master amplitude x, linear between points; NAN outside. */
 static double freq_at(const jn_skeleton *s, double x) {
@@ -132,6 +137,54 @@ static double freq_at(const jn_skeleton *s, double x) {
              (x - a0) / (a1 - a0) * (jn_skeleton_freq_hz(s, i) - jn_skeleton_freq_hz(s, i - 1));
   }
   return NAN;
+}
+
+/* Frequency against the master's amplitude and against the second coordinate's (Fig. 5 a, b),
+ * one line per method, from the CSV `csv`. */
+static int draw(jn_ctx *ctx, const skel_args *a, const jn_model *model, jn_skeleton *const *sk,
+                const char *csv, int master, int second) {
+  const jn_mech *m = jn_model_mech(model);
+  char *body = NULL;
+  size_t len = 0;
+  int status = JN_OK;
+  FILE *g = open_memstream(&body, &len);
+  if (!g) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  static const char *const style[3] = {"lw 2 dt 2 lc rgb '#d62728'", "lw 2 lc rgb '#1f4e9c'",
+                                       "lw 2 dt 3 lc rgb '#2ca02c'"};
+  char title[600];
+  snprintf(title, sizeof title, "%s NNM %d: skeleton curves (conservative: dampers removed)",
+           a->m.model, a->nnm);
+  /* one legend for both panels, below them, off the data */
+  fprintf(g, "set grid\nset bmargin at screen 0.16\nset key at screen 0.5, screen 0.02 center "
+             "bottom horizontal\nset multiplot layout 1,2 title ");
+  cli_gp_text(g, title);
+  fprintf(g, "\nset ylabel 'frequency [Hz]'\n");
+  for (int panel = 0; panel < 2 && status == JN_OK; panel++) {
+    int c = panel ? second : master, col = 6 + c;
+    double scale;
+    const char *unit = cli_coord_unit(model, jn_mech_coord_name(m, c), &scale);
+    char xl[300];
+    snprintf(xl, sizeof xl, "amplitude of %s [%s]", jn_mech_coord_name(m, c), unit);
+    fprintf(g, "set xlabel ");
+    cli_gp_text(g, xl);
+    fprintf(g, "\nplot ");
+    int first = 1;
+    for (int k = 0; k < 3 && status == JN_OK; k++) {
+      if (!sk[k] || jn_skeleton_n_points(sk[k]) == 0) continue;
+      fprintf(g, "%s", first ? "" : ", \\\n     ");
+      status = cli_gp_data(ctx, g, a->plot, csv);
+      fprintf(g, " skip 1 using (strcol(1) eq '%s' ? $%d * %.17g : NaN):3 with lines %s title '%s'",
+              jn_skel_method_name((jn_skel_method)k), col, scale, style[k],
+              jn_skel_method_name((jn_skel_method)k));
+      first = 0;
+    }
+    fprintf(g, "\nunset key\n");
+  }
+  fprintf(g, "unset multiplot\n");
+  if (fclose(g) != 0 && status == JN_OK) status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  if (status == JN_OK) status = cli_gnuplot(ctx, a->plot, 1200, 560, body, len);
+  free(body);
+  return status;
 }
 
 int cmd_skeleton(int argc, char **argv) {
@@ -146,7 +199,6 @@ int cmd_skeleton(int argc, char **argv) {
   jn_model *model = NULL;
   jn_skeleton *sk[3] = {NULL, NULL, NULL};
   cli_out *out = NULL;
-  char *script = NULL;
   char tmpcsv[4200] = "";
   if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
   if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
@@ -163,45 +215,72 @@ int cmd_skeleton(int argc, char **argv) {
   for (int k = 0; k < 3; k++)
     if (want[k] && (status = jn_skeleton_create(ctx, m, (jn_skel_method)k, &o, &sk[k])))
       goto cleanup;
-  const jn_skeleton *any = sk[0] ? sk[0] : (sk[1] ? sk[1] : sk[2]);
-  master = jn_skeleton_master(any);
-  if (second < 0) { /* the coordinate that moves most, after the master, at the first point */
+  /* a method may return no points (its stop note says why): every use below is guarded */
+  const jn_skeleton *any = NULL;
+  for (int k = 0; k < 3 && !any; k++)
+    if (sk[k] && jn_skeleton_n_points(sk[k]) > 0) any = sk[k];
+  for (int k = 0; k < 3 && master < 0; k++)
+    if (sk[k]) master = jn_skeleton_master(sk[k]);
+  if (second < 0 &&
+      any) { /* the coordinate that moves most, after the master, at the first point */
     double best = -1;
     for (int i = 0; i < n; i++)
       if (i != master && jn_skeleton_amps(any, 0)[i] > best)
         best = jn_skeleton_amps(any, 0)[i], second = i;
   }
-  printf("%s NNM %d (conservative: dampers removed), master %s, amplitude 0 .. %g\n", a.m.model,
-         a.nnm, jn_mech_coord_name(m, master), a.amp_max);
+  if (second < 0) second = master == 0 && n > 1 ? 1 : 0;
+  if (printf("%s NNM %d (conservative: dampers removed), master %s, amplitude 0 .. %g\n", a.m.model,
+             a.nnm, jn_mech_coord_name(m, master), a.amp_max) < 0)
+    goto stdout_failed;
   printf("%-9s %7s %10s %12s %12s %10s  %s\n", "method", "points", "time[s]", "f(0+)[Hz]",
          "f(end)[Hz]", "a(end)", "note");
   for (int k = 0; k < 3; k++) {
     if (!sk[k]) continue;
     int np = jn_skeleton_n_points(sk[k]);
-    printf("%-9s %7d %10.3f %12.6f %12.6f %10.4g  %s\n", jn_skel_method_name((jn_skel_method)k), np,
-           jn_skeleton_seconds(sk[k]), np ? jn_skeleton_freq_hz(sk[k], 0) : NAN,
-           np ? jn_skeleton_freq_hz(sk[k], np - 1) : NAN, np ? jn_skeleton_amp(sk[k], np - 1) : NAN,
-           *jn_skeleton_stop(sk[k]) ? jn_skeleton_stop(sk[k]) : "reached the end");
+    const char *stop = jn_skeleton_stop(sk[k]);
+    if (np == 0)
+      printf("%-9s %7d %10.3f %12s %12s %10s  %s\n", jn_skel_method_name((jn_skel_method)k), np,
+             jn_skeleton_seconds(sk[k]), "-", "-", "-", *stop ? stop : "no point computed");
+    else
+      printf("%-9s %7d %10.3f %12.6f %12.6f %10.4g  %s\n", jn_skel_method_name((jn_skel_method)k),
+             np, jn_skeleton_seconds(sk[k]), jn_skeleton_freq_hz(sk[k], 0),
+             jn_skeleton_freq_hz(sk[k], np - 1), jn_skeleton_amp(sk[k], np - 1),
+             *stop ? stop : "reached the end");
   }
   if (sk[JN_SKEL_SHOOTING]) {
     const jn_skeleton *ref = sk[JN_SKEL_SHOOTING];
-    int unstable = 0;
-    for (int i = 0; i < jn_skeleton_n_points(ref); i++)
+    int unstable = 0, nref = jn_skeleton_n_points(ref);
+    for (int i = 0; i < nref; i++)
       unstable += jn_skeleton_stable(ref, i) == 0;
-    printf("shooting: %d of %d orbits with a Floquet multiplier off the unit circle (> 1 + 1e-6)\n",
-           unstable, jn_skeleton_n_points(ref));
+    printf("shooting: %d of %d orbits with a Floquet multiplier off the unit circle (> 1 + %s)\n",
+           unstable, nref, SKEL_STR(JN_SKEL_FLOQUET_TOL));
     for (int k = 0; k < 3; k++) {
       if (!sk[k] || k == JN_SKEL_SHOOTING) continue;
       double worst = 0.0, at = 0.0;
+      int compared = 0;
       for (int i = 0; i < jn_skeleton_n_points(sk[k]); i++) {
         double f = freq_at(ref, jn_skeleton_amp(sk[k], i));
         if (isnan(f)) continue;
         double d = fabs(jn_skeleton_freq_hz(sk[k], i) - f) / f;
-        if (d > worst) worst = d, at = jn_skeleton_amp(sk[k], i);
+        compared++;
+        if (d >= worst) worst = d, at = jn_skeleton_amp(sk[k], i);
       }
-      printf("%s against shooting: max relative frequency difference %.3e (at amplitude %g)\n",
-             jn_skel_method_name((jn_skel_method)k), worst, at);
+      if (compared == 0)
+        printf("%s against shooting: nothing compared (no amplitude of %s lies on the shooting "
+               "curve, which has %d point%s)\n",
+               jn_skel_method_name((jn_skel_method)k), jn_skel_method_name((jn_skel_method)k), nref,
+               nref == 1 ? "" : "s");
+      else
+        printf("%s against shooting: max relative frequency difference %.3e (at amplitude %g; "
+               "%d points compared)\n",
+               jn_skel_method_name((jn_skel_method)k), worst, at, compared);
     }
+  }
+  if (fflush(stdout) != 0 || ferror(stdout)) goto stdout_failed;
+  if (a.plot && !any) { /* before any file is written */
+    status = jn_fail(ctx, JN_ERR_INPUT, "--plot %s: no method computed a point; nothing to draw",
+                     a.plot);
+    goto cleanup;
   }
   const char *csv = a.out;
   if (!csv && a.plot) {
@@ -234,43 +313,13 @@ int cmd_skeleton(int argc, char **argv) {
     out = NULL;
     if (status) goto cleanup;
   }
-  if (a.plot) {
-    size_t len = 0;
-    FILE *g = open_memstream(&script, &len);
-    if (!g) {
-      status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-      goto cleanup;
-    }
-    const char *cb = strrchr(csv, '/') ? strrchr(csv, '/') + 1 : csv;
-    static const char *const style[3] = {"lw 2 dt 2 lc rgb '#d62728'", "lw 2 lc rgb '#1f4e9c'",
-                                         "lw 2 dt 3 lc rgb '#2ca02c'"};
-    fprintf(g,
-            "set datafile separator ','\nset grid\nset key bottom right\n"
-            "set multiplot layout 1,2 title '%s NNM %d: skeleton curves (conservative)' "
-            "noenhanced\nset ylabel 'frequency [Hz]'\n",
-            a.m.model, a.nnm);
-    for (int panel = 0; panel < 2; panel++) {
-      int col = 6 + (panel ? second : master);
-      fprintf(g, "set xlabel 'amplitude of %s' noenhanced\nplot ",
-              jn_mech_coord_name(m, panel ? second : master));
-      int first = 1;
-      for (int k = 0; k < 3; k++) {
-        if (!sk[k]) continue;
-        fprintf(g, "%s'%s' skip 1 using (strcol(1) eq '%s' ? $%d : NaN):3 with lines %s title '%s'",
-                first ? "" : ", \\\n     ", cb, jn_skel_method_name((jn_skel_method)k), col,
-                style[k], jn_skel_method_name((jn_skel_method)k));
-        first = 0;
-      }
-      fprintf(g, "\n");
-    }
-    fprintf(g, "unset multiplot\n");
-    fclose(g);
-    status = mcli_gnuplot(ctx, a.plot, script, 1200, 520);
-  }
+  if (a.plot) status = draw(ctx, &a, model, sk, csv, master, second);
+  goto cleanup;
 
+stdout_failed:
+  status = jn_fail(ctx, JN_ERR_IO, "stdout: write failed");
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);
-  free(script);
   cli_out_abort(out);
   for (int k = 0; k < 3; k++)
     jn_skeleton_free(sk[k]);

@@ -309,8 +309,9 @@ static int parse(int argc, char **argv, sweep_args *a) {
   int grid_axes = 0;
   for (int k = 0; k < a->n_axes; k++)
     grid_axes += !a->axes[k].random;
-  if (a->plot && !cli_plot_format(a->plot))
-    return cli_usage_error("sweep", "--plot %s: use a .svg, .png or .pdf file", a->plot);
+  if (a->plot && (cli_plot_arg("sweep", "--plot", a->plot) != EXIT_OK ||
+                  cli_plot_data_arg("sweep", "--out", a->out) != EXIT_OK))
+    return EXIT_INPUT;
   if (a->plot && (grid_axes < 1 || grid_axes > 2 || has_random))
     return cli_usage_error("sweep", "--plot draws one or two swept grid keys (no --random)");
   if (a->samples > 1 && !has_random)
@@ -408,18 +409,47 @@ static int plot_results(const sweep_args *a, const sweep_job *job) {
   const char *z = a->plot_value ? a->plot_value : job->plot_value;
   jn_ctx *ctx = jn_ctx_create(NULL);
   if (!ctx) return EXIT_OTHER;
-  char title[512];
-  snprintf(title, sizeof title, "jounce sweep --job %s --model %s: %s", a->job, a->model, z);
+  /* the units of the axes come from the model (its angles) and, for an amplitude, the NNM's
+   * master; a model that does not load for the base case leaves them SI */
+  jn_model *model = NULL;
+  jn_nnm *nn = NULL;
+  const char *master = NULL;
+  cli_model_args base = a->base;
+  base.model = a->model;
+  if (cli_load_model(ctx, &base, &model) == JN_OK && strcmp(a->job, "settle") == 0 &&
+      jn_nnm_create(ctx, jn_model_mech(model), a->branch > 0 ? a->branch : 0, a->nnm, -1, 1, &nn) ==
+          JN_OK)
+    master = jn_mech_coord_name(jn_model_mech(model), jn_nnm_master(nn, 0));
+  char title[512], lx[300], ly[300], lz[300];
+  double sx, sy, sz;
+  snprintf(title, sizeof title, "jounce sweep --job %s --model %s", a->job, a->model);
+  cli_sweep_label(model, master, keys[0], lx, sizeof lx, &sx);
+  cli_sweep_label(model, master, z, lz, sizeof lz, &sz);
   int status;
   if (n == 2) {
-    cli_heatmap_spec hm = {title, keys[0], keys[1], z};
+    cli_sweep_label(model, master, keys[1], ly, sizeof ly, &sy);
+    int settle = strcmp(a->job, "settle") == 0;
+    cli_heatmap_spec hm = {title,
+                           keys[0],
+                           keys[1],
+                           z,
+                           lx,
+                           ly,
+                           lz,
+                           settle ? "reliable" : NULL,
+                           "series not reliable at the tolerance (reliable = 0)",
+                           sx,
+                           sy,
+                           sz};
     status = cli_plot_heatmap(ctx, a->plot, a->out, &hm);
   } else {
     cli_plot_line line = {z, z, 0};
-    cli_plot_panel panel = {z, 1.0, 1, &line};
-    cli_plot_spec spec = {title, keys[0], keys[0], 1, &panel};
+    cli_plot_panel panel = {lz, sz, 1, &line, 0};
+    cli_plot_spec spec = {title, keys[0], lx, 1, &panel, sx};
     status = cli_plot(ctx, a->plot, a->out, &spec);
   }
+  jn_nnm_free(nn);
+  jn_model_free(model);
   int rc = status == JN_OK ? EXIT_OK : cli_fail(ctx);
   jn_ctx_free(ctx);
   return rc;

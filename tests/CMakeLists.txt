@@ -70,3 +70,6 @@ add_test(NAME cli_settle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle.sh $<TAR
 jn_add_test(test_nnm_param)
 # jounce nnm --method parametrisation end to end (JSON keys, the check, bad inputs).
 add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh $<TARGET_FILE:jounce>)
+# Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
+# every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
+add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)

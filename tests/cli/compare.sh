@@ -25,7 +25,7 @@ for c in "z=100mm heave alpha x1" "alpha=3.5deg pitch x1 x3" "beta=6deg roll x1"
   [ "$(head -c 4 "$name.png" | od -An -c | tr -d ' ')" = "211PNG" ] || fail "$name.png: not a PNG"
   [ "$(wc -l < "$name.csv")" -eq 5002 ] || fail "$name.csv: expected a header and 5001 rows"
   [ "$(grep -c '^set ylabel' "$name.gp")" -eq $# ] || fail "$name.gp: expected $# panels"
-  for v in "$@"; do grep -q "^set ylabel '$v (" "$name.gp" || fail "$name.gp: no panel $v"; done
+  for v in "$@"; do grep -q "^set ylabel '$v \[" "$name.gp" || fail "$name.gp: no panel $v"; done
   ls ./*.tmp.* > /dev/null 2>&1 && fail "$name: temporary files left"
 done
 head -1 heave.csv | grep -q '^t,z,z_lin,alpha,alpha_lin,beta,beta_lin,x1,x1_lin,' ||
