@@ -9,7 +9,6 @@
 #include "jounce/jounce.h"
 
 /* Exit statuses, as documented in `jounce --help` and docs/errors.md. */
-#define JN_CLI_PI 3.14159265358979323846 /* until the library's one pi (issue 12 item 6) */
 
 enum { EXIT_OK = 0, EXIT_OTHER = 1, EXIT_INPUT = 2, EXIT_SOLVER = 3, EXIT_SIGNAL = 130 };
 

@@ -379,7 +379,7 @@ const char *cli_coord_unit(const jn_model *model, const char *name, double *scal
   int angle = model && strcmp(jn_model_type(model), "full-car") == 0 &&
               ((stem == 5 && strncmp(name, "alpha", 5) == 0) ||
                (stem == 4 && strncmp(name, "beta", 4) == 0));
-  if (scale) *scale = angle ? 180.0 / JN_CLI_PI : 1.0;
+  if (scale) *scale = angle ? 180.0 / JN_PI : 1.0;
   if (angle) return rate ? "deg/s" : "deg";
   return rate ? "m/s" : "m";
 }

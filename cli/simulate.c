@@ -232,7 +232,7 @@ static int plot(jn_ctx *ctx, const sim_args *a, const jn_model *model, int n_gua
   const cli_plot_line br = {"mode", "branch: bit j set while damper j is in rebound", 0};
   cli_plot_panel panels[3];
   if (nl) panels[np++] = (cli_plot_panel){"position [m]", 1.0, nl, lines, 0};
-  if (na) panels[np++] = (cli_plot_panel){"angle [deg]", 180.0 / JN_CLI_PI, na, lines + nl, 0};
+  if (na) panels[np++] = (cli_plot_panel){"angle [deg]", 180.0 / JN_PI, na, lines + nl, 0};
   if (n_guards > 0)
     panels[np++] = (cli_plot_panel){"branch [-]", 1.0, 1, &br, cli_branch_ticks(n_guards)};
   char title[512];

@@ -70,6 +70,15 @@ add_test(NAME cli_settle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle.sh $<TAR
 jn_add_test(test_nnm_param)
 # jounce nnm --method parametrisation end to end (JSON keys, the check, bad inputs).
 add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh $<TARGET_FILE:jounce>)
+# libjounce.so exports exactly the functions include/jounce/*.h declares with JN_API.
+add_test(NAME public_symbols
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/public_symbols.py
+                 ${PROJECT_SOURCE_DIR}/include $<TARGET_FILE:jounce_shared>)
+# A user's program: only include/ on the path, only jounce/jounce.h included, the shared library.
+add_executable(umbrella umbrella.c)
+target_compile_options(umbrella PRIVATE ${JOUNCE_WARNINGS} -Werror=implicit-function-declaration)
+target_link_libraries(umbrella PRIVATE jounce_shared m)
+add_test(NAME umbrella COMMAND umbrella)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)

@@ -17,7 +17,7 @@ extern "C" {
 #endif
 
 typedef enum { JN_SKEL_HARMONIC = 0, JN_SKEL_SHOOTING, JN_SKEL_NNM } jn_skel_method;
-const char *jn_skel_method_name(jn_skel_method m); /* "harmonic", "shooting", "nnm" */
+JN_API const char *jn_skel_method_name(jn_skel_method m); /* "harmonic", "shooting", "nnm" */
 
 typedef struct jn_skeleton jn_skeleton;
 
@@ -31,18 +31,19 @@ typedef struct {
 
 /* Computes one curve. A curve that stops early (branch lost, jump, no convergence) is not a
  * failure: jn_skeleton_stop says where and why ("" when it reached amp_max). */
-int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m, jn_skel_method method,
-                       const jn_skel_opts *opts, jn_skeleton **out);
-void jn_skeleton_free(jn_skeleton *s);
+JN_API int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m, jn_skel_method method,
+                              const jn_skel_opts *opts, jn_skeleton **out);
+JN_API void jn_skeleton_free(jn_skeleton *s);
 
 /* A curve may hold no point at all (n_points 0: the method stopped before its first point,
  * and jn_skeleton_stop says why). Point accessors take i in 0 .. n_points - 1; any other i
  * gives NAN (NULL for amps, -1 for stable). */
-int jn_skeleton_n_points(const jn_skeleton *s);
-int jn_skeleton_master(const jn_skeleton *s);
-double jn_skeleton_amp(const jn_skeleton *s, int i);         /* master amplitude */
-double jn_skeleton_freq_hz(const jn_skeleton *s, int i);     /* w / 2 pi */
-const double *jn_skeleton_amps(const jn_skeleton *s, int i); /* every coordinate's amplitude */
+JN_API int jn_skeleton_n_points(const jn_skeleton *s);
+JN_API int jn_skeleton_master(const jn_skeleton *s);
+JN_API double jn_skeleton_amp(const jn_skeleton *s, int i);     /* master amplitude */
+JN_API double jn_skeleton_freq_hz(const jn_skeleton *s, int i); /* w / 2 pi */
+/* every coordinate's amplitude */
+JN_API const double *jn_skeleton_amps(const jn_skeleton *s, int i);
 /* How far outside the unit circle a Floquet multiplier may lie and still count as on it. The
  * monodromy matrix is integrated with its own error controlled (relative 1e-11), so a
  * conservative orbit's multipliers come out within 2.5e-8 of the unit circle at every
@@ -52,10 +53,10 @@ const double *jn_skeleton_amps(const jn_skeleton *s, int i); /* every coordinate
 /* Shooting only: the largest |Floquet multiplier| and whether all lie on the unit circle
  * (within JN_SKEL_FLOQUET_TOL; conservative orbits are at best neutrally stable); NAN / -1
  * otherwise. */
-double jn_skeleton_floquet_max(const jn_skeleton *s, int i);
-int jn_skeleton_stable(const jn_skeleton *s, int i);
-const char *jn_skeleton_stop(const jn_skeleton *s);
-double jn_skeleton_seconds(const jn_skeleton *s); /* wall time of the computation */
+JN_API double jn_skeleton_floquet_max(const jn_skeleton *s, int i);
+JN_API int jn_skeleton_stable(const jn_skeleton *s, int i);
+JN_API const char *jn_skeleton_stop(const jn_skeleton *s);
+JN_API double jn_skeleton_seconds(const jn_skeleton *s); /* wall time of the computation */
 
 #ifdef __cplusplus
 }
