@@ -250,22 +250,33 @@ cleanup:
   return status;
 }
 
-int jn_modes_count(const jn_modes *md) { return md->count; }
+/* a mode index outside 0 .. count - 1 gives NAN, NULL or -1, never a read */
+static int mode_ok(const jn_modes *md, int j) { return md && j >= 0 && j < md->count; }
+int jn_modes_count(const jn_modes *md) { return md ? md->count : 0; }
 int jn_modes_ndof(const jn_modes *md) { return md->n; }
 int jn_modes_is_damped(const jn_modes *md) { return md->damped; }
 int jn_modes_branch(const jn_modes *md) { return md->branch; }
-double jn_modes_omega(const jn_modes *md, int j) { return md->m[j].omega; }
-double jn_modes_frequency_hz(const jn_modes *md, int j) { return md->m[j].omega / (2 * JN_PI); }
+double jn_modes_omega(const jn_modes *md, int j) { return mode_ok(md, j) ? md->m[j].omega : NAN; }
+double jn_modes_frequency_hz(const jn_modes *md, int j) {
+  return mode_ok(md, j) ? md->m[j].omega / (2 * JN_PI) : NAN;
+}
 double jn_modes_damping_ratio(const jn_modes *md, int j) {
+  if (!mode_ok(md, j)) return NAN;
   return md->m[j].omega > 0 ? -md->m[j].re / md->m[j].omega : 0.0;
 }
 void jn_modes_eigenvalue(const jn_modes *md, int j, double *re, double *im) {
-  *re = md->m[j].re;
-  *im = md->m[j].im;
+  *re = mode_ok(md, j) ? md->m[j].re : NAN;
+  *im = mode_ok(md, j) ? md->m[j].im : NAN;
 }
-int jn_modes_oscillatory(const jn_modes *md, int j) { return md->m[j].osc; }
-const double *jn_modes_shape_re(const jn_modes *md, int j) { return md->m[j].shape_re; }
-const double *jn_modes_shape_im(const jn_modes *md, int j) { return md->m[j].shape_im; }
-int jn_modes_dominant(const jn_modes *md, int j) { return md->m[j].dominant; }
-int jn_modes_n_pairs(const jn_modes *md) { return md->n_pairs; }
-const jn_mode_pair *jn_modes_pair(const jn_modes *md, int i) { return &md->pairs[i]; }
+int jn_modes_oscillatory(const jn_modes *md, int j) { return mode_ok(md, j) ? md->m[j].osc : -1; }
+const double *jn_modes_shape_re(const jn_modes *md, int j) {
+  return mode_ok(md, j) ? md->m[j].shape_re : NULL;
+}
+const double *jn_modes_shape_im(const jn_modes *md, int j) {
+  return mode_ok(md, j) ? md->m[j].shape_im : NULL;
+}
+int jn_modes_dominant(const jn_modes *md, int j) { return mode_ok(md, j) ? md->m[j].dominant : -1; }
+int jn_modes_n_pairs(const jn_modes *md) { return md ? md->n_pairs : 0; }
+const jn_mode_pair *jn_modes_pair(const jn_modes *md, int i) {
+  return md && i >= 0 && i < md->n_pairs ? &md->pairs[i] : NULL;
+}

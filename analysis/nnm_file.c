@@ -237,12 +237,18 @@ cleanup:
   return status;
 }
 
-int jn_nnm_file_count(const jn_nnm_file *t) { return t->n; }
-int jn_nnm_file_branch(const jn_nnm_file *t, int i) { return t->e[i].branch; }
-int jn_nnm_file_nnm(const jn_nnm_file *t, int i) { return t->e[i].nnm; }
-int jn_nnm_file_order(const jn_nnm_file *t, int i) { return t->e[i].order; }
-const char *jn_nnm_file_master(const jn_nnm_file *t, int i) { return t->e[i].master; }
-double jn_nnm_file_frequency_hz(const jn_nnm_file *t, int i) { return t->e[i].freq_hz; }
+/* an entry index outside 0 .. count - 1 gives -1, NULL, NAN or JN_ERR_INPUT, never a read */
+static int entry_ok(const jn_nnm_file *t, int i) { return t && i >= 0 && i < t->n; }
+int jn_nnm_file_count(const jn_nnm_file *t) { return t ? t->n : 0; }
+int jn_nnm_file_branch(const jn_nnm_file *t, int i) { return entry_ok(t, i) ? t->e[i].branch : -1; }
+int jn_nnm_file_nnm(const jn_nnm_file *t, int i) { return entry_ok(t, i) ? t->e[i].nnm : -1; }
+int jn_nnm_file_order(const jn_nnm_file *t, int i) { return entry_ok(t, i) ? t->e[i].order : -1; }
+const char *jn_nnm_file_master(const jn_nnm_file *t, int i) {
+  return entry_ok(t, i) ? t->e[i].master : NULL;
+}
+double jn_nnm_file_frequency_hz(const jn_nnm_file *t, int i) {
+  return entry_ok(t, i) ? t->e[i].freq_hz : NAN;
+}
 
 int jn_nnm_file_find(const jn_nnm_file *t, int branch, int nnm) {
   for (int i = 0; i < t->n; i++)
@@ -265,6 +271,7 @@ static const slave *find_slave(const entry *en, const char *name) {
 
 int jn_nnm_file_slave(const jn_nnm_file *t, int i, const char *name, double u, double v, double *x,
                       double *y) {
+  if (!entry_ok(t, i)) return jn_fail(t->ctx, JN_ERR_INPUT, "NNM file: no entry %d", i);
   const slave *sl = find_slave(&t->e[i], name);
   if (!sl) return jn_fail(t->ctx, JN_ERR_INPUT, "NNM file: no slave %s", name);
   *x = poly(sl->nx, sl->px, sl->qx, sl->ax, u, v);
@@ -273,6 +280,7 @@ int jn_nnm_file_slave(const jn_nnm_file *t, int i, const char *name, double u, d
 }
 
 double jn_nnm_file_deviation(const jn_nnm_file *t, int i, const jn_mech *m, const double *y) {
+  if (!entry_ok(t, i)) return jn_fail(t->ctx, JN_ERR_INPUT, "NNM file: no entry %d", i);
   const entry *en = &t->e[i];
   int n = jn_mech_ndof(m), k = -1;
   double w = 2.0 * JN_PI * en->freq_hz, r2 = 0.0, s2 = 0.0;

@@ -85,23 +85,25 @@ void jn_rom_rebuild(const jn_rom *r, const double *w, int branch, double *y) {
 }
 
 void jn_rom_start(const jn_rom *r, const double *w0, double *y0, int *branch) {
-  int b = 0;
-  /* the start rule depends on the state, the state on the branch's manifold: a fixed point,
-   * found in a step or two since the manifolds agree to first order at rest */
-  for (int it = 0; it < 4; it++) {
+  /* the start rule depends on the state, the state on the branch's manifold: the start is
+   * the lowest branch whose manifold point enters that branch itself (as jounce settle
+   * chooses), or none (-1, the state on branch 0's manifold) */
+  for (int b = 0; b < r->nb; b++) {
     jn_nnm_eval(r->nnm[b], w0, y0);
-    int nb = jn_mech_initial_branch(r->m, y0);
-    if (nb == b) break;
-    b = nb;
+    if (jn_mech_initial_branch(r->m, y0) == b) {
+      *branch = b;
+      return;
+    }
   }
-  jn_nnm_eval(r->nnm[b], w0, y0);
-  *branch = b;
+  jn_nnm_eval(r->nnm[0], w0, y0);
+  *branch = -1;
 }
 
 static int rom_initial(double t, const double *w, int *branch, void *ud) {
   (void)t;
   double y[JN_NNM_MAX_STATES];
   jn_rom_start(ud, w, y, branch);
+  if (*branch < 0) *branch = jn_mech_initial_branch(((const jn_rom *)ud)->m, y);
   return 0;
 }
 

@@ -113,7 +113,9 @@ const jn_settle_segment *jn_settle_segment_at(const jn_settle *s, int i) {
 }
 double jn_settle_tol(const jn_settle *s) { return s->tol; }
 int jn_settle_n_consistent(const jn_settle *s) { return s->n_consistent; }
-int jn_settle_consistent_branch(const jn_settle *s, int i) { return s->consistent[i]; }
+int jn_settle_consistent_branch(const jn_settle *s, int i) {
+  return i >= 0 && i < s->n_consistent ? s->consistent[i] : -1;
+}
 int jn_settle_initial_branch(const jn_settle *s) { return s->initial_branch; }
 double jn_settle_t_end(const jn_settle *s) { return s->t_end; }
 jn_nnm_table *jn_settle_table(const jn_settle *s) { return s->table; }

@@ -100,6 +100,73 @@ static int parse(int argc, char **argv, rom_args *a) {
   return rc;
 }
 
+/* The comparison grid must resolve the fastest motion of the full model: a grid coarser than
+ * a 20th of its shortest period aliases it (a run of 1e6 s compared every 500 s reported an
+ * error of 1e-21), and at a 20th the grid's maximum of an oscillation at that period is
+ * within 1.3 % of the true one. */
+static int check_grid(jn_ctx *ctx, const rom_args *a, const jn_system *full, double dt) {
+  double period = jn_system_get_desc(full)->min_period, limit = period / 20;
+  if (dt <= limit) return JN_OK;
+  if (a->dt > 0)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "--dt-out %g: the comparison grid would alias the motion (the full model's "
+                   "shortest period is %.4g s); at most a 20th of it, %.4g s",
+                   dt, period, limit);
+  return jn_fail(ctx, JN_ERR_INPUT,
+                 "--t-end %g: the default comparison grid, T/2000 = %g s, would alias the motion "
+                 "(the full model's shortest period is %.4g s); give --dt-out %.4g or less, or a "
+                 "shorter --t-end",
+                 a->t_end, dt, period, limit);
+}
+
+/* No branch's manifold point at (A, 0) starts in that branch: the message names where each
+ * one's start rule goes, as jounce settle does. */
+static int no_start(jn_ctx *ctx, const rom_args *a, const jn_mech *m, const jn_rom *rom,
+                    int master) {
+  char list[1024] = "";
+  size_t len = 0;
+  int nb = 1 << jn_mech_n_guards(m);
+  double w0[2] = {a->amp, 0.0}, y[JN_NNM_MAX_STATES];
+  for (int b = 0; b < nb && len + 48 < sizeof list; b++) {
+    jn_rom_rebuild(rom, w0, b, y);
+    len += (size_t)snprintf(list + len, sizeof list - len, "%sbranch %d's point enters %d",
+                            b ? "; " : "", b, jn_mech_initial_branch(m, y));
+  }
+  const char *mn = jn_mech_coord_name(m, master);
+  return jn_fail(ctx, JN_ERR_INPUT,
+                 "--amp %g: no branch is self-consistent for NNM %d at %s = %g, %s_dot = 0 "
+                 "(%s): the reduced model would start on a manifold the full model leaves at "
+                 "once; try another amplitude or sign (jounce settle shows the branches)",
+                 a->amp, a->nnm, mn, a->amp, mn, list);
+}
+
+/* The two switch sequences side by side: how many, how many agree in order (the same branch
+ * change), the largest time difference among those, and where they part. */
+static int compare_switches(const jn_traj *r, const jn_traj *f) {
+  long nr = jn_traj_n_events(r), nf = jn_traj_n_events(f), same = 0;
+  double worst = 0.0, tr = 0.0, tf = 0.0;
+  int fr = 0, tor = 0, ff = 0, tof = 0;
+  for (; same < nr && same < nf; same++) {
+    jn_traj_event(r, same, &tr, NULL, NULL, &fr, &tor);
+    jn_traj_event(f, same, &tf, NULL, NULL, &ff, &tof);
+    if (fr != ff || tor != tof) break;
+    worst = fmax(worst, fabs(tr - tf));
+  }
+  printf("switches: reduced %ld, full %ld; the first %ld agree in order", nr, nf, same);
+  if (same) printf(" (largest time difference %.3g s)", worst);
+  if (same < nr && same < nf) {
+    printf("; switch %ld differs: reduced %d -> %d at %.6g s, full %d -> %d at %.6g s", same + 1,
+           fr, tor, tr, ff, tof, tf);
+  } else if (same < nf) {
+    jn_traj_event(f, same, &tf, NULL, NULL, &ff, &tof);
+    printf("; the full model goes on: %d -> %d at %.6g s", ff, tof, tf);
+  } else if (same < nr) {
+    jn_traj_event(r, same, &tr, NULL, NULL, &fr, &tor);
+    printf("; the reduced model goes on: %d -> %d at %.6g s", fr, tor, tr);
+  }
+  return printf("\n") < 0 ? -1 : 0;
+}
+
 int cmd_rom(int argc, char **argv) {
   rom_args a;
   memset(&a, 0, sizeof a);
@@ -129,8 +196,13 @@ int cmd_rom(int argc, char **argv) {
   jn_sim_opts_default(&o);
   o.t_end = a.t_end;
   o.dt_out = a.dt > 0 ? a.dt : a.t_end / 2000;
+  if ((status = check_grid(ctx, &a, full, o.dt_out))) goto cleanup;
   double w0[2] = {a.amp, 0.0}, y0[JN_NNM_MAX_STATES];
   jn_rom_start(rom, w0, y0, &b0);
+  if (b0 < 0) {
+    status = no_start(ctx, &a, m, rom, master);
+    goto cleanup;
+  }
   if ((status = jn_sim_create(ctx, jn_rom_system(rom), &o, &s_rom)) ||
       (status = jn_sim_create(ctx, full, &o, &s_full)) ||
       (status = jn_traj_create(ctx, 2, &t_rom)) || (status = jn_traj_create(ctx, 2 * n, &t_full)))
@@ -201,6 +273,7 @@ int cmd_rom(int argc, char **argv) {
     worst = fmax(worst, c < n ? rel : 0.0);
   }
   printf("worst position error relative to its own amplitude: %.3e\n", worst);
+  compare_switches(t_rom, t_full);
   if (out) {
     status = cli_out_commit(ctx, out);
     out = NULL;

@@ -2,6 +2,7 @@
  * library users and tests that want the whole run at hand rather than streamed to a file. */
 #include "core/internal.h"
 
+#include <math.h>
 #include <string.h>
 
 typedef struct {
@@ -94,15 +95,20 @@ void jn_traj_clear(jn_traj *tr) {
   tr->n_ev = 0;
 }
 
-long jn_traj_len(const jn_traj *tr) { return tr->len; }
-double jn_traj_t(const jn_traj *tr, long i) { return tr->t[i]; }
-const double *jn_traj_y(const jn_traj *tr, long i) { return tr->y + i * tr->n; }
-int jn_traj_branch(const jn_traj *tr, long i) { return tr->branch[i]; }
-int jn_traj_kind(const jn_traj *tr, long i) { return tr->kind[i]; }
-long jn_traj_n_events(const jn_traj *tr) { return tr->n_ev; }
+/* an index outside the rows (a run may have none) gives NAN, NULL or -1, never a read */
+static int row_ok(const jn_traj *tr, long i) { return tr && i >= 0 && i < tr->len; }
+long jn_traj_len(const jn_traj *tr) { return tr ? tr->len : 0; }
+double jn_traj_t(const jn_traj *tr, long i) { return row_ok(tr, i) ? tr->t[i] : NAN; }
+const double *jn_traj_y(const jn_traj *tr, long i) {
+  return row_ok(tr, i) ? tr->y + i * tr->n : NULL;
+}
+int jn_traj_branch(const jn_traj *tr, long i) { return row_ok(tr, i) ? tr->branch[i] : -1; }
+int jn_traj_kind(const jn_traj *tr, long i) { return row_ok(tr, i) ? tr->kind[i] : -1; }
+long jn_traj_n_events(const jn_traj *tr) { return tr ? tr->n_ev : 0; }
 
 void jn_traj_event(const jn_traj *tr, long i, double *t, int *guard, int *dir, int *from, int *to) {
-  const ev_row *e = &tr->ev[i];
+  static const ev_row none = {NAN, -1, 0, -1, -1};
+  const ev_row *e = tr && i >= 0 && i < tr->n_ev ? &tr->ev[i] : &none;
   if (t) *t = e->t;
   if (guard) *guard = e->guard;
   if (dir) *dir = e->dir;

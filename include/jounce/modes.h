@@ -40,6 +40,8 @@ JN_API int jn_modes_undamped(jn_ctx *ctx, const jn_mech *m, jn_modes **out);
 JN_API int jn_modes_damped(jn_ctx *ctx, const jn_mech *m, int branch, jn_modes **out);
 JN_API void jn_modes_free(jn_modes *modes);
 
+/* The per-mode accessors below take j in 0 .. count - 1 (and pairs i in 0 .. n_pairs - 1);
+ * any other index gives NAN, NULL or -1. */
 JN_API int jn_modes_count(const jn_modes *modes);
 JN_API int jn_modes_ndof(const jn_modes *modes);
 JN_API int jn_modes_is_damped(const jn_modes *modes);

@@ -134,8 +134,10 @@ JN_API int jn_rom_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int
 JN_API void jn_rom_free(jn_rom *rom);
 JN_API const jn_system *jn_rom_system(const jn_rom *rom);
 JN_API const jn_nnm *jn_rom_manifold(const jn_rom *rom, int branch);
-/* The full state y0 on the manifold at w0 = (u, v), in the branch the motion starts in (the
- * model's start rule applied on that branch's manifold). */
+/* The full state y0 on the manifold at w0 = (u, v) of the branch the motion starts in: the
+ * lowest self-consistent branch, whose manifold point the model's start rule puts in that
+ * branch itself. When no branch is self-consistent, *branch is -1 and y0 is on branch 0's
+ * manifold. */
 JN_API void jn_rom_start(const jn_rom *rom, const double *w0, double *y0, int *branch);
 /* Every coordinate and velocity from the reduced state w in `branch`. */
 JN_API void jn_rom_rebuild(const jn_rom *rom, const double *w, int branch, double *y);

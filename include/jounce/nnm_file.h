@@ -24,7 +24,8 @@ JN_API int jn_nnm_file_parse(jn_ctx *ctx, const char *text, size_t len, const ch
 JN_API int jn_nnm_file_read(jn_ctx *ctx, const char *path, jn_nnm_file **out);
 JN_API void jn_nnm_file_free(jn_nnm_file *t);
 
-/* The entries: one per NNM. */
+/* The entries: one per NNM, i in 0 .. count - 1 (another i gives -1, NULL or NAN; for slave
+ * and deviation, JN_ERR_INPUT). */
 JN_API int jn_nnm_file_count(const jn_nnm_file *t);
 /* The entry of (branch, nnm), or -1. */
 JN_API int jn_nnm_file_find(const jn_nnm_file *t, int branch, int nnm);
@@ -39,9 +40,9 @@ JN_API double jn_nnm_file_frequency_hz(const jn_nnm_file *t, int i);
 JN_API int jn_nnm_file_slave(const jn_nnm_file *t, int i, const char *name, double u, double v,
                              double *x, double *y);
 
-/* The deviation delta (design notes) of state y = [x, x'] of model m from entry i, with
- * w = 2 pi frequency_hz; the coordinates are matched by name. Returns delta, or a negative
- * status when a name of the entry is not a coordinate of m. */
+/* The deviation delta (docs/theory.md, "Deviation from an NNM") of state y = [x, x'] of model m
+ * from entry i, with w = 2 pi frequency_hz; the coordinates are matched by name. Returns delta, or
+ * a negative status when a name of the entry is not a coordinate of m. */
 JN_API double jn_nnm_file_deviation(const jn_nnm_file *t, int i, const jn_mech *m, const double *y);
 
 #ifdef __cplusplus

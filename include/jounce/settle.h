@@ -127,6 +127,7 @@ JN_API void jn_settle_attach(jn_settle *s, jn_sim *sim);
  * stopped the run from inside the observer (a branch whose NNM could not be computed), with
  * its message in the context, or JN_OK. */
 JN_API int jn_settle_finish(jn_settle *s);
+/* Segment i in 0 .. n_segments - 1; NULL for any other i. */
 JN_API int jn_settle_n_segments(const jn_settle *s);
 JN_API const jn_settle_segment *jn_settle_segment_at(const jn_settle *s, int i);
 JN_API double jn_settle_tol(const jn_settle *s);
@@ -172,6 +173,7 @@ JN_API int jn_settle_run(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *op
                          jn_nnm_table *table, jn_delta_fn fn, void *user_data, jn_settle **out);
 /* What jn_settle_run decided: the self-consistent branches, the start branch, the t_end used,
  * the table (owned by the analysis unless it was given), the run's statistics. */
+/* (consistent_branch: -1 for i outside 0 .. n_consistent - 1.) */
 JN_API int jn_settle_n_consistent(const jn_settle *s);
 JN_API int jn_settle_consistent_branch(const jn_settle *s, int i);
 JN_API int jn_settle_initial_branch(const jn_settle *s);

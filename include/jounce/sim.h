@@ -128,7 +128,9 @@ JN_API void jn_traj_free(jn_traj *tr);
 JN_API void jn_traj_attach(jn_traj *tr, jn_sim *sim);
 JN_API void jn_traj_clear(jn_traj *tr);
 JN_API long jn_traj_len(const jn_traj *tr);
-/* Row i: time, state (n values), branch, kind. */
+/* Row i: time, state (n values), branch, kind; a run may have no rows, and an i outside
+ * 0 .. len - 1 gives NAN, NULL or -1 (an event index outside 0 .. n_events - 1: t NAN, the
+ * integers -1, dir 0). */
 JN_API double jn_traj_t(const jn_traj *tr, long i);
 JN_API const double *jn_traj_y(const jn_traj *tr, long i);
 JN_API int jn_traj_branch(const jn_traj *tr, long i);

@@ -198,5 +198,31 @@ done
 "$J" skeleton --model quarter-car-pwc --nnm 2 --amp-max 1e-7 --points 5 --method shooting > fl.txt
 ok grep -q "^shooting: 0 of [0-9]* orbits" fl.txt
 
+# ---- item 15: rom compares switch sequences and refuses grids that alias ------------------
+# the issue's run: a 500 s grid over 1e6 s said 7.5e-22; the limit is a 20th of the shortest
+# period of the full model (wheel hop, 0.108 s)
+expect 2 "--t-end 1e\+06: the default comparison grid, T/2000 = 500 s, would alias the motion .*shortest period is 0.1079 s.*--dt-out 0.005394" "$J" rom --model quarter-car-pwl --nnm 1 --amp 0.05 --t-end 1e6
+expect 2 "--dt-out 0.1: the comparison grid would alias the motion" "$J" rom --model quarter-car-pwl --nnm 1 --amp 0.05 --t-end 3 --dt-out 0.1
+ok "$J" rom --model quarter-car-pwl --nnm 1 --amp 0.05 --t-end 3 --dt-out 0.005 > /dev/null
+# the switch counts it prints against the sign changes of V = x1' - x2' in its own CSV
+# columns (the grid is fine enough here: switches are tens of ms apart)
+"$J" rom --model quarter-car-pwl --nnm 1 --amp 0.05 --t-end 3 --out rom.csv > rom.txt
+cat > count.py <<'PY'
+import csv, sys
+r = list(csv.DictReader(open(sys.argv[1])))
+def changes(suffix):
+    s = [float(x['x1_dot' + suffix]) - float(x['x2_dot' + suffix]) for x in r]
+    return sum(1 for a, b in zip(s, s[1:]) if (a < 0) != (b < 0))
+print(changes('_rom'), changes(''), r[0]['rom_mode'], r[0]['mode'])
+PY
+read -r n_rom n_full b_rom b_full <<< "$(/usr/bin/python3 count.py rom.csv)"
+ok grep -q "^switches: reduced $n_rom, full $n_full; the first [0-9]* agree in order" rom.txt
+# the start rule: the full model, started from the reduced model's point, starts in the
+# reduced model's branch
+ok test "$b_rom" = "$b_full"
+ok grep -q "from rest on the manifold of branch $b_rom," rom.txt
+# the start rule (Also): where no branch's manifold point starts in that branch, rom says so
+expect 2 "--amp 0.05: no branch is self-consistent for NNM 1 at x1 = 0.05, x1_dot = 0 \(branch 0's point enters 1; branch 1's point enters 0\)" "$J" rom --model quarter-car-pwc --nnm 1 --amp 0.05 --t-end 3
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
