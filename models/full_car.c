@@ -66,6 +66,10 @@ static int fc_build(jn_kv *kv, jn_mech **out) {
       (status = jn_kv_word(kv, "tyre", "contact", "bilateral|unilateral", "bilateral", &contact)))
     return status;
   int unilateral = strcmp(contact, "unilateral") == 0;
+  /* the default gravity joins the model's keys, so that jounce show prints what was used */
+  if (unilateral && !jn_kv_find(kv, "tyre", "gravity") &&
+      (status = jn_kv_set(kv, "tyre.gravity=9.81")))
+    return status;
   if (unilateral &&
       (status = jn_kv_number(kv, "tyre", "gravity", JN_KV_POSITIVE, HUGE_VAL, 0, 9.81, &g)))
     return status;

@@ -8,7 +8,7 @@ case it prints
     twin;
   - how the motion shares out over the linear normal modes of the full car: the state is
     projected on the undamped, mass-normalised modes of the linearised car (computed here from
-    the design notes' Table 1 values, not read from jounce), each mode gets the energy
+    the paper's Table 1 values (docs/conventions.md), not read from jounce), each mode gets the energy
     (eta'^2 + w^2 eta^2) / 2, and the share of the four high-frequency (wheel-hop) modes is
     averaged over time windows.
 The modal share uses the linear springs for the nonlinear run too, so it describes the shape
@@ -22,7 +22,7 @@ import sys
 
 import numpy as np
 
-# Table 1 of the paper, as in the design notes (linear terms of the springs)
+# Table 1 of the paper, as in docs/conventions.md (linear terms of the springs)
 M, IP, IR = 2369.0, 4108.0, 938.0
 M1, M2, CT = 77.0, 108.5, 258000.0
 L1, L2, D1, D2 = 1.459, 1.486, 0.868, 0.837
