@@ -535,15 +535,16 @@ static int write_panels(jn_ctx *ctx, FILE *f, const char *image, const char *dat
     cli_gp_text(f, pn->ylabel);
     /* a branch is an integer: drawn as steps, ticked at integers; its one line is named in
      * the panel's title rather than in a legend */
-    if (pn->steps) {
-      fprintf(f, "\nset ytics %d\nset format y '%%.0f'\nset yrange [-0.5:*]\nset key off\n",
-              pn->steps);
-      fprintf(f, "set title ");
-      cli_gp_text(f, pn->n_lines == 1 ? pn->lines[0].title : "");
+    if (pn->steps)
+      fprintf(f, "\nset ytics %d\nset format y '%%.0f'\nset yrange [-0.5:*]\n", pn->steps);
+    else
+      fprintf(f, "\nset ytics autofreq\nset format y '%%g'\nset yrange [*:*]\n");
+    if (pn->n_lines == 1 && pn->steps) { /* one line: named by the panel's title */
+      fprintf(f, "set key off\nset title ");
+      cli_gp_text(f, pn->lines[0].title);
       fprintf(f, " font ',10'\n");
     } else {
-      fprintf(f, "\nset ytics autofreq\nset format y '%%g'\nset yrange [*:*]\nset key on\n"
-                 "unset title\n");
+      fprintf(f, "set key on\nunset title\n");
     }
     fprintf(f, "plot ");
     for (int l = 0; l < pn->n_lines; l++) {

@@ -12,7 +12,7 @@
 
 static const char rom_help[] =
     "usage: jounce rom --model M --nnm J --amp A --t-end T [--order K] [--master NAME]\n"
-    "                  [--dt-out H] [--out FILE.csv]\n"
+    "                  [--dt-out H] [--out FILE.csv] [--plot FILE.svg|png|pdf]\n"
     "\n"
     "Integrates the one-degree-of-freedom dynamics u' = v, v' = f_k(X(u, v), Y(u, v)) on NNM J\n"
     "(the forces of the full model evaluated on the manifold), switching manifold at every\n"
@@ -27,13 +27,16 @@ static const char rom_help[] =
     "  --order K      series order of the manifolds (default 7)\n"
     "  --master NAME  master coordinate (default: the dominant one of the mode in branch 0)\n"
     "  --dt-out H     comparison grid, s (default T / 2000)\n"
-    "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI)\n";
+    "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI)\n"
+    "  --plot FILE    the master, the slave that moves most and the branch, reduced against\n"
+    "                 full (svg, png, pdf; script FILE.gp, data --out or FILE.csv beside it)\n";
 
 typedef struct {
   cli_model_args m;
   int nnm, order, have_amp, have_t;
   double amp, t_end, dt;
-  const char *master, *out;
+  const char *master, *out, *plot;
+  char plot_data[4200];
 } rom_args;
 
 enum {
@@ -45,21 +48,18 @@ enum {
   OPT_MASTER,
   OPT_DT,
   OPT_OUT,
+  OPT_PLOT,
   OPT_HELP
 };
 
 static int parse(int argc, char **argv, rom_args *a) {
-  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
-                                           {"set", required_argument, 0, OPT_SET},
-                                           {"nnm", required_argument, 0, OPT_NNM},
-                                           {"amp", required_argument, 0, OPT_AMP},
-                                           {"t-end", required_argument, 0, OPT_TEND},
-                                           {"order", required_argument, 0, OPT_ORDER},
-                                           {"master", required_argument, 0, OPT_MASTER},
-                                           {"dt-out", required_argument, 0, OPT_DT},
-                                           {"out", required_argument, 0, OPT_OUT},
-                                           {"help", no_argument, 0, OPT_HELP},
-                                           {0, 0, 0, 0}};
+  static const struct option longopts[] = {
+      {"model", required_argument, 0, 'm'},         {"set", required_argument, 0, OPT_SET},
+      {"nnm", required_argument, 0, OPT_NNM},       {"amp", required_argument, 0, OPT_AMP},
+      {"t-end", required_argument, 0, OPT_TEND},    {"order", required_argument, 0, OPT_ORDER},
+      {"master", required_argument, 0, OPT_MASTER}, {"dt-out", required_argument, 0, OPT_DT},
+      {"out", required_argument, 0, OPT_OUT},       {"plot", required_argument, 0, OPT_PLOT},
+      {"help", no_argument, 0, OPT_HELP},           {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   double v;
   opterr = 0;
@@ -88,6 +88,7 @@ static int parse(int argc, char **argv, rom_args *a) {
     case OPT_MASTER: a->master = optarg; break;
     case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e9, &a->dt); break;
     case OPT_OUT: a->out = optarg; break;
+    case OPT_PLOT: a->plot = optarg; break;
     case OPT_HELP:
     case 'h': fputs(rom_help, stdout); return -1;
     default: return cli_usage_error("rom", "unknown or incomplete option '%s'", argv[optind - 1]);
@@ -97,6 +98,13 @@ static int parse(int argc, char **argv, rom_args *a) {
     rc = cli_usage_error("rom", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && (!a->m.model || !a->nnm || !a->have_amp || !a->have_t))
     rc = cli_usage_error("rom", "--model, --nnm, --amp and --t-end are required");
+  if (rc == EXIT_OK) rc = cli_plot_arg("rom", "--plot", a->plot);
+  if (rc == EXIT_OK && a->plot) rc = cli_plot_data_arg("rom", "--out", a->out);
+  if (rc == EXIT_OK && a->plot && !a->out) {
+    if (cli_plot_sibling(a->plot, "csv", a->plot_data, sizeof a->plot_data) != 0)
+      rc = cli_usage_error("rom", "--plot %s: path too long", a->plot);
+    a->out = a->plot_data;
+  }
   return rc;
 }
 
@@ -165,6 +173,41 @@ static int compare_switches(const jn_traj *r, const jn_traj *f) {
     printf("; the reduced model goes on: %d -> %d at %.6g s", fr, tor, tr);
   }
   return printf("\n") < 0 ? -1 : 0;
+}
+
+/* The master and the slave that moves most in the start branch's mode (reduced dashed against
+ * full), and both branches as steps, from the CSV the command wrote. */
+static int draw(jn_ctx *ctx, const rom_args *a, const jn_model *model, const jn_rom *rom, int b0) {
+  const jn_mech *m = jn_model_mech(model);
+  const jn_nnm *nn = jn_rom_manifold(rom, b0);
+  int n = jn_mech_ndof(m), master = jn_nnm_master(nn, 0), slave = -1;
+  double best = -1.0;
+  for (int c = 0; c < n; c++) /* the largest linear coefficient on u */
+    if (c != master && fabs(jn_nnm_coef(nn, c, 1)) > best)
+      best = fabs(jn_nnm_coef(nn, c, 1)), slave = c;
+  int shown[2] = {master, slave}, np = 0;
+  char label[2][300], rcol[2][300];
+  cli_plot_line lines[2][2];
+  cli_plot_panel panels[3];
+  for (int p = 0; p < 2; p++) {
+    if (shown[p] < 0) continue;
+    const char *nm = jn_mech_coord_name(m, shown[p]);
+    double scale;
+    const char *unit = cli_coord_unit(model, nm, &scale);
+    snprintf(label[p], sizeof label[p], "%s [%s]", nm, unit);
+    snprintf(rcol[p], sizeof rcol[p], "%s_rom", nm);
+    lines[p][0] = (cli_plot_line){nm, "full model", 0};
+    lines[p][1] = (cli_plot_line){rcol[p], "reduced (on the NNM)", 1};
+    panels[np++] = (cli_plot_panel){label[p], scale, 2, lines[p], 0};
+  }
+  const cli_plot_line br[2] = {{"mode", "full model", 0}, {"rom_mode", "reduced", 1}};
+  int ng = jn_mech_n_guards(m);
+  if (ng > 0) panels[np++] = (cli_plot_panel){"branch [-]", 1.0, 2, br, cli_branch_ticks(ng)};
+  char title[600];
+  snprintf(title, sizeof title, "jounce rom --model %s --nnm %d --amp %g (order %d)", a->m.model,
+           a->nnm, a->amp, a->order);
+  const cli_plot_spec spec = {title, "t", "t [s]", np, panels, 1.0};
+  return cli_plot(ctx, a->plot, a->out, &spec);
 }
 
 int cmd_rom(int argc, char **argv) {
@@ -278,6 +321,7 @@ int cmd_rom(int argc, char **argv) {
     status = cli_out_commit(ctx, out);
     out = NULL;
   }
+  if (status == JN_OK && a.plot) status = draw(ctx, &a, model, rom, b0);
 
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);
