@@ -20,6 +20,9 @@ test, so that the page's paths (build/jounce, jounce-guide/, docs/figures/) work
 
 Usage: check_docs.py JOUNCE PAGE.md...            exit 0 when every block agrees
        check_docs.py --update JOUNCE PAGE.md...   rewrite the quoted lines with what was printed
+       check_docs.py --figures FRESH COMMITTED PAGE.md...
+           every figure the pages show is committed, and the gnuplot script a fresh run of
+           docs/tools/figures.sh kept for it (in FRESH) is the committed one
 """
 import os
 import re
@@ -120,7 +123,7 @@ def compare(expected, actual, directive):
         k = j + 1
         if not good:
             problems.append("quoted: %s\n    printed: %s" % (line.strip(), got.strip()))
-        updated.append(got)
+        updated.append(line if good else got)  # a line that agrees keeps its timings
     return problems, updated
 
 
@@ -132,7 +135,52 @@ def run(commands, work):
     return p.stdout.split("\n")
 
 
+def check_figures(fresh, committed, pages):
+    """Every figure a page shows is in `committed` and was remade in `fresh` (except those of
+    another script, named in NOT_JOUNCE), and the gnuplot script jounce kept for it now is the
+    committed one: the same lines, numbers to 1e-6."""
+    not_jounce = {"nnm-methods.png": "docs/tools/nnm_methods.sh"}
+    bad = 0
+    shown = set()
+    for page in pages:
+        for m in re.finditer(r"!\[[^]]*\]\(figures/([^)]+)\)", open(page).read()):
+            shown.add(m.group(1))
+    for name in sorted(shown):
+        if not os.path.exists(os.path.join(committed, name)):
+            print("figure %s: shown but not in %s" % (name, committed))
+            bad += 1
+            continue
+        if name in not_jounce:
+            print("figure %s: made by %s" % (name, not_jounce[name]))
+            continue
+        gp = os.path.splitext(name)[0] + ".gp"
+        if not os.path.exists(os.path.join(fresh, gp)):
+            print("figure %s: docs/tools/figures.sh does not make it" % name)
+            bad += 1
+            continue
+        if not os.path.exists(os.path.join(committed, gp)):
+            print("figure %s: its script %s is not committed" % (name, gp))
+            bad += 1
+            continue
+        new = open(os.path.join(fresh, gp)).read().split("\n")
+        old = open(os.path.join(committed, gp)).read().split("\n")
+        problems, _ = compare(old, new, None)
+        if len(new) != len(old) or problems:
+            print("figure %s: drawn differently now (%d lines differ); rerun docs/tools/figures.sh"
+                  % (name, max(len(problems), 1)))
+            for p in problems[:5]:
+                print("  " + p)
+            bad += 1
+        else:
+            print("figure %s: ok" % name)
+    return bad
+
+
 def main(argv):
+    if argv[1:2] == ["--figures"]:
+        bad = check_figures(argv[2], argv[3], argv[4:])
+        print("%d figure(s) differ" % bad)
+        return 1 if bad else 0
     update = argv[1:2] == ["--update"]
     args = argv[2:] if update else argv[1:]
     jounce, pages = os.path.abspath(args[0]), args[1:]

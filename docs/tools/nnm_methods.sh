@@ -39,22 +39,26 @@ for A in 0.05 0.075 0.1; do
   echo "$A,$s$nf" >> "$bb"
 done
 gnuplot <<GP
-set terminal pngcairo size 1200,560 font ',10'
+set terminal pngcairo size 1200,600 noenhanced font 'Sans,10' background rgb 'white'
 set output '$out/nnm-methods.png'
 set datafile separator ','
 set multiplot layout 1,2 title 'full car, NNM 1: Shaw-Pierre graph vs parametrisation (normal-form and graph styles), orders 5, 9, 15'
 set logscale y
-set format y '10^{%L}'
-set xlabel 'master amplitude A (heave z, m)'
+set format y '1e%L'
+set xlabel 'master amplitude A of z [m]'
 set grid
-set key bottom right
+set bmargin at screen 0.24
+set key at screen 0.5, screen 0.01 center bottom horizontal maxcols 3 width 1
 set yrange [1e-16:2]
 f(m, k) = sprintf('< awk -F, ''\$2 == "%s" && \$3 == %d'' $csv', m, k)
-set title 'invariance residual over the disc |(u, v/w)| <= A (m)'
+set title 'invariance residual over the disc |(u, v/w)| <= A'
+set ylabel 'residual [m]'
 plot for [k in "5 9 15"] f('graph', k+0) using 1:4 with linespoints lw 2 pt 7 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'graph, K = '.k, \
      for [k in "5 9 15"] f('param-nf', k+0) using 1:4 with linespoints lw 2 pt 4 dt 2 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'normal form, K = '.k, \
      for [k in "5 9 15"] f('param-graph', k+0) using 1:4 with linespoints lw 1 pt 2 dt 3 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'param., graph style, K = '.k
-set title 'drift off the manifold over ten periods from u = A (m)'
+unset key
+set title 'drift off the manifold over ten periods from u = A'
+set ylabel 'drift [m]'
 plot for [k in "5 9 15"] f('graph', k+0) using 1:5 with linespoints lw 2 pt 7 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'graph, K = '.k, \
      for [k in "5 9 15"] f('param-nf', k+0) using 1:5 with linespoints lw 2 pt 4 dt 2 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'normal form, K = '.k, \
      for [k in "5 9 15"] f('param-graph', k+0) using 1:5 with linespoints lw 1 pt 2 dt 3 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'param., graph style, K = '.k
