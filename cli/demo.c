@@ -76,7 +76,7 @@ int cmd_demo(int argc, char **argv) {
   }
   if (optind < argc) return cli_usage_error("demo", "unexpected argument '%s'", argv[optind]);
   if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-    fprintf(stderr, "jounce: error: %s: cannot create the directory: %s\n", dir, strerror(errno));
+    cli_error("%s: cannot create the directory: %s", dir, strerror(errno));
     return EXIT_OTHER;
   }
 
@@ -107,8 +107,8 @@ int cmd_demo(int argc, char **argv) {
   printf("jounce demo: quarter car with a piecewise-linear absorber (preset quarter-car-pwl)\n"
          "  body 592.25 kg, wheel 108.5 kg, spring 55000 N/m, tyre 258000 N/m,\n"
          "  damper 1000 N s/m in compression (V < 0), 3000 N s/m in rebound (V >= 0)\n"
-         "  released at rest from x1 = 50 mm; 3 s; CVODE BDF + KLU, rtol %g, atol %g\n\n",
-         o.rtol, o.atol);
+         "  released at rest from x1 = 50 mm; 3 s; %s, rtol %g, atol %g\n\n",
+         jn_integrator_name(st->integrator), o.rtol, o.atol);
   printf("  %-4s %-14s %-9s %s\n", "#", "t [s]", "V", "branch");
   for (long i = 0; i < jn_traj_n_events(tr); i++) {
     double t;

@@ -22,21 +22,27 @@ static const char rom_help[] =
     "\n"
     "  --model M, --set S.K=V   the model\n"
     "  --nnm J        the mode (1-based, by |lambda|; required)\n"
-    "  --amp A        the master's initial displacement (SI, or with mm, cm, deg; required)\n"
+    "  --amp A        the master's initial displacement (SI, or m, mm, cm / rad, deg as the "
+    "master; required)\n"
     "  --t-end T      end time, s (required; the runs start at 0)\n"
     "  --order K      series order of the manifolds (default 7)\n"
     "  --master NAME  master coordinate (default: the dominant one of the mode in branch 0)\n"
     "  --dt-out H     comparison grid, s (default T / 2000)\n"
-    "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI)\n"
+    "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI); '-' for\n"
+    "                 stdout (the table then goes to stderr)\n"
     "  --plot FILE    the master, the slave that moves most and the branch, reduced against\n"
-    "                 full (svg, png, pdf; script FILE.gp, data --out or FILE.csv beside it)\n";
+    "                 full (svg, png, pdf; script FILE.gp, data --out or FILE.csv beside it)\n"
+    "  --max-rows N   refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n";
 
 typedef struct {
   cli_model_args m;
   int nnm, order, have_amp, have_t;
   double amp, t_end, dt;
+  const char *amp_text; /* its unit is checked against the master's once that is known */
   const char *master, *out, *plot;
   char plot_data[4200];
+  double max_rows;
+  FILE *report; /* the table: stdout, or stderr when --out is stdout */
 } rom_args;
 
 enum {
@@ -49,17 +55,24 @@ enum {
   OPT_DT,
   OPT_OUT,
   OPT_PLOT,
+  OPT_MAXROWS,
   OPT_HELP
 };
 
 static int parse(int argc, char **argv, rom_args *a) {
-  static const struct option longopts[] = {
-      {"model", required_argument, 0, 'm'},         {"set", required_argument, 0, OPT_SET},
-      {"nnm", required_argument, 0, OPT_NNM},       {"amp", required_argument, 0, OPT_AMP},
-      {"t-end", required_argument, 0, OPT_TEND},    {"order", required_argument, 0, OPT_ORDER},
-      {"master", required_argument, 0, OPT_MASTER}, {"dt-out", required_argument, 0, OPT_DT},
-      {"out", required_argument, 0, OPT_OUT},       {"plot", required_argument, 0, OPT_PLOT},
-      {"help", no_argument, 0, OPT_HELP},           {0, 0, 0, 0}};
+  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
+                                           {"set", required_argument, 0, OPT_SET},
+                                           {"nnm", required_argument, 0, OPT_NNM},
+                                           {"amp", required_argument, 0, OPT_AMP},
+                                           {"t-end", required_argument, 0, OPT_TEND},
+                                           {"order", required_argument, 0, OPT_ORDER},
+                                           {"master", required_argument, 0, OPT_MASTER},
+                                           {"dt-out", required_argument, 0, OPT_DT},
+                                           {"out", required_argument, 0, OPT_OUT},
+                                           {"plot", required_argument, 0, OPT_PLOT},
+                                           {"help", no_argument, 0, OPT_HELP},
+                                           {"max-rows", required_argument, 0, OPT_MAXROWS},
+                                           {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   double v;
   opterr = 0;
@@ -76,6 +89,7 @@ static int parse(int argc, char **argv, rom_args *a) {
       if (jn_parse_quantity(optarg, &a->amp) != JN_OK || !(fabs(a->amp) > 0))
         rc = cli_usage_error("rom", "--amp %s: not a non-zero number (SI, mm, cm, deg)", optarg);
       a->have_amp = 1;
+      a->amp_text = optarg;
       break;
     case OPT_TEND:
       rc = cli_number("--t-end", optarg, 1e-9, 1e9, &a->t_end);
@@ -89,6 +103,7 @@ static int parse(int argc, char **argv, rom_args *a) {
     case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e9, &a->dt); break;
     case OPT_OUT: a->out = optarg; break;
     case OPT_PLOT: a->plot = optarg; break;
+    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
     case OPT_HELP:
     case 'h': fputs(rom_help, stdout); return -1;
     default: return cli_usage_error("rom", "unknown or incomplete option '%s'", argv[optind - 1]);
@@ -104,6 +119,20 @@ static int parse(int argc, char **argv, rom_args *a) {
     if (cli_plot_sibling(a->plot, "csv", a->plot_data, sizeof a->plot_data) != 0)
       rc = cli_usage_error("rom", "--plot %s: path too long", a->plot);
     a->out = a->plot_data;
+  }
+  if (rc == EXIT_OK && a->plot && !cli_output_is_file(a->out))
+    rc = cli_usage_error("rom",
+                         "--plot %s: gnuplot reads the data from --out %s, which must then "
+                         "be a file",
+                         a->plot, a->out);
+  if (rc == EXIT_OK && a->dt > 0) rc = cli_check_rows("rom", 0, a->t_end, a->dt, a->max_rows);
+  if (rc == EXIT_OK) {
+    cli_files fs = {0};
+    cli_files_model(&fs, a->m.model);
+    cli_files_output(&fs, a->out == a->plot_data ? "--plot's data" : "--out", a->out);
+    cli_files_plot(&fs, "--plot", a->plot, NULL);
+    rc = cli_files_check("rom", &fs);
+    a->report = cli_files_report(&fs);
   }
   return rc;
 }
@@ -150,7 +179,7 @@ static int no_start(jn_ctx *ctx, const rom_args *a, const jn_mech *m, const jn_r
 
 /* The two switch sequences side by side: how many, how many agree in order (the same branch
  * change), the largest time difference among those, and where they part. */
-static int compare_switches(const jn_traj *r, const jn_traj *f) {
+static int compare_switches(FILE *out, const jn_traj *r, const jn_traj *f) {
   long nr = jn_traj_n_events(r), nf = jn_traj_n_events(f), same = 0;
   double worst = 0.0, tr = 0.0, tf = 0.0;
   int fr = 0, tor = 0, ff = 0, tof = 0;
@@ -160,19 +189,19 @@ static int compare_switches(const jn_traj *r, const jn_traj *f) {
     if (fr != ff || tor != tof) break;
     worst = fmax(worst, fabs(tr - tf));
   }
-  printf("switches: reduced %ld, full %ld; the first %ld agree in order", nr, nf, same);
-  if (same) printf(" (largest time difference %.3g s)", worst);
+  fprintf(out, "switches: reduced %ld, full %ld; the first %ld agree in order", nr, nf, same);
+  if (same) fprintf(out, " (largest time difference %.3g s)", worst);
   if (same < nr && same < nf) {
-    printf("; switch %ld differs: reduced %d -> %d at %.6g s, full %d -> %d at %.6g s", same + 1,
-           fr, tor, tr, ff, tof, tf);
+    fprintf(out, "; switch %ld differs: reduced %d -> %d at %.6g s, full %d -> %d at %.6g s",
+            same + 1, fr, tor, tr, ff, tof, tf);
   } else if (same < nf) {
     jn_traj_event(f, same, &tf, NULL, NULL, &ff, &tof);
-    printf("; the full model goes on: %d -> %d at %.6g s", ff, tof, tf);
+    fprintf(out, "; the full model goes on: %d -> %d at %.6g s", ff, tof, tf);
   } else if (same < nr) {
     jn_traj_event(r, same, &tr, NULL, NULL, &fr, &tor);
-    printf("; the reduced model goes on: %d -> %d at %.6g s", fr, tor, tr);
+    fprintf(out, "; the reduced model goes on: %d -> %d at %.6g s", fr, tor, tr);
   }
-  return printf("\n") < 0 ? -1 : 0;
+  return fprintf(out, "\n") < 0 ? -1 : 0;
 }
 
 /* The master and the slave that moves most in the start branch's mode (reduced dashed against
@@ -214,6 +243,8 @@ int cmd_rom(int argc, char **argv) {
   rom_args a;
   memset(&a, 0, sizeof a);
   a.order = JN_NNM_DEFAULT_ORDER;
+  a.max_rows = CLI_MAX_ROWS;
+  a.report = stdout;
   int rc = parse(argc, argv, &a), status = JN_OK;
   if (rc != EXIT_OK) {
     cli_model_args_free(&a.m);
@@ -235,6 +266,7 @@ int cmd_rom(int argc, char **argv) {
       (status = jn_mech_system(ctx, m, 0, &full)))
     goto cleanup;
   master = jn_nnm_master(jn_rom_manifold(rom, 0), 0);
+  if ((status = cli_amplitude(ctx, "--amp", a.amp_text, model, master, &a.amp))) goto cleanup;
   jn_sim_opts o;
   jn_sim_opts_default(&o);
   o.t_end = a.t_end;
@@ -298,25 +330,27 @@ int cmd_rom(int argc, char **argv) {
     }
     i++, k++, rows++;
   }
-  printf("%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %d, "
-         "t = 0 .. %g s\n",
-         a.m.model, a.nnm, a.order, jn_mech_coord_name(m, master), a.amp, b0, a.t_end);
-  printf("reduced model: %ld switches, %.3g ms; full model: %ld switches, %.3g ms; %ld grid "
-         "points compared\n",
-         ev_rom, 1e3 * wall_rom, st->events, 1e3 * st->wall_time, rows);
-  printf("%-12s %14s %14s %12s\n", "state", "max |error|", "max |full|",
-         "error/max(|full|, A/1000)");
+  fprintf(a.report,
+          "%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %d, "
+          "t = 0 .. %g s\n",
+          a.m.model, a.nnm, a.order, jn_mech_coord_name(m, master), a.amp, b0, a.t_end);
+  fprintf(a.report,
+          "reduced model: %ld switches, %.3g ms; full model: %ld switches, %.3g ms; %ld grid "
+          "points compared\n",
+          ev_rom, 1e3 * wall_rom, st->events, 1e3 * st->wall_time, rows);
+  fprintf(a.report, "%-12s %14s %14s %12s\n", "state", "max |error|", "max |full|",
+          "error/max(|full|, A/1000)");
   double worst = 0.0;
   for (int c = 0; c < 2 * n; c++) {
     /* a coordinate the mode leaves at rest (by symmetry) is judged against the master's scale */
     double rel = err[c] / fmax(amp[c], 1e-3 * fabs(a.amp));
     char nm[80];
     snprintf(nm, sizeof nm, "%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
-    printf("%-12s %14.4e %14.4e %12.4e\n", nm, err[c], amp[c], rel);
+    fprintf(a.report, "%-12s %14.4e %14.4e %12.4e\n", nm, err[c], amp[c], rel);
     worst = fmax(worst, c < n ? rel : 0.0);
   }
-  printf("worst position error relative to its own amplitude: %.3e\n", worst);
-  compare_switches(t_rom, t_full);
+  fprintf(a.report, "worst position error relative to its own amplitude: %.3e\n", worst);
+  compare_switches(a.report, t_rom, t_full);
   if (out) {
     status = cli_out_commit(ctx, out);
     out = NULL;

@@ -5,7 +5,8 @@
  * and a figure (log delta with the switches marked, the motion against the manifold of the
  * active branch, as in Figs. 13, 14 and 19). Where the series cannot resolve delta down to the
  * tolerance at the amplitude reached, the command says so with the measured invariance
- * residual. With --sweep it hands a grid over to the sweep engine's `settle` job. */
+ * residual. With --sweep it runs a sweep of the `settle` job through the sweep engine
+ * (sweep_execute), as jounce sweep --job settle would. */
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
@@ -13,6 +14,7 @@
 
 #include "cli/modes_cli.h"
 #include "cli/settle_cli.h"
+#include "cli/sweep.h"
 #include "jounce/limits.h"
 
 static const char settle_help[] =
@@ -32,7 +34,8 @@ static const char settle_help[] =
     "\n"
     "  --model M, --set S.K=V  the model, as for simulate\n"
     "  --nnm J          the mode (1-based, numbered by |lambda| in each branch; required)\n"
-    "  --amp A          master amplitude at the start, SI or with mm/cm/deg (required)\n"
+    "  --amp A          master amplitude at the start, SI or with a unit of the master\n"
+    "                   (m, mm, cm for a length, rad, deg for an angle; required)\n"
     "  --order K        NNM series order, 1 .. 40 (default 7)\n"
     "  --master NAME    the master coordinate (default: the one that dominates mode J in\n"
     "                   branch 0; the same master in every branch)\n"
@@ -41,11 +44,13 @@ static const char settle_help[] =
     "  --branch B       start branch; it must be self-consistent: the start rule puts the\n"
     "                   manifold point at (A, 0) of B's NNM in B (default: the lowest such)\n"
     "  --dt-out H       output grid, s (default 1e-3); tau is located between grid points\n"
-    "  --rtol R --atol A --integrator I   as in simulate (defaults 1e-10, 1e-12, cvode-bdf-klu)\n"
+    "  --max-rows N     refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n"
+    "  --rtol R --atol A --integrator I   as in simulate (defaults 1e-10, 1e-12, auto)\n"
     "  --out FILE       delta(t) as CSV: t,mode,kind,delta,u,v, then per slave coordinate c:\n"
     "                   c,c_nnm,c_dot,c_dot_nnm (the state and the manifold point of the branch\n"
     "                   in column mode at (u, v)); kind 0 grid point, 1 just after a switch,\n"
-    "                   2 just before it (SI units)\n"
+    "                   2 just before it (SI units); '-' for stdout (the table then goes to\n"
+    "                   stderr)\n"
     "  --json           print the analysis as one JSON object\n"
     "  --plot FILE      delta(t) on a log scale with the switches and T marked, and the motion\n"
     "                   of coordinate --show (default: the slave that moves most in the mode)\n"
@@ -65,8 +70,11 @@ typedef struct {
   cli_model_args m;
   jn_settle_opts o;
   const char *out, *plot, *show, *master;
+  const char *amp_text; /* its unit is checked against the master's once that is known */
   const char **sweeps;
   int n_sweeps, json, quiet, timing, threads, t_end_given, nnm_given, amp_given;
+  double max_rows;
+  FILE *report; /* the text: stdout, or stderr when --out is stdout */
 } settle_args;
 
 enum {
@@ -90,6 +98,7 @@ enum {
   OPT_THREADS,
   OPT_QUIET,
   OPT_TIMING,
+  OPT_MAXROWS,
   OPT_HELP
 };
 
@@ -125,6 +134,7 @@ static int parse(int argc, char **argv, settle_args *a) {
                                      {"quiet", no_argument, 0, OPT_QUIET},
                                      {"timing", no_argument, 0, OPT_TIMING},
                                      {"help", no_argument, 0, OPT_HELP},
+                                     {"max-rows", required_argument, 0, OPT_MAXROWS},
                                      {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   opterr = 0;
@@ -144,6 +154,7 @@ static int parse(int argc, char **argv, settle_args *a) {
                              "or with mm, cm, deg)",
                              optarg);
       a->amp_given = 1;
+      a->amp_text = optarg;
       break;
     case OPT_ORDER: rc = int_opt("--order", optarg, 1, JN_NNM_MAX_ORDER, &a->o.order); break;
     case OPT_TOL: rc = cli_number("--tol", optarg, 1e-14, 1, &a->o.tol); break;
@@ -169,6 +180,7 @@ static int parse(int argc, char **argv, settle_args *a) {
     case OPT_THREADS: rc = int_opt("--threads", optarg, 1, 1024, &a->threads); break;
     case OPT_QUIET: a->quiet = 1; break;
     case OPT_TIMING: a->timing = 1; break;
+    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
     case OPT_HELP:
     case 'h': fputs(settle_help, stdout); return -1;
     default:
@@ -192,7 +204,18 @@ static int parse(int argc, char **argv, settle_args *a) {
   } else if (a->threads || a->quiet || a->timing) {
     return cli_usage_error("settle", "--threads, --quiet and --timing go with --sweep");
   }
-  return EXIT_OK;
+  /* the grid is where delta is evaluated: its length bounds the run time as well */
+  int rc2 = a->t_end_given
+                ? cli_check_rows("settle", 0, a->o.sim.t_end, a->o.sim.dt_out, a->max_rows)
+                : EXIT_OK;
+  if (rc2 != EXIT_OK || a->n_sweeps) return rc2; /* a map's files are the sweep's to check */
+  cli_files fs = {0};
+  cli_files_model(&fs, a->m.model);
+  if (a->json) cli_files_result(&fs, "--json");
+  if ((rc2 = cli_files_out_and_plot(&fs, "settle", a->out, a->plot)) != EXIT_OK) return rc2;
+  rc2 = cli_files_check("settle", &fs);
+  a->report = cli_files_report(&fs);
+  return rc2;
 }
 
 /* ---- the delta(t) file ------------------------------------------------------------------ */
@@ -228,77 +251,6 @@ static void csv_header(FILE *f, const jn_mech *m, int master) {
   fputc('\n', f);
 }
 
-/* ---- summaries -------------------------------------------------------------------------- */
-
-typedef struct {
-  int n_switches, n_settled;
-  double first_t, first_tau, mean_tau, delta_after_first;
-} summary;
-
-static void summarise(const jn_settle *s, summary *o) {
-  int ns = jn_settle_n_segments(s);
-  double sum = 0.0;
-  memset(o, 0, sizeof *o);
-  o->n_switches = ns > 0 ? ns - 1 : 0;
-  o->first_t = o->first_tau = o->delta_after_first = o->mean_tau = NAN;
-  for (int i = 1; i < ns; i++) {
-    const jn_settle_segment *g = jn_settle_segment_at(s, i);
-    if (i == 1) {
-      o->first_t = g->t;
-      o->first_tau = g->tau;
-      o->delta_after_first = g->delta_after;
-    }
-    if (!isnan(g->tau)) {
-      sum += g->tau;
-      o->n_settled++;
-    }
-  }
-  if (o->n_settled) o->mean_tau = sum / o->n_settled;
-}
-
-static double max_relative(const jn_settle_residual *r, int n) {
-  double mx = 0.0;
-  for (int i = 0; i < n; i++)
-    mx = fmax(mx, r[i].relative);
-  return mx;
-}
-
-/* An empty field for a null, else the number. */
-static void put_opt(char *buf, size_t cap, double v) {
-  if (isnan(v))
-    buf[0] = '\0';
-  else
-    snprintf(buf, cap, "%.12g", v);
-}
-
-int settle_row(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, char *row, size_t cap) {
-  jn_settle *s = NULL;
-  jn_settle_residual *res = NULL;
-  int status = jn_settle_run(ctx, m, o, NULL, NULL, NULL, &s), nres = 0;
-  if (status != JN_OK) return status;
-  int nb = jn_nnm_table_n_branches(jn_settle_table(s));
-  if (!(res = calloc((size_t)nb, sizeof *res))) {
-    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-    goto cleanup;
-  }
-  if ((status = jn_settle_residuals(s, res, nb, &nres)) != JN_OK) goto cleanup;
-  summary su;
-  summarise(s, &su);
-  char ft[32], tau[32], mt[32], da[32];
-  put_opt(ft, sizeof ft, su.first_t);
-  put_opt(tau, sizeof tau, su.first_tau);
-  put_opt(mt, sizeof mt, su.mean_tau);
-  put_opt(da, sizeof da, su.delta_after_first);
-  snprintf(row, cap, "%d,%d,%d,%s,%s,%s,%d,%s,%.6g,%d", jn_settle_initial_branch(s),
-           jn_settle_n_consistent(s), su.n_switches, ft, tau, mt, su.n_settled, da,
-           max_relative(res, nres), jn_settle_reliable(res, nres, o->tol));
-
-cleanup:
-  free(res);
-  jn_settle_free(s);
-  return status;
-}
-
 /* ---- output ----------------------------------------------------------------------------- */
 
 static cJSON *num_or_null(double v) {
@@ -309,8 +261,8 @@ static void print_json(const settle_args *a, const jn_settle *s, const jn_settle
                        int nres, const char *warning) {
   jn_nnm_table *t = jn_settle_table(s);
   const jn_mech *m = jn_nnm_table_mech(t);
-  summary su;
-  summarise(s, &su);
+  settle_summary su;
+  settle_summarise(s, &su);
   cJSON *root = cJSON_CreateObject();
   cJSON_AddStringToObject(root, "model", a->m.model);
   cJSON_AddNumberToObject(root, "nnm", a->o.nnm);
@@ -387,20 +339,21 @@ static void print_text(const settle_args *a, const jn_settle *s, const jn_settle
   jn_nnm_table *t = jn_settle_table(s);
   const jn_mech *m = jn_nnm_table_mech(t);
   const char *mn = jn_mech_coord_name(m, jn_nnm_table_master(t));
-  summary su;
-  summarise(s, &su);
-  printf("%s: NNM %d over %s (order %d), tol %g, t = 0 .. %g s, output every %g s\n", a->m.model,
-         a->o.nnm, mn, a->o.order, a->o.tol, jn_settle_t_end(s), a->o.sim.dt_out);
-  printf("start: %s = %g, %s_dot = 0 on the manifold; self-consistent branches:", mn, a->o.amp, mn);
+  settle_summary su;
+  settle_summarise(s, &su);
+  fprintf(a->report, "%s: NNM %d over %s (order %d), tol %g, t = 0 .. %g s, output every %g s\n",
+          a->m.model, a->o.nnm, mn, a->o.order, a->o.tol, jn_settle_t_end(s), a->o.sim.dt_out);
+  fprintf(a->report, "start: %s = %g, %s_dot = 0 on the manifold; self-consistent branches:", mn,
+          a->o.amp, mn);
   for (int i = 0; i < jn_settle_n_consistent(s); i++)
-    printf("%s %d", i ? "," : "", jn_settle_consistent_branch(s, i));
+    fprintf(a->report, "%s %d", i ? "," : "", jn_settle_consistent_branch(s, i));
   if (a->o.branch >= 0)
-    printf("; starting in branch %d (--branch)\n", jn_settle_initial_branch(s));
+    fprintf(a->report, "; starting in branch %d (--branch)\n", jn_settle_initial_branch(s));
   else
-    printf("; starting in branch %d (the lowest; --branch B for another)\n",
-           jn_settle_initial_branch(s));
-  printf("%-4s %-12s %-10s %-12s %-12s %-12s %s\n", "#", "t [s]", "branches", "delta after",
-         "tau [s]", "delta before", "next at [s]");
+    fprintf(a->report, "; starting in branch %d (the lowest; --branch B for another)\n",
+            jn_settle_initial_branch(s));
+  fprintf(a->report, "%-4s %-12s %-10s %-12s %-12s %-12s %s\n", "#", "t [s]", "branches",
+          "delta after", "tau [s]", "delta before", "next at [s]");
   for (int i = 0; i < jn_settle_n_segments(s); i++) {
     const jn_settle_segment *g = jn_settle_segment_at(s, i);
     char br[32], tau[32];
@@ -412,22 +365,25 @@ static void print_text(const settle_args *a, const jn_settle *s, const jn_settle
       snprintf(tau, sizeof tau, "null");
     else
       snprintf(tau, sizeof tau, "%.6f%s", g->tau, reliable ? "" : "?");
-    printf("%-4d %-12.6f %-10s %-12.4e %-12s %-12.4e %.6f%s\n", i, g->t, br, g->delta_after, tau,
-           g->delta_before_next, g->t_next, g->next_is_switch ? "" : " (end)");
+    fprintf(a->report, "%-4d %-12.6f %-10s %-12.4e %-12s %-12.4e %.6f%s\n", i, g->t, br,
+            g->delta_after, tau, g->delta_before_next, g->t_next,
+            g->next_is_switch ? "" : " (end)");
   }
-  printf("%d switches; first tau ", su.n_switches);
+  fprintf(a->report, "%d switches; first tau ", su.n_switches);
   if (isnan(su.first_tau))
-    printf("null");
+    fprintf(a->report, "null");
   else
-    printf("%.6f s", su.first_tau);
-  printf("; %d settled", su.n_settled);
-  if (su.n_settled) printf(", mean tau %.6f s", su.mean_tau);
-  printf("\nseries check (invariance residual over the disc reached, relative to its radius):");
+    fprintf(a->report, "%.6f s", su.first_tau);
+  fprintf(a->report, "; %d settled", su.n_settled);
+  if (su.n_settled) fprintf(a->report, ", mean tau %.6f s", su.mean_tau);
+  fprintf(a->report,
+          "\nseries check (invariance residual over the disc reached, relative to its radius):");
   for (int i = 0; i < nres; i++)
-    printf("%s branch %d %.3g (amp %.4g)", i ? ";" : "", res[i].branch, res[i].relative,
-           res[i].amp);
-  printf(" -> %s\n",
-         reliable ? "below tol, the taus resolve" : "ABOVE tol, taus marked ? are order-dependent");
+    fprintf(a->report, "%s branch %d %.3g (amp %.4g)", i ? ";" : "", res[i].branch, res[i].relative,
+            res[i].amp);
+  fprintf(a->report, " -> %s\n",
+          reliable ? "below tol, the taus resolve"
+                   : "ABOVE tol, taus marked ? are order-dependent");
 }
 
 /* The warning, or NULL when every visited branch's series resolves delta down to tol. */
@@ -545,22 +501,23 @@ static int default_show(const jn_settle *s) {
 
 /* ---- the map ---------------------------------------------------------------------------- */
 
-/* jounce settle --sweep: the sweep engine with the `settle` job and these parameters. The
- * default end time comes from the base case, so that every cell of the map is observed over
- * the same window. */
+/* jounce settle --sweep: the sweep engine with the `settle` job and these parameters. The base
+ * case gives the master (whose unit --amp must have) and the default end time, so that every
+ * cell of the map is observed over the same window. */
 static int run_sweep(settle_args *a) {
-  char nnm[32], order[32], tol[32], amp[32], tend[32], dt[32], rtol[32], atol[32], br[32], thr[32];
-  int rc;
+  int rc = EXIT_OK;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  jn_nnm_table *t = NULL;
+  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  int status = cli_load_model(ctx, &a->m, &model);
+  const jn_nnm *nn = NULL;
+  int cons[1 << 10], ncons = 0;
+  if (status == JN_OK)
+    status = jn_nnm_table_create(ctx, jn_model_mech(model), a->o.nnm, -1, a->o.order, &t);
+  if (status == JN_OK)
+    status = cli_amplitude(ctx, "--amp", a->amp_text, model, jn_nnm_table_master(t), &a->o.amp);
   if (!a->t_end_given) {
-    jn_ctx *ctx = jn_ctx_create(NULL);
-    jn_model *model = NULL;
-    jn_nnm_table *t = NULL;
-    if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-    int status = cli_load_model(ctx, &a->m, &model);
-    const jn_nnm *nn = NULL;
-    int cons[1 << 10], ncons = 0;
-    if (status == JN_OK)
-      status = jn_nnm_table_create(ctx, jn_model_mech(model), a->o.nnm, -1, a->o.order, &t);
     if (status == JN_OK && jn_nnm_table_n_branches(t) <= (int)(sizeof cons / sizeof cons[0]))
       status = jn_nnm_table_consistent(t, a->o.amp, cons, &ncons, NULL);
     int b0 = a->o.branch >= 0 ? a->o.branch : ncons ? cons[0] : 0;
@@ -570,72 +527,36 @@ static int run_sweep(settle_args *a) {
       jn_nnm_lambda(nn, 0, &re, &im);
       a->o.sim.t_end = 5 * 2 * JN_PI / im;
     }
-    rc = status == JN_OK ? EXIT_OK : cli_fail(ctx);
-    jn_nnm_table_free(t);
-    jn_model_free(model);
-    jn_ctx_free(ctx);
-    if (rc != EXIT_OK) return rc;
   }
-  snprintf(nnm, sizeof nnm, "%d", a->o.nnm);
-  snprintf(order, sizeof order, "%d", a->o.order);
-  snprintf(tol, sizeof tol, "%.17g", a->o.tol);
-  snprintf(amp, sizeof amp, "%.17g", a->o.amp);
-  snprintf(tend, sizeof tend, "%.17g", a->o.sim.t_end);
-  snprintf(dt, sizeof dt, "%.17g", a->o.sim.dt_out);
-  snprintf(rtol, sizeof rtol, "%.17g", a->o.sim.rtol);
-  snprintf(atol, sizeof atol, "%.17g", a->o.sim.atol);
-  snprintf(br, sizeof br, "%d", a->o.branch);
-  snprintf(thr, sizeof thr, "%d", a->threads);
-  int cap = 40 + 2 * (a->m.n_sets + a->n_sweeps), n = 0;
-  char **av = calloc((size_t)cap, sizeof *av);
-  if (!av) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-#define ARG(s) av[n++] = (char *)(s)
-  ARG("sweep");
-  ARG("--job");
-  ARG("settle");
-  ARG("--model");
-  ARG(a->m.model);
-  for (int i = 0; i < a->m.n_sets; i++) {
-    ARG("--set");
-    ARG(a->m.sets[i]);
-  }
-  for (int i = 0; i < a->n_sweeps; i++) {
-    ARG("--sweep");
-    ARG(a->sweeps[i]);
-  }
-  ARG("--nnm");
-  ARG(nnm);
-  ARG("--order");
-  ARG(order);
-  ARG("--tol");
-  ARG(tol);
-  ARG("--amp");
-  ARG(amp);
-  ARG("--t-end");
-  ARG(tend);
-  ARG("--dt-out");
-  ARG(dt);
-  ARG("--rtol");
-  ARG(rtol);
-  ARG("--atol");
-  ARG(atol);
-  ARG("--integrator");
-  ARG(jn_integrator_name(a->o.sim.integrator));
-  if (a->o.branch >= 0) {
-    ARG("--branch");
-    ARG(br);
-  }
-  if (a->threads) {
-    ARG("--threads");
-    ARG(thr);
-  }
-  if (a->quiet) ARG("--quiet");
-  if (a->timing) ARG("--timing");
-  ARG("--out");
-  ARG(a->out);
-#undef ARG
-  rc = cmd_sweep(n, av);
-  free(av);
+  rc = status == JN_OK ? EXIT_OK : cli_fail(ctx);
+  jn_nnm_table_free(t);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+  if (rc != EXIT_OK) return rc;
+  sweep_args sw;
+  sweep_args_init(&sw);
+  sw.cmd = "settle";
+  sw.job = "settle";
+  sw.model = a->m.model;
+  sw.out = a->out;
+  sw.base.linearized = a->m.linearized;
+  for (int i = 0; rc == EXIT_OK && i < a->m.n_sets; i++)
+    if (cli_push(&sw.base.sets, &sw.base.n_sets, a->m.sets[i]))
+      rc = cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  for (int i = 0; rc == EXIT_OK && i < a->n_sweeps; i++)
+    rc = sweep_add_axis(&sw, a->sweeps[i], 0);
+  sw.opts = a->o.sim;
+  sw.nnm = a->o.nnm;
+  sw.order = a->o.order;
+  sw.tol = a->o.tol;
+  sw.amp = a->o.amp;
+  sw.branch = a->o.branch;
+  sw.threads = a->threads;
+  sw.quiet = a->quiet;
+  sw.timing = a->timing;
+  if (rc == EXIT_OK) rc = sweep_check(&sw);
+  if (rc == EXIT_OK) rc = sweep_execute(&sw);
+  sweep_args_free(&sw);
   return rc;
 }
 
@@ -645,6 +566,8 @@ int cmd_settle(int argc, char **argv) {
   settle_args a;
   memset(&a, 0, sizeof a);
   jn_settle_opts_default(&a.o);
+  a.max_rows = CLI_MAX_ROWS;
+  a.report = stdout;
   int rc = parse(argc, argv, &a), status = JN_OK, nres = 0;
   if (rc != EXIT_OK) {
     cli_model_args_free(&a.m);
@@ -671,10 +594,10 @@ int cmd_settle(int argc, char **argv) {
   if (a.master && (status = mcli_coord(ctx, m, "--master", a.master, &a.o.master))) goto cleanup;
   if (a.show && (status = mcli_coord(ctx, m, "--show", a.show, &show))) goto cleanup;
   if (jn_mech_n_guards(m) == 0)
-    fprintf(stderr, "jounce: warning: %s has no piecewise element: one branch, no switches\n",
-            a.m.model);
+    cli_warning("%s has no piecewise element: one branch, no switches", a.m.model);
   if ((status = jn_nnm_table_create(ctx, m, a.o.nnm, a.o.master, a.o.order, &table))) goto cleanup;
   int master = jn_nnm_table_master(table);
+  if ((status = cli_amplitude(ctx, "--amp", a.amp_text, model, master, &a.o.amp))) goto cleanup;
   if (show == master) {
     status =
         jn_fail(ctx, JN_ERR_INPUT, "--show %s is the master; choose a slave coordinate", a.show);
@@ -694,7 +617,7 @@ int cmd_settle(int argc, char **argv) {
       status = jn_fail(ctx, JN_ERR_INPUT, "%s: path too long", a.plot);
       goto cleanup;
     }
-    if (!a.out || strcmp(a.out, data) != 0) {
+    if (!a.out || !cli_same_file(a.out, data)) {
       if (!(pdata = cli_out_open(ctx, data))) {
         status = jn_ctx_status(ctx);
         goto cleanup;
@@ -720,7 +643,7 @@ int cmd_settle(int argc, char **argv) {
   else
     print_text(&a, s, res, nres, reliable);
   fflush(stdout); /* the warning after the table it qualifies */
-  if (warning) fprintf(stderr, "jounce: warning: %s\n", warning);
+  if (warning) cli_warning("%s", warning);
   if (out) {
     status = cli_out_commit(ctx, out);
     out = NULL;

@@ -28,7 +28,8 @@ static const char skel_help[] =
     "\n"
     "  --model M, --set S.K=V   the model, as for simulate\n"
     "  --nnm J         the mode (1-based, numbered by |lambda|; required)\n"
-    "  --amp-max A     largest amplitude of the master coordinate, SI or with mm, cm, deg\n"
+    "  --amp-max A     largest amplitude of the master coordinate, SI or with its unit\n"
+    "                  (m, mm, cm for a length, rad, deg for an angle)\n"
     "                  (required)\n"
     "  --method M      harmonic, shooting, nnm or all (default all)\n"
     "  --order K       NNM series order for the nnm method, 1 .. 40 (default 9)\n"
@@ -36,7 +37,8 @@ static const char skel_help[] =
     "  --second NAME   the coordinate of the second panel (default: the largest other one)\n"
     "  --points N      points per curve (default 200)\n"
     "  --out FILE      CSV method,amp,frequency_hz,floquet_max,stable,amp_<coordinate>...\n"
-    "                  (amplitudes in m or rad, frequency in Hz)\n"
+    "                  (amplitudes in m or rad, frequency in Hz); '-' for stdout (the table\n"
+    "                  then goes to stderr)\n"
     "  --plot FILE     frequency against the master's and the second coordinate's amplitude\n"
     "                  (svg, png, pdf; the gnuplot script is kept as FILE's sibling .gp)\n";
 
@@ -44,7 +46,9 @@ typedef struct {
   cli_model_args m;
   int nnm, points, order, have_amp;
   double amp_max;
+  const char *amp_text; /* its unit is checked against the master's */
   const char *method, *master, *second, *out, *plot;
+  FILE *report; /* the table: stdout, or stderr when --out is stdout */
 } skel_args;
 
 enum {
@@ -91,6 +95,7 @@ static int parse(int argc, char **argv, skel_args *a) {
       if (jn_parse_quantity(optarg, &a->amp_max) != JN_OK || !(a->amp_max > 0))
         rc = cli_usage_error("skeleton", "--amp-max %s: not a positive number", optarg);
       a->have_amp = 1;
+      a->amp_text = optarg;
       break;
     case OPT_METHOD: a->method = optarg; break;
     case OPT_MASTER: a->master = optarg; break;
@@ -121,6 +126,22 @@ static int parse(int argc, char **argv, skel_args *a) {
       strcmp(a->method, "shooting") && strcmp(a->method, "nnm"))
     rc =
         cli_usage_error("skeleton", "--method %s: allowed harmonic, shooting, nnm, all", a->method);
+  if (rc == EXIT_OK && a->plot && a->out && !cli_output_is_file(a->out))
+    rc = cli_usage_error("skeleton",
+                         "--plot %s: gnuplot reads the curves from --out %s, which "
+                         "must then be a file",
+                         a->plot, a->out);
+  if (rc == EXIT_OK) {
+    cli_files fs = {0};
+    char data[4200] = "";
+    if (a->plot && !a->out && cli_plot_sibling(a->plot, "csv", data, sizeof data) != 0)
+      return cli_usage_error("skeleton", "--plot %s: path too long", a->plot);
+    cli_files_model(&fs, a->m.model);
+    cli_files_output(&fs, "--out", a->out);
+    cli_files_plot(&fs, "--plot", a->plot, data[0] ? data : NULL);
+    rc = cli_files_check("skeleton", &fs);
+    a->report = cli_files_report(&fs);
+  }
   return rc;
 }
 
@@ -190,6 +211,7 @@ static int draw(jn_ctx *ctx, const skel_args *a, const jn_model *model, jn_skele
 int cmd_skeleton(int argc, char **argv) {
   skel_args a;
   memset(&a, 0, sizeof a);
+  a.report = stdout;
   int rc = parse(argc, argv, &a), status = JN_OK;
   if (rc != EXIT_OK) {
     cli_model_args_free(&a.m);
@@ -207,6 +229,9 @@ int cmd_skeleton(int argc, char **argv) {
   if ((a.master && (status = mcli_coord(ctx, m, "--master", a.master, &master))) ||
       (a.second && (status = mcli_coord(ctx, m, "--second", a.second, &second))))
     goto cleanup;
+  if (master >= 0 &&
+      (status = cli_amplitude(ctx, "--amp-max", a.amp_text, model, master, &a.amp_max)))
+    goto cleanup;
   jn_skel_opts o = {a.nnm, master, a.amp_max, a.points, a.order};
   int want[3];
   for (int k = 0; k < 3; k++)
@@ -221,6 +246,10 @@ int cmd_skeleton(int argc, char **argv) {
     if (sk[k] && jn_skeleton_n_points(sk[k]) > 0) any = sk[k];
   for (int k = 0; k < 3 && master < 0; k++)
     if (sk[k]) master = jn_skeleton_master(sk[k]);
+  /* the default master is known only now: a suffix of the wrong quantity still fails */
+  if (!a.master &&
+      (status = cli_amplitude(ctx, "--amp-max", a.amp_text, model, master, &a.amp_max)))
+    goto cleanup;
   if (second < 0 &&
       any) { /* the coordinate that moves most, after the master, at the first point */
     double best = -1;
@@ -229,31 +258,32 @@ int cmd_skeleton(int argc, char **argv) {
         best = jn_skeleton_amps(any, 0)[i], second = i;
   }
   if (second < 0) second = master == 0 && n > 1 ? 1 : 0;
-  if (printf("%s NNM %d (conservative: dampers removed), master %s, amplitude 0 .. %g\n", a.m.model,
-             a.nnm, jn_mech_coord_name(m, master), a.amp_max) < 0)
-    goto stdout_failed;
-  printf("%-9s %7s %10s %12s %12s %10s  %s\n", "method", "points", "time[s]", "f(0+)[Hz]",
-         "f(end)[Hz]", "a(end)", "note");
+  fprintf(a.report, "%s NNM %d (conservative: dampers removed), master %s, amplitude 0 .. %g\n",
+          a.m.model, a.nnm, jn_mech_coord_name(m, master), a.amp_max);
+  fprintf(a.report, "%-9s %7s %10s %12s %12s %10s  %s\n", "method", "points", "time[s]",
+          "f(0+)[Hz]", "f(end)[Hz]", "a(end)", "note");
   for (int k = 0; k < 3; k++) {
     if (!sk[k]) continue;
     int np = jn_skeleton_n_points(sk[k]);
     const char *stop = jn_skeleton_stop(sk[k]);
     if (np == 0)
-      printf("%-9s %7d %10.3f %12s %12s %10s  %s\n", jn_skel_method_name((jn_skel_method)k), np,
-             jn_skeleton_seconds(sk[k]), "-", "-", "-", *stop ? stop : "no point computed");
+      fprintf(a.report, "%-9s %7d %10.3f %12s %12s %10s  %s\n",
+              jn_skel_method_name((jn_skel_method)k), np, jn_skeleton_seconds(sk[k]), "-", "-", "-",
+              *stop ? stop : "no point computed");
     else
-      printf("%-9s %7d %10.3f %12.6f %12.6f %10.4g  %s\n", jn_skel_method_name((jn_skel_method)k),
-             np, jn_skeleton_seconds(sk[k]), jn_skeleton_freq_hz(sk[k], 0),
-             jn_skeleton_freq_hz(sk[k], np - 1), jn_skeleton_amp(sk[k], np - 1),
-             *stop ? stop : "reached the end");
+      fprintf(a.report, "%-9s %7d %10.3f %12.6f %12.6f %10.4g  %s\n",
+              jn_skel_method_name((jn_skel_method)k), np, jn_skeleton_seconds(sk[k]),
+              jn_skeleton_freq_hz(sk[k], 0), jn_skeleton_freq_hz(sk[k], np - 1),
+              jn_skeleton_amp(sk[k], np - 1), *stop ? stop : "reached the end");
   }
   if (sk[JN_SKEL_SHOOTING]) {
     const jn_skeleton *ref = sk[JN_SKEL_SHOOTING];
     int unstable = 0, nref = jn_skeleton_n_points(ref);
     for (int i = 0; i < nref; i++)
       unstable += jn_skeleton_stable(ref, i) == 0;
-    printf("shooting: %d of %d orbits with a Floquet multiplier off the unit circle (> 1 + %s)\n",
-           unstable, nref, SKEL_STR(JN_SKEL_FLOQUET_TOL));
+    fprintf(a.report,
+            "shooting: %d of %d orbits with a Floquet multiplier off the unit circle (> 1 + %s)\n",
+            unstable, nref, SKEL_STR(JN_SKEL_FLOQUET_TOL));
     for (int k = 0; k < 3; k++) {
       if (!sk[k] || k == JN_SKEL_SHOOTING) continue;
       double worst = 0.0, at = 0.0;
@@ -266,17 +296,18 @@ int cmd_skeleton(int argc, char **argv) {
         if (d >= worst) worst = d, at = jn_skeleton_amp(sk[k], i);
       }
       if (compared == 0)
-        printf("%s against shooting: nothing compared (no amplitude of %s lies on the shooting "
-               "curve, which has %d point%s)\n",
-               jn_skel_method_name((jn_skel_method)k), jn_skel_method_name((jn_skel_method)k), nref,
-               nref == 1 ? "" : "s");
+        fprintf(a.report,
+                "%s against shooting: nothing compared (no amplitude of %s lies on the shooting "
+                "curve, which has %d point%s)\n",
+                jn_skel_method_name((jn_skel_method)k), jn_skel_method_name((jn_skel_method)k),
+                nref, nref == 1 ? "" : "s");
       else
-        printf("%s against shooting: max relative frequency difference %.3e (at amplitude %g; "
-               "%d points compared)\n",
-               jn_skel_method_name((jn_skel_method)k), worst, at, compared);
+        fprintf(a.report,
+                "%s against shooting: max relative frequency difference %.3e (at amplitude %g; "
+                "%d points compared)\n",
+                jn_skel_method_name((jn_skel_method)k), worst, at, compared);
     }
   }
-  if (fflush(stdout) != 0 || ferror(stdout)) goto stdout_failed;
   if (a.plot && !any) { /* before any file is written */
     status = jn_fail(ctx, JN_ERR_INPUT, "--plot %s: no method computed a point; nothing to draw",
                      a.plot);
@@ -314,10 +345,7 @@ int cmd_skeleton(int argc, char **argv) {
     if (status) goto cleanup;
   }
   if (a.plot) status = draw(ctx, &a, model, sk, csv, master, second);
-  goto cleanup;
 
-stdout_failed:
-  status = jn_fail(ctx, JN_ERR_IO, "stdout: write failed");
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);
   cli_out_abort(out);

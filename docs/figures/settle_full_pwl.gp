@@ -9,25 +9,25 @@ set lmargin at screen 0.09
 set rmargin at screen 0.97
 set key outside top center horizontal Left reverse noautotitle
 set multiplot layout 3,1 title 'full-car-pwl: NNM 1 (u = z), start z = 0.05 in branch 3, order 7'
-set arrow 1 from 0.0468959956176496, graph 0 to 0.0468959956176496, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 2 from 0.286654117916873, graph 0 to 0.286654117916873, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 3 from 0.385640259803602, graph 0 to 0.385640259803602, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 4 from 0.662250240561044, graph 0 to 0.662250240561044, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 5 from 0.731385133257745, graph 0 to 0.731385133257745, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 6 from 1.05520179222495, graph 0 to 1.05520179222495, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 7 from 1.07227866599354, graph 0 to 1.07227866599354, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 8 from 1.42206071866177, graph 0 to 1.42206071866177, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 9 from 1.46384538348774, graph 0 to 1.46384538348774, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 10 from 1.76545635804243, graph 0 to 1.76545635804243, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 11 from 1.83251311968057, graph 0 to 1.83251311968057, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 12 from 2.11963408038357, graph 0 to 2.11963408038357, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 13 from 2.19182368854987, graph 0 to 2.19182368854987, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 14 from 2.46704739362397, graph 0 to 2.46704739362397, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 15 from 2.53560759315663, graph 0 to 2.53560759315663, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 16 from 2.82642374050048, graph 0 to 2.82642374050048, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 17 from 2.88784270934697, graph 0 to 2.88784270934697, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 18 from 3.1786581032478, graph 0 to 3.1786581032478, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 19 from 3.22708486937831, graph 0 to 3.22708486937831, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 1 from 0.0468959956142884, graph 0 to 0.0468959956142884, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 2 from 0.286654117909132, graph 0 to 0.286654117909132, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 3 from 0.385640260517945, graph 0 to 0.385640260517945, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 4 from 0.662250240516079, graph 0 to 0.662250240516079, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 5 from 0.731385133160204, graph 0 to 0.731385133160204, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 6 from 1.0552017928667, graph 0 to 1.0552017928667, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 7 from 1.07227866672386, graph 0 to 1.07227866672386, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 8 from 1.42206071848912, graph 0 to 1.42206071848912, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 9 from 1.46384538344008, graph 0 to 1.46384538344008, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 10 from 1.76545635879093, graph 0 to 1.76545635879093, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 11 from 1.83251311963946, graph 0 to 1.83251311963946, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 12 from 2.11963408028543, graph 0 to 2.11963408028543, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 13 from 2.19182368855955, graph 0 to 2.19182368855955, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 14 from 2.46704739472929, graph 0 to 2.46704739472929, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 15 from 2.5356075925872, graph 0 to 2.5356075925872, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 16 from 2.82642374040601, graph 0 to 2.82642374040601, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 17 from 2.88784270950325, graph 0 to 2.88784270950325, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 18 from 3.17865810449037, graph 0 to 3.17865810449037, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 19 from 3.22708486852974, graph 0 to 3.22708486852974, graph 1 nohead lc rgb '#999999' dt 3
 set xrange [0:3.4895344012029779]
 set logscale y
 set format y '1e%L'

@@ -9,16 +9,16 @@ set lmargin at screen 0.09
 set rmargin at screen 0.97
 set key outside top center horizontal Left reverse noautotitle
 set multiplot layout 3,1 title 'quarter-car-pwc: NNM 1 (u = x1), start x1 = 0.02 in branch 1, order 7'
-set arrow 1 from 0.00986016327835365, graph 0 to 0.00986016327835365, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 2 from 0.359341879739757, graph 0 to 0.359341879739757, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 3 from 0.727206984665683, graph 0 to 0.727206984665683, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 4 from 1.07808635631208, graph 0 to 1.07808635631208, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 5 from 1.4473592182763, graph 0 to 1.4473592182763, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 6 from 1.79849289250767, graph 0 to 1.79849289250767, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 7 from 2.16803375100517, graph 0 to 2.16803375100517, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 8 from 2.51921516114758, graph 0 to 2.51921516114758, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 9 from 2.88880696659374, graph 0 to 2.88880696659374, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 10 from 3.23999742272349, graph 0 to 3.23999742272349, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 1 from 0.00986016326308024, graph 0 to 0.00986016326308024, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 2 from 0.359341878536466, graph 0 to 0.359341878536466, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 3 from 0.727206984790634, graph 0 to 0.727206984790634, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 4 from 1.07808635435691, graph 0 to 1.07808635435691, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 5 from 1.44735921837294, graph 0 to 1.44735921837294, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 6 from 1.79849288909463, graph 0 to 1.79849288909463, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 7 from 2.1680337511268, graph 0 to 2.1680337511268, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 8 from 2.51921515517956, graph 0 to 2.51921515517956, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 9 from 2.88880696685091, graph 0 to 2.88880696685091, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 10 from 3.23999741119423, graph 0 to 3.23999741119423, graph 1 nohead lc rgb '#999999' dt 3
 set xrange [0:3.6054913412238587]
 set logscale y
 set format y '1e%L'

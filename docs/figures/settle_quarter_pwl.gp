@@ -9,16 +9,16 @@ set lmargin at screen 0.09
 set rmargin at screen 0.97
 set key outside top center horizontal Left reverse noautotitle
 set multiplot layout 3,1 title 'quarter-car-pwl: NNM 1 (u = x1), start x1 = 0.05 in branch 1, order 7'
-set arrow 1 from 0.0102381213161337, graph 0 to 0.0102381213161337, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 2 from 0.361521476004905, graph 0 to 0.361521476004905, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 3 from 0.731108138749171, graph 0 to 0.731108138749171, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 4 from 1.08230086265804, graph 0 to 1.08230086265804, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 5 from 1.45190458612328, graph 0 to 1.45190458612328, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 6 from 1.80309714995254, graph 0 to 1.80309714995254, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 7 from 2.17270090292895, graph 0 to 2.17270090292895, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 8 from 2.52389346791317, graph 0 to 2.52389346791317, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 9 from 2.89349721949239, graph 0 to 2.89349721949239, graph 1 nohead lc rgb '#999999' dt 3
-set arrow 10 from 3.24468978643247, graph 0 to 3.24468978643247, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 1 from 0.0102381213210308, graph 0 to 0.0102381213210308, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 2 from 0.361521475352294, graph 0 to 0.361521475352294, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 3 from 0.731108138793002, graph 0 to 0.731108138793002, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 4 from 1.08230086160232, graph 0 to 1.08230086160232, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 5 from 1.45190458615706, graph 0 to 1.45190458615706, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 6 from 1.80309714814789, graph 0 to 1.80309714814789, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 7 from 2.17270090297311, graph 0 to 2.17270090297311, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 8 from 2.52389346467727, graph 0 to 2.52389346467727, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 9 from 2.89349721956076, graph 0 to 2.89349721956076, graph 1 nohead lc rgb '#999999' dt 3
+set arrow 10 from 3.2446897812822, graph 0 to 3.2446897812822, graph 1 nohead lc rgb '#999999' dt 3
 set xrange [0:3.6054913412238587]
 set logscale y
 set format y '1e%L'

@@ -52,6 +52,9 @@
  * is 200 characters, the terminator included, and longer lines would be split silently. */
 #define JN_MODEL_FILE_MAX_BYTES (16L << 20)
 #define JN_MODEL_LINE_MAX 199
+/* Section names: libinih's INI_MAX_SECTION is 50, the terminator included, and it cuts longer
+ * names silently (two long sections would merge); longer ones are refused. */
+#define JN_MODEL_SECTION_MAX 49
 /* Characters of a name (a coordinate, an element, a section key) in a model file: names are
  * copied into fixed buffers of JN_NAME_MAX + 1 bytes while a network is parsed. */
 #define JN_NAME_MAX 63
