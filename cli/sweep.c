@@ -269,7 +269,13 @@ static int plot_results(const sweep_args *a, const sweep_job *job) {
     if (!a->axes[k].random) keys[n++] = a->axes[k].key;
   const char *z = a->plot_value ? a->plot_value : job->plot_value;
   jn_ctx *ctx = jn_ctx_create(NULL);
-  if (!ctx) return EXIT_OTHER;
+  sweep_text title = {0}; /* a model path of any length */
+  sweep_text_printf(&title, "jounce sweep --job %s --model %s", a->job, a->model);
+  if (!ctx || title.failed) {
+    jn_ctx_free(ctx);
+    sweep_text_free(&title);
+    return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  }
   /* the units of the axes come from the model (its angles) and, for an amplitude, the NNM's
    * master; a model that does not load for the base case leaves them SI */
   jn_model *model = NULL;
@@ -281,16 +287,15 @@ static int plot_results(const sweep_args *a, const sweep_job *job) {
       jn_nnm_create(ctx, jn_model_mech(model), a->branch > 0 ? a->branch : 0, a->nnm, -1, 1, &nn) ==
           JN_OK)
     master = jn_mech_coord_name(jn_model_mech(model), jn_nnm_master(nn, 0));
-  char title[512], lx[300], ly[300], lz[300];
+  char lx[300], ly[300], lz[300];
   double sx, sy, sz;
-  snprintf(title, sizeof title, "jounce sweep --job %s --model %s", a->job, a->model);
   cli_sweep_label(model, master, keys[0], lx, sizeof lx, &sx);
   cli_sweep_label(model, master, z, lz, sizeof lz, &sz);
   int status;
   if (n == 2) {
     cli_sweep_label(model, master, keys[1], ly, sizeof ly, &sy);
     int settle = strcmp(a->job, "settle") == 0;
-    cli_heatmap_spec hm = {title,
+    cli_heatmap_spec hm = {title.s,
                            keys[0],
                            keys[1],
                            z,
@@ -306,12 +311,13 @@ static int plot_results(const sweep_args *a, const sweep_job *job) {
   } else {
     cli_plot_line line = {z, z, 0};
     cli_plot_panel panel = {lz, sz, 1, &line, 0};
-    cli_plot_spec spec = {title, keys[0], lx, 1, &panel, sx};
+    cli_plot_spec spec = {title.s, keys[0], lx, 1, &panel, sx};
     status = cli_plot(ctx, a->plot, a->out, &spec);
   }
   jn_nnm_free(nn);
   jn_model_free(model);
   int rc = status == JN_OK ? EXIT_OK : cli_fail(ctx);
+  sweep_text_free(&title);
   jn_ctx_free(ctx);
   return rc;
 }

@@ -9,6 +9,8 @@ function(jn_add_test name)
 endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_events)
+# The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
+jn_add_test(test_numerics)
 jn_add_test(test_models)
 jn_add_test(test_alloc)
 jn_add_test(test_threads)
@@ -18,12 +20,17 @@ target_link_libraries(test_threads PRIVATE Threads::Threads)
 # The command line: every bad input gives its message and exit status 2.
 add_test(NAME cli_bad_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:jounce>)
 # The issue's acceptance run against an independent closed form (SciPy expm + Brent).
+# every command at 31, 64 and 200 piecewise dampers, against NumPy/SciPy
+add_test(NAME peer_wide_branches
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/wide_branches.py $<TARGET_FILE:jounce>)
 add_test(NAME peer_quarter_pwl_events
          COMMAND sh -c "$0 simulate --model quarter-car-pwl --ic x1=0.05 --t-end 3 --events ev_pwl.csv && /usr/bin/python3 $1 ev_pwl.csv 0.05 3 1e-8"
                  $<TARGET_FILE:jounce> ${CMAKE_CURRENT_SOURCE_DIR}/peer/quarter_pwl_events.py)
 jn_add_test(test_full_car)
 jn_add_test(test_modes)
 jn_add_test(test_nnm)
+# these call LAPACK themselves for their independent checks; the library loads its own on demand
+target_link_libraries(test_nnm PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 add_test(NAME cli_compare COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare.sh $<TARGET_FILE:jounce>)
 # Sweeps: threads, failures, kill and resume, and (in an MPI build) mpirun -n 2 vs serial.
 if(JOUNCE_MPI)
@@ -60,6 +67,7 @@ add_test(NAME nnm_file_all_branches
 # evaluation; the "Done when" runs against an independent SciPy integration (the NNM
 # coefficients are the only shared data).
 jn_add_test(test_settle)
+target_link_libraries(test_settle PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 add_test(NAME peer_settle_quarter_pwl
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
                  --model quarter-car-pwl --nnm 1 --amp 0.05)
@@ -77,8 +85,14 @@ jn_add_test(test_limits)
 add_test(NAME cli_limits COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/limits.sh $<TARGET_FILE:jounce>)
 add_test(NAME cli_settle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_nnm_param)
+target_link_libraries(test_nnm_param PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 # jounce nnm --method parametrisation end to end (JSON keys, the check, bad inputs).
 add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh $<TARGET_FILE:jounce>)
+# LAPACK on demand: a simulation leaves it unloaded, an analysis loads it on one BLAS thread.
+jn_add_test(test_lapack)
+target_link_libraries(test_lapack PRIVATE ${CMAKE_DL_LIBS})
+# The same from the command line, and under `ulimit -v` (issue 11 item 14): no hang.
+add_test(NAME cli_blas COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/blas.sh $<TARGET_FILE:jounce>)
 # libjounce.so exports exactly the functions include/jounce/*.h declares with JN_API.
 add_test(NAME public_symbols
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/public_symbols.py
@@ -88,6 +102,11 @@ add_executable(umbrella umbrella.c)
 target_compile_options(umbrella PRIVATE ${JOUNCE_WARNINGS} -Werror=implicit-function-declaration)
 target_link_libraries(umbrella PRIVATE jounce_shared m)
 add_test(NAME umbrella COMMAND umbrella)
+# Issue 11 items 10, 11, 16: a guard at zero by symmetry against an independent SciPy
+# integration; warnings, the chattering watch and the guard band from the command line.
+add_test(NAME peer_symmetric_duffing
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
+add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)

@@ -43,8 +43,10 @@ awk 'BEGIN { n = 1000; print "[model]\ntype = network"
 [ "$(head -1 chain.csv | tr , '\n' | wc -l)" -eq 1008 ] && head -1 chain.csv | grep -q ',max_abs_m1000,steps,error$' && ok || bad "chain header: $(head -1 chain.csv | tr , '\n' | wc -l) columns"
 [ "$(columns chain.csv)" = 1008 ] && [ "$(grep -c ',failed,' chain.csv)" -eq 2 ] && ok || bad "chain rows: $(columns chain.csv) columns"
 
-# kill halfway, resume, compare with an uninterrupted run
-long=(--job simulate --model full-car-pwl --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet)
+# kill halfway, resume, compare with an uninterrupted run (BDF at rtol 1e-13: about 50 ms a
+# case, slow on purpose, so that the kill lands halfway; the default takes 2 ms a case)
+long=(--job simulate --model full-car-pwl --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet
+  --integrator cvode-bdf-klu --rtol 1e-13 --atol 1e-15)
 "$J" sweep "${long[@]}" --out full.csv || bad "uninterrupted sweep"
 "$J" sweep "${long[@]}" --out r.csv & pid=$!
 for _ in $(seq 1 200); do [ -f r.csv.journal ] && [ "$(wc -l < r.csv.journal)" -ge 6 ] && break; sleep 0.05; done
@@ -72,7 +74,7 @@ grep -q "written by another version of jounce" v.err && cmp -s t1.csv v.csv && o
 # edit the file, run again: nothing of the old model is resumed, and the file equals an
 # uninterrupted run of the new model (which differs from the old model's)
 "$J" show --model full-car-pwl > fc.ini
-mlong=(--job simulate --model fc.ini --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet)
+mlong=(--job simulate --model fc.ini --sweep ic.z=0.01:0.1:120 --t-end 3 --threads 1 --quiet)
 kill_halfway() { # OUT: start the sweep, kill it once 6 cases are in the journal
   "$J" sweep "${mlong[@]}" --out "$1" & local p=$!
   for _ in $(seq 1 200); do [ -f "$1.journal" ] && [ "$(wc -l < "$1.journal")" -ge 7 ] && break; sleep 0.05; done
