@@ -22,6 +22,14 @@ static inline int jn_an_branch_words(const jn_mech *m) {
   return w > 0 ? w : 1;
 }
 
+/* Frees every block of a list (NULL entries are fine): the solvers' scratch. */
+void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n);
+#define JN_AN_FREE(ctx, ...)                                                                       \
+  do {                                                                                             \
+    void *const blocks_[] = {__VA_ARGS__};                                                         \
+    jn_an_free_blocks(ctx, blocks_, sizeof blocks_ / sizeof *blocks_);                             \
+  } while (0)
+
 /* What both NNM methods start from. */
 typedef struct {
   jn_mech *mech; /* a copy of the model, handed to the object */
@@ -43,5 +51,7 @@ typedef struct {
 int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, const int *nums,
                      int order, jn_an_front *f);
 void jn_an_front_free(jn_ctx *ctx, jn_an_front *f);
+/* Hands the model copy, the branch bits and the int branch over to an NNM object. */
+void jn_an_front_move(jn_an_front *f, jn_mech **mech, jn_bits **bits, int *branch);
 
 #endif

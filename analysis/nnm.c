@@ -52,31 +52,15 @@ typedef struct {
 } solver;
 
 static void solver_free(jn_ctx *ctx, solver *s) {
-  jn_dealloc(ctx, s->slave);
-  jn_dealloc(ctx, s->A);
-  jn_dealloc(ctx, s->S1);
-  jn_dealloc(ctx, s->G);
-  jn_dealloc(ctx, s->cpl);
-  jn_dealloc(ctx, s->S);
-  jn_dealloc(ctx, s->F);
-  jn_dealloc(ctx, s->R);
-  jn_dealloc(ctx, s->work);
-  jn_dealloc(ctx, s->t3);
-  jn_dealloc(ctx, s->eig);
-  jn_dealloc(ctx, s->eig_num);
-}
-
-/* The flow series F (2n x nmono) of the state series S, truncated at degree d, in scaled time
- * (every element law applied to its deflection series, analysis/series.c). */
-static void flow_series(solver *s, int d) {
-  jn_series_flow(&s->o->sp, s->o->mech, s->laws, s->S, s->F, s->work, d);
+  JN_AN_FREE(ctx, s->slave, s->A, s->S1, s->G, s->cpl, s->S, s->F, s->R, s->work, s->t3, s->eig,
+             s->eig_num);
 }
 
 /* R_c = sum_b dS_c/dw_b F_mc[b] - F_c for the slave components, truncated at degree d. */
 static void residual_series(solver *s, int d) {
   const jn_series_space *sp = &s->o->sp;
   int nm = sp->nmono;
-  flow_series(s, d);
+  jn_series_flow(&s->o->sp, s->o->mech, s->laws, s->S, s->F, s->work, d);
   for (int k = 0; k < s->ns; k++) {
     int c = s->slave[k];
     double *R = s->R + (size_t)k * (size_t)nm;
@@ -330,11 +314,7 @@ void jn_nnm_free(jn_nnm *o) {
   jn_ctx *ctx = o->ctx;
   jn_series_space_free(&o->sp);
   jn_mech_free(o->mech);
-  jn_dealloc(ctx, o->bits);
-  jn_dealloc(ctx, o->coef);
-  jn_dealloc(ctx, o->rate);
-  jn_dealloc(ctx, o->info);
-  jn_dealloc(ctx, o);
+  JN_AN_FREE(ctx, o->bits, o->coef, o->rate, o->info, o);
 }
 
 /* The default master of mode j: its largest shape component, skipping `taken`. */
@@ -373,11 +353,7 @@ static int create(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, c
   o->n = n;
   o->dim = dim;
   o->order = order;
-  o->branch = f.branch;
-  o->bits = f.bits;
-  f.bits = NULL;
-  o->mech = f.mech;
-  f.mech = NULL;
+  jn_an_front_move(&f, &o->mech, &o->bits, &o->branch);
   for (int a = 0; a < dim; a++) {
     int j = nums[a] - 1;
     o->num[a] = nums[a];
@@ -419,7 +395,7 @@ static int create(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, c
     if ((status = solve_degree(&s, d, &o->info[d])) != JN_OK) goto cleanup;
   /* the reduced dynamics as a series, and everything back to SI: a term with velocity
    * exponents summing to q carries w^-q, velocity rows one more w, rates of velocities w^2 */
-  flow_series(&s, order);
+  jn_series_flow(&s.o->sp, s.o->mech, s.laws, s.S, s.F, s.work, order);
   for (int t = 0; t < nm; t++) {
     int q = 0;
     for (int a = 0; a < dim; a++)

@@ -38,6 +38,11 @@ int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *
   return JN_OK;
 }
 
+void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n) {
+  for (size_t i = 0; i < n; i++)
+    jn_dealloc(ctx, blocks[i]);
+}
+
 /* ---- the front end ---------------------------------------------------------------------- */
 
 void jn_an_front_free(jn_ctx *ctx, jn_an_front *f) {
@@ -47,6 +52,14 @@ void jn_an_front_free(jn_ctx *ctx, jn_an_front *f) {
   jn_dealloc(ctx, f->laws);
   jn_dealloc(ctx, f->A);
   memset(f, 0, sizeof *f);
+}
+
+void jn_an_front_move(jn_an_front *f, jn_mech **mech, jn_bits **bits, int *branch) {
+  *mech = f->mech;
+  *bits = f->bits;
+  *branch = f->branch;
+  f->mech = NULL;
+  f->bits = NULL;
 }
 
 /* Element laws in time scaled by 1/w, F(U, w Vh) / w^2, and the scaled linear state matrix

@@ -63,23 +63,8 @@ typedef struct {
 } solver;
 
 static void solver_free(jn_ctx *ctx, solver *s) {
-  jn_dealloc(ctx, s->A);
-  jn_dealloc(ctx, s->phi);
-  jn_dealloc(ctx, s->l1);
-  jn_dealloc(ctx, s->eig);
-  jn_dealloc(ctx, s->eig_num);
-  jn_dealloc(ctx, s->W);
-  jn_dealloc(ctx, s->R1);
-  jn_dealloc(ctx, s->R2);
-  jn_dealloc(ctx, s->F);
-  jn_dealloc(ctx, s->E);
-  jn_dealloc(ctx, s->work);
-  jn_dealloc(ctx, s->t1);
-}
-
-/* F (N x nmono) = the scaled flow of the series W, truncated at degree d. */
-static void flow_series(solver *s, int d) {
-  jn_cseries_flow(&s->o->sp, s->o->mech, s->laws, s->W, s->F, s->work, d);
+  JN_AN_FREE(ctx, s->A, s->phi, s->l1, s->eig, s->eig_num, s->W, s->R1, s->R2, s->F, s->E, s->work,
+             s->t1);
 }
 
 /* E = DW R - F(W) truncated at degree d (R2, the rate of conj z, from R1 by symmetry). */
@@ -88,7 +73,7 @@ static void error_series(solver *s, int d) {
   int nm = s->nm;
   for (int t = 0; t < nm; t++)
     s->R2[t] = conj(s->R1[s->o->mirror[t]]);
-  flow_series(s, d);
+  jn_cseries_flow(&s->o->sp, s->o->mech, s->laws, s->W, s->F, s->work, d);
   for (int c = 0; c < s->N; c++) {
     double complex *E = s->E + (size_t)c * (size_t)nm;
     const double complex *Wc = s->W + (size_t)c * (size_t)nm;
@@ -296,11 +281,7 @@ static int solver_init(solver *s, jn_nnm_param *o, const jn_an_front *f) {
     s->l1[i] /= lp;
 
 cleanup:
-  jn_dealloc(ctx, Ac);
-  jn_dealloc(ctx, VL);
-  jn_dealloc(ctx, VR);
-  jn_dealloc(ctx, wr);
-  jn_dealloc(ctx, wi);
+  JN_AN_FREE(ctx, Ac, VL, VR, wr, wi);
   return status;
 }
 
@@ -311,12 +292,7 @@ void jn_nnm_param_free(jn_nnm_param *o) {
   jn_ctx *ctx = o->ctx;
   jn_series_space_free(&o->sp);
   jn_mech_free(o->mech);
-  jn_dealloc(ctx, o->bits);
-  jn_dealloc(ctx, o->mirror);
-  jn_dealloc(ctx, o->W);
-  jn_dealloc(ctx, o->R);
-  jn_dealloc(ctx, o->info);
-  jn_dealloc(ctx, o);
+  JN_AN_FREE(ctx, o->bits, o->mirror, o->W, o->R, o->info, o);
 }
 
 int jn_nnm_param_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int nnm,
@@ -338,11 +314,7 @@ int jn_nnm_param_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branc
   o->ctx = ctx;
   o->n = n;
   o->order = order;
-  o->branch = f.branch;
-  o->bits = f.bits;
-  f.bits = NULL;
-  o->mech = f.mech;
-  f.mech = NULL;
+  jn_an_front_move(&f, &o->mech, &o->bits, &o->branch);
   o->num = nnm;
   o->style = style;
   o->lam_re = f.lam_re[0];

@@ -21,12 +21,29 @@ void jn_kernel_resolve(const jn_mech *m, const jn_bits *bits, const jn_elaw **la
     laws[e] = jn_kernel_law(m, e, bits);
 }
 
+/* One element's contribution to a = -B^T F with its row of `nt` terms: written for a fixed
+ * nt so that the compiler unrolls the row (a full car's corners have 4 terms, its tyres and a
+ * network's links 1 and 2); the same operations in the same order as the general loop. */
+static inline __attribute__((always_inline)) void
+element_row(int nt, const int *restrict col, const double *restrict val, const double *restrict x,
+            const double *restrict v, const jn_elaw *l, double *restrict a) {
+  double U = 0.0, V = 0.0;
+#pragma GCC unroll 4
+  for (int k = 0; k < nt; k++) {
+    U += val[k] * x[col[k]];
+    V += val[k] * v[col[k]];
+  }
+  double F = jn_elaw_force(l, U, V);
+#pragma GCC unroll 4
+  for (int k = 0; k < nt; k++)
+    a[col[k]] -= val[k] * F;
+}
+
 /* One body for both ways of naming the branch: resolved laws (tab) or bits. Inlined into
  * each caller, so the test on tab is decided at compile time. */
-static inline __attribute__((always_inline)) void accel(const jn_mech *m, const double *y,
-                                                        const jn_bits *bits,
-                                                        const jn_elaw *const *tab,
-                                                        double *restrict a) {
+static inline __attribute__((always_inline)) void
+accel(const jn_mech *m, const double *y, const jn_bits *bits, const jn_elaw *const *tab,
+      double *restrict a) {
   const double *restrict x = y, *restrict v = y + m->n;
   const int *restrict row = m->row, *restrict col = m->col;
   const double *restrict val = m->val;
@@ -34,17 +51,14 @@ static inline __attribute__((always_inline)) void accel(const jn_mech *m, const 
   for (int i = 0; i < n; i++)
     a[i] = 0.0;
   for (int e = 0; e < ne; e++) {
-    int k0 = row[e], k1 = row[e + 1];
-    double U = 0.0, V = 0.0;
-    for (int k = k0; k < k1; k++) {
-      double c = val[k];
-      int j = col[k];
-      U += c * x[j];
-      V += c * v[j];
+    int k0 = row[e], nt = row[e + 1] - k0;
+    const jn_elaw *l = tab ? tab[e] : jn_kernel_law(m, e, bits);
+    switch (nt) { /* the structure of the row, never the law */
+    case 1: element_row(1, col + k0, val + k0, x, v, l, a); break;
+    case 2: element_row(2, col + k0, val + k0, x, v, l, a); break;
+    case 4: element_row(4, col + k0, val + k0, x, v, l, a); break;
+    default: element_row(nt, col + k0, val + k0, x, v, l, a); break;
     }
-    double F = jn_elaw_force(tab ? tab[e] : jn_kernel_law(m, e, bits), U, V);
-    for (int k = k0; k < k1; k++)
-      a[col[k]] -= val[k] * F;
   }
   const double *restrict mass = m->mass;
   for (int i = 0; i < n; i++)
