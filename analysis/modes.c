@@ -6,8 +6,8 @@
 #include "jounce/modes.h"
 #include "jounce/limits.h"
 
+#include "core/lapack.h"
 #include <complex.h>
-#include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

@@ -13,8 +13,8 @@
 #include "jounce/nnm_param.h"
 #include "jounce/limits.h"
 
+#include "core/lapack.h"
 #include <complex.h>
-#include <lapacke.h>
 #include <math.h>
 #include <string.h>
 

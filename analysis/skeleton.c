@@ -6,7 +6,7 @@
 #include "jounce/skeleton.h"
 #include "jounce/limits.h"
 
-#include <lapacke.h>
+#include "core/lapack.h"
 #include <math.h>
 #include <stdio.h>
 #include <string.h>

@@ -19,8 +19,9 @@ static const char simulate_help[] =
     "  --model M           a preset (jounce models) or a model file FILE.ini\n"
     "  --set S.K=V         override key K of section S (repeatable), e.g. damper.c1_rebound=3500\n"
     "  --linearized        run the linearised twin (linear springs, mean linear dampers)\n"
-    "  --ic NAME=VALUE     initial state (repeatable; others 0), SI or with mm, cm, deg:\n"
-    "                      --ic x1=0.05  --ic z=100mm  --ic beta=6deg  --ic x1_dot=0.1\n"
+    "  --ic NAME=VALUE     initial state (repeatable; others 0), SI or with a unit of the state:\n"
+    "                      m, mm, cm (lengths), rad, deg (angles), m/s, mm/s, cm/s, rad/s, deg/s:\n"
+    "                      --ic x1=0.05  --ic z=100mm  --ic beta=6deg  --ic x1_dot=100mm/s\n"
     "  --t0 T              start time, s (default 0)\n"
     "  --t-end T           end time, s (required)\n"
     "  --dt-out H          output grid spacing, s (default 1e-3; dense output, no forced steps)\n"
@@ -219,12 +220,17 @@ static void add_branch(cJSON *root, const char *key, const char *text) {
     cJSON_AddStringToObject(root, key, text);
 }
 
-static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim_stats *st,
-                          const double *y, int b0, int b, int status, jn_ctx *ctx,
-                          const jn_bits *bits0, const jn_bits *bits) {
+static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim *sim,
+                          const double *y, int b, int status, jn_ctx *ctx, const jn_bits *bits0) {
+  const jn_sim_stats *st = jn_sim_get_stats(sim);
+  int b0 = jn_sim_initial_branch(sim);
   char t0[72], t1[72];
   branch_text(b0, bits0, d->n_guards, t0, sizeof t0);
-  branch_text(b, bits, d->n_guards, t1, sizeof t1);
+  branch_text(b, jn_sim_branch_bits(sim), d->n_guards, t1, sizeof t1);
+  /* what the run's own diagnostics say is wrong with an answer that came out, one line each
+   * (a failed run has its one error line; --json keeps the warnings either way) */
+  for (int i = 0; status == JN_OK && i < jn_sim_n_warnings(sim); i++)
+    cli_warning("%s", jn_sim_warning(sim, i));
   if (a->json) {
     cJSON *root = cJSON_CreateObject(), *fs = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "model", a->m.model);
@@ -249,6 +255,9 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
       cJSON_AddNumberToObject(fs, d->names[i], y[i]);
     cJSON_AddItemToObject(root, "final_state", fs);
     cJSON_AddNumberToObject(root, "wall_time", st->wall_time);
+    cJSON *warnings = cJSON_AddArrayToObject(root, "warnings");
+    for (int i = 0; warnings && i < jn_sim_n_warnings(sim); i++)
+      cJSON_AddItemToArray(warnings, cJSON_CreateString(jn_sim_warning(sim, i)));
     char *txt = cJSON_Print(root);
     if (txt) puts(txt);
     free(txt);
@@ -314,7 +323,7 @@ static int run(sim_args *a) {
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
     goto cleanup;
   }
-  if ((status = cli_initial_state(ctx, sys, &a->m, y0)) ||
+  if ((status = cli_initial_state(ctx, model, sys, &a->m, y0)) ||
       (status = jn_sim_create(ctx, sys, &a->o, &sim)))
     goto cleanup;
   sink s = {NULL, NULL, d, 0, 0, a->max_rows};
@@ -351,8 +360,7 @@ static int run(sim_args *a) {
                      "more than %.0f rows at switches by t = %.9g; raise --max-rows (each of the "
                      "grid and the switch rows may have that many)",
                      s.max_rows, jn_sim_get_stats(sim)->t_final);
-  print_summary(a, d, jn_sim_get_stats(sim), y, jn_sim_initial_branch(sim), b, status, ctx, bits0,
-                jn_sim_branch_bits(sim));
+  print_summary(a, d, sim, y, b, status, ctx, bits0);
   free(bits0);
   if (status == JN_OK && traj) {
     status = cli_out_commit(ctx, traj);

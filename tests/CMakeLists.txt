@@ -10,6 +10,8 @@ endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_kernel)
 jn_add_test(test_events)
+# The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
+jn_add_test(test_numerics)
 jn_add_test(test_models)
 jn_add_test(test_alloc)
 jn_add_test(test_threads)
@@ -28,6 +30,8 @@ add_test(NAME peer_quarter_pwl_events
 jn_add_test(test_full_car)
 jn_add_test(test_modes)
 jn_add_test(test_nnm)
+# these call LAPACK themselves for their independent checks; the library loads its own on demand
+target_link_libraries(test_nnm PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 add_test(NAME cli_compare COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare.sh $<TARGET_FILE:jounce>)
 # Sweeps: threads, failures, kill and resume, and (in an MPI build) mpirun -n 2 vs serial.
 if(JOUNCE_MPI)
@@ -35,6 +39,12 @@ if(JOUNCE_MPI)
 else()
   add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:jounce>)
 endif()
+# Issue 11, model loading: colliding names, units against the quantity, non-regular model
+# inputs, indented keys, stated limits, a 10^4-element network.
+add_test(NAME cli_model_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/model_inputs.sh $<TARGET_FILE:jounce>)
+# Issue 12 item 4: no files of cli/ call each other in a circle (nm on the program's objects).
+add_test(NAME cli_call_cycles COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/call_cycles.py
+                                      "$<TARGET_OBJECTS:jounce>" COMMAND_EXPAND_LISTS)
 # Faults: full disk, read-only directory, failing run over an old file, SIGINT and SIGTERM.
 add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TARGET_FILE:jounce>)
 # Outputs as a class (issue 11): links, stdout and devices, collisions, results committed
@@ -58,6 +68,7 @@ add_test(NAME nnm_file_all_branches
 # evaluation; the "Done when" runs against an independent SciPy integration (the NNM
 # coefficients are the only shared data).
 jn_add_test(test_settle)
+target_link_libraries(test_settle PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 add_test(NAME peer_settle_quarter_pwl
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
                  --model quarter-car-pwl --nnm 1 --amp 0.05)
@@ -75,8 +86,14 @@ jn_add_test(test_limits)
 add_test(NAME cli_limits COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/limits.sh $<TARGET_FILE:jounce>)
 add_test(NAME cli_settle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_nnm_param)
+target_link_libraries(test_nnm_param PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 # jounce nnm --method parametrisation end to end (JSON keys, the check, bad inputs).
 add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh $<TARGET_FILE:jounce>)
+# LAPACK on demand: a simulation leaves it unloaded, an analysis loads it on one BLAS thread.
+jn_add_test(test_lapack)
+target_link_libraries(test_lapack PRIVATE ${CMAKE_DL_LIBS})
+# The same from the command line, and under `ulimit -v` (issue 11 item 14): no hang.
+add_test(NAME cli_blas COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/blas.sh $<TARGET_FILE:jounce>)
 # libjounce.so exports exactly the functions include/jounce/*.h declares with JN_API.
 add_test(NAME public_symbols
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/public_symbols.py
@@ -86,3 +103,8 @@ add_executable(umbrella umbrella.c)
 target_compile_options(umbrella PRIVATE ${JOUNCE_WARNINGS} -Werror=implicit-function-declaration)
 target_link_libraries(umbrella PRIVATE jounce_shared m)
 add_test(NAME umbrella COMMAND umbrella)
+# Issue 11 items 10, 11, 16: a guard at zero by symmetry against an independent SciPy
+# integration; warnings, the chattering watch and the guard band from the command line.
+add_test(NAME peer_symmetric_duffing
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
+add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
