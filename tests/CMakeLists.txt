@@ -8,6 +8,7 @@ function(jn_add_test name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
 endfunction()
 jn_add_test(test_laws)
+jn_add_test(test_kernel)
 jn_add_test(test_events)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)
