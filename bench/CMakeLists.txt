@@ -15,6 +15,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/peers/plain_cvode.c)
                         SUNDIALS::sunlinsoldense m)
 endif()
 
+# The hand-written explicit loop: no library at all.
+add_executable(plain_dop853 peers/plain_dop853.c)
+target_compile_options(plain_dop853 PRIVATE ${JOUNCE_WARNINGS})
+target_link_libraries(plain_dop853 PRIVATE m)
+
 if(JOUNCE_TESTS)
   add_test(NAME bench_smoke COMMAND jn_bench smoke)
 endif()

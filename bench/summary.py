@@ -13,8 +13,10 @@ import os
 import platform
 import subprocess
 
-DEFAULT = "cvode-bdf-klu"  # the library's default integrator (jn_sim_opts_default)
+DEFAULT = "auto"  # the library's default integrator (jn_sim_opts_default)
 ROOTFINDING = [
+    "auto",
+    "dop853",
     "cvode-bdf-klu",
     "cvode-bdf-dense",
     "cvode-adams",
@@ -173,6 +175,102 @@ plot for [i=0:{len(names) - 1}] "{case}.dat" index i using 1:2 with linespoints 
     return f"fig/{case}.png"
 
 
+def read_csv(path):
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return list(csv.reader(f))
+
+
+def explicit_section(w, rows, R, case):
+    """Issue 13: auto against the hand-written DOP853 loop and the fastest SciPy set-up at
+    equal error, missed switches per peer, start-up, and where the instructions go."""
+    w("## The default `auto` against the hand-written explicit loop and the peers\n")
+    auto, plain = curve(rows, case, "auto"), curve(rows, case, "plain-dop853")
+    scipy = sorted({r["integrator"] for r in rows if r["integrator"].startswith("scipy-")})
+    w(f"**At equal achieved error** ({case}, 5 s, CPU time, log-log interpolation on each "
+      "Pareto front). Targets: auto at least 100x faster than the fastest SciPy set-up and "
+      "within 2x of the hand-written loop.\n")
+    w("| state error | auto | hand-written DOP853 loop | auto / loop | fastest SciPy | its time "
+      "| SciPy / auto |")
+    w("|---|---|---|---|---|---|---|")
+    for e in (1e-6, 1e-8, 1e-10, 1e-11):
+        ta, tp = time_at(auto, e), time_at(plain, e)
+        sp = [(time_at(curve(rows, case, m), e), m) for m in scipy]
+        sp = [x for x in sp if x[0] is not None]
+        st, sm = min(sp) if sp else (None, "— (does not reach it)")
+        w(f"| {e:.0e} | {ms(ta)} ms | {ms(tp)} ms | "
+          f"{'**%.2f**' % (ta / tp) if ta and tp else '—'} | {sm} | {ms(st)} ms | "
+          f"{'**%.0fx**' % (st / ta) if st and ta else '—'} |")
+    w("")
+    w("**At equal tolerance**, auto (jounce's DOP853 behind the simulator) and the loop:\n")
+    w("| rtol | auto steps | RHS | time | error | loop steps | RHS | time | error | ratio |")
+    w("|---|---|---|---|---|---|---|---|---|---|")
+    for tol in sorted({r["rtol"] for r in rows if r["case"] == case and
+                       r["integrator"] == "plain-dop853" and ok(r)}, reverse=True):
+        a = [r for r in rows if r["case"] == case and r["integrator"] == "auto" and main_row(r)
+             and r["rtol"] == tol and ok(r)]
+        p = [r for r in rows if r["case"] == case and r["integrator"] == "plain-dop853" and
+             r["rtol"] == tol and ok(r)]
+        if a and p:
+            a, p = a[0], p[0]
+            w(f"| {tol:.0e} | {a['steps']} | {a['rhs_evals']} | {ms(tm(a))} ms | "
+              f"{fmt(a['state_err'])} | {p['steps']} | {p['rhs_evals']} | {ms(tm(p))} ms | "
+              f"{fmt(p['state_err'])} | **{tm(a) / tm(p):.2f}** |")
+    w("")
+    w(f"**Switches per method** ({case}: 68 guard crossings at 34 instants in the reference): "
+      "missed and spurious crossings, and the largest event-time error of the matched ones.\n")
+    w("| method | rtol | crossings | missed | spurious | event error |")
+    w("|---|---|---|---|---|---|")
+    for m in ["auto", "plain-dop853"] + scipy + ["octave-ode45"]:
+        for r in sorted((r for r in rows if r["case"] == case and r["integrator"] == m and
+                         main_row(r) and r["status"] == "ok"), key=lambda r: -r["rtol"]):
+            w(f"| {m} | {r['rtol']:.0e} | {r['events']} | {r['missed']} | {r['spurious']} | "
+              f"{fmt(r['event_err'])} s |")
+    w("")
+    st = read_csv(os.path.join(R, "startup.csv"))
+    if len(st) > 1:
+        w("**Start-up**: whole processes, median CPU time (user + system, wait4) of repeated "
+          "runs (`bench/tools/proc_cpu.py`); the simulate process runs the case above with a "
+          "1000-interval grid written to a file.\n")
+        w("| process | median | min |")
+        w("|---|---|---|")
+        t = {}
+        for what, med, lo in st[1:]:
+            t[what] = float(med)
+            w(f"| {what} | {float(med):.1f} ms | {float(lo):.1f} ms |")
+        sim, ver = t.get("jounce simulate (auto)"), t.get("jounce version")
+        py = [v for k, v in t.items() if k.startswith("python3")]
+        if sim and ver:
+            w(f"\n`jounce simulate` / `jounce version`: **{sim / ver:.2f}** (target: within 2); "
+              f"the fastest SciPy whole process / `jounce simulate`: "
+              f"**{min(py) / sim:.0f}x** (target: at least 40)." if py else "")
+        w("")
+    pr = read_csv(os.path.join(R, "profile.csv"))
+    if pr:
+        runs = []
+        for what, tol, layer, ins, share in pr:
+            if (what, tol) not in runs:
+                runs.append((what, tol))
+        w(f"**Where the instructions go** (callgrind, {case}, warm-up and three runs, self cost "
+          "of each function grouped by the layer it belongs to):\n")
+        w("| layer | " + " | ".join(f"{a} rtol {b}" for a, b in runs) + " |")
+        w("|---|" + "---|" * len(runs))
+        layers = []
+        for row in pr:
+            if row[2] not in layers:
+                layers.append(row[2])
+        for layer in layers:
+            cells = []
+            for what, tol in runs:
+                v = [x for x in pr if x[0] == what and x[1] == tol and x[2] == layer]
+                cells.append(f"{float(v[0][3]):.3g} ({100 * float(v[0][4]):.1f}%)" if v else "—")
+            w(f"| {layer} | " + " | ".join(cells) + " |")
+        tot = [sum(float(x[3]) for x in pr if x[0] == a and x[1] == b) for a, b in runs]
+        w("| total | " + " | ".join(f"{t:.3g}" for t in tot) + " |")
+        w("")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--results", default="bench/results")
@@ -222,7 +320,7 @@ def main():
     scipy = sorted({r["integrator"] for r in rows if r["integrator"].startswith("scipy-")})
     if any(r["case"] == head_case for r in rows):
         jd = curve(rows, head_case, DEFAULT)
-        levels = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+        levels = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11]
         w(f"**SciPy at equal achieved error** ({head_case}, 5 s): time of the fastest SciPy "
           f"method that reaches the error, over jounce's default `{DEFAULT}` and over the "
           "fastest jounce integrator with root-finding (log-log interpolation on each "
@@ -295,6 +393,8 @@ def main():
                 w(f"| {jn} | {tol:.0e} | {p['steps']} | {ms(tm(p))} ms | {part(s)} | "
                   f"{part(j)} |")
         w("")
+
+    explicit_section(w, rows, R, head_case)
 
     ins = os.path.join(R, "instructions.csv")
     if os.path.exists(ins):

@@ -297,6 +297,7 @@ static int init_arkode(jn_sim *s, double t0) {
 
 int jn_integ_start(jn_sim *s) {
   if (s->opts.integrator == JN_INT_AUTO) s->fam = FAM_ERK; /* every run starts explicit */
+  s->stiff_pending = 0;
   s->stats.integrator = s->opts.integrator == JN_INT_AUTO ? JN_INT_DOP853 : s->opts.integrator;
   s->stats.t_stiff = NAN;
   return JN_OK;
@@ -424,15 +425,21 @@ static int erk_step(jn_sim *s, double t_end, double *t) {
   if (r < 0) return s->cb_status != JN_OK ? s->cb_status : r;
   *t = jn_erk_t(s->erk);
   memcpy(N_VGetArrayPointer(s->y), jn_erk_y(s->erk), (size_t)s->sys->d.n * sizeof(double));
-  if (r != JN_ERK_STIFF) return r;
-  int status = hand_over(s, *t);
-  return status == JN_OK ? STEP_OK : status;
+  /* the hand-over waits for the next step: the output grid of this one still reads DOP853's
+   * dense output */
+  if (r == JN_ERK_STIFF) s->stiff_pending = 1;
+  return r == JN_ERK_STIFF ? STEP_OK : r;
 }
 
 int jn_integ_step(jn_sim *s, double t_end, double *t) {
   int flag;
   if (s->fam == FAM_RK4) return rk4_step(s, t_end, t);
-  if (s->fam == FAM_ERK) return erk_step(s, t_end, t);
+  if (s->fam == FAM_ERK && !s->stiff_pending) return erk_step(s, t_end, t);
+  if (s->stiff_pending) {
+    s->stiff_pending = 0;
+    int status = hand_over(s, jn_erk_t(s->erk));
+    if (status != JN_OK) return status;
+  }
   if (s->fam == FAM_CVODE)
     flag = CVode(s->mem, t_end, s->y, t, CV_ONE_STEP);
   else

@@ -44,8 +44,8 @@ struct jn_sim {
   double *rk;                    /* RK4: k1..k4, y_n, f_n, f_{n+1}, scratch: 8 n */
   double rk_t, rk_h;             /* RK4: start and length of the last step */
   long rk_steps, rk_rhs;
-  jn_erk *erk;         /* dop853 and auto */
-  jn_erk_stats erk_st; /* its counters not yet in stats */
+  jn_erk *erk;       /* dop853 and auto */
+  int stiff_pending; /* auto: DOP853 found the run stiff; BDF takes over at the next step */
   int *roots, *dirs, *fired_guard, *fired_dir;
   int wide;              /* the system's branch is a bit vector (jn_system_desc.wide) */
   int nwords;            /* JN_BITS_WORDS(n_guards), at least 1 */

@@ -121,6 +121,72 @@ static void test_closed_form_switch_times(void **state) {
   run_oscillator(JN_INT_AUTO, 1e-10, 6.0, 1e-9);
 }
 
+/* auto on a stiff model: a piecewise-damped mass (k 100, dampers 1 / 4) carrying a second mass
+ * on a stiff Kelvin-Voigt link (k 1e4, c 1e4: an eigenvalue near -2e4, a thousand times the
+ * oscillation's 10 rad/s). DOP853's steps are held by stability, so auto must hand the run to
+ * BDF + KLU, and the result (switch times, final state) must agree with BDF + KLU run alone at
+ * a tight tolerance; the output grid must be complete across the hand-over. */
+static void test_auto_hands_over(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_mech *m = NULL;
+  assert_int_equal(jn_mech_create(ctx, 2, &m), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 0, "a", 1.0), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 1, "b", 1.0), JN_OK);
+  jn_law ground = {0}, link = {0};
+  ground.k[1] = K, ground.damper = JN_DAMPER_PIECEWISE_LINEAR;
+  ground.c1[0] = C_COMP, ground.c1[1] = C_REB;
+  link.k[1] = 1e4, link.damper = JN_DAMPER_LINEAR, link.c1[0] = link.c1[1] = 1e4;
+  int ca[1] = {0}, cab[2] = {0, 1};
+  double one[1] = {1.0}, diff[2] = {1.0, -1.0};
+  assert_int_equal(jn_mech_add_element(m, "ground", 1, ca, one, &ground), JN_OK);
+  assert_int_equal(jn_mech_add_element(m, "link", 2, cab, diff, &link), JN_OK);
+  jn_system *sys = NULL;
+  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
+  double y0[4] = {0.1, 0.1, 0.0, 0.0}, ya[4], yb[4];
+  long ev[2], grid[2];
+  for (int k = 0; k < 2; k++) {
+    jn_sim_opts o;
+    jn_sim_opts_default(&o);
+    o.t_end = 3.0, o.dt_out = 1e-4; /* finer than the steps: a grid point in every step */
+    o.integrator = k == 0 ? JN_INT_AUTO : JN_INT_CVODE_BDF_KLU;
+    if (k == 1) o.rtol = 1e-12, o.atol = 1e-14;
+    jn_sim *sim = NULL;
+    jn_traj *tr = NULL;
+    assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+    assert_int_equal(jn_traj_create(ctx, 4, &tr), JN_OK);
+    jn_traj_attach(tr, sim);
+    int status = jn_sim_run(sim, y0, k == 0 ? ya : yb, NULL);
+    if (status != JN_OK) print_error("%s\n", jn_ctx_errmsg(ctx));
+    assert_int_equal(status, JN_OK);
+    const jn_sim_stats *st = jn_sim_get_stats(sim);
+    ev[k] = jn_traj_n_events(tr);
+    grid[k] = 0;
+    for (long i = 0; i < jn_traj_len(tr); i++)
+      grid[k] += jn_traj_kind(tr, i) == JN_OUT_GRID;
+    if (k == 0) {
+      print_message("auto: %s from t = %g, %ld steps, %ld events\n",
+                    jn_integrator_name(st->integrator), st->t_stiff, st->steps, ev[k]);
+      assert_int_equal(st->integrator, JN_INT_CVODE_BDF_KLU);
+      assert_true(st->t_stiff > 0 && st->t_stiff < 0.1);
+    } else {
+      assert_int_equal(st->integrator, JN_INT_CVODE_BDF_KLU);
+      assert_true(isnan(st->t_stiff));
+    }
+    jn_traj_free(tr);
+    jn_sim_free(sim);
+  }
+  assert_int_equal(ev[0], ev[1]);
+  assert_true(ev[0] >= 4);
+  assert_int_equal(grid[0], 30001);
+  assert_int_equal(grid[1], 30001);
+  for (int i = 0; i < 4; i++)
+    assert_close(ya[i], yb[i], 1e-8 * 0.1 + 1e-6 * fabs(yb[i]));
+  jn_system_free(sys);
+  jn_mech_free(m);
+  jn_ctx_free(ctx);
+}
+
 /* The tests below run on the CVODE path, the explicit path and the default (cmocka's state). */
 static jn_integrator integ_of(void **state) { return *(const jn_integrator *)*state; }
 
@@ -322,6 +388,7 @@ int main(void) {
       cmocka_unit_test_prestate(test_chattering_stops, &int_dop),
       cmocka_unit_test_prestate(test_chattering_stops, &int_auto),
       cmocka_unit_test(test_start_rule),
+      cmocka_unit_test(test_auto_hands_over),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

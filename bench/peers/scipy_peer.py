@@ -128,7 +128,66 @@ class FullCar:
         return J
 
 
-def model_for(case):
+class FullCarNumba(FullCar):
+    """The same car with the right-hand side and the guards compiled by numba (python3-numba,
+    `scripts/setup-deps --bench`): plain loops over the four corners, no NumPy temporaries.
+    Compiled once, before the timed runs (the warm-up run pays it)."""
+
+    def __init__(self):
+        super().__init__()
+        import numba
+
+        B, kk, cc, minv, ct = self.B.copy(), self.k.astype(float), self.c.copy(), self.minv, self.ct
+
+        @numba.njit(cache=False)
+        def rhs_nb(y, branch):
+            out = np.empty(14)
+            f = np.zeros(7)
+            for j in range(7):
+                out[j] = y[7 + j]
+            for i in range(4):
+                U = 0.0
+                V = 0.0
+                for j in range(7):
+                    U += B[i, j] * y[j]
+                    V += B[i, j] * y[7 + j]
+                U2 = U * U
+                F = U * (kk[i, 0] + U2 * (kk[i, 1] + U2 * (kk[i, 2] + U2 * kk[i, 3])))
+                F += cc[i, (branch >> i) & 1] * V
+                for j in range(7):
+                    f[j] -= B[i, j] * F
+            for j in range(3, 7):
+                f[j] -= ct * y[j]
+            for j in range(7):
+                out[7 + j] = f[j] * minv[j]
+            return out
+
+        @numba.njit(cache=False)
+        def guards_nb(y):
+            g = np.empty(4)
+            for i in range(4):
+                V = 0.0
+                for j in range(7):
+                    V += B[i, j] * y[7 + j]
+                g[i] = V
+            return g
+
+        self.rhs_nb, self.guards_nb = rhs_nb, guards_nb
+        y = np.zeros(14)
+        rhs_nb(y, 0), guards_nb(y)  # compile now
+
+    def guards(self, y):
+        return self.guards_nb(np.asarray(y, dtype=float))
+
+    def rhs(self, t, y, branch):
+        return self.rhs_nb(y, branch)
+
+
+def model_for(case, numba=False):
+    if numba:
+        if case not in ("fc-pwl-heave", "fc-pwl-roll"):
+            raise SystemExit(f"scipy_peer: no numba model for case {case}")
+        return FullCarNumba(), 5.0
     if case == "qc-pwl":
         return QuarterCar(False), 5.0
     if case == "qc-pwc":
@@ -231,13 +290,20 @@ def main():
     ap.add_argument("--ref", required=True, help="directory of the references (y0 from them)")
     ap.add_argument("--out", required=True, help="where the grid and event files go")
     ap.add_argument("--header", action="store_true")
+    ap.add_argument("--numba", action="store_true", help="the right-hand side compiled by numba")
+    ap.add_argument("--once", action="store_true",
+                    help="one run at the first rtol, nothing written (the start-up measurement)")
     a = ap.parse_args()
-    model, t_end = model_for(a.case)
+    model, t_end = model_for(a.case, a.numba)
     with open(f"{a.ref}/{a.case}.ref-grid.csv") as f:
         header = f.readline().strip().split(",")
         row0 = [float(v) for v in f.readline().split(",")]
     y0 = [row0[header.index(nm)] for nm in model.names]
-    name = "scipy-" + a.method.lower()
+    name = "scipy-" + a.method.lower() + ("-numba" if a.numba else "")
+    if a.once:
+        rtol = float(a.rtol.split(",")[0])
+        simulate(model, y0, t_end, a.method, rtol, 1e-3 * rtol, time.monotonic() + a.budget)
+        return
     if a.header:
         print(
             "case,integrator,restart,rtol,atol,h,status,repeats,wall_s,wall_min_s,wall_max_s,"
