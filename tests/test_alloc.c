@@ -13,36 +13,13 @@
 #include <cmocka.h>
 
 #include "jounce/jounce.h"
+#include "testutil.h"
 
-typedef struct {
-  long count, fail_at, live;
-} counter;
-
-static void *t_malloc(size_t size, void *ud) {
-  counter *c = ud;
-  if (++c->count >= c->fail_at) return NULL;
-  size_t *p = malloc(size + sizeof(size_t) * 2);
-  if (!p) return NULL;
-  c->live++;
-  return p + 2;
-}
-static void t_free(void *ptr, void *ud) {
-  counter *c = ud;
-  if (!ptr) return;
-  c->live--;
-  free((size_t *)ptr - 2);
-}
-static void *t_realloc(void *ptr, size_t size, void *ud) {
-  counter *c = ud;
-  if (!ptr) return t_malloc(size, ud);
-  if (++c->count >= c->fail_at) return NULL;
-  size_t *p = realloc((size_t *)ptr - 2, size + sizeof(size_t) * 2);
-  return p ? p + 2 : NULL;
-}
+typedef jn_test_counter counter;
 
 /* The scenario; returns 1 when it ran to the end, 0 when an allocation failure stopped it. */
 static int scenario(counter *c, const char *preset, int ndof) {
-  jn_allocator a = {t_malloc, t_realloc, t_free, c};
+  jn_allocator a = {jn_test_malloc, jn_test_realloc, jn_test_free, c};
   jn_ctx *ctx = jn_ctx_create(&a);
   if (!ctx) return 0;
   jn_model *model = NULL;

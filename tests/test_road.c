@@ -5,7 +5,8 @@
  * each kind of bad file rejected), the unit parsers, every bad spec rejected with a message
  * naming the key, and the random road: reproducible bit for bit from its seed, in parallel
  * threads too, identical tracks at coherence 1, its variance the integral of the ISO 8608
- * PSD over the band. (Its PSD per octave band is checked by tests/peer/road_psd.py.) */
+ * PSD over the band; and every allocation of a road and of the ride weighting failing in
+ * turn, cleanly. (The PSD per octave band is checked by tests/peer/road_psd.py.) */
 #include <math.h>
 #include <pthread.h>
 #include <setjmp.h>
@@ -443,13 +444,65 @@ static void test_iso_variance(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* Every allocation of a road (spec, ISO grid, file) and of the ride weighting fails in turn:
+ * each failure is a status, and nothing is left allocated. */
+static int alloc_scenario(jn_test_counter *c, const char *file_spec) {
+  jn_allocator a = {jn_test_malloc, jn_test_realloc, jn_test_free, c};
+  jn_ctx *ctx = jn_ctx_create(&a);
+  if (!ctx) return 0;
+  jn_road *r = NULL;
+  double acc[600], t[8];
+  long n;
+  jn_ride_comfort cf;
+  for (int i = 0; i < 600; i++)
+    acc[i] = sin(0.1 * i);
+  int st = jn_road_create(ctx, &r);
+  if (!st) st = jn_road_add(r, "half-sine:height=70mm,length=0.5,at=1");
+  if (!st) st = jn_road_add(r, "iso8608:class=C,length=20,seed=3,coherence=0.5");
+  if (!st) st = jn_road_add(r, file_spec);
+  if (!st) st = jn_road_add(r, "step:height=1cm,at=2,track=right");
+  if (!st) st = jn_road_set_motion(r, 5.0, 0.0);
+  if (!st) st = jn_road_stop_times(r, 0, 0.0, 0.0, 10.0, t, 8, &n);
+  if (!st) st = jn_ride_comfort_of(ctx, acc, 600, 0.01, &cf);
+  if (st) assert_true(st == JN_ERR_NOMEM && strlen(jn_ctx_errmsg(ctx)) > 0);
+  jn_road_free(r);
+  jn_ctx_free(ctx);
+  return st == JN_OK;
+}
+
+static void test_allocation_failures(void **state) {
+  (void)state;
+  char text[4096] = "s,height\n", spec[96];
+  for (int i = 0; i < 300; i++) /* > 256 knots: the knot arrays grow once */
+    snprintf(text + strlen(text), sizeof text - strlen(text), "%d,%d\n", i, i % 3);
+  char *path = write_tmp(text);
+  snprintf(spec, sizeof spec, "file:path=%s", path);
+  long k = 1;
+  for (;; k++) {
+    jn_test_counter c = {0, k, 0};
+    int done = alloc_scenario(&c, spec);
+    assert_int_equal(c.live, 0);
+    if (done) break;
+  }
+  print_message("road and ride: each of %ld allocations failed in turn, no block left\n", k - 1);
+  assert_true(k > 10);
+  unlink(path);
+  free(path);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_shapes),           cmocka_unit_test(test_tracks_and_sums),
-      cmocka_unit_test(test_wheelbase_delay),  cmocka_unit_test(test_stop_times),
-      cmocka_unit_test(test_file_profile),     cmocka_unit_test(test_bad_files),
-      cmocka_unit_test(test_bad_specs),        cmocka_unit_test(test_units),
-      cmocka_unit_test(test_iso_reproducible), cmocka_unit_test(test_iso_variance),
+      cmocka_unit_test(test_shapes),
+      cmocka_unit_test(test_tracks_and_sums),
+      cmocka_unit_test(test_wheelbase_delay),
+      cmocka_unit_test(test_stop_times),
+      cmocka_unit_test(test_file_profile),
+      cmocka_unit_test(test_bad_files),
+      cmocka_unit_test(test_bad_specs),
+      cmocka_unit_test(test_units),
+      cmocka_unit_test(test_iso_reproducible),
+      cmocka_unit_test(test_iso_variance),
+      cmocka_unit_test(test_allocation_failures),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

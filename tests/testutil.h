@@ -1,10 +1,12 @@
 /* Small helpers shared by the tests: a double-precision closeness assertion that reports the
- * numbers (cmocka 1.1's float assertion rounds to float). */
+ * numbers (cmocka 1.1's float assertion rounds to float), and a counting allocator that fails
+ * on demand. */
 #ifndef JOUNCE_TESTUTIL_H
 #define JOUNCE_TESTUTIL_H
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 #define assert_close(a, b, tol)                                                                    \
   do {                                                                                             \
@@ -15,5 +17,34 @@
       fail();                                                                                      \
     }                                                                                              \
   } while (0)
+
+/* A counting allocator for allocation-failure tests: every allocation from the fail_at-th on
+ * fails, and `live` counts the blocks not yet freed. Use it as
+ * jn_allocator a = {jn_test_malloc, jn_test_realloc, jn_test_free, &counter}. */
+typedef struct {
+  long count, fail_at, live;
+} jn_test_counter;
+
+static inline void *jn_test_malloc(size_t size, void *ud) {
+  jn_test_counter *c = ud;
+  if (++c->count >= c->fail_at) return NULL;
+  size_t *p = malloc(size + sizeof(size_t) * 2);
+  if (!p) return NULL;
+  c->live++;
+  return p + 2;
+}
+static inline void jn_test_free(void *ptr, void *ud) {
+  jn_test_counter *c = ud;
+  if (!ptr) return;
+  c->live--;
+  free((size_t *)ptr - 2);
+}
+static inline void *jn_test_realloc(void *ptr, size_t size, void *ud) {
+  jn_test_counter *c = ud;
+  if (!ptr) return jn_test_malloc(size, ud);
+  if (++c->count >= c->fail_at) return NULL;
+  size_t *p = realloc((size_t *)ptr - 2, size + sizeof(size_t) * 2);
+  return p ? p + 2 : NULL;
+}
 
 #endif
