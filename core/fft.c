@@ -37,7 +37,7 @@ int jn_fft(double complex *x, size_t n, int sign) {
       for (size_t b = k; b < n; b += len) {
         /* the product written out: C's complex multiply checks for inf and nan (__muldc3) */
         double xr = creal(x[b + half]), xi = cimag(x[b + half]);
-        double complex u = x[b], v = CMPLX(xr * wr - xi * wi, xr * wi + xi * wr);
+        double complex u = x[b], v = (xr * wr - xi * wi) + (xr * wi + xi * wr) * I;
         x[b] = u + v;
         x[b + half] = u - v;
       }
