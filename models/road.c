@@ -686,6 +686,7 @@ static void profile_eval(const profile *p, int t, double x, double *r, double *d
 void jn_road_at(const jn_road *road, int track, double offset, double t, double *r, double *rdot) {
   double s = road->s0 + road->speed * t - offset;
   *r = *rdot = 0.0;
+  if (track != JN_TRACK_LEFT && track != JN_TRACK_RIGHT) return; /* no such track: no road */
   for (int i = 0; i < road->n; i++) {
     const profile *p = &road->p[i];
     double h, d;
