@@ -10,17 +10,15 @@
 
 #include <ctype.h>
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "core/fft.h"
+#include "core/readfile.h"
 #include "jounce/limits.h"
 #include "jounce/model.h"
 
@@ -57,37 +55,25 @@ struct jn_road {
 
 /* ---- units ---- */
 
-typedef struct {
-  const char *suffix;
-  double scale;
-} unit;
-
-/* A finite number with one of the unit suffixes (longest listed first) or none. */
-static int parse_units(const char *s, const unit *u, int nu, double *out) {
+/* A speed: a velocity (m/s, or jounce's other velocity suffixes), or km/h written "kmh" or
+ * "km/h", the unit a road speed is usually given in. */
+int jn_parse_speed(const char *s, double *out) {
+  static const char *const kmh[] = {"km/h", "kmh"};
   size_t len = strlen(s);
-  for (int i = 0; i < nu; i++) {
-    size_t ls = strlen(u[i].suffix);
-    if (len > ls && strcmp(s + len - ls, u[i].suffix) == 0) {
+  for (int u = 0; u < 2; u++) {
+    size_t ls = strlen(kmh[u]);
+    if (len > ls && strcmp(s + len - ls, kmh[u]) == 0) {
       char buf[64];
-      double v;
       if (len - ls >= sizeof buf) return JN_ERR_INPUT;
       memcpy(buf, s, len - ls);
       buf[len - ls] = '\0';
-      if (jn_parse_number(buf, &v) != JN_OK) return JN_ERR_INPUT;
-      *out = v * u[i].scale;
+      if (jn_parse_number(buf, out) != JN_OK) return JN_ERR_INPUT;
+      *out /= 3.6;
       return JN_OK;
     }
   }
-  return jn_parse_number(s, out);
+  return jn_parse_quantity_as(s, JN_UNIT_VELOCITY, out);
 }
-
-static const unit length_units[] = {{"mm", 1e-3}, {"cm", 1e-2}, {"m", 1.0}};
-static const unit speed_units[] = {{"km/h", 1 / 3.6}, {"kmh", 1 / 3.6}, {"m/s", 1.0}};
-static const unit freq_units[] = {{"Hz", 1.0}};
-static const unit time_units[] = {{"s", 1.0}};
-
-int jn_parse_length(const char *s, double *out) { return parse_units(s, length_units, 3, out); }
-int jn_parse_speed(const char *s, double *out) { return parse_units(s, speed_units, 3, out); }
 
 /* ---- the spec: KIND:KEY=VALUE,... ---- */
 
@@ -163,17 +149,22 @@ static const char *spec_get(const spec *ps, const char *key) {
 
 enum { Q_ANY, Q_POSITIVE, Q_NONNEG };
 
-/* A quantity with units; `need` says whether it may be missing (then *out keeps its value). */
-static int spec_quantity(const spec *ps, const char *key, const unit *u, int nu, const char *what,
-                         int sign, int need, double *out) {
+/* A quantity in `unit` (jounce/model.h: a bare number is SI); `need` says whether it may be
+ * missing (then *out keeps its value). */
+static int spec_quantity(const spec *ps, const char *key, jn_unit unit, int sign, int need,
+                         double *out) {
   const char *v = spec_get(ps, key);
   double x;
   if (!v) {
     if (need) return jn_fail(ps->ctx, JN_ERR_INPUT, "road '%s': %s= is missing", ps->kind, key);
     return JN_OK;
   }
-  if (parse_units(v, u, nu, &x) != JN_OK)
-    return jn_fail(ps->ctx, JN_ERR_INPUT, "road '%s': %s=%s: not a %s", ps->kind, key, v, what);
+  if (jn_parse_quantity_as(v, unit, &x) != JN_OK) {
+    if (unit == JN_UNIT_NONE)
+      return jn_fail(ps->ctx, JN_ERR_INPUT, "road '%s': %s=%s: not a number", ps->kind, key, v);
+    return jn_fail(ps->ctx, JN_ERR_INPUT, "road '%s': %s=%s: not a length (%s)", ps->kind, key, v,
+                   jn_unit_suffixes(unit));
+  }
   if ((sign == Q_POSITIVE && !(x > 0)) || (sign == Q_NONNEG && x < 0))
     return jn_fail(ps->ctx, JN_ERR_INPUT, "road '%s': %s=%s: must be %s", ps->kind, key, v,
                    sign == Q_POSITIVE ? "positive" : "zero or more");
@@ -182,7 +173,12 @@ static int spec_quantity(const spec *ps, const char *key, const unit *u, int nu,
 }
 
 static int spec_length(const spec *ps, const char *key, int sign, int need, double *out) {
-  return spec_quantity(ps, key, length_units, 3, "length (m, cm or mm)", sign, need, out);
+  return spec_quantity(ps, key, JN_UNIT_LENGTH, sign, need, out);
+}
+
+/* A frequency in Hz, a duration in s: plain numbers. */
+static int spec_number(const spec *ps, const char *key, int sign, double *out) {
+  return spec_quantity(ps, key, JN_UNIT_NONE, sign, 1, out);
 }
 
 /* One of the words in `words` ("left,right,both"); *out is its index. */
@@ -316,45 +312,6 @@ static int file_fail(jn_ctx *ctx, const char *path, long line, const char *fmt, 
   return jn_fail(ctx, JN_ERR_INPUT, "road 'file': path=%s: %s", path, what);
 }
 
-/* The whole file, NUL-terminated, from a regular file of at most JN_ROAD_FILE_MAX_BYTES. */
-static int read_regular(jn_ctx *ctx, const char *path, char **out) {
-  struct stat st;
-  int fd = open(path, O_RDONLY | O_CLOEXEC | O_NONBLOCK), status = JN_OK;
-  char *buf = NULL;
-  *out = NULL;
-  if (fd < 0) return jn_fail(ctx, JN_ERR_INPUT, "road 'file': path=%s: %s", path, strerror(errno));
-  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    status = file_fail(ctx, path, 0, "not a regular file");
-    goto cleanup;
-  }
-  if (st.st_size > JN_ROAD_FILE_MAX_BYTES) {
-    status = file_fail(ctx, path, 0, "larger than %ld MiB", JN_ROAD_FILE_MAX_BYTES >> 20);
-    goto cleanup;
-  }
-  if (!(buf = jn_alloc(ctx, (size_t)st.st_size + 1))) {
-    status = JN_ERR_NOMEM;
-    goto cleanup;
-  }
-  size_t got = 0;
-  while (got < (size_t)st.st_size) {
-    ssize_t r = read(fd, buf + got, (size_t)st.st_size - got);
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) break; /* a file that shrank: parse what was there */
-    got += (size_t)r;
-  }
-  buf[got] = '\0';
-  if (strlen(buf) != got) {
-    status = file_fail(ctx, path, 0, "contains a NUL byte");
-    goto cleanup;
-  }
-  *out = buf;
-  buf = NULL;
-cleanup:
-  jn_dealloc(ctx, buf);
-  close(fd);
-  return status;
-}
-
 /* Splits a CSV line into at most 3 trimmed fields; returns their number (4 = too many). */
 static int csv_fields(char *line, char **f) {
   int n = 0;
@@ -427,7 +384,15 @@ static int file_parse(jn_ctx *ctx, profile *p, const char *path, char *text) {
 
 static int file_load(jn_ctx *ctx, profile *p, const char *path) {
   char *text = NULL;
-  int status = read_regular(ctx, path, &text);
+  size_t size;
+  int status = jn_read_file(ctx, path, JN_ROAD_FILE_MAX_BYTES, "a road file", &text, &size);
+  if (status == JN_ERR_INPUT) { /* name the key: "road 'file': path=F: is a directory; ..." */
+    char msg[512];
+    snprintf(msg, sizeof msg, "%s", jn_ctx_errmsg(ctx));
+    return jn_fail(ctx, JN_ERR_INPUT, "road 'file': path=%s", msg);
+  }
+  if (status == JN_OK && strlen(text) != size)
+    status = file_fail(ctx, path, 0, "contains a NUL byte");
   if (status == JN_OK) status = file_parse(ctx, p, path, text);
   jn_dealloc(ctx, text);
   return status;
@@ -505,15 +470,15 @@ static int parse_kind(spec *ps, profile *p, double *gd0, uint64_t *seed, double 
     p->in_time = has_f;
     if ((st = spec_length(ps, "amplitude", Q_NONNEG, 1, &p->amp))) return st;
     if (has_w) return spec_length(ps, "wavelength", Q_POSITIVE, 1, &p->wl);
-    return spec_quantity(ps, "frequency", freq_units, 1, "frequency (Hz)", Q_POSITIVE, 1, &p->freq);
+    return spec_number(ps, "frequency", Q_POSITIVE, &p->freq);
   }
   case K_CHIRP:
     p->in_time = 1;
     if ((st = spec_length(ps, "amplitude", Q_NONNEG, 1, &p->amp)) ||
-        (st = spec_quantity(ps, "f0", freq_units, 1, "frequency (Hz)", Q_POSITIVE, 1, &p->f0)) ||
-        (st = spec_quantity(ps, "f1", freq_units, 1, "frequency (Hz)", Q_POSITIVE, 1, &p->f1)))
+        (st = spec_number(ps, "f0", Q_POSITIVE, &p->f0)) ||
+        (st = spec_number(ps, "f1", Q_POSITIVE, &p->f1)))
       return st;
-    return spec_quantity(ps, "duration", time_units, 1, "time (s)", Q_POSITIVE, 1, &p->dur);
+    return spec_number(ps, "duration", Q_POSITIVE, &p->dur);
   case K_ISO: {
     const char *c = spec_get(ps, "class"), *sd = spec_get(ps, "seed");
     int ci = c && c[1] == '\0' ? toupper((unsigned char)c[0]) - 'A' : -1;
@@ -531,7 +496,7 @@ static int parse_kind(spec *ps, profile *p, double *gd0, uint64_t *seed, double 
       *seed = v;
     }
     *coherence = 0.0;
-    if ((st = spec_quantity(ps, "coherence", NULL, 0, "number", Q_NONNEG, 0, coherence))) return st;
+    if ((st = spec_quantity(ps, "coherence", JN_UNIT_NONE, Q_NONNEG, 0, coherence))) return st;
     if (*coherence > 1.0)
       return jn_fail(ps->ctx, JN_ERR_INPUT, "road 'iso8608': coherence=%s: must be in [0, 1]",
                      spec_get(ps, "coherence"));

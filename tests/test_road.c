@@ -87,8 +87,8 @@ static void test_shapes(void **state) {
   check_shape("ramp:height=-20mm,length=0.25,at=1.5", ramp, rp, 0, 0, 2);
   check_shape("step:height=30mm,at=1.2", step, st, 0, 0, 2);
   check_shape("sine:amplitude=1cm,wavelength=1.7m", sine, sn, 0, 0, 3);
-  check_shape("sine:amplitude=5mm,frequency=3Hz", sine_t, snt, 1, 0, 3);
-  check_shape("chirp:amplitude=1cm,f0=0.5,f1=20,duration=2s", chirp, ch, 1, -0.5, 2.5);
+  check_shape("sine:amplitude=5mm,frequency=3", sine_t, snt, 1, 0, 3);
+  check_shape("chirp:amplitude=1cm,f0=0.5,f1=20,duration=2", chirp, ch, 1, -0.5, 2.5);
 }
 
 /* Profiles on one track only, and profiles adding up on a track. */
@@ -257,7 +257,8 @@ static void expect_bad_file(const char *text, const char *why) {
 
 static void test_bad_files(void **state) {
   (void)state;
-  expect_bad_file("", "empty");
+  expect_bad_file("", "path=/tmp/jn_road_");
+  expect_bad_file("", "is empty");
   expect_bad_file("s,height\n# nothing\n\n", "empty");
   expect_bad_file("0,0\n1,0.1\n1,0.2\n", "line 3: s = 1 does not increase");
   expect_bad_file("0,0\n2,0.1\n1,0.2\n", "does not increase");
@@ -270,7 +271,7 @@ static void test_bad_files(void **state) {
   expect_bad_file("0\n", "1 columns");
   /* not a regular file, or no file at all */
   const char *paths[] = {"/tmp", "/dev/null", "/nonexistent/road.csv"};
-  const char *why[] = {"not a regular file", "not a regular file", "No such file"};
+  const char *why[] = {"path=/tmp: is a directory", "is a character device", "No such file"};
   for (int i = 0; i < 3; i++) {
     char spec[128];
     snprintf(spec, sizeof spec, "file:path=%s", paths[i]);
@@ -288,7 +289,8 @@ static void test_bad_specs(void **state) {
       {"half-sine:height=70mm,length=0", "length=0: must be positive"},
       {"half-sine:length=0.5", "height= is missing"},
       {"half-sine", "height= is missing"},
-      {"half-sine:height=70mm,length=0.5,at=1km", "at=1km: not a length"},
+      {"half-sine:height=70mm,length=0.5,at=1km", "at=1km: not a length (m, mm, cm)"},
+      {"sine:amplitude=1cm,frequency=3Hz", "frequency=3Hz: not a number"},
       {"ramp:height=1,length=1,height=2", "height= is given twice"},
       {"step:height=", "height= has no value"},
       {"step:height=abc", "height=abc: not a length"},
@@ -335,7 +337,7 @@ static void test_units(void **state) {
   double x;
   const char *len[] = {"70mm", "7cm", "0.07m", "0.07", "7e-2"};
   for (int i = 0; i < 5; i++) {
-    assert_int_equal(jn_parse_length(len[i], &x), JN_OK);
+    assert_int_equal(jn_parse_quantity_as(len[i], JN_UNIT_LENGTH, &x), JN_OK);
     assert_close(x, 0.07, 1e-17);
   }
   const char *spd[] = {"36kmh", "36km/h", "10m/s", "10"};
@@ -345,7 +347,7 @@ static void test_units(void **state) {
   }
   const char *bad[] = {"mm", "7 mm x", "7km", "10kph", "", "nan", "inf"};
   for (int i = 0; i < 7; i++)
-    assert_int_equal(jn_parse_length(bad[i], &x), JN_ERR_INPUT);
+    assert_int_equal(jn_parse_quantity_as(bad[i], JN_UNIT_LENGTH, &x), JN_ERR_INPUT);
   assert_int_equal(jn_parse_speed("10mph", &x), JN_ERR_INPUT);
 }
 

@@ -8,6 +8,7 @@
 #define JOUNCE_ROAD_H
 
 #include "jounce/ctx.h"
+#include "jounce/model.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -65,10 +66,9 @@ JN_API void jn_road_at(const jn_road *road, int track, double offset, double t, 
 JN_API int jn_road_stop_times(const jn_road *road, int track, double offset, double t0, double t1,
                               double *times, long cap, long *n);
 
-/* A speed: m/s, or with a "kmh" or "km/h" suffix (10kmh = 2.777... m/s). */
+/* A speed: m/s (or another velocity suffix of jn_parse_quantity_as), or with a "kmh" or
+ * "km/h" suffix (36kmh = 10 m/s). Lengths in specs are jn_parse_quantity_as(JN_UNIT_LENGTH). */
 JN_API int jn_parse_speed(const char *s, double *out);
-/* A length: m, or with an "m", "cm" or "mm" suffix. */
-JN_API int jn_parse_length(const char *s, double *out);
 
 #ifdef __cplusplus
 }
