@@ -5,7 +5,8 @@
  * each kind of bad file rejected), the unit parsers, every bad spec rejected with a message
  * naming the key, and the random road: reproducible bit for bit from its seed, in parallel
  * threads too, identical tracks at coherence 1, its variance the integral of the ISO 8608
- * PSD over the band. (Its PSD per octave band is checked by tests/peer/road_psd.py.) */
+ * PSD over the band; and every allocation of a road and of the ride weighting failing in
+ * turn, cleanly. (The PSD per octave band is checked by tests/peer/road_psd.py.) */
 #include <math.h>
 #include <pthread.h>
 #include <setjmp.h>
@@ -86,8 +87,8 @@ static void test_shapes(void **state) {
   check_shape("ramp:height=-20mm,length=0.25,at=1.5", ramp, rp, 0, 0, 2);
   check_shape("step:height=30mm,at=1.2", step, st, 0, 0, 2);
   check_shape("sine:amplitude=1cm,wavelength=1.7m", sine, sn, 0, 0, 3);
-  check_shape("sine:amplitude=5mm,frequency=3Hz", sine_t, snt, 1, 0, 3);
-  check_shape("chirp:amplitude=1cm,f0=0.5,f1=20,duration=2s", chirp, ch, 1, -0.5, 2.5);
+  check_shape("sine:amplitude=5mm,frequency=3", sine_t, snt, 1, 0, 3);
+  check_shape("chirp:amplitude=1cm,f0=0.5,f1=20,duration=2", chirp, ch, 1, -0.5, 2.5);
 }
 
 /* Profiles on one track only, and profiles adding up on a track. */
@@ -256,7 +257,8 @@ static void expect_bad_file(const char *text, const char *why) {
 
 static void test_bad_files(void **state) {
   (void)state;
-  expect_bad_file("", "empty");
+  expect_bad_file("", "path=/tmp/jn_road_");
+  expect_bad_file("", "is empty");
   expect_bad_file("s,height\n# nothing\n\n", "empty");
   expect_bad_file("0,0\n1,0.1\n1,0.2\n", "line 3: s = 1 does not increase");
   expect_bad_file("0,0\n2,0.1\n1,0.2\n", "does not increase");
@@ -269,7 +271,7 @@ static void test_bad_files(void **state) {
   expect_bad_file("0\n", "1 columns");
   /* not a regular file, or no file at all */
   const char *paths[] = {"/tmp", "/dev/null", "/nonexistent/road.csv"};
-  const char *why[] = {"not a regular file", "not a regular file", "No such file"};
+  const char *why[] = {"path=/tmp: is a directory", "is a character device", "No such file"};
   for (int i = 0; i < 3; i++) {
     char spec[128];
     snprintf(spec, sizeof spec, "file:path=%s", paths[i]);
@@ -287,7 +289,8 @@ static void test_bad_specs(void **state) {
       {"half-sine:height=70mm,length=0", "length=0: must be positive"},
       {"half-sine:length=0.5", "height= is missing"},
       {"half-sine", "height= is missing"},
-      {"half-sine:height=70mm,length=0.5,at=1km", "at=1km: not a length"},
+      {"half-sine:height=70mm,length=0.5,at=1km", "at=1km: not a length (m, mm, cm)"},
+      {"sine:amplitude=1cm,frequency=3Hz", "frequency=3Hz: not a number"},
       {"ramp:height=1,length=1,height=2", "height= is given twice"},
       {"step:height=", "height= has no value"},
       {"step:height=abc", "height=abc: not a length"},
@@ -334,7 +337,7 @@ static void test_units(void **state) {
   double x;
   const char *len[] = {"70mm", "7cm", "0.07m", "0.07", "7e-2"};
   for (int i = 0; i < 5; i++) {
-    assert_int_equal(jn_parse_length(len[i], &x), JN_OK);
+    assert_int_equal(jn_parse_quantity_as(len[i], JN_UNIT_LENGTH, &x), JN_OK);
     assert_close(x, 0.07, 1e-17);
   }
   const char *spd[] = {"36kmh", "36km/h", "10m/s", "10"};
@@ -344,7 +347,7 @@ static void test_units(void **state) {
   }
   const char *bad[] = {"mm", "7 mm x", "7km", "10kph", "", "nan", "inf"};
   for (int i = 0; i < 7; i++)
-    assert_int_equal(jn_parse_length(bad[i], &x), JN_ERR_INPUT);
+    assert_int_equal(jn_parse_quantity_as(bad[i], JN_UNIT_LENGTH, &x), JN_ERR_INPUT);
   assert_int_equal(jn_parse_speed("10mph", &x), JN_ERR_INPUT);
 }
 
@@ -443,13 +446,65 @@ static void test_iso_variance(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* Every allocation of a road (spec, ISO grid, file) and of the ride weighting fails in turn:
+ * each failure is a status, and nothing is left allocated. */
+static int alloc_scenario(jn_test_counter *c, const char *file_spec) {
+  jn_allocator a = {jn_test_malloc, jn_test_realloc, jn_test_free, c};
+  jn_ctx *ctx = jn_ctx_create(&a);
+  if (!ctx) return 0;
+  jn_road *r = NULL;
+  double acc[600], t[8];
+  long n;
+  jn_ride_comfort cf;
+  for (int i = 0; i < 600; i++)
+    acc[i] = sin(0.1 * i);
+  int st = jn_road_create(ctx, &r);
+  if (!st) st = jn_road_add(r, "half-sine:height=70mm,length=0.5,at=1");
+  if (!st) st = jn_road_add(r, "iso8608:class=C,length=20,seed=3,coherence=0.5");
+  if (!st) st = jn_road_add(r, file_spec);
+  if (!st) st = jn_road_add(r, "step:height=1cm,at=2,track=right");
+  if (!st) st = jn_road_set_motion(r, 5.0, 0.0);
+  if (!st) st = jn_road_stop_times(r, 0, 0.0, 0.0, 10.0, t, 8, &n);
+  if (!st) st = jn_ride_comfort_of(ctx, acc, 600, 0.01, &cf);
+  if (st) assert_true(st == JN_ERR_NOMEM && strlen(jn_ctx_errmsg(ctx)) > 0);
+  jn_road_free(r);
+  jn_ctx_free(ctx);
+  return st == JN_OK;
+}
+
+static void test_allocation_failures(void **state) {
+  (void)state;
+  char text[4096] = "s,height\n", spec[96];
+  for (int i = 0; i < 300; i++) /* > 256 knots: the knot arrays grow once */
+    snprintf(text + strlen(text), sizeof text - strlen(text), "%d,%d\n", i, i % 3);
+  char *path = write_tmp(text);
+  snprintf(spec, sizeof spec, "file:path=%s", path);
+  long k = 1;
+  for (;; k++) {
+    jn_test_counter c = {0, k, 0};
+    int done = alloc_scenario(&c, spec);
+    assert_int_equal(c.live, 0);
+    if (done) break;
+  }
+  print_message("road and ride: each of %ld allocations failed in turn, no block left\n", k - 1);
+  assert_true(k > 10);
+  unlink(path);
+  free(path);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_shapes),           cmocka_unit_test(test_tracks_and_sums),
-      cmocka_unit_test(test_wheelbase_delay),  cmocka_unit_test(test_stop_times),
-      cmocka_unit_test(test_file_profile),     cmocka_unit_test(test_bad_files),
-      cmocka_unit_test(test_bad_specs),        cmocka_unit_test(test_units),
-      cmocka_unit_test(test_iso_reproducible), cmocka_unit_test(test_iso_variance),
+      cmocka_unit_test(test_shapes),
+      cmocka_unit_test(test_tracks_and_sums),
+      cmocka_unit_test(test_wheelbase_delay),
+      cmocka_unit_test(test_stop_times),
+      cmocka_unit_test(test_file_profile),
+      cmocka_unit_test(test_bad_files),
+      cmocka_unit_test(test_bad_specs),
+      cmocka_unit_test(test_units),
+      cmocka_unit_test(test_iso_reproducible),
+      cmocka_unit_test(test_iso_variance),
+      cmocka_unit_test(test_allocation_failures),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
