@@ -86,8 +86,11 @@ class Model:
 
     @property
     def _guard_array(self):
-        """The guard names as an object array (events index it)."""
-        return np.array(list(self._c.guards) or [""], dtype=object)
+        """The guard names as an object array (events index it), made once per loaded model."""
+        if getattr(self, "_guards_for", None) is not self._c:
+            self._guards_np = np.array(list(self._c.guards) or [""], dtype=object)
+            self._guards_for = self._c
+        return self._guards_np
 
     @property
     def states(self):

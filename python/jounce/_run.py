@@ -37,13 +37,20 @@ class Events:
         self.direction = direction
         self.from_branch = from_branch
         self.to_branch = to_branch
-        self.guard = guard_names[guard_index] if len(guard_index) else np.array([], dtype=object)
+        self._names = guard_names
+
+    @property
+    def guard(self):
+        """The guard names, one per entry (an object array)."""
+        if not len(self.guard_index):
+            return np.array([], dtype=object)
+        return self._names[self.guard_index]
 
     def __len__(self):
         return len(self.t)
 
     def __getitem__(self, i):
-        return Event(float(self.t[i]), self.guard[i], int(self.direction[i]),
+        return Event(float(self.t[i]), self._names[self.guard_index[i]], int(self.direction[i]),
                      int(self.from_branch[i]), int(self.to_branch[i]))
 
     def __iter__(self):

@@ -41,7 +41,25 @@ typedef struct {
   PyObject *callback, *guard_names;        /* borrowed */
   PyObject *exc_type, *exc_value, *exc_tb; /* what the callback raised */
   int stopped;                             /* the callback asked to stop */
+  int since_signals;                       /* observer calls since the last signal check */
 } run_state;
+
+/* Every few thousand observer calls the GIL is taken for a moment to run Python's signal
+ * handlers (in the main thread only; elsewhere this does nothing), so that Ctrl-C stops a long
+ * run with KeyboardInterrupt instead of waiting for its end. Returns non-zero to stop. */
+#define SIGNAL_CHECK_EVERY 4096
+static int check_signals(run_state *s) {
+  if (++s->since_signals < SIGNAL_CHECK_EVERY) return 0;
+  s->since_signals = 0;
+  PyGILState_STATE g = PyGILState_Ensure();
+  int stop = 0;
+  if (PyErr_CheckSignals() < 0) {
+    PyErr_Fetch(&s->exc_type, &s->exc_value, &s->exc_tb);
+    stop = 1;
+  }
+  PyGILState_Release(g);
+  return stop;
+}
 
 /* Resizes columns [first, last) to `cap` rows; -1 when out of memory (the old buffers stay). */
 static int resize(run_state *s, int first, int last, long cap) {
@@ -102,7 +120,8 @@ static int call_back(run_state *s, double t, const double *y, int branch, PyObje
 static int on_output(double t, const double *y, int branch, int kind, void *ud) {
   run_state *s = ud;
   if (push_row(s, t, y, branch, kind)) return 1;
-  if (!s->callback || kind != JN_OUT_GRID) return 0; /* events go to the callback from on_event */
+  if (!s->callback) return check_signals(s);
+  if (kind != JN_OUT_GRID) return 0; /* events go to the callback from on_event */
   PyGILState_STATE g = PyGILState_Ensure();
   int stop = call_back(s, t, y, branch, Py_None);
   PyGILState_Release(g);
@@ -126,7 +145,7 @@ static int on_event(const jn_event *ev, void *ud) {
     ((int *)s->col[C_EV_FROM])[s->ne] = ev->from;
     ((int *)s->col[C_EV_TO])[s->ne] = ev->to;
   }
-  if (!s->callback) return 0;
+  if (!s->callback) return check_signals(s);
   PyGILState_STATE g = PyGILState_Ensure();
   int stop = 0;
   PyObject *list = PyList_New(ev->n_fired);

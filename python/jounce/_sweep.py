@@ -76,7 +76,7 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
                      "t0": t0}
     cases = list(itertools.product(*[vals for _, vals in axes]))
 
-    def run(i):
+    def one_case(i):
         values = cases[i]
         row = {"case": i}
         row.update({key: v for (key, _), v in zip(axes, values)})
@@ -93,7 +93,7 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
         return row
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=threads) as pool:
-        rows = list(pool.map(run, range(len(cases))))
+        rows = list(pool.map(one_case, range(len(cases))))
     ok = [r for r in rows if r["status"] == "ok"]
     if not ok and rows and all(r["_kind"] is InputError for r in rows):
         raise InputError(rows[0]["error"])  # wrong for every case: the inputs are wrong

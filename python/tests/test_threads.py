@@ -1,9 +1,10 @@
 """Threads: the GIL is released during runs, eight threads give bit for bit what one thread
 gives, and the callback hook sees every output point, stops a run, and passes exceptions on
-without leaking."""
+without leaking; Ctrl-C stops a long run."""
 import gc
 import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -189,3 +190,39 @@ def test_reused_simulator_equals_a_fresh_one_and_nested_runs():
 
     outer = jounce.simulate(model, ic={"x1": 0.05}, t_end=1, callback=cb)
     assert np.array_equal(outer.y, first.y) and np.array_equal(inner[0].y, first.y)
+
+
+def test_ctrl_c_stops_a_long_run():
+    """SIGINT during a run without callback reaches Python from inside the run (the observers
+    check Python's signals every few thousand points), not only once the run has ended: the
+    handler sees the run's simulator busy."""
+    import os
+    import signal
+
+    import test_peer
+    from jounce import _run
+
+    model = jounce.Model.from_ini(test_peer.NETWORK)  # undamped: a long run at a steady pace
+    jounce.simulate(model, ic={"a": 0.1}, t_end=1, dt_out=0.01, max_steps=10**9)  # its runner
+    started, seen = threading.Event(), []
+
+    def handler(sig, frame):
+        seen.append(any(r.busy for r in _run._local.runners.values()))
+        raise KeyboardInterrupt
+
+    def interrupt():
+        started.wait()
+        time.sleep(0.05)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    old = signal.signal(signal.SIGINT, handler)
+    t = threading.Thread(target=interrupt)
+    t.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            started.set()
+            jounce.simulate(model, ic={"a": 0.1}, t_end=3000, dt_out=0.01, max_steps=10**9)
+    finally:
+        t.join()
+        signal.signal(signal.SIGINT, old)
+    assert seen == [True]
