@@ -12,7 +12,7 @@ status 2) or SolverError (exit status 3) with the same message.
 from . import _jounce
 from ._analysis import NNM, Modes, Settle, modes, nnm, settle
 from ._model import Model, presets
-from ._run import EVENT, GRID, Event, Events, Result, simulate
+from ._run import EVENT, GRID, Event, Events, Result, RunWarning, simulate
 from ._sweep import sweep
 
 Error = _jounce.Error
@@ -39,4 +39,4 @@ def frc(*_args, **_kw):
 
 __all__ = ["Model", "presets", "integrators", "simulate", "Result", "Events", "Event", "GRID",
            "EVENT", "modes", "Modes", "nnm", "NNM", "settle", "Settle", "sweep", "ride", "frc",
-           "Error", "InputError", "SolverError"]
+           "Error", "InputError", "SolverError", "RunWarning"]

@@ -151,6 +151,14 @@ def nnm(model, nnm=1, branch=0, master=None, order=7, pair=None, master2=None):
     return NNM(model, _jounce.nnm(model._c, branch, number, m1, order, n2, m2))
 
 
+def nnm_master_name(model, number):
+    """The coordinate that dominates linear mode `number` of branch 0 (the default master)."""
+    md = modes(model, damped=True, branch=0)
+    if number > len(md):
+        raise InputError(f"nnm {number}: the model has {len(md)} modes")
+    return md.dominant[number - 1]
+
+
 class Settle:
     """The time-to-settle analysis (as `jounce settle`): start (the segment from t0),
     switches (one dict per switch: t, from, to, delta_after, tau (None when delta does not
@@ -197,10 +205,14 @@ def settle(model, nnm=1, amp=0.05, order=7, master=None, tol=1e-3, branch=None, 
     t_end None: five periods of the NNM; branch None: the lowest self-consistent branch."""
     model = _model(model)
     number = _check.integer("nnm", nnm, 1, 2 * len(model.coords))
+    m_index = _coord(model, master, "master")
     if isinstance(amp, str):
-        a = _jounce.parse_quantity(amp) if "\0" not in amp else None
-        if a is None:
-            raise InputError(f"amp={_check._show(amp)}: not a finite number")
+        if "\0" in amp:
+            raise InputError("amp: contains a NUL character")
+        # the unit of the master: the given one, else the one that dominates the mode
+        i = m_index if m_index >= 0 else model.coords.index(
+            nnm_master_name(model, number))
+        a = model._c.quantity(i, amp, f"amp={amp}")
     else:
         a = _check.number("amp", amp)
     order = _check.integer("order", order, 1, 40)
@@ -210,7 +222,7 @@ def settle(model, nnm=1, amp=0.05, order=7, master=None, tol=1e-3, branch=None, 
     b = -1 if branch is None else _check.integer("branch", branch, 0, 2**30 - 1)
     t0v = _check.number("t0", t0, -1e12, 1e12)
     o = sim_options(t0v + 1.0 if t_end is None else t_end, t0v, dt_out, integrator, rtol, atol)
-    d = _jounce.settle(model._c, nnm=number, order=order, master=_coord(model, master, "master"),
+    d = _jounce.settle(model._c, nnm=number, order=order, master=m_index,
                        amp=a, tol=tol, branch=b, refine=1 if refine else 0, t0=o["t0"],
                        t_end=o["t0"] if t_end is None else o["t_end"], dt_out=o["dt_out"],
                        rtol=o["rtol"], atol=o["atol"], integrator=o["integrator"],

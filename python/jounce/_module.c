@@ -263,6 +263,38 @@ static PyObject *model_energy(jn_py_model *self, PyObject *arg) {
   return jn_py_array_own(e, 1, &rows, NPY_DOUBLE);
 }
 
+/* The quantity of state i: positions by the coordinate's unit, velocities by its rate. */
+static jn_unit state_unit(const jn_py_model *self, int i) {
+  if (i < self->ndof) return jn_model_coord_unit(self->model, i);
+  if (i < 2 * self->ndof) return jn_unit_rate(jn_model_coord_unit(self->model, i - self->ndof));
+  return JN_UNIT_NONE;
+}
+
+/* quantity(i, text, what): text as a value of state i, SI or with a suffix of its quantity,
+ * the way the command line reads --ic and --amp; InputError worded as the command line's, with
+ * `what` ("ic x1=5mm") where it names its option. */
+static PyObject *model_quantity(jn_py_model *self, PyObject *args) {
+  static const char *const kind[] = {"a plain number", "a length", "an angle", "a velocity",
+                                     "an angular velocity"};
+  int i;
+  const char *text, *what;
+  if (!PyArg_ParseTuple(args, "iss", &i, &text, &what)) return NULL;
+  if (i < 0 || i >= self->n_states) return PyErr_Format(jn_py_input_error, "no state %d", i);
+  jn_unit unit = state_unit(self, i);
+  const char *name = PyUnicode_AsUTF8(PyTuple_GET_ITEM(self->states, i));
+  double v;
+  if (!name) return NULL;
+  if (jn_parse_quantity_as(text, unit, &v) == JN_OK) return PyFloat_FromDouble(v);
+  for (int u = JN_UNIT_LENGTH; u <= JN_UNIT_ANGULAR_VELOCITY; u++)
+    if (u != (int)unit && jn_parse_quantity_as(text, (jn_unit)u, &v) == JN_OK)
+      return PyErr_Format(jn_py_input_error, "%s: '%s' is %s, but %s is %s: give it in SI%s%s",
+                          what, text, kind[u], name, kind[unit],
+                          unit == JN_UNIT_NONE ? "" : " or with ", jn_unit_suffixes(unit));
+  return PyErr_Format(jn_py_input_error, "%s: '%s' is not a finite number (%s: in SI%s%s)", what,
+                      text, kind[unit], unit == JN_UNIT_NONE ? "" : " or with ",
+                      jn_unit_suffixes(unit));
+}
+
 static PyObject *model_get(jn_py_model *self, void *which) {
   PyObject *r = NULL;
   switch ((int)(intptr_t)which) {
@@ -280,6 +312,7 @@ static PyObject *model_get(jn_py_model *self, void *which) {
 static PyMethodDef model_methods[] = {
     {"ini", (PyCFunction)model_ini, METH_NOARGS, "the resolved model as INI text"},
     {"energy", (PyCFunction)model_energy, METH_O, "energy of each row of a state array"},
+    {"quantity", (PyCFunction)model_quantity, METH_VARARGS, "a state's value from text"},
     {NULL, NULL, 0, NULL}};
 
 static PyGetSetDef model_getset[] = {

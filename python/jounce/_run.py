@@ -9,6 +9,7 @@ fired guard (the events CSV), and the solver's counters.
 import collections
 import math
 import threading
+import warnings
 
 import numpy as np
 
@@ -16,6 +17,12 @@ from . import _check, _jounce
 from ._model import Model
 
 InputError = _jounce.InputError
+
+class RunWarning(UserWarning):
+    """A run's own diagnostics doubt an answer that still came out (the command line's
+    `jounce: warning:` lines): tolerances outside the documented range, a fixed step beyond
+    a branch's stability limit, energy rising in a passive model."""
+
 
 # Output rows: the grid, or the state at a switch (after it, in the new branch).
 GRID, EVENT = 0, 1
@@ -81,13 +88,15 @@ class Events:
 class Result:
     """One run: t (n,), y (n, columns), columns (names), branch (n,), kind (n,: 0 grid point,
     1 switch), events, stats (solver counters, initial/final branch, final_state), stopped
-    (the callback ended the run). result["z"] is a column by name."""
+    (the callback ended the run), warnings (the run's diagnostics, also issued as
+    jounce.RunWarning). result["z"] is a column by name."""
 
     def __init__(self, model, t, y, columns, branch, kind, events, stats, stopped):
         self.model = model
         self.t, self.y, self.columns = t, y, list(columns)
         self.branch, self.kind = branch, kind
         self.events, self.stats, self.stopped = events, stats, stopped
+        self.warnings = list(stats["warnings"])
 
     def __getitem__(self, name):
         try:
@@ -123,8 +132,9 @@ def _model(model):
 
 
 def initial_state(model, ic):
-    """The initial state: None (zeros), {name: value} (value SI, or a string with mm, cm or
-    deg as --ic takes it), or a sequence of every state's value."""
+    """The initial state: None (zeros), {name: value} (value SI, or a string with a unit of
+    that state's quantity as --ic takes it: "100mm", "6deg", "0.2m/s"), or a sequence of every
+    state's value."""
     states = model._c.states
     y0 = [0.0] * len(states)
     if ic is None:
@@ -135,10 +145,9 @@ def initial_state(model, ic):
                 raise InputError(f"ic {_check._show(name)}: names no state; the states are "
                                  f"{', '.join(states)}")
             if isinstance(value, str):
-                v = _jounce.parse_quantity(value) if "\0" not in value else None
-                if v is None:
-                    raise InputError(f"ic {name}={_check._show(value)}: not a finite number "
-                                     "(SI, or with a mm, cm or deg suffix)")
+                if "\0" in value:
+                    raise InputError(f"ic {name}: contains a NUL character")
+                v = model._c.quantity(states.index(name), value, f"ic {name}={value}")
             else:
                 v = _check.number(f"ic {name}", value)
             y0[states.index(name)] = v
@@ -240,6 +249,8 @@ def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, outputs=None,
     if callback is not None and not callable(callback):
         raise InputError(f"callback={_check._show(callback)}: expected a callable or None")
     arrays, stats, stopped = run(model, y0, o, callback=callback)
+    for w in stats["warnings"]:
+        warnings.warn(w, RunWarning, stacklevel=2)
     y = arrays["y"]
     if columns is not None:
         idx = [model.states.index(c) for c in columns if c != "energy"]

@@ -358,6 +358,14 @@ PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
   }
   const jn_sim_stats *st = jn_sim_get_stats(sim);
   PyObject *stats = stats_dict(st, jn_sim_initial_branch(sim), b, yf, s.n);
+  PyObject *warnings = stats ? PyList_New(0) : NULL;
+  for (int i = 0; warnings && i < jn_sim_n_warnings(sim); i++) {
+    PyObject *w = PyUnicode_FromString(jn_sim_warning(sim, i));
+    if (!w || PyList_Append(warnings, w) < 0) Py_CLEAR(warnings);
+    Py_XDECREF(w);
+  }
+  if (!warnings || PyDict_SetItemString(stats, "warnings", warnings) < 0) Py_CLEAR(stats);
+  Py_XDECREF(warnings);
   PyObject *arrays = NULL;
   if (stats && keep)
     arrays = build_arrays(&s);

@@ -79,6 +79,20 @@ def test_simulate_csv_and_json(tmp_path, cli, preset, ic, ic_args, sets, set_arg
     assert len(r.events) >= 1 and r.stats["events"] >= 1  # the cases do switch
 
 
+def test_warnings_as_the_cli(cli):
+    """The run's diagnostics: the CLI's JSON "warnings" are the result's, issued as
+    jounce.RunWarning."""
+    p = cli("simulate", "--model", "quarter-car-pwl", "--ic", "x1=0.05", "--t-end", 1, "--rtol",
+            0.01, "--json")
+    want = json.loads(p.stdout)["warnings"]
+    with pytest.warns(jounce.RunWarning) as rec:
+        r = jounce.simulate(jounce.Model.preset("quarter-car-pwl"), ic={"x1": 0.05}, t_end=1,
+                            rtol=0.01)
+    assert want and r.warnings == want and [str(w.message) for w in rec] == want
+    quiet = jounce.simulate(jounce.Model.preset("quarter-car-pwl"), ic={"x1": 0.05}, t_end=1)
+    assert quiet.warnings == []
+
+
 def test_simulate_other_integrators_and_tolerances(cli):
     for integ in ("arkode-erk", "cvode-adams", "arkode-dirk"):
         p = cli("simulate", "--model", "quarter-car-pwl", "--ic", "x1=0.05", "--t-end", 1,

@@ -47,10 +47,29 @@ def test_library_messages_match_the_cli(tmp_path, cli):
     assert (code, str(e.value)) == (2, msg)
 
 
+def test_unit_messages_match_the_cli(cli):
+    """Initial states with units: a suffix of the wrong quantity, or no number at all, give the
+    CLI's message with "ic NAME=VALUE" for its "--ic NAME=VALUE"."""
+    car = jounce.Model.preset("full-car")
+    for name, value in (("beta", "100mm"), ("beta", "xx"), ("z", "6deg"), ("z_dot", "3mm"),
+                        ("alpha_dot", "1m/s")):
+        code, msg = cli_error(cli, "simulate", "--model", "full-car", "--ic",
+                              f"{name}={value}", "--t-end", 1)
+        with pytest.raises(jounce.InputError) as e:
+            jounce.simulate(car, ic={name: value}, t_end=1)
+        assert code == 2 and str(e.value) == msg.replace("--ic ", "ic ", 1)
+    r = jounce.simulate(car, ic={"z_dot": "100mm/s", "beta": "1deg"}, t_end=0.01)
+    assert np.isclose(r["z_dot"][0], 0.1, rtol=1e-15, atol=0)
+    assert np.isclose(r["beta"][0], np.pi / 180, rtol=1e-15, atol=0)
+
+
 def test_solver_failures_match_the_cli(cli):
+    # too much work, and chattering (a switch at every step of a fixed step too coarse)
     for args, kw in ((["--max-steps", 3], {"max_steps": 3}),
-                     (["--zeno-events", 1, "--zeno-window", 1],
-                      {"zeno_events": 1, "zeno_window": 1})):
+                     (["--integrator", "rk4-fixed", "--h-fixed", 0.1, "--zeno-events", 4,
+                       "--zeno-window", 1000],
+                      {"integrator": "rk4-fixed", "h_fixed": 0.1, "zeno_events": 4,
+                       "zeno_window": 1000})):
         code, msg = cli_error(cli, "simulate", "--model", "quarter-car-pwl", "--ic", "x1=0.05",
                               "--t-end", 3, *args)
         with pytest.raises(jounce.SolverError) as e:
@@ -101,8 +120,8 @@ def test_error_classes():
                     ({"t_end": 0}, "t_end 0 must be after t0 0"),
                     ({"t_end": 1, "dt_out": 1e-12}, "dt_out=1e-12: more than 50000000 output "
                                                     "points"),
-                    ({"t_end": 1, "ic": {"x1": "5 furlongs"}}, "ic x1='5 furlongs': not a "
-                                                               "finite number"),
+                    ({"t_end": 1, "ic": {"x1": "5 furlongs"}}, "ic x1=5 furlongs: '5 furlongs' "
+                                                               "is not a finite number (a length"),
                     ({"t_end": 1, "ic": {"z": 1}}, "ic 'z': names no state; the states are "
                                                    "x1, x2, x1_dot, x2_dot"),
                     ({"t_end": 1, "integrator": "euler"}, "integrator euler: unknown")):
