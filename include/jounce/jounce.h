@@ -5,6 +5,7 @@
 
 #include "jounce/ctx.h"
 #include "jounce/export.h"
+#include "jounce/lapack.h"
 #include "jounce/limits.h"
 #include "jounce/mech.h"
 #include "jounce/model.h"
@@ -12,6 +13,8 @@
 #include "jounce/nnm.h"
 #include "jounce/nnm_file.h"
 #include "jounce/nnm_param.h"
+#include "jounce/ride.h"
+#include "jounce/road.h"
 #include "jounce/settle.h"
 #include "jounce/sim.h"
 #include "jounce/skeleton.h"

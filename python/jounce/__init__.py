@@ -28,7 +28,8 @@ def integrators():
 
 def ride(*_args, **_kw):
     """Not there yet: ride comfort on a road needs road inputs (issue 14)."""
-    raise InputError("jounce.ride: not there yet (road inputs, issue 14, are not built)")
+    raise InputError("jounce.ride: not there yet (it needs runs on a road, issue 14, which the "
+                     "simulator does not take yet)")
 
 
 def frc(*_args, **_kw):

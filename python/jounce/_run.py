@@ -222,8 +222,8 @@ def run(model, y0, opts, callback=None, keep=True):
 
 def no_road(road):
     if road is not None:
-        raise InputError("road=: road inputs are not there yet (issue 14); jounce.ride and "
-                         "jounce.frc (issues 14 and 16) neither")
+        raise InputError("road=: runs on a road are not there yet (issue 14: the library has "
+                         "road profiles, but its simulator does not take one)")
 
 
 def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, outputs=None,

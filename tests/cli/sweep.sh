@@ -43,17 +43,19 @@ awk 'BEGIN { n = 1000; print "[model]\ntype = network"
 [ "$(head -1 chain.csv | tr , '\n' | wc -l)" -eq 1008 ] && head -1 chain.csv | grep -q ',max_abs_m1000,steps,error$' && ok || bad "chain header: $(head -1 chain.csv | tr , '\n' | wc -l) columns"
 [ "$(columns chain.csv)" = 1008 ] && [ "$(grep -c ',failed,' chain.csv)" -eq 2 ] && ok || bad "chain rows: $(columns chain.csv) columns"
 
-# kill halfway, resume, compare with an uninterrupted run
-long=(--job simulate --model full-car-pwl --sweep ic.z=0.01:0.1:120 --t-end 3 --threads 1 --quiet)
+# kill halfway, resume, compare with an uninterrupted run (BDF at rtol 1e-13: about 50 ms a
+# case, slow on purpose, so that the kill lands halfway; the default takes 2 ms a case)
+long=(--job simulate --model full-car-pwl --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet
+  --integrator cvode-bdf-klu --rtol 1e-13 --atol 1e-15)
 "$J" sweep "${long[@]}" --out full.csv || bad "uninterrupted sweep"
 "$J" sweep "${long[@]}" --out r.csv & pid=$!
 for _ in $(seq 1 200); do [ -f r.csv.journal ] && [ "$(wc -l < r.csv.journal)" -ge 6 ] && break; sleep 0.05; done
 kill -TERM $pid; wait $pid 2>/dev/null
 [ ! -e r.csv ] && ok || bad "a killed sweep left its results file"
 n=$(($(wc -l < r.csv.journal) - 1))
-[ "$n" -ge 5 ] && [ "$n" -lt 120 ] && ok || bad "journal after the kill holds $n cases"
+[ "$n" -ge 5 ] && [ "$n" -lt 24 ] && ok || bad "journal after the kill holds $n cases"
 "$J" sweep "${long[@]}" --out r.csv 2> resume.err || bad "resume"
-grep -q "resuming r.csv: $n of 120 cases already done" resume.err 2>/dev/null || "$J" sweep --help >/dev/null
+grep -q "resuming r.csv: $n of 24 cases already done" resume.err 2>/dev/null || "$J" sweep --help >/dev/null
 cmp -s full.csv r.csv && ok || bad "resumed file differs from the uninterrupted one"
 
 # a journal of another sweep (other options) is refused; a file that is no journal too; a
