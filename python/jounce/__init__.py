@@ -12,7 +12,7 @@ status 2) or SolverError (exit status 3) with the same message.
 from . import _jounce
 from ._analysis import NNM, Modes, Settle, modes, nnm, settle
 from ._model import Model, presets
-from ._run import EVENT, GRID, Event, Events, Result, simulate
+from ._run import EVENT, GRID, Event, Events, Result, RunWarning, simulate
 from ._sweep import sweep
 
 Error = _jounce.Error
@@ -28,7 +28,8 @@ def integrators():
 
 def ride(*_args, **_kw):
     """Not there yet: ride comfort on a road needs road inputs (issue 14)."""
-    raise InputError("jounce.ride: not there yet (road inputs, issue 14, are not built)")
+    raise InputError("jounce.ride: not there yet (it needs runs on a road, issue 14, which the "
+                     "simulator does not take yet)")
 
 
 def frc(*_args, **_kw):
@@ -39,4 +40,4 @@ def frc(*_args, **_kw):
 
 __all__ = ["Model", "presets", "integrators", "simulate", "Result", "Events", "Event", "GRID",
            "EVENT", "modes", "Modes", "nnm", "NNM", "settle", "Settle", "sweep", "ride", "frc",
-           "Error", "InputError", "SolverError"]
+           "Error", "InputError", "SolverError", "RunWarning"]
