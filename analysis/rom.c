@@ -54,26 +54,6 @@ static int rom_guards(double t, const double *w, double *g, int branch, void *ud
   return 0;
 }
 
-static int rom_dirs(int branch, int *dir, void *ud) {
-  const jn_rom *r = ud;
-  for (int j = 0; j < r->ng; j++)
-    dir[j] = ((branch >> j) & 1) ? JN_DIR_FALLING : JN_DIR_RISING;
-  return 0;
-}
-
-static int rom_transition(double t, const double *w, const int *fired, int branch, int *next,
-                          void *ud) {
-  (void)t, (void)w;
-  const jn_rom *r = ud;
-  int b = branch;
-  for (int j = 0; j < r->ng; j++) {
-    if (fired[j] > 0) b |= 1 << j;
-    if (fired[j] < 0) b &= ~(1 << j);
-  }
-  *next = b;
-  return 0;
-}
-
 void jn_rom_rebuild(const jn_rom *r, const double *w, int branch, double *y) {
   jn_nnm_eval(r->nnm[branch], w, y);
 }
@@ -147,8 +127,7 @@ int jn_rom_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int order,
   d.flow = rom_flow;
   d.jac = rom_jac;
   d.guards = ng ? rom_guards : NULL;
-  d.guard_dirs = ng ? rom_dirs : NULL;
-  d.transition = ng ? rom_transition : NULL;
+  d.sign_branches = 1; /* bit j set exactly where V_j >= 0 on the manifold: switching/'s rule */
   d.initial_branch = ng ? rom_initial : NULL;
   d.user_data = r;
   status = jn_system_create(ctx, &d, &r->sys);

@@ -65,8 +65,7 @@ int jn_sim_state_bits(jn_sim *s, double t, const double *y, jn_bits *bits) {
 int jn_sim_directions(jn_sim *s, int *dir) {
   const jn_system_desc *d = &s->sys->d;
   if (!s->wide) return jn_switching_directions(s->ctx, s->sys, s->branch, dir);
-  for (int j = 0; j < d->n_guards; j++)
-    dir[j] = JN_BITS_GET(s->bits, j) ? JN_DIR_FALLING : JN_DIR_RISING;
+  jn_switching_sign_dirs(d->n_guards, s->bits, dir);
   return JN_OK;
 }
 

@@ -229,24 +229,6 @@ static int record_event(jn_sim *s, double t, const double *y, int next, int n_fi
   return JN_OK;
 }
 
-/* The fixed rule of wide branches: every guard that fired flips its bit (the directions
- * allow only the crossing that leaves the current sign). */
-static int flip_fired(jn_sim *s, int *n_fired) {
-  const jn_system_desc *d = &s->sys->d;
-  *n_fired = 0;
-  for (int j = 0; j < d->n_guards; j++) {
-    if (s->roots[j] == 0) continue;
-    jn_bits mask = (jn_bits)1 << (j & 63);
-    if (s->roots[j] > 0)
-      s->bits[j >> 6] |= mask;
-    else
-      s->bits[j >> 6] &= ~mask;
-    s->fired_guard[*n_fired] = j;
-    s->fired_dir[(*n_fired)++] = s->roots[j] > 0 ? JN_DIR_RISING : JN_DIR_FALLING;
-  }
-  return JN_OK;
-}
-
 /* The guards that fired at t (in s->roots), and those that cross, in a direction that counts,
  * by t + JN_SIMULTANEOUS (|t| + |h|) on the dense output: then the event moves to that time. */
 static int merge_simultaneous(jn_sim *s, double *t) {
@@ -281,7 +263,9 @@ static int handle_root(jn_sim *s, double t) {
   int next, n_fired, status;
   if (s->wide) {
     next = -1;
-    if ((status = flip_fired(s, &n_fired)) != JN_OK || n_fired == 0) return status;
+    jn_switching_sign_flip(s->sys->d.n_guards, s->roots, s->bits, s->fired_guard, s->fired_dir,
+                           &n_fired);
+    if (n_fired == 0) return JN_OK;
   } else {
     status = jn_switching_apply(s->ctx, s->sys, t, y, s->branch, s->roots, &next, s->fired_guard,
                                 s->fired_dir, &n_fired);

@@ -71,8 +71,14 @@ int jn_system_create(jn_ctx *ctx, const jn_system_desc *desc, jn_system **out) {
     if (!desc || desc->n <= 0 || !desc->flow || !desc->jac || desc->n_branches <= 0 ||
         desc->n_guards < 0)
       return jn_fail(ctx, JN_ERR_INPUT, "system: need n > 0, a flow, a Jacobian and branches");
-    if (desc->n_guards > 0 && (!desc->guards || !desc->transition))
-      return jn_fail(ctx, JN_ERR_INPUT, "system: guards need a guard function and a transition");
+    if (desc->n_guards > 0 && (!desc->guards || (!desc->transition && !desc->sign_branches)))
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "system: guards need a guard function and a transition (or sign_branches)");
+    if (desc->n_guards > JN_BRANCH_MAX_BITS && !desc->transition)
+      return jn_fail(ctx, JN_ERR_INPUT, "system: more than %d sign guards need wide branches",
+                     JN_BRANCH_MAX_BITS);
+    if (!desc->transition && desc->reset)
+      return jn_fail(ctx, JN_ERR_INPUT, "system: the sign rule takes no reset map");
   }
   if (!(desc->min_period > 0) || !isfinite(desc->min_period))
     return jn_fail(ctx, JN_ERR_INPUT, "system: min_period must be positive and finite");

@@ -1,8 +1,9 @@
-/* The scalar element laws of the mechanical form: a polynomial spring in the deflection and a
- * damper that is linear, piecewise-linear or piecewise-cubic in the relative velocity, with
- * their derivatives and the spring potential, and the unilateral contact (the load that
- * decides lifting, the lifted force, the element potential across lift-off). Every law is
- * stored as c1[b] V + c3[b] V^3 per branch b, so that evaluation never branches on the law. */
+/* The scalar element laws of the mechanical form: the law table (one line per law: its name,
+ * its guard, the check of its coefficients, its decoding into the effective law of each damper
+ * side, its linearised twin), the scalar forms of a law for library users (force, derivatives,
+ * spring potential) through that decoding, and the unilateral contact (the load that decides
+ * lifting, the lifted force, the element potential across lift-off). Every law decodes to a
+ * spring polynomial plus c1 V + c3 V^3 per side, so evaluation never branches on the law. */
 #include "models/kernel.h"
 
 #include <math.h>

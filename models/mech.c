@@ -1,10 +1,12 @@
-/* The mechanical form M x'' = -B^T F(Bx, Bx') and the automaton made from it: the flow, the
- * sparse Jacobian assembled from precomputed slots (each element adds coef_a coef_b dF/dU and
- * dF/dV to fixed positions of the CSC value array, so the pattern of B^T B is never formed
- * dense), one guard V_e = 0 per piecewise damper and one guard on the load of each unilateral
- * contact, with the branch bit telling which crossing can come next, the start rule, the
- * energy and the dissipated power. The branch is a bit vector inside (one int word for up to
- * 30 guards, wide branches beyond), so a chain with a piecewise damper at every mass works. */
+/* The mechanical form M x'' = -B^T F(Bx, Bx') as it is built (coordinates, elements added
+ * into the kernel's arrays with their laws decoded once, models/kernel.h) and the automaton
+ * made from it: the flow specialised at creation (a table of every element's effective law per
+ * int branch), the sparse Jacobian assembled from precomputed slots (each element adds
+ * coef_a coef_b dF/dU and dF/dV to fixed positions of the CSC value array, so the pattern of
+ * B^T B is never formed dense), one guard V_e = 0 per piecewise damper and one guard on the
+ * load of each unilateral contact under switching/'s sign rule, the start rule, the energy and
+ * the dissipated power. The branch is a bit vector inside (one int word for up to 30 guards,
+ * wide branches beyond), so a chain with a piecewise damper at every mass works. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -457,29 +459,6 @@ static int mech_guards(double t, const double *y, double *g, int branch, void *u
   return 0;
 }
 
-/* With the bit set (rebound, V >= 0; lifted) only a falling crossing can come next, with it
- * clear (compression; in contact) only a rising one. This keeps a guard that sits at zero
- * after a restart from firing twice. */
-static int mech_guard_dirs(int branch, int *dir, void *ud) {
-  const mech_sys *s = ud;
-  for (int j = 0; j < s->m->ng; j++)
-    dir[j] = ((branch >> j) & 1) ? JN_DIR_FALLING : JN_DIR_RISING;
-  return 0;
-}
-
-static int mech_transition(double t, const double *y, const int *fired, int branch, int *next,
-                           void *ud) {
-  (void)t, (void)y;
-  const mech_sys *s = ud;
-  int b = branch;
-  for (int j = 0; j < s->m->ng; j++) {
-    if (fired[j] > 0) b |= 1 << j;
-    if (fired[j] < 0) b &= ~(1 << j);
-  }
-  *next = b;
-  return 0;
-}
-
 static int mech_initial(double t, const double *y, int *branch, void *ud) {
   (void)t;
   *branch = jn_mech_initial_branch(((const mech_sys *)ud)->m, y);
@@ -736,12 +715,13 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   d.colptr = s->colptr;
   d.rowind = s->rowind;
   d.min_period = period;
-  d.sign_branches = 1; /* bit j is set exactly where guard j is >= 0 */
+  /* bit j is set exactly where guard j is >= 0: what happens at a guard is switching/'s sign
+   * rule (with the bit set, rebound or lifted, only a falling crossing can come next, with it
+   * clear only a rising one, so a guard that sits at zero after a restart cannot fire twice) */
+  d.sign_branches = 1;
   d.flow = mech_flow;
   d.jac = mech_jac;
   d.guards = m->ng ? mech_guards : NULL;
-  d.guard_dirs = m->ng ? mech_guard_dirs : NULL;
-  d.transition = m->ng ? mech_transition : NULL;
   d.initial_branch = m->ng ? mech_initial : NULL;
   /* springs and lifted contacts store energy, dampers with c >= 0 only take it out, and
    * nothing forces the mechanical form: passive (a forcing added here must clear it) */
@@ -752,7 +732,7 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
       if (m->law[e].c1[r] < 0 || m->law[e].c3[r] < 0) d.passive = 0;
   if (wide) {
     d.wide = 1;
-    d.flow = NULL, d.jac = NULL, d.guard_dirs = NULL, d.transition = NULL;
+    d.flow = NULL, d.jac = NULL;
     d.initial_branch = NULL;
     d.flow_bits = mech_flow_bits;
     d.jac_bits = mech_jac_bits;

@@ -9,9 +9,37 @@
 #include <math.h>
 #include <string.h>
 
+void jn_switching_sign_dirs(int n_guards, const jn_bits *bits, int *dir) {
+  for (int j = 0; j < n_guards; j++)
+    dir[j] = JN_BITS_GET(bits, j) ? JN_DIR_FALLING : JN_DIR_RISING;
+}
+
+void jn_switching_sign_flip(int n_guards, const int *roots, jn_bits *bits, int *fired_guard,
+                            int *fired_dir, int *n_fired) {
+  *n_fired = 0;
+  for (int j = 0; j < n_guards; j++) {
+    if (roots[j] == 0) continue;
+    jn_bits mask = (jn_bits)1 << (j & 63);
+    if (roots[j] > 0)
+      bits[j >> 6] |= mask;
+    else
+      bits[j >> 6] &= ~mask;
+    fired_guard[*n_fired] = j;
+    fired_dir[(*n_fired)++] = roots[j] > 0 ? JN_DIR_RISING : JN_DIR_FALLING;
+  }
+}
+
+/* A system that leaves what happens at a guard to the sign rule. */
+static int sign_rule(const jn_system_desc *d) { return d->sign_branches && !d->transition; }
+
 int jn_switching_directions(jn_ctx *ctx, const jn_system *sys, int branch, int *dir) {
   const jn_system_desc *d = jn_system_get_desc(sys);
   if (d->n_guards == 0) return JN_OK;
+  if (sign_rule(d) && !d->guard_dirs) {
+    jn_bits w = (jn_bits)(unsigned)branch;
+    jn_switching_sign_dirs(d->n_guards, &w, dir);
+    return JN_OK;
+  }
   memcpy(dir, d->guard_dir, (size_t)d->n_guards * sizeof *dir);
   if (d->guard_dirs && d->guard_dirs(branch, dir, d->user_data) != 0)
     return jn_fail(ctx, JN_ERR_CALLBACK, "guard-direction rule failed in branch %d", branch);
@@ -24,6 +52,12 @@ int jn_switching_apply(jn_ctx *ctx, const jn_system *sys, double t, double *y, i
   const jn_system_desc *d = jn_system_get_desc(sys);
   *n_fired = 0;
   *next = branch;
+  if (sign_rule(d)) {
+    jn_bits w = (jn_bits)(unsigned)branch;
+    jn_switching_sign_flip(d->n_guards, roots, &w, fired_guard, fired_dir, n_fired);
+    *next = (int)w;
+    return JN_OK; /* a sign automaton has no reset map (jn_system_create) */
+  }
   for (int j = 0; j < d->n_guards; j++) {
     if (roots[j] == 0) continue;
     fired_guard[*n_fired] = j;

@@ -9,6 +9,15 @@
 
 #include "jounce/system.h"
 
+/* The sign rule, for a system with sign_branches and no transition rule of its own (and for
+ * every wide system): bit j is set exactly where g_j >= 0, so with the bit set only a falling
+ * crossing can come next and with it clear only a rising one; a crossing of guard j flips bit
+ * j. jn_switching_sign_dirs writes the directions of the branch `bits`; jn_switching_sign_flip
+ * applies the guards that fired (roots) to bits and lists them. */
+void jn_switching_sign_dirs(int n_guards, const jn_bits *bits, int *dir);
+void jn_switching_sign_flip(int n_guards, const int *roots, jn_bits *bits, int *fired_guard,
+                            int *fired_dir, int *n_fired);
+
 /* The crossing directions that count in `branch`, in CVODE's convention (+1, -1, 0). */
 int jn_switching_directions(jn_ctx *ctx, const jn_system *sys, int branch, int *dir);
 

@@ -89,13 +89,16 @@ typedef struct {
   const int *rowind; /* nnz */
   double min_period; /* shortest period of the system, s (> 0); sets the chattering window */
   /* Non-zero when branch bit j is 1 exactly where g_j >= 0 (at most 30 guards). Then the
-   * branch follows from the state, which the naive baselines (no root-finding) rely on. */
+   * branch follows from the state, which the naive baselines (no root-finding) rely on. With
+   * no transition rule (and no guard_dirs, no reset) the simulator applies the sign rule of
+   * wide branches to it: with bit j set only a falling crossing counts, with it clear only a
+   * rising one, and a crossing flips bit j (switching/ owns that rule). */
   int sign_branches;
   jn_flow_fn flow;
   jn_jac_fn jac;
   jn_guard_fn guards;          /* may be NULL when n_guards == 0 */
   jn_guard_dir_fn guard_dirs;  /* optional */
-  jn_transition_fn transition; /* may be NULL when n_guards == 0 */
+  jn_transition_fn transition; /* may be NULL when n_guards == 0, or for the sign rule */
   jn_reset_fn reset;           /* optional */
   jn_branch_fn initial_branch; /* optional */
   void *user_data;             /* referenced by the system */
