@@ -41,9 +41,10 @@ element_row(int nt, const int *restrict col, const double *restrict val, const d
 
 /* One body for both ways of naming the branch: resolved laws (tab) or bits. Inlined into
  * each caller, so the test on tab is decided at compile time. */
-static inline __attribute__((always_inline)) void
-accel(const jn_mech *m, const double *y, const jn_bits *bits, const jn_elaw *const *tab,
-      double *restrict a) {
+static inline __attribute__((always_inline)) void accel(const jn_mech *m, const double *y,
+                                                        const jn_bits *bits,
+                                                        const jn_elaw *const *tab,
+                                                        double *restrict a) {
   const double *restrict x = y, *restrict v = y + m->n;
   const int *restrict row = m->row, *restrict col = m->col;
   const double *restrict val = m->val;
