@@ -152,6 +152,48 @@ static inline int parse_rtols(char *list, double *out, int max) {
   return n;
 }
 
+/* The options both peers take. */
+typedef struct {
+  double rtols[16];
+  int n_rtols, repeats, roll;
+  double min_time;
+  const char *out_dir;
+  double y0[NS]; /* the start: heave z = 100 mm, or roll beta = 6 deg */
+} peer_args;
+
+static inline void peer_args_init(peer_args *a) {
+  memset(a, 0, sizeof *a);
+  a->repeats = 5, a->min_time = 0.2, a->out_dir = ".";
+}
+
+/* Consumes argv[*i] (and its value) when it is one of the common options: 1, else 0. */
+static inline int peer_arg(int argc, char **argv, int *i, peer_args *a) {
+  const char *o = argv[*i], *v = *i + 1 < argc ? argv[*i + 1] : "";
+  if (!strcmp(o, "--rtol"))
+    a->n_rtols = parse_rtols(argv[*i + 1 < argc ? *i + 1 : *i], a->rtols, 16);
+  else if (!strcmp(o, "--repeats"))
+    a->repeats = atoi(v) > 0 ? atoi(v) : 5;
+  else if (!strcmp(o, "--min-time"))
+    a->min_time = atof(v);
+  else if (!strcmp(o, "--start"))
+    a->roll = !strcmp(v, "roll");
+  else if (!strcmp(o, "--out"))
+    a->out_dir = v;
+  else
+    return 0;
+  (*i)++;
+  return 1;
+}
+
+/* After the options: the default tolerance and the start. */
+static inline void peer_args_done(peer_args *a) {
+  if (a->n_rtols == 0) a->rtols[a->n_rtols++] = 1e-8;
+  if (a->roll)
+    a->y0[2] = 6.0 * 3.14159265358979323846 / 180.0;
+  else
+    a->y0[0] = 0.1;
+}
+
 /* A warm-up run, then at least `repeats` timed runs (and until they add up to min_time s, at
  * most 25): wall and thread CPU seconds of each. Returns the status of the last run. */
 static inline int time_runs(int (*run_once)(void *), void *arg, int repeats, double min_time,

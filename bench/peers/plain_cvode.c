@@ -204,27 +204,16 @@ static int cvode_run_once(void *p) {
 
 int main(int argc, char **argv) {
   config cfg = {0, 0, 0};
-  double rtols[16];
-  int n_rtols = 0, repeats = 5, roll = 0;
-  const char *out_dir = ".";
+  peer_args pa;
+  peer_args_init(&pa);
   for (int i = 1; i < argc; i++) {
-    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : "";
-    if (!strcmp(a, "--method")) {
+    const char *o = argv[i], *v = i + 1 < argc ? argv[i + 1] : "";
+    if (peer_arg(argc, argv, &i, &pa)) continue;
+    if (!strcmp(o, "--method")) {
       cfg.adams = !strcmp(v, "adams");
       i++;
-    } else if (!strcmp(a, "--lsolver")) {
+    } else if (!strcmp(o, "--lsolver")) {
       cfg.lsolver = !strcmp(v, "dense") ? 1 : !strcmp(v, "dense-fd") ? 2 : 0;
-      i++;
-    } else if (!strcmp(a, "--rtol")) {
-      n_rtols = parse_rtols(argv[++i], rtols, 16);
-    } else if (!strcmp(a, "--repeats")) {
-      repeats = atoi(v) > 0 ? atoi(v) : 5;
-      i++;
-    } else if (!strcmp(a, "--start")) {
-      roll = !strcmp(v, "roll");
-      i++;
-    } else if (!strcmp(a, "--out")) {
-      out_dir = v;
       i++;
     } else {
       fprintf(stderr, "usage: plain_cvode [--method bdf|adams] [--lsolver klu|dense|dense-fd] "
@@ -232,7 +221,7 @@ int main(int argc, char **argv) {
       return 2;
     }
   }
-  if (n_rtols == 0) rtols[n_rtols++] = 1e-8;
+  peer_args_done(&pa);
   const char *lsname[3] = {"klu", "dense", "dense-fd"};
   char name[64];
   if (cfg.adams)
@@ -240,19 +229,15 @@ int main(int argc, char **argv) {
   else
     snprintf(name, sizeof name, "plain-cvode-bdf-%s", lsname[cfg.lsolver]);
   make_pattern();
-  double y0[NS] = {0};
-  if (roll)
-    y0[2] = 6.0 * 3.14159265358979323846 / 180.0;
-  else
-    y0[0] = 0.1;
+  const double *y0 = pa.y0;
   record *rec = calloc(1, sizeof *rec);
   if (!rec) return 1;
-  for (int ti = 0; ti < n_rtols; ti++) {
-    cfg.rtol = rtols[ti];
+  for (int ti = 0; ti < pa.n_rtols; ti++) {
+    cfg.rtol = pa.rtols[ti];
     SUNContext sunctx;
     SUNContext_Create(NULL, &sunctx);
     N_Vector y = N_VNew_Serial(NS, sunctx);
-    memcpy(N_VGetArrayPointer(y), y0, sizeof y0);
+    memcpy(N_VGetArrayPointer(y), y0, sizeof pa.y0);
     car c = {0, 0};
     void *mem = CVodeCreate(cfg.adams ? CV_ADAMS : CV_BDF, sunctx);
     SUNMatrix J = NULL;
@@ -279,9 +264,9 @@ int main(int argc, char **argv) {
     }
     struct cvode_run arg = {mem, !cfg.adams, y, y0, &c, rec};
     double walls[64], cpus[64];
-    int nrep = 0, status = time_runs(cvode_run_once, &arg, repeats, 0.2, walls, cpus, &nrep);
-    peer_row(roll ? "fc-pwl-roll" : "fc-pwl-heave", name, cfg.rtol, status, walls, cpus, nrep, rec,
-             out_dir);
+    int nrep = 0, status = time_runs(cvode_run_once, &arg, pa.repeats, 0.2, walls, cpus, &nrep);
+    peer_row(pa.roll ? "fc-pwl-pa.roll" : "fc-pwl-heave", name, cfg.rtol, status, walls, cpus, nrep,
+             rec, pa.out_dir);
     CVodeFree(&mem);
     if (LS) SUNLinSolFree(LS);
     if (NLS) SUNNonlinSolFree(NLS);

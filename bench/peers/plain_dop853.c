@@ -244,48 +244,25 @@ static int run_once(void *p) {
 }
 
 int main(int argc, char **argv) {
-  double rtols[16];
-  int n_rtols = 0, repeats = 5, roll = 0;
-  double min_time = 0.2;
-  const char *out_dir = ".";
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : "";
-    if (!strcmp(a, "--rtol")) {
-      n_rtols = parse_rtols(argv[++i], rtols, 16);
-    } else if (!strcmp(a, "--repeats")) {
-      repeats = atoi(v) > 0 ? atoi(v) : 5;
-      i++;
-    } else if (!strcmp(a, "--min-time")) {
-      min_time = atof(v);
-      i++;
-    } else if (!strcmp(a, "--start")) {
-      roll = !strcmp(v, "roll");
-      i++;
-    } else if (!strcmp(a, "--out")) {
-      out_dir = v;
-      i++;
-    } else {
+  peer_args pa;
+  peer_args_init(&pa);
+  for (int i = 1; i < argc; i++)
+    if (!peer_arg(argc, argv, &i, &pa)) {
       fprintf(stderr, "usage: plain_dop853 [--rtol a,b,..] [--repeats R] [--min-time S] "
                       "[--start heave|roll] --out DIR\n");
       return 2;
     }
-  }
-  if (n_rtols == 0) rtols[n_rtols++] = 1e-8;
-  double y0[NS] = {0};
-  if (roll)
-    y0[2] = 6.0 * 3.14159265358979323846 / 180.0;
-  else
-    y0[0] = 0.1;
+  peer_args_done(&pa);
   loop *L = calloc(1, sizeof *L);
   record *rec = calloc(1, sizeof *rec);
   if (!L || !rec) return 1;
-  for (int ti = 0; ti < n_rtols; ti++) {
-    L->rtol = rtols[ti], L->atol = 1e-3 * rtols[ti], L->rec = rec;
-    struct dop_run arg = {L, y0};
+  for (int ti = 0; ti < pa.n_rtols; ti++) {
+    L->rtol = pa.rtols[ti], L->atol = 1e-3 * pa.rtols[ti], L->rec = rec;
+    struct dop_run arg = {L, pa.y0};
     double walls[64], cpus[64];
-    int nrep = 0, status = time_runs(run_once, &arg, repeats, min_time, walls, cpus, &nrep);
-    peer_row(roll ? "fc-pwl-roll" : "fc-pwl-heave", "plain-dop853", rtols[ti], status, walls, cpus,
-             nrep, rec, out_dir);
+    int nrep = 0, status = time_runs(run_once, &arg, pa.repeats, pa.min_time, walls, cpus, &nrep);
+    peer_row(pa.roll ? "fc-pwl-pa.roll" : "fc-pwl-heave", "plain-dop853", pa.rtols[ti], status,
+             walls, cpus, nrep, rec, pa.out_dir);
   }
   free(L);
   free(rec);
