@@ -25,7 +25,8 @@ static const char main_help[] =
     "  show       print a resolved model as an INI file that loads back to it\n"
     "  version    print the version (also --version)\n"
     "\n"
-    "Units are SI (m, rad, s, N, kg) in every file; --ic also takes mm, cm and deg.\n"
+    "Units are SI (m, rad, s, N, kg) in every file; --ic and --amp also take a unit of\n"
+    "their quantity: m, mm, cm; rad, deg; m/s, mm/s, cm/s; rad/s, deg/s.\n"
     "Exit status: 0 done, 1 other failure, 2 bad input, 3 solver failure or chattering.\n";
 
 static int cmd_models(int argc, char **argv) {
@@ -105,15 +106,16 @@ int main(int argc, char **argv) {
   /* BLAS on one thread (the matrices are small; sweeps are parallel across cases): set
    * before LAPACK is loaded, since OpenBLAS sizes its thread pool and buffers at load */
   setenv("OPENBLAS_NUM_THREADS", "1", 0);
+  cli_guard_std_streams();
   cli_install_signal_handlers();
   if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
       strcmp(argv[1], "help") == 0) {
     fputs(main_help, stdout);
-    return argc < 2 ? EXIT_INPUT : EXIT_OK;
+    return cli_finish(argc < 2 ? EXIT_INPUT : EXIT_OK);
   }
   if (strcmp(argv[1], "version") == 0 || strcmp(argv[1], "--version") == 0) {
     printf("jounce %s\n", jn_version());
-    return EXIT_OK;
+    return cli_finish(EXIT_OK);
   }
   for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
     if (strcmp(argv[1], cmds[i].name) != 0) continue;
@@ -126,10 +128,10 @@ int main(int argc, char **argv) {
                : jn_lapack_load(ctx) != JN_OK ? cli_fail(ctx)
                                               : EXIT_OK;
       jn_ctx_free(ctx);
-      if (rc != EXIT_OK) return rc;
+      if (rc != EXIT_OK) return cli_finish(rc);
     }
-    return cmds[i].fn(argc - 1, argv + 1);
+    return cli_finish(cmds[i].fn(argc - 1, argv + 1));
   }
-  fprintf(stderr, "jounce: error: unknown command '%s' (jounce --help lists them)\n", argv[1]);
+  cli_error("unknown command '%s' (jounce --help lists them)", argv[1]);
   return EXIT_INPUT;
 }

@@ -9,6 +9,8 @@ function(jn_add_test name)
 endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_events)
+# The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
+jn_add_test(test_numerics)
 jn_add_test(test_models)
 jn_add_test(test_alloc)
 jn_add_test(test_threads)
@@ -33,8 +35,17 @@ if(JOUNCE_MPI)
 else()
   add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:jounce>)
 endif()
+# Issue 11, model loading: colliding names, units against the quantity, non-regular model
+# inputs, indented keys, stated limits, a 10^4-element network.
+add_test(NAME cli_model_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/model_inputs.sh $<TARGET_FILE:jounce>)
+# Issue 12 item 4: no files of cli/ call each other in a circle (nm on the program's objects).
+add_test(NAME cli_call_cycles COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/call_cycles.py
+                                      "$<TARGET_OBJECTS:jounce>" COMMAND_EXPAND_LISTS)
 # Faults: full disk, read-only directory, failing run over an old file, SIGINT and SIGTERM.
 add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TARGET_FILE:jounce>)
+# Outputs as a class (issue 11): links, stdout and devices, collisions, results committed
+# together, stdout write errors, row bounds, every fatal signal, one-line errors.
+add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)
 # The mode-analysis commands end to end (modes, nnm, rom, skeleton) and their bad inputs.
 add_test(NAME cli_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/modes.sh $<TARGET_FILE:jounce>)
@@ -88,3 +99,8 @@ add_executable(umbrella umbrella.c)
 target_compile_options(umbrella PRIVATE ${JOUNCE_WARNINGS} -Werror=implicit-function-declaration)
 target_link_libraries(umbrella PRIVATE jounce_shared m)
 add_test(NAME umbrella COMMAND umbrella)
+# Issue 11 items 10, 11, 16: a guard at zero by symmetry against an independent SciPy
+# integration; warnings, the chattering watch and the guard band from the command line.
+add_test(NAME peer_symmetric_duffing
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
+add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
