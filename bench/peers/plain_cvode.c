@@ -265,7 +265,7 @@ int main(int argc, char **argv) {
     struct cvode_run arg = {mem, !cfg.adams, y, y0, &c, rec};
     double walls[64], cpus[64];
     int nrep = 0, status = time_runs(cvode_run_once, &arg, pa.repeats, 0.2, walls, cpus, &nrep);
-    peer_row(pa.roll ? "fc-pwl-pa.roll" : "fc-pwl-heave", name, cfg.rtol, status, walls, cpus, nrep,
+    peer_row(pa.roll ? "fc-pwl-roll" : "fc-pwl-heave", name, cfg.rtol, status, walls, cpus, nrep,
              rec, pa.out_dir);
     CVodeFree(&mem);
     if (LS) SUNLinSolFree(LS);

@@ -261,8 +261,8 @@ int main(int argc, char **argv) {
     struct dop_run arg = {L, pa.y0};
     double walls[64], cpus[64];
     int nrep = 0, status = time_runs(run_once, &arg, pa.repeats, pa.min_time, walls, cpus, &nrep);
-    peer_row(pa.roll ? "fc-pwl-pa.roll" : "fc-pwl-heave", "plain-dop853", pa.rtols[ti], status,
-             walls, cpus, nrep, rec, pa.out_dir);
+    peer_row(pa.roll ? "fc-pwl-roll" : "fc-pwl-heave", "plain-dop853", pa.rtols[ti], status, walls,
+             cpus, nrep, rec, pa.out_dir);
   }
   free(L);
   free(rec);
