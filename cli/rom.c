@@ -12,7 +12,7 @@
 
 static const char rom_help[] =
     "usage: jounce rom --model M --nnm J --amp A --t-end T [--order K] [--master NAME]\n"
-    "                  [--dt-out H] [--out FILE.csv]\n"
+    "                  [--dt-out H] [--out FILE.csv] [--plot FILE.svg|png|pdf]\n"
     "\n"
     "Integrates the one-degree-of-freedom dynamics u' = v, v' = f_k(X(u, v), Y(u, v)) on NNM J\n"
     "(the forces of the full model evaluated on the manifold), switching manifold at every\n"
@@ -30,6 +30,8 @@ static const char rom_help[] =
     "  --dt-out H     comparison grid, s (default T / 2000)\n"
     "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI); '-' for\n"
     "                 stdout (the table then goes to stderr)\n"
+    "  --plot FILE    the master, the slave that moves most and the branch, reduced against\n"
+    "                 full (svg, png, pdf; script FILE.gp, data --out or FILE.csv beside it)\n"
     "  --max-rows N   refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n";
 
 typedef struct {
@@ -37,7 +39,8 @@ typedef struct {
   int nnm, order, have_amp, have_t;
   double amp, t_end, dt;
   const char *amp_text; /* its unit is checked against the master's once that is known */
-  const char *master, *out;
+  const char *master, *out, *plot;
+  char plot_data[4200];
   double max_rows;
   FILE *report; /* the table: stdout, or stderr when --out is stdout */
 } rom_args;
@@ -51,6 +54,7 @@ enum {
   OPT_MASTER,
   OPT_DT,
   OPT_OUT,
+  OPT_PLOT,
   OPT_MAXROWS,
   OPT_HELP
 };
@@ -65,6 +69,7 @@ static int parse(int argc, char **argv, rom_args *a) {
                                            {"master", required_argument, 0, OPT_MASTER},
                                            {"dt-out", required_argument, 0, OPT_DT},
                                            {"out", required_argument, 0, OPT_OUT},
+                                           {"plot", required_argument, 0, OPT_PLOT},
                                            {"help", no_argument, 0, OPT_HELP},
                                            {"max-rows", required_argument, 0, OPT_MAXROWS},
                                            {0, 0, 0, 0}};
@@ -97,6 +102,7 @@ static int parse(int argc, char **argv, rom_args *a) {
     case OPT_MASTER: a->master = optarg; break;
     case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e9, &a->dt); break;
     case OPT_OUT: a->out = optarg; break;
+    case OPT_PLOT: a->plot = optarg; break;
     case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
     case OPT_HELP:
     case 'h': fputs(rom_help, stdout); return -1;
@@ -107,15 +113,130 @@ static int parse(int argc, char **argv, rom_args *a) {
     rc = cli_usage_error("rom", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && (!a->m.model || !a->nnm || !a->have_amp || !a->have_t))
     rc = cli_usage_error("rom", "--model, --nnm, --amp and --t-end are required");
+  if (rc == EXIT_OK) rc = cli_plot_arg("rom", "--plot", a->plot);
+  if (rc == EXIT_OK && a->plot) rc = cli_plot_data_arg("rom", "--out", a->out);
+  if (rc == EXIT_OK && a->plot && !a->out) {
+    if (cli_plot_sibling(a->plot, "csv", a->plot_data, sizeof a->plot_data) != 0)
+      rc = cli_usage_error("rom", "--plot %s: path too long", a->plot);
+    a->out = a->plot_data;
+  }
+  if (rc == EXIT_OK && a->plot && !cli_output_is_file(a->out))
+    rc = cli_usage_error("rom",
+                         "--plot %s: gnuplot reads the data from --out %s, which must then "
+                         "be a file",
+                         a->plot, a->out);
   if (rc == EXIT_OK && a->dt > 0) rc = cli_check_rows("rom", 0, a->t_end, a->dt, a->max_rows);
   if (rc == EXIT_OK) {
     cli_files fs = {0};
     cli_files_model(&fs, a->m.model);
-    cli_files_output(&fs, "--out", a->out);
+    cli_files_output(&fs, a->out == a->plot_data ? "--plot's data" : "--out", a->out);
+    cli_files_plot(&fs, "--plot", a->plot, NULL);
     rc = cli_files_check("rom", &fs);
     a->report = cli_files_report(&fs);
   }
   return rc;
+}
+
+/* The comparison grid must resolve the fastest motion of the full model: a grid coarser than
+ * a 20th of its shortest period aliases it (a run of 1e6 s compared every 500 s reported an
+ * error of 1e-21), and at a 20th the grid's maximum of an oscillation at that period is
+ * within 1.3 % of the true one. */
+static int check_grid(jn_ctx *ctx, const rom_args *a, const jn_system *full, double dt) {
+  double period = jn_system_get_desc(full)->min_period, limit = period / 20;
+  if (dt <= limit) return JN_OK;
+  if (a->dt > 0)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "--dt-out %g: the comparison grid would alias the motion (the full model's "
+                   "shortest period is %.4g s); at most a 20th of it, %.4g s",
+                   dt, period, limit);
+  return jn_fail(ctx, JN_ERR_INPUT,
+                 "--t-end %g: the default comparison grid, T/2000 = %g s, would alias the motion "
+                 "(the full model's shortest period is %.4g s); give --dt-out %.4g or less, or a "
+                 "shorter --t-end",
+                 a->t_end, dt, period, limit);
+}
+
+/* No branch's manifold point at (A, 0) starts in that branch: the message names where each
+ * one's start rule goes, as jounce settle does. */
+static int no_start(jn_ctx *ctx, const rom_args *a, const jn_mech *m, const jn_rom *rom,
+                    int master) {
+  char list[1024] = "";
+  size_t len = 0;
+  int nb = 1 << jn_mech_n_guards(m);
+  double w0[2] = {a->amp, 0.0}, y[JN_NNM_MAX_STATES];
+  for (int b = 0; b < nb && len + 48 < sizeof list; b++) {
+    jn_rom_rebuild(rom, w0, b, y);
+    len += (size_t)snprintf(list + len, sizeof list - len, "%sbranch %d's point enters %d",
+                            b ? "; " : "", b, jn_mech_initial_branch(m, y));
+  }
+  const char *mn = jn_mech_coord_name(m, master);
+  return jn_fail(ctx, JN_ERR_INPUT,
+                 "--amp %g: no branch is self-consistent for NNM %d at %s = %g, %s_dot = 0 "
+                 "(%s): the reduced model would start on a manifold the full model leaves at "
+                 "once; try another amplitude or sign (jounce settle shows the branches)",
+                 a->amp, a->nnm, mn, a->amp, mn, list);
+}
+
+/* The two switch sequences side by side: how many, how many agree in order (the same branch
+ * change), the largest time difference among those, and where they part. */
+static int compare_switches(FILE *out, const jn_traj *r, const jn_traj *f) {
+  long nr = jn_traj_n_events(r), nf = jn_traj_n_events(f), same = 0;
+  double worst = 0.0, tr = 0.0, tf = 0.0;
+  int fr = 0, tor = 0, ff = 0, tof = 0;
+  for (; same < nr && same < nf; same++) {
+    jn_traj_event(r, same, &tr, NULL, NULL, &fr, &tor);
+    jn_traj_event(f, same, &tf, NULL, NULL, &ff, &tof);
+    if (fr != ff || tor != tof) break;
+    worst = fmax(worst, fabs(tr - tf));
+  }
+  fprintf(out, "switches: reduced %ld, full %ld; the first %ld agree in order", nr, nf, same);
+  if (same) fprintf(out, " (largest time difference %.3g s)", worst);
+  if (same < nr && same < nf) {
+    fprintf(out, "; switch %ld differs: reduced %d -> %d at %.6g s, full %d -> %d at %.6g s",
+            same + 1, fr, tor, tr, ff, tof, tf);
+  } else if (same < nf) {
+    jn_traj_event(f, same, &tf, NULL, NULL, &ff, &tof);
+    fprintf(out, "; the full model goes on: %d -> %d at %.6g s", ff, tof, tf);
+  } else if (same < nr) {
+    jn_traj_event(r, same, &tr, NULL, NULL, &fr, &tor);
+    fprintf(out, "; the reduced model goes on: %d -> %d at %.6g s", fr, tor, tr);
+  }
+  return fprintf(out, "\n") < 0 ? -1 : 0;
+}
+
+/* The master and the slave that moves most in the start branch's mode (reduced dashed against
+ * full), and both branches as steps, from the CSV the command wrote. */
+static int draw(jn_ctx *ctx, const rom_args *a, const jn_model *model, const jn_rom *rom, int b0) {
+  const jn_mech *m = jn_model_mech(model);
+  const jn_nnm *nn = jn_rom_manifold(rom, b0);
+  int n = jn_mech_ndof(m), master = jn_nnm_master(nn, 0), slave = -1;
+  double best = -1.0;
+  for (int c = 0; c < n; c++) /* the largest linear coefficient on u */
+    if (c != master && fabs(jn_nnm_coef(nn, c, 1)) > best)
+      best = fabs(jn_nnm_coef(nn, c, 1)), slave = c;
+  int shown[2] = {master, slave}, np = 0;
+  char label[2][300], rcol[2][300];
+  cli_plot_line lines[2][2];
+  cli_plot_panel panels[3];
+  for (int p = 0; p < 2; p++) {
+    if (shown[p] < 0) continue;
+    const char *nm = jn_mech_coord_name(m, shown[p]);
+    double scale;
+    const char *unit = cli_coord_unit(model, nm, &scale);
+    snprintf(label[p], sizeof label[p], "%s [%s]", nm, unit);
+    snprintf(rcol[p], sizeof rcol[p], "%s_rom", nm);
+    lines[p][0] = (cli_plot_line){nm, "full model", 0};
+    lines[p][1] = (cli_plot_line){rcol[p], "reduced (on the NNM)", 1};
+    panels[np++] = (cli_plot_panel){label[p], scale, 2, lines[p], 0};
+  }
+  const cli_plot_line br[2] = {{"mode", "full model", 0}, {"rom_mode", "reduced", 1}};
+  int ng = jn_mech_n_guards(m);
+  if (ng > 0) panels[np++] = (cli_plot_panel){"branch [-]", 1.0, 2, br, cli_branch_ticks(ng)};
+  char title[600];
+  snprintf(title, sizeof title, "jounce rom --model %s --nnm %d --amp %g (order %d)", a->m.model,
+           a->nnm, a->amp, a->order);
+  const cli_plot_spec spec = {title, "t", "t [s]", np, panels, 1.0};
+  return cli_plot(ctx, a->plot, a->out, &spec);
 }
 
 int cmd_rom(int argc, char **argv) {
@@ -150,8 +271,13 @@ int cmd_rom(int argc, char **argv) {
   jn_sim_opts_default(&o);
   o.t_end = a.t_end;
   o.dt_out = a.dt > 0 ? a.dt : a.t_end / 2000;
+  if ((status = check_grid(ctx, &a, full, o.dt_out))) goto cleanup;
   double w0[2] = {a.amp, 0.0}, y0[JN_NNM_MAX_STATES];
   jn_rom_start(rom, w0, y0, &b0);
+  if (b0 < 0) {
+    status = no_start(ctx, &a, m, rom, master);
+    goto cleanup;
+  }
   if ((status = jn_sim_create(ctx, jn_rom_system(rom), &o, &s_rom)) ||
       (status = jn_sim_create(ctx, full, &o, &s_full)) ||
       (status = jn_traj_create(ctx, 2, &t_rom)) || (status = jn_traj_create(ctx, 2 * n, &t_full)))
@@ -224,10 +350,12 @@ int cmd_rom(int argc, char **argv) {
     worst = fmax(worst, c < n ? rel : 0.0);
   }
   fprintf(a.report, "worst position error relative to its own amplitude: %.3e\n", worst);
+  compare_switches(a.report, t_rom, t_full);
   if (out) {
     status = cli_out_commit(ctx, out);
     out = NULL;
   }
+  if (status == JN_OK && a.plot) status = draw(ctx, &a, model, rom, b0);
 
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);

@@ -176,8 +176,8 @@ static int parse_args(int argc, char **argv, sim_args *a) {
     rc = cli_usage_error("simulate", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("simulate", "--model is required");
   if (rc == EXIT_OK && !a->t_end_given) rc = cli_usage_error("simulate", "--t-end is required");
-  if (rc == EXIT_OK && a->plot && !cli_plot_format(a->plot))
-    rc = cli_usage_error("simulate", "--plot %s: use a .svg, .png or .pdf file", a->plot);
+  if (rc == EXIT_OK) rc = cli_plot_arg("simulate", "--plot", a->plot);
+  if (rc == EXIT_OK && a->plot) rc = cli_plot_data_arg("simulate", "--out", a->out);
   if (rc == EXIT_OK && a->plot && !a->out) {
     if (cli_plot_sibling(a->plot, "csv", a->plot_data, sizeof a->plot_data) != 0)
       rc = cli_usage_error("simulate", "--plot %s: path too long", a->plot);
@@ -204,10 +204,30 @@ static int parse_args(int argc, char **argv, sim_args *a) {
   return rc;
 }
 
+/* A branch for the summary: the int, or for wide branches their text (jounce/system.h). */
+static void branch_text(int b, const jn_bits *bits, int n_guards, char *buf, size_t len) {
+  if (b >= 0 || !bits)
+    snprintf(buf, len, "%d", b);
+  else
+    jn_bits_format(bits, n_guards, buf, len);
+}
+
+/* A number where the text is one (an int branch, or a wide one below 2^30), else 0x... */
+static void add_branch(cJSON *root, const char *key, const char *text) {
+  if (strncmp(text, "0x", 2) != 0)
+    cJSON_AddNumberToObject(root, key, atof(text));
+  else
+    cJSON_AddStringToObject(root, key, text);
+}
+
 static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim *sim,
-                          const double *y, int b, int status, jn_ctx *ctx) {
+                          const double *y, int b, int status, jn_ctx *ctx, const jn_bits *bits0) {
   const jn_sim_stats *st = jn_sim_get_stats(sim);
   int b0 = jn_sim_initial_branch(sim);
+  const jn_bits *bits = jn_sim_branch_bits(sim);
+  char t0[72], t1[72];
+  branch_text(b0, bits0, d->n_guards, t0, sizeof t0);
+  branch_text(b, bits, d->n_guards, t1, sizeof t1);
   /* what the run's own diagnostics say is wrong with an answer that came out, one line each
    * (a failed run has its one error line; --json keeps the warnings either way) */
   for (int i = 0; status == JN_OK && i < jn_sim_n_warnings(sim); i++)
@@ -229,8 +249,8 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
     cJSON_AddNumberToObject(root, "rhs_evals", (double)st->rhs_evals);
     cJSON_AddNumberToObject(root, "jac_evals", (double)st->jac_evals);
     cJSON_AddNumberToObject(root, "events", (double)st->events);
-    cJSON_AddNumberToObject(root, "initial_branch", b0);
-    cJSON_AddNumberToObject(root, "final_branch", b);
+    add_branch(root, "initial_branch", t0);
+    add_branch(root, "final_branch", t1);
     cJSON_AddNumberToObject(root, "t_final", st->t_final);
     for (int i = 0; i < d->n; i++)
       cJSON_AddNumberToObject(fs, d->names[i], y[i]);
@@ -259,26 +279,35 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
       fprintf(f, "integrator auto: dop853, then cvode-bdf-klu from t = %.9g (stiff)\n",
               st->t_stiff);
   }
-  fprintf(f, "branch %d at t0, %d at the end; final state:", b0, b);
+  fprintf(f, "branch %s at t0, %s at the end; final state:", t0, t1);
   for (int i = 0; i < d->n; i++)
     fprintf(f, " %s=%.6g", d->names[i], y[i]);
   fprintf(f, "\n");
 }
 
-/* Positions in one panel (mm) and, for a piecewise model, the branch in a second. */
-static int plot(jn_ctx *ctx, const sim_args *a, const jn_mech *m, int n_guards) {
-  int n = jn_mech_ndof(m);
+/* Lengths in one panel (m), angles in another (deg) and, for a piecewise model, the branch. */
+static int plot(jn_ctx *ctx, const sim_args *a, const jn_model *model, int n_guards) {
+  const jn_mech *m = jn_model_mech(model);
+  int n = jn_mech_ndof(m), nl = 0, na = 0, np = 0;
   cli_plot_line *lines = calloc((size_t)n, sizeof *lines);
   if (!lines) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-  for (int i = 0; i < n; i++)
-    lines[i] = (cli_plot_line){jn_mech_coord_name(m, i), jn_mech_coord_name(m, i), 0};
-  const cli_plot_line br = {"mode", "branch (bit j set: damper j in rebound)", 0};
-  const cli_plot_panel panels[2] = {{"position [mm or mrad]", 1e3, n, lines},
-                                    {"branch", 1.0, 1, &br}};
+  for (int pass = 0; pass < 2; pass++) /* the lengths first, then the angles */
+    for (int i = 0; i < n; i++) {
+      int angle = strcmp(cli_coord_unit(model, jn_mech_coord_name(m, i), NULL), "deg") == 0;
+      if (angle != pass) continue;
+      lines[nl + na] = (cli_plot_line){jn_mech_coord_name(m, i), jn_mech_coord_name(m, i), 0};
+      *(pass ? &na : &nl) += 1;
+    }
+  const cli_plot_line br = {"mode", "branch: bit j set while damper j is in rebound", 0};
+  cli_plot_panel panels[3];
+  if (nl) panels[np++] = (cli_plot_panel){"position [m]", 1.0, nl, lines, 0};
+  if (na) panels[np++] = (cli_plot_panel){"angle [deg]", 180.0 / JN_PI, na, lines + nl, 0};
+  if (n_guards > 0)
+    panels[np++] = (cli_plot_panel){"branch [-]", 1.0, 1, &br, cli_branch_ticks(n_guards)};
   char title[512];
   snprintf(title, sizeof title, "jounce simulate --model %s%s", a->m.model,
            a->m.linearized ? " --linearized" : "");
-  const cli_plot_spec spec = {title, "t", "t [s]", n_guards > 0 ? 2 : 1, panels};
+  const cli_plot_spec spec = {title, "t", "t [s]", np, panels, 1.0};
   int status = cli_plot(ctx, a->plot, a->out, &spec);
   free(lines);
   return status;
@@ -326,6 +355,12 @@ static int run(sim_args *a) {
   }
   jn_sim_set_output(sim, on_output, &s);
   jn_sim_set_event_handler(sim, on_event, &s);
+  jn_bits *bits0 = NULL; /* the start rule's branch, for a model with wide branches */
+  if (d->wide && (bits0 = calloc((size_t)JN_BITS_WORDS(d->n_guards), sizeof *bits0)) &&
+      jn_mech_initial_bits(jn_model_mech(model), y0, bits0) != JN_OK) {
+    free(bits0);
+    bits0 = NULL;
+  }
   status = jn_sim_run(sim, y0, y, &b);
   if (status == JN_ERR_CALLBACK && ((s.traj && ferror(s.traj)) || (s.events && ferror(s.events))))
     status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s",
@@ -335,7 +370,8 @@ static int run(sim_args *a) {
                      "more than %.0f rows at switches by t = %.9g; raise --max-rows (each of the "
                      "grid and the switch rows may have that many)",
                      s.max_rows, jn_sim_get_stats(sim)->t_final);
-  print_summary(a, d, sim, y, b, status, ctx);
+  print_summary(a, d, sim, y, b, status, ctx, bits0);
+  free(bits0);
   if (status == JN_OK && traj) {
     status = cli_out_commit(ctx, traj);
     traj = NULL;
@@ -344,7 +380,7 @@ static int run(sim_args *a) {
     status = cli_out_commit(ctx, events);
     events = NULL;
   }
-  if (status == JN_OK && a->plot) status = plot(ctx, a, jn_model_mech(model), d->n_guards);
+  if (status == JN_OK && a->plot) status = plot(ctx, a, model, d->n_guards);
 
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);

@@ -20,6 +20,9 @@ target_link_libraries(test_threads PRIVATE Threads::Threads)
 # The command line: every bad input gives its message and exit status 2.
 add_test(NAME cli_bad_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:jounce>)
 # The issue's acceptance run against an independent closed form (SciPy expm + Brent).
+# every command at 31, 64 and 200 piecewise dampers, against NumPy/SciPy
+add_test(NAME peer_wide_branches
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/wide_branches.py $<TARGET_FILE:jounce>)
 add_test(NAME peer_quarter_pwl_events
          COMMAND sh -c "$0 simulate --model quarter-car-pwl --ic x1=0.05 --t-end 3 --events ev_pwl.csv && /usr/bin/python3 $1 ev_pwl.csv 0.05 3 1e-8"
                  $<TARGET_FILE:jounce> ${CMAKE_CURRENT_SOURCE_DIR}/peer/quarter_pwl_events.py)
@@ -104,3 +107,16 @@ add_test(NAME umbrella COMMAND umbrella)
 add_test(NAME peer_symmetric_duffing
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
+jn_add_test(test_road)
+target_link_libraries(test_road PRIVATE Threads::Threads)
+add_executable(road_dump road_dump.c)
+target_compile_options(road_dump PRIVATE ${JOUNCE_WARNINGS})
+target_link_libraries(road_dump PRIVATE jounce_static)
+add_test(NAME peer_road_psd
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_psd.py $<TARGET_FILE:road_dump>)
+jn_add_test(test_ride)
+# Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
+# every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
+add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
+# The docs quote jounce: their command outputs and figures are rerun and compared.
+add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce> ${PROJECT_SOURCE_DIR})

@@ -58,6 +58,10 @@ expect 2 "between.ini:6: element.e.between: 'a y+': expected two names" -- sim b
 net fine.ini x_dot y
 sim fine.ini --ic x_dot=0.01 --out fine.csv >/dev/null && [ "$(head -1 fine.csv)" = "t,x_dot,y,x_dot_dot,y_dot,mode" ] && ok || bad "x_dot alone: $(head -1 fine.csv 2>&1)"
 
+# the list of states in a message is cut with the count, never in the middle of a name
+net many.ini $(seq -f 'mass%g' 1 300)
+expect 2 "--ic nope=1: 'nope' names no state; the states are mass1, mass2, .*, mass[0-9]+ \.\.\. \(600 states\)$" -- sim many.ini --ic nope=1
+
 # ---- item 17: units against the quantity ---------------------------------------------------
 fc() { "$J" simulate --model full-car-pwl --t-end 0.01 "$@"; }
 expect 2 "^jounce: error: --ic z=3deg: '3deg' is an angle, but z is a length: give it in SI or with m, mm, cm$" -- fc --ic z=3deg
@@ -73,6 +77,9 @@ expect 2 "--amp-max 5deg: '5deg' is an angle, but the master x1 is a length" -- 
 expect 2 "--amp-max 5deg: '5deg' is an angle, but the master x1 is a length" -- "$J" skeleton --model quarter-car-pwc --nnm 1 --master x1 --amp-max 5deg
 expect 2 "--set body.mass=5kg: '5kg' is not a finite number" -- sim quarter-car-pwl --set body.mass=5kg
 expect 2 "--sweep ic.x1=10mm:20mm:2: expected KEY=FROM:TO:N, FROM and TO numbers in SI units" -- "$J" sweep --job simulate --model quarter-car-pwl --sweep ic.x1=10mm:20mm:2 --t-end 1 --out s.csv
+# a sweep key names a column: nothing that breaks the CSV header
+expect 2 "--sweep set.body.ma,ss=1,2: the key may hold letters, digits" -- "$J" sweep --job simulate --model quarter-car-pwl --sweep "set.body.ma,ss=1,2" --t-end 1 --out s.csv
+expect 2 "the key may hold letters, digits, '_', '.' and '-' only" -- "$J" sweep --job simulate --model quarter-car-pwl --random 'ic."x1=uniform:0:1' --t-end 1 --out s.csv
 # what a suffix means: deg is pi/180 (Python's own), mm/s and cm are 1e-3 and 1e-2 of SI
 rad=$(/usr/bin/python3 -c 'import math; print(repr(6 * (math.pi / 180)))')
 fc --ic beta=6deg --ic z_dot=100mm/s --ic x1=2cm --out u1.csv >/dev/null && fc --ic beta="$rad" --ic z_dot=0.1 --ic x1=0.02 --out u2.csv >/dev/null &&
