@@ -3,8 +3,8 @@
  * coefficients, unique slave names, bounded sizes — so that nothing malformed reaches the
  * evaluation, and each message names the path of the offending field. */
 #include "jounce/nnm_file.h"
-#include "jounce/limits.h"
 #include "core/readfile.h"
+#include "jounce/limits.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>

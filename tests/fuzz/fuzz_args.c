@@ -22,13 +22,14 @@ static void try_line(const char *line) {
   double v;
   if (jn_parse_quantity(line, &v) == JN_OK && v != v) abort();
   for (int random = 0; random < 2; random++) {
-    sweep_axis ax;
-    int rc = sweep_parse_axis(line, random, &ax);
+    sweep_args a;
+    memset(&a, 0, sizeof a);
+    a.cmd = "sweep";
+    int rc = sweep_add_axis(&a, line, random);
     if (rc == EXIT_OK && !random)
-      for (int i = 0; i < ax.n; i++)
-        if (ax.values[i] != ax.values[i]) abort();
-    free(ax.key);
-    free(ax.values);
+      for (int i = 0; i < a.axes[0].n; i++)
+        if (a.axes[0].values[i] != a.axes[0].values[i]) abort();
+    sweep_args_free(&a);
   }
 }
 
