@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/branch.h"
 #include "cli/modes_cli.h"
 #include "jounce/limits.h"
 
@@ -34,7 +35,8 @@ static const char modes_help[] =
 
 typedef struct {
   cli_model_args m;
-  int damped, json, branch;
+  int damped, json;
+  cli_branch br;
   const char *plot;
 } modes_args;
 
@@ -47,19 +49,13 @@ static int parse(int argc, char **argv, modes_args *a) {
       {"json", no_argument, 0, OPT_JSON},           {"plot", required_argument, 0, OPT_PLOT},
       {"help", no_argument, 0, OPT_HELP},           {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
-  double v;
   opterr = 0;
   optind = 1;
   while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
     switch (c) {
     case 'm': a->m.model = optarg; break;
     case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_BRANCH:
-      rc = cli_number("--branch", optarg, 0, 1 << 30, &v);
-      a->branch = (int)v;
-      if (rc == EXIT_OK && v != floor(v))
-        rc = cli_usage_error("modes", "--branch %s: not an integer", optarg);
-      break;
+    case OPT_BRANCH: a->br.text = optarg; break; /* read against the model: cli/branch.c */
     case OPT_DAMPED: a->damped = 1; break;
     case OPT_JSON: a->json = 1; break;
     case OPT_PLOT: a->plot = optarg; break;
@@ -71,6 +67,7 @@ static int parse(int argc, char **argv, modes_args *a) {
   if (rc == EXIT_OK && optind < argc)
     rc = cli_usage_error("modes", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("modes", "--model is required");
+  if (rc == EXIT_OK) rc = cli_plot_arg("modes", "--plot", a->plot);
   if (rc == EXIT_OK) {
     cli_files fs = {0};
     cli_files_model(&fs, a->m.model);
@@ -87,8 +84,8 @@ static const char *pair_kind(const jn_mode_pair *p) {
 static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *md) {
   int n = jn_mech_ndof(m);
   if (a->damped)
-    printf("%s: damped linear modes of branch %d (state matrix; frequency |lambda| / 2 pi)\n",
-           a->m.model, a->branch);
+    printf("%s: damped linear modes of branch %s (state matrix; frequency |lambda| / 2 pi)\n",
+           a->m.model, a->br.name);
   else
     printf("%s: undamped linear modes (K phi = w^2 M phi; damping ignored)\n", a->m.model);
   printf("%-5s %11s %11s", "mode", "f [Hz]", "w [rad/s]");
@@ -131,7 +128,7 @@ static int print_json(const modes_args *a, const jn_mech *m, const jn_modes *md)
   int n = jn_mech_ndof(m);
   cJSON_AddStringToObject(root, "model", a->m.model);
   cJSON_AddBoolToObject(root, "damped", a->damped);
-  if (a->damped) cJSON_AddNumberToObject(root, "branch", a->branch);
+  if (a->damped) cli_branch_json(root, &a->br);
   for (int j = 0; j < jn_modes_count(md); j++) {
     cJSON *o = cJSON_CreateObject(), *sr = cJSON_CreateObject(), *si = cJSON_CreateObject();
     double re, im;
@@ -181,35 +178,50 @@ static int print_json(const modes_args *a, const jn_mech *m, const jn_modes *md)
  * the cosine of its phase (the real shape up to the mode's own phase). */
 static int plot(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const jn_modes *md) {
   int n = jn_mech_ndof(m), nm = jn_modes_count(md), status;
+  if (nm == 0)
+    return jn_fail(ctx, JN_ERR_INPUT, "--plot %s: the model has no mode to draw", a->plot);
   int cols = nm <= 2 ? nm : (nm <= 4 ? 2 : (nm <= 9 ? 3 : 4)), rows = (nm + cols - 1) / cols;
-  char *buf = NULL;
+  char *buf = NULL, text[600];
   size_t len = 0;
   FILE *f = open_memstream(&buf, &len);
   if (!f) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  /* the coordinate names are tick labels, written as gnuplot strings, never as data text */
   fprintf(f, "$shapes << EOD\n");
   for (int i = 0; i < n; i++) {
-    fprintf(f, "%d \"%s\"", i, jn_mech_coord_name(m, i));
+    fprintf(f, "%d", i);
     for (int j = 0; j < nm; j++) {
       double re = jn_modes_shape_re(md, j)[i], im = jn_modes_shape_im(md, j)[i];
       double v = a->damped ? (re >= 0 ? 1 : -1) * hypot(re, im) : re;
-      fprintf(f, " %.10g", v);
+      fprintf(f, ",%.10g", v); /* the preamble sets the datafile separator to ',' */
     }
     fprintf(f, "\n");
   }
-  fprintf(
-      f,
-      "EOD\nset style fill solid 0.8 border -1\nset boxwidth 0.6\nset grid ytics\n"
-      "set xtics font ',8'\nset yrange [-1.05:1.05]\nset xrange [-0.6:%g]\nset xzeroaxis lt -1\n",
-      n - 0.4);
-  fprintf(f, "set multiplot layout %d,%d title '%s: %s linear modes%s'\n", rows, cols, a->m.model,
-          a->damped ? "damped" : "undamped", a->damped ? " (|phi| signed by cos phase)" : "");
+  fprintf(f, "EOD\nset xtics (");
+  for (int i = 0; i < n; i++) {
+    fprintf(f, "%s", i ? ", " : "");
+    cli_gp_text(f, jn_mech_coord_name(m, i));
+    fprintf(f, " %d", i);
+  }
+  fprintf(f,
+          ") font ',8'\nset style fill solid 0.8 border -1\nset boxwidth 0.6\nset grid ytics\n"
+          "set yrange [-1.05:1.05]\nset xrange [-0.6:%g]\nset xzeroaxis lt -1\nset key off\n"
+          "set ylabel 'component [-]'\n",
+          n - 0.4);
+  snprintf(text, sizeof text, "%s: %s linear modes%s", a->m.model,
+           a->damped ? "damped" : "undamped", a->damped ? " (|phi| signed by cos phase)" : "");
+  fprintf(f, "set multiplot layout %d,%d title ", rows, cols);
+  cli_gp_text(f, text);
+  fprintf(f, "\n");
   for (int j = 0; j < nm; j++) {
     fprintf(f, "set title 'mode %d: %.4g Hz'\n", j + 1, jn_modes_frequency_hz(md, j));
-    fprintf(f, "plot $shapes using 1:%d:xtic(2) with boxes lc rgb '#1f4e9c' notitle\n", j + 3);
+    fprintf(f, "plot $shapes using 1:%d with boxes lc rgb '#1f4e9c' notitle\n", j + 2);
   }
   fprintf(f, "unset multiplot\n");
-  fclose(f);
-  status = mcli_gnuplot(ctx, a->plot, buf, 300 * cols + 60, 230 * rows + 60);
+  if (fclose(f) != 0) {
+    free(buf);
+    return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  }
+  status = cli_gnuplot(ctx, a->plot, 300 * cols + 60, 230 * rows + 60, buf, len);
   free(buf);
   return status;
 }
@@ -228,11 +240,12 @@ int cmd_modes(int argc, char **argv) {
   if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
   if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
   const jn_mech *m = jn_model_mech(model);
-  if (!a.damped && a.branch != 0) {
+  if (!a.damped && a.br.text && strcmp(a.br.text, "0") != 0) {
     status = jn_fail(ctx, JN_ERR_INPUT, "--branch needs --damped (undamped modes have no branch)");
     goto cleanup;
   }
-  status = a.damped ? jn_modes_damped(ctx, m, a.branch, &md) : jn_modes_undamped(ctx, m, &md);
+  if ((status = cli_branch_resolve(ctx, m, &a.br))) goto cleanup;
+  status = a.damped ? jn_modes_damped_bits(ctx, m, a.br.bits, &md) : jn_modes_undamped(ctx, m, &md);
   if (status) goto cleanup;
   if (a.json)
     status = print_json(&a, m, md);
@@ -243,6 +256,7 @@ int cmd_modes(int argc, char **argv) {
 cleanup:
   if (status != JN_OK) rc = cli_fail(ctx);
   jn_modes_free(md);
+  cli_branch_free(&a.br);
   jn_model_free(model);
   jn_ctx_free(ctx);
   cli_model_args_free(&a.m);

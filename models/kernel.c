@@ -8,16 +8,8 @@
 #include "models/kernel.h"
 
 void jn_kernel_uv(const jn_mech *m, const double *y, double *U, double *V) {
-  const double *x = y, *v = y + m->n;
-  for (int e = 0; e < m->ne; e++) {
-    double u = 0.0, w = 0.0;
-    for (int k = m->row[e]; k < m->row[e + 1]; k++) {
-      u += m->val[k] * x[m->col[k]];
-      w += m->val[k] * v[m->col[k]];
-    }
-    U[e] = u;
-    V[e] = w;
-  }
+  for (int e = 0; e < m->ne; e++)
+    jn_kernel_uv_of(m, e, y, &U[e], &V[e]);
 }
 
 double jn_kernel_force(const jn_mech *m, int e, double U, double V, const jn_bits *bits) {
@@ -29,12 +21,29 @@ void jn_kernel_resolve(const jn_mech *m, const jn_bits *bits, const jn_elaw **la
     laws[e] = jn_kernel_law(m, e, bits);
 }
 
+/* One element's contribution to a = -B^T F with its row of `nt` terms: written for a fixed
+ * nt so that the compiler unrolls the row (a full car's corners have 4 terms, its tyres and a
+ * network's links 1 and 2); the same operations in the same order as the general loop. */
+static inline __attribute__((always_inline)) void
+element_row(int nt, const int *restrict col, const double *restrict val, const double *restrict x,
+            const double *restrict v, const jn_elaw *l, double *restrict a) {
+  double U = 0.0, V = 0.0;
+#pragma GCC unroll 4
+  for (int k = 0; k < nt; k++) {
+    U += val[k] * x[col[k]];
+    V += val[k] * v[col[k]];
+  }
+  double F = jn_elaw_force(l, U, V);
+#pragma GCC unroll 4
+  for (int k = 0; k < nt; k++)
+    a[col[k]] -= val[k] * F;
+}
+
 /* One body for both ways of naming the branch: resolved laws (tab) or bits. Inlined into
  * each caller, so the test on tab is decided at compile time. */
-static inline __attribute__((always_inline)) void accel(const jn_mech *m, const double *y,
-                                                        const jn_bits *bits,
-                                                        const jn_elaw *const *tab,
-                                                        double *restrict a) {
+static inline __attribute__((always_inline)) void
+accel(const jn_mech *m, const double *y, const jn_bits *bits, const jn_elaw *const *tab,
+      double *restrict a) {
   const double *restrict x = y, *restrict v = y + m->n;
   const int *restrict row = m->row, *restrict col = m->col;
   const double *restrict val = m->val;
@@ -42,17 +51,14 @@ static inline __attribute__((always_inline)) void accel(const jn_mech *m, const 
   for (int i = 0; i < n; i++)
     a[i] = 0.0;
   for (int e = 0; e < ne; e++) {
-    int k0 = row[e], k1 = row[e + 1];
-    double U = 0.0, V = 0.0;
-    for (int k = k0; k < k1; k++) {
-      double c = val[k];
-      int j = col[k];
-      U += c * x[j];
-      V += c * v[j];
+    int k0 = row[e], nt = row[e + 1] - k0;
+    const jn_elaw *l = tab ? tab[e] : jn_kernel_law(m, e, bits);
+    switch (nt) { /* the structure of the row, never the law */
+    case 1: element_row(1, col + k0, val + k0, x, v, l, a); break;
+    case 2: element_row(2, col + k0, val + k0, x, v, l, a); break;
+    case 4: element_row(4, col + k0, val + k0, x, v, l, a); break;
+    default: element_row(nt, col + k0, val + k0, x, v, l, a); break;
     }
-    double F = jn_elaw_force(tab ? tab[e] : jn_kernel_law(m, e, bits), U, V);
-    for (int k = k0; k < k1; k++)
-      a[col[k]] -= val[k] * F;
   }
   const double *restrict mass = m->mass;
   for (int i = 0; i < n; i++)
@@ -70,13 +76,9 @@ void jn_kernel_accel_laws(const jn_mech *m, const double *y, const jn_elaw *cons
 
 void jn_kernel_tangents(const jn_mech *m, const double *y, const jn_bits *bits, double *dU,
                         double *dV) {
-  const double *x = y, *v = y + m->n;
   for (int e = 0; e < m->ne; e++) {
-    double U = 0.0, V = 0.0;
-    for (int k = m->row[e]; k < m->row[e + 1]; k++) {
-      U += m->val[k] * x[m->col[k]];
-      V += m->val[k] * v[m->col[k]];
-    }
+    double U, V;
+    jn_kernel_uv_of(m, e, y, &U, &V);
     const jn_elaw *l = jn_kernel_law(m, e, bits);
     dU[e] = jn_elaw_dU(l, U);
     dV[e] = jn_elaw_dV(l, V);
@@ -96,6 +98,25 @@ void jn_kernel_dense(const jn_mech *m, const double *dU, const double *dV, doubl
       }
 }
 
+void jn_kernel_jacobian(const jn_mech *m, const double *y, const jn_bits *bits, double *J) {
+  int n = m->n, N = 2 * n;
+  memset(J, 0, (size_t)N * (size_t)N * sizeof *J);
+  for (int i = 0; i < n; i++)
+    J[(n + i) * N + i] = 1.0;
+  for (int e = 0; e < m->ne; e++) {
+    double U, V;
+    jn_kernel_uv_of(m, e, y, &U, &V);
+    const jn_elaw *l = jn_kernel_law(m, e, bits);
+    double dU = jn_elaw_dU(l, U), dV = jn_elaw_dV(l, V);
+    for (int a = m->row[e]; a < m->row[e + 1]; a++)
+      for (int b = m->row[e]; b < m->row[e + 1]; b++) {
+        double w = -m->val[a] * m->val[b] / m->mass[m->col[a]];
+        J[m->col[b] * N + n + m->col[a]] += w * dU;
+        J[(n + m->col[b]) * N + n + m->col[a]] += w * dV;
+      }
+  }
+}
+
 void jn_kernel_linear(const jn_mech *m, const jn_bits *bits, double *K, double *C) {
   int n = m->n;
   if (K) memset(K, 0, (size_t)n * (size_t)n * sizeof *K);
@@ -113,12 +134,9 @@ void jn_kernel_linear(const jn_mech *m, const jn_bits *bits, double *K, double *
 }
 
 double jn_kernel_dissipation(const jn_mech *m, const double *y, const jn_bits *bits) {
-  const double *v = y + m->n;
   double P = 0.0;
   for (int e = 0; e < m->ne; e++) {
-    double V = 0.0;
-    for (int k = m->row[e]; k < m->row[e + 1]; k++)
-      V += m->val[k] * v[m->col[k]];
+    double V = jn_kernel_row_dot(m, e, y + m->n);
     P += V * jn_elaw_damper(jn_kernel_law(m, e, bits), V);
   }
   return P;

@@ -124,6 +124,13 @@ JN_API void jn_sim_set_event_handler(jn_sim *sim, jn_event_fn fn, void *user_dat
  * cause; the statistics still describe the part that ran. */
 JN_API int jn_sim_run(jn_sim *sim, const double *y0, double *y_final, int *branch_final);
 JN_API const jn_sim_stats *jn_sim_get_stats(const jn_sim *sim);
+/* Warnings of the last run: what its own diagnostics show to be wrong with an answer that
+ * still came out (each one sentence, no newline): tolerances looser than the documented range
+ * (rtol <= 1e-3, atol <= 1e-6), a fixed step beyond the stability limit of a branch's
+ * Jacobian, energy that grows in a passive system. Valid until the next run; nothing is
+ * printed. */
+JN_API int jn_sim_n_warnings(const jn_sim *sim);
+JN_API const char *jn_sim_warning(const jn_sim *sim, int i);
 /* The branch the run started in (after the start rule); -1 for a system with wide branches. */
 JN_API int jn_sim_initial_branch(const jn_sim *sim);
 /* The current branch as a bit vector (JN_BITS_WORDS(n_guards) words), for every system: for
@@ -139,7 +146,9 @@ JN_API void jn_traj_free(jn_traj *tr);
 JN_API void jn_traj_attach(jn_traj *tr, jn_sim *sim);
 JN_API void jn_traj_clear(jn_traj *tr);
 JN_API long jn_traj_len(const jn_traj *tr);
-/* Row i: time, state (n values), branch, kind. */
+/* Row i: time, state (n values), branch, kind; a run may have no rows, and an i outside
+ * 0 .. len - 1 gives NAN, NULL or -1 (an event index outside 0 .. n_events - 1: t NAN, the
+ * integers -1, dir 0). */
 JN_API double jn_traj_t(const jn_traj *tr, long i);
 JN_API const double *jn_traj_y(const jn_traj *tr, long i);
 JN_API int jn_traj_branch(const jn_traj *tr, long i);

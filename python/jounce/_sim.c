@@ -1,0 +1,360 @@
+/* jounce._jounce.simulate: one run of a model, with the GIL released while the library
+ * integrates. The trajectory (every output point and every event instant, as the CLI's
+ * trajectory CSV) and the event log (one row per fired guard, as the events CSV) are
+ * collected by C observers into growing buffers that become NumPy arrays without a copy. A
+ * Python callback, when given, is called with the GIL taken back for every grid point and
+ * every event; it stops the run by returning True, and an exception it raises is kept and
+ * raised again once the library has unwound. In summary mode (keep = False, for sweeps) only
+ * the largest |x| per coordinate is kept. */
+#include "_jounce.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The columns collected during a run: the trajectory's (one row per output point) and the
+ * event log's (one row per fired guard), each a growing buffer that becomes one NumPy array. */
+enum { C_T, C_Y, C_BRANCH, C_KIND, C_EV_T, C_EV_GUARD, C_EV_DIR, C_EV_FROM, C_EV_TO, N_COLS };
+#define FIRST_EVENT_COL C_EV_T
+static const struct {
+  const char *key;
+  int type;      /* NumPy type */
+  size_t size;   /* bytes of one value */
+  int per_state; /* a row holds n values (the 2-D y) */
+} cols[N_COLS] = {{"t", NPY_DOUBLE, sizeof(double), 0},
+                  {"y", NPY_DOUBLE, sizeof(double), 1},
+                  {"branch", NPY_INT, sizeof(int), 0},
+                  {"kind", NPY_BYTE, 1, 0},
+                  {"event_t", NPY_DOUBLE, sizeof(double), 0},
+                  {"event_guard", NPY_INT, sizeof(int), 0},
+                  {"event_dir", NPY_BYTE, 1, 0},
+                  {"event_from", NPY_INT, sizeof(int), 0},
+                  {"event_to", NPY_INT, sizeof(int), 0}};
+
+typedef struct {
+  int n, ndof, keep;
+  long len, cap; /* trajectory rows */
+  long ne, ecap; /* event rows */
+  void *col[N_COLS];
+  double *max_abs; /* ndof values, summary mode */
+  int nomem;
+  PyObject *callback, *guard_names;        /* borrowed */
+  PyObject *exc_type, *exc_value, *exc_tb; /* what the callback raised */
+  int stopped;                             /* the callback asked to stop */
+} run_state;
+
+/* Resizes columns [first, last) to `cap` rows; -1 when out of memory (the old buffers stay). */
+static int resize(run_state *s, int first, int last, long cap) {
+  for (int c = first; c < last; c++) {
+    void *q = realloc(s->col[c], (size_t)cap * cols[c].size * (cols[c].per_state ? s->n : 1));
+    if (!q) return -1;
+    s->col[c] = q;
+  }
+  return 0;
+}
+
+static int push_row(run_state *s, double t, const double *y, int branch, int kind) {
+  if (!s->keep) {
+    for (int i = 0; i < s->ndof; i++)
+      if (fabs(y[i]) > s->max_abs[i]) s->max_abs[i] = fabs(y[i]);
+    return 0;
+  }
+  if (s->len == s->cap) {
+    if (resize(s, 0, FIRST_EVENT_COL, 2 * s->cap)) {
+      s->nomem = 1;
+      return 1;
+    }
+    s->cap *= 2;
+  }
+  ((double *)s->col[C_T])[s->len] = t;
+  memcpy((double *)s->col[C_Y] + s->len * s->n, y, (size_t)s->n * sizeof *y);
+  ((int *)s->col[C_BRANCH])[s->len] = branch;
+  ((signed char *)s->col[C_KIND])[s->len] = (signed char)kind;
+  s->len++;
+  return 0;
+}
+
+/* Calls the Python callback with (t, y, branch, event); returns non-zero to stop the run. */
+static int call_back(run_state *s, double t, const double *y, int branch, PyObject *event) {
+  int stop = 0;
+  npy_intp n = s->n;
+  double *copy = malloc((size_t)n * sizeof *copy);
+  if (copy) memcpy(copy, y, (size_t)n * sizeof *y);
+  PyObject *arr = jn_py_array_own(copy, 1, &n, NPY_DOUBLE);
+  PyObject *r = arr ? PyObject_CallFunction(s->callback, "dOiO", t, arr, branch, event) : NULL;
+  Py_XDECREF(arr);
+  if (!r) {
+    PyErr_Fetch(&s->exc_type, &s->exc_value, &s->exc_tb);
+    stop = 1;
+  } else {
+    int truth = r == Py_None ? 0 : PyObject_IsTrue(r);
+    Py_DECREF(r);
+    if (truth < 0) {
+      PyErr_Fetch(&s->exc_type, &s->exc_value, &s->exc_tb);
+      stop = 1;
+    } else if (truth) {
+      s->stopped = stop = 1;
+    }
+  }
+  return stop;
+}
+
+static int on_output(double t, const double *y, int branch, int kind, void *ud) {
+  run_state *s = ud;
+  if (push_row(s, t, y, branch, kind)) return 1;
+  if (!s->callback || kind != JN_OUT_GRID) return 0; /* events go to the callback from on_event */
+  PyGILState_STATE g = PyGILState_Ensure();
+  int stop = call_back(s, t, y, branch, Py_None);
+  PyGILState_Release(g);
+  return stop;
+}
+
+static int on_event(const jn_event *ev, void *ud) {
+  run_state *s = ud;
+  if (s->keep && s->ne + ev->n_fired > s->ecap) {
+    long cap = 2 * (s->ne + ev->n_fired);
+    if (resize(s, FIRST_EVENT_COL, N_COLS, cap)) {
+      s->nomem = 1;
+      return 1;
+    }
+    s->ecap = cap;
+  }
+  for (int i = 0; s->keep && i < ev->n_fired; i++, s->ne++) {
+    ((double *)s->col[C_EV_T])[s->ne] = ev->t;
+    ((int *)s->col[C_EV_GUARD])[s->ne] = ev->guard[i];
+    ((signed char *)s->col[C_EV_DIR])[s->ne] = (signed char)ev->dir[i];
+    ((int *)s->col[C_EV_FROM])[s->ne] = ev->from;
+    ((int *)s->col[C_EV_TO])[s->ne] = ev->to;
+  }
+  if (!s->callback) return 0;
+  PyGILState_STATE g = PyGILState_Ensure();
+  int stop = 0;
+  PyObject *list = PyList_New(ev->n_fired);
+  for (int i = 0; list && i < ev->n_fired; i++) {
+    PyObject *name = PyTuple_GetItem(s->guard_names, ev->guard[i]);
+    PyObject *item = name ? Py_BuildValue("(Oiii)", name, ev->dir[i], ev->from, ev->to) : NULL;
+    if (!item) {
+      Py_CLEAR(list);
+      break;
+    }
+    PyList_SET_ITEM(list, i, item);
+  }
+  if (!list) {
+    PyErr_Fetch(&s->exc_type, &s->exc_value, &s->exc_tb);
+    stop = 1;
+  } else {
+    stop = call_back(s, ev->t, ev->y, ev->to, list);
+    Py_DECREF(list);
+  }
+  PyGILState_Release(g);
+  return stop;
+}
+
+static void state_free(run_state *s) {
+  for (int c = 0; c < N_COLS; c++)
+    free(s->col[c]);
+  free(s->max_abs);
+  Py_XDECREF(s->exc_type);
+  Py_XDECREF(s->exc_value);
+  Py_XDECREF(s->exc_tb);
+}
+
+/* The arrays of the trajectory and the event log, by column key; the buffers pass to the
+ * arrays. */
+static PyObject *build_arrays(run_state *s) {
+  PyObject *d = PyDict_New();
+  for (int c = 0; d && c < N_COLS; c++) {
+    npy_intp dims[2] = {c < FIRST_EVENT_COL ? s->len : s->ne, s->n};
+    PyObject *a = jn_py_array_own(s->col[c], cols[c].per_state ? 2 : 1, dims, cols[c].type);
+    s->col[c] = NULL;
+    if (!a || PyDict_SetItemString(d, cols[c].key, a) < 0) Py_CLEAR(d);
+    Py_XDECREF(a);
+  }
+  return d;
+}
+
+static PyObject *stats_dict(const jn_sim_stats *st, int b0, int b, const double *yf, int n) {
+  npy_intp dn = n;
+  double *copy = malloc((size_t)n * sizeof *copy);
+  if (copy) memcpy(copy, yf, (size_t)n * sizeof *copy);
+  PyObject *yarr = jn_py_array_own(copy, 1, &dn, NPY_DOUBLE);
+  if (!yarr) return NULL;
+  PyObject *d = Py_BuildValue(
+      "{s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:d,s:d,s:i,s:i,s:O,s:s,s:d}", "steps", st->steps,
+      "rhs_evals", st->rhs_evals, "jac_evals", st->jac_evals, "lin_setups", st->lin_setups,
+      "root_evals", st->root_evals, "err_test_fails", st->err_test_fails, "nonlin_conv_fails",
+      st->nonlin_conv_fails, "events", st->events, "restarts", st->restarts, "t_final", st->t_final,
+      "wall_time", st->wall_time, "initial_branch", b0, "final_branch", b, "final_state", yarr,
+      "integrator", jn_integrator_name(st->integrator), "t_stiff", st->t_stiff);
+  Py_DECREF(yarr);
+  return d;
+}
+
+/* ---- the runner: one simulator kept for many runs ---------------------------------------- */
+
+/* A model copy, its automaton and a simulator for one set of options, reused run after run
+ * (jn_sim_run re-initialises), so that a Python loop of runs pays the set-up once and runs on
+ * warm workspaces. The Python layer keeps runners per thread; `busy` (read and written with the
+ * GIL held) keeps a callback that calls simulate() again from using the runner it runs in. */
+typedef struct {
+  PyObject_HEAD jn_ctx *ctx;
+  jn_mech *mech;
+  jn_system *sys;
+  jn_sim *sim;
+  PyObject *model; /* the jn_py_model it runs (a reference) */
+  jn_sim_opts opts;
+  int busy;
+} jn_py_runner;
+
+static void runner_dealloc(jn_py_runner *self) {
+  jn_sim_free(self->sim);
+  jn_system_free(self->sys);
+  jn_mech_free(self->mech);
+  jn_ctx_free(self->ctx);
+  Py_XDECREF(self->model);
+  Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+static PyObject *runner_busy(jn_py_runner *self, void *unused) {
+  (void)unused;
+  return PyBool_FromLong(self->busy);
+}
+
+static PyGetSetDef runner_getset[] = {
+    {"busy", (getter)runner_busy, NULL, "a run is going on", NULL}, {NULL, NULL, NULL, NULL, NULL}};
+
+PyTypeObject jn_py_runner_type = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "jounce._jounce.CRunner",
+    .tp_basicsize = sizeof(jn_py_runner),
+    .tp_dealloc = (destructor)runner_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "a simulator for one model and one set of options",
+    .tp_getset = runner_getset,
+};
+
+PyObject *jn_py_runner_create(PyObject *self, PyObject *args, PyObject *kw) {
+  (void)self;
+  static char *kwlist[] = {"model", "t0",        "t_end",       "dt_out",      "integrator", "rtol",
+                           "atol",  "max_steps", "zeno_events", "zeno_window", "h_fixed",    NULL};
+  PyObject *model_o;
+  const char *integ_name;
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "Odddsddlidd", kwlist, &model_o, &o.t0, &o.t_end,
+                                   &o.dt_out, &integ_name, &o.rtol, &o.atol, &o.max_steps,
+                                   &o.zeno_events, &o.zeno_window, &o.h_fixed))
+    return NULL;
+  jn_py_model *pm = jn_py_model_check(model_o);
+  if (!pm) return NULL;
+  if (jn_integrator_from_name(integ_name, &o.integrator) != JN_OK)
+    return PyErr_Format(jn_py_input_error, "integrator %s: unknown", integ_name);
+  jn_py_runner *r = PyObject_New(jn_py_runner, &jn_py_runner_type);
+  if (!r) return NULL;
+  r->mech = NULL, r->sys = NULL, r->sim = NULL, r->busy = 0, r->opts = o;
+  r->model = Py_NewRef(model_o);
+  if (!(r->ctx = jn_ctx_create(NULL))) {
+    Py_DECREF(r);
+    return PyErr_NoMemory();
+  }
+  int status;
+  /* its own copy of the model in its own context: the model object may be run by other
+   * threads at the same time, and a mech reports errors into the context it was made in */
+  Py_BEGIN_ALLOW_THREADS;
+  status = jn_mech_clone(r->ctx, jn_model_mech(pm->model), &r->mech);
+  if (status == JN_OK) status = jn_mech_system(r->ctx, r->mech, 0, &r->sys);
+  if (status == JN_OK) status = jn_sim_create(r->ctx, r->sys, &o, &r->sim);
+  Py_END_ALLOW_THREADS;
+  if (status != JN_OK) {
+    jn_py_fail(r->ctx, status);
+    Py_DECREF(r);
+    return NULL;
+  }
+  return (PyObject *)r;
+}
+
+PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
+  (void)self;
+  static char *kwlist[] = {"runner", "y0", "callback", "keep", NULL};
+  PyObject *runner_o, *y0_o, *callback = Py_None;
+  int keep = 1;
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "O!O|Op", kwlist, &jn_py_runner_type, &runner_o, &y0_o,
+                                   &callback, &keep))
+    return NULL;
+  jn_py_runner *rn = (jn_py_runner *)runner_o;
+  jn_py_model *pm = (jn_py_model *)rn->model;
+  if (callback != Py_None && !PyCallable_Check(callback))
+    return PyErr_Format(jn_py_input_error, "callback: expected a callable or None");
+  if (rn->busy) return PyErr_Format(jn_py_error, "this runner is running (use another)");
+  const jn_sim_opts *op = &rn->opts;
+
+  run_state s;
+  memset(&s, 0, sizeof s);
+  s.n = pm->n_states;
+  s.ndof = pm->ndof;
+  s.keep = keep;
+  s.callback = callback == Py_None ? NULL : callback;
+  s.guard_names = pm->guards;
+  /* room for the whole grid at once (plus some switches): no reallocation in the usual run */
+  double n_grid = op->dt_out > 0 ? (op->t_end - op->t0) / op->dt_out : 1.0;
+  s.cap = n_grid > 0 && n_grid < 4e6 ? (long)n_grid + 256 : 4096;
+  s.ecap = 64;
+  jn_ctx *ctx = rn->ctx;
+  jn_sim *sim = rn->sim;
+  double *y0 = calloc((size_t)s.n, sizeof *y0), *yf = calloc((size_t)s.n, sizeof *yf);
+  PyObject *result = NULL;
+  int status = JN_OK, b = 0;
+  if (!y0 || !yf ||
+      (keep &&
+       (resize(&s, 0, FIRST_EVENT_COL, s.cap) || resize(&s, FIRST_EVENT_COL, N_COLS, s.ecap))) ||
+      (!keep && !(s.max_abs = calloc((size_t)s.ndof, sizeof *s.max_abs)))) {
+    PyErr_NoMemory();
+    goto cleanup;
+  }
+  if (jn_py_doubles(y0_o, s.n, "ic", y0) != 0) goto cleanup;
+
+  rn->busy = 1;
+  jn_ctx_clear(ctx);
+  Py_BEGIN_ALLOW_THREADS;
+  jn_sim_set_output(sim, on_output, &s);
+  jn_sim_set_event_handler(sim, on_event, &s);
+  status = jn_sim_run(sim, y0, yf, &b);
+  jn_sim_set_output(sim, NULL, NULL);
+  jn_sim_set_event_handler(sim, NULL, NULL);
+  Py_END_ALLOW_THREADS;
+  rn->busy = 0;
+
+  if (s.exc_type) { /* the callback raised: that exception, not the library's stop message */
+    PyErr_Restore(s.exc_type, s.exc_value, s.exc_tb);
+    s.exc_type = s.exc_value = s.exc_tb = NULL;
+    goto cleanup;
+  }
+  if (s.nomem) {
+    PyErr_NoMemory();
+    goto cleanup;
+  }
+  if (status != JN_OK && !(s.stopped && status == JN_ERR_CALLBACK)) {
+    /* the callback's own stop (status JN_ERR_CALLBACK with s.stopped) is not a failure */
+    jn_py_fail(ctx, status);
+    goto cleanup;
+  }
+  const jn_sim_stats *st = jn_sim_get_stats(sim);
+  PyObject *stats = stats_dict(st, jn_sim_initial_branch(sim), b, yf, s.n);
+  PyObject *arrays = NULL;
+  if (stats && keep)
+    arrays = build_arrays(&s);
+  else if (stats) {
+    npy_intp nd = s.ndof;
+    arrays = Py_BuildValue("{s:N}", "max_abs", jn_py_array_own(s.max_abs, 1, &nd, NPY_DOUBLE));
+    s.max_abs = NULL;
+  }
+  if (stats && arrays)
+    result = Py_BuildValue("(OOO)", arrays, stats, s.stopped ? Py_True : Py_False);
+  Py_XDECREF(stats);
+  Py_XDECREF(arrays);
+
+cleanup:
+  state_free(&s);
+  free(y0);
+  free(yf);
+  return result;
+}
