@@ -130,6 +130,9 @@ const char *cli_path_extension(const char *path);
  * a data file a figure reads has a control character (cli_plot_data_arg). NULL paths pass. */
 int cli_plot_arg(const char *cmd, const char *opt, const char *path);
 int cli_plot_data_arg(const char *cmd, const char *opt, const char *path);
+/* --plot with the data file it reads: the checks above, then *out = the image's sibling .csv
+ * (in buf) when no --out was given; --out must be a file. EXIT_OK or a usage error. */
+int cli_plot_with_data(const char *cmd, const char *plot, const char **out, char *buf, size_t size);
 /* `s` as a gnuplot string literal, shown as written. */
 void cli_gp_text(FILE *f, const char *s);
 /* The data file `data` as a gnuplot file name seen from the image's folder (where gnuplot
@@ -172,6 +175,15 @@ typedef struct {
   const cli_plot_panel *panels;
   double xscale; /* the x column times this (0: 1) */
 } cli_plot_spec;
+/* A panel of a state against its twin column (`name` + suffix: "_lin", "_rom"), dashed, in
+ * the state's unit; panel.lines points into the struct. */
+typedef struct {
+  char label[300], column[300];
+  cli_plot_line lines[2];
+  cli_plot_panel panel;
+} cli_plot_twin_panel;
+void cli_plot_twin(const jn_model *model, const char *name, const char *suffix, const char *title,
+                   const char *twin_title, cli_plot_twin_panel *tw);
 /* Draws `spec` from the CSV file `data` into `image` through cli_gnuplot. */
 int cli_plot(jn_ctx *ctx, const char *image, const char *data, const cli_plot_spec *spec);
 /* A heat map of column z over the grid of columns x and y (rows whose status column is not

@@ -253,8 +253,8 @@ static int write_csv(jn_ctx *ctx, const char *path, const jn_system_desc *d, con
 
 static int make_plot(jn_ctx *ctx, const cmp_args *a, const jn_model *model, const jn_system_desc *d,
                      const int *vars, int n_vars, const char *data) {
-  char title[512], ylabel[MAX_VARS][80], lin_col[MAX_VARS][80];
-  cli_plot_line lines[MAX_VARS][2];
+  char title[512];
+  cli_plot_twin_panel tw[MAX_VARS];
   cli_plot_panel panels[MAX_VARS];
   if (a->title) {
     snprintf(title, sizeof title, "%s", a->title);
@@ -265,14 +265,8 @@ static int make_plot(jn_ctx *ctx, const cmp_args *a, const jn_model *model, cons
           (size_t)snprintf(title + used, sizeof title - used, "%s%s", i ? ", " : "; ", a->m.ics[i]);
   }
   for (int p = 0; p < n_vars; p++) {
-    const char *name = d->names[vars[p]];
-    double scale;
-    const char *unit = cli_coord_unit(model, name, &scale);
-    snprintf(ylabel[p], sizeof ylabel[p], "%s [%s]", name, unit);
-    snprintf(lin_col[p], sizeof lin_col[p], "%s_lin", name);
-    lines[p][0] = (cli_plot_line){name, "nonlinear", 0};
-    lines[p][1] = (cli_plot_line){lin_col[p], "linearised", 1};
-    panels[p] = (cli_plot_panel){ylabel[p], scale, 2, lines[p], 0};
+    cli_plot_twin(model, d->names[vars[p]], "_lin", "nonlinear", "linearised", &tw[p]);
+    panels[p] = tw[p].panel;
   }
   cli_plot_spec spec = {title, "t", "t [s]", n_vars, panels, 1.0};
   return cli_plot(ctx, a->plot, data, &spec);

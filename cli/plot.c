@@ -99,6 +99,24 @@ int cli_plot_data_arg(const char *cmd, const char *opt, const char *path) {
   return EXIT_OK;
 }
 
+int cli_plot_with_data(const char *cmd, const char *plot, const char **out, char *buf,
+                       size_t size) {
+  if (!plot) return EXIT_OK;
+  int rc = cli_plot_arg(cmd, "--plot", plot);
+  if (rc == EXIT_OK) rc = cli_plot_data_arg(cmd, "--out", *out);
+  if (rc == EXIT_OK && !*out) {
+    if (cli_plot_sibling(plot, "csv", buf, size) != 0)
+      return cli_usage_error(cmd, "--plot %s: path too long", plot);
+    *out = buf;
+  }
+  if (rc == EXIT_OK && !cli_output_is_file(*out))
+    rc = cli_usage_error(cmd,
+                         "--plot %s: gnuplot reads the data from --out %s, which must then "
+                         "be a file",
+                         plot, *out);
+  return rc;
+}
+
 /* The folder gnuplot runs in: the image's. */
 static void image_dir(const char *image, char *dir, size_t size) {
   const char *slash = strrchr(image, '/');
@@ -444,6 +462,17 @@ void cli_sweep_label(const jn_model *model, const char *master, const char *col,
   } else {
     snprintf(buf, size, "%s", col);
   }
+}
+
+void cli_plot_twin(const jn_model *model, const char *name, const char *suffix, const char *title,
+                   const char *twin_title, cli_plot_twin_panel *tw) {
+  double scale;
+  const char *unit = cli_coord_unit(model, name, &scale);
+  snprintf(tw->label, sizeof tw->label, "%s [%s]", name, unit);
+  snprintf(tw->column, sizeof tw->column, "%s%s", name, suffix);
+  tw->lines[0] = (cli_plot_line){name, title, 0};
+  tw->lines[1] = (cli_plot_line){tw->column, twin_title, 1};
+  tw->panel = (cli_plot_panel){tw->label, scale, 2, tw->lines, 0};
 }
 
 /* ---- the figures built here ------------------------------------------------------------- */

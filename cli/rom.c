@@ -113,18 +113,8 @@ static int parse(int argc, char **argv, rom_args *a) {
     rc = cli_usage_error("rom", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && (!a->m.model || !a->nnm || !a->have_amp || !a->have_t))
     rc = cli_usage_error("rom", "--model, --nnm, --amp and --t-end are required");
-  if (rc == EXIT_OK) rc = cli_plot_arg("rom", "--plot", a->plot);
-  if (rc == EXIT_OK && a->plot) rc = cli_plot_data_arg("rom", "--out", a->out);
-  if (rc == EXIT_OK && a->plot && !a->out) {
-    if (cli_plot_sibling(a->plot, "csv", a->plot_data, sizeof a->plot_data) != 0)
-      rc = cli_usage_error("rom", "--plot %s: path too long", a->plot);
-    a->out = a->plot_data;
-  }
-  if (rc == EXIT_OK && a->plot && !cli_output_is_file(a->out))
-    rc = cli_usage_error("rom",
-                         "--plot %s: gnuplot reads the data from --out %s, which must then "
-                         "be a file",
-                         a->plot, a->out);
+  if (rc == EXIT_OK)
+    rc = cli_plot_with_data("rom", a->plot, &a->out, a->plot_data, sizeof a->plot_data);
   if (rc == EXIT_OK && a->dt > 0) rc = cli_check_rows("rom", 0, a->t_end, a->dt, a->max_rows);
   if (rc == EXIT_OK) {
     cli_files fs = {0};
@@ -215,19 +205,13 @@ static int draw(jn_ctx *ctx, const rom_args *a, const jn_model *model, const jn_
     if (c != master && fabs(jn_nnm_coef(nn, c, 1)) > best)
       best = fabs(jn_nnm_coef(nn, c, 1)), slave = c;
   int shown[2] = {master, slave}, np = 0;
-  char label[2][300], rcol[2][300];
-  cli_plot_line lines[2][2];
+  cli_plot_twin_panel tw[2];
   cli_plot_panel panels[3];
   for (int p = 0; p < 2; p++) {
     if (shown[p] < 0) continue;
-    const char *nm = jn_mech_coord_name(m, shown[p]);
-    double scale;
-    const char *unit = cli_coord_unit(model, nm, &scale);
-    snprintf(label[p], sizeof label[p], "%s [%s]", nm, unit);
-    snprintf(rcol[p], sizeof rcol[p], "%s_rom", nm);
-    lines[p][0] = (cli_plot_line){nm, "full model", 0};
-    lines[p][1] = (cli_plot_line){rcol[p], "reduced (on the NNM)", 1};
-    panels[np++] = (cli_plot_panel){label[p], scale, 2, lines[p], 0};
+    cli_plot_twin(model, jn_mech_coord_name(m, shown[p]), "_rom", "full model",
+                  "reduced (on the NNM)", &tw[p]);
+    panels[np++] = tw[p].panel;
   }
   const cli_plot_line br[2] = {{"mode", "full model", 0}, {"rom_mode", "reduced", 1}};
   int ng = jn_mech_n_guards(m);

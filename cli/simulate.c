@@ -176,20 +176,10 @@ static int parse_args(int argc, char **argv, sim_args *a) {
     rc = cli_usage_error("simulate", "unexpected argument '%s'", argv[optind]);
   if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("simulate", "--model is required");
   if (rc == EXIT_OK && !a->t_end_given) rc = cli_usage_error("simulate", "--t-end is required");
-  if (rc == EXIT_OK) rc = cli_plot_arg("simulate", "--plot", a->plot);
-  if (rc == EXIT_OK && a->plot) rc = cli_plot_data_arg("simulate", "--out", a->out);
-  if (rc == EXIT_OK && a->plot && !a->out) {
-    if (cli_plot_sibling(a->plot, "csv", a->plot_data, sizeof a->plot_data) != 0)
-      rc = cli_usage_error("simulate", "--plot %s: path too long", a->plot);
-    a->out = a->plot_data;
-  }
+  if (rc == EXIT_OK)
+    rc = cli_plot_with_data("simulate", a->plot, &a->out, a->plot_data, sizeof a->plot_data);
   if (rc == EXIT_OK && !(a->o.t_end > a->o.t0))
     rc = cli_usage_error("simulate", "--t-end %g must be after --t0 %g", a->o.t_end, a->o.t0);
-  if (rc == EXIT_OK && a->plot && !cli_output_is_file(a->out))
-    rc = cli_usage_error("simulate",
-                         "--plot %s: gnuplot reads the trajectory from --out %s, "
-                         "which must then be a file",
-                         a->plot, a->out);
   if (rc == EXIT_OK) rc = cli_check_rows("simulate", a->o.t0, a->o.t_end, a->o.dt_out, a->max_rows);
   if (rc == EXIT_OK) {
     cli_files *fs = &a->files;

@@ -224,5 +224,12 @@ ok grep -q "from rest on the manifold of branch $b_rom," rom.txt
 # the start rule (Also): where no branch's manifold point starts in that branch, rom says so
 expect 2 "--amp 0.05: no branch is self-consistent for NNM 1 at x1 = 0.05, x1_dot = 0 \(branch 0's point enters 1; branch 1's point enters 0\)" "$J" rom --model quarter-car-pwc --nnm 1 --amp 0.05 --t-end 3
 
+# ---- Also: jounce show prints the gravity a unilateral tyre uses, and it loads back ---------
+"$J" show --model full-car-pwl --set tyre.contact=unilateral > uni.ini
+ok grep -qx "gravity = 9.81" uni.ini
+"$J" show --model uni.ini > uni2.ini
+ok test "$(tail -n +2 uni.ini)" = "$(tail -n +2 uni2.ini)"
+no grep -q "gravity" <("$J" show --model full-car-pwl) # a bilateral tyre uses none
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
