@@ -149,9 +149,10 @@ static int load_journal(sweep_store *st, const sweep_args *a, int *fresh) {
       *fresh = 0;
       rc = load_rows(st, a, f, &invalid);
       if (rc == EXIT_OK && invalid)
-        cli_warning("%s: %ld rows are not valid for this sweep (changed, cut or from another "
-                    "sweep); those cases are computed again",
-                    st->journal_path, invalid);
+        cli_warning("%s: %ld %s not valid for this sweep (changed, cut or from another "
+                    "sweep); %s computed again",
+                    st->journal_path, invalid, invalid == 1 ? "row is" : "rows are",
+                    invalid == 1 ? "its case is" : "those cases are");
     }
   } else if (len > 0 && strncmp(line, "# jounce sweep journal ", 23) == 0) {
     cli_warning("%s was written by another version of jounce; its cases are computed again",
