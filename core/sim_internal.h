@@ -56,14 +56,15 @@ struct jn_sim {
   double rk_base;                /* RK4: the (re)start; step k ends at rk_base + k h_fixed */
   long rk_k;
   long rk_steps, rk_rhs;
-  jn_erk *erk;         /* dop853 and auto */
-  jn_erk_stats erk_st; /* its counters not yet in stats */
+  jn_erk *erk;       /* dop853 and auto */
+  int stiff_pending; /* auto: DOP853 found the run stiff; BDF takes over at the next step */
   int *roots, *dirs, *fired_guard, *fired_dir;
   int wide;              /* the system's branch is a bit vector (jn_system_desc.wide) */
   int nwords;            /* JN_BITS_WORDS(n_guards), at least 1 */
   jn_bits *bits, *nbits; /* the branch as bits (for every system); scratch for naive runs */
   jn_zeno zeno;
-  long seg_steps; /* integrator steps since the last switch (the segment's length) */
+  long seg_steps;    /* integrator steps since the last switch (the segment's length) */
+  double t_accepted; /* the end of the last accepted step (or t0): where trouble began */
   /* the guard band (switching/): tau per guard, the shift of the level each crossing must
    * pass in the current branch, and scratch for the band's gradient */
   double *tau, *shift, *gband;
