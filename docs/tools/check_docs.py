@@ -139,7 +139,8 @@ def check_figures(fresh, committed, pages):
     """Every figure a page shows is in `committed` and was remade in `fresh` (except those of
     another script, named in NOT_JOUNCE), and the gnuplot script jounce kept for it now is the
     committed one: the same lines, numbers to 1e-6."""
-    not_jounce = {"nnm-methods.png": "docs/tools/nnm_methods.sh"}
+    not_jounce = {"nnm-methods.png": "docs/tools/nnm_methods.sh",
+                  "python-heave.png": "python/examples/heave_figure.py (matplotlib)"}
     bad = 0
     shown = set()
     for page in pages:
