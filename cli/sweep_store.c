@@ -36,8 +36,8 @@ static unsigned long long fnv(unsigned long long h, const char *s) {
 
 /* Every option that determines a row, as text. A new field of jn_sim_opts must be added
  * here: the assertion below makes the build say so. */
-_Static_assert(sizeof(jn_sim_opts) == 96, "a jn_sim_opts field changed: update the sweep "
-                                          "signature in cli/sweep_store.c, then this size");
+_Static_assert(sizeof(jn_sim_opts) == 120, "a jn_sim_opts field changed: update the sweep "
+                                           "signature in cli/sweep_store.c, then this size");
 static unsigned long long options_hash(const sweep_args *a) {
   sweep_text t = {0};
   const jn_sim_opts *o = &a->opts;
@@ -63,6 +63,10 @@ static unsigned long long options_hash(const sweep_args *a) {
                     "max_events=%ld h_fixed=%a restart=%d stock_kernels=%d\n",
                     o->initial_branch, o->max_steps, o->zeno_events, o->zeno_window, o->max_events,
                     o->h_fixed, (int)o->restart, o->stock_kernels);
+  /* only when set, so that the journals of runs without them keep their signature */
+  if (o->h_max > 0) sweep_text_printf(&t, "h_max=%a\n", o->h_max);
+  for (long i = 0; i < o->n_stop_times; i++)
+    sweep_text_printf(&t, "stop=%a\n", o->stop_times[i]);
   /* out of memory: a hash no journal has, so nothing is resumed */
   unsigned long long h = t.failed ? 0 : fnv(FNV_START, t.s);
   sweep_text_free(&t);

@@ -29,6 +29,7 @@ struct jn_erk {
   void *ud;
   double rtol, atol;
   double t, h_next;
+  double h_max;          /* the largest step allowed, > 0; HUGE_VAL without a limit */
   double t_old, h_old;   /* the last accepted step: [t_old, t_old + h_old] */
   double *y, *fy;        /* state at t and f there (FSAL) */
   double *y_old, *f_old; /* at t_old */
@@ -60,6 +61,7 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   size_t nn = (size_t)n, ng = (size_t)(n_guards > 0 ? n_guards : 1);
   e->ctx = ctx, e->n = n, e->ng = n_guards, e->f = f, e->g = g, e->ud = ud;
   e->rtol = rtol, e->atol = atol;
+  e->h_max = HUGE_VAL;
   /* one block of doubles: y fy y_old f_old y_new tmp y12 (7 n), K (NK n), F (7 n) */
   e->y = jn_calloc(ctx, (7 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
   e->gp = jn_calloc(ctx, 5 * ng, sizeof *e->gp);
@@ -351,6 +353,7 @@ int jn_erk_step(jn_erk *e, double t_stop, int detect_stiff) {
   if (!(h > 0) && (status = initial_step(e, t_stop, &h)) != JN_OK) return status;
   double min_step = 10 * fabs(nextafter(e->t, HUGE_VAL) - e->t), err;
   for (;;) {
+    if (h > e->h_max) h = e->h_max;
     if (h >= t_stop - e->t) h = t_stop - e->t, stop = 1;
     if (h < min_step && !stop)
       return jn_fail(e->ctx, JN_ERR_SOLVER,
@@ -389,6 +392,7 @@ int jn_erk_step(jn_erk *e, double t_stop, int detect_stiff) {
 const double *jn_erk_y(const jn_erk *e) { return e->y; }
 double jn_erk_t(const jn_erk *e) { return e->t; }
 double jn_erk_h_next(const jn_erk *e) { return e->h_next; }
+void jn_erk_set_max_step(jn_erk *e, double h_max) { e->h_max = h_max > 0 ? h_max : HUGE_VAL; }
 double jn_erk_dense_end(const jn_erk *e) { return e->t_old + e->h_old; }
 const int *jn_erk_roots(const jn_erk *e) { return e->roots; }
 

@@ -36,6 +36,8 @@ int jn_erk_step(jn_erk *e, double t_stop, int detect_stiff);
 const double *jn_erk_y(const jn_erk *e);
 double jn_erk_t(const jn_erk *e);
 double jn_erk_h_next(const jn_erk *e);
+/* No step longer than h_max (s); h_max <= 0 lifts the limit (the default). */
+void jn_erk_set_max_step(jn_erk *e, double h_max);
 /* Dense output of the last step at t (inside it), n values. */
 int jn_erk_dense(jn_erk *e, double t, double *out);
 /* The end of the interval the dense output covers. */

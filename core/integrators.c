@@ -235,6 +235,7 @@ static int jac_dense(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *
 
 int jn_integ_create(jn_sim *s) {
   const jn_system_desc *d = &s->sys->d;
+  int status;
   switch (s->opts.integrator) {
   case JN_INT_CVODE_BDF_KLU:
   case JN_INT_CVODE_BDF_DENSE:
@@ -258,8 +259,10 @@ int jn_integ_create(jn_sim *s) {
   case JN_INT_DOP853:
   case JN_INT_AUTO: /* BDF's memory is made if and when the run turns out stiff */
     s->fam = FAM_ERK;
-    return jn_erk_create(s->ctx, d->n, d->n_guards, erk_rhs, erk_guards, s, s->opts.rtol,
-                         s->opts.atol, &s->erk);
+    status = jn_erk_create(s->ctx, d->n, d->n_guards, erk_rhs, erk_guards, s, s->opts.rtol,
+                           s->opts.atol, &s->erk);
+    if (status == JN_OK) jn_erk_set_max_step(s->erk, s->opts.h_max);
+    return status;
   default: return jn_fail(s->ctx, JN_ERR_INPUT, "unknown integrator %d", (int)s->opts.integrator);
   }
   return s->mem ? JN_OK : jn_fail(s->ctx, JN_ERR_NOMEM, "could not create the integrator");
@@ -299,6 +302,7 @@ static int init_cvode(jn_sim *s, double t0) {
   if (flag == CV_SUCCESS) flag = CVodeSStolerances(s->mem, o->rtol, o->atol);
   if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(s->mem, o->max_steps);
   if (flag == CV_SUCCESS) flag = CVodeSetStopTime(s->mem, o->t_end);
+  if (flag == CV_SUCCESS && o->h_max > 0) flag = CVodeSetMaxStep(s->mem, o->h_max);
   if (flag == CV_SUCCESS && d->n_guards > 0 && !s->naive)
     flag = CVodeRootInit(s->mem, d->n_guards, guard_fn);
   if (flag != CV_SUCCESS) {
@@ -334,6 +338,7 @@ static int init_arkode(jn_sim *s, double t0) {
   if (flag == ARK_SUCCESS) flag = ARKStepSStolerances(s->mem, o->rtol, o->atol);
   if (flag == ARK_SUCCESS) flag = ARKStepSetMaxNumSteps(s->mem, o->max_steps);
   if (flag == ARK_SUCCESS) flag = ARKStepSetStopTime(s->mem, o->t_end);
+  if (flag == ARK_SUCCESS && o->h_max > 0) flag = ARKStepSetMaxStep(s->mem, o->h_max);
   if (flag == ARK_SUCCESS && d->n_guards > 0) flag = ARKStepRootInit(s->mem, d->n_guards, guard_fn);
   if (flag != ARK_SUCCESS) {
     char nm[64];
@@ -407,11 +412,12 @@ int jn_integ_reinit(jn_sim *s, double t) {
   if (s->fam == FAM_CVODE) {
     flag = CVodeReInit(s->mem, t, s->y);
     if (flag == CV_SUCCESS) flag = CVodeSetInitStep(s->mem, h_last);
-    if (flag == CV_SUCCESS) flag = CVodeSetStopTime(s->mem, s->opts.t_end);
+    if (flag == CV_SUCCESS) flag = CVodeSetStopTime(s->mem, s->t_seg);
   } else {
     flag = ARKStepReInit(s->mem, implicit ? NULL : rhs, implicit ? rhs : NULL, t, s->y);
     if (flag == ARK_SUCCESS) flag = ARKStepSetInitStep(s->mem, h_last);
-    if (flag == ARK_SUCCESS) flag = ARKStepSetStopTime(s->mem, s->opts.t_end);
+    if (flag == ARK_SUCCESS) flag = ARKStepSetStopTime(s->mem, s->t_seg);
+    if (flag == ARK_SUCCESS && s->opts.h_max > 0) flag = ARKStepSetMaxStep(s->mem, s->opts.h_max);
   }
   if (flag == 0 && (status = jn_sim_band_update(s, t)) != JN_OK) return status;
   if (flag == 0 && d->n_guards > 0 && !s->naive)

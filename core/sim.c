@@ -92,6 +92,7 @@ void jn_sim_free(jn_sim *s) {
   jn_dealloc(ctx, s->tau);
   jn_dealloc(ctx, s->shift);
   jn_dealloc(ctx, s->gband);
+  jn_dealloc(ctx, s->stops);
   jn_zeno_free(ctx, &s->zeno);
   jn_dealloc(ctx, s);
 }
@@ -113,7 +114,42 @@ static int check_opts(jn_ctx *ctx, const jn_sim_opts *o) {
     return jn_fail(ctx, JN_ERR_INPUT,
                    "max_steps and zeno_events must be positive, zeno_window and max_events not "
                    "negative");
+  if (!(o->h_max >= 0) || !isfinite(o->h_max))
+    return jn_fail(ctx, JN_ERR_INPUT, "h_max %g must be finite and not negative", o->h_max);
+  if (o->n_stop_times < 0 || (o->n_stop_times > 0 && !o->stop_times))
+    return jn_fail(ctx, JN_ERR_INPUT, "n_stop_times %ld without stop_times", o->n_stop_times);
+  for (long i = 0; i < o->n_stop_times; i++)
+    if (!isfinite(o->stop_times[i]))
+      return jn_fail(ctx, JN_ERR_INPUT, "stop time %ld is not finite", i);
   return JN_OK;
+}
+
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* The stop times, sorted and without repeats, kept by the simulator (the caller's array may
+ * go away after jn_sim_create). */
+static int copy_stops(jn_sim *s, const jn_sim_opts *o) {
+  s->opts.stop_times = NULL;
+  if (o->n_stop_times == 0) return JN_OK;
+  if (!(s->stops = jn_calloc(s->ctx, (size_t)o->n_stop_times, sizeof *s->stops)))
+    return JN_ERR_NOMEM;
+  memcpy(s->stops, o->stop_times, (size_t)o->n_stop_times * sizeof *s->stops);
+  qsort(s->stops, (size_t)o->n_stop_times, sizeof *s->stops, cmp_double);
+  long m = 0;
+  for (long i = 0; i < o->n_stop_times; i++)
+    if (m == 0 || s->stops[i] > s->stops[m - 1]) s->stops[m++] = s->stops[i];
+  s->n_stops = m;
+  return JN_OK;
+}
+
+/* The next place a step must end after t: the first stop time beyond t, or t_end. */
+static double next_stop(const jn_sim *s, double t) {
+  for (long i = 0; i < s->n_stops; i++)
+    if (s->stops[i] > t && s->stops[i] < s->opts.t_end) return s->stops[i];
+  return s->opts.t_end;
 }
 
 int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn_sim **out) {
@@ -155,7 +191,7 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   s->gband = jn_calloc(ctx, 2 * ng, sizeof *s->gband);
   if (!s->colptr || !s->rowind || !s->jac_values || !s->g || !s->roots || !s->dirs ||
       !s->fired_guard || !s->fired_dir || !s->bits || !s->nbits || !s->tau || !s->shift ||
-      !s->gband) {
+      !s->gband || copy_stops(s, opts) != JN_OK) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
@@ -366,6 +402,7 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
   memcpy(y, y0, (size_t)d->n * sizeof *y);
   s->seg_steps = 0;
   s->t_accepted = o->t0;
+  s->t_seg = next_stop(s, o->t0);
   if ((status = start_branch(s, y0)) != JN_OK ||
       (status = jn_switching_band(s->ctx, s->sys, o->t0, y, s->wide ? -1 : s->branch, o->atol,
                                   s->tau, s->gband)) != JN_OK ||
@@ -378,7 +415,7 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
   if ((status = emit(s, t, y, JN_OUT_GRID)) != JN_OK) goto cleanup;
 
   while (t < o->t_end) {
-    int step = jn_integ_step(s, o->t_end, &t);
+    int step = jn_integ_step(s, s->t_seg, &t);
     if (step < 0) {
       status = step;
       goto cleanup;
@@ -406,7 +443,13 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
     }
     if (step == STEP_ROOT && (status = handle_root(s, t)) != JN_OK) goto cleanup;
     if (s->naive && (status = naive_switch(s, t)) != JN_OK) goto cleanup;
-    if (step == STEP_TSTOP) break;
+    if (step == STEP_TSTOP && t >= o->t_end) break;
+    if (step == STEP_TSTOP) {
+      /* a stop time: the forcing kinks or jumps here, so the integrator restarts from it */
+      s->t_seg = next_stop(s, t);
+      if ((status = jn_integ_reinit(s, t)) != JN_OK) goto cleanup;
+      s->stats.restarts++;
+    }
   }
 
 cleanup:

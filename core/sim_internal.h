@@ -63,7 +63,10 @@ struct jn_sim {
   int nwords;            /* JN_BITS_WORDS(n_guards), at least 1 */
   jn_bits *bits, *nbits; /* the branch as bits (for every system); scratch for naive runs */
   jn_zeno zeno;
-  long seg_steps;    /* integrator steps since the last switch (the segment's length) */
+  long seg_steps; /* integrator steps since the last switch (the segment's length) */
+  double *stops;  /* opts.stop_times sorted, without repeats */
+  long n_stops;
+  double t_seg;      /* where the integrator must stop next: a stop time or t_end */
   double t_accepted; /* the end of the last accepted step (or t0): where trouble began */
   /* the guard band (switching/): tau per guard, the shift of the level each crossing must
    * pass in the current branch, and scratch for the band's gradient */

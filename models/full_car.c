@@ -103,6 +103,11 @@ static int fc_build(jn_kv *kv, jn_mech **out) {
     const double coef[1] = {1.0};
     snprintf(name, sizeof name, "tyre%d", c + 1);
     status = jn_mech_add_element(mech, name, 1, coord, coef, &tyre[c / 2]);
+    /* on the road: corners 1, 3 on the left track, 2, 4 on the right; the rear axle l1 + l2
+     * behind the front one */
+    if (status == JN_OK)
+      status = jn_mech_set_element_road(mech, 4 + c, -1.0, c % 2 ? JN_TRACK_RIGHT : JN_TRACK_LEFT,
+                                        c < 2 ? 0.0 : l1 + l2);
   }
   if (status != JN_OK) {
     jn_mech_free(mech);

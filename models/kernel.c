@@ -21,12 +21,12 @@ void jn_kernel_resolve(const jn_mech *m, const jn_bits *bits, const jn_elaw **la
     laws[e] = jn_kernel_law(m, e, bits);
 }
 
-/* One body for both ways of naming the branch: resolved laws (tab) or bits. Inlined into
- * each caller, so the test on tab is decided at compile time. */
-static inline __attribute__((always_inline)) void accel(const jn_mech *m, const double *y,
-                                                        const jn_bits *bits,
-                                                        const jn_elaw *const *tab,
-                                                        double *restrict a) {
+/* One body for both ways of naming the branch: resolved laws (tab) or bits, with or without
+ * the road's shift of every deflection (sh: dU then dV, 2 ne values). Inlined into each
+ * caller, so the tests on tab and sh are decided at compile time. */
+static inline __attribute__((always_inline)) void
+accel(const jn_mech *m, const double *y, const jn_bits *bits, const jn_elaw *const *tab,
+      const double *restrict sh, double *restrict a) {
   const double *restrict x = y, *restrict v = y + m->n;
   const int *restrict row = m->row, *restrict col = m->col;
   const double *restrict val = m->val;
@@ -42,6 +42,7 @@ static inline __attribute__((always_inline)) void accel(const jn_mech *m, const 
       U += c * x[j];
       V += c * v[j];
     }
+    if (sh) U += sh[e], V += sh[ne + e];
     double F = jn_elaw_force(tab ? tab[e] : jn_kernel_law(m, e, bits), U, V);
     for (int k = k0; k < k1; k++)
       a[col[k]] -= val[k] * F;
@@ -52,12 +53,20 @@ static inline __attribute__((always_inline)) void accel(const jn_mech *m, const 
 }
 
 void jn_kernel_accel(const jn_mech *m, const double *y, const jn_bits *bits, double *a) {
-  accel(m, y, bits, NULL, a);
+  accel(m, y, bits, NULL, NULL, a);
+}
+
+void jn_kernel_accel_shift(const jn_mech *m, const double *y, const jn_bits *bits,
+                           const jn_elaw *const *laws, const double *sh, double *a) {
+  if (laws)
+    accel(m, y, NULL, laws, sh, a);
+  else
+    accel(m, y, bits, NULL, sh, a);
 }
 
 void jn_kernel_accel_laws(const jn_mech *m, const double *y, const jn_elaw *const *laws,
                           double *a) {
-  accel(m, y, NULL, laws, a);
+  accel(m, y, NULL, laws, NULL, a);
 }
 
 void jn_kernel_tangents(const jn_mech *m, const double *y, const jn_bits *bits, double *dU,

@@ -95,6 +95,13 @@ struct jn_mech {
   int ng;
   int *guard_el;
   int *guard_contact;
+  /* Base motion: element e's deflection is B_e x + rcoef[e] r(t) and its rate B_e x' +
+   * rcoef[e] r'(t), r read from `road` on track rtrack[e] at roff[e] behind the front axle
+   * (rcoef 0: not on the road). The road is not owned; NULL is a flat road. */
+  double *rcoef, *roff;
+  int *rtrack;
+  int nroad; /* elements with rcoef != 0 */
+  const jn_road *road;
 };
 
 /* Row e of B times x: U_e for x the positions, V_e for the velocities, its rate for the
@@ -148,6 +155,11 @@ static inline const jn_elaw *jn_kernel_law(const jn_mech *m, int e, const jn_bit
   int s = jn_kernel_side(m, e, bits), l = jn_kernel_lifted(m, e, bits);
   return &m->eff[3 * e + s + 2 * l - (s & l)];
 }
+/* Accelerations with every element's deflection and rate shifted by the road (sh: dU for the
+ * ne elements, then dV; jn_mech_road_shift), in branch `laws` (resolved) or, when laws is
+ * NULL, `bits`: the flow of a model driven by a road. */
+void jn_kernel_accel_shift(const jn_mech *m, const double *y, const jn_bits *bits,
+                           const jn_elaw *const *laws, const double *sh, double *a);
 /* The effective law of every element in branch `bits`, into laws (ne pointers). */
 void jn_kernel_resolve(const jn_mech *m, const jn_bits *bits, const jn_elaw **laws);
 /* Accelerations with the laws already resolved (jn_kernel_resolve): the flow's hot path. */

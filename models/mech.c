@@ -39,9 +39,9 @@ void jn_mech_free(jn_mech *m) {
       jn_dealloc(ctx, m->names[i]);
   for (int e = 0; e < m->ne; e++)
     jn_dealloc(ctx, m->ename[e]);
-  void *arrays[] = {m->names, m->mass, m->ename,    m->law,          m->eff, m->row,
-                    m->col,   m->val,  m->guard,    m->cguard,       m->rw,  m->lw,
-                    m->rm,    m->lm,   m->guard_el, m->guard_contact};
+  void *arrays[] = {m->names,    m->mass,          m->ename,  m->law,  m->eff,   m->row, m->col,
+                    m->val,      m->guard,         m->cguard, m->rw,   m->lw,    m->rm,  m->lm,
+                    m->guard_el, m->guard_contact, m->rcoef,  m->roff, m->rtrack};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
   jn_dealloc(ctx, m);
@@ -112,7 +112,10 @@ static int reserve(jn_mech *m, int ne, int nnzb, int ng) {
         grow(ctx, (void **)&m->rw, c, sizeof *m->rw) ||
         grow(ctx, (void **)&m->lw, c, sizeof *m->lw) ||
         grow(ctx, (void **)&m->rm, c, sizeof *m->rm) ||
-        grow(ctx, (void **)&m->lm, c, sizeof *m->lm))
+        grow(ctx, (void **)&m->lm, c, sizeof *m->lm) ||
+        grow(ctx, (void **)&m->rcoef, c, sizeof *m->rcoef) ||
+        grow(ctx, (void **)&m->roff, c, sizeof *m->roff) ||
+        grow(ctx, (void **)&m->rtrack, c, sizeof *m->rtrack))
       return JN_ERR_NOMEM;
     m->cap = cap;
   }
@@ -173,6 +176,8 @@ int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coo
   memcpy(m->val + nb, coef, (size_t)nterms * sizeof *coef);
   m->row[e + 1] = nb + nterms;
   m->guard[e] = m->cguard[e] = -1;
+  m->rcoef[e] = m->roff[e] = 0.0;
+  m->rtrack[e] = JN_TRACK_LEFT;
   if (piecewise) {
     m->guard[e] = m->ng;
     m->guard_contact[m->ng] = 0;
@@ -196,6 +201,10 @@ int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
   for (int e = 0; status == JN_OK && e < m->ne; e++)
     status = jn_mech_add_element(c, m->ename[e], m->row[e + 1] - m->row[e], m->col + m->row[e],
                                  m->val + m->row[e], &m->law[e]);
+  for (int e = 0; status == JN_OK && e < m->ne; e++)
+    if (m->rcoef[e] != 0)
+      status = jn_mech_set_element_road(c, e, m->rcoef[e], m->rtrack[e], m->roff[e]);
+  if (status == JN_OK) jn_mech_set_road(c, m->road);
   if (status != JN_OK) {
     jn_mech_free(c);
     c = NULL;
@@ -243,6 +252,80 @@ void jn_mech_deflections(const jn_mech *m, const double *y, double *U, double *V
   jn_kernel_uv(m, y, U, V);
 }
 
+/* ---- base motion ------------------------------------------------------------------------ */
+
+int jn_mech_set_element_road(jn_mech *m, int e, double coef, int track, double offset) {
+  if (e < 0 || e >= m->ne) return jn_fail(m->ctx, JN_ERR_INPUT, "element %d out of range", e);
+  if (!isfinite(coef) || !isfinite(offset) || offset < 0)
+    return jn_fail(m->ctx, JN_ERR_INPUT,
+                   "element %s: the road coefficient and the offset must be finite, the offset "
+                   "not negative",
+                   m->ename[e]);
+  if (track != JN_TRACK_LEFT && track != JN_TRACK_RIGHT)
+    return jn_fail(m->ctx, JN_ERR_INPUT, "element %s: unknown track %d", m->ename[e], track);
+  m->nroad += (coef != 0) - (m->rcoef[e] != 0);
+  m->rcoef[e] = coef;
+  m->rtrack[e] = track;
+  m->roff[e] = offset;
+  return JN_OK;
+}
+
+void jn_mech_set_road(jn_mech *m, const jn_road *road) { m->road = road; }
+const jn_road *jn_mech_road(const jn_mech *m) { return m->road; }
+int jn_mech_n_road_elements(const jn_mech *m) { return m->nroad; }
+int jn_mech_element_road(const jn_mech *m, int e, double *coef, int *track, double *offset) {
+  if (coef) *coef = m->rcoef[e];
+  if (track) *track = m->rtrack[e];
+  if (offset) *offset = m->roff[e];
+  return m->rcoef[e] != 0;
+}
+
+/* Non-zero when the flow depends on time: some element is on a road that is set. */
+static int driven(const jn_mech *m) { return m->nroad > 0 && m->road != NULL; }
+
+void jn_mech_road_shift(const jn_mech *m, double t, double *sh) {
+  int ne = m->ne;
+  for (int e = 0; e < ne; e++) {
+    sh[e] = sh[ne + e] = 0.0;
+    if (m->rcoef[e] == 0 || !m->road) continue;
+    double r, rdot;
+    jn_road_at(m->road, m->rtrack[e], m->roff[e], t, &r, &rdot);
+    sh[e] = m->rcoef[e] * r;
+    sh[ne + e] = m->rcoef[e] * rdot;
+  }
+}
+
+int jn_mech_stop_times(const jn_mech *m, double t0, double t1, double **times, long *n) {
+  *times = NULL;
+  *n = 0;
+  if (!driven(m)) return JN_OK;
+  long total = 0, got;
+  int status;
+  for (int e = 0; e < m->ne; e++) {
+    if (m->rcoef[e] == 0) continue;
+    if ((status = jn_road_stop_times(m->road, m->rtrack[e], m->roff[e], t0, t1, NULL, 0, &got)) !=
+        JN_OK)
+      return status;
+    total += got;
+  }
+  if (total == 0) return JN_OK;
+  double *buf = jn_calloc(m->ctx, (size_t)total, sizeof *buf);
+  if (!buf) return JN_ERR_NOMEM;
+  long k = 0;
+  for (int e = 0; e < m->ne; e++) {
+    if (m->rcoef[e] == 0) continue;
+    if ((status = jn_road_stop_times(m->road, m->rtrack[e], m->roff[e], t0, t1, buf + k, total - k,
+                                     &got)) != JN_OK) {
+      jn_dealloc(m->ctx, buf);
+      return status;
+    }
+    k += got;
+  }
+  *times = buf;
+  *n = k; /* the simulator sorts them and drops repeats */
+  return JN_OK;
+}
+
 static double element_u(const jn_mech *m, int e, const double *x) {
   return jn_kernel_row_dot(m, e, x);
 }
@@ -274,20 +357,32 @@ void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot) {
 /* The rate of V_e along the flow, B_e a. */
 static double element_rate(const jn_mech *m, int e, const double *a) { return element_u(m, e, a); }
 
-/* Guard j at state y: V_e of a damper, minus the load of a contact. */
-static double guard_value(const jn_mech *m, int j, const double *y) {
+/* Guard j at state y and time t: V_e of a damper, minus the load of a contact, with the
+ * element's deflection and rate measured from the road under it. */
+static double guard_value_at(const jn_mech *m, int j, double t, const double *y) {
   int e = m->guard_el[j];
-  if (!m->guard_contact[j]) return element_u(m, e, y + m->n);
-  return -(m->law[e].preload - jn_elaw_spring(&m->eff[3 * e], element_u(m, e, y)));
+  double r = 0.0, rdot = 0.0;
+  if (m->rcoef[e] != 0 && m->road) {
+    jn_road_at(m->road, m->rtrack[e], m->roff[e], t, &r, &rdot);
+    r *= m->rcoef[e], rdot *= m->rcoef[e];
+  }
+  if (!m->guard_contact[j]) return element_u(m, e, y + m->n) + rdot;
+  return -(m->law[e].preload - jn_elaw_spring(&m->eff[3 * e], element_u(m, e, y) + r));
 }
 
 static void set_bit(jn_bits *bits, int j) { bits[j >> 6] |= (jn_bits)1 << (j & 63); }
 
 int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits) {
+  return jn_mech_initial_bits_at(m, 0.0, y, bits);
+}
+
+/* At an undecided guard the rates below ignore the road's (its r'' is not known): a road
+ * that starts flat, as every profile's does, leaves them exact. */
+int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits *bits) {
   int n = m->n, undecided = 0;
   memset(bits, 0, (size_t)JN_BITS_WORDS(m->ng) * sizeof *bits);
   for (int j = 0; j < m->ng; j++) {
-    double g = guard_value(m, j, y);
+    double g = guard_value_at(m, j, t, y);
     if (g > 0)
       set_bit(bits, j);
     else if (g == 0)
@@ -308,7 +403,7 @@ int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits) {
   }
   jn_kernel_accel(m, y2, bits, a2);
   for (int j = 0; j < m->ng; j++) {
-    if (guard_value(m, j, y) != 0) continue;
+    if (guard_value_at(m, j, t, y) != 0) continue;
     int e = m->guard_el[j];
     if (m->guard_contact[j]) {
       /* load' = -k'(U) V_e and, where V_e = 0, load'' = -k'(U) V_e' */
@@ -379,9 +474,47 @@ static void mech_sys_free(void *ud) {
   jn_dealloc(ctx, s);
 }
 
+/* Shifts of up to this many elements live on the stack; a bigger driven model allocates them
+ * per call (the flow must not write to the system, which threads may share). */
+#define SHIFT_STACK 64
+
+/* The flow of a model on a road: every deflection and rate measured from the road at t. The
+ * branch is `laws` (resolved) or, when that is NULL, `bits`. */
+static int driven_flow(const mech_sys *s, double t, const double *y, double *ydot,
+                       const jn_bits *bits, const jn_elaw *const *laws) {
+  const jn_mech *m = s->m;
+  int n = s->n, ne = m->ne;
+  double stack[2 * SHIFT_STACK], *sh = stack;
+  if (ne > SHIFT_STACK && !(sh = jn_alloc(m->ctx, 2 * (size_t)ne * sizeof *sh))) return -1;
+  memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
+  jn_mech_road_shift(m, t, sh);
+  jn_kernel_accel_shift(m, y, bits, laws, sh, ydot + n);
+  if (s->diss) {
+    double p = 0.0;
+    for (int e = 0; e < ne; e++) {
+      double V = jn_kernel_row_dot(m, e, y + n) + sh[ne + e];
+      p += V * jn_elaw_damper(laws ? laws[e] : jn_kernel_law(m, e, bits), V);
+    }
+    ydot[2 * n] = p;
+  }
+  if (sh != stack) jn_dealloc(m->ctx, sh);
+  return 0;
+}
+
+/* Element e's deflection and rate at (t, y), from the road under it. */
+static void element_uv_at(const jn_mech *m, int e, double t, const double *y, double *U,
+                          double *V) {
+  jn_kernel_uv_of(m, e, y, U, V);
+  if (m->rcoef[e] == 0 || !m->road) return;
+  double r, rdot;
+  jn_road_at(m->road, m->rtrack[e], m->roff[e], t, &r, &rdot);
+  *U += m->rcoef[e] * r;
+  *V += m->rcoef[e] * rdot;
+}
+
 static int mech_flow_bits(double t, const double *y, double *ydot, const jn_bits *bits, void *ud) {
-  (void)t;
   const mech_sys *s = ud;
+  if (driven(s->m)) return driven_flow(s, t, y, ydot, bits, NULL);
   int n = s->n;
   memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
   jn_kernel_accel(s->m, y, bits, ydot + n);
@@ -396,8 +529,10 @@ static int mech_flow(double t, const double *y, double *ydot, int branch, void *
     return mech_flow_bits(t, y, ydot, &w, ud);
   }
   int n = s->n;
+  const jn_elaw *const *laws = s->tab + (size_t)branch * (size_t)s->m->ne;
+  if (driven(s->m)) return driven_flow(s, t, y, ydot, NULL, laws);
   memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
-  jn_kernel_accel_laws(s->m, y, s->tab + (size_t)branch * (size_t)s->m->ne, ydot + n);
+  jn_kernel_accel_laws(s->m, y, laws, ydot + n);
   if (s->diss) {
     jn_bits w = (jn_bits)(unsigned)branch;
     ydot[2 * n] = jn_kernel_dissipation(s->m, y, &w);
@@ -406,7 +541,6 @@ static int mech_flow(double t, const double *y, double *ydot, int branch, void *
 }
 
 static int mech_jac_bits(double t, const double *y, double *val, const jn_bits *bits, void *ud) {
-  (void)t;
   const mech_sys *s = ud;
   const jn_mech *m = s->m;
   int n = s->n;
@@ -416,7 +550,7 @@ static int mech_jac_bits(double t, const double *y, double *val, const jn_bits *
   for (int e = 0; e < m->ne; e++) {
     if (jn_kernel_lifted(m, e, bits)) continue; /* a constant force: no derivatives */
     double U, V;
-    jn_kernel_uv_of(m, e, y, &U, &V);
+    element_uv_at(m, e, t, y, &U, &V); /* the road moves the tangents, not the pattern */
     const jn_elaw *l = jn_kernel_law(m, e, bits);
     double dU = jn_elaw_dU(l, U), dV = jn_elaw_dV(l, V);
     for (int p = s->pair_off[e]; p < s->pair_off[e + 1]; p++) {
@@ -442,14 +576,15 @@ static int mech_jac(double t, const double *y, double *val, int branch, void *ud
  * preload (minus its load), a function of the position only, evaluated with the contact
  * spring in both branches so that it is smooth. For both, bit j is set exactly where g_j >= 0. */
 static int mech_guards(double t, const double *y, double *g, int branch, void *ud) {
-  (void)t, (void)branch;
+  (void)branch;
   const mech_sys *s = ud;
   const jn_mech *m = s->m;
   const double *v = y + m->n;
+  int road = driven(m);
   for (int j = 0; j < m->ng; j++) {
     int e = s->dguard_row[j];
-    if (e < 0) {
-      g[j] = guard_value(m, j, y);
+    if (e < 0 || road) {
+      g[j] = guard_value_at(m, j, t, y);
       continue;
     }
     g[j] = jn_kernel_row_dot(m, e, v); /* a damper's guard, V_e, inline */
@@ -481,9 +616,10 @@ static int mech_transition(double t, const double *y, const int *fired, int bran
 }
 
 static int mech_initial(double t, const double *y, int *branch, void *ud) {
-  (void)t;
-  *branch = jn_mech_initial_branch(((const mech_sys *)ud)->m, y);
-  if (*branch < 0) return 1; /* out of memory */
+  jn_bits w = 0;
+  if (jn_mech_initial_bits_at(((const mech_sys *)ud)->m, t, y, &w) != JN_OK)
+    return 1; /* out of memory */
+  *branch = (int)w;
   return 0;
 }
 
@@ -492,8 +628,7 @@ static double mech_energy_of(const double *y, void *ud) {
 }
 
 static int mech_initial_bits(double t, const double *y, jn_bits *bits, void *ud) {
-  (void)t;
-  return jn_mech_initial_bits(((const mech_sys *)ud)->m, y, bits) != JN_OK;
+  return jn_mech_initial_bits_at(((const mech_sys *)ud)->m, t, y, bits) != JN_OK;
 }
 
 static int cmp_int(const void *a, const void *b) {
@@ -744,9 +879,9 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   d.transition = m->ng ? mech_transition : NULL;
   d.initial_branch = m->ng ? mech_initial : NULL;
   /* springs and lifted contacts store energy, dampers with c >= 0 only take it out, and
-   * nothing forces the mechanical form: passive (a forcing added here must clear it) */
+   * nothing but a road forces the mechanical form: passive without one */
   d.energy = mech_energy_of;
-  d.passive = 1;
+  d.passive = !driven(m);
   for (int e = 0; e < m->ne; e++)
     for (int r = 0; r < 2; r++)
       if (m->law[e].c1[r] < 0 || m->law[e].c3[r] < 0) d.passive = 0;

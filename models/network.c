@@ -15,7 +15,7 @@ static const char *net_known(const char *section) {
   if (strcmp(section, "model") == 0) return "type";
   if (strncmp(section, "mass.", 5) == 0) return "mass";
   if (strncmp(section, "element.", 8) == 0)
-    return "between (two mass names, or a mass name and 'ground'), k1 .. k9, damper "
+    return "between (two mass names, or a mass name and 'ground' or 'road'), k1 .. k9, damper "
            "(none|linear|piecewise-linear|piecewise-cubic), c (linear), c1_compression, "
            "c1_rebound, c3_compression, c3_rebound (piecewise-cubic)";
   return NULL;
@@ -34,8 +34,8 @@ static int is_identifier(const char *s) {
  * mass x1_dot beside a mass x1 would give two columns x1_dot and set the wrong state with
  * --ic x1_dot=. The made names are the state names (NAME, NAME_dot: --ic, CSV, JSON) and
  * settle's columns (NAME_nnm, NAME_dot_nnm); the fixed ones are the columns beside them. */
-static const char *const net_reserved[] = {"t", "mode", "kind",       "delta", "u",
-                                           "v", "case", "dissipated", "ground"};
+static const char *const net_reserved[] = {"t", "mode", "kind",       "delta",  "u",
+                                           "v", "case", "dissipated", "ground", "road"};
 static const char *const net_made[] = {"%s", "%s_dot", "%s_nnm", "%s_dot_nnm"};
 
 typedef struct {
@@ -114,15 +114,34 @@ static int split_between(jn_kv *kv, jn_kv_entry *e, char names[2][JN_NAME_MAX + 
   return JN_OK;
 }
 
-/* mass_coord: the coordinate of each entry that is a [mass.NAME] mass, -1 for the others. */
+/* "road" (the left track, which is the road's both tracks unless a profile says otherwise),
+ * "road.left" or "road.right": the track, or -1 for a name that is not a road's. */
+static int road_track(const char *name) {
+  if (strcmp(name, "road") == 0 || strcmp(name, "road.left") == 0) return JN_TRACK_LEFT;
+  if (strcmp(name, "road.right") == 0) return JN_TRACK_RIGHT;
+  return -1;
+}
+
+/* mass_coord: the coordinate of each entry that is a [mass.NAME] mass, -1 for the others.
+ * An end on the road adds -r (second name) or +r (first name) to U: *rcoef and *track. */
 static int parse_between(jn_kv *kv, jn_kv_entry *e, const int *mass_coord, int *coord, double *coef,
-                         int *nterms) {
+                         int *nterms, double *rcoef, int *track) {
   char names[2][JN_NAME_MAX + 1];
   int status = split_between(kv, e, names);
   if (status != JN_OK) return status;
   *nterms = 0;
+  *rcoef = 0.0;
+  *track = JN_TRACK_LEFT;
   for (int k = 0; k < 2; k++) {
     if (strcmp(names[k], "ground") == 0) continue;
+    if (road_track(names[k]) >= 0) {
+      if (*rcoef != 0) return jn_kv_fail(kv, e, "an element cannot join the road to the road");
+      *rcoef = k == 0 ? 1.0 : -1.0;
+      *track = road_track(names[k]);
+      continue;
+    }
+    if (strncmp(names[k], "road.", 5) == 0)
+      return jn_kv_fail(kv, e, "'%s': a road track is road, road.left or road.right", names[k]);
     char sec[JN_NAME_MAX + 8];
     snprintf(sec, sizeof sec, "mass.%s", names[k]);
     jn_kv_entry *m = jn_kv_find(kv, sec, "mass");
@@ -133,7 +152,8 @@ static int parse_between(jn_kv *kv, jn_kv_entry *e, const int *mass_coord, int *
     coef[*nterms] = k == 0 ? 1.0 : -1.0;
     (*nterms)++;
   }
-  if (*nterms == 0) return jn_kv_fail(kv, e, "an element cannot join ground to ground");
+  if (*nterms == 0)
+    return jn_kv_fail(kv, e, "an element cannot join ground or the road to ground or the road");
   if (*nterms == 2 && coord[0] == coord[1])
     return jn_kv_fail(kv, e, "an element cannot join a mass to itself");
   return JN_OK;
@@ -198,10 +218,11 @@ static int net_build(jn_kv *kv, jn_mech **out) {
       break;
     }
     between->used = 1;
-    int coord[2] = {0, 0}, nterms = 0;
-    double coef[2];
+    int coord[2] = {0, 0}, nterms = 0, track;
+    double coef[2], rcoef;
     jn_law law = {0};
-    if ((status = parse_between(kv, between, mass_coord, coord, coef, &nterms))) break;
+    if ((status = parse_between(kv, between, mass_coord, coord, coef, &nterms, &rcoef, &track)))
+      break;
     for (int p = 1; p <= JN_SPRING_MAX_DEGREE && status == JN_OK; p++) {
       char key[4];
       snprintf(key, sizeof key, "k%d", p);
@@ -211,6 +232,8 @@ static int net_build(jn_kv *kv, jn_mech **out) {
       status = jn_kv_damper(kv, sec, "damper", "none|linear|piecewise-linear|piecewise-cubic",
                             "none", &law);
     if (status == JN_OK) status = jn_mech_add_element(mech, sec + 8, nterms, coord, coef, &law);
+    if (status == JN_OK && rcoef != 0)
+      status = jn_mech_set_element_road(mech, n_el, rcoef, track, 0.0);
     n_el++;
   }
   if (status == JN_OK && n_el == 0)

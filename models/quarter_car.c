@@ -52,7 +52,8 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
       (status = jn_mech_set_coord(mech, 0, "x1", M)) ||
       (status = jn_mech_set_coord(mech, 1, "x2", m)) ||
       (status = jn_mech_add_element(mech, "suspension", 2, susp_coord, susp_coef, &susp)) ||
-      (status = jn_mech_add_element(mech, "tyre", 1, tyre_coord, tyre_coef, &tyre))) {
+      (status = jn_mech_add_element(mech, "tyre", 1, tyre_coord, tyre_coef, &tyre)) ||
+      (status = jn_mech_set_element_road(mech, 1, -1.0, JN_TRACK_LEFT, 0.0))) {
     jn_mech_free(mech);
     return status;
   }

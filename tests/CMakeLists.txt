@@ -108,6 +108,7 @@ add_test(NAME peer_symmetric_duffing
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_road)
+jn_add_test(test_drive)
 target_link_libraries(test_road PRIVATE Threads::Threads)
 add_executable(road_dump road_dump.c)
 target_compile_options(road_dump PRIVATE ${JOUNCE_WARNINGS})

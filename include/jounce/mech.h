@@ -7,6 +7,7 @@
 #ifndef JOUNCE_MECH_H
 #define JOUNCE_MECH_H
 
+#include "jounce/road.h"
 #include "jounce/system.h"
 
 #ifdef __cplusplus
@@ -78,6 +79,30 @@ JN_API int jn_mech_set_coord(jn_mech *m, int i, const char *name, double mass);
 JN_API int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coord,
                                const double *coef, const jn_law *law);
 
+/* Base motion: element e rides on a road. Its deflection becomes U_e = B_e x + coef r(t) and
+ * its rate V_e = B_e x' + coef r'(t), with r read at a wheel on `track` (JN_TRACK_LEFT or
+ * JN_TRACK_RIGHT) `offset` m (>= 0) behind the front axle (jounce/road.h). An element between
+ * mass A (coefficient +1) and the road has coef -1 (U = x_A - r); coef 0 takes it off the road.
+ * The flow becomes time-dependent, the Jacobian's pattern does not change, and a unilateral
+ * element lifts off and touches down against the moving road. */
+JN_API int jn_mech_set_element_road(jn_mech *m, int e, double coef, int track, double offset);
+/* The road under the road elements (not owned: it must outlive m and every system made from
+ * it); NULL, the default, is a flat road r = 0. Set it before jn_mech_system: a model with
+ * road elements on a road is not passive (no energy check). */
+JN_API void jn_mech_set_road(jn_mech *m, const jn_road *road);
+JN_API const jn_road *jn_mech_road(const jn_mech *m);
+JN_API int jn_mech_n_road_elements(const jn_mech *m);
+/* Non-zero when element e rides on the road; its coefficient, track and offset (any may be
+ * NULL). */
+JN_API int jn_mech_element_road(const jn_mech *m, int e, double *coef, int *track, double *offset);
+/* What the road adds at time t to every element's deflection (sh[0 .. ne-1]) and rate
+ * (sh[ne .. 2 ne-1]): coef r and coef r', zero off the road. */
+JN_API void jn_mech_road_shift(const jn_mech *m, double t, double *sh);
+/* Every stop time in (t0, t1) of every road element's wheel (jn_road_stop_times), in an array
+ * from jn_alloc in m's context (free it with jn_dealloc; NULL when there are none), unsorted
+ * and possibly repeated: what jn_sim_opts.stop_times takes. */
+JN_API int jn_mech_stop_times(const jn_mech *m, double t0, double t1, double **times, long *n);
+
 JN_API int jn_mech_ndof(const jn_mech *m);
 JN_API const char *jn_mech_coord_name(const jn_mech *m, int i);
 JN_API double jn_mech_mass(const jn_mech *m, int i);
@@ -120,6 +145,8 @@ JN_API int jn_mech_initial_branch(const jn_mech *m, const double *y);
 /* The same as a bit vector of JN_BITS_WORDS(jn_mech_n_guards(m)) words, for any number of
  * guards (jn_mech_initial_branch needs at most JN_BRANCH_MAX_BITS). Returns a status. */
 JN_API int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits);
+/* The same at time t, against the road at t (jn_mech_initial_bits is this at t = 0). */
+JN_API int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits *bits);
 
 enum {
   JN_MECH_DISSIPATION = 1 /* append a state "dissipated" with d/dt = dissipated power */

@@ -73,11 +73,19 @@ typedef struct {
    * bit; only KLU's refactorisation rounds differently) -- slower where SUNDIALS is built
    * without optimisation. For measuring jounce against a hand-written CVODE loop. */
   int stock_kernels;
+  /* The largest step any integrator may take, s; 0 = no limit (rk4-fixed steps h_fixed). */
+  double h_max;
+  /* Times that no step crosses, in any order (copied by jn_sim_create): every integrator ends
+   * a step exactly at each one inside (t0, t_end) and restarts there, so a kink or a jump of a
+   * forcing -- a road profile's, from jn_road_stop_times or jn_mech_stop_times -- is never
+   * stepped over. NULL when n_stop_times is 0. */
+  const double *stop_times;
+  long n_stop_times;
 } jn_sim_opts;
 
 /* Defaults: t0 0, t_end 1, rtol 1e-10, atol 1e-12 (switch times to about 1e-9 s), dt_out
  * 1e-3, auto, max_steps 100000, zeno_events 50, zeno_window from min_period, max_events 0,
- * h_fixed 1e-4, restart JN_RESTART_AUTO. */
+ * h_fixed 1e-4, restart JN_RESTART_AUTO, no maximum step, no stop times. */
 JN_API void jn_sim_opts_default(jn_sim_opts *opts);
 
 /* One event: one or more guards that fired at the same instant, handled as one switch. */
