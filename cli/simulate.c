@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 
 #include "cli/cli.h"
+#include "cli/road_cli.h"
 
 static const char simulate_help[] =
     "usage: jounce simulate --model M [options]\n"
@@ -27,7 +28,8 @@ static const char simulate_help[] =
     "  --dt-out H          output grid spacing, s (default 1e-3; dense output, no forced steps)\n"
     "  --out FILE          trajectory CSV: t,<states>,mode (SI units; mode = damper branch mask);\n"
     "                      '-' for stdout (the summary then goes to stderr)\n"
-    "  --events FILE       events CSV: t,guard,direction,from,to (one row per guard); '-' too\n"
+    "  --events FILE       events CSV: t,guard,direction,from,to (one row per guard); '-' "
+    "too\n" CLI_ROAD_HELP
     "  --integrator I      auto (default: dop853, handed to cvode-bdf-klu if the run turns\n"
     "                      out stiff) | dop853 | cvode-bdf-klu | cvode-bdf-dense | cvode-adams |\n"
     "                      arkode-erk | arkode-erk8 | arkode-dirk, with root-finding; the naive\n"
@@ -75,6 +77,7 @@ static int on_event(const jn_event *ev, void *ud) {
 
 typedef struct {
   cli_model_args m;
+  cli_road road;
   jn_sim_opts o;
   const char *out, *events, *plot;
   char plot_data[4096];
@@ -103,6 +106,8 @@ enum {
   OPT_HFIXED,
   OPT_PLOT,
   OPT_MAXROWS,
+  OPT_ROAD,
+  OPT_SPEED,
   OPT_HELP
 };
 
@@ -127,6 +132,8 @@ static int parse_args(int argc, char **argv, sim_args *a) {
                                            {"h-fixed", required_argument, 0, OPT_HFIXED},
                                            {"plot", required_argument, 0, OPT_PLOT},
                                            {"max-rows", required_argument, 0, OPT_MAXROWS},
+                                           {"road", required_argument, 0, OPT_ROAD},
+                                           {"speed", required_argument, 0, OPT_SPEED},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   double v;
@@ -166,6 +173,8 @@ static int parse_args(int argc, char **argv, sim_args *a) {
     case OPT_HFIXED: rc = cli_number("--h-fixed", optarg, 1e-12, 1e12, &a->o.h_fixed); break;
     case OPT_ZENO_W: rc = cli_number("--zeno-window", optarg, 0, 1e12, &a->o.zeno_window); break;
     case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
+    case OPT_ROAD:
+    case OPT_SPEED: rc = cli_road_option(&a->road, "simulate", c == OPT_SPEED, optarg); break;
     case OPT_HELP:
     case 'h': fputs(simulate_help, stdout); return -1;
     default:
@@ -314,9 +323,12 @@ static int run(sim_args *a) {
   double *y0 = NULL, *y = NULL;
   int status, rc = EXIT_OK, b = 0;
   if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  const jn_mech *mech = NULL;
   if ((status = cli_load_model(ctx, &a->m, &model)) ||
-      (status = jn_mech_system(ctx, jn_model_mech(model), 0, &sys)))
+      (status = cli_road_setup(ctx, &a->road, jn_model_mech(model), a->o.t0, a->o.t_end, &mech)) ||
+      (status = jn_mech_system(ctx, mech, 0, &sys)))
     goto cleanup;
+  cli_road_opts(&a->road, &a->o);
   const jn_system_desc *d = jn_system_get_desc(sys);
   y0 = calloc((size_t)d->n, sizeof *y0);
   y = calloc((size_t)d->n, sizeof *y);
@@ -348,7 +360,7 @@ static int run(sim_args *a) {
   jn_sim_set_event_handler(sim, on_event, &s);
   jn_bits *bits0 = NULL; /* the start rule's branch, for a model with wide branches */
   if (d->wide && (bits0 = calloc((size_t)JN_BITS_WORDS(d->n_guards), sizeof *bits0)) &&
-      jn_mech_initial_bits(jn_model_mech(model), y0, bits0) != JN_OK) {
+      jn_mech_initial_bits_at(mech, a->o.t0, y0, bits0) != JN_OK) {
     free(bits0);
     bits0 = NULL;
   }
@@ -381,6 +393,7 @@ cleanup:
   free(y);
   jn_sim_free(sim);
   jn_system_free(sys);
+  cli_road_free(ctx, &a->road);
   jn_model_free(model);
   jn_ctx_free(ctx);
   return rc;
@@ -395,5 +408,6 @@ int cmd_simulate(int argc, char **argv) {
   int rc = parse_args(argc, argv, &a);
   if (rc == EXIT_OK) rc = run(&a);
   cli_model_args_free(&a.m);
+  free((void *)a.road.specs);
   return rc < 0 ? EXIT_OK : rc;
 }

@@ -116,3 +116,8 @@ target_link_libraries(road_dump PRIVATE jounce_static)
 add_test(NAME peer_road_psd
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_psd.py $<TARGET_FILE:road_dump>)
 jn_add_test(test_ride)
+# Issue 14: models on a road -- simulate --road/--speed against an independent SciPy
+# integration (linear to 1e-7 m, piecewise-linear switch times to 1e-8 s), and the CLI's errors.
+add_test(NAME peer_road_bump
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_bump.py $<TARGET_FILE:jounce>)
+add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)

@@ -1,0 +1,35 @@
+/* --road and --speed for the commands that drive a model over a road (cli/road_cli.c). */
+#ifndef JOUNCE_CLI_ROAD_H
+#define JOUNCE_CLI_ROAD_H
+
+#include "jounce/jounce.h"
+
+#define CLI_ROAD_HELP                                                                              \
+  "  --road SPEC         a road profile under the road elements (repeatable; profiles add up):\n"  \
+  "                      half-sine:height=70mm,length=0.5,at=1 | step | ramp | pothole | sine |\n" \
+  "                      chirp | iso8608 | file:path=F.csv, each with track=left|right|both\n"     \
+  "                      (docs/road.md); every kink and jump is a stop time of the integrator\n"   \
+  "  --speed V           driving speed, m/s or with kmh (needed by profiles in distance)\n"
+
+typedef struct {
+  const char **specs;
+  int n_specs;
+  double speed;
+  int speed_given;
+  jn_road *road;
+  jn_mech *mech; /* the model's mechanical form on the road */
+  double *stops;
+  long n_stops;
+} cli_road;
+
+/* One --road (is_speed 0) or --speed argument; an exit code. */
+int cli_road_option(cli_road *r, const char *cmd, int is_speed, const char *arg);
+/* The mechanical form to simulate: model_mech without --road, else a copy on the road, with
+ * the stop times in (t0, t1). A status; the message names the option. */
+int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_mech *model_mech, double t0, double t1,
+                   const jn_mech **mech);
+void cli_road_opts(const cli_road *r, jn_sim_opts *o);
+/* The road, its model copy and stop times (not the --road list, which is argv's). */
+void cli_road_free(jn_ctx *ctx, cli_road *r);
+
+#endif
