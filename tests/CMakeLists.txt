@@ -8,6 +8,7 @@ function(jn_add_test name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
 endfunction()
 jn_add_test(test_laws)
+jn_add_test(test_kernel)
 jn_add_test(test_events)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)
@@ -121,3 +122,8 @@ jn_add_test(test_ride)
 add_test(NAME peer_road_bump
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_bump.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
+# Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
+# every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
+add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
+# The docs quote jounce: their command outputs and figures are rerun and compared.
+add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce> ${PROJECT_SOURCE_DIR})
