@@ -6,6 +6,7 @@
  * "tyre<i>" has U = x_i and the tyre stiffness, optionally a unilateral contact preloaded by
  * the static axle load. Guards and branch bits follow the element order: the piecewise
  * dampers of corners 1..4 first, then the contacts of wheels 1..4. */
+#include "jounce/road.h"
 #include "models/builders.h"
 
 #include <math.h>

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "jounce/limits.h"
+#include "jounce/road.h"
 #include "models/kernel.h"
 
 int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {

@@ -4,6 +4,7 @@
  * piecewise-cubic in V). An element "between = a b" has U = x_a - x_b. Each piecewise damper
  * adds a guard and a branch bit, in the order the elements appear. */
 #include "jounce/limits.h"
+#include "jounce/road.h"
 #include "models/builders.h"
 
 #include <math.h>

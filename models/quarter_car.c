@@ -2,6 +2,7 @@
  * wheel x2, the wheel on a linear tyre. Spring linear or cubic (k1 U + k3 U^3), damper linear,
  * piecewise-linear or piecewise-cubic in V = x1' - x2' (V < 0 compression). Written in the
  * mechanical form: element "suspension" U = x1 - x2, element "tyre" U = x2. */
+#include "jounce/road.h"
 #include "models/builders.h"
 
 #include <math.h>

@@ -7,7 +7,6 @@
 #ifndef JOUNCE_MECH_H
 #define JOUNCE_MECH_H
 
-#include "jounce/road.h"
 #include "jounce/system.h"
 
 #ifdef __cplusplus
@@ -67,6 +66,7 @@ JN_API double jn_law_lift_deflection(const jn_law *law);
 JN_API double jn_law_element_potential(const jn_law *law, double U);
 
 typedef struct jn_mech jn_mech;
+typedef struct jn_road jn_road; /* jounce/road.h */
 
 JN_API int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out);
 JN_API void jn_mech_free(jn_mech *m);
