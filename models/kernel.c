@@ -26,25 +26,27 @@ void jn_kernel_resolve(const jn_mech *m, const jn_bits *bits, const jn_elaw **la
  * network's links 1 and 2); the same operations in the same order as the general loop. */
 static inline __attribute__((always_inline)) void
 element_row(int nt, const int *restrict col, const double *restrict val, const double *restrict x,
-            const double *restrict v, const jn_elaw *l, double *restrict a) {
+            const double *restrict v, const jn_elaw *l, const double *sh, int ne,
+            double *restrict a) {
   double U = 0.0, V = 0.0;
 #pragma GCC unroll 4
   for (int k = 0; k < nt; k++) {
     U += val[k] * x[col[k]];
     V += val[k] * v[col[k]];
   }
+  if (sh) U += sh[0], V += sh[ne]; /* the road under the element (NULL: decided at compile time) */
   double F = jn_elaw_force(l, U, V);
 #pragma GCC unroll 4
   for (int k = 0; k < nt; k++)
     a[col[k]] -= val[k] * F;
 }
 
-/* One body for both ways of naming the branch: resolved laws (tab) or bits. Inlined into
- * each caller, so the test on tab is decided at compile time. */
-static inline __attribute__((always_inline)) void accel(const jn_mech *m, const double *y,
-                                                        const jn_bits *bits,
-                                                        const jn_elaw *const *tab,
-                                                        double *restrict a) {
+/* One body for both ways of naming the branch: resolved laws (tab) or bits, with or without
+ * the road's shift of every deflection (sh: dU then dV, 2 ne values). Inlined into each
+ * caller, so the tests on tab and sh are decided at compile time. */
+static inline __attribute__((always_inline)) void
+accel(const jn_mech *m, const double *y, const jn_bits *bits, const jn_elaw *const *tab,
+      const double *restrict sh, double *restrict a) {
   const double *restrict x = y, *restrict v = y + m->n;
   const int *restrict row = m->row, *restrict col = m->col;
   const double *restrict val = m->val;
@@ -54,11 +56,12 @@ static inline __attribute__((always_inline)) void accel(const jn_mech *m, const 
   for (int e = 0; e < ne; e++) {
     int k0 = row[e], nt = row[e + 1] - k0;
     const jn_elaw *l = tab ? tab[e] : jn_kernel_law(m, e, bits);
+    const double *she = sh ? sh + e : NULL;
     switch (nt) { /* the structure of the row, never the law */
-    case 1: element_row(1, col + k0, val + k0, x, v, l, a); break;
-    case 2: element_row(2, col + k0, val + k0, x, v, l, a); break;
-    case 4: element_row(4, col + k0, val + k0, x, v, l, a); break;
-    default: element_row(nt, col + k0, val + k0, x, v, l, a); break;
+    case 1: element_row(1, col + k0, val + k0, x, v, l, she, ne, a); break;
+    case 2: element_row(2, col + k0, val + k0, x, v, l, she, ne, a); break;
+    case 4: element_row(4, col + k0, val + k0, x, v, l, she, ne, a); break;
+    default: element_row(nt, col + k0, val + k0, x, v, l, she, ne, a); break;
     }
   }
   const double *restrict mass = m->mass;
@@ -67,12 +70,20 @@ static inline __attribute__((always_inline)) void accel(const jn_mech *m, const 
 }
 
 void jn_kernel_accel(const jn_mech *m, const double *y, const jn_bits *bits, double *a) {
-  accel(m, y, bits, NULL, a);
+  accel(m, y, bits, NULL, NULL, a);
+}
+
+void jn_kernel_accel_shift(const jn_mech *m, const double *y, const jn_bits *bits,
+                           const jn_elaw *const *laws, const double *sh, double *a) {
+  if (laws)
+    accel(m, y, NULL, laws, sh, a);
+  else
+    accel(m, y, bits, NULL, sh, a);
 }
 
 void jn_kernel_accel_laws(const jn_mech *m, const double *y, const jn_elaw *const *laws,
                           double *a) {
-  accel(m, y, NULL, laws, a);
+  accel(m, y, NULL, laws, NULL, a);
 }
 
 void jn_kernel_tangents(const jn_mech *m, const double *y, const jn_bits *bits, double *dU,

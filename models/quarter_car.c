@@ -2,6 +2,7 @@
  * wheel x2, the wheel on a linear tyre. Spring linear or cubic (k1 U + k3 U^3), damper linear,
  * piecewise-linear or piecewise-cubic in V = x1' - x2' (V < 0 compression). Written in the
  * mechanical form: element "suspension" U = x1 - x2, element "tyre" U = x2. */
+#include "jounce/road.h"
 #include "models/builders.h"
 
 #include <math.h>
@@ -52,7 +53,8 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
       (status = jn_mech_set_coord(mech, 0, "x1", M)) ||
       (status = jn_mech_set_coord(mech, 1, "x2", m)) ||
       (status = jn_mech_add_element(mech, "suspension", 2, susp_coord, susp_coef, &susp)) ||
-      (status = jn_mech_add_element(mech, "tyre", 1, tyre_coord, tyre_coef, &tyre))) {
+      (status = jn_mech_add_element(mech, "tyre", 1, tyre_coord, tyre_coef, &tyre)) ||
+      (status = jn_mech_set_element_road(mech, 1, -1.0, JN_TRACK_LEFT, 0.0))) {
     jn_mech_free(mech);
     return status;
   }

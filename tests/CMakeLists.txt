@@ -109,6 +109,7 @@ add_test(NAME peer_symmetric_duffing
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_road)
+jn_add_test(test_drive)
 target_link_libraries(test_road PRIVATE Threads::Threads)
 add_executable(road_dump road_dump.c)
 target_compile_options(road_dump PRIVATE ${JOUNCE_WARNINGS})
@@ -116,6 +117,11 @@ target_link_libraries(road_dump PRIVATE jounce_static)
 add_test(NAME peer_road_psd
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_psd.py $<TARGET_FILE:road_dump>)
 jn_add_test(test_ride)
+# Issue 14: models on a road -- simulate --road/--speed against an independent SciPy
+# integration (linear to 1e-7 m, piecewise-linear switch times to 1e-8 s), and the CLI's errors.
+add_test(NAME peer_road_bump
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_bump.py $<TARGET_FILE:jounce>)
+add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
