@@ -94,6 +94,9 @@ jn_add_test(test_lapack)
 target_link_libraries(test_lapack PRIVATE ${CMAKE_DL_LIBS})
 # The same from the command line, and under `ulimit -v` (issue 11 item 14): no hang.
 add_test(NAME cli_blas COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/blas.sh $<TARGET_FILE:jounce>)
+if(JOUNCE_SANITIZE)
+  set_tests_properties(cli_blas PROPERTIES ENVIRONMENT JOUNCE_ASAN=1)
+endif()
 # libjounce.so exports exactly the functions include/jounce/*.h declares with JN_API.
 add_test(NAME public_symbols
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/public_symbols.py

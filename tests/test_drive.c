@@ -113,8 +113,12 @@ static void test_bump_not_stepped_over(void **state) {
     const double kept[2] = {1.0 / (10 / 3.6), 1.5 / (10 / 3.6)};
     spy sp = {jn_system_get_desc(r.sys), kept, 2, {0}};
     jn_system_desc d = *sp.d;
-    d.flow = spy_flow, d.jac = spy_jac, d.guards = spy_guards, d.guard_dirs = spy_dirs;
-    d.transition = spy_transition, d.initial_branch = spy_initial;
+    d.flow = spy_flow, d.jac = spy_jac, d.guards = spy_guards;
+    /* forward only the rules the model has: the mechanical form leaves the guards of its
+     * dampers to switching/'s sign rule (no guard_dirs, no transition) */
+    d.guard_dirs = sp.d->guard_dirs ? spy_dirs : NULL;
+    d.transition = sp.d->transition ? spy_transition : NULL;
+    d.initial_branch = sp.d->initial_branch ? spy_initial : NULL;
     d.user_data = &sp, d.free_user_data = NULL;
     assert_int_equal(d.passive, 0); /* the road feeds energy in */
     jn_system *sys = NULL;

@@ -18,6 +18,15 @@ if grep -q 'lapack\|blas' "$dir/ld.log"; then bad "simulate loaded $(grep -o 'fi
 LD_DEBUG=files "$J" modes --model full-car-pwl >/dev/null 2>"$dir/ld.log"
 if grep -q 'file=liblapacke.so.3' "$dir/ld.log"; then ok; else bad "modes did not load liblapacke"; fi
 
+# An address-sanitized build cannot run under `ulimit -v` at all: ASan reserves terabytes of
+# shadow address space at start-up and aborts. Its suite says so here and stops; the plain
+# build's run of this test covers the limit.
+if [ "${JOUNCE_ASAN:-0}" = 1 ]; then
+  echo "not run under ASan: the ulimit -v cases (ASan's shadow memory needs the address space)"
+  echo "$pass passed, $fail failed"
+  [ "$fail" -eq 0 ]
+  exit
+fi
 # the issue's command, and other members of the class (another model, a sweep of simulations)
 limited() { (ulimit -v 80000; timeout 60 "$@"); }
 for args in "simulate --model full-car-pwl --ic z=0.1 --t-end 1" \
