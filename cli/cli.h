@@ -4,6 +4,7 @@
 #ifndef JOUNCE_CLI_H
 #define JOUNCE_CLI_H
 
+#include <getopt.h>
 #include <stdio.h>
 
 #include "jounce/jounce.h"
@@ -145,6 +146,59 @@ int cli_write_json(jn_ctx *ctx, const char *path, struct cJSON *root);
 /* The JSON object of one degree of an NNM series: degree, rcond, resonance, resonance_nnm,
  * warn. */
 struct cJSON *cli_json_degree(int degree, const jn_nnm_order_info *info);
+
+/* ---- the command layer (cli/command.c) ---------------------------------------------------- */
+
+/* Integer options: the value must be a whole number (1.5 is refused, 1e3 is 1000) in [lo, hi]. */
+int cli_int(const char *opt, const char *arg, long lo, long hi, long *out);
+int cli_int_opt(const char *opt, const char *arg, int lo, int hi, int *out);
+
+/* The groups of shared options a command takes. */
+enum {
+  CLI_G_MODEL = 1u << 0,         /* --model M (required), --set S.K=V ... */
+  CLI_G_LINEARIZED = 1u << 1,    /* --linearized */
+  CLI_G_IC = 1u << 2,            /* --ic NAME=VALUE ... */
+  CLI_G_T0 = 1u << 3,            /* --t0 T (else the run starts at 0) */
+  CLI_G_GRID = 1u << 4,          /* --t-end T, --dt-out H, --max-rows N */
+  CLI_G_TEND_REQUIRED = 1u << 5, /* ... and --t-end must be given */
+  CLI_G_INTEGRATOR = 1u << 6,    /* --integrator I, --rtol R, --atol A */
+  CLI_G_SOLVER = 1u << 7,        /* --h-fixed, --max-steps, --zeno-events, --zeno-window */
+  CLI_G_OUT = 1u << 8,           /* --out FILE */
+  CLI_G_PLOT = 1u << 9,          /* --plot FILE.svg|png|pdf */
+  CLI_G_JSON = 1u << 10          /* --json [FILE] (stdout without FILE or with '-') */
+};
+#define CLI_G_RUN (CLI_G_GRID | CLI_G_INTEGRATOR)
+
+/* What the shared options give; every command's arguments struct begins with one. */
+typedef struct {
+  cli_model_args m;
+  jn_sim_opts sim;               /* t0, t_end, dt_out, integrator, tolerances, solver limits */
+  const char *out, *plot, *json; /* json "-": stdout */
+  double max_rows;
+  int t_end_given;
+  cli_files files; /* the model and --json are added by the skeleton; the rest by check() */
+  FILE *report;    /* the text report: stdout, or stderr when an output is on stdout */
+} cli_common;
+void cli_common_init(cli_common *c); /* the library's defaults, CLI_MAX_ROWS, stdout */
+
+/* A command: its help, its groups, its own options (codes from CLI_OWN) and their handler,
+ * the checks across options once all are read (declaring its files in files), and the body,
+ * which gets the context and the model (NULL without CLI_G_MODEL) and returns a JN_ status
+ * with the message in the context. */
+#define CLI_OWN 1000
+typedef struct {
+  const char *name, *help;
+  unsigned groups;
+  const struct option *own;                          /* {0} terminated; NULL for none */
+  int (*opt)(void *args, int code, const char *arg); /* an exit status */
+  int (*check)(void *args);                          /* an exit status; NULL for none */
+  int (*body)(jn_ctx *ctx, const jn_model *model, void *args);
+} cli_command;
+/* Parses, checks, refuses colliding files and too many rows, creates the context and loads
+ * the model, runs the body and frees what it made: the whole life of a command. `args`
+ * begins with a cli_common (cli_common_init'ed, the command's defaults set). Returns the
+ * exit status. */
+int cli_command_main(const cli_command *cmd, void *args, int argc, char **argv);
 
 int cmd_simulate(int argc, char **argv);
 int cmd_demo(int argc, char **argv);

@@ -36,7 +36,7 @@ static const char simulate_help[] =
     "  --max-steps N       steps per segment between switches (default 100000)\n"
     "  --zeno-events N     chattering: stop after more than N switches ... (default 50)\n"
     "  --zeno-window W     ... within W seconds (default 1e-3 of the shortest period)\n"
-    "  --json              print the run summary as one JSON object\n"
+    "  --json [FILE]       the run summary as one JSON object, on stdout or into FILE\n"
     "  --max-rows N        at most N rows on the --dt-out grid (refused before the run) and N\n"
     "                      rows at switches (the run stops there); default 1e7\n"
     "  --plot FILE         figure of the positions and the branch (svg, png, pdf); the script\n"
@@ -73,143 +73,52 @@ static int on_event(const jn_event *ev, void *ud) {
 }
 
 typedef struct {
-  cli_model_args m;
-  jn_sim_opts o;
-  const char *out, *events, *plot;
+  cli_common c; /* --model --set --linearized --ic --t0 --t-end --dt-out --max-rows, the
+                 * integrator and solver options, --out --plot --json */
+  const char *events;
   char plot_data[4096];
-  int json, t_end_given;
-  double max_rows;
-  cli_files files;
-  FILE *report; /* the text summary: stdout, or stderr when an output is on stdout */
 } sim_args;
 
-enum {
-  OPT_SET = 256,
-  OPT_IC,
-  OPT_T0,
-  OPT_TEND,
-  OPT_DT,
-  OPT_OUT,
-  OPT_EVENTS,
-  OPT_INT,
-  OPT_RTOL,
-  OPT_ATOL,
-  OPT_JSON,
-  OPT_LIN,
-  OPT_MAXSTEPS,
-  OPT_ZENO_N,
-  OPT_ZENO_W,
-  OPT_HFIXED,
-  OPT_PLOT,
-  OPT_MAXROWS,
-  OPT_HELP
-};
+enum { OPT_EVENTS = CLI_OWN };
 
-static int parse_args(int argc, char **argv, sim_args *a) {
-  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
-                                           {"set", required_argument, 0, OPT_SET},
-                                           {"ic", required_argument, 0, OPT_IC},
-                                           {"t0", required_argument, 0, OPT_T0},
-                                           {"t-end", required_argument, 0, OPT_TEND},
-                                           {"dt-out", required_argument, 0, OPT_DT},
-                                           {"out", required_argument, 0, OPT_OUT},
-                                           {"events", required_argument, 0, OPT_EVENTS},
-                                           {"integrator", required_argument, 0, OPT_INT},
-                                           {"rtol", required_argument, 0, OPT_RTOL},
-                                           {"atol", required_argument, 0, OPT_ATOL},
-                                           {"json", no_argument, 0, OPT_JSON},
-                                           {"linearized", no_argument, 0, OPT_LIN},
-                                           {"max-steps", required_argument, 0, OPT_MAXSTEPS},
-                                           {"zeno-events", required_argument, 0, OPT_ZENO_N},
-                                           {"zeno-window", required_argument, 0, OPT_ZENO_W},
-                                           {"help", no_argument, 0, OPT_HELP},
-                                           {"h-fixed", required_argument, 0, OPT_HFIXED},
-                                           {"plot", required_argument, 0, OPT_PLOT},
-                                           {"max-rows", required_argument, 0, OPT_MAXROWS},
-                                           {0, 0, 0, 0}};
-  int c, rc = EXIT_OK;
-  double v;
-  opterr = 0;
-  optind = 1;
-  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
-    switch (c) {
-    case 'm': a->m.model = optarg; break;
-    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_IC: rc = cli_push(&a->m.ics, &a->m.n_ics, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_T0: rc = cli_number("--t0", optarg, -1e12, 1e12, &a->o.t0); break;
-    case OPT_TEND:
-      rc = cli_number("--t-end", optarg, -1e12, 1e12, &a->o.t_end);
-      a->t_end_given = 1;
-      break;
-    case OPT_DT: rc = cli_number("--dt-out", optarg, 0, 1e12, &a->o.dt_out); break;
-    case OPT_OUT: a->out = optarg; break;
-    case OPT_PLOT: a->plot = optarg; break;
-    case OPT_EVENTS: a->events = optarg; break;
-    case OPT_INT:
-      if (jn_integrator_from_name(optarg, &a->o.integrator) != JN_OK)
-        rc = cli_usage_error("simulate", "--integrator %s: unknown; allowed: %s", optarg,
-                             cli_integrator_list());
-      break;
-    case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->o.rtol); break;
-    case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1.0, &a->o.atol); break;
-    case OPT_JSON: a->json = 1; break;
-    case OPT_LIN: a->m.linearized = 1; break;
-    case OPT_MAXSTEPS:
-      rc = cli_number("--max-steps", optarg, 1, 1e12, &v);
-      a->o.max_steps = (long)v;
-      break;
-    case OPT_ZENO_N:
-      rc = cli_number("--zeno-events", optarg, 1, 1e9, &v);
-      a->o.zeno_events = (int)v;
-      break;
-    case OPT_HFIXED: rc = cli_number("--h-fixed", optarg, 1e-12, 1e12, &a->o.h_fixed); break;
-    case OPT_ZENO_W: rc = cli_number("--zeno-window", optarg, 0, 1e12, &a->o.zeno_window); break;
-    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
-    case OPT_HELP:
-    case 'h': fputs(simulate_help, stdout); return -1;
-    default:
-      return cli_usage_error("simulate", "unknown or incomplete option '%s'", argv[optind - 1]);
-    }
-  }
-  if (rc == EXIT_OK && optind < argc)
-    rc = cli_usage_error("simulate", "unexpected argument '%s'", argv[optind]);
-  if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("simulate", "--model is required");
-  if (rc == EXIT_OK && !a->t_end_given) rc = cli_usage_error("simulate", "--t-end is required");
-  if (rc == EXIT_OK && a->plot && !cli_plot_format(a->plot))
-    rc = cli_usage_error("simulate", "--plot %s: use a .svg, .png or .pdf file", a->plot);
-  if (rc == EXIT_OK && a->plot && !a->out) {
-    if (cli_plot_sibling(a->plot, "csv", a->plot_data, sizeof a->plot_data) != 0)
-      rc = cli_usage_error("simulate", "--plot %s: path too long", a->plot);
-    a->out = a->plot_data;
-  }
-  if (rc == EXIT_OK && !(a->o.t_end > a->o.t0))
-    rc = cli_usage_error("simulate", "--t-end %g must be after --t0 %g", a->o.t_end, a->o.t0);
-  if (rc == EXIT_OK && a->plot && !cli_output_is_file(a->out))
-    rc = cli_usage_error("simulate",
-                         "--plot %s: gnuplot reads the trajectory from --out %s, "
-                         "which must then be a file",
-                         a->plot, a->out);
-  if (rc == EXIT_OK) rc = cli_check_rows("simulate", a->o.t0, a->o.t_end, a->o.dt_out, a->max_rows);
-  if (rc == EXIT_OK) {
-    cli_files *fs = &a->files;
-    cli_files_model(fs, a->m.model);
-    cli_files_output(fs, a->out == a->plot_data ? "--plot's data" : "--out", a->out);
-    cli_files_output(fs, "--events", a->events);
-    cli_files_plot(fs, "--plot", a->plot, NULL);
-    if (a->json) cli_files_result(fs, "--json");
-    rc = cli_files_check("simulate", fs);
-    a->report = cli_files_report(fs);
-  }
-  return rc;
+static const struct option own_options[] = {{"events", required_argument, 0, OPT_EVENTS},
+                                            {0, 0, 0, 0}};
+
+static int own_option(void *args, int code, const char *arg) {
+  sim_args *a = args;
+  (void)code; /* --events is the only one */
+  a->events = arg;
+  return EXIT_OK;
 }
 
-static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim_stats *st,
-                          const double *y, int b0, int b, int status, jn_ctx *ctx) {
-  if (a->json) {
+static int check(void *args) {
+  sim_args *a = args;
+  cli_common *c = &a->c;
+  if (c->plot && !c->out) { /* the figure's data: FILE.csv beside it */
+    if (cli_plot_sibling(c->plot, "csv", a->plot_data, sizeof a->plot_data) != 0)
+      return cli_usage_error("simulate", "--plot %s: path too long", c->plot);
+    c->out = a->plot_data;
+  }
+  if (c->plot && !cli_output_is_file(c->out))
+    return cli_usage_error("simulate",
+                           "--plot %s: gnuplot reads the trajectory from --out %s, "
+                           "which must then be a file",
+                           c->plot, c->out);
+  cli_files_output(&c->files, c->out == a->plot_data ? "--plot's data" : "--out", c->out);
+  cli_files_output(&c->files, "--events", a->events);
+  cli_files_plot(&c->files, "--plot", c->plot, NULL);
+  return EXIT_OK;
+}
+
+/* The summary as text on the report stream, or as JSON (--json): JN_OK or the JSON's failure.
+ * The JSON is written for a failed run too (status "failed" and the error). */
+static int print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim_stats *st,
+                         const double *y, int b0, int b, int status, jn_ctx *ctx) {
+  if (a->c.json) {
     cJSON *root = cJSON_CreateObject(), *fs = cJSON_CreateObject();
-    cJSON_AddStringToObject(root, "model", a->m.model);
-    cJSON_AddBoolToObject(root, "linearized", a->m.linearized);
-    cJSON_AddStringToObject(root, "integrator", jn_integrator_name(a->o.integrator));
+    cJSON_AddStringToObject(root, "model", a->c.m.model);
+    cJSON_AddBoolToObject(root, "linearized", a->c.m.linearized);
+    cJSON_AddStringToObject(root, "integrator", jn_integrator_name(a->c.sim.integrator));
     /* what ran: for auto dop853, or cvode-bdf-klu from stiff_from on */
     cJSON_AddStringToObject(root, "integrator_used", jn_integrator_name(st->integrator));
     if (isnan(st->t_stiff))
@@ -229,20 +138,16 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
       cJSON_AddNumberToObject(fs, d->names[i], y[i]);
     cJSON_AddItemToObject(root, "final_state", fs);
     cJSON_AddNumberToObject(root, "wall_time", st->wall_time);
-    char *txt = cJSON_Print(root);
-    if (txt) puts(txt);
-    free(txt);
-    cJSON_Delete(root);
-    return;
+    return cli_write_json(ctx, a->c.json, root);
   }
-  if (status != JN_OK) return;
-  FILE *f = a->report;
+  if (status != JN_OK) return JN_OK;
+  FILE *f = a->c.report;
   fprintf(f,
           "%s%s: t = %g .. %g s, %ld switches, %ld steps, %ld RHS and %ld Jacobian "
           "evaluations, %.3g ms\n",
-          a->m.model, a->m.linearized ? " (linearised)" : "", a->o.t0, st->t_final, st->events,
-          st->steps, st->rhs_evals, st->jac_evals, 1e3 * st->wall_time);
-  if (a->o.integrator == JN_INT_AUTO) {
+          a->c.m.model, a->c.m.linearized ? " (linearised)" : "", a->c.sim.t0, st->t_final,
+          st->events, st->steps, st->rhs_evals, st->jac_evals, 1e3 * st->wall_time);
+  if (a->c.sim.integrator == JN_INT_AUTO) {
     if (isnan(st->t_stiff))
       fprintf(f, "integrator auto: dop853 (not stiff)\n");
     else
@@ -253,6 +158,7 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
   for (int i = 0; i < d->n; i++)
     fprintf(f, " %s=%.6g", d->names[i], y[i]);
   fprintf(f, "\n");
+  return JN_OK;
 }
 
 /* Positions in one panel (mm) and, for a piecewise model, the branch in a second. */
@@ -266,27 +172,23 @@ static int plot(jn_ctx *ctx, const sim_args *a, const jn_mech *m, int n_guards) 
   const cli_plot_panel panels[2] = {{"position [mm or mrad]", 1e3, n, lines},
                                     {"branch", 1.0, 1, &br}};
   char title[512];
-  snprintf(title, sizeof title, "jounce simulate --model %s%s", a->m.model,
-           a->m.linearized ? " --linearized" : "");
+  snprintf(title, sizeof title, "jounce simulate --model %s%s", a->c.m.model,
+           a->c.m.linearized ? " --linearized" : "");
   const cli_plot_spec spec = {title, "t", "t [s]", n_guards > 0 ? 2 : 1, panels};
-  int status = cli_plot(ctx, a->plot, a->out, &spec);
+  int status = cli_plot(ctx, a->c.plot, a->c.out, &spec);
   free(lines);
   return status;
 }
 
 /* Runs one simulation as the arguments say. */
-static int run(sim_args *a) {
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
+static int run(jn_ctx *ctx, const jn_model *model, void *args) {
+  sim_args *a = args;
   jn_system *sys = NULL;
   jn_sim *sim = NULL;
   cli_out *traj = NULL, *events = NULL;
   double *y0 = NULL, *y = NULL;
-  int status, rc = EXIT_OK, b = 0;
-  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-  if ((status = cli_load_model(ctx, &a->m, &model)) ||
-      (status = jn_mech_system(ctx, jn_model_mech(model), 0, &sys)))
-    goto cleanup;
+  int status, b = 0;
+  if ((status = jn_mech_system(ctx, jn_model_mech(model), 0, &sys))) goto cleanup;
   const jn_system_desc *d = jn_system_get_desc(sys);
   y0 = calloc((size_t)d->n, sizeof *y0);
   y = calloc((size_t)d->n, sizeof *y);
@@ -294,12 +196,12 @@ static int run(sim_args *a) {
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
     goto cleanup;
   }
-  if ((status = cli_initial_state(ctx, sys, &a->m, y0)) ||
-      (status = jn_sim_create(ctx, sys, &a->o, &sim)))
+  if ((status = cli_initial_state(ctx, sys, &a->c.m, y0)) ||
+      (status = jn_sim_create(ctx, sys, &a->c.sim, &sim)))
     goto cleanup;
-  sink s = {NULL, NULL, d, 0, 0, a->max_rows};
-  if (a->out) {
-    if (!(traj = cli_out_open(ctx, a->out))) {
+  sink s = {NULL, NULL, d, 0, 0, a->c.max_rows};
+  if (a->c.out) {
+    if (!(traj = cli_out_open(ctx, a->c.out))) {
       status = jn_ctx_status(ctx);
       goto cleanup;
     }
@@ -319,13 +221,15 @@ static int run(sim_args *a) {
   status = jn_sim_run(sim, y0, y, &b);
   if (status == JN_ERR_CALLBACK && ((s.traj && ferror(s.traj)) || (s.events && ferror(s.events))))
     status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s",
-                     s.traj && ferror(s.traj) ? a->out : a->events, strerror(errno));
+                     s.traj && ferror(s.traj) ? a->c.out : a->events, strerror(errno));
   else if (status == JN_ERR_CALLBACK && s.switch_rows > s.max_rows)
     status = jn_fail(ctx, JN_ERR_INPUT,
                      "more than %.0f rows at switches by t = %.9g; raise --max-rows (each of the "
                      "grid and the switch rows may have that many)",
                      s.max_rows, jn_sim_get_stats(sim)->t_final);
-  print_summary(a, d, jn_sim_get_stats(sim), y, jn_sim_initial_branch(sim), b, status, ctx);
+  int st_json =
+      print_summary(a, d, jn_sim_get_stats(sim), y, jn_sim_initial_branch(sim), b, status, ctx);
+  if (status == JN_OK) status = st_json;
   if (status == JN_OK && traj) {
     status = cli_out_commit(ctx, traj);
     traj = NULL;
@@ -334,29 +238,30 @@ static int run(sim_args *a) {
     status = cli_out_commit(ctx, events);
     events = NULL;
   }
-  if (status == JN_OK && a->plot) status = plot(ctx, a, jn_model_mech(model), d->n_guards);
+  if (status == JN_OK && a->c.plot) status = plot(ctx, a, jn_model_mech(model), d->n_guards);
 
 cleanup:
-  if (status != JN_OK) rc = cli_fail(ctx);
   cli_out_abort(traj);
   cli_out_abort(events);
   free(y0);
   free(y);
   jn_sim_free(sim);
   jn_system_free(sys);
-  jn_model_free(model);
-  jn_ctx_free(ctx);
-  return rc;
+  return status;
 }
 
 int cmd_simulate(int argc, char **argv) {
+  static const cli_command cmd = {"simulate",
+                                  simulate_help,
+                                  CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN |
+                                      CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT |
+                                      CLI_G_JSON,
+                                  own_options,
+                                  own_option,
+                                  check,
+                                  run};
   sim_args a;
   memset(&a, 0, sizeof a);
-  jn_sim_opts_default(&a.o);
-  a.max_rows = CLI_MAX_ROWS;
-  a.report = stdout;
-  int rc = parse_args(argc, argv, &a);
-  if (rc == EXIT_OK) rc = run(&a);
-  cli_model_args_free(&a.m);
-  return rc < 0 ? EXIT_OK : rc;
+  cli_common_init(&a.c);
+  return cli_command_main(&cmd, &a, argc, argv);
 }

@@ -136,7 +136,7 @@ expect 2 "--out same-link.csv and --events same.csv" -- "${sim[@]}" --out same-l
 expect 2 "--model hard.ini and --events m.ini" -- "$J" simulate --model hard.ini --t-end 0.1 --events m.ini
 expect 2 "--out sub/../n.csv and --events n.csv" -- "${sim[@]}" --out sub/../n.csv --events n.csv
 expect 2 "--out - and --events - are the same file" -- "${sim[@]}" --out - --events -
-expect 2 "--out - and --json \(stdout\) are the same file" -- "${sim[@]}" --out - --json
+expect 2 "--json - and --out - are the same file" -- "${sim[@]}" --out - --json
 expect 2 "--json x.csv and --surface x.csv" -- "$J" nnm --model quarter-car-pwc --nnm 1 --json x.csv --surface x.csv
 expect 2 "--json x.traj.csv and --surface's trajectory x.traj.csv" -- \
   "$J" nnm --model quarter-car-pwc --nnm 1 --json x.traj.csv --surface x.csv
