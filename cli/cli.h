@@ -102,6 +102,9 @@ int cli_same_file(const char *a, const char *b);
 
 /* CSV rows as every command writes them: t,<states>,mode and t,guard,direction,from,to. */
 void cli_csv_header(FILE *f, const jn_system_desc *d);
+/* The same header over `names`, each followed by its twin NAME<twin> when twin is not NULL
+ * (compare's t,x1,x1_lin,...,mode). */
+void cli_csv_header_names(FILE *f, int n, const char *const *names, const char *twin);
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch);
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to);
 

@@ -173,11 +173,17 @@ int cli_max_rows_opt(const char *arg, double *out) {
   return rc;
 }
 
-void cli_csv_header(FILE *f, const jn_system_desc *d) {
+void cli_csv_header_names(FILE *f, int n, const char *const *names, const char *twin) {
   fprintf(f, "t");
-  for (int i = 0; i < d->n; i++)
-    fprintf(f, ",%s", d->names[i]);
+  for (int i = 0; i < n; i++) {
+    fprintf(f, ",%s", names[i]);
+    if (twin) fprintf(f, ",%s%s", names[i], twin);
+  }
   fprintf(f, ",mode\n");
+}
+
+void cli_csv_header(FILE *f, const jn_system_desc *d) {
+  cli_csv_header_names(f, d->n, d->names, NULL);
 }
 
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {

@@ -2,6 +2,7 @@
  * written side by side on one time grid (t,<name>,<name>_lin,...,mode), with a summary of how
  * far they part and, with --plot, a figure in the spirit of the paper's Figs. 6-8 (one panel
  * per plotted coordinate, nonlinear solid, linearised dashed). */
+#include <cjson/cJSON.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
@@ -34,6 +35,8 @@ static const char compare_help[] =
     "                      start z; x1,x3 after a pitch start alpha; x1 after a roll start\n"
     "                      beta; otherwise the coordinates started away from 0)\n"
     "  --title TEXT        figure title (default: the model and the initial state)\n"
+    "  --json [FILE]       the largest differences (SI) and the runs' counters as JSON, on\n"
+    "                      stdout or into FILE\n"
     "  --integrator I      as for simulate (default auto)\n"
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
     "  --max-rows N        refuse a grid of more than N rows (default 1e7; both runs are held\n"
@@ -43,12 +46,9 @@ static const char compare_help[] =
     "input, 3 solver failure, 1 other (gnuplot missing or failing).\n";
 
 typedef struct {
-  cli_model_args m;
-  jn_sim_opts o;
-  const char *out, *plot, *plot_vars, *title;
-  int t_end_given;
-  double max_rows;
-  FILE *report; /* the summary: stdout, or stderr when --out is stdout */
+  cli_common c; /* --model --set --ic --t-end --dt-out --max-rows, the integrator, --out
+                 * --plot --json */
+  const char *plot_vars, *title;
 } cmp_args;
 
 /* The grid rows of one run. */
@@ -85,89 +85,26 @@ static void grid_free(grid *g) {
   free(g->branch);
 }
 
-enum {
-  OPT_SET = 256,
-  OPT_IC,
-  OPT_TEND,
-  OPT_DT,
-  OPT_OUT,
-  OPT_PLOT,
-  OPT_VARS,
-  OPT_TITLE,
-  OPT_INT,
-  OPT_RTOL,
-  OPT_ATOL,
-  OPT_MAXROWS,
-  OPT_HELP
-};
+enum { OPT_VARS = CLI_OWN, OPT_TITLE };
 
-static int parse_args(int argc, char **argv, cmp_args *a) {
-  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
-                                           {"set", required_argument, 0, OPT_SET},
-                                           {"ic", required_argument, 0, OPT_IC},
-                                           {"t-end", required_argument, 0, OPT_TEND},
-                                           {"dt-out", required_argument, 0, OPT_DT},
-                                           {"out", required_argument, 0, OPT_OUT},
-                                           {"plot", required_argument, 0, OPT_PLOT},
-                                           {"plot-vars", required_argument, 0, OPT_VARS},
-                                           {"title", required_argument, 0, OPT_TITLE},
-                                           {"integrator", required_argument, 0, OPT_INT},
-                                           {"rtol", required_argument, 0, OPT_RTOL},
-                                           {"atol", required_argument, 0, OPT_ATOL},
-                                           {"help", no_argument, 0, OPT_HELP},
-                                           {"max-rows", required_argument, 0, OPT_MAXROWS},
-                                           {0, 0, 0, 0}};
-  int c, rc = EXIT_OK;
-  opterr = 0;
-  optind = 1;
-  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
-    switch (c) {
-    case 'm': a->m.model = optarg; break;
-    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_IC: rc = cli_push(&a->m.ics, &a->m.n_ics, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_TEND:
-      rc = cli_number("--t-end", optarg, 0, 1e9, &a->o.t_end);
-      a->t_end_given = 1;
-      break;
-    case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e9, &a->o.dt_out); break;
-    case OPT_OUT: a->out = optarg; break;
-    case OPT_PLOT: a->plot = optarg; break;
-    case OPT_VARS: a->plot_vars = optarg; break;
-    case OPT_TITLE: a->title = optarg; break;
-    case OPT_INT:
-      if (jn_integrator_from_name(optarg, &a->o.integrator) != JN_OK)
-        rc = cli_usage_error("compare", "--integrator %s: unknown; allowed: %s", optarg,
-                             cli_integrator_list());
-      break;
-    case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->o.rtol); break;
-    case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1.0, &a->o.atol); break;
-    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
-    case OPT_HELP:
-    case 'h': fputs(compare_help, stdout); return -1;
-    default:
-      return cli_usage_error("compare", "unknown or incomplete option '%s'", argv[optind - 1]);
-    }
-  }
-  if (rc == EXIT_OK && optind < argc)
-    rc = cli_usage_error("compare", "unexpected argument '%s'", argv[optind]);
-  if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("compare", "--model is required");
-  if (rc == EXIT_OK && !a->t_end_given) rc = cli_usage_error("compare", "--t-end is required");
-  if (rc == EXIT_OK && !(a->o.t_end > 0))
-    rc = cli_usage_error("compare", "--t-end %g must be positive", a->o.t_end);
-  if (rc == EXIT_OK && a->plot && !cli_plot_format(a->plot))
-    rc = cli_usage_error("compare", "--plot %s: unknown image format; use .svg, .png or .pdf",
-                         a->plot);
-  if (rc == EXIT_OK && a->plot_vars && !a->plot)
-    rc = cli_usage_error("compare", "--plot-vars needs --plot FILE");
-  if (rc == EXIT_OK) rc = cli_check_rows("compare", 0, a->o.t_end, a->o.dt_out, a->max_rows);
-  if (rc == EXIT_OK) {
-    cli_files fs = {0};
-    cli_files_model(&fs, a->m.model);
-    rc = cli_files_out_and_plot(&fs, "compare", a->out, a->plot);
-    if (rc == EXIT_OK) rc = cli_files_check("compare", &fs);
-    a->report = cli_files_report(&fs);
-  }
-  return rc;
+static const struct option own_options[] = {{"plot-vars", required_argument, 0, OPT_VARS},
+                                            {"title", required_argument, 0, OPT_TITLE},
+                                            {0, 0, 0, 0}};
+
+static int own_option(void *args, int code, const char *arg) {
+  cmp_args *a = args;
+  if (code == OPT_VARS)
+    a->plot_vars = arg;
+  else
+    a->title = arg;
+  return EXIT_OK;
+}
+
+static int check(void *args) {
+  cmp_args *a = args;
+  if (a->plot_vars && !a->c.plot)
+    return cli_usage_error("compare", "--plot-vars needs --plot FILE");
+  return cli_files_out_and_plot(&a->c.files, "compare", a->c.out, a->c.plot);
 }
 
 /* ---- what to plot ------------------------------------------------------------------------ */
@@ -237,18 +174,22 @@ static int parse_vars(jn_ctx *ctx, const jn_system *sys, const char *list, int *
 static int write_csv(jn_ctx *ctx, const char *path, const jn_system_desc *d, const grid *nl,
                      const grid *lin) {
   cli_out *o = cli_out_open(ctx, path);
-  if (!o) return jn_ctx_status(ctx);
-  FILE *f = cli_out_file(o);
-  fprintf(f, "t");
-  for (int i = 0; i < d->n; i++)
-    fprintf(f, ",%s,%s_lin", d->names[i], d->names[i]);
-  fprintf(f, ",mode\n");
-  for (long r = 0; r < nl->len; r++) {
-    fprintf(f, "%.15g", nl->t[r]);
-    for (int i = 0; i < d->n; i++)
-      fprintf(f, ",%.15g,%.15g", nl->y[r * nl->n + i], lin->y[r * lin->n + i]);
-    fprintf(f, ",%d\n", nl->branch[r]);
+  double *row = malloc(2 * (size_t)d->n * sizeof *row);
+  if (!o || !row) {
+    cli_out_abort(o);
+    free(row);
+    return o ? jn_fail(ctx, JN_ERR_NOMEM, "out of memory") : jn_ctx_status(ctx);
   }
+  FILE *f = cli_out_file(o);
+  cli_csv_header_names(f, d->n, d->names, "_lin");
+  for (long r = 0; r < nl->len; r++) { /* each state beside its linearised twin */
+    for (int i = 0; i < d->n; i++) {
+      row[2 * i] = nl->y[r * nl->n + i];
+      row[2 * i + 1] = lin->y[r * lin->n + i];
+    }
+    cli_csv_row(f, nl->t[r], row, 2 * d->n, nl->branch[r]);
+  }
+  free(row);
   return cli_out_commit(ctx, o);
 }
 
@@ -260,10 +201,11 @@ static int make_plot(jn_ctx *ctx, const cmp_args *a, const jn_system_desc *d, co
   if (a->title) {
     snprintf(title, sizeof title, "%s", a->title);
   } else {
-    size_t used = (size_t)snprintf(title, sizeof title, "%s: nonlinear and linearised", a->m.model);
-    for (int i = 0; i < a->m.n_ics && used < sizeof title; i++)
-      used +=
-          (size_t)snprintf(title + used, sizeof title - used, "%s%s", i ? ", " : "; ", a->m.ics[i]);
+    size_t used =
+        (size_t)snprintf(title, sizeof title, "%s: nonlinear and linearised", a->c.m.model);
+    for (int i = 0; i < a->c.m.n_ics && used < sizeof title; i++)
+      used += (size_t)snprintf(title + used, sizeof title - used, "%s%s", i ? ", " : "; ",
+                               a->c.m.ics[i]);
   }
   for (int p = 0; p < n_vars; p++) {
     const char *name = d->names[vars[p]];
@@ -276,7 +218,7 @@ static int make_plot(jn_ctx *ctx, const cmp_args *a, const jn_system_desc *d, co
     panels[p] = (cli_plot_panel){ylabel[p], angle ? DEG_PER_RAD : 1e3, 2, lines[p]};
   }
   cli_plot_spec spec = {title, "t", "t (s)", n_vars, panels};
-  return cli_plot(ctx, a->plot, data, &spec);
+  return cli_plot(ctx, a->c.plot, data, &spec);
 }
 
 /* ---- the command ------------------------------------------------------------------------- */
@@ -296,42 +238,61 @@ static int run_one(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *o, cons
   return status;
 }
 
-static void print_summary(const cmp_args *a, const jn_system_desc *d, int ndof, const grid *nl,
-                          const grid *lin, const jn_sim_stats *snl, const jn_sim_stats *slin) {
-  FILE *f = a->report;
-  fprintf(f,
-          "%s: nonlinear %ld switches, %ld steps, %.3g ms; linearised %ld steps, %.3g ms; "
-          "%ld grid points to t = %g s\n",
-          a->m.model, snl->events, snl->steps, 1e3 * snl->wall_time, slin->steps,
-          1e3 * slin->wall_time, nl->len, a->o.t_end);
-  fprintf(f, "largest |nonlinear - linearised|:");
+/* The largest |nonlinear - linearised| of every coordinate, and when; as text on the report
+ * stream, or as JSON (--json; SI units there). */
+static int print_summary(jn_ctx *ctx, const cmp_args *a, const jn_system_desc *d, int ndof,
+                         const grid *nl, const grid *lin, const jn_sim_stats *snl,
+                         const jn_sim_stats *slin) {
+  FILE *f = a->c.report;
+  cJSON *root = a->c.json ? cJSON_CreateObject() : NULL, *largest = NULL;
+  if (root) {
+    cJSON_AddStringToObject(root, "model", a->c.m.model);
+    cJSON_AddNumberToObject(root, "t_end", a->c.sim.t_end);
+    cJSON_AddNumberToObject(root, "grid_points", (double)nl->len);
+    cJSON_AddNumberToObject(root, "events", (double)snl->events);
+    cJSON_AddNumberToObject(root, "steps", (double)snl->steps);
+    cJSON_AddNumberToObject(root, "steps_linearized", (double)slin->steps);
+    largest = cJSON_AddObjectToObject(root, "largest_difference");
+  } else {
+    fprintf(f,
+            "%s: nonlinear %ld switches, %ld steps, %.3g ms; linearised %ld steps, %.3g ms; "
+            "%ld grid points to t = %g s\n",
+            a->c.m.model, snl->events, snl->steps, 1e3 * snl->wall_time, slin->steps,
+            1e3 * slin->wall_time, nl->len, a->c.sim.t_end);
+    fprintf(f, "largest |nonlinear - linearised|:");
+  }
   for (int i = 0; i < ndof; i++) {
     double worst = 0, at = 0;
     for (long r = 0; r < nl->len; r++) {
       double diff = fabs(nl->y[r * nl->n + i] - lin->y[r * lin->n + i]);
       if (diff > worst) worst = diff, at = nl->t[r];
     }
-    if (is_angle(d->names[i]))
+    if (largest) {
+      cJSON *o = cJSON_AddObjectToObject(largest, d->names[i]);
+      cJSON_AddNumberToObject(o, "value", worst);
+      cJSON_AddNumberToObject(o, "t", at);
+    } else if (is_angle(d->names[i])) {
       fprintf(f, " %s %.3g deg (t=%.3g)", d->names[i], worst * DEG_PER_RAD, at);
-    else
+    } else {
       fprintf(f, " %s %.3g mm (t=%.3g)", d->names[i], worst * 1e3, at);
+    }
   }
+  if (root) return cli_write_json(ctx, a->c.json, root);
   fprintf(f, "\n");
+  return JN_OK;
 }
 
-static int compare(cmp_args *a) {
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL, *twin = NULL;
+static int compare(jn_ctx *ctx, const jn_model *model, void *args) {
+  cmp_args *a = args;
+  jn_model *twin = NULL;
   jn_system *sys = NULL, *sys_lin = NULL;
   double *y0 = NULL;
   grid nl = {0}, lin = {0};
   jn_sim_stats snl, slin;
-  int status, rc = EXIT_OK, vars[MAX_VARS], n_vars = 0;
-  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-  cli_model_args twin_args = a->m;
+  int status, vars[MAX_VARS], n_vars = 0;
+  cli_model_args twin_args = a->c.m;
   twin_args.linearized = 1;
-  if ((status = cli_load_model(ctx, &a->m, &model)) ||
-      (status = cli_load_model(ctx, &twin_args, &twin)) ||
+  if ((status = cli_load_model(ctx, &twin_args, &twin)) ||
       (status = jn_mech_system(ctx, jn_model_mech(model), 0, &sys)) ||
       (status = jn_mech_system(ctx, jn_model_mech(twin), 0, &sys_lin)))
     goto cleanup;
@@ -341,54 +302,55 @@ static int compare(cmp_args *a) {
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
     goto cleanup;
   }
-  if ((status = cli_initial_state(ctx, sys, &a->m, y0))) goto cleanup;
-  if (a->plot && a->plot_vars && (status = parse_vars(ctx, sys, a->plot_vars, vars, &n_vars)))
+  if ((status = cli_initial_state(ctx, sys, &a->c.m, y0))) goto cleanup;
+  if (a->c.plot && a->plot_vars && (status = parse_vars(ctx, sys, a->plot_vars, vars, &n_vars)))
     goto cleanup;
-  if (a->plot && !a->plot_vars) n_vars = default_vars(sys, y0, ndof, vars);
+  if (a->c.plot && !a->plot_vars) n_vars = default_vars(sys, y0, ndof, vars);
   nl.n = lin.n = d->n;
-  if ((status = run_one(ctx, sys, &a->o, y0, &nl, &snl)) ||
-      (status = run_one(ctx, sys_lin, &a->o, y0, &lin, &slin)))
+  if ((status = run_one(ctx, sys, &a->c.sim, y0, &nl, &snl)) ||
+      (status = run_one(ctx, sys_lin, &a->c.sim, y0, &lin, &slin)))
     goto cleanup;
   if (nl.len != lin.len) {
     status =
         jn_fail(ctx, JN_ERR_INTERNAL, "the two runs gave %ld and %ld grid points", nl.len, lin.len);
     goto cleanup;
   }
-  print_summary(a, d, ndof, &nl, &lin, &snl, &slin);
-  if (a->out && (status = write_csv(ctx, a->out, d, &nl, &lin))) goto cleanup;
-  if (a->plot) {
+  if ((status = print_summary(ctx, a, d, ndof, &nl, &lin, &snl, &slin))) goto cleanup;
+  if (a->c.out && (status = write_csv(ctx, a->c.out, d, &nl, &lin))) goto cleanup;
+  if (a->c.plot) {
     char data[4096];
-    if (cli_plot_sibling(a->plot, "csv", data, sizeof data) != 0) {
-      status = jn_fail(ctx, JN_ERR_INPUT, "--plot %s: path too long", a->plot);
+    if (cli_plot_sibling(a->c.plot, "csv", data, sizeof data) != 0) {
+      status = jn_fail(ctx, JN_ERR_INPUT, "--plot %s: path too long", a->c.plot);
       goto cleanup;
     }
-    if ((!a->out || !cli_same_file(a->out, data)) && (status = write_csv(ctx, data, d, &nl, &lin)))
+    if ((!a->c.out || !cli_same_file(a->c.out, data)) &&
+        (status = write_csv(ctx, data, d, &nl, &lin)))
       goto cleanup;
     if ((status = make_plot(ctx, a, d, vars, n_vars, data))) goto cleanup;
-    fprintf(a->report, "figure %s (script beside it, data %s)\n", a->plot, data);
+    fprintf(a->c.report, "figure %s (script beside it, data %s)\n", a->c.plot, data);
   }
 
 cleanup:
-  if (status != JN_OK) rc = cli_fail(ctx);
   grid_free(&nl);
   grid_free(&lin);
   free(y0);
   jn_system_free(sys);
   jn_system_free(sys_lin);
-  jn_model_free(model);
   jn_model_free(twin);
-  jn_ctx_free(ctx);
-  return rc;
+  return status;
 }
 
 int cmd_compare(int argc, char **argv) {
+  static const cli_command cmd = {"compare",
+                                  compare_help,
+                                  CLI_G_MODEL | CLI_G_IC | CLI_G_RUN | CLI_G_TEND_REQUIRED |
+                                      CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+                                  own_options,
+                                  own_option,
+                                  check,
+                                  compare};
   cmp_args a;
   memset(&a, 0, sizeof a);
-  jn_sim_opts_default(&a.o);
-  a.max_rows = CLI_MAX_ROWS;
-  a.report = stdout;
-  int rc = parse_args(argc, argv, &a);
-  if (rc == EXIT_OK) rc = compare(&a);
-  cli_model_args_free(&a.m);
-  return rc < 0 ? EXIT_OK : rc;
+  cli_common_init(&a.c);
+  return cli_command_main(&cmd, &a, argc, argv);
 }
