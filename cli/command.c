@@ -107,7 +107,8 @@ static int shared_opt(const cli_command *cmd, cli_common *c, int code, const cha
   case O_PLOT:
     c->plot = arg;
     if (!cli_plot_format(arg))
-      rc = cli_usage_error(cmd->name, "--plot %s: use a .svg, .png or .pdf file", arg);
+      rc = cli_usage_error(cmd->name,
+                           "--plot %s: unknown image format; use a .svg, .png or .pdf file", arg);
     break;
   case O_JSON: c->json = arg; break;
   default: rc = EXIT_OTHER;

@@ -23,7 +23,7 @@ static const char modes_help[] =
     "                   [[0, I], [-M^-1 K, -M^-1 C_B]]; frequency |lambda| / 2 pi (Hz), damping\n"
     "                   ratio -Re(lambda) / |lambda|, complex shapes (magnitude and phase)\n"
     "  --branch B       the branch (damper mask) for --damped (default 0: all in compression)\n"
-    "  --json           print one JSON object instead of the table\n"
+    "  --json [FILE]    one JSON object instead of the table, on stdout or into FILE\n"
     "  --plot FILE      draw the shapes as bars per coordinate, one panel per mode (Fig. 3);\n"
     "                   the gnuplot script is kept as FILE's sibling .gp\n"
     "\n"
@@ -33,51 +33,29 @@ static const char modes_help[] =
     "within 2% of an integer ratio 2..9 near-resonant (small divisors for the NNM series).\n";
 
 typedef struct {
-  cli_model_args m;
-  int damped, json, branch;
-  const char *plot;
+  cli_common c; /* --model --set --plot --json */
+  int damped, branch;
 } modes_args;
 
-enum { OPT_SET = 256, OPT_BRANCH, OPT_DAMPED, OPT_JSON, OPT_PLOT, OPT_HELP };
+enum { OPT_BRANCH = CLI_OWN, OPT_DAMPED };
 
-static int parse(int argc, char **argv, modes_args *a) {
-  static const struct option longopts[] = {
-      {"model", required_argument, 0, 'm'},         {"set", required_argument, 0, OPT_SET},
-      {"branch", required_argument, 0, OPT_BRANCH}, {"damped", no_argument, 0, OPT_DAMPED},
-      {"json", no_argument, 0, OPT_JSON},           {"plot", required_argument, 0, OPT_PLOT},
-      {"help", no_argument, 0, OPT_HELP},           {0, 0, 0, 0}};
-  int c, rc = EXIT_OK;
-  double v;
-  opterr = 0;
-  optind = 1;
-  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
-    switch (c) {
-    case 'm': a->m.model = optarg; break;
-    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_BRANCH:
-      rc = cli_number("--branch", optarg, 0, 1 << 30, &v);
-      a->branch = (int)v;
-      if (rc == EXIT_OK && v != floor(v))
-        rc = cli_usage_error("modes", "--branch %s: not an integer", optarg);
-      break;
-    case OPT_DAMPED: a->damped = 1; break;
-    case OPT_JSON: a->json = 1; break;
-    case OPT_PLOT: a->plot = optarg; break;
-    case OPT_HELP:
-    case 'h': fputs(modes_help, stdout); return -1;
-    default: return cli_usage_error("modes", "unknown or incomplete option '%s'", argv[optind - 1]);
-    }
+static const struct option own_options[] = {{"branch", required_argument, 0, OPT_BRANCH},
+                                            {"damped", no_argument, 0, OPT_DAMPED},
+                                            {0, 0, 0, 0}};
+
+static int own_option(void *args, int code, const char *arg) {
+  modes_args *a = args;
+  if (code == OPT_DAMPED) {
+    a->damped = 1;
+    return EXIT_OK;
   }
-  if (rc == EXIT_OK && optind < argc)
-    rc = cli_usage_error("modes", "unexpected argument '%s'", argv[optind]);
-  if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("modes", "--model is required");
-  if (rc == EXIT_OK) {
-    cli_files fs = {0};
-    cli_files_model(&fs, a->m.model);
-    cli_files_plot(&fs, "--plot", a->plot, NULL);
-    rc = cli_files_check("modes", &fs);
-  }
-  return rc;
+  return cli_int_opt("--branch", arg, 0, 1 << 30, &a->branch);
+}
+
+static int check(void *args) {
+  modes_args *a = args;
+  cli_files_plot(&a->c.files, "--plot", a->c.plot, NULL);
+  return EXIT_OK;
 }
 
 static const char *pair_kind(const jn_mode_pair *p) {
@@ -88,9 +66,9 @@ static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *m
   int n = jn_mech_ndof(m);
   if (a->damped)
     printf("%s: damped linear modes of branch %d (state matrix; frequency |lambda| / 2 pi)\n",
-           a->m.model, a->branch);
+           a->c.m.model, a->branch);
   else
-    printf("%s: undamped linear modes (K phi = w^2 M phi; damping ignored)\n", a->m.model);
+    printf("%s: undamped linear modes (K phi = w^2 M phi; damping ignored)\n", a->c.m.model);
   printf("%-5s %11s %11s", "mode", "f [Hz]", "w [rad/s]");
   if (a->damped) printf(" %8s %12s %12s", "zeta", "Re lambda", "Im lambda");
   printf("   shape:");
@@ -126,10 +104,10 @@ static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *m
   }
 }
 
-static int print_json(const modes_args *a, const jn_mech *m, const jn_modes *md) {
+static int print_json(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const jn_modes *md) {
   cJSON *root = cJSON_CreateObject(), *arr = cJSON_CreateArray(), *pairs = cJSON_CreateArray();
   int n = jn_mech_ndof(m);
-  cJSON_AddStringToObject(root, "model", a->m.model);
+  cJSON_AddStringToObject(root, "model", a->c.m.model);
   cJSON_AddBoolToObject(root, "damped", a->damped);
   if (a->damped) cJSON_AddNumberToObject(root, "branch", a->branch);
   for (int j = 0; j < jn_modes_count(md); j++) {
@@ -169,12 +147,7 @@ static int print_json(const modes_args *a, const jn_mech *m, const jn_modes *md)
     cJSON_AddItemToArray(pairs, o);
   }
   cJSON_AddItemToObject(root, "pairs", pairs);
-  char *txt = cJSON_Print(root);
-  int ok = txt != NULL;
-  if (txt) puts(txt);
-  free(txt);
-  cJSON_Delete(root);
-  return ok ? JN_OK : JN_ERR_NOMEM;
+  return cli_write_json(ctx, a->c.json, root);
 }
 
 /* Bars per coordinate, one panel per mode; a damped shape is drawn as its magnitude signed by
@@ -201,7 +174,7 @@ static int plot(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const jn_mod
       "EOD\nset style fill solid 0.8 border -1\nset boxwidth 0.6\nset grid ytics\n"
       "set xtics font ',8'\nset yrange [-1.05:1.05]\nset xrange [-0.6:%g]\nset xzeroaxis lt -1\n",
       n - 0.4);
-  fprintf(f, "set multiplot layout %d,%d title '%s: %s linear modes%s'\n", rows, cols, a->m.model,
+  fprintf(f, "set multiplot layout %d,%d title '%s: %s linear modes%s'\n", rows, cols, a->c.m.model,
           a->damped ? "damped" : "undamped", a->damped ? " (|phi| signed by cos phase)" : "");
   for (int j = 0; j < nm; j++) {
     fprintf(f, "set title 'mode %d: %.4g Hz'\n", j + 1, jn_modes_frequency_hz(md, j));
@@ -209,42 +182,33 @@ static int plot(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const jn_mod
   }
   fprintf(f, "unset multiplot\n");
   fclose(f);
-  status = mcli_gnuplot(ctx, a->plot, buf, 300 * cols + 60, 230 * rows + 60);
+  status = mcli_gnuplot(ctx, a->c.plot, buf, 300 * cols + 60, 230 * rows + 60);
   free(buf);
   return status;
 }
 
+static int modes(jn_ctx *ctx, const jn_model *model, void *args) {
+  modes_args *a = args;
+  jn_modes *md = NULL;
+  const jn_mech *m = jn_model_mech(model);
+  if (!a->damped && a->branch != 0)
+    return jn_fail(ctx, JN_ERR_INPUT, "--branch needs --damped (undamped modes have no branch)");
+  int status = a->damped ? jn_modes_damped(ctx, m, a->branch, &md) : jn_modes_undamped(ctx, m, &md);
+  if (status == JN_OK && a->c.json)
+    status = print_json(ctx, a, m, md);
+  else if (status == JN_OK)
+    print_table(a, m, md);
+  if (status == JN_OK && a->c.plot) status = plot(ctx, a, m, md);
+  jn_modes_free(md);
+  return status;
+}
+
 int cmd_modes(int argc, char **argv) {
+  static const cli_command cmd = {"modes",     modes_help, CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON,
+                                  own_options, own_option, check,
+                                  modes};
   modes_args a;
   memset(&a, 0, sizeof a);
-  int rc = parse(argc, argv, &a), status = JN_OK;
-  if (rc != EXIT_OK) {
-    cli_model_args_free(&a.m);
-    return rc < 0 ? EXIT_OK : rc;
-  }
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
-  jn_modes *md = NULL;
-  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-  if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
-  const jn_mech *m = jn_model_mech(model);
-  if (!a.damped && a.branch != 0) {
-    status = jn_fail(ctx, JN_ERR_INPUT, "--branch needs --damped (undamped modes have no branch)");
-    goto cleanup;
-  }
-  status = a.damped ? jn_modes_damped(ctx, m, a.branch, &md) : jn_modes_undamped(ctx, m, &md);
-  if (status) goto cleanup;
-  if (a.json)
-    status = print_json(&a, m, md);
-  else
-    print_table(&a, m, md);
-  if (status == JN_OK && a.plot) status = plot(ctx, &a, m, md);
-
-cleanup:
-  if (status != JN_OK) rc = cli_fail(ctx);
-  jn_modes_free(md);
-  jn_model_free(model);
-  jn_ctx_free(ctx);
-  cli_model_args_free(&a.m);
-  return rc;
+  cli_common_init(&a.c);
+  return cli_command_main(&cmd, &a, argc, argv);
 }
