@@ -30,7 +30,8 @@ static const char nnm_help[] =
     "  --master NAME     the master coordinate (default: the one that dominates the linear mode)\n"
     "  --pair J2         a two-mode (4-D) manifold of NNMs J and J2 over (u1, v1, u2, v2), for\n"
     "                    modes in internal resonance; --master2 names the second master\n"
-    "  --json FILE       write the coefficients (design-notes format; '-' for stdout)\n"
+    "  --json [FILE]     write the coefficients (design-notes format), on stdout without FILE\n"
+    "                    or with '-' (the tables then go to stderr)\n"
     "  --check AMP       (AMP in the master's SI unit) for every order 1 .. K: (a) the max\n"
     "                    invariance residual of eq. (3.3)\n"
     "                    over the disc |(u, v / w)| <= AMP, |(r_x / w, r_y / w^2)| in m, and\n"
@@ -63,42 +64,37 @@ static const char nnm_help[] =
     "For a piecewise model the check and the trajectory run the branch's own smooth flow.\n";
 
 typedef struct {
-  cli_model_args m;
+  cli_common c; /* --model --set --plot --json */
   int nnm, pair, branch, order, periods_given, all_branches, param;
   jn_param_style style;
-  const char *master, *master2, *json, *surface, *plot, *style_name;
+  const char *master, *master2, *surface, *style_name;
   double check, amp, periods;
-  FILE *report; /* the tables: stdout, or stderr when an output is on stdout */
 } nnm_args;
 
 enum {
-  OPT_SET = 256,
-  OPT_NNM,
+  OPT_NNM = CLI_OWN,
   OPT_BRANCH,
   OPT_ORDER,
   OPT_MASTER,
   OPT_PAIR,
   OPT_MASTER2,
-  OPT_JSON,
   OPT_CHECK,
   OPT_PERIODS,
   OPT_SURFACE,
   OPT_AMP,
-  OPT_PLOT,
   OPT_METHOD,
   OPT_STYLE,
-  OPT_ALL,
-  OPT_HELP
+  OPT_ALL
 };
 
-static int int_opt(const char *opt, const char *arg, int lo, int hi, int *out) {
-  double v;
-  int rc = cli_number(opt, arg, lo, hi, &v);
-  if (rc == EXIT_OK && v != floor(v))
-    rc = cli_usage_error("nnm", "%s %s: not an integer", opt, arg);
-  if (rc == EXIT_OK) *out = (int)v;
-  return rc;
-}
+static const struct option own_options[] = {
+    {"nnm", required_argument, 0, OPT_NNM},         {"branch", required_argument, 0, OPT_BRANCH},
+    {"order", required_argument, 0, OPT_ORDER},     {"master", required_argument, 0, OPT_MASTER},
+    {"pair", required_argument, 0, OPT_PAIR},       {"master2", required_argument, 0, OPT_MASTER2},
+    {"check", required_argument, 0, OPT_CHECK},     {"periods", required_argument, 0, OPT_PERIODS},
+    {"surface", required_argument, 0, OPT_SURFACE}, {"amp", required_argument, 0, OPT_AMP},
+    {"method", required_argument, 0, OPT_METHOD},   {"style", required_argument, 0, OPT_STYLE},
+    {"all-branches", no_argument, 0, OPT_ALL},      {0, 0, 0, 0}};
 
 /* The trajectory file beside the --surface file: FILE.traj.csv for FILE.csv. */
 static int traj_name(const char *surface, char *buf, size_t cap) {
@@ -107,75 +103,48 @@ static int traj_name(const char *surface, char *buf, size_t cap) {
   return snprintf(buf, cap, "%.*s.traj.csv", (int)stem, surface) >= (int)cap ? -1 : 0;
 }
 
-static int parse(int argc, char **argv, nnm_args *a) {
-  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
-                                           {"set", required_argument, 0, OPT_SET},
-                                           {"nnm", required_argument, 0, OPT_NNM},
-                                           {"branch", required_argument, 0, OPT_BRANCH},
-                                           {"order", required_argument, 0, OPT_ORDER},
-                                           {"master", required_argument, 0, OPT_MASTER},
-                                           {"pair", required_argument, 0, OPT_PAIR},
-                                           {"master2", required_argument, 0, OPT_MASTER2},
-                                           {"json", required_argument, 0, OPT_JSON},
-                                           {"check", required_argument, 0, OPT_CHECK},
-                                           {"periods", required_argument, 0, OPT_PERIODS},
-                                           {"surface", required_argument, 0, OPT_SURFACE},
-                                           {"amp", required_argument, 0, OPT_AMP},
-                                           {"plot", required_argument, 0, OPT_PLOT},
-                                           {"method", required_argument, 0, OPT_METHOD},
-                                           {"style", required_argument, 0, OPT_STYLE},
-                                           {"all-branches", no_argument, 0, OPT_ALL},
-                                           {"help", no_argument, 0, OPT_HELP},
-                                           {0, 0, 0, 0}};
-  int c, rc = EXIT_OK;
-  opterr = 0;
-  optind = 1;
-  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
-    switch (c) {
-    case 'm': a->m.model = optarg; break;
-    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_NNM: rc = int_opt("--nnm", optarg, 1, 1000, &a->nnm); break;
-    case OPT_BRANCH: rc = int_opt("--branch", optarg, 0, 1 << 30, &a->branch); break;
-    case OPT_ORDER: rc = int_opt("--order", optarg, 1, JN_NNM_MAX_ORDER, &a->order); break;
-    case OPT_MASTER: a->master = optarg; break;
-    case OPT_PAIR: rc = int_opt("--pair", optarg, 1, 1000, &a->pair); break;
-    case OPT_MASTER2: a->master2 = optarg; break;
-    case OPT_JSON: a->json = optarg; break;
-    case OPT_CHECK: rc = cli_number("--check", optarg, 1e-9, 10, &a->check); break;
-    case OPT_PERIODS: rc = cli_number("--periods", optarg, 0.1, 1e4, &a->periods); break;
-    case OPT_SURFACE: a->surface = optarg; break;
-    case OPT_AMP: rc = cli_number("--amp", optarg, 1e-9, 10, &a->amp); break;
-    case OPT_PLOT: a->plot = optarg; break;
-    case OPT_METHOD:
-      if (strcmp(optarg, "parametrisation") == 0)
-        a->param = 1;
-      else if (strcmp(optarg, "graph") == 0)
-        a->param = 0;
-      else
-        rc = cli_usage_error("nnm", "--method %s: allowed graph, parametrisation", optarg);
-      break;
-    case OPT_STYLE:
-      a->style_name = optarg;
-      if (jn_param_style_from_name(optarg, &a->style) != JN_OK)
-        rc = cli_usage_error("nnm", "--style %s: allowed normal-form, graph", optarg);
-      break;
-    case OPT_ALL: a->all_branches = 1; break; /* cli/settle_table.c */
-    case OPT_HELP:
-    case 'h': fputs(nnm_help, stdout); return -1;
-    default: return cli_usage_error("nnm", "unknown or incomplete option '%s'", argv[optind - 1]);
-    }
+static int own_option(void *args, int code, const char *arg) {
+  nnm_args *a = args;
+  switch (code) {
+  case OPT_NNM: return cli_int_opt("--nnm", arg, 1, 1000, &a->nnm);
+  case OPT_BRANCH: return cli_int_opt("--branch", arg, 0, 1 << 30, &a->branch);
+  case OPT_ORDER: return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->order);
+  case OPT_MASTER: a->master = arg; break;
+  case OPT_PAIR: return cli_int_opt("--pair", arg, 1, 1000, &a->pair);
+  case OPT_MASTER2: a->master2 = arg; break;
+  case OPT_CHECK: return cli_number("--check", arg, 1e-9, 10, &a->check);
+  case OPT_PERIODS: return cli_number("--periods", arg, 0.1, 1e4, &a->periods);
+  case OPT_SURFACE: a->surface = arg; break;
+  case OPT_AMP: return cli_number("--amp", arg, 1e-9, 10, &a->amp);
+  case OPT_METHOD:
+    if (strcmp(arg, "parametrisation") == 0)
+      a->param = 1;
+    else if (strcmp(arg, "graph") == 0)
+      a->param = 0;
+    else
+      return cli_usage_error("nnm", "--method %s: allowed graph, parametrisation", arg);
+    break;
+  case OPT_STYLE:
+    a->style_name = arg;
+    if (jn_param_style_from_name(arg, &a->style) != JN_OK)
+      return cli_usage_error("nnm", "--style %s: allowed normal-form, graph", arg);
+    break;
+  default: a->all_branches = 1; break; /* cli/settle_table.c */
   }
-  if (rc == EXIT_OK && optind < argc)
-    rc = cli_usage_error("nnm", "unexpected argument '%s'", argv[optind]);
-  if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("nnm", "--model is required");
+  return EXIT_OK;
+}
+
+static int check_args(void *args) {
+  nnm_args *a = args;
+  int rc = EXIT_OK;
   if (rc == EXIT_OK && !a->nnm && !a->all_branches)
     rc = cli_usage_error("nnm", "--nnm J is required");
-  if (rc == EXIT_OK && a->all_branches && (!a->json || a->pair || a->check > 0 || a->surface))
+  if (rc == EXIT_OK && a->all_branches && (!a->c.json || a->pair || a->check > 0 || a->surface))
     rc = cli_usage_error("nnm", "--all-branches writes the table with --json FILE; it takes no "
                                 "--pair, --check or --surface");
   if (rc == EXIT_OK && a->master2 && !a->pair)
     rc = cli_usage_error("nnm", "--master2 needs --pair");
-  if (rc == EXIT_OK && a->plot && !a->surface)
+  if (rc == EXIT_OK && a->c.plot && !a->surface)
     rc = cli_usage_error("nnm", "--plot draws the surfaces: it needs --surface FILE.csv");
   if (rc == EXIT_OK && a->surface && a->pair)
     rc = cli_usage_error("nnm", "--surface draws a two-dimensional manifold; drop --pair");
@@ -192,14 +161,9 @@ static int parse(int argc, char **argv, nnm_args *a) {
                          "beside it, the figure reads both)",
                          a->surface);
   if (rc == EXIT_OK) {
-    cli_files fs = {0};
-    cli_files_model(&fs, a->m.model);
-    cli_files_output(&fs, "--json", a->json);
-    cli_files_output(&fs, "--surface", a->surface);
-    cli_files_output(&fs, "--surface's trajectory", traj[0] ? traj : NULL);
-    cli_files_plot(&fs, "--plot", a->plot, NULL);
-    rc = cli_files_check("nnm", &fs);
-    a->report = cli_files_report(&fs);
+    cli_files_output(&a->c.files, "--surface", a->surface);
+    cli_files_output(&a->c.files, "--surface's trajectory", traj[0] ? traj : NULL);
+    cli_files_plot(&a->c.files, "--plot", a->c.plot, NULL);
   }
   return rc;
 }
@@ -215,7 +179,7 @@ static int build(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *ma
 
 static void print_summary(const nnm_args *a, const jn_mech *m, const jn_nnm *nn, FILE *f) {
   int dim = jn_nnm_dim(nn);
-  fprintf(f, "%s, branch %d: ", a->m.model, a->branch);
+  fprintf(f, "%s, branch %d: ", a->c.m.model, a->branch);
   for (int k = 0; k < dim; k++) {
     double re, im;
     jn_nnm_lambda(nn, k, &re, &im);
@@ -251,7 +215,7 @@ static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn
   int n = jn_mech_ndof(m), dim = jn_nnm_dim(nn), nv = 2 * dim;
   cJSON *root = cJSON_CreateObject(), *slaves = cJSON_CreateArray();
   char vname[80];
-  cJSON_AddStringToObject(root, "model", a->m.model);
+  cJSON_AddStringToObject(root, "model", a->c.m.model);
   cJSON_AddNumberToObject(root, "branch", a->branch);
   cJSON_AddNumberToObject(root, "nnm", a->nnm);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, jn_nnm_master(nn, 0)));
@@ -306,7 +270,7 @@ static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn
     cJSON_AddItemToArray(deg, cli_json_degree(d, jn_nnm_info(nn, d)));
   }
   cJSON_AddItemToObject(root, "degrees", deg);
-  return cli_write_json(ctx, a->json, root);
+  return cli_write_json(ctx, a->c.json, root);
 }
 
 /* Order by order: the NNM to each order 1 .. K with the same masters, checked at AMP. */
@@ -414,7 +378,7 @@ static int surface(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nn
   }
   status = cli_out_commit(ctx, to);
   to = NULL;
-  if (status != JN_OK || !a->plot) goto cleanup;
+  if (status != JN_OK || !a->c.plot) goto cleanup;
   /* Fig. 4: the two slave coordinates with the largest linear coefficient on u, and their
    * velocities, over (u, v), with the trajectory (u(t), v(t), x_i(t)) on each surface */
   int pick[2] = {-1, -1};
@@ -441,7 +405,7 @@ static int surface(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nn
           "set datafile separator ','\nset ticslevel 0\nset key off\n"
           "set multiplot layout 2,2 title '%s NNM %d, branch %d, order %d (u = %s, v = %s_dot)' "
           "noenhanced\n",
-          a->m.model, a->nnm, a->branch, jn_nnm_order(nn), jn_mech_coord_name(m, ku),
+          a->c.m.model, a->nnm, a->branch, jn_nnm_order(nn), jn_mech_coord_name(m, ku),
           jn_mech_coord_name(m, ku));
   int sl = 3; /* column of the first slave in the surface file */
   for (int p = 0; p < 4; p++) {
@@ -460,7 +424,7 @@ static int surface(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nn
   }
   fprintf(g, "unset multiplot\n");
   fclose(g);
-  status = mcli_gnuplot(ctx, a->plot, tbuf, 1100, 900);
+  status = mcli_gnuplot(ctx, a->c.plot, tbuf, 1100, 900);
 
 cleanup:
   free(tbuf);
@@ -471,52 +435,45 @@ cleanup:
   return status;
 }
 
-int cmd_nnm(int argc, char **argv) {
-  nnm_args a;
-  memset(&a, 0, sizeof a);
-  a.order = JN_NNM_DEFAULT_ORDER;
-  a.periods = 10;
-  a.report = stdout;
-  int rc = parse(argc, argv, &a), status = JN_OK;
-  if (rc != EXIT_OK) {
-    cli_model_args_free(&a.m);
-    return rc < 0 ? EXIT_OK : rc;
-  }
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
+static int nnm(jn_ctx *ctx, const jn_model *model, void *args) {
+  nnm_args *a = args;
   jn_nnm *nn = NULL;
-  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-  if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
+  int status = JN_OK;
   const jn_mech *m = jn_model_mech(model);
   int masters[2] = {-1, -1};
-  if ((a.master && (status = mcli_coord(ctx, m, "--master", a.master, &masters[0]))) ||
-      (a.master2 && (status = mcli_coord(ctx, m, "--master2", a.master2, &masters[1]))))
-    goto cleanup;
-  if (a.all_branches) { /* the per-branch manifold table, cli/settle_table.c */
-    status = settle_write_table(ctx, a.m.model, m, a.nnm, masters[0], a.order, a.json);
-    goto cleanup;
+  if ((a->master && (status = mcli_coord(ctx, m, "--master", a->master, &masters[0]))) ||
+      (a->master2 && (status = mcli_coord(ctx, m, "--master2", a->master2, &masters[1]))))
+    return status;
+  if (a->all_branches) /* the per-branch manifold table, cli/settle_table.c */
+    return settle_write_table(ctx, a->c.m.model, m, a->nnm, masters[0], a->order, a->c.json);
+  if (a->param) { /* cli/nnm_param.c */
+    nnm_param_args pa = {a->c.m.model, a->branch, a->nnm,   masters[0], a->order,
+                         a->style,     a->c.json, a->check, a->periods};
+    return nnm_param_command(ctx, &pa, m, a->c.report);
   }
-  if (a.param) { /* cli/nnm_param.c */
-    nnm_param_args pa = {a.m.model, a.branch, a.nnm,   masters[0], a.order,
-                         a.style,   a.json,   a.check, a.periods};
-    status = nnm_param_command(ctx, &pa, m, a.report);
-    goto cleanup;
-  }
-  if ((status = build(ctx, &a, m, masters, a.order, &nn))) goto cleanup;
-  FILE *out = a.report; /* the JSON alone on stdout when it goes there */
-  print_summary(&a, m, nn, out);
+  if ((status = build(ctx, a, m, masters, a->order, &nn))) goto cleanup;
+  FILE *out = a->c.report; /* the JSON alone on stdout when it goes there */
+  print_summary(a, m, nn, out);
   warn_small_divisors(nn);
-  if (a.json && (status = write_json(ctx, &a, m, nn))) goto cleanup;
+  if (a->c.json && (status = write_json(ctx, a, m, nn))) goto cleanup;
   for (int k = 0; k < jn_nnm_dim(nn); k++)
     masters[k] = jn_nnm_master(nn, k);
-  if (a.check > 0 && (status = check(ctx, &a, m, masters, out))) goto cleanup;
-  if (a.surface && (status = surface(ctx, &a, m, nn))) goto cleanup;
+  if (a->check > 0 && (status = check(ctx, a, m, masters, out))) goto cleanup;
+  if (a->surface && (status = surface(ctx, a, m, nn))) goto cleanup;
 
 cleanup:
-  if (status != JN_OK) rc = cli_fail(ctx);
   jn_nnm_free(nn);
-  jn_model_free(model);
-  jn_ctx_free(ctx);
-  cli_model_args_free(&a.m);
-  return rc;
+  return status;
+}
+
+int cmd_nnm(int argc, char **argv) {
+  static const cli_command cmd = {"nnm",       nnm_help,   CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON,
+                                  own_options, own_option, check_args,
+                                  nnm};
+  nnm_args a;
+  memset(&a, 0, sizeof a);
+  cli_common_init(&a.c);
+  a.order = JN_NNM_DEFAULT_ORDER;
+  a.periods = 10;
+  return cli_command_main(&cmd, &a, argc, argv);
 }
