@@ -56,35 +56,30 @@ static int plot(jn_ctx *ctx, const char *dir) {
   return cli_plot(ctx, image, data, &spec);
 }
 
-int cmd_demo(int argc, char **argv) {
-  static const struct option longopts[] = {
-      {"out-dir", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
-  const char *dir = "jounce-demo";
-  int c;
-  opterr = 0;
-  optind = 1;
-  while ((c = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
-    if (c == 'o')
-      dir = optarg;
-    else if (c == 'h') {
-      fputs(demo_help, stdout);
-      return EXIT_OK;
-    } else
-      return cli_usage_error("demo", "unknown or incomplete option '%s'", argv[optind - 1]);
-  }
-  if (optind < argc) return cli_usage_error("demo", "unexpected argument '%s'", argv[optind]);
-  if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-    cli_error("%s: cannot create the directory: %s", dir, strerror(errno));
-    return EXIT_OTHER;
-  }
+typedef struct {
+  cli_common c;
+  const char *dir;
+} demo_args;
 
-  jn_ctx *ctx = jn_ctx_create(NULL);
+static const struct option own_options[] = {{"out-dir", required_argument, 0, CLI_OWN},
+                                            {0, 0, 0, 0}};
+
+static int own_option(void *args, int code, const char *arg) {
+  (void)code; /* --out-dir is the only one */
+  ((demo_args *)args)->dir = arg;
+  return EXIT_OK;
+}
+
+static int demo(jn_ctx *ctx, const jn_model *unused, void *args) {
+  const char *dir = ((demo_args *)args)->dir;
+  (void)unused; /* the demo's model is its own: the preset quarter-car-pwl */
+  if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+    return jn_fail(ctx, JN_ERR_IO, "%s: cannot create the directory: %s", dir, strerror(errno));
   jn_model *model = NULL;
   jn_system *sys = NULL;
   jn_sim *sim = NULL;
   jn_traj *tr = NULL;
-  int status, rc = EXIT_OK;
-  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  int status;
   if ((status = jn_model_load(ctx, "quarter-car-pwl", NULL, 0, 0, &model)) ||
       (status = jn_mech_system(ctx, jn_model_mech(model), JN_MECH_DISSIPATION, &sys)))
     goto cleanup;
@@ -128,11 +123,18 @@ int cmd_demo(int argc, char **argv) {
     printf("  no figure: %s\n", jn_ctx_errmsg(ctx));
 
 cleanup:
-  if (status != JN_OK) rc = cli_fail(ctx);
   jn_traj_free(tr);
   jn_sim_free(sim);
   jn_system_free(sys);
   jn_model_free(model);
-  jn_ctx_free(ctx);
-  return rc;
+  return status;
+}
+
+int cmd_demo(int argc, char **argv) {
+  static const cli_command cmd = {"demo", demo_help, 0, own_options, own_option, NULL, demo};
+  demo_args a;
+  memset(&a, 0, sizeof a);
+  cli_common_init(&a.c);
+  a.dir = "jounce-demo";
+  return cli_command_main(&cmd, &a, argc, argv);
 }

@@ -1,6 +1,5 @@
 /* The jounce program: one subcommand per job. This file dispatches, and holds the small
  * commands that only read models (models, show) and the top-level help. */
-#include <getopt.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -28,66 +27,45 @@ static const char main_help[] =
     "Units are SI (m, rad, s, N, kg) in every file; --ic also takes mm, cm and deg.\n"
     "Exit status: 0 done, 1 other failure, 2 bad input, 3 solver failure or chattering.\n";
 
-static int cmd_models(int argc, char **argv) {
-  if (argc > 1 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
-    puts("usage: jounce models\n\nLists the built-in presets; use one with --model NAME, see "
-         "its keys with jounce show --model NAME.");
-    return EXIT_OK;
-  }
-  if (argc > 1) return cli_usage_error("models", "unexpected argument '%s'", argv[1]);
+static const char models_help[] =
+    "usage: jounce models\n\nLists the built-in presets; use one with --model NAME, see its keys "
+    "with jounce show --model NAME.\n";
+
+static int list_models(jn_ctx *ctx, const jn_model *model, void *args) {
+  (void)ctx, (void)model, (void)args;
   for (int i = 0; i < jn_model_n_presets(); i++)
     printf("%-20s %s\n", jn_model_preset_name(i), jn_model_preset_summary(i));
-  return EXIT_OK;
+  return JN_OK;
+}
+
+static int cmd_models(int argc, char **argv) {
+  static const cli_command cmd = {"models", models_help, 0, NULL, NULL, NULL, list_models};
+  cli_common c;
+  cli_common_init(&c);
+  return cli_command_main(&cmd, &c, argc, argv);
+}
+
+static const char show_help[] =
+    "usage: jounce show --model M [--set S.K=V]... [--linearized]\n\nPrints the resolved model "
+    "as an INI file; `jounce simulate --model`\nthat file gives the same model.\n\n"
+    "  --model M       a preset (jounce models) or a model file FILE.ini\n"
+    "  --set S.K=V     override key K of section S (repeatable)\n"
+    "  --linearized    only noted in the header comment: the file still describes the\n"
+    "                  nonlinear model (simulate it with --linearized for the twin)\n";
+
+static int show(jn_ctx *ctx, const jn_model *model, void *args) {
+  (void)args;
+  if (jn_model_write_ini(model, stdout) != JN_OK)
+    return jn_fail(ctx, JN_ERR_IO, "stdout: write failed");
+  return JN_OK;
 }
 
 static int cmd_show(int argc, char **argv) {
-  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
-                                           {"set", required_argument, 0, 's'},
-                                           {"linearized", no_argument, 0, 'l'},
-                                           {"help", no_argument, 0, 'h'},
-                                           {0, 0, 0, 0}};
-  cli_model_args a;
-  memset(&a, 0, sizeof a);
-  int c, rc = EXIT_OK;
-  opterr = 0;
-  optind = 1;
-  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
-    if (c == 'm')
-      a.model = optarg;
-    else if (c == 's')
-      rc = cli_push(&a.sets, &a.n_sets, optarg) ? EXIT_OTHER : EXIT_OK;
-    else if (c == 'l')
-      a.linearized = 1;
-    else if (c == 'h') {
-      puts("usage: jounce show --model M [--set S.K=V]... [--linearized]\n\nPrints the "
-           "resolved model as an INI file; `jounce simulate --model`\nthat file gives the same "
-           "model.\n\n"
-           "  --model M       a preset (jounce models) or a model file FILE.ini\n"
-           "  --set S.K=V     override key K of section S (repeatable)\n"
-           "  --linearized    only noted in the header comment: the file still describes the\n"
-           "                  nonlinear model (simulate it with --linearized for the twin)");
-      cli_model_args_free(&a);
-      return EXIT_OK;
-    } else
-      rc = cli_usage_error("show", "unknown or incomplete option '%s'", argv[optind - 1]);
-  }
-  if (rc == EXIT_OK && optind < argc)
-    rc = cli_usage_error("show", "unexpected argument '%s'", argv[optind]);
-  if (rc == EXIT_OK && !a.model) rc = cli_usage_error("show", "--model is required");
-  if (rc == EXIT_OK) {
-    jn_ctx *ctx = jn_ctx_create(NULL);
-    jn_model *model = NULL;
-    if (!ctx)
-      rc = cli_fail_status(JN_ERR_NOMEM, "out of memory");
-    else if (cli_load_model(ctx, &a, &model) != JN_OK)
-      rc = cli_fail(ctx);
-    else if (jn_model_write_ini(model, stdout) != JN_OK)
-      rc = EXIT_OTHER;
-    jn_model_free(model);
-    jn_ctx_free(ctx);
-  }
-  cli_model_args_free(&a);
-  return rc;
+  static const cli_command cmd = {"show", show_help, CLI_G_MODEL | CLI_G_LINEARIZED, NULL, NULL,
+                                  NULL,   show};
+  cli_common c;
+  cli_common_init(&c);
+  return cli_command_main(&cmd, &c, argc, argv);
 }
 
 int main(int argc, char **argv) {
