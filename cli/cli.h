@@ -196,12 +196,12 @@ typedef struct {
   int (*opt)(void *args, int code, const char *arg); /* an exit status */
   int (*check)(void *args);                          /* an exit status; NULL for none */
   int (*body)(jn_ctx *ctx, const jn_model *model, void *args);
+  void (*defaults)(void *args); /* the command's own defaults; NULL for none */
 } cli_command;
-/* Parses, checks, refuses colliding files and too many rows, creates the context and loads
- * the model, runs the body and frees what it made: the whole life of a command. `args`
- * begins with a cli_common (cli_common_init'ed, the command's defaults set). Returns the
- * exit status. */
-int cli_command_main(const cli_command *cmd, void *args, int argc, char **argv);
+/* Sets `args` (size bytes, beginning with a cli_common) to the defaults, parses, checks,
+ * refuses colliding files and too many rows, creates the context and loads the model, runs
+ * the body and frees what it made: the whole life of a command. Returns the exit status. */
+int cli_command_main(const cli_command *cmd, void *args, size_t size, int argc, char **argv);
 
 int cmd_simulate(int argc, char **argv);
 int cmd_demo(int argc, char **argv);

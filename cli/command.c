@@ -169,10 +169,13 @@ void cli_common_init(cli_common *c) {
   c->report = stdout;
 }
 
-int cli_command_main(const cli_command *cmd, void *args, int argc, char **argv) {
+int cli_command_main(const cli_command *cmd, void *args, size_t size, int argc, char **argv) {
   cli_common *c = args; /* every command's arguments begin with the shared ones */
   jn_ctx *ctx = NULL;
   jn_model *model = NULL;
+  memset(args, 0, size);
+  cli_common_init(c);
+  if (cmd->defaults) cmd->defaults(args);
   int rc = parse(cmd, c, args, argc, argv);
   if (rc == EXIT_OK) { /* the model and the JSON first, the command's own files after them */
     cli_files_model(&c->files, c->m.model);

@@ -340,17 +340,17 @@ cleanup:
   return status;
 }
 
+static const cli_command command = {.name = "compare",
+                                    .help = compare_help,
+                                    .groups = CLI_G_MODEL | CLI_G_IC | CLI_G_RUN |
+                                              CLI_G_TEND_REQUIRED | CLI_G_OUT | CLI_G_PLOT |
+                                              CLI_G_JSON,
+                                    .own = own_options,
+                                    .opt = own_option,
+                                    .check = check,
+                                    .body = compare};
+
 int cmd_compare(int argc, char **argv) {
-  static const cli_command cmd = {"compare",
-                                  compare_help,
-                                  CLI_G_MODEL | CLI_G_IC | CLI_G_RUN | CLI_G_TEND_REQUIRED |
-                                      CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
-                                  own_options,
-                                  own_option,
-                                  check,
-                                  compare};
   cmp_args a;
-  memset(&a, 0, sizeof a);
-  cli_common_init(&a.c);
-  return cli_command_main(&cmd, &a, argc, argv);
+  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }

@@ -130,11 +130,19 @@ cleanup:
   return status;
 }
 
+static void defaults(void *args) {
+  demo_args *a = args;
+  a->dir = "jounce-demo";
+}
+
+static const cli_command command = {.name = "demo",
+                                    .help = demo_help,
+                                    .own = own_options,
+                                    .opt = own_option,
+                                    .body = demo,
+                                    .defaults = defaults};
+
 int cmd_demo(int argc, char **argv) {
-  static const cli_command cmd = {"demo", demo_help, 0, own_options, own_option, NULL, demo};
   demo_args a;
-  memset(&a, 0, sizeof a);
-  cli_common_init(&a.c);
-  a.dir = "jounce-demo";
-  return cli_command_main(&cmd, &a, argc, argv);
+  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }

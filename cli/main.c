@@ -38,11 +38,12 @@ static int list_models(jn_ctx *ctx, const jn_model *model, void *args) {
   return JN_OK;
 }
 
+static const cli_command models_command = {
+    .name = "models", .help = models_help, .body = list_models};
+
 static int cmd_models(int argc, char **argv) {
-  static const cli_command cmd = {"models", models_help, 0, NULL, NULL, NULL, list_models};
-  cli_common c;
-  cli_common_init(&c);
-  return cli_command_main(&cmd, &c, argc, argv);
+  cli_common a;
+  return cli_command_main(&models_command, &a, sizeof a, argc, argv);
 }
 
 static const char show_help[] =
@@ -60,12 +61,12 @@ static int show(jn_ctx *ctx, const jn_model *model, void *args) {
   return JN_OK;
 }
 
+static const cli_command show_command = {
+    .name = "show", .help = show_help, .groups = CLI_G_MODEL | CLI_G_LINEARIZED, .body = show};
+
 static int cmd_show(int argc, char **argv) {
-  static const cli_command cmd = {"show", show_help, CLI_G_MODEL | CLI_G_LINEARIZED, NULL, NULL,
-                                  NULL,   show};
-  cli_common c;
-  cli_common_init(&c);
-  return cli_command_main(&cmd, &c, argc, argv);
+  cli_common a;
+  return cli_command_main(&show_command, &a, sizeof a, argc, argv);
 }
 
 int main(int argc, char **argv) {

@@ -203,12 +203,15 @@ static int modes(jn_ctx *ctx, const jn_model *model, void *args) {
   return status;
 }
 
+static const cli_command command = {.name = "modes",
+                                    .help = modes_help,
+                                    .groups = CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON,
+                                    .own = own_options,
+                                    .opt = own_option,
+                                    .check = check,
+                                    .body = modes};
+
 int cmd_modes(int argc, char **argv) {
-  static const cli_command cmd = {"modes",     modes_help, CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON,
-                                  own_options, own_option, check,
-                                  modes};
   modes_args a;
-  memset(&a, 0, sizeof a);
-  cli_common_init(&a.c);
-  return cli_command_main(&cmd, &a, argc, argv);
+  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }

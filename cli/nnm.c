@@ -466,14 +466,22 @@ cleanup:
   return status;
 }
 
+static void defaults(void *args) {
+  nnm_args *a = args;
+  a->order = JN_NNM_DEFAULT_ORDER;
+  a->periods = 10;
+}
+
+static const cli_command command = {.name = "nnm",
+                                    .help = nnm_help,
+                                    .groups = CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON,
+                                    .own = own_options,
+                                    .opt = own_option,
+                                    .check = check_args,
+                                    .body = nnm,
+                                    .defaults = defaults};
+
 int cmd_nnm(int argc, char **argv) {
-  static const cli_command cmd = {"nnm",       nnm_help,   CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON,
-                                  own_options, own_option, check_args,
-                                  nnm};
   nnm_args a;
-  memset(&a, 0, sizeof a);
-  cli_common_init(&a.c);
-  a.order = JN_NNM_DEFAULT_ORDER;
-  a.periods = 10;
-  return cli_command_main(&cmd, &a, argc, argv);
+  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }

@@ -250,18 +250,17 @@ cleanup:
   return status;
 }
 
+static const cli_command command = {.name = "simulate",
+                                    .help = simulate_help,
+                                    .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 |
+                                              CLI_G_RUN | CLI_G_TEND_REQUIRED | CLI_G_SOLVER |
+                                              CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+                                    .own = own_options,
+                                    .opt = own_option,
+                                    .check = check,
+                                    .body = run};
+
 int cmd_simulate(int argc, char **argv) {
-  static const cli_command cmd = {"simulate",
-                                  simulate_help,
-                                  CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN |
-                                      CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT |
-                                      CLI_G_JSON,
-                                  own_options,
-                                  own_option,
-                                  check,
-                                  run};
   sim_args a;
-  memset(&a, 0, sizeof a);
-  cli_common_init(&a.c);
-  return cli_command_main(&cmd, &a, argc, argv);
+  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }
