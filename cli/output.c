@@ -25,6 +25,18 @@
 #define PATH_LEN 4096
 #define TMP_SUFFIX ".tmp.XXXXXX"
 
+const char *cli_path_extension(const char *path) {
+  const char *slash = strrchr(path, '/'), *dot = strrchr(path, '.');
+  return dot && (!slash || dot > slash) && dot[1] ? dot + 1 : NULL;
+}
+
+int cli_plot_sibling(const char *image, const char *ext, char *buf, size_t size) {
+  const char *e = cli_path_extension(image);
+  size_t stem = e ? (size_t)(e - 1 - image) : strlen(image);
+  int len = snprintf(buf, size, "%.*s.%s", (int)stem, image, ext);
+  return len < 0 || (size_t)len >= size ? -1 : 0;
+}
+
 /* ---- the commit table --------------------------------------------------------------------- */
 
 enum { SLOT_FREE, SLOT_WRITING, SLOT_PUBLISHED };
