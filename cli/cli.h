@@ -200,7 +200,7 @@ void cli_common_init(cli_common *c); /* the library's defaults, CLI_MAX_ROWS, st
 /* A command: its help, its groups, its own options (codes from CLI_OWN) and their handler,
  * the checks across options once all are read (declaring its files in files), and the body,
  * which gets the context and the model (NULL without CLI_G_MODEL) and returns a JN_ status
- * with the message in the context. */
+ * with the message in the context (or an exit status > 0 whose error line it printed). */
 #define CLI_OWN 1000
 typedef struct {
   const char *name, *help;

@@ -193,7 +193,10 @@ int cli_command_main(const cli_command *cmd, void *args, size_t size, int argc, 
   if (rc == EXIT_OK) {
     int status = (cmd->groups & CLI_G_MODEL) ? cli_load_model(ctx, &c->m, &model) : JN_OK;
     if (status == JN_OK) status = cmd->body(ctx, model, args);
-    if (status != JN_OK) rc = cli_fail(ctx);
+    if (status > 0)
+      rc = status; /* already reported */
+    else if (status != JN_OK)
+      rc = cli_fail(ctx);
   }
   jn_model_free(model);
   jn_ctx_free(ctx);

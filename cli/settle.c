@@ -19,8 +19,8 @@
 
 static const char settle_help[] =
     "usage: jounce settle --model M --nnm J --amp A [--order K] [--tol T] [--t-end T]\n"
-    "                     [--branch B] [--master NAME] [--out FILE.csv] [--json]\n"
-    "                     [--plot FILE.svg|png|pdf [--show NAME]]\n"
+    "                     [--branch B] [--master NAME] [--out FILE.csv] [--json [FILE]]\n"
+    "                     [--plot FILE.svg|png|pdf [--plot-vars NAME]]\n"
     "       jounce settle --model M --nnm J --amp A ... --sweep KEY=FROM:TO:N ... --out MAP.csv\n"
     "\n"
     "Starts model M on its nonlinear normal mode J at master amplitude A (u = A, v = 0), runs it\n"
@@ -51,11 +51,13 @@ static const char settle_help[] =
     "                   in column mode at (u, v)); kind 0 grid point, 1 just after a switch,\n"
     "                   2 just before it (SI units); '-' for stdout (the table then goes to\n"
     "                   stderr)\n"
-    "  --json           print the analysis as one JSON object\n"
+    "  --json [FILE]    the analysis as one JSON object, on stdout or into FILE\n"
     "  --plot FILE      delta(t) on a log scale with the switches and T marked, and the motion\n"
-    "                   of coordinate --show (default: the slave that moves most in the mode)\n"
+    "                   of coordinate --plot-vars (default: the slave that moves most in the "
+    "mode)\n"
     "                   against the manifold of the active branch; the data is FILE's sibling\n"
     "                   .csv, the gnuplot script its sibling .gp\n"
+    "  --plot-vars NAME the coordinate --plot draws (the old spelling --show still works)\n"
     "  --sweep KEY=...  a map: one row per combination (KEY = amp or set.SECTION.KEY, as in\n"
     "                   jounce sweep); --out is then the map, --threads N (default: all\n"
     "                   cores), --quiet (no progress line) and --timing (a wall_time column,\n"
@@ -67,155 +69,88 @@ static const char settle_help[] =
     "says so. Exit status: 0 done, 2 bad input (none self-consistent, ...), 3 solver failure.\n";
 
 typedef struct {
-  cli_model_args m;
+  cli_common c; /* --model --set --t-end --dt-out --max-rows, the integrator, --out --plot
+                 * --json */
   jn_settle_opts o;
-  const char *out, *plot, *show, *master;
+  const char *show, *master;
   const char *amp_text; /* its unit is checked against the master's once that is known */
   const char **sweeps;
-  int n_sweeps, json, quiet, timing, threads, t_end_given, nnm_given, amp_given;
-  double max_rows;
-  FILE *report; /* the text: stdout, or stderr when --out is stdout */
+  int n_sweeps, quiet, timing, threads, nnm_given, amp_given;
 } settle_args;
 
 enum {
-  OPT_SET = 256,
-  OPT_NNM,
+  OPT_NNM = CLI_OWN,
   OPT_AMP,
   OPT_ORDER,
   OPT_TOL,
-  OPT_TEND,
   OPT_BRANCH,
   OPT_MASTER,
-  OPT_DT,
-  OPT_RTOL,
-  OPT_ATOL,
-  OPT_INT,
-  OPT_OUT,
-  OPT_JSON,
-  OPT_PLOT,
   OPT_SHOW,
   OPT_SWEEP,
   OPT_THREADS,
   OPT_QUIET,
-  OPT_TIMING,
-  OPT_MAXROWS,
-  OPT_HELP
+  OPT_TIMING
 };
 
-static int int_opt(const char *opt, const char *arg, int lo, int hi, int *out) {
-  double v;
-  int rc = cli_number(opt, arg, lo, hi, &v);
-  if (rc == EXIT_OK && v != floor(v))
-    rc = cli_usage_error("settle", "%s %s: not an integer", opt, arg);
-  if (rc == EXIT_OK) *out = (int)v;
-  return rc;
-}
+static const struct option own_options[] = {{"nnm", required_argument, 0, OPT_NNM},
+                                            {"amp", required_argument, 0, OPT_AMP},
+                                            {"order", required_argument, 0, OPT_ORDER},
+                                            {"tol", required_argument, 0, OPT_TOL},
+                                            {"branch", required_argument, 0, OPT_BRANCH},
+                                            {"master", required_argument, 0, OPT_MASTER},
+                                            {"plot-vars", required_argument, 0, OPT_SHOW},
+                                            {"show", required_argument, 0, OPT_SHOW}, /* old */
+                                            {"sweep", required_argument, 0, OPT_SWEEP},
+                                            {"threads", required_argument, 0, OPT_THREADS},
+                                            {"quiet", no_argument, 0, OPT_QUIET},
+                                            {"timing", no_argument, 0, OPT_TIMING},
+                                            {0, 0, 0, 0}};
 
-static int parse(int argc, char **argv, settle_args *a) {
-  static const struct option lo[] = {{"model", required_argument, 0, 'm'},
-                                     {"set", required_argument, 0, OPT_SET},
-                                     {"nnm", required_argument, 0, OPT_NNM},
-                                     {"amp", required_argument, 0, OPT_AMP},
-                                     {"order", required_argument, 0, OPT_ORDER},
-                                     {"tol", required_argument, 0, OPT_TOL},
-                                     {"t-end", required_argument, 0, OPT_TEND},
-                                     {"branch", required_argument, 0, OPT_BRANCH},
-                                     {"master", required_argument, 0, OPT_MASTER},
-                                     {"dt-out", required_argument, 0, OPT_DT},
-                                     {"rtol", required_argument, 0, OPT_RTOL},
-                                     {"atol", required_argument, 0, OPT_ATOL},
-                                     {"integrator", required_argument, 0, OPT_INT},
-                                     {"out", required_argument, 0, OPT_OUT},
-                                     {"json", no_argument, 0, OPT_JSON},
-                                     {"plot", required_argument, 0, OPT_PLOT},
-                                     {"show", required_argument, 0, OPT_SHOW},
-                                     {"sweep", required_argument, 0, OPT_SWEEP},
-                                     {"threads", required_argument, 0, OPT_THREADS},
-                                     {"quiet", no_argument, 0, OPT_QUIET},
-                                     {"timing", no_argument, 0, OPT_TIMING},
-                                     {"help", no_argument, 0, OPT_HELP},
-                                     {"max-rows", required_argument, 0, OPT_MAXROWS},
-                                     {0, 0, 0, 0}};
-  int c, rc = EXIT_OK;
-  opterr = 0;
-  optind = 1;
-  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", lo, NULL)) != -1) {
-    switch (c) {
-    case 'm': a->m.model = optarg; break;
-    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_NNM:
-      rc = int_opt("--nnm", optarg, 1, 1000, &a->o.nnm);
-      a->nnm_given = 1;
-      break;
-    case OPT_AMP:
-      if (jn_parse_quantity(optarg, &a->o.amp) != JN_OK || a->o.amp == 0.0 || fabs(a->o.amp) > 10)
-        rc = cli_usage_error("settle",
+static int own_option(void *args, int code, const char *arg) {
+  settle_args *a = args;
+  switch (code) {
+  case OPT_NNM: a->nnm_given = 1; return cli_int_opt("--nnm", arg, 1, 1000, &a->o.nnm);
+  case OPT_AMP:
+    a->amp_given = 1;
+    a->amp_text = arg;
+    if (jn_parse_quantity(arg, &a->o.amp) != JN_OK || a->o.amp == 0.0 || fabs(a->o.amp) > 10)
+      return cli_usage_error("settle",
                              "--amp %s: expected a non-zero amplitude, |A| <= 10 (SI, "
                              "or with mm, cm, deg)",
-                             optarg);
-      a->amp_given = 1;
-      a->amp_text = optarg;
-      break;
-    case OPT_ORDER: rc = int_opt("--order", optarg, 1, JN_NNM_MAX_ORDER, &a->o.order); break;
-    case OPT_TOL: rc = cli_number("--tol", optarg, 1e-14, 1, &a->o.tol); break;
-    case OPT_TEND:
-      rc = cli_number("--t-end", optarg, -1e12, 1e12, &a->o.sim.t_end);
-      a->t_end_given = 1;
-      break;
-    case OPT_BRANCH: rc = int_opt("--branch", optarg, 0, 1 << 20, &a->o.branch); break;
-    case OPT_MASTER: a->master = optarg; break;
-    case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e6, &a->o.sim.dt_out); break;
-    case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->o.sim.rtol); break;
-    case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1.0, &a->o.sim.atol); break;
-    case OPT_INT:
-      if (jn_integrator_from_name(optarg, &a->o.sim.integrator) != JN_OK)
-        rc = cli_usage_error("settle", "--integrator %s: unknown; allowed: %s", optarg,
-                             cli_integrator_list());
-      break;
-    case OPT_OUT: a->out = optarg; break;
-    case OPT_JSON: a->json = 1; break;
-    case OPT_PLOT: a->plot = optarg; break;
-    case OPT_SHOW: a->show = optarg; break;
-    case OPT_SWEEP: rc = cli_push(&a->sweeps, &a->n_sweeps, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_THREADS: rc = int_opt("--threads", optarg, 1, 1024, &a->threads); break;
-    case OPT_QUIET: a->quiet = 1; break;
-    case OPT_TIMING: a->timing = 1; break;
-    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
-    case OPT_HELP:
-    case 'h': fputs(settle_help, stdout); return -1;
-    default:
-      return cli_usage_error("settle", "unknown or incomplete option '%s'", argv[optind - 1]);
-    }
+                             arg);
+    break;
+  case OPT_ORDER: return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->o.order);
+  case OPT_TOL: return cli_number("--tol", arg, 1e-14, 1, &a->o.tol);
+  case OPT_BRANCH: return cli_int_opt("--branch", arg, 0, 1 << 20, &a->o.branch);
+  case OPT_MASTER: a->master = arg; break;
+  case OPT_SHOW: a->show = arg; break;
+  case OPT_SWEEP: return cli_push(&a->sweeps, &a->n_sweeps, arg) ? EXIT_OTHER : EXIT_OK;
+  case OPT_THREADS: return cli_int_opt("--threads", arg, 1, 1024, &a->threads);
+  case OPT_QUIET: a->quiet = 1; break;
+  default: a->timing = 1; break;
   }
-  if (rc != EXIT_OK) return rc;
-  if (optind < argc) return cli_usage_error("settle", "unexpected argument '%s'", argv[optind]);
-  if (!a->m.model) return cli_usage_error("settle", "--model is required");
+  return EXIT_OK;
+}
+
+static int check(void *args) {
+  settle_args *a = args;
+  cli_common *c = &a->c;
   if (!a->nnm_given) return cli_usage_error("settle", "--nnm J is required");
   if (!a->amp_given) return cli_usage_error("settle", "--amp A is required");
-  if (a->t_end_given && !(a->o.sim.t_end > a->o.sim.t0))
-    return cli_usage_error("settle", "--t-end %g must be after the start, 0", a->o.sim.t_end);
-  if (a->show && !a->plot) return cli_usage_error("settle", "--show chooses what --plot draws");
-  if (a->plot && !cli_plot_format(a->plot))
-    return cli_usage_error("settle", "--plot %s: use .svg, .png or .pdf", a->plot);
+  if (!(c->sim.dt_out > 0))
+    return cli_usage_error("settle", "--dt-out %g: the grid of delta needs a spacing > 0",
+                           c->sim.dt_out);
+  if (a->show && !c->plot)
+    return cli_usage_error("settle", "--plot-vars chooses what --plot draws");
   if (a->n_sweeps) {
-    if (!a->out) return cli_usage_error("settle", "--sweep needs --out MAP.csv for the map");
-    if (a->json || a->plot || a->master)
+    if (!c->out) return cli_usage_error("settle", "--sweep needs --out MAP.csv for the map");
+    if (c->json || c->plot || a->master)
       return cli_usage_error("settle", "--sweep writes a map: drop --json, --plot and --master");
-  } else if (a->threads || a->quiet || a->timing) {
-    return cli_usage_error("settle", "--threads, --quiet and --timing go with --sweep");
+    return EXIT_OK; /* a map's files are the sweep's to check */
   }
-  /* the grid is where delta is evaluated: its length bounds the run time as well */
-  int rc2 = a->t_end_given
-                ? cli_check_rows("settle", 0, a->o.sim.t_end, a->o.sim.dt_out, a->max_rows)
-                : EXIT_OK;
-  if (rc2 != EXIT_OK || a->n_sweeps) return rc2; /* a map's files are the sweep's to check */
-  cli_files fs = {0};
-  cli_files_model(&fs, a->m.model);
-  if (a->json) cli_files_result(&fs, "--json");
-  if ((rc2 = cli_files_out_and_plot(&fs, "settle", a->out, a->plot)) != EXIT_OK) return rc2;
-  rc2 = cli_files_check("settle", &fs);
-  a->report = cli_files_report(&fs);
-  return rc2;
+  if (a->threads || a->quiet || a->timing)
+    return cli_usage_error("settle", "--threads, --quiet and --timing go with --sweep");
+  return cli_files_out_and_plot(&c->files, "settle", c->out, c->plot);
 }
 
 /* ---- the delta(t) file ------------------------------------------------------------------ */
@@ -257,14 +192,14 @@ static cJSON *num_or_null(double v) {
   return isnan(v) ? cJSON_CreateNull() : cJSON_CreateNumber(v);
 }
 
-static void print_json(const settle_args *a, const jn_settle *s, const jn_settle_residual *res,
-                       int nres, const char *warning) {
+static int print_json(jn_ctx *ctx, const settle_args *a, const jn_settle *s,
+                      const jn_settle_residual *res, int nres, const char *warning) {
   jn_nnm_table *t = jn_settle_table(s);
   const jn_mech *m = jn_nnm_table_mech(t);
   settle_summary su;
   settle_summarise(s, &su);
   cJSON *root = cJSON_CreateObject();
-  cJSON_AddStringToObject(root, "model", a->m.model);
+  cJSON_AddStringToObject(root, "model", a->c.m.model);
   cJSON_AddNumberToObject(root, "nnm", a->o.nnm);
   cJSON_AddNumberToObject(root, "order", a->o.order);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, jn_nnm_table_master(t)));
@@ -328,10 +263,7 @@ static void print_json(const settle_args *a, const jn_settle *s, const jn_settle
   const jn_sim_stats *st = jn_settle_stats(s);
   cJSON_AddNumberToObject(root, "steps", (double)st->steps);
   cJSON_AddNumberToObject(root, "nnms_computed", jn_nnm_table_n_computed(t));
-  char *txt = cJSON_Print(root);
-  if (txt) puts(txt);
-  free(txt);
-  cJSON_Delete(root);
+  return cli_write_json(ctx, a->c.json, root);
 }
 
 static void print_text(const settle_args *a, const jn_settle *s, const jn_settle_residual *res,
@@ -341,18 +273,18 @@ static void print_text(const settle_args *a, const jn_settle *s, const jn_settle
   const char *mn = jn_mech_coord_name(m, jn_nnm_table_master(t));
   settle_summary su;
   settle_summarise(s, &su);
-  fprintf(a->report, "%s: NNM %d over %s (order %d), tol %g, t = 0 .. %g s, output every %g s\n",
-          a->m.model, a->o.nnm, mn, a->o.order, a->o.tol, jn_settle_t_end(s), a->o.sim.dt_out);
-  fprintf(a->report, "start: %s = %g, %s_dot = 0 on the manifold; self-consistent branches:", mn,
+  fprintf(a->c.report, "%s: NNM %d over %s (order %d), tol %g, t = 0 .. %g s, output every %g s\n",
+          a->c.m.model, a->o.nnm, mn, a->o.order, a->o.tol, jn_settle_t_end(s), a->o.sim.dt_out);
+  fprintf(a->c.report, "start: %s = %g, %s_dot = 0 on the manifold; self-consistent branches:", mn,
           a->o.amp, mn);
   for (int i = 0; i < jn_settle_n_consistent(s); i++)
-    fprintf(a->report, "%s %d", i ? "," : "", jn_settle_consistent_branch(s, i));
+    fprintf(a->c.report, "%s %d", i ? "," : "", jn_settle_consistent_branch(s, i));
   if (a->o.branch >= 0)
-    fprintf(a->report, "; starting in branch %d (--branch)\n", jn_settle_initial_branch(s));
+    fprintf(a->c.report, "; starting in branch %d (--branch)\n", jn_settle_initial_branch(s));
   else
-    fprintf(a->report, "; starting in branch %d (the lowest; --branch B for another)\n",
+    fprintf(a->c.report, "; starting in branch %d (the lowest; --branch B for another)\n",
             jn_settle_initial_branch(s));
-  fprintf(a->report, "%-4s %-12s %-10s %-12s %-12s %-12s %s\n", "#", "t [s]", "branches",
+  fprintf(a->c.report, "%-4s %-12s %-10s %-12s %-12s %-12s %s\n", "#", "t [s]", "branches",
           "delta after", "tau [s]", "delta before", "next at [s]");
   for (int i = 0; i < jn_settle_n_segments(s); i++) {
     const jn_settle_segment *g = jn_settle_segment_at(s, i);
@@ -365,23 +297,23 @@ static void print_text(const settle_args *a, const jn_settle *s, const jn_settle
       snprintf(tau, sizeof tau, "null");
     else
       snprintf(tau, sizeof tau, "%.6f%s", g->tau, reliable ? "" : "?");
-    fprintf(a->report, "%-4d %-12.6f %-10s %-12.4e %-12s %-12.4e %.6f%s\n", i, g->t, br,
+    fprintf(a->c.report, "%-4d %-12.6f %-10s %-12.4e %-12s %-12.4e %.6f%s\n", i, g->t, br,
             g->delta_after, tau, g->delta_before_next, g->t_next,
             g->next_is_switch ? "" : " (end)");
   }
-  fprintf(a->report, "%d switches; first tau ", su.n_switches);
+  fprintf(a->c.report, "%d switches; first tau ", su.n_switches);
   if (isnan(su.first_tau))
-    fprintf(a->report, "null");
+    fprintf(a->c.report, "null");
   else
-    fprintf(a->report, "%.6f s", su.first_tau);
-  fprintf(a->report, "; %d settled", su.n_settled);
-  if (su.n_settled) fprintf(a->report, ", mean tau %.6f s", su.mean_tau);
-  fprintf(a->report,
+    fprintf(a->c.report, "%.6f s", su.first_tau);
+  fprintf(a->c.report, "; %d settled", su.n_settled);
+  if (su.n_settled) fprintf(a->c.report, ", mean tau %.6f s", su.mean_tau);
+  fprintf(a->c.report,
           "\nseries check (invariance residual over the disc reached, relative to its radius):");
   for (int i = 0; i < nres; i++)
-    fprintf(a->report, "%s branch %d %.3g (amp %.4g)", i ? ";" : "", res[i].branch, res[i].relative,
-            res[i].amp);
-  fprintf(a->report, " -> %s\n",
+    fprintf(a->c.report, "%s branch %d %.3g (amp %.4g)", i ? ";" : "", res[i].branch,
+            res[i].relative, res[i].amp);
+  fprintf(a->c.report, " -> %s\n",
           reliable ? "below tol, the taus resolve"
                    : "ABOVE tol, taus marked ? are order-dependent");
 }
@@ -427,7 +359,7 @@ static int draw(jn_ctx *ctx, const settle_args *a, const jn_settle *s, const cha
   fprintf(g,
           "set multiplot layout 3,1 title '%s: NNM %d (u = %s), start %s = %g in branch %d, "
           "order %d' noenhanced\n",
-          a->m.model, a->o.nnm, mn, mn, a->o.amp, jn_settle_initial_branch(s), a->o.order);
+          a->c.m.model, a->o.nnm, mn, mn, a->o.amp, jn_settle_initial_branch(s), a->o.order);
   /* the switches as vertical lines in every panel */
   for (int i = 1; i < jn_settle_n_segments(s); i++)
     fprintf(g, "set arrow %d from %.15g, graph 0 to %.15g, graph 1 nohead lc rgb '#999999' dt 3\n",
@@ -462,7 +394,7 @@ static int draw(jn_ctx *ctx, const settle_args *a, const jn_settle *s, const cha
           sn, db, col + 2, sn, db, col + 3);
   fprintf(g, "unset multiplot\n");
   fclose(g);
-  status = mcli_gnuplot(ctx, a->plot, buf, 1000, 1000);
+  status = mcli_gnuplot(ctx, a->c.plot, buf, 1000, 1000);
   free(buf);
   return status;
 }
@@ -490,20 +422,16 @@ static int default_show(const jn_settle *s) {
 /* jounce settle --sweep: the sweep engine with the `settle` job and these parameters. The base
  * case gives the master (whose unit --amp must have) and the default end time, so that every
  * cell of the map is observed over the same window. */
-static int run_sweep(settle_args *a) {
-  int rc = EXIT_OK;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
+static int run_sweep(jn_ctx *ctx, const jn_model *model, settle_args *a) {
+  int rc = EXIT_OK, status = JN_OK;
   jn_nnm_table *t = NULL;
-  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-  int status = cli_load_model(ctx, &a->m, &model);
   const jn_nnm *nn = NULL;
   int cons[1 << 10], ncons = 0;
   if (status == JN_OK)
     status = jn_nnm_table_create(ctx, jn_model_mech(model), a->o.nnm, -1, a->o.order, &t);
   if (status == JN_OK)
     status = cli_amplitude(ctx, "--amp", a->amp_text, model, jn_nnm_table_master(t), &a->o.amp);
-  if (!a->t_end_given) {
+  if (!a->c.t_end_given) {
     if (status == JN_OK && jn_nnm_table_n_branches(t) <= (int)(sizeof cons / sizeof cons[0]))
       status = jn_nnm_table_consistent(t, a->o.amp, cons, &ncons, NULL);
     int b0 = a->o.branch >= 0 ? a->o.branch : ncons ? cons[0] : 0;
@@ -511,27 +439,24 @@ static int run_sweep(settle_args *a) {
     if (status == JN_OK) {
       double re, im;
       jn_nnm_lambda(nn, 0, &re, &im);
-      a->o.sim.t_end = 5 * 2 * JN_PI / im;
+      a->c.sim.t_end = 5 * 2 * JN_PI / im;
     }
   }
-  rc = status == JN_OK ? EXIT_OK : cli_fail(ctx);
   jn_nnm_table_free(t);
-  jn_model_free(model);
-  jn_ctx_free(ctx);
-  if (rc != EXIT_OK) return rc;
+  if (status != JN_OK) return status;
   sweep_args sw;
   sweep_args_init(&sw);
   sw.cmd = "settle";
   sw.job = "settle";
-  sw.model = a->m.model;
-  sw.out = a->out;
-  sw.base.linearized = a->m.linearized;
-  for (int i = 0; rc == EXIT_OK && i < a->m.n_sets; i++)
-    if (cli_push(&sw.base.sets, &sw.base.n_sets, a->m.sets[i]))
+  sw.model = a->c.m.model;
+  sw.out = a->c.out;
+  sw.base.linearized = a->c.m.linearized;
+  for (int i = 0; rc == EXIT_OK && i < a->c.m.n_sets; i++)
+    if (cli_push(&sw.base.sets, &sw.base.n_sets, a->c.m.sets[i]))
       rc = cli_fail_status(JN_ERR_NOMEM, "out of memory");
   for (int i = 0; rc == EXIT_OK && i < a->n_sweeps; i++)
     rc = sweep_add_axis(&sw, a->sweeps[i], 0);
-  sw.opts = a->o.sim;
+  sw.opts = a->c.sim;
   sw.nnm = a->o.nnm;
   sw.order = a->o.order;
   sw.tol = a->o.tol;
@@ -543,67 +468,55 @@ static int run_sweep(settle_args *a) {
   if (rc == EXIT_OK) rc = sweep_check(&sw);
   if (rc == EXIT_OK) rc = sweep_execute(&sw);
   sweep_args_free(&sw);
-  return rc;
+  /* the sweep has printed its own error line: a status whose message says nothing more */
+  return rc; /* an exit status (> 0): the sweep printed its own error line */
 }
 
 /* ---- the command ------------------------------------------------------------------------ */
 
-int cmd_settle(int argc, char **argv) {
-  settle_args a;
-  memset(&a, 0, sizeof a);
-  jn_settle_opts_default(&a.o);
-  a.max_rows = CLI_MAX_ROWS;
-  a.report = stdout;
-  int rc = parse(argc, argv, &a), status = JN_OK, nres = 0;
-  if (rc != EXIT_OK) {
-    cli_model_args_free(&a.m);
-    free((void *)a.sweeps);
-    return rc < 0 ? EXIT_OK : rc;
-  }
+static int settle(jn_ctx *ctx, const jn_model *model, void *args) {
+  settle_args *pa = args, a = *pa; /* a copy, as the body had it; the sweeps list stays pa's */
+  int status = JN_OK, nres = 0;
+  a.o.sim = a.c.sim;
   if (a.n_sweeps) {
-    rc = run_sweep(&a);
-    cli_model_args_free(&a.m);
-    free((void *)a.sweeps);
-    return rc;
+    status = run_sweep(ctx, model, &a);
+    free((void *)pa->sweeps);
+    return status;
   }
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
   jn_nnm_table *table = NULL;
   jn_settle *s = NULL;
   jn_settle_residual *res = NULL;
   cli_out *out = NULL, *pdata = NULL;
   char *warning = NULL, data[4096] = "";
   int show = -1;
-  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-  if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
   const jn_mech *m = jn_model_mech(model);
   if (a.master && (status = mcli_coord(ctx, m, "--master", a.master, &a.o.master))) goto cleanup;
-  if (a.show && (status = mcli_coord(ctx, m, "--show", a.show, &show))) goto cleanup;
+  if (a.show && (status = mcli_coord(ctx, m, "--plot-vars", a.show, &show))) goto cleanup;
   if (jn_mech_n_guards(m) == 0)
-    cli_warning("%s has no piecewise element: one branch, no switches", a.m.model);
+    cli_warning("%s has no piecewise element: one branch, no switches", a.c.m.model);
   if ((status = jn_nnm_table_create(ctx, m, a.o.nnm, a.o.master, a.o.order, &table))) goto cleanup;
   int master = jn_nnm_table_master(table);
   if ((status = cli_amplitude(ctx, "--amp", a.amp_text, model, master, &a.o.amp))) goto cleanup;
   if (show == master) {
-    status =
-        jn_fail(ctx, JN_ERR_INPUT, "--show %s is the master; choose a slave coordinate", a.show);
+    status = jn_fail(ctx, JN_ERR_INPUT, "--plot-vars %s is the master; choose a slave coordinate",
+                     a.show);
     goto cleanup;
   }
   sink sk = {{NULL, NULL}, m, jn_mech_ndof(m), master};
-  if (a.out) {
-    if (!(out = cli_out_open(ctx, a.out))) {
+  if (a.c.out) {
+    if (!(out = cli_out_open(ctx, a.c.out))) {
       status = jn_ctx_status(ctx);
       goto cleanup;
     }
     sk.f[0] = cli_out_file(out);
     csv_header(sk.f[0], m, master);
   }
-  if (a.plot) {
-    if (cli_plot_sibling(a.plot, "csv", data, sizeof data) != 0) {
-      status = jn_fail(ctx, JN_ERR_INPUT, "%s: path too long", a.plot);
+  if (a.c.plot) {
+    if (cli_plot_sibling(a.c.plot, "csv", data, sizeof data) != 0) {
+      status = jn_fail(ctx, JN_ERR_INPUT, "%s: path too long", a.c.plot);
       goto cleanup;
     }
-    if (!a.out || !cli_same_file(a.out, data)) {
+    if (!a.c.out || !cli_same_file(a.c.out, data)) {
       if (!(pdata = cli_out_open(ctx, data))) {
         status = jn_ctx_status(ctx);
         goto cleanup;
@@ -624,11 +537,12 @@ int cmd_settle(int argc, char **argv) {
   if ((status = jn_settle_residuals(s, res, nb, &nres))) goto cleanup;
   int reliable = jn_settle_reliable(res, nres, a.o.tol);
   warning = warning_text(&a, res, nres);
-  if (a.json)
-    print_json(&a, s, res, nres, warning);
+  if (a.c.json)
+    status = print_json(ctx, &a, s, res, nres, warning);
   else
     print_text(&a, s, res, nres, reliable);
   fflush(stdout); /* the warning after the table it qualifies */
+  if (status) goto cleanup;
   if (warning) cli_warning("%s", warning);
   if (out) {
     status = cli_out_commit(ctx, out);
@@ -640,19 +554,36 @@ int cmd_settle(int argc, char **argv) {
     pdata = NULL;
     if (status) goto cleanup;
   }
-  if (a.plot) status = draw(ctx, &a, s, data, show >= 0 ? show : default_show(s));
+  if (a.c.plot) status = draw(ctx, &a, s, data, show >= 0 ? show : default_show(s));
 
 cleanup:
-  if (status != JN_OK) rc = cli_fail(ctx);
   cli_out_abort(out);
   cli_out_abort(pdata);
   free(warning);
   free(res);
   jn_settle_free(s);
   jn_nnm_table_free(table);
-  jn_model_free(model);
-  jn_ctx_free(ctx);
-  cli_model_args_free(&a.m);
-  free((void *)a.sweeps);
-  return rc;
+  free((void *)pa->sweeps);
+  return status;
+}
+
+static void defaults(void *args) {
+  settle_args *a = args;
+  jn_settle_opts_default(&a->o);
+  a->c.sim = a->o.sim; /* settle's own run defaults (t_end 0: five periods) */
+}
+
+static const cli_command command = {.name = "settle",
+                                    .help = settle_help,
+                                    .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_OUT | CLI_G_PLOT |
+                                              CLI_G_JSON,
+                                    .own = own_options,
+                                    .opt = own_option,
+                                    .check = check,
+                                    .body = settle,
+                                    .defaults = defaults};
+
+int cmd_settle(int argc, char **argv) {
+  settle_args a;
+  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }
