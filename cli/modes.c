@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/branch.h"
 #include "cli/modes_cli.h"
 #include "jounce/limits.h"
 
@@ -34,7 +35,8 @@ static const char modes_help[] =
 
 typedef struct {
   cli_common c; /* --model --set --plot --json */
-  int damped, branch;
+  int damped;
+  cli_branch br;
 } modes_args;
 
 enum { OPT_BRANCH = CLI_OWN, OPT_DAMPED };
@@ -49,7 +51,8 @@ static int own_option(void *args, int code, const char *arg) {
     a->damped = 1;
     return EXIT_OK;
   }
-  return cli_int_opt("--branch", arg, 0, 1 << 30, &a->branch);
+  a->br.text = arg; /* read against the model: cli/branch.c */
+  return EXIT_OK;
 }
 
 static int check(void *args) {
@@ -65,8 +68,8 @@ static const char *pair_kind(const jn_mode_pair *p) {
 static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *md) {
   int n = jn_mech_ndof(m);
   if (a->damped)
-    printf("%s: damped linear modes of branch %d (state matrix; frequency |lambda| / 2 pi)\n",
-           a->c.m.model, a->branch);
+    printf("%s: damped linear modes of branch %s (state matrix; frequency |lambda| / 2 pi)\n",
+           a->c.m.model, a->br.name);
   else
     printf("%s: undamped linear modes (K phi = w^2 M phi; damping ignored)\n", a->c.m.model);
   printf("%-5s %11s %11s", "mode", "f [Hz]", "w [rad/s]");
@@ -109,7 +112,7 @@ static int print_json(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const 
   int n = jn_mech_ndof(m);
   cJSON_AddStringToObject(root, "model", a->c.m.model);
   cJSON_AddBoolToObject(root, "damped", a->damped);
-  if (a->damped) cJSON_AddNumberToObject(root, "branch", a->branch);
+  if (a->damped) cli_branch_json(root, &a->br);
   for (int j = 0; j < jn_modes_count(md); j++) {
     cJSON *o = cJSON_CreateObject(), *sr = cJSON_CreateObject(), *si = cJSON_CreateObject();
     double re, im;
@@ -191,15 +194,19 @@ static int modes(jn_ctx *ctx, const jn_model *model, void *args) {
   modes_args *a = args;
   jn_modes *md = NULL;
   const jn_mech *m = jn_model_mech(model);
-  if (!a->damped && a->branch != 0)
+  if (!a->damped && a->br.text && strcmp(a->br.text, "0") != 0)
     return jn_fail(ctx, JN_ERR_INPUT, "--branch needs --damped (undamped modes have no branch)");
-  int status = a->damped ? jn_modes_damped(ctx, m, a->branch, &md) : jn_modes_undamped(ctx, m, &md);
+  int status = cli_branch_resolve(ctx, m, &a->br);
+  if (status == JN_OK)
+    status =
+        a->damped ? jn_modes_damped_bits(ctx, m, a->br.bits, &md) : jn_modes_undamped(ctx, m, &md);
   if (status == JN_OK && a->c.json)
     status = print_json(ctx, a, m, md);
   else if (status == JN_OK)
     print_table(a, m, md);
   if (status == JN_OK && a->c.plot) status = plot(ctx, a, m, md);
   jn_modes_free(md);
+  cli_branch_free(&a->br);
   return status;
 }
 

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/branch.h"
 #include "cli/modes_cli.h"
 #include "cli/nnm_param_cli.h"
 #include "cli/settle_cli.h"
@@ -65,7 +66,8 @@ static const char nnm_help[] =
 
 typedef struct {
   cli_common c; /* --model --set --plot --json */
-  int nnm, pair, branch, order, periods_given, all_branches, param;
+  int nnm, pair, order, periods_given, all_branches, param;
+  cli_branch br;
   jn_param_style style;
   const char *master, *master2, *surface, *style_name;
   double check, amp, periods;
@@ -107,7 +109,7 @@ static int own_option(void *args, int code, const char *arg) {
   nnm_args *a = args;
   switch (code) {
   case OPT_NNM: return cli_int_opt("--nnm", arg, 1, 1000, &a->nnm);
-  case OPT_BRANCH: return cli_int_opt("--branch", arg, 0, 1 << 30, &a->branch);
+  case OPT_BRANCH: a->br.text = arg; break; /* read against the model: cli/branch.c */
   case OPT_ORDER: return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->order);
   case OPT_MASTER: a->master = arg; break;
   case OPT_PAIR: return cli_int_opt("--pair", arg, 1, 1000, &a->pair);
@@ -172,14 +174,14 @@ static int build(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *ma
                  jn_nnm **out) {
   if (a->pair) {
     const int nums[2] = {a->nnm, a->pair};
-    return jn_nnm_create_pair(ctx, m, a->branch, nums, masters, order, out);
+    return jn_nnm_create_pair_bits(ctx, m, a->br.bits, nums, masters, order, out);
   }
-  return jn_nnm_create(ctx, m, a->branch, a->nnm, masters[0], order, out);
+  return jn_nnm_create_bits(ctx, m, a->br.bits, a->nnm, masters[0], order, out);
 }
 
 static void print_summary(const nnm_args *a, const jn_mech *m, const jn_nnm *nn, FILE *f) {
   int dim = jn_nnm_dim(nn);
-  fprintf(f, "%s, branch %d: ", a->c.m.model, a->branch);
+  fprintf(f, "%s, branch %s: ", a->c.m.model, a->br.name);
   for (int k = 0; k < dim; k++) {
     double re, im;
     jn_nnm_lambda(nn, k, &re, &im);
@@ -216,7 +218,7 @@ static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn
   cJSON *root = cJSON_CreateObject(), *slaves = cJSON_CreateArray();
   char vname[80];
   cJSON_AddStringToObject(root, "model", a->c.m.model);
-  cJSON_AddNumberToObject(root, "branch", a->branch);
+  cli_branch_json(root, &a->br);
   cJSON_AddNumberToObject(root, "nnm", a->nnm);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, jn_nnm_master(nn, 0)));
   cJSON_AddNumberToObject(root, "order", jn_nnm_order(nn));
@@ -403,9 +405,9 @@ static int surface(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nn
   const char *tb = strrchr(traj, '/') ? strrchr(traj, '/') + 1 : traj;
   fprintf(g,
           "set datafile separator ','\nset ticslevel 0\nset key off\n"
-          "set multiplot layout 2,2 title '%s NNM %d, branch %d, order %d (u = %s, v = %s_dot)' "
+          "set multiplot layout 2,2 title '%s NNM %d, branch %s, order %d (u = %s, v = %s_dot)' "
           "noenhanced\n",
-          a->c.m.model, a->nnm, a->branch, jn_nnm_order(nn), jn_mech_coord_name(m, ku),
+          a->c.m.model, a->nnm, a->br.name, jn_nnm_order(nn), jn_mech_coord_name(m, ku),
           jn_mech_coord_name(m, ku));
   int sl = 3; /* column of the first slave in the surface file */
   for (int p = 0; p < 4; p++) {
@@ -442,14 +444,18 @@ static int nnm(jn_ctx *ctx, const jn_model *model, void *args) {
   const jn_mech *m = jn_model_mech(model);
   int masters[2] = {-1, -1};
   if ((a->master && (status = mcli_coord(ctx, m, "--master", a->master, &masters[0]))) ||
-      (a->master2 && (status = mcli_coord(ctx, m, "--master2", a->master2, &masters[1]))))
-    return status;
-  if (a->all_branches) /* the per-branch manifold table, cli/settle_table.c */
-    return settle_write_table(ctx, a->c.m.model, m, a->nnm, masters[0], a->order, a->c.json);
+      (a->master2 && (status = mcli_coord(ctx, m, "--master2", a->master2, &masters[1]))) ||
+      (status = cli_branch_resolve(ctx, m, &a->br)))
+    goto cleanup;
+  if (a->all_branches) { /* the per-branch manifold table, cli/settle_table.c */
+    status = settle_write_table(ctx, a->c.m.model, m, a->nnm, masters[0], a->order, a->c.json);
+    goto cleanup;
+  }
   if (a->param) { /* cli/nnm_param.c */
-    nnm_param_args pa = {a->c.m.model, a->branch, a->nnm,   masters[0], a->order,
+    nnm_param_args pa = {a->c.m.model, &a->br,    a->nnm,   masters[0], a->order,
                          a->style,     a->c.json, a->check, a->periods};
-    return nnm_param_command(ctx, &pa, m, a->c.report);
+    status = nnm_param_command(ctx, &pa, m, a->c.report);
+    goto cleanup;
   }
   if ((status = build(ctx, a, m, masters, a->order, &nn))) goto cleanup;
   FILE *out = a->c.report; /* the JSON alone on stdout when it goes there */
@@ -463,6 +469,7 @@ static int nnm(jn_ctx *ctx, const jn_model *model, void *args) {
 
 cleanup:
   jn_nnm_free(nn);
+  cli_branch_free(&a->br);
   return status;
 }
 
