@@ -69,17 +69,13 @@ static int parse(int argc, char **argv, rom_args *a) {
                                            {"max-rows", required_argument, 0, OPT_MAXROWS},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
-  double v;
   opterr = 0;
   optind = 1;
   while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
     switch (c) {
     case 'm': a->m.model = optarg; break;
     case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_NNM:
-      rc = cli_number("--nnm", optarg, 1, 1000, &v);
-      a->nnm = (int)v;
-      break;
+    case OPT_NNM: rc = cli_int_opt("--nnm", optarg, 1, 1000, &a->nnm); break;
     case OPT_AMP:
       if (jn_parse_quantity(optarg, &a->amp) != JN_OK || !(fabs(a->amp) > 0))
         rc = cli_usage_error("rom", "--amp %s: not a non-zero number (SI, mm, cm, deg)", optarg);
@@ -90,10 +86,7 @@ static int parse(int argc, char **argv, rom_args *a) {
       rc = cli_number("--t-end", optarg, 1e-9, 1e9, &a->t_end);
       a->have_t = 1;
       break;
-    case OPT_ORDER:
-      rc = cli_number("--order", optarg, 1, JN_NNM_MAX_ORDER, &v);
-      a->order = (int)v;
-      break;
+    case OPT_ORDER: rc = cli_int_opt("--order", optarg, 1, JN_NNM_MAX_ORDER, &a->order); break;
     case OPT_MASTER: a->master = optarg; break;
     case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e9, &a->dt); break;
     case OPT_OUT: a->out = optarg; break;

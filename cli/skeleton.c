@@ -80,17 +80,13 @@ static int parse(int argc, char **argv, skel_args *a) {
                                            {"help", no_argument, 0, OPT_HELP},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
-  double v;
   opterr = 0;
   optind = 1;
   while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
     switch (c) {
     case 'm': a->m.model = optarg; break;
     case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_NNM:
-      rc = cli_number("--nnm", optarg, 1, 1000, &v);
-      a->nnm = (int)v;
-      break;
+    case OPT_NNM: rc = cli_int_opt("--nnm", optarg, 1, 1000, &a->nnm); break;
     case OPT_AMP:
       if (jn_parse_quantity(optarg, &a->amp_max) != JN_OK || !(a->amp_max > 0))
         rc = cli_usage_error("skeleton", "--amp-max %s: not a positive number", optarg);
@@ -100,14 +96,8 @@ static int parse(int argc, char **argv, skel_args *a) {
     case OPT_METHOD: a->method = optarg; break;
     case OPT_MASTER: a->master = optarg; break;
     case OPT_SECOND: a->second = optarg; break;
-    case OPT_POINTS:
-      rc = cli_number("--points", optarg, 2, 100000, &v);
-      a->points = (int)v;
-      break;
-    case OPT_ORDER:
-      rc = cli_number("--order", optarg, 1, JN_NNM_MAX_ORDER, &v);
-      a->order = (int)v;
-      break;
+    case OPT_POINTS: rc = cli_int_opt("--points", optarg, 2, 100000, &a->points); break;
+    case OPT_ORDER: rc = cli_int_opt("--order", optarg, 1, JN_NNM_MAX_ORDER, &a->order); break;
     case OPT_OUT: a->out = optarg; break;
     case OPT_PLOT: a->plot = optarg; break;
     case OPT_HELP:

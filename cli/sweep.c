@@ -129,22 +129,18 @@ static int parse(int argc, char **argv, sweep_args *a) {
     case O_LIN: a->base.linearized = 1; break;
     case O_SWEEP:
     case O_RANDOM: rc = sweep_add_axis(a, optarg, c == O_RANDOM); break;
-    case O_SAMPLES:
-      rc = cli_number("--samples", optarg, 1, 1e9, &v);
-      a->samples = (long)v;
-      break;
+    case O_SAMPLES: rc = cli_int("--samples", optarg, 1, 1000000000L, &a->samples); break;
     case O_SEED:
       rc = cli_number("--seed", optarg, 0, 9007199254740992.0, &v);
+      if (rc == EXIT_OK && v != floor(v))
+        rc = cli_usage_error("sweep", "--seed %s: not an integer", optarg);
       a->seed = (unsigned long long)v;
       break;
     case O_OUT: a->out = optarg; break;
     case O_PLOT: a->plot = optarg; break;
     case O_PLOTVAL: a->plot_value = optarg; break;
     case O_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
-    case O_THREADS:
-      rc = cli_number("--threads", optarg, 1, 1024, &v);
-      a->threads = (int)v;
-      break;
+    case O_THREADS: rc = cli_int_opt("--threads", optarg, 1, 1024, &a->threads); break;
     case O_QUIET: a->quiet = 1; break;
     case O_TIMING: a->timing = 1; break;
     case O_TEND: rc = cli_number("--t-end", optarg, -1e12, 1e12, &a->opts.t_end); break;
@@ -154,18 +150,11 @@ static int parse(int argc, char **argv, sweep_args *a) {
     case O_DT: rc = cli_number("--dt-out", optarg, 0, 1e12, &a->opts.dt_out); break;
     case O_AMP: rc = cli_number("--amp", optarg, -1e3, 1e3, &a->amp); break;
     case O_NNM: /* the settle job's parameters (cli/sweep_jobs.c) */
-      rc = cli_number("--nnm", optarg, 1, 1000, &v);
-      a->nnm = (int)v;
+      rc = cli_int_opt("--nnm", optarg, 1, 1000, &a->nnm);
       break;
-    case O_ORDER:
-      rc = cli_number("--order", optarg, 1, 40, &v);
-      a->order = (int)v;
-      break;
+    case O_ORDER: rc = cli_int_opt("--order", optarg, 1, 40, &a->order); break;
     case O_TOL: rc = cli_number("--tol", optarg, 1e-14, 1, &a->tol); break;
-    case O_BRANCH:
-      rc = cli_number("--branch", optarg, 0, 1 << 20, &v);
-      a->branch = (int)v;
-      break;
+    case O_BRANCH: rc = cli_int_opt("--branch", optarg, 0, 1 << 20, &a->branch); break;
     case O_INT:
       if (jn_integrator_from_name(optarg, &a->opts.integrator) != JN_OK)
         rc = cli_usage_error("sweep", "--integrator %s: unknown; allowed: %s", optarg,
