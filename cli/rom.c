@@ -30,7 +30,9 @@ static const char rom_help[] =
     "  --dt-out H     comparison grid, s (default T / 2000)\n"
     "  --out FILE     CSV t,u,v,rom_mode,mode, then <name>_rom,<name> per state (SI); '-' for\n"
     "                 stdout (the table then goes to stderr)\n"
-    "  --max-rows N   refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n";
+    "  --max-rows N   refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n"
+    "  --integrator I, --rtol R, --atol A   for both runs, as in simulate (defaults auto, 1e-10,\n"
+    "                 1e-12)\n";
 
 typedef struct {
   cli_model_args m;
@@ -39,7 +41,8 @@ typedef struct {
   const char *amp_text; /* its unit is checked against the master's once that is known */
   const char *master, *out;
   double max_rows;
-  FILE *report; /* the table: stdout, or stderr when --out is stdout */
+  jn_sim_opts sim; /* --integrator, --rtol, --atol: both runs */
+  FILE *report;    /* the table: stdout, or stderr when --out is stdout */
 } rom_args;
 
 enum {
@@ -52,6 +55,9 @@ enum {
   OPT_DT,
   OPT_OUT,
   OPT_MAXROWS,
+  OPT_INT,
+  OPT_RTOL,
+  OPT_ATOL,
   OPT_HELP
 };
 
@@ -67,6 +73,9 @@ static int parse(int argc, char **argv, rom_args *a) {
                                            {"out", required_argument, 0, OPT_OUT},
                                            {"help", no_argument, 0, OPT_HELP},
                                            {"max-rows", required_argument, 0, OPT_MAXROWS},
+                                           {"integrator", required_argument, 0, OPT_INT},
+                                           {"rtol", required_argument, 0, OPT_RTOL},
+                                           {"atol", required_argument, 0, OPT_ATOL},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   opterr = 0;
@@ -91,6 +100,13 @@ static int parse(int argc, char **argv, rom_args *a) {
     case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e9, &a->dt); break;
     case OPT_OUT: a->out = optarg; break;
     case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
+    case OPT_INT:
+      if (jn_integrator_from_name(optarg, &a->sim.integrator) != JN_OK)
+        rc = cli_usage_error("rom", "--integrator %s: unknown; allowed: %s", optarg,
+                             cli_integrator_list());
+      break;
+    case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->sim.rtol); break;
+    case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1.0, &a->sim.atol); break;
     case OPT_HELP:
     case 'h': fputs(rom_help, stdout); return -1;
     default: return cli_usage_error("rom", "unknown or incomplete option '%s'", argv[optind - 1]);
@@ -116,6 +132,7 @@ int cmd_rom(int argc, char **argv) {
   memset(&a, 0, sizeof a);
   a.order = JN_NNM_DEFAULT_ORDER;
   a.max_rows = CLI_MAX_ROWS;
+  jn_sim_opts_default(&a.sim);
   a.report = stdout;
   int rc = parse(argc, argv, &a), status = JN_OK;
   if (rc != EXIT_OK) {
@@ -139,8 +156,7 @@ int cmd_rom(int argc, char **argv) {
     goto cleanup;
   master = jn_nnm_master(jn_rom_manifold(rom, 0), 0);
   if ((status = cli_amplitude(ctx, "--amp", a.amp_text, model, master, &a.amp))) goto cleanup;
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
+  jn_sim_opts o = a.sim;
   o.t_end = a.t_end;
   o.dt_out = a.dt > 0 ? a.dt : a.t_end / 2000;
   double w0[2] = {a.amp, 0.0}, y0[JN_NNM_MAX_STATES];

@@ -93,12 +93,18 @@ done
 for c in simulate compare modes nnm settle skeleton sweep; do
   "$J" $c --help | grep -q -- "--plot FILE" && ok || bad "$c --help lacks --plot FILE"
 done
-for c in simulate compare settle sweep; do
+for c in simulate compare settle sweep rom; do
   h=$("$J" $c --help)
   for o in --rtol --atol --integrator --dt-out --max-rows --t-end; do
     printf '%s' "$h" | grep -q -- "$o" && ok || bad "$c --help lacks $o"
   done
 done
+# rom integrates both models with the tolerances given
+r=("$J" rom "${q[@]}" --nnm 1 --amp 0.02 --t-end 1 --order 3)
+expect 2 "--rtol 1: out of range" -- "${r[@]}" --rtol 1
+expect 2 "--integrator euler: unknown" -- "${r[@]}" --integrator euler
+"${r[@]}" > r1.txt 2>&1 && "${r[@]}" --rtol 1e-5 --atol 1e-8 --integrator cvode-bdf-klu > r2.txt 2>&1 &&
+  ! cmp -s <(grep '^x' r1.txt) <(grep '^x' r2.txt) && ok || bad "rom --rtol: no effect or failure"
 # an option the command does not take is refused by name, in every command
 for c in simulate compare modes nnm settle rom skeleton sweep show models demo; do
   expect 2 "unknown or incomplete option '--frobnicate'" -- "$J" $c --frobnicate
