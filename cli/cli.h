@@ -210,6 +210,7 @@ typedef struct {
   int (*check)(void *args);                          /* an exit status; NULL for none */
   int (*body)(jn_ctx *ctx, const jn_model *model, void *args);
   void (*defaults)(void *args); /* the command's own defaults; NULL for none */
+  void (*release)(void *args);  /* frees what its options allocated, in every case; NULL ok */
 } cli_command;
 /* Sets `args` (size bytes, beginning with a cli_common) to the defaults, parses, checks,
  * refuses colliding files and too many rows, creates the context and loads the model, runs

@@ -200,6 +200,7 @@ int cli_command_main(const cli_command *cmd, void *args, size_t size, int argc, 
   }
   jn_model_free(model);
   jn_ctx_free(ctx);
+  if (cmd->release) cmd->release(args);
   cli_model_args_free(&c->m);
   return rc < 0 ? EXIT_OK : rc;
 }

@@ -475,13 +475,11 @@ static int run_sweep(jn_ctx *ctx, const jn_model *model, settle_args *a) {
 /* ---- the command ------------------------------------------------------------------------ */
 
 static int settle(jn_ctx *ctx, const jn_model *model, void *args) {
-  settle_args *pa = args, a = *pa; /* a copy, as the body had it; the sweeps list stays pa's */
+  settle_args a = *(settle_args *)args; /* a copy; release() frees the sweeps list */
   int status = JN_OK, nres = 0;
   a.o.sim = a.c.sim;
   if (a.n_sweeps) {
-    status = run_sweep(ctx, model, &a);
-    free((void *)pa->sweeps);
-    return status;
+    return run_sweep(ctx, model, &a);
   }
   jn_nnm_table *table = NULL;
   jn_settle *s = NULL;
@@ -563,7 +561,6 @@ cleanup:
   free(res);
   jn_settle_free(s);
   jn_nnm_table_free(table);
-  free((void *)pa->sweeps);
   return status;
 }
 
@@ -573,6 +570,8 @@ static void defaults(void *args) {
   a->c.sim = a->o.sim; /* settle's own run defaults (t_end 0: five periods) */
 }
 
+static void release(void *args) { free((void *)((settle_args *)args)->sweeps); }
+
 static const cli_command command = {.name = "settle",
                                     .help = settle_help,
                                     .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_OUT | CLI_G_PLOT |
@@ -581,7 +580,8 @@ static const cli_command command = {.name = "settle",
                                     .opt = own_option,
                                     .check = check,
                                     .body = settle,
-                                    .defaults = defaults};
+                                    .defaults = defaults,
+                                    .release = release};
 
 int cmd_settle(int argc, char **argv) {
   settle_args a;

@@ -56,122 +56,116 @@ static const char sweep_help[] =
     "input, 1 other. With -DJOUNCE_MPI=ON: mpirun -n P jounce sweep ... spreads the cases.\n";
 
 enum {
-  O_JOB = 256,
-  O_MODEL,
-  O_SET,
-  O_IC,
-  O_LIN,
+  O_JOB = CLI_OWN,
   O_SWEEP,
   O_RANDOM,
   O_SAMPLES,
   O_SEED,
-  O_OUT,
   O_THREADS,
   O_QUIET,
   O_TIMING,
-  O_TEND,
-  O_T0,
-  O_RTOL,
-  O_ATOL,
-  O_INT,
-  O_DT,
   O_AMP,
   O_NNM,
   O_ORDER,
   O_TOL,
   O_BRANCH,
-  O_PLOT,
-  O_PLOTVAL,
-  O_MAXROWS,
-  O_HELP
+  O_PLOTVAL
 };
 
-static int parse(int argc, char **argv, sweep_args *a) {
-  static const struct option lo[] = {{"job", required_argument, 0, O_JOB},
-                                     {"model", required_argument, 0, O_MODEL},
-                                     {"set", required_argument, 0, O_SET},
-                                     {"ic", required_argument, 0, O_IC},
-                                     {"linearized", no_argument, 0, O_LIN},
-                                     {"sweep", required_argument, 0, O_SWEEP},
-                                     {"random", required_argument, 0, O_RANDOM},
-                                     {"samples", required_argument, 0, O_SAMPLES},
-                                     {"seed", required_argument, 0, O_SEED},
-                                     {"out", required_argument, 0, O_OUT},
-                                     {"threads", required_argument, 0, O_THREADS},
-                                     {"quiet", no_argument, 0, O_QUIET},
-                                     {"timing", no_argument, 0, O_TIMING},
-                                     {"t-end", required_argument, 0, O_TEND},
-                                     {"t0", required_argument, 0, O_T0},
-                                     {"rtol", required_argument, 0, O_RTOL},
-                                     {"atol", required_argument, 0, O_ATOL},
-                                     {"integrator", required_argument, 0, O_INT},
-                                     {"dt-out", required_argument, 0, O_DT},
-                                     {"amp", required_argument, 0, O_AMP},
-                                     {"nnm", required_argument, 0, O_NNM},
-                                     {"order", required_argument, 0, O_ORDER},
-                                     {"tol", required_argument, 0, O_TOL},
-                                     {"branch", required_argument, 0, O_BRANCH},
-                                     {"plot", required_argument, 0, O_PLOT},
-                                     {"plot-value", required_argument, 0, O_PLOTVAL},
-                                     {"help", no_argument, 0, O_HELP},
-                                     {"max-rows", required_argument, 0, O_MAXROWS},
-                                     {0, 0, 0, 0}};
-  int c, rc = EXIT_OK;
+/* jounce sweep on the command layer: the shared options (model, --ic, the grid, the
+ * integrator, --out, --plot) come in c and are handed to the sweep's own arguments. */
+typedef struct {
+  cli_common c;
+  sweep_args s;
+} sweep_cli;
+
+static const struct option own_options[] = {{"job", required_argument, 0, O_JOB},
+                                            {"sweep", required_argument, 0, O_SWEEP},
+                                            {"random", required_argument, 0, O_RANDOM},
+                                            {"samples", required_argument, 0, O_SAMPLES},
+                                            {"seed", required_argument, 0, O_SEED},
+                                            {"threads", required_argument, 0, O_THREADS},
+                                            {"quiet", no_argument, 0, O_QUIET},
+                                            {"timing", no_argument, 0, O_TIMING},
+                                            {"amp", required_argument, 0, O_AMP},
+                                            {"nnm", required_argument, 0, O_NNM},
+                                            {"order", required_argument, 0, O_ORDER},
+                                            {"tol", required_argument, 0, O_TOL},
+                                            {"branch", required_argument, 0, O_BRANCH},
+                                            {"plot-value", required_argument, 0, O_PLOTVAL},
+                                            {0, 0, 0, 0}};
+
+static int own_option(void *args, int c, const char *optarg) {
+  sweep_args *a = &((sweep_cli *)args)->s;
+  int rc = EXIT_OK;
   double v;
-  opterr = 0;
-  optind = 1;
-  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "h", lo, NULL)) != -1) {
-    switch (c) {
-    case O_JOB: a->job = optarg; break;
-    case O_MODEL: a->model = optarg; break;
-    case O_SET: rc = cli_push(&a->base.sets, &a->base.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case O_IC: rc = cli_push(&a->base.ics, &a->base.n_ics, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case O_LIN: a->base.linearized = 1; break;
-    case O_SWEEP:
-    case O_RANDOM: rc = sweep_add_axis(a, optarg, c == O_RANDOM); break;
-    case O_SAMPLES: rc = cli_int("--samples", optarg, 1, 1000000000L, &a->samples); break;
-    case O_SEED:
-      rc = cli_number("--seed", optarg, 0, 9007199254740992.0, &v);
-      if (rc == EXIT_OK && v != floor(v))
-        rc = cli_usage_error("sweep", "--seed %s: not an integer", optarg);
-      a->seed = (unsigned long long)v;
-      break;
-    case O_OUT: a->out = optarg; break;
-    case O_PLOT: a->plot = optarg; break;
-    case O_PLOTVAL: a->plot_value = optarg; break;
-    case O_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
-    case O_THREADS: rc = cli_int_opt("--threads", optarg, 1, 1024, &a->threads); break;
-    case O_QUIET: a->quiet = 1; break;
-    case O_TIMING: a->timing = 1; break;
-    case O_TEND: rc = cli_number("--t-end", optarg, -1e12, 1e12, &a->opts.t_end); break;
-    case O_T0: rc = cli_number("--t0", optarg, -1e12, 1e12, &a->opts.t0); break;
-    case O_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->opts.rtol); break;
-    case O_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1, &a->opts.atol); break;
-    case O_DT: rc = cli_number("--dt-out", optarg, 0, 1e12, &a->opts.dt_out); break;
-    case O_AMP: rc = cli_number("--amp", optarg, -1e3, 1e3, &a->amp); break;
-    case O_NNM: /* the settle job's parameters (cli/sweep_jobs.c) */
-      rc = cli_int_opt("--nnm", optarg, 1, 1000, &a->nnm);
-      break;
-    case O_ORDER: rc = cli_int_opt("--order", optarg, 1, 40, &a->order); break;
-    case O_TOL: rc = cli_number("--tol", optarg, 1e-14, 1, &a->tol); break;
-    case O_BRANCH: rc = cli_int_opt("--branch", optarg, 0, 1 << 20, &a->branch); break;
-    case O_INT:
-      if (jn_integrator_from_name(optarg, &a->opts.integrator) != JN_OK)
-        rc = cli_usage_error("sweep", "--integrator %s: unknown; allowed: %s", optarg,
-                             cli_integrator_list());
-      break;
-    case O_HELP:
-    case 'h': fputs(sweep_help, stdout); return -1;
-    default: return cli_usage_error("sweep", "unknown or incomplete option '%s'", argv[optind - 1]);
-    }
+  switch (c) {
+  case O_JOB: a->job = optarg; break;
+  case O_SWEEP:
+  case O_RANDOM: rc = sweep_add_axis(a, optarg, c == O_RANDOM); break;
+  case O_SAMPLES: rc = cli_int("--samples", optarg, 1, 1000000000L, &a->samples); break;
+  case O_SEED:
+    rc = cli_number("--seed", optarg, 0, 9007199254740992.0, &v);
+    if (rc == EXIT_OK && v != floor(v))
+      rc = cli_usage_error("sweep", "--seed %s: not an integer", optarg);
+    a->seed = (unsigned long long)v;
+    break;
+  case O_PLOTVAL: a->plot_value = optarg; break;
+  case O_THREADS: rc = cli_int_opt("--threads", optarg, 1, 1024, &a->threads); break;
+  case O_QUIET: a->quiet = 1; break;
+  case O_TIMING: a->timing = 1; break;
+  case O_AMP: rc = cli_number("--amp", optarg, -1e3, 1e3, &a->amp); break;
+  case O_NNM: rc = cli_int_opt("--nnm", optarg, 1, 1000, &a->nnm); break; /* settle's */
+  case O_ORDER: rc = cli_int_opt("--order", optarg, 1, 40, &a->order); break;
+  case O_TOL: rc = cli_number("--tol", optarg, 1e-14, 1, &a->tol); break;
+  default: rc = cli_int_opt("--branch", optarg, 0, 1 << 20, &a->branch); break;
   }
-  if (rc != EXIT_OK) return rc;
-  if (optind < argc) return cli_usage_error("sweep", "unexpected argument '%s'", argv[optind]);
+  return rc;
+}
+
+static int check(void *args) {
+  sweep_cli *x = args;
+  sweep_args *a = &x->s;
+  a->model = x->c.m.model;
+  a->base = x->c.m; /* borrowed: freed by the skeleton, not by sweep_args_free */
+  a->opts = x->c.sim;
+  a->out = x->c.out;
+  a->plot = x->c.plot;
+  a->max_rows = x->c.max_rows;
   if (!a->job) return cli_usage_error("sweep", "--job is required (%s)", sweep_job_names());
-  if (!a->model) return cli_usage_error("sweep", "--model is required");
   if (!a->out) return cli_usage_error("sweep", "--out is required");
   return sweep_check(a);
 }
+
+/* An exit status (> 0: sweep_execute printed its error line). */
+static int sweep(jn_ctx *ctx, const jn_model *model, void *args) {
+  (void)ctx, (void)model; /* each case loads its own model in its own context */
+  return sweep_execute(&((sweep_cli *)args)->s);
+}
+
+static void defaults(void *args) {
+  sweep_cli *x = args;
+  sweep_args_init(&x->s);
+  x->c.sim = x->s.opts;
+}
+
+static void release(void *args) {
+  sweep_args *a = &((sweep_cli *)args)->s;
+  memset(&a->base, 0, sizeof a->base);
+  sweep_args_free(a);
+}
+
+static const cli_command command = {.name = "sweep",
+                                    .help = sweep_help,
+                                    .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 |
+                                              CLI_G_RUN | CLI_G_TEND_REQUIRED | CLI_G_OUT |
+                                              CLI_G_PLOT,
+                                    .own = own_options,
+                                    .opt = own_option,
+                                    .check = check,
+                                    .body = sweep,
+                                    .defaults = defaults,
+                                    .release = release};
 
 /* The largest sweep: its rows are held in memory until the file is written. */
 #define SWEEP_MAX_CASES 100000000L
@@ -305,10 +299,6 @@ int sweep_execute(sweep_args *a) {
 }
 
 int cmd_sweep(int argc, char **argv) {
-  sweep_args a;
-  sweep_args_init(&a);
-  int rc = parse(argc, argv, &a);
-  if (rc == EXIT_OK) rc = sweep_execute(&a);
-  sweep_args_free(&a);
-  return rc < 0 ? EXIT_OK : rc;
+  sweep_cli a;
+  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }
