@@ -9,6 +9,7 @@
 # Usage: options.sh PATH/TO/jounce
 set -u
 J=$(realpath "$1")
+here=$(dirname "$(realpath "$0")")
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 cd "$dir"
@@ -16,18 +17,7 @@ pass=0 fail=0
 ok() { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 PY=/usr/bin/python3
-# expect STATUS PATTERN -- command...: the status and one error line matching PATTERN
-expect() {
-  local want=$1 pattern=$2
-  shift 3
-  local err rc
-  err=$("$@" 2>&1 >/dev/null)
-  rc=$?
-  if [ "$rc" -eq "$want" ] && [ "$(printf '%s\n' "$err" | grep -c .)" -eq 1 ] &&
-    printf '%s' "$err" | grep -qE -- "$pattern"; then ok; else
-    bad "$* -> status $rc (want $want), stderr: $err (want /$pattern/)"
-  fi
-}
+. "$here/expect.sh" # expect STATUS PATTERN -- command...: one error line
 
 # ---- one integer parser: 1.5 is an error for every integer option ----------------------------
 q=(--model quarter-car-pwl)

@@ -9,6 +9,7 @@
 # Usage: outputs.sh PATH/TO/jounce
 set -u
 J=$(realpath "$1")
+here=$(dirname "$(realpath "$0")")
 dir=$(mktemp -d)
 cleanup() {
   mountpoint -q "$dir/tiny" 2>/dev/null && umount "$dir/tiny"
@@ -22,20 +23,7 @@ bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 no_temps() { ! ls -a . "$@" 2>/dev/null | grep -q '\.tmp\.'; }
 sim=("$J" simulate --model quarter-car-pwl --ic x1=0.05 --t-end 0.5)
 
-# one error line: status, a pattern, nothing else on stderr
-expect() { # expect STATUS PATTERN -- command...
-  local want=$1 pattern=$2
-  shift 3
-  local err rc
-  err=$("$@" 2>&1 >/dev/null)
-  rc=$?
-  if [ "$rc" -eq "$want" ] && [ "$(printf '%s\n' "$err" | grep -c .)" -eq 1 ] &&
-    printf '%s' "$err" | grep -q '^jounce: error: ' && printf '%s' "$err" | grep -qE -- "$pattern"; then
-    ok
-  else
-    bad "$* -> status $rc (want $want), stderr: $err (want /$pattern/)"
-  fi
-}
+. "$here/expect.sh" # expect STATUS PATTERN -- command...: one error line
 
 # ---- 1. output paths that are not plain files ------------------------------------------------
 "${sim[@]}" --out ref.csv > /dev/null 2>&1 || bad "reference run"
