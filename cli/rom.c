@@ -32,7 +32,9 @@ static const char rom_help[] =
     "                 stdout (the table then goes to stderr)\n"
     "  --plot FILE    the master, the slave that moves most and the branch, reduced against\n"
     "                 full (svg, png, pdf; script FILE.gp, data --out or FILE.csv beside it)\n"
-    "  --max-rows N   refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n";
+    "  --max-rows N   refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n"
+    "  --integrator I, --rtol R, --atol A   for both runs, as in simulate (defaults auto, 1e-10,\n"
+    "                 1e-12)\n";
 
 typedef struct {
   cli_model_args m;
@@ -42,7 +44,8 @@ typedef struct {
   const char *master, *out, *plot;
   char plot_data[4200];
   double max_rows;
-  FILE *report; /* the table: stdout, or stderr when --out is stdout */
+  jn_sim_opts sim; /* --integrator, --rtol, --atol: both runs */
+  FILE *report;    /* the table: stdout, or stderr when --out is stdout */
 } rom_args;
 
 enum {
@@ -56,6 +59,9 @@ enum {
   OPT_OUT,
   OPT_PLOT,
   OPT_MAXROWS,
+  OPT_INT,
+  OPT_RTOL,
+  OPT_ATOL,
   OPT_HELP
 };
 
@@ -72,19 +78,18 @@ static int parse(int argc, char **argv, rom_args *a) {
                                            {"plot", required_argument, 0, OPT_PLOT},
                                            {"help", no_argument, 0, OPT_HELP},
                                            {"max-rows", required_argument, 0, OPT_MAXROWS},
+                                           {"integrator", required_argument, 0, OPT_INT},
+                                           {"rtol", required_argument, 0, OPT_RTOL},
+                                           {"atol", required_argument, 0, OPT_ATOL},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
-  double v;
   opterr = 0;
   optind = 1;
   while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
     switch (c) {
     case 'm': a->m.model = optarg; break;
     case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_NNM:
-      rc = cli_number("--nnm", optarg, 1, 1000, &v);
-      a->nnm = (int)v;
-      break;
+    case OPT_NNM: rc = cli_int_opt("--nnm", optarg, 1, 1000, &a->nnm); break;
     case OPT_AMP:
       if (jn_parse_quantity(optarg, &a->amp) != JN_OK || !(fabs(a->amp) > 0))
         rc = cli_usage_error("rom", "--amp %s: not a non-zero number (SI, mm, cm, deg)", optarg);
@@ -95,15 +100,19 @@ static int parse(int argc, char **argv, rom_args *a) {
       rc = cli_number("--t-end", optarg, 1e-9, 1e9, &a->t_end);
       a->have_t = 1;
       break;
-    case OPT_ORDER:
-      rc = cli_number("--order", optarg, 1, JN_NNM_MAX_ORDER, &v);
-      a->order = (int)v;
-      break;
+    case OPT_ORDER: rc = cli_int_opt("--order", optarg, 1, JN_NNM_MAX_ORDER, &a->order); break;
     case OPT_MASTER: a->master = optarg; break;
     case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e9, &a->dt); break;
     case OPT_OUT: a->out = optarg; break;
     case OPT_PLOT: a->plot = optarg; break;
     case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
+    case OPT_INT:
+      if (jn_integrator_from_name(optarg, &a->sim.integrator) != JN_OK)
+        rc = cli_usage_error("rom", "--integrator %s: unknown; allowed: %s", optarg,
+                             cli_integrator_list());
+      break;
+    case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->sim.rtol); break;
+    case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1.0, &a->sim.atol); break;
     case OPT_HELP:
     case 'h': fputs(rom_help, stdout); return -1;
     default: return cli_usage_error("rom", "unknown or incomplete option '%s'", argv[optind - 1]);
@@ -228,6 +237,7 @@ int cmd_rom(int argc, char **argv) {
   memset(&a, 0, sizeof a);
   a.order = JN_NNM_DEFAULT_ORDER;
   a.max_rows = CLI_MAX_ROWS;
+  jn_sim_opts_default(&a.sim);
   a.report = stdout;
   int rc = parse(argc, argv, &a), status = JN_OK;
   if (rc != EXIT_OK) {
@@ -251,8 +261,7 @@ int cmd_rom(int argc, char **argv) {
     goto cleanup;
   master = jn_nnm_master(jn_rom_manifold(rom, 0), 0);
   if ((status = cli_amplitude(ctx, "--amp", a.amp_text, model, master, &a.amp))) goto cleanup;
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
+  jn_sim_opts o = a.sim;
   o.t_end = a.t_end;
   o.dt_out = a.dt > 0 ? a.dt : a.t_end / 2000;
   if ((status = check_grid(ctx, &a, full, o.dt_out))) goto cleanup;
