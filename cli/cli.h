@@ -207,9 +207,16 @@ void cli_sweep_label(const jn_model *model, const char *master, const char *col,
 int cli_plot_heatmap(jn_ctx *ctx, const char *image, const char *data,
                      const cli_heatmap_spec *spec);
 
+/* The run warnings (jn_sim_warning: what a run's own diagnostics show to be wrong with an
+ * answer that came out), one way for every command that integrates: cli_warn_sim prints each
+ * as one "jounce: warning: [WHO: ]TEXT" line, cli_json_warnings appends the same texts to a
+ * JSON array. `who` names the run when a command has several ("full model"); NULL for none. */
+struct cJSON;
+void cli_warn_sim(const jn_sim *sim, const char *who);
+void cli_json_warnings(struct cJSON *array, const jn_sim *sim, const char *who);
+
 /* Writes `root` (then freed) as indented JSON to `path`, or to stdout when path is "-";
  * through cli_out, so a failed write leaves no file. */
-struct cJSON;
 int cli_write_json(jn_ctx *ctx, const char *path, struct cJSON *root);
 /* The JSON object of one degree of an NNM series: degree, rcond, resonance, resonance_nnm,
  * warn. */
@@ -243,7 +250,7 @@ typedef struct {
   jn_sim_opts sim;               /* t0, t_end, dt_out, integrator, tolerances, solver limits */
   const char *out, *plot, *json; /* json "-": stdout */
   double max_rows;
-  int t_end_given;
+  int t_end_given, dt_out_given;
   cli_files files; /* the model and --json are added by the skeleton; the rest by check() */
   FILE *report;    /* the text report: stdout, or stderr when an output is on stdout */
 } cli_common;

@@ -87,7 +87,7 @@ static int shared_opt(const cli_command *cmd, cli_common *c, int code, const cha
   case O_IC: return cli_push(&c->m.ics, &c->m.n_ics, arg) ? EXIT_OTHER : EXIT_OK;
   case O_T0: return cli_number("--t0", arg, -1e12, 1e12, &c->sim.t0);
   case O_TEND: c->t_end_given = 1; return cli_number("--t-end", arg, -1e12, 1e12, &c->sim.t_end);
-  case O_DT: return cli_number("--dt-out", arg, 0, 1e12, &c->sim.dt_out);
+  case O_DT: c->dt_out_given = 1; return cli_number("--dt-out", arg, 0, 1e12, &c->sim.dt_out);
   case O_MAXROWS: return cli_max_rows_opt(arg, &c->max_rows);
   case O_INT:
     if (jn_integrator_from_name(arg, &c->sim.integrator) != JN_OK)

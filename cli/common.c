@@ -245,6 +245,19 @@ void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int 
   fprintf(f, "%.15g,%s,%s,%d,%d\n", t, guard, dir > 0 ? "rising" : "falling", from, to);
 }
 
+void cli_warn_sim(const jn_sim *sim, const char *who) {
+  for (int i = 0; sim && i < jn_sim_n_warnings(sim); i++)
+    cli_warning("%s%s%s", who ? who : "", who ? ": " : "", jn_sim_warning(sim, i));
+}
+
+void cli_json_warnings(cJSON *array, const jn_sim *sim, const char *who) {
+  char text[1024];
+  for (int i = 0; array && sim && i < jn_sim_n_warnings(sim); i++) {
+    snprintf(text, sizeof text, "%s%s%s", who ? who : "", who ? ": " : "", jn_sim_warning(sim, i));
+    cJSON_AddItemToArray(array, cJSON_CreateString(text));
+  }
+}
+
 cJSON *cli_json_degree(int degree, const jn_nnm_order_info *in) {
   cJSON *o = cJSON_CreateObject();
   cJSON_AddNumberToObject(o, "degree", degree);

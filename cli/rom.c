@@ -2,6 +2,7 @@
  * automaton (one manifold per branch, the master pair as its state) and the full model are run
  * by the same simulator from the same manifold point on the same output grid; every coordinate
  * is rebuilt from the master pair and the error is printed per coordinate. */
+#include <cjson/cJSON.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
@@ -12,7 +13,7 @@
 
 static const char rom_help[] =
     "usage: jounce rom --model M --nnm J --amp A --t-end T [--order K] [--master NAME]\n"
-    "                  [--dt-out H] [--out FILE.csv] [--plot FILE.svg|png|pdf]\n"
+    "                  [--dt-out H] [--out FILE.csv] [--plot FILE.svg|png|pdf] [--json [FILE]]\n"
     "\n"
     "Integrates the one-degree-of-freedom dynamics u' = v, v' = f_k(X(u, v), Y(u, v)) on NNM J\n"
     "(the forces of the full model evaluated on the manifold), switching manifold at every\n"
@@ -32,108 +33,73 @@ static const char rom_help[] =
     "                 stdout (the table then goes to stderr)\n"
     "  --plot FILE    the master, the slave that moves most and the branch, reduced against\n"
     "                 full (svg, png, pdf; script FILE.gp, data --out or FILE.csv beside it)\n"
+    "  --plot-vars NAME  the slave coordinate --plot draws beside the master (default: the\n"
+    "                 one that moves most in the start branch's mode)\n"
+    "  --json [FILE]  the comparison as one JSON object, on stdout or into FILE\n"
     "  --max-rows N   refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n"
     "  --integrator I, --rtol R, --atol A   for both runs, as in simulate (defaults auto, 1e-10,\n"
-    "                 1e-12)\n";
+    "                 1e-12)\n"
+    "\n"
+    "A run's warnings (loose tolerances, an unstable fixed step, energy rising in a passive\n"
+    "model) are printed as 'jounce: warning: reduced model: ...' or '... full model: ...'.\n"
+    "Exit status: 0 done, 2 bad input, 3 solver failure, 1 other.\n";
 
 typedef struct {
-  cli_model_args m;
-  int nnm, order, have_amp, have_t;
-  double amp, t_end, dt;
+  cli_common c; /* --model --set --t-end --dt-out --max-rows, the integrator, --out --plot
+                 * --json */
+  int nnm, order, have_nnm, have_amp;
+  double amp;
   const char *amp_text; /* its unit is checked against the master's once that is known */
-  const char *master, *out, *plot;
+  const char *master, *plot_var;
   char plot_data[4200];
-  double max_rows;
-  jn_sim_opts sim; /* --integrator, --rtol, --atol: both runs */
-  FILE *report;    /* the table: stdout, or stderr when --out is stdout */
 } rom_args;
 
-enum {
-  OPT_SET = 256,
-  OPT_NNM,
-  OPT_AMP,
-  OPT_TEND,
-  OPT_ORDER,
-  OPT_MASTER,
-  OPT_DT,
-  OPT_OUT,
-  OPT_PLOT,
-  OPT_MAXROWS,
-  OPT_INT,
-  OPT_RTOL,
-  OPT_ATOL,
-  OPT_HELP
-};
+enum { OPT_NNM = CLI_OWN, OPT_AMP, OPT_ORDER, OPT_MASTER, OPT_VARS };
 
-static int parse(int argc, char **argv, rom_args *a) {
-  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
-                                           {"set", required_argument, 0, OPT_SET},
-                                           {"nnm", required_argument, 0, OPT_NNM},
-                                           {"amp", required_argument, 0, OPT_AMP},
-                                           {"t-end", required_argument, 0, OPT_TEND},
-                                           {"order", required_argument, 0, OPT_ORDER},
-                                           {"master", required_argument, 0, OPT_MASTER},
-                                           {"dt-out", required_argument, 0, OPT_DT},
-                                           {"out", required_argument, 0, OPT_OUT},
-                                           {"plot", required_argument, 0, OPT_PLOT},
-                                           {"help", no_argument, 0, OPT_HELP},
-                                           {"max-rows", required_argument, 0, OPT_MAXROWS},
-                                           {"integrator", required_argument, 0, OPT_INT},
-                                           {"rtol", required_argument, 0, OPT_RTOL},
-                                           {"atol", required_argument, 0, OPT_ATOL},
-                                           {0, 0, 0, 0}};
-  int c, rc = EXIT_OK;
-  opterr = 0;
-  optind = 1;
-  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
-    switch (c) {
-    case 'm': a->m.model = optarg; break;
-    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_NNM: rc = cli_int_opt("--nnm", optarg, 1, 1000, &a->nnm); break;
-    case OPT_AMP:
-      if (jn_parse_quantity(optarg, &a->amp) != JN_OK || !(fabs(a->amp) > 0))
-        rc = cli_usage_error("rom", "--amp %s: not a non-zero number (SI, mm, cm, deg)", optarg);
-      a->have_amp = 1;
-      a->amp_text = optarg;
-      break;
-    case OPT_TEND:
-      rc = cli_number("--t-end", optarg, 1e-9, 1e9, &a->t_end);
-      a->have_t = 1;
-      break;
-    case OPT_ORDER: rc = cli_int_opt("--order", optarg, 1, JN_NNM_MAX_ORDER, &a->order); break;
-    case OPT_MASTER: a->master = optarg; break;
-    case OPT_DT: rc = cli_number("--dt-out", optarg, 1e-9, 1e9, &a->dt); break;
-    case OPT_OUT: a->out = optarg; break;
-    case OPT_PLOT: a->plot = optarg; break;
-    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
-    case OPT_INT:
-      if (jn_integrator_from_name(optarg, &a->sim.integrator) != JN_OK)
-        rc = cli_usage_error("rom", "--integrator %s: unknown; allowed: %s", optarg,
-                             cli_integrator_list());
-      break;
-    case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->sim.rtol); break;
-    case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1.0, &a->sim.atol); break;
-    case OPT_HELP:
-    case 'h': fputs(rom_help, stdout); return -1;
-    default: return cli_usage_error("rom", "unknown or incomplete option '%s'", argv[optind - 1]);
-    }
+static const struct option own_options[] = {
+    {"nnm", required_argument, 0, OPT_NNM},        {"amp", required_argument, 0, OPT_AMP},
+    {"order", required_argument, 0, OPT_ORDER},    {"master", required_argument, 0, OPT_MASTER},
+    {"plot-vars", required_argument, 0, OPT_VARS}, {0, 0, 0, 0}};
+
+static int own_option(void *args, int code, const char *arg) {
+  rom_args *a = args;
+  switch (code) {
+  case OPT_NNM: a->have_nnm = 1; return cli_int_opt("--nnm", arg, 1, 1000, &a->nnm);
+  case OPT_AMP:
+    a->have_amp = 1;
+    a->amp_text = arg;
+    if (jn_parse_quantity(arg, &a->amp) != JN_OK || !(fabs(a->amp) > 0))
+      return cli_usage_error("rom", "--amp %s: not a non-zero number (SI, mm, cm, deg)", arg);
+    break;
+  case OPT_ORDER: return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->order);
+  case OPT_MASTER: a->master = arg; break;
+  default: a->plot_var = arg; break;
   }
-  if (rc == EXIT_OK && optind < argc)
-    rc = cli_usage_error("rom", "unexpected argument '%s'", argv[optind]);
-  if (rc == EXIT_OK && (!a->m.model || !a->nnm || !a->have_amp || !a->have_t))
-    rc = cli_usage_error("rom", "--model, --nnm, --amp and --t-end are required");
-  if (rc == EXIT_OK)
-    rc = cli_plot_with_data("rom", a->plot, &a->out, a->plot_data, sizeof a->plot_data);
-  if (rc == EXIT_OK && a->dt > 0) rc = cli_check_rows("rom", 0, a->t_end, a->dt, a->max_rows);
-  if (rc == EXIT_OK) {
-    cli_files fs = {0};
-    cli_files_model(&fs, a->m.model);
-    cli_files_output(&fs, a->out == a->plot_data ? "--plot's data" : "--out", a->out);
-    cli_files_plot(&fs, "--plot", a->plot, NULL);
-    rc = cli_files_check("rom", &fs);
-    a->report = cli_files_report(&fs);
-  }
-  return rc;
+  return EXIT_OK;
+}
+
+static void defaults(void *args) {
+  rom_args *a = args;
+  a->order = JN_NNM_DEFAULT_ORDER;
+}
+
+static int check(void *args) {
+  rom_args *a = args;
+  cli_common *c = &a->c;
+  if (!a->have_nnm || !a->have_amp)
+    return cli_usage_error("rom", "--model, --nnm, --amp and --t-end are required");
+  if (c->dt_out_given && !(c->sim.dt_out > 0))
+    return cli_usage_error("rom",
+                           "--dt-out %g: the comparison grid needs a spacing > 0 (leave "
+                           "it out for T / 2000)",
+                           c->sim.dt_out);
+  if (!c->dt_out_given) c->sim.dt_out = 0; /* T / 2000, once T is known */
+  if (a->plot_var && !c->plot) return cli_usage_error("rom", "--plot-vars needs --plot FILE");
+  int rc = cli_plot_with_data("rom", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
+  if (rc != EXIT_OK) return rc;
+  cli_files_output(&c->files, c->out == a->plot_data ? "--plot's data" : "--out", c->out);
+  cli_files_plot(&c->files, "--plot", c->plot, NULL);
+  return EXIT_OK;
 }
 
 /* The comparison grid must resolve the fastest motion of the full model: a grid coarser than
@@ -143,7 +109,7 @@ static int parse(int argc, char **argv, rom_args *a) {
 static int check_grid(jn_ctx *ctx, const rom_args *a, const jn_system *full, double dt) {
   double period = jn_system_get_desc(full)->min_period, limit = period / 20;
   if (dt <= limit) return JN_OK;
-  if (a->dt > 0)
+  if (a->c.dt_out_given)
     return jn_fail(ctx, JN_ERR_INPUT,
                    "--dt-out %g: the comparison grid would alias the motion (the full model's "
                    "shortest period is %.4g s); at most a 20th of it, %.4g s",
@@ -152,7 +118,7 @@ static int check_grid(jn_ctx *ctx, const rom_args *a, const jn_system *full, dou
                  "--t-end %g: the default comparison grid, T/2000 = %g s, would alias the motion "
                  "(the full model's shortest period is %.4g s); give --dt-out %.4g or less, or a "
                  "shorter --t-end",
-                 a->t_end, dt, period, limit);
+                 a->c.sim.t_end, dt, period, limit);
 }
 
 /* No branch's manifold point at (A, 0) starts in that branch: the message names where each
@@ -178,41 +144,87 @@ static int no_start(jn_ctx *ctx, const rom_args *a, const jn_mech *m, const jn_r
 
 /* The two switch sequences side by side: how many, how many agree in order (the same branch
  * change), the largest time difference among those, and where they part. */
-static int compare_switches(FILE *out, const jn_traj *r, const jn_traj *f) {
-  long nr = jn_traj_n_events(r), nf = jn_traj_n_events(f), same = 0;
-  double worst = 0.0, tr = 0.0, tf = 0.0;
-  int fr = 0, tor = 0, ff = 0, tof = 0;
-  for (; same < nr && same < nf; same++) {
-    jn_traj_event(r, same, &tr, NULL, NULL, &fr, &tor);
-    jn_traj_event(f, same, &tf, NULL, NULL, &ff, &tof);
-    if (fr != ff || tor != tof) break;
-    worst = fmax(worst, fabs(tr - tf));
+typedef struct {
+  long n_rom, n_full, same;
+  double worst;         /* the largest time difference among the agreeing ones, s */
+  int part;             /* 0: no parting; 1: switch same + 1 differs; 2: the full goes on; 3: the
+                         * reduced goes on */
+  double t_rom, t_full; /* the parting switches' times */
+  int from_rom, to_rom, from_full, to_full;
+} switch_cmp;
+
+static void compare_switches(const jn_traj *r, const jn_traj *f, switch_cmp *c) {
+  memset(c, 0, sizeof *c);
+  c->n_rom = jn_traj_n_events(r), c->n_full = jn_traj_n_events(f);
+  for (; c->same < c->n_rom && c->same < c->n_full; c->same++) {
+    jn_traj_event(r, c->same, &c->t_rom, NULL, NULL, &c->from_rom, &c->to_rom);
+    jn_traj_event(f, c->same, &c->t_full, NULL, NULL, &c->from_full, &c->to_full);
+    if (c->from_rom != c->from_full || c->to_rom != c->to_full) break;
+    c->worst = fmax(c->worst, fabs(c->t_rom - c->t_full));
   }
-  fprintf(out, "switches: reduced %ld, full %ld; the first %ld agree in order", nr, nf, same);
-  if (same) fprintf(out, " (largest time difference %.3g s)", worst);
-  if (same < nr && same < nf) {
-    fprintf(out, "; switch %ld differs: reduced %d -> %d at %.6g s, full %d -> %d at %.6g s",
-            same + 1, fr, tor, tr, ff, tof, tf);
-  } else if (same < nf) {
-    jn_traj_event(f, same, &tf, NULL, NULL, &ff, &tof);
-    fprintf(out, "; the full model goes on: %d -> %d at %.6g s", ff, tof, tf);
-  } else if (same < nr) {
-    jn_traj_event(r, same, &tr, NULL, NULL, &fr, &tor);
-    fprintf(out, "; the reduced model goes on: %d -> %d at %.6g s", fr, tor, tr);
+  if (c->same < c->n_rom && c->same < c->n_full) {
+    c->part = 1;
+  } else if (c->same < c->n_full) {
+    c->part = 2;
+    jn_traj_event(f, c->same, &c->t_full, NULL, NULL, &c->from_full, &c->to_full);
+  } else if (c->same < c->n_rom) {
+    c->part = 3;
+    jn_traj_event(r, c->same, &c->t_rom, NULL, NULL, &c->from_rom, &c->to_rom);
   }
-  return fprintf(out, "\n") < 0 ? -1 : 0;
 }
 
-/* The master and the slave that moves most in the start branch's mode (reduced dashed against
- * full), and both branches as steps, from the CSV the command wrote. */
-static int draw(jn_ctx *ctx, const rom_args *a, const jn_model *model, const jn_rom *rom, int b0) {
+static void print_switches(FILE *out, const switch_cmp *c) {
+  fprintf(out, "switches: reduced %ld, full %ld; the first %ld agree in order", c->n_rom, c->n_full,
+          c->same);
+  if (c->same) fprintf(out, " (largest time difference %.3g s)", c->worst);
+  if (c->part == 1)
+    fprintf(out, "; switch %ld differs: reduced %d -> %d at %.6g s, full %d -> %d at %.6g s",
+            c->same + 1, c->from_rom, c->to_rom, c->t_rom, c->from_full, c->to_full, c->t_full);
+  else if (c->part == 2)
+    fprintf(out, "; the full model goes on: %d -> %d at %.6g s", c->from_full, c->to_full,
+            c->t_full);
+  else if (c->part == 3)
+    fprintf(out, "; the reduced model goes on: %d -> %d at %.6g s", c->from_rom, c->to_rom,
+            c->t_rom);
+  fprintf(out, "\n");
+}
+
+/* One switch of a parting, as JSON: its time and branches. */
+static void add_switch(cJSON *o, const char *key, double t, int from, int to) {
+  cJSON *s = cJSON_AddObjectToObject(o, key);
+  cJSON_AddNumberToObject(s, "t", t);
+  cJSON_AddNumberToObject(s, "from", from);
+  cJSON_AddNumberToObject(s, "to", to);
+}
+
+static cJSON *switches_json(const switch_cmp *c) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddNumberToObject(o, "reduced", (double)c->n_rom);
+  cJSON_AddNumberToObject(o, "full", (double)c->n_full);
+  cJSON_AddNumberToObject(o, "agree", (double)c->same);
+  if (c->same)
+    cJSON_AddNumberToObject(o, "largest_time_difference", c->worst);
+  else
+    cJSON_AddNullToObject(o, "largest_time_difference");
+  if (c->part == 1 || c->part == 3) add_switch(o, "reduced_next", c->t_rom, c->from_rom, c->to_rom);
+  if (c->part == 1 || c->part == 2) add_switch(o, "full_next", c->t_full, c->from_full, c->to_full);
+  return o;
+}
+
+/* The master and a slave (--plot-vars, else the one that moves most in the start branch's
+ * mode), reduced dashed against full, and both branches as steps, from the CSV the command
+ * wrote. */
+static int draw(jn_ctx *ctx, const rom_args *a, const jn_model *model, const jn_rom *rom, int b0,
+                int slave) {
   const jn_mech *m = jn_model_mech(model);
   const jn_nnm *nn = jn_rom_manifold(rom, b0);
-  int n = jn_mech_ndof(m), master = jn_nnm_master(nn, 0), slave = -1;
+  int n = jn_mech_ndof(m), master = jn_nnm_master(nn, 0);
+  int most = -1;
   double best = -1.0;
   for (int c = 0; c < n; c++) /* the largest linear coefficient on u */
     if (c != master && fabs(jn_nnm_coef(nn, c, 1)) > best)
-      best = fabs(jn_nnm_coef(nn, c, 1)), slave = c;
+      best = fabs(jn_nnm_coef(nn, c, 1)), most = c;
+  if (slave < 0) slave = most;
   int shown[2] = {master, slave}, np = 0;
   cli_plot_twin_panel tw[2];
   cli_plot_panel panels[3];
@@ -226,49 +238,133 @@ static int draw(jn_ctx *ctx, const rom_args *a, const jn_model *model, const jn_
   int ng = jn_mech_n_guards(m);
   if (ng > 0) panels[np++] = (cli_plot_panel){"branch [-]", 1.0, 2, br, cli_branch_ticks(ng)};
   char title[600];
-  snprintf(title, sizeof title, "jounce rom --model %s --nnm %d --amp %g (order %d)", a->m.model,
+  snprintf(title, sizeof title, "jounce rom --model %s --nnm %d --amp %g (order %d)", a->c.m.model,
            a->nnm, a->amp, a->order);
   const cli_plot_spec spec = {title, "t", "t [s]", np, panels, 1.0};
-  return cli_plot(ctx, a->plot, a->out, &spec);
+  return cli_plot(ctx, a->c.plot, a->c.out, &spec);
 }
 
-int cmd_rom(int argc, char **argv) {
-  rom_args a;
-  memset(&a, 0, sizeof a);
-  a.order = JN_NNM_DEFAULT_ORDER;
-  a.max_rows = CLI_MAX_ROWS;
-  jn_sim_opts_default(&a.sim);
-  a.report = stdout;
-  int rc = parse(argc, argv, &a), status = JN_OK;
-  if (rc != EXIT_OK) {
-    cli_model_args_free(&a.m);
-    return rc < 0 ? EXIT_OK : rc;
+/* What the two runs measured, for the table or the JSON. */
+typedef struct {
+  int master, b0;
+  long rows;
+  double err[JN_NNM_MAX_STATES], amp[JN_NNM_MAX_STATES], worst;
+  jn_sim_stats st_rom, st_full;
+  switch_cmp sw;
+} rom_result;
+
+/* The relative error of state c: a coordinate the mode leaves at rest (by symmetry) is judged
+ * against the master's scale. */
+static double rel_error(const rom_args *a, const rom_result *r, int c) {
+  return r->err[c] / fmax(r->amp[c], 1e-3 * fabs(a->amp));
+}
+
+static void state_name(const jn_mech *m, int c, char *nm, size_t size) {
+  int n = jn_mech_ndof(m);
+  snprintf(nm, size, "%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
+}
+
+static void print_table(const rom_args *a, const jn_mech *m, const rom_result *r) {
+  FILE *f = a->c.report;
+  int n = jn_mech_ndof(m);
+  fprintf(f,
+          "%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %d, "
+          "t = 0 .. %g s\n",
+          a->c.m.model, a->nnm, a->order, jn_mech_coord_name(m, r->master), a->amp, r->b0,
+          a->c.sim.t_end);
+  fprintf(f,
+          "reduced model: %ld switches, %.3g ms; full model: %ld switches, %.3g ms; %ld grid "
+          "points compared\n",
+          r->st_rom.events, 1e3 * r->st_rom.wall_time, r->st_full.events,
+          1e3 * r->st_full.wall_time, r->rows);
+  fprintf(f, "%-12s %14s %14s %12s\n", "state", "max |error|", "max |full|",
+          "error/max(|full|, A/1000)");
+  for (int c = 0; c < 2 * n; c++) {
+    char nm[80];
+    state_name(m, c, nm, sizeof nm);
+    fprintf(f, "%-12s %14.4e %14.4e %12.4e\n", nm, r->err[c], r->amp[c], rel_error(a, r, c));
   }
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
+  fprintf(f, "worst position error relative to its own amplitude: %.3e\n", r->worst);
+  print_switches(f, &r->sw);
+}
+
+static int print_json(jn_ctx *ctx, const rom_args *a, const jn_mech *m, const rom_result *r,
+                      const jn_sim *s_rom, const jn_sim *s_full, double dt) {
+  cJSON *root = cJSON_CreateObject(), *states = cJSON_CreateArray();
+  int n = jn_mech_ndof(m);
+  cJSON_AddStringToObject(root, "model", a->c.m.model);
+  cJSON_AddNumberToObject(root, "nnm", a->nnm);
+  cJSON_AddNumberToObject(root, "order", a->order);
+  cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, r->master));
+  cJSON_AddNumberToObject(root, "amp", a->amp);
+  cJSON_AddNumberToObject(root, "start_branch", r->b0);
+  cJSON_AddNumberToObject(root, "t_end", a->c.sim.t_end);
+  cJSON_AddNumberToObject(root, "dt_out", dt);
+  cJSON_AddStringToObject(root, "integrator", jn_integrator_name(a->c.sim.integrator));
+  cJSON_AddNumberToObject(root, "rtol", a->c.sim.rtol);
+  cJSON_AddNumberToObject(root, "atol", a->c.sim.atol);
+  cJSON_AddNumberToObject(root, "grid_points", (double)r->rows);
+  const jn_sim_stats *st[2] = {&r->st_rom, &r->st_full};
+  for (int k = 0; k < 2; k++) {
+    cJSON *o = cJSON_AddObjectToObject(root, k ? "full" : "reduced");
+    cJSON_AddNumberToObject(o, "switches", (double)st[k]->events);
+    cJSON_AddNumberToObject(o, "steps", (double)st[k]->steps);
+    cJSON_AddStringToObject(o, "integrator_used", jn_integrator_name(st[k]->integrator));
+    cJSON_AddNumberToObject(o, "wall_time", st[k]->wall_time);
+  }
+  for (int c = 0; c < 2 * n; c++) {
+    char nm[80];
+    state_name(m, c, nm, sizeof nm);
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "state", nm);
+    cJSON_AddNumberToObject(o, "max_error", r->err[c]);
+    cJSON_AddNumberToObject(o, "max_full", r->amp[c]);
+    cJSON_AddNumberToObject(o, "relative_error", rel_error(a, r, c));
+    cJSON_AddItemToArray(states, o);
+  }
+  cJSON_AddItemToObject(root, "states", states);
+  cJSON_AddNumberToObject(root, "worst_relative_position_error", r->worst);
+  cJSON_AddItemToObject(root, "switches", switches_json(&r->sw));
+  cJSON *w = cJSON_AddArrayToObject(root, "warnings");
+  cli_json_warnings(w, s_rom, "reduced model");
+  cli_json_warnings(w, s_full, "full model");
+  return cli_write_json(ctx, a->c.json, root);
+}
+
+/* The reduced and the full run from the same manifold point, compared on the grid. */
+static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
+  rom_args *a = args;
+  int status = JN_OK;
   jn_rom *rom = NULL;
   jn_system *full = NULL;
   jn_sim *s_rom = NULL, *s_full = NULL;
   jn_traj *t_rom = NULL, *t_full = NULL;
   cli_out *out = NULL;
-  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-  if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
+  rom_result r;
+  memset(&r, 0, sizeof r);
   const jn_mech *m = jn_model_mech(model);
-  int n = jn_mech_ndof(m), master = -1, b0;
-  if (a.master && (status = mcli_coord(ctx, m, "--master", a.master, &master))) goto cleanup;
-  if ((status = jn_rom_create(ctx, m, a.nnm, master, a.order, &rom)) ||
+  int n = jn_mech_ndof(m), master = -1, slave = -1;
+  if (a->master && (status = mcli_coord(ctx, m, "--master", a->master, &master))) goto cleanup;
+  if (a->plot_var && (status = mcli_coord(ctx, m, "--plot-vars", a->plot_var, &slave)))
+    goto cleanup;
+  if ((status = jn_rom_create(ctx, m, a->nnm, master, a->order, &rom)) ||
       (status = jn_mech_system(ctx, m, 0, &full)))
     goto cleanup;
-  master = jn_nnm_master(jn_rom_manifold(rom, 0), 0);
-  if ((status = cli_amplitude(ctx, "--amp", a.amp_text, model, master, &a.amp))) goto cleanup;
-  jn_sim_opts o = a.sim;
-  o.t_end = a.t_end;
-  o.dt_out = a.dt > 0 ? a.dt : a.t_end / 2000;
-  if ((status = check_grid(ctx, &a, full, o.dt_out))) goto cleanup;
-  double w0[2] = {a.amp, 0.0}, y0[JN_NNM_MAX_STATES];
-  jn_rom_start(rom, w0, y0, &b0);
-  if (b0 < 0) {
-    status = no_start(ctx, &a, m, rom, master);
+  master = r.master = jn_nnm_master(jn_rom_manifold(rom, 0), 0);
+  if (slave >= 0 && slave == master) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "--plot-vars %s is the master, drawn anyway; choose a slave coordinate",
+                     a->plot_var);
+    goto cleanup;
+  }
+  if ((status = cli_amplitude(ctx, "--amp", a->amp_text, model, master, &a->amp))) goto cleanup;
+  jn_sim_opts o = a->c.sim;
+  o.dt_out = a->c.dt_out_given ? a->c.sim.dt_out : a->c.sim.t_end / 2000;
+  if ((status = check_grid(ctx, a, full, o.dt_out))) goto cleanup;
+  double w0[2] = {a->amp, 0.0}, y0[JN_NNM_MAX_STATES];
+  jn_rom_start(rom, w0, y0, &r.b0);
+  if (r.b0 < 0) {
+    status = no_start(ctx, a, m, rom, master);
     goto cleanup;
   }
   if ((status = jn_sim_create(ctx, jn_rom_system(rom), &o, &s_rom)) ||
@@ -277,15 +373,12 @@ int cmd_rom(int argc, char **argv) {
     goto cleanup;
   jn_traj_attach(t_rom, s_rom);
   jn_traj_attach(t_full, s_full);
-  const jn_sim_stats *st;
   if ((status = jn_sim_run(s_rom, w0, NULL, NULL))) goto cleanup;
-  st = jn_sim_get_stats(s_rom);
-  double wall_rom = st->wall_time;
-  long ev_rom = st->events;
+  r.st_rom = *jn_sim_get_stats(s_rom);
   if ((status = jn_sim_run(s_full, y0, NULL, NULL))) goto cleanup;
-  st = jn_sim_get_stats(s_full);
-  if (a.out) {
-    if (!(out = cli_out_open(ctx, a.out))) {
+  r.st_full = *jn_sim_get_stats(s_full);
+  if (a->c.out) {
+    if (!(out = cli_out_open(ctx, a->c.out))) {
       status = jn_ctx_status(ctx);
       goto cleanup;
     }
@@ -295,8 +388,8 @@ int cmd_rom(int argc, char **argv) {
               c >= n ? "_dot" : "", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
     fprintf(cli_out_file(out), "\n");
   }
-  double err[JN_NNM_MAX_STATES] = {0}, amp[JN_NNM_MAX_STATES] = {0}, y[JN_NNM_MAX_STATES];
-  long i = 0, k = 0, rows = 0;
+  double y[JN_NNM_MAX_STATES];
+  long i = 0, k = 0;
   /* walk both grids together (event rows differ between the two runs) */
   while (i < jn_traj_len(t_rom) && k < jn_traj_len(t_full)) {
     if (jn_traj_kind(t_rom, i) != JN_OUT_GRID) {
@@ -310,8 +403,8 @@ int cmd_rom(int argc, char **argv) {
     const double *w = jn_traj_y(t_rom, i), *yf = jn_traj_y(t_full, k);
     jn_rom_rebuild(rom, w, jn_traj_branch(t_rom, i), y);
     for (int c = 0; c < 2 * n; c++) {
-      err[c] = fmax(err[c], fabs(y[c] - yf[c]));
-      amp[c] = fmax(amp[c], fabs(yf[c]));
+      r.err[c] = fmax(r.err[c], fabs(y[c] - yf[c]));
+      r.amp[c] = fmax(r.amp[c], fabs(yf[c]));
     }
     if (out) {
       FILE *f = cli_out_file(out);
@@ -321,37 +414,24 @@ int cmd_rom(int argc, char **argv) {
         fprintf(f, ",%.10g,%.10g", y[c], yf[c]);
       fprintf(f, "\n");
     }
-    i++, k++, rows++;
+    i++, k++, r.rows++;
   }
-  fprintf(a.report,
-          "%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %d, "
-          "t = 0 .. %g s\n",
-          a.m.model, a.nnm, a.order, jn_mech_coord_name(m, master), a.amp, b0, a.t_end);
-  fprintf(a.report,
-          "reduced model: %ld switches, %.3g ms; full model: %ld switches, %.3g ms; %ld grid "
-          "points compared\n",
-          ev_rom, 1e3 * wall_rom, st->events, 1e3 * st->wall_time, rows);
-  fprintf(a.report, "%-12s %14s %14s %12s\n", "state", "max |error|", "max |full|",
-          "error/max(|full|, A/1000)");
-  double worst = 0.0;
-  for (int c = 0; c < 2 * n; c++) {
-    /* a coordinate the mode leaves at rest (by symmetry) is judged against the master's scale */
-    double rel = err[c] / fmax(amp[c], 1e-3 * fabs(a.amp));
-    char nm[80];
-    snprintf(nm, sizeof nm, "%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
-    fprintf(a.report, "%-12s %14.4e %14.4e %12.4e\n", nm, err[c], amp[c], rel);
-    worst = fmax(worst, c < n ? rel : 0.0);
-  }
-  fprintf(a.report, "worst position error relative to its own amplitude: %.3e\n", worst);
-  compare_switches(a.report, t_rom, t_full);
-  if (out) {
+  for (int c = 0; c < n; c++)
+    r.worst = fmax(r.worst, rel_error(a, &r, c));
+  compare_switches(t_rom, t_full, &r.sw);
+  cli_warn_sim(s_rom, "reduced model");
+  cli_warn_sim(s_full, "full model");
+  if (a->c.json)
+    status = print_json(ctx, a, m, &r, s_rom, s_full, o.dt_out);
+  else
+    print_table(a, m, &r);
+  if (status == JN_OK && out) {
     status = cli_out_commit(ctx, out);
     out = NULL;
   }
-  if (status == JN_OK && a.plot) status = draw(ctx, &a, model, rom, b0);
+  if (status == JN_OK && a->c.plot) status = draw(ctx, a, model, rom, r.b0, slave);
 
 cleanup:
-  if (status != JN_OK) rc = cli_fail(ctx);
   cli_out_abort(out);
   jn_traj_free(t_rom);
   jn_traj_free(t_full);
@@ -359,8 +439,20 @@ cleanup:
   jn_sim_free(s_full);
   jn_system_free(full);
   jn_rom_free(rom);
-  jn_model_free(model);
-  jn_ctx_free(ctx);
-  cli_model_args_free(&a.m);
-  return rc;
+  return status;
+}
+
+static const cli_command command = {.name = "rom",
+                                    .help = rom_help,
+                                    .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_TEND_REQUIRED |
+                                              CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+                                    .own = own_options,
+                                    .opt = own_option,
+                                    .check = check,
+                                    .body = rom_body,
+                                    .defaults = defaults};
+
+int cmd_rom(int argc, char **argv) {
+  rom_args a;
+  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }

@@ -142,8 +142,7 @@ static int print_summary(const sim_args *a, const jn_system_desc *d, const jn_si
   branch_text(b, bits, d->n_guards, t1, sizeof t1);
   /* what the run's own diagnostics say is wrong with an answer that came out, one line each
    * (a failed run has its one error line; --json keeps the warnings either way) */
-  for (int i = 0; status == JN_OK && i < jn_sim_n_warnings(sim); i++)
-    cli_warning("%s", jn_sim_warning(sim, i));
+  if (status == JN_OK) cli_warn_sim(sim, NULL);
   if (a->c.json) {
     cJSON *root = cJSON_CreateObject(), *fs = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "model", a->c.m.model);
@@ -168,9 +167,7 @@ static int print_summary(const sim_args *a, const jn_system_desc *d, const jn_si
       cJSON_AddNumberToObject(fs, d->names[i], y[i]);
     cJSON_AddItemToObject(root, "final_state", fs);
     cJSON_AddNumberToObject(root, "wall_time", st->wall_time);
-    cJSON *warnings = cJSON_AddArrayToObject(root, "warnings");
-    for (int i = 0; warnings && i < jn_sim_n_warnings(sim); i++)
-      cJSON_AddItemToArray(warnings, cJSON_CreateString(jn_sim_warning(sim, i)));
+    cli_json_warnings(cJSON_AddArrayToObject(root, "warnings"), sim, NULL);
     return cli_write_json(ctx, a->c.json, root);
   }
   if (status != JN_OK) return JN_OK;
