@@ -16,7 +16,8 @@ output block changes the rules for that block:
                                          a timing too
 
 The commands run in a scratch folder where `build/jounce` and `jounce` are the program under
-test, so that the page's paths (build/jounce, jounce-guide/, docs/figures/) work as written.
+test and `build/tests/` its test programs, `docs/tools/` and `tests/` the source tree's, so that
+the page's paths (build/jounce, jounce-guide/, docs/figures/, tests/peer/) work as written.
 
 Usage: check_docs.py JOUNCE PAGE.md...            exit 0 when every block agrees
        check_docs.py --update JOUNCE PAGE.md...   rewrite the quoted lines with what was printed
@@ -191,6 +192,14 @@ def main(argv):
             os.makedirs(os.path.join(work, d), exist_ok=True)
         os.symlink(jounce, os.path.join(work, "build", "jounce"))
         os.symlink(jounce, os.path.join(work, "bin", "jounce"))
+        # the pages' own tools (docs/tools/validation_measure.py) and the peers (tests/peer/)
+        # from the source tree, the test programs (build/tests/) from the build under test
+        tools = os.path.dirname(os.path.abspath(__file__))
+        os.symlink(tools, os.path.join(work, "docs", "tools"))
+        os.symlink(os.path.join(tools, "..", "..", "tests"), os.path.join(work, "tests"))
+        built = os.path.join(os.path.dirname(jounce), "tests")
+        if os.path.isdir(built):
+            os.symlink(built, os.path.join(work, "build", "tests"))
         for page in pages:
             text = open(page).read()
             lines = text.split("\n")
