@@ -22,6 +22,11 @@ static inline int jn_an_branch_words(const jn_mech *m) {
   return w > 0 ? w : 1;
 }
 
+/* The 2 x 2 Jacobian of the reduced dynamics jn_nnm_master_rate at w (column-major, the CSC
+ * values of a dense 2 x 2), by central differences: it only steers an implicit integrator's
+ * Newton iteration. */
+void jn_an_master_jacobian(const jn_nnm *nn, const double *w, double *J);
+
 /* Frees every block of a list (NULL entries are fine): the solvers' scratch. */
 void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n);
 #define JN_AN_FREE(ctx, ...)                                                                       \

@@ -5,6 +5,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "analysis/internal.h"
 #include "jounce/limits.h"
 #include "jounce/nnm.h"
 #include "models/kernel.h"
@@ -27,10 +28,7 @@ static int rom_flow(double t, const double *w, double *wdot, int branch, void *u
   return 0;
 }
 
-/* The 2x2 Jacobian (CSC, column-major) by central differences: it only steers Newton. */
-static int rom_jac(double t, const double *w, double *val, int branch, void *ud) {
-  (void)t;
-  const jn_nnm *nn = ((const jn_rom *)ud)->nnm[branch];
+void jn_an_master_jacobian(const jn_nnm *nn, const double *w, double *val) {
   for (int b = 0; b < 2; b++) {
     double wp[2] = {w[0], w[1]}, wm[2] = {w[0], w[1]}, fp[2], fm[2];
     double h = 1e-7 * fmax(fabs(w[b]), b ? 1e-2 * jn_nnm_omega(nn, 0) : 1e-2);
@@ -41,6 +39,11 @@ static int rom_jac(double t, const double *w, double *val, int branch, void *ud)
     val[2 * b] = (fp[0] - fm[0]) / (2 * h);
     val[2 * b + 1] = (fp[1] - fm[1]) / (2 * h);
   }
+}
+
+static int rom_jac(double t, const double *w, double *val, int branch, void *ud) {
+  (void)t;
+  jn_an_master_jacobian(((const jn_rom *)ud)->nnm[branch], w, val);
   return 0;
 }
 

@@ -1,8 +1,9 @@
 /* Skeleton curves of the conservative system, three ways: harmonic linearisation with MAC
  * tracking, shooting with pseudo-arclength continuation and Floquet multipliers, and the
  * period of the reduced dynamics on the conservative NNM. The shooting integrates the state
- * with its variational equations by an embedded Dormand-Prince 5(4) pair written here (the
- * augmented system is small and smooth; an explicit adaptive method is the cheapest). */
+ * with its variational equations, and the NNM method the reduced dynamics, on the library's
+ * simulator (any of its integrators, by default auto: the augmented system is smooth, and an
+ * explicit adaptive method is the cheapest unless a stiff element makes it stiff). */
 #include "jounce/skeleton.h"
 #include "jounce/limits.h"
 
@@ -12,8 +13,10 @@
 #include <string.h>
 #include <time.h>
 
+#include "analysis/internal.h"
 #include "jounce/modes.h"
 #include "jounce/nnm.h"
+#include "jounce/sim.h"
 #include "models/kernel.h"
 
 #define MAXN JN_SKELETON_MAX_COORDS
@@ -60,7 +63,19 @@ double jn_skeleton_floquet_max(const jn_skeleton *s, int i) {
 }
 int jn_skeleton_stable(const jn_skeleton *s, int i) { return in_range(s, i) ? s->p[i].stable : -1; }
 const char *jn_skeleton_stop(const jn_skeleton *s) { return s ? s->stop : ""; }
-double jn_skeleton_seconds(const jn_skeleton *s) { return s->seconds; }
+double jn_skeleton_seconds(const jn_skeleton *s) { return s ? s->seconds : NAN; }
+
+void jn_skel_opts_default(jn_skel_opts *o) {
+  memset(o, 0, sizeof *o);
+  o->nnm = 1;
+  o->master = -1;
+  o->amp_max = 0.05;
+  o->n_points = 200;
+  o->order = 9;
+  o->integrator = JN_INT_AUTO;
+  o->rtol = 1e-11;
+  o->atol = 1e-13;
+}
 
 /* Wall time, what jn_skeleton_seconds reports: clock() would give the process CPU time, which
  * counts every thread of a parallel caller. */
@@ -105,13 +120,28 @@ static int undamped(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
   return st;
 }
 
-/* ---- the conservative flow and its variational equations ------------------------------- */
+/* ---- the conservative flow and its variational equations, on the simulator ------------- */
 
+/* The state with ns sensitivity columns, y = [x, v, S (2n x ns, column-major)], as a
+ * jn_system in scaled time s in [0, 1] with t = s span: one simulator then serves every
+ * period of the continuation (its options, t_end among them, are fixed when it is made), and
+ * a negative span integrates backwards. */
 typedef struct {
   const jn_mech *m;
-  int n, ns;   /* sensitivity columns carried along */
+  int n, ns;
+  double span; /* the physical time that s = 1 stands for */
   double *tan; /* 2 ne: the elements' dF/dU and dF/dV (scratch) */
+  double *Kt;  /* n x n tangent stiffness (scratch) */
 } cflow;
+
+/* One integrator of the augmented system: the system, its simulator, its state. */
+typedef struct {
+  cflow c;
+  jn_system *sys;
+  jn_sim *sim;
+  double *y; /* dim values */
+  int dim;
+} shooter;
 
 /* Accelerations at positions y (velocities y + n are not used: the twin has no dampers) and,
  * when Kt is given, the tangent stiffness B^T diag(dF/dU) B (n x n), both by the kernel. */
@@ -124,80 +154,153 @@ static void accel_and_stiffness(const cflow *c, const double *y, double *a, doub
   jn_kernel_dense(c->m, dU, NULL, Kt, NULL);
 }
 
-/* y = [x, v, S (2n x ns, column-major)]; S' = [[0, I], [-M^-1 Kt, 0]] S. */
-static void cflow_rhs(const cflow *c, const double *y, double *dy) {
+/* dy/ds = span [v, a(x), S'] with S' = [[0, I], [-M^-1 Kt, 0]] S. */
+static int cflow_rhs(double t, const double *y, double *dy, int branch, void *ud) {
+  (void)t, (void)branch;
+  const cflow *c = ud;
   int n = c->n, N = 2 * n;
-  double Kt[MAXN * MAXN];
-  memcpy(dy, y + n, (size_t)n * sizeof *dy);
+  double sp = c->span, *Kt = c->Kt;
   accel_and_stiffness(c, y, dy + n, c->ns ? Kt : NULL);
+  for (int i = 0; i < n; i++) {
+    dy[i] = sp * y[n + i];
+    dy[n + i] *= sp;
+  }
   for (int s = 0; s < c->ns; s++) {
     const double *S = y + N + s * N;
     double *dS = dy + N + s * N;
-    memcpy(dS, S + n, (size_t)n * sizeof *dS);
     for (int i = 0; i < n; i++) {
       double sum = 0.0;
       for (int k = 0; k < n; k++)
         sum += Kt[k * n + i] * S[k];
-      dS[n + i] = -sum / jn_mech_mass(c->m, i);
+      dS[i] = sp * S[n + i];
+      dS[n + i] = -sp * sum / jn_mech_mass(c->m, i);
     }
   }
+  return 0;
 }
 
-/* Dormand-Prince 5(4) from t = 0 to t_end (either sign) on dimension dim, in place, the error
- * controlled on the first ctl components. */
-static int dopri(const cflow *c, int dim, int ctl, double *y, double t_end, double rtol,
-                 double *work) {
-  static const double a21 = 1.0 / 5, a31 = 3.0 / 40, a32 = 9.0 / 40, a41 = 44.0 / 45,
-                      a42 = -56.0 / 15, a43 = 32.0 / 9, a51 = 19372.0 / 6561, a52 = -25360.0 / 2187,
-                      a53 = 64448.0 / 6561, a54 = -212.0 / 729, a61 = 9017.0 / 3168,
-                      a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176,
-                      a65 = -5103.0 / 18656, b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192,
-                      b5 = -2187.0 / 6784, b6 = 11.0 / 84, e1 = 71.0 / 57600, e3 = -71.0 / 16695,
-                      e4 = 71.0 / 1920, e5 = -17253.0 / 339200, e6 = 22.0 / 525, e7 = -1.0 / 40;
-  double *k1 = work, *k2 = k1 + dim, *k3 = k2 + dim, *k4 = k3 + dim, *k5 = k4 + dim, *k6 = k5 + dim,
-         *k7 = k6 + dim, *yt = k7 + dim, *yn = yt + dim;
-  double t = 0.0, dir = t_end >= 0 ? 1.0 : -1.0, h = 1e-3 * dir;
-  if (t_end == 0.0) return 0;
-  cflow_rhs(c, y, k1);
-  for (long steps = 0; steps < 1000000; steps++) {
-    if ((t + h - t_end) * dir > 0) h = t_end - t;
-    for (int i = 0; i < dim; i++)
-      yt[i] = y[i] + h * a21 * k1[i];
-    cflow_rhs(c, yt, k2);
-    for (int i = 0; i < dim; i++)
-      yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
-    cflow_rhs(c, yt, k3);
-    for (int i = 0; i < dim; i++)
-      yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
-    cflow_rhs(c, yt, k4);
-    for (int i = 0; i < dim; i++)
-      yt[i] = y[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
-    cflow_rhs(c, yt, k5);
-    for (int i = 0; i < dim; i++)
-      yt[i] = y[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
-    cflow_rhs(c, yt, k6);
-    for (int i = 0; i < dim; i++)
-      yn[i] = y[i] + h * (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
-    cflow_rhs(c, yn, k7);
-    double err = 0.0;
-    for (int i = 0; i < ctl; i++) {
-      double sc = 1e-13 + rtol * fmax(fabs(y[i]), fabs(yn[i]));
-      double ei =
-          h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]) / sc;
-      err += ei * ei;
+/* The Jacobian for the implicit integrators, in the pattern of cflow_pattern: every block of
+ * n + ... columns (the state, then each sensitivity column) gets [[0, I], [-M^-1 Kt, 0]]. The
+ * sensitivities' dependence on x (through the derivative of Kt) is left out: it only steers
+ * the Newton iteration of an implicit step, whose converged solution does not depend on it,
+ * and it would take the third derivatives of the potential. */
+static int cflow_jac(double t, const double *y, double *val, int branch, void *ud) {
+  (void)t, (void)branch;
+  cflow *c = ud;
+  int n = c->n;
+  double a[MAXN], sp = c->span;
+  accel_and_stiffness(c, y, a, c->Kt);
+  for (int b = 0; b <= c->ns; b++) {
+    for (int k = 0; k < n; k++) {
+      *val++ = 0.0; /* the diagonal */
+      for (int i = 0; i < n; i++)
+        *val++ = -sp * c->Kt[k * n + i] / jn_mech_mass(c->m, i);
     }
-    err = sqrt(err / ctl);
-    if (!isfinite(err)) return -1;
-    if (err <= 1.0) {
-      t += h;
-      memcpy(y, yn, (size_t)dim * sizeof *y);
-      memcpy(k1, k7, (size_t)dim * sizeof *k1);
-      if ((t - t_end) * dir >= 0) return 0;
+    for (int k = 0; k < n; k++) {
+      *val++ = sp;
+      *val++ = 0.0; /* the diagonal */
     }
-    double fac = err > 0 ? 0.9 * pow(err, -0.2) : 5.0;
-    h *= fmin(5.0, fmax(0.2, fac));
   }
-  return -1;
+  return 0;
+}
+
+/* A simulator of a one-branch system over scaled time s in [0, 1] (its flow multiplies by the
+ * span it is run for), with the skeleton's integrator and tolerances. */
+static int scaled_sim(jn_ctx *ctx, int dim, const int *colptr, const int *rowind, jn_flow_fn flow,
+                      jn_jac_fn jac, void *ud, const jn_skel_opts *o, jn_system **sys,
+                      jn_sim **sim) {
+  jn_system_desc d;
+  memset(&d, 0, sizeof d);
+  d.n = dim;
+  d.n_branches = 1;
+  d.nnz = colptr[dim];
+  d.colptr = colptr;
+  d.rowind = rowind;
+  d.min_period = 1.0; /* a half period or a period, in scaled time */
+  d.flow = flow;
+  d.jac = jac;
+  d.user_data = ud;
+  jn_sim_opts so;
+  jn_sim_opts_default(&so);
+  so.t0 = 0.0;
+  so.t_end = 1.0;
+  so.dt_out = 0.0;
+  so.rtol = o->rtol;
+  so.atol = o->atol;
+  so.integrator = o->integrator;
+  so.max_steps = 1000000;
+  int status = jn_system_create(ctx, &d, sys);
+  return status == JN_OK ? jn_sim_create(ctx, *sys, &so, sim) : status;
+}
+
+static void shooter_free(jn_ctx *ctx, shooter *sh) {
+  jn_sim_free(sh->sim);
+  jn_system_free(sh->sys);
+  jn_dealloc(ctx, sh->y);
+  jn_dealloc(ctx, sh->c.Kt);
+  memset(sh, 0, sizeof *sh);
+}
+
+/* The simulator of the state with ns sensitivity columns (tan: 2 ne scratch values). */
+static int shooter_create(jn_ctx *ctx, const jn_mech *m, int ns, const jn_skel_opts *o, double *tan,
+                          shooter *sh) {
+  int n = jn_mech_ndof(m), N = 2 * n, dim = N * (1 + ns), status = JN_OK;
+  int per = n * (n + 1) + 2 * n, nnz = (ns + 1) * per;
+  int *colptr = jn_calloc(ctx, (size_t)dim + 1, sizeof *colptr);
+  int *rowind = jn_calloc(ctx, (size_t)nnz, sizeof *rowind);
+  memset(sh, 0, sizeof *sh);
+  sh->c = (cflow){m, n, ns, 1.0, tan, jn_calloc(ctx, (size_t)(n * n), sizeof(double))};
+  sh->y = jn_calloc(ctx, (size_t)dim, sizeof *sh->y);
+  sh->dim = dim;
+  if (!colptr || !rowind || !sh->c.Kt || !sh->y) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  /* per block at offset b N: position column k holds the diagonal and the n acceleration rows,
+   * velocity column k its identity row k and the diagonal (rows ascending in both) */
+  int q = 0, col = 0;
+  for (int b = 0; b <= ns; b++) {
+    int off = b * N;
+    for (int k = 0; k < n; k++, col++) {
+      colptr[col] = q;
+      rowind[q++] = off + k;
+      for (int i = 0; i < n; i++)
+        rowind[q++] = off + n + i;
+    }
+    for (int k = 0; k < n; k++, col++) {
+      colptr[col] = q;
+      rowind[q++] = off + k;
+      rowind[q++] = off + n + k;
+    }
+  }
+  colptr[dim] = q;
+  status =
+      scaled_sim(ctx, dim, colptr, rowind, cflow_rhs, cflow_jac, &sh->c, o, &sh->sys, &sh->sim);
+
+cleanup:
+  if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory (skeleton)");
+  jn_dealloc(ctx, colptr);
+  jn_dealloc(ctx, rowind);
+  if (status != JN_OK) shooter_free(ctx, sh);
+  return status;
+}
+
+/* From rest at x0, S = [I; 0] over the first ns columns, to physical time span: sh->y holds
+ * the end state. A failure of the integration is not one of the skeleton (the continuation
+ * shortens its step or stops): its message is dropped. */
+static int shoot(shooter *sh, jn_ctx *ctx, const double *x0, double span) {
+  int n = sh->c.n, N = 2 * n;
+  memset(sh->y, 0, (size_t)sh->dim * sizeof *sh->y);
+  memcpy(sh->y, x0, (size_t)n * sizeof *sh->y);
+  for (int s = 0; s < sh->c.ns; s++)
+    sh->y[N + s * N + s] = 1.0;
+  if (span == 0.0) return 0;
+  sh->c.span = span;
+  if (jn_sim_run(sh->sim, sh->y, sh->y, NULL) != JN_OK) {
+    jn_ctx_clear(ctx);
+    return -1;
+  }
+  return 0;
 }
 
 /* ---- harmonic linearisation ------------------------------------------------------------- */
@@ -288,20 +391,23 @@ static int harmonic(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, con
 
 /* ---- shooting --------------------------------------------------------------------------- */
 
+/* The two simulators of the shooting: the half orbit with n sensitivity columns (Newton's
+ * Jacobian), the full period with 2 n (the monodromy matrix). Every error is controlled,
+ * the sensitivities' too: on the state alone, a small orbit (whose states are near the
+ * absolute floor) gets steps too long for the sensitivities, and the Floquet multipliers would
+ * leave the unit circle by integration error, not by instability. */
+typedef struct {
+  jn_ctx *ctx;
+  shooter half, full;
+} shooters;
+
 /* v(T/2) from rest at x0 and its Jacobian [dv/dx0 (n x n) | dv/dT (n)], row-major n x (n+1);
  * also x(T/2). */
-static int half_orbit(const cflow *c, const double *x0, double T, double *H, double *J, double *xh,
-                      double *work) {
-  int n = c->n, N = 2 * n, dim = N + N * n;
-  double *y = work, *w = work + dim;
-  memset(y, 0, (size_t)dim * sizeof *y);
-  memcpy(y, x0, (size_t)n * sizeof *y);
-  for (int s = 0; s < n; s++)
-    y[N + s * N + s] = 1.0;
-  cflow cc = *c;
-  cc.ns = n;
-  /* error control on the state only: Newton's sensitivities ride along on the same steps */
-  if (dopri(&cc, dim, 2 * c->n, y, T / 2, 1e-11, w) != 0) return -1;
+static int half_orbit(shooters *sh, const double *x0, double T, double *H, double *J, double *xh) {
+  const cflow *c = &sh->half.c;
+  int n = c->n, N = 2 * n;
+  const double *y = sh->half.y;
+  if (shoot(&sh->half, sh->ctx, x0, T / 2) != 0) return -1;
   double a[MAXN];
   accel_and_stiffness(c, y, a, NULL);
   for (int i = 0; i < n; i++) {
@@ -315,13 +421,13 @@ static int half_orbit(const cflow *c, const double *x0, double T, double *H, dou
 }
 
 /* Newton on [v(T/2) = 0; extra] with extra = tau . (z - zp) (tau != NULL) or x0_k = a. */
-static int correct(const cflow *c, double *z, const double *tau, const double *zp, int k, double a,
-                   double *xh, double *work) {
-  int n = c->n, n1 = n + 1;
+static int correct(shooters *sh, double *z, const double *tau, const double *zp, int k, double a,
+                   double *xh) {
+  int n = sh->half.c.n, n1 = n + 1;
   double H[MAXN], J[MAXN * (MAXN + 1)], A[(MAXN + 1) * (MAXN + 1)], r[MAXN + 1];
   lapack_int piv[MAXN + 1];
   for (int it = 0; it < 12; it++) {
-    if (half_orbit(c, z, z[n], H, J, xh, work) != 0) return -1;
+    if (half_orbit(sh, z, z[n], H, J, xh) != 0) return -1;
     double hn = 0.0, scale = 0.0;
     for (int i = 0; i < n; i++) {
       hn = fmax(hn, fabs(H[i]));
@@ -358,20 +464,12 @@ static int correct(const cflow *c, double *z, const double *tau, const double *z
 }
 
 /* Floquet multipliers over the full period from the monodromy matrix. */
-static double floquet(const cflow *c, const double *x0, double T, int *stable, double *work) {
-  int n = c->n, N = 2 * n, dim = N + N * N;
-  double *y = work, *w = work + dim, wr[2 * MAXN], wi[2 * MAXN], Mo[4 * MAXN * MAXN];
-  memset(y, 0, (size_t)dim * sizeof *y);
-  memcpy(y, x0, (size_t)n * sizeof *y);
-  for (int s = 0; s < N; s++)
-    y[N + s * N + s] = 1.0;
-  cflow cc = *c;
-  cc.ns = N;
+static double floquet(shooters *sh, const double *x0, double T, int *stable) {
+  int n = sh->full.c.n, N = 2 * n;
+  const double *y = sh->full.y;
+  double wr[2 * MAXN], wi[2 * MAXN], Mo[4 * MAXN * MAXN];
   *stable = -1;
-  /* error control on the monodromy matrix too: on the state alone, a small orbit (whose
-   * states are near the absolute floor) gets steps too long for the sensitivities, and the
-   * multipliers leave the unit circle by integration error, not by instability */
-  if (dopri(&cc, dim, dim, y, T, 1e-11, w) != 0) return NAN;
+  if (shoot(&sh->full, sh->ctx, x0, T) != 0) return NAN;
   memcpy(Mo, y + N, (size_t)(N * N) * sizeof *Mo);
   if (LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'N', N, Mo, N, wr, wi, NULL, 1, NULL, 1) != 0)
     return NAN;
@@ -383,15 +481,14 @@ static double floquet(const cflow *c, const double *x0, double T, int *stable, d
 }
 
 static int shooting(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, const double *phi0,
-                    double w0, double *work) {
+                    double w0, shooters *sh) {
   int n = jn_mech_ndof(m), k = s->master, n1 = n + 1;
-  cflow c = {m, n, 0, work + 12 * (2 * n + 4 * n * n)};
   double z[MAXN + 1], zp[MAXN + 1], tau[MAXN + 1], xh[MAXN];
   double target = o->amp_max / o->n_points, a0 = 0.5 * target;
   for (int i = 0; i < n; i++)
     z[i] = a0 * phi0[i] / phi0[k];
   z[n] = 2 * JN_PI / w0;
-  if (correct(&c, z, NULL, NULL, k, a0, xh, work) != 0) {
+  if (correct(sh, z, NULL, NULL, k, a0, xh) != 0) {
     snprintf(s->stop, sizeof s->stop, "shooting: no periodic orbit near the linear mode");
     return JN_OK;
   }
@@ -401,7 +498,7 @@ static int shooting(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, con
   double ds = target;
   for (int guard = 0; guard < 50 * o->n_points; guard++) {
     int stable;
-    double fm = floquet(&c, z, z[n], &stable, work);
+    double fm = floquet(sh, z, z[n], &stable);
     point pt = {z[k], 1.0 / z[n], {0}, fm, stable};
     for (int i = 0; i < n; i++)
       pt.amps[i] = fmax(fabs(z[i]), fabs(xh[i]));
@@ -410,7 +507,7 @@ static int shooting(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, con
     /* tangent: [J; tau_prev] t = [0; 1] */
     double H[MAXN], J[MAXN * (MAXN + 1)], A[(MAXN + 1) * (MAXN + 1)], t[MAXN + 1];
     lapack_int piv[MAXN + 1];
-    if (half_orbit(&c, z, z[n], H, J, xh, work) != 0) break;
+    if (half_orbit(sh, z, z[n], H, J, xh) != 0) break;
     for (int i = 0; i < n; i++) {
       for (int j = 0; j < n1; j++)
         A[j * n1 + i] = J[i * n1 + j];
@@ -433,11 +530,11 @@ static int shooting(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, con
         zp[j] = z[j] + ds * tau[j];
       if (zp[k] > o->amp_max) { /* land exactly on amp_max */
         memcpy(zp, z, sizeof zp);
-        ok = correct(&c, zp, NULL, NULL, k, o->amp_max, xh, work) == 0;
+        ok = correct(sh, zp, NULL, NULL, k, o->amp_max, xh) == 0;
       } else {
         double zz[MAXN + 1];
         memcpy(zz, zp, sizeof zz);
-        ok = correct(&c, zz, tau, zp, k, 0, xh, work) == 0 && zz[k] > last;
+        ok = correct(sh, zz, tau, zp, k, 0, xh) == 0 && zz[k] > last;
         if (ok) memcpy(zp, zz, sizeof zz);
       }
       if (ok) {
@@ -460,31 +557,52 @@ static int shooting(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, con
 
 /* ---- the reduced dynamics on the conservative NNM --------------------------------------- */
 
+/* The reduced dynamics on the manifold, w = (u, v), in scaled time as above. */
+typedef struct {
+  const jn_nnm *nn;
+  double span;
+} rflow;
+
+static int rflow_rhs(double t, const double *w, double *dw, int branch, void *ud) {
+  (void)t, (void)branch;
+  const rflow *r = ud;
+  jn_nnm_master_rate(r->nn, w, dw);
+  dw[0] *= r->span;
+  dw[1] *= r->span;
+  return 0;
+}
+
+static int rflow_jac(double t, const double *w, double *val, int branch, void *ud) {
+  (void)t, (void)branch;
+  const rflow *r = ud;
+  jn_an_master_jacobian(r->nn, w, val);
+  for (int i = 0; i < 4; i++)
+    val[i] *= r->span;
+  return 0;
+}
+
 static int reduced(jn_skeleton *s, jn_ctx *ctx, const jn_mech *m, const jn_skel_opts *o) {
+  static const int colptr[3] = {0, 2, 4}, rowind[4] = {0, 1, 0, 1};
   jn_nnm *nn = NULL;
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
   int n = jn_mech_ndof(m), status = jn_nnm_create(ctx, m, 0, o->nnm, s->master, o->order, &nn);
   if (status != JN_OK) return status;
+  rflow rf = {nn, 1.0};
+  if ((status = scaled_sim(ctx, 2, colptr, rowind, rflow_rhs, rflow_jac, &rf, o, &sys, &sim)) !=
+      JN_OK)
+    goto cleanup;
   double w = jn_nnm_omega(nn, 0), thalf = JN_PI / w, y[2 * MAXN];
   for (int step = 1; step <= o->n_points; step++) {
     double a = o->amp_max * step / o->n_points, wv[2] = {a, 0.0}, t = 0.0;
     int ok = 0;
     /* Newton on t for v(t) = 0 past the first half swing, integrating the reduced dynamics
-     * from the last iterate (RK4 substeps; the reduced system is 2-D and smooth) */
+     * from the last iterate to the next */
     for (int it = 0; it < 30 && !ok; it++) {
-      double dt = thalf - t;
-      int sub = (int)ceil(fabs(dt) * w / 0.01) + 1;
-      double h = dt / sub;
-      for (int q = 0; q < sub; q++) {
-        double k1[2], k2[2], k3[2], k4[2], tmp[2];
-        jn_nnm_master_rate(nn, wv, k1);
-        tmp[0] = wv[0] + 0.5 * h * k1[0], tmp[1] = wv[1] + 0.5 * h * k1[1];
-        jn_nnm_master_rate(nn, tmp, k2);
-        tmp[0] = wv[0] + 0.5 * h * k2[0], tmp[1] = wv[1] + 0.5 * h * k2[1];
-        jn_nnm_master_rate(nn, tmp, k3);
-        tmp[0] = wv[0] + h * k3[0], tmp[1] = wv[1] + h * k3[1];
-        jn_nnm_master_rate(nn, tmp, k4);
-        for (int i = 0; i < 2; i++)
-          wv[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+      rf.span = thalf - t;
+      if (rf.span != 0.0 && jn_sim_run(sim, wv, wv, NULL) != JN_OK) {
+        jn_ctx_clear(ctx); /* said below: no half period */
+        break;
       }
       t = thalf;
       double rate[2];
@@ -509,6 +627,10 @@ static int reduced(jn_skeleton *s, jn_ctx *ctx, const jn_mech *m, const jn_skel_
       pt.amps[i] = fmax(fabs(y0[i]), fabs(y[i]));
     if ((status = push(s, &pt))) break;
   }
+
+cleanup:
+  jn_sim_free(sim);
+  jn_system_free(sys);
   jn_nnm_free(nn);
   return status;
 }
@@ -520,12 +642,24 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
   jn_modes *md = NULL;
   jn_skeleton *s = NULL;
   double *work = NULL;
+  shooters sh;
   jn_skel_opts o = *opts;
   double t0 = wall_seconds();
+  memset(&sh, 0, sizeof sh);
+  sh.ctx = ctx;
   *out = NULL;
   if (n > MAXN) return jn_fail(ctx, JN_ERR_INPUT, "skeleton: at most %d coordinates", MAXN);
   if (o.n_points <= 0) o.n_points = 200;
   if (o.order <= 0) o.order = 9;
+  if (o.rtol == 0.0 && o.atol == 0.0) { /* a struct filled up to `order` */
+    jn_skel_opts d;
+    jn_skel_opts_default(&d);
+    o.integrator = d.integrator;
+    o.rtol = d.rtol;
+    o.atol = d.atol;
+  }
+  if ((int)o.integrator < 0 || o.integrator >= JN_INT_COUNT)
+    return jn_fail(ctx, JN_ERR_INPUT, "skeleton: integrator %d out of range", (int)o.integrator);
   if (!(o.amp_max > 0) || !isfinite(o.amp_max))
     return jn_fail(ctx, JN_ERR_INPUT, "skeleton: --amp-max must be positive");
   if ((status = undamped(ctx, m0, &m)) || (status = jn_modes_undamped(ctx, m, &md))) goto cleanup;
@@ -542,8 +676,7 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
     goto cleanup;
   }
   if (!(s = jn_calloc(ctx, 1, sizeof *s)) ||
-      !(work = jn_calloc(ctx, (size_t)(12 * (2 * n + 4 * n * n) + 2 * jn_mech_n_elements(m) + 1),
-                         sizeof *work))) {
+      !(work = jn_calloc(ctx, (size_t)(2 * jn_mech_n_elements(m) + 1), sizeof *work))) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
@@ -553,9 +686,11 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
   o.master = k;
   if (method == JN_SKEL_HARMONIC)
     status = harmonic(s, m, &o, phi, work);
-  else if (method == JN_SKEL_SHOOTING)
-    status = shooting(s, m, &o, phi, jn_modes_omega(md, j), work);
-  else
+  else if (method == JN_SKEL_SHOOTING) {
+    if ((status = shooter_create(ctx, m, n, &o, work, &sh.half)) == JN_OK &&
+        (status = shooter_create(ctx, m, 2 * n, &o, work, &sh.full)) == JN_OK)
+      status = shooting(s, m, &o, phi, jn_modes_omega(md, j), &sh);
+  } else
     status = reduced(s, ctx, m, &o);
   s->seconds = wall_seconds() - t0;
   if (status == JN_OK) {
@@ -565,6 +700,8 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
 
 cleanup:
   if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory (skeleton)");
+  shooter_free(ctx, &sh.half);
+  shooter_free(ctx, &sh.full);
   jn_dealloc(ctx, work);
   jn_skeleton_free(s);
   jn_modes_free(md);

@@ -45,7 +45,9 @@ int main(void) {
     double t = now() - t0;
     best15 = t < best15 ? t : best15;
   }
-  jn_skel_opts o = {1, -1, 0.1, 200, 9};
+  jn_skel_opts o;
+  jn_skel_opts_default(&o);
+  o.amp_max = 0.1;
   jn_skeleton *s = NULL;
   double t0 = now();
   if (jn_skeleton_create(ctx, m, JN_SKEL_SHOOTING, &o, &s) != JN_OK) fails++;

@@ -232,7 +232,13 @@ int cmd_skeleton(int argc, char **argv) {
   if (master >= 0 &&
       (status = cli_amplitude(ctx, "--amp-max", a.amp_text, model, master, &a.amp_max)))
     goto cleanup;
-  jn_skel_opts o = {a.nnm, master, a.amp_max, a.points, a.order};
+  jn_skel_opts o;
+  jn_skel_opts_default(&o);
+  o.nnm = a.nnm;
+  o.master = master;
+  o.amp_max = a.amp_max;
+  o.n_points = a.points;
+  o.order = a.order;
   int want[3];
   for (int k = 0; k < 3; k++)
     want[k] = !a.method || strcmp(a.method, "all") == 0 ||

@@ -11,6 +11,8 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdlib.h>
+#include <string.h>
+#include <time.h>
 
 #include <cmocka.h>
 
@@ -37,7 +39,12 @@ static double duffing_hz(double k, double g, double A) {
 
 static jn_skeleton *curve(jn_ctx *ctx, const jn_mech *m, jn_skel_method meth, int nnm, double amp,
                           int points) {
-  jn_skel_opts o = {nnm, 0, amp, points, 9};
+  jn_skel_opts o;
+  jn_skel_opts_default(&o);
+  o.nnm = nnm;
+  o.master = 0;
+  o.amp_max = amp;
+  o.n_points = points;
   jn_skeleton *s = NULL;
   int st = jn_skeleton_create(ctx, m, meth, &o, &s);
   if (st) print_error("%s\n", jn_ctx_errmsg(ctx));
@@ -82,7 +89,9 @@ static void test_full_car(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = tm_full_car(ctx);
-  jn_skel_opts o = {1, -1, 0.05, 20, 9};
+  jn_skel_opts o;
+  jn_skel_opts_default(&o);
+  o.n_points = 20;
   jn_skeleton *s[3];
   for (int k = 0; k < 3; k++)
     assert_int_equal(jn_skeleton_create(ctx, m, (jn_skel_method)k, &o, &s[k]), JN_OK);
@@ -102,8 +111,68 @@ static void test_full_car(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* The orbits are integrated by the simulator with whichever integrator is asked for: each of
+ * the explicit and implicit families gives the exact Duffing backbone to within its tolerance
+ * (the implicit ones through the Jacobian of the augmented system, whose Newton iteration
+ * leaves out the sensitivities' dependence on the state), and so does the NNM method's
+ * reduced dynamics (through the master Jacobian). The clock it reports is the wall time of the
+ * whole computation: never negative, never more than the caller saw elapse around it. */
+static void test_integrators(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  const double k = 1.0, g = 0.5;
+  jn_mech *m = tm_sym_chain(ctx, k, g, 0.3, 0.2, 0.3);
+  static const jn_integrator integ[] = {
+      JN_INT_DOP853,        JN_INT_ARKODE_ERK,      JN_INT_ARKODE_ERK8, JN_INT_CVODE_ADAMS,
+      JN_INT_CVODE_BDF_KLU, JN_INT_CVODE_BDF_DENSE, JN_INT_ARKODE_DIRK};
+  for (size_t q = 0; q < sizeof integ / sizeof *integ; q++) {
+    int implicit = integ[q] == JN_INT_CVODE_BDF_KLU || integ[q] == JN_INT_CVODE_BDF_DENSE ||
+                   integ[q] == JN_INT_ARKODE_DIRK;
+    jn_skel_opts o;
+    jn_skel_opts_default(&o);
+    o.master = 0;
+    o.amp_max = 0.3; /* within the reach of the order-9 NNM series */
+    o.n_points = 3;
+    o.integrator = integ[q];
+    o.rtol = implicit ? 1e-9 : 1e-10; /* BDF and SDIRK at 1e-11 take many small steps */
+    o.atol = 1e-12;
+    for (int meth = JN_SKEL_SHOOTING; meth <= JN_SKEL_NNM; meth++) {
+      jn_skeleton *s = NULL;
+      struct timespec a, b;
+      clock_gettime(CLOCK_MONOTONIC, &a);
+      int st = jn_skeleton_create(ctx, m, (jn_skel_method)meth, &o, &s);
+      clock_gettime(CLOCK_MONOTONIC, &b);
+      if (st) print_error("%s: %s\n", jn_integrator_name(integ[q]), jn_ctx_errmsg(ctx));
+      assert_int_equal(st, JN_OK);
+      assert_string_equal(jn_skeleton_stop(s), "");
+      for (int i = 0; i < jn_skeleton_n_points(s); i++) {
+        double A = jn_skeleton_amp(s, i), want = duffing_hz(k, g, A);
+        /* the period's error follows the tolerance; 100 rtol allows for its growth over an
+         * orbit and Newton's stopping rule */
+        assert_close(jn_skeleton_freq_hz(s, i), want, 100 * o.rtol * want);
+      }
+      double outer = (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec);
+      assert_true(jn_skeleton_seconds(s) > 0 && jn_skeleton_seconds(s) <= outer);
+      jn_skeleton_free(s);
+    }
+  }
+  /* tolerances the simulator does not accept are refused, naming them */
+  jn_skel_opts o;
+  jn_skel_opts_default(&o);
+  o.master = 0;
+  o.amp_max = 0.5;
+  o.rtol = 1.0;
+  jn_skeleton *s = NULL;
+  assert_int_equal(jn_skeleton_create(ctx, m, JN_SKEL_SHOOTING, &o, &s), JN_ERR_INPUT);
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), "rtol"));
+  assert_null(s);
+  jn_mech_free(m);
+  jn_ctx_free(ctx);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {cmocka_unit_test(test_duffing),
-                                     cmocka_unit_test(test_full_car)};
+                                     cmocka_unit_test(test_full_car),
+                                     cmocka_unit_test(test_integrators)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

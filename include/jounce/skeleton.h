@@ -11,6 +11,7 @@
 #define JOUNCE_SKELETON_H
 
 #include "jounce/mech.h"
+#include "jounce/sim.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -27,7 +28,17 @@ typedef struct {
   double amp_max; /* continue the master amplitude from ~0 to this */
   int n_points;   /* points along the curve (default 200 when <= 0) */
   int order;      /* series order for JN_SKEL_NNM (default 9 when <= 0) */
+  /* How shooting integrates the orbits with their variational equations and the NNM method
+   * its reduced dynamics (harmonic linearisation integrates nothing): any of the simulator's
+   * integrators, with scalar tolerances on every component, the sensitivities' included.
+   * Defaults auto, 1e-11, 1e-13; a struct whose rtol and atol are both 0 (filled only up to
+   * `order`) gets all three defaults. */
+  jn_integrator integrator;
+  double rtol, atol;
 } jn_skel_opts;
+
+/* nnm 1, master -1, amp_max 0.05, n_points 200, order 9, and the integration defaults. */
+JN_API void jn_skel_opts_default(jn_skel_opts *opts);
 
 /* Computes one curve. A curve that stops early (branch lost, jump, no convergence) is not a
  * failure: jn_skeleton_stop says where and why ("" when it reached amp_max). */
@@ -45,10 +56,10 @@ JN_API double jn_skeleton_freq_hz(const jn_skeleton *s, int i); /* w / 2 pi */
 /* every coordinate's amplitude */
 JN_API const double *jn_skeleton_amps(const jn_skeleton *s, int i);
 /* How far outside the unit circle a Floquet multiplier may lie and still count as on it. The
- * monodromy matrix is integrated with its own error controlled (relative 1e-11), so a
- * conservative orbit's multipliers come out within 2.5e-8 of the unit circle at every
- * amplitude (measured from 1e-9 to 1e-3 m on the full car's seven modes); the double
- * multiplier 1 (a Jordan block) is what splits most. */
+ * monodromy matrix is integrated with its own error controlled (by default relative 1e-11), so
+ * a conservative orbit's multipliers come out within 7e-9 of the unit circle at every
+ * amplitude (measured from 1e-9 to 1e-3 m on the full car's seven modes with the default
+ * integrator); the double multiplier 1 (a Jordan block) is what splits most. */
 #define JN_SKEL_FLOQUET_TOL 1e-6
 /* Shooting only: the largest |Floquet multiplier| and whether all lie on the unit circle
  * (within JN_SKEL_FLOQUET_TOL; conservative orbits are at best neutrally stable); NAN / -1
