@@ -324,7 +324,13 @@ static int skeleton(jn_ctx *ctx, const jn_model *model, void *args) {
   if (master >= 0 &&
       (status = cli_amplitude(ctx, a->amp_opt, a->amp_text, model, master, &a->amp_max)))
     goto cleanup;
-  jn_skel_opts o = {a->nnm, master, a->amp_max, a->points, a->order};
+  jn_skel_opts o;
+  jn_skel_opts_default(&o);
+  o.nnm = a->nnm;
+  o.master = master;
+  o.amp_max = a->amp_max;
+  o.n_points = a->points;
+  o.order = a->order;
   int want[3];
   for (int k = 0; k < 3; k++)
     want[k] = !a->method || strcmp(a->method, "all") == 0 ||
