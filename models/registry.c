@@ -5,6 +5,9 @@
 #include "models/builders.h"
 
 #include <math.h>
+
+#include "jounce/outputs.h"
+#include "jounce/road.h"
 #include <stdlib.h>
 #include <string.h>
 
@@ -15,6 +18,11 @@ struct jn_model {
   jn_kv kv;
   jn_mech *mech;
   unsigned flags;
+  /* the [road] section: its profiles (values of the kv, in the file's order), the speed */
+  const char **road_specs;
+  int n_road_specs;
+  double road_speed;
+  jn_road *road;
 };
 
 typedef struct {
@@ -70,8 +78,68 @@ void jn_model_free(jn_model *model) {
   jn_ctx *ctx = model->ctx;
   jn_kv_free(&model->kv);
   jn_mech_free(model->mech);
+  jn_road_free(model->road);
+  jn_dealloc(ctx, (void *)model->road_specs);
   jn_dealloc(ctx, model->name);
   jn_dealloc(ctx, model);
+}
+
+/* The [road] section, read before the type's builder so that its keys count as used: `speed`
+ * (m/s or kmh) and any number of keys named profile, profile2, profile_left, ... each one
+ * --road SPEC, applied in the file's order. */
+static int road_read(jn_model *model) {
+  jn_kv *kv = &model->kv;
+  int first = jn_kv_section_first(kv, "road");
+  if (first < 0) return JN_OK;
+  model->road_specs = jn_calloc(model->ctx, (size_t)kv->n, sizeof *model->road_specs);
+  if (!model->road_specs) return JN_ERR_NOMEM;
+  for (int i = first; i < kv->n; i++) {
+    jn_kv_entry *e = &kv->e[i];
+    if (strcmp(e->section, "road") != 0) continue;
+    if (strcmp(e->key, "speed") == 0) {
+      if (jn_parse_speed(e->value, &model->road_speed) != JN_OK || !(model->road_speed >= 0))
+        return jn_kv_fail(kv, e, "'%s': expected a speed >= 0 in m/s, or with kmh", e->value);
+    } else if (strncmp(e->key, "profile", 7) == 0) {
+      model->road_specs[model->n_road_specs++] = e->value;
+    } else {
+      return jn_kv_fail(kv, e,
+                        "unknown key; allowed here: speed (m/s, or kmh), profile, profile2, ... "
+                        "(each a --road SPEC: KIND:KEY=VALUE,...)");
+    }
+    e->used = 1;
+  }
+  if (model->n_road_specs == 0)
+    return jn_kv_fail(kv, &kv->e[first], "[road] has no profile (profile = KIND:KEY=VALUE,...)");
+  return JN_OK;
+}
+
+/* The road of [road] under the model's road elements; messages name the file and line. */
+static int road_attach(jn_model *model) {
+  jn_kv *kv = &model->kv;
+  int status;
+  if (model->n_road_specs == 0) return JN_OK;
+  if ((status = jn_road_create(model->ctx, &model->road)) != JN_OK) return status;
+  for (int i = 0; i < model->n_road_specs; i++)
+    if ((status = jn_road_add(model->road, model->road_specs[i])) != JN_OK) {
+      char msg[512];
+      snprintf(msg, sizeof msg, "%s", jn_ctx_errmsg(model->ctx));
+      for (int k = 0; k < kv->n; k++) /* the entry of this spec */
+        if (kv->e[k].value == model->road_specs[i]) return jn_kv_fail(kv, &kv->e[k], "%s", msg);
+      return status;
+    }
+  if ((status = jn_road_set_motion(model->road, model->road_speed, 0.0)) != JN_OK) {
+    char msg[512];
+    snprintf(msg, sizeof msg, "%s", jn_ctx_errmsg(model->ctx));
+    jn_kv_entry *e = jn_kv_find(kv, "road", "speed");
+    return jn_kv_fail(kv, e ? e : &kv->e[jn_kv_section_first(kv, "road")], "%s%s", msg,
+                      e ? "" : " (road.speed is missing)");
+  }
+  if (jn_mech_n_road_elements(model->mech) == 0)
+    return jn_kv_fail(kv, &kv->e[jn_kv_section_first(kv, "road")],
+                      "[road]: the model has no element on the road (a network says between = "
+                      "MASS road)");
+  jn_mech_set_road(model->mech, model->road);
+  return JN_OK;
 }
 
 /* The common path: `text` is INI text named `source`, or NULL to read the preset or file
@@ -117,7 +185,9 @@ static int load(jn_ctx *ctx, const char *name, const char *text, const char *con
     goto cleanup;
   for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
     if (strcmp(types[i]->type, type) == 0) model->type = types[i];
-  if ((status = model->type->build(&model->kv, &model->mech))) goto cleanup;
+  if ((status = road_read(model)) || (status = model->type->build(&model->kv, &model->mech)) ||
+      (status = road_attach(model)))
+    goto cleanup;
   if (flags & JN_MODEL_LINEARIZED) {
     jn_mech *lin = NULL;
     if ((status = jn_mech_linearize(ctx, model->mech, &lin))) goto cleanup;
@@ -147,6 +217,36 @@ int jn_model_load_text(jn_ctx *ctx, const char *text, const char *source, const 
 const char *jn_model_name(const jn_model *model) { return model->name; }
 const char *jn_model_type(const jn_model *model) { return model->type->type; }
 const jn_mech *jn_model_mech(const jn_model *model) { return model->mech; }
+int jn_model_n_road_profiles(const jn_model *model) { return model->n_road_specs; }
+const char *jn_model_road_profile(const jn_model *model, int i) {
+  return i >= 0 && i < model->n_road_specs ? model->road_specs[i] : NULL;
+}
+double jn_model_road_speed(const jn_model *model) { return model->road_speed; }
+
+void jn_model_gravity(const jn_model *model, double *g) {
+  for (int i = 0; i < jn_mech_ndof(model->mech); i++)
+    g[i] = jn_model_coord_unit(model, i) == JN_UNIT_LENGTH ? JN_GRAVITY : 0.0;
+}
+
+int jn_model_body_point(const jn_model *model, double x, double y, double *row) {
+  int n = jn_mech_ndof(model->mech);
+  for (int i = 0; i < n; i++)
+    row[i] = 0.0;
+  row[0] = 1.0;
+  if (strcmp(model->type->type, "full-car") == 0) {
+    /* a point x ahead of and y left of the centre of gravity moves with z - x alpha + y beta,
+     * as the corners of eq. (2.1) do (front left: x = l1, y = d1) */
+    row[1] = -x;
+    row[2] = y;
+    return JN_OK;
+  }
+  if (x != 0.0 || y != 0.0)
+    return jn_fail(model->ctx, JN_ERR_INPUT,
+                   "a body point (%g, %g) needs a body that pitches and rolls (a full-car "
+                   "model); this %s model's body is the point %s",
+                   x, y, model->type->type, jn_mech_coord_name(model->mech, 0));
+  return JN_OK;
+}
 
 jn_unit jn_model_coord_unit(const jn_model *model, int i) {
   return model->type->coord_unit ? model->type->coord_unit(i) : JN_UNIT_LENGTH;

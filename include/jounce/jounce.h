@@ -13,6 +13,7 @@
 #include "jounce/nnm.h"
 #include "jounce/nnm_file.h"
 #include "jounce/nnm_param.h"
+#include "jounce/outputs.h"
 #include "jounce/ride.h"
 #include "jounce/road.h"
 #include "jounce/settle.h"

@@ -34,6 +34,22 @@ JN_API const char *jn_model_name(const jn_model *model);
 JN_API const char *jn_model_type(const jn_model *model);
 JN_API const jn_mech *jn_model_mech(const jn_model *model);
 
+/* The model file's [road] section: speed = V (m/s or kmh) and keys profile, profile2, ...
+ * each a jn_road_add spec, in the file's order. The model's mechanical form drives on it
+ * (jn_mech_road; jn_mech_stop_times gives the stop times of a run). No [road]: 0 profiles, a
+ * flat road. */
+JN_API int jn_model_n_road_profiles(const jn_model *model);
+JN_API const char *jn_model_road_profile(const jn_model *model, int i);
+JN_API double jn_model_road_speed(const jn_model *model);
+
+/* Gravity along every coordinate for the static loads (jounce/outputs.h): JN_GRAVITY, m/s^2,
+ * on the lengths, 0 on the angles (ndof values). */
+JN_API void jn_model_gravity(const jn_model *model, double *g);
+/* The vertical motion of a body point as a row over the coordinates (ndof values): for a
+ * full car the point x m ahead of and y m left of the centre of gravity (z - x alpha + y
+ * beta); for other models the first coordinate, and any point but (0, 0) is JN_ERR_INPUT. */
+JN_API int jn_model_body_point(const jn_model *model, double x, double y, double *row);
+
 /* The resolved model as an INI file that loads back to the same model. */
 JN_API int jn_model_write_ini(const jn_model *model, FILE *f);
 

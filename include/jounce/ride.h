@@ -8,6 +8,8 @@
 #define JOUNCE_RIDE_H
 
 #include "jounce/ctx.h"
+#include "jounce/mech.h"
+#include "jounce/sim.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -66,6 +68,37 @@ typedef struct {
  * and its static load (> 0). */
 JN_API int jn_ride_wheel_of(jn_ctx *ctx, const double *dyn_load, long n, double static_load,
                             jn_ride_wheel *out);
+
+/* A ride run: the model driven over its road (jn_mech_set_road) from y0 with `opts` (dt_out >
+ * 0 is the sampling step; with no stop times in opts, the mechanical form's own, from
+ * jn_mech_stop_times), and the figures of the whole record: comfort of the vertical
+ * acceleration of a body point (`body_row`, ndof coefficients of the point's height over the
+ * coordinates, jn_model_body_point; NULL: coordinate 0), the working space of every element
+ * that is not a tyre, and the road holding of every tyre (jounce/outputs.h; static loads with
+ * `gravity`, NULL: JN_GRAVITY on every coordinate). Only the grid points are sampled, not
+ * the switch points. A failed run is its status and message (JN_ERR_SOLVER ...). */
+typedef struct jn_ride_report jn_ride_report;
+JN_API int jn_ride_run(jn_ctx *ctx, const jn_mech *m, const jn_sim_opts *opts, const double *y0,
+                       const double *body_row, const double *gravity, jn_ride_report **out);
+JN_API void jn_ride_report_free(jn_ride_report *r);
+JN_API const jn_ride_comfort *jn_ride_report_comfort(const jn_ride_report *r);
+/* The suspensions (every element that is not a tyre): their number; suspension i's element
+ * name and working space (NULL outside 0 .. n - 1). */
+JN_API int jn_ride_report_n_travel(const jn_ride_report *r);
+JN_API const jn_ride_travel *jn_ride_report_travel(const jn_ride_report *r, int i,
+                                                   const char **name);
+/* The tyres: their number; tyre i's element name, static load (N) and road holding. */
+JN_API int jn_ride_report_n_wheels(const jn_ride_report *r);
+JN_API const jn_ride_wheel *jn_ride_report_wheel(const jn_ride_report *r, int i, const char **name,
+                                                 double *static_load);
+/* The sampled record: its length and step, the times, the body point's acceleration
+ * (unweighted, m/s^2) and the same weighted by Wk. */
+JN_API long jn_ride_report_len(const jn_ride_report *r);
+JN_API double jn_ride_report_dt(const jn_ride_report *r);
+JN_API const double *jn_ride_report_t(const jn_ride_report *r);
+JN_API const double *jn_ride_report_accel(const jn_ride_report *r, int weighted);
+/* The simulator's counters of the run. */
+JN_API const jn_sim_stats *jn_ride_report_stats(const jn_ride_report *r);
 
 #ifdef __cplusplus
 }
