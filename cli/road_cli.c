@@ -22,23 +22,28 @@ static int refail(jn_ctx *ctx, int status, const char *option, const char *arg) 
   return jn_fail(ctx, status, "%s %s: %s", option, arg, msg);
 }
 
-int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_mech *model_mech, double t0, double t1,
+int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_model *model, double t0, double t1,
                    const jn_mech **mech) {
   int status;
   char sp[32];
+  const jn_mech *model_mech = jn_model_mech(model);
+  /* --road replaces the model file's [road] profiles, --speed its speed */
+  int from_file = r->n_specs == 0, n = from_file ? jn_model_n_road_profiles(model) : r->n_specs;
+  double speed = r->speed_given ? r->speed : jn_model_road_speed(model);
   *mech = model_mech;
-  if (r->n_specs == 0) {
+  if (n == 0) {
     if (r->speed_given)
       return jn_fail(ctx, JN_ERR_INPUT, "--speed without --road: there is no road to drive on");
     return JN_OK;
   }
   if ((status = jn_road_create(ctx, &r->road)) != JN_OK) return status;
-  for (int i = 0; i < r->n_specs; i++)
-    if ((status = jn_road_add(r->road, r->specs[i])) != JN_OK)
-      return refail(ctx, status, "--road", r->specs[i]);
-  snprintf(sp, sizeof sp, "%g", r->speed);
-  if ((status = jn_road_set_motion(r->road, r->speed, 0.0)) != JN_OK)
-    return refail(ctx, status, "--speed", sp);
+  for (int i = 0; i < n; i++) {
+    const char *spec = from_file ? jn_model_road_profile(model, i) : r->specs[i];
+    if ((status = jn_road_add(r->road, spec)) != JN_OK) return refail(ctx, status, "--road", spec);
+  }
+  snprintf(sp, sizeof sp, "%g", speed);
+  if ((status = jn_road_set_motion(r->road, speed, 0.0)) != JN_OK)
+    return refail(ctx, status, r->speed_given || !from_file ? "--speed" : "road.speed", sp);
   if ((status = jn_mech_clone(ctx, model_mech, &r->mech)) != JN_OK) return status;
   if (jn_mech_n_road_elements(r->mech) == 0)
     return jn_fail(ctx, JN_ERR_INPUT,

@@ -24,9 +24,10 @@ typedef struct {
 
 /* One --road (is_speed 0) or --speed argument; an exit code. */
 int cli_road_option(cli_road *r, const char *cmd, int is_speed, const char *arg);
-/* The mechanical form to simulate: model_mech without --road, else a copy on the road, with
- * the stop times in (t0, t1). A status; the message names the option. */
-int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_mech *model_mech, double t0, double t1,
+/* The mechanical form to simulate: the model's own without a road (no --road and no [road]
+ * section), else a copy on the road (--road's profiles, or the model file's), with the stop
+ * times in (t0, t1). A status; the message names the option. */
+int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_model *model, double t0, double t1,
                    const jn_mech **mech);
 void cli_road_opts(const cli_road *r, jn_sim_opts *o);
 /* The road, its model copy and stop times (not the --road list, which is argv's). */

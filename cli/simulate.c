@@ -324,7 +324,7 @@ static int run(sim_args *a) {
   if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
   const jn_mech *mech = NULL;
   if ((status = cli_load_model(ctx, &a->m, &model)) ||
-      (status = cli_road_setup(ctx, &a->road, jn_model_mech(model), a->o.t0, a->o.t_end, &mech)) ||
+      (status = cli_road_setup(ctx, &a->road, model, a->o.t0, a->o.t_end, &mech)) ||
       (status = jn_mech_system(ctx, mech, 0, &sys)))
     goto cleanup;
   cli_road_opts(&a->road, &a->o);

@@ -2,7 +2,8 @@
 # simulate --road/--speed (issue 14): every bad road input exits 2 with one line naming the
 # option and writes nothing; a network with `between = wheel road` over the bump gives the
 # quarter-car preset's trajectory (the same equations written another way) and its wheel
-# rises over the 70 mm bump; a model without road elements is refused.
+# rises over the 70 mm bump; a model without road elements is refused; a [road] section in
+# the model file is the same as --road, and --road/--speed replace it.
 J=$1
 . "$(dirname "$0")/expect.sh"
 tmp=$(mktemp -d)
@@ -51,5 +52,33 @@ if awk -F, 'NR == FNR { if (FNR > 1) { a[FNR] = $2; b[FNR] = $3 } next }
 else
   fail=$((fail + 1)); echo "FAIL: network on the road differs from the quarter car"
 fi
+# [road] in the model file drives simulate without --road, bit for bit the same run; --speed
+# replaces its speed; --road replaces its profiles; a bad [road] entry names file and line.
+{ cat "$tmp/road.ini"; printf '[road]\nspeed = 10kmh\nprofile = %s\n' "$B"; } > "$tmp/file.ini"
+"$J" simulate --model "$tmp/file.ini" --t-end 2 --dt-out 0.01 --out "$tmp/file.csv" > /dev/null &&
+  cmp -s "$tmp/file.csv" "$tmp/net.csv" && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: [road] differs from --road"; }
+"$J" simulate --model "$tmp/file.ini" --t-end 2 --dt-out 0.01 --speed 10kmh --out "$tmp/f2.csv" \
+  > /dev/null && cmp -s "$tmp/f2.csv" "$tmp/net.csv" && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: [road] with --speed 10kmh"; }
+"$J" simulate --model "$tmp/file.ini" --t-end 2 --dt-out 0.01 --speed 20kmh --out "$tmp/f3.csv" \
+  > /dev/null && ! cmp -s "$tmp/f3.csv" "$tmp/net.csv" && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: --speed does not replace road.speed"; }
+"$J" simulate --model "$tmp/file.ini" --t-end 2 --dt-out 0.01 --road "step:height=0,at=1" \
+  --out "$tmp/f4.csv" > /dev/null &&
+  awk -F, 'NR > 1 && ($2 != 0 || $3 != 0) { exit 1 }' "$tmp/f4.csv" && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: --road does not replace [road]'s profiles"; }
+sed 's/^profile = .*/profile = bump:height=1/' "$tmp/file.ini" > "$tmp/bad.ini"
+expect 2 "bad.ini:[0-9]*: road.profile: road: 'bump' is not a profile" -- "$J" simulate \
+  --model "$tmp/bad.ini" --t-end 1 --out "$tmp/x.csv"
+sed 's/^speed = .*/speed = 0/' "$tmp/file.ini" > "$tmp/bad.ini"
+expect 2 "bad.ini:[0-9]*: road.speed: .*needs a speed > 0" -- "$J" simulate --model "$tmp/bad.ini" --t-end 1 \
+  --out "$tmp/x.csv"
+{ cat "$tmp/ground.ini"; printf '[road]\nspeed = 10kmh\nprofile = %s\n' "$B"; } > "$tmp/bad.ini"
+expect 2 "bad.ini:[0-9]*: .*no element on the road" -- "$J" simulate --model "$tmp/bad.ini" \
+  --t-end 1 --out "$tmp/x.csv"
+[ -e "$tmp/x.csv" ] && { fail=$((fail + 1)); echo "FAIL: a bad [road] wrote --out"; }
+"$J" show --model "$tmp/file.ini" | grep -q "^profile = $B" && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: show does not write [road]"; }
 echo "road.sh: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
