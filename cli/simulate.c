@@ -228,8 +228,7 @@ static int run(jn_ctx *ctx, const jn_model *model, void *args) {
   double *y0 = NULL, *y = NULL;
   int status, b = 0;
   const jn_mech *mech = NULL;
-  if ((status = cli_road_setup(ctx, &a->road, jn_model_mech(model), a->c.sim.t0, a->c.sim.t_end,
-                               &mech)) ||
+  if ((status = cli_road_setup(ctx, &a->road, model, a->c.sim.t0, a->c.sim.t_end, &mech)) ||
       (status = jn_mech_system(ctx, mech, 0, &sys)))
     goto cleanup;
   cli_road_opts(&a->road, &a->c.sim);
