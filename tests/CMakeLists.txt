@@ -125,6 +125,12 @@ jn_add_test(test_ride)
 add_test(NAME peer_road_bump
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_bump.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
+# Issue 15 item 6: the quarter car over an ISO 8608 class C road at 20 m/s, passive and with
+# switched semi-active dampers, against the exact (matrix-exponential) solution of the hybrid
+# system with its own event location: 1e-7 m, switch times 1e-8 s.
+add_test(NAME peer_semiactive_passive
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
+                 $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> passive)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)

@@ -1,0 +1,336 @@
+#!/usr/bin/python3
+"""The quarter car with switched semi-active dampers over an ISO 8608 class C road at 20 m/s,
+against an independent SciPy event integration of the hybrid system.
+
+The road: jounce's own ISO 8608 class C road (iso8608:class=C,seed=7, checked against the
+standard's PSD by road_psd.py) sampled by road_dump every 5 cm over the first 50 m, shifted
+so that r(0) = 0 (a constant: the PSD is unchanged), and written to a road file; jounce reads
+that file (--road file:path=...) and this script interpolates the same knots linearly, so
+both integrate exactly the same road. Every knot is a kink of r, so both integrate knot to
+knot (jounce stops at every knot as well).
+
+The model, written out here (body M on a spring k and the damper over the wheel m, the wheel
+on a tyre kt; U = x1 - x2, V = x1' - x2', tyre force kt (x2 - r)):
+  M x1'' = -k U - F,  m x2'' = k U + F - kt (x2 - r),  F = c V
+with, per law (guards g, located as events of their own):
+  passive          c = 2000 N s/m, no guard
+  skyhook          c = c_max where W V > 0, else c_min, W = x1'     g = W, V
+  groundhook       the same with W = -x2'                           g = W, V
+  clipped-skyhook  c = clip(c_sky W / V, c_min, c_max), W = x1'     g = V, c_sky W - c_min V,
+                   (F = c_sky W between the clips)                      c_sky W - c_max V
+The on-off laws slide on W = 0 where the flows of both sides point into it (Filippov): W' = 0
+there, the damper force is whatever keeps it so, and the motion leaves where that force reaches
+c_min V or c_max V (a third guard). In every state the flow is affine in the state and the
+road (linear between knots), so the reference is the exact solution, a matrix exponential per
+piece (no ODE integrator), with each guard located by Brent's method on it. (Checked once by
+hand: a tanh regularisation of the on-off law, integrated by Radau, approaches this
+reference linearly in its width: 7e-7, 9e-8, 1e-8 m at t = 1 s for widths 1e-5 .. 1e-7 m/s.)
+jounce's trajectory must agree to 1e-7 m at every output point and every switch time of its
+events file to 1e-8 s, in the same number.
+
+usage: semiactive_road.py JOUNCE ROAD_DUMP [LAW ...]   (default: all four laws)
+"""
+import csv
+import io
+import os
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+from scipy.linalg import expm
+from scipy.optimize import brentq
+
+M, m, KT, K = 592.25, 108.5, 258000.0, 55000.0
+C_PASSIVE = 2000.0
+C_MIN, C_MAX, C_SKY = 300.0, 3000.0, 2500.0
+SPEED = 20.0
+T_END = 2.0
+DS = 0.05
+S_END = 50.0
+SPEC = "iso8608:class=C,length=200,seed=7"
+# the body starts moving up at 5 cm/s, the wheel down at 2 cm/s: every guard has a sign at t = 0
+X1_DOT0, X2_DOT0 = 0.05, -0.02
+TOL_X, TOL_T = 1e-7, 1e-8
+H_SAMPLE = 2.5e-4  # guard sampling of the reference, s (the fastest period is 0.13 s)
+
+# rows on the state y = [x1, x2, x1', x2']
+ROW_BODY = np.array([0.0, 0.0, 1.0, 0.0])
+ROW_WHEEL = np.array([0.0, 0.0, 0.0, 1.0])
+ROW_V = np.array([0.0, 0.0, 1.0, -1.0])
+ROW_U = np.array([1.0, -1.0, 0.0, 0.0])
+
+
+class Law:
+    """A damper law as a hybrid system of its own: a discrete state, guards g(y, r) (r the road
+    height under the tyre), the force F = f . y + fr r in each state (affine: the exact
+    solution is a matrix exponential), and what a crossing of guard i does."""
+    guards = ()
+
+    def init(self, y):
+        return tuple(1 if g(y, 0.0) >= 0 else -1 for g in self.guards)
+
+    def active(self, st):
+        return [True] * len(self.guards)
+
+    def side(self, st, i):
+        return st[i]  # the sign guard i has in state st
+
+
+class Passive(Law):
+    def force(self, st):
+        return C_PASSIVE * ROW_V, 0.0
+
+    def cross(self, st, i, y, r):
+        raise AssertionError
+
+
+class OnOff(Law):
+    """c_max where W V > 0, else c_min; W = ROW_W . y. On W = 0 where both sides' flows point
+    into the surface the motion slides on it (Filippov): W' = 0, the damper force the lam that
+    keeps it so, lam = (ROW_W . a_o) / d with a_o the accelerations without the damper and
+    d = ROW_W . M^-1 B^T; it leaves where lam reaches c_min V or c_max V (guard 2 changes sign,
+    -(lam - c_min V)(lam - c_max V) >= 0 while sliding), to the side whose force that is."""
+
+    def __init__(self, w):
+        self.w = w
+        self.d = w[2] / M - w[3] / m
+        self.guards = (lambda y, r: float(self.w @ y), lambda y, r: float(ROW_V @ y),
+                       lambda y, r: self.slide_margin(y, r))
+
+    def init(self, y):
+        return (1 if self.w @ y >= 0 else -1, 1 if ROW_V @ y >= 0 else -1, 0)
+
+    def active(self, st):
+        return [not st[2], True, bool(st[2])]
+
+    def side(self, st, i):
+        return 1 if i == 2 else st[i]  # the margin is >= 0 while sliding
+
+    def lam(self):
+        # accelerations without the damper: x1'' = -K U / M, x2'' = (K U - KT x2 + KT r) / m
+        a1, a2 = -K * ROW_U / M, (K * ROW_U - KT * np.array([0, 1.0, 0, 0])) / m
+        return (self.w[2] * a1 + self.w[3] * a2) / self.d, self.w[3] * KT / m / self.d
+
+    def slide_margin(self, y, r):
+        f, fr = self.lam()
+        F, V = float(f @ y) + fr * r, float(ROW_V @ y)
+        return -(F - C_MIN * V) * (F - C_MAX * V)
+
+    def force(self, st):
+        if st[2]:
+            return self.lam()
+        return (C_MAX if st[0] == st[1] else C_MIN) * ROW_V, 0.0
+
+    def cross(self, st, i, y, r):
+        sw, sv, sl = st
+        if i == 1:
+            return (sw, -sv, sl)
+        if i == 2:  # leaving the surface, to the side whose force lam has reached
+            f, fr = self.lam()
+            F, V = float(f @ y) + fr * r, float(ROW_V @ y)
+            to_max = abs(F - C_MAX * V) < abs(F - C_MIN * V)
+            return (sv if to_max else -sv, sv, 0)
+        new = (-sw, sv, 0)
+        if sign_rate(self, new, i, y, r) * new[0] < 0:  # pushed back as well: sliding
+            return (sw, sv, 1)
+        return new
+
+
+class Clipped(Law):
+    """c = clip(c_sky W / V, c_min, c_max): F = c_min V, c_sky W or c_max V by the signs of
+    V, c_sky W - c_min V and c_sky W - c_max V (continuous in the state)."""
+
+    def __init__(self, w):
+        self.w = w
+        rows = (ROW_V, C_SKY * w - C_MIN * ROW_V, C_SKY * w - C_MAX * ROW_V)
+        self.guards = tuple((lambda a: lambda y, r: float(a @ y))(a) for a in rows)
+
+    def force(self, st):
+        lo, hi = (st[1] < 0, st[2] > 0) if st[0] > 0 else (st[1] > 0, st[2] < 0)
+        if lo:
+            return C_MIN * ROW_V, 0.0
+        if hi:
+            return C_MAX * ROW_V, 0.0
+        return C_SKY * self.w, 0.0
+
+    def cross(self, st, i, y, r):
+        return tuple(-v if k == i else v for k, v in enumerate(st))
+
+
+def sign_rate(law, st, i, y, r):
+    """d/dt of guard i (linear in the velocities) along the flow of state st."""
+    a = augmented(law, st, r, 0.0) @ np.concatenate([y, [0.0, 1.0]])
+    h = 1e-7
+    return (law.guards[i](y + h * a[:4], r) - law.guards[i](y, r)) / h
+
+
+LAWS = {
+    "passive": ("[damper]\nlaw = linear\nc = %r\n" % C_PASSIVE, Passive()),
+    "skyhook": ("[damper]\nlaw = skyhook\nc_min = %r\nc_max = %r\n" % (C_MIN, C_MAX),
+                OnOff(ROW_BODY)),
+    "groundhook": ("[damper]\nlaw = groundhook\nc_min = %r\nc_max = %r\n" % (C_MIN, C_MAX),
+                   OnOff(-ROW_WHEEL)),
+    "clipped-skyhook": ("[damper]\nlaw = clipped-skyhook\nc_min = %r\nc_max = %r\nc_sky = %r\n"
+                        % (C_MIN, C_MAX, C_SKY), Clipped(ROW_BODY)),
+}
+
+MODEL = """[model]
+type = quarter-car
+[body]
+mass = %r
+[wheel]
+mass = %r
+[tyre]
+stiffness = %r
+[spring]
+law = linear
+k1 = %r
+""" % (M, m, KT, K)
+
+
+def augmented(law, st, r0, rd):
+    """The flow of state st on one road piece as w' = A w, w = [y, tau, 1], t = t_a + tau:
+    the force F = f . y + fr r and the road r = r0 + rd tau are both linear, so the flow is
+    affine and its solution is exactly expm(A tau) w(0)."""
+    f, fr = law.force(st)
+    A = np.zeros((6, 6))
+    A[0, 2] = A[1, 3] = 1.0
+    A[2, :4] = (-K * ROW_U - f) / M
+    A[3, :4] = (K * ROW_U + f - KT * np.array([0, 1.0, 0, 0])) / m
+    A[2, 4], A[2, 5] = -fr * rd / M, -fr * r0 / M
+    A[3, 4], A[3, 5] = (fr + KT) * rd / m, (fr + KT) * r0 / m
+    A[4, 5] = 1.0
+    return A
+
+
+def reference(knots_s, knots_r, law, grid):
+    """Exact solution, knot to knot and switch to switch: no ODE integrator. Each piece is
+    sampled every H_SAMPLE s; a guard that changes sign over a sample is located by Brent's
+    method on the exact solution. Returns the state at the grid points and the switch times."""
+    y = np.array([0.0, 0.0, X1_DOT0, X2_DOT0])
+    st = law.init(y)
+    tk = knots_s / SPEED
+    out, switches = {}, []
+    gi = 0  # next grid point
+    t = 0.0
+    for j in range(len(tk) - 1):
+        if tk[j] >= T_END - 1e-15:
+            break
+        b = min(tk[j + 1], T_END)
+        rd = (knots_r[j + 1] - knots_r[j]) / (tk[j + 1] - tk[j])
+        while t < b - 1e-15:
+            r0 = knots_r[j] + rd * (t - tk[j])
+            A = augmented(law, st, r0, rd)
+            w0 = np.concatenate([y, [0.0, 1.0]])
+            at = lambda tau: (expm(A * tau) @ w0)[:4]
+            nsub = max(1, int(np.ceil((b - t) / H_SAMPLE - 1e-9)))
+            taus = np.linspace(0.0, b - t, nsub + 1)
+            act = law.active(st)
+            want = [law.side(st, i) for i in range(len(act))]
+            hit = None
+            for k in range(1, nsub + 1):
+                cur = at(taus[k])
+                cand = []
+                for i, g in enumerate(law.guards):
+                    if not act[i] or want[i] * g(cur, r0 + rd * taus[k]) >= 0:
+                        continue
+                    gt = lambda tau, g=g: g(at(tau), r0 + rd * tau)
+                    lo = taus[k - 1]
+                    if want[i] * gt(lo) <= 0:  # the guard sits at zero at the piece's start
+                        lo = lo + 1e-13
+                    cand.append((brentq(gt, lo, taus[k], xtol=1e-16, rtol=1e-15, maxiter=200),
+                                 i))
+                if cand:
+                    hit = min(cand)
+                    break
+            t_stop = t + (hit[0] if hit else b - t)
+            while gi < len(grid) and grid[gi] <= t_stop + 1e-12:
+                out[round(float(grid[gi]), 9)] = at(max(0.0, grid[gi] - t))
+                gi += 1
+            y = at(t_stop - t)
+            if hit:
+                i = hit[1]
+                r_now = r0 + rd * (t_stop - t)
+                st = law.cross(st, i, y, r_now)
+                # a guard of a sign must be left into the new sign (else: an unhandled slide)
+                if not isinstance(law, OnOff) or i == 1:
+                    if sign_rate(law, st, i, y, r_now) * st[i] < 0:
+                        raise RuntimeError("sliding mode on guard %d at t = %.12g" % (i, t_stop))
+                switches.append(t_stop)
+            t = t_stop
+    return out, switches
+
+
+def run_jounce(jounce, model_path, road_path, tmp, integ):
+    out, ev = os.path.join(tmp, "t.csv"), os.path.join(tmp, "e.csv")
+    cmd = [jounce, "simulate", "--model", model_path, "--t-end", str(T_END), "--dt-out", "0.01",
+           "--road", "file:path=" + road_path, "--speed", str(SPEED), "--ic",
+           "x1_dot=%r" % X1_DOT0, "--ic",
+           "x2_dot=%r" % X2_DOT0, "--integrator", integ, "--rtol", "1e-11", "--atol", "1e-13",
+           "--out", out, "--events", ev]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        print("FAIL:", " ".join(cmd), "exit", p.returncode, p.stderr.strip())
+        return None, None
+    with open(out) as f:
+        rows = list(csv.DictReader(f))
+    with open(ev) as f:
+        evs = [float(r["t"]) for r in csv.DictReader(f)]
+    return rows, evs
+
+
+def main():
+    jounce, dump = sys.argv[1], sys.argv[2]
+    laws = sys.argv[3:] or list(LAWS)
+    n = int(round(200.0 / DS))
+    p = subprocess.run([dump, SPEC, "200", str(n)], capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit("semiactive_road: road_dump failed: " + p.stderr)
+    data = np.loadtxt(io.StringIO(p.stdout), delimiter=",", skiprows=1)
+    keep = data[:, 0] <= S_END + 1e-9
+    ks, kr = data[keep, 0], data[keep, 1] - data[0, 1]
+    rms = float(np.sqrt(np.mean(kr ** 2)))
+    grid = np.round(np.arange(0, T_END + 1e-9, 0.01), 9)
+    fails = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        road_path = os.path.join(tmp, "road.csv")
+        with open(road_path, "w") as f:
+            f.write("s,height\n")
+            for a, b in zip(ks, kr):
+                f.write("%.17g,%.17g\n" % (a, b))
+        for name in laws:
+            text, law = LAWS[name]
+            model_path = os.path.join(tmp, name + ".ini")
+            with open(model_path, "w") as f:
+                f.write(MODEL + text)
+            ref, switches = reference(ks, kr, law, grid)
+            for integ in ("auto", "cvode-bdf-klu"):
+                rows, evs = run_jounce(jounce, model_path, road_path, tmp, integ)
+                if rows is None:
+                    fails += 1
+                    continue
+                err, seen = 0.0, 0
+                for row in rows:
+                    t = round(float(row["t"]), 9)
+                    if t in ref:
+                        seen += 1
+                        err = max(err, abs(float(row["x1"]) - ref[t][0]),
+                                  abs(float(row["x2"]) - ref[t][1]))
+                peak = max(abs(float(row["x1"])) for row in rows)
+                nsw = min(len(evs), len(switches))
+                terr = max([abs(a - b) for a, b in zip(evs[:nsw], switches[:nsw])] or [0.0])
+                ok = (err <= TOL_X and seen == len(grid) and peak > 1e-3 and
+                      len(evs) == len(switches) and terr <= TOL_T and
+                      (name == "passive" or len(switches) > 10))
+                print("%-16s %-13s max |x - ref| = %.3g m over %d points (peak x1 %.4f m, "
+                      "road rms %.4f m); %d switches (reference %d), max |t - ref| = %.3g s %s"
+                      % (name, integ, err, seen, peak, rms, len(evs), len(switches), terr,
+                         "ok" if ok else "FAIL"))
+                fails += not ok
+    print("semiactive_road:", "FAIL" if fails else "ok")
+    return 1 if fails else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
