@@ -15,9 +15,11 @@
 #include <string.h>
 
 #include "core/dop853_tab.h"
+#include "core/excursion.h"
 #include "core/sim_internal.h"
 
-enum { NK = DOP_STAGES_EXT, STIFF_STEPS = 15, NONSTIFF_RESET = 6, ILLINOIS_MAX = 200 };
+enum { NK = DOP_STAGES_EXT, STIFF_STEPS = 15, NONSTIFF_RESET = 6 };
+enum { SUSPECT = 2 }; /* roots[j] while guard j's excursion is being searched */
 static const double SAFETY = 0.9, MIN_FACTOR = 0.2, MAX_FACTOR = 10.0;
 static const double STIFF_BOUND = 6.1; /* DOP853's stability boundary on the negative axis */
 
@@ -39,6 +41,9 @@ struct jn_erk {
   double *F;             /* DOP_DENSE_POWER x n dense-output coefficients */
   int dense_ready;
   double *gp, *gn, *gm, *glo, *ghi; /* guards at the step start, its end, scratch; brackets */
+  double *sp, *sn;                  /* the guards' slopes dg/dt at the step start and end */
+  double *bt0, *bg0, *bt1, *bg1;    /* each crossing's bracket before location: times, values */
+  int sp_ready;                     /* sp holds the slopes at the current step start */
   int *active, *dirs, *roots;
   int stiff_hits, nonstiff_hits;
   jn_erk_stats st;
@@ -64,7 +69,7 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   e->h_max = HUGE_VAL;
   /* one block of doubles: y fy y_old f_old y_new tmp y12 (7 n), K (NK n), F (7 n) */
   e->y = jn_calloc(ctx, (7 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
-  e->gp = jn_calloc(ctx, 5 * ng, sizeof *e->gp);
+  e->gp = jn_calloc(ctx, 11 * ng, sizeof *e->gp);
   e->active = jn_calloc(ctx, 3 * ng, sizeof *e->active);
   if (!e->y || !e->gp || !e->active) {
     jn_erk_free(e);
@@ -73,6 +78,8 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   e->fy = e->y + nn, e->y_old = e->fy + nn, e->f_old = e->y_old + nn, e->y_new = e->f_old + nn;
   e->tmp = e->y_new + nn, e->y12 = e->tmp + nn, e->K = e->y12 + nn, e->F = e->K + NK * nn;
   e->gn = e->gp + ng, e->gm = e->gn + ng, e->glo = e->gm + ng, e->ghi = e->glo + ng;
+  e->sp = e->ghi + ng, e->sn = e->sp + ng, e->bt0 = e->sn + ng, e->bg0 = e->bt0 + ng;
+  e->bt1 = e->bg0 + ng, e->bg1 = e->bt1 + ng;
   e->dirs = e->active + ng, e->roots = e->dirs + ng;
   *out = e;
   return JN_OK;
@@ -120,7 +127,7 @@ int jn_erk_restart(jn_erk *e, double t, const double *y, double h0, const int *d
   int status;
   e->t = t;
   memcpy(e->y, y, (size_t)e->n * sizeof *y);
-  e->dense_ready = 0;
+  e->dense_ready = 0, e->sp_ready = 0;
   e->t_old = t, e->h_old = 0.0;
   if ((status = rhs(e, t, e->y, e->fy)) != JN_OK) return status;
   e->h_next = h0;
@@ -245,32 +252,72 @@ int jn_erk_dense(jn_erk *e, double t, double *out) {
   return status;
 }
 
-/* Whether g has reached the other side of zero from a start of sign `side` (+1 or -1). */
-static int crossed(double g, int side) { return side > 0 ? g <= 0.0 : g >= 0.0; }
+/* The guards on the interpolant of the last step, for the excursion search and location. */
+static int guards_on_dense(double t, double *g, void *ud) {
+  jn_erk *e = ud;
+  dense_eval(e, t, e->tmp);
+  return guards(e, t, e->tmp, g);
+}
 
-/* The crossing of guard j inside the last step, by the Illinois method on the interpolant:
- * [*lo, *hi] brackets it to CVODE's time tolerance, *hi on the far side. */
-static int locate(jn_erk *e, int j, double *lo_out, double *hi_out) {
-  int side = e->gp[j] > 0 ? 1 : -1, last = 0, status;
-  double lo = e->t_old, glo = e->gp[j], hi = e->t_old + e->h_old, ghi = e->gn[j];
-  double ttol = 100 * DBL_EPSILON * (fabs(hi) + fabs(e->h_old));
-  for (int it = 0; it < ILLINOIS_MAX && hi - lo > ttol; it++) {
-    double tm = ghi != glo ? hi - ghi * (hi - lo) / (ghi - glo) : 0.5 * (lo + hi);
-    tm = fmin(fmax(tm, lo + 0.25 * ttol), hi - 0.25 * ttol);
-    dense_eval(e, tm, e->tmp);
-    if ((status = guards(e, tm, e->tmp, e->gm)) != JN_OK) return status;
-    double gm = e->gm[j];
-    if (crossed(gm, side)) {
-      hi = tm, ghi = gm;
-      if (last > 0) glo *= 0.5; /* Illinois: the stale end's value halved */
-      last = 1;
-    } else {
-      lo = tm, glo = gm;
-      if (last < 0) ghi *= 0.5;
-      last = -1;
+/* The crossing of guard j inside its bracket [bt0, bt1] of the last step, on the interpolant
+ * to CVODE's time tolerance: [*lo, *hi], *hi on the far side. */
+static int locate(jn_erk *e, int j, double *lo, double *hi) {
+  double ttol = 100 * DBL_EPSILON * (fabs(e->bt1[j]) + fabs(e->h_old));
+  int r = jn_excursion_locate(guards_on_dense, e, j, e->bt0[j], e->bg0[j], e->bt1[j], e->bg1[j],
+                              ttol, e->gm, lo, hi);
+  return r == 0 ? JN_OK : JN_ERR_CALLBACK;
+}
+
+/* Whether a crossing in direction `rising` (1) or falling (0) counts for guard j. */
+static int counts(const jn_erk *e, int j, int rising) {
+  return rising ? e->dirs[j] != JN_DIR_FALLING : e->dirs[j] != JN_DIR_RISING;
+}
+
+/* Guard slopes dg/dt at (t, y) with y' = f, by the difference over a step h backward (h < 0:
+ * forward) along f: exact for guards affine in y and t (dampers' V, a tyre's x - r(t)). */
+static int slopes(jn_erk *e, double t, const double *y, const double *f, const double *g, double h,
+                  double *out) {
+  for (int i = 0; i < e->n; i++)
+    e->tmp[i] = y[i] - h * f[i];
+  int status = guards(e, t - h, e->tmp, out);
+  for (int j = 0; status == JN_OK && j < e->ng; j++)
+    out[j] = (g[j] - out[j]) / h;
+  return status;
+}
+
+/* A guard with the same sign at both ends of the last step may still have left its side and
+ * come back inside it (neighbouring masses turning within one long explicit step): where the
+ * slopes at the ends say it may have, its interpolant is searched, and a crossing found
+ * becomes a root bracketed by the step start (or the excursion's far point) as usual. */
+static int find_excursions(jn_erk *e, int *any) {
+  int status, suspects = 0;
+  double h = e->h_old, t1 = e->t;
+  if (!e->sp_ready && (status = slopes(e, e->t_old, e->y_old, e->f_old, e->gp, -h, e->sp)) != JN_OK)
+    return status;
+  if ((status = slopes(e, t1, e->y, e->fy, e->gn, h, e->sn)) != JN_OK) return status;
+  e->sp_ready = 1;
+  for (int j = 0; j < e->ng; j++) {
+    if (e->roots[j] || !e->active[j] || !(e->gp[j] * e->gn[j] > 0)) continue;
+    if (jn_excursion_suspect(e->gp[j], e->gn[j], h * e->sp[j], h * e->sn[j]))
+      e->roots[j] = SUSPECT, suspects = 1;
+  }
+  if (!suspects) return JN_OK;
+  if ((status = make_dense(e)) != JN_OK) return status;
+  for (int j = 0; j < e->ng; j++) {
+    if (e->roots[j] != SUSPECT) continue;
+    e->roots[j] = 0;
+    double tx, gx;
+    int hit = jn_excursion_search(guards_on_dense, e, j, e->t_old, t1, e->gp[j], e->gn[j],
+                                  h * e->sp[j], h * e->sn[j], e->gm, &tx, &gx);
+    if (hit < 0) return JN_ERR_CALLBACK;
+    e->bt0[j] = e->t_old, e->bg0[j] = e->gp[j], e->bt1[j] = tx, e->bg1[j] = gx;
+    if (hit && counts(e, j, e->gp[j] < 0)) /* the way out */
+      e->roots[j] = e->gp[j] < 0 ? 1 : -1, *any = 1;
+    else if (hit && counts(e, j, e->gn[j] > 0)) { /* the way back */
+      e->bt0[j] = tx, e->bg0[j] = gx, e->bt1[j] = t1, e->bg1[j] = e->gn[j];
+      e->roots[j] = e->gn[j] > 0 ? 1 : -1, *any = 1;
     }
   }
-  *lo_out = lo, *hi_out = hi;
   return JN_OK;
 }
 
@@ -284,13 +331,17 @@ static int check_guards(jn_erk *e, int *rooted) {
     if (!e->active[j]) continue;
     double a = e->gp[j], b = e->gn[j];
     int rising = a < 0 && b >= 0, falling = a > 0 && b <= 0;
-    if ((rising && e->dirs[j] != JN_DIR_FALLING) || (falling && e->dirs[j] != JN_DIR_RISING))
+    if ((rising && counts(e, j, 1)) || (falling && counts(e, j, 0))) {
       e->roots[j] = rising ? 1 : -1, any = 1;
+      e->bt0[j] = e->t_old, e->bg0[j] = a, e->bt1[j] = e->t_old + e->h_old, e->bg1[j] = b;
+    }
   }
+  if ((status = find_excursions(e, &any)) != JN_OK) return status;
   if (!any) {
     for (int j = 0; j < e->ng; j++) {
       if (!e->active[j] && e->gn[j] != 0.0) e->active[j] = 1;
       e->gp[j] = e->gn[j];
+      e->sp[j] = e->sn[j];
     }
     return JN_OK;
   }
@@ -321,7 +372,7 @@ static int check_guards(jn_erk *e, int *rooted) {
   e->t = t_ev;
   memcpy(e->y, e->y_new, (size_t)e->n * sizeof *e->y);
   memcpy(e->fy, e->K + (size_t)DOP_STAGES * e->n, (size_t)e->n * sizeof *e->fy);
-  e->dense_ready = 0;
+  e->dense_ready = 0, e->sp_ready = 0;
   if ((status = guards(e, t_ev, e->y, e->gp)) != JN_OK) return status;
   for (int j = 0; j < e->ng; j++)
     if (!e->active[j] && e->gp[j] != 0.0) e->active[j] = 1;
