@@ -72,6 +72,7 @@ int jn_sim_directions(jn_sim *s, int *dir) {
 int jn_sim_band_update(jn_sim *s, double t) {
   const jn_system_desc *d = &s->sys->d;
   int status;
+  s->x_ready = 0; /* a (re)start: the excursion watch begins afresh */
   if (d->n_guards == 0) return JN_OK;
   if ((status = jn_sim_directions(s, s->dirs)) != JN_OK) return status;
   /* the raw guard values decide the side only for guards that count either way */
@@ -538,6 +539,14 @@ int jn_integ_dky(jn_sim *s, double t, N_Vector out) {
   for (int i = 0; i < n; i++)
     o[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i];
   return JN_OK;
+}
+
+int jn_integ_deriv(jn_sim *s, double t, N_Vector out) {
+  if (s->fam == FAM_CVODE)
+    return CVodeGetDky(s->mem, t, 1, out) == CV_SUCCESS ? JN_OK : JN_ERR_INTERNAL;
+  if (s->fam == FAM_ARKODE)
+    return ARKStepGetDky(s->mem, t, 1, out) == ARK_SUCCESS ? JN_OK : JN_ERR_INTERNAL;
+  return JN_ERR_INTERNAL;
 }
 
 int jn_integ_fail_steps(jn_sim *s, double t) {

@@ -93,6 +93,8 @@ void jn_sim_free(jn_sim *s) {
   jn_dealloc(ctx, s->shift);
   jn_dealloc(ctx, s->gband);
   jn_dealloc(ctx, s->stops);
+  jn_dealloc(ctx, s->xg);
+  jn_dealloc(ctx, s->xy0);
   jn_zeno_free(ctx, &s->zeno);
   jn_dealloc(ctx, s);
 }
@@ -189,12 +191,15 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   s->tau = jn_calloc(ctx, ng, sizeof *s->tau);
   s->shift = jn_calloc(ctx, ng, sizeof *s->shift);
   s->gband = jn_calloc(ctx, 2 * ng, sizeof *s->gband);
+  s->xg = jn_calloc(ctx, 7 * ng, sizeof *s->xg);
+  s->xy0 = jn_calloc(ctx, 2 * (size_t)d->n, sizeof *s->xy0);
   if (!s->colptr || !s->rowind || !s->jac_values || !s->g || !s->roots || !s->dirs ||
       !s->fired_guard || !s->fired_dir || !s->bits || !s->nbits || !s->tau || !s->shift ||
-      !s->gband || copy_stops(s, opts) != JN_OK) {
+      !s->gband || !s->xg || !s->xy0 || copy_stops(s, opts) != JN_OK) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
+  s->xlo = s->xg + 5 * ng, s->xhi = s->xlo + ng, s->xy = s->xy0 + d->n;
   double window = opts->zeno_window > 0 ? opts->zeno_window : 1e-3 * d->min_period;
   if ((status = jn_zeno_init(ctx, &s->zeno, opts->zeno_events, window)) != JN_OK) goto cleanup;
   for (int i = 0; i <= d->n; i++)
@@ -309,7 +314,8 @@ static int handle_root(jn_sim *s, double t) {
   }
   if ((status = record_event(s, t, y, next, n_fired)) != JN_OK) return status;
   /* a one-step method has no history to continue: there it is the same as keeping the step */
-  if (s->opts.restart == JN_RESTART_CONTINUE && s->fam != FAM_ERK) return jn_integ_continue(s, t);
+  if (s->opts.restart == JN_RESTART_CONTINUE && s->fam != FAM_ERK && !s->x_root)
+    return jn_integ_continue(s, t);
   jn_integ_harvest(s); /* ReInit clears the integrator's counters */
   if ((status = jn_integ_reinit(s, t)) == JN_OK) s->stats.restarts++;
   return status;
@@ -399,7 +405,8 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
   if ((status = emit(s, t, y, JN_OUT_GRID)) != JN_OK) goto cleanup;
 
   while (t < o->t_end) {
-    int step = jn_integ_step(s, s->t_seg, &t);
+    double t_start = t;
+    int step = jn_integ_step(s, s->t_seg, &t), found = 0;
     if (step < 0) {
       status = step;
       goto cleanup;
@@ -414,7 +421,13 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
       status = jn_integ_fail_steps(s, t);
       goto cleanup;
     }
+    s->x_root = 0;
     if (step == STEP_ROOT && (status = merge_simultaneous(s, &t)) != JN_OK) goto cleanup;
+    if (step == STEP_ROOT) s->x_ready = 0; /* a root without a switch leaves them stale too */
+    int watch = (s->fam == FAM_CVODE || s->fam == FAM_ARKODE) && !s->naive && d->n_guards > 0;
+    if (step != STEP_ROOT && watch && (status = jn_sim_excursions(s, t_start, &t, &found)) != JN_OK)
+      goto cleanup;
+    if (found) step = STEP_ROOT, s->x_root = 1;
     /* grid points passed by this step, from the interpolant of the current branch */
     for (; k <= n_grid; k++) {
       double tk = k == n_grid ? o->t_end : o->t0 + (double)k * o->dt_out;

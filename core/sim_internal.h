@@ -56,8 +56,13 @@ struct jn_sim {
   double rk_base;                /* RK4: the (re)start; step k ends at rk_base + k h_fixed */
   long rk_k;
   long rk_steps, rk_rhs;
-  jn_erk *erk;       /* dop853 and auto */
-  int stiff_pending; /* auto: DOP853 found the run stiff; BDF takes over at the next step */
+  jn_erk *erk; /* dop853 and auto */
+  /* the excursion watch of the SUNDIALS integrators (core/sim_excursion.c): the guards and
+   * their slopes at the last step's ends and scratch (5 n_guards), crossing brackets, the
+   * state at the step start and a shifted state (n each); x_ready: the start values hold */
+  double *xg, *xlo, *xhi, *xy0, *xy;
+  int x_ready, x_root; /* x_root: the last root was an excursion's (the run must go back) */
+  int stiff_pending;   /* auto: DOP853 found the run stiff; BDF takes over at the next step */
   int *roots, *dirs, *fired_guard, *fired_dir;
   int wide;              /* the system's branch is a bit vector (jn_system_desc.wide) */
   int nwords;            /* JN_BITS_WORDS(n_guards), at least 1 */
@@ -95,6 +100,11 @@ int jn_sim_guards(jn_sim *s, double t, const double *y, double *g);
 /* After a (re)start at the state in s->y: s->dirs and the band's shifts for the new branch. */
 int jn_sim_band_update(jn_sim *s, double t);
 
+/* After a step [t0, *t] of CVODE or ARKODE that found no root: whether a guard left its side
+ * of zero and came back inside it (core/sim_excursion.c). If so, *found = 1, *t and s->y
+ * are moved back to the crossing and s->roots holds the guards that fired there. */
+int jn_sim_excursions(jn_sim *s, double t0, double *t, int *found);
+
 /* Optimised serial vector operations in v's ops table (core/kernels.c), bit for bit those
  * of SUNDIALS' serial vectors; not installed when opts.stock_kernels is set. */
 void jn_kernels_install(N_Vector v);
@@ -116,6 +126,7 @@ int jn_integ_reinit(jn_sim *s, double t);              /* at every (re)start, in
 int jn_integ_continue(jn_sim *s, double t);            /* a switch without re-initialisation */
 int jn_integ_step(jn_sim *s, double t_end, double *t); /* STEP_* or a JN_ERR_* status */
 int jn_integ_dky(jn_sim *s, double t, N_Vector out);   /* dense output inside the last step */
+int jn_integ_deriv(jn_sim *s, double t, N_Vector out); /* its derivative (CVODE, ARKODE) */
 double jn_integ_dense_end(jn_sim *s);                  /* where that dense output ends */
 double jn_integ_last_step(jn_sim *s);
 int jn_integ_root_info(jn_sim *s, int *roots);

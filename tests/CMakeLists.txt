@@ -10,6 +10,8 @@ endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_kernel)
 jn_add_test(test_events)
+# Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
+jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)
 jn_add_test(test_models)
