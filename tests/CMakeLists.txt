@@ -12,6 +12,8 @@ jn_add_test(test_kernel)
 # Elements with several guards: layout, names, values, the law of each state of its guards.
 jn_add_test(test_guards)
 jn_add_test(test_events)
+# Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
+jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)
 jn_add_test(test_models)
