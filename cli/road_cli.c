@@ -1,6 +1,8 @@
-/* The command line's road: --road SPEC (repeatable) and --speed V turned into a jn_road under
- * a copy of the model's mechanical form, and the stop times of its road elements over the
- * run, so that simulate drives the model over the road. Bad input names the option. */
+/* The command line's road and forces: --road SPEC (repeatable) and --speed V turned into a
+ * jn_road under a copy of the model's mechanical form, with the stop times of its road
+ * elements over the run, and --force SPEC (repeatable) into harmonic forces on that copy's
+ * masses, so that simulate drives the model. Bad input names the option. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -15,6 +17,64 @@ int cli_road_option(cli_road *r, const char *cmd, int is_speed, const char *arg)
   return EXIT_OK;
 }
 
+int cli_force_option(cli_road *r, const char *arg) {
+  return cli_push(&r->forces, &r->n_forces, arg) ? EXIT_OTHER : EXIT_OK;
+}
+
+int cli_force_parse(jn_ctx *ctx, const jn_mech *m, const char *spec, int frequency_optional,
+                    int *coord, double *amplitude, double *frequency, double *phase) {
+  static const char *const keys[] = {"mass", "amplitude", "frequency", "phase"};
+  char buf[512], *save = NULL;
+  int seen[4] = {0};
+  *coord = -1;
+  *amplitude = *frequency = NAN;
+  *phase = 0.0;
+  if (strlen(spec) >= sizeof buf)
+    return jn_fail(ctx, JN_ERR_INPUT, "--force: the spec is longer than %zu characters",
+                   sizeof buf - 1);
+  strcpy(buf, spec);
+  for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+    char *eq = strchr(tok, '=');
+    int k = -1;
+    if (eq) {
+      *eq = '\0';
+      for (int i = 0; i < 4; i++)
+        if (strcmp(tok, keys[i]) == 0) k = i;
+    }
+    if (k < 0)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "--force %s: '%s' is not KEY=VALUE with KEY mass, amplitude, frequency or "
+                     "phase",
+                     spec, tok);
+    if (seen[k]++) return jn_fail(ctx, JN_ERR_INPUT, "--force %s: %s given twice", spec, keys[k]);
+    const char *val = eq + 1;
+    double v = 0.0;
+    if (k == 0) {
+      for (int i = 0; i < jn_mech_ndof(m); i++)
+        if (strcmp(jn_mech_coord_name(m, i), val) == 0) *coord = i;
+      if (*coord < 0)
+        return jn_fail(ctx, JN_ERR_INPUT, "--force %s: mass: the model has no coordinate '%s'",
+                       spec, val);
+      continue;
+    }
+    if (jn_parse_number(val, &v) != JN_OK || (k == 2 && !(v > 0)))
+      return jn_fail(ctx, JN_ERR_INPUT, "--force %s: %s=%s: expected a finite number%s", spec,
+                     keys[k], val,
+                     k == 2   ? " > 0 (Hz)"
+                     : k == 1 ? " (N)"
+                              : " (rad)");
+    if (k == 1) *amplitude = v;
+    if (k == 2) *frequency = v;
+    if (k == 3) *phase = v;
+  }
+  if (!seen[0] || !seen[1] || (!seen[2] && !frequency_optional))
+    return jn_fail(ctx, JN_ERR_INPUT, "--force %s: %s= is required", spec,
+                   !seen[0]   ? "mass"
+                   : !seen[1] ? "amplitude"
+                              : "frequency");
+  return JN_OK;
+}
+
 /* The context's message behind `option SPEC: `, keeping the status. */
 static int refail(jn_ctx *ctx, int status, const char *option, const char *arg) {
   char msg[512];
@@ -27,11 +87,19 @@ int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_mech *model_mech, double t
   int status;
   char sp[32];
   *mech = model_mech;
-  if (r->n_specs == 0) {
-    if (r->speed_given)
-      return jn_fail(ctx, JN_ERR_INPUT, "--speed without --road: there is no road to drive on");
-    return JN_OK;
+  if (r->n_specs == 0 && r->speed_given)
+    return jn_fail(ctx, JN_ERR_INPUT, "--speed without --road: there is no road to drive on");
+  if (r->n_specs == 0 && r->n_forces == 0) return JN_OK;
+  if ((status = jn_mech_clone(ctx, model_mech, &r->mech)) != JN_OK) return status;
+  for (int i = 0; i < r->n_forces; i++) {
+    int coord;
+    double amp, freq, phase;
+    if ((status = cli_force_parse(ctx, r->mech, r->forces[i], 0, &coord, &amp, &freq, &phase)) ||
+        (status = jn_mech_add_force(r->mech, coord, amp, freq, phase)))
+      return status;
   }
+  *mech = r->mech;
+  if (r->n_specs == 0) return JN_OK;
   if ((status = jn_road_create(ctx, &r->road)) != JN_OK) return status;
   for (int i = 0; i < r->n_specs; i++)
     if ((status = jn_road_add(r->road, r->specs[i])) != JN_OK)
@@ -39,7 +107,6 @@ int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_mech *model_mech, double t
   snprintf(sp, sizeof sp, "%g", r->speed);
   if ((status = jn_road_set_motion(r->road, r->speed, 0.0)) != JN_OK)
     return refail(ctx, status, "--speed", sp);
-  if ((status = jn_mech_clone(ctx, model_mech, &r->mech)) != JN_OK) return status;
   if (jn_mech_n_road_elements(r->mech) == 0)
     return jn_fail(ctx, JN_ERR_INPUT,
                    "--road %s: the model has no element on the road (a network says between = "
@@ -48,7 +115,6 @@ int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_mech *model_mech, double t
   jn_mech_set_road(r->mech, r->road);
   if ((status = jn_mech_stop_times(r->mech, t0, t1, &r->stops, &r->n_stops)) != JN_OK)
     return status;
-  *mech = r->mech;
   return JN_OK;
 }
 

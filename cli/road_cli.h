@@ -9,11 +9,15 @@
   "                      half-sine:height=70mm,length=0.5,at=1 | step | ramp | pothole | sine |\n" \
   "                      chirp | iso8608 | file:path=F.csv, each with track=left|right|both\n"     \
   "                      (docs/road.md); every kink and jump is a stop time of the integrator\n"   \
-  "  --speed V           driving speed, m/s or with kmh (needed by profiles in distance)\n"
+  "  --speed V           driving speed, m/s or with kmh (needed by profiles in distance)\n"        \
+  "  --force SPEC        a harmonic force F sin(2 pi f t + phase) on one mass (repeatable):\n"     \
+  "                      mass=NAME,amplitude=F,frequency=f[,phase=P] (N, Hz, rad)\n"
 
 typedef struct {
   const char **specs;
   int n_specs;
+  const char **forces; /* --force SPEC */
+  int n_forces;
   double speed;
   int speed_given;
   jn_road *road;
@@ -24,8 +28,17 @@ typedef struct {
 
 /* One --road (is_speed 0) or --speed argument; an exit code. */
 int cli_road_option(cli_road *r, const char *cmd, int is_speed, const char *arg);
-/* The mechanical form to simulate: model_mech without --road, else a copy on the road, with
- * the stop times in (t0, t1). A status; the message names the option. */
+/* One --force argument (kept, parsed against the model by cli_road_setup); an exit code. */
+int cli_force_option(cli_road *r, const char *arg);
+/* A --force SPEC, mass=NAME,amplitude=F[,frequency=f][,phase=P], against the coordinates of m:
+ * the coordinate's index, the amplitude (N), the frequency (Hz; NAN when not given, which is
+ * an error unless frequency_optional) and the phase (rad, default 0). A status; the message
+ * names --force and the key. */
+int cli_force_parse(jn_ctx *ctx, const jn_mech *m, const char *spec, int frequency_optional,
+                    int *coord, double *amplitude, double *frequency, double *phase);
+/* The mechanical form to simulate: model_mech without --road or --force, else a copy on the
+ * road and under the forces, with the road's stop times in (t0, t1). A status; the message
+ * names the option. */
 int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_mech *model_mech, double t0, double t1,
                    const jn_mech **mech);
 void cli_road_opts(const cli_road *r, jn_sim_opts *o);

@@ -108,6 +108,7 @@ enum {
   OPT_MAXROWS,
   OPT_ROAD,
   OPT_SPEED,
+  OPT_FORCE,
   OPT_HELP
 };
 
@@ -134,6 +135,7 @@ static int parse_args(int argc, char **argv, sim_args *a) {
                                            {"max-rows", required_argument, 0, OPT_MAXROWS},
                                            {"road", required_argument, 0, OPT_ROAD},
                                            {"speed", required_argument, 0, OPT_SPEED},
+                                           {"force", required_argument, 0, OPT_FORCE},
                                            {0, 0, 0, 0}};
   int c, rc = EXIT_OK;
   double v;
@@ -175,6 +177,7 @@ static int parse_args(int argc, char **argv, sim_args *a) {
     case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
     case OPT_ROAD:
     case OPT_SPEED: rc = cli_road_option(&a->road, "simulate", c == OPT_SPEED, optarg); break;
+    case OPT_FORCE: rc = cli_force_option(&a->road, optarg); break;
     case OPT_HELP:
     case 'h': fputs(simulate_help, stdout); return -1;
     default:
@@ -408,5 +411,6 @@ int cmd_simulate(int argc, char **argv) {
   if (rc == EXIT_OK) rc = run(&a);
   cli_model_args_free(&a.m);
   free((void *)a.road.specs);
+  free((void *)a.road.forces);
   return rc < 0 ? EXIT_OK : rc;
 }

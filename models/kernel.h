@@ -102,6 +102,11 @@ struct jn_mech {
   int *rtrack;
   int nroad; /* elements with rcoef != 0 */
   const jn_road *road;
+  /* Harmonic forces: force k is famp[k] sin(2 pi ffreq[k] t + fphase[k]) on coordinate
+   * fcoord[k]. */
+  int nforce, capf;
+  int *fcoord;
+  double *famp, *ffreq, *fphase;
 };
 
 /* Row e of B times x: U_e for x the positions, V_e for the velocities, its rate for the

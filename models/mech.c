@@ -42,9 +42,10 @@ void jn_mech_free(jn_mech *m) {
       jn_dealloc(ctx, m->names[i]);
   for (int e = 0; e < m->ne; e++)
     jn_dealloc(ctx, m->ename[e]);
-  void *arrays[] = {m->names,    m->mass,          m->ename,  m->law,  m->eff,   m->row, m->col,
-                    m->val,      m->guard,         m->cguard, m->rw,   m->lw,    m->rm,  m->lm,
-                    m->guard_el, m->guard_contact, m->rcoef,  m->roff, m->rtrack};
+  void *arrays[] = {m->names,  m->mass,   m->ename,    m->law,           m->eff,   m->row,
+                    m->col,    m->val,    m->guard,    m->cguard,        m->rw,    m->lw,
+                    m->rm,     m->lm,     m->guard_el, m->guard_contact, m->rcoef, m->roff,
+                    m->rtrack, m->fcoord, m->famp,     m->ffreq,         m->fphase};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
   jn_dealloc(ctx, m);
@@ -208,6 +209,8 @@ int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
     if (m->rcoef[e] != 0)
       status = jn_mech_set_element_road(c, e, m->rcoef[e], m->rtrack[e], m->roff[e]);
   if (status == JN_OK) jn_mech_set_road(c, m->road);
+  for (int k = 0; status == JN_OK && k < m->nforce; k++)
+    status = jn_mech_add_force(c, m->fcoord[k], m->famp[k], m->ffreq[k], m->fphase[k]);
   if (status != JN_OK) {
     jn_mech_free(c);
     c = NULL;
@@ -283,8 +286,77 @@ int jn_mech_element_road(const jn_mech *m, int e, double *coef, int *track, doub
   return m->rcoef[e] != 0;
 }
 
-/* Non-zero when the flow depends on time: some element is on a road that is set. */
-static int driven(const jn_mech *m) { return m->nroad > 0 && m->road != NULL; }
+/* ---- harmonic forces ------------------------------------------------------------------- */
+
+static int check_force(const jn_mech *m, int coord, double amplitude, double frequency,
+                       double phase) {
+  if (coord < 0 || coord >= m->n)
+    return jn_fail(m->ctx, JN_ERR_INPUT, "force: coordinate %d out of range", coord);
+  if (!isfinite(amplitude) || !isfinite(frequency) || frequency < 0 || !isfinite(phase))
+    return jn_fail(m->ctx, JN_ERR_INPUT,
+                   "force on %s: amplitude and phase must be finite, the frequency finite and "
+                   "not negative",
+                   m->names[coord] ? m->names[coord] : "?");
+  return JN_OK;
+}
+
+int jn_mech_add_force(jn_mech *m, int coord, double amplitude, double frequency, double phase) {
+  int status = check_force(m, coord, amplitude, frequency, phase);
+  if (status != JN_OK) return status;
+  if (m->nforce == m->capf) {
+    size_t cap = m->capf ? 2 * (size_t)m->capf : 4;
+    if (grow(m->ctx, (void **)&m->fcoord, cap, sizeof *m->fcoord) ||
+        grow(m->ctx, (void **)&m->famp, cap, sizeof *m->famp) ||
+        grow(m->ctx, (void **)&m->ffreq, cap, sizeof *m->ffreq) ||
+        grow(m->ctx, (void **)&m->fphase, cap, sizeof *m->fphase))
+      return JN_ERR_NOMEM;
+    m->capf = (int)cap;
+  }
+  m->fcoord[m->nforce] = coord;
+  m->nforce++;
+  return jn_mech_set_force(m, m->nforce - 1, amplitude, frequency, phase);
+}
+
+int jn_mech_set_force(jn_mech *m, int k, double amplitude, double frequency, double phase) {
+  if (k < 0 || k >= m->nforce) return jn_fail(m->ctx, JN_ERR_INPUT, "force %d out of range", k);
+  int status = check_force(m, m->fcoord[k], amplitude, frequency, phase);
+  if (status != JN_OK) return status;
+  m->famp[k] = amplitude;
+  m->ffreq[k] = frequency;
+  m->fphase[k] = phase;
+  return JN_OK;
+}
+
+int jn_mech_n_forces(const jn_mech *m) { return m->nforce; }
+
+int jn_mech_force(const jn_mech *m, int k, int *coord, double *amplitude, double *frequency,
+                  double *phase) {
+  if (k < 0 || k >= m->nforce) return jn_fail(m->ctx, JN_ERR_INPUT, "force %d out of range", k);
+  if (coord) *coord = m->fcoord[k];
+  if (amplitude) *amplitude = m->famp[k];
+  if (frequency) *frequency = m->ffreq[k];
+  if (phase) *phase = m->fphase[k];
+  return JN_OK;
+}
+
+/* Adds every harmonic force at t, divided by its coordinate's mass, to the accelerations a. */
+static void add_forces(const jn_mech *m, double t, double *a) {
+  for (int k = 0; k < m->nforce; k++)
+    a[m->fcoord[k]] +=
+        m->famp[k] * sin(2.0 * JN_PI * m->ffreq[k] * t + m->fphase[k]) / m->mass[m->fcoord[k]];
+}
+
+void jn_mech_force_at(const jn_mech *m, double t, double *f) {
+  for (int i = 0; i < m->n; i++)
+    f[i] = 0.0;
+  for (int k = 0; k < m->nforce; k++)
+    f[m->fcoord[k]] += m->famp[k] * sin(2.0 * JN_PI * m->ffreq[k] * t + m->fphase[k]);
+}
+
+/* Non-zero when some element is on a road that is set. */
+static int on_road(const jn_mech *m) { return m->nroad > 0 && m->road != NULL; }
+/* Non-zero when the flow depends on time: on a road, or under a harmonic force. */
+static int driven(const jn_mech *m) { return on_road(m) || m->nforce > 0; }
 
 void jn_mech_road_shift(const jn_mech *m, double t, double *sh) {
   int ne = m->ne;
@@ -301,7 +373,7 @@ void jn_mech_road_shift(const jn_mech *m, double t, double *sh) {
 int jn_mech_stop_times(const jn_mech *m, double t0, double t1, double **times, long *n) {
   *times = NULL;
   *n = 0;
-  if (!driven(m)) return JN_OK;
+  if (!on_road(m)) return JN_OK;
   long total = 0, got;
   int status;
   for (int e = 0; e < m->ne; e++) {
@@ -492,6 +564,7 @@ static int driven_flow(const mech_sys *s, double t, const double *y, double *ydo
   memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
   jn_mech_road_shift(m, t, sh);
   jn_kernel_accel_shift(m, y, bits, laws, sh, ydot + n);
+  add_forces(m, t, ydot + n);
   if (s->diss) {
     double p = 0.0;
     for (int e = 0; e < ne; e++) {
@@ -583,7 +656,7 @@ static int mech_guards(double t, const double *y, double *g, int branch, void *u
   const mech_sys *s = ud;
   const jn_mech *m = s->m;
   const double *v = y + m->n;
-  int road = driven(m);
+  int road = on_road(m);
   for (int j = 0; j < m->ng; j++) {
     int e = s->dguard_row[j];
     if (e < 0 || road) {
@@ -860,7 +933,7 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   d.guards = m->ng ? mech_guards : NULL;
   d.initial_branch = m->ng ? mech_initial : NULL;
   /* springs and lifted contacts store energy, dampers with c >= 0 only take it out, and
-   * nothing but a road forces the mechanical form: passive without one */
+   * nothing but a road or a harmonic force drives the mechanical form: passive without them */
   d.energy = mech_energy_of;
   d.passive = !driven(m);
   for (int e = 0; e < m->ne; e++)

@@ -5,6 +5,7 @@
 
 #include "jounce/ctx.h"
 #include "jounce/export.h"
+#include "jounce/frc.h"
 #include "jounce/lapack.h"
 #include "jounce/limits.h"
 #include "jounce/mech.h"

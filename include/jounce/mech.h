@@ -103,6 +103,21 @@ JN_API void jn_mech_road_shift(const jn_mech *m, double t, double *sh);
  * and possibly repeated: what jn_sim_opts.stop_times takes. */
 JN_API int jn_mech_stop_times(const jn_mech *m, double t0, double t1, double **times, long *n);
 
+/* Harmonic forcing: a force amplitude sin(2 pi frequency t + phase) (N; phase in rad) on
+ * coordinate `coord`, positive along it, added to that coordinate's equation. Forces add up;
+ * the flow becomes time-dependent and the model is not passive (no energy check). The
+ * Jacobian and the guards do not change. jn_mech_set_force changes force k (0-based, in the
+ * order added); jn_mech_force reads it (any pointer may be NULL). A coordinate out of range,
+ * a non-finite value or a negative frequency is JN_ERR_INPUT. */
+JN_API int jn_mech_add_force(jn_mech *m, int coord, double amplitude, double frequency,
+                             double phase);
+JN_API int jn_mech_set_force(jn_mech *m, int k, double amplitude, double frequency, double phase);
+JN_API int jn_mech_n_forces(const jn_mech *m);
+JN_API int jn_mech_force(const jn_mech *m, int k, int *coord, double *amplitude, double *frequency,
+                         double *phase);
+/* The harmonic forces at time t, summed per coordinate (ndof values). */
+JN_API void jn_mech_force_at(const jn_mech *m, double t, double *f);
+
 JN_API int jn_mech_ndof(const jn_mech *m);
 JN_API const char *jn_mech_coord_name(const jn_mech *m, int i);
 JN_API double jn_mech_mass(const jn_mech *m, int i);
