@@ -220,5 +220,6 @@ int cmd_nnm(int argc, char **argv);      /* cli/nnm.c */
 int cmd_rom(int argc, char **argv);      /* cli/rom.c */
 int cmd_skeleton(int argc, char **argv); /* cli/skeleton.c */
 int cmd_settle(int argc, char **argv);   /* cli/settle.c */
+int cmd_frc(int argc, char **argv);      /* cli/frc.c */
 
 #endif

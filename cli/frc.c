@@ -1,0 +1,587 @@
+/* `jounce frc`: the forced response of a model under a sine road (in phase, or with the
+ * wheelbase delay at a speed) or a harmonic force on one mass: periodic orbits by shooting
+ * continued in frequency or amplitude (stable and unstable, bifurcations marked), or the
+ * linearised twin's exact response, written as CSV and JSON and drawn with the backbone of
+ * `jounce skeleton` over it. */
+#include <cjson/cJSON.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/cli.h"
+#include "cli/modes_cli.h"
+#include "cli/road_cli.h"
+#include "jounce/frc.h"
+#include "jounce/skeleton.h"
+
+static const char frc_help[] =
+    "usage: jounce frc --model M (--road sine:amplitude=A | --force mass=NAME,amplitude=F)\n"
+    "                  --freq F0:F1 [options]\n"
+    "       jounce frc ... --freq F --amp A0:A1     (continued in the forcing amplitude)\n"
+    "\n"
+    "Steady periodic response to harmonic forcing: periodic orbits by shooting (Newton on the\n"
+    "period map, the monodromy from the variational equations and the saltation matrix at\n"
+    "every switch), continued by pseudo-arclength through folds; Floquet multipliers give\n"
+    "stability and mark folds, branch points, period doublings and Neimark-Sacker points.\n"
+    "\n"
+    "  --model M, --set S.K=V   the model, as for simulate\n"
+    "  --road sine:amplitude=A   the road r = A sin(2 pi f t) under every road element (A in\n"
+    "                      m, or with mm, cm); the frequency is --freq's\n"
+    "  --speed V           with --road: each wheel sees the sine offset / V later (the full\n"
+    "                      car's rear wheels (l1 + l2) / V); without it every wheel is in phase\n"
+    "  --force mass=NAME,amplitude=F   a force F sin(2 pi f t) (N) on coordinate NAME\n"
+    "  --freq F0:F1        continue the frequency from F0 to F1 (Hz); or one frequency F\n"
+    "                      with --amp\n"
+    "  --amp A0:A1         continue the forcing amplitude from A0 to A1 (m or N) at --freq F\n"
+    "  --period K          orbits of period K / f (subharmonics; default 1); the start is the\n"
+    "                      orbit Newton reaches from the linear response\n"
+    "  --coord NAME        the state measured (default: the first coordinate)\n"
+    "  --measure M         ptp (peak-to-peak, default) or rms of that state\n"
+    "  --method M          shooting (default) | linear (the linearised twin, exact) | rom\n"
+    "                      (not yet)\n"
+    "  --points N          linear: frequencies on the grid (default 400); shooting: at most N\n"
+    "                      points on the curve (default 3000)\n"
+    "  --ds-max S          shooting: largest continuation step, scaled (default 0.2)\n"
+    "  --backbone J        with --plot: draw the shooting skeleton of NNM J (default 1; 0 none)\n"
+    "  --rtol R --atol A   integration tolerances (default 1e-10, 1e-12)\n"
+    "  --out FILE          CSV frequency_hz,forcing_amplitude,amplitude,stable,floquet_max,\n"
+    "                      bifurcation,ptp_<state>...,y0_<state>... (SI; y0 = the orbit at\n"
+    "                      t = 0); '-' for stdout (the summary then goes to stderr)\n"
+    "  --json FILE         the curve and its bifurcations as JSON ('-' for stdout)\n"
+    "  --plot FILE         amplitude against the parameter, stable solid, unstable dashed,\n"
+    "                      bifurcations marked (svg, png, pdf; script kept as FILE.gp)\n"
+    "\n"
+    "Exit status: 0 done (a curve that stops early says why), 2 bad input, 3 solver failure,\n"
+    "1 other.\n";
+
+typedef struct {
+  cli_model_args m;
+  const char *road, *force, *freq, *amp, *coord, *measure, *method, *out, *json, *plot;
+  const char *speed_text;
+  double speed, rtol, atol, ds_max;
+  int period, points, backbone;
+  FILE *report;
+} frc_args;
+
+enum {
+  OPT_SET = 256,
+  OPT_ROAD,
+  OPT_SPEED,
+  OPT_FORCE,
+  OPT_FREQ,
+  OPT_AMP,
+  OPT_PERIOD,
+  OPT_COORD,
+  OPT_MEASURE,
+  OPT_METHOD,
+  OPT_POINTS,
+  OPT_DS,
+  OPT_BACKBONE,
+  OPT_RTOL,
+  OPT_ATOL,
+  OPT_OUT,
+  OPT_JSON,
+  OPT_PLOT,
+  OPT_HELP
+};
+
+static int once(const char **slot, const char *opt, const char *arg) {
+  if (*slot) return cli_usage_error("frc", "%s given twice", opt);
+  *slot = arg;
+  return EXIT_OK;
+}
+
+static int parse(int argc, char **argv, frc_args *a) {
+  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
+                                           {"set", required_argument, 0, OPT_SET},
+                                           {"road", required_argument, 0, OPT_ROAD},
+                                           {"speed", required_argument, 0, OPT_SPEED},
+                                           {"force", required_argument, 0, OPT_FORCE},
+                                           {"freq", required_argument, 0, OPT_FREQ},
+                                           {"amp", required_argument, 0, OPT_AMP},
+                                           {"period", required_argument, 0, OPT_PERIOD},
+                                           {"coord", required_argument, 0, OPT_COORD},
+                                           {"measure", required_argument, 0, OPT_MEASURE},
+                                           {"method", required_argument, 0, OPT_METHOD},
+                                           {"points", required_argument, 0, OPT_POINTS},
+                                           {"ds-max", required_argument, 0, OPT_DS},
+                                           {"backbone", required_argument, 0, OPT_BACKBONE},
+                                           {"rtol", required_argument, 0, OPT_RTOL},
+                                           {"atol", required_argument, 0, OPT_ATOL},
+                                           {"out", required_argument, 0, OPT_OUT},
+                                           {"json", required_argument, 0, OPT_JSON},
+                                           {"plot", required_argument, 0, OPT_PLOT},
+                                           {"help", no_argument, 0, OPT_HELP},
+                                           {0, 0, 0, 0}};
+  int c, rc = EXIT_OK;
+  double v;
+  opterr = 0;
+  optind = 1;
+  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
+    switch (c) {
+    case 'm': a->m.model = optarg; break;
+    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
+    case OPT_ROAD: rc = once(&a->road, "--road", optarg); break;
+    case OPT_FORCE: rc = once(&a->force, "--force", optarg); break;
+    case OPT_SPEED:
+      if (jn_parse_speed(optarg, &a->speed) != JN_OK || !(a->speed > 0))
+        rc = cli_usage_error("frc", "--speed %s: expected a speed > 0 in m/s, or with kmh", optarg);
+      a->speed_text = optarg;
+      break;
+    case OPT_FREQ: rc = once(&a->freq, "--freq", optarg); break;
+    case OPT_AMP: rc = once(&a->amp, "--amp", optarg); break;
+    case OPT_PERIOD:
+      rc = cli_number("--period", optarg, 1, 1000, &v);
+      a->period = (int)v;
+      if (rc == EXIT_OK && v != floor(v))
+        rc = cli_usage_error("frc", "--period %s: expected a whole number", optarg);
+      break;
+    case OPT_COORD: a->coord = optarg; break;
+    case OPT_MEASURE: a->measure = optarg; break;
+    case OPT_METHOD: a->method = optarg; break;
+    case OPT_POINTS:
+      rc = cli_number("--points", optarg, 2, 1e6, &v);
+      a->points = (int)v;
+      if (rc == EXIT_OK && v != floor(v))
+        rc = cli_usage_error("frc", "--points %s: expected a whole number", optarg);
+      break;
+    case OPT_DS: rc = cli_number("--ds-max", optarg, 1e-6, 10, &a->ds_max); break;
+    case OPT_BACKBONE:
+      rc = cli_number("--backbone", optarg, 0, 1000, &v);
+      a->backbone = (int)v;
+      if (rc == EXIT_OK && v != floor(v))
+        rc = cli_usage_error("frc", "--backbone %s: expected a whole number", optarg);
+      break;
+    case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 1e-3, &a->rtol); break;
+    case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1e-6, &a->atol); break;
+    case OPT_OUT: a->out = optarg; break;
+    case OPT_JSON: a->json = optarg; break;
+    case OPT_PLOT: a->plot = optarg; break;
+    case OPT_HELP:
+    case 'h': fputs(frc_help, stdout); return -1;
+    default: return cli_usage_error("frc", "unknown or incomplete option '%s'", argv[optind - 1]);
+    }
+  }
+  if (rc == EXIT_OK && optind < argc)
+    rc = cli_usage_error("frc", "unexpected argument '%s'", argv[optind]);
+  if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("frc", "--model is required");
+  if (rc == EXIT_OK && !a->road == !a->force)
+    rc = cli_usage_error("frc", "give one of --road sine:amplitude=A and --force SPEC");
+  if (rc == EXIT_OK && a->speed_text && !a->road)
+    rc = cli_usage_error("frc", "--speed %s: only with --road", a->speed_text);
+  if (rc == EXIT_OK && !a->freq) rc = cli_usage_error("frc", "--freq is required");
+  if (rc == EXIT_OK && a->measure && strcmp(a->measure, "ptp") && strcmp(a->measure, "rms"))
+    rc = cli_usage_error("frc", "--measure %s: allowed ptp, rms", a->measure);
+  if (rc == EXIT_OK && a->method && strcmp(a->method, "shooting") && strcmp(a->method, "linear") &&
+      strcmp(a->method, "rom"))
+    rc = cli_usage_error("frc", "--method %s: allowed shooting, linear, rom", a->method);
+  if (rc == EXIT_OK && a->method && strcmp(a->method, "rom") == 0)
+    rc = cli_usage_error("frc",
+                         "--method rom: not yet (the forced reduced-order model on the branch "
+                         "manifolds is not built); use shooting or linear");
+  if (rc == EXIT_OK) rc = cli_plot_arg("frc", "--plot", a->plot);
+  if (rc == EXIT_OK && a->plot) rc = cli_plot_data_arg("frc", "--out", a->out);
+  if (rc == EXIT_OK && a->plot && a->out && !cli_output_is_file(a->out))
+    rc = cli_usage_error("frc",
+                         "--plot %s: gnuplot reads the curve from --out %s, which must then be "
+                         "a file",
+                         a->plot, a->out);
+  if (rc == EXIT_OK) {
+    cli_files fs = {0};
+    char data[4200] = "";
+    if (a->plot && !a->out && cli_plot_sibling(a->plot, "csv", data, sizeof data) != 0)
+      return cli_usage_error("frc", "--plot %s: path too long", a->plot);
+    cli_files_model(&fs, a->m.model);
+    cli_files_output(&fs, "--out", a->out);
+    cli_files_output(&fs, "--json", a->json);
+    cli_files_plot(&fs, "--plot", a->plot, data[0] ? data : NULL);
+    rc = cli_files_check("frc", &fs);
+    a->report = cli_files_report(&fs);
+  }
+  return rc;
+}
+
+/* "X" or "X0:X1" (numbers, or lengths with a unit when `length`): *two says which. */
+static int range(jn_ctx *ctx, const char *opt, const char *text, int length, double *x0, double *x1,
+                 int *two) {
+  char buf[256];
+  if (strlen(text) >= sizeof buf) return jn_fail(ctx, JN_ERR_INPUT, "%s: too long", opt);
+  strcpy(buf, text);
+  char *colon = strchr(buf, ':');
+  *two = colon != NULL;
+  if (colon) *colon = '\0';
+  for (int k = 0; k < 1 + *two; k++) {
+    const char *s = k ? colon + 1 : buf;
+    double *out = k ? x1 : x0;
+    int st = length ? jn_parse_quantity_as(s, JN_UNIT_LENGTH, out) : jn_parse_number(s, out);
+    if (st != JN_OK || !isfinite(*out))
+      return jn_fail(ctx, JN_ERR_INPUT, "%s %s: '%s' is not a finite %s", opt, text, s,
+                     length ? "length (m, mm, cm)" : "number");
+  }
+  if (!*two) *x1 = *x0;
+  return JN_OK;
+}
+
+/* --road sine:amplitude=A: the amplitude in m. */
+static int road_amplitude(jn_ctx *ctx, const char *spec, double *amp) {
+  static const char prefix[] = "sine:amplitude=";
+  size_t len = strlen(prefix);
+  if (strncmp(spec, prefix, len) != 0 || strchr(spec + len, ','))
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "--road %s: frc takes sine:amplitude=A (the frequency comes from --freq)", spec);
+  if (jn_parse_quantity_as(spec + len, JN_UNIT_LENGTH, amp) != JN_OK || !isfinite(*amp))
+    return jn_fail(ctx, JN_ERR_INPUT, "--road %s: amplitude: not a length (m, mm, cm)", spec);
+  return JN_OK;
+}
+
+typedef struct {
+  int n; /* points */
+  double *freq, *famp, *amp, *fmax;
+  int *stable;
+  const jn_frc *curve; /* shooting; NULL for linear (then ptp in lin_ptp) */
+  double *lin_ptp;
+} table;
+
+static void table_free(table *t) {
+  free(t->freq);
+  free(t->lin_ptp);
+}
+
+/* The linear twin's response on a grid of the parameter. */
+static int linear_table(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f0, int by_freq, double x0,
+                        double x1, int points, int coord, int rms, int N, table *t) {
+  int status = JN_OK;
+  t->n = points;
+  t->freq = calloc((size_t)points * 4, sizeof *t->freq);
+  t->stable = calloc((size_t)points, sizeof *t->stable);
+  t->lin_ptp = calloc((size_t)points * (size_t)(3 * N), sizeof *t->lin_ptp);
+  if (!t->freq || !t->stable || !t->lin_ptp) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  t->famp = t->freq + points, t->amp = t->famp + points, t->fmax = t->amp + points;
+  for (int i = 0; i < points && status == JN_OK; i++) {
+    jn_forcing f = *f0;
+    double x = x0 + (x1 - x0) * i / (points - 1);
+    if (by_freq)
+      f.frequency = x;
+    else
+      f.amplitude = x;
+    double *re = t->lin_ptp + (size_t)i * 3 * N, *im = re + N, *ptp = im + N;
+    if ((status = jn_frc_linear(ctx, m, &f, re, im)) != JN_OK) break;
+    for (int k = 0; k < N; k++)
+      ptp[k] = 2 * hypot(re[k], im[k]);
+    t->freq[i] = f.frequency;
+    t->famp[i] = f.amplitude;
+    t->amp[i] = rms ? hypot(re[coord], im[coord]) / sqrt(2.0) : ptp[coord];
+    t->fmax[i] = NAN;
+    t->stable[i] = 1;
+  }
+  return status;
+}
+
+static const double *row_ptp(const table *t, int i, int N) {
+  return t->curve ? jn_frc_peak_to_peak(t->curve, i) : t->lin_ptp + (size_t)i * 3 * N + 2 * N;
+}
+
+static const char *bif_at(const jn_frc *c, int i) {
+  for (int k = 0; c && k < jn_frc_n_bifurcations(c); k++) {
+    jn_bif_kind kind;
+    int after;
+    jn_frc_bifurcation(c, k, &kind, NULL, NULL, NULL, &after);
+    if (after == i) return jn_bif_name(kind);
+  }
+  return "";
+}
+
+static void write_csv(FILE *f, const table *t, const jn_system_desc *d) {
+  int N = d->n;
+  fprintf(f, "frequency_hz,forcing_amplitude,amplitude,stable,floquet_max,bifurcation");
+  for (int k = 0; k < N; k++)
+    fprintf(f, ",ptp_%s", d->names[k]);
+  if (t->curve)
+    for (int k = 0; k < N; k++)
+      fprintf(f, ",y0_%s", d->names[k]);
+  fprintf(f, "\n");
+  for (int i = 0; i < t->n; i++) {
+    fprintf(f, "%.17g,%.17g,%.17g,%d,%.10g,%s", t->freq[i], t->famp[i], t->amp[i], t->stable[i],
+            t->fmax[i], bif_at(t->curve, i));
+    const double *ptp = row_ptp(t, i, N);
+    for (int k = 0; k < N; k++)
+      fprintf(f, ",%.17g", ptp[k]);
+    for (int k = 0; t->curve && k < N; k++)
+      fprintf(f, ",%.17g", jn_frc_y0(t->curve, i)[k]);
+    fprintf(f, "\n");
+  }
+}
+
+static cJSON *json_of(const frc_args *a, const table *t, const char *coord, int by_freq) {
+  cJSON *root = cJSON_CreateObject(), *pts = cJSON_CreateArray(), *bifs = cJSON_CreateArray();
+  cJSON_AddStringToObject(root, "model", a->m.model);
+  cJSON_AddStringToObject(root, "method", a->method ? a->method : "shooting");
+  cJSON_AddStringToObject(root, "forcing", a->road ? "road" : "force");
+  cJSON_AddStringToObject(root, "parameter", by_freq ? "frequency" : "amplitude");
+  cJSON_AddStringToObject(root, "coordinate", coord);
+  cJSON_AddStringToObject(root, "measure", a->measure ? a->measure : "ptp");
+  cJSON_AddNumberToObject(root, "period", a->period ? a->period : 1);
+  cJSON_AddStringToObject(root, "stop", t->curve ? jn_frc_stop(t->curve) : "");
+  for (int i = 0; i < t->n; i++) {
+    cJSON *p = cJSON_CreateObject();
+    cJSON_AddNumberToObject(p, "frequency_hz", t->freq[i]);
+    cJSON_AddNumberToObject(p, "forcing_amplitude", t->famp[i]);
+    cJSON_AddNumberToObject(p, "amplitude", t->amp[i]);
+    cJSON_AddBoolToObject(p, "stable", t->stable[i]);
+    if (isfinite(t->fmax[i])) cJSON_AddNumberToObject(p, "floquet_max", t->fmax[i]);
+    cJSON_AddItemToArray(pts, p);
+  }
+  for (int k = 0; t->curve && k < jn_frc_n_bifurcations(t->curve); k++) {
+    jn_bif_kind kind;
+    double fr, fa, am;
+    int after;
+    jn_frc_bifurcation(t->curve, k, &kind, &fr, &fa, &am, &after);
+    cJSON *b = cJSON_CreateObject();
+    cJSON_AddStringToObject(b, "kind", jn_bif_name(kind));
+    cJSON_AddNumberToObject(b, "frequency_hz", fr);
+    cJSON_AddNumberToObject(b, "forcing_amplitude", fa);
+    cJSON_AddNumberToObject(b, "amplitude", am);
+    cJSON_AddNumberToObject(b, "after_point", after);
+    cJSON_AddItemToArray(bifs, b);
+  }
+  cJSON_AddItemToObject(root, "points", pts);
+  cJSON_AddItemToObject(root, "bifurcations", bifs);
+  return root;
+}
+
+/* Amplitude against the parameter: stable solid, unstable dashed, bifurcations as points and
+ * the backbone (frequency against amplitude of the measured coordinate) over it. */
+static int draw(jn_ctx *ctx, const frc_args *a, const jn_model *model, const table *t,
+                const jn_skeleton *bb, const char *csv, const char *coord, int cidx, int by_freq) {
+  char *body = NULL;
+  size_t len = 0;
+  int status = JN_OK;
+  double scale;
+  const char *unit = cli_coord_unit(model, coord, &scale);
+  FILE *g = open_memstream(&body, &len);
+  if (!g) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  char title[700], yl[300];
+  snprintf(title, sizeof title, "%s: forced response (%s), %s", a->m.model,
+           a->method ? a->method : "shooting", a->road ? a->road : a->force);
+  snprintf(yl, sizeof yl, "%s of %s [%s]",
+           a->measure && !strcmp(a->measure, "rms") ? "RMS" : "peak-to-peak", coord, unit);
+  fprintf(g, "set grid\nset key outside right top\nset title ");
+  cli_gp_text(g, title);
+  fprintf(g, "\nset ylabel ");
+  cli_gp_text(g, yl);
+  fprintf(g, "\nset xlabel '%s'\n", by_freq ? "forcing frequency [Hz]" : "forcing amplitude");
+  int nb = t->curve ? jn_frc_n_bifurcations(t->curve) : 0;
+  if (nb > 0) {
+    fprintf(g, "$bif << EOD\n");
+    for (int k = 0; k < nb; k++) {
+      jn_bif_kind kind;
+      double fr, fa, am;
+      jn_frc_bifurcation(t->curve, k, &kind, &fr, &fa, &am, NULL);
+      fprintf(g, "%.10g,%.10g,%d\n", by_freq ? fr : fa, am * scale, (int)kind);
+    }
+    fprintf(g, "EOD\n");
+  }
+  int nbb = bb && by_freq ? jn_skeleton_n_points(bb) : 0;
+  if (nbb > 0) {
+    fprintf(g, "$backbone << EOD\n");
+    int rms = a->measure && !strcmp(a->measure, "rms");
+    for (int i = 0; i < nbb; i++)
+      fprintf(g, "%.10g,%.10g\n", jn_skeleton_freq_hz(bb, i),
+              jn_skeleton_amps(bb, i)[cidx] * scale * (rms ? 1 / sqrt(2.0) : 2.0));
+    fprintf(g, "EOD\n");
+  }
+  int xc = by_freq ? 1 : 2;
+  fprintf(g, "plot ");
+  status = cli_gp_data(ctx, g, a->plot, csv);
+  fprintf(g,
+          " skip 1 using %d:($4 == 1 ? $3 * %.17g : NaN) with lines lw 2 lc rgb '#1f4e9c' "
+          "title 'stable', \\\n     ",
+          xc, scale);
+  if (status == JN_OK) status = cli_gp_data(ctx, g, a->plot, csv);
+  fprintf(g,
+          " skip 1 using %d:($4 == 0 ? $3 * %.17g : NaN) with lines lw 2 dt 2 lc rgb '#d62728' "
+          "title 'unstable'",
+          xc, scale);
+  if (nb > 0)
+    fprintf(g, ", \\\n     $bif using 1:2 with points pt 7 ps 1.3 lc rgb 'black' title "
+               "'bifurcations'");
+  if (nbb > 0)
+    fprintf(g, ", \\\n     $backbone using 1:2 with lines lw 1.5 dt 3 lc rgb '#2ca02c' title "
+               "'backbone (skeleton, shooting)'");
+  fprintf(g, "\n");
+  if (fclose(g) != 0 && status == JN_OK) status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  if (status == JN_OK) status = cli_gnuplot(ctx, a->plot, 1000, 600, body, len);
+  free(body);
+  return status;
+}
+
+static void summary(FILE *r, const frc_args *a, const table *t, const char *coord) {
+  int ipk = 0;
+  for (int i = 1; i < t->n; i++)
+    if (t->amp[i] > t->amp[ipk]) ipk = i;
+  int unstable = 0;
+  for (int i = 0; i < t->n; i++)
+    unstable += !t->stable[i];
+  fprintf(r, "%s, %s: %d points, %d unstable; %s of %s peaks at %.6g (f %.6g Hz)\n", a->m.model,
+          a->method ? a->method : "shooting", t->n, unstable,
+          a->measure && !strcmp(a->measure, "rms") ? "RMS" : "peak-to-peak", coord,
+          t->n ? t->amp[ipk] : NAN, t->n ? t->freq[ipk] : NAN);
+  for (int k = 0; t->curve && k < jn_frc_n_bifurcations(t->curve); k++) {
+    jn_bif_kind kind;
+    double fr, fa, am;
+    jn_frc_bifurcation(t->curve, k, &kind, &fr, &fa, &am, NULL);
+    fprintf(r, "  %-15s at f %.9g Hz, forcing amplitude %.6g, amplitude %.6g\n", jn_bif_name(kind),
+            fr, fa, am);
+  }
+  if (t->curve && jn_frc_stop(t->curve)[0]) fprintf(r, "  stopped: %s\n", jn_frc_stop(t->curve));
+}
+
+int cmd_frc(int argc, char **argv) {
+  frc_args a;
+  memset(&a, 0, sizeof a);
+  a.report = stdout;
+  int rc = parse(argc, argv, &a), status = JN_OK;
+  if (rc != EXIT_OK) {
+    cli_model_args_free(&a.m);
+    return rc < 0 ? EXIT_OK : rc;
+  }
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  jn_system *sys = NULL;
+  jn_frc *curve = NULL;
+  jn_skeleton *bb = NULL;
+  cli_out *out = NULL;
+  table t = {0};
+  char tmpcsv[4200] = "";
+  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
+  const jn_mech *m = jn_model_mech(model);
+  if ((status = jn_mech_system(ctx, m, 0, &sys))) goto cleanup;
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  jn_forcing f = {JN_FORCING_ROAD, 0.0, 1.0, 0, a.speed};
+  if (a.road && (status = road_amplitude(ctx, a.road, &f.amplitude))) goto cleanup;
+  if (a.force) {
+    double ph;
+    f.kind = JN_FORCING_MASS;
+    if ((status = cli_force_parse(ctx, m, a.force, 1, &f.coord, &f.amplitude, &f.frequency, &ph)))
+      goto cleanup;
+    if (isnan(f.frequency)) f.frequency = 1.0;
+    if (ph != 0.0) {
+      status = jn_fail(ctx, JN_ERR_INPUT, "--force %s: frc takes no phase (the orbit has its own)",
+                       a.force);
+      goto cleanup;
+    }
+  }
+  double f0, f1, a0 = f.amplitude, a1 = f.amplitude;
+  int two_f, two_a = 0;
+  if ((status = range(ctx, "--freq", a.freq, 0, &f0, &f1, &two_f))) goto cleanup;
+  if (a.amp && (status = range(ctx, "--amp", a.amp, 0, &a0, &a1, &two_a))) goto cleanup;
+  if (!(fmin(f0, f1) > 0) || (two_f && f0 == f1)) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "--freq %s: frequencies must be positive and the ends differ", a.freq);
+    goto cleanup;
+  }
+  if (two_f == two_a) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     two_f ? "--freq %s with --amp %s: continue one of them, not both"
+                           : "--freq %s: give a range F0:F1, or --amp A0:A1 at this frequency%s",
+                     a.freq, two_f ? a.amp : "");
+    goto cleanup;
+  }
+  if (two_a && a0 == a1) {
+    status = jn_fail(ctx, JN_ERR_INPUT, "--amp %s: the ends must differ", a.amp);
+    goto cleanup;
+  }
+  int by_freq = two_f, coord = 0;
+  if (a.coord && (coord = jn_system_state_index(sys, a.coord)) < 0) {
+    status = jn_fail(ctx, JN_ERR_INPUT, "--coord %s: the model has no state of that name", a.coord);
+    goto cleanup;
+  }
+  f.frequency = f0;
+  f.amplitude = a0;
+  int rms = a.measure && !strcmp(a.measure, "rms");
+  if (a.method && strcmp(a.method, "linear") == 0) {
+    if ((status = linear_table(ctx, m, &f, by_freq, by_freq ? f0 : a0, by_freq ? f1 : a1,
+                               a.points ? a.points : 400, coord, rms, d->n, &t)))
+      goto cleanup;
+  } else {
+    jn_frc_opts o;
+    jn_frc_opts_default(&o);
+    o.param = by_freq ? JN_FRC_FREQUENCY : JN_FRC_AMPLITUDE;
+    o.from = by_freq ? f0 : a0;
+    o.to = by_freq ? f1 : a1;
+    o.period = a.period ? a.period : 1;
+    o.coord = coord;
+    o.measure = rms ? JN_FRC_RMS : JN_FRC_PEAK_TO_PEAK;
+    if (a.points) o.max_points = a.points;
+    if (a.ds_max > 0) o.ds_max = a.ds_max;
+    if (a.rtol > 0) o.shoot.rtol = a.rtol;
+    if (a.atol > 0) o.shoot.atol = a.atol;
+    if ((status = jn_frc_create(ctx, m, &f, &o, &curve))) goto cleanup;
+    t.curve = curve;
+    t.n = jn_frc_n_points(curve);
+    t.freq = calloc((size_t)(t.n > 0 ? t.n : 1) * 4, sizeof *t.freq);
+    t.stable = calloc((size_t)(t.n > 0 ? t.n : 1), sizeof *t.stable);
+    if (!t.freq || !t.stable) {
+      status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+      goto cleanup;
+    }
+    t.famp = t.freq + t.n, t.amp = t.famp + t.n, t.fmax = t.amp + t.n;
+    for (int i = 0; i < t.n; i++) {
+      t.freq[i] = jn_frc_frequency(curve, i);
+      t.famp[i] = jn_frc_forcing_amplitude(curve, i);
+      t.amp[i] = jn_frc_amplitude(curve, i);
+      t.fmax[i] = jn_frc_floquet_max(curve, i);
+      t.stable[i] = jn_frc_stable(curve, i);
+    }
+  }
+  summary(a.report, &a, &t, d->names[coord]);
+  if (a.plot && t.n == 0) {
+    status =
+        jn_fail(ctx, JN_ERR_SOLVER, "--plot %s: the curve has no point; nothing to draw", a.plot);
+    goto cleanup;
+  }
+  if (a.plot && by_freq && a.backbone != 0 && coord < jn_mech_ndof(m)) {
+    double top = 0.0;
+    for (int i = 0; i < t.n; i++)
+      top = fmax(top, row_ptp(&t, i, d->n)[coord]);
+    jn_skel_opts so = {a.backbone ? a.backbone : 1, coord, 0.55 * top, 60, 9};
+    if (top > 0 && jn_skeleton_create(ctx, m, JN_SKEL_SHOOTING, &so, &bb) != JN_OK)
+      bb = NULL; /* no backbone is no reason to fail the curve: the figure lacks it */
+  }
+  const char *csv = a.out;
+  if (!csv && a.plot) {
+    if (cli_plot_sibling(a.plot, "csv", tmpcsv, sizeof tmpcsv) != 0) {
+      status = jn_fail(ctx, JN_ERR_INPUT, "%s: path too long", a.plot);
+      goto cleanup;
+    }
+    csv = tmpcsv;
+  }
+  if (csv) {
+    if (!(out = cli_out_open(ctx, csv))) {
+      status = jn_ctx_status(ctx);
+      goto cleanup;
+    }
+    write_csv(cli_out_file(out), &t, d);
+    status = cli_out_commit(ctx, out);
+    out = NULL;
+    if (status) goto cleanup;
+  }
+  if (a.json && (status = cli_write_json(ctx, a.json, json_of(&a, &t, d->names[coord], by_freq))))
+    goto cleanup;
+  if (a.plot) status = draw(ctx, &a, model, &t, bb, csv, d->names[coord], coord, by_freq);
+
+cleanup:
+  if (status != JN_OK) rc = cli_fail(ctx);
+  cli_out_abort(out);
+  table_free(&t);
+  free(t.stable);
+  jn_skeleton_free(bb);
+  jn_frc_free(curve);
+  jn_system_free(sys);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+  cli_model_args_free(&a.m);
+  return rc;
+}
