@@ -51,6 +51,8 @@ add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TAR
 # together, stdout write errors, row bounds, every fatal signal, one-line errors.
 add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)
+# forced response: closed forms, finite-difference monodromy, saltation with and without a reset
+jn_add_test(test_frc)
 # The mode-analysis commands end to end (modes, nnm, rom, skeleton) and their bad inputs.
 add_test(NAME cli_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/modes.sh $<TARGET_FILE:jounce>)
 # NNM files read back: what `jounce nnm --json` writes evaluates to the library's manifold.
