@@ -188,7 +188,7 @@ void jn_frc_opts_default(jn_frc_opts *o) {
   o->period = 1;
   o->measure = JN_FRC_PEAK_TO_PEAK;
   o->max_points = 3000;
-  o->ds_max = 0.02;
+  o->ds_max = 0.2;
   o->samples = 400;
   jn_shoot_opts_default(&o->shoot);
 }

@@ -112,7 +112,7 @@ typedef struct {
   int coord;          /* the state measured (0 .. 2 ndof - 1) */
   jn_frc_measure measure;
   int max_points; /* default 3000 */
-  double ds_max;  /* largest arclength step, scaled (default 0.02) */
+  double ds_max;  /* largest arclength step, scaled (default 0.2) */
   int samples;    /* grid points per forcing period for the measures (default 400) */
   jn_shoot_opts shoot;
 } jn_frc_opts;
