@@ -44,11 +44,13 @@ static const char frc_help[] =
     "                      points on the curve (default 3000)\n"
     "  --ds-max S          shooting: largest continuation step, scaled (default 0.2)\n"
     "  --backbone J        with --plot: draw the shooting skeleton of NNM J (default 1; 0 none)\n"
+    "  --integrator I      dop853 (default for shooting; auto is taken as dop853) or another\n"
+    "                      of simulate's, for the state and its variational equations\n"
     "  --rtol R --atol A   integration tolerances (default 1e-10, 1e-12)\n"
     "  --out FILE          CSV frequency_hz,forcing_amplitude,amplitude,stable,floquet_max,\n"
     "                      bifurcation,ptp_<state>...,y0_<state>... (SI; y0 = the orbit at\n"
     "                      t = 0); '-' for stdout (the summary then goes to stderr)\n"
-    "  --json FILE         the curve and its bifurcations as JSON ('-' for stdout)\n"
+    "  --json [FILE]       the curve and its bifurcations as JSON, on stdout or into FILE\n"
     "  --plot FILE         amplitude against the parameter, stable solid, unstable dashed,\n"
     "                      bifurcations marked (svg, png, pdf; script kept as FILE.gp)\n"
     "\n"
@@ -56,17 +58,15 @@ static const char frc_help[] =
     "1 other.\n";
 
 typedef struct {
-  cli_model_args m;
-  const char *road, *force, *freq, *amp, *coord, *measure, *method, *out, *json, *plot;
-  const char *speed_text;
-  double speed, rtol, atol, ds_max;
-  int period, points, backbone;
-  FILE *report;
+  cli_common c; /* --model --set, --integrator --rtol --atol, --out --plot --json */
+  const char *road, *force, *freq, *amp, *coord, *measure, *method, *speed_text;
+  double speed, ds_max;
+  int period, points, backbone, backbone_given;
+  char data[4200]; /* --plot's data when there is no --out */
 } frc_args;
 
 enum {
-  OPT_SET = 256,
-  OPT_ROAD,
+  OPT_ROAD = CLI_OWN,
   OPT_SPEED,
   OPT_FORCE,
   OPT_FREQ,
@@ -77,14 +77,22 @@ enum {
   OPT_METHOD,
   OPT_POINTS,
   OPT_DS,
-  OPT_BACKBONE,
-  OPT_RTOL,
-  OPT_ATOL,
-  OPT_OUT,
-  OPT_JSON,
-  OPT_PLOT,
-  OPT_HELP
+  OPT_BACKBONE
 };
+
+static const struct option own_options[] = {{"road", required_argument, 0, OPT_ROAD},
+                                            {"speed", required_argument, 0, OPT_SPEED},
+                                            {"force", required_argument, 0, OPT_FORCE},
+                                            {"freq", required_argument, 0, OPT_FREQ},
+                                            {"amp", required_argument, 0, OPT_AMP},
+                                            {"period", required_argument, 0, OPT_PERIOD},
+                                            {"coord", required_argument, 0, OPT_COORD},
+                                            {"measure", required_argument, 0, OPT_MEASURE},
+                                            {"method", required_argument, 0, OPT_METHOD},
+                                            {"points", required_argument, 0, OPT_POINTS},
+                                            {"ds-max", required_argument, 0, OPT_DS},
+                                            {"backbone", required_argument, 0, OPT_BACKBONE},
+                                            {0, 0, 0, 0}};
 
 static int once(const char **slot, const char *opt, const char *arg) {
   if (*slot) return cli_usage_error("frc", "%s given twice", opt);
@@ -92,114 +100,52 @@ static int once(const char **slot, const char *opt, const char *arg) {
   return EXIT_OK;
 }
 
-static int parse(int argc, char **argv, frc_args *a) {
-  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
-                                           {"set", required_argument, 0, OPT_SET},
-                                           {"road", required_argument, 0, OPT_ROAD},
-                                           {"speed", required_argument, 0, OPT_SPEED},
-                                           {"force", required_argument, 0, OPT_FORCE},
-                                           {"freq", required_argument, 0, OPT_FREQ},
-                                           {"amp", required_argument, 0, OPT_AMP},
-                                           {"period", required_argument, 0, OPT_PERIOD},
-                                           {"coord", required_argument, 0, OPT_COORD},
-                                           {"measure", required_argument, 0, OPT_MEASURE},
-                                           {"method", required_argument, 0, OPT_METHOD},
-                                           {"points", required_argument, 0, OPT_POINTS},
-                                           {"ds-max", required_argument, 0, OPT_DS},
-                                           {"backbone", required_argument, 0, OPT_BACKBONE},
-                                           {"rtol", required_argument, 0, OPT_RTOL},
-                                           {"atol", required_argument, 0, OPT_ATOL},
-                                           {"out", required_argument, 0, OPT_OUT},
-                                           {"json", required_argument, 0, OPT_JSON},
-                                           {"plot", required_argument, 0, OPT_PLOT},
-                                           {"help", no_argument, 0, OPT_HELP},
-                                           {0, 0, 0, 0}};
-  int c, rc = EXIT_OK;
-  double v;
-  opterr = 0;
-  optind = 1;
-  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
-    switch (c) {
-    case 'm': a->m.model = optarg; break;
-    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_ROAD: rc = once(&a->road, "--road", optarg); break;
-    case OPT_FORCE: rc = once(&a->force, "--force", optarg); break;
-    case OPT_SPEED:
-      if (jn_parse_speed(optarg, &a->speed) != JN_OK || !(a->speed > 0))
-        rc = cli_usage_error("frc", "--speed %s: expected a speed > 0 in m/s, or with kmh", optarg);
-      a->speed_text = optarg;
-      break;
-    case OPT_FREQ: rc = once(&a->freq, "--freq", optarg); break;
-    case OPT_AMP: rc = once(&a->amp, "--amp", optarg); break;
-    case OPT_PERIOD:
-      rc = cli_number("--period", optarg, 1, 1000, &v);
-      a->period = (int)v;
-      if (rc == EXIT_OK && v != floor(v))
-        rc = cli_usage_error("frc", "--period %s: expected a whole number", optarg);
-      break;
-    case OPT_COORD: a->coord = optarg; break;
-    case OPT_MEASURE: a->measure = optarg; break;
-    case OPT_METHOD: a->method = optarg; break;
-    case OPT_POINTS:
-      rc = cli_number("--points", optarg, 2, 1e6, &v);
-      a->points = (int)v;
-      if (rc == EXIT_OK && v != floor(v))
-        rc = cli_usage_error("frc", "--points %s: expected a whole number", optarg);
-      break;
-    case OPT_DS: rc = cli_number("--ds-max", optarg, 1e-6, 10, &a->ds_max); break;
-    case OPT_BACKBONE:
-      rc = cli_number("--backbone", optarg, 0, 1000, &v);
-      a->backbone = (int)v;
-      if (rc == EXIT_OK && v != floor(v))
-        rc = cli_usage_error("frc", "--backbone %s: expected a whole number", optarg);
-      break;
-    case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 1e-3, &a->rtol); break;
-    case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1e-6, &a->atol); break;
-    case OPT_OUT: a->out = optarg; break;
-    case OPT_JSON: a->json = optarg; break;
-    case OPT_PLOT: a->plot = optarg; break;
-    case OPT_HELP:
-    case 'h': fputs(frc_help, stdout); return -1;
-    default: return cli_usage_error("frc", "unknown or incomplete option '%s'", argv[optind - 1]);
-    }
+static int own_option(void *args, int code, const char *arg) {
+  frc_args *a = args;
+  switch (code) {
+  case OPT_ROAD: return once(&a->road, "--road", arg);
+  case OPT_FORCE: return once(&a->force, "--force", arg);
+  case OPT_SPEED:
+    a->speed_text = arg;
+    if (jn_parse_speed(arg, &a->speed) != JN_OK || !(a->speed > 0))
+      return cli_usage_error("frc", "--speed %s: expected a speed > 0 in m/s, or with kmh", arg);
+    return EXIT_OK;
+  case OPT_FREQ: return once(&a->freq, "--freq", arg);
+  case OPT_AMP: return once(&a->amp, "--amp", arg);
+  case OPT_PERIOD: return cli_int_opt("--period", arg, 1, 1000, &a->period);
+  case OPT_COORD: a->coord = arg; return EXIT_OK;
+  case OPT_MEASURE: a->measure = arg; return EXIT_OK;
+  case OPT_METHOD: a->method = arg; return EXIT_OK;
+  case OPT_POINTS: return cli_int_opt("--points", arg, 2, 1000000, &a->points);
+  case OPT_DS: return cli_number("--ds-max", arg, 1e-6, 10, &a->ds_max);
+  default: a->backbone_given = 1; return cli_int_opt("--backbone", arg, 0, 1000, &a->backbone);
   }
-  if (rc == EXIT_OK && optind < argc)
-    rc = cli_usage_error("frc", "unexpected argument '%s'", argv[optind]);
-  if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("frc", "--model is required");
-  if (rc == EXIT_OK && !a->road == !a->force)
-    rc = cli_usage_error("frc", "give one of --road sine:amplitude=A and --force SPEC");
-  if (rc == EXIT_OK && a->speed_text && !a->road)
-    rc = cli_usage_error("frc", "--speed %s: only with --road", a->speed_text);
-  if (rc == EXIT_OK && !a->freq) rc = cli_usage_error("frc", "--freq is required");
-  if (rc == EXIT_OK && a->measure && strcmp(a->measure, "ptp") && strcmp(a->measure, "rms"))
-    rc = cli_usage_error("frc", "--measure %s: allowed ptp, rms", a->measure);
-  if (rc == EXIT_OK && a->method && strcmp(a->method, "shooting") && strcmp(a->method, "linear") &&
+}
+
+static int check(void *args) {
+  frc_args *a = args;
+  cli_common *c = &a->c;
+  if (!a->road == !a->force)
+    return cli_usage_error("frc", "give one of --road sine:amplitude=A and --force SPEC");
+  if (a->speed_text && !a->road)
+    return cli_usage_error("frc", "--speed %s: only with --road", a->speed_text);
+  if (!a->freq) return cli_usage_error("frc", "--freq is required");
+  if (a->measure && strcmp(a->measure, "ptp") && strcmp(a->measure, "rms"))
+    return cli_usage_error("frc", "--measure %s: allowed ptp, rms", a->measure);
+  if (a->method && strcmp(a->method, "shooting") && strcmp(a->method, "linear") &&
       strcmp(a->method, "rom"))
-    rc = cli_usage_error("frc", "--method %s: allowed shooting, linear, rom", a->method);
-  if (rc == EXIT_OK && a->method && strcmp(a->method, "rom") == 0)
-    rc = cli_usage_error("frc",
-                         "--method rom: not yet (the forced reduced-order model on the branch "
-                         "manifolds is not built); use shooting or linear");
-  if (rc == EXIT_OK) rc = cli_plot_arg("frc", "--plot", a->plot);
-  if (rc == EXIT_OK && a->plot) rc = cli_plot_data_arg("frc", "--out", a->out);
-  if (rc == EXIT_OK && a->plot && a->out && !cli_output_is_file(a->out))
-    rc = cli_usage_error("frc",
-                         "--plot %s: gnuplot reads the curve from --out %s, which must then be "
-                         "a file",
-                         a->plot, a->out);
-  if (rc == EXIT_OK) {
-    cli_files fs = {0};
-    char data[4200] = "";
-    if (a->plot && !a->out && cli_plot_sibling(a->plot, "csv", data, sizeof data) != 0)
-      return cli_usage_error("frc", "--plot %s: path too long", a->plot);
-    cli_files_model(&fs, a->m.model);
-    cli_files_output(&fs, "--out", a->out);
-    cli_files_output(&fs, "--json", a->json);
-    cli_files_plot(&fs, "--plot", a->plot, data[0] ? data : NULL);
-    rc = cli_files_check("frc", &fs);
-    a->report = cli_files_report(&fs);
-  }
-  return rc;
+    return cli_usage_error("frc", "--method %s: allowed shooting, linear, rom", a->method);
+  if (a->method && strcmp(a->method, "rom") == 0)
+    return cli_usage_error("frc",
+                           "--method rom: not yet (the forced reduced-order model on the branch "
+                           "manifolds is not built); use shooting or linear");
+  if (a->backbone_given && !c->plot) return cli_usage_error("frc", "--backbone needs --plot FILE");
+  const char *data = c->out;
+  int rc = cli_plot_with_data("frc", c->plot, &data, a->data, sizeof a->data);
+  if (rc != EXIT_OK) return rc;
+  cli_files_output(&c->files, "--out", c->out);
+  cli_files_plot(&c->files, "--plot", c->plot, c->plot && !c->out ? a->data : NULL);
+  return EXIT_OK;
 }
 
 /* "X" or "X0:X1" (numbers, or lengths with a unit when `length`): *two says which. */
@@ -315,7 +261,7 @@ static void write_csv(FILE *f, const table *t, const jn_system_desc *d) {
 
 static cJSON *json_of(const frc_args *a, const table *t, const char *coord, int by_freq) {
   cJSON *root = cJSON_CreateObject(), *pts = cJSON_CreateArray(), *bifs = cJSON_CreateArray();
-  cJSON_AddStringToObject(root, "model", a->m.model);
+  cJSON_AddStringToObject(root, "model", a->c.m.model);
   cJSON_AddStringToObject(root, "method", a->method ? a->method : "shooting");
   cJSON_AddStringToObject(root, "forcing", a->road ? "road" : "force");
   cJSON_AddStringToObject(root, "parameter", by_freq ? "frequency" : "amplitude");
@@ -362,7 +308,7 @@ static int draw(jn_ctx *ctx, const frc_args *a, const jn_model *model, const tab
   FILE *g = open_memstream(&body, &len);
   if (!g) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
   char title[700], yl[300];
-  snprintf(title, sizeof title, "%s: forced response (%s), %s", a->m.model,
+  snprintf(title, sizeof title, "%s: forced response (%s), %s", a->c.m.model,
            a->method ? a->method : "shooting", a->road ? a->road : a->force);
   snprintf(yl, sizeof yl, "%s of %s [%s]",
            a->measure && !strcmp(a->measure, "rms") ? "RMS" : "peak-to-peak", coord, unit);
@@ -393,12 +339,12 @@ static int draw(jn_ctx *ctx, const frc_args *a, const jn_model *model, const tab
   }
   int xc = by_freq ? 1 : 2;
   fprintf(g, "plot ");
-  status = cli_gp_data(ctx, g, a->plot, csv);
+  status = cli_gp_data(ctx, g, a->c.plot, csv);
   fprintf(g,
           " skip 1 using %d:($4 == 1 ? $3 * %.17g : NaN) with lines lw 2 lc rgb '#1f4e9c' "
           "title 'stable', \\\n     ",
           xc, scale);
-  if (status == JN_OK) status = cli_gp_data(ctx, g, a->plot, csv);
+  if (status == JN_OK) status = cli_gp_data(ctx, g, a->c.plot, csv);
   fprintf(g,
           " skip 1 using %d:($4 == 0 ? $3 * %.17g : NaN) with lines lw 2 dt 2 lc rgb '#d62728' "
           "title 'unstable'",
@@ -411,7 +357,7 @@ static int draw(jn_ctx *ctx, const frc_args *a, const jn_model *model, const tab
                "'backbone (skeleton, shooting)'");
   fprintf(g, "\n");
   if (fclose(g) != 0 && status == JN_OK) status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-  if (status == JN_OK) status = cli_gnuplot(ctx, a->plot, 1000, 600, body, len);
+  if (status == JN_OK) status = cli_gnuplot(ctx, a->c.plot, 1000, 600, body, len);
   free(body);
   return status;
 }
@@ -423,7 +369,7 @@ static void summary(FILE *r, const frc_args *a, const table *t, const char *coor
   int unstable = 0;
   for (int i = 0; i < t->n; i++)
     unstable += !t->stable[i];
-  fprintf(r, "%s, %s: %d points, %d unstable; %s of %s peaks at %.6g (f %.6g Hz)\n", a->m.model,
+  fprintf(r, "%s, %s: %d points, %d unstable; %s of %s peaks at %.6g (f %.6g Hz)\n", a->c.m.model,
           a->method ? a->method : "shooting", t->n, unstable,
           a->measure && !strcmp(a->measure, "rms") ? "RMS" : "peak-to-peak", coord,
           t->n ? t->amp[ipk] : NAN, t->n ? t->freq[ipk] : NAN);
@@ -437,25 +383,14 @@ static void summary(FILE *r, const frc_args *a, const table *t, const char *coor
   if (t->curve && jn_frc_stop(t->curve)[0]) fprintf(r, "  stopped: %s\n", jn_frc_stop(t->curve));
 }
 
-int cmd_frc(int argc, char **argv) {
-  frc_args a;
-  memset(&a, 0, sizeof a);
-  a.report = stdout;
-  int rc = parse(argc, argv, &a), status = JN_OK;
-  if (rc != EXIT_OK) {
-    cli_model_args_free(&a.m);
-    return rc < 0 ? EXIT_OK : rc;
-  }
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
+static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
+  frc_args *ap = args, a = *ap;
+  int status = JN_OK;
   jn_system *sys = NULL;
   jn_frc *curve = NULL;
   jn_skeleton *bb = NULL;
   cli_out *out = NULL;
   table t = {0};
-  char tmpcsv[4200] = "";
-  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-  if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
   const jn_mech *m = jn_model_mech(model);
   if ((status = jn_mech_system(ctx, m, 0, &sys))) goto cleanup;
   const jn_system_desc *d = jn_system_get_desc(sys);
@@ -516,8 +451,11 @@ int cmd_frc(int argc, char **argv) {
     o.measure = rms ? JN_FRC_RMS : JN_FRC_PEAK_TO_PEAK;
     if (a.points) o.max_points = a.points;
     if (a.ds_max > 0) o.ds_max = a.ds_max;
-    if (a.rtol > 0) o.shoot.rtol = a.rtol;
-    if (a.atol > 0) o.shoot.atol = a.atol;
+    o.shoot.rtol = a.c.sim.rtol;
+    o.shoot.atol = a.c.sim.atol;
+    /* auto would hand the augmented system to BDF with its approximate Jacobian: the
+     * variational equations are not stiff where the model is not, so DOP853 unless asked */
+    if (a.c.sim.integrator != JN_INT_AUTO) o.shoot.integrator = a.c.sim.integrator;
     if ((status = jn_frc_create(ctx, m, &f, &o, &curve))) goto cleanup;
     t.curve = curve;
     t.n = jn_frc_n_points(curve);
@@ -536,28 +474,21 @@ int cmd_frc(int argc, char **argv) {
       t.stable[i] = jn_frc_stable(curve, i);
     }
   }
-  summary(a.report, &a, &t, d->names[coord]);
-  if (a.plot && t.n == 0) {
+  summary(a.c.report, &a, &t, d->names[coord]);
+  if (a.c.plot && t.n == 0) {
     status =
-        jn_fail(ctx, JN_ERR_SOLVER, "--plot %s: the curve has no point; nothing to draw", a.plot);
+        jn_fail(ctx, JN_ERR_SOLVER, "--plot %s: the curve has no point; nothing to draw", a.c.plot);
     goto cleanup;
   }
-  if (a.plot && by_freq && a.backbone != 0 && coord < jn_mech_ndof(m)) {
+  if (a.c.plot && by_freq && a.backbone > 0 && coord < jn_mech_ndof(m)) {
     double top = 0.0;
     for (int i = 0; i < t.n; i++)
       top = fmax(top, row_ptp(&t, i, d->n)[coord]);
-    jn_skel_opts so = {a.backbone ? a.backbone : 1, coord, 0.55 * top, 60, 9};
+    jn_skel_opts so = {a.backbone, coord, 0.55 * top, 60, 9};
     if (top > 0 && jn_skeleton_create(ctx, m, JN_SKEL_SHOOTING, &so, &bb) != JN_OK)
       bb = NULL; /* no backbone is no reason to fail the curve: the figure lacks it */
   }
-  const char *csv = a.out;
-  if (!csv && a.plot) {
-    if (cli_plot_sibling(a.plot, "csv", tmpcsv, sizeof tmpcsv) != 0) {
-      status = jn_fail(ctx, JN_ERR_INPUT, "%s: path too long", a.plot);
-      goto cleanup;
-    }
-    csv = tmpcsv;
-  }
+  const char *csv = a.c.out ? a.c.out : a.c.plot ? ap->data : NULL;
   if (csv) {
     if (!(out = cli_out_open(ctx, csv))) {
       status = jn_ctx_status(ctx);
@@ -568,20 +499,37 @@ int cmd_frc(int argc, char **argv) {
     out = NULL;
     if (status) goto cleanup;
   }
-  if (a.json && (status = cli_write_json(ctx, a.json, json_of(&a, &t, d->names[coord], by_freq))))
+  if (a.c.json &&
+      (status = cli_write_json(ctx, a.c.json, json_of(&a, &t, d->names[coord], by_freq))))
     goto cleanup;
-  if (a.plot) status = draw(ctx, &a, model, &t, bb, csv, d->names[coord], coord, by_freq);
+  if (a.c.plot) status = draw(ctx, &a, model, &t, bb, csv, d->names[coord], coord, by_freq);
 
 cleanup:
-  if (status != JN_OK) rc = cli_fail(ctx);
   cli_out_abort(out);
   table_free(&t);
   free(t.stable);
   jn_skeleton_free(bb);
   jn_frc_free(curve);
   jn_system_free(sys);
-  jn_model_free(model);
-  jn_ctx_free(ctx);
-  cli_model_args_free(&a.m);
-  return rc;
+  return status;
+}
+
+static void defaults(void *args) {
+  frc_args *a = args;
+  a->backbone = 1;
+}
+
+static const cli_command command = {.name = "frc",
+                                    .help = frc_help,
+                                    .groups = CLI_G_MODEL | CLI_G_INTEGRATOR | CLI_G_OUT |
+                                              CLI_G_PLOT | CLI_G_JSON,
+                                    .own = own_options,
+                                    .opt = own_option,
+                                    .check = check,
+                                    .body = frc,
+                                    .defaults = defaults};
+
+int cmd_frc(int argc, char **argv) {
+  frc_args a;
+  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }
