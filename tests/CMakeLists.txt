@@ -57,6 +57,8 @@ add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<T
 # The command layer (issue 12 item 4): one integer parser, --json [FILE], shared names.
 add_test(NAME cli_options COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/options.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)
+# forced response: closed forms, finite-difference monodromy, saltation with and without a reset
+jn_add_test(test_frc)
 # The mode-analysis commands end to end (modes, nnm, rom, skeleton) and their bad inputs.
 add_test(NAME cli_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/modes.sh $<TARGET_FILE:jounce>)
 # NNM files read back: what `jounce nnm --json` writes evaluates to the library's manifold.
