@@ -484,9 +484,18 @@ static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
     double top = 0.0;
     for (int i = 0; i < t.n; i++)
       top = fmax(top, row_ptp(&t, i, d->n)[coord]);
-    jn_skel_opts so = {a.backbone, coord, 0.55 * top, 60, 9};
-    if (top > 0 && jn_skeleton_create(ctx, m, JN_SKEL_SHOOTING, &so, &bb) != JN_OK)
-      bb = NULL; /* no backbone is no reason to fail the curve: the figure lacks it */
+    jn_skel_opts so;
+    jn_skel_opts_default(&so);
+    so.nnm = a.backbone;
+    so.master = coord;
+    so.amp_max = 0.55 * top;
+    so.n_points = 60;
+    so.order = 9;
+    /* no backbone is no reason to fail the curve: the figure lacks it, and says why */
+    if (top > 0 && jn_skeleton_create(ctx, m, JN_SKEL_SHOOTING, &so, &bb) != JN_OK) {
+      cli_warning("--plot: no backbone of NNM %d drawn: %s", a.backbone, jn_ctx_errmsg(ctx));
+      bb = NULL;
+    }
   }
   const char *csv = a.c.out ? a.c.out : a.c.plot ? ap->data : NULL;
   if (csv) {

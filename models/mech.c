@@ -357,15 +357,9 @@ static int check_force(const jn_mech *m, int coord, double amplitude, double fre
 int jn_mech_add_force(jn_mech *m, int coord, double amplitude, double frequency, double phase) {
   int status = check_force(m, coord, amplitude, frequency, phase);
   if (status != JN_OK) return status;
-  if (m->nforce == m->capf) {
-    size_t cap = m->capf ? 2 * (size_t)m->capf : 4;
-    if (grow(m->ctx, (void **)&m->fcoord, cap, sizeof *m->fcoord) ||
-        grow(m->ctx, (void **)&m->famp, cap, sizeof *m->famp) ||
-        grow(m->ctx, (void **)&m->ffreq, cap, sizeof *m->ffreq) ||
-        grow(m->ctx, (void **)&m->fphase, cap, sizeof *m->fphase))
-      return JN_ERR_NOMEM;
-    m->capf = (int)cap;
-  }
+  const grow_arr f[] = {GROW(m->fcoord, 0), GROW(m->famp, 0), GROW(m->ffreq, 0),
+                        GROW(m->fphase, 0)};
+  if ((status = grow_to(m->ctx, &m->capf, m->nforce + 1, 4, f, 4)) != JN_OK) return status;
   m->fcoord[m->nforce] = coord;
   m->nforce++;
   return jn_mech_set_force(m, m->nforce - 1, amplitude, frequency, phase);
