@@ -102,6 +102,8 @@ struct jn_mech {
   int *rtrack;
   int nroad; /* elements with rcoef != 0 */
   const jn_road *road;
+  /* Rigid stops and dry friction attached to elements (models/hybrid.h), or NULL. */
+  struct jn_hybrid *hy;
 };
 
 /* Row e of B times x: U_e for x the positions, V_e for the velocities, its rate for the

@@ -13,6 +13,7 @@
 
 #include "jounce/limits.h"
 #include "jounce/road.h"
+#include "models/hybrid.h"
 #include "models/kernel.h"
 
 int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
@@ -47,6 +48,7 @@ void jn_mech_free(jn_mech *m) {
                     m->guard_el, m->guard_contact, m->rcoef,  m->roff, m->rtrack};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
+  jn_hybrid_free(ctx, m->hy);
   jn_dealloc(ctx, m);
 }
 
@@ -208,6 +210,7 @@ int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
     if (m->rcoef[e] != 0)
       status = jn_mech_set_element_road(c, e, m->rcoef[e], m->rtrack[e], m->roff[e]);
   if (status == JN_OK) jn_mech_set_road(c, m->road);
+  if (status == JN_OK) status = jn_hybrid_copy(ctx, m->hy, &c->hy);
   if (status != JN_OK) {
     jn_mech_free(c);
     c = NULL;
@@ -220,6 +223,8 @@ int jn_mech_linearize(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
   int status = jn_mech_clone(ctx, m, out);
   if (status != JN_OK) return status;
   jn_mech *c = *out;
+  jn_hybrid_free(ctx, c->hy); /* stops and friction have no linear twin: they go */
+  c->hy = NULL;
   for (int e = 0; e < c->ne; e++) {
     jn_law *law = &c->law[e];
     for (int p = 2; p <= JN_SPRING_MAX_DEGREE; p++)
@@ -774,7 +779,13 @@ cleanup:
   return status;
 }
 
+/* Stops and dry friction wrap the smooth automaton (models/hybrid.c). */
 int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
+  if (jn_mech_n_hybrid(m) > 0) return jn_hybrid_system(ctx, m, flags, out);
+  return jn_mech_system_smooth(ctx, m, flags, out);
+}
+
+int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
   int status = JN_ERR_NOMEM;
   *out = NULL;
   for (int i = 0; i < m->n; i++)

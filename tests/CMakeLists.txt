@@ -9,6 +9,8 @@ function(jn_add_test name)
 endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_kernel)
+# Rigid stops with impacts and Zeno, dry friction with stick-slip: closed forms (issue 15).
+jn_add_test(test_hybrid)
 jn_add_test(test_events)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)

@@ -1,0 +1,834 @@
+/* The automaton of a mechanical form with rigid stops and dry friction (jounce/hybrid.h): it
+ * wraps the smooth mechanical system (models/mech.c, which evaluates every element's own law
+ * through the kernel) and adds, per attached item, two guards and a two-bit code after the
+ * mechanical guards. Here is the linear algebra that couples the items through the masses:
+ * the constant forces of sliding friction and stop preloads, the multipliers of every held
+ * element solved together (G lam = -B_S a, G = B_S M^-1 B_S^T, a small dense system), the
+ * impulses of impacts and of sticking (the same G, so that momentum moves only along
+ * M^-1 B_S^T), the stick test and the active-set loop that keeps every held element's
+ * multiplier admissible, the Jacobian of the constrained flow (the projector P applied to the
+ * smooth one) and the start rule. What each law does at its guards is models/impact.c's and
+ * models/friction.c's. Held elements keep U (a stop) or V (friction) exactly, because every
+ * integrator preserves linear invariants of the flow. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "models/hybrid.h"
+#include "models/kernel.h"
+#include "switching/switching.h"
+
+/* ---- the items attached to a jn_mech ------------------------------------------------------ */
+
+void jn_hybrid_free(jn_ctx *ctx, jn_hybrid *h) {
+  if (!h) return;
+  jn_dealloc(ctx, h->it);
+  jn_dealloc(ctx, h);
+}
+
+int jn_hybrid_copy(jn_ctx *ctx, const jn_hybrid *h, jn_hybrid **out) {
+  *out = NULL;
+  if (!h || h->n == 0) return JN_OK;
+  jn_hybrid *c = jn_calloc(ctx, 1, sizeof *c);
+  if (!c || !(c->it = jn_calloc(ctx, (size_t)h->n, sizeof *c->it))) {
+    jn_dealloc(ctx, c);
+    return JN_ERR_NOMEM;
+  }
+  memcpy(c->it, h->it, (size_t)h->n * sizeof *c->it);
+  c->n = c->cap = h->n;
+  *out = c;
+  return JN_OK;
+}
+
+static int add_item(jn_mech *m, const jn_hybrid_item *item) {
+  jn_ctx *ctx = m->ctx;
+  int e = item->e;
+  if (e < 0 || e >= m->ne) return jn_fail(ctx, JN_ERR_INPUT, "element %d out of range", e);
+  if (m->rcoef[e] != 0)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "element %s: a stop or dry friction on an element on the road is not there "
+                   "yet",
+                   m->ename[e]);
+  if (m->law[e].contact)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "element %s: a stop or dry friction on a unilateral contact is not there yet",
+                   m->ename[e]);
+  if (!m->hy && !(m->hy = jn_calloc(ctx, 1, sizeof *m->hy))) return JN_ERR_NOMEM;
+  jn_hybrid *h = m->hy;
+  for (int i = 0; i < h->n; i++)
+    if (h->it[i].e == e)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "element %s already has a stop or dry friction (one per element; put the "
+                     "other on an element in parallel)",
+                     m->ename[e]);
+  if (h->n == h->cap) {
+    int cap = h->cap ? 2 * h->cap : 4;
+    jn_hybrid_item *it = jn_realloc(ctx, h->it, (size_t)cap * sizeof *it);
+    if (!it) return JN_ERR_NOMEM;
+    h->it = it;
+    h->cap = cap;
+  }
+  h->it[h->n++] = *item;
+  return JN_OK;
+}
+
+int jn_mech_set_element_stop(jn_mech *m, int e, const jn_stop *stop) {
+  const char *why = jn_stop_check(stop);
+  if (why)
+    return jn_fail(m->ctx, JN_ERR_INPUT, "element %s: rigid stop: %s",
+                   e >= 0 && e < m->ne ? m->ename[e] : "?", why);
+  jn_hybrid_item item = {JN_HYBRID_STOP, e, *stop, 0.0, 0.0};
+  return add_item(m, &item);
+}
+
+int jn_mech_set_element_friction(jn_mech *m, int e, double F, double F_s) {
+  const char *why = jn_friction_check(F, F_s);
+  if (why)
+    return jn_fail(m->ctx, JN_ERR_INPUT, "element %s: dry friction: %s",
+                   e >= 0 && e < m->ne ? m->ename[e] : "?", why);
+  jn_hybrid_item item = {JN_HYBRID_FRICTION, e, {0, 0, 0, 0}, F, F_s};
+  return add_item(m, &item);
+}
+
+int jn_mech_n_hybrid(const jn_mech *m) { return m->hy ? m->hy->n : 0; }
+
+int jn_mech_hybrid_item(const jn_mech *m, int i, int *element, jn_stop *stop, double *F,
+                        double *F_s) {
+  if (i < 0 || i >= jn_mech_n_hybrid(m)) return -1;
+  const jn_hybrid_item *it = &m->hy->it[i];
+  if (element) *element = it->e;
+  if (stop) *stop = it->stop;
+  if (F) *F = it->F;
+  if (F_s) *F_s = it->Fs;
+  return it->kind;
+}
+
+static int code_of(int ng0, int branch, int i) { return (branch >> (ng0 + 2 * i)) & 3; }
+
+int jn_mech_hybrid_code(const jn_mech *m, int branch, int i) { return code_of(m->ng, branch, i); }
+
+static int held(const jn_hybrid_item *it, int code) {
+  return it->kind == JN_HYBRID_STOP ? code == JN_STOP_HELD : code == JN_FRICTION_STUCK;
+}
+
+int jn_mech_hybrid_constrained(const jn_mech *m, int branch) {
+  for (int i = 0; i < jn_mech_n_hybrid(m); i++)
+    if (held(&m->hy->it[i], code_of(m->ng, branch, i))) return 1;
+  return 0;
+}
+
+/* ---- the linear algebra of held elements ---------------------------------------------------- */
+
+/* G_ij = B_ei M^-1 B_ej^T for the items listed in idx. */
+static void gram(const jn_mech *m, const jn_hybrid *h, const int *idx, int k, double *G) {
+  for (int a = 0; a < k; a++)
+    for (int b = 0; b < k; b++) {
+      int ea = h->it[idx[a]].e, eb = h->it[idx[b]].e;
+      double s = 0.0;
+      for (int p = m->row[ea]; p < m->row[ea + 1]; p++)
+        for (int q = m->row[eb]; q < m->row[eb + 1]; q++)
+          if (m->col[p] == m->col[q]) s += m->val[p] * m->val[q] / m->mass[m->col[p]];
+      G[a * k + b] = s;
+    }
+}
+
+/* Solves G z = r (k x k, row-major, overwritten) by elimination with partial pivoting, for
+ * `nrhs` right-hand sides stored as r[row * nrhs + c]. A pivot below 1e-13 of the largest
+ * diagonal is a redundant constraint (two held elements on the same motion): its unknown is
+ * set to 0, the others carry the force. */
+static void solve(double *G, double *r, int k, int nrhs) {
+  double scale = 0.0;
+  for (int i = 0; i < k; i++)
+    scale = fmax(scale, fabs(G[i * k + i]));
+  for (int c = 0; c < k; c++) {
+    int p = c;
+    for (int i = c + 1; i < k; i++)
+      if (fabs(G[i * k + c]) > fabs(G[p * k + c])) p = i;
+    if (p != c) {
+      for (int j = 0; j < k; j++) {
+        double t = G[c * k + j];
+        G[c * k + j] = G[p * k + j], G[p * k + j] = t;
+      }
+      for (int j = 0; j < nrhs; j++) {
+        double t = r[c * nrhs + j];
+        r[c * nrhs + j] = r[p * nrhs + j], r[p * nrhs + j] = t;
+      }
+    }
+    if (!(fabs(G[c * k + c]) > 1e-13 * scale)) {
+      G[c * k + c] = 0.0;
+      continue;
+    }
+    for (int i = c + 1; i < k; i++) {
+      double f = G[i * k + c] / G[c * k + c];
+      if (f == 0) continue;
+      for (int j = c; j < k; j++)
+        G[i * k + j] -= f * G[c * k + j];
+      for (int j = 0; j < nrhs; j++)
+        r[i * nrhs + j] -= f * r[c * nrhs + j];
+    }
+  }
+  for (int c = k - 1; c >= 0; c--)
+    for (int j = 0; j < nrhs; j++) {
+      if (G[c * k + c] == 0) {
+        r[c * nrhs + j] = 0.0;
+        continue;
+      }
+      double s = r[c * nrhs + j];
+      for (int i = c + 1; i < k; i++)
+        s -= G[c * k + i] * r[i * nrhs + j];
+      r[c * nrhs + j] = s / G[c * k + c];
+    }
+}
+
+/* x += M^-1 B_e^T f */
+static void push(const jn_mech *m, int e, double f, double *x) {
+  for (int p = m->row[e]; p < m->row[e + 1]; p++)
+    x[m->col[p]] += m->val[p] * f / m->mass[m->col[p]];
+}
+
+/* Moves x by M^-1 B_S^T z so that B_ei x = target_i for the k items in idx (positions or
+ * velocities): the smallest change in the kinetic metric, momentum-consistent. z has k
+ * values of room, G k^2. */
+static void project(const jn_mech *m, const jn_hybrid *h, const int *idx, int k,
+                    const double *target, double *x, double *G, double *z) {
+  if (k == 0) return;
+  gram(m, h, idx, k, G);
+  for (int a = 0; a < k; a++)
+    z[a] = target[a] - jn_kernel_row_dot(m, h->it[idx[a]].e, x);
+  solve(G, z, k, 1);
+  for (int a = 0; a < k; a++)
+    push(m, h->it[idx[a]].e, z[a], x);
+}
+
+/* ---- the automaton ------------------------------------------------------------------------ */
+
+typedef struct {
+  const jn_mech *m;
+  const jn_hybrid *h;
+  jn_system *inner;
+  const jn_system_desc *id;
+  int n, ns, diss, ng0, nh, ng, nbits;
+  double tail_time;
+  int nnz, *colptr, *rowind;
+  int *inner_slot; /* inner nnz -> slot here */
+  int nt, *tcoord; /* the coordinates the items' elements touch */
+  int *tpos;       /* n: index into tcoord, or -1 */
+  int *drow;       /* nt x ns: slot of (n + tcoord[r], c) */
+  int *dslot;      /* nt: slot of (2n, n + tcoord[r]) with dissipation */
+  double *ival;    /* the inner Jacobian's values: scratch of the jac call, see hyb_jac */
+  char **gname;
+} hyb_sys;
+
+/* Scratch of one call (the flow must not write to the system, which threads may share): on
+ * the stack up to SMALL items and coordinates, else allocated. */
+#define SMALL 16
+typedef struct {
+  double G[SMALL * SMALL], r[SMALL * 3];
+  int idx[SMALL];
+  double *Gp, *rp;
+  int *idxp;
+  void *heap;
+} work;
+
+static int work_open(const hyb_sys *s, work *w, int nrhs) {
+  size_t k = (size_t)s->nh;
+  w->heap = NULL;
+  if (s->nh <= SMALL && nrhs <= 3) {
+    w->Gp = w->G, w->rp = w->r, w->idxp = w->idx;
+    return 0;
+  }
+  size_t nd = k * k + k * (size_t)nrhs;
+  double *buf = jn_alloc(s->m->ctx, nd * sizeof *buf + k * sizeof(int) + sizeof(int));
+  if (!buf) return -1;
+  w->heap = buf;
+  w->Gp = buf, w->rp = buf + k * k;
+  w->idxp = (int *)(buf + nd);
+  return 0;
+}
+static void work_close(const hyb_sys *s, work *w) {
+  if (w->heap) jn_dealloc(s->m->ctx, w->heap);
+}
+
+static int codes_branch(const hyb_sys *s, int inner, const int *codes) {
+  int b = inner;
+  for (int i = 0; i < s->nh; i++)
+    b |= codes[i] << (s->ng0 + 2 * i);
+  return b;
+}
+
+/* The held items of `branch`, into idx; their count. */
+static int held_set(const hyb_sys *s, int branch, int *idx) {
+  int k = 0;
+  for (int i = 0; i < s->nh; i++)
+    if (held(&s->h->it[i], code_of(s->ng0, branch, i))) idx[k++] = i;
+  return k;
+}
+
+static int any_held(const hyb_sys *s, int branch) {
+  for (int i = 0; i < s->nh; i++)
+    if (held(&s->h->it[i], code_of(s->ng0, branch, i))) return 1;
+  return 0;
+}
+
+/* The flow in `branch`: the smooth system's, the constant forces of the free items, then the
+ * multipliers of the held ones (lam: nh values, 0 for an item not held; may be NULL). */
+static int eval(const hyb_sys *s, double t, const double *y, int branch, double *ydot,
+                double *lam) {
+  const jn_mech *m = s->m;
+  int n = s->n, mask = (1 << s->ng0) - 1;
+  if (s->id->flow(t, y, ydot, branch & mask, s->id->user_data) != 0) return 1;
+  double *a = ydot + n;
+  for (int i = 0; i < s->nh; i++) {
+    const jn_hybrid_item *it = &s->h->it[i];
+    int code = code_of(s->ng0, branch, i);
+    double f =
+        it->kind == JN_HYBRID_STOP ? jn_stop_force(&it->stop) : jn_friction_force(it->F, code);
+    if (f != 0) push(m, it->e, -f, a);
+    if (s->diss && it->kind == JN_HYBRID_FRICTION)
+      ydot[2 * n] += f * jn_kernel_row_dot(m, it->e, y + n);
+    if (lam) lam[i] = 0.0;
+  }
+  work w;
+  if (work_open(s, &w, 1) != 0) return 1;
+  int k = held_set(s, branch, w.idxp);
+  if (k > 0) {
+    gram(m, s->h, w.idxp, k, w.Gp);
+    for (int c = 0; c < k; c++)
+      w.rp[c] = -jn_kernel_row_dot(m, s->h->it[w.idxp[c]].e, a);
+    solve(w.Gp, w.rp, k, 1);
+    for (int c = 0; c < k; c++) {
+      push(m, s->h->it[w.idxp[c]].e, w.rp[c], a);
+      if (lam) lam[w.idxp[c]] = w.rp[c];
+    }
+  }
+  work_close(s, &w);
+  return 0;
+}
+
+static int hyb_flow(double t, const double *y, double *ydot, int branch, void *ud) {
+  return eval(ud, t, y, branch, ydot, NULL);
+}
+
+static int hyb_guards(double t, const double *y, double *g, int branch, void *ud) {
+  const hyb_sys *s = ud;
+  const jn_mech *m = s->m;
+  int mask = (1 << s->ng0) - 1, status = 0;
+  if (s->ng0 > 0 && s->id->guards(t, y, g, branch & mask, s->id->user_data) != 0) return 1;
+  double *ydot = NULL, *lam = NULL;
+  if (any_held(s, branch)) {
+    if (!(ydot = jn_alloc(m->ctx, ((size_t)s->ns + (size_t)s->nh) * sizeof *ydot))) return 1;
+    lam = ydot + s->ns;
+    status = eval(s, t, y, branch, ydot, lam);
+  }
+  for (int i = 0; status == 0 && i < s->nh; i++) {
+    const jn_hybrid_item *it = &s->h->it[i];
+    int code = code_of(s->ng0, branch, i);
+    double U, V, l = lam ? lam[i] : 0.0;
+    jn_kernel_uv_of(m, it->e, y, &U, &V);
+    if (it->kind == JN_HYBRID_STOP)
+      jn_stop_guards(&it->stop, code, U, l, g + s->ng0 + 2 * i);
+    else
+      jn_friction_guards(it->Fs, code, V, l, g + s->ng0 + 2 * i);
+  }
+  jn_dealloc(m->ctx, ydot);
+  return status;
+}
+
+static int hyb_dirs(int branch, int *dir, void *ud) {
+  const hyb_sys *s = ud;
+  jn_bits w = (jn_bits)(unsigned)(branch & ((1 << s->ng0) - 1));
+  jn_switching_sign_dirs(s->ng0, &w, dir);
+  for (int j = s->ng0; j < s->ng; j++)
+    dir[j] = JN_DIR_FALLING; /* every item guard is written to fall where it acts */
+  return 0;
+}
+
+static double kinetic(const jn_mech *m, const double *v) {
+  double E = 0.0;
+  for (int i = 0; i < m->n; i++)
+    E += 0.5 * m->mass[i] * v[i] * v[i];
+  return E;
+}
+
+/* Item i impacts its stop going from code `from` to `to`. */
+static int impacts(const jn_hybrid_item *it, int from, int to) {
+  return it->kind == JN_HYBRID_STOP && from != JN_STOP_HELD && to != from;
+}
+
+/* The jumps of the state from the codes `from` to `to`: each impacting stop leaves at the
+ * speed its law gives (jn_stop_rebound_speed), each stop held and each friction element stuck
+ * in `to` keeps V = 0, all in one momentum-consistent impulse (project); then each impacting
+ * or held stop is put on its stop the same way in the positions. A crossing is located a
+ * little beyond the stop (the guard band), a penetration d at speed Vin, that is d / Vin after
+ * the contact: a bounce is put where it would be by then, d speed / Vin off the stop, so that
+ * the band costs no time. The kinetic energy the impacts take goes to the dissipated state. */
+static int jumps(const hyb_sys *s, double t, double *y, int inner, const int *from, const int *to) {
+  const jn_mech *m = s->m;
+  int n = s->n, k = 0;
+  double *x = y, *v = y + n;
+  work w;
+  if (work_open(s, &w, 3) != 0) return 1;
+  double *target = w.rp, *z = w.rp + s->nh, *place = w.rp + 2 * s->nh, *a = NULL;
+  int have_a = 0, i;
+  for (i = 0; i < s->nh; i++) {
+    const jn_hybrid_item *it = &s->h->it[i];
+    place[i] = NAN;
+    if (it->kind != JN_HYBRID_STOP) {
+      if (held(it, to[i])) w.idxp[k] = i, target[k++] = 0.0;
+      continue;
+    }
+    double U, V;
+    jn_kernel_uv_of(m, it->e, y, &U, &V);
+    int side = jn_stop_side(&it->stop, U);
+    double pos = jn_stop_position(&it->stop, side), Vin = side * V, d = side * (U - pos);
+    if (impacts(it, from[i], to[i])) {
+      /* back to the contact, dt = d / Vin earlier under the acceleration A into the stop, and
+       * forward again after the bounce */
+      double dt = d > 0 && Vin > 0 ? d / Vin : 0.0, A = 0.0;
+      if (dt > 0) {
+        if (!a && !(a = jn_alloc(m->ctx, (size_t)s->ns * sizeof *a))) break;
+        if (!have_a && eval(s, t, y, codes_branch(s, inner, from), a, NULL) != 0) break;
+        have_a = 1;
+        A = side * jn_kernel_row_dot(m, it->e, a + n);
+      }
+      double Vc = fmax(Vin - A * dt, 0.0);
+      double speed = jn_stop_rebound_speed(&it->stop, from[i], to[i], Vc);
+      w.idxp[k] = i;
+      target[k++] = -side * (speed > 0 ? fmax(speed - A * dt, 0.0) : 0.0);
+      place[i] = pos - side * (speed * dt - 0.5 * A * dt * dt);
+    } else if (held(it, to[i])) {
+      w.idxp[k] = i;
+      target[k++] = 0.0;
+      place[i] = pos;
+    }
+  }
+  jn_dealloc(m->ctx, a);
+  if (i < s->nh) { /* out of memory, or the flow failed */
+    work_close(s, &w);
+    return 1;
+  }
+  double E0 = kinetic(m, v);
+  project(m, s->h, w.idxp, k, target, v, w.Gp, z);
+  if (s->diss) y[2 * n] += E0 - kinetic(m, v);
+  k = 0;
+  for (i = 0; i < s->nh; i++)
+    if (!isnan(place[i])) w.idxp[k] = i, target[k++] = place[i];
+  project(m, s->h, w.idxp, k, target, x, w.Gp, z);
+  work_close(s, &w);
+  return 0;
+}
+
+/* Scratch of the transition rule and the start rule: a state copy, its rate, multipliers. */
+typedef struct {
+  double *y, *ydot, *lam;
+  int *from, *to;
+} rule_work;
+
+static int rule_open(const hyb_sys *s, rule_work *r) {
+  size_t ns = (size_t)s->ns, nh = (size_t)s->nh;
+  double *buf = jn_alloc(s->m->ctx, (2 * ns + nh) * sizeof *buf + 2 * nh * sizeof(int) + 1);
+  if (!buf) return 1;
+  r->y = buf, r->ydot = buf + ns, r->lam = buf + 2 * ns;
+  r->from = (int *)(buf + 2 * ns + nh), r->to = r->from + nh;
+  return 0;
+}
+
+/* The active-set loop: with the state after the jumps from `from` to `to`, every held
+ * element's multiplier must be admissible (a stop pushing away from itself, friction within
+ * F_s); the worst offender is let go (a stop flies off, a friction element slides the way
+ * its force drives it) and the multipliers solved again, until all hold. */
+static int settle_codes(const hyb_sys *s, double t, const double *y, int inner, rule_work *r) {
+  const jn_mech *m = s->m;
+  for (int iter = 0; iter <= s->nh; iter++) {
+    memcpy(r->y, y, (size_t)s->ns * sizeof *r->y);
+    if (jumps(s, t, r->y, inner, r->from, r->to) != 0 ||
+        eval(s, t, r->y, codes_branch(s, inner, r->to), r->ydot, r->lam) != 0)
+      return 1;
+    int worst = -1, code = 0;
+    double excess = 0.0;
+    for (int i = 0; i < s->nh; i++) {
+      const jn_hybrid_item *it = &s->h->it[i];
+      if (!held(it, r->to[i])) continue;
+      double over;
+      int c;
+      if (it->kind == JN_HYBRID_STOP) {
+        int side = jn_stop_side(&it->stop, jn_kernel_row_dot(m, it->e, r->y));
+        if (jn_stop_holds(&it->stop, side, r->lam[i])) continue;
+        over = fabs(r->lam[i]);
+        c = r->from[i] == JN_STOP_FREE ? JN_STOP_FREE_ODD : JN_STOP_FREE;
+      } else {
+        if ((c = jn_friction_settle(it->Fs, r->lam[i])) == JN_FRICTION_STUCK) continue;
+        over = fabs(r->lam[i]) - it->Fs;
+      }
+      if (worst < 0 || over > excess) worst = i, excess = over, code = c;
+    }
+    if (worst < 0) return 0;
+    r->to[worst] = code;
+  }
+  return 0;
+}
+
+static int hyb_transition(double t, const double *y, const int *fired, int branch, int *next,
+                          void *ud) {
+  const hyb_sys *s = ud;
+  const jn_mech *m = s->m;
+  int inner = branch & ((1 << s->ng0) - 1);
+  for (int j = 0; j < s->ng0; j++) /* the smooth part's sign rule */
+    if (fired[j] > 0)
+      inner |= 1 << j;
+    else if (fired[j] < 0)
+      inner &= ~(1 << j);
+  rule_work r;
+  if (rule_open(s, &r) != 0) return 1;
+  int status = 0;
+  for (int i = 0; i < s->nh; i++) {
+    const jn_hybrid_item *it = &s->h->it[i];
+    int code = r.from[i] = r.to[i] = code_of(s->ng0, branch, i);
+    for (int which = 0; which < 2; which++) {
+      if (!fired[s->ng0 + 2 * i + which]) continue;
+      if (it->kind == JN_HYBRID_FRICTION)
+        r.to[i] = jn_friction_after_guard(code, which);
+      else if (code == JN_STOP_HELD)
+        r.to[i] = JN_STOP_FREE; /* its force let go */
+      else
+        r.to[i] = code == JN_STOP_FREE ? JN_STOP_FREE_ODD : JN_STOP_FREE; /* a bounce, for now */
+    }
+  }
+  /* Each impact: the acceleration back onto the stop after a plain bounce decides between a
+   * bounce, the Zeno tail and holding (jn_stop_after_impact). */
+  int any = 0;
+  for (int i = 0; i < s->nh; i++)
+    any |= impacts(&s->h->it[i], r.from[i], r.to[i]);
+  if (any) {
+    memcpy(r.y, y, (size_t)s->ns * sizeof *r.y);
+    if (jumps(s, t, r.y, branch & ((1 << s->ng0) - 1), r.from, r.to) != 0 ||
+        eval(s, t, r.y, codes_branch(s, inner, r.to), r.ydot, r.lam) != 0)
+      status = 1;
+    for (int i = 0; status == 0 && i < s->nh; i++) {
+      const jn_hybrid_item *it = &s->h->it[i];
+      if (!impacts(it, r.from[i], r.to[i])) continue;
+      double U, V;
+      jn_kernel_uv_of(m, it->e, y, &U, &V);
+      int side = jn_stop_side(&it->stop, U);
+      double A = side * jn_kernel_row_dot(m, it->e, r.ydot + s->n), vout;
+      r.to[i] =
+          jn_stop_after_impact(&it->stop, r.from[i], fmax(side * V, 0.0), A, s->tail_time, &vout);
+    }
+  }
+  if (status == 0) status = settle_codes(s, t, y, inner, &r);
+  *next = codes_branch(s, inner, r.to);
+  jn_dealloc(m->ctx, r.y);
+  return status;
+}
+
+static int hyb_reset(double t, double *y, int from, int to, void *ud) {
+  const hyb_sys *s = ud;
+  rule_work r;
+  if (rule_open(s, &r) != 0) return 1;
+  for (int i = 0; i < s->nh; i++) {
+    r.from[i] = code_of(s->ng0, from, i);
+    r.to[i] = code_of(s->ng0, to, i);
+  }
+  int status = jumps(s, t, y, from & ((1 << s->ng0) - 1), r.from, r.to);
+  jn_dealloc(s->m->ctx, r.y);
+  return status;
+}
+
+/* The start rule: the smooth part's, then each stop held where the state sits on it at rest
+ * and each friction element stuck where V = 0, as far as the active-set loop lets them. A
+ * state beyond a stop has no motion: the rule fails. */
+static int hyb_initial(double t, const double *y, int *branch, void *ud) {
+  const hyb_sys *s = ud;
+  const jn_mech *m = s->m;
+  int inner = 0;
+  if (s->id->initial_branch && s->id->initial_branch(t, y, &inner, s->id->user_data) != 0) return 1;
+  rule_work r;
+  if (rule_open(s, &r) != 0) return 1;
+  int status = 0;
+  for (int i = 0; i < s->nh; i++) {
+    const jn_hybrid_item *it = &s->h->it[i];
+    double U, V;
+    jn_kernel_uv_of(m, it->e, y, &U, &V);
+    int code;
+    if (it->kind == JN_HYBRID_FRICTION) {
+      code = V > 0 ? JN_FRICTION_SLIDE_POS : V < 0 ? JN_FRICTION_SLIDE_NEG : JN_FRICTION_STUCK;
+    } else {
+      double g[2];
+      jn_stop_guards(&it->stop, JN_STOP_FREE, U, 0.0, g);
+      if (g[0] < 0 || g[1] < 0) status = 1;
+      code = (g[0] == 0 || g[1] == 0) && V == 0 ? JN_STOP_HELD : JN_STOP_FREE;
+    }
+    r.from[i] = r.to[i] = code;
+  }
+  if (status == 0) status = settle_codes(s, t, y, inner, &r);
+  *branch = codes_branch(s, inner, r.to);
+  jn_dealloc(m->ctx, r.y);
+  return status;
+}
+
+/* The Jacobian: the smooth system's, scattered into the wider pattern; the friction power's
+ * row; and, with held elements, the acceleration rows of the coordinates they touch replaced
+ * by P J (P = I - M^-1 B_S^T G^-1 B_S, constant in a branch: the constant forces drop out). */
+static int hyb_jac(double t, const double *y, double *val, int branch, void *ud) {
+  const hyb_sys *s = ud;
+  const jn_mech *m = s->m;
+  int ns = s->ns, nt = s->nt, nh = s->nh;
+  size_t nd = (size_t)s->id->nnz + (size_t)nt * (size_t)ns + (size_t)nh * (size_t)ns +
+              (size_t)nh * (size_t)nh;
+  double *buf = jn_alloc(m->ctx, nd * sizeof *buf + (size_t)(nh + 1) * sizeof(int));
+  if (!buf) return 1;
+  double *iv = buf, *R = iv + s->id->nnz, *W = R + (size_t)nt * ns, *G = W + (size_t)nh * ns;
+  int *idx = (int *)(G + (size_t)nh * nh);
+  int status = s->id->jac(t, y, iv, branch & ((1 << s->ng0) - 1), s->id->user_data);
+  memset(val, 0, (size_t)s->nnz * sizeof *val);
+  for (int k = 0; status == 0 && k < s->id->nnz; k++)
+    val[s->inner_slot[k]] += iv[k];
+  for (int i = 0; status == 0 && s->diss && i < nh; i++) {
+    const jn_hybrid_item *it = &s->h->it[i];
+    if (it->kind != JN_HYBRID_FRICTION) continue;
+    double f = jn_friction_force(it->F, code_of(s->ng0, branch, i));
+    for (int p = m->row[it->e]; p < m->row[it->e + 1]; p++)
+      val[s->dslot[s->tpos[m->col[p]]]] += f * m->val[p];
+  }
+  int k = status == 0 ? held_set(s, branch, idx) : 0;
+  if (k > 0) {
+    for (int r = 0; r < nt; r++)
+      for (int c = 0; c < ns; c++)
+        R[(size_t)r * ns + c] = val[s->drow[(size_t)r * ns + c]];
+    for (int a = 0; a < k; a++) {
+      int e = s->h->it[idx[a]].e;
+      for (int c = 0; c < ns; c++) {
+        double w = 0.0;
+        for (int p = m->row[e]; p < m->row[e + 1]; p++)
+          w += m->val[p] * R[(size_t)s->tpos[m->col[p]] * ns + c];
+        W[(size_t)a * ns + c] = w;
+      }
+    }
+    gram(m, s->h, idx, k, G);
+    solve(G, W, k, ns);
+    for (int a = 0; a < k; a++) {
+      int e = s->h->it[idx[a]].e;
+      for (int p = m->row[e]; p < m->row[e + 1]; p++) {
+        int r = s->tpos[m->col[p]];
+        double f = m->val[p] / m->mass[m->col[p]];
+        for (int c = 0; c < ns; c++)
+          R[(size_t)r * ns + c] -= f * W[(size_t)a * ns + c];
+      }
+    }
+    for (int r = 0; r < nt; r++)
+      for (int c = 0; c < ns; c++)
+        val[s->drow[(size_t)r * ns + c]] = R[(size_t)r * ns + c];
+  }
+  jn_dealloc(m->ctx, buf);
+  return status;
+}
+
+static double hyb_energy(const double *y, void *ud) {
+  const hyb_sys *s = ud;
+  double E = s->id->energy ? s->id->energy(y, s->id->user_data) : 0.0;
+  for (int i = 0; i < s->nh; i++) { /* a preload's constant force: potential P U */
+    const jn_hybrid_item *it = &s->h->it[i];
+    if (it->kind == JN_HYBRID_STOP)
+      E += jn_stop_force(&it->stop) * jn_kernel_row_dot(s->m, it->e, y);
+  }
+  return E;
+}
+
+static void hyb_free(void *ud) {
+  hyb_sys *s = ud;
+  if (!s) return;
+  jn_ctx *ctx = s->m->ctx;
+  jn_system_free(s->inner);
+  for (int j = 0; s->gname && j < 2 * s->nh; j++)
+    jn_dealloc(ctx, s->gname[j]);
+  void *arrays[] = {s->colptr, s->rowind, s->inner_slot, s->tcoord,
+                    s->tpos,   s->drow,   s->dslot,      s->gname};
+  for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
+    jn_dealloc(ctx, arrays[i]);
+  jn_dealloc(ctx, s);
+}
+
+static int cmp_int(const void *a, const void *b) {
+  int x = *(const int *)a, y = *(const int *)b;
+  return (x > y) - (x < y);
+}
+
+static int slot_of(const hyb_sys *s, int row, int col) {
+  const int *lo = s->rowind + s->colptr[col];
+  const int *hit =
+      bsearch(&row, lo, (size_t)(s->colptr[col + 1] - s->colptr[col]), sizeof(int), cmp_int);
+  return hit ? (int)(hit - s->rowind) : -1;
+}
+
+/* The pattern: the smooth system's, plus the whole acceleration row of every coordinate the
+ * items touch (P mixes those rows), plus the dissipation row's entries on their velocities. */
+static int build_pattern(jn_ctx *ctx, hyb_sys *s) {
+  const jn_mech *m = s->m;
+  const jn_system_desc *id = s->id;
+  int n = s->n, ns = s->ns;
+  int *mark = jn_calloc(ctx, (size_t)ns, sizeof *mark);
+  s->tpos = jn_calloc(ctx, (size_t)n, sizeof *s->tpos);
+  s->tcoord = jn_calloc(ctx, (size_t)n, sizeof *s->tcoord);
+  if (!mark || !s->tpos || !s->tcoord) goto nomem;
+  for (int i = 0; i < n; i++)
+    s->tpos[i] = -1;
+  for (int i = 0; i < s->nh; i++) {
+    int e = s->h->it[i].e;
+    for (int p = m->row[e]; p < m->row[e + 1]; p++)
+      if (s->tpos[m->col[p]] < 0) s->tpos[m->col[p]] = 1;
+  }
+  s->nt = 0;
+  for (int i = 0; i < n; i++)
+    if (s->tpos[i] > 0) s->tcoord[s->nt] = i, s->tpos[i] = s->nt++;
+  long cap = id->nnz + (long)ns * (s->nt + 1) + 1;
+  s->colptr = jn_calloc(ctx, (size_t)ns + 1, sizeof *s->colptr);
+  s->rowind = jn_calloc(ctx, (size_t)cap, sizeof *s->rowind);
+  if (!s->colptr || !s->rowind) goto nomem;
+  int k = 0;
+  for (int c = 0; c < ns; c++) {
+    int start = k;
+    s->colptr[c] = k;
+    for (int p = id->colptr[c]; p < id->colptr[c + 1]; p++)
+      s->rowind[k++] = id->rowind[p], mark[id->rowind[p]] = c + 1;
+    for (int r = 0; r < s->nt; r++)
+      if (mark[n + s->tcoord[r]] != c + 1)
+        s->rowind[k++] = n + s->tcoord[r], mark[n + s->tcoord[r]] = c + 1;
+    if (s->diss && c >= n && c < 2 * n && s->tpos[c - n] >= 0 && mark[2 * n] != c + 1)
+      s->rowind[k++] = 2 * n, mark[2 * n] = c + 1;
+    qsort(s->rowind + start, (size_t)(k - start), sizeof *s->rowind, cmp_int);
+  }
+  s->colptr[ns] = k;
+  s->nnz = k;
+  s->inner_slot = jn_calloc(ctx, (size_t)id->nnz + 1, sizeof *s->inner_slot);
+  s->drow = jn_calloc(ctx, (size_t)s->nt * (size_t)ns + 1, sizeof *s->drow);
+  s->dslot = jn_calloc(ctx, (size_t)s->nt + 1, sizeof *s->dslot);
+  if (!s->inner_slot || !s->drow || !s->dslot) goto nomem;
+  for (int c = 0; c < ns; c++)
+    for (int p = id->colptr[c]; p < id->colptr[c + 1]; p++)
+      s->inner_slot[p] = slot_of(s, id->rowind[p], c);
+  for (int r = 0; r < s->nt; r++) {
+    for (int c = 0; c < ns; c++)
+      s->drow[(size_t)r * ns + c] = slot_of(s, n + s->tcoord[r], c);
+    s->dslot[r] = s->diss ? slot_of(s, 2 * n, n + s->tcoord[r]) : -1;
+  }
+  jn_dealloc(ctx, mark);
+  return JN_OK;
+nomem:
+  jn_dealloc(ctx, mark);
+  return jn_fail(ctx, JN_ERR_NOMEM, "out of memory building the Jacobian pattern");
+}
+
+static char *guard_name(jn_ctx *ctx, const char *element, const char *suffix) {
+  size_t a = strlen(element), b = strlen(suffix);
+  char *p = jn_alloc(ctx, a + b + 1);
+  if (p) memcpy(p, element, a), memcpy(p + a, suffix, b + 1);
+  return p;
+}
+
+int jn_hybrid_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
+  int status;
+  *out = NULL;
+  int nh = m->hy->n, nbits = m->ng + 2 * nh;
+  if (nbits > JN_BRANCH_MAX_BITS)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "%d guards and %d stops or frictions need %d branch bits: more than %d with "
+                   "stops or dry friction is not there yet",
+                   m->ng, nh, nbits, JN_BRANCH_MAX_BITS);
+  hyb_sys *s = jn_calloc(ctx, 1, sizeof *s);
+  if (!s) return JN_ERR_NOMEM;
+  s->m = m;
+  s->h = m->hy;
+  if ((status = jn_mech_system_smooth(ctx, m, flags, &s->inner)) != JN_OK) goto cleanup;
+  s->id = jn_system_get_desc(s->inner);
+  s->n = m->n;
+  s->ns = s->id->n;
+  s->diss = (flags & JN_MECH_DISSIPATION) != 0;
+  s->ng0 = m->ng;
+  s->nh = nh;
+  s->ng = s->ng0 + 2 * nh;
+  s->nbits = nbits;
+  s->tail_time = JN_ZENO_TAIL_FRACTION * s->id->min_period;
+  if ((status = build_pattern(ctx, s)) != JN_OK) goto cleanup;
+  status = JN_ERR_NOMEM;
+  const char **gnames = jn_calloc(ctx, (size_t)s->ng, sizeof *gnames);
+  if (!gnames || !(s->gname = jn_calloc(ctx, 2 * (size_t)nh, sizeof *s->gname))) {
+    jn_dealloc(ctx, (void *)gnames);
+    goto cleanup;
+  }
+  for (int j = 0; j < s->ng0; j++)
+    gnames[j] = s->id->guard_names[j];
+  for (int i = 0; i < nh; i++) {
+    const jn_hybrid_item *it = &s->h->it[i];
+    int stop = it->kind == JN_HYBRID_STOP;
+    s->gname[2 * i] = guard_name(ctx, m->ename[it->e], stop ? "_stop" : "_friction");
+    s->gname[2 * i + 1] =
+        guard_name(ctx, m->ename[it->e], stop ? "_stop_rebound" : "_friction_release");
+    gnames[s->ng0 + 2 * i] = s->gname[2 * i];
+    gnames[s->ng0 + 2 * i + 1] = s->gname[2 * i + 1];
+    if (!s->gname[2 * i] || !s->gname[2 * i + 1]) {
+      jn_dealloc(ctx, (void *)gnames);
+      goto cleanup;
+    }
+  }
+  jn_system_desc d = {0};
+  d.n = s->ns;
+  d.names = s->id->names;
+  d.n_branches = 1 << nbits;
+  d.n_guards = s->ng;
+  d.guard_names = gnames;
+  d.nnz = s->nnz;
+  d.colptr = s->colptr;
+  d.rowind = s->rowind;
+  d.min_period = s->id->min_period;
+  d.flow = hyb_flow;
+  d.jac = hyb_jac;
+  d.guards = hyb_guards;
+  d.guard_dirs = hyb_dirs;
+  d.transition = hyb_transition;
+  d.reset = hyb_reset;
+  d.initial_branch = hyb_initial;
+  d.energy = hyb_energy;
+  d.passive = s->id->passive; /* impacts and friction only take energy out */
+  d.user_data = s;
+  d.free_user_data = hyb_free;
+  status = jn_system_create(ctx, &d, out);
+  jn_dealloc(ctx, (void *)gnames);
+
+cleanup:
+  if (status != JN_OK) hyb_free(s);
+  return status;
+}
+
+int jn_mech_hybrid_projector(const jn_mech *m, int branch, double *P) {
+  int n = m->n, nh = jn_mech_n_hybrid(m), k = 0, status = JN_OK;
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++)
+      P[(size_t)j * n + i] = i == j;
+  if (nh == 0) return JN_OK;
+  double *G =
+      jn_alloc(m->ctx, ((size_t)nh * nh + (size_t)nh * n) * sizeof *G + (size_t)nh * sizeof(int));
+  if (!G) return JN_ERR_NOMEM;
+  double *W = G + (size_t)nh * nh;
+  int *idx = (int *)(W + (size_t)nh * n);
+  for (int i = 0; i < nh; i++)
+    if (held(&m->hy->it[i], code_of(m->ng, branch, i))) idx[k++] = i;
+  if (k > 0) {
+    /* P = I - M^-1 B_S^T G^-1 B_S: W = G^-1 B_S (k x n), then column j of P minus M^-1 B_S^T W_j */
+    memset(W, 0, (size_t)k * n * sizeof *W);
+    for (int a = 0; a < k; a++) {
+      int e = m->hy->it[idx[a]].e;
+      for (int p = m->row[e]; p < m->row[e + 1]; p++)
+        W[(size_t)a * n + m->col[p]] = m->val[p];
+    }
+    gram(m, m->hy, idx, k, G);
+    solve(G, W, k, n);
+    for (int a = 0; a < k; a++) {
+      int e = m->hy->it[idx[a]].e;
+      for (int p = m->row[e]; p < m->row[e + 1]; p++)
+        for (int j = 0; j < n; j++)
+          P[(size_t)j * n + m->col[p]] -= m->val[p] / m->mass[m->col[p]] * W[(size_t)a * n + j];
+    }
+  }
+  jn_dealloc(m->ctx, G);
+  return status;
+}

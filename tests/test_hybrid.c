@@ -1,0 +1,328 @@
+/* Rigid stops and dry friction (jounce/hybrid.h) against closed forms: a preloaded mass on a
+ * spring dropped onto a rigid stop with e = 0.5 (every bounce time, the accumulation time from
+ * the exact flight times, then held on the stop until a pull takes it off), the Coulomb-damped
+ * oscillator (turning points 2F/k closer each half-period, stuck at the first with
+ * |x| <= F_s/k, at a whole number of half-periods), momentum conservation of an impact between
+ * two free masses, the constrained flow's Jacobian against finite differences, the projector
+ * of a stuck branch, and bad parameters. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "jounce/hybrid.h"
+#include "jounce/limits.h"
+#include "jounce/sim.h"
+#include "testutil.h"
+
+#define MAXEV 256
+typedef struct {
+  int n;
+  double t[MAXEV];
+  int from[MAXEV], to[MAXEV];
+  double y[MAXEV][4];
+} events;
+
+static int record(const jn_event *ev, void *ud) {
+  events *E = ud;
+  if (E->n < MAXEV) {
+    E->t[E->n] = ev->t;
+    E->from[E->n] = ev->from;
+    E->to[E->n] = ev->to;
+    memcpy(E->y[E->n], ev->y, 2 * sizeof(double));
+    E->n++;
+  }
+  return 0;
+}
+
+/* One mass m on an element to the ground with spring k. */
+static jn_mech *one_mass(jn_ctx *ctx, double m, double k) {
+  jn_mech *mech = NULL;
+  assert_int_equal(jn_mech_create(ctx, 1, &mech), JN_OK);
+  assert_int_equal(jn_mech_set_coord(mech, 0, "x", m), JN_OK);
+  jn_law law = {0};
+  law.k[1] = k;
+  int c = 0;
+  double coef = 1.0;
+  assert_int_equal(jn_mech_add_element(mech, "s", 1, &c, &coef, &law), JN_OK);
+  return mech;
+}
+
+static int run(jn_ctx *ctx, const jn_mech *mech, const double *y0, double t_end, events *E,
+               double *y_final, int *branch) {
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
+  int status = jn_mech_system(ctx, mech, 0, &sys);
+  if (status != JN_OK) return status;
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.t_end = t_end;
+  o.rtol = 1e-12;
+  o.atol = 1e-13;
+  o.integrator = JN_INT_DOP853;
+  if ((status = jn_sim_create(ctx, sys, &o, &sim)) == JN_OK) {
+    jn_sim_set_event_handler(sim, record, E);
+    status = jn_sim_run(sim, y0, y_final, branch);
+  }
+  jn_sim_free(sim);
+  jn_system_free(sys);
+  return status;
+}
+
+/* m x'' = -k x - P off the stop (x >= 0, the stop carrying P at rest): from rest at x0 the
+ * first impact comes at cos(w t1) = (P/k) / (x0 + P/k) with speed v0 = (x0 + P/k) w sin(w t1);
+ * a flight that leaves at speed v lasts (2/w) atan(v w m / P) and lands at speed v. */
+static void test_zeno_drop(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  const double m = 1.0, k = 4 * JN_PI * JN_PI, P = 9.81, e = 0.5, x0 = 0.1;
+  const double w = sqrt(k / m), d = P / k;
+  jn_mech *mech = one_mass(ctx, m, k);
+  jn_stop stop = {0.0, HUGE_VAL, e, P};
+  assert_int_equal(jn_mech_set_element_stop(mech, 0, &stop), JN_OK);
+  events E = {0};
+  double y0[2] = {x0, 0.0}, y[2];
+  int branch = -1;
+  assert_int_equal(run(ctx, mech, y0, 2.0, &E, y, &branch), JN_OK);
+  /* the closed form: the impact times, and the accumulation as the sum of every flight */
+  double t1 = acos(d / (x0 + d)) / w, v0 = (x0 + d) * w * sin(w * t1);
+  double tc[MAXEV], t = t1, v = v0;
+  for (int j = 0; j < MAXEV; j++) {
+    tc[j] = t;
+    v *= e;
+    t += 2.0 / w * atan(v * w * m / P);
+  }
+  double t_inf = t1, vv = v0;
+  for (int j = 0; j < 2000 && vv > 0; j++) {
+    vv *= e;
+    t_inf += 2.0 / w * atan(vv * w * m / P);
+  }
+  assert_true(E.n >= 5);
+  /* every event but the last is an impact at the closed-form time; the last is the landing
+   * of the Zeno tail, at the accumulation time */
+  for (int j = 0; j + 1 < E.n; j++) {
+    assert_int_not_equal(jn_mech_hybrid_code(mech, E.to[j], 0), JN_STOP_HELD);
+    assert_close(E.t[j], tc[j], 1e-9);
+  }
+  int last = E.n - 1;
+  assert_int_equal(jn_mech_hybrid_code(mech, E.from[last], 0), JN_STOP_TAIL);
+  assert_int_equal(jn_mech_hybrid_code(mech, E.to[last], 0), JN_STOP_HELD);
+  assert_close(E.t[last], t_inf, 1e-9);
+  print_message("zeno: %d impacts, accumulation %.12f s (closed form %.12f)\n", last, E.t[last],
+                t_inf);
+  /* it stays on the stop */
+  assert_int_equal(jn_mech_hybrid_code(mech, branch, 0), JN_STOP_HELD);
+  assert_close(y[0], 0.0, 1e-14);
+  assert_close(y[1], 0.0, 1e-14);
+  jn_mech_free(mech);
+  jn_ctx_free(ctx);
+}
+
+/* Coulomb damping: from rest at A0 the mass slides about -+F/k, so the turning points are
+ * x_n = (-1)^n (A0 - 2 n F/k) at t = n pi / w, until the first with k |x_n| <= F_s: there it
+ * sticks for good. */
+static void test_coulomb_oscillator(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  const double m = 1.0, k = 4 * JN_PI * JN_PI, F = 1.0, Fs = 1.5, A0 = 1.0;
+  const double w = sqrt(k / m);
+  jn_mech *mech = one_mass(ctx, m, k);
+  assert_int_equal(jn_mech_set_element_friction(mech, 0, F, Fs), JN_OK);
+  events E = {0};
+  double y0[2] = {A0, 0.0}, y[2];
+  int branch = -1, N = 0;
+  while (k * (A0 - 2.0 * (N + 1) * F / k) > Fs || N == 0)
+    N++; /* x_N is the last turning point the motion passes through */
+  N++;
+  double xN = (N % 2 ? -1 : 1) * (A0 - 2.0 * N * F / k);
+  assert_true(k * fabs(xN) <= Fs);
+  assert_int_equal(run(ctx, mech, y0, N * JN_PI / w + 3.0, &E, y, &branch), JN_OK);
+  /* the start from rest slides (k A0 > F_s) with no event; then one event per turning point */
+  assert_int_equal(E.n, N);
+  for (int j = 0; j < E.n; j++) {
+    int n = j + 1;
+    assert_close(E.t[j], n * JN_PI / w, 1e-9);
+    assert_close(E.y[j][0], (n % 2 ? -1 : 1) * (A0 - 2.0 * n * F / k), 1e-9);
+  }
+  assert_int_equal(jn_mech_hybrid_code(mech, E.to[E.n - 1], 0), JN_FRICTION_STUCK);
+  assert_int_equal(jn_mech_hybrid_code(mech, branch, 0), JN_FRICTION_STUCK);
+  assert_close(y[0], xN, 1e-9);
+  assert_true(y[1] == 0.0);
+  print_message("coulomb: stuck after %d half-periods at x = %.12f\n", N, y[0]);
+  jn_mech_free(mech);
+  jn_ctx_free(ctx);
+}
+
+/* Held on the stop, then pulled off: mass a (x_a = 0 on its preloaded stop) carries mass b
+ * on a spring k; b leaves upward at v_b, so while a is held x_b = (v_b / w) sin(w t),
+ * w^2 = k / m_b, and the stop's force P - k x_b reaches zero at sin(w t_r) = P w / (k v_b). */
+static void test_pulled_off(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  const double ma = 1.0, mb = 0.5, k = 200.0, P = 5.0, vb = 2.0, w = sqrt(k / mb);
+  jn_mech *mech = NULL;
+  assert_int_equal(jn_mech_create(ctx, 2, &mech), JN_OK);
+  jn_mech_set_coord(mech, 0, "a", ma);
+  jn_mech_set_coord(mech, 1, "b", mb);
+  jn_law none = {0}, spring = {0};
+  spring.k[1] = k;
+  int c0 = 0, c[2] = {0, 1};
+  double one = 1.0, coef[2] = {1.0, -1.0};
+  assert_int_equal(jn_mech_add_element(mech, "floor", 1, &c0, &one, &none), JN_OK);
+  assert_int_equal(jn_mech_add_element(mech, "ab", 2, c, coef, &spring), JN_OK);
+  jn_stop stop = {0.0, HUGE_VAL, 0.5, P};
+  assert_int_equal(jn_mech_set_element_stop(mech, 0, &stop), JN_OK);
+  events E = {0};
+  double y0[4] = {0.0, 0.0, 0.0, vb}, y[4];
+  int branch;
+  double tr = asin(P * w / (k * vb)) / w;
+  assert_int_equal(run(ctx, mech, y0, 0.9 * tr, &E, y, &branch), JN_OK);
+  assert_int_equal(E.n, 0);
+  assert_int_equal(jn_mech_hybrid_code(mech, branch, 0), JN_STOP_HELD); /* held from the start */
+  assert_true(y[0] == 0.0 && y[2] == 0.0);
+  E.n = 0;
+  assert_int_equal(run(ctx, mech, y0, 1.1 * tr, &E, y, &branch), JN_OK);
+  assert_true(E.n >= 1);
+  assert_int_equal(jn_mech_hybrid_code(mech, E.from[0], 0), JN_STOP_HELD);
+  assert_int_equal(jn_mech_hybrid_code(mech, E.to[0], 0), JN_STOP_FREE);
+  assert_close(E.t[0], tr, 1e-9);
+  assert_true(y[0] > 0); /* off the stop */
+  jn_mech_free(mech);
+  jn_ctx_free(ctx);
+}
+
+/* Two free masses joined by a stop element (no spring): the impact conserves momentum and
+ * reverses the relative velocity times e; with e = 0 they then move together, held. */
+static void test_impact_momentum(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_mech *mech = NULL;
+  assert_int_equal(jn_mech_create(ctx, 2, &mech), JN_OK);
+  jn_mech_set_coord(mech, 0, "a", 2.0);
+  jn_mech_set_coord(mech, 1, "b", 3.0);
+  jn_law law = {0};
+  int c[2] = {0, 1};
+  double coef[2] = {1.0, -1.0};
+  assert_int_equal(jn_mech_add_element(mech, "ab", 2, c, coef, &law), JN_OK);
+  jn_stop stop = {0.05, HUGE_VAL, 0.6, 0.0};
+  assert_int_equal(jn_mech_set_element_stop(mech, 0, &stop), JN_OK);
+  events E = {0};
+  /* U = a - b from 0.1 closing at 1.5 m/s: contact at U = -0.05 after 0.1 s */
+  double y0[4] = {0.1, 0.0, -0.9, 0.6}, y[4];
+  int branch;
+  assert_int_equal(run(ctx, mech, y0, 0.5, &E, y, &branch), JN_OK);
+  assert_int_equal(E.n, 1);
+  assert_close(E.t[0], 0.1, 1e-12);
+  double p0 = 2.0 * -0.9 + 3.0 * 0.6, p1 = 2.0 * y[2] + 3.0 * y[3];
+  assert_close(p1, p0, 1e-12);
+  assert_close(y[2] - y[3], 0.6 * 1.5, 1e-12);
+  jn_mech_free(mech);
+  jn_ctx_free(ctx);
+}
+
+/* The Jacobian of a held and of a stuck branch against central differences of the flow. */
+static void test_jacobian(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_mech *mech = NULL;
+  assert_int_equal(jn_mech_create(ctx, 3, &mech), JN_OK);
+  for (int i = 0; i < 3; i++) {
+    char name[4] = {'m', (char)('0' + i), 0, 0};
+    jn_mech_set_coord(mech, i, name, 1.0 + i);
+  }
+  jn_law law = {0};
+  law.k[1] = 100, law.k[3] = 1e3, law.damper = JN_DAMPER_LINEAR, law.c1[0] = law.c1[1] = 2;
+  int c01[2] = {0, 1}, c12[2] = {1, 2}, c2 = 2;
+  double d[2] = {1, -1}, one = 1;
+  jn_mech_add_element(mech, "e01", 2, c01, d, &law);
+  jn_mech_add_element(mech, "e12", 2, c12, d, &law);
+  jn_mech_add_element(mech, "e2", 1, &c2, &one, &law);
+  jn_stop stop = {0.0, 0.1, 0.5, 3.0};
+  assert_int_equal(jn_mech_set_element_stop(mech, 0, &stop), JN_OK);
+  assert_int_equal(jn_mech_set_element_friction(mech, 1, 1.0, 2.0), JN_OK);
+  jn_system *sys = NULL;
+  assert_int_equal(jn_mech_system(ctx, mech, JN_MECH_DISSIPATION, &sys), JN_OK);
+  const jn_system_desc *dd = jn_system_get_desc(sys);
+  int ng0 = jn_mech_n_guards(mech);
+  int branches[3] = {(JN_STOP_HELD << ng0) | (JN_FRICTION_STUCK << (ng0 + 2)),
+                     (JN_STOP_FREE << ng0) | (JN_FRICTION_SLIDE_POS << (ng0 + 2)),
+                     (JN_STOP_HELD << ng0) | (JN_FRICTION_SLIDE_NEG << (ng0 + 2))};
+  double y[7] = {0.01, -0.02, 0.03, 0.2, -0.1, 0.3, 0.0};
+  double *J = calloc((size_t)dd->nnz, sizeof *J);
+  double f1[7], f2[7];
+  for (int b = 0; b < 3; b++) {
+    assert_int_equal(dd->jac(0.0, y, J, branches[b], dd->user_data), 0);
+    for (int col = 0; col < dd->n; col++) {
+      double yp[7], ym[7], h = 1e-6;
+      memcpy(yp, y, sizeof y), memcpy(ym, y, sizeof y);
+      yp[col] += h, ym[col] -= h;
+      dd->flow(0.0, yp, f1, branches[b], dd->user_data);
+      dd->flow(0.0, ym, f2, branches[b], dd->user_data);
+      double fd[7];
+      for (int r = 0; r < dd->n; r++)
+        fd[r] = (f1[r] - f2[r]) / (2 * h);
+      for (int p = dd->colptr[col]; p < dd->colptr[col + 1]; p++) {
+        assert_close(J[p], fd[dd->rowind[p]], 1e-6 * (1 + fabs(fd[dd->rowind[p]])));
+        fd[dd->rowind[p]] = 0.0;
+      }
+      for (int r = 0; r < dd->n; r++)
+        assert_close(fd[r], 0.0, 1e-6); /* nothing outside the pattern */
+    }
+  }
+  /* the held and stuck rates stay zero along the flow */
+  double f[7];
+  dd->flow(0.0, y, f, branches[0], dd->user_data);
+  assert_close(f[3] - f[4], 0.0, 1e-12);
+  assert_close(f[4] - f[5], 0.0, 1e-12);
+  /* the projector: P M^-1 B_S^T = 0 and B_S P = 0 */
+  double P[9];
+  assert_int_equal(jn_mech_hybrid_projector(mech, branches[0], P), JN_OK);
+  for (int j = 0; j < 3; j++) {
+    assert_close(P[j * 3 + 0] - P[j * 3 + 1], 0.0, 1e-12);
+    assert_close(P[j * 3 + 1] - P[j * 3 + 2], 0.0, 1e-12);
+  }
+  assert_true(jn_mech_hybrid_constrained(mech, branches[0]));
+  assert_false(jn_mech_hybrid_constrained(mech, branches[1]));
+  free(J);
+  jn_system_free(sys);
+  jn_mech_free(mech);
+  jn_ctx_free(ctx);
+}
+
+static void test_bad_parameters(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_mech *mech = one_mass(ctx, 1.0, 1.0);
+  jn_stop bad[] = {{HUGE_VAL, HUGE_VAL, 0.5, 0},
+                   {-1, HUGE_VAL, 0.5, 0},
+                   {0.1, HUGE_VAL, 1.0, 0},
+                   {0.1, HUGE_VAL, 0.5, 1.0},
+                   {0, 0, 0.5, 0}};
+  for (size_t i = 0; i < sizeof bad / sizeof *bad; i++)
+    assert_int_equal(jn_mech_set_element_stop(mech, 0, &bad[i]), JN_ERR_INPUT);
+  assert_int_equal(jn_mech_set_element_friction(mech, 0, 0.0, 1.0), JN_ERR_INPUT);
+  assert_int_equal(jn_mech_set_element_friction(mech, 0, 2.0, 1.0), JN_ERR_INPUT);
+  assert_int_equal(jn_mech_set_element_friction(mech, 0, 1.0, 1.0), JN_OK);
+  assert_int_equal(jn_mech_set_element_friction(mech, 0, 1.0, 1.0), JN_ERR_INPUT); /* twice */
+  /* a start beyond the stop has no motion */
+  jn_mech *m2 = one_mass(ctx, 1.0, 1.0);
+  jn_stop stop = {0.01, HUGE_VAL, 0.5, 0.0};
+  assert_int_equal(jn_mech_set_element_stop(m2, 0, &stop), JN_OK);
+  events E = {0};
+  double y0[2] = {-0.02, 0.0};
+  assert_int_not_equal(run(ctx, m2, y0, 1.0, &E, NULL, NULL), JN_OK);
+  jn_mech_free(m2);
+  jn_mech_free(mech);
+  jn_ctx_free(ctx);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_zeno_drop),  cmocka_unit_test(test_coulomb_oscillator),
+      cmocka_unit_test(test_pulled_off), cmocka_unit_test(test_impact_momentum),
+      cmocka_unit_test(test_jacobian),   cmocka_unit_test(test_bad_parameters),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
