@@ -163,6 +163,11 @@ int cli_initial_state(jn_ctx *ctx, const jn_model *model, const jn_system *sys,
     int status = cli_quantity(ctx, what, d->names[idx], eq + 1, state_unit(model, idx), &y0[idx]);
     if (status != JN_OK) return status;
   }
+  if (jn_mech_hybrid_check_state(ctx, jn_model_mech(model), y0) != JN_OK) { /* a rigid stop */
+    char msg[400];
+    snprintf(msg, sizeof msg, "%s", jn_ctx_errmsg(ctx));
+    return jn_fail(ctx, JN_ERR_INPUT, "--ic: %s", msg);
+  }
   return JN_OK;
 }
 

@@ -21,4 +21,11 @@ extern const jn_model_kind jn_type_full_car;
 int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char *laws,
                  const char *dflt, jn_law *law);
 
+/* Rigid stops and dry friction on element e, from the keys JN_KV_HYBRID_KEYS of [section]
+ * (models/hybrid_keys.c); nothing when none is given. */
+#define JN_KV_HYBRID_KEYS                                                                          \
+  "friction, friction_static (dry friction, N), gap or gap_compression, gap_rebound, "             \
+  "restitution, stop_preload (rigid stop)"
+int jn_kv_hybrid(jn_kv *kv, const char *section, jn_mech *mech, int e);
+
 #endif

@@ -103,6 +103,22 @@ int jn_mech_hybrid_item(const jn_mech *m, int i, int *element, jn_stop *stop, do
   return it->kind;
 }
 
+int jn_mech_hybrid_check_state(jn_ctx *ctx, const jn_mech *m, const double *y) {
+  for (int i = 0; i < jn_mech_n_hybrid(m); i++) {
+    const jn_hybrid_item *it = &m->hy->it[i];
+    if (it->kind != JN_HYBRID_STOP) continue;
+    double U = jn_kernel_row_dot(m, it->e, y), g[2];
+    jn_stop_guards(&it->stop, JN_STOP_FREE, U, 0.0, g);
+    if (g[0] < 0 || g[1] < 0)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "the initial state puts element %s beyond its %s stop (U = %.9g m, the stop "
+                     "at %.9g m): a rigid stop cannot be passed",
+                     m->ename[it->e], g[0] < 0 ? "compression" : "rebound", U,
+                     (g[0] < 0 ? -it->stop.gap_compression : it->stop.gap_rebound) + 0.0);
+  }
+  return JN_OK;
+}
+
 static int code_of(int ng0, int branch, int i) { return (branch >> (ng0 + 2 * i)) & 3; }
 
 int jn_mech_hybrid_code(const jn_mech *m, int branch, int i) { return code_of(m->ng, branch, i); }

@@ -18,7 +18,7 @@ static const char *net_known(const char *section) {
   if (strncmp(section, "element.", 8) == 0)
     return "between (two mass names, or a mass name and 'ground' or 'road'), k1 .. k9, damper "
            "(none|linear|piecewise-linear|piecewise-cubic), c (linear), c1_compression, "
-           "c1_rebound, c3_compression, c3_rebound (piecewise-cubic)";
+           "c1_rebound, c3_compression, c3_rebound (piecewise-cubic), " JN_KV_HYBRID_KEYS;
   return NULL;
 }
 
@@ -235,6 +235,7 @@ static int net_build(jn_kv *kv, jn_mech **out) {
     if (status == JN_OK) status = jn_mech_add_element(mech, sec + 8, nterms, coord, coef, &law);
     if (status == JN_OK && rcoef != 0)
       status = jn_mech_set_element_road(mech, n_el, rcoef, track, 0.0);
+    if (status == JN_OK) status = jn_kv_hybrid(kv, sec, mech, n_el);
     n_el++;
   }
   if (status == JN_OK && n_el == 0)

@@ -18,7 +18,8 @@ static const char *qc_known(const char *section) {
            {"tyre", "stiffness"},
            {"spring", "law (linear|cubic), k1, k3 (cubic)"},
            {"damper", "law (linear|piecewise-linear|piecewise-cubic), c (linear), c1_compression, "
-                      "c1_rebound, c3_compression, c3_rebound (piecewise-cubic)"}};
+                      "c1_rebound, c3_compression, c3_rebound (piecewise-cubic)"},
+           {"suspension", JN_KV_HYBRID_KEYS}};
   for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
     if (strcmp(section, k[i].section) == 0) return k[i].keys;
   return NULL;
@@ -45,8 +46,6 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
     return status;
   tyre.k[1] = ct;
   tyre.damper = JN_DAMPER_NONE;
-  if ((status = jn_kv_check_unused(kv, qc_known))) return status;
-
   const int susp_coord[2] = {0, 1}, tyre_coord[1] = {1};
   const double susp_coef[2] = {1.0, -1.0}, tyre_coef[1] = {1.0};
   if ((status = jn_mech_create(kv->ctx, 2, &mech)) ||
@@ -54,7 +53,9 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
       (status = jn_mech_set_coord(mech, 1, "x2", m)) ||
       (status = jn_mech_add_element(mech, "suspension", 2, susp_coord, susp_coef, &susp)) ||
       (status = jn_mech_add_element(mech, "tyre", 1, tyre_coord, tyre_coef, &tyre)) ||
-      (status = jn_mech_set_element_road(mech, 1, -1.0, JN_TRACK_LEFT, 0.0))) {
+      (status = jn_mech_set_element_road(mech, 1, -1.0, JN_TRACK_LEFT, 0.0)) ||
+      (status = jn_kv_hybrid(kv, "suspension", mech, 0)) ||
+      (status = jn_kv_check_unused(kv, qc_known))) {
     jn_mech_free(mech);
     return status;
   }

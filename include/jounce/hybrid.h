@@ -62,6 +62,10 @@ JN_API int jn_mech_hybrid_item(const jn_mech *m, int i, int *element, jn_stop *s
 /* The code of item i in `branch` of the automaton (0..3, above). */
 JN_API int jn_mech_hybrid_code(const jn_mech *m, int branch, int i);
 
+/* JN_ERR_INPUT (the message in ctx naming the element) where the state y = [x, x'] puts an
+ * element beyond one of its rigid stops: no motion starts there. */
+JN_API int jn_mech_hybrid_check_state(jn_ctx *ctx, const jn_mech *m, const double *y);
+
 /* For analyses around a branch: non-zero when the branch holds constraints (a stop held or a
  * friction element stuck). The constrained linear system of that branch is M x'' = -P^T B^T
  * (K U + C V) with P the projection onto the motions that keep every held element's
