@@ -39,7 +39,7 @@ static const char simulate_help[] =
     "  --max-steps N       steps per segment between switches (default 100000)\n"
     "  --zeno-events N     chattering: stop after more than N switches ... (default 50)\n"
     "  --zeno-window W     ... within W seconds (default 1e-3 of the shortest period)\n"
-    "  --json              print the run summary as one JSON object\n"
+    "  --json [FILE]       the run summary as one JSON object, on stdout or into FILE\n"
     "  --max-rows N        at most N rows on the --dt-out grid (refused before the run) and N\n"
     "                      rows at switches (the run stops there); default 1e7\n"
     "  --plot FILE         figure of the positions and the branch (svg, png, pdf); the script\n"
@@ -76,131 +76,42 @@ static int on_event(const jn_event *ev, void *ud) {
 }
 
 typedef struct {
-  cli_model_args m;
-  cli_road road;
-  jn_sim_opts o;
-  const char *out, *events, *plot;
+  cli_common c;  /* --model --set --linearized --ic --t0 --t-end --dt-out --max-rows, the
+                  * integrator and solver options, --out --plot --json */
+  cli_road road; /* --road, --speed */
+  const char *events;
   char plot_data[4096];
-  int json, t_end_given;
-  double max_rows;
-  cli_files files;
-  FILE *report; /* the text summary: stdout, or stderr when an output is on stdout */
 } sim_args;
 
-enum {
-  OPT_SET = 256,
-  OPT_IC,
-  OPT_T0,
-  OPT_TEND,
-  OPT_DT,
-  OPT_OUT,
-  OPT_EVENTS,
-  OPT_INT,
-  OPT_RTOL,
-  OPT_ATOL,
-  OPT_JSON,
-  OPT_LIN,
-  OPT_MAXSTEPS,
-  OPT_ZENO_N,
-  OPT_ZENO_W,
-  OPT_HFIXED,
-  OPT_PLOT,
-  OPT_MAXROWS,
-  OPT_ROAD,
-  OPT_SPEED,
-  OPT_HELP
-};
+enum { OPT_EVENTS = CLI_OWN, OPT_ROAD, OPT_SPEED };
 
-static int parse_args(int argc, char **argv, sim_args *a) {
-  static const struct option longopts[] = {{"model", required_argument, 0, 'm'},
-                                           {"set", required_argument, 0, OPT_SET},
-                                           {"ic", required_argument, 0, OPT_IC},
-                                           {"t0", required_argument, 0, OPT_T0},
-                                           {"t-end", required_argument, 0, OPT_TEND},
-                                           {"dt-out", required_argument, 0, OPT_DT},
-                                           {"out", required_argument, 0, OPT_OUT},
-                                           {"events", required_argument, 0, OPT_EVENTS},
-                                           {"integrator", required_argument, 0, OPT_INT},
-                                           {"rtol", required_argument, 0, OPT_RTOL},
-                                           {"atol", required_argument, 0, OPT_ATOL},
-                                           {"json", no_argument, 0, OPT_JSON},
-                                           {"linearized", no_argument, 0, OPT_LIN},
-                                           {"max-steps", required_argument, 0, OPT_MAXSTEPS},
-                                           {"zeno-events", required_argument, 0, OPT_ZENO_N},
-                                           {"zeno-window", required_argument, 0, OPT_ZENO_W},
-                                           {"help", no_argument, 0, OPT_HELP},
-                                           {"h-fixed", required_argument, 0, OPT_HFIXED},
-                                           {"plot", required_argument, 0, OPT_PLOT},
-                                           {"max-rows", required_argument, 0, OPT_MAXROWS},
-                                           {"road", required_argument, 0, OPT_ROAD},
-                                           {"speed", required_argument, 0, OPT_SPEED},
-                                           {0, 0, 0, 0}};
-  int c, rc = EXIT_OK;
-  double v;
-  opterr = 0;
-  optind = 1;
-  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
-    switch (c) {
-    case 'm': a->m.model = optarg; break;
-    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_IC: rc = cli_push(&a->m.ics, &a->m.n_ics, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_T0: rc = cli_number("--t0", optarg, -1e12, 1e12, &a->o.t0); break;
-    case OPT_TEND:
-      rc = cli_number("--t-end", optarg, -1e12, 1e12, &a->o.t_end);
-      a->t_end_given = 1;
-      break;
-    case OPT_DT: rc = cli_number("--dt-out", optarg, 0, 1e12, &a->o.dt_out); break;
-    case OPT_OUT: a->out = optarg; break;
-    case OPT_PLOT: a->plot = optarg; break;
-    case OPT_EVENTS: a->events = optarg; break;
-    case OPT_INT:
-      if (jn_integrator_from_name(optarg, &a->o.integrator) != JN_OK)
-        rc = cli_usage_error("simulate", "--integrator %s: unknown; allowed: %s", optarg,
-                             cli_integrator_list());
-      break;
-    case OPT_RTOL: rc = cli_number("--rtol", optarg, 1e-14, 0.1, &a->o.rtol); break;
-    case OPT_ATOL: rc = cli_number("--atol", optarg, 1e-300, 1.0, &a->o.atol); break;
-    case OPT_JSON: a->json = 1; break;
-    case OPT_LIN: a->m.linearized = 1; break;
-    case OPT_MAXSTEPS:
-      rc = cli_number("--max-steps", optarg, 1, 1e12, &v);
-      a->o.max_steps = (long)v;
-      break;
-    case OPT_ZENO_N:
-      rc = cli_number("--zeno-events", optarg, 1, 1e9, &v);
-      a->o.zeno_events = (int)v;
-      break;
-    case OPT_HFIXED: rc = cli_number("--h-fixed", optarg, 1e-12, 1e12, &a->o.h_fixed); break;
-    case OPT_ZENO_W: rc = cli_number("--zeno-window", optarg, 0, 1e12, &a->o.zeno_window); break;
-    case OPT_MAXROWS: rc = cli_max_rows_opt(optarg, &a->max_rows); break;
-    case OPT_ROAD:
-    case OPT_SPEED: rc = cli_road_option(&a->road, "simulate", c == OPT_SPEED, optarg); break;
-    case OPT_HELP:
-    case 'h': fputs(simulate_help, stdout); return -1;
-    default:
-      return cli_usage_error("simulate", "unknown or incomplete option '%s'", argv[optind - 1]);
-    }
-  }
-  if (rc == EXIT_OK && optind < argc)
-    rc = cli_usage_error("simulate", "unexpected argument '%s'", argv[optind]);
-  if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("simulate", "--model is required");
-  if (rc == EXIT_OK && !a->t_end_given) rc = cli_usage_error("simulate", "--t-end is required");
-  if (rc == EXIT_OK)
-    rc = cli_plot_with_data("simulate", a->plot, &a->out, a->plot_data, sizeof a->plot_data);
-  if (rc == EXIT_OK && !(a->o.t_end > a->o.t0))
-    rc = cli_usage_error("simulate", "--t-end %g must be after --t0 %g", a->o.t_end, a->o.t0);
-  if (rc == EXIT_OK) rc = cli_check_rows("simulate", a->o.t0, a->o.t_end, a->o.dt_out, a->max_rows);
-  if (rc == EXIT_OK) {
-    cli_files *fs = &a->files;
-    cli_files_model(fs, a->m.model);
-    cli_files_output(fs, a->out == a->plot_data ? "--plot's data" : "--out", a->out);
-    cli_files_output(fs, "--events", a->events);
-    cli_files_plot(fs, "--plot", a->plot, NULL);
-    if (a->json) cli_files_result(fs, "--json");
-    rc = cli_files_check("simulate", fs);
-    a->report = cli_files_report(fs);
-  }
-  return rc;
+static const struct option own_options[] = {{"events", required_argument, 0, OPT_EVENTS},
+                                            {"road", required_argument, 0, OPT_ROAD},
+                                            {"speed", required_argument, 0, OPT_SPEED},
+                                            {0, 0, 0, 0}};
+
+static int own_option(void *args, int code, const char *arg) {
+  sim_args *a = args;
+  if (code != OPT_EVENTS) return cli_road_option(&a->road, "simulate", code == OPT_SPEED, arg);
+  a->events = arg;
+  return EXIT_OK;
+}
+
+static int check(void *args) {
+  sim_args *a = args;
+  cli_common *c = &a->c;
+  int rc = cli_plot_with_data("simulate", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
+  if (rc != EXIT_OK) return rc;
+  cli_files_output(&c->files, c->out == a->plot_data ? "--plot's data" : "--out", c->out);
+  cli_files_output(&c->files, "--events", a->events);
+  cli_files_plot(&c->files, "--plot", c->plot, NULL);
+  return EXIT_OK;
+}
+
+/* The --road list is argv's; only the list itself was allocated. */
+static void release(void *args) {
+  sim_args *a = args;
+  free((void *)a->road.specs);
 }
 
 /* A branch for the summary: the int, or for wide branches their text (jounce/system.h). */
@@ -219,8 +130,10 @@ static void add_branch(cJSON *root, const char *key, const char *text) {
     cJSON_AddStringToObject(root, key, text);
 }
 
-static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim *sim,
-                          const double *y, int b, int status, jn_ctx *ctx, const jn_bits *bits0) {
+/* The summary as text on the report stream, or as JSON (--json): JN_OK or the JSON's failure.
+ * The JSON is written for a failed run too (status "failed" and the error). */
+static int print_summary(const sim_args *a, const jn_system_desc *d, const jn_sim *sim,
+                         const double *y, int b, int status, jn_ctx *ctx, const jn_bits *bits0) {
   const jn_sim_stats *st = jn_sim_get_stats(sim);
   int b0 = jn_sim_initial_branch(sim);
   const jn_bits *bits = jn_sim_branch_bits(sim);
@@ -229,13 +142,12 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
   branch_text(b, bits, d->n_guards, t1, sizeof t1);
   /* what the run's own diagnostics say is wrong with an answer that came out, one line each
    * (a failed run has its one error line; --json keeps the warnings either way) */
-  for (int i = 0; status == JN_OK && i < jn_sim_n_warnings(sim); i++)
-    cli_warning("%s", jn_sim_warning(sim, i));
-  if (a->json) {
+  if (status == JN_OK) cli_warn_sim(sim, NULL);
+  if (a->c.json) {
     cJSON *root = cJSON_CreateObject(), *fs = cJSON_CreateObject();
-    cJSON_AddStringToObject(root, "model", a->m.model);
-    cJSON_AddBoolToObject(root, "linearized", a->m.linearized);
-    cJSON_AddStringToObject(root, "integrator", jn_integrator_name(a->o.integrator));
+    cJSON_AddStringToObject(root, "model", a->c.m.model);
+    cJSON_AddBoolToObject(root, "linearized", a->c.m.linearized);
+    cJSON_AddStringToObject(root, "integrator", jn_integrator_name(a->c.sim.integrator));
     /* what ran: for auto dop853, or cvode-bdf-klu from stiff_from on */
     cJSON_AddStringToObject(root, "integrator_used", jn_integrator_name(st->integrator));
     if (isnan(st->t_stiff))
@@ -255,23 +167,17 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
       cJSON_AddNumberToObject(fs, d->names[i], y[i]);
     cJSON_AddItemToObject(root, "final_state", fs);
     cJSON_AddNumberToObject(root, "wall_time", st->wall_time);
-    cJSON *warnings = cJSON_AddArrayToObject(root, "warnings");
-    for (int i = 0; warnings && i < jn_sim_n_warnings(sim); i++)
-      cJSON_AddItemToArray(warnings, cJSON_CreateString(jn_sim_warning(sim, i)));
-    char *txt = cJSON_Print(root);
-    if (txt) puts(txt);
-    free(txt);
-    cJSON_Delete(root);
-    return;
+    cli_json_warnings(cJSON_AddArrayToObject(root, "warnings"), sim, NULL);
+    return cli_write_json(ctx, a->c.json, root);
   }
-  if (status != JN_OK) return;
-  FILE *f = a->report;
+  if (status != JN_OK) return JN_OK;
+  FILE *f = a->c.report;
   fprintf(f,
           "%s%s: t = %g .. %g s, %ld switches, %ld steps, %ld RHS and %ld Jacobian "
           "evaluations, %.3g ms\n",
-          a->m.model, a->m.linearized ? " (linearised)" : "", a->o.t0, st->t_final, st->events,
-          st->steps, st->rhs_evals, st->jac_evals, 1e3 * st->wall_time);
-  if (a->o.integrator == JN_INT_AUTO) {
+          a->c.m.model, a->c.m.linearized ? " (linearised)" : "", a->c.sim.t0, st->t_final,
+          st->events, st->steps, st->rhs_evals, st->jac_evals, 1e3 * st->wall_time);
+  if (a->c.sim.integrator == JN_INT_AUTO) {
     if (isnan(st->t_stiff))
       fprintf(f, "integrator auto: dop853 (not stiff)\n");
     else
@@ -282,6 +188,7 @@ static void print_summary(const sim_args *a, const jn_system_desc *d, const jn_s
   for (int i = 0; i < d->n; i++)
     fprintf(f, " %s=%.6g", d->names[i], y[i]);
   fprintf(f, "\n");
+  return JN_OK;
 }
 
 /* Lengths in one panel (m), angles in another (deg) and, for a piecewise model, the branch. */
@@ -304,30 +211,28 @@ static int plot(jn_ctx *ctx, const sim_args *a, const jn_model *model, int n_gua
   if (n_guards > 0)
     panels[np++] = (cli_plot_panel){"branch [-]", 1.0, 1, &br, cli_branch_ticks(n_guards)};
   char title[512];
-  snprintf(title, sizeof title, "jounce simulate --model %s%s", a->m.model,
-           a->m.linearized ? " --linearized" : "");
+  snprintf(title, sizeof title, "jounce simulate --model %s%s", a->c.m.model,
+           a->c.m.linearized ? " --linearized" : "");
   const cli_plot_spec spec = {title, "t", "t [s]", np, panels, 1.0};
-  int status = cli_plot(ctx, a->plot, a->out, &spec);
+  int status = cli_plot(ctx, a->c.plot, a->c.out, &spec);
   free(lines);
   return status;
 }
 
 /* Runs one simulation as the arguments say. */
-static int run(sim_args *a) {
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
+static int run(jn_ctx *ctx, const jn_model *model, void *args) {
+  sim_args *a = args;
   jn_system *sys = NULL;
   jn_sim *sim = NULL;
   cli_out *traj = NULL, *events = NULL;
   double *y0 = NULL, *y = NULL;
-  int status, rc = EXIT_OK, b = 0;
-  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
+  int status, b = 0;
   const jn_mech *mech = NULL;
-  if ((status = cli_load_model(ctx, &a->m, &model)) ||
-      (status = cli_road_setup(ctx, &a->road, jn_model_mech(model), a->o.t0, a->o.t_end, &mech)) ||
+  if ((status = cli_road_setup(ctx, &a->road, jn_model_mech(model), a->c.sim.t0, a->c.sim.t_end,
+                               &mech)) ||
       (status = jn_mech_system(ctx, mech, 0, &sys)))
     goto cleanup;
-  cli_road_opts(&a->road, &a->o);
+  cli_road_opts(&a->road, &a->c.sim);
   const jn_system_desc *d = jn_system_get_desc(sys);
   y0 = calloc((size_t)d->n, sizeof *y0);
   y = calloc((size_t)d->n, sizeof *y);
@@ -335,12 +240,12 @@ static int run(sim_args *a) {
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
     goto cleanup;
   }
-  if ((status = cli_initial_state(ctx, model, sys, &a->m, y0)) ||
-      (status = jn_sim_create(ctx, sys, &a->o, &sim)))
+  if ((status = cli_initial_state(ctx, model, sys, &a->c.m, y0)) ||
+      (status = jn_sim_create(ctx, sys, &a->c.sim, &sim)))
     goto cleanup;
-  sink s = {NULL, NULL, d, 0, 0, a->max_rows};
-  if (a->out) {
-    if (!(traj = cli_out_open(ctx, a->out))) {
+  sink s = {NULL, NULL, d, 0, 0, a->c.max_rows};
+  if (a->c.out) {
+    if (!(traj = cli_out_open(ctx, a->c.out))) {
       status = jn_ctx_status(ctx);
       goto cleanup;
     }
@@ -359,21 +264,22 @@ static int run(sim_args *a) {
   jn_sim_set_event_handler(sim, on_event, &s);
   jn_bits *bits0 = NULL; /* the start rule's branch, for a model with wide branches */
   if (d->wide && (bits0 = calloc((size_t)JN_BITS_WORDS(d->n_guards), sizeof *bits0)) &&
-      jn_mech_initial_bits_at(mech, a->o.t0, y0, bits0) != JN_OK) {
+      jn_mech_initial_bits_at(mech, a->c.sim.t0, y0, bits0) != JN_OK) {
     free(bits0);
     bits0 = NULL;
   }
   status = jn_sim_run(sim, y0, y, &b);
   if (status == JN_ERR_CALLBACK && ((s.traj && ferror(s.traj)) || (s.events && ferror(s.events))))
     status = jn_fail(ctx, JN_ERR_IO, "%s: write failed: %s",
-                     s.traj && ferror(s.traj) ? a->out : a->events, strerror(errno));
+                     s.traj && ferror(s.traj) ? a->c.out : a->events, strerror(errno));
   else if (status == JN_ERR_CALLBACK && s.switch_rows > s.max_rows)
     status = jn_fail(ctx, JN_ERR_INPUT,
                      "more than %.0f rows at switches by t = %.9g; raise --max-rows (each of the "
                      "grid and the switch rows may have that many)",
                      s.max_rows, jn_sim_get_stats(sim)->t_final);
-  print_summary(a, d, sim, y, b, status, ctx, bits0);
+  int st_json = print_summary(a, d, sim, y, b, status, ctx, bits0);
   free(bits0);
+  if (status == JN_OK) status = st_json;
   if (status == JN_OK && traj) {
     status = cli_out_commit(ctx, traj);
     traj = NULL;
@@ -382,10 +288,9 @@ static int run(sim_args *a) {
     status = cli_out_commit(ctx, events);
     events = NULL;
   }
-  if (status == JN_OK && a->plot) status = plot(ctx, a, model, d->n_guards);
+  if (status == JN_OK && a->c.plot) status = plot(ctx, a, model, d->n_guards);
 
 cleanup:
-  if (status != JN_OK) rc = cli_fail(ctx);
   cli_out_abort(traj);
   cli_out_abort(events);
   free(y0);
@@ -393,20 +298,21 @@ cleanup:
   jn_sim_free(sim);
   jn_system_free(sys);
   cli_road_free(ctx, &a->road);
-  jn_model_free(model);
-  jn_ctx_free(ctx);
-  return rc;
+  return status;
 }
+
+static const cli_command command = {.name = "simulate",
+                                    .help = simulate_help,
+                                    .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 |
+                                              CLI_G_RUN | CLI_G_TEND_REQUIRED | CLI_G_SOLVER |
+                                              CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+                                    .own = own_options,
+                                    .opt = own_option,
+                                    .check = check,
+                                    .body = run,
+                                    .release = release};
 
 int cmd_simulate(int argc, char **argv) {
   sim_args a;
-  memset(&a, 0, sizeof a);
-  jn_sim_opts_default(&a.o);
-  a.max_rows = CLI_MAX_ROWS;
-  a.report = stdout;
-  int rc = parse_args(argc, argv, &a);
-  if (rc == EXIT_OK) rc = run(&a);
-  cli_model_args_free(&a.m);
-  free((void *)a.road.specs);
-  return rc < 0 ? EXIT_OK : rc;
+  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }

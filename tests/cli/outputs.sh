@@ -9,6 +9,7 @@
 # Usage: outputs.sh PATH/TO/jounce
 set -u
 J=$(realpath "$1")
+here=$(dirname "$(realpath "$0")")
 dir=$(mktemp -d)
 cleanup() {
   mountpoint -q "$dir/tiny" 2>/dev/null && umount "$dir/tiny"
@@ -22,20 +23,7 @@ bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 no_temps() { ! ls -a . "$@" 2>/dev/null | grep -q '\.tmp\.'; }
 sim=("$J" simulate --model quarter-car-pwl --ic x1=0.05 --t-end 0.5)
 
-# one error line: status, a pattern, nothing else on stderr
-expect() { # expect STATUS PATTERN -- command...
-  local want=$1 pattern=$2
-  shift 3
-  local err rc
-  err=$("$@" 2>&1 >/dev/null)
-  rc=$?
-  if [ "$rc" -eq "$want" ] && [ "$(printf '%s\n' "$err" | grep -c .)" -eq 1 ] &&
-    printf '%s' "$err" | grep -q '^jounce: error: ' && printf '%s' "$err" | grep -qE -- "$pattern"; then
-    ok
-  else
-    bad "$* -> status $rc (want $want), stderr: $err (want /$pattern/)"
-  fi
-}
+. "$here/expect.sh" # expect STATUS PATTERN -- command...: one error line
 
 # ---- 1. output paths that are not plain files ------------------------------------------------
 "${sim[@]}" --out ref.csv > /dev/null 2>&1 || bad "reference run"
@@ -136,7 +124,7 @@ expect 2 "--out same-link.csv and --events same.csv" -- "${sim[@]}" --out same-l
 expect 2 "--model hard.ini and --events m.ini" -- "$J" simulate --model hard.ini --t-end 0.1 --events m.ini
 expect 2 "--out sub/../n.csv and --events n.csv" -- "${sim[@]}" --out sub/../n.csv --events n.csv
 expect 2 "--out - and --events - are the same file" -- "${sim[@]}" --out - --events -
-expect 2 "--out - and --json \(stdout\) are the same file" -- "${sim[@]}" --out - --json
+expect 2 "--json - and --out - are the same file" -- "${sim[@]}" --out - --json
 expect 2 "--json x.csv and --surface x.csv" -- "$J" nnm --model quarter-car-pwc --nnm 1 --json x.csv --surface x.csv
 expect 2 "--json x.traj.csv and --surface's trajectory x.traj.csv" -- \
   "$J" nnm --model quarter-car-pwc --nnm 1 --json x.traj.csv --surface x.csv
