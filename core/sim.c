@@ -346,6 +346,32 @@ static int naive_switch(jn_sim *s, double t) {
   return status == JN_OK ? jn_sim_band_update(s, t) : status;
 }
 
+/* At a stop time the forcing kinks or jumps, and a guard resting exactly at its zero (a
+ * damper at rest when a bump begins) may leave it now: the start rule, whose rates see the
+ * forcing after t, says to which side, and a guard it puts on the other side switches here.
+ * Left to the guard band, such a guard departs as tau^2 and is seen only once it passes the
+ * band, sqrt(2 band / |g''|) later: 8.8e-9 s for the quarter car at a bump's start at atol
+ * 1e-13 (tests/peer/road_bump.py). A guard off its zero, or held inside the band by a motion
+ * that decayed, is left to the band; systems with their own transitions are left alone. */
+static int stop_switch(jn_sim *s, double t) {
+  const jn_system_desc *d = &s->sys->d;
+  double *y = N_VGetArrayPointer(s->y);
+  int b, next = s->branch, n_fired = 0;
+  if (d->n_guards == 0 || s->wide || s->naive || !d->initial_branch || d->transition) return JN_OK;
+  if (d->guards(t, y, s->g, s->branch, d->user_data) != 0 ||
+      d->initial_branch(t, y, &b, d->user_data) != 0)
+    return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);
+  for (int j = 0; j < d->n_guards; j++) {
+    if (s->g[j] != 0.0 || !(((b ^ s->branch) >> j) & 1)) continue;
+    next ^= 1 << j;
+    s->fired_guard[n_fired] = j;
+    s->fired_dir[n_fired++] = ((b >> j) & 1) ? JN_DIR_RISING : JN_DIR_FALLING;
+  }
+  if (n_fired == 0) return JN_OK;
+  int status = record_event(s, t, y, next, n_fired);
+  return status == JN_OK ? jn_sim_band_update(s, t) : status;
+}
+
 static int start_branch(jn_sim *s, const double *y0) {
   const jn_system_desc *d = &s->sys->d;
   memset(s->bits, 0, (size_t)s->nwords * sizeof *s->bits);
@@ -431,7 +457,8 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
     if (step == STEP_TSTOP) {
       /* a stop time: the forcing kinks or jumps here, so the integrator restarts from it */
       s->t_seg = next_stop(s, t);
-      if ((status = jn_integ_reinit(s, t)) != JN_OK) goto cleanup;
+      if ((status = stop_switch(s, t)) != JN_OK || (status = jn_integ_reinit(s, t)) != JN_OK)
+        goto cleanup;
       s->stats.restarts++;
     }
   }

@@ -379,8 +379,9 @@ int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits) {
   return jn_mech_initial_bits_at(m, 0.0, y, bits);
 }
 
-/* At an undecided guard the rates below ignore the road's (its r'' is not known): a road
- * that starts flat, as every profile's does, leaves them exact. */
+/* At an undecided guard the rates below leave out the road's own terms in V_e' and V_e''
+ * (coef r'' and coef r''', unknown), though the accelerations see the road: a road that
+ * starts flat, as every profile's does, leaves them exact. */
 int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits *bits) {
   int n = m->n, undecided = 0;
   memset(bits, 0, (size_t)JN_BITS_WORDS(m->ng) * sizeof *bits);
@@ -395,16 +396,20 @@ int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits
   /* At V_e = 0 the damper force vanishes in both branches, and at zero load a contact's force
    * is the same lifted or not, so the accelerations do not depend on the undecided bits;
    * V_e'' is taken by a forward difference along the flow. */
-  double *a = jn_calloc(m->ctx, (size_t)(4 * n), sizeof *a);
+  double *a = jn_calloc(m->ctx, (size_t)(4 * n + 2 * m->ne), sizeof *a);
   if (!a) return JN_ERR_NOMEM;
-  double *a2 = a + n, *y2 = a + 2 * n;
-  jn_kernel_accel(m, y, bits, a);
+  double *a2 = a + n, *y2 = a + 2 * n, *sh = a + 4 * n;
+  /* with the road at t, then at t + h: the difference sees what the road drives from t on
+   * (a stop time's right side: a bump that starts at t pushes the wheel only after it) */
+  jn_mech_road_shift(m, t, sh);
+  jn_kernel_accel_shift(m, y, bits, NULL, sh, a);
   double h = 1e-7;
   for (int i = 0; i < n; i++) {
     y2[i] = y[i] + h * y[n + i];
     y2[n + i] = y[n + i] + h * a[i];
   }
-  jn_kernel_accel(m, y2, bits, a2);
+  jn_mech_road_shift(m, t + h, sh);
+  jn_kernel_accel_shift(m, y2, bits, NULL, sh, a2);
   for (int j = 0; j < m->ng; j++) {
     if (guard_value_at(m, j, t, y) != 0) continue;
     int e = m->guard_el[j];

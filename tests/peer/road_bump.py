@@ -9,7 +9,9 @@ parameters (jounce show): body 592.25 kg, wheel 108.5 kg, tyre 258000 N/m, sprin
    at every grid point, under auto, cvode-bdf-klu and arkode-erk.
 2. quarter-car-pwl (damper 1000 compression, 3000 rebound; switch at V = x1' - x2' = 0): the
    reference integrates each branch with SciPy's event location (pieces split at the bump's
-   ends and at every switch); every switch time of jounce's --events must match to 1e-8 s.
+   ends and at every switch); every switch time of jounce's --events must match to 1e-8 s
+   under auto, dop853 and cvode-bdf-klu, and the first, at the bump's start from rest, must
+   be the stop time exactly.
 Usage: road_bump.py PATH/TO/jounce
 """
 import csv
@@ -120,16 +122,25 @@ def main():
                 reb, just = not reb, True
             else:
                 t, y, just = nxt, sol.y[:, -1], False
-        _, evs = run_jounce(jounce, "quarter-car-pwl", "cvode-bdf-klu", tmp)
-        if evs is None:
-            fails += 1
-        else:
+        # The first switch is the bump's start (t = 0.36 s) from rest, where V = 0 and V'' < 0:
+        # the simulator switches at the stop time itself (before, the guard band let V ~ tau^2
+        # be seen only 8.8e-9 s later). The rest are located on the dense output: 1e-12 s for
+        # DOP853 at rtol 1e-11, a few 1e-10 s for BDF (its order-5 interpolant).
+        for integ, limit in (("auto", 1e-8), ("dop853", 1e-8), ("cvode-bdf-klu", 1e-8)):
+            _, evs = run_jounce(jounce, "quarter-car-pwl", integ, tmp)
+            if evs is None:
+                fails += 1
+                continue
             # before the bump V = 0 exactly: jounce starts in rebound (V >= 0) like this reference
             n = min(len(evs), len(switches))
             err = max([abs(a - b) for a, b in zip(evs[:n], switches[:n])] or [np.inf])
-            ok = len(evs) == len(switches) and len(evs) > 0 and err <= 1e-8
-            print(f"piecewise-linear: {len(evs)} switches (reference {len(switches)}), "
-                  f"max |t - ref| = {err:.3g} s", "ok" if ok else "FAIL")
+            ok = len(evs) == len(switches) and len(evs) > 0 and err <= limit
+            ok = ok and evs[0] == T1  # exactly at the stop time
+            if integ == "cvode-bdf-klu" or not ok:
+                for i, (a, b) in enumerate(zip(evs[:n], switches[:n])):
+                    print(f"  switch {i}: jounce {a:.12f} reference {b:.12f} diff {a - b:.3g}")
+            print(f"piecewise-linear {integ}: {len(evs)} switches (reference {len(switches)}), "
+                  f"max |t - ref| = {err:.3g} s (limit {limit:g})", "ok" if ok else "FAIL")
             fails += not ok
     print("road_bump:", "FAIL" if fails else "ok")
     return 1 if fails else 0
