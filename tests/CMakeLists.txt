@@ -126,6 +126,12 @@ jn_add_test(test_ride)
 # integration (linear to 1e-7 m, piecewise-linear switch times to 1e-8 s), and the CLI's errors.
 add_test(NAME peer_road_bump
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_bump.py $<TARGET_FILE:jounce>)
+# Issue 14: a file road with knots every 0.1 m, and the full car over a pothole on one side
+# (the rear wheels (l1 + l2) / v later), against independent SciPy integrations.
+add_test(NAME peer_road_file
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_file.py $<TARGET_FILE:jounce>)
+add_test(NAME peer_road_full_car
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_full_car.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).

@@ -14,6 +14,7 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cmocka.h>
 
@@ -56,7 +57,7 @@ typedef struct {
   const jn_system_desc *d;
   const double *stops;
   long n_stops;
-  int hit[16];
+  int hit[512];
 } spy;
 
 static int spy_flow(double t, const double *y, double *yd, int b, void *ud) {
@@ -86,6 +87,21 @@ static int spy_initial(double t, const double *y, int *b, void *ud) {
   return s->d->initial_branch(t, y, b, s->d->user_data);
 }
 
+/* The spy around r's system: every rule the model has forwarded (the mechanical form leaves
+ * the guards of its dampers to switching/'s sign rule: no guard_dirs, no transition). */
+static jn_system *spy_system(rig *r, spy *sp) {
+  sp->d = jn_system_get_desc(r->sys);
+  jn_system_desc d = *sp->d;
+  d.flow = spy_flow, d.jac = spy_jac, d.guards = spy_guards;
+  d.guard_dirs = sp->d->guard_dirs ? spy_dirs : NULL;
+  d.transition = sp->d->transition ? spy_transition : NULL;
+  d.initial_branch = sp->d->initial_branch ? spy_initial : NULL;
+  d.user_data = sp, d.free_user_data = NULL;
+  jn_system *sys = NULL;
+  assert_int_equal(jn_system_create(r->ctx, &d, &sys), JN_OK);
+  return sys;
+}
+
 static double peak(const jn_traj *tr, int i) {
   double p = 0.0;
   for (long k = 0; k < jn_traj_len(tr); k++)
@@ -111,18 +127,9 @@ static void test_bump_not_stepped_over(void **state) {
     assert_close(stops[0], 1.0 / (10 / 3.6), 1e-15);
     assert_close(stops[1], 1.5 / (10 / 3.6), 1e-15);
     const double kept[2] = {1.0 / (10 / 3.6), 1.5 / (10 / 3.6)};
-    spy sp = {jn_system_get_desc(r.sys), kept, 2, {0}};
-    jn_system_desc d = *sp.d;
-    d.flow = spy_flow, d.jac = spy_jac, d.guards = spy_guards;
-    /* forward only the rules the model has: the mechanical form leaves the guards of its
-     * dampers to switching/'s sign rule (no guard_dirs, no transition) */
-    d.guard_dirs = sp.d->guard_dirs ? spy_dirs : NULL;
-    d.transition = sp.d->transition ? spy_transition : NULL;
-    d.initial_branch = sp.d->initial_branch ? spy_initial : NULL;
-    d.user_data = &sp, d.free_user_data = NULL;
-    assert_int_equal(d.passive, 0); /* the road feeds energy in */
-    jn_system *sys = NULL;
-    assert_int_equal(jn_system_create(r.ctx, &d, &sys), JN_OK);
+    spy sp = {NULL, kept, 2, {0}};
+    jn_system *sys = spy_system(&r, &sp);
+    assert_int_equal(jn_system_get_desc(sys)->passive, 0); /* the road feeds energy in */
     jn_sim_opts o;
     jn_sim_opts_default(&o);
     o.t_end = 4.0;
@@ -152,6 +159,65 @@ static void test_bump_not_stepped_over(void **state) {
     jn_system_free(sys);
     rig_close(&r);
   }
+}
+
+/* A measured road, knots every 0.1 m over 30 m, at 10 m/s: 249 knots in 2.5 s, each a kink
+ * of the road. Under every integrator a step ends exactly at every knot: the spy sees the
+ * flow evaluated at each knot's time, which a step across it would not do (its stages fall at
+ * t + c_i h, a knot among them only by a coincidence of measure zero). The trajectories are
+ * checked against SciPy in tests/peer/road_file.py. */
+static void test_file_knots(void **state) {
+  (void)state;
+  char path[] = "/tmp/jn_knotsXXXXXX";
+  int fd = mkstemp(path);
+  assert_true(fd >= 0);
+  FILE *f = fdopen(fd, "w");
+  assert_non_null(f);
+  fprintf(f, "s,height\n");
+  for (int k = 0; k <= 300; k++)
+    fprintf(f, "%.1f,%.6f\n", 0.1 * k, k == 0 ? 0.0 : 0.01 * sin(0.37 * k * k));
+  assert_int_equal(fclose(f), 0);
+  char spec[64];
+  snprintf(spec, sizeof spec, "file:path=%s", path);
+  const char *specs[1] = {spec};
+  const jn_integrator integ[] = {JN_INT_AUTO,       JN_INT_CVODE_BDF_KLU, JN_INT_CVODE_ADAMS,
+                                 JN_INT_ARKODE_ERK, JN_INT_ARKODE_DIRK,   JN_INT_DOP853};
+  for (size_t k = 0; k < sizeof integ / sizeof *integ; k++) {
+    rig r;
+    rig_open(&r, "quarter-car-pwl", NULL, 0, specs, 1, 10.0);
+    double *stops = NULL;
+    long n = 0;
+    assert_int_equal(jn_mech_stop_times(r.mech, 0.0, 2.5, &stops, &n), JN_OK);
+    assert_int_equal(n, 249); /* s = 0.1 .. 24.9 m */
+    static spy sp;
+    memset(&sp, 0, sizeof sp);
+    sp.stops = stops, sp.n_stops = n;
+    jn_system *sys = spy_system(&r, &sp);
+    jn_sim_opts o;
+    jn_sim_opts_default(&o);
+    o.t_end = 2.5, o.dt_out = 1e-2, o.rtol = 1e-8, o.atol = 1e-10;
+    o.integrator = integ[k];
+    o.stop_times = stops, o.n_stop_times = n;
+    jn_sim *sim = NULL;
+    assert_int_equal(jn_sim_create(r.ctx, sys, &o, &sim), JN_OK);
+    const double y0[4] = {0, 0, 0, 0};
+    if (jn_sim_run(sim, y0, NULL, NULL) != JN_OK) {
+      print_error("%s: %s\n", jn_integrator_name(integ[k]), jn_ctx_errmsg(r.ctx));
+      fail();
+    }
+    for (long i = 0; i < n; i++)
+      if (!sp.hit[i]) {
+        print_error("%s: no step ends at knot %ld (t = %.17g)\n", jn_integrator_name(integ[k]), i,
+                    stops[i]);
+        fail();
+      }
+    assert_true(jn_sim_get_stats(sim)->restarts >= n);
+    jn_sim_free(sim);
+    jn_system_free(sys);
+    jn_dealloc(r.ctx, stops);
+    rig_close(&r);
+  }
+  unlink(path);
 }
 
 /* A step of H lifts the static equilibrium by H for every mass: x1, x2 -> H. */
@@ -309,7 +375,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_bump_not_stepped_over), cmocka_unit_test(test_step_settles_higher),
       cmocka_unit_test(test_full_car_wheels),       cmocka_unit_test(test_unilateral_lift_off),
-      cmocka_unit_test(test_bad_options),
+      cmocka_unit_test(test_bad_options),           cmocka_unit_test(test_file_knots),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
