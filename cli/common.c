@@ -221,11 +221,17 @@ int cli_max_rows_opt(const char *arg, double *out) {
   return rc;
 }
 
-void cli_csv_header(FILE *f, const jn_system_desc *d) {
+void cli_csv_header_names(FILE *f, int n, const char *const *names, const char *twin) {
   fprintf(f, "t");
-  for (int i = 0; i < d->n; i++)
-    fprintf(f, ",%s", d->names[i]);
+  for (int i = 0; i < n; i++) {
+    fprintf(f, ",%s", names[i]);
+    if (twin) fprintf(f, ",%s%s", names[i], twin);
+  }
   fprintf(f, ",mode\n");
+}
+
+void cli_csv_header(FILE *f, const jn_system_desc *d) {
+  cli_csv_header_names(f, d->n, d->names, NULL);
 }
 
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
@@ -237,6 +243,19 @@ void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
 
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to) {
   fprintf(f, "%.15g,%s,%s,%d,%d\n", t, guard, dir > 0 ? "rising" : "falling", from, to);
+}
+
+void cli_warn_sim(const jn_sim *sim, const char *who) {
+  for (int i = 0; sim && i < jn_sim_n_warnings(sim); i++)
+    cli_warning("%s%s%s", who ? who : "", who ? ": " : "", jn_sim_warning(sim, i));
+}
+
+void cli_json_warnings(cJSON *array, const jn_sim *sim, const char *who) {
+  char text[1024];
+  for (int i = 0; array && sim && i < jn_sim_n_warnings(sim); i++) {
+    snprintf(text, sizeof text, "%s%s%s", who ? who : "", who ? ": " : "", jn_sim_warning(sim, i));
+    cJSON_AddItemToArray(array, cJSON_CreateString(text));
+  }
 }
 
 cJSON *cli_json_degree(int degree, const jn_nnm_order_info *in) {
