@@ -52,6 +52,9 @@ struct jn_settle {
   int *consistent, n_consistent, initial_branch;
   double t_end;
   jn_sim_stats stats;
+  /* the run of jn_settle_run, kept for its warnings (jn_settle_sim) */
+  jn_system *run_sys;
+  jn_sim *run_sim;
 };
 
 int jn_settle_create(jn_ctx *ctx, jn_nnm_table *table, double tol, jn_settle **out) {
@@ -93,6 +96,8 @@ int jn_settle_create(jn_ctx *ctx, jn_nnm_table *table, double tol, jn_settle **o
 void jn_settle_free(jn_settle *s) {
   if (!s) return;
   jn_ctx *ctx = s->ctx;
+  jn_sim_free(s->run_sim); /* before the table: the run's system is of the table's model */
+  jn_system_free(s->run_sys);
   jn_dealloc(ctx, s->block);
   jn_dealloc(ctx, s->seg);
   jn_dealloc(ctx, s->branch_amp);
@@ -120,6 +125,7 @@ int jn_settle_initial_branch(const jn_settle *s) { return s->initial_branch; }
 double jn_settle_t_end(const jn_settle *s) { return s->t_end; }
 jn_nnm_table *jn_settle_table(const jn_settle *s) { return s->table; }
 const jn_sim_stats *jn_settle_stats(const jn_settle *s) { return &s->stats; }
+const jn_sim *jn_settle_sim(const jn_settle *s) { return s->run_sim; }
 
 /* ---- delta between samples -------------------------------------------------------------- */
 
@@ -542,6 +548,10 @@ int jn_settle_run(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, jn_nnm
   s->stats = *jn_sim_get_stats(sim);
   int fin = jn_settle_finish(s);
   if (fin != JN_OK) status = fin; /* the observer's reason, not "the observer stopped" */
+  if (status == JN_OK) {          /* the analysis keeps its run, for the run's warnings */
+    s->run_sim = sim, s->run_sys = sys;
+    sim = NULL, sys = NULL;
+  }
 
 cleanup:
   jn_dealloc(ctx, entered);

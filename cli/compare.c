@@ -36,13 +36,16 @@ static const char compare_help[] =
     "                      start z; x1,x3 after a pitch start alpha; x1 after a roll start\n"
     "                      beta; otherwise the coordinates started away from 0)\n"
     "  --title TEXT        figure title (default: the model and the initial state)\n"
-    "  --json [FILE]       the largest differences (SI) and the runs' counters as JSON, on\n"
-    "                      stdout or into FILE\n"
+    "  --json [FILE]       the largest differences (SI), the runs' counters and warnings as\n"
+    "                      JSON, on stdout or into FILE\n"
     "  --integrator I      as for simulate (default auto)\n"
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
+    "  --h-fixed H, --max-steps N, --zeno-events N, --zeno-window W   as in simulate\n"
     "  --max-rows N        refuse a grid of more than N rows (default 1e7; both runs are held\n"
     "                      in memory, 16 (n + 1) bytes per row each for n states)\n"
     "\n"
+    "A run's warnings (loose tolerances, an unstable fixed step, energy rising in a passive\n"
+    "model) are printed as 'jounce: warning: nonlinear: ...' or '... linearised: ...'.\n"
     "Figures show lengths in m and angles in deg; files are SI. Exit status: 0 done, 2 bad\n"
     "input, 3 solver failure, 1 other (gnuplot missing or failing).\n";
 
@@ -218,8 +221,10 @@ static int make_plot(jn_ctx *ctx, const cmp_args *a, const jn_model *model, cons
 
 /* ---- the command ------------------------------------------------------------------------- */
 
+/* One of the two runs onto its grid; the run's warnings, named by `who`, are printed and kept
+ * in `warnings` for the JSON. */
 static int run_one(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *o, const double *y0,
-                   grid *g, jn_sim_stats *st) {
+                   grid *g, jn_sim_stats *st, const char *who, cJSON *warnings) {
   jn_sim *sim = NULL;
   int status = jn_sim_create(ctx, sys, o, &sim);
   if (status == JN_OK) {
@@ -229,6 +234,10 @@ static int run_one(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *o, cons
       status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory storing the trajectory");
     *st = *jn_sim_get_stats(sim);
   }
+  if (status == JN_OK) {
+    cli_warn_sim(sim, who);
+    cli_json_warnings(warnings, sim, who);
+  }
   jn_sim_free(sim);
   return status;
 }
@@ -237,9 +246,10 @@ static int run_one(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *o, cons
  * stream, or as JSON (--json; SI units there). */
 static int print_summary(jn_ctx *ctx, const cmp_args *a, const jn_system_desc *d, int ndof,
                          const grid *nl, const grid *lin, const jn_sim_stats *snl,
-                         const jn_sim_stats *slin) {
+                         const jn_sim_stats *slin, cJSON *warnings) {
   FILE *f = a->c.report;
   cJSON *root = a->c.json ? cJSON_CreateObject() : NULL, *largest = NULL;
+  if (!root) cJSON_Delete(warnings); /* NULL without --json */
   if (root) {
     cJSON_AddStringToObject(root, "model", a->c.m.model);
     cJSON_AddNumberToObject(root, "t_end", a->c.sim.t_end);
@@ -272,7 +282,10 @@ static int print_summary(jn_ctx *ctx, const cmp_args *a, const jn_system_desc *d
       fprintf(f, " %s %.3g mm (t=%.3g)", d->names[i], worst * 1e3, at);
     }
   }
-  if (root) return cli_write_json(ctx, a->c.json, root);
+  if (root) {
+    cJSON_AddItemToObject(root, "warnings", warnings);
+    return cli_write_json(ctx, a->c.json, root);
+  }
   fprintf(f, "\n");
   return JN_OK;
 }
@@ -284,6 +297,7 @@ static int compare(jn_ctx *ctx, const jn_model *model, void *args) {
   double *y0 = NULL;
   grid nl = {0}, lin = {0};
   jn_sim_stats snl, slin;
+  cJSON *warnings = NULL; /* for --json */
   int status, vars[MAX_VARS], n_vars = 0;
   cli_model_args twin_args = a->c.m;
   twin_args.linearized = 1;
@@ -302,15 +316,21 @@ static int compare(jn_ctx *ctx, const jn_model *model, void *args) {
     goto cleanup;
   if (a->c.plot && !a->plot_vars) n_vars = default_vars(sys, y0, ndof, vars);
   nl.n = lin.n = d->n;
-  if ((status = run_one(ctx, sys, &a->c.sim, y0, &nl, &snl)) ||
-      (status = run_one(ctx, sys_lin, &a->c.sim, y0, &lin, &slin)))
+  if (a->c.json && !(warnings = cJSON_CreateArray())) {
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+    goto cleanup;
+  }
+  if ((status = run_one(ctx, sys, &a->c.sim, y0, &nl, &snl, "nonlinear", warnings)) ||
+      (status = run_one(ctx, sys_lin, &a->c.sim, y0, &lin, &slin, "linearised", warnings)))
     goto cleanup;
   if (nl.len != lin.len) {
     status =
         jn_fail(ctx, JN_ERR_INTERNAL, "the two runs gave %ld and %ld grid points", nl.len, lin.len);
     goto cleanup;
   }
-  if ((status = print_summary(ctx, a, d, ndof, &nl, &lin, &snl, &slin))) goto cleanup;
+  status = print_summary(ctx, a, d, ndof, &nl, &lin, &snl, &slin, warnings);
+  warnings = NULL; /* the summary's JSON owns it */
+  if (status) goto cleanup;
   if (a->c.out && (status = write_csv(ctx, a->c.out, d, &nl, &lin))) goto cleanup;
   if (a->c.plot) {
     char data[4096];
@@ -326,6 +346,7 @@ static int compare(jn_ctx *ctx, const jn_model *model, void *args) {
   }
 
 cleanup:
+  cJSON_Delete(warnings);
   grid_free(&nl);
   grid_free(&lin);
   free(y0);
@@ -337,7 +358,7 @@ cleanup:
 
 static const cli_command command = {.name = "compare",
                                     .help = compare_help,
-                                    .groups = CLI_G_MODEL | CLI_G_IC | CLI_G_RUN |
+                                    .groups = CLI_G_MODEL | CLI_G_IC | CLI_G_RUN | CLI_G_SOLVER |
                                               CLI_G_TEND_REQUIRED | CLI_G_OUT | CLI_G_PLOT |
                                               CLI_G_JSON,
                                     .own = own_options,

@@ -39,6 +39,7 @@ static const char rom_help[] =
     "  --max-rows N   refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n"
     "  --integrator I, --rtol R, --atol A   for both runs, as in simulate (defaults auto, 1e-10,\n"
     "                 1e-12)\n"
+    "  --h-fixed H, --max-steps N, --zeno-events N, --zeno-window W   as in simulate\n"
     "\n"
     "A run's warnings (loose tolerances, an unstable fixed step, energy rising in a passive\n"
     "model) are printed as 'jounce: warning: reduced model: ...' or '... full model: ...'.\n"
@@ -444,8 +445,9 @@ cleanup:
 
 static const cli_command command = {.name = "rom",
                                     .help = rom_help,
-                                    .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_TEND_REQUIRED |
-                                              CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+                                    .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_SOLVER |
+                                              CLI_G_TEND_REQUIRED | CLI_G_OUT | CLI_G_PLOT |
+                                              CLI_G_JSON,
                                     .own = own_options,
                                     .opt = own_option,
                                     .check = check,

@@ -46,6 +46,7 @@ static const char settle_help[] =
     "  --dt-out H       output grid, s (default 1e-3); tau is located between grid points\n"
     "  --max-rows N     refuse a grid (--t-end / --dt-out) of more than N points (default 1e7)\n"
     "  --rtol R --atol A --integrator I   as in simulate (defaults 1e-10, 1e-12, auto)\n"
+    "  --h-fixed H, --max-steps N, --zeno-events N, --zeno-window W   as in simulate\n"
     "  --out FILE       delta(t) as CSV: t,mode,kind,delta,u,v, then per slave coordinate c:\n"
     "                   c,c_nnm,c_dot,c_dot_nnm (the state and the manifold point of the branch\n"
     "                   in column mode at (u, v)); kind 0 grid point, 1 just after a switch,\n"
@@ -263,6 +264,7 @@ static int print_json(jn_ctx *ctx, const settle_args *a, const jn_settle *s,
   const jn_sim_stats *st = jn_settle_stats(s);
   cJSON_AddNumberToObject(root, "steps", (double)st->steps);
   cJSON_AddNumberToObject(root, "nnms_computed", jn_nnm_table_n_computed(t));
+  cli_json_warnings(cJSON_AddArrayToObject(root, "warnings"), jn_settle_sim(s), NULL);
   return cli_write_json(ctx, a->c.json, root);
 }
 
@@ -555,6 +557,7 @@ static int settle(jn_ctx *ctx, const jn_model *model, void *args) {
     print_text(&a, s, res, nres, reliable);
   fflush(stdout); /* the warning after the table it qualifies */
   if (status) goto cleanup;
+  cli_warn_sim(jn_settle_sim(s), NULL);
   if (warning) cli_warning("%s", warning);
   if (out) {
     status = cli_out_commit(ctx, out);
@@ -588,8 +591,8 @@ static void release(void *args) { free((void *)((settle_args *)args)->sweeps); }
 
 static const cli_command command = {.name = "settle",
                                     .help = settle_help,
-                                    .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_OUT | CLI_G_PLOT |
-                                              CLI_G_JSON,
+                                    .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_SOLVER | CLI_G_OUT |
+                                              CLI_G_PLOT | CLI_G_JSON,
                                     .own = own_options,
                                     .opt = own_option,
                                     .check = check,

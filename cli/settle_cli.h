@@ -27,12 +27,12 @@ typedef struct {
 } settle_summary;
 void settle_summarise(const jn_settle *s, settle_summary *o);
 
-/* The sweep row of one analysis: the columns of SETTLE_ROW_HEADER. A tau that is null is an
- * empty field. */
+/* The sweep row of one analysis: the columns of SETTLE_ROW_HEADER, the last the number of the
+ * run's warnings (jn_sim_warning). A tau that is null is an empty field. */
 #define SETTLE_ROW_HEADER                                                                          \
   "initial_branch,n_consistent,n_switches,first_switch_t,first_tau,mean_tau,n_settled,"            \
-  "delta_after_first_switch,max_relative_residual,reliable"
-#define SETTLE_ROW_MAX 512 /* ten numbers of at most 20 characters */
+  "delta_after_first_switch,max_relative_residual,reliable,warnings"
+#define SETTLE_ROW_MAX 512 /* eleven numbers of at most 20 characters */
 int settle_row(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, char *row, size_t cap);
 
 #endif

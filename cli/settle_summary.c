@@ -64,9 +64,10 @@ int settle_row(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, char *row
   put_opt(tau, sizeof tau, su.first_tau);
   put_opt(mt, sizeof mt, su.mean_tau);
   put_opt(da, sizeof da, su.delta_after_first);
-  snprintf(row, cap, "%d,%d,%d,%s,%s,%s,%d,%s,%.6g,%d", jn_settle_initial_branch(s),
+  snprintf(row, cap, "%d,%d,%d,%s,%s,%s,%d,%s,%.6g,%d,%d", jn_settle_initial_branch(s),
            jn_settle_n_consistent(s), su.n_switches, ft, tau, mt, su.n_settled, da,
-           max_relative(res, nres), jn_settle_reliable(res, nres, o->tol));
+           max_relative(res, nres), jn_settle_reliable(res, nres, o->tol),
+           jn_sim_n_warnings(jn_settle_sim(s)));
 
 cleanup:
   free(res);

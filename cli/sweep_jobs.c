@@ -1,6 +1,7 @@
 /* The jobs a sweep runs per case, each turning one combination of inputs into one row of
  * scalar results: `simulate` (events, final state norm, max |x| per coordinate, steps) and
- * `settle` (time-to-settle after the switches, cli/settle_summary.c). Each case gets its own
+ * `settle` (time-to-settle after the switches, cli/settle_summary.c), each with the number of
+ * its run's warnings (jn_sim_warning), which the sweep's summary counts. Each case gets its own
  * context, model and simulator, so cases run in any thread. */
 #include <math.h>
 #include <stdio.h>
@@ -137,7 +138,7 @@ static int simulate_prepare(const sweep_args *a, sweep_text *header, sweep_text 
   sweep_text_printf(header, "events,final_state_norm");
   for (int i = 0; i < jn_mech_ndof(m); i++)
     sweep_text_printf(header, ",max_abs_%s", jn_mech_coord_name(m, i));
-  sweep_text_printf(header, ",steps%s", a->timing ? ",wall_time" : "");
+  sweep_text_printf(header, ",steps,warnings%s", a->timing ? ",wall_time" : "");
   case_free(&c);
   return JN_OK;
 }
@@ -168,7 +169,7 @@ static int simulate_run(const sweep_args *a, const double *values, sweep_text *r
     sweep_text_printf(row, "%ld,%.12g", st->events, sqrt(norm));
     for (int i = 0; i < ndof; i++)
       sweep_text_printf(row, ",%.12g", mx[i]);
-    sweep_text_printf(row, ",%ld", st->steps);
+    sweep_text_printf(row, ",%ld,%d", st->steps, jn_sim_n_warnings(sim));
     if (a->timing) sweep_text_printf(row, ",%.6f", st->wall_time);
   }
   free(y);
@@ -228,11 +229,11 @@ static int settle_run(const sweep_args *a, const double *values, sweep_text *row
 }
 
 static const sweep_job jobs[] = {
-    {"simulate", "events, final_state_norm, max_abs_<coordinate>..., steps", "final_state_norm",
-     simulate_prepare, simulate_run},
+    {"simulate", "events, final_state_norm, max_abs_<coordinate>..., steps, warnings",
+     "final_state_norm", simulate_prepare, simulate_run},
     {"settle",
      "initial_branch, n_consistent, n_switches, first_switch_t, first_tau, mean_tau, n_settled, "
-     "delta_after_first_switch, max_relative_residual, reliable",
+     "delta_after_first_switch, max_relative_residual, reliable, warnings",
      "mean_tau", settle_prepare, settle_run},
 };
 

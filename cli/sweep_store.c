@@ -263,6 +263,44 @@ void sweep_progress(sweep_store *st, int force) {
   if (force) fputc('\n', stderr);
 }
 
+/* The index of field `name` of the CSV line `line` (no quotes before it), or -1. */
+static int field_index(const char *line, const char *name) {
+  size_t len = strlen(name);
+  for (int k = 0; line; k++) {
+    if (strncmp(line, name, len) == 0 && (line[len] == ',' || line[len] == '\0')) return k;
+    line = strchr(line, ',');
+    if (line) line++;
+  }
+  return -1;
+}
+
+/* Field k of the CSV line as a number; 0 when the field is empty or missing (a failed case). */
+static long field_long(const char *line, int k) {
+  for (int i = 0; i < k && line; i++) {
+    line = strchr(line, ',');
+    if (line) line++;
+  }
+  return line ? strtol(line, NULL, 10) : 0;
+}
+
+/* The cases whose runs warned (the job's warnings column), in one warning line: how many, the
+ * first few, and how to see the texts. */
+static void warn_cases(const sweep_store *st, const sweep_args *a) {
+  int k = field_index(st->header, "warnings");
+  long n = 0;
+  char list[160] = "";
+  size_t used = 0;
+  for (long i = 0; k >= 0 && i < st->n_cases; i++) {
+    if (!st->rows[i] || field_long(st->rows[i], k) <= 0) continue;
+    if (++n <= 5)
+      used += (size_t)snprintf(list + used, sizeof list - used, "%s%ld", n > 1 ? ", " : "", i);
+  }
+  if (n == 0) return;
+  cli_warning("%s: %ld of %ld cases ran with warnings (case%s %s%s): their results may be wrong; "
+              "the warnings column counts them, and jounce %s with a case's inputs prints them",
+              a->out, n, st->n_cases, n > 1 ? "s" : "", list, n > 5 ? ", ..." : "", a->job);
+}
+
 int sweep_store_finish(sweep_store *st, const sweep_args *a) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   int rc = EXIT_OK;
@@ -288,6 +326,7 @@ int sweep_store_finish(sweep_store *st, const sweep_args *a) {
     st->finished = 1; /* the journal goes once the whole command has succeeded */
     if (!a->quiet)
       fprintf(stderr, "jounce: %s: %ld cases, %ld failed\n", a->out, st->n_cases, st->failed);
+    warn_cases(st, a); /* with --quiet too: a warning is not progress */
   }
   jn_ctx_free(ctx);
   return rc;

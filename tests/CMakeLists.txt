@@ -52,6 +52,7 @@ add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TAR
 add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<TARGET_FILE:jounce>)
 # The command layer (issue 12 item 4): one integer parser, --json [FILE], shared names.
 add_test(NAME cli_options COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/options.sh $<TARGET_FILE:jounce>)
+add_test(NAME cli_warnings COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/warnings.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)
 # The mode-analysis commands end to end (modes, nnm, rom, skeleton) and their bad inputs.
 add_test(NAME cli_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/modes.sh $<TARGET_FILE:jounce>)

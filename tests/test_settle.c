@@ -633,6 +633,35 @@ static void test_bad_input(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* The analysis keeps its run for the run's warnings: tolerances looser than the documented
+ * range (rtol 1e-3) give one, rtol 1e-3 itself none, and the run's statistics are the kept
+ * simulator's. An observer attached by hand (jn_settle_create) has no run of its own. */
+static void test_run_warnings(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = load(ctx, "quarter-car-pwl", NULL, 0);
+  const jn_mech *m = jn_model_mech(model);
+  const double rtol[2] = {2e-3, 1e-3};
+  for (int k = 0; k < 2; k++) {
+    jn_settle *s = run_tols(ctx, m, 1, 0.05, 3, 1e-3, 1e-3, 1.0, rtol[k], 1e-12);
+    const jn_sim *sim = jn_settle_sim(s);
+    assert_non_null(sim);
+    assert_int_equal(jn_sim_n_warnings(sim), k == 0 ? 1 : 0);
+    if (k == 0) assert_non_null(strstr(jn_sim_warning(sim, 0), "rtol 0.002"));
+    assert_int_equal(jn_sim_get_stats(sim)->steps, jn_settle_stats(s)->steps);
+    jn_settle_free(s);
+  }
+  jn_nnm_table *t = NULL;
+  jn_settle *s = NULL;
+  assert_int_equal(jn_nnm_table_create(ctx, m, 1, -1, 3, &t), JN_OK);
+  assert_int_equal(jn_settle_create(ctx, t, 1e-3, &s), JN_OK);
+  assert_null(jn_settle_sim(s));
+  jn_settle_free(s);
+  jn_nnm_table_free(t);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_pwl_eigenplanes),    cmocka_unit_test(test_pwl_closed_form),
@@ -640,6 +669,7 @@ int main(void) {
       cmocka_unit_test(test_delta_after_direct), cmocka_unit_test(test_grid_convergence),
       cmocka_unit_test(test_table_lazy),         cmocka_unit_test(test_start_rule),
       cmocka_unit_test(test_reliability),        cmocka_unit_test(test_bad_input),
+      cmocka_unit_test(test_run_warnings),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -180,6 +180,10 @@ JN_API int jn_settle_initial_branch(const jn_settle *s);
 JN_API double jn_settle_t_end(const jn_settle *s);
 JN_API jn_nnm_table *jn_settle_table(const jn_settle *s);
 JN_API const jn_sim_stats *jn_settle_stats(const jn_settle *s);
+/* The simulator of jn_settle_run's run, kept until jn_settle_free, for the run's warnings
+ * (jn_sim_n_warnings, jn_sim_warning); NULL for an analysis not made by jn_settle_run. Its
+ * observers point into the analysis: do not run it again. */
+JN_API const jn_sim *jn_settle_sim(const jn_settle *s);
 
 #ifdef __cplusplus
 }

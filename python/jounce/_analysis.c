@@ -339,6 +339,9 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
                     jn_settle_reliable(res, nres, o.tol) ? Py_True : Py_False, "steps", st->steps,
                     "events", st->events, "wall_time", st->wall_time, "nnms_computed",
                     jn_nnm_table_n_computed(tab));
+  PyObject *w = r ? jn_py_warnings(jn_settle_sim(s)) : NULL;
+  if (r && (!w || PyDict_SetItemString(r, "warnings", w) < 0)) Py_CLEAR(r);
+  Py_XDECREF(w);
 cleanup:
   free(res);
   jn_settle_free(s);

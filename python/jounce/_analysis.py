@@ -165,7 +165,7 @@ class Settle:
     stay below tol), t_next, next ("switch" or "end"), delta_before_next, delta_max,
     amp_max), summary (n_switches, first_tau, mean_tau, n_settled, delta_after_first_switch),
     consistent_branches, initial_branch, t_end, series_check (reliable, per-branch residuals),
-    steps, nnms_computed."""
+    steps, nnms_computed, warnings (the run's diagnostics, as `jounce settle` prints them)."""
 
     def __init__(self, model, d, tol):
         segs = d["segments"]
@@ -190,6 +190,7 @@ class Settle:
                                          default=0.0)
         self.steps, self.events, self.nnms_computed = d["steps"], d["events"], d["nnms_computed"]
         self.wall_time = d["wall_time"]
+        self.warnings = list(d["warnings"])
 
     def __repr__(self):
         s = self.summary

@@ -51,6 +51,9 @@ int jn_py_doubles(PyObject *seq, Py_ssize_t n, const char *what, double *out);
  * InputError naming `what` otherwise. */
 PyArrayObject *jn_py_rows(PyObject *arg, npy_intp cols, const char *what);
 
+/* The run's warnings (jn_sim_warning) as a new list of str; NULL with the exception set. */
+PyObject *jn_py_warnings(const jn_sim *sim);
+
 /* Defined in _sim.c and _analysis.c, registered by the module. */
 PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_runner_create(PyObject *self, PyObject *args, PyObject *kw);

@@ -225,6 +225,16 @@ typedef struct {
   int busy;
 } jn_py_runner;
 
+PyObject *jn_py_warnings(const jn_sim *sim) {
+  PyObject *warnings = PyList_New(0);
+  for (int i = 0; warnings && sim && i < jn_sim_n_warnings(sim); i++) {
+    PyObject *w = PyUnicode_FromString(jn_sim_warning(sim, i));
+    if (!w || PyList_Append(warnings, w) < 0) Py_CLEAR(warnings);
+    Py_XDECREF(w);
+  }
+  return warnings;
+}
+
 static void runner_dealloc(jn_py_runner *self) {
   jn_sim_free(self->sim);
   jn_system_free(self->sys);
@@ -358,12 +368,7 @@ PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
   }
   const jn_sim_stats *st = jn_sim_get_stats(sim);
   PyObject *stats = stats_dict(st, jn_sim_initial_branch(sim), b, yf, s.n);
-  PyObject *warnings = stats ? PyList_New(0) : NULL;
-  for (int i = 0; warnings && i < jn_sim_n_warnings(sim); i++) {
-    PyObject *w = PyUnicode_FromString(jn_sim_warning(sim, i));
-    if (!w || PyList_Append(warnings, w) < 0) Py_CLEAR(warnings);
-    Py_XDECREF(w);
-  }
+  PyObject *warnings = stats ? jn_py_warnings(sim) : NULL;
   if (!warnings || PyDict_SetItemString(stats, "warnings", warnings) < 0) Py_CLEAR(stats);
   Py_XDECREF(warnings);
   PyObject *arrays = NULL;

@@ -22,10 +22,10 @@ from ._run import _model, initial_state, no_road, run, sim_options
 
 InputError = _jounce.InputError
 
-SIMULATE_COLUMNS = ("events", "final_state_norm", "max_abs_*", "steps")
+SIMULATE_COLUMNS = ("events", "final_state_norm", "max_abs_*", "steps", "warnings")
 SETTLE_COLUMNS = ("initial_branch", "n_consistent", "n_switches", "first_switch_t", "first_tau",
                   "mean_tau", "n_settled", "delta_after_first_switch", "max_relative_residual",
-                  "reliable")
+                  "reliable", "warnings")
 
 
 def _axes(grid):
@@ -54,7 +54,8 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
     grid: {key: values}, key "set.SECTION.KEY" (a model value), "ic.NAME" (an initial state,
     SI) or "amp" (settle's amplitude). Returns one dict per case in case order: case, the
     keys, status ("ok" or "failed"), the job's results (simulate: events, final_state_norm,
-    max_abs_<coordinate>, steps; settle: the columns of `jounce sweep --job settle`) and error.
+    max_abs_<coordinate>, steps, warnings (how many the run gave); settle: the columns of
+    `jounce sweep --job settle`) and error.
     as_array=True: a NumPy structured array instead (None becomes NaN, or -1 for counts)."""
     model = _model(model)
     no_road(road)
@@ -110,7 +111,8 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
 def _columns(model, job):
     if job == "settle":
         return list(SETTLE_COLUMNS)
-    return ["events", "final_state_norm"] + [f"max_abs_{c}" for c in model.coords] + ["steps"]
+    return (["events", "final_state_norm"] + [f"max_abs_{c}" for c in model.coords] +
+            ["steps", "warnings"])
 
 
 def _case_model(model, axes, values):
@@ -132,6 +134,7 @@ def _simulate_case(model, axes, values, base_ic, opts):
     res = {"events": stats["events"], "final_state_norm": math.sqrt(float(np.dot(y, y)))}
     res.update({f"max_abs_{c}": float(m) for c, m in zip(model.coords, arrays["max_abs"])})
     res["steps"] = stats["steps"]
+    res["warnings"] = len(stats["warnings"])
     return res
 
 
@@ -143,11 +146,11 @@ def _settle_row(s):
             "n_settled": su["n_settled"],
             "delta_after_first_switch": su["delta_after_first_switch"],
             "max_relative_residual": s.max_relative_residual,
-            "reliable": int(s.series_check["reliable"])}
+            "reliable": int(s.series_check["reliable"]), "warnings": len(s.warnings)}
 
 
 _INT_COLUMNS = {"case", "events", "steps", "initial_branch", "n_consistent", "n_switches",
-                "n_settled", "reliable"}
+                "n_settled", "reliable", "warnings"}
 
 
 def _structured(rows, keys, columns):

@@ -17,7 +17,7 @@ args=(--job simulate --model quarter-car-pwl --sweep ic.x1=0.01:0.1:6 --sweep se
 for t in 1 2 4; do "$J" sweep "${args[@]}" --threads $t --out t$t.csv || bad "threads $t"; done
 cmp -s t1.csv t2.csv && cmp -s t1.csv t4.csv && ok || bad "1, 2, 4 threads differ"
 [ "$(wc -l < t1.csv)" -eq 19 ] && ok || bad "18 cases + header expected"
-head -1 t1.csv | grep -qx 'case,ic.x1,set.damper.c1_rebound,status,events,final_state_norm,max_abs_x1,max_abs_x2,steps,error' && ok || bad "header: $(head -1 t1.csv)"
+head -1 t1.csv | grep -qx 'case,ic.x1,set.damper.c1_rebound,status,events,final_state_norm,max_abs_x1,max_abs_x2,steps,warnings,error' && ok || bad "header: $(head -1 t1.csv)"
 [ ! -e t1.csv.journal ] && ok || bad "journal left after a complete sweep"
 # the max |x1| of a run from rest is its start: an independent check of the inputs column
 awk -F, 'NR > 1 && ($7 - $2 > 1e-12 || $2 - $7 > 1e-12) { exit 1 }' t1.csv && ok || bad "max_abs_x1 != ic.x1"
@@ -29,19 +29,19 @@ grep -q '^0,-5,failed,.*"--set body.mass=-5: -5 is out of range: allowed > 0"$' 
 grep -q '^1,592.25,ok,' f.csv && ok || bad "the good case after the failed one"
 # issue 11 item 8: a failed row has the header's number of columns (the simulate and the
 # settle job), and neither the header nor a row is cut at any length: a chain of 1000 masses
-# has 1008 columns over two keys (case, ic.m1, set.mass.m2.mass, status, events,
-# final_state_norm, 1000 max_abs_, steps, error)
+# has 1009 columns over two keys (case, ic.m1, set.mass.m2.mass, status, events,
+# final_state_norm, 1000 max_abs_, steps, warnings, error)
 columns() { /usr/bin/python3 -c 'import csv, sys; print(" ".join(sorted({str(len(r)) for r in csv.reader(open(sys.argv[1]))})))' "$1"; }
-[ "$(columns f.csv)" = 9 ] && ok || bad "simulate: failed and good rows have $(columns f.csv) columns"
+[ "$(columns f.csv)" = 10 ] && ok || bad "simulate: failed and good rows have $(columns f.csv) columns"
 "$J" sweep --job settle --model quarter-car-pwl --sweep set.body.mass=-5,592.25 --t-end 1 --quiet --out fs.csv
-[ "$(columns fs.csv)" = 14 ] && grep -q ',failed,' fs.csv && ok || bad "settle: failed and good rows have $(columns fs.csv) columns"
+[ "$(columns fs.csv)" = 15 ] && grep -q ',failed,' fs.csv && ok || bad "settle: failed and good rows have $(columns fs.csv) columns"
 awk 'BEGIN { n = 1000; print "[model]\ntype = network"
   for (i = 1; i <= n; i++) printf "[mass.m%d]\nmass = 1\n", i
   for (i = 1; i <= n; i++) printf "[element.e%d]\nbetween = m%d %s\nk1 = 1e4\ndamper = %s\n%s\n", i, i,
     i == 1 ? "ground" : "m" i - 1, i == 1 ? "piecewise-linear" : "linear", i == 1 ? "c1_compression = 1\nc1_rebound = 3" : "c = 2" }' > chain.ini
 "$J" sweep --job simulate --model chain.ini --sweep ic.m1=0.01,0.02 --sweep set.mass.m2.mass=1,-1 --t-end 0.01 --quiet --out chain.csv || bad "chain sweep"
-[ "$(head -1 chain.csv | tr , '\n' | wc -l)" -eq 1008 ] && head -1 chain.csv | grep -q ',max_abs_m1000,steps,error$' && ok || bad "chain header: $(head -1 chain.csv | tr , '\n' | wc -l) columns"
-[ "$(columns chain.csv)" = 1008 ] && [ "$(grep -c ',failed,' chain.csv)" -eq 2 ] && ok || bad "chain rows: $(columns chain.csv) columns"
+[ "$(head -1 chain.csv | tr , '\n' | wc -l)" -eq 1009 ] && head -1 chain.csv | grep -q ',max_abs_m1000,steps,warnings,error$' && ok || bad "chain header: $(head -1 chain.csv | tr , '\n' | wc -l) columns"
+[ "$(columns chain.csv)" = 1009 ] && [ "$(grep -c ',failed,' chain.csv)" -eq 2 ] && ok || bad "chain rows: $(columns chain.csv) columns"
 
 # kill halfway, resume, compare with an uninterrupted run (BDF at rtol 1e-13: about 50 ms a
 # case, slow on purpose, so that the kill lands halfway; the default takes 2 ms a case)
@@ -136,7 +136,7 @@ cmp -s o2.csv e-fresh.csv && ok || bad "a resumed sweep with invalid rows differ
 # switch (1 -> 0, into the lightly damped branch) does not settle (an empty first_tau) and the
 # row equals what jounce settle itself prints for that case
 "$J" sweep --job settle --model quarter-car-pwl --sweep set.damper.c1_rebound=1000,3000 --amp 0.05 --t-end 2 --threads 2 --quiet --out s.csv || bad "job settle"
-head -1 s.csv | grep -qx 'case,set.damper.c1_rebound,status,initial_branch,n_consistent,n_switches,first_switch_t,first_tau,mean_tau,n_settled,delta_after_first_switch,max_relative_residual,reliable,error' && ok || bad "settle header: $(head -1 s.csv)"
+head -1 s.csv | grep -qx 'case,set.damper.c1_rebound,status,initial_branch,n_consistent,n_switches,first_switch_t,first_tau,mean_tau,n_settled,delta_after_first_switch,max_relative_residual,reliable,warnings,error' && ok || bad "settle header: $(head -1 s.csv)"
 awk -F, 'NR == 2 && $3 == "ok" && $8 == 0 && $9 == 0 && $10 == $6 && $11 < 1e-12 { f = 1 } END { exit !f }' s.csv && ok || bad "settle, equal coefficients: $(sed -n 2p s.csv)"
 awk -F, 'NR == 3 && $3 == "ok" && $8 == "" && $9 > 0.3 && $9 < 0.35 && $11 > 0.01 { f = 1 } END { exit !f }' s.csv && ok || bad "settle, 1000 / 3000: $(sed -n 3p s.csv)"
 "$J" settle --model quarter-car-pwl --nnm 1 --amp 0.05 --t-end 2 --json > s.json || bad "settle --json"
