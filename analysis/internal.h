@@ -5,6 +5,7 @@
 #ifndef JOUNCE_ANALYSIS_INTERNAL_H
 #define JOUNCE_ANALYSIS_INTERNAL_H
 
+#include "jounce/hybrid.h"
 #include "jounce/modes.h"
 #include "jounce/nnm.h"
 #include "models/kernel.h"
@@ -16,6 +17,9 @@ int jn_an_branch_bits(jn_ctx *ctx, const jn_mech *m, int branch, jn_bits *bits);
 /* Checks that bits names a branch of m (no bit beyond the guards); the int form, or -1 when
  * it does not fit an int, into *branch. */
 int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *branch);
+/* JN_ERR_INPUT naming `what` ("NNM", ...) where the model has rigid stops or dry friction
+ * (jounce/hybrid.h): the analyses built on a smooth branch flow do not apply there. */
+int jn_an_smooth_check(jn_ctx *ctx, const jn_mech *m, const char *what);
 /* The number of words a branch of m takes (at least one). */
 static inline int jn_an_branch_words(const jn_mech *m) {
   int w = JN_BITS_WORDS(jn_mech_n_guards(m));

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "analysis/internal.h"
 #include "jounce/modes.h"
 
 struct jn_nnm_table {
@@ -28,6 +29,7 @@ int jn_nnm_table_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int 
   jn_modes *md = NULL;
   jn_nnm_table *t = NULL;
   *out = NULL;
+  if ((status = jn_an_smooth_check(ctx, m, "NNM settling")) != JN_OK) return status;
   if (ng > JN_TABLE_MAX_GUARDS)
     return jn_fail(ctx, JN_ERR_INPUT, "manifold table: %d guards, at most %d", ng,
                    JN_TABLE_MAX_GUARDS);

@@ -9,10 +9,12 @@
 #include "core/lapack.h"
 #include <complex.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "analysis/internal.h"
+#include "models/hybrid.h"
 
 typedef struct {
   double re, im; /* lambda, Im >= 0 */
@@ -116,22 +118,62 @@ static void find_pairs(jn_modes *md) {
     }
 }
 
-int jn_modes_undamped(jn_ctx *ctx, const jn_mech *m, jn_modes **out) {
-  int n = jn_mech_ndof(m), status = JN_OK;
+/* X = Z^T A Z (r x r) for A n x n and Z n x r, column-major: the matrices of a held branch on
+ * the basis of its free motions (Z^T M Z = I, jn_hybrid_basis). */
+static void reduce(const double *A, const double *Z, int n, int r, double *X, double *tmp) {
+  for (int j = 0; j < r; j++)
+    for (int i = 0; i < n; i++) {
+      double s = 0.0;
+      for (int k = 0; k < n; k++)
+        s += A[(size_t)k * n + i] * Z[(size_t)j * n + k];
+      tmp[(size_t)j * n + i] = s;
+    }
+  for (int j = 0; j < r; j++)
+    for (int i = 0; i < r; i++) {
+      double s = 0.0;
+      for (int k = 0; k < n; k++)
+        s += Z[(size_t)i * n + k] * tmp[(size_t)j * n + k];
+      X[(size_t)j * r + i] = s;
+    }
+}
+
+/* x = Z q: a shape of the reduced problem in the model's coordinates. */
+static void expand(const double *Z, int n, int r, const double *q, double *x) {
+  for (int i = 0; i < n; i++) {
+    double s = 0.0;
+    for (int j = 0; j < r; j++)
+      s += Z[(size_t)j * n + i] * q[j];
+    x[i] = s;
+  }
+}
+
+/* The undamped modes on the basis Z (n x r) of the free motions, or of every motion when Z is
+ * NULL (r = n). */
+static int undamped_on(jn_ctx *ctx, const jn_mech *m, const double *Z, int r, jn_modes **out) {
+  int n = jn_mech_ndof(m), status = JN_OK, nr = Z ? r : n;
   double *K = jn_calloc(ctx, (size_t)(n * n), sizeof *K);
   double *Mm = jn_calloc(ctx, (size_t)(n * n), sizeof *Mm);
   double *w = jn_calloc(ctx, (size_t)n, sizeof *w);
+  double *tmp = Z ? jn_calloc(ctx, (size_t)(2 * n * n), sizeof *tmp) : NULL;
   jn_modes *md = NULL;
   *out = NULL;
-  if (!K || !Mm || !w || !(md = modes_alloc(ctx, n, n))) {
+  if (!K || !Mm || !w || (Z && !tmp) || !(md = modes_alloc(ctx, n, nr))) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
   jn_bits rest = 0; /* the stiffness is the same in every branch without a lifted contact */
   jn_kernel_linear(m, &rest, K, NULL);
-  for (int i = 0; i < n; i++)
-    Mm[i * n + i] = jn_mech_mass(m, i);
-  lapack_int info = LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'V', 'U', n, K, n, Mm, n, w);
+  if (Z) { /* K_r = Z^T K Z, M_r = I */
+    reduce(K, Z, n, r, tmp + (size_t)n * n, tmp);
+    memcpy(K, tmp + (size_t)n * n, (size_t)r * r * sizeof *K);
+    memset(Mm, 0, (size_t)n * n * sizeof *Mm);
+    for (int i = 0; i < r; i++)
+      Mm[i * r + i] = 1.0;
+  } else {
+    for (int i = 0; i < n; i++)
+      Mm[i * n + i] = jn_mech_mass(m, i);
+  }
+  lapack_int info = LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'V', 'U', nr, K, nr, Mm, nr, w);
   if (info != 0) {
     status = jn_fail(ctx, JN_ERR_SOLVER,
                      "undamped modes: LAPACK dsygv failed (info %d); is the stiffness matrix "
@@ -139,14 +181,17 @@ int jn_modes_undamped(jn_ctx *ctx, const jn_mech *m, jn_modes **out) {
                      (int)info);
     goto cleanup;
   }
-  for (int j = 0; j < n; j++) {
+  for (int j = 0; j < nr; j++) {
     mode *mj = &md->m[j];
-    if (w[j] < 0 && w[j] > -1e-9 * fabs(w[n - 1])) w[j] = 0.0;
+    if (w[j] < 0 && w[j] > -1e-9 * fabs(w[nr - 1])) w[j] = 0.0;
     mj->omega = w[j] >= 0 ? sqrt(w[j]) : -sqrt(-w[j]); /* negative: unstable, shown signed */
     mj->re = 0.0;
     mj->im = mj->omega;
     mj->osc = 1;
-    memcpy(mj->shape_re, K + (size_t)(j * n), (size_t)n * sizeof(double));
+    if (Z)
+      expand(Z, n, r, K + (size_t)j * r, mj->shape_re);
+    else
+      memcpy(mj->shape_re, K + (size_t)(j * n), (size_t)n * sizeof(double));
     normalise_shape(mj, n);
   }
   find_pairs(md);
@@ -158,7 +203,12 @@ cleanup:
   jn_dealloc(ctx, K);
   jn_dealloc(ctx, Mm);
   jn_dealloc(ctx, w);
+  jn_dealloc(ctx, tmp);
   return status;
+}
+
+int jn_modes_undamped(jn_ctx *ctx, const jn_mech *m, jn_modes **out) {
+  return undamped_on(ctx, m, NULL, 0, out);
 }
 
 static int cmp_omega(const void *x, const void *y) {
@@ -177,29 +227,36 @@ int jn_modes_damped(jn_ctx *ctx, const jn_mech *m, int branch, jn_modes **out) {
   return status;
 }
 
-int jn_modes_damped_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, jn_modes **out) {
-  int n = jn_mech_ndof(m), N = 2 * n, status = JN_OK, branch;
-  char name[64];
+/* The damped modes of branch `bits` on the basis Z (n x r, Z^T M Z = I) of the free motions
+ * of a held branch, or of every motion when Z is NULL; `branch` is what the modes report. */
+static int damped_on(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, const double *Z, int r,
+                     int branch, const char *name, jn_modes **out) {
+  int n = jn_mech_ndof(m), nr = Z ? r : n, N = 2 * nr, status = JN_OK;
   *out = NULL;
-  if ((status = jn_an_branch_check(ctx, m, bits, &branch)) != JN_OK) return status;
-  jn_bits_format(bits, jn_mech_n_guards(m), name, sizeof name);
   double *K = jn_calloc(ctx, (size_t)(n * n), sizeof *K);
   double *C = jn_calloc(ctx, (size_t)(n * n), sizeof *C);
   double *A = jn_calloc(ctx, (size_t)(N * N), sizeof *A);
   double *VR = jn_calloc(ctx, (size_t)(N * N), sizeof *VR);
   double *wr = jn_calloc(ctx, (size_t)N, sizeof *wr), *wi = jn_calloc(ctx, (size_t)N, sizeof *wi);
+  double *tmp = Z ? jn_calloc(ctx, (size_t)(2 * n * n + 2 * n), sizeof *tmp) : NULL;
   jn_modes *md = NULL;
-  if (!K || !C || !A || !VR || !wr || !wi || !(md = modes_alloc(ctx, n, N))) {
+  if (!K || !C || !A || !VR || !wr || !wi || (Z && !tmp) || !(md = modes_alloc(ctx, n, N))) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
   jn_kernel_linear(m, bits, K, C);
-  for (int i = 0; i < n; i++) {
-    A[(size_t)((n + i) * N + i)] = 1.0;
-    double mi = jn_mech_mass(m, i);
-    for (int k = 0; k < n; k++) {
-      A[(size_t)(k * N + n + i)] = -K[k * n + i] / mi;
-      A[(size_t)((n + k) * N + n + i)] = -C[k * n + i] / mi;
+  if (Z) { /* K_r = Z^T K Z, C_r = Z^T C Z, M_r = I */
+    reduce(K, Z, n, r, tmp + (size_t)n * n, tmp);
+    memcpy(K, tmp + (size_t)n * n, (size_t)r * r * sizeof *K);
+    reduce(C, Z, n, r, tmp + (size_t)n * n, tmp);
+    memcpy(C, tmp + (size_t)n * n, (size_t)r * r * sizeof *C);
+  }
+  for (int i = 0; i < nr; i++) {
+    A[(size_t)((nr + i) * N + i)] = 1.0;
+    double mi = Z ? 1.0 : jn_mech_mass(m, i);
+    for (int k = 0; k < nr; k++) {
+      A[(size_t)(k * N + nr + i)] = -K[k * nr + i] / mi;
+      A[(size_t)((nr + k) * N + nr + i)] = -C[k * nr + i] / mi;
     }
   }
   lapack_int info = LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'V', N, A, N, wr, wi, NULL, 1, VR, N);
@@ -216,9 +273,17 @@ int jn_modes_damped_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, jn_
     mj->im = wi[j];
     mj->omega = hypot(wr[j], wi[j]);
     mj->osc = wi[j] > 0;
-    for (int i = 0; i < n; i++) {
-      mj->shape_re[i] = VR[(size_t)(j * N + i)];
-      mj->shape_im[i] = mj->osc ? VR[(size_t)((j + 1) * N + i)] : 0.0;
+    if (Z) {
+      expand(Z, n, r, VR + (size_t)j * N, mj->shape_re);
+      if (mj->osc)
+        expand(Z, n, r, VR + (size_t)(j + 1) * N, mj->shape_im);
+      else
+        memset(mj->shape_im, 0, (size_t)n * sizeof *mj->shape_im);
+    } else {
+      for (int i = 0; i < n; i++) {
+        mj->shape_re[i] = VR[(size_t)(j * N + i)];
+        mj->shape_im[i] = mj->osc ? VR[(size_t)((j + 1) * N + i)] : 0.0;
+      }
     }
     normalise_shape(mj, n);
     count++;
@@ -240,6 +305,44 @@ cleanup:
   jn_dealloc(ctx, VR);
   jn_dealloc(ctx, wr);
   jn_dealloc(ctx, wi);
+  jn_dealloc(ctx, tmp);
+  return status;
+}
+
+int jn_modes_damped_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, jn_modes **out) {
+  int branch, status;
+  char name[64];
+  *out = NULL;
+  if ((status = jn_an_branch_check(ctx, m, bits, &branch)) != JN_OK) return status;
+  jn_bits_format(bits, jn_mech_n_guards(m), name, sizeof name);
+  return damped_on(ctx, m, bits, NULL, 0, branch, name, out);
+}
+
+int jn_modes_held(jn_ctx *ctx, const jn_mech *m, int branch, int damped, jn_modes **out) {
+  int n = jn_mech_ndof(m), r = 0, status;
+  *out = NULL;
+  double *Z = jn_calloc(ctx, (size_t)n * (size_t)n + 1, sizeof *Z);
+  if (!Z) return JN_ERR_NOMEM;
+  if ((status = jn_hybrid_basis(ctx, m, branch, Z, &r)) != JN_OK) goto cleanup;
+  if (r == 0) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "branch %d holds every coordinate: a held branch without free motion has "
+                     "no modes",
+                     branch);
+    goto cleanup;
+  }
+  if (damped) {
+    jn_bits bits = (jn_bits)(unsigned)(branch & ((1 << jn_mech_n_guards(m)) - 1));
+    char name[32];
+    snprintf(name, sizeof name, "%d", branch);
+    status = damped_on(ctx, m, &bits, Z, r, branch, name, out);
+  } else {
+    status = undamped_on(ctx, m, Z, r, out);
+  }
+  if (status == JN_OK) (*out)->branch = branch;
+
+cleanup:
+  jn_dealloc(ctx, Z);
   return status;
 }
 

@@ -38,6 +38,22 @@ int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *
   return JN_OK;
 }
 
+int jn_an_smooth_check(jn_ctx *ctx, const jn_mech *m, const char *what) {
+  int e;
+  if (jn_mech_n_hybrid(m) == 0) return JN_OK;
+  int kind = jn_mech_hybrid_item(m, 0, &e, NULL, NULL, NULL);
+  return jn_fail(ctx, JN_ERR_INPUT,
+                 "%s does not apply to a model with %s (element %s): %s; the linear modes of a "
+                 "held or stuck branch are jounce modes --branch B",
+                 what, kind == JN_HYBRID_STOP ? "a rigid stop" : "dry friction",
+                 jn_mech_element_name(m, e),
+                 kind == JN_HYBRID_STOP
+                     ? "an impact is a jump of the velocity, which no smooth invariant manifold "
+                       "follows"
+                     : "a sliding branch carries the constant friction force, so its flow has no "
+                       "equilibrium at the origin, and sticking is a sliding mode on V = 0");
+}
+
 void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n) {
   for (size_t i = 0; i < n; i++)
     jn_dealloc(ctx, blocks[i]);
@@ -100,6 +116,7 @@ int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim
     return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most %d coordinates (the model has %d)",
                    JN_NNM_MAX_COORDS, n);
   if ((status = jn_an_branch_check(ctx, m, bits, &branch)) != JN_OK) return status;
+  if ((status = jn_an_smooth_check(ctx, m, "NNM")) != JN_OK) return status;
   if (order < 1 || order > JN_NNM_MAX_ORDER)
     return jn_fail(ctx, JN_ERR_INPUT, "order %d: out of range, allowed 1 .. %d", order,
                    JN_NNM_MAX_ORDER);

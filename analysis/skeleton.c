@@ -12,6 +12,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "analysis/internal.h"
 #include "jounce/modes.h"
 #include "jounce/nnm.h"
 #include "models/kernel.h"
@@ -524,6 +525,7 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
   double t0 = wall_seconds();
   *out = NULL;
   if (n > MAXN) return jn_fail(ctx, JN_ERR_INPUT, "skeleton: at most %d coordinates", MAXN);
+  if ((status = jn_an_smooth_check(ctx, m0, "the skeleton")) != JN_OK) return status;
   if (o.n_points <= 0) o.n_points = 200;
   if (o.order <= 0) o.order = 9;
   if (!(o.amp_max > 0) || !isfinite(o.amp_max))

@@ -9,9 +9,31 @@
 
 #include <cjson/cJSON.h>
 
+/* A branch of a model with stops or friction: at most JN_BRANCH_MAX_BITS bits in all (the
+ * automaton's limit, models/hybrid.c), so an int. */
+static int resolve_hybrid(jn_ctx *ctx, const jn_mech *m, cli_branch *b) {
+  int ng = jn_mech_n_guards(m), nbits = ng + 2 * jn_mech_n_hybrid(m);
+  const char *text = b->text ? b->text : "0";
+  jn_bits w = 0;
+  if (!(b->bits = calloc(1, sizeof *b->bits))) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  if (nbits > JN_BRANCH_MAX_BITS || jn_bits_parse(text, nbits, &w) != JN_OK)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "--branch %s: not a branch of this model (0 .. %ld: bit j = guard j for the "
+                   "%d guards, then two bits per stop or friction element)",
+                   text, (1L << (nbits < 62 ? nbits : 62)) - 1, ng);
+  b->full = (int)w;
+  b->bits[0] = w & (((jn_bits)1 << ng) - 1);
+  b->branch = (int)b->bits[0];
+  b->held = jn_mech_hybrid_constrained(m, b->full);
+  jn_bits_format(&w, nbits, b->name, sizeof b->name);
+  return JN_OK;
+}
+
 int cli_branch_resolve(jn_ctx *ctx, const jn_mech *m, cli_branch *b) {
   int ng = jn_mech_n_guards(m), words = ng > 0 ? JN_BITS_WORDS(ng) : 1;
   const char *text = b->text ? b->text : "0";
+  b->full = -1, b->held = 0;
+  if (jn_mech_n_hybrid(m) > 0) return resolve_hybrid(ctx, m, b);
   if (!(b->bits = calloc((size_t)words, sizeof *b->bits)))
     return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
   /* a decimal branch beyond the guards of a narrow model keeps the library's message */
@@ -41,7 +63,9 @@ void cli_branch_free(cli_branch *b) {
 }
 
 void cli_branch_json(struct cJSON *obj, const cli_branch *b) {
-  if (b->branch >= 0)
+  if (b->full >= 0)
+    cJSON_AddNumberToObject(obj, "branch", b->full);
+  else if (b->branch >= 0)
     cJSON_AddNumberToObject(obj, "branch", b->branch);
   else
     cJSON_AddStringToObject(obj, "branch", b->name);

@@ -12,6 +12,10 @@ typedef struct {
   jn_bits *bits;    /* after cli_branch_resolve: JN_BITS_WORDS(guards) words, at least one */
   int branch;       /* its int form (below 2^30), or -1 for a wider mask */
   char name[72];    /* decimal, or 0x... (cut to fit) */
+  /* A model with rigid stops or dry friction (jounce/hybrid.h) has two more bits per item
+   * after the guards' own: `bits` and `branch` are then the guards' part, `full` the whole
+   * branch and `held` non-zero where it holds an element (a stop held, friction stuck). */
+  int full, held;
 } cli_branch;
 
 /* Reads b->text against the guards of m; a status with the message (naming --branch) in ctx. */

@@ -70,6 +70,10 @@ static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *m
   if (a->damped)
     printf("%s: damped linear modes of branch %s (state matrix; frequency |lambda| / 2 pi)\n",
            a->c.m.model, a->br.name);
+  else if (a->br.held)
+    printf("%s: undamped linear modes of branch %s, held elements fixed (K phi = w^2 M phi on "
+           "the free motions; damping ignored)\n",
+           a->c.m.model, a->br.name);
   else
     printf("%s: undamped linear modes (K phi = w^2 M phi; damping ignored)\n", a->c.m.model);
   printf("%-5s %11s %11s", "mode", "f [Hz]", "w [rad/s]");
@@ -112,7 +116,7 @@ static int print_json(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const 
   int n = jn_mech_ndof(m);
   cJSON_AddStringToObject(root, "model", a->c.m.model);
   cJSON_AddBoolToObject(root, "damped", a->damped);
-  if (a->damped) cli_branch_json(root, &a->br);
+  if (a->damped || a->br.held) cli_branch_json(root, &a->br);
   for (int j = 0; j < jn_modes_count(md); j++) {
     cJSON *o = cJSON_CreateObject(), *sr = cJSON_CreateObject(), *si = cJSON_CreateObject();
     double re, im;
@@ -209,10 +213,15 @@ static int modes(jn_ctx *ctx, const jn_model *model, void *args) {
   modes_args *a = args;
   jn_modes *md = NULL;
   const jn_mech *m = jn_model_mech(model);
-  if (!a->damped && a->br.text && strcmp(a->br.text, "0") != 0)
-    return jn_fail(ctx, JN_ERR_INPUT, "--branch needs --damped (undamped modes have no branch)");
   int status = cli_branch_resolve(ctx, m, &a->br);
-  if (status == JN_OK)
+  /* a branch that holds a stop or a stuck friction element has modes of its own, damped or not */
+  if (status == JN_OK && !a->damped && !a->br.held && a->br.text && strcmp(a->br.text, "0") != 0)
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "--branch needs --damped (undamped modes have no branch, except one that "
+                     "holds a rigid stop or stuck dry friction)");
+  if (status == JN_OK && a->br.held)
+    status = jn_modes_held(ctx, m, a->br.full, a->damped, &md);
+  else if (status == JN_OK)
     status =
         a->damped ? jn_modes_damped_bits(ctx, m, a->br.bits, &md) : jn_modes_undamped(ctx, m, &md);
   if (status == JN_OK && a->c.json)

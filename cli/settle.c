@@ -504,7 +504,7 @@ static int settle(jn_ctx *ctx, const jn_model *model, void *args) {
   const jn_mech *m = jn_model_mech(model);
   if (a.master && (status = mcli_coord(ctx, m, "--master", a.master, &a.o.master))) goto cleanup;
   if (a.show && (status = mcli_coord(ctx, m, "--plot-vars", a.show, &show))) goto cleanup;
-  if (jn_mech_n_guards(m) == 0)
+  if (jn_mech_n_guards(m) == 0 && jn_mech_n_hybrid(m) == 0) /* those refuse settle below */
     cli_warning("%s has no piecewise element: one branch, no switches", a.c.m.model);
   if ((status = jn_nnm_table_create(ctx, m, a.o.nnm, a.o.master, a.o.order, &table))) goto cleanup;
   int master = jn_nnm_table_master(table);

@@ -848,3 +848,64 @@ int jn_mech_hybrid_projector(const jn_mech *m, int branch, double *P) {
   jn_dealloc(m->ctx, G);
   return status;
 }
+
+int jn_hybrid_basis(jn_ctx *ctx, const jn_mech *m, int branch, double *Z, int *r) {
+  int n = m->n, nh = jn_mech_n_hybrid(m), k = 0;
+  /* in w = M^1/2 x the constraint rows are B_e M^-1/2: orthonormalise them (Q, k rows), then
+   * the unit vectors against Q and the basis so far (twice, for rounding); Z = M^-1/2 W */
+  double *Q = jn_calloc(ctx, (size_t)(nh + n) * (size_t)n + 1, sizeof *Q);
+  if (!Q) return JN_ERR_NOMEM;
+  double *W = Q + (size_t)nh * n;
+  for (int i = 0; i < nh; i++) {
+    if (!held(&m->hy->it[i], code_of(m->ng, branch, i))) continue;
+    double *q = Q + (size_t)k * n;
+    memset(q, 0, (size_t)n * sizeof *q);
+    int e = m->hy->it[i].e;
+    for (int p = m->row[e]; p < m->row[e + 1]; p++)
+      q[m->col[p]] += m->val[p] / sqrt(m->mass[m->col[p]]);
+    for (int pass = 0; pass < 2; pass++)
+      for (int j = 0; j < k; j++) {
+        double d = 0.0;
+        for (int c = 0; c < n; c++)
+          d += q[c] * Q[(size_t)j * n + c];
+        for (int c = 0; c < n; c++)
+          q[c] -= d * Q[(size_t)j * n + c];
+      }
+    double norm = 0.0;
+    for (int c = 0; c < n; c++)
+      norm += q[c] * q[c];
+    if (!(sqrt(norm) > 1e-10)) continue; /* a redundant constraint */
+    for (int c = 0; c < n; c++)
+      q[c] /= sqrt(norm);
+    k++;
+  }
+  int got = 0;
+  for (int i = 0; i < n && got < n - k; i++) {
+    double *w = W + (size_t)got * n;
+    memset(w, 0, (size_t)n * sizeof *w);
+    w[i] = 1.0;
+    for (int pass = 0; pass < 2; pass++) {
+      for (int j = 0; j < k + got; j++) {
+        const double *b = j < k ? Q + (size_t)j * n : W + (size_t)(j - k) * n;
+        double d = 0.0;
+        for (int c = 0; c < n; c++)
+          d += w[c] * b[c];
+        for (int c = 0; c < n; c++)
+          w[c] -= d * b[c];
+      }
+    }
+    double norm = 0.0;
+    for (int c = 0; c < n; c++)
+      norm += w[c] * w[c];
+    if (!(sqrt(norm) > 1e-8)) continue;
+    for (int c = 0; c < n; c++)
+      w[c] /= sqrt(norm);
+    got++;
+  }
+  for (int j = 0; j < got; j++)
+    for (int c = 0; c < n; c++)
+      Z[(size_t)j * n + c] = W[(size_t)j * n + c] / sqrt(m->mass[c]);
+  *r = got;
+  jn_dealloc(ctx, Q);
+  return JN_OK;
+}

@@ -29,6 +29,10 @@ int jn_hybrid_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **
 /* The automaton of the smooth part alone (models/mech.c): what the hybrid one wraps. */
 int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out);
 
+/* An M-orthonormal basis Z (n x r, column-major, Z^T M Z = I) of the motions that keep every
+ * element held in `branch` fixed (B_S Z = 0); r = n when nothing is held. */
+int jn_hybrid_basis(jn_ctx *ctx, const jn_mech *m, int branch, double *Z, int *r);
+
 /* Zeno tail: a bounce sequence whose remaining flight time (the geometric series) is below
  * this fraction of the system's shortest period ends in one last flight (models/impact.c). */
 #define JN_ZENO_TAIL_FRACTION 1e-4

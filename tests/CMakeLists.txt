@@ -134,3 +134,10 @@ add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
 # The docs quote jounce: their command outputs and figures are rerun and compared.
 add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce> ${PROJECT_SOURCE_DIR})
+# Issue 15 items 2-3: two dry-friction elements that stick at different times and slip again,
+# against a SciPy event integration in reduced coordinates (switch times 1e-8 s, 1e-7 m).
+add_test(NAME peer_friction_chain
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/friction_chain.py $<TARGET_FILE:jounce>)
+# Issue 15 items 2, 3, 8 on the command line: keys and refusals, the closed forms through
+# simulate --events, held-branch modes, the NNM analyses that do not apply.
+add_test(NAME cli_hybrid COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hybrid.sh $<TARGET_FILE:jounce>)

@@ -14,6 +14,7 @@
 
 #include "jounce/hybrid.h"
 #include "jounce/limits.h"
+#include "jounce/modes.h"
 #include "jounce/sim.h"
 #include "testutil.h"
 
@@ -291,6 +292,53 @@ static void test_jacobian(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* Modes of held branches against closed forms: ga holding a (b alone on k_ab + k_gb), ab
+ * holding a and b together (one body of m_a + m_b on k_ga + k_gb); damped, the chain's linear
+ * dampers c_ga + c_gb on the one body: lambda = -c / 2m +- i sqrt(k/m - (c/2m)^2). */
+static void test_held_modes(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  const double ma = 1.0, mb = 2.0, kga = 100, kab = 50, kgb = 30, c = 3.0;
+  jn_mech *mech = NULL;
+  assert_int_equal(jn_mech_create(ctx, 2, &mech), JN_OK);
+  jn_mech_set_coord(mech, 0, "a", ma);
+  jn_mech_set_coord(mech, 1, "b", mb);
+  jn_law l = {0};
+  int c0 = 0, c1 = 1, cab[2] = {0, 1};
+  double one = 1.0, d[2] = {1.0, -1.0};
+  l.damper = JN_DAMPER_LINEAR, l.c1[0] = l.c1[1] = c;
+  l.k[1] = kga;
+  jn_mech_add_element(mech, "ga", 1, &c0, &one, &l);
+  l.k[1] = kgb;
+  jn_mech_add_element(mech, "gb", 1, &c1, &one, &l);
+  jn_law s = {0};
+  s.k[1] = kab;
+  jn_mech_add_element(mech, "ab", 2, cab, d, &s);
+  assert_int_equal(jn_mech_set_element_friction(mech, 0, 1.0, 1.0), JN_OK);
+  assert_int_equal(jn_mech_set_element_friction(mech, 2, 1.0, 1.0), JN_OK);
+  jn_modes *md = NULL;
+  int ga_stuck = JN_FRICTION_STUCK, ab_stuck = JN_FRICTION_STUCK << 2;
+  assert_int_equal(jn_modes_held(ctx, mech, ga_stuck, 0, &md), JN_OK);
+  assert_int_equal(jn_modes_count(md), 1);
+  assert_close(jn_modes_omega(md, 0), sqrt((kab + kgb) / mb), 1e-12);
+  assert_close(jn_modes_shape_re(md, 0)[0], 0.0, 1e-14); /* a does not move */
+  jn_modes_free(md);
+  assert_int_equal(jn_modes_held(ctx, mech, ab_stuck, 0, &md), JN_OK);
+  assert_int_equal(jn_modes_count(md), 1);
+  assert_close(jn_modes_omega(md, 0), sqrt((kga + kgb) / (ma + mb)), 1e-12);
+  assert_close(jn_modes_shape_re(md, 0)[0], jn_modes_shape_re(md, 0)[1], 1e-14);
+  jn_modes_free(md);
+  assert_int_equal(jn_modes_held(ctx, mech, ab_stuck, 1, &md), JN_OK);
+  double re, im, M = ma + mb, C = 2 * c, K = kga + kgb;
+  jn_modes_eigenvalue(md, 0, &re, &im);
+  assert_close(re, -C / (2 * M), 1e-12);
+  assert_close(im, sqrt(K / M - C * C / (4 * M * M)), 1e-12);
+  jn_modes_free(md);
+  assert_int_equal(jn_modes_held(ctx, mech, ga_stuck | ab_stuck, 0, &md), JN_ERR_INPUT);
+  jn_mech_free(mech);
+  jn_ctx_free(ctx);
+}
+
 static void test_bad_parameters(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
@@ -320,9 +368,10 @@ static void test_bad_parameters(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_zeno_drop),  cmocka_unit_test(test_coulomb_oscillator),
-      cmocka_unit_test(test_pulled_off), cmocka_unit_test(test_impact_momentum),
-      cmocka_unit_test(test_jacobian),   cmocka_unit_test(test_bad_parameters),
+      cmocka_unit_test(test_zeno_drop),      cmocka_unit_test(test_coulomb_oscillator),
+      cmocka_unit_test(test_pulled_off),     cmocka_unit_test(test_impact_momentum),
+      cmocka_unit_test(test_jacobian),       cmocka_unit_test(test_held_modes),
+      cmocka_unit_test(test_bad_parameters),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

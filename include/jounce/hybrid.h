@@ -74,6 +74,14 @@ JN_API int jn_mech_hybrid_check_state(jn_ctx *ctx, const jn_mech *m, const doubl
 JN_API int jn_mech_hybrid_constrained(const jn_mech *m, int branch);
 JN_API int jn_mech_hybrid_projector(const jn_mech *m, int branch, double *P);
 
+/* The linear modes of a held branch: those of the constrained system, on the free motions
+ * (the null space of B_S), undamped (K phi = w^2 M phi there) or, with `damped`, of the
+ * state matrix there, in the smooth part's damper branch; the shapes are in the model's
+ * coordinates (every held element's U stays fixed along them). A branch that holds nothing
+ * gives the usual modes of its damper branch. */
+typedef struct jn_modes jn_modes;
+JN_API int jn_modes_held(jn_ctx *ctx, const jn_mech *m, int branch, int damped, jn_modes **out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,132 @@
+#!/usr/bin/env bash
+# Issue 15 items 2, 3 and 8 through the command line: the model keys of rigid stops and dry
+# friction and their refusals (exit 2, one line naming the key), a start beyond a stop, the
+# bounce sequence and the stick of the closed forms through `simulate --events`, the linear
+# modes of held branches against closed forms, and the NNM analyses that do not apply.
+# Usage: hybrid.sh PATH/TO/jounce
+set -u
+J=$(realpath "$1")
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+pass=0 fail=0
+. "$(dirname "$0")/expect.sh"
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+cd "$dir"
+# k = 4 pi^2: w = 2 pi, half-period 0.5 s
+cat > drop.ini <<'INI'
+[model]
+type = network
+[mass.x]
+mass = 1
+[element.s]
+between = x ground
+k1 = 39.47841760435743
+gap_compression = 0
+restitution = 0.5
+stop_preload = 9.81
+INI
+cat > coulomb.ini <<'INI'
+[model]
+type = network
+[mass.x]
+mass = 1
+[element.s]
+between = x ground
+k1 = 39.47841760435743
+friction = 1
+friction_static = 1.5
+INI
+cat > chain.ini <<'INI'
+[model]
+type = network
+[mass.a]
+mass = 1
+[mass.b]
+mass = 2
+[element.ga]
+between = a ground
+k1 = 100
+friction = 2
+friction_static = 2.5
+[element.ab]
+between = a b
+k1 = 50
+friction = 1.5
+friction_static = 2
+[element.gb]
+between = b ground
+k1 = 30
+INI
+sim() { "$J" simulate --t-end 0.1 --model "$@"; }
+
+# ---- keys and their refusals ----------------------------------------------------------------
+expect 2 "element.s.friction_static=2: friction_static needs friction" -- sim drop.ini --set element.s.friction_static=2
+expect 2 "element.s.friction_static=0.5: 0.5 is below friction = 1" -- sim coulomb.ini --set element.s.friction_static=0.5
+expect 2 "element.s.friction=-1: -1 is out of range: allowed > 0" -- sim coulomb.ini --set element.s.friction=-1
+expect 2 "element.s.gap=0.1: give gap \(both sides\) or gap_compression / gap_rebound, not both" -- sim drop.ini --set element.s.gap=0.1
+expect 2 "element.s.restitution=1: 1 is out of range: allowed 0 <= e < 1" -- sim drop.ini --set element.s.restitution=1
+expect 2 "element.s.gap_rebound=0.1: a rigid stop needs restitution" -- sim coulomb.ini --set element.s.gap_rebound=0.1
+expect 2 "element.s.restitution=0.5: restitution needs a gap" -- sim coulomb.ini --set element.s.restitution=0.5
+expect 2 "stop_preload.*needs gap_compression = 0" -- sim drop.ini --set element.s.gap_compression=0.01
+expect 2 "element s already has a stop or dry friction \(one per element" -- sim drop.ini --set element.s.friction=1
+expect 2 "^jounce: error: --ic: the initial state puts element s beyond its compression stop \(U = -0.1 m, the stop at 0 m\)" -- sim drop.ini --ic x=-0.1
+expect 2 "suspension.friction_static=1: .* below friction" -- "$J" simulate --t-end 0.1 --model quarter-car-linear --set suspension.friction=10 --set suspension.friction_static=1
+expect 2 "suspension.bogus=1: unknown key.*allowed here: friction, friction_static" -- "$J" simulate --t-end 0.1 --model quarter-car-linear --set suspension.bogus=1
+
+# ---- runs: the events of the closed forms ----------------------------------------------------
+"$J" simulate --model drop.ini --ic x=0.1 --t-end 1 --rtol 1e-12 --atol 1e-13 --events d.csv > /dev/null &&
+/usr/bin/python3 - d.csv <<'PY' && ok || bad "drop: bounces and accumulation against the closed form"
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+m, k, P, e, x0 = 1.0, 4 * math.pi**2, 9.81, 0.5, 0.1
+w, d = math.sqrt(k / m), P / k
+t1 = math.acos(d / (x0 + d)) / w
+v = (x0 + d) * w * math.sin(w * t1)
+tc, t = [], t1
+for j in range(len(rows)):
+    tc.append(t)
+    v *= e
+    t += 2 / w * math.atan(v * w * m / P)
+t_inf, vv = t1, (x0 + d) * w * math.sin(w * t1)
+while vv > 1e-300:
+    vv *= e
+    t_inf += 2 / w * math.atan(vv * w * m / P)
+assert all(r["guard"] == "s_stop" for r in rows), rows
+for r, t in zip(rows[:-1], tc):
+    assert abs(float(r["t"]) - t) < 1e-9, (r, t)
+assert int(rows[-1]["from"]) == 2 and int(rows[-1]["to"]) == 3, rows[-1]
+assert abs(float(rows[-1]["t"]) - t_inf) < 1e-9, (rows[-1], t_inf)
+PY
+out=$("$J" simulate --model coulomb.ini --ic x=1 --t-end 12 --events c.csv) &&
+  /usr/bin/python3 - c.csv <<'PY' && ok || bad "coulomb: turning points at n pi / w, stuck at the 19th"
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 19, len(rows)
+for n, r in enumerate(rows, 1):
+    assert abs(float(r["t"]) - n * 0.5) < 1e-9, r
+assert rows[-1]["to"] == "2", rows[-1]
+PY
+printf '%s\n' "$out" | grep -q "final state: x=-0.0374488 x_dot=0" && ok || bad "coulomb: final state $out"
+"$J" sweep --job simulate --model chain.ini --sweep set.element.ga.friction=1:2:3 --ic a=0.2 --t-end 5 --out r.csv 2> /dev/null &&
+  [ "$(grep -c ',ok,' r.csv)" = 3 ] && ok || bad "a sweep over the friction force runs"
+
+# ---- modes of held branches (closed forms) and analyses that do not apply --------------------
+# branch 8: ab stuck, a and b one body on k_ga + k_gb; branch 2: ga stuck, b alone on k_ab + k_gb
+"$J" modes --model chain.ini --branch 8 | grep -qE "^1 +1\.0476[0-9]+ +6\.5828" && ok || bad "modes of branch 8: sqrt(130/3)"
+"$J" modes --model chain.ini --branch 2 --damped --json | /usr/bin/python3 -c '
+import json, math, sys
+d = json.load(sys.stdin)
+assert d["branch"] == 2, d
+w = d["modes"][0]["omega"] if "omega" in d["modes"][0] else None
+assert w is not None and abs(w - math.sqrt(40)) < 1e-9, d["modes"][0]' && ok || bad "modes --damped of branch 2: sqrt(40)"
+expect 2 "branch 10 holds every coordinate" -- "$J" modes --model chain.ini --branch 10
+expect 2 "--branch 99: not a branch of this model \(0 .. 15" -- "$J" modes --model chain.ini --branch 99
+expect 2 "NNM does not apply to a model with dry friction \(element ga\)" -- "$J" nnm --model chain.ini --nnm 1
+expect 2 "NNM settling does not apply to a model with dry friction" -- "$J" settle --model chain.ini --nnm 1 --amp 0.1
+expect 2 "the skeleton does not apply to a model with dry friction" -- "$J" skeleton --model chain.ini --nnm 1 --amp-max 0.1
+expect 2 "NNM does not apply to a model with dry friction" -- "$J" rom --model chain.ini --nnm 1 --amp 0.01 --t-end 1
+expect 2 "NNM does not apply to a model with a rigid stop \(element suspension\)" -- "$J" nnm --model quarter-car-linear --set suspension.gap=0.05 --set suspension.restitution=0.3 --nnm 1
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
