@@ -92,7 +92,7 @@ int settle_write_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm
   for (int j = 0; j < jn_mech_n_guards(m); j++) { /* bit j of a branch: element, kind */
     char name[160];
     snprintf(name, sizeof name, "%s %s", jn_mech_element_name(m, jn_mech_guard_element(m, j)),
-             jn_mech_guard_is_contact(m, j) ? "lifted" : "rebound");
+             jn_mech_guard_label(m, j));
     cJSON_AddItemToArray(guards, cJSON_CreateString(name));
   }
   for (int j = first; j <= last && status == JN_OK; j++)

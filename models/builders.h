@@ -21,4 +21,9 @@ extern const jn_model_kind jn_type_full_car;
 int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char *laws,
                  const char *dflt, jn_law *law);
 
+/* The stops of [section]: gap_compression, gap_rebound (> 0, each optional) and the stop
+ * spring stop_k1 .. stop_k9 (>= 0); a gap needs a stop spring and a stop spring a gap. */
+#define JN_KV_STOP_KEYS "gap_compression, gap_rebound, stop_k1 .. stop_k9 (stops)"
+int jn_kv_stops(jn_kv *kv, const char *section, jn_law *law);
+
 #endif

@@ -24,8 +24,8 @@ static const char *fc_known(const char *section) {
            {"body", "mass, pitch_inertia, roll_inertia"},
            {"geometry", "l1, l2 (centre of gravity to front / rear axle), d1, d2 (front / rear "
                         "half track)"},
-           {"front", "unsprung_mass, k1, k3, k5, k7, " FC_DAMPER_KEYS},
-           {"rear", "unsprung_mass, k1, k3, k5, k7, " FC_DAMPER_KEYS},
+           {"front", "unsprung_mass, k1, k3, k5, k7, " JN_KV_STOP_KEYS ", " FC_DAMPER_KEYS},
+           {"rear", "unsprung_mass, k1, k3, k5, k7, " JN_KV_STOP_KEYS ", " FC_DAMPER_KEYS},
            {"tyre", "stiffness, contact (bilateral|unilateral), gravity (unilateral)"}};
   for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
     if (strcmp(section, k[i].section) == 0) return k[i].keys;
@@ -44,6 +44,7 @@ static int read_axle(jn_kv *kv, const char *section, jn_law *law, double *mass) 
     if ((status =
              jn_kv_number(kv, section, odd[i], -HUGE_VAL, HUGE_VAL, 0, 0.0, &law->k[3 + 2 * i])))
       return status;
+  if ((status = jn_kv_stops(kv, section, law))) return status;
   return jn_kv_damper(kv, section, "damper", "linear|piecewise-linear|piecewise-cubic", NULL, law);
 }
 

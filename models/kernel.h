@@ -93,8 +93,16 @@ typedef struct {
 const jn_law_kind *jn_law_kind_get(jn_damper_law id);
 /* The guards of a two-sided damper (compression / rebound): one, g = V_e. */
 int jn_law_damper_guard(const jn_law *law, jn_guard *out);
-/* Every guard of an element with `law`, in order: its law's, then the contact's (at most
- * JN_ELEMENT_MAX_GUARDS); returns the count. */
+/* The stops of a law (models/law_stop.c): how many (0 .. 2), their guards (compression
+ * first), the check of their coefficients (NULL when they fit), the stop springs of the
+ * engaged ones (bit i of `state` for stop i) added to out, and their potential at U. */
+int jn_law_n_stops(const jn_law *law);
+int jn_law_stop_guards(const jn_law *law, jn_guard *out);
+const char *jn_law_stop_check(const jn_law *law);
+void jn_law_stop_decode(const jn_law *law, unsigned state, jn_elaw *out);
+double jn_law_stop_potential(const jn_law *law, double U);
+/* Every guard of an element with `law`, in order: its law's, its stops', then the contact's
+ * (at most JN_ELEMENT_MAX_GUARDS); returns the count. */
 int jn_law_guards(const jn_law *law, jn_guard *out);
 /* The effective law of `law` with its guards (jn_law_guards) in `state`, spring trimmed to its
  * degree. A lifted contact is the law with only f0 = preload, whatever the other guards say. */

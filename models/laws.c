@@ -118,9 +118,10 @@ static const jn_guard contact_guard = {JN_GUARD_ON_LOAD, 0,         1,       1.0
                                        JN_GUARD_CONTACT, "contact", "lifted"};
 
 /* The order of an element's guards, which the state bits of jn_law_decode follow: the law's,
- * then the contact's. */
+ * its stops', then the contact's. */
 int jn_law_guards(const jn_law *law, jn_guard *out) {
   int n = law_guards(law, out);
+  n += jn_law_stop_guards(law, out + n);
   if (law->contact) out[n++] = contact_guard;
   return n;
 }
@@ -134,9 +135,9 @@ static double spring(const jn_law *law, double U) {
 
 void jn_law_decode(const jn_law *law, unsigned state, jn_elaw *out) {
   jn_guard g[JN_ELEMENT_MAX_GUARDS];
-  int nl = law_guards(law, g);
+  int nl = law_guards(law, g), ns = jn_law_n_stops(law);
   memset(out, 0, sizeof *out);
-  if (law->contact && ((state >> nl) & 1u)) {
+  if (law->contact && ((state >> (nl + ns)) & 1u)) {
     out->f0 = law->preload; /* lifted: the static load, nothing else */
     return;
   }
@@ -144,6 +145,7 @@ void jn_law_decode(const jn_law *law, unsigned state, jn_elaw *out) {
   const jn_law_kind *kind = jn_law_kind_get(law->damper);
   if (kind) kind->decode(law, state & ((1u << nl) - 1u), out);
   out->k[0] = 0.0;
+  jn_law_stop_decode(law, state >> nl, out);
   out->deg = 0;
   for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p++) {
     if (out->k[p] != 0.0) out->deg = p;
@@ -207,7 +209,7 @@ double jn_law_lift_deflection(const jn_law *law) {
 }
 
 double jn_law_element_potential(const jn_law *law, double U) {
-  if (!law->contact) return jn_law_potential(law, U);
+  if (!law->contact) return jn_law_potential(law, U) + jn_law_stop_potential(law, U);
   double Ul = jn_law_lift_deflection(law);
   if (U <= Ul) return jn_law_potential(law, U);
   return jn_law_potential(law, Ul) + law->preload * (U - Ul);

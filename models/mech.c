@@ -78,6 +78,8 @@ static int check_law(jn_ctx *ctx, const char *name, const jn_law *law) {
   for (int i = 0; i < JN_LAW_MAX_PARAMS; i++)
     if (!isfinite(law->p[i]))
       return jn_fail(ctx, JN_ERR_INPUT, "element %s: law coefficient p%d is not finite", name, i);
+  const char *stop = jn_law_stop_check(law);
+  if (stop) return jn_fail(ctx, JN_ERR_INPUT, "element %s: %s", name, stop);
   const jn_law_kind *kind = jn_law_kind_get(law->damper);
   const char *why = kind ? kind->check(law) : "no such law";
   if (why)
@@ -264,6 +266,8 @@ int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
 static void linearize_law(jn_law *law) {
   for (int p = 2; p <= JN_SPRING_MAX_DEGREE; p++)
     law->k[p] = 0.0;
+  memset(law->gap, 0, sizeof law->gap); /* about equilibrium, clear of every stop */
+  memset(law->stop_k, 0, sizeof law->stop_k);
   jn_law_kind_get(law->damper)->linearize(law);
   law->contact = 0;
   law->preload = 0.0;

@@ -18,7 +18,7 @@ static const char *net_known(const char *section) {
   if (strncmp(section, "element.", 8) == 0)
     return "between (two mass names, or a mass name and 'ground' or 'road'), k1 .. k9, damper "
            "(none|linear|piecewise-linear|piecewise-cubic), c (linear), c1_compression, "
-           "c1_rebound, c3_compression, c3_rebound (piecewise-cubic)";
+           "c1_rebound, c3_compression, c3_rebound (piecewise-cubic), " JN_KV_STOP_KEYS;
   return NULL;
 }
 
@@ -229,6 +229,7 @@ static int net_build(jn_kv *kv, jn_mech **out) {
       snprintf(key, sizeof key, "k%d", p);
       status = jn_kv_number(kv, sec, key, -HUGE_VAL, HUGE_VAL, 0, 0.0, &law.k[p]);
     }
+    if (status == JN_OK) status = jn_kv_stops(kv, sec, &law);
     if (status == JN_OK)
       status = jn_kv_damper(kv, sec, "damper", "none|linear|piecewise-linear|piecewise-cubic",
                             "none", &law);

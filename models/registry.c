@@ -209,3 +209,32 @@ int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char 
   }
   return JN_ERR_INTERNAL;
 }
+
+int jn_kv_stops(jn_kv *kv, const char *section, jn_law *law) {
+  static const char *const gap[2] = {"gap_compression", "gap_rebound"};
+  int status;
+  for (int b = 0; b < 2; b++)
+    if ((status =
+             jn_kv_number(kv, section, gap[b], JN_KV_POSITIVE, HUGE_VAL, 0, 0.0, &law->gap[b])))
+      return status;
+  for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p++) {
+    char key[16];
+    snprintf(key, sizeof key, "stop_k%d", p);
+    if ((status = jn_kv_number(kv, section, key, 0, HUGE_VAL, 0, 0.0, &law->stop_k[p])))
+      return status;
+  }
+  /* a gap without a spring, or a spring without a gap: named by the first key given */
+  const jn_kv_entry *gap_key = NULL, *spring_key = NULL;
+  for (int b = 0; b < 2 && !gap_key; b++)
+    gap_key = jn_kv_find(kv, section, gap[b]);
+  for (int p = 1; p <= JN_SPRING_MAX_DEGREE && !spring_key; p++) {
+    char key[16];
+    snprintf(key, sizeof key, "stop_k%d", p);
+    if (law->stop_k[p] != 0) spring_key = jn_kv_find(kv, section, key);
+  }
+  if (gap_key && !spring_key)
+    return jn_kv_fail(kv, gap_key, "a stop needs a stop spring (stop_k1, stop_k3, ... > 0)");
+  if (spring_key && !gap_key)
+    return jn_kv_fail(kv, spring_key, "a stop spring needs gap_compression and/or gap_rebound");
+  return JN_OK;
+}

@@ -45,6 +45,12 @@ typedef struct {
   /* Coefficients of a law registered beyond the four above (found by name with
    * jn_damper_law_from_name); their meaning is that law's (docs/models.md). Zero otherwise. */
   double p[JN_LAW_MAX_PARAMS];
+  /* Bump (compression) and rebound stops: beyond the clearance gap[0] > 0 in compression
+   * (U < -gap[0]) and gap[1] > 0 in rebound (U > gap[1]) a stop spring acts on the excess
+   * deflection e (U + gap[0] or U - gap[1]), adding sign(e) sum_{p=1..9} stop_k[p] |e|^p to
+   * the element's force; gap[b] = 0 is no stop on that side. Each stop is a position guard. */
+  double gap[2];
+  double stop_k[JN_SPRING_MAX_DEGREE + 1];
 } jn_law;
 
 /* The element force and its partial derivatives, in damper branch `rebound` (0 or 1). */
@@ -61,8 +67,9 @@ JN_API double jn_law_contact_load(const jn_law *law, double U);
 JN_API double jn_law_lifted_force(const jn_law *law);
 /* The deflection at which a contact element lifts (spring(U) = preload), for energies. */
 JN_API double jn_law_lift_deflection(const jn_law *law);
-/* Potential of the element force along U. For a contact law this follows the lifted branch
- * beyond the lift deflection (F = preload there), so the energy is a function of the state. */
+/* Potential of the element force along U, its stops' included. For a contact law this follows
+ * the lifted branch beyond the lift deflection (F = preload there), so the energy is a
+ * function of the state. */
 JN_API double jn_law_element_potential(const jn_law *law, double U);
 
 typedef struct jn_mech jn_mech;
