@@ -13,6 +13,8 @@ jn_add_test(test_kernel)
 jn_add_test(test_guards)
 # Rigid stops with impacts and Zeno, dry friction with stick-slip: closed forms (issue 15).
 jn_add_test(test_hybrid)
+# Bump and rebound stops: force, potential, Jacobian on both sides, energy conservation.
+jn_add_test(test_stops)
 jn_add_test(test_events)
 # Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
 jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
@@ -144,6 +146,8 @@ add_test(NAME peer_road_file
 add_test(NAME peer_road_full_car
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_full_car.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
+# Stops, valves, anti-roll bars, the quarter car tyre (issue 15): bad keys, events, show.
+add_test(NAME cli_laws COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/laws.sh $<TARGET_FILE:jounce>)
 # Issue 15 item 6: the quarter car over an ISO 8608 class C road at 20 m/s, passive and with
 # switched semi-active dampers, against the exact (matrix-exponential) solution of the hybrid
 # system with its own event location: 1e-7 m, switch times 1e-8 s.
