@@ -39,6 +39,11 @@ struct jn_erk {
   double *K;             /* NK stages of n values; K[12] is f(t_old + h_old, y_new) */
   double *tmp, *y12;     /* a stage argument; the argument of stage 12 (stiffness test) */
   double *F;             /* DOP_DENSE_POWER x n dense-output coefficients */
+  double *zero;          /* n zeros */
+  /* the coefficient rows without their zeros (compact_rows): their stages, values, count */
+  const double *row_k[NK + 5][NK];
+  double row_c[NK + 5][NK];
+  int row_n[NK + 5];
   int dense_ready;
   double *gp, *gn, *gm, *glo, *ghi; /* guards at the step start, its end, scratch; brackets */
   double *sp, *sn;                  /* the guards' slopes dg/dt at the step start and end */
@@ -48,6 +53,21 @@ struct jn_erk {
   int stiff_hits, nonstiff_hits;
   jn_erk_stats st;
 };
+
+/* The Butcher rows with their zeros dropped: the 16 stage rows of dop_a, then b, then the 4
+ * rows of dop_d; made once per integrator, so that no step scans the zeros. */
+enum { ROW_B = NK, ROW_D = NK + 1, N_ROWS = NK + 5 };
+
+static void compact_rows(jn_erk *e) {
+  for (int r = 0; r < N_ROWS; r++) {
+    const double *coef = r < NK ? dop_a[r] : r == ROW_B ? dop_b : dop_d[r - ROW_D];
+    int m = r < NK ? r : r == ROW_B ? DOP_STAGES : NK, nz = 0;
+    for (int j = 0; j < m; j++)
+      if (coef[j] != 0.0)
+        e->row_k[r][nz] = e->K + (size_t)j * (size_t)e->n, e->row_c[r][nz++] = coef[j];
+    e->row_n[r] = nz;
+  }
+}
 
 void jn_erk_free(jn_erk *e) {
   if (!e) return;
@@ -67,8 +87,8 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   e->ctx = ctx, e->n = n, e->ng = n_guards, e->f = f, e->g = g, e->ud = ud;
   e->rtol = rtol, e->atol = atol;
   e->h_max = HUGE_VAL;
-  /* one block of doubles: y fy y_old f_old y_new tmp y12 (7 n), K (NK n), F (7 n) */
-  e->y = jn_calloc(ctx, (7 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
+  /* one block of doubles: y fy y_old f_old y_new tmp y12 (7 n), K (NK n), F (7 n), zero (n) */
+  e->y = jn_calloc(ctx, (8 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
   e->gp = jn_calloc(ctx, 11 * ng, sizeof *e->gp);
   e->active = jn_calloc(ctx, 3 * ng, sizeof *e->active);
   if (!e->y || !e->gp || !e->active) {
@@ -77,6 +97,8 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   }
   e->fy = e->y + nn, e->y_old = e->fy + nn, e->f_old = e->y_old + nn, e->y_new = e->f_old + nn;
   e->tmp = e->y_new + nn, e->y12 = e->tmp + nn, e->K = e->y12 + nn, e->F = e->K + NK * nn;
+  e->zero = e->F + DOP_DENSE_POWER * nn;
+  compact_rows(e);
   e->gn = e->gp + ng, e->gm = e->gn + ng, e->glo = e->gm + ng, e->ghi = e->glo + ng;
   e->sp = e->ghi + ng, e->sn = e->sp + ng, e->bt0 = e->sn + ng, e->bg0 = e->bt0 + ng;
   e->bt1 = e->bg0 + ng, e->bg1 = e->bt1 + ng;
@@ -142,6 +164,54 @@ int jn_erk_restart(jn_erk *e, double t, const double *y, double h0, const int *d
   return JN_OK;
 }
 
+/* One pass of combine: out = src + c0 k0 + ... (the terms left to right), nt terms (1 to 4);
+ * src is out itself (in place) or does not overlap it, and no k overlaps out. Written for a
+ * fixed nt and with restrict, so that each loop is one vectorised pass. */
+static inline __attribute__((always_inline)) void pass_terms(int nt, int n, double *restrict out,
+                                                             const double *restrict src,
+                                                             const double *c,
+                                                             const double *const *k) {
+  const double *restrict k0 = k[0], *restrict k1 = k[nt > 1], *restrict k2 = k[nt > 2 ? 2 : 0],
+                         *restrict k3 = k[nt > 3 ? 3 : 0];
+  double c0 = c[0], c1 = c[nt > 1], c2 = c[nt > 2 ? 2 : 0], c3 = c[nt > 3 ? 3 : 0];
+  for (int i = 0; i < n; i++) {
+    double v = (src ? src[i] : out[i]) + c0 * k0[i];
+    if (nt > 1) v += c1 * k1[i];
+    if (nt > 2) v += c2 * k2[i];
+    if (nt > 3) v += c3 * k3[i];
+    out[i] = v;
+  }
+}
+static inline __attribute__((always_inline)) void
+pass(int nt, int n, double *out, const double *src, const double *c, const double *const *k) {
+  if (src == out)
+    pass_terms(nt, n, out, NULL, c, k);
+  else
+    pass_terms(nt, n, out, src, c, k);
+}
+
+/* out = base + sum_j h coef[j] K_j over row r's stages with a non-zero coefficient, each
+ * component summed in the order of j: the same operations in the same order as adding the
+ * stages one at a time, but four stages per pass over the components (fewer loads and
+ * stores). base may be out. */
+static void combine(const jn_erk *e, const double *base, int r, double h, double *out) {
+  int n = e->n, nz = e->row_n[r];
+  double c[NK];
+  const double *const *kp = e->row_k[r];
+  for (int q = 0; q < nz; q++)
+    c[q] = h * e->row_c[r][q];
+  if (nz == 0 && out != base) memcpy(out, base, (size_t)n * sizeof *out);
+  const double *src = base;
+  for (int q = 0; q < nz; q += 4, src = out) {
+    switch (nz - q) {
+    case 1: pass(1, n, out, src, c + q, kp + q); break;
+    case 2: pass(2, n, out, src, c + q, kp + q); break;
+    case 3: pass(3, n, out, src, c + q, kp + q); break;
+    default: pass(4, n, out, src, c + q, kp + q); break;
+    }
+  }
+}
+
 /* Stages 1..11, y_new, f_new = K[12]; K[0] = f(t, y) on entry. */
 static int rk_step(jn_erk *e, double h) {
   int n = e->n, status;
@@ -149,24 +219,10 @@ static int rk_step(jn_erk *e, double h) {
   memcpy(K, e->fy, (size_t)n * sizeof *K);
   for (int s = 1; s < DOP_STAGES; s++) {
     double *arg = s == DOP_STAGES - 1 ? e->y12 : e->tmp;
-    memcpy(arg, e->y, (size_t)n * sizeof *arg);
-    for (int j = 0; j < s; j++) {
-      double a = h * dop_a[s][j];
-      if (a == 0.0) continue;
-      const double *kj = K + (size_t)j * n;
-      for (int i = 0; i < n; i++)
-        arg[i] += a * kj[i];
-    }
+    combine(e, e->y, s, h, arg);
     if ((status = rhs(e, e->t + dop_c[s] * h, arg, K + (size_t)s * n)) != JN_OK) return status;
   }
-  memcpy(e->y_new, e->y, (size_t)n * sizeof *e->y_new);
-  for (int s = 0; s < DOP_STAGES; s++) {
-    double b = h * dop_b[s];
-    if (b == 0.0) continue;
-    const double *ks = K + (size_t)s * n;
-    for (int i = 0; i < n; i++)
-      e->y_new[i] += b * ks[i];
-  }
+  combine(e, e->y, ROW_B, h, e->y_new);
   return rhs(e, e->t + h, e->y_new, K + (size_t)DOP_STAGES * n);
 }
 
@@ -195,14 +251,7 @@ static int make_dense(jn_erk *e) {
   int n = e->n, status;
   double h = e->h_old, *K = e->K;
   for (int s = DOP_STAGES + 1; s < NK; s++) {
-    memcpy(e->tmp, e->y_old, (size_t)n * sizeof *e->tmp);
-    for (int j = 0; j < s; j++) {
-      double a = h * dop_a[s][j];
-      if (a == 0.0) continue;
-      const double *kj = K + (size_t)j * n;
-      for (int i = 0; i < n; i++)
-        e->tmp[i] += a * kj[i];
-    }
+    combine(e, e->y_old, s, h, e->tmp);
     if ((status = rhs(e, e->t_old + dop_c[s] * h, e->tmp, K + (size_t)s * n)) != JN_OK)
       return status;
   }
@@ -214,17 +263,8 @@ static int make_dense(jn_erk *e) {
     F[n + i] = h * e->f_old[i] - dy;
     F[2 * n + i] = 2 * dy - h * (fn[i] + e->f_old[i]);
   }
-  for (int r = 0; r < DOP_DENSE_POWER - 3; r++) {
-    double *Fr = F + (size_t)(3 + r) * n;
-    memset(Fr, 0, (size_t)n * sizeof *Fr);
-    for (int s = 0; s < NK; s++) {
-      double dc = h * dop_d[r][s];
-      if (dc == 0.0) continue;
-      const double *ks = K + (size_t)s * n;
-      for (int i = 0; i < n; i++)
-        Fr[i] += dc * ks[i];
-    }
-  }
+  for (int r = 0; r < DOP_DENSE_POWER - 3; r++)
+    combine(e, e->zero, ROW_D + r, h, F + (size_t)(3 + r) * n);
   e->dense_ready = 1;
   return JN_OK;
 }
