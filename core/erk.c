@@ -41,9 +41,10 @@ struct jn_erk {
   double *F;             /* DOP_DENSE_POWER x n dense-output coefficients */
   double *zero;          /* n zeros */
   /* the coefficient rows without their zeros (compact_rows): their stages, values, count */
-  const double *row_k[NK + 5][NK];
-  double row_c[NK + 5][NK];
-  int row_n[NK + 5];
+  const double *row_k[NK + 7][NK];
+  double row_c[NK + 7][NK];
+  int row_n[NK + 7];
+  double *ev; /* 2 n: the two error estimates of the last step */
   int dense_ready;
   double *gp, *gn, *gm, *glo, *ghi; /* guards at the step start, its end, scratch; brackets */
   double *sp, *sn;                  /* the guards' slopes dg/dt at the step start and end */
@@ -54,14 +55,18 @@ struct jn_erk {
   jn_erk_stats st;
 };
 
-/* The Butcher rows with their zeros dropped: the 16 stage rows of dop_a, then b, then the 4
- * rows of dop_d; made once per integrator, so that no step scans the zeros. */
-enum { ROW_B = NK, ROW_D = NK + 1, N_ROWS = NK + 5 };
+/* The Butcher rows with their zeros dropped: the 16 stage rows of dop_a, then b, the 4 rows
+ * of dop_d and the two error rows; made once per integrator, so that no step scans the zeros. */
+enum { ROW_B = NK, ROW_D = NK + 1, ROW_E5 = NK + 5, ROW_E3 = NK + 6, N_ROWS = NK + 7 };
 
 static void compact_rows(jn_erk *e) {
   for (int r = 0; r < N_ROWS; r++) {
-    const double *coef = r < NK ? dop_a[r] : r == ROW_B ? dop_b : dop_d[r - ROW_D];
-    int m = r < NK ? r : r == ROW_B ? DOP_STAGES : NK, nz = 0;
+    const double *coef = r < NK        ? dop_a[r]
+                         : r == ROW_B  ? dop_b
+                         : r == ROW_E5 ? dop_e5
+                         : r == ROW_E3 ? dop_e3
+                                       : dop_d[r - ROW_D];
+    int m = r < NK ? r : r == ROW_B ? DOP_STAGES : r >= ROW_E5 ? DOP_STAGES + 1 : NK, nz = 0;
     for (int j = 0; j < m; j++)
       if (coef[j] != 0.0)
         e->row_k[r][nz] = e->K + (size_t)j * (size_t)e->n, e->row_c[r][nz++] = coef[j];
@@ -87,8 +92,9 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   e->ctx = ctx, e->n = n, e->ng = n_guards, e->f = f, e->g = g, e->ud = ud;
   e->rtol = rtol, e->atol = atol;
   e->h_max = HUGE_VAL;
-  /* one block of doubles: y fy y_old f_old y_new tmp y12 (7 n), K (NK n), F (7 n), zero (n) */
-  e->y = jn_calloc(ctx, (8 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
+  /* one block of doubles: y fy y_old f_old y_new tmp y12 (7 n), K (NK n), F (7 n), zero (n),
+   * ev (2 n) */
+  e->y = jn_calloc(ctx, (10 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
   e->gp = jn_calloc(ctx, 11 * ng, sizeof *e->gp);
   e->active = jn_calloc(ctx, 3 * ng, sizeof *e->active);
   if (!e->y || !e->gp || !e->active) {
@@ -97,7 +103,7 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   }
   e->fy = e->y + nn, e->y_old = e->fy + nn, e->f_old = e->y_old + nn, e->y_new = e->f_old + nn;
   e->tmp = e->y_new + nn, e->y12 = e->tmp + nn, e->K = e->y12 + nn, e->F = e->K + NK * nn;
-  e->zero = e->F + DOP_DENSE_POWER * nn;
+  e->zero = e->F + DOP_DENSE_POWER * nn, e->ev = e->zero + nn;
   compact_rows(e);
   e->gn = e->gp + ng, e->gm = e->gn + ng, e->glo = e->gm + ng, e->ghi = e->glo + ng;
   e->sp = e->ghi + ng, e->sn = e->sp + ng, e->bt0 = e->sn + ng, e->bg0 = e->bt0 + ng;
@@ -229,16 +235,13 @@ static int rk_step(jn_erk *e, double h) {
 /* Hairer's error norm: the 5th-order estimate, damped by the 3rd-order one where they
  * disagree, which makes it behave like an order-8 estimate. */
 static double error_norm(const jn_erk *e, double h) {
-  double e5 = 0.0, e3 = 0.0;
+  double e5 = 0.0, e3 = 0.0, *v5 = e->ev, *v3 = e->ev + e->n;
+  /* the estimates by the passes of combine (unit step: the coefficients as they are) */
+  combine(e, e->zero, ROW_E5, 1.0, v5);
+  combine(e, e->zero, ROW_E3, 1.0, v3);
   for (int i = 0; i < e->n; i++) {
-    double a5 = 0.0, a3 = 0.0;
-    for (int s = 0; s <= DOP_STAGES; s++) {
-      double k = e->K[(size_t)s * e->n + i];
-      a5 += dop_e5[s] * k;
-      a3 += dop_e3[s] * k;
-    }
     double sc = e->atol + e->rtol * fmax(fabs(e->y[i]), fabs(e->y_new[i]));
-    a5 /= sc, a3 /= sc;
+    double a5 = v5[i] / sc, a3 = v3[i] / sc;
     e5 += a5 * a5, e3 += a3 * a3;
   }
   if (e5 == 0.0 && e3 == 0.0) return 0.0;

@@ -44,8 +44,11 @@ int jn_excursion_suspect(double g0, double g1, double d0, double d1) {
   /* the model dips well toward zero inside: the margin covers the model's error where the
    * step spans much of the guard's oscillation. (Where the model's minimum is at an end,
    * the guard is monotone to the model's accuracy and cannot have turned back.) */
-  double x;
-  return hermite_min(a, b, p, q, &x) <= 0.25 * fmin(a, b);
+  double lo = a < b ? a : b, x;
+  /* the basis bounds first (h00 + h01 = 1, p h10 >= -4/27 max(0, -p), q h11 >= -4/27
+   * max(0, q)): most guards are far from zero for their slopes, and cost nothing more */
+  if (lo - (4.0 / 27.0) * (fmax(-p, 0.0) + fmax(q, 0.0)) > 0.25 * lo) return 0;
+  return hermite_min(a, b, p, q, &x) <= 0.25 * lo;
 }
 
 int jn_excursion_search(jn_excursion_eval_fn eval, void *ud, int j, double t0, double t1, double g0,

@@ -7,6 +7,7 @@
 #include <arkode/arkode_arkstep.h>
 #include <cvode/cvode.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -82,13 +83,19 @@ int jn_sim_band_update(jn_sim *s, double t) {
   return JN_OK;
 }
 
-/* The index of the first non-finite of n values, or -1. x * 0 is 0 for every finite x and NaN
- * otherwise: one pass without branches, and the culprit is looked for only when there is one. */
-static int first_nonfinite(const double *v, int n) {
-  double probe = 0.0;
-  for (int i = 0; i < n; i++)
-    probe += v[i] * 0.0;
-  if (probe == 0.0) return -1;
+/* The index of the first non-finite of n values, or -1. A double is not finite exactly where
+ * its exponent field is all ones, and then (and only then) adding 2^52 to that field carries
+ * into the sign bit: one pass of integer operations without branches, which the compiler
+ * vectorises, and the culprit is looked for only when there is one. */
+static inline int first_nonfinite(const double *v, int n) {
+  const uint64_t EXP = 0x7ff0000000000000u, ONE = (uint64_t)1 << 52;
+  uint64_t acc = 0;
+  for (int i = 0; i < n; i++) {
+    uint64_t u;
+    memcpy(&u, &v[i], sizeof u);
+    acc |= (u & EXP) + ONE;
+  }
+  if (!(acc >> 63)) return -1;
   for (int i = 0; i < n; i++)
     if (!isfinite(v[i])) return i;
   return -1;
@@ -104,17 +111,13 @@ static const char *state_text(const jn_system_desc *d, const double *y, char *bu
   return buf;
 }
 
-static int eval_flow(jn_sim *s, double t, const double *y, double *yd, int branch,
-                     const jn_bits *bits) {
+/* A right-hand side with a non-finite value i: the message, away from the hot path. */
+static int __attribute__((noinline, cold))
+flow_not_finite(jn_sim *s, double t, const double *y, const double *yd, int branch, int i) {
   const jn_system_desc *d = &s->sys->d;
-  int failed = s->wide ? d->flow_bits(t, y, yd, bits, d->user_data)
-                       : d->flow(t, y, yd, branch, d->user_data);
-  if (failed != 0) return callback_failed(s, t, "the model's flow failed");
-  int i = first_nonfinite(yd, d->n), k;
-  if (i < 0) return 0;
   char state[512];
-  if ((k = first_nonfinite(y, d->n)) >= 0)
-    /* the run only ever hands finite states on: this one is an integrator's trial */
+  int k = first_nonfinite(y, d->n);
+  if (k >= 0) /* the run only ever hands finite states on: this one is an integrator's trial */
     jn_fail(s->ctx, JN_ERR_CALLBACK,
             "the integrator's trial state is not finite in the step from t = %.9g: %s = %g, "
             "reached from a finite state (its step or Newton iteration diverged)",
@@ -125,6 +128,16 @@ static int eval_flow(jn_sim *s, double t, const double *y, double *yd, int branc
             "state %s",
             t, d->names[i], yd[i], branch, state_text(d, y, state, sizeof state));
   return callback_failed(s, t, NULL);
+}
+
+static int eval_flow(jn_sim *s, double t, const double *y, double *yd, int branch,
+                     const jn_bits *bits) {
+  const jn_system_desc *d = &s->sys->d;
+  int failed = s->wide ? d->flow_bits(t, y, yd, bits, d->user_data)
+                       : d->flow(t, y, yd, branch, d->user_data);
+  if (failed != 0) return callback_failed(s, t, "the model's flow failed");
+  int i = first_nonfinite(yd, d->n);
+  return i < 0 ? 0 : flow_not_finite(s, t, y, yd, branch, i);
 }
 
 /* The integrators' own messages are kept, not printed: the run's error quotes the last. */
