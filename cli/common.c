@@ -3,6 +3,7 @@
  * options, initial conditions by state name, the bound on output rows, and the CSV rows.
  * Output files are cli/output.c's. */
 #include "cli/cli.h"
+#include "cli/numfmt.h"
 
 #include <cjson/cJSON.h>
 
@@ -235,9 +236,13 @@ void cli_csv_header(FILE *f, const jn_system_desc *d) {
 }
 
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
-  fprintf(f, "%.15g", t);
+  /* printf's exact conversion was most of a whole `simulate` process: cli/numfmt.c writes
+   * the same characters */
+  char buf[40];
+  buf[0] = ',';
+  fwrite(buf + 1, 1, (size_t)cli_fmt_g15(t, buf + 1), f);
   for (int i = 0; i < n; i++)
-    fprintf(f, ",%.15g", y[i]);
+    fwrite(buf, 1, (size_t)cli_fmt_g15(y[i], buf + 1) + 1, f);
   fprintf(f, ",%d\n", branch);
 }
 

@@ -14,6 +14,8 @@ jn_add_test(test_guards)
 jn_add_test(test_events)
 # Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
 jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
+# The CSV writers' fast %.15g against the C library's
+jn_add_test(test_numfmt ${PROJECT_SOURCE_DIR}/cli/numfmt.c)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)
 jn_add_test(test_models)

@@ -1,0 +1,112 @@
+/* printf("%.15g") without the C library's multi-precision path: a double x = m 2^q is scaled to
+ * fifteen digits exactly, as the 128-bit integer m 5^s shifted by s + q (s = 14 - X), truncated
+ * to find the decimal exponent X of the exact value and rounded half to even (what printf does
+ * with the exact binary value); a carry of the rounding to 10^15 moves X up, the exponent after
+ * rounding, as %g defines it. Values this cannot do exactly (beyond 1e15 or below 1e-17,
+ * subnormal, infinite, NaN) go to snprintf, so every output is the library's. */
+#include "cli/numfmt.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+__extension__ typedef unsigned __int128 u128; /* GCC and Clang on 64-bit targets */
+
+/* 5^0 .. 5^27, the powers that fit in 64 bits. */
+/* clang-format off */
+static const uint64_t P5[28] = {
+    1u, 5u, 25u, 125u, 625u, 3125u, 15625u, 78125u, 390625u, 1953125u, 9765625u, 48828125u,
+    244140625u, 1220703125u, 6103515625u, 30517578125u, 152587890625u, 762939453125u,
+    3814697265625u, 19073486328125u, 95367431640625u, 476837158203125u, 2384185791015625u,
+    11920928955078125u, 59604644775390625u, 298023223876953125u, 1490116119384765625u,
+    7450580596923828125u};
+/* clang-format on */
+
+/* m 2^q 10^s truncated (*t) and rounded half to even (*d), for s in 0 .. 32 (m 5^s < 2^128
+ * for m < 2^53); 0 when it does not fit in 64 bits. */
+static int scaled(uint64_t m, int q, int s, uint64_t *t, uint64_t *d) {
+  u128 p = (u128)m * P5[s < 27 ? s : 27];
+  if (s > 27) p *= P5[s - 27];
+  int sh = s + q, up = 0;
+  if (sh >= 0) {
+    if (sh >= 64 || (p >> (128 - sh - 1)) != 0) return 0;
+    p <<= sh;
+  } else {
+    int r = -sh;
+    if (r >= 127) return 0;
+    u128 rem = p & (((u128)1 << r) - 1), half = (u128)1 << (r - 1);
+    p >>= r;
+    up = rem > half || (rem == half && (p & 1));
+  }
+  if (p >> 63) return 0;
+  *t = (uint64_t)p, *d = (uint64_t)p + (uint64_t)up;
+  return 1;
+}
+
+int cli_fmt_g15(double x, char *out) {
+  const uint64_t LO = 100000000000000u, HI = 1000000000000000u; /* 10^14, 10^15 */
+  double ax = fabs(x);
+  if (x == 0.0) return (int)strlen(strcpy(out, signbit(x) ? "-0" : "0"));
+  if (!(ax >= 1e-17 && ax < 1e15)) return snprintf(out, 32, "%.15g", x);
+  uint64_t bits;
+  memcpy(&bits, &x, sizeof bits);
+  int be = (int)((bits >> 52) & 0x7ff);
+  uint64_t m = (bits & ((1ull << 52) - 1)) | (1ull << 52), d = 0;
+  /* X from the binary exponent: floor(log10 2^(be - 1023)) is X or X - 1 */
+  int q = be - 1075, X = (int)floor((be - 1023) * 0.30102999566398120), ok = 0;
+  uint64_t t = 0;
+  /* X is the decimal exponent of the exact value (the truncated digits settle it), then the
+   * rounding to 15 digits may carry into a 16th: the exponent after rounding, as %g has it */
+  for (int tries = 0; tries < 4 && !ok; tries++) {
+    int s = 14 - X;
+    if (s < 0 || s > 32 || !scaled(m, q, s, &t, &d)) return snprintf(out, 32, "%.15g", x);
+    if (t >= HI)
+      X++;
+    else if (t < LO)
+      X--;
+    else
+      ok = 1;
+  }
+  if (!ok) return snprintf(out, 32, "%.15g", x);
+  if (d == HI) d = LO, X++;
+  char dig[15];
+  for (int i = 14; i >= 0; i--)
+    dig[i] = (char)('0' + d % 10), d /= 10;
+  int nd = 15; /* significant digits without the trailing zeros */
+  while (nd > 1 && dig[nd - 1] == '0')
+    nd--;
+  int len = 0;
+  if (bits >> 63) out[len++] = '-';
+  if (X < -4 || X >= 15) {
+    out[len++] = dig[0];
+    if (nd > 1) {
+      out[len++] = '.';
+      memcpy(out + len, dig + 1, (size_t)(nd - 1));
+      len += nd - 1;
+    }
+    int ex = X < 0 ? -X : X;
+    out[len++] = 'e';
+    out[len++] = X < 0 ? '-' : '+';
+    if (ex >= 100) out[len++] = (char)('0' + ex / 100);
+    out[len++] = (char)('0' + ex / 10 % 10);
+    out[len++] = (char)('0' + ex % 10);
+  } else if (X >= 0) {
+    memcpy(out + len, dig, (size_t)X + 1);
+    len += X + 1;
+    if (nd > X + 1) {
+      out[len++] = '.';
+      memcpy(out + len, dig + X + 1, (size_t)(nd - X - 1));
+      len += nd - X - 1;
+    }
+  } else {
+    out[len++] = '0';
+    out[len++] = '.';
+    for (int i = 0; i < -X - 1; i++)
+      out[len++] = '0';
+    memcpy(out + len, dig, (size_t)nd);
+    len += nd;
+  }
+  out[len] = '\0';
+  return len;
+}
