@@ -117,6 +117,11 @@ void cli_csv_header(FILE *f, const jn_system_desc *d);
  * (compare's t,x1,x1_lin,...,mode). */
 void cli_csv_header_names(FILE *f, int n, const char *const *names, const char *twin);
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch);
+/* The same with n_more further columns after mode (--outputs); the column kind_col (-1: none)
+ * is the row's kind, written grid (0) or switch (non-zero). */
+void cli_csv_header_more(FILE *f, const jn_system_desc *d, int n_more, const char *const *more);
+void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int n_more,
+                      const double *more, int kind_col);
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to);
 
 /* Figures (cli/plot.c), the one gnuplot runner. User text reaches a script only through

@@ -221,24 +221,48 @@ int cli_max_rows_opt(const char *arg, double *out) {
   return rc;
 }
 
-void cli_csv_header_names(FILE *f, int n, const char *const *names, const char *twin) {
+/* The header without its line end, so that further columns can follow. */
+static void header_names(FILE *f, int n, const char *const *names, const char *twin) {
   fprintf(f, "t");
   for (int i = 0; i < n; i++) {
     fprintf(f, ",%s", names[i]);
     if (twin) fprintf(f, ",%s%s", names[i], twin);
   }
-  fprintf(f, ",mode\n");
+  fprintf(f, ",mode");
+}
+
+void cli_csv_header_names(FILE *f, int n, const char *const *names, const char *twin) {
+  header_names(f, n, names, twin);
+  fprintf(f, "\n");
 }
 
 void cli_csv_header(FILE *f, const jn_system_desc *d) {
   cli_csv_header_names(f, d->n, d->names, NULL);
 }
 
-void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
+void cli_csv_header_more(FILE *f, const jn_system_desc *d, int n_more, const char *const *more) {
+  header_names(f, d->n, d->names, NULL);
+  for (int i = 0; i < n_more; i++)
+    fprintf(f, ",%s", more[i]);
+  fprintf(f, "\n");
+}
+
+void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int n_more,
+                      const double *more, int kind_col) {
   fprintf(f, "%.15g", t);
   for (int i = 0; i < n; i++)
     fprintf(f, ",%.15g", y[i]);
-  fprintf(f, ",%d\n", branch);
+  fprintf(f, ",%d", branch);
+  for (int i = 0; i < n_more; i++)
+    if (i == kind_col)
+      fprintf(f, ",%s", more[i] != 0 ? "switch" : "grid");
+    else
+      fprintf(f, ",%.15g", more[i]);
+  fprintf(f, "\n");
+}
+
+void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
+  cli_csv_row_more(f, t, y, n, branch, 0, NULL, -1);
 }
 
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to) {

@@ -1,6 +1,7 @@
 /* The command line's road: --road SPEC (repeatable) and --speed V turned into a jn_road under
  * a copy of the model's mechanical form, and the stop times of its road elements over the
  * run, so that simulate drives the model over the road. Bad input names the option. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -60,6 +61,39 @@ int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_model *model, double t0, d
 void cli_road_opts(const cli_road *r, jn_sim_opts *o) {
   o->stop_times = r->stops;
   o->n_stop_times = r->n_stops;
+}
+
+int cli_outputs_setup(jn_ctx *ctx, cli_outputs *co, const jn_model *model, const jn_mech *mech) {
+  int status;
+  if (!co->list) return JN_OK;
+  double *g = calloc((size_t)jn_mech_ndof(mech), sizeof *g);
+  if (!g) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  jn_model_gravity(model, g);
+  status = jn_outputs_create(ctx, mech, co->list, g, &co->o);
+  free(g);
+  if (status != JN_OK) return refail(ctx, status, "--outputs", co->list);
+  co->n = jn_outputs_n(co->o);
+  co->kind_col = -1;
+  co->vals = calloc((size_t)co->n + 1, sizeof *co->vals);
+  co->names = calloc((size_t)co->n + 1, sizeof *co->names);
+  if (!co->vals || !co->names) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  for (int i = 0; i < co->n; i++) {
+    co->names[i] = jn_outputs_name(co->o, i);
+    if (jn_outputs_is_kind(co->o, i)) co->kind_col = i;
+  }
+  return JN_OK;
+}
+
+void cli_outputs_eval(cli_outputs *co, double t, const double *y, const jn_bits *bits, int kind) {
+  if (co->o) jn_outputs_eval(co->o, t, y, bits, kind, co->vals);
+}
+
+void cli_outputs_free(cli_outputs *co) {
+  jn_outputs_free(co->o);
+  free(co->vals);
+  free((void *)co->names);
+  co->o = NULL, co->vals = NULL, co->names = NULL;
+  co->n = 0;
 }
 
 void cli_road_free(jn_ctx *ctx, cli_road *r) {

@@ -22,6 +22,29 @@ typedef struct {
   long n_stops;
 } cli_road;
 
+#define CLI_OUTPUTS_HELP                                                                           \
+  "  --outputs LIST      more columns after mode, comma-separated: NAME_ddot (acceleration),\n"    \
+  "                      U_EL, V_EL, F_EL (element deflection m, rate m/s, force N, tension\n"     \
+  "                      positive), load_EL (tyre load N, static + dynamic, compression\n"         \
+  "                      positive), r_EL (road height under a road element, m), kind (grid |\n"    \
+  "                      switch); groups accel, U, V, F, load, road, all (docs/road.md)\n"
+
+/* --outputs: the quantities and their values at a row. */
+typedef struct {
+  const char *list;
+  jn_outputs *o;
+  double *vals;
+  const char **names;
+  int n, kind_col;
+} cli_outputs;
+
+/* The quantities of --outputs on `mech` (the model's, or its copy on the road), with the static
+ * loads from the model's gravity; a status, the message naming --outputs. */
+int cli_outputs_setup(jn_ctx *ctx, cli_outputs *co, const jn_model *model, const jn_mech *mech);
+/* Their values at a row (in co->vals). */
+void cli_outputs_eval(cli_outputs *co, double t, const double *y, const jn_bits *bits, int kind);
+void cli_outputs_free(cli_outputs *co);
+
 /* One --road (is_speed 0) or --speed argument; an exit code. */
 int cli_road_option(cli_road *r, const char *cmd, int is_speed, const char *arg);
 /* The mechanical form to simulate: the model's own without a road (no --road and no [road]

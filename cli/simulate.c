@@ -29,7 +29,7 @@ static const char simulate_help[] =
     "  --out FILE          trajectory CSV: t,<states>,mode (SI units; mode = damper branch mask);\n"
     "                      '-' for stdout (the summary then goes to stderr)\n"
     "  --events FILE       events CSV: t,guard,direction,from,to (one row per guard); '-' "
-    "too\n" CLI_ROAD_HELP
+    "too\n" CLI_ROAD_HELP CLI_OUTPUTS_HELP
     "  --integrator I      auto (default: dop853, handed to cvode-bdf-klu if the run turns\n"
     "                      out stiff) | dop853 | cvode-bdf-klu | cvode-bdf-dense | cvode-adams |\n"
     "                      arkode-erk | arkode-erk8 | arkode-dirk, with root-finding; the naive\n"
@@ -54,13 +54,16 @@ typedef struct {
   const jn_system_desc *d;
   long n_events;
   double switch_rows, max_rows; /* the grid was checked up front, the switch rows here */
+  cli_outputs *outs;            /* --outputs */
+  const jn_sim *sim;
 } sink;
 
 static int on_output(double t, const double *y, int branch, int kind, void *ud) {
   sink *s = ud;
   if (!s->traj) return 0;
   if (kind != JN_OUT_GRID && ++s->switch_rows > s->max_rows) return 1;
-  cli_csv_row(s->traj, t, y, s->d->n, branch);
+  cli_outputs_eval(s->outs, t, y, jn_sim_branch_bits(s->sim), kind);
+  cli_csv_row_more(s->traj, t, y, s->d->n, branch, s->outs->n, s->outs->vals, s->outs->kind_col);
   return ferror(s->traj) ? 1 : 0;
 }
 
@@ -76,22 +79,28 @@ static int on_event(const jn_event *ev, void *ud) {
 }
 
 typedef struct {
-  cli_common c;  /* --model --set --linearized --ic --t0 --t-end --dt-out --max-rows, the
-                  * integrator and solver options, --out --plot --json */
-  cli_road road; /* --road, --speed */
+  cli_common c;     /* --model --set --linearized --ic --t0 --t-end --dt-out --max-rows, the
+                     * integrator and solver options, --out --plot --json */
+  cli_road road;    /* --road, --speed */
+  cli_outputs outs; /* --outputs */
   const char *events;
   char plot_data[4096];
 } sim_args;
 
-enum { OPT_EVENTS = CLI_OWN, OPT_ROAD, OPT_SPEED };
+enum { OPT_EVENTS = CLI_OWN, OPT_ROAD, OPT_SPEED, OPT_OUTPUTS };
 
 static const struct option own_options[] = {{"events", required_argument, 0, OPT_EVENTS},
                                             {"road", required_argument, 0, OPT_ROAD},
                                             {"speed", required_argument, 0, OPT_SPEED},
+                                            {"outputs", required_argument, 0, OPT_OUTPUTS},
                                             {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   sim_args *a = args;
+  if (code == OPT_OUTPUTS) {
+    a->outs.list = arg;
+    return EXIT_OK;
+  }
   if (code != OPT_EVENTS) return cli_road_option(&a->road, "simulate", code == OPT_SPEED, arg);
   a->events = arg;
   return EXIT_OK;
@@ -229,6 +238,7 @@ static int run(jn_ctx *ctx, const jn_model *model, void *args) {
   int status, b = 0;
   const jn_mech *mech = NULL;
   if ((status = cli_road_setup(ctx, &a->road, model, a->c.sim.t0, a->c.sim.t_end, &mech)) ||
+      (status = cli_outputs_setup(ctx, &a->outs, model, mech)) ||
       (status = jn_mech_system(ctx, mech, 0, &sys)))
     goto cleanup;
   cli_road_opts(&a->road, &a->c.sim);
@@ -242,14 +252,14 @@ static int run(jn_ctx *ctx, const jn_model *model, void *args) {
   if ((status = cli_initial_state(ctx, model, sys, &a->c.m, y0)) ||
       (status = jn_sim_create(ctx, sys, &a->c.sim, &sim)))
     goto cleanup;
-  sink s = {NULL, NULL, d, 0, 0, a->c.max_rows};
+  sink s = {NULL, NULL, d, 0, 0, a->c.max_rows, &a->outs, sim};
   if (a->c.out) {
     if (!(traj = cli_out_open(ctx, a->c.out))) {
       status = jn_ctx_status(ctx);
       goto cleanup;
     }
     s.traj = cli_out_file(traj);
-    cli_csv_header(s.traj, d);
+    cli_csv_header_more(s.traj, d, a->outs.n, a->outs.names);
   }
   if (a->events) {
     if (!(events = cli_out_open(ctx, a->events))) {
@@ -296,6 +306,7 @@ cleanup:
   free(y);
   jn_sim_free(sim);
   jn_system_free(sys);
+  cli_outputs_free(&a->outs);
   cli_road_free(ctx, &a->road);
   return status;
 }

@@ -80,5 +80,42 @@ expect 2 "bad.ini:[0-9]*: .*no element on the road" -- "$J" simulate --model "$t
 [ -e "$tmp/x.csv" ] && { fail=$((fail + 1)); echo "FAIL: a bad [road] wrote --out"; }
 "$J" show --model "$tmp/file.ini" | grep -q "^profile = $B" && pass=$((pass + 1)) ||
   { fail=$((fail + 1)); echo "FAIL: show does not write [road]"; }
+# --outputs: a bad name exits 2 naming the option and writes nothing; the columns against
+# closed forms: at rest the tyre carries (M + m) g = 6874.3575 N, r_tyre is the half-sine's
+# H sin(pi (v t - X) / L), U_tyre = x2 - r, kind is switch exactly on the --events rows, and
+# x1_ddot is the 2nd-order central difference of x1_dot on a 1e-4 s grid away from switches.
+expect 2 "--outputs x1_ddot,zeta: outputs: 'zeta' is not an output" -- "$J" simulate --model \
+  quarter-car-pwl --t-end 1 --outputs x1_ddot,zeta --out "$tmp/x.csv"
+expect 2 "--outputs load_suspension: .*not a tyre" -- "$J" simulate --model quarter-car-pwl \
+  --t-end 1 --outputs load_suspension --out "$tmp/x.csv"
+[ -e "$tmp/x.csv" ] && { fail=$((fail + 1)); echo "FAIL: a bad --outputs wrote --out"; }
+"$J" simulate --model quarter-car-pwl --t-end 1 --dt-out 1e-4 --road "$B" --speed 10kmh \
+  --outputs all --out "$tmp/o.csv" --events "$tmp/oe.csv" > /dev/null || {
+  fail=$((fail + 1)); echo "FAIL: --outputs all"; }
+head -1 "$tmp/o.csv" | grep -q '^t,x1,x2,x1_dot,x2_dot,mode,x1_ddot,x2_ddot,U_suspension,U_tyre,V_suspension,V_tyre,F_suspension,F_tyre,load_tyre,r_tyre,kind$' &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: --outputs all header"; head -1 "$tmp/o.csv"; }
+if awk -F, -v n_ev="$(($(wc -l < "$tmp/oe.csv") - 1))" '
+  NR == 1 { next }
+  { t = $1; r = (t * 10 / 3.6 >= 1 && t * 10 / 3.6 <= 1.5) ? 0.07 * sin(3.141592653589793 * (t * 10 / 3.6 - 1) / 0.5) : 0
+    d = $16 - r; if (d < 0) d = -d; if (d > er) er = d
+    d = $10 - ($3 - $16); if (d < 0) d = -d; if (d > eu) eu = d
+    if (t < 0.3) { d = $15 - 6874.3575; if (d < 0) d = -d; if (d > el) el = d }
+    if ($17 == "switch") sw++; else if ($17 != "grid") bad++
+    if ($17 == "switch") last_sw = NR
+    T[NR] = t; A[NR] = $7; Vv[NR] = $4; K[NR] = $17 }
+  END {
+    for (i = 3; i < NR; i++) {
+      if (K[i - 1] != "grid" || K[i] != "grid" || K[i + 1] != "grid") continue
+      if (T[i] < 0.37 && T[i] > 0.35) continue
+      fd = (Vv[i + 1] - Vv[i - 1]) / (T[i + 1] - T[i - 1]); d = fd - A[i]; if (d < 0) d = -d
+      if (d > ea) ea = d
+    }
+    ok = er < 1e-12 && eu < 1e-12 && el < 1e-9 && sw == n_ev && sw > 0 && !bad && ea < 1e-3
+    if (!ok) printf "r %g U %g load %g switches %d/%d bad %d accel %g\n", er, eu, el, sw, n_ev, bad, ea
+    exit !ok }' "$tmp/o.csv"; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: --outputs columns against their closed forms"
+fi
 echo "road.sh: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
