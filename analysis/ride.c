@@ -153,3 +153,38 @@ int jn_ride_wheel_of(jn_ctx *ctx, const double *dyn_load, long n, double static_
   out->off_fraction = (double)off / (double)n;
   return JN_OK;
 }
+
+int jn_ride_psd(jn_ctx *ctx, const double *x, long n, double dt, long seg, double *psd,
+                long *n_seg) {
+  int status = check_series(ctx, "PSD", x, n, dt);
+  if (status != JN_OK) return status;
+  if (seg < 2 || seg > n || jn_fft_size((size_t)seg) != (size_t)seg)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "PSD: a segment of %ld samples must be a power of two >= 2 "
+                   "and at most the record's %ld",
+                   seg, n);
+  double complex *w = jn_calloc(ctx, (size_t)seg, sizeof *w);
+  if (!w) return JN_ERR_NOMEM;
+  double u = 0.0; /* the window's power, sum of w^2 */
+  for (long j = 0; j < seg; j++) {
+    double h = 0.5 - 0.5 * cos(2.0 * JN_PI * (double)j / (double)seg);
+    u += h * h;
+  }
+  long half = seg / 2, count = 0;
+  for (long k = 0; k <= half; k++)
+    psd[k] = 0.0;
+  for (long start = 0; start + seg <= n; start += half, count++) {
+    for (long j = 0; j < seg; j++)
+      w[j] = x[start + j] * (0.5 - 0.5 * cos(2.0 * JN_PI * (double)j / (double)seg));
+    jn_fft(w, (size_t)seg, -1);
+    for (long k = 0; k <= half; k++) {
+      double p = creal(w[k]) * creal(w[k]) + cimag(w[k]) * cimag(w[k]);
+      psd[k] += (k == 0 || k == half ? 1.0 : 2.0) * p * dt / u;
+    }
+  }
+  for (long k = 0; k <= half; k++)
+    psd[k] /= (double)count;
+  if (n_seg) *n_seg = count;
+  jn_dealloc(ctx, w);
+  return JN_OK;
+}

@@ -123,6 +123,9 @@ void cli_csv_header_more(FILE *f, const jn_system_desc *d, int n_more, const cha
 void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int n_more,
                       const double *more, int kind_col);
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to);
+/* A plain table: a header of n names, rows of n numbers. */
+void cli_csv_table_header(FILE *f, int n, const char *const *names);
+void cli_csv_table_row(FILE *f, int n, const double *v);
 
 /* Figures (cli/plot.c), the one gnuplot runner. User text reaches a script only through
  * cli_gp_text (a literal: quotes doubled, control characters shown as \n, \xHH) and paths only
@@ -195,6 +198,8 @@ void cli_plot_twin(const jn_model *model, const char *name, const char *suffix, 
                    const char *twin_title, cli_plot_twin_panel *tw);
 /* Draws `spec` from the CSV file `data` into `image` through cli_gnuplot. */
 int cli_plot(jn_ctx *ctx, const char *image, const char *data, const cli_plot_spec *spec);
+/* The same on logarithmic axes, x and y (a spectrum). */
+int cli_plot_loglog(jn_ctx *ctx, const char *image, const char *data, const cli_plot_spec *spec);
 /* A heat map of column z over the grid of columns x and y (rows whose status column is not
  * "ok" are left blank), for sweeps over two keys; labels default to the column names; cells
  * whose mark_column is 0 are marked (a ring) and named mark_title in the legend. */
@@ -290,5 +295,6 @@ int cmd_nnm(int argc, char **argv);      /* cli/nnm.c */
 int cmd_rom(int argc, char **argv);      /* cli/rom.c */
 int cmd_skeleton(int argc, char **argv); /* cli/skeleton.c */
 int cmd_settle(int argc, char **argv);   /* cli/settle.c */
+int cmd_ride(int argc, char **argv);     /* cli/ride.c */
 
 #endif

@@ -265,6 +265,18 @@ void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
   cli_csv_row_more(f, t, y, n, branch, 0, NULL, -1);
 }
 
+void cli_csv_table_header(FILE *f, int n, const char *const *names) {
+  for (int i = 0; i < n; i++)
+    fprintf(f, "%s%s", i ? "," : "", names[i]);
+  fprintf(f, "\n");
+}
+
+void cli_csv_table_row(FILE *f, int n, const double *v) {
+  for (int i = 0; i < n; i++)
+    fprintf(f, "%s%.15g", i ? "," : "", v[i]);
+  fprintf(f, "\n");
+}
+
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to) {
   fprintf(f, "%.15g,%s,%s,%d,%d\n", t, guard, dir > 0 ? "rising" : "falling", from, to);
 }

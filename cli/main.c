@@ -20,6 +20,7 @@ static const char main_help[] =
     "  rom        the reduced-order model on an NNM against the full model\n"
     "  skeleton   backbone curves of an NNM: harmonic linearisation, shooting, the NNM\n"
     "  settle     per damper switch: deviation from the new branch's NNM, time to settle\n"
+    "  ride       ride comfort (ISO 2631-1 a_w, VDV) and road holding over a road\n"
     "  models     list the built-in presets\n"
     "  show       print a resolved model as an INI file that loads back to it\n"
     "  version    print the version (also --version)\n"
@@ -81,7 +82,7 @@ int main(int argc, char **argv) {
   } cmds[] = {{"simulate", cmd_simulate, 0}, {"demo", cmd_demo, 0},       {"models", cmd_models, 0},
               {"show", cmd_show, 0},         {"compare", cmd_compare, 0}, {"sweep", cmd_sweep, 0},
               {"modes", cmd_modes, 1},       {"nnm", cmd_nnm, 1},         {"rom", cmd_rom, 1},
-              {"skeleton", cmd_skeleton, 1}, {"settle", cmd_settle, 1}};
+              {"skeleton", cmd_skeleton, 1}, {"settle", cmd_settle, 1},   {"ride", cmd_ride, 0}};
   /* BLAS on one thread (the matrices are small; sweeps are parallel across cases): set
    * before LAPACK is loaded, since OpenBLAS sizes its thread pool and buffers at load */
   setenv("OPENBLAS_NUM_THREADS", "1", 0);

@@ -527,13 +527,21 @@ void cli_gp_key_outside(FILE *f) {
              "set key outside top center horizontal Left reverse noautotitle\n");
 }
 
+/* The panels and their axes. */
+typedef struct {
+  const cli_plot_spec *spec;
+  int loglog;
+} panels_job;
+
 static int write_panels(jn_ctx *ctx, FILE *f, const char *image, const char *data,
                         const char *header, const void *arg, int *height) {
-  const cli_plot_spec *spec = arg;
+  const panels_job *job = arg;
+  const cli_plot_spec *spec = job->spec;
   int xcol = find_column(header, spec->xcolumn);
   if (!xcol) return jn_fail(ctx, JN_ERR_INPUT, "plot: %s has no column %s", data, spec->xcolumn);
   *height = 250 * spec->n_panels + 90;
   fprintf(f, "set grid\n");
+  if (job->loglog) fprintf(f, "set logscale xy\nset format x '%%g'\n");
   cli_gp_key_outside(f);
   fprintf(f, "set multiplot layout %d,1", spec->n_panels);
   if (spec->title) {
@@ -590,7 +598,13 @@ static int write_panels(jn_ctx *ctx, FILE *f, const char *image, const char *dat
 }
 
 int cli_plot(jn_ctx *ctx, const char *image, const char *data, const cli_plot_spec *spec) {
-  return render(ctx, image, data, write_panels, spec, 1000);
+  const panels_job job = {spec, 0};
+  return render(ctx, image, data, write_panels, &job, 1000);
+}
+
+int cli_plot_loglog(jn_ctx *ctx, const char *image, const char *data, const cli_plot_spec *spec) {
+  const panels_job job = {spec, 1};
+  return render(ctx, image, data, write_panels, &job, 1000);
 }
 
 static int write_heatmap(jn_ctx *ctx, FILE *f, const char *image, const char *data,

@@ -134,6 +134,8 @@ add_test(NAME peer_road_file
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_file.py $<TARGET_FILE:jounce>)
 add_test(NAME peer_road_full_car
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_full_car.py $<TARGET_FILE:jounce>)
+# jounce ride: bad input, the figures against the static load, the series and the body point.
+add_test(NAME cli_ride COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/ride.sh $<TARGET_FILE:jounce>)
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).

@@ -346,11 +346,43 @@ static void test_road_section_errors(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* Welch's PSD: a sine on a bin carries A^2 / 2 in its peak's neighbourhood (Parseval), and the
+ * whole spectrum sums to the mean square of the record. */
+static void test_psd(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  const long n = 8192, seg = 1024;
+  const double dt = 1e-2, A = 0.3, f = 12.5; /* bin 128 of 1024 at 100 Hz */
+  double *x = calloc((size_t)n, sizeof *x), *p = calloc((size_t)seg / 2 + 1, sizeof *p);
+  assert_non_null(x);
+  assert_non_null(p);
+  double ms = 0.0;
+  for (long i = 0; i < n; i++) {
+    x[i] = A * sin(2 * JN_PI * f * (double)i * dt) + 0.01 * cos(0.37 * (double)i * (double)i);
+    ms += x[i] * x[i] / (double)n;
+  }
+  long nseg = 0;
+  assert_int_equal(jn_ride_psd(ctx, x, n, dt, seg, p, &nseg), JN_OK);
+  assert_int_equal(nseg, 15);
+  double df = 1.0 / ((double)seg * dt), peak = 0.0, all = 0.0;
+  for (long k = 126; k <= 130; k++)
+    peak += p[k] * df;
+  for (long k = 0; k <= seg / 2; k++)
+    all += p[k] * df;
+  assert_close(peak, A * A / 2, 0.01 * A * A / 2);
+  assert_close(all, ms, 0.02 * ms);
+  assert_int_equal(jn_ride_psd(ctx, x, n, dt, 1000, p, NULL), JN_ERR_INPUT);
+  assert_int_equal(jn_ride_psd(ctx, x, 100, dt, 128, p, NULL), JN_ERR_INPUT);
+  free(x);
+  free(p);
+  jn_ctx_free(ctx);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_quarter_car_columns), cmocka_unit_test(test_full_car_loads),
       cmocka_unit_test(test_accel_is_the_rate),   cmocka_unit_test(test_ride_steady_sine),
-      cmocka_unit_test(test_road_section_errors),
+      cmocka_unit_test(test_road_section_errors), cmocka_unit_test(test_psd),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

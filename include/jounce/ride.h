@@ -69,6 +69,14 @@ typedef struct {
 JN_API int jn_ride_wheel_of(jn_ctx *ctx, const double *dyn_load, long n, double static_load,
                             jn_ride_wheel *out);
 
+/* The one-sided power spectral density of x (n samples, dt apart) by Welch's method: segments
+ * of `seg` samples (a power of two, at most n), Hann-windowed, overlapping by half, their
+ * periodograms averaged. psd gets seg / 2 + 1 values, at f_k = k / (seg dt) Hz, in units of
+ * x^2 / Hz, scaled so that the sum of psd_k / (seg dt) is the mean square of x (a sine of
+ * amplitude A gives A^2 / 2). *n_seg (may be NULL) is the number of segments averaged. */
+JN_API int jn_ride_psd(jn_ctx *ctx, const double *x, long n, double dt, long seg, double *psd,
+                       long *n_seg);
+
 /* A ride run: the model driven over its road (jn_mech_set_road) from y0 with `opts` (dt_out >
  * 0 is the sampling step; with no stop times in opts, the mechanical form's own, from
  * jn_mech_stop_times), and the figures of the whole record: comfort of the vertical
