@@ -227,28 +227,68 @@ int cli_max_rows_opt(const char *arg, double *out) {
   return rc;
 }
 
-void cli_csv_header_names(FILE *f, int n, const char *const *names, const char *twin) {
+/* The header without its line end, so that further columns can follow. */
+static void header_names(FILE *f, int n, const char *const *names, const char *twin) {
   fprintf(f, "t");
   for (int i = 0; i < n; i++) {
     fprintf(f, ",%s", names[i]);
     if (twin) fprintf(f, ",%s%s", names[i], twin);
   }
-  fprintf(f, ",mode\n");
+  fprintf(f, ",mode");
+}
+
+void cli_csv_header_names(FILE *f, int n, const char *const *names, const char *twin) {
+  header_names(f, n, names, twin);
+  fprintf(f, "\n");
 }
 
 void cli_csv_header(FILE *f, const jn_system_desc *d) {
   cli_csv_header_names(f, d->n, d->names, NULL);
 }
 
-void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
-  /* printf's exact conversion was most of a whole `simulate` process: cli/numfmt.c writes
-   * the same characters */
+void cli_csv_header_more(FILE *f, const jn_system_desc *d, int n_more, const char *const *more) {
+  header_names(f, d->n, d->names, NULL);
+  for (int i = 0; i < n_more; i++)
+    fprintf(f, ",%s", more[i]);
+  fprintf(f, "\n");
+}
+
+/* ",v" as %.15g would write it: printf's exact conversion was most of a whole `simulate`
+ * process, cli/numfmt.c writes the same characters */
+static void put_num(FILE *f, double v, int comma) {
   char buf[40];
   buf[0] = ',';
-  fwrite(buf + 1, 1, (size_t)cli_fmt_g15(t, buf + 1), f);
+  fwrite(buf + !comma, 1, (size_t)cli_fmt_g15(v, buf + 1) + (size_t)comma, f);
+}
+
+void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int n_more,
+                      const double *more, int kind_col) {
+  put_num(f, t, 0);
   for (int i = 0; i < n; i++)
-    fwrite(buf, 1, (size_t)cli_fmt_g15(y[i], buf + 1) + 1, f);
-  fprintf(f, ",%d\n", branch);
+    put_num(f, y[i], 1);
+  fprintf(f, ",%d", branch);
+  for (int i = 0; i < n_more; i++)
+    if (i == kind_col)
+      fprintf(f, ",%s", more[i] != 0 ? "switch" : "grid");
+    else
+      put_num(f, more[i], 1);
+  fputc('\n', f);
+}
+
+void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
+  cli_csv_row_more(f, t, y, n, branch, 0, NULL, -1);
+}
+
+void cli_csv_table_header(FILE *f, int n, const char *const *names) {
+  for (int i = 0; i < n; i++)
+    fprintf(f, "%s%s", i ? "," : "", names[i]);
+  fprintf(f, "\n");
+}
+
+void cli_csv_table_row(FILE *f, int n, const double *v) {
+  for (int i = 0; i < n; i++)
+    put_num(f, v[i], i > 0);
+  fputc('\n', f);
 }
 
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to) {

@@ -216,6 +216,11 @@ static inline const jn_elaw *jn_kernel_law(const jn_mech *m, int e, const jn_bit
  * NULL, `bits`: the flow of a model driven by a road. */
 void jn_kernel_accel_shift(const jn_mech *m, const double *y, const jn_bits *bits,
                            const jn_elaw *const *laws, const double *sh, double *a);
+/* The accelerations of the mechanical form's flow at time t in branch `bits`, the road's shift
+ * (left in sh, 2 ne values of scratch) and the harmonic forces included: what the flow of
+ * jn_mech_system computes, for the start rule and the output quantities. */
+void jn_mech_accel_at(const jn_mech *m, double t, const double *y, const jn_bits *bits, double *sh,
+                      double *a);
 /* The effective law of every element in branch `bits`, into laws (ne pointers). */
 void jn_kernel_resolve(const jn_mech *m, const jn_bits *bits, const jn_elaw **laws);
 /* Accelerations with the laws already resolved (jn_kernel_resolve): the flow's hot path. */

@@ -402,6 +402,13 @@ static void add_forces(const jn_mech *m, double t, double *a) {
         m->famp[k] * sin(2.0 * JN_PI * m->ffreq[k] * t + m->fphase[k]) / m->mass[m->fcoord[k]];
 }
 
+void jn_mech_accel_at(const jn_mech *m, double t, const double *y, const jn_bits *bits, double *sh,
+                      double *a) {
+  jn_mech_road_shift(m, t, sh);
+  jn_kernel_accel_shift(m, y, bits, NULL, sh, a);
+  add_forces(m, t, a);
+}
+
 void jn_mech_force_at(const jn_mech *m, double t, double *f) {
   for (int i = 0; i < m->n; i++)
     f[i] = 0.0;
@@ -542,17 +549,15 @@ int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits
   double *a = jn_calloc(m->ctx, (size_t)(4 * n + 2 * m->ne), sizeof *a);
   if (!a) return JN_ERR_NOMEM;
   double *a2 = a + n, *y2 = a + 2 * n, *sh = a + 4 * n;
-  /* with the road at t, then at t + h: the difference sees what the road drives from t on
-   * (a stop time's right side: a bump that starts at t pushes the wheel only after it) */
-  jn_mech_road_shift(m, t, sh);
-  jn_kernel_accel_shift(m, y, bits, NULL, sh, a);
+  /* with the road and the forces at t, then at t + h: the difference sees what they drive
+   * from t on (a stop time's right side: a bump that starts at t pushes the wheel after it) */
+  jn_mech_accel_at(m, t, y, bits, sh, a);
   double h = 1e-7;
   for (int i = 0; i < n; i++) {
     y2[i] = y[i] + h * y[n + i];
     y2[n + i] = y[n + i] + h * a[i];
   }
-  jn_mech_road_shift(m, t + h, sh);
-  jn_kernel_accel_shift(m, y2, bits, NULL, sh, a2);
+  jn_mech_accel_at(m, t + h, y2, bits, sh, a2);
   for (int j = 0; j < m->ng; j++) {
     if (jn_mech_guard_value(m, j, t, y) != 0) continue;
     const jn_guard *gs = &m->gspec[j];

@@ -147,6 +147,8 @@ add_test(NAME peer_road_file
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_file.py $<TARGET_FILE:jounce>)
 add_test(NAME peer_road_full_car
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_full_car.py $<TARGET_FILE:jounce>)
+# jounce ride: bad input, the figures against the static load, the series and the body point.
+add_test(NAME cli_ride COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/ride.sh $<TARGET_FILE:jounce>)
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
 # Stops, valves, anti-roll bars, the quarter car tyre (issue 15): bad keys, events, show.
 add_test(NAME cli_laws COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/laws.sh $<TARGET_FILE:jounce>)
