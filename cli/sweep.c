@@ -44,11 +44,12 @@ static const char sweep_help[] =
     "                      t_end, SI), max_abs_<coordinate> (m or rad), steps, wall_time (s);\n"
     "                      settle's: initial_branch, n_consistent, n_switches, first_switch_t,\n"
     "                      first_tau, mean_tau (s; a null tau is empty), n_settled,\n"
-    "                      delta_after_first_switch, max_relative_residual, reliable (0 or 1)\n"
+    "                      delta_after_first_switch, max_relative_residual, reliable (0 or 1),\n"
+    "                      warnings; a sweep whose cases warned ends with a warning naming them\n"
     "  --plot FILE         a figure of the results (svg, png, pdf; script kept as FILE.gp):\n"
     "                      a heat map over two swept keys, a curve over one\n"
-    "  --plot-value COL    the result column drawn (default: final_state_norm for simulate,\n"
-    "                      mean_tau for settle)\n"
+    "  --plot-vars COL     the result column drawn (default: final_state_norm for simulate,\n"
+    "                      mean_tau for settle; the old spelling --plot-value still works)\n"
     "\n"
     "Each finished case is flushed to FILE.journal; run the same command again after an\n"
     "interruption and the finished cases are skipped. A failed case is recorded with its\n"
@@ -79,21 +80,23 @@ typedef struct {
   sweep_args s;
 } sweep_cli;
 
-static const struct option own_options[] = {{"job", required_argument, 0, O_JOB},
-                                            {"sweep", required_argument, 0, O_SWEEP},
-                                            {"random", required_argument, 0, O_RANDOM},
-                                            {"samples", required_argument, 0, O_SAMPLES},
-                                            {"seed", required_argument, 0, O_SEED},
-                                            {"threads", required_argument, 0, O_THREADS},
-                                            {"quiet", no_argument, 0, O_QUIET},
-                                            {"timing", no_argument, 0, O_TIMING},
-                                            {"amp", required_argument, 0, O_AMP},
-                                            {"nnm", required_argument, 0, O_NNM},
-                                            {"order", required_argument, 0, O_ORDER},
-                                            {"tol", required_argument, 0, O_TOL},
-                                            {"branch", required_argument, 0, O_BRANCH},
-                                            {"plot-value", required_argument, 0, O_PLOTVAL},
-                                            {0, 0, 0, 0}};
+static const struct option own_options[] = {
+    {"job", required_argument, 0, O_JOB},
+    {"sweep", required_argument, 0, O_SWEEP},
+    {"random", required_argument, 0, O_RANDOM},
+    {"samples", required_argument, 0, O_SAMPLES},
+    {"seed", required_argument, 0, O_SEED},
+    {"threads", required_argument, 0, O_THREADS},
+    {"quiet", no_argument, 0, O_QUIET},
+    {"timing", no_argument, 0, O_TIMING},
+    {"amp", required_argument, 0, O_AMP},
+    {"nnm", required_argument, 0, O_NNM},
+    {"order", required_argument, 0, O_ORDER},
+    {"tol", required_argument, 0, O_TOL},
+    {"branch", required_argument, 0, O_BRANCH},
+    {"plot-vars", required_argument, 0, O_PLOTVAL},
+    {"plot-value", required_argument, 0, O_PLOTVAL}, /* old */
+    {0, 0, 0, 0}};
 
 static int own_option(void *args, int c, const char *optarg) {
   sweep_args *a = &((sweep_cli *)args)->s;

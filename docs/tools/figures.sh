@@ -33,15 +33,15 @@ fig guide-full-car "$J" simulate --model full-car-pwl --ic z=50mm --ic beta=3deg
 fig guide-seat "$J" simulate --model seat.ini --ic body=40mm --t-end 2 --plot "$work/guide-seat.png"
 fig guide-modes "$J" modes --model full-car --plot "$work/guide-modes.png"
 fig guide-nnm1 "$J" nnm --model full-car --nnm 1 --order 9 --surface "$work/guide-nnm1.csv" --amp 0.05 --plot "$work/guide-nnm1.png"
-fig guide-skeleton "$J" skeleton --model full-car --nnm 1 --amp-max 0.1 --plot "$work/guide-skeleton.png"
+fig guide-skeleton "$J" skeleton --model full-car --nnm 1 --amp 0.1 --plot "$work/guide-skeleton.png"
 fig guide-rom "$J" rom --model quarter-car-pwc --nnm 1 --amp 0.02 --t-end 3 --plot "$work/guide-rom.png"
 fig guide-sweep-map "$J" sweep --job simulate --model quarter-car-pwc --t-end 2 --quiet \
   --sweep ic.x1=0.01:0.1:19 --sweep set.damper.c1_rebound=1000:5000:21 \
-  --out "$work/guide-sweep-map.csv" --plot "$work/guide-sweep-map.png" --plot-value final_state_norm
+  --out "$work/guide-sweep-map.csv" --plot "$work/guide-sweep-map.png" --plot-vars final_state_norm
 # the guide runs this one on two MPI ranks; the file is the same on threads (tests/cli/sweep.sh)
 fig guide-settle-map "$J" sweep --job settle --model quarter-car-pwc --nnm 1 --order 7 --t-end 3.6 --quiet \
   --sweep amp=0.005:0.025:9 --sweep set.damper.c1_rebound=1500:6000:10 \
-  --out "$work/guide-settle-map.csv" --plot "$work/guide-settle-map.png" --plot-value mean_tau
+  --out "$work/guide-settle-map.csv" --plot "$work/guide-settle-map.png" --plot-vars mean_tau
 # docs/guide.md and docs/validation.md: the paper's Figs. 6-8
 fig heave "$J" compare --model full-car --ic z=100mm --t-end 5 --plot "$work/heave.png"
 fig pitch "$J" compare --model full-car --ic alpha=3.5deg --t-end 5 --plot "$work/pitch.png"

@@ -31,7 +31,7 @@ done
 bb=$out/nnm-methods-backbone.csv
 echo "amp,shooting_hz,nf5_hz,nf9_hz,nf15_hz" > "$bb"
 for A in 0.05 0.075 0.1; do
-  s=$("$J" skeleton --model full-car --nnm 1 --amp-max "$A" --method shooting |
+  s=$("$J" skeleton --model full-car --nnm 1 --amp "$A" --method shooting |
       awk '$1 == "shooting" { print $5 }')
   nf=$("$J" nnm --model full-car --set front.c=0 --set rear.c=0 --nnm 1 --order 15 \
          --check "$A" --periods 1 --method parametrisation |
