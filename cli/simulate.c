@@ -83,15 +83,17 @@ typedef struct {
   char plot_data[4096];
 } sim_args;
 
-enum { OPT_EVENTS = CLI_OWN, OPT_ROAD, OPT_SPEED };
+enum { OPT_EVENTS = CLI_OWN, OPT_ROAD, OPT_SPEED, OPT_FORCE };
 
 static const struct option own_options[] = {{"events", required_argument, 0, OPT_EVENTS},
                                             {"road", required_argument, 0, OPT_ROAD},
                                             {"speed", required_argument, 0, OPT_SPEED},
+                                            {"force", required_argument, 0, OPT_FORCE},
                                             {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   sim_args *a = args;
+  if (code == OPT_FORCE) return cli_force_option(&a->road, arg);
   if (code != OPT_EVENTS) return cli_road_option(&a->road, "simulate", code == OPT_SPEED, arg);
   a->events = arg;
   return EXIT_OK;
@@ -108,10 +110,11 @@ static int check(void *args) {
   return EXIT_OK;
 }
 
-/* The --road list is argv's; only the list itself was allocated. */
+/* The --road and --force lists are argv's; only the lists themselves were allocated. */
 static void release(void *args) {
   sim_args *a = args;
   free((void *)a->road.specs);
+  free((void *)a->road.forces);
 }
 
 /* A branch for the summary: the int, or for wide branches their text (jounce/system.h). */
@@ -228,8 +231,7 @@ static int run(jn_ctx *ctx, const jn_model *model, void *args) {
   double *y0 = NULL, *y = NULL;
   int status, b = 0;
   const jn_mech *mech = NULL;
-  if ((status = cli_road_setup(ctx, &a->road, jn_model_mech(model), a->c.sim.t0, a->c.sim.t_end,
-                               &mech)) ||
+  if ((status = cli_road_setup(ctx, &a->road, model, a->c.sim.t0, a->c.sim.t_end, &mech)) ||
       (status = jn_mech_system(ctx, mech, 0, &sys)))
     goto cleanup;
   cli_road_opts(&a->road, &a->c.sim);

@@ -9,7 +9,11 @@ function(jn_add_test name)
 endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_kernel)
+# Elements with several guards: layout, names, values, the law of each state of its guards.
+jn_add_test(test_guards)
 jn_add_test(test_events)
+# Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
+jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)
 jn_add_test(test_models)
@@ -54,6 +58,8 @@ add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<T
 add_test(NAME cli_options COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/options.sh $<TARGET_FILE:jounce>)
 add_test(NAME cli_warnings COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/warnings.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)
+# forced response: closed forms, finite-difference monodromy, saltation with and without a reset
+jn_add_test(test_frc)
 # The mode-analysis commands end to end (modes, nnm, rom, skeleton) and their bad inputs.
 add_test(NAME cli_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/modes.sh $<TARGET_FILE:jounce>)
 # NNM files read back: what `jounce nnm --json` writes evaluates to the library's manifold.
@@ -115,6 +121,8 @@ add_test(NAME peer_symmetric_duffing
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_road)
+# Output quantities, the [road] model section and the ride run against closed forms.
+jn_add_test(test_outputs)
 jn_add_test(test_drive)
 target_link_libraries(test_road PRIVATE Threads::Threads)
 add_executable(road_dump road_dump.c)
@@ -128,6 +136,12 @@ jn_add_test(test_ride)
 add_test(NAME peer_road_bump
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_bump.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
+# Issue 15 item 6: the quarter car over an ISO 8608 class C road at 20 m/s, passive and with
+# switched semi-active dampers, against the exact (matrix-exponential) solution of the hybrid
+# system with its own event location: 1e-7 m, switch times 1e-8 s.
+add_test(NAME peer_semiactive_passive
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
+                 $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> passive)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
