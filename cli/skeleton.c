@@ -45,12 +45,12 @@ static const char skel_help[] =
     "                  (svg, png, pdf; the gnuplot script is kept as FILE's sibling .gp)\n"
     "  --json [FILE]   the methods' summaries and their differences from shooting as one JSON\n"
     "                  object, on stdout or into FILE\n"
-    "  --integrator, --rtol, --atol   not yet: the shooting and nnm methods integrate with\n"
-    "                  their own Dormand-Prince (relative tolerance 1e-10 or tighter) until\n"
-    "                  they run on the simulator; each is refused (exit 2)\n";
+    "  --integrator I, --rtol R, --atol A   how shooting integrates the orbits with their\n"
+    "                  variational equations and nnm its reduced dynamics, as in simulate\n"
+    "                  (defaults auto, 1e-11, 1e-13; harmonic integrates nothing)\n";
 
 typedef struct {
-  cli_common c; /* --model --set, --out --plot --json */
+  cli_common c; /* --model --set, the integrator and its tolerances, --out --plot --json */
   int nnm, points, order, have_nnm, have_amp;
   double amp_max;
   const char *amp_opt, *amp_text; /* as given (--amp or --amp-max); the unit is checked against
@@ -67,19 +67,18 @@ enum {
   OPT_MASTER,
   OPT_VARS,
   OPT_POINTS,
-  OPT_ORDER,
-  OPT_INT, /* not yet: */
-  OPT_RTOL,
-  OPT_ATOL
+  OPT_ORDER
 };
 
-static const struct option own_options[] = {
-    {"nnm", required_argument, 0, OPT_NNM},         {"amp", required_argument, 0, OPT_AMP},
-    {"amp-max", required_argument, 0, OPT_AMP_MAX}, {"method", required_argument, 0, OPT_METHOD},
-    {"master", required_argument, 0, OPT_MASTER},   {"plot-vars", required_argument, 0, OPT_VARS},
-    {"points", required_argument, 0, OPT_POINTS},   {"order", required_argument, 0, OPT_ORDER},
-    {"integrator", required_argument, 0, OPT_INT},  {"rtol", required_argument, 0, OPT_RTOL},
-    {"atol", required_argument, 0, OPT_ATOL},       {0, 0, 0, 0}};
+static const struct option own_options[] = {{"nnm", required_argument, 0, OPT_NNM},
+                                            {"amp", required_argument, 0, OPT_AMP},
+                                            {"amp-max", required_argument, 0, OPT_AMP_MAX},
+                                            {"method", required_argument, 0, OPT_METHOD},
+                                            {"master", required_argument, 0, OPT_MASTER},
+                                            {"plot-vars", required_argument, 0, OPT_VARS},
+                                            {"points", required_argument, 0, OPT_POINTS},
+                                            {"order", required_argument, 0, OPT_ORDER},
+                                            {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   skel_args *a = args;
@@ -97,14 +96,20 @@ static int own_option(void *args, int code, const char *arg) {
   case OPT_MASTER: a->master = arg; break;
   case OPT_VARS: a->second = arg; break;
   case OPT_POINTS: return cli_int_opt("--points", arg, 2, 100000, &a->points);
-  case OPT_ORDER: return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->order);
-  default: /* --integrator, --rtol, --atol */
-    return cli_usage_error("skeleton",
-                           "--%s: not yet: the skeleton integrates with its own Dormand-Prince "
-                           "and tolerances until it runs on the simulator; drop the option",
-                           own_options[code - CLI_OWN].name);
+  default: return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->order);
   }
   return EXIT_OK;
+}
+
+/* The skeleton's own integration defaults (tighter than a simulation's: the Floquet
+ * multipliers come from the integrated monodromy). */
+static void defaults(void *args) {
+  skel_args *a = args;
+  jn_skel_opts o;
+  jn_skel_opts_default(&o);
+  a->c.sim.integrator = o.integrator;
+  a->c.sim.rtol = o.rtol;
+  a->c.sim.atol = o.atol;
 }
 
 static int check(void *args) {
@@ -331,6 +336,9 @@ static int skeleton(jn_ctx *ctx, const jn_model *model, void *args) {
   o.amp_max = a->amp_max;
   o.n_points = a->points;
   o.order = a->order;
+  o.integrator = a->c.sim.integrator;
+  o.rtol = a->c.sim.rtol;
+  o.atol = a->c.sim.atol;
   int want[3];
   for (int k = 0; k < 3; k++)
     want[k] = !a->method || strcmp(a->method, "all") == 0 ||
@@ -388,11 +396,13 @@ cleanup:
 
 static const cli_command command = {.name = "skeleton",
                                     .help = skel_help,
-                                    .groups = CLI_G_MODEL | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+                                    .groups = CLI_G_MODEL | CLI_G_INTEGRATOR | CLI_G_OUT |
+                                              CLI_G_PLOT | CLI_G_JSON,
                                     .own = own_options,
                                     .opt = own_option,
                                     .check = check,
-                                    .body = skeleton};
+                                    .body = skeleton,
+                                    .defaults = defaults};
 
 int cmd_skeleton(int argc, char **argv) {
   skel_args a;

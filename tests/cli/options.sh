@@ -5,8 +5,7 @@
 # names in every command's --help, and the new names (settle --plot-vars) beside the old.
 # The JSON of `modes` is checked against the closed-form frequencies of the two-mass chain,
 # not against an earlier run; rom's and skeleton's JSON against their own tables (the same
-# numbers in both forms). Not built yet, and refused as such: skeleton's --rtol, --atol and
-# --integrator (its methods integrate with their own Dormand-Prince).
+# numbers in both forms).
 # Usage: options.sh PATH/TO/jounce
 set -u
 J=$(realpath "$1")
@@ -134,9 +133,15 @@ expect 2 "--amp 5deg: '5deg' is an angle" -- "$J" skeleton --model quarter-car-p
 expect 2 "--model, --nnm and --amp are required" -- "$J" skeleton --model quarter-car-pwc --nnm 1
 expect 2 "--plot-vars needs --plot FILE" -- "$J" skeleton --model quarter-car-pwc --nnm 1 --amp 0.02 --plot-vars x2
 expect 2 "--plot-vars x9: no such coordinate" -- "$J" skeleton --model quarter-car-pwc --nnm 1 --amp 0.02 --plot-vars x9 --plot s.png
-for o in --rtol --atol --integrator; do
-  expect 2 "^jounce: error: $o: not yet" -- "$J" skeleton --model quarter-car-pwc --nnm 1 --amp 0.02 $o 1e-8
-done
+# skeleton integrates with the shared options: its defaults given explicitly change nothing,
+# other tolerances and another integrator reach shooting and the nnm method
+k=("$J" skeleton --model quarter-car-pwc --nnm 1 --amp 0.05 --points 10 --method shooting)
+"${k[@]}" --out k1.csv > /dev/null 2>&1 &&
+  "${k[@]}" --rtol 1e-11 --atol 1e-13 --integrator auto --out k2.csv > /dev/null 2>&1 &&
+  "${k[@]}" --rtol 1e-8 --atol 1e-10 --integrator cvode-bdf-klu --out k3.csv > /dev/null 2>&1 &&
+  cmp -s k1.csv k2.csv && ! cmp -s k1.csv k3.csv && ok || bad "skeleton --rtol/--atol/--integrator"
+expect 2 "--rtol 1: out of range" -- "${k[@]}" --rtol 1
+expect 2 "--integrator euler: unknown" -- "${k[@]}" --integrator euler
 # rom: --plot-vars names the slave drawn beside the master
 expect 2 "--plot-vars needs --plot FILE" -- "$J" rom "${q[@]}" --nnm 1 --amp 0.02 --t-end 1 --plot-vars x2
 expect 2 "--plot-vars x1 is the master" -- "$J" rom "${q[@]}" --nnm 1 --amp 0.02 --t-end 1 --plot-vars x1 --plot r.png
@@ -149,6 +154,12 @@ done
 for c in simulate compare settle sweep rom; do
   h=$("$J" $c --help)
   for o in --rtol --atol --integrator --dt-out --max-rows --t-end; do
+    printf '%s' "$h" | grep -q -- "$o" && ok || bad "$c --help lacks $o"
+  done
+done
+for c in skeleton frc; do
+  h=$("$J" $c --help)
+  for o in --rtol --atol --integrator; do
     printf '%s' "$h" | grep -q -- "$o" && ok || bad "$c --help lacks $o"
   done
 done
