@@ -10,14 +10,8 @@
 set -u
 J=$(realpath "$1")
 here=$(dirname "$(realpath "$0")")
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-cd "$dir"
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-PY=/usr/bin/python3
-. "$here/expect.sh" # expect STATUS PATTERN -- command...: one error line
+. "$here/expect.sh" # expect STATUS PATTERN -- command...: one error line; ok, bad, scratch
+scratch
 
 # ---- one integer parser: 1.5 is an error for every integer option ----------------------------
 q=(--model quarter-car-pwl)

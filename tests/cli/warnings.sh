@@ -11,13 +11,8 @@
 # Usage: warnings.sh PATH/TO/jounce
 set -u
 J=$(realpath "$1")
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-cd "$dir"
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-PY=/usr/bin/python3
+. "$(dirname "$(realpath "$0")")/expect.sh" # ok, bad, scratch, PY
+scratch
 
 # warned N PATTERN FILE: FILE has exactly N lines 'jounce: warning: ' matching PATTERN and no
 # other warning line
@@ -39,16 +34,24 @@ EOF
 }
 loose="the tolerances \(rtol 0.002, atol 1e-12\) are looser than the range"
 
+# named_runs A B -- command...: at rtol 2e-3 each of the two runs warns once, named A and B,
+# and --json holds the same two texts; at rtol 1e-3 nothing warns and the JSON's list is empty
+named_runs() {
+  local a=$1 b=$2
+  shift 3
+  "$@" --rtol 2e-3 > out 2> err && grep -qE "^jounce: warning: $a: $loose" err &&
+    grep -qE "^jounce: warning: $b: $loose" err && [ "$(grep -c warning err)" -eq 2 ] && ok ||
+    bad "$* --rtol 2e-3: $(cat err)"
+  "$@" --rtol 1e-3 > out 2> err && warned 0 . err && ok || bad "$* --rtol 1e-3 warned: $(cat err)"
+  "$@" --rtol 2e-3 --json j.json > /dev/null 2>&1 &&
+    json_warnings j.json 2 "$a: the tolerances" "$b: the tolerances" && ok || bad "$* --json warnings"
+  "$@" --rtol 1e-3 --json j.json > /dev/null 2>&1 && json_warnings j.json 0 && ok ||
+    bad "$* --json: warnings not []"
+}
+
 # ---- compare: both runs, each named ---------------------------------------------------------
 c=("$J" compare --model quarter-car-pwl --ic x1=0.05 --t-end 1)
-"${c[@]}" --rtol 2e-3 > out 2> err && grep -qE "^jounce: warning: nonlinear: $loose" err &&
-  grep -qE "^jounce: warning: linearised: $loose" err && [ "$(grep -c warning err)" -eq 2 ] && ok ||
-  bad "compare --rtol 2e-3: $(cat err)"
-"${c[@]}" --rtol 1e-3 > out 2> err && warned 0 . err && ok || bad "compare --rtol 1e-3 warned: $(cat err)"
-"${c[@]}" --rtol 2e-3 --json j.json > /dev/null 2>&1 &&
-  json_warnings j.json 2 "nonlinear: the tolerances" "linearised: the tolerances" && ok ||
-  bad "compare --json warnings"
-"${c[@]}" --json j.json > /dev/null 2>&1 && json_warnings j.json 0 && ok || bad "compare --json: warnings not []"
+named_runs nonlinear linearised -- "${c[@]}"
 "${c[@]}" --integrator rk4-fixed --h-fixed 0.06 > out 2> err &&
   [ "$(grep -c "beyond RK4's stability limit" err)" -eq 2 ] && ok || bad "compare rk4 h 0.06: $(cat err)"
 "${c[@]}" --integrator rk4-fixed --h-fixed 0.04 > out 2> err && ! grep -q "stability limit" err && ok ||
@@ -56,13 +59,7 @@ c=("$J" compare --model quarter-car-pwl --ic x1=0.05 --t-end 1)
 
 # ---- rom: the reduced and the full run --------------------------------------------------------
 r=("$J" rom --model quarter-car-pwl --nnm 1 --amp 0.05 --t-end 1 --order 3)
-"${r[@]}" --rtol 2e-3 > out 2> err && grep -qE "^jounce: warning: reduced model: $loose" err &&
-  grep -qE "^jounce: warning: full model: $loose" err && [ "$(grep -c warning err)" -eq 2 ] && ok ||
-  bad "rom --rtol 2e-3: $(cat err)"
-"${r[@]}" --rtol 1e-3 > out 2> err && warned 0 . err && ok || bad "rom --rtol 1e-3 warned: $(cat err)"
-"${r[@]}" --rtol 2e-3 --json j.json > /dev/null 2>&1 &&
-  json_warnings j.json 2 "reduced model: the tolerances" "full model: the tolerances" && ok ||
-  bad "rom --json warnings"
+named_runs "reduced model" "full model" -- "${r[@]}"
 "${r[@]}" --integrator rk4-fixed --h-fixed 0.06 > out 2> err &&
   grep -q "^jounce: warning: full model: rk4-fixed: the step 0.06 s is beyond RK4's stability" err &&
   ok || bad "rom rk4 h 0.06: $(cat err)"
