@@ -50,6 +50,8 @@ static const char sweep_help[] =
     "                      a heat map over two swept keys, a curve over one\n"
     "  --plot-vars COL     the result column drawn (default: final_state_norm for simulate,\n"
     "                      mean_tau for settle; the old spelling --plot-value still works)\n"
+    "  --json [FILE]       the summary (job, cases, failed, the cases that warned) as one JSON\n"
+    "                      object, on stdout or into FILE, once the results file is written\n"
     "\n"
     "Each finished case is flushed to FILE.journal; run the same command again after an\n"
     "interruption and the finished cases are skipped. A failed case is recorded with its\n"
@@ -134,6 +136,7 @@ static int check(void *args) {
   a->opts = x->c.sim;
   a->out = x->c.out;
   a->plot = x->c.plot;
+  a->json = x->c.json;
   a->max_rows = x->c.max_rows;
   if (!a->job) return cli_usage_error("sweep", "--job is required (%s)", sweep_job_names());
   if (!a->out) return cli_usage_error("sweep", "--out is required");
@@ -162,7 +165,7 @@ static const cli_command command = {.name = "sweep",
                                     .help = sweep_help,
                                     .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 |
                                               CLI_G_RUN | CLI_G_TEND_REQUIRED | CLI_G_OUT |
-                                              CLI_G_PLOT,
+                                              CLI_G_PLOT | CLI_G_JSON,
                                     .own = own_options,
                                     .opt = own_option,
                                     .check = check,
@@ -231,6 +234,7 @@ int sweep_check(sweep_args *a) {
   cli_files_output(&fs, "--out", a->out);
   if (cli_output_is_file(a->out)) cli_files_output(&fs, "--out's journal", journal);
   cli_files_plot(&fs, "--plot", a->plot, NULL);
+  cli_files_output(&fs, "--json", a->json);
   if ((rc = cli_files_check(cmd, &fs)) != EXIT_OK) return rc;
   a->n_cases *= a->samples;
   return EXIT_OK;

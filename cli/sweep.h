@@ -24,6 +24,7 @@ typedef struct {
 typedef struct {
   const char *cmd; /* the command that parsed it, for messages: "sweep" or "settle" */
   const char *job, *model, *out, *plot, *plot_value;
+  const char *json;    /* --json: the summary (cases, failed, warned) as JSON; "-" stdout */
   cli_model_args base; /* --set / --ic / --linearized given once for every case */
   jn_sim_opts opts;    /* tolerances, t_end, integrator */
   sweep_axis *axes;

@@ -18,6 +18,8 @@
 
 #include "cli/sweep_store.h"
 
+#include <cjson/cJSON.h>
+
 #define JOURNAL_MAGIC "# jounce sweep journal 2"
 
 static double now(void) {
@@ -283,9 +285,9 @@ static long field_long(const char *line, int k) {
   return line ? strtol(line, NULL, 10) : 0;
 }
 
-/* The cases whose runs warned (the job's warnings column), in one warning line: how many, the
- * first few, and how to see the texts. */
-static void warn_cases(const sweep_store *st, const sweep_args *a) {
+/* The cases whose runs warned (the job's warnings column): in one warning line, how many, the
+ * first few, and how to see the texts; every one in `warned` (a JSON array, may be NULL). */
+static void warn_cases(const sweep_store *st, const sweep_args *a, cJSON *warned) {
   int k = field_index(st->header, "warnings");
   long n = 0;
   char list[160] = "";
@@ -294,6 +296,7 @@ static void warn_cases(const sweep_store *st, const sweep_args *a) {
     if (!st->rows[i] || field_long(st->rows[i], k) <= 0) continue;
     if (++n <= 5)
       used += (size_t)snprintf(list + used, sizeof list - used, "%s%ld", n > 1 ? ", " : "", i);
+    if (warned) cJSON_AddItemToArray(warned, cJSON_CreateNumber((double)i));
   }
   if (n == 0) return;
   cli_warning("%s: %ld of %ld cases ran with warnings (case%s %s%s): their results may be wrong; "
@@ -326,7 +329,23 @@ int sweep_store_finish(sweep_store *st, const sweep_args *a) {
     st->finished = 1; /* the journal goes once the whole command has succeeded */
     if (!a->quiet)
       fprintf(stderr, "jounce: %s: %ld cases, %ld failed\n", a->out, st->n_cases, st->failed);
-    warn_cases(st, a); /* with --quiet too: a warning is not progress */
+    /* the cases that warned: a warning line, with --quiet too (a warning is not progress) */
+    cJSON *root = a->json ? cJSON_CreateObject() : NULL;
+    if (root) {
+      cJSON_AddStringToObject(root, "job", a->job);
+      cJSON_AddStringToObject(root, "model", a->model);
+      cJSON_AddStringToObject(root, "out", a->out);
+      cJSON_AddNumberToObject(root, "cases", (double)st->n_cases);
+      cJSON_AddNumberToObject(root, "failed", (double)st->failed);
+      cJSON_AddNumberToObject(root, "computed_now", (double)st->done_now);
+    }
+    warn_cases(st, a, root ? cJSON_AddArrayToObject(root, "warned_cases") : NULL);
+    if (root) {
+      if (cli_write_json(ctx, a->json, root) != JN_OK) {
+        rc = cli_fail(ctx);
+        st->finished = 0; /* the journal stays: the run did not succeed */
+      }
+    }
   }
   jn_ctx_free(ctx);
   return rc;

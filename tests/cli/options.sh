@@ -83,7 +83,7 @@ EOF
   bad "--json followed by --out"
 
 # ---- the same names in every command ----------------------------------------------------------
-for c in simulate compare modes nnm settle rom skeleton; do
+for c in simulate compare modes nnm settle rom skeleton sweep frc; do
   "$J" $c --help | grep -q -- "--json \[FILE\]" && ok || bad "$c --help lacks --json [FILE]"
 done
 # the JSON holds what the table prints: rom's per-state errors and skeleton's comparison with
@@ -141,6 +141,7 @@ expect 2 "--plot-vars needs --plot FILE" -- "$J" rom "${q[@]}" --nnm 1 --amp 0.0
 expect 2 "--plot-vars x1 is the master" -- "$J" rom "${q[@]}" --nnm 1 --amp 0.02 --t-end 1 --plot-vars x1 --plot r.png
 expect 2 "--dt-out 0: the comparison grid needs a spacing > 0" -- "$J" rom "${q[@]}" --nnm 1 --amp 0.02 --t-end 1 --dt-out 0
 # sweep: --plot-vars is the name of the column drawn (--plot-value the old spelling)
+expect 2 "--out - and --json - are the same file" -- "${sw[@]/s.csv/-}" --json
 "$J" sweep --help | grep -q -- "--plot-vars COL" && ok || bad "sweep --help lacks --plot-vars"
 for c in simulate compare modes nnm settle skeleton sweep; do
   "$J" $c --help | grep -q -- "--plot FILE" && ok || bad "$c --help lacks --plot FILE"

@@ -78,7 +78,15 @@ col() { # col FILE NAME: the column NAME, one value a line
   $PY -c 'import csv, sys; print("\n".join(r[sys.argv[2]] for r in csv.DictReader(open(sys.argv[1]))))' "$1" "$2"
 }
 "$J" sweep --job simulate --model quarter-car-pwl --ic x1=0.05 --t-end 0.01 --integrator rk4-fixed \
-  --sweep set.tyre.stiffness=258000,2e11,300000 --quiet --out w.csv 2> err || bad "sweep rk4"
+  --sweep set.tyre.stiffness=258000,2e11,300000 --quiet --out w.csv --json wj.json 2> err || bad "sweep rk4"
+# --json: the summary names the same cases as the column
+$PY - w.csv wj.json << 'EOF' && ok || bad "sweep --json: $(cat wj.json)"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+j = json.load(open(sys.argv[2]))
+assert j["warned_cases"] == [int(r["case"]) for r in rows if int(r["warnings"] or 0) > 0] == [1], j
+assert (j["cases"], j["failed"], j["job"], j["out"]) == (3, 0, "simulate", "w.csv"), j
+EOF
 [ "$(col w.csv warnings | tr '\n' ' ')" = "0 2 0 " ] && ok || bad "sweep warnings column: $(col w.csv warnings)"
 warned 1 "w.csv: 1 of 3 cases ran with warnings \(case 1\)" err && ok || bad "sweep summary: $(cat err)"
 "$J" sweep --job settle --model quarter-car-pwl --t-end 1 --sweep amp=0.02,0.05 --rtol 2e-3 \
