@@ -1,6 +1,6 @@
 /* The element kernel, private to the library: the mechanical form laid out as contiguous
- * arrays (B by rows, the masses, and every element's law decoded once per damper side into an
- * effective law of plain coefficients), and the one set of functions that evaluates it: the
+ * arrays (B by rows, the masses, every element's guards, and its law decoded once per state
+ * of those guards into an effective law of plain coefficients), and the one set of functions that evaluates it: the
  * deflections, the element forces, the accelerations, the tangents dF/dU and dF/dV, their
  * assembly into stiffness and damping matrices, the energy and the dissipated power. The
  * simulator's flow and Jacobian (models/mech.c), linear modes, both NNM methods, the skeleton
@@ -11,8 +11,8 @@
 
 #include "jounce/mech.h"
 
-/* The law of one element in one state (damper side compression 0 or rebound 1, or lifted), as
- * the kernel evaluates it: F = f0 + sum_{p=1..deg} k[p] U^p + V (c1 + c3 V^2). A lifted
+/* The law of one element in one state of its guards (a damper side, a valve stage, in or off
+ * a stop, lifted), as the kernel evaluates it: F = f0 + sum_{p=1..deg} k[p] U^p + V (c1 + c3 V^2). A lifted
  * contact is the law with only f0 = preload. */
 typedef struct {
   double k[JN_SPRING_MAX_DEGREE + 1]; /* k[0] is 0 */
@@ -55,27 +55,55 @@ static inline double jn_elaw_damper(const jn_elaw *l, double V) {
   return V * (l->c1 + l->c3 * V * V);
 }
 
-/* One registered element law: its name (as in model files), whether it has a guard on
- * V = 0 (two sides), the check of its coefficients, its decoding into an effective law per
- * side, and its linearised twin (a smooth law). models/laws.c holds the table. */
+/* A guard of an element, as its law declares it: g = sign (row . x + road) - c (on = ON_X,
+ * a position guard such as a stop's U = gap) or the same on x' and the road's rate (ON_V, a
+ * damper's V = 0, a valve's knee), or minus the load of a unilateral contact (ON_LOAD, the one
+ * guard that is not affine). `row` 0 is the element's own deflection row, r >= 1 its
+ * auxiliary row r (jn_mech_add_element_rows: a skyhook's body-corner velocity); `road` adds
+ * the road under the element (own row only). Bit j of the branch is set exactly where g_j >= 0
+ * (switching/'s sign rule). */
+typedef enum { JN_GUARD_ON_X = 0, JN_GUARD_ON_V, JN_GUARD_ON_LOAD } jn_guard_on;
+
+typedef struct {
+  int on, row, road;
+  double sign, c;
+  jn_guard_kind kind;
+  const char *suffix; /* guard name = element name, or "<element>_<suffix>" after the first */
+  const char *label;  /* what a set bit means: "rebound", "lifted", "in the rebound stop" */
+} jn_guard;
+
+/* Most guards one element may have; its laws are indexed by their states (2^count). */
+#define JN_ELEMENT_MAX_GUARDS 8
+
+/* One registered element law: its name (as in model files), the check of its coefficients,
+ * its guards (written to out, the count returned; with the element's own after them at most
+ * JN_ELEMENT_MAX_GUARDS), its decoding into the effective law for the states of those guards
+ * (bit i of `state` set where its guard i is >= 0), and its linearised twin (a smooth law).
+ * models/laws.c holds the table; the contact is the element's, its guard after the law's. */
 typedef struct {
   const char *name;
-  int piecewise;
   /* NULL when the coefficients fit; otherwise a short phrase saying what does not */
   const char *(*check)(const jn_law *law);
-  void (*decode)(const jn_law *law, int side, jn_elaw *out);
+  int (*guards)(const jn_law *law, jn_guard *out);
+  void (*decode)(const jn_law *law, unsigned state, jn_elaw *out);
   void (*linearize)(jn_law *law);
 } jn_law_kind;
 
 /* The kind of a law id, or NULL for an id that is not registered. */
 const jn_law_kind *jn_law_kind_get(jn_damper_law id);
-/* The effective law of `law` on `side`, its spring trimmed to its degree. */
-void jn_law_decode(const jn_law *law, int side, jn_elaw *out);
+/* The guards of a two-sided damper (compression / rebound): one, g = V_e. */
+int jn_law_damper_guard(const jn_law *law, jn_guard *out);
+/* Every guard of an element with `law`, in order: its law's, then the contact's (at most
+ * JN_ELEMENT_MAX_GUARDS); returns the count. */
+int jn_law_guards(const jn_law *law, jn_guard *out);
+/* The effective law of `law` with its guards (jn_law_guards) in `state`, spring trimmed to its
+ * degree. A lifted contact is the law with only f0 = preload, whatever the other guards say. */
+void jn_law_decode(const jn_law *law, unsigned state, jn_elaw *out);
 
 /* The mechanical form, kernel view. Element e has the terms row[e] .. row[e + 1] - 1 of col
- * and val; its rebound bit is (bits[rw[e]] & rm[e]) != 0 and its lifted bit (bits[lw[e]] &
- * lm[e]) != 0 (mask 0 for an element without that guard), so that no call branches on what
- * the element is. */
+ * and val, the guards gfirst[e] .. gfirst[e] + gcount[e] - 1 (gfirst 0 without guards) and the
+ * effective laws eff[eoff[e] + s], s the states of its guards as bits (jn_kernel_law), decoded
+ * once when the element is added, so that no call branches on what the element is. */
 struct jn_mech {
   jn_ctx *ctx;
   int n;
@@ -84,17 +112,22 @@ struct jn_mech {
   int ne, cap, nnzb, capb;
   char **ename;
   jn_law *law;  /* ne: as given */
-  jn_elaw *eff; /* 3 ne: [3 e + side], [3 e + 2] lifted */
-  int *row;     /* ne + 1 */
-  int *col;     /* nnzb */
-  double *val;  /* nnzb */
-  int *guard;   /* ne: guard index of the piecewise damper, or -1 */
-  int *cguard;  /* ne: guard index of the contact, or -1 */
-  int *rw, *lw; /* ne: bit-vector words */
-  jn_bits *rm, *lm;
-  int ng;
+  jn_elaw *eff; /* neff: element e's 2^gcount[e] laws from eoff[e] */
+  int neff, capeff;
+  int *eoff;   /* ne */
+  int *row;    /* ne + 1 */
+  int *col;    /* nnzb */
+  double *val; /* nnzb */
+  int *gfirst, *gcount;
+  int *cbit; /* ne: the contact's guard among the element's (0-based), or -1 */
+  /* Auxiliary rows of element e, its rows 1 .. xcount[e]: rows xfirst[e] .. of xptr/xcol/xval */
+  int *xfirst, *xcount;
+  int nx, capx, capxb;
+  int *xptr, *xcol;
+  double *xval;
+  int ng, capg;
   int *guard_el;
-  int *guard_contact;
+  jn_guard *gspec; /* ng */
   /* Base motion: element e's deflection is B_e x + rcoef[e] r(t) and its rate B_e x' +
    * rcoef[e] r'(t), r read from `road` on track rtrack[e] at roff[e] behind the front axle
    * (rcoef 0: not on the road). The road is not owned; NULL is a flat road. */
@@ -103,6 +136,14 @@ struct jn_mech {
   int nroad; /* elements with rcoef != 0 */
   const jn_road *road;
 };
+
+/* Bits first .. first + count - 1 of a bit vector, as an unsigned (count <= 32). */
+static inline unsigned jn_bits_field(const jn_bits *bits, int first, int count) {
+  int w = first >> 6, s = first & 63;
+  jn_bits v = bits[w] >> s;
+  if (s + count > 64) v |= bits[w + 1] << (64 - s);
+  return (unsigned)(v & (((jn_bits)1 << count) - 1));
+}
 
 /* Row e of B times x: U_e for x the positions, V_e for the velocities, its rate for the
  * accelerations. */
@@ -143,17 +184,17 @@ void jn_kernel_jacobian(const jn_mech *m, const double *y, const jn_bits *bits, 
 void jn_kernel_linear(const jn_mech *m, const jn_bits *bits, double *K, double *C);
 /* Power dissipated by the dampers in branch `bits`. */
 double jn_kernel_dissipation(const jn_mech *m, const double *y, const jn_bits *bits);
-/* The rebound side (0 or 1) and the lifted flag of element e in branch `bits`. */
-static inline int jn_kernel_side(const jn_mech *m, int e, const jn_bits *bits) {
-  return (bits[m->rw[e]] & m->rm[e]) != 0;
+/* The states of element e's guards in branch `bits`, bit i for its guard i. */
+static inline unsigned jn_kernel_state(const jn_mech *m, int e, const jn_bits *bits) {
+  return jn_bits_field(bits, m->gfirst[e], m->gcount[e]);
 }
+/* Non-zero when element e is a lifted contact in branch `bits`. */
 static inline int jn_kernel_lifted(const jn_mech *m, int e, const jn_bits *bits) {
-  return (bits[m->lw[e]] & m->lm[e]) != 0;
+  return m->cbit[e] >= 0 && ((jn_kernel_state(m, e, bits) >> m->cbit[e]) & 1u);
 }
-/* The effective law of element e in branch `bits`: its side's, or the lifted one. */
+/* The effective law of element e in branch `bits`. */
 static inline const jn_elaw *jn_kernel_law(const jn_mech *m, int e, const jn_bits *bits) {
-  int s = jn_kernel_side(m, e, bits), l = jn_kernel_lifted(m, e, bits);
-  return &m->eff[3 * e + s + 2 * l - (s & l)];
+  return &m->eff[m->eoff[e] + jn_kernel_state(m, e, bits)];
 }
 /* Accelerations with every element's deflection and rate shifted by the road (sh: dU for the
  * ne elements, then dV; jn_mech_road_shift), in branch `laws` (resolved) or, when laws is

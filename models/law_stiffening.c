@@ -13,7 +13,7 @@ static const char *check(const jn_law *law) {
   return NULL;
 }
 
-static void decode(const jn_law *law, int side, jn_elaw *out) {
+static void decode(const jn_law *law, unsigned side, jn_elaw *out) {
   out->k[3] += law->p[0];
   out->c1 = law->c1[side];
   out->c3 = 0.0;
@@ -27,4 +27,5 @@ static void linearize(jn_law *law) {
   law->p[0] = 0.0;
 }
 
-const jn_law_kind jn_law_stiffening = {"stiffening", 1, check, decode, linearize};
+const jn_law_kind jn_law_stiffening = {"stiffening", check, jn_law_damper_guard, decode,
+                                        linearize};

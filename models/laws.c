@@ -1,9 +1,11 @@
 /* The scalar element laws of the mechanical form: the law table (one line per law: its name,
- * its guard, the check of its coefficients, its decoding into the effective law of each damper
- * side, its linearised twin), the scalar forms of a law for library users (force, derivatives,
+ * its guards, the check of its coefficients, its decoding into the effective law of each state
+ * of its guards, its linearised twin), the order of an element's guards (the law's, then the
+ * contact's), the scalar forms of a law for library users (force, derivatives,
  * spring potential) through that decoding, and the unilateral contact (the load that decides
  * lifting, the lifted force, the element potential across lift-off). Every law decodes to a
- * spring polynomial plus c1 V + c3 V^3 per side, so evaluation never branches on the law. */
+ * spring polynomial plus f0 + c1 V + c3 V^3 per state, so evaluation never branches on the
+ * law. */
 #include "models/kernel.h"
 
 #include <math.h>
@@ -11,8 +13,8 @@
 
 /* ---- the law table: one line per law ----------------------------------------------------
  * A law is registered by one line here and written in one place: its coefficient check, its
- * decoding into the effective law of each damper side (models/kernel.h), and its linearised
- * twin. Forces, derivatives, series forms, energies and guards all follow from the decoded
+ * guards, its decoding into the effective law of each state of those guards (models/kernel.h),
+ * and its linearised twin. Forces, derivatives, series forms, energies and guards all follow from the decoded
  * law, so nothing else in the library names a law. */
 
 static const char *check_none(const jn_law *law) {
@@ -34,10 +36,27 @@ static const char *check_any(const jn_law *law) {
   return NULL;
 }
 
-/* The built-in laws are already in effective form: c1[side] V + c3[side] V^3. */
-static void decode_direct(const jn_law *law, int side, jn_elaw *out) {
-  out->c1 = law->c1[side];
-  out->c3 = law->c3[side];
+/* The built-in laws are already in effective form: c1[side] V + c3[side] V^3, the side the
+ * state of the damper's guard (a law without guards has state 0, the compression side, which
+ * equals the rebound side for them). */
+static void decode_direct(const jn_law *law, unsigned state, jn_elaw *out) {
+  out->c1 = law->c1[state & 1u];
+  out->c3 = law->c3[state & 1u];
+}
+
+static int guards_none(const jn_law *law, jn_guard *out) {
+  (void)law, (void)out;
+  return 0;
+}
+
+/* A two-sided damper's one guard: g = V_e (with the road's rate), bit set = rebound. */
+static const jn_guard damper_guard = {JN_GUARD_ON_V, 0, 1, 1.0, 0.0, JN_GUARD_DAMPER, "damper",
+                                      "rebound"};
+
+int jn_law_damper_guard(const jn_law *law, jn_guard *out) {
+  (void)law;
+  out[0] = damper_guard;
+  return 1;
 }
 
 /* The linearised twin of every damper: linear with the mean of the sides' c1. */
@@ -49,11 +68,14 @@ static void linearize_mean(jn_law *law) {
   law->c3[0] = law->c3[1] = 0.0;
 }
 
-static const jn_law_kind law_none = {"none", 0, check_none, decode_direct, linearize_mean};
-static const jn_law_kind law_linear = {"linear", 0, check_linear, decode_direct, linearize_mean};
-static const jn_law_kind law_pwl = {"piecewise-linear", 1, check_pwl, decode_direct,
-                                    linearize_mean};
-static const jn_law_kind law_pwc = {"piecewise-cubic", 1, check_any, decode_direct, linearize_mean};
+static const jn_law_kind law_none = {"none", check_none, guards_none, decode_direct,
+                                     linearize_mean};
+static const jn_law_kind law_linear = {"linear", check_linear, guards_none, decode_direct,
+                                       linearize_mean};
+static const jn_law_kind law_pwl = {"piecewise-linear", check_pwl, jn_law_damper_guard,
+                                    decode_direct, linearize_mean};
+static const jn_law_kind law_pwc = {"piecewise-cubic", check_any, jn_law_damper_guard,
+                                    decode_direct, linearize_mean};
 extern const jn_law_kind jn_law_stiffening; /* models/law_stiffening.c */
 
 /* The law id (jn_damper_law) is the position in this table; the built-in ones are named in
@@ -81,9 +103,26 @@ int jn_damper_law_from_name(const char *name, jn_damper_law *out) {
   return JN_ERR_INPUT;
 }
 
-int jn_law_is_piecewise(const jn_law *law) {
+/* The guards of the law itself (not its element's contact). */
+static int law_guards(const jn_law *law, jn_guard *out) {
   const jn_law_kind *k = jn_law_kind_get(law->damper);
-  return k && k->piecewise;
+  return k ? k->guards(law, out) : 0;
+}
+
+int jn_law_is_piecewise(const jn_law *law) {
+  jn_guard g[JN_ELEMENT_MAX_GUARDS];
+  return law_guards(law, g) > 0;
+}
+
+static const jn_guard contact_guard = {JN_GUARD_ON_LOAD, 0, 1, 1.0, 0.0, JN_GUARD_CONTACT,
+                                       "contact", "lifted"};
+
+/* The order of an element's guards, which the state bits of jn_law_decode follow: the law's,
+ * then the contact's. */
+int jn_law_guards(const jn_law *law, jn_guard *out) {
+  int n = law_guards(law, out);
+  if (law->contact) out[n++] = contact_guard;
+  return n;
 }
 
 /* The spring of the decoded law (a law may add to the spring, models/law_stiffening.c). */
@@ -93,11 +132,17 @@ static double spring(const jn_law *law, double U) {
   return jn_elaw_spring(&l, U);
 }
 
-void jn_law_decode(const jn_law *law, int side, jn_elaw *out) {
+void jn_law_decode(const jn_law *law, unsigned state, jn_elaw *out) {
+  jn_guard g[JN_ELEMENT_MAX_GUARDS];
+  int nl = law_guards(law, g);
   memset(out, 0, sizeof *out);
+  if (law->contact && ((state >> nl) & 1u)) {
+    out->f0 = law->preload; /* lifted: the static load, nothing else */
+    return;
+  }
   memcpy(out->k, law->k, sizeof out->k);
   const jn_law_kind *kind = jn_law_kind_get(law->damper);
-  if (kind) kind->decode(law, side, out);
+  if (kind) kind->decode(law, state & ((1u << nl) - 1u), out);
   out->k[0] = 0.0;
   out->deg = 0;
   for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p++) {
@@ -105,9 +150,14 @@ void jn_law_decode(const jn_law *law, int side, jn_elaw *out) {
   }
 }
 
+/* The state of a law's own guards on damper side `rebound` (the public scalar forms). */
+static unsigned side_state(const jn_law *law, int rebound) {
+  return rebound && jn_law_is_piecewise(law) ? 1u : 0u;
+}
+
 double jn_law_force(const jn_law *law, double U, double V, int rebound) {
   jn_elaw l;
-  jn_law_decode(law, rebound ? 1 : 0, &l);
+  jn_law_decode(law, side_state(law, rebound), &l);
   return jn_elaw_force(&l, U, V);
 }
 
@@ -119,7 +169,7 @@ double jn_law_dF_dU(const jn_law *law, double U) {
 
 double jn_law_dF_dV(const jn_law *law, double V, int rebound) {
   jn_elaw l;
-  jn_law_decode(law, rebound ? 1 : 0, &l);
+  jn_law_decode(law, side_state(law, rebound), &l);
   return jn_elaw_dV(&l, V);
 }
 

@@ -42,9 +42,10 @@ void jn_mech_free(jn_mech *m) {
       jn_dealloc(ctx, m->names[i]);
   for (int e = 0; e < m->ne; e++)
     jn_dealloc(ctx, m->ename[e]);
-  void *arrays[] = {m->names,    m->mass,          m->ename,  m->law,  m->eff,   m->row, m->col,
-                    m->val,      m->guard,         m->cguard, m->rw,   m->lw,    m->rm,  m->lm,
-                    m->guard_el, m->guard_contact, m->rcoef,  m->roff, m->rtrack};
+  void *arrays[] = {m->names,  m->mass,   m->ename,    m->law,   m->eff,    m->eoff,
+                    m->row,    m->col,    m->val,      m->gfirst, m->gcount, m->cbit,
+                    m->xfirst, m->xcount, m->xptr,     m->xcol,   m->xval,   m->guard_el,
+                    m->gspec,  m->rcoef,  m->roff,     m->rtrack};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
   jn_dealloc(ctx, m);
@@ -98,8 +99,9 @@ static int grow(jn_ctx *ctx, void **p, size_t count, size_t size) {
   return JN_OK;
 }
 
-/* Room for `ne` elements, `nnzb` terms of B and `ng` guards. */
-static int reserve(jn_mech *m, int ne, int nnzb, int ng) {
+/* Room for `ne` elements, `nnzb` terms of B, `ng` guards, `neff` effective laws, `nx`
+ * auxiliary rows and `nnzx` of their terms. */
+static int reserve(jn_mech *m, int ne, int nnzb, int ng, int neff, int nx, int nnzx) {
   jn_ctx *ctx = m->ctx;
   if (ne > m->cap) {
     int cap = m->cap ? 2 * m->cap : 8;
@@ -108,14 +110,13 @@ static int reserve(jn_mech *m, int ne, int nnzb, int ng) {
     size_t c = (size_t)cap;
     if (grow(ctx, (void **)&m->ename, c, sizeof *m->ename) ||
         grow(ctx, (void **)&m->law, c, sizeof *m->law) ||
-        grow(ctx, (void **)&m->eff, 3 * c, sizeof *m->eff) ||
+        grow(ctx, (void **)&m->eoff, c, sizeof *m->eoff) ||
         grow(ctx, (void **)&m->row, c + 1, sizeof *m->row) ||
-        grow(ctx, (void **)&m->guard, c, sizeof *m->guard) ||
-        grow(ctx, (void **)&m->cguard, c, sizeof *m->cguard) ||
-        grow(ctx, (void **)&m->rw, c, sizeof *m->rw) ||
-        grow(ctx, (void **)&m->lw, c, sizeof *m->lw) ||
-        grow(ctx, (void **)&m->rm, c, sizeof *m->rm) ||
-        grow(ctx, (void **)&m->lm, c, sizeof *m->lm) ||
+        grow(ctx, (void **)&m->gfirst, c, sizeof *m->gfirst) ||
+        grow(ctx, (void **)&m->gcount, c, sizeof *m->gcount) ||
+        grow(ctx, (void **)&m->cbit, c, sizeof *m->cbit) ||
+        grow(ctx, (void **)&m->xfirst, c, sizeof *m->xfirst) ||
+        grow(ctx, (void **)&m->xcount, c, sizeof *m->xcount) ||
         grow(ctx, (void **)&m->rcoef, c, sizeof *m->rcoef) ||
         grow(ctx, (void **)&m->roff, c, sizeof *m->roff) ||
         grow(ctx, (void **)&m->rtrack, c, sizeof *m->rtrack))
@@ -131,30 +132,52 @@ static int reserve(jn_mech *m, int ne, int nnzb, int ng) {
       return JN_ERR_NOMEM;
     m->capb = cap;
   }
-  if (ng > m->ng && (grow(ctx, (void **)&m->guard_el, (size_t)ng, sizeof *m->guard_el) ||
-                     grow(ctx, (void **)&m->guard_contact, (size_t)ng, sizeof *m->guard_contact)))
-    return JN_ERR_NOMEM;
+  if (ng > m->capg) {
+    int cap = m->capg ? 2 * m->capg : 8;
+    while (cap < ng)
+      cap *= 2;
+    if (grow(ctx, (void **)&m->guard_el, (size_t)cap, sizeof *m->guard_el) ||
+        grow(ctx, (void **)&m->gspec, (size_t)cap, sizeof *m->gspec))
+      return JN_ERR_NOMEM;
+    m->capg = cap;
+  }
+  if (neff > m->capeff) {
+    int cap = m->capeff ? 2 * m->capeff : 16;
+    while (cap < neff)
+      cap *= 2;
+    if (grow(ctx, (void **)&m->eff, (size_t)cap, sizeof *m->eff)) return JN_ERR_NOMEM;
+    m->capeff = cap;
+  }
+  if (nx + 1 > m->capx) {
+    int cap = m->capx ? 2 * m->capx : 4;
+    while (cap < nx + 1)
+      cap *= 2;
+    if (grow(ctx, (void **)&m->xptr, (size_t)cap, sizeof *m->xptr)) return JN_ERR_NOMEM;
+    if (m->capx == 0) m->xptr[0] = 0;
+    m->capx = cap;
+  }
+  if (nnzx > m->capxb) {
+    int cap = m->capxb ? 2 * m->capxb : 8;
+    while (cap < nnzx)
+      cap *= 2;
+    if (grow(ctx, (void **)&m->xcol, (size_t)cap, sizeof *m->xcol) ||
+        grow(ctx, (void **)&m->xval, (size_t)cap, sizeof *m->xval))
+      return JN_ERR_NOMEM;
+    m->capxb = cap;
+  }
   return JN_OK;
 }
 
-/* The element's effective laws and the word/mask pairs of its guard bits, from its law and
- * guard indices: done when the element is added or its law changes, never per call. */
+/* The element's effective laws, one per state of its guards: done when the element is added,
+ * never per call. */
 static void decode_element(jn_mech *m, int e) {
-  for (int side = 0; side < 2; side++)
-    jn_law_decode(&m->law[e], side, &m->eff[3 * e + side]);
-  memset(&m->eff[3 * e + 2], 0, sizeof m->eff[3 * e + 2]);
-  m->eff[3 * e + 2].f0 = m->law[e].preload; /* lifted: the static load, nothing else */
-  int g = m->guard[e], c = m->cguard[e];
-  m->rw[e] = g >= 0 ? g >> 6 : 0;
-  m->rm[e] = g >= 0 ? (jn_bits)1 << (g & 63) : 0;
-  m->lw[e] = c >= 0 ? c >> 6 : 0;
-  m->lm[e] = c >= 0 ? (jn_bits)1 << (c & 63) : 0;
+  unsigned ns = 1u << m->gcount[e];
+  for (unsigned st = 0; st < ns; st++)
+    jn_law_decode(&m->law[e], st, &m->eff[m->eoff[e] + (int)st]);
 }
 
-int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coord,
-                        const double *coef, const jn_law *law) {
-  jn_ctx *ctx = m->ctx;
-  int status;
+static int check_row(jn_ctx *ctx, const jn_mech *m, const char *name, int nterms, const int *coord,
+                     const double *coef) {
   if (nterms <= 0) return jn_fail(ctx, JN_ERR_INPUT, "element %s has no coordinates", name);
   for (int k = 0; k < nterms; k++) {
     if (coord[k] < 0 || coord[k] >= m->n)
@@ -165,45 +188,89 @@ int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coo
       if (coord[l] == coord[k])
         return jn_fail(ctx, JN_ERR_INPUT, "element %s names a coordinate twice", name);
   }
+  return JN_OK;
+}
+
+int jn_mech_add_element_rows(jn_mech *m, const char *name, int nrows, const int *nterms,
+                             const int *const *coord, const double *const *coef,
+                             const jn_law *law) {
+  jn_ctx *ctx = m->ctx;
+  int status;
+  if (nrows < 1) return jn_fail(ctx, JN_ERR_INPUT, "element %s has no rows", name);
+  for (int r = 0; r < nrows; r++)
+    if ((status = check_row(ctx, m, name, nterms[r], coord[r], coef[r])) != JN_OK) return status;
   if ((status = check_law(ctx, name, law)) != JN_OK) return status;
-  int piecewise = jn_law_is_piecewise(law), contact = law->contact, e = m->ne;
-  int nb = m->row[e];
+  jn_guard gs[JN_ELEMENT_MAX_GUARDS];
+  int ngl = jn_law_guards(law, gs), e = m->ne;
+  for (int i = 0; i < ngl; i++)
+    if (gs[i].row >= nrows)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "element %s: its law has a guard on auxiliary row %d, the element has %d "
+                     "rows",
+                     name, gs[i].row, nrows);
+  int nb = m->row[e], nxt = 0, nx = m->nx;
+  for (int r = 1; r < nrows; r++)
+    nxt += nterms[r];
+  int nnzx = m->nx ? m->xptr[m->nx] : 0;
   char *copy = jn_strdup(ctx, name);
-  if (!copy || reserve(m, e + 1, nb + nterms, m->ng + piecewise + contact) != JN_OK) {
+  if (!copy || reserve(m, e + 1, nb + nterms[0], m->ng + ngl, m->neff + (1 << ngl),
+                       nx + nrows - 1, nnzx + nxt) != JN_OK) {
     jn_dealloc(ctx, copy);
     return JN_ERR_NOMEM;
   }
   m->ename[e] = copy;
   m->law[e] = *law;
-  memcpy(m->col + nb, coord, (size_t)nterms * sizeof *coord);
-  memcpy(m->val + nb, coef, (size_t)nterms * sizeof *coef);
-  m->row[e + 1] = nb + nterms;
-  m->guard[e] = m->cguard[e] = -1;
+  memcpy(m->col + nb, coord[0], (size_t)nterms[0] * sizeof *coord[0]);
+  memcpy(m->val + nb, coef[0], (size_t)nterms[0] * sizeof *coef[0]);
+  m->row[e + 1] = nb + nterms[0];
+  m->xfirst[e] = nx;
+  m->xcount[e] = nrows - 1;
+  for (int r = 1; r < nrows; r++) {
+    int at = m->xptr[m->nx];
+    memcpy(m->xcol + at, coord[r], (size_t)nterms[r] * sizeof *coord[r]);
+    memcpy(m->xval + at, coef[r], (size_t)nterms[r] * sizeof *coef[r]);
+    m->xptr[m->nx + 1] = at + nterms[r];
+    m->nx++;
+  }
   m->rcoef[e] = m->roff[e] = 0.0;
   m->rtrack[e] = JN_TRACK_LEFT;
-  if (piecewise) {
-    m->guard[e] = m->ng;
-    m->guard_contact[m->ng] = 0;
+  m->gfirst[e] = ngl ? m->ng : 0;
+  m->gcount[e] = ngl;
+  m->cbit[e] = -1;
+  for (int i = 0; i < ngl; i++) {
+    if (gs[i].on == JN_GUARD_ON_LOAD) m->cbit[e] = i;
+    m->gspec[m->ng] = gs[i];
     m->guard_el[m->ng++] = e;
   }
-  if (contact) {
-    m->cguard[e] = m->ng;
-    m->guard_contact[m->ng] = 1;
-    m->guard_el[m->ng++] = e;
-  }
+  m->eoff[e] = m->neff;
+  m->neff += 1 << ngl;
   decode_element(m, e);
   m->ne++;
   return JN_OK;
 }
 
-int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
+int jn_mech_add_element(jn_mech *m, const char *name, int nterms, const int *coord,
+                        const double *coef, const jn_law *law) {
+  return jn_mech_add_element_rows(m, name, 1, &nterms, &coord, &coef, law);
+}
+
+/* A copy of m with every law passed through `lin` (NULL: as it is). */
+static int copy_mech(jn_ctx *ctx, const jn_mech *m, void (*lin)(jn_law *), jn_mech **out) {
   jn_mech *c = NULL;
   int status = jn_mech_create(ctx, m->n, &c);
   for (int i = 0; status == JN_OK && i < m->n; i++)
     status = jn_mech_set_coord(c, i, m->names[i] ? m->names[i] : "", m->mass[i]);
-  for (int e = 0; status == JN_OK && e < m->ne; e++)
-    status = jn_mech_add_element(c, m->ename[e], m->row[e + 1] - m->row[e], m->col + m->row[e],
-                                 m->val + m->row[e], &m->law[e]);
+  for (int e = 0; status == JN_OK && e < m->ne; e++) {
+    int nr = 1 + m->xcount[e], nt[1 + JN_ELEMENT_MAX_GUARDS];
+    const int *co[1 + JN_ELEMENT_MAX_GUARDS];
+    const double *cf[1 + JN_ELEMENT_MAX_GUARDS];
+    for (int r = 0; r < nr; r++)
+      nt[r] = r ? jn_mech_element_aux_row(m, e, r, &co[r], &cf[r])
+                : jn_mech_element_row(m, e, &co[r], &cf[r]);
+    jn_law law = m->law[e];
+    if (lin) lin(&law);
+    status = jn_mech_add_element_rows(c, m->ename[e], nr, nt, co, cf, &law);
+  }
   for (int e = 0; status == JN_OK && e < m->ne; e++)
     if (m->rcoef[e] != 0)
       status = jn_mech_set_element_road(c, e, m->rcoef[e], m->rtrack[e], m->roff[e]);
@@ -216,23 +283,21 @@ int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
   return status;
 }
 
+int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
+  return copy_mech(ctx, m, NULL, out);
+}
+
+/* The linear twin of one law: linear spring, the law's linearised damper, no contact. */
+static void linearize_law(jn_law *law) {
+  for (int p = 2; p <= JN_SPRING_MAX_DEGREE; p++)
+    law->k[p] = 0.0;
+  jn_law_kind_get(law->damper)->linearize(law);
+  law->contact = 0;
+  law->preload = 0.0;
+}
+
 int jn_mech_linearize(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
-  int status = jn_mech_clone(ctx, m, out);
-  if (status != JN_OK) return status;
-  jn_mech *c = *out;
-  for (int e = 0; e < c->ne; e++) {
-    jn_law *law = &c->law[e];
-    for (int p = 2; p <= JN_SPRING_MAX_DEGREE; p++)
-      law->k[p] = 0.0;
-    jn_law_kind_get(law->damper)->linearize(law);
-    law->contact = 0;
-    law->preload = 0.0;
-    c->guard[e] = -1;
-    c->cguard[e] = -1;
-    decode_element(c, e);
-  }
-  c->ng = 0;
-  return JN_OK;
+  return copy_mech(ctx, m, linearize_law, out);
 }
 
 int jn_mech_ndof(const jn_mech *m) { return m->n; }
@@ -243,7 +308,24 @@ const char *jn_mech_element_name(const jn_mech *m, int e) { return m->ename[e]; 
 const jn_law *jn_mech_element_law(const jn_mech *m, int e) { return &m->law[e]; }
 int jn_mech_n_guards(const jn_mech *m) { return m->ng; }
 int jn_mech_guard_element(const jn_mech *m, int j) { return m->guard_el[j]; }
-int jn_mech_guard_is_contact(const jn_mech *m, int j) { return m->guard_contact[j]; }
+int jn_mech_guard_is_contact(const jn_mech *m, int j) {
+  return m->gspec[j].kind == JN_GUARD_CONTACT;
+}
+jn_guard_kind jn_mech_guard_kind(const jn_mech *m, int j) { return m->gspec[j].kind; }
+const char *jn_mech_guard_label(const jn_mech *m, int j) { return m->gspec[j].label; }
+int jn_mech_element_guards(const jn_mech *m, int e, int *first) {
+  *first = m->gfirst[e];
+  return m->gcount[e];
+}
+
+int jn_mech_element_aux_row(const jn_mech *m, int e, int r, const int **coord,
+                            const double **coef) {
+  if (r < 1 || r > m->xcount[e]) return 0;
+  int x = m->xfirst[e] + r - 1;
+  *coord = m->xcol + m->xptr[x];
+  *coef = m->xval + m->xptr[x];
+  return m->xptr[x + 1] - m->xptr[x];
+}
 
 int jn_mech_element_row(const jn_mech *m, int e, const int **coord, const double **coef) {
   *coord = m->col + m->row[e];
@@ -357,20 +439,34 @@ void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot) {
   jn_mech_flow_bits(m, y, &bits, ydot);
 }
 
-/* The rate of V_e along the flow, B_e a. */
-static double element_rate(const jn_mech *m, int e, const double *a) { return element_u(m, e, a); }
+/* Row `r` of element e (0 its deflection row, r >= 1 an auxiliary row) times x. */
+static double guard_row_dot(const jn_mech *m, int e, int r, const double *x) {
+  if (r == 0) return element_u(m, e, x);
+  const int *col;
+  const double *val;
+  int nt = jn_mech_element_aux_row(m, e, r, &col, &val);
+  double u = 0.0;
+  for (int k = 0; k < nt; k++)
+    u += val[k] * x[col[k]];
+  return u;
+}
 
-/* Guard j at state y and time t: V_e of a damper, minus the load of a contact, with the
- * element's deflection and rate measured from the road under it. */
-static double guard_value_at(const jn_mech *m, int j, double t, const double *y) {
+/* Guard j at state y and time t: sign (row . x or x' + the road under the element) - c, or
+ * minus the load of a contact, its deflection measured from the road. */
+double jn_mech_guard_value(const jn_mech *m, int j, double t, const double *y) {
+  const jn_guard *g = &m->gspec[j];
   int e = m->guard_el[j];
   double r = 0.0, rdot = 0.0;
-  if (m->rcoef[e] != 0 && m->road) {
+  if (g->road && m->rcoef[e] != 0 && m->road) {
     jn_road_at(m->road, m->rtrack[e], m->roff[e], t, &r, &rdot);
     r *= m->rcoef[e], rdot *= m->rcoef[e];
   }
-  if (!m->guard_contact[j]) return element_u(m, e, y + m->n) + rdot;
-  return -(m->law[e].preload - jn_elaw_spring(&m->eff[3 * e], element_u(m, e, y) + r));
+  switch (g->on) {
+  case JN_GUARD_ON_LOAD:
+    return -(m->law[e].preload - jn_elaw_spring(&m->eff[m->eoff[e]], element_u(m, e, y) + r));
+  case JN_GUARD_ON_X: return g->sign * (guard_row_dot(m, e, g->row, y) + r) - g->c;
+  default: return g->sign * (guard_row_dot(m, e, g->row, y + m->n) + rdot) - g->c;
+  }
 }
 
 static void set_bit(jn_bits *bits, int j) { bits[j >> 6] |= (jn_bits)1 << (j & 63); }
@@ -385,16 +481,17 @@ int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits
   int n = m->n, undecided = 0;
   memset(bits, 0, (size_t)JN_BITS_WORDS(m->ng) * sizeof *bits);
   for (int j = 0; j < m->ng; j++) {
-    double g = guard_value_at(m, j, t, y);
+    double g = jn_mech_guard_value(m, j, t, y);
     if (g > 0)
       set_bit(bits, j);
     else if (g == 0)
       undecided++;
   }
   if (!undecided) return JN_OK;
-  /* At V_e = 0 the damper force vanishes in both branches, and at zero load a contact's force
-   * is the same lifted or not, so the accelerations do not depend on the undecided bits;
-   * V_e'' is taken by a forward difference along the flow. */
+  /* At V_e = 0 the damper force vanishes in both branches, at zero load a contact's force is
+   * the same lifted or not, and a law continuous across its guards (a knee, a stop) is the
+   * same on both sides, so the accelerations do not depend on the undecided bits; V_e'' is
+   * taken by a forward difference along the flow. */
   double *a = jn_calloc(m->ctx, (size_t)(4 * n), sizeof *a);
   if (!a) return JN_ERR_NOMEM;
   double *a2 = a + n, *y2 = a + 2 * n;
@@ -406,17 +503,26 @@ int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits
   }
   jn_kernel_accel(m, y2, bits, a2);
   for (int j = 0; j < m->ng; j++) {
-    if (guard_value_at(m, j, t, y) != 0) continue;
+    if (jn_mech_guard_value(m, j, t, y) != 0) continue;
+    const jn_guard *gs = &m->gspec[j];
     int e = m->guard_el[j];
-    if (m->guard_contact[j]) {
+    if (gs->on == JN_GUARD_ON_LOAD) {
       /* load' = -k'(U) V_e and, where V_e = 0, load'' = -k'(U) V_e' */
-      double k = jn_elaw_dU(&m->eff[3 * e], element_u(m, e, y));
-      double r1 = -k * element_u(m, e, y + n), r2 = -k * element_rate(m, e, a);
+      double k = jn_elaw_dU(&m->eff[m->eoff[e]], element_u(m, e, y));
+      double r1 = -k * element_u(m, e, y + n), r2 = -k * element_u(m, e, a);
       if (r1 < 0 || (r1 == 0 && r2 < 0)) set_bit(bits, j);
       continue;
     }
-    double r1 = element_rate(m, e, a);
-    double r2 = (element_rate(m, e, a2) - r1) / h;
+    /* g' and g'': of a velocity guard from the accelerations (the second by a difference), of
+     * a position guard from the velocities and the accelerations */
+    double r1, r2;
+    if (gs->on == JN_GUARD_ON_V) {
+      r1 = gs->sign * guard_row_dot(m, e, gs->row, a);
+      r2 = (gs->sign * guard_row_dot(m, e, gs->row, a2) - r1) / h;
+    } else {
+      r1 = gs->sign * guard_row_dot(m, e, gs->row, y + n);
+      r2 = gs->sign * guard_row_dot(m, e, gs->row, a);
+    }
     if (r1 > 0 || (r1 == 0 && r2 >= 0)) set_bit(bits, j);
   }
   jn_dealloc(m->ctx, a);
@@ -587,7 +693,7 @@ static int mech_guards(double t, const double *y, double *g, int branch, void *u
   for (int j = 0; j < m->ng; j++) {
     int e = s->dguard_row[j];
     if (e < 0 || road) {
-      g[j] = guard_value_at(m, j, t, y);
+      g[j] = jn_mech_guard_value(m, j, t, y);
       continue;
     }
     g[j] = jn_kernel_row_dot(m, e, v); /* a damper's guard, V_e, inline */
@@ -634,9 +740,16 @@ static int min_period(const jn_mech *m, double *out) {
     double sum = 0.0;
     for (int k = m->row[e]; k < m->row[e + 1]; k++)
       sum += fabs(m->val[k]);
-    double c = fmax(m->eff[3 * e].c1, m->eff[3 * e + 1].c1);
+    /* the stiffest and most damped state of the element's guards (a lifted one has neither) */
+    const jn_elaw *l = m->eff + m->eoff[e];
+    double c = l[0].c1, kl = fabs(l[0].k[1]);
+    for (int st = 1; st < 1 << m->gcount[e]; st++) {
+      if (m->cbit[e] >= 0 && ((st >> m->cbit[e]) & 1)) continue;
+      c = fmax(c, l[st].c1);
+      kl = fmax(kl, fabs(l[st].k[1]));
+    }
     for (int k = m->row[e]; k < m->row[e + 1]; k++) {
-      ks[m->col[k]] += fabs(m->val[k]) * sum * fabs(m->eff[3 * e].k[1]);
+      ks[m->col[k]] += fabs(m->val[k]) * sum * kl;
       cs[m->col[k]] += fabs(m->val[k]) * sum * fabs(c);
     }
   }
@@ -810,12 +923,16 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   }
   if (m->ng && !(s->dguard_row = jn_calloc(ctx, (size_t)m->ng, sizeof *s->dguard_row)))
     goto cleanup;
-  for (int j = 0; j < m->ng; j++)
-    s->dguard_row[j] = m->guard_contact[j] ? -1 : m->guard_el[j];
+  for (int j = 0; j < m->ng; j++) {
+    const jn_guard *gs = &m->gspec[j];
+    int plain = gs->on == JN_GUARD_ON_V && gs->row == 0 && gs->sign == 1.0 && gs->c == 0.0;
+    s->dguard_row[j] = plain ? m->guard_el[j] : -1;
+  }
   status = JN_OK;
 
-  /* A guard is named after its element; the contact of an element that also has a piecewise
-   * damper is "<element>_contact", so that names stay unique. */
+  /* A guard is named after its element; an element's guards after its first are
+   * "<element>_<suffix>" (the contact of an element with a piecewise damper
+   * "<element>_contact"), so that names stay unique. */
   const char **gnames = NULL;
   char **owned = NULL;
   if (m->ng > 0 && (!(gnames = jn_calloc(ctx, (size_t)m->ng, sizeof *gnames)) ||
@@ -828,14 +945,16 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
     int el = m->guard_el[j];
     const char *ename = m->ename[el];
     gnames[j] = ename;
-    if (m->guard_contact[j] && m->guard[el] >= 0) {
-      size_t len = strlen(ename);
-      if (!(owned[j] = jn_alloc(ctx, len + 9))) {
+    if (j > m->gfirst[el]) {
+      const char *suffix = m->gspec[j].suffix;
+      size_t len = strlen(ename), ls = strlen(suffix);
+      if (!(owned[j] = jn_alloc(ctx, len + ls + 2))) {
         status = JN_ERR_NOMEM;
         break;
       }
       memcpy(owned[j], ename, len);
-      memcpy(owned[j] + len, "_contact", 9);
+      owned[j][len] = '_';
+      memcpy(owned[j] + len + 1, suffix, ls + 1);
       gnames[j] = owned[j];
     }
   }

@@ -9,6 +9,8 @@ function(jn_add_test name)
 endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_kernel)
+# Elements with several guards: layout, names, values, the law of each state of its guards.
+jn_add_test(test_guards)
 jn_add_test(test_events)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)

@@ -111,13 +111,40 @@ JN_API const char *jn_mech_element_name(const jn_mech *m, int e);
 JN_API const jn_law *jn_mech_element_law(const jn_mech *m, int e);
 /* Row e of B: its length, and pointers to its coordinate indices and coefficients. */
 JN_API int jn_mech_element_row(const jn_mech *m, int e, const int **coord, const double **coef);
-/* Guards in element order, per element first its piecewise damper (g = V_e; branch bit set =
- * rebound, V_e >= 0), then its contact (g = spring(U_e) - preload, minus the load; branch bit
- * set = lifted). For every guard the bit is set exactly where g >= 0. Guard j (and branch bit
- * j) belongs to element jn_mech_guard_element(m, j). */
+/* Guards in element order; per element first its law's (a piecewise damper's g = V_e, bit set
+ * = rebound, V_e >= 0), then its contact's (g = spring(U_e) - preload, minus the load; bit set =
+ * lifted). For every guard the bit is set exactly where g >= 0. Guard j (and branch bit j)
+ * belongs to element jn_mech_guard_element(m, j); an element's guards are consecutive, and its
+ * law in a branch is the one of the states of its own guards (docs/conventions.md). */
 JN_API int jn_mech_n_guards(const jn_mech *m);
 JN_API int jn_mech_guard_element(const jn_mech *m, int j);
 JN_API int jn_mech_guard_is_contact(const jn_mech *m, int j);
+
+/* What a guard is, for analyses that treat them differently. */
+typedef enum {
+  JN_GUARD_DAMPER = 0, /* g = V_e: the damper's compression / rebound switch */
+  JN_GUARD_CONTACT,    /* minus the load of a unilateral contact */
+  JN_GUARD_STOP,       /* a position guard U_e = gap */
+  JN_GUARD_KNEE,       /* a velocity guard V_e = knee of a multi-stage law */
+  JN_GUARD_OTHER       /* any other affine guard (a semi-active law's velocity sign) */
+} jn_guard_kind;
+JN_API jn_guard_kind jn_mech_guard_kind(const jn_mech *m, int j);
+/* What a set bit of guard j means, a short phrase ("rebound", "lifted", ...). */
+JN_API const char *jn_mech_guard_label(const jn_mech *m, int j);
+/* The value of guard j at time t and state y = [x, x'], against the road at t. */
+JN_API double jn_mech_guard_value(const jn_mech *m, int j, double t, const double *y);
+/* Element e's guards: their count, and the index of the first in *first (0 if none). */
+JN_API int jn_mech_element_guards(const jn_mech *m, int e, int *first);
+
+/* An element with auxiliary rows that guards of its law may read besides its deflection row
+ * (row 0): rows r = 0 .. nrows - 1 with nterms[r] terms each. jn_mech_add_element is this with
+ * one row. */
+JN_API int jn_mech_add_element_rows(jn_mech *m, const char *name, int nrows, const int *nterms,
+                                    const int *const *coord, const double *const *coef,
+                                    const jn_law *law);
+/* Auxiliary row r (>= 1) of element e: its length, or 0 for a row it does not have. */
+JN_API int jn_mech_element_aux_row(const jn_mech *m, int e, int r, const int **coord,
+                                   const double **coef);
 
 /* The linearised twin: each spring keeps its linear term, each damper becomes linear with
  * the mean of its branches' linear coefficients (cubic terms dropped), and every contact
