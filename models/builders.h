@@ -21,4 +21,18 @@ extern const jn_model_kind jn_type_full_car;
 int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char *laws,
                  const char *dflt, jn_law *law);
 
+/* Semi-active dampers (models/semiactive.c): which velocity a law refers to, the keys of its
+ * law (c_min, c_max, c_sky or c_ground), read into law->p, and a network's `reference` (a
+ * mass name or "c1 NAME1 c2 NAME2 ...", at most cap terms, through coord_of). */
+enum { JN_REF_NONE = 0, JN_REF_BODY, JN_REF_WHEEL };
+int jn_law_semiactive_ref(const jn_law *law);
+int jn_kv_semiactive(jn_kv *kv, const char *section, jn_law *law);
+int jn_kv_reference(jn_kv *kv, const char *section, int (*coord_of)(void *, const char *), void *ud,
+                    int cap, int *coord, double *coef, int *nterms);
+/* The damper keys of the semi-active laws, for the `known` lists of the builders. */
+#define JN_SEMIACTIVE_KEYS                                                                         \
+  "c_min, c_max (skyhook, groundhook, clipped-skyhook, clipped-groundhook), c_sky "                \
+  "(clipped-skyhook), c_ground (clipped-groundhook)"
+#define JN_SEMIACTIVE_LAWS "skyhook|groundhook|clipped-skyhook|clipped-groundhook"
+
 #endif

@@ -41,6 +41,20 @@ element_row(int nt, const int *restrict col, const double *restrict val, const d
     a[col[k]] -= val[k] * F;
 }
 
+/* The semi-active forces on reference velocities, cw W along each such element's row: a pass
+ * over those elements only (none in most models), so the loop above stays as it was. */
+static inline void ref_forces(const jn_mech *m, const jn_bits *bits, const jn_elaw *const *tab,
+                              const double *v, double *a) {
+  for (int i = 0; i < m->nref; i++) {
+    int e = m->ref_el[i];
+    const jn_elaw *l = tab ? tab[e] : jn_kernel_law(m, e, bits);
+    if (l->cw == 0.0) continue;
+    double F = l->cw * jn_kernel_ref_dot(m, e, v);
+    for (int k = m->row[e]; k < m->row[e + 1]; k++)
+      a[m->col[k]] -= m->val[k] * F;
+  }
+}
+
 /* One body for both ways of naming the branch: resolved laws (tab) or bits, with or without
  * the road's shift of every deflection (sh: dU then dV, 2 ne values). Inlined into each
  * caller, so the tests on tab and sh are decided at compile time. */
@@ -64,6 +78,7 @@ accel(const jn_mech *m, const double *y, const jn_bits *bits, const jn_elaw *con
     default: element_row(nt, col + k0, val + k0, x, v, l, she, ne, a); break;
     }
   }
+  ref_forces(m, bits, tab, v, a);
   const double *restrict mass = m->mass;
   for (int i = 0; i < n; i++)
     a[i] /= mass[i];
@@ -110,6 +125,19 @@ void jn_kernel_dense(const jn_mech *m, const double *dU, const double *dV, doubl
       }
 }
 
+/* cw B_e^T R_e (R_e the element's auxiliary row 1) into the n x n block at `at` (leading
+ * dimension ld, column-major), each row a divided by mass a when `per_mass`, negated then: the
+ * damping of a force cw W along the element's row. */
+static void add_ref_block(const jn_mech *m, int e, double cw, double *at, int ld, int per_mass) {
+  int r = m->xfirst[e], n = m->n;
+  for (int a = m->row[e]; a < m->row[e + 1]; a++)
+    for (int k = m->xptr[r]; k < m->xptr[r + 1]; k++) {
+      double w = cw * m->val[a] * m->xval[k];
+      if (per_mass) w = -w / m->mass[m->col[a]];
+      at[(size_t)(per_mass ? n + m->xcol[k] : m->xcol[k]) * (size_t)ld + (size_t)m->col[a]] += w;
+    }
+}
+
 void jn_kernel_jacobian(const jn_mech *m, const double *y, const jn_bits *bits, double *J) {
   int n = m->n, N = 2 * n;
   memset(J, 0, (size_t)N * (size_t)N * sizeof *J);
@@ -126,6 +154,7 @@ void jn_kernel_jacobian(const jn_mech *m, const double *y, const jn_bits *bits, 
         J[m->col[b] * N + n + m->col[a]] += w * dU;
         J[(n + m->col[b]) * N + n + m->col[a]] += w * dV;
       }
+    if (l->cw != 0.0) add_ref_block(m, e, l->cw, J + n, N, 1);
   }
 }
 
@@ -142,6 +171,7 @@ void jn_kernel_linear(const jn_mech *m, const jn_bits *bits, double *K, double *
         if (K) K[at] += k * m->val[a] * m->val[b];
         if (C) C[at] += c * m->val[a] * m->val[b];
       }
+    if (C && l->cw != 0.0) add_ref_block(m, e, l->cw, C, n, 0);
   }
 }
 
@@ -149,7 +179,7 @@ double jn_kernel_dissipation(const jn_mech *m, const double *y, const jn_bits *b
   double P = 0.0;
   for (int e = 0; e < m->ne; e++) {
     double V = jn_kernel_row_dot(m, e, y + m->n);
-    P += V * jn_elaw_damper(jn_kernel_law(m, e, bits), V);
+    P += V * jn_kernel_damper_force(m, e, jn_kernel_law(m, e, bits), V, y + m->n);
   }
   return P;
 }

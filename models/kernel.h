@@ -1,9 +1,9 @@
 /* The element kernel, private to the library: the mechanical form laid out as contiguous
  * arrays (B by rows, the masses, every element's guards, and its law decoded once per state
- * of those guards into an effective law of plain coefficients), and the one set of functions that evaluates it: the
- * deflections, the element forces, the accelerations, the tangents dF/dU and dF/dV, their
- * assembly into stiffness and damping matrices, the energy and the dissipated power. The
- * simulator's flow and Jacobian (models/mech.c), linear modes, both NNM methods, the skeleton
+ * of those guards into an effective law of plain coefficients), and the one set of functions that
+ * evaluates it: the deflections, the element forces, the accelerations, the tangents dF/dU and
+ * dF/dV, their assembly into stiffness and damping matrices, the energy and the dissipated power.
+ * The simulator's flow and Jacobian (models/mech.c), linear modes, both NNM methods, the skeleton
  * and the ROM (analysis/) all evaluate elements through it, so that an element law is written
  * once: in the law table (models/laws.c), which decodes it into the effective form here. */
 #ifndef JOUNCE_MODELS_KERNEL_H
@@ -12,12 +12,16 @@
 #include "jounce/mech.h"
 
 /* The law of one element in one state of its guards (a damper side, a valve stage, in or off
- * a stop, lifted), as the kernel evaluates it: F = f0 + sum_{p=1..deg} k[p] U^p + V (c1 + c3 V^2). A lifted
- * contact is the law with only f0 = preload. */
+ * a stop, lifted), as the kernel evaluates it: F = f0 + sum_{p=1..deg} k[p] U^p + V (c1 + c3 V^2).
+ * A lifted contact is the law with only f0 = preload. */
 typedef struct {
   double k[JN_SPRING_MAX_DEGREE + 1]; /* k[0] is 0 */
   double c1, c3, f0;
   int deg; /* the highest non-zero spring degree (0: no spring) */
+  /* A semi-active law's force on its reference velocity: F += cw W, W = the element's auxiliary
+   * row 1 times x' (models/law_clipped.c); 0 for every other law. The kernel evaluates it in a
+   * pass of its own over the elements that have one (jn_mech.ref_el). */
+  double cw;
 } jn_elaw;
 
 /* sum_{p=1..deg} k[p] U^p by Horner, unrolled (the same operations as the loop from deg). */
@@ -62,7 +66,10 @@ static inline double jn_elaw_damper(const jn_elaw *l, double V) {
  * auxiliary row r (jn_mech_add_element_rows: a skyhook's body-corner velocity); `road` adds
  * the road under the element (own row only). Bit j of the branch is set exactly where g_j >= 0
  * (switching/'s sign rule). */
-typedef enum { JN_GUARD_ON_X = 0, JN_GUARD_ON_V, JN_GUARD_ON_LOAD } jn_guard_on;
+typedef enum { JN_GUARD_ON_X = 0, JN_GUARD_ON_V, JN_GUARD_ON_LOAD, JN_GUARD_ON_SLIDE } jn_guard_on;
+/* ON_SLIDE: the sliding guard of an on-off semi-active damper (models/slide.c), which is no
+ * sign of the state: its bit is set while the damper slides on its switching surface, and the
+ * automaton's transition rule (models/mech.c) sets and clears it. */
 
 typedef struct {
   int on, row, road;
@@ -70,7 +77,17 @@ typedef struct {
   jn_guard_kind kind;
   const char *suffix; /* guard name = element name, or "<element>_<suffix>" after the first */
   const char *label;  /* what a set bit means: "rebound", "lifted", "in the rebound stop" */
+  /* ON_V on an auxiliary row: plus mix times the element's own V_e (with the road's rate), so
+   * that a guard may be a plane such as W - (c_min / c_ref) V = 0 (models/law_clipped.c) */
+  double mix;
 } jn_guard;
+
+/* An on-off semi-active damper that can slide on its switching surface W = 0: its element,
+ * the guards of W, of V and the sliding guard (models/slide.c). */
+typedef struct {
+  int e, gw, gv, gs;
+} jn_slide_el;
+#define JN_SLIDE_MAX 16
 
 /* Most guards one element may have; its laws are indexed by their states (2^count). */
 #define JN_ELEMENT_MAX_GUARDS 8
@@ -135,6 +152,12 @@ struct jn_mech {
   int *rtrack;
   int nroad; /* elements with rcoef != 0 */
   const jn_road *road;
+  /* Semi-active laws: the elements whose force has a term on their reference velocity (cw of
+   * some state), and the on-off dampers that can slide (models/slide.c). */
+  int nref, capref;
+  int *ref_el;
+  int nslide;
+  jn_slide_el slide[JN_SLIDE_MAX];
 };
 
 /* Bits first .. first + count - 1 of a bit vector, as an unsigned (count <= 32). */
@@ -163,6 +186,25 @@ static inline void jn_kernel_uv_of(const jn_mech *m, int e, const double *y, dou
   }
   *U = u;
   *V = w;
+}
+
+/* Auxiliary row 1 of element e times x: a semi-active law's reference velocity W for x the
+ * velocities (times its guard's sign), its rate for the accelerations; 0 without the row. */
+static inline double jn_kernel_ref_dot(const jn_mech *m, int e, const double *x) {
+  if (m->xcount[e] < 1) return 0.0;
+  int r = m->xfirst[e];
+  double w = 0.0;
+  for (int k = m->xptr[r]; k < m->xptr[r + 1]; k++)
+    w += m->xval[k] * x[m->xcol[k]];
+  return w;
+}
+
+/* The damper part of element e's force with law l at rate V, velocities v: V (c1 + c3 V^2)
+ * plus a semi-active law's cw W. */
+static inline double jn_kernel_damper_force(const jn_mech *m, int e, const jn_elaw *l, double V,
+                                            const double *v) {
+  double F = jn_elaw_damper(l, V);
+  return l->cw != 0.0 ? F + l->cw * jn_kernel_ref_dot(m, e, v) : F;
 }
 
 /* U = B x and V = B x' of every element (y = [x, x']). */

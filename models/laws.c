@@ -14,8 +14,8 @@
 /* ---- the law table: one line per law ----------------------------------------------------
  * A law is registered by one line here and written in one place: its coefficient check, its
  * guards, its decoding into the effective law of each state of those guards (models/kernel.h),
- * and its linearised twin. Forces, derivatives, series forms, energies and guards all follow from the decoded
- * law, so nothing else in the library names a law. */
+ * and its linearised twin. Forces, derivatives, series forms, energies and guards all follow from
+ * the decoded law, so nothing else in the library names a law. */
 
 static const char *check_none(const jn_law *law) {
   return law->c1[0] == 0 && law->c1[1] == 0 && law->c3[0] == 0 && law->c3[1] == 0
@@ -50,8 +50,8 @@ static int guards_none(const jn_law *law, jn_guard *out) {
 }
 
 /* A two-sided damper's one guard: g = V_e (with the road's rate), bit set = rebound. */
-static const jn_guard damper_guard = {JN_GUARD_ON_V, 0, 1, 1.0, 0.0, JN_GUARD_DAMPER, "damper",
-                                      "rebound"};
+static const jn_guard damper_guard = {JN_GUARD_ON_V,   0,        1,         1.0, 0.0,
+                                      JN_GUARD_DAMPER, "damper", "rebound", 0.0};
 
 int jn_law_damper_guard(const jn_law *law, jn_guard *out) {
   (void)law;
@@ -76,12 +76,22 @@ static const jn_law_kind law_pwl = {"piecewise-linear", check_pwl, jn_law_damper
                                     decode_direct, linearize_mean};
 static const jn_law_kind law_pwc = {"piecewise-cubic", check_any, jn_law_damper_guard,
                                     decode_direct, linearize_mean};
-extern const jn_law_kind jn_law_stiffening; /* models/law_stiffening.c */
+extern const jn_law_kind jn_law_stiffening;                 /* models/law_stiffening.c */
+extern const jn_law_kind jn_law_skyhook, jn_law_groundhook; /* law_onoff.c */
+extern const jn_law_kind jn_law_clipped_skyhook, jn_law_clipped_groundhook; /* law_clipped.c */
 
 /* The law id (jn_damper_law) is the position in this table; the built-in ones are named in
  * jounce/mech.h, a law added here is found by its name (jn_damper_law_from_name). */
 static const jn_law_kind *const kinds[] = {
-    &law_none, &law_linear, &law_pwl, &law_pwc, &jn_law_stiffening,
+    &law_none,
+    &law_linear,
+    &law_pwl,
+    &law_pwc,
+    &jn_law_stiffening,
+    &jn_law_skyhook,
+    &jn_law_groundhook,
+    &jn_law_clipped_skyhook,
+    &jn_law_clipped_groundhook,
 };
 #define N_KINDS ((int)(sizeof kinds / sizeof *kinds))
 
@@ -114,8 +124,8 @@ int jn_law_is_piecewise(const jn_law *law) {
   return law_guards(law, g) > 0;
 }
 
-static const jn_guard contact_guard = {JN_GUARD_ON_LOAD, 0, 1, 1.0, 0.0, JN_GUARD_CONTACT,
-                                       "contact", "lifted"};
+static const jn_guard contact_guard = {JN_GUARD_ON_LOAD, 0,         1,        1.0, 0.0,
+                                       JN_GUARD_CONTACT, "contact", "lifted", 0.0};
 
 /* The order of an element's guards, which the state bits of jn_law_decode follow: the law's,
  * then the contact's. */

@@ -14,6 +14,7 @@
 #include "jounce/limits.h"
 #include "jounce/road.h"
 #include "models/kernel.h"
+#include "models/slide.h"
 
 int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
   *out = NULL;
@@ -42,10 +43,10 @@ void jn_mech_free(jn_mech *m) {
       jn_dealloc(ctx, m->names[i]);
   for (int e = 0; e < m->ne; e++)
     jn_dealloc(ctx, m->ename[e]);
-  void *arrays[] = {m->names,  m->mass,   m->ename,    m->law,   m->eff,    m->eoff,
-                    m->row,    m->col,    m->val,      m->gfirst, m->gcount, m->cbit,
-                    m->xfirst, m->xcount, m->xptr,     m->xcol,   m->xval,   m->guard_el,
-                    m->gspec,  m->rcoef,  m->roff,     m->rtrack};
+  void *arrays[] = {m->names,  m->mass,   m->ename, m->law,    m->eff,    m->eoff,
+                    m->row,    m->col,    m->val,   m->gfirst, m->gcount, m->cbit,
+                    m->xfirst, m->xcount, m->xptr,  m->xcol,   m->xval,   m->guard_el,
+                    m->gspec,  m->rcoef,  m->roff,  m->rtrack, m->ref_el};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
   jn_dealloc(ctx, m);
@@ -208,13 +209,15 @@ int jn_mech_add_element_rows(jn_mech *m, const char *name, int nrows, const int 
                      "element %s: its law has a guard on auxiliary row %d, the element has %d "
                      "rows",
                      name, gs[i].row, nrows);
+  if ((status = jn_semiactive_check(m, name, nrows, nterms, coord, coef, gs, ngl)) != JN_OK)
+    return status;
   int nb = m->row[e], nxt = 0, nx = m->nx;
   for (int r = 1; r < nrows; r++)
     nxt += nterms[r];
   int nnzx = m->nx ? m->xptr[m->nx] : 0;
   char *copy = jn_strdup(ctx, name);
-  if (!copy || reserve(m, e + 1, nb + nterms[0], m->ng + ngl, m->neff + (1 << ngl),
-                       nx + nrows - 1, nnzx + nxt) != JN_OK) {
+  if (!copy || reserve(m, e + 1, nb + nterms[0], m->ng + ngl, m->neff + (1 << ngl), nx + nrows - 1,
+                       nnzx + nxt) != JN_OK) {
     jn_dealloc(ctx, copy);
     return JN_ERR_NOMEM;
   }
@@ -245,6 +248,7 @@ int jn_mech_add_element_rows(jn_mech *m, const char *name, int nrows, const int 
   m->eoff[e] = m->neff;
   m->neff += 1 << ngl;
   decode_element(m, e);
+  jn_semiactive_add(m, e);
   m->ne++;
   return JN_OK;
 }
@@ -432,11 +436,23 @@ double jn_mech_dissipation(const jn_mech *m, const double *y, int branch) {
 void jn_mech_flow_bits(const jn_mech *m, const double *y, const jn_bits *bits, double *ydot) {
   memcpy(ydot, y + m->n, (size_t)m->n * sizeof *ydot);
   jn_kernel_accel(m, y, bits, ydot + m->n);
+  int mask = m->nslide ? jn_slide_mask(m, bits) : 0;
+  if (mask) jn_slide_correct(m, mask, ydot + m->n, NULL);
 }
 
 void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot) {
   jn_bits bits = (jn_bits)(unsigned)branch;
   jn_mech_flow_bits(m, y, &bits, ydot);
+}
+
+/* V_e at time t from the velocities v, with the road's rate under the element. */
+static double element_rate_at(const jn_mech *m, int e, double t, const double *v) {
+  double V = element_u(m, e, v), r, rdot;
+  if (m->rcoef[e] != 0 && m->road) {
+    jn_road_at(m->road, m->rtrack[e], m->roff[e], t, &r, &rdot);
+    V += m->rcoef[e] * rdot;
+  }
+  return V;
 }
 
 /* Row `r` of element e (0 its deflection row, r >= 1 an auxiliary row) times x. */
@@ -465,8 +481,12 @@ double jn_mech_guard_value(const jn_mech *m, int j, double t, const double *y) {
   case JN_GUARD_ON_LOAD:
     return -(m->law[e].preload - jn_elaw_spring(&m->eff[m->eoff[e]], element_u(m, e, y) + r));
   case JN_GUARD_ON_X: return g->sign * (guard_row_dot(m, e, g->row, y) + r) - g->c;
-  default: return g->sign * (guard_row_dot(m, e, g->row, y + m->n) + rdot) - g->c;
+  case JN_GUARD_ON_SLIDE: return -1.0; /* not a sign: clear unless the automaton slides */
+  default: break;
   }
+  double val = g->sign * (guard_row_dot(m, e, g->row, y + m->n) + rdot) - g->c;
+  if (g->mix != 0.0) val += g->mix * element_rate_at(m, e, t, y + m->n);
+  return val;
 }
 
 static void set_bit(jn_bits *bits, int j) { bits[j >> 6] |= (jn_bits)1 << (j & 63); }
@@ -516,9 +536,10 @@ int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits
     /* g' and g'': of a velocity guard from the accelerations (the second by a difference), of
      * a position guard from the velocities and the accelerations */
     double r1, r2;
+    if (gs->on == JN_GUARD_ON_SLIDE) continue;
     if (gs->on == JN_GUARD_ON_V) {
-      r1 = gs->sign * guard_row_dot(m, e, gs->row, a);
-      r2 = (gs->sign * guard_row_dot(m, e, gs->row, a2) - r1) / h;
+      r1 = gs->sign * guard_row_dot(m, e, gs->row, a) + gs->mix * element_u(m, e, a);
+      r2 = (gs->sign * guard_row_dot(m, e, gs->row, a2) + gs->mix * element_u(m, e, a2) - r1) / h;
     } else {
       r1 = gs->sign * guard_row_dot(m, e, gs->row, y + n);
       r2 = gs->sign * guard_row_dot(m, e, gs->row, a);
@@ -602,7 +623,7 @@ static int driven_flow(const mech_sys *s, double t, const double *y, double *ydo
     double p = 0.0;
     for (int e = 0; e < ne; e++) {
       double V = jn_kernel_row_dot(m, e, y + n) + sh[ne + e];
-      p += V * jn_elaw_damper(laws ? laws[e] : jn_kernel_law(m, e, bits), V);
+      p += V * jn_kernel_damper_force(m, e, laws ? laws[e] : jn_kernel_law(m, e, bits), V, y + n);
     }
     ydot[2 * n] = p;
   }
@@ -621,32 +642,121 @@ static void element_uv_at(const jn_mech *m, int e, double t, const double *y, do
   *V += m->rcoef[e] * rdot;
 }
 
-static int mech_flow_bits(double t, const double *y, double *ydot, const jn_bits *bits, void *ud) {
-  const mech_sys *s = ud;
-  if (driven(s->m)) return driven_flow(s, t, y, ydot, bits, NULL);
+/* The on-off dampers that slide in branch `bits` (models/slide.c): their forces lambda, which
+ * keep every sliding W' = 0, added to the accelerations of ydot (decoded without them), and
+ * lambda V to the dissipated power; lam (may be NULL) receives them. */
+static int slide_flow(const mech_sys *s, double t, const double *y, const jn_bits *bits,
+                      double *ydot, double *lam) {
+  const jn_mech *m = s->m;
+  int mask = m->nslide ? jn_slide_mask(m, bits) : 0;
+  if (!mask) return 0;
+  double l[JN_SLIDE_MAX];
+  if (jn_slide_correct(m, mask, ydot + s->n, l) != 0) return -1;
+  for (int i = 0; i < m->nslide; i++) {
+    if (!(mask >> i & 1)) continue;
+    if (s->diss) ydot[2 * s->n] += l[i] * element_rate_at(m, m->slide[i].e, t, y + s->n);
+    if (lam) lam[i] = l[i];
+  }
+  return 0;
+}
+
+/* The flow of branch `bits`, and the sliding dampers' forces into lam (may be NULL). */
+static int flow_bits_lam(const mech_sys *s, double t, const double *y, double *ydot,
+                         const jn_bits *bits, double *lam) {
+  if (driven(s->m)) {
+    if (driven_flow(s, t, y, ydot, bits, NULL) != 0) return -1;
+    return slide_flow(s, t, y, bits, ydot, lam);
+  }
   int n = s->n;
   memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
   jn_kernel_accel(s->m, y, bits, ydot + n);
   if (s->diss) ydot[2 * n] = jn_kernel_dissipation(s->m, y, bits);
-  return 0;
+  return slide_flow(s, t, y, bits, ydot, lam);
+}
+
+static int mech_flow_bits(double t, const double *y, double *ydot, const jn_bits *bits, void *ud) {
+  return flow_bits_lam(ud, t, y, ydot, bits, NULL);
+}
+
+/* The flow of an int branch, and the sliding dampers' forces into lam (may be NULL). */
+static int flow_branch(const mech_sys *s, double t, const double *y, double *ydot, int branch,
+                       double *lam) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  if (!s->tab) return flow_bits_lam(s, t, y, ydot, &w, lam);
+  int n = s->n;
+  const jn_elaw *const *laws = s->tab + (size_t)branch * (size_t)s->m->ne;
+  if (driven(s->m)) {
+    if (driven_flow(s, t, y, ydot, NULL, laws) != 0) return -1;
+  } else {
+    memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
+    jn_kernel_accel_laws(s->m, y, laws, ydot + n);
+    if (s->diss) ydot[2 * n] = jn_kernel_dissipation(s->m, y, &w);
+  }
+  return s->m->nslide ? slide_flow(s, t, y, &w, ydot, lam) : 0;
 }
 
 static int mech_flow(double t, const double *y, double *ydot, int branch, void *ud) {
-  const mech_sys *s = ud;
-  if (!s->tab) {
-    jn_bits w = (jn_bits)(unsigned)branch;
-    return mech_flow_bits(t, y, ydot, &w, ud);
-  }
+  return flow_branch(ud, t, y, ydot, branch, NULL);
+}
+
+static int find_slot(const mech_sys *s, int row, int col);
+
+/* The semi-active terms of the Jacobian: a force cw W along element e's row adds cw B_e^T R_e
+ * to the damping block (R_e's coordinates are the element's, so the slots exist) and, with
+ * the dissipated power, d(V cw W)/dx' = cw (W B_e + V R_e) to its row. */
+static void ref_jac(const mech_sys *s, const double *y, const jn_bits *bits, double *val) {
+  const jn_mech *m = s->m;
   int n = s->n;
-  const jn_elaw *const *laws = s->tab + (size_t)branch * (size_t)s->m->ne;
-  if (driven(s->m)) return driven_flow(s, t, y, ydot, NULL, laws);
-  memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
-  jn_kernel_accel_laws(s->m, y, laws, ydot + n);
-  if (s->diss) {
-    jn_bits w = (jn_bits)(unsigned)branch;
-    ydot[2 * n] = jn_kernel_dissipation(s->m, y, &w);
+  for (int i = 0; i < m->nref; i++) {
+    int e = m->ref_el[i], r = m->xfirst[e];
+    const jn_elaw *l = jn_kernel_law(m, e, bits);
+    if (l->cw == 0.0) continue;
+    for (int a = m->row[e]; a < m->row[e + 1]; a++)
+      for (int k = m->xptr[r]; k < m->xptr[r + 1]; k++) {
+        int slot = find_slot(s, n + m->col[a], n + m->xcol[k]);
+        if (slot >= 0) val[slot] -= l->cw * m->val[a] * m->xval[k] / m->mass[m->col[a]];
+      }
+    if (!s->diss) continue;
+    double W = jn_kernel_ref_dot(m, e, y + n), V = jn_kernel_row_dot(m, e, y + n);
+    for (int a = m->row[e]; a < m->row[e + 1]; a++)
+      val[s->diss_slot[m->col[a]]] += l->cw * W * m->val[a];
+    for (int k = m->xptr[r]; k < m->xptr[r + 1]; k++)
+      val[s->diss_slot[m->xcol[k]]] += l->cw * V * m->xval[k];
   }
-  return 0;
+}
+
+/* Sliding dampers: the accelerations are a0 - M^-1 Bs^T D^-1 R a0 (models/slide.c), so their
+ * Jacobian is J0 - M^-1 Bs^T D^-1 R J0, column by column, within the pattern (entries it
+ * would add outside B^T B's pattern, the coupling of a corner to the others through the
+ * body, are left out: the Newton matrix is then approximate, the flow exact). */
+static void slide_jac(const mech_sys *s, const jn_bits *bits, double *val) {
+  const jn_mech *m = s->m;
+  int mask = jn_slide_mask(m, bits), n = s->n;
+  if (!mask) return;
+  for (int c = 0; c < s->ns; c++) {
+    double r[JN_SLIDE_MAX];
+    int k = 0;
+    for (int i = 0; i < m->nslide; i++) {
+      if (!(mask >> i & 1)) continue;
+      int e = m->slide[i].e, x = m->xfirst[e];
+      double sum = 0.0;
+      for (int q = s->colptr[c]; q < s->colptr[c + 1]; q++)
+        for (int t = m->xptr[x]; t < m->xptr[x + 1]; t++)
+          if (s->rowind[q] == n + m->xcol[t]) sum += m->xval[t] * val[q];
+      r[k++] = sum;
+    }
+    if (jn_slide_solve(m, mask, r) != 0) return;
+    k = 0;
+    for (int i = 0; i < m->nslide; i++) {
+      if (!(mask >> i & 1)) continue;
+      int e = m->slide[i].e;
+      for (int t = m->row[e]; t < m->row[e + 1]; t++) {
+        int slot = find_slot(s, n + m->col[t], c);
+        if (slot >= 0) val[slot] -= m->val[t] * r[k] / m->mass[m->col[t]];
+      }
+      k++;
+    }
+  }
 }
 
 static int mech_jac_bits(double t, const double *y, double *val, const jn_bits *bits, void *ud) {
@@ -673,6 +783,8 @@ static int mech_jac_bits(double t, const double *y, double *val, const jn_bits *
         val[s->diss_slot[m->col[k]]] += g * m->val[k];
     }
   }
+  if (m->nref) ref_jac(s, y, bits, val);
+  if (m->nslide) slide_jac(s, bits, val);
   return 0;
 }
 
@@ -680,6 +792,8 @@ static int mech_jac(double t, const double *y, double *val, int branch, void *ud
   jn_bits w = (jn_bits)(unsigned)branch;
   return mech_jac_bits(t, y, val, &w, ud);
 }
+
+static int slide_guards(const mech_sys *s, double t, const double *y, int branch, double *g);
 
 /* A damper's guard is V_e; a contact's is the tension it would have to carry, spring(U_e) -
  * preload (minus its load), a function of the position only, evaluated with the contact
@@ -698,6 +812,95 @@ static int mech_guards(double t, const double *y, double *g, int branch, void *u
     }
     g[j] = jn_kernel_row_dot(m, e, v); /* a damper's guard, V_e, inline */
   }
+  return m->nslide ? slide_guards(s, t, y, branch, g) : 0;
+}
+
+/* ---- sliding on-off dampers: guards, directions and the transition rule ---------------- */
+
+/* The flow of branch b at (t, y) with the sliding forces in lam, into a scratch block of
+ * 2n + 1 values (*a, from jn_alloc: the caller frees it). */
+static int flow_lam(const mech_sys *s, double t, const double *y, int b, double *lam, double **a) {
+  if (!(*a = jn_alloc(s->m->ctx, ((size_t)s->ns + 1) * sizeof **a))) return -1;
+  return flow_branch(s, t, y, *a, b, lam);
+}
+
+/* While damper i slides, its W guard is held on its side (W stays 0 along the sliding flow:
+ * no crossing may be seen in the rounding) and its sliding guard is the margin of lambda; off
+ * the surface the sliding guard is a constant 1 that never falls. */
+static int slide_guards(const mech_sys *s, double t, const double *y, int branch, double *g) {
+  const jn_mech *m = s->m;
+  jn_bits w = (jn_bits)(unsigned)branch;
+  int mask = jn_slide_mask(m, &w);
+  for (int i = 0; i < m->nslide; i++) {
+    const jn_slide_el *d = &m->slide[i];
+    g[d->gs] = 1.0;
+    if (mask >> i & 1) g[d->gw] = JN_BITS_GET(&w, d->gw) ? 1.0 : -1.0;
+  }
+  if (!mask) return 0;
+  double lam[JN_SLIDE_MAX], *a = NULL;
+  int rc = flow_lam(s, t, y, branch, lam, &a);
+  for (int i = 0; rc == 0 && i < m->nslide; i++)
+    if (mask >> i & 1)
+      g[m->slide[i].gs] =
+          jn_slide_margin(m, i, lam[i], element_rate_at(m, m->slide[i].e, t, y + s->n));
+  jn_dealloc(m->ctx, a);
+  return rc;
+}
+
+static void put_bit(jn_bits *bits, int j, int on) {
+  jn_bits mask = (jn_bits)1 << (j & 63);
+  bits[j >> 6] = on ? bits[j >> 6] | mask : bits[j >> 6] & ~mask;
+}
+
+/* The sign rule, and the sliding guards: a crossing of a sign guard flips its bit; a damper
+ * whose W guard fired and whose new side's flow pushes it back onto W = 0 (the old side's did,
+ * or it would not have crossed) slides from here; a sliding damper whose margin fell leaves
+ * W = 0 to the side whose force lambda reached (c_max where the W and V bits agree). */
+static int mech_transition(double t, const double *y, const int *fired, int branch, int *next,
+                           void *ud) {
+  const mech_sys *s = ud;
+  const jn_mech *m = s->m;
+  jn_bits w = (jn_bits)(unsigned)branch;
+  int old = jn_slide_mask(m, &w), rc = 0, n = s->n;
+  for (int j = 0; j < m->ng; j++)
+    if (fired[j] && m->gspec[j].on != JN_GUARD_ON_SLIDE) put_bit(&w, j, fired[j] > 0);
+  double lam[JN_SLIDE_MAX], *a = NULL;
+  if (old && (rc = flow_lam(s, t, y, branch, lam, &a)) == 0)
+    for (int i = 0; i < m->nslide; i++) {
+      const jn_slide_el *d = &m->slide[i];
+      if (!(old >> i & 1) || !fired[d->gs]) continue;
+      double V = element_rate_at(m, d->e, t, y + n);
+      int v = JN_BITS_GET(&w, d->gv), to_max = jn_slide_leaves_to_max(m, i, lam[i], V);
+      put_bit(&w, d->gw, to_max ? v : !v);
+      put_bit(&w, d->gs, 0);
+    }
+  jn_dealloc(m->ctx, a);
+  a = NULL;
+  int entering = 0;
+  for (int i = 0; i < m->nslide; i++)
+    entering |= !(old >> i & 1) && fired[m->slide[i].gw];
+  if (rc == 0 && entering && (rc = flow_lam(s, t, y, (int)w, NULL, &a)) == 0) {
+    jn_bits now = w;
+    for (int i = 0; i < m->nslide; i++) {
+      const jn_slide_el *d = &m->slide[i];
+      if ((old >> i & 1) || !fired[d->gw]) continue;
+      double rate = jn_slide_ref_rate(m, i, a + n);
+      if (JN_BITS_GET(&now, d->gw) ? rate < 0 : rate > 0) put_bit(&w, d->gs, 1);
+    }
+  }
+  jn_dealloc(m->ctx, a);
+  *next = (int)w;
+  return rc;
+}
+
+/* The sign rule's directions, and the sliding guards only ever fall. */
+static int mech_guard_dirs(int branch, int *dir, void *ud) {
+  const jn_mech *m = ((const mech_sys *)ud)->m;
+  jn_bits w = (jn_bits)(unsigned)branch;
+  for (int j = 0; j < m->ng; j++)
+    dir[j] = JN_BITS_GET(&w, j) ? JN_DIR_FALLING : JN_DIR_RISING;
+  for (int i = 0; i < m->nslide; i++)
+    dir[m->slide[i].gs] = JN_DIR_FALLING;
   return 0;
 }
 
@@ -993,10 +1196,22 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
     d.jac_bits = mech_jac_bits;
     d.initial_bits = mech_initial_bits;
   }
+  /* on-off semi-active dampers slide on their switching surfaces: the sign rule plus the
+   * sliding guards, which are no signs (models/slide.c) */
+  if (m->nslide) {
+    d.sign_branches = 0;
+    d.transition = mech_transition;
+    d.guard_dirs = mech_guard_dirs;
+  }
   d.user_data = s;
   d.free_user_data = mech_sys_free;
   if (status == JN_ERR_NOMEM) /* a guard name could not be made */
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory naming the guards");
+  else if (m->nslide && wide)
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "%d guards with on-off semi-active dampers: sliding in a model of more "
+                     "than %d guards is not yet there",
+                     m->ng, JN_BRANCH_MAX_BITS);
   else
     status = jn_system_create(ctx, &d, out);
   for (int j = 0; owned && j < m->ng; j++)

@@ -1,6 +1,7 @@
 /* The quarter car of the paper's eq. (4.1)-(4.2): body x1 on a spring and damper over the
  * wheel x2, the wheel on a linear tyre. Spring linear or cubic (k1 U + k3 U^3), damper linear,
- * piecewise-linear or piecewise-cubic in V = x1' - x2' (V < 0 compression). Written in the
+ * piecewise-linear or piecewise-cubic in V = x1' - x2' (V < 0 compression), or semi-active
+ * (skyhook on x1', groundhook on x2', on-off or clipped). Written in the
  * mechanical form: element "suspension" U = x1 - x2, element "tyre" U = x2. */
 #include "jounce/road.h"
 #include "models/builders.h"
@@ -17,8 +18,9 @@ static const char *qc_known(const char *section) {
            {"wheel", "mass"},
            {"tyre", "stiffness"},
            {"spring", "law (linear|cubic), k1, k3 (cubic)"},
-           {"damper", "law (linear|piecewise-linear|piecewise-cubic), c (linear), c1_compression, "
-                      "c1_rebound, c3_compression, c3_rebound (piecewise-cubic)"}};
+           {"damper", "law (linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS
+                      "), c (linear), c1_compression, c1_rebound, c3_compression, c3_rebound "
+                      "(piecewise-cubic), " JN_SEMIACTIVE_KEYS}};
   for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
     if (strcmp(section, k[i].section) == 0) return k[i].keys;
   return NULL;
@@ -40,19 +42,24 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
   if (strcmp(spring_law, "cubic") == 0 &&
       (status = jn_kv_number(kv, "spring", "k3", -HUGE_VAL, HUGE_VAL, 1, 0, &susp.k[3])))
     return status;
-  if ((status = jn_kv_damper(kv, "damper", "law", "linear|piecewise-linear|piecewise-cubic", NULL,
+  if ((status = jn_kv_damper(kv, "damper", "law",
+                             "linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS, NULL,
                              &susp)))
     return status;
   tyre.k[1] = ct;
   tyre.damper = JN_DAMPER_NONE;
   if ((status = jn_kv_check_unused(kv, qc_known))) return status;
 
-  const int susp_coord[2] = {0, 1}, tyre_coord[1] = {1};
-  const double susp_coef[2] = {1.0, -1.0}, tyre_coef[1] = {1.0};
+  /* a semi-active damper's reference velocity, row 1: the body's (skyhook) or the wheel's */
+  int ref = jn_law_semiactive_ref(&susp), nrows = ref ? 2 : 1;
+  const int susp_coord[2] = {0, 1}, tyre_coord[1] = {1}, ref_coord[1] = {ref == JN_REF_WHEEL};
+  const double susp_coef[2] = {1.0, -1.0}, tyre_coef[1] = {1.0}, ref_coef[1] = {1.0};
+  const int nt[2] = {2, 1}, *co[2] = {susp_coord, ref_coord};
+  const double *cf[2] = {susp_coef, ref_coef};
   if ((status = jn_mech_create(kv->ctx, 2, &mech)) ||
       (status = jn_mech_set_coord(mech, 0, "x1", M)) ||
       (status = jn_mech_set_coord(mech, 1, "x2", m)) ||
-      (status = jn_mech_add_element(mech, "suspension", 2, susp_coord, susp_coef, &susp)) ||
+      (status = jn_mech_add_element_rows(mech, "suspension", nrows, nt, co, cf, &susp)) ||
       (status = jn_mech_add_element(mech, "tyre", 1, tyre_coord, tyre_coef, &tyre)) ||
       (status = jn_mech_set_element_road(mech, 1, -1.0, JN_TRACK_LEFT, 0.0))) {
     jn_mech_free(mech);

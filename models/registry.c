@@ -207,5 +207,5 @@ int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char 
       return status;
     return jn_kv_number(kv, section, "c3_rebound", 0, HUGE_VAL, 1, 0, &law->c3[1]);
   }
-  return JN_ERR_INTERNAL;
+  return jn_kv_semiactive(kv, section, law); /* the laws registered after the built-in four */
 }

@@ -133,6 +133,11 @@ add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_
 add_test(NAME peer_semiactive_passive
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
                  $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> passive)
+foreach(law skyhook groundhook clipped-skyhook)
+  add_test(NAME peer_semiactive_${law}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
+                   $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> ${law})
+endforeach()
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)

@@ -1,0 +1,173 @@
+/* Sliding of on-off semi-active dampers on their switching surface (models/slide.h). An
+ * on-off law (models/law_onoff.c) switches its damping where its reference velocity W = R x'
+ * changes sign; its force jumps there, and where the flows on both sides point into W = 0 the
+ * motion neither crosses nor stays on one side: it slides on W = 0 (Filippov), the damper
+ * giving the force lambda between c_min V and c_max V that keeps W' = 0. With the sliding
+ * dampers' forces as unknowns, W_i' = R_i a = 0 for every sliding i is the small linear system
+ * D lambda = R a0, D_ij = R_i M^-1 B_j^T, a0 the accelerations with those dampers removed
+ * (their elements' springs stay): solved here, added to the accelerations, and watched by the
+ * sliding guard, -(lambda - c_min V)(lambda - c_max V), which is >= 0 while lambda lies
+ * between the two forces and falls through zero where it reaches one of them: there the
+ * motion leaves W = 0 to the side whose force that is. Everything else (bits, transitions,
+ * the guard directions) is in models/mech.c's automaton, which calls in here. */
+#include "models/slide.h"
+
+#include <math.h>
+#include <string.h>
+
+/* R M^-1 B^T for a reference row (rc, rv, nr) and element row (bc, bv, nb). */
+static double coupling_rows(const jn_mech *m, const int *rc, const double *rv, int nr,
+                            const int *bc, const double *bv, int nb) {
+  double d = 0.0;
+  for (int a = 0; a < nr; a++)
+    for (int k = 0; k < nb; k++)
+      if (bc[k] == rc[a]) d += rv[a] * bv[k] / m->mass[rc[a]];
+  return d;
+}
+
+int jn_semiactive_check(jn_mech *m, const char *name, int nrows, const int *nterms,
+                        const int *const *coord, const double *const *coef, const jn_guard *gs,
+                        int ngl) {
+  int refs = 0, slides = 0;
+  for (int i = 0; i < ngl; i++) {
+    refs |= gs[i].row >= 1;
+    slides += gs[i].on == JN_GUARD_ON_SLIDE;
+  }
+  if (!refs && !slides) return JN_OK;
+  if (nrows < 2)
+    return jn_fail(m->ctx, JN_ERR_INPUT, "element %s: a semi-active law needs a reference velocity",
+                   name);
+  for (int a = 0; a < nterms[1]; a++) {
+    int on = 0;
+    for (int k = 0; k < nterms[0]; k++)
+      on |= coord[0][k] == coord[1][a];
+    if (!on)
+      return jn_fail(m->ctx, JN_ERR_INPUT,
+                     "element %s: its reference velocity may only combine the element's own "
+                     "coordinates (%s is not one of them)",
+                     name, m->names[coord[1][a]] ? m->names[coord[1][a]] : "a coordinate");
+  }
+  if (slides) {
+    if (m->nslide + slides > JN_SLIDE_MAX)
+      return jn_fail(m->ctx, JN_ERR_INPUT,
+                     "element %s: at most %d on-off semi-active dampers in one model", name,
+                     JN_SLIDE_MAX);
+    if (!(fabs(coupling_rows(m, coord[1], coef[1], nterms[1], coord[0], coef[0], nterms[0])) > 0))
+      return jn_fail(m->ctx, JN_ERR_INPUT,
+                     "element %s: its reference velocity does not move with the damper's force "
+                     "(R M^-1 B^T = 0)",
+                     name);
+  }
+  if (m->nref + 1 > m->capref) {
+    int cap = m->capref ? 2 * m->capref : 8;
+    int *p = jn_realloc(m->ctx, m->ref_el, (size_t)cap * sizeof *p);
+    if (!p) return JN_ERR_NOMEM;
+    m->ref_el = p;
+    m->capref = cap;
+  }
+  return JN_OK;
+}
+
+void jn_semiactive_add(jn_mech *m, int e) {
+  int first = m->gfirst[e], ng = m->gcount[e], cw = 0;
+  for (int st = 0; st < 1 << ng; st++)
+    cw |= m->eff[m->eoff[e] + st].cw != 0.0;
+  if (cw) m->ref_el[m->nref++] = e;
+  for (int i = 0; i < ng; i++) {
+    if (m->gspec[first + i].on != JN_GUARD_ON_SLIDE) continue;
+    jn_slide_el *s = &m->slide[m->nslide++];
+    s->e = e;
+    s->gv = first;     /* the on-off law's guard 0: V */
+    s->gw = first + 1; /* its guard 1: W */
+    s->gs = first + i; /* the sliding guard */
+  }
+}
+
+/* R_i M^-1 B_j^T: the rate of W_i per unit force of damper j. */
+static double coupling(const jn_mech *m, int ei, int ej) {
+  int r = m->xfirst[ei];
+  return coupling_rows(m, m->xcol + m->xptr[r], m->xval + m->xptr[r], m->xptr[r + 1] - m->xptr[r],
+                       m->col + m->row[ej], m->val + m->row[ej], m->row[ej + 1] - m->row[ej]);
+}
+
+int jn_slide_mask(const jn_mech *m, const jn_bits *bits) {
+  int mask = 0;
+  for (int i = 0; i < m->nslide; i++)
+    if (JN_BITS_GET(bits, m->slide[i].gs)) mask |= 1 << i;
+  return mask;
+}
+
+/* The sliding dampers of mask, in order, into idx; their count. */
+static int members(const jn_mech *m, int mask, int *idx) {
+  int k = 0;
+  for (int i = 0; i < m->nslide; i++)
+    if (mask >> i & 1) idx[k++] = i;
+  return k;
+}
+
+int jn_slide_solve(const jn_mech *m, int mask, double *r) {
+  int idx[JN_SLIDE_MAX], k = members(m, mask, idx);
+  double D[JN_SLIDE_MAX * JN_SLIDE_MAX];
+  for (int p = 0; p < k; p++)
+    for (int q = 0; q < k; q++)
+      D[p * k + q] = coupling(m, m->slide[idx[p]].e, m->slide[idx[q]].e);
+  /* Gaussian elimination with partial pivoting: k is a handful of dampers */
+  for (int c = 0; c < k; c++) {
+    int piv = c;
+    for (int p = c + 1; p < k; p++)
+      if (fabs(D[p * k + c]) > fabs(D[piv * k + c])) piv = p;
+    if (!(fabs(D[piv * k + c]) > 0)) return -1;
+    if (piv != c) {
+      for (int q = 0; q < k; q++) {
+        double t = D[c * k + q];
+        D[c * k + q] = D[piv * k + q];
+        D[piv * k + q] = t;
+      }
+      double t = r[c];
+      r[c] = r[piv];
+      r[piv] = t;
+    }
+    for (int p = c + 1; p < k; p++) {
+      double f = D[p * k + c] / D[c * k + c];
+      for (int q = c; q < k; q++)
+        D[p * k + q] -= f * D[c * k + q];
+      r[p] -= f * r[c];
+    }
+  }
+  for (int c = k - 1; c >= 0; c--) {
+    double s = r[c];
+    for (int q = c + 1; q < k; q++)
+      s -= D[c * k + q] * r[q];
+    r[c] = s / D[c * k + c];
+  }
+  return 0;
+}
+
+int jn_slide_correct(const jn_mech *m, int mask, double *a, double *lam) {
+  int idx[JN_SLIDE_MAX], k = members(m, mask, idx);
+  double r[JN_SLIDE_MAX];
+  for (int p = 0; p < k; p++)
+    r[p] = jn_kernel_ref_dot(m, m->slide[idx[p]].e, a);
+  if (jn_slide_solve(m, mask, r) != 0) return -1;
+  for (int p = 0; p < k; p++) { /* a = a0 - M^-1 B^T lambda */
+    int e = m->slide[idx[p]].e;
+    for (int t = m->row[e]; t < m->row[e + 1]; t++)
+      a[m->col[t]] -= m->val[t] * r[p] / m->mass[m->col[t]];
+    if (lam) lam[idx[p]] = r[p];
+  }
+  return 0;
+}
+
+double jn_slide_margin(const jn_mech *m, int i, double lam, double V) {
+  const jn_law *law = &m->law[m->slide[i].e];
+  return -(lam - law->p[0] * V) * (lam - law->p[1] * V);
+}
+
+int jn_slide_leaves_to_max(const jn_mech *m, int i, double lam, double V) {
+  const jn_law *law = &m->law[m->slide[i].e];
+  return fabs(lam - law->p[1] * V) < fabs(lam - law->p[0] * V);
+}
+
+double jn_slide_ref_rate(const jn_mech *m, int i, const double *a) {
+  return m->gspec[m->slide[i].gw].sign * jn_kernel_ref_dot(m, m->slide[i].e, a);
+}

@@ -1,0 +1,35 @@
+/* Sliding of on-off semi-active dampers on their switching surface W = 0 (models/slide.c),
+ * and the bookkeeping of the semi-active laws in the mechanical form: which elements carry a
+ * force on their reference velocity (models/law_clipped.c) and which can slide. Private to
+ * the library; models/mech.c's automaton calls in here. */
+#ifndef JOUNCE_MODELS_SLIDE_H
+#define JOUNCE_MODELS_SLIDE_H
+
+#include "models/kernel.h"
+
+/* Before element `name` is added with these rows and guards: its reference row (auxiliary row
+ * 1) must lie on the element's own coordinates (so that the Jacobian keeps B^T B's pattern)
+ * and, for a law that slides, move with the damper's force; and there is room to register
+ * it. JN_ERR_INPUT with a message naming the element otherwise. */
+int jn_semiactive_check(jn_mech *m, const char *name, int nrows, const int *nterms,
+                        const int *const *coord, const double *const *coef, const jn_guard *gs,
+                        int ngl);
+/* Registers element e (added, its laws decoded) after jn_semiactive_check passed. */
+void jn_semiactive_add(jn_mech *m, int e);
+
+/* The mask of the sliding dampers in branch `bits` (bit i: m->slide[i]). */
+int jn_slide_mask(const jn_mech *m, const jn_bits *bits);
+/* The sliding dampers' forces lambda for accelerations a computed in a branch where they
+ * slide (their damping decoded as 0): solves D lambda = R a, then a -= M^-1 B^T lambda, so
+ * that every sliding W' is 0; lam[i] (for i in mask; may be NULL). -1 where D is singular. */
+int jn_slide_correct(const jn_mech *m, int mask, double *a, double *lam);
+/* The same linear solve on a right-hand side r[] of the sliding dampers in mask order. */
+int jn_slide_solve(const jn_mech *m, int mask, double *r);
+/* -(lambda - c_min V)(lambda - c_max V): >= 0 while lambda lies between the two forces. */
+double jn_slide_margin(const jn_mech *m, int i, double lam, double V);
+/* Where the margin vanished: non-zero when lambda reached c_max V (not c_min V). */
+int jn_slide_leaves_to_max(const jn_mech *m, int i, double lam, double V);
+/* W' of damper i (its guard's sign times R a) for accelerations a. */
+double jn_slide_ref_rate(const jn_mech *m, int i, const double *a);
+
+#endif
