@@ -2,7 +2,8 @@
  * (heave, pitch, roll) on four corners over four unsprung masses x1..x4 (1 front left, 2 front
  * right, 3 rear left, 4 rear right), each on a tyre. Written in the mechanical form: element
  * "suspension<i>" has U_i = H_i q - x_i with H the matrix of eq. (2.1), a 7th-degree odd
- * spring per axle and a linear, piecewise-linear or piecewise-cubic damper per axle; element
+ * spring per axle and a linear, piecewise-linear, piecewise-cubic or semi-active damper per
+ * axle (skyhook on the body's velocity at the corner, groundhook on the wheel's); element
  * "tyre<i>" has U = x_i and the tyre stiffness, optionally a unilateral contact preloaded by
  * the static axle load. Guards and branch bits follow the element order: the piecewise
  * dampers of corners 1..4 first, then the contacts of wheels 1..4. */
@@ -14,8 +15,9 @@
 #include <string.h>
 
 #define FC_DAMPER_KEYS                                                                             \
-  "damper (linear|piecewise-linear|piecewise-cubic), c (linear), c1_compression, c1_rebound, "     \
-  "c3_compression, c3_rebound (piecewise-cubic)"
+  "damper (linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS                            \
+  "), c (linear), c1_compression, c1_rebound, c3_compression, c3_rebound "                         \
+  "(piecewise-cubic), " JN_SEMIACTIVE_KEYS
 
 static const char *fc_known(const char *section) {
   static const struct {
@@ -44,7 +46,8 @@ static int read_axle(jn_kv *kv, const char *section, jn_law *law, double *mass) 
     if ((status =
              jn_kv_number(kv, section, odd[i], -HUGE_VAL, HUGE_VAL, 0, 0.0, &law->k[3 + 2 * i])))
       return status;
-  return jn_kv_damper(kv, section, "damper", "linear|piecewise-linear|piecewise-cubic", NULL, law);
+  return jn_kv_damper(kv, section, "damper",
+                      "linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS, NULL, law);
 }
 
 static int fc_build(jn_kv *kv, jn_mech **out) {
@@ -99,8 +102,13 @@ static int fc_build(jn_kv *kv, jn_mech **out) {
     char name[32];
     const int coord[4] = {0, 1, 2, 3 + c};
     const double coef[4] = {H[c][0], H[c][1], H[c][2], -1.0};
+    /* a semi-active damper's reference velocity, row 1: the body's at the corner, H_c q'
+     * (skyhook), or the wheel's, x_c' (groundhook) */
+    int ref = jn_law_semiactive_ref(&axle[c / 2]), wheel = ref == JN_REF_WHEEL;
+    const int nt[2] = {4, wheel ? 1 : 3}, *co[2] = {coord, wheel ? coord + 3 : coord};
+    const double one = 1.0, *cf[2] = {coef, wheel ? &one : coef};
     snprintf(name, sizeof name, "suspension%d", c + 1);
-    status = jn_mech_add_element(mech, name, 4, coord, coef, &axle[c / 2]);
+    status = jn_mech_add_element_rows(mech, name, ref ? 2 : 1, nt, co, cf, &axle[c / 2]);
   }
   for (int c = 0; c < 4 && status == JN_OK; c++) {
     char name[32];

@@ -17,8 +17,10 @@ static const char *net_known(const char *section) {
   if (strncmp(section, "mass.", 5) == 0) return "mass";
   if (strncmp(section, "element.", 8) == 0)
     return "between (two mass names, or a mass name and 'ground' or 'road'), k1 .. k9, damper "
-           "(none|linear|piecewise-linear|piecewise-cubic), c (linear), c1_compression, "
-           "c1_rebound, c3_compression, c3_rebound (piecewise-cubic)";
+           "(none|linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS
+           "), c (linear), c1_compression, c1_rebound, c3_compression, c3_rebound "
+           "(piecewise-cubic), " JN_SEMIACTIVE_KEYS ", reference (a semi-active damper's: a mass "
+           "name, or coefficients and mass names)";
   return NULL;
 }
 
@@ -160,6 +162,20 @@ static int parse_between(jn_kv *kv, jn_kv_entry *e, const int *mass_coord, int *
   return JN_OK;
 }
 
+/* A mass name's coordinate, for a semi-active damper's `reference`. */
+typedef struct {
+  jn_kv *kv;
+  const int *mass_coord;
+} coord_lookup;
+
+static int coord_of(void *ud, const char *name) {
+  const coord_lookup *c = ud;
+  char sec[JN_NAME_MAX + 8];
+  snprintf(sec, sizeof sec, "mass.%s", name);
+  jn_kv_entry *m = jn_kv_find(c->kv, sec, "mass");
+  return m ? c->mass_coord[m - c->kv->e] : -1;
+}
+
 static int net_build(jn_kv *kv, jn_mech **out) {
   int status = JN_OK, n = 0;
   jn_mech *mech = NULL;
@@ -230,9 +246,19 @@ static int net_build(jn_kv *kv, jn_mech **out) {
       status = jn_kv_number(kv, sec, key, -HUGE_VAL, HUGE_VAL, 0, 0.0, &law.k[p]);
     }
     if (status == JN_OK)
-      status = jn_kv_damper(kv, sec, "damper", "none|linear|piecewise-linear|piecewise-cubic",
+      status = jn_kv_damper(kv, sec, "damper",
+                            "none|linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS,
                             "none", &law);
-    if (status == JN_OK) status = jn_mech_add_element(mech, sec + 8, nterms, coord, coef, &law);
+    /* a semi-active damper's reference velocity is the element's row 1 */
+    int rcoord[8], rn = 0;
+    double rcf[8];
+    coord_lookup look = {kv, mass_coord};
+    if (status == JN_OK && jn_law_semiactive_ref(&law))
+      status = jn_kv_reference(kv, sec, coord_of, &look, 8, rcoord, rcf, &rn);
+    const int nt[2] = {nterms, rn}, *co[2] = {coord, rcoord};
+    const double *cf[2] = {coef, rcf};
+    if (status == JN_OK)
+      status = jn_mech_add_element_rows(mech, sec + 8, rn ? 2 : 1, nt, co, cf, &law);
     if (status == JN_OK && rcoef != 0)
       status = jn_mech_set_element_road(mech, n_el, rcoef, track, 0.0);
     n_el++;

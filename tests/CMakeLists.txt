@@ -11,6 +11,7 @@ jn_add_test(test_laws)
 jn_add_test(test_kernel)
 # Elements with several guards: layout, names, values, the law of each state of its guards.
 jn_add_test(test_guards)
+jn_add_test(test_semiactive)
 jn_add_test(test_events)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)

@@ -1,0 +1,251 @@
+/* The semi-active damper laws (models/law_onoff.c, models/law_clipped.c, models/slide.c): the
+ * force in every branch against the laws written out here (on-off: c_max where W V > 0, else
+ * c_min; clipped: clip(c_ref W / V, c_min, c_max) V), the sliding flow against its defining
+ * constraint (W' = 0 for every sliding damper at once, the force between c_min V and c_max V),
+ * the analytic Jacobian of every branch against central differences of the flow, and the
+ * inputs a model must refuse. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "jounce/jounce.h"
+#include "testutil.h"
+
+static const double M = 592.25, MW = 108.5, KT = 258000.0, K = 55000.0;
+static const double CMIN = 300.0, CMAX = 3000.0, CREF = 2500.0;
+
+/* The quarter car with `law` on the suspension, its reference row the body (ref 0) or the
+ * wheel (ref 1). */
+static jn_mech *quarter(jn_ctx *ctx, const char *law_name, int ref) {
+  jn_mech *m = NULL;
+  jn_law susp = {0}, tyre = {0};
+  assert_int_equal(jn_damper_law_from_name(law_name, &susp.damper), JN_OK);
+  susp.k[1] = K;
+  susp.p[0] = CMIN, susp.p[1] = CMAX;
+  if (strncmp(law_name, "clipped", 7) == 0) susp.p[2] = CREF;
+  tyre.k[1] = KT;
+  assert_int_equal(jn_mech_create(ctx, 2, &m), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 0, "x1", M), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 1, "x2", MW), JN_OK);
+  const int c0[2] = {0, 1}, c1[1] = {ref}, ct[1] = {1};
+  const double v0[2] = {1, -1}, v1[1] = {1}, vt[1] = {1};
+  const int nt[2] = {2, 1}, *co[2] = {c0, c1};
+  const double *cf[2] = {v0, v1};
+  assert_int_equal(jn_mech_add_element_rows(m, "suspension", 2, nt, co, cf, &susp), JN_OK);
+  assert_int_equal(jn_mech_add_element(m, "tyre", 1, ct, vt, &tyre), JN_OK);
+  return m;
+}
+
+static double clip(double x, double lo, double hi) { return x < lo ? lo : x > hi ? hi : x; }
+
+/* The damper force each law gives at (W, V), written out. */
+static double law_force(const char *law, double W, double V) {
+  if (strcmp(law, "skyhook") == 0 || strcmp(law, "groundhook") == 0)
+    return (W * V > 0 ? CMAX : CMIN) * V;
+  return clip(CREF * W / V, CMIN, CMAX) * V;
+}
+
+/* a few hundred states with every sign and ratio of W and V */
+static void random_state(unsigned *seed, double *y) {
+  for (int i = 0; i < 4; i++) {
+    *seed = *seed * 1103515245u + 12345u;
+    y[i] = ((double)(*seed >> 8 & 0xffff) / 65535.0 - 0.5) * (i < 2 ? 0.1 : 1.0);
+  }
+}
+
+static void test_forces(void **state) {
+  (void)state;
+  static const char *const laws[] = {"skyhook", "groundhook", "clipped-skyhook",
+                                     "clipped-groundhook"};
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  for (int l = 0; l < 4; l++) {
+    int ground = strstr(laws[l], "groundhook") != NULL;
+    jn_mech *m = quarter(ctx, laws[l], ground);
+    assert_int_equal(jn_mech_n_guards(m), 3);
+    unsigned seed = 7u + (unsigned)l;
+    int seen_mid = 0;
+    for (int k = 0; k < 400; k++) {
+      double y[4], f[4];
+      random_state(&seed, y);
+      jn_bits bits = 0;
+      assert_int_equal(jn_mech_initial_bits(m, y, &bits), JN_OK);
+      jn_mech_flow_bits(m, y, &bits, f);
+      double W = ground ? -y[3] : y[2], V = y[2] - y[3], U = y[0] - y[1];
+      double F = K * U + law_force(laws[l], W, V);
+      double r = CREF * W / V;
+      seen_mid |= r > CMIN && r < CMAX;
+      assert_close(f[2], -F / M, 1e-12 * (1 + fabs(F / M)));
+      assert_close(f[3], (F - KT * y[1]) / MW, 1e-12 * (1 + fabs(F / MW) + KT * fabs(y[1]) / MW));
+    }
+    assert_true(seen_mid); /* the clipped laws' middle piece, c_ref W, was exercised */
+    jn_mech_free(m);
+  }
+  jn_ctx_free(ctx);
+}
+
+/* Sliding on W = 0 in the quarter car: skyhook's W = x1' keeps x1'' = 0, so the damper
+ * carries lambda = -K U and the wheel feels only its tyre; groundhook's W = -x2' keeps
+ * x2'' = 0, lambda = KT x2 - K U, and the body feels only -KT x2. */
+static void test_quarter_sliding(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  for (int ground = 0; ground < 2; ground++) {
+    jn_mech *m = quarter(ctx, ground ? "groundhook" : "skyhook", ground);
+    double y[4] = {0.012, -0.004, ground ? 0.3 : 0.0, ground ? 0.0 : -0.2}, f[4];
+    jn_bits bits = 1u | 4u; /* rebound, W < 0 side, sliding */
+    jn_mech_flow_bits(m, y, &bits, f);
+    if (!ground) {
+      assert_close(f[2], 0.0, 1e-12);
+      assert_close(f[3], -KT * y[1] / MW, 1e-9);
+    } else {
+      assert_close(f[3], 0.0, 1e-12);
+      assert_close(f[2], -KT * y[1] / M, 1e-9);
+    }
+    jn_mech_free(m);
+  }
+  jn_ctx_free(ctx);
+}
+
+static const char *full_car_text(const char *law) {
+  static char buf[2048];
+  snprintf(buf, sizeof buf,
+           "[model]\ntype = full-car\n[body]\nmass = 2369\npitch_inertia = 4108\n"
+           "roll_inertia = 938\n[geometry]\nl1 = 1.459\nl2 = 1.486\nd1 = 0.868\nd2 = 0.837\n"
+           "[front]\nunsprung_mass = 77\nk1 = 55000\nk3 = 1e6\nk7 = 1e10\ndamper = %s\n"
+           "c_min = 300\nc_max = 3000\n[rear]\nunsprung_mass = 108.5\nk1 = 60000\nk3 = 1.2e6\n"
+           "k7 = 1.2e10\ndamper = %s\nc_min = 400\nc_max = 4000\n[tyre]\nstiffness = 258000\n",
+           law, law);
+  return buf;
+}
+
+/* Full car, skyhook at every corner, several corners sliding at once: every sliding corner's
+ * body velocity H_i q' keeps a zero rate (H written out from the geometry), which takes the
+ * forces of all of them together (the corners share the body). */
+static void test_full_car_sliding(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  assert_int_equal(jn_model_load_text(ctx, full_car_text("skyhook"), "test", NULL, 0, 0, &model),
+                   JN_OK);
+  const jn_mech *m = jn_model_mech(model);
+  assert_int_equal(jn_mech_n_guards(m), 12);
+  const double l1 = 1.459, l2 = 1.486, d1 = 0.868, d2 = 0.837;
+  const double H[4][3] = {{1, -l1, d1}, {1, -l1, -d1}, {1, l2, d2}, {1, l2, -d2}};
+  double y[14] = {0.01, 0.002, -0.003, 0.004, -0.002, 0.001, 0.003,
+                  0.1,  -0.05, 0.08,   -0.2,  0.15,   0.3,   -0.1};
+  for (int mask = 1; mask < 16; mask++) {
+    jn_bits bits = 0;
+    assert_int_equal(jn_mech_initial_bits(m, y, &bits), JN_OK);
+    for (int c = 0; c < 4; c++)
+      if (mask >> c & 1) bits |= (jn_bits)1 << (3 * c + 2);
+    double f[14];
+    jn_mech_flow_bits(m, y, &bits, f);
+    for (int c = 0; c < 4; c++) {
+      double rate = H[c][0] * f[7] + H[c][1] * f[8] + H[c][2] * f[9];
+      if (mask >> c & 1) assert_close(rate, 0.0, 1e-10);
+    }
+  }
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
+/* The Jacobian of the automaton in branch b against central differences of its flow, where
+ * the pattern holds every entry (the quarter car: B^T B is full). */
+static void check_jacobian(jn_ctx *ctx, const jn_mech *m, int branch, const double *y0) {
+  jn_system *sys = NULL;
+  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  int N = d->n;
+  double *val = calloc((size_t)d->nnz, sizeof *val), y[8], fp[8], fm[8];
+  assert_int_equal(d->jac(0.0, y0, val, branch, d->user_data), 0);
+  for (int c = 0; c < N; c++) {
+    memcpy(y, y0, (size_t)N * sizeof *y);
+    double h = 1e-6 * fmax(1.0, fabs(y0[c]));
+    y[c] = y0[c] + h;
+    assert_int_equal(d->flow(0.0, y, fp, branch, d->user_data), 0);
+    y[c] = y0[c] - h;
+    assert_int_equal(d->flow(0.0, y, fm, branch, d->user_data), 0);
+    for (int r = 0; r < N; r++) {
+      double fd = (fp[r] - fm[r]) / (2 * h), an = 0.0;
+      for (int q = d->colptr[c]; q < d->colptr[c + 1]; q++)
+        if (d->rowind[q] == r) an = val[q];
+      assert_close(an, fd, 1e-6 * (1.0 + fabs(fd)));
+    }
+  }
+  free(val);
+  jn_system_free(sys);
+}
+
+static void test_jacobians(void **state) {
+  (void)state;
+  static const char *const laws[] = {"skyhook", "groundhook", "clipped-skyhook",
+                                     "clipped-groundhook"};
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  for (int l = 0; l < 4; l++) {
+    int ground = strstr(laws[l], "groundhook") != NULL;
+    jn_mech *m = quarter(ctx, laws[l], ground);
+    unsigned seed = 99u + (unsigned)l;
+    for (int k = 0; k < 40; k++) {
+      double y[4];
+      random_state(&seed, y);
+      jn_bits bits = 0;
+      assert_int_equal(jn_mech_initial_bits(m, y, &bits), JN_OK);
+      check_jacobian(ctx, m, (int)bits, y);
+      if (l < 2) check_jacobian(ctx, m, (int)(bits | 4u), y); /* the sliding branch */
+    }
+    jn_mech_free(m);
+  }
+  jn_ctx_free(ctx);
+}
+
+static void test_refused(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  /* c_max below c_min */
+  const char *set1[] = {"front.c_max=100"};
+  assert_int_equal(jn_model_load_text(ctx, full_car_text("skyhook"), "test", set1, 1, 0, &model),
+                   JN_ERR_INPUT);
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), "front.c_max"));
+  /* a clipped law without its reference damping */
+  assert_int_equal(
+      jn_model_load_text(ctx, full_car_text("clipped-skyhook"), "test", NULL, 0, 0, &model),
+      JN_ERR_INPUT);
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), "c_sky"));
+  /* a reference row off the element's coordinates */
+  jn_mech *m = NULL;
+  jn_law susp = {0};
+  assert_int_equal(jn_damper_law_from_name("skyhook", &susp.damper), JN_OK);
+  susp.k[1] = K, susp.p[0] = CMIN, susp.p[1] = CMAX;
+  assert_int_equal(jn_mech_create(ctx, 3, &m), JN_OK);
+  for (int i = 0; i < 3; i++)
+    assert_int_equal(jn_mech_set_coord(m, i, i == 0 ? "a" : i == 1 ? "b" : "c", 1.0), JN_OK);
+  const int c0[2] = {0, 1}, c1[1] = {2};
+  const double v0[2] = {1, -1}, v1[1] = {1};
+  const int nt[2] = {2, 1}, *co[2] = {c0, c1};
+  const double *cf[2] = {v0, v1};
+  assert_int_equal(jn_mech_add_element_rows(m, "s", 2, nt, co, cf, &susp), JN_ERR_INPUT);
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), "own coordinates"));
+  /* no reference row at all */
+  assert_int_equal(jn_mech_add_element(m, "s", 2, c0, v0, &susp), JN_ERR_INPUT);
+  /* the law's coefficients */
+  susp.p[1] = CMIN / 2;
+  co[1] = c0;
+  assert_int_equal(jn_mech_add_element_rows(m, "s", 2, nt, co, cf, &susp), JN_ERR_INPUT);
+  jn_mech_free(m);
+  jn_ctx_free(ctx);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_forces),           cmocka_unit_test(test_quarter_sliding),
+      cmocka_unit_test(test_full_car_sliding), cmocka_unit_test(test_jacobians),
+      cmocka_unit_test(test_refused),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
