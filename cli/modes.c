@@ -24,7 +24,7 @@ static const char modes_help[] =
     "                   [[0, I], [-M^-1 K, -M^-1 C_B]]; frequency |lambda| / 2 pi (Hz), damping\n"
     "                   ratio -Re(lambda) / |lambda|, complex shapes (magnitude and phase)\n"
     "  --branch B       the branch (damper mask) for --damped (default 0: all in compression)\n"
-    "  --json           print one JSON object instead of the table\n"
+    "  --json [FILE]    one JSON object instead of the table, on stdout or into FILE\n"
     "  --plot FILE      draw the shapes as bars per coordinate, one panel per mode (Fig. 3);\n"
     "                   the gnuplot script is kept as FILE's sibling .gp\n"
     "\n"
@@ -34,47 +34,31 @@ static const char modes_help[] =
     "within 2% of an integer ratio 2..9 near-resonant (small divisors for the NNM series).\n";
 
 typedef struct {
-  cli_model_args m;
-  int damped, json;
+  cli_common c; /* --model --set --plot --json */
+  int damped;
   cli_branch br;
-  const char *plot;
 } modes_args;
 
-enum { OPT_SET = 256, OPT_BRANCH, OPT_DAMPED, OPT_JSON, OPT_PLOT, OPT_HELP };
+enum { OPT_BRANCH = CLI_OWN, OPT_DAMPED };
 
-static int parse(int argc, char **argv, modes_args *a) {
-  static const struct option longopts[] = {
-      {"model", required_argument, 0, 'm'},         {"set", required_argument, 0, OPT_SET},
-      {"branch", required_argument, 0, OPT_BRANCH}, {"damped", no_argument, 0, OPT_DAMPED},
-      {"json", no_argument, 0, OPT_JSON},           {"plot", required_argument, 0, OPT_PLOT},
-      {"help", no_argument, 0, OPT_HELP},           {0, 0, 0, 0}};
-  int c, rc = EXIT_OK;
-  opterr = 0;
-  optind = 1;
-  while (rc == EXIT_OK && (c = getopt_long(argc, argv, "m:h", longopts, NULL)) != -1) {
-    switch (c) {
-    case 'm': a->m.model = optarg; break;
-    case OPT_SET: rc = cli_push(&a->m.sets, &a->m.n_sets, optarg) ? EXIT_OTHER : EXIT_OK; break;
-    case OPT_BRANCH: a->br.text = optarg; break; /* read against the model: cli/branch.c */
-    case OPT_DAMPED: a->damped = 1; break;
-    case OPT_JSON: a->json = 1; break;
-    case OPT_PLOT: a->plot = optarg; break;
-    case OPT_HELP:
-    case 'h': fputs(modes_help, stdout); return -1;
-    default: return cli_usage_error("modes", "unknown or incomplete option '%s'", argv[optind - 1]);
-    }
+static const struct option own_options[] = {{"branch", required_argument, 0, OPT_BRANCH},
+                                            {"damped", no_argument, 0, OPT_DAMPED},
+                                            {0, 0, 0, 0}};
+
+static int own_option(void *args, int code, const char *arg) {
+  modes_args *a = args;
+  if (code == OPT_DAMPED) {
+    a->damped = 1;
+    return EXIT_OK;
   }
-  if (rc == EXIT_OK && optind < argc)
-    rc = cli_usage_error("modes", "unexpected argument '%s'", argv[optind]);
-  if (rc == EXIT_OK && !a->m.model) rc = cli_usage_error("modes", "--model is required");
-  if (rc == EXIT_OK) rc = cli_plot_arg("modes", "--plot", a->plot);
-  if (rc == EXIT_OK) {
-    cli_files fs = {0};
-    cli_files_model(&fs, a->m.model);
-    cli_files_plot(&fs, "--plot", a->plot, NULL);
-    rc = cli_files_check("modes", &fs);
-  }
-  return rc;
+  a->br.text = arg; /* read against the model: cli/branch.c */
+  return EXIT_OK;
+}
+
+static int check(void *args) {
+  modes_args *a = args;
+  cli_files_plot(&a->c.files, "--plot", a->c.plot, NULL);
+  return EXIT_OK;
 }
 
 static const char *pair_kind(const jn_mode_pair *p) {
@@ -85,9 +69,9 @@ static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *m
   int n = jn_mech_ndof(m);
   if (a->damped)
     printf("%s: damped linear modes of branch %s (state matrix; frequency |lambda| / 2 pi)\n",
-           a->m.model, a->br.name);
+           a->c.m.model, a->br.name);
   else
-    printf("%s: undamped linear modes (K phi = w^2 M phi; damping ignored)\n", a->m.model);
+    printf("%s: undamped linear modes (K phi = w^2 M phi; damping ignored)\n", a->c.m.model);
   printf("%-5s %11s %11s", "mode", "f [Hz]", "w [rad/s]");
   if (a->damped) printf(" %8s %12s %12s", "zeta", "Re lambda", "Im lambda");
   printf("   shape:");
@@ -123,10 +107,10 @@ static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *m
   }
 }
 
-static int print_json(const modes_args *a, const jn_mech *m, const jn_modes *md) {
+static int print_json(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const jn_modes *md) {
   cJSON *root = cJSON_CreateObject(), *arr = cJSON_CreateArray(), *pairs = cJSON_CreateArray();
   int n = jn_mech_ndof(m);
-  cJSON_AddStringToObject(root, "model", a->m.model);
+  cJSON_AddStringToObject(root, "model", a->c.m.model);
   cJSON_AddBoolToObject(root, "damped", a->damped);
   if (a->damped) cli_branch_json(root, &a->br);
   for (int j = 0; j < jn_modes_count(md); j++) {
@@ -166,12 +150,7 @@ static int print_json(const modes_args *a, const jn_mech *m, const jn_modes *md)
     cJSON_AddItemToArray(pairs, o);
   }
   cJSON_AddItemToObject(root, "pairs", pairs);
-  char *txt = cJSON_Print(root);
-  int ok = txt != NULL;
-  if (txt) puts(txt);
-  free(txt);
-  cJSON_Delete(root);
-  return ok ? JN_OK : JN_ERR_NOMEM;
+  return cli_write_json(ctx, a->c.json, root);
 }
 
 /* Bars per coordinate, one panel per mode; a damped shape is drawn as its magnitude signed by
@@ -179,7 +158,7 @@ static int print_json(const modes_args *a, const jn_mech *m, const jn_modes *md)
 static int plot(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const jn_modes *md) {
   int n = jn_mech_ndof(m), nm = jn_modes_count(md), status;
   if (nm == 0)
-    return jn_fail(ctx, JN_ERR_INPUT, "--plot %s: the model has no mode to draw", a->plot);
+    return jn_fail(ctx, JN_ERR_INPUT, "--plot %s: the model has no mode to draw", a->c.plot);
   int cols = nm <= 2 ? nm : (nm <= 4 ? 2 : (nm <= 9 ? 3 : 4)), rows = (nm + cols - 1) / cols;
   char *buf = NULL, text[600];
   size_t len = 0;
@@ -207,7 +186,7 @@ static int plot(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const jn_mod
           "set yrange [-1.05:1.05]\nset xrange [-0.6:%g]\nset xzeroaxis lt -1\nset key off\n"
           "set ylabel 'component [-]'\n",
           n - 0.4);
-  snprintf(text, sizeof text, "%s: %s linear modes%s", a->m.model,
+  snprintf(text, sizeof text, "%s: %s linear modes%s", a->c.m.model,
            a->damped ? "damped" : "undamped", a->damped ? " (|phi| signed by cos phase)" : "");
   fprintf(f, "set multiplot layout %d,%d title ", rows, cols);
   cli_gp_text(f, text);
@@ -221,44 +200,40 @@ static int plot(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const jn_mod
     free(buf);
     return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
   }
-  status = cli_gnuplot(ctx, a->plot, 300 * cols + 60, 230 * rows + 60, buf, len);
+  status = cli_gnuplot(ctx, a->c.plot, 300 * cols + 60, 230 * rows + 60, buf, len);
   free(buf);
   return status;
 }
 
+static int modes(jn_ctx *ctx, const jn_model *model, void *args) {
+  modes_args *a = args;
+  jn_modes *md = NULL;
+  const jn_mech *m = jn_model_mech(model);
+  if (!a->damped && a->br.text && strcmp(a->br.text, "0") != 0)
+    return jn_fail(ctx, JN_ERR_INPUT, "--branch needs --damped (undamped modes have no branch)");
+  int status = cli_branch_resolve(ctx, m, &a->br);
+  if (status == JN_OK)
+    status =
+        a->damped ? jn_modes_damped_bits(ctx, m, a->br.bits, &md) : jn_modes_undamped(ctx, m, &md);
+  if (status == JN_OK && a->c.json)
+    status = print_json(ctx, a, m, md);
+  else if (status == JN_OK)
+    print_table(a, m, md);
+  if (status == JN_OK && a->c.plot) status = plot(ctx, a, m, md);
+  jn_modes_free(md);
+  cli_branch_free(&a->br);
+  return status;
+}
+
+static const cli_command command = {.name = "modes",
+                                    .help = modes_help,
+                                    .groups = CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON,
+                                    .own = own_options,
+                                    .opt = own_option,
+                                    .check = check,
+                                    .body = modes};
+
 int cmd_modes(int argc, char **argv) {
   modes_args a;
-  memset(&a, 0, sizeof a);
-  int rc = parse(argc, argv, &a), status = JN_OK;
-  if (rc != EXIT_OK) {
-    cli_model_args_free(&a.m);
-    return rc < 0 ? EXIT_OK : rc;
-  }
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
-  jn_modes *md = NULL;
-  if (!ctx) return cli_fail_status(JN_ERR_NOMEM, "out of memory");
-  if ((status = cli_load_model(ctx, &a.m, &model))) goto cleanup;
-  const jn_mech *m = jn_model_mech(model);
-  if (!a.damped && a.br.text && strcmp(a.br.text, "0") != 0) {
-    status = jn_fail(ctx, JN_ERR_INPUT, "--branch needs --damped (undamped modes have no branch)");
-    goto cleanup;
-  }
-  if ((status = cli_branch_resolve(ctx, m, &a.br))) goto cleanup;
-  status = a.damped ? jn_modes_damped_bits(ctx, m, a.br.bits, &md) : jn_modes_undamped(ctx, m, &md);
-  if (status) goto cleanup;
-  if (a.json)
-    status = print_json(&a, m, md);
-  else
-    print_table(&a, m, md);
-  if (status == JN_OK && a.plot) status = plot(ctx, &a, m, md);
-
-cleanup:
-  if (status != JN_OK) rc = cli_fail(ctx);
-  jn_modes_free(md);
-  cli_branch_free(&a.br);
-  jn_model_free(model);
-  jn_ctx_free(ctx);
-  cli_model_args_free(&a.m);
-  return rc;
+  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }

@@ -158,6 +158,11 @@ struct jn_mech {
   int *ref_el;
   int nslide;
   jn_slide_el slide[JN_SLIDE_MAX];
+  /* Harmonic forces: force k is famp[k] sin(2 pi ffreq[k] t + fphase[k]) on coordinate
+   * fcoord[k]. */
+  int nforce, capf;
+  int *fcoord;
+  double *famp, *ffreq, *fphase;
 };
 
 /* Bits first .. first + count - 1 of a bit vector, as an unsigned (count <= 32). */

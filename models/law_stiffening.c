@@ -27,5 +27,4 @@ static void linearize(jn_law *law) {
   law->p[0] = 0.0;
 }
 
-const jn_law_kind jn_law_stiffening = {"stiffening", check, jn_law_damper_guard, decode,
-                                        linearize};
+const jn_law_kind jn_law_stiffening = {"stiffening", check, jn_law_damper_guard, decode, linearize};

@@ -3,10 +3,11 @@
  * made from it: the flow specialised at creation (a table of every element's effective law per
  * int branch), the sparse Jacobian assembled from precomputed slots (each element adds
  * coef_a coef_b dF/dU and dF/dV to fixed positions of the CSC value array, so the pattern of
- * B^T B is never formed dense), one guard V_e = 0 per piecewise damper and one guard on the
- * load of each unilateral contact under switching/'s sign rule, the start rule, the energy and
- * the dissipated power. The branch is a bit vector inside (one int word for up to 30 guards,
- * wide branches beyond), so a chain with a piecewise damper at every mass works. */
+ * B^T B is never formed dense), the guards each element's law declares (V_e = 0 of a
+ * piecewise damper, the load of a unilateral contact, any affine guard on a row of x or x')
+ * under switching/'s sign rule, the start rule, the energy and the dissipated power. The branch is
+ * a bit vector inside (one int word for up to 30 guards, wide branches beyond), so a chain with a
+ * piecewise damper at every mass works. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -43,10 +44,10 @@ void jn_mech_free(jn_mech *m) {
       jn_dealloc(ctx, m->names[i]);
   for (int e = 0; e < m->ne; e++)
     jn_dealloc(ctx, m->ename[e]);
-  void *arrays[] = {m->names,  m->mass,   m->ename, m->law,    m->eff,    m->eoff,
-                    m->row,    m->col,    m->val,   m->gfirst, m->gcount, m->cbit,
-                    m->xfirst, m->xcount, m->xptr,  m->xcol,   m->xval,   m->guard_el,
-                    m->gspec,  m->rcoef,  m->roff,  m->rtrack, m->ref_el};
+  void *arrays[] = {m->names,  m->mass,   m->ename,  m->law,      m->eff,   m->eoff,   m->row,
+                    m->col,    m->val,    m->gfirst, m->gcount,   m->cbit,  m->xfirst, m->xcount,
+                    m->xptr,   m->xcol,   m->xval,   m->guard_el, m->gspec, m->rcoef,  m->roff,
+                    m->rtrack, m->fcoord, m->famp,   m->ffreq,    m->fphase, m->ref_el};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
   jn_dealloc(ctx, m);
@@ -93,79 +94,51 @@ static int check_law(jn_ctx *ctx, const char *name, const jn_law *law) {
   return JN_OK;
 }
 
-static int grow(jn_ctx *ctx, void **p, size_t count, size_t size) {
-  void *q = jn_realloc(ctx, *p, count * size);
-  if (!q) return JN_ERR_NOMEM;
-  *p = q;
+/* One growable array: where its pointer is, its element size, and how many entries it has
+ * beyond the capacity (row: one more). */
+typedef struct {
+  void **p;
+  size_t size;
+  int extra;
+} grow_arr;
+#define GROW(ptr, extra)                                                                           \
+  { (void **)&(ptr), sizeof *(ptr), (extra) }
+
+/* The arrays `a` grown together to room for `need` entries, the capacity doubling from
+ * `first`. */
+static int grow_to(jn_ctx *ctx, int *cap, int need, int first, const grow_arr *a, int na) {
+  if (need <= *cap) return JN_OK;
+  int c = *cap ? 2 * *cap : first;
+  while (c < need)
+    c *= 2;
+  for (int i = 0; i < na; i++) {
+    void *q = jn_realloc(ctx, *a[i].p, ((size_t)c + (size_t)a[i].extra) * a[i].size);
+    if (!q) return JN_ERR_NOMEM;
+    *a[i].p = q;
+  }
+  *cap = c;
   return JN_OK;
 }
 
 /* Room for `ne` elements, `nnzb` terms of B, `ng` guards, `neff` effective laws, `nx`
  * auxiliary rows and `nnzx` of their terms. */
 static int reserve(jn_mech *m, int ne, int nnzb, int ng, int neff, int nx, int nnzx) {
+  const grow_arr el[] = {GROW(m->ename, 0), GROW(m->law, 0),    GROW(m->eoff, 0),
+                         GROW(m->row, 1),   GROW(m->gfirst, 0), GROW(m->gcount, 0),
+                         GROW(m->cbit, 0),  GROW(m->xfirst, 0), GROW(m->xcount, 0),
+                         GROW(m->rcoef, 0), GROW(m->roff, 0),   GROW(m->rtrack, 0)};
+  const grow_arr b[] = {GROW(m->col, 0), GROW(m->val, 0)};
+  const grow_arr g[] = {GROW(m->guard_el, 0), GROW(m->gspec, 0)};
+  const grow_arr eff[] = {GROW(m->eff, 0)};
+  const grow_arr xp[] = {GROW(m->xptr, 0)};
+  const grow_arr xb[] = {GROW(m->xcol, 0), GROW(m->xval, 0)};
   jn_ctx *ctx = m->ctx;
-  if (ne > m->cap) {
-    int cap = m->cap ? 2 * m->cap : 8;
-    while (cap < ne)
-      cap *= 2;
-    size_t c = (size_t)cap;
-    if (grow(ctx, (void **)&m->ename, c, sizeof *m->ename) ||
-        grow(ctx, (void **)&m->law, c, sizeof *m->law) ||
-        grow(ctx, (void **)&m->eoff, c, sizeof *m->eoff) ||
-        grow(ctx, (void **)&m->row, c + 1, sizeof *m->row) ||
-        grow(ctx, (void **)&m->gfirst, c, sizeof *m->gfirst) ||
-        grow(ctx, (void **)&m->gcount, c, sizeof *m->gcount) ||
-        grow(ctx, (void **)&m->cbit, c, sizeof *m->cbit) ||
-        grow(ctx, (void **)&m->xfirst, c, sizeof *m->xfirst) ||
-        grow(ctx, (void **)&m->xcount, c, sizeof *m->xcount) ||
-        grow(ctx, (void **)&m->rcoef, c, sizeof *m->rcoef) ||
-        grow(ctx, (void **)&m->roff, c, sizeof *m->roff) ||
-        grow(ctx, (void **)&m->rtrack, c, sizeof *m->rtrack))
-      return JN_ERR_NOMEM;
-    m->cap = cap;
-  }
-  if (nnzb > m->capb) {
-    int cap = m->capb ? 2 * m->capb : 32;
-    while (cap < nnzb)
-      cap *= 2;
-    if (grow(ctx, (void **)&m->col, (size_t)cap, sizeof *m->col) ||
-        grow(ctx, (void **)&m->val, (size_t)cap, sizeof *m->val))
-      return JN_ERR_NOMEM;
-    m->capb = cap;
-  }
-  if (ng > m->capg) {
-    int cap = m->capg ? 2 * m->capg : 8;
-    while (cap < ng)
-      cap *= 2;
-    if (grow(ctx, (void **)&m->guard_el, (size_t)cap, sizeof *m->guard_el) ||
-        grow(ctx, (void **)&m->gspec, (size_t)cap, sizeof *m->gspec))
-      return JN_ERR_NOMEM;
-    m->capg = cap;
-  }
-  if (neff > m->capeff) {
-    int cap = m->capeff ? 2 * m->capeff : 16;
-    while (cap < neff)
-      cap *= 2;
-    if (grow(ctx, (void **)&m->eff, (size_t)cap, sizeof *m->eff)) return JN_ERR_NOMEM;
-    m->capeff = cap;
-  }
-  if (nx + 1 > m->capx) {
-    int cap = m->capx ? 2 * m->capx : 4;
-    while (cap < nx + 1)
-      cap *= 2;
-    if (grow(ctx, (void **)&m->xptr, (size_t)cap, sizeof *m->xptr)) return JN_ERR_NOMEM;
-    if (m->capx == 0) m->xptr[0] = 0;
-    m->capx = cap;
-  }
-  if (nnzx > m->capxb) {
-    int cap = m->capxb ? 2 * m->capxb : 8;
-    while (cap < nnzx)
-      cap *= 2;
-    if (grow(ctx, (void **)&m->xcol, (size_t)cap, sizeof *m->xcol) ||
-        grow(ctx, (void **)&m->xval, (size_t)cap, sizeof *m->xval))
-      return JN_ERR_NOMEM;
-    m->capxb = cap;
-  }
+  int had_x = m->capx > 0;
+  if (grow_to(ctx, &m->cap, ne, 8, el, 12) || grow_to(ctx, &m->capb, nnzb, 32, b, 2) ||
+      grow_to(ctx, &m->capg, ng, 8, g, 2) || grow_to(ctx, &m->capeff, neff, 16, eff, 1) ||
+      grow_to(ctx, &m->capx, nx + 1, 4, xp, 1) || grow_to(ctx, &m->capxb, nnzx, 8, xb, 2))
+    return JN_ERR_NOMEM;
+  if (!had_x) m->xptr[0] = 0;
   return JN_OK;
 }
 
@@ -279,6 +252,8 @@ static int copy_mech(jn_ctx *ctx, const jn_mech *m, void (*lin)(jn_law *), jn_me
     if (m->rcoef[e] != 0)
       status = jn_mech_set_element_road(c, e, m->rcoef[e], m->rtrack[e], m->roff[e]);
   if (status == JN_OK) jn_mech_set_road(c, m->road);
+  for (int k = 0; status == JN_OK && k < m->nforce; k++)
+    status = jn_mech_add_force(c, m->fcoord[k], m->famp[k], m->ffreq[k], m->fphase[k]);
   if (status != JN_OK) {
     jn_mech_free(c);
     c = NULL;
@@ -369,8 +344,71 @@ int jn_mech_element_road(const jn_mech *m, int e, double *coef, int *track, doub
   return m->rcoef[e] != 0;
 }
 
-/* Non-zero when the flow depends on time: some element is on a road that is set. */
-static int driven(const jn_mech *m) { return m->nroad > 0 && m->road != NULL; }
+/* ---- harmonic forces ------------------------------------------------------------------- */
+
+static int check_force(const jn_mech *m, int coord, double amplitude, double frequency,
+                       double phase) {
+  if (coord < 0 || coord >= m->n)
+    return jn_fail(m->ctx, JN_ERR_INPUT, "force: coordinate %d out of range", coord);
+  if (!isfinite(amplitude) || !isfinite(frequency) || frequency < 0 || !isfinite(phase))
+    return jn_fail(m->ctx, JN_ERR_INPUT,
+                   "force on %s: amplitude and phase must be finite, the frequency finite and "
+                   "not negative",
+                   m->names[coord] ? m->names[coord] : "?");
+  return JN_OK;
+}
+
+int jn_mech_add_force(jn_mech *m, int coord, double amplitude, double frequency, double phase) {
+  int status = check_force(m, coord, amplitude, frequency, phase);
+  if (status != JN_OK) return status;
+  const grow_arr f[] = {GROW(m->fcoord, 0), GROW(m->famp, 0), GROW(m->ffreq, 0),
+                        GROW(m->fphase, 0)};
+  if ((status = grow_to(m->ctx, &m->capf, m->nforce + 1, 4, f, 4)) != JN_OK) return status;
+  m->fcoord[m->nforce] = coord;
+  m->nforce++;
+  return jn_mech_set_force(m, m->nforce - 1, amplitude, frequency, phase);
+}
+
+int jn_mech_set_force(jn_mech *m, int k, double amplitude, double frequency, double phase) {
+  if (k < 0 || k >= m->nforce) return jn_fail(m->ctx, JN_ERR_INPUT, "force %d out of range", k);
+  int status = check_force(m, m->fcoord[k], amplitude, frequency, phase);
+  if (status != JN_OK) return status;
+  m->famp[k] = amplitude;
+  m->ffreq[k] = frequency;
+  m->fphase[k] = phase;
+  return JN_OK;
+}
+
+int jn_mech_n_forces(const jn_mech *m) { return m->nforce; }
+
+int jn_mech_force(const jn_mech *m, int k, int *coord, double *amplitude, double *frequency,
+                  double *phase) {
+  if (k < 0 || k >= m->nforce) return jn_fail(m->ctx, JN_ERR_INPUT, "force %d out of range", k);
+  if (coord) *coord = m->fcoord[k];
+  if (amplitude) *amplitude = m->famp[k];
+  if (frequency) *frequency = m->ffreq[k];
+  if (phase) *phase = m->fphase[k];
+  return JN_OK;
+}
+
+/* Adds every harmonic force at t, divided by its coordinate's mass, to the accelerations a. */
+static void add_forces(const jn_mech *m, double t, double *a) {
+  for (int k = 0; k < m->nforce; k++)
+    a[m->fcoord[k]] +=
+        m->famp[k] * sin(2.0 * JN_PI * m->ffreq[k] * t + m->fphase[k]) / m->mass[m->fcoord[k]];
+}
+
+void jn_mech_force_at(const jn_mech *m, double t, double *f) {
+  for (int i = 0; i < m->n; i++)
+    f[i] = 0.0;
+  for (int k = 0; k < m->nforce; k++)
+    f[m->fcoord[k]] += m->famp[k] * sin(2.0 * JN_PI * m->ffreq[k] * t + m->fphase[k]);
+}
+
+/* Non-zero when some element is on a road that is set. */
+static int on_road(const jn_mech *m) { return m->nroad > 0 && m->road != NULL; }
+/* Non-zero when the flow depends on time: on a road, or under a harmonic force. */
+static int driven(const jn_mech *m) { return on_road(m) || m->nforce > 0; }
 
 void jn_mech_road_shift(const jn_mech *m, double t, double *sh) {
   int ne = m->ne;
@@ -387,7 +425,7 @@ void jn_mech_road_shift(const jn_mech *m, double t, double *sh) {
 int jn_mech_stop_times(const jn_mech *m, double t0, double t1, double **times, long *n) {
   *times = NULL;
   *n = 0;
-  if (!driven(m)) return JN_OK;
+  if (!on_road(m)) return JN_OK;
   long total = 0, got;
   int status;
   for (int e = 0; e < m->ne; e++) {
@@ -619,6 +657,7 @@ static int driven_flow(const mech_sys *s, double t, const double *y, double *ydo
   memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
   jn_mech_road_shift(m, t, sh);
   jn_kernel_accel_shift(m, y, bits, laws, sh, ydot + n);
+  add_forces(m, t, ydot + n);
   if (s->diss) {
     double p = 0.0;
     for (int e = 0; e < ne; e++) {
@@ -803,7 +842,7 @@ static int mech_guards(double t, const double *y, double *g, int branch, void *u
   const mech_sys *s = ud;
   const jn_mech *m = s->m;
   const double *v = y + m->n;
-  int road = driven(m);
+  int road = on_road(m);
   for (int j = 0; j < m->ng; j++) {
     int e = s->dguard_row[j];
     if (e < 0 || road) {
@@ -1182,7 +1221,7 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   d.guards = m->ng ? mech_guards : NULL;
   d.initial_branch = m->ng ? mech_initial : NULL;
   /* springs and lifted contacts store energy, dampers with c >= 0 only take it out, and
-   * nothing but a road forces the mechanical form: passive without one */
+   * nothing but a road or a harmonic force drives the mechanical form: passive without them */
   d.energy = mech_energy_of;
   d.passive = !driven(m);
   for (int e = 0; e < m->ne; e++)

@@ -13,6 +13,8 @@ jn_add_test(test_kernel)
 jn_add_test(test_guards)
 jn_add_test(test_semiactive)
 jn_add_test(test_events)
+# Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
+jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)
 jn_add_test(test_models)
@@ -53,7 +55,11 @@ add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TAR
 # Outputs as a class (issue 11): links, stdout and devices, collisions, results committed
 # together, stdout write errors, row bounds, every fatal signal, one-line errors.
 add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<TARGET_FILE:jounce>)
+# The command layer (issue 12 item 4): one integer parser, --json [FILE], shared names.
+add_test(NAME cli_options COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/options.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)
+# forced response: closed forms, finite-difference monodromy, saltation with and without a reset
+jn_add_test(test_frc)
 # The mode-analysis commands end to end (modes, nnm, rom, skeleton) and their bad inputs.
 add_test(NAME cli_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/modes.sh $<TARGET_FILE:jounce>)
 # NNM files read back: what `jounce nnm --json` writes evaluates to the library's manifold.
@@ -115,6 +121,8 @@ add_test(NAME peer_symmetric_duffing
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_road)
+# Output quantities, the [road] model section and the ride run against closed forms.
+jn_add_test(test_outputs)
 jn_add_test(test_drive)
 target_link_libraries(test_road PRIVATE Threads::Threads)
 add_executable(road_dump road_dump.c)

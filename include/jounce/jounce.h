@@ -5,6 +5,7 @@
 
 #include "jounce/ctx.h"
 #include "jounce/export.h"
+#include "jounce/frc.h"
 #include "jounce/lapack.h"
 #include "jounce/limits.h"
 #include "jounce/mech.h"
@@ -13,6 +14,7 @@
 #include "jounce/nnm.h"
 #include "jounce/nnm_file.h"
 #include "jounce/nnm_param.h"
+#include "jounce/outputs.h"
 #include "jounce/ride.h"
 #include "jounce/road.h"
 #include "jounce/settle.h"

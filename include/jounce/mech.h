@@ -1,9 +1,9 @@
 /* The mechanical form behind every model: coordinates x with a diagonal mass matrix M, a
  * constant sparse map B from x to element deflections (U = B x, V = B x'), and one scalar law
  * per element, F_e(U_e, V_e) = spring(U_e) + damper(V_e), so that M x'' = -B^T F(Bx, Bx').
- * From it come the automaton (a flow and a sparse Jacobian per branch, one guard V_e = 0 per
- * piecewise damper, one guard on U_e per unilateral contact), the energy, the dissipated power
- * and the linearised twin. */
+ * From it come the automaton (a flow and a sparse Jacobian per branch, the guards of each
+ * element's law, such as V_e = 0 of a piecewise damper, and one guard on U_e per unilateral
+ * contact), the energy, the dissipated power and the linearised twin. */
 #ifndef JOUNCE_MECH_H
 #define JOUNCE_MECH_H
 
@@ -102,6 +102,21 @@ JN_API void jn_mech_road_shift(const jn_mech *m, double t, double *sh);
  * from jn_alloc in m's context (free it with jn_dealloc; NULL when there are none), unsorted
  * and possibly repeated: what jn_sim_opts.stop_times takes. */
 JN_API int jn_mech_stop_times(const jn_mech *m, double t0, double t1, double **times, long *n);
+
+/* Harmonic forcing: a force amplitude sin(2 pi frequency t + phase) (N; phase in rad) on
+ * coordinate `coord`, positive along it, added to that coordinate's equation. Forces add up;
+ * the flow becomes time-dependent and the model is not passive (no energy check). The
+ * Jacobian and the guards do not change. jn_mech_set_force changes force k (0-based, in the
+ * order added); jn_mech_force reads it (any pointer may be NULL). A coordinate out of range,
+ * a non-finite value or a negative frequency is JN_ERR_INPUT. */
+JN_API int jn_mech_add_force(jn_mech *m, int coord, double amplitude, double frequency,
+                             double phase);
+JN_API int jn_mech_set_force(jn_mech *m, int k, double amplitude, double frequency, double phase);
+JN_API int jn_mech_n_forces(const jn_mech *m);
+JN_API int jn_mech_force(const jn_mech *m, int k, int *coord, double *amplitude, double *frequency,
+                         double *phase);
+/* The harmonic forces at time t, summed per coordinate (ndof values). */
+JN_API void jn_mech_force_at(const jn_mech *m, double t, double *f);
 
 JN_API int jn_mech_ndof(const jn_mech *m);
 JN_API const char *jn_mech_coord_name(const jn_mech *m, int i);
