@@ -35,6 +35,18 @@ int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *
       wide |= bits[w] != 0;
     if (!wide) *branch = (int)bits[0];
   }
+  /* an on-off semi-active damper sliding on W = 0 makes a constrained flow (models/slide.c),
+   * which the linear matrices of the branch do not describe */
+  for (int j = 0; j < ng; j++)
+    if (JN_BITS_GET(bits, j) && m->gspec[j].on == JN_GUARD_ON_SLIDE) {
+      char name[64];
+      jn_bits_format(bits, ng, name, sizeof name);
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "branch %s: damper %s slides on its switching surface there (a constrained "
+                     "flow): its linear modes and NNMs are not yet there; take the branch "
+                     "without bit %d",
+                     name, m->ename[m->guard_el[j]], j);
+    }
   return JN_OK;
 }
 
@@ -135,6 +147,15 @@ int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim
     jn_modes_eigenvalue(f->md, j, &f->lam_re[a], &f->lam_im[a]);
   }
   f->omega = hypot(f->lam_re[0], f->lam_im[0]);
+  for (int e = 0; e < ne; e++)
+    if (jn_kernel_law(m, e, bits)->cw != 0.0) {
+      status = jn_fail(ctx, JN_ERR_INPUT,
+                       "branch %s: the force of %s acts on its reference velocity there (a "
+                       "clipped semi-active law between its clips): NNMs of such a branch are "
+                       "not yet there (its linear modes are: jounce modes)",
+                       name, jn_mech_element_name(m, e));
+      goto cleanup;
+    }
   for (int e = 0; e < ne; e++)
     if (jn_kernel_lifted(m, e, bits)) {
       status = jn_fail(ctx, JN_ERR_INPUT,

@@ -12,6 +12,7 @@
 #include "jounce/road.h"
 #include "jounce/sim.h"
 #include "models/kernel.h"
+#include "models/slide.h"
 
 /* Coordinates whose linear statics are solved (a dense LU, n^3 / 3 operations: 3e8 at this
  * size, a fraction of a second); loads of bigger models are refused. */
@@ -287,7 +288,11 @@ void jn_outputs_eval(jn_outputs *o, double t, const double *y, const jn_bits *bi
   int ne = jn_mech_n_elements(m);
   double *sh = o->work, *U = sh + 2 * ne, *V = U + ne, *acc = V + ne;
   jn_mech_road_shift(m, t, sh); /* zero without a road */
-  if (o->need_acc) jn_kernel_accel_shift(m, y, bits, NULL, sh, acc);
+  /* sliding semi-active dampers (models/slide.c): their forces come with the accelerations */
+  int slide = m->nslide ? jn_slide_mask(m, bits) : 0;
+  double lam[JN_SLIDE_MAX];
+  if (o->need_acc || slide) jn_kernel_accel_shift(m, y, bits, NULL, sh, acc);
+  if (slide) jn_slide_correct(m, slide, acc, lam);
   if (o->need_uv)
     for (int e = 0; e < ne; e++) {
       jn_kernel_uv_of(m, e, y, &U[e], &V[e]);
@@ -299,9 +304,9 @@ void jn_outputs_eval(jn_outputs *o, double t, const double *y, const jn_bits *bi
     case Q_ACC: vals[i] = acc[e]; break;
     case Q_U: vals[i] = U[e]; break;
     case Q_V: vals[i] = V[e]; break;
-    case Q_F: vals[i] = jn_elaw_force(jn_kernel_law(m, e, bits), U[e], V[e]); break;
+    case Q_F: vals[i] = jn_semiactive_force(m, e, bits, U[e], V[e], y, slide, lam); break;
     case Q_LOAD:
-      vals[i] = o->static_load[e] - jn_elaw_force(jn_kernel_law(m, e, bits), U[e], V[e]);
+      vals[i] = o->static_load[e] - jn_semiactive_force(m, e, bits, U[e], V[e], y, slide, lam);
       break;
     case Q_ROAD: {
       double coef, off, r = 0.0, rdot;

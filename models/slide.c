@@ -171,3 +171,13 @@ int jn_slide_leaves_to_max(const jn_mech *m, int i, double lam, double V) {
 double jn_slide_ref_rate(const jn_mech *m, int i, const double *a) {
   return m->gspec[m->slide[i].gw].sign * jn_kernel_ref_dot(m, m->slide[i].e, a);
 }
+
+double jn_semiactive_force(const jn_mech *m, int e, const jn_bits *bits, double U, double V,
+                           const double *y, int slide, const double *lam) {
+  const jn_elaw *l = jn_kernel_law(m, e, bits);
+  double F = jn_elaw_force(l, U, V);
+  if (l->cw != 0.0) F += l->cw * jn_kernel_ref_dot(m, e, y + m->n);
+  for (int i = 0; i < m->nslide; i++)
+    if ((slide >> i & 1) && m->slide[i].e == e) F += lam[i];
+  return F;
+}

@@ -32,4 +32,10 @@ int jn_slide_leaves_to_max(const jn_mech *m, int i, double lam, double V);
 /* W' of damper i (its guard's sign times R a) for accelerations a. */
 double jn_slide_ref_rate(const jn_mech *m, int i, const double *a);
 
+/* Element e's whole force in branch `bits` at deflection U and rate V (state y): its law's,
+ * plus a clipped law's cw W, plus the force lambda of a damper that slides (slide: the mask of
+ * jn_slide_mask, lam: jn_slide_correct's forces). */
+double jn_semiactive_force(const jn_mech *m, int e, const jn_bits *bits, double U, double V,
+                           const double *y, int slide, const double *lam);
+
 #endif

@@ -142,6 +142,7 @@ add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_
 add_test(NAME peer_semiactive_passive
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
                  $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> passive)
+add_test(NAME cli_semiactive COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/semiactive.sh $<TARGET_FILE:jounce>)
 foreach(law skyhook groundhook clipped-skyhook)
   add_test(NAME peer_semiactive_${law}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
