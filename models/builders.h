@@ -31,5 +31,18 @@ int jn_kv_hybrid(jn_kv *kv, const char *section, jn_mech *mech, int e);
  * spring stop_k1 .. stop_k9 (>= 0); a gap needs a stop spring and a stop spring a gap. */
 #define JN_KV_STOP_KEYS "gap_compression, gap_rebound, stop_k1 .. stop_k9 (stops)"
 int jn_kv_stops(jn_kv *kv, const char *section, jn_law *law);
+/* Semi-active dampers (models/semiactive.c): which velocity a law refers to, the keys of its
+ * law (c_min, c_max, c_sky or c_ground), read into law->p, and a network's `reference` (a
+ * mass name or "c1 NAME1 c2 NAME2 ...", at most cap terms, through coord_of). */
+enum { JN_REF_NONE = 0, JN_REF_BODY, JN_REF_WHEEL };
+int jn_law_semiactive_ref(const jn_law *law);
+int jn_kv_semiactive(jn_kv *kv, const char *section, jn_law *law);
+int jn_kv_reference(jn_kv *kv, const char *section, int (*coord_of)(void *, const char *), void *ud,
+                    int cap, int *coord, double *coef, int *nterms);
+/* The damper keys of the semi-active laws, for the `known` lists of the builders. */
+#define JN_SEMIACTIVE_KEYS                                                                         \
+  "c_min, c_max (skyhook, groundhook, clipped-skyhook, clipped-groundhook), c_sky "                \
+  "(clipped-skyhook), c_ground (clipped-groundhook)"
+#define JN_SEMIACTIVE_LAWS "skyhook|groundhook|clipped-skyhook|clipped-groundhook"
 
 #endif

@@ -14,9 +14,9 @@ int jn_law_n_stops(const jn_law *law) { return (law->gap[0] > 0) + (law->gap[1] 
 int jn_law_stop_guards(const jn_law *law, jn_guard *out) {
   /* compression: g = -U - gap[0] >= 0 in the stop; rebound: g = U - gap[1] >= 0 */
   static const jn_guard stop[2] = {
-      {JN_GUARD_ON_X, 0, 1, -1.0, 0.0, JN_GUARD_STOP, "stop_compression",
-       "in the compression stop"},
-      {JN_GUARD_ON_X, 0, 1, 1.0, 0.0, JN_GUARD_STOP, "stop_rebound", "in the rebound stop"}};
+      {JN_GUARD_ON_X, 0, 1, -1.0, 0.0, JN_GUARD_STOP, "stop_compression", "in the compression stop",
+       0.0},
+      {JN_GUARD_ON_X, 0, 1, 1.0, 0.0, JN_GUARD_STOP, "stop_rebound", "in the rebound stop", 0.0}};
   int n = 0;
   for (int b = 0; b < 2; b++)
     if (law->gap[b] > 0) {

@@ -15,6 +15,7 @@ jn_add_test(test_guards)
 jn_add_test(test_hybrid)
 # Bump and rebound stops: force, potential, Jacobian on both sides, energy conservation.
 jn_add_test(test_stops)
+jn_add_test(test_semiactive)
 jn_add_test(test_events)
 # Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
 jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
@@ -158,6 +159,12 @@ add_test(NAME cli_laws COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/laws.sh $<TARGET_
 add_test(NAME peer_semiactive_passive
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
                  $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> passive)
+add_test(NAME cli_semiactive COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/semiactive.sh $<TARGET_FILE:jounce>)
+foreach(law skyhook groundhook clipped-skyhook)
+  add_test(NAME peer_semiactive_${law}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
+                   $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> ${law})
+endforeach()
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
