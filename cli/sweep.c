@@ -19,14 +19,14 @@ static const char sweep_help[] =
     "\n"
     "Runs JOB for every case and writes one row per case, in case order.\n"
     "\n"
-    "  --job JOB           simulate, settle (skeleton, nnm: not yet)\n"
+    "  --job JOB           simulate, settle, transmissibility (skeleton, nnm: not yet)\n"
     "  --model M           a preset or FILE.ini; --set, --ic, --linearized apply to every case\n"
     "  --sweep KEY=...     a grid: FROM:TO:N (N points, ends included) or a list v1,v2,...\n"
     "                      KEY is set.SECTION.KEY (a model value), ic.NAME (an initial state,\n"
     "                      SI) or a job parameter (amp)\n"
     "  --random KEY=DIST   normal:MEAN:SD or uniform:LO:HI, drawn per sample\n"
     "  --samples N         random samples per grid point (default 1); --seed S (default 1)\n"
-    "  --t-end T           end time, s (required); --t0 T start, s (default 0)\n"
+    "  --t-end T           end time, s (required, except by transmissibility); --t0 T start\n"
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
     "  --integrator I      as in simulate (default auto)\n"
     "  --dt-out H          output grid of each run, s (default 1e-3)\n"
@@ -134,6 +134,17 @@ static int check(void *args) {
   a->max_rows = x->c.max_rows;
   if (!a->job) return cli_usage_error("sweep", "--job is required (%s)", sweep_job_names());
   if (!a->out) return cli_usage_error("sweep", "--out is required");
+  /* the transmissibility is exact (no run): it takes no time span, every other job needs one */
+  if (strcmp(a->job, "transmissibility") == 0) {
+    if (x->c.t_end_given)
+      return cli_usage_error("sweep",
+                             "--t-end: --job transmissibility runs no simulation (the linear "
+                             "response is exact); drop it");
+    a->opts.t_end = a->opts.t0 + 1.0;
+    a->opts.dt_out = 0.0;
+  } else if (!x->c.t_end_given) {
+    return cli_usage_error("sweep", "--t-end is required");
+  }
   return sweep_check(a);
 }
 
@@ -158,8 +169,7 @@ static void release(void *args) {
 static const cli_command command = {.name = "sweep",
                                     .help = sweep_help,
                                     .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 |
-                                              CLI_G_RUN | CLI_G_TEND_REQUIRED | CLI_G_OUT |
-                                              CLI_G_PLOT,
+                                              CLI_G_RUN | CLI_G_OUT | CLI_G_PLOT,
                                     .own = own_options,
                                     .opt = own_option,
                                     .check = check,

@@ -1,6 +1,7 @@
 /* The jobs a sweep runs per case, each turning one combination of inputs into one row of
  * scalar results: `simulate` (events, final state norm, max |x| per coordinate, steps) and
- * `settle` (time-to-settle after the switches, cli/settle_summary.c). Each case gets its own
+ * `settle` (time-to-settle after the switches, cli/settle_summary.c) and `transmissibility`
+ * (the peaks of the linearised twin's exact response to a sine road). Each case gets its own
  * context, model and simulator, so cases run in any thread. */
 #include <math.h>
 #include <stdio.h>
@@ -227,6 +228,102 @@ static int settle_run(const sweep_args *a, const double *values, sweep_text *row
   return status;
 }
 
+/* ---- transmissibility ------------------------------------------------------------------- */
+
+/* The linearised twin's transmissibility from a sine road under every road element (in phase):
+ * for each coordinate the peak of |X_i / R| over TR_POINTS frequencies log-spaced on
+ * [TR_F0, TR_F1] Hz, refined by golden-section search of the exact response in the grid
+ * cells beside the best point, and the frequency of that peak. Exact (jn_frc_linear), so no
+ * integration. */
+#define TR_F0 0.1
+#define TR_F1 50.0
+#define TR_POINTS 2000
+
+static int tr_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
+                      size_t errcap) {
+  case_setup c;
+  int status = prepare_first(a, &c, model_ini, err, errcap);
+  if (status != JN_OK) return status;
+  const jn_mech *m = jn_model_mech(c.model);
+  if (jn_mech_n_road_elements(m) == 0) {
+    snprintf(err, errcap,
+             "--job transmissibility: the model has no element on the road (a network says "
+             "between = MASS road)");
+    case_free(&c);
+    return JN_ERR_INPUT;
+  }
+  for (int i = 0; i < jn_mech_ndof(m); i++)
+    sweep_text_printf(header, "%speak_%s,peak_hz_%s", i ? "," : "", jn_mech_coord_name(m, i),
+                      jn_mech_coord_name(m, i));
+  if (a->timing) sweep_text_printf(header, ",wall_time");
+  case_free(&c);
+  return JN_OK;
+}
+
+static int tr_run(const sweep_args *a, const double *values, sweep_text *row, char *err,
+                  size_t errcap) {
+  case_setup c;
+  int status = case_build(a, values, &c, err, errcap);
+  double t0 = wall_now(), *H = NULL, *re = NULL;
+  if (status != JN_OK) goto cleanup;
+  const jn_mech *m = jn_model_mech(c.model);
+  int n = jn_mech_ndof(m);
+  H = calloc((size_t)TR_POINTS * (size_t)n, sizeof *H);
+  re = calloc(4 * (size_t)n, sizeof *re);
+  if (!H || !re) {
+    status = JN_ERR_NOMEM;
+    snprintf(err, errcap, "out of memory");
+    goto cleanup;
+  }
+  jn_forcing f = {JN_FORCING_ROAD, 1.0, TR_F0, 0, 0.0};
+  for (int k = 0; k < TR_POINTS && status == JN_OK; k++) {
+    f.frequency = TR_F0 * pow(TR_F1 / TR_F0, (double)k / (TR_POINTS - 1));
+    if ((status = jn_frc_linear(c.ctx, m, &f, re, re + 2 * n)) != JN_OK) break;
+    for (int i = 0; i < n; i++)
+      H[(size_t)k * n + i] = hypot(re[i], re[2 * n + i]);
+  }
+  if (status != JN_OK) {
+    snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
+    goto cleanup;
+  }
+  double dl = log(TR_F1 / TR_F0) / (TR_POINTS - 1);
+  for (int i = 0; i < n && status == JN_OK; i++) {
+    int b = 0;
+    for (int k = 1; k < TR_POINTS; k++)
+      if (H[(size_t)k * n + i] > H[(size_t)b * n + i]) b = k;
+    /* golden-section search of the exact |X_i| on the grid cell around the best point */
+    double lo = log(TR_F0) + (b > 0 ? b - 1 : 0) * dl;
+    double hi = log(TR_F0) + (b < TR_POINTS - 1 ? b + 1 : b) * dl, g = 0.5 * (sqrt(5.0) - 1);
+    double best = H[(size_t)b * n + i], fbest = TR_F0 * exp(b * dl);
+    for (int it = 0; it < 80 && hi - lo > 1e-13 && status == JN_OK; it++) {
+      double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo), h1, h2;
+      f.frequency = exp(x1);
+      status = jn_frc_linear(c.ctx, m, &f, re, re + 2 * n);
+      h1 = hypot(re[i], re[2 * n + i]);
+      f.frequency = exp(x2);
+      if (status == JN_OK) status = jn_frc_linear(c.ctx, m, &f, re, re + 2 * n);
+      h2 = hypot(re[i], re[2 * n + i]);
+      if (h1 > h2)
+        hi = x2;
+      else
+        lo = x1;
+      if (fmax(h1, h2) > best) best = fmax(h1, h2), fbest = h1 > h2 ? exp(x1) : exp(x2);
+    }
+    sweep_text_printf(row, "%s%.12g,%.12g", i ? "," : "", best, fbest);
+  }
+  if (status != JN_OK) {
+    snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
+    goto cleanup;
+  }
+  if (a->timing) sweep_text_printf(row, ",%.6f", wall_now() - t0);
+
+cleanup:
+  free(H);
+  free(re);
+  case_free(&c);
+  return status;
+}
+
 static const sweep_job jobs[] = {
     {"simulate", "events, final_state_norm, max_abs_<coordinate>..., steps", "final_state_norm",
      simulate_prepare, simulate_run},
@@ -234,6 +331,9 @@ static const sweep_job jobs[] = {
      "initial_branch, n_consistent, n_switches, first_switch_t, first_tau, mean_tau, n_settled, "
      "delta_after_first_switch, max_relative_residual, reliable",
      "mean_tau", settle_prepare, settle_run},
+    {"transmissibility",
+     "peak_<coordinate>, peak_hz_<coordinate>... (the linearised twin on a sine road, 0.1-50 Hz)",
+     "peak_x1", tr_prepare, tr_run},
 };
 
 const sweep_job *sweep_find_job(const char *name) {
@@ -242,4 +342,4 @@ const sweep_job *sweep_find_job(const char *name) {
   return NULL;
 }
 
-const char *sweep_job_names(void) { return "simulate, settle"; }
+const char *sweep_job_names(void) { return "simulate, settle, transmissibility"; }

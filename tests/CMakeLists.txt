@@ -134,3 +134,11 @@ add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
 # The docs quote jounce: their command outputs and figures are rerun and compared.
 add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce> ${PROJECT_SOURCE_DIR})
+# Forced response (issue 16): bad inputs, the linear method against the closed form, --force;
+# the shooting curve against long time integration (SciPy) at ten frequencies; the folds
+# against an independent harmonic balance and the jumps of slow sweeps.
+add_test(NAME cli_frc COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/frc.sh $<TARGET_FILE:jounce>)
+add_test(NAME peer_frc_longtime
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_longtime.py $<TARGET_FILE:jounce>)
+add_test(NAME peer_frc_folds
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_folds.py $<TARGET_FILE:jounce>)
