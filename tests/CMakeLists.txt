@@ -177,3 +177,11 @@ add_test(NAME peer_friction_chain
 # Issue 15 items 2, 3, 8 on the command line: keys and refusals, the closed forms through
 # simulate --events, held-branch modes, the NNM analyses that do not apply.
 add_test(NAME cli_hybrid COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hybrid.sh $<TARGET_FILE:jounce>)
+# Forced response (issue 16): bad inputs, the linear method against the closed form, --force;
+# the shooting curve against long time integration (SciPy) at ten frequencies; the folds
+# against an independent harmonic balance and the jumps of slow sweeps.
+add_test(NAME cli_frc COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/frc.sh $<TARGET_FILE:jounce>)
+add_test(NAME peer_frc_longtime
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_longtime.py $<TARGET_FILE:jounce>)
+add_test(NAME peer_frc_folds
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_folds.py $<TARGET_FILE:jounce>)
