@@ -7,6 +7,7 @@
 
 #include "jounce/modes.h"
 #include "jounce/nnm.h"
+#include "jounce/settle.h"
 #include "models/kernel.h"
 
 /* The bit vector of int branch `branch` into bits (JN_BITS_WORDS(guards), at least one word):
@@ -26,6 +27,23 @@ static inline int jn_an_branch_words(const jn_mech *m) {
  * values of a dense 2 x 2), by central differences: it only steers an implicit integrator's
  * Newton iteration. */
 void jn_an_master_jacobian(const jn_nnm *nn, const double *w, double *J);
+
+/* The manifold table's slots (analysis/manifold_table.c): one per branch asked for, numbered
+ * in the order of first use. jn_an_table_slot finds or adds the slot of bits (checked against
+ * the model's guards); slot_get computes its NNM on first use (a failure is remembered). */
+int jn_an_table_slot(jn_nnm_table *t, const jn_bits *bits, int *slot);
+const jn_bits *jn_an_table_slot_bits(const jn_nnm_table *t, int slot);
+const jn_nnm *jn_an_table_slot_peek(const jn_nnm_table *t, int slot);
+int jn_an_table_slot_get(jn_nnm_table *t, int slot, const jn_nnm **out);
+/* The slot of the branch that slot `slot`'s manifold point at (u = amp, v = 0) enters by the
+ * start rule (-1 where the branch has no such NNM). */
+int jn_an_table_entered(jn_nnm_table *t, int slot, double amp, int *entered);
+/* The start rule followed from branch 0 at (u = amp, v = 0): the branch whose manifold point
+ * the start rule puts in the branch itself, reached from branch 0 through the branches each
+ * point enters, into *slot, or -1 when the path comes back to a branch, reaches one without
+ * the NNM or runs JN_TABLE_START_STEPS long. path gets the branches it went through
+ * ("0 -> 0x5 -> 0x5"). Fails only on bad input or memory. */
+int jn_an_table_start(jn_nnm_table *t, double amp, int *slot, char *path, size_t len);
 
 /* Frees every block of a list (NULL entries are fine): the solvers' scratch. */
 void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n);

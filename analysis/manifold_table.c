@@ -1,9 +1,12 @@
-/* The per-branch manifold table: NNM j of every branch of a piecewise model over one master
- * coordinate, held in an array indexed by the branch mask (O(1) lookup during a run) and
- * computed on first use, since a run visits only some of the 2^guards branches. It also owns
- * the projection of a state onto a branch's manifold and the start rule on the manifold (which
- * branches are self-consistent at a given amplitude). A failed branch keeps its status and
- * message, so the lookup in a simulator callback never repeats an expensive failure. */
+/* The per-branch manifold table: NNM j of the branches of a piecewise model over one master
+ * coordinate, computed on first use, since a run visits only some of the 2^guards branches.
+ * A branch is a bit vector of any width; the table holds one slot per branch asked for, in
+ * the order of first use, found by a hash of the bits (O(1) lookup during a run), so its size
+ * is what the motion visits, never 2^guards. It also owns the projection of a state onto a
+ * branch's manifold and the start rule on the manifold (which branches are self-consistent at
+ * a given amplitude: every branch where there are few enough to try, else the one the start
+ * rule leads to). A failed branch keeps its status and message, so the lookup in a simulator
+ * callback never repeats an expensive failure. */
 #include "jounce/limits.h"
 #include "jounce/settle.h"
 
@@ -11,16 +14,133 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "analysis/internal.h"
 #include "jounce/modes.h"
+
+typedef struct {
+  jn_nnm *nn;    /* NULL until computed */
+  int status;    /* 0 not tried, 1 computed, < 0 the failure */
+  char *error;   /* the failure's message */
+  jn_bits *bits; /* the branch, `words` words */
+} slot;
 
 struct jn_nnm_table {
   jn_ctx *ctx;
   jn_mech *mech; /* own copy */
-  int nnm, order, master, n_branches, n_computed;
-  jn_nnm **nn;  /* n_branches slots, NULL until computed */
-  int *status;  /* per branch: 0 not tried, 1 computed, < 0 the failure */
-  char **error; /* per branch: the failure's message */
+  int nnm, order, master, n_guards, words, n_branches, n_computed;
+  slot *slots; /* n_slots in the order of first use */
+  int n_slots, cap_slots;
+  int *hash; /* cap_hash entries (a power of two): slot index + 1, 0 for empty */
+  int cap_hash;
+  jn_bits *scratch; /* `words` words: a branch being looked up */
 };
+
+static unsigned long hash_bits(const jn_bits *bits, int words) {
+  jn_bits h = 1469598103934665603ULL;
+  for (int w = 0; w < words; w++) {
+    h ^= bits[w];
+    h *= 1099511628211ULL;
+    h ^= h >> 29;
+  }
+  return (unsigned long)h;
+}
+
+/* The hash position of bits: its slot's entry or the empty entry where it would go. */
+static int *hash_find(const jn_nnm_table *t, const jn_bits *bits) {
+  unsigned long mask = (unsigned long)t->cap_hash - 1, i = hash_bits(bits, t->words) & mask;
+  for (;; i = (i + 1) & mask) {
+    int *e = &t->hash[i];
+    if (*e == 0 || memcmp(t->slots[*e - 1].bits, bits, (size_t)t->words * sizeof *bits) == 0)
+      return e;
+  }
+}
+
+static int grow_hash(jn_nnm_table *t) {
+  int cap = t->cap_hash ? 2 * t->cap_hash : 64;
+  int *h = jn_calloc(t->ctx, (size_t)cap, sizeof *h);
+  if (!h) return JN_ERR_NOMEM;
+  jn_dealloc(t->ctx, t->hash);
+  t->hash = h;
+  t->cap_hash = cap;
+  for (int s = 0; s < t->n_slots; s++)
+    *hash_find(t, t->slots[s].bits) = s + 1;
+  return JN_OK;
+}
+
+int jn_an_table_slot(jn_nnm_table *t, const jn_bits *bits, int *out) {
+  int *e = hash_find(t, bits);
+  if (*e) {
+    *out = *e - 1;
+    return JN_OK;
+  }
+  int branch, status = jn_an_branch_check(t->ctx, t->mech, bits, &branch);
+  if (status != JN_OK) return status;
+  if (t->n_slots == JN_TABLE_MAX_BRANCHES)
+    return jn_fail(t->ctx, JN_ERR_INPUT,
+                   "manifold table: the motion visited more than %d branches (a manifold each)",
+                   JN_TABLE_MAX_BRANCHES);
+  if (t->n_slots == t->cap_slots) {
+    int cap = t->cap_slots ? 2 * t->cap_slots : 16;
+    slot *s = jn_realloc(t->ctx, t->slots, (size_t)cap * sizeof *s);
+    if (!s) return JN_ERR_NOMEM;
+    t->slots = s;
+    t->cap_slots = cap;
+  }
+  slot *s = &t->slots[t->n_slots];
+  memset(s, 0, sizeof *s);
+  if (!(s->bits = jn_calloc(t->ctx, (size_t)t->words, sizeof *s->bits))) return JN_ERR_NOMEM;
+  memcpy(s->bits, bits, (size_t)t->words * sizeof *bits);
+  t->n_slots++;
+  /* at most half full, so that the probes stay short */
+  if (2 * t->n_slots > t->cap_hash) {
+    if ((status = grow_hash(t)) != JN_OK) {
+      jn_dealloc(t->ctx, s->bits);
+      t->n_slots--;
+      return status;
+    }
+  } else {
+    *e = t->n_slots;
+  }
+  *out = t->n_slots - 1;
+  return JN_OK;
+}
+
+const jn_bits *jn_an_table_slot_bits(const jn_nnm_table *t, int s) {
+  return s >= 0 && s < t->n_slots ? t->slots[s].bits : NULL;
+}
+const jn_nnm *jn_an_table_slot_peek(const jn_nnm_table *t, int s) {
+  return s >= 0 && s < t->n_slots ? t->slots[s].nn : NULL;
+}
+
+int jn_an_table_slot_get(jn_nnm_table *t, int s, const jn_nnm **out) {
+  *out = NULL;
+  if (s < 0 || s >= t->n_slots)
+    return jn_fail(t->ctx, JN_ERR_INTERNAL, "manifold table: no branch numbered %d", s);
+  slot *sl = &t->slots[s];
+  if (sl->status == 1) {
+    *out = sl->nn;
+    return JN_OK;
+  }
+  if (sl->status < 0)
+    return jn_fail(t->ctx, sl->status, "%s", sl->error ? sl->error : "out of memory");
+  jn_nnm *nn = NULL;
+  int status = jn_nnm_create_bits(t->ctx, t->mech, sl->bits, t->nnm, t->master, t->order, &nn);
+  if (status != JN_OK) {
+    /* out of memory is not a property of the branch: do not remember it */
+    if (status == JN_ERR_NOMEM) return status;
+    char msg[512], name[80];
+    jn_bits_format(sl->bits, t->n_guards, name, sizeof name);
+    snprintf(msg, sizeof msg, "branch %s: %s", name, jn_ctx_errmsg(t->ctx));
+    sl->status = status;
+    sl->error = jn_strdup(t->ctx, msg);
+    return jn_fail(t->ctx, status, "%s", msg);
+  }
+  sl->nn = nn;
+  sl->status = 1;
+  t->n_computed++;
+  *out = nn;
+  return JN_OK;
+}
 
 int jn_nnm_table_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int order,
                         jn_nnm_table **out) {
@@ -28,9 +148,6 @@ int jn_nnm_table_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int 
   jn_modes *md = NULL;
   jn_nnm_table *t = NULL;
   *out = NULL;
-  if (ng > JN_TABLE_MAX_GUARDS)
-    return jn_fail(ctx, JN_ERR_INPUT, "manifold table: %d guards, at most %d", ng,
-                   JN_TABLE_MAX_GUARDS);
   if (order < 1 || order > JN_NNM_MAX_ORDER)
     return jn_fail(ctx, JN_ERR_INPUT, "order %d: out of range, allowed 1 .. %d", order,
                    JN_NNM_MAX_ORDER);
@@ -55,12 +172,12 @@ int jn_nnm_table_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int 
   t->nnm = nnm;
   t->order = order;
   t->master = master;
-  t->n_branches = 1 << ng;
-  if ((status = jn_mech_clone(ctx, m, &t->mech)) != JN_OK) goto cleanup;
-  t->nn = jn_calloc(ctx, (size_t)t->n_branches, sizeof *t->nn);
-  t->status = jn_calloc(ctx, (size_t)t->n_branches, sizeof *t->status);
-  t->error = jn_calloc(ctx, (size_t)t->n_branches, sizeof *t->error);
-  if (!t->nn || !t->status || !t->error) {
+  t->n_guards = ng;
+  t->words = jn_an_branch_words(m);
+  t->n_branches = ng <= JN_BRANCH_MAX_BITS ? 1 << ng : -1;
+  if ((status = jn_mech_clone(ctx, m, &t->mech)) != JN_OK || (status = grow_hash(t)) != JN_OK)
+    goto cleanup;
+  if (!(t->scratch = jn_calloc(ctx, (size_t)t->words, sizeof *t->scratch))) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
@@ -77,59 +194,64 @@ cleanup:
 void jn_nnm_table_free(jn_nnm_table *t) {
   if (!t) return;
   jn_ctx *ctx = t->ctx;
-  for (int b = 0; t->nn && b < t->n_branches; b++)
-    jn_nnm_free(t->nn[b]);
-  for (int b = 0; t->error && b < t->n_branches; b++)
-    jn_dealloc(ctx, t->error[b]);
-  jn_dealloc(ctx, t->nn);
-  jn_dealloc(ctx, t->status);
-  jn_dealloc(ctx, t->error);
+  for (int s = 0; s < t->n_slots; s++) {
+    jn_nnm_free(t->slots[s].nn);
+    jn_dealloc(ctx, t->slots[s].error);
+    jn_dealloc(ctx, t->slots[s].bits);
+  }
+  jn_dealloc(ctx, t->slots);
+  jn_dealloc(ctx, t->hash);
+  jn_dealloc(ctx, t->scratch);
   jn_mech_free(t->mech);
   jn_dealloc(ctx, t);
 }
 
 const jn_mech *jn_nnm_table_mech(const jn_nnm_table *t) { return t->mech; }
 int jn_nnm_table_n_branches(const jn_nnm_table *t) { return t->n_branches; }
+int jn_nnm_table_n_guards(const jn_nnm_table *t) { return t->n_guards; }
 int jn_nnm_table_nnm(const jn_nnm_table *t) { return t->nnm; }
 int jn_nnm_table_order(const jn_nnm_table *t) { return t->order; }
 int jn_nnm_table_master(const jn_nnm_table *t) { return t->master; }
 int jn_nnm_table_n_computed(const jn_nnm_table *t) { return t->n_computed; }
+int jn_nnm_table_n_visited(const jn_nnm_table *t) { return t->n_slots; }
+
+/* The bits of int branch `branch` in the scratch words (the low bits; the others clear). */
+static const jn_bits *int_bits(const jn_nnm_table *t, int branch) {
+  memset(t->scratch, 0, (size_t)t->words * sizeof *t->scratch);
+  t->scratch[0] = (jn_bits)(unsigned)branch;
+  return t->scratch;
+}
+
+/* The slot of int branch `branch`, without creating it (-1 when never asked for). */
+static int find_int(const jn_nnm_table *t, int branch) {
+  if (branch < 0 || (t->n_branches > 0 && branch >= t->n_branches)) return -1;
+  return *hash_find(t, int_bits(t, branch)) - 1;
+}
 
 const jn_nnm *jn_nnm_table_peek(const jn_nnm_table *t, int branch) {
-  return branch >= 0 && branch < t->n_branches ? t->nn[branch] : NULL;
+  return jn_an_table_slot_peek(t, find_int(t, branch));
+}
+
+int jn_nnm_table_get_bits(jn_nnm_table *t, const jn_bits *bits, const jn_nnm **out) {
+  int s, status = jn_an_table_slot(t, bits, &s);
+  *out = NULL;
+  return status != JN_OK ? status : jn_an_table_slot_get(t, s, out);
 }
 
 int jn_nnm_table_get(jn_nnm_table *t, int branch, const jn_nnm **out) {
   *out = NULL;
-  if (branch < 0 || branch >= t->n_branches)
+  if (branch < 0 || (t->n_branches > 0 && branch >= t->n_branches))
     return jn_fail(t->ctx, JN_ERR_INPUT, "branch %d: out of range, the model has branches 0 .. %d",
-                   branch, t->n_branches - 1);
-  if (t->status[branch] == 1) {
-    *out = t->nn[branch];
-    return JN_OK;
-  }
-  if (t->status[branch] < 0)
-    return jn_fail(t->ctx, t->status[branch], "%s",
-                   t->error[branch] ? t->error[branch] : "out of memory");
-  jn_nnm *nn = NULL;
-  int status = jn_nnm_create(t->ctx, t->mech, branch, t->nnm, t->master, t->order, &nn);
-  if (status != JN_OK) {
-    /* out of memory is not a property of the branch: do not remember it */
-    if (status == JN_ERR_NOMEM) return status;
-    char msg[512];
-    snprintf(msg, sizeof msg, "branch %d: %s", branch, jn_ctx_errmsg(t->ctx));
-    t->status[branch] = status;
-    t->error[branch] = jn_strdup(t->ctx, msg);
-    return jn_fail(t->ctx, status, "%s", msg);
-  }
-  t->nn[branch] = nn;
-  t->status[branch] = 1;
-  t->n_computed++;
-  *out = nn;
-  return JN_OK;
+                   branch, t->n_branches > 0 ? t->n_branches - 1 : 0x7fffffff);
+  return jn_nnm_table_get_bits(t, int_bits(t, branch), out);
 }
 
 int jn_nnm_table_fill(jn_nnm_table *t) {
+  if (t->n_guards > JN_TABLE_MAX_ENUM_GUARDS)
+    return jn_fail(t->ctx, JN_ERR_INPUT,
+                   "manifold table: %d guards, every branch's NNM is computed for at most %d "
+                   "(2^%d manifolds)",
+                   t->n_guards, JN_TABLE_MAX_ENUM_GUARDS, JN_TABLE_MAX_ENUM_GUARDS);
   int first = JN_OK;
   char msg[512] = "";
   for (int b = 0; b < t->n_branches; b++) {
@@ -159,21 +281,79 @@ int jn_nnm_table_project(jn_nnm_table *t, int branch, const double *y, double *w
   return JN_OK;
 }
 
+int jn_an_table_entered(jn_nnm_table *t, int s, double amp, int *e) {
+  const jn_nnm *nn;
+  int status = jn_an_table_slot_get(t, s, &nn);
+  *e = -1;
+  if (status == JN_ERR_NOMEM) return status;
+  if (status != JN_OK) return JN_OK; /* no NNM j in this branch: it cannot be the start */
+  double w[4] = {amp, 0.0, 0.0, 0.0}, y[JN_NNM_MAX_STATES];
+  jn_nnm_eval(nn, w, y);
+  if ((status = jn_mech_initial_bits(t->mech, y, t->scratch)) != JN_OK) return status;
+  return jn_an_table_slot(t, t->scratch, e);
+}
+
 int jn_nnm_table_consistent(jn_nnm_table *t, double amp, int *branches, int *n, int *entered) {
   *n = 0;
   if (!isfinite(amp) || amp == 0.0)
     return jn_fail(t->ctx, JN_ERR_INPUT, "start amplitude %g: must be finite and non-zero", amp);
+  if (t->n_guards > JN_TABLE_MAX_ENUM_GUARDS)
+    return jn_fail(t->ctx, JN_ERR_INPUT,
+                   "manifold table: %d guards, the branches are tried one by one for at most %d "
+                   "(jn_nnm_table_start follows the start rule instead)",
+                   t->n_guards, JN_TABLE_MAX_ENUM_GUARDS);
   for (int b = 0; b < t->n_branches; b++) {
-    const jn_nnm *nn;
-    int status = jn_nnm_table_get(t, b, &nn);
-    if (entered) entered[b] = -1;
-    if (status == JN_ERR_NOMEM) return status;
-    if (status != JN_OK) continue; /* no NNM j in this branch: it cannot be the start */
-    double w[4] = {amp, 0.0, 0.0, 0.0}, y[JN_NNM_MAX_STATES];
-    jn_nnm_eval(nn, w, y);
-    int e = jn_mech_initial_branch(t->mech, y);
-    if (entered) entered[b] = e;
-    if (e == b) branches[(*n)++] = b;
+    int s, e, status;
+    if ((status = jn_an_table_slot(t, int_bits(t, b), &s)) != JN_OK ||
+        (status = jn_an_table_entered(t, s, amp, &e)) != JN_OK)
+      return status;
+    int eb = e < 0 ? -1 : (int)t->slots[e].bits[0];
+    if (entered) entered[b] = eb;
+    if (eb == b) branches[(*n)++] = b;
+  }
+  jn_ctx_clear(t->ctx); /* the failures of branches without the NNM were expected */
+  return JN_OK;
+}
+
+/* Appends " -> NAME" (or NAME first) to the path text. */
+static void path_add(const jn_nnm_table *t, int s, char *path, size_t len) {
+  size_t at = strlen(path);
+  if (at + 8 >= len) return;
+  if (at) at += (size_t)snprintf(path + at, len - at, " -> ");
+  jn_bits_format(t->slots[s].bits, t->n_guards, path + at, len - at);
+}
+
+int jn_an_table_start(jn_nnm_table *t, double amp, int *start, char *path, size_t len) {
+  int s, status, seen[JN_TABLE_START_STEPS];
+  *start = -1;
+  path[0] = '\0';
+  if (!isfinite(amp) || amp == 0.0)
+    return jn_fail(t->ctx, JN_ERR_INPUT, "start amplitude %g: must be finite and non-zero", amp);
+  memset(t->scratch, 0, (size_t)t->words * sizeof *t->scratch);
+  if ((status = jn_an_table_slot(t, t->scratch, &s)) != JN_OK) return status;
+  /* b -> the branch b's point enters, from branch 0, until a branch enters itself; a path that
+   * comes back to a branch, or reaches one without the NNM, has no self-consistent end */
+  for (int k = 0; k < JN_TABLE_START_STEPS; k++) {
+    int e;
+    seen[k] = s;
+    path_add(t, s, path, len);
+    if ((status = jn_an_table_entered(t, s, amp, &e)) != JN_OK) return status;
+    if (e == s) {
+      *start = s;
+      break;
+    }
+    if (e < 0) {
+      snprintf(path + strlen(path), len - strlen(path), " (no such NNM)");
+      break;
+    }
+    int again = 0;
+    for (int i = 0; i <= k && !again; i++)
+      again = seen[i] == e;
+    if (again) {
+      path_add(t, e, path, len);
+      break;
+    }
+    s = e;
   }
   jn_ctx_clear(t->ctx); /* the failures of branches without the NNM were expected */
   return JN_OK;

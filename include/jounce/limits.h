@@ -37,9 +37,17 @@
  * amplitude of each coordinate inline, and shooting keeps the 2 n state on the stack. */
 #define JN_SKELETON_MAX_COORDS 32
 
-/* Guards of a model whose per-branch manifold table (jounce/settle.h) is built: the table has
- * 2^guards slots; beyond 2^20 a table of every branch is not what anyone wants. */
-#define JN_TABLE_MAX_GUARDS 20
+/* The per-branch manifold table (jounce/settle.h) computes a branch's NNM when the motion
+ * first visits it and keeps it: a run may visit at most this many branches, each holding a
+ * manifold (the memory of the series and the time to compute each). */
+#define JN_TABLE_MAX_BRANCHES 65536
+/* Where the branches are few enough to try every one (2^12 = 4096 NNMs, a few seconds on the
+ * full car), the start of settle and rom is the lowest self-consistent branch and every
+ * self-consistent branch is listed; beyond, the start rule is followed from branch 0 (the
+ * branch its manifold point enters, and so on) to the first branch that enters itself, for at
+ * most JN_TABLE_START_STEPS branches. */
+#define JN_TABLE_MAX_ENUM_GUARDS 12
+#define JN_TABLE_START_STEPS 64
 
 /* NNM files (jounce/nnm_file.h) are read whole into memory and parsed by cJSON: bounds that
  * keep a hostile or truncated file from taking the memory of the machine. */

@@ -134,8 +134,12 @@ JN_API int jn_nnm_check(jn_ctx *ctx, const jn_nnm *nnm, double amp, double perio
  * branch b the flow is the master rate on branch b's manifold (jn_nnm_master_rate), each
  * damper's guard is its V_e evaluated on that manifold, and at a switch the master pair is
  * kept and the state moves to the next branch's manifold. The manifolds of every branch are
- * built to `order` over one master (given, or the coordinate that dominates branch 0's mode).
- * Models with unilateral contacts are refused (a lifted branch has no NNM). */
+ * built to `order` over one master (given, or the coordinate that dominates branch 0's mode):
+ * all of them up front where there are at most 2^JN_TABLE_MAX_ENUM_GUARDS (jounce/limits.h),
+ * else each when the motion first enters its branch. Any number of guards: up to
+ * JN_BRANCH_MAX_BITS the automaton's branch is the mask; beyond, it is the number of the
+ * visited branch in the order of first visit (jn_rom_branch_name writes its bits). Models
+ * with unilateral contacts are refused (a lifted branch has no NNM). */
 typedef struct jn_rom jn_rom;
 JN_API int jn_rom_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int order,
                          jn_rom **out);
@@ -144,11 +148,16 @@ JN_API const jn_system *jn_rom_system(const jn_rom *rom);
 JN_API const jn_nnm *jn_rom_manifold(const jn_rom *rom, int branch);
 /* The full state y0 on the manifold at w0 = (u, v) of the branch the motion starts in: the
  * lowest self-consistent branch, whose manifold point the model's start rule puts in that
- * branch itself. When no branch is self-consistent, *branch is -1 and y0 is on branch 0's
- * manifold. */
+ * branch itself (beyond JN_TABLE_MAX_ENUM_GUARDS guards: the one the start rule leads to from
+ * branch 0, for a start from rest, v = 0). When there is none, *branch is -1 and y0 is on
+ * branch 0's manifold. */
 JN_API void jn_rom_start(const jn_rom *rom, const double *w0, double *y0, int *branch);
-/* Every coordinate and velocity from the reduced state w in `branch`. */
+/* Every coordinate and velocity from the reduced state w in `branch` (NAN where the branch
+ * has no such NNM). */
 JN_API void jn_rom_rebuild(const jn_rom *rom, const double *w, int branch, double *y);
+/* The automaton branch as the branch text of jounce/system.h (the mask in decimal below 2^30,
+ * else 0x...); returns the length it needs, as snprintf. */
+JN_API int jn_rom_branch_name(const jn_rom *rom, int branch, char *buf, size_t len);
 
 #ifdef __cplusplus
 }

@@ -1,9 +1,10 @@
 /* Switching analysis (the paper's Section 4): how far a damper switch throws the motion off the
  * nonlinear normal mode of the new branch, and how long it takes to settle on it.
  *
- * - The manifold table (analysis/manifold_table.c): NNM j of every branch of a piecewise model
- *   (2^guards branches: 2 for the quarter car, 16 for the full car), all over one master
- *   coordinate, looked up by branch id in O(1) and computed lazily on first use.
+ * - The manifold table (analysis/manifold_table.c): NNM j of the branches of a piecewise
+ *   model (2^guards branches: 2 for the quarter car, 16 for the full car, and a bit vector of
+ *   any width beyond 30 guards), all over one master coordinate, computed on first use and
+ *   looked up by the branch's bits in O(1): it holds what the motion visits.
  * - Projection: for any state and branch, the masters (u, v), the manifold point and the
  *   deviation delta of the design notes ("Definitions that several commands share").
  * - Time-to-settle (analysis/settle.c): an observer for the simulator that evaluates delta on
@@ -42,7 +43,11 @@ JN_API int jn_nnm_table_create(jn_ctx *ctx, const jn_mech *m, int nnm, int maste
 JN_API void jn_nnm_table_free(jn_nnm_table *t);
 
 JN_API const jn_mech *jn_nnm_table_mech(const jn_nnm_table *t);
+/* 2^guards, or -1 where that does not fit an int (more than JN_BRANCH_MAX_BITS guards). */
 JN_API int jn_nnm_table_n_branches(const jn_nnm_table *t);
+JN_API int jn_nnm_table_n_guards(const jn_nnm_table *t);
+/* The branches asked for so far (computed or failed): at most JN_TABLE_MAX_BRANCHES. */
+JN_API int jn_nnm_table_n_visited(const jn_nnm_table *t);
 JN_API int jn_nnm_table_nnm(const jn_nnm_table *t);
 JN_API int jn_nnm_table_order(const jn_nnm_table *t);
 JN_API int jn_nnm_table_master(const jn_nnm_table *t);
@@ -51,9 +56,12 @@ JN_API int jn_nnm_table_master(const jn_nnm_table *t);
  * mode, a lifted contact, a master that does not move) is remembered with its message:
  * asking again fails the same way without recomputing. */
 JN_API int jn_nnm_table_get(jn_nnm_table *t, int branch, const jn_nnm **out);
+/* The same for a branch as a bit vector (JN_BITS_WORDS(guards) words, at least one). */
+JN_API int jn_nnm_table_get_bits(jn_nnm_table *t, const jn_bits *bits, const jn_nnm **out);
 /* The NNM of `branch` if it is computed, else NULL; never computes. */
 JN_API const jn_nnm *jn_nnm_table_peek(const jn_nnm_table *t, int branch);
-/* Computes every branch; returns the first failure (the other branches are still tried). */
+/* Computes every branch; returns the first failure (the other branches are still tried).
+ * JN_ERR_INPUT beyond JN_TABLE_MAX_ENUM_GUARDS guards. */
 JN_API int jn_nnm_table_fill(jn_nnm_table *t);
 JN_API int jn_nnm_table_n_computed(const jn_nnm_table *t);
 
@@ -71,7 +79,8 @@ JN_API int jn_nnm_table_project(jn_nnm_table *t, int branch, const double *y, do
  * order to `branches` (room for jn_nnm_table_n_branches values) and their number to *n, and,
  * when `entered` is not NULL, for every branch b the branch its manifold point enters (-1
  * where b has no such NNM). Computes every branch's NNM; branches without one (overdamped,
- * lifted) are not self-consistent. */
+ * lifted) are not self-consistent. Tries every branch, so JN_ERR_INPUT beyond
+ * JN_TABLE_MAX_ENUM_GUARDS guards (jn_settle_run then follows the start rule instead). */
 JN_API int jn_nnm_table_consistent(jn_nnm_table *t, double amp, int *branches, int *n,
                                    int *entered);
 
@@ -102,6 +111,10 @@ typedef struct {
   double amp_max;           /* the largest |(u, v / w)| of the masters in the segment, m */
   long n_samples;           /* delta samples in the segment (grid points and event states) */
   int n_events;             /* simulator events merged into this switch (0 for the start) */
+  /* The branches as bit vectors, for any number of guards (from_bits NULL for the start);
+   * from and to are their int forms, -1 beyond JN_BRANCH_MAX_BITS guards. They point into the
+   * table and live as long as it does. */
+  const jn_bits *from_bits, *to_bits;
 } jn_settle_segment;
 
 typedef struct jn_settle jn_settle;
@@ -134,15 +147,17 @@ JN_API double jn_settle_tol(const jn_settle *s);
 
 /* How far to trust the series at the amplitude the motion reached. */
 typedef struct {
-  int branch;
-  double amp;      /* the largest |(u, v / w)| the motion reached in the branch, m */
-  double residual; /* max over the disc |(u, v / w)| <= amp of the invariance residual of eq.
-                      (3.3) scaled as in jn_nnm_check, |(r_x / w, r_y / w^2)|, m */
-  double relative; /* residual / amp: compared with tol, see jn_settle_reliable */
+  int branch;          /* the int form, -1 beyond JN_BRANCH_MAX_BITS guards */
+  const jn_bits *bits; /* the branch (into the table) */
+  double amp;          /* the largest |(u, v / w)| the motion reached in the branch, m */
+  double residual;     /* max over the disc |(u, v / w)| <= amp of the invariance residual of eq.
+                          (3.3) scaled as in jn_nnm_check, |(r_x / w, r_y / w^2)|, m */
+  double relative;     /* residual / amp: compared with tol, see jn_settle_reliable */
 } jn_settle_residual;
 
-/* For every branch the run visited (in increasing branch order, at most `cap`): the residual
- * over the disc it used. *n gets the number of visited branches. */
+/* For every branch the run visited (in increasing branch order, at most `cap`; room for
+ * jn_nnm_table_n_visited is enough): the residual over the disc it used. *n gets the number of
+ * visited branches. */
 JN_API int jn_settle_residuals(jn_settle *s, jn_settle_residual *out, int cap, int *n);
 /* A series whose relative residual exceeds tol cannot resolve delta down to tol: the settle
  * times would depend on the order. 1 when every visited branch has relative <= tol. */
@@ -156,10 +171,14 @@ typedef struct {
   int master;      /* -1: the dominant coordinate (see jn_nnm_table_create) */
   double amp;      /* master amplitude at the start, u = amp, v = 0 */
   double tol;      /* default 1e-3 */
-  int branch;      /* start branch; -1: the lowest-numbered self-consistent one */
+  int branch;      /* start branch; -1: the lowest-numbered self-consistent one (beyond
+                      JN_TABLE_MAX_ENUM_GUARDS guards: the one the start rule leads to from
+                      branch 0, see jounce/limits.h) */
   int refine;      /* default 1 */
   jn_sim_opts sim; /* t0, t_end, dt_out, tolerances, integrator; t_end <= t0: 5 periods of the
                       NNM in the start branch */
+  const jn_bits *branch_bits; /* the start branch as a bit vector (any number of guards), in
+                                 place of `branch`; NULL: `branch` */
 } jn_settle_opts;
 
 JN_API void jn_settle_opts_default(jn_settle_opts *o);
@@ -177,6 +196,12 @@ JN_API int jn_settle_run(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *op
 JN_API int jn_settle_n_consistent(const jn_settle *s);
 JN_API int jn_settle_consistent_branch(const jn_settle *s, int i);
 JN_API int jn_settle_initial_branch(const jn_settle *s);
+/* The same as bit vectors, for any number of guards (the int forms above are -1 beyond
+ * JN_BRANCH_MAX_BITS guards); NULL for i out of range. */
+JN_API const jn_bits *jn_settle_consistent_bits(const jn_settle *s, int i);
+JN_API const jn_bits *jn_settle_initial_bits(const jn_settle *s);
+/* During a run (in a jn_delta_fn) the branch of the sample, as bits; after it the last one. */
+JN_API const jn_bits *jn_settle_branch_bits(const jn_settle *s);
 JN_API double jn_settle_t_end(const jn_settle *s);
 JN_API jn_nnm_table *jn_settle_table(const jn_settle *s);
 JN_API const jn_sim_stats *jn_settle_stats(const jn_settle *s);
