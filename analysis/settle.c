@@ -137,9 +137,7 @@ int jn_settle_initial_branch(const jn_settle *s) { return slot_int(s, s->initial
 const jn_bits *jn_settle_initial_bits(const jn_settle *s) {
   return jn_an_table_slot_bits(s->table, s->initial_slot);
 }
-const jn_bits *jn_settle_branch_bits(const jn_settle *s) {
-  return jn_an_table_slot_bits(s->table, s->slot);
-}
+
 double jn_settle_t_end(const jn_settle *s) { return s->t_end; }
 jn_nnm_table *jn_settle_table(const jn_settle *s) { return s->table; }
 const jn_sim_stats *jn_settle_stats(const jn_settle *s) { return &s->stats; }
@@ -319,7 +317,8 @@ static int push(jn_settle *s, double t, const double *y, int slot, int kind) {
   jn_nnm_masters(nn, y, w);
   jn_nnm_eval(nn, w, s->y_m);
   double delta = jn_nnm_deviation(nn, y, NULL), amp = hypot(w[0], w[1] / omega);
-  if (s->fn && s->fn(t, y, slot_int(s, slot), kind, w, s->y_m, delta, s->ud) != 0) {
+  if (s->fn && s->fn(t, y, slot_int(s, slot), jn_an_table_slot_bits(s->table, slot), kind, w,
+                     s->y_m, delta, s->ud) != 0) {
     s->cb_status = JN_ERR_CALLBACK;
     snprintf(s->cb_msg, sizeof s->cb_msg, "the delta observer stopped the run at t = %.9g", t);
     return 1;

@@ -40,6 +40,22 @@ void cli_branch_free(cli_branch *b) {
   b->bits = NULL;
 }
 
+const char *cli_bits_name(const jn_bits *bits, int n_guards, char *buf, size_t len) {
+  jn_bits_format(bits, n_guards, buf, len);
+  return buf;
+}
+
+cJSON *cli_bits_json(const jn_bits *bits, int n_guards) {
+  size_t len = (size_t)jn_bits_format(bits, n_guards, NULL, 0) + 1;
+  char *name = malloc(len);
+  cJSON *j = NULL;
+  if (!name) return NULL;
+  jn_bits_format(bits, n_guards, name, len);
+  j = strncmp(name, "0x", 2) == 0 ? cJSON_CreateString(name) : cJSON_CreateNumber((double)bits[0]);
+  free(name);
+  return j;
+}
+
 void cli_branch_json(struct cJSON *obj, const cli_branch *b) {
   if (b->branch >= 0)
     cJSON_AddNumberToObject(obj, "branch", b->branch);

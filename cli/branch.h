@@ -19,5 +19,11 @@ int cli_branch_resolve(jn_ctx *ctx, const jn_mech *m, cli_branch *b);
 void cli_branch_free(cli_branch *b);
 /* "branch": the int form as a number, or the hexadecimal text for a wide mask. */
 void cli_branch_json(struct cJSON *obj, const cli_branch *b);
+/* A branch given as bits (jounce/system.h) for a table or a CSV cell: decimal below 2^30, else
+ * 0x... (cut to fit len); and as JSON, the number or that text. */
+const char *cli_bits_name(const jn_bits *bits, int n_guards, char *buf, size_t len);
+/* Room for a name in tables and CSV cells: 0x and 1024 hex digits, 4096 guards. */
+#define CLI_BRANCH_NAME_MAX 1032
+struct cJSON *cli_bits_json(const jn_bits *bits, int n_guards);
 
 #endif

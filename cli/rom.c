@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/branch.h"
 #include "cli/modes_cli.h"
 #include "jounce/limits.h"
 
@@ -127,8 +128,13 @@ static int no_start(jn_ctx *ctx, const rom_args *a, const jn_mech *m, const jn_r
                     int master) {
   char list[1024] = "";
   size_t len = 0;
-  int nb = 1 << jn_mech_n_guards(m);
+  int ng = jn_mech_n_guards(m), nb = ng <= JN_TABLE_MAX_ENUM_GUARDS ? 1 << ng : 0;
   double w0[2] = {a->amp, 0.0}, y[JN_NNM_MAX_STATES];
+  if (!nb)
+    snprintf(list, sizeof list,
+             "%d guards, too many to try each branch: none on the start rule's path from "
+             "branch 0",
+             ng);
   for (int b = 0; b < nb && len + 48 < sizeof list; b++) {
     jn_rom_rebuild(rom, w0, b, y);
     len += (size_t)snprintf(list + len, sizeof list - len, "%sbranch %d's point enters %d",
@@ -151,50 +157,81 @@ typedef struct {
                          * reduced goes on */
   double t_rom, t_full; /* the parting switches' times */
   int from_rom, to_rom, from_full, to_full;
+  /* beyond 30 guards the full model's branches are bit vectors and the reduced model's the
+   * numbers of visited branches: the switches are compared guard by guard instead */
+  const jn_system *full; /* NULL, or the full model whose guards are named */
+  int g_rom, d_rom, g_full, d_full;
 } switch_cmp;
 
-static void compare_switches(const jn_traj *r, const jn_traj *f, switch_cmp *c) {
+static int same_switch(const switch_cmp *c) {
+  if (c->full) return c->g_rom == c->g_full && c->d_rom == c->d_full;
+  return c->from_rom == c->from_full && c->to_rom == c->to_full;
+}
+
+static void compare_switches(const jn_traj *r, const jn_traj *f, const jn_system *wide,
+                             switch_cmp *c) {
   memset(c, 0, sizeof *c);
+  c->full = wide;
   c->n_rom = jn_traj_n_events(r), c->n_full = jn_traj_n_events(f);
   for (; c->same < c->n_rom && c->same < c->n_full; c->same++) {
-    jn_traj_event(r, c->same, &c->t_rom, NULL, NULL, &c->from_rom, &c->to_rom);
-    jn_traj_event(f, c->same, &c->t_full, NULL, NULL, &c->from_full, &c->to_full);
-    if (c->from_rom != c->from_full || c->to_rom != c->to_full) break;
+    jn_traj_event(r, c->same, &c->t_rom, &c->g_rom, &c->d_rom, &c->from_rom, &c->to_rom);
+    jn_traj_event(f, c->same, &c->t_full, &c->g_full, &c->d_full, &c->from_full, &c->to_full);
+    if (!same_switch(c)) break;
     c->worst = fmax(c->worst, fabs(c->t_rom - c->t_full));
   }
   if (c->same < c->n_rom && c->same < c->n_full) {
     c->part = 1;
   } else if (c->same < c->n_full) {
     c->part = 2;
-    jn_traj_event(f, c->same, &c->t_full, NULL, NULL, &c->from_full, &c->to_full);
+    jn_traj_event(f, c->same, &c->t_full, &c->g_full, &c->d_full, &c->from_full, &c->to_full);
   } else if (c->same < c->n_rom) {
     c->part = 3;
-    jn_traj_event(r, c->same, &c->t_rom, NULL, NULL, &c->from_rom, &c->to_rom);
+    jn_traj_event(r, c->same, &c->t_rom, &c->g_rom, &c->d_rom, &c->from_rom, &c->to_rom);
   }
 }
 
+/* A switch as text: "3 -> 1", or "d5 rising" guard by guard. */
+static const char *switch_text(const switch_cmp *c, int full, char *buf, size_t len) {
+  if (c->full) {
+    int g = full ? c->g_full : c->g_rom, d = full ? c->d_full : c->d_rom;
+    snprintf(buf, len, "%s %s", jn_system_get_desc(c->full)->guard_names[g],
+             d == JN_DIR_RISING ? "rising" : "falling");
+  } else {
+    snprintf(buf, len, "%d -> %d", full ? c->from_full : c->from_rom,
+             full ? c->to_full : c->to_rom);
+  }
+  return buf;
+}
+
 static void print_switches(FILE *out, const switch_cmp *c) {
+  char r[160], f[160];
   fprintf(out, "switches: reduced %ld, full %ld; the first %ld agree in order", c->n_rom, c->n_full,
           c->same);
   if (c->same) fprintf(out, " (largest time difference %.3g s)", c->worst);
   if (c->part == 1)
-    fprintf(out, "; switch %ld differs: reduced %d -> %d at %.6g s, full %d -> %d at %.6g s",
-            c->same + 1, c->from_rom, c->to_rom, c->t_rom, c->from_full, c->to_full, c->t_full);
+    fprintf(out, "; switch %ld differs: reduced %s at %.6g s, full %s at %.6g s", c->same + 1,
+            switch_text(c, 0, r, sizeof r), c->t_rom, switch_text(c, 1, f, sizeof f), c->t_full);
   else if (c->part == 2)
-    fprintf(out, "; the full model goes on: %d -> %d at %.6g s", c->from_full, c->to_full,
+    fprintf(out, "; the full model goes on: %s at %.6g s", switch_text(c, 1, f, sizeof f),
             c->t_full);
   else if (c->part == 3)
-    fprintf(out, "; the reduced model goes on: %d -> %d at %.6g s", c->from_rom, c->to_rom,
+    fprintf(out, "; the reduced model goes on: %s at %.6g s", switch_text(c, 0, r, sizeof r),
             c->t_rom);
   fprintf(out, "\n");
 }
 
-/* One switch of a parting, as JSON: its time and branches. */
-static void add_switch(cJSON *o, const char *key, double t, int from, int to) {
+/* One switch of a parting, as JSON: its time and branches (or guard and direction). */
+static void add_switch(cJSON *o, const char *key, const switch_cmp *c, int full) {
   cJSON *s = cJSON_AddObjectToObject(o, key);
-  cJSON_AddNumberToObject(s, "t", t);
-  cJSON_AddNumberToObject(s, "from", from);
-  cJSON_AddNumberToObject(s, "to", to);
+  cJSON_AddNumberToObject(s, "t", full ? c->t_full : c->t_rom);
+  if (c->full) {
+    int g = full ? c->g_full : c->g_rom, d = full ? c->d_full : c->d_rom;
+    cJSON_AddStringToObject(s, "guard", jn_system_get_desc(c->full)->guard_names[g]);
+    cJSON_AddStringToObject(s, "direction", d == JN_DIR_RISING ? "rising" : "falling");
+    return;
+  }
+  cJSON_AddNumberToObject(s, "from", full ? c->from_full : c->from_rom);
+  cJSON_AddNumberToObject(s, "to", full ? c->to_full : c->to_rom);
 }
 
 static cJSON *switches_json(const switch_cmp *c) {
@@ -206,8 +243,8 @@ static cJSON *switches_json(const switch_cmp *c) {
     cJSON_AddNumberToObject(o, "largest_time_difference", c->worst);
   else
     cJSON_AddNullToObject(o, "largest_time_difference");
-  if (c->part == 1 || c->part == 3) add_switch(o, "reduced_next", c->t_rom, c->from_rom, c->to_rom);
-  if (c->part == 1 || c->part == 2) add_switch(o, "full_next", c->t_full, c->from_full, c->to_full);
+  if (c->part == 1 || c->part == 3) add_switch(o, "reduced_next", c, 0);
+  if (c->part == 1 || c->part == 2) add_switch(o, "full_next", c, 1);
   return o;
 }
 
@@ -236,7 +273,9 @@ static int draw(jn_ctx *ctx, const rom_args *a, const jn_model *model, const jn_
   }
   const cli_plot_line br[2] = {{"mode", "full model", 0}, {"rom_mode", "reduced", 1}};
   int ng = jn_mech_n_guards(m);
-  if (ng > 0) panels[np++] = (cli_plot_panel){"branch [-]", 1.0, 2, br, cli_branch_ticks(ng)};
+  /* beyond 30 guards the CSV names the branches as 0x... text, not numbers to draw */
+  if (ng > 0 && ng <= JN_BRANCH_MAX_BITS)
+    panels[np++] = (cli_plot_panel){"branch [-]", 1.0, 2, br, cli_branch_ticks(ng)};
   char title[600];
   snprintf(title, sizeof title, "jounce rom --model %s --nnm %d --amp %g (order %d)", a->c.m.model,
            a->nnm, a->amp, a->order);
@@ -247,6 +286,7 @@ static int draw(jn_ctx *ctx, const rom_args *a, const jn_model *model, const jn_
 /* What the two runs measured, for the table or the JSON. */
 typedef struct {
   int master, b0;
+  char b0_name[CLI_BRANCH_NAME_MAX];
   long rows;
   double err[JN_NNM_MAX_STATES], amp[JN_NNM_MAX_STATES], worst;
   jn_sim_stats st_rom, st_full;
@@ -268,9 +308,9 @@ static void print_table(const rom_args *a, const jn_mech *m, const rom_result *r
   FILE *f = a->c.report;
   int n = jn_mech_ndof(m);
   fprintf(f,
-          "%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %d, "
+          "%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %s, "
           "t = 0 .. %g s\n",
-          a->c.m.model, a->nnm, a->order, jn_mech_coord_name(m, r->master), a->amp, r->b0,
+          a->c.m.model, a->nnm, a->order, jn_mech_coord_name(m, r->master), a->amp, r->b0_name,
           a->c.sim.t_end);
   fprintf(f,
           "reduced model: %ld switches, %.3g ms; full model: %ld switches, %.3g ms; %ld grid "
@@ -297,7 +337,10 @@ static int print_json(jn_ctx *ctx, const rom_args *a, const jn_mech *m, const ro
   cJSON_AddNumberToObject(root, "order", a->order);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, r->master));
   cJSON_AddNumberToObject(root, "amp", a->amp);
-  cJSON_AddNumberToObject(root, "start_branch", r->b0);
+  if (jn_mech_n_guards(m) <= JN_BRANCH_MAX_BITS)
+    cJSON_AddNumberToObject(root, "start_branch", r->b0);
+  else
+    cJSON_AddStringToObject(root, "start_branch", r->b0_name);
   cJSON_AddNumberToObject(root, "t_end", a->c.sim.t_end);
   cJSON_AddNumberToObject(root, "dt_out", dt);
   cJSON_AddStringToObject(root, "integrator", jn_integrator_name(a->c.sim.integrator));
@@ -340,6 +383,7 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
   jn_sim *s_rom = NULL, *s_full = NULL;
   jn_traj *t_rom = NULL, *t_full = NULL;
   cli_out *out = NULL;
+  jn_bits *fbits = NULL;
   rom_result r;
   memset(&r, 0, sizeof r);
   const jn_mech *m = jn_model_mech(model);
@@ -367,6 +411,14 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
     status = no_start(ctx, a, m, rom, master);
     goto cleanup;
   }
+  jn_rom_branch_name(rom, r.b0, r.b0_name, sizeof r.b0_name);
+  int ng = jn_mech_n_guards(m), wide = ng > JN_BRANCH_MAX_BITS;
+  /* wide: the full model's branch, from its start rule and the guards it reports crossing */
+  if (wide && (!(fbits = calloc((size_t)JN_BITS_WORDS(ng), sizeof *fbits)) ||
+               jn_mech_initial_bits(m, y0, fbits) != JN_OK)) {
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+    goto cleanup;
+  }
   if ((status = jn_sim_create(ctx, jn_rom_system(rom), &o, &s_rom)) ||
       (status = jn_sim_create(ctx, full, &o, &s_full)) ||
       (status = jn_traj_create(ctx, 2, &t_rom)) || (status = jn_traj_create(ctx, 2 * n, &t_full)))
@@ -389,7 +441,8 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
     fprintf(cli_out_file(out), "\n");
   }
   double y[JN_NNM_MAX_STATES];
-  long i = 0, k = 0;
+  long i = 0, k = 0, fe = 0;
+  char rn[CLI_BRANCH_NAME_MAX], fn[CLI_BRANCH_NAME_MAX];
   /* walk both grids together (event rows differ between the two runs) */
   while (i < jn_traj_len(t_rom) && k < jn_traj_len(t_full)) {
     if (jn_traj_kind(t_rom, i) != JN_OUT_GRID) {
@@ -408,8 +461,23 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
     }
     if (out) {
       FILE *f = cli_out_file(out);
-      fprintf(f, "%.10g,%.10g,%.10g,%d,%d", jn_traj_t(t_rom, i), w[0], w[1],
-              jn_traj_branch(t_rom, i), jn_traj_branch(t_full, k));
+      jn_rom_branch_name(rom, jn_traj_branch(t_rom, i), rn, sizeof rn);
+      if (wide) {
+        /* the crossings before this row (one at the row's own time is handled after it) */
+        for (double te; fe < jn_traj_n_events(t_full); fe++) {
+          int g, d;
+          jn_traj_event(t_full, fe, &te, &g, &d, NULL, NULL);
+          if (!(te < jn_traj_t(t_full, k))) break;
+          if (d == JN_DIR_RISING)
+            fbits[g >> 6] |= (jn_bits)1 << (g & 63);
+          else
+            fbits[g >> 6] &= ~((jn_bits)1 << (g & 63));
+        }
+        cli_bits_name(fbits, ng, fn, sizeof fn);
+      } else {
+        snprintf(fn, sizeof fn, "%d", jn_traj_branch(t_full, k));
+      }
+      fprintf(f, "%.10g,%.10g,%.10g,%s,%s", jn_traj_t(t_rom, i), w[0], w[1], rn, fn);
       for (int c = 0; c < 2 * n; c++)
         fprintf(f, ",%.10g,%.10g", y[c], yf[c]);
       fprintf(f, "\n");
@@ -418,7 +486,7 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
   }
   for (int c = 0; c < n; c++)
     r.worst = fmax(r.worst, rel_error(a, &r, c));
-  compare_switches(t_rom, t_full, &r.sw);
+  compare_switches(t_rom, t_full, wide ? full : NULL, &r.sw);
   cli_warn_sim(s_rom, "reduced model");
   cli_warn_sim(s_full, "full model");
   if (a->c.json)
@@ -432,6 +500,7 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
   if (status == JN_OK && a->c.plot) status = draw(ctx, a, model, rom, r.b0, slave);
 
 cleanup:
+  free(fbits);
   cli_out_abort(out);
   jn_traj_free(t_rom);
   jn_traj_free(t_full);

@@ -161,13 +161,16 @@ typedef struct {
   int n, master;
 } sink;
 
-static int on_delta(double t, const double *y, int branch, int kind, const double *w,
-                    const double *ym, double delta, void *ud) {
+static int on_delta(double t, const double *y, int branch, const jn_bits *bits, int kind,
+                    const double *w, const double *ym, double delta, void *ud) {
   sink *s = ud;
+  char bn[CLI_BRANCH_NAME_MAX];
+  (void)branch; /* the bits name it for every width (the int form where it fits) */
+  cli_bits_name(bits, jn_mech_n_guards(s->m), bn, sizeof bn);
   for (int k = 0; k < 2; k++) {
     FILE *f = s->f[k];
     if (!f) continue;
-    fprintf(f, "%.15g,%d,%d,%.10e,%.15g,%.15g", t, branch, kind, delta, w[0], w[1]);
+    fprintf(f, "%.15g,%s,%d,%.10e,%.15g,%.15g", t, bn, kind, delta, w[0], w[1]);
     for (int i = 0; i < s->n; i++)
       if (i != s->master)
         fprintf(f, ",%.12g,%.12g,%.12g,%.12g", y[i], ym[i], y[s->n + i], ym[s->n + i]);
@@ -209,17 +212,20 @@ static int print_json(jn_ctx *ctx, const settle_args *a, const jn_settle *s,
   cJSON_AddNumberToObject(root, "dt_out", a->o.sim.dt_out);
   cJSON_AddNumberToObject(root, "rtol", a->o.sim.rtol);
   cJSON_AddNumberToObject(root, "atol", a->o.sim.atol);
+  int ng = jn_mech_n_guards(m);
   cJSON *cons = cJSON_AddArrayToObject(root, "consistent_branches");
   for (int i = 0; i < jn_settle_n_consistent(s); i++)
-    cJSON_AddItemToArray(cons, cJSON_CreateNumber(jn_settle_consistent_branch(s, i)));
-  cJSON_AddNumberToObject(root, "initial_branch", jn_settle_initial_branch(s));
+    cJSON_AddItemToArray(cons, cli_bits_json(jn_settle_consistent_bits(s, i), ng));
+  cJSON_AddItemToObject(root, "initial_branch", cli_bits_json(jn_settle_initial_bits(s), ng));
   cJSON_AddStringToObject(root, "initial_branch_choice",
-                          a->o.branch >= 0 ? "--branch" : "lowest self-consistent");
+                          a->o.branch >= 0                 ? "--branch"
+                          : ng <= JN_TABLE_MAX_ENUM_GUARDS ? "lowest self-consistent"
+                                                           : "start rule from branch 0");
   const jn_settle_segment *g0 = jn_settle_segment_at(s, 0);
   if (g0) {
     cJSON *st = cJSON_AddObjectToObject(root, "start");
     cJSON_AddNumberToObject(st, "t", g0->t);
-    cJSON_AddNumberToObject(st, "branch", g0->to);
+    cJSON_AddItemToObject(st, "branch", cli_bits_json(g0->to_bits, ng));
     cJSON_AddNumberToObject(st, "delta", g0->delta_after);
     cJSON_AddItemToObject(st, "tau", num_or_null(g0->tau));
     cJSON_AddNumberToObject(st, "t_next", g0->t_next);
@@ -231,8 +237,8 @@ static int print_json(jn_ctx *ctx, const settle_args *a, const jn_settle *s,
     const jn_settle_segment *g = jn_settle_segment_at(s, i);
     cJSON *e = cJSON_CreateObject();
     cJSON_AddNumberToObject(e, "t", g->t);
-    cJSON_AddNumberToObject(e, "from", g->from);
-    cJSON_AddNumberToObject(e, "to", g->to);
+    cJSON_AddItemToObject(e, "from", cli_bits_json(g->from_bits, ng));
+    cJSON_AddItemToObject(e, "to", cli_bits_json(g->to_bits, ng));
     cJSON_AddNumberToObject(e, "delta_after", g->delta_after);
     cJSON_AddItemToObject(e, "tau", num_or_null(g->tau));
     cJSON_AddNumberToObject(e, "t_next", g->t_next);
@@ -253,7 +259,7 @@ static int print_json(jn_ctx *ctx, const settle_args *a, const jn_settle *s,
   cJSON *br = cJSON_AddArrayToObject(rel, "branches");
   for (int i = 0; i < nres; i++) {
     cJSON *e = cJSON_CreateObject();
-    cJSON_AddNumberToObject(e, "branch", res[i].branch);
+    cJSON_AddItemToObject(e, "branch", cli_bits_json(res[i].bits, ng));
     cJSON_AddNumberToObject(e, "amp", res[i].amp);
     cJSON_AddNumberToObject(e, "residual", res[i].residual);
     cJSON_AddNumberToObject(e, "relative_residual", res[i].relative);
@@ -277,22 +283,27 @@ static void print_text(const settle_args *a, const jn_settle *s, const jn_settle
           a->c.m.model, a->o.nnm, mn, a->o.order, a->o.tol, jn_settle_t_end(s), a->o.sim.dt_out);
   fprintf(a->c.report, "start: %s = %g, %s_dot = 0 on the manifold; self-consistent branches:", mn,
           a->o.amp, mn);
+  int ng = jn_mech_n_guards(m);
+  char b0[CLI_BRANCH_NAME_MAX], b1[CLI_BRANCH_NAME_MAX];
   for (int i = 0; i < jn_settle_n_consistent(s); i++)
-    fprintf(a->c.report, "%s %d", i ? "," : "", jn_settle_consistent_branch(s, i));
-  if (a->o.branch >= 0)
-    fprintf(a->c.report, "; starting in branch %d (--branch)\n", jn_settle_initial_branch(s));
-  else
-    fprintf(a->c.report, "; starting in branch %d (the lowest; --branch B for another)\n",
-            jn_settle_initial_branch(s));
+    fprintf(a->c.report, "%s %s", i ? "," : "",
+            cli_bits_name(jn_settle_consistent_bits(s, i), ng, b0, sizeof b0));
+  fprintf(a->c.report, "; starting in branch %s (%s)\n",
+          cli_bits_name(jn_settle_initial_bits(s), ng, b0, sizeof b0),
+          a->o.branch >= 0                 ? "--branch"
+          : ng <= JN_TABLE_MAX_ENUM_GUARDS ? "the lowest; --branch B for another"
+                                           : "the start rule's from branch 0; --branch B for "
+                                             "another");
   fprintf(a->c.report, "%-4s %-12s %-10s %-12s %-12s %-12s %s\n", "#", "t [s]", "branches",
           "delta after", "tau [s]", "delta before", "next at [s]");
   for (int i = 0; i < jn_settle_n_segments(s); i++) {
     const jn_settle_segment *g = jn_settle_segment_at(s, i);
-    char br[32], tau[32];
-    if (g->from < 0)
-      snprintf(br, sizeof br, "start %d", g->to);
+    char br[2 * CLI_BRANCH_NAME_MAX + 8], tau[32];
+    cli_bits_name(g->to_bits, ng, b1, sizeof b1);
+    if (!g->from_bits)
+      snprintf(br, sizeof br, "start %s", b1);
     else
-      snprintf(br, sizeof br, "%d -> %d", g->from, g->to);
+      snprintf(br, sizeof br, "%s -> %s", cli_bits_name(g->from_bits, ng, b0, sizeof b0), b1);
     if (isnan(g->tau))
       snprintf(tau, sizeof tau, "null");
     else
@@ -311,16 +322,19 @@ static void print_text(const settle_args *a, const jn_settle *s, const jn_settle
   fprintf(a->c.report,
           "\nseries check (invariance residual over the disc reached, relative to its radius):");
   for (int i = 0; i < nres; i++)
-    fprintf(a->c.report, "%s branch %d %.3g (amp %.4g)", i ? ";" : "", res[i].branch,
-            res[i].relative, res[i].amp);
+    fprintf(a->c.report, "%s branch %s %.3g (amp %.4g)", i ? ";" : "",
+            cli_bits_name(res[i].bits, ng, b0, sizeof b0), res[i].relative, res[i].amp);
   fprintf(a->c.report, " -> %s\n",
           reliable ? "below tol, the taus resolve"
                    : "ABOVE tol, taus marked ? are order-dependent");
 }
 
 /* The warning, or NULL when every visited branch's series resolves delta down to tol. */
-static char *warning_text(const settle_args *a, const jn_settle_residual *res, int nres) {
+static char *warning_text(const settle_args *a, const jn_settle *s, const jn_settle_residual *res,
+                          int nres) {
   if (jn_settle_reliable(res, nres, a->o.tol)) return NULL;
+  int ng = jn_nnm_table_n_guards(jn_settle_table(s));
+  char bn[CLI_BRANCH_NAME_MAX];
   size_t cap = 2048, len = 0;
   char *w = malloc(cap);
   if (!w) return NULL;
@@ -329,11 +343,11 @@ static char *warning_text(const settle_args *a, const jn_settle_residual *res, i
                        "the NNM series of order %d is unreliable at this amplitude:", a->o.order);
   for (int i = 0; i < nres && len + 200 < cap; i++)
     if (!(res[i].relative <= a->o.tol))
-      len +=
-          (size_t)snprintf(w + len, cap - len,
-                           " branch %d: invariance residual %.3g m over |(u, v/w)| <= %.4g m "
-                           "(relative %.3g > tol %g);",
-                           res[i].branch, res[i].residual, res[i].amp, res[i].relative, a->o.tol);
+      len += (size_t)snprintf(w + len, cap - len,
+                              " branch %s: invariance residual %.3g m over |(u, v/w)| <= %.4g m "
+                              "(relative %.3g > tol %g);",
+                              cli_bits_name(res[i].bits, ng, bn, sizeof bn), res[i].residual,
+                              res[i].amp, res[i].relative, a->o.tol);
   snprintf(w + len, cap - len,
            " delta cannot be resolved down to tol there, so the settle times depend on the order "
            "(lower --amp, or compare orders with jounce nnm --check)");
@@ -350,7 +364,7 @@ static int draw(jn_ctx *ctx, const settle_args *a, const jn_model *model, const 
   for (int i = 0; i < show; i++)
     if (i != master) col += 4;
   const char *sn = jn_mech_coord_name(m, show), *mn = jn_mech_coord_name(m, master);
-  char *buf = NULL, text[700], vn[300];
+  char *buf = NULL, text[700 + CLI_BRANCH_NAME_MAX], vn[300], bn[CLI_BRANCH_NAME_MAX];
   size_t len = 0;
   double xs, vs;
   snprintf(vn, sizeof vn, "%s_dot", sn);
@@ -359,8 +373,10 @@ static int draw(jn_ctx *ctx, const settle_args *a, const jn_model *model, const 
   if (!g) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
   fprintf(g, "set grid\n");
   cli_gp_key_outside(g);
-  snprintf(text, sizeof text, "%s: NNM %d (u = %s), start %s = %g in branch %d, order %d",
-           a->c.m.model, a->o.nnm, mn, mn, a->o.amp, jn_settle_initial_branch(s), a->o.order);
+  snprintf(text, sizeof text, "%s: NNM %d (u = %s), start %s = %g in branch %s, order %d",
+           a->c.m.model, a->o.nnm, mn, mn, a->o.amp,
+           cli_bits_name(jn_settle_initial_bits(s), jn_mech_n_guards(m), bn, sizeof bn),
+           a->o.order);
   fprintf(g, "set multiplot layout 3,1 title ");
   cli_gp_text(g, text);
   fprintf(g, "\n");
@@ -416,7 +432,8 @@ static int draw(jn_ctx *ctx, const settle_args *a, const jn_model *model, const 
 /* The slave with the largest linear coefficient on u in the start branch. */
 static int default_show(const jn_settle *s) {
   jn_nnm_table *t = jn_settle_table(s);
-  const jn_nnm *nn = jn_nnm_table_peek(t, jn_settle_initial_branch(s));
+  const jn_nnm *nn = NULL;
+  jn_nnm_table_get_bits(t, jn_settle_initial_bits(s), &nn); /* computed: the run started there */
   int n = jn_mech_ndof(jn_nnm_table_mech(t)), best = -1, lin = -1;
   double bmax = -1.0;
   for (int k = 0; k < jn_nnm_n_terms(nn); k++) {
@@ -446,7 +463,8 @@ static int run_sweep(jn_ctx *ctx, const jn_model *model, settle_args *a) {
   if (status == JN_OK)
     status = cli_amplitude(ctx, "--amp", a->amp_text, model, jn_nnm_table_master(t), &a->o.amp);
   if (!a->c.t_end_given) {
-    if (status == JN_OK && jn_nnm_table_n_branches(t) <= (int)(sizeof cons / sizeof cons[0]))
+    int nb = jn_nnm_table_n_branches(t); /* -1 beyond 30 guards: branch 0 */
+    if (status == JN_OK && nb > 0 && nb <= (int)(sizeof cons / sizeof cons[0]))
       status = jn_nnm_table_consistent(t, a->o.amp, cons, &ncons, NULL);
     int b0 = a->o.branch >= 0 ? a->o.branch : ncons ? cons[0] : 0;
     if (status == JN_OK) status = jn_nnm_table_get(t, b0, &nn);
@@ -541,14 +559,14 @@ static int settle(jn_ctx *ctx, const jn_model *model, void *args) {
   if (status == JN_ERR_CALLBACK && ((sk.f[0] && ferror(sk.f[0])) || (sk.f[1] && ferror(sk.f[1]))))
     status = jn_fail(ctx, JN_ERR_IO, "writing the delta file failed (disk full?)");
   if (status != JN_OK) goto cleanup;
-  int nb = jn_nnm_table_n_branches(table);
+  int nb = jn_nnm_table_n_visited(table);
   if (!(res = calloc((size_t)nb, sizeof *res))) {
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
     goto cleanup;
   }
   if ((status = jn_settle_residuals(s, res, nb, &nres))) goto cleanup;
   int reliable = jn_settle_reliable(res, nres, a.o.tol);
-  warning = warning_text(&a, res, nres);
+  warning = warning_text(&a, s, res, nres);
   if (a.c.json)
     status = print_json(ctx, &a, s, res, nres, warning);
   else

@@ -6,6 +6,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "cli/branch.h"
 #include "cli/cli.h"
 #include "jounce/settle.h"
 

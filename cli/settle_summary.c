@@ -51,7 +51,7 @@ int settle_row(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, char *row
   jn_settle_residual *res = NULL;
   int status = jn_settle_run(ctx, m, o, NULL, NULL, NULL, &s), nres = 0;
   if (status != JN_OK) return status;
-  int nb = jn_nnm_table_n_branches(jn_settle_table(s));
+  int nb = jn_nnm_table_n_visited(jn_settle_table(s));
   if (!(res = calloc((size_t)nb, sizeof *res))) {
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
     goto cleanup;
@@ -64,9 +64,11 @@ int settle_row(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, char *row
   put_opt(tau, sizeof tau, su.first_tau);
   put_opt(mt, sizeof mt, su.mean_tau);
   put_opt(da, sizeof da, su.delta_after_first);
-  snprintf(row, cap, "%d,%d,%d,%s,%s,%s,%d,%s,%.6g,%d", jn_settle_initial_branch(s),
-           jn_settle_n_consistent(s), su.n_switches, ft, tau, mt, su.n_settled, da,
-           max_relative(res, nres), jn_settle_reliable(res, nres, o->tol));
+  char b0[CLI_BRANCH_NAME_MAX];
+  cli_bits_name(jn_settle_initial_bits(s), jn_mech_n_guards(m), b0, sizeof b0);
+  snprintf(row, cap, "%s,%d,%d,%s,%s,%s,%d,%s,%.6g,%d", b0, jn_settle_n_consistent(s),
+           su.n_switches, ft, tau, mt, su.n_settled, da, max_relative(res, nres),
+           jn_settle_reliable(res, nres, o->tol));
 
 cleanup:
   free(res);

@@ -346,9 +346,10 @@ typedef struct {
   int to[256], n, ndof;
 } events;
 
-static int keep_events(double t, const double *y, int branch, int kind, const double *w,
-                       const double *ym, double delta, void *ud) {
+static int keep_events(double t, const double *y, int branch, const jn_bits *bits, int kind,
+                       const double *w, const double *ym, double delta, void *ud) {
   (void)w, (void)ym, (void)delta;
+  assert_true(bits[0] == (jn_bits)branch); /* the int form of a narrow model's bits */
   events *e = ud;
   if (kind != JN_OUT_EVENT || e->n >= 256) return 0;
   e->t[e->n] = t;
@@ -440,9 +441,9 @@ typedef struct {
   int seen[256];
 } visits;
 
-static int count_branches(double t, const double *y, int branch, int kind, const double *w,
-                          const double *ym, double delta, void *ud) {
-  (void)t, (void)y, (void)kind, (void)w, (void)ym, (void)delta;
+static int count_branches(double t, const double *y, int branch, const jn_bits *bits, int kind,
+                          const double *w, const double *ym, double delta, void *ud) {
+  (void)t, (void)y, (void)bits, (void)kind, (void)w, (void)ym, (void)delta;
   ((visits *)ud)->seen[branch] = 1;
   return 0;
 }

@@ -92,10 +92,11 @@ JN_API int jn_nnm_table_consistent(jn_nnm_table *t, double amp, int *branches, i
 enum { JN_DELTA_BEFORE_SWITCH = 2 };
 
 /* Called for every delta sample, in time order: t, the state y, the branch whose manifold
- * delta is measured against, the kind, the masters w and the manifold point ym at w, delta.
+ * delta is measured against (its int form, -1 beyond JN_BRANCH_MAX_BITS guards, and its bits,
+ * valid during the call), the kind, the masters w and the manifold point ym at w, delta.
  * Return non-zero to stop the run. */
-typedef int (*jn_delta_fn)(double t, const double *y, int branch, int kind, const double *w,
-                           const double *ym, double delta, void *user_data);
+typedef int (*jn_delta_fn)(double t, const double *y, int branch, const jn_bits *bits, int kind,
+                           const double *w, const double *ym, double delta, void *user_data);
 
 /* One segment of a run between switches: segment 0 starts at t0 (from = -1), segment i > 0
  * at switch i. */
@@ -200,8 +201,7 @@ JN_API int jn_settle_initial_branch(const jn_settle *s);
  * JN_BRANCH_MAX_BITS guards); NULL for i out of range. */
 JN_API const jn_bits *jn_settle_consistent_bits(const jn_settle *s, int i);
 JN_API const jn_bits *jn_settle_initial_bits(const jn_settle *s);
-/* During a run (in a jn_delta_fn) the branch of the sample, as bits; after it the last one. */
-JN_API const jn_bits *jn_settle_branch_bits(const jn_settle *s);
+
 JN_API double jn_settle_t_end(const jn_settle *s);
 JN_API jn_nnm_table *jn_settle_table(const jn_settle *s);
 JN_API const jn_sim_stats *jn_settle_stats(const jn_settle *s);
