@@ -337,8 +337,9 @@ static int print_json(jn_ctx *ctx, const rom_args *a, const jn_mech *m, const ro
   cJSON_AddNumberToObject(root, "order", a->order);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, r->master));
   cJSON_AddNumberToObject(root, "amp", a->amp);
-  if (jn_mech_n_guards(m) <= JN_BRANCH_MAX_BITS)
-    cJSON_AddNumberToObject(root, "start_branch", r->b0);
+  /* as every branch in JSON: the number below 2^30, else the 0x text */
+  if (strncmp(r->b0_name, "0x", 2) != 0)
+    cJSON_AddNumberToObject(root, "start_branch", strtod(r->b0_name, NULL));
   else
     cJSON_AddStringToObject(root, "start_branch", r->b0_name);
   cJSON_AddNumberToObject(root, "t_end", a->c.sim.t_end);

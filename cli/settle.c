@@ -292,8 +292,8 @@ static void print_text(const settle_args *a, const jn_settle *s, const jn_settle
           cli_bits_name(jn_settle_initial_bits(s), ng, b0, sizeof b0),
           a->o.branch >= 0                 ? "--branch"
           : ng <= JN_TABLE_MAX_ENUM_GUARDS ? "the lowest; --branch B for another"
-                                           : "the start rule's from branch 0; --branch B for "
-                                             "another");
+                                           : "where the start rule leads from branch 0; "
+                                             "--branch B for another");
   fprintf(a->c.report, "%-4s %-12s %-10s %-12s %-12s %-12s %s\n", "#", "t [s]", "branches",
           "delta after", "tau [s]", "delta before", "next at [s]");
   for (int i = 0; i < jn_settle_n_segments(s); i++) {

@@ -52,6 +52,12 @@ cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn) {
 static int add_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm, int master,
                      int order, cJSON *list, int *n_ok) {
   jn_nnm_table *t = NULL;
+  int ng = jn_mech_n_guards(m);
+  if (ng > JN_TABLE_MAX_ENUM_GUARDS)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "--all-branches: %d guards, 2^%d branches; the whole table is written for at "
+                   "most %d guards (--branch B writes one)",
+                   ng, ng, JN_TABLE_MAX_ENUM_GUARDS);
   int status = jn_nnm_table_create(ctx, m, nnm, master, order, &t);
   if (status != JN_OK) return status;
   for (int b = 0; b < jn_nnm_table_n_branches(t); b++) {

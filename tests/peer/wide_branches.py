@@ -14,10 +14,17 @@ parameters, with NumPy and SciPy, never from jounce's output:
     reports at the end against the signs of the dampers' V there;
   compare: its linearised twin (mean damping, springs linear) against solve_ivp of that ODE;
   sweep: each row's final-state norm against solve_ivp from that start;
-  skeleton --method harmonic: at small amplitude, the undamped linear frequency.
+  skeleton --method harmonic: at small amplitude, the undamped linear frequency;
+  settle: its start branch against the signs of the dampers' V at its start state, and every
+    switch (time and the branch after it) against the crossings of solve_ivp's events on the
+    three pairs' V from that start;
+  rom: on the same network with linear springs, where NNM 1 of a branch is exactly the plane
+    of its eigenpair (S1 = W R^-1 as above), against a reduced model written here: the 2x2
+    restriction of each branch's state matrix to its plane, switched where a pair's V on the
+    plane changes sign, started in the branch the start rule leads to from branch 0; its
+    start branch, switch count and times and the master's path on the grid.
 Branches B: 0 (all in compression), every bit set (all in rebound), and a mixed mask, written
-as 0x... (bit j = guard j). rom and settle do not take wide branches (they need one manifold
-per visited branch keyed by the mask); that they say so with exit 2 is checked too.
+as 0x... (bit j = guard j).
 Usage: wide_branches.py PATH/TO/jounce
 """
 import json
@@ -52,13 +59,13 @@ def dampers(N):
     return [(PAIRS[i % 3], 0.05 + 0.001 * i, 0.15 + 0.002 * i) for i in range(N)]
 
 
-def write_model(N, path):
+def write_model(N, path, linear=False):
     L = ["[model]", "type = network"]
     for m in NAMES:
         L += ["[mass.%s]" % m, "mass = %r" % MASS[m]]
     for name, p, q, k1, k3 in SPRINGS:
         L += ["[element.%s]" % name, "between = %s %s" % (p, q or "ground"), "k1 = %r" % k1]
-        if k3:
+        if k3 and not linear:
             L.append("k3 = %r" % k3)
     for i, ((p, q), cc, cr) in enumerate(dampers(N)):
         L += ["[element.d%d]" % i, "between = %s %s" % (p, q or "ground"),
@@ -141,6 +148,124 @@ def json_branch(bits):
     """A branch as the JSON holds it: a number below 2^30, else the 0x text."""
     v = sum(1 << i for i, b in enumerate(bits) if b)
     return v if v < 2 ** 30 else "0x%x" % v
+
+
+def bits_of(json_branch_value, N):
+    """The bits (list of N 0/1) of a branch as the JSON writes it."""
+    v = json_branch_value
+    if isinstance(v, str):
+        v = int(v, 16) if v.startswith("0x") else int(v)
+    return [(v >> i) & 1 for i in range(N)]
+
+
+def pair_signs_to_bits(N, signs):
+    """Every damper's bit from the sign of its pair's V (1 where V >= 0)."""
+    return [int(signs[i % 3]) for i in range(N)]
+
+
+def pair_rows():
+    return np.array([row(p, q) for p, q in PAIRS])
+
+
+def check_settle(N, model, tmp):
+    js_path, csv = os.path.join(tmp, "st.json"), os.path.join(tmp, "st.csv")
+    if not run("settle", "--model", model, "--nnm", 1, "--amp", 0.05, "--t-end", 0.5,
+               "--json", js_path, "--out", csv):
+        return
+    js = json.load(open(js_path))
+    head = open(csv).readline().strip().split(",")
+    first = open(csv).readlines()[1].strip().split(",")
+    col = {k: float(x) for k, x in zip(head, first) if k != "mode"}
+    y0 = np.array([col["a"], col["u"], col["c"], col["a_dot"], col["v"], col["c_dot"]])
+    P = pair_rows()
+    V0 = P @ y0[3:]
+    check(np.all(V0 != 0) and bits_of(js["initial_branch"], N) == pair_signs_to_bits(N, V0 >= 0),
+          "N=%d settle: start branch %s vs the signs of V %s" % (N, js["initial_branch"], V0))
+    f, _ = rhs(N)
+    evs = [lambda t, y, r=r: r @ y[3:] for r in P]
+    sol = solve_ivp(f, (0, 0.5), y0, method="DOP853", rtol=1e-12, atol=1e-14, events=evs,
+                    dense_output=True)
+    cross = sorted(t for te in sol.t_events for t in te if t > 0)
+    got = [sw["t"] for sw in js["switches"]]
+    err = max([abs(a - b) for a, b in zip(got, cross)] or [0.0])
+    bits_ok = all(bits_of(sw["to"], N) ==
+                  pair_signs_to_bits(N, P @ sol.sol(sw["t"] + 1e-7)[3:] >= 0)
+                  for sw in js["switches"])
+    check(len(got) == len(cross) and len(got) > 2 and err < 1e-7 and bits_ok,
+          "N=%d settle: %d switches vs %d crossings, times off by %g, branches %s"
+          % (N, len(got), len(cross), err, "ok" if bits_ok else "differ"))
+
+
+def linear_rom(N, amp, t_end, grid):
+    """NNM 1 of each branch is its eigenplane: the reduced model over master b, written here."""
+    P = pair_rows()
+
+    def plane(signs):
+        K, C = matrices(N, pair_signs_to_bits(N, signs))
+        A = state_matrix(K, C)
+        lam, vec = np.linalg.eig(A)
+        j = min((i for i in range(6) if lam[i].imag > 0), key=lambda i: abs(lam[i]))
+        W = np.column_stack([vec[:, j].real, vec[:, j].imag])
+        S1 = W @ np.linalg.inv(W[[1, 4], :])
+        return S1, (A @ S1)[[1, 4], :]
+
+    def enters(signs, w):
+        return tuple(bool(x) for x in (P @ (plane(signs)[0] @ w)[3:] >= 0))
+
+    w0 = np.array([amp, 0.0])
+    b, seen = (False, False, False), []
+    while b not in seen and enters(b, w0) != b:
+        seen.append(b)
+        b = enters(b, w0)
+    start = b
+    t, w, ts, us = 0.0, w0, [], []
+    switches = []
+    while t < t_end:
+        S1, R = plane(b)
+        evs = []
+        for k in range(3):
+            def g(tt, ww, k=k, S1=S1):
+                return P[k] @ (S1 @ ww)[3:]
+            g.terminal = True
+            g.direction = -1 if b[k] else 1
+            evs.append(g)
+        seg = solve_ivp(lambda tt, ww: R @ ww, (t, t_end), w, method="DOP853", rtol=1e-12,
+                        atol=1e-14, events=evs, dense_output=True)
+        t1 = seg.t[-1]
+        for tg in grid:
+            if t <= tg <= t1 and (not ts or tg > ts[-1]):
+                ts.append(tg)
+                us.append(seg.sol(tg)[0])
+        fired = [k for k in range(3) if len(seg.t_events[k])]
+        t, w = t1, seg.y[:, -1]
+        if not fired or t >= t_end:
+            break
+        b = tuple(not b[k] if k in fired else b[k] for k in range(3))
+        switches.append(t)
+    return start, switches, np.array(ts), np.array(us)
+
+
+def check_rom(N, tmp):
+    model = os.path.join(tmp, "wl%d.ini" % N)
+    write_model(N, model, linear=True)
+    js_path, csv = os.path.join(tmp, "r.json"), os.path.join(tmp, "r.csv")
+    if not run("rom", "--model", model, "--nnm", 1, "--master", "b", "--amp", 0.05, "--t-end",
+               1, "--json", js_path, "--out", csv):
+        return
+    js = json.load(open(js_path))
+    rows = [l.strip().split(",") for l in open(csv)]
+    head = rows[0]
+    t = np.array([float(r[0]) for r in rows[1:]])
+    u = np.array([float(r[head.index("u")]) for r in rows[1:]])
+    start, switches, ts, us = linear_rom(N, 0.05, 1.0, t)
+    sb = js["start_branch"]
+    want = pair_signs_to_bits(N, start)
+    check(bits_of(sb, N) == want, "N=%d rom: start branch %s" % (N, sb))
+    check(js["reduced"]["switches"] == len(switches),
+          "N=%d rom: %d switches, the reduced model here %d" % (N, js["reduced"]["switches"],
+                                                                len(switches)))
+    err = np.max(np.abs(np.interp(ts, t, u) - us)) if len(ts) else 1.0
+    check(len(ts) > 100 and err < 1e-6, "N=%d rom: the master's path off by %g" % (N, err))
 
 
 def by_modulus(lams):
@@ -252,11 +377,11 @@ def main():
             w0 = np.sqrt(np.min(np.linalg.eigvals(np.linalg.inv(M) @ K).real))
             check(abs(f - w0 / (2 * np.pi)) < 1e-6 * w0,
                   "N=%d skeleton: frequency %s vs %g" % (N, f, w0 / (2 * np.pi)))
-        # not built for wide branches: said so, exit 2
-        for args in (("rom", "--model", model, "--nnm", 1, "--amp", 0.05, "--t-end", 1),
-                     ("settle", "--model", model, "--nnm", 1, "--amp", 0.05)):
-            p = run(*args, expect=2)
-            check(p is not None and "at most" in p.stderr, "N=%d %s: the limit" % (N, args[0]))
+        p = run("nnm", "--model", model, "--nnm", 1, "--all-branches", "--json", out, expect=2)
+        check(p is not None and "the whole table is written for at most 12 guards" in p.stderr,
+              "N=%d nnm --all-branches: the limit" % N)
+        check_settle(N, model, tmp)
+        check_rom(N, tmp)
     print("%d passed, %d failed" % (passes, len(failures)))
     sys.exit(1 if failures else 0)
 
