@@ -45,6 +45,11 @@ int jn_an_table_entered(jn_nnm_table *t, int slot, double amp, int *entered);
  * ("0 -> 0x5 -> 0x5"). Fails only on bad input or memory. */
 int jn_an_table_start(jn_nnm_table *t, double amp, int *slot, char *path, size_t len);
 
+/* Room for one more element in the growing array *items of *cap elements of `size` bytes
+ * holding `count`: doubles the capacity (from `first`) when it is full. JN_ERR_NOMEM (the
+ * array kept) when that fails. */
+int jn_an_room(jn_ctx *ctx, void **items, int *cap, int count, size_t size, int first);
+
 /* Frees every block of a list (NULL entries are fine): the solvers' scratch. */
 void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n);
 #define JN_AN_FREE(ctx, ...)                                                                       \

@@ -79,13 +79,10 @@ int jn_an_table_slot(jn_nnm_table *t, const jn_bits *bits, int *out) {
     return jn_fail(t->ctx, JN_ERR_INPUT,
                    "manifold table: the motion visited more than %d branches (a manifold each)",
                    JN_TABLE_MAX_BRANCHES);
-  if (t->n_slots == t->cap_slots) {
-    int cap = t->cap_slots ? 2 * t->cap_slots : 16;
-    slot *s = jn_realloc(t->ctx, t->slots, (size_t)cap * sizeof *s);
-    if (!s) return JN_ERR_NOMEM;
-    t->slots = s;
-    t->cap_slots = cap;
-  }
+  void *items = t->slots;
+  status = jn_an_room(t->ctx, &items, &t->cap_slots, t->n_slots, sizeof *t->slots, 16);
+  t->slots = items;
+  if (status != JN_OK) return status;
   slot *s = &t->slots[t->n_slots];
   memset(s, 0, sizeof *s);
   if (!(s->bits = jn_calloc(t->ctx, (size_t)t->words, sizeof *s->bits))) return JN_ERR_NOMEM;

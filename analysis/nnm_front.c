@@ -38,6 +38,16 @@ int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *
   return JN_OK;
 }
 
+int jn_an_room(jn_ctx *ctx, void **items, int *cap, int count, size_t size, int first) {
+  if (count < *cap) return JN_OK;
+  int want = *cap ? 2 * *cap : first;
+  void *p = jn_realloc(ctx, *items, (size_t)want * size);
+  if (!p) return JN_ERR_NOMEM;
+  *items = p;
+  *cap = want;
+  return JN_OK;
+}
+
 void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n) {
   for (size_t i = 0; i < n; i++)
     jn_dealloc(ctx, blocks[i]);

@@ -243,13 +243,10 @@ static int is_local_max(const jn_settle *s, const sample *prev, const sample *mi
 
 /* A segment from slot `from` (-1 for the start) to slot `to`. */
 static int open_segment(jn_settle *s, double t, int from, int to) {
-  if (s->n_seg == s->cap_seg) {
-    int cap = s->cap_seg ? 2 * s->cap_seg : 16;
-    jn_settle_segment *g = jn_realloc(s->ctx, s->seg, (size_t)cap * sizeof *g);
-    if (!g) return JN_ERR_NOMEM;
-    s->seg = g;
-    s->cap_seg = cap;
-  }
+  void *items = s->seg;
+  int status = jn_an_room(s->ctx, &items, &s->cap_seg, s->n_seg, sizeof *s->seg, 16);
+  s->seg = items;
+  if (status != JN_OK) return status;
   jn_settle_segment *g = &s->seg[s->n_seg++];
   memset(g, 0, sizeof *g);
   g->t = t;

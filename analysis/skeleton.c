@@ -86,13 +86,10 @@ static double wall_seconds(void) {
 }
 
 static int push(jn_skeleton *s, const point *pt) {
-  if (s->count == s->cap) {
-    int cap = s->cap ? 2 * s->cap : 256;
-    point *p = jn_realloc(s->ctx, s->p, (size_t)cap * sizeof *p);
-    if (!p) return JN_ERR_NOMEM;
-    s->p = p;
-    s->cap = cap;
-  }
+  void *items = s->p;
+  int status = jn_an_room(s->ctx, &items, &s->cap, s->count, sizeof *s->p, 256);
+  s->p = items;
+  if (status != JN_OK) return status;
   s->p[s->count++] = *pt;
   return JN_OK;
 }
