@@ -14,6 +14,7 @@
 
 #include "jounce/limits.h"
 #include "jounce/road.h"
+#include "models/hybrid.h"
 #include "models/kernel.h"
 
 int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
@@ -43,12 +44,13 @@ void jn_mech_free(jn_mech *m) {
       jn_dealloc(ctx, m->names[i]);
   for (int e = 0; e < m->ne; e++)
     jn_dealloc(ctx, m->ename[e]);
-  void *arrays[] = {m->names,  m->mass,   m->ename, m->law,    m->eff,    m->eoff,
-                    m->row,    m->col,    m->val,   m->gfirst, m->gcount, m->cbit,
-                    m->xfirst, m->xcount, m->xptr,  m->xcol,   m->xval,   m->guard_el,
-                    m->gspec,  m->rcoef,  m->roff,  m->rtrack};
+  void *arrays[] = {m->names,  m->mass,   m->ename,  m->law,      m->eff,   m->eoff,   m->row,
+                    m->col,    m->val,    m->gfirst, m->gcount,   m->cbit,  m->xfirst, m->xcount,
+                    m->xptr,   m->xcol,   m->xval,   m->guard_el, m->gspec, m->rcoef,  m->roff,
+                    m->rtrack, m->fcoord, m->famp,   m->ffreq,    m->fphase};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
+  jn_hybrid_free(ctx, m->hy);
   jn_dealloc(ctx, m);
 }
 
@@ -248,6 +250,10 @@ static int copy_mech(jn_ctx *ctx, const jn_mech *m, void (*lin)(jn_law *), jn_me
     if (m->rcoef[e] != 0)
       status = jn_mech_set_element_road(c, e, m->rcoef[e], m->rtrack[e], m->roff[e]);
   if (status == JN_OK) jn_mech_set_road(c, m->road);
+  for (int k = 0; status == JN_OK && k < m->nforce; k++)
+    status = jn_mech_add_force(c, m->fcoord[k], m->famp[k], m->ffreq[k], m->fphase[k]);
+  /* stops and friction have no linear twin: the twin goes without them */
+  if (status == JN_OK && !lin) status = jn_hybrid_copy(ctx, m->hy, &c->hy);
   if (status != JN_OK) {
     jn_mech_free(c);
     c = NULL;
@@ -338,8 +344,71 @@ int jn_mech_element_road(const jn_mech *m, int e, double *coef, int *track, doub
   return m->rcoef[e] != 0;
 }
 
-/* Non-zero when the flow depends on time: some element is on a road that is set. */
-static int driven(const jn_mech *m) { return m->nroad > 0 && m->road != NULL; }
+/* ---- harmonic forces ------------------------------------------------------------------- */
+
+static int check_force(const jn_mech *m, int coord, double amplitude, double frequency,
+                       double phase) {
+  if (coord < 0 || coord >= m->n)
+    return jn_fail(m->ctx, JN_ERR_INPUT, "force: coordinate %d out of range", coord);
+  if (!isfinite(amplitude) || !isfinite(frequency) || frequency < 0 || !isfinite(phase))
+    return jn_fail(m->ctx, JN_ERR_INPUT,
+                   "force on %s: amplitude and phase must be finite, the frequency finite and "
+                   "not negative",
+                   m->names[coord] ? m->names[coord] : "?");
+  return JN_OK;
+}
+
+int jn_mech_add_force(jn_mech *m, int coord, double amplitude, double frequency, double phase) {
+  int status = check_force(m, coord, amplitude, frequency, phase);
+  if (status != JN_OK) return status;
+  const grow_arr f[] = {GROW(m->fcoord, 0), GROW(m->famp, 0), GROW(m->ffreq, 0),
+                        GROW(m->fphase, 0)};
+  if ((status = grow_to(m->ctx, &m->capf, m->nforce + 1, 4, f, 4)) != JN_OK) return status;
+  m->fcoord[m->nforce] = coord;
+  m->nforce++;
+  return jn_mech_set_force(m, m->nforce - 1, amplitude, frequency, phase);
+}
+
+int jn_mech_set_force(jn_mech *m, int k, double amplitude, double frequency, double phase) {
+  if (k < 0 || k >= m->nforce) return jn_fail(m->ctx, JN_ERR_INPUT, "force %d out of range", k);
+  int status = check_force(m, m->fcoord[k], amplitude, frequency, phase);
+  if (status != JN_OK) return status;
+  m->famp[k] = amplitude;
+  m->ffreq[k] = frequency;
+  m->fphase[k] = phase;
+  return JN_OK;
+}
+
+int jn_mech_n_forces(const jn_mech *m) { return m->nforce; }
+
+int jn_mech_force(const jn_mech *m, int k, int *coord, double *amplitude, double *frequency,
+                  double *phase) {
+  if (k < 0 || k >= m->nforce) return jn_fail(m->ctx, JN_ERR_INPUT, "force %d out of range", k);
+  if (coord) *coord = m->fcoord[k];
+  if (amplitude) *amplitude = m->famp[k];
+  if (frequency) *frequency = m->ffreq[k];
+  if (phase) *phase = m->fphase[k];
+  return JN_OK;
+}
+
+/* Adds every harmonic force at t, divided by its coordinate's mass, to the accelerations a. */
+static void add_forces(const jn_mech *m, double t, double *a) {
+  for (int k = 0; k < m->nforce; k++)
+    a[m->fcoord[k]] +=
+        m->famp[k] * sin(2.0 * JN_PI * m->ffreq[k] * t + m->fphase[k]) / m->mass[m->fcoord[k]];
+}
+
+void jn_mech_force_at(const jn_mech *m, double t, double *f) {
+  for (int i = 0; i < m->n; i++)
+    f[i] = 0.0;
+  for (int k = 0; k < m->nforce; k++)
+    f[m->fcoord[k]] += m->famp[k] * sin(2.0 * JN_PI * m->ffreq[k] * t + m->fphase[k]);
+}
+
+/* Non-zero when some element is on a road that is set. */
+static int on_road(const jn_mech *m) { return m->nroad > 0 && m->road != NULL; }
+/* Non-zero when the flow depends on time: on a road, or under a harmonic force. */
+static int driven(const jn_mech *m) { return on_road(m) || m->nforce > 0; }
 
 void jn_mech_road_shift(const jn_mech *m, double t, double *sh) {
   int ne = m->ne;
@@ -356,7 +425,7 @@ void jn_mech_road_shift(const jn_mech *m, double t, double *sh) {
 int jn_mech_stop_times(const jn_mech *m, double t0, double t1, double **times, long *n) {
   *times = NULL;
   *n = 0;
-  if (!driven(m)) return JN_OK;
+  if (!on_road(m)) return JN_OK;
   long total = 0, got;
   int status;
   for (int e = 0; e < m->ne; e++) {
@@ -448,8 +517,9 @@ int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits) {
   return jn_mech_initial_bits_at(m, 0.0, y, bits);
 }
 
-/* At an undecided guard the rates below ignore the road's (its r'' is not known): a road
- * that starts flat, as every profile's does, leaves them exact. */
+/* At an undecided guard the rates below leave out the road's own terms in V_e' and V_e''
+ * (coef r'' and coef r''', unknown), though the accelerations see the road: a road that
+ * starts flat, as every profile's does, leaves them exact. */
 int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits *bits) {
   int n = m->n, undecided = 0;
   memset(bits, 0, (size_t)JN_BITS_WORDS(m->ng) * sizeof *bits);
@@ -465,16 +535,20 @@ int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits
    * the same lifted or not, and a law continuous across its guards (a knee, a stop) is the
    * same on both sides, so the accelerations do not depend on the undecided bits; V_e'' is
    * taken by a forward difference along the flow. */
-  double *a = jn_calloc(m->ctx, (size_t)(4 * n), sizeof *a);
+  double *a = jn_calloc(m->ctx, (size_t)(4 * n + 2 * m->ne), sizeof *a);
   if (!a) return JN_ERR_NOMEM;
-  double *a2 = a + n, *y2 = a + 2 * n;
-  jn_kernel_accel(m, y, bits, a);
+  double *a2 = a + n, *y2 = a + 2 * n, *sh = a + 4 * n;
+  /* with the road at t, then at t + h: the difference sees what the road drives from t on
+   * (a stop time's right side: a bump that starts at t pushes the wheel only after it) */
+  jn_mech_road_shift(m, t, sh);
+  jn_kernel_accel_shift(m, y, bits, NULL, sh, a);
   double h = 1e-7;
   for (int i = 0; i < n; i++) {
     y2[i] = y[i] + h * y[n + i];
     y2[n + i] = y[n + i] + h * a[i];
   }
-  jn_kernel_accel(m, y2, bits, a2);
+  jn_mech_road_shift(m, t + h, sh);
+  jn_kernel_accel_shift(m, y2, bits, NULL, sh, a2);
   for (int j = 0; j < m->ng; j++) {
     if (jn_mech_guard_value(m, j, t, y) != 0) continue;
     const jn_guard *gs = &m->gspec[j];
@@ -571,6 +645,7 @@ static int driven_flow(const mech_sys *s, double t, const double *y, double *ydo
   memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
   jn_mech_road_shift(m, t, sh);
   jn_kernel_accel_shift(m, y, bits, laws, sh, ydot + n);
+  add_forces(m, t, ydot + n);
   if (s->diss) {
     double p = 0.0;
     for (int e = 0; e < ne; e++) {
@@ -662,7 +737,7 @@ static int mech_guards(double t, const double *y, double *g, int branch, void *u
   const mech_sys *s = ud;
   const jn_mech *m = s->m;
   const double *v = y + m->n;
-  int road = driven(m);
+  int road = on_road(m);
   for (int j = 0; j < m->ng; j++) {
     int e = s->dguard_row[j];
     if (e < 0 || road) {
@@ -860,7 +935,13 @@ cleanup:
   return status;
 }
 
+/* Stops and dry friction wrap the smooth automaton (models/hybrid.c). */
 int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
+  if (jn_mech_n_hybrid(m) > 0) return jn_hybrid_system(ctx, m, flags, out);
+  return jn_mech_system_smooth(ctx, m, flags, out);
+}
+
+int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
   int status = JN_ERR_NOMEM;
   *out = NULL;
   for (int i = 0; i < m->n; i++)
@@ -952,7 +1033,7 @@ int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **ou
   d.guards = m->ng ? mech_guards : NULL;
   d.initial_branch = m->ng ? mech_initial : NULL;
   /* springs and lifted contacts store energy, dampers with c >= 0 only take it out, and
-   * nothing but a road forces the mechanical form: passive without one */
+   * nothing but a road or a harmonic force drives the mechanical form: passive without them */
   d.energy = mech_energy_of;
   d.passive = !driven(m);
   for (int e = 0; e < m->ne; e++)
