@@ -13,30 +13,17 @@ pass=0 fail=0
 ok() { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 cd "$dir"
-# k = 4 pi^2: w = 2 pi, half-period 0.5 s
-cat > drop.ini <<'INI'
-[model]
-type = network
-[mass.x]
-mass = 1
-[element.s]
-between = x ground
-k1 = 39.47841760435743
-gap_compression = 0
-restitution = 0.5
-stop_preload = 9.81
-INI
-cat > coulomb.ini <<'INI'
-[model]
-type = network
-[mass.x]
-mass = 1
-[element.s]
-between = x ground
-k1 = 39.47841760435743
-friction = 1
-friction_static = 1.5
-INI
+# one mass on an element s to the ground, k = 4 pi^2 (w = 2 pi, half-period 0.5 s), and the
+# stop or friction keys given
+one_mass() {
+  local f=$1
+  shift
+  printf '[model]\ntype = network\n[mass.x]\nmass = 1\n[element.s]\nbetween = x ground\n' > "$f"
+  printf 'k1 = 39.47841760435743\n' >> "$f"
+  printf '%s\n' "$@" >> "$f"
+}
+one_mass drop.ini "gap_compression = 0" "restitution = 0.5" "stop_preload = 9.81"
+one_mass coulomb.ini "friction = 1" "friction_static = 1.5"
 cat > chain.ini <<'INI'
 [model]
 type = network
