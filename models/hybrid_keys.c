@@ -2,7 +2,8 @@
  * every model type from the section of the element they attach to: `friction` and
  * `friction_static` (N), `gap` (both sides) or `gap_compression` / `gap_rebound` (m) with
  * `restitution` for a rigid stop, and `stop_preload` (N, the load a compression stop at gap 0
- * carries at rest). Each message names the key it is about. */
+ * carries at rest). `restitution` is what makes the gaps a rigid stop's: without it they
+ * belong to a bump stop (stop_k1, ...: models/law_stop.c). Each message names its key. */
 #include <math.h>
 
 #include "models/builders.h"
@@ -37,12 +38,9 @@ static int stop_keys(jn_kv *kv, const char *section, jn_mech *mech, int e) {
   int any = 0, status;
   for (int i = 0; i < 5; i++)
     any |= (k[i] = given(kv, section, keys[i])) != NULL;
-  if (!any) return JN_OK;
-  if (!k[3]) {
-    for (int i = 0; i < 5; i++)
-      if (k[i])
-        return jn_kv_fail(kv, k[i], "a rigid stop needs restitution (0 <= e < 1) besides its gap");
-  }
+  /* the gaps without restitution (or a preload) are a bump stop's, with its stop spring */
+  if (!any || (!k[3] && !k[4])) return JN_OK;
+  if (!k[3]) return jn_kv_fail(kv, k[4], "stop_preload is a rigid stop's: it needs restitution");
   if (k[0] && (k[1] || k[2]))
     return jn_kv_fail(kv, k[0], "give gap (both sides) or gap_compression / gap_rebound, not both");
   if (!k[0] && !k[1] && !k[2])

@@ -53,7 +53,7 @@ expect 2 "element.s.friction_static=0.5: 0.5 is below friction = 1" -- sim coulo
 expect 2 "element.s.friction=-1: -1 is out of range: allowed > 0" -- sim coulomb.ini --set element.s.friction=-1
 expect 2 "element.s.gap=0.1: give gap \(both sides\) or gap_compression / gap_rebound, not both" -- sim drop.ini --set element.s.gap=0.1
 expect 2 "element.s.restitution=1: 1 is out of range: allowed 0 <= e < 1" -- sim drop.ini --set element.s.restitution=1
-expect 2 "element.s.gap_rebound=0.1: a rigid stop needs restitution" -- sim coulomb.ini --set element.s.gap_rebound=0.1
+expect 2 "element.s.stop_preload=1: stop_preload is a rigid stop's: it needs restitution" -- sim coulomb.ini --set element.s.stop_preload=1
 expect 2 "element.s.restitution=0.5: restitution needs a gap" -- sim coulomb.ini --set element.s.restitution=0.5
 expect 2 "stop_preload.*needs gap_compression = 0" -- sim drop.ini --set element.s.gap_compression=0.01
 expect 2 "element s already has a stop or dry friction \(one per element" -- sim drop.ini --set element.s.friction=1
