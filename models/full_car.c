@@ -5,7 +5,8 @@
  * spring per axle and a linear, piecewise-linear or piecewise-cubic damper per axle; element
  * "tyre<i>" has U = x_i and the tyre stiffness, optionally a unilateral contact preloaded by
  * the static axle load. Guards and branch bits follow the element order: the piecewise
- * dampers of corners 1..4 first, then the contacts of wheels 1..4. */
+ * dampers of corners 1..4 first, then the contacts of wheels 1..4; an axle's dry friction or
+ * rigid stop ([front], [rear]: jounce/hybrid.h) acts on both its corners, after those. */
 #include "jounce/road.h"
 #include "models/builders.h"
 
@@ -24,8 +25,8 @@ static const char *fc_known(const char *section) {
            {"body", "mass, pitch_inertia, roll_inertia"},
            {"geometry", "l1, l2 (centre of gravity to front / rear axle), d1, d2 (front / rear "
                         "half track)"},
-           {"front", "unsprung_mass, k1, k3, k5, k7, " FC_DAMPER_KEYS},
-           {"rear", "unsprung_mass, k1, k3, k5, k7, " FC_DAMPER_KEYS},
+           {"front", "unsprung_mass, k1, k3, k5, k7, " FC_DAMPER_KEYS ", " JN_KV_HYBRID_KEYS},
+           {"rear", "unsprung_mass, k1, k3, k5, k7, " FC_DAMPER_KEYS ", " JN_KV_HYBRID_KEYS},
            {"tyre", "stiffness, contact (bilateral|unilateral), gravity (unilateral)"}};
   for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
     if (strcmp(section, k[i].section) == 0) return k[i].keys;
@@ -74,7 +75,6 @@ static int fc_build(jn_kv *kv, jn_mech **out) {
   if (unilateral &&
       (status = jn_kv_number(kv, "tyre", "gravity", JN_KV_POSITIVE, HUGE_VAL, 0, 9.81, &g)))
     return status;
-  if ((status = jn_kv_check_unused(kv, fc_known))) return status;
   for (int a = 0; a < 2; a++) {
     memset(&tyre[a], 0, sizeof tyre[a]);
     tyre[a].k[1] = ct;
@@ -101,6 +101,8 @@ static int fc_build(jn_kv *kv, jn_mech **out) {
     const double coef[4] = {H[c][0], H[c][1], H[c][2], -1.0};
     snprintf(name, sizeof name, "suspension%d", c + 1);
     status = jn_mech_add_element(mech, name, 4, coord, coef, &axle[c / 2]);
+    /* dry friction or a rigid stop of the axle, on both its corners */
+    if (status == JN_OK) status = jn_kv_hybrid(kv, c < 2 ? "front" : "rear", mech, c);
   }
   for (int c = 0; c < 4 && status == JN_OK; c++) {
     char name[32];
@@ -114,6 +116,7 @@ static int fc_build(jn_kv *kv, jn_mech **out) {
       status = jn_mech_set_element_road(mech, 4 + c, -1.0, c % 2 ? JN_TRACK_RIGHT : JN_TRACK_LEFT,
                                         c < 2 ? 0.0 : l1 + l2);
   }
+  if (status == JN_OK) status = jn_kv_check_unused(kv, fc_known);
   if (status != JN_OK) {
     jn_mech_free(mech);
     return status;

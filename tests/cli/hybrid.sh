@@ -107,6 +107,18 @@ d = json.load(sys.stdin)
 assert d["branch"] == 2, d
 w = d["modes"][0]["omega"] if "omega" in d["modes"][0] else None
 assert w is not None and abs(w - math.sqrt(40)) < 1e-9, d["modes"][0]' && ok || bad "modes --damped of branch 2: sqrt(40)"
+# the full car with every suspension stuck (0xaa): the body and the wheels roll as one body on
+# the tyres, w^2 = 2 c_t (d1^2 + d2^2) / (I_roll + 2 m_f d1^2 + 2 m_r d2^2)
+"$J" modes --model full-car --set front.friction=200 --set rear.friction=200 --branch 0xaa --json |
+  /usr/bin/python3 -c '
+import json, math, sys
+d = json.load(sys.stdin)
+ct, d1, d2, Ir, mf, mr = 258000.0, 0.868, 0.837, 938.0, 77.0, 108.5
+w = math.sqrt(2 * ct * (d1**2 + d2**2) / (Ir + 2 * mf * d1**2 + 2 * mr * d2**2))
+modes = d["modes"]
+assert len(modes) == 3, len(modes)
+assert min(abs(m["omega"] - w) for m in modes) < 1e-9 * w, ([m["omega"] for m in modes], w)' &&
+  ok || bad "full car, all suspensions stuck: the roll mode of one body on the tyres"
 expect 2 "branch 10 holds every coordinate" -- "$J" modes --model chain.ini --branch 10
 expect 2 "--branch 99: not a branch of this model \(0 .. 15" -- "$J" modes --model chain.ini --branch 99
 expect 2 "NNM does not apply to a model with dry friction \(element ga\)" -- "$J" nnm --model chain.ini --nnm 1
