@@ -411,7 +411,7 @@ static int jumps(const hyb_sys *s, double t, double *y, int inner, const int *fr
       double speed = jn_stop_rebound_speed(&it->stop, from[i], to[i], Vc);
       w.idxp[k] = i;
       target[k++] = -side * (speed > 0 ? fmax(speed - A * dt, 0.0) : 0.0);
-      place[i] = pos - side * (speed * dt - 0.5 * A * dt * dt);
+      place[i] = speed > 0 ? pos - side * (speed * dt - 0.5 * A * dt * dt) : pos; /* held: on it */
     } else if (held(it, to[i])) {
       w.idxp[k] = i;
       target[k++] = 0.0;
@@ -527,8 +527,9 @@ static int hyb_transition(double t, const double *y, const int *fired, int branc
       jn_kernel_uv_of(m, it->e, y, &U, &V);
       int side = jn_stop_side(&it->stop, U);
       double A = side * jn_kernel_row_dot(m, it->e, r.ydot + s->n), vout;
-      r.to[i] =
-          jn_stop_after_impact(&it->stop, r.from[i], fmax(side * V, 0.0), A, s->tail_time, &vout);
+      double depth = fmax(side * (U - jn_stop_position(&it->stop, side)), 0.0);
+      r.to[i] = jn_stop_after_impact(&it->stop, r.from[i], fmax(side * V, 0.0), A, s->tail_time,
+                                     depth, &vout);
     }
   }
   if (status == 0) status = settle_codes(s, t, y, inner, &r);

@@ -54,9 +54,11 @@ int jn_stop_holds(const jn_stop *s, int side, double lam);
  * the acceleration A (into the stop, measured after a bounce with restitution; > 0 pushes
  * back onto it), the next code and the relative speed away from the stop the reset gives
  * (*vout >= 0): a bounce (code toggled), the Zeno tail (one flight as long as the rest of the
- * geometric series), or held. `tail_time` is the flight time below which the tail starts. */
+ * geometric series), or held. `tail_time` is the flight time below which the tail starts;
+ * `depth` how far past the stop the crossing was found (the tail also starts where the flight
+ * would rise less than 100 times that). */
 int jn_stop_after_impact(const jn_stop *s, int code, double Vin, double A, double tail_time,
-                         double *vout);
+                         double depth, double *vout);
 /* The relative speed away from the stop that the reset from `from` to `to` gives, for an
  * impact at speed Vin (> 0) into it. */
 double jn_stop_rebound_speed(const jn_stop *s, int from, int to, double Vin);

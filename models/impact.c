@@ -57,14 +57,17 @@ int jn_stop_holds(const jn_stop *s, int side, double lam) {
 }
 
 int jn_stop_after_impact(const jn_stop *s, int code, double Vin, double A, double tail_time,
-                         double *vout) {
-  double e = s->restitution, v = e * Vin;
+                         double depth, double *vout) {
+  double e = s->restitution, v = e * Vin, vt = v / (1.0 - e);
   if (code == JN_STOP_TAIL || (A > 0 && v == 0)) { /* the tail's landing, or a plastic impact */
     *vout = 0.0;
     return JN_STOP_HELD;
   }
-  if (A > 0 && 2.0 * v / (A * (1.0 - e)) < tail_time) {
-    *vout = v / (1.0 - e);
+  /* the tail: its time below the threshold, or its height not well above the depth at which
+   * the integrator finds a crossing (the guard band: loose tolerances resolve no smaller
+   * bounce, which would then keep that height for ever) */
+  if (A > 0 && (2.0 * vt / A < tail_time || vt * vt / (2.0 * A) < 100.0 * depth)) {
+    *vout = vt;
     return JN_STOP_TAIL;
   }
   *vout = v;

@@ -85,6 +85,11 @@ for r, t in zip(rows[:-1], tc):
 assert int(rows[-1]["from"]) == 2 and int(rows[-1]["to"]) == 3, rows[-1]
 assert abs(float(rows[-1]["t"]) - t_inf) < 1e-9, (rows[-1], t_inf)
 PY
+# at loose tolerances the bounces below the guard band end in the tail too (no endless
+# bouncing at the band's height): held at about the accumulation time
+"$J" simulate --model drop.ini --ic x=0.1 --t-end 1 --rtol 1e-6 --atol 1e-6 --events dl.csv > /dev/null &&
+  tail -1 dl.csv | awk -F, '$4 == 2 && $5 == 3 && $1 > 0.4237 && $1 < 0.4240 {ok = 1} END {exit !ok}' &&
+  ok || bad "drop at atol 1e-6: held near 0.42385 s: $(tail -1 dl.csv)"
 out=$("$J" simulate --model coulomb.ini --ic x=1 --t-end 12 --events c.csv) &&
   /usr/bin/python3 - c.csv <<'PY' && ok || bad "coulomb: turning points at n pi / w, stuck at the 19th"
 import csv, math, sys
