@@ -252,7 +252,8 @@ static int copy_mech(jn_ctx *ctx, const jn_mech *m, void (*lin)(jn_law *), jn_me
   if (status == JN_OK) jn_mech_set_road(c, m->road);
   for (int k = 0; status == JN_OK && k < m->nforce; k++)
     status = jn_mech_add_force(c, m->fcoord[k], m->famp[k], m->ffreq[k], m->fphase[k]);
-  if (status == JN_OK) status = jn_hybrid_copy(ctx, m->hy, &c->hy);
+  /* stops and friction have no linear twin: the twin goes without them */
+  if (status == JN_OK && !lin) status = jn_hybrid_copy(ctx, m->hy, &c->hy);
   if (status != JN_OK) {
     jn_mech_free(c);
     c = NULL;
@@ -275,12 +276,7 @@ static void linearize_law(jn_law *law) {
 }
 
 int jn_mech_linearize(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
-  int status = copy_mech(ctx, m, linearize_law, out);
-  if (status == JN_OK) { /* stops and friction have no linear twin: they go */
-    jn_hybrid_free(ctx, (*out)->hy);
-    (*out)->hy = NULL;
-  }
-  return status;
+  return copy_mech(ctx, m, linearize_law, out);
 }
 
 int jn_mech_ndof(const jn_mech *m) { return m->n; }
@@ -521,8 +517,9 @@ int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits) {
   return jn_mech_initial_bits_at(m, 0.0, y, bits);
 }
 
-/* At an undecided guard the rates below ignore the road's (its r'' is not known): a road
- * that starts flat, as every profile's does, leaves them exact. */
+/* At an undecided guard the rates below leave out the road's own terms in V_e' and V_e''
+ * (coef r'' and coef r''', unknown), though the accelerations see the road: a road that
+ * starts flat, as every profile's does, leaves them exact. */
 int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits *bits) {
   int n = m->n, undecided = 0;
   memset(bits, 0, (size_t)JN_BITS_WORDS(m->ng) * sizeof *bits);
@@ -538,16 +535,20 @@ int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits
    * the same lifted or not, and a law continuous across its guards (a knee, a stop) is the
    * same on both sides, so the accelerations do not depend on the undecided bits; V_e'' is
    * taken by a forward difference along the flow. */
-  double *a = jn_calloc(m->ctx, (size_t)(4 * n), sizeof *a);
+  double *a = jn_calloc(m->ctx, (size_t)(4 * n + 2 * m->ne), sizeof *a);
   if (!a) return JN_ERR_NOMEM;
-  double *a2 = a + n, *y2 = a + 2 * n;
-  jn_kernel_accel(m, y, bits, a);
+  double *a2 = a + n, *y2 = a + 2 * n, *sh = a + 4 * n;
+  /* with the road at t, then at t + h: the difference sees what the road drives from t on
+   * (a stop time's right side: a bump that starts at t pushes the wheel only after it) */
+  jn_mech_road_shift(m, t, sh);
+  jn_kernel_accel_shift(m, y, bits, NULL, sh, a);
   double h = 1e-7;
   for (int i = 0; i < n; i++) {
     y2[i] = y[i] + h * y[n + i];
     y2[n + i] = y[n + i] + h * a[i];
   }
-  jn_kernel_accel(m, y2, bits, a2);
+  jn_mech_road_shift(m, t + h, sh);
+  jn_kernel_accel_shift(m, y2, bits, NULL, sh, a2);
   for (int j = 0; j < m->ng; j++) {
     if (jn_mech_guard_value(m, j, t, y) != 0) continue;
     const jn_guard *gs = &m->gspec[j];
