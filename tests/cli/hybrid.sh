@@ -13,30 +13,17 @@ pass=0 fail=0
 ok() { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 cd "$dir"
-# k = 4 pi^2: w = 2 pi, half-period 0.5 s
-cat > drop.ini <<'INI'
-[model]
-type = network
-[mass.x]
-mass = 1
-[element.s]
-between = x ground
-k1 = 39.47841760435743
-gap_compression = 0
-restitution = 0.5
-stop_preload = 9.81
-INI
-cat > coulomb.ini <<'INI'
-[model]
-type = network
-[mass.x]
-mass = 1
-[element.s]
-between = x ground
-k1 = 39.47841760435743
-friction = 1
-friction_static = 1.5
-INI
+# one mass on an element s to the ground, k = 4 pi^2 (w = 2 pi, half-period 0.5 s), and the
+# stop or friction keys given
+one_mass() {
+  local f=$1
+  shift
+  printf '[model]\ntype = network\n[mass.x]\nmass = 1\n[element.s]\nbetween = x ground\n' > "$f"
+  printf 'k1 = 39.47841760435743\n' >> "$f"
+  printf '%s\n' "$@" >> "$f"
+}
+one_mass drop.ini "gap_compression = 0" "restitution = 0.5" "stop_preload = 9.81"
+one_mass coulomb.ini "friction = 1" "friction_static = 1.5"
 cat > chain.ini <<'INI'
 [model]
 type = network
@@ -67,6 +54,8 @@ expect 2 "element.s.friction=-1: -1 is out of range: allowed > 0" -- sim coulomb
 expect 2 "element.s.gap=0.1: give gap \(both sides\) or gap_compression / gap_rebound, not both" -- sim drop.ini --set element.s.gap=0.1
 expect 2 "element.s.restitution=1: 1 is out of range: allowed 0 <= e < 1" -- sim drop.ini --set element.s.restitution=1
 expect 2 "element.s.gap_rebound=0.1: a stop needs a stop spring .*, or restitution for a rigid stop" -- sim coulomb.ini --set element.s.gap_rebound=0.1
+expect 2 "element.s.stop_preload=1: stop_preload is a rigid stop's: it needs restitution" -- sim coulomb.ini --set element.s.stop_preload=1
+expect 2 "element.s.gap=0.1: gap \(both sides\) is a rigid stop's: it needs restitution" -- sim coulomb.ini --set element.s.gap=0.1
 expect 2 "element.s.restitution=0.5: restitution needs a gap" -- sim coulomb.ini --set element.s.restitution=0.5
 expect 2 "stop_preload.*needs gap_compression = 0" -- sim drop.ini --set element.s.gap_compression=0.01
 expect 2 "element s already has a stop or dry friction \(one per element" -- sim drop.ini --set element.s.friction=1
@@ -98,6 +87,11 @@ for r, t in zip(rows[:-1], tc):
 assert int(rows[-1]["from"]) == 2 and int(rows[-1]["to"]) == 3, rows[-1]
 assert abs(float(rows[-1]["t"]) - t_inf) < 1e-9, (rows[-1], t_inf)
 PY
+# at loose tolerances the bounces below the guard band end in the tail too (no endless
+# bouncing at the band's height): held at about the accumulation time
+"$J" simulate --model drop.ini --ic x=0.1 --t-end 1 --rtol 1e-6 --atol 1e-6 --events dl.csv > /dev/null &&
+  tail -1 dl.csv | awk -F, '$4 == 2 && $5 == 3 && $1 > 0.4237 && $1 < 0.4240 {ok = 1} END {exit !ok}' &&
+  ok || bad "drop at atol 1e-6: held near 0.42385 s: $(tail -1 dl.csv)"
 out=$("$J" simulate --model coulomb.ini --ic x=1 --t-end 12 --events c.csv) &&
   /usr/bin/python3 - c.csv <<'PY' && ok || bad "coulomb: turning points at n pi / w, stuck at the 19th"
 import csv, math, sys
@@ -120,6 +114,18 @@ d = json.load(sys.stdin)
 assert d["branch"] == 2, d
 w = d["modes"][0]["omega"] if "omega" in d["modes"][0] else None
 assert w is not None and abs(w - math.sqrt(40)) < 1e-9, d["modes"][0]' && ok || bad "modes --damped of branch 2: sqrt(40)"
+# the full car with every suspension stuck (0xaa): the body and the wheels roll as one body on
+# the tyres, w^2 = 2 c_t (d1^2 + d2^2) / (I_roll + 2 m_f d1^2 + 2 m_r d2^2)
+"$J" modes --model full-car --set front.friction=200 --set rear.friction=200 --branch 0xaa --json |
+  /usr/bin/python3 -c '
+import json, math, sys
+d = json.load(sys.stdin)
+ct, d1, d2, Ir, mf, mr = 258000.0, 0.868, 0.837, 938.0, 77.0, 108.5
+w = math.sqrt(2 * ct * (d1**2 + d2**2) / (Ir + 2 * mf * d1**2 + 2 * mr * d2**2))
+modes = d["modes"]
+assert len(modes) == 3, len(modes)
+assert min(abs(m["omega"] - w) for m in modes) < 1e-9 * w, ([m["omega"] for m in modes], w)' &&
+  ok || bad "full car, all suspensions stuck: the roll mode of one body on the tyres"
 expect 2 "branch 10 holds every coordinate" -- "$J" modes --model chain.ini --branch 10
 expect 2 "--branch 99: not a branch of this model \(0 .. 15" -- "$J" modes --model chain.ini --branch 99
 expect 2 "NNM does not apply to a model with dry friction \(element ga\)" -- "$J" nnm --model chain.ini --nnm 1
