@@ -77,10 +77,12 @@ static void test_oscillator_excursion(void **state) {
   /* the guard's rate at the level, sqrt(1 - a^2): a state error e moves a switch by e / rate */
   double rate = sqrt(1 - LEVEL * LEVEL);
   const double rtols[3] = {1e-4, 1e-6, 1e-8};
-  const jn_restart policies[2] = {JN_RESTART_REINIT, JN_RESTART_KEEP_STEP};
+  /* continue too: the flow is the same in both branches, so going on is exact, but a
+   * crossing found inside a step must still take the run back to it */
+  const jn_restart policies[3] = {JN_RESTART_REINIT, JN_RESTART_KEEP_STEP, JN_RESTART_CONTINUE};
   for (int i = 0; i < N_LOCATING; i++)
     for (int r = 0; r < 3; r++)
-      for (int p = 0; p < 2; p++) {
+      for (int p = 0; p < 3; p++) {
         jn_sim_opts o;
         jn_sim_opts_default(&o);
         o.integrator = locating[i], o.rtol = rtols[r], o.atol = 1e-3 * rtols[r];
