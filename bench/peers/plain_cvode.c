@@ -137,7 +137,8 @@ static void collect(void *mem, int lsolve, record *r) {
 }
 
 /* One run from y0 to T_END; the integrator is made once and re-initialised at every run. */
-static int run(void *mem, int lsolve, N_Vector y, const double *y0, car *c, record *r) {
+__attribute__((noinline)) static int run(void *mem, int lsolve, N_Vector y, const double *y0,
+                                         car *c, record *r) {
   double *yy = N_VGetArrayPointer(y), t = 0.0;
   int dir[4], roots[4], status = 0;
   long k = 1;
