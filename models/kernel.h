@@ -135,6 +135,13 @@ struct jn_mech {
   int *rtrack;
   int nroad; /* elements with rcoef != 0 */
   const jn_road *road;
+  /* Harmonic forces: force k is famp[k] sin(2 pi ffreq[k] t + fphase[k]) on coordinate
+   * fcoord[k]. */
+  int nforce, capf;
+  int *fcoord;
+  double *famp, *ffreq, *fphase;
+  /* Rigid stops and dry friction attached to elements (models/hybrid.h), or NULL. */
+  struct jn_hybrid *hy;
 };
 
 /* Bits first .. first + count - 1 of a bit vector, as an unsigned (count <= 32). */

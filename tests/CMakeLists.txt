@@ -11,6 +11,8 @@ jn_add_test(test_laws)
 jn_add_test(test_kernel)
 # Elements with several guards: layout, names, values, the law of each state of its guards.
 jn_add_test(test_guards)
+# Rigid stops with impacts and Zeno, dry friction with stick-slip: closed forms (issue 15).
+jn_add_test(test_hybrid)
 jn_add_test(test_events)
 # Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
 jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
@@ -59,6 +61,8 @@ add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<T
 # The command layer (issue 12 item 4): one integer parser, --json [FILE], shared names.
 add_test(NAME cli_options COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/options.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)
+# forced response: closed forms, finite-difference monodromy, saltation with and without a reset
+jn_add_test(test_frc)
 # The mode-analysis commands end to end (modes, nnm, rom, skeleton) and their bad inputs.
 add_test(NAME cli_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/modes.sh $<TARGET_FILE:jounce>)
 # NNM files read back: what `jounce nnm --json` writes evaluates to the library's manifold.
@@ -134,6 +138,12 @@ jn_add_test(test_ride)
 # integration (linear to 1e-7 m, piecewise-linear switch times to 1e-8 s), and the CLI's errors.
 add_test(NAME peer_road_bump
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_bump.py $<TARGET_FILE:jounce>)
+# Issue 14: a file road with knots every 0.1 m, and the full car over a pothole on one side
+# (the rear wheels (l1 + l2) / v later), against independent SciPy integrations.
+add_test(NAME peer_road_file
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_file.py $<TARGET_FILE:jounce>)
+add_test(NAME peer_road_full_car
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_full_car.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
 # Issue 15 item 6: the quarter car over an ISO 8608 class C road at 20 m/s, passive and with
 # switched semi-active dampers, against the exact (matrix-exponential) solution of the hybrid

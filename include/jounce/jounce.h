@@ -5,6 +5,8 @@
 
 #include "jounce/ctx.h"
 #include "jounce/export.h"
+#include "jounce/frc.h"
+#include "jounce/hybrid.h"
 #include "jounce/lapack.h"
 #include "jounce/limits.h"
 #include "jounce/mech.h"
