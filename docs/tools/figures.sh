@@ -50,6 +50,15 @@ fig roll "$J" compare --model full-car --ic beta=6deg --t-end 5 --plot "$work/ro
 fig settle_quarter_pwl "$J" settle --model quarter-car-pwl --nnm 1 --amp 0.05 --plot "$work/settle_quarter_pwl.png"
 fig settle_quarter_pwc "$J" settle --model quarter-car-pwc --nnm 1 --amp 0.02 --order 7 --plot "$work/settle_quarter_pwc.png"
 fig settle_full_pwl "$J" settle --model full-car-pwl --nnm 1 --amp 0.05 --plot "$work/settle_full_pwl.png"
+# docs/road.md: the worked examples
+fig road-bump30 "$J" simulate --model quarter-car-pwl --road half-sine:height=70mm,length=0.5,at=1 \
+  --speed 30kmh --t-end 3 --outputs x1_ddot,load_tyre,r_tyre,kind --out "$work/bump30.csv" \
+  --plot "$work/road-bump30.png"
+fig road-pothole "$J" simulate --model full-car-pwl --set tyre.contact=unilateral --t-end 3 \
+  --speed 10 --road pothole:depth=40mm,length=0.6,at=2,track=left --plot "$work/road-pothole.png"
+fig road-iso-c "$J" ride --model full-car-pwl --set tyre.contact=unilateral --t-end 20 --speed 20 \
+  --road iso8608:class=C,length=400,seed=1 --plot "$work/road-iso-c.png"
+cp "$work/road-iso-c.psd.png" "$work/road-iso-c.psd.gp" "$out/"
 # docs/nnm-methods.md
 if [ "$methods" -eq 1 ]; then "$here/nnm_methods.sh" "$J" "$out" > /dev/null; fi
 echo "figures written to $out"
