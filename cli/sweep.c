@@ -19,11 +19,11 @@ static const char sweep_help[] =
     "\n"
     "Runs JOB for every case and writes one row per case, in case order.\n"
     "\n"
-    "  --job JOB           simulate, settle (skeleton, nnm: not yet)\n"
+    "  --job JOB           simulate, settle, ride (skeleton, nnm: not yet)\n"
     "  --model M           a preset or FILE.ini; --set, --ic, --linearized apply to every case\n"
     "  --sweep KEY=...     a grid: FROM:TO:N (N points, ends included) or a list v1,v2,...\n"
     "                      KEY is set.SECTION.KEY (a model value), ic.NAME (an initial state,\n"
-    "                      SI) or a job parameter (amp)\n"
+    "                      SI) or a job parameter (amp, speed)\n"
     "  --random KEY=DIST   normal:MEAN:SD or uniform:LO:HI, drawn per sample\n"
     "  --samples N         random samples per grid point (default 1); --seed S (default 1)\n"
     "  --t-end T           end time, s (required); --t0 T start, s (default 0)\n"
@@ -34,6 +34,8 @@ static const char sweep_help[] =
     "                      (default 1e7)\n"
     "  --amp A             the job parameter amp for every case: settle's master amplitude,\n"
     "                      SI (default 0.05; unused by simulate)\n"
+    "  --road SPEC, --speed V   every case drives over this road (as in simulate; the model's\n"
+    "                      [road] without --road); --sweep speed=... sweeps the speed (m/s)\n"
     "  --nnm J, --order K, --tol T, --branch B   settle's parameters, as in jounce settle\n"
     "                      (defaults 1, 7, 1e-3, the lowest self-consistent branch)\n"
     "  --threads N         OpenMP threads (default: all cores)\n"
@@ -44,11 +46,14 @@ static const char sweep_help[] =
     "                      t_end, SI), max_abs_<coordinate> (m or rad), steps, wall_time (s);\n"
     "                      settle's: initial_branch, n_consistent, n_switches, first_switch_t,\n"
     "                      first_tau, mean_tau (s; a null tau is empty), n_settled,\n"
-    "                      delta_after_first_switch, max_relative_residual, reliable (0 or 1)\n"
+    "                      delta_after_first_switch, max_relative_residual, reliable (0 or 1);\n"
+    "                      ride's (jounce ride at the body's centre): aw, rms, vdv, peak, crest\n"
+    "                      (m/s^2, m/s^1.75), max_working_space (m, over the suspensions),\n"
+    "                      max_load_ratio, max_off_fraction (over the tyres)\n"
     "  --plot FILE         a figure of the results (svg, png, pdf; script kept as FILE.gp):\n"
     "                      a heat map over two swept keys, a curve over one\n"
     "  --plot-value COL    the result column drawn (default: final_state_norm for simulate,\n"
-    "                      mean_tau for settle)\n"
+    "                      mean_tau for settle, aw for ride)\n"
     "\n"
     "Each finished case is flushed to FILE.journal; run the same command again after an\n"
     "interruption and the finished cases are skipped. A failed case is recorded with its\n"
@@ -69,7 +74,9 @@ enum {
   O_ORDER,
   O_TOL,
   O_BRANCH,
-  O_PLOTVAL
+  O_PLOTVAL,
+  O_ROAD,
+  O_SPEED
 };
 
 /* jounce sweep on the command layer: the shared options (model, --ic, the grid, the
@@ -93,6 +100,8 @@ static const struct option own_options[] = {{"job", required_argument, 0, O_JOB}
                                             {"tol", required_argument, 0, O_TOL},
                                             {"branch", required_argument, 0, O_BRANCH},
                                             {"plot-value", required_argument, 0, O_PLOTVAL},
+                                            {"road", required_argument, 0, O_ROAD},
+                                            {"speed", required_argument, 0, O_SPEED},
                                             {0, 0, 0, 0}};
 
 static int own_option(void *args, int c, const char *optarg) {
@@ -111,6 +120,8 @@ static int own_option(void *args, int c, const char *optarg) {
     a->seed = (unsigned long long)v;
     break;
   case O_PLOTVAL: a->plot_value = optarg; break;
+  case O_ROAD:
+  case O_SPEED: rc = cli_road_option(&a->road, "sweep", c == O_SPEED, optarg); break;
   case O_THREADS: rc = cli_int_opt("--threads", optarg, 1, 1024, &a->threads); break;
   case O_QUIET: a->quiet = 1; break;
   case O_TIMING: a->timing = 1; break;
@@ -152,6 +163,8 @@ static void defaults(void *args) {
 static void release(void *args) {
   sweep_args *a = &((sweep_cli *)args)->s;
   memset(&a->base, 0, sizeof a->base);
+  free((void *)a->road.specs);
+  a->road.specs = NULL;
   sweep_args_free(a);
 }
 

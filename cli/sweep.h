@@ -9,6 +9,7 @@
 #include <stddef.h>
 
 #include "cli/cli.h"
+#include "cli/road_cli.h"
 
 /* One swept input: a model key (set.SECTION.KEY), an initial condition (ic.NAME) or a job
  * parameter (a bare name such as amp), on a grid or drawn at random. */
@@ -36,6 +37,9 @@ typedef struct {
   double amp, tol;
   int nnm, order, branch;
   long n_cases;
+  /* --road, --speed for every case (only the list and the speed: each case builds its own
+   * road); a swept bare key `speed` replaces the speed per case */
+  cli_road road;
 } sweep_args;
 
 /* The defaults of every field (no axes, t_end 0 = not given). */

@@ -151,8 +151,9 @@ static int parse_axis(const char *cmd, const char *spec, int random, sweep_axis 
                              i + 1);
   }
   if (rc == EXIT_OK && strncmp(ax->key, "set.", 4) != 0 && strncmp(ax->key, "ic.", 3) != 0 &&
-      strcmp(ax->key, "amp") != 0)
-    rc = cli_usage_error(cmd, "%s %s: unknown key '%s'; allowed: set.SECTION.KEY, ic.NAME, amp",
+      strcmp(ax->key, "amp") != 0 && strcmp(ax->key, "speed") != 0)
+    rc = cli_usage_error(cmd,
+                         "%s %s: unknown key '%s'; allowed: set.SECTION.KEY, ic.NAME, amp, speed",
                          opt, spec, ax->key);
   /* the key is a column name of the results: nothing that would break the CSV header (a comma,
    * a quote, a space, a control character) */

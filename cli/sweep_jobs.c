@@ -1,7 +1,8 @@
 /* The jobs a sweep runs per case, each turning one combination of inputs into one row of
- * scalar results: `simulate` (events, final state norm, max |x| per coordinate, steps) and
- * `settle` (time-to-settle after the switches, cli/settle_summary.c). Each case gets its own
- * context, model and simulator, so cases run in any thread. */
+ * scalar results: `simulate` (events, final state norm, max |x| per coordinate, steps),
+ * `settle` (time-to-settle after the switches, cli/settle_summary.c) and `ride` (the ride
+ * figures of jn_ride_run). Each case gets its own context, model, road and simulator, so cases
+ * run in any thread. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,6 +16,8 @@
 typedef struct {
   jn_ctx *ctx;
   jn_model *model;
+  cli_road road;       /* the case's road (--road, --speed, a swept speed, or [road]) */
+  const jn_mech *mech; /* the model's mechanical form, or its copy on the road */
   jn_system *sys;
   double *y0;
   const char **sets, **ics;
@@ -30,6 +33,7 @@ static void case_free(case_setup *c) {
   free((void *)c->ics);
   free(c->y0);
   jn_system_free(c->sys);
+  cli_road_free(c->ctx, &c->road);
   jn_model_free(c->model);
   jn_ctx_free(c->ctx);
 }
@@ -62,8 +66,13 @@ static int case_build(const sweep_args *a, const double *values, case_setup *c, 
       c->ics[n_ics++] = s;
   }
   m.sets = c->sets, m.n_sets = n_sets, m.ics = c->ics, m.n_ics = n_ics;
+  c->road.specs = a->road.specs, c->road.n_specs = a->road.n_specs;
+  c->road.speed = a->road.speed, c->road.speed_given = a->road.speed_given;
+  for (int k = 0; k < a->n_axes; k++)
+    if (strcmp(a->axes[k].key, "speed") == 0) c->road.speed = values[k], c->road.speed_given = 1;
   if ((status = cli_load_model(c->ctx, &m, &c->model)) ||
-      (status = jn_mech_system(c->ctx, jn_model_mech(c->model), 0, &c->sys)))
+      (status = cli_road_setup(c->ctx, &c->road, c->model, a->opts.t0, a->opts.t_end, &c->mech)) ||
+      (status = jn_mech_system(c->ctx, c->mech, 0, &c->sys)))
     goto fail;
   c->y0 = calloc((size_t)jn_system_get_desc(c->sys)->n, sizeof *c->y0);
   if (!c->y0) {
@@ -149,13 +158,15 @@ static int simulate_run(const sweep_args *a, const double *values, sweep_text *r
   int status = case_build(a, values, &c, err, errcap);
   if (status != JN_OK) goto cleanup;
   const jn_system_desc *d = jn_system_get_desc(c.sys);
-  int ndof = jn_mech_ndof(jn_model_mech(c.model));
+  int ndof = jn_mech_ndof(c.mech);
+  jn_sim_opts o = a->opts;
+  cli_road_opts(&c.road, &o);
   double *y = calloc((size_t)d->n, sizeof *y), *mx = calloc((size_t)d->n, sizeof *mx);
   sim_obs obs = {ndof, mx};
   if (!y || !mx) {
     status = JN_ERR_NOMEM;
     snprintf(err, errcap, "out of memory");
-  } else if ((status = jn_sim_create(c.ctx, c.sys, &a->opts, &sim)) == JN_OK) {
+  } else if ((status = jn_sim_create(c.ctx, c.sys, &o, &sim)) == JN_OK) {
     jn_sim_set_output(sim, track_max, &obs);
     status = jn_sim_run(sim, c.y0, y, NULL);
   }
@@ -212,17 +223,87 @@ static int settle_run(const sweep_args *a, const double *values, sweep_text *row
     o.branch = a->branch;
     o.amp = a->amp;
     o.sim = a->opts;
+    cli_road_opts(&c.road, &o.sim);
     for (int k = 0; k < a->n_axes; k++)
       if (strcmp(a->axes[k].key, "amp") == 0) o.amp = values[k];
     double t0 = wall_now();
     char buf[SETTLE_ROW_MAX];
-    status = settle_row(c.ctx, jn_model_mech(c.model), &o, buf, sizeof buf);
+    status = settle_row(c.ctx, c.mech, &o, buf, sizeof buf);
     if (status != JN_OK)
       snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
     else
       sweep_text_printf(row, "%s", buf);
     if (status == JN_OK && a->timing) sweep_text_printf(row, ",%.6f", wall_now() - t0);
   }
+  case_free(&c);
+  return status;
+}
+
+/* ---- ride ----------------------------------------------------------------------------- */
+
+static int ride_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
+                        size_t errcap) {
+  case_setup c;
+  int status = prepare_first(a, &c, model_ini, err, errcap);
+  if (status != JN_OK) return status;
+  int road = jn_mech_road(c.mech) != NULL;
+  case_free(&c);
+  if (!road) {
+    snprintf(err, errcap,
+             "ride: no road: give --road SPEC (and --speed V), or a model file "
+             "with a [road] section");
+    return JN_ERR_INPUT;
+  }
+  sweep_text_printf(header,
+                    "aw,rms,vdv,peak,crest,max_working_space,max_load_ratio,"
+                    "max_off_fraction%s",
+                    a->timing ? ",wall_time" : "");
+  return JN_OK;
+}
+
+/* jounce ride's figures at the body's centre (coordinate 0: x1, or the full car's z), the
+ * largest working space over the suspensions and the worst tyre. */
+static int ride_run(const sweep_args *a, const double *values, sweep_text *row, char *err,
+                    size_t errcap) {
+  case_setup c;
+  jn_ride_report *rep = NULL;
+  double *g = NULL;
+  int status = case_build(a, values, &c, err, errcap);
+  if (status != JN_OK) goto cleanup;
+  if (!jn_mech_road(c.mech)) {
+    status = JN_ERR_INPUT;
+    snprintf(err, errcap,
+             "ride: no road: give --road SPEC (and --speed V), or a model file "
+             "with a [road] section");
+    goto cleanup;
+  }
+  jn_sim_opts o = a->opts;
+  cli_road_opts(&c.road, &o);
+  if (!(g = calloc((size_t)jn_mech_ndof(c.mech), sizeof *g))) {
+    status = JN_ERR_NOMEM;
+    snprintf(err, errcap, "out of memory");
+    goto cleanup;
+  }
+  jn_model_gravity(c.model, g);
+  if ((status = jn_ride_run(c.ctx, c.mech, &o, c.y0, NULL, g, &rep)) != JN_OK) {
+    snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
+    goto cleanup;
+  }
+  const jn_ride_comfort *cf = jn_ride_report_comfort(rep);
+  double ws = 0.0, ratio = 0.0, off = 0.0;
+  for (int i = 0; i < jn_ride_report_n_travel(rep); i++)
+    ws = fmax(ws, jn_ride_report_travel(rep, i, NULL)->max_abs);
+  for (int i = 0; i < jn_ride_report_n_wheels(rep); i++) {
+    const jn_ride_wheel *w = jn_ride_report_wheel(rep, i, NULL, NULL);
+    ratio = fmax(ratio, w->rms_ratio);
+    off = fmax(off, w->off_fraction);
+  }
+  sweep_text_printf(row, "%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", cf->aw, cf->rms,
+                    cf->vdv, cf->peak, cf->crest, ws, ratio, off);
+  if (a->timing) sweep_text_printf(row, ",%.6f", jn_ride_report_stats(rep)->wall_time);
+cleanup:
+  jn_ride_report_free(rep);
+  free(g);
   case_free(&c);
   return status;
 }
@@ -234,6 +315,8 @@ static const sweep_job jobs[] = {
      "initial_branch, n_consistent, n_switches, first_switch_t, first_tau, mean_tau, n_settled, "
      "delta_after_first_switch, max_relative_residual, reliable",
      "mean_tau", settle_prepare, settle_run},
+    {"ride", "aw, rms, vdv, peak, crest, max_working_space, max_load_ratio, max_off_fraction", "aw",
+     ride_prepare, ride_run},
 };
 
 const sweep_job *sweep_find_job(const char *name) {
@@ -242,4 +325,4 @@ const sweep_job *sweep_find_job(const char *name) {
   return NULL;
 }
 
-const char *sweep_job_names(void) { return "simulate, settle"; }
+const char *sweep_job_names(void) { return "simulate, settle, ride"; }

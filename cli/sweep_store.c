@@ -67,6 +67,9 @@ static unsigned long long options_hash(const sweep_args *a) {
   if (o->h_max > 0) sweep_text_printf(&t, "h_max=%a\n", o->h_max);
   for (long i = 0; i < o->n_stop_times; i++)
     sweep_text_printf(&t, "stop=%a\n", o->stop_times[i]);
+  for (int i = 0; i < a->road.n_specs; i++)
+    sweep_text_printf(&t, "road=%s\n", a->road.specs[i]);
+  if (a->road.speed_given) sweep_text_printf(&t, "speed=%a\n", a->road.speed);
   /* out of memory: a hash no journal has, so nothing is resumed */
   unsigned long long h = t.failed ? 0 : fnv(FNV_START, t.s);
   sweep_text_free(&t);

@@ -3,7 +3,8 @@
 # nothing; the figures against what does not come from the ride code: the static tyre load
 # (M + m) g, the JSON's a_w equal to the RMS of the a_w column, the full car's body point
 # (x, y) accelerating as z'' - x alpha'' + y beta'' composed from simulate --outputs, and the
-# sample count; --plot writes both figures with their scripts and data.
+# sample count; --plot writes both figures with their scripts and data; the ride sweep job
+# against jounce ride, and --road on sweep.
 J=$1
 . "$(dirname "$0")/expect.sh"
 tmp=$(mktemp -d)
@@ -65,5 +66,41 @@ for r in csv.DictReader(open(sys.argv[2])):
 sys.exit(0 if n == len(a) and peak > 0.1 and err <= 1e-12 * peak else 1)
 PY
 then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: body point (1.2, 0.5)"; fi
+# sweep --job ride: over a swept speed, every row equals jounce ride --json at that speed; a
+# sweep without a road, or with a bad --road, exits 2 and writes nothing; --road on the
+# simulate job gives simulate's own event count.
+"$J" sweep --job ride --model quarter-car-pwl --road "$B" --sweep speed=2.5,7.5 --t-end 1.5 \
+  --out "$tmp/sw.csv" --quiet || { fail=$((fail + 1)); echo "FAIL: sweep --job ride"; }
+for v in 2.5 7.5; do
+  "$J" ride --model quarter-car-pwl --road "$B" --speed $v --t-end 1.5 --json "$tmp/r$v.json" ||
+    { fail=$((fail + 1)); echo "FAIL: ride at $v"; }
+done
+if /usr/bin/python3 - "$tmp/sw.csv" "$tmp/r2.5.json" "$tmp/r7.5.json" <<'PY'
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+ok = len(rows) == 2
+for r, path in zip(rows, sys.argv[2:]):
+    j = json.load(open(path))
+    ok = ok and r["status"] == "ok"
+    for col, want in (("aw", j["comfort"]["aw"]), ("vdv", j["comfort"]["vdv"]),
+                      ("max_working_space", j["suspensions"][0]["working_space"]),
+                      ("max_load_ratio", j["tyres"][0]["rms_ratio"])):
+        ok = ok and abs(float(r[col]) - want) <= 1e-10 * abs(want)
+sys.exit(0 if ok else 1)
+PY
+then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: sweep ride rows against jounce ride"; fi
+expect 2 "ride: no road" -- "$J" sweep --job ride --model quarter-car-pwl --t-end 1 \
+  --sweep set.damper.c1_rebound=1000,2000 --out "$tmp/nr.csv"
+expect 2 "--road bump" -- "$J" sweep --job ride --model quarter-car-pwl --t-end 1 --speed 2 \
+  --road bump:height=1 --sweep set.damper.c1_rebound=1000,2000 --out "$tmp/nr.csv"
+expect 2 "unknown key 'velocity'" -- "$J" sweep --job ride --model quarter-car-pwl --t-end 1 \
+  --road "$B" --sweep velocity=1,2 --out "$tmp/nr.csv"
+[ -e "$tmp/nr.csv" ] && { fail=$((fail + 1)); echo "FAIL: a bad sweep wrote --out"; }
+"$J" sweep --job simulate --model quarter-car-pwl --road "$B" --speed 10kmh --t-end 3 \
+  --sweep set.damper.c1_rebound=3000 --out "$tmp/ss.csv" --quiet &&
+  n=$("$J" simulate --model quarter-car-pwl --road "$B" --speed 10kmh --t-end 3 --json |
+      /usr/bin/python3 -c 'import json, sys; print(json.load(sys.stdin)["events"])') &&
+  [ "$(awk -F, 'NR == 2 { print $4 }' "$tmp/ss.csv")" = "$n" ] && [ "$n" -gt 0 ] &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: sweep --job simulate --road"; }
 echo "ride.sh: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
