@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "cli/road_cli.h"
 
 #define DEG_PER_RAD 57.295779513082321
 
@@ -35,7 +36,7 @@ static const char compare_help[] =
     "  --plot-vars A,B     states to plot, one panel each (default: alpha,x1 after a heave\n"
     "                      start z; x1,x3 after a pitch start alpha; x1 after a roll start\n"
     "                      beta; otherwise the coordinates started away from 0)\n"
-    "  --title TEXT        figure title (default: the model and the initial state)\n"
+    "  --title TEXT        figure title (default: the model and the initial state)\n" CLI_ROAD_HELP
     "  --json [FILE]       the largest differences (SI) and the runs' counters as JSON, on\n"
     "                      stdout or into FILE\n"
     "  --integrator I      as for simulate (default auto)\n"
@@ -50,6 +51,7 @@ typedef struct {
   cli_common c; /* --model --set --ic --t-end --dt-out --max-rows, the integrator, --out
                  * --plot --json */
   const char *plot_vars, *title;
+  cli_road road; /* --road, --speed: both runs drive over the same road */
 } cmp_args;
 
 /* The grid rows of one run. */
@@ -86,14 +88,18 @@ static void grid_free(grid *g) {
   free(g->branch);
 }
 
-enum { OPT_VARS = CLI_OWN, OPT_TITLE };
+enum { OPT_VARS = CLI_OWN, OPT_TITLE, OPT_ROAD, OPT_SPEED };
 
 static const struct option own_options[] = {{"plot-vars", required_argument, 0, OPT_VARS},
                                             {"title", required_argument, 0, OPT_TITLE},
+                                            {"road", required_argument, 0, OPT_ROAD},
+                                            {"speed", required_argument, 0, OPT_SPEED},
                                             {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   cmp_args *a = args;
+  if (code == OPT_ROAD || code == OPT_SPEED)
+    return cli_road_option(&a->road, "compare", code == OPT_SPEED, arg);
   if (code == OPT_VARS)
     a->plot_vars = arg;
   else
@@ -277,6 +283,12 @@ static int print_summary(jn_ctx *ctx, const cmp_args *a, const jn_system_desc *d
   return JN_OK;
 }
 
+/* The --road list is argv's; only the list itself was allocated. */
+static void release(void *args) {
+  cmp_args *a = args;
+  free((void *)a->road.specs);
+}
+
 static int compare(jn_ctx *ctx, const jn_model *model, void *args) {
   cmp_args *a = args;
   jn_model *twin = NULL;
@@ -287,10 +299,20 @@ static int compare(jn_ctx *ctx, const jn_model *model, void *args) {
   int status, vars[MAX_VARS], n_vars = 0;
   cli_model_args twin_args = a->c.m;
   twin_args.linearized = 1;
+  /* the twin on a road of its own (the same profiles and speed: its copy of the model) */
+  cli_road twin_road = {.specs = a->road.specs,
+                        .n_specs = a->road.n_specs,
+                        .speed = a->road.speed,
+                        .speed_given = a->road.speed_given};
+  const jn_mech *m_nl = NULL, *m_lin = NULL;
+  jn_sim_opts o = a->c.sim;
   if ((status = cli_load_model(ctx, &twin_args, &twin)) ||
-      (status = jn_mech_system(ctx, jn_model_mech(model), 0, &sys)) ||
-      (status = jn_mech_system(ctx, jn_model_mech(twin), 0, &sys_lin)))
+      (status = cli_road_setup(ctx, &a->road, model, o.t0, o.t_end, &m_nl)) ||
+      (status = cli_road_setup(ctx, &twin_road, twin, o.t0, o.t_end, &m_lin)) ||
+      (status = jn_mech_system(ctx, m_nl, 0, &sys)) ||
+      (status = jn_mech_system(ctx, m_lin, 0, &sys_lin)))
     goto cleanup;
+  cli_road_opts(&a->road, &o);
   const jn_system_desc *d = jn_system_get_desc(sys);
   int ndof = jn_mech_ndof(jn_model_mech(model));
   if (!(y0 = calloc((size_t)d->n, sizeof *y0))) {
@@ -302,8 +324,8 @@ static int compare(jn_ctx *ctx, const jn_model *model, void *args) {
     goto cleanup;
   if (a->c.plot && !a->plot_vars) n_vars = default_vars(sys, y0, ndof, vars);
   nl.n = lin.n = d->n;
-  if ((status = run_one(ctx, sys, &a->c.sim, y0, &nl, &snl)) ||
-      (status = run_one(ctx, sys_lin, &a->c.sim, y0, &lin, &slin)))
+  if ((status = run_one(ctx, sys, &o, y0, &nl, &snl)) ||
+      (status = run_one(ctx, sys_lin, &o, y0, &lin, &slin)))
     goto cleanup;
   if (nl.len != lin.len) {
     status =
@@ -331,6 +353,8 @@ cleanup:
   free(y0);
   jn_system_free(sys);
   jn_system_free(sys_lin);
+  cli_road_free(ctx, &a->road);
+  cli_road_free(ctx, &twin_road);
   jn_model_free(twin);
   return status;
 }
@@ -343,6 +367,7 @@ static const cli_command command = {.name = "compare",
                                     .own = own_options,
                                     .opt = own_option,
                                     .check = check,
+                                    .release = release,
                                     .body = compare};
 
 int cmd_compare(int argc, char **argv) {

@@ -117,5 +117,31 @@ if awk -F, -v n_ev="$(($(wc -l < "$tmp/oe.csv") - 1))" '
 else
   fail=$((fail + 1)); echo "FAIL: --outputs columns against their closed forms"
 fi
+# compare --road: both runs drive over the road: the nonlinear columns are simulate --road's,
+# the _lin columns simulate --linearized --road's, bit for bit; a bad road exits 2.
+P="pothole:depth=40mm,length=0.6,at=2,track=left"
+"$J" compare --model full-car-pwl --road "$P" --speed 10 --t-end 1.5 --dt-out 0.01 \
+  --out "$tmp/cmp.csv" > /dev/null &&
+  "$J" simulate --model full-car-pwl --road "$P" --speed 10 --t-end 1.5 --dt-out 0.01 \
+    --out "$tmp/cnl.csv" > /dev/null &&
+  "$J" simulate --model full-car-pwl --linearized --road "$P" --speed 10 --t-end 1.5 \
+    --dt-out 0.01 --out "$tmp/clin.csv" > /dev/null || { fail=$((fail + 1)); echo "FAIL: compare --road runs"; }
+if /usr/bin/python3 - "$tmp/cmp.csv" "$tmp/cnl.csv" "$tmp/clin.csv" <<'PY'
+import csv, sys
+c = list(csv.DictReader(open(sys.argv[1])))
+nl = {r["t"]: r for r in csv.DictReader(open(sys.argv[2]))}
+lin = {r["t"]: r for r in csv.DictReader(open(sys.argv[3]))}
+names = ["z", "alpha", "beta", "x1", "x2", "x3", "x4"]
+ok = len(c) == 151 and max(abs(float(r["x1"])) for r in c) > 0.01
+for r in c:
+    ok = ok and all(r[k] == nl[r["t"]][k] and r[k + "_lin"] == lin[r["t"]][k] for k in names)
+sys.exit(0 if ok else 1)
+PY
+then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: compare --road columns"; fi
+expect 2 "--road bump" -- "$J" compare --model full-car-pwl --road bump:height=1 --speed 3 \
+  --t-end 1 --out "$tmp/x.csv"
+expect 2 "--speed without --road" -- "$J" compare --model full-car-pwl --speed 3 --t-end 1 \
+  --out "$tmp/x.csv"
+[ -e "$tmp/x.csv" ] && { fail=$((fail + 1)); echo "FAIL: a bad compare --road wrote --out"; }
 echo "road.sh: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
