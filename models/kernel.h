@@ -140,6 +140,8 @@ struct jn_mech {
   int nforce, capf;
   int *fcoord;
   double *famp, *ffreq, *fphase;
+  /* Rigid stops and dry friction attached to elements (models/hybrid.h), or NULL. */
+  struct jn_hybrid *hy;
 };
 
 /* Bits first .. first + count - 1 of a bit vector, as an unsigned (count <= 32). */

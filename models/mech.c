@@ -14,6 +14,7 @@
 
 #include "jounce/limits.h"
 #include "jounce/road.h"
+#include "models/hybrid.h"
 #include "models/kernel.h"
 
 int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
@@ -49,6 +50,7 @@ void jn_mech_free(jn_mech *m) {
                     m->rtrack, m->fcoord, m->famp,   m->ffreq,    m->fphase};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
+  jn_hybrid_free(ctx, m->hy);
   jn_dealloc(ctx, m);
 }
 
@@ -250,6 +252,8 @@ static int copy_mech(jn_ctx *ctx, const jn_mech *m, void (*lin)(jn_law *), jn_me
   if (status == JN_OK) jn_mech_set_road(c, m->road);
   for (int k = 0; status == JN_OK && k < m->nforce; k++)
     status = jn_mech_add_force(c, m->fcoord[k], m->famp[k], m->ffreq[k], m->fphase[k]);
+  /* stops and friction have no linear twin: the twin goes without them */
+  if (status == JN_OK && !lin) status = jn_hybrid_copy(ctx, m->hy, &c->hy);
   if (status != JN_OK) {
     jn_mech_free(c);
     c = NULL;
@@ -936,7 +940,13 @@ cleanup:
   return status;
 }
 
+/* Stops and dry friction wrap the smooth automaton (models/hybrid.c). */
 int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
+  if (jn_mech_n_hybrid(m) > 0) return jn_hybrid_system(ctx, m, flags, out);
+  return jn_mech_system_smooth(ctx, m, flags, out);
+}
+
+int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
   int status = JN_ERR_NOMEM;
   *out = NULL;
   for (int i = 0; i < m->n; i++)

@@ -11,6 +11,8 @@ jn_add_test(test_laws)
 jn_add_test(test_kernel)
 # Elements with several guards: layout, names, values, the law of each state of its guards.
 jn_add_test(test_guards)
+# Rigid stops with impacts and Zeno, dry friction with stick-slip: closed forms (issue 15).
+jn_add_test(test_hybrid)
 jn_add_test(test_events)
 # Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
 jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
