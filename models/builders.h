@@ -34,5 +34,11 @@ int jn_kv_reference(jn_kv *kv, const char *section, int (*coord_of)(void *, cons
   "c_min, c_max (skyhook, groundhook, clipped-skyhook, clipped-groundhook), c_sky "                \
   "(clipped-skyhook), c_ground (clipped-groundhook)"
 #define JN_SEMIACTIVE_LAWS "skyhook|groundhook|clipped-skyhook|clipped-groundhook"
+/* Rigid stops and dry friction on element e, from the keys JN_KV_HYBRID_KEYS of [section]
+ * (models/hybrid_keys.c); nothing when none is given. */
+#define JN_KV_HYBRID_KEYS                                                                          \
+  "friction, friction_static (dry friction, N), gap or gap_compression, gap_rebound, "             \
+  "restitution, stop_preload (rigid stop)"
+int jn_kv_hybrid(jn_kv *kv, const char *section, jn_mech *mech, int e);
 
 #endif

@@ -14,6 +14,7 @@
 
 #include "jounce/limits.h"
 #include "jounce/road.h"
+#include "models/hybrid.h"
 #include "models/kernel.h"
 #include "models/slide.h"
 
@@ -44,12 +45,13 @@ void jn_mech_free(jn_mech *m) {
       jn_dealloc(ctx, m->names[i]);
   for (int e = 0; e < m->ne; e++)
     jn_dealloc(ctx, m->ename[e]);
-  void *arrays[] = {m->names,  m->mass,   m->ename,  m->law,      m->eff,   m->eoff,   m->row,
-                    m->col,    m->val,    m->gfirst, m->gcount,   m->cbit,  m->xfirst, m->xcount,
-                    m->xptr,   m->xcol,   m->xval,   m->guard_el, m->gspec, m->rcoef,  m->roff,
+  void *arrays[] = {m->names,  m->mass,   m->ename,  m->law,      m->eff,    m->eoff,   m->row,
+                    m->col,    m->val,    m->gfirst, m->gcount,   m->cbit,   m->xfirst, m->xcount,
+                    m->xptr,   m->xcol,   m->xval,   m->guard_el, m->gspec,  m->rcoef,  m->roff,
                     m->rtrack, m->fcoord, m->famp,   m->ffreq,    m->fphase, m->ref_el};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
+  jn_hybrid_free(ctx, m->hy);
   jn_dealloc(ctx, m);
 }
 
@@ -254,6 +256,8 @@ static int copy_mech(jn_ctx *ctx, const jn_mech *m, void (*lin)(jn_law *), jn_me
   if (status == JN_OK) jn_mech_set_road(c, m->road);
   for (int k = 0; status == JN_OK && k < m->nforce; k++)
     status = jn_mech_add_force(c, m->fcoord[k], m->famp[k], m->ffreq[k], m->fphase[k]);
+  /* stops and friction have no linear twin: the twin goes without them */
+  if (status == JN_OK && !lin) status = jn_hybrid_copy(ctx, m->hy, &c->hy);
   if (status != JN_OK) {
     jn_mech_free(c);
     c = NULL;
@@ -533,8 +537,9 @@ int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits) {
   return jn_mech_initial_bits_at(m, 0.0, y, bits);
 }
 
-/* At an undecided guard the rates below ignore the road's (its r'' is not known): a road
- * that starts flat, as every profile's does, leaves them exact. */
+/* At an undecided guard the rates below leave out the road's own terms in V_e' and V_e''
+ * (coef r'' and coef r''', unknown), though the accelerations see the road: a road that
+ * starts flat, as every profile's does, leaves them exact. */
 int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits *bits) {
   int n = m->n, undecided = 0;
   memset(bits, 0, (size_t)JN_BITS_WORDS(m->ng) * sizeof *bits);
@@ -550,16 +555,20 @@ int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits
    * the same lifted or not, and a law continuous across its guards (a knee, a stop) is the
    * same on both sides, so the accelerations do not depend on the undecided bits; V_e'' is
    * taken by a forward difference along the flow. */
-  double *a = jn_calloc(m->ctx, (size_t)(4 * n), sizeof *a);
+  double *a = jn_calloc(m->ctx, (size_t)(4 * n + 2 * m->ne), sizeof *a);
   if (!a) return JN_ERR_NOMEM;
-  double *a2 = a + n, *y2 = a + 2 * n;
-  jn_kernel_accel(m, y, bits, a);
+  double *a2 = a + n, *y2 = a + 2 * n, *sh = a + 4 * n;
+  /* with the road at t, then at t + h: the difference sees what the road drives from t on
+   * (a stop time's right side: a bump that starts at t pushes the wheel only after it) */
+  jn_mech_road_shift(m, t, sh);
+  jn_kernel_accel_shift(m, y, bits, NULL, sh, a);
   double h = 1e-7;
   for (int i = 0; i < n; i++) {
     y2[i] = y[i] + h * y[n + i];
     y2[n + i] = y[n + i] + h * a[i];
   }
-  jn_kernel_accel(m, y2, bits, a2);
+  jn_mech_road_shift(m, t + h, sh);
+  jn_kernel_accel_shift(m, y2, bits, NULL, sh, a2);
   for (int j = 0; j < m->ng; j++) {
     if (jn_mech_guard_value(m, j, t, y) != 0) continue;
     const jn_guard *gs = &m->gspec[j];
@@ -1129,7 +1138,19 @@ cleanup:
   return status;
 }
 
+/* Stops and dry friction wrap the smooth automaton (models/hybrid.c). */
 int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
+  if (jn_mech_n_hybrid(m) > 0 && m->nslide > 0) {
+    *out = NULL; /* the hybrid wrapper applies the sign rule, not the sliding of on-off laws */
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "on-off semi-active dampers (skyhook, groundhook) in a model with rigid stops "
+                   "or dry friction are not yet there (the clipped laws are)");
+  }
+  if (jn_mech_n_hybrid(m) > 0) return jn_hybrid_system(ctx, m, flags, out);
+  return jn_mech_system_smooth(ctx, m, flags, out);
+}
+
+int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
   int status = JN_ERR_NOMEM;
   *out = NULL;
   for (int i = 0; i < m->n; i++)

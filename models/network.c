@@ -20,7 +20,7 @@ static const char *net_known(const char *section) {
            "(none|linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS
            "), c (linear), c1_compression, c1_rebound, c3_compression, c3_rebound "
            "(piecewise-cubic), " JN_SEMIACTIVE_KEYS ", reference (a semi-active damper's: a mass "
-           "name, or coefficients and mass names)";
+           "name, or coefficients and mass names), " JN_KV_HYBRID_KEYS;
   return NULL;
 }
 
@@ -261,6 +261,7 @@ static int net_build(jn_kv *kv, jn_mech **out) {
       status = jn_mech_add_element_rows(mech, sec + 8, rn ? 2 : 1, nt, co, cf, &law);
     if (status == JN_OK && rcoef != 0)
       status = jn_mech_set_element_road(mech, n_el, rcoef, track, 0.0);
+    if (status == JN_OK) status = jn_kv_hybrid(kv, sec, mech, n_el);
     n_el++;
   }
   if (status == JN_OK && n_el == 0)

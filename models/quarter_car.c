@@ -20,7 +20,8 @@ static const char *qc_known(const char *section) {
            {"spring", "law (linear|cubic), k1, k3 (cubic)"},
            {"damper", "law (linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS
                       "), c (linear), c1_compression, c1_rebound, c3_compression, c3_rebound "
-                      "(piecewise-cubic), " JN_SEMIACTIVE_KEYS}};
+                      "(piecewise-cubic), " JN_SEMIACTIVE_KEYS},
+           {"suspension", JN_KV_HYBRID_KEYS}};
   for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
     if (strcmp(section, k[i].section) == 0) return k[i].keys;
   return NULL;
@@ -48,8 +49,6 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
     return status;
   tyre.k[1] = ct;
   tyre.damper = JN_DAMPER_NONE;
-  if ((status = jn_kv_check_unused(kv, qc_known))) return status;
-
   /* a semi-active damper's reference velocity, row 1: the body's (skyhook) or the wheel's */
   int ref = jn_law_semiactive_ref(&susp), nrows = ref ? 2 : 1;
   const int susp_coord[2] = {0, 1}, tyre_coord[1] = {1}, ref_coord[1] = {ref == JN_REF_WHEEL};
@@ -61,7 +60,9 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
       (status = jn_mech_set_coord(mech, 1, "x2", m)) ||
       (status = jn_mech_add_element_rows(mech, "suspension", nrows, nt, co, cf, &susp)) ||
       (status = jn_mech_add_element(mech, "tyre", 1, tyre_coord, tyre_coef, &tyre)) ||
-      (status = jn_mech_set_element_road(mech, 1, -1.0, JN_TRACK_LEFT, 0.0))) {
+      (status = jn_mech_set_element_road(mech, 1, -1.0, JN_TRACK_LEFT, 0.0)) ||
+      (status = jn_kv_hybrid(kv, "suspension", mech, 0)) ||
+      (status = jn_kv_check_unused(kv, qc_known))) {
     jn_mech_free(mech);
     return status;
   }

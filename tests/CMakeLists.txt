@@ -12,6 +12,8 @@ jn_add_test(test_kernel)
 # Elements with several guards: layout, names, values, the law of each state of its guards.
 jn_add_test(test_guards)
 jn_add_test(test_semiactive)
+# Rigid stops with impacts and Zeno, dry friction with stick-slip: closed forms (issue 15).
+jn_add_test(test_hybrid)
 jn_add_test(test_events)
 # Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
 jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
@@ -135,6 +137,12 @@ jn_add_test(test_ride)
 # integration (linear to 1e-7 m, piecewise-linear switch times to 1e-8 s), and the CLI's errors.
 add_test(NAME peer_road_bump
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_bump.py $<TARGET_FILE:jounce>)
+# Issue 14: a file road with knots every 0.1 m, and the full car over a pothole on one side
+# (the rear wheels (l1 + l2) / v later), against independent SciPy integrations.
+add_test(NAME peer_road_file
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_file.py $<TARGET_FILE:jounce>)
+add_test(NAME peer_road_full_car
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_full_car.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
 # Issue 15 item 6: the quarter car over an ISO 8608 class C road at 20 m/s, passive and with
 # switched semi-active dampers, against the exact (matrix-exponential) solution of the hybrid
