@@ -150,6 +150,10 @@ add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_
 add_test(NAME peer_semiactive_passive
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
                  $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> passive)
+# The ride table and figure of docs/semiactive.md (docs/tools/semiactive.sh) run this helper.
+add_executable(ride_figures ${PROJECT_SOURCE_DIR}/docs/tools/ride_figures.c)
+target_compile_options(ride_figures PRIVATE ${JOUNCE_WARNINGS})
+target_link_libraries(ride_figures PRIVATE jounce_static)
 add_test(NAME cli_semiactive COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/semiactive.sh $<TARGET_FILE:jounce>)
 foreach(law skyhook groundhook clipped-skyhook)
   add_test(NAME peer_semiactive_${law}

@@ -50,6 +50,8 @@ fig roll "$J" compare --model full-car --ic beta=6deg --t-end 5 --plot "$work/ro
 fig settle_quarter_pwl "$J" settle --model quarter-car-pwl --nnm 1 --amp 0.05 --plot "$work/settle_quarter_pwl.png"
 fig settle_quarter_pwc "$J" settle --model quarter-car-pwc --nnm 1 --amp 0.02 --order 7 --plot "$work/settle_quarter_pwc.png"
 fig settle_full_pwl "$J" settle --model full-car-pwl --nnm 1 --amp 0.05 --plot "$work/settle_full_pwl.png"
+# docs/semiactive.md (the ride table's runs, through build/tests/ride_figures)
+"$here/semiactive.sh" "$J" "$out" > /dev/null
 # docs/nnm-methods.md
 if [ "$methods" -eq 1 ]; then "$here/nnm_methods.sh" "$J" "$out" > /dev/null; fi
 echo "figures written to $out"
