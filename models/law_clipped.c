@@ -9,35 +9,22 @@
  * W - (c_max / c_ref) V (bit 2), so every change of piece is located, never sampled. With
  * V >= 0 the ratio c_ref W / V is below c_min where bit 1 is clear and at least c_max where
  * bit 2 is set; with V < 0 the inequalities turn over. */
-#include "models/kernel.h"
+#include "models/slide.h"
 
 #include <math.h>
 
 static const char *check(const jn_law *law) {
-  if (law->c1[0] != 0 || law->c1[1] != 0 || law->c3[0] != 0 || law->c3[1] != 0)
-    return "c_min, c_max and the reference damping only";
-  if (!(law->p[0] >= 0) || !(law->p[1] >= law->p[0])) return "0 <= c_min <= c_max";
-  if (!(law->p[2] > 0) || !isfinite(law->p[2])) return "a reference damping > 0";
-  if (law->p[3] != 0) return "c_min, c_max and the reference damping only";
-  return NULL;
+  const char *why = jn_semiactive_check_law(law, 3, "c_min, c_max and the reference damping only");
+  if (!why && (!(law->p[2] > 0) || !isfinite(law->p[2]))) why = "a reference damping > 0";
+  return why;
 }
 
 static int guards(const jn_law *law, double sign, jn_guard *out) {
   jn_law_damper_guard(law, out);
-  out[1] = (jn_guard){.on = JN_GUARD_ON_V,
-                      .row = 1,
-                      .sign = sign,
-                      .kind = JN_GUARD_OTHER,
-                      .suffix = "clip_min",
-                      .label = "c_ref W / V above c_min",
-                      .mix = -law->p[0] / law->p[2]};
-  out[2] = (jn_guard){.on = JN_GUARD_ON_V,
-                      .row = 1,
-                      .sign = sign,
-                      .kind = JN_GUARD_OTHER,
-                      .suffix = "clip_max",
-                      .label = "c_ref W / V at c_max or above",
-                      .mix = -law->p[1] / law->p[2]};
+  out[1] = jn_semiactive_guard(JN_GUARD_ON_V, sign, -law->p[0] / law->p[2], "clip_min",
+                               "c_ref W / V above c_min");
+  out[2] = jn_semiactive_guard(JN_GUARD_ON_V, sign, -law->p[1] / law->p[2], "clip_max",
+                               "c_ref W / V at c_max or above");
   return 3;
 }
 static int guards_sky(const jn_law *law, jn_guard *out) { return guards(law, 1.0, out); }
@@ -57,16 +44,7 @@ static void decode_ground(const jn_law *law, unsigned state, jn_elaw *out) {
   decode(law, state, -1.0, out);
 }
 
-/* The linear twin: the mean of the clip limits, as for a two-sided damper. */
-static void linearize(jn_law *law) {
-  double mean = 0.5 * (law->p[0] + law->p[1]);
-  law->damper = JN_DAMPER_LINEAR;
-  law->c1[0] = law->c1[1] = mean;
-  for (int i = 0; i < JN_LAW_MAX_PARAMS; i++)
-    law->p[i] = 0.0;
-}
-
 const jn_law_kind jn_law_clipped_skyhook = {"clipped-skyhook", check, guards_sky, decode_sky,
-                                            linearize};
+                                            jn_semiactive_linearize};
 const jn_law_kind jn_law_clipped_groundhook = {"clipped-groundhook", check, guards_ground,
-                                               decode_ground, linearize};
+                                               decode_ground, jn_semiactive_linearize};

@@ -9,34 +9,16 @@
  * every damper), W (bit 1 set where W >= 0), and the sliding guard (bit 2): on W = 0 where the
  * flows of both sides point into it, the motion slides on it (Filippov) with the damper force that
  * keeps W' = 0, computed by models/slide.c; bit 2 is set while it slides. */
-#include "models/kernel.h"
-
-#include <math.h>
+#include "models/slide.h"
 
 static const char *check(const jn_law *law) {
-  if (law->c1[0] != 0 || law->c1[1] != 0 || law->c3[0] != 0 || law->c3[1] != 0)
-    return "c_min and c_max only";
-  if (!(law->p[0] >= 0) || !(law->p[1] >= law->p[0])) return "0 <= c_min <= c_max";
-  for (int i = 2; i < JN_LAW_MAX_PARAMS; i++)
-    if (law->p[i] != 0) return "c_min and c_max only";
-  return NULL;
+  return jn_semiactive_check_law(law, 2, "c_min and c_max only");
 }
 
 static int guards(const jn_law *law, double sign, jn_guard *out) {
-  (void)law;
   jn_law_damper_guard(law, out);
-  out[1] = (jn_guard){.on = JN_GUARD_ON_V,
-                      .row = 1,
-                      .sign = sign,
-                      .kind = JN_GUARD_OTHER,
-                      .suffix = "reference",
-                      .label = "reference velocity >= 0"};
-  out[2] = (jn_guard){.on = JN_GUARD_ON_SLIDE,
-                      .row = 1,
-                      .sign = 1.0,
-                      .kind = JN_GUARD_OTHER,
-                      .suffix = "slide",
-                      .label = "sliding on W = 0"};
+  out[1] = jn_semiactive_guard(JN_GUARD_ON_V, sign, 0.0, "reference", "reference velocity >= 0");
+  out[2] = jn_semiactive_guard(JN_GUARD_ON_SLIDE, 1.0, 0.0, "slide", "sliding on W = 0");
   return 3;
 }
 static int guards_sky(const jn_law *law, jn_guard *out) { return guards(law, 1.0, out); }
@@ -49,14 +31,6 @@ static void decode(const jn_law *law, unsigned state, jn_elaw *out) {
   out->c1 = (state & 4u) ? 0.0 : ((state & 1u) == ((state >> 1) & 1u) ? law->p[1] : law->p[0]);
 }
 
-/* The linear twin: the mean of the two dampings, as for a two-sided damper. */
-static void linearize(jn_law *law) {
-  double mean = 0.5 * (law->p[0] + law->p[1]);
-  law->damper = JN_DAMPER_LINEAR;
-  law->c1[0] = law->c1[1] = mean;
-  for (int i = 0; i < JN_LAW_MAX_PARAMS; i++)
-    law->p[i] = 0.0;
-}
-
-const jn_law_kind jn_law_skyhook = {"skyhook", check, guards_sky, decode, linearize};
-const jn_law_kind jn_law_groundhook = {"groundhook", check, guards_ground, decode, linearize};
+const jn_law_kind jn_law_skyhook = {"skyhook", check, guards_sky, decode, jn_semiactive_linearize};
+const jn_law_kind jn_law_groundhook = {"groundhook", check, guards_ground, decode,
+                                       jn_semiactive_linearize};

@@ -181,3 +181,30 @@ double jn_semiactive_force(const jn_mech *m, int e, const jn_bits *bits, double 
     if ((slide >> i & 1) && m->slide[i].e == e) F += lam[i];
   return F;
 }
+
+jn_guard jn_semiactive_guard(int on, double sign, double mix, const char *suffix,
+                             const char *label) {
+  return (jn_guard){.on = on,
+                    .row = 1,
+                    .sign = sign,
+                    .kind = JN_GUARD_OTHER,
+                    .suffix = suffix,
+                    .label = label,
+                    .mix = mix};
+}
+
+const char *jn_semiactive_check_law(const jn_law *law, int nparams, const char *only) {
+  if (law->c1[0] != 0 || law->c1[1] != 0 || law->c3[0] != 0 || law->c3[1] != 0) return only;
+  if (!(law->p[0] >= 0) || !(law->p[1] >= law->p[0])) return "0 <= c_min <= c_max";
+  for (int i = nparams; i < JN_LAW_MAX_PARAMS; i++)
+    if (law->p[i] != 0) return only;
+  return NULL;
+}
+
+void jn_semiactive_linearize(jn_law *law) {
+  double mean = 0.5 * (law->p[0] + law->p[1]);
+  law->damper = JN_DAMPER_LINEAR;
+  law->c1[0] = law->c1[1] = mean;
+  for (int i = 0; i < JN_LAW_MAX_PARAMS; i++)
+    law->p[i] = 0.0;
+}

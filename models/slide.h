@@ -38,4 +38,13 @@ double jn_slide_ref_rate(const jn_mech *m, int i, const double *a);
 double jn_semiactive_force(const jn_mech *m, int e, const jn_bits *bits, double U, double V,
                            const double *y, int slide, const double *lam);
 
+/* What the semi-active laws share (models/law_onoff.c, models/law_clipped.c): a guard on the
+ * reference row (auxiliary row 1), the check of their coefficients (no damper coefficients,
+ * 0 <= c_min = p0 <= c_max = p1, then p[nparams ..] zero; `only` names the coefficients in
+ * the message), and their linear twin (linear, the mean of c_min and c_max). */
+jn_guard jn_semiactive_guard(int on, double sign, double mix, const char *suffix,
+                             const char *label);
+const char *jn_semiactive_check_law(const jn_law *law, int nparams, const char *only);
+void jn_semiactive_linearize(jn_law *law);
+
 #endif

@@ -41,6 +41,14 @@ static jn_mech *quarter(jn_ctx *ctx, const char *law_name, int ref) {
   return m;
 }
 
+static const char *const laws[] = {"skyhook", "groundhook", "clipped-skyhook",
+                                   "clipped-groundhook"};
+
+/* The quarter car with law l of laws[], on the wheel for the groundhook laws. */
+static jn_mech *law_quarter(jn_ctx *ctx, int l) {
+  return quarter(ctx, laws[l], strstr(laws[l], "groundhook") != NULL);
+}
+
 static double clip(double x, double lo, double hi) { return x < lo ? lo : x > hi ? hi : x; }
 
 /* The damper force each law gives at (W, V), written out. */
@@ -60,12 +68,9 @@ static void random_state(unsigned *seed, double *y) {
 
 static void test_forces(void **state) {
   (void)state;
-  static const char *const laws[] = {"skyhook", "groundhook", "clipped-skyhook",
-                                     "clipped-groundhook"};
   jn_ctx *ctx = jn_ctx_create(NULL);
   for (int l = 0; l < 4; l++) {
-    int ground = strstr(laws[l], "groundhook") != NULL;
-    jn_mech *m = quarter(ctx, laws[l], ground);
+    jn_mech *m = law_quarter(ctx, l);
     assert_int_equal(jn_mech_n_guards(m), 3);
     unsigned seed = 7u + (unsigned)l;
     int seen_mid = 0;
@@ -75,6 +80,7 @@ static void test_forces(void **state) {
       jn_bits bits = 0;
       assert_int_equal(jn_mech_initial_bits(m, y, &bits), JN_OK);
       jn_mech_flow_bits(m, y, &bits, f);
+      int ground = strstr(laws[l], "groundhook") != NULL;
       double W = ground ? -y[3] : y[2], V = y[2] - y[3], U = y[0] - y[1];
       double F = K * U + law_force(laws[l], W, V);
       double r = CREF * W / V;
@@ -183,12 +189,9 @@ static void check_jacobian(jn_ctx *ctx, const jn_mech *m, int branch, const doub
 
 static void test_jacobians(void **state) {
   (void)state;
-  static const char *const laws[] = {"skyhook", "groundhook", "clipped-skyhook",
-                                     "clipped-groundhook"};
   jn_ctx *ctx = jn_ctx_create(NULL);
   for (int l = 0; l < 4; l++) {
-    int ground = strstr(laws[l], "groundhook") != NULL;
-    jn_mech *m = quarter(ctx, laws[l], ground);
+    jn_mech *m = law_quarter(ctx, l);
     unsigned seed = 99u + (unsigned)l;
     for (int k = 0; k < 40; k++) {
       double y[4];
