@@ -20,7 +20,7 @@ static const char *net_known(const char *section) {
            "(none|linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS
            "), c (linear), c1_compression, c1_rebound, c3_compression, c3_rebound "
            "(piecewise-cubic), " JN_SEMIACTIVE_KEYS ", reference (a semi-active damper's: a mass "
-           "name, or coefficients and mass names), " JN_KV_HYBRID_KEYS;
+           "name, or coefficients and mass names), " JN_KV_STOP_KEYS ", " JN_KV_HYBRID_KEYS;
   return NULL;
 }
 
@@ -245,6 +245,7 @@ static int net_build(jn_kv *kv, jn_mech **out) {
       snprintf(key, sizeof key, "k%d", p);
       status = jn_kv_number(kv, sec, key, -HUGE_VAL, HUGE_VAL, 0, 0.0, &law.k[p]);
     }
+    if (status == JN_OK) status = jn_kv_stops(kv, sec, &law);
     if (status == JN_OK)
       status = jn_kv_damper(kv, sec, "damper",
                             "none|linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS,

@@ -287,11 +287,13 @@ void jn_outputs_eval(jn_outputs *o, double t, const double *y, const jn_bits *bi
   const jn_mech *m = o->m;
   int ne = jn_mech_n_elements(m);
   double *sh = o->work, *U = sh + 2 * ne, *V = U + ne, *acc = V + ne;
-  jn_mech_road_shift(m, t, sh); /* zero without a road */
   /* sliding semi-active dampers (models/slide.c): their forces come with the accelerations */
   int slide = m->nslide ? jn_slide_mask(m, bits) : 0;
   double lam[JN_SLIDE_MAX];
-  if (o->need_acc || slide) jn_kernel_accel_shift(m, y, bits, NULL, sh, acc);
+  if (o->need_acc || slide)
+    jn_mech_accel_at(m, t, y, bits, sh, acc); /* leaves the road's shift in sh */
+  else
+    jn_mech_road_shift(m, t, sh); /* zero without a road */
   if (slide) jn_slide_correct(m, slide, acc, lam);
   if (o->need_uv)
     for (int e = 0; e < ne; e++) {
