@@ -45,9 +45,9 @@ void jn_mech_free(jn_mech *m) {
       jn_dealloc(ctx, m->names[i]);
   for (int e = 0; e < m->ne; e++)
     jn_dealloc(ctx, m->ename[e]);
-  void *arrays[] = {m->names,  m->mass,   m->ename,  m->law,      m->eff,   m->eoff,   m->row,
-                    m->col,    m->val,    m->gfirst, m->gcount,   m->cbit,  m->xfirst, m->xcount,
-                    m->xptr,   m->xcol,   m->xval,   m->guard_el, m->gspec, m->rcoef,  m->roff,
+  void *arrays[] = {m->names,  m->mass,   m->ename,  m->law,      m->eff,    m->eoff,   m->row,
+                    m->col,    m->val,    m->gfirst, m->gcount,   m->cbit,   m->xfirst, m->xcount,
+                    m->xptr,   m->xcol,   m->xval,   m->guard_el, m->gspec,  m->rcoef,  m->roff,
                     m->rtrack, m->fcoord, m->famp,   m->ffreq,    m->fphase, m->ref_el};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
@@ -1149,6 +1149,12 @@ cleanup:
 
 /* Stops and dry friction wrap the smooth automaton (models/hybrid.c). */
 int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
+  if (jn_mech_n_hybrid(m) > 0 && m->nslide > 0) {
+    *out = NULL; /* the hybrid wrapper applies the sign rule, not the sliding of on-off laws */
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "on-off semi-active dampers (skyhook, groundhook) in a model with rigid stops "
+                   "or dry friction are not yet there (the clipped laws are)");
+  }
   if (jn_mech_n_hybrid(m) > 0) return jn_hybrid_system(ctx, m, flags, out);
   return jn_mech_system_smooth(ctx, m, flags, out);
 }

@@ -59,6 +59,8 @@ fig road-pothole "$J" simulate --model full-car-pwl --set tyre.contact=unilatera
 fig road-iso-c "$J" ride --model full-car-pwl --set tyre.contact=unilateral --t-end 20 --speed 20 \
   --road iso8608:class=C,length=400,seed=1 --plot "$work/road-iso-c.png"
 cp "$work/road-iso-c.psd.png" "$work/road-iso-c.psd.gp" "$out/"
+# docs/semiactive.md (the ride table's runs, through build/tests/ride_figures)
+"$here/semiactive.sh" "$J" "$out" > /dev/null
 # docs/nnm-methods.md
 if [ "$methods" -eq 1 ]; then "$here/nnm_methods.sh" "$J" "$out" > /dev/null; fi
 echo "figures written to $out"

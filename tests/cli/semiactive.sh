@@ -32,6 +32,8 @@ expect 2 "damper.c_sky" -- "$J" simulate --model "$tmp/sky.ini" --set damper.law
   --t-end 1 --out "$tmp/x.csv"
 expect 2 "c_ground" -- "$J" simulate --model "$tmp/clip.ini" --set damper.law=clipped-groundhook \
   --t-end 1 --out "$tmp/x.csv"
+expect 2 "with rigid stops or dry friction are not yet there" -- "$J" simulate --model "$tmp/sky.ini" \
+  --set suspension.friction=50 --t-end 1 --out "$tmp/x.csv"
 if [ -e "$tmp/x.csv" ]; then fail=$((fail + 1)); echo "FAIL: a refused run wrote --out"; fi
 net() { # the quarter car as a network, with the suspension's extra lines given
   printf '[model]\ntype = network\n[mass.body]\nmass = 592.25\n[mass.wheel]\nmass = 108.5\n'
