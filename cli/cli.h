@@ -118,6 +118,12 @@ void cli_csv_header(FILE *f, const jn_system_desc *d);
 void cli_csv_header_names(FILE *f, int n, const char *const *names, const char *twin);
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch);
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to);
+/* For the files of a shape of their own (rom, skeleton, the NNM surface): the numbers of a row
+ * after its leading fields, ",v0,v1,...", at `digits` significant digits (the file's
+ * precision); and the header fields ",x1,...,x1_dot,..." of the 2 ndof states of `m`, without
+ * coordinate `skip` and its velocity (-1: none). */
+void cli_csv_values(FILE *f, const double *v, int n, int digits);
+void cli_csv_state_names(FILE *f, const jn_mech *m, int skip);
 
 /* Figures (cli/plot.c), the one gnuplot runner. User text reaches a script only through
  * cli_gp_text (a literal: quotes doubled, control characters shown as \n, \xHH) and paths only

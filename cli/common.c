@@ -258,6 +258,17 @@ void cli_json_warnings(cJSON *array, const jn_sim *sim, const char *who) {
   }
 }
 
+void cli_csv_values(FILE *f, const double *v, int n, int digits) {
+  for (int i = 0; i < n; i++)
+    fprintf(f, ",%.*g", digits, v[i]);
+}
+
+void cli_csv_state_names(FILE *f, const jn_mech *m, int skip) {
+  int n = jn_mech_ndof(m);
+  for (int c = 0; c < 2 * n; c++)
+    if (c % n != skip) fprintf(f, ",%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
+}
+
 cJSON *cli_json_degree(int degree, const jn_nnm_order_info *in) {
   cJSON *o = cJSON_CreateObject();
   cJSON_AddNumberToObject(o, "degree", degree);

@@ -332,17 +332,19 @@ static int surface(jn_ctx *ctx, const nnm_args *a, const jn_model *model, const 
   if (!so) return jn_ctx_status(ctx);
   FILE *f = cli_out_file(so);
   fprintf(f, "u,v");
-  for (int c = 0; c < 2 * n; c++)
-    if (c != ku && c != n + ku)
-      fprintf(f, ",%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
+  cli_csv_state_names(f, m, ku);
   fprintf(f, "\n");
   for (int i = 0; i <= 40; i++) {
     for (int j = 0; j <= 40; j++) {
       double wv[2] = {A * (i - 20) / 20.0, A * w * (j - 20) / 20.0};
       jn_nnm_eval(nn, wv, y);
-      fprintf(f, "%.10g,%.10g", wv[0], wv[1]);
+      double slaves[JN_NNM_MAX_STATES];
+      int ns = 0;
       for (int c = 0; c < 2 * n; c++)
-        if (c != ku && c != n + ku) fprintf(f, ",%.10g", y[c]);
+        if (c % n != ku) slaves[ns++] = y[c];
+      fprintf(f, "%.10g", wv[0]);
+      cli_csv_values(f, wv + 1, 1, 10);
+      cli_csv_values(f, slaves, ns, 10);
       fprintf(f, "\n");
     }
     fprintf(f, "\n"); /* gnuplot's grid format: a blank line after each u row */
@@ -365,21 +367,22 @@ static int surface(jn_ctx *ctx, const nnm_args *a, const jn_model *model, const 
     goto cleanup;
   jn_traj_attach(tr, sim);
   if ((status = jn_sim_run(sim, y, NULL, NULL))) goto cleanup;
+  cli_warn_sim(sim, "--surface's trajectory");
   if (!(to = cli_out_open(ctx, traj))) {
     status = jn_ctx_status(ctx);
     goto cleanup;
   }
   f = cli_out_file(to);
   fprintf(f, "t");
-  for (int c = 0; c < 2 * n; c++)
-    fprintf(f, ",%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
+  cli_csv_state_names(f, m, -1);
   fprintf(f, ",delta\n");
   for (long k = 0; k < jn_traj_len(tr); k++) {
     const double *yk = jn_traj_y(tr, k);
+    double dev = jn_nnm_deviation(nn, yk, NULL);
     fprintf(f, "%.10g", jn_traj_t(tr, k));
-    for (int c = 0; c < 2 * n; c++)
-      fprintf(f, ",%.10g", yk[c]);
-    fprintf(f, ",%.6g\n", jn_nnm_deviation(nn, yk, NULL));
+    cli_csv_values(f, yk, 2 * n, 10);
+    cli_csv_values(f, &dev, 1, 6);
+    fprintf(f, "\n");
   }
   status = cli_out_commit(ctx, to);
   to = NULL;

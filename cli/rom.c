@@ -389,7 +389,7 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
               c >= n ? "_dot" : "", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
     fprintf(cli_out_file(out), "\n");
   }
-  double y[JN_NNM_MAX_STATES];
+  double y[JN_NNM_MAX_STATES], pair[2 * JN_NNM_MAX_STATES];
   long i = 0, k = 0;
   /* walk both grids together (event rows differ between the two runs) */
   while (i < jn_traj_len(t_rom) && k < jn_traj_len(t_full)) {
@@ -411,8 +411,9 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
       FILE *f = cli_out_file(out);
       fprintf(f, "%.10g,%.10g,%.10g,%d,%d", jn_traj_t(t_rom, i), w[0], w[1],
               jn_traj_branch(t_rom, i), jn_traj_branch(t_full, k));
-      for (int c = 0; c < 2 * n; c++)
-        fprintf(f, ",%.10g,%.10g", y[c], yf[c]);
+      for (int c = 0; c < 2 * n; c++) /* each state reduced beside full */
+        pair[2 * c] = y[c], pair[2 * c + 1] = yf[c];
+      cli_csv_values(f, pair, 4 * n, 10);
       fprintf(f, "\n");
     }
     i++, k++, r.rows++;

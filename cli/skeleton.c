@@ -310,8 +310,7 @@ static void write_csv(FILE *f, const jn_mech *m, jn_skeleton *const *sk) {
       fprintf(f, "%s,%.10g,%.10g,%.10g,%d", jn_skel_method_name((jn_skel_method)k),
               jn_skeleton_amp(sk[k], i), jn_skeleton_freq_hz(sk[k], i),
               jn_skeleton_floquet_max(sk[k], i), jn_skeleton_stable(sk[k], i));
-      for (int c = 0; c < n; c++)
-        fprintf(f, ",%.10g", jn_skeleton_amps(sk[k], i)[c]);
+      cli_csv_values(f, jn_skeleton_amps(sk[k], i), n, 10);
       fprintf(f, "\n");
     }
 }
