@@ -14,6 +14,7 @@
 
 #include "jounce/limits.h"
 #include "jounce/road.h"
+#include "models/hybrid.h"
 #include "models/kernel.h"
 
 int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
@@ -49,6 +50,7 @@ void jn_mech_free(jn_mech *m) {
                     m->rtrack, m->fcoord, m->famp,   m->ffreq,    m->fphase};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
+  jn_hybrid_free(ctx, m->hy);
   jn_dealloc(ctx, m);
 }
 
@@ -78,6 +80,8 @@ static int check_law(jn_ctx *ctx, const char *name, const jn_law *law) {
   for (int i = 0; i < JN_LAW_MAX_PARAMS; i++)
     if (!isfinite(law->p[i]))
       return jn_fail(ctx, JN_ERR_INPUT, "element %s: law coefficient p%d is not finite", name, i);
+  const char *stop = jn_law_stop_check(law);
+  if (stop) return jn_fail(ctx, JN_ERR_INPUT, "element %s: %s", name, stop);
   const jn_law_kind *kind = jn_law_kind_get(law->damper);
   const char *why = kind ? kind->check(law) : "no such law";
   if (why)
@@ -250,6 +254,8 @@ static int copy_mech(jn_ctx *ctx, const jn_mech *m, void (*lin)(jn_law *), jn_me
   if (status == JN_OK) jn_mech_set_road(c, m->road);
   for (int k = 0; status == JN_OK && k < m->nforce; k++)
     status = jn_mech_add_force(c, m->fcoord[k], m->famp[k], m->ffreq[k], m->fphase[k]);
+  /* stops and friction have no linear twin: the twin goes without them */
+  if (status == JN_OK && !lin) status = jn_hybrid_copy(ctx, m->hy, &c->hy);
   if (status != JN_OK) {
     jn_mech_free(c);
     c = NULL;
@@ -266,6 +272,8 @@ int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
 static void linearize_law(jn_law *law) {
   for (int p = 2; p <= JN_SPRING_MAX_DEGREE; p++)
     law->k[p] = 0.0;
+  memset(law->gap, 0, sizeof law->gap); /* about equilibrium, clear of every stop */
+  memset(law->stop_k, 0, sizeof law->stop_k);
   jn_law_kind_get(law->damper)->linearize(law);
   law->contact = 0;
   law->preload = 0.0;
@@ -394,6 +402,13 @@ static void add_forces(const jn_mech *m, double t, double *a) {
         m->famp[k] * sin(2.0 * JN_PI * m->ffreq[k] * t + m->fphase[k]) / m->mass[m->fcoord[k]];
 }
 
+void jn_mech_accel_at(const jn_mech *m, double t, const double *y, const jn_bits *bits, double *sh,
+                      double *a) {
+  jn_mech_road_shift(m, t, sh);
+  jn_kernel_accel_shift(m, y, bits, NULL, sh, a);
+  add_forces(m, t, a);
+}
+
 void jn_mech_force_at(const jn_mech *m, double t, double *f) {
   for (int i = 0; i < m->n; i++)
     f[i] = 0.0;
@@ -513,8 +528,9 @@ int jn_mech_initial_bits(const jn_mech *m, const double *y, jn_bits *bits) {
   return jn_mech_initial_bits_at(m, 0.0, y, bits);
 }
 
-/* At an undecided guard the rates below ignore the road's (its r'' is not known): a road
- * that starts flat, as every profile's does, leaves them exact. */
+/* At an undecided guard the rates below leave out the road's own terms in V_e' and V_e''
+ * (coef r'' and coef r''', unknown), though the accelerations see the road: a road that
+ * starts flat, as every profile's does, leaves them exact. */
 int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits *bits) {
   int n = m->n, undecided = 0;
   memset(bits, 0, (size_t)JN_BITS_WORDS(m->ng) * sizeof *bits);
@@ -530,16 +546,18 @@ int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits
    * the same lifted or not, and a law continuous across its guards (a knee, a stop) is the
    * same on both sides, so the accelerations do not depend on the undecided bits; V_e'' is
    * taken by a forward difference along the flow. */
-  double *a = jn_calloc(m->ctx, (size_t)(4 * n), sizeof *a);
+  double *a = jn_calloc(m->ctx, (size_t)(4 * n + 2 * m->ne), sizeof *a);
   if (!a) return JN_ERR_NOMEM;
-  double *a2 = a + n, *y2 = a + 2 * n;
-  jn_kernel_accel(m, y, bits, a);
+  double *a2 = a + n, *y2 = a + 2 * n, *sh = a + 4 * n;
+  /* with the road and the forces at t, then at t + h: the difference sees what they drive
+   * from t on (a stop time's right side: a bump that starts at t pushes the wheel after it) */
+  jn_mech_accel_at(m, t, y, bits, sh, a);
   double h = 1e-7;
   for (int i = 0; i < n; i++) {
     y2[i] = y[i] + h * y[n + i];
     y2[n + i] = y[n + i] + h * a[i];
   }
-  jn_kernel_accel(m, y2, bits, a2);
+  jn_mech_accel_at(m, t + h, y2, bits, sh, a2);
   for (int j = 0; j < m->ng; j++) {
     if (jn_mech_guard_value(m, j, t, y) != 0) continue;
     const jn_guard *gs = &m->gspec[j];
@@ -926,7 +944,13 @@ cleanup:
   return status;
 }
 
+/* Stops and dry friction wrap the smooth automaton (models/hybrid.c). */
 int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
+  if (jn_mech_n_hybrid(m) > 0) return jn_hybrid_system(ctx, m, flags, out);
+  return jn_mech_system_smooth(ctx, m, flags, out);
+}
+
+int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
   int status = JN_ERR_NOMEM;
   *out = NULL;
   for (int i = 0; i < m->n; i++)
