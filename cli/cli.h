@@ -123,6 +123,12 @@ void cli_csv_header_more(FILE *f, const jn_system_desc *d, int n_more, const cha
 void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int n_more,
                       const double *more, int kind_col);
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to);
+/* For the files of a shape of their own (rom, skeleton, the NNM surface): the numbers of a row
+ * after its leading fields, ",v0,v1,...", at `digits` significant digits (the file's
+ * precision); and the header fields ",x1,...,x1_dot,..." of the 2 ndof states of `m`, without
+ * coordinate `skip` and its velocity (-1: none). */
+void cli_csv_values(FILE *f, const double *v, int n, int digits);
+void cli_csv_state_names(FILE *f, const jn_mech *m, int skip);
 /* A plain table: a header of n names, rows of n numbers. */
 void cli_csv_table_header(FILE *f, int n, const char *const *names);
 void cli_csv_table_row(FILE *f, int n, const double *v);

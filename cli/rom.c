@@ -442,7 +442,7 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
               c >= n ? "_dot" : "", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
     fprintf(cli_out_file(out), "\n");
   }
-  double y[JN_NNM_MAX_STATES];
+  double y[JN_NNM_MAX_STATES], pair[2 * JN_NNM_MAX_STATES];
   long i = 0, k = 0, fe = 0;
   char rn[CLI_BRANCH_NAME_MAX], fn[CLI_BRANCH_NAME_MAX];
   /* walk both grids together (event rows differ between the two runs) */
@@ -480,8 +480,9 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
         snprintf(fn, sizeof fn, "%d", jn_traj_branch(t_full, k));
       }
       fprintf(f, "%.10g,%.10g,%.10g,%s,%s", jn_traj_t(t_rom, i), w[0], w[1], rn, fn);
-      for (int c = 0; c < 2 * n; c++)
-        fprintf(f, ",%.10g,%.10g", y[c], yf[c]);
+      for (int c = 0; c < 2 * n; c++) /* each state reduced beside full */
+        pair[2 * c] = y[c], pair[2 * c + 1] = yf[c];
+      cli_csv_values(f, pair, 4 * n, 10);
       fprintf(f, "\n");
     }
     i++, k++, r.rows++;
