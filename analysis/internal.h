@@ -5,6 +5,8 @@
 #ifndef JOUNCE_ANALYSIS_INTERNAL_H
 #define JOUNCE_ANALYSIS_INTERNAL_H
 
+#include <complex.h>
+
 #include "jounce/modes.h"
 #include "jounce/nnm.h"
 #include "jounce/settle.h"
@@ -49,6 +51,11 @@ int jn_an_table_start(jn_nnm_table *t, double amp, int *slot, char *path, size_t
  * holding `count`: doubles the capacity (from `first`) when it is full. JN_ERR_NOMEM (the
  * array kept) when that fails. */
 int jn_an_room(jn_ctx *ctx, void **items, int *cap, int count, size_t size, int first);
+
+/* Keeps in inf the nearest internal resonance so far: dist from slave eigenvalue eig (of
+ * linear mode num) at the monomial of degrees (p, q). */
+void jn_an_note_resonance(jn_nnm_order_info *inf, double dist, double complex eig, int num, int p,
+                          int q);
 
 /* Frees every block of a list (NULL entries are fine): the solvers' scratch. */
 void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n);

@@ -94,16 +94,8 @@ static void resonance(const solver *s, int d, jn_nnm_order_info *inf) {
       p += ea;
       q += eb;
     }
-    for (int j = 0; j < s->n_eig; j++) {
-      double dist = cabs(z - s->eig[j]);
-      if (dist < inf->resonance) {
-        inf->resonance = dist;
-        inf->resonance_nnm = s->eig_num[j];
-        inf->resonance_conj = cimag(s->eig[j]) < 0;
-        inf->p = p;
-        inf->q = q;
-      }
-    }
+    for (int j = 0; j < s->n_eig; j++)
+      jn_an_note_resonance(inf, cabs(z - s->eig[j]), s->eig[j], s->eig_num[j], p, q);
   }
 }
 

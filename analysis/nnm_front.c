@@ -48,6 +48,16 @@ int jn_an_room(jn_ctx *ctx, void **items, int *cap, int count, size_t size, int 
   return JN_OK;
 }
 
+void jn_an_note_resonance(jn_nnm_order_info *inf, double dist, double complex eig, int num, int p,
+                          int q) {
+  if (!(dist < inf->resonance)) return;
+  inf->resonance = dist;
+  inf->resonance_nnm = num;
+  inf->resonance_conj = cimag(eig) < 0;
+  inf->p = p;
+  inf->q = q;
+}
+
 void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n) {
   for (size_t i = 0; i < n; i++)
     jn_dealloc(ctx, blocks[i]);

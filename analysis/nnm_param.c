@@ -127,14 +127,7 @@ static int solve_monomial(solver *s, int t, int p, int q, jn_nnm_order_info *inf
   for (int j = 0; j < N; j++) {
     int own = cabs(s->eig[j] - s->lam) < 1e-12, own_c = cabs(s->eig[j] - conj(s->lam)) < 1e-12;
     if ((own && kept1) || (own_c && kept2)) continue;
-    double dist = cabs(sv - s->eig[j]);
-    if (dist < inf->resonance) {
-      inf->resonance = dist;
-      inf->resonance_nnm = s->eig_num[j];
-      inf->resonance_conj = cimag(s->eig[j]) < 0;
-      inf->p = p;
-      inf->q = q;
-    }
+    jn_an_note_resonance(inf, cabs(sv - s->eig[j]), s->eig[j], s->eig_num[j], p, q);
   }
   double anorm = LAPACKE_zlange(LAPACK_COL_MAJOR, '1', Ns, Ns, M, Ns), rcond = 0.0;
   lapack_int info = LAPACKE_zgetrf(LAPACK_COL_MAJOR, Ns, Ns, M, Ns, piv);
