@@ -145,6 +145,7 @@ int jn_nnm_table_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int 
   jn_modes *md = NULL;
   jn_nnm_table *t = NULL;
   *out = NULL;
+  if ((status = jn_an_smooth_check(ctx, m, "NNM settling")) != JN_OK) return status;
   if (order < 1 || order > JN_NNM_MAX_ORDER)
     return jn_fail(ctx, JN_ERR_INPUT, "order %d: out of range, allowed 1 .. %d", order,
                    JN_NNM_MAX_ORDER);

@@ -66,9 +66,9 @@ int settle_row(jn_ctx *ctx, const jn_mech *m, const jn_settle_opts *o, char *row
   put_opt(da, sizeof da, su.delta_after_first);
   char b0[CLI_BRANCH_NAME_MAX];
   cli_bits_name(jn_settle_initial_bits(s), jn_mech_n_guards(m), b0, sizeof b0);
-  snprintf(row, cap, "%s,%d,%d,%s,%s,%s,%d,%s,%.6g,%d", b0, jn_settle_n_consistent(s),
+  snprintf(row, cap, "%s,%d,%d,%s,%s,%s,%d,%s,%.6g,%d,%d", b0, jn_settle_n_consistent(s),
            su.n_switches, ft, tau, mt, su.n_settled, da, max_relative(res, nres),
-           jn_settle_reliable(res, nres, o->tol));
+           jn_settle_reliable(res, nres, o->tol), jn_sim_n_warnings(jn_settle_sim(s)));
 
 cleanup:
   free(res);

@@ -80,6 +80,8 @@ static int check_law(jn_ctx *ctx, const char *name, const jn_law *law) {
   for (int i = 0; i < JN_LAW_MAX_PARAMS; i++)
     if (!isfinite(law->p[i]))
       return jn_fail(ctx, JN_ERR_INPUT, "element %s: law coefficient p%d is not finite", name, i);
+  const char *stop = jn_law_stop_check(law);
+  if (stop) return jn_fail(ctx, JN_ERR_INPUT, "element %s: %s", name, stop);
   const jn_law_kind *kind = jn_law_kind_get(law->damper);
   const char *why = kind ? kind->check(law) : "no such law";
   if (why)
@@ -270,6 +272,8 @@ int jn_mech_clone(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
 static void linearize_law(jn_law *law) {
   for (int p = 2; p <= JN_SPRING_MAX_DEGREE; p++)
     law->k[p] = 0.0;
+  memset(law->gap, 0, sizeof law->gap); /* about equilibrium, clear of every stop */
+  memset(law->stop_k, 0, sizeof law->stop_k);
   jn_law_kind_get(law->damper)->linearize(law);
   law->contact = 0;
   law->preload = 0.0;
@@ -396,6 +400,13 @@ static void add_forces(const jn_mech *m, double t, double *a) {
   for (int k = 0; k < m->nforce; k++)
     a[m->fcoord[k]] +=
         m->famp[k] * sin(2.0 * JN_PI * m->ffreq[k] * t + m->fphase[k]) / m->mass[m->fcoord[k]];
+}
+
+void jn_mech_accel_at(const jn_mech *m, double t, const double *y, const jn_bits *bits, double *sh,
+                      double *a) {
+  jn_mech_road_shift(m, t, sh);
+  jn_kernel_accel_shift(m, y, bits, NULL, sh, a);
+  add_forces(m, t, a);
 }
 
 void jn_mech_force_at(const jn_mech *m, double t, double *f) {
@@ -538,17 +549,15 @@ int jn_mech_initial_bits_at(const jn_mech *m, double t, const double *y, jn_bits
   double *a = jn_calloc(m->ctx, (size_t)(4 * n + 2 * m->ne), sizeof *a);
   if (!a) return JN_ERR_NOMEM;
   double *a2 = a + n, *y2 = a + 2 * n, *sh = a + 4 * n;
-  /* with the road at t, then at t + h: the difference sees what the road drives from t on
-   * (a stop time's right side: a bump that starts at t pushes the wheel only after it) */
-  jn_mech_road_shift(m, t, sh);
-  jn_kernel_accel_shift(m, y, bits, NULL, sh, a);
+  /* with the road and the forces at t, then at t + h: the difference sees what they drive
+   * from t on (a stop time's right side: a bump that starts at t pushes the wheel after it) */
+  jn_mech_accel_at(m, t, y, bits, sh, a);
   double h = 1e-7;
   for (int i = 0; i < n; i++) {
     y2[i] = y[i] + h * y[n + i];
     y2[n + i] = y[n + i] + h * a[i];
   }
-  jn_mech_road_shift(m, t + h, sh);
-  jn_kernel_accel_shift(m, y2, bits, NULL, sh, a2);
+  jn_mech_accel_at(m, t + h, y2, bits, sh, a2);
   for (int j = 0; j < m->ng; j++) {
     if (jn_mech_guard_value(m, j, t, y) != 0) continue;
     const jn_guard *gs = &m->gspec[j];
