@@ -176,6 +176,8 @@ void jn_rom_free(jn_rom *r) {
 int jn_rom_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int order, jn_rom **out) {
   int status = JN_OK, ng = jn_mech_n_guards(m);
   *out = NULL;
+  /* as every NNM says it, before the table says it for settling */
+  if ((status = jn_an_smooth_check(ctx, m, "NNM")) != JN_OK) return status;
   for (int j = 0; j < ng; j++)
     if (jn_mech_guard_is_contact(m, j))
       return jn_fail(ctx, JN_ERR_INPUT,

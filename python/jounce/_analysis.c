@@ -308,7 +308,7 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
   Py_BEGIN_ALLOW_THREADS;
   status = jn_settle_run(ctx, m, &o, NULL, NULL, NULL, &s);
   if (status == JN_OK) {
-    int cap = jn_nnm_table_n_branches(jn_settle_table(s));
+    int cap = jn_nnm_table_n_visited(jn_settle_table(s));
     res = calloc((size_t)cap + 1, sizeof *res);
     status =
         res ? jn_settle_residuals(s, res, cap, &nres) : jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
