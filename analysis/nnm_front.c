@@ -50,6 +50,26 @@ int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *
   return JN_OK;
 }
 
+int jn_an_room(jn_ctx *ctx, void **items, int *cap, int count, size_t size, int first) {
+  if (count < *cap) return JN_OK;
+  int want = *cap ? 2 * *cap : first;
+  void *p = jn_realloc(ctx, *items, (size_t)want * size);
+  if (!p) return JN_ERR_NOMEM;
+  *items = p;
+  *cap = want;
+  return JN_OK;
+}
+
+void jn_an_note_resonance(jn_nnm_order_info *inf, double dist, double complex eig, int num, int p,
+                          int q) {
+  if (!(dist < inf->resonance)) return;
+  inf->resonance = dist;
+  inf->resonance_nnm = num;
+  inf->resonance_conj = cimag(eig) < 0;
+  inf->p = p;
+  inf->q = q;
+}
+
 int jn_an_smooth_check(jn_ctx *ctx, const jn_mech *m, const char *what) {
   int e;
   if (jn_mech_n_hybrid(m) == 0) return JN_OK;
@@ -64,16 +84,6 @@ int jn_an_smooth_check(jn_ctx *ctx, const jn_mech *m, const char *what) {
                        "follows"
                      : "a sliding branch carries the constant friction force, so its flow has no "
                        "equilibrium at the origin, and sticking is a sliding mode on V = 0");
-}
-
-int jn_an_room(jn_ctx *ctx, void **items, int *cap, int count, size_t size, int first) {
-  if (count < *cap) return JN_OK;
-  int want = *cap ? 2 * *cap : first;
-  void *p = jn_realloc(ctx, *items, (size_t)want * size);
-  if (!p) return JN_ERR_NOMEM;
-  *items = p;
-  *cap = want;
-  return JN_OK;
 }
 
 void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n) {
