@@ -121,5 +121,8 @@ else
   fail=$((fail + 1)); echo "FAIL: sweep --job transmissibility against the closed form"; cat "$tmp/tr.csv"
 fi
 
+expect 2 "--job transmissibility: the model has no element on the road" -- "$J" sweep \
+  --job transmissibility --model "$tmp/one.ini" --sweep set.element.s.c=1,2 --out "$tmp/tr1.csv"
+
 echo "frc: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
