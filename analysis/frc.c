@@ -476,10 +476,12 @@ static void classes(const jn_frc *f, int i, int *cnt, double *big) {
 }
 
 /* Bifurcations between the last two points: a fold where the tangent's parameter component
- * changes sign (located at the turning point of the cubic Hermite interpolant of p along the
- * arclength), the others where a class of multipliers changes its count outside the circle
- * (located by interpolating |mu| - 1). ds is the scaled arclength between the points. */
-static int detect(jn_frc *f, const cont *c, const double *tau0, const double *tau1, double ds) {
+ * changes sign (at fold_p, fold_amp where fold_point located it, else at the turning point of
+ * the cubic Hermite interpolant of p along the arclength), the others where a class of multipliers
+ * changes its count outside the circle (located by interpolating |mu| - 1). ds is the scaled
+ * arclength between the points. */
+static int detect(jn_frc *f, const cont *c, const double *tau0, const double *tau1, double ds,
+                  double fold_p, double fold_amp) {
   int a = f->count - 2, b = f->count - 1, N = c->N, status, turned;
   int ca[3], cb[3];
   double ba[3], bb[3];
@@ -498,6 +500,7 @@ static int detect(jn_frc *f, const cont *c, const double *tau0, const double *ta
     if (!isfinite(q)) q = 0.5 * (qa + qb);
     double s = qb != qa ? fmin(1.0, fmax(0.0, (q - qa) / (qb - qa))) : 0.5;
     double amp = pa[2] + s * (pb[2] - pa[2]);
+    if (isfinite(fold_p)) q = fold_p, amp = fold_amp; /* located on the curve itself */
     if ((status = push_bif(f, JN_BIF_FOLD, fr ? q : pa[0], fr ? pa[1] : q, amp)) != JN_OK)
       return status;
   }
@@ -588,6 +591,52 @@ static int correct(cont *c, const double *u, const double *tau, double h, double
     }
   }
   return JN_ERR_SOLVER;
+}
+
+/* The fold between u (tangent tau, parameter component of one sign) and the point a step h
+ * along it (the other sign, g_end there): the zero of the tangent's parameter component along
+ * the chord's arclength by the Illinois method, each trial point corrected onto the curve. Its
+ * parameter and measure, or NAN where it cannot be located (the caller falls back to
+ * interpolation). */
+static int fold_point(cont *c, const double *u, const double *tau, double h, double g_end,
+                      double *p, double *amp) {
+  int N = c->N, L = N + 1, status = JN_OK, iters;
+  size_t NN = (size_t)N * (size_t)N;
+  *p = *amp = NAN;
+  double *w = jn_calloc(c->ctx,
+                        2 * (size_t)L + NN + (size_t)N + (size_t)L * L +
+                            (4 * (size_t)L + (size_t)L * L + 3 * (size_t)L) + (size_t)N,
+                        sizeof *w);
+  if (!w) return JN_ERR_NOMEM;
+  double *uf = w, *tf = uf + L, *Phi = tf + L, *Rp = Phi + NN, *M = Rp + N, *cw = M + (size_t)L * L;
+  double *ptp = cw + 4 * (size_t)L + (size_t)L * L + 3 * (size_t)L;
+  double a = 0.0, b = h, ga = tau[N], gb = g_end, s = 0.0;
+  int side = 0;
+  for (int it = 0; it < 40 && b - a > 1e-9 * h; it++) {
+    s = (a * gb - b * ga) / (gb - ga);
+    if (!(s > a && s < b)) s = 0.5 * (a + b);
+    if (correct(c, u, tau, s, uf, Phi, Rp, cw, &iters) != JN_OK ||
+        tangent(c, Phi, Rp, tau, tf, M) != JN_OK)
+      goto cleanup; /* not located: interpolation instead */
+    double g = tf[N];
+    if (fabs(g) < 1e-12) break;
+    if (g * ga > 0) {
+      a = s, ga = g;
+      if (side == -1) gb *= 0.5;
+      side = -1;
+    } else {
+      b = s, gb = g;
+      if (side == 1) ga *= 0.5;
+      side = 1;
+    }
+  }
+  if ((status = measure(c, uf, ptp, amp)) != JN_OK) goto cleanup;
+  *p = uf[N];
+
+cleanup:
+  jn_dealloc(c->ctx, w);
+  if (status != JN_OK) *p = *amp = NAN;
+  return status == JN_ERR_NOMEM ? status : JN_OK;
 }
 
 int jn_frc_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_frc_opts *o,
@@ -688,8 +737,12 @@ int jn_frc_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_
         goto cleanup;
       }
     }
+    double fold_p = NAN, fold_amp = NAN;
+    if (tau[N] * tau1[N] < 0 &&
+        (status = fold_point(&c, u, tau, h, tau1[N], &fold_p, &fold_amp)) != JN_OK)
+      goto cleanup;
     if ((status = push_point(f, &c, un, Phi)) != JN_OK ||
-        (status = detect(f, &c, tau, tau1, ds)) != JN_OK)
+        (status = detect(f, &c, tau, tau1, ds, fold_p, fold_amp)) != JN_OK)
       goto cleanup;
     if (beyond) break;
     if (before) {
