@@ -50,6 +50,11 @@ fig roll "$J" compare --model full-car --ic beta=6deg --t-end 5 --plot "$work/ro
 fig settle_quarter_pwl "$J" settle --model quarter-car-pwl --nnm 1 --amp 0.05 --plot "$work/settle_quarter_pwl.png"
 fig settle_quarter_pwc "$J" settle --model quarter-car-pwc --nnm 1 --amp 0.02 --order 7 --plot "$work/settle_quarter_pwc.png"
 fig settle_full_pwl "$J" settle --model full-car-pwl --nnm 1 --amp 0.05 --plot "$work/settle_full_pwl.png"
+# docs/forced.md
+sed -n "/^cat > cubic-linear-damper.ini <<'EOF'$/,/^EOF$/p" "$here/../forced.md" | sed '1d;$d' > cubic-linear-damper.ini
+fig forced-pwc-50mm "$J" frc --model quarter-car-pwc --road sine:amplitude=50mm --freq 0.5:4 --plot "$work/forced-pwc-50mm.png"
+fig forced-linear-damper-50mm "$J" frc --model cubic-linear-damper.ini --road sine:amplitude=50mm --freq 1.5:3.5 --plot "$work/forced-linear-damper-50mm.png"
+fig forced-full-car-z "$J" frc --model full-car-pwl --road sine:amplitude=10mm --speed 20 --freq 0.5:3 --coord z --plot "$work/forced-full-car-z.png"
 # docs/nnm-methods.md
 if [ "$methods" -eq 1 ]; then "$here/nnm_methods.sh" "$J" "$out" > /dev/null; fi
 echo "figures written to $out"
