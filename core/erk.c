@@ -15,9 +15,11 @@
 #include <string.h>
 
 #include "core/dop853_tab.h"
+#include "core/excursion.h"
 #include "core/sim_internal.h"
 
-enum { NK = DOP_STAGES_EXT, STIFF_STEPS = 15, NONSTIFF_RESET = 6, ILLINOIS_MAX = 200 };
+enum { NK = DOP_STAGES_EXT, STIFF_STEPS = 15, NONSTIFF_RESET = 6 };
+enum { SUSPECT = 2 }; /* roots[j] while guard j's excursion is being searched */
 static const double SAFETY = 0.9, MIN_FACTOR = 0.2, MAX_FACTOR = 10.0;
 static const double STIFF_BOUND = 6.1; /* DOP853's stability boundary on the negative axis */
 
@@ -37,12 +39,40 @@ struct jn_erk {
   double *K;             /* NK stages of n values; K[12] is f(t_old + h_old, y_new) */
   double *tmp, *y12;     /* a stage argument; the argument of stage 12 (stiffness test) */
   double *F;             /* DOP_DENSE_POWER x n dense-output coefficients */
+  double *zero;          /* n zeros */
+  /* the coefficient rows without their zeros (compact_rows): their stages, values, count */
+  const double *row_k[NK + 7][NK];
+  double row_c[NK + 7][NK];
+  int row_n[NK + 7];
+  double *ev; /* 2 n: the two error estimates of the last step */
   int dense_ready;
   double *gp, *gn, *gm, *glo, *ghi; /* guards at the step start, its end, scratch; brackets */
+  double *sp, *sn;                  /* the guards' slopes dg/dt at the step start and end */
+  double *bt0, *bg0, *bt1, *bg1;    /* each crossing's bracket before location: times, values */
+  int sp_ready;                     /* sp holds the slopes at the current step start */
   int *active, *dirs, *roots;
   int stiff_hits, nonstiff_hits;
   jn_erk_stats st;
 };
+
+/* The Butcher rows with their zeros dropped: the 16 stage rows of dop_a, then b, the 4 rows
+ * of dop_d and the two error rows; made once per integrator, so that no step scans the zeros. */
+enum { ROW_B = NK, ROW_D = NK + 1, ROW_E5 = NK + 5, ROW_E3 = NK + 6, N_ROWS = NK + 7 };
+
+static void compact_rows(jn_erk *e) {
+  for (int r = 0; r < N_ROWS; r++) {
+    const double *coef = r < NK        ? dop_a[r]
+                         : r == ROW_B  ? dop_b
+                         : r == ROW_E5 ? dop_e5
+                         : r == ROW_E3 ? dop_e3
+                                       : dop_d[r - ROW_D];
+    int m = r < NK ? r : r == ROW_B ? DOP_STAGES : r >= ROW_E5 ? DOP_STAGES + 1 : NK, nz = 0;
+    for (int j = 0; j < m; j++)
+      if (coef[j] != 0.0)
+        e->row_k[r][nz] = e->K + (size_t)j * (size_t)e->n, e->row_c[r][nz++] = coef[j];
+    e->row_n[r] = nz;
+  }
+}
 
 void jn_erk_free(jn_erk *e) {
   if (!e) return;
@@ -62,9 +92,10 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   e->ctx = ctx, e->n = n, e->ng = n_guards, e->f = f, e->g = g, e->ud = ud;
   e->rtol = rtol, e->atol = atol;
   e->h_max = HUGE_VAL;
-  /* one block of doubles: y fy y_old f_old y_new tmp y12 (7 n), K (NK n), F (7 n) */
-  e->y = jn_calloc(ctx, (7 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
-  e->gp = jn_calloc(ctx, 5 * ng, sizeof *e->gp);
+  /* one block of doubles: y fy y_old f_old y_new tmp y12 (7 n), K (NK n), F (7 n), zero (n),
+   * ev (2 n) */
+  e->y = jn_calloc(ctx, (10 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
+  e->gp = jn_calloc(ctx, 11 * ng, sizeof *e->gp);
   e->active = jn_calloc(ctx, 3 * ng, sizeof *e->active);
   if (!e->y || !e->gp || !e->active) {
     jn_erk_free(e);
@@ -72,7 +103,11 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   }
   e->fy = e->y + nn, e->y_old = e->fy + nn, e->f_old = e->y_old + nn, e->y_new = e->f_old + nn;
   e->tmp = e->y_new + nn, e->y12 = e->tmp + nn, e->K = e->y12 + nn, e->F = e->K + NK * nn;
+  e->zero = e->F + DOP_DENSE_POWER * nn, e->ev = e->zero + nn;
+  compact_rows(e);
   e->gn = e->gp + ng, e->gm = e->gn + ng, e->glo = e->gm + ng, e->ghi = e->glo + ng;
+  e->sp = e->ghi + ng, e->sn = e->sp + ng, e->bt0 = e->sn + ng, e->bg0 = e->bt0 + ng;
+  e->bt1 = e->bg0 + ng, e->bg1 = e->bt1 + ng;
   e->dirs = e->active + ng, e->roots = e->dirs + ng;
   *out = e;
   return JN_OK;
@@ -120,7 +155,7 @@ int jn_erk_restart(jn_erk *e, double t, const double *y, double h0, const int *d
   int status;
   e->t = t;
   memcpy(e->y, y, (size_t)e->n * sizeof *y);
-  e->dense_ready = 0;
+  e->dense_ready = 0, e->sp_ready = 0;
   e->t_old = t, e->h_old = 0.0;
   if ((status = rhs(e, t, e->y, e->fy)) != JN_OK) return status;
   e->h_next = h0;
@@ -135,6 +170,54 @@ int jn_erk_restart(jn_erk *e, double t, const double *y, double h0, const int *d
   return JN_OK;
 }
 
+/* One pass of combine: out = src + c0 k0 + ... (the terms left to right), nt terms (1 to 4);
+ * src is out itself (in place) or does not overlap it, and no k overlaps out. Written for a
+ * fixed nt and with restrict, so that each loop is one vectorised pass. */
+static inline __attribute__((always_inline)) void pass_terms(int nt, int n, double *restrict out,
+                                                             const double *restrict src,
+                                                             const double *c,
+                                                             const double *const *k) {
+  const double *restrict k0 = k[0], *restrict k1 = k[nt > 1], *restrict k2 = k[nt > 2 ? 2 : 0],
+                         *restrict k3 = k[nt > 3 ? 3 : 0];
+  double c0 = c[0], c1 = c[nt > 1], c2 = c[nt > 2 ? 2 : 0], c3 = c[nt > 3 ? 3 : 0];
+  for (int i = 0; i < n; i++) {
+    double v = (src ? src[i] : out[i]) + c0 * k0[i];
+    if (nt > 1) v += c1 * k1[i];
+    if (nt > 2) v += c2 * k2[i];
+    if (nt > 3) v += c3 * k3[i];
+    out[i] = v;
+  }
+}
+static inline __attribute__((always_inline)) void
+pass(int nt, int n, double *out, const double *src, const double *c, const double *const *k) {
+  if (src == out)
+    pass_terms(nt, n, out, NULL, c, k);
+  else
+    pass_terms(nt, n, out, src, c, k);
+}
+
+/* out = base + sum_j h coef[j] K_j over row r's stages with a non-zero coefficient, each
+ * component summed in the order of j: the same operations in the same order as adding the
+ * stages one at a time, but four stages per pass over the components (fewer loads and
+ * stores). base may be out. */
+static void combine(const jn_erk *e, const double *base, int r, double h, double *out) {
+  int n = e->n, nz = e->row_n[r];
+  double c[NK];
+  const double *const *kp = e->row_k[r];
+  for (int q = 0; q < nz; q++)
+    c[q] = h * e->row_c[r][q];
+  if (nz == 0 && out != base) memcpy(out, base, (size_t)n * sizeof *out);
+  const double *src = base;
+  for (int q = 0; q < nz; q += 4, src = out) {
+    switch (nz - q) {
+    case 1: pass(1, n, out, src, c + q, kp + q); break;
+    case 2: pass(2, n, out, src, c + q, kp + q); break;
+    case 3: pass(3, n, out, src, c + q, kp + q); break;
+    default: pass(4, n, out, src, c + q, kp + q); break;
+    }
+  }
+}
+
 /* Stages 1..11, y_new, f_new = K[12]; K[0] = f(t, y) on entry. */
 static int rk_step(jn_erk *e, double h) {
   int n = e->n, status;
@@ -142,40 +225,23 @@ static int rk_step(jn_erk *e, double h) {
   memcpy(K, e->fy, (size_t)n * sizeof *K);
   for (int s = 1; s < DOP_STAGES; s++) {
     double *arg = s == DOP_STAGES - 1 ? e->y12 : e->tmp;
-    memcpy(arg, e->y, (size_t)n * sizeof *arg);
-    for (int j = 0; j < s; j++) {
-      double a = h * dop_a[s][j];
-      if (a == 0.0) continue;
-      const double *kj = K + (size_t)j * n;
-      for (int i = 0; i < n; i++)
-        arg[i] += a * kj[i];
-    }
+    combine(e, e->y, s, h, arg);
     if ((status = rhs(e, e->t + dop_c[s] * h, arg, K + (size_t)s * n)) != JN_OK) return status;
   }
-  memcpy(e->y_new, e->y, (size_t)n * sizeof *e->y_new);
-  for (int s = 0; s < DOP_STAGES; s++) {
-    double b = h * dop_b[s];
-    if (b == 0.0) continue;
-    const double *ks = K + (size_t)s * n;
-    for (int i = 0; i < n; i++)
-      e->y_new[i] += b * ks[i];
-  }
+  combine(e, e->y, ROW_B, h, e->y_new);
   return rhs(e, e->t + h, e->y_new, K + (size_t)DOP_STAGES * n);
 }
 
 /* Hairer's error norm: the 5th-order estimate, damped by the 3rd-order one where they
  * disagree, which makes it behave like an order-8 estimate. */
 static double error_norm(const jn_erk *e, double h) {
-  double e5 = 0.0, e3 = 0.0;
+  double e5 = 0.0, e3 = 0.0, *v5 = e->ev, *v3 = e->ev + e->n;
+  /* the estimates by the passes of combine (unit step: the coefficients as they are) */
+  combine(e, e->zero, ROW_E5, 1.0, v5);
+  combine(e, e->zero, ROW_E3, 1.0, v3);
   for (int i = 0; i < e->n; i++) {
-    double a5 = 0.0, a3 = 0.0;
-    for (int s = 0; s <= DOP_STAGES; s++) {
-      double k = e->K[(size_t)s * e->n + i];
-      a5 += dop_e5[s] * k;
-      a3 += dop_e3[s] * k;
-    }
     double sc = e->atol + e->rtol * fmax(fabs(e->y[i]), fabs(e->y_new[i]));
-    a5 /= sc, a3 /= sc;
+    double a5 = v5[i] / sc, a3 = v3[i] / sc;
     e5 += a5 * a5, e3 += a3 * a3;
   }
   if (e5 == 0.0 && e3 == 0.0) return 0.0;
@@ -188,14 +254,7 @@ static int make_dense(jn_erk *e) {
   int n = e->n, status;
   double h = e->h_old, *K = e->K;
   for (int s = DOP_STAGES + 1; s < NK; s++) {
-    memcpy(e->tmp, e->y_old, (size_t)n * sizeof *e->tmp);
-    for (int j = 0; j < s; j++) {
-      double a = h * dop_a[s][j];
-      if (a == 0.0) continue;
-      const double *kj = K + (size_t)j * n;
-      for (int i = 0; i < n; i++)
-        e->tmp[i] += a * kj[i];
-    }
+    combine(e, e->y_old, s, h, e->tmp);
     if ((status = rhs(e, e->t_old + dop_c[s] * h, e->tmp, K + (size_t)s * n)) != JN_OK)
       return status;
   }
@@ -207,17 +266,8 @@ static int make_dense(jn_erk *e) {
     F[n + i] = h * e->f_old[i] - dy;
     F[2 * n + i] = 2 * dy - h * (fn[i] + e->f_old[i]);
   }
-  for (int r = 0; r < DOP_DENSE_POWER - 3; r++) {
-    double *Fr = F + (size_t)(3 + r) * n;
-    memset(Fr, 0, (size_t)n * sizeof *Fr);
-    for (int s = 0; s < NK; s++) {
-      double dc = h * dop_d[r][s];
-      if (dc == 0.0) continue;
-      const double *ks = K + (size_t)s * n;
-      for (int i = 0; i < n; i++)
-        Fr[i] += dc * ks[i];
-    }
-  }
+  for (int r = 0; r < DOP_DENSE_POWER - 3; r++)
+    combine(e, e->zero, ROW_D + r, h, F + (size_t)(3 + r) * n);
   e->dense_ready = 1;
   return JN_OK;
 }
@@ -245,32 +295,72 @@ int jn_erk_dense(jn_erk *e, double t, double *out) {
   return status;
 }
 
-/* Whether g has reached the other side of zero from a start of sign `side` (+1 or -1). */
-static int crossed(double g, int side) { return side > 0 ? g <= 0.0 : g >= 0.0; }
+/* The guards on the interpolant of the last step, for the excursion search and location. */
+static int guards_on_dense(double t, double *g, void *ud) {
+  jn_erk *e = ud;
+  dense_eval(e, t, e->tmp);
+  return guards(e, t, e->tmp, g);
+}
 
-/* The crossing of guard j inside the last step, by the Illinois method on the interpolant:
- * [*lo, *hi] brackets it to CVODE's time tolerance, *hi on the far side. */
-static int locate(jn_erk *e, int j, double *lo_out, double *hi_out) {
-  int side = e->gp[j] > 0 ? 1 : -1, last = 0, status;
-  double lo = e->t_old, glo = e->gp[j], hi = e->t_old + e->h_old, ghi = e->gn[j];
-  double ttol = 100 * DBL_EPSILON * (fabs(hi) + fabs(e->h_old));
-  for (int it = 0; it < ILLINOIS_MAX && hi - lo > ttol; it++) {
-    double tm = ghi != glo ? hi - ghi * (hi - lo) / (ghi - glo) : 0.5 * (lo + hi);
-    tm = fmin(fmax(tm, lo + 0.25 * ttol), hi - 0.25 * ttol);
-    dense_eval(e, tm, e->tmp);
-    if ((status = guards(e, tm, e->tmp, e->gm)) != JN_OK) return status;
-    double gm = e->gm[j];
-    if (crossed(gm, side)) {
-      hi = tm, ghi = gm;
-      if (last > 0) glo *= 0.5; /* Illinois: the stale end's value halved */
-      last = 1;
-    } else {
-      lo = tm, glo = gm;
-      if (last < 0) ghi *= 0.5;
-      last = -1;
+/* The crossing of guard j inside its bracket [bt0, bt1] of the last step, on the interpolant
+ * to CVODE's time tolerance: [*lo, *hi], *hi on the far side. */
+static int locate(jn_erk *e, int j, double *lo, double *hi) {
+  double ttol = 100 * DBL_EPSILON * (fabs(e->bt1[j]) + fabs(e->h_old));
+  int r = jn_excursion_locate(guards_on_dense, e, j, e->bt0[j], e->bg0[j], e->bt1[j], e->bg1[j],
+                              ttol, e->gm, lo, hi);
+  return r == 0 ? JN_OK : JN_ERR_CALLBACK;
+}
+
+/* Whether a crossing in direction `rising` (1) or falling (0) counts for guard j. */
+static int counts(const jn_erk *e, int j, int rising) {
+  return rising ? e->dirs[j] != JN_DIR_FALLING : e->dirs[j] != JN_DIR_RISING;
+}
+
+/* Guard slopes dg/dt at (t, y) with y' = f, by the difference over a step h backward (h < 0:
+ * forward) along f: exact for guards affine in y and t (dampers' V, a tyre's x - r(t)). */
+static int slopes(jn_erk *e, double t, const double *y, const double *f, const double *g, double h,
+                  double *out) {
+  for (int i = 0; i < e->n; i++)
+    e->tmp[i] = y[i] - h * f[i];
+  int status = guards(e, t - h, e->tmp, out);
+  for (int j = 0; status == JN_OK && j < e->ng; j++)
+    out[j] = (g[j] - out[j]) / h;
+  return status;
+}
+
+/* A guard with the same sign at both ends of the last step may still have left its side and
+ * come back inside it (neighbouring masses turning within one long explicit step): where the
+ * slopes at the ends say it may have, its interpolant is searched, and a crossing found
+ * becomes a root bracketed by the step start (or the excursion's far point) as usual. */
+static int find_excursions(jn_erk *e, int *any) {
+  int status, suspects = 0;
+  double h = e->h_old, t1 = e->t;
+  if (!e->sp_ready && (status = slopes(e, e->t_old, e->y_old, e->f_old, e->gp, -h, e->sp)) != JN_OK)
+    return status;
+  if ((status = slopes(e, t1, e->y, e->fy, e->gn, h, e->sn)) != JN_OK) return status;
+  e->sp_ready = 1;
+  for (int j = 0; j < e->ng; j++) {
+    if (e->roots[j] || !e->active[j] || !(e->gp[j] * e->gn[j] > 0)) continue;
+    if (jn_excursion_suspect(e->gp[j], e->gn[j], h * e->sp[j], h * e->sn[j]))
+      e->roots[j] = SUSPECT, suspects = 1;
+  }
+  if (!suspects) return JN_OK;
+  if ((status = make_dense(e)) != JN_OK) return status;
+  for (int j = 0; j < e->ng; j++) {
+    if (e->roots[j] != SUSPECT) continue;
+    e->roots[j] = 0;
+    double tx, gx;
+    int hit = jn_excursion_search(guards_on_dense, e, j, e->t_old, t1, e->gp[j], e->gn[j],
+                                  h * e->sp[j], h * e->sn[j], e->gm, &tx, &gx);
+    if (hit < 0) return JN_ERR_CALLBACK;
+    e->bt0[j] = e->t_old, e->bg0[j] = e->gp[j], e->bt1[j] = tx, e->bg1[j] = gx;
+    if (hit && counts(e, j, e->gp[j] < 0)) /* the way out */
+      e->roots[j] = e->gp[j] < 0 ? 1 : -1, *any = 1;
+    else if (hit && counts(e, j, e->gn[j] > 0)) { /* the way back */
+      e->bt0[j] = tx, e->bg0[j] = gx, e->bt1[j] = t1, e->bg1[j] = e->gn[j];
+      e->roots[j] = e->gn[j] > 0 ? 1 : -1, *any = 1;
     }
   }
-  *lo_out = lo, *hi_out = hi;
   return JN_OK;
 }
 
@@ -284,13 +374,17 @@ static int check_guards(jn_erk *e, int *rooted) {
     if (!e->active[j]) continue;
     double a = e->gp[j], b = e->gn[j];
     int rising = a < 0 && b >= 0, falling = a > 0 && b <= 0;
-    if ((rising && e->dirs[j] != JN_DIR_FALLING) || (falling && e->dirs[j] != JN_DIR_RISING))
+    if ((rising && counts(e, j, 1)) || (falling && counts(e, j, 0))) {
       e->roots[j] = rising ? 1 : -1, any = 1;
+      e->bt0[j] = e->t_old, e->bg0[j] = a, e->bt1[j] = e->t_old + e->h_old, e->bg1[j] = b;
+    }
   }
+  if ((status = find_excursions(e, &any)) != JN_OK) return status;
   if (!any) {
     for (int j = 0; j < e->ng; j++) {
       if (!e->active[j] && e->gn[j] != 0.0) e->active[j] = 1;
       e->gp[j] = e->gn[j];
+      e->sp[j] = e->sn[j];
     }
     return JN_OK;
   }
@@ -321,7 +415,7 @@ static int check_guards(jn_erk *e, int *rooted) {
   e->t = t_ev;
   memcpy(e->y, e->y_new, (size_t)e->n * sizeof *e->y);
   memcpy(e->fy, e->K + (size_t)DOP_STAGES * e->n, (size_t)e->n * sizeof *e->fy);
-  e->dense_ready = 0;
+  e->dense_ready = 0, e->sp_ready = 0;
   if ((status = guards(e, t_ev, e->y, e->gp)) != JN_OK) return status;
   for (int j = 0; j < e->ng; j++)
     if (!e->active[j] && e->gp[j] != 0.0) e->active[j] = 1;

@@ -9,7 +9,17 @@ function(jn_add_test name)
 endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_kernel)
+# Elements with several guards: layout, names, values, the law of each state of its guards.
+jn_add_test(test_guards)
+# Rigid stops with impacts and Zeno, dry friction with stick-slip: closed forms (issue 15).
+jn_add_test(test_hybrid)
+# Bump and rebound stops: force, potential, Jacobian on both sides, energy conservation.
+jn_add_test(test_stops)
 jn_add_test(test_events)
+# Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
+jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
+# The CSV writers' fast %.15g against the C library's
+jn_add_test(test_numfmt ${PROJECT_SOURCE_DIR}/cli/numfmt.c)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)
 jn_add_test(test_models)
@@ -52,6 +62,7 @@ add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TAR
 add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<TARGET_FILE:jounce>)
 # The command layer (issue 12 item 4): one integer parser, --json [FILE], shared names.
 add_test(NAME cli_options COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/options.sh $<TARGET_FILE:jounce>)
+add_test(NAME cli_warnings COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/warnings.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)
 # forced response: closed forms, finite-difference monodromy, saltation with and without a reset
 jn_add_test(test_frc)
@@ -116,6 +127,8 @@ add_test(NAME peer_symmetric_duffing
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
 add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_road)
+# Output quantities, the [road] model section and the ride run against closed forms.
+jn_add_test(test_outputs)
 jn_add_test(test_drive)
 target_link_libraries(test_road PRIVATE Threads::Threads)
 add_executable(road_dump road_dump.c)
@@ -128,7 +141,23 @@ jn_add_test(test_ride)
 # integration (linear to 1e-7 m, piecewise-linear switch times to 1e-8 s), and the CLI's errors.
 add_test(NAME peer_road_bump
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_bump.py $<TARGET_FILE:jounce>)
+# Issue 14: a file road with knots every 0.1 m, and the full car over a pothole on one side
+# (the rear wheels (l1 + l2) / v later), against independent SciPy integrations.
+add_test(NAME peer_road_file
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_file.py $<TARGET_FILE:jounce>)
+add_test(NAME peer_road_full_car
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_full_car.py $<TARGET_FILE:jounce>)
+# jounce ride: bad input, the figures against the static load, the series and the body point.
+add_test(NAME cli_ride COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/ride.sh $<TARGET_FILE:jounce>)
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
+# Stops, valves, anti-roll bars, the quarter car tyre (issue 15): bad keys, events, show.
+add_test(NAME cli_laws COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/laws.sh $<TARGET_FILE:jounce>)
+# Issue 15 item 6: the quarter car over an ISO 8608 class C road at 20 m/s, passive and with
+# switched semi-active dampers, against the exact (matrix-exponential) solution of the hybrid
+# system with its own event location: 1e-7 m, switch times 1e-8 s.
+add_test(NAME peer_semiactive_passive
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
+                 $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> passive)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
@@ -142,3 +171,10 @@ add_test(NAME peer_frc_longtime
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_longtime.py $<TARGET_FILE:jounce>)
 add_test(NAME peer_frc_folds
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_folds.py $<TARGET_FILE:jounce>)
+# Issue 15 items 2-3: two dry-friction elements that stick at different times and slip again,
+# against a SciPy event integration in reduced coordinates (switch times 1e-8 s, 1e-7 m).
+add_test(NAME peer_friction_chain
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/friction_chain.py $<TARGET_FILE:jounce>)
+# Issue 15 items 2, 3, 8 on the command line: keys and refusals, the closed forms through
+# simulate --events, held-branch modes, the NNM analyses that do not apply.
+add_test(NAME cli_hybrid COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hybrid.sh $<TARGET_FILE:jounce>)
