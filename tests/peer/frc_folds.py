@@ -8,7 +8,7 @@ a 50 mm sine road (body 592.25 kg, wheel 108.5 kg, tyre 258000 N/m), written out
   m x2'' - c (x1' - x2') - k1 U - k3 U^3 + kt (x2 - A sin w t) = 0,   U = x1 - x2.
 1. Harmonic balance (this script): H harmonics (0 .. H, cosine and sine) of both coordinates,
    the cubic term by alternating frequency-time on 8 H points, followed in w by
-   pseudo-arclength (Newton with a forward-difference Jacobian); each fold is where the
+   pseudo-arclength (Newton with the exact Jacobian); each fold is where the
    tangent's w component changes sign, refined by Brent's method along the arclength. H = 25
    and H = 35 must agree to 1e-6 (the truncation is converged), and jounce's two fold
    frequencies must match to 1e-3 (relative).
@@ -77,15 +77,24 @@ class HB:
         return np.concatenate([self.P @ r1, self.P @ r2]) / (KT * A)
 
     def jac(self, u):
+        """The residual and its exact Jacobian in (z, w): the cubic term's derivative is
+        3 k3 U^2 at the time points, projected like the residual."""
+        n, E, D = self.n, self.E, self.D
         z, w = u[:-1], u[-1]
-        r0 = self.residual(z, w)
-        J = np.empty((len(r0), len(u)))
-        for j in range(len(u)):
-            h = 1e-7 * max(1.0, abs(u[j]))
-            up = u.copy()
-            up[j] += h
-            J[:, j] = (self.residual(up[:-1], up[-1]) - r0) / h
-        return r0, J
+        c1, c2 = z[:n] * A, z[n:2 * n] * A
+        U = E @ (c1 - c2)
+        ED, ED2 = E @ D, E @ D @ D
+        Fc = (K1 + 3 * K3 * U**2)[:, None] * E + C * w * ED
+        J = np.zeros((2 * n, 2 * n + 1))
+        J[:n, :n] = self.P @ (M * w * w * ED2 + Fc)
+        J[:n, n:2 * n] = -self.P @ Fc
+        J[n:, :n] = -self.P @ Fc
+        J[n:, n:2 * n] = self.P @ (m * w * w * ED2 + Fc + KT * E)
+        J[:, :2 * n] *= A / (KT * A)
+        dV = ED @ (c1 - c2)
+        J[:n, -1] = self.P @ (2 * M * w * (ED2 @ c1) + C * dV) / (KT * A)
+        J[n:, -1] = self.P @ (2 * m * w * (ED2 @ c2) - C * dV) / (KT * A)
+        return self.residual(z, w), J
 
 
 def tangent(hb, u, old):

@@ -66,19 +66,19 @@ def advance(f, t0, t1, y, dense=False):
     """Integrates from t0 to t1 across every switch; returns the state and dense pieces."""
     t, pieces = t0, []
     y = np.array(y, float)
+    side = side_of(f, t, y)
     while t < t1:
-        side = side_of(f, t, y)
         sol = solve_ivp(rhs(f, side), (t, t1), y, method="DOP853", rtol=1e-12, atol=1e-15,
                         events=switch_from(side), dense_output=dense)
         if not sol.success:
             sys.exit("solve_ivp failed: " + sol.message)
-        if dense:
+        if dense and sol.t[-1] > sol.t[0]:
             pieces.append((sol.t[0], sol.t[-1], sol.sol))
-        y, tn = sol.y[:, -1].copy(), sol.t[-1]
         if sol.status == 1:  # a switch: restart on the guard in the other branch
-            y = sol.y_events[0][-1].copy()
-            tn = sol.t_events[0][-1]
-        t = tn
+            y, t = sol.y_events[0][-1].copy(), sol.t_events[0][-1]
+            side = 1 - side  # (also where the start itself sat on the guard, V' = 0 there)
+        else:
+            y, t = sol.y[:, -1].copy(), sol.t[-1]
     return y, pieces
 
 
