@@ -2,8 +2,9 @@
  * scalar results: `simulate` (events, final state norm, max |x| per coordinate, steps),
  * `settle` (time-to-settle after the switches, cli/settle_summary.c), `ride` (the ride figures
  * of jn_ride_run) and `transmissibility` (the peaks of the linearised twin's exact response to
- * a sine road), each with the number of
- * its run's warnings (jn_sim_warning), which the sweep's summary counts. Each case gets its own
+ * a sine road) (no run, no warnings);
+ * the others with the number of their run's warnings (jn_sim_warning), which the sweep's
+ * summary counts. Each case gets its own
  * context, model, road and simulator, so cases run in any thread. */
 #include <math.h>
 #include <stdio.h>
