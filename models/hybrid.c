@@ -682,11 +682,11 @@ static int slot_of(const hyb_sys *s, int row, int col) {
 static int build_pattern(jn_ctx *ctx, hyb_sys *s) {
   const jn_mech *m = s->m;
   const jn_system_desc *id = s->id;
-  int n = s->n, ns = s->ns;
+  int n = s->n, ns = s->ns, status = JN_ERR_NOMEM;
   int *mark = jn_calloc(ctx, (size_t)ns, sizeof *mark);
   s->tpos = jn_calloc(ctx, (size_t)n, sizeof *s->tpos);
   s->tcoord = jn_calloc(ctx, (size_t)n, sizeof *s->tcoord);
-  if (!mark || !s->tpos || !s->tcoord) goto nomem;
+  if (!mark || !s->tpos || !s->tcoord) goto cleanup;
   for (int i = 0; i < n; i++)
     s->tpos[i] = -1;
   for (int i = 0; i < s->nh; i++) {
@@ -700,7 +700,7 @@ static int build_pattern(jn_ctx *ctx, hyb_sys *s) {
   long cap = id->nnz + (long)ns * (s->nt + 1) + 1;
   s->colptr = jn_calloc(ctx, (size_t)ns + 1, sizeof *s->colptr);
   s->rowind = jn_calloc(ctx, (size_t)cap, sizeof *s->rowind);
-  if (!s->colptr || !s->rowind) goto nomem;
+  if (!s->colptr || !s->rowind) goto cleanup;
   int k = 0;
   for (int c = 0; c < ns; c++) {
     int start = k;
@@ -719,7 +719,7 @@ static int build_pattern(jn_ctx *ctx, hyb_sys *s) {
   s->inner_slot = jn_calloc(ctx, (size_t)id->nnz + 1, sizeof *s->inner_slot);
   s->drow = jn_calloc(ctx, (size_t)s->nt * (size_t)ns + 1, sizeof *s->drow);
   s->dslot = jn_calloc(ctx, (size_t)s->nt + 1, sizeof *s->dslot);
-  if (!s->inner_slot || !s->drow || !s->dslot) goto nomem;
+  if (!s->inner_slot || !s->drow || !s->dslot) goto cleanup;
   for (int c = 0; c < ns; c++)
     for (int p = id->colptr[c]; p < id->colptr[c + 1]; p++)
       s->inner_slot[p] = slot_of(s, id->rowind[p], c);
@@ -728,11 +728,12 @@ static int build_pattern(jn_ctx *ctx, hyb_sys *s) {
       s->drow[(size_t)r * ns + c] = slot_of(s, n + s->tcoord[r], c);
     s->dslot[r] = s->diss ? slot_of(s, 2 * n, n + s->tcoord[r]) : -1;
   }
+  status = JN_OK;
+
+cleanup:
   jn_dealloc(ctx, mark);
-  return JN_OK;
-nomem:
-  jn_dealloc(ctx, mark);
-  return jn_fail(ctx, JN_ERR_NOMEM, "out of memory building the Jacobian pattern");
+  if (status != JN_OK) jn_fail(ctx, status, "out of memory building the Jacobian pattern");
+  return status;
 }
 
 static char *guard_name(jn_ctx *ctx, const char *element, const char *suffix) {
