@@ -27,5 +27,9 @@ int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char 
   "friction, friction_static (dry friction, N), gap or gap_compression, gap_rebound, "             \
   "restitution, stop_preload (rigid stop)"
 int jn_kv_hybrid(jn_kv *kv, const char *section, jn_mech *mech, int e);
+/* The stops of [section]: gap_compression, gap_rebound (> 0, each optional) and the stop
+ * spring stop_k1 .. stop_k9 (>= 0); a gap needs a stop spring and a stop spring a gap. */
+#define JN_KV_STOP_KEYS "gap_compression, gap_rebound, stop_k1 .. stop_k9 (stops)"
+int jn_kv_stops(jn_kv *kv, const char *section, jn_law *law);
 
 #endif

@@ -38,9 +38,13 @@ static int stop_keys(jn_kv *kv, const char *section, jn_mech *mech, int e) {
   int any = 0, status;
   for (int i = 0; i < 5; i++)
     any |= (k[i] = given(kv, section, keys[i])) != NULL;
-  /* the gaps without restitution (or a preload) are a bump stop's, with its stop spring */
-  if (!any || (!k[3] && !k[4])) return JN_OK;
-  if (!k[3]) return jn_kv_fail(kv, k[4], "stop_preload is a rigid stop's: it needs restitution");
+  if (!any) return JN_OK;
+  if (!k[3]) {
+    if (k[4]) return jn_kv_fail(kv, k[4], "stop_preload is a rigid stop's: it needs restitution");
+    if (k[0])
+      return jn_kv_fail(kv, k[0], "a rigid stop needs restitution (0 <= e < 1) besides its gap");
+    return JN_OK; /* gap_compression / gap_rebound alone: a soft stop's (jn_kv_stops) */
+  }
   if (k[0] && (k[1] || k[2]))
     return jn_kv_fail(kv, k[0], "give gap (both sides) or gap_compression / gap_rebound, not both");
   if (!k[0] && !k[1] && !k[2])

@@ -13,9 +13,13 @@ jn_add_test(test_kernel)
 jn_add_test(test_guards)
 # Rigid stops with impacts and Zeno, dry friction with stick-slip: closed forms (issue 15).
 jn_add_test(test_hybrid)
+# Bump and rebound stops: force, potential, Jacobian on both sides, energy conservation.
+jn_add_test(test_stops)
 jn_add_test(test_events)
 # Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
 jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
+# The CSV writers' fast %.15g against the C library's
+jn_add_test(test_numfmt ${PROJECT_SOURCE_DIR}/cli/numfmt.c)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)
 jn_add_test(test_models)
@@ -58,6 +62,7 @@ add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TAR
 add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<TARGET_FILE:jounce>)
 # The command layer (issue 12 item 4): one integer parser, --json [FILE], shared names.
 add_test(NAME cli_options COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/options.sh $<TARGET_FILE:jounce>)
+add_test(NAME cli_warnings COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/warnings.sh $<TARGET_FILE:jounce>)
 jn_add_test(test_skeleton)
 # forced response: closed forms, finite-difference monodromy, saltation with and without a reset
 jn_add_test(test_frc)
@@ -142,7 +147,11 @@ add_test(NAME peer_road_file
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_file.py $<TARGET_FILE:jounce>)
 add_test(NAME peer_road_full_car
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_full_car.py $<TARGET_FILE:jounce>)
+# jounce ride: bad input, the figures against the static load, the series and the body point.
+add_test(NAME cli_ride COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/ride.sh $<TARGET_FILE:jounce>)
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
+# Stops, valves, anti-roll bars, the quarter car tyre (issue 15): bad keys, events, show.
+add_test(NAME cli_laws COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/laws.sh $<TARGET_FILE:jounce>)
 # Issue 15 item 6: the quarter car over an ISO 8608 class C road at 20 m/s, passive and with
 # switched semi-active dampers, against the exact (matrix-exponential) solution of the hybrid
 # system with its own event location: 1e-7 m, switch times 1e-8 s.
