@@ -5,7 +5,6 @@
  * carries at rest). `restitution` is what makes the gaps a rigid stop's: without it they
  * belong to a bump stop (stop_k1, ...: models/law_stop.c). Each message names its key. */
 #include <math.h>
-#include <stdio.h>
 
 #include "models/builders.h"
 #include "models/hybrid.h"
