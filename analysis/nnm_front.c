@@ -75,6 +75,7 @@ static void scaled_laws(const jn_mech *m, const jn_bits *bits, double w, jn_elaw
     k->c1 = l->c1 / w;
     k->c3 = l->c3 * w;
     k->f0 = l->f0 / (w * w);
+    k->d0 = l->d0 / (w * w);
   }
   for (int i = 0; i < n; i++)
     A[(n + i) * N + i] = 1.0;

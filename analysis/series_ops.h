@@ -57,6 +57,7 @@ void SR(law)(const jn_series_space *s, const jn_elaw *l, const SR_T *U, const SR
              SR_T *tmp, int d) {
   SR(poly)(s, l->k, JN_SPRING_MAX_DEGREE, U, out, tmp, d);
   out[0] += l->f0;
+  out[0] += l->d0;
   for (int i = 0; i < s->nmono; i++)
     out[i] += l->c1 * V[i];
   if (l->c3 != 0.0) {

@@ -23,6 +23,9 @@ int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char 
 
 /* The stops of [section]: gap_compression, gap_rebound (> 0, each optional) and the stop
  * spring stop_k1 .. stop_k9 (>= 0); a gap needs a stop spring and a stop spring a gap. */
+#define JN_KV_VALVE_KEYS                                                                           \
+  "knee1_compression, slope2_compression, knee2_compression, slope3_compression, knee1_rebound, "  \
+  "slope2_rebound, knee2_rebound, slope3_rebound (valve)"
 #define JN_KV_STOP_KEYS "gap_compression, gap_rebound, stop_k1 .. stop_k9 (stops)"
 int jn_kv_stops(jn_kv *kv, const char *section, jn_law *law);
 

@@ -14,8 +14,8 @@
 #include <string.h>
 
 #define FC_DAMPER_KEYS                                                                             \
-  "damper (linear|piecewise-linear|piecewise-cubic), c (linear), c1_compression, c1_rebound, "     \
-  "c3_compression, c3_rebound (piecewise-cubic)"
+  "damper (linear|piecewise-linear|piecewise-cubic|valve), c (linear), c1_compression, "           \
+  "c1_rebound, c3_compression, c3_rebound (piecewise-cubic), " JN_KV_VALVE_KEYS
 
 static const char *fc_known(const char *section) {
   static const struct {
@@ -45,7 +45,8 @@ static int read_axle(jn_kv *kv, const char *section, jn_law *law, double *mass) 
              jn_kv_number(kv, section, odd[i], -HUGE_VAL, HUGE_VAL, 0, 0.0, &law->k[3 + 2 * i])))
       return status;
   if ((status = jn_kv_stops(kv, section, law))) return status;
-  return jn_kv_damper(kv, section, "damper", "linear|piecewise-linear|piecewise-cubic", NULL, law);
+  return jn_kv_damper(kv, section, "damper", "linear|piecewise-linear|piecewise-cubic|valve", NULL,
+                      law);
 }
 
 static int fc_build(jn_kv *kv, jn_mech **out) {

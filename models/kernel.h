@@ -12,11 +12,14 @@
 #include "jounce/mech.h"
 
 /* The law of one element in one state of its guards (a damper side, a valve stage, in or off
- * a stop, lifted), as the kernel evaluates it: F = f0 + sum_{p=1..deg} k[p] U^p + V (c1 + c3 V^2).
- * A lifted contact is the law with only f0 = preload. */
+ * a stop, lifted), as the kernel evaluates it:
+ *     F = f0 + sum_{p=1..deg} k[p] U^p + d0 + V (c1 + c3 V^2),
+ * f0 the constant of the spring side (a stop's expansion, a lifted contact's preload: stored
+ * energy) and d0 that of the damper side (a valve stage's intercept: dissipated with V). A
+ * lifted contact is the law with only f0 = preload. */
 typedef struct {
   double k[JN_SPRING_MAX_DEGREE + 1]; /* k[0] is 0 */
-  double c1, c3, f0;
+  double c1, c3, f0, d0;
   int deg; /* the highest non-zero spring degree (0: no spring) */
 } jn_elaw;
 
@@ -41,7 +44,7 @@ static inline double jn_elaw_spring(const jn_elaw *l, double U) {
 
 /* The effective law's force, dF/dU and dF/dV: the only place these are written. */
 static inline double jn_elaw_force(const jn_elaw *l, double U, double V) {
-  return l->f0 + (jn_elaw_spring(l, U) + V * (l->c1 + l->c3 * V * V));
+  return l->f0 + (jn_elaw_spring(l, U) + (l->d0 + V * (l->c1 + l->c3 * V * V)));
 }
 static inline double jn_elaw_dU(const jn_elaw *l, double U) {
   double s = 0.0;
@@ -50,9 +53,9 @@ static inline double jn_elaw_dU(const jn_elaw *l, double U) {
   return s + l->k[1];
 }
 static inline double jn_elaw_dV(const jn_elaw *l, double V) { return l->c1 + 3.0 * l->c3 * V * V; }
-/* The damper part alone, V (c1 + c3 V^2). */
+/* The damper part alone, d0 + V (c1 + c3 V^2). */
 static inline double jn_elaw_damper(const jn_elaw *l, double V) {
-  return V * (l->c1 + l->c3 * V * V);
+  return l->d0 + V * (l->c1 + l->c3 * V * V);
 }
 
 /* A guard of an element, as its law declares it: g = sign (row . x + road) - c (on = ON_X,

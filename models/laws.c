@@ -77,11 +77,12 @@ static const jn_law_kind law_pwl = {"piecewise-linear", check_pwl, jn_law_damper
 static const jn_law_kind law_pwc = {"piecewise-cubic", check_any, jn_law_damper_guard,
                                     decode_direct, linearize_mean};
 extern const jn_law_kind jn_law_stiffening; /* models/law_stiffening.c */
+extern const jn_law_kind jn_law_valve;      /* models/law_valve.c */
 
 /* The law id (jn_damper_law) is the position in this table; the built-in ones are named in
  * jounce/mech.h, a law added here is found by its name (jn_damper_law_from_name). */
 static const jn_law_kind *const kinds[] = {
-    &law_none, &law_linear, &law_pwl, &law_pwc, &jn_law_stiffening,
+    &law_none, &law_linear, &law_pwl, &law_pwc, &jn_law_stiffening, &jn_law_valve,
 };
 #define N_KINDS ((int)(sizeof kinds / sizeof *kinds))
 
@@ -160,6 +161,23 @@ static unsigned side_state(const jn_law *law, int rebound) {
 double jn_law_force(const jn_law *law, double U, double V, int rebound) {
   jn_elaw l;
   jn_law_decode(law, side_state(law, rebound), &l);
+  return jn_elaw_force(&l, U, V);
+}
+
+double jn_law_force_at(const jn_law *law, double U, double V) {
+  jn_guard g[JN_ELEMENT_MAX_GUARDS];
+  int ng = jn_law_guards(law, g);
+  unsigned state = 0;
+  for (int i = 0; i < ng; i++) {
+    double x = g[i].on == JN_GUARD_ON_X ? U : V, gv;
+    if (g[i].on == JN_GUARD_ON_LOAD)
+      gv = -jn_law_contact_load(law, U);
+    else
+      gv = g[i].row ? -1.0 : g[i].sign * x - g[i].c; /* an auxiliary row: unknown here */
+    if (gv >= 0) state |= 1u << i;
+  }
+  jn_elaw l;
+  jn_law_decode(law, state, &l);
   return jn_elaw_force(&l, U, V);
 }
 

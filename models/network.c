@@ -17,8 +17,9 @@ static const char *net_known(const char *section) {
   if (strncmp(section, "mass.", 5) == 0) return "mass";
   if (strncmp(section, "element.", 8) == 0)
     return "between (two mass names, or a mass name and 'ground' or 'road'), k1 .. k9, damper "
-           "(none|linear|piecewise-linear|piecewise-cubic), c (linear), c1_compression, "
-           "c1_rebound, c3_compression, c3_rebound (piecewise-cubic), " JN_KV_STOP_KEYS;
+           "(none|linear|piecewise-linear|piecewise-cubic|valve), c (linear), c1_compression, "
+           "c1_rebound, c3_compression, c3_rebound (piecewise-cubic), " JN_KV_VALVE_KEYS
+           ", " JN_KV_STOP_KEYS;
   return NULL;
 }
 
@@ -231,7 +232,7 @@ static int net_build(jn_kv *kv, jn_mech **out) {
     }
     if (status == JN_OK) status = jn_kv_stops(kv, sec, &law);
     if (status == JN_OK)
-      status = jn_kv_damper(kv, sec, "damper", "none|linear|piecewise-linear|piecewise-cubic",
+      status = jn_kv_damper(kv, sec, "damper", "none|linear|piecewise-linear|piecewise-cubic|valve",
                             "none", &law);
     if (status == JN_OK) status = jn_mech_add_element(mech, sec + 8, nterms, coord, coef, &law);
     if (status == JN_OK && rcoef != 0)

@@ -17,8 +17,9 @@ static const char *qc_known(const char *section) {
            {"wheel", "mass"},
            {"tyre", "stiffness"},
            {"spring", "law (linear|cubic), k1, k3 (cubic), " JN_KV_STOP_KEYS},
-           {"damper", "law (linear|piecewise-linear|piecewise-cubic), c (linear), c1_compression, "
-                      "c1_rebound, c3_compression, c3_rebound (piecewise-cubic)"}};
+           {"damper", "law (linear|piecewise-linear|piecewise-cubic|valve), c (linear), "
+                      "c1_compression, c1_rebound, c3_compression, c3_rebound "
+                      "(piecewise-cubic), " JN_KV_VALVE_KEYS}};
   for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
     if (strcmp(section, k[i].section) == 0) return k[i].keys;
   return NULL;
@@ -41,8 +42,8 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
       (status = jn_kv_number(kv, "spring", "k3", -HUGE_VAL, HUGE_VAL, 1, 0, &susp.k[3])))
     return status;
   if ((status = jn_kv_stops(kv, "spring", &susp)) ||
-      (status = jn_kv_damper(kv, "damper", "law", "linear|piecewise-linear|piecewise-cubic", NULL,
-                             &susp)))
+      (status = jn_kv_damper(kv, "damper", "law", "linear|piecewise-linear|piecewise-cubic|valve",
+                             NULL, &susp)))
     return status;
   tyre.k[1] = ct;
   tyre.damper = JN_DAMPER_NONE;

@@ -284,6 +284,35 @@ int jn_model_write_ini(const jn_model *model, FILE *f) {
   jn_dealloc(model->ctx, order);
   return ferror(f) ? JN_ERR_IO : JN_OK;
 }
+/* The valve's keys: per side the bleed slope c1_<side>, then optionally knee1_<side> with
+ * slope2_<side>, and beyond it knee2_<side> with slope3_<side> (a knee needs its slope, a
+ * second knee the first one below it). */
+static int kv_valve(jn_kv *kv, const char *section, jn_law *law) {
+  static const char *const side[2] = {"compression", "rebound"};
+  int status;
+  for (int b = 0; b < 2; b++) {
+    char key[32];
+    snprintf(key, sizeof key, "c1_%s", side[b]);
+    if ((status = jn_kv_number(kv, section, key, 0, HUGE_VAL, 1, 0, &law->c1[b]))) return status;
+    double below = 0.0;
+    for (int i = 0; i < 2; i++) {
+      snprintf(key, sizeof key, "knee%d_%s", i + 1, side[b]);
+      jn_kv_entry *e = jn_kv_find(kv, section, key);
+      if (!e) break;
+      if ((status =
+               jn_kv_number(kv, section, key, JN_KV_POSITIVE, HUGE_VAL, 1, 0, &law->knee[b][i])))
+        return status;
+      if (!(law->knee[b][i] > below))
+        return jn_kv_fail(kv, e, "knee 2 must lie beyond knee 1 (%g m/s)", below);
+      below = law->knee[b][i];
+      snprintf(key, sizeof key, "slope%d_%s", i + 2, side[b]);
+      if ((status = jn_kv_number(kv, section, key, 0, HUGE_VAL, 1, 0, &law->slope[b][i])))
+        return status;
+    }
+  }
+  return JN_OK;
+}
+
 int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char *laws,
                  const char *dflt, jn_law *law) {
   const char *name;
@@ -306,7 +335,9 @@ int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char 
     if ((status = jn_kv_number(kv, section, "c3_compression", 0, HUGE_VAL, 1, 0, &law->c3[0])))
       return status;
     return jn_kv_number(kv, section, "c3_rebound", 0, HUGE_VAL, 1, 0, &law->c3[1]);
+  default: break;
   }
+  if (strcmp(name, "valve") == 0) return kv_valve(kv, section, law);
   return JN_ERR_INTERNAL;
 }
 

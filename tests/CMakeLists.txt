@@ -13,6 +13,8 @@ jn_add_test(test_kernel)
 jn_add_test(test_guards)
 # Bump and rebound stops: force, potential, Jacobian on both sides, energy conservation.
 jn_add_test(test_stops)
+# Multi-stage valve dampers: closed form, knees, Jacobian per stage, energy balance.
+jn_add_test(test_valve)
 jn_add_test(test_events)
 # Crossings inside one step (a guard out and back): closed form, and the benchmark's chain
 jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)

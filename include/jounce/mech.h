@@ -51,8 +51,17 @@ typedef struct {
    * the element's force; gap[b] = 0 is no stop on that side. Each stop is a position guard. */
   double gap[2];
   double stop_k[JN_SPRING_MAX_DEGREE + 1];
+  /* The "valve" damper law (multi-stage, piecewise linear in V): on side b (0 compression,
+   * 1 rebound) slope c1[b] up to the knee |V| = knee[b][0], then slope[b][0] up to
+   * |V| = knee[b][1], then slope[b][1]; continuous at the knees, odd in V per side. A knee of
+   * 0 is no knee (0 < knee[b][0] < knee[b][1] where both are given). Zero for other laws. */
+  double knee[2][2], slope[2][2];
 } jn_law;
 
+/* The element force at (U, V) in the state its guards are in there (each bit set where its
+ * guard is >= 0: the valve's stage, a stop, a lifted contact), for a law whose guards read
+ * only its own U and V. */
+JN_API double jn_law_force_at(const jn_law *law, double U, double V);
 /* The element force and its partial derivatives, in damper branch `rebound` (0 or 1). */
 JN_API double jn_law_force(const jn_law *law, double U, double V, int rebound);
 JN_API double jn_law_dF_dU(const jn_law *law, double U);

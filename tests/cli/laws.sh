@@ -8,11 +8,16 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 Q="--model quarter-car-pwl --t-end 0.5"
 STOP="--set spring.gap_compression=0.03 --set spring.stop_k1=2e5 --set spring.stop_k3=1e9"
+VALVE="--set damper.law=valve --set damper.knee1_rebound=0.1 --set damper.slope2_rebound=2500"
 for a in "--set spring.gap_compression=0.03|spring.gap_compression=0.03: a stop needs a stop spring" \
          "--set spring.stop_k3=1e9|spring.stop_k3=1e9: a stop spring needs gap_compression" \
          "--set spring.gap_rebound=0 --set spring.stop_k1=1|spring.gap_rebound=0: .*allowed > 0" \
          "--set spring.gap_rebound=0.1 --set spring.stop_k1=-5|spring.stop_k1=-5: .*allowed >= 0" \
-         "--set spring.stop_k0=5|spring.stop_k0=5: unknown key"; do
+         "--set spring.stop_k0=5|spring.stop_k0=5: unknown key" \
+         "--set damper.law=valve --set damper.knee1_compression=0.05|damper.slope2_compression: missing" \
+         "$VALVE --set damper.knee2_rebound=0.05 --set damper.slope3_rebound=1|damper.knee2_rebound=0.05: knee 2 must lie beyond knee 1" \
+         "--set damper.law=valve --set damper.knee2_rebound=0.3|damper.knee2_rebound=0.3: unknown key" \
+         "--set damper.knee1_rebound=0.3|damper.knee1_rebound=0.3: unknown key"; do
   args=${a%%|*} pat=${a#*|}
   # shellcheck disable=SC2086
   expect 2 "$pat" -- "$J" simulate $Q $args --out "$tmp/x.csv"
@@ -25,6 +30,15 @@ if "$J" simulate $Q $STOP --ic x1=0.1 --events "$tmp/ev.csv" --out "$tmp/a.csv" 
   pass=$((pass + 1))
 else
   fail=$((fail + 1)); echo "FAIL: a run into the bump stop does not enter and leave it"
+fi
+# a valve run crosses its rebound knee both ways
+# shellcheck disable=SC2086
+if "$J" simulate --model quarter-car-pwl --t-end 1 $VALVE --ic x1=0.05 --events "$tmp/ev.csv" --out "$tmp/v.csv" >/dev/null &&
+   grep -q 'suspension_knee1_rebound,rising' "$tmp/ev.csv" &&
+   grep -q 'suspension_knee1_rebound,falling' "$tmp/ev.csv"; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: a valve run does not cross its knee"
 fi
 # show prints the stop keys, and the printed model gives the same run
 # shellcheck disable=SC2086
