@@ -83,15 +83,17 @@ typedef struct {
   char plot_data[4096];
 } sim_args;
 
-enum { OPT_EVENTS = CLI_OWN, OPT_ROAD, OPT_SPEED };
+enum { OPT_EVENTS = CLI_OWN, OPT_ROAD, OPT_SPEED, OPT_FORCE };
 
 static const struct option own_options[] = {{"events", required_argument, 0, OPT_EVENTS},
                                             {"road", required_argument, 0, OPT_ROAD},
                                             {"speed", required_argument, 0, OPT_SPEED},
+                                            {"force", required_argument, 0, OPT_FORCE},
                                             {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   sim_args *a = args;
+  if (code == OPT_FORCE) return cli_force_option(&a->road, arg);
   if (code != OPT_EVENTS) return cli_road_option(&a->road, "simulate", code == OPT_SPEED, arg);
   a->events = arg;
   return EXIT_OK;
@@ -108,10 +110,11 @@ static int check(void *args) {
   return EXIT_OK;
 }
 
-/* The --road list is argv's; only the list itself was allocated. */
+/* The --road and --force lists are argv's; only the lists themselves were allocated. */
 static void release(void *args) {
   sim_args *a = args;
   free((void *)a->road.specs);
+  free((void *)a->road.forces);
 }
 
 /* A branch for the summary: the int, or for wide branches their text (jounce/system.h). */

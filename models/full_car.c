@@ -44,7 +44,7 @@ static int read_axle(jn_kv *kv, const char *section, jn_law *law, double *mass) 
     if ((status =
              jn_kv_number(kv, section, odd[i], -HUGE_VAL, HUGE_VAL, 0, 0.0, &law->k[3 + 2 * i])))
       return status;
-  if ((status = jn_kv_stops(kv, section, law))) return status;
+  if ((status = jn_kv_stops(kv, section, 0, law))) return status;
   return jn_kv_damper(kv, section, "damper", "linear|piecewise-linear|piecewise-cubic|valve", NULL,
                       law);
 }

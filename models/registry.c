@@ -341,31 +341,51 @@ int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char 
   return JN_ERR_INTERNAL;
 }
 
-int jn_kv_stops(jn_kv *kv, const char *section, jn_law *law) {
+/* The first stop_k<p> key of [section], or NULL. */
+static jn_kv_entry *stop_spring_key(jn_kv *kv, const char *section) {
+  for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p++) {
+    char key[16];
+    snprintf(key, sizeof key, "stop_k%d", p);
+    jn_kv_entry *e = jn_kv_find(kv, section, key);
+    if (e) return e;
+  }
+  return NULL;
+}
+
+int jn_kv_has_stop_spring(jn_kv *kv, const char *section) {
+  return stop_spring_key(kv, section) != NULL;
+}
+
+int jn_kv_stops(jn_kv *kv, const char *section, int rigid_here, jn_law *law) {
   static const char *const gap[2] = {"gap_compression", "gap_rebound"};
+  jn_kv_entry *gap_key = jn_kv_find(kv, section, gap[0]), *spring = stop_spring_key(kv, section);
+  jn_kv_entry *rigid = rigid_here ? jn_kv_find(kv, section, "restitution") : NULL;
   int status;
+  if (!gap_key) gap_key = jn_kv_find(kv, section, gap[1]);
+  if (!spring) {
+    if (!gap_key || rigid) return JN_OK; /* no stop, or a rigid one (models/hybrid_keys.c) */
+    return jn_kv_fail(kv, gap_key,
+                      rigid_here ? "a stop needs a stop spring (stop_k1, stop_k3, ... > 0) or, "
+                                   "for a rigid stop, restitution"
+                                 : "a stop needs a stop spring (stop_k1, stop_k3, ... > 0)");
+  }
+  if (rigid)
+    return jn_kv_fail(kv, rigid,
+                      "a stop is compliant (stop_k1 .. stop_k9) or rigid (restitution), not both");
+  if (!gap_key)
+    return jn_kv_fail(kv, spring, "a stop spring needs gap_compression and/or gap_rebound");
   for (int b = 0; b < 2; b++)
     if ((status =
              jn_kv_number(kv, section, gap[b], JN_KV_POSITIVE, HUGE_VAL, 0, 0.0, &law->gap[b])))
       return status;
+  int any = 0;
   for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p++) {
     char key[16];
     snprintf(key, sizeof key, "stop_k%d", p);
     if ((status = jn_kv_number(kv, section, key, 0, HUGE_VAL, 0, 0.0, &law->stop_k[p])))
       return status;
+    any |= law->stop_k[p] != 0;
   }
-  /* a gap without a spring, or a spring without a gap: named by the first key given */
-  const jn_kv_entry *gap_key = NULL, *spring_key = NULL;
-  for (int b = 0; b < 2 && !gap_key; b++)
-    gap_key = jn_kv_find(kv, section, gap[b]);
-  for (int p = 1; p <= JN_SPRING_MAX_DEGREE && !spring_key; p++) {
-    char key[16];
-    snprintf(key, sizeof key, "stop_k%d", p);
-    if (law->stop_k[p] != 0) spring_key = jn_kv_find(kv, section, key);
-  }
-  if (gap_key && !spring_key)
-    return jn_kv_fail(kv, gap_key, "a stop needs a stop spring (stop_k1, stop_k3, ... > 0)");
-  if (spring_key && !gap_key)
-    return jn_kv_fail(kv, spring_key, "a stop spring needs gap_compression and/or gap_rebound");
+  if (!any) return jn_kv_fail(kv, spring, "a stop needs a stop spring (stop_k1, stop_k3, ... > 0)");
   return JN_OK;
 }
