@@ -32,6 +32,9 @@ int jn_kv_stops(jn_kv *kv, const char *section, int rigid_here, jn_law *law);
 /* Non-zero when [section] gives a stop spring: its gaps are then a compliant stop's (above),
  * not a rigid one's (jn_kv_hybrid). rigid_here: the section may also hold a rigid stop. */
 int jn_kv_has_stop_spring(jn_kv *kv, const char *section);
+/* [tyre] contact = bilateral (default) | unilateral, and for a unilateral one gravity (m/s^2,
+ * default 9.81, which then joins the model's keys so that jounce show prints it). */
+int jn_kv_contact(jn_kv *kv, int *unilateral, double *g);
 
 /* Rigid stops and dry friction on element e, from the keys JN_KV_HYBRID_KEYS of [section]
  * (models/hybrid_keys.c); nothing when none is given. */

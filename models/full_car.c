@@ -20,24 +20,27 @@
 static const char *fc_known(const char *section) {
   static const struct {
     const char *section, *keys;
-  } k[] = {{"model", "type"},
-           {"body", "mass, pitch_inertia, roll_inertia"},
-           {"geometry", "l1, l2 (centre of gravity to front / rear axle), d1, d2 (front / rear "
-                        "half track)"},
-           {"front", "unsprung_mass, k1, k3, k5, k7, " JN_KV_STOP_KEYS ", " FC_DAMPER_KEYS},
-           {"rear", "unsprung_mass, k1, k3, k5, k7, " JN_KV_STOP_KEYS ", " FC_DAMPER_KEYS},
-           {"tyre", "stiffness, contact (bilateral|unilateral), gravity (unilateral)"}};
+  } k[] = {
+      {"model", "type"},
+      {"body", "mass, pitch_inertia, roll_inertia"},
+      {"geometry", "l1, l2 (centre of gravity to front / rear axle), d1, d2 (front / rear "
+                   "half track)"},
+      {"front", "unsprung_mass, k1, k3, k5, k7, antiroll, " JN_KV_STOP_KEYS ", " FC_DAMPER_KEYS},
+      {"rear", "unsprung_mass, k1, k3, k5, k7, antiroll, " JN_KV_STOP_KEYS ", " FC_DAMPER_KEYS},
+      {"tyre", "stiffness, contact (bilateral|unilateral), gravity (unilateral)"}};
   for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
     if (strcmp(section, k[i].section) == 0) return k[i].keys;
   return NULL;
 }
 
-/* One axle's corner law and unsprung mass from [front] or [rear]. */
-static int read_axle(jn_kv *kv, const char *section, jn_law *law, double *mass) {
+/* One axle's corner law, unsprung mass and anti-roll bar rate (0: none) from [front] or
+ * [rear]. */
+static int read_axle(jn_kv *kv, const char *section, jn_law *law, double *mass, double *bar) {
   int status;
   static const char *const odd[3] = {"k3", "k5", "k7"};
   memset(law, 0, sizeof *law);
   if ((status = jn_kv_number(kv, section, "unsprung_mass", JN_KV_POSITIVE, HUGE_VAL, 1, 0, mass)) ||
+      (status = jn_kv_number(kv, section, "antiroll", JN_KV_POSITIVE, HUGE_VAL, 0, 0.0, bar)) ||
       (status = jn_kv_number(kv, section, "k1", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &law->k[1])))
     return status;
   for (int i = 0; i < 3; i++)
@@ -51,8 +54,8 @@ static int read_axle(jn_kv *kv, const char *section, jn_law *law, double *mass) 
 
 static int fc_build(jn_kv *kv, jn_mech **out) {
   int status;
-  double M, Ip, Ir, l1, l2, d1, d2, m[2], ct, g = 9.81;
-  const char *contact;
+  double M, Ip, Ir, l1, l2, d1, d2, m[2], bar[2], ct, g = 9.81;
+  int unilateral;
   jn_law axle[2], tyre[2];
   jn_mech *mech = NULL;
   *out = NULL;
@@ -63,18 +66,10 @@ static int fc_build(jn_kv *kv, jn_mech **out) {
       (status = jn_kv_number(kv, "geometry", "l2", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &l2)) ||
       (status = jn_kv_number(kv, "geometry", "d1", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &d1)) ||
       (status = jn_kv_number(kv, "geometry", "d2", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &d2)) ||
-      (status = read_axle(kv, "front", &axle[0], &m[0])) ||
-      (status = read_axle(kv, "rear", &axle[1], &m[1])) ||
+      (status = read_axle(kv, "front", &axle[0], &m[0], &bar[0])) ||
+      (status = read_axle(kv, "rear", &axle[1], &m[1], &bar[1])) ||
       (status = jn_kv_number(kv, "tyre", "stiffness", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &ct)) ||
-      (status = jn_kv_word(kv, "tyre", "contact", "bilateral|unilateral", "bilateral", &contact)))
-    return status;
-  int unilateral = strcmp(contact, "unilateral") == 0;
-  /* the default gravity joins the model's keys, so that jounce show prints what was used */
-  if (unilateral && !jn_kv_find(kv, "tyre", "gravity") &&
-      (status = jn_kv_set(kv, "tyre.gravity=9.81")))
-    return status;
-  if (unilateral &&
-      (status = jn_kv_number(kv, "tyre", "gravity", JN_KV_POSITIVE, HUGE_VAL, 0, 9.81, &g)))
+      (status = jn_kv_contact(kv, &unilateral, &g)))
     return status;
   if ((status = jn_kv_check_unused(kv, fc_known))) return status;
   for (int a = 0; a < 2; a++) {
@@ -115,6 +110,20 @@ static int fc_build(jn_kv *kv, jn_mech **out) {
     if (status == JN_OK)
       status = jn_mech_set_element_road(mech, 4 + c, -1.0, c % 2 ? JN_TRACK_RIGHT : JN_TRACK_LEFT,
                                         c < 2 ? 0.0 : l1 + l2);
+  }
+  /* Anti-roll bars, after every other element so that guards and branches keep their numbers:
+   * an element on U_left - U_right = 2 d beta - x_left + x_right (H_left - H_right = [0, 0, 2 d])
+   * with stiffness bar / 2, so that in pure roll (U_right = -U_left) each wheel feels bar
+   * times its own deflection, the bar's rate at the wheel, and in heave nothing. */
+  for (int a = 0; a < 2 && status == JN_OK; a++) {
+    if (bar[a] == 0) continue;
+    const int coord[3] = {2, 3 + 2 * a, 4 + 2 * a};
+    const double coef[3] = {2 * (a ? d2 : d1), -1.0, 1.0};
+    jn_law law = {0};
+    law.k[1] = 0.5 * bar[a];
+    law.damper = JN_DAMPER_NONE;
+    status =
+        jn_mech_add_element(mech, a ? "antiroll_rear" : "antiroll_front", 3, coord, coef, &law);
   }
   if (status != JN_OK) {
     jn_mech_free(mech);

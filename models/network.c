@@ -16,7 +16,8 @@ static const char *net_known(const char *section) {
   if (strcmp(section, "model") == 0) return "type";
   if (strncmp(section, "mass.", 5) == 0) return "mass";
   if (strncmp(section, "element.", 8) == 0)
-    return "between (two mass names, or a mass name and 'ground' or 'road'), k1 .. k9, damper "
+    return "between (two mass names, or a mass name and 'ground' or 'road') or combination "
+           "(coefficient and mass pairs), k1 .. k9, damper "
            "(none|linear|piecewise-linear|piecewise-cubic|valve), c (linear), c1_compression, "
            "c1_rebound, c3_compression, c3_rebound (piecewise-cubic), " JN_KV_VALVE_KEYS
            ", " JN_KV_STOP_KEYS ", " JN_KV_HYBRID_KEYS;
@@ -161,10 +162,55 @@ static int parse_between(jn_kv *kv, jn_kv_entry *e, const int *mass_coord, int *
   return JN_OK;
 }
 
+/* "c1 A c2 B ...": an element on the linear combination U = c1 x_A + c2 x_B + ... of masses
+ * (an anti-roll bar between two corners, a lever): coefficients finite and non-zero, each mass
+ * once, at most n terms. */
+static int parse_combination(jn_kv *kv, jn_kv_entry *e, const int *mass_coord, int n, int *coord,
+                             double *coef, int *nterms) {
+  const char *p = e->value;
+  *nterms = 0;
+  for (;;) {
+    char tok[2][JN_NAME_MAX + 1];
+    int got = 0;
+    for (; got < 2; got++) {
+      while (*p == ' ' || *p == '\t')
+        p++;
+      size_t len = strcspn(p, " \t");
+      if (!len) break;
+      if (len > JN_NAME_MAX) return jn_kv_fail(kv, e, "'%.*s': too long", (int)len, p);
+      memcpy(tok[got], p, len);
+      tok[got][len] = '\0';
+      p += len;
+    }
+    if (got == 0) break;
+    char *end;
+    double c = strtod(tok[0], &end);
+    if (got == 1 || *end || end == tok[0] || !isfinite(c) || c == 0)
+      return jn_kv_fail(kv, e,
+                        "'%s': expected pairs of a non-zero coefficient and a mass name, e.g. "
+                        "'1 left -1 right'",
+                        e->value);
+    char sec[JN_NAME_MAX + 8];
+    snprintf(sec, sizeof sec, "mass.%s", tok[1]);
+    jn_kv_entry *me = jn_kv_find(kv, sec, "mass");
+    int idx = me ? mass_coord[me - kv->e] : -1;
+    if (idx < 0) return jn_kv_fail(kv, e, "no mass called '%s' (define [mass.%s])", tok[1], tok[1]);
+    for (int k = 0; k < *nterms; k++)
+      if (coord[k] == idx) return jn_kv_fail(kv, e, "mass '%s' appears twice", tok[1]);
+    if (*nterms == n) return jn_kv_fail(kv, e, "more terms than masses");
+    coord[*nterms] = idx;
+    coef[(*nterms)++] = c;
+  }
+  if (*nterms == 0)
+    return jn_kv_fail(kv, e, "empty: expected pairs of a coefficient and a mass name");
+  return JN_OK;
+}
+
 static int net_build(jn_kv *kv, jn_mech **out) {
   int status = JN_OK, n = 0;
   jn_mech *mech = NULL;
-  int *mass_coord = NULL, *mass_entry = NULL;
+  int *mass_coord = NULL, *mass_entry = NULL, *coord = NULL;
+  double *coef = NULL;
   *out = NULL;
   if (!(mass_coord = jn_alloc(kv->ctx, ((size_t)kv->n + 1) * sizeof *mass_coord)) ||
       !(mass_entry = jn_alloc(kv->ctx, ((size_t)kv->n + 1) * sizeof *mass_entry))) {
@@ -191,6 +237,11 @@ static int net_build(jn_kv *kv, jn_mech **out) {
   }
   if ((status = check_names(kv, mass_entry, n)) || (status = jn_mech_create(kv->ctx, n, &mech)))
     goto cleanup;
+  if (!(coord = jn_alloc(kv->ctx, ((size_t)n + 2) * sizeof *coord)) ||
+      !(coef = jn_alloc(kv->ctx, ((size_t)n + 2) * sizeof *coef))) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
   for (int c = 0; c < n && status == JN_OK; c++) {
     const jn_kv_entry *e = &kv->e[mass_entry[c]];
     double mass;
@@ -212,19 +263,26 @@ static int net_build(jn_kv *kv, jn_mech **out) {
       break;
     }
     jn_kv_entry *between = jn_kv_find(kv, sec, "between");
-    if (!between) {
-      status = jn_kv_fail(kv, e,
-                          "[%s] has no key 'between' (two mass names, or a mass name and "
-                          "'ground')",
+    jn_kv_entry *comb = jn_kv_find(kv, sec, "combination");
+    if (!between == !comb) {
+      status = jn_kv_fail(kv, between ? between : e,
+                          between ? "give between or combination, not both"
+                                  : "[%s] has no key 'between' (two mass names, or a mass name "
+                                    "and 'ground') or 'combination' (coefficients and masses)",
                           sec);
       break;
     }
-    between->used = 1;
-    int coord[2] = {0, 0}, nterms = 0, track;
-    double coef[2], rcoef;
+    int nterms = 0, track = JN_TRACK_LEFT;
+    double rcoef = 0.0;
     jn_law law = {0};
-    if ((status = parse_between(kv, between, mass_coord, coord, coef, &nterms, &rcoef, &track)))
-      break;
+    if (between) {
+      between->used = 1;
+      status = parse_between(kv, between, mass_coord, coord, coef, &nterms, &rcoef, &track);
+    } else {
+      comb->used = 1;
+      status = parse_combination(kv, comb, mass_coord, n, coord, coef, &nterms);
+    }
+    if (status) break;
     for (int p = 1; p <= JN_SPRING_MAX_DEGREE && status == JN_OK; p++) {
       char key[4];
       snprintf(key, sizeof key, "k%d", p);
@@ -245,6 +303,8 @@ static int net_build(jn_kv *kv, jn_mech **out) {
   if (status == JN_OK) status = jn_kv_check_unused(kv, net_known);
 
 cleanup:
+  jn_dealloc(kv->ctx, coord);
+  jn_dealloc(kv->ctx, coef);
   jn_dealloc(kv->ctx, mass_coord);
   jn_dealloc(kv->ctx, mass_entry);
   if (status != JN_OK) {

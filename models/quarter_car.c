@@ -15,7 +15,7 @@ static const char *qc_known(const char *section) {
   } k[] = {{"model", "type"},
            {"body", "mass"},
            {"wheel", "mass"},
-           {"tyre", "stiffness"},
+           {"tyre", "stiffness, contact (bilateral|unilateral), gravity (unilateral)"},
            {"spring", "law (linear|cubic), k1, k3 (cubic), " JN_KV_STOP_KEYS},
            {"damper", "law (linear|piecewise-linear|piecewise-cubic|valve), c (linear), "
                       "c1_compression, c1_rebound, c3_compression, c3_rebound "
@@ -28,7 +28,8 @@ static const char *qc_known(const char *section) {
 
 static int qc_build(jn_kv *kv, jn_mech **out) {
   int status;
-  double M, m, ct;
+  double M, m, ct, g;
+  int unilateral;
   const char *spring_law;
   jn_law susp = {0}, tyre = {0};
   jn_mech *mech = NULL;
@@ -36,6 +37,7 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
   if ((status = jn_kv_number(kv, "body", "mass", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &M)) ||
       (status = jn_kv_number(kv, "wheel", "mass", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &m)) ||
       (status = jn_kv_number(kv, "tyre", "stiffness", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &ct)) ||
+      (status = jn_kv_contact(kv, &unilateral, &g)) ||
       (status = jn_kv_word(kv, "spring", "law", "linear|cubic", NULL, &spring_law)) ||
       (status = jn_kv_number(kv, "spring", "k1", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &susp.k[1])))
     return status;
@@ -48,6 +50,9 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
     return status;
   tyre.k[1] = ct;
   tyre.damper = JN_DAMPER_NONE;
+  /* a unilateral tyre carries the whole static weight, (M + m) g, at x2 = 0 */
+  tyre.contact = unilateral;
+  tyre.preload = unilateral ? (M + m) * g : 0.0;
   const int susp_coord[2] = {0, 1}, tyre_coord[1] = {1};
   const double susp_coef[2] = {1.0, -1.0}, tyre_coef[1] = {1.0};
   if ((status = jn_mech_create(kv->ctx, 2, &mech)) ||

@@ -389,3 +389,16 @@ int jn_kv_stops(jn_kv *kv, const char *section, int rigid_here, jn_law *law) {
   if (!any) return jn_kv_fail(kv, spring, "a stop needs a stop spring (stop_k1, stop_k3, ... > 0)");
   return JN_OK;
 }
+
+int jn_kv_contact(jn_kv *kv, int *unilateral, double *g) {
+  const char *contact;
+  int status = jn_kv_word(kv, "tyre", "contact", "bilateral|unilateral", "bilateral", &contact);
+  if (status != JN_OK) return status;
+  *unilateral = strcmp(contact, "unilateral") == 0;
+  *g = 9.81;
+  if (!*unilateral) return JN_OK;
+  /* the default gravity joins the model's keys, so that jounce show prints what was used */
+  if (!jn_kv_find(kv, "tyre", "gravity") && (status = jn_kv_set(kv, "tyre.gravity=9.81")))
+    return status;
+  return jn_kv_number(kv, "tyre", "gravity", JN_KV_POSITIVE, HUGE_VAL, 0, 9.81, g);
+}

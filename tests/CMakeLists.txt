@@ -15,6 +15,8 @@ jn_add_test(test_guards)
 jn_add_test(test_stops)
 # Multi-stage valve dampers: closed form, knees, Jacobian per stage, energy balance.
 jn_add_test(test_valve)
+# Anti-roll bars (closed-form roll, heave modes unchanged), combinations, the quarter car tyre.
+jn_add_test(test_antiroll)
 # Rigid stops with impacts and Zeno, dry friction with stick-slip: closed forms (issue 15).
 jn_add_test(test_hybrid)
 jn_add_test(test_events)
@@ -149,6 +151,10 @@ add_test(NAME peer_road_full_car
 add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
 # Stops, valves, anti-roll bars, the quarter car tyre (issue 15): bad keys, events, show.
 add_test(NAME cli_laws COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/laws.sh $<TARGET_FILE:jounce>)
+# Issue 15 items 1, 4, 7: the quarter car with stops, with a valve damper, with a unilateral
+# tyre over a half-sine bump, against SciPy event integrations: 1e-7 m, switch times 1e-8 s.
+add_test(NAME peer_laws_quarter
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/laws_quarter.py $<TARGET_FILE:jounce>)
 # Issue 15 item 6: the quarter car over an ISO 8608 class C road at 20 m/s, passive and with
 # switched semi-active dampers, against the exact (matrix-exponential) solution of the hybrid
 # system with its own event location: 1e-7 m, switch times 1e-8 s.

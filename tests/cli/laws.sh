@@ -22,6 +22,34 @@ for a in "--set spring.gap_compression=0.03|spring.gap_compression=0.03: a stop 
   # shellcheck disable=SC2086
   expect 2 "$pat" -- "$J" simulate $Q $args --out "$tmp/x.csv"
 done
+# anti-roll bars, combinations, the quarter car tyre
+expect 2 "front.antiroll=0: 0 is out of range: allowed > 0" -- \
+  "$J" modes --model full-car --set front.antiroll=0
+cat > "$tmp/net.ini" <<'INI'
+[model]
+type = network
+[mass.a]
+mass = 2
+[mass.b]
+mass = 1
+[element.ga]
+between = a ground
+k1 = 100
+[element.bar]
+combination = 1 a -1 b
+k1 = 50
+INI
+"$J" modes --model "$tmp/net.ini" >/dev/null 2>&1 && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: a combination element does not load"; }
+for a in "element.bar.between=a b|element.bar.between=a b: give between or combination, not both" \
+         "element.bar.combination=x a|element.bar.combination=x a: .x a.: expected pairs" \
+         "element.bar.combination=1 a -1 a|mass 'a' appears twice" \
+         "element.bar.combination=1 a 2 c|no mass called 'c'"; do
+  expect 2 "${a#*|}" -- "$J" modes --model "$tmp/net.ini" --set "${a%%|*}"
+done
+"$J" simulate --model quarter-car-pwl --set tyre.contact=unilateral --ic x2=0.05 --t-end 0.5 \
+  --events "$tmp/ev.csv" --out "$tmp/u.csv" >/dev/null && grep -q '^[0-9.e-]*,tyre,falling' "$tmp/ev.csv" &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: the quarter car tyre does not touch down"; }
 # a run into the bump stop: the stop's guard fires both ways
 # shellcheck disable=SC2086
 if "$J" simulate $Q $STOP --ic x1=0.1 --events "$tmp/ev.csv" --out "$tmp/a.csv" >/dev/null &&
