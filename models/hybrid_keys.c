@@ -4,6 +4,7 @@
  * `restitution` for a rigid stop, and `stop_preload` (N, the load a compression stop at gap 0
  * carries at rest). Each message names the key it is about. */
 #include <math.h>
+#include <stdio.h>
 
 #include "models/builders.h"
 #include "models/hybrid.h"
