@@ -153,7 +153,7 @@ int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim
     jn_modes_eigenvalue(f->md, j, &f->lam_re[a], &f->lam_im[a]);
   }
   f->omega = hypot(f->lam_re[0], f->lam_im[0]);
-  for (int e = 0; e < ne; e++)
+  for (int e = 0; e < ne; e++) {
     if (jn_kernel_lifted(m, e, bits)) {
       status = jn_fail(ctx, JN_ERR_INPUT,
                        "branch %s has a lifted contact: the origin is no equilibrium there, so "
@@ -161,6 +161,18 @@ int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim
                        name);
       goto cleanup;
     }
+    /* an engaged stop or a valve beyond a knee: a constant force, so no equilibrium at the
+     * origin either */
+    const jn_elaw *l = jn_kernel_law(m, e, bits);
+    if (l->f0 != 0 || l->d0 != 0) {
+      status = jn_fail(ctx, JN_ERR_INPUT,
+                       "branch %s has element %s in a stop or beyond a valve knee: the origin is "
+                       "no equilibrium there, so the branch has no normal modes (use a branch "
+                       "clear of the stops and inside the knees)",
+                       name, jn_mech_element_name(m, e));
+      goto cleanup;
+    }
+  }
   if ((status = jn_mech_clone(ctx, m, &f->mech)) != JN_OK) goto cleanup;
   f->laws = jn_calloc(ctx, (size_t)ne + 1, sizeof *f->laws);
   f->A = jn_calloc(ctx, (size_t)(4 * n * n), sizeof *f->A);

@@ -97,8 +97,18 @@ static int push(jn_skeleton *s, const point *pt) {
   return JN_OK;
 }
 
-/* The conservative twin: every damper removed, contacts made bilateral. */
+/* The conservative twin: every damper removed, contacts made bilateral. Stops stay guards of a
+ * conservative law, which the one-branch methods here do not follow: refused. */
 static int undamped(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
+  *out = NULL;
+  for (int e = 0; e < jn_mech_n_elements(m); e++) {
+    const jn_law *l = jn_mech_element_law(m, e);
+    if (l->gap[0] > 0 || l->gap[1] > 0)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "skeleton: element %s has a bump or rebound stop; backbones across a stop "
+                     "are not there yet (the methods follow one smooth branch)",
+                     jn_mech_element_name(m, e));
+  }
   int n = jn_mech_ndof(m), st = jn_mech_create(ctx, n, out);
   for (int i = 0; i < n && !st; i++)
     st = jn_mech_set_coord(*out, i, jn_mech_coord_name(m, i), jn_mech_mass(m, i));

@@ -365,8 +365,8 @@ int jn_kv_stops(jn_kv *kv, const char *section, int rigid_here, jn_law *law) {
   if (!spring) {
     if (!gap_key || rigid) return JN_OK; /* no stop, or a rigid one (models/hybrid_keys.c) */
     return jn_kv_fail(kv, gap_key,
-                      rigid_here ? "a stop needs a stop spring (stop_k1, stop_k3, ... > 0) or, "
-                                   "for a rigid stop, restitution"
+                      rigid_here ? "a stop needs a stop spring (stop_k1, stop_k3, ... > 0), or "
+                                   "restitution for a rigid stop"
                                  : "a stop needs a stop spring (stop_k1, stop_k3, ... > 0)");
   }
   if (rigid)

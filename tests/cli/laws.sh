@@ -44,12 +44,27 @@ INI
 for a in "element.bar.between=a b|element.bar.between=a b: give between or combination, not both" \
          "element.bar.combination=x a|element.bar.combination=x a: .x a.: expected pairs" \
          "element.bar.combination=1 a -1 a|mass 'a' appears twice" \
-         "element.bar.combination=1 a 2 c|no mass called 'c'"; do
+         "element.bar.combination=1 a 2 c|no mass called 'c'" \
+         "element.bar.gap_rebound=0.1|element.bar.gap_rebound=0.1: a stop needs a stop spring .*, or restitution for a rigid stop"; do
   expect 2 "${a#*|}" -- "$J" modes --model "$tmp/net.ini" --set "${a%%|*}"
 done
 "$J" simulate --model quarter-car-pwl --set tyre.contact=unilateral --ic x2=0.05 --t-end 0.5 \
   --events "$tmp/ev.csv" --out "$tmp/u.csv" >/dev/null && grep -q '^[0-9.e-]*,tyre,falling' "$tmp/ev.csv" &&
   pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: the quarter car tyre does not touch down"; }
+"$J" modes --model "$tmp/net.ini" --set element.bar.gap_rebound=0.1 --set element.bar.stop_k1=1e5 \
+  --set element.bar.restitution=0.5 >/dev/null 2>"$tmp/err" ; rc=$?
+[ "$rc" -eq 2 ] && grep -q "compliant (stop_k1 .. stop_k9) or rigid (restitution), not both" "$tmp/err" &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a compliant and rigid stop at once"; }
+# analyses that do not apply say so: no NNM in a stop branch, no skeleton across a stop
+# shellcheck disable=SC2086
+expect 2 "branch 3 has element suspension in a stop or beyond a valve knee" -- \
+  "$J" nnm --model quarter-car-pwl $STOP --branch 3 --nnm 1
+# shellcheck disable=SC2086
+expect 2 "skeleton: element suspension has a bump or rebound stop" -- \
+  "$J" skeleton --model quarter-car-pwl $STOP --nnm 1 --amp-max 0.05
+# shellcheck disable=SC2086
+"$J" nnm --model quarter-car-pwl $STOP --branch 1 --nnm 1 >/dev/null && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: the NNM of a branch clear of the stops"; }
 # a run into the bump stop: the stop's guard fires both ways
 # shellcheck disable=SC2086
 if "$J" simulate $Q $STOP --ic x1=0.1 --events "$tmp/ev.csv" --out "$tmp/a.csv" >/dev/null &&
