@@ -12,6 +12,7 @@
 
 #include <cmocka.h>
 
+#include "jacobian_fd.h"
 #include "jounce/jounce.h"
 #include "testutil.h"
 
@@ -79,9 +80,8 @@ static void test_guards(void **state) {
   const jn_system_desc *d = jn_system_get_desc(sys);
   assert_string_equal(d->guard_names[1], "valve_knee1_compression");
   assert_string_equal(d->guard_names[3], "valve_knee1_rebound");
-  int n = d->n;
   for (int i = -30; i <= 30; i++) {
-    double V = 0.01 * i + 0.003, y[2] = {0.01, V}, f[2], f1[2], f2[2], val[8], J[4];
+    double V = 0.01 * i + 0.003, y[2] = {0.01, V}, f[2];
     assert_close(jn_mech_guard_value(m, 0, 0, y), V, 0);
     assert_close(jn_mech_guard_value(m, 1, 0, y), -V - KC1, 1e-15);
     assert_close(jn_mech_guard_value(m, 2, 0, y), -V - KC2, 1e-15);
@@ -90,21 +90,7 @@ static void test_guards(void **state) {
     jn_mech_flow(m, y, b, f);
     assert_close(f[1], -(KS * 0.01 + damper(V)) / MASS, 1e-9);
     /* the Jacobian in this stage against central differences */
-    assert_int_equal(d->jac(0.0, y, val, b, d->user_data), 0);
-    memset(J, 0, sizeof J);
-    for (int c = 0; c < n; c++)
-      for (int k = d->colptr[c]; k < d->colptr[c + 1]; k++)
-        J[d->rowind[k] + c * n] = val[k];
-    for (int c = 0; c < n; c++) {
-      double h = 1e-7, keep = y[c];
-      y[c] = keep + h;
-      d->flow(0.0, y, f1, b, d->user_data);
-      y[c] = keep - h;
-      d->flow(0.0, y, f2, b, d->user_data);
-      y[c] = keep;
-      for (int r = 0; r < n; r++)
-        assert_close(J[r + c * n], (f1[r] - f2[r]) / (2 * h), 1e-5);
-    }
+    jn_test_jacobian_fd(d, y, b, 1e-7, 1e-5);
   }
   jn_system_free(sys);
   jn_mech_free(m);
