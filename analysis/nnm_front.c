@@ -123,6 +123,7 @@ static void scaled_laws(const jn_mech *m, const jn_bits *bits, double w, jn_elaw
     k->c1 = l->c1 / w;
     k->c3 = l->c3 * w;
     k->f0 = l->f0 / (w * w);
+    k->d0 = l->d0 / (w * w);
   }
   for (int i = 0; i < n; i++)
     A[(n + i) * N + i] = 1.0;
@@ -193,7 +194,7 @@ int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim
                        name, jn_mech_element_name(m, e));
       goto cleanup;
     }
-  for (int e = 0; e < ne; e++)
+  for (int e = 0; e < ne; e++) {
     if (jn_kernel_lifted(m, e, bits)) {
       status = jn_fail(ctx, JN_ERR_INPUT,
                        "branch %s has a lifted contact: the origin is no equilibrium there, so "
@@ -201,6 +202,18 @@ int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim
                        name);
       goto cleanup;
     }
+    /* an engaged stop or a valve beyond a knee: a constant force, so no equilibrium at the
+     * origin either */
+    const jn_elaw *l = jn_kernel_law(m, e, bits);
+    if (l->f0 != 0 || l->d0 != 0) {
+      status = jn_fail(ctx, JN_ERR_INPUT,
+                       "branch %s has element %s in a stop or beyond a valve knee: the origin is "
+                       "no equilibrium there, so the branch has no normal modes (use a branch "
+                       "clear of the stops and inside the knees)",
+                       name, jn_mech_element_name(m, e));
+      goto cleanup;
+    }
+  }
   if ((status = jn_mech_clone(ctx, m, &f->mech)) != JN_OK) goto cleanup;
   f->laws = jn_calloc(ctx, (size_t)ne + 1, sizeof *f->laws);
   f->A = jn_calloc(ctx, (size_t)(4 * n * n), sizeof *f->A);

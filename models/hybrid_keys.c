@@ -36,6 +36,7 @@ static int stop_keys(jn_kv *kv, const char *section, jn_mech *mech, int e) {
                                      "stop_preload"};
   jn_kv_entry *k[5];
   int any = 0, status;
+  if (jn_kv_has_stop_spring(kv, section)) return JN_OK; /* a compliant stop, the law's */
   for (int i = 0; i < 5; i++)
     any |= (k[i] = given(kv, section, keys[i])) != NULL;
   /* the gaps without restitution (or a preload) are a bump stop's, with its stop spring */

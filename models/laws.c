@@ -79,6 +79,7 @@ static const jn_law_kind law_pwc = {"piecewise-cubic", check_any, jn_law_damper_
 extern const jn_law_kind jn_law_stiffening;                 /* models/law_stiffening.c */
 extern const jn_law_kind jn_law_skyhook, jn_law_groundhook; /* law_onoff.c */
 extern const jn_law_kind jn_law_clipped_skyhook, jn_law_clipped_groundhook; /* law_clipped.c */
+extern const jn_law_kind jn_law_valve;                                      /* law_valve.c */
 
 /* The law id (jn_damper_law) is the position in this table; the built-in ones are named in
  * jounce/mech.h, a law added here is found by its name (jn_damper_law_from_name). */
@@ -92,6 +93,7 @@ static const jn_law_kind *const kinds[] = {
     &jn_law_groundhook,
     &jn_law_clipped_skyhook,
     &jn_law_clipped_groundhook,
+    &jn_law_valve,
 };
 #define N_KINDS ((int)(sizeof kinds / sizeof *kinds))
 
@@ -170,6 +172,23 @@ static unsigned side_state(const jn_law *law, int rebound) {
 double jn_law_force(const jn_law *law, double U, double V, int rebound) {
   jn_elaw l;
   jn_law_decode(law, side_state(law, rebound), &l);
+  return jn_elaw_force(&l, U, V);
+}
+
+double jn_law_force_at(const jn_law *law, double U, double V) {
+  jn_guard g[JN_ELEMENT_MAX_GUARDS];
+  int ng = jn_law_guards(law, g);
+  unsigned state = 0;
+  for (int i = 0; i < ng; i++) {
+    double x = g[i].on == JN_GUARD_ON_X ? U : V, gv;
+    if (g[i].on == JN_GUARD_ON_LOAD)
+      gv = -jn_law_contact_load(law, U);
+    else
+      gv = g[i].row ? -1.0 : g[i].sign * x - g[i].c; /* an auxiliary row: unknown here */
+    if (gv >= 0) state |= 1u << i;
+  }
+  jn_elaw l;
+  jn_law_decode(law, state, &l);
   return jn_elaw_force(&l, U, V);
 }
 

@@ -16,11 +16,11 @@ static const char *qc_known(const char *section) {
   } k[] = {{"model", "type"},
            {"body", "mass"},
            {"wheel", "mass"},
-           {"tyre", "stiffness"},
+           {"tyre", "stiffness, contact (bilateral|unilateral), gravity (unilateral)"},
            {"spring", "law (linear|cubic), k1, k3 (cubic), " JN_KV_STOP_KEYS},
-           {"damper", "law (linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS
+           {"damper", "law (linear|piecewise-linear|piecewise-cubic|valve|" JN_SEMIACTIVE_LAWS
                       "), c (linear), c1_compression, c1_rebound, c3_compression, c3_rebound "
-                      "(piecewise-cubic), " JN_SEMIACTIVE_KEYS},
+                      "(piecewise-cubic), " JN_KV_VALVE_KEYS ", " JN_SEMIACTIVE_KEYS},
            {"suspension", JN_KV_HYBRID_KEYS}};
   for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
     if (strcmp(section, k[i].section) == 0) return k[i].keys;
@@ -29,7 +29,8 @@ static const char *qc_known(const char *section) {
 
 static int qc_build(jn_kv *kv, jn_mech **out) {
   int status;
-  double M, m, ct;
+  double M, m, ct, g;
+  int unilateral;
   const char *spring_law;
   jn_law susp = {0}, tyre = {0};
   jn_mech *mech = NULL;
@@ -37,19 +38,23 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
   if ((status = jn_kv_number(kv, "body", "mass", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &M)) ||
       (status = jn_kv_number(kv, "wheel", "mass", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &m)) ||
       (status = jn_kv_number(kv, "tyre", "stiffness", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &ct)) ||
+      (status = jn_kv_contact(kv, &unilateral, &g)) ||
       (status = jn_kv_word(kv, "spring", "law", "linear|cubic", NULL, &spring_law)) ||
       (status = jn_kv_number(kv, "spring", "k1", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &susp.k[1])))
     return status;
   if (strcmp(spring_law, "cubic") == 0 &&
       (status = jn_kv_number(kv, "spring", "k3", -HUGE_VAL, HUGE_VAL, 1, 0, &susp.k[3])))
     return status;
-  if ((status = jn_kv_stops(kv, "spring", &susp)) ||
+  if ((status = jn_kv_stops(kv, "spring", 0, &susp)) ||
       (status = jn_kv_damper(kv, "damper", "law",
-                             "linear|piecewise-linear|piecewise-cubic|" JN_SEMIACTIVE_LAWS, NULL,
-                             &susp)))
+                             "linear|piecewise-linear|piecewise-cubic|valve|" JN_SEMIACTIVE_LAWS,
+                             NULL, &susp)))
     return status;
   tyre.k[1] = ct;
   tyre.damper = JN_DAMPER_NONE;
+  /* a unilateral tyre carries the whole static weight, (M + m) g, at x2 = 0 */
+  tyre.contact = unilateral;
+  tyre.preload = unilateral ? (M + m) * g : 0.0;
   /* a semi-active damper's reference velocity, row 1: the body's (skyhook) or the wheel's */
   int ref = jn_law_semiactive_ref(&susp), nrows = ref ? 2 : 1;
   const int susp_coord[2] = {0, 1}, tyre_coord[1] = {1}, ref_coord[1] = {ref == JN_REF_WHEEL};

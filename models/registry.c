@@ -284,6 +284,35 @@ int jn_model_write_ini(const jn_model *model, FILE *f) {
   jn_dealloc(model->ctx, order);
   return ferror(f) ? JN_ERR_IO : JN_OK;
 }
+/* The valve's keys: per side the bleed slope c1_<side>, then optionally knee1_<side> with
+ * slope2_<side>, and beyond it knee2_<side> with slope3_<side> (a knee needs its slope, a
+ * second knee the first one below it). */
+static int kv_valve(jn_kv *kv, const char *section, jn_law *law) {
+  static const char *const side[2] = {"compression", "rebound"};
+  int status;
+  for (int b = 0; b < 2; b++) {
+    char key[32];
+    snprintf(key, sizeof key, "c1_%s", side[b]);
+    if ((status = jn_kv_number(kv, section, key, 0, HUGE_VAL, 1, 0, &law->c1[b]))) return status;
+    double below = 0.0;
+    for (int i = 0; i < 2; i++) {
+      snprintf(key, sizeof key, "knee%d_%s", i + 1, side[b]);
+      jn_kv_entry *e = jn_kv_find(kv, section, key);
+      if (!e) break;
+      if ((status =
+               jn_kv_number(kv, section, key, JN_KV_POSITIVE, HUGE_VAL, 1, 0, &law->knee[b][i])))
+        return status;
+      if (!(law->knee[b][i] > below))
+        return jn_kv_fail(kv, e, "knee 2 must lie beyond knee 1 (%g m/s)", below);
+      below = law->knee[b][i];
+      snprintf(key, sizeof key, "slope%d_%s", i + 2, side[b]);
+      if ((status = jn_kv_number(kv, section, key, 0, HUGE_VAL, 1, 0, &law->slope[b][i])))
+        return status;
+    }
+  }
+  return JN_OK;
+}
+
 int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char *laws,
                  const char *dflt, jn_law *law) {
   const char *name;
@@ -306,50 +335,70 @@ int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char 
     if ((status = jn_kv_number(kv, section, "c3_compression", 0, HUGE_VAL, 1, 0, &law->c3[0])))
       return status;
     return jn_kv_number(kv, section, "c3_rebound", 0, HUGE_VAL, 1, 0, &law->c3[1]);
+  default: break;
   }
-  return jn_kv_semiactive(kv, section, law); /* the laws registered after the built-in four */
+  if (strcmp(name, "valve") == 0) return kv_valve(kv, section, law);
+  return jn_kv_semiactive(kv, section, law); /* the semi-active laws registered after them */
 }
 
-int jn_kv_stops(jn_kv *kv, const char *section, jn_law *law) {
-  static const char *const gap[2] = {"gap_compression", "gap_rebound"};
-  int status;
-  /* with restitution the gaps are a rigid stop's (jn_kv_hybrid), unless a stop spring is
-   * given too: a stop is soft or rigid, not both */
-  const jn_kv_entry *rigid = jn_kv_find(kv, section, "restitution");
-  if (rigid) {
-    for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p++) {
-      char key[16];
-      snprintf(key, sizeof key, "stop_k%d", p);
-      if (jn_kv_find(kv, section, key))
-        return jn_kv_fail(kv, rigid,
-                          "a stop is soft (stop_k1 .. stop_k9) or rigid (restitution), not both");
-    }
-    return JN_OK;
+/* The first stop_k<p> key of [section], or NULL. */
+static jn_kv_entry *stop_spring_key(jn_kv *kv, const char *section) {
+  for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p++) {
+    char key[16];
+    snprintf(key, sizeof key, "stop_k%d", p);
+    jn_kv_entry *e = jn_kv_find(kv, section, key);
+    if (e) return e;
   }
+  return NULL;
+}
+
+int jn_kv_has_stop_spring(jn_kv *kv, const char *section) {
+  return stop_spring_key(kv, section) != NULL;
+}
+
+int jn_kv_stops(jn_kv *kv, const char *section, int rigid_here, jn_law *law) {
+  static const char *const gap[2] = {"gap_compression", "gap_rebound"};
+  jn_kv_entry *gap_key = jn_kv_find(kv, section, gap[0]), *spring = stop_spring_key(kv, section);
+  jn_kv_entry *rigid = rigid_here ? jn_kv_find(kv, section, "restitution") : NULL;
+  int status;
+  if (!gap_key) gap_key = jn_kv_find(kv, section, gap[1]);
+  if (!spring) {
+    if (!gap_key || rigid) return JN_OK; /* no stop, or a rigid one (models/hybrid_keys.c) */
+    return jn_kv_fail(kv, gap_key,
+                      rigid_here ? "a stop needs a stop spring (stop_k1, stop_k3, ... > 0), or "
+                                   "restitution for a rigid stop"
+                                 : "a stop needs a stop spring (stop_k1, stop_k3, ... > 0)");
+  }
+  if (rigid)
+    return jn_kv_fail(kv, rigid,
+                      "a stop is compliant (stop_k1 .. stop_k9) or rigid (restitution), not both");
+  if (!gap_key)
+    return jn_kv_fail(kv, spring, "a stop spring needs gap_compression and/or gap_rebound");
   for (int b = 0; b < 2; b++)
     if ((status =
              jn_kv_number(kv, section, gap[b], JN_KV_POSITIVE, HUGE_VAL, 0, 0.0, &law->gap[b])))
       return status;
+  int any = 0;
   for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p++) {
     char key[16];
     snprintf(key, sizeof key, "stop_k%d", p);
     if ((status = jn_kv_number(kv, section, key, 0, HUGE_VAL, 0, 0.0, &law->stop_k[p])))
       return status;
+    any |= law->stop_k[p] != 0;
   }
-  /* a gap without a spring, or a spring without a gap: named by the first key given */
-  const jn_kv_entry *gap_key = NULL, *spring_key = NULL;
-  for (int b = 0; b < 2 && !gap_key; b++)
-    gap_key = jn_kv_find(kv, section, gap[b]);
-  for (int p = 1; p <= JN_SPRING_MAX_DEGREE && !spring_key; p++) {
-    char key[16];
-    snprintf(key, sizeof key, "stop_k%d", p);
-    if (law->stop_k[p] != 0) spring_key = jn_kv_find(kv, section, key);
-  }
-  if (gap_key && !spring_key)
-    return jn_kv_fail(kv, gap_key,
-                      "a stop needs a stop spring (stop_k1, stop_k3, ... > 0), or restitution "
-                      "for a rigid stop");
-  if (spring_key && !gap_key)
-    return jn_kv_fail(kv, spring_key, "a stop spring needs gap_compression and/or gap_rebound");
+  if (!any) return jn_kv_fail(kv, spring, "a stop needs a stop spring (stop_k1, stop_k3, ... > 0)");
   return JN_OK;
+}
+
+int jn_kv_contact(jn_kv *kv, int *unilateral, double *g) {
+  const char *contact;
+  int status = jn_kv_word(kv, "tyre", "contact", "bilateral|unilateral", "bilateral", &contact);
+  if (status != JN_OK) return status;
+  *unilateral = strcmp(contact, "unilateral") == 0;
+  *g = 9.81;
+  if (!*unilateral) return JN_OK;
+  /* the default gravity joins the model's keys, so that jounce show prints what was used */
+  if (!jn_kv_find(kv, "tyre", "gravity") && (status = jn_kv_set(kv, "tyre.gravity=9.81")))
+    return status;
+  return jn_kv_number(kv, "tyre", "gravity", JN_KV_POSITIVE, HUGE_VAL, 0, 9.81, g);
 }

@@ -8,15 +8,63 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 Q="--model quarter-car-pwl --t-end 0.5"
 STOP="--set spring.gap_compression=0.03 --set spring.stop_k1=2e5 --set spring.stop_k3=1e9"
+VALVE="--set damper.law=valve --set damper.knee1_rebound=0.1 --set damper.slope2_rebound=2500"
 for a in "--set spring.gap_compression=0.03|spring.gap_compression=0.03: a stop needs a stop spring" \
          "--set spring.stop_k3=1e9|spring.stop_k3=1e9: a stop spring needs gap_compression" \
          "--set spring.gap_rebound=0 --set spring.stop_k1=1|spring.gap_rebound=0: .*allowed > 0" \
          "--set spring.gap_rebound=0.1 --set spring.stop_k1=-5|spring.stop_k1=-5: .*allowed >= 0" \
-         "--set spring.stop_k0=5|spring.stop_k0=5: unknown key"; do
+         "--set spring.stop_k0=5|spring.stop_k0=5: unknown key" \
+         "--set damper.law=valve --set damper.knee1_compression=0.05|damper.slope2_compression: missing" \
+         "$VALVE --set damper.knee2_rebound=0.05 --set damper.slope3_rebound=1|damper.knee2_rebound=0.05: knee 2 must lie beyond knee 1" \
+         "--set damper.law=valve --set damper.knee2_rebound=0.3|damper.knee2_rebound=0.3: unknown key" \
+         "--set damper.knee1_rebound=0.3|damper.knee1_rebound=0.3: unknown key"; do
   args=${a%%|*} pat=${a#*|}
   # shellcheck disable=SC2086
   expect 2 "$pat" -- "$J" simulate $Q $args --out "$tmp/x.csv"
 done
+# anti-roll bars, combinations, the quarter car tyre
+expect 2 "front.antiroll=0: 0 is out of range: allowed > 0" -- \
+  "$J" modes --model full-car --set front.antiroll=0
+cat > "$tmp/net.ini" <<'INI'
+[model]
+type = network
+[mass.a]
+mass = 2
+[mass.b]
+mass = 1
+[element.ga]
+between = a ground
+k1 = 100
+[element.bar]
+combination = 1 a -1 b
+k1 = 50
+INI
+"$J" modes --model "$tmp/net.ini" >/dev/null 2>&1 && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: a combination element does not load"; }
+for a in "element.bar.between=a b|element.bar.between=a b: give between or combination, not both" \
+         "element.bar.combination=x a|element.bar.combination=x a: .x a.: expected pairs" \
+         "element.bar.combination=1 a -1 a|mass 'a' appears twice" \
+         "element.bar.combination=1 a 2 c|no mass called 'c'" \
+         "element.bar.gap_rebound=0.1|element.bar.gap_rebound=0.1: a stop needs a stop spring .*, or restitution for a rigid stop"; do
+  expect 2 "${a#*|}" -- "$J" modes --model "$tmp/net.ini" --set "${a%%|*}"
+done
+"$J" simulate --model quarter-car-pwl --set tyre.contact=unilateral --ic x2=0.05 --t-end 0.5 \
+  --events "$tmp/ev.csv" --out "$tmp/u.csv" >/dev/null && grep -q '^[0-9.e-]*,tyre,falling' "$tmp/ev.csv" &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: the quarter car tyre does not touch down"; }
+"$J" modes --model "$tmp/net.ini" --set element.bar.gap_rebound=0.1 --set element.bar.stop_k1=1e5 \
+  --set element.bar.restitution=0.5 >/dev/null 2>"$tmp/err" ; rc=$?
+[ "$rc" -eq 2 ] && grep -q "compliant (stop_k1 .. stop_k9) or rigid (restitution), not both" "$tmp/err" &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a compliant and rigid stop at once"; }
+# analyses that do not apply say so: no NNM in a stop branch, no skeleton across a stop
+# shellcheck disable=SC2086
+expect 2 "branch 3 has element suspension in a stop or beyond a valve knee" -- \
+  "$J" nnm --model quarter-car-pwl $STOP --branch 3 --nnm 1
+# shellcheck disable=SC2086
+expect 2 "skeleton: element suspension has a bump or rebound stop" -- \
+  "$J" skeleton --model quarter-car-pwl $STOP --nnm 1 --amp-max 0.05
+# shellcheck disable=SC2086
+"$J" nnm --model quarter-car-pwl $STOP --branch 1 --nnm 1 >/dev/null && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: the NNM of a branch clear of the stops"; }
 # a run into the bump stop: the stop's guard fires both ways
 # shellcheck disable=SC2086
 if "$J" simulate $Q $STOP --ic x1=0.1 --events "$tmp/ev.csv" --out "$tmp/a.csv" >/dev/null &&
@@ -25,6 +73,15 @@ if "$J" simulate $Q $STOP --ic x1=0.1 --events "$tmp/ev.csv" --out "$tmp/a.csv" 
   pass=$((pass + 1))
 else
   fail=$((fail + 1)); echo "FAIL: a run into the bump stop does not enter and leave it"
+fi
+# a valve run crosses its rebound knee both ways
+# shellcheck disable=SC2086
+if "$J" simulate --model quarter-car-pwl --t-end 1 $VALVE --ic x1=0.05 --events "$tmp/ev.csv" --out "$tmp/v.csv" >/dev/null &&
+   grep -q 'suspension_knee1_rebound,rising' "$tmp/ev.csv" &&
+   grep -q 'suspension_knee1_rebound,falling' "$tmp/ev.csv"; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: a valve run does not cross its knee"
 fi
 # show prints the stop keys, and the printed model gives the same run
 # shellcheck disable=SC2086
