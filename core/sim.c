@@ -134,14 +134,25 @@ static int cmp_double(const void *a, const void *b) {
 /* The stop times, sorted and without repeats, kept by the simulator (the caller's array may
  * go away after jn_sim_create). */
 static int copy_stops(jn_sim *s, const jn_sim_opts *o) {
+  const jn_system_desc *d = &s->sys->d;
   s->opts.stop_times = NULL;
-  if (o->n_stop_times == 0) return JN_OK;
-  if (!(s->stops = jn_calloc(s->ctx, (size_t)o->n_stop_times, sizeof *s->stops)))
-    return JN_ERR_NOMEM;
-  memcpy(s->stops, o->stop_times, (size_t)o->n_stop_times * sizeof *s->stops);
-  qsort(s->stops, (size_t)o->n_stop_times, sizeof *s->stops, cmp_double);
+  /* the system's own (its forcing's features) join the caller's */
+  long n_sys = d->stop_times ? d->stop_times(o->t0, o->t_end, NULL, 0, d->user_data) : 0;
+  if (n_sys < 0) return jn_fail(s->ctx, JN_ERR_CALLBACK, "the system's stop times failed");
+  long n = o->n_stop_times + n_sys;
+  if (n == 0) return JN_OK;
+  if (!(s->stops = jn_calloc(s->ctx, (size_t)n, sizeof *s->stops))) return JN_ERR_NOMEM;
+  if (o->n_stop_times) memcpy(s->stops, o->stop_times, (size_t)o->n_stop_times * sizeof *s->stops);
+  if (n_sys &&
+      d->stop_times(o->t0, o->t_end, s->stops + o->n_stop_times, n_sys, d->user_data) != n_sys)
+    return jn_fail(s->ctx, JN_ERR_CALLBACK, "the system's stop times changed between calls");
+  for (long i = o->n_stop_times; i < n; i++)
+    if (!isfinite(s->stops[i]))
+      return jn_fail(s->ctx, JN_ERR_CALLBACK, "the system's stop time %ld is not finite",
+                     i - o->n_stop_times);
+  qsort(s->stops, (size_t)n, sizeof *s->stops, cmp_double);
   long m = 0;
-  for (long i = 0; i < o->n_stop_times; i++)
+  for (long i = 0; i < n; i++)
     if (m == 0 || s->stops[i] > s->stops[m - 1]) s->stops[m++] = s->stops[i];
   s->n_stops = m;
   return JN_OK;
@@ -195,10 +206,11 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   s->xy0 = jn_calloc(ctx, 2 * (size_t)d->n, sizeof *s->xy0);
   if (!s->colptr || !s->rowind || !s->jac_values || !s->g || !s->roots || !s->dirs ||
       !s->fired_guard || !s->fired_dir || !s->bits || !s->nbits || !s->tau || !s->shift ||
-      !s->gband || !s->xg || !s->xy0 || copy_stops(s, opts) != JN_OK) {
+      !s->gband || !s->xg || !s->xy0) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
+  if ((status = copy_stops(s, opts)) != JN_OK) goto cleanup;
   s->xlo = s->xg + 5 * ng, s->xhi = s->xlo + ng, s->xy = s->xy0 + d->n;
   double window = opts->zeno_window > 0 ? opts->zeno_window : 1e-3 * d->min_period;
   if ((status = jn_zeno_init(ctx, &s->zeno, opts->zeno_events, window)) != JN_OK) goto cleanup;

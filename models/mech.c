@@ -941,6 +941,19 @@ cleanup:
 }
 
 /* Stops and dry friction wrap the smooth automaton (models/hybrid.c). */
+/* The road's stop times for the system (jn_system_desc.stop_times), so that every run of a
+ * model on a road stops at them, whether or not its caller passes jn_mech_stop_times. */
+static long mech_stop_times(double t0, double t1, double *times, long cap, void *ud) {
+  const mech_sys *s = ud;
+  double *buf = NULL;
+  long n = 0;
+  if (jn_mech_stop_times(s->m, t0, t1, &buf, &n) != JN_OK) return -1;
+  for (long i = 0; i < n && i < cap; i++)
+    times[i] = buf[i];
+  jn_dealloc(s->m->ctx, buf);
+  return n;
+}
+
 int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
   if (jn_mech_n_hybrid(m) > 0) return jn_hybrid_system(ctx, m, flags, out);
   return jn_mech_system_smooth(ctx, m, flags, out);
@@ -1020,6 +1033,7 @@ int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_syst
   jn_system_desc d = {0};
   d.n = s->ns;
   d.names = (const char *const *)s->names;
+  d.stop_times = m->nroad > 0 ? mech_stop_times : NULL; /* the road's, whoever runs it */
   /* beyond 30 guards the branch is a bit vector (wide); the rule is the same sign rule */
   int wide = m->ng > JN_BRANCH_MAX_BITS;
   d.n_branches = wide ? 0 : 1 << m->ng;

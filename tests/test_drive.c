@@ -82,6 +82,10 @@ static int spy_transition(double t, const double *y, const int *fired, int b, in
   spy *s = ud;
   return s->d->transition(t, y, fired, b, next, s->d->user_data);
 }
+static long spy_stops(double t0, double t1, double *times, long cap, void *ud) {
+  spy *s = ud;
+  return s->d->stop_times(t0, t1, times, cap, s->d->user_data);
+}
 static int spy_initial(double t, const double *y, int *b, void *ud) {
   spy *s = ud;
   return s->d->initial_branch(t, y, b, s->d->user_data);
@@ -96,6 +100,7 @@ static jn_system *spy_system(rig *r, spy *sp) {
   d.guard_dirs = sp->d->guard_dirs ? spy_dirs : NULL;
   d.transition = sp->d->transition ? spy_transition : NULL;
   d.initial_branch = sp->d->initial_branch ? spy_initial : NULL;
+  d.stop_times = sp->d->stop_times ? spy_stops : NULL;
   d.user_data = sp, d.free_user_data = NULL;
   jn_system *sys = NULL;
   assert_int_equal(jn_system_create(r->ctx, &d, &sys), JN_OK);
@@ -218,6 +223,45 @@ static void test_file_knots(void **state) {
     rig_close(&r);
   }
   unlink(path);
+}
+
+/* A model on a road stops at the road's features without being told: the mechanical form's
+ * system carries its stop times (jn_system_desc.stop_times), so a run with no stop times in
+ * its options, as any command that simulates a model with a [road] section makes, still ends
+ * a step exactly at the bump's start and end under every integrator. */
+static void test_system_stop_times(void **state) {
+  (void)state;
+  const char *spec[1] = {"half-sine:height=70mm,length=0.5,at=1"};
+  const jn_integrator integ[] = {JN_INT_AUTO, JN_INT_CVODE_BDF_KLU, JN_INT_ARKODE_ERK,
+                                 JN_INT_DOP853};
+  for (size_t k = 0; k < sizeof integ / sizeof *integ; k++) {
+    rig r;
+    rig_open(&r, "quarter-car-pwl", NULL, 0, spec, 1, 10 / 3.6);
+    const double kept[2] = {1.0 / (10 / 3.6), 1.5 / (10 / 3.6)};
+    assert_non_null(jn_system_get_desc(r.sys)->stop_times);
+    double got[4];
+    assert_int_equal(
+        jn_system_get_desc(r.sys)->stop_times(0, 4, got, 4, jn_system_get_desc(r.sys)->user_data),
+        2);
+    spy sp = {NULL, kept, 2, {0}};
+    jn_system *sys = spy_system(&r, &sp);
+    jn_sim_opts o;
+    jn_sim_opts_default(&o);
+    o.t_end = 4.0, o.dt_out = 1e-2, o.rtol = 1e-8, o.atol = 1e-10;
+    o.integrator = integ[k]; /* no stop times given */
+    jn_sim *sim = NULL;
+    assert_int_equal(jn_sim_create(r.ctx, sys, &o, &sim), JN_OK);
+    const double y0[4] = {0, 0, 0, 0};
+    assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+    if (!sp.hit[0] || !sp.hit[1]) {
+      print_error("%s: the bump's ends are not step ends\n", jn_integrator_name(integ[k]));
+      fail();
+    }
+    assert_true(jn_sim_get_stats(sim)->restarts >= 2);
+    jn_sim_free(sim);
+    jn_system_free(sys);
+    rig_close(&r);
+  }
 }
 
 /* A step of H lifts the static equilibrium by H for every mass: x1, x2 -> H. */
@@ -376,6 +420,7 @@ int main(void) {
       cmocka_unit_test(test_bump_not_stepped_over), cmocka_unit_test(test_step_settles_higher),
       cmocka_unit_test(test_full_car_wheels),       cmocka_unit_test(test_unilateral_lift_off),
       cmocka_unit_test(test_bad_options),           cmocka_unit_test(test_file_knots),
+      cmocka_unit_test(test_system_stop_times),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -122,6 +122,12 @@ typedef struct {
    * (jn_sim_warning). A forced system leaves passive 0. */
   jn_energy_fn energy;
   int passive;
+  /* Optional: the times in (t0, t1) where the system's forcing kinks or jumps (a road's
+   * features under its wheels). It writes the first `cap` of them to `times` (NULL when cap
+   * is 0) in any order and returns how many there are (< 0 on failure). Every simulator of
+   * the system stops at them as at jn_sim_opts.stop_times, so that a caller who drives a
+   * model never has to pass them. */
+  long (*stop_times)(double t0, double t1, double *times, long cap, void *user_data);
 } jn_system_desc;
 
 typedef struct jn_system jn_system;

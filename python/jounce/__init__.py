@@ -27,9 +27,9 @@ def integrators():
 
 
 def ride(*_args, **_kw):
-    """Not there yet: ride comfort on a road needs road inputs (issue 14)."""
-    raise InputError("jounce.ride: not there yet (it needs runs on a road, issue 14, which the "
-                     "simulator does not take yet)")
+    """Not there yet in Python: the library (jn_ride_run) and `jounce ride` have it."""
+    raise InputError("jounce.ride: not there yet in the Python binding (the library has it, "
+                     "jn_ride_run, and the command line: jounce ride)")
 
 
 def frc(*_args, **_kw):

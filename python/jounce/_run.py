@@ -222,8 +222,9 @@ def run(model, y0, opts, callback=None, keep=True):
 
 def no_road(road):
     if road is not None:
-        raise InputError("road=: runs on a road are not there yet (issue 14: the library has "
-                         "road profiles, but its simulator does not take one)")
+        raise InputError("road=: runs on a road are not there yet in the Python binding (the "
+                         "library and the command line have them: jounce simulate --road, a "
+                         "model file's [road])")
 
 
 def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, outputs=None,
