@@ -29,6 +29,8 @@ struct jn_ride_report {
   jn_ride_travel *travel;
   jn_ride_wheel *wheel;
   jn_sim_stats stats;
+  int n_warnings;
+  char **warnings; /* the run's (jn_sim_warning), copied before its simulator goes */
 };
 
 static int grow(jn_ride_report *r) {
@@ -150,6 +152,12 @@ int jn_ride_run(jn_ctx *ctx, const jn_mech *m, const jn_sim_opts *opts, const do
   jn_sim_set_output(r->sim, sample, r);
   status = jn_sim_run(r->sim, y0, NULL, NULL);
   r->stats = *jn_sim_get_stats(r->sim);
+  if (status == JN_OK && jn_sim_n_warnings(r->sim) > 0) {
+    int nw = jn_sim_n_warnings(r->sim);
+    if (!(r->warnings = jn_calloc(ctx, (size_t)nw, sizeof *r->warnings))) status = JN_ERR_NOMEM;
+    for (int i = 0; status == JN_OK && i < nw; i++, r->n_warnings++)
+      if (!(r->warnings[i] = jn_strdup(ctx, jn_sim_warning(r->sim, i)))) status = JN_ERR_NOMEM;
+  }
   if (r->failed) status = r->failed;
   if (status == JN_OK) status = figures(r);
 cleanup:
@@ -179,6 +187,9 @@ void jn_ride_report_free(jn_ride_report *r) {
   jn_dealloc(ctx, r->wheel_el);
   jn_dealloc(ctx, r->travel);
   jn_dealloc(ctx, r->wheel);
+  for (int i = 0; i < r->n_warnings; i++)
+    jn_dealloc(ctx, r->warnings[i]);
+  jn_dealloc(ctx, r->warnings);
   jn_dealloc(ctx, r);
 }
 
@@ -204,3 +215,7 @@ const double *jn_ride_report_accel(const jn_ride_report *r, int weighted) {
   return weighted ? r->acc_w : r->acc;
 }
 const jn_sim_stats *jn_ride_report_stats(const jn_ride_report *r) { return &r->stats; }
+int jn_ride_report_n_warnings(const jn_ride_report *r) { return r->n_warnings; }
+const char *jn_ride_report_warning(const jn_ride_report *r, int i) {
+  return i >= 0 && i < r->n_warnings ? r->warnings[i] : NULL;
+}

@@ -3,6 +3,7 @@
  * options, initial conditions by state name, the bound on output rows, and the CSV rows.
  * Output files are cli/output.c's. */
 #include "cli/cli.h"
+#include "cli/numfmt.h"
 
 #include <cjson/cJSON.h>
 
@@ -252,18 +253,26 @@ void cli_csv_header_more(FILE *f, const jn_system_desc *d, int n_more, const cha
   fprintf(f, "\n");
 }
 
+/* ",v" as %.15g would write it: printf's exact conversion was most of a whole `simulate`
+ * process, cli/numfmt.c writes the same characters */
+static void put_num(FILE *f, double v, int comma) {
+  char buf[40];
+  buf[0] = ',';
+  fwrite(buf + !comma, 1, (size_t)cli_fmt_g15(v, buf + 1) + (size_t)comma, f);
+}
+
 void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int n_more,
                       const double *more, int kind_col) {
-  fprintf(f, "%.15g", t);
+  put_num(f, t, 0);
   for (int i = 0; i < n; i++)
-    fprintf(f, ",%.15g", y[i]);
+    put_num(f, y[i], 1);
   fprintf(f, ",%d", branch);
   for (int i = 0; i < n_more; i++)
     if (i == kind_col)
       fprintf(f, ",%s", more[i] != 0 ? "switch" : "grid");
     else
-      fprintf(f, ",%.15g", more[i]);
-  fprintf(f, "\n");
+      put_num(f, more[i], 1);
+  fputc('\n', f);
 }
 
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
@@ -278,8 +287,8 @@ void cli_csv_table_header(FILE *f, int n, const char *const *names) {
 
 void cli_csv_table_row(FILE *f, int n, const double *v) {
   for (int i = 0; i < n; i++)
-    fprintf(f, "%s%.15g", i ? "," : "", v[i]);
-  fprintf(f, "\n");
+    put_num(f, v[i], i > 0);
+  fputc('\n', f);
 }
 
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to) {

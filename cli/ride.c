@@ -103,6 +103,8 @@ static int report(jn_ctx *ctx, const ride_args *a, const jn_ride_report *r) {
   const jn_ride_comfort *cf = jn_ride_report_comfort(r);
   const char *name;
   double st;
+  for (int i = 0; !a->c.json && i < jn_ride_report_n_warnings(r); i++)
+    cli_warning("%s", jn_ride_report_warning(r, i));
   if (a->c.json) {
     cJSON *root = cJSON_CreateObject(), *c = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "model", a->c.m.model);
@@ -139,6 +141,9 @@ static int report(jn_ctx *ctx, const ride_args *a, const jn_ride_report *r) {
       cJSON_AddNumberToObject(o, "off_fraction", w->off_fraction);
       cJSON_AddItemToArray(ty, o);
     }
+    cJSON *w = cJSON_AddArrayToObject(root, "warnings");
+    for (int i = 0; i < jn_ride_report_n_warnings(r); i++)
+      cJSON_AddItemToArray(w, cJSON_CreateString(jn_ride_report_warning(r, i)));
     return cli_write_json(ctx, a->c.json, root);
   }
   FILE *f = a->c.report;

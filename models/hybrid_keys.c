@@ -4,6 +4,7 @@
  * `restitution` for a rigid stop, and `stop_preload` (N, the load a compression stop at gap 0
  * carries at rest). Each message names the key it is about. */
 #include <math.h>
+#include <stdio.h>
 
 #include "models/builders.h"
 #include "models/hybrid.h"
@@ -39,6 +40,15 @@ static int stop_keys(jn_kv *kv, const char *section, jn_mech *mech, int e) {
     any |= (k[i] = given(kv, section, keys[i])) != NULL;
   if (!any) return JN_OK;
   if (!k[3]) {
+    /* gap_compression / gap_rebound with a stop spring and no restitution: a soft stop, the
+     * element law's (jn_kv_stops); `gap` and `stop_preload` are a rigid stop's only */
+    int soft = 0;
+    for (int p = 1; p <= JN_SPRING_MAX_DEGREE && !soft; p++) {
+      char key[16];
+      snprintf(key, sizeof key, "stop_k%d", p);
+      soft = jn_kv_find(kv, section, key) != NULL;
+    }
+    if (soft && !k[0] && !k[4]) return JN_OK;
     for (int i = 0; i < 5; i++)
       if (k[i])
         return jn_kv_fail(kv, k[i], "a rigid stop needs restitution (0 <= e < 1) besides its gap");

@@ -107,6 +107,9 @@ JN_API const double *jn_ride_report_t(const jn_ride_report *r);
 JN_API const double *jn_ride_report_accel(const jn_ride_report *r, int weighted);
 /* The simulator's counters of the run. */
 JN_API const jn_sim_stats *jn_ride_report_stats(const jn_ride_report *r);
+/* The run's warnings (jn_sim_warning: what its own diagnostics say is wrong with the answer). */
+JN_API int jn_ride_report_n_warnings(const jn_ride_report *r);
+JN_API const char *jn_ride_report_warning(const jn_ride_report *r, int i);
 
 #ifdef __cplusplus
 }

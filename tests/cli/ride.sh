@@ -102,5 +102,15 @@ expect 2 "unknown key 'velocity'" -- "$J" sweep --job ride --model quarter-car-p
       /usr/bin/python3 -c 'import json, sys; print(json.load(sys.stdin)["events"])') &&
   [ "$(awk -F, 'NR == 2 { print $4 }' "$tmp/ss.csv")" = "$n" ] && [ "$n" -gt 0 ] &&
   pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: sweep --job simulate --road"; }
+# the run's warnings: loose tolerances give one warning line, the JSON's warnings, and the
+# ride job's warnings column
+"$J" ride --model quarter-car-pwl --road "$B" --speed 10kmh --t-end 1 --rtol 1e-2 \
+  2> "$tmp/w.err" > /dev/null && grep -c '^jounce: warning: the tolerances' "$tmp/w.err" | grep -qx 1 &&
+  "$J" ride --model quarter-car-pwl --road "$B" --speed 10kmh --t-end 1 --rtol 1e-2 --json |
+  /usr/bin/python3 -c 'import json, sys; sys.exit(len(json.load(sys.stdin)["warnings"]) != 1)' &&
+  "$J" sweep --job ride --model quarter-car-pwl --road "$B" --speed 10kmh --t-end 1 --rtol 1e-2 \
+    --sweep set.damper.c1_rebound=3000 --out "$tmp/ws.csv" --quiet 2> /dev/null &&
+  [ "$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "warnings") c = i } NR == 2 { print $c }' "$tmp/ws.csv")" = 1 ] &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: ride warnings"; }
 echo "ride.sh: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
