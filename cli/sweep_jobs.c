@@ -1,11 +1,10 @@
 /* The jobs a sweep runs per case, each turning one combination of inputs into one row of
  * scalar results: `simulate` (events, final state norm, max |x| per coordinate, steps),
- * `settle` (time-to-settle after the switches, cli/settle_summary.c), `ride` (the ride figures
- * of jn_ride_run) and `transmissibility` (the peaks of the linearised twin's exact response to
- * a sine road) (no run, no warnings);
- * the others with the number of their run's warnings (jn_sim_warning), which the sweep's
- * summary counts. Each case gets its own
- * context, model, road and simulator, so cases run in any thread. */
+ * `settle` (time-to-settle after the switches, cli/settle_summary.c) and `ride` (the ride
+ * figures of jn_ride_run), each with the number of its run's warnings (jn_sim_warning), which
+ * the sweep's summary counts, and `transmissibility` (the peaks of the linearised twin's exact
+ * response to a sine road: no run, no warnings). Each case gets its own context, model, road
+ * and simulator, so cases run in any thread. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -355,7 +354,7 @@ static int ride_prepare(const sweep_args *a, sweep_text *header, sweep_text *mod
   }
   sweep_text_printf(header,
                     "aw,rms,vdv,peak,crest,max_working_space,max_load_ratio,"
-                    "max_off_fraction%s",
+                    "max_off_fraction,warnings%s",
                     a->timing ? ",wall_time" : "");
   return JN_OK;
 }
@@ -397,8 +396,8 @@ static int ride_run(const sweep_args *a, const double *values, sweep_text *row, 
     ratio = fmax(ratio, w->rms_ratio);
     off = fmax(off, w->off_fraction);
   }
-  sweep_text_printf(row, "%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", cf->aw, cf->rms,
-                    cf->vdv, cf->peak, cf->crest, ws, ratio, off);
+  sweep_text_printf(row, "%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%d", cf->aw, cf->rms,
+                    cf->vdv, cf->peak, cf->crest, ws, ratio, off, jn_ride_report_n_warnings(rep));
   if (a->timing) sweep_text_printf(row, ",%.6f", jn_ride_report_stats(rep)->wall_time);
 cleanup:
   jn_ride_report_free(rep);
