@@ -301,10 +301,13 @@ int jn_nnm_table_consistent(jn_nnm_table *t, double amp, int *branches, int *n, 
                    "(jn_nnm_table_start follows the start rule instead)",
                    t->n_guards, JN_TABLE_MAX_ENUM_GUARDS);
   for (int b = 0; b < t->n_branches; b++) {
-    int s, e, status;
-    if ((status = jn_an_table_slot(t, int_bits(t, b), &s)) != JN_OK ||
-        (status = jn_an_table_entered(t, s, amp, &e)) != JN_OK)
-      return status;
+    int s, e, status = jn_an_table_slot(t, int_bits(t, b), &s);
+    /* a branch the analyses refuse (a sliding damper's) has no NNM j: it cannot be the start */
+    if (status == JN_ERR_INPUT) {
+      if (entered) entered[b] = -1;
+      continue;
+    }
+    if (status != JN_OK || (status = jn_an_table_entered(t, s, amp, &e)) != JN_OK) return status;
     int eb = e < 0 ? -1 : (int)t->slots[e].bits[0];
     if (entered) entered[b] = eb;
     if (eb == b) branches[(*n)++] = b;
