@@ -1,6 +1,7 @@
 /* The per-branch manifold table as one JSON file (`jounce nnm --all-branches --json FILE`):
  * every entry is the NNM object of the design notes, so a reader that understands one NNM file
  * understands the table; the table adds which NNM numbers and branches it covers. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -93,7 +94,8 @@ int settle_write_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm
   cJSON *root = cJSON_CreateObject(), *list = cJSON_CreateArray();
   cJSON_AddStringToObject(root, "model", model);
   cJSON_AddNumberToObject(root, "order", order);
-  cJSON_AddNumberToObject(root, "n_branches", 1 << jn_mech_n_guards(m));
+  /* 2^guards as a number: beyond 30 guards no int holds it (the tables are refused below) */
+  cJSON_AddNumberToObject(root, "n_branches", ldexp(1.0, jn_mech_n_guards(m)));
   cJSON *guards = cJSON_AddArrayToObject(root, "branch_bits");
   for (int j = 0; j < jn_mech_n_guards(m); j++) { /* bit j of a branch: element, kind */
     char name[160];
