@@ -37,7 +37,11 @@ if(JOUNCE_TSAN)
   add_link_options(-fsanitize=thread)
 endif()
 if(JOUNCE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # -O1 as AddressSanitizer's documentation advises: it keeps every check and the stack traces
+  # readable, and runs the suite about twice as fast as -O0 (CI's budget is 15 minutes). At -O1
+  # GCC's format-truncation check loses the loop bounds (snprintf "k%d" for p <= 9 in a 4-byte
+  # buffer) and warns where the -O2 -Werror build, which keeps the check, proves the fit.
+  add_compile_options(-O1 -Wno-format-truncation -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -99,7 +99,11 @@ expect 2 "--events sock: is a socket" -- "${sim[@]}" --events sock
 # place (it used to fail with "cannot create a file here")
 if [ "$(id -u)" -eq 0 ] && id nobody > /dev/null 2>&1; then
   mkdir -p locked && chmod 755 locked
-  runuser -u nobody -- "${sim[@]}" --out /dev/stdout > locked/f.txt 2> e; rc=$?
+  # nobody runs a copy in a folder it can reach: the build tree may sit under a folder only its
+  # owner can enter (a clone into mktemp -d), which is not what this case is about
+  bin=$(mktemp -d) && chmod 755 "$bin" && cp "$J" "$bin/jounce"
+  runuser -u nobody -- "$bin/jounce" "${sim[@]:1}" --out /dev/stdout > locked/f.txt 2> e; rc=$?
+  rm -rf "$bin"
   [ $rc -eq 0 ] && cmp -s locked/f.txt ref.csv && ok || bad "as nobody: exit $rc, $(cat e)"
 else
   echo "note: not root: the run as another user is not exercised"
