@@ -87,16 +87,13 @@ static int refail(jn_ctx *ctx, int status, const char *option, const char *arg) 
 int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_model *model, double t0, double t1,
                    const jn_mech **mech) {
   int status;
-  char sp[32];
-  const jn_mech *model_mech = jn_model_mech(model);
+  *mech = jn_model_mech(model);
   /* --road replaces the model file's [road] profiles, --speed its speed */
-  int from_file = r->n_specs == 0, n = from_file ? jn_model_n_road_profiles(model) : r->n_specs;
-  double speed = r->speed_given ? r->speed : jn_model_road_speed(model);
-  *mech = model_mech;
-  if (n == 0 && r->speed_given)
-    return jn_fail(ctx, JN_ERR_INPUT, "--speed without --road: there is no road to drive on");
-  if (n == 0 && r->n_forces == 0) return JN_OK;
-  if ((status = jn_mech_clone(ctx, model_mech, &r->mech)) != JN_OK) return status;
+  if ((status = jn_model_road(ctx, model, "--", r->specs, r->n_specs,
+                              r->speed_given ? r->speed : NAN, &r->road)) != JN_OK)
+    return status;
+  if (!r->road && r->n_forces == 0) return JN_OK;
+  if ((status = jn_mech_clone(ctx, *mech, &r->mech)) != JN_OK) return status;
   for (int i = 0; i < r->n_forces; i++) {
     int coord;
     double amp, freq, phase;
@@ -105,25 +102,9 @@ int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_model *model, double t0, d
       return status;
   }
   *mech = r->mech;
-  if (n == 0) return JN_OK;
-  if ((status = jn_road_create(ctx, &r->road)) != JN_OK) return status;
-  for (int i = 0; i < n; i++) {
-    const char *spec = from_file ? jn_model_road_profile(model, i) : r->specs[i];
-    if ((status = jn_road_add(r->road, spec)) != JN_OK) return refail(ctx, status, "--road", spec);
-  }
-  snprintf(sp, sizeof sp, "%g", speed);
-  if ((status = jn_road_set_motion(r->road, speed, 0.0)) != JN_OK)
-    return refail(ctx, status, r->speed_given || !from_file ? "--speed" : "road.speed", sp);
-  if (jn_mech_n_road_elements(r->mech) == 0)
-    return jn_fail(ctx, JN_ERR_INPUT,
-                   "%s %s: the model has no element on the road (a network says between = "
-                   "MASS road)",
-                   from_file ? "[road]" : "--road",
-                   from_file ? jn_model_road_profile(model, 0) : r->specs[0]);
+  if (!r->road) return JN_OK;
   jn_mech_set_road(r->mech, r->road);
-  if ((status = jn_mech_stop_times(r->mech, t0, t1, &r->stops, &r->n_stops)) != JN_OK)
-    return status;
-  return JN_OK;
+  return jn_mech_stop_times(r->mech, t0, t1, &r->stops, &r->n_stops);
 }
 
 void cli_road_opts(const cli_road *r, jn_sim_opts *o) {

@@ -66,6 +66,16 @@ JN_API void jn_road_at(const jn_road *road, int track, double offset, double t, 
 JN_API int jn_road_stop_times(const jn_road *road, int track, double offset, double t0, double t1,
                               double *times, long cap, long *n);
 
+/* The road of a run of `model`: the profiles `specs` (n_specs jn_road_add specs; n_specs 0:
+ * the model file's [road] profiles) at `speed` m/s (NAN: the model file's road.speed), into
+ * *out (the caller frees it; it must outlive every mechanical form it is set under). No profile
+ * at all is JN_OK with *out NULL (a flat road), but a speed given then is JN_ERR_INPUT. Bad
+ * input (a bad spec, a speed the profiles refuse, a model without road elements) is
+ * JN_ERR_INPUT with a message naming the option as `opt` "road SPEC" or `opt` "speed V"
+ * (opt "--" for the command line, "" for the binding), or road.speed / [road] for the file's. */
+JN_API int jn_model_road(jn_ctx *ctx, const jn_model *model, const char *opt,
+                         const char *const *specs, int n_specs, double speed, jn_road **out);
+
 /* A speed: m/s (or another velocity suffix of jn_parse_quantity_as), or with a "kmh" or
  * "km/h" suffix (36kmh = 10 m/s). Lengths in specs are jn_parse_quantity_as(JN_UNIT_LENGTH). */
 JN_API int jn_parse_speed(const char *s, double *out);

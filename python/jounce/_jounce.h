@@ -54,6 +54,16 @@ PyArrayObject *jn_py_rows(PyObject *arg, npy_intp cols, const char *what);
 /* The run's warnings (jn_sim_warning) as a new list of str; NULL with the exception set. */
 PyObject *jn_py_warnings(const jn_sim *sim);
 
+/* The road specs of a tuple of str (borrowed UTF-8, the array freed by the caller); -1 with
+ * InputError otherwise. */
+int jn_py_road_specs(PyObject *road_o, const char ***specs, Py_ssize_t *n);
+/* A copy of the model's mechanical form for one run in ctx (the caller frees *mech, *road and
+ * *stops, jn_dealloc), on the road of jn_model_road (specs, or the model file's [road]; speed
+ * NAN: the file's) with its stop times over (t0, t1); no road: *road NULL, no stop times. */
+int jn_py_drive(jn_ctx *ctx, const jn_model *model, const char *const *specs, int n_specs,
+                double speed, double t0, double t1, jn_mech **mech, jn_road **road, double **stops,
+                long *n_stops);
+
 /* Defined in _sim.c and _analysis.c, registered by the module. */
 PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_runner_create(PyObject *self, PyObject *args, PyObject *kw);

@@ -358,9 +358,8 @@ static PyObject *py_integrators(PyObject *self, PyObject *unused) {
   return str_tuple(JN_INT_COUNT, names);
 }
 
-/* A quantity as `--ic` reads it (SI, or with mm, cm, deg); None when it does not parse. */
-static PyObject *py_parse_quantity(PyObject *self, PyObject *arg) {
-  (void)self;
+/* The number `parse` reads from a str, or None when it does not parse. */
+static PyObject *parsed(PyObject *arg, int (*parse)(const char *, double *)) {
   Py_ssize_t len;
   const char *s = PyUnicode_Check(arg) ? PyUnicode_AsUTF8AndSize(arg, &len) : NULL;
   double v;
@@ -368,8 +367,20 @@ static PyObject *py_parse_quantity(PyObject *self, PyObject *arg) {
     PyErr_Clear();
     Py_RETURN_NONE;
   }
-  if (strlen(s) != (size_t)len || jn_parse_quantity(s, &v) != JN_OK) Py_RETURN_NONE;
+  if (strlen(s) != (size_t)len || parse(s, &v) != JN_OK) Py_RETURN_NONE;
   return PyFloat_FromDouble(v);
+}
+
+/* A quantity as `--ic` reads it (SI, or with mm, cm, deg); None when it does not parse. */
+static PyObject *py_parse_quantity(PyObject *self, PyObject *arg) {
+  (void)self;
+  return parsed(arg, jn_parse_quantity);
+}
+
+/* A speed as `--speed` reads it (m/s, another velocity unit, or kmh); None otherwise. */
+static PyObject *py_parse_speed(PyObject *self, PyObject *arg) {
+  (void)self;
+  return parsed(arg, jn_parse_speed);
 }
 
 static PyObject *py_defaults(PyObject *self, PyObject *unused) {
@@ -387,6 +398,7 @@ static PyMethodDef module_methods[] = {
     {"presets", py_presets, METH_NOARGS, "[(name, summary)] of the built-in presets"},
     {"integrators", py_integrators, METH_NOARGS, "the integrator names"},
     {"parse_quantity", py_parse_quantity, METH_O, "a number with mm/cm/deg, or None"},
+    {"parse_speed", py_parse_speed, METH_O, "a speed in m/s or with kmh, or None"},
     {"sim_defaults", py_defaults, METH_NOARGS, "the simulator's default options"},
     {"runner", (PyCFunction)(void (*)(void))jn_py_runner_create, METH_VARARGS | METH_KEYWORDS,
      "a simulator for one model and one set of options"},

@@ -218,6 +218,8 @@ static PyObject *stats_dict(const jn_sim_stats *st, int b0, int b, const double 
 typedef struct {
   PyObject_HEAD jn_ctx *ctx;
   jn_mech *mech;
+  jn_road *road; /* the road under mech (NULL: flat), owned */
+  double *stops; /* its stop times over t0 .. t_end (jn_dealloc'd in ctx) */
   jn_system *sys;
   jn_sim *sim;
   PyObject *model; /* the jn_py_model it runs (a reference) */
@@ -239,6 +241,8 @@ static void runner_dealloc(jn_py_runner *self) {
   jn_sim_free(self->sim);
   jn_system_free(self->sys);
   jn_mech_free(self->mech);
+  jn_road_free(self->road);
+  if (self->ctx) jn_dealloc(self->ctx, self->stops);
   jn_ctx_free(self->ctx);
   Py_XDECREF(self->model);
   Py_TYPE(self)->tp_free((PyObject *)self);
@@ -261,38 +265,91 @@ PyTypeObject jn_py_runner_type = {
     .tp_getset = runner_getset,
 };
 
+int jn_py_road_specs(PyObject *road_o, const char ***specs, Py_ssize_t *n) {
+  *specs = NULL;
+  *n = 0;
+  if (!PyTuple_Check(road_o) || PyTuple_GET_SIZE(road_o) > 10000) {
+    PyErr_SetString(jn_py_input_error, "road: expected a tuple of at most 10000 specs");
+    return -1;
+  }
+  *n = PyTuple_GET_SIZE(road_o);
+  if (!(*specs = calloc((size_t)*n + 1, sizeof **specs))) {
+    PyErr_NoMemory();
+    return -1;
+  }
+  for (Py_ssize_t i = 0; i < *n; i++) {
+    Py_ssize_t len;
+    PyObject *s = PyTuple_GET_ITEM(road_o, i);
+    if (!PyUnicode_Check(s) || !((*specs)[i] = PyUnicode_AsUTF8AndSize(s, &len)) ||
+        strlen((*specs)[i]) != (size_t)len) {
+      PyErr_Clear();
+      PyErr_SetString(jn_py_input_error, "road: a spec is not a string without NUL characters");
+      free((void *)*specs);
+      *specs = NULL;
+      return -1;
+    }
+  }
+  return 0;
+}
+
+int jn_py_drive(jn_ctx *ctx, const jn_model *model, const char *const *specs, int n_specs,
+                double speed, double t0, double t1, jn_mech **mech, jn_road **road, double **stops,
+                long *n_stops) {
+  int status = jn_model_road(ctx, model, "", specs, n_specs, speed, road);
+  if (status == JN_OK) status = jn_mech_clone(ctx, jn_model_mech(model), mech);
+  if (status != JN_OK || !*road) return status;
+  jn_mech_set_road(*mech, *road);
+  return jn_mech_stop_times(*mech, t0, t1, stops, n_stops);
+}
+
 PyObject *jn_py_runner_create(PyObject *self, PyObject *args, PyObject *kw) {
   (void)self;
-  static char *kwlist[] = {"model", "t0",        "t_end",       "dt_out",      "integrator", "rtol",
-                           "atol",  "max_steps", "zeno_events", "zeno_window", "h_fixed",    NULL};
-  PyObject *model_o;
+  static char *kwlist[] = {"model",   "t0",   "t_end",     "dt_out",      "integrator",
+                           "rtol",    "atol", "max_steps", "zeno_events", "zeno_window",
+                           "h_fixed", "road", "speed",     NULL};
+  PyObject *model_o, *road_o = NULL;
   const char *integ_name;
+  double speed = NAN;
   jn_sim_opts o;
   jn_sim_opts_default(&o);
-  if (!PyArg_ParseTupleAndKeywords(args, kw, "Odddsddlidd", kwlist, &model_o, &o.t0, &o.t_end,
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "Odddsddlidd|O!d", kwlist, &model_o, &o.t0, &o.t_end,
                                    &o.dt_out, &integ_name, &o.rtol, &o.atol, &o.max_steps,
-                                   &o.zeno_events, &o.zeno_window, &o.h_fixed))
+                                   &o.zeno_events, &o.zeno_window, &o.h_fixed, &PyTuple_Type,
+                                   &road_o, &speed))
     return NULL;
   jn_py_model *pm = jn_py_model_check(model_o);
   if (!pm) return NULL;
   if (jn_integrator_from_name(integ_name, &o.integrator) != JN_OK)
     return PyErr_Format(jn_py_input_error, "integrator %s: unknown", integ_name);
+  const char **specs = NULL;
+  Py_ssize_t n_specs = 0;
+  if (road_o && jn_py_road_specs(road_o, &specs, &n_specs) < 0) return NULL;
   jn_py_runner *r = PyObject_New(jn_py_runner, &jn_py_runner_type);
-  if (!r) return NULL;
-  r->mech = NULL, r->sys = NULL, r->sim = NULL, r->busy = 0, r->opts = o;
+  if (!r) {
+    free((void *)specs);
+    return NULL;
+  }
+  r->mech = NULL, r->road = NULL, r->stops = NULL, r->sys = NULL, r->sim = NULL, r->busy = 0;
   r->model = Py_NewRef(model_o);
   if (!(r->ctx = jn_ctx_create(NULL))) {
+    free((void *)specs);
     Py_DECREF(r);
     return PyErr_NoMemory();
   }
   int status;
   /* its own copy of the model in its own context: the model object may be run by other
-   * threads at the same time, and a mech reports errors into the context it was made in */
+   * threads at the same time, and a mech reports errors into the context it was made in; on
+   * a road (road=, or the model file's [road]) the copy drives on its own road, and the road's
+   * jumps and kinks are stop times of the run, as `jounce simulate --road` has them */
   Py_BEGIN_ALLOW_THREADS;
-  status = jn_mech_clone(r->ctx, jn_model_mech(pm->model), &r->mech);
+  status = jn_py_drive(r->ctx, pm->model, specs, (int)n_specs, speed, o.t0, o.t_end, &r->mech,
+                       &r->road, &r->stops, &o.n_stop_times);
+  o.stop_times = r->stops;
   if (status == JN_OK) status = jn_mech_system(r->ctx, r->mech, 0, &r->sys);
   if (status == JN_OK) status = jn_sim_create(r->ctx, r->sys, &o, &r->sim);
   Py_END_ALLOW_THREADS;
+  free((void *)specs);
+  r->opts = o;
   if (status != JN_OK) {
     jn_py_fail(r->ctx, status);
     Py_DECREF(r);

@@ -18,7 +18,7 @@ import numpy as np
 from . import _check, _jounce
 from ._analysis import settle
 from ._model import Model, _value_text
-from ._run import _model, initial_state, no_road, run, sim_options
+from ._run import _model, initial_state, road_options, run, sim_options
 
 InputError = _jounce.InputError
 
@@ -48,7 +48,7 @@ def _axes(grid):
 
 def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out=1e-3,
           integrator="auto", rtol=None, atol=None, t0=0.0, amp=0.05, nnm=1, order=7, tol=1e-3,
-          branch=None, road=None, as_array=False):
+          branch=None, road=None, speed=None, as_array=False):
     """Runs `job` ("simulate" or "settle") for every combination of grid values.
 
     grid: {key: values}, key "set.SECTION.KEY" (a model value), "ic.NAME" (an initial state,
@@ -56,11 +56,16 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
     keys, status ("ok" or "failed"), the job's results (simulate: events, final_state_norm,
     max_abs_<coordinate>, steps, warnings (how many the run gave); settle: the columns of
     `jounce sweep --job settle`) and error.
+    road, speed: every simulate case drives over this road, as jounce.simulate's road= and
+    speed= (the model file's [road] without them).
     as_array=True: a NumPy structured array instead (None becomes NaN, or -1 for counts)."""
     model = _model(model)
-    no_road(road)
     if not isinstance(job, str) or job not in ("simulate", "settle"):
         raise InputError(f"job={_check._show(job)}: unknown; allowed: simulate, settle")
+    rd = road_options(road, speed)
+    if job == "settle" and (road is not None or speed is not None):
+        raise InputError("road=: settle sweeps on a road are not there yet in the Python "
+                         "binding (jounce sweep --job settle --road has them)")
     axes = _axes(grid)
     if threads is None:
         threads = os.cpu_count() or 1
@@ -84,7 +89,7 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
         try:
             case_model = _case_model(model, axes, values)
             if job == "simulate":
-                res = _simulate_case(case_model, axes, values, base_ic, opts)
+                res = _simulate_case(case_model, axes, values, base_ic, opts, rd)
             else:
                 a = dict(zip([k for k, _ in axes], values)).get("amp", amp)
                 res = _settle_row(settle(case_model, amp=a, **settle_kw))
@@ -124,12 +129,12 @@ def _case_model(model, axes, values):
     return Model._load(name, ini_text, source, model._sets + sets, linearized)
 
 
-def _simulate_case(model, axes, values, base_ic, opts):
+def _simulate_case(model, axes, values, base_ic, opts, road):
     y0 = list(base_ic)
     for (key, _), v in zip(axes, values):
         if key.startswith("ic."):
             y0[model.states.index(key[3:])] = v
-    arrays, stats, _ = run(model, y0, opts, keep=False)
+    arrays, stats, _ = run(model, y0, opts, keep=False, road=road)
     y = stats["final_state"]
     res = {"events": stats["events"], "final_state_norm": math.sqrt(float(np.dot(y, y)))}
     res.update({f"max_abs_{c}": float(m) for c, m in zip(model.coords, arrays["max_abs"])})

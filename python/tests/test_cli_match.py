@@ -39,16 +39,29 @@ def jsd(d):
 
 
 CASES = [
-    ("full-car-pwl", {"z": 0.1}, ["--ic", "z=0.1"], {}, []),
+    ("full-car-pwl", {"z": 0.1}, ["--ic", "z=0.1"], {}, [], {}),
     ("quarter-car-pwc", {"x1": "50mm"}, ["--ic", "x1=50mm"],
-     {"damper.c1_rebound": 3500}, ["--set", "damper.c1_rebound=3500"]),
+     {"damper.c1_rebound": 3500}, ["--set", "damper.c1_rebound=3500"], {}),
     ("full-car-pwc", {"beta": "6deg", "z": 0.02}, ["--ic", "beta=6deg", "--ic", "z=0.02"], {},
-     []),
+     [], {}),
+    # on a road: a bump on the left track and a step on the right, at 36 km/h (the stop times
+    # of their kinks and jumps, the rear wheels' delay), and a seeded ISO 8608 random road
+    ("full-car-pwl", {}, [], {}, ["--road", "half-sine:height=70mm,length=0.5,at=1,track=left",
+                                  "--road", "step:height=2cm,at=3,track=right",
+                                  "--speed", "36kmh"],
+     {"road": ["half-sine:height=70mm,length=0.5,at=1,track=left",
+               "step:height=2cm,at=3,track=right"], "speed": "36kmh"}),
+    ("full-car-pwl", {"z": 0.01}, ["--ic", "z=0.01"], {},
+     ["--road", "iso8608:class=D,length=100,seed=7,coherence=0.5", "--speed", 20],
+     {"road": "iso8608:class=D,length=100,seed=7,coherence=0.5", "speed": 20}),
+    ("quarter-car-pwl", {}, [], {}, ["--road", "pothole:depth=4cm,length=0.4,at=2",
+                                     "--speed", 15],
+     {"road": ("pothole:depth=4cm,length=0.4,at=2",), "speed": 15.0}),
 ]
 
 
-@pytest.mark.parametrize("preset,ic,ic_args,sets,set_args", CASES)
-def test_simulate_csv_and_json(tmp_path, cli, preset, ic, ic_args, sets, set_args):
+@pytest.mark.parametrize("preset,ic,ic_args,sets,set_args,kw", CASES)
+def test_simulate_csv_and_json(tmp_path, cli, preset, ic, ic_args, sets, set_args, kw):
     traj, ev = tmp_path / "t.csv", tmp_path / "e.csv"
     p = cli("simulate", "--model", preset, *ic_args, *set_args, "--t-end", 2, "--dt-out", 0.002,
             "--out", traj, "--events", ev, "--json")
@@ -56,8 +69,30 @@ def test_simulate_csv_and_json(tmp_path, cli, preset, ic, ic_args, sets, set_arg
     m = jounce.Model.preset(preset)
     for k, v in sets.items():
         m.set(k, v)
-    r = jounce.simulate(m, ic=ic, t_end=2, dt_out=0.002)
+    r = jounce.simulate(m, ic=ic, t_end=2, dt_out=0.002, **kw)
+    check_run(r, m, traj, ev, cj)
 
+
+def test_model_file_road(tmp_path, cli):
+    """A model file's [road] drives the run without road= (as without --road), and road= and
+    speed= replace its profiles and its speed."""
+    ini = tmp_path / "car.ini"
+    ini.write_text(cli("show", "--model", "full-car-pwl").stdout +
+                   "\n[road]\nspeed = 54kmh\nprofile = ramp:height=3cm,length=2,at=4\n"
+                   "profile2 = sine:amplitude=5mm,frequency=3\n")
+    m = jounce.Model.from_file(ini)
+    for args, kw in (([], {}), (["--speed", 8], {"speed": 8}),
+                     (["--road", "half-sine:height=5cm,length=1,at=2"],
+                      {"road": "half-sine:height=5cm,length=1,at=2"})):
+        traj, ev = tmp_path / "t.csv", tmp_path / "e.csv"
+        p = cli("simulate", "--model", ini, *args, "--t-end", 1.5, "--dt-out", 0.005, "--out",
+                traj, "--events", ev, "--json")
+        r = jounce.simulate(m, t_end=1.5, dt_out=0.005, **kw)
+        check_run(r, m, traj, ev, json.loads(p.stdout))
+
+
+def check_run(r, m, traj, ev, cj):
+    """Result r has every row of the CLI's trajectory and events CSV and its JSON summary."""
     rows = read_csv(traj)
     assert rows[0] == ["t"] + m.states + ["mode"]
     assert len(rows) - 1 == len(r.t)
@@ -238,3 +273,16 @@ def test_heave_figure_script_matches_jounce_compare(tmp_path, cli, capsys):
         got = re.search(rf"^{name}: largest difference ([0-9.e+-]+) (mm|deg) at t = ([0-9.e+-]+) s",
                         mine, re.M)
         assert want and got and want.groups() == got.groups(), name
+
+
+def test_road_step_settles_on_the_step():
+    """Independent of the CLI: after a step of height H the quarter car comes to rest H higher
+    (positions from the static equilibrium; the springs carry the same load as before)."""
+    m = jounce.Model.preset("quarter-car-pwl")
+    r = jounce.simulate(m, t_end=30, dt_out=0.01, road="step:height=2cm,at=1", speed=10)
+    f = r.final_state
+    for name in m.coords:
+        assert abs(f[name] - 0.02) < 1e-7, name
+        assert abs(f[name + "_dot"]) < 1e-6, name
+    before = r.t < 0.1 - 1e-12  # at rest on the flat before the wheel meets the step at 0.1 s
+    assert abs(r.y[before]).max() == 0.0 and len(r.events) > 0

@@ -95,14 +95,66 @@ def test_option_messages_name_the_keyword(cli):
         assert str(e.value) == want
 
 
+# a network on the ground, with no element on the road
+GROUND = """[model]
+type = network
+[mass.body]
+mass = 592.25
+[mass.wheel]
+mass = 108.5
+[element.suspension]
+between = body wheel
+k1 = 55000
+damper = linear
+c = 2000
+[element.tyre]
+between = wheel ground
+k1 = 258000
+"""
+
+
+def test_road_messages_match_the_cli(tmp_path, cli):
+    """road= and speed= say what --road and --speed say, with "road SPEC" for "--road SPEC"
+    (the road's messages come from the library, which both share)."""
+    bump = "half-sine:height=70mm,length=0.5,at=1"
+    for model, args, kw in (
+            ("full-car-pwl", ["--road", "foo"], {"road": "foo"}),
+            ("full-car-pwl", ["--road", "half-sine:height=1"], {"road": "half-sine:height=1"}),
+            ("full-car-pwl", ["--road", "iso8608:class=Z,length=100"],
+             {"road": "iso8608:class=Z,length=100"}),
+            ("full-car-pwl", ["--road", "file:path=/dev/zero"], {"road": "file:path=/dev/zero"}),
+            ("full-car-pwl", ["--road", bump], {"road": bump}),
+            ("full-car-pwl", ["--road", bump, "--speed", 0], {"road": bump, "speed": 0}),
+            ("full-car-pwl", ["--road", "step:height=1cm,at=2", "--road", "ramp:height=1"],
+             {"road": ["step:height=1cm,at=2", "ramp:height=1"], "speed": 3}),
+            ("full-car-pwl", ["--speed", 10], {"speed": 10}),
+            (GROUND, ["--road", bump, "--speed", "10kmh"], {"road": bump, "speed": "10kmh"})):
+        if model == GROUND:
+            model = tmp_path / "ground.ini"
+            model.write_text(GROUND)
+        code, msg = cli_error(cli, "simulate", "--model", model, "--t-end", 1, *args)
+        m = jounce.Model.preset(model) if isinstance(model, str) else jounce.Model.from_file(
+            model)
+        with pytest.raises(jounce.InputError) as e:
+            jounce.simulate(m, t_end=1, **kw)
+        assert code == 2 and str(e.value) == re.sub(r"(^| )--(road|speed)", r"\1\2", msg), kw
+    for bad in ("fast", "-3", "3 furlongs"):
+        code, msg = cli_error(cli, "simulate", "--model", "full-car-pwl", "--t-end", 1,
+                              "--road", bump, "--speed", bad)
+        with pytest.raises(jounce.InputError) as e:
+            jounce.simulate(jounce.Model.preset("full-car-pwl"), t_end=1, road=bump, speed=bad)
+        # a usage error's pointer to --help is the command line's own
+        want = msg.replace(f"--speed {bad}", f"speed={bad!r}").replace(
+            " (see jounce simulate --help)", "")
+        assert code == 2 and str(e.value) == want
+
+
 def test_error_classes():
     assert issubclass(jounce.InputError, jounce.Error)
     assert issubclass(jounce.InputError, ValueError)
     assert issubclass(jounce.InputError, TypeError)
     assert issubclass(jounce.SolverError, jounce.Error)
     assert issubclass(jounce.SolverError, RuntimeError)
-    with pytest.raises(jounce.InputError, match="not there yet"):
-        jounce.simulate(jounce.Model.preset("quarter-car-pwl"), t_end=1, road="iso8608:C")
     with pytest.raises(jounce.InputError, match="not there yet"):
         jounce.ride()
     with pytest.raises(jounce.InputError, match="not there yet"):
@@ -160,7 +212,7 @@ def test_fuzz_argument_conversion():
     qc = jounce.Model.preset("quarter-car-pwl")
     base = {"ic": {"x1": 0.01}, "t_end": 0.05, "dt_out": 0.01}
     keys = ["ic", "t_end", "dt_out", "outputs", "integrator", "rtol", "atol", "t0", "max_steps",
-            "zeno_events", "zeno_window", "h_fixed", "callback", "road"]
+            "zeno_events", "zeno_window", "h_fixed", "callback", "road", "speed"]
     for key, junk in itertools.product(keys, JUNK):
         call(jounce.simulate, qc, **{**base, key: junk})
     for _ in range(300):  # several bad arguments at once
@@ -205,7 +257,8 @@ def test_fuzz_the_c_entry_points():
     """The private C functions check their arguments too: junk raises, never crashes."""
     qc = jounce.Model.preset("quarter-car-pwl")._c
     rng = random.Random(5)
-    good = (qc, 0.0, 0.02, 0.01, "cvode-bdf-klu", 1e-8, 1e-10, 1000, 50, 0.0, 1e-4)
+    good = (qc, 0.0, 0.02, 0.01, "cvode-bdf-klu", 1e-8, 1e-10, 1000, 50, 0.0, 1e-4,
+            ("step:height=1cm,at=0.1",), 3.0)
     runner = _jounce.runner(*good)
     for _ in range(400):
         args = list(good)
@@ -228,7 +281,8 @@ def test_fuzz_the_c_entry_points():
                       (_jounce.load, ("quarter-car-pwl", None, "s", (junk,), False)),
                       (_jounce.modes, (junk, False, 0)), (_jounce.nnm, (qc, junk, 1, -1, 3)),
                       (_jounce.nnm, (qc, 0, junk, -1, 3)), (_jounce.nnm, (qc, 0, 1, junk, 3)),
-                      (_jounce.nnm, (qc, 0, 1, -1, junk)), (_jounce.parse_quantity, (junk,))):
+                      (_jounce.nnm, (qc, 0, 1, -1, junk)), (_jounce.parse_quantity, (junk,)),
+                      (_jounce.parse_speed, (junk,))):
             try:
                 fn(*a)
             except (jounce.Error, TypeError, ValueError, OverflowError):
