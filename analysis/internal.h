@@ -19,6 +19,9 @@
 int jn_an_branch_bits(jn_ctx *ctx, const jn_mech *m, int branch, jn_bits *bits);
 /* Checks that bits names a branch of m (no bit beyond the guards); the int form, or -1 when
  * it does not fit an int, into *branch. */
+int jn_an_branch_read(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *branch);
+/* jn_an_branch_read, and JN_ERR_INPUT where an on-off damper slides in the branch: the
+ * analyses built on the branch's element laws (NNMs, the manifold table) do not take it. */
 int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *branch);
 /* JN_ERR_INPUT naming `what` ("NNM", ...) where the model has rigid stops or dry friction
  * (jounce/hybrid.h): the analyses built on a smooth branch flow do not apply there. */

@@ -15,6 +15,7 @@
 
 #include "analysis/internal.h"
 #include "models/hybrid.h"
+#include "models/slide.h"
 
 typedef struct {
   double re, im; /* lambda, Im >= 0 */
@@ -27,6 +28,8 @@ typedef struct {
 struct jn_modes {
   jn_ctx *ctx;
   int n, count, damped, branch;
+  int nslide; /* sliding constraints the modes are reduced by (modes of a sliding branch) */
+  int slide_el[JN_SLIDE_MAX]; /* their elements */
   mode *m;
   double *store;
   int n_pairs;
@@ -227,37 +230,190 @@ int jn_modes_damped(jn_ctx *ctx, const jn_mech *m, int branch, jn_modes **out) {
   return status;
 }
 
+/* The k rows of R (row-major k x n) made orthonormal into E by Gram-Schmidt (twice, which
+ * is enough: Kahan); -1 where a row is dependent on those before it (what is left of it is
+ * below 1e-10 of its length), else 0. */
+static int orthonormal_rows(const double *R, int k, int n, double *E) {
+  for (int p = 0; p < k; p++) {
+    double *e = E + (size_t)p * n, len = 0.0, nrm = 0.0;
+    memcpy(e, R + (size_t)p * n, (size_t)n * sizeof *e);
+    for (int i = 0; i < n; i++)
+      len += e[i] * e[i];
+    for (int pass = 0; pass < 2; pass++)
+      for (int q = 0; q < p; q++) {
+        double d = 0.0;
+        for (int i = 0; i < n; i++)
+          d += e[i] * E[(size_t)q * n + i];
+        for (int i = 0; i < n; i++)
+          e[i] -= d * E[(size_t)q * n + i];
+      }
+    for (int i = 0; i < n; i++)
+      nrm += e[i] * e[i];
+    if (!(nrm > 1e-20 * len)) return -1;
+    nrm = sqrt(nrm);
+    for (int i = 0; i < n; i++)
+      e[i] /= nrm;
+  }
+  return 0;
+}
+
+/* An orthonormal basis Q (n x (n - k), column-major) of the null space of the k rows of R
+ * (row-major k x n, independent): Gram-Schmidt on the columns of the projector I - E^T E (E
+ * R's rows made orthonormal), each time the column of largest remaining norm (so no column is
+ * taken that is nearly dependent on those before: the largest has norm^2 >= remaining
+ * dimension / n). -1 where R's rows are dependent. */
+static int null_basis(const double *R, int k, int n, double *Q, double *work) {
+  double *P = work; /* n x n, column-major: the projector's columns, then their residuals */
+  double *E = work + (size_t)n * n;
+  if (orthonormal_rows(R, k, n, E) != 0) return -1;
+  for (int c = 0; c < n; c++)
+    for (int i = 0; i < n; i++) {
+      double v = i == c ? 1.0 : 0.0;
+      for (int p = 0; p < k; p++)
+        v -= E[(size_t)p * n + i] * E[(size_t)p * n + c];
+      P[(size_t)c * n + i] = v;
+    }
+  for (int j = 0; j < n - k; j++) {
+    int best = 0;
+    double bn = -1.0;
+    for (int c = 0; c < n; c++) {
+      double s = 0.0;
+      for (int i = 0; i < n; i++)
+        s += P[(size_t)c * n + i] * P[(size_t)c * n + i];
+      if (s > bn) bn = s, best = c;
+    }
+    double *q = Q + (size_t)j * n, nrm = sqrt(bn);
+    for (int i = 0; i < n; i++)
+      q[i] = P[(size_t)best * n + i] / nrm;
+    for (int c = 0; c < n; c++) { /* remove q from every column (q is in their span) */
+      double d = 0.0;
+      for (int i = 0; i < n; i++)
+        d += q[i] * P[(size_t)c * n + i];
+      for (int i = 0; i < n; i++)
+        P[(size_t)c * n + i] -= d * q[i];
+    }
+  }
+  return 0;
+}
+
+/* The state matrix of a branch where k on-off dampers slide on W_i = R_i x' = 0 (Filippov,
+ * models/slide.c), on the subspace {R x = 0, R x' = 0}: A_s, the branch's state matrix with
+ * every column's accelerations projected by the sliding forces (jn_slide_correct, linear in
+ * the accelerations), keeps R x' and R x constant (d(R x')/dt = R P a = 0, d(R x)/dt = R x'),
+ * so that subspace is invariant; on the basis T = diag(Q, Q), Q an orthonormal basis of the
+ * null space of R, A_s T = T (T^T A_s T). What it leaves out: the direction R x' (off the
+ * sliding surface, no mode) and R x (constant on it, a zero eigenvalue each: every value of R
+ * x is held by the sliding force). Writes Q (n x (n - k)) and the 2(n - k) square matrix
+ * into A; the number k of sliding dampers is returned, or -1 where their forces are not
+ * determined (their reference rows, or D, dependent). */
+static int sliding_state(const jn_mech *m, int mask, const double *K, const double *C, double *Q,
+                         double *A, int *els, double *work) {
+  int n = jn_mech_ndof(m), N = 2 * n, k = 0;
+  double *As = work, *R = As + (size_t)N * N, *T = R + (size_t)JN_SLIDE_MAX * n;
+  double *tmp = T + (size_t)N * N;
+  memset(As, 0, (size_t)N * N * sizeof *As);
+  for (int i = 0; i < n; i++) {
+    As[(size_t)(n + i) * N + i] = 1.0;
+    for (int c = 0; c < n; c++) {
+      As[(size_t)c * N + n + i] = -K[c * n + i] / jn_mech_mass(m, i);
+      As[(size_t)(n + c) * N + n + i] = -C[c * n + i] / jn_mech_mass(m, i);
+    }
+  }
+  for (int i = 0; i < m->nslide; i++) {
+    if (!(mask >> i & 1)) continue;
+    const int *col;
+    const double *val;
+    int nt = jn_mech_element_aux_row(m, m->slide[i].e, 1, &col, &val);
+    memset(R + (size_t)k * n, 0, (size_t)n * sizeof *R);
+    for (int t = 0; t < nt; t++)
+      R[(size_t)k * n + col[t]] = val[t];
+    els[k++] = m->slide[i].e;
+  }
+  /* D lambda = R a0 must determine the forces: D = R M^-1 Bs^T, its rows independent (four
+   * corners of one rigid body, say, are not: three of them hold the fourth) */
+  double *D = tmp;
+  for (int p = 0; p < k; p++)
+    for (int q = 0; q < k; q++) {
+      const int *col;
+      const double *val;
+      int nt = jn_mech_element_row(m, els[q], &col, &val);
+      double d = 0.0;
+      for (int t = 0; t < nt; t++)
+        d += R[(size_t)p * n + col[t]] * val[t] / jn_mech_mass(m, col[t]);
+      D[p * k + q] = d;
+    }
+  if (orthonormal_rows(D, k, k, tmp + k * k) != 0 || null_basis(R, k, n, Q, tmp) != 0) return -1;
+  for (int c = 0; c < N; c++)
+    if (jn_slide_correct(m, mask, As + (size_t)c * N + n, NULL) != 0) return -1;
+  int r = n - k;
+  memset(T, 0, (size_t)N * 2 * r * sizeof *T);
+  for (int j = 0; j < r; j++)
+    for (int i = 0; i < n; i++) {
+      T[(size_t)j * N + i] = Q[(size_t)j * n + i];
+      T[(size_t)(r + j) * N + n + i] = Q[(size_t)j * n + i];
+    }
+  reduce(As, T, N, 2 * r, A, tmp);
+  return k;
+}
+
 /* The damped modes of branch `bits` on the basis Z (n x r, Z^T M Z = I) of the free motions
- * of a held branch, or of every motion when Z is NULL; `branch` is what the modes report. */
+ * of a held branch, or of every motion when Z is NULL; a branch where on-off dampers slide
+ * takes the subspace of sliding_state. `branch` is what the modes report. */
 static int damped_on(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, const double *Z, int r,
                      int branch, const char *name, jn_modes **out) {
-  int n = jn_mech_ndof(m), nr = Z ? r : n, N = 2 * nr, status = JN_OK;
+  int n = jn_mech_ndof(m), status = JN_OK, nslide = 0;
+  int mask = !Z && m->nslide ? jn_slide_mask(m, bits) : 0;
+  int nr = Z ? r : n, N = 2 * nr;
   *out = NULL;
+  size_t nwork = mask ? (size_t)(2 * n) * (size_t)(2 * n) * 3 + (size_t)(JN_SLIDE_MAX + 2) * n
+                      : (size_t)(2 * n * n + 2 * n);
   double *K = jn_calloc(ctx, (size_t)(n * n), sizeof *K);
   double *C = jn_calloc(ctx, (size_t)(n * n), sizeof *C);
   double *A = jn_calloc(ctx, (size_t)(N * N), sizeof *A);
   double *VR = jn_calloc(ctx, (size_t)(N * N), sizeof *VR);
   double *wr = jn_calloc(ctx, (size_t)N, sizeof *wr), *wi = jn_calloc(ctx, (size_t)N, sizeof *wi);
-  double *tmp = Z ? jn_calloc(ctx, (size_t)(2 * n * n + 2 * n), sizeof *tmp) : NULL;
+  double *tmp = Z || mask ? jn_calloc(ctx, nwork, sizeof *tmp) : NULL;
+  double *Q = mask ? jn_calloc(ctx, (size_t)(n * n), sizeof *Q) : NULL;
   jn_modes *md = NULL;
-  if (!K || !C || !A || !VR || !wr || !wi || (Z && !tmp) || !(md = modes_alloc(ctx, n, N))) {
+  if (!K || !C || !A || !VR || !wr || !wi || ((Z || mask) && !tmp) || (mask && !Q) ||
+      !(md = modes_alloc(ctx, n, N))) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
   jn_kernel_linear(m, bits, K, C);
-  if (Z) { /* K_r = Z^T K Z, C_r = Z^T C Z, M_r = I */
-    reduce(K, Z, n, r, tmp + (size_t)n * n, tmp);
-    memcpy(K, tmp + (size_t)n * n, (size_t)r * r * sizeof *K);
-    reduce(C, Z, n, r, tmp + (size_t)n * n, tmp);
-    memcpy(C, tmp + (size_t)n * n, (size_t)r * r * sizeof *C);
-  }
-  for (int i = 0; i < nr; i++) {
-    A[(size_t)((nr + i) * N + i)] = 1.0;
-    double mi = Z ? 1.0 : jn_mech_mass(m, i);
-    for (int k = 0; k < nr; k++) {
-      A[(size_t)(k * N + nr + i)] = -K[k * nr + i] / mi;
-      A[(size_t)((nr + k) * N + nr + i)] = -C[k * nr + i] / mi;
+  if (mask) {
+    if ((nslide = sliding_state(m, mask, K, C, Q, A, md->slide_el, tmp)) < 0) {
+      status =
+          jn_fail(ctx, JN_ERR_INPUT,
+                  "branch %s: the forces of the sliding dampers are not determined there (their "
+                  "reference velocities are dependent, so some of them hold the others): it has "
+                  "no modes; take a branch where fewer of them slide",
+                  name);
+      goto cleanup;
     }
+    nr = n - nslide, N = 2 * nr, Z = Q, r = nr;
+  } else {
+    if (Z) { /* K_r = Z^T K Z, C_r = Z^T C Z, M_r = I */
+      reduce(K, Z, n, r, tmp + (size_t)n * n, tmp);
+      memcpy(K, tmp + (size_t)n * n, (size_t)r * r * sizeof *K);
+      reduce(C, Z, n, r, tmp + (size_t)n * n, tmp);
+      memcpy(C, tmp + (size_t)n * n, (size_t)r * r * sizeof *C);
+    }
+    for (int i = 0; i < nr; i++) {
+      A[(size_t)((nr + i) * N + i)] = 1.0;
+      double mi = Z ? 1.0 : jn_mech_mass(m, i);
+      for (int k = 0; k < nr; k++) {
+        A[(size_t)(k * N + nr + i)] = -K[k * nr + i] / mi;
+        A[(size_t)((nr + k) * N + nr + i)] = -C[k * nr + i] / mi;
+      }
+    }
+  }
+  if (N == 0) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "branch %s: the sliding dampers hold every coordinate, no motion is left "
+                     "to have modes",
+                     name);
+    goto cleanup;
   }
   lapack_int info = LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'V', N, A, N, wr, wi, NULL, 1, VR, N);
   if (info != 0) {
@@ -288,7 +444,19 @@ static int damped_on(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, const d
     normalise_shape(mj, n);
     count++;
   }
+  if (nslide) { /* the sliding flow's structural zeros come out of dgeev as rounding (a
+                 * Jordan block of size j as eps^(1/j)): below 1e-6 of the largest, zero */
+    double big = 0.0;
+    for (int j = 0; j < count; j++)
+      big = fmax(big, md->m[j].omega);
+    for (int j = 0; j < count; j++)
+      if (md->m[j].omega < 1e-6 * big) {
+        md->m[j].re = md->m[j].im = md->m[j].omega = 0.0;
+        md->m[j].osc = 0;
+      }
+  }
   md->count = count;
+  md->nslide = nslide;
   /* sorting moves the structs; the shapes stay where they are, pointed to */
   qsort(md->m, (size_t)count, sizeof *md->m, cmp_omega);
   md->damped = 1;
@@ -306,6 +474,7 @@ cleanup:
   jn_dealloc(ctx, wr);
   jn_dealloc(ctx, wi);
   jn_dealloc(ctx, tmp);
+  jn_dealloc(ctx, Q);
   return status;
 }
 
@@ -313,7 +482,7 @@ int jn_modes_damped_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, jn_
   int branch, status;
   char name[64];
   *out = NULL;
-  if ((status = jn_an_branch_check(ctx, m, bits, &branch)) != JN_OK) return status;
+  if ((status = jn_an_branch_read(ctx, m, bits, &branch)) != JN_OK) return status;
   jn_bits_format(bits, jn_mech_n_guards(m), name, sizeof name);
   return damped_on(ctx, m, bits, NULL, 0, branch, name, out);
 }
@@ -352,6 +521,10 @@ int jn_modes_count(const jn_modes *md) { return md ? md->count : 0; }
 int jn_modes_ndof(const jn_modes *md) { return md->n; }
 int jn_modes_is_damped(const jn_modes *md) { return md->damped; }
 int jn_modes_branch(const jn_modes *md) { return md->branch; }
+int jn_modes_n_sliding(const jn_modes *md) { return md ? md->nslide : 0; }
+int jn_modes_sliding_element(const jn_modes *md, int i) {
+  return md && i >= 0 && i < md->nslide ? md->slide_el[i] : -1;
+}
 double jn_modes_omega(const jn_modes *md, int j) { return mode_ok(md, j) ? md->m[j].omega : NAN; }
 double jn_modes_frequency_hz(const jn_modes *md, int j) {
   return mode_ok(md, j) ? md->m[j].omega / (2 * JN_PI) : NAN;

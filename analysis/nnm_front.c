@@ -23,7 +23,7 @@ int jn_an_branch_bits(jn_ctx *ctx, const jn_mech *m, int branch, jn_bits *bits) 
   return JN_OK;
 }
 
-int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *branch) {
+int jn_an_branch_read(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *branch) {
   int ng = jn_mech_n_guards(m), words = jn_an_branch_words(m);
   for (int j = ng; j < 64 * words; j++)
     if (JN_BITS_GET(bits, j))
@@ -35,17 +35,24 @@ int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *
       wide |= bits[w] != 0;
     if (!wide) *branch = (int)bits[0];
   }
-  /* an on-off semi-active damper sliding on W = 0 makes a constrained flow (models/slide.c),
-   * which the linear matrices of the branch do not describe */
+  return JN_OK;
+}
+
+int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *branch) {
+  int ng = jn_mech_n_guards(m), status = jn_an_branch_read(ctx, m, bits, branch);
+  if (status != JN_OK) return status;
+  /* an on-off semi-active damper sliding on W = 0 makes a constrained flow (models/slide.c):
+   * its linear modes are those of the flow on the surface (analysis/modes.c), the manifolds
+   * of the analyses built on the branch's laws are not */
   for (int j = 0; j < ng; j++)
     if (JN_BITS_GET(bits, j) && m->gspec[j].on == JN_GUARD_ON_SLIDE) {
       char name[64];
       jn_bits_format(bits, ng, name, sizeof name);
       return jn_fail(ctx, JN_ERR_INPUT,
                      "branch %s: damper %s slides on its switching surface there (a constrained "
-                     "flow): its linear modes and NNMs are not yet there; take the branch "
-                     "without bit %d",
-                     name, m->ename[m->guard_el[j]], j);
+                     "flow): its NNMs are not yet there (its linear modes are: jounce modes "
+                     "--damped --branch %s); take the branch without bit %d",
+                     name, m->ename[m->guard_el[j]], name, j);
     }
   return JN_OK;
 }

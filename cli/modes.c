@@ -23,7 +23,10 @@ static const char modes_help[] =
     "  --damped         damped modes of one branch: eigenvalues lambda of the state matrix\n"
     "                   [[0, I], [-M^-1 K, -M^-1 C_B]]; frequency |lambda| / 2 pi (Hz), damping\n"
     "                   ratio -Re(lambda) / |lambda|, complex shapes (magnitude and phase)\n"
-    "  --branch B       the branch (damper mask) for --damped (default 0: all in compression)\n"
+    "  --branch B       the branch (damper mask) for --damped (default 0: all in compression);\n"
+    "                   where on-off dampers slide on their switching surfaces, the modes of\n"
+    "                   the sliding flow on R x = 0, R x' = 0 (one degree of freedom fewer\n"
+    "                   per sliding damper, listed as \"sliding\" in JSON)\n"
     "  --json [FILE]    one JSON object instead of the table, on stdout or into FILE\n"
     "  --plot FILE      draw the shapes as bars per coordinate, one panel per mode (Fig. 3);\n"
     "                   the gnuplot script is kept as FILE's sibling .gp\n"
@@ -76,6 +79,11 @@ static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *m
            a->c.m.model, a->br.name);
   else
     printf("%s: undamped linear modes (K phi = w^2 M phi; damping ignored)\n", a->c.m.model);
+  for (int i = 0; i < jn_modes_n_sliding(md); i++)
+    printf("damper %s slides on its switching surface W = R x' = 0 (Filippov): modes of the "
+           "sliding flow on R x = 0, R x' = 0, one degree of freedom fewer; the reference "
+           "position R x is constant while sliding (a zero eigenvalue, not listed)\n",
+           jn_mech_element_name(m, jn_modes_sliding_element(md, i)));
   printf("%-5s %11s %11s", "mode", "f [Hz]", "w [rad/s]");
   if (a->damped) printf(" %8s %12s %12s", "zeta", "Re lambda", "Im lambda");
   printf("   shape:");
@@ -87,7 +95,8 @@ static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *m
     if (a->damped) {
       double re, im;
       jn_modes_eigenvalue(md, j, &re, &im);
-      printf(" %8.5f %12.5f %12.5f", jn_modes_damping_ratio(md, j), re, im);
+      double z = jn_modes_damping_ratio(md, j);
+      printf(" %8.5f %12.5f %12.5f", fabs(z) < 5e-6 ? 0.0 : z, fabs(re) < 5e-6 ? 0.0 : re, im);
     }
     printf("         ");
     const double *pr = jn_modes_shape_re(md, j), *pi = jn_modes_shape_im(md, j);
@@ -97,7 +106,9 @@ static void print_table(const modes_args *a, const jn_mech *m, const jn_modes *m
       else
         printf(" %9.5f", fabs(pr[i]) < 5e-6 ? 0.0 : pr[i]); /* no "-0.00000" */
     }
-    printf("%s\n", jn_modes_oscillatory(md, j) ? "" : "   (overdamped: a real eigenvalue)");
+    printf("%s\n", jn_modes_oscillatory(md, j)    ? ""
+                   : jn_modes_omega(md, j) == 0.0 ? "   (zero eigenvalue: no restoring force)"
+                                                  : "   (overdamped: a real eigenvalue)");
   }
   if (a->damped) printf("(complex shapes as magnitude@phase in degrees)\n");
   for (int i = 0; i < jn_modes_n_pairs(md); i++) {
@@ -117,6 +128,12 @@ static int print_json(jn_ctx *ctx, const modes_args *a, const jn_mech *m, const 
   cJSON_AddStringToObject(root, "model", a->c.m.model);
   cJSON_AddBoolToObject(root, "damped", a->damped);
   if (a->damped || a->br.held) cli_branch_json(root, &a->br);
+  if (jn_modes_n_sliding(md) > 0) {
+    cJSON *sl = cJSON_AddArrayToObject(root, "sliding");
+    for (int i = 0; i < jn_modes_n_sliding(md); i++)
+      cJSON_AddItemToArray(
+          sl, cJSON_CreateString(jn_mech_element_name(m, jn_modes_sliding_element(md, i))));
+  }
   for (int j = 0; j < jn_modes_count(md); j++) {
     cJSON *o = cJSON_CreateObject(), *sr = cJSON_CreateObject(), *si = cJSON_CreateObject();
     double re, im;

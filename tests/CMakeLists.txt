@@ -175,6 +175,11 @@ foreach(law skyhook groundhook clipped-skyhook)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
                    $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> ${law})
 endforeach()
+# Issue 15 item 8: linear modes of branches where on-off dampers slide, against the finite
+# eigenvalues of the constrained system's descriptor pencil (SciPy QZ) and the closed forms of
+# the quarter car (skyhook: the wheel hop alone; groundhook: zeros).
+add_test(NAME peer_slide_modes
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/slide_modes.py $<TARGET_FILE:jounce>)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)

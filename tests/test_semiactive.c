@@ -2,8 +2,10 @@
  * force in every branch against the laws written out here (on-off: c_max where W V > 0, else
  * c_min; clipped: clip(c_ref W / V, c_min, c_max) V), the sliding flow against its defining
  * constraint (W' = 0 for every sliding damper at once, the force between c_min V and c_max V),
- * the analytic Jacobian of every branch against central differences of the flow, and the
- * inputs a model must refuse. */
+ * the analytic Jacobian of every branch against central differences of the flow, the linear
+ * modes of sliding branches (the skyhook quarter car's wheel hop in closed form; the full car's
+ * against central differences of its sliding flow), and the inputs a model must refuse. */
+#include <complex.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -14,6 +16,7 @@
 #include <cmocka.h>
 
 #include "jounce/jounce.h"
+#include "jounce/modes.h"
 #include "testutil.h"
 
 static const double M = 592.25, MW = 108.5, KT = 258000.0, K = 55000.0;
@@ -206,6 +209,111 @@ static void test_jacobians(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* The skyhook quarter car sliding on x1' = 0: the body's net force is zero, so the wheel feels
+ * its tyre alone: one mode, lambda = i sqrt(kt / m2), the body still in its shape. Groundhook
+ * (x2' = 0): the body feels the constant tyre force and nothing restores it: zeros only. */
+static void test_sliding_modes_quarter(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  for (int ground = 0; ground < 2; ground++) {
+    jn_mech *m = quarter(ctx, ground ? "groundhook" : "skyhook", ground);
+    for (unsigned side = 0; side < 4; side++) { /* V and W bits do not matter while sliding */
+      jn_bits bits = side | 4u;
+      jn_modes *md = NULL;
+      assert_int_equal(jn_modes_damped_bits(ctx, m, &bits, &md), JN_OK);
+      assert_int_equal(jn_modes_n_sliding(md), 1);
+      assert_int_equal(jn_modes_sliding_element(md, 0), 0);
+      double re, im;
+      if (!ground) {
+        assert_int_equal(jn_modes_count(md), 1);
+        jn_modes_eigenvalue(md, 0, &re, &im);
+        assert_close(im, sqrt(KT / MW), 1e-12 * sqrt(KT / MW));
+        assert_close(re, 0.0, 1e-12 * sqrt(KT / MW));
+        assert_close(jn_modes_shape_re(md, 0)[0], 0.0, 1e-14);
+        assert_close(jn_modes_shape_re(md, 0)[1], 1.0, 1e-14);
+      } else {
+        assert_int_equal(jn_modes_count(md), 2);
+        for (int j = 0; j < 2; j++)
+          assert_true(jn_modes_omega(md, j) == 0.0 && !jn_modes_oscillatory(md, j));
+      }
+      jn_modes_free(md);
+    }
+    jn_mech_free(m);
+  }
+  jn_ctx_free(ctx);
+}
+
+/* The full car with skyhook, corners sliding (one, two, all four): the Jacobian of the sliding
+ * flow at the origin by central differences of jn_mech_flow_bits (the flow jounce integrates),
+ * J, must carry every listed mode: J [x; lambda x] = lambda [x; lambda x] for its shape x, on
+ * R x = 0 for every sliding corner (H written out from the geometry); 7 - k modes left. All
+ * four corners cannot slide on one rigid body (three of them hold the fourth): refused. */
+static void test_sliding_modes_full_car(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  assert_int_equal(jn_model_load_text(ctx, full_car_text("skyhook"), "test", NULL, 0, 0, &model),
+                   JN_OK);
+  const jn_mech *m = jn_model_mech(model);
+  const double l1 = 1.459, l2 = 1.486, d1 = 0.868, d2 = 0.837;
+  const double H[4][3] = {{1, -l1, d1}, {1, -l1, -d1}, {1, l2, d2}, {1, l2, -d2}};
+  const int masks[3] = {1, 5, 7};
+  enum { N = 14 };
+  for (int t = 0; t < 3; t++) {
+    jn_bits bits = 0;
+    int k = 0;
+    for (int c = 0; c < 4; c++)
+      if (masks[t] >> c & 1) bits |= (jn_bits)1 << (3 * c + 2), k++;
+    double J[N][N], y[N] = {0}, fp[N], fm[N], h = 1e-6;
+    for (int c = 0; c < N; c++) { /* the cubic terms are h^2 k3 / k1 ~ 1e-11 relative */
+      y[c] = h;
+      jn_mech_flow_bits(m, y, &bits, fp);
+      y[c] = -h;
+      jn_mech_flow_bits(m, y, &bits, fm);
+      y[c] = 0.0;
+      for (int r = 0; r < N; r++)
+        J[r][c] = (fp[r] - fm[r]) / (2 * h);
+    }
+    jn_modes *md = NULL;
+    assert_int_equal(jn_modes_damped_bits(ctx, m, &bits, &md), JN_OK);
+    assert_int_equal(jn_modes_n_sliding(md), k);
+    int neig = 0;
+    for (int j = 0; j < jn_modes_count(md); j++) {
+      neig += jn_modes_oscillatory(md, j) ? 2 : 1;
+      double re, im;
+      jn_modes_eigenvalue(md, j, &re, &im);
+      double complex lam = re + I * im, z[N];
+      const double *pr = jn_modes_shape_re(md, j), *pi = jn_modes_shape_im(md, j);
+      for (int i = 0; i < 7; i++) {
+        z[i] = pr[i] + I * pi[i];
+        z[7 + i] = lam * z[i];
+      }
+      for (int c = 0; c < 4; c++)
+        if (masks[t] >> c & 1)
+          assert_true(cabs(H[c][0] * z[0] + H[c][1] * z[1] + H[c][2] * z[2]) < 1e-12);
+      double big = 0.0, res = 0.0;
+      for (int r = 0; r < N; r++) {
+        double complex s = -lam * z[r];
+        for (int c = 0; c < N; c++)
+          s += J[r][c] * z[c];
+        res = fmax(res, cabs(s));
+        big = fmax(big, cabs(lam * z[r]));
+      }
+      assert_true(res < 1e-6 * fmax(1.0, big));
+    }
+    assert_int_equal(neig, 2 * (7 - k));
+    jn_modes_free(md);
+  }
+  jn_bits all = 0;
+  jn_modes *md = NULL;
+  for (int c = 0; c < 4; c++)
+    all |= (jn_bits)1 << (3 * c + 2);
+  assert_int_equal(jn_modes_damped_bits(ctx, m, &all, &md), JN_ERR_INPUT);
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), "not determined"));
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
 static void test_refused(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
@@ -246,8 +354,12 @@ static void test_refused(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_forces),           cmocka_unit_test(test_quarter_sliding),
-      cmocka_unit_test(test_full_car_sliding), cmocka_unit_test(test_jacobians),
+      cmocka_unit_test(test_forces),
+      cmocka_unit_test(test_quarter_sliding),
+      cmocka_unit_test(test_full_car_sliding),
+      cmocka_unit_test(test_jacobians),
+      cmocka_unit_test(test_sliding_modes_quarter),
+      cmocka_unit_test(test_sliding_modes_full_car),
       cmocka_unit_test(test_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -52,6 +52,15 @@ JN_API int jn_modes_count(const jn_modes *modes);
 JN_API int jn_modes_ndof(const jn_modes *modes);
 JN_API int jn_modes_is_damped(const jn_modes *modes);
 JN_API int jn_modes_branch(const jn_modes *modes);
+/* Damped modes of a branch where k on-off semi-active dampers slide on their switching
+ * surfaces W_i = R_i x' = 0 (Filippov): k, else 0. Their modes are those of the sliding flow
+ * (the branch's accelerations with the dampers' forces that keep every W_i' = 0) on the
+ * invariant subspace R x = 0, R x' = 0: 2(n - k) eigenvalues. The flow of the sliding
+ * surface has k more, each exactly zero (R x is constant while sliding: every value of it is
+ * held), and the direction off the surface (R x') none; neither is listed as a mode. */
+JN_API int jn_modes_n_sliding(const jn_modes *modes);
+/* The element of sliding damper i (0 .. jn_modes_n_sliding - 1), else -1. */
+JN_API int jn_modes_sliding_element(const jn_modes *modes, int i);
 /* Mode j (0-based): w in rad/s (|lambda|, or the undamped natural frequency), w / (2 pi),
  * the damping ratio -Re(lambda)/|lambda| (0 undamped), lambda itself (Im >= 0; undamped:
  * i w), whether it is oscillatory (a complex pair; always for undamped). */

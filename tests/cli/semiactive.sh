@@ -2,9 +2,9 @@
 # Semi-active dampers from the command line (issue 15 item 6): every bad key exits 2 with one
 # line naming it; a network written with `reference = body` is the quarter car with the same
 # law, trajectory and events byte for byte (the same equations written another way); the
-# analyses that do not apply to a branch say so with exit 2 (NNMs and modes of a sliding
-# branch, NNMs of a clipped law between its clips, rom) while linear modes, settle and sweeps
-# run on the branches where they apply.
+# analyses that do not apply to a branch say so with exit 2 (NNMs of a sliding branch, NNMs of
+# a clipped law between its clips, rom) while linear modes (sliding branches included), settle
+# and sweeps run on the branches where they apply.
 J=$1
 . "$(dirname "$0")/expect.sh"
 tmp=$(mktemp -d)
@@ -73,7 +73,12 @@ $extra" > "$tmp/q.ini"
     { fail=$((fail + 1)); echo "FAIL: $l: the network differs from the quarter car"; }
 done
 # branches of the on-off law: bit 0 rebound, bit 1 W >= 0, bit 2 sliding
-expect 2 "branch 5: damper suspension slides" -- "$J" modes --model "$tmp/sky.ini" --damped --branch 5
+# a sliding branch has the modes of its sliding flow (tests/peer/slide_modes.py checks them);
+# here: they are there, named as sliding, and its NNMs are refused
+"$J" modes --model "$tmp/sky.ini" --damped --branch 5 > "$tmp/ms.txt" &&
+  grep -q "damper suspension slides on its switching surface" "$tmp/ms.txt" &&
+  [ "$(grep -c '^[0-9]' "$tmp/ms.txt")" -eq 1 ] && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: modes of the sliding branch 5"; }
 expect 2 "branch 4: damper suspension slides" -- "$J" nnm --model "$tmp/sky.ini" --nnm 1 --branch 4
 expect 2 "reference velocity there" -- "$J" nnm --model "$tmp/clip.ini" --nnm 1 --branch 3
 expect 2 "slides on its switching surface" -- "$J" rom --model "$tmp/sky.ini" --nnm 1 --amp 0.05 --t-end 1
