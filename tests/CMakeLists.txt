@@ -180,6 +180,10 @@ endforeach()
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
 # The docs quote jounce: their command outputs and figures are rerun and compared.
 add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce> ${PROJECT_SOURCE_DIR})
+# Issue 11 (docs): the mass dropped onto a floor of docs/models.md, every impact and the
+# accumulation time of the bounces against the closed-form series (1e-8 s).
+add_test(NAME peer_zeno_drop
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/zeno_drop.py $<TARGET_FILE:jounce>)
 # Issue 15 items 2-3: two dry-friction elements that stick at different times and slip again,
 # against a SciPy event integration in reduced coordinates (switch times 1e-8 s, 1e-7 m).
 add_test(NAME peer_friction_chain
