@@ -179,7 +179,8 @@ endforeach()
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
 # The docs quote jounce: their command outputs and figures are rerun and compared.
-add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce> ${PROJECT_SOURCE_DIR})
+add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce> ${PROJECT_SOURCE_DIR}
+         ${JOUNCE_MPI} ${JOUNCE_PYTHON})
 # Issue 11 (docs): the mass dropped onto a floor of docs/models.md, every impact and the
 # accumulation time of the bounces against the closed-form series (1e-8 s).
 add_test(NAME peer_zeno_drop

@@ -43,6 +43,8 @@ Usage: check_docs.py JOUNCE PAGE.md...            exit 0 when every block agrees
                                                   (and the braced numbers, in the text too)
        check_docs.py --all-blocks JOUNCE PAGE.md... also: every sh block is checked, run or
                                                   skipped with a reason (README.md)
+       --skip WORD (repeatable) says the build lacks WORD: commands starting with it are not
+       run (and say so), e.g. --skip mpirun without MPI
        check_docs.py --figures FRESH COMMITTED PAGE.md...
            every figure the pages show is committed, and the gnuplot script a fresh run of
            docs/tools/figures.sh kept for it (in FRESH) is the committed one
@@ -234,7 +236,8 @@ def run(commands, work, strict=False):
     """The lines the commands print (stdout and stderr), and their exit status; `strict` stops
     at the first command that fails."""
     script = ("set -e\n" if strict else "") + "\n".join(commands)
-    env = dict(os.environ, PATH=os.path.join(work, "bin") + ":" + os.environ["PATH"])
+    env = dict(os.environ, PATH=os.path.join(work, "bin") + ":" + os.environ["PATH"],
+               DOCS=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     p = subprocess.run(["bash", "-c", script], cwd=work, env=env, stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True)
     return p.stdout.split("\n"), p.returncode
@@ -403,12 +406,15 @@ def check_figures(fresh, committed, pages):
     return bad
 
 
+SKIP = set()  # first words of commands not to run here (--skip: what this build lacks)
+
+
 def run_block(body, directive, work):
     """A sh block marked `<!-- check: run [skip=WORD,WORD] (why) -->`: its commands (a line and
     its backslash continuations) run in order and must all succeed, except those whose first
     word is in `skip` (the reason is said in the page). Returns the problems."""
     m = re.search(r"skip=([^ ]+)", directive)
-    skip = set(m.group(1).split(",")) if m else set()
+    skip = (set(m.group(1).split(",")) if m else set()) | SKIP
     commands, cur = [], ""
     for line in body:
         cur += line + "\n"
@@ -416,6 +422,9 @@ def run_block(body, directive, work):
             commands.append(cur)
             cur = ""
     keep = [c for c in commands if c.split() and c.split()[0] not in skip]
+    for c in commands:
+        if c.split() and c.split()[0] in SKIP:
+            print("  not run (this build has no %s): %s" % (c.split()[0], c.split("\n")[0]))
     printed, rc = run(keep, work, strict=True)
     if rc == 0:
         return []
@@ -499,6 +508,10 @@ def main(argv):
         print("%d figure(s) differ" % bad)
         return 1 if bad else 0
     args = argv[1:]
+    while "--skip" in args:
+        k = args.index("--skip")
+        SKIP.add(args[k + 1])
+        del args[k:k + 2]
     update = "--update" in args
     all_blocks = "--all-blocks" in args
     args = [a for a in args if a not in ("--update", "--all-blocks")]
@@ -509,6 +522,7 @@ def main(argv):
             os.makedirs(os.path.join(work, d), exist_ok=True)
         os.symlink(jounce, os.path.join(work, "build", "jounce"))
         os.symlink(jounce, os.path.join(work, "bin", "jounce"))
+        os.symlink(os.path.join(work, "build"), os.path.join(work, "build-mpi"))
         # the pages' own tools (docs/tools/validation_measure.py) and the peers (tests/peer/)
         # from the source tree, the test programs (build/tests/) and the Python package
         # (build/python/) from the build under test
