@@ -14,8 +14,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/dense.h"
+#include "models/constraint.h"
 #include "models/hybrid.h"
 #include "models/kernel.h"
+#include "models/slide.h"
 #include "switching/switching.h"
 
 /* ---- the items attached to a jn_mech ------------------------------------------------------ */
@@ -135,85 +138,20 @@ int jn_mech_hybrid_constrained(const jn_mech *m, int branch) {
 
 /* ---- the linear algebra of held elements ---------------------------------------------------- */
 
-/* G_ij = B_ei M^-1 B_ej^T for the items listed in idx. */
-static void gram(const jn_mech *m, const jn_hybrid *h, const int *idx, int k, double *G) {
+/* The held items listed in idx as constraints of the layer (models/constraint.c): each keeps
+ * its own row (a stop U, friction V). */
+static void as_cons(const jn_hybrid *h, const int *idx, int k, jn_cons *c) {
   for (int a = 0; a < k; a++)
-    for (int b = 0; b < k; b++) {
-      int ea = h->it[idx[a]].e, eb = h->it[idx[b]].e;
-      double s = 0.0;
-      for (int p = m->row[ea]; p < m->row[ea + 1]; p++)
-        for (int q = m->row[eb]; q < m->row[eb + 1]; q++)
-          if (m->col[p] == m->col[q]) s += m->val[p] * m->val[q] / m->mass[m->col[p]];
-      G[a * k + b] = s;
-    }
-}
-
-/* Solves G z = r (k x k, row-major, overwritten) by elimination with partial pivoting, for
- * `nrhs` right-hand sides stored as r[row * nrhs + c]. A pivot below 1e-13 of the largest
- * diagonal is a redundant constraint (two held elements on the same motion): its unknown is
- * set to 0, the others carry the force. */
-static void solve(double *G, double *r, int k, int nrhs) {
-  double scale = 0.0;
-  for (int i = 0; i < k; i++)
-    scale = fmax(scale, fabs(G[i * k + i]));
-  for (int c = 0; c < k; c++) {
-    int p = c;
-    for (int i = c + 1; i < k; i++)
-      if (fabs(G[i * k + c]) > fabs(G[p * k + c])) p = i;
-    if (p != c) {
-      for (int j = 0; j < k; j++) {
-        double t = G[c * k + j];
-        G[c * k + j] = G[p * k + j], G[p * k + j] = t;
-      }
-      for (int j = 0; j < nrhs; j++) {
-        double t = r[c * nrhs + j];
-        r[c * nrhs + j] = r[p * nrhs + j], r[p * nrhs + j] = t;
-      }
-    }
-    if (!(fabs(G[c * k + c]) > 1e-13 * scale)) {
-      G[c * k + c] = 0.0;
-      continue;
-    }
-    for (int i = c + 1; i < k; i++) {
-      double f = G[i * k + c] / G[c * k + c];
-      if (f == 0) continue;
-      for (int j = c; j < k; j++)
-        G[i * k + j] -= f * G[c * k + j];
-      for (int j = 0; j < nrhs; j++)
-        r[i * nrhs + j] -= f * r[c * nrhs + j];
-    }
-  }
-  for (int c = k - 1; c >= 0; c--)
-    for (int j = 0; j < nrhs; j++) {
-      if (G[c * k + c] == 0) {
-        r[c * nrhs + j] = 0.0;
-        continue;
-      }
-      double s = r[c * nrhs + j];
-      for (int i = c + 1; i < k; i++)
-        s -= G[c * k + i] * r[i * nrhs + j];
-      r[c * nrhs + j] = s / G[c * k + c];
-    }
-}
-
-/* x += M^-1 B_e^T f */
-static void push(const jn_mech *m, int e, double f, double *x) {
-  for (int p = m->row[e]; p < m->row[e + 1]; p++)
-    x[m->col[p]] += m->val[p] * f / m->mass[m->col[p]];
+    c[a] = (jn_cons){h->it[idx[a]].e, JN_CONS_OWN};
 }
 
 /* Moves x by M^-1 B_S^T z so that B_ei x = target_i for the k items in idx (positions or
  * velocities): the smallest change in the kinetic metric, momentum-consistent. z has k
- * values of room, G k^2. */
+ * values of room, G k^2, c k constraints. */
 static void project(const jn_mech *m, const jn_hybrid *h, const int *idx, int k,
-                    const double *target, double *x, double *G, double *z) {
-  if (k == 0) return;
-  gram(m, h, idx, k, G);
-  for (int a = 0; a < k; a++)
-    z[a] = target[a] - jn_kernel_row_dot(m, h->it[idx[a]].e, x);
-  solve(G, z, k, 1);
-  for (int a = 0; a < k; a++)
-    push(m, h->it[idx[a]].e, z[a], x);
+                    const double *target, double *x, double *G, double *z, jn_cons *c) {
+  as_cons(h, idx, k, c);
+  jn_cons_correct(m, c, k, x, target, z, G);
 }
 
 /* ---- the automaton ------------------------------------------------------------------------ */
@@ -224,41 +162,44 @@ typedef struct {
   jn_system *inner;
   const jn_system_desc *id;
   int n, ns, diss, ng0, nh, ng, nbits;
+  int nsl; /* the model's on-off dampers that can slide (their forces are solved here) */
   double tail_time;
   int nnz, *colptr, *rowind;
   int *inner_slot; /* inner nnz -> slot here */
-  int nt, *tcoord; /* the coordinates the items' elements touch */
+  int nt, *tcoord; /* the coordinates the items' and sliding dampers' elements touch */
   int *tpos;       /* n: index into tcoord, or -1 */
   int *drow;       /* nt x ns: slot of (n + tcoord[r], c) */
   int *dslot;      /* nt: slot of (2n, n + tcoord[r]) with dissipation */
-  double *ival;    /* the inner Jacobian's values: scratch of the jac call, see hyb_jac */
   char **gname;
 } hyb_sys;
 
 /* Scratch of one call (the flow must not write to the system, which threads may share): on
- * the stack up to SMALL items and coordinates, else allocated. */
-#define SMALL 16
+ * the stack up to SMALL constraints (items and sliding dampers), else allocated. */
+#define SMALL 24
 typedef struct {
   double G[SMALL * SMALL], r[SMALL * 3];
   int idx[SMALL];
+  jn_cons c[SMALL];
   double *Gp, *rp;
   int *idxp;
+  jn_cons *cp;
   void *heap;
 } work;
 
 static int work_open(const hyb_sys *s, work *w, int nrhs) {
-  size_t k = (size_t)s->nh;
+  size_t k = (size_t)s->nh + (size_t)s->nsl;
   w->heap = NULL;
-  if (s->nh <= SMALL && nrhs <= 3) {
-    w->Gp = w->G, w->rp = w->r, w->idxp = w->idx;
+  if (k <= SMALL && nrhs <= 3) {
+    w->Gp = w->G, w->rp = w->r, w->idxp = w->idx, w->cp = w->c;
     return 0;
   }
   size_t nd = k * k + k * (size_t)nrhs;
-  double *buf = jn_alloc(s->m->ctx, nd * sizeof *buf + k * sizeof(int) + sizeof(int));
+  double *buf = jn_alloc(s->m->ctx, nd * sizeof *buf + k * (sizeof(jn_cons) + sizeof(int)) + 1);
   if (!buf) return -1;
   w->heap = buf;
   w->Gp = buf, w->rp = buf + k * k;
-  w->idxp = (int *)(buf + nd);
+  w->cp = (jn_cons *)(buf + nd);
+  w->idxp = (int *)(w->cp + k);
   return 0;
 }
 static void work_close(const hyb_sys *s, work *w) {
@@ -272,22 +213,36 @@ static int codes_branch(const hyb_sys *s, int inner, const int *codes) {
   return b;
 }
 
-/* The held items of `branch`, into idx; their count. */
-static int held_set(const hyb_sys *s, int branch, int *idx) {
+/* The sliding dampers of `branch` (models/slide.c), as a mask. */
+static int slide_mask(const hyb_sys *s, int branch) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return s->nsl ? jn_slide_mask(s->m, &w) : 0;
+}
+
+/* The constraints active in `branch`, into c: every held item (idx its index), then every
+ * sliding damper (idx nh + its index); their count. */
+static int active_set(const hyb_sys *s, int branch, int *idx, jn_cons *c) {
   int k = 0;
   for (int i = 0; i < s->nh; i++)
     if (held(&s->h->it[i], code_of(s->ng0, branch, i))) idx[k++] = i;
-  return k;
+  as_cons(s->h, idx, k, c);
+  int d = jn_slide_cons(s->m, slide_mask(s, branch), c + k, idx + k);
+  for (int a = k; a < k + d; a++)
+    idx[a] += s->nh;
+  return k + d;
 }
 
-static int any_held(const hyb_sys *s, int branch) {
+static int any_active(const hyb_sys *s, int branch) {
   for (int i = 0; i < s->nh; i++)
     if (held(&s->h->it[i], code_of(s->ng0, branch, i))) return 1;
-  return 0;
+  return slide_mask(s, branch) != 0;
 }
 
-/* The flow in `branch`: the smooth system's, the constant forces of the free items, then the
- * multipliers of the held ones (lam: nh values, 0 for an item not held; may be NULL). */
+/* The flow in `branch`: the smooth system's (without the sliding dampers' forces), the
+ * constant forces of the free items, then the forces of every active constraint solved
+ * together (models/constraint.c). lam (may be NULL): nh + nsl values, item i's multiplier
+ * (the force on the element toward increasing U or V, 0 when not held), then sliding damper
+ * i's force lambda (0 when not sliding). */
 static int eval(const hyb_sys *s, double t, const double *y, int branch, double *ydot,
                 double *lam) {
   const jn_mech *m = s->m;
@@ -299,23 +254,24 @@ static int eval(const hyb_sys *s, double t, const double *y, int branch, double 
     int code = code_of(s->ng0, branch, i);
     double f =
         it->kind == JN_HYBRID_STOP ? jn_stop_force(&it->stop) : jn_friction_force(it->F, code);
-    if (f != 0) push(m, it->e, -f, a);
+    if (f != 0) jn_cons_push(m, it->e, -f, a);
     if (s->diss && it->kind == JN_HYBRID_FRICTION)
       ydot[2 * n] += f * jn_kernel_row_dot(m, it->e, y + n);
-    if (lam) lam[i] = 0.0;
   }
+  for (int i = 0; lam && i < s->nh + s->nsl; i++)
+    lam[i] = 0.0;
   work w;
   if (work_open(s, &w, 1) != 0) return 1;
-  int k = held_set(s, branch, w.idxp);
-  if (k > 0) {
-    gram(m, s->h, w.idxp, k, w.Gp);
-    for (int c = 0; c < k; c++)
-      w.rp[c] = -jn_kernel_row_dot(m, s->h->it[w.idxp[c]].e, a);
-    solve(w.Gp, w.rp, k, 1);
-    for (int c = 0; c < k; c++) {
-      push(m, s->h->it[w.idxp[c]].e, w.rp[c], a);
-      if (lam) lam[w.idxp[c]] = w.rp[c];
+  int k = active_set(s, branch, w.idxp, w.cp);
+  jn_cons_correct(m, w.cp, k, a, NULL, w.rp, w.Gp);
+  for (int c = 0; c < k; c++) {
+    int who = w.idxp[c];
+    if (who < s->nh) { /* a held item's multiplier pulls the other way */
+      if (lam) lam[who] = -w.rp[c];
+      continue;
     }
+    if (lam) lam[who] = w.rp[c];
+    if (s->diss) ydot[2 * n] += w.rp[c] * jn_mech_rate_at(m, w.cp[c].e, t, y + n);
   }
   work_close(s, &w);
   return 0;
@@ -331,11 +287,18 @@ static int hyb_guards(double t, const double *y, double *g, int branch, void *ud
   int mask = (1 << s->ng0) - 1, status = 0;
   if (s->ng0 > 0 && s->id->guards(t, y, g, branch & mask, s->id->user_data) != 0) return 1;
   double *ydot = NULL, *lam = NULL;
-  if (any_held(s, branch)) {
-    if (!(ydot = jn_alloc(m->ctx, ((size_t)s->ns + (size_t)s->nh) * sizeof *ydot))) return 1;
+  if (any_active(s, branch)) {
+    size_t len = (size_t)s->ns + (size_t)s->nh + (size_t)s->nsl;
+    if (!(ydot = jn_alloc(m->ctx, len * sizeof *ydot))) return 1;
     lam = ydot + s->ns;
     status = eval(s, t, y, branch, ydot, lam);
   }
+  /* a sliding damper's guard is the margin of its force, solved with the held ones' */
+  int smask = slide_mask(s, branch);
+  for (int i = 0; status == 0 && i < s->nsl; i++)
+    if (smask >> i & 1)
+      g[m->slide[i].gs] =
+          jn_slide_margin(m, i, lam[s->nh + i], jn_mech_rate_at(m, m->slide[i].e, t, y + s->n));
   for (int i = 0; status == 0 && i < s->nh; i++) {
     const jn_hybrid_item *it = &s->h->it[i];
     int code = code_of(s->ng0, branch, i);
@@ -352,8 +315,13 @@ static int hyb_guards(double t, const double *y, double *g, int branch, void *ud
 
 static int hyb_dirs(int branch, int *dir, void *ud) {
   const hyb_sys *s = ud;
-  jn_bits w = (jn_bits)(unsigned)(branch & ((1 << s->ng0) - 1));
-  jn_switching_sign_dirs(s->ng0, &w, dir);
+  int inner = branch & ((1 << s->ng0) - 1);
+  jn_bits w = (jn_bits)(unsigned)inner;
+  if (s->id->guard_dirs) { /* the smooth part's own (sliding dampers) */
+    if (s->id->guard_dirs(inner, dir, s->id->user_data) != 0) return 1;
+  } else {
+    jn_switching_sign_dirs(s->ng0, &w, dir);
+  }
   for (int j = s->ng0; j < s->ng; j++)
     dir[j] = JN_DIR_FALLING; /* every item guard is written to fall where it acts */
   return 0;
@@ -424,12 +392,12 @@ static int jumps(const hyb_sys *s, double t, double *y, int inner, const int *fr
     return 1;
   }
   double E0 = kinetic(m, v);
-  project(m, s->h, w.idxp, k, target, v, w.Gp, z);
+  project(m, s->h, w.idxp, k, target, v, w.Gp, z, w.cp);
   if (s->diss) y[2 * n] += E0 - kinetic(m, v);
   k = 0;
   for (i = 0; i < s->nh; i++)
     if (!isnan(place[i])) w.idxp[k] = i, target[k++] = place[i];
-  project(m, s->h, w.idxp, k, target, x, w.Gp, z);
+  project(m, s->h, w.idxp, k, target, x, w.Gp, z, w.cp);
   work_close(s, &w);
   return 0;
 }
@@ -441,11 +409,11 @@ typedef struct {
 } rule_work;
 
 static int rule_open(const hyb_sys *s, rule_work *r) {
-  size_t ns = (size_t)s->ns, nh = (size_t)s->nh;
-  double *buf = jn_alloc(s->m->ctx, (2 * ns + nh) * sizeof *buf + 2 * nh * sizeof(int) + 1);
+  size_t ns = (size_t)s->ns, nh = (size_t)s->nh, nl = nh + (size_t)s->nsl;
+  double *buf = jn_alloc(s->m->ctx, (2 * ns + nl) * sizeof *buf + 2 * nh * sizeof(int) + 1);
   if (!buf) return 1;
   r->y = buf, r->ydot = buf + ns, r->lam = buf + 2 * ns;
-  r->from = (int *)(buf + 2 * ns + nh), r->to = r->from + nh;
+  r->from = (int *)(buf + 2 * ns + nl), r->to = r->from + nh;
   return 0;
 }
 
@@ -484,19 +452,63 @@ static int settle_codes(const hyb_sys *s, double t, const double *y, int inner, 
   return 0;
 }
 
+/* The flow as the sliding dampers' transition rule reads it (models/slide.c). */
+static int slide_flow_cb(const void *ud, double t, const double *y, int branch, double *acc,
+                         double *lam) {
+  const hyb_sys *s = ud;
+  size_t len = (size_t)s->ns + (size_t)s->nh + (size_t)s->nsl;
+  double *ydot = jn_alloc(s->m->ctx, len * sizeof *ydot);
+  if (!ydot) return 1;
+  int rc = eval(s, t, y, branch, ydot, ydot + s->ns);
+  if (rc == 0 && acc) memcpy(acc, ydot + s->n, (size_t)s->n * sizeof *acc);
+  if (rc == 0 && lam) memcpy(lam, ydot + s->ns + s->nh, (size_t)s->nsl * sizeof *lam);
+  jn_dealloc(s->m->ctx, ydot);
+  return rc;
+}
+
+/* After the items' codes changed (an impact, a stop held or let go, a stick or a slip), a
+ * sliding damper stays on W = 0 only where the jump left W at 0 and the joint flow keeps it
+ * there (W' = 0: its force is not redundant with a held element's on the same motion, which
+ * takes the whole force, as a stop held on the damper's own element does); otherwise it
+ * leaves W = 0 to the side W, or else W', goes. r holds the state after the jumps, its rate
+ * with the new codes. */
+static int release_slides(const hyb_sys *s, int inner, const rule_work *r) {
+  const jn_mech *m = s->m;
+  jn_bits w = (jn_bits)(unsigned)inner;
+  int mask = jn_slide_mask(m, &w), n = s->n;
+  double amax = 0.0, vmax = 0.0;
+  for (int i = 0; i < n; i++) {
+    vmax = fmax(vmax, fabs(r->y[n + i]));
+    amax = fmax(amax, fabs(r->ydot[n + i]));
+  }
+  for (int i = 0; i < s->nsl; i++) {
+    if (!(mask >> i & 1)) continue;
+    double W = jn_slide_ref_rate(m, i, r->y + n), Wd = jn_slide_ref_rate(m, i, r->ydot + n);
+    double side = fabs(W) > JN_DENSE_TOL * 10 * vmax ? W : fabs(Wd) > 1e-9 * amax ? Wd : 0.0;
+    if (side == 0.0) continue;
+    jn_bits_put(&w, m->slide[i].gw, side > 0);
+    jn_bits_put(&w, m->slide[i].gs, 0);
+  }
+  return (int)w;
+}
+
 static int hyb_transition(double t, const double *y, const int *fired, int branch, int *next,
                           void *ud) {
   const hyb_sys *s = ud;
   const jn_mech *m = s->m;
-  int inner = branch & ((1 << s->ng0) - 1);
-  for (int j = 0; j < s->ng0; j++) /* the smooth part's sign rule */
-    if (fired[j] > 0)
-      inner |= 1 << j;
-    else if (fired[j] < 0)
-      inner &= ~(1 << j);
+  int inner = branch & ((1 << s->ng0) - 1), status = 0;
+  if (s->nsl) { /* the sliding dampers' rule, on the joint flow */
+    if (jn_slide_transition(m, t, y, fired, branch, &inner, slide_flow_cb, s) != 0) return 1;
+    inner &= (1 << s->ng0) - 1;
+  } else {
+    for (int j = 0; j < s->ng0; j++) /* the smooth part's sign rule */
+      if (fired[j] > 0)
+        inner |= 1 << j;
+      else if (fired[j] < 0)
+        inner &= ~(1 << j);
+  }
   rule_work r;
   if (rule_open(s, &r) != 0) return 1;
-  int status = 0;
   for (int i = 0; i < s->nh; i++) {
     const jn_hybrid_item *it = &s->h->it[i];
     int code = r.from[i] = r.to[i] = code_of(s->ng0, branch, i);
@@ -533,6 +545,10 @@ static int hyb_transition(double t, const double *y, const int *fired, int branc
     }
   }
   if (status == 0) status = settle_codes(s, t, y, inner, &r);
+  int changed = 0;
+  for (int i = 0; i < s->nh; i++)
+    changed |= r.to[i] != r.from[i];
+  if (status == 0 && changed && slide_mask(s, inner)) inner = release_slides(s, inner, &r);
   *next = codes_branch(s, inner, r.to);
   jn_dealloc(m->ctx, r.y);
   return status;
@@ -589,13 +605,11 @@ static int hyb_initial(double t, const double *y, int *branch, void *ud) {
 static int hyb_jac(double t, const double *y, double *val, int branch, void *ud) {
   const hyb_sys *s = ud;
   const jn_mech *m = s->m;
-  int ns = s->ns, nt = s->nt, nh = s->nh;
-  size_t nd = (size_t)s->id->nnz + (size_t)nt * (size_t)ns + (size_t)nh * (size_t)ns +
-              (size_t)nh * (size_t)nh;
-  double *buf = jn_alloc(m->ctx, nd * sizeof *buf + (size_t)(nh + 1) * sizeof(int));
+  int ns = s->ns, nt = s->nt, nh = s->nh, kmax = nh + s->nsl;
+  size_t nd = (size_t)s->id->nnz + (size_t)(nt + kmax) * (size_t)ns;
+  double *buf = jn_alloc(m->ctx, nd * sizeof *buf);
   if (!buf) return 1;
-  double *iv = buf, *R = iv + s->id->nnz, *W = R + (size_t)nt * ns, *G = W + (size_t)nh * ns;
-  int *idx = (int *)(G + (size_t)nh * nh);
+  double *iv = buf, *R = iv + s->id->nnz, *W = R + (size_t)nt * ns;
   int status = s->id->jac(t, y, iv, branch & ((1 << s->ng0) - 1), s->id->user_data);
   memset(val, 0, (size_t)s->nnz * sizeof *val);
   for (int k = 0; status == 0 && k < s->id->nnz; k++)
@@ -607,34 +621,21 @@ static int hyb_jac(double t, const double *y, double *val, int branch, void *ud)
     for (int p = m->row[it->e]; p < m->row[it->e + 1]; p++)
       val[s->dslot[s->tpos[m->col[p]]]] += f * m->val[p];
   }
-  int k = status == 0 ? held_set(s, branch, idx) : 0;
-  if (k > 0) {
-    for (int r = 0; r < nt; r++)
-      for (int c = 0; c < ns; c++)
-        R[(size_t)r * ns + c] = val[s->drow[(size_t)r * ns + c]];
-    for (int a = 0; a < k; a++) {
-      int e = s->h->it[idx[a]].e;
-      for (int c = 0; c < ns; c++) {
-        double w = 0.0;
-        for (int p = m->row[e]; p < m->row[e + 1]; p++)
-          w += m->val[p] * R[(size_t)s->tpos[m->col[p]] * ns + c];
-        W[(size_t)a * ns + c] = w;
-      }
-    }
-    gram(m, s->h, idx, k, G);
-    solve(G, W, k, ns);
-    for (int a = 0; a < k; a++) {
-      int e = s->h->it[idx[a]].e;
-      for (int p = m->row[e]; p < m->row[e + 1]; p++) {
-        int r = s->tpos[m->col[p]];
-        double f = m->val[p] / m->mass[m->col[p]];
+  work w;
+  if (status == 0 && work_open(s, &w, 1) == 0) {
+    int k = active_set(s, branch, w.idxp, w.cp);
+    if (k > 0) {
+      for (int r = 0; r < nt; r++)
         for (int c = 0; c < ns; c++)
-          R[(size_t)r * ns + c] -= f * W[(size_t)a * ns + c];
-      }
+          R[(size_t)r * ns + c] = val[s->drow[(size_t)r * ns + c]];
+      jn_cons_project_rows(m, w.cp, k, s->tpos, ns, R, W, w.Gp);
+      for (int r = 0; r < nt; r++)
+        for (int c = 0; c < ns; c++)
+          val[s->drow[(size_t)r * ns + c]] = R[(size_t)r * ns + c];
     }
-    for (int r = 0; r < nt; r++)
-      for (int c = 0; c < ns; c++)
-        val[s->drow[(size_t)r * ns + c]] = R[(size_t)r * ns + c];
+    work_close(s, &w);
+  } else {
+    status = 1;
   }
   jn_dealloc(m->ctx, buf);
   return status;
@@ -678,7 +679,8 @@ static int slot_of(const hyb_sys *s, int row, int col) {
 }
 
 /* The pattern: the smooth system's, plus the whole acceleration row of every coordinate the
- * items touch (P mixes those rows), plus the dissipation row's entries on their velocities. */
+ * items and the sliding dampers touch (P mixes those rows), plus the dissipation row's entries on
+ * their velocities. */
 static int build_pattern(jn_ctx *ctx, hyb_sys *s) {
   const jn_mech *m = s->m;
   const jn_system_desc *id = s->id;
@@ -689,8 +691,8 @@ static int build_pattern(jn_ctx *ctx, hyb_sys *s) {
   if (!mark || !s->tpos || !s->tcoord) goto cleanup;
   for (int i = 0; i < n; i++)
     s->tpos[i] = -1;
-  for (int i = 0; i < s->nh; i++) {
-    int e = s->h->it[i].e;
+  for (int i = 0; i < s->nh + s->nsl; i++) { /* the items', then the sliding dampers' */
+    int e = i < s->nh ? s->h->it[i].e : m->slide[i - s->nh].e;
     for (int p = m->row[e]; p < m->row[e + 1]; p++)
       if (s->tpos[m->col[p]] < 0) s->tpos[m->col[p]] = 1;
   }
@@ -756,7 +758,10 @@ int jn_hybrid_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **
   if (!s) return JN_ERR_NOMEM;
   s->m = m;
   s->h = m->hy;
-  if ((status = jn_mech_system_smooth(ctx, m, flags, &s->inner)) != JN_OK) goto cleanup;
+  s->nsl = m->nslide;
+  /* the sliding dampers' forces are solved here, with the held items' */
+  unsigned inner_flags = flags | (s->nsl ? JN_MECH_SLIDE_EXTERNAL : 0u);
+  if ((status = jn_mech_system_smooth(ctx, m, inner_flags, &s->inner)) != JN_OK) goto cleanup;
   s->id = jn_system_get_desc(s->inner);
   s->n = m->n;
   s->ns = s->id->n;
@@ -818,37 +823,33 @@ cleanup:
 }
 
 int jn_mech_hybrid_projector(const jn_mech *m, int branch, double *P) {
-  int n = m->n, nh = jn_mech_n_hybrid(m), k = 0, status = JN_OK;
+  int n = m->n, nh = jn_mech_n_hybrid(m), k = 0;
   for (int i = 0; i < n; i++)
     for (int j = 0; j < n; j++)
       P[(size_t)j * n + i] = i == j;
   if (nh == 0) return JN_OK;
-  double *G =
-      jn_alloc(m->ctx, ((size_t)nh * nh + (size_t)nh * n) * sizeof *G + (size_t)nh * sizeof(int));
+  /* P = I - M^-1 B_S^T G^-1 B_S: the layer's projector on the rows of the identity */
+  size_t nd = (size_t)nh * nh + (size_t)nh * n + (size_t)n * n;
+  double *G = jn_alloc(m->ctx, nd * sizeof *G + (size_t)nh * (sizeof(int) + sizeof(jn_cons)) +
+                                   (size_t)n * sizeof(int));
   if (!G) return JN_ERR_NOMEM;
-  double *W = G + (size_t)nh * nh;
-  int *idx = (int *)(W + (size_t)nh * n);
+  double *W = G + (size_t)nh * nh, *R = W + (size_t)nh * n;
+  jn_cons *c = (jn_cons *)(R + (size_t)n * n);
+  int *idx = (int *)(c + nh), *tpos = idx + nh;
   for (int i = 0; i < nh; i++)
     if (held(&m->hy->it[i], code_of(m->ng, branch, i))) idx[k++] = i;
-  if (k > 0) {
-    /* P = I - M^-1 B_S^T G^-1 B_S: W = G^-1 B_S (k x n), then column j of P minus M^-1 B_S^T W_j */
-    memset(W, 0, (size_t)k * n * sizeof *W);
-    for (int a = 0; a < k; a++) {
-      int e = m->hy->it[idx[a]].e;
-      for (int p = m->row[e]; p < m->row[e + 1]; p++)
-        W[(size_t)a * n + m->col[p]] = m->val[p];
-    }
-    gram(m, m->hy, idx, k, G);
-    solve(G, W, k, n);
-    for (int a = 0; a < k; a++) {
-      int e = m->hy->it[idx[a]].e;
-      for (int p = m->row[e]; p < m->row[e + 1]; p++)
-        for (int j = 0; j < n; j++)
-          P[(size_t)j * n + m->col[p]] -= m->val[p] / m->mass[m->col[p]] * W[(size_t)a * n + j];
-    }
+  as_cons(m->hy, idx, k, c);
+  for (int i = 0; i < n; i++) {
+    tpos[i] = i;
+    for (int j = 0; j < n; j++)
+      R[(size_t)i * n + j] = i == j;
   }
+  jn_cons_project_rows(m, c, k, tpos, n, R, W, G);
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++)
+      P[(size_t)j * n + i] = R[(size_t)i * n + j];
   jn_dealloc(m->ctx, G);
-  return status;
+  return JN_OK;
 }
 
 int jn_hybrid_basis(jn_ctx *ctx, const jn_mech *m, int branch, double *Z, int *r) {

@@ -186,6 +186,12 @@ static inline unsigned jn_bits_field(const jn_bits *bits, int first, int count) 
   return (unsigned)(v & (((jn_bits)1 << count) - 1));
 }
 
+/* Sets (on != 0) or clears bit j of a bit vector. */
+static inline void jn_bits_put(jn_bits *bits, int j, int on) {
+  jn_bits mask = (jn_bits)1 << (j & 63);
+  bits[j >> 6] = on ? bits[j >> 6] | mask : bits[j >> 6] & ~mask;
+}
+
 /* Row e of B times x: U_e for x the positions, V_e for the velocities, its rate for the
  * accelerations. */
 static inline double jn_kernel_row_dot(const jn_mech *m, int e, const double *x) {

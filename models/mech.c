@@ -498,8 +498,7 @@ void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot) {
   jn_mech_flow_bits(m, y, &bits, ydot);
 }
 
-/* V_e at time t from the velocities v, with the road's rate under the element. */
-static double element_rate_at(const jn_mech *m, int e, double t, const double *v) {
+double jn_mech_rate_at(const jn_mech *m, int e, double t, const double *v) {
   double V = element_u(m, e, v), r, rdot;
   if (m->rcoef[e] != 0 && m->road) {
     jn_road_at(m->road, m->rtrack[e], m->roff[e], t, &r, &rdot);
@@ -538,7 +537,7 @@ double jn_mech_guard_value(const jn_mech *m, int j, double t, const double *y) {
   default: break;
   }
   double val = g->sign * (guard_row_dot(m, e, g->row, y + m->n) + rdot) - g->c;
-  if (g->mix != 0.0) val += g->mix * element_rate_at(m, e, t, y + m->n);
+  if (g->mix != 0.0) val += g->mix * jn_mech_rate_at(m, e, t, y + m->n);
   return val;
 }
 
@@ -633,6 +632,7 @@ typedef struct {
    * reads one pointer per element; wide branches resolve the laws from the bits. */
   const jn_elaw **tab;
   int *dguard_row; /* per guard of a damper: its element (V_e is the guard), else -1 */
+  int slide_ext;   /* JN_MECH_SLIDE_EXTERNAL: the sliding forces are the caller's */
 } mech_sys;
 
 /* Branch tables up to this many entries (branches x elements): 16 branches of the full car
@@ -705,13 +705,13 @@ static void element_uv_at(const jn_mech *m, int e, double t, const double *y, do
 static int slide_flow(const mech_sys *s, double t, const double *y, const jn_bits *bits,
                       double *ydot, double *lam) {
   const jn_mech *m = s->m;
-  int mask = m->nslide ? jn_slide_mask(m, bits) : 0;
+  int mask = m->nslide && !s->slide_ext ? jn_slide_mask(m, bits) : 0;
   if (!mask) return 0;
   double l[JN_SLIDE_MAX];
-  if (jn_slide_correct(m, mask, ydot + s->n, l) != 0) return -1;
+  jn_slide_correct(m, mask, ydot + s->n, l);
   for (int i = 0; i < m->nslide; i++) {
     if (!(mask >> i & 1)) continue;
-    if (s->diss) ydot[2 * s->n] += l[i] * element_rate_at(m, m->slide[i].e, t, y + s->n);
+    if (s->diss) ydot[2 * s->n] += l[i] * jn_mech_rate_at(m, m->slide[i].e, t, y + s->n);
     if (lam) lam[i] = l[i];
   }
   return 0;
@@ -783,37 +783,44 @@ static void ref_jac(const mech_sys *s, const double *y, const jn_bits *bits, dou
 }
 
 /* Sliding dampers: the accelerations are a0 - M^-1 Bs^T D^-1 R a0 (models/slide.c), so their
- * Jacobian is J0 - M^-1 Bs^T D^-1 R J0, column by column, within the pattern (entries it
- * would add outside B^T B's pattern, the coupling of a corner to the others through the
- * body, are left out: the Newton matrix is then approximate, the flow exact). */
-static void slide_jac(const mech_sys *s, const jn_bits *bits, double *val) {
+ * Jacobian is P J0 (models/constraint.c) on the acceleration rows of the sliding elements'
+ * coordinates, within the pattern (entries it would add outside B^T B's pattern, the coupling
+ * of a corner to the others through the body, are left out: the Newton matrix is then
+ * approximate, the flow exact). */
+static int slide_jac(const mech_sys *s, const jn_bits *bits, double *val) {
   const jn_mech *m = s->m;
-  int mask = jn_slide_mask(m, bits), n = s->n;
-  if (!mask) return;
-  for (int c = 0; c < s->ns; c++) {
-    double r[JN_SLIDE_MAX];
-    int k = 0;
-    for (int i = 0; i < m->nslide; i++) {
-      if (!(mask >> i & 1)) continue;
-      int e = m->slide[i].e, x = m->xfirst[e];
-      double sum = 0.0;
-      for (int q = s->colptr[c]; q < s->colptr[c + 1]; q++)
-        for (int t = m->xptr[x]; t < m->xptr[x + 1]; t++)
-          if (s->rowind[q] == n + m->xcol[t]) sum += m->xval[t] * val[q];
-      r[k++] = sum;
-    }
-    if (jn_slide_solve(m, mask, r) != 0) return;
-    k = 0;
-    for (int i = 0; i < m->nslide; i++) {
-      if (!(mask >> i & 1)) continue;
-      int e = m->slide[i].e;
-      for (int t = m->row[e]; t < m->row[e + 1]; t++) {
-        int slot = find_slot(s, n + m->col[t], c);
-        if (slot >= 0) val[slot] -= m->val[t] * r[k] / m->mass[m->col[t]];
-      }
-      k++;
-    }
+  int mask = jn_slide_mask(m, bits), n = s->n, ns = s->ns, nt = 0;
+  if (!mask) return 0;
+  jn_cons c[JN_SLIDE_MAX] = {{0, 0}};
+  double A[JN_SLIDE_MAX * JN_SLIDE_MAX];
+  int k = jn_slide_cons(m, mask, c, NULL);
+  int *tpos = jn_alloc(m->ctx, (size_t)n * sizeof *tpos);
+  if (!tpos) return 1;
+  for (int i = 0; i < n; i++)
+    tpos[i] = -1;
+  for (int a = 0; a < k; a++)
+    for (int p = m->row[c[a].e]; p < m->row[c[a].e + 1]; p++)
+      if (tpos[m->col[p]] < 0) tpos[m->col[p]] = nt++;
+  double *R = jn_calloc(m->ctx, (size_t)(nt + k) * (size_t)ns, sizeof *R);
+  if (!R) {
+    jn_dealloc(m->ctx, tpos);
+    return 1;
   }
+  for (int pass = 0; pass < 2; pass++) { /* gather the rows, project, scatter them back */
+    if (pass) jn_cons_project_rows(m, c, k, tpos, ns, R, R + (size_t)nt * ns, A);
+    for (int col = 0; col < ns; col++)
+      for (int q = s->colptr[col]; q < s->colptr[col + 1]; q++) {
+        int row = s->rowind[q] - n;
+        if (row < 0 || row >= n || tpos[row] < 0) continue;
+        if (pass)
+          val[q] = R[(size_t)tpos[row] * ns + col];
+        else
+          R[(size_t)tpos[row] * ns + col] = val[q];
+      }
+  }
+  jn_dealloc(m->ctx, R);
+  jn_dealloc(m->ctx, tpos);
+  return 0;
 }
 
 static int mech_jac_bits(double t, const double *y, double *val, const jn_bits *bits, void *ud) {
@@ -841,8 +848,7 @@ static int mech_jac_bits(double t, const double *y, double *val, const jn_bits *
     }
   }
   if (m->nref) ref_jac(s, y, bits, val);
-  if (m->nslide) slide_jac(s, bits, val);
-  return 0;
+  return m->nslide && !s->slide_ext ? slide_jac(s, bits, val) : 0;
 }
 
 static int mech_jac(double t, const double *y, double *val, int branch, void *ud) {
@@ -893,61 +899,32 @@ static int slide_guards(const mech_sys *s, double t, const double *y, int branch
     g[d->gs] = 1.0;
     if (mask >> i & 1) g[d->gw] = JN_BITS_GET(&w, d->gw) ? 1.0 : -1.0;
   }
-  if (!mask) return 0;
+  if (!mask || s->slide_ext) return 0; /* external: the caller writes the margins */
   double lam[JN_SLIDE_MAX], *a = NULL;
   int rc = flow_lam(s, t, y, branch, lam, &a);
   for (int i = 0; rc == 0 && i < m->nslide; i++)
     if (mask >> i & 1)
       g[m->slide[i].gs] =
-          jn_slide_margin(m, i, lam[i], element_rate_at(m, m->slide[i].e, t, y + s->n));
+          jn_slide_margin(m, i, lam[i], jn_mech_rate_at(m, m->slide[i].e, t, y + s->n));
   jn_dealloc(m->ctx, a);
   return rc;
 }
 
-static void put_bit(jn_bits *bits, int j, int on) {
-  jn_bits mask = (jn_bits)1 << (j & 63);
-  bits[j >> 6] = on ? bits[j >> 6] | mask : bits[j >> 6] & ~mask;
+/* The transition rule of the sliding dampers (models/slide.c) on this system's own flow. */
+static int slide_flow_cb(const void *ud, double t, const double *y, int branch, double *acc,
+                         double *lam) {
+  const mech_sys *s = ud;
+  double *a = NULL;
+  int rc = flow_lam(s, t, y, branch, lam, &a);
+  if (rc == 0 && acc) memcpy(acc, a + s->n, (size_t)s->n * sizeof *acc);
+  jn_dealloc(s->m->ctx, a);
+  return rc;
 }
 
-/* The sign rule, and the sliding guards: a crossing of a sign guard flips its bit; a damper
- * whose W guard fired and whose new side's flow pushes it back onto W = 0 (the old side's did,
- * or it would not have crossed) slides from here; a sliding damper whose margin fell leaves
- * W = 0 to the side whose force lambda reached (c_max where the W and V bits agree). */
 static int mech_transition(double t, const double *y, const int *fired, int branch, int *next,
                            void *ud) {
   const mech_sys *s = ud;
-  const jn_mech *m = s->m;
-  jn_bits w = (jn_bits)(unsigned)branch;
-  int old = jn_slide_mask(m, &w), rc = 0, n = s->n;
-  for (int j = 0; j < m->ng; j++)
-    if (fired[j] && m->gspec[j].on != JN_GUARD_ON_SLIDE) put_bit(&w, j, fired[j] > 0);
-  double lam[JN_SLIDE_MAX], *a = NULL;
-  if (old && (rc = flow_lam(s, t, y, branch, lam, &a)) == 0)
-    for (int i = 0; i < m->nslide; i++) {
-      const jn_slide_el *d = &m->slide[i];
-      if (!(old >> i & 1) || !fired[d->gs]) continue;
-      double V = element_rate_at(m, d->e, t, y + n);
-      int v = JN_BITS_GET(&w, d->gv), to_max = jn_slide_leaves_to_max(m, i, lam[i], V);
-      put_bit(&w, d->gw, to_max ? v : !v);
-      put_bit(&w, d->gs, 0);
-    }
-  jn_dealloc(m->ctx, a);
-  a = NULL;
-  int entering = 0;
-  for (int i = 0; i < m->nslide; i++)
-    entering |= !(old >> i & 1) && fired[m->slide[i].gw];
-  if (rc == 0 && entering && (rc = flow_lam(s, t, y, (int)w, NULL, &a)) == 0) {
-    jn_bits now = w;
-    for (int i = 0; i < m->nslide; i++) {
-      const jn_slide_el *d = &m->slide[i];
-      if ((old >> i & 1) || !fired[d->gw]) continue;
-      double rate = jn_slide_ref_rate(m, i, a + n);
-      if (JN_BITS_GET(&now, d->gw) ? rate < 0 : rate > 0) put_bit(&w, d->gs, 1);
-    }
-  }
-  jn_dealloc(m->ctx, a);
-  *next = (int)w;
-  return rc;
+  return jn_slide_transition(s->m, t, y, fired, branch, next, slide_flow_cb, s);
 }
 
 /* The sign rule's directions, and the sliding guards only ever fall. */
@@ -1147,7 +1124,6 @@ cleanup:
   return status;
 }
 
-/* Stops and dry friction wrap the smooth automaton (models/hybrid.c). */
 /* The road's stop times for the system (jn_system_desc.stop_times), so that every run of a
  * model on a road stops at them, whether or not its caller passes jn_mech_stop_times. */
 static long mech_stop_times(double t0, double t1, double *times, long cap, void *ud) {
@@ -1161,13 +1137,9 @@ static long mech_stop_times(double t0, double t1, double *times, long cap, void 
   return n;
 }
 
+/* Stops and dry friction wrap the smooth automaton (models/hybrid.c), which then solves for
+ * the sliding dampers' forces together with its held elements'. */
 int jn_mech_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out) {
-  if (jn_mech_n_hybrid(m) > 0 && m->nslide > 0) {
-    *out = NULL; /* the hybrid wrapper applies the sign rule, not the sliding of on-off laws */
-    return jn_fail(ctx, JN_ERR_INPUT,
-                   "on-off semi-active dampers (skyhook, groundhook) in a model with rigid stops "
-                   "or dry friction are not yet there (the clipped laws are)");
-  }
   if (jn_mech_n_hybrid(m) > 0) return jn_hybrid_system(ctx, m, flags, out);
   return jn_mech_system_smooth(ctx, m, flags, out);
 }
@@ -1182,6 +1154,7 @@ int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_syst
   s->m = m;
   s->n = m->n;
   s->diss = (flags & JN_MECH_DISSIPATION) != 0;
+  s->slide_ext = (flags & JN_MECH_SLIDE_EXTERNAL) != 0;
   s->ns = 2 * m->n + s->diss;
   s->names = jn_calloc(ctx, (size_t)s->ns, sizeof *s->names);
   if (!s->names) goto cleanup;

@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "core/dense.h"
 #include "jounce/road.h"
 #include "jounce/sim.h"
 #include "models/kernel.h"
@@ -139,43 +140,15 @@ static int parse_item(jn_outputs *o, const char *item) {
                  jn_mech_n_elements(m) > 0 ? jn_mech_element_name(m, 0) : "EL");
 }
 
-/* Solves A x = b in place (A n x n column-major, destroyed) by LU with partial pivoting;
- * JN_ERR_INPUT when a pivot is negligible against the largest entry. */
+/* Solves A x = b in place (A n x n column-major, destroyed; core/dense.c); JN_ERR_INPUT when a
+ * pivot is negligible against the largest entry. */
 static int dense_solve(jn_ctx *ctx, double *A, double *b, int n) {
-  double amax = 0.0;
-  for (long i = 0; i < (long)n * n; i++)
-    amax = fmax(amax, fabs(A[i]));
-  for (int k = 0; k < n; k++) {
-    int p = k;
-    for (int i = k + 1; i < n; i++)
-      if (fabs(A[k * n + i]) > fabs(A[k * n + p])) p = i;
-    if (!(fabs(A[k * n + p]) > 1e-13 * amax))
-      return jn_fail(ctx, JN_ERR_INPUT,
-                     "outputs: the static loads need a model that rests on its springs (the "
-                     "linear stiffness is singular at coordinate %d)",
-                     k);
-    if (p != k) {
-      for (int j = 0; j < n; j++) {
-        double t = A[j * n + k];
-        A[j * n + k] = A[j * n + p], A[j * n + p] = t;
-      }
-      double t = b[k];
-      b[k] = b[p], b[p] = t;
-    }
-    for (int i = k + 1; i < n; i++) {
-      double f = A[k * n + i] / A[k * n + k];
-      if (f == 0.0) continue;
-      for (int j = k; j < n; j++)
-        A[j * n + i] -= f * A[j * n + k];
-      b[i] -= f * b[k];
-    }
-  }
-  for (int k = n - 1; k >= 0; k--) {
-    double s = b[k];
-    for (int j = k + 1; j < n; j++)
-      s -= A[j * n + k] * b[j];
-    b[k] = s / A[k * n + k];
-  }
+  int k = jn_dense_solve(A, JN_DENSE_COL_MAJOR, n, b, 1, JN_DENSE_TOL, JN_DENSE_STRICT);
+  if (k > 0)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "outputs: the static loads need a model that rests on its springs (the "
+                   "linear stiffness is singular at coordinate %d)",
+                   k - 1);
   return JN_OK;
 }
 

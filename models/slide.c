@@ -83,13 +83,6 @@ void jn_semiactive_add(jn_mech *m, int e) {
   }
 }
 
-/* R_i M^-1 B_j^T: the rate of W_i per unit force of damper j. */
-static double coupling(const jn_mech *m, int ei, int ej) {
-  int r = m->xfirst[ei];
-  return coupling_rows(m, m->xcol + m->xptr[r], m->xval + m->xptr[r], m->xptr[r + 1] - m->xptr[r],
-                       m->col + m->row[ej], m->val + m->row[ej], m->row[ej + 1] - m->row[ej]);
-}
-
 int jn_slide_mask(const jn_mech *m, const jn_bits *bits) {
   int mask = 0;
   for (int i = 0; i < m->nslide; i++)
@@ -97,65 +90,24 @@ int jn_slide_mask(const jn_mech *m, const jn_bits *bits) {
   return mask;
 }
 
-/* The sliding dampers of mask, in order, into idx; their count. */
-static int members(const jn_mech *m, int mask, int *idx) {
+int jn_slide_cons(const jn_mech *m, int mask, jn_cons *c, int *idx) {
   int k = 0;
   for (int i = 0; i < m->nslide; i++)
-    if (mask >> i & 1) idx[k++] = i;
+    if (mask >> i & 1) {
+      if (idx) idx[k] = i;
+      c[k++] = (jn_cons){m->slide[i].e, JN_CONS_REF};
+    }
   return k;
 }
 
-int jn_slide_solve(const jn_mech *m, int mask, double *r) {
-  int idx[JN_SLIDE_MAX], k = members(m, mask, idx);
-  double D[JN_SLIDE_MAX * JN_SLIDE_MAX];
-  for (int p = 0; p < k; p++)
-    for (int q = 0; q < k; q++)
-      D[p * k + q] = coupling(m, m->slide[idx[p]].e, m->slide[idx[q]].e);
-  /* Gaussian elimination with partial pivoting: k is a handful of dampers */
-  for (int c = 0; c < k; c++) {
-    int piv = c;
-    for (int p = c + 1; p < k; p++)
-      if (fabs(D[p * k + c]) > fabs(D[piv * k + c])) piv = p;
-    if (!(fabs(D[piv * k + c]) > 0)) return -1;
-    if (piv != c) {
-      for (int q = 0; q < k; q++) {
-        double t = D[c * k + q];
-        D[c * k + q] = D[piv * k + q];
-        D[piv * k + q] = t;
-      }
-      double t = r[c];
-      r[c] = r[piv];
-      r[piv] = t;
-    }
-    for (int p = c + 1; p < k; p++) {
-      double f = D[p * k + c] / D[c * k + c];
-      for (int q = c; q < k; q++)
-        D[p * k + q] -= f * D[c * k + q];
-      r[p] -= f * r[c];
-    }
-  }
-  for (int c = k - 1; c >= 0; c--) {
-    double s = r[c];
-    for (int q = c + 1; q < k; q++)
-      s -= D[c * k + q] * r[q];
-    r[c] = s / D[c * k + c];
-  }
-  return 0;
-}
-
-int jn_slide_correct(const jn_mech *m, int mask, double *a, double *lam) {
-  int idx[JN_SLIDE_MAX], k = members(m, mask, idx);
-  double r[JN_SLIDE_MAX];
-  for (int p = 0; p < k; p++)
-    r[p] = jn_kernel_ref_dot(m, m->slide[idx[p]].e, a);
-  if (jn_slide_solve(m, mask, r) != 0) return -1;
-  for (int p = 0; p < k; p++) { /* a = a0 - M^-1 B^T lambda */
-    int e = m->slide[idx[p]].e;
-    for (int t = m->row[e]; t < m->row[e + 1]; t++)
-      a[m->col[t]] -= m->val[t] * r[p] / m->mass[m->col[t]];
-    if (lam) lam[idx[p]] = r[p];
-  }
-  return 0;
+void jn_slide_correct(const jn_mech *m, int mask, double *a, double *lam) {
+  int idx[JN_SLIDE_MAX];
+  jn_cons c[JN_SLIDE_MAX] = {{0, 0}};
+  double f[JN_SLIDE_MAX], A[JN_SLIDE_MAX * JN_SLIDE_MAX];
+  int k = jn_slide_cons(m, mask, c, idx);
+  jn_cons_correct(m, c, k, a, NULL, f, A);
+  for (int p = 0; lam && p < k; p++)
+    lam[idx[p]] = f[p];
 }
 
 double jn_slide_margin(const jn_mech *m, int i, double lam, double V) {
@@ -170,6 +122,41 @@ int jn_slide_leaves_to_max(const jn_mech *m, int i, double lam, double V) {
 
 double jn_slide_ref_rate(const jn_mech *m, int i, const double *a) {
   return m->gspec[m->slide[i].gw].sign * jn_kernel_ref_dot(m, m->slide[i].e, a);
+}
+
+int jn_slide_transition(const jn_mech *m, double t, const double *y, const int *fired, int branch,
+                        int *next, jn_slide_flow_fn flow, const void *ud) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  int old = jn_slide_mask(m, &w), rc = 0, n = m->n;
+  for (int j = 0; j < m->ng; j++)
+    if (fired[j] && m->gspec[j].on != JN_GUARD_ON_SLIDE) jn_bits_put(&w, j, fired[j] > 0);
+  double lam[JN_SLIDE_MAX];
+  if (old && (rc = flow(ud, t, y, branch, NULL, lam)) == 0)
+    for (int i = 0; i < m->nslide; i++) {
+      const jn_slide_el *d = &m->slide[i];
+      if (!(old >> i & 1) || !fired[d->gs]) continue;
+      double V = jn_mech_rate_at(m, d->e, t, y + n);
+      int v = JN_BITS_GET(&w, d->gv), to_max = jn_slide_leaves_to_max(m, i, lam[i], V);
+      jn_bits_put(&w, d->gw, to_max ? v : !v);
+      jn_bits_put(&w, d->gs, 0);
+    }
+  int entering = 0;
+  for (int i = 0; i < m->nslide; i++)
+    entering |= !(old >> i & 1) && fired[m->slide[i].gw];
+  if (rc == 0 && entering) {
+    double *a = jn_alloc(m->ctx, (size_t)n * sizeof *a);
+    if (!a || (rc = flow(ud, t, y, (int)w, a, NULL)) != 0) rc = -1;
+    jn_bits now = w;
+    for (int i = 0; rc == 0 && i < m->nslide; i++) {
+      const jn_slide_el *d = &m->slide[i];
+      if ((old >> i & 1) || !fired[d->gw]) continue;
+      double rate = jn_slide_ref_rate(m, i, a);
+      if (JN_BITS_GET(&now, d->gw) ? rate < 0 : rate > 0) jn_bits_put(&w, d->gs, 1);
+    }
+    jn_dealloc(m->ctx, a);
+  }
+  *next = (int)w;
+  return rc;
 }
 
 double jn_semiactive_force(const jn_mech *m, int e, const jn_bits *bits, double U, double V,

@@ -5,6 +5,7 @@
 #ifndef JOUNCE_MODELS_SLIDE_H
 #define JOUNCE_MODELS_SLIDE_H
 
+#include "models/constraint.h"
 #include "models/kernel.h"
 
 /* Before element `name` is added with these rows and guards: its reference row (auxiliary row
@@ -19,18 +20,43 @@ void jn_semiactive_add(jn_mech *m, int e);
 
 /* The mask of the sliding dampers in branch `bits` (bit i: m->slide[i]). */
 int jn_slide_mask(const jn_mech *m, const jn_bits *bits);
+/* The sliding dampers of mask as constraints of the layer (models/constraint.h: each keeps
+ * its reference row, W' = 0, by its element's force), into c, and their indices into idx (may
+ * be NULL); their count. */
+int jn_slide_cons(const jn_mech *m, int mask, jn_cons *c, int *idx);
 /* The sliding dampers' forces lambda for accelerations a computed in a branch where they
- * slide (their damping decoded as 0): solves D lambda = R a, then a -= M^-1 B^T lambda, so
- * that every sliding W' is 0; lam[i] (for i in mask; may be NULL). -1 where D is singular. */
-int jn_slide_correct(const jn_mech *m, int mask, double *a, double *lam);
-/* The same linear solve on a right-hand side r[] of the sliding dampers in mask order. */
-int jn_slide_solve(const jn_mech *m, int mask, double *r);
+ * slide (their damping decoded as 0): solves D lambda = R a, D = R M^-1 B^T, then
+ * a -= M^-1 B^T lambda, so that every sliding W' is 0; lam[i] (for i in mask; may be NULL).
+ * A redundant damper (the same motion as another) carries no force. */
+void jn_slide_correct(const jn_mech *m, int mask, double *a, double *lam);
 /* -(lambda - c_min V)(lambda - c_max V): >= 0 while lambda lies between the two forces. */
 double jn_slide_margin(const jn_mech *m, int i, double lam, double V);
 /* Where the margin vanished: non-zero when lambda reached c_max V (not c_min V). */
 int jn_slide_leaves_to_max(const jn_mech *m, int i, double lam, double V);
 /* W' of damper i (its guard's sign times R a) for accelerations a. */
 double jn_slide_ref_rate(const jn_mech *m, int i, const double *a);
+
+/* The flow of `branch` as the transition rule needs it: the accelerations (n values, may be
+ * NULL) and the sliding dampers' forces (m->nslide values, may be NULL); 0 on success. */
+typedef int (*jn_slide_flow_fn)(const void *ud, double t, const double *y, int branch, double *acc,
+                                double *lam);
+/* The transition rule of a branch with sliding dampers (an int branch whose low m->ng bits are
+ * the mechanical guards'; bits above are kept): a crossing of a sign guard flips its bit; a
+ * damper whose W guard fired and whose new side's flow pushes it back onto W = 0 (the old
+ * side's did, or it would not have crossed) slides from here; a sliding damper whose margin
+ * fell leaves W = 0 to the side whose force lambda reached (c_max where the W and V bits
+ * agree). `flow` is the automaton's own (the smooth one's, or the hybrid one's, whose held
+ * elements' forces are solved together with the sliding ones). */
+int jn_slide_transition(const jn_mech *m, double t, const double *y, const int *fired, int branch,
+                        int *next, jn_slide_flow_fn flow, const void *ud);
+
+/* V_e at time t from the velocities v, with the road's rate under the element (models/mech.c). */
+double jn_mech_rate_at(const jn_mech *m, int e, double t, const double *v);
+
+/* The flag of jn_mech_system_smooth for an automaton that wraps it (models/hybrid.c): the
+ * sliding dampers' forces, their Jacobian terms and their margins are the wrapper's; the flow
+ * leaves them out (their damping decoded as 0) and the margins read 1. */
+#define JN_MECH_SLIDE_EXTERNAL (1u << 30)
 
 /* Element e's whole force in branch `bits` at deflection U and rate V (state y): its law's,
  * plus a clipped law's cw W, plus the force lambda of a damper that slides (slide: the mask of

@@ -14,6 +14,9 @@ jn_add_test(test_guards)
 # Bump and rebound stops: force, potential, Jacobian on both sides, energy conservation.
 jn_add_test(test_stops)
 jn_add_test(test_semiactive)
+# Rigid stops and dry friction against closed forms (Coulomb oscillator, the dropped mass with
+# its Zeno accumulation), held-branch modes and projector (registered again: a merge lost it).
+jn_add_test(test_hybrid)
 # Multi-stage valve dampers: closed form, knees, Jacobian per stage, energy balance.
 jn_add_test(test_valve)
 # Anti-roll bars (closed-form roll, heave modes unchanged), combinations, the quarter car tyre.
@@ -25,6 +28,10 @@ jn_add_test(test_crossings ${PROJECT_SOURCE_DIR}/bench/cases.c)
 jn_add_test(test_numfmt ${PROJECT_SOURCE_DIR}/cli/numfmt.c)
 # The event core's numerics: guards at zero, the guard band, the chattering verdicts, warnings.
 jn_add_test(test_numerics)
+# The one small dense solver (core/dense.c): against LAPACK's dgesv, Cramer, singular and
+# near-singular matrices, and the drop policy of redundant constraints.
+jn_add_test(test_dense)
+target_link_libraries(test_dense PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 jn_add_test(test_models)
 jn_add_test(test_alloc)
 jn_add_test(test_threads)
@@ -184,6 +191,12 @@ add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TAR
 # against a SciPy event integration in reduced coordinates (switch times 1e-8 s, 1e-7 m).
 add_test(NAME peer_friction_chain
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/friction_chain.py $<TARGET_FILE:jounce>)
+# Issues 15/12, one constrained-flow layer: on-off skyhook with dry friction (a payload whose
+# mount sticks while the skyhook slides: both forces solved together) and with a rigid bump
+# stop, over ISO 8608 class C, against the exact solution of the hybrid system (1e-7 m, 1e-8 s).
+add_test(NAME peer_constraint_mixed
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/constraint_mixed.py
+                 $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump>)
 # Issue 15 items 2, 3, 8 on the command line: keys and refusals, the closed forms through
 # simulate --events, held-branch modes, the NNM analyses that do not apply.
 add_test(NAME cli_hybrid COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hybrid.sh $<TARGET_FILE:jounce>)

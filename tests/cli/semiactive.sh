@@ -32,9 +32,16 @@ expect 2 "damper.c_sky" -- "$J" simulate --model "$tmp/sky.ini" --set damper.law
   --t-end 1 --out "$tmp/x.csv"
 expect 2 "c_ground" -- "$J" simulate --model "$tmp/clip.ini" --set damper.law=clipped-groundhook \
   --t-end 1 --out "$tmp/x.csv"
-expect 2 "with rigid stops or dry friction are not yet there" -- "$J" simulate --model "$tmp/sky.ini" \
-  --set suspension.friction=50 --t-end 1 --out "$tmp/x.csv"
-if [ -e "$tmp/x.csv" ]; then fail=$((fail + 1)); echo "FAIL: a refused run wrote --out"; fi
+# an on-off law beside dry friction runs (issue 15/12: one constrained-flow layer; the
+# numbers are checked by tests/peer/constraint_mixed.py): the body's switching and the
+# friction's sticking both appear among the events
+if "$J" simulate --model "$tmp/sky.ini" --set suspension.friction=50 --ic x1_dot=0.3 --t-end 1 \
+  --out "$tmp/x.csv" --events "$tmp/ev.csv" 2>/dev/null &&
+  grep -q ',suspension_reference,' "$tmp/ev.csv" && grep -q ',suspension_friction,' "$tmp/ev.csv"; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: skyhook with dry friction on the suspension did not run through"
+fi
 net() { # the quarter car as a network, with the suspension's extra lines given
   printf '[model]\ntype = network\n[mass.body]\nmass = 592.25\n[mass.wheel]\nmass = 108.5\n'
   printf '[element.suspension]\nbetween = body wheel\nk1 = 55000\n%s\n' "$1"
