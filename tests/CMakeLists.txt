@@ -13,6 +13,7 @@ jn_add_test(test_kernel)
 jn_add_test(test_guards)
 # Bump and rebound stops: force, potential, Jacobian on both sides, energy conservation.
 jn_add_test(test_stops)
+jn_add_test(test_hybrid)
 jn_add_test(test_semiactive)
 # Multi-stage valve dampers: closed form, knees, Jacobian per stage, energy balance.
 jn_add_test(test_valve)

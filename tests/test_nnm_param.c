@@ -251,6 +251,9 @@ static void test_duffing_normal_form(void **state) {
     err[o] = fabs(b.omega - duffing_omega(w0, k3, a)) / w0;
     jn_nnm_param_free(p);
   }
+  print_message("duffing backbone at k3 a^2 / w0^2 = 0.11 against the elliptic integral: orders 5, "
+                "9, 15: %.1e %.1e %.1e\n",
+                err[0], err[1], err[2]);
   assert_true(err[0] < 1e-3);
   assert_true(err[1] < err[0] / 10);
   assert_true(err[2] < err[1] / 10);
