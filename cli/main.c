@@ -1,5 +1,6 @@
 /* The jounce program: one subcommand per job. This file dispatches, and holds the small
  * commands that only read models (models, show) and the top-level help. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -31,21 +32,81 @@ static const char main_help[] =
     "Exit status: 0 done, 1 other failure, 2 bad input, 3 solver failure or chattering.\n";
 
 static const char models_help[] =
-    "usage: jounce models\n\nLists the built-in presets; use one with --model NAME, see its keys "
-    "with jounce show --model NAME.\n";
+    "usage: jounce models [--laws]\n\nLists the built-in presets; use one with --model NAME, see "
+    "its "
+    "keys with jounce show --model NAME.\n\n"
+    "  --laws    list the element laws instead: each key a damper law reads from a model file,\n"
+    "            its unit, the values allowed, when it is needed and what it sets\n";
 
-static int list_models(jn_ctx *ctx, const jn_model *model, void *args) {
-  (void)ctx, (void)model, (void)args;
-  for (int i = 0; i < jn_model_n_presets(); i++)
-    printf("%-20s %s\n", jn_model_preset_name(i), jn_model_preset_summary(i));
+typedef struct {
+  cli_common c;
+  int laws;
+} models_args;
+
+enum { OPT_LAWS = CLI_OWN };
+static const struct option models_options[] = {{"laws", no_argument, 0, OPT_LAWS}, {0, 0, 0, 0}};
+
+static int models_option(void *args, int code, const char *arg) {
+  (void)arg;
+  if (code != OPT_LAWS) return EXIT_FAILURE;
+  ((models_args *)args)->laws = 1;
+  return EXIT_OK;
+}
+
+/* The values key k allows: its range, and the key it must reach or exceed. */
+static void key_allowed(const jn_law_key *k, char *buf, size_t cap) {
+  int w = k->hi < HUGE_VAL ? snprintf(buf, cap, "%g .. %g", k->lo, k->hi)
+                           : snprintf(buf, cap, "%s %g", k->lo_open ? ">" : ">=", k->lo);
+  if (k->above && w >= 0 && (size_t)w < cap)
+    snprintf(buf + w, cap - (size_t)w, ", %s %s", k->strictly ? ">" : ">=", k->above);
+}
+
+/* When key k is read: always (required, or optional with its default), or once `after` is
+ * given. */
+static void key_when(const jn_law_key *k, char *buf, size_t cap) {
+  if (k->after)
+    snprintf(buf, cap, "%s %s", k->required ? "with" : "after", k->after);
+  else if (k->required)
+    snprintf(buf, cap, "required");
+  else
+    snprintf(buf, cap, "optional (%g)", k->dflt);
+}
+
+/* One line per key of every registered law, from the law table (docs/models.md quotes it). */
+static int list_laws(void) {
+  printf("%-19s %-19s %-10s %-28s %-25s %s\n", "law", "key", "unit", "allowed", "given", "sets");
+  for (int l = 0; l < jn_damper_law_count(); l++) {
+    const char *name = jn_damper_law_name((jn_damper_law)l);
+    if (jn_damper_law_n_keys((jn_damper_law)l) == 0) printf("%-19s (no keys)\n", name);
+    for (int i = 0; i < jn_damper_law_n_keys((jn_damper_law)l); i++) {
+      const jn_law_key *k = jn_damper_law_key((jn_damper_law)l, i);
+      char allowed[96], when[96];
+      key_allowed(k, allowed, sizeof allowed);
+      key_when(k, when, sizeof when);
+      printf("%-19s %-19s %-10s %-28s %-25s %s\n", name, k->name, k->unit, allowed, when, k->doc);
+    }
+  }
   return JN_OK;
 }
 
-static const cli_command models_command = {
-    .name = "models", .help = models_help, .body = list_models};
+static int list_models(jn_ctx *ctx, const jn_model *model, void *args) {
+  (void)model;
+  if (((models_args *)args)->laws)
+    list_laws();
+  else
+    for (int i = 0; i < jn_model_n_presets(); i++)
+      printf("%-20s %s\n", jn_model_preset_name(i), jn_model_preset_summary(i));
+  return fflush(stdout) || ferror(stdout) ? jn_fail(ctx, JN_ERR_IO, "stdout: write failed") : JN_OK;
+}
+
+static const cli_command models_command = {.name = "models",
+                                           .help = models_help,
+                                           .own = models_options,
+                                           .opt = models_option,
+                                           .body = list_models};
 
 static int cmd_models(int argc, char **argv) {
-  cli_common a;
+  models_args a;
   return cli_command_main(&models_command, &a, sizeof a, argc, argv);
 }
 

@@ -3,27 +3,38 @@
 #ifndef JOUNCE_MODELS_BUILDERS_H
 #define JOUNCE_MODELS_BUILDERS_H
 
+#include <stddef.h>
+
 #include "models/kv.h"
 
 typedef struct {
   const char *type;
   int (*build)(jn_kv *kv, jn_mech **out);
-  const char *(*known)(const char *section); /* allowed keys of a section, NULL if unknown */
-  jn_unit (*coord_unit)(int i);              /* NULL: every coordinate is a length */
+  /* the allowed keys of a section (a static text, or written into buf of JN_KV_KNOWN_MAX bytes),
+   * NULL for a section the type does not have */
+  const char *(*known)(jn_kv *kv, const char *section, char *buf, size_t cap);
+  jn_unit (*coord_unit)(int i); /* NULL: every coordinate is a length */
 } jn_model_kind;
 
 extern const jn_model_kind jn_type_quarter_car;
 extern const jn_model_kind jn_type_network;
 extern const jn_model_kind jn_type_full_car;
 
-/* The damper of [section]: its law at key `lawkey` (one of `laws`; `dflt` when absent, NULL
- * if required) and the coefficients that law takes. */
-int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char *laws,
+/* The damper of [section]: its law at key `lawkey` (one of the law table's names, "none"
+ * among them where with_none; `dflt` when absent, NULL if required) and the keys that law
+ * declares (models/kernel.h), each read and checked as the law says. */
+int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, int with_none,
                  const char *dflt, jn_law *law);
+/* The law table's names, '|'-separated ("none" first where with_none), into buf. */
+int jn_law_names(char *buf, size_t cap, int with_none);
+/* The allowed keys of a section with a damper, for the builders' `known`: "BEFORE, LAWKEY
+ * (law|law|...), and for this law: its keys (every law's keys: jounce models --laws), AFTER",
+ * the law the one [section] chooses (dflt where it chooses none); before and after may be
+ * NULL. Written into buf; returns buf. */
+const char *jn_kv_damper_known(jn_kv *kv, const char *section, const char *lawkey, int with_none,
+                               const char *dflt, const char *before, const char *after, char *buf,
+                               size_t cap);
 
-#define JN_KV_VALVE_KEYS                                                                           \
-  "knee1_compression, slope2_compression, knee2_compression, slope3_compression, knee1_rebound, "  \
-  "slope2_rebound, knee2_rebound, slope3_rebound (valve)"
 /* The compliant stops of [section]: gap_compression, gap_rebound (> 0, each optional) and the
  * stop spring stop_k1 .. stop_k9 (>= 0); a gap needs a stop spring and a stop spring a gap.
  * Where the section may also hold a rigid stop (rigid_here), gaps with restitution are its. */
@@ -42,18 +53,11 @@ int jn_kv_contact(jn_kv *kv, int *unilateral, double *g);
   "friction, friction_static (dry friction, N), gap or gap_compression, gap_rebound, "             \
   "restitution, stop_preload (rigid stop)"
 int jn_kv_hybrid(jn_kv *kv, const char *section, jn_mech *mech, int e);
-/* Semi-active dampers (models/semiactive.c): which velocity a law refers to, the keys of its
- * law (c_min, c_max, c_sky or c_ground), read into law->p, and a network's `reference` (a
- * mass name or "c1 NAME1 c2 NAME2 ...", at most cap terms, through coord_of). */
-enum { JN_REF_NONE = 0, JN_REF_BODY, JN_REF_WHEEL };
+/* Semi-active dampers (models/semiactive.c): which velocity a law refers to (JN_REF_*,
+ * models/kernel.h, from the law table) and a network's `reference` (a mass name or "c1 NAME1
+ * c2 NAME2 ...", at most cap terms, through coord_of). */
 int jn_law_semiactive_ref(const jn_law *law);
-int jn_kv_semiactive(jn_kv *kv, const char *section, jn_law *law);
 int jn_kv_reference(jn_kv *kv, const char *section, int (*coord_of)(void *, const char *), void *ud,
                     int cap, int *coord, double *coef, int *nterms);
-/* The damper keys of the semi-active laws, for the `known` lists of the builders. */
-#define JN_SEMIACTIVE_KEYS                                                                         \
-  "c_min, c_max (skyhook, groundhook, clipped-skyhook, clipped-groundhook), c_sky "                \
-  "(clipped-skyhook), c_ground (clipped-groundhook)"
-#define JN_SEMIACTIVE_LAWS "skyhook|groundhook|clipped-skyhook|clipped-groundhook"
 
 #endif

@@ -10,28 +10,24 @@
  * rigid stop ([front], [rear]: jounce/hybrid.h) acts on both its corners, after those. */
 #include "jounce/road.h"
 #include "models/builders.h"
+#include "models/kernel.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-#define FC_DAMPER_KEYS                                                                             \
-  "damper (linear|piecewise-linear|piecewise-cubic|valve|" JN_SEMIACTIVE_LAWS                      \
-  "), c (linear), c1_compression, c1_rebound, c3_compression, c3_rebound "                         \
-  "(piecewise-cubic), " JN_KV_VALVE_KEYS ", " JN_SEMIACTIVE_KEYS
-
-static const char *fc_known(const char *section) {
+static const char *fc_known(jn_kv *kv, const char *section, char *buf, size_t cap) {
   static const struct {
     const char *section, *keys;
   } k[] = {{"model", "type"},
            {"body", "mass, pitch_inertia, roll_inertia"},
            {"geometry", "l1, l2 (centre of gravity to front / rear axle), d1, d2 (front / rear "
                         "half track)"},
-           {"front", "unsprung_mass, k1, k3, k5, k7, antiroll, " JN_KV_STOP_KEYS ", " FC_DAMPER_KEYS
-                     ", " JN_KV_HYBRID_KEYS},
-           {"rear", "unsprung_mass, k1, k3, k5, k7, antiroll, " JN_KV_STOP_KEYS ", " FC_DAMPER_KEYS
-                    ", " JN_KV_HYBRID_KEYS},
            {"tyre", "stiffness, contact (bilateral|unilateral), gravity (unilateral)"}};
+  if (strcmp(section, "front") == 0 || strcmp(section, "rear") == 0)
+    return jn_kv_damper_known(kv, section, "damper", 0, NULL,
+                              "unsprung_mass, k1, k3, k5, k7, antiroll, " JN_KV_STOP_KEYS,
+                              JN_KV_HYBRID_KEYS, buf, cap);
   for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
     if (strcmp(section, k[i].section) == 0) return k[i].keys;
   return NULL;
@@ -52,9 +48,7 @@ static int read_axle(jn_kv *kv, const char *section, jn_law *law, double *mass, 
              jn_kv_number(kv, section, odd[i], -HUGE_VAL, HUGE_VAL, 0, 0.0, &law->k[3 + 2 * i])))
       return status;
   if ((status = jn_kv_stops(kv, section, 1, law))) return status;
-  return jn_kv_damper(kv, section, "damper",
-                      "linear|piecewise-linear|piecewise-cubic|valve|" JN_SEMIACTIVE_LAWS, NULL,
-                      law);
+  return jn_kv_damper(kv, section, "damper", 0, NULL, law);
 }
 
 static int fc_build(jn_kv *kv, jn_mech **out) {

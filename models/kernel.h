@@ -9,6 +9,9 @@
 #ifndef JOUNCE_MODELS_KERNEL_H
 #define JOUNCE_MODELS_KERNEL_H
 
+#include <math.h>
+#include <stddef.h>
+
 #include "jounce/mech.h"
 
 /* The law of one element in one state of its guards (a damper side, a valve stage, in or off
@@ -95,6 +98,51 @@ typedef struct {
 /* Most guards one element may have; its laws are indexed by their states (2^count). */
 #define JN_ELEMENT_MAX_GUARDS 8
 
+/* One key a law reads from its element's section of a model file (models/registry.c reads
+ * every law's keys through this declaration, and the builders' lists of allowed keys and
+ * docs/models.md's table come from it): what users see (jounce/mech.h), and the double of
+ * jn_law it sets, at byte offset `off` (JN_LAW_AT), with the next double as well where `both`
+ * (a linear damper's c sets c1[0] and c1[1]). */
+typedef struct {
+  jn_law_key k;
+  size_t off;
+  int both;
+} jn_law_keydef;
+#define JN_LAW_AT(member) offsetof(jn_law, member)
+/* A key of range 0 .. HUGE_VAL (the laws' keys so far) setting `member` of jn_law, with flags
+ * (JN_LK_*), read only after key `after` and at least (JN_LK_STRICT: beyond) key `above`
+ * (either NULL); JN_LAW_KEY without those; JN_LAW_KEYS_END ends a law's list. */
+enum { JN_LK_REQUIRED = 1, JN_LK_POSITIVE = 2, JN_LK_STRICT = 4, JN_LK_BOTH = 8 };
+#define JN_LAW_KEY_AFTER(name, unit, doc, member, flags, after, above)                             \
+  {                                                                                                \
+    {name,                                                                                         \
+     unit,                                                                                         \
+     doc,                                                                                          \
+     0.0,                                                                                          \
+     HUGE_VAL,                                                                                     \
+     ((flags)&JN_LK_POSITIVE) != 0,                                                                \
+     ((flags)&JN_LK_REQUIRED) != 0,                                                                \
+     0.0,                                                                                          \
+     after,                                                                                        \
+     above,                                                                                        \
+     ((flags)&JN_LK_STRICT) != 0},                                                                 \
+        JN_LAW_AT(member), ((flags)&JN_LK_BOTH) != 0                                               \
+  }
+#define JN_LAW_KEY(name, unit, doc, member, flags)                                                 \
+  JN_LAW_KEY_AFTER(name, unit, doc, member, flags, NULL, NULL)
+#define JN_LAW_KEYS_END                                                                            \
+  { {NULL, NULL, NULL, 0.0, 0.0, 0, 0, 0.0, NULL, NULL, 0}, 0, 0 }
+/* The damper keys every law with c1 per side shares (piecewise-linear, -cubic, stiffening) */
+#define JN_LAW_KEYS_C1_SIDES                                                                       \
+  JN_LAW_KEY("c1_compression", "N s/m", "damping in compression (V < 0)", c1[0], JN_LK_REQUIRED),  \
+      JN_LAW_KEY("c1_rebound", "N s/m", "damping in rebound (V >= 0)", c1[1], JN_LK_REQUIRED)
+/* Most keys one law may declare. */
+#define JN_LAW_MAX_KEYS 16
+
+/* Which velocity a semi-active law refers to (its element's auxiliary row 1, built by the
+ * model): none, the body's where the damper is attached (skyhook), the wheel's (groundhook). */
+enum { JN_REF_NONE = 0, JN_REF_BODY, JN_REF_WHEEL };
+
 /* One registered element law: its name (as in model files), the check of its coefficients,
  * its guards (written to out, the count returned; with the element's own after them at most
  * JN_ELEMENT_MAX_GUARDS), its decoding into the effective law for the states of those guards
@@ -107,6 +155,10 @@ typedef struct {
   int (*guards)(const jn_law *law, jn_guard *out);
   void (*decode)(const jn_law *law, unsigned state, jn_elaw *out);
   void (*linearize)(jn_law *law);
+  /* its keys in model files, in the order they are read, ended by one with key NULL (NULL: a
+   * law without keys), and the reference velocity it needs (JN_REF_*) */
+  const jn_law_keydef *keys;
+  int ref;
 } jn_law_kind;
 
 /* The kind of a law id, or NULL for an id that is not registered. */

@@ -455,11 +455,13 @@ int jn_kv_word(jn_kv *kv, const char *section, const char *key, const char *allo
   return jn_kv_fail(kv, e, "'%s' is not allowed; allowed: %s", e->value, allowed);
 }
 
-int jn_kv_check_unused(jn_kv *kv, const char *(*known)(const char *section)) {
+int jn_kv_check_unused(jn_kv *kv, const char *(*known)(jn_kv *kv, const char *section, char *buf,
+                                                       size_t cap)) {
+  char buf[JN_KV_KNOWN_MAX];
   for (int i = 0; i < kv->n; i++) {
     jn_kv_entry *e = &kv->e[i];
     if (e->used) continue;
-    const char *allowed = known(e->section);
+    const char *allowed = known(kv, e->section, buf, sizeof buf);
     if (!allowed) return jn_kv_fail(kv, e, "unknown section [%s]", e->section);
     return jn_kv_fail(kv, e, "unknown key, or not used by the laws chosen; allowed here: %s",
                       allowed);

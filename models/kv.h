@@ -52,7 +52,10 @@ int jn_kv_number(jn_kv *kv, const char *section, const char *key, double lo, dou
 /* The string at section.key, which must be one of the '|'-separated `allowed` words. */
 int jn_kv_word(jn_kv *kv, const char *section, const char *key, const char *allowed,
                const char *dflt, const char **out);
-/* Any entry not used by the builder is an unknown key; `known` says what is allowed. */
-int jn_kv_check_unused(jn_kv *kv, const char *(*known)(const char *section));
+/* Any entry not used by the builder is an unknown key; `known` says what is allowed (a static
+ * text, or written into buf, which has JN_KV_KNOWN_MAX bytes). */
+#define JN_KV_KNOWN_MAX 2048
+int jn_kv_check_unused(jn_kv *kv,
+                       const char *(*known)(jn_kv *kv, const char *section, char *buf, size_t cap));
 
 #endif

@@ -44,7 +44,20 @@ static void decode_ground(const jn_law *law, unsigned state, jn_elaw *out) {
   decode(law, state, -1.0, out);
 }
 
-const jn_law_kind jn_law_clipped_skyhook = {"clipped-skyhook", check, guards_sky, decode_sky,
-                                            jn_semiactive_linearize};
-const jn_law_kind jn_law_clipped_groundhook = {"clipped-groundhook", check, guards_ground,
-                                               decode_ground, jn_semiactive_linearize};
+static const jn_law_keydef keys_sky[] = {JN_LAW_KEYS_SEMIACTIVE,
+                                         JN_LAW_KEY("c_sky", "N s/m",
+                                                    "the ideal skyhook's damping c_ref", p[2],
+                                                    JN_LK_REQUIRED | JN_LK_POSITIVE),
+                                         JN_LAW_KEYS_END};
+static const jn_law_keydef keys_ground[] = {JN_LAW_KEYS_SEMIACTIVE,
+                                            JN_LAW_KEY("c_ground", "N s/m",
+                                                       "the ideal groundhook's damping c_ref", p[2],
+                                                       JN_LK_REQUIRED | JN_LK_POSITIVE),
+                                            JN_LAW_KEYS_END};
+
+const jn_law_kind jn_law_clipped_skyhook = {
+    "clipped-skyhook",       check,    guards_sky, decode_sky,
+    jn_semiactive_linearize, keys_sky, JN_REF_BODY};
+const jn_law_kind jn_law_clipped_groundhook = {
+    "clipped-groundhook",    check,       guards_ground, decode_ground,
+    jn_semiactive_linearize, keys_ground, JN_REF_WHEEL};

@@ -31,6 +31,9 @@ static void decode(const jn_law *law, unsigned state, jn_elaw *out) {
   out->c1 = (state & 4u) ? 0.0 : ((state & 1u) == ((state >> 1) & 1u) ? law->p[1] : law->p[0]);
 }
 
-const jn_law_kind jn_law_skyhook = {"skyhook", check, guards_sky, decode, jn_semiactive_linearize};
-const jn_law_kind jn_law_groundhook = {"groundhook", check, guards_ground, decode,
-                                       jn_semiactive_linearize};
+static const jn_law_keydef keys[] = {JN_LAW_KEYS_SEMIACTIVE, JN_LAW_KEYS_END};
+
+const jn_law_kind jn_law_skyhook = {
+    "skyhook", check, guards_sky, decode, jn_semiactive_linearize, keys, JN_REF_BODY};
+const jn_law_kind jn_law_groundhook = {
+    "groundhook", check, guards_ground, decode, jn_semiactive_linearize, keys, JN_REF_WHEEL};

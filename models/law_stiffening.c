@@ -27,4 +27,11 @@ static void linearize(jn_law *law) {
   law->p[0] = 0.0;
 }
 
-const jn_law_kind jn_law_stiffening = {"stiffening", check, jn_law_damper_guard, decode, linearize};
+static const jn_law_keydef keys[] = {
+    JN_LAW_KEYS_C1_SIDES,
+    JN_LAW_KEY("stiffening_k3", "N/m^3", "the cubic term stiffening_k3 U^3 added to the spring",
+               p[0], JN_LK_REQUIRED),
+    JN_LAW_KEYS_END};
+
+const jn_law_kind jn_law_stiffening = {"stiffening", check, jn_law_damper_guard, decode,
+                                       linearize,    keys,  JN_REF_NONE};

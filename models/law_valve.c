@@ -73,4 +73,19 @@ static void linearize(jn_law *law) {
     law->knee[b][0] = law->knee[b][1] = law->slope[b][0] = law->slope[b][1] = 0.0;
 }
 
-const jn_law_kind jn_law_valve = {"valve", check, guards, decode, linearize};
+/* Per side the bleed slope, then optionally the first knee with its slope, and beyond it the
+ * second knee with its slope (a knee needs its slope, a second knee the first one below it). */
+#define SIDE_KEYS(b, side)                                                                         \
+  JN_LAW_KEY("c1_" side, "N s/m", "bleed slope in " side, c1[b], JN_LK_REQUIRED),                  \
+      JN_LAW_KEY("knee1_" side, "m/s", "|V| where the first stage opens", knee[b][0],              \
+                 JN_LK_POSITIVE),                                                                  \
+      JN_LAW_KEY_AFTER("slope2_" side, "N s/m", "slope beyond knee 1", slope[b][0],                \
+                       JN_LK_REQUIRED, "knee1_" side, NULL),                                       \
+      JN_LAW_KEY_AFTER("knee2_" side, "m/s", "|V| where the second stage opens", knee[b][1],       \
+                       JN_LK_POSITIVE | JN_LK_STRICT, "knee1_" side, "knee1_" side),               \
+      JN_LAW_KEY_AFTER("slope3_" side, "N s/m", "slope beyond knee 2", slope[b][1],                \
+                       JN_LK_REQUIRED, "knee2_" side, NULL)
+static const jn_law_keydef keys[] = {SIDE_KEYS(0, "compression"), SIDE_KEYS(1, "rebound"),
+                                     JN_LAW_KEYS_END};
+
+const jn_law_kind jn_law_valve = {"valve", check, guards, decode, linearize, keys, JN_REF_NONE};

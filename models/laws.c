@@ -68,14 +68,27 @@ static void linearize_mean(jn_law *law) {
   law->c3[0] = law->c3[1] = 0.0;
 }
 
-static const jn_law_kind law_none = {"none", check_none, guards_none, decode_direct,
-                                     linearize_mean};
-static const jn_law_kind law_linear = {"linear", check_linear, guards_none, decode_direct,
-                                       linearize_mean};
-static const jn_law_kind law_pwl = {"piecewise-linear", check_pwl, jn_law_damper_guard,
-                                    decode_direct, linearize_mean};
-static const jn_law_kind law_pwc = {"piecewise-cubic", check_any, jn_law_damper_guard,
-                                    decode_direct, linearize_mean};
+/* The keys of the built-in laws in model files */
+static const jn_law_keydef keys_linear[] = {
+    JN_LAW_KEY("c", "N s/m", "damping", c1[0], JN_LK_REQUIRED | JN_LK_BOTH), JN_LAW_KEYS_END};
+static const jn_law_keydef keys_pwl[] = {JN_LAW_KEYS_C1_SIDES, JN_LAW_KEYS_END};
+static const jn_law_keydef keys_pwc[] = {
+    JN_LAW_KEYS_C1_SIDES,
+    JN_LAW_KEY("c3_compression", "N s^3/m^3", "cubic damping in compression", c3[0],
+               JN_LK_REQUIRED),
+    JN_LAW_KEY("c3_rebound", "N s^3/m^3", "cubic damping in rebound", c3[1], JN_LK_REQUIRED),
+    JN_LAW_KEYS_END};
+
+static const jn_law_kind law_none = {"none",         check_none, guards_none, decode_direct,
+                                     linearize_mean, NULL,       JN_REF_NONE};
+static const jn_law_kind law_linear = {"linear",       check_linear, guards_none, decode_direct,
+                                       linearize_mean, keys_linear,  JN_REF_NONE};
+static const jn_law_kind law_pwl = {"piecewise-linear", check_pwl,      jn_law_damper_guard,
+                                    decode_direct,      linearize_mean, keys_pwl,
+                                    JN_REF_NONE};
+static const jn_law_kind law_pwc = {"piecewise-cubic", check_any,      jn_law_damper_guard,
+                                    decode_direct,     linearize_mean, keys_pwc,
+                                    JN_REF_NONE};
 extern const jn_law_kind jn_law_stiffening;                 /* models/law_stiffening.c */
 extern const jn_law_kind jn_law_skyhook, jn_law_groundhook; /* law_onoff.c */
 extern const jn_law_kind jn_law_clipped_skyhook, jn_law_clipped_groundhook; /* law_clipped.c */
@@ -113,6 +126,20 @@ int jn_damper_law_from_name(const char *name, jn_damper_law *out) {
       return JN_OK;
     }
   return JN_ERR_INPUT;
+}
+
+int jn_damper_law_count(void) { return N_KINDS; }
+
+int jn_damper_law_n_keys(jn_damper_law law) {
+  const jn_law_kind *k = jn_law_kind_get(law);
+  int n = 0;
+  while (k && k->keys && k->keys[n].k.name)
+    n++;
+  return n;
+}
+
+const jn_law_key *jn_damper_law_key(jn_damper_law law, int i) {
+  return i >= 0 && i < jn_damper_law_n_keys(law) ? &jn_law_kind_get(law)->keys[i].k : NULL;
 }
 
 /* The guards of the law itself (not its element's contact). */

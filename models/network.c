@@ -12,17 +12,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *net_known(const char *section) {
+static const char *net_known(jn_kv *kv, const char *section, char *buf, size_t cap) {
   if (strcmp(section, "model") == 0) return "type";
   if (strncmp(section, "mass.", 5) == 0) return "mass";
   if (strncmp(section, "element.", 8) == 0)
-    return "between (two mass names, or a mass name and 'ground' or 'road') or combination "
-           "(coefficient and mass pairs), k1 .. k9, damper "
-           "(none|linear|piecewise-linear|piecewise-cubic|valve|" JN_SEMIACTIVE_LAWS
-           "), c (linear), c1_compression, c1_rebound, c3_compression, c3_rebound "
-           "(piecewise-cubic), " JN_KV_VALVE_KEYS ", " JN_SEMIACTIVE_KEYS
-           ", reference (a semi-active damper's: a mass "
-           "name, or coefficients and mass names), " JN_KV_STOP_KEYS ", " JN_KV_HYBRID_KEYS;
+    return jn_kv_damper_known(kv, section, "damper", 1, "none",
+                              "between (two mass names, or a mass name and 'ground' or 'road') or "
+                              "combination (coefficient and mass pairs), k1 .. k9",
+                              "reference (a semi-active damper's: a mass name, or coefficients "
+                              "and mass names), " JN_KV_STOP_KEYS ", " JN_KV_HYBRID_KEYS,
+                              buf, cap);
   return NULL;
 }
 
@@ -305,10 +304,7 @@ static int net_build(jn_kv *kv, jn_mech **out) {
       status = jn_kv_number(kv, sec, key, -HUGE_VAL, HUGE_VAL, 0, 0.0, &law.k[p]);
     }
     if (status == JN_OK) status = jn_kv_stops(kv, sec, 1, &law);
-    if (status == JN_OK)
-      status = jn_kv_damper(
-          kv, sec, "damper",
-          "none|linear|piecewise-linear|piecewise-cubic|valve|" JN_SEMIACTIVE_LAWS, "none", &law);
+    if (status == JN_OK) status = jn_kv_damper(kv, sec, "damper", 1, "none", &law);
     /* a semi-active damper's reference velocity is the element's row 1 */
     int rcoord[8], rn = 0;
     double rcf[8];

@@ -5,12 +5,13 @@
  * mechanical form: element "suspension" U = x1 - x2, element "tyre" U = x2. */
 #include "jounce/road.h"
 #include "models/builders.h"
+#include "models/kernel.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-static const char *qc_known(const char *section) {
+static const char *qc_known(jn_kv *kv, const char *section, char *buf, size_t cap) {
   static const struct {
     const char *section, *keys;
   } k[] = {{"model", "type"},
@@ -18,10 +19,9 @@ static const char *qc_known(const char *section) {
            {"wheel", "mass"},
            {"tyre", "stiffness, contact (bilateral|unilateral), gravity (unilateral)"},
            {"spring", "law (linear|cubic), k1, k3 (cubic), " JN_KV_STOP_KEYS},
-           {"damper", "law (linear|piecewise-linear|piecewise-cubic|valve|" JN_SEMIACTIVE_LAWS
-                      "), c (linear), c1_compression, c1_rebound, c3_compression, c3_rebound "
-                      "(piecewise-cubic), " JN_KV_VALVE_KEYS ", " JN_SEMIACTIVE_KEYS},
            {"suspension", JN_KV_HYBRID_KEYS}};
+  if (strcmp(section, "damper") == 0)
+    return jn_kv_damper_known(kv, section, "law", 0, NULL, NULL, NULL, buf, cap);
   for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
     if (strcmp(section, k[i].section) == 0) return k[i].keys;
   return NULL;
@@ -46,9 +46,7 @@ static int qc_build(jn_kv *kv, jn_mech **out) {
       (status = jn_kv_number(kv, "spring", "k3", -HUGE_VAL, HUGE_VAL, 1, 0, &susp.k[3])))
     return status;
   if ((status = jn_kv_stops(kv, "spring", 0, &susp)) ||
-      (status = jn_kv_damper(kv, "damper", "law",
-                             "linear|piecewise-linear|piecewise-cubic|valve|" JN_SEMIACTIVE_LAWS,
-                             NULL, &susp)))
+      (status = jn_kv_damper(kv, "damper", "law", 0, NULL, &susp)))
     return status;
   tyre.k[1] = ct;
   tyre.damper = JN_DAMPER_NONE;

@@ -3,6 +3,7 @@
  * they go through the same parser and checks as users' files, and `jounce show` writes back
  * exactly the entries the builder used. */
 #include "models/builders.h"
+#include "models/kernel.h"
 
 #include <math.h>
 
@@ -284,61 +285,100 @@ int jn_model_write_ini(const jn_model *model, FILE *f) {
   jn_dealloc(model->ctx, order);
   return ferror(f) ? JN_ERR_IO : JN_OK;
 }
-/* The valve's keys: per side the bleed slope c1_<side>, then optionally knee1_<side> with
- * slope2_<side>, and beyond it knee2_<side> with slope3_<side> (a knee needs its slope, a
- * second knee the first one below it). */
-static int kv_valve(jn_kv *kv, const char *section, jn_law *law) {
-  static const char *const side[2] = {"compression", "rebound"};
-  int status;
-  for (int b = 0; b < 2; b++) {
-    char key[32];
-    snprintf(key, sizeof key, "c1_%s", side[b]);
-    if ((status = jn_kv_number(kv, section, key, 0, HUGE_VAL, 1, 0, &law->c1[b]))) return status;
-    double below = 0.0;
-    for (int i = 0; i < 2; i++) {
-      snprintf(key, sizeof key, "knee%d_%s", i + 1, side[b]);
-      jn_kv_entry *e = jn_kv_find(kv, section, key);
-      if (!e) break;
-      if ((status =
-               jn_kv_number(kv, section, key, JN_KV_POSITIVE, HUGE_VAL, 1, 0, &law->knee[b][i])))
-        return status;
-      if (!(law->knee[b][i] > below))
-        return jn_kv_fail(kv, e, "knee 2 must lie beyond knee 1 (%g m/s)", below);
-      below = law->knee[b][i];
-      snprintf(key, sizeof key, "slope%d_%s", i + 2, side[b]);
-      if ((status = jn_kv_number(kv, section, key, 0, HUGE_VAL, 1, 0, &law->slope[b][i])))
-        return status;
-    }
+/* ---- element laws' keys, from the law table ---------------------------------------------
+ * Every law declares its keys in its jn_law_kind (models/kernel.h); these read them, list the
+ * law names and list the keys, so that a law added to the table needs nothing here. */
+
+int jn_law_names(char *buf, size_t cap, int with_none) {
+  size_t len = 0;
+  buf[0] = '\0';
+  for (int i = with_none ? 0 : 1; i < jn_damper_law_count(); i++) {
+    int w = snprintf(buf + len, cap - len, "%s%s", len ? "|" : "", jn_damper_law_name(i));
+    if (w < 0 || (size_t)w >= cap - len) return JN_ERR_INTERNAL;
+    len += (size_t)w;
   }
   return JN_OK;
 }
 
-int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, const char *laws,
+/* The index of key `name` among the first n keys of a law, or -1. */
+static int key_index(const jn_law_keydef *keys, int n, const char *name) {
+  for (int i = 0; i < n; i++)
+    if (strcmp(keys[i].k.name, name) == 0) return i;
+  return -1;
+}
+
+/* The keys of law `kind` from [section], in their order: each in its range (a missing
+ * required key and one out of range name the key and the range), one that follows another
+ * read only where that one is given, one that must reach another checked against it. */
+static int read_law_keys(jn_kv *kv, const char *section, const jn_law_kind *kind, jn_law *law) {
+  const jn_law_keydef *keys = kind->keys;
+  double val[JN_LAW_MAX_KEYS];
+  int given[JN_LAW_MAX_KEYS], status;
+  for (int i = 0; keys && keys[i].k.name; i++) {
+    const jn_law_key *k = &keys[i].k;
+    if (i == JN_LAW_MAX_KEYS)
+      return jn_fail(kv->ctx, JN_ERR_INTERNAL, "law %s: too many keys", kind->name);
+    given[i] = 0;
+    val[i] = k->dflt;
+    int after = k->after ? key_index(keys, i, k->after) : -1;
+    if (k->after && (after < 0 || !given[after])) continue; /* no key of the law here */
+    jn_kv_entry *e = jn_kv_find(kv, section, k->name);
+    double lo = !k->lo_open ? k->lo : k->lo == 0 ? JN_KV_POSITIVE : nextafter(k->lo, HUGE_VAL);
+    if ((status = jn_kv_number(kv, section, k->name, lo, k->hi, k->required, k->dflt, &val[i])))
+      return status;
+    given[i] = e != NULL;
+    int above = k->above ? key_index(keys, i, k->above) : -1;
+    if (e && above >= 0 && (k->strictly ? !(val[i] > val[above]) : !(val[i] >= val[above])))
+      return jn_kv_fail(kv, e, k->strictly ? "must lie beyond %s (%g)" : "must be at least %s (%g)",
+                        k->above, val[above]);
+    double *slot = (double *)(void *)((char *)law + keys[i].off);
+    slot[0] = val[i];
+    if (keys[i].both) slot[1] = val[i];
+  }
+  return JN_OK;
+}
+
+int jn_kv_damper(jn_kv *kv, const char *section, const char *lawkey, int with_none,
                  const char *dflt, jn_law *law) {
+  char laws[512];
   const char *name;
-  int status = jn_kv_word(kv, section, lawkey, laws, dflt, &name);
-  if (status != JN_OK) return status;
+  int status = jn_law_names(laws, sizeof laws, with_none);
+  if (status != JN_OK || (status = jn_kv_word(kv, section, lawkey, laws, dflt, &name)))
+    return status;
   jn_damper_law_from_name(name, &law->damper);
   law->c1[0] = law->c1[1] = law->c3[0] = law->c3[1] = 0.0;
-  switch (law->damper) {
-  case JN_DAMPER_NONE: return JN_OK;
-  case JN_DAMPER_LINEAR:
-    status = jn_kv_number(kv, section, "c", 0, HUGE_VAL, 1, 0, &law->c1[0]);
-    law->c1[1] = law->c1[0];
-    return status;
-  case JN_DAMPER_PIECEWISE_LINEAR:
-  case JN_DAMPER_PIECEWISE_CUBIC:
-    if ((status = jn_kv_number(kv, section, "c1_compression", 0, HUGE_VAL, 1, 0, &law->c1[0])) ||
-        (status = jn_kv_number(kv, section, "c1_rebound", 0, HUGE_VAL, 1, 0, &law->c1[1])))
-      return status;
-    if (law->damper == JN_DAMPER_PIECEWISE_LINEAR) return JN_OK;
-    if ((status = jn_kv_number(kv, section, "c3_compression", 0, HUGE_VAL, 1, 0, &law->c3[0])))
-      return status;
-    return jn_kv_number(kv, section, "c3_rebound", 0, HUGE_VAL, 1, 0, &law->c3[1]);
-  default: break;
+  return read_law_keys(kv, section, jn_law_kind_get(law->damper), law);
+}
+
+/* Appends printf-formatted text at *len of buf (cap bytes), truncating at the end. */
+static void append(char *buf, size_t cap, size_t *len, const char *fmt, const char *a,
+                   const char *b) {
+  if (*len + 1 >= cap) return;
+  int w = snprintf(buf + *len, cap - *len, fmt, a, b);
+  if (w > 0) *len = *len + (size_t)w < cap ? *len + (size_t)w : cap - 1;
+}
+
+const char *jn_kv_damper_known(jn_kv *kv, const char *section, const char *lawkey, int with_none,
+                               const char *dflt, const char *before, const char *after, char *buf,
+                               size_t cap) {
+  char laws[512];
+  jn_kv_entry *e = jn_kv_find(kv, section, lawkey);
+  const char *chosen = e ? e->value : dflt;
+  jn_damper_law id;
+  size_t len = 0;
+  buf[0] = '\0';
+  if (before) append(buf, cap, &len, "%s%s, ", before, "");
+  if (jn_law_names(laws, sizeof laws, with_none) != JN_OK) laws[0] = '\0';
+  append(buf, cap, &len, "%s (%s)", lawkey, laws);
+  if (chosen && jn_damper_law_from_name(chosen, &id) == JN_OK) {
+    append(buf, cap, &len, ", and for %s = %s: ", lawkey, chosen);
+    for (int i = 0; i < jn_damper_law_n_keys(id); i++)
+      append(buf, cap, &len, "%s%s", i ? ", " : "", jn_damper_law_key(id, i)->name);
+    if (jn_damper_law_n_keys(id) == 0) append(buf, cap, &len, "%s%s", "no keys", "");
   }
-  if (strcmp(name, "valve") == 0) return kv_valve(kv, section, law);
-  return jn_kv_semiactive(kv, section, law); /* the semi-active laws registered after them */
+  append(buf, cap, &len, " (every law's keys: jounce models --laws)%s%s", after ? ", " : "",
+         after ? after : "");
+  return buf;
 }
 
 /* The first stop_k<p> key of [section], or NULL. */

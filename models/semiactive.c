@@ -1,9 +1,9 @@
-/* The semi-active damper laws in model files (models/law_onoff.c, models/law_clipped.c): their
- * keys (c_min, c_max, and c_sky or c_ground of a clipped law), what their reference velocity
- * is (the body's velocity where the damper is attached for the skyhook laws, the wheel's for
- * the groundhook laws), and the reference row of a network element, `reference = MASS` or a
- * linear combination `reference = 1 body -0.5 frame`. Shared by the quarter car, the full car
- * and the network builders. */
+/* The semi-active damper laws in model files (models/law_onoff.c, models/law_clipped.c; their
+ * keys are declared in the law table): what their reference velocity is (the body's velocity
+ * where the damper is attached for the skyhook laws, the wheel's for the groundhook laws, as
+ * the law's table entry says), and the reference row of a network element, `reference = MASS`
+ * or a linear combination `reference = 1 body -0.5 frame`. Shared by the quarter car, the full
+ * car and the network builders. */
 #include "models/builders.h"
 
 #include <math.h>
@@ -14,31 +14,9 @@
 #include "jounce/limits.h"
 #include "models/kernel.h"
 
-extern const jn_law_kind jn_law_skyhook, jn_law_groundhook, jn_law_clipped_skyhook,
-    jn_law_clipped_groundhook;
-
 int jn_law_semiactive_ref(const jn_law *law) {
   const jn_law_kind *k = jn_law_kind_get(law->damper);
-  if (k == &jn_law_skyhook || k == &jn_law_clipped_skyhook) return JN_REF_BODY;
-  if (k == &jn_law_groundhook || k == &jn_law_clipped_groundhook) return JN_REF_WHEEL;
-  return JN_REF_NONE;
-}
-
-int jn_kv_semiactive(jn_kv *kv, const char *section, jn_law *law) {
-  const jn_law_kind *k = jn_law_kind_get(law->damper);
-  int status;
-  if (jn_law_semiactive_ref(law) == JN_REF_NONE) return JN_ERR_INTERNAL;
-  if ((status = jn_kv_number(kv, section, "c_min", 0, HUGE_VAL, 1, 0, &law->p[0])) ||
-      (status = jn_kv_number(kv, section, "c_max", 0, HUGE_VAL, 1, 0, &law->p[1])))
-    return status;
-  if (law->p[1] < law->p[0])
-    return jn_kv_fail(kv, jn_kv_find(kv, section, "c_max"), "must be at least c_min (%g)",
-                      law->p[0]);
-  if (k == &jn_law_clipped_skyhook)
-    return jn_kv_number(kv, section, "c_sky", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &law->p[2]);
-  if (k == &jn_law_clipped_groundhook)
-    return jn_kv_number(kv, section, "c_ground", JN_KV_POSITIVE, HUGE_VAL, 1, 0, &law->p[2]);
-  return JN_OK;
+  return k ? k->ref : JN_REF_NONE;
 }
 
 /* "NAME" or "c1 NAME1 c2 NAME2 ...": mass names through `coord_of` (-1: no such mass). */

@@ -46,5 +46,10 @@ jn_guard jn_semiactive_guard(int on, double sign, double mix, const char *suffix
                              const char *label);
 const char *jn_semiactive_check_law(const jn_law *law, int nparams, const char *only);
 void jn_semiactive_linearize(jn_law *law);
+/* Their keys c_min and c_max (p0, p1; c_max at least c_min). */
+#define JN_LAW_KEYS_SEMIACTIVE                                                                     \
+  JN_LAW_KEY("c_min", "N s/m", "the least damping it gives", p[0], JN_LK_REQUIRED),                \
+      JN_LAW_KEY_AFTER("c_max", "N s/m", "the most damping it gives", p[1], JN_LK_REQUIRED, NULL,  \
+                       "c_min")
 
 #endif

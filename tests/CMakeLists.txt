@@ -16,6 +16,7 @@ jn_add_test(test_stops)
 jn_add_test(test_semiactive)
 # Multi-stage valve dampers: closed form, knees, Jacobian per stage, energy balance.
 jn_add_test(test_valve)
+jn_add_test(test_law_keys)
 # Anti-roll bars (closed-form roll, heave modes unchanged), combinations, the quarter car tyre.
 jn_add_test(test_antiroll)
 jn_add_test(test_events)

@@ -27,6 +27,29 @@ typedef enum {
  * them in the law table (models/laws.c), whose ids follow. */
 JN_API const char *jn_damper_law_name(jn_damper_law law);
 JN_API int jn_damper_law_from_name(const char *name, jn_damper_law *out);
+/* How many laws are registered: their ids are 0 .. count - 1. */
+JN_API int jn_damper_law_count(void);
+
+/* A key a law reads from its element's section of a model file (docs/models.md lists them). */
+typedef struct {
+  const char *name; /* as in model files */
+  const char *unit; /* "N s/m", "m/s", ... */
+  const char *doc;  /* what it sets */
+  double lo, hi;    /* the allowed range lo .. hi (HUGE_VAL: no bound) */
+  int lo_open;      /* lo itself is not allowed (> lo) */
+  int required;     /* required; with `after`, required once that key is given */
+  double dflt;      /* the value when absent and not required */
+  /* NULL, or a key of the same law this one follows: where that one is not given, this one is
+   * no key of the law (a valve's second knee after its first) */
+  const char *after;
+  /* NULL, or a key of the same law whose value this one must reach, or exceed if strictly */
+  const char *above;
+  int strictly;
+} jn_law_key;
+/* The keys of `law` in the order it reads them: their count (0 for an unknown id), and key i
+ * (NULL out of range). */
+JN_API int jn_damper_law_n_keys(jn_damper_law law);
+JN_API const jn_law_key *jn_damper_law_key(jn_damper_law law, int i);
 
 typedef struct {
   /* spring force sum_{p=1..9} k[p] U^p; k[0] must be 0 (deflections are measured from

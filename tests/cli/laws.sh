@@ -15,7 +15,7 @@ for a in "--set spring.gap_compression=0.03|spring.gap_compression=0.03: a stop 
          "--set spring.gap_rebound=0.1 --set spring.stop_k1=-5|spring.stop_k1=-5: .*allowed >= 0" \
          "--set spring.stop_k0=5|spring.stop_k0=5: unknown key" \
          "--set damper.law=valve --set damper.knee1_compression=0.05|damper.slope2_compression: missing" \
-         "$VALVE --set damper.knee2_rebound=0.05 --set damper.slope3_rebound=1|damper.knee2_rebound=0.05: knee 2 must lie beyond knee 1" \
+         "$VALVE --set damper.knee2_rebound=0.05 --set damper.slope3_rebound=1|damper.knee2_rebound=0.05: must lie beyond knee1_rebound \\(0.1\\)" \
          "--set damper.law=valve --set damper.knee2_rebound=0.3|damper.knee2_rebound=0.3: unknown key" \
          "--set damper.knee1_rebound=0.3|damper.knee1_rebound=0.3: unknown key"; do
   args=${a%%|*} pat=${a#*|}
@@ -92,6 +92,36 @@ if grep -q '^gap_compression = 0.03' "$tmp/m.ini" && grep -q '^stop_k3 = 1e9' "$
   pass=$((pass + 1))
 else
   fail=$((fail + 1)); echo "FAIL: show does not round-trip the stops"
+fi
+# the law table's keys (jounce models --laws) are all in docs/models.md, line for line
+docs="$(dirname "$0")/../../docs/models.md"
+"$J" models --laws > "$tmp/laws.txt"
+missing=0
+while IFS= read -r line; do
+  grep -qxF -- "$line" "$docs" || { missing=$((missing + 1)); echo "not in docs/models.md: $line"; }
+done < "$tmp/laws.txt"
+if [ "$missing" -eq 0 ] && [ "$(wc -l < "$tmp/laws.txt")" -ge 30 ]; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: jounce models --laws and docs/models.md differ"
+fi
+expect 2 "unknown key, or not used by the laws chosen; allowed here: law \\(linear\\|.*\\|valve\\), and for law = valve: c1_compression, knee1_compression" -- \
+  "$J" simulate $Q --set damper.law=valve --set damper.c1_compression=1 --set damper.c1_rebound=1 --set damper.colour=1
+expect 2 "damper.stiffening_k3=-1: -1 is out of range: allowed >= 0" -- \
+  "$J" simulate $Q --set damper.law=stiffening --set damper.stiffening_k3=-1
+# a law in model files through the table alone: the stiffening damper is the cubic spring k3
+# beside a piecewise-linear damper, the same motion by another path
+"$J" simulate --model quarter-car-pwl --set spring.law=cubic --set spring.k3=5.5e6 --ic x1=0.08 \
+  --t-end 1 --out "$tmp/cubic.csv" > /dev/null
+"$J" simulate --model quarter-car-pwl --set damper.law=stiffening --set damper.stiffening_k3=5.5e6 \
+  --ic x1=0.08 --t-end 1 --out "$tmp/stiff.csv" > /dev/null
+if awk -F, 'NR == FNR { a[FNR] = $0; next }
+  { split(a[FNR], b, ","); if (FNR == 1) next
+    for (i = 2; i <= 5; i++) { d = $i - b[i]; if (d < 0) d = -d; if (d > 1e-12) bad = 1 } }
+  END { exit (bad || FNR < 100) }' "$tmp/cubic.csv" "$tmp/stiff.csv"; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: damper law stiffening differs from the cubic spring"
 fi
 echo "laws: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

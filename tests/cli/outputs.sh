@@ -173,7 +173,7 @@ PATH="$dir/nognu:$PATH" "${sw[@]}" --out map.csv --plot map.png > /dev/null 2>&1
   bad "sweep, failed figure: exit $rc, $(ls map*)"
 
 # ---- 7. every write is checked, stdout included ----------------------------------------------
-for c in "show --model quarter-car-pwl" "models" "modes --model quarter-car-pwl --json" \
+for c in "show --model quarter-car-pwl" "models" "models --laws" "modes --model quarter-car-pwl --json" \
   "settle --model quarter-car-pwl --nnm 1 --amp 0.05 --order 3 --t-end 0.5 --json" \
   "skeleton --model quarter-car-pwc --nnm 1 --amp-max 0.02 --method harmonic --points 5" \
   "rom --model quarter-car-pwl --nnm 1 --amp 0.02 --t-end 0.2 --order 3" \
