@@ -129,6 +129,12 @@ void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int 
  * coordinate `skip` and its velocity (-1: none). */
 void cli_csv_values(FILE *f, const double *v, int n, int digits);
 void cli_csv_state_names(FILE *f, const jn_mech *m, int skip);
+/* A row's leading number, as %.15g (t), without a comma before it. */
+void cli_csv_lead(FILE *f, double v);
+/* Header fields per coordinate of `m` but `skip`: ",<name><suffix>" for each of the nsuf
+ * suffixes in turn (settle's x2,x2_nnm,x2_dot,x2_dot_nnm). */
+void cli_csv_coord_names(FILE *f, const jn_mech *m, int skip, int nsuf,
+                         const char *const *suffixes);
 /* A plain table: a header of n names, rows of n numbers. */
 void cli_csv_table_header(FILE *f, int n, const char *const *names);
 void cli_csv_table_row(FILE *f, int n, const double *v);

@@ -313,6 +313,15 @@ void cli_csv_values(FILE *f, const double *v, int n, int digits) {
     fprintf(f, ",%.*g", digits, v[i]);
 }
 
+void cli_csv_lead(FILE *f, double v) { put_num(f, v, 0); }
+
+void cli_csv_coord_names(FILE *f, const jn_mech *m, int skip, int nsuf,
+                         const char *const *suffixes) {
+  for (int i = 0; i < jn_mech_ndof(m); i++)
+    for (int k = 0; i != skip && k < nsuf; k++)
+      fprintf(f, ",%s%s", jn_mech_coord_name(m, i), suffixes[k]);
+}
+
 void cli_csv_state_names(FILE *f, const jn_mech *m, int skip) {
   int n = jn_mech_ndof(m);
   for (int c = 0; c < 2 * n; c++)

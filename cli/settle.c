@@ -171,10 +171,14 @@ static int on_delta(double t, const double *y, int branch, const jn_bits *bits, 
   for (int k = 0; k < 2; k++) {
     FILE *f = s->f[k];
     if (!f) continue;
-    fprintf(f, "%.15g,%s,%d,%.10e,%.15g,%.15g", t, bn, kind, delta, w[0], w[1]);
+    /* the file's precision: t, u, v at 15 digits, delta at 11, the slaves at 12 */
+    cli_csv_lead(f, t);
+    fprintf(f, ",%s,%d", bn, kind);
+    cli_csv_values(f, &delta, 1, 11);
+    cli_csv_values(f, w, 2, 15);
     for (int i = 0; i < s->n; i++)
       if (i != s->master)
-        fprintf(f, ",%.12g,%.12g,%.12g,%.12g", y[i], ym[i], y[s->n + i], ym[s->n + i]);
+        cli_csv_values(f, (const double[4]){y[i], ym[i], y[s->n + i], ym[s->n + i]}, 4, 12);
     fputc('\n', f);
     if (ferror(f)) return 1;
   }
@@ -182,11 +186,11 @@ static int on_delta(double t, const double *y, int branch, const jn_bits *bits, 
 }
 
 static void csv_header(FILE *f, const jn_mech *m, int master) {
-  fprintf(f, "t,mode,kind,delta,u,v");
-  for (int i = 0; i < jn_mech_ndof(m); i++) {
-    const char *c = jn_mech_coord_name(m, i);
-    if (i != master) fprintf(f, ",%s,%s_nnm,%s_dot,%s_dot_nnm", c, c, c, c);
-  }
+  static const char *const fixed[] = {"t", "mode", "kind", "delta", "u", "v"};
+  static const char *const per_slave[] = {"", "_nnm", "_dot", "_dot_nnm"};
+  for (int k = 0; k < 6; k++)
+    fprintf(f, "%s%s", k ? "," : "", fixed[k]);
+  cli_csv_coord_names(f, m, master, 4, per_slave);
   fputc('\n', f);
 }
 
