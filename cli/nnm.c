@@ -19,6 +19,7 @@ static const char nnm_help[] =
     "usage: jounce nnm --model M --nnm J [--branch B] [--order K] [--master NAME]\n"
     "                  [--pair J2 [--master2 NAME]] [--json FILE] [--check AMP [--periods P]]\n"
     "                  [--surface FILE.csv [--amp A] [--plot FILE.svg|png|pdf]]\n"
+    "       jounce nnm --model M [--nnm J] --all-branches [--branches LIST] --json FILE\n"
     "\n"
     "The nonlinear normal mode J (1-based, numbered by |lambda| in the branch) of model M by the\n"
     "Shaw-Pierre method: x_i = X_i(u, v), x_i' = Y_i(u, v) as power series to total degree K in\n"
@@ -45,7 +46,10 @@ static const char nnm_help[] =
     "  --plot FILE       with --surface: four surfaces with the trajectory on them (Fig. 4)\n"
     "  --all-branches    with --json FILE: the manifold table, NNM J (or, without --nnm, every\n"
     "                    NNM) of every branch, each over one master, as a list of the NNM\n"
-    "                    objects above (jounce settle uses the same table)\n"
+    "                    objects above (jounce settle uses the same table); every branch\n"
+    "                    for at most 12 guards, beyond only those of --branches\n"
+    "  --branches LIST   with --all-branches: only these branches, B1,B2,... each as --branch\n"
+    "                    takes it (decimal, or 0x and hex digits), for any number of guards\n"
     "  --method M        graph (default): the Shaw-Pierre graph over (u, v) above;\n"
     "                    parametrisation: the manifold y = W(z, conj z) and its reduced dynamics\n"
     "                    z' = R(z, conj z) both as series in a complex normal coordinate z\n"
@@ -68,6 +72,7 @@ typedef struct {
   cli_common c; /* --model --set --plot --json */
   int nnm, pair, order, periods_given, all_branches, param;
   cli_branch br;
+  const char *branches; /* --branches LIST, for --all-branches */
   jn_param_style style;
   const char *master, *master2, *surface, *style_name;
   double check, amp, periods;
@@ -86,17 +91,25 @@ enum {
   OPT_AMP,
   OPT_METHOD,
   OPT_STYLE,
-  OPT_ALL
+  OPT_ALL,
+  OPT_BRANCHES
 };
 
-static const struct option own_options[] = {
-    {"nnm", required_argument, 0, OPT_NNM},         {"branch", required_argument, 0, OPT_BRANCH},
-    {"order", required_argument, 0, OPT_ORDER},     {"master", required_argument, 0, OPT_MASTER},
-    {"pair", required_argument, 0, OPT_PAIR},       {"master2", required_argument, 0, OPT_MASTER2},
-    {"check", required_argument, 0, OPT_CHECK},     {"periods", required_argument, 0, OPT_PERIODS},
-    {"surface", required_argument, 0, OPT_SURFACE}, {"amp", required_argument, 0, OPT_AMP},
-    {"method", required_argument, 0, OPT_METHOD},   {"style", required_argument, 0, OPT_STYLE},
-    {"all-branches", no_argument, 0, OPT_ALL},      {0, 0, 0, 0}};
+static const struct option own_options[] = {{"nnm", required_argument, 0, OPT_NNM},
+                                            {"branch", required_argument, 0, OPT_BRANCH},
+                                            {"order", required_argument, 0, OPT_ORDER},
+                                            {"master", required_argument, 0, OPT_MASTER},
+                                            {"pair", required_argument, 0, OPT_PAIR},
+                                            {"master2", required_argument, 0, OPT_MASTER2},
+                                            {"check", required_argument, 0, OPT_CHECK},
+                                            {"periods", required_argument, 0, OPT_PERIODS},
+                                            {"surface", required_argument, 0, OPT_SURFACE},
+                                            {"amp", required_argument, 0, OPT_AMP},
+                                            {"method", required_argument, 0, OPT_METHOD},
+                                            {"style", required_argument, 0, OPT_STYLE},
+                                            {"all-branches", no_argument, 0, OPT_ALL},
+                                            {"branches", required_argument, 0, OPT_BRANCHES},
+                                            {0, 0, 0, 0}};
 
 /* The trajectory file beside the --surface file: FILE.traj.csv for FILE.csv. */
 static int traj_name(const char *surface, char *buf, size_t cap) {
@@ -131,7 +144,8 @@ static int own_option(void *args, int code, const char *arg) {
     if (jn_param_style_from_name(arg, &a->style) != JN_OK)
       return cli_usage_error("nnm", "--style %s: allowed normal-form, graph", arg);
     break;
-  default: a->all_branches = 1; break; /* cli/settle_table.c */
+  case OPT_BRANCHES: a->branches = arg; break; /* read against the model below */
+  default: a->all_branches = 1; break;         /* cli/settle_table.c */
   }
   return EXIT_OK;
 }
@@ -144,6 +158,11 @@ static int check_args(void *args) {
   if (rc == EXIT_OK && a->all_branches && (!a->c.json || a->pair || a->check > 0 || a->surface))
     rc = cli_usage_error("nnm", "--all-branches writes the table with --json FILE; it takes no "
                                 "--pair, --check or --surface");
+  if (rc == EXIT_OK && a->branches && !a->all_branches)
+    rc = cli_usage_error("nnm", "--branches lists the branches of --all-branches; for one NNM use "
+                                "--branch B");
+  if (rc == EXIT_OK && a->branches && !a->branches[0])
+    rc = cli_usage_error("nnm", "--branches: empty; give B1,B2,... (each as --branch takes it)");
   if (rc == EXIT_OK && a->master2 && !a->pair)
     rc = cli_usage_error("nnm", "--master2 needs --pair");
   if (rc == EXIT_OK && a->c.plot && !a->surface)
@@ -170,6 +189,44 @@ static int check_args(void *args) {
     cli_files_plot(&a->c.files, "--plot", a->c.plot, NULL);
   }
   return rc;
+}
+
+/* --all-branches: the manifold table of every branch, or of the --branches list (each item
+ * read as --branch reads it), which any number of guards takes. */
+static int write_table(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, int master) {
+  int status = JN_OK, n = 0, cap = 1;
+  for (const char *p = a->branches; p && *p; p++)
+    cap += *p == ',';
+  char *text = a->branches ? strdup(a->branches) : NULL;
+  cli_branch *list = a->branches ? calloc((size_t)cap, sizeof *list) : NULL;
+  if (a->branches && (!text || !list)) {
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+    goto cleanup;
+  }
+  for (char *item = text, *next; item && status == JN_OK; item = next) {
+    next = strchr(item, ',');
+    if (next) *next++ = '\0';
+    list[n].text = item;
+    if (!*item)
+      status = jn_fail(ctx, JN_ERR_INPUT, "--branches %s: an empty item", a->branches);
+    else if ((status = cli_branch_resolve(ctx, m, &list[n])) == JN_OK)
+      n++;
+    else { /* the item's message, said of --branches */
+      char msg[512];
+      snprintf(msg, sizeof msg, "%s", jn_ctx_errmsg(ctx));
+      cli_branch_free(&list[n]);
+      status = jn_fail(ctx, status, "--branches %s: item %d: %s", a->branches, n + 1, msg);
+    }
+  }
+  if (status == JN_OK)
+    status = settle_write_table(ctx, a->c.m.model, m, a->nnm, master, a->order, list, n, a->c.json);
+
+cleanup:
+  for (int i = 0; i < n; i++)
+    cli_branch_free(&list[i]);
+  free(list);
+  free(text);
+  return status;
 }
 
 static int build(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *masters, int order,
@@ -481,7 +538,7 @@ static int nnm(jn_ctx *ctx, const jn_model *model, void *args) {
       (status = cli_branch_resolve(ctx, m, &a->br)))
     goto cleanup;
   if (a->all_branches) { /* the per-branch manifold table, cli/settle_table.c */
-    status = settle_write_table(ctx, a->c.m.model, m, a->nnm, masters[0], a->order, a->c.json);
+    status = write_table(ctx, a, m, masters[0]);
     goto cleanup;
   }
   if (a->param) { /* cli/nnm_param.c */

@@ -15,11 +15,12 @@
 cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn);
 
 /* The manifold table of model m: NNM `nnm` of every branch (nnm = 0: every NNM of every
- * branch), each NNM number over one master (`master`, -1 for the dominant one of branch 0),
- * to `order`, written to `path` ('-' for stdout). A branch without that NNM is listed with
- * its error. */
+ * branch), or of the n_branches `branches` (resolved) where n_branches > 0, each NNM number
+ * over one master (`master`, -1 for the dominant one of branch 0), to `order`, written to
+ * `path` ('-' for stdout). A branch without that NNM is listed with its error. Every branch
+ * is written for at most JN_TABLE_MAX_ENUM_GUARDS guards; beyond, only listed ones. */
 int settle_write_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm, int master,
-                       int order, const char *path);
+                       int order, const cli_branch *branches, int n_branches, const char *path);
 
 /* The switches of one analysis, summed up; a quantity with no value is NAN. */
 typedef struct {

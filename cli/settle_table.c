@@ -14,7 +14,7 @@ cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn) {
   double re, im, w = jn_nnm_omega(nn, 0);
   cJSON *o = cJSON_CreateObject(), *slaves = cJSON_CreateArray();
   cJSON_AddStringToObject(o, "model", model);
-  cJSON_AddNumberToObject(o, "branch", jn_nnm_branch(nn));
+  cJSON_AddItemToObject(o, "branch", cli_bits_json(jn_nnm_branch_bits(nn), jn_mech_n_guards(m)));
   cJSON_AddNumberToObject(o, "nnm", jn_nnm_number(nn, 0));
   cJSON_AddStringToObject(o, "master", jn_mech_coord_name(m, ku));
   cJSON_AddNumberToObject(o, "order", jn_nnm_order(nn));
@@ -49,31 +49,38 @@ cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn) {
   return o;
 }
 
-/* The entries of one NNM number: every branch, or its error. */
+/* The entries of one NNM number: every branch (the listed ones where n_list > 0), or its
+ * error. */
 static int add_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm, int master,
-                     int order, cJSON *list, int *n_ok) {
+                     int order, const cli_branch *list, int n_list, cJSON *out, int *n_ok) {
   jn_nnm_table *t = NULL;
   int ng = jn_mech_n_guards(m);
-  if (ng > JN_TABLE_MAX_ENUM_GUARDS)
+  if (ng > JN_TABLE_MAX_ENUM_GUARDS && n_list == 0)
     return jn_fail(ctx, JN_ERR_INPUT,
                    "--all-branches: %d guards, 2^%d branches; the whole table is written for at "
-                   "most %d guards (--branch B writes one)",
+                   "most %d guards: give the branches to write with --branches B1,B2,... (each as "
+                   "--branch takes it), or --branch B for one",
                    ng, ng, JN_TABLE_MAX_ENUM_GUARDS);
   int status = jn_nnm_table_create(ctx, m, nnm, master, order, &t);
   if (status != JN_OK) return status;
-  for (int b = 0; b < jn_nnm_table_n_branches(t); b++) {
+  int count = n_list > 0 ? n_list : jn_nnm_table_n_branches(t);
+  for (int b = 0; b < count; b++) {
     const jn_nnm *nn;
-    status = jn_nnm_table_get(t, b, &nn);
+    const jn_bits *bits = n_list > 0 ? list[b].bits : NULL;
+    status = bits ? jn_nnm_table_get_bits(t, bits, &nn) : jn_nnm_table_get(t, b, &nn);
     if (status == JN_ERR_NOMEM) break;
     if (status == JN_OK) {
-      cJSON_AddItemToArray(list, settle_nnm_json(model, m, nn));
+      cJSON_AddItemToArray(out, settle_nnm_json(model, m, nn));
       (*n_ok)++;
     } else {
       cJSON *e = cJSON_CreateObject();
-      cJSON_AddNumberToObject(e, "branch", b);
+      if (bits)
+        cJSON_AddItemToObject(e, "branch", cli_bits_json(bits, ng));
+      else
+        cJSON_AddNumberToObject(e, "branch", b);
       cJSON_AddNumberToObject(e, "nnm", nnm);
       cJSON_AddStringToObject(e, "error", jn_ctx_errmsg(ctx));
-      cJSON_AddItemToArray(list, e);
+      cJSON_AddItemToArray(out, e);
       status = JN_OK;
     }
   }
@@ -82,7 +89,7 @@ static int add_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm, 
 }
 
 int settle_write_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm, int master,
-                       int order, const char *path) {
+                       int order, const cli_branch *branches, int n_branches, const char *path) {
   int status = JN_OK, n_ok = 0, first = nnm, last = nnm;
   jn_modes *md = NULL;
   if (nnm == 0) { /* every NNM of branch 0's numbering */
@@ -104,7 +111,7 @@ int settle_write_table(jn_ctx *ctx, const char *model, const jn_mech *m, int nnm
     cJSON_AddItemToArray(guards, cJSON_CreateString(name));
   }
   for (int j = first; j <= last && status == JN_OK; j++)
-    status = add_table(ctx, model, m, j, master, order, list, &n_ok);
+    status = add_table(ctx, model, m, j, master, order, branches, n_branches, list, &n_ok);
   cJSON_AddItemToObject(root, "nnms", list);
   if (status != JN_OK) {
     cJSON_Delete(root);

@@ -72,6 +72,21 @@ done
 "$J" nnm --model full-car-pwl --nnm 1 --all-branches --json t.json > /dev/null || fail "table"
 $PY -c 'import json,sys; d=json.load(open("t.json")); assert d["n_branches"] == 16 and sorted(e["branch"] for e in d["nnms"]) == list(range(16)) and all(e["master"] == "z" and e["nnm"] == 1 for e in d["nnms"])' ||
   fail "table contents"
+# --branches: those branches only, in the order given, each entry the whole table's
+"$J" nnm --model full-car-pwl --nnm 1 --all-branches --branches 0xb,0,3 --json t3.json > /dev/null ||
+  fail "table --branches"
+$PY -c 'import json; d=json.load(open("t.json")); e=json.load(open("t3.json"))
+by = {x["branch"]: x for x in d["nnms"]}
+assert [x["branch"] for x in e["nnms"]] == [11, 0, 3] and all(x == by[x["branch"]] for x in e["nnms"])' ||
+  fail "table --branches contents"
+for a in "--branches 0,16|--branches 0,16: item 2: branch 16: out of range" "--branches 0,,1|--branches 0,,1: an empty item" \
+         "--branches 0x|--branches 0x: item 1: --branch 0x: not a branch"; do
+  # shellcheck disable=SC2086
+  "$J" nnm --model full-car-pwl --nnm 1 --all-branches ${a%%|*} --json t4.json > /dev/null 2> t.err; rc=$?
+  [ $rc -eq 2 ] && [ "$(wc -l < t.err)" -eq 1 ] && grep -q -- "${a#*|}" t.err || fail "${a%%|*}: exit $rc, $(cat t.err)"
+done
+"$J" nnm --model full-car-pwl --nnm 1 --branches 1 --json t4.json > /dev/null 2> t.err; rc=$?
+[ $rc -eq 2 ] && grep -q -- "--branches lists the branches of --all-branches" t.err || fail "--branches alone: exit $rc"
 "$J" nnm --model full-car-pwl --all-branches > /dev/null 2> t.err; rc=$?
 [ $rc -eq 2 ] && grep -q "all-branches writes the table with --json" t.err || fail "table without --json: exit $rc"
 

@@ -7,7 +7,8 @@ branch bits. Everything jounce says is checked against what is computed here fro
 parameters, with NumPy and SciPy, never from jounce's output:
   modes --damped --branch B: the eigenvalues of the branch's state matrix (numpy.linalg.eig);
   nnm --branch B (graph): the frequency and the linear terms of the slave series, the real
-    invariant plane of the eigenpair written over the master, S1 = W R^-1;
+    invariant plane of the eigenpair written over the master, S1 = W R^-1; the same for every
+    entry of nnm --all-branches --branches B1,B2,B3 (and the entries' branches, in order);
   nnm --method parametrisation: the frequency and the degree-1 term, phi / (2 phi_master);
   simulate: the final state against solve_ivp (DOP853, rtol 1e-12) of the same piecewise
     right-hand side (continuous: a damper's force vanishes at V = 0), and the branch it
@@ -268,6 +269,23 @@ def check_rom(N, tmp):
     check(len(ts) > 100 and err < 1e-6, "N=%d rom: the master's path off by %g" % (N, err))
 
 
+def check_graph(js, phi, lam1, what):
+    """An NNM object (graph method, master b) against the branch's eigenpair: its frequency, and
+    its linear terms against the real invariant plane written over the master, S1 = W R^-1."""
+    check(abs(js["frequency_hz"] - abs(lam1) / (2 * np.pi)) < 1e-9 * abs(lam1),
+          "%s: frequency" % what)
+    W = np.column_stack([phi.real, phi.imag])  # state components x, x'
+    R = W[[1, 4], :]
+    S1 = W @ np.linalg.inv(R)
+    err = 0.0
+    for sl in js["slaves"]:
+        i = NAMES.index(sl["name"])
+        for key, comp in (("X", i), ("Y", 3 + i)):
+            terms = {(t[0], t[1]): t[2] for t in sl[key]}
+            err = max(err, abs(terms[(1, 0)] - S1[comp, 0]), abs(terms[(0, 1)] - S1[comp, 1]))
+    check(err < 1e-8, "%s: linear terms (err %g)" % (what, err))
+
+
 def by_modulus(lams):
     return sorted(lams, key=lambda z: (abs(z), -z.imag))
 
@@ -279,6 +297,7 @@ def main():
         write_model(N, model)
         rng = np.random.default_rng(N)
         masks = [[0] * N, [1] * N, list(rng.integers(0, 2, N))]
+        linear = {}  # branch text -> (eigenvector, eigenvalue) of NNM 1
         for bits in masks:
             B = hexmask(bits)
             K, C = matrices(N, bits)
@@ -299,22 +318,10 @@ def main():
             j1 = min((i for i in range(6) if lam[i].imag > 0), key=lambda i: abs(lam[i]))
             phi, lam1 = vec[:, j1], lam[j1]
             out = os.path.join(tmp, "n.json")
+            linear[B] = (phi, lam1)
             if run("nnm", "--model", model, "--nnm", 1, "--branch", B, "--order", 5,
                    "--master", "b", "--json", out):
-                js = json.load(open(out))
-                check(abs(js["frequency_hz"] - abs(lam1) / (2 * np.pi)) < 1e-9 * abs(lam1),
-                      "N=%d nnm --branch %s: frequency" % (N, B))
-                W = np.column_stack([phi.real, phi.imag])  # state components x, x'
-                R = W[[1, 4], :]
-                S1 = W @ np.linalg.inv(R)
-                err = 0.0
-                for sl in js["slaves"]:
-                    i = NAMES.index(sl["name"])
-                    for key, comp in (("X", i), ("Y", 3 + i)):
-                        terms = {(t[0], t[1]): t[2] for t in sl[key]}
-                        err = max(err, abs(terms[(1, 0)] - S1[comp, 0]),
-                                  abs(terms[(0, 1)] - S1[comp, 1]))
-                check(err < 1e-8, "N=%d nnm --branch %s: linear terms (err %g)" % (N, B, err))
+                check_graph(json.load(open(out)), phi, lam1, "N=%d nnm --branch %s" % (N, B))
             # the parametrisation: frequency and W_10 = phi / (2 phi_b)
             if run("nnm", "--model", model, "--nnm", 1, "--branch", B, "--order", 3,
                    "--method", "parametrisation", "--master", "b", "--json", out):
@@ -378,8 +385,18 @@ def main():
             check(abs(f - w0 / (2 * np.pi)) < 1e-6 * w0,
                   "N=%d skeleton: frequency %s vs %g" % (N, f, w0 / (2 * np.pi)))
         p = run("nnm", "--model", model, "--nnm", 1, "--all-branches", "--json", out, expect=2)
-        check(p is not None and "the whole table is written for at most 12 guards" in p.stderr,
-              "N=%d nnm --all-branches: the limit" % N)
+        check(p is not None and "the whole table is written for at most 12 guards" in p.stderr
+              and "--branches" in p.stderr, "N=%d nnm --all-branches: the limit" % N)
+        # the table of the listed branches, in their order, each entry as nnm --branch's
+        listed = [hexmask(bits) for bits in masks]
+        if run("nnm", "--model", model, "--nnm", 1, "--all-branches", "--branches",
+               ",".join(listed), "--order", 5, "--master", "b", "--json", out):
+            js = json.load(open(out))
+            check([e["branch"] for e in js["nnms"]] == [json_branch(b) for b in masks],
+                  "N=%d nnm --all-branches --branches: the branches listed" % N)
+            for B, e in zip(listed, js["nnms"]):
+                check_graph(e, linear[B][0], linear[B][1],
+                            "N=%d nnm --all-branches --branches ...%s..." % (N, B))
         check_settle(N, model, tmp)
         check_rom(N, tmp)
     print("%d passed, %d failed" % (passes, len(failures)))
