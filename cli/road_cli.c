@@ -25,56 +25,8 @@ int cli_force_option(cli_road *r, const char *arg) {
 
 int cli_force_parse(jn_ctx *ctx, const jn_mech *m, const char *spec, int frequency_optional,
                     int *coord, double *amplitude, double *frequency, double *phase) {
-  static const char *const keys[] = {"mass", "amplitude", "frequency", "phase"};
-  char buf[512], *save = NULL;
-  int seen[4] = {0};
-  *coord = -1;
-  *amplitude = *frequency = NAN;
-  *phase = 0.0;
-  if (strlen(spec) >= sizeof buf)
-    return jn_fail(ctx, JN_ERR_INPUT, "--force: the spec is longer than %zu characters",
-                   sizeof buf - 1);
-  strcpy(buf, spec);
-  for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-    char *eq = strchr(tok, '=');
-    int k = -1;
-    if (eq) {
-      *eq = '\0';
-      for (int i = 0; i < 4; i++)
-        if (strcmp(tok, keys[i]) == 0) k = i;
-    }
-    if (k < 0)
-      return jn_fail(ctx, JN_ERR_INPUT,
-                     "--force %s: '%s' is not KEY=VALUE with KEY mass, amplitude, frequency or "
-                     "phase",
-                     spec, tok);
-    if (seen[k]++) return jn_fail(ctx, JN_ERR_INPUT, "--force %s: %s given twice", spec, keys[k]);
-    const char *val = eq + 1;
-    double v = 0.0;
-    if (k == 0) {
-      for (int i = 0; i < jn_mech_ndof(m); i++)
-        if (strcmp(jn_mech_coord_name(m, i), val) == 0) *coord = i;
-      if (*coord < 0)
-        return jn_fail(ctx, JN_ERR_INPUT, "--force %s: mass: the model has no coordinate '%s'",
-                       spec, val);
-      continue;
-    }
-    if (jn_parse_number(val, &v) != JN_OK || (k == 2 && !(v > 0)))
-      return jn_fail(ctx, JN_ERR_INPUT, "--force %s: %s=%s: expected a finite number%s", spec,
-                     keys[k], val,
-                     k == 2   ? " > 0 (Hz)"
-                     : k == 1 ? " (N)"
-                              : " (rad)");
-    if (k == 1) *amplitude = v;
-    if (k == 2) *frequency = v;
-    if (k == 3) *phase = v;
-  }
-  if (!seen[0] || !seen[1] || (!seen[2] && !frequency_optional))
-    return jn_fail(ctx, JN_ERR_INPUT, "--force %s: %s= is required", spec,
-                   !seen[0]   ? "mass"
-                   : !seen[1] ? "amplitude"
-                              : "frequency");
-  return JN_OK;
+  return jn_mech_parse_force(ctx, m, "--", spec, frequency_optional, coord, amplitude, frequency,
+                             phase);
 }
 
 /* The context's message behind `option SPEC: `, keeping the status. */

@@ -1,10 +1,13 @@
-/* The road of one run of a model (jn_model_road): the profiles a caller gives (the command
- * line's --road list, the Python binding's road=) or else the model file's [road] section, at
- * the caller's speed or else the file's road.speed, checked against the model's road elements.
- * The command line and the binding share it so that the same arguments give the same road and
- * the same message: only the option names' prefix differs ("--road" and "road"). */
+/* What a run of a model is driven by, from the text a user gives: the road (jn_model_road):
+ * the profiles a caller gives (the command line's --road list, the Python binding's road=) or
+ * else the model file's [road] section, at the caller's speed or else the file's road.speed,
+ * checked against the model's road elements; and a harmonic force's spec (jn_mech_parse_force,
+ * --force and force=). The command line and the binding share both so that the same arguments
+ * give the same run and the same message: only the option names' prefix differs ("--road" and
+ * "road"). */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "jounce/road.h"
 
@@ -56,4 +59,60 @@ int jn_model_road(jn_ctx *ctx, const jn_model *model, const char *opt, const cha
 cleanup:
   jn_road_free(road);
   return status;
+}
+
+int jn_mech_parse_force(jn_ctx *ctx, const jn_mech *m, const char *opt, const char *spec,
+                        int frequency_optional, int *coord, double *amplitude, double *frequency,
+                        double *phase) {
+  static const char *const keys[] = {"mass", "amplitude", "frequency", "phase"};
+  char buf[512], *save = NULL;
+  int seen[4] = {0};
+  *coord = -1;
+  *amplitude = *frequency = NAN;
+  *phase = 0.0;
+  if (strlen(spec) >= sizeof buf)
+    return jn_fail(ctx, JN_ERR_INPUT, "%sforce: the spec is longer than %zu characters", opt,
+                   sizeof buf - 1);
+  strcpy(buf, spec);
+  for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+    char *eq = strchr(tok, '=');
+    int k = -1;
+    if (eq) {
+      *eq = '\0';
+      for (int i = 0; i < 4; i++)
+        if (strcmp(tok, keys[i]) == 0) k = i;
+    }
+    if (k < 0)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "%sforce %s: '%s' is not KEY=VALUE with KEY mass, amplitude, frequency or "
+                     "phase",
+                     opt, spec, tok);
+    if (seen[k]++)
+      return jn_fail(ctx, JN_ERR_INPUT, "%sforce %s: %s given twice", opt, spec, keys[k]);
+    const char *val = eq + 1;
+    double v = 0.0;
+    if (k == 0) {
+      for (int i = 0; i < jn_mech_ndof(m); i++)
+        if (strcmp(jn_mech_coord_name(m, i), val) == 0) *coord = i;
+      if (*coord < 0)
+        return jn_fail(ctx, JN_ERR_INPUT, "%sforce %s: mass: the model has no coordinate '%s'", opt,
+                       spec, val);
+      continue;
+    }
+    if (jn_parse_number(val, &v) != JN_OK || (k == 2 && !(v > 0)))
+      return jn_fail(ctx, JN_ERR_INPUT, "%sforce %s: %s=%s: expected a finite number%s", opt, spec,
+                     keys[k], val,
+                     k == 2   ? " > 0 (Hz)"
+                     : k == 1 ? " (N)"
+                              : " (rad)");
+    if (k == 1) *amplitude = v;
+    if (k == 2) *frequency = v;
+    if (k == 3) *phase = v;
+  }
+  if (!seen[0] || !seen[1] || (!seen[2] && !frequency_optional))
+    return jn_fail(ctx, JN_ERR_INPUT, "%sforce %s: %s= is required", opt, spec,
+                   !seen[0]   ? "mass"
+                   : !seen[1] ? "amplitude"
+                              : "frequency");
+  return JN_OK;
 }

@@ -131,6 +131,14 @@ JN_API int jn_mech_set_force(jn_mech *m, int k, double amplitude, double frequen
 JN_API int jn_mech_n_forces(const jn_mech *m);
 JN_API int jn_mech_force(const jn_mech *m, int k, int *coord, double *amplitude, double *frequency,
                          double *phase);
+/* A force spec "mass=NAME,amplitude=F[,frequency=f][,phase=P]" (the command line's --force,
+ * the binding's force=) against the coordinates of m: the coordinate's index, the amplitude
+ * (N), the frequency (Hz; NAN when not given, which is JN_ERR_INPUT unless frequency_optional)
+ * and the phase (rad, default 0). Bad input is JN_ERR_INPUT naming the option as `opt` "force
+ * SPEC" ("--" for the command line, "" for the binding) and the key. */
+JN_API int jn_mech_parse_force(jn_ctx *ctx, const jn_mech *m, const char *opt, const char *spec,
+                               int frequency_optional, int *coord, double *amplitude,
+                               double *frequency, double *phase);
 /* The harmonic forces at time t, summed per coordinate (ndof values). */
 JN_API void jn_mech_force_at(const jn_mech *m, double t, double *f);
 

@@ -11,6 +11,7 @@ status 2) or SolverError (exit status 3) with the same message.
 """
 from . import _jounce
 from ._analysis import NNM, Modes, Settle, modes, nnm, settle
+from ._forced import Frc, Ride, frc, ride
 from ._model import Model, presets
 from ._run import EVENT, GRID, Event, Events, Result, RunWarning, simulate
 from ._sweep import sweep
@@ -26,18 +27,6 @@ def integrators():
     return list(_jounce.integrators())
 
 
-def ride(*_args, **_kw):
-    """Not there yet in Python: the library (jn_ride_run) and `jounce ride` have it."""
-    raise InputError("jounce.ride: not there yet in the Python binding (the library has it, "
-                     "jn_ride_run, and the command line: jounce ride)")
-
-
-def frc(*_args, **_kw):
-    """Not there yet: frequency-response curves are issue 16."""
-    raise InputError("jounce.frc: not there yet (frequency-response curves, issue 16, are not "
-                     "built)")
-
-
 __all__ = ["Model", "presets", "integrators", "simulate", "Result", "Events", "Event", "GRID",
-           "EVENT", "modes", "Modes", "nnm", "NNM", "settle", "Settle", "sweep", "ride", "frc",
-           "Error", "InputError", "SolverError", "RunWarning"]
+           "EVENT", "modes", "Modes", "nnm", "NNM", "settle", "Settle", "sweep", "ride", "Ride",
+           "frc", "Frc", "Error", "InputError", "SolverError", "RunWarning"]

@@ -54,22 +54,34 @@ PyArrayObject *jn_py_rows(PyObject *arg, npy_intp cols, const char *what);
 /* The run's warnings (jn_sim_warning) as a new list of str; NULL with the exception set. */
 PyObject *jn_py_warnings(const jn_sim *sim);
 
-/* The road specs of a tuple of str (borrowed UTF-8, the array freed by the caller); -1 with
- * InputError otherwise. */
-int jn_py_road_specs(PyObject *road_o, const char ***specs, Py_ssize_t *n);
+/* What drives a run (road=, speed=, force=): the road specs (none: the model file's [road]),
+ * the speed (NAN: the file's) and the force specs, borrowed UTF-8 of the caller's tuples. */
+typedef struct {
+  const char **road, **force;
+  int n_road, n_force;
+  double speed;
+} jn_py_inputs;
+/* The specs of a tuple of str (NULL: none), the array freed by the caller; -1 with InputError
+ * naming `what` otherwise. */
+int jn_py_strings(PyObject *tuple, const char *what, const char ***out, Py_ssize_t *n);
+/* The inputs from the tuples (either may be NULL) and the speed; -1 with InputError. */
+int jn_py_inputs_get(PyObject *road_o, double speed, PyObject *force_o, jn_py_inputs *in);
+void jn_py_inputs_free(jn_py_inputs *in);
 /* A copy of the model's mechanical form for one run in ctx (the caller frees *mech, *road and
- * *stops, jn_dealloc), on the road of jn_model_road (specs, or the model file's [road]; speed
- * NAN: the file's) with its stop times over (t0, t1); no road: *road NULL, no stop times. */
-int jn_py_drive(jn_ctx *ctx, const jn_model *model, const char *const *specs, int n_specs,
-                double speed, double t0, double t1, jn_mech **mech, jn_road **road, double **stops,
-                long *n_stops);
+ * *stops, jn_dealloc), under the forces and on the road of jn_model_road with its stop times
+ * over (t0, t1); no road: *road NULL, no stop times. Messages name road, speed and force where
+ * the command line's name --road, --speed and --force. */
+int jn_py_drive(jn_ctx *ctx, const jn_model *model, const jn_py_inputs *in, double t0, double t1,
+                jn_mech **mech, jn_road **road, double **stops, long *n_stops);
 
-/* Defined in _sim.c and _analysis.c, registered by the module. */
+/* Defined in _sim.c, _analysis.c and _forced.c, registered by the module. */
 PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_runner_create(PyObject *self, PyObject *args, PyObject *kw);
 extern PyTypeObject jn_py_runner_type;
 PyObject *jn_py_modes(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *jn_py_ride(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *jn_py_frc(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_nnm_create(PyObject *self, PyObject *args, PyObject *kw);
 extern PyTypeObject jn_py_nnm_type;
 

@@ -377,6 +377,16 @@ static PyObject *py_parse_quantity(PyObject *self, PyObject *arg) {
   return parsed(arg, jn_parse_quantity);
 }
 
+static int parse_length(const char *s, double *v) {
+  return jn_parse_quantity_as(s, JN_UNIT_LENGTH, v);
+}
+
+/* A length as `--road sine:amplitude=A` reads it (m, mm, cm); None otherwise. */
+static PyObject *py_parse_length(PyObject *self, PyObject *arg) {
+  (void)self;
+  return parsed(arg, parse_length);
+}
+
 /* A speed as `--speed` reads it (m/s, another velocity unit, or kmh); None otherwise. */
 static PyObject *py_parse_speed(PyObject *self, PyObject *arg) {
   (void)self;
@@ -399,6 +409,7 @@ static PyMethodDef module_methods[] = {
     {"integrators", py_integrators, METH_NOARGS, "the integrator names"},
     {"parse_quantity", py_parse_quantity, METH_O, "a number with mm/cm/deg, or None"},
     {"parse_speed", py_parse_speed, METH_O, "a speed in m/s or with kmh, or None"},
+    {"parse_length", py_parse_length, METH_O, "a length in m or with mm, cm, or None"},
     {"sim_defaults", py_defaults, METH_NOARGS, "the simulator's default options"},
     {"runner", (PyCFunction)(void (*)(void))jn_py_runner_create, METH_VARARGS | METH_KEYWORDS,
      "a simulator for one model and one set of options"},
@@ -410,6 +421,10 @@ static PyMethodDef module_methods[] = {
      "a nonlinear normal mode"},
     {"settle", (PyCFunction)(void (*)(void))jn_py_settle, METH_VARARGS | METH_KEYWORDS,
      "the time-to-settle analysis"},
+    {"ride", (PyCFunction)(void (*)(void))jn_py_ride, METH_VARARGS | METH_KEYWORDS,
+     "ride comfort and road holding on a road"},
+    {"frc", (PyCFunction)(void (*)(void))jn_py_frc, METH_VARARGS | METH_KEYWORDS,
+     "a frequency-response curve"},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT,

@@ -199,19 +199,21 @@ def sim_options(t_end, t0=0.0, dt_out=1e-3, integrator="auto", rtol=None, atol=N
 # Runners (a simulator per model and options, reused run after run) kept per thread: a thread
 # runs one at a time, so a runner never serves two threads; the few most recent are kept.
 _local = threading.local()
+NO_DRIVE = ((), math.nan, ())  # no road= (the model file's [road], if any), no force=
 _RUNNERS_PER_THREAD = 8
 
 
-def run(model, y0, opts, callback=None, keep=True, road=((), math.nan)):
-    """One run of the C simulator on a runner of this thread for (model, opts, road), road
-    the (specs, speed) of road_options()."""
+def run(model, y0, opts, callback=None, keep=True, drive=NO_DRIVE):
+    """One run of the C simulator on a runner of this thread for (model, opts, drive), drive
+    the (road, speed, force) of drive_options()."""
     cache = getattr(_local, "runners", None)
     if cache is None:
         cache = _local.runners = collections.OrderedDict()
-    key = (model._c, tuple(opts.items()), road)
+    key = (model._c, tuple(opts.items()), drive)
     runner = cache.get(key)
     if runner is None or runner.busy:  # busy: a callback running simulate() again
-        runner = _jounce.runner(model._c, **opts, road=road[0], speed=road[1])
+        runner = _jounce.runner(model._c, **opts, road=drive[0], speed=drive[1],
+                                force=drive[2])
         if key not in cache:
             cache[key] = runner
             if len(cache) > _RUNNERS_PER_THREAD:
@@ -221,27 +223,32 @@ def run(model, y0, opts, callback=None, keep=True, road=((), math.nan)):
     return _jounce.simulate(runner, y0, callback=callback, keep=keep)
 
 
-def road_options(road, speed):
-    """(specs, speed) for the C layer from road= and speed=, checked as the command line checks
-    --road and --speed: road None (the model file's [road], if it has one), one spec
-    "KIND:KEY=VALUE,..." or a sequence of them (profiles add up; docs/road.md); speed None (the
-    model file's road.speed), m/s, or a string with a velocity unit or kmh ("36kmh")."""
-    if road is None:
-        specs = ()
-    elif isinstance(road, str):
-        specs = (_check.text("road", road),)
-    elif isinstance(road, collections.abc.Iterable) and not isinstance(road, (bytes, dict)):
-        specs = tuple(road)
-        if not specs or not all(isinstance(p, str) for p in specs):
-            raise InputError(f"road={_check._show(road)}: expected a spec KIND:KEY=VALUE,... "
-                             f"or a sequence of them, at least one")
-        for p in specs:
-            _check.text("road", p)
-    else:
-        raise InputError(f"road={_check._show(road)}: expected a spec KIND:KEY=VALUE,... or a "
-                         f"sequence of them")
+def specs(name, value, what):
+    """None (), one spec str, or a sequence of them, as a tuple; `what` says what one is."""
+    if value is None:
+        return ()
+    if isinstance(value, str):
+        return (_check.text(name, value),)
+    if isinstance(value, collections.abc.Iterable) and not isinstance(value, (bytes, dict)):
+        out = tuple(value)
+        if out and all(isinstance(p, str) for p in out):
+            for p in out:
+                _check.text(name, p)
+            return out
+    raise InputError(f"{name}={_check._show(value)}: expected {what} or a sequence of them, at "
+                     f"least one")
+
+
+def drive_options(road, speed, force=None):
+    """(road specs, speed, force specs) for the C layer from road=, speed= and force=, checked
+    as the command line checks --road, --speed and --force: road None (the model file's [road],
+    if it has one), one spec "KIND:KEY=VALUE,..." or a sequence of them (profiles add up;
+    docs/road.md); speed None (the model file's road.speed), m/s, or a string with a velocity
+    unit or kmh ("36kmh"); force None, or one or more "mass=NAME,amplitude=F,frequency=f"."""
+    rd = specs("road", road, "a spec KIND:KEY=VALUE,...")
+    fs = specs("force", force, "a spec mass=NAME,amplitude=F,frequency=f[,phase=P]")
     if speed is None:
-        return (specs, math.nan)
+        return (rd, math.nan, fs)
     if isinstance(speed, str):
         v = _jounce.parse_speed(speed) if "\0" not in speed else None
     else:
@@ -249,12 +256,12 @@ def road_options(road, speed):
     if v is None or not v >= 0:
         raise InputError(f"speed={_check._show(speed)}: expected a speed >= 0 in m/s, or with "
                          f"kmh")
-    return (specs, v)
+    return (rd, v, fs)
 
 
-def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, speed=None, outputs=None,
-             integrator="auto", rtol=None, atol=None, t0=0.0, max_steps=None, zeno_events=None,
-             zeno_window=None, h_fixed=None, callback=None):
+def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, speed=None, force=None,
+             outputs=None, integrator="auto", rtol=None, atol=None, t0=0.0, max_steps=None,
+             zeno_events=None, zeno_window=None, h_fixed=None, callback=None):
     """Integrates `model` from t0 to t_end with every damper switch located.
 
     ic: {state: value} (SI, or "100mm", "6deg"), a sequence of every state, or None (rest).
@@ -264,7 +271,9 @@ def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, speed=None, out
     "half-sine:height=70mm,length=0.5,at=1", "iso8608:class=C,length=200,seed=3", ...;
     docs/road.md) or a list of them (they add up); None: the model file's [road], if any.
     speed: m/s, or a string such as "36kmh" (None: the model file's road.speed); profiles in
-    distance need one. integrator: "auto" (the library default: DOP853, handed
+    distance need one. force: a harmonic force "mass=NAME,amplitude=F,frequency=f[,phase=P]"
+    (N, Hz, rad) as --force takes it, or a list of them. integrator: "auto" (the library
+    default: DOP853, handed
     over to BDF + KLU where the run turns stiff) or any name of
     jounce.integrators(). rtol, atol: default 1e-10, 1e-12.
     callback(t, y, branch, event): called at every grid point (event None) and every switch
@@ -272,14 +281,14 @@ def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, speed=None, out
     result then has stopped=True); an exception it raises propagates.
     Raises InputError for bad input, SolverError when the integrator fails or chatters."""
     model = _model(model)
-    rd = road_options(road, speed)
+    drive = drive_options(road, speed, force)
     o = sim_options(t_end, t0, dt_out, integrator, rtol, atol, max_steps, zeno_events,
                     zeno_window, h_fixed)
     y0 = initial_state(model, ic)
     columns, energy = _outputs(model, outputs)
     if callback is not None and not callable(callback):
         raise InputError(f"callback={_check._show(callback)}: expected a callable or None")
-    arrays, stats, stopped = run(model, y0, o, callback=callback, road=rd)
+    arrays, stats, stopped = run(model, y0, o, callback=callback, drive=drive)
     for w in stats["warnings"]:
         warnings.warn(w, RunWarning, stacklevel=2)
     y = arrays["y"]

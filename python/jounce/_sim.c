@@ -265,74 +265,98 @@ PyTypeObject jn_py_runner_type = {
     .tp_getset = runner_getset,
 };
 
-int jn_py_road_specs(PyObject *road_o, const char ***specs, Py_ssize_t *n) {
-  *specs = NULL;
+int jn_py_strings(PyObject *tuple, const char *what, const char ***out, Py_ssize_t *n) {
+  *out = NULL;
   *n = 0;
-  if (!PyTuple_Check(road_o) || PyTuple_GET_SIZE(road_o) > 10000) {
-    PyErr_SetString(jn_py_input_error, "road: expected a tuple of at most 10000 specs");
+  if (!tuple) return 0;
+  if (!PyTuple_Check(tuple) || PyTuple_GET_SIZE(tuple) > 10000) {
+    PyErr_Format(jn_py_input_error, "%s: expected a tuple of at most 10000 specs", what);
     return -1;
   }
-  *n = PyTuple_GET_SIZE(road_o);
-  if (!(*specs = calloc((size_t)*n + 1, sizeof **specs))) {
+  *n = PyTuple_GET_SIZE(tuple);
+  if (!(*out = calloc((size_t)*n + 1, sizeof **out))) {
     PyErr_NoMemory();
     return -1;
   }
   for (Py_ssize_t i = 0; i < *n; i++) {
     Py_ssize_t len;
-    PyObject *s = PyTuple_GET_ITEM(road_o, i);
-    if (!PyUnicode_Check(s) || !((*specs)[i] = PyUnicode_AsUTF8AndSize(s, &len)) ||
-        strlen((*specs)[i]) != (size_t)len) {
+    PyObject *s = PyTuple_GET_ITEM(tuple, i);
+    if (!PyUnicode_Check(s) || !((*out)[i] = PyUnicode_AsUTF8AndSize(s, &len)) ||
+        strlen((*out)[i]) != (size_t)len) {
       PyErr_Clear();
-      PyErr_SetString(jn_py_input_error, "road: a spec is not a string without NUL characters");
-      free((void *)*specs);
-      *specs = NULL;
+      PyErr_Format(jn_py_input_error, "%s: a spec is not a string without NUL characters", what);
+      free((void *)*out);
+      *out = NULL;
       return -1;
     }
   }
   return 0;
 }
 
-int jn_py_drive(jn_ctx *ctx, const jn_model *model, const char *const *specs, int n_specs,
-                double speed, double t0, double t1, jn_mech **mech, jn_road **road, double **stops,
-                long *n_stops) {
-  int status = jn_model_road(ctx, model, "", specs, n_specs, speed, road);
+int jn_py_drive(jn_ctx *ctx, const jn_model *model, const jn_py_inputs *in, double t0, double t1,
+                jn_mech **mech, jn_road **road, double **stops, long *n_stops) {
+  int status = jn_model_road(ctx, model, "", in->road, in->n_road, in->speed, road);
   if (status == JN_OK) status = jn_mech_clone(ctx, jn_model_mech(model), mech);
+  for (int i = 0; status == JN_OK && i < in->n_force; i++) {
+    int coord;
+    double amp, freq, phase;
+    status = jn_mech_parse_force(ctx, *mech, "", in->force[i], 0, &coord, &amp, &freq, &phase);
+    if (status == JN_OK) status = jn_mech_add_force(*mech, coord, amp, freq, phase);
+  }
   if (status != JN_OK || !*road) return status;
   jn_mech_set_road(*mech, *road);
   return jn_mech_stop_times(*mech, t0, t1, stops, n_stops);
+}
+
+int jn_py_inputs_get(PyObject *road_o, double speed, PyObject *force_o, jn_py_inputs *in) {
+  Py_ssize_t nr, nf;
+  in->force = NULL;
+  in->speed = speed;
+  if (jn_py_strings(road_o, "road", &in->road, &nr) < 0) return -1;
+  if (jn_py_strings(force_o, "force", &in->force, &nf) < 0) {
+    jn_py_inputs_free(in);
+    return -1;
+  }
+  in->n_road = (int)nr, in->n_force = (int)nf;
+  return 0;
+}
+
+void jn_py_inputs_free(jn_py_inputs *in) {
+  free((void *)in->road);
+  free((void *)in->force);
+  in->road = in->force = NULL;
 }
 
 PyObject *jn_py_runner_create(PyObject *self, PyObject *args, PyObject *kw) {
   (void)self;
   static char *kwlist[] = {"model",   "t0",   "t_end",     "dt_out",      "integrator",
                            "rtol",    "atol", "max_steps", "zeno_events", "zeno_window",
-                           "h_fixed", "road", "speed",     NULL};
-  PyObject *model_o, *road_o = NULL;
+                           "h_fixed", "road", "speed",     "force",       NULL};
+  PyObject *model_o, *road_o = NULL, *force_o = NULL;
   const char *integ_name;
   double speed = NAN;
   jn_sim_opts o;
   jn_sim_opts_default(&o);
-  if (!PyArg_ParseTupleAndKeywords(args, kw, "Odddsddlidd|O!d", kwlist, &model_o, &o.t0, &o.t_end,
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "Odddsddlidd|OdO", kwlist, &model_o, &o.t0, &o.t_end,
                                    &o.dt_out, &integ_name, &o.rtol, &o.atol, &o.max_steps,
-                                   &o.zeno_events, &o.zeno_window, &o.h_fixed, &PyTuple_Type,
-                                   &road_o, &speed))
+                                   &o.zeno_events, &o.zeno_window, &o.h_fixed, &road_o, &speed,
+                                   &force_o))
     return NULL;
   jn_py_model *pm = jn_py_model_check(model_o);
   if (!pm) return NULL;
   if (jn_integrator_from_name(integ_name, &o.integrator) != JN_OK)
     return PyErr_Format(jn_py_input_error, "integrator %s: unknown", integ_name);
-  const char **specs = NULL;
-  Py_ssize_t n_specs = 0;
-  if (road_o && jn_py_road_specs(road_o, &specs, &n_specs) < 0) return NULL;
+  jn_py_inputs in;
+  if (jn_py_inputs_get(road_o, speed, force_o, &in) < 0) return NULL;
   jn_py_runner *r = PyObject_New(jn_py_runner, &jn_py_runner_type);
   if (!r) {
-    free((void *)specs);
+    jn_py_inputs_free(&in);
     return NULL;
   }
   r->mech = NULL, r->road = NULL, r->stops = NULL, r->sys = NULL, r->sim = NULL, r->busy = 0;
   r->model = Py_NewRef(model_o);
   if (!(r->ctx = jn_ctx_create(NULL))) {
-    free((void *)specs);
+    jn_py_inputs_free(&in);
     Py_DECREF(r);
     return PyErr_NoMemory();
   }
@@ -340,15 +364,16 @@ PyObject *jn_py_runner_create(PyObject *self, PyObject *args, PyObject *kw) {
   /* its own copy of the model in its own context: the model object may be run by other
    * threads at the same time, and a mech reports errors into the context it was made in; on
    * a road (road=, or the model file's [road]) the copy drives on its own road, and the road's
-   * jumps and kinks are stop times of the run, as `jounce simulate --road` has them */
+   * jumps and kinks are stop times of the run, as `jounce simulate --road` has them; force=
+   * adds harmonic forces to the copy, as --force does */
   Py_BEGIN_ALLOW_THREADS;
-  status = jn_py_drive(r->ctx, pm->model, specs, (int)n_specs, speed, o.t0, o.t_end, &r->mech,
-                       &r->road, &r->stops, &o.n_stop_times);
+  status = jn_py_drive(r->ctx, pm->model, &in, o.t0, o.t_end, &r->mech, &r->road, &r->stops,
+                       &o.n_stop_times);
   o.stop_times = r->stops;
   if (status == JN_OK) status = jn_mech_system(r->ctx, r->mech, 0, &r->sys);
   if (status == JN_OK) status = jn_sim_create(r->ctx, r->sys, &o, &r->sim);
   Py_END_ALLOW_THREADS;
-  free((void *)specs);
+  jn_py_inputs_free(&in);
   r->opts = o;
   if (status != JN_OK) {
     jn_py_fail(r->ctx, status);

@@ -18,7 +18,7 @@ import numpy as np
 from . import _check, _jounce
 from ._analysis import settle
 from ._model import Model, _value_text
-from ._run import _model, initial_state, road_options, run, sim_options
+from ._run import _model, initial_state, drive_options, run, sim_options
 
 InputError = _jounce.InputError
 
@@ -62,7 +62,7 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
     model = _model(model)
     if not isinstance(job, str) or job not in ("simulate", "settle"):
         raise InputError(f"job={_check._show(job)}: unknown; allowed: simulate, settle")
-    rd = road_options(road, speed)
+    drive = drive_options(road, speed)
     if job == "settle" and (road is not None or speed is not None):
         raise InputError("road=: settle sweeps on a road are not there yet in the Python "
                          "binding (jounce sweep --job settle --road has them)")
@@ -89,7 +89,7 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
         try:
             case_model = _case_model(model, axes, values)
             if job == "simulate":
-                res = _simulate_case(case_model, axes, values, base_ic, opts, rd)
+                res = _simulate_case(case_model, axes, values, base_ic, opts, drive)
             else:
                 a = dict(zip([k for k, _ in axes], values)).get("amp", amp)
                 res = _settle_row(settle(case_model, amp=a, **settle_kw))
@@ -129,12 +129,12 @@ def _case_model(model, axes, values):
     return Model._load(name, ini_text, source, model._sets + sets, linearized)
 
 
-def _simulate_case(model, axes, values, base_ic, opts, road):
+def _simulate_case(model, axes, values, base_ic, opts, drive):
     y0 = list(base_ic)
     for (key, _), v in zip(axes, values):
         if key.startswith("ic."):
             y0[model.states.index(key[3:])] = v
-    arrays, stats, _ = run(model, y0, opts, keep=False, road=road)
+    arrays, stats, _ = run(model, y0, opts, keep=False, drive=drive)
     y = stats["final_state"]
     res = {"events": stats["events"], "final_state_norm": math.sqrt(float(np.dot(y, y)))}
     res.update({f"max_abs_{c}": float(m) for c, m in zip(model.coords, arrays["max_abs"])})

@@ -57,6 +57,13 @@ CASES = [
     ("quarter-car-pwl", {}, [], {}, ["--road", "pothole:depth=4cm,length=0.4,at=2",
                                      "--speed", 15],
      {"road": ("pothole:depth=4cm,length=0.4,at=2",), "speed": 15.0}),
+    # harmonic forces (--force), one with a phase, on a road too
+    ("full-car-pwl", {}, [], {}, ["--force", "mass=z,amplitude=800,frequency=1.3,phase=0.2",
+                                  "--force", "mass=alpha,amplitude=300,frequency=2",
+                                  "--road", "sine:amplitude=3mm,frequency=4"],
+     {"force": ["mass=z,amplitude=800,frequency=1.3,phase=0.2",
+                "mass=alpha,amplitude=300,frequency=2"],
+      "road": "sine:amplitude=3mm,frequency=4"}),
 ]
 
 

@@ -156,9 +156,8 @@ def test_error_classes():
     assert issubclass(jounce.SolverError, jounce.Error)
     assert issubclass(jounce.SolverError, RuntimeError)
     with pytest.raises(jounce.InputError, match="not there yet"):
-        jounce.ride()
-    with pytest.raises(jounce.InputError, match="not there yet"):
-        jounce.frc()
+        jounce.sweep(jounce.Model.preset("quarter-car-pwl"), {"amp": [0.01]}, job="settle",
+                     road="step:height=1cm,at=1", speed=3)
     with pytest.raises(jounce.InputError, match="t_end is required"):
         jounce.simulate(jounce.Model.preset("quarter-car-pwl"))
     with pytest.raises(jounce.InputError, match="names no state"):
@@ -239,6 +238,15 @@ def test_fuzz_argument_conversion():
         for key in ("grid", "job", "threads", "t_end", "ic"):
             call(jounce.sweep, qc, **{"grid": {"ic.x1": [0.01]}, "t_end": 0.05, key: junk})
         call(jounce.sweep, qc, {"ic.x1": [junk]}, t_end=0.05)
+        for key in ("road", "speed", "t_end", "ic", "dt_out", "at", "integrator", "rtol"):
+            call(jounce.ride, qc, **{"road": "step:height=1cm,at=0.1", "speed": 3,
+                                     "t_end": 0.05, key: junk})
+        for key in ("road", "force", "freq", "amp", "speed", "period", "coord", "measure",
+                    "method", "points", "ds_max", "integrator", "rtol", "atol"):
+            call(jounce.frc, qc, **{"road": "sine:amplitude=1mm", "freq": 1.5, "amp": (1e-3, 2e-3),
+                                    "points": 3, key: junk})
+        call(jounce.simulate, qc, t_end=0.05, force=junk)
+        call(jounce.simulate, qc, t_end=0.05, force=["mass=x1,amplitude=1,frequency=1", junk])
         try:
             grid = {junk: [0.01]}
         except TypeError:  # unhashable: no dict can hold it as a key
@@ -250,6 +258,29 @@ def test_fuzz_argument_conversion():
         call(n.deviation, junk)
         call(n.residual, junk, junk)
         call(qc.energy, junk)
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # numpy: truth of an empty array
+def test_fuzz_the_c_ride_and_frc():
+    """The C ride() and frc() check what the Python layer would have refused."""
+    qc = jounce.Model.preset("quarter-car-pwl")._c
+    rng = random.Random(9)
+    ride = dict(model=qc, y0=[0.0] * 4, t0=0.0, t_end=0.02, dt_out=0.01, integrator="dop853",
+                rtol=1e-8, atol=1e-10, max_steps=1000, zeno_events=50, zeno_window=0.0,
+                h_fixed=1e-4, at_x=0.0, at_y=0.0, road=("step:height=1cm,at=0.01",), speed=1.0)
+    frc = dict(model=qc, force=None, amplitude=1e-3, speed=0.0, by_freq=False, x0=1e-3,
+               x1=2e-3, fixed=1.5, linear=False, period=1, coord=0, rms=False, points=3,
+               ds_max=0.0, rtol=1e-8, atol=1e-10, integrator=None)
+    for fn, good in ((_jounce.ride, ride), (_jounce.frc, frc)):
+        fn(**good)
+        for _ in range(150):
+            kw = dict(good)
+            for k in rng.sample(sorted(kw), rng.randint(1, 2)):
+                kw[k] = rng.choice(JUNK)
+            try:
+                fn(**kw)
+            except (jounce.Error, TypeError, ValueError, OverflowError, MemoryError):
+                pass
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")  # numpy: truth of an empty array
@@ -282,7 +313,7 @@ def test_fuzz_the_c_entry_points():
                       (_jounce.modes, (junk, False, 0)), (_jounce.nnm, (qc, junk, 1, -1, 3)),
                       (_jounce.nnm, (qc, 0, junk, -1, 3)), (_jounce.nnm, (qc, 0, 1, junk, 3)),
                       (_jounce.nnm, (qc, 0, 1, -1, junk)), (_jounce.parse_quantity, (junk,)),
-                      (_jounce.parse_speed, (junk,))):
+                      (_jounce.parse_speed, (junk,)), (_jounce.parse_length, (junk,))):
             try:
                 fn(*a)
             except (jounce.Error, TypeError, ValueError, OverflowError):
