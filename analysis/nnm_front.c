@@ -128,6 +128,7 @@ static void scaled_laws(const jn_mech *m, const jn_bits *bits, double w, jn_elaw
     for (int p = 0; p <= JN_SPRING_MAX_DEGREE; p++)
       k->k[p] = l->k[p] / (w * w);
     k->c1 = l->c1 / w;
+    k->cw = l->cw / w; /* c_ref W, linear in the velocities as c1 V */
     k->c3 = l->c3 * w;
     k->f0 = l->f0 / (w * w);
     k->d0 = l->d0 / (w * w);
@@ -144,6 +145,16 @@ static void scaled_laws(const jn_mech *m, const jn_bits *bits, double w, jn_elaw
         A[coord[b] * N + n + coord[a]] += wab * laws[e].k[1];
         A[(n + coord[b]) * N + n + coord[a]] += wab * laws[e].c1;
       }
+    if (laws[e].cw == 0.0) continue;
+    /* a clipped law between its clips: cw R x' along the element's row, R its reference row
+     * (another row of the same coordinates), so the damping block is not symmetric */
+    const int *rc;
+    const double *rv;
+    int nr = jn_mech_element_aux_row(m, e, 1, &rc, &rv);
+    for (int a = 0; a < nt; a++)
+      for (int b = 0; b < nr; b++)
+        A[(n + rc[b]) * N + n + coord[a]] -=
+            coef[a] * rv[b] * laws[e].cw / jn_mech_mass(m, coord[a]);
   }
 }
 
@@ -192,15 +203,6 @@ int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim
     jn_modes_eigenvalue(f->md, j, &f->lam_re[a], &f->lam_im[a]);
   }
   f->omega = hypot(f->lam_re[0], f->lam_im[0]);
-  for (int e = 0; e < ne; e++)
-    if (jn_kernel_law(m, e, bits)->cw != 0.0) {
-      status = jn_fail(ctx, JN_ERR_INPUT,
-                       "branch %s: the force of %s acts on its reference velocity there (a "
-                       "clipped semi-active law between its clips): NNMs of such a branch are "
-                       "not yet there (its linear modes are: jounce modes)",
-                       name, jn_mech_element_name(m, e));
-      goto cleanup;
-    }
   for (int e = 0; e < ne; e++) {
     if (jn_kernel_lifted(m, e, bits)) {
       status = jn_fail(ctx, JN_ERR_INPUT,

@@ -85,6 +85,14 @@ void SR(flow)(const jn_series_space *s, const jn_mech *m, const jn_elaw *laws, c
         V[i] += coef[k] * S[(size_t)(n + coord[k]) * (size_t)nm + (size_t)i];
       }
     SR(law)(s, &laws[e], U, V, f, tmp, d);
+    if (laws[e].cw != 0.0) { /* a clipped law between its clips: plus cw W, W = R x' */
+      const int *rc;
+      const double *rv;
+      int nr = jn_mech_element_aux_row(m, e, 1, &rc, &rv);
+      for (int k = 0; k < nr; k++)
+        for (int i = 0; i < top; i++)
+          f[i] += laws[e].cw * rv[k] * S[(size_t)(n + rc[k]) * (size_t)nm + (size_t)i];
+    }
     for (int k = 0; k < nt; k++) {
       double w = -coef[k] / jn_mech_mass(m, coord[k]);
       SR_T *Fi = F + (size_t)(n + coord[k]) * (size_t)nm;

@@ -5,7 +5,10 @@
  * coefficients equal the ones derived by hand in docs/theory.md; the invariance residual of
  * eq. (3.3) at fixed K scales like |(u, v)|^(K+1) or better and falls as K grows; a trajectory
  * of the full model started on the manifold (jn_sim) stays on it, the closer the higher the
- * order; the full car's NNM 1 to order 9 at 0.05 m; the two-mode manifold; bad input. */
+ * order; the full car's NNM 1 to order 9 at 0.05 m; the two-mode manifold; a clipped skyhook
+ * branch between its clips (the force c_sky x1' on another row than V): its eigenvalue a root
+ * of the characteristic polynomial written out, its order-1 manifold exactly invariant with a
+ * linear spring, the residual scaling with a cubic one; bad input. */
 #include <complex.h>
 #include <lapacke.h>
 #include <math.h>
@@ -366,12 +369,77 @@ static void test_bad_input(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* The quarter car with clipped skyhook (c_min 300, c_max 3000, c_sky 2500) and spring k1 55000
+ * plus k3: its reference row is the body's velocity. */
+static jn_mech *clipped_quarter(jn_ctx *ctx, double k3) {
+  jn_mech *m = NULL;
+  jn_law susp = {0}, tyre = {0};
+  assert_int_equal(jn_damper_law_from_name("clipped-skyhook", &susp.damper), JN_OK);
+  susp.k[1] = 55000, susp.k[3] = k3;
+  susp.p[0] = 300, susp.p[1] = 3000, susp.p[2] = 2500;
+  tyre.k[1] = 258000;
+  assert_int_equal(jn_mech_create(ctx, 2, &m), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 0, "x1", 592.25), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 1, "x2", 108.5), JN_OK);
+  const int c0[2] = {0, 1}, c1[1] = {0}, ct[1] = {1};
+  const double v0[2] = {1, -1}, v1[1] = {1}, vt[1] = {1};
+  const int nt[2] = {2, 1}, *co[2] = {c0, c1};
+  const double *cf[2] = {v0, v1};
+  assert_int_equal(jn_mech_add_element_rows(m, "suspension", 2, nt, co, cf, &susp), JN_OK);
+  assert_int_equal(jn_mech_add_element(m, "tyre", 1, ct, vt, &tyre), JN_OK);
+  return m;
+}
+
+/* Between the clips (branch 3: rebound, above c_min, below c_max; branch 4 the same in
+ * compression) the damper gives c_sky x1': M x1'' = -k U - c x1', m x2'' = k U + c x1' - kt x2,
+ * so lambda solves det [[M l^2 + c l + k, -k], [-(c l + k), m l^2 + k + kt]] = 0. */
+static void test_clipped_between_clips(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  const double M = 592.25, m2 = 108.5, k = 55000, kt = 258000, c = 2500;
+  jn_mech *lin = clipped_quarter(ctx, 0.0), *cub = clipped_quarter(ctx, 5.5e6);
+  for (int b = 3; b <= 4; b++)
+    for (int j = 1; j <= 2; j++) {
+      jn_nnm *n1 = make(ctx, lin, b, j, -1, 1), *n5 = make(ctx, lin, b, j, -1, 5);
+      double re, im;
+      jn_nnm_lambda(n1, 0, &re, &im);
+      double complex l = re + I * im;
+      double complex det = (M * l * l + c * l + k) * (m2 * l * l + k + kt) - k * (c * l + k);
+      double scale = (M * cabs(l * l) + c * cabs(l) + k) * (m2 * cabs(l * l) + k + kt);
+      assert_true(cabs(det) < 1e-12 * scale);
+      double A = j == 1 ? 0.02 : 0.005;
+      /* a linear flow: the eigenplane is invariant, and no higher term appears */
+      assert_true(residual_on_circle(n1, A) < 1e-12 * A);
+      assert_true(residual_on_circle(n5, A) < 1e-12 * A);
+      jn_nnm_free(n1);
+      jn_nnm_free(n5);
+      double prev = HUGE_VAL;
+      for (int K = 1; K <= 7; K += 2) {
+        jn_nnm *nn = make(ctx, cub, b, j, -1, K);
+        double r1 = residual_on_circle(nn, A), r2 = residual_on_circle(nn, A / 2);
+        /* down to rounding (1e-16 of A at A / 2) */
+        if (r2 > 1e-14 * A) assert_true(r1 / r2 > 0.9 * (double)(1 << (K + 1)));
+        assert_true(r1 < 0.5 * prev);
+        prev = r1;
+        jn_nnm_free(nn);
+      }
+    }
+  jn_mech_free(lin);
+  jn_mech_free(cub);
+  jn_ctx_free(ctx);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_linear_is_eigenplane), cmocka_unit_test(test_symmetric_chain),
-      cmocka_unit_test(test_hand_cubic),           cmocka_unit_test(test_residual_scaling),
-      cmocka_unit_test(test_trajectory_stays_on),  cmocka_unit_test(test_full_car),
-      cmocka_unit_test(test_pair_manifold),        cmocka_unit_test(test_bad_input),
+      cmocka_unit_test(test_linear_is_eigenplane),
+      cmocka_unit_test(test_symmetric_chain),
+      cmocka_unit_test(test_hand_cubic),
+      cmocka_unit_test(test_residual_scaling),
+      cmocka_unit_test(test_trajectory_stays_on),
+      cmocka_unit_test(test_full_car),
+      cmocka_unit_test(test_pair_manifold),
+      cmocka_unit_test(test_clipped_between_clips),
+      cmocka_unit_test(test_bad_input),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -2,9 +2,9 @@
 # Semi-active dampers from the command line (issue 15 item 6): every bad key exits 2 with one
 # line naming it; a network written with `reference = body` is the quarter car with the same
 # law, trajectory and events byte for byte (the same equations written another way); the
-# analyses that do not apply to a branch say so with exit 2 (NNMs of a sliding branch, NNMs of
-# a clipped law between its clips, rom) while linear modes (sliding branches included), settle
-# and sweeps run on the branches where they apply.
+# analyses that do not apply to a branch say so with exit 2 (NNMs of a sliding branch, rom
+# through one) while linear modes (sliding branches included), NNMs (a clipped law between its
+# clips included: test_nnm checks them), settle and sweeps run on the branches where they apply.
 J=$1
 . "$(dirname "$0")/expect.sh"
 tmp=$(mktemp -d)
@@ -80,11 +80,12 @@ done
   [ "$(grep -c '^[0-9]' "$tmp/ms.txt")" -eq 1 ] && pass=$((pass + 1)) ||
   { fail=$((fail + 1)); echo "FAIL: modes of the sliding branch 5"; }
 expect 2 "branch 4: damper suspension slides" -- "$J" nnm --model "$tmp/sky.ini" --nnm 1 --branch 4
-expect 2 "reference velocity there" -- "$J" nnm --model "$tmp/clip.ini" --nnm 1 --branch 3
 expect 2 "slides on its switching surface" -- "$J" rom --model "$tmp/sky.ini" --nnm 1 --amp 0.05 --t-end 1
 "$J" modes --model "$tmp/sky.ini" --damped --branch 3 > "$tmp/m.txt" &&
   "$J" nnm --model "$tmp/sky.ini" --nnm 1 --branch 3 > /dev/null &&
   "$J" modes --model "$tmp/clip.ini" --damped --branch 3 > /dev/null &&
+  "$J" nnm --model "$tmp/clip.ini" --nnm 1 --branch 3 > /dev/null &&
+  "$J" settle --model "$tmp/clip.ini" --nnm 1 --amp 0.05 --t-end 2 > /dev/null &&
   "$J" settle --model "$tmp/sky.ini" --nnm 1 --amp 0.05 --t-end 2 > /dev/null &&
   "$J" sweep --job simulate --model "$tmp/sky.ini" --sweep set.damper.c_max=1000:4000:3 \
     --sweep ic.x1=0.01:0.05:2 --t-end 2 --out "$tmp/sw.csv" > /dev/null 2>&1 &&
