@@ -3,7 +3,12 @@
  * period of the reduced dynamics on the conservative NNM. The shooting integrates the state
  * with its variational equations, and the NNM method the reduced dynamics, on the library's
  * simulator (any of its integrators, by default auto: the augmented system is smooth, and an
- * explicit adaptive method is the cheapest unless a stiff element makes it stiff). */
+ * explicit adaptive method is the cheapest unless a stiff element makes it stiff). Bump and
+ * rebound stops stay in the conservative twin: a soft stop's force is continuous at its gap,
+ * so the shooting follows the backbone across it (each stop a guard of the augmented system,
+ * located by the simulator; the sensitivities need no jump there, the saltation matrix of a
+ * continuous vector field being the identity), while the two methods built on one smooth
+ * branch stop where the motion would reach a stop. */
 #include "jounce/skeleton.h"
 #include "jounce/limits.h"
 
@@ -94,18 +99,10 @@ static int push(jn_skeleton *s, const point *pt) {
   return JN_OK;
 }
 
-/* The conservative twin: every damper removed, contacts made bilateral. Stops stay guards of a
- * conservative law, which the one-branch methods here do not follow: refused. */
+/* The conservative twin: every damper removed, contacts made bilateral. Bump and rebound stops
+ * stay, guards of a conservative law: the twin's only guards. */
 static int undamped(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
   *out = NULL;
-  for (int e = 0; e < jn_mech_n_elements(m); e++) {
-    const jn_law *l = jn_mech_element_law(m, e);
-    if (l->gap[0] > 0 || l->gap[1] > 0)
-      return jn_fail(ctx, JN_ERR_INPUT,
-                     "skeleton: element %s has a bump or rebound stop; backbones across a stop "
-                     "are not there yet (the methods follow one smooth branch)",
-                     jn_mech_element_name(m, e));
-  }
   int n = jn_mech_ndof(m), st = jn_mech_create(ctx, n, out);
   for (int i = 0; i < n && !st; i++)
     st = jn_mech_set_coord(*out, i, jn_mech_coord_name(m, i), jn_mech_mass(m, i));
@@ -134,7 +131,7 @@ static int undamped(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
  * period of the continuation (its options, t_end among them, are fixed when it is made), and
  * a negative span integrates backwards. */
 typedef struct {
-  const jn_mech *m;
+  const jn_mech *m; /* the conservative twin: its guards are its stops' */
   int n, ns;
   double span; /* the physical time that s = 1 stands for */
   double *tan; /* 2 ne: the elements' dF/dU and dF/dV (scratch) */
@@ -151,23 +148,51 @@ typedef struct {
 } shooter;
 
 /* Accelerations at positions y (velocities y + n are not used: the twin has no dampers) and,
- * when Kt is given, the tangent stiffness B^T diag(dF/dU) B (n x n), both by the kernel. */
-static void accel_and_stiffness(const cflow *c, const double *y, double *a, double *Kt) {
-  jn_bits rest = 0; /* the conservative twin has one branch */
-  jn_kernel_accel(c->m, y, &rest, a);
+ * when Kt is given, the tangent stiffness B^T diag(dF/dU) B (n x n), both by the kernel, in
+ * the stop branch `branch` (bit j: the twin's guard j, a stop, engaged). */
+static void accel_and_stiffness(const cflow *c, const double *y, int branch, double *a,
+                                double *Kt) {
+  jn_bits bits = (jn_bits)(unsigned)branch;
+  jn_kernel_accel(c->m, y, &bits, a);
   if (!Kt) return;
   double *dU = c->tan, *dV = c->tan + jn_mech_n_elements(c->m);
-  jn_kernel_tangents(c->m, y, &rest, dU, dV);
+  jn_kernel_tangents(c->m, y, &bits, dU, dV);
   jn_kernel_dense(c->m, dU, NULL, Kt, NULL);
+}
+
+/* The stops engaged at state y, by the signs of their guards (each set where g >= 0). */
+static int stop_branch(const jn_mech *m, const double *y) {
+  int b = 0;
+  for (int j = 0; j < jn_mech_n_guards(m); j++)
+    if (jn_mech_guard_value(m, j, 0.0, y) >= 0) b |= 1 << j;
+  return b;
+}
+
+static int cflow_guards(double t, const double *y, double *g, int branch, void *ud) {
+  (void)branch;
+  const cflow *c = ud;
+  for (int j = 0; j < jn_mech_n_guards(c->m); j++)
+    g[j] = jn_mech_guard_value(c->m, j, t, y);
+  return 0;
+}
+
+/* From rest on a stop's gap the start rule picks the side the motion goes to. */
+static int cflow_initial(double t, const double *y, int *branch, void *ud) {
+  (void)t;
+  const cflow *c = ud;
+  jn_bits bits = 0;
+  if (jn_mech_initial_bits(c->m, y, &bits) != JN_OK) return -1;
+  *branch = (int)bits;
+  return 0;
 }
 
 /* dy/ds = span [v, a(x), S'] with S' = [[0, I], [-M^-1 Kt, 0]] S. */
 static int cflow_rhs(double t, const double *y, double *dy, int branch, void *ud) {
-  (void)t, (void)branch;
+  (void)t;
   const cflow *c = ud;
   int n = c->n, N = 2 * n;
   double sp = c->span, *Kt = c->Kt;
-  accel_and_stiffness(c, y, dy + n, c->ns ? Kt : NULL);
+  accel_and_stiffness(c, y, branch, dy + n, c->ns ? Kt : NULL);
   for (int i = 0; i < n; i++) {
     dy[i] = sp * y[n + i];
     dy[n + i] *= sp;
@@ -192,11 +217,11 @@ static int cflow_rhs(double t, const double *y, double *dy, int branch, void *ud
  * the Newton iteration of an implicit step, whose converged solution does not depend on it,
  * and it would take the third derivatives of the potential. */
 static int cflow_jac(double t, const double *y, double *val, int branch, void *ud) {
-  (void)t, (void)branch;
+  (void)t;
   cflow *c = ud;
   int n = c->n;
   double a[MAXN], sp = c->span;
-  accel_and_stiffness(c, y, a, c->Kt);
+  accel_and_stiffness(c, y, branch, a, c->Kt);
   for (int b = 0; b <= c->ns; b++) {
     for (int k = 0; k < n; k++) {
       *val++ = 0.0; /* the diagonal */
@@ -211,15 +236,23 @@ static int cflow_jac(double t, const double *y, double *val, int branch, void *u
   return 0;
 }
 
-/* A simulator of a one-branch system over scaled time s in [0, 1] (its flow multiplies by the
- * span it is run for), with the skeleton's integrator and tolerances. */
+/* A simulator of a system over scaled time s in [0, 1] (its flow multiplies by the span it is
+ * run for), with the skeleton's integrator and tolerances: one branch, or with the stops of
+ * the twin `stops` (not NULL, with guards) its guards under the sign rule. */
 static int scaled_sim(jn_ctx *ctx, int dim, const int *colptr, const int *rowind, jn_flow_fn flow,
-                      jn_jac_fn jac, void *ud, const jn_skel_opts *o, jn_system **sys,
-                      jn_sim **sim) {
+                      jn_jac_fn jac, void *ud, const jn_mech *stops, const jn_skel_opts *o,
+                      jn_system **sys, jn_sim **sim) {
   jn_system_desc d;
   memset(&d, 0, sizeof d);
   d.n = dim;
   d.n_branches = 1;
+  if (stops && jn_mech_n_guards(stops) > 0) {
+    d.n_guards = jn_mech_n_guards(stops);
+    d.n_branches = 1 << d.n_guards;
+    d.sign_branches = 1;
+    d.guards = cflow_guards;
+    d.initial_branch = cflow_initial;
+  }
   d.nnz = colptr[dim];
   d.colptr = colptr;
   d.rowind = rowind;
@@ -282,7 +315,7 @@ static int shooter_create(jn_ctx *ctx, const jn_mech *m, int ns, const jn_skel_o
   }
   colptr[dim] = q;
   status =
-      scaled_sim(ctx, dim, colptr, rowind, cflow_rhs, cflow_jac, &sh->c, o, &sh->sys, &sh->sim);
+      scaled_sim(ctx, dim, colptr, rowind, cflow_rhs, cflow_jac, &sh->c, m, o, &sh->sys, &sh->sim);
 
 cleanup:
   if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory (skeleton)");
@@ -311,6 +344,27 @@ static int shoot(shooter *sh, jn_ctx *ctx, const double *x0, double span) {
 }
 
 /* ---- harmonic linearisation ------------------------------------------------------------- */
+
+/* Where the one-branch methods end: the first element whose deflection U[e] (at a turning
+ * point of the motion; `both`: -U[e] is one too) passes a stop's gap. Its name and side into
+ * the stop text, and 1; 0 where the motion stays clear of every stop. */
+static int past_stop(jn_skeleton *s, const jn_mech *m, const double *U, int both,
+                     const char *method, double amp) {
+  for (int e = 0; e < jn_mech_n_elements(m); e++) {
+    const jn_law *l = jn_mech_element_law(m, e);
+    for (int b = 0; b < 2; b++) {
+      double toward = b ? U[e] : -U[e]; /* rebound: U > gap[1]; compression: -U > gap[0] */
+      if (both) toward = fabs(U[e]);
+      if (!(l->gap[b] > 0) || !(toward > l->gap[b])) continue;
+      snprintf(s->stop, sizeof s->stop,
+               "%s: at amplitude %g element %s reaches its %s stop, which the one smooth branch "
+               "of this method does not take (--method shooting follows the backbone across it)",
+               method, amp, jn_mech_element_name(m, e), b ? "rebound" : "compression");
+      return 1;
+    }
+  }
+  return 0;
+}
 
 /* First-harmonic coefficient of U^p for U = A cos(theta): A^p C(p, (p-1)/2) / 2^(p-1) for odd
  * p, 0 for even p. */
@@ -389,8 +443,13 @@ static int harmonic(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, con
       return JN_OK;
     }
     point pt = {a, freq, {0}, NAN, -1};
-    for (int i = 0; i < n; i++)
+    double x[2 * MAXN] = {0}; /* positions, then (unused) velocities */
+    for (int i = 0; i < n; i++) {
       pt.amps[i] = fabs(a * phi[i]);
+      x[i] = a * phi[i];
+    }
+    jn_kernel_uv(m, x, Ue, ke); /* U = a B phi, at both turning points of a cos(theta) */
+    if (past_stop(s, m, Ue, 1, "harmonic", a)) return JN_OK;
     if (push(s, &pt)) return JN_ERR_NOMEM;
   }
   return JN_OK;
@@ -415,8 +474,8 @@ static int half_orbit(shooters *sh, const double *x0, double T, double *H, doubl
   int n = c->n, N = 2 * n;
   const double *y = sh->half.y;
   if (shoot(&sh->half, sh->ctx, x0, T / 2) != 0) return -1;
-  double a[MAXN];
-  accel_and_stiffness(c, y, a, NULL);
+  double a[MAXN]; /* continuous across a stop's gap: the branch of the signs will do */
+  accel_and_stiffness(c, y, stop_branch(c->m, y), a, NULL);
   for (int i = 0; i < n; i++) {
     H[i] = y[n + i];
     xh[i] = y[i];
@@ -588,16 +647,18 @@ static int rflow_jac(double t, const double *w, double *val, int branch, void *u
   return 0;
 }
 
-static int reduced(jn_skeleton *s, jn_ctx *ctx, const jn_mech *m, const jn_skel_opts *o) {
+static int reduced(jn_skeleton *s, jn_ctx *ctx, const jn_mech *m, const jn_skel_opts *o,
+                   double *tan) {
   static const int colptr[3] = {0, 2, 4}, rowind[4] = {0, 1, 0, 1};
   jn_nnm *nn = NULL;
   jn_system *sys = NULL;
   jn_sim *sim = NULL;
-  int n = jn_mech_ndof(m), status = jn_nnm_create(ctx, m, 0, o->nnm, s->master, o->order, &nn);
+  int n = jn_mech_ndof(m), ne = jn_mech_n_elements(m);
+  int status = jn_nnm_create(ctx, m, 0, o->nnm, s->master, o->order, &nn);
   if (status != JN_OK) return status;
   rflow rf = {nn, 1.0};
-  if ((status = scaled_sim(ctx, 2, colptr, rowind, rflow_rhs, rflow_jac, &rf, o, &sys, &sim)) !=
-      JN_OK)
+  if ((status = scaled_sim(ctx, 2, colptr, rowind, rflow_rhs, rflow_jac, &rf, NULL, o, &sys,
+                           &sim)) != JN_OK)
     goto cleanup;
   double w = jn_nnm_omega(nn, 0), thalf = JN_PI / w, y[2 * MAXN];
   for (int step = 1; step <= o->n_points; step++) {
@@ -632,6 +693,11 @@ static int reduced(jn_skeleton *s, jn_ctx *ctx, const jn_mech *m, const jn_skel_
     jn_nnm_eval(nn, wv, y);
     for (int i = 0; i < n; i++)
       pt.amps[i] = fmax(fabs(y0[i]), fabs(y[i]));
+    /* the turning points of a conservative NNM are where every coordinate turns */
+    jn_kernel_uv(m, y0, tan, tan + ne);
+    if (past_stop(s, m, tan, 0, "nnm", a)) break;
+    jn_kernel_uv(m, y, tan, tan + ne);
+    if (past_stop(s, m, tan, 0, "nnm", a)) break;
     if ((status = push(s, &pt))) break;
   }
 
@@ -699,7 +765,7 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
         (status = shooter_create(ctx, m, 2 * n, &o, work, &sh.full)) == JN_OK)
       status = shooting(s, m, &o, phi, jn_modes_omega(md, j), &sh);
   } else
-    status = reduced(s, ctx, m, &o);
+    status = reduced(s, ctx, m, &o, work);
   s->seconds = wall_seconds() - t0;
   if (status == JN_OK) {
     *out = s;

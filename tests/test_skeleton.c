@@ -5,7 +5,10 @@
  * integral by the arithmetic-geometric mean), and whose first-harmonic balance is exactly
  * w^2 = k + 3/4 g A^2. Shooting must match the first, harmonic linearisation the second, and
  * the NNM's reduced dynamics the first at small amplitude; on the full car the three agree at
- * small amplitude and the shooting orbits are neutrally stable. */
+ * small amplitude and the shooting orbits are neutrally stable. Across a soft stop (a linear
+ * oscillator that meets a linear stop spring beyond a gap, on one side or both) the shooting
+ * gives the piecewise-linear oscillator's period in closed form, while harmonic linearisation
+ * and the NNM stop at the gap and say so. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -170,9 +173,73 @@ static void test_integrators(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* The period of m x'' = -k x - ks (|x| - g) sign(x) [|x| > g] (stops on both sides, or beyond
+ * +g only) from rest at x = A: past the gap the motion is harmonic at w1 = sqrt((k + ks) / m)
+ * about x_e = ks g / (k + ks), reaching the gap after t1 = acos((g - x_e) / (A - x_e)) / w1
+ * with speed v1 = (A - x_e) w1 sin(w1 t1); inside it harmonic at w0 = sqrt(k / m) with
+ * amplitude B = sqrt(g^2 + (v1 / w0)^2), reaching 0 after t2 = asin(g / B) / w0. A quarter
+ * period is t1 + t2 on a stop's side; a side without a stop takes a half period pi / w0. */
+static double stop_period(double m, double k, double ks, double g, double A, int both) {
+  double w0 = sqrt(k / m), w1 = sqrt((k + ks) / m);
+  if (A <= g) return 2 * PI / w0;
+  double xe = ks * g / (k + ks), t1 = acos((g - xe) / (A - xe)) / w1;
+  double v1 = (A - xe) * w1 * sin(w1 * t1), B = sqrt(g * g + v1 * v1 / (w0 * w0));
+  double quarter = t1 + asin(g / B) / w0;
+  return both ? 4 * quarter : 2 * quarter + PI / w0;
+}
+
+static void test_soft_stop(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  const double mass = 2.0, k = 50.0, ks = 150.0, g = 0.01;
+  for (int both = 0; both < 2; both++) {
+    /* two such oscillators joined by a spring: in their in-phase mode it never deflects, so
+     * each is the oscillator above (and the NNM method has a slave to solve for) */
+    jn_mech *m = NULL;
+    jn_law l = {0}, joint = {0};
+    l.k[1] = k;
+    l.stop_k[1] = ks;
+    l.gap[1] = g;
+    if (both) l.gap[0] = g;
+    joint.k[1] = 30.0;
+    const int ca[1] = {0}, cb[1] = {1}, cab[2] = {0, 1};
+    const double v[1] = {1}, vab[2] = {1, -1};
+    assert_int_equal(jn_mech_create(ctx, 2, &m), JN_OK);
+    assert_int_equal(jn_mech_set_coord(m, 0, "a", mass), JN_OK);
+    assert_int_equal(jn_mech_set_coord(m, 1, "b", mass), JN_OK);
+    assert_int_equal(jn_mech_add_element(m, "s", 1, ca, v, &l), JN_OK);
+    assert_int_equal(jn_mech_add_element(m, "t", 1, cb, v, &l), JN_OK);
+    assert_int_equal(jn_mech_add_element(m, "joint", 2, cab, vab, &joint), JN_OK);
+    jn_skeleton *sh = curve(ctx, m, JN_SKEL_SHOOTING, 1, 4 * g, 40);
+    assert_string_equal(jn_skeleton_stop(sh), "");
+    assert_close(jn_skeleton_amp(sh, jn_skeleton_n_points(sh) - 1), 4 * g, 1e-12);
+    int past = 0;
+    for (int i = 0; i < jn_skeleton_n_points(sh); i++) {
+      double A = jn_skeleton_amp(sh, i), f = 1.0 / stop_period(mass, k, ks, g, A, both);
+      assert_close(jn_skeleton_freq_hz(sh, i), f, 1e-9 * f);
+      assert_close(jn_skeleton_amps(sh, i)[1], jn_skeleton_amps(sh, i)[0], 1e-9); /* b = a */
+      past += A > g;
+    }
+    assert_true(past > 20);
+    /* the one-branch methods: exact up to the gap, then a stop naming the element */
+    for (int meth = JN_SKEL_HARMONIC; meth <= JN_SKEL_NNM; meth += 2) {
+      jn_skeleton *s = curve(ctx, m, (jn_skel_method)meth, 1, 4 * g, 40);
+      int last = jn_skeleton_n_points(s) - 1;
+      assert_true(last >= 0 && jn_skeleton_amp(s, last) <= g);
+      assert_true(jn_skeleton_amp(s, last) > g - 4 * g / 40);
+      assert_close(jn_skeleton_freq_hz(s, last), sqrt(k / mass) / (2 * PI), 1e-9);
+      assert_non_null(strstr(jn_skeleton_stop(s), "element s reaches its"));
+      jn_skeleton_free(s);
+    }
+    jn_skeleton_free(sh);
+    jn_mech_free(m);
+  }
+  jn_ctx_free(ctx);
+}
+
 int main(void) {
-  const struct CMUnitTest tests[] = {cmocka_unit_test(test_duffing),
-                                     cmocka_unit_test(test_full_car),
-                                     cmocka_unit_test(test_integrators)};
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_duffing), cmocka_unit_test(test_full_car),
+      cmocka_unit_test(test_integrators), cmocka_unit_test(test_soft_stop)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -55,13 +55,17 @@ done
   --set element.bar.restitution=0.5 >/dev/null 2>"$tmp/err" ; rc=$?
 [ "$rc" -eq 2 ] && grep -q "compliant (stop_k1 .. stop_k9) or rigid (restitution), not both" "$tmp/err" &&
   pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a compliant and rigid stop at once"; }
-# analyses that do not apply say so: no NNM in a stop branch, no skeleton across a stop
+# analyses that do not apply say so: no NNM in a stop branch
 # shellcheck disable=SC2086
 expect 2 "branch 3 has element suspension in a stop or beyond a valve knee" -- \
   "$J" nnm --model quarter-car-pwl $STOP --branch 3 --nnm 1
+# the skeleton across the stop: shooting follows the backbone past it (test_skeleton checks
+# it against the closed form), harmonic and nnm end at the gap and say so
 # shellcheck disable=SC2086
-expect 2 "skeleton: element suspension has a bump or rebound stop" -- \
-  "$J" skeleton --model quarter-car-pwl $STOP --nnm 1 --amp-max 0.05
+"$J" skeleton --model quarter-car-pwl $STOP --nnm 1 --amp-max 0.06 --points 10 > "$tmp/sk.txt" &&
+  grep -q "^shooting .* reached the end" "$tmp/sk.txt" &&
+  [ "$(grep -c "element suspension reaches its compression stop" "$tmp/sk.txt")" -eq 2 ] &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: the skeleton across a bump stop"; }
 # shellcheck disable=SC2086
 "$J" nnm --model quarter-car-pwl $STOP --branch 1 --nnm 1 >/dev/null && pass=$((pass + 1)) ||
   { fail=$((fail + 1)); echo "FAIL: the NNM of a branch clear of the stops"; }
