@@ -13,10 +13,9 @@ jn_add_test(test_kernel)
 jn_add_test(test_guards)
 # Bump and rebound stops: force, potential, Jacobian on both sides, energy conservation.
 jn_add_test(test_stops)
-jn_add_test(test_hybrid)
 jn_add_test(test_semiactive)
 # Rigid stops and dry friction against closed forms (Coulomb oscillator, the dropped mass with
-# its Zeno accumulation), held-branch modes and projector (registered again: a merge lost it).
+# its Zeno accumulation), held-branch modes and projector.
 jn_add_test(test_hybrid)
 # Multi-stage valve dampers: closed form, knees, Jacobian per stage, energy balance.
 jn_add_test(test_valve)
