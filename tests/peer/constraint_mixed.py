@@ -35,20 +35,15 @@ point and its switch times to 1e-8 s, in the same number, under `auto` and `cvod
 
 usage: constraint_mixed.py JOUNCE ROAD_DUMP [MODEL ...]   (default: both)
 """
-import csv
-import io
 import os
-import subprocess
 import sys
 import tempfile
 
 import numpy as np
-from scipy.linalg import expm
-from scipy.optimize import brentq
+
+import exact_hybrid
 
 C_MIN, C_MAX = 300.0, 3000.0
-SPEED, T_END, DS, S_END = 20.0, 2.0, 0.05, 50.0
-SPEC = "iso8608:class=C,length=200,seed=7"
 TOL_X, TOL_T = 1e-7, 1e-8
 H_SAMPLE = 2.5e-4  # guard sampling of the reference, s
 
@@ -184,7 +179,6 @@ class Model:
 
     def cross(self, st, name, w, r0, rd):
         st = dict(st)
-        n = self.n
         if name == "V":
             st["sv"] = -st["sv"]
         elif name == "W":
@@ -244,141 +238,57 @@ def initial_state(model, w):
     return st
 
 
-def reference(model, w0, knots_s, knots_r, grid):
-    """Exact solution, knot to knot and switch to switch; returns the positions at the grid
-    points and the switch times."""
-    n = model.n
-    w = np.concatenate([w0, [0.0, 1.0]])
-    st = initial_state(model, w)
-    tk = knots_s / SPEED
-    out, switches = {}, []
-    gi, t, joint = 0, 0.0, 0
-    for j in range(len(tk) - 1):
-        if tk[j] >= T_END - 1e-15:
-            break
-        b = min(tk[j + 1], T_END)
-        rd = (knots_r[j + 1] - knots_r[j]) / (tk[j + 1] - tk[j])
-        while t < b - 1e-15:
-            r0 = knots_r[j] + rd * (t - tk[j])
-            A = model.augmented(st, r0, rd)
-            w[2 * n] = 0.0
-            wa = w.copy()
-            at = lambda tau: expm(A * tau) @ wa
-            nsub = max(1, int(np.ceil((b - t) / H_SAMPLE - 1e-9)))
-            taus = np.linspace(0.0, b - t, nsub + 1)
-            gs = model.guards(st, r0, rd)
-            hit = None
-            for k in range(1, nsub + 1):
-                cur = at(taus[k])
-                cand = []
-                for name, g, side in gs:
-                    if side * g(cur) >= 0:
-                        continue
-                    gt = lambda tau, g=g: g(at(tau))
-                    lo = taus[k - 1]
-                    if side * gt(lo) <= 0:  # the guard sits at zero at the piece's start
-                        lo = lo + 1e-13
-                    if side * gt(lo) < 0:  # and leaves it to the other side: a switch there
-                        cand.append((taus[k - 1], name))
-                        continue
-                    cand.append((brentq(gt, lo, taus[k], xtol=1e-16, rtol=1e-15, maxiter=200),
-                                 name))
-                if cand:
-                    cand.sort()
-                    if len(cand) > 1 and cand[1][0] - cand[0][0] < 1e-9:
-                        raise RuntimeError("simultaneous guards %s at t = %.12g" % (cand[:2], t))
-                    hit = cand[0]
-                    break
-            t_stop = t + (hit[0] if hit else b - t)
-            while gi < len(grid) and grid[gi] <= t_stop + 1e-12:
-                out[round(float(grid[gi]), 9)] = at(max(0.0, grid[gi] - t))[:n]
-                gi += 1
-            w = at(t_stop - t)
-            if hit:
-                r_now = r0 + rd * (t_stop - t)
-                w[2 * n] = 0.0
-                st, w = model.cross(st, hit[1], w, r_now, rd)
-                switches.append((t_stop, hit[1]))
-                joint += bool(st["slide"] and st.get("fric") == 0)
-            t = t_stop
-    return out, switches, joint
+def reference(model, ks, kr):
+    """The exact solution (exact_hybrid.solve): positions at the grid points, the switches
+    (t, guard) and how many times the skyhook came to slide while the friction stuck."""
+    w0 = np.zeros(2 * model.n)
+    for key, val in model.ic.items():
+        w0[model.n + model.names.index(key[:-4])] = val
+    joint = [0]
+
+    def cross(st, key, w, r, rd):
+        st, w = model.cross(st, key, w, r, rd)
+        joint[0] += bool(st["slide"] and st.get("fric") == 0)
+        return st, w
+
+    st0 = initial_state(model, np.concatenate([w0, [0.0, 1.0]]))
+    out, switches = exact_hybrid.solve(ks, kr, w0, st0, model.augmented,
+                                       model.guards, cross, simultaneous=1e-9)
+    return {t: y[:model.n] for t, y in out.items()}, switches, joint[0]
+
+
+def ini(masses, elements):
+    """A network model file: masses (name, kg) and elements (name, the line of keys)."""
+    text = "[model]\ntype = network\n"
+    for name, mass in masses:
+        text += "[mass.%s]\nmass = %r\n" % (name, mass)
+    for name, keys in elements:
+        text += "[element.%s]\n%s\n" % (name, keys.strip().replace("; ", "\n"))
+    return text
 
 
 def models():
     kt, k, M, m = 258000.0, 55000.0, 592.25, 108.5
+    sky = "k1 = %r; damper = skyhook; c_min = %r; c_max = %r; reference = b" % (k, C_MIN, C_MAX)
+    tyre = ("tyre", "between = w road; k1 = %r" % kt)
     seat = Model(["s", "b", "w"], [300.0, M, m],
                  {"mount": (np.array([1.0, -1.0, 0.0]), 20000.0, 0.0),
                   "suspension": (np.array([0.0, 1.0, -1.0]), k, 0.0),
                   "tyre": (np.array([0.0, 0.0, 1.0]), kt, -1.0)},
                  sky=("suspension", np.array([0.0, 1.0, 0.0])), friction=("mount", 100.0, 1000.0))
-    seat.ini = """[model]
-type = network
-[mass.s]
-mass = 300
-[mass.b]
-mass = %r
-[mass.w]
-mass = %r
-[element.mount]
-between = s b
-k1 = 20000
-friction = 100
-friction_static = 1000
-[element.suspension]
-between = b w
-k1 = %r
-damper = skyhook
-c_min = %r
-c_max = %r
-reference = b
-[element.tyre]
-between = w road
-k1 = %r
-""" % (M, m, k, C_MIN, C_MAX, kt)
+    seat.ini = ini([("s", 300.0), ("b", M), ("w", m)],
+                   [("mount", "between = s b; k1 = 20000; friction = 100; friction_static = 1000"),
+                    ("suspension", "between = b w; " + sky), tyre])
     seat.ic = {"s_dot": 0.3, "b_dot": 0.05, "w_dot": -0.02}
     bump = Model(["b", "w"], [M, m],
                  {"suspension": (np.array([1.0, -1.0]), k, 0.0),
                   "tyre": (np.array([0.0, 1.0]), kt, -1.0)},
                  sky=("suspension", np.array([1.0, 0.0])), stop=("suspension", 0.015))
-    bump.ini = """[model]
-type = network
-[mass.b]
-mass = %r
-[mass.w]
-mass = %r
-[element.suspension]
-between = b w
-k1 = %r
-damper = skyhook
-c_min = %r
-c_max = %r
-reference = b
-gap_compression = 0.015
-restitution = 0
-[element.tyre]
-between = w road
-k1 = %r
-""" % (M, m, k, C_MIN, C_MAX, kt)
+    bump.ini = ini([("b", M), ("w", m)],
+                   [("suspension", "between = b w; " + sky +
+                     "; gap_compression = 0.015; restitution = 0"), tyre])
     bump.ic = {"b_dot": -0.3, "w_dot": 0.1}
     return {"payload": seat, "bumpstop": bump}
-
-
-def run_jounce(jounce, model, model_path, road_path, tmp, integ):
-    out, ev = os.path.join(tmp, "t.csv"), os.path.join(tmp, "e.csv")
-    cmd = [jounce, "simulate", "--model", model_path, "--t-end", str(T_END), "--dt-out", "0.01",
-           "--road", "file:path=" + road_path, "--speed", str(SPEED), "--integrator", integ,
-           "--rtol", "1e-11", "--atol", "1e-13", "--out", out, "--events", ev]
-    for key, val in model.ic.items():
-        cmd += ["--ic", "%s=%r" % (key, val)]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        print("FAIL:", " ".join(cmd), "exit", p.returncode, p.stderr.strip())
-        return None, None
-    with open(out) as f:
-        rows = list(csv.DictReader(f))
-    with open(ev) as f:
-        evs = [(float(r["t"]), r["guard"]) for r in csv.DictReader(f)]
-    return rows, evs
 
 
 def distinct(times):
@@ -387,9 +297,9 @@ def distinct(times):
     force has fallen to 0 continuously, so V leaves 0 quadratically and jounce's guard band
     (atol times the guard's gradient) sees the damper's V = 0 switch some 2e-8 s after the
     release the reference puts it at."""
-    out = []
+    out, last = [], -1.0
     for t in sorted(times):
-        if not out or t - last > 1e-7:
+        if t - last > 1e-7:
             out.append(t)
         last = t
     return out
@@ -399,58 +309,39 @@ def main():
     jounce, dump = sys.argv[1], sys.argv[2]
     all_models = models()
     chosen = sys.argv[3:] or list(all_models)
-    n = int(round(200.0 / DS))
-    p = subprocess.run([dump, SPEC, "200", str(n)], capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit("constraint_mixed: road_dump failed: " + p.stderr)
-    data = np.loadtxt(io.StringIO(p.stdout), delimiter=",", skiprows=1)
-    keep = data[:, 0] <= S_END + 1e-9
-    ks, kr = data[keep, 0], data[keep, 1] - data[0, 1]
-    grid = np.round(np.arange(0, T_END + 1e-9, 0.01), 9)
+    # what each run is here for: the switches it must contain
+    need = {"payload": ("stick", "margin"), "bumpstop": ("impact", "hold", "margin")}
     fails = 0
     with tempfile.TemporaryDirectory() as tmp:
-        road_path = os.path.join(tmp, "road.csv")
-        with open(road_path, "w") as f:
-            f.write("s,height\n")
-            for a, b in zip(ks, kr):
-                f.write("%.17g,%.17g\n" % (a, b))
+        ks, kr, road_path, _ = exact_hybrid.road(dump, tmp)
         for name in chosen:
             model = all_models[name]
             model_path = os.path.join(tmp, name + ".ini")
             with open(model_path, "w") as f:
                 f.write(model.ini)
-            w0 = np.zeros(2 * model.n)
-            for key, val in model.ic.items():
-                w0[model.n + model.names.index(key[:-4])] = val
-            ref, switches, joint = reference(model, w0, ks, kr, grid)
-            kinds = sorted(set(k for _, k in switches))
-            counts = {k: sum(1 for _, q in switches if q == k) for k in kinds}
+            ref, switches, joint = reference(model, ks, kr)
+            counts = {}
+            for _, key in switches:
+                counts[key] = counts.get(key, 0) + 1
             want = distinct([t for t, _ in switches])
+            covered = all(counts.get(k, 0) > 0 for k in need[name])
+            covered = covered and (name != "payload" or joint > 0)  # slides while stuck
             for integ in ("auto", "cvode-bdf-klu"):
-                rows, evs = run_jounce(jounce, model, model_path, road_path, tmp, integ)
+                rows, evs = exact_hybrid.run_jounce(jounce, model_path, road_path, tmp, integ,
+                                                    model.ic)
                 if rows is None:
                     fails += 1
                     continue
-                err, seen = 0.0, 0
-                for row in rows:
-                    t = round(float(row["t"]), 9)
-                    if t in ref:
-                        seen += 1
-                        err = max([err] + [abs(float(row[c]) - ref[t][i])
-                                           for i, c in enumerate(model.names)])
+                err, seen = exact_hybrid.max_error(rows, ref, model.names)
                 got = distinct([t for t, _ in evs])
                 nsw = min(len(got), len(want))
                 terr = max([abs(a - b) for a, b in zip(got[:nsw], want[:nsw])] or [0.0])
-                # the run must exercise what it is here for
-                need = {"payload": ("stick", "margin"), "bumpstop": ("impact", "hold", "margin")}
-                covered = all(counts.get(k, 0) > 0 for k in need[name])
-                covered = covered and (name != "payload" or joint > 0)  # slides while stuck
-                ok = (err <= TOL_X and seen == len(grid) and len(got) == len(want) and
-                      terr <= TOL_T and covered)
+                ok = (err <= TOL_X and seen == len(exact_hybrid.GRID) and len(got) == len(want)
+                      and terr <= TOL_T and covered)
                 print("%-9s %-13s max |x - ref| = %.3g m over %d points; %d switches (reference "
                       "%d: %s; %d entries into sliding while stuck), max |t - ref| = %.3g s %s"
                       % (name, integ, err, seen, len(got), len(want),
-                         ", ".join("%s %d" % kv for kv in counts.items()), joint, terr,
+                         ", ".join("%s %d" % kv for kv in sorted(counts.items())), joint, terr,
                          "ok" if ok else "FAIL"))
                 fails += not ok
     print("constraint_mixed:", "FAIL" if fails else "ok")

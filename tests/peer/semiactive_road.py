@@ -30,29 +30,20 @@ events file to 1e-8 s, in the same number.
 
 usage: semiactive_road.py JOUNCE ROAD_DUMP [LAW ...]   (default: all four laws)
 """
-import csv
-import io
 import os
-import subprocess
 import sys
 import tempfile
 
 import numpy as np
-from scipy.linalg import expm
-from scipy.optimize import brentq
+
+import exact_hybrid
 
 M, m, KT, K = 592.25, 108.5, 258000.0, 55000.0
 C_PASSIVE = 2000.0
 C_MIN, C_MAX, C_SKY = 300.0, 3000.0, 2500.0
-SPEED = 20.0
-T_END = 2.0
-DS = 0.05
-S_END = 50.0
-SPEC = "iso8608:class=C,length=200,seed=7"
 # the body starts moving up at 5 cm/s, the wheel down at 2 cm/s: every guard has a sign at t = 0
 X1_DOT0, X2_DOT0 = 0.05, -0.02
 TOL_X, TOL_T = 1e-7, 1e-8
-H_SAMPLE = 2.5e-4  # guard sampling of the reference, s (the fastest period is 0.13 s)
 
 # rows on the state y = [x1, x2, x1', x2']
 ROW_BODY = np.array([0.0, 0.0, 1.0, 0.0])
@@ -204,123 +195,54 @@ def augmented(law, st, r0, rd):
     return A
 
 
-def reference(knots_s, knots_r, law, grid):
-    """Exact solution, knot to knot and switch to switch: no ODE integrator. Each piece is
-    sampled every H_SAMPLE s; a guard that changes sign over a sample is located by Brent's
-    method on the exact solution. Returns the state at the grid points and the switch times."""
-    y = np.array([0.0, 0.0, X1_DOT0, X2_DOT0])
-    st = law.init(y)
-    tk = knots_s / SPEED
-    out, switches = {}, []
-    gi = 0  # next grid point
-    t = 0.0
-    for j in range(len(tk) - 1):
-        if tk[j] >= T_END - 1e-15:
-            break
-        b = min(tk[j + 1], T_END)
-        rd = (knots_r[j + 1] - knots_r[j]) / (tk[j + 1] - tk[j])
-        while t < b - 1e-15:
-            r0 = knots_r[j] + rd * (t - tk[j])
-            A = augmented(law, st, r0, rd)
-            w0 = np.concatenate([y, [0.0, 1.0]])
-            at = lambda tau: (expm(A * tau) @ w0)[:4]
-            nsub = max(1, int(np.ceil((b - t) / H_SAMPLE - 1e-9)))
-            taus = np.linspace(0.0, b - t, nsub + 1)
-            act = law.active(st)
-            want = [law.side(st, i) for i in range(len(act))]
-            hit = None
-            for k in range(1, nsub + 1):
-                cur = at(taus[k])
-                cand = []
-                for i, g in enumerate(law.guards):
-                    if not act[i] or want[i] * g(cur, r0 + rd * taus[k]) >= 0:
-                        continue
-                    gt = lambda tau, g=g: g(at(tau), r0 + rd * tau)
-                    lo = taus[k - 1]
-                    if want[i] * gt(lo) <= 0:  # the guard sits at zero at the piece's start
-                        lo = lo + 1e-13
-                    cand.append((brentq(gt, lo, taus[k], xtol=1e-16, rtol=1e-15, maxiter=200),
-                                 i))
-                if cand:
-                    hit = min(cand)
-                    break
-            t_stop = t + (hit[0] if hit else b - t)
-            while gi < len(grid) and grid[gi] <= t_stop + 1e-12:
-                out[round(float(grid[gi]), 9)] = at(max(0.0, grid[gi] - t))
-                gi += 1
-            y = at(t_stop - t)
-            if hit:
-                i = hit[1]
-                r_now = r0 + rd * (t_stop - t)
-                st = law.cross(st, i, y, r_now)
-                # a guard of a sign must be left into the new sign (else: an unhandled slide)
-                if not isinstance(law, OnOff) or i == 1:
-                    if sign_rate(law, st, i, y, r_now) * st[i] < 0:
-                        raise RuntimeError("sliding mode on guard %d at t = %.12g" % (i, t_stop))
-                switches.append(t_stop)
-            t = t_stop
-    return out, switches
+def reference(ks, kr, law):
+    """Exact solution (exact_hybrid.solve): the state at the grid points and the switch
+    times."""
+    y0 = np.array([0.0, 0.0, X1_DOT0, X2_DOT0])
 
+    def guards(st, r0, rd):
+        act = law.active(st)
+        return [(i, (lambda w, g=g: g(w[:4], r0 + rd * w[4])), law.side(st, i))
+                for i, g in enumerate(law.guards) if act[i]]
 
-def run_jounce(jounce, model_path, road_path, tmp, integ):
-    out, ev = os.path.join(tmp, "t.csv"), os.path.join(tmp, "e.csv")
-    cmd = [jounce, "simulate", "--model", model_path, "--t-end", str(T_END), "--dt-out", "0.01",
-           "--road", "file:path=" + road_path, "--speed", str(SPEED), "--ic",
-           "x1_dot=%r" % X1_DOT0, "--ic",
-           "x2_dot=%r" % X2_DOT0, "--integrator", integ, "--rtol", "1e-11", "--atol", "1e-13",
-           "--out", out, "--events", ev]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        print("FAIL:", " ".join(cmd), "exit", p.returncode, p.stderr.strip())
-        return None, None
-    with open(out) as f:
-        rows = list(csv.DictReader(f))
-    with open(ev) as f:
-        evs = [float(r["t"]) for r in csv.DictReader(f)]
-    return rows, evs
+    def cross(st, i, w, r, rd):
+        st = law.cross(st, i, w[:4], r)
+        # a guard of a sign must be left into the new sign (else: an unhandled slide)
+        if not isinstance(law, OnOff) or i == 1:
+            if sign_rate(law, st, i, w[:4], r) * st[i] < 0:
+                raise RuntimeError("sliding mode on guard %d" % i)
+        return st, w
+
+    out, switches = exact_hybrid.solve(ks, kr, y0, law.init(y0),
+                                       lambda st, r0, rd: augmented(law, st, r0, rd), guards,
+                                       cross)
+    return out, [t for t, _ in switches]
 
 
 def main():
     jounce, dump = sys.argv[1], sys.argv[2]
     laws = sys.argv[3:] or list(LAWS)
-    n = int(round(200.0 / DS))
-    p = subprocess.run([dump, SPEC, "200", str(n)], capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit("semiactive_road: road_dump failed: " + p.stderr)
-    data = np.loadtxt(io.StringIO(p.stdout), delimiter=",", skiprows=1)
-    keep = data[:, 0] <= S_END + 1e-9
-    ks, kr = data[keep, 0], data[keep, 1] - data[0, 1]
-    rms = float(np.sqrt(np.mean(kr ** 2)))
-    grid = np.round(np.arange(0, T_END + 1e-9, 0.01), 9)
     fails = 0
     with tempfile.TemporaryDirectory() as tmp:
-        road_path = os.path.join(tmp, "road.csv")
-        with open(road_path, "w") as f:
-            f.write("s,height\n")
-            for a, b in zip(ks, kr):
-                f.write("%.17g,%.17g\n" % (a, b))
+        ks, kr, road_path, rms = exact_hybrid.road(dump, tmp)
         for name in laws:
             text, law = LAWS[name]
             model_path = os.path.join(tmp, name + ".ini")
             with open(model_path, "w") as f:
                 f.write(MODEL + text)
-            ref, switches = reference(ks, kr, law, grid)
+            ref, switches = reference(ks, kr, law)
             for integ in ("auto", "cvode-bdf-klu"):
-                rows, evs = run_jounce(jounce, model_path, road_path, tmp, integ)
+                rows, evs = exact_hybrid.run_jounce(jounce, model_path, road_path, tmp, integ,
+                                                    {"x1_dot": X1_DOT0, "x2_dot": X2_DOT0})
                 if rows is None:
                     fails += 1
                     continue
-                err, seen = 0.0, 0
-                for row in rows:
-                    t = round(float(row["t"]), 9)
-                    if t in ref:
-                        seen += 1
-                        err = max(err, abs(float(row["x1"]) - ref[t][0]),
-                                  abs(float(row["x2"]) - ref[t][1]))
+                evs = [t for t, _ in evs]
+                err, seen = exact_hybrid.max_error(rows, ref, ("x1", "x2"))
                 peak = max(abs(float(row["x1"])) for row in rows)
                 nsw = min(len(evs), len(switches))
                 terr = max([abs(a - b) for a, b in zip(evs[:nsw], switches[:nsw])] or [0.0])
-                ok = (err <= TOL_X and seen == len(grid) and peak > 1e-3 and
+                ok = (err <= TOL_X and seen == len(exact_hybrid.GRID) and peak > 1e-3 and
                       len(evs) == len(switches) and terr <= TOL_T and
                       (name == "passive" or len(switches) > 10))
                 print("%-16s %-13s max |x - ref| = %.3g m over %d points (peak x1 %.4f m, "
