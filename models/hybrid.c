@@ -50,11 +50,12 @@ static int add_item(jn_mech *m, const jn_hybrid_item *item) {
   if (m->rcoef[e] != 0)
     return jn_fail(ctx, JN_ERR_INPUT,
                    "element %s: a stop or dry friction on an element on the road is not there "
-                   "yet",
+                   "yet (holding it would need the road's acceleration)",
                    m->ename[e]);
   if (m->law[e].contact)
     return jn_fail(ctx, JN_ERR_INPUT,
-                   "element %s: a stop or dry friction on a unilateral contact is not there yet",
+                   "element %s: a stop or dry friction on a unilateral contact is not there yet "
+                   "(a contact that lifts off is a constraint of its own)",
                    m->ename[e]);
   if (!m->hy && !(m->hy = jn_calloc(ctx, 1, sizeof *m->hy))) return JN_ERR_NOMEM;
   jn_hybrid *h = m->hy;
@@ -186,15 +187,16 @@ typedef struct {
   void *heap;
 } work;
 
-static int work_open(const hyb_sys *s, work *w, int nrhs) {
-  size_t k = (size_t)s->nh + (size_t)s->nsl;
+/* Room for the constraints of m (its items and sliding dampers). */
+static int work_open_m(const jn_mech *m, work *w, int nrhs) {
+  size_t k = (size_t)jn_mech_n_hybrid(m) + (size_t)m->nslide;
   w->heap = NULL;
   if (k <= SMALL && nrhs <= 3) {
     w->Gp = w->G, w->rp = w->r, w->idxp = w->idx, w->cp = w->c;
     return 0;
   }
   size_t nd = k * k + k * (size_t)nrhs;
-  double *buf = jn_alloc(s->m->ctx, nd * sizeof *buf + k * (sizeof(jn_cons) + sizeof(int)) + 1);
+  double *buf = jn_alloc(m->ctx, nd * sizeof *buf + k * (sizeof(jn_cons) + sizeof(int)) + 1);
   if (!buf) return -1;
   w->heap = buf;
   w->Gp = buf, w->rp = buf + k * k;
@@ -202,9 +204,11 @@ static int work_open(const hyb_sys *s, work *w, int nrhs) {
   w->idxp = (int *)(w->cp + k);
   return 0;
 }
-static void work_close(const hyb_sys *s, work *w) {
-  if (w->heap) jn_dealloc(s->m->ctx, w->heap);
+static int work_open(const hyb_sys *s, work *w, int nrhs) { return work_open_m(s->m, w, nrhs); }
+static void work_close_m(const jn_mech *m, work *w) {
+  if (w->heap) jn_dealloc(m->ctx, w->heap);
 }
+static void work_close(const hyb_sys *s, work *w) { work_close_m(s->m, w); }
 
 static int codes_branch(const hyb_sys *s, int inner, const int *codes) {
   int b = inner;
@@ -214,21 +218,22 @@ static int codes_branch(const hyb_sys *s, int inner, const int *codes) {
 }
 
 /* The sliding dampers of `branch` (models/slide.c), as a mask. */
-static int slide_mask(const hyb_sys *s, int branch) {
+static int slide_mask_m(const jn_mech *m, int branch) {
   jn_bits w = (jn_bits)(unsigned)branch;
-  return s->nsl ? jn_slide_mask(s->m, &w) : 0;
+  return m->nslide ? jn_slide_mask(m, &w) : 0;
 }
+static int slide_mask(const hyb_sys *s, int branch) { return slide_mask_m(s->m, branch); }
 
 /* The constraints active in `branch`, into c: every held item (idx its index), then every
  * sliding damper (idx nh + its index); their count. */
-static int active_set(const hyb_sys *s, int branch, int *idx, jn_cons *c) {
-  int k = 0;
-  for (int i = 0; i < s->nh; i++)
-    if (held(&s->h->it[i], code_of(s->ng0, branch, i))) idx[k++] = i;
-  as_cons(s->h, idx, k, c);
-  int d = jn_slide_cons(s->m, slide_mask(s, branch), c + k, idx + k);
+static int active_set(const jn_mech *m, int branch, int *idx, jn_cons *c) {
+  int k = 0, nh = jn_mech_n_hybrid(m);
+  for (int i = 0; i < nh; i++)
+    if (held(&m->hy->it[i], code_of(m->ng, branch, i))) idx[k++] = i;
+  if (k) as_cons(m->hy, idx, k, c);
+  int d = jn_slide_cons(m, slide_mask_m(m, branch), c + k, idx + k);
   for (int a = k; a < k + d; a++)
-    idx[a] += s->nh;
+    idx[a] += nh;
   return k + d;
 }
 
@@ -238,43 +243,47 @@ static int any_active(const hyb_sys *s, int branch) {
   return slide_mask(s, branch) != 0;
 }
 
-/* The flow in `branch`: the smooth system's (without the sliding dampers' forces), the
- * constant forces of the free items, then the forces of every active constraint solved
- * together (models/constraint.c). lam (may be NULL): nh + nsl values, item i's multiplier
- * (the force on the element toward increasing U or V, 0 when not held), then sliding damper
- * i's force lambda (0 when not sliding). */
-static int eval(const hyb_sys *s, double t, const double *y, int branch, double *ydot,
-                double *lam) {
-  const jn_mech *m = s->m;
-  int n = s->n, mask = (1 << s->ng0) - 1;
-  if (s->id->flow(t, y, ydot, branch & mask, s->id->user_data) != 0) return 1;
-  double *a = ydot + n;
-  for (int i = 0; i < s->nh; i++) {
-    const jn_hybrid_item *it = &s->h->it[i];
-    int code = code_of(s->ng0, branch, i);
+int jn_hybrid_constrain(const jn_mech *m, double t, const double *y, int branch, double *a,
+                        double *power, double *lam, double *force) {
+  int n = m->n, nh = jn_mech_n_hybrid(m);
+  for (int i = 0; i < nh; i++) {
+    const jn_hybrid_item *it = &m->hy->it[i];
+    int code = code_of(m->ng, branch, i);
     double f =
         it->kind == JN_HYBRID_STOP ? jn_stop_force(&it->stop) : jn_friction_force(it->F, code);
     if (f != 0) jn_cons_push(m, it->e, -f, a);
-    if (s->diss && it->kind == JN_HYBRID_FRICTION)
-      ydot[2 * n] += f * jn_kernel_row_dot(m, it->e, y + n);
+    if (power && it->kind == JN_HYBRID_FRICTION) *power += f * jn_kernel_row_dot(m, it->e, y + n);
+    if (force) force[i] = f;
   }
-  for (int i = 0; lam && i < s->nh + s->nsl; i++)
+  for (int i = 0; lam && i < nh + m->nslide; i++)
     lam[i] = 0.0;
   work w;
-  if (work_open(s, &w, 1) != 0) return 1;
-  int k = active_set(s, branch, w.idxp, w.cp);
+  if (work_open_m(m, &w, 1) != 0) return 1;
+  int k = active_set(m, branch, w.idxp, w.cp);
   jn_cons_correct(m, w.cp, k, a, NULL, w.rp, w.Gp);
   for (int c = 0; c < k; c++) {
     int who = w.idxp[c];
-    if (who < s->nh) { /* a held item's multiplier pulls the other way */
+    if (who < nh) { /* a held item's multiplier pulls the other way */
       if (lam) lam[who] = -w.rp[c];
+      if (force) force[who] = w.rp[c];
       continue;
     }
     if (lam) lam[who] = w.rp[c];
-    if (s->diss) ydot[2 * n] += w.rp[c] * jn_mech_rate_at(m, w.cp[c].e, t, y + n);
+    if (power) *power += w.rp[c] * jn_mech_rate_at(m, w.cp[c].e, t, y + n);
   }
-  work_close(s, &w);
+  work_close_m(m, &w);
   return 0;
+}
+
+/* The flow in `branch`: the smooth system's (without the sliding dampers' forces), then the
+ * constant forces of the free items and the forces of every active constraint solved together
+ * (jn_hybrid_constrain); lam as there (may be NULL). */
+static int eval(const hyb_sys *s, double t, const double *y, int branch, double *ydot,
+                double *lam) {
+  int n = s->n, mask = (1 << s->ng0) - 1;
+  if (s->id->flow(t, y, ydot, branch & mask, s->id->user_data) != 0) return 1;
+  return jn_hybrid_constrain(s->m, t, y, branch, ydot + n, s->diss ? &ydot[2 * n] : NULL, lam,
+                             NULL);
 }
 
 static int hyb_flow(double t, const double *y, double *ydot, int branch, void *ud) {
@@ -470,9 +479,11 @@ static int slide_flow_cb(const void *ud, double t, const double *y, int branch, 
  * sliding damper stays on W = 0 only where the jump left W at 0 and the joint flow keeps it
  * there (W' = 0: its force is not redundant with a held element's on the same motion, which
  * takes the whole force, as a stop held on the damper's own element does); otherwise it
- * leaves W = 0 to the side W, or else W', goes. r holds the state after the jumps, its rate
- * with the new codes. */
-static int release_slides(const hyb_sys *s, int inner, const rule_work *r) {
+ * leaves W = 0 to the side W, or else W', goes. One that stays must have its force between
+ * c_min V and c_max V (the others' forces jumped with the codes); else it leaves to the side
+ * whose force it passed, as where its margin falls. r holds the state after the jumps, its
+ * rate and forces with the new codes. */
+static int release_slides(const hyb_sys *s, double t, int inner, const rule_work *r) {
   const jn_mech *m = s->m;
   jn_bits w = (jn_bits)(unsigned)inner;
   int mask = jn_slide_mask(m, &w), n = s->n;
@@ -485,7 +496,12 @@ static int release_slides(const hyb_sys *s, int inner, const rule_work *r) {
     if (!(mask >> i & 1)) continue;
     double W = jn_slide_ref_rate(m, i, r->y + n), Wd = jn_slide_ref_rate(m, i, r->ydot + n);
     double side = fabs(W) > JN_DENSE_TOL * 10 * vmax ? W : fabs(Wd) > 1e-9 * amax ? Wd : 0.0;
-    if (side == 0.0) continue;
+    if (side == 0.0) {
+      double lam = r->lam[s->nh + i], V = jn_mech_rate_at(m, m->slide[i].e, t, r->y + n);
+      if (jn_slide_margin(m, i, lam, V) >= 0) continue;
+      int v = JN_BITS_GET(&w, m->slide[i].gv);
+      side = jn_slide_leaves_to_max(m, i, lam, V) == v ? 1.0 : -1.0;
+    }
     jn_bits_put(&w, m->slide[i].gw, side > 0);
     jn_bits_put(&w, m->slide[i].gs, 0);
   }
@@ -548,7 +564,7 @@ static int hyb_transition(double t, const double *y, const int *fired, int branc
   int changed = 0;
   for (int i = 0; i < s->nh; i++)
     changed |= r.to[i] != r.from[i];
-  if (status == 0 && changed && slide_mask(s, inner)) inner = release_slides(s, inner, &r);
+  if (status == 0 && changed && slide_mask(s, inner)) inner = release_slides(s, t, inner, &r);
   *next = codes_branch(s, inner, r.to);
   jn_dealloc(m->ctx, r.y);
   return status;
@@ -623,7 +639,7 @@ static int hyb_jac(double t, const double *y, double *val, int branch, void *ud)
   }
   work w;
   if (status == 0 && work_open(s, &w, 1) == 0) {
-    int k = active_set(s, branch, w.idxp, w.cp);
+    int k = active_set(m, branch, w.idxp, w.cp);
     if (k > 0) {
       for (int r = 0; r < nt; r++)
         for (int c = 0; c < ns; c++)
@@ -752,7 +768,8 @@ int jn_hybrid_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **
   if (nbits > JN_BRANCH_MAX_BITS)
     return jn_fail(ctx, JN_ERR_INPUT,
                    "%d guards and %d stops or frictions need %d branch bits: more than %d with "
-                   "stops or dry friction is not there yet",
+                   "stops or dry friction is not there yet (a wider branch runs by the sign rule "
+                   "alone, without the transitions and resets of impacts and sticking)",
                    m->ng, nh, nbits, JN_BRANCH_MAX_BITS);
   hyb_sys *s = jn_calloc(ctx, 1, sizeof *s);
   if (!s) return JN_ERR_NOMEM;

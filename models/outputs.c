@@ -12,6 +12,7 @@
 #include "core/dense.h"
 #include "jounce/road.h"
 #include "jounce/sim.h"
+#include "models/hybrid.h"
 #include "models/kernel.h"
 #include "models/slide.h"
 
@@ -32,7 +33,7 @@ struct jn_outputs {
   int n, cap;
   quantity *q;
   double *static_load; /* ne */
-  double *work;        /* 2 ne shift + ne U + ne V + n accelerations */
+  double *work;        /* 2 ne shift + ne U + ne V + n accelerations + the constraint forces */
   int need_acc, need_uv;
 };
 
@@ -198,7 +199,8 @@ int jn_outputs_create(jn_ctx *ctx, const jn_mech *m, const char *list, const dou
   o->ctx = ctx;
   o->m = m;
   o->static_load = jn_calloc(ctx, (size_t)ne + 1, sizeof *o->static_load);
-  o->work = jn_calloc(ctx, 4 * (size_t)ne + (size_t)n + 1, sizeof *o->work);
+  size_t ncons = 2 * (size_t)jn_mech_n_hybrid(m) + (size_t)m->nslide;
+  o->work = jn_calloc(ctx, 4 * (size_t)ne + (size_t)n + ncons + 1, sizeof *o->work);
   if (!o->static_load || !o->work || (list && !(buf = jn_strdup(ctx, list)))) {
     status = JN_ERR_NOMEM;
     goto cleanup;
@@ -255,19 +257,29 @@ double jn_outputs_static_load(const jn_outputs *o, int e) {
   return e >= 0 && e < jn_mech_n_elements(o->m) ? o->static_load[e] : NAN;
 }
 
+/* Element e's whole force, with the constraint forces where the model has constraints. */
+static double element_force(const jn_outputs *o, int e, const jn_bits *bits, double U, double V,
+                            const double *y, int cons, const double *lam, const double *force) {
+  const jn_mech *m = o->m;
+  return jn_element_force_total(m, e, bits, U, V, y, cons ? lam + jn_mech_n_hybrid(m) : NULL,
+                                cons ? force : NULL);
+}
+
 void jn_outputs_eval(jn_outputs *o, double t, const double *y, const jn_bits *bits, int kind,
                      double *vals) {
   const jn_mech *m = o->m;
   int ne = jn_mech_n_elements(m);
   double *sh = o->work, *U = sh + 2 * ne, *V = U + ne, *acc = V + ne;
-  /* sliding semi-active dampers (models/slide.c): their forces come with the accelerations */
-  int slide = m->nslide ? jn_slide_mask(m, bits) : 0;
-  double lam[JN_SLIDE_MAX];
-  if (o->need_acc || slide)
+  /* sliding dampers, held stops and stuck friction (models/constraint.c): their forces come
+   * with the accelerations, solved together as the automaton does (models/hybrid.c) */
+  int nh = jn_mech_n_hybrid(m);
+  int cons = (m->nslide || nh) && m->ng + 2 * nh <= JN_BRANCH_MAX_BITS;
+  double *lam = acc + jn_mech_ndof(m), *force = lam + nh + m->nslide;
+  if (o->need_acc || cons)
     jn_mech_accel_at(m, t, y, bits, sh, acc); /* leaves the road's shift in sh */
   else
     jn_mech_road_shift(m, t, sh); /* zero without a road */
-  if (slide) jn_slide_correct(m, slide, acc, lam);
+  if (cons) jn_hybrid_constrain(m, t, y, (int)bits[0], acc, NULL, lam, force);
   if (o->need_uv)
     for (int e = 0; e < ne; e++) {
       jn_kernel_uv_of(m, e, y, &U[e], &V[e]);
@@ -279,9 +291,9 @@ void jn_outputs_eval(jn_outputs *o, double t, const double *y, const jn_bits *bi
     case Q_ACC: vals[i] = acc[e]; break;
     case Q_U: vals[i] = U[e]; break;
     case Q_V: vals[i] = V[e]; break;
-    case Q_F: vals[i] = jn_semiactive_force(m, e, bits, U[e], V[e], y, slide, lam); break;
+    case Q_F: vals[i] = element_force(o, e, bits, U[e], V[e], y, cons, lam, force); break;
     case Q_LOAD:
-      vals[i] = o->static_load[e] - jn_semiactive_force(m, e, bits, U[e], V[e], y, slide, lam);
+      vals[i] = o->static_load[e] - element_force(o, e, bits, U[e], V[e], y, cons, lam, force);
       break;
     case Q_ROAD: {
       double coef, off, r = 0.0, rdot;

@@ -12,6 +12,8 @@
  * the guard directions) is in models/mech.c's automaton, which calls in here. */
 #include "models/slide.h"
 
+#include "models/hybrid.h"
+
 #include <math.h>
 #include <string.h>
 
@@ -100,7 +102,7 @@ int jn_slide_cons(const jn_mech *m, int mask, jn_cons *c, int *idx) {
   return k;
 }
 
-void jn_slide_correct(const jn_mech *m, int mask, double *a, double *lam) {
+int jn_slide_correct(const jn_mech *m, int mask, double *a, double *lam) {
   int idx[JN_SLIDE_MAX];
   jn_cons c[JN_SLIDE_MAX] = {{0, 0}};
   double f[JN_SLIDE_MAX], A[JN_SLIDE_MAX * JN_SLIDE_MAX];
@@ -108,6 +110,7 @@ void jn_slide_correct(const jn_mech *m, int mask, double *a, double *lam) {
   jn_cons_correct(m, c, k, a, NULL, f, A);
   for (int p = 0; lam && p < k; p++)
     lam[idx[p]] = f[p];
+  return 0;
 }
 
 double jn_slide_margin(const jn_mech *m, int i, double lam, double V) {
@@ -159,13 +162,15 @@ int jn_slide_transition(const jn_mech *m, double t, const double *y, const int *
   return rc;
 }
 
-double jn_semiactive_force(const jn_mech *m, int e, const jn_bits *bits, double U, double V,
-                           const double *y, int slide, const double *lam) {
+double jn_element_force_total(const jn_mech *m, int e, const jn_bits *bits, double U, double V,
+                              const double *y, const double *slide, const double *item) {
   const jn_elaw *l = jn_kernel_law(m, e, bits);
   double F = jn_elaw_force(l, U, V);
   if (l->cw != 0.0) F += l->cw * jn_kernel_ref_dot(m, e, y + m->n);
-  for (int i = 0; i < m->nslide; i++)
-    if ((slide >> i & 1) && m->slide[i].e == e) F += lam[i];
+  for (int i = 0; slide && i < m->nslide; i++)
+    if (m->slide[i].e == e) F += slide[i];
+  for (int i = 0; item && i < jn_mech_n_hybrid(m); i++)
+    if (m->hy->it[i].e == e) F += item[i];
   return F;
 }
 

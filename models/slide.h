@@ -27,8 +27,9 @@ int jn_slide_cons(const jn_mech *m, int mask, jn_cons *c, int *idx);
 /* The sliding dampers' forces lambda for accelerations a computed in a branch where they
  * slide (their damping decoded as 0): solves D lambda = R a, D = R M^-1 B^T, then
  * a -= M^-1 B^T lambda, so that every sliding W' is 0; lam[i] (for i in mask; may be NULL).
- * A redundant damper (the same motion as another) carries no force. */
-void jn_slide_correct(const jn_mech *m, int mask, double *a, double *lam);
+ * A redundant damper (the same motion as another) carries no force, so that this never fails:
+ * it returns 0 (an int for the callers that tested it when a singular D was an error). */
+int jn_slide_correct(const jn_mech *m, int mask, double *a, double *lam);
 /* -(lambda - c_min V)(lambda - c_max V): >= 0 while lambda lies between the two forces. */
 double jn_slide_margin(const jn_mech *m, int i, double lam, double V);
 /* Where the margin vanished: non-zero when lambda reached c_max V (not c_min V). */
@@ -59,10 +60,11 @@ double jn_mech_rate_at(const jn_mech *m, int e, double t, const double *v);
 #define JN_MECH_SLIDE_EXTERNAL (1u << 30)
 
 /* Element e's whole force in branch `bits` at deflection U and rate V (state y): its law's,
- * plus a clipped law's cw W, plus the force lambda of a damper that slides (slide: the mask of
- * jn_slide_mask, lam: jn_slide_correct's forces). */
-double jn_semiactive_force(const jn_mech *m, int e, const jn_bits *bits, double U, double V,
-                           const double *y, int slide, const double *lam);
+ * plus a clipped law's cw W, plus the force of a damper that slides (slide: m->nslide forces,
+ * 0 for those that do not; may be NULL) and what a stop or dry friction adds to it (item: one
+ * force per item, jn_hybrid_constrain's `force`; may be NULL). */
+double jn_element_force_total(const jn_mech *m, int e, const jn_bits *bits, double U, double V,
+                              const double *y, const double *slide, const double *item);
 
 /* What the semi-active laws share (models/law_onoff.c, models/law_clipped.c): a guard on the
  * reference row (auxiliary row 1), the check of their coefficients (no damper coefficients,

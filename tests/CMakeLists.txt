@@ -32,6 +32,10 @@ jn_add_test(test_numerics)
 # near-singular matrices, and the drop policy of redundant constraints.
 jn_add_test(test_dense)
 target_link_libraries(test_dense PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
+# The constrained-flow layer: outputs of friction and stop elements against closed forms, a
+# payload stuck on a sliding skyhook's body (both forces at once), its Jacobian against
+# central differences.
+jn_add_test(test_constraint)
 jn_add_test(test_models)
 jn_add_test(test_alloc)
 jn_add_test(test_threads)
@@ -194,6 +198,7 @@ add_test(NAME peer_friction_chain
 # Issues 15/12, one constrained-flow layer: on-off skyhook with dry friction (a payload whose
 # mount sticks while the skyhook slides: both forces solved together) and with a rigid bump
 # stop, over ISO 8608 class C, against the exact solution of the hybrid system (1e-7 m, 1e-8 s).
+add_test(NAME cli_constraint COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/constraint.sh $<TARGET_FILE:jounce>)
 add_test(NAME peer_constraint_mixed
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/constraint_mixed.py
                  $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump>)

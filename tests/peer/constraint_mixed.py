@@ -134,9 +134,7 @@ class Model:
         if not (self.stop and st["stop"] == "held" and self.stop[0] == e):
             out.append(("V", lambda w: float(vrow @ w), st["sv"]))  # (held: V is 0)
         if st["slide"]:
-            lam = forces["sky"]
-            out.append(("margin", lambda w: -(float(lam @ w) - C_MIN * float(vrow @ w)) *
-                        (float(lam @ w) - C_MAX * float(vrow @ w)), 1))
+            out.append(("margin", lambda w: self.margin(forces, w, rd), 1))
         else:
             wrow = self.w_row()
             out.append(("W", lambda w: float(wrow @ w), st["sw"]))
@@ -177,6 +175,16 @@ class Model:
         w[n:2 * n] = v - np.diag(1.0 / self.M) @ Bm.T @ z
         return w
 
+    def margin(self, forces, w, rd):
+        lam, V = float(forces["sky"] @ w), float(self.v_row(self.sky[0], rd) @ w)
+        return -(lam - C_MIN * V) * (lam - C_MAX * V)
+
+    def leave(self, st, forces, w, rd):
+        """The skyhook leaves W = 0 to the side whose force its force lam reached."""
+        lam, V = float(forces["sky"] @ w), float(self.v_row(self.sky[0], rd) @ w)
+        to_max = abs(lam - C_MAX * V) < abs(lam - C_MIN * V)
+        return dict(st, sw=st["sv"] if to_max else -st["sv"], slide=0)
+
     def cross(self, st, name, w, r0, rd):
         st = dict(st)
         if name == "V":
@@ -186,10 +194,7 @@ class Model:
             if self.rate(st, self.w_row(), w, r0, rd) * st["sw"] < 0:  # pushed back: slides
                 st["slide"] = 1
         elif name == "margin":
-            _, forces = self.flow(st, r0, rd)
-            lam, V = float(forces["sky"] @ w), float(self.v_row(self.sky[0], rd) @ w)
-            to_max = abs(lam - C_MAX * V) < abs(lam - C_MIN * V)
-            st["sw"], st["slide"] = (st["sv"] if to_max else -st["sv"]), 0
+            st = self.leave(st, self.flow(st, r0, rd)[1], w, rd)
         elif name == "slip":  # V reached 0: sticks if the force that holds it is within F_s
             st["fric"] = 0
             _, forces = self.flow(st, r0, rd)
@@ -222,6 +227,8 @@ class Model:
                 st = dict(st, fric=1 if float(forces["fric"] @ w) > 0 else -1)
             elif "stop" in forces and -float(forces["stop"] @ w) < 0:
                 st = dict(st, stop="free")
+            elif "sky" in forces and self.margin(forces, w, rd) < 0:
+                st = self.leave(st, forces, w, rd)
             else:
                 return st
         raise RuntimeError("no admissible set of held elements")
