@@ -1,15 +1,18 @@
 /* The automaton of a mechanical form with rigid stops and dry friction (jounce/hybrid.h): it
  * wraps the smooth mechanical system (models/mech.c, which evaluates every element's own law
  * through the kernel) and adds, per attached item, two guards and a two-bit code after the
- * mechanical guards. Here is the linear algebra that couples the items through the masses:
- * the constant forces of sliding friction and stop preloads, the multipliers of every held
- * element solved together (G lam = -B_S a, G = B_S M^-1 B_S^T, a small dense system), the
- * impulses of impacts and of sticking (the same G, so that momentum moves only along
- * M^-1 B_S^T), the stick test and the active-set loop that keeps every held element's
- * multiplier admissible, the Jacobian of the constrained flow (the projector P applied to the
- * smooth one) and the start rule. What each law does at its guards is models/impact.c's and
- * models/friction.c's. Held elements keep U (a stop) or V (friction) exactly, because every
- * integrator preserves linear invariants of the flow. */
+ * mechanical guards. Here is what couples the items through the masses, on the one
+ * constrained-flow layer (models/constraint.c): the constant forces of sliding friction and
+ * stop preloads, the forces of every active constraint (each held element, and each on-off
+ * damper sliding on its switching surface, whose forces the smooth part then leaves to this
+ * wrapper) solved together, the impulses of impacts and of sticking (the same matrix, so that
+ * momentum moves only along M^-1 B_S^T), the stick test and the active-set loop that keeps
+ * every held element's multiplier admissible, the sliding dampers' transition rule on the
+ * joint flow and the end of a slide an item's switch makes impossible, the Jacobian of the
+ * constrained flow (the projector P applied to the smooth one) and the start rule. What each
+ * law does at its guards is models/impact.c's, models/friction.c's and models/slide.c's. Held
+ * elements keep U (a stop) or V (friction) exactly, because every integrator preserves linear
+ * invariants of the flow. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

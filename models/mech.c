@@ -489,8 +489,12 @@ double jn_mech_dissipation(const jn_mech *m, const double *y, int branch) {
 void jn_mech_flow_bits(const jn_mech *m, const double *y, const jn_bits *bits, double *ydot) {
   memcpy(ydot, y + m->n, (size_t)m->n * sizeof *ydot);
   jn_kernel_accel(m, y, bits, ydot + m->n);
-  int mask = m->nslide ? jn_slide_mask(m, bits) : 0;
-  if (mask) jn_slide_correct(m, mask, ydot + m->n, NULL);
+  int nh = jn_mech_n_hybrid(m), mask = m->nslide ? jn_slide_mask(m, bits) : 0;
+  /* the constraints of the branch (models/hybrid.c): the automaton's flow, without a road */
+  if (nh && m->ng + 2 * nh <= JN_BRANCH_MAX_BITS)
+    jn_hybrid_constrain(m, 0.0, y, (int)bits[0], ydot + m->n, NULL, NULL, NULL);
+  else if (mask)
+    jn_slide_correct(m, mask, ydot + m->n, NULL);
 }
 
 void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot) {

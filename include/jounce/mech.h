@@ -188,7 +188,10 @@ JN_API double jn_mech_energy(const jn_mech *m, const double *y);
 /* Power dissipated by the dampers, sum_e V_e * damper_e(V_e), in `branch` (a lifted element
  * dissipates nothing). */
 JN_API double jn_mech_dissipation(const jn_mech *m, const double *y, int branch);
-/* The flow y' = [x', -M^{-1} B^T F(Bx, Bx')] in `branch` (2 ndof values). */
+/* The flow y' = [x', -M^{-1} B^T F(Bx, Bx')] in `branch` (2 ndof values), with the forces of
+ * the constraints the branch holds (sliding on-off dampers, held stops, stuck friction) and
+ * the constant forces of sliding friction and stop preloads, as the automaton's flow
+ * (jn_mech_system) without a road or harmonic forces. */
 JN_API void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot);
 /* The same in the branch `bits` (any number of guards, jounce/system.h). */
 JN_API void jn_mech_flow_bits(const jn_mech *m, const double *y, const jn_bits *bits, double *ydot);
