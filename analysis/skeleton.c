@@ -602,6 +602,10 @@ static int shooting(jn_skeleton *s, const jn_mech *m, const jn_skel_opts *o, con
         memcpy(zz, zp, sizeof zz);
         ok = correct(sh, zz, tau, zp, k, 0, xh) == 0 && zz[k] > last;
         if (ok) memcpy(zp, zz, sizeof zz);
+        if (ok && zp[k] > o->amp_max) { /* the corrector passed it: land on amp_max too */
+          memcpy(zp, z, sizeof zp);
+          ok = correct(sh, zp, NULL, NULL, k, o->amp_max, xh) == 0;
+        }
       }
       if (ok) {
         double da = zp[k] - last;

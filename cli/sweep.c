@@ -19,25 +19,27 @@ static const char sweep_help[] =
     "\n"
     "Runs JOB for every case and writes one row per case, in case order.\n"
     "\n"
-    "  --job JOB           simulate, settle, ride, transmissibility (skeleton, nnm: not yet)\n"
+    "  --job JOB           simulate, settle, ride, transmissibility, skeleton, nnm\n"
     "  --model M           a preset or FILE.ini; --set, --ic, --linearized apply to every case\n"
     "  --sweep KEY=...     a grid: FROM:TO:N (N points, ends included) or a list v1,v2,...\n"
     "                      KEY is set.SECTION.KEY (a model value), ic.NAME (an initial state,\n"
     "                      SI) or a job parameter (amp, speed)\n"
     "  --random KEY=DIST   normal:MEAN:SD or uniform:LO:HI, drawn per sample\n"
     "  --samples N         random samples per grid point (default 1); --seed S (default 1)\n"
-    "  --t-end T           end time, s (required, except by transmissibility); --t0 T start\n"
+    "  --t-end T           end time, s (required, except by transmissibility, skeleton, nnm);\n"
+    "                      --t0 T start\n"
     "  --rtol R --atol A   tolerances (default 1e-10, 1e-12)\n"
     "  --integrator I      as in simulate (default auto)\n"
     "  --dt-out H          output grid of each run, s (default 1e-3)\n"
     "  --max-rows N        refuse a grid (--t-end / --dt-out) of more than N points per case\n"
     "                      (default 1e7)\n"
     "  --amp A             the job parameter amp for every case: settle's master amplitude,\n"
-    "                      SI (default 0.05; unused by simulate)\n"
+    "                      the skeleton's end, nnm's --check; SI (default 0.05)\n"
     "  --road SPEC, --speed V   every case drives over this road (as in simulate; the model's\n"
     "                      [road] without --road); --sweep speed=... sweeps the speed (m/s)\n"
     "  --nnm J, --order K, --tol T, --branch B   settle's parameters, as in jounce settle\n"
-    "                      (defaults 1, 7, 1e-3, the lowest self-consistent branch)\n"
+    "                      (defaults 1, 7, 1e-3, the lowest self-consistent branch), and\n"
+    "                      the skeleton's and nnm's (branch default 0)\n"
     "  --threads N         OpenMP threads (default: all cores)\n"
     "  --timing            add a wall_time column (then files differ from run to run)\n"
     "  --quiet             no progress line (it is shown only when stderr is a terminal)\n"
@@ -50,12 +52,15 @@ static const char sweep_help[] =
     "                      warnings; ride's (jounce ride at the body's centre): aw, rms, vdv, "
     "peak,\n"
     "                      crest (m/s^2, m/s^1.75), max_working_space (m, over the suspensions),\n"
-    "                      max_load_ratio, max_off_fraction (over the tyres); a sweep whose\n"
-    "                      cases warned ends with a warning naming them\n"
+    "                      max_load_ratio, max_off_fraction (over the tyres); skeleton's:\n"
+    "                      f_linear_hz, f_hz (at amp), relative_shift, floquet_max, n_unstable;\n"
+    "                      nnm's: frequency_hz, zeta, master, residual, drift, max_delta; a\n"
+    "                      sweep whose cases warned ends with a warning naming them\n"
     "  --plot FILE         a figure of the results (svg, png, pdf; script kept as FILE.gp):\n"
     "                      a heat map over two swept keys, a curve over one\n"
     "  --plot-vars COL     the result column drawn (default: final_state_norm for simulate,\n"
-    "                      mean_tau for settle, aw for ride; the old spelling --plot-value still "
+    "                      mean_tau for settle, aw for ride, f_hz for skeleton, residual for\n"
+    "                      nnm; the old spelling --plot-value still "
     "works)\n"
     "  --json [FILE]       the summary (job, cases, failed, the cases that warned) as one JSON\n"
     "                      object, on stdout or into FILE, once the results file is written\n"
@@ -153,12 +158,12 @@ static int check(void *args) {
   a->max_rows = x->c.max_rows;
   if (!a->job) return cli_usage_error("sweep", "--job is required (%s)", sweep_job_names());
   if (!a->out) return cli_usage_error("sweep", "--out is required");
-  /* the transmissibility is exact (no run): it takes no time span, every other job needs one */
-  if (strcmp(a->job, "transmissibility") == 0) {
+  /* the transmissibility is exact (no run), the skeleton and nnm jobs set their own spans:
+   * they take no time span, every other job needs one */
+  const sweep_job *job = sweep_find_job(a->job);
+  if (job && job->no_time_span) {
     if (x->c.t_end_given)
-      return cli_usage_error("sweep",
-                             "--t-end: --job transmissibility runs no simulation (the linear "
-                             "response is exact); drop it");
+      return cli_usage_error("sweep", "--t-end: --job %s %s; drop it", a->job, job->no_time_span);
     a->opts.t_end = a->opts.t0 + 1.0;
     a->opts.dt_out = 0.0;
   } else if (!x->c.t_end_given) {
@@ -343,11 +348,7 @@ int sweep_execute(sweep_args *a) {
   char err[1024] = "";
   int rc;
   if (!job) {
-    rc = cli_usage_error(a->cmd, "--job %s: %s; available: %s", a->job,
-                         strcmp(a->job, "skeleton") == 0 || strcmp(a->job, "nnm") == 0
-                             ? "not yet available in this version"
-                             : "unknown",
-                         sweep_job_names());
+    rc = cli_usage_error(a->cmd, "--job %s: unknown; available: %s", a->job, sweep_job_names());
   } else if (job->prepare(a, &header, &model_ini, err, sizeof err) != JN_OK) {
     cli_error("%s", err);
     rc = EXIT_INPUT;

@@ -87,6 +87,8 @@ typedef struct {
   int (*prepare)(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
                  size_t errcap);
   int (*run)(const sweep_args *a, const double *values, sweep_text *row, char *err, size_t errcap);
+  /* Not NULL for a job that takes no time span (--t-end refused): why, for the message. */
+  const char *no_time_span;
 } sweep_job;
 
 const sweep_job *sweep_find_job(const char *name);

@@ -2,9 +2,10 @@
  * scalar results: `simulate` (events, final state norm, max |x| per coordinate, steps),
  * `settle` (time-to-settle after the switches, cli/settle_summary.c) and `ride` (the ride
  * figures of jn_ride_run), each with the number of its run's warnings (jn_sim_warning), which
- * the sweep's summary counts, and `transmissibility` (the peaks of the linearised twin's exact
- * response to a sine road: no run, no warnings). Each case gets its own context, model, road
- * and simulator, so cases run in any thread. */
+ * the sweep's summary counts, `transmissibility` (the peaks of the linearised twin's exact
+ * response to a sine road: no run, no warnings), `skeleton` (the backbone of an NNM by
+ * shooting, at the amplitude amp) and `nnm` (an NNM of a branch and its accuracy at amp).
+ * Each case gets its own context, model, road and simulator, so cases run in any thread. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,6 +14,7 @@
 
 #include "cli/settle_cli.h"
 #include "cli/sweep.h"
+#include "jounce/skeleton.h"
 
 /* The model and initial state of one case: the base --set / --ic plus the swept ones. */
 typedef struct {
@@ -406,18 +408,141 @@ cleanup:
   return status;
 }
 
+/* ---- skeleton ------------------------------------------------------------------------- */
+
+/* The amplitude of a case: --amp, or its swept bare key. */
+static double case_amp(const sweep_args *a, const double *values) {
+  double amp = a->amp;
+  for (int k = 0; k < a->n_axes; k++)
+    if (strcmp(a->axes[k].key, "amp") == 0) amp = values[k];
+  return amp;
+}
+
+static int skel_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
+                        size_t errcap) {
+  case_setup c;
+  int status = prepare_first(a, &c, model_ini, err, errcap);
+  if (status != JN_OK) return status;
+  case_free(&c);
+  sweep_text_printf(header, "f_linear_hz,f_hz,relative_shift,floquet_max,n_unstable%s",
+                    a->timing ? ",wall_time" : "");
+  return JN_OK;
+}
+
+/* NNM --nnm's backbone of the conservative twin by shooting (the reference method of jounce
+ * skeleton: it follows soft stops), SKEL_POINTS continuation points up to amp: the linear
+ * mode's frequency, the backbone's at amp, their relative difference, the largest Floquet
+ * multiplier on the way and the number of orbits beyond the unit circle. A curve that stops
+ * short of amp fails the case with the reason. */
+#define SKEL_POINTS 20
+
+static int skel_run(const sweep_args *a, const double *values, sweep_text *row, char *err,
+                    size_t errcap) {
+  case_setup c;
+  jn_skeleton *sk = NULL;
+  jn_modes *md = NULL;
+  int status = case_build(a, values, &c, err, errcap);
+  if (status != JN_OK) goto cleanup;
+  jn_skel_opts o;
+  jn_skel_opts_default(&o);
+  o.nnm = a->nnm;
+  o.amp_max = case_amp(a, values);
+  o.n_points = SKEL_POINTS;
+  o.integrator = a->opts.integrator;
+  o.rtol = a->opts.rtol;
+  o.atol = a->opts.atol;
+  const jn_mech *m = jn_model_mech(c.model);
+  double t0 = wall_now();
+  if ((status = jn_skeleton_create(c.ctx, m, JN_SKEL_SHOOTING, &o, &sk)) != JN_OK ||
+      (status = jn_modes_undamped(c.ctx, m, &md)) != JN_OK) {
+    snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
+    goto cleanup;
+  }
+  int last = jn_skeleton_n_points(sk) - 1;
+  if (last < 0 || !(fabs(jn_skeleton_amp(sk, last) - o.amp_max) <= 1e-12 * o.amp_max)) {
+    status = JN_ERR_SOLVER;
+    snprintf(err, errcap, "the backbone stops short of amp %g: %s", o.amp_max,
+             jn_skeleton_stop(sk)[0] ? jn_skeleton_stop(sk) : "no orbit");
+    goto cleanup;
+  }
+  double fl = jn_modes_frequency_hz(md, a->nnm - 1), f = jn_skeleton_freq_hz(sk, last), fm = 0;
+  int unstable = 0;
+  for (int i = 0; i <= last; i++) {
+    fm = fmax(fm, jn_skeleton_floquet_max(sk, i));
+    unstable += jn_skeleton_stable(sk, i) == 0;
+  }
+  sweep_text_printf(row, "%.12g,%.12g,%.12g,%.12g,%d", fl, f, f / fl - 1, fm, unstable);
+  if (a->timing) sweep_text_printf(row, ",%.6f", wall_now() - t0);
+
+cleanup:
+  jn_modes_free(md);
+  jn_skeleton_free(sk);
+  case_free(&c);
+  return status;
+}
+
+/* ---- nnm ------------------------------------------------------------------------------ */
+
+static int nnm_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
+                       size_t errcap) {
+  case_setup c;
+  int status = prepare_first(a, &c, model_ini, err, errcap);
+  if (status != JN_OK) return status;
+  case_free(&c);
+  sweep_text_printf(header, "frequency_hz,zeta,master,residual,drift,max_delta%s",
+                    a->timing ? ",wall_time" : "");
+  return JN_OK;
+}
+
+/* NNM --nnm of branch --branch (default 0) to --order, over its dominant master, and the
+ * accuracy of jounce nnm --check at amp: the invariance residual over the disc and the drift
+ * of the branch's flow started on the manifold over NNM_PERIODS periods (m, or rad). */
+#define NNM_PERIODS 10
+
+static int nnm_run(const sweep_args *a, const double *values, sweep_text *row, char *err,
+                   size_t errcap) {
+  case_setup c;
+  jn_nnm *nn = NULL;
+  int status = case_build(a, values, &c, err, errcap);
+  if (status != JN_OK) goto cleanup;
+  const jn_mech *m = jn_model_mech(c.model);
+  jn_nnm_check_result chk;
+  double t0 = wall_now(), re, im;
+  if ((status = jn_nnm_create(c.ctx, m, a->branch >= 0 ? a->branch : 0, a->nnm, -1, a->order,
+                              &nn)) != JN_OK ||
+      (status = jn_nnm_check(c.ctx, nn, case_amp(a, values), NNM_PERIODS, &chk)) != JN_OK) {
+    snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
+    goto cleanup;
+  }
+  jn_nnm_lambda(nn, 0, &re, &im);
+  double w = hypot(re, im);
+  sweep_text_printf(row, "%.12g,%.12g,%s,%.6g,%.6g,%.6g", w / (2 * JN_PI), w > 0 ? -re / w : 0.0,
+                    jn_mech_coord_name(m, jn_nnm_master(nn, 0)), chk.residual, chk.drift,
+                    chk.max_delta);
+  if (a->timing) sweep_text_printf(row, ",%.6f", wall_now() - t0);
+
+cleanup:
+  jn_nnm_free(nn);
+  case_free(&c);
+  return status;
+}
+
 static const sweep_job jobs[] = {
     {"simulate", "events, final_state_norm, max_abs_<coordinate>..., steps, warnings",
-     "final_state_norm", simulate_prepare, simulate_run},
+     "final_state_norm", simulate_prepare, simulate_run, NULL},
     {"settle",
      "initial_branch, n_consistent, n_switches, first_switch_t, first_tau, mean_tau, n_settled, "
      "delta_after_first_switch, max_relative_residual, reliable, warnings",
-     "mean_tau", settle_prepare, settle_run},
+     "mean_tau", settle_prepare, settle_run, NULL},
     {"transmissibility",
      "peak_<coordinate>, peak_hz_<coordinate>... (the linearised twin on a sine road, 0.1-50 Hz)",
-     "peak_x1", tr_prepare, tr_run},
+     "peak_x1", tr_prepare, tr_run, "runs no simulation (the linear response is exact)"},
     {"ride", "aw, rms, vdv, peak, crest, max_working_space, max_load_ratio, max_off_fraction", "aw",
-     ride_prepare, ride_run},
+     ride_prepare, ride_run, NULL},
+    {"skeleton", "f_linear_hz, f_hz, relative_shift, floquet_max, n_unstable", "f_hz", skel_prepare,
+     skel_run, "takes its periods from the orbits (no time span)"},
+    {"nnm", "frequency_hz, zeta, master, residual, drift, max_delta", "residual", nnm_prepare,
+     nnm_run, "checks its manifold over 10 periods of the mode (no time span)"},
 };
 
 const sweep_job *sweep_find_job(const char *name) {
@@ -426,4 +551,6 @@ const sweep_job *sweep_find_job(const char *name) {
   return NULL;
 }
 
-const char *sweep_job_names(void) { return "simulate, settle, ride, transmissibility"; }
+const char *sweep_job_names(void) {
+  return "simulate, settle, ride, transmissibility, skeleton, nnm";
+}

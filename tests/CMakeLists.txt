@@ -47,10 +47,16 @@ jn_add_test(test_nnm)
 target_link_libraries(test_nnm PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 add_test(NAME cli_compare COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare.sh $<TARGET_FILE:jounce>)
 # Sweeps: threads, failures, kill and resume, and (in an MPI build) mpirun -n 2 vs serial.
+# The skeleton and nnm jobs against closed forms (a soft stop's piecewise-linear oscillator, the
+# in-phase NNM of a symmetric chain), threads and (MPI build) mpirun -n 2 byte for byte.
 if(JOUNCE_MPI)
   add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:jounce> $<TARGET_FILE:jounce>)
+  add_test(NAME peer_sweep_modes
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/sweep_modes.py $<TARGET_FILE:jounce> $<TARGET_FILE:jounce>)
 else()
   add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:jounce>)
+  add_test(NAME peer_sweep_modes
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/sweep_modes.py $<TARGET_FILE:jounce>)
 endif()
 # Issue 11, model loading: colliding names, units against the quantity, non-regular model
 # inputs, indented keys, stated limits, a 10^4-element network.

@@ -129,7 +129,18 @@ cmp -s o2.csv e-fresh.csv && ok || bad "a resumed sweep with invalid rows differ
 "$J" sweep --job simulate --model quarter-car-pwl --sweep ic.x1=1:2:0 --t-end 1 --out b.csv 2> b.err; rc=$?
 [ $rc -eq 2 ] && grep -q "expected KEY=FROM:TO:N" b.err && ok || bad "bad grid: exit $rc"
 "$J" sweep --job nnm --model quarter-car-pwl --t-end 1 --out b.csv 2> b.err; rc=$?
-[ $rc -eq 2 ] && grep -q "not yet available" b.err && ok || bad "job nnm: exit $rc, $(cat b.err)"
+[ $rc -eq 2 ] && grep -q -- "--t-end: --job nnm checks its manifold" b.err && ok || bad "job nnm with --t-end: exit $rc, $(cat b.err)"
+"$J" sweep --job bogus --model quarter-car-pwl --t-end 1 --out b.csv 2> b.err; rc=$?
+[ $rc -eq 2 ] && grep -q "bogus: unknown; available: .*skeleton, nnm" b.err && ok || bad "job bogus: exit $rc, $(cat b.err)"
+
+# the skeleton and nnm jobs (tests/peer/sweep_modes.py checks their values against closed
+# forms): each row is what jounce skeleton --method shooting / jounce nnm --check print for it
+"$J" sweep --job skeleton --model quarter-car-pwc --sweep set.spring.k3=1e6,1e7 --amp 0.05 --threads 2 --quiet --out k.csv || bad "job skeleton"
+f_cmd=$("$J" skeleton --model quarter-car-pwc --set spring.k3=1e7 --nnm 1 --amp 0.05 --method shooting --points 20 --out - 2>/dev/null | awk -F, '$1 == "shooting" { f = $3 } END { printf "%.9g", f }')
+[ "$f_cmd" = "$(awk -F, 'NR == 3 && $3 == "ok" { printf "%.9g", $5 }' k.csv)" ] && ok || bad "sweep skeleton f_hz $(sed -n 3p k.csv) != skeleton's $f_cmd"
+"$J" sweep --job nnm --model quarter-car-pwc --sweep amp=0.01,0.05 --threads 2 --quiet --out nj.csv || bad "job nnm"
+r_cmd=$("$J" nnm --model quarter-car-pwc --nnm 1 --order 7 --check 0.05 | awk '$1 == 7 { r = $2 } END { printf "%.4e", r }')
+[ "$r_cmd" = "$(awk -F, 'NR == 3 && $3 == "ok" && $6 == "x1" { printf "%.4e", $7 }' nj.csv)" ] && ok || bad "sweep nnm residual $(sed -n 3p nj.csv) != nnm --check's $r_cmd"
 
 # the settle job: with equal compression and rebound coefficients one branch is in effect, so
 # delta after every switch is at rounding level and every tau is 0; with 1000 / 3000 the first
@@ -167,6 +178,10 @@ if [ -n "$JM" ]; then
   # settle --sweep runs the sweep engine itself (no argv handed to jounce sweep), on ranks too
   mpirun --allow-run-as-root --oversubscribe -n 2 "$JM" settle --model quarter-car-pwl --nnm 1 --amp 0.05 --t-end 2 --sweep set.damper.c1_rebound=1000,3000 --quiet --out m3.csv || bad "mpirun settle --sweep"
   cmp -s s2.csv m3.csv && ok || bad "mpirun -n 2 settle --sweep differs from the serial map"
+  mpirun --allow-run-as-root --oversubscribe -n 2 "$JM" sweep --job skeleton --model quarter-car-pwc --sweep set.spring.k3=1e6,1e7 --amp 0.05 --quiet --out mk.csv || bad "mpirun skeleton"
+  cmp -s k.csv mk.csv && ok || bad "mpirun -n 2 --job skeleton differs from the threaded file"
+  mpirun --allow-run-as-root --oversubscribe -n 2 "$JM" sweep --job nnm --model quarter-car-pwc --sweep amp=0.01,0.05 --quiet --out mn.csv || bad "mpirun nnm"
+  cmp -s nj.csv mn.csv && ok || bad "mpirun -n 2 --job nnm differs from the threaded file"
 fi
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
