@@ -50,8 +50,10 @@ int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *
       jn_bits_format(bits, ng, name, sizeof name);
       return jn_fail(ctx, JN_ERR_INPUT,
                      "branch %s: damper %s slides on its switching surface there (a constrained "
-                     "flow): its NNMs are not yet there (its linear modes are: jounce modes "
-                     "--damped --branch %s); take the branch without bit %d",
+                     "flow, which keeps R x and R x' constant: a double zero eigenvalue that the "
+                     "series here do not take out): its NNMs are not yet there (its linear "
+                     "modes are: jounce modes --damped --branch %s); take the branch without "
+                     "bit %d",
                      name, m->ename[m->guard_el[j]], name, j);
     }
   return JN_OK;

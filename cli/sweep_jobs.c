@@ -197,15 +197,21 @@ cleanup:
 
 /* ---- settle --------------------------------------------------------------------------- */
 
-/* The model must build for some case, as for simulate; the columns are fixed. */
-static int settle_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
-                          size_t errcap) {
+/* A job whose result columns are fixed: the model must build for some case, as for
+ * simulate. */
+static int fixed_prepare(const sweep_args *a, const char *columns, sweep_text *header,
+                         sweep_text *model_ini, char *err, size_t errcap) {
   case_setup c;
   int status = prepare_first(a, &c, model_ini, err, errcap);
   if (status != JN_OK) return status;
   case_free(&c);
-  sweep_text_printf(header, "%s%s", SETTLE_ROW_HEADER, a->timing ? ",wall_time" : "");
+  sweep_text_printf(header, "%s%s", columns, a->timing ? ",wall_time" : "");
   return JN_OK;
+}
+
+static int settle_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
+                          size_t errcap) {
+  return fixed_prepare(a, SETTLE_ROW_HEADER, header, model_ini, err, errcap);
 }
 
 static double wall_now(void) {
@@ -420,13 +426,8 @@ static double case_amp(const sweep_args *a, const double *values) {
 
 static int skel_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
                         size_t errcap) {
-  case_setup c;
-  int status = prepare_first(a, &c, model_ini, err, errcap);
-  if (status != JN_OK) return status;
-  case_free(&c);
-  sweep_text_printf(header, "f_linear_hz,f_hz,relative_shift,floquet_max,n_unstable%s",
-                    a->timing ? ",wall_time" : "");
-  return JN_OK;
+  return fixed_prepare(a, "f_linear_hz,f_hz,relative_shift,floquet_max,n_unstable", header,
+                       model_ini, err, errcap);
 }
 
 /* NNM --nnm's backbone of the conservative twin by shooting (the reference method of jounce
@@ -485,13 +486,8 @@ cleanup:
 
 static int nnm_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
                        size_t errcap) {
-  case_setup c;
-  int status = prepare_first(a, &c, model_ini, err, errcap);
-  if (status != JN_OK) return status;
-  case_free(&c);
-  sweep_text_printf(header, "frequency_hz,zeta,master,residual,drift,max_delta%s",
-                    a->timing ? ",wall_time" : "");
-  return JN_OK;
+  return fixed_prepare(a, "frequency_hz,zeta,master,residual,drift,max_delta", header, model_ini,
+                       err, errcap);
 }
 
 /* NNM --nnm of branch --branch (default 0) to --order, over its dominant master, and the

@@ -34,6 +34,31 @@ static inline jn_mech *tm_quarter_car(jn_ctx *ctx, double k3, jn_damper_law law,
   return m;
 }
 
+/* The quarter car of Table 2 (spring k1 55000 plus k3, tyre 258000) with the semi-active law
+ * `law` (jounce/model.h names) on the suspension: c_min 300, c_max 3000 and, for a clipped
+ * law, c_ref 2500; its reference row the body's velocity (ref 0) or the wheel's (ref 1). */
+static inline jn_mech *tm_semiactive_quarter(jn_ctx *ctx, const char *law, int ref, double k3) {
+  jn_mech *m = NULL;
+  jn_law susp = {0}, tyre = {0};
+  if (jn_damper_law_from_name(law, &susp.damper) != JN_OK) return NULL;
+  susp.k[1] = 55000, susp.k[3] = k3;
+  susp.p[0] = 300, susp.p[1] = 3000;
+  if (strncmp(law, "clipped", 7) == 0) susp.p[2] = 2500;
+  tyre.k[1] = 258000;
+  const int c0[2] = {0, 1}, c1[1] = {ref}, ct[1] = {1};
+  const double v0[2] = {1, -1}, v1[1] = {1}, vt[1] = {1};
+  const int nt[2] = {2, 1}, *co[2] = {c0, c1};
+  const double *cf[2] = {v0, v1};
+  if (jn_mech_create(ctx, 2, &m) || jn_mech_set_coord(m, 0, "x1", 592.25) ||
+      jn_mech_set_coord(m, 1, "x2", 108.5) ||
+      jn_mech_add_element_rows(m, "suspension", 2, nt, co, cf, &susp) ||
+      jn_mech_add_element(m, "tyre", 1, ct, vt, &tyre)) {
+    jn_mech_free(m);
+    return NULL;
+  }
+  return m;
+}
+
 /* The full car of Table 1 with the assumed 7th-degree springs and linear dampers 700 / 900. */
 static inline jn_mech *tm_full_car(jn_ctx *ctx) {
   const double l1 = 1.459, l2 = 1.486, d1 = 0.868, d2 = 0.837;

@@ -369,27 +369,6 @@ static void test_bad_input(void **state) {
   jn_ctx_free(ctx);
 }
 
-/* The quarter car with clipped skyhook (c_min 300, c_max 3000, c_sky 2500) and spring k1 55000
- * plus k3: its reference row is the body's velocity. */
-static jn_mech *clipped_quarter(jn_ctx *ctx, double k3) {
-  jn_mech *m = NULL;
-  jn_law susp = {0}, tyre = {0};
-  assert_int_equal(jn_damper_law_from_name("clipped-skyhook", &susp.damper), JN_OK);
-  susp.k[1] = 55000, susp.k[3] = k3;
-  susp.p[0] = 300, susp.p[1] = 3000, susp.p[2] = 2500;
-  tyre.k[1] = 258000;
-  assert_int_equal(jn_mech_create(ctx, 2, &m), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m, 0, "x1", 592.25), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m, 1, "x2", 108.5), JN_OK);
-  const int c0[2] = {0, 1}, c1[1] = {0}, ct[1] = {1};
-  const double v0[2] = {1, -1}, v1[1] = {1}, vt[1] = {1};
-  const int nt[2] = {2, 1}, *co[2] = {c0, c1};
-  const double *cf[2] = {v0, v1};
-  assert_int_equal(jn_mech_add_element_rows(m, "suspension", 2, nt, co, cf, &susp), JN_OK);
-  assert_int_equal(jn_mech_add_element(m, "tyre", 1, ct, vt, &tyre), JN_OK);
-  return m;
-}
-
 /* Between the clips (branch 3: rebound, above c_min, below c_max; branch 4 the same in
  * compression) the damper gives c_sky x1': M x1'' = -k U - c x1', m x2'' = k U + c x1' - kt x2,
  * so lambda solves det [[M l^2 + c l + k, -k], [-(c l + k), m l^2 + k + kt]] = 0. */
@@ -397,7 +376,10 @@ static void test_clipped_between_clips(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   const double M = 592.25, m2 = 108.5, k = 55000, kt = 258000, c = 2500;
-  jn_mech *lin = clipped_quarter(ctx, 0.0), *cub = clipped_quarter(ctx, 5.5e6);
+  jn_mech *lin = tm_semiactive_quarter(ctx, "clipped-skyhook", 0, 0.0);
+  jn_mech *cub = tm_semiactive_quarter(ctx, "clipped-skyhook", 0, 5.5e6);
+  assert_non_null(lin);
+  assert_non_null(cub);
   for (int b = 3; b <= 4; b++)
     for (int j = 1; j <= 2; j++) {
       jn_nnm *n1 = make(ctx, lin, b, j, -1, 1), *n5 = make(ctx, lin, b, j, -1, 5);

@@ -17,30 +17,17 @@
 
 #include "jounce/jounce.h"
 #include "jounce/modes.h"
+#include "nnm_models.h"
 #include "testutil.h"
 
 static const double M = 592.25, MW = 108.5, KT = 258000.0, K = 55000.0;
 static const double CMIN = 300.0, CMAX = 3000.0, CREF = 2500.0;
 
 /* The quarter car with `law` on the suspension, its reference row the body (ref 0) or the
- * wheel (ref 1). */
+ * wheel (ref 1): tests/nnm_models.h, whose numbers are M, MW, K, KT and CMIN, CMAX, CREF. */
 static jn_mech *quarter(jn_ctx *ctx, const char *law_name, int ref) {
-  jn_mech *m = NULL;
-  jn_law susp = {0}, tyre = {0};
-  assert_int_equal(jn_damper_law_from_name(law_name, &susp.damper), JN_OK);
-  susp.k[1] = K;
-  susp.p[0] = CMIN, susp.p[1] = CMAX;
-  if (strncmp(law_name, "clipped", 7) == 0) susp.p[2] = CREF;
-  tyre.k[1] = KT;
-  assert_int_equal(jn_mech_create(ctx, 2, &m), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m, 0, "x1", M), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m, 1, "x2", MW), JN_OK);
-  const int c0[2] = {0, 1}, c1[1] = {ref}, ct[1] = {1};
-  const double v0[2] = {1, -1}, v1[1] = {1}, vt[1] = {1};
-  const int nt[2] = {2, 1}, *co[2] = {c0, c1};
-  const double *cf[2] = {v0, v1};
-  assert_int_equal(jn_mech_add_element_rows(m, "suspension", 2, nt, co, cf, &susp), JN_OK);
-  assert_int_equal(jn_mech_add_element(m, "tyre", 1, ct, vt, &tyre), JN_OK);
+  jn_mech *m = tm_semiactive_quarter(ctx, law_name, ref, 0.0);
+  assert_non_null(m);
   return m;
 }
 
