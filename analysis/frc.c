@@ -13,9 +13,11 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "analysis/frc_rom.h"
 #include "analysis/shoot.h"
 #include "core/lapack.h"
 #include "jounce/limits.h"
+#include "jounce/nnm.h"
 #include "jounce/road.h"
 #include "models/kernel.h"
 
@@ -174,6 +176,7 @@ typedef struct {
 struct jn_frc {
   jn_ctx *ctx;
   int N, count, cap, nbif, capbif;
+  int nmult; /* multipliers per point: N, or 2 for the reduced-order model */
   double *pts;
   bif *bifs;
   char stop[256];
@@ -225,8 +228,9 @@ const double *jn_frc_peak_to_peak(const jn_frc *c, int i) {
 const double *jn_frc_y0(const jn_frc *c, int i) {
   return in_range(c, i) ? point(c, i) + P_HEAD + c->N : NULL;
 }
+int jn_frc_n_multipliers(const jn_frc *c) { return c ? c->nmult : 0; }
 void jn_frc_multiplier(const jn_frc *c, int i, int k, double *re, double *im) {
-  int ok = in_range(c, i) && k >= 0 && k < c->N;
+  int ok = in_range(c, i) && k >= 0 && k < c->nmult;
   *re = ok ? point(c, i)[P_HEAD + 2 * c->N + k] : NAN;
   *im = ok ? point(c, i)[P_HEAD + 3 * c->N + k] : NAN;
 }
@@ -244,12 +248,17 @@ int jn_frc_bifurcation(const jn_frc *c, int i, jn_bif_kind *kind, double *freque
 }
 const char *jn_frc_stop(const jn_frc *c) { return c ? c->stop : ""; }
 
+/* The continued problem: the full model's orbits (shot = the forced copy's automaton) or the
+ * reduced-order model's (shot = its two-state automaton, rom set, the full state lifted from
+ * its manifolds). N is the size of the shot state, Nf that of the full state. */
 typedef struct {
   jn_ctx *ctx;
   family F;
+  jn_from *rom;
+  const jn_system *shot;
   jn_shooter *sh;
   jn_frc_opts o;
-  int N;
+  int N, Nf;
   double base_amp, base_freq;
   double *sc; /* N + 1 scales of the unknowns */
 } cont;
@@ -326,8 +335,9 @@ static int tangent(cont *c, const double *Phi, const double *Rp, const double *o
  * trapezoidal rule, exact to high order on a periodic grid). */
 typedef struct {
   const jn_system_desc *d;
+  const jn_from *rom; /* the full state lifted from the ROM's (u, v); NULL: the state itself */
   int N, coord, started;
-  double t, *y, *dy, *yn, *dyn, *lo, *hi, sq;
+  double t, *y, *dy, *yn, *dyn, *lo, *hi, sq, *y0;
 } msr;
 
 static void hermite_extremes(double h, double q0, double q1, double d0, double d1, double *lo,
@@ -357,12 +367,18 @@ static void hermite_extremes(double h, double q0, double q1, double d0, double d
   }
 }
 
-static int on_measure(double t, const double *y, int branch, int kind, void *ud) {
+static int on_measure(double t, const double *w, int branch, int kind, void *ud) {
   (void)kind;
   msr *m = ud;
   int N = m->N;
-  memcpy(m->yn, y, (size_t)N * sizeof *m->yn);
-  if (m->d->flow(t, y, m->dyn, branch, m->d->user_data) != 0) return 1;
+  if (m->rom) {
+    if (jn_from_lift(m->rom, t, w, branch, m->yn, m->dyn) != 0) return 1;
+  } else {
+    memcpy(m->yn, w, (size_t)N * sizeof *m->yn);
+    if (m->d->flow(t, w, m->dyn, branch, m->d->user_data) != 0) return 1;
+  }
+  const double *y = m->yn; /* the full state */
+  if (!m->started) memcpy(m->y0, m->yn, (size_t)N * sizeof *m->y0);
   for (int i = 0; i < N; i++) {
     m->lo[i] = fmin(m->lo[i], y[i]);
     m->hi[i] = fmax(m->hi[i], y[i]);
@@ -381,13 +397,15 @@ static int on_measure(double t, const double *y, int branch, int kind, void *ud)
   return 0;
 }
 
-static int measure(cont *c, const double *u, double *ptp, double *amp) {
-  int N = c->N, status = set_param(c, u[N]);
+/* The measures and the full state at t = 0 (y0, Nf values) of the orbit from u. */
+static int measure(cont *c, const double *u, double *ptp, double *amp, double *y0) {
+  int N = c->Nf, status = set_param(c, u[c->N]);
   if (status != JN_OK) return status;
-  double T = period_at(c, u[N]);
+  double T = period_at(c, u[c->N]);
   double *w = jn_calloc(c->ctx, 6 * (size_t)N, sizeof *w);
   if (!w) return JN_ERR_NOMEM;
-  msr m = {jn_system_get_desc(c->F.sys),
+  msr m = {jn_system_get_desc(c->shot),
+           c->rom,
            N,
            c->o.coord,
            0,
@@ -398,7 +416,8 @@ static int measure(cont *c, const double *u, double *ptp, double *amp) {
            w + 3 * N,
            w + 4 * N,
            w + 5 * N,
-           0.0};
+           0.0,
+           y0};
   for (int i = 0; i < N; i++)
     m.lo[i] = INFINITY, m.hi[i] = -INFINITY;
   jn_sim_opts so;
@@ -410,7 +429,7 @@ static int measure(cont *c, const double *u, double *ptp, double *amp) {
   so.integrator = c->o.shoot.integrator;
   so.max_steps = c->o.shoot.max_steps;
   jn_sim *sim = NULL;
-  if ((status = jn_sim_create(c->ctx, c->F.sys, &so, &sim)) == JN_OK) {
+  if ((status = jn_sim_create(c->ctx, c->shot, &so, &sim)) == JN_OK) {
     jn_sim_set_output(sim, on_measure, &m);
     status = jn_sim_run(sim, u, NULL, NULL);
   }
@@ -425,7 +444,7 @@ static int measure(cont *c, const double *u, double *ptp, double *amp) {
 }
 
 static int push_point(jn_frc *f, cont *c, const double *u, const double *Phi) {
-  int N = c->N, status;
+  int N = c->Nf, status;
   if (f->count == f->cap) {
     int cap = f->cap ? 2 * f->cap : 64;
     double *p = jn_realloc(f->ctx, f->pts, (size_t)cap * (P_HEAD + 4 * (size_t)N) * sizeof *p);
@@ -435,13 +454,14 @@ static int push_point(jn_frc *f, cont *c, const double *u, const double *Phi) {
   }
   double *pt = point(f, f->count);
   double *ptp = pt + P_HEAD, *y0 = ptp + N, *re = y0 + N, *im = re + N;
-  if ((status = measure(c, u, ptp, &pt[2])) != JN_OK ||
-      (status = jn_floquet_multipliers(f->ctx, N, Phi, re, im)) != JN_OK)
+  for (int k = c->N; k < N; k++)
+    re[k] = im[k] = NAN;
+  if ((status = measure(c, u, ptp, &pt[2], y0)) != JN_OK ||
+      (status = jn_floquet_multipliers(f->ctx, c->N, Phi, re, im)) != JN_OK)
     return status;
-  memcpy(y0, u, (size_t)N * sizeof *y0);
   int fr = c->o.param == JN_FRC_FREQUENCY;
-  pt[0] = fr ? u[N] : c->base_freq;
-  pt[1] = fr ? c->base_amp : u[N];
+  pt[0] = fr ? u[c->N] : c->base_freq;
+  pt[1] = fr ? c->base_amp : u[c->N];
   pt[3] = hypot(re[0], im[0]);
   pt[4] = pt[3] < 1.0 - JN_FRC_FLOQUET_TOL;
   f->count++;
@@ -465,7 +485,7 @@ static int push_bif(jn_frc *f, jn_bif_kind kind, double freq, double famp, doubl
 static void classes(const jn_frc *f, int i, int *cnt, double *big) {
   for (int k = 0; k < 3; k++)
     cnt[k] = 0, big[k] = 0.0;
-  for (int k = 0; k < f->N; k++) {
+  for (int k = 0; k < f->nmult; k++) {
     double re, im;
     jn_frc_multiplier(f, i, k, &re, &im);
     int cl = im != 0.0 ? 2 : re > 0 ? 0 : 1;
@@ -517,17 +537,23 @@ static int detect(jn_frc *f, const cont *c, const double *tau0, const double *ta
   return JN_OK;
 }
 
-/* The first orbit at p = from: Newton from the linearised twin's response; where that does
- * not converge, from the state after 50 forcing periods of the motion. */
-static int first_orbit(cont *c, double *u, double *Phi) {
-  int N = c->N, iters, status;
-  double *re = jn_calloc(c->ctx, 2 * (size_t)N, sizeof *re);
+/* The first orbit at p = from: Newton from `seed` when given, else from the linearised
+ * twin's response (for the ROM its share in the mode); where that does not converge, from the
+ * state after 50 forcing periods of the motion. */
+static int first_orbit(cont *c, const double *seed, double *u, double *Phi) {
+  int N = c->N, Nf = c->Nf, iters, status;
+  double *re = jn_calloc(c->ctx, 2 * (size_t)Nf, sizeof *re);
   if (!re) return JN_ERR_NOMEM;
-  double *im = re + N;
+  double *im = re + Nf;
   if ((status = set_param(c, u[N])) != JN_OK) goto cleanup;
-  if (jn_frc_linear(c->ctx, c->F.m, &c->F.f, re, im) == JN_OK)
-    for (int i = 0; i < N; i++)
-      u[i] = im[i];
+  if (seed)
+    memcpy(u, seed, (size_t)N * sizeof *u);
+  else if (jn_frc_linear(c->ctx, c->F.m, &c->F.f, re, im) == JN_OK) {
+    if (!c->rom)
+      memcpy(u, im, (size_t)N * sizeof *u);
+    else if (jn_from_project(c->rom, im, u) != JN_OK)
+      u[0] = u[1] = 0.0;
+  }
   double T = period_at(c, u[N]);
   if (jn_shooter_newton(c->sh, 0.0, T, u, Phi, &iters) == JN_OK) goto cleanup;
   if ((status = jn_shooter_map(c->sh, 0.0, 50 * T, u, u, NULL)) != JN_OK) goto cleanup;
@@ -605,7 +631,7 @@ static int fold_point(cont *c, const double *u, const double *tau, double h, dou
   *p = *amp = NAN;
   double *w = jn_calloc(c->ctx,
                         2 * (size_t)L + NN + (size_t)N + (size_t)L * L +
-                            (4 * (size_t)L + (size_t)L * L + 3 * (size_t)L) + (size_t)N,
+                            (4 * (size_t)L + (size_t)L * L + 3 * (size_t)L) + 2 * (size_t)c->Nf,
                         sizeof *w);
   if (!w) return JN_ERR_NOMEM;
   double *uf = w, *tf = uf + L, *Phi = tf + L, *Rp = Phi + NN, *M = Rp + N, *cw = M + (size_t)L * L;
@@ -630,7 +656,7 @@ static int fold_point(cont *c, const double *u, const double *tau, double h, dou
       side = 1;
     }
   }
-  if ((status = measure(c, uf, ptp, amp)) != JN_OK) goto cleanup;
+  if ((status = measure(c, uf, ptp, amp, ptp + c->Nf)) != JN_OK) goto cleanup;
   *p = uf[N];
 
 cleanup:
@@ -639,9 +665,18 @@ cleanup:
   return status == JN_ERR_NOMEM ? status : JN_OK;
 }
 
-int jn_frc_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_frc_opts *o,
-                  jn_frc **out) {
-  int status, N = 2 * jn_mech_ndof(m), L = N + 1;
+void jn_frc_rom_opts_default(jn_frc_rom_opts *r) {
+  r->nnm = 1;
+  r->master = -1;
+  r->order = JN_NNM_DEFAULT_ORDER;
+}
+
+/* The curve of the full model (ro NULL) or of the ROM, from the orbit Newton reaches from
+ * `seed` (NULL: from the linear response) and, where `dir` is given, first along that state
+ * direction at a fixed parameter (a branch switch). */
+static int run(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_frc_opts *o,
+               const jn_frc_rom_opts *ro, const double *seed, const double *dir_in, jn_frc **out) {
+  int status, Nf = 2 * jn_mech_ndof(m), N = ro ? 2 : Nf, L = N + 1;
   size_t NN = (size_t)N * (size_t)N;
   cont c = {0};
   jn_frc *f = NULL;
@@ -651,6 +686,7 @@ int jn_frc_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_
   c.ctx = ctx;
   c.o = *o;
   c.N = N;
+  c.Nf = Nf;
   c.base_amp = fo->amplitude;
   c.base_freq = fo->frequency;
   jn_forcing start = *fo;
@@ -659,11 +695,19 @@ int jn_frc_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_
   else
     start.amplitude = o->from;
   if ((status = family_create(ctx, m, &start, &c.F)) != JN_OK) goto cleanup;
-  if ((status = jn_shooter_create(ctx, c.F.sys, &o->shoot, &c.sh)) != JN_OK) goto cleanup;
+  c.shot = c.F.sys;
+  if (ro) {
+    if ((status = jn_from_create(ctx, c.F.m, c.F.sys, ro->nnm, ro->master, ro->order, &c.rom)) !=
+        JN_OK)
+      goto cleanup;
+    c.shot = jn_from_system(c.rom);
+  }
+  if ((status = jn_shooter_create(ctx, c.shot, &o->shoot, &c.sh)) != JN_OK) goto cleanup;
   status = JN_ERR_NOMEM;
   if (!(f = jn_calloc(ctx, 1, sizeof *f))) goto cleanup;
   f->ctx = ctx;
-  f->N = N;
+  f->N = Nf;
+  f->nmult = N;
   /* u, un, tau, tau1, sc, Phi, Rp, M, and correct()'s and linearise()'s scratch */
   size_t nw = 6 * (size_t)L + NN + (size_t)N + (size_t)L * L + 4 * (size_t)L + (size_t)L * L +
               3 * (size_t)L;
@@ -672,18 +716,19 @@ int jn_frc_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_
   double *M = Rp + N, *cw = M + (size_t)L * L;
   c.sc = cw + 4 * (size_t)L + (size_t)L * L + 3 * (size_t)L;
   u[N] = o->from;
-  if ((status = first_orbit(&c, u, Phi)) != JN_OK) {
+  if ((status = first_orbit(&c, seed, u, Phi)) != JN_OK) {
     snprintf(f->stop, sizeof f->stop, "no periodic orbit found at the start: %s",
              jn_ctx_errmsg(ctx));
     status = JN_OK;
     goto cleanup;
   }
   if ((status = push_point(f, &c, u, Phi)) != JN_OK) goto cleanup;
-  /* scales: half the peak-to-peak of the positions and of the velocities at the start */
+  /* scales: half the peak-to-peak of the full state's positions and of its velocities at the
+   * start (the ROM's (u, v) is a position and a velocity too) */
   double lx = 0.0, lv = 0.0;
-  for (int i = 0; i < N; i++) {
+  for (int i = 0; i < Nf; i++) {
     double a = 0.5 * jn_frc_peak_to_peak(f, 0)[i];
-    if (i < N / 2)
+    if (i < Nf / 2)
       lx = fmax(lx, a);
     else
       lv = fmax(lv, a);
@@ -694,11 +739,27 @@ int jn_frc_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_
     c.sc[i] = i < N / 2 ? lx : lv;
   c.sc[N] = fabs(o->to - o->from);
   double dir = o->to > o->from ? 1.0 : -1.0;
+  const double *along = dir_in;
   double *Rtmp = un; /* the tangent needs dR/dp at the start */
   if ((status = linearise(&c, u, Rtmp, Phi, Rp, cw)) != JN_OK) goto cleanup;
   memset(tau1, 0, (size_t)L * sizeof *tau1);
   tau1[N] = dir;
-  if ((status = tangent(&c, Phi, Rp, tau1, tau, M)) != JN_OK) goto cleanup;
+  if (along) {
+    /* a branch switch: the new branch leaves along `along` with the parameter held */
+    double nrm = 0.0;
+    for (int i = 0; i < N; i++) {
+      tau[i] = along[i] / c.sc[i];
+      nrm += tau[i] * tau[i];
+    }
+    if (!(nrm > 0)) {
+      status = jn_fail(ctx, JN_ERR_INPUT, "frc: the start direction is zero");
+      goto cleanup;
+    }
+    for (int i = 0; i < N; i++)
+      tau[i] /= sqrt(nrm);
+    tau[N] = 0.0;
+  } else if ((status = tangent(&c, Phi, Rp, tau1, tau, M)) != JN_OK)
+    goto cleanup;
   double h = 0.25 * o->ds_max, hmin = 1e-7;
   while (f->count < o->max_points) {
     int iters = 0;
@@ -763,6 +824,7 @@ int jn_frc_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_
 cleanup:
   jn_dealloc(ctx, w);
   jn_shooter_free(c.sh);
+  jn_from_free(c.rom);
   family_free(&c.F);
   if (status != JN_OK) {
     jn_frc_free(f);
@@ -770,4 +832,23 @@ cleanup:
   }
   *out = f;
   return JN_OK;
+}
+
+int jn_frc_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f, const jn_frc_opts *o,
+                  jn_frc **out) {
+  return run(ctx, m, f, o, NULL, NULL, NULL, out);
+}
+
+int jn_frc_create_from(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f, const jn_frc_opts *o,
+                       const double *y0, const double *dir, jn_frc **out) {
+  *out = NULL;
+  if (!y0) return jn_fail(ctx, JN_ERR_INPUT, "frc: the start needs a state");
+  return run(ctx, m, f, o, NULL, y0, dir, out);
+}
+
+int jn_frc_rom_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f, const jn_frc_opts *o,
+                      const jn_frc_rom_opts *r, jn_frc **out) {
+  jn_frc_rom_opts d;
+  if (!r) jn_frc_rom_opts_default(&d);
+  return run(ctx, m, f, o, r ? r : &d, NULL, NULL, out);
 }

@@ -13,6 +13,8 @@
 #include "cli/modes_cli.h"
 #include "cli/road_cli.h"
 #include "jounce/frc.h"
+#include "jounce/limits.h"
+#include "jounce/nnm.h"
 #include "jounce/skeleton.h"
 
 static const char frc_help[] =
@@ -39,7 +41,10 @@ static const char frc_help[] =
     "  --coord NAME        the state measured (default: the first coordinate)\n"
     "  --measure M         ptp (peak-to-peak, default) or rms of that state\n"
     "  --method M          shooting (default) | linear (the linearised twin, exact) | rom\n"
-    "                      (not yet)\n"
+    "                      (the forced single-mode ROM on the branch manifolds, drawn and\n"
+    "                      written beside the shooting curve, its error against it printed)\n"
+    "  --nnm J --order K   with --method rom: the mode (default 1) and the manifolds' series\n"
+    "                      order (default 7)\n"
     "  --points N          linear: frequencies on the grid (default 400); shooting: at most N\n"
     "                      points on the curve (default 3000)\n"
     "  --ds-max S          shooting: largest continuation step, scaled (default 0.2)\n"
@@ -48,8 +53,9 @@ static const char frc_help[] =
     "                      of simulate's, for the state and its variational equations\n"
     "  --rtol R --atol A   integration tolerances (default 1e-10, 1e-12)\n"
     "  --out FILE          CSV frequency_hz,forcing_amplitude,amplitude,stable,floquet_max,\n"
-    "                      bifurcation,ptp_<state>...,y0_<state>... (SI; y0 = the orbit at\n"
-    "                      t = 0); '-' for stdout (the summary then goes to stderr)\n"
+    "                      bifurcation,ptp_<state>...,y0_<state>...,method (SI; y0 = the orbit\n"
+    "                      at t = 0; method shooting, linear or rom); '-' for stdout (the\n"
+    "                      summary then goes to stderr)\n"
     "  --json [FILE]       the curve and its bifurcations as JSON, on stdout or into FILE\n"
     "  --plot FILE         amplitude against the parameter, stable solid, unstable dashed,\n"
     "                      bifurcations marked (svg, png, pdf; script kept as FILE.gp)\n"
@@ -61,7 +67,7 @@ typedef struct {
   cli_common c; /* --model --set, --integrator --rtol --atol, --out --plot --json */
   const char *road, *force, *freq, *amp, *coord, *measure, *method, *speed_text;
   double speed, ds_max;
-  int period, points, backbone, backbone_given;
+  int period, points, backbone, backbone_given, nnm, order, rom_given;
   char data[4200]; /* --plot's data when there is no --out */
 } frc_args;
 
@@ -77,7 +83,9 @@ enum {
   OPT_METHOD,
   OPT_POINTS,
   OPT_DS,
-  OPT_BACKBONE
+  OPT_BACKBONE,
+  OPT_NNM,
+  OPT_ORDER
 };
 
 static const struct option own_options[] = {{"road", required_argument, 0, OPT_ROAD},
@@ -92,6 +100,8 @@ static const struct option own_options[] = {{"road", required_argument, 0, OPT_R
                                             {"points", required_argument, 0, OPT_POINTS},
                                             {"ds-max", required_argument, 0, OPT_DS},
                                             {"backbone", required_argument, 0, OPT_BACKBONE},
+                                            {"nnm", required_argument, 0, OPT_NNM},
+                                            {"order", required_argument, 0, OPT_ORDER},
                                             {0, 0, 0, 0}};
 
 static int once(const char **slot, const char *opt, const char *arg) {
@@ -118,6 +128,10 @@ static int own_option(void *args, int code, const char *arg) {
   case OPT_METHOD: a->method = arg; return EXIT_OK;
   case OPT_POINTS: return cli_int_opt("--points", arg, 2, 1000000, &a->points);
   case OPT_DS: return cli_number("--ds-max", arg, 1e-6, 10, &a->ds_max);
+  case OPT_NNM: a->rom_given = 1; return cli_int_opt("--nnm", arg, 1, 1000, &a->nnm);
+  case OPT_ORDER:
+    a->rom_given = 1;
+    return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->order);
   default: a->backbone_given = 1; return cli_int_opt("--backbone", arg, 0, 1000, &a->backbone);
   }
 }
@@ -135,10 +149,8 @@ static int check(void *args) {
   if (a->method && strcmp(a->method, "shooting") && strcmp(a->method, "linear") &&
       strcmp(a->method, "rom"))
     return cli_usage_error("frc", "--method %s: allowed shooting, linear, rom", a->method);
-  if (a->method && strcmp(a->method, "rom") == 0)
-    return cli_usage_error("frc",
-                           "--method rom: not yet (the forced reduced-order model on the branch "
-                           "manifolds is not built); use shooting or linear");
+  int rom = a->method && strcmp(a->method, "rom") == 0;
+  if (a->rom_given && !rom) return cli_usage_error("frc", "--nnm and --order need --method rom");
   if (a->backbone_given && !c->plot) return cli_usage_error("frc", "--backbone needs --plot FILE");
   const char *data = c->out;
   int rc = cli_plot_with_data("frc", c->plot, &data, a->data, sizeof a->data);
@@ -185,25 +197,34 @@ typedef struct {
   int n; /* points */
   double *freq, *famp, *amp, *fmax;
   int *stable;
-  const jn_frc *curve; /* shooting; NULL for linear (then ptp in lin_ptp) */
+  const jn_frc *curve; /* shooting or rom; NULL for linear (then ptp in lin_ptp) */
   double *lin_ptp;
+  const char *method; /* the CSV's and JSON's method field */
 } table;
 
 static void table_free(table *t) {
   free(t->freq);
+  free(t->stable);
   free(t->lin_ptp);
+}
+
+static int table_alloc(jn_ctx *ctx, int n, table *t) {
+  t->n = n;
+  t->freq = calloc((size_t)(n > 0 ? n : 1) * 4, sizeof *t->freq);
+  t->stable = calloc((size_t)(n > 0 ? n : 1), sizeof *t->stable);
+  if (!t->freq || !t->stable) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  t->famp = t->freq + n, t->amp = t->famp + n, t->fmax = t->amp + n;
+  return JN_OK;
 }
 
 /* The linear twin's response on a grid of the parameter. */
 static int linear_table(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f0, int by_freq, double x0,
                         double x1, int points, int coord, int rms, int N, table *t) {
-  int status = JN_OK;
-  t->n = points;
-  t->freq = calloc((size_t)points * 4, sizeof *t->freq);
-  t->stable = calloc((size_t)points, sizeof *t->stable);
+  int status = table_alloc(ctx, points, t);
+  t->method = "linear";
+  if (status != JN_OK) return status;
   t->lin_ptp = calloc((size_t)points * (size_t)(3 * N), sizeof *t->lin_ptp);
-  if (!t->freq || !t->stable || !t->lin_ptp) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-  t->famp = t->freq + points, t->amp = t->famp + points, t->fmax = t->amp + points;
+  if (!t->lin_ptp) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
   for (int i = 0; i < points && status == JN_OK; i++) {
     jn_forcing f = *f0;
     double x = x0 + (x1 - x0) * i / (points - 1);
@@ -224,6 +245,21 @@ static int linear_table(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f0, int
   return status;
 }
 
+/* A continued curve (shooting or rom) as a table. */
+static int curve_table(jn_ctx *ctx, const jn_frc *curve, const char *method, table *t) {
+  int status = table_alloc(ctx, jn_frc_n_points(curve), t);
+  t->curve = curve;
+  t->method = method;
+  for (int i = 0; status == JN_OK && i < t->n; i++) {
+    t->freq[i] = jn_frc_frequency(curve, i);
+    t->famp[i] = jn_frc_forcing_amplitude(curve, i);
+    t->amp[i] = jn_frc_amplitude(curve, i);
+    t->fmax[i] = jn_frc_floquet_max(curve, i);
+    t->stable[i] = jn_frc_stable(curve, i);
+  }
+  return status;
+}
+
 static const double *row_ptp(const table *t, int i, int N) {
   return t->curve ? jn_frc_peak_to_peak(t->curve, i) : t->lin_ptp + (size_t)i * 3 * N + 2 * N;
 }
@@ -238,39 +274,75 @@ static const char *bif_at(const jn_frc *c, int i) {
   return "";
 }
 
-static void write_csv(FILE *f, const table *t, const jn_system_desc *d) {
+/* Every table's rows under one header (the tables are all curves, or one linear grid). */
+static void write_csv(FILE *f, const table *ts, int nt, const jn_system_desc *d) {
   int N = d->n;
   fprintf(f, "frequency_hz,forcing_amplitude,amplitude,stable,floquet_max,bifurcation");
   for (int k = 0; k < N; k++)
     fprintf(f, ",ptp_%s", d->names[k]);
-  if (t->curve)
+  if (ts[0].curve)
     for (int k = 0; k < N; k++)
       fprintf(f, ",y0_%s", d->names[k]);
-  fprintf(f, "\n");
-  for (int i = 0; i < t->n; i++) {
-    fprintf(f, "%.17g,%.17g,%.17g,%d,%.10g,%s", t->freq[i], t->famp[i], t->amp[i], t->stable[i],
-            t->fmax[i], bif_at(t->curve, i));
-    const double *ptp = row_ptp(t, i, N);
-    for (int k = 0; k < N; k++)
-      fprintf(f, ",%.17g", ptp[k]);
-    for (int k = 0; t->curve && k < N; k++)
-      fprintf(f, ",%.17g", jn_frc_y0(t->curve, i)[k]);
-    fprintf(f, "\n");
+  fprintf(f, ",method\n");
+  for (int c = 0; c < nt; c++) {
+    const table *t = &ts[c];
+    for (int i = 0; i < t->n; i++) {
+      fprintf(f, "%.17g,%.17g,%.17g,%d,%.10g,%s", t->freq[i], t->famp[i], t->amp[i], t->stable[i],
+              t->fmax[i], bif_at(t->curve, i));
+      const double *ptp = row_ptp(t, i, N);
+      for (int k = 0; k < N; k++)
+        fprintf(f, ",%.17g", ptp[k]);
+      for (int k = 0; t->curve && k < N; k++)
+        fprintf(f, ",%.17g", jn_frc_y0(t->curve, i)[k]);
+      fprintf(f, ",%s\n", t->method);
+    }
   }
 }
 
-static cJSON *json_of(const frc_args *a, const table *t, const char *coord, int by_freq) {
-  cJSON *root = cJSON_CreateObject(), *pts = cJSON_CreateArray(), *bifs = cJSON_CreateArray();
-  cJSON_AddStringToObject(root, "model", a->c.m.model);
-  cJSON_AddStringToObject(root, "method", a->method ? a->method : "shooting");
-  cJSON_AddStringToObject(root, "forcing", a->road ? "road" : "force");
-  cJSON_AddStringToObject(root, "parameter", by_freq ? "frequency" : "amplitude");
-  cJSON_AddStringToObject(root, "coordinate", coord);
-  cJSON_AddStringToObject(root, "measure", a->measure ? a->measure : "ptp");
-  cJSON_AddNumberToObject(root, "period", a->period ? a->period : 1);
-  cJSON_AddStringToObject(root, "stop", t->curve ? jn_frc_stop(t->curve) : "");
+/* The ROM's error against the shooting curve: at every ROM point inside the shooting curve's
+ * range, the amplitude of the nearest shooting branch at that parameter (linear between its
+ * points; every segment spanning it is a branch there, so folds are fine) and the relative
+ * difference; the worst and where; and the peaks' amplitudes and parameters. */
+typedef struct {
+  double worst, at, peak_rom, peak_shoot, at_rom, at_shoot;
+  int compared;
+} rom_error;
+
+static int peak_of(const table *t) {
+  int k = 0;
+  for (int i = 1; i < t->n; i++)
+    if (t->amp[i] > t->amp[k]) k = i;
+  return k;
+}
+
+static rom_error compare(const table *sh, const table *rom, int by_freq) {
+  rom_error e = {0.0, NAN, NAN, NAN, NAN, NAN, 0};
+  const double *xs = by_freq ? sh->freq : sh->famp, *xr = by_freq ? rom->freq : rom->famp;
+  for (int i = 0; i < rom->n; i++) {
+    double best = INFINITY;
+    for (int j = 0; j + 1 < sh->n; j++) {
+      double a = xs[j], b = xs[j + 1];
+      if (!((xr[i] - a) * (xr[i] - b) <= 0) || a == b) continue;
+      double s = (xr[i] - a) / (b - a), A = sh->amp[j] + s * (sh->amp[j + 1] - sh->amp[j]);
+      double rel = fabs(rom->amp[i] - A) / fabs(A);
+      if (rel < best) best = rel;
+    }
+    if (!isfinite(best)) continue;
+    e.compared++;
+    if (best > e.worst) e.worst = best, e.at = xr[i];
+  }
+  if (sh->n > 0 && rom->n > 0) {
+    int ps = peak_of(sh), pr = peak_of(rom);
+    e.peak_shoot = sh->amp[ps], e.at_shoot = xs[ps];
+    e.peak_rom = rom->amp[pr], e.at_rom = xr[pr];
+  }
+  return e;
+}
+
+static void json_table(cJSON *pts, cJSON *bifs, const table *t) {
   for (int i = 0; i < t->n; i++) {
     cJSON *p = cJSON_CreateObject();
+    cJSON_AddStringToObject(p, "method", t->method);
     cJSON_AddNumberToObject(p, "frequency_hz", t->freq[i]);
     cJSON_AddNumberToObject(p, "forcing_amplitude", t->famp[i]);
     cJSON_AddNumberToObject(p, "amplitude", t->amp[i]);
@@ -284,6 +356,7 @@ static cJSON *json_of(const frc_args *a, const table *t, const char *coord, int 
     int after;
     jn_frc_bifurcation(t->curve, k, &kind, &fr, &fa, &am, &after);
     cJSON *b = cJSON_CreateObject();
+    cJSON_AddStringToObject(b, "method", t->method);
     cJSON_AddStringToObject(b, "kind", jn_bif_name(kind));
     cJSON_AddNumberToObject(b, "frequency_hz", fr);
     cJSON_AddNumberToObject(b, "forcing_amplitude", fa);
@@ -291,15 +364,60 @@ static cJSON *json_of(const frc_args *a, const table *t, const char *coord, int 
     cJSON_AddNumberToObject(b, "after_point", after);
     cJSON_AddItemToArray(bifs, b);
   }
+}
+
+static cJSON *json_of(const frc_args *a, const table *ts, int nt, const rom_error *e,
+                      const char *coord, int by_freq) {
+  cJSON *root = cJSON_CreateObject(), *pts = cJSON_CreateArray(), *bifs = cJSON_CreateArray();
+  cJSON_AddStringToObject(root, "model", a->c.m.model);
+  cJSON_AddStringToObject(root, "method", a->method ? a->method : "shooting");
+  cJSON_AddStringToObject(root, "forcing", a->road ? "road" : "force");
+  cJSON_AddStringToObject(root, "parameter", by_freq ? "frequency" : "amplitude");
+  cJSON_AddStringToObject(root, "coordinate", coord);
+  cJSON_AddStringToObject(root, "measure", a->measure ? a->measure : "ptp");
+  cJSON_AddNumberToObject(root, "period", a->period ? a->period : 1);
+  cJSON_AddStringToObject(root, "stop", ts[0].curve ? jn_frc_stop(ts[0].curve) : "");
+  if (e) {
+    cJSON *r = cJSON_CreateObject();
+    cJSON_AddStringToObject(r, "stop", jn_frc_stop(ts[1].curve));
+    cJSON_AddNumberToObject(r, "nnm", a->nnm);
+    cJSON_AddNumberToObject(r, "order", a->order);
+    cJSON_AddNumberToObject(r, "points_compared", e->compared);
+    if (e->compared) {
+      cJSON_AddNumberToObject(r, "worst_relative_error", e->worst);
+      cJSON_AddNumberToObject(r, "worst_at", e->at);
+    }
+    cJSON_AddItemToObject(root, "rom", r);
+  }
+  for (int c = 0; c < nt; c++)
+    json_table(pts, bifs, &ts[c]);
   cJSON_AddItemToObject(root, "points", pts);
   cJSON_AddItemToObject(root, "bifurcations", bifs);
   return root;
 }
 
-/* Amplitude against the parameter: stable solid, unstable dashed, bifurcations as points and
- * the backbone (frequency against amplitude of the measured coordinate) over it. */
-static int draw(jn_ctx *ctx, const frc_args *a, const jn_model *model, const table *t,
-                const jn_skeleton *bb, const char *csv, const char *coord, int cidx, int by_freq) {
+/* One curve of the CSV (its rows picked by the method column K), stable solid, unstable
+ * dashed. */
+static int draw_curve(jn_ctx *ctx, FILE *g, const frc_args *a, const char *csv, int xc, int K,
+                      double scale, const char *method, const char *colour, const char *label) {
+  int status = JN_OK;
+  for (int st = 1; st >= 0 && status == JN_OK; st--) {
+    status = cli_gp_data(ctx, g, a->c.plot, csv);
+    fprintf(g,
+            " skip 1 using %d:(strcol(%d) eq '%s' && $4 == %d ? $3 * %.17g : NaN) with lines lw 2 "
+            "%s lc rgb '%s' title '%s%s'%s",
+            xc, K, method, st, scale, st ? "" : "dt 2", colour, label, st ? "stable" : "unstable",
+            st ? ", \\\n     " : "");
+  }
+  return status;
+}
+
+/* Amplitude against the parameter: stable solid, unstable dashed (the ROM's beside the
+ * shooting curve), bifurcations as points and the backbone (frequency against amplitude of the
+ * measured coordinate) over it. */
+static int draw(jn_ctx *ctx, const frc_args *a, const jn_model *model, const table *ts, int nt,
+                const jn_skeleton *bb, const char *csv, const char *coord, int cidx, int by_freq,
+                int N) {
   char *body = NULL;
   size_t len = 0;
   int status = JN_OK;
@@ -317,17 +435,19 @@ static int draw(jn_ctx *ctx, const frc_args *a, const jn_model *model, const tab
   fprintf(g, "\nset ylabel ");
   cli_gp_text(g, yl);
   fprintf(g, "\nset xlabel '%s'\n", by_freq ? "forcing frequency [Hz]" : "forcing amplitude");
-  int nb = t->curve ? jn_frc_n_bifurcations(t->curve) : 0;
-  if (nb > 0) {
-    fprintf(g, "$bif << EOD\n");
-    for (int k = 0; k < nb; k++) {
+  int nb = 0;
+  for (int c = 0; c < nt; c++) {
+    int n = ts[c].curve ? jn_frc_n_bifurcations(ts[c].curve) : 0;
+    if (n > 0 && nb == 0) fprintf(g, "$bif << EOD\n");
+    for (int k = 0; k < n; k++) {
       jn_bif_kind kind;
       double fr, fa, am;
-      jn_frc_bifurcation(t->curve, k, &kind, &fr, &fa, &am, NULL);
+      jn_frc_bifurcation(ts[c].curve, k, &kind, &fr, &fa, &am, NULL);
       fprintf(g, "%.10g,%.10g,%d\n", by_freq ? fr : fa, am * scale, (int)kind);
     }
-    fprintf(g, "EOD\n");
+    nb += n;
   }
+  if (nb > 0) fprintf(g, "EOD\n");
   int nbb = bb && by_freq ? jn_skeleton_n_points(bb) : 0;
   if (nbb > 0) {
     fprintf(g, "$backbone << EOD\n");
@@ -337,18 +457,15 @@ static int draw(jn_ctx *ctx, const frc_args *a, const jn_model *model, const tab
               jn_skeleton_amps(bb, i)[cidx] * scale * (rms ? 1 / sqrt(2.0) : 2.0));
     fprintf(g, "EOD\n");
   }
-  int xc = by_freq ? 1 : 2;
+  int xc = by_freq ? 1 : 2, K = 7 + N + (ts[0].curve ? N : 0);
   fprintf(g, "plot ");
-  status = cli_gp_data(ctx, g, a->c.plot, csv);
-  fprintf(g,
-          " skip 1 using %d:($4 == 1 ? $3 * %.17g : NaN) with lines lw 2 lc rgb '#1f4e9c' "
-          "title 'stable', \\\n     ",
-          xc, scale);
-  if (status == JN_OK) status = cli_gp_data(ctx, g, a->c.plot, csv);
-  fprintf(g,
-          " skip 1 using %d:($4 == 0 ? $3 * %.17g : NaN) with lines lw 2 dt 2 lc rgb '#d62728' "
-          "title 'unstable'",
-          xc, scale);
+  status = draw_curve(ctx, g, a, csv, xc, K, scale, ts[0].method, "#1f4e9c", "");
+  if (nt > 1 && status == JN_OK) {
+    char label[80];
+    snprintf(label, sizeof label, "rom (NNM %d), ", a->nnm);
+    fprintf(g, ", \\\n     ");
+    status = draw_curve(ctx, g, a, csv, xc, K, scale, ts[1].method, "#ff7f0e", label);
+  }
   if (nb > 0)
     fprintf(g, ", \\\n     $bif using 1:2 with points pt 7 ps 1.3 lc rgb 'black' title "
                "'bifurcations'");
@@ -363,14 +480,11 @@ static int draw(jn_ctx *ctx, const frc_args *a, const jn_model *model, const tab
 }
 
 static void summary(FILE *r, const frc_args *a, const table *t, const char *coord) {
-  int ipk = 0;
-  for (int i = 1; i < t->n; i++)
-    if (t->amp[i] > t->amp[ipk]) ipk = i;
-  int unstable = 0;
+  int ipk = peak_of(t), unstable = 0;
   for (int i = 0; i < t->n; i++)
     unstable += !t->stable[i];
   fprintf(r, "%s, %s: %d points, %d unstable; %s of %s peaks at %.6g (f %.6g Hz)\n", a->c.m.model,
-          a->method ? a->method : "shooting", t->n, unstable,
+          t->method, t->n, unstable,
           a->measure && !strcmp(a->measure, "rms") ? "RMS" : "peak-to-peak", coord,
           t->n ? t->amp[ipk] : NAN, t->n ? t->freq[ipk] : NAN);
   for (int k = 0; t->curve && k < jn_frc_n_bifurcations(t->curve); k++) {
@@ -383,14 +497,28 @@ static void summary(FILE *r, const frc_args *a, const table *t, const char *coor
   if (t->curve && jn_frc_stop(t->curve)[0]) fprintf(r, "  stopped: %s\n", jn_frc_stop(t->curve));
 }
 
+static void summary_rom(FILE *r, const rom_error *e, int by_freq) {
+  const char *x = by_freq ? "f" : "forcing amplitude", *u = by_freq ? " Hz" : "";
+  if (e->compared == 0) {
+    fprintf(r, "  rom against shooting: no rom point inside the shooting curve's range\n");
+    return;
+  }
+  fprintf(r,
+          "  rom against shooting: worst amplitude error %.3g (relative, at %s %.6g%s, %d points); "
+          "peak %.6g at %.6g%s against %.6g at %.6g%s (%.3g relative)\n",
+          e->worst, x, e->at, u, e->compared, e->peak_rom, e->at_rom, u, e->peak_shoot, e->at_shoot,
+          u, e->peak_rom / e->peak_shoot - 1);
+}
+
 static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
   frc_args *ap = args, a = *ap;
-  int status = JN_OK;
+  int status = JN_OK, nt = 1;
   jn_system *sys = NULL;
-  jn_frc *curve = NULL;
+  jn_frc *curve = NULL, *rcurve = NULL;
   jn_skeleton *bb = NULL;
   cli_out *out = NULL;
-  table t = {0};
+  table t[2] = {{0}, {0}};
+  rom_error err;
   const jn_mech *m = jn_model_mech(model);
   if ((status = jn_mech_system(ctx, m, 0, &sys))) goto cleanup;
   const jn_system_desc *d = jn_system_get_desc(sys);
@@ -436,9 +564,10 @@ static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
   f.frequency = f0;
   f.amplitude = a0;
   int rms = a.measure && !strcmp(a.measure, "rms");
+  int rom = a.method && strcmp(a.method, "rom") == 0;
   if (a.method && strcmp(a.method, "linear") == 0) {
     if ((status = linear_table(ctx, m, &f, by_freq, by_freq ? f0 : a0, by_freq ? f1 : a1,
-                               a.points ? a.points : 400, coord, rms, d->n, &t)))
+                               a.points ? a.points : 400, coord, rms, d->n, &t[0])))
       goto cleanup;
   } else {
     jn_frc_opts o;
@@ -456,34 +585,32 @@ static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
     /* auto would hand the augmented system to BDF with its approximate Jacobian: the
      * variational equations are not stiff where the model is not, so DOP853 unless asked */
     if (a.c.sim.integrator != JN_INT_AUTO) o.shoot.integrator = a.c.sim.integrator;
-    if ((status = jn_frc_create(ctx, m, &f, &o, &curve))) goto cleanup;
-    t.curve = curve;
-    t.n = jn_frc_n_points(curve);
-    t.freq = calloc((size_t)(t.n > 0 ? t.n : 1) * 4, sizeof *t.freq);
-    t.stable = calloc((size_t)(t.n > 0 ? t.n : 1), sizeof *t.stable);
-    if (!t.freq || !t.stable) {
-      status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-      goto cleanup;
+    if (rom) {
+      /* the ROM first: a model it refuses is refused before the long shooting run */
+      jn_frc_rom_opts ro = {a.nnm, -1, a.order};
+      if ((status = jn_frc_rom_create(ctx, m, &f, &o, &ro, &rcurve))) goto cleanup;
     }
-    t.famp = t.freq + t.n, t.amp = t.famp + t.n, t.fmax = t.amp + t.n;
-    for (int i = 0; i < t.n; i++) {
-      t.freq[i] = jn_frc_frequency(curve, i);
-      t.famp[i] = jn_frc_forcing_amplitude(curve, i);
-      t.amp[i] = jn_frc_amplitude(curve, i);
-      t.fmax[i] = jn_frc_floquet_max(curve, i);
-      t.stable[i] = jn_frc_stable(curve, i);
+    if ((status = jn_frc_create(ctx, m, &f, &o, &curve)) ||
+        (status = curve_table(ctx, curve, "shooting", &t[0])))
+      goto cleanup;
+    if (rom) {
+      if ((status = curve_table(ctx, rcurve, "rom", &t[1]))) goto cleanup;
+      nt = 2;
+      err = compare(&t[0], &t[1], by_freq);
     }
   }
-  summary(a.c.report, &a, &t, d->names[coord]);
-  if (a.c.plot && t.n == 0) {
+  for (int c = 0; c < nt; c++)
+    summary(a.c.report, &a, &t[c], d->names[coord]);
+  if (nt > 1) summary_rom(a.c.report, &err, by_freq);
+  if (a.c.plot && t[0].n + t[1].n == 0) {
     status =
         jn_fail(ctx, JN_ERR_SOLVER, "--plot %s: the curve has no point; nothing to draw", a.c.plot);
     goto cleanup;
   }
   if (a.c.plot && by_freq && a.backbone > 0 && coord < jn_mech_ndof(m)) {
     double top = 0.0;
-    for (int i = 0; i < t.n; i++)
-      top = fmax(top, row_ptp(&t, i, d->n)[coord]);
+    for (int i = 0; i < t[0].n; i++)
+      top = fmax(top, row_ptp(&t[0], i, d->n)[coord]);
     jn_skel_opts so;
     jn_skel_opts_default(&so);
     so.nnm = a.backbone;
@@ -503,22 +630,25 @@ static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
       status = jn_ctx_status(ctx);
       goto cleanup;
     }
-    write_csv(cli_out_file(out), &t, d);
+    write_csv(cli_out_file(out), t, nt, d);
     status = cli_out_commit(ctx, out);
     out = NULL;
     if (status) goto cleanup;
   }
   if (a.c.json &&
-      (status = cli_write_json(ctx, a.c.json, json_of(&a, &t, d->names[coord], by_freq))))
+      (status = cli_write_json(ctx, a.c.json,
+                               json_of(&a, t, nt, nt > 1 ? &err : NULL, d->names[coord], by_freq))))
     goto cleanup;
-  if (a.c.plot) status = draw(ctx, &a, model, &t, bb, csv, d->names[coord], coord, by_freq);
+  if (a.c.plot)
+    status = draw(ctx, &a, model, t, nt, bb, csv, d->names[coord], coord, by_freq, d->n);
 
 cleanup:
   cli_out_abort(out);
-  table_free(&t);
-  free(t.stable);
+  table_free(&t[0]);
+  table_free(&t[1]);
   jn_skeleton_free(bb);
   jn_frc_free(curve);
+  jn_frc_free(rcurve);
   jn_system_free(sys);
   return status;
 }
@@ -526,6 +656,8 @@ cleanup:
 static void defaults(void *args) {
   frc_args *a = args;
   a->backbone = 1;
+  a->nnm = 1;
+  a->order = JN_NNM_DEFAULT_ORDER;
 }
 
 static const cli_command command = {.name = "frc",

@@ -195,3 +195,5 @@ add_test(NAME peer_frc_longtime
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_longtime.py $<TARGET_FILE:jounce>)
 add_test(NAME peer_frc_folds
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_folds.py $<TARGET_FILE:jounce>)
+add_test(NAME peer_frc_rom
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_rom.py $<TARGET_FILE:jounce>)

@@ -125,6 +125,31 @@ typedef struct jn_frc jn_frc;
  * budget) is not a failure: jn_frc_stop says where and why ("" when it reached `to`). */
 JN_API int jn_frc_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f, const jn_frc_opts *o,
                          jn_frc **out);
+/* The same from the orbit Newton reaches from y0 (2 ndof values, at t = 0, p = o->from)
+ * instead of the linear response: a seed from a long run (a subharmonic attractor, with
+ * o->period > 1). With dir (2 ndof values, or NULL) the first step leaves along dir with the
+ * parameter held: the switch onto the period-2k branch at a period doubling of the period-k
+ * one, y0 the orbit there and dir the multiplier -1's eigenvector. */
+JN_API int jn_frc_create_from(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f,
+                              const jn_frc_opts *o, const double *y0, const double *dir,
+                              jn_frc **out);
+
+/* The forced single-mode reduced-order model on the branch manifolds (jounce rom's automaton
+ * over the master pair (u, v), switching from manifold to manifold at the guards), the forcing
+ * projected onto the mode: what it adds to the full flow at the manifold point, mapped onto
+ * each branch's linear modal plane along the other modes (left eigenvectors). Its orbits are
+ * shot and continued as jn_frc_create's; every point's measures and y0 are the full state
+ * lifted from the manifolds, its multipliers the ROM's two (jn_frc_n_multipliers). At most
+ * JN_BRANCH_MAX_BITS guards; models with unilateral contacts, stops or friction are refused
+ * (JN_ERR_INPUT), as by jn_rom_create. */
+typedef struct {
+  int nnm;    /* 1-based (default 1) */
+  int master; /* coordinate, -1 (default) for the one dominating branch 0's mode */
+  int order;  /* of the manifolds (default JN_NNM_DEFAULT_ORDER) */
+} jn_frc_rom_opts;
+JN_API void jn_frc_rom_opts_default(jn_frc_rom_opts *r);
+JN_API int jn_frc_rom_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f,
+                             const jn_frc_opts *o, const jn_frc_rom_opts *r, jn_frc **out);
 JN_API void jn_frc_free(jn_frc *c);
 JN_API int jn_frc_n_points(const jn_frc *c);
 JN_API int jn_frc_dim(const jn_frc *c); /* states, 2 ndof */
@@ -139,6 +164,8 @@ JN_API const double *jn_frc_y0(const jn_frc *c, int i);
 JN_API double jn_frc_floquet_max(const jn_frc *c, int i);
 JN_API int jn_frc_stable(const jn_frc *c, int i);
 JN_API void jn_frc_multiplier(const jn_frc *c, int i, int k, double *re, double *im);
+/* Multipliers per point: 2 ndof, or 2 for the reduced-order model (k beyond: NAN). */
+JN_API int jn_frc_n_multipliers(const jn_frc *c);
 /* Bifurcations found between consecutive points: kind, where (frequency, forcing amplitude,
  * measure; a fold at the turning point of a parabola through three points, the others by
  * interpolating |mu| - 1), and the index of the point after it. */

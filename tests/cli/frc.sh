@@ -1,6 +1,6 @@
 #!/bin/sh
 # jounce frc (issue 16): every bad input exits 2 with one line naming the option and writes
-# nothing; --method rom says "not yet"; the linear method's CSV is the closed-form
+# nothing; the linear method's CSV is the closed-form
 # transmissibility of the quarter car (written out here in awk) at every row; the shooting
 # curve of the same car ends at F1, is stable, and agrees with the linear method at its own
 # frequencies; a force on a network mass works through simulate --force, whose steady state
@@ -27,7 +27,9 @@ for a in "$Q --freq 1:2|one of --road" \
          "$Q $R --freq 1:2 --period 0|--period" \
          "$Q $R --freq 1:2 --measure peak|--measure peak" \
          "$Q $R --freq 1:2 --method magic|--method magic" \
-         "$Q $R --freq 1:2 --method rom|--method rom: not yet" \
+         "$Q $R --freq 1:2 --nnm 2|--nnm and --order need --method rom" \
+         "$Q $R --freq 1:2 --method rom --order 0|--order" \
+         "--model quarter-car-pwc --set tyre.contact=unilateral $R --freq 1:2 --method rom|rom: the model has unilateral contacts" \
          "$Q $R --freq 1:2 --coord x9|--coord x9" \
          "$Q $R --freq 1:2 --backbone 1|--backbone needs --plot" \
          "$Q $R --freq 1:2 --speed 0|--speed 0" \
@@ -74,6 +76,20 @@ if "$J" frc $Q $R --freq 0.5:3 --out "$tmp/sh.csv" --json "$tmp/sh.json" \
   pass=$((pass + 1))
 else
   fail=$((fail + 1)); echo "FAIL: frc shooting run, its files"; cat "$tmp/sh.txt"
+fi
+
+# --method rom: the ROM's curve beside the shooting one in the CSV (method column), the JSON
+# (method per point, the error object) and the figure; its accuracy is tests/peer/frc_rom.py's
+if "$J" frc --model quarter-car-pwc $R --freq 1:2 --method rom --out "$tmp/rom.csv" \
+     --json "$tmp/rom.json" --plot "$tmp/rom.svg" > "$tmp/rom.txt" &&
+   grep -q "rom against shooting: worst amplitude error" "$tmp/rom.txt" &&
+   grep -q '"worst_relative_error":' "$tmp/rom.json" && grep -q '"method":	"rom"' "$tmp/rom.json" &&
+   [ -s "$tmp/rom.svg" ] && grep -q "strcol(15) eq 'rom'" "$tmp/rom.gp" &&
+   awk -F, 'NR == 1 { ok = $NF == "method" } NR > 1 { n[$NF]++ }
+            END { exit !(ok && n["rom"] > 5 && n["shooting"] > 5) }' "$tmp/rom.csv"; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: frc --method rom, its files"; cat "$tmp/rom.txt"
 fi
 
 # a harmonic force on a network mass: simulate --force against the closed form at t = 40 s
