@@ -305,7 +305,8 @@ static void write_csv(FILE *f, const table *ts, int nt, const jn_system_desc *d)
  * difference; the worst and where; and the peaks' amplitudes and parameters. */
 typedef struct {
   double worst, at, peak_rom, peak_shoot, at_rom, at_shoot;
-  int compared;
+  double near, at_near; /* the same where the shooting amplitude is >= its peak / sqrt 2 */
+  int compared, compared_near;
 } rom_error;
 
 static int peak_of(const table *t) {
@@ -316,20 +317,24 @@ static int peak_of(const table *t) {
 }
 
 static rom_error compare(const table *sh, const table *rom, int by_freq) {
-  rom_error e = {0.0, NAN, NAN, NAN, NAN, NAN, 0};
+  rom_error e = {0.0, NAN, NAN, NAN, NAN, NAN, 0.0, NAN, 0, 0};
   const double *xs = by_freq ? sh->freq : sh->famp, *xr = by_freq ? rom->freq : rom->famp;
+  double band = sh->n > 0 ? sh->amp[peak_of(sh)] / sqrt(2.0) : INFINITY;
   for (int i = 0; i < rom->n; i++) {
-    double best = INFINITY;
+    double best = INFINITY, As = NAN;
     for (int j = 0; j + 1 < sh->n; j++) {
       double a = xs[j], b = xs[j + 1];
       if (!((xr[i] - a) * (xr[i] - b) <= 0) || a == b) continue;
       double s = (xr[i] - a) / (b - a), A = sh->amp[j] + s * (sh->amp[j + 1] - sh->amp[j]);
       double rel = fabs(rom->amp[i] - A) / fabs(A);
-      if (rel < best) best = rel;
+      if (rel < best) best = rel, As = A;
     }
     if (!isfinite(best)) continue;
     e.compared++;
     if (best > e.worst) e.worst = best, e.at = xr[i];
+    if (!(As >= band)) continue;
+    e.compared_near++;
+    if (best > e.near) e.near = best, e.at_near = xr[i];
   }
   if (sh->n > 0 && rom->n > 0) {
     int ps = peak_of(sh), pr = peak_of(rom);
@@ -386,6 +391,10 @@ static cJSON *json_of(const frc_args *a, const table *ts, int nt, const rom_erro
     if (e->compared) {
       cJSON_AddNumberToObject(r, "worst_relative_error", e->worst);
       cJSON_AddNumberToObject(r, "worst_at", e->at);
+    }
+    if (e->compared_near) {
+      cJSON_AddNumberToObject(r, "worst_relative_error_resonance", e->near);
+      cJSON_AddNumberToObject(r, "worst_resonance_at", e->at_near);
     }
     cJSON_AddItemToObject(root, "rom", r);
   }
@@ -504,10 +513,12 @@ static void summary_rom(FILE *r, const rom_error *e, int by_freq) {
     return;
   }
   fprintf(r,
-          "  rom against shooting: worst amplitude error %.3g (relative, at %s %.6g%s, %d points); "
-          "peak %.6g at %.6g%s against %.6g at %.6g%s (%.3g relative)\n",
-          e->worst, x, e->at, u, e->compared, e->peak_rom, e->at_rom, u, e->peak_shoot, e->at_shoot,
-          u, e->peak_rom / e->peak_shoot - 1);
+          "  rom against shooting: worst amplitude error %.3g (relative, at %s %.6g%s, %d points)\n"
+          "    in the resonance (shooting >= its peak / sqrt 2): %.3g (at %s %.6g%s, %d points)\n"
+          "    peak %.6g at %.6g%s against %.6g at %.6g%s (%.3g relative)\n",
+          e->worst, x, e->at, u, e->compared, e->near, x, e->at_near, u, e->compared_near,
+          e->peak_rom, e->at_rom, u, e->peak_shoot, e->at_shoot, u,
+          e->peak_rom / e->peak_shoot - 1);
 }
 
 static int frc(jn_ctx *ctx, const jn_model *model, void *args) {

@@ -10,7 +10,7 @@ src=$(realpath "$2")
 fresh=$(mktemp -d)
 trap 'rm -rf "$fresh"' EXIT
 rc=0
-/usr/bin/python3 "$src/docs/tools/check_docs.py" "$J" "$src/docs/guide.md" "$src/docs/validation.md" "$src/docs/settle.md" "$src/docs/road.md" "$src/docs/semiactive.md" || rc=1
+/usr/bin/python3 "$src/docs/tools/check_docs.py" "$J" "$src/docs/guide.md" "$src/docs/validation.md" "$src/docs/settle.md" "$src/docs/road.md" "$src/docs/semiactive.md" "$src/docs/forced.md" || rc=1
 "$src/docs/tools/figures.sh" "$J" "$fresh" --no-nnm-methods > /dev/null 2>&1 || { echo "FAIL: figures.sh"; rc=1; }
 /usr/bin/python3 "$src/docs/tools/check_docs.py" --figures "$fresh" "$src/docs/figures" "$src"/docs/*.md || rc=1
 exit $rc
