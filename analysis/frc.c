@@ -539,8 +539,10 @@ static int detect(jn_frc *f, const cont *c, const double *tau0, const double *ta
 
 /* The first orbit at p = from: Newton from `seed` when given, else from the linearised
  * twin's response (for the ROM its share in the mode); where that does not converge, from the
- * state after 50 forcing periods of the motion. */
-static int first_orbit(cont *c, const double *seed, double *u, double *Phi) {
+ * state after 50 forcing periods of the motion. A branch switch (`switching`) starts on an
+ * orbit at a bifurcation, where Newton's matrix is singular: a seed that closes to 1e-8 of
+ * its size is taken as it is. */
+static int first_orbit(cont *c, const double *seed, int switching, double *u, double *Phi) {
   int N = c->N, Nf = c->Nf, iters, status;
   double *re = jn_calloc(c->ctx, 2 * (size_t)Nf, sizeof *re);
   if (!re) return JN_ERR_NOMEM;
@@ -555,6 +557,13 @@ static int first_orbit(cont *c, const double *seed, double *u, double *Phi) {
       u[0] = u[1] = 0.0;
   }
   double T = period_at(c, u[N]);
+  if (switching) {
+    double *yT = re, gap = 0.0, size = 0.0;
+    if ((status = jn_shooter_map(c->sh, 0.0, T, u, yT, Phi)) != JN_OK) goto cleanup;
+    for (int i = 0; i < N; i++)
+      gap = fmax(gap, fabs(yT[i] - u[i])), size = fmax(size, fabs(u[i]));
+    if (gap <= 1e-8 * size) goto cleanup;
+  }
   if (jn_shooter_newton(c->sh, 0.0, T, u, Phi, &iters) == JN_OK) goto cleanup;
   if ((status = jn_shooter_map(c->sh, 0.0, 50 * T, u, u, NULL)) != JN_OK) goto cleanup;
   status = jn_shooter_newton(c->sh, 0.0, T, u, Phi, &iters);
@@ -716,7 +725,7 @@ static int run(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_frc
   double *M = Rp + N, *cw = M + (size_t)L * L;
   c.sc = cw + 4 * (size_t)L + (size_t)L * L + 3 * (size_t)L;
   u[N] = o->from;
-  if ((status = first_orbit(&c, seed, u, Phi)) != JN_OK) {
+  if ((status = first_orbit(&c, seed, dir_in != NULL, u, Phi)) != JN_OK) {
     snprintf(f->stop, sizeof f->stop, "no periodic orbit found at the start: %s",
              jn_ctx_errmsg(ctx));
     status = JN_OK;
@@ -851,4 +860,130 @@ int jn_frc_rom_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f, const 
   jn_frc_rom_opts d;
   if (!r) jn_frc_rom_opts_default(&d);
   return run(ctx, m, f, o, r ? r : &d, NULL, NULL, out);
+}
+
+/* ---- subharmonic starts ------------------------------------------------------------------ */
+
+int jn_frc_seed_long(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f, int periods,
+                     const jn_shoot_opts *so, double *y) {
+  int status;
+  family F;
+  jn_shooter *sh = NULL;
+  memset(y, 0, (size_t)(2 * jn_mech_ndof(m)) * sizeof *y);
+  if (periods < 1) return jn_fail(ctx, JN_ERR_INPUT, "frc: a long-run seed needs periods >= 1");
+  if ((status = family_create(ctx, m, f, &F)) == JN_OK &&
+      (status = jn_shooter_create(ctx, F.sys, so, &sh)) == JN_OK)
+    status = jn_shooter_map(sh, 0.0, periods / f->frequency, y, y, NULL);
+  jn_shooter_free(sh);
+  family_free(&F);
+  return status;
+}
+
+/* The real multiplier nearest -1 of the period-k orbit at parameter q (Newton from y, which
+ * becomes the orbit), its eigenvector in dir when asked; mu is NAN when none is real. */
+typedef struct {
+  jn_ctx *ctx;
+  family *F;
+  jn_shooter *sh;
+  const jn_frc_opts *o;
+  int N;
+  double *Phi, *A, *VR, *re, *im;
+} pd_probe;
+
+static int pd_at(pd_probe *P, double q, double *y, double *mu, double *dir) {
+  int status, N = P->N, iters, fr = P->o->param == JN_FRC_FREQUENCY;
+  size_t NN = (size_t)N * (size_t)N;
+  double freq = fr ? q : P->F->f.frequency;
+  if ((status = family_set(P->F, fr ? P->F->f.amplitude : q, freq)) != JN_OK ||
+      (status = jn_shooter_newton(P->sh, 0.0, P->o->period / freq, y, P->Phi, &iters)) != JN_OK)
+    return status;
+  memcpy(P->A, P->Phi, NN * sizeof *P->A);
+  lapack_int info = LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', dir ? 'V' : 'N', N, P->A, N, P->re, P->im,
+                                  NULL, 1, P->VR, N);
+  if (info != 0)
+    return jn_fail(P->ctx, JN_ERR_SOLVER, "frc: the multipliers at %.9g (dgeev info %d)", q,
+                   (int)info);
+  int k = -1;
+  for (int i = 0; i < N; i++)
+    if (P->im[i] == 0.0 && (k < 0 || fabs(P->re[i] + 1) < fabs(P->re[k] + 1))) k = i;
+  *mu = k < 0 ? NAN : P->re[k];
+  if (dir && k >= 0) memcpy(dir, P->VR + (size_t)k * N, (size_t)N * sizeof *dir);
+  return JN_OK;
+}
+
+int jn_frc_period_doubling(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo,
+                           const jn_frc_opts *o, const jn_frc *base, int b, double *p, double *y0,
+                           double *dir) {
+  int status, N = 2 * jn_mech_ndof(m), after;
+  size_t NN = (size_t)N * (size_t)N;
+  jn_bif_kind kind;
+  double fr, fa, mu;
+  family F;
+  jn_shooter *sh = NULL;
+  double *w = NULL;
+  if (!base || jn_frc_dim(base) != N || jn_frc_n_multipliers(base) != N)
+    return jn_fail(ctx, JN_ERR_INPUT, "frc: the period-doubling start needs a shooting curve");
+  if (jn_frc_bifurcation(base, b, &kind, &fr, &fa, NULL, &after) != JN_OK ||
+      kind != JN_BIF_PERIOD_DOUBLING || after < 1)
+    return jn_fail(ctx, JN_ERR_INPUT, "frc: bifurcation %d of the curve is no period doubling", b);
+  jn_forcing at = *fo;
+  at.frequency = fr;
+  at.amplitude = fa;
+  int byf = o->param == JN_FRC_FREQUENCY;
+  if ((status = family_create(ctx, m, &at, &F)) != JN_OK) goto cleanup;
+  if ((status = jn_shooter_create(ctx, F.sys, &o->shoot, &sh)) != JN_OK) goto cleanup;
+  if (!(w = jn_calloc(ctx, 3 * NN + 5 * (size_t)N, sizeof *w))) {
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+    goto cleanup;
+  }
+  pd_probe P = {ctx, &F, sh, o, N, w, w + NN, w + 2 * NN, w + 3 * NN, w + 3 * NN + N};
+  double *ya = P.im + N, *yb = ya + N;
+  /* the multiplier through -1 between the curve's points either side: Illinois on mu + 1, each
+   * trial orbit by Newton from the nearer side's; where no multiplier is real (a complex pair
+   * inside the circle, before it splits) mu + 1 counts as 1, the side before the doubling */
+  double qa = byf ? jn_frc_frequency(base, after - 1) : jn_frc_forcing_amplitude(base, after - 1);
+  double qb = byf ? jn_frc_frequency(base, after) : jn_frc_forcing_amplitude(base, after);
+  memcpy(ya, jn_frc_y0(base, after - 1), (size_t)N * sizeof *ya);
+  memcpy(yb, jn_frc_y0(base, after), (size_t)N * sizeof *yb);
+  double ga, gb, q = byf ? fr : fa;
+  if ((status = pd_at(&P, qa, ya, &mu, NULL)) != JN_OK) goto cleanup;
+  ga = isfinite(mu) ? mu + 1 : 1.0;
+  if ((status = pd_at(&P, qb, yb, &mu, NULL)) != JN_OK) goto cleanup;
+  gb = isfinite(mu) ? mu + 1 : 1.0;
+  if (ga * gb < 0) {
+    int side = 0;
+    for (int it = 0; it < 60 && fabs(qb - qa) > 1e-12 * fabs(q); it++) {
+      q = (qa * gb - qb * ga) / (gb - ga);
+      double *y = fabs(q - qa) < fabs(q - qb) ? ya : yb;
+      memcpy(y0, y, (size_t)N * sizeof *y0);
+      if ((status = pd_at(&P, q, y0, &mu, NULL)) != JN_OK) goto cleanup;
+      double g = isfinite(mu) ? mu + 1 : 1.0;
+      if (g == 0.0) break;
+      if (g * ga > 0) {
+        qa = q, ga = g, memcpy(ya, y0, (size_t)N * sizeof *ya);
+        if (side == -1) gb *= 0.5;
+        side = -1;
+      } else {
+        qb = q, gb = g, memcpy(yb, y0, (size_t)N * sizeof *yb);
+        if (side == 1) ga *= 0.5;
+        side = 1;
+      }
+    }
+  }
+  /* the orbit and its eigenvector at the located point (the curve's own where the multiplier
+   * was not bracketed) */
+  memcpy(y0, fabs(q - qa) < fabs(q - qb) ? ya : yb, (size_t)N * sizeof *y0);
+  if ((status = pd_at(&P, q, y0, &mu, dir)) != JN_OK) goto cleanup;
+  if (!(fabs(mu + 1) < 0.2)) {
+    status = jn_fail(ctx, JN_ERR_SOLVER,
+                     "frc: no real multiplier near -1 at the period doubling located at %.9g", q);
+    goto cleanup;
+  }
+  *p = q;
+
+cleanup:
+  jn_dealloc(ctx, w);
+  jn_shooter_free(sh);
+  family_free(&F);
+  return status;
 }

@@ -36,8 +36,14 @@ static const char frc_help[] =
     "  --freq F0:F1        continue the frequency from F0 to F1 (Hz); or one frequency F\n"
     "                      with --amp\n"
     "  --amp A0:A1         continue the forcing amplitude from A0 to A1 (m or N) at --freq F\n"
-    "  --period K          orbits of period K / f (subharmonics; default 1); the start is the\n"
-    "                      orbit Newton reaches from the linear response\n"
+    "  --period K          orbits of period K / f (subharmonics; default 1)\n"
+    "  --start S           shooting: where the first orbit comes from: linear (default; Newton\n"
+    "                      from the linear response), long[:N] (from the state after N forcing\n"
+    "                      periods of the motion from rest, default 500: an attractor, a\n"
+    "                      subharmonic one too), pd (K even: the first period doubling of the\n"
+    "                      period-K/2 curve over the range -- started from the linear\n"
+    "                      response, else from long's seed -- and the period-K branch that\n"
+    "                      leaves it)\n"
     "  --coord NAME        the state measured (default: the first coordinate)\n"
     "  --measure M         ptp (peak-to-peak, default) or rms of that state\n"
     "  --method M          shooting (default) | linear (the linearised twin, exact) | rom\n"
@@ -65,9 +71,9 @@ static const char frc_help[] =
 
 typedef struct {
   cli_common c; /* --model --set, --integrator --rtol --atol, --out --plot --json */
-  const char *road, *force, *freq, *amp, *coord, *measure, *method, *speed_text;
+  const char *road, *force, *freq, *amp, *coord, *measure, *method, *speed_text, *start;
   double speed, ds_max;
-  int period, points, backbone, backbone_given, nnm, order, rom_given;
+  int period, points, backbone, backbone_given, nnm, order, rom_given, seed_periods;
   char data[4200]; /* --plot's data when there is no --out */
 } frc_args;
 
@@ -85,24 +91,19 @@ enum {
   OPT_DS,
   OPT_BACKBONE,
   OPT_NNM,
-  OPT_ORDER
+  OPT_ORDER,
+  OPT_START
 };
 
-static const struct option own_options[] = {{"road", required_argument, 0, OPT_ROAD},
-                                            {"speed", required_argument, 0, OPT_SPEED},
-                                            {"force", required_argument, 0, OPT_FORCE},
-                                            {"freq", required_argument, 0, OPT_FREQ},
-                                            {"amp", required_argument, 0, OPT_AMP},
-                                            {"period", required_argument, 0, OPT_PERIOD},
-                                            {"coord", required_argument, 0, OPT_COORD},
-                                            {"measure", required_argument, 0, OPT_MEASURE},
-                                            {"method", required_argument, 0, OPT_METHOD},
-                                            {"points", required_argument, 0, OPT_POINTS},
-                                            {"ds-max", required_argument, 0, OPT_DS},
-                                            {"backbone", required_argument, 0, OPT_BACKBONE},
-                                            {"nnm", required_argument, 0, OPT_NNM},
-                                            {"order", required_argument, 0, OPT_ORDER},
-                                            {0, 0, 0, 0}};
+static const struct option own_options[] = {
+    {"road", required_argument, 0, OPT_ROAD},     {"speed", required_argument, 0, OPT_SPEED},
+    {"force", required_argument, 0, OPT_FORCE},   {"freq", required_argument, 0, OPT_FREQ},
+    {"amp", required_argument, 0, OPT_AMP},       {"period", required_argument, 0, OPT_PERIOD},
+    {"coord", required_argument, 0, OPT_COORD},   {"measure", required_argument, 0, OPT_MEASURE},
+    {"method", required_argument, 0, OPT_METHOD}, {"points", required_argument, 0, OPT_POINTS},
+    {"ds-max", required_argument, 0, OPT_DS},     {"backbone", required_argument, 0, OPT_BACKBONE},
+    {"nnm", required_argument, 0, OPT_NNM},       {"order", required_argument, 0, OPT_ORDER},
+    {"start", required_argument, 0, OPT_START},   {0, 0, 0, 0}};
 
 static int once(const char **slot, const char *opt, const char *arg) {
   if (*slot) return cli_usage_error("frc", "%s given twice", opt);
@@ -128,6 +129,7 @@ static int own_option(void *args, int code, const char *arg) {
   case OPT_METHOD: a->method = arg; return EXIT_OK;
   case OPT_POINTS: return cli_int_opt("--points", arg, 2, 1000000, &a->points);
   case OPT_DS: return cli_number("--ds-max", arg, 1e-6, 10, &a->ds_max);
+  case OPT_START: return once(&a->start, "--start", arg);
   case OPT_NNM: a->rom_given = 1; return cli_int_opt("--nnm", arg, 1, 1000, &a->nnm);
   case OPT_ORDER:
     a->rom_given = 1;
@@ -151,6 +153,21 @@ static int check(void *args) {
     return cli_usage_error("frc", "--method %s: allowed shooting, linear, rom", a->method);
   int rom = a->method && strcmp(a->method, "rom") == 0;
   if (a->rom_given && !rom) return cli_usage_error("frc", "--nnm and --order need --method rom");
+  if (a->start) {
+    if (a->method && strcmp(a->method, "shooting"))
+      return cli_usage_error("frc", "--start %s: only with shooting (--method %s starts itself)",
+                             a->start, a->method);
+    const char *s = a->start;
+    if (strcmp(s, "linear") && strcmp(s, "pd") && strcmp(s, "long") && strncmp(s, "long:", 5))
+      return cli_usage_error("frc", "--start %s: allowed linear, long[:N], pd", s);
+    int rc = !strncmp(s, "long:", 5)
+                 ? cli_int_opt("--start long:N", s + 5, 1, 1000000, &a->seed_periods)
+                 : EXIT_OK;
+    if (rc != EXIT_OK) return rc;
+    if (!strcmp(s, "pd") && (a->period < 2 || a->period % 2))
+      return cli_usage_error("frc", "--start pd: needs an even --period K (the period-K/2 curve "
+                                    "doubles onto it)");
+  }
   if (a->backbone_given && !c->plot) return cli_usage_error("frc", "--backbone needs --plot FILE");
   const char *data = c->out;
   int rc = cli_plot_with_data("frc", c->plot, &data, a->data, sizeof a->data);
@@ -468,7 +485,8 @@ static int draw(jn_ctx *ctx, const frc_args *a, const jn_model *model, const tab
   }
   int xc = by_freq ? 1 : 2, K = 7 + N + (ts[0].curve ? N : 0);
   fprintf(g, "plot ");
-  status = draw_curve(ctx, g, a, csv, xc, K, scale, ts[0].method, "#1f4e9c", "");
+  status =
+      draw_curve(ctx, g, a, csv, xc, K, scale, ts[0].method, "#1f4e9c", nt > 1 ? "shooting, " : "");
   if (nt > 1 && status == JN_OK) {
     char label[80];
     snprintf(label, sizeof label, "rom (NNM %d), ", a->nnm);
@@ -519,6 +537,79 @@ static void summary_rom(FILE *r, const rom_error *e, int by_freq) {
           e->worst, x, e->at, u, e->compared, e->near, x, e->at_near, u, e->compared_near,
           e->peak_rom, e->at_rom, u, e->peak_shoot, e->at_shoot, u,
           e->peak_rom / e->peak_shoot - 1);
+}
+
+/* The shooting curve from the start --start asks for. pd: the period-K/2 curve over the
+ * range, its first period doubling, the period-K branch from there towards `to` (or, where it
+ * leaves the other way, towards `from`). */
+static int shoot_curve(jn_ctx *ctx, const frc_args *a, const jn_mech *m, const jn_forcing *f,
+                       const jn_frc_opts *o, jn_frc **out) {
+  int status, N = 2 * jn_mech_ndof(m);
+  const char *s = a->start ? a->start : "linear";
+  if (!strcmp(s, "linear")) return jn_frc_create(ctx, m, f, o, out);
+  double *y = calloc(2 * (size_t)N, sizeof *y), *dir = y + N;
+  jn_frc *base = NULL;
+  if (!y) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  if (strcmp(s, "pd")) {
+    jn_forcing at = *f; /* f holds the start of the range */
+    status = jn_frc_seed_long(ctx, m, &at, a->seed_periods ? a->seed_periods : 500, &o->shoot, y);
+    if (status == JN_OK) status = jn_frc_create_from(ctx, m, f, o, y, NULL, out);
+    goto cleanup;
+  }
+  jn_frc_opts ob = *o;
+  ob.period = o->period / 2;
+  int b = -1;
+  /* the period-K/2 curve from the linear response, else from the attractor a long run from
+   * rest reaches (where the linear response leads to another orbit) */
+  for (int from_seed = 0; b < 0 && from_seed < 2; from_seed++) {
+    jn_frc_free(base);
+    base = NULL;
+    if (from_seed && (status = jn_frc_seed_long(ctx, m, f, a->seed_periods ? a->seed_periods : 500,
+                                                &o->shoot, y)) != JN_OK)
+      goto cleanup;
+    status = from_seed ? jn_frc_create_from(ctx, m, f, &ob, y, NULL, &base)
+                       : jn_frc_create(ctx, m, f, &ob, &base);
+    if (status != JN_OK) goto cleanup;
+    for (int k = 0; b < 0 && k < jn_frc_n_bifurcations(base); k++) {
+      jn_bif_kind kind;
+      jn_frc_bifurcation(base, k, &kind, NULL, NULL, NULL, NULL);
+      if (kind == JN_BIF_PERIOD_DOUBLING) b = k;
+    }
+  }
+  if (b < 0) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "--start pd: the period-%d curve has no period doubling over %s%s", ob.period,
+                     o->param == JN_FRC_FREQUENCY ? a->freq : a->amp,
+                     jn_frc_stop(base)[0] ? " (it stopped early: see --start linear)" : "");
+    goto cleanup;
+  }
+  double p;
+  if ((status = jn_frc_period_doubling(ctx, m, f, &ob, base, b, &p, y, dir)) != JN_OK) goto cleanup;
+  jn_frc_opts o2 = *o;
+  o2.from = p;
+  jn_forcing f2 = *f;
+  if (o->param == JN_FRC_FREQUENCY)
+    f2.frequency = p;
+  else
+    f2.amplitude = p;
+  if ((status = jn_frc_create_from(ctx, m, &f2, &o2, y, dir, out)) != JN_OK) goto cleanup;
+  if (jn_frc_n_points(*out) <= 2 && strstr(jn_frc_stop(*out), "turned back")) {
+    /* the branch leaves towards the start of the range */
+    jn_frc_free(*out);
+    *out = NULL;
+    o2.to = o->from;
+    status = jn_frc_create_from(ctx, m, &f2, &o2, y, dir, out);
+  }
+  if (status == JN_OK)
+    fprintf(a->c.report,
+            "--start pd: the period-%d branch from the period doubling of the period-%d curve at "
+            "%.9g\n",
+            o->period, ob.period, p);
+
+cleanup:
+  jn_frc_free(base);
+  free(y);
+  return status;
 }
 
 static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
@@ -601,7 +692,7 @@ static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
       jn_frc_rom_opts ro = {a.nnm, -1, a.order};
       if ((status = jn_frc_rom_create(ctx, m, &f, &o, &ro, &rcurve))) goto cleanup;
     }
-    if ((status = jn_frc_create(ctx, m, &f, &o, &curve)) ||
+    if ((status = shoot_curve(ctx, &a, m, &f, &o, &curve)) ||
         (status = curve_table(ctx, curve, "shooting", &t[0])))
       goto cleanup;
     if (rom) {

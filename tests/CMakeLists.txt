@@ -197,6 +197,8 @@ add_test(NAME peer_frc_folds
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_folds.py $<TARGET_FILE:jounce>)
 add_test(NAME peer_frc_rom
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_rom.py $<TARGET_FILE:jounce>)
+add_test(NAME peer_frc_subharmonic
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_subharmonic.py $<TARGET_FILE:jounce>)
 # The longest tests start first (a fresh build has no timing data for ctest to order by), so that
 # with -j2 they overlap the many short ones instead of running alone at the end.
 set_tests_properties(docs_check cli_plots peer_frc_folds cli_options PROPERTIES COST 1000)

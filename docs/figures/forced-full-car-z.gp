@@ -72,6 +72,6 @@ $backbone << EOD
 1.423644595,0.1016834877
 1.423979803,0.1027394399
 EOD
-plot 'forced-full-car-z.csv' skip 1 using 1:($4 == 1 ? $3 * 1 : NaN) with lines lw 2 lc rgb '#1f4e9c' title 'stable', \
-     'forced-full-car-z.csv' skip 1 using 1:($4 == 0 ? $3 * 1 : NaN) with lines lw 2 dt 2 lc rgb '#d62728' title 'unstable', \
+plot 'forced-full-car-z.csv' skip 1 using 1:(strcol(35) eq 'shooting' && $4 == 1 ? $3 * 1 : NaN) with lines lw 2  lc rgb '#1f4e9c' title 'stable', \
+     'forced-full-car-z.csv' skip 1 using 1:(strcol(35) eq 'shooting' && $4 == 0 ? $3 * 1 : NaN) with lines lw 2 dt 2 lc rgb '#1f4e9c' title 'unstable', \
      $backbone using 1:2 with lines lw 1.5 dt 3 lc rgb '#2ca02c' title 'backbone (skeleton, shooting)'

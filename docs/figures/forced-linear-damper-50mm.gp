@@ -69,14 +69,14 @@ $backbone << EOD
 2.617996228,2.15497903
 2.625428314,2.196132125
 2.632697757,2.237282755
-2.639808859,2.278431436
-2.646765877,2.319578633
-2.653573035,2.360724775
+2.639808859,2.278431435
+2.646765877,2.319578634
+2.653573035,2.360724774
 2.660234537,2.401870233
 2.66675457,2.443015342
 2.671132206,2.47114081
 EOD
-plot 'forced-linear-damper-50mm.csv' skip 1 using 1:($4 == 1 ? $3 * 1 : NaN) with lines lw 2 lc rgb '#1f4e9c' title 'stable', \
-     'forced-linear-damper-50mm.csv' skip 1 using 1:($4 == 0 ? $3 * 1 : NaN) with lines lw 2 dt 2 lc rgb '#d62728' title 'unstable', \
+plot 'forced-linear-damper-50mm.csv' skip 1 using 1:(strcol(15) eq 'shooting' && $4 == 1 ? $3 * 1 : NaN) with lines lw 2  lc rgb '#1f4e9c' title 'stable', \
+     'forced-linear-damper-50mm.csv' skip 1 using 1:(strcol(15) eq 'shooting' && $4 == 0 ? $3 * 1 : NaN) with lines lw 2 dt 2 lc rgb '#1f4e9c' title 'unstable', \
      $bif using 1:2 with points pt 7 ps 1.3 lc rgb 'black' title 'bifurcations', \
      $backbone using 1:2 with lines lw 1.5 dt 3 lc rgb '#2ca02c' title 'backbone (skeleton, shooting)'

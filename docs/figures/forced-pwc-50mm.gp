@@ -72,6 +72,6 @@ $backbone << EOD
 1.699421314,0.2733687981
 1.705177903,0.2774416071
 EOD
-plot 'forced-pwc-50mm.csv' skip 1 using 1:($4 == 1 ? $3 * 1 : NaN) with lines lw 2 lc rgb '#1f4e9c' title 'stable', \
-     'forced-pwc-50mm.csv' skip 1 using 1:($4 == 0 ? $3 * 1 : NaN) with lines lw 2 dt 2 lc rgb '#d62728' title 'unstable', \
+plot 'forced-pwc-50mm.csv' skip 1 using 1:(strcol(15) eq 'shooting' && $4 == 1 ? $3 * 1 : NaN) with lines lw 2  lc rgb '#1f4e9c' title 'stable', \
+     'forced-pwc-50mm.csv' skip 1 using 1:(strcol(15) eq 'shooting' && $4 == 0 ? $3 * 1 : NaN) with lines lw 2 dt 2 lc rgb '#1f4e9c' title 'unstable', \
      $backbone using 1:2 with lines lw 1.5 dt 3 lc rgb '#2ca02c' title 'backbone (skeleton, shooting)'

@@ -62,9 +62,11 @@ cp "$work/road-iso-c.psd.png" "$work/road-iso-c.psd.gp" "$out/"
 # docs/semiactive.md (the ride table's runs, through build/tests/ride_figures)
 "$here/semiactive.sh" "$J" "$out" > /dev/null
 # docs/forced.md
-sed -n "/^cat > cubic-linear-damper.ini <<'EOF'$/,/^EOF$/p" "$here/../forced.md" | sed '1d;$d' > cubic-linear-damper.ini
+# (the page writes the file twice: the first copy)
+sed -n "/^cat > cubic-linear-damper.ini <<'EOF'$/,/^EOF$/{p;/^EOF$/q;}" "$here/../forced.md" | sed '1d;$d' > cubic-linear-damper.ini
 fig forced-pwc-50mm "$J" frc --model quarter-car-pwc --road sine:amplitude=50mm --freq 0.5:4 --plot "$work/forced-pwc-50mm.png"
 fig forced-linear-damper-50mm "$J" frc --model cubic-linear-damper.ini --road sine:amplitude=50mm --freq 1.5:3.5 --plot "$work/forced-linear-damper-50mm.png"
+fig forced-rom-cubic-20mm "$J" frc --model cubic-linear-damper.ini --road sine:amplitude=20mm --freq 0.5:4 --method rom --plot "$work/forced-rom-cubic-20mm.png"
 fig forced-full-car-z "$J" frc --model full-car-pwl --road sine:amplitude=10mm --speed 20 --freq 0.5:3 --coord z --plot "$work/forced-full-car-z.png"
 # docs/nnm-methods.md
 if [ "$methods" -eq 1 ]; then "$here/nnm_methods.sh" "$J" "$out" > /dev/null; fi

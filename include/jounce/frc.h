@@ -134,6 +134,20 @@ JN_API int jn_frc_create_from(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f
                               const jn_frc_opts *o, const double *y0, const double *dir,
                               jn_frc **out);
 
+/* Subharmonic starts. jn_frc_seed_long: the state after `periods` forcing periods (1 / f each)
+ * of the motion from rest under f, a seed for jn_frc_create_from that has settled on an
+ * attractor (a subharmonic one too). jn_frc_period_doubling: at period doubling b of the curve
+ * `base` (a shooting curve of m under fo with options o, period k), the parameter p, the
+ * period-k orbit there (y0, 2 ndof values, Newton from base's nearest point) and the
+ * eigenvector of its multiplier nearest -1 (dir): jn_frc_create_from(..., y0, dir) with period
+ * 2k and from = p follows the period-2k branch that leaves there. JN_ERR_INPUT when b is no
+ * period doubling, JN_ERR_SOLVER when no real multiplier lies near -1. */
+JN_API int jn_frc_seed_long(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f, int periods,
+                            const jn_shoot_opts *so, double *y);
+JN_API int jn_frc_period_doubling(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo,
+                                  const jn_frc_opts *o, const jn_frc *base, int b, double *p,
+                                  double *y0, double *dir);
+
 /* The forced single-mode reduced-order model on the branch manifolds (jounce rom's automaton
  * over the master pair (u, v), switching from manifold to manifold at the guards), the forcing
  * projected onto the mode: what it adds to the full flow at the manifold point, mapped onto

@@ -28,6 +28,12 @@ for a in "$Q --freq 1:2|one of --road" \
          "$Q $R --freq 1:2 --measure peak|--measure peak" \
          "$Q $R --freq 1:2 --method magic|--method magic" \
          "$Q $R --freq 1:2 --nnm 2|--nnm and --order need --method rom" \
+         "$Q $R --freq 1:2 --start magic|--start magic: allowed linear" \
+         "$Q $R --freq 1:2 --start long:0|--start long:N" \
+         "$Q $R --freq 1:2 --start pd|--start pd: needs an even --period" \
+         "$Q $R --freq 1:2 --start pd --period 3|--start pd: needs an even --period" \
+         "$Q $R --freq 1:2 --start long --method linear|--start long: only with shooting" \
+         "$Q $R --freq 1:2 --start pd --period 2|--start pd: the period-1 curve has no period doubling" \
          "$Q $R --freq 1:2 --method rom --order 0|--order" \
          "--model quarter-car-pwc --set tyre.contact=unilateral $R --freq 1:2 --method rom|rom: the model has unilateral contacts" \
          "$Q $R --freq 1:2 --coord x9|--coord x9" \

@@ -12,10 +12,15 @@ a 50 mm sine road (body 592.25 kg, wheel 108.5 kg, tyre 258000 N/m), written out
    tangent's w component changes sign, refined by Brent's method along the arclength. H = 25
    and H = 35 must agree to 1e-6 (the truncation is converged), and jounce's two fold
    frequencies must match to 1e-3 (relative).
-2. jounce simulate over a linear chirp up (1.8 -> 3 Hz) and down (3 -> 1.8 Hz) at two rates:
-   the jump (the largest change of the body's peak-to-peak between 1 s windows) must lie
-   beyond the fold it belongs to -- a slow passage through a saddle-node jumps late -- within
-   2 % of it, and closer to it at the slower rate (600 s and 2400 s sweeps).
+2. jounce simulate over linear chirps through each fold at four rates (0.5 to 4 mHz/s, 0.35 Hz
+   each), started on the periodic orbit of jounce's curve 0.15 Hz before the fold on the branch
+   that ends there (the resonant one for the up-sweep, the low one for the down-sweep): the
+   jump (where the body's peak-to-peak per half period crosses halfway from where it started
+   to where it ends) must lie beyond the fold -- a slow passage through a saddle-node jumps
+   late -- and the overshoot must shrink with the rate as the slow-passage scaling says,
+   overshoot ~ rate^(2/3): the log-log slope within 0.15 of 2/3 (linear in the rate, or no
+   convergence, are 1 and 0), for both folds, so the jumps
+   converge onto the folds.
 Usage: frc_folds.py PATH/TO/jounce
 """
 import csv
@@ -157,21 +162,56 @@ def folds(H, f_start=1.5, f_end=3.5):
     return found
 
 
-def sweep_jump(jounce, model, f0, f1, dur, tmp):
+RATES = (0.0005, 0.001, 0.002, 0.004)  # Hz/s
+WINDOW = 0.35  # Hz swept, starting on the branch that ends at the fold
+
+
+def start_orbit(rows, f, upper):
+    """The orbit of jounce's curve nearest to f on the upper (resonant) or lower stable branch:
+    its frequency and state at t = 0."""
+    cand = [r for r in rows if r["stable"] == "1" and abs(float(r["frequency_hz"]) - f) < 0.02]
+    pick = (max if upper else min)(cand, key=lambda r: float(r["amplitude"]))
+    return float(pick["frequency_hz"]), {k[3:]: float(v) for k, v in pick.items()
+                                          if k.startswith("y0_")}
+
+
+def sweep_jump(jounce, model, f0, f1, y0, rate, tmp):
+    """The frequency at which a chirp from the periodic orbit y0 at f0 (on the branch that ends
+    at `fold`) jumps: the body's peak-to-peak per half period (between consecutive extremes)
+    crosses halfway between where it started and where it ends."""
+    dur = abs(f1 - f0) / rate
     out = os.path.join(tmp, "sweep.csv")
+    ic = sum((["--ic", "%s=%.17g" % kv] for kv in y0.items()), [])
     subprocess.run([jounce, "simulate", "--model", model, "--road",
-                    "chirp:amplitude=50mm,f0=%g,f1=%g,duration=%g" % (f0, f1, dur),
-                    "--t-end", str(dur), "--dt-out", "0.01", "--rtol", "1e-8", "--atol", "1e-10",
-                    "--max-steps", "1e9", "--max-rows", "1e9", "--out", out],
+                    "chirp:amplitude=50mm,f0=%.17g,f1=%.17g,duration=%.17g" % (f0, f1, dur),
+                    "--t-end", str(dur), "--dt-out", "0.01", "--rtol", "1e-9", "--atol", "1e-11",
+                    "--max-steps", "1e9", "--max-rows", "1e9", "--out", out] + ic,
                    check=True, stdout=subprocess.DEVNULL)
     d = np.genfromtxt(out, delimiter=",", names=True)
     t, x = d["t"], d["x1"]
-    edges = np.arange(0.0, dur + 1.0, 1.0)
-    idx = np.searchsorted(t, edges)
-    env = np.array([x[a:b].max() - x[a:b].min() for a, b in zip(idx[:-1], idx[1:])])
-    fr = f0 + (f1 - f0) * 0.5 * (edges[:-1] + edges[1:]) / dur
-    j = int(np.argmax(np.abs(np.diff(env))))
-    return 0.5 * (fr[j] + fr[j + 1])
+    k = np.where((x[1:-1] - x[:-2]) * (x[2:] - x[1:-1]) < 0)[0] + 1  # the extremes
+    env, te = np.abs(np.diff(x[k])), 0.5 * (t[k][1:] + t[k][:-1])
+    level = 0.5 * (np.median(env[:20]) + np.median(env[-20:]))
+    big = env > level if env[0] > level else env < level
+    j = int(np.argmin(big))  # the first half period on the other side
+    tj = te[j - 1] + (level - env[j - 1]) / (env[j] - env[j - 1]) * (te[j] - te[j - 1])
+    return f0 + (f1 - f0) * tj / dur
+
+
+def overshoots(jounce, model, rows, lo, hi, tmp):
+    """For every sweep rate: how far beyond the upper fold an up-sweep (from the resonant
+    branch) jumps down, and how far below the lower fold a down-sweep (from the low branch)
+    jumps up."""
+    fu, yu = start_orbit(rows, hi - 0.15, True)
+    fd, yd = start_orbit(rows, lo + 0.15, False)
+    res = []
+    for rate in RATES:
+        up = sweep_jump(jounce, model, fu, fu + WINDOW, yu, rate, tmp)
+        down = sweep_jump(jounce, model, fd, fd - WINDOW, yd, rate, tmp)
+        res.append((rate, up - hi, lo - down))
+        print("sweep %.4f Hz/s: up-sweep jumps at %.5f Hz (upper fold %.5f, %+.5f), down-sweep "
+              "at %.5f Hz (lower fold %.5f, %+.5f)" % (rate, up, hi, up - hi, down, lo, lo - down))
+    return res
 
 
 def main():
@@ -190,8 +230,9 @@ def main():
         with open(model, "w") as fh:
             fh.write(MODEL)
         js = os.path.join(tmp, "frc.json")
+        out_csv = os.path.join(tmp, "frc.csv")
         subprocess.run([jounce, "frc", "--model", model, "--road", "sine:amplitude=50mm",
-                        "--freq", "1.5:3.5", "--json", js], check=True)
+                        "--freq", "1.5:3.5", "--json", js, "--out", out_csv], check=True)
         import json
         bif = json.load(open(js))["bifurcations"]
         jf = sorted(b["frequency_hz"] for b in bif if b["kind"] == "fold")
@@ -203,17 +244,20 @@ def main():
         if err > 1e-3:
             sys.exit("FAIL: fold frequencies differ by more than 1e-3")
         lo, hi = hb35
-        jumps = {}
-        for dur in (600.0, 2400.0):
-            jumps[dur] = (sweep_jump(jounce, model, 1.8, 3.0, dur, tmp),
-                          sweep_jump(jounce, model, 3.0, 1.8, dur, tmp))
-            print("sweep %5.0f s: up-sweep jumps at %.4f Hz (upper fold %.4f), down-sweep at "
-                  "%.4f Hz (lower fold %.4f)" % (dur, jumps[dur][0], hi, jumps[dur][1], lo))
-        up, down = jumps[2400.0]
-        ok = hi < up < 1.02 * hi and 0.98 * lo < down < lo
-        ok = ok and up < jumps[600.0][0] and down > jumps[600.0][1]
-        if not ok:
-            sys.exit("FAIL: the sweeps' jumps do not sit just beyond the folds, closer when slower")
-
+        rows = list(csv.DictReader(open(out_csv)))
+        res = overshoots(jounce, model, rows, lo, hi, tmp)
+    # slow passage through a saddle-node: the jump lags the fold by C rate^(2/3)
+    ok = True
+    for col, name in ((1, "up-sweep beyond the upper fold"), (2, "down-sweep below the lower fold")):
+        d = np.array([r[col] for r in res])
+        if not np.all(d > 0):
+            print("FAIL: a %s did not jump beyond the fold" % name)
+            ok = False
+            continue
+        p = np.polyfit(np.log([r[0] for r in res]), np.log(d), 1)[0]
+        print("%s: overshoot ~ rate^%.3f (slow passage: 2/3)" % (name, p))
+        ok = ok and abs(p - 2.0 / 3.0) < 0.15 and np.all(np.diff(d) > 0)
+    if not ok:
+        sys.exit("FAIL: the sweeps' overshoots do not shrink as rate^(2/3) onto the folds")
 
 main()
