@@ -11,6 +11,14 @@ least a C program can spend on this case) and with the library's jn_traj keeping
 rows (what a C program that wants the trajectory spends).
 
     PYTHONPATH=build/python /usr/bin/python3 python/examples/overhead.py [--repeat 200]
+
+CPU time on a loaded machine measures the neighbours' cache traffic too. The instructions do
+not: --only bare|rows|python runs just that one --repeat times, untimed, for a counter such as
+callgrind (the instructions of `--only python --repeat 30` less those of `--only bare --repeat
+30`, over 30, are the binding's per run; --repeat 0 is the set-up alone):
+
+    valgrind --tool=callgrind --callgrind-out-file=/dev/null /usr/bin/python3 \
+        python/examples/overhead.py --only python --repeat 30
 """
 import argparse
 import ctypes
@@ -79,11 +87,18 @@ def c_simulator(lib, t_end):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=200)
+    ap.add_argument("--only", choices=("bare", "rows", "python"),
+                    help="run only this one, --repeat times, untimed (for callgrind)")
     a = ap.parse_args()
     car = jounce.Model.preset("full-car-pwl")
     r = jounce.simulate(car, ic={"z": 0.1}, t_end=5)
     lib = ctypes.CDLL(loaded_libjounce())
     runs = c_simulator(lib, 5.0) + (lambda: jounce.simulate(car, ic={"z": 0.1}, t_end=5),)
+    if a.only:
+        run = runs[("bare", "rows", "python").index(a.only)]
+        for _ in range(a.repeat):
+            run()
+        return
     cpu = [[], [], []]
     for i in range(a.repeat):
         for k in (i % 3, (i + 1) % 3, (i + 2) % 3):  # rotate the order

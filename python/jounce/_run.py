@@ -203,13 +203,14 @@ NO_DRIVE = ((), math.nan, ())  # no road= (the model file's [road], if any), no 
 _RUNNERS_PER_THREAD = 8
 
 
-def run(model, y0, opts, callback=None, keep=True, drive=NO_DRIVE):
+def run(model, y0, opts, callback=None, keep=True, drive=NO_DRIVE, key=None):
     """One run of the C simulator on a runner of this thread for (model, opts, drive), drive
-    the (road, speed, force) of drive_options()."""
+    the (road, speed, force) of drive_options(); key, when given, is that triple's key."""
     cache = getattr(_local, "runners", None)
     if cache is None:
         cache = _local.runners = collections.OrderedDict()
-    key = (model._c, tuple(opts.items()), drive)
+    if key is None:
+        key = (model._c, tuple(opts.items()), drive)
     runner = cache.get(key)
     if runner is None or runner.busy:  # busy: a callback running simulate() again
         runner = _jounce.runner(model._c, **opts, road=drive[0], speed=drive[1],
@@ -259,6 +260,37 @@ def drive_options(road, speed, force=None):
     return (rd, v, fs)
 
 
+def _checked(model, raw):
+    """(opts, drive, runner key) of simulate's run arguments `raw`, checked once and kept per
+    thread: a loop of runs with the same arguments pays the checks once. The key holds the
+    values and their types (True is not 1, a float64 not a float) and t0's sign (-0.0 is not
+    0.0); unhashable arguments (a list of road profiles) are checked every time. Only
+    arguments that passed every check are kept, so a bad one always raises."""
+    checked = getattr(_local, "checked", None)
+    if checked is None:
+        checked = _local.checked = {}
+    t0 = raw[8]
+    try:
+        key = (model._c, raw, tuple(map(type, raw)),
+               math.copysign(1.0, t0) if type(t0) is float else 0.0)
+        hit = checked.get(key)
+    except TypeError:
+        key = hit = None
+    if hit is None:
+        t_end, dt_out, road, speed, force, integ, rtol, atol, t0, ms, ze, zw, hf = raw
+        drive = drive_options(road, speed, force)
+        o = sim_options(t_end, t0, dt_out, integ, rtol, atol, ms, ze, zw, hf)
+        hit = (o, drive, (model._c, tuple(o.items()), drive))
+        if key is not None:
+            if len(checked) >= _CHECKED_PER_THREAD:
+                checked.clear()
+            checked[key] = hit
+    return hit
+
+
+_CHECKED_PER_THREAD = 64
+
+
 def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, speed=None, force=None,
              outputs=None, integrator="auto", rtol=None, atol=None, t0=0.0, max_steps=None,
              zeno_events=None, zeno_window=None, h_fixed=None, callback=None):
@@ -281,14 +313,13 @@ def simulate(model, ic=None, t_end=None, dt_out=1e-3, road=None, speed=None, for
     result then has stopped=True); an exception it raises propagates.
     Raises InputError for bad input, SolverError when the integrator fails or chatters."""
     model = _model(model)
-    drive = drive_options(road, speed, force)
-    o = sim_options(t_end, t0, dt_out, integrator, rtol, atol, max_steps, zeno_events,
-                    zeno_window, h_fixed)
+    o, drive, key = _checked(model, (t_end, dt_out, road, speed, force, integrator, rtol, atol,
+                                     t0, max_steps, zeno_events, zeno_window, h_fixed))
     y0 = initial_state(model, ic)
     columns, energy = _outputs(model, outputs)
     if callback is not None and not callable(callback):
         raise InputError(f"callback={_check._show(callback)}: expected a callable or None")
-    arrays, stats, stopped = run(model, y0, o, callback=callback, drive=drive)
+    arrays, stats, stopped = run(model, y0, o, callback=callback, drive=drive, key=key)
     for w in stats["warnings"]:
         warnings.warn(w, RunWarning, stacklevel=2)
     y = arrays["y"]

@@ -318,3 +318,24 @@ def test_fuzz_the_c_entry_points():
                 fn(*a)
             except (jounce.Error, TypeError, ValueError, OverflowError):
                 pass
+
+
+def test_checked_arguments_kept_by_value_and_type():
+    """simulate() keeps the checked options of a call for the next one with the same
+    arguments: a value equal to a good one but of another type (True for 1) is still checked,
+    and -0.0 is not taken for 0.0."""
+    qc = jounce.Model.preset("quarter-car-pwl")
+    jounce.simulate(qc, t_end=1, dt_out=0.5)
+    with pytest.raises(jounce.InputError, match="t_end=True: not a finite number"):
+        jounce.simulate(qc, t_end=True, dt_out=0.5)
+    jounce.simulate(qc, t_end=1, dt_out=0.5, max_steps=1000)
+    with pytest.raises(jounce.InputError, match="max_steps=1000.0: not an integer"):
+        jounce.simulate(qc, t_end=1, dt_out=0.5, max_steps=1000.0)
+    neg = jounce.simulate(qc, t_end=1, dt_out=0.5, t0=-0.0)
+    pos = jounce.simulate(qc, t_end=1, dt_out=0.5, t0=0.0)
+    neg2 = jounce.simulate(qc, t_end=1, dt_out=0.5, t0=-0.0)
+    assert math.copysign(1, pos.t[0]) == 1
+    assert math.copysign(1, neg.t[0]) == math.copysign(1, neg2.t[0])
+    for i in range(200):  # more argument sets than are kept: each still runs as checked
+        r = jounce.simulate(qc, t_end=0.01 + i * 1e-4, dt_out=0)
+        assert r.t[-1] == 0.01 + i * 1e-4
