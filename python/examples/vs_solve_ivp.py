@@ -5,7 +5,7 @@
 The SciPy side is what a SciPy user writes: the full car by hand (the design notes' Table 1,
 eq. (2.1)), one terminal event per damper on its relative velocity V_i = H_i q' - x_i', and a
 restart in the new branch at every switch. Both sides run at the same rtol/atol; the error of
-each is measured against a jounce run at rtol 1e-12. Times are CPU seconds of this process
+each is measured against a jounce run at rtol 1e-12. Times are the CPU time of this process
 (both sides are single-threaded; CPU time is steadier than wall time on a shared machine),
 the best of --repeat runs. Usage:
 
@@ -103,9 +103,11 @@ def main():
     r0 = jounce.simulate(car, ic=y0, t_end=a.t_end, dt_out=0, integrator=a.integrator)
     print(f"full-car-pwl, z0 = 100 mm, {a.t_end:g} s; error = max |y(t_end) - reference| "
           f"(reference: jounce at rtol 1e-12, {len(ref.events)} guard crossings); best of "
-          f"{a.repeat}, CPU seconds; jounce {a.integrator} (ran {r0.stats['integrator']}), "
+          f"{a.repeat}, CPU time; jounce {a.integrator} (ran {r0.stats['integrator']}), "
           f"SciPy {a.method}")
-    print(f"{'rtol':>7} {'jounce':>10} {'scipy':>10} {'ratio':>7} {'jounce err':>11} "
+    # the times with their unit and the ratio in field 7, which docs/python.md's check skips
+    # (timings); the errors and the counts are the same run after run
+    print(f"{'rtol':>7} {'jounce':>11} {'scipy':>11} {'':>5}{'ratio':>6} {'jounce err':>11} "
           f"{'scipy err':>11} {'events j/s':>11} {'RHS j/s':>15}")
     for rtol in (1e-6, 1e-8, 1e-10):
         atol = rtol * 1e-2
@@ -120,8 +122,8 @@ def main():
             ts.append(time.process_time() - t0)
         ej = np.max(np.abs(r.stats["final_state"] - yref))
         es = np.max(np.abs(ys - yref))
-        print(f"{rtol:7.0e} {min(tj):10.4f} {min(ts):10.4f} {min(ts) / min(tj):7.1f} {ej:11.2e} "
-              f"{es:11.2e} {len(r.events):5d}/{len(times):<5d} "
+        print(f"{rtol:7.0e} {1e3 * min(tj):8.2f} ms {1e3 * min(ts):8.1f} ms ratio "
+              f"{min(ts) / min(tj):5.0f} {ej:11.2e} {es:11.2e} {len(r.events):5d}/{len(times):<5d} "
               f"{r.stats['rhs_evals']:7d}/{nfev:<7d}")
 
 
