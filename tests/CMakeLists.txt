@@ -175,11 +175,21 @@ foreach(law skyhook groundhook clipped-skyhook)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
                    $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> ${law})
 endforeach()
+# Issue 15 item 8: linear modes of branches where on-off dampers slide, against the finite
+# eigenvalues of the constrained system's descriptor pencil (SciPy QZ) and the closed forms of
+# the quarter car (skyhook: the wheel hop alone; groundhook: zeros).
+add_test(NAME peer_slide_modes
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/slide_modes.py $<TARGET_FILE:jounce>)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
 # The docs quote jounce: their command outputs and figures are rerun and compared.
-add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce> ${PROJECT_SOURCE_DIR})
+add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce> ${PROJECT_SOURCE_DIR}
+         ${JOUNCE_MPI} ${JOUNCE_PYTHON})
+# Issue 11 (docs): the mass dropped onto a floor of docs/models.md, every impact and the
+# accumulation time of the bounces against the closed-form series (1e-8 s).
+add_test(NAME peer_zeno_drop
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/zeno_drop.py $<TARGET_FILE:jounce>)
 # Issue 15 items 2-3: two dry-friction elements that stick at different times and slip again,
 # against a SciPy event integration in reduced coordinates (switch times 1e-8 s, 1e-7 m).
 add_test(NAME peer_friction_chain
