@@ -1,40 +1,34 @@
-"""docs/python.md's quoted outputs: every ```sh block followed by an output block is rerun and
-its output compared with the quote by docs_check's own rules (docs/tools/check_docs.py: the
-numbers to a relative 1e-6, timings -- numbers before "ms", and the fields a
-`<!-- check: ignore-field=N -->` names -- skipped, "..." lines left out). docs_check itself
-runs without the Python package, so the binding's page is checked here, where it is built:
-the commands run from the source tree with PYTHONPATH at this build's package."""
+"""docs/python.md against the package: docs_check's own checks (docs/tools/check_docs.py) on
+the binding's page, which docs_check cannot run since it needs the Python package this build
+made. Every ```sh block followed by an output block is rerun and the quote compared (numbers to
+a relative 1e-6; timings -- numbers before "ms", and the fields a `<!-- check: ignore-field=N
+-->` names -- skipped; "..." lines left out), and every `<!-- check: prose` comment reruns its
+commands and finds the numbers the text quotes. The commands run in a scratch folder where
+build/ is this build (build/python the package) and python/ the source tree's, so that the
+page's commands work as written."""
 import os
-import subprocess
 import sys
+import tempfile
 
-SRC = os.environ.get("JOUNCE_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
-BUILD = os.environ.get("JOUNCE_BUILD_DIR", os.path.join(SRC, "build"))
+SRC = os.path.abspath(os.environ.get("JOUNCE_SOURCE_DIR",
+                                     os.path.join(os.path.dirname(__file__), "..", "..")))
+BUILD = os.path.abspath(os.environ.get("JOUNCE_BUILD_DIR", os.path.join(SRC, "build")))
 sys.path.insert(0, os.path.join(SRC, "docs", "tools"))
 import check_docs  # noqa: E402
 
 
-def quoted_runs(page):
-    """(line, commands, quoted output, directive) for every sh block with an output after it."""
-    last_sh = None
-    for kind, start, _end, body, directive in check_docs.blocks(open(page).read()):
-        if kind == "sh":
-            last_sh = body
-        elif kind == "out" and last_sh is not None:
-            yield start, last_sh, body, directive
-
-
-def test_python_md_outputs():
+def test_python_md_quotes_and_prose(capsys):
     page = os.path.join(SRC, "docs", "python.md")
-    runs = list(quoted_runs(page))
-    assert len(runs) >= 3  # the two timing scripts and the overhead script
-    env = dict(os.environ, PYTHONPATH=os.path.join(os.path.abspath(BUILD), "python"))
-    problems = []
-    for line, commands, quoted, directive in runs:
-        script = "\n".join(commands).replace("PYTHONPATH=build/python ", "")
-        p = subprocess.run(["bash", "-c", script], cwd=SRC, env=env, capture_output=True,
-                           text=True)
-        assert p.returncode == 0, f"docs/python.md:{line}: {script}: {p.stderr}"
-        bad, _ = check_docs.compare(quoted, p.stdout.split("\n"), directive)
-        problems += [f"docs/python.md:{line}: {b}" for b in bad]
-    assert not problems, "\n".join(problems)
+    text = open(page).read()
+    quoted = sum(1 for b in check_docs.blocks(text) if b[0] == "out")
+    prose = len(check_docs.prose_blocks(text.split("\n")))
+    assert quoted >= 3 and prose >= 3  # the timing scripts, the overhead script; the prose
+    with tempfile.TemporaryDirectory() as work:
+        os.symlink(BUILD, os.path.join(work, "build"))
+        os.symlink(os.path.join(SRC, "python"), os.path.join(work, "python"))
+        os.makedirs(os.path.join(work, "docs"))
+        os.symlink(os.path.join(SRC, "docs", "tools"), os.path.join(work, "docs", "tools"))
+        bad = check_docs.check_page(page, work, False, False)
+    out = capsys.readouterr().out
+    assert bad == 0, out
+    assert out.count(": ok") == quoted + prose, out  # every check ran, none was skipped
