@@ -4,6 +4,8 @@ PYTHONPATH=build/python JOUNCE_CLI=build/jounce /usr/bin/python3 -m pytest pytho
 """
 import os
 import subprocess
+import sys
+import threading
 
 import pytest
 
@@ -21,5 +23,38 @@ def cli():
             raise AssertionError(f"jounce {' '.join(map(str, args))}: exit {p.returncode}: "
                                  f"{p.stderr}")
         return p
+
+    return run
+
+
+@pytest.fixture
+def ticks_during():
+    """ticks_during(call) -> (call's result, ticks): call() runs in another thread while this
+    one counts in a pure-Python loop. With the GIL held for the whole C call the loop could not
+    run until the call returned (the switch interval is a whole second meanwhile), so many
+    ticks say the GIL was released."""
+
+    def run(call):
+        started, done = threading.Event(), threading.Event()
+        out = {}
+
+        def worker():
+            started.set()
+            out["r"] = call()
+            done.set()
+
+        old = sys.getswitchinterval()
+        sys.setswitchinterval(1.0)
+        try:
+            t = threading.Thread(target=worker)
+            t.start()
+            started.wait()
+            ticks = 0
+            while not done.is_set():
+                ticks += 1
+            t.join()
+        finally:
+            sys.setswitchinterval(old)
+        return out.get("r"), ticks
 
     return run

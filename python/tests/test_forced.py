@@ -6,8 +6,6 @@ arguments raise InputError with the CLI's message; the GIL is released during bo
 import csv
 import json
 import math
-import sys
-import threading
 
 import numpy as np
 import pytest
@@ -230,31 +228,11 @@ def test_frc_errors_as_the_cli(cli):
             "road sine:amplitude=A and force SPEC", 'road="sine:amplitude=A" and force=SPEC'), kw
 
 
-def test_gil_released_during_ride_and_frc():
+def test_gil_released_during_ride_and_frc(ticks_during):
     """A pure-Python loop in the main thread advances while another thread runs ride() or
-    frc(): with the GIL held for the whole C call it could not run until the call returned
-    (test_threads.py's test for simulate)."""
+    frc() (conftest's ticks_during, as test_threads.py's test for simulate)."""
     q = jounce.Model.preset("quarter-car-pwc")
     for call in (lambda: jounce.ride(q, road=ISO, speed=20, t_end=60),
                  lambda: jounce.frc(q, force="mass=x1,amplitude=3000", freq=(0.8, 2.5))):
-        started, done = threading.Event(), threading.Event()
-        out = {}
-
-        def worker():
-            started.set()
-            out["r"] = call()
-            done.set()
-
-        old = sys.getswitchinterval()
-        sys.setswitchinterval(1.0)  # a held GIL would be kept for a whole second at a time
-        try:
-            t = threading.Thread(target=worker)
-            t.start()
-            started.wait()
-            ticks = 0
-            while not done.is_set():
-                ticks += 1
-            t.join()
-        finally:
-            sys.setswitchinterval(old)
-        assert out["r"] is not None and ticks > 10000
+        r, ticks = ticks_during(call)
+        assert r is not None and ticks > 10000

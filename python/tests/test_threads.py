@@ -51,32 +51,13 @@ def test_sweep_threads_equal_one_thread():
     assert list(arr["events"]) == [r["events"] for r in one]
 
 
-def test_gil_is_released_during_a_run():
+def test_gil_is_released_during_a_run(ticks_during):
     """A pure-Python loop in the main thread advances while another thread integrates: with
     the GIL held for the whole C call it could not run until the call returned."""
     model = jounce.Model.preset(CAR)
-    started, done = threading.Event(), threading.Event()
-    out = {}
-
-    def worker():
-        started.set()
-        out["r"] = jounce.simulate(model, ic={"z": 0.1}, t_end=100, dt_out=0,
-                                   integrator="cvode-bdf-klu")
-        done.set()
-
-    old = sys.getswitchinterval()
-    sys.setswitchinterval(1.0)  # the worker would keep a held GIL for a whole second at a time
-    try:
-        t = threading.Thread(target=worker)
-        t.start()
-        started.wait()
-        ticks = 0
-        while not done.is_set():
-            ticks += 1
-        t.join()
-    finally:
-        sys.setswitchinterval(old)
-    assert out["r"].stats["steps"] > 1000
+    r, ticks = ticks_during(lambda: jounce.simulate(model, ic={"z": 0.1}, t_end=100, dt_out=0,
+                                                    integrator="cvode-bdf-klu"))
+    assert r.stats["steps"] > 1000
     assert ticks > 10000
 
 
