@@ -7,6 +7,7 @@
 
 #include <complex.h>
 
+#include "analysis/series.h"
 #include "jounce/hybrid.h"
 #include "jounce/modes.h"
 #include "jounce/nnm.h"
@@ -63,6 +64,11 @@ void jn_an_note_resonance(jn_nnm_order_info *inf, double dist, double complex ei
 
 /* Frees every block of a list (NULL entries are fine): the solvers' scratch. */
 void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n);
+/* The deviation delta = |r| / |y| of state y (2n values) from the manifold point ym, both
+ * scaled with the velocities over omega (design notes), r the scaled differences (may be
+ * NULL), coordinate `skip` and its velocity left out of r (-1: none): both NNM methods'
+ * deviation. */
+double jn_an_deviation(int n, double omega, const double *y, const double *ym, int skip, double *r);
 #define JN_AN_FREE(ctx, ...)                                                                       \
   do {                                                                                             \
     void *const blocks_[] = {__VA_ARGS__};                                                         \
@@ -90,7 +96,21 @@ typedef struct {
 int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, const int *nums,
                      int order, jn_an_front *f);
 void jn_an_front_free(jn_ctx *ctx, jn_an_front *f);
-/* Hands the model copy, the branch bits and the int branch over to an NNM object. */
-void jn_an_front_move(jn_an_front *f, jn_mech **mech, jn_bits **bits, int *branch);
+/* What both NNM objects (analysis/nnm.c, analysis/nnm_param.c) hold alike: their context,
+ * the model copy and the branch handed over by the front end, the coordinates, the order with
+ * its series space (2 dim variables) and the conditioning per degree (order + 1). */
+typedef struct {
+  jn_ctx *ctx;
+  jn_mech *mech; /* own copy */
+  jn_bits *bits; /* the branch */
+  int n, order, branch;
+  jn_series_space sp;
+  jn_nnm_order_info *info;
+} jn_an_nnm_head;
+/* Fills h (n coordinates, `order`): the model copy and the branch taken over from the front,
+ * the series space and the info array made. On failure h holds what it took: free it with
+ * jn_an_head_free, which frees what h holds (not h). */
+int jn_an_head_take(jn_an_nnm_head *h, jn_ctx *ctx, int n, int order, jn_an_front *f);
+void jn_an_head_free(jn_an_nnm_head *h);
 
 #endif

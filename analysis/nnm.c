@@ -19,18 +19,14 @@
 #include "analysis/series.h"
 
 struct jn_nnm {
-  jn_ctx *ctx;
-  jn_mech *mech; /* own copy */
-  int n, dim, order, branch;
+  jn_an_nnm_head h; /* context, model, branch, n, order, series space, info */
+  int dim;
   int num[2], master[2];
   int mc[4];    /* master state components: x_k1, x_k1', (x_k2, x_k2') */
   double omega; /* |lambda| of the first mode: the time scale */
   double lam_re[2], lam_im[2];
-  jn_bits *bits; /* the branch */
-  jn_series_space sp;
   double *coef; /* 2n x nmono, SI */
   double *rate; /* 2 dim x nmono, SI: the series of the reduced dynamics */
-  jn_nnm_order_info *info;
   double lin_res;
 };
 
@@ -58,20 +54,12 @@ static void solver_free(jn_ctx *ctx, solver *s) {
 
 /* R_c = sum_b dS_c/dw_b F_mc[b] - F_c for the slave components, truncated at degree d. */
 static void residual_series(solver *s, int d) {
-  const jn_series_space *sp = &s->o->sp;
-  int nm = sp->nmono;
-  jn_series_flow(&s->o->sp, s->o->mech, s->laws, s->S, s->F, s->work, d);
-  for (int k = 0; k < s->ns; k++) {
-    int c = s->slave[k];
-    double *R = s->R + (size_t)k * (size_t)nm;
-    const double *Sc = s->S + (size_t)c * (size_t)nm;
-    for (int i = 0; i < nm; i++)
-      R[i] = -s->F[(size_t)c * (size_t)nm + (size_t)i];
-    for (int b = 0; b < s->nm2; b++) {
-      jn_series_deriv(sp, Sc, b, s->t3);
-      jn_series_muladd(sp, 1.0, s->t3, s->F + (size_t)s->o->mc[b] * (size_t)nm, R, d);
-    }
-  }
+  const jn_series_space *sp = &s->o->h.sp;
+  const double *rate[4]; /* the masters' rates: their rows of F */
+  jn_series_flow(sp, s->o->h.mech, s->laws, s->S, s->F, s->work, d);
+  for (int b = 0; b < s->nm2; b++)
+    rate[b] = s->F + (size_t)s->o->mc[b] * (size_t)sp->nmono;
+  jn_series_invariance(sp, s->S, s->F, s->ns, s->slave, s->nm2, rate, s->R, s->t3, d);
 }
 
 static double complex lam_scaled(const jn_nnm *o, int a) {
@@ -83,7 +71,7 @@ static double complex lam_scaled(const jn_nnm *o, int a) {
  * same number of variables) and every slave eigenvalue mu. */
 static void resonance(const solver *s, int d, jn_nnm_order_info *inf) {
   const jn_nnm *o = s->o;
-  const jn_series_space *sp = &o->sp;
+  const jn_series_space *sp = &o->h.sp;
   inf->resonance = HUGE_VAL;
   for (int i = sp->deg_off[d]; i < sp->deg_off[d + 1]; i++) {
     double complex z = 0;
@@ -103,8 +91,8 @@ static void resonance(const solver *s, int d, jn_nnm_order_info *inf) {
  * terms of every slave component. */
 static int solve_degree(solver *s, int d, jn_nnm_order_info *inf) {
   jn_nnm *o = s->o;
-  const jn_series_space *sp = &o->sp;
-  jn_ctx *ctx = o->ctx;
+  const jn_series_space *sp = &o->h.sp;
+  jn_ctx *ctx = o->h.ctx;
   int nm = sp->nmono, d0 = sp->deg_off[d], nd = sp->deg_off[d + 1] - d0, nv = sp->nvar;
   int N = s->ns * nd, status = JN_OK;
   double *L = jn_calloc(ctx, (size_t)N * (size_t)N, sizeof *L);
@@ -197,7 +185,7 @@ static int linear_order(solver *s, const jn_modes *md) {
   lapack_int info = LAPACKE_dgetrf(LAPACK_COL_MAJOR, nv, nv, Rm, nv, piv);
   if (info == 0) LAPACKE_dgecon(LAPACK_COL_MAJOR, '1', nv, Rm, nv, anorm, &rc);
   if (info != 0 || rc < 1e-8)
-    return jn_fail(o->ctx, JN_ERR_INPUT,
+    return jn_fail(o->h.ctx, JN_ERR_INPUT,
                    "NNM %d: the master coordinate%s hardly move%s in the linear mode, so the "
                    "manifold is no graph over %s; choose another --master",
                    o->num[0], o->dim > 1 ? "s" : "", o->dim > 1 ? "" : "s",
@@ -246,9 +234,9 @@ static int linear_order(solver *s, const jn_modes *md) {
 }
 
 static int solver_init(solver *s, jn_nnm *o, const jn_an_front *f) {
-  jn_ctx *ctx = o->ctx;
+  jn_ctx *ctx = o->h.ctx;
   const jn_modes *md = f->md;
-  int n = o->n, N = 2 * n, nm = o->sp.nmono;
+  int n = o->h.n, N = 2 * n, nm = o->h.sp.nmono;
   memset(s, 0, sizeof *s);
   s->o = o;
   s->n = n;
@@ -303,10 +291,9 @@ static int solver_init(solver *s, jn_nnm *o, const jn_an_front *f) {
 
 void jn_nnm_free(jn_nnm *o) {
   if (!o) return;
-  jn_ctx *ctx = o->ctx;
-  jn_series_space_free(&o->sp);
-  jn_mech_free(o->mech);
-  JN_AN_FREE(ctx, o->bits, o->coef, o->rate, o->info, o);
+  jn_ctx *ctx = o->h.ctx;
+  jn_an_head_free(&o->h);
+  JN_AN_FREE(ctx, o->coef, o->rate, o);
 }
 
 /* The default master of mode j: its largest shape component, skipping `taken`. */
@@ -341,11 +328,8 @@ static int create(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, c
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
-  o->ctx = ctx;
-  o->n = n;
   o->dim = dim;
-  o->order = order;
-  jn_an_front_move(&f, &o->mech, &o->bits, &o->branch);
+  if ((status = jn_an_head_take(&o->h, ctx, n, order, &f)) != JN_OK) goto cleanup;
   for (int a = 0; a < dim; a++) {
     int j = nums[a] - 1;
     o->num[a] = nums[a];
@@ -362,18 +346,16 @@ static int create(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, c
     o->mc[2 * a + 1] = n + k;
   }
   o->omega = hypot(o->lam_re[0], o->lam_im[0]);
-  if ((status = jn_series_space_init(ctx, 2 * dim, order, &o->sp)) != JN_OK) goto cleanup;
-  if (o->sp.nmono > JN_NNM_MAX_TERMS) {
+  if (o->h.sp.nmono > JN_NNM_MAX_TERMS) {
     status = jn_fail(ctx, JN_ERR_INPUT,
                      "order %d: %d series terms, at most %d (a pair manifold allows a lower order)",
-                     order, o->sp.nmono, JN_NNM_MAX_TERMS);
+                     order, o->h.sp.nmono, JN_NNM_MAX_TERMS);
     goto cleanup;
   }
-  int nm = o->sp.nmono;
+  int nm = o->h.sp.nmono;
   o->coef = jn_calloc(ctx, (size_t)(2 * n) * (size_t)nm, sizeof *o->coef);
   o->rate = jn_calloc(ctx, (size_t)(2 * dim) * (size_t)nm, sizeof *o->rate);
-  o->info = jn_calloc(ctx, (size_t)order + 1, sizeof *o->info);
-  if (!o->coef || !o->rate || !o->info) {
+  if (!o->coef || !o->rate) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
@@ -382,16 +364,16 @@ static int create(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, c
   int N = 2 * n;
   for (int c = 0; c < N; c++)
     for (int b = 0; b < 2 * dim; b++)
-      s.S[(size_t)c * (size_t)nm + (size_t)o->sp.deg_off[1] + (size_t)b] = s.S1[b * N + c];
+      s.S[(size_t)c * (size_t)nm + (size_t)o->h.sp.deg_off[1] + (size_t)b] = s.S1[b * N + c];
   for (int d = 2; d <= order; d++)
-    if ((status = solve_degree(&s, d, &o->info[d])) != JN_OK) goto cleanup;
+    if ((status = solve_degree(&s, d, &o->h.info[d])) != JN_OK) goto cleanup;
   /* the reduced dynamics as a series, and everything back to SI: a term with velocity
    * exponents summing to q carries w^-q, velocity rows one more w, rates of velocities w^2 */
-  jn_series_flow(&s.o->sp, s.o->mech, s.laws, s.S, s.F, s.work, order);
+  jn_series_flow(&s.o->h.sp, s.o->h.mech, s.laws, s.S, s.F, s.work, order);
   for (int t = 0; t < nm; t++) {
     int q = 0;
     for (int a = 0; a < dim; a++)
-      q += jn_series_exp(&o->sp, t, 2 * a + 1);
+      q += jn_series_exp(&o->h.sp, t, 2 * a + 1);
     double sc = pow(o->omega, -(double)q);
     for (int c = 0; c < N; c++)
       o->coef[(size_t)c * (size_t)nm + (size_t)t] =
@@ -445,11 +427,11 @@ int jn_nnm_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int
 
 /* ---- queries and evaluation ------------------------------------------------------------- */
 
-int jn_nnm_ndof(const jn_nnm *o) { return o->n; }
+int jn_nnm_ndof(const jn_nnm *o) { return o->h.n; }
 int jn_nnm_dim(const jn_nnm *o) { return o->dim; }
-int jn_nnm_order(const jn_nnm *o) { return o->order; }
-int jn_nnm_branch(const jn_nnm *o) { return o->branch; }
-const jn_bits *jn_nnm_branch_bits(const jn_nnm *o) { return o->bits; }
+int jn_nnm_order(const jn_nnm *o) { return o->h.order; }
+int jn_nnm_branch(const jn_nnm *o) { return o->h.branch; }
+const jn_bits *jn_nnm_branch_bits(const jn_nnm *o) { return o->h.bits; }
 int jn_nnm_number(const jn_nnm *o, int a) { return o->num[a]; }
 int jn_nnm_master(const jn_nnm *o, int a) { return o->master[a]; }
 double jn_nnm_omega(const jn_nnm *o, int a) { return hypot(o->lam_re[a], o->lam_im[a]); }
@@ -458,23 +440,23 @@ void jn_nnm_lambda(const jn_nnm *o, int a, double *re, double *im) {
   *im = o->lam_im[a];
 }
 const jn_nnm_order_info *jn_nnm_info(const jn_nnm *o, int d) {
-  return (d >= 2 && d <= o->order) ? &o->info[d] : NULL;
+  return (d >= 2 && d <= o->h.order) ? &o->h.info[d] : NULL;
 }
 double jn_nnm_linear_residual(const jn_nnm *o) { return o->lin_res; }
-int jn_nnm_n_terms(const jn_nnm *o) { return o->sp.nmono; }
+int jn_nnm_n_terms(const jn_nnm *o) { return o->h.sp.nmono; }
 void jn_nnm_term_exps(const jn_nnm *o, int t, int *exps) {
-  for (int a = 0; a < o->sp.nvar; a++)
-    exps[a] = jn_series_exp(&o->sp, t, a);
+  for (int a = 0; a < o->h.sp.nvar; a++)
+    exps[a] = jn_series_exp(&o->h.sp, t, a);
 }
 double jn_nnm_coef(const jn_nnm *o, int c, int t) {
-  return o->coef[(size_t)c * (size_t)o->sp.nmono + (size_t)t];
+  return o->coef[(size_t)c * (size_t)o->h.sp.nmono + (size_t)t];
 }
 
 void jn_nnm_eval(const jn_nnm *o, const double *w, double *y) {
   double mono[JN_NNM_MAX_TERMS];
-  int nm = o->sp.nmono;
-  jn_series_monomials(&o->sp, w, mono);
-  for (int c = 0; c < 2 * o->n; c++) {
+  int nm = o->h.sp.nmono;
+  jn_series_monomials(&o->h.sp, w, mono);
+  for (int c = 0; c < 2 * o->h.n; c++) {
     const double *a = o->coef + (size_t)c * (size_t)nm;
     double sum = 0.0;
     for (int t = nm - 1; t >= 0; t--)
@@ -487,8 +469,8 @@ void jn_nnm_eval(const jn_nnm *o, const double *w, double *y) {
 
 void jn_nnm_eval_tangent(const jn_nnm *o, const double *w, double *y, double *dy) {
   double mono[JN_NNM_MAX_TERMS];
-  const jn_series_space *sp = &o->sp;
-  int nm = sp->nmono, nv = sp->nvar, N = 2 * o->n;
+  const jn_series_space *sp = &o->h.sp;
+  int nm = sp->nmono, nv = sp->nvar, N = 2 * o->h.n;
   jn_series_monomials(sp, w, mono);
   jn_nnm_eval(o, w, y);
   memset(dy, 0, (size_t)(N * nv) * sizeof *dy);
@@ -506,11 +488,11 @@ void jn_nnm_eval_tangent(const jn_nnm *o, const double *w, double *y, double *dy
 }
 
 void jn_nnm_flow(const jn_nnm *o, const double *y, double *ydot) {
-  jn_mech_flow_bits(o->mech, y, o->bits, ydot);
+  jn_mech_flow_bits(o->h.mech, y, o->h.bits, ydot);
 }
 
 void jn_nnm_flow_jacobian(const jn_nnm *o, const double *y, double *J) {
-  jn_kernel_jacobian(o->mech, y, o->bits, J);
+  jn_kernel_jacobian(o->h.mech, y, o->h.bits, J);
 }
 
 void jn_nnm_master_rate(const jn_nnm *o, const double *w, double *wdot) {
@@ -523,8 +505,8 @@ void jn_nnm_master_rate(const jn_nnm *o, const double *w, double *wdot) {
 
 void jn_nnm_master_rate_series(const jn_nnm *o, const double *w, double *wdot) {
   double mono[JN_NNM_MAX_TERMS];
-  int nm = o->sp.nmono;
-  jn_series_monomials(&o->sp, w, mono);
+  int nm = o->h.sp.nmono;
+  jn_series_monomials(&o->h.sp, w, mono);
   for (int b = 0; b < 2 * o->dim; b++) {
     double sum = 0.0;
     for (int t = nm - 1; t >= 0; t--)
@@ -535,7 +517,7 @@ void jn_nnm_master_rate_series(const jn_nnm *o, const double *w, double *wdot) {
 
 void jn_nnm_residual(const jn_nnm *o, const double *w, double *r) {
   double y[JN_NNM_MAX_STATES], f[JN_NNM_MAX_STATES], dy[JN_NNM_MAX_STATES * 4], wdot[4];
-  int N = 2 * o->n, nv = 2 * o->dim;
+  int N = 2 * o->h.n, nv = 2 * o->dim;
   jn_nnm_eval_tangent(o, w, y, dy);
   jn_nnm_flow(o, y, f);
   for (int b = 0; b < nv; b++)
@@ -556,16 +538,8 @@ void jn_nnm_masters(const jn_nnm *o, const double *y, double *w) {
 }
 
 double jn_nnm_deviation(const jn_nnm *o, const double *y, double *r) {
-  double w[4], ym[JN_NNM_MAX_STATES], rr = 0.0, ss = 0.0;
-  int n = o->n;
+  double w[4], ym[JN_NNM_MAX_STATES];
   jn_nnm_masters(o, y, w);
   jn_nnm_eval(o, w, ym);
-  for (int c = 0; c < 2 * n; c++) {
-    double sc = c >= n ? 1.0 / o->omega : 1.0;
-    double rc = (y[c] - ym[c]) * sc;
-    if (r) r[c] = rc;
-    rr += rc * rc;
-    ss += y[c] * sc * y[c] * sc;
-  }
-  return ss > 0 ? sqrt(rr / ss) : 0.0;
+  return jn_an_deviation(o->h.n, o->omega, y, ym, -1, r);
 }

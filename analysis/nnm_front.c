@@ -93,6 +93,19 @@ void jn_an_free_blocks(jn_ctx *ctx, void *const *blocks, size_t n) {
 
 /* ---- the front end ---------------------------------------------------------------------- */
 
+double jn_an_deviation(int n, double omega, const double *y, const double *ym, int skip,
+                       double *r) {
+  double rr = 0.0, ss = 0.0;
+  for (int c = 0; c < 2 * n; c++) {
+    double sc = c >= n ? 1.0 / omega : 1.0;
+    double rc = skip >= 0 && (c == skip || c == n + skip) ? 0.0 : (y[c] - ym[c]) * sc;
+    if (r) r[c] = rc;
+    rr += rc * rc;
+    ss += y[c] * sc * y[c] * sc;
+  }
+  return ss > 0 ? sqrt(rr / ss) : 0.0;
+}
+
 void jn_an_front_free(jn_ctx *ctx, jn_an_front *f) {
   jn_mech_free(f->mech);
   jn_modes_free(f->md);
@@ -102,12 +115,26 @@ void jn_an_front_free(jn_ctx *ctx, jn_an_front *f) {
   memset(f, 0, sizeof *f);
 }
 
-void jn_an_front_move(jn_an_front *f, jn_mech **mech, jn_bits **bits, int *branch) {
-  *mech = f->mech;
-  *bits = f->bits;
-  *branch = f->branch;
+int jn_an_head_take(jn_an_nnm_head *h, jn_ctx *ctx, int n, int order, jn_an_front *f) {
+  h->ctx = ctx;
+  h->n = n;
+  h->order = order;
+  h->mech = f->mech;
+  h->bits = f->bits;
+  h->branch = f->branch;
   f->mech = NULL;
   f->bits = NULL;
+  int status = jn_series_space_init(ctx, 2 * f->dim, order, &h->sp);
+  if (status == JN_OK && !(h->info = jn_calloc(ctx, (size_t)order + 1, sizeof *h->info)))
+    status = JN_ERR_NOMEM;
+  return status;
+}
+
+void jn_an_head_free(jn_an_nnm_head *h) {
+  jn_series_space_free(&h->sp);
+  jn_mech_free(h->mech);
+  jn_dealloc(h->ctx, h->bits);
+  jn_dealloc(h->ctx, h->info);
 }
 
 /* Element laws in time scaled by 1/w, F(U, w Vh) / w^2, and the scaled linear state matrix

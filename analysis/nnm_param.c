@@ -22,17 +22,13 @@
 #include "analysis/series.h"
 
 struct jn_nnm_param {
-  jn_ctx *ctx;
-  jn_mech *mech; /* own copy */
-  int n, order, branch, num, master;
+  jn_an_nnm_head h; /* context, model, branch, n, order, series space, info */
+  int num, master;
   jn_param_style style;
   double omega, lam_re, lam_im;
-  jn_bits *bits; /* the branch */
-  jn_series_space sp;
   int *mirror;       /* nmono: the index of z^q conj(z)^p for z^p conj(z)^q */
   double complex *W; /* 2n x nmono, SI */
   double complex *R; /* nmono, SI (1/s): z' */
-  jn_nnm_order_info *info;
 };
 
 const char *jn_param_style_name(jn_param_style style) {
@@ -69,28 +65,19 @@ static void solver_free(jn_ctx *ctx, solver *s) {
 
 /* E = DW R - F(W) truncated at degree d (R2, the rate of conj z, from R1 by symmetry). */
 static void error_series(solver *s, int d) {
-  const jn_series_space *sp = &s->o->sp;
-  int nm = s->nm;
-  for (int t = 0; t < nm; t++)
+  const jn_series_space *sp = &s->o->h.sp;
+  const double complex *rate[2] = {s->R1, s->R2};
+  for (int t = 0; t < s->nm; t++)
     s->R2[t] = conj(s->R1[s->o->mirror[t]]);
-  jn_cseries_flow(&s->o->sp, s->o->mech, s->laws, s->W, s->F, s->work, d);
-  for (int c = 0; c < s->N; c++) {
-    double complex *E = s->E + (size_t)c * (size_t)nm;
-    const double complex *Wc = s->W + (size_t)c * (size_t)nm;
-    for (int i = 0; i < nm; i++)
-      E[i] = -s->F[(size_t)c * (size_t)nm + (size_t)i];
-    jn_cseries_deriv(sp, Wc, 0, s->t1);
-    jn_cseries_muladd(sp, 1.0, s->t1, s->R1, E, d);
-    jn_cseries_deriv(sp, Wc, 1, s->t1);
-    jn_cseries_muladd(sp, 1.0, s->t1, s->R2, E, d);
-  }
+  jn_cseries_flow(sp, s->o->h.mech, s->laws, s->W, s->F, s->work, d);
+  jn_cseries_invariance(sp, s->W, s->F, s->N, NULL, 2, rate, s->E, s->t1, d);
 }
 
 /* The bordered system of monomial t (p >= q): unknowns W_pq, then R_pq if kept1, then the
  * conj(z) rate R'_pq if kept2; the resonance and rcond go into inf. */
 static int solve_monomial(solver *s, int t, int p, int q, jn_nnm_order_info *inf) {
   jn_nnm_param *o = s->o;
-  jn_ctx *ctx = o->ctx;
+  jn_ctx *ctx = o->h.ctx;
   int N = s->N, nm = s->nm, status = JN_OK;
   int kept1 = o->style == JN_PARAM_GRAPH_STYLE || p - q == 1;
   int kept2 = o->style == JN_PARAM_GRAPH_STYLE;
@@ -173,7 +160,7 @@ cleanup:
 }
 
 static int solve_degree(solver *s, int d, jn_nnm_order_info *inf) {
-  const jn_series_space *sp = &s->o->sp;
+  const jn_series_space *sp = &s->o->h.sp;
   int status = JN_OK;
   memset(inf, 0, sizeof *inf);
   inf->degree = d;
@@ -194,9 +181,9 @@ static int solve_degree(solver *s, int d, jn_nnm_order_info *inf) {
  * left eigenvector l1 (l1 A = lambda l1, l1 phi = 1), and every eigenvalue with the number of
  * its mode (matched to jn_modes, so the numbering is the library's). */
 static int solver_init(solver *s, jn_nnm_param *o, const jn_an_front *f) {
-  jn_ctx *ctx = o->ctx;
+  jn_ctx *ctx = o->h.ctx;
   const jn_modes *md = f->md;
-  int n = o->n, N = 2 * n, nm = o->sp.nmono, status = JN_OK;
+  int n = o->h.n, N = 2 * n, nm = o->h.sp.nmono, status = JN_OK;
   memset(s, 0, sizeof *s);
   s->o = o;
   s->n = n;
@@ -229,7 +216,7 @@ static int solver_init(solver *s, jn_nnm_param *o, const jn_an_front *f) {
   memcpy(Ac, s->A, (size_t)(N * N) * sizeof *Ac);
   if (LAPACKE_dgeev(LAPACK_COL_MAJOR, 'V', 'V', N, Ac, N, wr, wi, VL, N, VR, N) != 0) {
     status = jn_fail(ctx, JN_ERR_SOLVER, "parametrisation: the eigenproblem of branch %d failed",
-                     o->branch);
+                     o->h.branch);
     goto cleanup;
   }
   double complex lam_m = (o->lam_re + I * o->lam_im) / w;
@@ -282,10 +269,9 @@ cleanup:
 
 void jn_nnm_param_free(jn_nnm_param *o) {
   if (!o) return;
-  jn_ctx *ctx = o->ctx;
-  jn_series_space_free(&o->sp);
-  jn_mech_free(o->mech);
-  JN_AN_FREE(ctx, o->bits, o->mirror, o->W, o->R, o->info, o);
+  jn_ctx *ctx = o->h.ctx;
+  jn_an_head_free(&o->h);
+  JN_AN_FREE(ctx, o->mirror, o->W, o->R, o);
 }
 
 int jn_nnm_param_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int nnm,
@@ -304,10 +290,7 @@ int jn_nnm_param_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branc
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
-  o->ctx = ctx;
-  o->n = n;
-  o->order = order;
-  jn_an_front_move(&f, &o->mech, &o->bits, &o->branch);
+  if ((status = jn_an_head_take(&o->h, ctx, n, order, &f)) != JN_OK) goto cleanup;
   o->num = nnm;
   o->style = style;
   o->lam_re = f.lam_re[0];
@@ -319,29 +302,27 @@ int jn_nnm_param_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branc
         jn_fail(ctx, JN_ERR_INPUT, "master coordinate %d: out of range 0 .. %d", o->master, n - 1);
     goto cleanup;
   }
-  if ((status = jn_series_space_init(ctx, 2, order, &o->sp)) != JN_OK) goto cleanup;
-  int nm = o->sp.nmono, N = 2 * n;
+  int nm = o->h.sp.nmono, N = 2 * n;
   o->mirror = jn_calloc(ctx, (size_t)nm, sizeof *o->mirror);
   o->W = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *o->W);
   o->R = jn_calloc(ctx, (size_t)nm, sizeof *o->R);
-  o->info = jn_calloc(ctx, (size_t)order + 1, sizeof *o->info);
-  if (!o->mirror || !o->W || !o->R || !o->info) {
+  if (!o->mirror || !o->W || !o->R) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
   for (int t = 0; t < nm; t++) {
-    int e[2] = {jn_series_exp(&o->sp, t, 1), jn_series_exp(&o->sp, t, 0)};
-    o->mirror[t] = jn_series_index(&o->sp, e);
+    int e[2] = {jn_series_exp(&o->h.sp, t, 1), jn_series_exp(&o->h.sp, t, 0)};
+    o->mirror[t] = jn_series_index(&o->h.sp, e);
   }
   if ((status = solver_init(&s, o, &f)) != JN_OK) goto cleanup;
-  int t10 = o->sp.deg_off[1], t01 = o->mirror[t10];
+  int t10 = o->h.sp.deg_off[1], t01 = o->mirror[t10];
   for (int c = 0; c < N; c++) {
     s.W[(size_t)c * (size_t)nm + (size_t)t10] = s.phi[c];
     s.W[(size_t)c * (size_t)nm + (size_t)t01] = conj(s.phi[c]);
   }
   s.R1[t10] = s.lam;
   for (int d = 2; d <= order; d++)
-    if ((status = solve_degree(&s, d, &o->info[d])) != JN_OK) goto cleanup;
+    if ((status = solve_degree(&s, d, &o->h.info[d])) != JN_OK) goto cleanup;
   /* back to SI: z keeps the master's unit, only time is scaled */
   for (int c = 0; c < N; c++)
     for (int t = 0; t < nm; t++)
@@ -374,12 +355,12 @@ int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int 
 
 /* ---- queries and evaluation ------------------------------------------------------------- */
 
-int jn_nnm_param_ndof(const jn_nnm_param *o) { return o->n; }
-int jn_nnm_param_order(const jn_nnm_param *o) { return o->order; }
-int jn_nnm_param_branch(const jn_nnm_param *o) { return o->branch; }
+int jn_nnm_param_ndof(const jn_nnm_param *o) { return o->h.n; }
+int jn_nnm_param_order(const jn_nnm_param *o) { return o->h.order; }
+int jn_nnm_param_branch(const jn_nnm_param *o) { return o->h.branch; }
 int jn_nnm_param_number(const jn_nnm_param *o) { return o->num; }
 int jn_nnm_param_master(const jn_nnm_param *o) { return o->master; }
-const jn_mech *jn_nnm_param_mech(const jn_nnm_param *o) { return o->mech; }
+const jn_mech *jn_nnm_param_mech(const jn_nnm_param *o) { return o->h.mech; }
 jn_param_style jn_nnm_param_style(const jn_nnm_param *o) { return o->style; }
 double jn_nnm_param_omega(const jn_nnm_param *o) { return o->omega; }
 void jn_nnm_param_lambda(const jn_nnm_param *o, double *re, double *im) {
@@ -387,15 +368,15 @@ void jn_nnm_param_lambda(const jn_nnm_param *o, double *re, double *im) {
   *im = o->lam_im;
 }
 const jn_nnm_order_info *jn_nnm_param_info(const jn_nnm_param *o, int d) {
-  return (d >= 2 && d <= o->order) ? &o->info[d] : NULL;
+  return (d >= 2 && d <= o->h.order) ? &o->h.info[d] : NULL;
 }
-int jn_nnm_param_n_terms(const jn_nnm_param *o) { return o->sp.nmono; }
+int jn_nnm_param_n_terms(const jn_nnm_param *o) { return o->h.sp.nmono; }
 void jn_nnm_param_term_exps(const jn_nnm_param *o, int t, int *exps) {
-  exps[0] = jn_series_exp(&o->sp, t, 0);
-  exps[1] = jn_series_exp(&o->sp, t, 1);
+  exps[0] = jn_series_exp(&o->h.sp, t, 0);
+  exps[1] = jn_series_exp(&o->h.sp, t, 1);
 }
 void jn_nnm_param_w_coef(const jn_nnm_param *o, int c, int t, double *re, double *im) {
-  double complex v = o->W[(size_t)c * (size_t)o->sp.nmono + (size_t)t];
+  double complex v = o->W[(size_t)c * (size_t)o->h.sp.nmono + (size_t)t];
   *re = creal(v);
   *im = cimag(v);
 }
@@ -406,14 +387,14 @@ void jn_nnm_param_r_coef(const jn_nnm_param *o, int t, double *re, double *im) {
 
 static void monomials(const jn_nnm_param *o, const double *xi, double complex *mono) {
   double complex w[2] = {xi[0] + I * xi[1], xi[0] - I * xi[1]};
-  jn_cseries_monomials(&o->sp, w, mono);
+  jn_cseries_monomials(&o->h.sp, w, mono);
 }
 
 void jn_nnm_param_eval(const jn_nnm_param *o, const double *xi, double *y) {
   double complex mono[JN_NNM_MAX_TERMS];
-  int nm = o->sp.nmono;
+  int nm = o->h.sp.nmono;
   monomials(o, xi, mono);
-  for (int c = 0; c < 2 * o->n; c++) {
+  for (int c = 0; c < 2 * o->h.n; c++) {
     const double complex *a = o->W + (size_t)c * (size_t)nm;
     double complex sum = 0.0;
     for (int t = nm - 1; t >= 0; t--)
@@ -424,8 +405,8 @@ void jn_nnm_param_eval(const jn_nnm_param *o, const double *xi, double *y) {
 
 void jn_nnm_param_eval_tangent(const jn_nnm_param *o, const double *xi, double *y, double *dy) {
   double complex mono[JN_NNM_MAX_TERMS];
-  const jn_series_space *sp = &o->sp;
-  int nm = sp->nmono, N = 2 * o->n;
+  const jn_series_space *sp = &o->h.sp;
+  int nm = sp->nmono, N = 2 * o->h.n;
   monomials(o, xi, mono);
   for (int c = 0; c < N; c++) {
     const double complex *a = o->W + (size_t)c * (size_t)nm;
@@ -445,19 +426,19 @@ void jn_nnm_param_eval_tangent(const jn_nnm_param *o, const double *xi, double *
 void jn_nnm_param_rate(const jn_nnm_param *o, const double *xi, double *xidot) {
   double complex mono[JN_NNM_MAX_TERMS], sum = 0.0;
   monomials(o, xi, mono);
-  for (int t = o->sp.nmono - 1; t >= 0; t--)
+  for (int t = o->h.sp.nmono - 1; t >= 0; t--)
     sum += o->R[t] * mono[t];
   xidot[0] = creal(sum);
   xidot[1] = cimag(sum);
 }
 
 void jn_nnm_param_flow(const jn_nnm_param *o, const double *y, double *ydot) {
-  jn_mech_flow_bits(o->mech, y, o->bits, ydot);
+  jn_mech_flow_bits(o->h.mech, y, o->h.bits, ydot);
 }
 
 void jn_nnm_param_residual(const jn_nnm_param *o, const double *xi, double *r) {
   double y[JN_NNM_MAX_STATES], dy[2 * JN_NNM_MAX_STATES], f[JN_NNM_MAX_STATES], xd[2];
-  int N = 2 * o->n;
+  int N = 2 * o->h.n;
   jn_nnm_param_eval_tangent(o, xi, y, dy);
   jn_nnm_param_rate(o, xi, xd);
   jn_nnm_param_flow(o, y, f);
@@ -467,7 +448,7 @@ void jn_nnm_param_residual(const jn_nnm_param *o, const double *xi, double *r) {
 
 void jn_nnm_param_residual_graph(const jn_nnm_param *o, const double *xi, double *r) {
   double y[JN_NNM_MAX_STATES], dy[2 * JN_NNM_MAX_STATES], f[JN_NNM_MAX_STATES];
-  int N = 2 * o->n, k = o->master, kv = o->n + o->master;
+  int N = 2 * o->h.n, k = o->master, kv = o->h.n + o->master;
   jn_nnm_param_eval_tangent(o, xi, y, dy);
   jn_nnm_param_flow(o, y, f);
   /* the tangent vector with the master rates of F: solve the 2x2 master rows */
@@ -480,7 +461,7 @@ void jn_nnm_param_residual_graph(const jn_nnm_param *o, const double *xi, double
 
 int jn_nnm_param_from_masters(const jn_nnm_param *o, const double *w, const double *guess,
                               double *xi) {
-  int n = o->n, N = 2 * n, k = o->master;
+  int n = o->h.n, N = 2 * n, k = o->master;
   double om = o->omega, y[JN_NNM_MAX_STATES], dy[2 * JN_NNM_MAX_STATES];
   double tu = w[0], tv = w[1] / om, scale = hypot(tu, tv);
   if (scale == 0.0) {
@@ -521,23 +502,14 @@ int jn_nnm_param_from_masters(const jn_nnm_param *o, const double *w, const doub
 }
 
 double jn_nnm_param_deviation(const jn_nnm_param *o, const double *y, double *xi, double *r) {
-  double w[2] = {y[o->master], y[o->n + o->master]}, z[2], ym[JN_NNM_MAX_STATES], rr = 0.0,
-         ss = 0.0;
-  int n = o->n;
+  double w[2] = {y[o->master], y[o->h.n + o->master]}, z[2], ym[JN_NNM_MAX_STATES];
   if (jn_nnm_param_from_masters(o, w, xi, z) != JN_OK) return -1.0;
   if (xi) {
     xi[0] = z[0];
     xi[1] = z[1];
   }
   jn_nnm_param_eval(o, z, ym);
-  for (int c = 0; c < 2 * n; c++) {
-    double sc = c >= n ? 1.0 / o->omega : 1.0;
-    double rc = (c == o->master || c == n + o->master) ? 0.0 : (y[c] - ym[c]) * sc;
-    if (r) r[c] = rc;
-    rr += rc * rc;
-    ss += y[c] * sc * y[c] * sc;
-  }
-  return ss > 0 ? sqrt(rr / ss) : 0.0;
+  return jn_an_deviation(o->h.n, o->omega, y, ym, o->master, r);
 }
 
 /* ---- backbone --------------------------------------------------------------------------- */

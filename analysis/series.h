@@ -54,7 +54,13 @@ int jn_series_index(const jn_series_space *s, const int *exps);
    * F's position rows are S's velocity rows, its velocity rows -M^-1 B^T F_e(B S) with element    \
    * e's law laws[e], truncated at degree d; work has room for 4 nmono values. */                  \
   void SR(flow)(const jn_series_space *s, const jn_mech *m, const jn_elaw *laws, const T *S, T *F, \
-                T *work, int d);
+                T *work, int d);                                                                   \
+  /* The invariance residual of a manifold series S with flow series F (both 2 ndof x nmono):      \
+   * for the nc components comps[k] (NULL: 0 .. nc - 1), R_k = sum_{b < nrate} dS_c/dw_b rate[b]   \
+   * - F_c truncated at degree d, rate[b] the series of variable b's rate (both NNM methods'       \
+   * error); tmp has room for nmono values. */                                                     \
+  void SR(invariance)(const jn_series_space *s, const T *S, const T *F, int nc, const int *comps,  \
+                      int nrate, const T *const *rate, T *R, T *tmp, int d);
 
 #define JN_SERIES_REAL(name) jn_series_##name
 #define JN_SERIES_COMPLEX(name) jn_cseries_##name

@@ -93,3 +93,20 @@ void SR(flow)(const jn_series_space *s, const jn_mech *m, const jn_elaw *laws, c
     }
   }
 }
+
+void SR(invariance)(const jn_series_space *s, const SR_T *S, const SR_T *F, int nc,
+                    const int *comps, int nrate, const SR_T *const *rate, SR_T *R, SR_T *tmp,
+                    int d) {
+  int nm = s->nmono;
+  for (int k = 0; k < nc; k++) {
+    int c = comps ? comps[k] : k;
+    SR_T *Rk = R + (size_t)k * (size_t)nm;
+    const SR_T *Sc = S + (size_t)c * (size_t)nm;
+    for (int i = 0; i < nm; i++)
+      Rk[i] = -F[(size_t)c * (size_t)nm + (size_t)i];
+    for (int b = 0; b < nrate; b++) {
+      SR(deriv)(s, Sc, b, tmp);
+      SR(muladd)(s, 1.0, tmp, rate[b], Rk, d);
+    }
+  }
+}
