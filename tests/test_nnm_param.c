@@ -339,6 +339,8 @@ static void test_agrees_with_graph(void **state) {
       jn_nnm_param *p = make(ctx, fc, 0, 1, -1, K, style);
       assert_int_equal(jn_nnm_param_master(p), jn_nnm_master(g, 0));
       double gap = graph_gap(p, g, 0.01);
+      print_message("full car NNM 1, order %d, %s style: %.1e m from the graph method at 0.01 m\n",
+                    K, style ? "graph" : "normal-form", gap);
       /* both are order-K truncations of one manifold: they differ at degree K + 2 */
       assert_true(gap < 1e-5 * pow(0.01 / 0.05, K - 1));
       if (style == 0) {

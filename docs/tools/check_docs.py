@@ -226,8 +226,10 @@ def like(token, value):
 
 
 def prose_agrees(quoted, printed):
-    if unit_of_last_digit(quoted) == 0.0:
-        return int(float(quoted)) == int(float(printed))
+    if unit_of_last_digit(quoted) == 0.0:  # a whole number: exact, or the printed one rounded
+        if re.fullmatch(r"[-+]?\d+", printed):
+            return int(quoted) == int(printed)
+        return abs(int(quoted) - float(printed)) <= 0.5
     # the printed number rounded to the digits quoted (a half unit of the last digit)
     return abs(float(quoted) - float(printed)) <= 0.5 * unit_of_last_digit(quoted) * (1 + 1e-9)
 
@@ -269,7 +271,9 @@ def check_prose(lines, start, end, options, script, expected, work, update):
     if m:
         tol = float(m.group(1))
     first, last = prose_region(lines, start)
-    region = [[t.group(0).rstrip(".") for t in NUM.finditer(lines[r])]
+    # a number as written, without a sentence's full stop; "1.0-1.4" is 1.0 to 1.4
+    region = [[v for t in NUM.finditer(lines[r]) for v in (t.group(0).rstrip("."),
+                                                            t.group(0).rstrip(".").lstrip("-"))]
               for r in range(first, last + 1)]
     printed, rc = run(script, work)
     problems, k = [], 0

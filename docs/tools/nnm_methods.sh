@@ -3,13 +3,16 @@
 # graph method and by the parametrisation method (both styles) at master amplitudes
 # 0.01 .. 0.1 m, orders 5, 9 and 15, every number read from `jounce nnm ... --check A`; and the
 # backbone frequency of the conservative twin (dampers set to zero) against shooting.
+# The tables and ratios of the page are printed from the two CSV files by
+# docs/tools/nnm_methods_tables.py. docs_check reruns some amplitudes: NNM_METHODS_AMPS and
+# NNM_METHODS_BACKBONE_AMPS choose them, NNM_METHODS_NO_FIGURE=1 leaves out the figure.
 # Usage: docs/tools/nnm_methods.sh PATH/TO/jounce [OUTDIR]   (OUTDIR default docs/figures)
 set -eu
 J=$1
 out=${2:-$(dirname "$0")/../figures}
 csv=$out/nnm-methods.csv
 echo "amp,method,order,residual,drift" > "$csv"
-for A in 0.01 0.02 0.03 0.04 0.05 0.06 0.07 0.075 0.08 0.09 0.1; do
+for A in ${NNM_METHODS_AMPS:-0.01 0.02 0.03 0.04 0.05 0.06 0.07 0.075 0.08 0.09 0.1}; do
   for method in graph param-nf param-graph; do
     case $method in
       graph) args=() ;;
@@ -30,7 +33,7 @@ done
 # backbone of the conservative twin: normal form (f(A) column) against shooting (last row)
 bb=$out/nnm-methods-backbone.csv
 echo "amp,shooting_hz,nf5_hz,nf9_hz,nf15_hz" > "$bb"
-for A in 0.05 0.075 0.1; do
+for A in ${NNM_METHODS_BACKBONE_AMPS:-0.05 0.075 0.1}; do
   s=$("$J" skeleton --model full-car --nnm 1 --amp "$A" --method shooting |
       awk '$1 == "shooting" { print $5 }')
   nf=$("$J" nnm --model full-car --set front.c=0 --set rear.c=0 --nnm 1 --order 15 \
@@ -38,6 +41,10 @@ for A in 0.05 0.075 0.1; do
        awk '/^order / { t = 1; next } t && ($1 == 5 || $1 == 9 || $1 == 15) { printf ",%s", $NF }')
   echo "$A,$s$nf" >> "$bb"
 done
+if [ "${NNM_METHODS_NO_FIGURE:-0}" = 1 ]; then
+  echo "wrote $csv, $bb"
+  exit 0
+fi
 gnuplot <<GP
 set terminal pngcairo size 1200,600 noenhanced font 'Sans,10' background rgb 'white'
 set output '$out/nnm-methods.png'
