@@ -183,12 +183,17 @@ const char *cli_integrator_list(void) {
 }
 
 /* The shortest text that reads back as v: a stated limit is the limit (%g would print
- * 9007199254740992 as 9.0072e+15, a larger number, and 1048576 as 1.04858e+06). */
+ * 9007199254740992 as 9.0072e+15, a larger number, and 1048576 as 1.04858e+06); a whole
+ * number whose digits are no longer is written out (40, not 4e+01). */
 static const char *shortest(char *buf, size_t cap, double v) {
   for (int prec = 1; prec <= 17; prec++) {
     snprintf(buf, cap, "%.*g", prec, v);
     if (strtod(buf, NULL) == v) break;
   }
+  char whole[32];
+  if (v == floor(v) && fabs(v) < 1e15 && strchr(buf, 'e') &&
+      (size_t)snprintf(whole, sizeof whole, "%.0f", v) <= strlen(buf))
+    snprintf(buf, cap, "%s", whole);
   return buf;
 }
 

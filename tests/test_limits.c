@@ -108,14 +108,18 @@ static void test_chain_of_ten_thousand(void **state) {
   o.t_end = 0.02;
   o.dt_out = 0.0;
   o.rtol = 1e-6, o.atol = 1e-9;
+  /* the sparse path itself: BDF with KLU on the 8N - 4 nonzeros (the default, auto, would stay
+   * on DOP853, which never factors the Jacobian) */
+  o.integrator = JN_INT_CVODE_BDF_KLU;
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
   double *y0 = calloc((size_t)(2 * N), sizeof *y0);
   for (int i = 0; i < N; i++)
     y0[i] = 1e-3 * sin(0.001 * i);
   assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
-  print_message("chain of %d masses: %ld steps, %ld Jacobians, %.2f s\n", N,
-                jn_sim_get_stats(sim)->steps, jn_sim_get_stats(sim)->jac_evals,
-                jn_sim_get_stats(sim)->wall_time);
+  assert_true(jn_sim_get_stats(sim)->jac_evals > 0);
+  print_message("chain of %d masses, %d Jacobian nonzeros: %ld steps, %ld Jacobians, %.2f s\n", N,
+                jn_system_get_desc(sys)->nnz, jn_sim_get_stats(sim)->steps,
+                jn_sim_get_stats(sim)->jac_evals, jn_sim_get_stats(sim)->wall_time);
   free(y0);
   jn_sim_free(sim);
   jn_system_free(sys);
