@@ -16,7 +16,7 @@ lacks=()
 fresh=$(mktemp -d)
 trap 'rm -rf "$fresh"' EXIT
 rc=0
-/usr/bin/python3 "$src/docs/tools/check_docs.py" "$J" "$src/docs/guide.md" "$src/docs/validation.md" "$src/docs/settle.md" "$src/docs/road.md" "$src/docs/semiactive.md" "$src/docs/models.md" "$src/docs/theory.md" "$src/docs/nnm-methods.md" "$src/docs/limits.md" "$src/docs/cli.md" || rc=1
+/usr/bin/python3 "$src/docs/tools/check_docs.py" "$J" "$src/docs/guide.md" "$src/docs/validation.md" "$src/docs/settle.md" "$src/docs/road.md" "$src/docs/semiactive.md" "$src/docs/models.md" "$src/docs/theory.md" "$src/docs/nnm-methods.md" "$src/docs/limits.md" "$src/docs/cli.md" "$src/docs/errors.md" || rc=1
 /usr/bin/python3 "$src/docs/tools/check_docs.py" --all-blocks "${lacks[@]}" "$J" "$src/README.md" || rc=1
 "$src/docs/tools/figures.sh" "$J" "$fresh" --no-nnm-methods > /dev/null 2>&1 || { echo "FAIL: figures.sh"; rc=1; }
 /usr/bin/python3 "$src/docs/tools/check_docs.py" --figures "$fresh" "$src/docs/figures" "$src"/docs/*.md || rc=1
