@@ -186,7 +186,11 @@ add_test(NAME peer_slide_modes
 add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
 # The docs quote jounce: their command outputs and figures are rerun and compared.
 add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce> ${PROJECT_SOURCE_DIR}
-         ${JOUNCE_MPI} ${JOUNCE_PYTHON})
+         ${JOUNCE_MPI} ${JOUNCE_PYTHON} outputs)
+# The numbers in the text of docs/ and README.md's commands (docs/tools/check_docs.py "check:
+# prose" and "check: run"), beside docs_check so that ctest -j runs them in parallel.
+add_test(NAME docs_check_prose COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce>
+         ${PROJECT_SOURCE_DIR} ${JOUNCE_MPI} ${JOUNCE_PYTHON} prose)
 # Issue 11 (docs): the mass dropped onto a floor of docs/models.md, every impact and the
 # accumulation time of the bounces against the closed-form series (1e-8 s).
 add_test(NAME peer_zeno_drop
@@ -208,4 +212,4 @@ add_test(NAME peer_frc_folds
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_folds.py $<TARGET_FILE:jounce>)
 # The longest tests start first (a fresh build has no timing data for ctest to order by), so that
 # with -j2 they overlap the many short ones instead of running alone at the end.
-set_tests_properties(docs_check cli_plots peer_frc_folds cli_options PROPERTIES COST 1000)
+set_tests_properties(docs_check docs_check_prose cli_plots peer_frc_folds cli_options PROPERTIES COST 1000)

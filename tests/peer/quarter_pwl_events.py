@@ -4,8 +4,9 @@
 Each branch is a linear ODE y' = A_b y, so between switches y(t) = expm(A_b (t - t_s)) y_s
 exactly; a switch is a zero of V = x1' - x2' along that closed form, bracketed on a fine scan
 and refined by Brent's method. Nothing here comes from jounce. Usage:
-  quarter_pwl_events.py EVENTS.csv X1_0 T_END TOL
-compares with jounce's events file and exits 1 when any time differs by more than TOL.
+  quarter_pwl_events.py EVENTS.csv X1_0 T_END TOL [MORE.csv ...]
+compares with jounce's events file and exits 1 when any time differs by more than TOL; with
+more files, each is compared in turn (a line each, named by its file).
 """
 import csv
 import sys
@@ -56,17 +57,23 @@ def switch_times(x1_0, t_end):
         branch = 1 - branch
 
 
-def main():
-    path, x1_0, t_end, tol = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
-    ref = switch_times(x1_0, t_end)
+def compare(path, ref, tol, label):
     with open(path) as fh:
         got = [float(r["t"]) for r in csv.DictReader(fh)]
     if len(got) != len(ref):
-        print(f"FAIL: {len(got)} switches in {path}, {len(ref)} in the closed form")
-        return 1
+        print(f"{label}FAIL: {len(got)} switches in {path}, {len(ref)} in the closed form")
+        return False
     worst = max(abs(a - b) for a, b in zip(got, ref)) if ref else 0.0
-    print(f"{len(ref)} switches; largest difference from the closed form {worst:.3e} s (tolerance {tol:g})")
-    return 0 if worst <= tol else 1
+    print(f"{label}{len(ref)} switches; largest difference from the closed form {worst:.3e} s (tolerance {tol:g})")
+    return worst <= tol
+
+
+def main():
+    path, x1_0, t_end, tol = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
+    ref = switch_times(x1_0, t_end)
+    paths = [path] + sys.argv[5:]
+    ok = [compare(p, ref, tol, p[:-4] + ": " if len(paths) > 1 else "") for p in paths]
+    return 0 if all(ok) else 1
 
 
 if __name__ == "__main__":
