@@ -5,7 +5,7 @@
 #            and every figure the docs show is remade by docs/tools/figures.sh and drawn by the
 #            same gnuplot script as the committed one;
 #   prose    the numbers in the text of models.md, theory.md, nnm-methods.md, limits.md,
-#            cli.md and errors.md (check_docs.py's "check: prose" comments) are rerun, and
+#            cli.md, errors.md and conventions.md (the presets' tables; check_docs.py's "check: prose" comments) are rerun, and
 #            README.md's commands run as written (every one, or skipped with its reason; those
 #            of MPI and of the Python package when this build has them).
 # This is docs-vs-program consistency: the docs quote jounce.
@@ -28,7 +28,7 @@ if [ "$part" != prose ]; then
   "${check[@]}" --figures "$fresh" "$src/docs/figures" "$src"/docs/*.md || rc=1
 fi
 if [ "$part" != outputs ]; then
-  "${check[@]}" "$J" "$src"/docs/{models,theory,nnm-methods,limits,cli,errors}.md || rc=1
+  "${check[@]}" "$J" "$src"/docs/{models,theory,nnm-methods,limits,cli,errors,conventions}.md || rc=1
   "${check[@]}" --all-blocks "${lacks[@]}" "$J" "$src/README.md" || rc=1
 fi
 exit $rc
