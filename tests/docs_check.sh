@@ -5,7 +5,8 @@
 #            and every figure the docs show is remade by docs/tools/figures.sh and drawn by the
 #            same gnuplot script as the committed one;
 #   prose    the numbers in the text of models.md, theory.md, nnm-methods.md, limits.md,
-#            cli.md, errors.md and conventions.md (the presets' tables; check_docs.py's "check: prose" comments) are rerun, and
+#            cli.md, errors.md and conventions.md (the presets' tables) (check_docs.py's
+#            "check: prose" comments) are rerun, and
 #            README.md's commands run as written (every one, or skipped with its reason; those
 #            of MPI and of the Python package when this build has them).
 # This is docs-vs-program consistency: the docs quote jounce.

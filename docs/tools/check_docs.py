@@ -43,6 +43,7 @@ Usage: check_docs.py JOUNCE PAGE.md...            exit 0 when every block agrees
                                                   (and the braced numbers, in the text too)
        check_docs.py --all-blocks JOUNCE PAGE.md... also: every sh block is checked, run or
                                                   skipped with a reason (README.md)
+       check_docs.py --uncovered PAGE.md...      list the numbers of the text no check binds
        --skip WORD (repeatable) says the build lacks WORD: commands starting with it are not
        run (and say so), e.g. --skip mpirun without MPI
        check_docs.py --figures FRESH COMMITTED PAGE.md...
@@ -506,7 +507,29 @@ def _followed_by_output(text, start):
     return False
 
 
+def uncovered(page):
+    """The numbers of a page's text that no check binds: outside fenced blocks, inline code and
+    comments, and not braced in any prose check (inputs, definitions and limits among them;
+    a list to read, not a failure)."""
+    text = open(page).read()
+    bound = set()
+    for _, _, _, _, expected in prose_blocks(text.split("\n")):
+        for line in expected or []:
+            bound.update(q.group(1) for q in BRACED.finditer(line))
+    text = re.sub(r"<!--.*?-->", "", text, flags=re.S)
+    text = re.sub(r"^```.*?^```", "", text, flags=re.S | re.M)
+    text = re.sub(r"`[^`]*`", "", text)
+    left = [t.group(0).rstrip(".") for t in NUM.finditer(text)]
+    left = [t for t in left if t not in bound and t.lstrip("-") not in bound]
+    print("%s: %d numbers in the text not bound to a command: %s"
+          % (page, len(left), " ".join(left)))
+
+
 def main(argv):
+    if argv[1:2] == ["--uncovered"]:
+        for page in argv[2:]:
+            uncovered(page)
+        return 0
     if argv[1:2] == ["--figures"]:
         bad = check_figures(argv[2], argv[3], argv[4:])
         print("%d figure(s) differ" % bad)
