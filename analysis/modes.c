@@ -490,6 +490,16 @@ int jn_modes_damped_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, jn_
 int jn_modes_held(jn_ctx *ctx, const jn_mech *m, int branch, int damped, jn_modes **out) {
   int n = jn_mech_ndof(m), r = 0, status;
   *out = NULL;
+  /* the basis of a held branch keeps the held elements fixed, not a sliding damper's W = 0 */
+  jn_bits low = (jn_bits)(unsigned)(branch & ((1 << jn_mech_n_guards(m)) - 1));
+  int slide = m->nslide ? jn_slide_mask(m, &low) : 0;
+  for (int i = 0; slide && i < m->nslide; i++)
+    if (slide >> i & 1)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "branch %d: damper %s slides on its switching surface while a stop or dry "
+                     "friction is held there: modes of such a branch are not yet there; take the "
+                     "branch without bit %d",
+                     branch, m->ename[m->slide[i].e], m->slide[i].gs);
   double *Z = jn_calloc(ctx, (size_t)n * (size_t)n + 1, sizeof *Z);
   if (!Z) return JN_ERR_NOMEM;
   if ((status = jn_hybrid_basis(ctx, m, branch, Z, &r)) != JN_OK) goto cleanup;

@@ -42,5 +42,46 @@ expect 2 "29 guards and 1 stops or frictions need 31 branch bits: more than 30 w
 sed -i '/\[mass.m28\]/,$d' wide.ini
 printf 'gap_compression = 0.1\nrestitution = 0.5\n' >> wide.ini
 if "$J" simulate --model wide.ini --t-end 0.1 --ic m0_dot=1 > /dev/null 2>&1; then ok; else bad "30 branch bits with a stop did not run"; fi
+# a payload on a friction mount above a skyhook suspension: branch 20 = the skyhook sliding
+# (bit 2) and the mount stuck (code 2 at bits 3-4); held-branch modes do not take the slide
+cat > pay.ini <<'INI'
+[model]
+type = network
+[mass.s]
+mass = 300
+[mass.b]
+mass = 592.25
+[mass.w]
+mass = 108.5
+[element.mount]
+between = s b
+k1 = 20000
+friction = 100
+friction_static = 1000
+[element.suspension]
+between = b w
+k1 = 55000
+damper = skyhook
+c_min = 300
+c_max = 3000
+reference = b
+[element.tyre]
+between = w ground
+k1 = 258000
+INI
+for d in "" "--damped"; do
+  expect 2 "branch 20: damper suspension slides on its switching surface while a stop or dry friction is held there: modes of such a branch are not yet there; take the branch without bit 2" -- \
+    "$J" modes $d --branch 20 --model pay.ini
+done
+# the mount stuck alone (branch 16): the payload rides on the body, two masses left, whose
+# frequencies are the roots of det(K - w^2 M) = 0 (written out here)
+"$J" modes --branch 16 --model pay.ini > m16.txt
+awk 'BEGIN { m1 = 892.25; m2 = 108.5; k11 = 55000; k22 = 313000; k12 = -55000
+             a = m1 * m2; b = -(k11 * m2 + k22 * m1); c = k11 * k22 - k12 * k12
+             d = sqrt(b * b - 4 * a * c); w1 = sqrt((-b - d) / (2 * a)); w2 = sqrt((-b + d) / (2 * a)) }
+     /^[0-9]/ { n++; w[n] = $3 }
+     END { ok = n == 2 && (w[1] - w1) ^ 2 < 1e-8 && (w[2] - w2) ^ 2 < 1e-8
+           if (!ok) printf "modes of branch 16: %s %s, want %.6f %.6f\n", w[1], w[2], w1, w2
+           exit !ok }' m16.txt && ok || bad "modes --branch 16 of the payload model"
 echo "constraint: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
