@@ -32,10 +32,6 @@ jn_add_test(test_numerics)
 # near-singular matrices, and the drop policy of redundant constraints.
 jn_add_test(test_dense)
 target_link_libraries(test_dense PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
-# The constrained-flow layer: outputs of friction and stop elements against closed forms, a
-# payload stuck on a sliding skyhook's body (both forces at once), its Jacobian against
-# central differences.
-jn_add_test(test_constraint)
 jn_add_test(test_models)
 jn_add_test(test_alloc)
 jn_add_test(test_threads)

@@ -4,7 +4,9 @@
  * oscillator (turning points 2F/k closer each half-period, stuck at the first with
  * |x| <= F_s/k, at a whole number of half-periods), momentum conservation of an impact between
  * two free masses, the constrained flow's Jacobian against finite differences, the projector
- * of a stuck branch, and bad parameters. */
+ * of a stuck branch, bad parameters, and the output quantities of friction and stop elements
+ * (sliding: the spring plus F sign V; stuck or held: whatever balances the spring, so that
+ * nothing moves) against closed forms, through the constraint layer (models/constraint.c). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -15,6 +17,7 @@
 #include "jounce/hybrid.h"
 #include "jounce/limits.h"
 #include "jounce/modes.h"
+#include "jounce/outputs.h"
 #include "jounce/sim.h"
 #include "testutil.h"
 
@@ -366,12 +369,90 @@ static void test_bad_parameters(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* F_s and x_ddot of `mech` at (x, v) in `branch`. */
+static void outputs_at(jn_ctx *ctx, const jn_mech *mech, double x, double v, int branch, double *F,
+                       double *a) {
+  jn_outputs *o = NULL;
+  assert_int_equal(jn_outputs_create(ctx, mech, "F_s,x_ddot", NULL, &o), JN_OK);
+  double y[2] = {x, v}, vals[2];
+  jn_bits bits = (jn_bits)branch;
+  jn_outputs_eval(o, 0.0, y, &bits, JN_OUT_GRID, vals);
+  *F = vals[0];
+  *a = vals[1];
+  jn_outputs_free(o);
+}
+
+static void test_friction_outputs(void **st) {
+  (void)st;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  const double m = 2.0, k = 4.0, Fc = 1.0, x = 0.3;
+  jn_mech *mech = one_mass(ctx, m, k);
+  assert_int_equal(jn_mech_set_element_friction(mech, 0, Fc, 1.5), JN_OK);
+  double F, a;
+  outputs_at(ctx, mech, x, 0.2, JN_FRICTION_SLIDE_POS, &F,
+             &a); /* no guards: the code is bits 0-1 */
+  assert_close(F, k * x + Fc, 1e-15);
+  assert_close(a, -(k * x + Fc) / m, 1e-15);
+  outputs_at(ctx, mech, x, -0.2, JN_FRICTION_SLIDE_NEG, &F, &a);
+  assert_close(F, k * x - Fc, 1e-15);
+  assert_close(a, -(k * x - Fc) / m, 1e-15);
+  outputs_at(ctx, mech, x, 0.0, JN_FRICTION_STUCK, &F, &a); /* the friction holds the spring */
+  assert_close(F, 0.0, 1e-15);
+  assert_close(a, 0.0, 1e-15);
+  jn_mech_free(mech);
+  jn_ctx_free(ctx);
+}
+
+static void test_stop_outputs(void **st) {
+  (void)st;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  const double m = 2.0, k = 10.0, gap = 0.05;
+  jn_mech *mech = one_mass(ctx, m, k);
+  jn_stop stop = {gap, HUGE_VAL, 0.5, 0.0};
+  assert_int_equal(jn_mech_set_element_stop(mech, 0, &stop), JN_OK);
+  double F, a;
+  outputs_at(ctx, mech, -0.02, -0.1, JN_STOP_FREE, &F, &a);
+  assert_close(F, -0.02 * k, 1e-15);
+  assert_close(a, 0.02 * k / m, 1e-15);
+  outputs_at(ctx, mech, -gap, 0.0, JN_STOP_HELD, &F, &a); /* the stop carries the spring */
+  assert_close(F, 0.0, 1e-15);
+  assert_close(a, 0.0, 1e-15);
+  jn_mech_free(mech);
+  jn_ctx_free(ctx);
+}
+
+/* A stop or dry friction on a unilateral contact stays refused, with its reason. */
+static void test_contact_refused(void **st) {
+  (void)st;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_mech *mech = NULL;
+  assert_int_equal(jn_mech_create(ctx, 1, &mech), JN_OK);
+  assert_int_equal(jn_mech_set_coord(mech, 0, "w", 50.0), JN_OK);
+  jn_law law = {0};
+  law.k[1] = 2.5e5;
+  law.contact = 1;
+  law.preload = 500.0;
+  int c = 0;
+  double coef = 1.0;
+  assert_int_equal(jn_mech_add_element(mech, "tyre", 1, &c, &coef, &law), JN_OK);
+  assert_int_equal(jn_mech_set_element_friction(mech, 0, 10.0, 10.0), JN_ERR_INPUT);
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), "element tyre: a stop or dry friction on a "
+                                             "unilateral contact is not there yet (a contact "
+                                             "that lifts off is a constraint of its own)"));
+  jn_stop stop = {0.01, HUGE_VAL, 0.0, 0.0};
+  assert_int_equal(jn_mech_set_element_stop(mech, 0, &stop), JN_ERR_INPUT);
+  assert_int_equal(jn_mech_n_hybrid(mech), 0);
+  jn_mech_free(mech);
+  jn_ctx_free(ctx);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_zeno_drop),      cmocka_unit_test(test_coulomb_oscillator),
       cmocka_unit_test(test_pulled_off),     cmocka_unit_test(test_impact_momentum),
       cmocka_unit_test(test_jacobian),       cmocka_unit_test(test_held_modes),
-      cmocka_unit_test(test_bad_parameters),
+      cmocka_unit_test(test_bad_parameters), cmocka_unit_test(test_friction_outputs),
+      cmocka_unit_test(test_stop_outputs),   cmocka_unit_test(test_contact_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -4,7 +4,10 @@
  * constraint (W' = 0 for every sliding damper at once, the force between c_min V and c_max V),
  * the analytic Jacobian of every branch against central differences of the flow, the linear
  * modes of sliding branches (the skyhook quarter car's wheel hop in closed form; the full car's
- * against central differences of its sliding flow), and the inputs a model must refuse. */
+ * against central differences of its sliding flow), the inputs a model must refuse, and a
+ * payload whose friction mount sticks while the skyhook under the body slides (both forces
+ * solved together, models/constraint.c: the payload and the body at rest with every force on
+ * them zero, the wheel on its tyre alone; outputs, flow, Jacobian). */
 #include <complex.h>
 #include <math.h>
 #include <setjmp.h>
@@ -352,6 +355,77 @@ static void test_refused(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* The payload s (MS) on a mount (KM, friction) on the quarter car's body. */
+static const double MS = 300.0, KM = 20000.0;
+
+/* The payload s on a mount (spring, friction) to the body b, on the skyhook suspension to the
+ * wheel w (reference: b), on the tyre to the ground; *slide_bit, *code_shift: where the
+ * skyhook's sliding bit and the mount's friction code sit in a branch. */
+static jn_mech *payload(jn_ctx *ctx, int *slide_bit, int *code_shift) {
+  jn_mech *m = NULL;
+  assert_int_equal(jn_mech_create(ctx, 3, &m), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 0, "s", MS), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 1, "b", M), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 2, "w", MW), JN_OK);
+  jn_law mount = {0}, susp = {0}, tyre = {0};
+  mount.k[1] = KM;
+  tyre.k[1] = KT;
+  assert_int_equal(jn_damper_law_from_name("skyhook", &susp.damper), JN_OK);
+  susp.k[1] = K;
+  susp.p[0] = 300.0, susp.p[1] = 3000.0;
+  const int cm[2] = {0, 1}, cs[2] = {1, 2}, cr[1] = {1}, ct[1] = {2};
+  const double vm[2] = {1, -1}, vs[2] = {1, -1}, vr[1] = {1}, vt[1] = {1};
+  assert_int_equal(jn_mech_add_element(m, "mount", 2, cm, vm, &mount), JN_OK);
+  const int nt[2] = {2, 1}, *co[2] = {cs, cr};
+  const double *cf[2] = {vs, vr};
+  assert_int_equal(jn_mech_add_element_rows(m, "suspension", 2, nt, co, cf, &susp), JN_OK);
+  assert_int_equal(jn_mech_add_element(m, "tyre", 1, ct, vt, &tyre), JN_OK);
+  assert_int_equal(jn_mech_set_element_friction(m, 0, 100.0, 1000.0), JN_OK);
+  int first = -1;
+  assert_int_equal(jn_mech_element_guards(m, 1, &first), 3); /* V, W, sliding */
+  *slide_bit = first + 2;
+  *code_shift = jn_mech_n_guards(m);
+  return m;
+}
+
+static void test_payload_joint(void **st) {
+  (void)st;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  int sb, cs;
+  jn_mech *m = payload(ctx, &sb, &cs);
+  int branch = (1 << sb) | (JN_FRICTION_STUCK << cs);
+  /* the mount and the body at rest (their constraints), the wheel moving */
+  const double y[6] = {0.013, -0.004, 0.002, 0.0, 0.0, 0.3};
+  jn_outputs *o = NULL;
+  assert_int_equal(jn_outputs_create(ctx, m, "F_mount,F_suspension,F_tyre,accel", NULL, &o), JN_OK);
+  double vals[6];
+  jn_bits bits = (jn_bits)branch;
+  jn_outputs_eval(o, 0.0, y, &bits, JN_OUT_GRID, vals);
+  /* s'' = b'' = 0 needs no net force on either: the friction takes the mount's spring, the
+   * sliding damper the suspension's; the wheel feels the tyre alone */
+  assert_close(vals[0], 0.0, 1e-9);
+  assert_close(vals[1], 0.0, 1e-9);
+  assert_close(vals[2], KT * y[2], 1e-9);
+  assert_close(vals[3], 0.0, 1e-12);
+  assert_close(vals[4], 0.0, 1e-12);
+  assert_close(vals[5], -KT * y[2] / MW, 1e-12);
+  jn_outputs_free(o);
+  /* the automaton's flow in the same branch: the same accelerations */
+  jn_system *sys = NULL;
+  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  double f[6];
+  assert_int_equal(d->flow(0.0, y, f, branch, d->user_data), 0);
+  assert_close(f[3], 0.0, 1e-12);
+  assert_close(f[4], 0.0, 1e-12);
+  assert_close(f[5], -KT * y[2] / MW, 1e-12);
+  jn_system_free(sys);
+  /* its Jacobian (the projector applied to the smooth one) against central differences */
+  check_jacobian(ctx, m, branch, y);
+  jn_mech_free(m);
+  jn_ctx_free(ctx);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_forces),
@@ -361,6 +435,7 @@ int main(void) {
       cmocka_unit_test(test_sliding_modes_quarter),
       cmocka_unit_test(test_sliding_modes_full_car),
       cmocka_unit_test(test_refused),
+      cmocka_unit_test(test_payload_joint),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -3,7 +3,7 @@
 # line naming the element and saying why: a stop or dry friction on an element on the road,
 # and more than 30 branch bits with stops or friction. (On-off dampers beside stops and
 # friction run: tests/peer/constraint_mixed.py; a unilateral contact's refusal is the
-# library's: tests/test_constraint.c.)
+# library's: tests/test_hybrid.c.)
 # Usage: constraint.sh PATH/TO/jounce
 set -u
 J=$(realpath "$1")
