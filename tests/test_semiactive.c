@@ -426,6 +426,43 @@ static void test_payload_joint(void **st) {
   jn_ctx_free(ctx);
 }
 
+/* An impact on a rigid stop while the skyhook slides (W = x1' = 0): the plastic impact (e = 0)
+ * leaves both masses at the common velocity that momentum gives, m v2 / (M + m), which moves W
+ * off 0, so the slide ends on that side; the suspension is put on its stop (and the spring,
+ * compressed there, then takes it off again). */
+static void test_impact_ends_slide(void **st) {
+  (void)st;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_mech *m = quarter(ctx, "skyhook", 0);
+  const double gap = 0.02, v2 = 0.5;
+  jn_stop stop = {gap, HUGE_VAL, 0.0, 0.0};
+  assert_int_equal(jn_mech_set_element_stop(m, 0, &stop), JN_OK);
+  int first = -1, ng = jn_mech_n_guards(m);
+  assert_int_equal(jn_mech_element_guards(m, 0, &first), 3); /* V, W, sliding */
+  jn_system *sys = NULL;
+  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  /* sliding (W = 0), in compression (V < 0, its bit clear), just past the stop */
+  double y[4] = {-0.5 * gap - 1e-9, 0.5 * gap, 0.0, v2};
+  int branch = 1 << (first + 2), next = -1, fired[5] = {0};
+  fired[ng] = -1; /* the compression stop's guard, falling */
+  assert_int_equal(d->transition(0.0, y, fired, branch, &next, d->user_data), 0);
+  assert_int_equal(next >> (first + 2) & 1, 0); /* the slide ended */
+  assert_int_equal(next >> (first + 1) & 1, 1); /* on the side W > 0 */
+  /* an impact (the code toggles, or held); the spring pushes the suspension off the stop */
+  assert_int_not_equal(jn_mech_hybrid_code(m, next, 0), JN_STOP_FREE);
+  assert_non_null(d->reset);
+  assert_int_equal(d->reset(0.0, y, branch, next, d->user_data), 0);
+  double vc = MW * v2 / (M + MW);
+  assert_close(y[2], vc, 1e-12);
+  assert_close(y[3], vc, 1e-12);
+  assert_close(y[0] - y[1], -gap, 1e-12);
+  assert_close(M * y[2] + MW * y[3], MW * v2, 1e-12); /* momentum */
+  jn_system_free(sys);
+  jn_mech_free(m);
+  jn_ctx_free(ctx);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_forces),
@@ -436,6 +473,7 @@ int main(void) {
       cmocka_unit_test(test_sliding_modes_full_car),
       cmocka_unit_test(test_refused),
       cmocka_unit_test(test_payload_joint),
+      cmocka_unit_test(test_impact_ends_slide),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
