@@ -191,6 +191,10 @@ add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TAR
 # prose" and "check: run"), beside docs_check so that ctest -j runs them in parallel.
 add_test(NAME docs_check_prose COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce>
          ${PROJECT_SOURCE_DIR} ${JOUNCE_MPI} ${JOUNCE_PYTHON} prose)
+# The checker itself can fail: a stale number, a number the text does not hold, a command that
+# does not run, an unchecked block (and --update repairs the first).
+add_test(NAME docs_check_self COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check_self.sh $<TARGET_FILE:jounce>
+         ${PROJECT_SOURCE_DIR})
 # Issue 11 (docs): the mass dropped onto a floor of docs/models.md, every impact and the
 # accumulation time of the bounces against the closed-form series (1e-8 s).
 add_test(NAME peer_zeno_drop
