@@ -84,6 +84,10 @@ accel(const jn_mech *m, const double *y, const jn_bits *bits, const jn_elaw *con
     a[i] /= mass[i];
 }
 
+void jn_kernel_ref_forces(const jn_mech *m, const jn_bits *bits, const double *v, double *a) {
+  ref_forces(m, bits, NULL, v, a);
+}
+
 void jn_kernel_accel(const jn_mech *m, const double *y, const jn_bits *bits, double *a) {
   accel(m, y, bits, NULL, NULL, a);
 }

@@ -120,7 +120,39 @@ int jn_law_n_stops(const jn_law *law);
 int jn_law_stop_guards(const jn_law *law, jn_guard *out);
 const char *jn_law_stop_check(const jn_law *law);
 void jn_law_stop_decode(const jn_law *law, unsigned state, jn_elaw *out);
-double jn_law_stop_potential(const jn_law *law, double U);
+
+/* An element's potential decoded once: its spring's k_p / (p + 1), its stops' stop_k_p /
+ * (p + 1) on the excess beyond each gap, a contact's lift deflection and the potential there.
+ * The energy (jn_mech_energy, at every output point of a run) evaluates it without decoding
+ * the law; jn_law_element_potential is jn_law_epot then jn_epot_eval. */
+typedef struct {
+  double k[JN_SPRING_MAX_DEGREE + 1];
+  int deg; /* the spring's degree (0: none) */
+  double stop[2][JN_SPRING_MAX_DEGREE + 1];
+  int sdeg[2]; /* each stop's highest non-zero degree, 0 without that stop */
+  double gap[2];
+  int contact;
+  double lift, at_lift, preload; /* a contact's lift deflection, potential there, preload */
+} jn_epot;
+void jn_law_epot(const jn_law *law, jn_epot *out);
+/* The stops' part of both (models/law_stop.c). */
+void jn_law_stop_epot(const jn_law *law, jn_epot *out);
+double jn_epot_stops(const jn_epot *p, double U);
+/* The spring's potential, sum_p k_p U^(p+1) / (p + 1) by Horner from its degree. */
+static inline double jn_epot_spring(const jn_epot *p, double U) {
+  double s = 0.0;
+  for (int q = p->deg; q >= 1; q--)
+    s = (s + p->k[q]) * U;
+  return s * U;
+}
+/* The element's potential at U: the spring's and the stops', or across a contact's lift-off
+ * the potential at the lift plus the preload's work beyond it. */
+static inline double jn_epot_eval(const jn_epot *p, double U) {
+  if (p->contact)
+    return U <= p->lift ? jn_epot_spring(p, U) : p->at_lift + p->preload * (U - p->lift);
+  double P = jn_epot_spring(p, U);
+  return p->sdeg[0] || p->sdeg[1] ? P + jn_epot_stops(p, U) : P + 0.0;
+}
 /* Every guard of an element with `law`, in order: its law's, its stops', then the contact's
  * (at most JN_ELEMENT_MAX_GUARDS); returns the count. */
 int jn_law_guards(const jn_law *law, jn_guard *out);
@@ -140,6 +172,7 @@ struct jn_mech {
   int ne, cap, nnzb, capb;
   char **ename;
   jn_law *law;  /* ne: as given */
+  jn_epot *pot; /* ne: each element's potential, decoded when it is added */
   jn_elaw *eff; /* neff: element e's 2^gcount[e] laws from eoff[e] */
   int neff, capeff;
   int *eoff;   /* ne */
@@ -268,6 +301,10 @@ void jn_mech_accel_at(const jn_mech *m, double t, const double *y, const jn_bits
                       double *a);
 /* The effective law of every element in branch `bits`, into laws (ne pointers). */
 void jn_kernel_resolve(const jn_mech *m, const jn_bits *bits, const jn_elaw **laws);
+/* The semi-active forces cw W of branch `bits` along their elements' rows, subtracted from a
+ * (not yet divided by the masses), v the velocities: the pass jn_kernel_accel makes after the
+ * elements' own forces. */
+void jn_kernel_ref_forces(const jn_mech *m, const jn_bits *bits, const double *v, double *a);
 /* Accelerations with the laws already resolved (jn_kernel_resolve): the flow's hot path. */
 void jn_kernel_accel_laws(const jn_mech *m, const double *y, const jn_elaw *const *laws, double *a);
 

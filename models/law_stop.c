@@ -73,14 +73,27 @@ void jn_law_stop_decode(const jn_law *law, unsigned state, jn_elaw *out) {
   }
 }
 
-double jn_law_stop_potential(const jn_law *law, double U) {
+void jn_law_stop_epot(const jn_law *law, jn_epot *out) {
+  for (int b = 0; b < 2; b++) {
+    out->gap[b] = law->gap[b];
+    out->sdeg[b] = 0;
+    for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p++) {
+      out->stop[b][p] = law->stop_k[p] / (double)(p + 1);
+      if (law->gap[b] > 0 && law->stop_k[p] != 0) out->sdeg[b] = p;
+    }
+  }
+}
+
+/* Horner from the highest non-zero degree: the zeros above it would only multiply a zero by
+ * the excess, which is positive. */
+double jn_epot_stops(const jn_epot *p, double U) {
   double P = 0.0;
   for (int b = 0; b < 2; b++) {
-    double e = b ? U - law->gap[1] : -(U + law->gap[0]); /* the excess, > 0 in the stop */
-    if (!(law->gap[b] > 0) || !(e > 0)) continue;
+    double e = b ? U - p->gap[1] : -(U + p->gap[0]); /* the excess, > 0 in the stop */
+    if (!p->sdeg[b] || !(e > 0)) continue;
     double s = 0.0;
-    for (int p = JN_SPRING_MAX_DEGREE; p >= 1; p--)
-      s = (s + law->stop_k[p] / (double)(p + 1)) * e;
+    for (int q = p->sdeg[b]; q >= 1; q--)
+      s = (s + p->stop[b][q]) * e;
     P += s * e;
   }
   return P;

@@ -204,13 +204,21 @@ double jn_law_dF_dV(const jn_law *law, double V, int rebound) {
   return jn_elaw_dV(&l, V);
 }
 
-double jn_law_potential(const jn_law *law, double U) {
+/* The spring's part of the potential: k_p / (p + 1) of the decoded law (a law may add to the
+ * spring). */
+static void spring_epot(const jn_law *law, jn_epot *out) {
   jn_elaw l;
   jn_law_decode(law, 0, &l);
-  double s = 0.0;
-  for (int p = l.deg; p >= 1; p--)
-    s = (s + l.k[p] / (double)(p + 1)) * U;
-  return s * U;
+  out->deg = l.deg;
+  out->k[0] = 0.0;
+  for (int p = 1; p <= JN_SPRING_MAX_DEGREE; p++)
+    out->k[p] = l.k[p] / (double)(p + 1);
+}
+
+double jn_law_potential(const jn_law *law, double U) {
+  jn_epot p;
+  spring_epot(law, &p);
+  return jn_epot_spring(&p, U);
 }
 
 double jn_law_contact_load(const jn_law *law, double U) { return law->preload - spring(law, U); }
@@ -237,9 +245,20 @@ double jn_law_lift_deflection(const jn_law *law) {
   return 0.5 * (lo + hi);
 }
 
+void jn_law_epot(const jn_law *law, jn_epot *out) {
+  memset(out, 0, sizeof *out);
+  spring_epot(law, out);
+  jn_law_stop_epot(law, out);
+  out->contact = law->contact;
+  out->preload = law->preload;
+  if (law->contact) {
+    out->lift = jn_law_lift_deflection(law);
+    out->at_lift = jn_epot_spring(out, out->lift);
+  }
+}
+
 double jn_law_element_potential(const jn_law *law, double U) {
-  if (!law->contact) return jn_law_potential(law, U) + jn_law_stop_potential(law, U);
-  double Ul = jn_law_lift_deflection(law);
-  if (U <= Ul) return jn_law_potential(law, U);
-  return jn_law_potential(law, Ul) + law->preload * (U - Ul);
+  jn_epot p;
+  jn_law_epot(law, &p);
+  return jn_epot_eval(&p, U);
 }

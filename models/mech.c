@@ -16,6 +16,7 @@
 #include "jounce/road.h"
 #include "models/hybrid.h"
 #include "models/kernel.h"
+#include "models/mech_fast.h"
 #include "models/slide.h"
 
 int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
@@ -45,10 +46,10 @@ void jn_mech_free(jn_mech *m) {
       jn_dealloc(ctx, m->names[i]);
   for (int e = 0; e < m->ne; e++)
     jn_dealloc(ctx, m->ename[e]);
-  void *arrays[] = {m->names,  m->mass,   m->ename,  m->law,      m->eff,    m->eoff,   m->row,
-                    m->col,    m->val,    m->gfirst, m->gcount,   m->cbit,   m->xfirst, m->xcount,
-                    m->xptr,   m->xcol,   m->xval,   m->guard_el, m->gspec,  m->rcoef,  m->roff,
-                    m->rtrack, m->fcoord, m->famp,   m->ffreq,    m->fphase, m->ref_el};
+  void *arrays[] = {m->pot,    m->names,  m->mass,   m->ename,  m->law,      m->eff,    m->eoff,
+                    m->row,    m->col,    m->val,    m->gfirst, m->gcount,   m->cbit,   m->xfirst,
+                    m->xcount, m->xptr,   m->xcol,   m->xval,   m->guard_el, m->gspec,  m->rcoef,
+                    m->roff,   m->rtrack, m->fcoord, m->famp,   m->ffreq,    m->fphase, m->ref_el};
   for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
     jn_dealloc(ctx, arrays[i]);
   jn_hybrid_free(ctx, m->hy);
@@ -127,10 +128,11 @@ static int grow_to(jn_ctx *ctx, int *cap, int need, int first, const grow_arr *a
 /* Room for `ne` elements, `nnzb` terms of B, `ng` guards, `neff` effective laws, `nx`
  * auxiliary rows and `nnzx` of their terms. */
 static int reserve(jn_mech *m, int ne, int nnzb, int ng, int neff, int nx, int nnzx) {
-  const grow_arr el[] = {GROW(m->ename, 0), GROW(m->law, 0),    GROW(m->eoff, 0),
-                         GROW(m->row, 1),   GROW(m->gfirst, 0), GROW(m->gcount, 0),
-                         GROW(m->cbit, 0),  GROW(m->xfirst, 0), GROW(m->xcount, 0),
-                         GROW(m->rcoef, 0), GROW(m->roff, 0),   GROW(m->rtrack, 0)};
+  const grow_arr el[] = {GROW(m->pot, 0),    GROW(m->ename, 0), GROW(m->law, 0),
+                         GROW(m->eoff, 0),   GROW(m->row, 1),   GROW(m->gfirst, 0),
+                         GROW(m->gcount, 0), GROW(m->cbit, 0),  GROW(m->xfirst, 0),
+                         GROW(m->xcount, 0), GROW(m->rcoef, 0), GROW(m->roff, 0),
+                         GROW(m->rtrack, 0)};
   const grow_arr b[] = {GROW(m->col, 0), GROW(m->val, 0)};
   const grow_arr g[] = {GROW(m->guard_el, 0), GROW(m->gspec, 0)};
   const grow_arr eff[] = {GROW(m->eff, 0)};
@@ -138,9 +140,10 @@ static int reserve(jn_mech *m, int ne, int nnzb, int ng, int neff, int nx, int n
   const grow_arr xb[] = {GROW(m->xcol, 0), GROW(m->xval, 0)};
   jn_ctx *ctx = m->ctx;
   int had_x = m->capx > 0;
-  if (grow_to(ctx, &m->cap, ne, 8, el, 12) || grow_to(ctx, &m->capb, nnzb, 32, b, 2) ||
-      grow_to(ctx, &m->capg, ng, 8, g, 2) || grow_to(ctx, &m->capeff, neff, 16, eff, 1) ||
-      grow_to(ctx, &m->capx, nx + 1, 4, xp, 1) || grow_to(ctx, &m->capxb, nnzx, 8, xb, 2))
+  if (grow_to(ctx, &m->cap, ne, 8, el, (int)(sizeof el / sizeof *el)) ||
+      grow_to(ctx, &m->capb, nnzb, 32, b, 2) || grow_to(ctx, &m->capg, ng, 8, g, 2) ||
+      grow_to(ctx, &m->capeff, neff, 16, eff, 1) || grow_to(ctx, &m->capx, nx + 1, 4, xp, 1) ||
+      grow_to(ctx, &m->capxb, nnzx, 8, xb, 2))
     return JN_ERR_NOMEM;
   if (!had_x) m->xptr[0] = 0;
   return JN_OK;
@@ -200,6 +203,7 @@ int jn_mech_add_element_rows(jn_mech *m, const char *name, int nrows, const int 
   }
   m->ename[e] = copy;
   m->law[e] = *law;
+  jn_law_epot(law, &m->pot[e]);
   memcpy(m->col + nb, coord[0], (size_t)nterms[0] * sizeof *coord[0]);
   memcpy(m->val + nb, coef[0], (size_t)nterms[0] * sizeof *coef[0]);
   m->row[e + 1] = nb + nterms[0];
@@ -477,7 +481,7 @@ double jn_mech_energy(const jn_mech *m, const double *y) {
   for (int i = 0; i < m->n; i++)
     E += 0.5 * m->mass[i] * y[m->n + i] * y[m->n + i];
   for (int e = 0; e < m->ne; e++)
-    E += jn_law_element_potential(&m->law[e], element_u(m, e, y));
+    E += jn_epot_eval(&m->pot[e], element_u(m, e, y));
   return E;
 }
 
@@ -632,6 +636,9 @@ typedef struct {
    * tab + b ne holds the effective law of every element, decoded once, so a call of the flow
    * reads one pointer per element; wide branches resolve the laws from the bits. */
   const jn_elaw **tab;
+  /* The flow specialised further (models/mech_fast.h): what the flow calls where it is there
+   * (every model that is not driven), for int and wide branches alike. */
+  jn_mech_fast *fast;
   int *dguard_row; /* per guard of a damper: its element (V_e is the guard), else -1 */
 } mech_sys;
 
@@ -656,6 +663,7 @@ static void mech_sys_free(void *ud) {
   jn_dealloc(ctx, s->ident);
   jn_dealloc(ctx, s->diss_slot);
   jn_dealloc(ctx, (void *)s->tab);
+  jn_mech_fast_free(s->fast);
   jn_dealloc(ctx, s->dguard_row);
   jn_dealloc(ctx, s);
 }
@@ -726,9 +734,12 @@ static int flow_bits_lam(const mech_sys *s, double t, const double *y, double *y
   }
   int n = s->n;
   memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
-  jn_kernel_accel(s->m, y, bits, ydot + n);
+  if (s->fast)
+    jn_mech_fast_accel(s->fast, y, bits, ydot + n);
+  else
+    jn_kernel_accel(s->m, y, bits, ydot + n);
   if (s->diss) ydot[2 * n] = jn_kernel_dissipation(s->m, y, bits);
-  return slide_flow(s, t, y, bits, ydot, lam);
+  return s->m->nslide ? slide_flow(s, t, y, bits, ydot, lam) : 0;
 }
 
 static int mech_flow_bits(double t, const double *y, double *ydot, const jn_bits *bits, void *ud) {
@@ -739,7 +750,7 @@ static int mech_flow_bits(double t, const double *y, double *ydot, const jn_bits
 static int flow_branch(const mech_sys *s, double t, const double *y, double *ydot, int branch,
                        double *lam) {
   jn_bits w = (jn_bits)(unsigned)branch;
-  if (!s->tab) return flow_bits_lam(s, t, y, ydot, &w, lam);
+  if (!s->tab || s->fast) return flow_bits_lam(s, t, y, ydot, &w, lam);
   int n = s->n;
   const jn_elaw *const *laws = s->tab + (size_t)branch * (size_t)s->m->ne;
   if (driven(s->m)) {
@@ -1206,6 +1217,8 @@ int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_syst
       jn_kernel_resolve(m, &w, s->tab + b * m->ne);
     }
   }
+  if ((status = jn_mech_fast_create(m, &s->fast)) != JN_OK) goto cleanup;
+  status = JN_ERR_NOMEM;
   if (m->ng && !(s->dguard_row = jn_calloc(ctx, (size_t)m->ng, sizeof *s->dguard_row)))
     goto cleanup;
   for (int j = 0; j < m->ng; j++) {

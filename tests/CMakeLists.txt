@@ -9,6 +9,9 @@ function(jn_add_test name)
 endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_kernel)
+# The specialised flow (models/mech_fast.c) and the pre-decoded energy against the general
+# kernel, exactly, on every preset, law form, random networks and wide branches.
+jn_add_test(test_mech_fast)
 # Elements with several guards: layout, names, values, the law of each state of its guards.
 jn_add_test(test_guards)
 # Bump and rebound stops: force, potential, Jacobian on both sides, energy conservation.

@@ -1,0 +1,260 @@
+/* The mechanical form's flow specialised per model (models/mech_fast.h). At creation the
+ * elements are cut into runs of consecutive elements with the same row length, spring degree
+ * and damper form (none, c1 V, V (c1 + c3 V^2), or the general f0 + d0 + V (c1 + c3 V^2)), and
+ * each run's effective laws (models/kernel.h) are laid out as plain coefficients, one block
+ * per state of the run's guards (a run's guards are consecutive bits of the branch, since
+ * guards are numbered in element order). A call then reads each run's state from the branch
+ * once and evaluates the run with its row length, spring and damper form fixed at compile
+ * time: no law pointer, no row offsets, no terms known to be zero. The elements stay in their
+ * order and every kept operation is the general kernel's, in its order (a spring's zero leading
+ * coefficients and the zero terms dropped only ever add or multiply a zero), so the numbers are
+ * jn_kernel_accel's; tests/test_kernel.c holds them equal on every preset. */
+#include "models/mech_fast.h"
+
+#include <string.h>
+
+/* Row lengths unrolled at compile time (a full car's corners have 4 terms, an anti-roll bar
+ * 3, a network's links 2, its grounded elements and the tyres 1); any other length loops. */
+enum { NT_1, NT_2, NT_3, NT_4, NT_ANY, NT_KINDS };
+/* A spring of degree <= 1 is k1 U; a higher one is Horner's scheme from its degree. */
+enum { SPRING_LINEAR, SPRING_POLY, SPRING_KINDS };
+/* The damper forms, each the general law with terms that are zero in every state dropped:
+ * NONE F = spring; LINEAR + c1 V; CUBIC + V (c1 + c3 V^2); FULL f0 + (spring + (d0 + V (c1 +
+ * c3 V^2))), the kernel's own formula (stops, contacts, valves). */
+enum { DAMPER_NONE, DAMPER_LINEAR, DAMPER_CUBIC, DAMPER_FULL, DAMPER_KINDS };
+static const int damper_coefs[DAMPER_KINDS] = {0, 1, 2, 4};
+
+/* Most guards a run of several elements may have (one element alone may have more): its
+ * coefficients take 2^guards blocks, so this bounds the table at 16 times the elements'
+ * coefficients (the full car's four dampers make one run). */
+#define RUN_MAX_GUARDS 4
+
+typedef struct {
+  int kind;       /* (nt kind * SPRING_KINDS + spring) * DAMPER_KINDS + damper */
+  int nt, deg;    /* terms per element, spring degree (>= 1) */
+  int count;      /* elements e0 .. e0 + count - 1 */
+  int stride;     /* coefficients per element: deg spring ones, then the damper's */
+  int k0;         /* the run's first term in the mechanical form's col / val */
+  int word;       /* its guards: bits shift .. of word `word` of the branch (and of the next */
+  unsigned shift; /* one where `two`), masked (mask 0: no guards, one block) */
+  int two;
+  jn_bits mask;
+  long coef;  /* offset of its first block in jn_mech_fast.coef */
+  long block; /* count * stride: one block per state of its guards */
+} run;
+
+struct jn_mech_fast {
+  const jn_mech *m;
+  int nrun;
+  run *runs;
+  double *coef;
+};
+
+static int nt_kind(int nt) {
+  return nt >= 1 && nt <= 4 ? nt - 1 : NT_ANY; /* NT_1 .. NT_4 are 0 .. 3 */
+}
+
+/* What element e is, as a run sees it: its row kind, spring degree (the highest over the
+ * states of its guards; at least 1) and damper form. */
+static void classify(const jn_mech *m, int e, int *ntk, int *deg, int *damper) {
+  const jn_elaw *l = m->eff + m->eoff[e];
+  int ns = 1 << m->gcount[e], d = 1, f0 = 0, c1 = 0, c3 = 0;
+  for (int s = 0; s < ns; s++) {
+    if (l[s].deg > d) d = l[s].deg;
+    f0 |= l[s].f0 != 0.0 || l[s].d0 != 0.0;
+    c1 |= l[s].c1 != 0.0;
+    c3 |= l[s].c3 != 0.0;
+  }
+  *ntk = nt_kind(m->row[e + 1] - m->row[e]);
+  *deg = d;
+  *damper = f0 ? DAMPER_FULL : c3 ? DAMPER_CUBIC : c1 ? DAMPER_LINEAR : DAMPER_NONE;
+}
+
+/* Element e's coefficients in the state `st` of its guards: k1 .. k_deg, then its damper's. */
+static void put_coefs(const jn_mech *m, int e, unsigned st, int deg, int damper, double *c) {
+  const jn_elaw *l = m->eff + m->eoff[e] + st;
+  for (int p = 1; p <= deg; p++)
+    c[p - 1] = l->k[p];
+  double *d = c + deg;
+  switch (damper) {
+  case DAMPER_LINEAR: d[0] = l->c1; break;
+  case DAMPER_CUBIC: d[0] = l->c1, d[1] = l->c3; break;
+  case DAMPER_FULL: d[0] = l->f0, d[1] = l->d0, d[2] = l->c1, d[3] = l->c3; break;
+  default: break;
+  }
+}
+
+/* The runs of m into f->runs (f->nrun of them), their coefficient offsets, and the total
+ * number of coefficients; runs NULL only counts. */
+static long cut_runs(const jn_mech *m, run *runs, int *nrun) {
+  int nr = 0;
+  long total = 0;
+  run cur = {0};
+  int open = 0, gfirst = 0, gcount = 0;
+  for (int e = 0; e <= m->ne; e++) {
+    int ntk = 0, deg = 0, damper = 0, g = e < m->ne ? m->gcount[e] : 0;
+    if (e < m->ne) classify(m, e, &ntk, &deg, &damper);
+    int kind = (ntk * SPRING_KINDS + (deg > 1)) * DAMPER_KINDS + damper;
+    int fits = open && kind == cur.kind && deg == cur.deg && gcount + g <= RUN_MAX_GUARDS;
+    if (open && (e == m->ne || !fits)) {
+      cur.word = gfirst >> 6;
+      cur.shift = (unsigned)(gfirst & 63);
+      cur.two = (int)cur.shift + gcount > 64;
+      cur.mask = gcount ? (((jn_bits)1 << gcount) - 1) : 0;
+      cur.coef = total;
+      cur.block = (long)cur.count * cur.stride;
+      total += (long)(cur.mask + 1) * cur.block;
+      if (runs) runs[nr] = cur;
+      nr++;
+      open = 0;
+    }
+    if (e == m->ne) break;
+    if (!open) {
+      cur.kind = kind;
+      cur.nt = m->row[e + 1] - m->row[e];
+      cur.deg = deg;
+      cur.count = 0;
+      cur.stride = deg + damper_coefs[damper];
+      cur.k0 = m->row[e];
+      gfirst = gcount = 0;
+      open = 1;
+    }
+    if (g && !gcount) gfirst = m->gfirst[e];
+    gcount += g;
+    cur.count++;
+  }
+  *nrun = nr;
+  return total;
+}
+
+/* The coefficients of run r, one block per state of its guards. */
+static void fill_run(const jn_mech *m, const run *r, int e0, double *coef) {
+  int damper = r->kind % DAMPER_KINDS;
+  int gbase = (int)r->shift + 64 * r->word;
+  for (jn_bits st = 0; st <= r->mask; st++) {
+    double *c = coef + r->coef + (long)st * r->block;
+    for (int i = 0; i < r->count; i++) {
+      int e = e0 + i, g = m->gcount[e];
+      unsigned s = g ? (unsigned)(st >> (m->gfirst[e] - gbase)) & ((1u << g) - 1u) : 0u;
+      put_coefs(m, e, s, r->deg, damper, c + (long)i * r->stride);
+    }
+  }
+}
+
+int jn_mech_fast_create(const jn_mech *m, jn_mech_fast **out) {
+  jn_ctx *ctx = m->ctx;
+  *out = NULL;
+  if ((m->nroad > 0 && m->road) || m->nforce > 0) return JN_OK;
+  jn_mech_fast *f = jn_calloc(ctx, 1, sizeof *f);
+  if (!f) return JN_ERR_NOMEM;
+  f->m = m;
+  long total = cut_runs(m, NULL, &f->nrun);
+  f->runs = jn_calloc(ctx, (size_t)f->nrun + 1, sizeof *f->runs);
+  f->coef = jn_calloc(ctx, (size_t)total + 1, sizeof *f->coef);
+  if (!f->runs || !f->coef) {
+    jn_mech_fast_free(f);
+    return JN_ERR_NOMEM;
+  }
+  cut_runs(m, f->runs, &f->nrun);
+  for (int r = 0, e0 = 0; r < f->nrun; e0 += f->runs[r].count, r++)
+    fill_run(m, &f->runs[r], e0, f->coef);
+  *out = f;
+  return JN_OK;
+}
+
+void jn_mech_fast_free(jn_mech_fast *f) {
+  if (!f) return;
+  jn_ctx *ctx = f->m->ctx;
+  jn_dealloc(ctx, f->runs);
+  jn_dealloc(ctx, f->coef);
+  jn_dealloc(ctx, f);
+}
+
+/* k1 U + ... + k_deg U^deg by Horner from the degree, c[p - 1] = k_p: jn_elaw_spring's
+ * operations, the leading zeros of a lower state only adding and multiplying zeros. */
+static inline double spring_poly(const double *c, int deg, double U) {
+  double s = 0.0;
+  switch (deg) {
+  case 9: s = (s + c[8]) * U; /* fallthrough */
+  case 8: s = (s + c[7]) * U; /* fallthrough */
+  case 7: s = (s + c[6]) * U; /* fallthrough */
+  case 6: s = (s + c[5]) * U; /* fallthrough */
+  case 5: s = (s + c[4]) * U; /* fallthrough */
+  case 4: s = (s + c[3]) * U; /* fallthrough */
+  case 3: s = (s + c[2]) * U; /* fallthrough */
+  case 2: s = (s + c[1]) * U; /* fallthrough */
+  default: s = (s + c[0]) * U; break;
+  }
+  return s;
+}
+
+/* The elements of one run, with its row length NT (0: r->nt at run time), spring SPRING and
+ * damper DAMPER fixed at compile time. */
+static inline __attribute__((always_inline)) void
+run_elements(int NT, int SPRING, int DAMPER, const run *r, const int *restrict col,
+             const double *restrict val, const double *restrict c, const double *restrict x,
+             const double *restrict v, double *restrict a) {
+  int nt = NT ? NT : r->nt, deg = r->deg, stride = r->stride;
+  for (int i = 0; i < r->count; i++, col += nt, val += nt, c += stride) {
+    double U = 0.0, V = 0.0;
+#pragma GCC unroll 4
+    for (int k = 0; k < nt; k++) {
+      U += val[k] * x[col[k]];
+      if (DAMPER != DAMPER_NONE) V += val[k] * v[col[k]];
+    }
+    double s = SPRING == SPRING_LINEAR ? c[0] * U : spring_poly(c, deg, U), F;
+    const double *d = c + deg;
+    switch (DAMPER) {
+    case DAMPER_LINEAR: F = s + V * d[0]; break;
+    case DAMPER_CUBIC: F = s + V * (d[0] + d[1] * V * V); break;
+    case DAMPER_FULL: F = d[0] + (s + (d[1] + V * (d[2] + d[3] * V * V))); break;
+    default: F = s; break;
+    }
+#pragma GCC unroll 4
+    for (int k = 0; k < nt; k++)
+      a[col[k]] -= val[k] * F;
+  }
+}
+
+#define RUN_CASE(NTK, NT, SP, DM)                                                                  \
+  case ((NTK)*SPRING_KINDS + (SP)) * DAMPER_KINDS + (DM):                                          \
+    run_elements(NT, SP, DM, r, col, val, c, x, v, a);                                             \
+    break;
+#define RUN_DAMPERS(NTK, NT, SP)                                                                   \
+  RUN_CASE(NTK, NT, SP, DAMPER_NONE)                                                               \
+  RUN_CASE(NTK, NT, SP, DAMPER_LINEAR)                                                             \
+  RUN_CASE(NTK, NT, SP, DAMPER_CUBIC)                                                              \
+  RUN_CASE(NTK, NT, SP, DAMPER_FULL)
+#define RUN_SPRINGS(NTK, NT)                                                                       \
+  RUN_DAMPERS(NTK, NT, SPRING_LINEAR)                                                              \
+  RUN_DAMPERS(NTK, NT, SPRING_POLY)
+
+void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *bits, double *a) {
+  const jn_mech *m = f->m;
+  const double *x = y, *v = y + m->n;
+  for (int i = 0; i < m->n; i++)
+    a[i] = 0.0;
+  for (int q = 0; q < f->nrun; q++) {
+    const run *r = &f->runs[q];
+    jn_bits st = 0;
+    if (r->mask) {
+      st = bits[r->word] >> r->shift;
+      if (r->two) st |= bits[r->word + 1] << (64 - r->shift);
+      st &= r->mask;
+    }
+    const double *c = f->coef + r->coef + (long)st * r->block;
+    const int *col = m->col + r->k0;
+    const double *val = m->val + r->k0;
+    switch (r->kind) {
+      RUN_SPRINGS(NT_1, 1)
+      RUN_SPRINGS(NT_2, 2)
+      RUN_SPRINGS(NT_3, 3)
+      RUN_SPRINGS(NT_4, 4)
+      RUN_SPRINGS(NT_ANY, 0)
+    default: break;
+    }
+  }
+  if (m->nref) jn_kernel_ref_forces(m, bits, v, a);
+  for (int i = 0; i < m->n; i++)
+    a[i] /= m->mass[i];
+}

@@ -1,0 +1,23 @@
+/* The mechanical form's flow specialised per model when its automaton is made
+ * (models/mech_fast.c): the accelerations -M^-1 B^T F(Bx, Bx') of every element, in runs of
+ * consecutive elements that share a row length, a spring degree and a damper form, each run
+ * with its coefficients laid out per state of its guards, so that a call reads the run's
+ * state once and evaluates plain polynomials over contiguous arrays, never a law or its
+ * decoding. Private to the library. */
+#ifndef JOUNCE_MODELS_MECH_FAST_H
+#define JOUNCE_MODELS_MECH_FAST_H
+
+#include "models/kernel.h"
+
+typedef struct jn_mech_fast jn_mech_fast;
+
+/* The specialised flow of m, or *out = NULL (and JN_OK) where m does not get one: a model on
+ * a road or under harmonic forces (jn_mech_road_shift), whose flow keeps the general path.
+ * m must outlive it and not change. */
+int jn_mech_fast_create(const jn_mech *m, jn_mech_fast **out);
+void jn_mech_fast_free(jn_mech_fast *f);
+/* a = -M^-1 B^T F(B x, B x') in branch `bits` (y = [x, x']): the same arithmetic in the same
+ * order as jn_kernel_accel, so the same numbers (zeros may differ in sign). */
+void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *bits, double *a);
+
+#endif

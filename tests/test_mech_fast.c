@@ -1,0 +1,282 @@
+/* The mechanical form's specialised flow (models/mech_fast.c) against the general element
+ * kernel it replaces in the simulator (jn_kernel_accel, which decodes each element's law from
+ * the branch at every call): on every preset, on variants that bring in each law form (compliant
+ * stops, valves, unilateral contacts, anti-roll bars, skyhook and clipped semi-active dampers),
+ * on random networks (random row lengths, spring degrees up to 9, damper laws and stops) and on
+ * a chain of 70 piecewise dampers (wide branches, over two words), at random states in every branch
+ * (random branches where there are too many), the accelerations must be the same numbers: the
+ * specialised flow keeps the kernel's operations in its order, so equality is exact, not a
+ * tolerance. The system's flow, which the simulator calls, must equal jn_mech_flow_bits (the
+ * general path) the same way, and the energy, whose potentials are now decoded once per
+ * element, must equal the sum of jn_law_element_potential (which decodes the law per call). */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "jounce/jounce.h"
+#include "models/hybrid.h"
+#include "models/mech_fast.h"
+#include "testutil.h"
+
+/* xorshift64*: reproducible random numbers without global state */
+static double uniform(uint64_t *s, double lo, double hi) {
+  *s ^= *s >> 12, *s ^= *s << 25, *s ^= *s >> 27;
+  return lo + (hi - lo) * (double)((*s * 2685821657736338717ull) >> 11) / 9007199254740992.0;
+}
+
+static void random_state(uint64_t *rng, int n, double *y) {
+  for (int i = 0; i < n; i++) {
+    y[i] = uniform(rng, -0.12, 0.12); /* reaches the stops' gaps (0.02 .. 0.06) */
+    y[n + i] = uniform(rng, -1.5, 1.5);
+  }
+}
+
+static void random_bits(uint64_t *rng, int ng, jn_bits *bits) {
+  memset(bits, 0, (size_t)JN_BITS_WORDS(ng > 0 ? ng : 1) * sizeof *bits);
+  for (int j = 0; j < ng; j++)
+    if (uniform(rng, 0, 1) < 0.5) bits[j >> 6] |= (jn_bits)1 << (j & 63);
+}
+
+/* Each component equal as numbers (zeros may differ in sign), named where not. */
+static void assert_same(const char *what, const char *which, long b, int n, const double *got,
+                        const double *want) {
+  for (int i = 0; i < n; i++)
+    if (!(got[i] == want[i])) {
+      print_error("%s, %s, branch %ld, component %d: %.17g against the general path's %.17g\n",
+                  what, which, b, i, got[i], want[i]);
+      fail();
+    }
+}
+
+/* The comparisons above on mechanical form m; returns the branches compared. */
+static long check_mech(const jn_mech *m, const char *what, uint64_t seed) {
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  int n = jn_mech_ndof(m), ng = jn_mech_n_guards(m), words = JN_BITS_WORDS(ng > 0 ? ng : 1);
+  int all = ng <= 10;
+  long nb = all ? 1L << ng : 200;
+  double *y = calloc((size_t)(2 * n + 1), sizeof *y), *a = calloc((size_t)n, sizeof *a);
+  double *g = calloc((size_t)n, sizeof *g), *f = calloc((size_t)(2 * n + 1), sizeof *f);
+  double *h = calloc((size_t)(2 * n), sizeof *h), *U = calloc((size_t)jn_mech_n_elements(m), 8);
+  double *V = calloc((size_t)jn_mech_n_elements(m), 8);
+  jn_bits *bits = calloc((size_t)words, sizeof *bits);
+  assert_true(y && a && g && f && h && U && V && bits);
+  jn_mech_fast *fast = NULL;
+  assert_int_equal(jn_mech_fast_create(m, &fast), JN_OK);
+  assert_non_null(fast); /* no preset here is driven: each gets the specialised flow */
+  jn_system *sys = NULL;
+  int st = jn_mech_system_smooth(ctx, m, 0, &sys);
+  if (st != JN_OK) print_error("%s: %s\n", what, jn_ctx_errmsg(ctx));
+  assert_int_equal(st, JN_OK);
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  uint64_t rng = seed;
+  for (long b = 0; b < nb; b++) {
+    if (all) {
+      memset(bits, 0, (size_t)words * sizeof *bits);
+      bits[0] = (jn_bits)b;
+    } else {
+      random_bits(&rng, ng, bits);
+    }
+    for (int k = 0; k < 4; k++) {
+      random_state(&rng, n, y);
+      jn_mech_fast_accel(fast, y, bits, a);
+      jn_kernel_accel(m, y, bits, g);
+      assert_same(what, "accelerations", b, n, a, g);
+      /* what the simulator calls, against the general flow (sliding dampers included) */
+      int rc = d->wide ? d->flow_bits(0.0, y, f, bits, d->user_data)
+                       : d->flow(0.0, y, f, (int)bits[0], d->user_data);
+      assert_int_equal(rc, 0);
+      jn_mech_flow_bits(m, y, bits, h);
+      assert_same(what, "flow", b, 2 * n, f, h);
+    }
+  }
+  /* the energy: potentials decoded once against the law decoded at each call */
+  for (int k = 0; k < 64; k++) {
+    random_state(&rng, n, y);
+    jn_mech_deflections(m, y, U, V);
+    double E = 0.0;
+    for (int i = 0; i < n; i++)
+      E += 0.5 * jn_mech_mass(m, i) * y[n + i] * y[n + i];
+    for (int e = 0; e < jn_mech_n_elements(m); e++)
+      E += jn_law_element_potential(jn_mech_element_law(m, e), U[e]);
+    if (!(jn_mech_energy(m, y) == E)) {
+      print_error("%s: energy %.17g against %.17g\n", what, jn_mech_energy(m, y), E);
+      fail();
+    }
+  }
+  jn_system_free(sys);
+  jn_mech_fast_free(fast);
+  free(y), free(a), free(g), free(f), free(h), free(U), free(V), free(bits);
+  jn_ctx_free(ctx);
+  return nb;
+}
+
+static void check_model(const char *label, const char *name, const char *text,
+                        const char *const *sets, int nsets, uint64_t seed) {
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  int st = text ? jn_model_load_text(ctx, text, name, sets, nsets, 0, &model)
+                : jn_model_load(ctx, name, sets, nsets, 0, &model);
+  if (st != JN_OK) print_error("%s: %s\n", name, jn_ctx_errmsg(ctx));
+  assert_int_equal(st, JN_OK);
+  long nb = check_mech(jn_model_mech(model), label, seed);
+  printf("%-44s %3d guards, %ld branches compared\n", label, jn_mech_n_guards(jn_model_mech(model)),
+         nb);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
+static void test_presets(void **state) {
+  (void)state;
+  assert_true(jn_model_n_presets() >= 6);
+  for (int i = 0; i < jn_model_n_presets(); i++)
+    check_model(jn_model_preset_name(i), jn_model_preset_name(i), NULL, NULL, 0,
+                0x9e3779b97f4a7c15ull + (uint64_t)i);
+}
+
+/* Every law form the presets do not have: stops (spring and f0 per state), a valve (d0 per
+ * stage), unilateral tyres (a lifted law per state), anti-roll bars (rows of 3 terms), the
+ * cubic dampers with stops. */
+static void test_law_variants(void **state) {
+  (void)state;
+  const char *stops[] = {"spring.gap_compression=0.03", "spring.gap_rebound=0.05",
+                         "spring.stop_k1=2e5", "spring.stop_k3=1e9"};
+  const char *valve[] = {"damper.law=valve", "damper.knee1_rebound=0.1",
+                         "damper.slope2_rebound=2500"};
+  const char *contact[] = {"tyre.contact=unilateral"};
+  const char *bars[] = {"front.antiroll=20000", "rear.antiroll=12000"};
+  const char *fstops[] = {"front.gap_compression=0.04", "front.stop_k1=1e5",
+                          "rear.gap_rebound=0.06", "rear.stop_k3=5e8"};
+  check_model("quarter-car-pwl, compliant stops", "quarter-car-pwl", NULL, stops, 4, 1);
+  check_model("quarter-car-pwc, compliant stops", "quarter-car-pwc", NULL, stops, 4, 2);
+  check_model("quarter-car-pwl, valve", "quarter-car-pwl", NULL, valve, 3, 3);
+  check_model("quarter-car-pwl, unilateral tyre", "quarter-car-pwl", NULL, contact, 1, 4);
+  check_model("full-car-pwl, unilateral tyres", "full-car-pwl", NULL, contact, 1, 5);
+  check_model("full-car-pwc, anti-roll bars", "full-car-pwc", NULL, bars, 2, 6);
+  check_model("full-car-pwc, compliant stops", "full-car-pwc", NULL, fstops, 4, 7);
+}
+
+/* Semi-active dampers: the skyhook slides on its switching surface (the flow's correction
+ * after the accelerations), the clipped law adds c W along its row (the kernel's second pass). */
+static void test_semiactive(void **state) {
+  (void)state;
+  static const char *const laws[] = {"law = skyhook\nc_min = 300\nc_max = 3000\n",
+                                     "law = clipped-skyhook\nc_min = 300\nc_max = 3000\n"
+                                     "c_sky = 2500\n",
+                                     "law = clipped-groundhook\nc_min = 300\nc_max = 3000\n"
+                                     "c_ground = 2000\n"};
+  for (int i = 0; i < 3; i++) {
+    char text[1024];
+    snprintf(text, sizeof text,
+             "[model]\ntype = quarter-car\n[body]\nmass = 592.25\n[wheel]\nmass = 108.5\n"
+             "[tyre]\nstiffness = 258000\n[spring]\nlaw = linear\nk1 = 55000\n[damper]\n%s",
+             laws[i]);
+    static const char *const label[] = {"quarter car, skyhook", "quarter car, clipped skyhook",
+                                        "quarter car, clipped groundhook"};
+    check_model(label[i], label[i], text, NULL, 0, (uint64_t)(10 + i));
+  }
+}
+
+/* A random network: masses, elements between two of them, to the ground or on a combination
+ * of up to five, springs up to degree 9, no / linear / piecewise-linear / piecewise-cubic
+ * dampers, compliant stops. */
+static void random_network(uint64_t *rng, char *text, size_t cap) {
+  int nm = 3 + (int)uniform(rng, 0, 4), ne = 4 + (int)uniform(rng, 0, 8), guards = 0;
+  size_t len = (size_t)snprintf(text, cap, "[model]\ntype = network\n");
+  for (int i = 0; i < nm; i++)
+    len += (size_t)snprintf(text + len, cap - len, "[mass.m%d]\nmass = %.6g\n", i,
+                            uniform(rng, 1, 50));
+  for (int e = 0; e < ne; e++) {
+    len += (size_t)snprintf(text + len, cap - len, "[element.e%d]\n", e);
+    double r = uniform(rng, 0, 1);
+    int a = (int)uniform(rng, 0, nm), b = (a + 1 + (int)uniform(rng, 0, nm - 1)) % nm;
+    if (r < 0.3)
+      len += (size_t)snprintf(text + len, cap - len, "between = m%d ground\n", a);
+    else if (r < 0.7)
+      len += (size_t)snprintf(text + len, cap - len, "between = m%d m%d\n", a, b);
+    else {
+      int nt = 3 + (int)uniform(rng, 0, nm - 2 < 3 ? nm - 2 : 3);
+      len += (size_t)snprintf(text + len, cap - len, "combination =");
+      for (int k = 0; k < nt && k < nm; k++)
+        len +=
+            (size_t)snprintf(text + len, cap - len, " %.6g m%d", uniform(rng, -2, 2), (a + k) % nm);
+      len += (size_t)snprintf(text + len, cap - len, "\n");
+    }
+    len += (size_t)snprintf(text + len, cap - len, "k1 = %.6g\n", uniform(rng, 100, 5000));
+    for (int p = 2; p <= 9; p++)
+      if (uniform(rng, 0, 1) < 0.25)
+        len += (size_t)snprintf(text + len, cap - len, "k%d = %.6g\n", p, uniform(rng, 0, 1e5));
+    double dk = uniform(rng, 0, 1);
+    if (dk < 0.2) {
+      len += (size_t)snprintf(text + len, cap - len, "damper = linear\nc = %.6g\n",
+                              uniform(rng, 1, 100));
+    } else if (dk < 0.5 && guards < 9) {
+      len += (size_t)snprintf(text + len, cap - len,
+                              "damper = piecewise-linear\nc1_compression = %.6g\nc1_rebound = "
+                              "%.6g\n",
+                              uniform(rng, 1, 100), uniform(rng, 1, 300));
+      guards++;
+    } else if (dk < 0.7 && guards < 9) {
+      len += (size_t)snprintf(text + len, cap - len,
+                              "damper = piecewise-cubic\nc1_compression = %.6g\nc1_rebound = "
+                              "%.6g\nc3_compression = %.6g\nc3_rebound = %.6g\n",
+                              uniform(rng, 1, 100), uniform(rng, 1, 300), uniform(rng, 0, 50),
+                              uniform(rng, 0, 150));
+      guards++;
+    }
+    if (uniform(rng, 0, 1) < 0.3 && guards < 9) {
+      len += (size_t)snprintf(
+          text + len, cap - len, "gap_compression = %.6g\nstop_k1 = %.6g\nstop_k3 = %.6g\n",
+          uniform(rng, 0.02, 0.06), uniform(rng, 1e3, 1e5), uniform(rng, 0, 1e7));
+      guards++;
+    }
+  }
+  assert_true(len < cap);
+}
+
+static void test_random_networks(void **state) {
+  (void)state;
+  uint64_t rng = 0x243f6a8885a308d3ull;
+  for (int i = 0; i < 30; i++) {
+    char text[8192], name[32];
+    random_network(&rng, text, sizeof text);
+    snprintf(name, sizeof name, "random network %d", i);
+    check_model(name, name, text, NULL, 0, rng);
+  }
+}
+
+/* Seventy piecewise dampers: the branch is a bit vector (a run's guards may straddle its
+ * words), the flow the simulator calls is flow_bits. */
+static void test_wide_chain(void **state) {
+  (void)state;
+  enum { N = 70 };
+  static char text[N * 200];
+  size_t len = (size_t)snprintf(text, sizeof text, "[model]\ntype = network\n");
+  for (int i = 0; i < N; i++) {
+    len += (size_t)snprintf(text + len, sizeof text - len, "[mass.m%d]\nmass = %d\n", i, 1 + i % 3);
+    len += (size_t)snprintf(text + len, sizeof text - len,
+                            "[element.g%d]\nbetween = m%d ground\nk1 = 100\ndamper = "
+                            "piecewise-linear\nc1_compression = 1\nc1_rebound = 3\n",
+                            i, i);
+    if (i)
+      len += (size_t)snprintf(text + len, sizeof text - len,
+                              "[element.l%d]\nbetween = m%d m%d\nk1 = 50\nk3 = 1e4\n", i, i, i - 1);
+  }
+  assert_true(len < sizeof text);
+  check_model("chain of 70 piecewise dampers", "chain", text, NULL, 0, 99);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_presets),    cmocka_unit_test(test_law_variants),
+      cmocka_unit_test(test_semiactive), cmocka_unit_test(test_random_networks),
+      cmocka_unit_test(test_wide_chain),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
