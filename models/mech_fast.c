@@ -30,7 +30,7 @@ static const int damper_coefs[DAMPER_KINDS] = {0, 1, 2, 4};
 #define RUN_MAX_GUARDS 4
 
 typedef struct {
-  int kind;       /* (nt kind * SPRING_KINDS + spring) * DAMPER_KINDS + damper */
+  int kind;       /* ((nt kind * 2 + shared) * SPRING_KINDS + spring) * DAMPER_KINDS + damper */
   int nt, deg;    /* terms per element, spring degree (>= 1) */
   int count;      /* elements e0 .. e0 + count - 1 */
   int stride;     /* coefficients per element: deg spring ones, then the damper's */
@@ -84,6 +84,18 @@ static void put_coefs(const jn_mech *m, int e, unsigned st, int deg, int damper,
   }
 }
 
+/* Non-zero when the `count` elements of `nt` terms from term k0 on (2 <= nt <= 4) have the
+ * same coordinates in all their terms but the last: corners of one body (the full car's four,
+ * on z, alpha, beta), springs from one mass. Their run loads those coordinates once and keeps
+ * their accelerations in registers across its elements. */
+static int shares(const jn_mech *m, int k0, int nt, int count) {
+  if (nt < 2 || nt > 4 || count < 2) return 0;
+  for (int i = 1; i < count; i++)
+    for (int k = 0; k < nt - 1; k++)
+      if (m->col[k0 + i * nt + k] != m->col[k0 + k]) return 0;
+  return 1;
+}
+
 /* The runs of m into f->runs (f->nrun of them), their coefficient offsets, and the total
  * number of coefficients; runs NULL only counts. */
 static long cut_runs(const jn_mech *m, run *runs, int *nrun) {
@@ -94,9 +106,10 @@ static long cut_runs(const jn_mech *m, run *runs, int *nrun) {
   for (int e = 0; e <= m->ne; e++) {
     int ntk = 0, deg = 0, damper = 0, g = e < m->ne ? m->gcount[e] : 0;
     if (e < m->ne) classify(m, e, &ntk, &deg, &damper);
-    int kind = (ntk * SPRING_KINDS + (deg > 1)) * DAMPER_KINDS + damper;
+    int kind = (ntk * 2 * SPRING_KINDS + (deg > 1)) * DAMPER_KINDS + damper;
     int fits = open && kind == cur.kind && deg == cur.deg && gcount + g <= RUN_MAX_GUARDS;
     if (open && (e == m->ne || !fits)) {
+      if (shares(m, cur.k0, cur.nt, cur.count)) cur.kind += SPRING_KINDS * DAMPER_KINDS;
       cur.word = gfirst >> 6;
       cur.shift = (unsigned)(gfirst & 63);
       cur.two = (int)cur.shift + gcount > 64;
@@ -162,6 +175,13 @@ int jn_mech_fast_create(const jn_mech *m, jn_mech_fast **out) {
   return JN_OK;
 }
 
+int jn_mech_fast_runs(const jn_mech_fast *f, int *shared) {
+  *shared = 0;
+  for (int q = 0; q < f->nrun; q++)
+    *shared += (f->runs[q].kind / (SPRING_KINDS * DAMPER_KINDS)) % 2;
+  return f->nrun;
+}
+
 void jn_mech_fast_free(jn_mech_fast *f) {
   if (!f) return;
   jn_ctx *ctx = f->m->ctx;
@@ -188,19 +208,29 @@ static inline double spring_poly(const double *c, int deg, double U) {
   return s;
 }
 
-/* The elements of one run, with its row length NT (0: r->nt at run time), spring SPRING and
- * damper DAMPER fixed at compile time. */
+/* The elements of one run, with its row length NT (0: r->nt at run time), whether its
+ * elements share all coordinates but the last (SHARED; shares()), spring SPRING and damper
+ * DAMPER fixed at compile time. The shared coordinates' accelerations take the run's
+ * subtractions in a register in element order, which is the order they take them in a[]:
+ * no other term of the run touches them (a row names a coordinate once). */
 static inline __attribute__((always_inline)) void
-run_elements(int NT, int SPRING, int DAMPER, const run *r, const int *restrict col,
+run_elements(int NT, int SHARED, int SPRING, int DAMPER, const run *r, const int *restrict col,
              const double *restrict val, const double *restrict c, const double *restrict x,
              const double *restrict v, double *restrict a) {
-  int nt = NT ? NT : r->nt, deg = r->deg, stride = r->stride;
+  int nt = NT ? NT : r->nt, deg = r->deg, stride = r->stride, S = SHARED ? NT - 1 : 0;
+  double xs[3] = {0}, vs[3] = {0}, acc[3] = {0};
+  const int *col0 = col;
+  for (int k = 0; k < S; k++) {
+    xs[k] = x[col0[k]];
+    vs[k] = v[col0[k]];
+    acc[k] = a[col0[k]];
+  }
   for (int i = 0; i < r->count; i++, col += nt, val += nt, c += stride) {
     double U = 0.0, V = 0.0;
 #pragma GCC unroll 4
     for (int k = 0; k < nt; k++) {
-      U += val[k] * x[col[k]];
-      if (DAMPER != DAMPER_NONE) V += val[k] * v[col[k]];
+      U += val[k] * (k < S ? xs[k] : x[col[k]]);
+      if (DAMPER != DAMPER_NONE) V += val[k] * (k < S ? vs[k] : v[col[k]]);
     }
     double s = SPRING == SPRING_LINEAR ? c[0] * U : spring_poly(c, deg, U), F;
     const double *d = c + deg;
@@ -211,23 +241,29 @@ run_elements(int NT, int SPRING, int DAMPER, const run *r, const int *restrict c
     default: F = s; break;
     }
 #pragma GCC unroll 4
-    for (int k = 0; k < nt; k++)
-      a[col[k]] -= val[k] * F;
+    for (int k = 0; k < nt; k++) {
+      if (k < S)
+        acc[k] -= val[k] * F;
+      else
+        a[col[k]] -= val[k] * F;
+    }
   }
+  for (int k = 0; k < S; k++)
+    a[col0[k]] = acc[k];
 }
 
-#define RUN_CASE(NTK, NT, SP, DM)                                                                  \
-  case ((NTK)*SPRING_KINDS + (SP)) * DAMPER_KINDS + (DM):                                          \
-    run_elements(NT, SP, DM, r, col, val, c, x, v, a);                                             \
+#define RUN_CASE(NTK, NT, SH, SP, DM)                                                              \
+  case (((NTK)*2 + (SH)) * SPRING_KINDS + (SP)) * DAMPER_KINDS + (DM):                             \
+    run_elements(NT, SH, SP, DM, r, col, val, c, x, v, a);                                         \
     break;
-#define RUN_DAMPERS(NTK, NT, SP)                                                                   \
-  RUN_CASE(NTK, NT, SP, DAMPER_NONE)                                                               \
-  RUN_CASE(NTK, NT, SP, DAMPER_LINEAR)                                                             \
-  RUN_CASE(NTK, NT, SP, DAMPER_CUBIC)                                                              \
-  RUN_CASE(NTK, NT, SP, DAMPER_FULL)
-#define RUN_SPRINGS(NTK, NT)                                                                       \
-  RUN_DAMPERS(NTK, NT, SPRING_LINEAR)                                                              \
-  RUN_DAMPERS(NTK, NT, SPRING_POLY)
+#define RUN_DAMPERS(NTK, NT, SH, SP)                                                               \
+  RUN_CASE(NTK, NT, SH, SP, DAMPER_NONE)                                                           \
+  RUN_CASE(NTK, NT, SH, SP, DAMPER_LINEAR)                                                         \
+  RUN_CASE(NTK, NT, SH, SP, DAMPER_CUBIC)                                                          \
+  RUN_CASE(NTK, NT, SH, SP, DAMPER_FULL)
+#define RUN_SPRINGS(NTK, NT, SH)                                                                   \
+  RUN_DAMPERS(NTK, NT, SH, SPRING_LINEAR)                                                          \
+  RUN_DAMPERS(NTK, NT, SH, SPRING_POLY)
 
 void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *bits, double *a) {
   const jn_mech *m = f->m;
@@ -246,11 +282,14 @@ void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *b
     const int *col = m->col + r->k0;
     const double *val = m->val + r->k0;
     switch (r->kind) {
-      RUN_SPRINGS(NT_1, 1)
-      RUN_SPRINGS(NT_2, 2)
-      RUN_SPRINGS(NT_3, 3)
-      RUN_SPRINGS(NT_4, 4)
-      RUN_SPRINGS(NT_ANY, 0)
+      RUN_SPRINGS(NT_1, 1, 0)
+      RUN_SPRINGS(NT_2, 2, 0)
+      RUN_SPRINGS(NT_2, 2, 1)
+      RUN_SPRINGS(NT_3, 3, 0)
+      RUN_SPRINGS(NT_3, 3, 1)
+      RUN_SPRINGS(NT_4, 4, 0)
+      RUN_SPRINGS(NT_4, 4, 1)
+      RUN_SPRINGS(NT_ANY, 0, 0)
     default: break;
     }
   }

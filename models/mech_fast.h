@@ -19,5 +19,7 @@ void jn_mech_fast_free(jn_mech_fast *f);
 /* a = -M^-1 B^T F(B x, B x') in branch `bits` (y = [x, x']): the same arithmetic in the same
  * order as jn_kernel_accel, so the same numbers (zeros may differ in sign). */
 void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *bits, double *a);
+/* How many runs f has, and (into *shared) how many of them share coordinates (tests). */
+int jn_mech_fast_runs(const jn_mech_fast *f, int *shared);
 
 #endif

@@ -55,8 +55,9 @@ static void assert_same(const char *what, const char *which, long b, int n, cons
     }
 }
 
-/* The comparisons above on mechanical form m; returns the branches compared. */
-static long check_mech(const jn_mech *m, const char *what, uint64_t seed) {
+/* The comparisons above on mechanical form m; returns the branches compared and, in *shared,
+ * how many runs of the specialised flow share coordinates. */
+static long check_mech(const jn_mech *m, const char *what, uint64_t seed, int *shared) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   int n = jn_mech_ndof(m), ng = jn_mech_n_guards(m), words = JN_BITS_WORDS(ng > 0 ? ng : 1);
   int all = ng <= 10;
@@ -70,6 +71,7 @@ static long check_mech(const jn_mech *m, const char *what, uint64_t seed) {
   jn_mech_fast *fast = NULL;
   assert_int_equal(jn_mech_fast_create(m, &fast), JN_OK);
   assert_non_null(fast); /* no preset here is driven: each gets the specialised flow */
+  assert_true(jn_mech_fast_runs(fast, shared) >= 1);
   jn_system *sys = NULL;
   int st = jn_mech_system_smooth(ctx, m, 0, &sys);
   if (st != JN_OK) print_error("%s: %s\n", what, jn_ctx_errmsg(ctx));
@@ -117,27 +119,62 @@ static long check_mech(const jn_mech *m, const char *what, uint64_t seed) {
   return nb;
 }
 
-static void check_model(const char *label, const char *name, const char *text,
-                        const char *const *sets, int nsets, uint64_t seed) {
+static int check_model(const char *label, const char *name, const char *text,
+                       const char *const *sets, int nsets, uint64_t seed) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_model *model = NULL;
   int st = text ? jn_model_load_text(ctx, text, name, sets, nsets, 0, &model)
                 : jn_model_load(ctx, name, sets, nsets, 0, &model);
   if (st != JN_OK) print_error("%s: %s\n", name, jn_ctx_errmsg(ctx));
   assert_int_equal(st, JN_OK);
-  long nb = check_mech(jn_model_mech(model), label, seed);
-  printf("%-44s %3d guards, %ld branches compared\n", label, jn_mech_n_guards(jn_model_mech(model)),
-         nb);
+  int shared = 0;
+  long nb = check_mech(jn_model_mech(model), label, seed, &shared);
+  printf("%-44s %3d guards, %ld branches compared, %d runs share coordinates\n", label,
+         jn_mech_n_guards(jn_model_mech(model)), nb, shared);
   jn_model_free(model);
   jn_ctx_free(ctx);
+  return shared;
 }
 
 static void test_presets(void **state) {
   (void)state;
   assert_true(jn_model_n_presets() >= 6);
-  for (int i = 0; i < jn_model_n_presets(); i++)
-    check_model(jn_model_preset_name(i), jn_model_preset_name(i), NULL, NULL, 0,
-                0x9e3779b97f4a7c15ull + (uint64_t)i);
+  for (int i = 0; i < jn_model_n_presets(); i++) {
+    int shared = check_model(jn_model_preset_name(i), jn_model_preset_name(i), NULL, NULL, 0,
+                             0x9e3779b97f4a7c15ull + (uint64_t)i);
+    /* the full cars' four corners share z, alpha, beta */
+    if (strncmp(jn_model_preset_name(i), "full-car", 8) == 0) assert_int_equal(shared, 1);
+  }
+}
+
+/* Runs whose elements share coordinates, of two and three terms: springs and dampers from
+ * one hub to four masses, then levers on the hub and a beam to each of them. */
+static void test_shared_rows(void **state) {
+  (void)state;
+  char text[4096];
+  size_t len = (size_t)snprintf(text, sizeof text,
+                                "[model]\ntype = network\n[mass.hub]\nmass = 20\n"
+                                "[mass.beam]\nmass = 5\n");
+  for (int i = 0; i < 4; i++)
+    len += (size_t)snprintf(text + len, sizeof text - len, "[mass.w%d]\nmass = %d\n", i, 2 + i);
+  for (int i = 0; i < 4; i++)
+    len += (size_t)snprintf(text + len, sizeof text - len,
+                            "[element.s%d]\nbetween = hub w%d\nk1 = %d\nk3 = 1e5\ndamper = "
+                            "piecewise-linear\nc1_compression = %d\nc1_rebound = 30\n",
+                            i, i, 1000 + 100 * i, 5 + i);
+  for (int i = 0; i < 4; i++)
+    len += (size_t)snprintf(text + len, sizeof text - len,
+                            "[element.l%d]\ncombination = 1 hub -0.%d beam -1 w%d\nk1 = %d\n"
+                            "damper = piecewise-cubic\nc1_compression = 3\nc1_rebound = 9\n"
+                            "c3_compression = 1\nc3_rebound = 4\n",
+                            i, 3 + i, i, 500 + 10 * i);
+  for (int i = 0; i < 4; i++)
+    len += (size_t)snprintf(text + len, sizeof text - len,
+                            "[element.g%d]\nbetween = w%d ground\nk1 = 4000\n", i, i);
+  len += (size_t)snprintf(text + len, sizeof text - len,
+                          "[element.gb]\nbetween = beam ground\nk1 = 100\n");
+  assert_true(len < sizeof text);
+  assert_int_equal(check_model("hub and levers", "hub", text, NULL, 0, 77), 2);
 }
 
 /* Every law form the presets do not have: stops (spring and f0 per state), a valve (d0 per
@@ -274,9 +311,9 @@ static void test_wide_chain(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_presets),    cmocka_unit_test(test_law_variants),
-      cmocka_unit_test(test_semiactive), cmocka_unit_test(test_random_networks),
-      cmocka_unit_test(test_wide_chain),
+      cmocka_unit_test(test_presets),         cmocka_unit_test(test_shared_rows),
+      cmocka_unit_test(test_law_variants),    cmocka_unit_test(test_semiactive),
+      cmocka_unit_test(test_random_networks), cmocka_unit_test(test_wide_chain),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
