@@ -27,23 +27,29 @@ typedef struct {
   double cw;
 } jn_elaw;
 
-/* sum_{p=1..deg} k[p] U^p by Horner, unrolled (the same operations as the loop from deg). */
-static inline double jn_elaw_spring(const jn_elaw *l, double U) {
-  const double *k = l->k;
+/* sum_{p=1..deg} c[p - 1] U^p by Horner, unrolled (the same operations as the loop from
+ * deg): the one spring evaluation of the kernel and of the specialised flow (models/mech_fast.c,
+ * whose lower states' zero leading coefficients only add and multiply zeros). */
+static inline double jn_spring_horner(const double *c, int deg, double U) {
   double s = 0.0;
-  switch (l->deg) {
-  case 9: s = (s + k[9]) * U; /* fallthrough */
-  case 8: s = (s + k[8]) * U; /* fallthrough */
-  case 7: s = (s + k[7]) * U; /* fallthrough */
-  case 6: s = (s + k[6]) * U; /* fallthrough */
-  case 5: s = (s + k[5]) * U; /* fallthrough */
-  case 4: s = (s + k[4]) * U; /* fallthrough */
-  case 3: s = (s + k[3]) * U; /* fallthrough */
-  case 2: s = (s + k[2]) * U; /* fallthrough */
-  case 1: s = (s + k[1]) * U; /* fallthrough */
+  switch (deg) {
+  case 9: s = (s + c[8]) * U; /* fallthrough */
+  case 8: s = (s + c[7]) * U; /* fallthrough */
+  case 7: s = (s + c[6]) * U; /* fallthrough */
+  case 6: s = (s + c[5]) * U; /* fallthrough */
+  case 5: s = (s + c[4]) * U; /* fallthrough */
+  case 4: s = (s + c[3]) * U; /* fallthrough */
+  case 3: s = (s + c[2]) * U; /* fallthrough */
+  case 2: s = (s + c[1]) * U; /* fallthrough */
+  case 1: s = (s + c[0]) * U; /* fallthrough */
   default: break;
   }
   return s;
+}
+
+/* sum_{p=1..deg} k[p] U^p. */
+static inline double jn_elaw_spring(const jn_elaw *l, double U) {
+  return jn_spring_horner(l->k + 1, l->deg, U);
 }
 
 /* The effective law's force, dF/dU and dF/dV: the only place these are written. */

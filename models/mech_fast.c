@@ -190,24 +190,6 @@ void jn_mech_fast_free(jn_mech_fast *f) {
   jn_dealloc(ctx, f);
 }
 
-/* k1 U + ... + k_deg U^deg by Horner from the degree, c[p - 1] = k_p: jn_elaw_spring's
- * operations, the leading zeros of a lower state only adding and multiplying zeros. */
-static inline double spring_poly(const double *c, int deg, double U) {
-  double s = 0.0;
-  switch (deg) {
-  case 9: s = (s + c[8]) * U; /* fallthrough */
-  case 8: s = (s + c[7]) * U; /* fallthrough */
-  case 7: s = (s + c[6]) * U; /* fallthrough */
-  case 6: s = (s + c[5]) * U; /* fallthrough */
-  case 5: s = (s + c[4]) * U; /* fallthrough */
-  case 4: s = (s + c[3]) * U; /* fallthrough */
-  case 3: s = (s + c[2]) * U; /* fallthrough */
-  case 2: s = (s + c[1]) * U; /* fallthrough */
-  default: s = (s + c[0]) * U; break;
-  }
-  return s;
-}
-
 /* The elements of one run, with its row length NT (0: r->nt at run time), whether its
  * elements share all coordinates but the last (SHARED; shares()), spring SPRING and damper
  * DAMPER fixed at compile time. The shared coordinates' accelerations take the run's
@@ -232,7 +214,7 @@ run_elements(int NT, int SHARED, int SPRING, int DAMPER, const run *r, const int
       U += val[k] * (k < S ? xs[k] : x[col[k]]);
       if (DAMPER != DAMPER_NONE) V += val[k] * (k < S ? vs[k] : v[col[k]]);
     }
-    double s = SPRING == SPRING_LINEAR ? c[0] * U : spring_poly(c, deg, U), F;
+    double s = SPRING == SPRING_LINEAR ? c[0] * U : jn_spring_horner(c, deg, U), F;
     const double *d = c + deg;
     switch (DAMPER) {
     case DAMPER_LINEAR: F = s + V * d[0]; break;

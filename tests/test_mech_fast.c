@@ -1,14 +1,16 @@
 /* The mechanical form's specialised flow (models/mech_fast.c) against the general element
- * kernel it replaces in the simulator (jn_kernel_accel, which decodes each element's law from
- * the branch at every call): on every preset, on variants that bring in each law form (compliant
- * stops, valves, unilateral contacts, anti-roll bars, skyhook and clipped semi-active dampers),
- * on random networks (random row lengths, spring degrees up to 9, damper laws and stops) and on
- * a chain of 70 piecewise dampers (wide branches, over two words), at random states in every branch
- * (random branches where there are too many), the accelerations must be the same numbers: the
- * specialised flow keeps the kernel's operations in its order, so equality is exact, not a
- * tolerance. The system's flow, which the simulator calls, must equal jn_mech_flow_bits (the
- * general path) the same way, and the energy, whose potentials are now decoded once per
- * element, must equal the sum of jn_law_element_potential (which decodes the law per call). */
+ * kernel it replaces in the simulator (jn_kernel_accel, which looks every element's law up
+ * from the branch at each call): on every preset, on variants that bring in each law form
+ * (compliant stops, valves, unilateral contacts, anti-roll bars, skyhook and clipped
+ * semi-active dampers), on a network whose elements share coordinates (the runs that keep them
+ * in registers), on random networks (random row lengths, spring degrees up to 9, damper laws
+ * and stops) and on a chain of 70 piecewise dampers (wide branches over two words), at random
+ * states in every branch (random branches where there are too many), the accelerations must be
+ * the same numbers: the specialised flow keeps the kernel's operations in its order, so
+ * equality is exact, not a tolerance. The system's flow, which the simulator calls, must equal
+ * jn_mech_flow_bits (the general path) the same way, and the energy, whose potentials are now
+ * decoded once per element, must equal the sum of jn_law_element_potential (which decodes the
+ * law at each call). */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
