@@ -1,0 +1,281 @@
+/* The mechanical form's flow specialised per model (models/mech_fast.h). At creation the
+ * elements are cut into runs of consecutive elements with the same row length, spring degree
+ * and damper form (none, c1 V, V (c1 + c3 V^2), or the general f0 + d0 + V (c1 + c3 V^2)), and
+ * each run's effective laws (models/kernel.h) are laid out as plain coefficients, one block
+ * per state of the run's guards (a run's guards are consecutive bits of the branch, since
+ * guards are numbered in element order). A call then reads each run's state from the branch
+ * once and evaluates the run with its row length, spring and damper form fixed at compile
+ * time: no law pointer, no row offsets, no terms known to be zero. The elements stay in their
+ * order and every kept operation is the general kernel's, in its order (a spring's zero leading
+ * coefficients and the zero terms dropped only ever add or multiply a zero), so the numbers are
+ * jn_kernel_accel's; tests/test_kernel.c holds them equal on every preset. */
+#include "models/mech_fast.h"
+
+#include <string.h>
+
+/* Row lengths unrolled at compile time (a full car's corners have 4 terms, an anti-roll bar
+ * 3, a network's links 2, its grounded elements and the tyres 1); any other length loops. */
+enum { NT_1, NT_2, NT_3, NT_4, NT_ANY, NT_KINDS };
+/* A spring of degree <= 1 is k1 U; a higher one is Horner's scheme from its degree. */
+enum { SPRING_LINEAR, SPRING_POLY, SPRING_KINDS };
+/* The damper forms, each the general law with terms that are zero in every state dropped:
+ * NONE F = spring; LINEAR + c1 V; CUBIC + V (c1 + c3 V^2); FULL f0 + (spring + (d0 + V (c1 +
+ * c3 V^2))), the kernel's own formula (stops, contacts, valves). */
+enum { DAMPER_NONE, DAMPER_LINEAR, DAMPER_CUBIC, DAMPER_FULL, DAMPER_KINDS };
+static const int damper_coefs[DAMPER_KINDS] = {0, 1, 2, 4};
+
+/* Most guards a run of several elements may have (one element alone may have more): its
+ * coefficients take 2^guards blocks, so this bounds the table at 16 times the elements'
+ * coefficients (the full car's four dampers make one run). */
+#define RUN_MAX_GUARDS 4
+
+typedef struct {
+  int kind;       /* ((nt kind * 2 + shared) * SPRING_KINDS + spring) * DAMPER_KINDS + damper */
+  int nt, deg;    /* terms per element, spring degree (>= 1) */
+  int count;      /* elements e0 .. e0 + count - 1 */
+  int stride;     /* coefficients per element: deg spring ones, then the damper's */
+  int k0;         /* the run's first term in the mechanical form's col / val */
+  int word;       /* its guards: bits shift .. of word `word` of the branch (and of the next */
+  unsigned shift; /* one where `two`), masked (mask 0: no guards, one block) */
+  int two;
+  jn_bits mask;
+  long coef;  /* offset of its first block in jn_mech_fast.coef */
+  long block; /* count * stride: one block per state of its guards */
+} run;
+
+struct jn_mech_fast {
+  const jn_mech *m;
+  int nrun;
+  run *runs;
+  double *coef;
+};
+
+static int nt_kind(int nt) {
+  return nt >= 1 && nt <= 4 ? nt - 1 : NT_ANY; /* NT_1 .. NT_4 are 0 .. 3 */
+}
+
+/* What element e is, as a run sees it: its row kind, spring degree (the highest over the
+ * states of its guards; at least 1) and damper form. */
+static void classify(const jn_mech *m, int e, int *ntk, int *deg, int *damper) {
+  const jn_elaw *l = m->eff + m->eoff[e];
+  int ns = 1 << m->gcount[e], d = 1, f0 = 0, c1 = 0, c3 = 0;
+  for (int s = 0; s < ns; s++) {
+    if (l[s].deg > d) d = l[s].deg;
+    f0 |= l[s].f0 != 0.0 || l[s].d0 != 0.0;
+    c1 |= l[s].c1 != 0.0;
+    c3 |= l[s].c3 != 0.0;
+  }
+  *ntk = nt_kind(m->row[e + 1] - m->row[e]);
+  *deg = d;
+  *damper = f0 ? DAMPER_FULL : c3 ? DAMPER_CUBIC : c1 ? DAMPER_LINEAR : DAMPER_NONE;
+}
+
+/* Element e's coefficients in the state `st` of its guards: k1 .. k_deg, then its damper's. */
+static void put_coefs(const jn_mech *m, int e, unsigned st, int deg, int damper, double *c) {
+  const jn_elaw *l = m->eff + m->eoff[e] + st;
+  for (int p = 1; p <= deg; p++)
+    c[p - 1] = l->k[p];
+  double *d = c + deg;
+  switch (damper) {
+  case DAMPER_LINEAR: d[0] = l->c1; break;
+  case DAMPER_CUBIC: d[0] = l->c1, d[1] = l->c3; break;
+  case DAMPER_FULL: d[0] = l->f0, d[1] = l->d0, d[2] = l->c1, d[3] = l->c3; break;
+  default: break;
+  }
+}
+
+/* Non-zero when the `count` elements of `nt` terms from term k0 on (2 <= nt <= 4) have the
+ * same coordinates in all their terms but the last: corners of one body (the full car's four,
+ * on z, alpha, beta), springs from one mass. Their run loads those coordinates once and keeps
+ * their accelerations in registers across its elements. */
+static int shares(const jn_mech *m, int k0, int nt, int count) {
+  if (nt < 2 || nt > 4 || count < 2) return 0;
+  for (int i = 1; i < count; i++)
+    for (int k = 0; k < nt - 1; k++)
+      if (m->col[k0 + i * nt + k] != m->col[k0 + k]) return 0;
+  return 1;
+}
+
+/* The runs of m into f->runs (f->nrun of them), their coefficient offsets, and the total
+ * number of coefficients; runs NULL only counts. */
+static long cut_runs(const jn_mech *m, run *runs, int *nrun) {
+  int nr = 0;
+  long total = 0;
+  run cur = {0};
+  int open = 0, gfirst = 0, gcount = 0;
+  for (int e = 0; e <= m->ne; e++) {
+    int ntk = 0, deg = 0, damper = 0, g = e < m->ne ? m->gcount[e] : 0;
+    if (e < m->ne) classify(m, e, &ntk, &deg, &damper);
+    int kind = (ntk * 2 * SPRING_KINDS + (deg > 1)) * DAMPER_KINDS + damper;
+    int fits = open && kind == cur.kind && deg == cur.deg && gcount + g <= RUN_MAX_GUARDS;
+    if (open && (e == m->ne || !fits)) {
+      if (shares(m, cur.k0, cur.nt, cur.count)) cur.kind += SPRING_KINDS * DAMPER_KINDS;
+      cur.word = gfirst >> 6;
+      cur.shift = (unsigned)(gfirst & 63);
+      cur.two = (int)cur.shift + gcount > 64;
+      cur.mask = gcount ? (((jn_bits)1 << gcount) - 1) : 0;
+      cur.coef = total;
+      cur.block = (long)cur.count * cur.stride;
+      total += (long)(cur.mask + 1) * cur.block;
+      if (runs) runs[nr] = cur;
+      nr++;
+      open = 0;
+    }
+    if (e == m->ne) break;
+    if (!open) {
+      cur.kind = kind;
+      cur.nt = m->row[e + 1] - m->row[e];
+      cur.deg = deg;
+      cur.count = 0;
+      cur.stride = deg + damper_coefs[damper];
+      cur.k0 = m->row[e];
+      gfirst = gcount = 0;
+      open = 1;
+    }
+    if (g && !gcount) gfirst = m->gfirst[e];
+    gcount += g;
+    cur.count++;
+  }
+  *nrun = nr;
+  return total;
+}
+
+/* The coefficients of run r, one block per state of its guards. */
+static void fill_run(const jn_mech *m, const run *r, int e0, double *coef) {
+  int damper = r->kind % DAMPER_KINDS;
+  int gbase = (int)r->shift + 64 * r->word;
+  for (jn_bits st = 0; st <= r->mask; st++) {
+    double *c = coef + r->coef + (long)st * r->block;
+    for (int i = 0; i < r->count; i++) {
+      int e = e0 + i, g = m->gcount[e];
+      unsigned s = g ? (unsigned)(st >> (m->gfirst[e] - gbase)) & ((1u << g) - 1u) : 0u;
+      put_coefs(m, e, s, r->deg, damper, c + (long)i * r->stride);
+    }
+  }
+}
+
+int jn_mech_fast_create(const jn_mech *m, jn_mech_fast **out) {
+  jn_ctx *ctx = m->ctx;
+  *out = NULL;
+  if ((m->nroad > 0 && m->road) || m->nforce > 0) return JN_OK;
+  jn_mech_fast *f = jn_calloc(ctx, 1, sizeof *f);
+  if (!f) return JN_ERR_NOMEM;
+  f->m = m;
+  long total = cut_runs(m, NULL, &f->nrun);
+  f->runs = jn_calloc(ctx, (size_t)f->nrun + 1, sizeof *f->runs);
+  f->coef = jn_calloc(ctx, (size_t)total + 1, sizeof *f->coef);
+  if (!f->runs || !f->coef) {
+    jn_mech_fast_free(f);
+    return JN_ERR_NOMEM;
+  }
+  cut_runs(m, f->runs, &f->nrun);
+  for (int r = 0, e0 = 0; r < f->nrun; e0 += f->runs[r].count, r++)
+    fill_run(m, &f->runs[r], e0, f->coef);
+  *out = f;
+  return JN_OK;
+}
+
+int jn_mech_fast_runs(const jn_mech_fast *f, int *shared) {
+  *shared = 0;
+  for (int q = 0; q < f->nrun; q++)
+    *shared += (f->runs[q].kind / (SPRING_KINDS * DAMPER_KINDS)) % 2;
+  return f->nrun;
+}
+
+void jn_mech_fast_free(jn_mech_fast *f) {
+  if (!f) return;
+  jn_ctx *ctx = f->m->ctx;
+  jn_dealloc(ctx, f->runs);
+  jn_dealloc(ctx, f->coef);
+  jn_dealloc(ctx, f);
+}
+
+/* The elements of one run, with its row length NT (0: r->nt at run time), whether its
+ * elements share all coordinates but the last (SHARED; shares()), spring SPRING and damper
+ * DAMPER fixed at compile time. The shared coordinates' accelerations take the run's
+ * subtractions in a register in element order, which is the order they take them in a[]:
+ * no other term of the run touches them (a row names a coordinate once). */
+static inline __attribute__((always_inline)) void
+run_elements(int NT, int SHARED, int SPRING, int DAMPER, const run *r, const int *restrict col,
+             const double *restrict val, const double *restrict c, const double *restrict x,
+             const double *restrict v, double *restrict a) {
+  int nt = NT ? NT : r->nt, deg = r->deg, stride = r->stride, S = SHARED ? NT - 1 : 0;
+  double xs[3] = {0}, vs[3] = {0}, acc[3] = {0};
+  const int *col0 = col;
+  for (int k = 0; k < S; k++) {
+    xs[k] = x[col0[k]];
+    vs[k] = v[col0[k]];
+    acc[k] = a[col0[k]];
+  }
+  for (int i = 0; i < r->count; i++, col += nt, val += nt, c += stride) {
+    double U = 0.0, V = 0.0;
+#pragma GCC unroll 4
+    for (int k = 0; k < nt; k++) {
+      U += val[k] * (k < S ? xs[k] : x[col[k]]);
+      if (DAMPER != DAMPER_NONE) V += val[k] * (k < S ? vs[k] : v[col[k]]);
+    }
+    double s = SPRING == SPRING_LINEAR ? c[0] * U : jn_spring_horner(c, deg, U), F;
+    const double *d = c + deg;
+    switch (DAMPER) {
+    case DAMPER_LINEAR: F = s + V * d[0]; break;
+    case DAMPER_CUBIC: F = s + V * (d[0] + d[1] * V * V); break;
+    case DAMPER_FULL: F = d[0] + (s + (d[1] + V * (d[2] + d[3] * V * V))); break;
+    default: F = s; break;
+    }
+#pragma GCC unroll 4
+    for (int k = 0; k < nt; k++) {
+      if (k < S)
+        acc[k] -= val[k] * F;
+      else
+        a[col[k]] -= val[k] * F;
+    }
+  }
+  for (int k = 0; k < S; k++)
+    a[col0[k]] = acc[k];
+}
+
+#define RUN_CASE(NTK, NT, SH, SP, DM)                                                              \
+  case (((NTK)*2 + (SH)) * SPRING_KINDS + (SP)) * DAMPER_KINDS + (DM):                             \
+    run_elements(NT, SH, SP, DM, r, col, val, c, x, v, a);                                         \
+    break;
+#define RUN_DAMPERS(NTK, NT, SH, SP)                                                               \
+  RUN_CASE(NTK, NT, SH, SP, DAMPER_NONE)                                                           \
+  RUN_CASE(NTK, NT, SH, SP, DAMPER_LINEAR)                                                         \
+  RUN_CASE(NTK, NT, SH, SP, DAMPER_CUBIC)                                                          \
+  RUN_CASE(NTK, NT, SH, SP, DAMPER_FULL)
+#define RUN_SPRINGS(NTK, NT, SH)                                                                   \
+  RUN_DAMPERS(NTK, NT, SH, SPRING_LINEAR)                                                          \
+  RUN_DAMPERS(NTK, NT, SH, SPRING_POLY)
+
+void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *bits, double *a) {
+  const jn_mech *m = f->m;
+  const double *x = y, *v = y + m->n;
+  for (int i = 0; i < m->n; i++)
+    a[i] = 0.0;
+  for (int q = 0; q < f->nrun; q++) {
+    const run *r = &f->runs[q];
+    jn_bits st = 0;
+    if (r->mask) {
+      st = bits[r->word] >> r->shift;
+      if (r->two) st |= bits[r->word + 1] << (64 - r->shift);
+      st &= r->mask;
+    }
+    const double *c = f->coef + r->coef + (long)st * r->block;
+    const int *col = m->col + r->k0;
+    const double *val = m->val + r->k0;
+    switch (r->kind) {
+      RUN_SPRINGS(NT_1, 1, 0)
+      RUN_SPRINGS(NT_2, 2, 0)
+      RUN_SPRINGS(NT_2, 2, 1)
+      RUN_SPRINGS(NT_3, 3, 0)
+      RUN_SPRINGS(NT_3, 3, 1)
+      RUN_SPRINGS(NT_4, 4, 0)
+      RUN_SPRINGS(NT_4, 4, 1)
+      RUN_SPRINGS(NT_ANY, 0, 0)
+    default: break;
+    }
+  }
+  if (m->nref) jn_kernel_ref_forces(m, bits, v, a);
+  for (int i = 0; i < m->n; i++)
+    a[i] /= m->mass[i];
+}
