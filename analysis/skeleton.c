@@ -741,6 +741,13 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
   if (!(o.amp_max > 0) || !isfinite(o.amp_max))
     return jn_fail(ctx, JN_ERR_INPUT, "skeleton: --amp-max must be positive");
   if ((status = undamped(ctx, m0, &m)) || (status = jn_modes_undamped(ctx, m, &md))) goto cleanup;
+  if (jn_mech_n_guards(m) > JN_BRANCH_MAX_BITS) { /* the stops' branch is an int mask */
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "skeleton: the model has %d bump and rebound stops, at most %d are "
+                     "followed",
+                     jn_mech_n_guards(m), JN_BRANCH_MAX_BITS);
+    goto cleanup;
+  }
   if (o.nnm < 1 || o.nnm > jn_modes_count(md)) {
     status = jn_fail(ctx, JN_ERR_INPUT, "skeleton: NNM %d out of range 1 .. %d", o.nnm,
                      jn_modes_count(md));

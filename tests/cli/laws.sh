@@ -66,6 +66,16 @@ expect 2 "branch 3 has element suspension in a stop or beyond a valve knee" -- \
   grep -q "^shooting .* reached the end" "$tmp/sk.txt" &&
   [ "$(grep -c "element suspension reaches its compression stop" "$tmp/sk.txt")" -eq 2 ] &&
   pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: the skeleton across a bump stop"; }
+# the stops' branch is an int mask: more than 30 stop guards are refused, not shifted past it
+i=0
+{ printf '[model]\ntype = network\n'
+  while [ $i -lt 16 ]; do
+    printf '[mass.m%d]\nmass = 1\n[element.g%d]\nbetween = m%d ground\nk1 = %d\n' $i $i $i $((100 + i))
+    printf 'gap_compression = 0.01\ngap_rebound = 0.01\nstop_k1 = 100\n'
+    i=$((i + 1))
+  done; } > "$tmp/many.ini"
+expect 2 "skeleton: the model has 32 bump and rebound stops, at most 30 are followed" -- \
+  "$J" skeleton --model "$tmp/many.ini" --nnm 1 --amp 0.02 --method shooting
 # shellcheck disable=SC2086
 "$J" nnm --model quarter-car-pwl $STOP --branch 1 --nnm 1 >/dev/null && pass=$((pass + 1)) ||
   { fail=$((fail + 1)); echo "FAIL: the NNM of a branch clear of the stops"; }
