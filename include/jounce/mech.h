@@ -27,6 +27,29 @@ typedef enum {
  * them in the law table (models/laws.c), whose ids follow. */
 JN_API const char *jn_damper_law_name(jn_damper_law law);
 JN_API int jn_damper_law_from_name(const char *name, jn_damper_law *out);
+/* How many laws are registered: their ids are 0 .. count - 1. */
+JN_API int jn_damper_law_count(void);
+
+/* A key a law reads from its element's section of a model file (docs/models.md lists them). */
+typedef struct {
+  const char *name; /* as in model files */
+  const char *unit; /* "N s/m", "m/s", ... */
+  const char *doc;  /* what it sets */
+  double lo, hi;    /* the allowed range lo .. hi (HUGE_VAL: no bound) */
+  int lo_open;      /* lo itself is not allowed (> lo) */
+  int required;     /* required; with `after`, required once that key is given */
+  double dflt;      /* the value when absent and not required */
+  /* NULL, or a key of the same law this one follows: where that one is not given, this one is
+   * no key of the law (a valve's second knee after its first) */
+  const char *after;
+  /* NULL, or a key of the same law whose value this one must reach, or exceed if strictly */
+  const char *above;
+  int strictly;
+} jn_law_key;
+/* The keys of `law` in the order it reads them: their count (0 for an unknown id), and key i
+ * (NULL out of range). */
+JN_API int jn_damper_law_n_keys(jn_damper_law law);
+JN_API const jn_law_key *jn_damper_law_key(jn_damper_law law, int i);
 
 typedef struct {
   /* spring force sum_{p=1..9} k[p] U^p; k[0] must be 0 (deflections are measured from
@@ -131,6 +154,14 @@ JN_API int jn_mech_set_force(jn_mech *m, int k, double amplitude, double frequen
 JN_API int jn_mech_n_forces(const jn_mech *m);
 JN_API int jn_mech_force(const jn_mech *m, int k, int *coord, double *amplitude, double *frequency,
                          double *phase);
+/* A force spec "mass=NAME,amplitude=F[,frequency=f][,phase=P]" (the command line's --force,
+ * the binding's force=) against the coordinates of m: the coordinate's index, the amplitude
+ * (N), the frequency (Hz; NAN when not given, which is JN_ERR_INPUT unless frequency_optional)
+ * and the phase (rad, default 0). Bad input is JN_ERR_INPUT naming the option as `opt` "force
+ * SPEC" ("--" for the command line, "" for the binding) and the key. */
+JN_API int jn_mech_parse_force(jn_ctx *ctx, const jn_mech *m, const char *opt, const char *spec,
+                               int frequency_optional, int *coord, double *amplitude,
+                               double *frequency, double *phase);
 /* The harmonic forces at time t, summed per coordinate (ndof values). */
 JN_API void jn_mech_force_at(const jn_mech *m, double t, double *f);
 
@@ -188,7 +219,10 @@ JN_API double jn_mech_energy(const jn_mech *m, const double *y);
 /* Power dissipated by the dampers, sum_e V_e * damper_e(V_e), in `branch` (a lifted element
  * dissipates nothing). */
 JN_API double jn_mech_dissipation(const jn_mech *m, const double *y, int branch);
-/* The flow y' = [x', -M^{-1} B^T F(Bx, Bx')] in `branch` (2 ndof values). */
+/* The flow y' = [x', -M^{-1} B^T F(Bx, Bx')] in `branch` (2 ndof values), with the forces of
+ * the constraints the branch holds (sliding on-off dampers, held stops, stuck friction) and
+ * the constant forces of sliding friction and stop preloads, as the automaton's flow
+ * (jn_mech_system) without a road or harmonic forces. */
 JN_API void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot);
 /* The same in the branch `bits` (any number of guards, jounce/system.h). */
 JN_API void jn_mech_flow_bits(const jn_mech *m, const double *y, const jn_bits *bits, double *ydot);
