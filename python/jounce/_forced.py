@@ -12,7 +12,6 @@ import math
 import numbers
 import warnings
 
-
 from . import _check, _jounce
 from ._run import RunWarning, _model, drive_options, initial_state, sim_options
 
