@@ -2,9 +2,9 @@
 # Semi-active dampers from the command line (issue 15 item 6): every bad key exits 2 with one
 # line naming it; a network written with `reference = body` is the quarter car with the same
 # law, trajectory and events byte for byte (the same equations written another way); the
-# analyses that do not apply to a branch say so with exit 2 (NNMs of a sliding branch, NNMs of
-# a clipped law between its clips, rom) while linear modes (sliding branches included), settle
-# and sweeps run on the branches where they apply.
+# analyses that do not apply to a branch say so with exit 2 (NNMs of a sliding branch, rom
+# through one) while linear modes (sliding branches included), NNMs (a clipped law between its
+# clips included: test_nnm checks them), settle and sweeps run on the branches where they apply.
 J=$1
 . "$(dirname "$0")/expect.sh"
 tmp=$(mktemp -d)
@@ -32,9 +32,16 @@ expect 2 "damper.c_sky" -- "$J" simulate --model "$tmp/sky.ini" --set damper.law
   --t-end 1 --out "$tmp/x.csv"
 expect 2 "c_ground" -- "$J" simulate --model "$tmp/clip.ini" --set damper.law=clipped-groundhook \
   --t-end 1 --out "$tmp/x.csv"
-expect 2 "with rigid stops or dry friction are not yet there" -- "$J" simulate --model "$tmp/sky.ini" \
-  --set suspension.friction=50 --t-end 1 --out "$tmp/x.csv"
-if [ -e "$tmp/x.csv" ]; then fail=$((fail + 1)); echo "FAIL: a refused run wrote --out"; fi
+# an on-off law beside dry friction runs (issue 15/12: one constrained-flow layer; the
+# numbers are checked by tests/peer/constraint_mixed.py): the body's switching and the
+# friction's sticking both appear among the events
+if "$J" simulate --model "$tmp/sky.ini" --set suspension.friction=50 --ic x1_dot=0.3 --t-end 1 \
+  --out "$tmp/x.csv" --events "$tmp/ev.csv" 2>/dev/null &&
+  grep -q ',suspension_reference,' "$tmp/ev.csv" && grep -q ',suspension_friction,' "$tmp/ev.csv"; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: skyhook with dry friction on the suspension did not run through"
+fi
 net() { # the quarter car as a network, with the suspension's extra lines given
   printf '[model]\ntype = network\n[mass.body]\nmass = 592.25\n[mass.wheel]\nmass = 108.5\n'
   printf '[element.suspension]\nbetween = body wheel\nk1 = 55000\n%s\n' "$1"
@@ -80,11 +87,12 @@ done
   [ "$(grep -c '^[0-9]' "$tmp/ms.txt")" -eq 1 ] && pass=$((pass + 1)) ||
   { fail=$((fail + 1)); echo "FAIL: modes of the sliding branch 5"; }
 expect 2 "branch 4: damper suspension slides" -- "$J" nnm --model "$tmp/sky.ini" --nnm 1 --branch 4
-expect 2 "reference velocity there" -- "$J" nnm --model "$tmp/clip.ini" --nnm 1 --branch 3
 expect 2 "slides on its switching surface" -- "$J" rom --model "$tmp/sky.ini" --nnm 1 --amp 0.05 --t-end 1
 "$J" modes --model "$tmp/sky.ini" --damped --branch 3 > "$tmp/m.txt" &&
   "$J" nnm --model "$tmp/sky.ini" --nnm 1 --branch 3 > /dev/null &&
   "$J" modes --model "$tmp/clip.ini" --damped --branch 3 > /dev/null &&
+  "$J" nnm --model "$tmp/clip.ini" --nnm 1 --branch 3 > /dev/null &&
+  "$J" settle --model "$tmp/clip.ini" --nnm 1 --amp 0.05 --t-end 2 > /dev/null &&
   "$J" settle --model "$tmp/sky.ini" --nnm 1 --amp 0.05 --t-end 2 > /dev/null &&
   "$J" sweep --job simulate --model "$tmp/sky.ini" --sweep set.damper.c_max=1000:4000:3 \
     --sweep ic.x1=0.01:0.05:2 --t-end 2 --out "$tmp/sw.csv" > /dev/null 2>&1 &&
