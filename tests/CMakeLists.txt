@@ -15,10 +15,11 @@ jn_add_test(test_guards)
 jn_add_test(test_stops)
 jn_add_test(test_semiactive)
 # Rigid stops and dry friction against closed forms (Coulomb oscillator, the dropped mass with
-# its Zeno accumulation), held-branch modes and projector (registered again: a merge lost it).
+# its Zeno accumulation), held-branch modes and projector.
 jn_add_test(test_hybrid)
 # Multi-stage valve dampers: closed form, knees, Jacobian per stage, energy balance.
 jn_add_test(test_valve)
+jn_add_test(test_law_keys)
 # Anti-roll bars (closed-form roll, heave modes unchanged), combinations, the quarter car tyre.
 jn_add_test(test_antiroll)
 jn_add_test(test_events)
