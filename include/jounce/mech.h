@@ -154,6 +154,14 @@ JN_API int jn_mech_set_force(jn_mech *m, int k, double amplitude, double frequen
 JN_API int jn_mech_n_forces(const jn_mech *m);
 JN_API int jn_mech_force(const jn_mech *m, int k, int *coord, double *amplitude, double *frequency,
                          double *phase);
+/* A force spec "mass=NAME,amplitude=F[,frequency=f][,phase=P]" (the command line's --force,
+ * the binding's force=) against the coordinates of m: the coordinate's index, the amplitude
+ * (N), the frequency (Hz; NAN when not given, which is JN_ERR_INPUT unless frequency_optional)
+ * and the phase (rad, default 0). Bad input is JN_ERR_INPUT naming the option as `opt` "force
+ * SPEC" ("--" for the command line, "" for the binding) and the key. */
+JN_API int jn_mech_parse_force(jn_ctx *ctx, const jn_mech *m, const char *opt, const char *spec,
+                               int frequency_optional, int *coord, double *amplitude,
+                               double *frequency, double *phase);
 /* The harmonic forces at time t, summed per coordinate (ndof values). */
 JN_API void jn_mech_force_at(const jn_mech *m, double t, double *f);
 
@@ -211,7 +219,10 @@ JN_API double jn_mech_energy(const jn_mech *m, const double *y);
 /* Power dissipated by the dampers, sum_e V_e * damper_e(V_e), in `branch` (a lifted element
  * dissipates nothing). */
 JN_API double jn_mech_dissipation(const jn_mech *m, const double *y, int branch);
-/* The flow y' = [x', -M^{-1} B^T F(Bx, Bx')] in `branch` (2 ndof values). */
+/* The flow y' = [x', -M^{-1} B^T F(Bx, Bx')] in `branch` (2 ndof values), with the forces of
+ * the constraints the branch holds (sliding on-off dampers, held stops, stuck friction) and
+ * the constant forces of sliding friction and stop preloads, as the automaton's flow
+ * (jn_mech_system) without a road or harmonic forces. */
 JN_API void jn_mech_flow(const jn_mech *m, const double *y, int branch, double *ydot);
 /* The same in the branch `bits` (any number of guards, jounce/system.h). */
 JN_API void jn_mech_flow_bits(const jn_mech *m, const double *y, const jn_bits *bits, double *ydot);
