@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "analysis/frc_rom.h"
+#include "analysis/internal.h"
 #include "core/lapack.h"
 #include "jounce/limits.h"
 
@@ -89,13 +90,10 @@ cleanup:
 static const double *projection(jn_from *r, int branch, const jn_nnm *nn) {
   for (int k = 0; k < r->np; k++)
     if (r->ps[k].branch == branch) return r->ps[k].P;
-  if (r->np == r->cap) {
-    int cap = r->cap ? 2 * r->cap : 8;
-    proj *p = jn_realloc(r->ctx, r->ps, (size_t)cap * sizeof *p);
-    if (!p) return NULL;
-    r->ps = p;
-    r->cap = cap;
-  }
+  void *items = r->ps;
+  int room = jn_an_room(r->ctx, &items, &r->cap, r->np, sizeof *r->ps, 8);
+  r->ps = items;
+  if (room != JN_OK) return NULL;
   double *P = jn_calloc(r->ctx, 2 * (size_t)r->N, sizeof *P);
   if (!P) return NULL;
   if (make_projection(r->ctx, nn, r->N, P) != JN_OK) {

@@ -84,6 +84,20 @@ else
   fail=$((fail + 1)); echo "FAIL: frc shooting run, its files"; cat "$tmp/sh.txt"
 fi
 
+# more than 30 guards (wide branches): shooting and the ROM refuse, clearly
+{
+  printf '[model]\ntype = network\n[mass.a]\nmass = 1\n[element.s]\nbetween = a road\nk1 = 100\n'
+  i=0
+  while [ $i -lt 31 ]; do
+    printf '[element.d%d]\nbetween = a ground\ndamper = piecewise-linear\nc1_compression = 0.1\nc1_rebound = 0.3\n' $i
+    i=$((i + 1))
+  done
+} > "$tmp/wide.ini"
+expect 2 "shooting: systems with more than 30 guards .*not supported yet" -- "$J" frc \
+  --model "$tmp/wide.ini" $R --freq 1:2
+expect 2 "frc --method rom: models with more than 30 guards .*not yet" -- "$J" frc \
+  --model "$tmp/wide.ini" $R --freq 1:2 --method rom
+
 # --method rom: the ROM's curve beside the shooting one in the CSV (method column), the JSON
 # (method per point, the error object) and the figure; its accuracy is tests/peer/frc_rom.py's
 if "$J" frc --model quarter-car-pwc $R --freq 1:2 --method rom --out "$tmp/rom.csv" \
