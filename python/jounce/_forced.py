@@ -145,8 +145,8 @@ def frc(model, road=None, force=None, freq=None, amp=None, speed=None, period=1,
     if not isinstance(method, str) or method not in ("shooting", "linear", "rom"):
         raise InputError(f"method={_check._show(method)}: allowed shooting, linear, rom")
     if method == "rom":
-        raise InputError("method='rom': not yet (the forced reduced-order model on the branch "
-                         "manifolds is not built); use shooting or linear")
+        raise InputError("method='rom': not yet in the Python binding (the command line has it: "
+                         "jounce frc --method rom); use shooting or linear")
     period = _check.integer("period", period, 1, 1000)
     n_points = 0 if points is None else _check.integer("points", points, 2, 1000000)
     ds = 0.0 if ds_max is None else _check.number("ds_max", ds_max, 1e-6, 10)

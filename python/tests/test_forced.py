@@ -197,8 +197,6 @@ def test_frc_errors_as_the_cli(cli):
                                                           "measure": "max"}),
             (road + ["--freq", "1:2", "--method", "euler"], {**kroad, "freq": (1, 2),
                                                            "method": "euler"}),
-            (road + ["--freq", "1:2", "--method", "rom"], {**kroad, "freq": (1, 2),
-                                                         "method": "rom"}),
             (["--road", "sine:amplitude=5mm,frequency=3", "--freq", "1:2"],
              {"road": "sine:amplitude=5mm,frequency=3", "freq": (1, 2)}),
             (["--road", "sine:amplitude=5deg", "--freq", "1:2"],
@@ -226,6 +224,9 @@ def test_frc_errors_as_the_cli(cli):
         assert code == 2 and reason(str(e.value)) == reason(msg).replace(
             "--", "").replace("F0:F1", "(f0, f1)").replace("amp A0:A1", "amp=(a0, a1)").replace(
             "road sine:amplitude=A and force SPEC", 'road="sine:amplitude=A" and force=SPEC'), kw
+    # the CLI has --method rom; the binding does not yet, and says so
+    with pytest.raises(jounce.InputError, match="method='rom': not yet in the Python binding"):
+        jounce.frc(q, **kroad, freq=(1, 2), method="rom")
 
 
 def test_gil_released_during_ride_and_frc(ticks_during):
