@@ -100,7 +100,11 @@ static int push(jn_skeleton *s, const point *pt) {
 }
 
 /* The conservative twin: every damper removed, contacts made bilateral. Bump and rebound stops
- * stay, guards of a conservative law: the twin's only guards. */
+ * stay, guards of a conservative law: the twin's only guards. A law may add to its element's
+ * spring (models/law_stiffening.c: the cubic term is decoded through the damper), so the twin's
+ * spring is the decoded law's, taken before the damper goes: read from jn_law.k alone, the
+ * stiffening would go with the damper. No law's spring depends on the state of its guards,
+ * and with every stop bit clear the decoded spring is the element's own, stops excluded. */
 static int undamped(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
   *out = NULL;
   int n = jn_mech_ndof(m), st = jn_mech_create(ctx, n, out);
@@ -111,6 +115,10 @@ static int undamped(jn_ctx *ctx, const jn_mech *m, jn_mech **out) {
     const double *coef;
     int nt = jn_mech_element_row(m, e, &coord, &coef);
     jn_law law = *jn_mech_element_law(m, e);
+    jn_elaw decoded;
+    jn_law_decode(&law, 0, &decoded);
+    memcpy(law.k, decoded.k, sizeof law.k);
+    memset(law.p, 0, sizeof law.p);
     law.damper = JN_DAMPER_NONE;
     law.c1[0] = law.c1[1] = law.c3[0] = law.c3[1] = 0.0;
     law.contact = 0;

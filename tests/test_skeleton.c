@@ -237,9 +237,73 @@ static void test_soft_stop(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* A `stiffening` damper adds its cubic stiffness through the damper law, which the
+ * conservative twin removes: the twin must keep it. One mass m on a spring k1 U + ka U^3 with
+ * a stiffening damper (k3 on top, sides c1 30 / 80) is, undamped, the Duffing oscillator
+ * x'' + (k1 / m) x + ((ka + k3) / m) x^3 = 0: shooting gives its exact frequency (AGM), the
+ * harmonic method its first harmonic balance w^2 = k1 / m + 3/4 (ka + k3) A^2 / m, and the NNM
+ * method, a series in the amplitude, the exact one at small amplitude. Without the stiffening
+ * the frequency at the last point would be 40 % lower (0.796 Hz against 1.320 Hz). */
+static void test_stiffening_law(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  const double mass = 2.0, k1 = 50.0, ka = 1.0e5, k3 = 2.0e5, A = 0.02;
+  jn_law l = {0}, joint = {0};
+  l.k[1] = k1;
+  l.k[3] = ka;
+  assert_int_equal(jn_damper_law_from_name("stiffening", &l.damper), JN_OK);
+  l.c1[0] = 30.0;
+  l.c1[1] = 80.0;
+  l.p[0] = k3;
+  joint.k[1] = 30.0;
+  const int c0[1] = {0}, c1[1] = {1}, c01[2] = {0, 1};
+  const double one[1] = {1.0}, pm[2] = {1.0, -1.0};
+  jn_mech *m = NULL, *m2 = NULL;
+  assert_int_equal(jn_mech_create(ctx, 1, &m), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 0, "x", mass), JN_OK);
+  assert_int_equal(jn_mech_add_element(m, "strut", 1, c0, one, &l), JN_OK);
+  const double w2 = k1 / mass, g = (ka + k3) / mass;
+  jn_skeleton *sh = curve(ctx, m, JN_SKEL_SHOOTING, 1, A, 30);
+  jn_skeleton *hb = curve(ctx, m, JN_SKEL_HARMONIC, 1, A, 30);
+  assert_string_equal(jn_skeleton_stop(sh), "");
+  int last = jn_skeleton_n_points(sh) - 1;
+  assert_close(jn_skeleton_amp(sh, last), A, 1e-12);
+  for (int i = 0; i <= last; i++) {
+    double a = jn_skeleton_amp(sh, i), f = duffing_hz(w2, g, a);
+    assert_close(jn_skeleton_freq_hz(sh, i), f, 1e-8 * f);
+  }
+  for (int i = 0; i < jn_skeleton_n_points(hb); i++) {
+    double a = jn_skeleton_amp(hb, i), f = sqrt(w2 + 0.75 * g * a * a) / (2 * PI);
+    assert_close(jn_skeleton_freq_hz(hb, i), f, 1e-9 * f);
+  }
+  /* The NNM method needs a slave: two such oscillators joined by a spring, whose in-phase
+   * mode never deflects it, each the oscillator above; its series at g A^2 / w2 up to 0.045
+   * as in test_duffing. */
+  assert_int_equal(jn_mech_create(ctx, 2, &m2), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m2, 0, "a", mass), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m2, 1, "b", mass), JN_OK);
+  assert_int_equal(jn_mech_add_element(m2, "s", 1, c0, one, &l), JN_OK);
+  assert_int_equal(jn_mech_add_element(m2, "t", 1, c1, one, &l), JN_OK);
+  assert_int_equal(jn_mech_add_element(m2, "joint", 2, c01, pm, &joint), JN_OK);
+  const double a_nnm = sqrt(0.045 * w2 / g);
+  jn_skeleton *nn = curve(ctx, m2, JN_SKEL_NNM, 1, a_nnm, 20);
+  assert_close(jn_skeleton_amp(nn, jn_skeleton_n_points(nn) - 1), a_nnm, 1e-12);
+  for (int i = 0; i < jn_skeleton_n_points(nn); i++) {
+    double a = jn_skeleton_amp(nn, i), f = duffing_hz(w2, g, a);
+    assert_close(jn_skeleton_freq_hz(nn, i), f, 1e-9 * f);
+  }
+  jn_skeleton_free(sh);
+  jn_skeleton_free(hb);
+  jn_skeleton_free(nn);
+  jn_mech_free(m2);
+  jn_mech_free(m);
+  jn_ctx_free(ctx);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_duffing), cmocka_unit_test(test_full_car),
-      cmocka_unit_test(test_integrators), cmocka_unit_test(test_soft_stop)};
+      cmocka_unit_test(test_integrators), cmocka_unit_test(test_soft_stop),
+      cmocka_unit_test(test_stiffening_law)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
