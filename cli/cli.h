@@ -297,6 +297,17 @@ typedef struct {
  * refuses colliding files and too many rows, creates the context and loads the model, runs
  * the body and frees what it made: the whole life of a command. Returns the exit status. */
 int cli_command_main(const cli_command *cmd, void *args, size_t size, int argc, char **argv);
+/* The table of command FN and FN itself, int FN(int argc, char **argv), which runs it on an
+ * arguments struct of type TYPE: CLI_COMMAND(cmd_x, x_args, .name = "x", ...); with the fields
+ * of the cli_command after TYPE. The table is declared first so that the entry point, above
+ * its initialiser, can name it: every command's tail is then this one line. */
+#define CLI_COMMAND(FN, TYPE, ...)                                                                 \
+  static const cli_command FN##_table;                                                             \
+  int FN(int argc, char **argv) {                                                                  \
+    TYPE a;                                                                                        \
+    return cli_command_main(&FN##_table, &a, sizeof a, argc, argv);                                \
+  }                                                                                                \
+  static const cli_command FN##_table = {__VA_ARGS__}
 
 int cmd_simulate(int argc, char **argv);
 int cmd_demo(int argc, char **argv);

@@ -380,18 +380,8 @@ cleanup:
   return status;
 }
 
-static const cli_command command = {.name = "compare",
-                                    .help = compare_help,
-                                    .groups = CLI_G_MODEL | CLI_G_IC | CLI_G_RUN | CLI_G_SOLVER |
-                                              CLI_G_TEND_REQUIRED | CLI_G_OUT | CLI_G_PLOT |
-                                              CLI_G_JSON,
-                                    .own = own_options,
-                                    .opt = own_option,
-                                    .check = check,
-                                    .release = release,
-                                    .body = compare};
-
-int cmd_compare(int argc, char **argv) {
-  cmp_args a;
-  return cli_command_main(&command, &a, sizeof a, argc, argv);
-}
+CLI_COMMAND(cmd_compare, cmp_args, .name = "compare", .help = compare_help,
+            .groups = CLI_G_MODEL | CLI_G_IC | CLI_G_RUN | CLI_G_SOLVER | CLI_G_TEND_REQUIRED |
+                      CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+            .own = own_options, .opt = own_option, .check = check, .release = release,
+            .body = compare);

@@ -137,14 +137,5 @@ static void defaults(void *args) {
   a->dir = "jounce-demo";
 }
 
-static const cli_command command = {.name = "demo",
-                                    .help = demo_help,
-                                    .own = own_options,
-                                    .opt = own_option,
-                                    .body = demo,
-                                    .defaults = defaults};
-
-int cmd_demo(int argc, char **argv) {
-  demo_args a;
-  return cli_command_main(&command, &a, sizeof a, argc, argv);
-}
+CLI_COMMAND(cmd_demo, demo_args, .name = "demo", .help = demo_help, .own = own_options,
+            .opt = own_option, .body = demo, .defaults = defaults);

@@ -762,17 +762,7 @@ static void defaults(void *args) {
   a->order = JN_NNM_DEFAULT_ORDER;
 }
 
-static const cli_command command = {.name = "frc",
-                                    .help = frc_help,
-                                    .groups = CLI_G_MODEL | CLI_G_INTEGRATOR | CLI_G_OUT |
-                                              CLI_G_PLOT | CLI_G_JSON,
-                                    .own = own_options,
-                                    .opt = own_option,
-                                    .check = check,
-                                    .body = frc,
-                                    .defaults = defaults};
-
-int cmd_frc(int argc, char **argv) {
-  frc_args a;
-  return cli_command_main(&command, &a, sizeof a, argc, argv);
-}
+CLI_COMMAND(cmd_frc, frc_args, .name = "frc", .help = frc_help,
+            .groups = CLI_G_MODEL | CLI_G_INTEGRATOR | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+            .own = own_options, .opt = own_option, .check = check, .body = frc,
+            .defaults = defaults);

@@ -251,15 +251,6 @@ static int modes(jn_ctx *ctx, const jn_model *model, void *args) {
   return status;
 }
 
-static const cli_command command = {.name = "modes",
-                                    .help = modes_help,
-                                    .groups = CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON,
-                                    .own = own_options,
-                                    .opt = own_option,
-                                    .check = check,
-                                    .body = modes};
-
-int cmd_modes(int argc, char **argv) {
-  modes_args a;
-  return cli_command_main(&command, &a, sizeof a, argc, argv);
-}
+CLI_COMMAND(cmd_modes, modes_args, .name = "modes", .help = modes_help,
+            .groups = CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON, .own = own_options, .opt = own_option,
+            .check = check, .body = modes);

@@ -569,16 +569,6 @@ static void defaults(void *args) {
   a->periods = 10;
 }
 
-static const cli_command command = {.name = "nnm",
-                                    .help = nnm_help,
-                                    .groups = CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON,
-                                    .own = own_options,
-                                    .opt = own_option,
-                                    .check = check_args,
-                                    .body = nnm,
-                                    .defaults = defaults};
-
-int cmd_nnm(int argc, char **argv) {
-  nnm_args a;
-  return cli_command_main(&command, &a, sizeof a, argc, argv);
-}
+CLI_COMMAND(cmd_nnm, nnm_args, .name = "nnm", .help = nnm_help,
+            .groups = CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON, .own = own_options, .opt = own_option,
+            .check = check_args, .body = nnm, .defaults = defaults);

@@ -275,18 +275,7 @@ cleanup:
   return status;
 }
 
-static const cli_command command = {.name = "ride",
-                                    .help = ride_help,
-                                    .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 |
-                                              CLI_G_RUN | CLI_G_TEND_REQUIRED | CLI_G_SOLVER |
-                                              CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
-                                    .own = own_options,
-                                    .opt = own_option,
-                                    .check = check,
-                                    .body = run,
-                                    .release = release};
-
-int cmd_ride(int argc, char **argv) {
-  ride_args a;
-  return cli_command_main(&command, &a, sizeof a, argc, argv);
-}
+CLI_COMMAND(cmd_ride, ride_args, .name = "ride", .help = ride_help,
+            .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN |
+                      CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+            .own = own_options, .opt = own_option, .check = check, .body = run, .release = release);

@@ -514,18 +514,8 @@ cleanup:
   return status;
 }
 
-static const cli_command command = {.name = "rom",
-                                    .help = rom_help,
-                                    .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_SOLVER |
-                                              CLI_G_TEND_REQUIRED | CLI_G_OUT | CLI_G_PLOT |
-                                              CLI_G_JSON,
-                                    .own = own_options,
-                                    .opt = own_option,
-                                    .check = check,
-                                    .body = rom_body,
-                                    .defaults = defaults};
-
-int cmd_rom(int argc, char **argv) {
-  rom_args a;
-  return cli_command_main(&command, &a, sizeof a, argc, argv);
-}
+CLI_COMMAND(cmd_rom, rom_args, .name = "rom", .help = rom_help,
+            .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_SOLVER | CLI_G_TEND_REQUIRED | CLI_G_OUT |
+                      CLI_G_PLOT | CLI_G_JSON,
+            .own = own_options, .opt = own_option, .check = check, .body = rom_body,
+            .defaults = defaults);

@@ -611,18 +611,7 @@ static void defaults(void *args) {
 
 static void release(void *args) { free((void *)((settle_args *)args)->sweeps); }
 
-static const cli_command command = {.name = "settle",
-                                    .help = settle_help,
-                                    .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_SOLVER | CLI_G_OUT |
-                                              CLI_G_PLOT | CLI_G_JSON,
-                                    .own = own_options,
-                                    .opt = own_option,
-                                    .check = check,
-                                    .body = settle,
-                                    .defaults = defaults,
-                                    .release = release};
-
-int cmd_settle(int argc, char **argv) {
-  settle_args a;
-  return cli_command_main(&command, &a, sizeof a, argc, argv);
-}
+CLI_COMMAND(cmd_settle, settle_args, .name = "settle", .help = settle_help,
+            .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+            .own = own_options, .opt = own_option, .check = check, .body = settle,
+            .defaults = defaults, .release = release);

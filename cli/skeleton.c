@@ -393,17 +393,7 @@ cleanup:
   return status;
 }
 
-static const cli_command command = {.name = "skeleton",
-                                    .help = skel_help,
-                                    .groups = CLI_G_MODEL | CLI_G_INTEGRATOR | CLI_G_OUT |
-                                              CLI_G_PLOT | CLI_G_JSON,
-                                    .own = own_options,
-                                    .opt = own_option,
-                                    .check = check,
-                                    .body = skeleton,
-                                    .defaults = defaults};
-
-int cmd_skeleton(int argc, char **argv) {
-  skel_args a;
-  return cli_command_main(&command, &a, sizeof a, argc, argv);
-}
+CLI_COMMAND(cmd_skeleton, skel_args, .name = "skeleton", .help = skel_help,
+            .groups = CLI_G_MODEL | CLI_G_INTEGRATOR | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+            .own = own_options, .opt = own_option, .check = check, .body = skeleton,
+            .defaults = defaults);

@@ -192,16 +192,11 @@ static void release(void *args) {
   sweep_args_free(a);
 }
 
-static const cli_command command = {.name = "sweep",
-                                    .help = sweep_help,
-                                    .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 |
-                                              CLI_G_RUN | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
-                                    .own = own_options,
-                                    .opt = own_option,
-                                    .check = check,
-                                    .body = sweep,
-                                    .defaults = defaults,
-                                    .release = release};
+CLI_COMMAND(cmd_sweep, sweep_cli, .name = "sweep", .help = sweep_help,
+            .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN | CLI_G_OUT |
+                      CLI_G_PLOT | CLI_G_JSON,
+            .own = own_options, .opt = own_option, .check = check, .body = sweep,
+            .defaults = defaults, .release = release);
 
 /* The largest sweep: its rows are held in memory until the file is written. */
 #define SWEEP_MAX_CASES 100000000L
@@ -360,9 +355,4 @@ int sweep_execute(sweep_args *a) {
   sweep_text_free(&header);
   sweep_text_free(&model_ini);
   return rc;
-}
-
-int cmd_sweep(int argc, char **argv) {
-  sweep_cli a;
-  return cli_command_main(&command, &a, sizeof a, argc, argv);
 }
