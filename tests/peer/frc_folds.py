@@ -32,24 +32,11 @@ import tempfile
 import numpy as np
 from scipy.optimize import brentq
 
-M, m, KT, K1, K3, C, A = 592.25, 108.5, 258000.0, 55000.0, 5.5e6, 2000.0, 0.05
+import quarter_cubic
+from quarter_cubic import K1, K3, KT, M, m
 
-MODEL = """[model]
-type = quarter-car
-[body]
-mass = 592.25
-[wheel]
-mass = 108.5
-[tyre]
-stiffness = 258000
-[spring]
-law = cubic
-k1 = 55000
-k3 = 5.5e6
-[damper]
-law = linear
-c = 2000
-"""
+C, A = 2000.0, 0.05
+MODEL = quarter_cubic.LINEAR
 
 
 class HB:

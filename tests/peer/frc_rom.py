@@ -2,7 +2,7 @@
 """jounce frc --method rom at small amplitude against the linear single-mode transmissibility.
 
 The quarter car with the cubic spring and the linear damper (body 592.25 kg, wheel 108.5 kg,
-tyre 258000 N/m, spring 55000 U + 5.5e6 U^3, damper 2000 V), written out here, on a sine road
+tyre 258000 N/m, spring 55000 U + 5.5e6 U^3, damper 2000 V; quarter_cubic.py), on a sine road
 of amplitude A. Its linearisation is y' = J y + b(t), b = (0, 0, 0, kt r(t) / m), r = A sin wt.
 The closed form of one mode's share of the linear response (NumPy's eigenvectors, nothing from
 jounce): with J = R diag(lambda) R^-1, Y = sum over the body mode's pair lambda, conj(lambda)
@@ -25,23 +25,11 @@ import tempfile
 
 import numpy as np
 
-M, m, KT, K1, C = 592.25, 108.5, 258000.0, 55000.0, 2000.0
-MODEL = """[model]
-type = quarter-car
-[body]
-mass = 592.25
-[wheel]
-mass = 108.5
-[tyre]
-stiffness = 258000
-[spring]
-law = cubic
-k1 = 55000
-k3 = 5.5e6
-[damper]
-law = linear
-c = 2000
-"""
+import quarter_cubic
+from quarter_cubic import K1, KT, M, m
+
+C = 2000.0
+MODEL = quarter_cubic.LINEAR
 
 J = np.zeros((4, 4))
 J[0, 2] = J[1, 3] = 1

@@ -30,6 +30,8 @@ import tempfile
 import numpy as np
 from scipy.linalg import eig
 
+import quarter_cubic
+
 TOL = 1e-9
 
 NET = """[model]
@@ -63,23 +65,7 @@ k1 = 300
 BC_LINEAR = "damper = linear\nc = 2"
 BC_SKY = "damper = skyhook\nc_min = 2\nc_max = 20\nreference = c"
 
-QUARTER = """[model]
-type = quarter-car
-[body]
-mass = 592.25
-[wheel]
-mass = 108.5
-[tyre]
-stiffness = 258000
-[spring]
-law = cubic
-k1 = 55000
-k3 = 5.5e6
-[damper]
-law = %s
-c_min = 300
-c_max = 3000
-"""
+QUARTER = quarter_cubic.ini("law = %s\nc_min = 300\nc_max = 3000")
 
 
 def net_case(second):
@@ -95,9 +81,9 @@ def net_case(second):
 
 
 def quarter_case():
-    mass = np.array([592.25, 108.5])
+    mass = np.array([quarter_cubic.M, quarter_cubic.m])
     e = np.eye(2)
-    return mass, [(e[0] - e[1], 55000.0, 0.0), (e[1], 258000.0, 0.0)]
+    return mass, [(e[0] - e[1], quarter_cubic.K1, 0.0), (e[1], quarter_cubic.KT, 0.0)]
 
 
 def pencil_eigs(mass, elements, sliding):
