@@ -14,6 +14,7 @@
 
 #include <cmocka.h>
 
+#include "jacobian_fd.h"
 #include "jounce/jounce.h"
 #include "testutil.h"
 
@@ -146,38 +147,20 @@ static void check_jacobians(const char *name, const char *const *sets, int n_set
   assert_int_equal(jn_mech_system(ctx, jn_model_mech(model), 0, &sys), JN_OK);
   const jn_system_desc *d = jn_system_get_desc(sys);
   assert_int_equal(d->n, NS);
-  double *val = calloc((size_t)d->nnz, sizeof *val);
-  assert_non_null(val);
   unsigned seed = 12345;
   double worst = 0.0;
   for (int b = 0; b < d->n_branches; b++)
     for (int trial = 0; trial < 3; trial++) {
-      double y[NS], J[NS][NS] = {{0}}, fp[NS], fm[NS];
+      double y[NS];
       for (int i = 0; i < NS; i++)
         y[i] = (i < 7 ? 0.08 : 0.8) * rnd(&seed);
-      assert_int_equal(d->jac(0.0, y, val, b, d->user_data), 0);
-      for (int c = 0; c < NS; c++)
-        for (int k = d->colptr[c]; k < d->colptr[c + 1]; k++)
-          J[d->rowind[k]][c] = val[k];
-      for (int c = 0; c < NS; c++) {
-        double h = 1e-6, keep = y[c];
-        y[c] = keep + h;
-        d->flow(0.0, y, fp, b, d->user_data);
-        y[c] = keep - h;
-        d->flow(0.0, y, fm, b, d->user_data);
-        y[c] = keep;
-        for (int r = 0; r < NS; r++) {
-          double fd = (fp[r] - fm[r]) / (2 * h);
-          double err = fabs(J[r][c] - fd) / (fabs(fd) + 1.0);
-          if (err > worst) worst = err;
-        }
-      }
+      double err = jn_test_jacobian_worst(d, y, b, 1e-6, 0.0, JN_FD_SCALE_FD);
+      if (!(err <= worst) && !isnan(worst)) worst = err;
     }
   print_message("%s%s%s: %d branches, worst |J - FD| / (|FD| + 1) = %.3g\n", name,
                 n_sets ? " " : "", n_sets ? sets[0] : "", d->n_branches, worst);
   assert_true(worst < 1e-6);
   *worst_out = worst;
-  free(val);
   jn_system_free(sys);
   jn_model_free(model);
   jn_ctx_free(ctx);

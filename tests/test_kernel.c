@@ -17,6 +17,7 @@
 
 #include <cmocka.h>
 
+#include "jacobian_fd.h"
 #include "jounce/jounce.h"
 #include "testutil.h"
 
@@ -86,28 +87,9 @@ static void test_jacobian(void **state) {
   jn_system *sys = NULL;
   assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
   const jn_system_desc *d = jn_system_get_desc(sys);
-  int n = d->n;
-  double y[4] = {0.04, -0.01, 0.3, -0.5}, f1[4], f2[4], val[64], J[16];
-  assert_true(d->nnz <= 64);
-  for (int branch = 0; branch < 2; branch++) {
-    assert_int_equal(d->jac(0.0, y, val, branch, d->user_data), 0);
-    memset(J, 0, sizeof J);
-    for (int c = 0; c < n; c++)
-      for (int k = d->colptr[c]; k < d->colptr[c + 1]; k++)
-        J[d->rowind[k] + c * n] = val[k];
-    for (int c = 0; c < n; c++) {
-      double h = 1e-6, keep = y[c];
-      y[c] = keep + h;
-      d->flow(0.0, y, f1, branch, d->user_data);
-      y[c] = keep - h;
-      d->flow(0.0, y, f2, branch, d->user_data);
-      y[c] = keep;
-      for (int r = 0; r < n; r++) {
-        double fd = (f1[r] - f2[r]) / (2 * h);
-        assert_close(J[r + c * n], fd, 1e-6 * (fabs(fd) + 1.0));
-      }
-    }
-  }
+  double y[4] = {0.04, -0.01, 0.3, -0.5};
+  for (int branch = 0; branch < 2; branch++)
+    jn_test_jacobian_fd(d, y, branch, 1e-6, 1e-6);
   jn_system_free(sys);
   jn_mech_free(m);
   jn_ctx_free(ctx);

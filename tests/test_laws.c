@@ -10,6 +10,7 @@
 
 #include <cmocka.h>
 
+#include "jacobian_fd.h"
 #include "jounce/jounce.h"
 #include "testutil.h"
 
@@ -66,35 +67,16 @@ static void test_law_derivatives(void **state) {
 static double jacobian_error(const jn_system *sys, unsigned seed, double pos, double vel) {
   const jn_system_desc *d = jn_system_get_desc(sys);
   int n = d->n;
-  double *y = calloc((size_t)n, sizeof *y), *f1 = calloc((size_t)n, sizeof *f1);
-  double *f2 = calloc((size_t)n, sizeof *f2), *val = calloc((size_t)d->nnz, sizeof *val);
-  double *dense = calloc((size_t)(n * n), sizeof *dense);
-  double worst = 0.0;
+  double *y = calloc((size_t)n, sizeof *y), worst = 0.0;
+  assert_non_null(y);
   for (int branch = 0; branch < d->n_branches; branch++)
     for (int trial = 0; trial < 5; trial++) {
       for (int i = 0; i < n; i++)
         y[i] = (i < n / 2 ? pos : vel) * rnd(&seed);
-      assert_int_equal(d->jac(0.0, y, val, branch, d->user_data), 0);
-      for (int k = 0; k < n * n; k++)
-        dense[k] = 0.0;
-      for (int c = 0; c < n; c++)
-        for (int k = d->colptr[c]; k < d->colptr[c + 1]; k++)
-          dense[d->rowind[k] + c * n] = val[k];
-      for (int c = 0; c < n; c++) {
-        double h = 1e-7 * (fabs(y[c]) + 1e-3), keep = y[c];
-        y[c] = keep + h;
-        d->flow(0.0, y, f1, branch, d->user_data);
-        y[c] = keep - h;
-        d->flow(0.0, y, f2, branch, d->user_data);
-        y[c] = keep;
-        for (int r = 0; r < n; r++) {
-          double fd = (f1[r] - f2[r]) / (2 * h), an = dense[r + c * n];
-          double err = fabs(fd - an) / (fabs(an) + 1.0);
-          if (err > worst) worst = err;
-        }
-      }
+      double err = jn_test_jacobian_worst(d, y, branch, 1e-7, 1e-3, JN_FD_SCALE_JAC);
+      if (!(err <= worst) && !isnan(worst)) worst = err;
     }
-  free(y), free(f1), free(f2), free(val), free(dense);
+  free(y);
   return worst;
 }
 
