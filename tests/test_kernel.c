@@ -17,6 +17,7 @@
 
 #include <cmocka.h>
 
+#include "energy_check.h"
 #include "jacobian_fd.h"
 #include "jounce/jounce.h"
 #include "testutil.h"
@@ -100,34 +101,17 @@ static void test_energy_balance(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = quarter(ctx, 0);
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  jn_traj *tr = NULL;
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.t_end = 2.0;
-  o.dt_out = 0.01;
-  o.rtol = 1e-11;
-  o.atol = 1e-13;
-  assert_int_equal(jn_mech_system(ctx, m, JN_MECH_DISSIPATION, &sys), JN_OK);
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
-  assert_int_equal(jn_traj_create(ctx, 5, &tr), JN_OK);
-  jn_traj_attach(tr, sim);
   double y0[5] = {0.08, 0.0, 0.0, 0.0, 0.0};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
-  assert_true(jn_sim_get_stats(sim)->events >= 4);
-  double E0 = jn_mech_energy(m, y0), worst = 0.0;
+  jn_energy_result r = jn_test_energy_run(
+      ctx, m, y0,
+      (jn_energy_opts){
+          .dissipation = 1, .t_end = 2.0, .dt_out = 0.01, .rtol = 1e-11, .atol = 1e-13});
+  assert_true(r.events >= 4);
+  double E0 = r.E0, worst = r.worst;
   /* the cubic stiffening carries a sizeable share of the energy at this amplitude */
   assert_true(P0 * pow(0.08, 4) / 4 > 0.1 * E0);
-  for (long i = 0; i < jn_traj_len(tr); i++) {
-    const double *y = jn_traj_y(tr, i);
-    worst = fmax(worst, fabs(jn_mech_energy(m, y) + y[4] - E0));
-  }
   print_message("stiffening: energy balance off by %.2e J of %.3g J\n", worst, E0);
   assert_true(worst < 1e-7 * E0);
-  jn_traj_free(tr);
-  jn_sim_free(sim);
-  jn_system_free(sys);
   jn_mech_free(m);
   jn_ctx_free(ctx);
 }

@@ -13,6 +13,7 @@
 
 #include <cmocka.h>
 
+#include "energy_check.h"
 #include "jacobian_fd.h"
 #include "jounce/jounce.h"
 #include "testutil.h"
@@ -121,44 +122,35 @@ static void test_jacobian(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* The range of the suspension's deflection U = x1 - x2 over a run, u[0] .. u[1]. */
+static void u_range(const double *y, void *user_data) {
+  double *u = user_data;
+  u[0] = fmin(u[0], y[0] - y[1]);
+  u[1] = fmax(u[1], y[0] - y[1]);
+}
+
 /* No damper: the energy is conserved through every entry into and exit from both stops. */
 static void test_energy(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = quarter(ctx);
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  jn_traj *tr = NULL;
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.t_end = 3.0;
-  o.dt_out = 0.002;
-  o.rtol = 1e-12;
-  o.atol = 1e-14;
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
-  assert_int_equal(jn_traj_create(ctx, 4, &tr), JN_OK);
-  jn_traj_attach(tr, sim);
-  double y0[4] = {0.07, 0.0, 0.0, 0.0};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
-  long events = jn_sim_get_stats(sim)->events;
-  double E0 = jn_mech_energy(m, y0), worst = 0.0, Umin = 0, Umax = 0;
+  double y0[4] = {0.07, 0.0, 0.0, 0.0}, U[2] = {0, 0}; /* min, max */
+  jn_energy_result r = jn_test_energy_run(ctx, m, y0,
+                                          (jn_energy_opts){.t_end = 3.0,
+                                                           .dt_out = 0.002,
+                                                           .rtol = 1e-12,
+                                                           .atol = 1e-14,
+                                                           .visit = u_range,
+                                                           .user_data = U});
+  long events = r.events;
+  double E0 = r.E0, worst = r.worst, Umin = U[0], Umax = U[1];
   /* the stops carry most of the energy at this amplitude */
   assert_true(jn_mech_energy(m, y0) > 3 * 0.5 * KS * 0.07 * 0.07);
-  for (long i = 0; i < jn_traj_len(tr); i++) {
-    const double *y = jn_traj_y(tr, i);
-    worst = fmax(worst, fabs(jn_mech_energy(m, y) - E0));
-    Umin = fmin(Umin, y[0] - y[1]);
-    Umax = fmax(Umax, y[0] - y[1]);
-  }
   print_message("stops: %ld switches, U in [%.4f, %.4f], energy off by %.2e J of %.3g J\n", events,
                 Umin, Umax, worst, E0);
   assert_true(events >= 8);
   assert_true(Umin < -G0 && Umax > G1);
   assert_true(worst < 1e-8 * E0);
-  jn_traj_free(tr);
-  jn_sim_free(sim);
-  jn_system_free(sys);
   jn_mech_free(m);
   jn_ctx_free(ctx);
 }

@@ -12,6 +12,7 @@
 
 #include <cmocka.h>
 
+#include "energy_check.h"
 #include "jacobian_fd.h"
 #include "jounce/jounce.h"
 #include "testutil.h"
@@ -102,33 +103,16 @@ static void test_energy_balance(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = single(ctx);
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  jn_traj *tr = NULL;
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.t_end = 2.0;
-  o.dt_out = 0.002;
-  o.rtol = 1e-12;
-  o.atol = 1e-14;
-  assert_int_equal(jn_mech_system(ctx, m, JN_MECH_DISSIPATION, &sys), JN_OK);
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
-  assert_int_equal(jn_traj_create(ctx, 3, &tr), JN_OK);
-  jn_traj_attach(tr, sim);
   double y0[3] = {0.0, -0.6, 0.0};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
-  long events = jn_sim_get_stats(sim)->events;
-  double E0 = jn_mech_energy(m, y0), worst = 0.0;
-  for (long i = 0; i < jn_traj_len(tr); i++) {
-    const double *y = jn_traj_y(tr, i);
-    worst = fmax(worst, fabs(jn_mech_energy(m, y) + y[2] - E0));
-  }
+  jn_energy_result r = jn_test_energy_run(
+      ctx, m, y0,
+      (jn_energy_opts){
+          .dissipation = 1, .t_end = 2.0, .dt_out = 0.002, .rtol = 1e-12, .atol = 1e-14});
+  long events = r.events;
+  double E0 = r.E0, worst = r.worst;
   print_message("valve: %ld switches, energy balance off by %.2e J of %.3g J\n", events, worst, E0);
   assert_true(events >= 5); /* both compression knees on the way in and out, V = 0, ... */
   assert_true(worst < 1e-9 * E0);
-  jn_traj_free(tr);
-  jn_sim_free(sim);
-  jn_system_free(sys);
   jn_mech_free(m);
   jn_ctx_free(ctx);
 }
