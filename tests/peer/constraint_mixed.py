@@ -42,6 +42,7 @@ import tempfile
 import numpy as np
 
 import exact_hybrid
+import peer_run
 
 C_MIN, C_MAX = 300.0, 3000.0
 TOL_X, TOL_T = 1e-7, 1e-8
@@ -351,8 +352,7 @@ def main():
                          ", ".join("%s %d" % kv for kv in sorted(counts.items())), joint, terr,
                          "ok" if ok else "FAIL"))
                 fails += not ok
-    print("constraint_mixed:", "FAIL" if fails else "ok")
-    return 1 if fails else 0
+    return peer_run.verdict("constraint_mixed", fails)
 
 
 if __name__ == "__main__":

@@ -7,7 +7,6 @@ knot; the exact solution itself, a matrix exponential per piece between knots an
 the augmented state w = [y, tau, 1] (the road r0 + rd tau is linear on a piece), with every
 guard sampled every H_SAMPLE s and located by Brent's method on the exact solution; and the
 jounce run over the same road, with its trajectory and events."""
-import csv
 import io
 import os
 import subprocess
@@ -15,6 +14,8 @@ import subprocess
 import numpy as np
 from scipy.linalg import expm
 from scipy.optimize import brentq
+
+import peer_run
 
 SPEED, T_END, DS, S_END = 20.0, 2.0, 0.05, 50.0
 SPEC = "iso8608:class=C,length=200,seed=7"
@@ -105,22 +106,15 @@ def solve(ks, kr, y0, st, matrix, guards, cross, simultaneous=None):
 def run_jounce(jounce, model_path, road_path, tmp, integ, ics):
     """jounce simulate over the file road from the initial velocities ics (name -> value):
     the trajectory's rows and the events (t, guard), or (None, None) on failure."""
-    out, ev = os.path.join(tmp, "t.csv"), os.path.join(tmp, "e.csv")
-    cmd = [jounce, "simulate", "--model", model_path, "--t-end", str(T_END), "--dt-out", "0.01",
-           "--road", "file:path=" + road_path, "--speed", str(SPEED)]
+    args = ["--model", model_path, "--t-end", str(T_END), "--dt-out", "0.01", "--road",
+            "file:path=" + road_path, "--speed", str(SPEED)]
     for key, val in ics.items():
-        cmd += ["--ic", "%s=%r" % (key, val)]
-    cmd += ["--integrator", integ, "--rtol", "1e-11", "--atol", "1e-13", "--out", out, "--events",
-            ev]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        print("FAIL:", " ".join(cmd), "exit", p.returncode, p.stderr.strip())
+        args += ["--ic", "%s=%r" % (key, val)]
+    args += ["--integrator", integ, "--rtol", "1e-11", "--atol", "1e-13"]
+    rows, evs = peer_run.simulate(jounce, args, tmp)
+    if rows is None:
         return None, None
-    with open(out) as f:
-        rows = list(csv.DictReader(f))
-    with open(ev) as f:
-        evs = [(float(r["t"]), r["guard"]) for r in csv.DictReader(f)]
-    return rows, evs
+    return rows, [(float(r["t"]), r["guard"]) for r in evs]
 
 
 def max_error(rows, ref, columns):

@@ -18,14 +18,13 @@ of its bits. jounce simulate must agree to 1e-7 m at every grid point and give t
 switches (guard and direction) at times within 1e-8 s.
 Usage: laws_quarter.py PATH/TO/jounce
 """
-import csv
-import os
-import subprocess
 import sys
 import tempfile
 
 import numpy as np
 from scipy.integrate import solve_ivp
+
+import peer_run
 
 M, m, KT, K = 592.25, 108.5, 258000.0, 55000.0
 CC, CR = 1000.0, 3000.0
@@ -192,22 +191,15 @@ def reference(case, grid):
 
 
 def run_jounce(jounce, case, tmp, integ):
-    out, ev = os.path.join(tmp, "t.csv"), os.path.join(tmp, "e.csv")
     spec = f"half-sine:height={case.H},length={L},at={X}"
-    cmd = [jounce, "simulate", "--model", "quarter-car-pwl", "--t-end", str(T_END), "--dt-out",
-           "0.01", "--road", spec, "--speed", "10kmh", "--integrator", integ, "--rtol", "1e-11",
-           "--atol", "1e-13", "--out", out, "--events", ev]
+    args = ["--model", "quarter-car-pwl", "--t-end", str(T_END), "--dt-out", "0.01", "--road",
+            spec, "--speed", "10kmh", "--integrator", integ, "--rtol", "1e-11", "--atol", "1e-13"]
     for s in case.sets:
-        cmd += ["--set", s]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        print("FAIL:", " ".join(cmd), p.stderr)
+        args += ["--set", s]
+    rows, evs = peer_run.simulate(jounce, args, tmp)
+    if rows is None:
         return None, None
-    with open(out) as f:
-        rows = list(csv.DictReader(f))
-    with open(ev) as f:
-        evs = [(float(r["t"]), r["guard"], r["direction"]) for r in csv.DictReader(f)]
-    return rows, evs
+    return rows, [(float(r["t"]), r["guard"], r["direction"]) for r in evs]
 
 
 def main():

@@ -14,14 +14,13 @@ parameters (jounce show): body 592.25 kg, wheel 108.5 kg, tyre 258000 N/m, sprin
    be the stop time exactly.
 Usage: road_bump.py PATH/TO/jounce
 """
-import csv
-import os
-import subprocess
 import sys
 import tempfile
 
 import numpy as np
 from scipy.integrate import solve_ivp
+
+import peer_run
 
 M, m, KT, K = 592.25, 108.5, 258000.0, 55000.0
 H, L, X, V = 0.07, 0.5, 1.0, 10 / 3.6
@@ -49,20 +48,12 @@ def rhs(c):
 
 
 def run_jounce(jounce, model, integ, tmp, extra=()):
-    out = os.path.join(tmp, "t.csv")
-    ev = os.path.join(tmp, "e.csv")
-    cmd = [jounce, "simulate", "--model", model, "--t-end", str(T_END), "--dt-out", "0.01",
-           "--road", SPEC, "--speed", "10kmh", "--integrator", integ, "--rtol", "1e-11",
-           "--atol", "1e-13", "--out", out, "--events", ev, *extra]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        print("FAIL:", " ".join(cmd), p.stderr)
+    rows, evs = peer_run.simulate(jounce, [
+        "--model", model, "--t-end", str(T_END), "--dt-out", "0.01", "--road", SPEC, "--speed",
+        "10kmh", "--integrator", integ, "--rtol", "1e-11", "--atol", "1e-13", *extra], tmp)
+    if rows is None:
         return None, None
-    with open(out) as f:
-        rows = list(csv.DictReader(f))
-    with open(ev) as f:
-        evs = [float(r["t"]) for r in csv.DictReader(f)]
-    return rows, evs
+    return rows, [float(r["t"]) for r in evs]
 
 
 def main():
@@ -142,8 +133,7 @@ def main():
             print(f"piecewise-linear {integ}: {len(evs)} switches (reference {len(switches)}), "
                   f"max |t - ref| = {err:.3g} s (limit {limit:g})", "ok" if ok else "FAIL")
             fails += not ok
-    print("road_bump:", "FAIL" if fails else "ok")
-    return 1 if fails else 0
+    return peer_run.verdict("road_bump", fails)
 
 
 if __name__ == "__main__":

@@ -20,6 +20,8 @@ import tempfile
 import numpy as np
 from scipy.integrate import solve_ivp
 
+import peer_run
+
 M, m, KT, K, C = 592.25, 108.5, 258000.0, 55000.0, 2000.0
 V, T_END, DT = 10.0, 2.5, 0.005
 S = np.round(np.arange(0, 30.0001, 0.1), 10)
@@ -78,8 +80,7 @@ def main():
             print(f"file road, {len(knots)} knots, {integ}: max |x - ref| = {err:.3g} m over {n} "
                   f"points (peak x2 {peak:.4f} m)", "ok" if ok else "FAIL")
             fails += not ok
-    print("road_file:", "FAIL" if fails else "ok")
-    return 1 if fails else 0
+    return peer_run.verdict("road_file", fails)
 
 
 if __name__ == "__main__":

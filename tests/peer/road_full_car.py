@@ -24,6 +24,8 @@ import tempfile
 import numpy as np
 from scipy.integrate import solve_ivp
 
+import peer_run
+
 M, IP, IR = 2369.0, 4108.0, 938.0
 L1, L2, D1, D2 = 1.459, 1.486, 0.868, 0.837
 MF, MR, KT = 77.0, 108.5, 258000.0
@@ -128,8 +130,7 @@ def main():
             print(f"left wheels: front responds at {resp.get('x1')} s, rear at {resp.get('x3')} s:"
                   f" {delay:.3f} s later ((l1 + l2) / v = {want:.4f} s)", "ok" if ok else "FAIL")
             fails += not ok
-    print("road_full_car:", "FAIL" if fails else "ok")
-    return 1 if fails else 0
+    return peer_run.verdict("road_full_car", fails)
 
 
 if __name__ == "__main__":

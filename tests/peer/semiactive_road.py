@@ -37,6 +37,7 @@ import tempfile
 import numpy as np
 
 import exact_hybrid
+import peer_run
 
 M, m, KT, K = 592.25, 108.5, 258000.0, 55000.0
 C_PASSIVE = 2000.0
@@ -250,8 +251,7 @@ def main():
                       % (name, integ, err, seen, peak, rms, len(evs), len(switches), terr,
                          "ok" if ok else "FAIL"))
                 fails += not ok
-    print("semiactive_road:", "FAIL" if fails else "ok")
-    return 1 if fails else 0
+    return peer_run.verdict("semiactive_road", fails)
 
 
 if __name__ == "__main__":
