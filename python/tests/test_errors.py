@@ -2,6 +2,7 @@
 same one-line message; and no crash on any bad input (the argument conversion fuzzed)."""
 import itertools
 import math
+import pathlib
 import random
 import re
 
@@ -95,22 +96,9 @@ def test_option_messages_name_the_keyword(cli):
         assert str(e.value) == want
 
 
-# a network on the ground, with no element on the road
-GROUND = """[model]
-type = network
-[mass.body]
-mass = 592.25
-[mass.wheel]
-mass = 108.5
-[element.suspension]
-between = body wheel
-k1 = 55000
-damper = linear
-c = 2000
-[element.tyre]
-between = wheel ground
-k1 = 258000
-"""
+# a network on the ground, with no element on the road (the model road.sh refuses too)
+GROUND = (pathlib.Path(__file__).resolve().parents[2] / "tests" / "data" /
+          "ground_network.ini").read_text()
 
 
 def test_road_messages_match_the_cli(tmp_path, cli):

@@ -2,6 +2,8 @@
 on the quarter car written out by hand (parameters from the design notes' Table 2), energy
 conservation of an undamped network, the quarter car's modes from its 2x2 matrices, and the
 NNM's invariance equation checked by finite differences on a hand-written flow."""
+import pathlib
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -57,14 +59,9 @@ def test_quarter_car_events_and_states_against_solve_ivp():
         r.events.direction[k] == -r.events.direction[k - 1] for k in range(1, len(r.events)))
 
 
-NETWORK = """
-[model]
-type = network
-[mass.a]
-mass = 2
-[mass.b]
-mass = 1
-[element.ground_a]
+# the two masses of tests/data/two_masses.ini (which the CLI tests share) and their elements
+NETWORK = (pathlib.Path(__file__).resolve().parents[2] / "tests" / "data" /
+           "two_masses.ini").read_text() + """[element.ground_a]
 between = a ground
 k1 = 1000
 k3 = 1e5

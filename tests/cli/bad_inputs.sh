@@ -88,13 +88,7 @@ expect 3 "DOP853 failed at t = 0.11[0-9]+: the step size fell below" -- "$J" sim
 printf '[model]\ntype = network\n[mass.a]\nmass = 1\n[element.e]\nbetween = a ground\nk1 = -1000\nk9 = 1e200\ndamper = linear\nc = 1\n' > "$dir/stiff.ini"
 expect 3 "CVODE failed at t = 0: CV_ERR_FAILURE \(At t = 0 and h = .*the error test failed repeatedly" -- "$J" simulate --model "$dir/stiff.ini" --ic a=0.01 --t-end 1 --integrator cvode-bdf-klu
 # a network model file loads, runs and round-trips
-cat > "$dir/chain.ini" <<'INI'
-[model]
-type = network
-[mass.a]
-mass = 2
-[mass.b]
-mass = 1
+{ cat "$(dirname "$0")/../data/two_masses.ini"; cat <<'INI'; } > "$dir/chain.ini"
 [element.ground_a]
 between = a ground
 k1 = 1000

@@ -25,13 +25,7 @@ done
 # anti-roll bars, combinations, the quarter car tyre
 expect 2 "front.antiroll=0: 0 is out of range: allowed > 0" -- \
   "$J" modes --model full-car --set front.antiroll=0
-cat > "$tmp/net.ini" <<'INI'
-[model]
-type = network
-[mass.a]
-mass = 2
-[mass.b]
-mass = 1
+{ cat "$(dirname "$0")/../data/two_masses.ini"; cat <<'INI'; } > "$tmp/net.ini"
 [element.ga]
 between = a ground
 k1 = 100

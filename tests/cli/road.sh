@@ -21,22 +21,7 @@ for a in "--road bogus:height=1 --speed 3|--road bogus" \
   expect 2 "$pat" -- "$J" simulate --model quarter-car-pwc --t-end 1 $args --out "$tmp/x.csv"
   if [ -e "$tmp/x.csv" ]; then fail=$((fail + 1)); echo "FAIL: $args wrote --out"; fi
 done
-cat > "$tmp/ground.ini" <<'INI'
-[model]
-type = network
-[mass.body]
-mass = 592.25
-[mass.wheel]
-mass = 108.5
-[element.suspension]
-between = body wheel
-k1 = 55000
-damper = linear
-c = 2000
-[element.tyre]
-between = wheel ground
-k1 = 258000
-INI
+cp "$(dirname "$0")/../data/ground_network.ini" "$tmp/ground.ini"
 expect 2 "--road.*no element on the road" -- "$J" simulate --model "$tmp/ground.ini" --t-end 1 \
   --road "$B" --speed 10kmh --out "$tmp/x.csv"
 sed 's/between = wheel ground/between = wheel road/' "$tmp/ground.ini" > "$tmp/road.ini"
