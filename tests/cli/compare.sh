@@ -6,9 +6,9 @@
 # Usage: compare.sh JOUNCE
 set -u
 J=$1
-D=$(mktemp -d)
-trap 'rm -rf "$D"' EXIT
-cd "$D" || exit 1
+. "$(dirname "$0")/expect.sh"
+scratch
+D=$dir
 fail() {
   echo "FAIL: $*"
   exit 1

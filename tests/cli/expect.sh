@@ -1,8 +1,9 @@
 # Sourced by the CLI tests: expect STATUS PATTERN -- command... runs the command and counts a
 # pass when it exits with STATUS and prints exactly one line "jounce: error: ..." on stderr
 # that matches the extended regular expression PATTERN; pass and fail hold the counts, ok and
-# bad add to them; scratch makes a folder removed at exit ($dir) and enters it; PY is the
-# Python with NumPy and SciPy.
+# bad add to them; try and refused count a command's success and its refusal (exit 2);
+# refuse_each runs a table of refused options; scratch makes a folder removed at exit ($dir)
+# and enters it; PY is the Python with NumPy and SciPy.
 pass=${pass:-0} fail=${fail:-0}
 PY=/usr/bin/python3
 ok() { pass=$((pass + 1)); }
@@ -27,4 +28,29 @@ expect() {
     fail=$((fail + 1))
     echo "FAIL: $* -> status $rc (want $want), stderr: $err (want /$pattern/)"
   fi
+}
+# try command...: a pass when the command succeeds, else a fail naming it.
+try() { if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $*"; fi; }
+# refused PATTERN command...: the command exits 2 with one error line matching PATTERN.
+refused() {
+  local pattern=$1
+  shift
+  expect 2 "$pattern" -- "$@"
+}
+# refuse_each PROGRAM WORDS CASE...: each CASE "ARGS|PATTERN" runs PROGRAM with WORDS and ARGS
+# (both split on blanks) and --out "$tmp/x.csv": it must be refused (exit 2, one error line
+# matching PATTERN) and write neither $tmp/x.csv nor $tmp/x.json (WORDS may ask for that one).
+refuse_each() {
+  local program=$1 words=$2 a args pat
+  shift 2
+  for a in "$@"; do
+    args=${a%%|*} pat=${a#*|}
+    # shellcheck disable=SC2086
+    expect 2 "$pat" -- "$program" $words $args --out "$tmp/x.csv"
+    if [ -e "$tmp/x.csv" ] || [ -e "$tmp/x.json" ]; then
+      fail=$((fail + 1))
+      echo "FAIL: $args wrote an output"
+      rm -f "$tmp/x.csv" "$tmp/x.json"
+    fi
+  done
 }

@@ -11,45 +11,41 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 Q="--model quarter-car-linear"
 R="--road sine:amplitude=10mm"
-for a in "$Q --freq 1:2|one of --road" \
-         "$Q $R --force mass=x1,amplitude=1 --freq 1:2|one of --road" \
-         "$Q $R|--freq is required" \
-         "$Q --road sine:amplitude=10mm,frequency=2 --freq 1:2|--road .*sine:amplitude=A" \
-         "$Q --road half-sine:height=1 --freq 1:2|--road half-sine" \
-         "$Q --road sine:amplitude=10parsecs --freq 1:2|--road .*not a length" \
-         "$Q $R --freq 0:2|--freq 0:2.*positive" \
-         "$Q $R --freq 2:2|--freq 2:2" \
-         "$Q $R --freq 1:x|--freq 1:x" \
-         "$Q $R --freq 1|--freq 1: give a range" \
-         "$Q $R --freq 1:2 --amp 1:2|continue one of them" \
-         "$Q $R --freq 1 --amp 3:3|--amp 3:3" \
-         "$Q $R --freq 1:2 --period 1.5|--period" \
-         "$Q $R --freq 1:2 --period 0|--period" \
-         "$Q $R --freq 1:2 --measure peak|--measure peak" \
-         "$Q $R --freq 1:2 --method magic|--method magic" \
-         "$Q $R --freq 1:2 --nnm 2|--nnm and --order need --method rom" \
-         "$Q $R --freq 1:2 --start magic|--start magic: allowed linear" \
-         "$Q $R --freq 1:2 --start long:0|--start long:N" \
-         "$Q $R --freq 1:2 --start pd|--start pd: needs an even --period" \
-         "$Q $R --freq 1:2 --start pd --period 3|--start pd: needs an even --period" \
-         "$Q $R --freq 1:2 --start long --method linear|--start long: only with shooting" \
-         "$Q $R --freq 1:2 --start pd --period 2|--start pd: the period-1 curve has no period doubling" \
-         "$Q $R --freq 1:2 --method rom --order 0|--order" \
-         "--model quarter-car-pwc --set tyre.contact=unilateral $R --freq 1:2 --method rom|rom: the model has unilateral contacts" \
-         "$Q $R --freq 1:2 --coord x9|--coord x9" \
-         "$Q $R --freq 1:2 --backbone 1|--backbone needs --plot" \
-         "$Q $R --freq 1:2 --speed 0|--speed 0" \
-         "$Q --force mass=x1,amplitude=1 --freq 1:2 --speed 10|--speed 10: only with --road" \
-         "$Q --force mass=x7,amplitude=1 --freq 1:2|--force .*no coordinate 'x7'" \
-         "$Q --force mass=x1 --freq 1:2|--force .*amplitude= is required" \
-         "$Q --force mass=x1,amplitude=1,colour=2 --freq 1:2|--force .*colour" \
-         "$Q --force mass=x1,amplitude=1,phase=1 --freq 1:2|--force .*no phase" \
-         "$Q $R --freq 1:2 --ds-max 0|--ds-max"; do
-  args=${a%%|*} pat=${a#*|}
-  # shellcheck disable=SC2086
-  expect 2 "$pat" -- "$J" frc $args --out "$tmp/x.csv"
-  if [ -e "$tmp/x.csv" ]; then fail=$((fail + 1)); echo "FAIL: $args wrote --out"; fi
-done
+refuse_each "$J" "frc" \
+  "$Q --freq 1:2|one of --road" \
+  "$Q $R --force mass=x1,amplitude=1 --freq 1:2|one of --road" \
+  "$Q $R|--freq is required" \
+  "$Q --road sine:amplitude=10mm,frequency=2 --freq 1:2|--road .*sine:amplitude=A" \
+  "$Q --road half-sine:height=1 --freq 1:2|--road half-sine" \
+  "$Q --road sine:amplitude=10parsecs --freq 1:2|--road .*not a length" \
+  "$Q $R --freq 0:2|--freq 0:2.*positive" \
+  "$Q $R --freq 2:2|--freq 2:2" \
+  "$Q $R --freq 1:x|--freq 1:x" \
+  "$Q $R --freq 1|--freq 1: give a range" \
+  "$Q $R --freq 1:2 --amp 1:2|continue one of them" \
+  "$Q $R --freq 1 --amp 3:3|--amp 3:3" \
+  "$Q $R --freq 1:2 --period 1.5|--period" \
+  "$Q $R --freq 1:2 --period 0|--period" \
+  "$Q $R --freq 1:2 --measure peak|--measure peak" \
+  "$Q $R --freq 1:2 --method magic|--method magic" \
+  "$Q $R --freq 1:2 --nnm 2|--nnm and --order need --method rom" \
+  "$Q $R --freq 1:2 --start magic|--start magic: allowed linear" \
+  "$Q $R --freq 1:2 --start long:0|--start long:N" \
+  "$Q $R --freq 1:2 --start pd|--start pd: needs an even --period" \
+  "$Q $R --freq 1:2 --start pd --period 3|--start pd: needs an even --period" \
+  "$Q $R --freq 1:2 --start long --method linear|--start long: only with shooting" \
+  "$Q $R --freq 1:2 --start pd --period 2|--start pd: the period-1 curve has no period doubling" \
+  "$Q $R --freq 1:2 --method rom --order 0|--order" \
+  "--model quarter-car-pwc --set tyre.contact=unilateral $R --freq 1:2 --method rom|rom: the model has unilateral contacts" \
+  "$Q $R --freq 1:2 --coord x9|--coord x9" \
+  "$Q $R --freq 1:2 --backbone 1|--backbone needs --plot" \
+  "$Q $R --freq 1:2 --speed 0|--speed 0" \
+  "$Q --force mass=x1,amplitude=1 --freq 1:2 --speed 10|--speed 10: only with --road" \
+  "$Q --force mass=x7,amplitude=1 --freq 1:2|--force .*no coordinate 'x7'" \
+  "$Q --force mass=x1 --freq 1:2|--force .*amplitude= is required" \
+  "$Q --force mass=x1,amplitude=1,colour=2 --freq 1:2|--force .*colour" \
+  "$Q --force mass=x1,amplitude=1,phase=1 --freq 1:2|--force .*no phase" \
+  "$Q $R --freq 1:2 --ds-max 0|--ds-max"
 expect 2 "--force .*frequency= is required" -- "$J" simulate --model quarter-car-linear \
   --t-end 1 --force mass=x1,amplitude=1
 expect 2 "--force .*frequency=-1" -- "$J" simulate --model quarter-car-linear --t-end 1 \

@@ -6,13 +6,8 @@
 # Usage: hybrid.sh PATH/TO/jounce
 set -u
 J=$(realpath "$1")
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-pass=0 fail=0
 . "$(dirname "$0")/expect.sh"
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-cd "$dir"
+scratch
 # one mass on an element s to the ground, k = 4 pi^2 (w = 2 pi, half-period 0.5 s), and the
 # stop or friction keys given
 one_mass() {

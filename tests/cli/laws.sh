@@ -9,19 +9,16 @@ trap 'rm -rf "$tmp"' EXIT
 Q="--model quarter-car-pwl --t-end 0.5"
 STOP="--set spring.gap_compression=0.03 --set spring.stop_k1=2e5 --set spring.stop_k3=1e9"
 VALVE="--set damper.law=valve --set damper.knee1_rebound=0.1 --set damper.slope2_rebound=2500"
-for a in "--set spring.gap_compression=0.03|spring.gap_compression=0.03: a stop needs a stop spring" \
-         "--set spring.stop_k3=1e9|spring.stop_k3=1e9: a stop spring needs gap_compression" \
-         "--set spring.gap_rebound=0 --set spring.stop_k1=1|spring.gap_rebound=0: .*allowed > 0" \
-         "--set spring.gap_rebound=0.1 --set spring.stop_k1=-5|spring.stop_k1=-5: .*allowed >= 0" \
-         "--set spring.stop_k0=5|spring.stop_k0=5: unknown key" \
-         "--set damper.law=valve --set damper.knee1_compression=0.05|damper.slope2_compression: missing" \
-         "$VALVE --set damper.knee2_rebound=0.05 --set damper.slope3_rebound=1|damper.knee2_rebound=0.05: must lie beyond knee1_rebound \\(0.1\\)" \
-         "--set damper.law=valve --set damper.knee2_rebound=0.3|damper.knee2_rebound=0.3: unknown key" \
-         "--set damper.knee1_rebound=0.3|damper.knee1_rebound=0.3: unknown key"; do
-  args=${a%%|*} pat=${a#*|}
-  # shellcheck disable=SC2086
-  expect 2 "$pat" -- "$J" simulate $Q $args --out "$tmp/x.csv"
-done
+refuse_each "$J" "simulate $Q" \
+  "--set spring.gap_compression=0.03|spring.gap_compression=0.03: a stop needs a stop spring" \
+  "--set spring.stop_k3=1e9|spring.stop_k3=1e9: a stop spring needs gap_compression" \
+  "--set spring.gap_rebound=0 --set spring.stop_k1=1|spring.gap_rebound=0: .*allowed > 0" \
+  "--set spring.gap_rebound=0.1 --set spring.stop_k1=-5|spring.stop_k1=-5: .*allowed >= 0" \
+  "--set spring.stop_k0=5|spring.stop_k0=5: unknown key" \
+  "--set damper.law=valve --set damper.knee1_compression=0.05|damper.slope2_compression: missing" \
+  "$VALVE --set damper.knee2_rebound=0.05 --set damper.slope3_rebound=1|damper.knee2_rebound=0.05: must lie beyond knee1_rebound \\(0.1\\)" \
+  "--set damper.law=valve --set damper.knee2_rebound=0.3|damper.knee2_rebound=0.3: unknown key" \
+  "--set damper.knee1_rebound=0.3|damper.knee1_rebound=0.3: unknown key"
 # anti-roll bars, combinations, the quarter car tyre
 expect 2 "front.antiroll=0: 0 is out of range: allowed > 0" -- \
   "$J" modes --model full-car --set front.antiroll=0

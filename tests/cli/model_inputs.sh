@@ -7,13 +7,8 @@
 # Usage: model_inputs.sh PATH/TO/jounce
 set -u
 J=$(realpath "$1")
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-pass=0 fail=0
 . "$(dirname "$0")/expect.sh"
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-cd "$dir"
+scratch
 sim() { "$J" simulate --t-end 0.01 --model "$@"; }
 net() { # net FILE MASS... : a network of point masses, each to ground by a spring and damper
   local f=$1

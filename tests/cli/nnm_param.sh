@@ -9,20 +9,11 @@ set -u
 J=$1
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-pass=0 fail=0
-ok() { if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $*"; fi; }
-bad() { # bad PATTERN command...
-  local pattern=$1; shift
-  local err rc
-  err=$("$@" 2>&1 >/dev/null); rc=$?
-  if [ "$rc" -eq 2 ] && printf '%s' "$err" | grep -qE -- "$pattern" &&
-     [ "$(printf '%s\n' "$err" | grep -c .)" -eq 1 ]; then pass=$((pass + 1))
-  else fail=$((fail + 1)); echo "FAIL: $* -> $rc: $err (want 2, /$pattern/)"; fi
-}
+. "$(dirname "$0")/expect.sh"
 
-ok "$J" nnm --model full-car --nnm 1 --method parametrisation --order 7 --json "$dir/p.json" \
+try "$J" nnm --model full-car --nnm 1 --method parametrisation --order 7 --json "$dir/p.json" \
   > "$dir/p.txt"
-ok python3 -c "import json; d=json.load(open('$dir/p.json')); \
+try python3 -c "import json; d=json.load(open('$dir/p.json')); \
 assert d['method']=='parametrisation' and d['style']=='normal-form' and d['master']=='z'; \
 assert [w['name'] for w in d['W']]==['z','alpha','beta','x1','x2','x3','x4']; \
 z=d['W'][0]; lin=[t for t in z['X'] if t[0]+t[1]==1]; \
@@ -30,25 +21,25 @@ assert len(lin)==2 and all(abs(t[2]-0.5)<1e-15 and abs(t[3])<1e-15 for t in lin)
 r=[t for t in d['R'] if t[:2]==[1,0]][0]; assert abs(r[2]-d['lambda_re'])<1e-9 and abs(r[3]-d['lambda_im'])<1e-9; \
 assert all(t[0]==t[1]+1 for t in d['R']); \
 assert len(d['degrees'])==6 and all(t[0]+t[1]<=7 for w in d['W'] for t in w['X']+w['Y'])"
-ok grep -q "backbone of the normal form" "$dir/p.txt"
-ok "$J" nnm --model full-car --nnm 1 --method parametrisation --style graph --order 3 --json - \
+try grep -q "backbone of the normal form" "$dir/p.txt"
+try "$J" nnm --model full-car --nnm 1 --method parametrisation --style graph --order 3 --json - \
   > "$dir/g.json" 2> /dev/null
-ok python3 -c "import json; d=json.load(open('$dir/g.json')); assert d['style']=='graph'; \
+try python3 -c "import json; d=json.load(open('$dir/g.json')); assert d['style']=='graph'; \
 assert any(t[0]!=t[1]+1 for t in d['R'])"
-ok "$J" nnm --model full-car --nnm 1 --order 3 --json "$dir/s.json" > /dev/null
-ok python3 -c "import json; d=json.load(open('$dir/s.json')); assert 'method' not in d and 'slaves' in d"
-ok "$J" nnm --model full-car --nnm 1 --method parametrisation --order 9 --check 0.05 > "$dir/c.txt"
-ok python3 -c "import re; t=open('$dir/c.txt').read(); \
+try "$J" nnm --model full-car --nnm 1 --order 3 --json "$dir/s.json" > /dev/null
+try python3 -c "import json; d=json.load(open('$dir/s.json')); assert 'method' not in d and 'slaves' in d"
+try "$J" nnm --model full-car --nnm 1 --method parametrisation --order 9 --check 0.05 > "$dir/c.txt"
+try python3 -c "import re; t=open('$dir/c.txt').read(); \
 m=re.search(r'residual ([0-9.e+]+) times smaller, drift ([0-9.e+]+) times smaller', t); \
 assert m and float(m.group(1))>100 and float(m.group(2))>100, t"
 
-bad "--method bogus: allowed graph, parametrisation" "$J" nnm --model full-car --nnm 1 --method bogus
-bad "--style needs --method parametrisation" "$J" nnm --model full-car --nnm 1 --style graph
-bad "--style fancy: allowed normal-form, graph" "$J" nnm --model full-car --nnm 1 \
+refused "--method bogus: allowed graph, parametrisation" "$J" nnm --model full-car --nnm 1 --method bogus
+refused "--style needs --method parametrisation" "$J" nnm --model full-car --nnm 1 --style graph
+refused "--style fancy: allowed normal-form, graph" "$J" nnm --model full-car --nnm 1 \
   --method parametrisation --style fancy
-bad "takes no --pair" "$J" nnm --model full-car --nnm 6 --pair 7 --method parametrisation
-bad "NNM 9: out of range" "$J" nnm --model quarter-car-pwl --nnm 9 --method parametrisation
-bad "master" "$J" nnm --model full-car --nnm 1 --master beta --method parametrisation
+refused "takes no --pair" "$J" nnm --model full-car --nnm 6 --pair 7 --method parametrisation
+refused "NNM 9: out of range" "$J" nnm --model quarter-car-pwl --nnm 9 --method parametrisation
+refused "master" "$J" nnm --model full-car --nnm 1 --master beta --method parametrisation
 
 echo "nnm_param.sh: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

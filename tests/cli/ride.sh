@@ -11,21 +11,14 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 B="half-sine:height=70mm,length=0.5,at=1"
 P="pothole:depth=40mm,length=0.6,at=1,track=left"
-for a in "|ride: no road: give --road" \
-         "--road $B --speed 10kmh --at 1,0|--at 1,0: .*needs a body that pitches and rolls" \
-         "--road $B --speed 10kmh --at 1|--at 1: expected X,Y" \
-         "--road $B --speed 10kmh --at 1,y|--at y" \
-         "--road bump:height=1 --speed 3|--road bump" \
-         "--road $B|--speed" \
-         "--road $B --speed 10kmh --plot $tmp/p.txt|--plot"; do
-  args=${a%%|*} pat=${a#*|}
-  # shellcheck disable=SC2086
-  expect 2 "$pat" -- "$J" ride --model quarter-car-pwl --t-end 1 $args --out "$tmp/x.csv" \
-    --json "$tmp/x.json"
-  if [ -e "$tmp/x.csv" ] || [ -e "$tmp/x.json" ]; then
-    fail=$((fail + 1)); echo "FAIL: $args wrote an output"; rm -f "$tmp/x.csv" "$tmp/x.json"
-  fi
-done
+refuse_each "$J" "ride --model quarter-car-pwl --t-end 1 --json $tmp/x.json" \
+  "|ride: no road: give --road" \
+  "--road $B --speed 10kmh --at 1,0|--at 1,0: .*needs a body that pitches and rolls" \
+  "--road $B --speed 10kmh --at 1|--at 1: expected X,Y" \
+  "--road $B --speed 10kmh --at 1,y|--at y" \
+  "--road bump:height=1 --speed 3|--road bump" \
+  "--road $B|--speed" \
+  "--road $B --speed 10kmh --plot $tmp/p.txt|--plot"
 "$J" ride --help | grep -q -- "--at X,Y" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: --help"; }
 
 "$J" ride --model quarter-car-pwl --t-end 2 --road "$B" --speed 10kmh --json "$tmp/q.json" \

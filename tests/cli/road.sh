@@ -9,18 +9,14 @@ J=$1
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 B="half-sine:height=70mm,length=0.5,at=1"
-for a in "--road bogus:height=1 --speed 3|--road bogus" \
-         "--road half-sine:height=70mm,length=-1,at=1 --speed 3|--road half-sine.*length" \
-         "--road $B,colour=red --speed 3|--road half-sine.*colour" \
-         "--road $B --speed 0|--speed 0" \
-         "--road $B|--speed" \
-         "--road $B --speed fast|--speed fast" \
-         "--speed 3|--speed without --road"; do
-  args=${a%%|*} pat=${a#*|}
-  # shellcheck disable=SC2086
-  expect 2 "$pat" -- "$J" simulate --model quarter-car-pwc --t-end 1 $args --out "$tmp/x.csv"
-  if [ -e "$tmp/x.csv" ]; then fail=$((fail + 1)); echo "FAIL: $args wrote --out"; fi
-done
+refuse_each "$J" "simulate --model quarter-car-pwc --t-end 1" \
+  "--road bogus:height=1 --speed 3|--road bogus" \
+  "--road half-sine:height=70mm,length=-1,at=1 --speed 3|--road half-sine.*length" \
+  "--road $B,colour=red --speed 3|--road half-sine.*colour" \
+  "--road $B --speed 0|--speed 0" \
+  "--road $B|--speed" \
+  "--road $B --speed fast|--speed fast" \
+  "--speed 3|--speed without --road"
 cp "$(dirname "$0")/../data/ground_network.ini" "$tmp/ground.ini"
 expect 2 "--road.*no element on the road" -- "$J" simulate --model "$tmp/ground.ini" --t-end 1 \
   --road "$B" --speed 10kmh --out "$tmp/x.csv"

@@ -6,14 +6,13 @@
 # Usage: settle.sh JOUNCE
 set -u
 J=$(realpath "$1")
-D=$(mktemp -d)
-trap 'rm -rf "$D"' EXIT
-cd "$D" || exit 1
+. "$(dirname "$0")/expect.sh"
+scratch
+D=$dir
 fail() {
   echo "FAIL: $*"
   exit 1
 }
-PY=/usr/bin/python3
 
 "$J" settle --model quarter-car-pwl --nnm 1 --amp 50mm --json --out d.csv > s.json 2> s.err ||
   fail "json run: exit $?"
