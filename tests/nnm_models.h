@@ -4,6 +4,7 @@
 #ifndef JOUNCE_TESTS_NNM_MODELS_H
 #define JOUNCE_TESTS_NNM_MODELS_H
 
+#include <math.h>
 #include <string.h>
 
 #include "jounce/jounce.h"
@@ -118,6 +119,51 @@ static inline jn_mech *tm_sym_chain(jn_ctx *ctx, double k, double k3, double kc,
     return NULL;
   }
   return m;
+}
+
+/* The state matrix of the linear quarter car of Table 2 (no k3) with damper c, typed in from
+ * the table: y' = A y, y = (x1, x2, x1', x2'), A column-major 4 x 4. */
+static inline void tm_quarter_state_matrix(double c, double A[16]) {
+  const double M1 = 592.25, M2 = 108.5, k = 55000, ct = 258000;
+  memset(A, 0, 16 * sizeof *A);
+  A[2 * 4 + 0] = 1, A[3 * 4 + 1] = 1;
+  A[0 * 4 + 2] = -k / M1, A[1 * 4 + 2] = k / M1, A[2 * 4 + 2] = -c / M1, A[3 * 4 + 2] = c / M1;
+  A[0 * 4 + 3] = k / M2, A[1 * 4 + 3] = -(k + ct) / M2, A[2 * 4 + 3] = c / M2,
+            A[3 * 4 + 3] = -c / M2;
+}
+
+/* Which of n eigenvalues wr + i wi (LAPACK's, each pair's member with wi > 0 first) is
+ * lr + i li (li > 0), to 1e-9 relative: its index (its eigenvector's real part in that
+ * column of VR, the imaginary part in the next), or -1. */
+static inline int tm_eig_column(const double *wr, const double *wi, int n, double lr, double li) {
+  int col = -1;
+  for (int i = 0; i < n; i++)
+    if (wi[i] > 0 && hypot(wr[i] - lr, wi[i] - li) < 1e-9 * hypot(lr, li)) col = i;
+  return col;
+}
+
+/* The invariance residual r (2 n entries, positions then velocities) of an NNM at linear
+ * frequency w, scaled to the same units: |(r_x / w, r_v / w^2)|. */
+static inline double tm_scaled_residual(const double *r, int n, double w) {
+  double s = 0;
+  for (int c = 0; c < 2 * n; c++) {
+    double q = c < n ? r[c] / w : r[c] / (w * w);
+    s += q * q;
+  }
+  return sqrt(s);
+}
+
+/* The exact angular frequency of the conservative Duffing oscillator x'' + w0sq x + g x^3 = 0
+ * at amplitude A: sqrt(w0sq + g A^2) AGM(1, sqrt(1 - m)), m = g A^2 / (2 (w0sq + g A^2)) (the
+ * period 4 K(m) / sqrt(w0sq + g A^2), the complete elliptic integral K = pi / (2 AGM)). */
+static inline double tm_duffing_omega(double w0sq, double g, double A) {
+  double s = w0sq + g * A * A, m = g * A * A / (2 * s), a = 1.0, b = sqrt(1 - m);
+  for (int i = 0; i < 60 && fabs(a - b) > 1e-16 * a; i++) {
+    double t = 0.5 * (a + b);
+    b = sqrt(a * b);
+    a = t;
+  }
+  return sqrt(s) * a;
 }
 
 #endif

@@ -50,13 +50,9 @@ static double residual_on_circle(const jn_nnm *nn, double A) {
   double w = jn_nnm_omega(nn, 0), mx = 0;
   int n = jn_nnm_ndof(nn);
   for (int k = 0; k < 64; k++) {
-    double th = 2 * PI * k / 64, ww[2] = {A * cos(th), A * w * sin(th)}, r[64], s = 0;
+    double th = 2 * PI * k / 64, ww[2] = {A * cos(th), A * w * sin(th)}, r[64];
     jn_nnm_residual(nn, ww, r);
-    for (int c = 0; c < 2 * n; c++) {
-      double q = c < n ? r[c] / w : r[c] / (w * w);
-      s += q * q;
-    }
-    mx = fmax(mx, sqrt(s));
+    mx = fmax(mx, tm_scaled_residual(r, n, w));
   }
   return mx;
 }
@@ -66,21 +62,15 @@ static void test_linear_is_eigenplane(void **state) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = tm_quarter_car(ctx, 0, JN_DAMPER_LINEAR, 2000, 2000, 0, 0);
   /* state matrix of M x'' + C x' + K x = 0, typed in from Table 2 */
-  const double M1 = 592.25, M2 = 108.5, k = 55000, ct = 258000, c = 2000;
-  double A[16] = {0}, wr[4], wi[4], VR[16];
-  A[2 * 4 + 0] = 1, A[3 * 4 + 1] = 1;
-  A[0 * 4 + 2] = -k / M1, A[1 * 4 + 2] = k / M1, A[2 * 4 + 2] = -c / M1, A[3 * 4 + 2] = c / M1;
-  A[0 * 4 + 3] = k / M2, A[1 * 4 + 3] = -(k + ct) / M2, A[2 * 4 + 3] = c / M2,
-            A[3 * 4 + 3] = -c / M2;
+  double A[16], wr[4], wi[4], VR[16];
+  tm_quarter_state_matrix(2000, A);
   assert_int_equal(LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'V', 4, A, 4, wr, wi, NULL, 1, VR, 4), 0);
   for (int j = 1; j <= 2; j++)
     for (int master = 0; master < 2; master++) {
       jn_nnm *nn = make(ctx, m, 0, j, master, 7);
       double lr, li;
       jn_nnm_lambda(nn, 0, &lr, &li);
-      int col = -1;
-      for (int i = 0; i < 4; i++)
-        if (wi[i] > 0 && cabs(wr[i] + I * wi[i] - (lr + I * li)) < 1e-9 * hypot(lr, li)) col = i;
+      int col = tm_eig_column(wr, wi, 4, lr, li);
       assert_true(col >= 0);
       double complex psi[4];
       for (int i = 0; i < 4; i++)

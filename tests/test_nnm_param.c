@@ -104,17 +104,13 @@ static double residual_on_circle(const jn_nnm_param *p, double A, int graph) {
   int n = jn_nnm_param_ndof(p);
   double w = jn_nnm_param_omega(p), mx = 0.0;
   for (int k = 0; k < 64; k++) {
-    double th = 2 * PI * k / 64, wv[2] = {A * cos(th), A * w * sin(th)}, xi[2], r[64], s = 0;
+    double th = 2 * PI * k / 64, wv[2] = {A * cos(th), A * w * sin(th)}, xi[2], r[64];
     assert_int_equal(jn_nnm_param_from_masters(p, wv, NULL, xi), JN_OK);
     if (graph)
       jn_nnm_param_residual_graph(p, xi, r);
     else
       jn_nnm_param_residual(p, xi, r);
-    for (int c = 0; c < 2 * n; c++) {
-      double q = c < n ? r[c] / w : r[c] / (w * w);
-      s += q * q;
-    }
-    mx = fmax(mx, sqrt(s));
+    mx = fmax(mx, tm_scaled_residual(r, n, w));
   }
   return mx;
 }
@@ -123,12 +119,8 @@ static void test_linear_is_eigenplane(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = tm_quarter_car(ctx, 0, JN_DAMPER_LINEAR, 2000, 2000, 0, 0);
-  const double M1 = 592.25, M2 = 108.5, k = 55000, ct = 258000, c = 2000;
-  double A[16] = {0}, Ac[16], wr[4], wi[4], VR[16];
-  A[2 * 4 + 0] = 1, A[3 * 4 + 1] = 1;
-  A[0 * 4 + 2] = -k / M1, A[1 * 4 + 2] = k / M1, A[2 * 4 + 2] = -c / M1, A[3 * 4 + 2] = c / M1;
-  A[0 * 4 + 3] = k / M2, A[1 * 4 + 3] = -(k + ct) / M2, A[2 * 4 + 3] = c / M2,
-            A[3 * 4 + 3] = -c / M2;
+  double A[16], Ac[16], wr[4], wi[4], VR[16];
+  tm_quarter_state_matrix(2000, A);
   memcpy(Ac, A, sizeof A);
   assert_int_equal(LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'V', 4, Ac, 4, wr, wi, NULL, 1, VR, 4), 0);
   for (int style = 0; style < 2; style++)
@@ -138,9 +130,7 @@ static void test_linear_is_eigenplane(void **state) {
         double lr, li;
         jn_nnm_param_lambda(p, &lr, &li);
         double complex lam = lr + I * li;
-        int col = -1;
-        for (int i = 0; i < 4; i++)
-          if (wi[i] > 0 && cabs(wr[i] + I * wi[i] - lam) < 1e-9 * cabs(lam)) col = i;
+        int col = tm_eig_column(wr, wi, 4, lr, li);
         assert_true(col >= 0);
         /* W's degree-1 coefficient is LAPACK's eigenvector, scaled to 1/2 on the master */
         double complex psi[4], phi[4];
@@ -176,20 +166,9 @@ static void test_linear_is_eigenplane(void **state) {
   jn_ctx_free(ctx);
 }
 
-static double agm(double a, double b) {
-  for (int i = 0; i < 60 && fabs(a - b) > 1e-16 * a; i++) {
-    double an = 0.5 * (a + b);
-    b = sqrt(a * b);
-    a = an;
-  }
-  return a;
-}
-
-/* The exact conservative Duffing backbone: w = sqrt(w0^2 + k3 a^2) AGM(1, sqrt(1 - m)),
- * m = k3 a^2 / (2 (w0^2 + k3 a^2)) (the period 4 K(m) / sqrt(w0^2 + k3 a^2), K = pi / 2 AGM). */
+/* The exact conservative Duffing backbone (tm_duffing_omega, by the AGM). */
 static double duffing_omega(double w0, double k3, double a) {
-  double s = w0 * w0 + k3 * a * a, mm = k3 * a * a / (2 * s);
-  return sqrt(s) * agm(1.0, sqrt(1 - mm));
+  return tm_duffing_omega(w0 * w0, k3, a);
 }
 
 /* x'' + c x' + w0^2 x + k3 x^3 = 0 with y = (x, x'), phi = (1, lambda) / 2 (so x = Re z),

@@ -26,18 +26,8 @@
 
 #define PI 3.14159265358979323846
 
-static double agm(double a, double b) {
-  for (int i = 0; i < 60 && fabs(a - b) > 1e-16 * a; i++) {
-    double t = 0.5 * (a + b);
-    b = sqrt(a * b);
-    a = t;
-  }
-  return a;
-}
-
 static double duffing_hz(double k, double g, double A) {
-  double m = g * A * A / (2 * (k + g * A * A));
-  return sqrt(k + g * A * A) * agm(1.0, sqrt(1 - m)) / (2 * PI);
+  return tm_duffing_omega(k, g, A) / (2 * PI);
 }
 
 static jn_skeleton *curve(jn_ctx *ctx, const jn_mech *m, jn_skel_method meth, int nnm, double amp,
