@@ -178,28 +178,36 @@ static double stop_period(double m, double k, double ks, double g, double A, int
   return both ? 4 * quarter : 2 * quarter + PI / w0;
 }
 
+/* Two oscillators a and b of mass `mass`, each on the ground element `l`, joined by a spring
+ * 30 U: in their in-phase mode the joint never deflects, so each is the one-mass oscillator
+ * (and the NNM method has a slave to solve for). */
+static jn_mech *twin_oscillators(jn_ctx *ctx, double mass, const jn_law *l) {
+  jn_mech *m = NULL;
+  jn_law joint = {0};
+  joint.k[1] = 30.0;
+  const int ca[1] = {0}, cb[1] = {1}, cab[2] = {0, 1};
+  const double v[1] = {1}, vab[2] = {1, -1};
+  assert_int_equal(jn_mech_create(ctx, 2, &m), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 0, "a", mass), JN_OK);
+  assert_int_equal(jn_mech_set_coord(m, 1, "b", mass), JN_OK);
+  assert_int_equal(jn_mech_add_element(m, "s", 1, ca, v, l), JN_OK);
+  assert_int_equal(jn_mech_add_element(m, "t", 1, cb, v, l), JN_OK);
+  assert_int_equal(jn_mech_add_element(m, "joint", 2, cab, vab, &joint), JN_OK);
+  return m;
+}
+
 static void test_soft_stop(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   const double mass = 2.0, k = 50.0, ks = 150.0, g = 0.01;
   for (int both = 0; both < 2; both++) {
-    /* two such oscillators joined by a spring: in their in-phase mode it never deflects, so
-     * each is the oscillator above (and the NNM method has a slave to solve for) */
-    jn_mech *m = NULL;
-    jn_law l = {0}, joint = {0};
+    /* two such oscillators (twin_oscillators), each the oscillator above */
+    jn_law l = {0};
     l.k[1] = k;
     l.stop_k[1] = ks;
     l.gap[1] = g;
     if (both) l.gap[0] = g;
-    joint.k[1] = 30.0;
-    const int ca[1] = {0}, cb[1] = {1}, cab[2] = {0, 1};
-    const double v[1] = {1}, vab[2] = {1, -1};
-    assert_int_equal(jn_mech_create(ctx, 2, &m), JN_OK);
-    assert_int_equal(jn_mech_set_coord(m, 0, "a", mass), JN_OK);
-    assert_int_equal(jn_mech_set_coord(m, 1, "b", mass), JN_OK);
-    assert_int_equal(jn_mech_add_element(m, "s", 1, ca, v, &l), JN_OK);
-    assert_int_equal(jn_mech_add_element(m, "t", 1, cb, v, &l), JN_OK);
-    assert_int_equal(jn_mech_add_element(m, "joint", 2, cab, vab, &joint), JN_OK);
+    jn_mech *m = twin_oscillators(ctx, mass, &l);
     jn_skeleton *sh = curve(ctx, m, JN_SKEL_SHOOTING, 1, 4 * g, 40);
     assert_string_equal(jn_skeleton_stop(sh), "");
     assert_close(jn_skeleton_amp(sh, jn_skeleton_n_points(sh) - 1), 4 * g, 1e-12);
@@ -238,17 +246,16 @@ static void test_stiffening_law(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   const double mass = 2.0, k1 = 50.0, ka = 1.0e5, k3 = 2.0e5, A = 0.02;
-  jn_law l = {0}, joint = {0};
+  jn_law l = {0};
   l.k[1] = k1;
   l.k[3] = ka;
   assert_int_equal(jn_damper_law_from_name("stiffening", &l.damper), JN_OK);
   l.c1[0] = 30.0;
   l.c1[1] = 80.0;
   l.p[0] = k3;
-  joint.k[1] = 30.0;
-  const int c0[1] = {0}, c1[1] = {1}, c01[2] = {0, 1};
-  const double one[1] = {1.0}, pm[2] = {1.0, -1.0};
-  jn_mech *m = NULL, *m2 = NULL;
+  const int c0[1] = {0};
+  const double one[1] = {1.0};
+  jn_mech *m = NULL;
   assert_int_equal(jn_mech_create(ctx, 1, &m), JN_OK);
   assert_int_equal(jn_mech_set_coord(m, 0, "x", mass), JN_OK);
   assert_int_equal(jn_mech_add_element(m, "strut", 1, c0, one, &l), JN_OK);
@@ -266,15 +273,9 @@ static void test_stiffening_law(void **state) {
     double a = jn_skeleton_amp(hb, i), f = sqrt(w2 + 0.75 * g * a * a) / (2 * PI);
     assert_close(jn_skeleton_freq_hz(hb, i), f, 1e-9 * f);
   }
-  /* The NNM method needs a slave: two such oscillators joined by a spring, whose in-phase
-   * mode never deflects it, each the oscillator above; its series at g A^2 / w2 up to 0.045
-   * as in test_duffing. */
-  assert_int_equal(jn_mech_create(ctx, 2, &m2), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m2, 0, "a", mass), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m2, 1, "b", mass), JN_OK);
-  assert_int_equal(jn_mech_add_element(m2, "s", 1, c0, one, &l), JN_OK);
-  assert_int_equal(jn_mech_add_element(m2, "t", 1, c1, one, &l), JN_OK);
-  assert_int_equal(jn_mech_add_element(m2, "joint", 2, c01, pm, &joint), JN_OK);
+  /* The NNM method needs a slave: two such oscillators (twin_oscillators), each the
+   * oscillator above; its series at g A^2 / w2 up to 0.045 as in test_duffing. */
+  jn_mech *m2 = twin_oscillators(ctx, mass, &l);
   const double a_nnm = sqrt(0.045 * w2 / g);
   jn_skeleton *nn = curve(ctx, m2, JN_SKEL_NNM, 1, a_nnm, 20);
   assert_close(jn_skeleton_amp(nn, jn_skeleton_n_points(nn) - 1), a_nnm, 1e-12);
