@@ -21,9 +21,6 @@ int jn_an_branch_bits(jn_ctx *ctx, const jn_mech *m, int branch, jn_bits *bits);
 /* Checks that bits names a branch of m (no bit beyond the guards); the int form, or -1 when
  * it does not fit an int, into *branch. */
 int jn_an_branch_read(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *branch);
-/* jn_an_branch_read, and JN_ERR_INPUT where an on-off damper slides in the branch: the
- * analyses built on the branch's element laws (NNMs, the manifold table) do not take it. */
-int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *branch);
 /* JN_ERR_INPUT naming `what` ("NNM", ...) where the model has rigid stops or dry friction
  * (jounce/hybrid.h): the analyses built on a smooth branch flow do not apply there. */
 int jn_an_smooth_check(jn_ctx *ctx, const jn_mech *m, const char *what);
@@ -91,7 +88,26 @@ typedef struct {
   double omega;  /* |lambda| of the first NNM: the time scale */
   jn_elaw *laws; /* per element, F(U, w Vh) / w^2 in the branch */
   double *A;     /* the scaled linear state matrix, 2 ndof square, column-major */
+  /* Where on-off dampers slide (models/slide.c), the flow keeps R x and R x' constant, and
+   * the manifolds of the origin lie in V = {R x = 0, R x' = 0}: the flow there is smooth, but
+   * off V it has a double zero eigenvalue per sliding damper (a Jordan block), an exact
+   * resonance of every p = q monomial of an undamped master. So the solvers work in V: */
+  int slide;  /* the mask of the sliding dampers (jn_slide_mask), 0: none */
+  int nc;     /* 2 k: the rows of Rc */
+  double *Rc; /* nc x 2 ndof, row-major: [R_i 0] and [0 R_i] per sliding damper i */
+  int nr;     /* the dimension of V, 2 ndof - nc */
+  double *T;  /* 2 ndof x nr, column-major, orthonormal columns spanning V; NULL: no slide */
 } jn_an_front;
+
+/* An orthonormal basis Q (n x (n - k), column-major) of the null space of the k independent
+ * rows of R (row-major k x n); work: n (n + k) values; -1 where the rows are dependent
+ * (analysis/modes.c). */
+int jn_an_null_basis(const double *R, int k, int n, double *Q, double *work);
+/* The accelerations of a flow series of branch `mask`'s sliding flow: every column j < ncols
+ * of the ndof rows acc (row i at acc + i ncols) projected by the sliding forces, as
+ * jn_slide_correct does to one acceleration vector (it is linear in it); a complex series is
+ * 2 nmono real columns. */
+void jn_an_slide_project(const jn_mech *m, int mask, double *acc, int ncols);
 
 /* Validates (coordinates <= JN_NNM_MAX_COORDS, the branch, the order, the
  * NNMs: in range, oscillating, distinct; no lifted contact in the branch) and builds the
@@ -109,11 +125,18 @@ typedef struct {
   int n, order, branch;
   jn_series_space sp;
   jn_nnm_order_info *info;
+  int slide; /* the front's mask of sliding dampers */
 } jn_an_nnm_head;
 /* Fills h (n coordinates, `order`): the model copy and the branch taken over from the front,
  * the series space and the info array made. On failure h holds what it took: free it with
  * jn_an_head_free, which frees what h holds (not h). */
 int jn_an_head_take(jn_an_nnm_head *h, jn_ctx *ctx, int n, int order, jn_an_front *f);
 void jn_an_head_free(jn_an_nnm_head *h);
+/* The flow series F of the state series S on h's branch (jn_series_flow with the scaled
+ * laws), its accelerations projected where dampers slide; real and complex. */
+void jn_an_head_flow(const jn_an_nnm_head *h, const jn_elaw *laws, const double *S, double *F,
+                     double *work, int d);
+void jn_an_head_cflow(const jn_an_nnm_head *h, const jn_elaw *laws, const double complex *S,
+                      double complex *F, double complex *work, int d);
 
 #endif

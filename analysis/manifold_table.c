@@ -73,8 +73,22 @@ int jn_an_table_slot(jn_nnm_table *t, const jn_bits *bits, int *out) {
     *out = *e - 1;
     return JN_OK;
   }
-  int branch, status = jn_an_branch_check(t->ctx, t->mech, bits, &branch);
+  int branch, status = jn_an_branch_read(t->ctx, t->mech, bits, &branch);
   if (status != JN_OK) return status;
+  /* a branch where an on-off damper slides has NNMs of its origin (analysis/nnm_front.c),
+   * but a motion enters its surface with the reference R x anywhere, and the sliding flow's
+   * equilibrium moves with R x: the manifold of the origin is not the one it follows */
+  for (int j = 0; j < t->n_guards; j++)
+    if (JN_BITS_GET(bits, j) && t->mech->gspec[j].on == JN_GUARD_ON_SLIDE) {
+      char name[64];
+      jn_bits_format(bits, t->n_guards, name, sizeof name);
+      return jn_fail(t->ctx, JN_ERR_INPUT,
+                     "branch %s: damper %s slides on its switching surface there, entered with "
+                     "its reference position R x anywhere, where the manifold of the origin "
+                     "(jounce nnm --branch %s) does not pass: reduced models through a sliding "
+                     "branch are not yet there; take the branch without bit %d",
+                     name, t->mech->ename[t->mech->guard_el[j]], name, j);
+    }
   if (t->n_slots == JN_TABLE_MAX_BRANCHES)
     return jn_fail(t->ctx, JN_ERR_INPUT,
                    "manifold table: the motion visited more than %d branches (a manifold each)",

@@ -261,8 +261,9 @@ static int orthonormal_rows(const double *R, int k, int n, double *E) {
  * (row-major k x n, independent): Gram-Schmidt on the columns of the projector I - E^T E (E
  * R's rows made orthonormal), each time the column of largest remaining norm (so no column is
  * taken that is nearly dependent on those before: the largest has norm^2 >= remaining
- * dimension / n). -1 where R's rows are dependent. */
-static int null_basis(const double *R, int k, int n, double *Q, double *work) {
+ * dimension / n). -1 where R's rows are dependent. work: n (n + k) values. Also the NNM front
+ * end's (analysis/nnm_front.c), for the subspace a sliding branch's manifolds lie in. */
+int jn_an_null_basis(const double *R, int k, int n, double *Q, double *work) {
   double *P = work; /* n x n, column-major: the projector's columns, then their residuals */
   double *E = work + (size_t)n * n;
   if (orthonormal_rows(R, k, n, E) != 0) return -1;
@@ -342,7 +343,8 @@ static int sliding_state(const jn_mech *m, int mask, const double *K, const doub
         d += R[(size_t)p * n + col[t]] * val[t] / jn_mech_mass(m, col[t]);
       D[p * k + q] = d;
     }
-  if (orthonormal_rows(D, k, k, tmp + k * k) != 0 || null_basis(R, k, n, Q, tmp) != 0) return -1;
+  if (orthonormal_rows(D, k, k, tmp + k * k) != 0 || jn_an_null_basis(R, k, n, Q, tmp) != 0)
+    return -1;
   for (int c = 0; c < N; c++)
     if (jn_slide_correct(m, mask, As + (size_t)c * N + n, NULL) != 0) return -1;
   int r = n - k;

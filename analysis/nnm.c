@@ -39,7 +39,9 @@ typedef struct {
   double *A;           /* scaled linear state matrix, 2n x 2n column-major */
   double *S1;          /* 2n x nm2: the linear manifold */
   double *G;           /* nm2 x nm2: linear master dynamics (row-major [b][b']) */
-  double *cpl;         /* ns x ns coupling [s][s'] */
+  double *cpl;         /* nu x nu coupling [s][s'] of the unknowns */
+  int nu;              /* unknown components per monomial: ns, or dim V less the masters' */
+  double *U;           /* ns x nu [k][j]: their directions in the slaves (NULL: the slaves) */
   const jn_elaw *laws; /* per element, scaled (the front end's) */
   double *S, *F, *R;   /* 2n x nmono series (state, flow), ns x nmono residual */
   double *work, *t3;   /* 4 nmono for the flow series, nmono */
@@ -48,15 +50,15 @@ typedef struct {
 } solver;
 
 static void solver_free(jn_ctx *ctx, solver *s) {
-  JN_AN_FREE(ctx, s->slave, s->A, s->S1, s->G, s->cpl, s->S, s->F, s->R, s->work, s->t3, s->eig,
-             s->eig_num);
+  JN_AN_FREE(ctx, s->slave, s->A, s->S1, s->G, s->cpl, s->U, s->S, s->F, s->R, s->work, s->t3,
+             s->eig, s->eig_num);
 }
 
 /* R_c = sum_b dS_c/dw_b F_mc[b] - F_c for the slave components, truncated at degree d. */
 static void residual_series(solver *s, int d) {
   const jn_series_space *sp = &s->o->h.sp;
   const double *rate[4]; /* the masters' rates: their rows of F */
-  jn_series_flow(sp, s->o->h.mech, s->laws, s->S, s->F, s->work, d);
+  jn_an_head_flow(&s->o->h, s->laws, s->S, s->F, s->work, d);
   for (int b = 0; b < s->nm2; b++)
     rate[b] = s->F + (size_t)s->o->mc[b] * (size_t)sp->nmono;
   jn_series_invariance(sp, s->S, s->F, s->ns, s->slave, s->nm2, rate, s->R, s->t3, d);
@@ -94,19 +96,27 @@ static int solve_degree(solver *s, int d, jn_nnm_order_info *inf) {
   const jn_series_space *sp = &o->h.sp;
   jn_ctx *ctx = o->h.ctx;
   int nm = sp->nmono, d0 = sp->deg_off[d], nd = sp->deg_off[d + 1] - d0, nv = sp->nvar;
-  int N = s->ns * nd, status = JN_OK;
-  double *L = jn_calloc(ctx, (size_t)N * (size_t)N, sizeof *L);
-  double *rhs = jn_calloc(ctx, (size_t)N, sizeof *rhs);
-  lapack_int *piv = jn_calloc(ctx, (size_t)N, sizeof *piv);
+  int N = s->nu * nd, status = JN_OK;
+  size_t room = N > 0 ? (size_t)N : 1;
+  double *L = jn_calloc(ctx, room * room, sizeof *L);
+  double *rhs = jn_calloc(ctx, room, sizeof *rhs);
+  lapack_int *piv = jn_calloc(ctx, room, sizeof *piv);
   if (!L || !rhs || !piv) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
   residual_series(s, d);
-  for (int k = 0; k < s->ns; k++) {
+  for (int k = 0; k < s->nu; k++) {
     for (int mu = 0; mu < nd; mu++) {
       int col = k * nd + mu, imu = d0 + mu;
-      rhs[col] = -s->R[(size_t)k * (size_t)nm + (size_t)imu];
+      if (s->U) { /* the residual lies in V: its components along the unknowns' directions */
+        double r = 0.0;
+        for (int c = 0; c < s->ns; c++)
+          r += s->U[c * s->nu + k] * s->R[(size_t)c * (size_t)nm + (size_t)imu];
+        rhs[col] = -r;
+      } else {
+        rhs[col] = -s->R[(size_t)k * (size_t)nm + (size_t)imu];
+      }
       /* the Lie derivative along the linear master dynamics */
       for (int b = 0; b < nv; b++) {
         int eb = jn_series_exp(sp, imu, b);
@@ -119,14 +129,20 @@ static int solve_degree(solver *s, int d, jn_nnm_order_info *inf) {
           L[(size_t)col * (size_t)N + (size_t)(k * nd + nu)] += (double)eb * g;
         }
       }
-      for (int k2 = 0; k2 < s->ns; k2++)
-        L[(size_t)(k2 * nd + mu) * (size_t)N + (size_t)col] += s->cpl[k * s->ns + k2];
+      for (int k2 = 0; k2 < s->nu; k2++)
+        L[(size_t)(k2 * nd + mu) * (size_t)N + (size_t)col] += s->cpl[k * s->nu + k2];
     }
   }
-  double anorm = LAPACKE_dlange(LAPACK_COL_MAJOR, '1', N, N, L, N);
-  lapack_int info = LAPACKE_dgetrf(LAPACK_COL_MAJOR, N, N, L, N, piv);
-  double rcond = 0.0;
-  if (info == 0) LAPACKE_dgecon(LAPACK_COL_MAJOR, '1', N, L, N, anorm, &rcond);
+  /* no unknowns where the masters span V (one degree of freedom left by the sliding): the
+   * plane is the whole motion, nothing to solve */
+  lapack_int info = 0;
+  double rcond = 1.0;
+  if (N > 0) {
+    double anorm = LAPACKE_dlange(LAPACK_COL_MAJOR, '1', N, N, L, N);
+    rcond = 0.0;
+    info = LAPACKE_dgetrf(LAPACK_COL_MAJOR, N, N, L, N, piv);
+    if (info == 0) LAPACKE_dgecon(LAPACK_COL_MAJOR, '1', N, L, N, anorm, &rcond);
+  }
   inf->degree = d;
   inf->n_unknowns = N;
   inf->rcond = rcond;
@@ -139,14 +155,21 @@ static int solve_degree(solver *s, int d, jn_nnm_order_info *inf) {
                      d, inf->p, inf->q, inf->resonance_nnm);
     goto cleanup;
   }
-  LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'N', N, 1, L, N, piv, rhs, N);
+  if (N > 0) LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'N', N, 1, L, N, piv, rhs, N);
+  for (int i = 0; i < N; i++)
+    if (!isfinite(rhs[i])) {
+      status = jn_fail(ctx, JN_ERR_SOLVER, "NNM series: degree %d gave a non-finite term", d);
+      goto cleanup;
+    }
   for (int k = 0; k < s->ns; k++)
     for (int mu = 0; mu < nd; mu++) {
-      if (!isfinite(rhs[k * nd + mu])) {
-        status = jn_fail(ctx, JN_ERR_SOLVER, "NNM series: degree %d gave a non-finite term", d);
-        goto cleanup;
-      }
-      s->S[(size_t)s->slave[k] * (size_t)nm + (size_t)(d0 + mu)] = rhs[k * nd + mu];
+      double v = 0.0;
+      if (s->U)
+        for (int j = 0; j < s->nu; j++)
+          v += s->U[k * s->nu + j] * rhs[j * nd + mu];
+      else
+        v = rhs[k * nd + mu];
+      s->S[(size_t)s->slave[k] * (size_t)nm + (size_t)(d0 + mu)] = v;
     }
 
 cleanup:
@@ -222,15 +245,60 @@ static int linear_order(solver *s, const jn_modes *md) {
       o->lin_res = fmax(o->lin_res, fabs(r));
     }
   /* the coupling of degree-d terms through the master forces, and the linear flow */
+  double *cpl = s->U ? s->cpl + s->nu * s->nu : s->cpl;
   for (int k = 0; k < s->ns; k++)
     for (int k2 = 0; k2 < s->ns; k2++) {
       int c = s->slave[k], c2 = s->slave[k2];
       double sum = -s->A[c2 * N + c];
       for (int b = 0; b < nv; b++)
         sum += s->S1[b * N + c] * s->A[c2 * N + o->mc[b]];
-      s->cpl[k * s->ns + k2] = sum;
+      cpl[k * s->ns + k2] = sum;
+    }
+  /* in V: U^T cpl U (cpl maps the slave part of V into itself) */
+  for (int j = 0; s->U && j < s->nu; j++)
+    for (int j2 = 0; j2 < s->nu; j2++) {
+      double sum = 0.0;
+      for (int k = 0; k < s->ns; k++)
+        for (int k2 = 0; k2 < s->ns; k2++)
+          sum += s->U[k * s->nu + j] * cpl[k * s->ns + k2] * s->U[k2 * s->nu + j2];
+      s->cpl[j * s->nu + j2] = sum;
     }
   return JN_OK;
+}
+
+/* Where dampers slide, the unknowns of a monomial are the coordinates of its slave terms on
+ * an orthonormal basis U of V with the masters' components zero (the terms of degree >= 2
+ * of the graph): the null space of Rc and the master rows. A master combination that is one
+ * of V's equations (a master that does not move in V) leaves no graph over it. */
+static int sliding_unknowns(solver *s, const jn_an_front *f) {
+  jn_nnm *o = s->o;
+  int N = 2 * s->n, rows = f->nc + s->nm2, nu = N - rows, status = JN_OK;
+  double *C = jn_calloc(s->o->h.ctx, (size_t)rows * (size_t)N, sizeof *C);
+  double *Q = jn_calloc(s->o->h.ctx, (size_t)N * (size_t)(nu > 0 ? nu : 1), sizeof *Q);
+  double *work = jn_calloc(s->o->h.ctx, (size_t)N * (size_t)(N + rows), sizeof *work);
+  if (!C || !Q || !work) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  memcpy(C, f->Rc, (size_t)f->nc * (size_t)N * sizeof *C);
+  for (int b = 0; b < s->nm2; b++)
+    C[(size_t)(f->nc + b) * N + o->mc[b]] = 1.0;
+  if (nu < 0 || jn_an_null_basis(C, rows, N, Q, work) != 0) {
+    status = jn_fail(o->h.ctx, JN_ERR_INPUT,
+                     "NNM %d: the master coordinate%s cannot move while the damper%s slide%s, so "
+                     "the manifold is no graph over %s; choose another --master",
+                     o->num[0], o->dim > 1 ? "s" : "", f->nc > 2 ? "s" : "", f->nc > 2 ? "" : "s",
+                     o->dim > 1 ? "them" : "it");
+    goto cleanup;
+  }
+  s->nu = nu;
+  for (int k = 0; k < s->ns; k++)
+    for (int j = 0; j < nu; j++)
+      s->U[k * nu + j] = Q[(size_t)j * N + s->slave[k]];
+
+cleanup:
+  JN_AN_FREE(s->o->h.ctx, C, Q, work);
+  return status;
 }
 
 static int solver_init(solver *s, jn_nnm *o, const jn_an_front *f) {
@@ -246,7 +314,9 @@ static int solver_init(solver *s, jn_nnm *o, const jn_an_front *f) {
   s->A = jn_calloc(ctx, (size_t)(N * N), sizeof *s->A);
   s->S1 = jn_calloc(ctx, (size_t)(N * 4), sizeof *s->S1);
   s->G = jn_calloc(ctx, 16, sizeof *s->G);
-  s->cpl = jn_calloc(ctx, (size_t)(N * N), sizeof *s->cpl);
+  s->nu = s->ns;
+  s->cpl = jn_calloc(ctx, (size_t)(2 * N * N), sizeof *s->cpl);
+  if (f->slide && !(s->U = jn_calloc(ctx, (size_t)(N * N), sizeof *s->U))) return JN_ERR_NOMEM;
   s->S = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->S);
   s->F = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->F);
   s->R = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->R);
@@ -360,6 +430,7 @@ static int create(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, c
     goto cleanup;
   }
   if ((status = solver_init(&s, o, &f)) != JN_OK) goto cleanup;
+  if (f.slide && (status = sliding_unknowns(&s, &f)) != JN_OK) goto cleanup;
   if ((status = linear_order(&s, md)) != JN_OK) goto cleanup;
   int N = 2 * n;
   for (int c = 0; c < N; c++)
@@ -369,7 +440,7 @@ static int create(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, c
     if ((status = solve_degree(&s, d, &o->h.info[d])) != JN_OK) goto cleanup;
   /* the reduced dynamics as a series, and everything back to SI: a term with velocity
    * exponents summing to q carries w^-q, velocity rows one more w, rates of velocities w^2 */
-  jn_series_flow(&s.o->h.sp, s.o->h.mech, s.laws, s.S, s.F, s.work, order);
+  jn_an_head_flow(&o->h, s.laws, s.S, s.F, s.work, order);
   for (int t = 0; t < nm; t++) {
     int q = 0;
     for (int a = 0; a < dim; a++)
@@ -492,7 +563,11 @@ void jn_nnm_flow(const jn_nnm *o, const double *y, double *ydot) {
 }
 
 void jn_nnm_flow_jacobian(const jn_nnm *o, const double *y, double *J) {
+  int n = o->h.n, N = 2 * n;
   jn_kernel_jacobian(o->h.mech, y, o->h.bits, J);
+  /* the sliding flow's accelerations are P a (P linear and constant): so is its Jacobian */
+  for (int c = 0; o->h.slide && c < N; c++)
+    jn_an_slide_project(o->h.mech, o->h.slide, J + (size_t)c * N + n, 1);
 }
 
 void jn_nnm_master_rate(const jn_nnm *o, const double *w, double *wdot) {

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "analysis/internal.h"
+#include "models/slide.h"
 
 int jn_an_branch_bits(jn_ctx *ctx, const jn_mech *m, int branch, jn_bits *bits) {
   int ng = jn_mech_n_guards(m);
@@ -35,27 +36,6 @@ int jn_an_branch_read(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *b
       wide |= bits[w] != 0;
     if (!wide) *branch = (int)bits[0];
   }
-  return JN_OK;
-}
-
-int jn_an_branch_check(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int *branch) {
-  int ng = jn_mech_n_guards(m), status = jn_an_branch_read(ctx, m, bits, branch);
-  if (status != JN_OK) return status;
-  /* an on-off semi-active damper sliding on W = 0 makes a constrained flow (models/slide.c):
-   * its linear modes are those of the flow on the surface (analysis/modes.c), the manifolds
-   * of the analyses built on the branch's laws are not */
-  for (int j = 0; j < ng; j++)
-    if (JN_BITS_GET(bits, j) && m->gspec[j].on == JN_GUARD_ON_SLIDE) {
-      char name[64];
-      jn_bits_format(bits, ng, name, sizeof name);
-      return jn_fail(ctx, JN_ERR_INPUT,
-                     "branch %s: damper %s slides on its switching surface there (a constrained "
-                     "flow, which keeps R x and R x' constant: a double zero eigenvalue that the "
-                     "series here do not take out): its NNMs are not yet there (its linear "
-                     "modes are: jounce modes --damped --branch %s); take the branch without "
-                     "bit %d",
-                     name, m->ename[m->guard_el[j]], name, j);
-    }
   return JN_OK;
 }
 
@@ -121,6 +101,8 @@ void jn_an_front_free(jn_ctx *ctx, jn_an_front *f) {
   jn_dealloc(ctx, f->bits);
   jn_dealloc(ctx, f->laws);
   jn_dealloc(ctx, f->A);
+  jn_dealloc(ctx, f->Rc);
+  jn_dealloc(ctx, f->T);
   memset(f, 0, sizeof *f);
 }
 
@@ -131,6 +113,7 @@ int jn_an_head_take(jn_an_nnm_head *h, jn_ctx *ctx, int n, int order, jn_an_fron
   h->mech = f->mech;
   h->bits = f->bits;
   h->branch = f->branch;
+  h->slide = f->slide;
   f->mech = NULL;
   f->bits = NULL;
   int status = jn_series_space_init(ctx, 2 * f->dim, order, &h->sp);
@@ -144,6 +127,70 @@ void jn_an_head_free(jn_an_nnm_head *h) {
   jn_mech_free(h->mech);
   jn_dealloc(h->ctx, h->bits);
   jn_dealloc(h->ctx, h->info);
+}
+
+void jn_an_slide_project(const jn_mech *m, int mask, double *acc, int ncols) {
+  int n = jn_mech_ndof(m);
+  double a[JN_NNM_MAX_COORDS];
+  for (int j = 0; j < ncols; j++) {
+    for (int i = 0; i < n; i++)
+      a[i] = acc[(size_t)i * (size_t)ncols + (size_t)j];
+    jn_slide_correct(m, mask, a, NULL);
+    for (int i = 0; i < n; i++)
+      acc[(size_t)i * (size_t)ncols + (size_t)j] = a[i];
+  }
+}
+
+void jn_an_head_flow(const jn_an_nnm_head *h, const jn_elaw *laws, const double *S, double *F,
+                     double *work, int d) {
+  jn_series_flow(&h->sp, h->mech, laws, S, F, work, d);
+  if (h->slide) jn_an_slide_project(h->mech, h->slide, F + (size_t)h->n * h->sp.nmono, h->sp.nmono);
+}
+
+void jn_an_head_cflow(const jn_an_nnm_head *h, const jn_elaw *laws, const double complex *S,
+                      double complex *F, double complex *work, int d) {
+  jn_cseries_flow(&h->sp, h->mech, laws, S, F, work, d);
+  if (h->slide)
+    jn_an_slide_project(h->mech, h->slide, (double *)(F + (size_t)h->n * h->sp.nmono),
+                        2 * h->sp.nmono);
+}
+
+/* Where dampers slide: the rows Rc of V's equations and the basis T of V (jn_an_front), and
+ * the scaled state matrix made the sliding flow's, each column's accelerations projected. */
+static int sliding_space(jn_ctx *ctx, const jn_mech *m, jn_an_front *f) {
+  int n = jn_mech_ndof(m), N = 2 * n, k = 0;
+  for (int i = 0; i < m->nslide; i++)
+    k += f->slide >> i & 1;
+  f->nc = 2 * k;
+  f->nr = N - 2 * k;
+  f->Rc = jn_calloc(ctx, (size_t)(2 * k * N), sizeof *f->Rc);
+  f->T = jn_calloc(ctx, (size_t)N * (size_t)(f->nr > 0 ? f->nr : 1), sizeof *f->T);
+  double *work = jn_calloc(ctx, (size_t)N * (size_t)(N + 2 * k), sizeof *work);
+  int status = JN_OK;
+  if (!f->Rc || !f->T || !work) {
+    status = JN_ERR_NOMEM;
+    goto cleanup;
+  }
+  for (int i = 0, p = 0; i < m->nslide; i++) {
+    if (!(f->slide >> i & 1)) continue;
+    const int *col;
+    const double *val;
+    int nt = jn_mech_element_aux_row(m, m->slide[i].e, 1, &col, &val);
+    for (int t = 0; t < nt; t++) {
+      f->Rc[(size_t)(2 * p) * N + col[t]] = val[t];
+      f->Rc[(size_t)(2 * p + 1) * N + n + col[t]] = val[t];
+    }
+    p++;
+  }
+  /* the modes were found (so the sliding forces are determined and R's rows independent) */
+  if (jn_an_null_basis(f->Rc, 2 * k, N, f->T, work) != 0)
+    status = jn_fail(ctx, JN_ERR_INTERNAL, "NNM: the sliding rows are dependent");
+  for (int c = 0; c < N && status == JN_OK; c++)
+    jn_an_slide_project(m, f->slide, f->A + (size_t)c * N + n, 1);
+
+cleanup:
+  jn_dealloc(ctx, work);
+  return status;
 }
 
 /* Element laws in time scaled by 1/w, F(U, w Vh) / w^2, and the scaled linear state matrix
@@ -195,7 +242,7 @@ int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim
   if (n > JN_NNM_MAX_COORDS)
     return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most %d coordinates (the model has %d)",
                    JN_NNM_MAX_COORDS, n);
-  if ((status = jn_an_branch_check(ctx, m, bits, &branch)) != JN_OK) return status;
+  if ((status = jn_an_branch_read(ctx, m, bits, &branch)) != JN_OK) return status;
   if ((status = jn_an_smooth_check(ctx, m, "NNM")) != JN_OK) return status;
   if (order < 1 || order > JN_NNM_MAX_ORDER)
     return jn_fail(ctx, JN_ERR_INPUT, "order %d: out of range, allowed 1 .. %d", order,
@@ -260,6 +307,8 @@ int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim
     goto cleanup;
   }
   scaled_laws(f->mech, bits, f->omega, f->laws, f->A);
+  f->slide = m->nslide ? jn_slide_mask(m, bits) : 0;
+  if (f->slide) status = sliding_space(ctx, f->mech, f);
 
 cleanup:
   if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory computing an NNM");

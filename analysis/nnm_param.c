@@ -286,6 +286,12 @@ int jn_nnm_param_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branc
   if (style != JN_PARAM_NORMAL_FORM && style != JN_PARAM_GRAPH_STYLE)
     return jn_fail(ctx, JN_ERR_INPUT, "parametrisation style %d: unknown", (int)style);
   if ((status = jn_an_front_init(ctx, m, branch, 1, &nnm, order, &f)) != JN_OK) return status;
+  if (f.slide) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "parametrisation: a branch where a damper slides on its switching surface "
+                     "is not yet there (the graph method has it: --method graph)");
+    goto cleanup;
+  }
   if (!(o = jn_calloc(ctx, 1, sizeof *o))) {
     status = JN_ERR_NOMEM;
     goto cleanup;
