@@ -12,6 +12,7 @@
 #include "cli/cli.h"
 #include "cli/modes_cli.h"
 #include "cli/road_cli.h"
+#include "jounce/figures.h"
 #include "jounce/frc.h"
 #include "jounce/limits.h"
 #include "jounce/nnm.h"
@@ -316,49 +317,11 @@ static void write_csv(FILE *f, const table *ts, int nt, const jn_system_desc *d)
   }
 }
 
-/* The ROM's error against the shooting curve: at every ROM point inside the shooting curve's
- * range, the amplitude of the nearest shooting branch at that parameter (linear between its
- * points; every segment spanning it is a branch there, so folds are fine) and the relative
- * difference; the worst and where; and the peaks' amplitudes and parameters. */
-typedef struct {
-  double worst, at, peak_rom, peak_shoot, at_rom, at_shoot;
-  double near, at_near; /* the same where the shooting amplitude is >= its peak / sqrt 2 */
-  int compared, compared_near;
-} rom_error;
-
 static int peak_of(const table *t) {
   int k = 0;
   for (int i = 1; i < t->n; i++)
     if (t->amp[i] > t->amp[k]) k = i;
   return k;
-}
-
-static rom_error compare(const table *sh, const table *rom, int by_freq) {
-  rom_error e = {0.0, NAN, NAN, NAN, NAN, NAN, 0.0, NAN, 0, 0};
-  const double *xs = by_freq ? sh->freq : sh->famp, *xr = by_freq ? rom->freq : rom->famp;
-  double band = sh->n > 0 ? sh->amp[peak_of(sh)] / sqrt(2.0) : INFINITY;
-  for (int i = 0; i < rom->n; i++) {
-    double best = INFINITY, As = NAN;
-    for (int j = 0; j + 1 < sh->n; j++) {
-      double a = xs[j], b = xs[j + 1];
-      if (!((xr[i] - a) * (xr[i] - b) <= 0) || a == b) continue;
-      double s = (xr[i] - a) / (b - a), A = sh->amp[j] + s * (sh->amp[j + 1] - sh->amp[j]);
-      double rel = fabs(rom->amp[i] - A) / fabs(A);
-      if (rel < best) best = rel, As = A;
-    }
-    if (!isfinite(best)) continue;
-    e.compared++;
-    if (best > e.worst) e.worst = best, e.at = xr[i];
-    if (!(As >= band)) continue;
-    e.compared_near++;
-    if (best > e.near) e.near = best, e.at_near = xr[i];
-  }
-  if (sh->n > 0 && rom->n > 0) {
-    int ps = peak_of(sh), pr = peak_of(rom);
-    e.peak_shoot = sh->amp[ps], e.at_shoot = xs[ps];
-    e.peak_rom = rom->amp[pr], e.at_rom = xr[pr];
-  }
-  return e;
 }
 
 static void json_table(cJSON *pts, cJSON *bifs, const table *t) {
@@ -388,7 +351,7 @@ static void json_table(cJSON *pts, cJSON *bifs, const table *t) {
   }
 }
 
-static cJSON *json_of(const frc_args *a, const table *ts, int nt, const rom_error *e,
+static cJSON *json_of(const frc_args *a, const table *ts, int nt, const jn_fig_curve_error *e,
                       const char *coord, int by_freq) {
   cJSON *root = cJSON_CreateObject(), *pts = cJSON_CreateArray(), *bifs = cJSON_CreateArray();
   cJSON_AddStringToObject(root, "model", a->c.m.model);
@@ -524,7 +487,7 @@ static void summary(FILE *r, const frc_args *a, const table *t, const char *coor
   if (t->curve && jn_frc_stop(t->curve)[0]) fprintf(r, "  stopped: %s\n", jn_frc_stop(t->curve));
 }
 
-static void summary_rom(FILE *r, const rom_error *e, int by_freq) {
+static void summary_rom(FILE *r, const jn_fig_curve_error *e, int by_freq) {
   const char *x = by_freq ? "f" : "forcing amplitude", *u = by_freq ? " Hz" : "";
   if (e->compared == 0) {
     fprintf(r, "  rom against shooting: no rom point inside the shooting curve's range\n");
@@ -534,9 +497,8 @@ static void summary_rom(FILE *r, const rom_error *e, int by_freq) {
           "  rom against shooting: worst amplitude error %.3g (relative, at %s %.6g%s, %d points)\n"
           "    in the resonance (shooting >= its peak / sqrt 2): %.3g (at %s %.6g%s, %d points)\n"
           "    peak %.6g at %.6g%s against %.6g at %.6g%s (%.3g relative)\n",
-          e->worst, x, e->at, u, e->compared, e->near, x, e->at_near, u, e->compared_near,
-          e->peak_rom, e->at_rom, u, e->peak_shoot, e->at_shoot, u,
-          e->peak_rom / e->peak_shoot - 1);
+          e->worst, x, e->at, u, e->compared, e->near, x, e->at_near, u, e->compared_near, e->peak,
+          e->at_peak, u, e->peak_ref, e->at_peak_ref, u, e->peak / e->peak_ref - 1);
 }
 
 /* The shooting curve from the start --start asks for. pd: the period-K/2 curve over the
@@ -620,7 +582,7 @@ static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
   jn_skeleton *bb = NULL;
   cli_out *out = NULL;
   table t[2] = {{0}, {0}};
-  rom_error err;
+  jn_fig_curve_error err;
   const jn_mech *m = jn_model_mech(model);
   if ((status = jn_mech_system(ctx, m, 0, &sys))) goto cleanup;
   const jn_system_desc *d = jn_system_get_desc(sys);
@@ -698,7 +660,7 @@ static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
     if (rom) {
       if ((status = curve_table(ctx, rcurve, "rom", &t[1]))) goto cleanup;
       nt = 2;
-      err = compare(&t[0], &t[1], by_freq);
+      jn_fig_curve_compare(curve, rcurve, o.param, &err);
     }
   }
   for (int c = 0; c < nt; c++)

@@ -14,7 +14,6 @@
 
 #include "cli/settle_cli.h"
 #include "cli/sweep.h"
-#include "jounce/skeleton.h"
 
 /* The model and initial state of one case: the base --set / --ic plus the swept ones. */
 typedef struct {
@@ -251,15 +250,8 @@ static int settle_run(const sweep_args *a, const double *values, sweep_text *row
 
 /* ---- transmissibility ------------------------------------------------------------------- */
 
-/* The linearised twin's transmissibility from a sine road under every road element (in phase):
- * for each coordinate the peak of |X_i / R| over TR_POINTS frequencies log-spaced on
- * [TR_F0, TR_F1] Hz, refined by golden-section search of the exact response in the grid
- * cells beside the best point, and the frequency of that peak. Exact (jn_frc_linear), so no
- * integration. */
-#define TR_F0 0.1
-#define TR_F1 50.0
-#define TR_POINTS 2000
-
+/* The linearised twin's transmissibility peaks from a sine road (jn_fig_transmissibility):
+ * exact, so no integration. */
 static int tr_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
                       size_t errcap) {
   case_setup c;
@@ -285,62 +277,25 @@ static int tr_run(const sweep_args *a, const double *values, sweep_text *row, ch
                   size_t errcap) {
   case_setup c;
   int status = case_build(a, values, &c, err, errcap);
-  double t0 = wall_now(), *H = NULL, *re = NULL;
+  double t0 = wall_now(), *peak = NULL;
   if (status != JN_OK) goto cleanup;
   const jn_mech *m = jn_model_mech(c.model);
   int n = jn_mech_ndof(m);
-  H = calloc((size_t)TR_POINTS * (size_t)n, sizeof *H);
-  re = calloc(4 * (size_t)n, sizeof *re);
-  if (!H || !re) {
+  if (!(peak = calloc(2 * (size_t)n, sizeof *peak))) {
     status = JN_ERR_NOMEM;
     snprintf(err, errcap, "out of memory");
     goto cleanup;
   }
-  jn_forcing f = {JN_FORCING_ROAD, 1.0, TR_F0, 0, 0.0};
-  for (int k = 0; k < TR_POINTS && status == JN_OK; k++) {
-    f.frequency = TR_F0 * pow(TR_F1 / TR_F0, (double)k / (TR_POINTS - 1));
-    if ((status = jn_frc_linear(c.ctx, m, &f, re, re + 2 * n)) != JN_OK) break;
-    for (int i = 0; i < n; i++)
-      H[(size_t)k * n + i] = hypot(re[i], re[2 * n + i]);
-  }
-  if (status != JN_OK) {
+  if ((status = jn_fig_transmissibility(c.ctx, m, peak, peak + n)) != JN_OK) {
     snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
     goto cleanup;
   }
-  double dl = log(TR_F1 / TR_F0) / (TR_POINTS - 1);
-  for (int i = 0; i < n && status == JN_OK; i++) {
-    int b = 0;
-    for (int k = 1; k < TR_POINTS; k++)
-      if (H[(size_t)k * n + i] > H[(size_t)b * n + i]) b = k;
-    /* golden-section search of the exact |X_i| on the grid cell around the best point */
-    double lo = log(TR_F0) + (b > 0 ? b - 1 : 0) * dl;
-    double hi = log(TR_F0) + (b < TR_POINTS - 1 ? b + 1 : b) * dl, g = 0.5 * (sqrt(5.0) - 1);
-    double best = H[(size_t)b * n + i], fbest = TR_F0 * exp(b * dl);
-    for (int it = 0; it < 80 && hi - lo > 1e-13 && status == JN_OK; it++) {
-      double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo), h1, h2;
-      f.frequency = exp(x1);
-      status = jn_frc_linear(c.ctx, m, &f, re, re + 2 * n);
-      h1 = hypot(re[i], re[2 * n + i]);
-      f.frequency = exp(x2);
-      if (status == JN_OK) status = jn_frc_linear(c.ctx, m, &f, re, re + 2 * n);
-      h2 = hypot(re[i], re[2 * n + i]);
-      if (h1 > h2)
-        hi = x2;
-      else
-        lo = x1;
-      if (fmax(h1, h2) > best) best = fmax(h1, h2), fbest = h1 > h2 ? exp(x1) : exp(x2);
-    }
-    sweep_text_printf(row, "%s%.12g,%.12g", i ? "," : "", best, fbest);
-  }
-  if (status != JN_OK) {
-    snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
-    goto cleanup;
-  }
+  for (int i = 0; i < n; i++)
+    sweep_text_printf(row, "%s%.12g,%.12g", i ? "," : "", peak[i], peak[n + i]);
   if (a->timing) sweep_text_printf(row, ",%.6f", wall_now() - t0);
 
 cleanup:
-  free(H);
-  free(re);
+  free(peak);
   case_free(&c);
   return status;
 }
@@ -430,54 +385,26 @@ static int skel_prepare(const sweep_args *a, sweep_text *header, sweep_text *mod
                        model_ini, err, errcap);
 }
 
-/* NNM --nnm's backbone of the conservative twin by shooting (the reference method of jounce
- * skeleton: it follows soft stops), SKEL_POINTS continuation points up to amp: the linear
- * mode's frequency, the backbone's at amp, their relative difference, the largest Floquet
- * multiplier on the way and the number of orbits beyond the unit circle. A curve that stops
- * short of amp fails the case with the reason. */
-#define SKEL_POINTS 20
-
+/* NNM --nnm's backbone of the conservative twin by shooting up to amp (jn_fig_skeleton_at:
+ * the reference method of jounce skeleton, it follows soft stops). A curve that stops short
+ * of amp fails the case with the reason. */
 static int skel_run(const sweep_args *a, const double *values, sweep_text *row, char *err,
                     size_t errcap) {
   case_setup c;
-  jn_skeleton *sk = NULL;
-  jn_modes *md = NULL;
   int status = case_build(a, values, &c, err, errcap);
   if (status != JN_OK) goto cleanup;
-  jn_skel_opts o;
-  jn_skel_opts_default(&o);
-  o.nnm = a->nnm;
-  o.amp_max = case_amp(a, values);
-  o.n_points = SKEL_POINTS;
-  o.integrator = a->opts.integrator;
-  o.rtol = a->opts.rtol;
-  o.atol = a->opts.atol;
-  const jn_mech *m = jn_model_mech(c.model);
+  jn_fig_skeleton f;
   double t0 = wall_now();
-  if ((status = jn_skeleton_create(c.ctx, m, JN_SKEL_SHOOTING, &o, &sk)) != JN_OK ||
-      (status = jn_modes_undamped(c.ctx, m, &md)) != JN_OK) {
+  if ((status = jn_fig_skeleton_at(c.ctx, jn_model_mech(c.model), a->nnm, case_amp(a, values),
+                                   a->opts.integrator, a->opts.rtol, a->opts.atol, &f)) != JN_OK) {
     snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
     goto cleanup;
   }
-  int last = jn_skeleton_n_points(sk) - 1;
-  if (last < 0 || !(fabs(jn_skeleton_amp(sk, last) - o.amp_max) <= 1e-12 * o.amp_max)) {
-    status = JN_ERR_SOLVER;
-    snprintf(err, errcap, "the backbone stops short of amp %g: %s", o.amp_max,
-             jn_skeleton_stop(sk)[0] ? jn_skeleton_stop(sk) : "no orbit");
-    goto cleanup;
-  }
-  double fl = jn_modes_frequency_hz(md, a->nnm - 1), f = jn_skeleton_freq_hz(sk, last), fm = 0;
-  int unstable = 0;
-  for (int i = 0; i <= last; i++) {
-    fm = fmax(fm, jn_skeleton_floquet_max(sk, i));
-    unstable += jn_skeleton_stable(sk, i) == 0;
-  }
-  sweep_text_printf(row, "%.12g,%.12g,%.12g,%.12g,%d", fl, f, f / fl - 1, fm, unstable);
+  sweep_text_printf(row, "%.12g,%.12g,%.12g,%.12g,%d", f.f_linear_hz, f.f_hz, f.relative_shift,
+                    f.floquet_max, f.n_unstable);
   if (a->timing) sweep_text_printf(row, ",%.6f", wall_now() - t0);
 
 cleanup:
-  jn_modes_free(md);
-  jn_skeleton_free(sk);
   case_free(&c);
   return status;
 }
@@ -491,34 +418,26 @@ static int nnm_prepare(const sweep_args *a, sweep_text *header, sweep_text *mode
 }
 
 /* NNM --nnm of branch --branch (default 0) to --order, over its dominant master, and the
- * accuracy of jounce nnm --check at amp: the invariance residual over the disc and the drift
- * of the branch's flow started on the manifold over NNM_PERIODS periods (m, or rad). */
-#define NNM_PERIODS 10
-
+ * accuracy of jounce nnm --check at amp (jn_fig_nnm_at): the invariance residual over the disc
+ * and the drift of the branch's flow started on the manifold (m, or rad). */
 static int nnm_run(const sweep_args *a, const double *values, sweep_text *row, char *err,
                    size_t errcap) {
   case_setup c;
-  jn_nnm *nn = NULL;
   int status = case_build(a, values, &c, err, errcap);
   if (status != JN_OK) goto cleanup;
   const jn_mech *m = jn_model_mech(c.model);
-  jn_nnm_check_result chk;
-  double t0 = wall_now(), re, im;
-  if ((status = jn_nnm_create(c.ctx, m, a->branch >= 0 ? a->branch : 0, a->nnm, -1, a->order,
-                              &nn)) != JN_OK ||
-      (status = jn_nnm_check(c.ctx, nn, case_amp(a, values), NNM_PERIODS, &chk)) != JN_OK) {
+  jn_fig_nnm f;
+  double t0 = wall_now();
+  if ((status = jn_fig_nnm_at(c.ctx, m, a->branch >= 0 ? a->branch : 0, a->nnm, a->order,
+                              case_amp(a, values), &f)) != JN_OK) {
     snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
     goto cleanup;
   }
-  jn_nnm_lambda(nn, 0, &re, &im);
-  double w = hypot(re, im);
-  sweep_text_printf(row, "%.12g,%.12g,%s,%.6g,%.6g,%.6g", w / (2 * JN_PI), w > 0 ? -re / w : 0.0,
-                    jn_mech_coord_name(m, jn_nnm_master(nn, 0)), chk.residual, chk.drift,
-                    chk.max_delta);
+  sweep_text_printf(row, "%.12g,%.12g,%s,%.6g,%.6g,%.6g", f.frequency_hz, f.zeta,
+                    jn_mech_coord_name(m, f.master), f.residual, f.drift, f.max_delta);
   if (a->timing) sweep_text_printf(row, ",%.6f", wall_now() - t0);
 
 cleanup:
-  jn_nnm_free(nn);
   case_free(&c);
   return status;
 }

@@ -21,7 +21,8 @@ foreach(f ${JOUNCE_PY_SOURCES})
 endforeach()
 
 Python3_add_library(jounce_python MODULE WITH_SOABI jounce/_module.c jounce/_sim.c
-                    jounce/_analysis.c jounce/_forced.c ${JOUNCE_PY_COPIES})
+                    jounce/_analysis.c jounce/_forced.c jounce/_figures.c
+                    ${JOUNCE_PY_COPIES})
 target_include_directories(jounce_python SYSTEM PRIVATE ${Python3_NumPy_INCLUDE_DIRS})
 target_compile_definitions(jounce_python PRIVATE _GNU_SOURCE)
 target_compile_options(jounce_python PRIVATE ${JOUNCE_WARNINGS})

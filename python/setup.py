@@ -51,7 +51,8 @@ def locate():
 include_dirs, library_dirs = locate()
 ext = Extension(
     "jounce._jounce",
-    sources=["jounce/_module.c", "jounce/_sim.c", "jounce/_analysis.c", "jounce/_forced.c"],
+    sources=["jounce/_module.c", "jounce/_sim.c", "jounce/_analysis.c", "jounce/_forced.c",
+             "jounce/_figures.c"],
     include_dirs=include_dirs + [numpy.get_include()],
     library_dirs=library_dirs,
     runtime_library_dirs=library_dirs,

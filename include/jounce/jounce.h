@@ -5,6 +5,7 @@
 
 #include "jounce/ctx.h"
 #include "jounce/export.h"
+#include "jounce/figures.h"
 #include "jounce/frc.h"
 #include "jounce/hybrid.h"
 #include "jounce/lapack.h"

@@ -1,8 +1,9 @@
 /* The analyses of jounce._jounce: linear modes (jn_modes_*), nonlinear normal modes as an
  * object that keeps the series (coefficient arrays, and vectorised evaluation, deviation,
  * invariance residual and reduced dynamics over many points with the GIL released), and the
- * time-to-settle analysis (jn_settle_run) returned as plain dictionaries. Each call works in
- * its own context on the model object's mech, which it only reads. */
+ * time-to-settle analysis (jn_settle_run) returned as plain dictionaries, on a road too (a copy
+ * of the model's mech driven over it). Each call works in its own context on the model
+ * object's mech, which it only reads. */
 #include "_jounce.h"
 
 #include <math.h>
@@ -284,29 +285,47 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
   static char *kwlist[] = {"model",       "nnm",         "order",  "master",     "amp",
                            "tol",         "branch",      "refine", "t0",         "t_end",
                            "dt_out",      "rtol",        "atol",   "integrator", "max_steps",
-                           "zeno_events", "zeno_window", NULL};
-  PyObject *model_o;
+                           "zeno_events", "zeno_window", "road",   "speed",      NULL};
+  PyObject *model_o, *road_o = NULL;
   const char *integ;
+  double speed = NAN;
   jn_settle_opts o;
   jn_settle_opts_default(&o);
-  if (!PyArg_ParseTupleAndKeywords(
-          args, kw, "Oiiiddiidddddsdid", kwlist, &model_o, &o.nnm, &o.order, &o.master, &o.amp,
-          &o.tol, &o.branch, &o.refine, &o.sim.t0, &o.sim.t_end, &o.sim.dt_out, &o.sim.rtol,
-          &o.sim.atol, &integ, &o.sim.max_steps, &o.sim.zeno_events, &o.sim.zeno_window))
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "Oiiiddiidddddsdid|Od", kwlist, &model_o, &o.nnm,
+                                   &o.order, &o.master, &o.amp, &o.tol, &o.branch, &o.refine,
+                                   &o.sim.t0, &o.sim.t_end, &o.sim.dt_out, &o.sim.rtol, &o.sim.atol,
+                                   &integ, &o.sim.max_steps, &o.sim.zeno_events, &o.sim.zeno_window,
+                                   &road_o, &speed))
     return NULL;
   jn_py_model *pm = jn_py_model_check(model_o);
   if (!pm) return NULL;
   if (jn_integrator_from_name(integ, &o.sim.integrator) != JN_OK)
     return PyErr_Format(jn_py_input_error, "integrator %s: unknown", integ);
+  int on_road = road_o && road_o != Py_None; /* a tuple, () for the model file's [road] */
+  jn_py_inputs in;
+  if (jn_py_inputs_get(on_road ? road_o : NULL, speed, NULL, &in) < 0) return NULL;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_settle *s = NULL;
+  jn_mech *mech = NULL;
+  jn_road *road = NULL;
+  double *stops = NULL;
   PyObject *r = NULL;
-  if (!ctx) return PyErr_NoMemory();
   int status, nres = 0;
   jn_settle_residual *res = NULL;
-  const jn_mech *m = jn_model_mech(pm->model);
+  if (!ctx) {
+    jn_py_inputs_free(&in);
+    return PyErr_NoMemory();
+  }
   Py_BEGIN_ALLOW_THREADS;
-  status = jn_settle_run(ctx, m, &o, NULL, NULL, NULL, &s);
+  /* on a road (road=, or the model file's [road]) a copy of the model drives over it, with
+   * its stop times over the run, as `jounce sweep --job settle --road` */
+  status = on_road ? jn_py_drive(ctx, pm->model, &in, o.sim.t0, o.sim.t_end, &mech, &road, &stops,
+                                 &o.sim.n_stop_times)
+                   : JN_OK;
+  o.sim.stop_times = stops;
+  if (status == JN_OK)
+    status =
+        jn_settle_run(ctx, on_road ? mech : jn_model_mech(pm->model), &o, NULL, NULL, NULL, &s);
   if (status == JN_OK) {
     int cap = jn_nnm_table_n_visited(jn_settle_table(s));
     res = calloc((size_t)cap + 1, sizeof *res);
@@ -345,6 +364,10 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
 cleanup:
   free(res);
   jn_settle_free(s);
+  jn_mech_free(mech);
+  jn_road_free(road);
+  jn_dealloc(ctx, stops);
   jn_ctx_free(ctx);
+  jn_py_inputs_free(&in);
   return r;
 }

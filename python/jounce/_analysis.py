@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from . import _check, _jounce
-from ._run import _model, sim_options
+from ._run import _model, drive_options, sim_options
 
 InputError = _jounce.InputError
 
@@ -199,12 +199,37 @@ class Settle:
 
 
 def settle(model, nnm=1, amp=0.05, order=7, master=None, tol=1e-3, branch=None, t_end=None,
-           dt_out=1e-3, rtol=None, atol=None, integrator="auto", t0=0.0, refine=True):
+           dt_out=1e-3, rtol=None, atol=None, integrator="auto", t0=0.0, refine=True, road=None,
+           speed=None):
     """Starts `model` on NNM `nnm` at master amplitude `amp` (u = amp, v = 0; SI or a string
     with mm/cm/deg), runs it with every switch located and measures how far each switch throws
     the motion off the new branch's NNM and how long it takes to settle (tol on delta).
-    t_end None: five periods of the NNM; branch None: the lowest self-consistent branch."""
+    t_end None: five periods of the NNM; branch None: the lowest self-consistent branch.
+    road, speed: the run drives over this road, as simulate's road= and speed= and as `jounce
+    sweep --job settle --road` (None: no road; the model file's [road] is not used, as
+    `jounce settle` does not use it)."""
     model = _model(model)
+    if road is None:
+        if speed is not None:
+            raise InputError(f"speed={_check._show(speed)}: only with road")
+        drive = None
+    else:
+        drive = drive_options(road, speed)
+    kw, tol = settle_args(model, nnm, amp, order, master, tol, branch, t_end, dt_out, rtol,
+                          atol, integrator, t0, refine)
+    return run_settle(model, kw, tol, drive)
+
+
+def run_settle(model, kw, tol, drive):
+    """The analysis of settle_args' keywords, on drive's road (None: no road; drive_options'
+    () road: the model file's [road])."""
+    road = {} if drive is None else {"road": drive[0], "speed": drive[1]}
+    return Settle(model, _jounce.settle(model._c, **kw, **road), tol)
+
+
+def settle_args(model, nnm, amp, order, master, tol, branch, t_end, dt_out, rtol, atol,
+                integrator, t0, refine):
+    """settle()'s arguments checked, as the keywords of _jounce.settle, and tol."""
     number = _check.integer("nnm", nnm, 1, 2 * len(model.coords))
     m_index = _coord(model, master, "master")
     if isinstance(amp, str):
@@ -223,10 +248,10 @@ def settle(model, nnm=1, amp=0.05, order=7, master=None, tol=1e-3, branch=None, 
     b = -1 if branch is None else _check.integer("branch", branch, 0, 2**30 - 1)
     t0v = _check.number("t0", t0, -1e12, 1e12)
     o = sim_options(t0v + 1.0 if t_end is None else t_end, t0v, dt_out, integrator, rtol, atol)
-    d = _jounce.settle(model._c, nnm=number, order=order, master=m_index,
-                       amp=a, tol=tol, branch=b, refine=1 if refine else 0, t0=o["t0"],
-                       t_end=o["t0"] if t_end is None else o["t_end"], dt_out=o["dt_out"],
-                       rtol=o["rtol"], atol=o["atol"], integrator=o["integrator"],
-                       max_steps=o["max_steps"], zeno_events=o["zeno_events"],
-                       zeno_window=o["zeno_window"])
-    return Settle(model, d, tol)
+    kw = dict(nnm=number, order=order, master=m_index, amp=a, tol=tol, branch=b,
+              refine=1 if refine else 0, t0=o["t0"],
+              t_end=o["t0"] if t_end is None else o["t_end"], dt_out=o["dt_out"],
+              rtol=o["rtol"], atol=o["atol"], integrator=o["integrator"],
+              max_steps=o["max_steps"], zeno_events=o["zeno_events"],
+              zeno_window=o["zeno_window"])
+    return kw, tol

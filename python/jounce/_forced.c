@@ -3,7 +3,9 @@
  * model file's [road]) with jn_ride_run and returns the figures `jounce ride --json` prints and
  * the sampled body acceleration; frc continues periodic orbits in the forcing frequency or
  * amplitude with jn_frc_create (or takes the linearised twin's exact response on a grid with
- * jn_frc_linear) and returns the curve as arrays. The arguments arrive checked by the Python
+ * jn_frc_linear; or, for method rom, the forced ROM's curve of jn_frc_rom_create beside the
+ * shooting curve and its error against it, jn_fig_curve_compare) and returns the curves as
+ * arrays. The arguments arrive checked by the Python
  * layer (_forced.py) and are checked again here where C could crash; the library runs with the
  * GIL released. */
 #include "_jounce.h"
@@ -13,7 +15,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "jounce/figures.h"
 #include "jounce/frc.h"
+#include "jounce/nnm.h"
 #include "jounce/ride.h"
 
 /* A new 1-D double array of n values copied from v (NULL with the exception set). */
@@ -269,23 +273,52 @@ static PyObject *cols_dict(curve_cols *c, PyObject *bifs, const char *stop) {
   return d;
 }
 
+/* A continued curve and its columns. */
+static int curve_cols_of(jn_ctx *ctx, const jn_frc_opts *o, const jn_mech *m, const jn_forcing *f,
+                         jn_frc **curve, curve_cols *c) {
+  int status = jn_frc_create(ctx, m, f, o, curve);
+  if (status == JN_OK && cols_alloc(c, jn_frc_n_points(*curve), jn_frc_dim(*curve)))
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  if (status == JN_OK) cols_of_curve(c, *curve);
+  return status;
+}
+
+static PyObject *opt_number(int present, double v) {
+  return present ? PyFloat_FromDouble(v) : Py_NewRef(Py_None);
+}
+
+/* The ROM's error against shooting as the "rom" object of `jounce frc --method rom --json`
+ * (None where the JSON leaves a key out: no point compared). */
+static PyObject *error_dict(const jn_fig_curve_error *e, const char *stop, int nnm, int order) {
+  return Py_BuildValue("{s:s,s:i,s:i,s:i,s:N,s:N,s:N,s:N}", "stop", stop, "nnm", nnm, "order",
+                       order, "points_compared", e->compared, "worst_relative_error",
+                       opt_number(e->compared, e->worst), "worst_at",
+                       opt_number(e->compared, e->at), "worst_relative_error_resonance",
+                       opt_number(e->compared_near, e->near), "worst_resonance_at",
+                       opt_number(e->compared_near, e->at_near));
+}
+
 PyObject *jn_py_frc(PyObject *self, PyObject *args, PyObject *kw) {
   (void)self;
-  static char *kwlist[] = {"model",  "force",  "amplitude", "speed",  "by_freq",    "x0",
-                           "x1",     "fixed",  "linear",    "period", "coord",      "rms",
-                           "points", "ds_max", "rtol",      "atol",   "integrator", NULL};
+  static char *kwlist[] = {"model", "force",  "amplitude",  "speed", "by_freq", "x0",     "x1",
+                           "fixed", "linear", "period",     "coord", "rms",     "points", "ds_max",
+                           "rtol",  "atol",   "integrator", "rom",   "nnm",     "order",  NULL};
   PyObject *model_o, *force_o, *r = NULL;
   const char *integ;
   jn_forcing f = {JN_FORCING_ROAD, 0.0, 1.0, 0, 0.0};
   double x0, x1, fixed, ds_max, rtol, atol;
-  int by_freq, linear, period, coord, rms, points;
-  if (!PyArg_ParseTupleAndKeywords(args, kw, "OOddpdddpiipidddz", kwlist, &model_o, &force_o,
+  int by_freq, linear, period, coord, rms, points, rom = 0;
+  jn_frc_rom_opts ro;
+  jn_frc_rom_opts_default(&ro);
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "OOddpdddpiipidddz|pii", kwlist, &model_o, &force_o,
                                    &f.amplitude, &f.speed, &by_freq, &x0, &x1, &fixed, &linear,
-                                   &period, &coord, &rms, &points, &ds_max, &rtol, &atol, &integ))
+                                   &period, &coord, &rms, &points, &ds_max, &rtol, &atol, &integ,
+                                   &rom, &ro.nnm, &ro.order))
     return NULL;
   jn_py_model *pm = jn_py_model_check(model_o);
   if (!pm) return NULL;
-  if (coord < 0 || coord >= pm->n_states || period < 1 || points < 0 ||
+  if (coord < 0 || coord >= pm->n_states || period < 1 || points < 0 || ro.nnm < 1 ||
+      ro.order < 1 || ro.order > JN_NNM_MAX_ORDER || (rom && linear) ||
       !(isfinite(x0) && isfinite(x1) && isfinite(fixed) && isfinite(f.amplitude)))
     return PyErr_Format(jn_py_input_error, "frc: arguments out of range");
   jn_frc_opts o;
@@ -301,8 +334,9 @@ PyObject *jn_py_frc(PyObject *self, PyObject *args, PyObject *kw) {
     return PyErr_Format(jn_py_input_error, "force: not a string without NUL characters");
   }
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_frc *curve = NULL;
-  curve_cols c = {0};
+  jn_frc *curve = NULL, *rcurve = NULL;
+  curve_cols c = {0}, rc = {0};
+  jn_fig_curve_error err;
   int status = JN_OK;
   if (!ctx) return PyErr_NoMemory();
   const jn_mech *m = jn_model_mech(pm->model);
@@ -332,10 +366,17 @@ PyObject *jn_py_frc(PyObject *self, PyObject *args, PyObject *kw) {
                  ? jn_fail(ctx, JN_ERR_NOMEM, "out of memory")
                  : cols_linear(ctx, &c, m, &f, by_freq, x0, x1, coord, rms);
   } else {
-    status = jn_frc_create(ctx, m, &f, &o, &curve);
-    if (status == JN_OK && cols_alloc(&c, jn_frc_n_points(curve), jn_frc_dim(curve)))
-      status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-    if (status == JN_OK) cols_of_curve(&c, curve);
+    /* the ROM first, as the command line: a model it refuses is refused before the long
+     * shooting run */
+    if (rom) status = jn_frc_rom_create(ctx, m, &f, &o, &ro, &rcurve);
+    if (status == JN_OK) status = curve_cols_of(ctx, &o, m, &f, &curve, &c);
+    if (status == JN_OK && rom) {
+      if (cols_alloc(&rc, jn_frc_n_points(rcurve), jn_frc_dim(rcurve)))
+        status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+      else
+        cols_of_curve(&rc, rcurve);
+      jn_fig_curve_compare(curve, rcurve, o.param, &err);
+    }
   }
   Py_END_ALLOW_THREADS;
   if (status != JN_OK) {
@@ -344,9 +385,20 @@ PyObject *jn_py_frc(PyObject *self, PyObject *args, PyObject *kw) {
   }
   PyObject *bifs = list_of(curve ? jn_frc_n_bifurcations(curve) : 0, bif_item, curve);
   if (bifs) r = cols_dict(&c, bifs, curve ? jn_frc_stop(curve) : "");
+  if (r && rom) { /* the ROM's curve and its error against shooting beside the shooting curve */
+    PyObject *rb = list_of(jn_frc_n_bifurcations(rcurve), bif_item, rcurve);
+    PyObject *rd = rb ? cols_dict(&rc, rb, jn_frc_stop(rcurve)) : NULL;
+    PyObject *e = rd ? error_dict(&err, jn_frc_stop(rcurve), ro.nnm, ro.order) : NULL;
+    if (!e || PyDict_SetItemString(r, "rom", rd) < 0 || PyDict_SetItemString(r, "rom_error", e))
+      Py_CLEAR(r);
+    Py_XDECREF(rd);
+    Py_XDECREF(e);
+  }
 cleanup:
   cols_free(&c);
+  cols_free(&rc);
   jn_frc_free(curve);
+  jn_frc_free(rcurve);
   jn_ctx_free(ctx);
   return r;
 }

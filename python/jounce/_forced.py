@@ -71,16 +71,23 @@ class Frc:
     forcing_amplitude, amplitude (the measure of the state `coordinate`), stable (bool),
     floquet_max (NaN for the linear method), and per point and state peak_to_peak, y0 (the
     orbit at t = 0) and multipliers (complex, by decreasing modulus; NaN for the linear
-    method), arrays of shape (points,) and (points, states); bifurcations (kind, frequency_hz,
-    forcing_amplitude, amplitude, after_point per bifurcation); stop (why the curve ended
-    early, "" when it reached the end); method, forcing, parameter, measure, period, states."""
+    method, and beyond the first two for the ROM), arrays of shape (points,) and (points,
+    states); bifurcations (kind, frequency_hz, forcing_amplitude, amplitude, after_point per
+    bifurcation); stop (why the curve ended early, "" when it reached the end); method,
+    forcing, parameter, measure, period, states. With method "rom" the arrays are the forced
+    ROM's curve (its points are the full state lifted from the manifolds), `shooting` is the
+    full model's shooting curve (a Frc, method "shooting") and `rom_error` the ROM's error
+    against it (the JSON's "rom" object: stop, nnm, order, points_compared,
+    worst_relative_error, worst_at, worst_relative_error_resonance, worst_resonance_at; None
+    where no point was compared); otherwise both are None."""
 
-    def __init__(self, meta, d):
+    def __init__(self, meta, d, shooting=None, rom_error=None):
         for k, v in meta.items():
             setattr(self, k, v)
         for k in ("frequency_hz", "forcing_amplitude", "amplitude", "stable", "floquet_max",
                   "peak_to_peak", "y0", "multipliers", "bifurcations", "stop"):
             setattr(self, k, d[k])
+        self.shooting, self.rom_error = shooting, rom_error
 
     def __len__(self):
         return len(self.frequency_hz)
@@ -121,7 +128,7 @@ def _road_amplitude(spec):
 
 def frc(model, road=None, force=None, freq=None, amp=None, speed=None, period=1, coord=None,
         measure="ptp", method="shooting", points=None, ds_max=None, integrator="auto",
-        rtol=None, atol=None):
+        rtol=None, atol=None, nnm=None, order=None):
     """The forced response of `model` (as `jounce frc`): a Frc.
 
     road: "sine:amplitude=A" (A in m, or "5mm"), r = A sin(2 pi f t) under every road element;
@@ -130,9 +137,12 @@ def frc(model, road=None, force=None, freq=None, amp=None, speed=None, period=1,
     amp=(a0, a1) continues the amplitude at frequency f. speed (with road): each wheel sees
     the sine offset / speed later (None: in phase). period: orbits of period k / f. coord: the
     state measured (default the first coordinate); measure "ptp" or "rms". method "shooting"
-    (default) or "linear" (the linearised twin's exact response on `points` frequencies,
-    default 400); points is the shooting curve's most points (default 3000), ds_max its
-    largest step. integrator "auto" (DOP853 here) or a name of jounce.integrators()."""
+    (default), "linear" (the linearised twin's exact response on `points` frequencies,
+    default 400) or "rom" (the forced single-mode ROM on the branch manifolds of NNM `nnm`,
+    default 1, to series order `order`, default 7, with the shooting curve and the ROM's
+    error against it: Frc.shooting, Frc.rom_error); points is the shooting curve's most
+    points (default 3000), ds_max its largest step. integrator "auto" (DOP853 here) or a name
+    of jounce.integrators()."""
     model = _model(model)
     if (road is None) == (force is None):
         raise InputError("give one of road=\"sine:amplitude=A\" and force=SPEC")
@@ -144,9 +154,10 @@ def frc(model, road=None, force=None, freq=None, amp=None, speed=None, period=1,
         raise InputError(f"measure={_check._show(measure)}: allowed ptp, rms")
     if not isinstance(method, str) or method not in ("shooting", "linear", "rom"):
         raise InputError(f"method={_check._show(method)}: allowed shooting, linear, rom")
-    if method == "rom":
-        raise InputError("method='rom': not yet in the Python binding (the command line has it: "
-                         "jounce frc --method rom); use shooting or linear")
+    if (nnm is not None or order is not None) and method != "rom":
+        raise InputError("nnm and order need method='rom'")
+    rom_nnm = 1 if nnm is None else _check.integer("nnm", nnm, 1, 1000)
+    rom_order = 7 if order is None else _check.integer("order", order, 1, 40)
     period = _check.integer("period", period, 1, 1000)
     n_points = 0 if points is None else _check.integer("points", points, 2, 1000000)
     ds = 0.0 if ds_max is None else _check.number("ds_max", ds_max, 1e-6, 10)
@@ -183,9 +194,13 @@ def frc(model, road=None, force=None, freq=None, amp=None, speed=None, period=1,
                     x0=f0 if by_freq else a0, x1=f1 if by_freq else a1, fixed=f0,
                     linear=method == "linear", period=period, coord=ci, rms=measure == "rms",
                     points=n_points, ds_max=ds, rtol=o["rtol"], atol=o["atol"],
-                    integrator=None if o["integrator"] == "auto" else o["integrator"])
+                    integrator=None if o["integrator"] == "auto" else o["integrator"],
+                    rom=method == "rom", nnm=rom_nnm, order=rom_order)
     meta = {"model": model, "method": method, "forcing": "road" if road is not None else "force",
             "parameter": "frequency" if by_freq else "amplitude",
             "coordinate": model.states[ci], "measure": measure, "period": period,
             "states": model.states}
-    return Frc(meta, d)
+    if method != "rom":
+        return Frc(meta, d)
+    shooting = Frc({**meta, "method": "shooting"}, d)
+    return Frc(meta, d["rom"], shooting, d["rom_error"])

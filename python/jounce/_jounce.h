@@ -74,7 +74,7 @@ void jn_py_inputs_free(jn_py_inputs *in);
 int jn_py_drive(jn_ctx *ctx, const jn_model *model, const jn_py_inputs *in, double t0, double t1,
                 jn_mech **mech, jn_road **road, double **stops, long *n_stops);
 
-/* Defined in _sim.c, _analysis.c and _forced.c, registered by the module. */
+/* Defined in _sim.c, _analysis.c, _forced.c and _figures.c, registered by the module. */
 PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_runner_create(PyObject *self, PyObject *args, PyObject *kw);
 extern PyTypeObject jn_py_runner_type;
@@ -82,6 +82,7 @@ PyObject *jn_py_modes(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_ride(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_frc(PyObject *self, PyObject *args, PyObject *kw);
+PyObject *jn_py_figures(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *jn_py_nnm_create(PyObject *self, PyObject *args, PyObject *kw);
 extern PyTypeObject jn_py_nnm_type;
 

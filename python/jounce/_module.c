@@ -425,6 +425,8 @@ static PyMethodDef module_methods[] = {
      "ride comfort and road holding on a road"},
     {"frc", (PyCFunction)(void (*)(void))jn_py_frc, METH_VARARGS | METH_KEYWORDS,
      "a frequency-response curve"},
+    {"figures", (PyCFunction)(void (*)(void))jn_py_figures, METH_VARARGS | METH_KEYWORDS,
+     "one case of the sweep jobs transmissibility, skeleton and nnm"},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT,

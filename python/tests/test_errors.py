@@ -155,9 +155,8 @@ def test_error_classes():
     assert issubclass(jounce.InputError, TypeError)
     assert issubclass(jounce.SolverError, jounce.Error)
     assert issubclass(jounce.SolverError, RuntimeError)
-    with pytest.raises(jounce.InputError, match="not there yet"):
-        jounce.sweep(jounce.Model.preset("quarter-car-pwl"), {"amp": [0.01]}, job="settle",
-                     road="step:height=1cm,at=1", speed=3)
+    with pytest.raises(jounce.InputError, match="only with road"):
+        jounce.settle(jounce.Model.preset("quarter-car-pwl"), speed=3)
     with pytest.raises(jounce.InputError, match="t_end is required"):
         jounce.simulate(jounce.Model.preset("quarter-car-pwl"))
     with pytest.raises(jounce.InputError, match="names no state"):

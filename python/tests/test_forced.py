@@ -6,12 +6,18 @@ arguments raise InputError with the CLI's message; the GIL is released during bo
 import csv
 import json
 import math
+import os
+import sys
 
 import numpy as np
 import pytest
 
 import jounce
 from test_cli_match import js, jsd
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "tests", "peer"))
+import frc_rom  # noqa: E402
+import sweep_modes  # noqa: E402
 
 ISO = "iso8608:class=C,length=200,seed=3"
 BUMP = "half-sine:height=70mm,length=0.5,at=1"
@@ -146,6 +152,56 @@ def test_frc_linear_model_closed_forms():
     assert lin.frequency_hz[0] == 0.5 and lin.frequency_hz[-1] == 12
 
 
+def test_frc_rom_closed_form():
+    """Not from the CLI: the forced ROM on NNM 1 of tests/peer/frc_rom.py's cubic quarter car
+    at a road amplitude of 0.1 mm is the body mode's share of the linear response (its closed
+    form from NumPy's eigenvectors, frc_rom.ptp) to 1e-4 at every point for the body and the
+    wheel; it is not the full linear response (more than 10% off somewhere: the comparison can
+    fail); and its error against the shooting curve is what the curves say."""
+    c = jounce.frc(jounce.Model.from_ini(frc_rom.MODEL), road="sine:amplitude=0.1mm",
+                   freq=(0.5, 4), method="rom")
+    assert c.method == "rom" and c.shooting.method == "shooting" and len(c) > 20
+    single = full = 0.0
+    for f, ptp in zip(c.frequency_hz, c.peak_to_peak):
+        s, u = frc_rom.ptp(f, 1e-4, frc_rom.PAIR), frc_rom.ptp(f, 1e-4, range(4))
+        single = max(single, *abs(ptp[:2] / s[:2] - 1))
+        full = max(full, *abs(ptp[:2] / u[:2] - 1))
+    assert single < 1e-4 and full > 0.1, (single, full)
+    e = c.rom_error  # the worst of |rom / shooting - 1| over the ROM's points, recomputed
+    sx, sa = c.shooting.frequency_hz, c.shooting.amplitude
+    order = np.argsort(sx)
+    rel = abs(c.amplitude / np.interp(c.frequency_hz, sx[order], sa[order]) - 1)
+    assert e["points_compared"] == len(c) and e["worst_relative_error"] == pytest.approx(
+        rel.max(), rel=1e-9) and e["worst_at"] == c.frequency_hz[rel.argmax()]
+    assert e["nnm"] == 1 and e["order"] == 7 and e["stop"] == c.stop == ""
+    assert np.isnan(c.multipliers[:, 2:]).all() and (abs(c.multipliers[:, :2]) < 1).all()
+
+
+def test_frc_rom_as_the_cli(tmp_path, cli):
+    """method='rom' gives the numbers of `jounce frc --method rom --json` and --out: the
+    shooting points then the ROM's (the method field), and the "rom" error object."""
+    args = ["--model", "quarter-car-pwl", "--road", "sine:amplitude=1mm", "--freq", "0.8:2.5",
+            "--method", "rom", "--nnm", 1, "--order", 5, "--points", 80]
+    cj, rows = frc_cli(cli, tmp_path, *args)
+    c = jounce.frc(jounce.Model.preset("quarter-car-pwl"), road="sine:amplitude=1mm",
+                   freq=(0.8, 2.5), method="rom", nnm=1, order=5, points=80)
+    assert cj["method"] == c.method == "rom" and cj["stop"] == c.shooting.stop
+    curves = [c.shooting] * len(c.shooting) + [c] * len(c)
+    index = list(range(len(c.shooting))) + list(range(len(c)))
+    assert len(cj["points"]) == len(rows) == len(curves) and len(c) > 10
+    for p, row, k, i in zip(cj["points"], rows, curves, index):
+        assert p["method"] == row["method"] == k.method
+        assert p["frequency_hz"] == js(k.frequency_hz[i]) and p["amplitude"] == js(k.amplitude[i])
+        assert p["stable"] == bool(k.stable[i]) and p["floquet_max"] == js(k.floquet_max[i])
+        for j, name in enumerate(c.states):
+            assert row[f"ptp_{name}"] == "%.17g" % k.peak_to_peak[i, j]
+            assert row[f"y0_{name}"] == "%.17g" % k.y0[i, j]
+    assert cj["rom"] == {k: js(v) for k, v in c.rom_error.items() if v is not None}
+    assert cj["bifurcations"] == [{"method": "shooting", **jsd(b)} for b in
+                                  c.shooting.bifurcations] + [{"method": "rom", **jsd(b)}
+                                                              for b in c.bifurcations]
+
+
 def cli_error(cli, *args):
     p = cli(*args, check=False)
     lines = p.stderr.strip().splitlines()
@@ -182,7 +238,7 @@ def test_ride_errors_as_the_cli(cli):
             jounce.ride(q, road=BUMP, speed=3, t_end=1, at=bad)
 
 
-def test_frc_errors_as_the_cli(cli):
+def test_frc_errors_as_the_cli(cli, tmp_path):
     q = jounce.Model.preset("quarter-car-pwl")
     road = ["--road", "sine:amplitude=5mm"]
     kroad = {"road": "sine:amplitude=5mm"}
@@ -224,9 +280,21 @@ def test_frc_errors_as_the_cli(cli):
         assert code == 2 and reason(str(e.value)) == reason(msg).replace(
             "--", "").replace("F0:F1", "(f0, f1)").replace("amp A0:A1", "amp=(a0, a1)").replace(
             "road sine:amplitude=A and force SPEC", 'road="sine:amplitude=A" and force=SPEC'), kw
-    # the CLI has --method rom; the binding does not yet, and says so
-    with pytest.raises(jounce.InputError, match="method='rom': not yet in the Python binding"):
-        jounce.frc(q, **kroad, freq=(1, 2), method="rom")
+    # the ROM's options without the ROM, and a model the ROM refuses (a soft stop)
+    code, msg = cli_error(cli, "frc", "--model", "quarter-car-pwl", *road, "--freq", "1:2",
+                          "--nnm", 2)
+    with pytest.raises(jounce.InputError) as e:
+        jounce.frc(q, **kroad, freq=(1, 2), nnm=2)
+    assert code == 2 and reason(msg) == "--nnm and --order need --method rom"
+    assert str(e.value) == "nnm and order need method='rom'"
+    stops = sweep_modes.CHAIN % (1.0, 1.0) + "gap_rebound = 0.01\nstop_k1 = 500\n"
+    (tmp_path / "stops.ini").write_text(stops)
+    code, msg = cli_error(cli, "frc", "--model", tmp_path / "stops.ini", "--force",
+                          "mass=a,amplitude=1", "--freq", "0.5:1", "--method", "rom")
+    with pytest.raises(jounce.InputError) as e:
+        jounce.frc(jounce.Model.from_ini(stops), force="mass=a,amplitude=1", freq=(0.5, 1),
+                   method="rom")
+    assert code == 2 and str(e.value) == msg
 
 
 def test_gil_released_during_ride_and_frc(ticks_during):
