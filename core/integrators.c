@@ -64,10 +64,7 @@ int jn_sim_state_bits(jn_sim *s, double t, const double *y, jn_bits *bits) {
 }
 
 int jn_sim_directions(jn_sim *s, int *dir) {
-  const jn_system_desc *d = &s->sys->d;
-  if (!s->wide) return jn_switching_directions(s->ctx, s->sys, s->branch, dir);
-  jn_switching_sign_dirs(d->n_guards, s->bits, dir);
-  return JN_OK;
+  return jn_switching_directions(s->ctx, s->sys, s->bits, dir);
 }
 
 int jn_sim_band_update(jn_sim *s, double t) {
@@ -77,7 +74,7 @@ int jn_sim_band_update(jn_sim *s, double t) {
   if (d->n_guards == 0) return JN_OK;
   if ((status = jn_sim_directions(s, s->dirs)) != JN_OK) return status;
   /* the raw guard values decide the side only for guards that count either way */
-  if (d->guards(t, N_VGetArrayPointer(s->y), s->g, s->wide ? -1 : s->branch, d->user_data) != 0)
+  if (jn_switching_guards(s->sys, t, N_VGetArrayPointer(s->y), s->bits, s->g) != 0)
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);
   jn_switching_band_shift(d->n_guards, s->tau, s->dirs, s->g, s->shift);
   return JN_OK;
@@ -172,7 +169,7 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud) {
 
 int jn_sim_guards(jn_sim *s, double t, const double *y, double *g) {
   const jn_system_desc *d = &s->sys->d;
-  if (d->guards(t, y, g, s->wide ? -1 : s->branch, d->user_data) != 0) return JN_ERR_CALLBACK;
+  if (jn_switching_guards(s->sys, t, y, s->bits, g) != 0) return JN_ERR_CALLBACK;
   for (int j = 0; j < d->n_guards; j++)
     g[j] += s->shift[j];
   return JN_OK;

@@ -89,6 +89,7 @@ void jn_sim_free(jn_sim *s) {
   jn_dealloc(ctx, s->fired_dir);
   jn_dealloc(ctx, s->bits);
   jn_dealloc(ctx, s->nbits);
+  jn_dealloc(ctx, s->tbits);
   jn_dealloc(ctx, s->tau);
   jn_dealloc(ctx, s->shift);
   jn_dealloc(ctx, s->gband);
@@ -199,14 +200,15 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   s->fired_dir = jn_calloc(ctx, ng, sizeof *s->fired_dir);
   s->bits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->bits);
   s->nbits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->nbits);
+  s->tbits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->tbits);
   s->tau = jn_calloc(ctx, ng, sizeof *s->tau);
   s->shift = jn_calloc(ctx, ng, sizeof *s->shift);
   s->gband = jn_calloc(ctx, 2 * ng, sizeof *s->gband);
   s->xg = jn_calloc(ctx, 7 * ng, sizeof *s->xg);
   s->xy0 = jn_calloc(ctx, 2 * (size_t)d->n, sizeof *s->xy0);
   if (!s->colptr || !s->rowind || !s->jac_values || !s->g || !s->roots || !s->dirs ||
-      !s->fired_guard || !s->fired_dir || !s->bits || !s->nbits || !s->tau || !s->shift ||
-      !s->gband || !s->xg || !s->xy0) {
+      !s->fired_guard || !s->fired_dir || !s->bits || !s->nbits || !s->tbits || !s->tau ||
+      !s->shift || !s->gband || !s->xg || !s->xy0) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
@@ -249,13 +251,14 @@ static int emit(jn_sim *s, double t, const double *y, int kind) {
   return JN_OK;
 }
 
-/* Reports a switch from s->branch to `next` (already in the state y) and watches for
- * chattering; the caller restarts the integrator when it locates events. */
-static int record_event(jn_sim *s, double t, const double *y, int next, int n_fired) {
+/* Reports a switch from the current branch to `next` (bits, already in the state y) and
+ * watches for chattering; the caller restarts the integrator when it locates events. */
+static int record_event(jn_sim *s, double t, const double *y, const jn_bits *next, int n_fired) {
   const jn_system_desc *d = &s->sys->d;
-  jn_event ev = {t, s->branch, next, n_fired, s->fired_guard, s->fired_dir, y};
-  s->branch = next;
-  if (!s->wide) s->bits[0] = (jn_bits)(unsigned)next;
+  int to = s->wide ? -1 : (int)next[0];
+  jn_event ev = {t, s->branch, to, n_fired, s->fired_guard, s->fired_dir, y};
+  s->branch = to;
+  if (next != s->bits) memcpy(s->bits, next, (size_t)s->nwords * sizeof *s->bits);
   s->stats.events++;
   if (s->ev_fn && s->ev_fn(&ev, s->ev_ud) != 0)
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the event observer stopped the run at t = %.9g", t);
@@ -313,18 +316,11 @@ static int merge_simultaneous(jn_sim *s, double *t) {
 /* A located crossing (s->roots, from merge_simultaneous): the switch and the restart. */
 static int handle_root(jn_sim *s, double t) {
   double *y = N_VGetArrayPointer(s->y);
-  int next, n_fired, status;
-  if (s->wide) {
-    next = -1;
-    jn_switching_sign_flip(s->sys->d.n_guards, s->roots, s->bits, s->fired_guard, s->fired_dir,
-                           &n_fired);
-    if (n_fired == 0) return JN_OK;
-  } else {
-    status = jn_switching_apply(s->ctx, s->sys, t, y, s->branch, s->roots, &next, s->fired_guard,
-                                s->fired_dir, &n_fired);
-    if (status != JN_OK || next == s->branch) return status;
-  }
-  if ((status = record_event(s, t, y, next, n_fired)) != JN_OK) return status;
+  int changed, n_fired;
+  int status = jn_switching_apply(s->ctx, s->sys, t, y, s->bits, s->roots, s->tbits, &changed,
+                                  s->fired_guard, s->fired_dir, &n_fired);
+  if (status != JN_OK || !changed) return status;
+  if ((status = record_event(s, t, y, s->tbits, n_fired)) != JN_OK) return status;
   /* a one-step method has no history to continue: there it is the same as keeping the step */
   if (s->opts.restart == JN_RESTART_CONTINUE && s->fam != FAM_ERK && !s->x_root)
     return jn_integ_continue(s, t);
@@ -348,8 +344,7 @@ static int naive_switch(jn_sim *s, double t) {
         s->fired_dir[n_fired++] = JN_BITS_GET(s->nbits, j) ? JN_DIR_RISING : JN_DIR_FALLING;
       }
     if (n_fired == 0) return JN_OK;
-    memcpy(s->bits, s->nbits, (size_t)s->nwords * sizeof *s->bits);
-    int status = record_event(s, t, y, -1, n_fired);
+    int status = record_event(s, t, y, s->nbits, n_fired);
     return status == JN_OK ? jn_sim_band_update(s, t) : status;
   }
   if (jn_sim_state_branch(s, t, y, &next) != JN_OK)
@@ -360,7 +355,8 @@ static int naive_switch(jn_sim *s, double t) {
       s->fired_guard[n_fired] = j;
       s->fired_dir[n_fired++] = ((next >> j) & 1) ? JN_DIR_RISING : JN_DIR_FALLING;
     }
-  int status = record_event(s, t, y, next, n_fired);
+  jn_bits w = (jn_bits)(unsigned)next;
+  int status = record_event(s, t, y, &w, n_fired);
   return status == JN_OK ? jn_sim_band_update(s, t) : status;
 }
 
@@ -376,7 +372,7 @@ static int stop_switch(jn_sim *s, double t) {
   double *y = N_VGetArrayPointer(s->y);
   int b, next = s->branch, n_fired = 0;
   if (d->n_guards == 0 || s->wide || s->naive || !d->initial_branch || d->transition) return JN_OK;
-  if (d->guards(t, y, s->g, s->branch, d->user_data) != 0 ||
+  if (jn_switching_guards(s->sys, t, y, s->bits, s->g) != 0 ||
       d->initial_branch(t, y, &b, d->user_data) != 0)
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);
   for (int j = 0; j < d->n_guards; j++) {
@@ -386,7 +382,8 @@ static int stop_switch(jn_sim *s, double t) {
     s->fired_dir[n_fired++] = ((b >> j) & 1) ? JN_DIR_RISING : JN_DIR_FALLING;
   }
   if (n_fired == 0) return JN_OK;
-  int status = record_event(s, t, y, next, n_fired);
+  jn_bits w = (jn_bits)(unsigned)next;
+  int status = record_event(s, t, y, &w, n_fired);
   return status == JN_OK ? jn_sim_band_update(s, t) : status;
 }
 
@@ -432,8 +429,8 @@ int jn_sim_run(jn_sim *s, const double *y0, double *y_final, int *branch_final) 
   s->t_accepted = o->t0;
   s->t_seg = next_stop(s, o->t0);
   if ((status = start_branch(s, y0)) != JN_OK ||
-      (status = jn_switching_band(s->ctx, s->sys, o->t0, y, s->wide ? -1 : s->branch, o->atol,
-                                  s->tau, s->gband)) != JN_OK ||
+      (status = jn_switching_band(s->ctx, s->sys, o->t0, y, s->bits, o->atol, s->tau, s->gband)) !=
+          JN_OK ||
       (status = jn_diag_start(s, o->t0, y0)) != JN_OK)
     goto cleanup;
   if (!s->initialised && (status = jn_integ_init(s, o->t0)) != JN_OK) goto cleanup;

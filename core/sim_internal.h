@@ -67,6 +67,7 @@ struct jn_sim {
   int wide;              /* the system's branch is a bit vector (jn_system_desc.wide) */
   int nwords;            /* JN_BITS_WORDS(n_guards), at least 1 */
   jn_bits *bits, *nbits; /* the branch as bits (for every system); scratch for naive runs */
+  jn_bits *tbits;        /* the branch a located crossing leads to (switching/) */
   jn_zeno zeno;
   long seg_steps; /* integrator steps since the last switch (the segment's length) */
   double *stops;  /* opts.stop_times sorted, without repeats */

@@ -61,12 +61,19 @@ int jn_system_create(jn_ctx *ctx, const jn_system_desc *desc, jn_system **out) {
   jn_system *sys = NULL;
   *out = NULL;
   if (desc && desc->wide) {
-    /* a sign automaton whose branch is a bit vector: the rule is the simulator's */
-    if (desc->n <= 0 || desc->n_guards <= 0 || !desc->guards || !desc->flow_bits ||
-        !desc->jac_bits || !desc->sign_branches || desc->reset)
+    /* the branch is a bit vector: the rules are the bit forms (the sign rule without one) */
+    if (desc->n <= 0 || desc->n_guards <= 0 || (!desc->guards && !desc->guards_bits) ||
+        !desc->flow_bits || !desc->jac_bits)
       return jn_fail(ctx, JN_ERR_INPUT,
-                     "system: wide branches need n > 0, guards, flow_bits, jac_bits, "
-                     "sign_branches and no reset map");
+                     "system: wide branches need n > 0, guards, flow_bits and jac_bits");
+    if (desc->transition || desc->guard_dirs || desc->reset)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "system: wide branches take the bit forms of the rules (transition_bits, "
+                     "guard_dirs_bits, reset_bits), not the int ones");
+    if (!desc->transition_bits && (!desc->sign_branches || desc->reset_bits))
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "system: wide branches without transition_bits follow the sign rule: they "
+                     "need sign_branches and take no reset map");
   } else {
     if (!desc || desc->n <= 0 || !desc->flow || !desc->jac || desc->n_branches <= 0 ||
         desc->n_guards < 0)
@@ -79,6 +86,8 @@ int jn_system_create(jn_ctx *ctx, const jn_system_desc *desc, jn_system **out) {
                      JN_BRANCH_MAX_BITS);
     if (!desc->transition && desc->reset)
       return jn_fail(ctx, JN_ERR_INPUT, "system: the sign rule takes no reset map");
+    if (desc->guards_bits || desc->guard_dirs_bits || desc->transition_bits || desc->reset_bits)
+      return jn_fail(ctx, JN_ERR_INPUT, "system: the bit forms of the rules need wide = 1");
   }
   if (!(desc->min_period > 0) || !isfinite(desc->min_period))
     return jn_fail(ctx, JN_ERR_INPUT, "system: min_period must be positive and finite");

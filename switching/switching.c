@@ -30,32 +30,84 @@ void jn_switching_sign_flip(int n_guards, const int *roots, jn_bits *bits, int *
 }
 
 /* A system that leaves what happens at a guard to the sign rule. */
-static int sign_rule(const jn_system_desc *d) { return d->sign_branches && !d->transition; }
+static int sign_rule(const jn_system_desc *d) {
+  return d->wide ? !d->transition_bits : d->sign_branches && !d->transition;
+}
 
-int jn_switching_directions(jn_ctx *ctx, const jn_system *sys, int branch, int *dir) {
+static size_t words(const jn_system_desc *d) {
+  return (size_t)(d->n_guards > 0 ? JN_BITS_WORDS(d->n_guards) : 1);
+}
+
+int jn_switching_guards(const jn_system *sys, double t, const double *y, const jn_bits *bits,
+                        double *g) {
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  if (!d->wide) return d->guards(t, y, g, (int)bits[0], d->user_data);
+  return d->guards_bits ? d->guards_bits(t, y, g, bits, d->user_data)
+                        : d->guards(t, y, g, -1, d->user_data);
+}
+
+/* The branch as text for a message: the int, or the hexadecimal mask of a wide one. */
+static const char *branch_text(const jn_system_desc *d, const jn_bits *bits, char *buf,
+                               size_t len) {
+  jn_bits_format(bits, d->n_guards > 0 ? d->n_guards : 1, buf, len);
+  return buf;
+}
+
+int jn_switching_directions(jn_ctx *ctx, const jn_system *sys, const jn_bits *bits, int *dir) {
   const jn_system_desc *d = jn_system_get_desc(sys);
   if (d->n_guards == 0) return JN_OK;
-  if (sign_rule(d) && !d->guard_dirs) {
-    jn_bits w = (jn_bits)(unsigned)branch;
-    jn_switching_sign_dirs(d->n_guards, &w, dir);
+  int own = d->wide ? d->guard_dirs_bits != NULL : d->guard_dirs != NULL;
+  if (sign_rule(d) && !own) {
+    jn_switching_sign_dirs(d->n_guards, bits, dir);
     return JN_OK;
   }
   memcpy(dir, d->guard_dir, (size_t)d->n_guards * sizeof *dir);
-  if (d->guard_dirs && d->guard_dirs(branch, dir, d->user_data) != 0)
-    return jn_fail(ctx, JN_ERR_CALLBACK, "guard-direction rule failed in branch %d", branch);
+  if (!own) return JN_OK;
+  int failed = d->wide ? d->guard_dirs_bits(bits, dir, d->user_data)
+                       : d->guard_dirs((int)bits[0], dir, d->user_data);
+  if (failed != 0) {
+    char b[96];
+    return jn_fail(ctx, JN_ERR_CALLBACK, "guard-direction rule failed in branch %s",
+                   branch_text(d, bits, b, sizeof b));
+  }
   return JN_OK;
 }
 
-int jn_switching_apply(jn_ctx *ctx, const jn_system *sys, double t, double *y, int branch,
-                       const int *roots, int *next, int *fired_guard, int *fired_dir,
-                       int *n_fired) {
+/* The system's own transition rule from `from` into `to` (a copy of it on entry). */
+static int transition(jn_ctx *ctx, const jn_system_desc *d, double t, const double *y,
+                      const int *roots, const jn_bits *from, jn_bits *to) {
+  int next = (int)from[0];
+  int failed = d->wide ? d->transition_bits(t, y, roots, from, to, d->user_data)
+                       : d->transition(t, y, roots, (int)from[0], &next, d->user_data);
+  if (failed != 0) return jn_fail(ctx, JN_ERR_CALLBACK, "transition rule failed at t = %.9g", t);
+  if (!d->wide) {
+    if (next < 0 || next >= d->n_branches)
+      return jn_fail(ctx, JN_ERR_CALLBACK, "transition rule gave branch %d (of %d) at t = %.9g",
+                     next, d->n_branches, t);
+    to[0] = (jn_bits)(unsigned)next;
+    return JN_OK;
+  }
+  int spare = (int)(64 * words(d)) - d->n_guards; /* the last word's bits beyond the guards */
+  if (spare > 0 && to[words(d) - 1] >> (64 - spare) != 0)
+    return jn_fail(ctx, JN_ERR_CALLBACK,
+                   "transition rule set a branch bit beyond the %d guards at t = %.9g", d->n_guards,
+                   t);
+  return JN_OK;
+}
+
+int jn_switching_apply(jn_ctx *ctx, const jn_system *sys, double t, double *y, const jn_bits *from,
+                       const int *roots, jn_bits *to, int *changed, int *fired_guard,
+                       int *fired_dir, int *n_fired) {
   const jn_system_desc *d = jn_system_get_desc(sys);
+  size_t nw = words(d);
+  int status;
   *n_fired = 0;
-  *next = branch;
+  *changed = 0;
+  memcpy(to, from, nw * sizeof *to);
   if (sign_rule(d)) {
-    jn_bits w = (jn_bits)(unsigned)branch;
-    jn_switching_sign_flip(d->n_guards, roots, &w, fired_guard, fired_dir, n_fired);
-    *next = (int)w;
+    jn_switching_sign_flip(d->n_guards, roots, to, fired_guard, fired_dir, n_fired);
+    /* a wide sign automaton's directions let only flipping crossings through: each is one */
+    *changed = d->wide ? *n_fired > 0 : to[0] != from[0];
     return JN_OK; /* a sign automaton has no reset map (jn_system_create) */
   }
   for (int j = 0; j < d->n_guards; j++) {
@@ -65,29 +117,27 @@ int jn_switching_apply(jn_ctx *ctx, const jn_system *sys, double t, double *y, i
     (*n_fired)++;
   }
   if (*n_fired == 0) return JN_OK;
-  if (d->transition(t, y, roots, branch, next, d->user_data) != 0)
-    return jn_fail(ctx, JN_ERR_CALLBACK, "transition rule failed at t = %.9g", t);
-  if (*next < 0 || *next >= d->n_branches)
-    return jn_fail(ctx, JN_ERR_CALLBACK, "transition rule gave branch %d (of %d) at t = %.9g",
-                   *next, d->n_branches, t);
-  if (*next != branch && d->reset) {
-    if (d->reset(t, y, branch, *next, d->user_data) != 0)
-      return jn_fail(ctx, JN_ERR_CALLBACK, "reset map failed at t = %.9g", t);
-    for (int i = 0; i < d->n; i++)
-      if (!isfinite(y[i]))
-        return jn_fail(ctx, JN_ERR_CALLBACK, "reset map made %s non-finite at t = %.9g",
-                       d->names[i], t);
-  }
+  if ((status = transition(ctx, d, t, y, roots, from, to)) != JN_OK) return status;
+  *changed = memcmp(to, from, nw * sizeof *to) != 0;
+  int has_reset = d->wide ? d->reset_bits != NULL : d->reset != NULL;
+  if (!*changed || !has_reset) return JN_OK;
+  int failed = d->wide ? d->reset_bits(t, y, from, to, d->user_data)
+                       : d->reset(t, y, (int)from[0], (int)to[0], d->user_data);
+  if (failed != 0) return jn_fail(ctx, JN_ERR_CALLBACK, "reset map failed at t = %.9g", t);
+  for (int i = 0; i < d->n; i++)
+    if (!isfinite(y[i]))
+      return jn_fail(ctx, JN_ERR_CALLBACK, "reset map made %s non-finite at t = %.9g", d->names[i],
+                     t);
   return JN_OK;
 }
 
-int jn_switching_band(jn_ctx *ctx, const jn_system *sys, double t, double *y, int branch,
+int jn_switching_band(jn_ctx *ctx, const jn_system *sys, double t, double *y, const jn_bits *bits,
                       double atol, double *tau, double *scratch) {
   const jn_system_desc *d = jn_system_get_desc(sys);
   int ng = d->n_guards;
   double *g0 = scratch, *g1 = scratch + ng;
   if (ng == 0) return JN_OK;
-  if (d->guards(t, y, g0, branch, d->user_data) != 0)
+  if (jn_switching_guards(sys, t, y, bits, g0) != 0)
     return jn_fail(ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);
   for (int j = 0; j < ng; j++)
     tau[j] = 0.0;
@@ -95,7 +145,7 @@ int jn_switching_band(jn_ctx *ctx, const jn_system *sys, double t, double *y, in
     double yi = y[i];
     y[i] = yi + 1e-7 * fmax(1.0, fabs(yi));
     double h = y[i] - yi; /* the step actually taken, after rounding */
-    int failed = d->guards(t, y, g1, branch, d->user_data);
+    int failed = jn_switching_guards(sys, t, y, bits, g1);
     y[i] = yi;
     if (failed != 0)
       return jn_fail(ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);

@@ -18,23 +18,35 @@ void jn_switching_sign_dirs(int n_guards, const jn_bits *bits, int *dir);
 void jn_switching_sign_flip(int n_guards, const int *roots, jn_bits *bits, int *fired_guard,
                             int *fired_dir, int *n_fired);
 
-/* The crossing directions that count in `branch`, in CVODE's convention (+1, -1, 0). */
-int jn_switching_directions(jn_ctx *ctx, const jn_system *sys, int branch, int *dir);
+/* switching/ works on the branch as a bit vector, for every system: an int system's branch
+ * is word 0 (bits has JN_BITS_WORDS(n_guards) words, at least one), and the functions below
+ * hand its int rules (int)bits[0] (the one adapter between the two forms).
+ *
+ * The guard values in the branch `bits`: guards_bits where a wide system has it, its guards
+ * with branch -1 otherwise, an int system's guards in its branch. Non-zero when they fail. */
+int jn_switching_guards(const jn_system *sys, double t, const double *y, const jn_bits *bits,
+                        double *g);
 
-/* Guards fired at (t, y) (roots[j] = +1 rising, -1 falling, 0 not): asks the transition rule
- * for the next branch and, when it changes, applies the reset to y. Fills the fired guards
- * (indices and directions, *n_fired of them). *next == branch means nothing happens. */
-int jn_switching_apply(jn_ctx *ctx, const jn_system *sys, double t, double *y, int branch,
-                       const int *roots, int *next, int *fired_guard, int *fired_dir, int *n_fired);
+/* The crossing directions that count in the branch `bits`, in CVODE's convention (+1, -1,
+ * 0). */
+int jn_switching_directions(jn_ctx *ctx, const jn_system *sys, const jn_bits *bits, int *dir);
+
+/* Guards fired at (t, y) (roots[j] = +1 rising, -1 falling, 0 not) in the branch `from`: asks
+ * the transition rule (or the sign rule) for the next branch `to` and, when it changes,
+ * applies the reset to y. Fills the fired guards (indices and directions, *n_fired of them).
+ * *changed = 0 means nothing happens (no event). */
+int jn_switching_apply(jn_ctx *ctx, const jn_system *sys, double t, double *y, const jn_bits *from,
+                       const int *roots, jn_bits *to, int *changed, int *fired_guard,
+                       int *fired_dir, int *n_fired);
 
 /* The guard band. The integrator resolves each state to about atol, so guard j is resolved to
  *     tau_j = atol * sum_i |dg_j/dy_i|
- * (the gradient by forward differences at (t, y), in `branch`; -1 for wide systems). A guard
+ * (the gradient by forward differences at (t, y), in the branch `bits`). A guard
  * that stays inside (-tau_j, tau_j) -- one that is identically zero by symmetry, or a motion
  * decayed below atol -- does not switch: the level a crossing must pass is moved tau_j beyond
  * zero, on the side the next crossing goes to (jn_switching_band_shift). scratch holds
  * 2 n_guards doubles; y is perturbed in place and restored. */
-int jn_switching_band(jn_ctx *ctx, const jn_system *sys, double t, double *y, int branch,
+int jn_switching_band(jn_ctx *ctx, const jn_system *sys, double t, double *y, const jn_bits *bits,
                       double atol, double *tau, double *scratch);
 /* The shifts added to the guard values so that a crossing is located where g_j passes
  * -tau_j (falling), +tau_j (rising) or, for a guard that counts either way, the far side of

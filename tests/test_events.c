@@ -2,7 +2,8 @@
  * against the closed form (each half-cycle between velocity zeros is a damped linear
  * oscillator started from rest, so it lasts exactly pi / omega_d of its branch); the energy
  * balance E(0) - E(T) = dissipated energy; no double events after a restart; simultaneous
- * guards handled as one event; the start rule at t0; the chattering stop; all integrators. */
+ * guards handled as one event; the start rule at t0; the chattering stop; all integrators;
+ * the rules of wide branches (bit vectors) against the closed form of bouncing balls. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -369,8 +370,148 @@ static void test_start_rule(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* Wide branches with rules of their own (jounce/system.h's bit forms): BALLS balls dropped
+ * from different heights onto a floor with restitution E_BALL, one guard (the height) each,
+ * so more guards than an int branch holds. The branch bit of a ball toggles at each bounce
+ * (transition_bits), only a falling crossing counts (guard_dirs_bits: after a bounce the ball
+ * rises through zero) and the bounce reverses the speed (reset_bits). Bounce k of a ball
+ * dropped from h comes at sqrt(2h/g) + sum_{i<k} 2 E^i sqrt(2gh)/g: the closed form. */
+enum { BALLS = 40 };
+static const double G_BALL = 9.81, E_BALL = 0.8;
+
+typedef struct {
+  int resets;  /* reset_bits calls */
+  int bounced; /* 0: the reset reverses the speed; 1: it is left out (the test must fail) */
+} balls_ud;
+
+static int balls_flow(double t, const double *y, double *f, const jn_bits *bits, void *ud) {
+  (void)t, (void)bits, (void)ud;
+  for (int i = 0; i < BALLS; i++)
+    f[i] = y[BALLS + i], f[BALLS + i] = -G_BALL;
+  return 0;
+}
+static int balls_jac(double t, const double *y, double *v, const jn_bits *bits, void *ud) {
+  (void)t, (void)y, (void)bits, (void)ud;
+  for (int k = 0; k < 3 * BALLS; k++) /* columns x_i: (i, i); columns v_i: (i, 1), (n+i, 0) */
+    v[k] = k >= BALLS && (k - BALLS) % 2 == 0 ? 1.0 : 0.0;
+  return 0;
+}
+static int balls_guards(double t, const double *y, double *g, const jn_bits *bits, void *ud) {
+  (void)t, (void)bits, (void)ud;
+  memcpy(g, y, BALLS * sizeof *g);
+  return 0;
+}
+static int balls_dirs(const jn_bits *bits, int *dir, void *ud) {
+  (void)bits, (void)ud;
+  for (int i = 0; i < BALLS; i++)
+    dir[i] = JN_DIR_FALLING;
+  return 0;
+}
+static int balls_next(double t, const double *y, const int *fired, const jn_bits *from, jn_bits *to,
+                      void *ud) {
+  (void)t, (void)y, (void)from, (void)ud;
+  for (int i = 0; i < BALLS; i++)
+    if (fired[i]) to[i >> 6] ^= (jn_bits)1 << (i & 63);
+  return 0;
+}
+static int balls_reset(double t, double *y, const jn_bits *from, const jn_bits *to, void *ud) {
+  (void)t;
+  balls_ud *b = ud;
+  b->resets++;
+  for (int i = 0; i < BALLS && !b->bounced; i++)
+    if (JN_BITS_GET(from, i) != JN_BITS_GET(to, i)) y[BALLS + i] = -E_BALL * y[BALLS + i];
+  return 0;
+}
+
+typedef struct {
+  int n[BALLS];
+  double worst;
+  int bad;
+} balls_seen;
+
+static double ball_height(int i) { return 0.3 + 0.02 * i; }
+
+/* The time of bounce k (1, 2, ...) of ball i. */
+static double ball_bounce(int i, int k) {
+  double h = ball_height(i), v = sqrt(2 * G_BALL * h), t = sqrt(2 * h / G_BALL);
+  for (int j = 1; j < k; j++)
+    t += 2 * pow(E_BALL, j) * v / G_BALL;
+  return t;
+}
+
+static int balls_event(const jn_event *ev, void *ud) {
+  balls_seen *s = ud;
+  if (ev->from != -1 || ev->to != -1 || ev->n_fired != 1) s->bad++;
+  int i = ev->guard[0];
+  s->worst = fmax(s->worst, fabs(ev->t - ball_bounce(i, ++s->n[i])));
+  if (ev->dir[0] != JN_DIR_FALLING || fabs(ev->y[i]) > 1e-9 || !(ev->y[BALLS + i] > 0)) s->bad++;
+  return 0;
+}
+
+static void test_wide_rules(void **state) {
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_system *sys = NULL;
+  jn_sim *sim = NULL;
+  int colptr[2 * BALLS + 1], rowind[3 * BALLS], k = 0;
+  for (int c = 0; c < 2 * BALLS; c++) {
+    colptr[c] = k;
+    if (c >= BALLS) rowind[k++] = c - BALLS;
+    rowind[k++] = c;
+  }
+  colptr[2 * BALLS] = k;
+  balls_ud ud = {0, *(const int *)*state};
+  jn_system_desc d = {0};
+  d.n = 2 * BALLS, d.n_guards = BALLS, d.wide = 1;
+  d.nnz = 3 * BALLS, d.colptr = colptr, d.rowind = rowind, d.min_period = 1.0;
+  d.flow_bits = balls_flow, d.jac_bits = balls_jac, d.guards_bits = balls_guards;
+  d.guard_dirs_bits = balls_dirs, d.transition_bits = balls_next, d.reset_bits = balls_reset;
+  d.user_data = &ud;
+  /* the int rules do not apply to bits, and the sign rule takes no reset */
+  d.transition = relay_next;
+  assert_int_equal(jn_system_create(ctx, &d, &sys), JN_ERR_INPUT);
+  d.transition = NULL, d.transition_bits = NULL;
+  assert_int_equal(jn_system_create(ctx, &d, &sys), JN_ERR_INPUT);
+  d.transition_bits = balls_next;
+  assert_int_equal(jn_system_create(ctx, &d, &sys), JN_OK);
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.t_end = 1.5; /* before the first ball's bounces accumulate, at 9 sqrt(2 h / g) */
+  o.rtol = 1e-12;
+  o.atol = 1e-12;
+  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  balls_seen seen = {{0}, 0.0, 0};
+  jn_sim_set_event_handler(sim, balls_event, &seen);
+  double y0[2 * BALLS] = {0}, y1[2 * BALLS];
+  for (int i = 0; i < BALLS; i++)
+    y0[i] = ball_height(i);
+  assert_int_equal(jn_sim_run(sim, y0, y1, NULL), JN_OK);
+  const jn_bits *bits = jn_sim_branch_bits(sim);
+  int missing = 0;
+  for (int i = 0; i < BALLS; i++) {
+    int expected = 0;
+    while (ball_bounce(i, expected + 1) < o.t_end)
+      expected++;
+    missing += seen.n[i] != expected;
+    missing += JN_BITS_GET(bits, i) != expected % 2;
+    /* the flight after the last bounce, from the closed form */
+    double v = pow(E_BALL, expected) * sqrt(2 * G_BALL * ball_height(i)), dt;
+    dt = o.t_end - (expected ? ball_bounce(i, expected) : 0.0);
+    double x = expected ? v * dt - 0.5 * G_BALL * dt * dt : ball_height(i) - 0.5 * G_BALL * dt * dt;
+    missing += !(fabs(y1[i] - x) < 1e-8);
+  }
+  print_message("wide rules: %d resets, worst bounce time error %.3g s, %d misfits\n", ud.resets,
+                seen.worst, missing + seen.bad);
+  assert_int_equal(missing + seen.bad, 0);
+  assert_true(seen.worst < 1e-9);
+  assert_true(ud.resets > BALLS);
+  jn_sim_free(sim);
+  jn_system_free(sys);
+  jn_ctx_free(ctx);
+}
+
 static jn_integrator int_bdf = JN_INT_CVODE_BDF_KLU, int_erk = JN_INT_ARKODE_ERK,
                      int_dop = JN_INT_DOP853, int_auto = JN_INT_AUTO;
+static int wide_reset_on = 0;
 
 int main(void) {
   const struct CMUnitTest tests[] = {
@@ -389,6 +530,7 @@ int main(void) {
       cmocka_unit_test_prestate(test_chattering_stops, &int_auto),
       cmocka_unit_test(test_start_rule),
       cmocka_unit_test(test_auto_hands_over),
+      cmocka_unit_test_prestate(test_wide_rules, &wide_reset_on),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

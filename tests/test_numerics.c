@@ -107,8 +107,9 @@ static void test_guard_band_from_rows(void **state) {
   const jn_system_desc *d = jn_system_get_desc(sys);
   double y[14] = {0.1, 0.02, -0.01, 0.01, 0.0, 0.0, 0.02, 0.3, -0.1, 0.05, 0.1, 0.2, -0.3, 0.4};
   double tau[4], scratch[8], atol = 1e-9;
+  jn_bits branch = 0;
   assert_int_equal(d->n_guards, 4);
-  assert_int_equal(jn_switching_band(ctx, sys, 0.0, y, 0, atol, tau, scratch), JN_OK);
+  assert_int_equal(jn_switching_band(ctx, sys, 0.0, y, &branch, atol, tau, scratch), JN_OK);
   for (int j = 0; j < 4; j++) {
     const int *coord;
     const double *coef;

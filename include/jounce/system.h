@@ -71,6 +71,18 @@ typedef int (*jn_flow_bits_fn)(double t, const double *y, double *ydot, const jn
 typedef int (*jn_jac_bits_fn)(double t, const double *y, double *values, const jn_bits *bits,
                               void *user_data);
 typedef int (*jn_branch_bits_fn)(double t, const double *y, jn_bits *bits, void *user_data);
+/* The optional rules of a system with wide branches, the same as the int ones above with the
+ * branch as bits: the guards of a branch (when they depend on it: a held stop's guard is its
+ * force), the crossing directions that count in it, the transition rule (`to` holds
+ * JN_BITS_WORDS(n_guards) words, a copy of `from` on entry; leaving it equal to `from` means
+ * the crossing changes nothing) and the reset map applied after it. */
+typedef int (*jn_guard_bits_fn)(double t, const double *y, double *g, const jn_bits *bits,
+                                void *user_data);
+typedef int (*jn_guard_dir_bits_fn)(const jn_bits *bits, int *dir, void *user_data);
+typedef int (*jn_transition_bits_fn)(double t, const double *y, const int *fired,
+                                     const jn_bits *from, jn_bits *to, void *user_data);
+typedef int (*jn_reset_bits_fn)(double t, double *y, const jn_bits *from, const jn_bits *to,
+                                void *user_data);
 
 /* The energy of the state y (the first n values). */
 typedef double (*jn_energy_fn)(const double *y, void *user_data);
@@ -106,16 +118,24 @@ typedef struct {
   void (*free_user_data)(void *user_data);
   /* Wide branches, for more than JN_BRANCH_MAX_BITS guards: wide = 1, and flow_bits and
    * jac_bits (and optionally initial_bits, else every bit starts clear) replace flow, jac and
-   * initial_branch; n_branches is 0. Such a system is a sign automaton with a fixed rule, so
-   * transition, guard_dirs and reset are not used (reset must be NULL): bit j is set exactly
-   * where g_j >= 0 (sign_branches must be 1), a crossing of guard j flips bit j, and with bit j
-   * set only a falling crossing counts, with it clear only a rising one. The guard function is
-   * called with branch -1 (it must not depend on the branch); the simulator reports branch -1
-   * in events and output, and jn_sim_branch_bits gives the bits. */
+   * initial_branch; n_branches is 0, and the int rules (guard_dirs, transition, reset) must be
+   * NULL. Their bit forms below are optional as the int ones are: guards_bits replaces guards
+   * where the guards depend on the branch (else guards is called with branch -1);
+   * guard_dirs_bits gives the directions of a branch (else guard_dir, or the sign rule's);
+   * without transition_bits the system is a sign automaton (sign_branches must be 1: bit j is
+   * set exactly where g_j >= 0, a crossing of guard j flips bit j, and with bit j set only a
+   * falling crossing counts, with it clear only a rising one), with it the rule is the
+   * system's and reset_bits (optional, identity when absent) is applied after it. The
+   * simulator reports branch -1 in events and output, and jn_sim_branch_bits gives the bits.
+   * switching/ owns applying these rules, for int and wide branches alike. */
   int wide;
   jn_flow_bits_fn flow_bits;
   jn_jac_bits_fn jac_bits;
   jn_branch_bits_fn initial_bits;
+  jn_guard_bits_fn guards_bits;
+  jn_guard_dir_bits_fn guard_dirs_bits;
+  jn_transition_bits_fn transition_bits;
+  jn_reset_bits_fn reset_bits;
   /* Optional: the system's energy at the state y. With `passive` set (nothing feeds energy
    * in: no forcing, every element conservative or dissipative, in every branch), the energy
    * can only fall along the exact motion, and the simulator warns when a run's rises
