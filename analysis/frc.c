@@ -338,6 +338,7 @@ typedef struct {
   const jn_from *rom; /* the full state lifted from the ROM's (u, v); NULL: the state itself */
   int N, coord, started;
   double t, *y, *dy, *yn, *dyn, *lo, *hi, sq, *y0;
+  const jn_sim *sim; /* for a wide system's branch, which the observer sees as -1 */
 } msr;
 
 static void hermite_extremes(double h, double q0, double q1, double d0, double d1, double *lo,
@@ -375,7 +376,10 @@ static int on_measure(double t, const double *w, int branch, int kind, void *ud)
     if (jn_from_lift(m->rom, t, w, branch, m->yn, m->dyn) != 0) return 1;
   } else {
     memcpy(m->yn, w, (size_t)N * sizeof *m->yn);
-    if (m->d->flow(t, w, m->dyn, branch, m->d->user_data) != 0) return 1;
+    int failed = m->d->wide
+                     ? m->d->flow_bits(t, w, m->dyn, jn_sim_branch_bits(m->sim), m->d->user_data)
+                     : m->d->flow(t, w, m->dyn, branch, m->d->user_data);
+    if (failed) return 1;
   }
   const double *y = m->yn; /* the full state */
   if (!m->started) memcpy(m->y0, m->yn, (size_t)N * sizeof *m->y0);
@@ -417,7 +421,8 @@ static int measure(cont *c, const double *u, double *ptp, double *amp, double *y
            w + 4 * N,
            w + 5 * N,
            0.0,
-           y0};
+           y0,
+           NULL};
   for (int i = 0; i < N; i++)
     m.lo[i] = INFINITY, m.hi[i] = -INFINITY;
   jn_sim_opts so;
@@ -430,6 +435,7 @@ static int measure(cont *c, const double *u, double *ptp, double *amp, double *y
   so.max_steps = c->o.shoot.max_steps;
   jn_sim *sim = NULL;
   if ((status = jn_sim_create(c->ctx, c->shot, &so, &sim)) == JN_OK) {
+    m.sim = sim;
     jn_sim_set_output(sim, on_measure, &m);
     status = jn_sim_run(sim, u, NULL, NULL);
   }

@@ -2,7 +2,9 @@
  * one whose state is [y, S] (S the n x n sensitivity d y / d y0, column-major): its flow is
  * the model's flow and S' = J S with the model's own Jacobian, its guards, directions and
  * transition rule are the model's (the sign rule rebuilt where the model leaves the switch to
- * it), and its reset applies the model's reset to y and the saltation matrix to S. So the
+ * it), and its reset applies the model's reset to y and the saltation matrix to S; a model
+ * with wide branches (bit vectors, no reset) gives a wide augmented system on the simulator's
+ * sign rule, its saltation the identity, checked at every switch (wide_event). So the
  * simulator locates every switch of the augmented motion exactly as it does the model's, and
  * the monodromy is integrated with its own error controlled. Newton on the period map, the
  * Floquet multipliers (LAPACK's dgeev) and the log of the saltation matrices live here too. */
@@ -26,6 +28,13 @@ typedef struct {
   double *sw_t, *sw_S;
   int *sw_g;
   int failed; /* out of memory inside a callback */
+  /* wide systems: the simulator of the current map, the bits before a switch, and where the
+   * flow was found to jump (jump > 0: the map stopped there) */
+  int wide;
+  jn_sim *sim;
+  jn_bits *bm;
+  double jump, jump_t;
+  int jump_guard;
 } aug;
 
 struct jn_shooter {
@@ -39,13 +48,27 @@ struct jn_shooter {
 
 static const jn_system_desc *idesc(const aug *a) { return jn_system_get_desc(a->inner); }
 
+/* The model's flow and Jacobian in a branch given as an int or, for wide systems, as bits. */
+static int inner_flow(const aug *a, double t, const double *y, double *ydot, int branch,
+                      const jn_bits *bits) {
+  const jn_system_desc *d = idesc(a);
+  return bits ? d->flow_bits(t, y, ydot, bits, d->user_data)
+              : d->flow(t, y, ydot, branch, d->user_data);
+}
+
+static int inner_jac(const aug *a, double t, const double *y, int branch, const jn_bits *bits) {
+  const jn_system_desc *d = idesc(a);
+  return bits ? d->jac_bits(t, y, a->jv, bits, d->user_data)
+              : d->jac(t, y, a->jv, branch, d->user_data);
+}
+
 /* S' = J S, the Jacobian read from the model's CSC values. */
-static int aug_flow(double t, const double *y, double *ydot, int branch, void *ud) {
-  aug *a = ud;
+static int flow_core(aug *a, double t, const double *y, double *ydot, int branch,
+                     const jn_bits *bits) {
   const jn_system_desc *d = idesc(a);
   int N = a->N;
-  if (d->flow(t, y, ydot, branch, d->user_data) != 0) return 1;
-  if (d->jac(t, y, a->jv, branch, d->user_data) != 0) return 1;
+  if (inner_flow(a, t, y, ydot, branch, bits) != 0) return 1;
+  if (inner_jac(a, t, y, branch, bits) != 0) return 1;
   const double *S = y + N;
   double *dS = ydot + N;
   memset(dS, 0, (size_t)N * (size_t)N * sizeof *dS);
@@ -59,15 +82,37 @@ static int aug_flow(double t, const double *y, double *ydot, int branch, void *u
   return 0;
 }
 
+static int aug_flow(double t, const double *y, double *ydot, int branch, void *ud) {
+  return flow_core(ud, t, y, ydot, branch, NULL);
+}
+
+static int aug_flow_bits(double t, const double *y, double *ydot, const jn_bits *bits, void *ud) {
+  return flow_core(ud, t, y, ydot, -1, bits);
+}
+
 /* The model's Jacobian on every diagonal block: d(S')/dS exactly, d(S')/dy (second
  * derivatives) left out -- enough for an implicit integrator's Newton iteration. */
-static int aug_jac(double t, const double *y, double *val, int branch, void *ud) {
-  aug *a = ud;
+static int jac_core(aug *a, double t, const double *y, double *val, int branch,
+                    const jn_bits *bits) {
   const jn_system_desc *d = idesc(a);
-  if (d->jac(t, y, a->jv, branch, d->user_data) != 0) return 1;
+  if (inner_jac(a, t, y, branch, bits) != 0) return 1;
   for (int b = 0; b <= a->N; b++)
     memcpy(val + (size_t)b * (size_t)d->nnz, a->jv, (size_t)d->nnz * sizeof *val);
   return 0;
+}
+
+static int aug_jac(double t, const double *y, double *val, int branch, void *ud) {
+  return jac_core(ud, t, y, val, branch, NULL);
+}
+
+static int aug_jac_bits(double t, const double *y, double *val, const jn_bits *bits, void *ud) {
+  return jac_core(ud, t, y, val, -1, bits);
+}
+
+static int aug_initial_bits(double t, const double *y, jn_bits *bits, void *ud) {
+  aug *a = ud;
+  const jn_system_desc *d = idesc(a);
+  return d->initial_bits(t, y, bits, d->user_data);
 }
 
 static int aug_guards(double t, const double *y, double *g, int branch, void *ud) {
@@ -222,9 +267,52 @@ static int aug_reset(double t, double *y, int from, int to, void *ud) {
   return 0;
 }
 
+/* Beyond roundoff: the relative size of a flow jump at a wide switch that refuses the map.
+ * A damper's force vanishes at V = 0 from both sides, so what remains is its slope jump times
+ * the guard's value at the located root (1e-12 of the flow measured at the peer networks);
+ * a flow that really jumps (a stop, friction, an on-off damper) does so by a finite part. */
+#define WIDE_JUMP_TOL 1e-6
+
+/* A wide system takes no reset (jounce/system.h): the simulator flips the bits of the guards
+ * that fired and the sensitivity runs on unchanged, S+ = S-. That is the saltation matrix
+ * exactly where the flow is continuous across the guard (f+ = f-, the piecewise dampers), so
+ * each switch compares the flows before and after from its state, logs the identity where
+ * they agree, and stops the run where they do not: the wide saltation reset is not there. */
+static int wide_event(const jn_event *ev, void *ud) {
+  aug *a = ud;
+  int N = a->N, nw = JN_BITS_WORDS(a->ng);
+  const jn_bits *after = jn_sim_branch_bits(a->sim);
+  memcpy(a->bm, after, (size_t)nw * sizeof *a->bm);
+  for (int k = 0; k < ev->n_fired; k++)
+    a->bm[ev->guard[k] >> 6] ^= (jn_bits)1 << (ev->guard[k] & 63);
+  if (inner_flow(a, ev->t, ev->y, a->fm, -1, a->bm) != 0 ||
+      inner_flow(a, ev->t, ev->y, a->fp, -1, after) != 0)
+    return 1;
+  double jump = 0.0, scale = 0.0;
+  for (int i = 0; i < N; i++) {
+    jump = fmax(jump, fabs(a->fp[i] - a->fm[i]));
+    scale = fmax(scale, fmax(fabs(a->fm[i]), fabs(a->fp[i])));
+  }
+  int guard = ev->n_fired > 0 ? ev->guard[0] : -1;
+  if (jump > WIDE_JUMP_TOL * scale) {
+    a->jump = jump / scale;
+    a->jump_t = ev->t;
+    a->jump_guard = guard;
+    return 1;
+  }
+  memset(a->S, 0, (size_t)N * (size_t)N * sizeof *a->S);
+  for (int i = 0; i < N; i++)
+    a->S[i * N + i] = 1.0;
+  if (log_switch(a, ev->t, guard) != 0) {
+    a->failed = 1;
+    return 1;
+  }
+  return 0;
+}
+
 static void aug_free(jn_ctx *ctx, aug *a) {
   if (!a) return;
-  void *p[] = {a->jv, a->ym, a->fired, a->sw_t, a->sw_S, a->sw_g};
+  void *p[] = {a->jv, a->ym, a->fired, a->sw_t, a->sw_S, a->sw_g, a->bm};
   for (size_t i = 0; i < sizeof p / sizeof *p; i++)
     jn_dealloc(ctx, p[i]);
   jn_dealloc(ctx, a);
@@ -244,11 +332,6 @@ int jn_shooter_create(jn_ctx *ctx, const jn_system *sys, const jn_shoot_opts *o,
   int status = JN_ERR_NOMEM, N = d->n, ng = d->n_guards;
   char **names = NULL;
   *out = NULL;
-  if (d->wide)
-    return jn_fail(ctx, JN_ERR_INPUT,
-                   "shooting: systems with more than %d guards (wide branches) are not "
-                   "supported yet",
-                   JN_BRANCH_MAX_BITS);
   if (ng > 0 && d->sign_branches && !d->transition && d->reset)
     return jn_fail(ctx, JN_ERR_INTERNAL, "shooting: a sign automaton with a reset");
   jn_shooter *s = jn_calloc(ctx, 1, sizeof *s);
@@ -263,11 +346,13 @@ int jn_shooter_create(jn_ctx *ctx, const jn_system *sys, const jn_shoot_opts *o,
   a->N = N;
   a->ng = ng;
   a->sign = ng > 0 && d->sign_branches && !d->transition;
+  a->wide = d->wide;
   a->saltation = o->saltation;
   size_t NN = (size_t)N * (size_t)N;
   a->jv = jn_calloc(ctx, (size_t)d->nnz, sizeof *a->jv);
   a->ym = jn_calloc(ctx, 6 * (size_t)N + 3 * NN + 2 * (size_t)(ng + 1), sizeof *a->ym);
   a->fired = jn_calloc(ctx, (size_t)(ng + 1), sizeof *a->fired);
+  if (a->wide && !(a->bm = jn_calloc(ctx, (size_t)JN_BITS_WORDS(ng), sizeof *a->bm))) goto cleanup;
   if (!a->jv || !a->ym || !a->fired) goto cleanup;
   a->fm = a->ym + N;
   a->fp = a->fm + N;
@@ -313,13 +398,23 @@ int jn_shooter_create(jn_ctx *ctx, const jn_system *sys, const jn_shoot_opts *o,
   ad.min_period = d->min_period;
   ad.flow = aug_flow;
   ad.jac = aug_jac;
-  if (ng > 0) {
+  if (a->wide) {
+    /* the simulator's sign rule on the bits; no reset (wide_event watches the switches) */
+    ad.wide = 1;
+    ad.sign_branches = 1;
+    ad.flow = NULL;
+    ad.jac = NULL;
+    ad.flow_bits = aug_flow_bits;
+    ad.jac_bits = aug_jac_bits;
+    ad.initial_bits = d->initial_bits ? aug_initial_bits : NULL;
+    ad.guards = aug_guards;
+  } else if (ng > 0) {
     ad.guards = aug_guards;
     ad.guard_dirs = aug_dirs;
     ad.transition = aug_transition;
     ad.reset = aug_reset;
   }
-  ad.initial_branch = d->initial_branch ? aug_initial : NULL;
+  if (!a->wide) ad.initial_branch = d->initial_branch ? aug_initial : NULL;
   ad.user_data = a;
   status = jn_system_create(ctx, &ad, &s->sys);
 
@@ -359,14 +454,27 @@ int jn_shooter_map(jn_shooter *s, double t0, double T, const double *y0, double 
   s->a->nsw = 0;
   s->a->failed = 0;
   s->a->saltation = s->o.saltation;
+  s->a->jump = 0.0;
   if (!(y = jn_calloc(s->ctx, (size_t)N + NN, sizeof *y))) return JN_ERR_NOMEM;
   memcpy(y, y0, (size_t)N * sizeof *y);
   for (int i = 0; i < N; i++)
     y[N + (size_t)i * (size_t)N + (size_t)i] = 1.0;
-  if ((status = jn_sim_create(s->ctx, s->sys, &so, &sim)) == JN_OK)
+  if ((status = jn_sim_create(s->ctx, s->sys, &so, &sim)) == JN_OK) {
+    s->a->sim = sim;
+    if (s->a->wide) jn_sim_set_event_handler(sim, wide_event, s->a);
     status = jn_sim_run(sim, y, y, NULL);
+  }
   jn_sim_free(sim);
-  if (s->a->failed) status = jn_fail(s->ctx, JN_ERR_NOMEM, "shooting: out of memory at a switch");
+  s->a->sim = NULL;
+  if (s->a->failed)
+    status = jn_fail(s->ctx, JN_ERR_NOMEM, "shooting: out of memory at a switch");
+  else if (s->a->jump > 0.0)
+    status =
+        jn_fail(s->ctx, JN_ERR_INPUT,
+                "shooting: the flow jumps across guard %s at t = %.9g (by %.3g of its "
+                "size): the saltation matrix of a system with more than %d guards is there "
+                "only where the flow is continuous (dampers), not yet where it jumps",
+                d->guard_names[s->a->jump_guard], s->a->jump_t, s->a->jump, JN_BRANCH_MAX_BITS);
   if (status == JN_OK) {
     memcpy(yT, y, (size_t)N * sizeof *yT);
     memcpy(Phi, y + N, NN * sizeof *Phi);

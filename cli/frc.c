@@ -370,6 +370,17 @@ static void json_table(cJSON *pts, cJSON *bifs, const table *t) {
     cJSON_AddNumberToObject(p, "amplitude", t->amp[i]);
     cJSON_AddBoolToObject(p, "stable", t->stable[i]);
     if (isfinite(t->fmax[i])) cJSON_AddNumberToObject(p, "floquet_max", t->fmax[i]);
+    /* every multiplier, [re, im] by decreasing modulus: stability checkable against a
+     * monodromy of one's own */
+    cJSON *mu = t->curve ? cJSON_AddArrayToObject(p, "multipliers") : NULL;
+    for (int k = 0; mu && k < jn_frc_n_multipliers(t->curve); k++) {
+      double re, im;
+      jn_frc_multiplier(t->curve, i, k, &re, &im);
+      cJSON *z = cJSON_CreateArray();
+      cJSON_AddItemToArray(z, cJSON_CreateNumber(re));
+      cJSON_AddItemToArray(z, cJSON_CreateNumber(im));
+      cJSON_AddItemToArray(mu, z);
+    }
     cJSON_AddItemToArray(pts, p);
   }
   for (int k = 0; t->curve && k < jn_frc_n_bifurcations(t->curve); k++) {

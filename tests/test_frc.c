@@ -5,7 +5,10 @@
  * monodromy of plain period maps on the piecewise-cubic quarter car, the saltation matrix equal
  * to the identity at every damper switch there (the flow is continuous across V = 0), and a
  * forced impact oscillator (a reset v -> -e v at a wall) where the saltation matrix is not the
- * identity: with it the multipliers match the finite-difference ones, without it they do not. */
+ * identity: with it the multipliers match the finite-difference ones, without it they do not;
+ * a wide oscillator (31 guards, beyond an int branch) whose flow is continuous at every guard
+ * (multipliers against the finite-difference monodromy, the saltation exactly the identity)
+ * and its twin with a step at every guard, which the shooter must refuse. */
 #include <complex.h>
 #include <math.h>
 #include <setjmp.h>
@@ -259,34 +262,44 @@ static int imp_reset(double t, double *y, int from, int to, void *ud) {
   return 0;
 }
 
+/* A two-state oscillator (x, x_dot) on the dense 2 x 2 pattern from d (its laws filled in by
+ * the caller), and in y its state after 60 forcing periods T from rest. */
+static jn_system *oscillator(jn_ctx *ctx, jn_system_desc *d, double T, double *y) {
+  static const char *const names[] = {"x", "x_dot"};
+  static const int colptr[] = {0, 2, 4}, rowind[] = {0, 1, 0, 1};
+  d->n = 2;
+  d->names = names;
+  d->nnz = 4;
+  d->colptr = colptr;
+  d->rowind = rowind;
+  d->min_period = 2 * PI;
+  jn_system *sys = NULL;
+  assert_int_equal(jn_system_create(ctx, d, &sys), JN_OK);
+  jn_shoot_opts o;
+  jn_shoot_opts_default(&o);
+  y[0] = y[1] = 0.0;
+  assert_int_equal(jn_period_map(ctx, sys, 0.0, 60 * T, y, &o, y, NULL), JN_OK);
+  return sys;
+}
+
 static void test_impact_saltation(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   impact p = {0.05, 1.0, 0.8, 1.0, 0.8};
-  static const char *const names[] = {"x", "x_dot"};
-  static const int colptr[] = {0, 2, 4}, rowind[] = {0, 1, 0, 1}, dir[] = {JN_DIR_RISING};
-  jn_system_desc d = {0};
-  d.n = 2;
-  d.names = names;
-  d.n_branches = 2;
-  d.n_guards = 1;
-  d.guard_dir = dir;
-  d.nnz = 4;
-  d.colptr = colptr;
-  d.rowind = rowind;
-  d.min_period = 2 * PI;
-  d.flow = imp_flow;
-  d.jac = imp_jac;
-  d.guards = imp_guard;
-  d.transition = imp_transition;
-  d.reset = imp_reset;
-  d.user_data = &p;
-  jn_system *sys = NULL;
-  assert_int_equal(jn_system_create(ctx, &d, &sys), JN_OK);
-  double T = 2 * PI / p.w, y[2] = {0, 0};
+  static const int dir[] = {JN_DIR_RISING};
+  jn_system_desc d = {.n_branches = 2,
+                      .n_guards = 1,
+                      .guard_dir = dir,
+                      .flow = imp_flow,
+                      .jac = imp_jac,
+                      .guards = imp_guard,
+                      .transition = imp_transition,
+                      .reset = imp_reset,
+                      .user_data = &p};
+  double T = 2 * PI / p.w, y[2];
+  jn_system *sys = oscillator(ctx, &d, T, y);
   jn_shoot_opts o;
   jn_shoot_opts_default(&o);
-  assert_int_equal(jn_period_map(ctx, sys, 0.0, 60 * T, y, &o, y, NULL), JN_OK);
   jn_orbit *orb = NULL, *naive = NULL;
   int st = jn_orbit_shoot(ctx, sys, 0.0, T, y, &o, &orb);
   if (st) print_error("%s\n", jn_ctx_errmsg(ctx));
@@ -309,6 +322,100 @@ static void test_impact_saltation(void **state) {
   assert_true(off > 0.1);
   jn_orbit_free(orb);
   jn_orbit_free(naive);
+  jn_system_free(sys);
+  jn_ctx_free(ctx);
+}
+
+/* ---- a wide oscillator: x'' + 0.1 x' + x = sin(0.8 t) - sum_j F_j(v), 31 guards v = v_j -----
+ * kink: F_j = c_j (v - v_j) where v >= v_j, continuous across the guard (a damper's shape);
+ * jump: F_j = 0.02 where v >= v_j, a step (friction-like), where the identity saltation of a
+ * wide shooter is wrong and it must refuse. */
+
+#define WIDE_G 31
+
+typedef struct {
+  int jump;
+} wide_osc;
+
+static double wide_vj(int j) { return -0.3 + 0.6 * j / (WIDE_G - 1); }
+static double wide_cj(int j) { return 0.01 + 0.001 * j; }
+
+static int wide_flow(double t, const double *y, double *yd, const jn_bits *bits, void *ud) {
+  const wide_osc *p = ud;
+  double F = 0.0;
+  for (int j = 0; j < WIDE_G; j++)
+    if (JN_BITS_GET(bits, j)) F += p->jump ? 0.02 : wide_cj(j) * (y[1] - wide_vj(j));
+  yd[0] = y[1];
+  yd[1] = -0.1 * y[1] - y[0] + sin(0.8 * t) - F;
+  return 0;
+}
+static int wide_jac(double t, const double *y, double *v, const jn_bits *bits, void *ud) {
+  (void)t, (void)y;
+  const wide_osc *p = ud;
+  double c = 0.1;
+  for (int j = 0; j < WIDE_G && !p->jump; j++)
+    if (JN_BITS_GET(bits, j)) c += wide_cj(j);
+  v[0] = 0, v[1] = -1, v[2] = 1, v[3] = -c;
+  return 0;
+}
+static int wide_guards(double t, const double *y, double *g, int b, void *ud) {
+  (void)t, (void)b, (void)ud;
+  for (int j = 0; j < WIDE_G; j++)
+    g[j] = y[1] - wide_vj(j);
+  return 0;
+}
+static int wide_start(double t, const double *y, jn_bits *bits, void *ud) {
+  double g[WIDE_G];
+  wide_guards(t, y, g, -1, ud);
+  bits[0] = 0;
+  for (int j = 0; j < WIDE_G; j++)
+    if (g[j] >= 0) bits[0] |= (jn_bits)1 << j;
+  return 0;
+}
+
+static void test_wide_shooting(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  wide_osc p = {0};
+  jn_system_desc d = {.n_guards = WIDE_G,
+                      .sign_branches = 1,
+                      .wide = 1,
+                      .flow_bits = wide_flow,
+                      .jac_bits = wide_jac,
+                      .initial_bits = wide_start,
+                      .guards = wide_guards,
+                      .user_data = &p};
+  double T = 2 * PI / 0.8, y[2];
+  jn_system *sys = oscillator(ctx, &d, T, y);
+  jn_shoot_opts o;
+  jn_shoot_opts_default(&o);
+  jn_orbit *orb = NULL;
+  int st = jn_orbit_shoot(ctx, sys, 0.0, T, y, &o, &orb);
+  if (st) print_error("%s\n", jn_ctx_errmsg(ctx));
+  assert_int_equal(st, JN_OK);
+  /* the orbit's |v| reaches past every v_j: each guard is crossed twice a period */
+  assert_int_equal(jn_orbit_n_switches(orb), 2 * WIDE_G);
+  double scale[2] = {1.0, 1.0}, Q[4], yT[2];
+  fd_monodromy(ctx, sys, T, jn_orbit_y0(orb), 2, scale, Q);
+  double gap = multiplier_gap(ctx, 2, jn_orbit_monodromy(orb), Q);
+  assert_int_equal(jn_period_map(ctx, sys, 0.0, T, jn_orbit_y0(orb), &o, yT, NULL), JN_OK);
+  print_message("wide oscillator, %d guards: %d switches, multipliers vs FD %.2e, |mu|max %.4f\n",
+                WIDE_G, jn_orbit_n_switches(orb), gap, jn_orbit_floquet_max(orb));
+  assert_true(gap < 1e-6);
+  for (int i = 0; i < 2; i++)
+    assert_close(yT[i], jn_orbit_y0(orb)[i], 1e-9);
+  for (int s = 0; s < jn_orbit_n_switches(orb); s++) {
+    const double *S = jn_orbit_saltation(orb, s);
+    assert_true(S[0] == 1 && S[1] == 0 && S[2] == 0 && S[3] == 1);
+  }
+  /* a step across the guard: the identity would be wrong, so the shooter says not yet */
+  p.jump = 1;
+  jn_orbit *bad = NULL;
+  assert_int_equal(jn_orbit_shoot(ctx, sys, 0.0, T, jn_orbit_y0(orb), &o, &bad), JN_ERR_INPUT);
+  assert_null(bad);
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), "the flow jumps across guard g"));
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), "not yet where it jumps"));
+  jn_orbit_free(orb);
   jn_system_free(sys);
   jn_ctx_free(ctx);
 }
@@ -343,6 +450,7 @@ int main(void) {
       cmocka_unit_test(test_force_on_mass),
       cmocka_unit_test(test_floquet_vs_fd_and_saltation_identity),
       cmocka_unit_test(test_impact_saltation),
+      cmocka_unit_test(test_wide_shooting),
       cmocka_unit_test(test_bad_inputs),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -84,7 +84,8 @@ else
   fail=$((fail + 1)); echo "FAIL: frc shooting run, its files"; cat "$tmp/sh.txt"
 fi
 
-# more than 30 guards (wide branches): shooting and the ROM refuse, clearly
+# more than 30 guards (wide branches): shooting runs (its numbers are checked against SciPy in
+# tests/peer/wide_branches.py), the ROM refuses, clearly
 {
   printf '[model]\ntype = network\n[mass.a]\nmass = 1\n[element.s]\nbetween = a road\nk1 = 100\n'
   i=0
@@ -93,8 +94,12 @@ fi
     i=$((i + 1))
   done
 } > "$tmp/wide.ini"
-expect 2 "shooting: systems with more than 30 guards .*not supported yet" -- "$J" frc \
-  --model "$tmp/wide.ini" $R --freq 1:2
+if "$J" frc --model "$tmp/wide.ini" $R --freq 1:2 --points 3 --out "$tmp/wide.csv" \
+     > "$tmp/wide.txt" 2>&1 && [ "$(wc -l < "$tmp/wide.csv")" -eq 4 ]; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: frc shooting at 31 guards"; cat "$tmp/wide.txt"
+fi
 expect 2 "frc --method rom: models with more than 30 guards .*not yet" -- "$J" frc \
   --model "$tmp/wide.ini" $R --freq 1:2 --method rom
 

@@ -24,6 +24,13 @@ parameters, with NumPy and SciPy, never from jounce's output:
     restriction of each branch's state matrix to its plane, switched where a pair's V on the
     plane changes sign, started in the branch the start rule leads to from branch 0; its
     start branch, switch count and times and the master's path on the grid.
+  frc (shooting, a force F sin(2 pi f t) on a, a short range near the first resonance): at
+    each point the orbit by an integration here of the same forced piecewise right-hand side
+    over one period from jounce's start state, segment by segment between the pairs' switches
+    (solve_ivp events, DOP853, rtol 1e-13): the end state returns to the start, the
+    peak-to-peak of a (its extremes where a' = 0, a switch of the a-ground pair) is jounce's
+    amplitude, and at the first point the Floquet multipliers are the eigenvalues of a
+    central-difference monodromy of that integration.
 Branches B: 0 (all in compression), every bit set (all in rebound), and a mixed mask, written
 as 0x... (bit j = guard j).
 Usage: wide_branches.py PATH/TO/jounce
@@ -195,6 +202,91 @@ def check_settle(N, model, tmp):
     check(len(got) == len(cross) and len(got) > 2 and err < 1e-7 and bits_ok,
           "N=%d settle: %d switches vs %d crossings, times off by %g, branches %s"
           % (N, len(got), len(cross), err, "ok" if bits_ok else "differ"))
+
+
+FRC_FORCE = 20.0  # N on mass a
+FRC_FREQ = "2.1:2.4"  # Hz, below and at the first resonance (2.16 Hz at 20 N)
+
+
+def forced_period(N, fhz, y0):
+    """y(1/f) from y0 under FRC_FORCE sin(2 pi f t) on a, integrated between the pairs' switches
+    (terminal events, the pair's side flipped there); the peak-to-peak of a over the period; the
+    number of switches."""
+    D = dampers(N)
+    Bd = np.array([row(p, q) for (p, q), _, _ in D])
+    cc, cr = np.array([d[1] for d in D]), np.array([d[2] for d in D])
+    Bs = np.array([row(p, q) for _, p, q, _, _ in SPRINGS])
+    k1, k3 = np.array([s[3] for s in SPRINGS]), np.array([s[4] for s in SPRINGS])
+    m = np.array([MASS[n] for n in NAMES])
+    P, pair_of, w, T = pair_rows(), np.arange(N) % 3, 2 * np.pi * fhz, 1.0 / fhz
+
+    def flow(side):
+        c = np.where(side[pair_of], cr, cc)
+
+        def f(t, y):
+            U = Bs @ y[:3]
+            a = -(Bs.T @ (k1 * U + k3 * U ** 3) + Bd.T @ (c * (Bd @ y[3:]))) / m
+            a[0] += FRC_FORCE * np.sin(w * t) / m[0]
+            return np.concatenate([y[3:], a])
+        return f
+
+    side = P @ y0[3:] >= 0
+    t, y, switches = 0.0, np.array(y0, float), 0
+    lo = hi = y[0]
+    while True:
+        evs = []
+        for k in range(3):
+            g = (lambda tt, yy, k=k: P[k] @ yy[3:])
+            g.terminal, g.direction = True, (-1 if side[k] else 1)
+            evs.append(g)
+        evs.append(lambda tt, yy: yy[3])  # the extremes of a
+        sol = solve_ivp(flow(side), (t, T), y, method="DOP853", rtol=1e-13, atol=1e-15,
+                        events=evs)
+        for ye in sol.y_events[3]:
+            lo, hi = min(lo, ye[0]), max(hi, ye[0])
+        t, y = sol.t[-1], sol.y[:, -1]
+        lo, hi = min(lo, y[0]), max(hi, y[0])  # a switch of the a-ground pair is an extreme
+        fired = [k for k in range(3) if len(sol.t_events[k])]
+        if sol.status != 1 or not fired:
+            return y, hi - lo, switches
+        switches += 1
+        for k in fired:
+            side[k] = not side[k]
+
+
+def check_frc(N, model, tmp):
+    csv, js_path = os.path.join(tmp, "f.csv"), os.path.join(tmp, "f.json")
+    if not run("frc", "--model", model, "--force", "mass=a,amplitude=%r" % FRC_FORCE, "--freq",
+               FRC_FREQ, "--points", 3, "--out", csv, "--json", js_path):
+        return
+    rows = [l.strip().split(",") for l in open(csv)]
+    head, pts = rows[0], json.load(open(js_path))["points"]
+    check(len(rows) == 4 and len(pts) == 3, "N=%d frc: %d points" % (N, len(pts)))
+    for i, (r, p) in enumerate(zip(rows[1:], pts)):
+        fhz = float(r[0])
+        y0 = np.array([float(r[head.index("y0_" + k)]) for k in
+                       ["a", "b", "c", "a_dot", "b_dot", "c_dot"]])
+        yT, ptp, nsw = forced_period(N, fhz, y0)
+        back = np.max(np.abs(yT - y0))
+        amp = abs(ptp - p["amplitude"]) / ptp
+        check(nsw >= 6 and back < 1e-8 and amp < 1e-8,
+              "N=%d frc at %.6g Hz: %d switches, the period returns to %.2g, amplitude off by %.2g"
+              % (N, fhz, nsw, back, amp))
+        if i:
+            continue
+        h, M = 1e-6, np.zeros((6, 6))
+        for j in range(6):
+            e = np.zeros(6)
+            e[j] = h
+            M[:, j] = (forced_period(N, fhz, y0 + e)[0] - forced_period(N, fhz, y0 - e)[0]) / (2 * h)
+        lam = np.linalg.eigvals(M)
+        mu = [complex(*z) for z in p["multipliers"]]
+        near = [int(np.argmin(np.abs(lam - z))) for z in mu]
+        err = max(abs(lam[k] - z) for k, z in zip(near, mu))
+        check(len(mu) == 6 and sorted(near) == list(range(6)) and err < 1e-6 and
+              abs(p["floquet_max"] - max(abs(lam))) < 1e-6 and p["stable"],
+              "N=%d frc at %.6g Hz: multipliers off the finite-difference monodromy's by %.2g"
+              % (N, fhz, err))
 
 
 def linear_rom(N, amp, t_end, grid):
@@ -399,6 +491,7 @@ def main():
                             "N=%d nnm --all-branches --branches ...%s..." % (N, B))
         check_settle(N, model, tmp)
         check_rom(N, tmp)
+        check_frc(N, model, tmp)
     print("%d passed, %d failed" % (passes, len(failures)))
     sys.exit(1 if failures else 0)
 
