@@ -192,6 +192,7 @@ void jn_frc_opts_default(jn_frc_opts *o) {
   o->measure = JN_FRC_PEAK_TO_PEAK;
   o->max_points = 3000;
   o->ds_max = 0.2;
+  o->ds_min = 1e-7;
   o->samples = 400;
   jn_shoot_opts_default(&o->shoot);
 }
@@ -260,7 +261,8 @@ typedef struct {
   jn_frc_opts o;
   int N, Nf;
   double base_amp, base_freq;
-  double *sc; /* N + 1 scales of the unknowns */
+  double *sc;    /* N + 1 scales of the unknowns */
+  double defect; /* the ROM's: the largest manifold defect along the last orbit measured */
 } cont;
 
 static int set_param(cont *c, double p) {
@@ -338,6 +340,7 @@ typedef struct {
   const jn_from *rom; /* the full state lifted from the ROM's (u, v); NULL: the state itself */
   int N, coord, started;
   double t, *y, *dy, *yn, *dyn, *lo, *hi, sq, *y0;
+  double defect; /* the ROM's: the largest jn_from_defect along the orbit */
 } msr;
 
 static void hermite_extremes(double h, double q0, double q1, double d0, double d1, double *lo,
@@ -373,6 +376,7 @@ static int on_measure(double t, const double *w, int branch, int kind, void *ud)
   int N = m->N;
   if (m->rom) {
     if (jn_from_lift(m->rom, t, w, branch, m->yn, m->dyn) != 0) return 1;
+    m->defect = fmax(m->defect, jn_from_defect(m->rom, w, branch));
   } else {
     memcpy(m->yn, w, (size_t)N * sizeof *m->yn);
     if (m->d->flow(t, w, m->dyn, branch, m->d->user_data) != 0) return 1;
@@ -417,7 +421,8 @@ static int measure(cont *c, const double *u, double *ptp, double *amp, double *y
            w + 4 * N,
            w + 5 * N,
            0.0,
-           y0};
+           y0,
+           0.0};
   for (int i = 0; i < N; i++)
     m.lo[i] = INFINITY, m.hi[i] = -INFINITY;
   jn_sim_opts so;
@@ -438,6 +443,7 @@ static int measure(cont *c, const double *u, double *ptp, double *amp, double *y
     for (int i = 0; i < N; i++)
       ptp[i] = m.hi[i] - m.lo[i];
     *amp = c->o.measure == JN_FRC_RMS ? sqrt(m.sq / T) : ptp[c->o.coord];
+    c->defect = m.defect;
   }
   jn_dealloc(c->ctx, w);
   return status;
@@ -584,8 +590,10 @@ static int check_opts(jn_ctx *ctx, const jn_mech *m, const jn_frc_opts *o) {
     return jn_fail(ctx, JN_ERR_INPUT, "frc: the period multiple must be in 1 .. 1000");
   if (o->coord < 0 || o->coord >= 2 * jn_mech_ndof(m))
     return jn_fail(ctx, JN_ERR_INPUT, "frc: state %d out of range", o->coord);
-  if (o->max_points < 2 || !(o->ds_max > 0) || o->samples < 8)
-    return jn_fail(ctx, JN_ERR_INPUT, "frc: max_points >= 2, ds_max > 0 and samples >= 8");
+  if (o->max_points < 2 || !(o->ds_max > 0) || !(o->ds_min > 0) || o->ds_min > o->ds_max ||
+      o->samples < 8)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "frc: max_points >= 2, 0 < ds_min <= ds_max and samples >= 8");
   return JN_OK;
 }
 
@@ -678,7 +686,14 @@ void jn_frc_rom_opts_default(jn_frc_rom_opts *r) {
   r->nnm = 1;
   r->master = -1;
   r->order = JN_NNM_DEFAULT_ORDER;
+  r->defect_max = JN_FRC_ROM_DEFECT_MAX;
 }
+
+/* The stop where the ROM leaves the manifolds' domain (the parameter's name and value, the
+ * defect, the limit). */
+#define ROM_DOMAIN                                                                                 \
+  "the ROM left its manifolds' domain at %s %.9g: their invariance defect along the orbit is "     \
+  "%.3g of the state (limit %g); beyond it the series no longer describe the model's flow"
 
 /* The curve of the full model (ro NULL) or of the ROM, from the orbit Newton reaches from
  * `seed` (NULL: from the linear response) and, where `dir` is given, first along that state
@@ -686,6 +701,7 @@ void jn_frc_rom_opts_default(jn_frc_rom_opts *r) {
 static int run(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_frc_opts *o,
                const jn_frc_rom_opts *ro, const double *seed, const double *dir_in, jn_frc **out) {
   int status, Nf = 2 * jn_mech_ndof(m), N = ro ? 2 : Nf, L = N + 1;
+  double dmax = !ro ? INFINITY : ro->defect_max > 0 ? ro->defect_max : JN_FRC_ROM_DEFECT_MAX;
   size_t NN = (size_t)N * (size_t)N;
   cont c = {0};
   jn_frc *f = NULL;
@@ -732,6 +748,14 @@ static int run(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_frc
     goto cleanup;
   }
   if ((status = push_point(f, &c, u, Phi)) != JN_OK) goto cleanup;
+  const char *pname = o->param == JN_FRC_FREQUENCY ? "f" : "amplitude";
+  if (c.rom && c.defect > dmax) {
+    f->count = 0;
+    snprintf(f->stop, sizeof f->stop, ROM_DOMAIN " (already at the start)", pname, u[N], c.defect,
+             dmax);
+    goto cleanup;
+  }
+  if (o->progress) o->progress(f, o->progress_user);
   /* scales: half the peak-to-peak of the full state's positions and of its velocities at the
    * start (the ROM's (u, v) is a position and a velocity too) */
   double lx = 0.0, lv = 0.0;
@@ -769,7 +793,9 @@ static int run(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_frc
     tau[N] = 0.0;
   } else if ((status = tangent(&c, Phi, Rp, tau1, tau, M)) != JN_OK)
     goto cleanup;
-  double h = 0.25 * o->ds_max, hmin = 1e-7;
+  double h = fmax(0.25 * o->ds_max, o->ds_min), hmin = o->ds_min;
+  double arcs[JN_FRC_STALL_POINTS] = {0}, arc = 0.0; /* the last steps' lengths, their sum */
+  int steps = 0;
   while (f->count < o->max_points) {
     int iters = 0;
     status = correct(&c, u, tau, h, un, Phi, Rp, cw, &iters);
@@ -779,9 +805,8 @@ static int run(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_frc
     if (!ok) {
       h *= 0.5;
       if (h < hmin) {
-        snprintf(f->stop, sizeof f->stop, "the step fell below %g at %s %.9g%s%s", hmin,
-                 o->param == JN_FRC_FREQUENCY ? "f" : "amplitude", u[N],
-                 status != JN_OK ? ": " : "", status != JN_OK ? jn_ctx_errmsg(ctx) : "");
+        snprintf(f->stop, sizeof f->stop, "the step fell below %g at %s %.9g%s%s", hmin, pname,
+                 u[N], status != JN_OK ? ": " : "", status != JN_OK ? jn_ctx_errmsg(ctx) : "");
         status = JN_OK;
         goto cleanup;
       }
@@ -811,9 +836,15 @@ static int run(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_frc
     if (tau[N] * tau1[N] < 0 &&
         (status = fold_point(&c, u, tau, h, tau1[N], &fold_p, &fold_amp)) != JN_OK)
       goto cleanup;
-    if ((status = push_point(f, &c, un, Phi)) != JN_OK ||
-        (status = detect(f, &c, tau, tau1, ds, fold_p, fold_amp)) != JN_OK)
-      goto cleanup;
+    if ((status = push_point(f, &c, un, Phi)) != JN_OK) goto cleanup;
+    if (c.rom && c.defect > dmax) {
+      /* the orbit is the ROM's, not the model's: it is not kept */
+      f->count--;
+      snprintf(f->stop, sizeof f->stop, ROM_DOMAIN, pname, un[N], c.defect, dmax);
+      break;
+    }
+    if ((status = detect(f, &c, tau, tau1, ds, fold_p, fold_amp)) != JN_OK) goto cleanup;
+    if (o->progress) o->progress(f, o->progress_user);
     if (beyond) break;
     if (before) {
       snprintf(f->stop, sizeof f->stop, "the curve turned back out of the range at %.9g", un[N]);
@@ -821,10 +852,24 @@ static int run(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fo, const jn_frc
     }
     memcpy(u, un, (size_t)L * sizeof *u);
     memcpy(tau, tau1, (size_t)L * sizeof *tau);
+    arc += ds - arcs[steps % JN_FRC_STALL_POINTS];
+    arcs[steps++ % JN_FRC_STALL_POINTS] = ds;
+    if (steps >= JN_FRC_STALL_POINTS && arc < JN_FRC_STALL_ARC) {
+      snprintf(f->stop, sizeof f->stop,
+               "no progress: the last %d points covered %.3g of scaled arclength (less than %g) "
+               "at %s %.9g",
+               JN_FRC_STALL_POINTS, arc, JN_FRC_STALL_ARC, pname, u[N]);
+      break;
+    }
     if (iters <= 3)
       h = fmin(o->ds_max, 1.5 * h);
-    else if (iters >= 6)
-      h *= 0.7;
+    else if (iters >= 6 && (h *= 0.7) < hmin) {
+      /* the corrector needs many iterations however short the step: a floor, not a crawl */
+      snprintf(f->stop, sizeof f->stop,
+               "the step fell below %g at %s %.9g (the corrector took %d iterations)", hmin, pname,
+               u[N], iters);
+      break;
+    }
   }
   if (f->count >= o->max_points && !f->stop[0])
     snprintf(f->stop, sizeof f->stop, "the point budget (%d) ran out at %.9g", o->max_points, u[N]);

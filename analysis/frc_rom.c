@@ -220,6 +220,23 @@ int jn_from_lift(const jn_from *r, double t, const double *w, int branch, double
   return 0;
 }
 
+double jn_from_defect(const jn_from *r, const double *w, int branch) {
+  const jn_nnm *nn = jn_rom_manifold(r->rom, branch);
+  double res[JN_NNM_MAX_STATES], y[JN_NNM_MAX_STATES];
+  if (!nn) return INFINITY;
+  double om = jn_nnm_omega(nn, 0), rr = 0.0, yy = 0.0;
+  jn_nnm_residual(nn, w, res);
+  jn_nnm_eval(nn, w, y);
+  /* both in metres: the residual's rates over omega and omega^2, the state's velocities over
+   * omega (jn_nnm_check's scaling), so the measure is the same at any amplitude and units */
+  for (int c = 0, n = r->N / 2; c < r->N; c++) {
+    double q = c < n ? res[c] / om : res[c] / (om * om), s = c < n ? y[c] : y[c] / om;
+    rr += q * q;
+    yy += s * s;
+  }
+  return yy > 0 ? sqrt(rr / yy) : 0.0;
+}
+
 int jn_from_project(const jn_from *r, const double *y, double *w) {
   int branch = jn_mech_n_guards(r->m) ? jn_mech_initial_branch(r->m, y) : 0;
   const jn_nnm *nn = branch >= 0 ? jn_rom_manifold(r->rom, branch) : NULL;

@@ -22,6 +22,11 @@ const jn_system *jn_from_system(const jn_from *r);
 /* The full state on branch `branch`'s manifold at (t, w) and, when ydot is not NULL, its rate
  * along the forced reduced motion (the manifold's tangent times w'). Non-zero on failure. */
 int jn_from_lift(const jn_from *r, double t, const double *w, int branch, double *y, double *ydot);
+/* How far branch `branch`'s manifold is from invariant at w: the invariance residual
+ * (jn_nnm_residual: the manifold's tangent times the reduced rate minus the full flow),
+ * relative to the state there, both in metres (rates over omega, omega^2 as jn_nnm_check).
+ * A few 1e-3 where the series holds; of order 1 where it has stopped describing the flow. */
+double jn_from_defect(const jn_from *r, const double *w, int branch);
 /* The mode's part of a full state y: w = P y with P the projection onto the linear mode's plane
  * of the branch the start rule gives y, along the other modes (P's rows span its left
  * eigenvectors; P Y1 = I on the plane Y1). */

@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli/cli.h"
 #include "cli/modes_cli.h"
@@ -51,9 +52,12 @@ static const char frc_help[] =
     "                      written beside the shooting curve, its error against it printed)\n"
     "  --nnm J --order K   with --method rom: the mode (default 1) and the manifolds' series\n"
     "                      order (default 7)\n"
+    "  --defect-max D      rom: stop before an orbit whose manifold defect exceeds D (0.1)\n"
     "  --points N          linear: frequencies on the grid (default 400); shooting: at most N\n"
     "                      points on the curve (default 3000)\n"
     "  --ds-max S          shooting: largest continuation step, scaled (default 0.2)\n"
+    "  --ds-min S          stop where the step falls below S (1e-7) or 100 points cover\n"
+    "                      less than 1e-3 of arclength\n"
     "  --backbone J        with --plot: draw the shooting skeleton of NNM J (default 1; 0 none)\n"
     "  --integrator I      dop853 (default for shooting; auto is taken as dop853) or another\n"
     "                      of simulate's, for the state and its variational equations\n"
@@ -66,13 +70,15 @@ static const char frc_help[] =
     "  --plot FILE         amplitude against the parameter, stable solid, unstable dashed,\n"
     "                      bifurcations marked (svg, png, pdf; script kept as FILE.gp)\n"
     "\n"
+    "A curve that stops early is written as far as it got; a terminal sees a progress line.\n"
+    "\n"
     "Exit status: 0 done (a curve that stops early says why), 2 bad input, 3 solver failure,\n"
     "1 other.\n";
 
 typedef struct {
   cli_common c; /* --model --set, --integrator --rtol --atol, --out --plot --json */
   const char *road, *force, *freq, *amp, *coord, *measure, *method, *speed_text, *start;
-  double speed, ds_max;
+  double speed, ds_max, ds_min, defect_max;
   int period, points, backbone, backbone_given, nnm, order, rom_given, seed_periods;
   char data[4200]; /* --plot's data when there is no --out */
 } frc_args;
@@ -92,18 +98,29 @@ enum {
   OPT_BACKBONE,
   OPT_NNM,
   OPT_ORDER,
-  OPT_START
+  OPT_START,
+  OPT_DS_MIN,
+  OPT_DEFECT
 };
 
-static const struct option own_options[] = {
-    {"road", required_argument, 0, OPT_ROAD},     {"speed", required_argument, 0, OPT_SPEED},
-    {"force", required_argument, 0, OPT_FORCE},   {"freq", required_argument, 0, OPT_FREQ},
-    {"amp", required_argument, 0, OPT_AMP},       {"period", required_argument, 0, OPT_PERIOD},
-    {"coord", required_argument, 0, OPT_COORD},   {"measure", required_argument, 0, OPT_MEASURE},
-    {"method", required_argument, 0, OPT_METHOD}, {"points", required_argument, 0, OPT_POINTS},
-    {"ds-max", required_argument, 0, OPT_DS},     {"backbone", required_argument, 0, OPT_BACKBONE},
-    {"nnm", required_argument, 0, OPT_NNM},       {"order", required_argument, 0, OPT_ORDER},
-    {"start", required_argument, 0, OPT_START},   {0, 0, 0, 0}};
+static const struct option own_options[] = {{"road", required_argument, 0, OPT_ROAD},
+                                            {"speed", required_argument, 0, OPT_SPEED},
+                                            {"force", required_argument, 0, OPT_FORCE},
+                                            {"freq", required_argument, 0, OPT_FREQ},
+                                            {"amp", required_argument, 0, OPT_AMP},
+                                            {"period", required_argument, 0, OPT_PERIOD},
+                                            {"coord", required_argument, 0, OPT_COORD},
+                                            {"measure", required_argument, 0, OPT_MEASURE},
+                                            {"method", required_argument, 0, OPT_METHOD},
+                                            {"points", required_argument, 0, OPT_POINTS},
+                                            {"ds-max", required_argument, 0, OPT_DS},
+                                            {"backbone", required_argument, 0, OPT_BACKBONE},
+                                            {"nnm", required_argument, 0, OPT_NNM},
+                                            {"order", required_argument, 0, OPT_ORDER},
+                                            {"start", required_argument, 0, OPT_START},
+                                            {"ds-min", required_argument, 0, OPT_DS_MIN},
+                                            {"defect-max", required_argument, 0, OPT_DEFECT},
+                                            {0, 0, 0, 0}};
 
 static int once(const char **slot, const char *opt, const char *arg) {
   if (*slot) return cli_usage_error("frc", "%s given twice", opt);
@@ -129,6 +146,8 @@ static int own_option(void *args, int code, const char *arg) {
   case OPT_METHOD: a->method = arg; return EXIT_OK;
   case OPT_POINTS: return cli_int_opt("--points", arg, 2, 1000000, &a->points);
   case OPT_DS: return cli_number("--ds-max", arg, 1e-6, 10, &a->ds_max);
+  case OPT_DS_MIN: return cli_number("--ds-min", arg, 1e-12, 10, &a->ds_min);
+  case OPT_DEFECT: return cli_number("--defect-max", arg, 1e-9, 1e9, &a->defect_max);
   case OPT_START: return once(&a->start, "--start", arg);
   case OPT_NNM: a->rom_given = 1; return cli_int_opt("--nnm", arg, 1, 1000, &a->nnm);
   case OPT_ORDER:
@@ -153,6 +172,10 @@ static int check(void *args) {
     return cli_usage_error("frc", "--method %s: allowed shooting, linear, rom", a->method);
   int rom = a->method && strcmp(a->method, "rom") == 0;
   if (a->rom_given && !rom) return cli_usage_error("frc", "--nnm and --order need --method rom");
+  if (a->defect_max > 0 && !rom) return cli_usage_error("frc", "--defect-max needs --method rom");
+  if (a->ds_min > 0 && a->ds_min > (a->ds_max > 0 ? a->ds_max : 0.2))
+    return cli_usage_error("frc", "--ds-min %g: larger than the largest step (--ds-max %g)",
+                           a->ds_min, a->ds_max > 0 ? a->ds_max : 0.2);
   if (a->start) {
     if (a->method && strcmp(a->method, "shooting"))
       return cli_usage_error("frc", "--start %s: only with shooting (--method %s starts itself)",
@@ -612,6 +635,29 @@ cleanup:
   return status;
 }
 
+/* The progress line on a terminal: the curve's points so far and where it is. A failed write
+ * to the terminal ends the line for good (the run itself does not depend on it). */
+typedef struct {
+  const char *label;
+  int by_freq, shown, broken;
+} progress;
+
+static void show_progress(const jn_frc *c, void *user) {
+  progress *p = user;
+  int n = jn_frc_n_points(c);
+  if (p->broken || n < 1) return;
+  double q = p->by_freq ? jn_frc_frequency(c, n - 1) : jn_frc_forcing_amplitude(c, n - 1);
+  if (fprintf(stderr, "\rfrc %s: %d points, at %s %.6g   ", p->label, n,
+              p->by_freq ? "f" : "amplitude", q) < 0)
+    p->broken = 1;
+  p->shown = 1;
+}
+
+static void progress_end(progress *p) {
+  if (p->shown && !p->broken && fputc('\n', stderr) == EOF) p->broken = 1;
+  p->shown = 0;
+}
+
 static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
   frc_args *ap = args, a = *ap;
   int status = JN_OK, nt = 1;
@@ -682,6 +728,12 @@ static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
     o.measure = rms ? JN_FRC_RMS : JN_FRC_PEAK_TO_PEAK;
     if (a.points) o.max_points = a.points;
     if (a.ds_max > 0) o.ds_max = a.ds_max;
+    if (a.ds_min > 0) o.ds_min = a.ds_min;
+    progress pr = {"shooting", by_freq, 0, 0};
+    if (isatty(STDERR_FILENO)) {
+      o.progress = show_progress;
+      o.progress_user = &pr;
+    }
     o.shoot.rtol = a.c.sim.rtol;
     o.shoot.atol = a.c.sim.atol;
     /* auto would hand the augmented system to BDF with its approximate Jacobian: the
@@ -689,12 +741,21 @@ static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
     if (a.c.sim.integrator != JN_INT_AUTO) o.shoot.integrator = a.c.sim.integrator;
     if (rom) {
       /* the ROM first: a model it refuses is refused before the long shooting run */
-      jn_frc_rom_opts ro = {a.nnm, -1, a.order};
-      if ((status = jn_frc_rom_create(ctx, m, &f, &o, &ro, &rcurve))) goto cleanup;
+      jn_frc_rom_opts ro;
+      jn_frc_rom_opts_default(&ro);
+      ro.nnm = a.nnm;
+      ro.order = a.order;
+      if (a.defect_max > 0) ro.defect_max = a.defect_max;
+      progress prr = {"rom", by_freq, 0, 0};
+      o.progress_user = &prr;
+      status = jn_frc_rom_create(ctx, m, &f, &o, &ro, &rcurve);
+      progress_end(&prr);
+      o.progress_user = &pr;
+      if (status) goto cleanup;
     }
-    if ((status = shoot_curve(ctx, &a, m, &f, &o, &curve)) ||
-        (status = curve_table(ctx, curve, "shooting", &t[0])))
-      goto cleanup;
+    status = shoot_curve(ctx, &a, m, &f, &o, &curve);
+    progress_end(&pr);
+    if (status || (status = curve_table(ctx, curve, "shooting", &t[0]))) goto cleanup;
     if (rom) {
       if ((status = curve_table(ctx, rcurve, "rom", &t[1]))) goto cleanup;
       nt = 2;

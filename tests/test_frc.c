@@ -5,7 +5,8 @@
  * monodromy of plain period maps on the piecewise-cubic quarter car, the saltation matrix equal
  * to the identity at every damper switch there (the flow is continuous across V = 0), and a
  * forced impact oscillator (a reset v -> -e v at a wall) where the saltation matrix is not the
- * identity: with it the multipliers match the finite-difference ones, without it they do not. */
+ * identity: with it the multipliers match the finite-difference ones, without it they do not;
+ * and the continuation's budget (points, no progress) stops a curve with the points kept. */
 #include <complex.h>
 #include <math.h>
 #include <setjmp.h>
@@ -313,6 +314,61 @@ static void test_impact_saltation(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* The continuation's budget (issue 16): a curve stops at its point budget, or where it makes
+ * no progress, with the points so far kept and right (the closed form of test_force_on_mass),
+ * a message saying why, and the progress callback called at every point. */
+static void count_progress(const jn_frc *c, void *user) {
+  int *calls = user;
+  calls[0]++;
+  calls[1] = jn_frc_n_points(c);
+}
+
+static void test_budget(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  assert_int_equal(jn_model_load_text(ctx, one_mass, "one_mass", NULL, 0, 0, &model), JN_OK);
+  const jn_mech *m = jn_model_mech(model);
+  jn_forcing f = {JN_FORCING_MASS, 3.0, 1.0, 0, 0.0};
+  jn_frc_opts o;
+  jn_frc_opts_default(&o);
+  o.from = 1.0;
+  o.to = 6.0;
+  int calls[2] = {0, 0};
+  o.progress = count_progress;
+  o.progress_user = calls;
+  o.max_points = 5;
+  jn_frc *c = NULL;
+  assert_int_equal(jn_frc_create(ctx, m, &f, &o, &c), JN_OK);
+  assert_int_equal(jn_frc_n_points(c), 5);
+  assert_non_null(strstr(jn_frc_stop(c), "the point budget (5) ran out"));
+  assert_int_equal(calls[0], 5);
+  assert_int_equal(calls[1], 5);
+  for (int i = 0; i < 5; i++) {
+    double w = 2 * PI * jn_frc_frequency(c, i);
+    assert_close(jn_frc_amplitude(c, i), 6.0 / cabs(800 - 2 * w * w + I * 6 * w), 1e-8);
+  }
+  jn_frc_free(c);
+  /* steps of at most 1e-6 of the range: 100 of them cover less than 1e-3 of arclength */
+  o.max_points = 3000;
+  o.ds_max = 1e-6;
+  o.ds_min = 1e-7;
+  calls[0] = 0;
+  assert_int_equal(jn_frc_create(ctx, m, &f, &o, &c), JN_OK);
+  print_message("budget: %s\n", jn_frc_stop(c));
+  assert_int_equal(jn_frc_n_points(c), JN_FRC_STALL_POINTS + 1);
+  assert_int_equal(calls[0], JN_FRC_STALL_POINTS + 1);
+  assert_non_null(strstr(jn_frc_stop(c), "no progress: the last 100 points"));
+  double moved = jn_frc_frequency(c, JN_FRC_STALL_POINTS) - 1.0;
+  assert_true(moved > 0 && moved <= JN_FRC_STALL_POINTS * 1e-6 * 5.0 * (1 + 1e-9));
+  jn_frc_free(c);
+  o.ds_min = 2e-6; /* above ds_max */
+  assert_int_equal(jn_frc_create(ctx, m, &f, &o, &c), JN_ERR_INPUT);
+  assert_null(c);
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
 static void test_bad_inputs(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
@@ -343,6 +399,7 @@ int main(void) {
       cmocka_unit_test(test_force_on_mass),
       cmocka_unit_test(test_floquet_vs_fd_and_saltation_identity),
       cmocka_unit_test(test_impact_saltation),
+      cmocka_unit_test(test_budget),
       cmocka_unit_test(test_bad_inputs),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

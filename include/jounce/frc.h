@@ -105,17 +105,27 @@ typedef enum {
 /* "fold", "branch-point", "period-doubling", "neimark-sacker" */
 JN_API const char *jn_bif_name(jn_bif_kind kind);
 
+struct jn_frc;
 typedef struct {
   jn_frc_param param; /* what is continued; the forcing holds the other one fixed */
   double from, to;    /* the parameter's range (Hz, or m / N); the curve starts at `from` */
   int period;         /* k >= 1: orbits of period k / f (subharmonics) */
   int coord;          /* the state measured (0 .. 2 ndof - 1) */
   jn_frc_measure measure;
+  /* The budget: the curve stops (jn_frc_stop says why, the points so far kept) after
+   * max_points points, when the step falls below ds_min, or when the last JN_FRC_STALL_POINTS
+   * points together covered less than JN_FRC_STALL_ARC of scaled arclength (no progress). */
   int max_points; /* default 3000 */
   double ds_max;  /* largest arclength step, scaled (default 0.2) */
+  double ds_min;  /* smallest (default 1e-7) */
   int samples;    /* grid points per forcing period for the measures (default 400) */
   jn_shoot_opts shoot;
+  /* Called after every point when not NULL (a progress line): the curve so far. */
+  void (*progress)(const struct jn_frc *curve, void *user);
+  void *progress_user;
 } jn_frc_opts;
+#define JN_FRC_STALL_POINTS 100
+#define JN_FRC_STALL_ARC 1e-3
 JN_API void jn_frc_opts_default(jn_frc_opts *o);
 
 typedef struct jn_frc jn_frc;
@@ -160,7 +170,13 @@ typedef struct {
   int nnm;    /* 1-based (default 1) */
   int master; /* coordinate, -1 (default) for the one dominating branch 0's mode */
   int order;  /* of the manifolds (default JN_NNM_DEFAULT_ORDER) */
+  /* The curve stops before the first orbit along which the manifolds' invariance defect
+   * (the residual of the invariance equations relative to the state, in metres) exceeds
+   * this: beyond it the series no longer describe the flow. Default JN_FRC_ROM_DEFECT_MAX;
+   * INFINITY: no limit. */
+  double defect_max;
 } jn_frc_rom_opts;
+#define JN_FRC_ROM_DEFECT_MAX 0.1
 JN_API void jn_frc_rom_opts_default(jn_frc_rom_opts *r);
 JN_API int jn_frc_rom_create(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f,
                              const jn_frc_opts *o, const jn_frc_rom_opts *r, jn_frc **out);

@@ -44,7 +44,11 @@ for a in "$Q --freq 1:2|one of --road" \
          "$Q --force mass=x1 --freq 1:2|--force .*amplitude= is required" \
          "$Q --force mass=x1,amplitude=1,colour=2 --freq 1:2|--force .*colour" \
          "$Q --force mass=x1,amplitude=1,phase=1 --freq 1:2|--force .*no phase" \
-         "$Q $R --freq 1:2 --ds-max 0|--ds-max"; do
+         "$Q $R --freq 1:2 --ds-max 0|--ds-max" \
+         "$Q $R --freq 1:2 --ds-min 0|--ds-min 0" \
+         "$Q $R --freq 1:2 --ds-min 0.5|--ds-min 0.5: larger than the largest step" \
+         "$Q $R --freq 1:2 --defect-max 0|--defect-max 0" \
+         "$Q $R --freq 1:2 --defect-max 0.5|--defect-max needs --method rom"; do
   args=${a%%|*} pat=${a#*|}
   # shellcheck disable=SC2086
   expect 2 "$pat" -- "$J" frc $args --out "$tmp/x.csv"
