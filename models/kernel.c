@@ -16,11 +16,6 @@ double jn_kernel_force(const jn_mech *m, int e, double U, double V, const jn_bit
   return jn_elaw_force(jn_kernel_law(m, e, bits), U, V);
 }
 
-void jn_kernel_resolve(const jn_mech *m, const jn_bits *bits, const jn_elaw **laws) {
-  for (int e = 0; e < m->ne; e++)
-    laws[e] = jn_kernel_law(m, e, bits);
-}
-
 /* One element's contribution to a = -B^T F with its row of `nt` terms: written for a fixed
  * nt so that the compiler unrolls the row (a full car's corners have 4 terms, its tyres and a
  * network's links 1 and 2); the same operations in the same order as the general loop. */
@@ -43,11 +38,10 @@ element_row(int nt, const int *restrict col, const double *restrict val, const d
 
 /* The semi-active forces on reference velocities, cw W along each such element's row: a pass
  * over those elements only (none in most models), so the loop above stays as it was. */
-static inline void ref_forces(const jn_mech *m, const jn_bits *bits, const jn_elaw *const *tab,
-                              const double *v, double *a) {
+static inline void ref_forces(const jn_mech *m, const jn_bits *bits, const double *v, double *a) {
   for (int i = 0; i < m->nref; i++) {
     int e = m->ref_el[i];
-    const jn_elaw *l = tab ? tab[e] : jn_kernel_law(m, e, bits);
+    const jn_elaw *l = jn_kernel_law(m, e, bits);
     if (l->cw == 0.0) continue;
     double F = l->cw * jn_kernel_ref_dot(m, e, v);
     for (int k = m->row[e]; k < m->row[e + 1]; k++)
@@ -55,12 +49,12 @@ static inline void ref_forces(const jn_mech *m, const jn_bits *bits, const jn_el
   }
 }
 
-/* One body for both ways of naming the branch: resolved laws (tab) or bits, with or without
- * the road's shift of every deflection (sh: dU then dV, 2 ne values). Inlined into each
- * caller, so the tests on tab and sh are decided at compile time. */
-static inline __attribute__((always_inline)) void
-accel(const jn_mech *m, const double *y, const jn_bits *bits, const jn_elaw *const *tab,
-      const double *restrict sh, double *restrict a) {
+/* One body with or without the road's shift of every deflection (sh: dU then dV, 2 ne values).
+ * Inlined into each caller, so the test on sh is decided at compile time. */
+static inline __attribute__((always_inline)) void accel(const jn_mech *m, const double *y,
+                                                        const jn_bits *bits,
+                                                        const double *restrict sh,
+                                                        double *restrict a) {
   const double *restrict x = y, *restrict v = y + m->n;
   const int *restrict row = m->row, *restrict col = m->col;
   const double *restrict val = m->val;
@@ -69,7 +63,7 @@ accel(const jn_mech *m, const double *y, const jn_bits *bits, const jn_elaw *con
     a[i] = 0.0;
   for (int e = 0; e < ne; e++) {
     int k0 = row[e], nt = row[e + 1] - k0;
-    const jn_elaw *l = tab ? tab[e] : jn_kernel_law(m, e, bits);
+    const jn_elaw *l = jn_kernel_law(m, e, bits);
     const double *she = sh ? sh + e : NULL;
     switch (nt) { /* the structure of the row, never the law */
     case 1: element_row(1, col + k0, val + k0, x, v, l, she, ne, a); break;
@@ -78,31 +72,23 @@ accel(const jn_mech *m, const double *y, const jn_bits *bits, const jn_elaw *con
     default: element_row(nt, col + k0, val + k0, x, v, l, she, ne, a); break;
     }
   }
-  ref_forces(m, bits, tab, v, a);
+  ref_forces(m, bits, v, a);
   const double *restrict mass = m->mass;
   for (int i = 0; i < n; i++)
     a[i] /= mass[i];
 }
 
 void jn_kernel_ref_forces(const jn_mech *m, const jn_bits *bits, const double *v, double *a) {
-  ref_forces(m, bits, NULL, v, a);
+  ref_forces(m, bits, v, a);
 }
 
 void jn_kernel_accel(const jn_mech *m, const double *y, const jn_bits *bits, double *a) {
-  accel(m, y, bits, NULL, NULL, a);
+  accel(m, y, bits, NULL, a);
 }
 
-void jn_kernel_accel_shift(const jn_mech *m, const double *y, const jn_bits *bits,
-                           const jn_elaw *const *laws, const double *sh, double *a) {
-  if (laws)
-    accel(m, y, NULL, laws, sh, a);
-  else
-    accel(m, y, bits, NULL, sh, a);
-}
-
-void jn_kernel_accel_laws(const jn_mech *m, const double *y, const jn_elaw *const *laws,
-                          double *a) {
-  accel(m, y, NULL, laws, NULL, a);
+void jn_kernel_accel_shift(const jn_mech *m, const double *y, const jn_bits *bits, const double *sh,
+                           double *a) {
+  accel(m, y, bits, sh, a);
 }
 
 void jn_kernel_tangents(const jn_mech *m, const double *y, const jn_bits *bits, double *dU,

@@ -354,22 +354,18 @@ static inline const jn_elaw *jn_kernel_law(const jn_mech *m, int e, const jn_bit
   return &m->eff[m->eoff[e] + jn_kernel_state(m, e, bits)];
 }
 /* Accelerations with every element's deflection and rate shifted by the road (sh: dU for the
- * ne elements, then dV; jn_mech_road_shift), in branch `laws` (resolved) or, when laws is
- * NULL, `bits`: the flow of a model driven by a road. */
-void jn_kernel_accel_shift(const jn_mech *m, const double *y, const jn_bits *bits,
-                           const jn_elaw *const *laws, const double *sh, double *a);
+ * ne elements, then dV; jn_mech_road_shift) in branch `bits`: the general flow of a model
+ * driven by a road (the simulator's is models/mech_fast.h's, the same numbers). */
+void jn_kernel_accel_shift(const jn_mech *m, const double *y, const jn_bits *bits, const double *sh,
+                           double *a);
 /* The accelerations of the mechanical form's flow at time t in branch `bits`, the road's shift
  * (left in sh, 2 ne values of scratch) and the harmonic forces included: what the flow of
  * jn_mech_system computes, for the start rule and the output quantities. */
 void jn_mech_accel_at(const jn_mech *m, double t, const double *y, const jn_bits *bits, double *sh,
                       double *a);
-/* The effective law of every element in branch `bits`, into laws (ne pointers). */
-void jn_kernel_resolve(const jn_mech *m, const jn_bits *bits, const jn_elaw **laws);
 /* The semi-active forces cw W of branch `bits` along their elements' rows, subtracted from a
  * (not yet divided by the masses), v the velocities: the pass jn_kernel_accel makes after the
  * elements' own forces. */
 void jn_kernel_ref_forces(const jn_mech *m, const jn_bits *bits, const double *v, double *a);
-/* Accelerations with the laws already resolved (jn_kernel_resolve): the flow's hot path. */
-void jn_kernel_accel_laws(const jn_mech *m, const double *y, const jn_elaw *const *laws, double *a);
 
 #endif

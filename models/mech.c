@@ -413,7 +413,7 @@ static void add_forces(const jn_mech *m, double t, double *a) {
 void jn_mech_accel_at(const jn_mech *m, double t, const double *y, const jn_bits *bits, double *sh,
                       double *a) {
   jn_mech_road_shift(m, t, sh);
-  jn_kernel_accel_shift(m, y, bits, NULL, sh, a);
+  jn_kernel_accel_shift(m, y, bits, sh, a);
   add_forces(m, t, a);
 }
 
@@ -635,20 +635,12 @@ typedef struct {
   int *ident;           /* n slots of the identity block d x / d v */
   int *diss_slot;       /* per coordinate: slot in the dissipation row, or -1 */
   char **names;
-  /* The flow specialised at creation: for an int branch b (when the table is not too big),
-   * tab + b ne holds the effective law of every element, decoded once, so a call of the flow
-   * reads one pointer per element; wide branches resolve the laws from the bits. */
-  const jn_elaw **tab;
-  /* The flow specialised further (models/mech_fast.h): what the flow calls where it is there
-   * (every model that is not driven), for int and wide branches alike. */
+  /* The flow specialised at creation (models/mech_fast.h): what the flow calls, driven or
+   * not, for int and wide branches alike. */
   jn_mech_fast *fast;
   int *dguard_row; /* per guard of a damper: its element (V_e is the guard), else -1 */
   int slide_ext;   /* JN_MECH_SLIDE_EXTERNAL: the sliding forces are the caller's */
 } mech_sys;
-
-/* Branch tables up to this many entries (branches x elements): 16 branches of the full car
- * take 128, a 2^20 x 1 table 8 MB. */
-#define MECH_TABLE_MAX (1L << 20)
 
 static void mech_sys_free(void *ud) {
   mech_sys *s = ud;
@@ -666,7 +658,6 @@ static void mech_sys_free(void *ud) {
   jn_dealloc(ctx, s->pair_off);
   jn_dealloc(ctx, s->ident);
   jn_dealloc(ctx, s->diss_slot);
-  jn_dealloc(ctx, (void *)s->tab);
   jn_mech_fast_free(s->fast);
   jn_dealloc(ctx, s->dguard_row);
   jn_dealloc(ctx, s);
@@ -676,23 +667,23 @@ static void mech_sys_free(void *ud) {
  * per call (the flow must not write to the system, which threads may share). */
 #define SHIFT_STACK 64
 
-/* The flow of a model on a road: every deflection and rate measured from the road at t. The
- * branch is `laws` (resolved) or, when that is NULL, `bits`. */
+/* The flow of a model on a road or under harmonic forces in branch `bits`: every deflection
+ * and rate measured from the road at t, the forces at t added to the accelerations. */
 static int driven_flow(const mech_sys *s, double t, const double *y, double *ydot,
-                       const jn_bits *bits, const jn_elaw *const *laws) {
+                       const jn_bits *bits) {
   const jn_mech *m = s->m;
   int n = s->n, ne = m->ne;
   double stack[2 * SHIFT_STACK], *sh = stack;
   if (ne > SHIFT_STACK && !(sh = jn_alloc(m->ctx, 2 * (size_t)ne * sizeof *sh))) return -1;
   memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
   jn_mech_road_shift(m, t, sh);
-  jn_kernel_accel_shift(m, y, bits, laws, sh, ydot + n);
+  jn_mech_fast_accel_shift(s->fast, y, bits, sh, ydot + n);
   add_forces(m, t, ydot + n);
   if (s->diss) {
     double p = 0.0;
     for (int e = 0; e < ne; e++) {
       double V = jn_kernel_row_dot(m, e, y + n) + sh[ne + e];
-      p += V * jn_kernel_damper_force(m, e, laws ? laws[e] : jn_kernel_law(m, e, bits), V, y + n);
+      p += V * jn_kernel_damper_force(m, e, jn_kernel_law(m, e, bits), V, y + n);
     }
     ydot[2 * n] = p;
   }
@@ -733,15 +724,12 @@ static int slide_flow(const mech_sys *s, double t, const double *y, const jn_bit
 static int flow_bits_lam(const mech_sys *s, double t, const double *y, double *ydot,
                          const jn_bits *bits, double *lam) {
   if (driven(s->m)) {
-    if (driven_flow(s, t, y, ydot, bits, NULL) != 0) return -1;
+    if (driven_flow(s, t, y, ydot, bits) != 0) return -1;
     return slide_flow(s, t, y, bits, ydot, lam);
   }
   int n = s->n;
   memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
-  if (s->fast)
-    jn_mech_fast_accel(s->fast, y, bits, ydot + n);
-  else
-    jn_kernel_accel(s->m, y, bits, ydot + n);
+  jn_mech_fast_accel(s->fast, y, bits, ydot + n);
   if (s->diss) ydot[2 * n] = jn_kernel_dissipation(s->m, y, bits);
   return s->m->nslide ? slide_flow(s, t, y, bits, ydot, lam) : 0;
 }
@@ -754,17 +742,7 @@ static int mech_flow_bits(double t, const double *y, double *ydot, const jn_bits
 static int flow_branch(const mech_sys *s, double t, const double *y, double *ydot, int branch,
                        double *lam) {
   jn_bits w = (jn_bits)(unsigned)branch;
-  if (!s->tab || s->fast) return flow_bits_lam(s, t, y, ydot, &w, lam);
-  int n = s->n;
-  const jn_elaw *const *laws = s->tab + (size_t)branch * (size_t)s->m->ne;
-  if (driven(s->m)) {
-    if (driven_flow(s, t, y, ydot, NULL, laws) != 0) return -1;
-  } else {
-    memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
-    jn_kernel_accel_laws(s->m, y, laws, ydot + n);
-    if (s->diss) ydot[2 * n] = jn_kernel_dissipation(s->m, y, &w);
-  }
-  return s->m->nslide ? slide_flow(s, t, y, &w, ydot, lam) : 0;
+  return flow_bits_lam(s, t, y, ydot, &w, lam);
 }
 
 static int mech_flow(double t, const double *y, double *ydot, int branch, void *ud) {
@@ -1185,15 +1163,6 @@ int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_syst
   double period;
   if ((status = build_pattern(ctx, s)) != JN_OK || (status = min_period(m, &period)) != JN_OK)
     goto cleanup;
-  status = JN_ERR_NOMEM;
-  if (m->ng <= JN_BRANCH_MAX_BITS && ((long)m->ne << m->ng) <= MECH_TABLE_MAX) {
-    long nb = 1L << m->ng;
-    if (!(s->tab = jn_calloc(ctx, (size_t)(nb * m->ne) + 1, sizeof *s->tab))) goto cleanup;
-    for (long b = 0; b < nb; b++) {
-      jn_bits w = (jn_bits)b;
-      jn_kernel_resolve(m, &w, s->tab + b * m->ne);
-    }
-  }
   if ((status = jn_mech_fast_create(m, &s->fast)) != JN_OK) goto cleanup;
   status = JN_ERR_NOMEM;
   if (m->ng && !(s->dguard_row = jn_calloc(ctx, (size_t)m->ng, sizeof *s->dguard_row)))

@@ -8,7 +8,10 @@
  * time: no law pointer, no row offsets, no terms known to be zero. The elements stay in their
  * order and every kept operation is the general kernel's, in its order (a spring's zero leading
  * coefficients and the zero terms dropped only ever add or multiply a zero), so the numbers are
- * jn_kernel_accel's; tests/test_kernel.c holds them equal on every preset. */
+ * jn_kernel_accel's; tests/test_mech_fast.c holds them equal on every preset. A driven model
+ * (a road, harmonic forces) takes the same runs with the road's shift of every deflection and
+ * rate added where the general kernel adds it (jn_kernel_accel_shift): the coefficients do not
+ * depend on the road, so the road may be set or changed after the flow is made. */
 #include "models/mech_fast.h"
 
 #include <string.h>
@@ -32,7 +35,7 @@ static const int damper_coefs[DAMPER_KINDS] = {0, 1, 2, 4};
 typedef struct {
   int kind;       /* ((nt kind * 2 + shared) * SPRING_KINDS + spring) * DAMPER_KINDS + damper */
   int nt, deg;    /* terms per element, spring degree (>= 1) */
-  int count;      /* elements e0 .. e0 + count - 1 */
+  int e0, count;  /* elements e0 .. e0 + count - 1 */
   int stride;     /* coefficients per element: deg spring ones, then the damper's */
   int k0;         /* the run's first term in the mechanical form's col / val */
   int word;       /* its guards: bits shift .. of word `word` of the branch (and of the next */
@@ -129,6 +132,7 @@ static long cut_runs(const jn_mech *m, run *runs, int *nrun) {
       cur.count = 0;
       cur.stride = deg + damper_coefs[damper];
       cur.k0 = m->row[e];
+      cur.e0 = e;
       gfirst = gcount = 0;
       open = 1;
     }
@@ -157,7 +161,6 @@ static void fill_run(const jn_mech *m, const run *r, int e0, double *coef) {
 int jn_mech_fast_create(const jn_mech *m, jn_mech_fast **out) {
   jn_ctx *ctx = m->ctx;
   *out = NULL;
-  if ((m->nroad > 0 && m->road) || m->nforce > 0) return JN_OK;
   jn_mech_fast *f = jn_calloc(ctx, 1, sizeof *f);
   if (!f) return JN_ERR_NOMEM;
   f->m = m;
@@ -169,8 +172,8 @@ int jn_mech_fast_create(const jn_mech *m, jn_mech_fast **out) {
     return JN_ERR_NOMEM;
   }
   cut_runs(m, f->runs, &f->nrun);
-  for (int r = 0, e0 = 0; r < f->nrun; e0 += f->runs[r].count, r++)
-    fill_run(m, &f->runs[r], e0, f->coef);
+  for (int r = 0; r < f->nrun; r++)
+    fill_run(m, &f->runs[r], f->runs[r].e0, f->coef);
   *out = f;
   return JN_OK;
 }
@@ -194,11 +197,14 @@ void jn_mech_fast_free(jn_mech_fast *f) {
  * elements share all coordinates but the last (SHARED; shares()), spring SPRING and damper
  * DAMPER fixed at compile time. The shared coordinates' accelerations take the run's
  * subtractions in a register in element order, which is the order they take them in a[]:
- * no other term of the run touches them (a row names a coordinate once). */
+ * no other term of the run touches them (a row names a coordinate once). sh (the run's first
+ * element's dU; its dV ne further on) is the road's shift, NULL (known at compile time in each
+ * caller) without one: added after the row sums, as the general kernel adds it, to every
+ * element, on the road or not (a zero shift leaves the sum as it is). */
 static inline __attribute__((always_inline)) void
 run_elements(int NT, int SHARED, int SPRING, int DAMPER, const run *r, const int *restrict col,
              const double *restrict val, const double *restrict c, const double *restrict x,
-             const double *restrict v, double *restrict a) {
+             const double *restrict v, const double *restrict sh, int ne, double *restrict a) {
   int nt = NT ? NT : r->nt, deg = r->deg, stride = r->stride, S = SHARED ? NT - 1 : 0;
   double xs[3] = {0}, vs[3] = {0}, acc[3] = {0};
   const int *col0 = col;
@@ -213,6 +219,10 @@ run_elements(int NT, int SHARED, int SPRING, int DAMPER, const run *r, const int
     for (int k = 0; k < nt; k++) {
       U += val[k] * (k < S ? xs[k] : x[col[k]]);
       if (DAMPER != DAMPER_NONE) V += val[k] * (k < S ? vs[k] : v[col[k]]);
+    }
+    if (sh) {
+      U += sh[i];
+      if (DAMPER != DAMPER_NONE) V += sh[ne + i];
     }
     double s = SPRING == SPRING_LINEAR ? c[0] * U : jn_spring_horner(c, deg, U), F;
     const double *d = c + deg;
@@ -236,7 +246,7 @@ run_elements(int NT, int SHARED, int SPRING, int DAMPER, const run *r, const int
 
 #define RUN_CASE(NTK, NT, SH, SP, DM)                                                              \
   case (((NTK)*2 + (SH)) * SPRING_KINDS + (SP)) * DAMPER_KINDS + (DM):                             \
-    run_elements(NT, SH, SP, DM, r, col, val, c, x, v, a);                                         \
+    run_elements(NT, SH, SP, DM, r, col, val, c, x, v, she, ne, a);                                \
     break;
 #define RUN_DAMPERS(NTK, NT, SH, SP)                                                               \
   RUN_CASE(NTK, NT, SH, SP, DAMPER_NONE)                                                           \
@@ -247,9 +257,13 @@ run_elements(int NT, int SHARED, int SPRING, int DAMPER, const run *r, const int
   RUN_DAMPERS(NTK, NT, SH, SPRING_LINEAR)                                                          \
   RUN_DAMPERS(NTK, NT, SH, SPRING_POLY)
 
-void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *bits, double *a) {
+/* One body for the flow with and without the road's shift (sh NULL), inlined into each. */
+static inline __attribute__((always_inline)) void fast_accel(const jn_mech_fast *f, const double *y,
+                                                             const jn_bits *bits, const double *sh,
+                                                             double *a) {
   const jn_mech *m = f->m;
   const double *x = y, *v = y + m->n;
+  int ne = m->ne;
   for (int i = 0; i < m->n; i++)
     a[i] = 0.0;
   for (int q = 0; q < f->nrun; q++) {
@@ -263,6 +277,7 @@ void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *b
     const double *c = f->coef + r->coef + (long)st * r->block;
     const int *col = m->col + r->k0;
     const double *val = m->val + r->k0;
+    const double *she = sh ? sh + r->e0 : NULL;
     switch (r->kind) {
       RUN_SPRINGS(NT_1, 1, 0)
       RUN_SPRINGS(NT_2, 2, 0)
@@ -278,4 +293,13 @@ void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *b
   if (m->nref) jn_kernel_ref_forces(m, bits, v, a);
   for (int i = 0; i < m->n; i++)
     a[i] /= m->mass[i];
+}
+
+void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *bits, double *a) {
+  fast_accel(f, y, bits, NULL, a);
+}
+
+void jn_mech_fast_accel_shift(const jn_mech_fast *f, const double *y, const jn_bits *bits,
+                              const double *sh, double *a) {
+  fast_accel(f, y, bits, sh, a);
 }

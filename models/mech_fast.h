@@ -11,14 +11,18 @@
 
 typedef struct jn_mech_fast jn_mech_fast;
 
-/* The specialised flow of m, or *out = NULL (and JN_OK) where m does not get one: a model on
- * a road or under harmonic forces (jn_mech_road_shift), whose flow keeps the general path.
- * m must outlive it and not change. */
+/* The specialised flow of m (driven or not: the road and the forces are the caller's, at each
+ * call). m must outlive it and not change, except for its road and forces. */
 int jn_mech_fast_create(const jn_mech *m, jn_mech_fast **out);
 void jn_mech_fast_free(jn_mech_fast *f);
 /* a = -M^-1 B^T F(B x, B x') in branch `bits` (y = [x, x']): the same arithmetic in the same
  * order as jn_kernel_accel, so the same numbers (zeros may differ in sign). */
 void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *bits, double *a);
+/* The same with every element's deflection and rate shifted by the road (sh: dU for the ne
+ * elements, then dV; jn_mech_road_shift): jn_kernel_accel_shift's numbers, the flow of a model
+ * on a road (the harmonic forces are added after it, as the general flow adds them). */
+void jn_mech_fast_accel_shift(const jn_mech_fast *f, const double *y, const jn_bits *bits,
+                              const double *sh, double *a);
 /* How many runs f has, and (into *shared) how many of them share coordinates (tests). */
 int jn_mech_fast_runs(const jn_mech_fast *f, int *shared);
 

@@ -10,7 +10,9 @@
  * equality is exact, not a tolerance. The system's flow, which the simulator calls, must equal
  * jn_mech_flow_bits (the general path) the same way, and the energy, whose potentials are now
  * decoded once per element, must equal the sum of jn_law_element_potential (which decodes the
- * law at each call). */
+ * law at each call). Driven models (every preset over a bump, a sine road and an ISO 8608 road,
+ * and under a harmonic force) must give jn_kernel_accel_shift's and jn_mech_accel_at's numbers
+ * the same way. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -311,11 +313,108 @@ static void test_wide_chain(void **state) {
   check_model("chain of 70 piecewise dampers", "chain", text, NULL, 0, 99);
 }
 
+/* The driven flow (a road, harmonic forces) of mechanical form m against the general kernel's:
+ * at random times, states and branches the simulator's flow must equal [x', a] with a from
+ * jn_mech_accel_at (jn_kernel_accel_shift with the road's shift, then the forces), and the
+ * specialised accelerations under that shift jn_kernel_accel_shift's, `==`. Returns how many
+ * samples had a road under some element (the roads below must reach the wheels). */
+static int check_driven(const jn_mech *m, const char *what, double t_end, uint64_t seed) {
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  int n = jn_mech_ndof(m), ne = jn_mech_n_elements(m), ng = jn_mech_n_guards(m);
+  int words = JN_BITS_WORDS(ng > 0 ? ng : 1), on_road = 0;
+  double *y = calloc((size_t)(2 * n), sizeof *y), *a = calloc((size_t)n, sizeof *a);
+  double *g = calloc((size_t)n, sizeof *g), *f = calloc((size_t)(2 * n), sizeof *f);
+  double *h = calloc((size_t)(2 * n), sizeof *h), *sh = calloc((size_t)(2 * ne), sizeof *sh);
+  jn_bits *bits = calloc((size_t)words, sizeof *bits);
+  assert_true(y && a && g && f && h && sh && bits);
+  jn_mech_fast *fast = NULL;
+  assert_int_equal(jn_mech_fast_create(m, &fast), JN_OK);
+  assert_non_null(fast);
+  jn_system *sys = NULL;
+  assert_int_equal(jn_mech_system_smooth(ctx, m, 0, &sys), JN_OK);
+  const jn_system_desc *d = jn_system_get_desc(sys);
+  uint64_t rng = seed;
+  for (int k = 0; k < 400; k++) {
+    random_bits(&rng, ng, bits);
+    random_state(&rng, n, y);
+    double t = uniform(&rng, 0.0, t_end);
+    /* the general path: the shift, the kernel over it, the forces */
+    memcpy(h, y + n, (size_t)n * sizeof *h);
+    jn_mech_accel_at(m, t, y, bits, sh, h + n);
+    for (int e = 0; e < 2 * ne; e++)
+      on_road += sh[e] != 0.0;
+    jn_mech_fast_accel_shift(fast, y, bits, sh, a);
+    jn_kernel_accel_shift(m, y, bits, sh, g);
+    assert_same(what, "accelerations over the road", k, n, a, g);
+    int rc = d->wide ? d->flow_bits(t, y, f, bits, d->user_data)
+                     : d->flow(t, y, f, (int)bits[0], d->user_data);
+    assert_int_equal(rc, 0);
+    assert_same(what, "driven flow", k, 2 * n, f, h);
+  }
+  jn_system_free(sys);
+  jn_mech_fast_free(fast);
+  free(y), free(a), free(g), free(f), free(h), free(sh), free(bits);
+  jn_ctx_free(ctx);
+  return on_road;
+}
+
+/* Model `name` (a preset, or `text` when that is not NULL) over a bump, a sine road (in
+ * distance, so the rear wheels see it later), an ISO 8608 road and under a harmonic force on
+ * its first coordinate (no road). */
+static void check_drivers(const char *name, const char *text, uint64_t seed) {
+  static const char *const roads[] = {"half-sine:height=60mm,length=1,at=0.5",
+                                      "sine:amplitude=20mm,wavelength=3",
+                                      "iso8608:class=D,length=200,seed=3", NULL};
+  for (int r = 0; r < 4; r++) {
+    jn_ctx *ctx = jn_ctx_create(NULL);
+    jn_model *model = NULL;
+    jn_mech *m = NULL;
+    jn_road *road = NULL;
+    int st = text ? jn_model_load_text(ctx, text, name, NULL, 0, 0, &model)
+                  : jn_model_load(ctx, name, NULL, 0, 0, &model);
+    if (st == JN_OK) st = jn_mech_clone(ctx, jn_model_mech(model), &m);
+    if (st == JN_OK && roads[r]) st = jn_model_road(ctx, model, "--", &roads[r], 1, 20.0, &road);
+    if (st == JN_OK && roads[r]) jn_mech_set_road(m, road);
+    if (st == JN_OK && !roads[r]) st = jn_mech_add_force(m, 0, 800.0, 1.7, 0.4);
+    if (st != JN_OK) print_error("%s: %s\n", name, jn_ctx_errmsg(ctx));
+    assert_int_equal(st, JN_OK);
+    char what[128];
+    snprintf(what, sizeof what, "%s, %s", name, roads[r] ? roads[r] : "harmonic force");
+    /* the bump is under the front wheels for t in [0.025, 0.075] s at 20 m/s, under the rear
+     * ones about 0.14 s later */
+    int hits = check_driven(m, what, r == 0 ? 0.3 : 2.0, seed + (uint64_t)r);
+    printf("%-64s %4d road shifts not zero\n", what, hits);
+    if (roads[r]) assert_true(hits > 0);
+    jn_mech_free(m);
+    jn_road_free(road);
+    jn_model_free(model);
+    jn_ctx_free(ctx);
+  }
+}
+
+/* Every preset, and a network whose elements on the road have dampers (the presets' tyres
+ * have none, so only this one sees the road's rate in the flow) and cubic springs. */
+static void test_driven(void **state) {
+  (void)state;
+  for (int i = 0; i < jn_model_n_presets(); i++)
+    check_drivers(jn_model_preset_name(i), NULL, 0x51ed2701ull + 7u * (uint64_t)i);
+  check_drivers("damped tyres",
+                "[model]\ntype = network\n[mass.body]\nmass = 300\n"
+                "[mass.wheel]\nmass = 40\n[element.susp]\nbetween = body wheel\nk1 = 2e4\n"
+                "damper = piecewise-linear\nc1_compression = 800\nc1_rebound = 2400\n"
+                "[element.tyre]\nbetween = wheel road\nk1 = 2e5\nk3 = 4e7\n"
+                "damper = piecewise-cubic\nc1_compression = 50\nc1_rebound = 150\n"
+                "c3_compression = 10\nc3_rebound = 30\n"
+                "[element.mount]\nbetween = body road\nk1 = 500\ndamper = linear\nc = 20\n",
+                0xd1b54a32d192ed03ull);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_presets),         cmocka_unit_test(test_shared_rows),
       cmocka_unit_test(test_law_variants),    cmocka_unit_test(test_semiactive),
       cmocka_unit_test(test_random_networks), cmocka_unit_test(test_wide_chain),
+      cmocka_unit_test(test_driven),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
