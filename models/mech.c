@@ -862,7 +862,7 @@ static int mech_guards(double t, const double *y, double *g, int branch, void *u
   int road = on_road(m);
   for (int j = 0; j < m->ng; j++) {
     int e = s->dguard_row[j];
-    if (e < 0 || road) {
+    if (e < 0 || (road && m->rcoef[e] != 0)) { /* not V_e alone, or V_e from the road */
       g[j] = jn_mech_guard_value(m, j, t, y);
       continue;
     }
