@@ -70,9 +70,18 @@ int cli_fmt_g15(double x, char *out) {
   }
   if (!ok) return snprintf(out, 32, "%.15g", x);
   if (d == HI) d = LO, X++;
+  /* the digits two at a time, in 32-bit halves (d < 10^15): a fraction of the divisions */
+  static const char pairs[201] =
+      "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+      "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+      "8081828384858687888990919293949596979899";
   char dig[15];
-  for (int i = 14; i >= 0; i--)
-    dig[i] = (char)('0' + d % 10), d /= 10;
+  uint32_t lo = (uint32_t)(d % 100000000u), hi = (uint32_t)(d / 100000000u);
+  for (int i = 14; i > 7; i -= 2, lo /= 100)
+    memcpy(dig + i - 1, pairs + 2 * (lo % 100), 2);
+  for (int i = 6; i > 0; i -= 2, hi /= 100)
+    memcpy(dig + i - 1, pairs + 2 * (hi % 100), 2);
+  dig[0] = (char)('0' + hi);
   int nd = 15; /* significant digits without the trailing zeros */
   while (nd > 1 && dig[nd - 1] == '0')
     nd--;
