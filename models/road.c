@@ -283,9 +283,14 @@ cleanup:
 /* Cubic Hermite on the periodic grid: height and slope at distance s. */
 static void iso_eval(const profile *p, int t, double s, double *r, double *drds) {
   double u = s / p->ds, fl = floor(u), th = u - fl;
-  double jm = fmod(fl, (double)p->n);
-  if (jm < 0) jm += (double)p->n;
-  long j = (long)jm, j1 = j + 1 == p->n ? 0 : j + 1;
+  long j;
+  if (fabs(fl) < 4e18) { /* n is a power of two: the index modulo n of the integer fl, exactly */
+    j = (long)((long long)fl & (long long)(p->n - 1));
+  } else {
+    double jm = fmod(fl, (double)p->n);
+    j = (long)(jm < 0 ? jm + (double)p->n : jm);
+  }
+  long j1 = j + 1 == p->n ? 0 : j + 1;
   const double *v = p->v[t], *d = p->d[t];
   double h = p->ds, t2 = th * th, t3 = t2 * th;
   *r = (2 * t3 - 3 * t2 + 1) * v[j] + (t3 - 2 * t2 + th) * h * d[j] + (-2 * t3 + 3 * t2) * v[j1] +
