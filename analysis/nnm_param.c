@@ -50,17 +50,20 @@ int jn_param_style_from_name(const char *name, jn_param_style *out) {
 typedef struct {
   jn_nnm_param *o;
   int n, N, nm;
-  double *A;                     /* scaled real state matrix, N x N column-major */
+  int Nr;                        /* the dimension solved in: N, or dim V where dampers slide */
+  const double *T;               /* N x Nr: V's basis (the front's), NULL: the whole space */
+  double *A;                     /* scaled real state matrix, Nr x Nr column-major (on V) */
+  double complex *phr;           /* phi on V's basis (phi itself without T) */
   const jn_elaw *laws;           /* per element, scaled (the front end's) */
-  double complex lam, *phi, *l1; /* scaled eigenvalue, right eigenvector, left (row) */
+  double complex lam, *phi, *l1; /* scaled eigenvalue, right eigenvector (N), left (Nr, row) */
   double complex *eig;           /* N eigenvalues of A (scaled) ... */
   int *eig_num;                  /* ... and the mode number of each */
   double complex *W, *R1, *R2, *F, *E, *work, *t1; /* work: 4 nmono for the flow series */
 } solver;
 
 static void solver_free(jn_ctx *ctx, solver *s) {
-  JN_AN_FREE(ctx, s->A, s->phi, s->l1, s->eig, s->eig_num, s->W, s->R1, s->R2, s->F, s->E, s->work,
-             s->t1);
+  JN_AN_FREE(ctx, s->A, s->phi, s->T ? s->phr : NULL, s->l1, s->eig, s->eig_num, s->W, s->R1, s->R2,
+             s->F, s->E, s->work, s->t1);
 }
 
 /* E = DW R - F(W) truncated at degree d (R2, the rate of conj z, from R1 by symmetry). */
@@ -69,7 +72,7 @@ static void error_series(solver *s, int d) {
   const double complex *rate[2] = {s->R1, s->R2};
   for (int t = 0; t < s->nm; t++)
     s->R2[t] = conj(s->R1[s->o->mirror[t]]);
-  jn_cseries_flow(sp, s->o->h.mech, s->laws, s->W, s->F, s->work, d);
+  jn_an_head_cflow(&s->o->h, s->laws, s->W, s->F, s->work, d);
   jn_cseries_invariance(sp, s->W, s->F, s->N, NULL, 2, rate, s->E, s->t1, d);
 }
 
@@ -78,7 +81,7 @@ static void error_series(solver *s, int d) {
 static int solve_monomial(solver *s, int t, int p, int q, jn_nnm_order_info *inf) {
   jn_nnm_param *o = s->o;
   jn_ctx *ctx = o->h.ctx;
-  int N = s->N, nm = s->nm, status = JN_OK;
+  int N = s->Nr, nm = s->nm, status = JN_OK;
   int kept1 = o->style == JN_PARAM_GRAPH_STYLE || p - q == 1;
   int kept2 = o->style == JN_PARAM_GRAPH_STYLE;
   int Ns = N + kept1 + kept2;
@@ -98,18 +101,25 @@ static int solve_monomial(solver *s, int t, int p, int q, jn_nnm_order_info *inf
   int b = N;
   if (kept1) {
     for (int i = 0; i < N; i++) {
-      M[(size_t)b * (size_t)Ns + (size_t)i] = s->phi[i];
+      M[(size_t)b * (size_t)Ns + (size_t)i] = s->phr[i];
       M[(size_t)i * (size_t)Ns + (size_t)b] = s->l1[i];
     }
     b++;
   }
   if (kept2)
     for (int i = 0; i < N; i++) {
-      M[(size_t)b * (size_t)Ns + (size_t)i] = conj(s->phi[i]);
+      M[(size_t)b * (size_t)Ns + (size_t)i] = conj(s->phr[i]);
       M[(size_t)i * (size_t)Ns + (size_t)b] = conj(s->l1[i]);
     }
-  for (int i = 0; i < N; i++)
-    x[i] = -s->E[(size_t)i * (size_t)nm + (size_t)t];
+  for (int i = 0; i < N; i++) { /* on V: the error's coordinates (it lies in V) */
+    double complex e = 0.0;
+    if (s->T)
+      for (int c = 0; c < s->N; c++)
+        e += s->T[(size_t)i * s->N + c] * s->E[(size_t)c * (size_t)nm + (size_t)t];
+    else
+      e = s->E[(size_t)i * (size_t)nm + (size_t)t];
+    x[i] = -e;
+  }
   /* the outer resonances: eigenvalues the kept rates do not absorb */
   for (int j = 0; j < N; j++) {
     int own = cabs(s->eig[j] - s->lam) < 1e-12, own_c = cabs(s->eig[j] - conj(s->lam)) < 1e-12;
@@ -138,8 +148,13 @@ static int solve_monomial(solver *s, int t, int p, int q, jn_nnm_order_info *inf
       goto cleanup;
     }
   int tm = o->mirror[t];
-  for (int c = 0; c < N; c++) {
-    double complex v = x[c];
+  for (int c = 0; c < s->N; c++) {
+    double complex v = 0.0;
+    if (s->T)
+      for (int i = 0; i < N; i++)
+        v += s->T[(size_t)i * s->N + c] * x[i];
+    else
+      v = x[c];
     if (tm == t) v = creal(v); /* z^p conj(z)^p: a real coefficient, exactly */
     s->W[(size_t)c * (size_t)nm + (size_t)t] = v;
     s->W[(size_t)c * (size_t)nm + (size_t)tm] = conj(v);
@@ -189,11 +204,14 @@ static int solver_init(solver *s, jn_nnm_param *o, const jn_an_front *f) {
   s->n = n;
   s->N = N;
   s->nm = nm;
-  s->A = jn_calloc(ctx, (size_t)(N * N), sizeof *s->A);
+  s->T = f->T;
+  int R = s->Nr = f->T ? f->nr : N;
+  s->A = jn_calloc(ctx, (size_t)(R * R), sizeof *s->A);
   s->phi = jn_calloc(ctx, (size_t)N, sizeof *s->phi);
-  s->l1 = jn_calloc(ctx, (size_t)N, sizeof *s->l1);
-  s->eig = jn_calloc(ctx, (size_t)N, sizeof *s->eig);
-  s->eig_num = jn_calloc(ctx, (size_t)N, sizeof *s->eig_num);
+  s->phr = f->T ? jn_calloc(ctx, (size_t)R, sizeof *s->phr) : s->phi;
+  s->l1 = jn_calloc(ctx, (size_t)R, sizeof *s->l1);
+  s->eig = jn_calloc(ctx, (size_t)R, sizeof *s->eig);
+  s->eig_num = jn_calloc(ctx, (size_t)R, sizeof *s->eig_num);
   s->W = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->W);
   s->F = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->F);
   s->E = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->E);
@@ -201,27 +219,38 @@ static int solver_init(solver *s, jn_nnm_param *o, const jn_an_front *f) {
   s->R2 = jn_calloc(ctx, (size_t)nm, sizeof *s->R2);
   s->work = jn_calloc(ctx, (size_t)(4 * nm), sizeof *s->work);
   s->t1 = jn_calloc(ctx, (size_t)nm, sizeof *s->t1);
-  double *Ac = jn_calloc(ctx, (size_t)(N * N), sizeof *Ac);
-  double *VL = jn_calloc(ctx, (size_t)(N * N), sizeof *VL);
-  double *VR = jn_calloc(ctx, (size_t)(N * N), sizeof *VR);
-  double *wr = jn_calloc(ctx, (size_t)N, sizeof *wr), *wi = jn_calloc(ctx, (size_t)N, sizeof *wi);
-  if (!s->A || !s->phi || !s->l1 || !s->eig || !s->eig_num || !s->W || !s->F || !s->E || !s->R1 ||
-      !s->R2 || !s->work || !s->t1 || !Ac || !VL || !VR || !wr || !wi) {
+  double *Ac = jn_calloc(ctx, (size_t)(R * R), sizeof *Ac);
+  double *VL = jn_calloc(ctx, (size_t)(R * R), sizeof *VL);
+  double *VR = jn_calloc(ctx, (size_t)(R * R), sizeof *VR);
+  double *wr = jn_calloc(ctx, (size_t)R, sizeof *wr), *wi = jn_calloc(ctx, (size_t)R, sizeof *wi);
+  if (!s->A || !s->phi || !s->phr || !s->l1 || !s->eig || !s->eig_num || !s->W || !s->F || !s->E ||
+      !s->R1 || !s->R2 || !s->work || !s->t1 || !Ac || !VL || !VR || !wr || !wi) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
   double w = o->omega;
   s->laws = f->laws;
-  memcpy(s->A, f->A, (size_t)(N * N) * sizeof *s->A);
-  memcpy(Ac, s->A, (size_t)(N * N) * sizeof *Ac);
-  if (LAPACKE_dgeev(LAPACK_COL_MAJOR, 'V', 'V', N, Ac, N, wr, wi, VL, N, VR, N) != 0) {
+  if (f->T) { /* T^T A T: A maps V into itself, so A T = T (T^T A T) */
+    for (int j = 0; j < R; j++)
+      for (int i = 0; i < R; i++) {
+        double sum = 0.0;
+        for (int c = 0; c < N; c++)
+          for (int k = 0; k < N; k++)
+            sum += f->T[(size_t)i * N + c] * f->A[(size_t)k * N + c] * f->T[(size_t)j * N + k];
+        s->A[(size_t)j * R + i] = sum;
+      }
+  } else {
+    memcpy(s->A, f->A, (size_t)(N * N) * sizeof *s->A);
+  }
+  memcpy(Ac, s->A, (size_t)(R * R) * sizeof *Ac);
+  if (LAPACKE_dgeev(LAPACK_COL_MAJOR, 'V', 'V', R, Ac, R, wr, wi, VL, R, VR, R) != 0) {
     status = jn_fail(ctx, JN_ERR_SOLVER, "parametrisation: the eigenproblem of branch %d failed",
                      o->h.branch);
     goto cleanup;
   }
   double complex lam_m = (o->lam_re + I * o->lam_im) / w;
   int jm = -1;
-  for (int j = 0; j < N; j++) {
+  for (int j = 0; j < R; j++) {
     s->eig[j] = wr[j] + I * wi[j];
     if (wi[j] > 0 && (jm < 0 || cabs(s->eig[j] - lam_m) < cabs(s->eig[jm] - lam_m))) jm = j;
     double best = HUGE_VAL;
@@ -238,12 +267,19 @@ static int solver_init(solver *s, jn_nnm_param *o, const jn_an_front *f) {
     goto cleanup;
   }
   s->lam = s->eig[jm];
-  double pmax = 0.0;
-  for (int i = 0; i < N; i++) {
-    s->phi[i] = VR[jm * N + i] + I * VR[(jm + 1) * N + i];
-    s->l1[i] = VL[jm * N + i] - I * VL[(jm + 1) * N + i]; /* u^H: a row */
-    if (i < n) pmax = fmax(pmax, cabs(s->phi[i]));
+  for (int i = 0; i < R; i++) {
+    s->phr[i] = VR[jm * R + i] + I * VR[(jm + 1) * R + i];
+    s->l1[i] = VL[jm * R + i] - I * VL[(jm + 1) * R + i]; /* u^H: a row */
   }
+  for (int c = 0; f->T && c < N; c++) { /* phi = T phr */
+    double complex v = 0.0;
+    for (int i = 0; i < R; i++)
+      v += f->T[(size_t)i * N + c] * s->phr[i];
+    s->phi[c] = v;
+  }
+  double pmax = 0.0;
+  for (int i = 0; i < n; i++)
+    pmax = fmax(pmax, cabs(s->phi[i]));
   double complex pk = s->phi[o->master];
   if (!(cabs(pk) > 1e-8 * pmax)) {
     status = jn_fail(ctx, JN_ERR_INPUT,
@@ -253,11 +289,13 @@ static int solver_init(solver *s, jn_nnm_param *o, const jn_an_front *f) {
     goto cleanup;
   }
   double complex lp = 0.0;
-  for (int i = 0; i < N; i++)
+  for (int i = 0; f->T && i < N; i++)
     s->phi[i] /= 2.0 * pk;
-  for (int i = 0; i < N; i++)
-    lp += s->l1[i] * s->phi[i];
-  for (int i = 0; i < N; i++)
+  for (int i = 0; i < R; i++)
+    s->phr[i] /= 2.0 * pk;
+  for (int i = 0; i < R; i++)
+    lp += s->l1[i] * s->phr[i];
+  for (int i = 0; i < R; i++)
     s->l1[i] /= lp;
 
 cleanup:
@@ -286,12 +324,6 @@ int jn_nnm_param_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branc
   if (style != JN_PARAM_NORMAL_FORM && style != JN_PARAM_GRAPH_STYLE)
     return jn_fail(ctx, JN_ERR_INPUT, "parametrisation style %d: unknown", (int)style);
   if ((status = jn_an_front_init(ctx, m, branch, 1, &nnm, order, &f)) != JN_OK) return status;
-  if (f.slide) {
-    status = jn_fail(ctx, JN_ERR_INPUT,
-                     "parametrisation: a branch where a damper slides on its switching surface "
-                     "is not yet there (the graph method has it: --method graph)");
-    goto cleanup;
-  }
   if (!(o = jn_calloc(ctx, 1, sizeof *o))) {
     status = JN_ERR_NOMEM;
     goto cleanup;

@@ -2,8 +2,8 @@
 # Semi-active dampers from the command line (issue 15 item 6): every bad key exits 2 with one
 # line naming it; a network written with `reference = body` is the quarter car with the same
 # law, trajectory and events byte for byte (the same equations written another way); the
-# analyses that do not apply to a branch say so with exit 2 (the parametrisation of a sliding
-# branch, rom through one) while linear modes (sliding branches included), NNMs (a clipped law between its
+# analyses that do not apply to a branch say so with exit 2 (rom through a sliding branch)
+# while linear modes (sliding branches included), NNMs (a clipped law between its
 # clips included: test_nnm checks them), settle and sweeps run on the branches where they apply.
 J=$1
 . "$(dirname "$0")/expect.sh"
@@ -86,17 +86,17 @@ done
   grep -q "damper suspension slides on its switching surface" "$tmp/ms.txt" &&
   [ "$(grep -c '^[0-9]' "$tmp/ms.txt")" -eq 1 ] && pass=$((pass + 1)) ||
   { fail=$((fail + 1)); echo "FAIL: modes of the sliding branch 5"; }
-# its NNM (graph method) is the wheel on its tyre alone, sqrt(258000 / 108.5) rad/s, with the
-# body held (no slave term: x1 stays 0 in V = {R x = 0, R x' = 0}); the parametrisation, rom
-# and settle through it are not yet there
-"$J" nnm --model "$tmp/sky.ini" --nnm 1 --branch 4 --order 5 --json "$tmp/n4.json" > /dev/null &&
-  awk '/"omega"/ { w = $2 + 0; d = w - sqrt(258000 / 108.5); if (d < 0) d = -d; ok = d < 1e-9 * w }
-       /"X":|"Y":/ && !/\[\]/ { bad = 1 } END { exit !(ok && !bad) }' "$tmp/n4.json" &&
-  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: the NNM of the sliding branch 4"; }
+# its NNM is the wheel on its tyre alone, sqrt(258000 / 108.5) rad/s, with the body held (the
+# graph has no slave term: x1 stays 0 in V = {R x = 0, R x' = 0}), by both methods; a master
+# the sliding holds is refused, and rom and settle through the branch are not yet there
+for m in graph parametrisation; do
+  "$J" nnm --model "$tmp/sky.ini" --nnm 1 --branch 4 --order 5 --method $m --json "$tmp/n4.json" > /dev/null &&
+    awk -v g=$m '/"omega"/ { w = $2 + 0; d = w - sqrt(258000 / 108.5); if (d < 0) d = -d; ok = d < 1e-9 * w }
+       g == "graph" && /"X":|"Y":/ && !/\[\]/ { bad = 1 } END { exit !(ok && !bad) }' "$tmp/n4.json" &&
+    pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: the $m NNM of the sliding branch 4"; }
+done
 expect 2 "NNM 1: the master coordinate cannot move while the damper slides" -- \
   "$J" nnm --model "$tmp/sky.ini" --nnm 1 --branch 4 --master x1
-expect 2 "parametrisation: a branch where a damper slides" -- \
-  "$J" nnm --model "$tmp/sky.ini" --nnm 1 --branch 4 --method parametrisation
 expect 2 "slides on its switching surface there, entered with its reference position" -- \
   "$J" rom --model "$tmp/sky.ini" --nnm 1 --amp 0.05 --t-end 1
 "$J" modes --model "$tmp/sky.ini" --damped --branch 3 > "$tmp/m.txt" &&
