@@ -194,7 +194,9 @@ foreach(law skyhook groundhook clipped-skyhook)
 endforeach()
 # Issue 15 item 8: linear modes of branches where on-off dampers slide, against the finite
 # eigenvalues of the constrained system's descriptor pencil (SciPy QZ) and the closed forms of
-# the quarter car (skyhook: the wheel hop alone; groundhook: zeros).
+# the quarter car (skyhook: the wheel hop alone; groundhook: zeros); and their NNMs (both
+# methods) against the pencil's invariant planes, the residual on the script's own sliding flow
+# (A^(K+2) with a cubic spring) and SciPy-shot periodic orbits (the backbone).
 add_test(NAME peer_slide_modes
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/slide_modes.py $<TARGET_FILE:jounce>)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on

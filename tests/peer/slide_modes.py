@@ -19,6 +19,22 @@ left), the same with a second skyhook (k = 2, one mode left), and the quarter ca
 (the wheel hop, sqrt(kt / m2), a closed form) and groundhook (the body without any restoring
 force: every eigenvalue zero).
 
+NNMs of the same sliding branches (`nnm --branch B`, both methods), against computations of
+this script's own: the flow on the sliding surface here is M a = F(x, v) - B_s lambda with
+lambda from R a = 0, written from the element laws (never jounce's projector or its basis).
+- Linear springs: the NNM is exactly the invariant plane of the pencil's eigenpair: the
+  eigenvalue, and the graph's degree-1 slave terms (x_i = a u + b v over the master pair) or
+  the parametrisation's W_10 = phi / (2 phi_k) and R_10 = lambda, to 1e-9; every term of
+  degree >= 2 zero.
+- A cubic spring (k3 on element bc): the invariance residual of jounce's series, evaluated
+  here on this flow over the master circle |(u, v / w)| = A, falls as A^(K+2) for K = 1, 3, 5
+  (the degree-(K+1) terms vanish for an odd law), for both methods.
+- The frequency-amplitude relation: with the damper's own rate as its reference (it locks
+  the two masses while it slides) and no other damping, the sliding flow is the conservative
+  two-mass chain y = x_a = x_b (mass 3), z = x_c; its NNM periodic orbits, shot from rest with
+  SciPy, against the parametrisation's backbone f(A) at order 3, 5, 7 (the error falls with
+  the order, and to 2e-7 Hz at order 7).
+
 usage: slide_modes.py JOUNCE
 """
 import json
@@ -28,7 +44,9 @@ import sys
 import tempfile
 
 import numpy as np
-from scipy.linalg import eig
+from scipy.integrate import solve_ivp
+from scipy.linalg import eig, eigh
+from scipy.optimize import fsolve
 
 TOL = 1e-9
 
@@ -183,9 +201,236 @@ def compare(name, js, lam_ref, mass, K, C, sliding, fails):
           f"(largest |lambda| {scale:.6g} 1/s)")
 
 
+def run_jounce(jounce, text, args, json_out):
+    """jounce ARGS on model text: the JSON it writes (json_out) or its stdout."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path, out = os.path.join(tmp, "m.ini"), os.path.join(tmp, "n.json")
+        with open(path, "w") as f:
+            f.write(text)
+        cmd = [jounce] + args + ["--model", path] + (["--json", out] if json_out else [])
+        std = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+        if not json_out:
+            return std
+        with open(out) as f:
+            return json.load(f)
+
+
+def sliding_accel(mass, laws, sliding, x, v):
+    """This script's sliding flow: M a = -sum_e b_e f_e(b_e x, b_e v) - sum_j B_j lambda_j with
+    R_j a = 0 (laws: (b, k1, k3, c) per element; the sliding dampers carry no law of their own)."""
+    F = np.zeros(len(mass))
+    for b, k1, k3, c in laws:
+        U, V = b @ x, b @ v
+        F -= b * (k1 * U + k3 * U ** 3 + c * V)
+    Minv = 1.0 / mass
+    Bs = np.array([b for b, _ in sliding])
+    Rs = np.array([r for _, r in sliding])
+    D = Rs @ (Minv[:, None] * Bs.T)
+    lam = np.linalg.solve(D, Rs @ (Minv * F))
+    return Minv * (F - Bs.T @ lam)
+
+
+def graph_eval(js, names, u, v):
+    """The graph method's manifold at (u, v): the state, its partials in u and v."""
+    n, k = len(names), names.index(js["master"])
+    y, yu, yv = np.zeros(2 * n), np.zeros(2 * n), np.zeros(2 * n)
+    y[k], y[n + k], yu[k], yv[n + k] = u, v, 1.0, 1.0
+    for sl in js["slaves"]:
+        i = names.index(sl["name"])
+        for row, terms in ((i, sl["X"]), (n + i, sl["Y"])):
+            for p, q, a in terms:
+                y[row] += a * u ** p * v ** q
+                yu[row] += a * p * u ** (p - 1) * v ** q if p else 0.0
+                yv[row] += a * q * u ** p * v ** (q - 1) if q else 0.0
+    return y, yu, yv, k
+
+
+def param_eval(js, names, xi):
+    """The parametrisation's manifold W(z, conj z) and its rate z' = R at z = xi: the state and
+    its time derivative along the reduced dynamics (dW/dz z' + its conjugate)."""
+    n = len(names)
+    z = xi
+    zd = sum(complex(re, im) * z ** p * np.conj(z) ** q for p, q, re, im in js["R"])
+    y, yd = np.zeros(2 * n), np.zeros(2 * n)
+    for w in js["W"]:
+        i = names.index(w["name"])
+        for row, terms in ((i, w["X"]), (n + i, w["Y"])):
+            val, der = 0j, 0j
+            for p, q, re, im in terms:
+                c = complex(re, im)
+                val += c * z ** p * np.conj(z) ** q
+                if p:
+                    der += c * p * z ** (p - 1) * np.conj(z) ** q * zd
+                if q:
+                    der += c * q * z ** p * np.conj(z) ** (q - 1) * np.conj(zd)
+            y[row], yd[row] = val.real, der.real
+    return y, yd
+
+
+def circle_residual(js, names, mass, laws, sliding, A, method):
+    """max over |(u, v / w)| = A (graph) or |z| = A (parametrisation) of the scaled invariance
+    residual |(r_x / w, r_v / w^2)| on this script's sliding flow."""
+    n, w, worst = len(names), js["omega"], 0.0
+    for t in range(48):
+        th = 2 * np.pi * t / 48
+        if method == "graph":
+            u, v = A * np.cos(th), A * w * np.sin(th)
+            y, yu, yv, k = graph_eval(js, names, u, v)
+            a = sliding_accel(mass, laws, sliding, y[:n], y[n:])
+            yd = yu * v + yv * a[k]
+        else:
+            y, yd = param_eval(js, names, A * np.exp(1j * th))
+            a = sliding_accel(mass, laws, sliding, y[:n], y[n:])
+        f = np.concatenate([y[n:], a])
+        r = yd - f
+        worst = max(worst, np.sqrt(np.sum((r[:n] / w) ** 2) + np.sum((r[n:] / w ** 2) ** 2)))
+    return worst
+
+
+def nnm_linear(jounce, fails):
+    """Linear springs: both methods' NNMs of the network's sliding branch 4 are the pencil's
+    invariant planes."""
+    text = NET % BC_LINEAR
+    mass, elements, sliding = net_case(False)
+    names = ["a", "b", "c"]
+    n = 3
+    lam_all, vec_all = pencil_vectors(mass, elements, sliding)
+    for num in (1, 2):
+        for method in ("graph", "parametrisation"):
+            js = run_jounce(jounce, text, ["nnm", "--branch", "4", "--nnm", str(num), "--order", "3",
+                                           "--method", method], True)
+            lam = js["lambda_re"] + 1j * js["lambda_im"]
+            j = int(np.argmin(np.abs(lam_all - lam)))
+            ref, phi = lam_all[j], vec_all[:, j]
+            scale = abs(ref)
+            err = abs(lam - ref) / scale
+            k = names.index(js["master"])
+            worst = 0.0
+            if method == "graph":
+                # x = Re(c phi e^(lambda t)): (u, v) = Rm (Re c, -Im c), slaves = [Re phi, Im phi] Rm^-1
+                Rm = np.array([[phi[k].real, -phi[k].imag], [(ref * phi[k]).real, -(ref * phi[k]).imag]])
+                Ri = np.linalg.inv(Rm)
+                for sl in js["slaves"]:
+                    i = names.index(sl["name"])
+                    for terms, comp in ((sl["X"], phi[i]), (sl["Y"], ref * phi[i])):
+                        lin = np.array([comp.real, -comp.imag]) @ Ri
+                        got = {(p, q): a for p, q, a in terms}
+                        for (p, q), a in got.items():
+                            if p + q == 1:
+                                want = lin[0] if p == 1 else lin[1]
+                                sc = 1.0 if p == 1 else scale  # b v: compare b w
+                                d = abs(a - want) * sc
+                            else:
+                                d = abs(a) * scale ** q
+                            worst = max(worst, d / (scale if terms is sl["Y"] else 1.0))
+                        if (1, 0) not in got and abs(lin[0]) > TOL:
+                            worst = max(worst, 1.0)
+            else:
+                r10 = [complex(re, im) for p, q, re, im in js["R"] if (p, q) == (1, 0)]
+                worst = max(worst, abs(r10[0] - ref) / scale if r10 else 1.0)
+                for w in js["W"]:
+                    i = names.index(w["name"])
+                    for terms, comp, sc in ((w["X"], phi[i], 1.0), (w["Y"], ref * phi[i], scale)):
+                        want = comp / (2 * phi[k])
+                        for p, q, re, im in terms:
+                            c = complex(re, im)
+                            d = abs(c - want) if (p, q) == (1, 0) else abs(c - np.conj(want)) if (p, q) == (0, 1) else abs(c)
+                            worst = max(worst, d / sc)
+            if err > TOL or worst > TOL:
+                fails.append(f"linear NNM {num} ({method}): eigenvalue off by {err:.3g}, linear terms off by {worst:.3g}")
+            print(f"linear springs, NNM {num} of branch 4 ({method}): lambda {err:.2g}, terms {worst:.2g} "
+                  f"from the pencil's invariant plane")
+
+
+def pencil_vectors(mass, elements, sliding):
+    """The pencil's finite eigenvalues and the position parts of their eigenvectors."""
+    n, k = len(mass), len(sliding)
+    _, K, C = pencil_eigs(mass, elements, sliding)
+    N = 2 * n + k
+    A = np.zeros((N, N))
+    E = np.zeros((N, N))
+    A[:n, n:2 * n] = np.eye(n)
+    E[:n, :n] = np.eye(n)
+    A[n:2 * n, :n] = -K
+    A[n:2 * n, n:2 * n] = -C
+    E[n:2 * n, n:2 * n] = np.diag(mass)
+    for j, (b, r) in enumerate(sliding):
+        A[n:2 * n, 2 * n + j] = -b
+        A[2 * n + j, n:2 * n] = r
+    w, V = eig(A, E)
+    finite = np.isfinite(w) & (np.abs(w) < 1e12)
+    return w[finite], V[:n, finite]
+
+
+NET_CUBIC = NET.replace("k1 = 800\n", "k1 = 800\nk3 = 4e6\n", 1)
+
+
+def nnm_cubic(jounce, fails):
+    """The cubic spring: the residual on this script's flow falls as A^(K+2)."""
+    text = NET_CUBIC % BC_LINEAR
+    mass, elements, sliding = net_case(False)
+    laws = [(b, k1, 4e6 if i == 2 else 0.0, c) for i, (b, k1, c) in enumerate(elements)]
+    laws[1] = (laws[1][0], laws[1][1], 0.0, 0.0)  # the sliding damper: its spring only
+    names = ["a", "b", "c"]
+    for method in ("graph", "parametrisation"):
+        for K in (1, 3, 5):
+            js = run_jounce(jounce, text, ["nnm", "--branch", "4", "--nnm", "1", "--order", str(K),
+                                           "--method", method], True)
+            r1 = circle_residual(js, names, mass, laws, sliding, 2e-3, method)
+            r2 = circle_residual(js, names, mass, laws, sliding, 1e-3, method)
+            slope = np.log2(r1 / r2)
+            if abs(slope - (K + 2)) > 0.15:
+                fails.append(f"cubic, {method}, order {K}: the residual falls as A^{slope:.2f}, not A^{K + 2}")
+            print(f"cubic spring, {method}, order {K}: residual {r1:.3g} at A = 2e-3, {r2:.3g} at 1e-3: A^{slope:.2f}")
+
+
+LOCK = NET_CUBIC.replace("reference = 1 b -0.5 a", "reference = 1 b -1 a").replace(
+    "k1 = 1000\ndamper = linear\nc = 3", "k1 = 3000").replace("k3 = 4e6", "k3 = 2e7")
+
+
+def nnm_backbone(jounce, fails):
+    """The locked chain's NNM backbone against periodic orbits shot from rest."""
+    kga, k1, k3, kcg, my, mz = 3000.0, 800.0, 2e7, 300.0, 3.0, 1.5
+
+    def rhs(_, s):
+        y, z, vy, vz = s
+        f = k1 * (y - z) + k3 * (y - z) ** 3
+        return [vy, vz, (-kga * y - f) / my, (-kcg * z + f) / mz]
+
+    w2, V = eigh(np.array([[kga + k1, -k1], [-k1, k1 + kcg]]), np.diag([my, mz]))
+    A = 1e-3
+
+    def shoot(p):  # from rest at z = A (the master, c): both velocities zero again at T / 2
+        sol = solve_ivp(rhs, [0, p[1]], [p[0], A, 0, 0], rtol=1e-12, atol=1e-16)
+        return [sol.y[2, -1], sol.y[3, -1]]
+
+    p = fsolve(shoot, [V[0, 0] / V[1, 0] * A, np.pi / np.sqrt(w2[0])], xtol=1e-13)
+    f_ref, f0 = 1 / (2 * p[1]), np.sqrt(w2[0]) / (2 * np.pi)
+    out = run_jounce(jounce, LOCK % "damper = linear\nc = 0",
+                     ["nnm", "--branch", "4", "--nnm", "1", "--order", "7", "--method", "parametrisation",
+                      "--master", "c", "--check", str(A)], False)
+    got = {}
+    table = False
+    for line in out.splitlines():
+        if line.startswith("order   residual"):
+            table = True
+            continue
+        parts = line.split()
+        if table and parts and parts[0].isdigit():
+            got[int(parts[0])] = float(parts[-1])
+    errs = [abs(got.get(K, np.nan) - f_ref) for K in (3, 5, 7)]
+    if not (errs[0] > errs[1] > errs[2] and errs[2] <= 2e-7):
+        fails.append(f"locked chain: backbone f(A = {A}) at orders 3, 5, 7 off by {errs} from the shot {f_ref}")
+    print(f"locked chain, sliding: f(A = {A}) shot {f_ref:.9f} Hz (shift {f_ref - f0:.3g} from f0); "
+          f"jounce order 3, 5, 7 off by {errs[0]:.2g}, {errs[1]:.2g}, {errs[2]:.2g} Hz")
+
+
 def main():
     jounce = sys.argv[1]
     fails = []
+    nnm_linear(jounce, fails)
+    nnm_cubic(jounce, fails)
+    nnm_backbone(jounce, fails)
     for second in (False, True):
         text = NET % (BC_SKY if second else BC_LINEAR)
         mass, elements, sliding = net_case(second)
