@@ -273,8 +273,8 @@ static void warn_small_divisors(const jn_nnm *nn) {
 }
 
 static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn_nnm *nn) {
-  int n = jn_mech_ndof(m), dim = jn_nnm_dim(nn), nv = 2 * dim;
-  cJSON *root = cJSON_CreateObject(), *slaves = cJSON_CreateArray();
+  int dim = jn_nnm_dim(nn);
+  cJSON *root = cJSON_CreateObject();
   char vname[80];
   cJSON_AddStringToObject(root, "model", a->c.m.model);
   cli_branch_json(root, &a->br);
@@ -282,31 +282,7 @@ static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, jn_nnm_master(nn, 0)));
   cJSON_AddNumberToObject(root, "order", jn_nnm_order(nn));
   cJSON_AddNumberToObject(root, "frequency_hz", jn_nnm_omega(nn, 0) / (2 * JN_PI));
-  for (int i = 0; i < n; i++) {
-    int is_master = 0;
-    for (int k = 0; k < dim; k++)
-      is_master |= jn_nnm_master(nn, k) == i;
-    if (is_master) continue;
-    cJSON *s = cJSON_CreateObject(), *X = cJSON_CreateArray(), *Y = cJSON_CreateArray();
-    cJSON_AddStringToObject(s, "name", jn_mech_coord_name(m, i));
-    for (int t = 0; t < jn_nnm_n_terms(nn); t++) {
-      int e[4];
-      jn_nnm_term_exps(nn, t, e);
-      for (int pass = 0; pass < 2; pass++) {
-        double c = jn_nnm_coef(nn, pass ? n + i : i, t);
-        if (c == 0.0) continue;
-        cJSON *term = cJSON_CreateArray();
-        for (int k = 0; k < nv; k++)
-          cJSON_AddItemToArray(term, cJSON_CreateNumber(e[k]));
-        cJSON_AddItemToArray(term, cJSON_CreateNumber(c));
-        cJSON_AddItemToArray(pass ? Y : X, term);
-      }
-    }
-    cJSON_AddItemToObject(s, "X", X);
-    cJSON_AddItemToObject(s, "Y", Y);
-    cJSON_AddItemToArray(slaves, s);
-  }
-  cJSON_AddItemToObject(root, "slaves", slaves);
+  cJSON_AddItemToObject(root, "slaves", settle_nnm_slaves_json(m, nn));
   /* beyond the design-notes keys: what a reader needs to trust or reuse the series */
   double re, im;
   jn_nnm_lambda(nn, 0, &re, &im);

@@ -13,6 +13,10 @@
 /* One NNM as the JSON object of the design notes ("model", "branch", "nnm", "master",
  * "order", "frequency_hz", "slaves"), plus omega, lambda and the damping ratio. */
 cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn);
+/* The "slaves" array of an NNM object: for each coordinate that is not a master, its name and
+ * the series X (position) and Y (velocity) as [exponents of the 2 dim master variables...,
+ * coefficient] terms, zero terms left out. `jounce nnm --json` and the table share it. */
+cJSON *settle_nnm_slaves_json(const jn_mech *m, const jn_nnm *nn);
 
 /* The manifold table of model m: NNM `nnm` of every branch (nnm = 0: every NNM of every
  * branch), or of the n_branches `branches` (resolved) where n_branches > 0, each NNM number

@@ -9,18 +9,14 @@
 #include "jounce/limits.h"
 #include "jounce/modes.h"
 
-cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn) {
-  int n = jn_mech_ndof(m), ku = jn_nnm_master(nn, 0);
-  double re, im, w = jn_nnm_omega(nn, 0);
-  cJSON *o = cJSON_CreateObject(), *slaves = cJSON_CreateArray();
-  cJSON_AddStringToObject(o, "model", model);
-  cJSON_AddItemToObject(o, "branch", cli_bits_json(jn_nnm_branch_bits(nn), jn_mech_n_guards(m)));
-  cJSON_AddNumberToObject(o, "nnm", jn_nnm_number(nn, 0));
-  cJSON_AddStringToObject(o, "master", jn_mech_coord_name(m, ku));
-  cJSON_AddNumberToObject(o, "order", jn_nnm_order(nn));
-  cJSON_AddNumberToObject(o, "frequency_hz", w / (2 * JN_PI));
+cJSON *settle_nnm_slaves_json(const jn_mech *m, const jn_nnm *nn) {
+  int n = jn_mech_ndof(m), dim = jn_nnm_dim(nn), nv = 2 * dim;
+  cJSON *slaves = cJSON_CreateArray();
   for (int i = 0; i < n; i++) {
-    if (i == ku) continue;
+    int is_master = 0;
+    for (int k = 0; k < dim; k++)
+      is_master |= jn_nnm_master(nn, k) == i;
+    if (is_master) continue;
     cJSON *s = cJSON_CreateObject(), *X = cJSON_CreateArray(), *Y = cJSON_CreateArray();
     cJSON_AddStringToObject(s, "name", jn_mech_coord_name(m, i));
     for (int t = 0; t < jn_nnm_n_terms(nn); t++) {
@@ -30,8 +26,8 @@ cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn) {
         double c = jn_nnm_coef(nn, pass ? n + i : i, t);
         if (c == 0.0) continue;
         cJSON *term = cJSON_CreateArray();
-        cJSON_AddItemToArray(term, cJSON_CreateNumber(e[0]));
-        cJSON_AddItemToArray(term, cJSON_CreateNumber(e[1]));
+        for (int k = 0; k < nv; k++)
+          cJSON_AddItemToArray(term, cJSON_CreateNumber(e[k]));
         cJSON_AddItemToArray(term, cJSON_CreateNumber(c));
         cJSON_AddItemToArray(pass ? Y : X, term);
       }
@@ -40,7 +36,20 @@ cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn) {
     cJSON_AddItemToObject(s, "Y", Y);
     cJSON_AddItemToArray(slaves, s);
   }
-  cJSON_AddItemToObject(o, "slaves", slaves);
+  return slaves;
+}
+
+cJSON *settle_nnm_json(const char *model, const jn_mech *m, const jn_nnm *nn) {
+  int ku = jn_nnm_master(nn, 0);
+  double re, im, w = jn_nnm_omega(nn, 0);
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddStringToObject(o, "model", model);
+  cJSON_AddItemToObject(o, "branch", cli_bits_json(jn_nnm_branch_bits(nn), jn_mech_n_guards(m)));
+  cJSON_AddNumberToObject(o, "nnm", jn_nnm_number(nn, 0));
+  cJSON_AddStringToObject(o, "master", jn_mech_coord_name(m, ku));
+  cJSON_AddNumberToObject(o, "order", jn_nnm_order(nn));
+  cJSON_AddNumberToObject(o, "frequency_hz", w / (2 * JN_PI));
+  cJSON_AddItemToObject(o, "slaves", settle_nnm_slaves_json(m, nn));
   jn_nnm_lambda(nn, 0, &re, &im);
   cJSON_AddNumberToObject(o, "omega", w);
   cJSON_AddNumberToObject(o, "lambda_re", re);
