@@ -99,6 +99,16 @@ static void release(void *args) {
 }
 
 /* The figures as JSON, or as a table on the report stream. */
+/* One named record of the JSON report, {"name": name, keys[i]: v[i]...}, appended to arr. */
+static void add_record(cJSON *arr, const char *name, const char *const *keys, const double *v,
+                       int n) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddStringToObject(o, "name", name);
+  for (int i = 0; i < n; i++)
+    cJSON_AddNumberToObject(o, keys[i], v[i]);
+  cJSON_AddItemToArray(arr, o);
+}
+
 static int report(jn_ctx *ctx, const ride_args *a, const jn_ride_report *r) {
   const jn_ride_comfort *cf = jn_ride_report_comfort(r);
   const char *name;
@@ -121,25 +131,18 @@ static int report(jn_ctx *ctx, const ride_args *a, const jn_ride_report *r) {
     cJSON_AddNumberToObject(c, "duration", cf->duration);
     cJSON_AddItemToObject(root, "comfort", c);
     cJSON *sus = cJSON_AddArrayToObject(root, "suspensions");
+    static const char *const travel_keys[] = {"min", "max", "working_space"};
+    static const char *const tyre_keys[] = {"static_load", "min_load", "rms_ratio", "off_fraction"};
     for (int i = 0; i < jn_ride_report_n_travel(r); i++) {
       const jn_ride_travel *t = jn_ride_report_travel(r, i, &name);
-      cJSON *o = cJSON_CreateObject();
-      cJSON_AddStringToObject(o, "name", name);
-      cJSON_AddNumberToObject(o, "min", t->min);
-      cJSON_AddNumberToObject(o, "max", t->max);
-      cJSON_AddNumberToObject(o, "working_space", t->max_abs);
-      cJSON_AddItemToArray(sus, o);
+      const double v[] = {t->min, t->max, t->max_abs};
+      add_record(sus, name, travel_keys, v, 3);
     }
     cJSON *ty = cJSON_AddArrayToObject(root, "tyres");
     for (int i = 0; i < jn_ride_report_n_wheels(r); i++) {
       const jn_ride_wheel *w = jn_ride_report_wheel(r, i, &name, &st);
-      cJSON *o = cJSON_CreateObject();
-      cJSON_AddStringToObject(o, "name", name);
-      cJSON_AddNumberToObject(o, "static_load", st);
-      cJSON_AddNumberToObject(o, "min_load", w->min_load);
-      cJSON_AddNumberToObject(o, "rms_ratio", w->rms_ratio);
-      cJSON_AddNumberToObject(o, "off_fraction", w->off_fraction);
-      cJSON_AddItemToArray(ty, o);
+      const double v[] = {st, w->min_load, w->rms_ratio, w->off_fraction};
+      add_record(ty, name, tyre_keys, v, 4);
     }
     cJSON *w = cJSON_AddArrayToObject(root, "warnings");
     for (int i = 0; i < jn_ride_report_n_warnings(r); i++)
