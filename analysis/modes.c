@@ -121,23 +121,26 @@ static void find_pairs(jn_modes *md) {
     }
 }
 
+/* C = P Q (rows x cols, column-major) over `inner` terms, P's entry (i, k) at
+ * P[i * pi + k * pk] (so P may be a transpose), Q's (k, j) at Q[k + j * qj]; each sum runs
+ * over k in order. */
+static void product(const double *P, size_t pi, size_t pk, const double *Q, size_t qj, int rows,
+                    int cols, int inner, double *C) {
+  for (int j = 0; j < cols; j++)
+    for (int i = 0; i < rows; i++) {
+      double s = 0.0;
+      for (int k = 0; k < inner; k++)
+        s += P[(size_t)i * pi + (size_t)k * pk] * Q[(size_t)k + (size_t)j * qj];
+      C[(size_t)j * rows + i] = s;
+    }
+}
+
 /* X = Z^T A Z (r x r) for A n x n and Z n x r, column-major: the matrices of a held branch on
  * the basis of its free motions (Z^T M Z = I, jn_hybrid_basis). */
 static void reduce(const double *A, const double *Z, int n, int r, double *X, double *tmp) {
-  for (int j = 0; j < r; j++)
-    for (int i = 0; i < n; i++) {
-      double s = 0.0;
-      for (int k = 0; k < n; k++)
-        s += A[(size_t)k * n + i] * Z[(size_t)j * n + k];
-      tmp[(size_t)j * n + i] = s;
-    }
-  for (int j = 0; j < r; j++)
-    for (int i = 0; i < r; i++) {
-      double s = 0.0;
-      for (int k = 0; k < n; k++)
-        s += Z[(size_t)i * n + k] * tmp[(size_t)j * n + k];
-      X[(size_t)j * r + i] = s;
-    }
+  size_t N = (size_t)n;
+  product(A, 1, N, Z, N, n, r, n, tmp); /* A Z */
+  product(Z, N, 1, tmp, N, r, r, n, X); /* Z^T (A Z) */
 }
 
 /* x = Z q: a shape of the reduced problem in the model's coordinates. */
