@@ -340,7 +340,7 @@ def main():
                 if rows is None:
                     fails += 1
                     continue
-                err, seen = exact_hybrid.max_error(rows, ref, model.names)
+                err, seen = peer_run.max_error(rows, ref, model.names)
                 got = distinct([t for t, _ in evs])
                 nsw = min(len(got), len(want))
                 terr = max([abs(a - b) for a, b in zip(got[:nsw], want[:nsw])] or [0.0])

@@ -115,15 +115,3 @@ def run_jounce(jounce, model_path, road_path, tmp, integ, ics):
     if rows is None:
         return None, None
     return rows, [(float(r["t"]), r["guard"]) for r in evs]
-
-
-def max_error(rows, ref, columns):
-    """The largest |jounce - reference| over the grid points and the columns (the reference's
-    first entries, in order), and how many grid points were compared."""
-    err, seen = 0.0, 0
-    for row in rows:
-        t = round(float(row["t"]), 9)
-        if t in ref:
-            seen += 1
-            err = max([err] + [abs(float(row[c]) - ref[t][i]) for i, c in enumerate(columns)])
-    return err, seen

@@ -215,12 +215,7 @@ def main():
                 if rows is None:
                     fails += 1
                     continue
-                err = 0.0
-                for r in rows:
-                    t = round(float(r["t"]), 10)
-                    if t in ref:
-                        err = max(err, abs(float(r["x1"]) - ref[t][0]),
-                                  abs(float(r["x2"]) - ref[t][1]))
+                err, _ = peer_run.max_error(rows, ref, ("x1", "x2"), digits=10)
                 same = len(evs) == len(rev) and all(
                     a[1] == b[1] and a[2] == b[2] for a, b in zip(evs, rev))
                 terr = max([abs(a[0] - b[0]) for a, b in zip(evs, rev)] or [np.inf])

@@ -1,7 +1,8 @@
 """What the simulate peers share on jounce's side: one `jounce simulate` run writing its
 trajectory and its events to files in a scratch folder and reading both back
-(laws_quarter.py, road_bump.py, exact_hybrid.py), and the closing verdict line and exit status
-of a peer (the road and hybrid peers). Nothing here computes a reference: each peer's own
+(laws_quarter.py, road_bump.py, exact_hybrid.py), the largest difference of its trajectory
+from a reference on the output grid, and the closing verdict line and exit status of a peer
+(the road and hybrid peers). Nothing here computes a reference: each peer's own
 integration or closed form is the expected value."""
 import csv
 import os
@@ -23,6 +24,19 @@ def simulate(jounce, args, tmp):
     with open(ev) as f:
         evs = list(csv.DictReader(f))
     return rows, evs
+
+
+def max_error(rows, ref, columns, digits=9):
+    """The largest |jounce - reference| over the rows whose time, rounded to `digits`, is a
+    key of ref, and over the columns (the reference's first entries, in order); and how many
+    rows were compared."""
+    err, seen = 0.0, 0
+    for row in rows:
+        t = round(float(row["t"]), digits)
+        if t in ref:
+            seen += 1
+            err = max([err] + [abs(float(row[c]) - ref[t][i]) for i, c in enumerate(columns)])
+    return err, seen
 
 
 def verdict(name, fails):

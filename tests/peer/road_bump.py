@@ -77,11 +77,7 @@ def main():
             if rows is None:
                 fails += 1
                 continue
-            err = 0.0
-            for r in rows:
-                t = round(float(r["t"]), 10)
-                if t in ref:
-                    err = max(err, abs(float(r["x1"]) - ref[t][0]), abs(float(r["x2"]) - ref[t][1]))
+            err, _ = peer_run.max_error(rows, ref, ("x1", "x2"), digits=10)
             peak = max(abs(float(r["x2"])) for r in rows)
             ok = err <= 1e-7 and peak > 0.02
             print(f"linear {integ}: max |x - ref| = {err:.3g} m (peak x2 {peak:.4f} m)",

@@ -239,7 +239,7 @@ def main():
                     fails += 1
                     continue
                 evs = [t for t, _ in evs]
-                err, seen = exact_hybrid.max_error(rows, ref, ("x1", "x2"))
+                err, seen = peer_run.max_error(rows, ref, ("x1", "x2"))
                 peak = max(abs(float(row["x1"])) for row in rows)
                 nsw = min(len(evs), len(switches))
                 terr = max([abs(a - b) for a, b in zip(evs[:nsw], switches[:nsw])] or [0.0])
