@@ -3,11 +3,22 @@
 # that matches the extended regular expression PATTERN; pass and fail hold the counts, ok and
 # bad add to them; try and refused count a command's success and its refusal (exit 2);
 # refuse_each runs a table of refused options; scratch makes a folder removed at exit ($dir)
-# and enters it; PY is the Python with NumPy and SciPy.
+# and enters it, tmpdir one ($tmp) without entering it; die fails and stops; PY is the Python
+# with NumPy and SciPy.
 pass=${pass:-0} fail=${fail:-0}
 PY=/usr/bin/python3
 ok() { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# tmpdir: a scratch folder $tmp removed at exit, without entering it.
+tmpdir() {
+  tmp=$(mktemp -d)
+  trap 'rm -rf "$tmp"' EXIT
+}
+# die MESSAGE: a FAIL line and the end of the script (for checks the rest depends on).
+die() {
+  echo "FAIL: $*"
+  exit 1
+}
 scratch() {
   dir=$(mktemp -d)
   trap 'rm -rf "$dir"' EXIT

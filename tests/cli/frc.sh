@@ -7,8 +7,7 @@
 # after 40 s matches F / (k - m w^2 + i c w); --json and --plot write what they say.
 J=$1
 . "$(dirname "$0")/expect.sh"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+tmpdir
 Q="--model quarter-car-linear"
 R="--road sine:amplitude=10mm"
 refuse_each "$J" "frc" \

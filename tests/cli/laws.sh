@@ -4,8 +4,7 @@
 # guards; `jounce show` prints the keys back and the printed model loads to the same run.
 J=$1
 . "$(dirname "$0")/expect.sh"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+tmpdir
 Q="--model quarter-car-pwl --t-end 0.5"
 STOP="--set spring.gap_compression=0.03 --set spring.stop_k1=2e5 --set spring.stop_k3=1e9"
 VALVE="--set damper.law=valve --set damper.knee1_rebound=0.1 --set damper.slope2_rebound=2500"

@@ -7,8 +7,7 @@
 # against jounce ride, and --road on sweep.
 J=$1
 . "$(dirname "$0")/expect.sh"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+tmpdir
 B="half-sine:height=70mm,length=0.5,at=1"
 P="pothole:depth=40mm,length=0.6,at=1,track=left"
 refuse_each "$J" "ride --model quarter-car-pwl --t-end 1 --json $tmp/x.json" \

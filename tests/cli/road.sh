@@ -6,8 +6,7 @@
 # the model file is the same as --road, and --road/--speed replace it.
 J=$1
 . "$(dirname "$0")/expect.sh"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+tmpdir
 B="half-sine:height=70mm,length=0.5,at=1"
 refuse_each "$J" "simulate --model quarter-car-pwc --t-end 1" \
   "--road bogus:height=1 --speed 3|--road bogus" \

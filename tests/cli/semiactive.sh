@@ -7,8 +7,7 @@
 # clips included: test_nnm checks them), settle and sweeps run on the branches where they apply.
 J=$1
 . "$(dirname "$0")/expect.sh"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+tmpdir
 qc() { # quarter car with the [damper] lines given
   printf '[model]\ntype = quarter-car\n[body]\nmass = 592.25\n[wheel]\nmass = 108.5\n'
   printf '[tyre]\nstiffness = 258000\n[spring]\nlaw = linear\nk1 = 55000\n[damper]\n%s\n' "$1"
