@@ -153,6 +153,23 @@ static inline double tm_scaled_residual(const double *r, int n, double w) {
   return sqrt(s);
 }
 
+/* The largest scaled residual (tm_scaled_residual) over 64 points of the master circle
+ * |(u, v / w)| = A, residual(uv, r, user_data) giving the residual r (2 n entries, n <= 32) at
+ * the master pair uv = (u, v). */
+static inline double tm_residual_on_circle(double A, double w, int n,
+                                           void (*residual)(const double *uv, double *r,
+                                                            void *user_data),
+                                           void *user_data) {
+  const double pi = 3.14159265358979323846;
+  double mx = 0;
+  for (int k = 0; k < 64; k++) {
+    double th = 2 * pi * k / 64, uv[2] = {A * cos(th), A * w * sin(th)}, r[64];
+    residual(uv, r, user_data);
+    mx = fmax(mx, tm_scaled_residual(r, n, w));
+  }
+  return mx;
+}
+
 /* The exact angular frequency of the conservative Duffing oscillator x'' + w0sq x + g x^3 = 0
  * at amplitude A: sqrt(w0sq + g A^2) AGM(1, sqrt(1 - m)), m = g A^2 / (2 (w0sq + g A^2)) (the
  * period 4 K(m) / sqrt(w0sq + g A^2), the complete elliptic integral K = pi / (2 AGM)). */
@@ -165,5 +182,17 @@ static inline double tm_duffing_omega(double w0sq, double g, double A) {
   }
   return sqrt(s) * a;
 }
+
+/* The tests' fixture: each test gets a fresh context in *state and need not free it, also when
+ * an assertion ends it early (register it with TM_TEST). */
+static inline int tm_ctx_setup(void **state) {
+  *state = jn_ctx_create(NULL);
+  return *state ? 0 : -1;
+}
+static inline int tm_ctx_teardown(void **state) {
+  jn_ctx_free(*state);
+  return 0;
+}
+#define TM_TEST(f) cmocka_unit_test_setup_teardown(f, tm_ctx_setup, tm_ctx_teardown)
 
 #endif

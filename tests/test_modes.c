@@ -21,8 +21,7 @@
 static const double QM = 592.25, Qm = 108.5, Qk = 55000, Qct = 258000;
 
 static void test_quarter_undamped(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_quarter_car(ctx, 0, JN_DAMPER_LINEAR, 2000, 2000, 0, 0);
   jn_modes *md = NULL;
   assert_int_equal(jn_modes_undamped(ctx, m, &md), JN_OK);
@@ -48,7 +47,6 @@ static void test_quarter_undamped(void **state) {
   assert_int_equal(jn_modes_n_pairs(md), 0);
   jn_modes_free(md);
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 static double complex qc_det(double complex l, double c) {
@@ -56,8 +54,7 @@ static double complex qc_det(double complex l, double c) {
 }
 
 static void test_quarter_damped(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   const double cb[2] = {1000, 3000};
   jn_mech *m = tm_quarter_car(ctx, 0, JN_DAMPER_PIECEWISE_LINEAR, cb[0], cb[1], 0, 0);
   double zeta1[2];
@@ -93,13 +90,11 @@ static void test_quarter_damped(void **state) {
   assert_int_equal(jn_modes_damped(ctx, m, 2, &md), JN_ERR_INPUT);
   assert_null(md);
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* Without dampers the damped solver must give back the undamped modes. */
 static void test_undamped_limit(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_quarter_car(ctx, 0, JN_DAMPER_NONE, 0, 0, 0, 0);
   jn_modes *u = NULL, *d = NULL;
   assert_int_equal(jn_modes_undamped(ctx, m, &u), JN_OK);
@@ -115,12 +110,10 @@ static void test_undamped_limit(void **state) {
   jn_modes_free(u);
   jn_modes_free(d);
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 static void test_full_car(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_full_car(ctx);
   assert_non_null(m);
   jn_modes *md = NULL;
@@ -168,15 +161,14 @@ static void test_full_car(void **state) {
     assert_true(jn_modes_omega(md, j) >= jn_modes_omega(md, j - 1));
   jn_modes_free(md);
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_quarter_undamped),
-      cmocka_unit_test(test_quarter_damped),
-      cmocka_unit_test(test_undamped_limit),
-      cmocka_unit_test(test_full_car),
+      TM_TEST(test_quarter_undamped),
+      TM_TEST(test_quarter_damped),
+      TM_TEST(test_undamped_limit),
+      TM_TEST(test_full_car),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

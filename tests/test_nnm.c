@@ -45,21 +45,15 @@ static double coef_pq(const jn_nnm *nn, int c, int p, int q) {
   return NAN;
 }
 
+static void nnm_residual(const double *uv, double *r, void *nn) { jn_nnm_residual(nn, uv, r); }
+
 /* max over the circle |(u, v / w)| = A of the scaled residual |(r_x / w, r_y / w^2)|. */
 static double residual_on_circle(const jn_nnm *nn, double A) {
-  double w = jn_nnm_omega(nn, 0), mx = 0;
-  int n = jn_nnm_ndof(nn);
-  for (int k = 0; k < 64; k++) {
-    double th = 2 * PI * k / 64, ww[2] = {A * cos(th), A * w * sin(th)}, r[64];
-    jn_nnm_residual(nn, ww, r);
-    mx = fmax(mx, tm_scaled_residual(r, n, w));
-  }
-  return mx;
+  return tm_residual_on_circle(A, jn_nnm_omega(nn, 0), jn_nnm_ndof(nn), nnm_residual, (void *)nn);
 }
 
 static void test_linear_is_eigenplane(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_quarter_car(ctx, 0, JN_DAMPER_LINEAR, 2000, 2000, 0, 0);
   /* state matrix of M x'' + C x' + K x = 0, typed in from Table 2 */
   double A[16], wr[4], wi[4], VR[16];
@@ -90,12 +84,10 @@ static void test_linear_is_eigenplane(void **state) {
       jn_nnm_free(nn);
     }
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 static void test_symmetric_chain(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_sym_chain(ctx, 1.0, 0.5, 0.3, 0.2, 0.05);
   const int orders[3] = {3, 7, 15};
   for (int o = 0; o < 3; o++)
@@ -115,7 +107,6 @@ static void test_symmetric_chain(void **state) {
       jn_nnm_free(nn);
     }
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* x1'' = -2 x1 + x2 - g x1^3, x2'' = x1 - 3 x2, master u = x1: docs/theory.md derives
@@ -123,8 +114,7 @@ static void test_symmetric_chain(void **state) {
  * a1 = 1 / (3 - w^2), beta = 3 + a1, a4 = -6 a3 / (beta - 7 w^2),
  * a3 = a1 g / (beta - 3 w^2 - 12 w^4 / (beta - 7 w^2)), b3 = 3 a3 - 2 w^2 a4, b4 = a4. */
 static void test_hand_cubic(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = NULL;
   jn_law g1 = {0}, cp = {0}, g2 = {0};
   const double gam = 0.5;
@@ -157,15 +147,13 @@ static void test_hand_cubic(void **state) {
     jn_nnm_free(nn);
   }
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* Cubic spring and piecewise-cubic damper, both branches, both NNMs: the residual left by the
  * order-K series has degree >= K + 1 (here K + 2: odd laws), so halving the amplitude divides
  * it by at least 2^(K+1); and at fixed amplitude it falls with K. */
 static void test_residual_scaling(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_quarter_car(ctx, 5.5e6, JN_DAMPER_PIECEWISE_CUBIC, 1000, 3000, 4000, 12000);
   for (int b = 0; b < 2; b++)
     for (int j = 1; j <= 2; j++) {
@@ -180,7 +168,6 @@ static void test_residual_scaling(void **state) {
       }
     }
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 typedef struct {
@@ -227,8 +214,7 @@ static double drift(jn_ctx *ctx, const jn_mech *m, int j, int K, double A) {
 }
 
 static void test_trajectory_stays_on(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_quarter_car(ctx, 5.5e6, JN_DAMPER_LINEAR, 2000, 2000, 0, 0);
   const double A = 0.05;
   double d1 = drift(ctx, m, 1, 1, A), d3 = drift(ctx, m, 1, 3, A), d5 = drift(ctx, m, 1, 5, A),
@@ -240,13 +226,11 @@ static void test_trajectory_stays_on(void **state) {
   double h3 = drift(ctx, m, 1, 3, A / 2);
   assert_true(d3 / h3 > 0.8 * 16);
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* The done-when of the issue, on the library: full car NNM 1, order 9, amplitude 0.05. */
 static void test_full_car(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_full_car(ctx);
   jn_nnm *n1 = make(ctx, m, 0, 1, -1, 1), *n9 = make(ctx, m, 0, 1, -1, 9);
   assert_int_equal(jn_nnm_master(n9, 0), 0); /* heave z dominates NNM 1 */
@@ -286,7 +270,6 @@ static void test_full_car(void **state) {
     jn_nnm_free(nn);
   }
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 static double residual_4d(const jn_nnm *nn, double A) {
@@ -313,8 +296,7 @@ static double residual_4d(const jn_nnm *nn, double A) {
 
 /* The front wheel-hop pair (NNMs 6 and 7, 1:1) as one four-dimensional manifold over x1, x2. */
 static void test_pair_manifold(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_full_car(ctx);
   const int nums[2] = {6, 7}, masters[2] = {3, 4};
   double prev = HUGE_VAL;
@@ -329,12 +311,10 @@ static void test_pair_manifold(void **state) {
     jn_nnm_free(nn);
   }
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 static void test_bad_input(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_quarter_car(ctx, 0, JN_DAMPER_PIECEWISE_LINEAR, 1000, 3000, 0, 0);
   jn_nnm *nn = NULL;
   assert_int_equal(jn_nnm_create(ctx, m, 2, 1, -1, 5, &nn), JN_ERR_INPUT);
@@ -356,15 +336,13 @@ static void test_bad_input(void **state) {
   assert_int_equal(jn_nnm_create(ctx, m, 0, 1, -1, 3, &nn), JN_ERR_INPUT);
   assert_non_null(strstr(jn_ctx_errmsg(ctx), "overdamped"));
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* Between the clips (branch 3: rebound, above c_min, below c_max; branch 4 the same in
  * compression) the damper gives c_sky x1': M x1'' = -k U - c x1', m x2'' = k U + c x1' - kt x2,
  * so lambda solves det [[M l^2 + c l + k, -k], [-(c l + k), m l^2 + k + kt]] = 0. */
 static void test_clipped_between_clips(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   const double M = 592.25, m2 = 108.5, k = 55000, kt = 258000, c = 2500;
   jn_mech *lin = tm_semiactive_quarter(ctx, "clipped-skyhook", 0, 0.0);
   jn_mech *cub = tm_semiactive_quarter(ctx, "clipped-skyhook", 0, 5.5e6);
@@ -398,20 +376,19 @@ static void test_clipped_between_clips(void **state) {
     }
   jn_mech_free(lin);
   jn_mech_free(cub);
-  jn_ctx_free(ctx);
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_linear_is_eigenplane),
-      cmocka_unit_test(test_symmetric_chain),
-      cmocka_unit_test(test_hand_cubic),
-      cmocka_unit_test(test_residual_scaling),
-      cmocka_unit_test(test_trajectory_stays_on),
-      cmocka_unit_test(test_full_car),
-      cmocka_unit_test(test_pair_manifold),
-      cmocka_unit_test(test_clipped_between_clips),
-      cmocka_unit_test(test_bad_input),
+      TM_TEST(test_linear_is_eigenplane),
+      TM_TEST(test_symmetric_chain),
+      TM_TEST(test_hand_cubic),
+      TM_TEST(test_residual_scaling),
+      TM_TEST(test_trajectory_stays_on),
+      TM_TEST(test_full_car),
+      TM_TEST(test_pair_manifold),
+      TM_TEST(test_clipped_between_clips),
+      TM_TEST(test_bad_input),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -100,24 +100,28 @@ static jn_mech *quadratic_chain(jn_ctx *ctx) {
 
 /* max over the master circle |(u, v / w)| = A of the scaled |(r_x / w, r_y / w^2)| of the
  * residual of the manifold as a set (graph = 1) or with R (graph = 0). */
+typedef struct {
+  const jn_nnm_param *p;
+  int graph;
+} param_case;
+
+static void param_residual(const double *uv, double *r, void *user_data) {
+  const param_case *c = user_data;
+  double xi[2];
+  assert_int_equal(jn_nnm_param_from_masters(c->p, uv, NULL, xi), JN_OK);
+  if (c->graph)
+    jn_nnm_param_residual_graph(c->p, xi, r);
+  else
+    jn_nnm_param_residual(c->p, xi, r);
+}
+
 static double residual_on_circle(const jn_nnm_param *p, double A, int graph) {
-  int n = jn_nnm_param_ndof(p);
-  double w = jn_nnm_param_omega(p), mx = 0.0;
-  for (int k = 0; k < 64; k++) {
-    double th = 2 * PI * k / 64, wv[2] = {A * cos(th), A * w * sin(th)}, xi[2], r[64];
-    assert_int_equal(jn_nnm_param_from_masters(p, wv, NULL, xi), JN_OK);
-    if (graph)
-      jn_nnm_param_residual_graph(p, xi, r);
-    else
-      jn_nnm_param_residual(p, xi, r);
-    mx = fmax(mx, tm_scaled_residual(r, n, w));
-  }
-  return mx;
+  param_case c = {p, graph};
+  return tm_residual_on_circle(A, jn_nnm_param_omega(p), jn_nnm_param_ndof(p), param_residual, &c);
 }
 
 static void test_linear_is_eigenplane(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_quarter_car(ctx, 0, JN_DAMPER_LINEAR, 2000, 2000, 0, 0);
   double A[16], Ac[16], wr[4], wi[4], VR[16];
   tm_quarter_state_matrix(2000, A);
@@ -163,7 +167,6 @@ static void test_linear_is_eigenplane(void **state) {
         jn_nnm_param_free(p);
       }
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* The exact conservative Duffing backbone (tm_duffing_omega, by the AGM). */
@@ -177,8 +180,7 @@ static double duffing_omega(double w0, double k3, double a) {
  * keeps it in R: r_21 = l h = -3 k3 / (8 i w_d) = 3 i k3 / (8 w_d). Undamped, w_d = w0 and the
  * backbone is w(a) = w0 + 3 k3 a^2 / (8 w0) + O(a^4). */
 static void test_duffing_normal_form(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   const double w0 = 2.0, k3 = 0.7;
   for (int damped = 0; damped < 2; damped++) {
     double c = damped ? 0.3 : 0.0, wd = sqrt(w0 * w0 - c * c / 4);
@@ -238,12 +240,10 @@ static void test_duffing_normal_form(void **state) {
   assert_true(err[2] < err[1] / 10);
   assert_true(err[2] < 1e-7);
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 static void test_symmetric_chain(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_sym_chain(ctx, 1.0, 0.5, 0.3, 0.2, 0.05);
   for (int j = 1; j <= 2; j++) {
     double sign = j == 1 ? 1.0 : -1.0;
@@ -260,7 +260,6 @@ static void test_symmetric_chain(void **state) {
     jn_nnm_param_free(p);
   }
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* Quarter car with a cubic spring, each NNM over its dominant coordinate (the body's share
@@ -268,8 +267,7 @@ static void test_symmetric_chain(void **state) {
  * K = 1, 3, 5, 7, 9), with and without R; at K = 5 halving the amplitude divides it by at
  * least 2^(K+1) (the first neglected degree is K + 2). */
 static void test_residual_falls(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_quarter_car(ctx, 5.5e6, JN_DAMPER_LINEAR, 2000, 2000, 0, 0);
   for (int j = 1; j <= 2; j++) {
     double prev = HUGE_VAL, prev_r = HUGE_VAL;
@@ -287,7 +285,6 @@ static void test_residual_falls(void **state) {
     }
   }
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* Largest scaled difference between the parametrised manifold and the graph NNM at equal
@@ -307,8 +304,7 @@ static double graph_gap(const jn_nnm_param *p, const jn_nnm *g, double A) {
 }
 
 static void test_agrees_with_graph(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *fc = tm_full_car(ctx);
   double prev = HUGE_VAL;
   for (int K = 3; K <= 11; K += 4) {
@@ -363,15 +359,13 @@ static void test_agrees_with_graph(void **state) {
     jn_nnm_free(g);
   }
   jn_mech_free(qd);
-  jn_ctx_free(ctx);
 }
 
 /* The full car's NNM 1 at 0.05 m, the issue's test for the graph method: order 9 is more than
  * 100 times better than the linear mode in residual and drift, and within a factor 3 of the
  * graph method measured the same way. */
 static void test_full_car_check(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *fc = tm_full_car(ctx);
   jn_nnm_param_check_result r1, r9;
   jn_nnm_check_result g9;
@@ -400,12 +394,10 @@ static void test_full_car_check(void **state) {
   jn_nnm_param_free(p1);
   jn_nnm_param_free(p9);
   jn_mech_free(fc);
-  jn_ctx_free(ctx);
 }
 
 static void test_bad_input(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *fc = tm_full_car(ctx);
   jn_nnm_param *p = NULL;
   assert_int_equal(jn_nnm_param_create(ctx, fc, 0, 8, -1, 5, 0, &p), JN_ERR_INPUT);
@@ -434,18 +426,17 @@ static void test_bad_input(void **state) {
   assert_int_equal(jn_nnm_param_create(ctx, od, 0, 1, -1, 3, 0, &p), JN_ERR_INPUT);
   jn_mech_free(od);
   jn_mech_free(fc);
-  jn_ctx_free(ctx);
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_linear_is_eigenplane),
-      cmocka_unit_test(test_duffing_normal_form),
-      cmocka_unit_test(test_symmetric_chain),
-      cmocka_unit_test(test_residual_falls),
-      cmocka_unit_test(test_agrees_with_graph),
-      cmocka_unit_test(test_full_car_check),
-      cmocka_unit_test(test_bad_input),
+      TM_TEST(test_linear_is_eigenplane),
+      TM_TEST(test_duffing_normal_form),
+      TM_TEST(test_symmetric_chain),
+      TM_TEST(test_residual_falls),
+      TM_TEST(test_agrees_with_graph),
+      TM_TEST(test_full_car_check),
+      TM_TEST(test_bad_input),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

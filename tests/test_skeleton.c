@@ -46,8 +46,7 @@ static jn_skeleton *curve(jn_ctx *ctx, const jn_mech *m, jn_skel_method meth, in
 }
 
 static void test_duffing(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   const double k = 1.0, g = 0.5;
   jn_mech *m = tm_sym_chain(ctx, k, g, 0.3, 0.2, 0.3); /* damping is removed by the skeleton */
   jn_skeleton *sh = curve(ctx, m, JN_SKEL_SHOOTING, 1, 1.0, 40);
@@ -75,12 +74,10 @@ static void test_duffing(void **state) {
   jn_skeleton_free(hb);
   jn_skeleton_free(nn);
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 static void test_full_car(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   jn_mech *m = tm_full_car(ctx);
   jn_skel_opts o;
   jn_skel_opts_default(&o);
@@ -101,7 +98,6 @@ static void test_full_car(void **state) {
   for (int k = 0; k < 3; k++)
     jn_skeleton_free(s[k]);
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* The orbits are integrated by the simulator with whichever integrator is asked for: each of
@@ -111,8 +107,7 @@ static void test_full_car(void **state) {
  * reduced dynamics (through the master Jacobian). The clock it reports is the wall time of the
  * whole computation: never negative, never more than the caller saw elapse around it. */
 static void test_integrators(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   const double k = 1.0, g = 0.5;
   jn_mech *m = tm_sym_chain(ctx, k, g, 0.3, 0.2, 0.3);
   static const jn_integrator integ[] = {
@@ -160,7 +155,6 @@ static void test_integrators(void **state) {
   assert_non_null(strstr(jn_ctx_errmsg(ctx), "rtol"));
   assert_null(s);
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* The period of m x'' = -k x - ks (|x| - g) sign(x) [|x| > g] (stops on both sides, or beyond
@@ -197,8 +191,7 @@ static jn_mech *twin_oscillators(jn_ctx *ctx, double mass, const jn_law *l) {
 }
 
 static void test_soft_stop(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   const double mass = 2.0, k = 50.0, ks = 150.0, g = 0.01;
   for (int both = 0; both < 2; both++) {
     /* two such oscillators (twin_oscillators), each the oscillator above */
@@ -232,7 +225,6 @@ static void test_soft_stop(void **state) {
     jn_skeleton_free(sh);
     jn_mech_free(m);
   }
-  jn_ctx_free(ctx);
 }
 
 /* A `stiffening` damper adds its cubic stiffness through the damper law, which the
@@ -243,8 +235,7 @@ static void test_soft_stop(void **state) {
  * method, a series in the amplitude, the exact one at small amplitude. Without the stiffening
  * the frequency at the last point would be 40 % lower (0.796 Hz against 1.320 Hz). */
 static void test_stiffening_law(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = *state;
   const double mass = 2.0, k1 = 50.0, ka = 1.0e5, k3 = 2.0e5, A = 0.02;
   jn_law l = {0};
   l.k[1] = k1;
@@ -288,13 +279,11 @@ static void test_stiffening_law(void **state) {
   jn_skeleton_free(nn);
   jn_mech_free(m2);
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_duffing), cmocka_unit_test(test_full_car),
-      cmocka_unit_test(test_integrators), cmocka_unit_test(test_soft_stop),
-      cmocka_unit_test(test_stiffening_law)};
+  const struct CMUnitTest tests[] = {TM_TEST(test_duffing), TM_TEST(test_full_car),
+                                     TM_TEST(test_integrators), TM_TEST(test_soft_stop),
+                                     TM_TEST(test_stiffening_law)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
