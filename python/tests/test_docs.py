@@ -32,3 +32,44 @@ def test_python_md_quotes_and_prose(capsys):
     out = capsys.readouterr().out
     assert bad == 0, out
     assert out.count(": ok") == quoted + prose, out  # every check ran, none was skipped
+
+
+def public_signatures():
+    """'jounce.NAME(args)' for every function of jounce.__all__ and 'Class.NAME(args)' for every
+    public method of its classes (without self or cls), as inspect.signature writes them."""
+    import inspect
+
+    import jounce
+    out = []
+    for name in jounce.__all__:
+        obj = getattr(jounce, name)
+        if inspect.isfunction(obj):
+            out.append((f"jounce.{name}", inspect.signature(obj)))
+        elif inspect.isclass(obj) and not issubclass(obj, BaseException):
+            for mname, m in sorted(vars(obj).items()):
+                f = m.__func__ if isinstance(m, (classmethod, staticmethod)) else m
+                if mname.startswith("_") or not inspect.isfunction(f):
+                    continue
+                sig = inspect.signature(f)
+                if not isinstance(m, staticmethod):  # self or cls
+                    sig = sig.replace(parameters=list(sig.parameters.values())[1:])
+                out.append((f"{name}.{mname}", sig))
+    return out
+
+
+def test_every_function_and_argument_listed():
+    """docs/python.md's reference block lists every public function and method with its
+    signature as it is (no more, no fewer), and every argument is described in the page's
+    prose (named in backticks, as `name` or `name=...`)."""
+    import re
+    text = open(os.path.join(SRC, "docs", "python.md")).read()
+    start = text.index("<!-- reference: every function -->")
+    body = text[start:].split("```python\n", 1)[1].split("```", 1)[0]
+    listed = [line for line in body.split("\n") if line.strip()]
+    want = [f"{name}{sig}" for name, sig in public_signatures()]
+    assert sorted(listed) == sorted(want)
+    prose = text[:start]
+    missing = sorted({f"{name}: {p}" for name, sig in public_signatures()
+                      for p in sig.parameters
+                      if not re.search(r"`[^`]*\b%s\b[^`]*`" % re.escape(p), prose)})
+    assert not missing, missing
