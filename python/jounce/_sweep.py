@@ -111,7 +111,7 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
                "order": _check.integer("order", order, 1, 40),
                "branch": 0 if branch is None else _check.integer("branch", branch, 0, 2**30 - 1),
                "integrator": opts["integrator"], "rtol": opts["rtol"], "atol": opts["atol"]}
-    base_amp = settle_kw["amp"] if job == "settle" else _check.number("amp", amp)
+    base_amp = settle_kw["amp"] if job == "settle" else _check.number("amp", amp, -1e3, 1e3)
     cases = list(itertools.product(*[vals for _, vals in axes]))
 
     def one_case(i):

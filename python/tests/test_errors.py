@@ -237,6 +237,17 @@ def test_fuzz_argument_conversion():
         for key in ("grid", "job", "threads", "t_end", "ic"):
             call(jounce.sweep, qc, **{"grid": {"ic.x1": [0.01]}, "t_end": 0.05, key: junk})
         call(jounce.sweep, qc, {"ic.x1": [junk]}, t_end=0.05)
+        # the jobs' own arguments, each with a job that takes it (the runs are short)
+        for job, key in (("nnm", "amp"), ("nnm", "nnm"), ("nnm", "order"), ("nnm", "branch"),
+                         ("settle", "tol"), ("ride", "road"), ("ride", "speed")):
+            kw = {"t_end": 0.05} if job != "nnm" else {}
+            if job == "ride":
+                kw.update(road="step:height=1cm,at=0.1", speed=3)
+            call(jounce.sweep, qc, **{"grid": {"amp": [0.01]}, "job": job, **kw, key: junk})
+        call(jounce.sweep, qc, {"speed": [junk]}, job="ride", road="step:height=1cm,at=0.1",
+             t_end=0.05)
+        call(jounce.settle, qc, amp=0.02, t_end=0.2, road=junk, speed=3)
+        call(jounce.settle, qc, amp=0.02, t_end=0.2, road="step:height=1cm,at=0.1", speed=junk)
         for key in ("road", "speed", "t_end", "ic", "dt_out", "at", "integrator", "rtol"):
             call(jounce.ride, qc, **{"road": "step:height=1cm,at=0.1", "speed": 3,
                                      "t_end": 0.05, key: junk})
@@ -244,6 +255,9 @@ def test_fuzz_argument_conversion():
                     "method", "points", "ds_max", "integrator", "rtol", "atol"):
             call(jounce.frc, qc, **{"road": "sine:amplitude=1mm", "freq": 1.5, "amp": (1e-3, 2e-3),
                                     "points": 3, key: junk})
+        for key in ("nnm", "order"):
+            call(jounce.frc, qc, **{"road": "sine:amplitude=1mm", "freq": 1.5, "amp": (1e-3, 2e-3),
+                                    "points": 3, "method": "rom", key: junk})
         call(jounce.simulate, qc, t_end=0.05, force=junk)
         call(jounce.simulate, qc, t_end=0.05, force=["mass=x1,amplitude=1,frequency=1", junk])
         try:
@@ -261,7 +275,8 @@ def test_fuzz_argument_conversion():
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")  # numpy: truth of an empty array
 def test_fuzz_the_c_ride_and_frc():
-    """The C ride() and frc() check what the Python layer would have refused."""
+    """The C ride(), frc(), figures() and settle() on a road check what the Python layer would
+    have refused."""
     qc = jounce.Model.preset("quarter-car-pwl")._c
     rng = random.Random(9)
     ride = dict(model=qc, y0=[0.0] * 4, t0=0.0, t_end=0.02, dt_out=0.01, integrator="dop853",
@@ -270,11 +285,22 @@ def test_fuzz_the_c_ride_and_frc():
     frc = dict(model=qc, force=None, amplitude=1e-3, speed=0.0, by_freq=False, x0=1e-3,
                x1=2e-3, fixed=1.5, linear=False, period=1, coord=0, rms=False, points=3,
                ds_max=0.0, rtol=1e-8, atol=1e-10, integrator=None)
-    for fn, good in ((_jounce.ride, ride), (_jounce.frc, frc)):
+    fig = dict(model=qc, job="nnm", nnm=1, amp=0.01, branch=0, order=5, integrator="auto",
+               rtol=1e-8, atol=1e-10)
+    settle = dict(model=qc, nnm=1, order=5, master=-1, amp=0.02, tol=1e-3, branch=-1, refine=1,
+                  t0=0.0, t_end=0.1, dt_out=0.01, rtol=1e-8, atol=1e-10, integrator="auto",
+                  max_steps=1000, zeno_events=50, zeno_window=0.0,
+                  road=("step:height=1cm,at=0.1",), speed=3.0)
+    rom = dict(frc, rom=True, nnm=1, order=5)
+    # the ROM's keys only: junk elsewhere in frc (by_freq from 1e-3 Hz) makes slow runs
+    for fn, good, keys in ((_jounce.ride, ride, sorted(ride)), (_jounce.frc, frc, sorted(frc)),
+                           (_jounce.figures, fig, sorted(fig)),
+                           (_jounce.settle, settle, sorted(settle)),
+                           (_jounce.frc, rom, ["rom", "nnm", "order"])):
         fn(**good)
         for _ in range(150):
             kw = dict(good)
-            for k in rng.sample(sorted(kw), rng.randint(1, 2)):
+            for k in rng.sample(keys, rng.randint(1, 2)):
                 kw[k] = rng.choice(JUNK)
             try:
                 fn(**kw)
