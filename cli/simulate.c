@@ -274,7 +274,7 @@ static int run(jn_ctx *ctx, const jn_model *model, void *args) {
   jn_sim_set_event_handler(sim, on_event, &s);
   jn_bits *bits0 = NULL; /* the start rule's branch, for a model with wide branches */
   if (d->wide && (bits0 = calloc((size_t)JN_BITS_WORDS(d->n_guards), sizeof *bits0)) &&
-      jn_mech_initial_bits_at(mech, a->c.sim.t0, y0, bits0) != JN_OK) {
+      d->initial_bits && d->initial_bits(a->c.sim.t0, y0, bits0, d->user_data) != 0) {
     free(bits0);
     bits0 = NULL;
   }

@@ -6,13 +6,21 @@
 
 #include <math.h>
 
-int jn_dense_solve(double *A, int layout, int n, double *B, int nrhs, double tol, int policy) {
-  /* (i, j) at A[i * si + j * sj] */
-  int si = layout == JN_DENSE_COL_MAJOR ? 1 : n, sj = layout == JN_DENSE_COL_MAJOR ? n : 1;
+double jn_dense_amax(const double *A, int n) {
   double amax = 0.0;
   for (long i = 0; i < (long)n * n; i++)
     amax = fmax(amax, fabs(A[i]));
-  double small = (tol > 0 ? tol : JN_DENSE_TOL) * amax;
+  return amax;
+}
+
+int jn_dense_solve(double *A, int layout, int n, double *B, int nrhs, double tol, int policy) {
+  double small = (tol > 0 ? tol : JN_DENSE_TOL) * jn_dense_amax(A, n);
+  return jn_dense_solve_at(A, layout, n, B, nrhs, small, policy);
+}
+
+int jn_dense_solve_at(double *A, int layout, int n, double *B, int nrhs, double small, int policy) {
+  /* (i, j) at A[i * si + j * sj] */
+  int si = layout == JN_DENSE_COL_MAJOR ? 1 : n, sj = layout == JN_DENSE_COL_MAJOR ? n : 1;
 #define AT(i, j) A[(long)(i)*si + (long)(j)*sj]
   for (int k = 0; k < n; k++) {
     int p = k;

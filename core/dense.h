@@ -26,5 +26,10 @@ enum { JN_DENSE_STRICT = 0, JN_DENSE_DROP = 1 };
  * JN_DENSE_STRICT the 1-based column of the first negligible pivot (X is then not written
  * meaningfully). n = 0 is a no-op. */
 int jn_dense_solve(double *A, int layout, int n, double *B, int nrhs, double tol, int policy);
+/* The same with the negligible pivot given outright (jn_dense_solve's is tol times the
+ * largest |A_ij|, jn_dense_amax): for a block of a block-diagonal system solved on its own,
+ * with the whole system's threshold, which gives the whole system's solve bit for bit. */
+int jn_dense_solve_at(double *A, int layout, int n, double *B, int nrhs, double small, int policy);
+double jn_dense_amax(const double *A, int n);
 
 #endif

@@ -88,8 +88,7 @@ void jn_sim_free(jn_sim *s) {
   jn_dealloc(ctx, s->fired_guard);
   jn_dealloc(ctx, s->fired_dir);
   jn_dealloc(ctx, s->bits);
-  jn_dealloc(ctx, s->nbits);
-  jn_dealloc(ctx, s->tbits);
+  jn_dealloc(ctx, s->nbits); /* and tbits */
   jn_dealloc(ctx, s->tau);
   jn_dealloc(ctx, s->shift);
   jn_dealloc(ctx, s->gband);
@@ -199,8 +198,9 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   s->fired_guard = jn_calloc(ctx, ng, sizeof *s->fired_guard);
   s->fired_dir = jn_calloc(ctx, ng, sizeof *s->fired_dir);
   s->bits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->bits);
-  s->nbits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->nbits);
-  s->tbits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->tbits);
+  /* nbits and tbits, one block */
+  s->nbits = jn_calloc(ctx, 2 * (size_t)s->nwords, sizeof *s->nbits);
+  s->tbits = s->nbits ? s->nbits + s->nwords : NULL;
   s->tau = jn_calloc(ctx, ng, sizeof *s->tau);
   s->shift = jn_calloc(ctx, ng, sizeof *s->shift);
   s->gband = jn_calloc(ctx, 2 * ng, sizeof *s->gband);

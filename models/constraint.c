@@ -6,6 +6,8 @@
  * no force of its own. */
 #include "models/constraint.h"
 
+#include <math.h>
+
 #include "core/dense.h"
 
 /* The kept row of c: its coordinates, coefficients and length. */
@@ -46,13 +48,87 @@ void jn_cons_matrix(const jn_mech *m, const jn_cons *c, int k, double *A) {
   }
 }
 
+static int root(int *up, int a) {
+  while (up[a] != a)
+    a = up[a] = up[up[a]];
+  return a;
+}
+
+/* Solves A f = f for the k constraints group by group, where they fall into groups whose rows
+ * share no coordinate (decoupled copies, held elements far apart): A is block diagonal in
+ * them, and each block, solved alone with the whole matrix's negligible pivot, gives the whole
+ * solve's f bit for bit (elimination with partial pivoting never mixes rows of two blocks and
+ * keeps each block's order), in O(sum of the blocks' sizes^3) instead of O(k^3). Returns 0
+ * when there is one group, or no room for the grouping: the caller solves A whole. */
+static int solve_grouped(const jn_mech *m, const jn_cons *c, int k, double *f, double *A) {
+  size_t len =
+      (size_t)k * (sizeof(jn_cons) + sizeof(double) + 3 * sizeof(int)) + (size_t)m->n * sizeof(int);
+  double *buf = k > 1 ? jn_alloc(m->ctx, len) : NULL;
+  if (!buf) return 0;
+  double *sf = buf;
+  jn_cons *sc = (jn_cons *)(sf + k);
+  int *up = (int *)(sc + k), *start = up + k, *order = start + k, *owner = order + k, ng = 0;
+  for (int i = 0; i < m->n; i++)
+    owner[i] = -1;
+  for (int a = 0; a < k; a++) {
+    up[a] = a;
+    for (int p = m->row[c[a].e]; p < m->row[c[a].e + 1]; p++) {
+      int *o = &owner[m->col[p]];
+      if (*o < 0) {
+        *o = a;
+        continue;
+      }
+      int ra = root(up, a), rb = root(up, *o); /* the smaller index is the root */
+      if (ra != rb) up[ra > rb ? ra : rb] = ra < rb ? ra : rb;
+    }
+  }
+  /* the groups in the order of their first member, each in the constraints' order */
+  for (int a = 0; a < k; a++)
+    start[a] = 0;
+  for (int a = 0; a < k; a++)
+    start[root(up, a)]++;
+  for (int a = 0, at = 0; a < k; a++) {
+    int count = start[a];
+    start[a] = at, at += count, ng += count > 0;
+  }
+  if (ng > 1) {
+    for (int a = 0; a < k; a++)
+      order[start[root(up, a)]++] = a; /* start[r] now ends group r */
+    double amax = 0.0, *blk = A;
+    for (int r = 0, lo = 0; r < k; r++) { /* the blocks, one after another in A */
+      if (root(up, r) != r) continue;
+      int kg = start[r] - lo;
+      for (int i = 0; i < kg; i++)
+        sc[i] = c[order[lo + i]];
+      jn_cons_matrix(m, sc, kg, blk);
+      amax = fmax(amax, jn_dense_amax(blk, kg));
+      blk += (size_t)kg * kg, lo = start[r];
+    }
+    blk = A;
+    for (int r = 0, lo = 0; r < k; r++) {
+      if (root(up, r) != r) continue;
+      int kg = start[r] - lo;
+      for (int i = 0; i < kg; i++)
+        sf[i] = f[order[lo + i]];
+      jn_dense_solve_at(blk, JN_DENSE_ROW_MAJOR, kg, sf, 1, JN_DENSE_TOL * amax, JN_DENSE_DROP);
+      for (int i = 0; i < kg; i++)
+        f[order[lo + i]] = sf[i];
+      blk += (size_t)kg * kg, lo = start[r];
+    }
+  }
+  jn_dealloc(m->ctx, buf);
+  return ng > 1;
+}
+
 void jn_cons_correct(const jn_mech *m, const jn_cons *c, int k, double *x, const double *target,
                      double *f, double *A) {
   if (k == 0) return;
-  jn_cons_matrix(m, c, k, A);
   for (int a = 0; a < k; a++)
     f[a] = jn_cons_dot(m, &c[a], x) - (target ? target[a] : 0.0);
-  jn_dense_solve(A, JN_DENSE_ROW_MAJOR, k, f, 1, JN_DENSE_TOL, JN_DENSE_DROP);
+  if (!solve_grouped(m, c, k, f, A)) {
+    jn_cons_matrix(m, c, k, A);
+    jn_dense_solve(A, JN_DENSE_ROW_MAJOR, k, f, 1, JN_DENSE_TOL, JN_DENSE_DROP);
+  }
   for (int a = 0; a < k; a++)
     jn_cons_push(m, c[a].e, -f[a], x);
 }

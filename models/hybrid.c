@@ -126,17 +126,24 @@ int jn_mech_hybrid_check_state(jn_ctx *ctx, const jn_mech *m, const double *y) {
   return JN_OK;
 }
 
-static int code_of(int ng0, int branch, int i) { return (branch >> (ng0 + 2 * i)) & 3; }
+/* Item i's two-bit code in the branch `bits`: the bits after the ng0 mechanical guards'. */
+static int code_of(int ng0, const jn_bits *bits, int i) {
+  return (int)jn_bits_field(bits, ng0 + 2 * i, 2);
+}
 
-int jn_mech_hybrid_code(const jn_mech *m, int branch, int i) { return code_of(m->ng, branch, i); }
+int jn_mech_hybrid_code(const jn_mech *m, int branch, int i) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return code_of(m->ng, &w, i);
+}
 
 static int held(const jn_hybrid_item *it, int code) {
   return it->kind == JN_HYBRID_STOP ? code == JN_STOP_HELD : code == JN_FRICTION_STUCK;
 }
 
 int jn_mech_hybrid_constrained(const jn_mech *m, int branch) {
+  jn_bits w = (jn_bits)(unsigned)branch;
   for (int i = 0; i < jn_mech_n_hybrid(m); i++)
-    if (held(&m->hy->it[i], code_of(m->ng, branch, i))) return 1;
+    if (held(&m->hy->it[i], code_of(m->ng, &w, i))) return 1;
   return 0;
 }
 
@@ -166,6 +173,7 @@ typedef struct {
   jn_system *inner;
   const jn_system_desc *id;
   int n, ns, diss, ng0, nh, ng, nbits;
+  int nw;  /* JN_BITS_WORDS(ng): the branch's words */
   int nsl; /* the model's on-off dampers that can slide (their forces are solved here) */
   double tail_time;
   int nnz, *colptr, *rowind;
@@ -213,45 +221,47 @@ static void work_close_m(const jn_mech *m, work *w) {
 }
 static void work_close(const hyb_sys *s, work *w) { work_close_m(s->m, w); }
 
-static int codes_branch(const hyb_sys *s, int inner, const int *codes) {
-  int b = inner;
-  for (int i = 0; i < s->nh; i++)
-    b |= codes[i] << (s->ng0 + 2 * i);
-  return b;
+/* The branch `inner` (its mechanical guards' bits; the items' bits are replaced) with the
+ * items' codes `codes`, into out (s->nw words; may be inner itself). */
+static void with_codes(const hyb_sys *s, const jn_bits *inner, const int *codes, jn_bits *out) {
+  if (out != inner) memcpy(out, inner, (size_t)s->nw * sizeof *out);
+  for (int i = 0; i < s->nh; i++) {
+    jn_bits_put(out, s->ng0 + 2 * i, codes[i] & 1);
+    jn_bits_put(out, s->ng0 + 2 * i + 1, codes[i] >> 1 & 1);
+  }
 }
 
-/* The sliding dampers of `branch` (models/slide.c), as a mask. */
-static int slide_mask_m(const jn_mech *m, int branch) {
-  jn_bits w = (jn_bits)(unsigned)branch;
-  return m->nslide ? jn_slide_mask(m, &w) : 0;
+/* The sliding dampers of `bits` (models/slide.c), as a mask. */
+static int slide_mask_m(const jn_mech *m, const jn_bits *bits) {
+  return m->nslide ? jn_slide_mask(m, bits) : 0;
 }
-static int slide_mask(const hyb_sys *s, int branch) { return slide_mask_m(s->m, branch); }
+static int slide_mask(const hyb_sys *s, const jn_bits *bits) { return slide_mask_m(s->m, bits); }
 
-/* The constraints active in `branch`, into c: every held item (idx its index), then every
+/* The constraints active in `bits`, into c: every held item (idx its index), then every
  * sliding damper (idx nh + its index); their count. */
-static int active_set(const jn_mech *m, int branch, int *idx, jn_cons *c) {
+static int active_set(const jn_mech *m, const jn_bits *bits, int *idx, jn_cons *c) {
   int k = 0, nh = jn_mech_n_hybrid(m);
   for (int i = 0; i < nh; i++)
-    if (held(&m->hy->it[i], code_of(m->ng, branch, i))) idx[k++] = i;
+    if (held(&m->hy->it[i], code_of(m->ng, bits, i))) idx[k++] = i;
   if (k) as_cons(m->hy, idx, k, c);
-  int d = jn_slide_cons(m, slide_mask_m(m, branch), c + k, idx + k);
+  int d = jn_slide_cons(m, slide_mask_m(m, bits), c + k, idx + k);
   for (int a = k; a < k + d; a++)
     idx[a] += nh;
   return k + d;
 }
 
-static int any_active(const hyb_sys *s, int branch) {
+static int any_active(const hyb_sys *s, const jn_bits *bits) {
   for (int i = 0; i < s->nh; i++)
-    if (held(&s->h->it[i], code_of(s->ng0, branch, i))) return 1;
-  return slide_mask(s, branch) != 0;
+    if (held(&s->h->it[i], code_of(s->ng0, bits, i))) return 1;
+  return slide_mask(s, bits) != 0;
 }
 
-int jn_hybrid_constrain(const jn_mech *m, double t, const double *y, int branch, double *a,
+int jn_hybrid_constrain(const jn_mech *m, double t, const double *y, const jn_bits *bits, double *a,
                         double *power, double *lam, double *force) {
   int n = m->n, nh = jn_mech_n_hybrid(m);
   for (int i = 0; i < nh; i++) {
     const jn_hybrid_item *it = &m->hy->it[i];
-    int code = code_of(m->ng, branch, i);
+    int code = code_of(m->ng, bits, i);
     double f =
         it->kind == JN_HYBRID_STOP ? jn_stop_force(&it->stop) : jn_friction_force(it->F, code);
     if (f != 0) jn_cons_push(m, it->e, -f, a);
@@ -262,7 +272,7 @@ int jn_hybrid_constrain(const jn_mech *m, double t, const double *y, int branch,
     lam[i] = 0.0;
   work w;
   if (work_open_m(m, &w, 1) != 0) return 1;
-  int k = active_set(m, branch, w.idxp, w.cp);
+  int k = active_set(m, bits, w.idxp, w.cp);
   jn_cons_correct(m, w.cp, k, a, NULL, w.rp, w.Gp);
   for (int c = 0; c < k; c++) {
     int who = w.idxp[c];
@@ -278,42 +288,57 @@ int jn_hybrid_constrain(const jn_mech *m, double t, const double *y, int branch,
   return 0;
 }
 
-/* The flow in `branch`: the smooth system's (without the sliding dampers' forces), then the
+/* The smooth part's branch: its own guards' bits of `bits`, as an int where it has one (the
+ * items' bits above them masked off), else the bits themselves (a wide smooth part reads
+ * only its own guards' bits). */
+static int inner_int(const hyb_sys *s, const jn_bits *bits) {
+  return (int)(bits[0] & (((jn_bits)1 << s->ng0) - 1));
+}
+
+/* The flow in `bits`: the smooth system's (without the sliding dampers' forces), then the
  * constant forces of the free items and the forces of every active constraint solved together
  * (jn_hybrid_constrain); lam as there (may be NULL). */
-static int eval(const hyb_sys *s, double t, const double *y, int branch, double *ydot,
+static int eval(const hyb_sys *s, double t, const double *y, const jn_bits *bits, double *ydot,
                 double *lam) {
-  int n = s->n, mask = (1 << s->ng0) - 1;
-  if (s->id->flow(t, y, ydot, branch & mask, s->id->user_data) != 0) return 1;
-  return jn_hybrid_constrain(s->m, t, y, branch, ydot + n, s->diss ? &ydot[2 * n] : NULL, lam,
-                             NULL);
+  int n = s->n;
+  const jn_system_desc *id = s->id;
+  int failed = id->wide ? id->flow_bits(t, y, ydot, bits, id->user_data)
+                        : id->flow(t, y, ydot, inner_int(s, bits), id->user_data);
+  if (failed != 0) return 1;
+  return jn_hybrid_constrain(s->m, t, y, bits, ydot + n, s->diss ? &ydot[2 * n] : NULL, lam, NULL);
 }
 
-static int hyb_flow(double t, const double *y, double *ydot, int branch, void *ud) {
-  return eval(ud, t, y, branch, ydot, NULL);
+static int hyb_flow_bits(double t, const double *y, double *ydot, const jn_bits *bits, void *ud) {
+  return eval(ud, t, y, bits, ydot, NULL);
 }
 
-static int hyb_guards(double t, const double *y, double *g, int branch, void *ud) {
+static int hyb_guards_bits(double t, const double *y, double *g, const jn_bits *bits, void *ud) {
   const hyb_sys *s = ud;
   const jn_mech *m = s->m;
-  int mask = (1 << s->ng0) - 1, status = 0;
-  if (s->ng0 > 0 && s->id->guards(t, y, g, branch & mask, s->id->user_data) != 0) return 1;
+  const jn_system_desc *id = s->id;
+  int status = 0;
+  int failed = 0;
+  if (s->ng0 > 0)
+    failed = !id->wide         ? id->guards(t, y, g, inner_int(s, bits), id->user_data)
+             : id->guards_bits ? id->guards_bits(t, y, g, bits, id->user_data)
+                               : id->guards(t, y, g, -1, id->user_data);
+  if (failed != 0) return 1;
   double *ydot = NULL, *lam = NULL;
-  if (any_active(s, branch)) {
+  if (any_active(s, bits)) {
     size_t len = (size_t)s->ns + (size_t)s->nh + (size_t)s->nsl;
     if (!(ydot = jn_alloc(m->ctx, len * sizeof *ydot))) return 1;
     lam = ydot + s->ns;
-    status = eval(s, t, y, branch, ydot, lam);
+    status = eval(s, t, y, bits, ydot, lam);
   }
   /* a sliding damper's guard is the margin of its force, solved with the held ones' */
-  int smask = slide_mask(s, branch);
+  int smask = slide_mask(s, bits);
   for (int i = 0; status == 0 && i < s->nsl; i++)
     if (smask >> i & 1)
       g[m->slide[i].gs] =
           jn_slide_margin(m, i, lam[s->nh + i], jn_mech_rate_at(m, m->slide[i].e, t, y + s->n));
   for (int i = 0; status == 0 && i < s->nh; i++) {
     const jn_hybrid_item *it = &s->h->it[i];
-    int code = code_of(s->ng0, branch, i);
+    int code = code_of(s->ng0, bits, i);
     double U, V, l = lam ? lam[i] : 0.0;
     jn_kernel_uv_of(m, it->e, y, &U, &V);
     if (it->kind == JN_HYBRID_STOP)
@@ -325,14 +350,15 @@ static int hyb_guards(double t, const double *y, double *g, int branch, void *ud
   return status;
 }
 
-static int hyb_dirs(int branch, int *dir, void *ud) {
+static int hyb_dirs_bits(const jn_bits *bits, int *dir, void *ud) {
   const hyb_sys *s = ud;
-  int inner = branch & ((1 << s->ng0) - 1);
-  jn_bits w = (jn_bits)(unsigned)inner;
-  if (s->id->guard_dirs) { /* the smooth part's own (sliding dampers) */
-    if (s->id->guard_dirs(inner, dir, s->id->user_data) != 0) return 1;
+  const jn_system_desc *id = s->id;
+  if (id->guard_dirs) { /* the smooth part's own (sliding dampers) */
+    if (id->guard_dirs(inner_int(s, bits), dir, id->user_data) != 0) return 1;
+  } else if (id->guard_dirs_bits) {
+    if (id->guard_dirs_bits(bits, dir, id->user_data) != 0) return 1;
   } else {
-    jn_switching_sign_dirs(s->ng0, &w, dir);
+    jn_switching_sign_dirs(s->ng0, bits, dir);
   }
   for (int j = s->ng0; j < s->ng; j++)
     dir[j] = JN_DIR_FALLING; /* every item guard is written to fall where it acts */
@@ -358,7 +384,8 @@ static int impacts(const jn_hybrid_item *it, int from, int to) {
  * little beyond the stop (the guard band), a penetration d at speed Vin, that is d / Vin after
  * the contact: a bounce is put where it would be by then, d speed / Vin off the stop, so that
  * the band costs no time. The kinetic energy the impacts take goes to the dissipated state. */
-static int jumps(const hyb_sys *s, double t, double *y, int inner, const int *from, const int *to) {
+static int jumps(const hyb_sys *s, double t, double *y, const jn_bits *inner, const int *from,
+                 const int *to) {
   const jn_mech *m = s->m;
   int n = s->n, k = 0;
   double *x = y, *v = y + n;
@@ -382,8 +409,12 @@ static int jumps(const hyb_sys *s, double t, double *y, int inner, const int *fr
        * forward again after the bounce */
       double dt = d > 0 && Vin > 0 ? d / Vin : 0.0, A = 0.0;
       if (dt > 0) {
-        if (!a && !(a = jn_alloc(m->ctx, (size_t)s->ns * sizeof *a))) break;
-        if (!have_a && eval(s, t, y, codes_branch(s, inner, from), a, NULL) != 0) break;
+        /* the rate before the jumps: a, and the branch `from` after it */
+        size_t len = (size_t)s->ns * sizeof *a + (size_t)s->nw * sizeof(jn_bits);
+        if (!a && !(a = jn_alloc(m->ctx, len))) break;
+        jn_bits *before = (jn_bits *)(a + s->ns);
+        if (!have_a) with_codes(s, inner, from, before);
+        if (!have_a && eval(s, t, y, before, a, NULL) != 0) break;
         have_a = 1;
         A = side * jn_kernel_row_dot(m, it->e, a + n);
       }
@@ -414,18 +445,22 @@ static int jumps(const hyb_sys *s, double t, double *y, int inner, const int *fr
   return 0;
 }
 
-/* Scratch of the transition rule and the start rule: a state copy, its rate, multipliers. */
+/* Scratch of the transition rule and the start rule: a state copy, its rate, multipliers,
+ * a branch, the items' codes before and after. */
 typedef struct {
   double *y, *ydot, *lam;
+  jn_bits *b;
   int *from, *to;
 } rule_work;
 
 static int rule_open(const hyb_sys *s, rule_work *r) {
-  size_t ns = (size_t)s->ns, nh = (size_t)s->nh, nl = nh + (size_t)s->nsl;
-  double *buf = jn_alloc(s->m->ctx, (2 * ns + nl) * sizeof *buf + 2 * nh * sizeof(int) + 1);
+  size_t ns = (size_t)s->ns, nh = (size_t)s->nh, nl = nh + (size_t)s->nsl, nw = (size_t)s->nw;
+  double *buf = jn_alloc(s->m->ctx, (2 * ns + nl) * sizeof *buf + nw * sizeof(jn_bits) +
+                                        2 * nh * sizeof(int) + 1);
   if (!buf) return 1;
   r->y = buf, r->ydot = buf + ns, r->lam = buf + 2 * ns;
-  r->from = (int *)(buf + 2 * ns + nl), r->to = r->from + nh;
+  r->b = (jn_bits *)(buf + 2 * ns + nl);
+  r->from = (int *)(r->b + nw), r->to = r->from + nh;
   return 0;
 }
 
@@ -433,12 +468,14 @@ static int rule_open(const hyb_sys *s, rule_work *r) {
  * element's multiplier must be admissible (a stop pushing away from itself, friction within
  * F_s); the worst offender is let go (a stop flies off, a friction element slides the way
  * its force drives it) and the multipliers solved again, until all hold. */
-static int settle_codes(const hyb_sys *s, double t, const double *y, int inner, rule_work *r) {
+static int settle_codes(const hyb_sys *s, double t, const double *y, const jn_bits *inner,
+                        rule_work *r) {
   const jn_mech *m = s->m;
   for (int iter = 0; iter <= s->nh; iter++) {
     memcpy(r->y, y, (size_t)s->ns * sizeof *r->y);
+    with_codes(s, inner, r->to, r->b);
     if (jumps(s, t, r->y, inner, r->from, r->to) != 0 ||
-        eval(s, t, r->y, codes_branch(s, inner, r->to), r->ydot, r->lam) != 0)
+        eval(s, t, r->y, r->b, r->ydot, r->lam) != 0)
       return 1;
     int worst = -1, code = 0;
     double excess = 0.0;
@@ -465,13 +502,13 @@ static int settle_codes(const hyb_sys *s, double t, const double *y, int inner, 
 }
 
 /* The flow as the sliding dampers' transition rule reads it (models/slide.c). */
-static int slide_flow_cb(const void *ud, double t, const double *y, int branch, double *acc,
-                         double *lam) {
+static int slide_flow_cb(const void *ud, double t, const double *y, const jn_bits *bits,
+                         double *acc, double *lam) {
   const hyb_sys *s = ud;
   size_t len = (size_t)s->ns + (size_t)s->nh + (size_t)s->nsl;
   double *ydot = jn_alloc(s->m->ctx, len * sizeof *ydot);
   if (!ydot) return 1;
-  int rc = eval(s, t, y, branch, ydot, ydot + s->ns);
+  int rc = eval(s, t, y, bits, ydot, ydot + s->ns);
   if (rc == 0 && acc) memcpy(acc, ydot + s->n, (size_t)s->n * sizeof *acc);
   if (rc == 0 && lam) memcpy(lam, ydot + s->ns + s->nh, (size_t)s->nsl * sizeof *lam);
   jn_dealloc(s->m->ctx, ydot);
@@ -485,11 +522,10 @@ static int slide_flow_cb(const void *ud, double t, const double *y, int branch, 
  * leaves W = 0 to the side W, or else W', goes. One that stays must have its force between
  * c_min V and c_max V (the others' forces jumped with the codes); else it leaves to the side
  * whose force it passed, as where its margin falls. r holds the state after the jumps, its
- * rate and forces with the new codes. */
-static int release_slides(const hyb_sys *s, double t, int inner, const rule_work *r) {
+ * rate and forces with the new codes; the dampers' bits of w are updated. */
+static void release_slides(const hyb_sys *s, double t, jn_bits *w, const rule_work *r) {
   const jn_mech *m = s->m;
-  jn_bits w = (jn_bits)(unsigned)inner;
-  int mask = jn_slide_mask(m, &w), n = s->n;
+  int mask = jn_slide_mask(m, w), n = s->n;
   double amax = 0.0, vmax = 0.0;
   for (int i = 0; i < n; i++) {
     vmax = fmax(vmax, fabs(r->y[n + i]));
@@ -502,35 +538,31 @@ static int release_slides(const hyb_sys *s, double t, int inner, const rule_work
     if (side == 0.0) {
       double lam = r->lam[s->nh + i], V = jn_mech_rate_at(m, m->slide[i].e, t, r->y + n);
       if (jn_slide_margin(m, i, lam, V) >= 0) continue;
-      int v = JN_BITS_GET(&w, m->slide[i].gv);
+      int v = JN_BITS_GET(w, m->slide[i].gv);
       side = jn_slide_leaves_to_max(m, i, lam, V) == v ? 1.0 : -1.0;
     }
-    jn_bits_put(&w, m->slide[i].gw, side > 0);
-    jn_bits_put(&w, m->slide[i].gs, 0);
+    jn_bits_put(w, m->slide[i].gw, side > 0);
+    jn_bits_put(w, m->slide[i].gs, 0);
   }
-  return (int)w;
 }
 
-static int hyb_transition(double t, const double *y, const int *fired, int branch, int *next,
-                          void *ud) {
+/* `to` holds a copy of `from` on entry (switching/). */
+static int hyb_transition_bits(double t, const double *y, const int *fired, const jn_bits *from,
+                               jn_bits *to, void *ud) {
   const hyb_sys *s = ud;
   const jn_mech *m = s->m;
-  int inner = branch & ((1 << s->ng0) - 1), status = 0;
-  if (s->nsl) { /* the sliding dampers' rule, on the joint flow */
-    if (jn_slide_transition(m, t, y, fired, branch, &inner, slide_flow_cb, s) != 0) return 1;
-    inner &= (1 << s->ng0) - 1;
+  int status = 0;
+  if (s->nsl) { /* the sliding dampers' rule, on the joint flow (it keeps the items' bits) */
+    if (jn_slide_transition(m, t, y, fired, from, to, slide_flow_cb, s) != 0) return 1;
   } else {
     for (int j = 0; j < s->ng0; j++) /* the smooth part's sign rule */
-      if (fired[j] > 0)
-        inner |= 1 << j;
-      else if (fired[j] < 0)
-        inner &= ~(1 << j);
+      if (fired[j]) jn_bits_put(to, j, fired[j] > 0);
   }
   rule_work r;
   if (rule_open(s, &r) != 0) return 1;
   for (int i = 0; i < s->nh; i++) {
     const jn_hybrid_item *it = &s->h->it[i];
-    int code = r.from[i] = r.to[i] = code_of(s->ng0, branch, i);
+    int code = r.from[i] = r.to[i] = code_of(s->ng0, from, i);
     for (int which = 0; which < 2; which++) {
       if (!fired[s->ng0 + 2 * i + which]) continue;
       if (it->kind == JN_HYBRID_FRICTION)
@@ -548,8 +580,8 @@ static int hyb_transition(double t, const double *y, const int *fired, int branc
     any |= impacts(&s->h->it[i], r.from[i], r.to[i]);
   if (any) {
     memcpy(r.y, y, (size_t)s->ns * sizeof *r.y);
-    if (jumps(s, t, r.y, branch & ((1 << s->ng0) - 1), r.from, r.to) != 0 ||
-        eval(s, t, r.y, codes_branch(s, inner, r.to), r.ydot, r.lam) != 0)
+    with_codes(s, to, r.to, r.b);
+    if (jumps(s, t, r.y, from, r.from, r.to) != 0 || eval(s, t, r.y, r.b, r.ydot, r.lam) != 0)
       status = 1;
     for (int i = 0; status == 0 && i < s->nh; i++) {
       const jn_hybrid_item *it = &s->h->it[i];
@@ -563,17 +595,17 @@ static int hyb_transition(double t, const double *y, const int *fired, int branc
                                      depth, &vout);
     }
   }
-  if (status == 0) status = settle_codes(s, t, y, inner, &r);
+  if (status == 0) status = settle_codes(s, t, y, to, &r);
   int changed = 0;
   for (int i = 0; i < s->nh; i++)
     changed |= r.to[i] != r.from[i];
-  if (status == 0 && changed && slide_mask(s, inner)) inner = release_slides(s, t, inner, &r);
-  *next = codes_branch(s, inner, r.to);
+  if (status == 0 && changed && slide_mask(s, to)) release_slides(s, t, to, &r);
+  with_codes(s, to, r.to, to);
   jn_dealloc(m->ctx, r.y);
   return status;
 }
 
-static int hyb_reset(double t, double *y, int from, int to, void *ud) {
+static int hyb_reset_bits(double t, double *y, const jn_bits *from, const jn_bits *to, void *ud) {
   const hyb_sys *s = ud;
   rule_work r;
   if (rule_open(s, &r) != 0) return 1;
@@ -581,7 +613,7 @@ static int hyb_reset(double t, double *y, int from, int to, void *ud) {
     r.from[i] = code_of(s->ng0, from, i);
     r.to[i] = code_of(s->ng0, to, i);
   }
-  int status = jumps(s, t, y, from & ((1 << s->ng0) - 1), r.from, r.to);
+  int status = jumps(s, t, y, from, r.from, r.to);
   jn_dealloc(s->m->ctx, r.y);
   return status;
 }
@@ -589,11 +621,18 @@ static int hyb_reset(double t, double *y, int from, int to, void *ud) {
 /* The start rule: the smooth part's, then each stop held where the state sits on it at rest
  * and each friction element stuck where V = 0, as far as the active-set loop lets them. A
  * state beyond a stop has no motion: the rule fails. */
-static int hyb_initial(double t, const double *y, int *branch, void *ud) {
+static int hyb_initial_bits(double t, const double *y, jn_bits *bits, void *ud) {
   const hyb_sys *s = ud;
   const jn_mech *m = s->m;
+  const jn_system_desc *id = s->id;
   int inner = 0;
-  if (s->id->initial_branch && s->id->initial_branch(t, y, &inner, s->id->user_data) != 0) return 1;
+  memset(bits, 0, (size_t)s->nw * sizeof *bits);
+  if (id->wide) {
+    if (id->initial_bits && id->initial_bits(t, y, bits, id->user_data) != 0) return 1;
+  } else {
+    if (id->initial_branch && id->initial_branch(t, y, &inner, id->user_data) != 0) return 1;
+    bits[0] = (jn_bits)(unsigned)inner;
+  }
   rule_work r;
   if (rule_open(s, &r) != 0) return 1;
   int status = 0;
@@ -612,8 +651,8 @@ static int hyb_initial(double t, const double *y, int *branch, void *ud) {
     }
     r.from[i] = r.to[i] = code;
   }
-  if (status == 0) status = settle_codes(s, t, y, inner, &r);
-  *branch = codes_branch(s, inner, r.to);
+  if (status == 0) status = settle_codes(s, t, y, bits, &r);
+  with_codes(s, bits, r.to, bits);
   jn_dealloc(m->ctx, r.y);
   return status;
 }
@@ -621,28 +660,30 @@ static int hyb_initial(double t, const double *y, int *branch, void *ud) {
 /* The Jacobian: the smooth system's, scattered into the wider pattern; the friction power's
  * row; and, with held elements, the acceleration rows of the coordinates they touch replaced
  * by P J (P = I - M^-1 B_S^T G^-1 B_S, constant in a branch: the constant forces drop out). */
-static int hyb_jac(double t, const double *y, double *val, int branch, void *ud) {
+static int hyb_jac_bits(double t, const double *y, double *val, const jn_bits *bits, void *ud) {
   const hyb_sys *s = ud;
   const jn_mech *m = s->m;
+  const jn_system_desc *id = s->id;
   int ns = s->ns, nt = s->nt, nh = s->nh, kmax = nh + s->nsl;
-  size_t nd = (size_t)s->id->nnz + (size_t)(nt + kmax) * (size_t)ns;
+  size_t nd = (size_t)id->nnz + (size_t)(nt + kmax) * (size_t)ns;
   double *buf = jn_alloc(m->ctx, nd * sizeof *buf);
   if (!buf) return 1;
-  double *iv = buf, *R = iv + s->id->nnz, *W = R + (size_t)nt * ns;
-  int status = s->id->jac(t, y, iv, branch & ((1 << s->ng0) - 1), s->id->user_data);
+  double *iv = buf, *R = iv + id->nnz, *W = R + (size_t)nt * ns;
+  int status = id->wide ? id->jac_bits(t, y, iv, bits, id->user_data)
+                        : id->jac(t, y, iv, inner_int(s, bits), id->user_data);
   memset(val, 0, (size_t)s->nnz * sizeof *val);
   for (int k = 0; status == 0 && k < s->id->nnz; k++)
     val[s->inner_slot[k]] += iv[k];
   for (int i = 0; status == 0 && s->diss && i < nh; i++) {
     const jn_hybrid_item *it = &s->h->it[i];
     if (it->kind != JN_HYBRID_FRICTION) continue;
-    double f = jn_friction_force(it->F, code_of(s->ng0, branch, i));
+    double f = jn_friction_force(it->F, code_of(s->ng0, bits, i));
     for (int p = m->row[it->e]; p < m->row[it->e + 1]; p++)
       val[s->dslot[s->tpos[m->col[p]]]] += f * m->val[p];
   }
   work w;
   if (status == 0 && work_open(s, &w, 1) == 0) {
-    int k = active_set(m, branch, w.idxp, w.cp);
+    int k = active_set(m, bits, w.idxp, w.cp);
     if (k > 0) {
       for (int r = 0; r < nt; r++)
         for (int c = 0; c < ns; c++)
@@ -657,6 +698,42 @@ static int hyb_jac(double t, const double *y, double *val, int branch, void *ud)
     status = 1;
   }
   jn_dealloc(m->ctx, buf);
+  return status;
+}
+
+/* The int forms of the rules, for up to JN_BRANCH_MAX_BITS branch bits: the same code on a
+ * one-word branch. */
+static int hyb_flow(double t, const double *y, double *ydot, int branch, void *ud) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return hyb_flow_bits(t, y, ydot, &w, ud);
+}
+static int hyb_jac(double t, const double *y, double *val, int branch, void *ud) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return hyb_jac_bits(t, y, val, &w, ud);
+}
+static int hyb_guards(double t, const double *y, double *g, int branch, void *ud) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return hyb_guards_bits(t, y, g, &w, ud);
+}
+static int hyb_dirs(int branch, int *dir, void *ud) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return hyb_dirs_bits(&w, dir, ud);
+}
+static int hyb_transition(double t, const double *y, const int *fired, int branch, int *next,
+                          void *ud) {
+  jn_bits from = (jn_bits)(unsigned)branch, to = from;
+  int status = hyb_transition_bits(t, y, fired, &from, &to, ud);
+  *next = (int)to;
+  return status;
+}
+static int hyb_reset(double t, double *y, int from, int to, void *ud) {
+  jn_bits a = (jn_bits)(unsigned)from, b = (jn_bits)(unsigned)to;
+  return hyb_reset_bits(t, y, &a, &b, ud);
+}
+static int hyb_initial(double t, const double *y, int *branch, void *ud) {
+  jn_bits w = 0;
+  int status = hyb_initial_bits(t, y, &w, ud);
+  *branch = (int)w;
   return status;
 }
 
@@ -768,12 +845,6 @@ int jn_hybrid_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **
   int status;
   *out = NULL;
   int nh = m->hy->n, nbits = m->ng + 2 * nh;
-  if (nbits > JN_BRANCH_MAX_BITS)
-    return jn_fail(ctx, JN_ERR_INPUT,
-                   "%d guards and %d stops or frictions need %d branch bits: more than %d with "
-                   "stops or dry friction is not there yet (a wider branch runs by the sign rule "
-                   "alone, without the transitions and resets of impacts and sticking)",
-                   m->ng, nh, nbits, JN_BRANCH_MAX_BITS);
   hyb_sys *s = jn_calloc(ctx, 1, sizeof *s);
   if (!s) return JN_ERR_NOMEM;
   s->m = m;
@@ -790,6 +861,7 @@ int jn_hybrid_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **
   s->nh = nh;
   s->ng = s->ng0 + 2 * nh;
   s->nbits = nbits;
+  s->nw = JN_BITS_WORDS(s->ng);
   s->tail_time = JN_ZENO_TAIL_FRACTION * s->id->min_period;
   if ((status = build_pattern(ctx, s)) != JN_OK) goto cleanup;
   status = JN_ERR_NOMEM;
@@ -816,7 +888,7 @@ int jn_hybrid_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **
   jn_system_desc d = {0};
   d.n = s->ns;
   d.names = s->id->names;
-  d.n_branches = 1 << nbits;
+  d.n_branches = nbits > JN_BRANCH_MAX_BITS ? 0 : 1 << nbits;
   d.n_guards = s->ng;
   d.guard_names = gnames;
   d.nnz = s->nnz;
@@ -830,6 +902,18 @@ int jn_hybrid_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **
   d.transition = hyb_transition;
   d.reset = hyb_reset;
   d.initial_branch = hyb_initial;
+  if (nbits > JN_BRANCH_MAX_BITS) { /* a wide branch: the same rules on the bit vector */
+    d.wide = 1;
+    d.flow = NULL, d.jac = NULL, d.guards = NULL, d.guard_dirs = NULL;
+    d.transition = NULL, d.reset = NULL, d.initial_branch = NULL;
+    d.flow_bits = hyb_flow_bits;
+    d.jac_bits = hyb_jac_bits;
+    d.guards_bits = hyb_guards_bits;
+    d.guard_dirs_bits = hyb_dirs_bits;
+    d.transition_bits = hyb_transition_bits;
+    d.reset_bits = hyb_reset_bits;
+    d.initial_bits = hyb_initial_bits;
+  }
   d.energy = hyb_energy;
   d.passive = s->id->passive; /* impacts and friction only take energy out */
   d.user_data = s;
@@ -856,8 +940,9 @@ int jn_mech_hybrid_projector(const jn_mech *m, int branch, double *P) {
   double *W = G + (size_t)nh * nh, *R = W + (size_t)nh * n;
   jn_cons *c = (jn_cons *)(R + (size_t)n * n);
   int *idx = (int *)(c + nh), *tpos = idx + nh;
+  jn_bits w = (jn_bits)(unsigned)branch;
   for (int i = 0; i < nh; i++)
-    if (held(&m->hy->it[i], code_of(m->ng, branch, i))) idx[k++] = i;
+    if (held(&m->hy->it[i], code_of(m->ng, &w, i))) idx[k++] = i;
   as_cons(m->hy, idx, k, c);
   for (int i = 0; i < n; i++) {
     tpos[i] = i;
@@ -879,8 +964,9 @@ int jn_hybrid_basis(jn_ctx *ctx, const jn_mech *m, int branch, double *Z, int *r
   double *Q = jn_calloc(ctx, (size_t)(nh + n) * (size_t)n + 1, sizeof *Q);
   if (!Q) return JN_ERR_NOMEM;
   double *W = Q + (size_t)nh * n;
+  jn_bits bw = (jn_bits)(unsigned)branch;
   for (int i = 0; i < nh; i++) {
-    if (!held(&m->hy->it[i], code_of(m->ng, branch, i))) continue;
+    if (!held(&m->hy->it[i], code_of(m->ng, &bw, i))) continue;
     double *q = Q + (size_t)k * n;
     memset(q, 0, (size_t)n * sizeof *q);
     int e = m->hy->it[i].e;

@@ -29,8 +29,8 @@ int jn_hybrid_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **
 /* The automaton of the smooth part alone (models/mech.c): what the hybrid one wraps. */
 int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **out);
 
-/* The constrained accelerations of `branch` (the mechanical guards' bits, then the items'
- * codes; at most JN_BRANCH_MAX_BITS in all): a holds the smooth part's accelerations at (t, y)
+/* The constrained accelerations of the branch `bits` (the mechanical guards' bits, then the
+ * items' two-bit codes; any number of them): a holds the smooth part's accelerations at (t, y)
  * (a sliding damper's damping decoded as 0) and gets the free items' constant forces (sliding
  * friction, a stop's preload) and the forces of every active constraint (held stops, stuck
  * friction, sliding on-off dampers) solved together (models/constraint.c). power (may be
@@ -39,7 +39,7 @@ int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_syst
  * held), then sliding damper i's force (0 when not sliding); force (may be NULL, nh values):
  * the force each item adds to its element (tension positive, as the element's own). The
  * mechanical form's own layer, for the automaton and the output quantities alike. */
-int jn_hybrid_constrain(const jn_mech *m, double t, const double *y, int branch, double *a,
+int jn_hybrid_constrain(const jn_mech *m, double t, const double *y, const jn_bits *bits, double *a,
                         double *power, double *lam, double *force);
 
 /* An M-orthonormal basis Z (n x r, column-major, Z^T M Z = I) of the motions that keep every

@@ -495,8 +495,8 @@ void jn_mech_flow_bits(const jn_mech *m, const double *y, const jn_bits *bits, d
   jn_kernel_accel(m, y, bits, ydot + m->n);
   int nh = jn_mech_n_hybrid(m), mask = m->nslide ? jn_slide_mask(m, bits) : 0;
   /* the constraints of the branch (models/hybrid.c): the automaton's flow, without a road */
-  if (nh && m->ng + 2 * nh <= JN_BRANCH_MAX_BITS)
-    jn_hybrid_constrain(m, 0.0, y, (int)bits[0], ydot + m->n, NULL, NULL, NULL);
+  if (nh)
+    jn_hybrid_constrain(m, 0.0, y, bits, ydot + m->n, NULL, NULL, NULL);
   else if (mask)
     jn_slide_correct(m, mask, ydot + m->n, NULL);
 }
@@ -871,13 +871,14 @@ static int mech_jac(double t, const double *y, double *val, int branch, void *ud
   return mech_jac_bits(t, y, val, &w, ud);
 }
 
-static int slide_guards(const mech_sys *s, double t, const double *y, int branch, double *g);
+static int slide_guards(const mech_sys *s, double t, const double *y, const jn_bits *bits,
+                        double *g);
 
 /* A damper's guard is V_e; a contact's is the tension it would have to carry, spring(U_e) -
  * preload (minus its load), a function of the position only, evaluated with the contact
- * spring in both branches so that it is smooth. For both, bit j is set exactly where g_j >= 0. */
-static int mech_guards(double t, const double *y, double *g, int branch, void *ud) {
-  (void)branch;
+ * spring in both branches so that it is smooth. For both, bit j is set exactly where g_j >= 0.
+ * Only the sliding dampers' guards depend on the branch (bits: NULL where there are none). */
+static int mech_guards_bits(double t, const double *y, double *g, const jn_bits *bits, void *ud) {
   const mech_sys *s = ud;
   const jn_mech *m = s->m;
   const double *v = y + m->n;
@@ -890,33 +891,41 @@ static int mech_guards(double t, const double *y, double *g, int branch, void *u
     }
     g[j] = jn_kernel_row_dot(m, e, v); /* a damper's guard, V_e, inline */
   }
-  return m->nslide ? slide_guards(s, t, y, branch, g) : 0;
+  return m->nslide ? slide_guards(s, t, y, bits, g) : 0;
+}
+
+static int mech_guards(double t, const double *y, double *g, int branch, void *ud) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return mech_guards_bits(t, y, g, &w, ud);
 }
 
 /* ---- sliding on-off dampers: guards, directions and the transition rule ---------------- */
 
-/* The flow of branch b at (t, y) with the sliding forces in lam, into a scratch block of
- * 2n + 1 values (*a, from jn_alloc: the caller frees it). */
-static int flow_lam(const mech_sys *s, double t, const double *y, int b, double *lam, double **a) {
+/* The flow of the branch `bits` at (t, y) with the sliding forces in lam, into a scratch
+ * block of 2n + 1 values (*a, from jn_alloc: the caller frees it); an int branch by its
+ * table, as the integrators see it. */
+static int flow_lam(const mech_sys *s, double t, const double *y, const jn_bits *bits, double *lam,
+                    double **a) {
   if (!(*a = jn_alloc(s->m->ctx, ((size_t)s->ns + 1) * sizeof **a))) return -1;
-  return flow_branch(s, t, y, *a, b, lam);
+  return s->tab ? flow_branch(s, t, y, *a, (int)bits[0], lam)
+                : flow_bits_lam(s, t, y, *a, bits, lam);
 }
 
 /* While damper i slides, its W guard is held on its side (W stays 0 along the sliding flow:
  * no crossing may be seen in the rounding) and its sliding guard is the margin of lambda; off
  * the surface the sliding guard is a constant 1 that never falls. */
-static int slide_guards(const mech_sys *s, double t, const double *y, int branch, double *g) {
+static int slide_guards(const mech_sys *s, double t, const double *y, const jn_bits *bits,
+                        double *g) {
   const jn_mech *m = s->m;
-  jn_bits w = (jn_bits)(unsigned)branch;
-  int mask = jn_slide_mask(m, &w);
+  int mask = jn_slide_mask(m, bits);
   for (int i = 0; i < m->nslide; i++) {
     const jn_slide_el *d = &m->slide[i];
     g[d->gs] = 1.0;
-    if (mask >> i & 1) g[d->gw] = JN_BITS_GET(&w, d->gw) ? 1.0 : -1.0;
+    if (mask >> i & 1) g[d->gw] = JN_BITS_GET(bits, d->gw) ? 1.0 : -1.0;
   }
   if (!mask || s->slide_ext) return 0; /* external: the caller writes the margins */
   double lam[JN_SLIDE_MAX], *a = NULL;
-  int rc = flow_lam(s, t, y, branch, lam, &a);
+  int rc = flow_lam(s, t, y, bits, lam, &a);
   for (int i = 0; rc == 0 && i < m->nslide; i++)
     if (mask >> i & 1)
       g[m->slide[i].gs] =
@@ -926,31 +935,43 @@ static int slide_guards(const mech_sys *s, double t, const double *y, int branch
 }
 
 /* The transition rule of the sliding dampers (models/slide.c) on this system's own flow. */
-static int slide_flow_cb(const void *ud, double t, const double *y, int branch, double *acc,
-                         double *lam) {
+static int slide_flow_cb(const void *ud, double t, const double *y, const jn_bits *bits,
+                         double *acc, double *lam) {
   const mech_sys *s = ud;
   double *a = NULL;
-  int rc = flow_lam(s, t, y, branch, lam, &a);
+  int rc = flow_lam(s, t, y, bits, lam, &a);
   if (rc == 0 && acc) memcpy(acc, a + s->n, (size_t)s->n * sizeof *acc);
   jn_dealloc(s->m->ctx, a);
   return rc;
 }
 
-static int mech_transition(double t, const double *y, const int *fired, int branch, int *next,
-                           void *ud) {
+static int mech_transition_bits(double t, const double *y, const int *fired, const jn_bits *from,
+                                jn_bits *to, void *ud) {
   const mech_sys *s = ud;
-  return jn_slide_transition(s->m, t, y, fired, branch, next, slide_flow_cb, s);
+  return jn_slide_transition(s->m, t, y, fired, from, to, slide_flow_cb, s);
 }
 
 /* The sign rule's directions, and the sliding guards only ever fall. */
-static int mech_guard_dirs(int branch, int *dir, void *ud) {
+static int mech_guard_dirs_bits(const jn_bits *bits, int *dir, void *ud) {
   const jn_mech *m = ((const mech_sys *)ud)->m;
-  jn_bits w = (jn_bits)(unsigned)branch;
   for (int j = 0; j < m->ng; j++)
-    dir[j] = JN_BITS_GET(&w, j) ? JN_DIR_FALLING : JN_DIR_RISING;
+    dir[j] = JN_BITS_GET(bits, j) ? JN_DIR_FALLING : JN_DIR_RISING;
   for (int i = 0; i < m->nslide; i++)
     dir[m->slide[i].gs] = JN_DIR_FALLING;
   return 0;
+}
+
+/* Their int forms: the same on a one-word branch. */
+static int mech_transition(double t, const double *y, const int *fired, int branch, int *next,
+                           void *ud) {
+  jn_bits from = (jn_bits)(unsigned)branch, to = from;
+  int rc = mech_transition_bits(t, y, fired, &from, &to, ud);
+  *next = (int)to;
+  return rc;
+}
+static int mech_guard_dirs(int branch, int *dir, void *ud) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return mech_guard_dirs_bits(&w, dir, ud);
 }
 
 static int mech_initial(double t, const double *y, int *branch, void *ud) {
@@ -1270,21 +1291,19 @@ int jn_mech_system_smooth(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_syst
     d.initial_bits = mech_initial_bits;
   }
   /* on-off semi-active dampers slide on their switching surfaces: the sign rule plus the
-   * sliding guards, which are no signs (models/slide.c) */
+   * sliding guards, which are no signs (models/slide.c), in either form of the branch */
   if (m->nslide) {
     d.sign_branches = 0;
-    d.transition = mech_transition;
-    d.guard_dirs = mech_guard_dirs;
+    d.transition = wide ? NULL : mech_transition;
+    d.guard_dirs = wide ? NULL : mech_guard_dirs;
+    d.transition_bits = wide ? mech_transition_bits : NULL;
+    d.guard_dirs_bits = wide ? mech_guard_dirs_bits : NULL;
+    if (wide) d.guards = NULL, d.guards_bits = mech_guards_bits;
   }
   d.user_data = s;
   d.free_user_data = mech_sys_free;
   if (status == JN_ERR_NOMEM) /* a guard name could not be made */
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory naming the guards");
-  else if (m->nslide && wide)
-    status = jn_fail(ctx, JN_ERR_INPUT,
-                     "%d guards with on-off semi-active dampers: sliding in a model of more "
-                     "than %d guards is not yet there",
-                     m->ng, JN_BRANCH_MAX_BITS);
   else
     status = jn_system_create(ctx, &d, out);
   for (int j = 0; owned && j < m->ng; j++)

@@ -279,7 +279,7 @@ void jn_outputs_eval(jn_outputs *o, double t, const double *y, const jn_bits *bi
     jn_mech_accel_at(m, t, y, bits, sh, acc); /* leaves the road's shift in sh */
   else
     jn_mech_road_shift(m, t, sh); /* zero without a road */
-  if (cons) jn_hybrid_constrain(m, t, y, (int)bits[0], acc, NULL, lam, force);
+  if (cons) jn_hybrid_constrain(m, t, y, bits, acc, NULL, lam, force);
   if (o->need_uv)
     for (int e = 0; e < ne; e++) {
       jn_kernel_uv_of(m, e, y, &U[e], &V[e]);

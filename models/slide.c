@@ -127,38 +127,36 @@ double jn_slide_ref_rate(const jn_mech *m, int i, const double *a) {
   return m->gspec[m->slide[i].gw].sign * jn_kernel_ref_dot(m, m->slide[i].e, a);
 }
 
-int jn_slide_transition(const jn_mech *m, double t, const double *y, const int *fired, int branch,
-                        int *next, jn_slide_flow_fn flow, const void *ud) {
-  jn_bits w = (jn_bits)(unsigned)branch;
-  int old = jn_slide_mask(m, &w), rc = 0, n = m->n;
+int jn_slide_transition(const jn_mech *m, double t, const double *y, const int *fired,
+                        const jn_bits *from, jn_bits *to, jn_slide_flow_fn flow, const void *ud) {
+  int old = jn_slide_mask(m, from), rc = 0, n = m->n;
   for (int j = 0; j < m->ng; j++)
-    if (fired[j] && m->gspec[j].on != JN_GUARD_ON_SLIDE) jn_bits_put(&w, j, fired[j] > 0);
+    if (fired[j] && m->gspec[j].on != JN_GUARD_ON_SLIDE) jn_bits_put(to, j, fired[j] > 0);
   double lam[JN_SLIDE_MAX];
-  if (old && (rc = flow(ud, t, y, branch, NULL, lam)) == 0)
+  if (old && (rc = flow(ud, t, y, from, NULL, lam)) == 0)
     for (int i = 0; i < m->nslide; i++) {
       const jn_slide_el *d = &m->slide[i];
       if (!(old >> i & 1) || !fired[d->gs]) continue;
       double V = jn_mech_rate_at(m, d->e, t, y + n);
-      int v = JN_BITS_GET(&w, d->gv), to_max = jn_slide_leaves_to_max(m, i, lam[i], V);
-      jn_bits_put(&w, d->gw, to_max ? v : !v);
-      jn_bits_put(&w, d->gs, 0);
+      int v = JN_BITS_GET(to, d->gv), to_max = jn_slide_leaves_to_max(m, i, lam[i], V);
+      jn_bits_put(to, d->gw, to_max ? v : !v);
+      jn_bits_put(to, d->gs, 0);
     }
   int entering = 0;
   for (int i = 0; i < m->nslide; i++)
     entering |= !(old >> i & 1) && fired[m->slide[i].gw];
   if (rc == 0 && entering) {
     double *a = jn_alloc(m->ctx, (size_t)n * sizeof *a);
-    if (!a || (rc = flow(ud, t, y, (int)w, a, NULL)) != 0) rc = -1;
-    jn_bits now = w;
+    if (!a || (rc = flow(ud, t, y, to, a, NULL)) != 0) rc = -1;
+    /* (the sliding bits set here are no W bits, which the loop reads) */
     for (int i = 0; rc == 0 && i < m->nslide; i++) {
       const jn_slide_el *d = &m->slide[i];
       if ((old >> i & 1) || !fired[d->gw]) continue;
       double rate = jn_slide_ref_rate(m, i, a);
-      if (JN_BITS_GET(&now, d->gw) ? rate < 0 : rate > 0) jn_bits_put(&w, d->gs, 1);
+      if (JN_BITS_GET(to, d->gw) ? rate < 0 : rate > 0) jn_bits_put(to, d->gs, 1);
     }
     jn_dealloc(m->ctx, a);
   }
-  *next = (int)w;
   return rc;
 }
 

@@ -37,19 +37,20 @@ int jn_slide_leaves_to_max(const jn_mech *m, int i, double lam, double V);
 /* W' of damper i (its guard's sign times R a) for accelerations a. */
 double jn_slide_ref_rate(const jn_mech *m, int i, const double *a);
 
-/* The flow of `branch` as the transition rule needs it: the accelerations (n values, may be
- * NULL) and the sliding dampers' forces (m->nslide values, may be NULL); 0 on success. */
-typedef int (*jn_slide_flow_fn)(const void *ud, double t, const double *y, int branch, double *acc,
-                                double *lam);
-/* The transition rule of a branch with sliding dampers (an int branch whose low m->ng bits are
- * the mechanical guards'; bits above are kept): a crossing of a sign guard flips its bit; a
+/* The flow of the branch `bits` as the transition rule needs it: the accelerations (n values,
+ * may be NULL) and the sliding dampers' forces (m->nslide values, may be NULL); 0 on success. */
+typedef int (*jn_slide_flow_fn)(const void *ud, double t, const double *y, const jn_bits *bits,
+                                double *acc, double *lam);
+/* The transition rule of a branch with sliding dampers, from the branch `from` into `to` (a
+ * copy of it on entry, any number of words: its first m->ng bits are the mechanical guards',
+ * the bits above are kept): a crossing of a sign guard flips its bit; a
  * damper whose W guard fired and whose new side's flow pushes it back onto W = 0 (the old
  * side's did, or it would not have crossed) slides from here; a sliding damper whose margin
  * fell leaves W = 0 to the side whose force lambda reached (c_max where the W and V bits
  * agree). `flow` is the automaton's own (the smooth one's, or the hybrid one's, whose held
  * elements' forces are solved together with the sliding ones). */
-int jn_slide_transition(const jn_mech *m, double t, const double *y, const int *fired, int branch,
-                        int *next, jn_slide_flow_fn flow, const void *ud);
+int jn_slide_transition(const jn_mech *m, double t, const double *y, const int *fired,
+                        const jn_bits *from, jn_bits *to, jn_slide_flow_fn flow, const void *ud);
 
 /* V_e at time t from the velocities v, with the road's rate under the element (models/mech.c). */
 double jn_mech_rate_at(const jn_mech *m, int e, double t, const double *v);

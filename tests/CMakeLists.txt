@@ -226,6 +226,12 @@ add_test(NAME cli_constraint COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/constraint.
 add_test(NAME peer_constraint_mixed
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/constraint_mixed.py
                  $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump>)
+# Issues 12/15: rigid stops, dry friction and on-off skyhook beyond 30 branch bits (16, 32 and
+# 100 dropped masses: 32, 64 and 200 bits; 16 Coulomb oscillators; 11 skyhook quarter cars: 33
+# guards), every decoupled copy against its own closed form or exact solution.
+add_test(NAME peer_wide_hybrid
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/wide_hybrid.py
+                 $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump>)
 # Issue 15 items 2, 3, 8 on the command line: keys and refusals, the closed forms through
 # simulate --events, held-branch modes, the NNM analyses that do not apply.
 add_test(NAME cli_hybrid COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hybrid.sh $<TARGET_FILE:jounce>)

@@ -473,6 +473,18 @@ static void test_wide_rules(void **state) {
   assert_int_equal(jn_system_create(ctx, &d, &sys), JN_ERR_INPUT);
   d.transition_bits = balls_next;
   assert_int_equal(jn_system_create(ctx, &d, &sys), JN_OK);
+  { /* and an int system takes no bit forms */
+    const char *names[1] = {"x"};
+    int cp[2] = {0, 1}, ri[1] = {0};
+    jn_system_desc r = {0};
+    jn_system *rs = NULL;
+    r.n = 1, r.names = names, r.n_branches = 2, r.n_guards = 1;
+    r.nnz = 1, r.colptr = cp, r.rowind = ri, r.min_period = 1.0;
+    r.flow = relay_flow, r.jac = relay_jac, r.guards = relay_guard, r.transition = relay_next;
+    r.reset_bits = balls_reset;
+    assert_int_equal(jn_system_create(ctx, &r, &rs), JN_ERR_INPUT);
+    assert_non_null(strstr(jn_ctx_errmsg(ctx), "need wide = 1"));
+  }
   jn_sim_opts o;
   jn_sim_opts_default(&o);
   o.t_end = 1.5; /* before the first ball's bounces accumulate, at 9 sqrt(2 h / g) */

@@ -59,7 +59,9 @@ enum { JN_HYBRID_STOP = 1, JN_HYBRID_FRICTION = 2 };
 JN_API int jn_mech_n_hybrid(const jn_mech *m);
 JN_API int jn_mech_hybrid_item(const jn_mech *m, int i, int *element, jn_stop *stop, double *F,
                                double *F_s);
-/* The code of item i in `branch` of the automaton (0..3, above). */
+/* The code of item i in `branch` of the automaton (0..3, above). An int branch holds up to 30
+ * bits; beyond, the branch is a bit vector (jounce/system.h) and item i's code is bits
+ * ng + 2 i (low) and ng + 2 i + 1 of it, ng the model's other guards. */
 JN_API int jn_mech_hybrid_code(const jn_mech *m, int branch, int i);
 
 /* JN_ERR_INPUT (the message in ctx naming the element) where the state y = [x, x'] puts an

@@ -36,8 +36,9 @@ expect 2 "element t: a stop or dry friction on an element on the road is not the
   done
   printf 'gap_compression = 0.1\nrestitution = 0.5\n'
 } > wide.ini
-expect 2 "29 guards and 1 stops or frictions need 31 branch bits: more than 30 with stops or dry friction is not there yet \(a wider branch runs by the sign rule alone" -- \
-  "$J" simulate --model wide.ini --t-end 0.1
+# runs as a wide branch (tests/peer/wide_hybrid.py checks stops, friction and on-off dampers
+# beyond 30 bits against closed forms)
+if "$J" simulate --model wide.ini --t-end 0.1 --ic m0_dot=1 > /dev/null 2>&1; then ok; else bad "31 branch bits with a stop did not run"; fi
 # and 28 dampers with the stop (30 bits) run
 sed -i '/\[mass.m28\]/,$d' wide.ini
 printf 'gap_compression = 0.1\nrestitution = 0.5\n' >> wide.ini

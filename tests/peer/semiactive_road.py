@@ -195,10 +195,10 @@ def augmented(law, st, r0, rd):
     return A
 
 
-def reference(ks, kr, law):
-    """Exact solution (exact_hybrid.solve): the state at the grid points and the switch
-    times."""
-    y0 = np.array([0.0, 0.0, X1_DOT0, X2_DOT0])
+def reference(ks, kr, law, y0=None):
+    """Exact solution (exact_hybrid.solve) from y0 (default: at rest, the body moving up at
+    X1_DOT0 and the wheel at X2_DOT0): the state at the grid points and the switch times."""
+    y0 = np.array([0.0, 0.0, X1_DOT0, X2_DOT0]) if y0 is None else np.asarray(y0, float)
 
     def guards(st, r0, rd):
         act = law.active(st)

@@ -33,11 +33,11 @@ stop_preload = 9.81
 """
 
 
-def closed_form(n):
-    """The first n impact times and the accumulation time."""
+def closed_form(n, x0=X0):
+    """The first n impact times and the accumulation time, released from rest at x0."""
     w, d = math.sqrt(K / M), P / K
-    t = math.acos(d / (X0 + d)) / w
-    v = (X0 + d) * w * math.sin(w * t)
+    t = math.acos(d / (x0 + d)) / w
+    v = (x0 + d) * w * math.sin(w * t)
     times = []
     for _ in range(2000):
         times.append(t)
