@@ -885,7 +885,23 @@ int jn_hybrid_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **
       goto cleanup;
     }
   }
-  jn_system_desc d = {0};
+  /* the rules, in the form of the branch: an int up to 30 bits, else a bit vector */
+  static const jn_system_desc rules_int = {.flow = hyb_flow,
+                                           .jac = hyb_jac,
+                                           .guards = hyb_guards,
+                                           .guard_dirs = hyb_dirs,
+                                           .transition = hyb_transition,
+                                           .reset = hyb_reset,
+                                           .initial_branch = hyb_initial};
+  static const jn_system_desc rules_wide = {.wide = 1,
+                                            .flow_bits = hyb_flow_bits,
+                                            .jac_bits = hyb_jac_bits,
+                                            .guards_bits = hyb_guards_bits,
+                                            .guard_dirs_bits = hyb_dirs_bits,
+                                            .transition_bits = hyb_transition_bits,
+                                            .reset_bits = hyb_reset_bits,
+                                            .initial_bits = hyb_initial_bits};
+  jn_system_desc d = nbits > JN_BRANCH_MAX_BITS ? rules_wide : rules_int;
   d.n = s->ns;
   d.names = s->id->names;
   d.n_branches = nbits > JN_BRANCH_MAX_BITS ? 0 : 1 << nbits;
@@ -895,25 +911,6 @@ int jn_hybrid_system(jn_ctx *ctx, const jn_mech *m, unsigned flags, jn_system **
   d.colptr = s->colptr;
   d.rowind = s->rowind;
   d.min_period = s->id->min_period;
-  d.flow = hyb_flow;
-  d.jac = hyb_jac;
-  d.guards = hyb_guards;
-  d.guard_dirs = hyb_dirs;
-  d.transition = hyb_transition;
-  d.reset = hyb_reset;
-  d.initial_branch = hyb_initial;
-  if (nbits > JN_BRANCH_MAX_BITS) { /* a wide branch: the same rules on the bit vector */
-    d.wide = 1;
-    d.flow = NULL, d.jac = NULL, d.guards = NULL, d.guard_dirs = NULL;
-    d.transition = NULL, d.reset = NULL, d.initial_branch = NULL;
-    d.flow_bits = hyb_flow_bits;
-    d.jac_bits = hyb_jac_bits;
-    d.guards_bits = hyb_guards_bits;
-    d.guard_dirs_bits = hyb_dirs_bits;
-    d.transition_bits = hyb_transition_bits;
-    d.reset_bits = hyb_reset_bits;
-    d.initial_bits = hyb_initial_bits;
-  }
   d.energy = hyb_energy;
   d.passive = s->id->passive; /* impacts and friction only take energy out */
   d.user_data = s;

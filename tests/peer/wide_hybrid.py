@@ -63,11 +63,17 @@ def simulate(jounce, model, ics, t_end, tmp, extra=()):
     return json.loads(p.stdout), rows, evs
 
 
-def codes(summary, n_items):
-    """Each item's two-bit code in the final branch (the items' bits follow no others here)."""
+def run_copies(jounce, tmp, name, model, ics, t_end):
+    """simulate of the copies at rtol 1e-12, atol 1e-13: the summary, the trajectory, the
+    events and each item's two-bit code in the final branch (the items' bits follow no others
+    here); the summary is None on failure."""
+    summary, rows, evs = simulate(jounce, write(os.path.join(tmp, name), model), ics, t_end, tmp,
+                                  ("--rtol", "1e-12", "--atol", "1e-13"))
+    if summary is None:
+        return None, None, None, None
     b = summary["final_branch"]
     v = int(b, 16) if isinstance(b, str) else int(b)
-    return [(v >> (2 * i)) & 3 for i in range(n_items)]
+    return summary, rows, evs, [(v >> (2 * i)) & 3 for i in range(len(ics))]
 
 
 def write(path, text):
@@ -85,13 +91,11 @@ def case_drop(jounce, n, tmp):
     x0 = [0.1 + 0.003 * i for i in range(n)]
     forms = [zeno_drop.closed_form(10 ** 6, x) for x in x0]
     t_end = round(max(t for _, t in forms) + 0.05, 2)
-    summary, rows, evs = simulate(jounce, write(os.path.join(tmp, "drop.ini"), model),
-                                  {"x%d" % i: x for i, x in enumerate(x0)}, t_end, tmp,
-                                  ("--rtol", "1e-12", "--atol", "1e-13"))
+    summary, rows, evs, final = run_copies(jounce, tmp, "drop.ini", model,
+                                           {"x%d" % i: x for i, x in enumerate(x0)}, t_end)
     if summary is None:
         return False
     worst, bad = 0.0, []
-    final = codes(summary, n)
     for i in range(n):
         impacts, t_inf = forms[i]
         seen = [t for t, g in evs if g == "f%d_stop" % i]
@@ -129,13 +133,11 @@ def case_coulomb(jounce, n, tmp):
                   "friction = 1\nfriction_static = 1.5\n" % (i, i, i, ks[i]))
     forms = [coulomb_form(k, a) for k, a in zip(ks, a0)]
     t_end = round(max(t[-1] for t, _ in forms) + 0.5, 1)
-    summary, rows, evs = simulate(jounce, write(os.path.join(tmp, "coulomb.ini"), model),
-                                  {"x%d" % i: a for i, a in enumerate(a0)}, t_end, tmp,
-                                  ("--rtol", "1e-12", "--atol", "1e-13"))
+    summary, _, evs, final = run_copies(jounce, tmp, "coulomb.ini", model,
+                                        {"x%d" % i: a for i, a in enumerate(a0)}, t_end)
     if summary is None:
         return False
     worst, bad = 0.0, []
-    final = codes(summary, n)
     for i in range(n):
         times, x_stuck = forms[i]
         seen = [t for t, g in evs if g.startswith("s%d_friction" % i)]
