@@ -9,14 +9,21 @@
 
 #include <cjson/cJSON.h>
 
-/* A branch of a model with stops or friction: at most JN_BRANCH_MAX_BITS bits in all (the
- * automaton's limit, models/hybrid.c), so an int. */
+/* A branch of a model with stops or friction, for the analyses of one branch: up to
+ * JN_BRANCH_MAX_BITS bits in all, an int (the held-branch analyses take one). Beyond, the
+ * automaton runs (models/hybrid.c, wide branches) but its branches are not taken here yet. */
 static int resolve_hybrid(jn_ctx *ctx, const jn_mech *m, cli_branch *b) {
   int ng = jn_mech_n_guards(m), nbits = ng + 2 * jn_mech_n_hybrid(m);
   const char *text = b->text ? b->text : "0";
   jn_bits w = 0;
   if (!(b->bits = calloc(1, sizeof *b->bits))) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-  if (nbits > JN_BRANCH_MAX_BITS || jn_bits_parse(text, nbits, &w) != JN_OK)
+  if (nbits > JN_BRANCH_MAX_BITS)
+    return jn_fail(ctx, JN_ERR_INPUT,
+                   "--branch %s: %d guards and %d stops or frictions make %d branch bits: the "
+                   "branches of a model with stops or dry friction beyond %d bits are not yet "
+                   "taken by modes, nnm and settle (simulate, compare and sweep run the model)",
+                   text, ng, jn_mech_n_hybrid(m), nbits, JN_BRANCH_MAX_BITS);
+  if (jn_bits_parse(text, nbits, &w) != JN_OK)
     return jn_fail(ctx, JN_ERR_INPUT,
                    "--branch %s: not a branch of this model (0 .. %ld: bit j = guard j for the "
                    "%d guards, then two bits per stop or friction element)",

@@ -39,6 +39,9 @@ expect 2 "element t: a stop or dry friction on an element on the road is not the
 # runs as a wide branch (tests/peer/wide_hybrid.py checks stops, friction and on-off dampers
 # beyond 30 bits against closed forms)
 if "$J" simulate --model wide.ini --t-end 0.1 --ic m0_dot=1 > /dev/null 2>&1; then ok; else bad "31 branch bits with a stop did not run"; fi
+# but the analyses of one branch do not take its branches yet
+expect 2 "branch 0: 29 guards and 1 stops or frictions make 31 branch bits: the branches of a model with stops or dry friction beyond 30 bits are not yet taken by modes, nnm and settle" -- \
+  "$J" modes --model wide.ini
 # and 28 dampers with the stop (30 bits) run
 sed -i '/\[mass.m28\]/,$d' wide.ini
 printf 'gap_compression = 0.1\nrestitution = 0.5\n' >> wide.ini
