@@ -313,6 +313,13 @@ static int merge_simultaneous(jn_sim *s, double *t) {
   return JN_OK;
 }
 
+/* An int branch as the simulator's bits (s->tbits, all s->nwords words). */
+static const jn_bits *int_bits(jn_sim *s, int branch) {
+  memset(s->tbits, 0, (size_t)s->nwords * sizeof *s->tbits);
+  s->tbits[0] = (jn_bits)(unsigned)branch;
+  return s->tbits;
+}
+
 /* A located crossing (s->roots, from merge_simultaneous): the switch and the restart. */
 static int handle_root(jn_sim *s, double t) {
   double *y = N_VGetArrayPointer(s->y);
@@ -355,8 +362,7 @@ static int naive_switch(jn_sim *s, double t) {
       s->fired_guard[n_fired] = j;
       s->fired_dir[n_fired++] = ((next >> j) & 1) ? JN_DIR_RISING : JN_DIR_FALLING;
     }
-  jn_bits w = (jn_bits)(unsigned)next;
-  int status = record_event(s, t, y, &w, n_fired);
+  int status = record_event(s, t, y, int_bits(s, next), n_fired);
   return status == JN_OK ? jn_sim_band_update(s, t) : status;
 }
 
@@ -382,8 +388,7 @@ static int stop_switch(jn_sim *s, double t) {
     s->fired_dir[n_fired++] = ((b >> j) & 1) ? JN_DIR_RISING : JN_DIR_FALLING;
   }
   if (n_fired == 0) return JN_OK;
-  jn_bits w = (jn_bits)(unsigned)next;
-  int status = record_event(s, t, y, &w, n_fired);
+  int status = record_event(s, t, y, int_bits(s, next), n_fired);
   return status == JN_OK ? jn_sim_band_update(s, t) : status;
 }
 
