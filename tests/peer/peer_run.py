@@ -1,27 +1,35 @@
 """What the simulate peers share on jounce's side: one `jounce simulate` run writing its
-trajectory and its events to files in a scratch folder and reading both back
-(laws_quarter.py, road_bump.py, exact_hybrid.py), and the closing verdict line and exit status
+trajectory and its events to files in a scratch folder and reading both back, with its JSON
+summary where asked (laws_quarter.py, road_bump.py, exact_hybrid.py, wide_hybrid.py), and the closing verdict line and exit status
 of a peer (the road and hybrid peers). Nothing here computes a reference: each peer's own
 integration or closed form is the expected value."""
 import csv
+import json
 import os
 import subprocess
 
 
-def simulate(jounce, args, tmp):
-    """jounce simulate args --out tmp/t.csv --events tmp/e.csv: the trajectory's rows and the
-    events' rows (dicts by column: t, guard, direction, ...), or (None, None) with a FAIL line
-    when jounce fails."""
+def simulate_json(jounce, args, tmp):
+    """jounce simulate args --json --out tmp/t.csv --events tmp/e.csv: the summary (the JSON
+    on stdout, as a dict), the trajectory's rows and the events' rows (dicts by column: t,
+    guard, direction, ...), or (None, None, None) with a FAIL line when jounce fails."""
     out, ev = os.path.join(tmp, "t.csv"), os.path.join(tmp, "e.csv")
-    cmd = [jounce, "simulate", *args, "--out", out, "--events", ev]
+    cmd = [jounce, "simulate", *args, "--json", "--out", out, "--events", ev]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         print("FAIL:", " ".join(cmd), "exit", p.returncode, p.stderr.strip())
-        return None, None
+        return None, None, None
     with open(out) as f:
         rows = list(csv.DictReader(f))
     with open(ev) as f:
         evs = list(csv.DictReader(f))
+    return json.loads(p.stdout), rows, evs
+
+
+def simulate(jounce, args, tmp):
+    """The same without the summary: the trajectory's rows and the events' rows, or
+    (None, None)."""
+    _, rows, evs = simulate_json(jounce, args, tmp)
     return rows, evs
 
 

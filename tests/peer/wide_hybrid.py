@@ -28,49 +28,33 @@ solution (never against jounce):
 usage: wide_hybrid.py JOUNCE ROAD_DUMP [CASE N ...]   (default: drop 16 drop 32 drop 100
        coulomb 16 skyhook 11)
 """
-import csv
-import json
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
 import numpy as np
 
 import exact_hybrid
+import peer_run
 import semiactive_road
 import zeno_drop
 
 TOL_T = 1e-9
 
 
-def simulate(jounce, model, ics, t_end, tmp, extra=()):
-    """jounce simulate: the summary (JSON), the trajectory rows and the events (t, guard)."""
-    out, ev = os.path.join(tmp, "t.csv"), os.path.join(tmp, "e.csv")
-    cmd = [jounce, "simulate", "--model", model, "--t-end", repr(t_end), "--out", out,
-           "--events", ev, "--json"] + list(extra)
-    for key, val in ics.items():
-        cmd += ["--ic", "%s=%r" % (key, val)]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        print("FAIL: jounce simulate exit %d: %s" % (p.returncode, p.stderr.strip()))
-        return None, None, None
-    with open(out) as f:
-        rows = list(csv.DictReader(f))
-    with open(ev) as f:
-        evs = [(float(r["t"]), r["guard"]) for r in csv.DictReader(f)]
-    return json.loads(p.stdout), rows, evs
-
-
 def run_copies(jounce, tmp, name, model, ics, t_end):
     """simulate of the copies at rtol 1e-12, atol 1e-13: the summary, the trajectory, the
     events and each item's two-bit code in the final branch (the items' bits follow no others
     here); the summary is None on failure."""
-    summary, rows, evs = simulate(jounce, write(os.path.join(tmp, name), model), ics, t_end, tmp,
-                                  ("--rtol", "1e-12", "--atol", "1e-13"))
+    args = ["--model", write(os.path.join(tmp, name), model), "--t-end", repr(t_end), "--rtol",
+            "1e-12", "--atol", "1e-13"]
+    for key, val in ics.items():
+        args += ["--ic", "%s=%r" % (key, val)]
+    summary, rows, evs = peer_run.simulate_json(jounce, args, tmp)
     if summary is None:
         return None, None, None, None
+    evs = [(float(r["t"]), r["guard"]) for r in evs]
     b = summary["final_branch"]
     v = int(b, 16) if isinstance(b, str) else int(b)
     return summary, rows, evs, [(v >> (2 * i)) & 3 for i in range(len(ics))]
@@ -204,8 +188,7 @@ def main():
             else:
                 ok = {"drop": case_drop, "coulomb": case_coulomb}[name](jounce, int(n), tmp)
         fails += not ok
-    print("wide_hybrid:", "FAIL" if fails else "ok")
-    return 1 if fails else 0
+    return peer_run.verdict("wide_hybrid", fails)
 
 
 if __name__ == "__main__":
