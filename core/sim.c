@@ -88,8 +88,7 @@ void jn_sim_free(jn_sim *s) {
   jn_dealloc(ctx, s->fired_guard);
   jn_dealloc(ctx, s->fired_dir);
   jn_dealloc(ctx, s->bits);
-  jn_dealloc(ctx, s->nbits);
-  jn_dealloc(ctx, s->tbits);
+  jn_dealloc(ctx, s->nbits); /* and tbits */
   jn_dealloc(ctx, s->tau);
   jn_dealloc(ctx, s->shift);
   jn_dealloc(ctx, s->gband);
@@ -199,8 +198,9 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   s->fired_guard = jn_calloc(ctx, ng, sizeof *s->fired_guard);
   s->fired_dir = jn_calloc(ctx, ng, sizeof *s->fired_dir);
   s->bits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->bits);
-  s->nbits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->nbits);
-  s->tbits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->tbits);
+  /* nbits and tbits, one block */
+  s->nbits = jn_calloc(ctx, 2 * (size_t)s->nwords, sizeof *s->nbits);
+  s->tbits = s->nbits ? s->nbits + s->nwords : NULL;
   s->tau = jn_calloc(ctx, ng, sizeof *s->tau);
   s->shift = jn_calloc(ctx, ng, sizeof *s->shift);
   s->gband = jn_calloc(ctx, 2 * ng, sizeof *s->gband);
@@ -313,6 +313,13 @@ static int merge_simultaneous(jn_sim *s, double *t) {
   return JN_OK;
 }
 
+/* An int branch as the simulator's bits (s->tbits, all s->nwords words). */
+static const jn_bits *int_bits(jn_sim *s, int branch) {
+  memset(s->tbits, 0, (size_t)s->nwords * sizeof *s->tbits);
+  s->tbits[0] = (jn_bits)(unsigned)branch;
+  return s->tbits;
+}
+
 /* A located crossing (s->roots, from merge_simultaneous): the switch and the restart. */
 static int handle_root(jn_sim *s, double t) {
   double *y = N_VGetArrayPointer(s->y);
@@ -355,8 +362,7 @@ static int naive_switch(jn_sim *s, double t) {
       s->fired_guard[n_fired] = j;
       s->fired_dir[n_fired++] = ((next >> j) & 1) ? JN_DIR_RISING : JN_DIR_FALLING;
     }
-  jn_bits w = (jn_bits)(unsigned)next;
-  int status = record_event(s, t, y, &w, n_fired);
+  int status = record_event(s, t, y, int_bits(s, next), n_fired);
   return status == JN_OK ? jn_sim_band_update(s, t) : status;
 }
 
@@ -382,8 +388,7 @@ static int stop_switch(jn_sim *s, double t) {
     s->fired_dir[n_fired++] = ((b >> j) & 1) ? JN_DIR_RISING : JN_DIR_FALLING;
   }
   if (n_fired == 0) return JN_OK;
-  jn_bits w = (jn_bits)(unsigned)next;
-  int status = record_event(s, t, y, &w, n_fired);
+  int status = record_event(s, t, y, int_bits(s, next), n_fired);
   return status == JN_OK ? jn_sim_band_update(s, t) : status;
 }
 
