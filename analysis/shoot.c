@@ -2,9 +2,8 @@
  * one whose state is [y, S] (S the n x n sensitivity d y / d y0, column-major): its flow is
  * the model's flow and S' = J S with the model's own Jacobian, its guards, directions and
  * transition rule are the model's (the sign rule rebuilt where the model leaves the switch to
- * it), and its reset applies the model's reset to y and the saltation matrix to S; a model
- * with wide branches (bit vectors, no reset) gives a wide augmented system on the simulator's
- * sign rule, its saltation the identity, checked at every switch (wide_event). So the
+ * it), and its reset applies the model's reset to y and the saltation matrix to S -- for int
+ * branches and for wide ones (bit vectors) alike, through their bit forms. So the
  * simulator locates every switch of the augmented motion exactly as it does the model's, and
  * the monodromy is integrated with its own error controlled. Newton on the period map, the
  * Floquet multipliers (LAPACK's dgeev) and the log of the saltation matrices live here too. */
@@ -28,13 +27,7 @@ typedef struct {
   double *sw_t, *sw_S;
   int *sw_g;
   int failed; /* out of memory inside a callback */
-  /* wide systems: the simulator of the current map, the bits before a switch, and where the
-   * flow was found to jump (jump > 0: the map stopped there) */
-  int wide;
-  jn_sim *sim;
-  jn_bits *bm;
-  double jump, jump_t;
-  int jump_guard;
+  int wide;   /* the model's branch is a bit vector */
 } aug;
 
 struct jn_shooter {
@@ -115,24 +108,47 @@ static int aug_initial_bits(double t, const double *y, jn_bits *bits, void *ud) 
   return d->initial_bits(t, y, bits, d->user_data);
 }
 
-static int aug_guards(double t, const double *y, double *g, int branch, void *ud) {
-  aug *a = ud;
+/* The model's guards in a branch: an int, or bits for a wide system (its bit form where it has
+ * one, else the guards that do not depend on the branch, called with branch -1). */
+static int inner_guards(const aug *a, double t, const double *y, double *g, int branch,
+                        const jn_bits *bits) {
   const jn_system_desc *d = idesc(a);
-  return d->guards(t, y, g, branch, d->user_data);
+  if (bits && d->guards_bits) return d->guards_bits(t, y, g, bits, d->user_data);
+  return d->guards(t, y, g, bits ? -1 : branch, d->user_data);
 }
 
-static int aug_dirs(int branch, int *dir, void *ud) {
-  aug *a = ud;
+static int aug_guards(double t, const double *y, double *g, int branch, void *ud) {
+  return inner_guards(ud, t, y, g, branch, NULL);
+}
+
+static int aug_guards_bits(double t, const double *y, double *g, const jn_bits *bits, void *ud) {
+  return inner_guards(ud, t, y, g, -1, bits);
+}
+
+/* The crossings that count in a branch: the model's rule, or the sign rule's where the model
+ * leaves its switches to it (with bit j set only a falling crossing of guard j). */
+static int dirs_core(aug *a, int branch, const jn_bits *bits, int *dir) {
   const jn_system_desc *d = idesc(a);
-  if (a->sign && !d->guard_dirs) {
+  int own = bits ? d->guard_dirs_bits != NULL : d->guard_dirs != NULL;
+  if (a->sign && !own) {
     for (int j = 0; j < a->ng; j++)
-      dir[j] = (branch >> j) & 1 ? JN_DIR_FALLING : JN_DIR_RISING;
+      dir[j] = (bits ? JN_BITS_GET(bits, j) : (branch >> j) & 1) ? JN_DIR_FALLING : JN_DIR_RISING;
     return 0;
   }
   memcpy(dir, d->guard_dir, (size_t)a->ng * sizeof *dir);
-  return d->guard_dirs ? d->guard_dirs(branch, dir, d->user_data) : 0;
+  if (!own) return 0;
+  return bits ? d->guard_dirs_bits(bits, dir, d->user_data)
+              : d->guard_dirs(branch, dir, d->user_data);
 }
 
+static int aug_dirs(int branch, int *dir, void *ud) { return dirs_core(ud, branch, NULL, dir); }
+
+static int aug_dirs_bits(const jn_bits *bits, int *dir, void *ud) {
+  return dirs_core(ud, -1, bits, dir);
+}
+
+/* The model's transition, or the sign rule (a crossing sets or clears its guard's bit); the
+ * roots are kept for the reset, which needs the guard that fired. */
 static int aug_transition(double t, const double *y, const int *fired, int branch, int *next,
                           void *ud) {
   aug *a = ud;
@@ -148,39 +164,65 @@ static int aug_transition(double t, const double *y, const int *fired, int branc
   return 0;
 }
 
+static int aug_transition_bits(double t, const double *y, const int *fired, const jn_bits *from,
+                               jn_bits *to, void *ud) {
+  aug *a = ud;
+  const jn_system_desc *d = idesc(a);
+  memcpy(a->fired, fired, (size_t)a->ng * sizeof *fired);
+  if (!a->sign) return d->transition_bits(t, y, fired, from, to, d->user_data);
+  for (int j = 0; j < a->ng; j++) /* `to` holds a copy of `from` */
+    if (fired[j] > 0)
+      to[j >> 6] |= (jn_bits)1 << (j & 63);
+    else if (fired[j] < 0)
+      to[j >> 6] &= ~((jn_bits)1 << (j & 63));
+  return 0;
+}
+
 static int aug_initial(double t, const double *y, int *branch, void *ud) {
   aug *a = ud;
   const jn_system_desc *d = idesc(a);
   return d->initial_branch(t, y, branch, d->user_data);
 }
 
-/* Guard j's gradient n = dg_j/dy and rate dg_j/dt at (t, y) in `branch`, by central
+/* Guard j's gradient n = dg_j/dy and rate dg_j/dt at (t, y) in the branch, by central
  * differences (exact for the linear guards of dampers, O(h^2) otherwise). */
-static int guard_gradient(aug *a, double t, double *y, int branch, int j, double *gt) {
-  const jn_system_desc *d = idesc(a);
+static int guard_gradient(aug *a, double t, double *y, int branch, const jn_bits *bits, int j,
+                          double *gt) {
   for (int i = 0; i < a->N; i++) {
     double yi = y[i], h = 1e-7 * fmax(1e-3, fabs(yi));
     y[i] = yi + h;
-    int st = d->guards(t, y, a->g0, branch, d->user_data);
+    int st = inner_guards(a, t, y, a->g0, branch, bits);
     y[i] = yi - h;
-    st |= d->guards(t, y, a->g1, branch, d->user_data);
+    st |= inner_guards(a, t, y, a->g1, branch, bits);
     y[i] = yi;
     if (st) return 1;
     a->grad[i] = (a->g0[j] - a->g1[j]) / (2 * h);
   }
   double h = 1e-7 * fmax(1.0, fabs(t));
-  int st = d->guards(t + h, y, a->g0, branch, d->user_data);
-  st |= d->guards(t - h, y, a->g1, branch, d->user_data);
+  int st = inner_guards(a, t + h, y, a->g0, branch, bits);
+  st |= inner_guards(a, t - h, y, a->g1, branch, bits);
   *gt = (a->g0[j] - a->g1[j]) / (2 * h);
   return st;
 }
 
-/* R_y of the model's reset by central differences (identity without a reset). */
-static int reset_jacobian(aug *a, double t, int from, int to) {
+static int has_reset(const aug *a) {
   const jn_system_desc *d = idesc(a);
+  return a->wide ? d->reset_bits != NULL : d->reset != NULL;
+}
+
+/* The model's reset from one branch into the other (int, or bits fb -> tb for wide). */
+static int inner_reset(const aug *a, double t, double *y, int from, int to, const jn_bits *fb,
+                       const jn_bits *tb) {
+  const jn_system_desc *d = idesc(a);
+  return fb ? d->reset_bits(t, y, fb, tb, d->user_data) : d->reset(t, y, from, to, d->user_data);
+}
+
+/* R_y of the model's reset by central differences (identity without a reset). */
+static int reset_jacobian(aug *a, double t, int from, int to, const jn_bits *fb,
+                          const jn_bits *tb) {
   int N = a->N;
   memset(a->Ry, 0, (size_t)N * (size_t)N * sizeof *a->Ry);
-  if (!d->reset) {
+  if (!has_reset(a)) {
     for (int i = 0; i < N; i++)
       a->Ry[i * N + i] = 1.0;
     return 0;
@@ -189,11 +231,11 @@ static int reset_jacobian(aug *a, double t, int from, int to) {
     double h = 1e-7 * fmax(1e-3, fabs(a->ym[i]));
     memcpy(a->tmp, a->ym, (size_t)N * sizeof *a->tmp);
     a->tmp[i] += h;
-    if (d->reset(t, a->tmp, from, to, d->user_data) != 0) return 1;
+    if (inner_reset(a, t, a->tmp, from, to, fb, tb) != 0) return 1;
     memcpy(a->Phi2, a->tmp, (size_t)N * sizeof *a->tmp);
     memcpy(a->tmp, a->ym, (size_t)N * sizeof *a->tmp);
     a->tmp[i] -= h;
-    if (d->reset(t, a->tmp, from, to, d->user_data) != 0) return 1;
+    if (inner_reset(a, t, a->tmp, from, to, fb, tb) != 0) return 1;
     for (int r = 0; r < N; r++)
       a->Ry[i * N + r] = (a->Phi2[r] - a->tmp[r]) / (2 * h);
   }
@@ -224,21 +266,24 @@ static int log_switch(aug *a, double t, int guard) {
 /* At a switch from `from` to `to`: y+ = R(y-), and S+ = Sal S- with the saltation matrix
  * Sal = R_y + (f+ - R_y f-) n^T / (n . f- + g_t) of the first guard that fired (where several
  * fire at one instant, their flows' jumps are taken as the one that guard sees). */
-static int aug_reset(double t, double *y, int from, int to, void *ud) {
-  aug *a = ud;
-  const jn_system_desc *d = idesc(a);
+/* At a switch from `from` to `to` (ints, or bits fb -> tb for wide systems): y+ = R(y-), and
+ * S+ = Sal S- with the saltation matrix Sal = R_y + (f+ - R_y f-) n^T / (n . f- + g_t) of the
+ * first guard that fired (where several fire at one instant, their flows' jumps are taken as
+ * the one that guard sees). */
+static int reset_core(aug *a, double t, double *y, int from, int to, const jn_bits *fb,
+                      const jn_bits *tb) {
   int N = a->N, j = -1;
   memcpy(a->ym, y, (size_t)N * sizeof *a->ym);
-  if (d->flow(t, a->ym, a->fm, from, d->user_data) != 0) return 1;
-  if (reset_jacobian(a, t, from, to) != 0) return 1;
-  if (d->reset && d->reset(t, y, from, to, d->user_data) != 0) return 1;
-  if (d->flow(t, y, a->fp, to, d->user_data) != 0) return 1;
+  if (inner_flow(a, t, a->ym, a->fm, from, fb) != 0) return 1;
+  if (reset_jacobian(a, t, from, to, fb, tb) != 0) return 1;
+  if (has_reset(a) && inner_reset(a, t, y, from, to, fb, tb) != 0) return 1;
+  if (inner_flow(a, t, y, a->fp, to, tb) != 0) return 1;
   memcpy(a->S, a->Ry, (size_t)N * (size_t)N * sizeof *a->S);
   for (int k = 0; k < a->ng && j < 0; k++)
     if (a->fired[k]) j = k;
   if (a->saltation && j >= 0) {
     double gt, den = 0.0;
-    if (guard_gradient(a, t, a->ym, from, j, &gt) != 0) return 1;
+    if (guard_gradient(a, t, a->ym, from, fb, j, &gt) != 0) return 1;
     for (int i = 0; i < N; i++)
       den += a->grad[i] * a->fm[i];
     den += gt;
@@ -267,52 +312,17 @@ static int aug_reset(double t, double *y, int from, int to, void *ud) {
   return 0;
 }
 
-/* Beyond roundoff: the relative size of a flow jump at a wide switch that refuses the map.
- * A damper's force vanishes at V = 0 from both sides, so what remains is its slope jump times
- * the guard's value at the located root (1e-12 of the flow measured at the peer networks);
- * a flow that really jumps (a stop, friction, an on-off damper) does so by a finite part. */
-#define WIDE_JUMP_TOL 1e-6
+static int aug_reset(double t, double *y, int from, int to, void *ud) {
+  return reset_core(ud, t, y, from, to, NULL, NULL);
+}
 
-/* A wide system takes no reset (jounce/system.h): the simulator flips the bits of the guards
- * that fired and the sensitivity runs on unchanged, S+ = S-. That is the saltation matrix
- * exactly where the flow is continuous across the guard (f+ = f-, the piecewise dampers), so
- * each switch compares the flows before and after from its state, logs the identity where
- * they agree, and stops the run where they do not: the wide saltation reset is not there. */
-static int wide_event(const jn_event *ev, void *ud) {
-  aug *a = ud;
-  int N = a->N, nw = JN_BITS_WORDS(a->ng);
-  const jn_bits *after = jn_sim_branch_bits(a->sim);
-  memcpy(a->bm, after, (size_t)nw * sizeof *a->bm);
-  for (int k = 0; k < ev->n_fired; k++)
-    a->bm[ev->guard[k] >> 6] ^= (jn_bits)1 << (ev->guard[k] & 63);
-  if (inner_flow(a, ev->t, ev->y, a->fm, -1, a->bm) != 0 ||
-      inner_flow(a, ev->t, ev->y, a->fp, -1, after) != 0)
-    return 1;
-  double jump = 0.0, scale = 0.0;
-  for (int i = 0; i < N; i++) {
-    jump = fmax(jump, fabs(a->fp[i] - a->fm[i]));
-    scale = fmax(scale, fmax(fabs(a->fm[i]), fabs(a->fp[i])));
-  }
-  int guard = ev->n_fired > 0 ? ev->guard[0] : -1;
-  if (jump > WIDE_JUMP_TOL * scale) {
-    a->jump = jump / scale;
-    a->jump_t = ev->t;
-    a->jump_guard = guard;
-    return 1;
-  }
-  memset(a->S, 0, (size_t)N * (size_t)N * sizeof *a->S);
-  for (int i = 0; i < N; i++)
-    a->S[i * N + i] = 1.0;
-  if (log_switch(a, ev->t, guard) != 0) {
-    a->failed = 1;
-    return 1;
-  }
-  return 0;
+static int aug_reset_bits(double t, double *y, const jn_bits *from, const jn_bits *to, void *ud) {
+  return reset_core(ud, t, y, -1, -1, from, to);
 }
 
 static void aug_free(jn_ctx *ctx, aug *a) {
   if (!a) return;
-  void *p[] = {a->jv, a->ym, a->fired, a->sw_t, a->sw_S, a->sw_g, a->bm};
+  void *p[] = {a->jv, a->ym, a->fired, a->sw_t, a->sw_S, a->sw_g};
   for (size_t i = 0; i < sizeof p / sizeof *p; i++)
     jn_dealloc(ctx, p[i]);
   jn_dealloc(ctx, a);
@@ -345,14 +355,13 @@ int jn_shooter_create(jn_ctx *ctx, const jn_system *sys, const jn_shoot_opts *o,
   a->inner = sys;
   a->N = N;
   a->ng = ng;
-  a->sign = ng > 0 && d->sign_branches && !d->transition;
   a->wide = d->wide;
+  a->sign = ng > 0 && (a->wide ? !d->transition_bits : d->sign_branches && !d->transition);
   a->saltation = o->saltation;
   size_t NN = (size_t)N * (size_t)N;
   a->jv = jn_calloc(ctx, (size_t)d->nnz, sizeof *a->jv);
   a->ym = jn_calloc(ctx, 6 * (size_t)N + 3 * NN + 2 * (size_t)(ng + 1), sizeof *a->ym);
   a->fired = jn_calloc(ctx, (size_t)(ng + 1), sizeof *a->fired);
-  if (a->wide && !(a->bm = jn_calloc(ctx, (size_t)JN_BITS_WORDS(ng), sizeof *a->bm))) goto cleanup;
   if (!a->jv || !a->ym || !a->fired) goto cleanup;
   a->fm = a->ym + N;
   a->fp = a->fm + N;
@@ -399,15 +408,19 @@ int jn_shooter_create(jn_ctx *ctx, const jn_system *sys, const jn_shoot_opts *o,
   ad.flow = aug_flow;
   ad.jac = aug_jac;
   if (a->wide) {
-    /* the simulator's sign rule on the bits; no reset (wide_event watches the switches) */
+    /* the bit forms of the same rules: the model's (or the sign rule rebuilt) and the reset
+     * with the saltation matrix */
     ad.wide = 1;
-    ad.sign_branches = 1;
     ad.flow = NULL;
     ad.jac = NULL;
     ad.flow_bits = aug_flow_bits;
     ad.jac_bits = aug_jac_bits;
     ad.initial_bits = d->initial_bits ? aug_initial_bits : NULL;
-    ad.guards = aug_guards;
+    ad.guards = d->guards ? aug_guards : NULL;
+    ad.guards_bits = d->guards_bits ? aug_guards_bits : NULL;
+    ad.guard_dirs_bits = aug_dirs_bits;
+    ad.transition_bits = aug_transition_bits;
+    ad.reset_bits = aug_reset_bits;
   } else if (ng > 0) {
     ad.guards = aug_guards;
     ad.guard_dirs = aug_dirs;
@@ -454,27 +467,14 @@ int jn_shooter_map(jn_shooter *s, double t0, double T, const double *y0, double 
   s->a->nsw = 0;
   s->a->failed = 0;
   s->a->saltation = s->o.saltation;
-  s->a->jump = 0.0;
   if (!(y = jn_calloc(s->ctx, (size_t)N + NN, sizeof *y))) return JN_ERR_NOMEM;
   memcpy(y, y0, (size_t)N * sizeof *y);
   for (int i = 0; i < N; i++)
     y[N + (size_t)i * (size_t)N + (size_t)i] = 1.0;
-  if ((status = jn_sim_create(s->ctx, s->sys, &so, &sim)) == JN_OK) {
-    s->a->sim = sim;
-    if (s->a->wide) jn_sim_set_event_handler(sim, wide_event, s->a);
+  if ((status = jn_sim_create(s->ctx, s->sys, &so, &sim)) == JN_OK)
     status = jn_sim_run(sim, y, y, NULL);
-  }
   jn_sim_free(sim);
-  s->a->sim = NULL;
-  if (s->a->failed)
-    status = jn_fail(s->ctx, JN_ERR_NOMEM, "shooting: out of memory at a switch");
-  else if (s->a->jump > 0.0)
-    status =
-        jn_fail(s->ctx, JN_ERR_INPUT,
-                "shooting: the flow jumps across guard %s at t = %.9g (by %.3g of its "
-                "size): the saltation matrix of a system with more than %d guards is there "
-                "only where the flow is continuous (dampers), not yet where it jumps",
-                d->guard_names[s->a->jump_guard], s->a->jump_t, s->a->jump, JN_BRANCH_MAX_BITS);
+  if (s->a->failed) status = jn_fail(s->ctx, JN_ERR_NOMEM, "shooting: out of memory at a switch");
   if (status == JN_OK) {
     memcpy(yT, y, (size_t)N * sizeof *yT);
     memcpy(Phi, y + N, NN * sizeof *Phi);

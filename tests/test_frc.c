@@ -7,8 +7,9 @@
  * forced impact oscillator (a reset v -> -e v at a wall) where the saltation matrix is not the
  * identity: with it the multipliers match the finite-difference ones, without it they do not;
  * a wide oscillator (31 guards, beyond an int branch) whose flow is continuous at every guard
- * (multipliers against the finite-difference monodromy, the saltation exactly the identity)
- * and its twin with a step at every guard, which the shooter must refuse. */
+ * (multipliers against the finite-difference monodromy, the saltation the identity)
+ * and its twin with a step at every guard, where the saltation matrix is not the identity:
+ * with it the multipliers match the finite-difference ones, with the identity they do not. */
 #include <complex.h>
 #include <math.h>
 #include <setjmp.h>
@@ -328,8 +329,8 @@ static void test_impact_saltation(void **state) {
 
 /* ---- a wide oscillator: x'' + 0.1 x' + x = sin(0.8 t) - sum_j F_j(v), 31 guards v = v_j -----
  * kink: F_j = c_j (v - v_j) where v >= v_j, continuous across the guard (a damper's shape);
- * jump: F_j = 0.02 where v >= v_j, a step (friction-like), where the identity saltation of a
- * wide shooter is wrong and it must refuse. */
+ * jump: F_j = 0.02 where v >= v_j, a step (friction-like), where the saltation matrix is not
+ * the identity. */
 
 #define WIDE_G 31
 
@@ -404,17 +405,38 @@ static void test_wide_shooting(void **state) {
   assert_true(gap < 1e-6);
   for (int i = 0; i < 2; i++)
     assert_close(yT[i], jn_orbit_y0(orb)[i], 1e-9);
+  /* continuous across every guard: the saltation matrix is the identity */
   for (int s = 0; s < jn_orbit_n_switches(orb); s++) {
     const double *S = jn_orbit_saltation(orb, s);
-    assert_true(S[0] == 1 && S[1] == 0 && S[2] == 0 && S[3] == 1);
+    for (int k = 0; k < 4; k++)
+      assert_close(S[k], k == 0 || k == 3 ? 1.0 : 0.0, 1e-7);
   }
-  /* a step across the guard: the identity would be wrong, so the shooter says not yet */
+  /* a step across every guard: the saltation matrix is not the identity, and with it (not
+   * without) the multipliers are the finite-difference monodromy's */
   p.jump = 1;
-  jn_orbit *bad = NULL;
-  assert_int_equal(jn_orbit_shoot(ctx, sys, 0.0, T, jn_orbit_y0(orb), &o, &bad), JN_ERR_INPUT);
-  assert_null(bad);
-  assert_non_null(strstr(jn_ctx_errmsg(ctx), "the flow jumps across guard g"));
-  assert_non_null(strstr(jn_ctx_errmsg(ctx), "not yet where it jumps"));
+  jn_orbit *step = NULL, *naive = NULL;
+  assert_int_equal(jn_period_map(ctx, sys, 0.0, 60 * T, y, &o, y, NULL), JN_OK);
+  st = jn_orbit_shoot(ctx, sys, 0.0, T, y, &o, &step);
+  if (st) print_error("%s\n", jn_ctx_errmsg(ctx));
+  assert_int_equal(st, JN_OK);
+  fd_monodromy(ctx, sys, T, jn_orbit_y0(step), 2, scale, Q);
+  double gap_step = multiplier_gap(ctx, 2, jn_orbit_monodromy(step), Q), off = 0.0;
+  for (int s = 0; s < jn_orbit_n_switches(step); s++) {
+    const double *S = jn_orbit_saltation(step, s);
+    off = fmax(off, fabs(S[0] - 1) + fabs(S[1]) + fabs(S[2]) + fabs(S[3] - 1));
+  }
+  o.saltation = 0;
+  assert_int_equal(jn_orbit_shoot(ctx, sys, 0.0, T, jn_orbit_y0(step), &o, &naive), JN_OK);
+  double gap_naive = multiplier_gap(ctx, 2, jn_orbit_monodromy(naive), Q);
+  print_message("the same with a step at every guard: %d switches, multipliers vs FD %.2e with "
+                "the saltation, %.2e with the identity; |S - I| up to %.3g\n",
+                jn_orbit_n_switches(step), gap_step, gap_naive, off);
+  assert_int_equal(jn_orbit_n_switches(step), 2 * WIDE_G);
+  assert_true(gap_step < 1e-6);
+  assert_true(gap_naive > 1e-2);
+  assert_true(off > 5e-3);
+  jn_orbit_free(step);
+  jn_orbit_free(naive);
   jn_orbit_free(orb);
   jn_system_free(sys);
   jn_ctx_free(ctx);

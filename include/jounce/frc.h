@@ -35,10 +35,8 @@ typedef struct {
 JN_API void jn_shoot_opts_default(jn_shoot_opts *o);
 
 /* The period map of sys over [t0, t0 + T] from y0 (n states): y(t0 + T) into yT and, when
- * monodromy is not NULL, its derivative d y(t0 + T) / d y0 (n x n, column-major). Systems with
- * wide branches (more than 30 guards) take the identity as the saltation matrix at every
- * switch, right where the flow is continuous across the guard (piecewise dampers); where it
- * jumps by more than 1e-6 of its size at a switch the map stops: JN_ERR_INPUT, not yet. */
+ * monodromy is not NULL, its derivative d y(t0 + T) / d y0 (n x n, column-major), with the
+ * saltation matrix at every switch, for int and wide branches (any number of guards) alike. */
 JN_API int jn_period_map(jn_ctx *ctx, const jn_system *sys, double t0, double T, const double *y0,
                          const jn_shoot_opts *o, double *yT, double *monodromy);
 
