@@ -82,25 +82,77 @@ static void test_linear_quarter_car(void **state) {
 static const char one_mass[] = "[model]\ntype = network\n[mass.a]\nmass = 2\n[element.s]\n"
                                "between = a ground\nk1 = 800\ndamper = linear\nc = 6\n";
 
+/* The one-mass network under 3 sin(2 pi f t) N, continued over 1-6 Hz; and its closed-form
+ * amplitude |X| = 3 / |k - m w^2 + i c w|. */
+static const jn_mech *one_mass_case(jn_ctx *ctx, jn_model **model, jn_forcing *f, jn_frc_opts *o) {
+  assert_int_equal(jn_model_load_text(ctx, one_mass, "one_mass", NULL, 0, 0, model), JN_OK);
+  *f = (jn_forcing){JN_FORCING_MASS, 3.0, 1.0, 0, 0.0};
+  jn_frc_opts_default(o);
+  o->from = 1.0;
+  o->to = 6.0;
+  return jn_model_mech(*model);
+}
+
+static double one_mass_x(double freq) {
+  double w = 2 * PI * freq;
+  return 3.0 / cabs(800 - 2 * w * w + I * 6 * w);
+}
+
+/* The continuation's budget (issue 16): a curve stops at its point budget, or where it makes
+ * no progress, with the points so far kept and right (the closed form of test_force_on_mass),
+ * a message saying why, and the progress callback called at every point. */
+static void count_progress(const jn_frc *c, void *user) {
+  int *calls = user;
+  calls[0]++;
+  calls[1] = jn_frc_n_points(c);
+}
+
+static void check_budget(jn_ctx *ctx, const jn_mech *m, const jn_forcing *fp, jn_frc_opts o) {
+  jn_forcing f = *fp;
+  int calls[2] = {0, 0};
+  o.progress = count_progress;
+  o.progress_user = calls;
+  o.max_points = 5;
+  jn_frc *c = NULL;
+  assert_int_equal(jn_frc_create(ctx, m, &f, &o, &c), JN_OK);
+  assert_int_equal(jn_frc_n_points(c), 5);
+  assert_non_null(strstr(jn_frc_stop(c), "the point budget (5) ran out"));
+  assert_int_equal(calls[0], 5);
+  assert_int_equal(calls[1], 5);
+  for (int i = 0; i < 5; i++)
+    assert_close(jn_frc_amplitude(c, i), 2 * one_mass_x(jn_frc_frequency(c, i)), 1e-8);
+  jn_frc_free(c);
+  /* steps of at most 1e-6 of the range: 100 of them cover less than 1e-3 of arclength */
+  o.max_points = 3000;
+  o.ds_max = 1e-6;
+  o.ds_min = 1e-7;
+  calls[0] = 0;
+  assert_int_equal(jn_frc_create(ctx, m, &f, &o, &c), JN_OK);
+  print_message("budget: %s\n", jn_frc_stop(c));
+  assert_int_equal(jn_frc_n_points(c), JN_FRC_STALL_POINTS + 1);
+  assert_int_equal(calls[0], JN_FRC_STALL_POINTS + 1);
+  assert_non_null(strstr(jn_frc_stop(c), "no progress: the last 100 points"));
+  double moved = jn_frc_frequency(c, JN_FRC_STALL_POINTS) - 1.0;
+  assert_true(moved > 0 && moved <= JN_FRC_STALL_POINTS * 1e-6 * 5.0 * (1 + 1e-9));
+  jn_frc_free(c);
+  o.ds_min = 2e-6; /* above ds_max */
+  assert_int_equal(jn_frc_create(ctx, m, &f, &o, &c), JN_ERR_INPUT);
+  assert_null(c);
+}
+
 static void test_force_on_mass(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_model *model = NULL;
-  assert_int_equal(jn_model_load_text(ctx, one_mass, "one_mass", NULL, 0, 0, &model), JN_OK);
-  const jn_mech *m = jn_model_mech(model);
-  jn_forcing f = {JN_FORCING_MASS, 3.0, 1.0, 0, 0.0};
+  jn_forcing f;
   jn_frc_opts o;
-  jn_frc_opts_default(&o);
-  o.from = 1.0;
-  o.to = 6.0;
+  const jn_mech *m = one_mass_case(ctx, &model, &f, &o);
   jn_frc *c = NULL;
   assert_int_equal(jn_frc_create(ctx, m, &f, &o, &c), JN_OK);
   double worst = 0.0;
-  for (int i = 0; i < jn_frc_n_points(c); i++) {
-    double w = 2 * PI * jn_frc_frequency(c, i);
-    double X = 3.0 / cabs(800 - 2 * w * w + I * 6 * w);
-    worst = fmax(worst, fabs(jn_frc_amplitude(c, i) / (2 * X) - 1));
-  }
+  for (int i = 0; i < jn_frc_n_points(c); i++)
+    worst =
+        fmax(worst, fabs(jn_frc_amplitude(c, i) / (2 * one_mass_x(jn_frc_frequency(c, i))) - 1));
   print_message("one mass under a force: worst relative error %.2e\n", worst);
   assert_true(worst < 1e-8);
   /* the same force through the mechanical form, simulated: x(t) from rest tends to
@@ -128,6 +180,7 @@ static void test_force_on_mass(void **state) {
   jn_system_free(sys);
   jn_mech_free(mf);
   jn_frc_free(c);
+  check_budget(ctx, m, &f, o);
   jn_model_free(model);
   jn_ctx_free(ctx);
 }
@@ -314,61 +367,6 @@ static void test_impact_saltation(void **state) {
   jn_ctx_free(ctx);
 }
 
-/* The continuation's budget (issue 16): a curve stops at its point budget, or where it makes
- * no progress, with the points so far kept and right (the closed form of test_force_on_mass),
- * a message saying why, and the progress callback called at every point. */
-static void count_progress(const jn_frc *c, void *user) {
-  int *calls = user;
-  calls[0]++;
-  calls[1] = jn_frc_n_points(c);
-}
-
-static void test_budget(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
-  assert_int_equal(jn_model_load_text(ctx, one_mass, "one_mass", NULL, 0, 0, &model), JN_OK);
-  const jn_mech *m = jn_model_mech(model);
-  jn_forcing f = {JN_FORCING_MASS, 3.0, 1.0, 0, 0.0};
-  jn_frc_opts o;
-  jn_frc_opts_default(&o);
-  o.from = 1.0;
-  o.to = 6.0;
-  int calls[2] = {0, 0};
-  o.progress = count_progress;
-  o.progress_user = calls;
-  o.max_points = 5;
-  jn_frc *c = NULL;
-  assert_int_equal(jn_frc_create(ctx, m, &f, &o, &c), JN_OK);
-  assert_int_equal(jn_frc_n_points(c), 5);
-  assert_non_null(strstr(jn_frc_stop(c), "the point budget (5) ran out"));
-  assert_int_equal(calls[0], 5);
-  assert_int_equal(calls[1], 5);
-  for (int i = 0; i < 5; i++) {
-    double w = 2 * PI * jn_frc_frequency(c, i);
-    assert_close(jn_frc_amplitude(c, i), 6.0 / cabs(800 - 2 * w * w + I * 6 * w), 1e-8);
-  }
-  jn_frc_free(c);
-  /* steps of at most 1e-6 of the range: 100 of them cover less than 1e-3 of arclength */
-  o.max_points = 3000;
-  o.ds_max = 1e-6;
-  o.ds_min = 1e-7;
-  calls[0] = 0;
-  assert_int_equal(jn_frc_create(ctx, m, &f, &o, &c), JN_OK);
-  print_message("budget: %s\n", jn_frc_stop(c));
-  assert_int_equal(jn_frc_n_points(c), JN_FRC_STALL_POINTS + 1);
-  assert_int_equal(calls[0], JN_FRC_STALL_POINTS + 1);
-  assert_non_null(strstr(jn_frc_stop(c), "no progress: the last 100 points"));
-  double moved = jn_frc_frequency(c, JN_FRC_STALL_POINTS) - 1.0;
-  assert_true(moved > 0 && moved <= JN_FRC_STALL_POINTS * 1e-6 * 5.0 * (1 + 1e-9));
-  jn_frc_free(c);
-  o.ds_min = 2e-6; /* above ds_max */
-  assert_int_equal(jn_frc_create(ctx, m, &f, &o, &c), JN_ERR_INPUT);
-  assert_null(c);
-  jn_model_free(model);
-  jn_ctx_free(ctx);
-}
-
 static void test_bad_inputs(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
@@ -399,7 +397,6 @@ int main(void) {
       cmocka_unit_test(test_force_on_mass),
       cmocka_unit_test(test_floquet_vs_fd_and_saltation_identity),
       cmocka_unit_test(test_impact_saltation),
-      cmocka_unit_test(test_budget),
       cmocka_unit_test(test_bad_inputs),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
