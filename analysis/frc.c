@@ -340,7 +340,8 @@ typedef struct {
   const jn_from *rom; /* the full state lifted from the ROM's (u, v); NULL: the state itself */
   int N, coord, started;
   double t, *y, *dy, *yn, *dyn, *lo, *hi, sq, *y0;
-  double defect; /* the ROM's: the largest jn_from_defect along the orbit */
+  double defect;     /* the ROM's: the largest jn_from_defect along the orbit */
+  const jn_sim *sim; /* for a wide system's branch, which the observer sees as -1 */
 } msr;
 
 static void hermite_extremes(double h, double q0, double q1, double d0, double d1, double *lo,
@@ -379,7 +380,10 @@ static int on_measure(double t, const double *w, int branch, int kind, void *ud)
     m->defect = fmax(m->defect, jn_from_defect(m->rom, w, branch));
   } else {
     memcpy(m->yn, w, (size_t)N * sizeof *m->yn);
-    if (m->d->flow(t, w, m->dyn, branch, m->d->user_data) != 0) return 1;
+    int failed = m->d->wide
+                     ? m->d->flow_bits(t, w, m->dyn, jn_sim_branch_bits(m->sim), m->d->user_data)
+                     : m->d->flow(t, w, m->dyn, branch, m->d->user_data);
+    if (failed) return 1;
   }
   const double *y = m->yn; /* the full state */
   if (!m->started) memcpy(m->y0, m->yn, (size_t)N * sizeof *m->y0);
@@ -422,7 +426,8 @@ static int measure(cont *c, const double *u, double *ptp, double *amp, double *y
            w + 5 * N,
            0.0,
            y0,
-           0.0};
+           0.0,
+           NULL};
   for (int i = 0; i < N; i++)
     m.lo[i] = INFINITY, m.hi[i] = -INFINITY;
   jn_sim_opts so;
@@ -435,6 +440,7 @@ static int measure(cont *c, const double *u, double *ptp, double *amp, double *y
   so.max_steps = c->o.shoot.max_steps;
   jn_sim *sim = NULL;
   if ((status = jn_sim_create(c->ctx, c->shot, &so, &sim)) == JN_OK) {
+    m.sim = sim;
     jn_sim_set_output(sim, on_measure, &m);
     status = jn_sim_run(sim, u, NULL, NULL);
   }
