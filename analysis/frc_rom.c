@@ -31,6 +31,7 @@ struct jn_from {
   int N, np, cap;
   proj *ps;
   int failed; /* a projection could not be made inside a callback: the message is in ctx */
+  double *jw; /* from_jac's scratch: two N x N matrices and the forced copy's nnz values */
 };
 
 /* P_b of `nn` (branch b) into P (2 x N). */
@@ -112,9 +113,16 @@ static int rate(jn_from *r, double t, const double *w, int branch, double *wdot)
   const double *P = nn ? projection(r, branch, nn) : NULL;
   if (!P) return 1;
   jn_nnm_eval(nn, w, y);
-  jn_nnm_master_rate(nn, w, wdot);
-  if (fd->flow(t, y, f, branch, fd->user_data) != 0) return 1;
+  /* the free flow once: its master components are the reduced rate (jn_nnm_master_rate's) */
   jn_nnm_flow(nn, y, f0);
+  int k = jn_nnm_master(nn, 0);
+  wdot[0] = f0[k];
+  wdot[1] = f0[r->N / 2 + k];
+  /* the forced copy on the manifold's own branch: a wide automaton's branch is a table slot,
+   * so the copy takes the manifold's bits */
+  if (fd->wide ? fd->flow_bits(t, y, f, jn_nnm_branch_bits(nn), fd->user_data) != 0
+               : fd->flow(t, y, f, branch, fd->user_data) != 0)
+    return 1;
   for (int c = 0; c < r->N; c++) {
     double b = f[c] - f0[c];
     wdot[0] += P[c] * b;
@@ -127,20 +135,44 @@ static int from_flow(double t, const double *w, double *wdot, int branch, void *
   return rate(ud, t, w, branch, wdot);
 }
 
-/* Central differences, as the free ROM's: it steers Newton and the variational equations of
- * a two-state system, where O(h^2) is far below the integration's tolerance. */
+/* The exact derivative of rate(): with y = W(w), T = dW/dw, J0 the free flow's Jacobian and
+ * Jf the forced copy's at y, d w' / d w = (J0 T)_masters + P (Jf - J0) T. Not central
+ * differences: their rounding noise (1e-9 of the rate) sits in the variational equations,
+ * whose error control at rtol 1e-10 then cuts the steps (25x the work at 200 dampers). */
 static int from_jac(double t, const double *w, double *val, int branch, void *ud) {
   jn_from *r = ud;
   const jn_nnm *nn = jn_rom_manifold(r->rom, branch);
-  if (!nn) return 1;
+  const jn_system_desc *fd = jn_system_get_desc(r->forced);
+  const double *P = nn ? projection(r, branch, nn) : NULL;
+  int N = r->N, k = nn ? jn_nnm_master(nn, 0) : 0;
+  double y[JN_NNM_MAX_STATES], T[2 * JN_NNM_MAX_STATES];
+  double *J0 = r->jw, *Jf = J0 + (size_t)N * N, *vals = Jf + (size_t)N * N;
+  if (!P) return 1;
+  jn_nnm_eval_tangent(nn, w, y, T);
+  jn_nnm_flow_jacobian(nn, y, J0);
+  if (fd->wide ? fd->jac_bits(t, y, vals, jn_nnm_branch_bits(nn), fd->user_data) != 0
+               : fd->jac(t, y, vals, branch, fd->user_data) != 0)
+    return 1;
+  memset(Jf, 0, (size_t)N * N * sizeof *Jf);
+  for (int col = 0; col < N; col++)
+    for (int e = fd->colptr[col]; e < fd->colptr[col + 1]; e++)
+      Jf[(size_t)col * N + fd->rowind[e]] = vals[e];
   for (int b = 0; b < 2; b++) {
-    double wp[2] = {w[0], w[1]}, wm[2] = {w[0], w[1]}, fp[2], fm[2];
-    double h = 1e-7 * fmax(fabs(w[b]), b ? 1e-2 * jn_nnm_omega(nn, 0) : 1e-2);
-    wp[b] += h;
-    wm[b] -= h;
-    if (rate(r, t, wp, branch, fp) != 0 || rate(r, t, wm, branch, fm) != 0) return 1;
-    val[2 * b] = (fp[0] - fm[0]) / (2 * h);
-    val[2 * b + 1] = (fp[1] - fm[1]) / (2 * h);
+    const double *Tb = T + (size_t)b * N;
+    double d0 = 0.0, d1 = 0.0;
+    for (int c = 0; c < N; c++) {
+      double j0 = 0.0, jf = 0.0;
+      for (int q = 0; q < N; q++) {
+        j0 += J0[(size_t)q * N + c] * Tb[q];
+        jf += Jf[(size_t)q * N + c] * Tb[q];
+      }
+      if (c == k) d0 += j0;
+      if (c == N / 2 + k) d1 += j0;
+      d0 += P[c] * (jf - j0);
+      d1 += P[N + c] * (jf - j0);
+    }
+    val[2 * b] = d0;
+    val[2 * b + 1] = d1;
   }
   return 0;
 }
@@ -159,11 +191,25 @@ static int from_initial(double t, const double *w, int *branch, void *ud) {
   return d->initial_branch(t, w, branch, d->user_data);
 }
 
+/* Beyond JN_BRANCH_MAX_BITS guards jounce rom's automaton numbers the visited branches and
+ * moves between them by its own directions and transition rule: passed through. */
+static int from_dirs(int branch, int *dir, void *ud) {
+  const jn_system_desc *d = rom_desc(ud);
+  return d->guard_dirs(branch, dir, d->user_data);
+}
+
+static int from_transition(double t, const double *w, const int *fired, int branch, int *next,
+                           void *ud) {
+  const jn_system_desc *d = rom_desc(ud);
+  return d->transition(t, w, fired, branch, next, d->user_data);
+}
+
 void jn_from_free(jn_from *r) {
   if (!r) return;
   for (int k = 0; k < r->np; k++)
     jn_dealloc(r->ctx, r->ps[k].P);
   jn_dealloc(r->ctx, r->ps);
+  jn_dealloc(r->ctx, r->jw);
   jn_system_free(r->sys);
   jn_rom_free(r->rom);
   jn_dealloc(r->ctx, r);
@@ -173,16 +219,18 @@ int jn_from_create(jn_ctx *ctx, const jn_mech *m, const jn_system *forced, int n
                    int order, jn_from **out) {
   int status;
   *out = NULL;
-  if (jn_mech_n_guards(m) > JN_BRANCH_MAX_BITS)
-    return jn_fail(ctx, JN_ERR_INPUT,
-                   "frc --method rom: models with more than %d guards (wide branches): not yet",
-                   JN_BRANCH_MAX_BITS);
   jn_from *r = jn_calloc(ctx, 1, sizeof *r);
   if (!r) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
   r->ctx = ctx;
   r->m = m;
   r->forced = forced;
   r->N = 2 * jn_mech_ndof(m);
+  const jn_system_desc *fdesc = jn_system_get_desc(forced);
+  r->jw = jn_calloc(ctx, 2 * (size_t)r->N * (size_t)r->N + (size_t)fdesc->nnz, sizeof *r->jw);
+  if (!r->jw) {
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory (rom forcing)");
+    goto cleanup;
+  }
   if ((status = jn_rom_create(ctx, m, nnm, master, order, &r->rom)) != JN_OK) goto cleanup;
   const jn_system_desc *rd = rom_desc(r);
   jn_system_desc d = *rd;
@@ -190,9 +238,11 @@ int jn_from_create(jn_ctx *ctx, const jn_mech *m, const jn_system *forced, int n
   d.jac = from_jac;
   d.guards = rd->guards ? from_guards : NULL;
   d.initial_branch = rd->initial_branch ? from_initial : NULL;
+  d.guard_dirs = rd->guard_dirs ? from_dirs : NULL;
+  d.transition = rd->transition ? from_transition : NULL;
   d.user_data = r;
-  if (rd->guard_dirs || rd->transition || rd->reset) {
-    status = jn_fail(ctx, JN_ERR_INTERNAL, "rom forcing: a ROM automaton with its own rule");
+  if (rd->reset) {
+    status = jn_fail(ctx, JN_ERR_INTERNAL, "rom forcing: a ROM automaton with a reset");
     goto cleanup;
   }
   status = jn_system_create(ctx, &d, &r->sys);
@@ -238,7 +288,10 @@ double jn_from_defect(const jn_from *r, const double *w, int branch) {
 }
 
 int jn_from_project(const jn_from *r, const double *y, double *w) {
-  int branch = jn_mech_n_guards(r->m) ? jn_mech_initial_branch(r->m, y) : 0;
+  /* a wide automaton's slot 0 is the all-compression branch (jn_rom_create makes it first);
+   * this is only the seed of Newton's first orbit */
+  int ng = jn_mech_n_guards(r->m);
+  int branch = ng > JN_BRANCH_MAX_BITS ? 0 : ng ? jn_mech_initial_branch(r->m, y) : 0;
   const jn_nnm *nn = branch >= 0 ? jn_rom_manifold(r->rom, branch) : NULL;
   const double *P = nn ? projection((jn_from *)r, branch, nn) : NULL;
   if (!P) return jn_fail(r->ctx, JN_ERR_SOLVER, "rom forcing: no manifold at the start");

@@ -12,8 +12,8 @@ typedef struct jn_from jn_from;
 
 /* The ROM of NNM `nnm` (master, order as jn_rom_create) of m, forced by what `forced` (the
  * automaton of a copy of m that carries the forcing, its branches m's) adds to m's own flow.
- * `forced` is referenced: its forcing may change between calls. At most JN_BRANCH_MAX_BITS
- * guards (beyond: JN_ERR_INPUT, not yet). */
+ * `forced` is referenced: its forcing may change between calls. Any number of guards (beyond
+ * JN_BRANCH_MAX_BITS the automaton's branch is jounce rom's number of the visited branch). */
 int jn_from_create(jn_ctx *ctx, const jn_mech *m, const jn_system *forced, int nnm, int master,
                    int order, jn_from **out);
 void jn_from_free(jn_from *r);

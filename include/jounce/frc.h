@@ -165,9 +165,9 @@ JN_API int jn_frc_period_doubling(jn_ctx *ctx, const jn_mech *m, const jn_forcin
  * projected onto the mode: what it adds to the full flow at the manifold point, mapped onto
  * each branch's linear modal plane along the other modes (left eigenvectors). Its orbits are
  * shot and continued as jn_frc_create's; every point's measures and y0 are the full state
- * lifted from the manifolds, its multipliers the ROM's two (jn_frc_n_multipliers). At most
- * JN_BRANCH_MAX_BITS guards; models with unilateral contacts, stops or friction are refused
- * (JN_ERR_INPUT), as by jn_rom_create. */
+ * lifted from the manifolds, its multipliers the ROM's two (jn_frc_n_multipliers). Any number
+ * of guards (wide models: the manifolds of the branches visited, as jounce rom's); models with
+ * unilateral contacts, stops or friction are refused (JN_ERR_INPUT), as by jn_rom_create. */
 typedef struct {
   int nnm;    /* 1-based (default 1) */
   int master; /* coordinate, -1 (default) for the one dominating branch 0's mode */

@@ -89,7 +89,7 @@ else
 fi
 
 # more than 30 guards (wide branches): shooting runs (its numbers are checked against SciPy in
-# tests/peer/wide_branches.py), the ROM refuses, clearly
+# tests/peer/wide_branches.py), and so does the ROM (its curve beside the shooting one)
 {
   printf '[model]\ntype = network\n[mass.a]\nmass = 1\n[element.s]\nbetween = a road\nk1 = 100\n'
   i=0
@@ -104,8 +104,14 @@ if "$J" frc --model "$tmp/wide.ini" $R --freq 1:2 --points 3 --out "$tmp/wide.cs
 else
   fail=$((fail + 1)); echo "FAIL: frc shooting at 31 guards"; cat "$tmp/wide.txt"
 fi
-expect 2 "frc --method rom: models with more than 30 guards .*not yet" -- "$J" frc \
-  --model "$tmp/wide.ini" $R --freq 1:2 --method rom
+# (a ROM needs a second mass: the first's manifold has slaves)
+printf '[mass.b]\nmass = 1\n[element.t]\nbetween = a b\nk1 = 300\n' | cat "$tmp/wide.ini" - > "$tmp/wide2.ini"
+if "$J" frc --model "$tmp/wide2.ini" $R --freq 1:2 --points 3 --method rom --out "$tmp/wider.csv" \
+     > "$tmp/wider.txt" 2>&1 && [ "$(grep -c ',rom$' "$tmp/wider.csv")" -eq 3 ]; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: frc --method rom at 31 guards"; cat "$tmp/wider.txt"
+fi
 
 # --method rom: the ROM's curve beside the shooting one in the CSV (method column), the JSON
 # (method per point, the error object) and the figure; its accuracy is tests/peer/frc_rom.py's

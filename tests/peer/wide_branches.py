@@ -24,6 +24,14 @@ parameters, with NumPy and SciPy, never from jounce's output:
     restriction of each branch's state matrix to its plane, switched where a pair's V on the
     plane changes sign, started in the branch the start rule leads to from branch 0; its
     start branch, switch count and times and the master's path on the grid.
+  frc --method rom (a force on a, the linear-spring network, master b): at every ROM point,
+    the forced reduced model written here -- on each branch's eigenplane (S1 as for rom), the
+    2x2 restriction of the state matrix plus the force projected onto the plane along the
+    other modes (P = (L S1)^-1 L, L the real and imaginary parts of the mode's left
+    eigenvector), switched where a pair's V on the plane changes sign -- integrated over one
+    period from jounce's (x_b, v_b): it returns, its peak-to-peak of b is jounce's, jounce's
+    full state at t = 0 is S1 (x_b, v_b) on the start branch, and at the first point the two
+    multipliers are those of a central-difference monodromy of that integration.
   frc (shooting, a force F sin(2 pi f t) on a, a short range near the first resonance): at
     each point the orbit by an integration here of the same forced piecewise right-hand side
     over one period from jounce's start state, segment by segment between the pairs' switches
@@ -254,6 +262,79 @@ def forced_period(N, fhz, y0):
             side[k] = not side[k]
 
 
+def forced_rom_period(N, fhz, w0):
+    """The forced reduced model over (x_b, v_b) on the branches' eigenplanes, from w0 over one
+    period of FRC_FORCE sin(2 pi f t) on a: w(1/f), the peak-to-peak of x_b, the switches, and
+    the start branch (jounce rom's start beyond 12 guards: the branch the point on the
+    all-compression plane is in)."""
+    P, w, T = pair_rows(), 2 * np.pi * fhz, 1.0 / fhz
+    start = tuple(bool(x) for x in P @ (eigenplane(N, (False,) * 3)[0] @ w0)[3:] >= 0)
+    side, t, u, switches = list(start), 0.0, np.array(w0, float), 0
+    lo = hi = u[0]
+    while True:
+        S1, R, Pr = eigenplane(N, side)
+        force = Pr[:, 3] * FRC_FORCE / MASS["a"]
+        evs = []
+        for k in range(3):
+            g = (lambda tt, ww, k=k, S1=S1: P[k] @ (S1 @ ww)[3:])
+            g.terminal, g.direction = True, (-1 if side[k] else 1)
+            evs.append(g)
+        # the extremes of x_b, where x_b' = v_b + (P force)_x vanishes
+        evs.append(lambda tt, ww: (R @ ww)[0] + force[0] * np.sin(w * tt))
+        sol = solve_ivp(lambda tt, ww: R @ ww + force * np.sin(w * tt), (t, T), u,
+                        method="DOP853", rtol=1e-13, atol=1e-15, events=evs)
+        for ue in sol.y_events[3]:
+            lo, hi = min(lo, ue[0]), max(hi, ue[0])
+        t, u = sol.t[-1], sol.y[:, -1]
+        fired = [k for k in range(3) if len(sol.t_events[k])]
+        if sol.status != 1 or not fired:
+            return u, hi - lo, switches, start
+        switches += 1
+        for k in fired:
+            side[k] = not side[k]
+
+
+def check_frc_rom(N, tmp):
+    model = os.path.join(tmp, "wf%d.ini" % N)
+    write_model(N, model, linear=True)
+    csv, js_path = os.path.join(tmp, "fr.csv"), os.path.join(tmp, "fr.json")
+    if not run("frc", "--model", model, "--force", "mass=a,amplitude=%r" % FRC_FORCE, "--freq",
+               "2.5:2.7", "--points", 3, "--coord", "b", "--method", "rom", "--out", csv,
+               "--json", js_path):
+        return
+    rows = [l.strip().split(",") for l in open(csv)]
+    head = rows[0]
+    rows = [r for r in rows[1:] if r[head.index("method")] == "rom"]
+    pts = [p for p in json.load(open(js_path))["points"] if p["method"] == "rom"]
+    check(len(rows) == 3 and len(pts) == 3, "N=%d frc rom: %d points" % (N, len(pts)))
+    for i, (r, p) in enumerate(zip(rows, pts)):
+        fhz = float(r[0])
+        y0 = np.array([float(r[head.index("y0_" + k)]) for k in
+                       ["a", "b", "c", "a_dot", "b_dot", "c_dot"]])
+        w0 = y0[[1, 4]]
+        wT, ptp, nsw, start = forced_rom_period(N, fhz, w0)
+        back = np.max(np.abs(wT - w0)) / np.max(np.abs(w0))
+        amp = abs(ptp - p["amplitude"]) / ptp
+        lift = np.max(np.abs(eigenplane(N, start)[0] @ w0 - y0)) / np.max(np.abs(y0))
+        check(nsw >= 6 and back < 1e-8 and amp < 1e-8 and lift < 1e-9,
+              "N=%d frc rom at %.6g Hz: %d switches, returns to %.2g, amplitude off by %.2g, "
+              "y0 off the eigenplane by %.2g" % (N, fhz, nsw, back, amp, lift))
+        if i:
+            continue
+        h, M = 1e-5 * np.abs(w0), np.zeros((2, 2))
+        for j in range(2):
+            e = np.zeros(2)
+            e[j] = h[j]
+            M[:, j] = (forced_rom_period(N, fhz, w0 + e)[0] -
+                       forced_rom_period(N, fhz, w0 - e)[0]) / (2 * h[j])
+        lam = np.linalg.eigvals(M)
+        mu = [complex(*z) for z in p["multipliers"]]
+        err = max(min(abs(lam - z)) for z in mu)
+        check(len(mu) == 2 and err < 1e-6,
+              "N=%d frc rom at %.6g Hz: multipliers %s off the finite-difference monodromy's %s "
+              "by %.2g" % (N, fhz, mu, lam, err))
+
+
 def check_frc(N, model, tmp):
     csv, js_path = os.path.join(tmp, "f.csv"), os.path.join(tmp, "f.json")
     if not run("frc", "--model", model, "--force", "mass=a,amplitude=%r" % FRC_FORCE, "--freq",
@@ -289,18 +370,27 @@ def check_frc(N, model, tmp):
               % (N, fhz, err))
 
 
+def eigenplane(N, signs):
+    """NNM 1 of the branch (its pairs' signs) with linear springs: its eigenplane over master b,
+    S1 (the state over (x_b, v_b)); the reduced matrix R; and P, the projection onto the plane
+    along the other modes (rows spanning the mode's left eigenvector, P S1 = I)."""
+    K, C = matrices(N, pair_signs_to_bits(N, signs))
+    A = state_matrix(K, C)
+    lam, vec = np.linalg.eig(A)
+    j = min((i for i in range(6) if lam[i].imag > 0), key=lambda i: abs(lam[i]))
+    W = np.column_stack([vec[:, j].real, vec[:, j].imag])
+    S1 = W @ np.linalg.inv(W[[1, 4], :])
+    left = np.linalg.inv(vec)[j]
+    L = np.vstack([left.real, left.imag])
+    return S1, (A @ S1)[[1, 4], :], np.linalg.solve(L @ S1, L)
+
+
 def linear_rom(N, amp, t_end, grid):
     """NNM 1 of each branch is its eigenplane: the reduced model over master b, written here."""
     P = pair_rows()
 
     def plane(signs):
-        K, C = matrices(N, pair_signs_to_bits(N, signs))
-        A = state_matrix(K, C)
-        lam, vec = np.linalg.eig(A)
-        j = min((i for i in range(6) if lam[i].imag > 0), key=lambda i: abs(lam[i]))
-        W = np.column_stack([vec[:, j].real, vec[:, j].imag])
-        S1 = W @ np.linalg.inv(W[[1, 4], :])
-        return S1, (A @ S1)[[1, 4], :]
+        return eigenplane(N, signs)[:2]
 
     def enters(signs, w):
         return tuple(bool(x) for x in (P @ (plane(signs)[0] @ w)[3:] >= 0))
@@ -492,6 +582,7 @@ def main():
         check_settle(N, model, tmp)
         check_rom(N, tmp)
         check_frc(N, model, tmp)
+        check_frc_rom(N, tmp)
     print("%d passed, %d failed" % (passes, len(failures)))
     sys.exit(1 if failures else 0)
 
