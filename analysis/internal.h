@@ -127,6 +127,25 @@ typedef struct {
   jn_nnm_order_info *info;
   int slide; /* the front's mask of sliding dampers */
 } jn_an_nnm_head;
+/* What both NNM solvers (analysis/nnm.c, analysis/nnm_param.c) hold alike while they solve:
+ * the front's scaled laws, the scaled state matrix they solve with, and the eigenvalues the
+ * resonance measure runs over (scaled, with the numbers of their modes). */
+typedef struct {
+  const jn_elaw *laws; /* the front's */
+  double *A;           /* rows x rows, column-major: the front's A, or T^T A T on V */
+  int rows;            /* 2 ndof, or dim V where dampers slide and the solver works on V */
+  double complex *eig; /* rows eigenvalues ... */
+  int *eig_num, n_eig; /* ... their mode numbers, and how many are set */
+} jn_an_solver;
+/* Fills b from front f (n coordinates): on V (rows = f->nr, A = T^T A T: A maps V into itself, so A
+ * T = T (T^T A T)) where `on_v` and dampers slide, else the whole space; JN_ERR_NOMEM (no message)
+ * when an allocation fails; b is then freed by jn_an_solver_free either way. */
+int jn_an_solver_init(jn_ctx *ctx, jn_an_solver *b, const jn_an_front *f, int n, int on_v);
+void jn_an_solver_free(jn_ctx *ctx, jn_an_solver *b);
+/* The end of both NNM creations: the out-of-memory message where status says so, the solver
+ * base and the front freed; returns status. */
+int jn_an_create_end(jn_ctx *ctx, int status, jn_an_solver *b, jn_an_front *f);
+
 /* Fills h (n coordinates, `order`): the model copy and the branch taken over from the front,
  * the series space and the info array made. On failure h holds what it took: free it with
  * jn_an_head_free, which frees what h holds (not h). */

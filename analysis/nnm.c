@@ -36,7 +36,7 @@ typedef struct {
   jn_nnm *o;
   int n, ns, nm2;      /* ndof, slave components, 2 dim */
   int *slave;          /* ns state components */
-  double *A;           /* scaled linear state matrix, 2n x 2n column-major */
+  jn_an_solver b;      /* the scaled laws and state matrix (2n x 2n), slave eigenvalues */
   double *S1;          /* 2n x nm2: the linear manifold */
   double *G;           /* nm2 x nm2: linear master dynamics (row-major [b][b']) */
   double *cpl;         /* nu x nu coupling [s][s'] of the unknowns */
@@ -45,20 +45,17 @@ typedef struct {
   const jn_elaw *laws; /* per element, scaled (the front end's) */
   double *S, *F, *R;   /* 2n x nmono series (state, flow), ns x nmono residual */
   double *work, *t3;   /* 4 nmono for the flow series, nmono */
-  double complex *eig; /* 2n eigenvalues of the linear flow, scaled, with the mode numbers */
-  int *eig_num, n_eig;
 } solver;
 
 static void solver_free(jn_ctx *ctx, solver *s) {
-  JN_AN_FREE(ctx, s->slave, s->A, s->S1, s->G, s->cpl, s->U, s->S, s->F, s->R, s->work, s->t3,
-             s->eig, s->eig_num);
+  JN_AN_FREE(ctx, s->slave, s->S1, s->G, s->cpl, s->U, s->S, s->F, s->R, s->work, s->t3);
 }
 
 /* R_c = sum_b dS_c/dw_b F_mc[b] - F_c for the slave components, truncated at degree d. */
 static void residual_series(solver *s, int d) {
   const jn_series_space *sp = &s->o->h.sp;
   const double *rate[4]; /* the masters' rates: their rows of F */
-  jn_an_head_flow(&s->o->h, s->laws, s->S, s->F, s->work, d);
+  jn_an_head_flow(&s->o->h, s->b.laws, s->S, s->F, s->work, d);
   for (int b = 0; b < s->nm2; b++)
     rate[b] = s->F + (size_t)s->o->mc[b] * (size_t)sp->nmono;
   jn_series_invariance(sp, s->S, s->F, s->ns, s->slave, s->nm2, rate, s->R, s->t3, d);
@@ -84,8 +81,8 @@ static void resonance(const solver *s, int d, jn_nnm_order_info *inf) {
       p += ea;
       q += eb;
     }
-    for (int j = 0; j < s->n_eig; j++)
-      jn_an_note_resonance(inf, cabs(z - s->eig[j]), s->eig[j], s->eig_num[j], p, q);
+    for (int j = 0; j < s->b.n_eig; j++)
+      jn_an_note_resonance(inf, cabs(z - s->b.eig[j]), s->b.eig[j], s->b.eig_num[j], p, q);
   }
 }
 
@@ -230,7 +227,7 @@ static int linear_order(solver *s, const jn_modes *md) {
     for (int b2 = 0; b2 < nv; b2++) {
       double sum = 0.0;
       for (int c = 0; c < N; c++)
-        sum += s->A[c * N + o->mc[b]] * s->S1[b2 * N + c];
+        sum += s->b.A[c * N + o->mc[b]] * s->S1[b2 * N + c];
       s->G[b * nv + b2] = sum;
     }
   /* degree-1 residual S1 G - A S1 (zero for an exact eigenplane) */
@@ -241,7 +238,7 @@ static int linear_order(solver *s, const jn_modes *md) {
       for (int b = 0; b < nv; b++)
         r += s->S1[b * N + c] * s->G[b * nv + b2];
       for (int k = 0; k < N; k++)
-        r -= s->A[k * N + c] * s->S1[b2 * N + k];
+        r -= s->b.A[k * N + c] * s->S1[b2 * N + k];
       o->lin_res = fmax(o->lin_res, fabs(r));
     }
   /* the coupling of degree-d terms through the master forces, and the linear flow */
@@ -249,9 +246,9 @@ static int linear_order(solver *s, const jn_modes *md) {
   for (int k = 0; k < s->ns; k++)
     for (int k2 = 0; k2 < s->ns; k2++) {
       int c = s->slave[k], c2 = s->slave[k2];
-      double sum = -s->A[c2 * N + c];
+      double sum = -s->b.A[c2 * N + c];
       for (int b = 0; b < nv; b++)
-        sum += s->S1[b * N + c] * s->A[c2 * N + o->mc[b]];
+        sum += s->S1[b * N + c] * s->b.A[c2 * N + o->mc[b]];
       cpl[k * s->ns + k2] = sum;
     }
   /* in V: U^T cpl U (cpl maps the slave part of V into itself) */
@@ -311,7 +308,6 @@ static int solver_init(solver *s, jn_nnm *o, const jn_an_front *f) {
   s->nm2 = 2 * o->dim;
   s->ns = N - s->nm2;
   s->slave = jn_calloc(ctx, (size_t)N, sizeof *s->slave);
-  s->A = jn_calloc(ctx, (size_t)(N * N), sizeof *s->A);
   s->S1 = jn_calloc(ctx, (size_t)(N * 4), sizeof *s->S1);
   s->G = jn_calloc(ctx, 16, sizeof *s->G);
   s->nu = s->ns;
@@ -322,10 +318,8 @@ static int solver_init(solver *s, jn_nnm *o, const jn_an_front *f) {
   s->R = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->R);
   s->work = jn_calloc(ctx, (size_t)(4 * nm), sizeof(double));
   s->t3 = jn_calloc(ctx, (size_t)nm, sizeof(double));
-  s->eig = jn_calloc(ctx, (size_t)N, sizeof *s->eig);
-  s->eig_num = jn_calloc(ctx, (size_t)N, sizeof *s->eig_num);
-  if (!s->slave || !s->A || !s->S1 || !s->G || !s->cpl || !s->S || !s->F || !s->R || !s->work ||
-      !s->t3 || !s->eig || !s->eig_num)
+  if (!s->slave || !s->S1 || !s->G || !s->cpl || !s->S || !s->F || !s->R || !s->work || !s->t3 ||
+      jn_an_solver_init(ctx, &s->b, f, n, 0) != JN_OK)
     return JN_ERR_NOMEM;
   int k = 0;
   for (int c = 0; c < N; c++) {
@@ -336,10 +330,8 @@ static int solver_init(solver *s, jn_nnm *o, const jn_an_front *f) {
   }
   /* scaled laws F(U, w Vh) / w^2 and the scaled linear state matrix they give */
   double w = o->omega;
-  s->laws = f->laws;
-  memcpy(s->A, f->A, (size_t)(N * N) * sizeof *s->A);
   /* slave eigenvalues: every linear mode of the branch except the masters' */
-  s->n_eig = 0;
+  s->b.n_eig = 0;
   for (int j = 0; j < jn_modes_count(md); j++) {
     int skip = 0;
     for (int a = 0; a < o->dim; a++)
@@ -347,11 +339,11 @@ static int solver_init(solver *s, jn_nnm *o, const jn_an_front *f) {
     if (skip) continue;
     double re, im;
     jn_modes_eigenvalue(md, j, &re, &im);
-    s->eig[s->n_eig] = (re + I * im) / w;
-    s->eig_num[s->n_eig++] = j + 1;
+    s->b.eig[s->b.n_eig] = (re + I * im) / w;
+    s->b.eig_num[s->b.n_eig++] = j + 1;
     if (jn_modes_oscillatory(md, j)) {
-      s->eig[s->n_eig] = (re - I * im) / w;
-      s->eig_num[s->n_eig++] = j + 1;
+      s->b.eig[s->b.n_eig] = (re - I * im) / w;
+      s->b.eig_num[s->b.n_eig++] = j + 1;
     }
   }
   return JN_OK;
@@ -440,7 +432,7 @@ static int create(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, c
     if ((status = solve_degree(&s, d, &o->h.info[d])) != JN_OK) goto cleanup;
   /* the reduced dynamics as a series, and everything back to SI: a term with velocity
    * exponents summing to q carries w^-q, velocity rows one more w, rates of velocities w^2 */
-  jn_an_head_flow(&o->h, s.laws, s.S, s.F, s.work, order);
+  jn_an_head_flow(&o->h, s.b.laws, s.S, s.F, s.work, order);
   for (int t = 0; t < nm; t++) {
     int q = 0;
     for (int a = 0; a < dim; a++)
@@ -457,11 +449,9 @@ static int create(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim, c
   o = NULL;
 
 cleanup:
-  if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory computing an NNM");
   solver_free(ctx, &s);
   jn_nnm_free(o);
-  jn_an_front_free(ctx, &f);
-  return status;
+  return jn_an_create_end(ctx, status, &s.b, &f);
 }
 
 /* The int branch as a bit vector, then create. */

@@ -101,13 +101,28 @@ static int on_out(double t, const double *y, int branch, int kind, void *ud) {
 }
 
 static double scaled_norm(const jn_nnm *nnm, const double *r) {
-  int n = jn_nnm_ndof(nnm);
-  double w = jn_nnm_omega(nnm, 0), s = 0.0;
-  for (int c = 0; c < 2 * n; c++) {
-    double q = c < n ? r[c] / w : r[c] / (w * w);
+  return jn_nnm_residual_scaled(jn_nnm_ndof(nnm), jn_nnm_omega(nnm, 0), r);
+}
+
+double jn_nnm_residual_scaled(int ndof, double omega, const double *r) {
+  double s = 0.0;
+  for (int c = 0; c < 2 * ndof; c++) {
+    double q = c < ndof ? r[c] / omega : r[c] / (omega * omega);
     s += q * q;
   }
   return sqrt(s);
+}
+
+double jn_nnm_disc_residual(const jn_nnm *nnm, double amp) {
+  double w = jn_nnm_omega(nnm, 0), r[JN_NNM_MAX_STATES], res = 0.0;
+  for (int k = 1; k <= 8; k++)
+    for (int a = 0; a < 48; a++) {
+      double th = 2 * JN_PI * a / 48, rho = amp * k / 8;
+      double wv[2] = {rho * cos(th), rho * w * sin(th)};
+      jn_nnm_residual(nnm, wv, r);
+      res = fmax(res, scaled_norm(nnm, r));
+    }
+  return res;
 }
 
 int jn_nnm_check(jn_ctx *ctx, const jn_nnm *nnm, double amp, double periods,
@@ -120,14 +135,8 @@ int jn_nnm_check(jn_ctx *ctx, const jn_nnm *nnm, double amp, double periods,
   out->amp = amp;
   /* (a) the residual: rings of radius amp k / 8, 48 angles (the disc's edge dominates) */
   if (dim == 1) {
-    for (int k = 1; k <= 8; k++)
-      for (int a = 0; a < 48; a++) {
-        double th = 2 * JN_PI * a / 48, rho = amp * k / 8;
-        double wv[2] = {rho * cos(th), rho * w * sin(th)};
-        jn_nnm_residual(nnm, wv, r);
-        out->residual = fmax(out->residual, scaled_norm(nnm, r));
-        out->residual_points++;
-      }
+    out->residual = jn_nnm_disc_residual(nnm, amp);
+    out->residual_points = 8 * 48;
   } else {
     unsigned s = 2463534242u;
     for (int k = 0; k < 400; k++) {

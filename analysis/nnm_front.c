@@ -98,11 +98,7 @@ double jn_an_deviation(int n, double omega, const double *y, const double *ym, i
 void jn_an_front_free(jn_ctx *ctx, jn_an_front *f) {
   jn_mech_free(f->mech);
   jn_modes_free(f->md);
-  jn_dealloc(ctx, f->bits);
-  jn_dealloc(ctx, f->laws);
-  jn_dealloc(ctx, f->A);
-  jn_dealloc(ctx, f->Rc);
-  jn_dealloc(ctx, f->T);
+  JN_AN_FREE(ctx, f->bits, f->laws, f->A, f->Rc, f->T);
   memset(f, 0, sizeof *f);
 }
 
@@ -190,6 +186,42 @@ static int sliding_space(jn_ctx *ctx, const jn_mech *m, jn_an_front *f) {
 
 cleanup:
   jn_dealloc(ctx, work);
+  return status;
+}
+
+int jn_an_solver_init(jn_ctx *ctx, jn_an_solver *b, const jn_an_front *f, int n, int on_v) {
+  int N = 2 * n, R = on_v && f->T ? f->nr : N;
+  memset(b, 0, sizeof *b);
+  b->laws = f->laws;
+  b->rows = R;
+  b->A = jn_calloc(ctx, (size_t)(R * R), sizeof *b->A);
+  b->eig = jn_calloc(ctx, (size_t)R, sizeof *b->eig);
+  b->eig_num = jn_calloc(ctx, (size_t)R, sizeof *b->eig_num);
+  if (!b->A || !b->eig || !b->eig_num) return JN_ERR_NOMEM;
+  if (R == N) {
+    memcpy(b->A, f->A, (size_t)(N * N) * sizeof *b->A);
+    return JN_OK;
+  }
+  for (int j = 0; j < R; j++)
+    for (int i = 0; i < R; i++) {
+      double sum = 0.0;
+      for (int c = 0; c < N; c++)
+        for (int k = 0; k < N; k++)
+          sum += f->T[(size_t)i * N + c] * f->A[(size_t)k * N + c] * f->T[(size_t)j * N + k];
+      b->A[(size_t)j * R + i] = sum;
+    }
+  return JN_OK;
+}
+
+void jn_an_solver_free(jn_ctx *ctx, jn_an_solver *b) {
+  JN_AN_FREE(ctx, b->A, b->eig, b->eig_num);
+  memset(b, 0, sizeof *b);
+}
+
+int jn_an_create_end(jn_ctx *ctx, int status, jn_an_solver *b, jn_an_front *f) {
+  if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory computing an NNM");
+  jn_an_solver_free(ctx, b);
+  jn_an_front_free(ctx, f);
   return status;
 }
 

@@ -52,18 +52,16 @@ typedef struct {
   int n, N, nm;
   int Nr;                        /* the dimension solved in: N, or dim V where dampers slide */
   const double *T;               /* N x Nr: V's basis (the front's), NULL: the whole space */
-  double *A;                     /* scaled real state matrix, Nr x Nr column-major (on V) */
+  jn_an_solver b;                /* the scaled laws, state matrix (Nr x Nr, on V), eigenvalues */
   double complex *phr;           /* phi on V's basis (phi itself without T) */
   const jn_elaw *laws;           /* per element, scaled (the front end's) */
   double complex lam, *phi, *l1; /* scaled eigenvalue, right eigenvector (N), left (Nr, row) */
-  double complex *eig;           /* N eigenvalues of A (scaled) ... */
-  int *eig_num;                  /* ... and the mode number of each */
   double complex *W, *R1, *R2, *F, *E, *work, *t1; /* work: 4 nmono for the flow series */
 } solver;
 
 static void solver_free(jn_ctx *ctx, solver *s) {
-  JN_AN_FREE(ctx, s->A, s->phi, s->T ? s->phr : NULL, s->l1, s->eig, s->eig_num, s->W, s->R1, s->R2,
-             s->F, s->E, s->work, s->t1);
+  JN_AN_FREE(ctx, s->phi, s->T ? s->phr : NULL, s->l1, s->W, s->R1, s->R2, s->F, s->E, s->work,
+             s->t1);
 }
 
 /* E = DW R - F(W) truncated at degree d (R2, the rate of conj z, from R1 by symmetry). */
@@ -72,7 +70,7 @@ static void error_series(solver *s, int d) {
   const double complex *rate[2] = {s->R1, s->R2};
   for (int t = 0; t < s->nm; t++)
     s->R2[t] = conj(s->R1[s->o->mirror[t]]);
-  jn_an_head_cflow(&s->o->h, s->laws, s->W, s->F, s->work, d);
+  jn_an_head_cflow(&s->o->h, s->b.laws, s->W, s->F, s->work, d);
   jn_cseries_invariance(sp, s->W, s->F, s->N, NULL, 2, rate, s->E, s->t1, d);
 }
 
@@ -95,7 +93,7 @@ static int solve_monomial(solver *s, int t, int p, int q, jn_nnm_order_info *inf
   }
   for (int j = 0; j < N; j++) {
     for (int i = 0; i < N; i++)
-      M[(size_t)j * (size_t)Ns + (size_t)i] = -s->A[j * N + i];
+      M[(size_t)j * (size_t)Ns + (size_t)i] = -s->b.A[j * N + i];
     M[(size_t)j * (size_t)Ns + (size_t)j] += sv;
   }
   int b = N;
@@ -122,9 +120,9 @@ static int solve_monomial(solver *s, int t, int p, int q, jn_nnm_order_info *inf
   }
   /* the outer resonances: eigenvalues the kept rates do not absorb */
   for (int j = 0; j < N; j++) {
-    int own = cabs(s->eig[j] - s->lam) < 1e-12, own_c = cabs(s->eig[j] - conj(s->lam)) < 1e-12;
+    int own = cabs(s->b.eig[j] - s->lam) < 1e-12, own_c = cabs(s->b.eig[j] - conj(s->lam)) < 1e-12;
     if ((own && kept1) || (own_c && kept2)) continue;
-    jn_an_note_resonance(inf, cabs(sv - s->eig[j]), s->eig[j], s->eig_num[j], p, q);
+    jn_an_note_resonance(inf, cabs(sv - s->b.eig[j]), s->b.eig[j], s->b.eig_num[j], p, q);
   }
   double anorm = LAPACKE_zlange(LAPACK_COL_MAJOR, '1', Ns, Ns, M, Ns), rcond = 0.0;
   lapack_int info = LAPACKE_zgetrf(LAPACK_COL_MAJOR, Ns, Ns, M, Ns, piv);
@@ -206,12 +204,9 @@ static int solver_init(solver *s, jn_nnm_param *o, const jn_an_front *f) {
   s->nm = nm;
   s->T = f->T;
   int R = s->Nr = f->T ? f->nr : N;
-  s->A = jn_calloc(ctx, (size_t)(R * R), sizeof *s->A);
   s->phi = jn_calloc(ctx, (size_t)N, sizeof *s->phi);
   s->phr = f->T ? jn_calloc(ctx, (size_t)R, sizeof *s->phr) : s->phi;
   s->l1 = jn_calloc(ctx, (size_t)R, sizeof *s->l1);
-  s->eig = jn_calloc(ctx, (size_t)R, sizeof *s->eig);
-  s->eig_num = jn_calloc(ctx, (size_t)R, sizeof *s->eig_num);
   s->W = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->W);
   s->F = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->F);
   s->E = jn_calloc(ctx, (size_t)N * (size_t)nm, sizeof *s->E);
@@ -223,26 +218,13 @@ static int solver_init(solver *s, jn_nnm_param *o, const jn_an_front *f) {
   double *VL = jn_calloc(ctx, (size_t)(R * R), sizeof *VL);
   double *VR = jn_calloc(ctx, (size_t)(R * R), sizeof *VR);
   double *wr = jn_calloc(ctx, (size_t)R, sizeof *wr), *wi = jn_calloc(ctx, (size_t)R, sizeof *wi);
-  if (!s->A || !s->phi || !s->phr || !s->l1 || !s->eig || !s->eig_num || !s->W || !s->F || !s->E ||
-      !s->R1 || !s->R2 || !s->work || !s->t1 || !Ac || !VL || !VR || !wr || !wi) {
+  if (jn_an_solver_init(ctx, &s->b, f, n, 1) != JN_OK || !s->phi || !s->phr || !s->l1 || !s->W ||
+      !s->F || !s->E || !s->R1 || !s->R2 || !s->work || !s->t1 || !Ac || !VL || !VR || !wr || !wi) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
   double w = o->omega;
-  s->laws = f->laws;
-  if (f->T) { /* T^T A T: A maps V into itself, so A T = T (T^T A T) */
-    for (int j = 0; j < R; j++)
-      for (int i = 0; i < R; i++) {
-        double sum = 0.0;
-        for (int c = 0; c < N; c++)
-          for (int k = 0; k < N; k++)
-            sum += f->T[(size_t)i * N + c] * f->A[(size_t)k * N + c] * f->T[(size_t)j * N + k];
-        s->A[(size_t)j * R + i] = sum;
-      }
-  } else {
-    memcpy(s->A, f->A, (size_t)(N * N) * sizeof *s->A);
-  }
-  memcpy(Ac, s->A, (size_t)(R * R) * sizeof *Ac);
+  memcpy(Ac, s->b.A, (size_t)(R * R) * sizeof *Ac);
   if (LAPACKE_dgeev(LAPACK_COL_MAJOR, 'V', 'V', R, Ac, R, wr, wi, VL, R, VR, R) != 0) {
     status = jn_fail(ctx, JN_ERR_SOLVER, "parametrisation: the eigenproblem of branch %d failed",
                      o->h.branch);
@@ -251,22 +233,23 @@ static int solver_init(solver *s, jn_nnm_param *o, const jn_an_front *f) {
   double complex lam_m = (o->lam_re + I * o->lam_im) / w;
   int jm = -1;
   for (int j = 0; j < R; j++) {
-    s->eig[j] = wr[j] + I * wi[j];
-    if (wi[j] > 0 && (jm < 0 || cabs(s->eig[j] - lam_m) < cabs(s->eig[jm] - lam_m))) jm = j;
+    s->b.eig[j] = wr[j] + I * wi[j];
+    if (wi[j] > 0 && (jm < 0 || cabs(s->b.eig[j] - lam_m) < cabs(s->b.eig[jm] - lam_m))) jm = j;
     double best = HUGE_VAL;
     for (int k = 0; k < jn_modes_count(md); k++) {
       double re, im;
       jn_modes_eigenvalue(md, k, &re, &im);
-      double dist = fmin(cabs(s->eig[j] - (re + I * im) / w), cabs(s->eig[j] - (re - I * im) / w));
-      if (dist < best) best = dist, s->eig_num[j] = k + 1;
+      double dist =
+          fmin(cabs(s->b.eig[j] - (re + I * im) / w), cabs(s->b.eig[j] - (re - I * im) / w));
+      if (dist < best) best = dist, s->b.eig_num[j] = k + 1;
     }
   }
-  if (jm < 0 || cabs(s->eig[jm] - lam_m) > 1e-8) {
+  if (jm < 0 || cabs(s->b.eig[jm] - lam_m) > 1e-8) {
     status =
         jn_fail(ctx, JN_ERR_INTERNAL, "parametrisation: the eigenvalue of NNM %d is lost", o->num);
     goto cleanup;
   }
-  s->lam = s->eig[jm];
+  s->lam = s->b.eig[jm];
   for (int i = 0; i < R; i++) {
     s->phr[i] = VR[jm * R + i] + I * VR[(jm + 1) * R + i];
     s->l1[i] = VL[jm * R + i] - I * VL[(jm + 1) * R + i]; /* u^H: a row */
@@ -372,11 +355,9 @@ int jn_nnm_param_create_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branc
   o = NULL;
 
 cleanup:
-  if (status == JN_ERR_NOMEM) jn_fail(ctx, JN_ERR_NOMEM, "out of memory computing an NNM");
   solver_free(ctx, &s);
   jn_nnm_param_free(o);
-  jn_an_front_free(ctx, &f);
-  return status;
+  return jn_an_create_end(ctx, status, &s.b, &f);
 }
 
 int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,

@@ -10,17 +10,9 @@
 #include <string.h>
 
 #include "jounce/limits.h"
+#include "jounce/nnm.h"
 #include "jounce/nnm_param.h"
 #include "jounce/sim.h"
-
-static double scaled_norm(int n, double w, const double *r) {
-  double s = 0.0;
-  for (int c = 0; c < 2 * n; c++) {
-    double q = c < n ? r[c] / w : r[c] / (w * w);
-    s += q * q;
-  }
-  return sqrt(s);
-}
 
 typedef struct {
   const jn_nnm_param *p;
@@ -71,9 +63,9 @@ int jn_nnm_param_check(jn_ctx *ctx, const jn_nnm_param *p, double amp, double pe
         continue;
       }
       jn_nnm_param_residual_graph(p, xi, r);
-      out->residual = fmax(out->residual, scaled_norm(n, w, r));
+      out->residual = fmax(out->residual, jn_nnm_residual_scaled(n, w, r));
       jn_nnm_param_residual(p, xi, r);
-      out->residual_r = fmax(out->residual_r, scaled_norm(n, w, r));
+      out->residual_r = fmax(out->residual_r, jn_nnm_residual_scaled(n, w, r));
       out->rho_max = fmax(out->rho_max, hypot(xi[0], xi[1]));
       g[0] = xi[0], g[1] = xi[1], rho_g = rho;
     }

@@ -443,24 +443,9 @@ int jn_settle_finish(jn_settle *s) {
 
 /* ---- reliability ------------------------------------------------------------------------ */
 
-/* max over the disc |(u, v / w)| <= amp of the invariance residual, scaled as in jn_nnm_check
- * (rings of radius amp k / 8, 48 angles each), so that the numbers match jounce nnm --check. */
+/* max over the disc |(u, v / w)| <= amp of the invariance residual, as jounce nnm --check. */
 static double disc_residual(const jn_nnm *nn, double amp) {
-  double w = jn_nnm_omega(nn, 0), res = 0.0, r[JN_NNM_MAX_STATES];
-  int nd = jn_nnm_ndof(nn);
-  amp = fabs(amp);
-  for (int k = 1; k <= 8 && amp > 0; k++)
-    for (int a = 0; a < 48; a++) {
-      double th = 2 * JN_PI * a / 48, rho = amp * k / 8, q = 0.0;
-      double wv[2] = {rho * cos(th), rho * w * sin(th)};
-      jn_nnm_residual(nn, wv, r);
-      for (int c = 0; c < 2 * nd; c++) {
-        double x = c < nd ? r[c] / w : r[c] / (w * w);
-        q += x * x;
-      }
-      res = fmax(res, sqrt(q));
-    }
-  return res;
+  return fabs(amp) > 0 ? jn_nnm_disc_residual(nn, fabs(amp)) : 0.0;
 }
 
 /* -1, 0, 1 as branch a is below, equal to or above b, as numbers (the highest word first). */

@@ -47,16 +47,11 @@ static double coef_pq(const jn_nnm *nn, int c, int p, int q) {
 
 /* max over the circle |(u, v / w)| = A of the scaled residual |(r_x / w, r_y / w^2)|. */
 static double residual_on_circle(const jn_nnm *nn, double A) {
-  double w = jn_nnm_omega(nn, 0), mx = 0;
-  int n = jn_nnm_ndof(nn);
+  double w = jn_nnm_omega(nn, 0), mx = 0, r[JN_NNM_MAX_STATES];
   for (int k = 0; k < 64; k++) {
-    double th = 2 * PI * k / 64, ww[2] = {A * cos(th), A * w * sin(th)}, r[64], s = 0;
+    double th = 2 * PI * k / 64, ww[2] = {A * cos(th), A * w * sin(th)};
     jn_nnm_residual(nn, ww, r);
-    for (int c = 0; c < 2 * n; c++) {
-      double q = c < n ? r[c] / w : r[c] / (w * w);
-      s += q * q;
-    }
-    mx = fmax(mx, sqrt(s));
+    mx = fmax(mx, jn_nnm_residual_scaled(jn_nnm_ndof(nn), w, r));
   }
   return mx;
 }

@@ -104,17 +104,13 @@ static double residual_on_circle(const jn_nnm_param *p, double A, int graph) {
   int n = jn_nnm_param_ndof(p);
   double w = jn_nnm_param_omega(p), mx = 0.0;
   for (int k = 0; k < 64; k++) {
-    double th = 2 * PI * k / 64, wv[2] = {A * cos(th), A * w * sin(th)}, xi[2], r[64], s = 0;
+    double th = 2 * PI * k / 64, wv[2] = {A * cos(th), A * w * sin(th)}, xi[2], r[64];
     assert_int_equal(jn_nnm_param_from_masters(p, wv, NULL, xi), JN_OK);
     if (graph)
       jn_nnm_param_residual_graph(p, xi, r);
     else
       jn_nnm_param_residual(p, xi, r);
-    for (int c = 0; c < 2 * n; c++) {
-      double q = c < n ? r[c] / w : r[c] / (w * w);
-      s += q * q;
-    }
-    mx = fmax(mx, sqrt(s));
+    mx = fmax(mx, jn_nnm_residual_scaled(n, w, r));
   }
   return mx;
 }

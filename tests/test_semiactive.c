@@ -304,6 +304,58 @@ static void test_sliding_modes_full_car(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* NNMs of the full car's sliding branches (graph method; tests/peer/slide_modes.py checks both
+ * methods against independent computations on a network): with one and with two corners
+ * sliding, the manifold stays in V (every sliding corner's body displacement H_i q and its rate
+ * zero, H written out from the geometry) and the invariance residual falls as A^(K+2) (odd
+ * laws); with three the body is held and NNM 1 is the rear-left wheel on its tyre alone,
+ * sqrt(258000 / 108.5) rad/s, residual zero; all four: refused, as for the modes. */
+static void test_sliding_nnm_full_car(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_model *model = NULL;
+  assert_int_equal(jn_model_load_text(ctx, full_car_text("skyhook"), "test", NULL, 0, 0, &model),
+                   JN_OK);
+  const jn_mech *m = jn_model_mech(model);
+  const double l1 = 1.459, l2 = 1.486, d1 = 0.868, d2 = 0.837;
+  const double H[4][3] = {{1, -l1, d1}, {1, -l1, -d1}, {1, l2, d2}, {1, l2, -d2}};
+  const int masks[4] = {1, 5, 7, 15};
+  for (int t = 0; t < 4; t++) {
+    jn_bits bits = 0;
+    for (int c = 0; c < 4; c++)
+      if (masks[t] >> c & 1) bits |= (jn_bits)1 << (3 * c + 2);
+    jn_nnm *nn = NULL;
+    if (masks[t] == 15) {
+      assert_int_equal(jn_nnm_create_bits(ctx, m, &bits, 1, -1, 3, &nn), JN_ERR_INPUT);
+      assert_non_null(strstr(jn_ctx_errmsg(ctx), "not determined"));
+      continue;
+    }
+    for (int order = 3; order <= 5; order += 2) {
+      assert_int_equal(jn_nnm_create_bits(ctx, m, &bits, 1, -1, order, &nn), JN_OK);
+      double w = jn_nnm_omega(nn, 0), A = 0.01, y[14];
+      for (int a = 0; a < 16; a++) {
+        double wv[2] = {A * cos(2 * JN_PI * a / 16), A * w * sin(2 * JN_PI * a / 16)};
+        jn_nnm_eval(nn, wv, y);
+        for (int c = 0; c < 4; c++)
+          if (masks[t] >> c & 1) {
+            assert_true(fabs(H[c][0] * y[0] + H[c][1] * y[1] + H[c][2] * y[2]) < 1e-14);
+            assert_true(fabs(H[c][0] * y[7] + H[c][1] * y[8] + H[c][2] * y[9]) < 1e-14 * w);
+          }
+      }
+      double r1 = jn_nnm_disc_residual(nn, 2e-3), r2 = jn_nnm_disc_residual(nn, 1e-3);
+      if (masks[t] == 7) {
+        assert_true(fabs(w - sqrt(258000 / 108.5)) < 1e-9 * w);
+        assert_true(r1 < 1e-15);
+      } else {
+        assert_true(fabs(log2(r1 / r2) - (order + 2)) < 0.2);
+      }
+      jn_nnm_free(nn);
+    }
+  }
+  jn_model_free(model);
+  jn_ctx_free(ctx);
+}
+
 static void test_refused(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
@@ -458,6 +510,7 @@ int main(void) {
       cmocka_unit_test(test_jacobians),
       cmocka_unit_test(test_sliding_modes_quarter),
       cmocka_unit_test(test_sliding_modes_full_car),
+      cmocka_unit_test(test_sliding_nnm_full_car),
       cmocka_unit_test(test_refused),
       cmocka_unit_test(test_payload_joint),
       cmocka_unit_test(test_impact_ends_slide),

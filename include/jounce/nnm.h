@@ -94,6 +94,13 @@ JN_API void jn_nnm_master_rate_series(const jn_nnm *nnm, const double *w, double
 /* The invariance residual of eq. (3.3) at w: r = (d y / d w) w' - f(y), 2 ndof values (m/s in
  * the position rows, m/s^2 in the velocity rows; zero in the master rows). */
 JN_API void jn_nnm_residual(const jn_nnm *nnm, const double *w, double *r);
+/* The scaled norm |(r_x / w, r_y / w^2)| (m) of a residual r (2 ndof values) of an NNM with
+ * time scale w = |lambda|: the measure of jounce nnm --check, both methods. */
+JN_API double jn_nnm_residual_scaled(int ndof, double omega, const double *r);
+/* max of jn_nnm_residual_scaled of jn_nnm_residual over the disc |(u, v / w)| <= amp of a
+ * one-mode manifold (rings of radius amp k / 8, k = 1 .. 8, 48 angles each; w = |lambda|),
+ * m: part (a) of jn_nnm_check. */
+JN_API double jn_nnm_disc_residual(const jn_nnm *nnm, double amp);
 /* The masters of a full state y. */
 JN_API void jn_nnm_masters(const jn_nnm *nnm, const double *y, double *w);
 /* Deviation of state y from the manifold (design notes): r = slave x_i - X_i(u, v) and

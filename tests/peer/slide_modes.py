@@ -118,7 +118,8 @@ def quarter_case():
     return mass, [(e[0] - e[1], 55000.0, 0.0), (e[1], 258000.0, 0.0)]
 
 
-def pencil_eigs(mass, elements, sliding):
+def pencil(mass, elements, sliding):
+    """The descriptor pencil (A, E) of the sliding DAE, and its K and C."""
     n, k = len(mass), len(sliding)
     K = sum(kk * np.outer(b, b) for b, kk, _ in elements)
     C = sum(c * np.outer(b, b) for b, _, c in elements)
@@ -133,6 +134,11 @@ def pencil_eigs(mass, elements, sliding):
     for j, (b, r) in enumerate(sliding):
         A[n:2 * n, 2 * n + j] = -b
         A[2 * n + j, n:2 * n] = r
+    return A, E, K, C
+
+
+def pencil_eigs(mass, elements, sliding):
+    A, E, K, C = pencil(mass, elements, sliding)
     w = eig(A, E, right=False, homogeneous_eigvals=True)
     alpha, beta = w[0], w[1]
     finite = np.abs(beta) > 1e-12 * np.abs(alpha)
@@ -344,22 +350,10 @@ def nnm_linear(jounce, fails):
 
 def pencil_vectors(mass, elements, sliding):
     """The pencil's finite eigenvalues and the position parts of their eigenvectors."""
-    n, k = len(mass), len(sliding)
-    _, K, C = pencil_eigs(mass, elements, sliding)
-    N = 2 * n + k
-    A = np.zeros((N, N))
-    E = np.zeros((N, N))
-    A[:n, n:2 * n] = np.eye(n)
-    E[:n, :n] = np.eye(n)
-    A[n:2 * n, :n] = -K
-    A[n:2 * n, n:2 * n] = -C
-    E[n:2 * n, n:2 * n] = np.diag(mass)
-    for j, (b, r) in enumerate(sliding):
-        A[n:2 * n, 2 * n + j] = -b
-        A[2 * n + j, n:2 * n] = r
+    A, E, _, _ = pencil(mass, elements, sliding)
     w, V = eig(A, E)
     finite = np.isfinite(w) & (np.abs(w) < 1e12)
-    return w[finite], V[:n, finite]
+    return w[finite], V[:len(mass), finite]
 
 
 NET_CUBIC = NET.replace("k1 = 800\n", "k1 = 800\nk3 = 4e6\n", 1)
