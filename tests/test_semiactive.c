@@ -122,6 +122,26 @@ static const char *full_car_text(const char *law) {
   return buf;
 }
 
+/* The rows H_i of the full car's corners, [1, -l1, d1] ... (eq. 2.1), from the geometry of
+ * full_car_text written out. */
+static const double FC_H[4][3] = {
+    {1, -1.459, 0.868}, {1, -1.459, -0.868}, {1, 1.486, 0.837}, {1, 1.486, -0.837}};
+
+/* The branch where the corners of mask slide (the on-off law's guard 2 each, bit 3 c + 2). */
+static jn_bits corners_sliding(int mask) {
+  jn_bits bits = 0;
+  for (int c = 0; c < 4; c++)
+    if (mask >> c & 1) bits |= (jn_bits)1 << (3 * c + 2);
+  return bits;
+}
+
+/* A full car with skyhook at every corner (full_car_text) into *model; its mechanical form. */
+static const jn_mech *full_car_skyhook(jn_ctx *ctx, jn_model **model) {
+  assert_int_equal(jn_model_load_text(ctx, full_car_text("skyhook"), "test", NULL, 0, 0, model),
+                   JN_OK);
+  return jn_model_mech(*model);
+}
+
 /* Full car, skyhook at every corner, several corners sliding at once: every sliding corner's
  * body velocity H_i q' keeps a zero rate (H written out from the geometry), which takes the
  * forces of all of them together (the corners share the body). */
@@ -129,23 +149,18 @@ static void test_full_car_sliding(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_model *model = NULL;
-  assert_int_equal(jn_model_load_text(ctx, full_car_text("skyhook"), "test", NULL, 0, 0, &model),
-                   JN_OK);
-  const jn_mech *m = jn_model_mech(model);
+  const jn_mech *m = full_car_skyhook(ctx, &model);
   assert_int_equal(jn_mech_n_guards(m), 12);
-  const double l1 = 1.459, l2 = 1.486, d1 = 0.868, d2 = 0.837;
-  const double H[4][3] = {{1, -l1, d1}, {1, -l1, -d1}, {1, l2, d2}, {1, l2, -d2}};
   double y[14] = {0.01, 0.002, -0.003, 0.004, -0.002, 0.001, 0.003,
                   0.1,  -0.05, 0.08,   -0.2,  0.15,   0.3,   -0.1};
   for (int mask = 1; mask < 16; mask++) {
     jn_bits bits = 0;
     assert_int_equal(jn_mech_initial_bits(m, y, &bits), JN_OK);
-    for (int c = 0; c < 4; c++)
-      if (mask >> c & 1) bits |= (jn_bits)1 << (3 * c + 2);
+    bits |= corners_sliding(mask);
     double f[14];
     jn_mech_flow_bits(m, y, &bits, f);
     for (int c = 0; c < 4; c++) {
-      double rate = H[c][0] * f[7] + H[c][1] * f[8] + H[c][2] * f[9];
+      double rate = FC_H[c][0] * f[7] + FC_H[c][1] * f[8] + FC_H[c][2] * f[9];
       if (mask >> c & 1) assert_close(rate, 0.0, 1e-10);
     }
   }
@@ -242,18 +257,14 @@ static void test_sliding_modes_full_car(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_model *model = NULL;
-  assert_int_equal(jn_model_load_text(ctx, full_car_text("skyhook"), "test", NULL, 0, 0, &model),
-                   JN_OK);
-  const jn_mech *m = jn_model_mech(model);
-  const double l1 = 1.459, l2 = 1.486, d1 = 0.868, d2 = 0.837;
-  const double H[4][3] = {{1, -l1, d1}, {1, -l1, -d1}, {1, l2, d2}, {1, l2, -d2}};
+  const jn_mech *m = full_car_skyhook(ctx, &model);
   const int masks[3] = {1, 5, 7};
   enum { N = 14 };
   for (int t = 0; t < 3; t++) {
-    jn_bits bits = 0;
+    jn_bits bits = corners_sliding(masks[t]);
     int k = 0;
     for (int c = 0; c < 4; c++)
-      if (masks[t] >> c & 1) bits |= (jn_bits)1 << (3 * c + 2), k++;
+      k += masks[t] >> c & 1;
     double J[N][N], y[N] = {0}, fp[N], fm[N], h = 1e-6;
     for (int c = 0; c < N; c++) { /* the cubic terms are h^2 k3 / k1 ~ 1e-11 relative */
       y[c] = h;
@@ -280,7 +291,7 @@ static void test_sliding_modes_full_car(void **state) {
       }
       for (int c = 0; c < 4; c++)
         if (masks[t] >> c & 1)
-          assert_true(cabs(H[c][0] * z[0] + H[c][1] * z[1] + H[c][2] * z[2]) < 1e-12);
+          assert_true(cabs(FC_H[c][0] * z[0] + FC_H[c][1] * z[1] + FC_H[c][2] * z[2]) < 1e-12);
       double big = 0.0, res = 0.0;
       for (int r = 0; r < N; r++) {
         double complex s = -lam * z[r];
@@ -294,10 +305,8 @@ static void test_sliding_modes_full_car(void **state) {
     assert_int_equal(neig, 2 * (7 - k));
     jn_modes_free(md);
   }
-  jn_bits all = 0;
+  jn_bits all = corners_sliding(15);
   jn_modes *md = NULL;
-  for (int c = 0; c < 4; c++)
-    all |= (jn_bits)1 << (3 * c + 2);
   assert_int_equal(jn_modes_damped_bits(ctx, m, &all, &md), JN_ERR_INPUT);
   assert_non_null(strstr(jn_ctx_errmsg(ctx), "not determined"));
   jn_model_free(model);
@@ -314,16 +323,10 @@ static void test_sliding_nnm_full_car(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_model *model = NULL;
-  assert_int_equal(jn_model_load_text(ctx, full_car_text("skyhook"), "test", NULL, 0, 0, &model),
-                   JN_OK);
-  const jn_mech *m = jn_model_mech(model);
-  const double l1 = 1.459, l2 = 1.486, d1 = 0.868, d2 = 0.837;
-  const double H[4][3] = {{1, -l1, d1}, {1, -l1, -d1}, {1, l2, d2}, {1, l2, -d2}};
+  const jn_mech *m = full_car_skyhook(ctx, &model);
   const int masks[4] = {1, 5, 7, 15};
   for (int t = 0; t < 4; t++) {
-    jn_bits bits = 0;
-    for (int c = 0; c < 4; c++)
-      if (masks[t] >> c & 1) bits |= (jn_bits)1 << (3 * c + 2);
+    jn_bits bits = corners_sliding(masks[t]);
     jn_nnm *nn = NULL;
     if (masks[t] == 15) {
       assert_int_equal(jn_nnm_create_bits(ctx, m, &bits, 1, -1, 3, &nn), JN_ERR_INPUT);
@@ -338,8 +341,9 @@ static void test_sliding_nnm_full_car(void **state) {
         jn_nnm_eval(nn, wv, y);
         for (int c = 0; c < 4; c++)
           if (masks[t] >> c & 1) {
-            assert_true(fabs(H[c][0] * y[0] + H[c][1] * y[1] + H[c][2] * y[2]) < 1e-14);
-            assert_true(fabs(H[c][0] * y[7] + H[c][1] * y[8] + H[c][2] * y[9]) < 1e-14 * w);
+            assert_true(fabs(FC_H[c][0] * y[0] + FC_H[c][1] * y[1] + FC_H[c][2] * y[2]) < 1e-14);
+            assert_true(fabs(FC_H[c][0] * y[7] + FC_H[c][1] * y[8] + FC_H[c][2] * y[9]) <
+                        1e-14 * w);
           }
       }
       double r1 = jn_nnm_disc_residual(nn, 2e-3), r2 = jn_nnm_disc_residual(nn, 1e-3);
