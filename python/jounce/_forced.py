@@ -5,7 +5,8 @@ figures of the run, ISO 2631-1 comfort at a body point, the working space of eve
 suspension and the road holding of every tyre, with the sampled acceleration. frc() is
 `jounce frc`: periodic orbits under a sine road or a harmonic force, continued in the
 forcing frequency or amplitude, with stability, Floquet multipliers and bifurcations, as
-arrays. Both check their arguments as the command line checks its options, with its messages
+arrays; or the linearised twin's exact response; or the forced single-mode ROM's curve with
+the shooting curve and the ROM's error against it. Both check their arguments as the command line checks its options, with its messages
 (the option's keyword in place of --option), and run with the GIL released.
 """
 import math
