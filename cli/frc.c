@@ -501,76 +501,26 @@ static void summary_rom(FILE *r, const jn_fig_curve_error *e, int by_freq) {
           e->at_peak, u, e->peak_ref, e->at_peak_ref, u, e->peak / e->peak_ref - 1);
 }
 
-/* The shooting curve from the start --start asks for. pd: the period-K/2 curve over the
- * range, its first period doubling, the period-K branch from there towards `to` (or, where it
- * leaves the other way, towards `from`). */
+/* The shooting curve from the start --start asks for (jn_frc_create_start), its messages
+ * worded around the option. */
 static int shoot_curve(jn_ctx *ctx, const frc_args *a, const jn_mech *m, const jn_forcing *f,
                        const jn_frc_opts *o, jn_frc **out) {
-  int status, N = 2 * jn_mech_ndof(m);
   const char *s = a->start ? a->start : "linear";
-  if (!strcmp(s, "linear")) return jn_frc_create(ctx, m, f, o, out);
-  double *y = calloc(2 * (size_t)N, sizeof *y), *dir = y + N;
-  jn_frc *base = NULL;
-  if (!y) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-  if (strcmp(s, "pd")) {
-    jn_forcing at = *f; /* f holds the start of the range */
-    status = jn_frc_seed_long(ctx, m, &at, a->seed_periods ? a->seed_periods : 500, &o->shoot, y);
-    if (status == JN_OK) status = jn_frc_create_from(ctx, m, f, o, y, NULL, out);
-    goto cleanup;
-  }
-  jn_frc_opts ob = *o;
-  ob.period = o->period / 2;
-  int b = -1;
-  /* the period-K/2 curve from the linear response, else from the attractor a long run from
-   * rest reaches (where the linear response leads to another orbit) */
-  for (int from_seed = 0; b < 0 && from_seed < 2; from_seed++) {
-    jn_frc_free(base);
-    base = NULL;
-    if (from_seed && (status = jn_frc_seed_long(ctx, m, f, a->seed_periods ? a->seed_periods : 500,
-                                                &o->shoot, y)) != JN_OK)
-      goto cleanup;
-    status = from_seed ? jn_frc_create_from(ctx, m, f, &ob, y, NULL, &base)
-                       : jn_frc_create(ctx, m, f, &ob, &base);
-    if (status != JN_OK) goto cleanup;
-    for (int k = 0; b < 0 && k < jn_frc_n_bifurcations(base); k++) {
-      jn_bif_kind kind;
-      jn_frc_bifurcation(base, k, &kind, NULL, NULL, NULL, NULL);
-      if (kind == JN_BIF_PERIOD_DOUBLING) b = k;
-    }
-  }
-  if (b < 0) {
-    status = jn_fail(ctx, JN_ERR_INPUT,
-                     "--start pd: the period-%d curve has no period doubling over %s%s", ob.period,
-                     o->param == JN_FRC_FREQUENCY ? a->freq : a->amp,
-                     jn_frc_stop(base)[0] ? " (it stopped early: see --start linear)" : "");
-    goto cleanup;
-  }
+  jn_frc_start start = !strcmp(s, "linear") ? JN_FRC_START_LINEAR
+                       : !strcmp(s, "pd")   ? JN_FRC_START_PD
+                                            : JN_FRC_START_LONG;
   double p;
-  if ((status = jn_frc_period_doubling(ctx, m, f, &ob, base, b, &p, y, dir)) != JN_OK) goto cleanup;
-  jn_frc_opts o2 = *o;
-  o2.from = p;
-  jn_forcing f2 = *f;
-  if (o->param == JN_FRC_FREQUENCY)
-    f2.frequency = p;
-  else
-    f2.amplitude = p;
-  if ((status = jn_frc_create_from(ctx, m, &f2, &o2, y, dir, out)) != JN_OK) goto cleanup;
-  if (jn_frc_n_points(*out) <= 2 && strstr(jn_frc_stop(*out), "turned back")) {
-    /* the branch leaves towards the start of the range */
-    jn_frc_free(*out);
-    *out = NULL;
-    o2.to = o->from;
-    status = jn_frc_create_from(ctx, m, &f2, &o2, y, dir, out);
+  int status = jn_frc_create_start(ctx, m, f, o, start, a->seed_periods, out, &p);
+  if (status == JN_ERR_INPUT && start == JN_FRC_START_PD) { /* "start pd: ..." */
+    char msg[512];
+    snprintf(msg, sizeof msg, "%s", jn_ctx_errmsg(ctx));
+    return jn_fail(ctx, status, "--%s", msg);
   }
-  if (status == JN_OK)
+  if (status == JN_OK && start == JN_FRC_START_PD)
     fprintf(a->c.report,
             "--start pd: the period-%d branch from the period doubling of the period-%d curve at "
             "%.9g\n",
-            o->period, ob.period, p);
-
-cleanup:
-  jn_frc_free(base);
-  free(y);
+            o->period, o->period / 2, p);
   return status;
 }
 

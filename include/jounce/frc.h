@@ -148,6 +148,19 @@ JN_API int jn_frc_period_doubling(jn_ctx *ctx, const jn_mech *m, const jn_forcin
                                   const jn_frc_opts *o, const jn_frc *base, int b, double *p,
                                   double *y0, double *dir);
 
+/* Where a shooting curve starts (analysis/frc_start.c; `jounce frc --start`): LINEAR is
+ * jn_frc_create; LONG jn_frc_create_from the state jn_frc_seed_long reaches after `periods`
+ * forcing periods (<= 0: JN_FRC_SEED_PERIODS) at the start of the range; PD (o->period even)
+ * the first period doubling of the period-K/2 curve over the range (started from the linear
+ * response, else from LONG's seed) and the period-K branch that leaves it towards o->to (or
+ * towards o->from where it turns back), *pd_at (may be NULL; NAN otherwise) the parameter
+ * there. No period doubling in the range, or an odd period, is JN_ERR_INPUT. */
+typedef enum { JN_FRC_START_LINEAR = 0, JN_FRC_START_LONG, JN_FRC_START_PD } jn_frc_start;
+#define JN_FRC_SEED_PERIODS 500
+JN_API int jn_frc_create_start(jn_ctx *ctx, const jn_mech *m, const jn_forcing *f,
+                               const jn_frc_opts *o, jn_frc_start start, int periods, jn_frc **out,
+                               double *pd_at);
+
 /* The forced single-mode reduced-order model on the branch manifolds (jounce rom's automaton
  * over the master pair (u, v), switching from manifold to manifold at the guards), the forcing
  * projected onto the mode: what it adds to the full flow at the manifold point, mapped onto

@@ -273,10 +273,10 @@ static PyObject *cols_dict(curve_cols *c, PyObject *bifs, const char *stop) {
   return d;
 }
 
-/* A continued curve and its columns. */
+/* A continued curve from `start` and its columns. */
 static int curve_cols_of(jn_ctx *ctx, const jn_frc_opts *o, const jn_mech *m, const jn_forcing *f,
-                         jn_frc **curve, curve_cols *c) {
-  int status = jn_frc_create(ctx, m, f, o, curve);
+                         int start, int seed_periods, jn_frc **curve, curve_cols *c) {
+  int status = jn_frc_create_start(ctx, m, f, o, (jn_frc_start)start, seed_periods, curve, NULL);
   if (status == JN_OK && cols_alloc(c, jn_frc_n_points(*curve), jn_frc_dim(*curve)))
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
   if (status == JN_OK) cols_of_curve(c, *curve);
@@ -300,25 +300,28 @@ static PyObject *error_dict(const jn_fig_curve_error *e, const char *stop, int n
 
 PyObject *jn_py_frc(PyObject *self, PyObject *args, PyObject *kw) {
   (void)self;
-  static char *kwlist[] = {"model", "force",  "amplitude",  "speed", "by_freq", "x0",     "x1",
-                           "fixed", "linear", "period",     "coord", "rms",     "points", "ds_max",
-                           "rtol",  "atol",   "integrator", "rom",   "nnm",     "order",  NULL};
+  static char *kwlist[] = {"model",  "force",  "amplitude", "speed",        "by_freq",    "x0",
+                           "x1",     "fixed",  "linear",    "period",       "coord",      "rms",
+                           "points", "ds_max", "rtol",      "atol",         "integrator", "rom",
+                           "nnm",    "order",  "start",     "seed_periods", NULL};
   PyObject *model_o, *force_o, *r = NULL;
   const char *integ;
   jn_forcing f = {JN_FORCING_ROAD, 0.0, 1.0, 0, 0.0};
   double x0, x1, fixed, ds_max, rtol, atol;
-  int by_freq, linear, period, coord, rms, points, rom = 0;
+  int by_freq, linear, period, coord, rms, points, rom = 0, start = 0, seed_periods = 0;
   jn_frc_rom_opts ro;
   jn_frc_rom_opts_default(&ro);
-  if (!PyArg_ParseTupleAndKeywords(args, kw, "OOddpdddpiipidddz|pii", kwlist, &model_o, &force_o,
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "OOddpdddpiipidddz|piiii", kwlist, &model_o, &force_o,
                                    &f.amplitude, &f.speed, &by_freq, &x0, &x1, &fixed, &linear,
                                    &period, &coord, &rms, &points, &ds_max, &rtol, &atol, &integ,
-                                   &rom, &ro.nnm, &ro.order))
+                                   &rom, &ro.nnm, &ro.order, &start, &seed_periods))
     return NULL;
   jn_py_model *pm = jn_py_model_check(model_o);
   if (!pm) return NULL;
   if (coord < 0 || coord >= pm->n_states || period < 1 || points < 0 || ro.nnm < 1 ||
-      ro.order < 1 || ro.order > JN_NNM_MAX_ORDER || (rom && linear) ||
+      ro.order < 1 || ro.order > JN_NNM_MAX_ORDER || (rom && linear) || start < 0 ||
+      start > JN_FRC_START_PD || (start && (rom || linear)) || seed_periods < 0 ||
+      seed_periods > 1000000 ||
       !(isfinite(x0) && isfinite(x1) && isfinite(fixed) && isfinite(f.amplitude)))
     return PyErr_Format(jn_py_input_error, "frc: arguments out of range");
   jn_frc_opts o;
@@ -369,7 +372,7 @@ PyObject *jn_py_frc(PyObject *self, PyObject *args, PyObject *kw) {
     /* the ROM first, as the command line: a model it refuses is refused before the long
      * shooting run */
     if (rom) status = jn_frc_rom_create(ctx, m, &f, &o, &ro, &rcurve);
-    if (status == JN_OK) status = curve_cols_of(ctx, &o, m, &f, &curve, &c);
+    if (status == JN_OK) status = curve_cols_of(ctx, &o, m, &f, start, seed_periods, &curve, &c);
     if (status == JN_OK && rom) {
       if (cols_alloc(&rc, jn_frc_n_points(rcurve), jn_frc_dim(rcurve)))
         status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");

@@ -114,6 +114,29 @@ def _range(name, value):
     return x0, x1, True
 
 
+def _start(start, method, period):
+    """start= as --start: (0 linear, 1 long, 2 pd; the long run's periods, 0 the default)."""
+    if start is None:
+        return 0, 0
+    s = _check.text("start", start)
+    if method != "shooting":
+        raise InputError(f"start={s!r}: only with shooting (method={method!r} starts itself)")
+    if s in ("linear", "long", "pd"):
+        kind, n = ("linear", "long", "pd").index(s), 0
+    elif s.startswith("long:"):
+        n = s[5:]
+        if not n.isdigit() or not 1 <= int(n) <= 1000000:
+            raise InputError(f"start={s!r}: N in long:N must be a whole number from 1 to "
+                             f"1000000")
+        kind, n = 1, int(n)
+    else:
+        raise InputError(f"start={s!r}: allowed linear, long[:N], pd")
+    if kind == 2 and (period < 2 or period % 2):
+        raise InputError("start='pd': needs an even period K (the period-K/2 curve doubles "
+                         "onto it)")
+    return kind, n
+
+
 def _road_amplitude(spec):
     """--road sine:amplitude=A: the amplitude in m, with the command line's messages."""
     prefix = "sine:amplitude="
@@ -129,7 +152,7 @@ def _road_amplitude(spec):
 
 def frc(model, road=None, force=None, freq=None, amp=None, speed=None, period=1, coord=None,
         measure="ptp", method="shooting", points=None, ds_max=None, integrator="auto",
-        rtol=None, atol=None, nnm=None, order=None):
+        rtol=None, atol=None, nnm=None, order=None, start=None):
     """The forced response of `model` (as `jounce frc`): a Frc.
 
     road: "sine:amplitude=A" (A in m, or "5mm"), r = A sin(2 pi f t) under every road element;
@@ -142,7 +165,11 @@ def frc(model, road=None, force=None, freq=None, amp=None, speed=None, period=1,
     default 400) or "rom" (the forced single-mode ROM on the branch manifolds of NNM `nnm`,
     default 1, to series order `order`, default 7, with the shooting curve and the ROM's
     error against it: Frc.shooting, Frc.rom_error); points is the shooting curve's most
-    points (default 3000), ds_max its largest step. integrator "auto" (DOP853 here) or a name
+    points (default 3000), ds_max its largest step. start (shooting only, as --start): "linear"
+    (default: Newton from the linear response), "long" or "long:N" (from the state after N
+    forcing periods of the motion from rest, default 500: an attractor, a subharmonic one
+    too), "pd" (an even period K: the first period doubling of the period-K/2 curve over the
+    range and the period-K branch that leaves it). integrator "auto" (DOP853 here) or a name
     of jounce.integrators()."""
     model = _model(model)
     if (road is None) == (force is None):
@@ -160,6 +187,7 @@ def frc(model, road=None, force=None, freq=None, amp=None, speed=None, period=1,
     rom_nnm = 1 if nnm is None else _check.integer("nnm", nnm, 1, 1000)
     rom_order = 7 if order is None else _check.integer("order", order, 1, 40)
     period = _check.integer("period", period, 1, 1000)
+    start_kind, seed_periods = _start(start, method, period)
     n_points = 0 if points is None else _check.integer("points", points, 2, 1000000)
     ds = 0.0 if ds_max is None else _check.number("ds_max", ds_max, 1e-6, 10)
     o = sim_options(1.0, 0.0, None, integrator, rtol, atol)
@@ -196,7 +224,8 @@ def frc(model, road=None, force=None, freq=None, amp=None, speed=None, period=1,
                     linear=method == "linear", period=period, coord=ci, rms=measure == "rms",
                     points=n_points, ds_max=ds, rtol=o["rtol"], atol=o["atol"],
                     integrator=None if o["integrator"] == "auto" else o["integrator"],
-                    rom=method == "rom", nnm=rom_nnm, order=rom_order)
+                    rom=method == "rom", nnm=rom_nnm, order=rom_order, start=start_kind,
+                    seed_periods=seed_periods)
     meta = {"model": model, "method": method, "forcing": "road" if road is not None else "force",
             "parameter": "frequency" if by_freq else "amplitude",
             "coordinate": model.states[ci], "measure": measure, "period": period,

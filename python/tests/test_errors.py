@@ -258,6 +258,8 @@ def test_fuzz_argument_conversion():
         for key in ("nnm", "order"):
             call(jounce.frc, qc, **{"road": "sine:amplitude=1mm", "freq": 1.5, "amp": (1e-3, 2e-3),
                                     "points": 3, "method": "rom", key: junk})
+        call(jounce.frc, qc, road="sine:amplitude=1mm", freq=1.5, amp=(1e-3, 2e-3), points=3,
+             start=junk)
         call(jounce.simulate, qc, t_end=0.05, force=junk)
         call(jounce.simulate, qc, t_end=0.05, force=["mass=x1,amplitude=1,frequency=1", junk])
         try:

@@ -17,6 +17,7 @@ from test_cli_match import js, jsd
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "tests", "peer"))
 import frc_rom  # noqa: E402
+import frc_subharmonic  # noqa: E402
 import sweep_modes  # noqa: E402
 
 ISO = "iso8608:class=C,length=200,seed=3"
@@ -202,6 +203,40 @@ def test_frc_rom_as_the_cli(tmp_path, cli):
                                                               for b in c.bifurcations]
 
 
+def test_frc_start_long_and_pd(tmp_path, cli):
+    """start= as --start. long: the orbit the motion from rest settles on after 50 periods is
+    the one Newton finds from the linear response (the stable orbit is unique there), along
+    the whole curve. pd, on tests/peer/frc_subharmonic.py's double-well Duffing oscillator:
+    the CLI's numbers, and independently (SciPy's DOP853) every stable point of the period-2
+    branch returns to its state after two forcing periods and not after one."""
+    from scipy.integrate import solve_ivp
+    q = jounce.Model.preset("quarter-car-pwl")
+    kw = {"road": "sine:amplitude=5mm", "freq": (1, 1.5), "points": 30}
+    lin, long = jounce.frc(q, **kw), jounce.frc(q, **kw, start="long:50")
+    assert len(lin) == len(long) > 10
+    assert np.allclose(long.y0, lin.y0, rtol=0, atol=1e-9 * abs(lin.y0).max())
+    (tmp_path / "duffing.ini").write_text(frc_subharmonic.MODEL)
+    f = frc_subharmonic.W / (2 * np.pi)
+    cj, rows = frc_cli(cli, tmp_path, "--model", tmp_path / "duffing.ini", "--force",
+                       "mass=a,amplitude=0.2", "--freq", repr(f), "--amp", "0.2:0.4", "--period",
+                       2, "--start", "pd")
+    c = jounce.frc(jounce.Model.from_ini(frc_subharmonic.MODEL), force="mass=a,amplitude=0.2",
+                   freq=f, amp=(0.2, 0.4), period=2, start="pd")
+    assert len(cj["points"]) == len(c) > 3 and cj["bifurcations"] == [
+        {"method": "shooting", **jsd(b)} for b in c.bifurcations]
+    for i, p in enumerate(cj["points"]):
+        assert p["forcing_amplitude"] == js(c.forcing_amplitude[i])
+        assert p["amplitude"] == js(c.amplitude[i]) and p["stable"] == bool(c.stable[i])
+    T = 2 * np.pi / frc_subharmonic.W
+    for i in np.flatnonzero(c.stable):
+        g, y0 = c.forcing_amplitude[i], c.y0[i]
+        end = solve_ivp(frc_subharmonic.flow(g), (0, 2 * T), y0, method="DOP853", rtol=1e-12,
+                        atol=1e-14, dense_output=True).sol
+        assert np.allclose(end(2 * T), y0, rtol=0, atol=1e-7)
+        assert abs(end(T) - y0).max() > 1e-3
+    assert c.stable.any()
+
+
 def cli_error(cli, *args):
     p = cli(*args, check=False)
     lines = p.stderr.strip().splitlines()
@@ -295,6 +330,24 @@ def test_frc_errors_as_the_cli(cli, tmp_path):
         jounce.frc(jounce.Model.from_ini(stops), force="mass=a,amplitude=1", freq=(0.5, 1),
                    method="rom")
     assert code == 2 and str(e.value) == msg
+    # start= as --start
+    for args, kw in ((["--start", "magic"], {"start": "magic"}),
+                     (["--start", "pd"], {"start": "pd"}),
+                     (["--start", "long", "--method", "linear"], {"start": "long",
+                                                                  "method": "linear"}),
+                     (["--start", "pd", "--period", 2], {"start": "pd", "period": 2})):
+        code, msg = cli_error(cli, "frc", "--model", "quarter-car-pwl", *road, "--freq", "1:2",
+                              *args)
+        with pytest.raises(jounce.InputError) as e:
+            jounce.frc(q, **kroad, freq=(1, 2), **kw)
+        want = msg.replace(" (see jounce frc --help)", "")
+        for cli_word, py_word in (("--start magic", "start='magic'"),
+                                  ("--start long", "start='long'"),
+                                  ("--method linear", "method='linear'"),
+                                  ("--start pd: needs an even --period",
+                                   "start='pd': needs an even period")):
+            want = want.replace(cli_word, py_word)
+        assert code == 2 and str(e.value) == want.replace("--start pd", "start pd"), kw
 
 
 def test_gil_released_during_ride_and_frc(ticks_during):
