@@ -880,13 +880,11 @@ static int mech_guards(double t, const double *y, double *g, int branch, void *u
 /* ---- sliding on-off dampers: guards, directions and the transition rule ---------------- */
 
 /* The flow of the branch `bits` at (t, y) with the sliding forces in lam, into a scratch
- * block of 2n + 1 values (*a, from jn_alloc: the caller frees it); an int branch by its
- * table, as the integrators see it. */
+ * block of 2n + 1 values (*a, from jn_alloc: the caller frees it). */
 static int flow_lam(const mech_sys *s, double t, const double *y, const jn_bits *bits, double *lam,
                     double **a) {
   if (!(*a = jn_alloc(s->m->ctx, ((size_t)s->ns + 1) * sizeof **a))) return -1;
-  return s->tab ? flow_branch(s, t, y, *a, (int)bits[0], lam)
-                : flow_bits_lam(s, t, y, *a, bits, lam);
+  return flow_bits_lam(s, t, y, *a, bits, lam);
 }
 
 /* While damper i slides, its W guard is held on its side (W stays 0 along the sliding flow:
