@@ -158,7 +158,7 @@ def case_skyhook(jounce, dump, n, tmp):
     for i in range(n):
         y0 = [0.0, 0.0, ics["b%d_dot" % i], ics["w%d_dot" % i]]
         ref, switches = sa.reference(ks, kr, sa.OnOff(sa.ROW_BODY), y0)
-        err, seen = exact_hybrid.max_error(rows, ref, ("b%d" % i, "w%d" % i))
+        err, seen = peer_run.max_error(rows, ref, ("b%d" % i, "w%d" % i))
         mine = [t for t, g in evs if g == "d%d" % i or g.startswith("d%d_" % i)]
         total += len(switches)
         terr = max([abs(a - b) for a, b in zip(mine, switches)] or [0.0])
