@@ -52,6 +52,7 @@ struct jn_erk {
   int sp_ready;                     /* sp holds the slopes at the current step start */
   int *active, *dirs, *roots;
   int stiff_hits, nonstiff_hits;
+  int trial_failed; /* the last right-hand side could not be evaluated at its trial state */
   jn_erk_stats st;
 };
 
@@ -115,7 +116,9 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
 
 static int rhs(jn_erk *e, double t, const double *y, double *f) {
   e->st.rhs++;
-  return e->f(t, y, f, e->ud) != 0 ? JN_ERR_CALLBACK : JN_OK;
+  int r = e->f(t, y, f, e->ud);
+  e->trial_failed = r > 0;
+  return r != 0 ? JN_ERR_CALLBACK : JN_OK;
 }
 
 static int guards(jn_erk *e, double t, const double *y, double *g) {
@@ -454,9 +457,12 @@ int jn_erk_step(jn_erk *e, double t_stop, int detect_stiff) {
                      "DOP853 failed at t = %.9g: the step size fell below %.3g (the flow may be "
                      "stiff or singular here; try --integrator cvode-bdf-klu)",
                      e->t, min_step);
-    if ((status = rk_step(e, h)) != JN_OK) return status;
-    err = error_norm(e, h);
+    status = rk_step(e, h);
+    if (status != JN_OK && !e->trial_failed) return status;
+    /* a stage the flow cannot take (not finite): as a step far too long, shortened most */
+    err = status == JN_OK ? error_norm(e, h) : HUGE_VAL;
     if (err < 1.0) break;
+    if (status != JN_OK && h * MIN_FACTOR < min_step) return status; /* its message kept */
     h *= fmax(MIN_FACTOR, SAFETY * pow(err, -1.0 / 8));
     rejected = 1, stop = 0;
     e->st.rejected++;

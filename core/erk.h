@@ -8,8 +8,10 @@
 
 typedef struct jn_erk jn_erk;
 
-/* The right-hand side and the guards; non-zero stops the integrator (the caller keeps the
- * message). */
+/* The right-hand side and the guards; negative stops the integrator (the caller keeps the
+ * message). The right-hand side returns a positive value where it cannot be evaluated at a
+ * trial state (not finite): the step is rejected and tried shorter, and where even the
+ * shortest step does not help the integrator stops with the caller's message. */
 typedef int (*jn_erk_rhs_fn)(double t, const double *y, double *f, void *ud);
 typedef int (*jn_erk_guard_fn)(double t, const double *y, double *g, void *ud);
 

@@ -109,32 +109,44 @@ static const char *state_text(const jn_system_desc *d, const double *y, char *bu
 }
 
 /* A right-hand side with a non-finite value i: the message, away from the hot path. */
-static int __attribute__((noinline, cold))
-flow_not_finite(jn_sim *s, double t, const double *y, const double *yd, int branch, int i) {
+static void __attribute__((noinline, cold))
+flow_not_finite(jn_sim *s, double t, const double *y, const double *yd, int branch, int i,
+                char *msg, size_t size) {
   const jn_system_desc *d = &s->sys->d;
   char state[512];
   int k = first_nonfinite(y, d->n);
   if (k >= 0) /* the run only ever hands finite states on: this one is an integrator's trial */
-    jn_fail(s->ctx, JN_ERR_CALLBACK,
-            "the integrator's trial state is not finite in the step from t = %.9g: %s = %g, "
-            "reached from a finite state (its step or Newton iteration diverged)",
-            s->t_accepted, d->names[k], y[k]);
+    snprintf(msg, size,
+             "the integrator's trial state is not finite in the step from t = %.9g: %s = %g, "
+             "reached from a finite state (its step or Newton iteration diverged)",
+             s->t_accepted, d->names[k], y[k]);
   else
-    jn_fail(s->ctx, JN_ERR_CALLBACK,
-            "the right-hand side is not finite at t = %.9g: d/dt %s = %g in branch %d, at the "
-            "state %s",
-            t, d->names[i], yd[i], branch, state_text(d, y, state, sizeof state));
-  return callback_failed(s, t, NULL);
+    snprintf(msg, size,
+             "the right-hand side is not finite at t = %.9g: d/dt %s = %g in branch %d, at the "
+             "state %s",
+             t, d->names[i], yd[i], branch, state_text(d, y, state, sizeof state));
 }
 
+/* The flow at (t, y). A non-finite value stops the run, except at a trial stage of DOP853
+ * (trial = 1): there it returns 1, and the step is rejected and tried shorter, as an
+ * explicit method must when a too-long step throws its stages far off the motion (a stiff
+ * spring beyond its range); the message is kept for the case where no shorter step helps. */
 static int eval_flow(jn_sim *s, double t, const double *y, double *yd, int branch,
-                     const jn_bits *bits) {
+                     const jn_bits *bits, int trial) {
   const jn_system_desc *d = &s->sys->d;
   int failed = s->wide ? d->flow_bits(t, y, yd, bits, d->user_data)
                        : d->flow(t, y, yd, branch, d->user_data);
   if (failed != 0) return callback_failed(s, t, "the model's flow failed");
   int i = first_nonfinite(yd, d->n);
-  return i < 0 ? 0 : flow_not_finite(s, t, y, yd, branch, i);
+  if (i < 0) return 0;
+  if (trial) {
+    flow_not_finite(s, t, y, yd, branch, i, s->trial_msg, sizeof s->trial_msg);
+    return 1;
+  }
+  char msg[sizeof s->trial_msg];
+  flow_not_finite(s, t, y, yd, branch, i, msg, sizeof msg);
+  jn_fail(s->ctx, JN_ERR_CALLBACK, "%s", msg);
+  return callback_failed(s, t, NULL);
 }
 
 /* The integrators' own messages are kept, not printed: the run's error quotes the last. */
@@ -164,7 +176,7 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud) {
   const jn_bits *bits;
   const double *yy = N_VGetArrayPointer(y);
   if (eval_branch(s, t, yy, &b, &bits) != 0) return -1;
-  return eval_flow(s, t, yy, N_VGetArrayPointer(ydot), b, bits);
+  return eval_flow(s, t, yy, N_VGetArrayPointer(ydot), b, bits, 0);
 }
 
 int jn_sim_guards(jn_sim *s, double t, const double *y, double *g) {
@@ -185,7 +197,7 @@ static int guard_fn(sunrealtype t, N_Vector y, sunrealtype *g, void *ud) {
 /* The same two for the native integrator, on plain arrays. */
 static int erk_rhs(double t, const double *y, double *f, void *ud) {
   jn_sim *s = ud;
-  return eval_flow(s, t, y, f, s->branch, s->bits);
+  return eval_flow(s, t, y, f, s->branch, s->bits, 1);
 }
 
 static int erk_guards(double t, const double *y, double *g, void *ud) {
@@ -466,20 +478,20 @@ static int rk4_step(jn_sim *s, double t_end, double *t) {
   if (t1 > t_end || t_end - t1 < 1e-9 * s->opts.h_fixed) t1 = t_end;
   double h = t1 - t0;
   memcpy(y0, y, (size_t)n * sizeof *y);
-  if (eval_flow(s, t0, y0, k1, b, bits)) return s->cb_status;
+  if (eval_flow(s, t0, y0, k1, b, bits, 0)) return s->cb_status;
   for (int i = 0; i < n; i++)
     tmp[i] = y0[i] + 0.5 * h * k1[i];
-  if (eval_flow(s, t0 + 0.5 * h, tmp, k2, b, bits)) return s->cb_status;
+  if (eval_flow(s, t0 + 0.5 * h, tmp, k2, b, bits, 0)) return s->cb_status;
   for (int i = 0; i < n; i++)
     tmp[i] = y0[i] + 0.5 * h * k2[i];
-  if (eval_flow(s, t0 + 0.5 * h, tmp, k3, b, bits)) return s->cb_status;
+  if (eval_flow(s, t0 + 0.5 * h, tmp, k3, b, bits, 0)) return s->cb_status;
   for (int i = 0; i < n; i++)
     tmp[i] = y0[i] + h * k3[i];
-  if (eval_flow(s, t0 + h, tmp, k4, b, bits)) return s->cb_status;
+  if (eval_flow(s, t0 + h, tmp, k4, b, bits, 0)) return s->cb_status;
   for (int i = 0; i < n; i++)
     y[i] = y0[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
   memcpy(f0, k1, (size_t)n * sizeof *f0);
-  if (eval_flow(s, t0 + h, y, f1, b, bits)) return s->cb_status;
+  if (eval_flow(s, t0 + h, y, f1, b, bits, 0)) return s->cb_status;
   s->rk_t = t0;
   s->rk_h = h;
   s->rk_k++;
@@ -490,7 +502,10 @@ static int rk4_step(jn_sim *s, double t_end, double *t) {
 }
 
 static int erk_step(jn_sim *s, double t_end, double *t) {
+  s->trial_msg[0] = '\0';
   int r = jn_erk_step(s->erk, t_end, s->opts.integrator == JN_INT_AUTO);
+  if (r < 0 && s->cb_status == JN_OK && s->trial_msg[0]) /* no shorter step got past it */
+    return s->cb_status = jn_fail(s->ctx, JN_ERR_CALLBACK, "%s", s->trial_msg);
   if (r < 0) return s->cb_status != JN_OK ? s->cb_status : r;
   *t = jn_erk_t(s->erk);
   memcpy(N_VGetArrayPointer(s->y), jn_erk_y(s->erk), (size_t)s->sys->d.n * sizeof(double));

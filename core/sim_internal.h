@@ -82,6 +82,9 @@ struct jn_sim {
   int initialised;
   int cb_status;       /* JN_OK, or the failure a callback recorded */
   char integ_msg[256]; /* the integrator's last error message, kept off stderr */
+  /* why DOP853's last trial stage was rejected (a non-finite flow): the run's error where no
+   * shorter step gets past it, never set in the context while the run goes on */
+  char trial_msg[1024]; /* as long as the context's message */
   jn_output_fn out_fn;
   void *out_ud;
   jn_event_fn ev_fn;

@@ -13,6 +13,12 @@ under auto and cvode-bdf-klu; the same reference with the rear wheels NOT delaye
 jounce by far more (> 1e-3 m), so the agreement is the delay (l1 + l2) / v; the rear-left
 wheel's tyre deflection first departs from its static value (l1 + l2) / v after the front-left
 one's, within one output step; the body rolls (beta) and pitches (alpha).
+And the full car with piecewise-linear dampers (preset full-car-pwl: c_compression where the
+suspension's V = H_i q' - x_i' < 0, c_rebound where V >= 0) over a half-sine bump 70 mm high
+and 0.5 m long on both tracks at 10 km/h, against the same SciPy integration of that
+piecewise (continuous) right-hand side: auto (DOP853) agrees to 1e-7 too. This run once stopped
+with a non-finite right-hand side: after resting on the flat road DOP853 kept its long step
+across the bump's start, and a stage of that step threw the 7th-degree springs far off.
 Usage: road_full_car.py PATH/TO/jounce
 """
 import csv
@@ -45,7 +51,27 @@ def road(s):
     return 0.0, 0.0
 
 
-def rhs(delay):
+PWL = ((700.0, 2100.0), (900.0, 2700.0))  # full-car-pwl: c compression, rebound, front, rear
+BUMP_H, BUMP_LEN, BUMP_V = 0.07, 0.5, 10 / 3.6
+BUMP_SPEC = "half-sine:height=70mm,length=0.5,at=1"
+
+
+def bump(s):
+    if AT <= s <= AT + BUMP_LEN:
+        w = np.pi / BUMP_LEN
+        return BUMP_H * np.sin(w * (s - AT)), 0.0
+    return 0.0, 0.0
+
+
+def linear_damper(i, v):
+    return DAMP[i // 2] * v
+
+
+def pwl_damper(i, v):
+    return PWL[i // 2][1 if v >= 0 else 0] * v
+
+
+def rhs(delay, profile=road, damper=linear_damper, speed=V, both_tracks=False):
     off = (L1 + L2) if delay else 0.0
 
     def f(t, y):
@@ -54,10 +80,12 @@ def rhs(delay):
         F = np.empty(4)
         for i in range(4):
             k1, k3, k7 = SPRING[i // 2]
-            F[i] = k1 * U[i] + k3 * U[i] ** 3 + k7 * U[i] ** 7 + DAMP[i // 2] * Vr[i]
+            F[i] = k1 * U[i] + k3 * U[i] ** 3 + k7 * U[i] ** 7 + damper(i, Vr[i])
         r = np.zeros(4)
-        r[0] = road(V * t)[0]
-        r[2] = road(V * t - off)[0]
+        r[0] = profile(speed * t)[0]
+        r[2] = profile(speed * t - off)[0]
+        if both_tracks:
+            r[1], r[3] = r[0], r[2]
         Ft = KT * (x - r)
         acc = np.empty(7)
         acc[:3] = -(H.T @ F) / MASS[:3]
@@ -66,15 +94,16 @@ def rhs(delay):
     return f
 
 
-def reference(delay):
+def reference(delay, length=LEN, speed=V, **kw):
     off = (L1 + L2) if delay else 0.0
-    breaks = sorted({b for b in (AT / V, (AT + LEN) / V, (AT + off) / V, (AT + LEN + off) / V)
-                     if 0 < b < T_END})
+    breaks = sorted({b for b in (AT / speed, (AT + length) / speed, (AT + off) / speed,
+                                 (AT + length + off) / speed) if 0 < b < T_END})
     grid = np.round(np.arange(0, T_END + 1e-9, DT), 10)
     y = np.zeros(14)
     out = {}
     for a, b in zip([0.0] + breaks, breaks + [T_END]):
-        sol = solve_ivp(rhs(delay), (a, b), y, method="DOP853", rtol=1e-12, atol=1e-14,
+        sol = solve_ivp(rhs(delay, speed=speed, **kw), (a, b), y, method="DOP853", rtol=1e-12,
+                        atol=1e-14,
                         dense_output=True)
         for t in grid[(grid >= a) & (grid <= b)]:
             out[round(float(t), 10)] = sol.sol(t)
@@ -130,7 +159,30 @@ def main():
             print(f"left wheels: front responds at {resp.get('x1')} s, rear at {resp.get('x3')} s:"
                   f" {delay:.3f} s later ((l1 + l2) / v = {want:.4f} s)", "ok" if ok else "FAIL")
             fails += not ok
+        fails += check_bump(jounce, tmp, names)
     return peer_run.verdict("road_full_car", fails)
+
+
+def check_bump(jounce, tmp, names):
+    ref = reference(True, length=BUMP_LEN, speed=BUMP_V, profile=bump, damper=pwl_damper,
+                    both_tracks=True)
+    out = os.path.join(tmp, "b.csv")
+    cmd = [jounce, "simulate", "--model", "full-car-pwl", "--t-end", str(T_END), "--dt-out",
+           str(DT), "--road", BUMP_SPEC, "--speed", "10kmh", "--rtol", "1e-11", "--atol",
+           "1e-13", "--out", out]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        print("FAIL:", " ".join(cmd), p.stderr)
+        return 1
+    with open(out) as f:
+        rows = [r for r in csv.DictReader(f)]
+    err = max(abs(float(r[nm]) - ref[round(float(r["t"]), 10)][k])
+              for r in rows if round(float(r["t"]), 10) in ref for k, nm in enumerate(names))
+    lift = max(float(r["x1"]) for r in rows)
+    ok = err <= 1e-7 and lift > 0.03
+    print(f"full-car-pwl over a 70 mm half-sine at 10 km/h, auto: max |q - ref| = {err:.3g}, "
+          f"front wheel up to {lift * 1000:.1f} mm", "ok" if ok else "FAIL")
+    return not ok
 
 
 if __name__ == "__main__":
