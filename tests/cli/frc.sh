@@ -109,6 +109,16 @@ else
   fail=$((fail + 1)); echo "FAIL: frc --method rom at 31 guards"; cat "$tmp/wider.txt"
 fi
 
+# the progress line: on a terminal (script(1) gives the run one) stderr counts the points; not
+# on a pipe, where stderr stays empty
+script -qec "$J frc $Q $R --freq 1:2 --points 5 --out $tmp/p.csv" /dev/null > "$tmp/tty.txt" 2>&1
+if tr '\r' '\n' < "$tmp/tty.txt" | grep -q "^frc shooting: 5 points, at f 1.1" &&
+   [ -z "$("$J" frc $Q $R --freq 1:2 --points 5 --out "$tmp/p.csv" 2>&1 > /dev/null)" ]; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: frc progress line"; cat "$tmp/tty.txt"
+fi
+
 # --method rom: the ROM's curve beside the shooting one in the CSV (method column), the JSON
 # (method per point, the error object) and the figure; its accuracy is tests/peer/frc_rom.py's
 if "$J" frc --model quarter-car-pwc $R --freq 1:2 --method rom --out "$tmp/rom.csv" \
