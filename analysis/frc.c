@@ -340,8 +340,8 @@ typedef struct {
   const jn_from *rom; /* the full state lifted from the ROM's (u, v); NULL: the state itself */
   int N, coord, started;
   double t, *y, *dy, *yn, *dyn, *lo, *hi, sq, *y0;
-  double defect;     /* the ROM's: the largest jn_from_defect along the orbit */
   const jn_sim *sim; /* for a wide system's branch, which the observer sees as -1 */
+  double defect;     /* the ROM's: the largest jn_from_defect along the orbit */
 } msr;
 
 static void hermite_extremes(double h, double q0, double q1, double d0, double d1, double *lo,
@@ -426,8 +426,8 @@ static int measure(cont *c, const double *u, double *ptp, double *amp, double *y
            w + 5 * N,
            0.0,
            y0,
-           0.0,
-           NULL};
+           NULL,
+           0.0};
   for (int i = 0; i < N; i++)
     m.lo[i] = INFINITY, m.hi[i] = -INFINITY;
   jn_sim_opts so;
