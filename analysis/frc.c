@@ -341,7 +341,7 @@ typedef struct {
   int N, coord, started;
   double t, *y, *dy, *yn, *dyn, *lo, *hi, sq, *y0;
   const jn_sim *sim; /* for a wide system's branch, which the observer sees as -1 */
-  double defect; /* the ROM's: the largest jn_from_defect along the orbit */
+  double defect;     /* the ROM's: the largest jn_from_defect along the orbit */
 } msr;
 
 static void hermite_extremes(double h, double q0, double q1, double d0, double d1, double *lo,
