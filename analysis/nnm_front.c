@@ -2,7 +2,10 @@
  * int branch as a convenience over the bit vector, the checks every NNM request passes, the
  * damped modes, and the laws of the branch scaled by the time scale 1/|lambda|, with the linear
  * state matrix they give, so that the graph method (nnm.c) and the parametrisation
- * (nnm_param.c) solve in the same scaling from the same data. */
+ * (nnm_param.c) solve in the same scaling from the same data; where on-off dampers slide, the
+ * sliding flow's state matrix and series flow (accelerations projected by the sliding forces)
+ * and the subspace V = {R x = 0, R x' = 0} the manifolds of the origin lie in; and what both
+ * solvers hold alike (jn_an_solver) with the end of both creations. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>

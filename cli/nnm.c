@@ -246,7 +246,7 @@ static void print_summary(const nnm_args *a, const jn_mech *m, const jn_nnm *nn,
     jn_nnm_lambda(nn, k, &re, &im);
     double w = jn_nnm_omega(nn, k);
     fprintf(f, "%sNNM %d lambda = %.6g %+.6gi (%.6g Hz, zeta %.4g), master %s", k ? "; " : "",
-            jn_nnm_number(nn, k), re, im, w / (2 * JN_PI), -re / w,
+            jn_nnm_number(nn, k), re, im, w / (2 * JN_PI), -re / w + 0.0,
             jn_mech_coord_name(m, jn_nnm_master(nn, k)));
   }
   fprintf(f, "; order %d, %d terms per component\n", jn_nnm_order(nn), jn_nnm_n_terms(nn));
@@ -254,6 +254,10 @@ static void print_summary(const nnm_args *a, const jn_mech *m, const jn_nnm *nn,
           "nearest internal resonance |sum p lambda + q conj lambda - mu| / |lambda|");
   for (int d = 2; d <= jn_nnm_order(nn); d++) {
     const jn_nnm_order_info *in = jn_nnm_info(nn, d);
+    if (in->n_unknowns == 0) { /* a sliding branch whose motion the masters span */
+      fprintf(f, "%-7d %9d %10s   none: no slave motion is left\n", d, 0, "-");
+      continue;
+    }
     fprintf(f, "%-7d %9d %10.3e   %d*lambda + %d*conj(lambda) ~ %slambda_%d: %.4f%s\n", d,
             in->n_unknowns, in->rcond, in->p, in->q, in->resonance_conj ? "conj " : "",
             in->resonance_nnm, in->resonance, in->warn ? "  << small divisor" : "");
@@ -356,7 +360,8 @@ static int check(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *ma
       if (k == 1)
         imp = "-";
       else if (r.residual == prev_r && r.drift == prev_d)
-        imp = "unchanged (no terms of this degree: odd laws)";
+        imp = jn_nnm_info(nn, k)->n_unknowns == 0 ? "unchanged (no slave motion is left)"
+                                                  : "unchanged (no terms of this degree: odd laws)";
       else if (r.residual < prev_r && r.drift < prev_d)
         imp = "yes";
       else if (r.residual < prev_r)
