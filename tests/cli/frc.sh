@@ -7,8 +7,7 @@
 # after 40 s matches F / (k - m w^2 + i c w); --json and --plot write what they say.
 J=$1
 . "$(dirname "$0")/expect.sh"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+tmpdir
 Q="--model quarter-car-linear"
 R="--road sine:amplitude=10mm"
 refuse_each "$J" "frc" \
@@ -45,7 +44,11 @@ refuse_each "$J" "frc" \
   "$Q --force mass=x1 --freq 1:2|--force .*amplitude= is required" \
   "$Q --force mass=x1,amplitude=1,colour=2 --freq 1:2|--force .*colour" \
   "$Q --force mass=x1,amplitude=1,phase=1 --freq 1:2|--force .*no phase" \
-  "$Q $R --freq 1:2 --ds-max 0|--ds-max"
+  "$Q $R --freq 1:2 --ds-max 0|--ds-max" \
+  "$Q $R --freq 1:2 --ds-min 0|--ds-min 0" \
+  "$Q $R --freq 1:2 --ds-min 0.5|--ds-min 0.5: larger than the largest step" \
+  "$Q $R --freq 1:2 --defect-max 0|--defect-max 0" \
+  "$Q $R --freq 1:2 --defect-max 0.5|--defect-max needs --method rom"
 expect 2 "--force .*frequency= is required" -- "$J" simulate --model quarter-car-linear \
   --t-end 1 --force mass=x1,amplitude=1
 expect 2 "--force .*frequency=-1" -- "$J" simulate --model quarter-car-linear --t-end 1 \
@@ -80,7 +83,8 @@ else
   fail=$((fail + 1)); echo "FAIL: frc shooting run, its files"; cat "$tmp/sh.txt"
 fi
 
-# more than 30 guards (wide branches): shooting and the ROM refuse, clearly
+# more than 30 guards (wide branches): shooting runs (its numbers are checked against SciPy in
+# tests/peer/wide_branches.py), the ROM refuses, clearly
 {
   printf '[model]\ntype = network\n[mass.a]\nmass = 1\n[element.s]\nbetween = a road\nk1 = 100\n'
   i=0
@@ -89,8 +93,12 @@ fi
     i=$((i + 1))
   done
 } > "$tmp/wide.ini"
-expect 2 "shooting: systems with more than 30 guards .*not supported yet" -- "$J" frc \
-  --model "$tmp/wide.ini" $R --freq 1:2
+if "$J" frc --model "$tmp/wide.ini" $R --freq 1:2 --points 3 --out "$tmp/wide.csv" \
+     > "$tmp/wide.txt" 2>&1 && [ "$(wc -l < "$tmp/wide.csv")" -eq 4 ]; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: frc shooting at 31 guards"; cat "$tmp/wide.txt"
+fi
 expect 2 "frc --method rom: models with more than 30 guards .*not yet" -- "$J" frc \
   --model "$tmp/wide.ini" $R --freq 1:2 --method rom
 
