@@ -142,20 +142,9 @@ static inline int tm_eig_column(const double *wr, const double *wi, int n, doubl
   return col;
 }
 
-/* The invariance residual r (2 n entries, positions then velocities) of an NNM at linear
- * frequency w, scaled to the same units: |(r_x / w, r_v / w^2)|. */
-static inline double tm_scaled_residual(const double *r, int n, double w) {
-  double s = 0;
-  for (int c = 0; c < 2 * n; c++) {
-    double q = c < n ? r[c] / w : r[c] / (w * w);
-    s += q * q;
-  }
-  return sqrt(s);
-}
-
-/* The largest scaled residual (tm_scaled_residual) over 64 points of the master circle
- * |(u, v / w)| = A, residual(uv, r, user_data) giving the residual r (2 n entries, n <= 32) at
- * the master pair uv = (u, v). */
+/* The largest scaled residual (jn_nnm_residual_scaled, jounce/nnm.h) over 64 points of the
+ * master circle |(u, v / w)| = A, residual(uv, r, user_data) giving the residual r (2 n
+ * entries, n <= 32) at the master pair uv = (u, v). */
 static inline double tm_residual_on_circle(double A, double w, int n,
                                            void (*residual)(const double *uv, double *r,
                                                             void *user_data),
@@ -165,7 +154,7 @@ static inline double tm_residual_on_circle(double A, double w, int n,
   for (int k = 0; k < 64; k++) {
     double th = 2 * pi * k / 64, uv[2] = {A * cos(th), A * w * sin(th)}, r[64];
     residual(uv, r, user_data);
-    mx = fmax(mx, tm_scaled_residual(r, n, w));
+    mx = fmax(mx, jn_nnm_residual_scaled(n, w, r));
   }
   return mx;
 }
