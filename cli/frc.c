@@ -527,11 +527,16 @@ static void summary_rom(FILE *r, const jn_fig_curve_error *e, int by_freq) {
     fprintf(r, "  rom against shooting: no rom point inside the shooting curve's range\n");
     return;
   }
-  fprintf(r,
-          "  rom against shooting: worst amplitude error %.3g (relative, at %s %.6g%s, %d points)\n"
-          "    in the resonance (shooting >= its peak / sqrt 2): %.3g (at %s %.6g%s, %d points)\n"
-          "    peak %.6g at %.6g%s against %.6g at %.6g%s (%.3g relative)\n",
-          e->worst, x, e->at, u, e->compared, e->near, x, e->at_near, u, e->compared_near, e->peak,
+  fprintf(
+      r, "  rom against shooting: worst amplitude error %.3g (relative, at %s %.6g%s, %d points)\n",
+      e->worst, x, e->at, u, e->compared);
+  if (e->compared_near == 0) /* a rom curve that stopped before the resonance */
+    fprintf(r, "    in the resonance (shooting >= its peak / sqrt 2): no rom point\n");
+  else
+    fprintf(
+        r, "    in the resonance (shooting >= its peak / sqrt 2): %.3g (at %s %.6g%s, %d points)\n",
+        e->near, x, e->at_near, u, e->compared_near);
+  fprintf(r, "    peak %.6g at %.6g%s against %.6g at %.6g%s (%.3g relative)\n", e->peak,
           e->at_peak, u, e->peak_ref, e->at_peak_ref, u, e->peak / e->peak_ref - 1);
 }
 
