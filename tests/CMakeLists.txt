@@ -1,11 +1,26 @@
 find_library(CMOCKA_LIB cmocka REQUIRED)
-function(jn_add_test name)
+# A test program NAME.c (and the sources ARGN) on the static library and cmocka.
+function(jn_test_program name)
   add_executable(${name} ${name}.c ${ARGN})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
   target_compile_options(${name} PRIVATE ${JOUNCE_WARNINGS})
   target_link_libraries(${name} PRIVATE jounce_static ${CMOCKA_LIB})
+endfunction()
+# ... run as the test NAME.
+function(jn_add_test name)
+  jn_test_program(${name} ${ARGN})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
+endfunction()
+# A command-line test: tests/cli/NAME.sh on the program (and ARGN), as cli_NAME.
+function(jn_add_cli name)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/${name}.sh $<TARGET_FILE:jounce> ${ARGN})
+endfunction()
+# A peer check: tests/peer/SCRIPT.py by the system Python (it has NumPy and SciPy; the python3
+# first on PATH may not) on the program and ARGN, as the test NAME.
+function(jn_add_peer name script)
+  add_test(NAME ${name} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/${script}.py
+                                $<TARGET_FILE:jounce> ${ARGN})
 endfunction()
 jn_add_test(test_laws)
 jn_add_test(test_kernel)
@@ -43,11 +58,10 @@ find_package(Threads REQUIRED)
 target_link_libraries(test_threads PRIVATE Threads::Threads)
 
 # The command line: every bad input gives its message and exit status 2.
-add_test(NAME cli_bad_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:jounce>)
+jn_add_cli(bad_inputs)
 # The issue's acceptance run against an independent closed form (SciPy expm + Brent).
 # every command at 31, 64 and 200 piecewise dampers, against NumPy/SciPy
-add_test(NAME peer_wide_branches
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/wide_branches.py $<TARGET_FILE:jounce>)
+jn_add_peer(peer_wide_branches wide_branches)
 add_test(NAME peer_quarter_pwl_events
          COMMAND sh -c "$0 simulate --model quarter-car-pwl --ic x1=0.05 --t-end 3 --events ev_pwl.csv && /usr/bin/python3 $1 ev_pwl.csv 0.05 3 1e-8"
                  $<TARGET_FILE:jounce> ${CMAKE_CURRENT_SOURCE_DIR}/peer/quarter_pwl_events.py)
@@ -56,43 +70,37 @@ jn_add_test(test_modes)
 jn_add_test(test_nnm)
 # these call LAPACK themselves for their independent checks; the library loads its own on demand
 target_link_libraries(test_nnm PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
-add_test(NAME cli_compare COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare.sh $<TARGET_FILE:jounce>)
+jn_add_cli(compare)
 # Sweeps: threads, failures, kill and resume, and (in an MPI build) mpirun -n 2 vs serial.
 # The skeleton and nnm jobs against closed forms (a soft stop's piecewise-linear oscillator, the
 # in-phase NNM of a symmetric chain), threads and (MPI build) mpirun -n 2 byte for byte.
+# The second program argument is the one mpirun starts: given, the scripts run the MPI cases.
 if(JOUNCE_MPI)
-  add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:jounce> $<TARGET_FILE:jounce>)
-  add_test(NAME peer_sweep_modes
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/sweep_modes.py $<TARGET_FILE:jounce> $<TARGET_FILE:jounce>)
-else()
-  add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:jounce>)
-  add_test(NAME peer_sweep_modes
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/sweep_modes.py $<TARGET_FILE:jounce>)
+  set(JN_MPI_JOUNCE $<TARGET_FILE:jounce>)
 endif()
+jn_add_cli(sweep ${JN_MPI_JOUNCE})
+jn_add_peer(peer_sweep_modes sweep_modes ${JN_MPI_JOUNCE})
 # Issue 11, model loading: colliding names, units against the quantity, non-regular model
 # inputs, indented keys, stated limits, a 10^4-element network.
-add_test(NAME cli_model_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/model_inputs.sh $<TARGET_FILE:jounce>)
+jn_add_cli(model_inputs)
 # Issue 12 item 4: no files of cli/ call each other in a circle (nm on the program's objects).
 add_test(NAME cli_call_cycles COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/call_cycles.py
                                       "$<TARGET_OBJECTS:jounce>" COMMAND_EXPAND_LISTS)
 # Faults: full disk, read-only directory, failing run over an old file, SIGINT and SIGTERM.
-add_test(NAME cli_faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TARGET_FILE:jounce>)
+jn_add_cli(faults)
 # Outputs as a class (issue 11): links, stdout and devices, collisions, results committed
 # together, stdout write errors, row bounds, every fatal signal, one-line errors.
-add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/outputs.sh $<TARGET_FILE:jounce>)
+jn_add_cli(outputs)
 # The command layer (issue 12 item 4): one integer parser, --json [FILE], shared names.
-add_test(NAME cli_options COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/options.sh $<TARGET_FILE:jounce>)
-add_test(NAME cli_warnings COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/warnings.sh $<TARGET_FILE:jounce>)
+jn_add_cli(options)
+jn_add_cli(warnings)
 jn_add_test(test_skeleton)
 # forced response: closed forms, finite-difference monodromy, saltation with and without a reset
 jn_add_test(test_frc)
 # The mode-analysis commands end to end (modes, nnm, rom, skeleton) and their bad inputs.
-add_test(NAME cli_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/modes.sh $<TARGET_FILE:jounce>)
+jn_add_cli(modes)
 # NNM files read back: what `jounce nnm --json` writes evaluates to the library's manifold.
-add_executable(test_nnm_file test_nnm_file.c)
-target_include_directories(test_nnm_file PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
-target_compile_options(test_nnm_file PRIVATE ${JOUNCE_WARNINGS})
-target_link_libraries(test_nnm_file PRIVATE jounce_static ${CMOCKA_LIB})
+jn_test_program(test_nnm_file)
 add_test(NAME nnm_file_full_car
          COMMAND sh -c "$0 nnm --model full-car --nnm 1 --order 5 --json t_full.json > /dev/null && $1 t_full.json full-car 5"
                  $<TARGET_FILE:jounce> $<TARGET_FILE:test_nnm_file>)
@@ -104,31 +112,23 @@ add_test(NAME nnm_file_all_branches
 # coefficients are the only shared data).
 jn_add_test(test_settle)
 target_link_libraries(test_settle PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
-add_test(NAME peer_settle_quarter_pwl
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
-                 --model quarter-car-pwl --nnm 1 --amp 0.05)
-add_test(NAME peer_settle_quarter_pwc
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
-                 --model quarter-car-pwc --nnm 1 --amp 0.02 --order 7)
-add_test(NAME peer_settle_full_pwl
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
-                 --model full-car-pwl --nnm 1 --amp 0.05 --all-consistent --t-end 1.5)
+jn_add_peer(peer_settle_quarter_pwl settle_check --model quarter-car-pwl --nnm 1 --amp 0.05)
+jn_add_peer(peer_settle_quarter_pwc settle_check --model quarter-car-pwc --nnm 1 --amp 0.02 --order 7)
+jn_add_peer(peer_settle_full_pwl settle_check --model full-car-pwl --nnm 1 --amp 0.05 --all-consistent --t-end 1.5)
 # at tol 0.2 the full car settles after some switches, so the taus themselves are compared
-add_test(NAME peer_settle_full_pwl_tol
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/settle_check.py $<TARGET_FILE:jounce>
-                 --model full-car-pwl --nnm 1 --amp 0.05 --tol 0.2 --all-consistent --t-end 1.5)
+jn_add_peer(peer_settle_full_pwl_tol settle_check --model full-car-pwl --nnm 1 --amp 0.05 --tol 0.2 --all-consistent --t-end 1.5)
 jn_add_test(test_limits)
-add_test(NAME cli_limits COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/limits.sh $<TARGET_FILE:jounce>)
-add_test(NAME cli_settle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle.sh $<TARGET_FILE:jounce>)
+jn_add_cli(limits)
+jn_add_cli(settle)
 jn_add_test(test_nnm_param)
 target_link_libraries(test_nnm_param PRIVATE ${LAPACKE_LIB} ${LAPACK_LIBRARIES})
 # jounce nnm --method parametrisation end to end (JSON keys, the check, bad inputs).
-add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh $<TARGET_FILE:jounce>)
+jn_add_cli(nnm_param)
 # LAPACK on demand: a simulation leaves it unloaded, an analysis loads it on one BLAS thread.
 jn_add_test(test_lapack)
 target_link_libraries(test_lapack PRIVATE ${CMAKE_DL_LIBS})
 # The same from the command line, and under `ulimit -v` (issue 11 item 14): no hang.
-add_test(NAME cli_blas COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/blas.sh $<TARGET_FILE:jounce>)
+jn_add_cli(blas)
 if(JOUNCE_SANITIZE)
   set_tests_properties(cli_blas PROPERTIES ENVIRONMENT JOUNCE_ASAN=1)
 endif()
@@ -143,9 +143,8 @@ target_link_libraries(umbrella PRIVATE jounce_shared m)
 add_test(NAME umbrella COMMAND umbrella)
 # Issue 11 items 10, 11, 16: a guard at zero by symmetry against an independent SciPy
 # integration; warnings, the chattering watch and the guard band from the command line.
-add_test(NAME peer_symmetric_duffing
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/symmetric_duffing.py $<TARGET_FILE:jounce>)
-add_test(NAME cli_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numerics.sh $<TARGET_FILE:jounce>)
+jn_add_peer(peer_symmetric_duffing symmetric_duffing)
+jn_add_cli(numerics)
 jn_add_test(test_road)
 # Output quantities, the [road] model section and the ride run against closed forms.
 jn_add_test(test_outputs)
@@ -159,49 +158,40 @@ add_test(NAME peer_road_psd
 jn_add_test(test_ride)
 # Issue 14: models on a road -- simulate --road/--speed against an independent SciPy
 # integration (linear to 1e-7 m, piecewise-linear switch times to 1e-8 s), and the CLI's errors.
-add_test(NAME peer_road_bump
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_bump.py $<TARGET_FILE:jounce>)
+jn_add_peer(peer_road_bump road_bump)
 # Issue 14: a file road with knots every 0.1 m, and the full car over a pothole on one side
 # (the rear wheels (l1 + l2) / v later), against independent SciPy integrations.
-add_test(NAME peer_road_file
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_file.py $<TARGET_FILE:jounce>)
-add_test(NAME peer_road_full_car
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/road_full_car.py $<TARGET_FILE:jounce>)
+jn_add_peer(peer_road_file road_file)
+jn_add_peer(peer_road_full_car road_full_car)
 # jounce ride: bad input, the figures against the static load, the series and the body point.
-add_test(NAME cli_ride COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/ride.sh $<TARGET_FILE:jounce>)
-add_test(NAME cli_road COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/road.sh $<TARGET_FILE:jounce>)
+jn_add_cli(ride)
+jn_add_cli(road)
 # Stops, valves, anti-roll bars, the quarter car tyre (issue 15): bad keys, events, show.
-add_test(NAME cli_laws COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/laws.sh $<TARGET_FILE:jounce>)
+jn_add_cli(laws)
 # Issue 15 items 1, 4, 7: the quarter car with stops, with a valve damper, with a unilateral
 # tyre over a half-sine bump, against SciPy event integrations: 1e-7 m, switch times 1e-8 s.
-add_test(NAME peer_laws_quarter
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/laws_quarter.py $<TARGET_FILE:jounce>)
+jn_add_peer(peer_laws_quarter laws_quarter)
 # Issue 15 item 6: the quarter car over an ISO 8608 class C road at 20 m/s, passive and with
 # switched semi-active dampers, against the exact (matrix-exponential) solution of the hybrid
 # system with its own event location: 1e-7 m, switch times 1e-8 s.
-add_test(NAME peer_semiactive_passive
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
-                 $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> passive)
+jn_add_peer(peer_semiactive_passive semiactive_road $<TARGET_FILE:road_dump> passive)
 # The ride table and figure of docs/semiactive.md (docs/tools/semiactive.sh) run this helper.
 add_executable(ride_figures ${PROJECT_SOURCE_DIR}/docs/tools/ride_figures.c)
 target_compile_options(ride_figures PRIVATE ${JOUNCE_WARNINGS})
 target_link_libraries(ride_figures PRIVATE jounce_static)
-add_test(NAME cli_semiactive COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/semiactive.sh $<TARGET_FILE:jounce>)
+jn_add_cli(semiactive)
 foreach(law skyhook groundhook clipped-skyhook)
-  add_test(NAME peer_semiactive_${law}
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/semiactive_road.py
-                   $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump> ${law})
+  jn_add_peer(peer_semiactive_${law} semiactive_road $<TARGET_FILE:road_dump> ${law})
 endforeach()
 # Issue 15 item 8: linear modes of branches where on-off dampers slide, against the finite
 # eigenvalues of the constrained system's descriptor pencil (SciPy QZ) and the closed forms of
 # the quarter car (skyhook: the wheel hop alone; groundhook: zeros); and their NNMs (both
 # methods) against the pencil's invariant planes, the residual on the script's own sliding flow
 # (A^(K+2) with a cubic spring) and SciPy-shot periodic orbits (the backbone).
-add_test(NAME peer_slide_modes
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/slide_modes.py $<TARGET_FILE:jounce>)
+jn_add_peer(peer_slide_modes slide_modes)
 # Figures: no user text runs in gnuplot, the runner's time-out and empty-output checks, units on
 # every axis, skeleton methods that return no point (issue 11 items 2, 3; issue 12 item 5).
-add_test(NAME cli_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plots.sh $<TARGET_FILE:jounce>)
+jn_add_cli(plots)
 # The docs quote jounce: their command outputs and figures are rerun and compared.
 add_test(NAME docs_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh $<TARGET_FILE:jounce> ${PROJECT_SOURCE_DIR}
          ${JOUNCE_MPI} ${JOUNCE_PYTHON} outputs)
@@ -215,40 +205,30 @@ add_test(NAME docs_check_self COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_check_sel
          ${PROJECT_SOURCE_DIR})
 # Issue 11 (docs): the mass dropped onto a floor of docs/models.md, every impact and the
 # accumulation time of the bounces against the closed-form series (1e-8 s).
-add_test(NAME peer_zeno_drop
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/zeno_drop.py $<TARGET_FILE:jounce>)
+jn_add_peer(peer_zeno_drop zeno_drop)
 # Issue 15 items 2-3: two dry-friction elements that stick at different times and slip again,
 # against a SciPy event integration in reduced coordinates (switch times 1e-8 s, 1e-7 m).
-add_test(NAME peer_friction_chain
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/friction_chain.py $<TARGET_FILE:jounce>)
+jn_add_peer(peer_friction_chain friction_chain)
 # Issues 15/12, one constrained-flow layer: on-off skyhook with dry friction (a payload whose
 # mount sticks while the skyhook slides: both forces solved together) and with a rigid bump
 # stop, over ISO 8608 class C, against the exact solution of the hybrid system (1e-7 m, 1e-8 s).
-add_test(NAME cli_constraint COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/constraint.sh $<TARGET_FILE:jounce>)
-add_test(NAME peer_constraint_mixed
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/constraint_mixed.py
-                 $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump>)
+jn_add_cli(constraint)
+jn_add_peer(peer_constraint_mixed constraint_mixed $<TARGET_FILE:road_dump>)
 # Issues 12/15: rigid stops, dry friction and on-off skyhook beyond 30 branch bits (16, 32 and
 # 100 dropped masses: 32, 64 and 200 bits; 16 Coulomb oscillators; 11 skyhook quarter cars: 33
 # guards), every decoupled copy against its own closed form or exact solution.
-add_test(NAME peer_wide_hybrid
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/wide_hybrid.py
-                 $<TARGET_FILE:jounce> $<TARGET_FILE:road_dump>)
+jn_add_peer(peer_wide_hybrid wide_hybrid $<TARGET_FILE:road_dump>)
 # Issue 15 items 2, 3, 8 on the command line: keys and refusals, the closed forms through
 # simulate --events, held-branch modes, the NNM analyses that do not apply.
-add_test(NAME cli_hybrid COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hybrid.sh $<TARGET_FILE:jounce>)
+jn_add_cli(hybrid)
 # Forced response (issue 16): bad inputs, the linear method against the closed form, --force;
 # the shooting curve against long time integration (SciPy) at ten frequencies; the folds
 # against an independent harmonic balance and the jumps of slow sweeps.
-add_test(NAME cli_frc COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/frc.sh $<TARGET_FILE:jounce>)
-add_test(NAME peer_frc_longtime
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_longtime.py $<TARGET_FILE:jounce>)
-add_test(NAME peer_frc_folds
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_folds.py $<TARGET_FILE:jounce>)
-add_test(NAME peer_frc_rom
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_rom.py $<TARGET_FILE:jounce>)
-add_test(NAME peer_frc_subharmonic
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/frc_subharmonic.py $<TARGET_FILE:jounce>)
+jn_add_cli(frc)
+jn_add_peer(peer_frc_longtime frc_longtime)
+jn_add_peer(peer_frc_folds frc_folds)
+jn_add_peer(peer_frc_rom frc_rom)
+jn_add_peer(peer_frc_subharmonic frc_subharmonic)
 # The longest tests start first (a fresh build has no timing data for ctest to order by), so that
 # with -j2 they overlap the many short ones instead of running alone at the end.
 set_tests_properties(docs_check docs_check_prose cli_plots peer_frc_folds cli_options PROPERTIES COST 1000)

@@ -265,16 +265,6 @@ def reference(model, ks, kr):
     return {t: y[:model.n] for t, y in out.items()}, switches, joint[0]
 
 
-def ini(masses, elements):
-    """A network model file: masses (name, kg) and elements (name, the line of keys)."""
-    text = "[model]\ntype = network\n"
-    for name, mass in masses:
-        text += "[mass.%s]\nmass = %r\n" % (name, mass)
-    for name, keys in elements:
-        text += "[element.%s]\n%s\n" % (name, keys.strip().replace("; ", "\n"))
-    return text
-
-
 def models():
     kt, k, M, m = 258000.0, 55000.0, 592.25, 108.5
     sky = "k1 = %r; damper = skyhook; c_min = %r; c_max = %r; reference = b" % (k, C_MIN, C_MAX)
@@ -284,17 +274,18 @@ def models():
                   "suspension": (np.array([0.0, 1.0, -1.0]), k, 0.0),
                   "tyre": (np.array([0.0, 0.0, 1.0]), kt, -1.0)},
                  sky=("suspension", np.array([0.0, 1.0, 0.0])), friction=("mount", 100.0, 1000.0))
-    seat.ini = ini([("s", 300.0), ("b", M), ("w", m)],
-                   [("mount", "between = s b; k1 = 20000; friction = 100; friction_static = 1000"),
-                    ("suspension", "between = b w; " + sky), tyre])
+    seat.ini = peer_run.network([("s", 300.0), ("b", M), ("w", m)],
+                                [("mount", "between = s b; k1 = 20000; friction = 100; "
+                                           "friction_static = 1000"),
+                                 ("suspension", "between = b w; " + sky), tyre])
     seat.ic = {"s_dot": 0.3, "b_dot": 0.05, "w_dot": -0.02}
     bump = Model(["b", "w"], [M, m],
                  {"suspension": (np.array([1.0, -1.0]), k, 0.0),
                   "tyre": (np.array([0.0, 1.0]), kt, -1.0)},
                  sky=("suspension", np.array([1.0, 0.0])), stop=("suspension", 0.015))
-    bump.ini = ini([("b", M), ("w", m)],
-                   [("suspension", "between = b w; " + sky +
-                     "; gap_compression = 0.015; restitution = 0"), tyre])
+    bump.ini = peer_run.network([("b", M), ("w", m)],
+                                [("suspension", "between = b w; " + sky +
+                                  "; gap_compression = 0.015; restitution = 0"), tyre])
     bump.ic = {"b_dot": -0.3, "w_dot": 0.1}
     return {"payload": seat, "bumpstop": bump}
 

@@ -28,19 +28,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
+import peer_run
+
 W = 1.2
 T = 2 * np.pi / W
-MODEL = """[model]
-type = network
-[mass.a]
-mass = 1
-[element.s]
-between = a ground
-k1 = -1
-k3 = 1
-damper = linear
-c = 0.3
-"""
+MODEL = peer_run.network([("a", 1)],
+                         [("s", "between = a ground; k1 = -1; k3 = 1; damper = linear; c = 0.3")])
 
 
 def flow(g):

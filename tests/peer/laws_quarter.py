@@ -25,6 +25,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import peer_run
+import quarter_cubic
 
 M, m, KT, K = 592.25, 108.5, 258000.0, 55000.0
 CC, CR = 1000.0, 3000.0
@@ -33,21 +34,11 @@ T_END = 3.0
 G = 9.81
 
 
-def road_of(H):
-    def road(t):
-        s = SPEED * t
-        if X <= s <= X + L:
-            ph = np.pi * (s - X) / L
-            return H * np.sin(ph), H * np.pi * SPEED / L * np.cos(ph)
-        return 0.0, 0.0
-    return road
-
-
 class Case:
     """A quarter car with guards: names, guard functions g(t, y) and the forces of a branch."""
 
     def __init__(self, name, H, guards, susp_force, tyre_force, sets):
-        self.name, self.road, self.guards = name, road_of(H), guards
+        self.name, self.road, self.guards = name, quarter_cubic.half_sine(H, L, X, SPEED), guards
         self.susp_force, self.tyre_force, self.sets, self.H = susp_force, tyre_force, sets, H
 
     def rhs(self, bits):
@@ -220,13 +211,12 @@ def main():
                     a[1] == b[1] and a[2] == b[2] for a, b in zip(evs, rev))
                 terr = max([abs(a[0] - b[0]) for a, b in zip(evs, rev)] or [np.inf])
                 ok = err <= 1e-7 and same and terr <= 1e-8 and len(kinds) > 0
-                print(f"{case.name} {integ}: {len(evs)} switches (reference {len(rev)}; "
-                      f"{', '.join(kinds)} among them), max |x - ref| = {err:.3g} m, "
-                      f"switch times within {terr:.3g} s", "ok" if ok else "FAIL")
+                fails += peer_run.report(ok, f"{case.name} {integ}: {len(evs)} switches (reference "
+                                         f"{len(rev)}; {', '.join(kinds)} among them), max |x - "
+                                         f"ref| = {err:.3g} m, switch times within {terr:.3g} s")
                 if not ok:
                     for a, b in zip(evs, rev):
                         print("   jounce", a, " ref", b)
-                fails += not ok
     print("laws_quarter:", "ok" if fails == 0 else f"{fails} FAILED")
     return 1 if fails else 0
 

@@ -21,20 +21,14 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import peer_run
+import quarter_cubic
 
 M, m, KT, K = 592.25, 108.5, 258000.0, 55000.0
 H, L, X, V = 0.07, 0.5, 1.0, 10 / 3.6
 T_END = 3.0
 SPEC = "half-sine:height=70mm,length=0.5,at=1"
 T1, T2 = X / V, (X + L) / V
-
-
-def road(t):
-    s = V * t
-    if X <= s <= X + L:
-        ph = np.pi * (s - X) / L
-        return H * np.sin(ph), H * np.pi * V / L * np.cos(ph)
-    return 0.0, 0.0
+road = quarter_cubic.half_sine(H, L, X, V)
 
 
 def rhs(c):
@@ -80,9 +74,8 @@ def main():
             err, _ = peer_run.max_error(rows, ref, ("x1", "x2"), digits=10)
             peak = max(abs(float(r["x2"])) for r in rows)
             ok = err <= 1e-7 and peak > 0.02
-            print(f"linear {integ}: max |x - ref| = {err:.3g} m (peak x2 {peak:.4f} m)",
-                  "ok" if ok else "FAIL")
-            fails += not ok
+            fails += peer_run.report(
+                ok, f"linear {integ}: max |x - ref| = {err:.3g} m (peak x2 {peak:.4f} m)")
         # 2. piecewise-linear: switch times
         switches = []
         y = [0.0, 0.0, 0.0, 0.0]
@@ -126,9 +119,9 @@ def main():
             if integ == "cvode-bdf-klu" or not ok:
                 for i, (a, b) in enumerate(zip(evs[:n], switches[:n])):
                     print(f"  switch {i}: jounce {a:.12f} reference {b:.12f} diff {a - b:.3g}")
-            print(f"piecewise-linear {integ}: {len(evs)} switches (reference {len(switches)}), "
-                  f"max |t - ref| = {err:.3g} s (limit {limit:g})", "ok" if ok else "FAIL")
-            fails += not ok
+            fails += peer_run.report(
+                ok, f"piecewise-linear {integ}: {len(evs)} switches (reference {len(switches)}), "
+                f"max |t - ref| = {err:.3g} s (limit {limit:g})")
     return peer_run.verdict("road_bump", fails)
 
 

@@ -11,9 +11,7 @@ knots would meet a kink inside a step on every step; the step-level check that e
 step end is tests/test_drive.c's test_file_knots.
 Usage: road_file.py PATH/TO/jounce
 """
-import csv
 import os
-import subprocess
 import sys
 import tempfile
 
@@ -58,28 +56,19 @@ def main():
             for s, r in zip(S, R):
                 fh.write(f"{s:.1f},{r:.17g}\n")
         for integ in ("auto", "dop853", "cvode-bdf-klu", "arkode-erk"):
-            out = os.path.join(tmp, "t.csv")
-            cmd = [jounce, "simulate", "--model", "quarter-car-linear", "--t-end", str(T_END),
-                   "--dt-out", str(DT), "--road", f"file:path={path}", "--speed", str(V),
-                   "--integrator", integ, "--rtol", "1e-11", "--atol", "1e-13", "--out", out]
-            p = subprocess.run(cmd, capture_output=True, text=True)
-            if p.returncode != 0:
-                print("FAIL:", " ".join(cmd), p.stderr)
+            rows, _ = peer_run.simulate_rows(jounce, [
+                "--model", "quarter-car-linear", "--t-end", str(T_END), "--dt-out", str(DT),
+                "--road", f"file:path={path}", "--speed", str(V), "--integrator", integ,
+                "--rtol", "1e-11", "--atol", "1e-13"], tmp)
+            if rows is None:
                 fails += 1
                 continue
-            with open(out) as fh:
-                rows = list(csv.DictReader(fh))
-            err, peak, n = 0.0, 0.0, 0
-            for r in rows:
-                t = round(float(r["t"]), 10)
-                if t in ref:
-                    n += 1
-                    err = max(err, abs(float(r["x1"]) - ref[t][0]), abs(float(r["x2"]) - ref[t][1]))
-                    peak = max(peak, abs(float(r["x2"])))
+            err, n = peer_run.max_error(rows, ref, ("x1", "x2"), digits=10)
+            peak = max([abs(float(r["x2"])) for r in rows if round(float(r["t"]), 10) in ref]
+                       or [0.0])
             ok = err <= 1e-7 and peak > 1e-3 and n == grid.size
-            print(f"file road, {len(knots)} knots, {integ}: max |x - ref| = {err:.3g} m over {n} "
-                  f"points (peak x2 {peak:.4f} m)", "ok" if ok else "FAIL")
-            fails += not ok
+            fails += peer_run.report(ok, f"file road, {len(knots)} knots, {integ}: max |x - ref| = "
+                                     f"{err:.3g} m over {n} points (peak x2 {peak:.4f} m)")
     return peer_run.verdict("road_file", fails)
 
 

@@ -21,9 +21,6 @@ with a non-finite right-hand side: after resting on the flat road DOP853 kept it
 across the bump's start, and a stage of that step threw the 7th-degree springs far off.
 Usage: road_full_car.py PATH/TO/jounce
 """
-import csv
-import os
-import subprocess
 import sys
 import tempfile
 
@@ -118,32 +115,21 @@ def main():
     names = ["z", "alpha", "beta", "x1", "x2", "x3", "x4"]
     with tempfile.TemporaryDirectory() as tmp:
         for integ in ("auto", "cvode-bdf-klu"):
-            out = os.path.join(tmp, "t.csv")
-            cmd = [jounce, "simulate", "--model", "full-car", "--t-end", str(T_END), "--dt-out",
-                   str(DT), "--road", SPEC, "--speed", str(V), "--integrator", integ, "--rtol",
-                   "1e-11", "--atol", "1e-13", "--out", out]
-            p = subprocess.run(cmd, capture_output=True, text=True)
-            if p.returncode != 0:
-                print("FAIL:", " ".join(cmd), p.stderr)
+            rows, _ = peer_run.simulate_rows(jounce, [
+                "--model", "full-car", "--t-end", str(T_END), "--dt-out", str(DT), "--road", SPEC,
+                "--speed", str(V), "--integrator", integ, "--rtol", "1e-11", "--atol", "1e-13"],
+                tmp)
+            if rows is None:
                 fails += 1
                 continue
-            with open(out) as f:
-                rows = [r for r in csv.DictReader(f)]
-            err = undelayed = 0.0
-            for r in rows:
-                t = round(float(r["t"]), 10)
-                if t not in ref:
-                    continue
-                for k, nm in enumerate(names):
-                    err = max(err, abs(float(r[nm]) - ref[t][k]))
-                    undelayed = max(undelayed, abs(float(r[nm]) - flat[t][k]))
+            err, _ = peer_run.max_error(rows, ref, names, digits=10)
+            undelayed, _ = peer_run.max_error(rows, flat, names, digits=10)
             roll = max(abs(float(r["beta"])) for r in rows)
             pitch = max(abs(float(r["alpha"])) for r in rows)
             ok = err <= 1e-7 and undelayed > 1e-3 and roll > 1e-3 and pitch > 1e-3
-            print(f"full car {integ}: max |q - ref| = {err:.3g}, against an undelayed rear "
-                  f"{undelayed:.3g}; peak roll {roll:.4f} rad, pitch {pitch:.4f} rad",
-                  "ok" if ok else "FAIL")
-            fails += not ok
+            fails += peer_run.report(ok, f"full car {integ}: max |q - ref| = {err:.3g}, against an "
+                                     f"undelayed rear {undelayed:.3g}; peak roll {roll:.4f} rad, "
+                                     f"pitch {pitch:.4f} rad")
             # the first grid time each left wheel is more than 1 mm from rest (the car starts
             # in equilibrium on a flat road, so before its pothole a wheel moves only through
             # the body, by far less)
@@ -156,9 +142,9 @@ def main():
             delay = resp.get("x3", np.inf) - resp.get("x1", 0.0)
             want = (L1 + L2) / V
             ok = abs(delay - want) <= 2 * DT
-            print(f"left wheels: front responds at {resp.get('x1')} s, rear at {resp.get('x3')} s:"
-                  f" {delay:.3f} s later ((l1 + l2) / v = {want:.4f} s)", "ok" if ok else "FAIL")
-            fails += not ok
+            fails += peer_run.report(ok, f"left wheels: front responds at {resp.get('x1')} s, rear "
+                                     f"at {resp.get('x3')} s: {delay:.3f} s later ((l1 + l2) / v "
+                                     f"= {want:.4f} s)")
         fails += check_bump(jounce, tmp, names)
     return peer_run.verdict("road_full_car", fails)
 
@@ -166,23 +152,16 @@ def main():
 def check_bump(jounce, tmp, names):
     ref = reference(True, length=BUMP_LEN, speed=BUMP_V, profile=bump, damper=pwl_damper,
                     both_tracks=True)
-    out = os.path.join(tmp, "b.csv")
-    cmd = [jounce, "simulate", "--model", "full-car-pwl", "--t-end", str(T_END), "--dt-out",
-           str(DT), "--road", BUMP_SPEC, "--speed", "10kmh", "--rtol", "1e-11", "--atol",
-           "1e-13", "--out", out]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        print("FAIL:", " ".join(cmd), p.stderr)
+    rows, _ = peer_run.simulate_rows(jounce, [
+        "--model", "full-car-pwl", "--t-end", str(T_END), "--dt-out", str(DT), "--road",
+        BUMP_SPEC, "--speed", "10kmh", "--rtol", "1e-11", "--atol", "1e-13"], tmp)
+    if rows is None:
         return 1
-    with open(out) as f:
-        rows = [r for r in csv.DictReader(f)]
-    err = max(abs(float(r[nm]) - ref[round(float(r["t"]), 10)][k])
-              for r in rows if round(float(r["t"]), 10) in ref for k, nm in enumerate(names))
+    err, seen = peer_run.max_error(rows, ref, names, digits=10)
     lift = max(float(r["x1"]) for r in rows)
-    ok = err <= 1e-7 and lift > 0.03
-    print(f"full-car-pwl over a 70 mm half-sine at 10 km/h, auto: max |q - ref| = {err:.3g}, "
-          f"front wheel up to {lift * 1000:.1f} mm", "ok" if ok else "FAIL")
-    return not ok
+    ok = err <= 1e-7 and seen > 0 and lift > 0.03
+    return peer_run.report(ok, f"full-car-pwl over a 70 mm half-sine at 10 km/h, auto: max |q - "
+                               f"ref| = {err:.3g}, front wheel up to {lift * 1000:.1f} mm")
 
 
 if __name__ == "__main__":

@@ -48,38 +48,17 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import eig, eigh
 from scipy.optimize import fsolve
 
+import peer_run
 import quarter_cubic
 
 TOL = 1e-9
 
-NET = """[model]
-type = network
-[mass.a]
-mass = 2
-[mass.b]
-mass = 1
-[mass.c]
-mass = 1.5
-[element.ga]
-between = a ground
-k1 = 1000
-damper = linear
-c = 3
-[element.ab]
-between = a b
-k1 = 500
-damper = skyhook
-c_min = 1
-c_max = 10
-reference = 1 b -0.5 a
-[element.bc]
-between = b c
-k1 = 800
-%s
-[element.cg]
-between = c ground
-k1 = 300
-"""
+NET = peer_run.network([("a", 2), ("b", 1), ("c", 1.5)],
+                       [("ga", "between = a ground; k1 = 1000; damper = linear; c = 3"),
+                        ("ab", "between = a b; k1 = 500; damper = skyhook; c_min = 1; c_max = 10; "
+                               "reference = 1 b -0.5 a"),
+                        ("bc", "between = b c; k1 = 800; %s"),
+                        ("cg", "between = c ground; k1 = 300")])
 BC_LINEAR = "damper = linear\nc = 2"
 BC_SKY = "damper = skyhook\nc_min = 2\nc_max = 20\nreference = c"
 

@@ -28,41 +28,16 @@ import subprocess
 import sys
 import tempfile
 
-M, K, G = 2.0, 50.0, 0.01
-STOP = """[model]
-type = network
-[mass.x]
-mass = %r
-[element.s]
-between = x ground
-k1 = %r
-gap_rebound = %r
-stop_k1 = 150
-""" % (M, K, G)
+import peer_run
 
-CHAIN = """[model]
-type = network
-[mass.a]
-mass = 3
-[mass.b]
-mass = 3
-[element.ga]
-between = a ground
-k1 = 40
-k3 = 200
-damper = linear
-c = %r
-[element.gb]
-between = b ground
-k1 = 40
-k3 = 200
-damper = linear
-c = %r
-[element.ab]
-between = a b
-k1 = 25
-k3 = 80
-"""
+M, K, G = 2.0, 50.0, 0.01
+STOP = peer_run.network([("x", M)], [("s", "between = x ground; k1 = %r; gap_rebound = %r; "
+                                           "stop_k1 = 150" % (K, G))])
+
+CHAIN = peer_run.network([("a", 3), ("b", 3)],
+                         [("ga", "between = a ground; k1 = 40; k3 = 200; damper = linear; c = %r"),
+                          ("gb", "between = b ground; k1 = 40; k3 = 200; damper = linear; c = %r"),
+                          ("ab", "between = a b; k1 = 25; k3 = 80")])
 
 
 def stop_hz(ks, A):

@@ -19,27 +19,13 @@ import tempfile
 import numpy as np
 from scipy.integrate import solve_ivp
 
-MODEL = """[model]
-type = network
-[mass.a]
-mass = 1
-[mass.b]
-mass = 1
-[element.ga]
-between = a ground
-k1 = 1000
-k3 = 1e6
-[element.gb]
-between = b ground
-k1 = 1000
-k3 = 1e6
-[element.ab]
-between = a b
-k1 = 10
-damper = piecewise-linear
-c1_compression = 1
-c1_rebound = 50
-"""
+import peer_run
+
+MODEL = peer_run.network([("a", 1), ("b", 1)],
+                         [("ga", "between = a ground; k1 = 1000; k3 = 1e6"),
+                          ("gb", "between = b ground; k1 = 1000; k3 = 1e6"),
+                          ("ab", "between = a b; k1 = 10; damper = piecewise-linear; "
+                                 "c1_compression = 1; c1_rebound = 50")])
 T_END = 10.0
 # position tolerance per integrator: the phase error of each method over 10 s of an 18 Hz
 # motion at its default tolerances (BDF: about 3e-6 s of phase, a' up to 8 m/s)

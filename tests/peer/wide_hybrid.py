@@ -43,21 +43,26 @@ import zeno_drop
 TOL_T = 1e-9
 
 
-def run_copies(jounce, tmp, name, model, ics, t_end):
-    """simulate of the copies at rtol 1e-12, atol 1e-13: the summary, the trajectory, the
-    events and each item's two-bit code in the final branch (the items' bits follow no others
-    here); the summary is None on failure."""
+def run_copies(jounce, tmp, name, elements, x0, t_end):
+    """simulate of the copies, unit masses x0, x1, ... each on its own element to ground
+    (elements: the keys of each after its `between`), released from rest at x0, at rtol
+    1e-12, atol 1e-13: the summary, the trajectory, the events and each item's two-bit code
+    in the final branch (the items' bits follow no others here); the summary is None on
+    failure."""
+    model = peer_run.network([("x%d" % i, 1) for i in range(len(x0))],
+                             [(e % i, "between = x%d ground; " % i + keys)
+                              for i, (e, keys) in enumerate(elements)])
     args = ["--model", write(os.path.join(tmp, name), model), "--t-end", repr(t_end), "--rtol",
             "1e-12", "--atol", "1e-13"]
-    for key, val in ics.items():
-        args += ["--ic", "%s=%r" % (key, val)]
+    for i, val in enumerate(x0):
+        args += ["--ic", "x%d=%r" % (i, val)]
     summary, rows, evs = peer_run.simulate_json(jounce, args, tmp)
     if summary is None:
         return None, None, None, None
     evs = [(float(r["t"]), r["guard"]) for r in evs]
     b = summary["final_branch"]
     v = int(b, 16) if isinstance(b, str) else int(b)
-    return summary, rows, evs, [(v >> (2 * i)) & 3 for i in range(len(ics))]
+    return summary, rows, evs, [(v >> (2 * i)) & 3 for i in range(len(x0))]
 
 
 def write(path, text):
@@ -67,16 +72,12 @@ def write(path, text):
 
 
 def case_drop(jounce, n, tmp):
-    model = "[model]\ntype = network\n"
-    for i in range(n):
-        model += ("[mass.x%d]\nmass = 1\n[element.f%d]\nbetween = x%d ground\nk1 = %r\n"
-                  "gap_compression = 0\nrestitution = %r\nstop_preload = %r\n"
-                  % (i, i, i, zeno_drop.K, zeno_drop.E, zeno_drop.P))
+    floor = ("f%d", "k1 = %r; gap_compression = 0; restitution = %r; stop_preload = %r"
+             % (zeno_drop.K, zeno_drop.E, zeno_drop.P))
     x0 = [0.1 + 0.003 * i for i in range(n)]
     forms = [zeno_drop.closed_form(10 ** 6, x) for x in x0]
-    t_end = round(max(t for _, t in forms) + 0.05, 2)
-    summary, rows, evs, final = run_copies(jounce, tmp, "drop.ini", model,
-                                           {"x%d" % i: x for i, x in enumerate(x0)}, t_end)
+    summary, rows, evs, final = run_copies(jounce, tmp, "drop.ini", [floor] * n, x0,
+                                           round(max(t for _, t in forms) + 0.05, 2))
     if summary is None:
         return False
     worst, bad = 0.0, []
@@ -109,16 +110,12 @@ def coulomb_form(k, A0, F=1.0, Fs=1.5, m=1.0):
 
 
 def case_coulomb(jounce, n, tmp):
-    model = "[model]\ntype = network\n"
     ks = [4 * math.pi ** 2 * (1 + 0.02 * i) for i in range(n)]
     a0 = [0.3 + 0.01 * i for i in range(n)]
-    for i in range(n):
-        model += ("[mass.x%d]\nmass = 1\n[element.s%d]\nbetween = x%d ground\nk1 = %r\n"
-                  "friction = 1\nfriction_static = 1.5\n" % (i, i, i, ks[i]))
     forms = [coulomb_form(k, a) for k, a in zip(ks, a0)]
-    t_end = round(max(t[-1] for t, _ in forms) + 0.5, 1)
-    summary, _, evs, final = run_copies(jounce, tmp, "coulomb.ini", model,
-                                        {"x%d" % i: a for i, a in enumerate(a0)}, t_end)
+    springs = [("s%d", "k1 = %r; friction = 1; friction_static = 1.5" % k) for k in ks]
+    summary, _, evs, final = run_copies(jounce, tmp, "coulomb.ini", springs, a0,
+                                        round(max(t[-1] for t, _ in forms) + 0.5, 1))
     if summary is None:
         return False
     worst, bad = 0.0, []

@@ -19,18 +19,12 @@ import subprocess
 import sys
 import tempfile
 
+import peer_run
+
 M, K, P, E, X0 = 1.0, 4 * math.pi ** 2, 9.81, 0.5, 0.1
-MODEL = """[model]
-type = network
-[mass.x]
-mass = 1
-[element.floor]
-between = x ground
-k1 = 39.47841760435743
-gap_compression = 0
-restitution = 0.5
-stop_preload = 9.81
-"""
+MODEL = peer_run.network([("x", 1)], [("floor", "between = x ground; k1 = 39.47841760435743; "
+                                            "gap_compression = 0; restitution = 0.5; "
+                                            "stop_preload = 9.81")])
 
 
 def closed_form(n, x0=X0):
