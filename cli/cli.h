@@ -262,7 +262,12 @@ enum {
   CLI_G_SOLVER = 1u << 7,        /* --h-fixed, --max-steps, --zeno-events, --zeno-window */
   CLI_G_OUT = 1u << 8,           /* --out FILE */
   CLI_G_PLOT = 1u << 9,          /* --plot FILE.svg|png|pdf */
-  CLI_G_JSON = 1u << 10          /* --json [FILE] (stdout without FILE or with '-') */
+  CLI_G_JSON = 1u << 10,         /* --json [FILE] (stdout without FILE or with '-') */
+  CLI_G_NNM = 1u << 11,          /* --nnm J (1 .. 1000), --order K (1 .. JN_NNM_MAX_ORDER) */
+  CLI_G_MASTER = 1u << 12,       /* --master NAME */
+  CLI_G_AMP = 1u << 13,          /* --amp A, read by the command's cli_amp_rule */
+  CLI_G_PLOT_VARS = 1u << 14,    /* --plot-vars NAME (what the figure draws) */
+  CLI_G_CASES = 1u << 15         /* --threads N (1 .. 1024), --quiet, --timing (the sweeps) */
 };
 #define CLI_G_RUN (CLI_G_GRID | CLI_G_INTEGRATOR)
 
@@ -273,10 +278,27 @@ typedef struct {
   const char *out, *plot, *json; /* json "-": stdout */
   double max_rows;
   int t_end_given, dt_out_given;
+  /* the mode options: the command's defaults (set by its defaults()) until given */
+  int nnm, order, nnm_given, order_given;
+  const char *master, *plot_vars;
+  const char *amp_text, *amp_opt; /* --amp as given (NULL: not given) and the option's name */
+  double amp;
+  int threads, quiet, timing;
   cli_files files; /* the model and --json are added by the skeleton; the rest by check() */
   FILE *report;    /* the text report: stdout, or stderr when an output is on stdout */
 } cli_common;
 void cli_common_init(cli_common *c); /* the library's defaults, CLI_MAX_ROWS, stdout */
+
+/* What --amp A (CLI_G_AMP) takes differs by command: an amplitude that the master's unit
+ * (cli_amplitude) checks later, or a plain number in the master's SI unit. */
+typedef struct {
+  double lo, hi;      /* A in [lo, hi] */
+  int units;          /* 1: SI or with mm, cm, deg, never 0; 0: a plain number (cli_number) */
+  const char *expect; /* units: the error line's text after "--amp TEXT: " */
+} cli_amp_rule;
+/* Reads --amp (or the command's other spelling `opt`) into c->amp, c->amp_text, c->amp_opt. */
+int cli_amp_opt(const char *cmd, const cli_amp_rule *rule, cli_common *c, const char *opt,
+                const char *arg);
 
 /* A command: its help, its groups, its own options (codes from CLI_OWN) and their handler,
  * the checks across options once all are read (declaring its files in files), and the body,
@@ -292,6 +314,7 @@ typedef struct {
   int (*body)(jn_ctx *ctx, const jn_model *model, void *args);
   void (*defaults)(void *args); /* the command's own defaults; NULL for none */
   void (*release)(void *args);  /* frees what its options allocated, in every case; NULL ok */
+  const cli_amp_rule *amp;      /* with CLI_G_AMP: how --amp is read */
 } cli_command;
 /* Sets `args` (size bytes, beginning with a cli_common) to the defaults, parses, checks,
  * refuses colliding files and too many rows, creates the context and loads the model, runs

@@ -1,5 +1,6 @@
 /* The command layer: the options the commands share (the model, the initial state, the run's
- * time grid, the integrator and its tolerances, the output file, the figure and the JSON),
+ * time grid, the integrator and its tolerances, the output file, the figure and the JSON, the
+ * mode, its order, master and amplitude, what a figure draws, how a sweep runs its cases),
  * declared and parsed once; one parser for integers and one for numbers; and one command
  * skeleton that parses, checks the files the command names, owns the context and the model,
  * runs the command's body and cleans up. A command declares its own options and a handler
@@ -31,6 +32,14 @@ enum {
   O_OUT,
   O_PLOT,
   O_JSON,
+  O_NNM,
+  O_ORDER,
+  O_MASTER,
+  O_AMP,
+  O_PLOT_VARS,
+  O_THREADS,
+  O_QUIET,
+  O_TIMING,
   O_HELP
 };
 
@@ -57,6 +66,14 @@ static const struct {
     {CLI_G_OUT, {"out", required_argument, 0, O_OUT}},
     {CLI_G_PLOT, {"plot", required_argument, 0, O_PLOT}},
     {CLI_G_JSON, {"json", optional_argument, 0, O_JSON}},
+    {CLI_G_NNM, {"nnm", required_argument, 0, O_NNM}},
+    {CLI_G_NNM, {"order", required_argument, 0, O_ORDER}},
+    {CLI_G_MASTER, {"master", required_argument, 0, O_MASTER}},
+    {CLI_G_AMP, {"amp", required_argument, 0, O_AMP}},
+    {CLI_G_PLOT_VARS, {"plot-vars", required_argument, 0, O_PLOT_VARS}},
+    {CLI_G_CASES, {"threads", required_argument, 0, O_THREADS}},
+    {CLI_G_CASES, {"quiet", no_argument, 0, O_QUIET}},
+    {CLI_G_CASES, {"timing", no_argument, 0, O_TIMING}},
 };
 
 int cli_int(const char *opt, const char *arg, long lo, long hi, long *out) {
@@ -75,6 +92,18 @@ int cli_int_opt(const char *opt, const char *arg, int lo, int hi, int *out) {
   int rc = cli_int(opt, arg, lo, hi, &v);
   if (rc == EXIT_OK) *out = (int)v;
   return rc;
+}
+
+int cli_amp_opt(const char *cmd, const cli_amp_rule *rule, cli_common *c, const char *opt,
+                const char *arg) {
+  double v;
+  c->amp_opt = opt;
+  c->amp_text = arg;
+  if (!rule->units) return cli_number(opt, arg, rule->lo, rule->hi, &c->amp);
+  if (jn_parse_quantity(arg, &v) != JN_OK || v == 0.0 || !(v >= rule->lo && v <= rule->hi))
+    return cli_usage_error(cmd, "%s %s: %s", opt, arg, rule->expect);
+  c->amp = v;
+  return EXIT_OK;
 }
 
 static int shared_opt(const cli_command *cmd, cli_common *c, int code, const char *arg) {
@@ -106,6 +135,16 @@ static int shared_opt(const cli_command *cmd, cli_common *c, int code, const cha
   case O_OUT: c->out = arg; break;
   case O_PLOT: c->plot = arg; return cli_plot_arg(cmd->name, "--plot", arg);
   case O_JSON: c->json = arg; break;
+  case O_NNM: c->nnm_given = 1; return cli_int_opt("--nnm", arg, 1, 1000, &c->nnm);
+  case O_ORDER:
+    c->order_given = 1;
+    return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &c->order);
+  case O_MASTER: c->master = arg; break;
+  case O_AMP: return cli_amp_opt(cmd->name, cmd->amp, c, "--amp", arg);
+  case O_PLOT_VARS: c->plot_vars = arg; break;
+  case O_THREADS: return cli_int_opt("--threads", arg, 1, 1024, &c->threads);
+  case O_QUIET: c->quiet = 1; break;
+  case O_TIMING: c->timing = 1; break;
   default: rc = EXIT_OTHER;
   }
   return rc;
@@ -161,6 +200,7 @@ void cli_common_init(cli_common *c) {
   memset(c, 0, sizeof *c);
   jn_sim_opts_default(&c->sim);
   c->max_rows = CLI_MAX_ROWS;
+  c->order = JN_NNM_DEFAULT_ORDER;
   c->report = stdout;
 }
 

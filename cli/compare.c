@@ -52,8 +52,8 @@ static const char compare_help[] =
 
 typedef struct {
   cli_common c; /* --model --set --ic --t-end --dt-out --max-rows, the integrator, --out
-                 * --plot --json */
-  const char *plot_vars, *title;
+                 * --plot --json --plot-vars */
+  const char *title;
   cli_road road; /* --road, --speed: both runs drive over the same road */
 } cmp_args;
 
@@ -91,10 +91,9 @@ static void grid_free(grid *g) {
   free(g->branch);
 }
 
-enum { OPT_VARS = CLI_OWN, OPT_TITLE, OPT_ROAD, OPT_SPEED };
+enum { OPT_TITLE = CLI_OWN, OPT_ROAD, OPT_SPEED };
 
-static const struct option own_options[] = {{"plot-vars", required_argument, 0, OPT_VARS},
-                                            {"title", required_argument, 0, OPT_TITLE},
+static const struct option own_options[] = {{"title", required_argument, 0, OPT_TITLE},
                                             {"road", required_argument, 0, OPT_ROAD},
                                             {"speed", required_argument, 0, OPT_SPEED},
                                             {0, 0, 0, 0}};
@@ -103,16 +102,13 @@ static int own_option(void *args, int code, const char *arg) {
   cmp_args *a = args;
   if (code == OPT_ROAD || code == OPT_SPEED)
     return cli_road_option(&a->road, "compare", code == OPT_SPEED, arg);
-  if (code == OPT_VARS)
-    a->plot_vars = arg;
-  else
-    a->title = arg;
+  a->title = arg;
   return EXIT_OK;
 }
 
 static int check(void *args) {
   cmp_args *a = args;
-  if (a->plot_vars && !a->c.plot)
+  if (a->c.plot_vars && !a->c.plot)
     return cli_usage_error("compare", "--plot-vars needs --plot FILE");
   return cli_files_out_and_plot(&a->c.files, "compare", a->c.out, a->c.plot);
 }
@@ -334,9 +330,9 @@ static int compare(jn_ctx *ctx, const jn_model *model, void *args) {
     goto cleanup;
   }
   if ((status = cli_initial_state(ctx, model, sys, &a->c.m, y0))) goto cleanup;
-  if (a->c.plot && a->plot_vars && (status = parse_vars(ctx, sys, a->plot_vars, vars, &n_vars)))
+  if (a->c.plot && a->c.plot_vars && (status = parse_vars(ctx, sys, a->c.plot_vars, vars, &n_vars)))
     goto cleanup;
-  if (a->c.plot && !a->plot_vars) n_vars = default_vars(sys, y0, ndof, vars);
+  if (a->c.plot && !a->c.plot_vars) n_vars = default_vars(sys, y0, ndof, vars);
   nl.n = lin.n = d->n;
   if (a->c.json && !(warnings = cJSON_CreateArray())) {
     status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
@@ -382,6 +378,6 @@ cleanup:
 
 CLI_COMMAND(cmd_compare, cmp_args, .name = "compare", .help = compare_help,
             .groups = CLI_G_MODEL | CLI_G_IC | CLI_G_RUN | CLI_G_SOLVER | CLI_G_TEND_REQUIRED |
-                      CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+                      CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON | CLI_G_PLOT_VARS,
             .own = own_options, .opt = own_option, .check = check, .release = release,
             .body = compare);

@@ -77,10 +77,10 @@ static const char frc_help[] =
     "1 other.\n";
 
 typedef struct {
-  cli_common c; /* --model --set, --integrator --rtol --atol, --out --plot --json */
+  cli_common c; /* --model --set, --integrator --rtol --atol, --out --plot --json, --nnm --order */
   const char *road, *force, *freq, *amp, *coord, *measure, *method, *speed_text, *start;
   double speed, ds_max, ds_min, defect_max;
-  int period, points, backbone, backbone_given, nnm, order, rom_given, seed_periods;
+  int period, points, backbone, backbone_given, seed_periods;
   char data[4200]; /* --plot's data when there is no --out */
 } frc_args;
 
@@ -97,8 +97,6 @@ enum {
   OPT_POINTS,
   OPT_DS,
   OPT_BACKBONE,
-  OPT_NNM,
-  OPT_ORDER,
   OPT_START,
   OPT_DS_MIN,
   OPT_DEFECT
@@ -116,8 +114,6 @@ static const struct option own_options[] = {{"road", required_argument, 0, OPT_R
                                             {"points", required_argument, 0, OPT_POINTS},
                                             {"ds-max", required_argument, 0, OPT_DS},
                                             {"backbone", required_argument, 0, OPT_BACKBONE},
-                                            {"nnm", required_argument, 0, OPT_NNM},
-                                            {"order", required_argument, 0, OPT_ORDER},
                                             {"start", required_argument, 0, OPT_START},
                                             {"ds-min", required_argument, 0, OPT_DS_MIN},
                                             {"defect-max", required_argument, 0, OPT_DEFECT},
@@ -150,10 +146,6 @@ static int own_option(void *args, int code, const char *arg) {
   case OPT_DS_MIN: return cli_number("--ds-min", arg, 1e-12, 10, &a->ds_min);
   case OPT_DEFECT: return cli_number("--defect-max", arg, 1e-9, 1e9, &a->defect_max);
   case OPT_START: return once(&a->start, "--start", arg);
-  case OPT_NNM: a->rom_given = 1; return cli_int_opt("--nnm", arg, 1, 1000, &a->nnm);
-  case OPT_ORDER:
-    a->rom_given = 1;
-    return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->order);
   default: a->backbone_given = 1; return cli_int_opt("--backbone", arg, 0, 1000, &a->backbone);
   }
 }
@@ -172,7 +164,8 @@ static int check(void *args) {
       strcmp(a->method, "rom"))
     return cli_usage_error("frc", "--method %s: allowed shooting, linear, rom", a->method);
   int rom = a->method && strcmp(a->method, "rom") == 0;
-  if (a->rom_given && !rom) return cli_usage_error("frc", "--nnm and --order need --method rom");
+  if ((c->nnm_given || c->order_given) && !rom)
+    return cli_usage_error("frc", "--nnm and --order need --method rom");
   if (a->defect_max > 0 && !rom) return cli_usage_error("frc", "--defect-max needs --method rom");
   if (a->ds_min > 0 && a->ds_min > (a->ds_max > 0 ? a->ds_max : 0.2))
     return cli_usage_error("frc", "--ds-min %g: larger than the largest step (--ds-max %g)",
@@ -399,8 +392,8 @@ static cJSON *json_of(const frc_args *a, const table *ts, int nt, const jn_fig_c
   if (e) {
     cJSON *r = cJSON_CreateObject();
     cJSON_AddStringToObject(r, "stop", jn_frc_stop(ts[1].curve));
-    cJSON_AddNumberToObject(r, "nnm", a->nnm);
-    cJSON_AddNumberToObject(r, "order", a->order);
+    cJSON_AddNumberToObject(r, "nnm", a->c.nnm);
+    cJSON_AddNumberToObject(r, "order", a->c.order);
     cJSON_AddNumberToObject(r, "points_compared", e->compared);
     if (e->compared) {
       cJSON_AddNumberToObject(r, "worst_relative_error", e->worst);
@@ -486,7 +479,7 @@ static int draw(jn_ctx *ctx, const frc_args *a, const jn_model *model, const tab
       draw_curve(ctx, g, a, csv, xc, K, scale, ts[0].method, "#1f4e9c", nt > 1 ? "shooting, " : "");
   if (nt > 1 && status == JN_OK) {
     char label[80];
-    snprintf(label, sizeof label, "rom (NNM %d), ", a->nnm);
+    snprintf(label, sizeof label, "rom (NNM %d), ", a->c.nnm);
     fprintf(g, ", \\\n     ");
     status = draw_curve(ctx, g, a, csv, xc, K, scale, ts[1].method, "#ff7f0e", label);
   }
@@ -671,8 +664,8 @@ static int frc(jn_ctx *ctx, const jn_model *model, void *args) {
       /* the ROM first: a model it refuses is refused before the long shooting run */
       jn_frc_rom_opts ro;
       jn_frc_rom_opts_default(&ro);
-      ro.nnm = a.nnm;
-      ro.order = a.order;
+      ro.nnm = a.c.nnm;
+      ro.order = a.c.order;
       if (a.defect_max > 0) ro.defect_max = a.defect_max;
       progress prr = {"rom", by_freq, 0, 0};
       o.progress_user = &prr;
@@ -747,11 +740,11 @@ cleanup:
 static void defaults(void *args) {
   frc_args *a = args;
   a->backbone = 1;
-  a->nnm = 1;
-  a->order = JN_NNM_DEFAULT_ORDER;
+  a->c.nnm = 1;
 }
 
 CLI_COMMAND(cmd_frc, frc_args, .name = "frc", .help = frc_help,
-            .groups = CLI_G_MODEL | CLI_G_INTEGRATOR | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+            .groups = CLI_G_MODEL | CLI_G_INTEGRATOR | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON |
+                      CLI_G_NNM,
             .own = own_options, .opt = own_option, .check = check, .body = frc,
             .defaults = defaults);

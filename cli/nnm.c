@@ -69,42 +69,37 @@ static const char nnm_help[] =
     "For a piecewise model the check and the trajectory run the branch's own smooth flow.\n";
 
 typedef struct {
-  cli_common c; /* --model --set --plot --json */
-  int nnm, pair, order, periods_given, all_branches, param;
+  cli_common c; /* --model --set --plot --json, --nnm --order --master --amp */
+  int pair, periods_given, all_branches, param;
   cli_branch br;
   const char *branches; /* --branches LIST, for --all-branches */
   jn_param_style style;
-  const char *master, *master2, *surface, *style_name;
-  double check, amp, periods;
+  const char *master2, *surface, *style_name;
+  double check, periods;
 } nnm_args;
 
+/* --amp: the surface's half-width, a number in the master's SI unit */
+static const cli_amp_rule nnm_amp = {1e-9, 10, 0, NULL};
+
 enum {
-  OPT_NNM = CLI_OWN,
-  OPT_BRANCH,
-  OPT_ORDER,
-  OPT_MASTER,
+  OPT_BRANCH = CLI_OWN,
   OPT_PAIR,
   OPT_MASTER2,
   OPT_CHECK,
   OPT_PERIODS,
   OPT_SURFACE,
-  OPT_AMP,
   OPT_METHOD,
   OPT_STYLE,
   OPT_ALL,
   OPT_BRANCHES
 };
 
-static const struct option own_options[] = {{"nnm", required_argument, 0, OPT_NNM},
-                                            {"branch", required_argument, 0, OPT_BRANCH},
-                                            {"order", required_argument, 0, OPT_ORDER},
-                                            {"master", required_argument, 0, OPT_MASTER},
+static const struct option own_options[] = {{"branch", required_argument, 0, OPT_BRANCH},
                                             {"pair", required_argument, 0, OPT_PAIR},
                                             {"master2", required_argument, 0, OPT_MASTER2},
                                             {"check", required_argument, 0, OPT_CHECK},
                                             {"periods", required_argument, 0, OPT_PERIODS},
                                             {"surface", required_argument, 0, OPT_SURFACE},
-                                            {"amp", required_argument, 0, OPT_AMP},
                                             {"method", required_argument, 0, OPT_METHOD},
                                             {"style", required_argument, 0, OPT_STYLE},
                                             {"all-branches", no_argument, 0, OPT_ALL},
@@ -121,16 +116,12 @@ static int traj_name(const char *surface, char *buf, size_t cap) {
 static int own_option(void *args, int code, const char *arg) {
   nnm_args *a = args;
   switch (code) {
-  case OPT_NNM: return cli_int_opt("--nnm", arg, 1, 1000, &a->nnm);
   case OPT_BRANCH: a->br.text = arg; break; /* read against the model: cli/branch.c */
-  case OPT_ORDER: return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->order);
-  case OPT_MASTER: a->master = arg; break;
   case OPT_PAIR: return cli_int_opt("--pair", arg, 1, 1000, &a->pair);
   case OPT_MASTER2: a->master2 = arg; break;
   case OPT_CHECK: return cli_number("--check", arg, 1e-9, 10, &a->check);
   case OPT_PERIODS: return cli_number("--periods", arg, 0.1, 1e4, &a->periods);
   case OPT_SURFACE: a->surface = arg; break;
-  case OPT_AMP: return cli_number("--amp", arg, 1e-9, 10, &a->amp);
   case OPT_METHOD:
     if (strcmp(arg, "parametrisation") == 0)
       a->param = 1;
@@ -153,7 +144,7 @@ static int own_option(void *args, int code, const char *arg) {
 static int check_args(void *args) {
   nnm_args *a = args;
   int rc = EXIT_OK;
-  if (rc == EXIT_OK && !a->nnm && !a->all_branches)
+  if (rc == EXIT_OK && !a->c.nnm && !a->all_branches)
     rc = cli_usage_error("nnm", "--nnm J is required");
   if (rc == EXIT_OK && a->all_branches && (!a->c.json || a->pair || a->check > 0 || a->surface))
     rc = cli_usage_error("nnm", "--all-branches writes the table with --json FILE; it takes no "
@@ -219,7 +210,8 @@ static int write_table(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, int mas
     }
   }
   if (status == JN_OK)
-    status = settle_write_table(ctx, a->c.m.model, m, a->nnm, master, a->order, list, n, a->c.json);
+    status =
+        settle_write_table(ctx, a->c.m.model, m, a->c.nnm, master, a->c.order, list, n, a->c.json);
 
 cleanup:
   for (int i = 0; i < n; i++)
@@ -232,10 +224,10 @@ cleanup:
 static int build(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *masters, int order,
                  jn_nnm **out) {
   if (a->pair) {
-    const int nums[2] = {a->nnm, a->pair};
+    const int nums[2] = {a->c.nnm, a->pair};
     return jn_nnm_create_pair_bits(ctx, m, a->br.bits, nums, masters, order, out);
   }
-  return jn_nnm_create_bits(ctx, m, a->br.bits, a->nnm, masters[0], order, out);
+  return jn_nnm_create_bits(ctx, m, a->br.bits, a->c.nnm, masters[0], order, out);
 }
 
 static void print_summary(const nnm_args *a, const jn_mech *m, const jn_nnm *nn, FILE *f) {
@@ -282,7 +274,7 @@ static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn
   char vname[80];
   cJSON_AddStringToObject(root, "model", a->c.m.model);
   cli_branch_json(root, &a->br);
-  cJSON_AddNumberToObject(root, "nnm", a->nnm);
+  cJSON_AddNumberToObject(root, "nnm", a->c.nnm);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, jn_nnm_master(nn, 0)));
   cJSON_AddNumberToObject(root, "order", jn_nnm_order(nn));
   cJSON_AddNumberToObject(root, "frequency_hz", jn_nnm_omega(nn, 0) / (2 * JN_PI));
@@ -316,14 +308,9 @@ static int write_json(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const jn
 
 /* Order by order: the NNM to each order 1 .. K with the same masters, checked at AMP. */
 static int check(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *masters, FILE *f) {
-  int K = a->order, status = JN_OK;
+  int K = a->c.order, status = JN_OK;
   double prev_r = HUGE_VAL, prev_d = HUGE_VAL, r1 = 0, d1 = 0;
-  int piecewise = jn_mech_n_guards(m) > 0;
-  fprintf(f,
-          "\ncheck at amplitude %g: residual over |(u, v/w)| <= %g; drift over %g periods "
-          "of the %s from u = %g, v = 0\n",
-          a->check, a->check, a->periods,
-          piecewise ? "branch's own smooth flow (the model is piecewise)" : "full model", a->check);
+  nnm_check_heading(f, m, a->check, a->periods, "");
   fprintf(f, "%-6s %12s %12s %12s %12s %10s  %s\n", "order", "residual[m]", "residual/A",
           "drift[m]", "drift/A", "max delta", "still improving?");
   for (int k = 1; k <= K && status == JN_OK; k++) {
@@ -348,11 +335,7 @@ static int check(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *ma
               r.residual / a->check, r.drift, r.drift / a->check, r.max_delta, imp);
       prev_r = r.residual;
       prev_d = r.drift;
-      if (k == K && K > 1)
-        fprintf(f,
-                "order %d against the linear mode (order 1): residual %.3g times smaller, "
-                "drift %.3g times smaller\n",
-                K, r1 / r.residual, d1 / r.drift);
+      if (k == K) nnm_check_gain(f, K, r1, r.residual, d1, r.drift);
     }
     jn_nnm_free(nn);
   }
@@ -362,7 +345,7 @@ static int check(jn_ctx *ctx, const nnm_args *a, const jn_mech *m, const int *ma
 static int surface(jn_ctx *ctx, const nnm_args *a, const jn_model *model, const jn_nnm *nn) {
   const jn_mech *m = jn_model_mech(model);
   int n = jn_mech_ndof(m), status = JN_OK, ku = jn_nnm_master(nn, 0);
-  double A = a->amp > 0 ? a->amp : 0.05, w = jn_nnm_omega(nn, 0), y[JN_NNM_MAX_STATES];
+  double A = a->c.amp > 0 ? a->c.amp : 0.05, w = jn_nnm_omega(nn, 0), y[JN_NNM_MAX_STATES];
   char traj[4096], *tbuf = NULL;
   if (traj_name(a->surface, traj, sizeof traj) != 0)
     return jn_fail(ctx, JN_ERR_INPUT, "%s: path too long", a->surface);
@@ -455,7 +438,7 @@ static int surface(jn_ctx *ctx, const nnm_args *a, const jn_model *model, const 
   snprintf(text, sizeof text,
            "%s NNM %d, branch %s, order %d: the manifold (mesh) and the full model's "
            "trajectory from %s = %g on it (red)",
-           a->c.m.model, a->nnm, a->br.name, jn_nnm_order(nn), un, A);
+           a->c.m.model, a->c.nnm, a->br.name, jn_nnm_order(nn), un, A);
   /* hidden lines: the mesh is opaque, so the trajectory shows where it runs on the surface
    * and disappears behind it */
   fprintf(g, "set hidden3d front\nset xyplane 0\nset key off\nset multiplot layout 2,2 title ");
@@ -514,7 +497,7 @@ static int nnm(jn_ctx *ctx, const jn_model *model, void *args) {
   int status = JN_OK;
   const jn_mech *m = jn_model_mech(model);
   int masters[2] = {-1, -1};
-  if ((a->master && (status = mcli_coord(ctx, m, "--master", a->master, &masters[0]))) ||
+  if ((a->c.master && (status = mcli_coord(ctx, m, "--master", a->c.master, &masters[0]))) ||
       (a->master2 && (status = mcli_coord(ctx, m, "--master2", a->master2, &masters[1]))) ||
       (status = cli_branch_resolve(ctx, m, &a->br)))
     goto cleanup;
@@ -523,12 +506,12 @@ static int nnm(jn_ctx *ctx, const jn_model *model, void *args) {
     goto cleanup;
   }
   if (a->param) { /* cli/nnm_param.c */
-    nnm_param_args pa = {a->c.m.model, &a->br,    a->nnm,   masters[0], a->order,
+    nnm_param_args pa = {a->c.m.model, &a->br,    a->c.nnm, masters[0], a->c.order,
                          a->style,     a->c.json, a->check, a->periods};
     status = nnm_param_command(ctx, &pa, m, a->c.report);
     goto cleanup;
   }
-  if ((status = build(ctx, a, m, masters, a->order, &nn))) goto cleanup;
+  if ((status = build(ctx, a, m, masters, a->c.order, &nn))) goto cleanup;
   FILE *out = a->c.report; /* the JSON alone on stdout when it goes there */
   print_summary(a, m, nn, out);
   warn_small_divisors(nn);
@@ -546,10 +529,10 @@ cleanup:
 
 static void defaults(void *args) {
   nnm_args *a = args;
-  a->order = JN_NNM_DEFAULT_ORDER;
   a->periods = 10;
 }
 
 CLI_COMMAND(cmd_nnm, nnm_args, .name = "nnm", .help = nnm_help,
-            .groups = CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON, .own = own_options, .opt = own_option,
-            .check = check_args, .body = nnm, .defaults = defaults);
+            .groups = CLI_G_MODEL | CLI_G_PLOT | CLI_G_JSON | CLI_G_NNM | CLI_G_MASTER | CLI_G_AMP,
+            .own = own_options, .opt = own_option, .check = check_args, .body = nnm,
+            .defaults = defaults, .amp = &nnm_amp);

@@ -134,17 +134,30 @@ static int write_json(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m,
   return cli_write_json(ctx, a->json, root);
 }
 
+void nnm_check_heading(FILE *f, const jn_mech *m, double amp, double periods, const char *how) {
+  fprintf(f,
+          "\ncheck at amplitude %g: residual over |(u, v/w)| <= %g%s; drift over %g periods of the "
+          "%s from u = %g, v = 0\n",
+          amp, amp, how, periods,
+          jn_mech_n_guards(m) > 0 ? "branch's own smooth flow (the model is piecewise)"
+                                  : "full model",
+          amp);
+}
+
+void nnm_check_gain(FILE *f, int order, double r1, double r, double d1, double d) {
+  if (order > 1)
+    fprintf(f,
+            "order %d against the linear mode (order 1): residual %.3g times smaller, "
+            "drift %.3g times smaller\n",
+            order, r1 / r, d1 / d);
+}
+
 /* Order by order, as the graph method's check: the manifold to each order 1 .. K. */
 static int check(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m, int master, FILE *f) {
   int status = JN_OK;
   double r1 = 0, d1 = 0;
-  fprintf(f,
-          "\ncheck at amplitude %g: residual over |(u, v/w)| <= %g (z of each point by Newton "
-          "on the master values); drift over %g periods of the %s from u = %g, v = 0\n",
-          a->check, a->check, a->periods,
-          jn_mech_n_guards(m) > 0 ? "branch's own smooth flow (the model is piecewise)"
-                                  : "full model",
-          a->check);
+  nnm_check_heading(f, m, a->check, a->periods,
+                    " (z of each point by Newton on the master values)");
   fprintf(f, "%-6s %12s %12s %12s %12s %12s %10s %s\n", "order", "residual[m]", "residual/A",
           "with R[m]", "drift[m]", "drift/A", "max delta",
           a->style == JN_PARAM_NORMAL_FORM ? "   f(A)[Hz]" : "");
@@ -175,11 +188,7 @@ static int check(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m, int mas
       }
       if (r.unreached) fprintf(f, "  (%d points not reached)", r.unreached);
       fprintf(f, "\n");
-      if (k == a->order && k > 1)
-        fprintf(f,
-                "order %d against the linear mode (order 1): residual %.3g times smaller, "
-                "drift %.3g times smaller\n",
-                k, r1 / r.residual, d1 / r.drift);
+      if (k == a->order) nnm_check_gain(f, k, r1, r.residual, d1, r.drift);
     }
     jn_nnm_param_free(p);
   }

@@ -3,7 +3,6 @@
  * by the same simulator from the same manifold point on the same output grid; every coordinate
  * is rebuilt from the master pair and the error is printed per coordinate. */
 #include <cjson/cJSON.h>
-#include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -48,47 +47,18 @@ static const char rom_help[] =
 
 typedef struct {
   cli_common c; /* --model --set --t-end --dt-out --max-rows, the integrator, --out --plot
-                 * --json */
-  int nnm, order, have_nnm, have_amp;
-  double amp;
-  const char *amp_text; /* its unit is checked against the master's once that is known */
-  const char *master, *plot_var;
+                 * --json, --nnm --order --master --amp --plot-vars */
   char plot_data[4200];
 } rom_args;
 
-enum { OPT_NNM = CLI_OWN, OPT_AMP, OPT_ORDER, OPT_MASTER, OPT_VARS };
-
-static const struct option own_options[] = {
-    {"nnm", required_argument, 0, OPT_NNM},        {"amp", required_argument, 0, OPT_AMP},
-    {"order", required_argument, 0, OPT_ORDER},    {"master", required_argument, 0, OPT_MASTER},
-    {"plot-vars", required_argument, 0, OPT_VARS}, {0, 0, 0, 0}};
-
-static int own_option(void *args, int code, const char *arg) {
-  rom_args *a = args;
-  switch (code) {
-  case OPT_NNM: a->have_nnm = 1; return cli_int_opt("--nnm", arg, 1, 1000, &a->nnm);
-  case OPT_AMP:
-    a->have_amp = 1;
-    a->amp_text = arg;
-    if (jn_parse_quantity(arg, &a->amp) != JN_OK || !(fabs(a->amp) > 0))
-      return cli_usage_error("rom", "--amp %s: not a non-zero number (SI, mm, cm, deg)", arg);
-    break;
-  case OPT_ORDER: return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->order);
-  case OPT_MASTER: a->master = arg; break;
-  default: a->plot_var = arg; break;
-  }
-  return EXIT_OK;
-}
-
-static void defaults(void *args) {
-  rom_args *a = args;
-  a->order = JN_NNM_DEFAULT_ORDER;
-}
+/* --amp: its unit is checked against the master's once that is known */
+static const cli_amp_rule rom_amp = {-INFINITY, INFINITY, 1,
+                                     "not a non-zero number (SI, mm, cm, deg)"};
 
 static int check(void *args) {
   rom_args *a = args;
   cli_common *c = &a->c;
-  if (!a->have_nnm || !a->have_amp)
+  if (!c->nnm_given || !c->amp_text)
     return cli_usage_error("rom", "--model, --nnm, --amp and --t-end are required");
   if (c->dt_out_given && !(c->sim.dt_out > 0))
     return cli_usage_error("rom",
@@ -96,7 +66,7 @@ static int check(void *args) {
                            "it out for T / 2000)",
                            c->sim.dt_out);
   if (!c->dt_out_given) c->sim.dt_out = 0; /* T / 2000, once T is known */
-  if (a->plot_var && !c->plot) return cli_usage_error("rom", "--plot-vars needs --plot FILE");
+  if (c->plot_vars && !c->plot) return cli_usage_error("rom", "--plot-vars needs --plot FILE");
   int rc = cli_plot_with_data("rom", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
   if (rc != EXIT_OK) return rc;
   cli_files_output(&c->files, c->out == a->plot_data ? "--plot's data" : "--out", c->out);
@@ -130,7 +100,7 @@ static int no_start(jn_ctx *ctx, const rom_args *a, const jn_mech *m, const jn_r
   char list[1024] = "";
   size_t len = 0;
   int ng = jn_mech_n_guards(m), nb = ng <= JN_TABLE_MAX_ENUM_GUARDS ? 1 << ng : 0;
-  double w0[2] = {a->amp, 0.0}, y[JN_NNM_MAX_STATES];
+  double w0[2] = {a->c.amp, 0.0}, y[JN_NNM_MAX_STATES];
   if (!nb)
     snprintf(list, sizeof list,
              "%d guards, too many to try each branch: none on the start rule's path from "
@@ -146,7 +116,7 @@ static int no_start(jn_ctx *ctx, const rom_args *a, const jn_mech *m, const jn_r
                  "--amp %g: no branch is self-consistent for NNM %d at %s = %g, %s_dot = 0 "
                  "(%s): the reduced model would start on a manifold the full model leaves at "
                  "once; try another amplitude or sign (jounce settle shows the branches)",
-                 a->amp, a->nnm, mn, a->amp, mn, list);
+                 a->c.amp, a->c.nnm, mn, a->c.amp, mn, list);
 }
 
 /* The two switch sequences side by side: how many, how many agree in order (the same branch
@@ -279,7 +249,7 @@ static int draw(jn_ctx *ctx, const rom_args *a, const jn_model *model, const jn_
     panels[np++] = (cli_plot_panel){"branch [-]", 1.0, 2, br, cli_branch_ticks(ng)};
   char title[600];
   snprintf(title, sizeof title, "jounce rom --model %s --nnm %d --amp %g (order %d)", a->c.m.model,
-           a->nnm, a->amp, a->order);
+           a->c.nnm, a->c.amp, a->c.order);
   const cli_plot_spec spec = {title, "t", "t [s]", np, panels, 1.0};
   return cli_plot(ctx, a->c.plot, a->c.out, &spec);
 }
@@ -297,7 +267,7 @@ typedef struct {
 /* The relative error of state c: a coordinate the mode leaves at rest (by symmetry) is judged
  * against the master's scale. */
 static double rel_error(const rom_args *a, const rom_result *r, int c) {
-  return r->err[c] / fmax(r->amp[c], 1e-3 * fabs(a->amp));
+  return r->err[c] / fmax(r->amp[c], 1e-3 * fabs(a->c.amp));
 }
 
 static void state_name(const jn_mech *m, int c, char *nm, size_t size) {
@@ -311,8 +281,8 @@ static void print_table(const rom_args *a, const jn_mech *m, const rom_result *r
   fprintf(f,
           "%s NNM %d, order %d, master %s = %g from rest on the manifold of branch %s, "
           "t = 0 .. %g s\n",
-          a->c.m.model, a->nnm, a->order, jn_mech_coord_name(m, r->master), a->amp, r->b0_name,
-          a->c.sim.t_end);
+          a->c.m.model, a->c.nnm, a->c.order, jn_mech_coord_name(m, r->master), a->c.amp,
+          r->b0_name, a->c.sim.t_end);
   fprintf(f,
           "reduced model: %ld switches, %.3g ms; full model: %ld switches, %.3g ms; %ld grid "
           "points compared\n",
@@ -334,10 +304,10 @@ static int print_json(jn_ctx *ctx, const rom_args *a, const jn_mech *m, const ro
   cJSON *root = cJSON_CreateObject(), *states = cJSON_CreateArray();
   int n = jn_mech_ndof(m);
   cJSON_AddStringToObject(root, "model", a->c.m.model);
-  cJSON_AddNumberToObject(root, "nnm", a->nnm);
-  cJSON_AddNumberToObject(root, "order", a->order);
+  cJSON_AddNumberToObject(root, "nnm", a->c.nnm);
+  cJSON_AddNumberToObject(root, "order", a->c.order);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, r->master));
-  cJSON_AddNumberToObject(root, "amp", a->amp);
+  cJSON_AddNumberToObject(root, "amp", a->c.amp);
   /* as every branch in JSON: the number below 2^30, else the 0x text */
   if (strncmp(r->b0_name, "0x", 2) != 0)
     cJSON_AddNumberToObject(root, "start_branch", strtod(r->b0_name, NULL));
@@ -390,24 +360,24 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
   memset(&r, 0, sizeof r);
   const jn_mech *m = jn_model_mech(model);
   int n = jn_mech_ndof(m), master = -1, slave = -1;
-  if (a->master && (status = mcli_coord(ctx, m, "--master", a->master, &master))) goto cleanup;
-  if (a->plot_var && (status = mcli_coord(ctx, m, "--plot-vars", a->plot_var, &slave)))
+  if (a->c.master && (status = mcli_coord(ctx, m, "--master", a->c.master, &master))) goto cleanup;
+  if (a->c.plot_vars && (status = mcli_coord(ctx, m, "--plot-vars", a->c.plot_vars, &slave)))
     goto cleanup;
-  if ((status = jn_rom_create(ctx, m, a->nnm, master, a->order, &rom)) ||
+  if ((status = jn_rom_create(ctx, m, a->c.nnm, master, a->c.order, &rom)) ||
       (status = jn_mech_system(ctx, m, 0, &full)))
     goto cleanup;
   master = r.master = jn_nnm_master(jn_rom_manifold(rom, 0), 0);
   if (slave >= 0 && slave == master) {
     status = jn_fail(ctx, JN_ERR_INPUT,
                      "--plot-vars %s is the master, drawn anyway; choose a slave coordinate",
-                     a->plot_var);
+                     a->c.plot_vars);
     goto cleanup;
   }
-  if ((status = cli_amplitude(ctx, "--amp", a->amp_text, model, master, &a->amp))) goto cleanup;
+  if ((status = cli_amplitude(ctx, "--amp", a->c.amp_text, model, master, &a->c.amp))) goto cleanup;
   jn_sim_opts o = a->c.sim;
   o.dt_out = a->c.dt_out_given ? a->c.sim.dt_out : a->c.sim.t_end / 2000;
   if ((status = check_grid(ctx, a, full, o.dt_out))) goto cleanup;
-  double w0[2] = {a->amp, 0.0}, y0[JN_NNM_MAX_STATES];
+  double w0[2] = {a->c.amp, 0.0}, y0[JN_NNM_MAX_STATES];
   jn_rom_start(rom, w0, y0, &r.b0);
   if (r.b0 < 0) {
     status = no_start(ctx, a, m, rom, master);
@@ -516,6 +486,6 @@ cleanup:
 
 CLI_COMMAND(cmd_rom, rom_args, .name = "rom", .help = rom_help,
             .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_SOLVER | CLI_G_TEND_REQUIRED | CLI_G_OUT |
-                      CLI_G_PLOT | CLI_G_JSON,
-            .own = own_options, .opt = own_option, .check = check, .body = rom_body,
-            .defaults = defaults);
+                      CLI_G_PLOT | CLI_G_JSON | CLI_G_NNM | CLI_G_MASTER | CLI_G_AMP |
+                      CLI_G_PLOT_VARS,
+            .check = check, .body = rom_body, .amp = &rom_amp);

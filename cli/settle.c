@@ -70,65 +70,32 @@ static const char settle_help[] =
     "says so. Exit status: 0 done, 2 bad input (none self-consistent, ...), 3 solver failure.\n";
 
 typedef struct {
-  cli_common c; /* --model --set --t-end --dt-out --max-rows, the integrator, --out --plot
-                 * --json */
-  jn_settle_opts o;
-  const char *show, *master;
-  const char *amp_text; /* its unit is checked against the master's once that is known */
+  cli_common c;     /* --model --set --t-end --dt-out --max-rows, the integrator, --out --plot
+                     * --json, --nnm --order --master --amp --plot-vars, --threads --quiet --timing */
+  jn_settle_opts o; /* the mode's options are copied in by the body */
   const char **sweeps;
-  int n_sweeps, quiet, timing, threads, nnm_given, amp_given;
+  int n_sweeps;
 } settle_args;
 
-enum {
-  OPT_NNM = CLI_OWN,
-  OPT_AMP,
-  OPT_ORDER,
-  OPT_TOL,
-  OPT_BRANCH,
-  OPT_MASTER,
-  OPT_SHOW,
-  OPT_SWEEP,
-  OPT_THREADS,
-  OPT_QUIET,
-  OPT_TIMING
-};
+/* --amp: its unit is checked against the master's once that is known */
+static const cli_amp_rule settle_amp = {
+    -10, 10, 1, "expected a non-zero amplitude, |A| <= 10 (SI, or with mm, cm, deg)"};
 
-static const struct option own_options[] = {{"nnm", required_argument, 0, OPT_NNM},
-                                            {"amp", required_argument, 0, OPT_AMP},
-                                            {"order", required_argument, 0, OPT_ORDER},
-                                            {"tol", required_argument, 0, OPT_TOL},
+enum { OPT_TOL = CLI_OWN, OPT_BRANCH, OPT_SHOW, OPT_SWEEP };
+
+static const struct option own_options[] = {{"tol", required_argument, 0, OPT_TOL},
                                             {"branch", required_argument, 0, OPT_BRANCH},
-                                            {"master", required_argument, 0, OPT_MASTER},
-                                            {"plot-vars", required_argument, 0, OPT_SHOW},
                                             {"show", required_argument, 0, OPT_SHOW}, /* old */
                                             {"sweep", required_argument, 0, OPT_SWEEP},
-                                            {"threads", required_argument, 0, OPT_THREADS},
-                                            {"quiet", no_argument, 0, OPT_QUIET},
-                                            {"timing", no_argument, 0, OPT_TIMING},
                                             {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   settle_args *a = args;
   switch (code) {
-  case OPT_NNM: a->nnm_given = 1; return cli_int_opt("--nnm", arg, 1, 1000, &a->o.nnm);
-  case OPT_AMP:
-    a->amp_given = 1;
-    a->amp_text = arg;
-    if (jn_parse_quantity(arg, &a->o.amp) != JN_OK || a->o.amp == 0.0 || fabs(a->o.amp) > 10)
-      return cli_usage_error("settle",
-                             "--amp %s: expected a non-zero amplitude, |A| <= 10 (SI, "
-                             "or with mm, cm, deg)",
-                             arg);
-    break;
-  case OPT_ORDER: return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->o.order);
   case OPT_TOL: return cli_number("--tol", arg, 1e-14, 1, &a->o.tol);
   case OPT_BRANCH: return cli_int_opt("--branch", arg, 0, 1 << 20, &a->o.branch);
-  case OPT_MASTER: a->master = arg; break;
-  case OPT_SHOW: a->show = arg; break;
-  case OPT_SWEEP: return cli_push(&a->sweeps, &a->n_sweeps, arg) ? EXIT_OTHER : EXIT_OK;
-  case OPT_THREADS: return cli_int_opt("--threads", arg, 1, 1024, &a->threads);
-  case OPT_QUIET: a->quiet = 1; break;
-  default: a->timing = 1; break;
+  case OPT_SHOW: a->c.plot_vars = arg; break; /* --plot-vars */
+  default: return cli_push(&a->sweeps, &a->n_sweeps, arg) ? EXIT_OTHER : EXIT_OK;
   }
   return EXIT_OK;
 }
@@ -136,20 +103,20 @@ static int own_option(void *args, int code, const char *arg) {
 static int check(void *args) {
   settle_args *a = args;
   cli_common *c = &a->c;
-  if (!a->nnm_given) return cli_usage_error("settle", "--nnm J is required");
-  if (!a->amp_given) return cli_usage_error("settle", "--amp A is required");
+  if (!c->nnm_given) return cli_usage_error("settle", "--nnm J is required");
+  if (!c->amp_text) return cli_usage_error("settle", "--amp A is required");
   if (!(c->sim.dt_out > 0))
     return cli_usage_error("settle", "--dt-out %g: the grid of delta needs a spacing > 0",
                            c->sim.dt_out);
-  if (a->show && !c->plot)
+  if (c->plot_vars && !c->plot)
     return cli_usage_error("settle", "--plot-vars chooses what --plot draws");
   if (a->n_sweeps) {
     if (!c->out) return cli_usage_error("settle", "--sweep needs --out MAP.csv for the map");
-    if (c->json || c->plot || a->master)
+    if (c->json || c->plot || c->master)
       return cli_usage_error("settle", "--sweep writes a map: drop --json, --plot and --master");
     return EXIT_OK; /* a map's files are the sweep's to check */
   }
-  if (a->threads || a->quiet || a->timing)
+  if (c->threads || c->quiet || c->timing)
     return cli_usage_error("settle", "--threads, --quiet and --timing go with --sweep");
   return cli_files_out_and_plot(&c->files, "settle", c->out, c->plot);
 }
@@ -467,7 +434,7 @@ static int run_sweep(jn_ctx *ctx, const jn_model *model, settle_args *a) {
   if (status == JN_OK)
     status = jn_nnm_table_create(ctx, jn_model_mech(model), a->o.nnm, -1, a->o.order, &t);
   if (status == JN_OK)
-    status = cli_amplitude(ctx, "--amp", a->amp_text, model, jn_nnm_table_master(t), &a->o.amp);
+    status = cli_amplitude(ctx, "--amp", a->c.amp_text, model, jn_nnm_table_master(t), &a->o.amp);
   if (!a->c.t_end_given) {
     int nb = jn_nnm_table_n_branches(t); /* -1 beyond 30 guards: branch 0 */
     if (status == JN_OK && nb > 0 && nb <= (int)(sizeof cons / sizeof cons[0]))
@@ -500,9 +467,9 @@ static int run_sweep(jn_ctx *ctx, const jn_model *model, settle_args *a) {
   sw.tol = a->o.tol;
   sw.amp = a->o.amp;
   sw.branch = a->o.branch;
-  sw.threads = a->threads;
-  sw.quiet = a->quiet;
-  sw.timing = a->timing;
+  sw.threads = a->c.threads;
+  sw.quiet = a->c.quiet;
+  sw.timing = a->c.timing;
   if (rc == EXIT_OK) rc = sweep_check(&sw);
   if (rc == EXIT_OK) rc = sweep_execute(&sw);
   sweep_args_free(&sw);
@@ -516,6 +483,9 @@ static int settle(jn_ctx *ctx, const jn_model *model, void *args) {
   settle_args a = *(settle_args *)args; /* a copy; release() frees the sweeps list */
   int status = JN_OK, nres = 0;
   a.o.sim = a.c.sim;
+  a.o.nnm = a.c.nnm;
+  a.o.order = a.c.order;
+  a.o.amp = a.c.amp;
   if (a.n_sweeps) {
     return run_sweep(ctx, model, &a);
   }
@@ -526,16 +496,18 @@ static int settle(jn_ctx *ctx, const jn_model *model, void *args) {
   char *warning = NULL, data[4096] = "";
   int show = -1;
   const jn_mech *m = jn_model_mech(model);
-  if (a.master && (status = mcli_coord(ctx, m, "--master", a.master, &a.o.master))) goto cleanup;
-  if (a.show && (status = mcli_coord(ctx, m, "--plot-vars", a.show, &show))) goto cleanup;
+  if (a.c.master && (status = mcli_coord(ctx, m, "--master", a.c.master, &a.o.master)))
+    goto cleanup;
+  if (a.c.plot_vars && (status = mcli_coord(ctx, m, "--plot-vars", a.c.plot_vars, &show)))
+    goto cleanup;
   if (jn_mech_n_guards(m) == 0 && jn_mech_n_hybrid(m) == 0) /* those refuse settle below */
     cli_warning("%s has no piecewise element: one branch, no switches", a.c.m.model);
   if ((status = jn_nnm_table_create(ctx, m, a.o.nnm, a.o.master, a.o.order, &table))) goto cleanup;
   int master = jn_nnm_table_master(table);
-  if ((status = cli_amplitude(ctx, "--amp", a.amp_text, model, master, &a.o.amp))) goto cleanup;
+  if ((status = cli_amplitude(ctx, "--amp", a.c.amp_text, model, master, &a.o.amp))) goto cleanup;
   if (show == master) {
     status = jn_fail(ctx, JN_ERR_INPUT, "--plot-vars %s is the master; choose a slave coordinate",
-                     a.show);
+                     a.c.plot_vars);
     goto cleanup;
   }
   sink sk = {{NULL, NULL}, m, jn_mech_ndof(m), master};
@@ -607,11 +579,13 @@ static void defaults(void *args) {
   settle_args *a = args;
   jn_settle_opts_default(&a->o);
   a->c.sim = a->o.sim; /* settle's own run defaults (t_end 0: five periods) */
+  a->c.order = a->o.order;
 }
 
 static void release(void *args) { free((void *)((settle_args *)args)->sweeps); }
 
 CLI_COMMAND(cmd_settle, settle_args, .name = "settle", .help = settle_help,
-            .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+            .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON |
+                      CLI_G_NNM | CLI_G_MASTER | CLI_G_AMP | CLI_G_PLOT_VARS | CLI_G_CASES,
             .own = own_options, .opt = own_option, .check = check, .body = settle,
-            .defaults = defaults, .release = release);
+            .defaults = defaults, .release = release, .amp = &settle_amp);

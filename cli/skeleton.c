@@ -50,53 +50,29 @@ static const char skel_help[] =
     "                  (defaults auto, 1e-11, 1e-13; harmonic integrates nothing)\n";
 
 typedef struct {
-  cli_common c; /* --model --set, the integrator and its tolerances, --out --plot --json */
-  int nnm, points, order, have_nnm, have_amp;
-  double amp_max;
-  const char *amp_opt, *amp_text; /* as given (--amp or --amp-max); the unit is checked against
-                                   * the master's */
-  const char *method, *master, *second;
+  cli_common c; /* --model --set, the integrator and its tolerances, --out --plot --json,
+                 * --nnm --order --master --amp (or --amp-max) --plot-vars */
+  int points;
+  const char *method;
   char data[4200]; /* --plot's data when there is no --out */
 } skel_args;
 
-enum {
-  OPT_NNM = CLI_OWN,
-  OPT_AMP,
-  OPT_AMP_MAX,
-  OPT_METHOD,
-  OPT_MASTER,
-  OPT_VARS,
-  OPT_POINTS,
-  OPT_ORDER
-};
+/* --amp A > 0: the unit is checked against the master's once that is known */
+static const cli_amp_rule skel_amp = {0, INFINITY, 1, "not a positive number"};
 
-static const struct option own_options[] = {{"nnm", required_argument, 0, OPT_NNM},
-                                            {"amp", required_argument, 0, OPT_AMP},
-                                            {"amp-max", required_argument, 0, OPT_AMP_MAX},
+enum { OPT_AMP_MAX = CLI_OWN, OPT_METHOD, OPT_POINTS };
+
+static const struct option own_options[] = {{"amp-max", required_argument, 0, OPT_AMP_MAX},
                                             {"method", required_argument, 0, OPT_METHOD},
-                                            {"master", required_argument, 0, OPT_MASTER},
-                                            {"plot-vars", required_argument, 0, OPT_VARS},
                                             {"points", required_argument, 0, OPT_POINTS},
-                                            {"order", required_argument, 0, OPT_ORDER},
                                             {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   skel_args *a = args;
   switch (code) {
-  case OPT_NNM: a->have_nnm = 1; return cli_int_opt("--nnm", arg, 1, 1000, &a->nnm);
-  case OPT_AMP:
-  case OPT_AMP_MAX:
-    a->amp_opt = code == OPT_AMP ? "--amp" : "--amp-max";
-    a->have_amp = 1;
-    a->amp_text = arg;
-    if (jn_parse_quantity(arg, &a->amp_max) != JN_OK || !(a->amp_max > 0))
-      return cli_usage_error("skeleton", "%s %s: not a positive number", a->amp_opt, arg);
-    break;
+  case OPT_AMP_MAX: return cli_amp_opt("skeleton", &skel_amp, &a->c, "--amp-max", arg);
   case OPT_METHOD: a->method = arg; break;
-  case OPT_MASTER: a->master = arg; break;
-  case OPT_VARS: a->second = arg; break;
-  case OPT_POINTS: return cli_int_opt("--points", arg, 2, 100000, &a->points);
-  default: return cli_int_opt("--order", arg, 1, JN_NNM_MAX_ORDER, &a->order);
+  default: return cli_int_opt("--points", arg, 2, 100000, &a->points);
   }
   return EXIT_OK;
 }
@@ -110,18 +86,19 @@ static void defaults(void *args) {
   a->c.sim.integrator = o.integrator;
   a->c.sim.rtol = o.rtol;
   a->c.sim.atol = o.atol;
+  a->c.order = o.order;
 }
 
 static int check(void *args) {
   skel_args *a = args;
   cli_common *c = &a->c;
-  if (!a->have_nnm || !a->have_amp)
+  if (!c->nnm_given || !c->amp_text)
     return cli_usage_error("skeleton", "--model, --nnm and --amp are required");
   if (a->method && strcmp(a->method, "all") && strcmp(a->method, "harmonic") &&
       strcmp(a->method, "shooting") && strcmp(a->method, "nnm"))
     return cli_usage_error("skeleton", "--method %s: allowed harmonic, shooting, nnm, all",
                            a->method);
-  if (a->second && !c->plot) return cli_usage_error("skeleton", "--plot-vars needs --plot FILE");
+  if (c->plot_vars && !c->plot) return cli_usage_error("skeleton", "--plot-vars needs --plot FILE");
   const char *data = c->out;
   int rc = cli_plot_with_data("skeleton", c->plot, &data, a->data, sizeof a->data);
   if (rc != EXIT_OK) return rc;
@@ -159,7 +136,7 @@ static int draw(jn_ctx *ctx, const skel_args *a, const jn_model *model, jn_skele
                                        "lw 2 dt 3 lc rgb '#2ca02c'"};
   char title[600];
   snprintf(title, sizeof title, "%s NNM %d: skeleton curves (conservative: dampers removed)",
-           a->c.m.model, a->nnm);
+           a->c.m.model, a->c.nnm);
   /* one legend for both panels, below them, off the data */
   fprintf(g, "set grid\nset bmargin at screen 0.16\nset key at screen 0.5, screen 0.02 center "
              "bottom horizontal\nset multiplot layout 1,2 title ");
@@ -222,7 +199,7 @@ static int n_unstable(const jn_skeleton *ref) {
 static void print_table(const skel_args *a, const jn_mech *m, jn_skeleton *const *sk, int master) {
   FILE *f = a->c.report;
   fprintf(f, "%s NNM %d (conservative: dampers removed), master %s, amplitude 0 .. %g\n",
-          a->c.m.model, a->nnm, jn_mech_coord_name(m, master), a->amp_max);
+          a->c.m.model, a->c.nnm, jn_mech_coord_name(m, master), a->c.amp);
   fprintf(f, "%-9s %7s %10s %12s %12s %10s  %s\n", "method", "points", "time[s]", "f(0+)[Hz]",
           "f(end)[Hz]", "a(end)", "note");
   for (int k = 0; k < 3; k++) {
@@ -266,9 +243,9 @@ static int print_json(jn_ctx *ctx, const skel_args *a, const jn_mech *m, jn_skel
   cJSON *root = cJSON_CreateObject(), *methods = cJSON_CreateObject();
   const jn_skeleton *ref = sk[JN_SKEL_SHOOTING];
   cJSON_AddStringToObject(root, "model", a->c.m.model);
-  cJSON_AddNumberToObject(root, "nnm", a->nnm);
+  cJSON_AddNumberToObject(root, "nnm", a->c.nnm);
   cJSON_AddStringToObject(root, "master", jn_mech_coord_name(m, master));
-  cJSON_AddNumberToObject(root, "amp", a->amp_max);
+  cJSON_AddNumberToObject(root, "amp", a->c.amp);
   for (int k = 0; k < 3; k++) {
     if (!sk[k]) continue;
     int np = jn_skeleton_n_points(sk[k]);
@@ -322,19 +299,19 @@ static int skeleton(jn_ctx *ctx, const jn_model *model, void *args) {
   cli_out *out = NULL;
   const jn_mech *m = jn_model_mech(model);
   int n = jn_mech_ndof(m), master = -1, second = -1;
-  if ((a->master && (status = mcli_coord(ctx, m, "--master", a->master, &master))) ||
-      (a->second && (status = mcli_coord(ctx, m, "--plot-vars", a->second, &second))))
+  if ((a->c.master && (status = mcli_coord(ctx, m, "--master", a->c.master, &master))) ||
+      (a->c.plot_vars && (status = mcli_coord(ctx, m, "--plot-vars", a->c.plot_vars, &second))))
     goto cleanup;
   if (master >= 0 &&
-      (status = cli_amplitude(ctx, a->amp_opt, a->amp_text, model, master, &a->amp_max)))
+      (status = cli_amplitude(ctx, a->c.amp_opt, a->c.amp_text, model, master, &a->c.amp)))
     goto cleanup;
   jn_skel_opts o;
   jn_skel_opts_default(&o);
-  o.nnm = a->nnm;
+  o.nnm = a->c.nnm;
   o.master = master;
-  o.amp_max = a->amp_max;
+  o.amp_max = a->c.amp;
   o.n_points = a->points;
-  o.order = a->order;
+  o.order = a->c.order;
   o.integrator = a->c.sim.integrator;
   o.rtol = a->c.sim.rtol;
   o.atol = a->c.sim.atol;
@@ -352,8 +329,8 @@ static int skeleton(jn_ctx *ctx, const jn_model *model, void *args) {
   for (int k = 0; k < 3 && master < 0; k++)
     if (sk[k]) master = jn_skeleton_master(sk[k]);
   /* the default master is known only now: a suffix of the wrong quantity still fails */
-  if (!a->master &&
-      (status = cli_amplitude(ctx, a->amp_opt, a->amp_text, model, master, &a->amp_max)))
+  if (!a->c.master &&
+      (status = cli_amplitude(ctx, a->c.amp_opt, a->c.amp_text, model, master, &a->c.amp)))
     goto cleanup;
   if (second < 0 && any) { /* the coordinate that moves most, after the master, at the first
                             * point */
@@ -394,6 +371,7 @@ cleanup:
 }
 
 CLI_COMMAND(cmd_skeleton, skel_args, .name = "skeleton", .help = skel_help,
-            .groups = CLI_G_MODEL | CLI_G_INTEGRATOR | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+            .groups = CLI_G_MODEL | CLI_G_INTEGRATOR | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON |
+                      CLI_G_NNM | CLI_G_MASTER | CLI_G_AMP | CLI_G_PLOT_VARS,
             .own = own_options, .opt = own_option, .check = check, .body = skeleton,
-            .defaults = defaults);
+            .defaults = defaults, .amp = &skel_amp);

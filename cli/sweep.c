@@ -76,12 +76,6 @@ enum {
   O_RANDOM,
   O_SAMPLES,
   O_SEED,
-  O_THREADS,
-  O_QUIET,
-  O_TIMING,
-  O_AMP,
-  O_NNM,
-  O_ORDER,
   O_TOL,
   O_BRANCH,
   O_PLOTVAL,
@@ -102,19 +96,15 @@ static const struct option own_options[] = {
     {"random", required_argument, 0, O_RANDOM},
     {"samples", required_argument, 0, O_SAMPLES},
     {"seed", required_argument, 0, O_SEED},
-    {"threads", required_argument, 0, O_THREADS},
-    {"quiet", no_argument, 0, O_QUIET},
-    {"timing", no_argument, 0, O_TIMING},
-    {"amp", required_argument, 0, O_AMP},
-    {"nnm", required_argument, 0, O_NNM},
-    {"order", required_argument, 0, O_ORDER},
     {"tol", required_argument, 0, O_TOL},
     {"branch", required_argument, 0, O_BRANCH},
-    {"plot-vars", required_argument, 0, O_PLOTVAL},
-    {"plot-value", required_argument, 0, O_PLOTVAL}, /* old */
+    {"plot-value", required_argument, 0, O_PLOTVAL}, /* old: --plot-vars */
     {"road", required_argument, 0, O_ROAD},
     {"speed", required_argument, 0, O_SPEED},
     {0, 0, 0, 0}};
+
+/* --amp: the settle job's amplitude, a number in the master's SI unit */
+static const cli_amp_rule sweep_amp = {-1e3, 1e3, 0, NULL};
 
 static int own_option(void *args, int c, const char *optarg) {
   sweep_args *a = &((sweep_cli *)args)->s;
@@ -131,15 +121,9 @@ static int own_option(void *args, int c, const char *optarg) {
       rc = cli_usage_error("sweep", "--seed %s: not an integer", optarg);
     a->seed = (unsigned long long)v;
     break;
-  case O_PLOTVAL: a->plot_value = optarg; break;
+  case O_PLOTVAL: ((sweep_cli *)args)->c.plot_vars = optarg; break;
   case O_ROAD:
   case O_SPEED: rc = cli_road_option(&a->road, "sweep", c == O_SPEED, optarg); break;
-  case O_THREADS: rc = cli_int_opt("--threads", optarg, 1, 1024, &a->threads); break;
-  case O_QUIET: a->quiet = 1; break;
-  case O_TIMING: a->timing = 1; break;
-  case O_AMP: rc = cli_number("--amp", optarg, -1e3, 1e3, &a->amp); break;
-  case O_NNM: rc = cli_int_opt("--nnm", optarg, 1, 1000, &a->nnm); break; /* settle's */
-  case O_ORDER: rc = cli_int_opt("--order", optarg, 1, 40, &a->order); break;
   case O_TOL: rc = cli_number("--tol", optarg, 1e-14, 1, &a->tol); break;
   default: rc = cli_int_opt("--branch", optarg, 0, 1 << 20, &a->branch); break;
   }
@@ -156,6 +140,13 @@ static int check(void *args) {
   a->plot = x->c.plot;
   a->json = x->c.json;
   a->max_rows = x->c.max_rows;
+  a->plot_value = x->c.plot_vars;
+  a->nnm = x->c.nnm; /* the jobs' parameters: settle's, skeleton's, nnm's */
+  a->order = x->c.order;
+  a->amp = x->c.amp;
+  a->threads = x->c.threads;
+  a->quiet = x->c.quiet;
+  a->timing = x->c.timing;
   if (!a->job) return cli_usage_error("sweep", "--job is required (%s)", sweep_job_names());
   if (!a->out) return cli_usage_error("sweep", "--out is required");
   /* the transmissibility is exact (no run), the skeleton and nnm jobs set their own spans:
@@ -182,6 +173,9 @@ static void defaults(void *args) {
   sweep_cli *x = args;
   sweep_args_init(&x->s);
   x->c.sim = x->s.opts;
+  x->c.nnm = x->s.nnm;
+  x->c.order = x->s.order;
+  x->c.amp = x->s.amp;
 }
 
 static void release(void *args) {
@@ -194,9 +188,10 @@ static void release(void *args) {
 
 CLI_COMMAND(cmd_sweep, sweep_cli, .name = "sweep", .help = sweep_help,
             .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN | CLI_G_OUT |
-                      CLI_G_PLOT | CLI_G_JSON,
+                      CLI_G_PLOT | CLI_G_JSON | CLI_G_NNM | CLI_G_AMP | CLI_G_PLOT_VARS |
+                      CLI_G_CASES,
             .own = own_options, .opt = own_option, .check = check, .body = sweep,
-            .defaults = defaults, .release = release);
+            .defaults = defaults, .release = release, .amp = &sweep_amp);
 
 /* The largest sweep: its rows are held in memory until the file is written. */
 #define SWEEP_MAX_CASES 100000000L

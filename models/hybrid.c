@@ -762,16 +762,8 @@ static void hyb_free(void *ud) {
   jn_dealloc(ctx, s);
 }
 
-static int cmp_int(const void *a, const void *b) {
-  int x = *(const int *)a, y = *(const int *)b;
-  return (x > y) - (x < y);
-}
-
 static int slot_of(const hyb_sys *s, int row, int col) {
-  const int *lo = s->rowind + s->colptr[col];
-  const int *hit =
-      bsearch(&row, lo, (size_t)(s->colptr[col + 1] - s->colptr[col]), sizeof(int), cmp_int);
-  return hit ? (int)(hit - s->rowind) : -1;
+  return jn_csc_slot(s->colptr, s->rowind, row, col);
 }
 
 /* The pattern: the smooth system's, plus the whole acceleration row of every coordinate the
@@ -810,7 +802,7 @@ static int build_pattern(jn_ctx *ctx, hyb_sys *s) {
         s->rowind[k++] = n + s->tcoord[r], mark[n + s->tcoord[r]] = c + 1;
     if (s->diss && c >= n && c < 2 * n && s->tpos[c - n] >= 0 && mark[2 * n] != c + 1)
       s->rowind[k++] = 2 * n, mark[2 * n] = c + 1;
-    qsort(s->rowind + start, (size_t)(k - start), sizeof *s->rowind, cmp_int);
+    qsort(s->rowind + start, (size_t)(k - start), sizeof *s->rowind, jn_csc_cmp_int);
   }
   s->colptr[ns] = k;
   s->nnz = k;

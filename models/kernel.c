@@ -2,7 +2,9 @@
  * contiguous arrays of the mechanical form and the effective laws decoded when an element is
  * added. The loops take the branch as a bit vector and read each element's side and lift
  * through precomputed word/mask pairs, so no call branches on what kind of law an element
- * has; the arithmetic is the laws' own, in a fixed order, so every caller gets the same bits. */
+ * has; the arithmetic is the laws' own, in a fixed order, so every caller gets the same bits.
+ * The lookup of an entry in the CSC patterns the tangents are assembled into is here too. */
+#include <stdlib.h>
 #include <string.h>
 
 #include "models/kernel.h"
@@ -172,4 +174,16 @@ double jn_kernel_dissipation(const jn_mech *m, const double *y, const jn_bits *b
     P += V * jn_kernel_damper_force(m, e, jn_kernel_law(m, e, bits), V, y + m->n);
   }
   return P;
+}
+
+int jn_csc_cmp_int(const void *a, const void *b) {
+  int x = *(const int *)a, y = *(const int *)b;
+  return (x > y) - (x < y);
+}
+
+int jn_csc_slot(const int *colptr, const int *rowind, int row, int col) {
+  const int *lo = rowind + colptr[col];
+  const int *hit =
+      bsearch(&row, lo, (size_t)(colptr[col + 1] - colptr[col]), sizeof(int), jn_csc_cmp_int);
+  return hit ? (int)(hit - rowind) : -1;
 }

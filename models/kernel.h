@@ -368,4 +368,11 @@ void jn_mech_accel_at(const jn_mech *m, double t, const double *y, const jn_bits
  * elements' own forces. */
 void jn_kernel_ref_forces(const jn_mech *m, const jn_bits *bits, const double *v, double *a);
 
+/* The CSC patterns the tangents are assembled into (the simulator's Jacobian, models/mech.c, and
+ * the hybrid system's, models/hybrid.c): the qsort order of row indices, and the slot of entry
+ * (row, col) in a pattern whose row indices are sorted within each column; -1 when the pattern
+ * does not hold it. */
+int jn_csc_cmp_int(const void *a, const void *b);
+int jn_csc_slot(const int *colptr, const int *rowind, int row, int col);
+
 #endif

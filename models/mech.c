@@ -966,16 +966,8 @@ static int mech_initial_bits(double t, const double *y, jn_bits *bits, void *ud)
   return jn_mech_initial_bits_at(((const mech_sys *)ud)->m, t, y, bits) != JN_OK;
 }
 
-static int cmp_int(const void *a, const void *b) {
-  int x = *(const int *)a, y = *(const int *)b;
-  return (x > y) - (x < y);
-}
-
 static int find_slot(const mech_sys *s, int row, int col) {
-  const int *lo = s->rowind + s->colptr[col];
-  const int *hit =
-      bsearch(&row, lo, (size_t)(s->colptr[col + 1] - s->colptr[col]), sizeof(int), cmp_int);
-  return hit ? (int)(hit - s->rowind) : -1;
+  return jn_csc_slot(s->colptr, s->rowind, row, col);
 }
 
 /* Shortest period estimate (Gershgorin bounds on M^{-1}K and M^{-1}C at rest), for the
@@ -1064,7 +1056,7 @@ static int build_pattern(jn_ctx *ctx, mech_sys *s) {
           col[len++] = m->col[k];
         }
     }
-    qsort(col, (size_t)len, sizeof *col, cmp_int);
+    qsort(col, (size_t)len, sizeof *col, jn_csc_cmp_int);
     poff[c + 1] = poff[c] + len;
   }
   int pnnz = poff[n];
