@@ -78,14 +78,58 @@ target_link_libraries(jounce_shared PRIVATE ${JOUNCE_DEPS})
 set_target_properties(jounce_shared PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
                                                EXPORT_NAME jounce)
 
+# The program's start-up: every shared library costs the dynamic loader its mapping, its
+# symbol look-ups and its relocations, which every command pays (`jounce version` 1.50 M
+# instructions with SUNDIALS, KLU and inih shared, 0.25 M with them static; bench/README.md).
+# So the program links the static archives Debian's -dev packages ship (the same code as the
+# shared libraries); libjounce.so, the tests and python/ keep the shared ones.
+option(JOUNCE_STATIC_DEPS "Link the jounce program against static SUNDIALS, KLU, inih, libgomp"
+       ON)
+set(JOUNCE_PROGRAM_LIB jounce_static)
+if(JOUNCE_STATIC_DEPS)
+  set(JOUNCE_ARCHIVES)
+  foreach(a sundials_cvode sundials_arkode sundials_sunlinsolklu sundials_sunmatrixsparse
+            sundials_sunlinsoldense sundials_sunmatrixdense sundials_sunnonlinsolfixedpoint
+            sundials_nvecserial klu amd colamd btf suitesparseconfig inih)
+    find_library(JOUNCE_ARCHIVE_${a} lib${a}.a)
+    if(NOT JOUNCE_ARCHIVE_${a})
+      message(FATAL_ERROR "lib${a}.a not found (scripts/setup-deps; or -DJOUNCE_STATIC_DEPS=OFF)")
+    endif()
+    list(APPEND JOUNCE_ARCHIVES ${JOUNCE_ARCHIVE_${a}})
+  endforeach()
+  # the same objects as libjounce.a, an archive of the program's own so that it does not
+  # inherit libjounce.a's shared dependencies (cJSON has no archive in Debian: it stays shared)
+  add_library(jounce_program STATIC $<TARGET_OBJECTS:jounce_obj>)
+  target_include_directories(jounce_program PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(jounce_program PUBLIC ${JOUNCE_ARCHIVES} PkgConfig::CJSON
+                        ${CMAKE_DL_LIBS} m)
+  set(JOUNCE_PROGRAM_LIB jounce_program)
+endif()
+
 file(GLOB JOUNCE_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
 add_executable(jounce ${JOUNCE_CLI_SOURCES})
 target_include_directories(jounce PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(jounce PRIVATE ${JOUNCE_WARNINGS})
-target_link_libraries(jounce PRIVATE jounce_static)
-# The sweep runs its cases on OpenMP threads and, with JOUNCE_MPI, over MPI ranks.
+target_link_libraries(jounce PRIVATE ${JOUNCE_PROGRAM_LIB})
+# The sweep runs its cases on OpenMP threads and, with JOUNCE_MPI, over MPI ranks. GCC's
+# runtime is linked static too where it is there (libgomp.a, GCC's own package): the program
+# exports none of its symbols, so an OpenMP library that LAPACK may load later keeps its own.
 find_package(OpenMP REQUIRED COMPONENTS C)
-target_link_libraries(jounce PRIVATE OpenMP::OpenMP_C)
+set(JOUNCE_GOMP_ARCHIVE)
+if(JOUNCE_STATIC_DEPS AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libgomp.a
+                  OUTPUT_VARIABLE JOUNCE_GOMP_ARCHIVE OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(NOT IS_ABSOLUTE "${JOUNCE_GOMP_ARCHIVE}" OR NOT EXISTS "${JOUNCE_GOMP_ARCHIVE}")
+    set(JOUNCE_GOMP_ARCHIVE)
+  endif()
+endif()
+if(JOUNCE_GOMP_ARCHIVE)
+  find_package(Threads REQUIRED)
+  target_compile_options(jounce PRIVATE ${OpenMP_C_FLAGS})
+  target_link_libraries(jounce PRIVATE ${JOUNCE_GOMP_ARCHIVE} Threads::Threads)
+else()
+  target_link_libraries(jounce PRIVATE OpenMP::OpenMP_C)
+endif()
 option(JOUNCE_MPI "Build jounce sweep with MPI (Debian's OpenMPI)" OFF)
 if(JOUNCE_MPI)
   find_package(MPI REQUIRED COMPONENTS C)

@@ -128,9 +128,17 @@ add_test(NAME cli_nnm_param COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nnm_param.sh
 jn_add_test(test_lapack)
 target_link_libraries(test_lapack PRIVATE ${CMAKE_DL_LIBS})
 # The same from the command line, and under `ulimit -v` (issue 11 item 14): no hang.
+# And what else the program loads at start-up (JOUNCE_STATIC_DEPS: SUNDIALS, KLU, inih static).
 add_test(NAME cli_blas COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/blas.sh $<TARGET_FILE:jounce>)
+set(JOUNCE_BLAS_ENV)
 if(JOUNCE_SANITIZE)
-  set_tests_properties(cli_blas PROPERTIES ENVIRONMENT JOUNCE_ASAN=1)
+  list(APPEND JOUNCE_BLAS_ENV JOUNCE_ASAN=1)
+endif()
+if(JOUNCE_STATIC_DEPS)
+  list(APPEND JOUNCE_BLAS_ENV JOUNCE_STATIC_DEPS=1)
+endif()
+if(JOUNCE_BLAS_ENV)
+  set_tests_properties(cli_blas PROPERTIES ENVIRONMENT "${JOUNCE_BLAS_ENV}")
 endif()
 # libjounce.so exports exactly the functions include/jounce/*.h declares with JN_API.
 add_test(NAME public_symbols

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # LAPACK and the BLAS from the command line (issues 11 item 14 and 13 item 5): simulate never
-# loads them (the dynamic loader's own log, LD_DEBUG=files, names every library it opens);
-# the analyses do; under `ulimit -v 80000` simulate runs and every command that needs LAPACK
-# fails with one clean error (status 1) instead of hanging in OpenBLAS's mmap loop. The
-# timeout only turns a hang into a failure; nothing here measures speed.
+# loads them, nor (JOUNCE_STATIC_DEPS=1) the shared SUNDIALS, KLU, inih and libgomp (the
+# dynamic loader's own log, LD_DEBUG=files, names every library it opens); the analyses do;
+# under `ulimit -v 80000` simulate runs and every command that needs LAPACK fails with one
+# clean error (status 1) instead of hanging in OpenBLAS's mmap loop. The timeout only turns a
+# hang into a failure; nothing here measures speed.
 # Usage: blas.sh PATH/TO/jounce
 set -u
 J=$(realpath "$1")
@@ -15,6 +16,12 @@ bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 
 LD_DEBUG=files "$J" simulate --model full-car-pwl --ic z=0.1 --t-end 1 --out "$dir/s.csv" >/dev/null 2>"$dir/ld.log"
 if grep -q 'lapack\|blas' "$dir/ld.log"; then bad "simulate loaded $(grep -o 'file=[^ ]*\(lapack\|blas\)[^ ]*' "$dir/ld.log" | head -1)"; else ok; fi
+# start-up (issue 13 item 5): with the static archives linked in, no command's process opens
+# SUNDIALS, KLU and its SuiteSparse parts, inih or libgomp (the log of the simulate above)
+if [ "${JOUNCE_STATIC_DEPS:-0}" = 1 ]; then
+  shared=$(grep -o 'file=lib\(sundials\|klu\|amd\|colamd\|btf\|suitesparse\|inih\|gomp\)[^ ]*' "$dir/ld.log" | sort -u)
+  if [ -z "$shared" ]; then ok; else bad "simulate loaded" $shared; fi
+fi
 LD_DEBUG=files "$J" modes --model full-car-pwl >/dev/null 2>"$dir/ld.log"
 if grep -q 'file=liblapacke.so.3' "$dir/ld.log"; then ok; else bad "modes did not load liblapacke"; fi
 
