@@ -32,9 +32,11 @@ def ticks_during():
     """ticks_during(call) -> (call's result, ticks): call() runs in another thread while this
     one counts in a pure-Python loop. With the GIL held for the whole C call the loop could not
     run until the call returned (the switch interval is a whole second meanwhile), so many
-    ticks say the GIL was released."""
+    ticks say the GIL was released. On a loaded machine this thread may not be scheduled at all
+    during a short call (0 ticks with the GIL released), so the call is tried up to five times
+    and the most ticks are kept: a call that holds the GIL gives none in any try."""
 
-    def run(call):
+    def once(call):
         started, done = threading.Event(), threading.Event()
         out = {}
 
@@ -43,18 +45,28 @@ def ticks_during():
             out["r"] = call()
             done.set()
 
+        t = threading.Thread(target=worker)
+        t.start()
+        started.wait()
+        ticks = 0
+        while not done.is_set():
+            ticks += 1
+        t.join()
+        return out.get("r"), ticks
+
+    def run(call):
         old = sys.getswitchinterval()
         sys.setswitchinterval(1.0)
         try:
-            t = threading.Thread(target=worker)
-            t.start()
-            started.wait()
-            ticks = 0
-            while not done.is_set():
-                ticks += 1
-            t.join()
+            best = (None, -1)
+            for _ in range(5):
+                r, ticks = once(call)
+                if ticks > best[1]:
+                    best = (r, ticks)
+                if ticks > 10000:
+                    break
         finally:
             sys.setswitchinterval(old)
-        return out.get("r"), ticks
+        return best
 
     return run
