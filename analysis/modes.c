@@ -361,6 +361,11 @@ static int sliding_state(const jn_mech *m, int mask, const double *K, const doub
   return k;
 }
 
+/* A branch whose constraints leave no free motion (`why`, after the branch's name): no modes. */
+static int no_motion(jn_ctx *ctx, const char *name, const char *why) {
+  return jn_fail(ctx, JN_ERR_INPUT, "branch %s%s", name, why);
+}
+
 /* The damped modes of branch `bits` on the basis Z (n x r, Z^T M Z = I) of the free motions
  * of a held branch, or of every motion when Z is NULL; a branch where on-off dampers slide
  * takes the subspace of sliding_state. `branch` is what the modes report. */
@@ -414,10 +419,9 @@ static int damped_on(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, const d
     }
   }
   if (N == 0) {
-    status = jn_fail(ctx, JN_ERR_INPUT,
-                     "branch %s: the sliding dampers hold every coordinate, no motion is left "
-                     "to have modes",
-                     name);
+    status = no_motion(ctx, name,
+                       ": the sliding dampers hold every coordinate, no motion is left to have "
+                       "modes");
     goto cleanup;
   }
   lapack_int info = LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'V', N, A, N, wr, wi, NULL, 1, VR, N);
@@ -492,41 +496,70 @@ int jn_modes_damped_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, jn_
   return damped_on(ctx, m, bits, NULL, 0, branch, name, out);
 }
 
-int jn_modes_held(jn_ctx *ctx, const jn_mech *m, int branch, int damped, jn_modes **out) {
-  int n = jn_mech_ndof(m), r = 0, status;
+int jn_modes_held_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int damped,
+                       jn_modes **out) {
+  int n = jn_mech_ndof(m), ng = jn_mech_n_guards(m), nbits = jn_mech_hybrid_n_bits(m);
+  int gw = jn_an_branch_words(m), r = 0, status = JN_OK, slide = 0, held = -1;
+  char name[80];
+  double *Z = NULL;
+  jn_bits *low = NULL;
   *out = NULL;
-  /* the basis of a held branch keeps the held elements fixed, not a sliding damper's W = 0 */
-  jn_bits low = (jn_bits)(unsigned)(branch & ((1 << jn_mech_n_guards(m)) - 1));
-  int slide = m->nslide ? jn_slide_mask(m, &low) : 0;
-  for (int i = 0; slide && i < m->nslide; i++)
-    if (slide >> i & 1)
+  for (int j = nbits; j < 64 * JN_BITS_WORDS(nbits > 0 ? nbits : 1); j++)
+    if (JN_BITS_GET(branch, j))
       return jn_fail(ctx, JN_ERR_INPUT,
-                     "branch %d: damper %s slides on its switching surface while a stop or dry "
-                     "friction is held there: modes of such a branch are not yet there; take the "
-                     "branch without bit %d",
-                     branch, m->ename[m->slide[i].e], m->slide[i].gs);
-  double *Z = jn_calloc(ctx, (size_t)n * (size_t)n + 1, sizeof *Z);
-  if (!Z) return JN_ERR_NOMEM;
-  if ((status = jn_hybrid_basis(ctx, m, branch, Z, &r)) != JN_OK) goto cleanup;
-  if (r == 0) {
-    status = jn_fail(ctx, JN_ERR_INPUT,
-                     "branch %d holds every coordinate: a held branch without free motion has "
-                     "no modes",
-                     branch);
+                     "branch: bit %d is set, the model has %d branch bits (%d guards, two per "
+                     "stop or friction element)",
+                     j, nbits, ng);
+  jn_bits_format(branch, nbits > 0 ? nbits : 1, name, sizeof name);
+  /* the smooth part's damper branch: the guards' bits alone */
+  Z = jn_calloc(ctx, (size_t)n * (size_t)n + 1, sizeof *Z);
+  low = jn_calloc(ctx, (size_t)gw, sizeof *low);
+  if (!Z || !low) {
+    status = JN_ERR_NOMEM;
     goto cleanup;
   }
-  if (damped) {
-    jn_bits bits = (jn_bits)(unsigned)(branch & ((1 << jn_mech_n_guards(m)) - 1));
-    char name[32];
-    snprintf(name, sizeof name, "%d", branch);
-    status = damped_on(ctx, m, &bits, Z, r, branch, name, out);
-  } else {
-    status = undamped_on(ctx, m, Z, r, out);
+  for (int j = 0; j < ng; j++)
+    jn_bits_put(low, j, JN_BITS_GET(branch, j));
+  /* the basis of a held branch keeps the held elements fixed, not a sliding damper's W = 0 */
+  if (m->nslide) slide = jn_slide_mask(m, low);
+  for (int i = 0; slide && i < m->nslide && held < 0; i++)
+    if (slide >> i & 1) held = i;
+  if (held >= 0) {
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "branch %s: damper %s slides on its switching surface while a stop or dry "
+                     "friction is held there: modes of such a branch are not yet there; take the "
+                     "branch without bit %d",
+                     name, m->ename[m->slide[held].e], m->slide[held].gs);
+    goto cleanup;
   }
-  if (status == JN_OK) (*out)->branch = branch;
+  if ((status = jn_hybrid_basis(ctx, m, branch, Z, &r)) != JN_OK) goto cleanup;
+  if (r == 0) {
+    status = no_motion(ctx, name,
+                       " holds every coordinate: a held branch without free motion has no modes");
+    goto cleanup;
+  }
+  status = damped ? damped_on(ctx, m, low, Z, r, -1, name, out) : undamped_on(ctx, m, Z, r, out);
+  if (status == JN_OK) {
+    int wide = branch[0] >> JN_BRANCH_MAX_BITS != 0; /* the int form is below 2^30 */
+    for (int w = 1; w < JN_BITS_WORDS(nbits); w++)
+      wide |= branch[w] != 0;
+    (*out)->branch = wide ? -1 : (int)branch[0];
+  }
 
 cleanup:
   jn_dealloc(ctx, Z);
+  jn_dealloc(ctx, low);
+  return status;
+}
+
+int jn_modes_held(jn_ctx *ctx, const jn_mech *m, int branch, int damped, jn_modes **out) {
+  int words = JN_BITS_WORDS(jn_mech_hybrid_n_bits(m)), status;
+  jn_bits *bits = jn_calloc(ctx, (size_t)(words > 0 ? words : 1), sizeof *bits);
+  *out = NULL;
+  if (!bits) return JN_ERR_NOMEM;
+  bits[0] = (jn_bits)(unsigned)branch;
+  status = jn_modes_held_bits(ctx, m, bits, damped, out);
+  jn_dealloc(ctx, bits);
   return status;
 }
 

@@ -274,11 +274,12 @@ int jn_an_front_init(jn_ctx *ctx, const jn_mech *m, const jn_bits *bits, int dim
   int n = jn_mech_ndof(m), ne = jn_mech_n_elements(m), status = JN_OK, branch = -1;
   char name[64];
   memset(f, 0, sizeof *f);
+  /* stops and friction first: whatever their number and the model's size, the reason */
+  if ((status = jn_an_smooth_check(ctx, m, "NNM")) != JN_OK) return status;
   if (n > JN_NNM_MAX_COORDS)
     return jn_fail(ctx, JN_ERR_INPUT, "NNM: at most %d coordinates (the model has %d)",
                    JN_NNM_MAX_COORDS, n);
   if ((status = jn_an_branch_read(ctx, m, bits, &branch)) != JN_OK) return status;
-  if ((status = jn_an_smooth_check(ctx, m, "NNM")) != JN_OK) return status;
   if (order < 1 || order > JN_NNM_MAX_ORDER)
     return jn_fail(ctx, JN_ERR_INPUT, "order %d: out of range, allowed 1 .. %d", order,
                    JN_NNM_MAX_ORDER);

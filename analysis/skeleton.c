@@ -733,8 +733,9 @@ int jn_skeleton_create(jn_ctx *ctx, const jn_mech *m0, jn_skel_method method,
   memset(&sh, 0, sizeof sh);
   sh.ctx = ctx;
   *out = NULL;
-  if (n > MAXN) return jn_fail(ctx, JN_ERR_INPUT, "skeleton: at most %d coordinates", MAXN);
+  /* stops and friction first: whatever the model's size, the reason (as jn_an_front_init) */
   if ((status = jn_an_smooth_check(ctx, m0, "the skeleton")) != JN_OK) return status;
+  if (n > MAXN) return jn_fail(ctx, JN_ERR_INPUT, "skeleton: at most %d coordinates", MAXN);
   if (o.n_points <= 0) o.n_points = 200;
   if (o.order <= 0) o.order = 9;
   if (o.rtol == 0.0 && o.atol == 0.0) { /* a struct filled up to `order` */

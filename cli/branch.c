@@ -9,37 +9,50 @@
 
 #include <cjson/cJSON.h>
 
-/* A branch of a model with stops or friction, for the analyses of one branch: up to
- * JN_BRANCH_MAX_BITS bits in all, an int (the held-branch analyses take one). Beyond, the
- * automaton runs (models/hybrid.c, wide branches) but its branches are not taken here yet. */
+/* The int form of a branch of `words` words: below 2^30 (jn_bits_format writes it as a
+ * number), else -1. */
+static int int_form(const jn_bits *bits, int words) {
+  int fits = bits[0] < ((jn_bits)1 << JN_BRANCH_MAX_BITS);
+  for (int w = 1; w < words; w++)
+    fits &= bits[w] == 0;
+  return fits ? (int)bits[0] : -1;
+}
+
+/* A branch of a model with stops or friction, for the analyses of one branch: the guards'
+ * bits, then two per item (jounce/hybrid.h), any number of them. */
 static int resolve_hybrid(jn_ctx *ctx, const jn_mech *m, cli_branch *b) {
-  int ng = jn_mech_n_guards(m), nbits = ng + 2 * jn_mech_n_hybrid(m);
+  int ng = jn_mech_n_guards(m), nbits = jn_mech_hybrid_n_bits(m);
+  int words = JN_BITS_WORDS(nbits), gw = ng > 0 ? JN_BITS_WORDS(ng) : 1;
   const char *text = b->text ? b->text : "0";
-  jn_bits w = 0;
-  if (!(b->bits = calloc(1, sizeof *b->bits))) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-  if (nbits > JN_BRANCH_MAX_BITS)
+  b->all = calloc((size_t)words, sizeof *b->all);
+  b->bits = calloc((size_t)gw, sizeof *b->bits);
+  if (!b->all || !b->bits) return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+  if (jn_bits_parse(text, nbits, b->all) != JN_OK) { /* the range where it fits a long */
+    if (nbits < 62)
+      return jn_fail(ctx, JN_ERR_INPUT,
+                     "--branch %s: not a branch of this model (0 .. %ld: bit j = guard j for the "
+                     "%d guards, then two bits per stop or friction element)",
+                     text, (1L << nbits) - 1, ng);
     return jn_fail(ctx, JN_ERR_INPUT,
-                   "--branch %s: %d guards and %d stops or frictions make %d branch bits: the "
-                   "branches of a model with stops or dry friction beyond %d bits are not yet "
-                   "taken by modes, nnm and settle (simulate, compare and sweep run the model)",
-                   text, ng, jn_mech_n_hybrid(m), nbits, JN_BRANCH_MAX_BITS);
-  if (jn_bits_parse(text, nbits, &w) != JN_OK)
-    return jn_fail(ctx, JN_ERR_INPUT,
-                   "--branch %s: not a branch of this model (0 .. %ld: bit j = guard j for the "
-                   "%d guards, then two bits per stop or friction element)",
-                   text, (1L << (nbits < 62 ? nbits : 62)) - 1, ng);
-  b->full = (int)w;
-  b->bits[0] = w & (((jn_bits)1 << ng) - 1);
-  b->branch = (int)b->bits[0];
-  b->held = jn_mech_hybrid_constrained(m, b->full);
-  jn_bits_format(&w, nbits, b->name, sizeof b->name);
+                   "--branch %s: not a branch of this model (a decimal mask or 0x and hex digits "
+                   "of %d bits: bit j = guard j for the %d guards, then two bits per stop or "
+                   "friction element)",
+                   text, nbits, ng);
+  }
+  for (int j = 0; j < ng; j++)
+    if (JN_BITS_GET(b->all, j)) b->bits[j >> 6] |= (jn_bits)1 << (j & 63);
+  b->nbits = nbits;
+  b->branch = int_form(b->bits, gw);
+  b->full = int_form(b->all, words);
+  b->held = jn_mech_hybrid_constrained_bits(m, b->all);
+  jn_bits_format(b->all, nbits, b->name, sizeof b->name);
   return JN_OK;
 }
 
 int cli_branch_resolve(jn_ctx *ctx, const jn_mech *m, cli_branch *b) {
   int ng = jn_mech_n_guards(m), words = ng > 0 ? JN_BITS_WORDS(ng) : 1;
   const char *text = b->text ? b->text : "0";
-  b->full = -1, b->held = 0;
+  b->full = -1, b->held = 0, b->all = NULL, b->nbits = ng;
   if (jn_mech_n_hybrid(m) > 0) return resolve_hybrid(ctx, m, b);
   if (!(b->bits = calloc((size_t)words, sizeof *b->bits)))
     return jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
@@ -55,18 +68,15 @@ int cli_branch_resolve(jn_ctx *ctx, const jn_mech *m, cli_branch *b) {
                    "--branch %s: not a branch of this model (a decimal mask or 0x and hex "
                    "digits, bit j = guard j, %d guards)",
                    text, ng);
-  int fits = 1;
-  for (int w = 1; w < words; w++)
-    fits &= b->bits[w] == 0;
-  /* the int form where jn_bits_format writes it as a number */
-  b->branch = fits && b->bits[0] < ((jn_bits)1 << JN_BRANCH_MAX_BITS) ? (int)b->bits[0] : -1;
+  b->branch = int_form(b->bits, words);
   jn_bits_format(b->bits, ng, b->name, sizeof b->name);
   return JN_OK;
 }
 
 void cli_branch_free(cli_branch *b) {
   free(b->bits);
-  b->bits = NULL;
+  free(b->all);
+  b->bits = b->all = NULL;
 }
 
 const char *cli_bits_name(const jn_bits *bits, int n_guards, char *buf, size_t len) {
@@ -86,10 +96,5 @@ cJSON *cli_bits_json(const jn_bits *bits, int n_guards) {
 }
 
 void cli_branch_json(struct cJSON *obj, const cli_branch *b) {
-  if (b->full >= 0)
-    cJSON_AddNumberToObject(obj, "branch", b->full);
-  else if (b->branch >= 0)
-    cJSON_AddNumberToObject(obj, "branch", b->branch);
-  else
-    cJSON_AddStringToObject(obj, "branch", b->name);
+  cJSON_AddItemToObject(obj, "branch", cli_bits_json(b->all ? b->all : b->bits, b->nbits));
 }

@@ -237,7 +237,7 @@ static int modes(jn_ctx *ctx, const jn_model *model, void *args) {
                      "--branch needs --damped (undamped modes have no branch, except one that "
                      "holds a rigid stop or stuck dry friction)");
   if (status == JN_OK && a->br.held)
-    status = jn_modes_held(ctx, m, a->br.full, a->damped, &md);
+    status = jn_modes_held_bits(ctx, m, a->br.all, a->damped, &md);
   else if (status == JN_OK)
     status =
         a->damped ? jn_modes_damped_bits(ctx, m, a->br.bits, &md) : jn_modes_undamped(ctx, m, &md);

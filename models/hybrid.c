@@ -131,20 +131,52 @@ static int code_of(int ng0, const jn_bits *bits, int i) {
   return (int)jn_bits_field(bits, ng0 + 2 * i, 2);
 }
 
+int jn_mech_hybrid_n_bits(const jn_mech *m) { return m->ng + 2 * jn_mech_n_hybrid(m); }
+
+/* Item i's code in a branch of `words` words: the full bit vector, or the one word of an int
+ * branch, whose bits beyond the int are clear, so that an item past its word is in code 0.
+ * The int forms below are this on their one word. */
+static int code_in(const jn_mech *m, const jn_bits *bits, int words, int i) {
+  if (i < 0 || i >= jn_mech_n_hybrid(m)) return -1;
+  return (m->ng + 2 * i + 1) >> 6 < words ? code_of(m->ng, bits, i) : 0;
+}
+
+static int full_words(const jn_mech *m) {
+  int w = JN_BITS_WORDS(jn_mech_hybrid_n_bits(m));
+  return w > 0 ? w : 1;
+}
+
+int jn_mech_hybrid_code_bits(const jn_mech *m, const jn_bits *branch, int i) {
+  return code_in(m, branch, full_words(m), i);
+}
+
 int jn_mech_hybrid_code(const jn_mech *m, int branch, int i) {
   jn_bits w = (jn_bits)(unsigned)branch;
-  return code_of(m->ng, &w, i);
+  return code_in(m, &w, 1, i);
 }
 
 static int held(const jn_hybrid_item *it, int code) {
   return it->kind == JN_HYBRID_STOP ? code == JN_STOP_HELD : code == JN_FRICTION_STUCK;
 }
 
+/* The items held in a branch of `words` words (code_in) into idx (may be NULL); their count. */
+static int held_set(const jn_mech *m, const jn_bits *bits, int words, int *idx) {
+  int k = 0;
+  for (int i = 0; i < jn_mech_n_hybrid(m); i++)
+    if (held(&m->hy->it[i], code_in(m, bits, words, i))) {
+      if (idx) idx[k] = i;
+      k++;
+    }
+  return k;
+}
+
+int jn_mech_hybrid_constrained_bits(const jn_mech *m, const jn_bits *branch) {
+  return held_set(m, branch, full_words(m), NULL) > 0;
+}
+
 int jn_mech_hybrid_constrained(const jn_mech *m, int branch) {
   jn_bits w = (jn_bits)(unsigned)branch;
-  for (int i = 0; i < jn_mech_n_hybrid(m); i++)
-    if (held(&m->hy->it[i], code_of(m->ng, &w, i))) return 1;
-  return 0;
+  return held_set(m, &w, 1, NULL) > 0;
 }
 
 /* ---- the linear algebra of held elements ---------------------------------------------------- */
@@ -923,7 +955,8 @@ cleanup:
   return status;
 }
 
-int jn_mech_hybrid_projector(const jn_mech *m, int branch, double *P) {
+/* The projector of a branch of `words` words (code_in). */
+static int projector_in(const jn_mech *m, const jn_bits *bits, int words, double *P) {
   int n = m->n, nh = jn_mech_n_hybrid(m), k = 0;
   for (int i = 0; i < n; i++)
     for (int j = 0; j < n; j++)
@@ -937,9 +970,7 @@ int jn_mech_hybrid_projector(const jn_mech *m, int branch, double *P) {
   double *W = G + (size_t)nh * nh, *R = W + (size_t)nh * n;
   jn_cons *c = (jn_cons *)(R + (size_t)n * n);
   int *idx = (int *)(c + nh), *tpos = idx + nh;
-  jn_bits w = (jn_bits)(unsigned)branch;
-  for (int i = 0; i < nh; i++)
-    if (held(&m->hy->it[i], code_of(m->ng, &w, i))) idx[k++] = i;
+  k = held_set(m, bits, words, idx);
   as_cons(m->hy, idx, k, c);
   for (int i = 0; i < n; i++) {
     tpos[i] = i;
@@ -954,16 +985,24 @@ int jn_mech_hybrid_projector(const jn_mech *m, int branch, double *P) {
   return JN_OK;
 }
 
-int jn_hybrid_basis(jn_ctx *ctx, const jn_mech *m, int branch, double *Z, int *r) {
+int jn_mech_hybrid_projector_bits(const jn_mech *m, const jn_bits *branch, double *P) {
+  return projector_in(m, branch, full_words(m), P);
+}
+
+int jn_mech_hybrid_projector(const jn_mech *m, int branch, double *P) {
+  jn_bits w = (jn_bits)(unsigned)branch;
+  return projector_in(m, &w, 1, P);
+}
+
+int jn_hybrid_basis(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, double *Z, int *r) {
   int n = m->n, nh = jn_mech_n_hybrid(m), k = 0;
   /* in w = M^1/2 x the constraint rows are B_e M^-1/2: orthonormalise them (Q, k rows), then
    * the unit vectors against Q and the basis so far (twice, for rounding); Z = M^-1/2 W */
   double *Q = jn_calloc(ctx, (size_t)(nh + n) * (size_t)n + 1, sizeof *Q);
   if (!Q) return JN_ERR_NOMEM;
   double *W = Q + (size_t)nh * n;
-  jn_bits bw = (jn_bits)(unsigned)branch;
   for (int i = 0; i < nh; i++) {
-    if (!held(&m->hy->it[i], code_of(m->ng, &bw, i))) continue;
+    if (!held(&m->hy->it[i], code_of(m->ng, branch, i))) continue;
     double *q = Q + (size_t)k * n;
     memset(q, 0, (size_t)n * sizeof *q);
     int e = m->hy->it[i].e;

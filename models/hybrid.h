@@ -43,8 +43,9 @@ int jn_hybrid_constrain(const jn_mech *m, double t, const double *y, const jn_bi
                         double *power, double *lam, double *force);
 
 /* An M-orthonormal basis Z (n x r, column-major, Z^T M Z = I) of the motions that keep every
- * element held in `branch` fixed (B_S Z = 0); r = n when nothing is held. */
-int jn_hybrid_basis(jn_ctx *ctx, const jn_mech *m, int branch, double *Z, int *r);
+ * element held in `branch` (JN_BITS_WORDS(jn_mech_hybrid_n_bits(m)) words) fixed (B_S Z = 0);
+ * r = n when nothing is held. */
+int jn_hybrid_basis(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, double *Z, int *r);
 
 /* Zeno tail: a bounce sequence whose remaining flight time (the geometric series) is below
  * this fraction of the system's shortest period ends in one last flight (models/impact.c). */

@@ -295,6 +295,88 @@ static void test_jacobian(void **state) {
   jn_ctx_free(ctx);
 }
 
+/* Held branches beyond 30 bits: a mass p on a piecewise-linear damper (one guard, so that item
+ * i's code sits at bits 1 + 2 i and the pair at bits 63-64 straddles two words), then N
+ * decoupled copies x_i (m_i = 1 + 0.01 i on k_i = 100 + 3 i, linear damper c_i = 0.2 +
+ * 0.003 i) to the ground, each with an item in turn: a stop held (code 3), friction stuck
+ * (code 2), a stop free (code 1), friction sliding (code 1). The modes of that branch are the
+ * closed forms of p (in its rebound branch, guard bit set: c = 0.9) and of the free copies
+ * alone, w = sqrt(k/m), damped lambda = -c/2m +- i sqrt(k/m - (c/2m)^2), each shape the unit
+ * vector of its own coordinate (every held one zero); the projector is I - e_c e_c^T over the
+ * held copies c. 2N + 1 bits: 33, 65 and 201 for N = 16, 32, 100. */
+static void wide_held_copies(jn_ctx *ctx, int N) {
+  const double mp = 1.3, kp = 60, cp[2] = {0.4, 0.9};
+  const int codes[4] = {JN_STOP_HELD, JN_FRICTION_STUCK, 1, 1};
+  int n = N + 1, nbits = 1 + 2 * N, words = (nbits + 63) / 64, nfree = 0;
+  jn_mech *mech = NULL;
+  assert_int_equal(jn_mech_create(ctx, n, &mech), JN_OK);
+  jn_mech_set_coord(mech, 0, "p", mp);
+  jn_law l = {0};
+  double one = 1.0, *mass = calloc((size_t)n, sizeof *mass), *k = calloc((size_t)n, sizeof *k);
+  double *c = calloc((size_t)n, sizeof *c), *P = calloc((size_t)n * n, sizeof *P);
+  int *free_c = calloc((size_t)n, sizeof *free_c), *heldc = calloc((size_t)n, sizeof *heldc);
+  jn_bits *bits = calloc((size_t)words, sizeof *bits);
+  l.damper = JN_DAMPER_PIECEWISE_LINEAR, l.c1[0] = cp[0], l.c1[1] = cp[1], l.k[1] = kp;
+  int zero = 0;
+  assert_int_equal(jn_mech_add_element(mech, "p", 1, &zero, &one, &l), JN_OK);
+  mass[0] = mp, k[0] = kp, c[0] = cp[1], free_c[nfree++] = 0;
+  bits[0] = 1; /* p in its rebound branch */
+  for (int i = 0; i < N; i++) {
+    char name[16];
+    int x = i + 1, code = codes[i % 4];
+    mass[x] = 1 + 0.01 * i, k[x] = 100 + 3 * i, c[x] = 0.2 + 0.003 * i;
+    snprintf(name, sizeof name, "x%d", i);
+    jn_mech_set_coord(mech, x, name, mass[x]);
+    jn_law li = {0};
+    li.damper = JN_DAMPER_LINEAR, li.c1[0] = li.c1[1] = c[x], li.k[1] = k[x];
+    snprintf(name, sizeof name, "e%d", i);
+    assert_int_equal(jn_mech_add_element(mech, name, 1, &x, &one, &li), JN_OK);
+    jn_stop stop = {0.01, HUGE_VAL, 0.5, 0.0};
+    if (i % 2 == 0)
+      assert_int_equal(jn_mech_set_element_stop(mech, x, &stop), JN_OK);
+    else
+      assert_int_equal(jn_mech_set_element_friction(mech, x, 1.0, 1.5), JN_OK);
+    for (int b = 0; b < 2; b++) /* the code's two bits, written here by hand */
+      if (code >> b & 1) bits[(1 + 2 * i + b) / 64] |= (jn_bits)1 << ((1 + 2 * i + b) % 64);
+    heldc[x] = i % 4 < 2;
+    if (!heldc[x]) free_c[nfree++] = x;
+  }
+  assert_int_equal(jn_mech_hybrid_n_bits(mech), nbits);
+  assert_int_equal(jn_mech_hybrid_code_bits(mech, bits, N - 1), codes[(N - 1) % 4]);
+  assert_true(jn_mech_hybrid_constrained_bits(mech, bits));
+  assert_int_equal(jn_mech_hybrid_projector_bits(mech, bits, P), JN_OK);
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++)
+      assert_close(P[(size_t)j * n + i], i == j && !heldc[i], 1e-12);
+  /* the free copies' closed forms, ascending in w (k/m grows with i; p's 46 is the lowest) */
+  for (int damped = 0; damped < 2; damped++) {
+    jn_modes *md = NULL;
+    assert_int_equal(jn_modes_held_bits(ctx, mech, bits, damped, &md), JN_OK);
+    assert_int_equal(jn_modes_count(md), nfree);
+    assert_int_equal(jn_modes_branch(md), -1); /* beyond an int */
+    for (int j = 0; j < nfree; j++) {
+      int x = free_c[j];
+      double w = sqrt(k[x] / mass[x]), re, im, z = c[x] / (2 * mass[x]);
+      jn_modes_eigenvalue(md, j, &re, &im);
+      assert_close(jn_modes_omega(md, j), w, 1e-10 * w);
+      if (damped) {
+        assert_close(re, -z, 1e-10 * w);
+        assert_close(im, sqrt(w * w - z * z), 1e-10 * w);
+      }
+      for (int i = 0; i < n; i++)
+        assert_close(hypot(jn_modes_shape_re(md, j)[i], jn_modes_shape_im(md, j)[i]), i == x, 1e-9);
+    }
+    jn_modes_free(md);
+  }
+  /* a bit beyond the branch bits is no branch of the model */
+  bits[nbits / 64] |= (jn_bits)1 << (nbits % 64);
+  jn_modes *md = NULL;
+  assert_int_equal(jn_modes_held_bits(ctx, mech, bits, 0, &md), JN_ERR_INPUT);
+  assert_null(md);
+  free(mass), free(k), free(c), free(P), free(free_c), free(heldc), free(bits);
+  jn_mech_free(mech);
+}
+
 /* Modes of held branches against closed forms: ga holding a (b alone on k_ab + k_gb), ab
  * holding a and b together (one body of m_a + m_b on k_ga + k_gb); damped, the chain's linear
  * dampers c_ga + c_gb on the one body: lambda = -c / 2m +- i sqrt(k/m - (c/2m)^2). */
@@ -339,6 +421,8 @@ static void test_held_modes(void **state) {
   jn_modes_free(md);
   assert_int_equal(jn_modes_held(ctx, mech, ga_stuck | ab_stuck, 0, &md), JN_ERR_INPUT);
   jn_mech_free(mech);
+  for (int N = 16; N <= 100; N = N < 32 ? 32 : N + 68) /* 33, 65 and 201 branch bits */
+    wide_held_copies(ctx, N);
   jn_ctx_free(ctx);
 }
 

@@ -59,9 +59,15 @@ enum { JN_HYBRID_STOP = 1, JN_HYBRID_FRICTION = 2 };
 JN_API int jn_mech_n_hybrid(const jn_mech *m);
 JN_API int jn_mech_hybrid_item(const jn_mech *m, int i, int *element, jn_stop *stop, double *F,
                                double *F_s);
-/* The code of item i in `branch` of the automaton (0..3, above). An int branch holds up to 30
- * bits; beyond, the branch is a bit vector (jounce/system.h) and item i's code is bits
- * ng + 2 i (low) and ng + 2 i + 1 of it, ng the model's other guards. */
+/* The branch bits of the automaton: the model's ng guards (jn_mech_n_guards), then two per
+ * attached stop or friction. A branch of the held-branch functions below is a bit vector of
+ * JN_BITS_WORDS(jn_mech_hybrid_n_bits(m)) words (at least one; jounce/system.h), for any
+ * number of them; each has an int form, the same code for a branch that fits an int (up to
+ * JN_BRANCH_MAX_BITS branch bits: every bit beyond the int's is clear). */
+JN_API int jn_mech_hybrid_n_bits(const jn_mech *m);
+/* The code of item i in `branch` (0..3, above): bits ng + 2 i (low) and ng + 2 i + 1; -1 for
+ * i out of range. */
+JN_API int jn_mech_hybrid_code_bits(const jn_mech *m, const jn_bits *branch, int i);
 JN_API int jn_mech_hybrid_code(const jn_mech *m, int branch, int i);
 
 /* JN_ERR_INPUT (the message in ctx naming the element) where the state y = [x, x'] puts an
@@ -72,16 +78,22 @@ JN_API int jn_mech_hybrid_check_state(jn_ctx *ctx, const jn_mech *m, const doubl
  * friction element stuck). The constrained linear system of that branch is M x'' = -P^T B^T
  * (K U + C V) with P the projection onto the motions that keep every held element's
  * deflection fixed; jn_mech_hybrid_projector writes I - M^-1 B_S^T (B_S M^-1 B_S^T)^-1 B_S
- * (n x n, column-major) for the held set S of `branch`. */
+ * (n x n, column-major) for the held set S of `branch` (JN_ERR_NOMEM, else JN_OK). */
+JN_API int jn_mech_hybrid_constrained_bits(const jn_mech *m, const jn_bits *branch);
 JN_API int jn_mech_hybrid_constrained(const jn_mech *m, int branch);
+JN_API int jn_mech_hybrid_projector_bits(const jn_mech *m, const jn_bits *branch, double *P);
 JN_API int jn_mech_hybrid_projector(const jn_mech *m, int branch, double *P);
 
 /* The linear modes of a held branch: those of the constrained system, on the free motions
  * (the null space of B_S), undamped (K phi = w^2 M phi there) or, with `damped`, of the
- * state matrix there, in the smooth part's damper branch; the shapes are in the model's
- * coordinates (every held element's U stays fixed along them). A branch that holds nothing
- * gives the usual modes of its damper branch. */
+ * state matrix there, in the smooth part's damper branch (the guards' bits of `branch`); the
+ * shapes are in the model's coordinates (every held element's U stays fixed along them). A
+ * branch that holds nothing gives the usual modes of its damper branch. JN_ERR_INPUT for a
+ * bit set beyond the branch bits. jn_modes_branch of the result is the int form of `branch`,
+ * -1 where it has a bit beyond 30. */
 typedef struct jn_modes jn_modes;
+JN_API int jn_modes_held_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int damped,
+                              jn_modes **out);
 JN_API int jn_modes_held(jn_ctx *ctx, const jn_mech *m, int branch, int damped, jn_modes **out);
 
 #ifdef __cplusplus

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The refusals that stay with the constrained-flow layer (issues 15/12), each exit 2 with one
-# line naming the element and saying why: a stop or dry friction on an element on the road,
-# and more than 30 branch bits with stops or friction. (On-off dampers beside stops and
+# line naming the element and saying why: a stop or dry friction on an element on the road;
+# and beyond 30 branch bits with stops or friction, the analyses of one branch that do not
+# apply say so as they do below 30 bits. (On-off dampers beside stops and
 # friction run: tests/peer/constraint_mixed.py; a unilateral contact's refusal is the
 # library's: tests/test_hybrid.c.)
 # Usage: constraint.sh PATH/TO/jounce
@@ -39,9 +40,17 @@ expect 2 "element t: a stop or dry friction on an element on the road is not the
 # runs as a wide branch (tests/peer/wide_hybrid.py checks stops, friction and on-off dampers
 # beyond 30 bits against closed forms)
 if "$J" simulate --model wide.ini --t-end 0.1 --ic m0_dot=1 > /dev/null 2>&1; then ok; else bad "31 branch bits with a stop did not run"; fi
-# but the analyses of one branch do not take its branches yet
-expect 2 "branch 0: 29 guards and 1 stops or frictions make 31 branch bits: the branches of a model with stops or dry friction beyond 30 bits are not yet taken by modes, nnm and settle" -- \
-  "$J" modes --model wide.ini
+# and the analyses of one branch take its branches: with the stop held (code 3 at bits 29-30)
+# the modes are the 28 free copies' at sqrt(k/m) = 10 rad/s, m28 still; nnm and settle say why
+# they do not apply (tests/cli/hybrid.sh checks 33, 65 and 201 bits against closed forms)
+"$J" modes --model wide.ini --branch 0x60000000 --json | $PY -c '
+import json, sys
+d = json.load(sys.stdin)
+assert d["branch"] == "0x60000000" and len(d["modes"]) == 28, (d["branch"], len(d["modes"]))
+assert all(abs(m["omega"] - 10) < 1e-12 and m["shape"]["m28"] == 0 for m in d["modes"]), d' &&
+  ok || bad "31 branch bits, the stop held: 28 modes at 10 rad/s without m28"
+expect 2 "NNM does not apply to a model with a rigid stop \(element e28\)" -- "$J" nnm --model wide.ini --nnm 1
+expect 2 "NNM settling does not apply to a model with a rigid stop \(element e28\)" -- "$J" settle --model wide.ini --nnm 1 --amp 0.01
 # and 28 dampers with the stop (30 bits) run
 sed -i '/\[mass.m28\]/,$d' wide.ini
 printf 'gap_compression = 0.1\nrestitution = 0.5\n' >> wide.ini

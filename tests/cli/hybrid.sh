@@ -129,5 +129,56 @@ expect 2 "the skeleton does not apply to a model with dry friction" -- "$J" skel
 expect 2 "NNM does not apply to a model with dry friction" -- "$J" rom --model chain.ini --nnm 1 --amp 0.01 --t-end 1
 expect 2 "NNM does not apply to a model with a rigid stop \(element suspension\)" -- "$J" nnm --model quarter-car-linear --set suspension.gap=0.05 --set suspension.restitution=0.3 --nnm 1
 
+# ---- held branches beyond 30 bits: a mass p on a piecewise damper (its guard, bit 0, set: the
+# rebound c = 0.9), then N decoupled copies on their own springs and dampers to the ground, each
+# with an item in turn: a stop held (code 3), friction stuck (2), a stop free (0), friction
+# sliding (1); N = 16, 32, 100: 33, 65, 201 bits. The modes are those of p and the free copies
+# alone (closed forms w = sqrt(k/m), lambda = -c/2m +- i sqrt(w^2 - (c/2m)^2)), each shape its
+# own coordinate's unit vector (the held copies' zero); "branch" is the hex the branch was given
+$PY - "$J" <<'PY' && ok || bad "modes --branch of wide held branches against the free copies' closed forms"
+import json, math, subprocess, sys
+J = sys.argv[1]
+for N in (16, 32, 100):
+    ini = ["[model]", "type = network", "[mass.p]", "mass = 1.3", "[element.p]",
+           "between = p ground", "k1 = 60", "damper = piecewise-linear", "c1_compression = 0.4",
+           "c1_rebound = 0.9"]
+    mass, k, c, free, bits = {"p": 1.3}, {"p": 60.0}, {"p": 0.9}, ["p"], 1
+    for i in range(N):
+        x = "x%d" % i
+        mass[x], k[x], c[x] = 1 + 0.01 * i, 100.0 + 3 * i, 0.2 + 0.003 * i
+        ini += ["[mass.%s]" % x, "mass = %r" % mass[x], "[element.e%d]" % i,
+                "between = %s ground" % x, "k1 = %r" % k[x], "damper = linear", "c = %r" % c[x]]
+        ini += (["gap_compression = 0.01", "restitution = 0.5"] if i % 2 == 0 else
+                ["friction = 1", "friction_static = 1.5"])
+        bits |= (3, 2, 0, 1)[i % 4] << (1 + 2 * i)
+        if i % 4 >= 2:
+            free.append(x)
+    with open("copies.ini", "w") as f:
+        f.write("\n".join(ini) + "\n")
+    free.sort(key=lambda x: k[x] / mass[x])
+    for damped in ([], ["--damped"]):
+        d = json.loads(subprocess.run([J, "modes", "--model", "copies.ini", "--branch", hex(bits),
+                                       "--json"] + damped, capture_output=True, text=True,
+                                      check=True).stdout)
+        assert d["branch"] == hex(bits), (d["branch"], hex(bits))
+        assert len(d["modes"]) == len(free), (N, len(d["modes"]), len(free))
+        for md, x in zip(d["modes"], free):
+            w, z = math.sqrt(k[x] / mass[x]), c[x] / (2 * mass[x])
+            assert abs(md["omega"] - w) < 1e-9 * w, (N, x, md["omega"], w)
+            if damped:
+                assert abs(md["lambda_re"] + z) < 1e-9 * w, (N, x, md["lambda_re"], -z)
+                assert abs(md["lambda_im"] - math.sqrt(w * w - z * z)) < 1e-9 * w, (N, x, md)
+            for y in mass:
+                mag = math.hypot(md["shape"][y], md.get("shape_im", {}).get(y, 0.0))
+                assert abs(mag - (y == x)) < 1e-9, (N, x, y, mag)
+PY
+# nnm, settle, rom and skeleton say why they do not apply at 201 bits (101 coordinates) as at 2,
+# not that the model is too large
+expect 2 "NNM does not apply to a model with a rigid stop \(element e0\): an impact" -- "$J" nnm --model copies.ini --nnm 1
+expect 2 "NNM settling does not apply to a model with a rigid stop \(element e0\)" -- "$J" settle --model copies.ini --nnm 1 --amp 0.01
+expect 2 "NNM does not apply to a model with a rigid stop \(element e0\)" -- "$J" rom --model copies.ini --nnm 1 --amp 0.01 --t-end 1
+expect 2 "the skeleton does not apply to a model with a rigid stop \(element e0\)" -- "$J" skeleton --model copies.ini --nnm 1 --amp-max 0.1
+expect 2 "--branch 0x10+: not a branch of this model \(a decimal mask or 0x and hex digits of 201 bits" -- "$J" modes --model copies.ini --branch 0x1$(printf '0%.0s' $(seq 51))
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
