@@ -31,8 +31,19 @@ PyObject *jn_py_modes(PyObject *self, PyObject *args, PyObject *kw) {
   int status;
   if (!ctx) return PyErr_NoMemory();
   const jn_mech *m = jn_model_mech(pm->model);
+  /* as jounce modes --branch B: a branch that holds a stop or stuck friction has modes of its
+   * own, damped or not; otherwise undamped modes have no branch */
+  int held = jn_mech_n_hybrid(m) > 0 && branch >= 0 && jn_mech_hybrid_constrained(m, branch);
   Py_BEGIN_ALLOW_THREADS;
-  status = damped ? jn_modes_damped(ctx, m, branch, &md) : jn_modes_undamped(ctx, m, &md);
+  if (held)
+    status = jn_modes_held(ctx, m, branch, damped, &md);
+  else if (!damped && branch != 0)
+    status = jn_fail(ctx, JN_ERR_INPUT,
+                     "branch=%d needs damped=True (undamped modes have no branch, except one that "
+                     "holds a rigid stop or stuck dry friction)",
+                     branch);
+  else
+    status = damped ? jn_modes_damped(ctx, m, branch, &md) : jn_modes_undamped(ctx, m, &md);
   Py_END_ALLOW_THREADS;
   if (status != JN_OK) {
     jn_py_fail(ctx, status);
@@ -73,7 +84,7 @@ PyObject *jn_py_modes(PyObject *self, PyObject *args, PyObject *kw) {
                     jn_py_array_own(osc, 1, &cnt, NPY_INT), "dominant",
                     jn_py_array_own(dom, 1, &cnt, NPY_INT), "pairs",
                     pairs ? pairs : (Py_INCREF(Py_None), Py_None), "damped", damped, "branch",
-                    damped ? branch : -1);
+                    damped || held ? branch : -1);
 cleanup:
   jn_modes_free(md);
   jn_ctx_free(ctx);

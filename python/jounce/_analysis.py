@@ -38,12 +38,15 @@ class Modes:
 
     def __repr__(self):
         f = ", ".join(f"{x:.4g}" for x in self.frequency_hz)
-        kind = f"damped, branch {self.branch}" if self.damped else "undamped"
+        kind = ("damped" if self.damped else "undamped") + (
+            f", branch {self.branch}" if self.branch >= 0 else "")
         return f"<jounce.Modes {kind}: {len(self)} modes, {f} Hz>"
 
 
 def modes(model, damped=False, branch=0):
-    """Linear modes of `model` (as `jounce modes`); damped=True: of damper branch `branch`."""
+    """Linear modes of `model` (as `jounce modes`); damped=True: of damper branch `branch`; a
+    branch that holds a rigid stop or stuck dry friction: the modes of the constrained system
+    there, damped or not (as `jounce modes --branch B`, for branches below 2^30)."""
     model = _model(model)
     if not isinstance(damped, (bool, int)) or isinstance(damped, int) and damped not in (0, 1):
         raise InputError(f"damped={_check._show(damped)}: expected True or False")

@@ -1,8 +1,10 @@
 """The shape of the Python API: results by name, outputs, pandas frames, initial states in
-every accepted form, model overrides, NNM evaluation over arrays, failed sweep cases."""
+every accepted form, model overrides, NNM evaluation over arrays, held-branch modes, failed
+sweep cases."""
 
 import numpy as np
 import pandas
+import pytest
 
 import jounce
 
@@ -79,6 +81,27 @@ def test_nnm_evaluation_over_arrays():
     p, q = n.exps[:, 0], n.exps[:, 1]
     uu, vv = 0.03, -0.1
     assert np.isclose(np.sum(x1_coef * uu**p * vv**q), n.evaluate(uu, vv)[3], rtol=1e-13)
+
+
+def test_held_branch_modes():
+    """Held branches of a two-mass chain with dry friction on ga (bits 0-1) and ab (bits 2-3),
+    against closed forms: ab stuck (branch 8), a and b one body on k_ga + k_gb; ga stuck
+    (branch 2), b alone on k_ab + k_gb, damped by its own damper c."""
+    ini = ("[model]\ntype = network\n[mass.a]\nmass = 1\n[mass.b]\nmass = 2\n"
+           "[element.ga]\nbetween = a ground\nk1 = 100\nfriction = 2\n"
+           "[element.ab]\nbetween = a b\nk1 = 50\nfriction = 1.5\n"
+           "[element.gb]\nbetween = b ground\nk1 = 30\ndamper = linear\nc = 4\n")
+    m = jounce.Model.from_ini(ini)
+    md = jounce.modes(m, branch=8)
+    assert len(md) == 1 and md.branch == 8 and not md.damped
+    assert abs(md.omega[0] - np.sqrt(130 / 3)) < 1e-12 * np.sqrt(130 / 3)
+    assert abs(md.shape(1)["a"] - md.shape(1)["b"]) < 1e-14
+    md = jounce.modes(m, damped=True, branch=2)
+    z, w2 = 4 / (2 * 2), 80 / 2
+    assert len(md) == 1 and md.branch == 2 and abs(md.shape(1)["a"]) < 1e-14
+    assert abs(md.eigenvalue[0] - complex(-z, np.sqrt(w2 - z * z))) < 1e-12
+    with pytest.raises(jounce.InputError, match="branch=1 needs damped=True"):
+        jounce.modes(m, branch=1)  # sliding: no constraint, so no branch of its own
 
 
 def test_sweep_failed_cases_are_rows():
