@@ -511,13 +511,13 @@ int jn_modes_held_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int
                      "stop or friction element)",
                      j, nbits, ng);
   jn_bits_format(branch, nbits > 0 ? nbits : 1, name, sizeof name);
-  /* the smooth part's damper branch: the guards' bits alone */
   Z = jn_calloc(ctx, (size_t)n * (size_t)n + 1, sizeof *Z);
   low = jn_calloc(ctx, (size_t)gw, sizeof *low);
   if (!Z || !low) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
+  /* the smooth part's damper branch: the guards' bits alone */
   for (int j = 0; j < ng; j++)
     jn_bits_put(low, j, JN_BITS_GET(branch, j));
   /* the basis of a held branch keeps the held elements fixed, not a sliding damper's W = 0 */

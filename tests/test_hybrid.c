@@ -373,6 +373,9 @@ static void wide_held_copies(jn_ctx *ctx, int N) {
   jn_modes *md = NULL;
   assert_int_equal(jn_modes_held_bits(ctx, mech, bits, 0, &md), JN_ERR_INPUT);
   assert_null(md);
+  char want[64];
+  snprintf(want, sizeof want, "bit %d is set, the model has %d branch bits", nbits, nbits);
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), want));
   free(mass), free(k), free(c), free(P), free(free_c), free(heldc), free(bits);
   jn_mech_free(mech);
 }
