@@ -1002,7 +1002,7 @@ int jn_hybrid_basis(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, double
   if (!Q) return JN_ERR_NOMEM;
   double *W = Q + (size_t)nh * n;
   for (int i = 0; i < nh; i++) {
-    if (!held(&m->hy->it[i], code_of(m->ng, branch, i))) continue;
+    if (!held(&m->hy->it[i], code_in(m, branch, full_words(m), i))) continue;
     double *q = Q + (size_t)k * n;
     memset(q, 0, (size_t)n * sizeof *q);
     int e = m->hy->it[i].e;

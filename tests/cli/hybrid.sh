@@ -129,20 +129,24 @@ expect 2 "the skeleton does not apply to a model with dry friction" -- "$J" skel
 expect 2 "NNM does not apply to a model with dry friction" -- "$J" rom --model chain.ini --nnm 1 --amp 0.01 --t-end 1
 expect 2 "NNM does not apply to a model with a rigid stop \(element suspension\)" -- "$J" nnm --model quarter-car-linear --set suspension.gap=0.05 --set suspension.restitution=0.3 --nnm 1
 
-# ---- held branches beyond 30 bits: a mass p on a piecewise damper (its guard, bit 0, set: the
-# rebound c = 0.9), then N decoupled copies on their own springs and dampers to the ground, each
-# with an item in turn: a stop held (code 3), friction stuck (2), a stop free (0), friction
-# sliding (1); N = 16, 32, 100: 33, 65, 201 bits. The modes are those of p and the free copies
-# alone (closed forms w = sqrt(k/m), lambda = -c/2m +- i sqrt(w^2 - (c/2m)^2)), each shape its
-# own coordinate's unit vector (the held copies' zero); "branch" is the hex the branch was given
+# ---- held branches beyond 30 bits: N decoupled copies on their own springs and dampers to the
+# ground, each with an item in turn: a stop held (code 3), friction stuck (2), a stop free (0),
+# friction sliding (1), the last one held or stuck (its top bit the branch's last); with P, first a mass p on a piecewise damper (its guard, bit 0, set: the
+# rebound c = 0.9), which puts every item's pair one bit on (the pair at bits 63-64 straddles
+# two words). N = 15 with p, 32, 100, and 100 with p: 31, 64, 200 and 201 bits. The modes are
+# those of p and the free copies alone (closed forms w = sqrt(k/m), lambda = -c/2m +- i
+# sqrt(w^2 - (c/2m)^2)), each shape its own coordinate's unit vector (the held copies' zero);
+# "branch" is the hex the branch was given
 $PY - "$J" <<'PY' && ok || bad "modes --branch of wide held branches against the free copies' closed forms"
 import json, math, subprocess, sys
 J = sys.argv[1]
-for N in (16, 32, 100):
-    ini = ["[model]", "type = network", "[mass.p]", "mass = 1.3", "[element.p]",
-           "between = p ground", "k1 = 60", "damper = piecewise-linear", "c1_compression = 0.4",
-           "c1_rebound = 0.9"]
-    mass, k, c, free, bits = {"p": 1.3}, {"p": 60.0}, {"p": 0.9}, ["p"], 1
+for N, P in ((15, 1), (32, 0), (100, 0), (100, 1)):
+    ini = ["[model]", "type = network"]
+    mass, k, c, free, bits, at = {}, {}, {}, [], 0, 0
+    if P:
+        ini += ["[mass.p]", "mass = 1.3", "[element.p]", "between = p ground", "k1 = 60",
+                "damper = piecewise-linear", "c1_compression = 0.4", "c1_rebound = 0.9"]
+        mass["p"], k["p"], c["p"], free, bits, at = 1.3, 60.0, 0.9, ["p"], 1, 1
     for i in range(N):
         x = "x%d" % i
         mass[x], k[x], c[x] = 1 + 0.01 * i, 100.0 + 3 * i, 0.2 + 0.003 * i
@@ -150,8 +154,9 @@ for N in (16, 32, 100):
                 "between = %s ground" % x, "k1 = %r" % k[x], "damper = linear", "c = %r" % c[x]]
         ini += (["gap_compression = 0.01", "restitution = 0.5"] if i % 2 == 0 else
                 ["friction = 1", "friction_static = 1.5"])
-        bits |= (3, 2, 0, 1)[i % 4] << (1 + 2 * i)
-        if i % 4 >= 2:
+        code = (3, 2, 0, 1)[i % 4] if i < N - 1 else 3 - i % 2  # the last one held or stuck
+        bits |= code << (at + 2 * i)
+        if code < 2:
             free.append(x)
     with open("copies.ini", "w") as f:
         f.write("\n".join(ini) + "\n")
@@ -160,7 +165,7 @@ for N in (16, 32, 100):
         d = json.loads(subprocess.run([J, "modes", "--model", "copies.ini", "--branch", hex(bits),
                                        "--json"] + damped, capture_output=True, text=True,
                                       check=True).stdout)
-        assert d["branch"] == hex(bits), (d["branch"], hex(bits))
+        assert d["branch"] == hex(bits) and bits.bit_length() == at + 2 * N, d["branch"]
         assert len(d["modes"]) == len(free), (N, len(d["modes"]), len(free))
         for md, x in zip(d["modes"], free):
             w, z = math.sqrt(k[x] / mass[x]), c[x] / (2 * mass[x])
