@@ -42,7 +42,7 @@ expect 2 "element t: a stop or dry friction on an element on the road is not the
 if "$J" simulate --model wide.ini --t-end 0.1 --ic m0_dot=1 > /dev/null 2>&1; then ok; else bad "31 branch bits with a stop did not run"; fi
 # and the analyses of one branch take its branches: with the stop held (code 3 at bits 29-30)
 # the modes are the 28 free copies' at sqrt(k/m) = 10 rad/s, m28 still; nnm and settle say why
-# they do not apply (tests/cli/hybrid.sh checks 33, 65 and 201 bits against closed forms)
+# they do not apply (tests/cli/hybrid.sh checks 31, 64, 200 and 201 bits against closed forms)
 "$J" modes --model wide.ini --branch 0x60000000 --json | $PY -c '
 import json, sys
 d = json.load(sys.stdin)
