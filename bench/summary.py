@@ -233,18 +233,19 @@ def explicit_section(w, rows, R, case):
         w("**Start-up**: whole processes, median CPU time (user + system, wait4) of repeated "
           "runs (`bench/tools/proc_cpu.py`); the simulate process runs the case above with a "
           "1000-interval grid written to a file.\n")
-        w("| process | median | min |")
-        w("|---|---|---|")
+        w("| process | median | min | instructions (callgrind, loader included) |")
+        w("|---|---|---|---|")
         t = {}
-        for what, med, lo in st[1:]:
+        for what, med, lo, *ins in st[1:]:
             t[what] = float(med)
-            w(f"| {what} | {float(med):.1f} ms | {float(lo):.1f} ms |")
+            n = f"{int(ins[0]):,}" if ins and ins[0] else "-"
+            w(f"| {what} | {float(med):.1f} ms | {float(lo):.1f} ms | {n} |")
         sim, ver = t.get("jounce simulate (auto)"), t.get("jounce version")
         py = [v for k, v in t.items() if k.startswith("python3")]
         if sim and ver:
-            w(f"\n`jounce simulate` / `jounce version`: **{sim / ver:.2f}** (target: within 2); "
-              f"the fastest SciPy whole process / `jounce simulate`: "
-              f"**{min(py) / sim:.0f}x** (target: at least 40)." if py else "")
+            w(f"\n`jounce simulate` / `jounce version`: **{sim / ver:.2f}** (target: within 2)" +
+              (f"; the fastest SciPy whole process / `jounce simulate`: **{min(py) / sim:.0f}x** "
+               "(target: at least 40)." if py else "."))
         w("")
     pr = read_csv(os.path.join(R, "profile.csv"))
     if pr:
