@@ -258,26 +258,63 @@ void cli_csv_header_more(FILE *f, const jn_system_desc *d, int n_more, const cha
   fprintf(f, "\n");
 }
 
-/* ",v" as %.15g would write it: printf's exact conversion was most of a whole `simulate`
- * process, cli/numfmt.c writes the same characters */
-static void put_num(FILE *f, double v, int comma) {
-  char buf[40];
-  buf[0] = ',';
-  fwrite(buf + !comma, 1, (size_t)cli_fmt_g15(v, buf + 1) + (size_t)comma, f);
+/* A CSV row is put together here and handed to stdio in pieces of a few KiB: one fwrite per
+ * number (16 per row of the full car) cost more than the numbers' conversion (cli/numfmt.c,
+ * which writes what printf("%.15g") would). A row wider than the buffer goes out in pieces. */
+typedef struct {
+  FILE *f;
+  size_t len;
+  char buf[4096];
+} csv_row;
+
+enum { CSV_ROOM = 48 }; /* a comma, a number (at most 31 characters, numfmt.h) and the NUL */
+
+/* (not an initialiser: that would clear the 4 KiB buffer for every row) */
+static void row_start(csv_row *r, FILE *f) {
+  r->f = f;
+  r->len = 0;
+}
+
+static void row_flush(csv_row *r) {
+  if (r->len) fwrite(r->buf, 1, r->len, r->f);
+  r->len = 0;
+}
+
+static void row_num(csv_row *r, double v, int comma) {
+  if (r->len > sizeof r->buf - CSV_ROOM) row_flush(r);
+  if (comma) r->buf[r->len++] = ',';
+  r->len += (size_t)cli_fmt_g15(v, r->buf + r->len);
+}
+
+/* text: a few characters of the program's own (a separator, an integer, a row kind) */
+static void row_text(csv_row *r, const char *text) {
+  size_t n = strlen(text);
+  if (r->len + n > sizeof r->buf) row_flush(r);
+  memcpy(r->buf + r->len, text, n);
+  r->len += n;
+}
+
+static void row_int(csv_row *r, int v) {
+  char text[16];
+  snprintf(text, sizeof text, ",%d", v);
+  row_text(r, text);
 }
 
 void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int n_more,
                       const double *more, int kind_col) {
-  put_num(f, t, 0);
+  csv_row r;
+  row_start(&r, f);
+  row_num(&r, t, 0);
   for (int i = 0; i < n; i++)
-    put_num(f, y[i], 1);
-  fprintf(f, ",%d", branch);
+    row_num(&r, y[i], 1);
+  row_int(&r, branch);
   for (int i = 0; i < n_more; i++)
     if (i == kind_col)
-      fprintf(f, ",%s", more[i] != 0 ? "switch" : "grid");
+      row_text(&r, more[i] != 0 ? ",switch" : ",grid");
     else
-      put_num(f, more[i], 1);
-  fputc('\n', f);
+      row_num(&r, more[i], 1);
+  row_text(&r, "\n");
+  row_flush(&r);
 }
 
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
@@ -291,9 +328,12 @@ void cli_csv_table_header(FILE *f, int n, const char *const *names) {
 }
 
 void cli_csv_table_row(FILE *f, int n, const double *v) {
+  csv_row r;
+  row_start(&r, f);
   for (int i = 0; i < n; i++)
-    put_num(f, v[i], i > 0);
-  fputc('\n', f);
+    row_num(&r, v[i], i > 0);
+  row_text(&r, "\n");
+  row_flush(&r);
 }
 
 void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to) {
@@ -318,7 +358,12 @@ void cli_csv_values(FILE *f, const double *v, int n, int digits) {
     fprintf(f, ",%.*g", digits, v[i]);
 }
 
-void cli_csv_lead(FILE *f, double v) { put_num(f, v, 0); }
+void cli_csv_lead(FILE *f, double v) {
+  csv_row r;
+  row_start(&r, f);
+  row_num(&r, v, 0);
+  row_flush(&r);
+}
 
 void cli_csv_coord_names(FILE *f, const jn_mech *m, int skip, int nsuf,
                          const char *const *suffixes) {
