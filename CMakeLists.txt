@@ -116,7 +116,8 @@ target_link_libraries(jounce PRIVATE ${JOUNCE_PROGRAM_LIB})
 # exports none of its symbols, so an OpenMP library that LAPACK may load later keeps its own.
 find_package(OpenMP REQUIRED COMPONENTS C)
 set(JOUNCE_GOMP_ARCHIVE)
-if(JOUNCE_STATIC_DEPS AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
+# (not with JOUNCE_MPI: the MPI module's OpenMP threads and the program's must be one runtime)
+if(JOUNCE_STATIC_DEPS AND NOT JOUNCE_MPI AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
   execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libgomp.a
                   OUTPUT_VARIABLE JOUNCE_GOMP_ARCHIVE OUTPUT_STRIP_TRAILING_WHITESPACE)
   if(NOT IS_ABSOLUTE "${JOUNCE_GOMP_ARCHIVE}" OR NOT EXISTS "${JOUNCE_GOMP_ARCHIVE}")
@@ -132,9 +133,23 @@ else()
 endif()
 option(JOUNCE_MPI "Build jounce sweep with MPI (Debian's OpenMPI)" OFF)
 if(JOUNCE_MPI)
+  # libmpi and its seven libraries in a module of their own, jounce-mpi.so beside the program,
+  # loaded only by a sweep under mpirun (cli/sweep_mpi.h)
   find_package(MPI REQUIRED COMPONENTS C)
-  target_link_libraries(jounce PRIVATE MPI::MPI_C)
-  target_compile_definitions(jounce PRIVATE JOUNCE_HAVE_MPI=1)
+  include(GNUInstallDirs)
+  add_library(jounce_mpi MODULE cli/mpi/distribute.c)
+  set_target_properties(jounce_mpi PROPERTIES PREFIX "" OUTPUT_NAME jounce-mpi
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR} C_VISIBILITY_PRESET hidden)
+  target_include_directories(jounce_mpi PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/include)
+  target_compile_options(jounce_mpi PRIVATE ${JOUNCE_WARNINGS})
+  target_link_libraries(jounce_mpi PRIVATE MPI::MPI_C OpenMP::OpenMP_C)
+  file(RELATIVE_PATH JOUNCE_MPI_MODULE ${CMAKE_INSTALL_FULL_BINDIR}
+       ${CMAKE_INSTALL_FULL_LIBDIR}/jounce/jounce-mpi.so)
+  target_compile_definitions(jounce PRIVATE JOUNCE_HAVE_MPI=1
+                                            JOUNCE_MPI_MODULE="${JOUNCE_MPI_MODULE}")
+  target_link_libraries(jounce PRIVATE ${CMAKE_DL_LIBS})
+  add_dependencies(jounce jounce_mpi)
+  install(TARGETS jounce_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/jounce)
 endif()
 
 # Install: the program, both libraries, the headers, a pkg-config file and a CMake package

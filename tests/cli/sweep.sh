@@ -2,7 +2,7 @@
 # jounce sweep: 1, 2 and 4 threads give byte-identical files; a failing case is recorded with
 # its error and does not stop the sweep; a sweep killed halfway and started again gives the
 # same file as an uninterrupted one; a journal of other arguments is refused; with an MPI
-# build, mpirun -n 2 gives the serial file byte for byte.
+# build, mpirun -n 2 gives the serial file byte for byte, and only mpirun loads OpenMPI.
 # Usage: sweep.sh PATH/TO/jounce [PATH/TO/jounce-mpi]
 set -u
 J=$(realpath "$1") JM=${2:+$(realpath "$2")}
@@ -182,6 +182,18 @@ if [ -n "$JM" ]; then
   cmp -s k.csv mk.csv && ok || bad "mpirun -n 2 --job skeleton differs from the threaded file"
   mpirun --allow-run-as-root --oversubscribe -n 2 "$JM" sweep --job nnm --model quarter-car-pwc --sweep amp=0.01,0.05 --quiet --out mn.csv || bad "mpirun nnm"
   cmp -s nj.csv mn.csv && ok || bad "mpirun -n 2 --job nnm differs from the threaded file"
+  # OpenMPI lives in the module jounce-mpi.so (cli/sweep_mpi.h): a command, and a sweep on
+  # threads, start without it (the loader's own log); a program that cannot find the module
+  # says so under mpirun in one line and exits 1, without running a case
+  LD_DEBUG=files "$JM" sweep "${args[@]}" --threads 2 --out mt.csv 2>ld.log >/dev/null
+  if grep -q 'file=[^ ]*\(libmpi\|open-pal\|open-rte\|jounce-mpi\)' ld.log; then
+    bad "a sweep on threads loaded $(grep -o 'file=[^ ]*\(libmpi\|open-pal\|open-rte\|jounce-mpi\)[^ ]*' ld.log | sort -u | tr '\n' ' ')"
+  else ok; fi
+  mkdir alone && cp "$JM" alone/jounce
+  OMPI_COMM_WORLD_SIZE=2 alone/jounce sweep "${args[@]}" --out alone.csv 2>alone.err; rc=$?
+  [ $rc -eq 1 ] && [ "$(wc -l <alone.err)" -eq 1 ] && [ ! -e alone.csv ] &&
+    grep -q '^jounce: error: sweep under mpirun: the MPI module is not loaded: .*alone/jounce-mpi.so not found' alone.err &&
+    ok || bad "no module under mpirun: exit $rc, $(cat alone.err)"
 fi
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
