@@ -35,7 +35,9 @@ static int scaled(uint64_t m, int q, int s, uint64_t *t, uint64_t *d) {
   } else {
     int r = -sh;
     if (r >= 127) return 0;
-    u128 rem = p & (((u128)1 << r) - 1), half = (u128)1 << (r - 1);
+    /* the r bits shifted out, moved to the top: compared with one half without a mask */
+    const u128 half = (u128)1 << 127;
+    u128 rem = p << (128 - r);
     p >>= r;
     up = rem > half || (rem == half && (p & 1));
   }
@@ -47,14 +49,21 @@ static int scaled(uint64_t m, int q, int s, uint64_t *t, uint64_t *d) {
 int cli_fmt_g15(double x, char *out) {
   const uint64_t LO = 100000000000000u, HI = 1000000000000000u; /* 10^14, 10^15 */
   double ax = fabs(x);
-  if (x == 0.0) return (int)strlen(strcpy(out, signbit(x) ? "-0" : "0"));
+  if (x == 0.0) { /* 1 in 7 numbers of a trajectory from rest */
+    int neg = signbit(x) != 0;
+    memcpy(out, "-0", 3);
+    if (!neg) out[0] = '0', out[1] = '\0';
+    return 1 + neg;
+  }
   if (!(ax >= 1e-17 && ax < 1e15)) return snprintf(out, 32, "%.15g", x);
   uint64_t bits;
   memcpy(&bits, &x, sizeof bits);
   int be = (int)((bits >> 52) & 0x7ff);
   uint64_t m = (bits & ((1ull << 52) - 1)) | (1ull << 52), d = 0;
-  /* X from the binary exponent: floor(log10 2^(be - 1023)) is X or X - 1 */
-  int q = be - 1075, X = (int)floor((be - 1023) * 0.30102999566398120), ok = 0;
+  /* X from the binary exponent: floor(log10 2^(be - 1023)) is X or X - 1; it is
+   * (e 78913) >> 18 for |e| <= 1100 (checked against exact arithmetic), an arithmetic shift
+   * for e < 0 as GCC and Clang define it */
+  int q = be - 1075, X = ((be - 1023) * 78913) >> 18, ok = 0;
   uint64_t t = 0;
   /* X is the decimal exponent of the exact value (the truncated digits settle it), then the
    * rounding to 15 digits may carry into a 16th: the exponent after rounding, as %g has it */
@@ -75,7 +84,7 @@ int cli_fmt_g15(double x, char *out) {
       "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
       "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
       "8081828384858687888990919293949596979899";
-  char dig[15];
+  char dig[32] = {0}; /* 15 digits, and room to copy 16 bytes from any of them */
   uint32_t lo = (uint32_t)(d % 100000000u), hi = (uint32_t)(d / 100000000u);
   for (int i = 14; i > 7; i -= 2, lo /= 100)
     memcpy(dig + i - 1, pairs + 2 * (lo % 100), 2);
@@ -100,20 +109,18 @@ int cli_fmt_g15(double x, char *out) {
     if (ex >= 100) out[len++] = (char)('0' + ex / 100);
     out[len++] = (char)('0' + ex / 10 % 10);
     out[len++] = (char)('0' + ex % 10);
-  } else if (X >= 0) {
-    memcpy(out + len, dig, (size_t)X + 1);
+  } else if (X >= 0) { /* fixed-size copies (out has 32 bytes): no call for a short memcpy */
+    memcpy(out + len, dig, 16);
     len += X + 1;
     if (nd > X + 1) {
       out[len++] = '.';
-      memcpy(out + len, dig + X + 1, (size_t)(nd - X - 1));
+      memcpy(out + len, dig + X + 1, 16);
       len += nd - X - 1;
     }
-  } else {
-    out[len++] = '0';
-    out[len++] = '.';
-    for (int i = 0; i < -X - 1; i++)
-      out[len++] = '0';
-    memcpy(out + len, dig, (size_t)nd);
+  } else { /* X = -1 .. -4: "0." and -X - 1 zeros */
+    memcpy(out + len, "0.000", 5);
+    len += 1 - X;
+    memcpy(out + len, dig, 16);
     len += nd;
   }
   out[len] = '\0';

@@ -5,7 +5,8 @@
 #ifndef JOUNCE_CLI_NUMFMT_H
 #define JOUNCE_CLI_NUMFMT_H
 
-/* Writes x as printf("%.15g", x) would into out (at least 32 bytes) and returns the length. */
+/* Writes x as printf("%.15g", x) would into out and returns the length; out has at least 32
+ * bytes, any of which it may write (fixed-size copies). */
 int cli_fmt_g15(double x, char *out);
 
 #endif

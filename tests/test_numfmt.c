@@ -18,7 +18,7 @@
 static long checked, failed;
 
 static void check(double x) {
-  char ref[64], got[64];
+  char ref[64], got[32]; /* the size numfmt.h asks for: under ASan a write past it fails */
   snprintf(ref, sizeof ref, "%.15g", x);
   int len = cli_fmt_g15(x, got);
   checked++;
