@@ -294,10 +294,18 @@ static void row_text(csv_row *r, const char *text) {
   r->len += n;
 }
 
+/* ",%d" without printf's format machinery (a third of a row's own cost) */
 static void row_int(csv_row *r, int v) {
   char text[16];
-  snprintf(text, sizeof text, ",%d", v);
-  row_text(r, text);
+  int at = (int)sizeof text - 1;
+  unsigned u = v < 0 ? 0u - (unsigned)v : (unsigned)v;
+  text[at] = '\0';
+  do
+    text[--at] = (char)('0' + u % 10);
+  while ((u /= 10) != 0);
+  if (v < 0) text[--at] = '-';
+  text[--at] = ',';
+  row_text(r, text + at);
 }
 
 void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int n_more,
