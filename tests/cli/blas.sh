@@ -16,12 +16,14 @@ bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 
 LD_DEBUG=files "$J" simulate --model full-car-pwl --ic z=0.1 --t-end 1 --out "$dir/s.csv" >/dev/null 2>"$dir/ld.log"
 if grep -q 'lapack\|blas' "$dir/ld.log"; then bad "simulate loaded $(grep -o 'file=[^ ]*\(lapack\|blas\)[^ ]*' "$dir/ld.log" | head -1)"; else ok; fi
-# start-up (issue 13 item 5): with the static archives linked in, no command's process opens
-# SUNDIALS, KLU and its SuiteSparse parts, inih or libgomp (the log of the simulate above)
-if [ "${JOUNCE_STATIC_DEPS:-0}" = 1 ]; then
-  shared=$(grep -o 'file=lib\(sundials\|klu\|amd\|colamd\|btf\|suitesparse\|inih\|gomp\)[^ ]*' "$dir/ld.log" | sort -u)
-  if [ -z "$shared" ]; then ok; else bad "simulate loaded" $shared; fi
-fi
+# start-up (issue 13 item 5), from the log of the simulate above: never OpenMPI (an MPI
+# build keeps it in jounce-mpi.so); with the static archives linked in, no SUNDIALS, KLU and
+# its SuiteSparse parts, inih, nor libgomp where it is linked static (not in an MPI build)
+never='mpi\|open-pal\|open-rte\|hwloc'
+[ "${JOUNCE_STATIC_DEPS:-0}" = 1 ] && never="$never\\|sundials\\|klu\\|amd\\|colamd\\|btf\\|suitesparse\\|inih"
+[ "${JOUNCE_STATIC_GOMP:-0}" = 1 ] && never="$never\\|gomp"
+shared=$(grep -o "file=[^ ]*\\($never\\)[^ ]*" "$dir/ld.log" | sort -u)
+if [ -z "$shared" ]; then ok; else bad "simulate loaded" $shared; fi
 LD_DEBUG=files "$J" modes --model full-car-pwl >/dev/null 2>"$dir/ld.log"
 if grep -q 'file=liblapacke.so.3' "$dir/ld.log"; then ok; else bad "modes did not load liblapacke"; fi
 
