@@ -17,6 +17,9 @@ enum { EXIT_OK = 0, EXIT_OTHER = 1, EXIT_INPUT = 2, EXIT_SOLVER = 3, EXIT_SIGNAL
  * name) are printed as escapes, so that it stays one line. */
 int cli_fail_status(int status, const char *msg);
 int cli_fail(jn_ctx *ctx); /* the context's message and status */
+/* `s` with its control characters as escapes (\n, \r, \t, \xHH) and, when quote is not 0,
+ * that quote doubled: the error lines and the literal text of a gnuplot script. */
+void cli_put_escaped(FILE *f, const char *s, int quote);
 #if defined(__GNUC__)
 #define CLI_PRINTF(i, j) __attribute__((format(printf, i, j)))
 #else
@@ -140,9 +143,9 @@ void cli_csv_table_header(FILE *f, int n, const char *const *names);
 void cli_csv_table_row(FILE *f, int n, const double *v);
 
 /* Figures (cli/plot.c), the one gnuplot runner. User text reaches a script only through
- * cli_gp_text (a literal: quotes doubled, control characters shown as \n, \xHH) and paths only
- * through cli_gp_data (refused when gnuplot cannot name them), and the terminal sets text
- * noenhanced, so an underscore is an underscore. */
+ * cli_gp_text (a literal: quotes doubled, control characters shown as \n, \xHH: cli_put_escaped)
+ * and paths only through cli_gp_data (refused when gnuplot cannot name them), and the terminal sets
+ * text noenhanced, so an underscore is an underscore. */
 /* "svg", "png" or "pdf" from the image's extension; NULL for anything else. */
 const char *cli_plot_format(const char *image);
 /* The path beside `image` with its extension replaced by `ext` ("gp", "csv"); -1 if too long. */
@@ -157,6 +160,14 @@ int cli_plot_data_arg(const char *cmd, const char *opt, const char *path);
 /* --plot with the data file it reads: the checks above, then *out = the image's sibling .csv
  * (in buf) when no --out was given; --out must be a file. EXIT_OK or a usage error. */
 int cli_plot_with_data(const char *cmd, const char *plot, const char **out, char *buf, size_t size);
+/* The same where the figure's data is the command's --out (simulate, ride, rom), which it then
+ * declares in fs: as "--plot's data" when it is the image's sibling, else as --out. */
+int cli_plot_out(cli_files *fs, const char *cmd, const char *plot, const char **out, char *buf,
+                 size_t size);
+/* The same where, without --out, the command writes the figure's data itself into the image's
+ * sibling .csv (in buf; frc, skeleton): --out and --plot with that data declared in fs. */
+int cli_plot_beside(cli_files *fs, const char *cmd, const char *plot, const char *out, char *buf,
+                    size_t size);
 /* `s` as a gnuplot string literal, shown as written. */
 void cli_gp_text(FILE *f, const char *s);
 /* The data file `data` as a gnuplot file name seen from the image's folder (where gnuplot

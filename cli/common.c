@@ -16,22 +16,28 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+void cli_put_escaped(FILE *f, const char *s, int quote) {
+  for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+    if (quote && *p == quote)
+      fprintf(f, "%c%c", quote, quote);
+    else if (*p == '\n')
+      fputs("\\n", f);
+    else if (*p == '\r')
+      fputs("\\r", f);
+    else if (*p == '\t')
+      fputs("\\t", f);
+    else if (*p < 0x20 || *p == 0x7f)
+      fprintf(f, "\\x%02x", *p);
+    else
+      fputc(*p, f);
+  }
+}
+
 /* Prints "jounce: KIND: MSG" as one line: a newline, a tab or another control character in
  * the message (a file name, a value given by the user) is written as an escape. */
 static void put_line(const char *kind, const char *msg) {
   fprintf(stderr, "jounce: %s: ", kind);
-  for (const unsigned char *p = (const unsigned char *)msg; *p; p++) {
-    if (*p == '\n')
-      fputs("\\n", stderr);
-    else if (*p == '\r')
-      fputs("\\r", stderr);
-    else if (*p == '\t')
-      fputs("\\t", stderr);
-    else if (*p < 0x20 || *p == 0x7f)
-      fprintf(stderr, "\\x%02x", *p);
-    else
-      fputc(*p, stderr);
-  }
+  cli_put_escaped(stderr, msg, 0);
   fputc('\n', stderr);
 }
 

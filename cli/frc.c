@@ -186,12 +186,7 @@ static int check(void *args) {
                                     "doubles onto it)");
   }
   if (a->backbone_given && !c->plot) return cli_usage_error("frc", "--backbone needs --plot FILE");
-  const char *data = c->out;
-  int rc = cli_plot_with_data("frc", c->plot, &data, a->data, sizeof a->data);
-  if (rc != EXIT_OK) return rc;
-  cli_files_output(&c->files, "--out", c->out);
-  cli_files_plot(&c->files, "--plot", c->plot, c->plot && !c->out ? a->data : NULL);
-  return EXIT_OK;
+  return cli_plot_beside(&c->files, "frc", c->plot, c->out, a->data, sizeof a->data);
 }
 
 /* "X" or "X0:X1" (numbers, or lengths with a unit when `length`): *two says which. */

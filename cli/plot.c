@@ -54,18 +54,7 @@ void cli_gp_text(FILE *f, const char *s) {
   /* gnuplot substitutes `...` and @macros outside single quotes and in double quotes, never in
    * single quotes, where only the quote itself is special; a newline would end the command */
   fputc('\'', f);
-  for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-    if (*p == '\'')
-      fputs("''", f);
-    else if (*p == '\n')
-      fputs("\\n", f);
-    else if (*p == '\t')
-      fputs("\\t", f);
-    else if (is_control(*p))
-      fprintf(f, "\\x%02x", *p);
-    else
-      fputc(*p, f);
-  }
+  cli_put_escaped(f, s, '\'');
   fputc('\'', f);
 }
 
@@ -115,6 +104,23 @@ int cli_plot_with_data(const char *cmd, const char *plot, const char **out, char
                          "be a file",
                          plot, *out);
   return rc;
+}
+
+int cli_plot_out(cli_files *fs, const char *cmd, const char *plot, const char **out, char *buf,
+                 size_t size) {
+  int rc = cli_plot_with_data(cmd, plot, out, buf, size);
+  if (rc == EXIT_OK) cli_files_output(fs, *out == buf ? "--plot's data" : "--out", *out);
+  return rc;
+}
+
+int cli_plot_beside(cli_files *fs, const char *cmd, const char *plot, const char *out, char *buf,
+                    size_t size) {
+  const char *data = out;
+  int rc = cli_plot_with_data(cmd, plot, &data, buf, size);
+  if (rc != EXIT_OK) return rc;
+  cli_files_output(fs, "--out", out);
+  cli_files_plot(fs, "--plot", plot, plot && !out ? buf : NULL);
+  return EXIT_OK;
 }
 
 /* The folder gnuplot runs in: the image's. */

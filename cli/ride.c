@@ -75,7 +75,7 @@ static int own_option(void *args, int code, const char *arg) {
 static int check(void *args) {
   ride_args *a = args;
   cli_common *c = &a->c;
-  int rc = cli_plot_with_data("ride", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
+  int rc = cli_plot_out(&c->files, "ride", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
   if (rc != EXIT_OK) return rc;
   if (c->plot) {
     char ext[16];
@@ -84,7 +84,6 @@ static int check(void *args) {
         cli_plot_sibling(c->plot, "psd.csv", a->psd_data, sizeof a->psd_data) != 0)
       return cli_usage_error("ride", "--plot %s: the path is too long", c->plot);
   }
-  cli_files_output(&c->files, c->out == a->plot_data ? "--plot's data" : "--out", c->out);
   cli_files_plot(&c->files, "--plot", c->plot, NULL);
   if (c->plot) {
     cli_files_output(&c->files, "--plot's PSD data", a->psd_data);

@@ -67,9 +67,8 @@ static int check(void *args) {
                            c->sim.dt_out);
   if (!c->dt_out_given) c->sim.dt_out = 0; /* T / 2000, once T is known */
   if (c->plot_vars && !c->plot) return cli_usage_error("rom", "--plot-vars needs --plot FILE");
-  int rc = cli_plot_with_data("rom", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
+  int rc = cli_plot_out(&c->files, "rom", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
   if (rc != EXIT_OK) return rc;
-  cli_files_output(&c->files, c->out == a->plot_data ? "--plot's data" : "--out", c->out);
   cli_files_plot(&c->files, "--plot", c->plot, NULL);
   return EXIT_OK;
 }

@@ -109,9 +109,8 @@ static int own_option(void *args, int code, const char *arg) {
 static int check(void *args) {
   sim_args *a = args;
   cli_common *c = &a->c;
-  int rc = cli_plot_with_data("simulate", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
+  int rc = cli_plot_out(&c->files, "simulate", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
   if (rc != EXIT_OK) return rc;
-  cli_files_output(&c->files, c->out == a->plot_data ? "--plot's data" : "--out", c->out);
   cli_files_output(&c->files, "--events", a->events);
   cli_files_plot(&c->files, "--plot", c->plot, NULL);
   return EXIT_OK;

@@ -99,12 +99,7 @@ static int check(void *args) {
     return cli_usage_error("skeleton", "--method %s: allowed harmonic, shooting, nnm, all",
                            a->method);
   if (c->plot_vars && !c->plot) return cli_usage_error("skeleton", "--plot-vars needs --plot FILE");
-  const char *data = c->out;
-  int rc = cli_plot_with_data("skeleton", c->plot, &data, a->data, sizeof a->data);
-  if (rc != EXIT_OK) return rc;
-  cli_files_output(&c->files, "--out", c->out);
-  cli_files_plot(&c->files, "--plot", c->plot, c->plot && !c->out ? a->data : NULL);
-  return EXIT_OK;
+  return cli_plot_beside(&c->files, "skeleton", c->plot, c->out, a->data, sizeof a->data);
 }
 
 #define SKEL_STR_(x) #x
