@@ -251,6 +251,12 @@ void cli_json_warnings(struct cJSON *array, const jn_sim *sim, const char *who);
 /* Writes `root` (then freed) as indented JSON to `path`, or to stdout when path is "-";
  * through cli_out, so a failed write leaves no file. */
 int cli_write_json(jn_ctx *ctx, const char *path, struct cJSON *root);
+/* The entry of coordinate i in an NNM file (both methods): {name, X, Y}, X the series of state
+ * component i and Y that of its velocity, each made of the terms that term() gives for
+ * t = 0 .. n_terms - 1 (NULL: a zero coefficient, left out). */
+typedef struct cJSON *(*cli_json_term_fn)(const void *series, int component, int t);
+struct cJSON *cli_json_coord_series(const jn_mech *m, int i, int n_terms, cli_json_term_fn term,
+                                    const void *series);
 /* The JSON object of one degree of an NNM series: degree, rcond, resonance, resonance_nnm,
  * warn. */
 struct cJSON *cli_json_degree(int degree, const jn_nnm_order_info *info);

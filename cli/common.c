@@ -339,6 +339,20 @@ void cli_csv_state_names(FILE *f, const jn_mech *m, int skip) {
     if (c % n != skip) fprintf(f, ",%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
 }
 
+cJSON *cli_json_coord_series(const jn_mech *m, int i, int n_terms, cli_json_term_fn term,
+                             const void *series) {
+  cJSON *s = cJSON_CreateObject(), *X = cJSON_CreateArray(), *Y = cJSON_CreateArray();
+  cJSON_AddStringToObject(s, "name", jn_mech_coord_name(m, i));
+  for (int t = 0; t < n_terms; t++)
+    for (int pass = 0; pass < 2; pass++) {
+      cJSON *item = term(series, pass ? jn_mech_ndof(m) + i : i, t);
+      if (item) cJSON_AddItemToArray(pass ? Y : X, item);
+    }
+  cJSON_AddItemToObject(s, "X", X);
+  cJSON_AddItemToObject(s, "Y", Y);
+  return s;
+}
+
 cJSON *cli_json_degree(int degree, const jn_nnm_order_info *in) {
   cJSON *o = cJSON_CreateObject();
   cJSON_AddNumberToObject(o, "degree", degree);

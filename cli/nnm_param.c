@@ -73,12 +73,16 @@ static int print_backbone(jn_ctx *ctx, const jn_nnm_param *p, double amax, FILE 
 }
 
 static cJSON *term(int p, int q, double re, double im) {
-  cJSON *t = cJSON_CreateArray();
-  cJSON_AddItemToArray(t, cJSON_CreateNumber(p));
-  cJSON_AddItemToArray(t, cJSON_CreateNumber(q));
-  cJSON_AddItemToArray(t, cJSON_CreateNumber(re));
-  cJSON_AddItemToArray(t, cJSON_CreateNumber(im));
-  return t;
+  return cJSON_CreateDoubleArray((const double[4]){p, q, re, im}, 4);
+}
+
+/* W's term t of state component c: [p, q, re, im], NULL where it is zero. */
+static cJSON *w_term(const void *series, int c, int t) {
+  int e[2];
+  double re, im;
+  jn_nnm_param_term_exps(series, t, e);
+  jn_nnm_param_w_coef(series, c, t, &re, &im);
+  return re != 0.0 || im != 0.0 ? term(e[0], e[1], re, im) : NULL;
 }
 
 static int write_json(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m,
@@ -103,21 +107,8 @@ static int write_json(jn_ctx *ctx, const nnm_param_args *a, const jn_mech *m,
                           "[p, q, re, im]: the complex coefficient of z^p conj(z)^q; z in the "
                           "master's unit, its degree-1 part u = Re z; W is real (the (q, p) "
                           "term is the conjugate of the (p, q) term)");
-  for (int i = 0; i < n; i++) {
-    cJSON *s = cJSON_CreateObject(), *X = cJSON_CreateArray(), *Y = cJSON_CreateArray();
-    cJSON_AddStringToObject(s, "name", jn_mech_coord_name(m, i));
-    for (int t = 0; t < jn_nnm_param_n_terms(p); t++) {
-      int e[2];
-      jn_nnm_param_term_exps(p, t, e);
-      for (int pass = 0; pass < 2; pass++) {
-        jn_nnm_param_w_coef(p, pass ? n + i : i, t, &re, &im);
-        if (re != 0.0 || im != 0.0) cJSON_AddItemToArray(pass ? Y : X, term(e[0], e[1], re, im));
-      }
-    }
-    cJSON_AddItemToObject(s, "X", X);
-    cJSON_AddItemToObject(s, "Y", Y);
-    cJSON_AddItemToArray(W, s);
-  }
+  for (int i = 0; i < n; i++)
+    cJSON_AddItemToArray(W, cli_json_coord_series(m, i, jn_nnm_param_n_terms(p), w_term, p));
   cJSON_AddItemToObject(root, "W", W);
   for (int t = 0; t < jn_nnm_param_n_terms(p); t++) {
     int e[2];

@@ -9,32 +9,29 @@
 #include "jounce/limits.h"
 #include "jounce/modes.h"
 
+/* The graph's term t of state component c: the exponents over the masters, then the SI
+ * coefficient; NULL where it is zero. */
+static cJSON *graph_term(const void *series, int c, int t) {
+  const jn_nnm *nn = series;
+  int e[4], nv = 2 * jn_nnm_dim(nn);
+  double v[5], coef = jn_nnm_coef(nn, c, t);
+  if (coef == 0.0) return NULL;
+  jn_nnm_term_exps(nn, t, e);
+  for (int k = 0; k < nv; k++)
+    v[k] = e[k];
+  v[nv] = coef;
+  return cJSON_CreateDoubleArray(v, nv + 1);
+}
+
 cJSON *settle_nnm_slaves_json(const jn_mech *m, const jn_nnm *nn) {
-  int n = jn_mech_ndof(m), dim = jn_nnm_dim(nn), nv = 2 * dim;
+  int n = jn_mech_ndof(m), dim = jn_nnm_dim(nn);
   cJSON *slaves = cJSON_CreateArray();
   for (int i = 0; i < n; i++) {
     int is_master = 0;
     for (int k = 0; k < dim; k++)
       is_master |= jn_nnm_master(nn, k) == i;
     if (is_master) continue;
-    cJSON *s = cJSON_CreateObject(), *X = cJSON_CreateArray(), *Y = cJSON_CreateArray();
-    cJSON_AddStringToObject(s, "name", jn_mech_coord_name(m, i));
-    for (int t = 0; t < jn_nnm_n_terms(nn); t++) {
-      int e[4];
-      jn_nnm_term_exps(nn, t, e);
-      for (int pass = 0; pass < 2; pass++) {
-        double c = jn_nnm_coef(nn, pass ? n + i : i, t);
-        if (c == 0.0) continue;
-        cJSON *term = cJSON_CreateArray();
-        for (int k = 0; k < nv; k++)
-          cJSON_AddItemToArray(term, cJSON_CreateNumber(e[k]));
-        cJSON_AddItemToArray(term, cJSON_CreateNumber(c));
-        cJSON_AddItemToArray(pass ? Y : X, term);
-      }
-    }
-    cJSON_AddItemToObject(s, "X", X);
-    cJSON_AddItemToObject(s, "Y", Y);
-    cJSON_AddItemToArray(slaves, s);
+    cJSON_AddItemToArray(slaves, cli_json_coord_series(m, i, jn_nnm_n_terms(nn), graph_term, nn));
   }
   return slaves;
 }
