@@ -292,11 +292,7 @@ static int print_summary(jn_ctx *ctx, const cmp_args *a, const jn_system_desc *d
   return JN_OK;
 }
 
-/* The --road list is argv's; only the list itself was allocated. */
-static void release(void *args) {
-  cmp_args *a = args;
-  free((void *)a->road.specs);
-}
+static void release(void *args) { cli_road_lists_free(&((cmp_args *)args)->road); }
 
 static int compare(jn_ctx *ctx, const jn_model *model, void *args) {
   cmp_args *a = args;

@@ -92,10 +92,7 @@ static int check(void *args) {
   return EXIT_OK;
 }
 
-static void release(void *args) {
-  ride_args *a = args;
-  free((void *)a->road.specs);
-}
+static void release(void *args) { cli_road_lists_free(&((ride_args *)args)->road); }
 
 /* The figures as JSON, or as a table on the report stream. */
 /* One named record of the JSON report, {"name": name, keys[i]: v[i]...}, appended to arr. */

@@ -97,6 +97,13 @@ void cli_outputs_free(cli_outputs *co) {
   co->n = 0;
 }
 
+void cli_road_lists_free(cli_road *r) {
+  free((void *)r->specs);
+  free((void *)r->forces);
+  r->specs = r->forces = NULL;
+  r->n_specs = r->n_forces = 0;
+}
+
 void cli_road_free(jn_ctx *ctx, cli_road *r) {
   if (ctx) jn_dealloc(ctx, r->stops);
   jn_mech_free(r->mech);

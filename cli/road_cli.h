@@ -68,5 +68,8 @@ int cli_road_setup(jn_ctx *ctx, cli_road *r, const jn_model *model, double t0, d
 void cli_road_opts(const cli_road *r, jn_sim_opts *o);
 /* The road, its model copy and stop times (not the --road list, which is argv's). */
 void cli_road_free(jn_ctx *ctx, cli_road *r);
+/* The --road and --force lists (their strings are argv's: only the lists were allocated),
+ * every command's release of them. */
+void cli_road_lists_free(cli_road *r);
 
 #endif

@@ -116,12 +116,7 @@ static int check(void *args) {
   return EXIT_OK;
 }
 
-/* The --road and --force lists are argv's; only the lists themselves were allocated. */
-static void release(void *args) {
-  sim_args *a = args;
-  free((void *)a->road.specs);
-  free((void *)a->road.forces);
-}
+static void release(void *args) { cli_road_lists_free(&((sim_args *)args)->road); }
 
 /* A branch for the summary: the int, or for wide branches their text (jounce/system.h). */
 static void branch_text(int b, const jn_bits *bits, int n_guards, char *buf, size_t len) {

@@ -181,8 +181,7 @@ static void defaults(void *args) {
 static void release(void *args) {
   sweep_args *a = &((sweep_cli *)args)->s;
   memset(&a->base, 0, sizeof a->base);
-  free((void *)a->road.specs);
-  a->road.specs = NULL;
+  cli_road_lists_free(&a->road);
   sweep_args_free(a);
 }
 
