@@ -43,9 +43,10 @@ typedef struct {
 typedef struct jn_nnm jn_nnm;
 
 /* NNM `nnm` (1-based) of `branch`, master coordinate `master` (0 .. ndof-1, or -1 for the
- * coordinate that dominates the linear mode shape), to total degree `order` (1 .. 40). The
- * object keeps its own copy of the model. Fails (JN_ERR_INPUT) for an overdamped mode or a
- * master that does not move in the mode (the graph over it would not exist). */
+ * coordinate that dominates the linear mode shape), to total degree `order` (1 ..
+ * JN_NNM_MAX_ORDER). The object keeps its own copy of the model. Fails (JN_ERR_INPUT) for an
+ * overdamped mode, a master that does not move in the mode (the graph over it would not exist)
+ * or a branch with a lifted contact (the origin is no equilibrium there). */
 JN_API int jn_nnm_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master, int order,
                          jn_nnm **out);
 /* The four-dimensional manifold of two modes over two master coordinates (masters may hold

@@ -37,11 +37,10 @@ JN_API int jn_param_style_from_name(const char *name, jn_param_style *out);
 
 typedef struct jn_nnm_param jn_nnm_param;
 
-/* NNM `nnm` (1-based) of `branch` to total degree `order` (1 .. JN_NNM_MAX_ORDER) in the given
- * style; `master` (0 .. ndof - 1, or -1 for the coordinate that dominates the linear mode)
- * normalises z. The object keeps its own copy of the model. Fails (JN_ERR_INPUT) for an
- * overdamped mode, a master that does not move in the mode or a branch with a lifted contact;
- * (JN_ERR_SOLVER) where a degree's system is singular (an exact outer resonance). */
+/* NNM `nnm` of `branch` to total degree `order`, master `master` as for jn_nnm_create
+ * (jounce/nnm.h; here the master only normalises z), in the given style, with its own copy of
+ * the model. Fails as that does (JN_ERR_INPUT), and (JN_ERR_SOLVER) where a degree's system is
+ * singular (an exact outer resonance). */
 JN_API int jn_nnm_param_create(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int master,
                                int order, jn_param_style style, jn_nnm_param **out);
 /* The same for a branch given as a bit vector (any number of guards, jounce/system.h). */

@@ -33,11 +33,11 @@ extern "C" {
 
 typedef struct jn_nnm_table jn_nnm_table;
 
-/* NNM `nnm` (1-based, numbered by |lambda| in each branch) of every branch of `m`, to total
- * degree `order`, every branch over the same master coordinate `master` (0 .. ndof-1, or -1
- * for the coordinate that dominates linear mode `nnm` of branch 0), so that u means the same
- * thing in every branch. Only the master is decided here; a branch's NNM is computed on first
- * use. The table keeps its own copy of the model. */
+/* NNM `nnm` of every branch of `m`, with `nnm`, `order` and `master` as for jn_nnm_create
+ * (jounce/nnm.h; NNMs numbered by |lambda| in each branch), every branch over the same master
+ * (for -1, the coordinate that dominates linear mode `nnm` of branch 0), so that u means the
+ * same thing in every branch. Only the master is decided here; a branch's NNM is computed on
+ * first use. The table keeps its own copy of the model. */
 JN_API int jn_nnm_table_create(jn_ctx *ctx, const jn_mech *m, int nnm, int master, int order,
                                jn_nnm_table **out);
 JN_API void jn_nnm_table_free(jn_nnm_table *t);
