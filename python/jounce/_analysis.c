@@ -249,14 +249,8 @@ static PyMethodDef nnm_methods[] = {
     {"masters", (PyCFunction)nnm_mast, METH_O, "rows of y -> w"},
     {NULL, NULL, 0, NULL}};
 
-PyTypeObject jn_py_nnm_type = {
-    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "jounce._jounce.CNNM",
-    .tp_basicsize = sizeof(jn_py_nnm),
-    .tp_dealloc = (destructor)nnm_dealloc,
-    .tp_flags = Py_TPFLAGS_DEFAULT,
-    .tp_doc = "a computed NNM series (immutable)",
-    .tp_methods = nnm_methods,
-};
+PyTypeObject jn_py_nnm_type = JN_PY_TYPE(
+    "CNNM", jn_py_nnm, nnm_dealloc, "a computed NNM series (immutable)", .tp_methods = nnm_methods);
 
 /* ---- time-to-settle --------------------------------------------------------------------- */
 

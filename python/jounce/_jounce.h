@@ -18,6 +18,19 @@
 
 #include "jounce/jounce.h"
 
+/* The extension's object types: made in C only, immutable, freed by `dealloc`; the fields
+ * after DOC (.tp_methods, .tp_getset) are the type's own. */
+/* clang-format off */
+#define JN_PY_TYPE(NAME, STRUCT, DEALLOC, DOC, ...)                                                \
+  {PyVarObject_HEAD_INIT(NULL, 0) .tp_name = "jounce._jounce." NAME,                              \
+   .tp_basicsize = sizeof(STRUCT), .tp_dealloc = (destructor)(DEALLOC),                           \
+   .tp_flags = Py_TPFLAGS_DEFAULT, .tp_doc = DOC, __VA_ARGS__}
+/* clang-format on */
+/* A method table entry of a function taking (self, args, kwargs): the cast CPython documents
+ * for METH_KEYWORDS, written once. */
+#define JN_PY_KW_METHOD(NAME, FN, DOC)                                                             \
+  { NAME, (PyCFunction)(void (*)(void))(FN), METH_VARARGS | METH_KEYWORDS, DOC }
+
 /* jounce.Error and its subclasses, created at import (module state would buy nothing: the
  * module cannot be imported twice into one interpreter with different types). */
 extern PyObject *jn_py_error, *jn_py_input_error, *jn_py_solver_error;

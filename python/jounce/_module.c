@@ -323,15 +323,9 @@ static PyGetSetDef model_getset[] = {
     {"type", (getter)model_get, NULL, "model type", (void *)4},
     {NULL, NULL, NULL, NULL, NULL}};
 
-PyTypeObject jn_py_model_type = {
-    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "jounce._jounce.CModel",
-    .tp_basicsize = sizeof(jn_py_model),
-    .tp_dealloc = (destructor)model_dealloc,
-    .tp_flags = Py_TPFLAGS_DEFAULT,
-    .tp_doc = "a loaded model (immutable)",
-    .tp_methods = model_methods,
-    .tp_getset = model_getset,
-};
+PyTypeObject jn_py_model_type =
+    JN_PY_TYPE("CModel", jn_py_model, model_dealloc, "a loaded model (immutable)",
+               .tp_methods = model_methods, .tp_getset = model_getset);
 
 /* ---- tables and helpers ----------------------------------------------------------------- */
 
@@ -411,22 +405,16 @@ static PyMethodDef module_methods[] = {
     {"parse_speed", py_parse_speed, METH_O, "a speed in m/s or with kmh, or None"},
     {"parse_length", py_parse_length, METH_O, "a length in m or with mm, cm, or None"},
     {"sim_defaults", py_defaults, METH_NOARGS, "the simulator's default options"},
-    {"runner", (PyCFunction)(void (*)(void))jn_py_runner_create, METH_VARARGS | METH_KEYWORDS,
-     "a simulator for one model and one set of options"},
-    {"simulate", (PyCFunction)(void (*)(void))jn_py_simulate, METH_VARARGS | METH_KEYWORDS,
-     "one run on a runner (see jounce.simulate)"},
-    {"modes", (PyCFunction)(void (*)(void))jn_py_modes, METH_VARARGS | METH_KEYWORDS,
-     "linear modes"},
-    {"nnm", (PyCFunction)(void (*)(void))jn_py_nnm_create, METH_VARARGS | METH_KEYWORDS,
-     "a nonlinear normal mode"},
-    {"settle", (PyCFunction)(void (*)(void))jn_py_settle, METH_VARARGS | METH_KEYWORDS,
-     "the time-to-settle analysis"},
-    {"ride", (PyCFunction)(void (*)(void))jn_py_ride, METH_VARARGS | METH_KEYWORDS,
-     "ride comfort and road holding on a road"},
-    {"frc", (PyCFunction)(void (*)(void))jn_py_frc, METH_VARARGS | METH_KEYWORDS,
-     "a frequency-response curve"},
-    {"figures", (PyCFunction)(void (*)(void))jn_py_figures, METH_VARARGS | METH_KEYWORDS,
-     "one case of the sweep jobs transmissibility, skeleton and nnm"},
+    JN_PY_KW_METHOD("runner", jn_py_runner_create,
+                    "a simulator for one model and one set of options"),
+    JN_PY_KW_METHOD("simulate", jn_py_simulate, "one run on a runner (see jounce.simulate)"),
+    JN_PY_KW_METHOD("modes", jn_py_modes, "linear modes"),
+    JN_PY_KW_METHOD("nnm", jn_py_nnm_create, "a nonlinear normal mode"),
+    JN_PY_KW_METHOD("settle", jn_py_settle, "the time-to-settle analysis"),
+    JN_PY_KW_METHOD("ride", jn_py_ride, "ride comfort and road holding on a road"),
+    JN_PY_KW_METHOD("frc", jn_py_frc, "a frequency-response curve"),
+    JN_PY_KW_METHOD("figures", jn_py_figures,
+                    "one case of the sweep jobs transmissibility, skeleton and nnm"),
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT,

@@ -256,14 +256,9 @@ static PyObject *runner_busy(jn_py_runner *self, void *unused) {
 static PyGetSetDef runner_getset[] = {
     {"busy", (getter)runner_busy, NULL, "a run is going on", NULL}, {NULL, NULL, NULL, NULL, NULL}};
 
-PyTypeObject jn_py_runner_type = {
-    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "jounce._jounce.CRunner",
-    .tp_basicsize = sizeof(jn_py_runner),
-    .tp_dealloc = (destructor)runner_dealloc,
-    .tp_flags = Py_TPFLAGS_DEFAULT,
-    .tp_doc = "a simulator for one model and one set of options",
-    .tp_getset = runner_getset,
-};
+PyTypeObject jn_py_runner_type =
+    JN_PY_TYPE("CRunner", jn_py_runner, runner_dealloc,
+               "a simulator for one model and one set of options", .tp_getset = runner_getset);
 
 int jn_py_strings(PyObject *tuple, const char *what, const char ***out, Py_ssize_t *n) {
   *out = NULL;
