@@ -160,10 +160,6 @@ int cli_plot_data_arg(const char *cmd, const char *opt, const char *path);
 /* --plot with the data file it reads: the checks above, then *out = the image's sibling .csv
  * (in buf) when no --out was given; --out must be a file. EXIT_OK or a usage error. */
 int cli_plot_with_data(const char *cmd, const char *plot, const char **out, char *buf, size_t size);
-/* The same where the figure's data is the command's --out (simulate, ride, rom), which it then
- * declares in fs: as "--plot's data" when it is the image's sibling, else as --out. */
-int cli_plot_out(cli_files *fs, const char *cmd, const char *plot, const char **out, char *buf,
-                 size_t size);
 /* The same where, without --out, the command writes the figure's data itself into the image's
  * sibling .csv (in buf; frc, skeleton): --out and --plot with that data declared in fs. */
 int cli_plot_beside(cli_files *fs, const char *cmd, const char *plot, const char *out, char *buf,
@@ -284,7 +280,9 @@ enum {
   CLI_G_MASTER = 1u << 12,       /* --master NAME */
   CLI_G_AMP = 1u << 13,          /* --amp A, read by the command's cli_amp_rule */
   CLI_G_PLOT_VARS = 1u << 14,    /* --plot-vars NAME (what the figure draws) */
-  CLI_G_CASES = 1u << 15         /* --threads N (1 .. 1024), --quiet, --timing (the sweeps) */
+  CLI_G_CASES = 1u << 15,        /* --threads N (1 .. 1024), --quiet, --timing (the sweeps) */
+  CLI_G_PLOT_OUT = 1u << 16      /* --plot draws --out, which is then the image's sibling .csv
+                                  * when not given (cli_plot_with_data) */
 };
 #define CLI_G_RUN (CLI_G_GRID | CLI_G_INTEGRATOR)
 
@@ -301,8 +299,9 @@ typedef struct {
   const char *amp_text, *amp_opt; /* --amp as given (NULL: not given) and the option's name */
   double amp;
   int threads, quiet, timing;
-  cli_files files; /* the model and --json are added by the skeleton; the rest by check() */
-  FILE *report;    /* the text report: stdout, or stderr when an output is on stdout */
+  char plot_data[4096]; /* CLI_G_PLOT_OUT: --out when --plot gave it */
+  cli_files files;      /* the model and --json are added by the skeleton; the rest by check() */
+  FILE *report;         /* the text report: stdout, or stderr when an output is on stdout */
 } cli_common;
 void cli_common_init(cli_common *c); /* the library's defaults, CLI_MAX_ROWS, stdout */
 

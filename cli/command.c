@@ -216,6 +216,11 @@ int cli_command_main(const cli_command *cmd, void *args, size_t size, int argc, 
     cli_files_model(&c->files, c->m.model);
     cli_files_output(&c->files, "--json", c->json); /* "-": the text report moves to stderr */
   }
+  if (rc == EXIT_OK && (cmd->groups & CLI_G_PLOT_OUT)) {
+    rc = cli_plot_with_data(cmd->name, c->plot, &c->out, c->plot_data, sizeof c->plot_data);
+    if (rc == EXIT_OK)
+      cli_files_output(&c->files, c->out == c->plot_data ? "--plot's data" : "--out", c->out);
+  }
   if (rc == EXIT_OK && cmd->check) rc = cmd->check(args);
   if (rc == EXIT_OK && (cmd->groups & CLI_G_GRID) && c->t_end_given)
     rc = cli_check_rows(cmd->name, c->sim.t0, c->sim.t_end, c->sim.dt_out, c->max_rows);

@@ -106,13 +106,6 @@ int cli_plot_with_data(const char *cmd, const char *plot, const char **out, char
   return rc;
 }
 
-int cli_plot_out(cli_files *fs, const char *cmd, const char *plot, const char **out, char *buf,
-                 size_t size) {
-  int rc = cli_plot_with_data(cmd, plot, out, buf, size);
-  if (rc == EXIT_OK) cli_files_output(fs, *out == buf ? "--plot's data" : "--out", *out);
-  return rc;
-}
-
 int cli_plot_beside(cli_files *fs, const char *cmd, const char *plot, const char *out, char *buf,
                     size_t size) {
   const char *data = out;

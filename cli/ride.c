@@ -47,7 +47,7 @@ typedef struct {
   cli_road road;
   double at[2];
   int at_given;
-  char plot_data[4096], psd_image[4096], psd_data[4096];
+  char psd_image[4096], psd_data[4096];
 } ride_args;
 
 enum { OPT_ROAD = CLI_OWN, OPT_SPEED, OPT_AT };
@@ -75,8 +75,6 @@ static int own_option(void *args, int code, const char *arg) {
 static int check(void *args) {
   ride_args *a = args;
   cli_common *c = &a->c;
-  int rc = cli_plot_out(&c->files, "ride", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
-  if (rc != EXIT_OK) return rc;
   if (c->plot) {
     char ext[16];
     snprintf(ext, sizeof ext, "psd.%s", cli_plot_format(c->plot));
@@ -276,5 +274,6 @@ cleanup:
 
 CLI_COMMAND(cmd_ride, ride_args, .name = "ride", .help = ride_help,
             .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN |
-                      CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+                      CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_PLOT_OUT |
+                      CLI_G_JSON,
             .own = own_options, .opt = own_option, .check = check, .body = run, .release = release);

@@ -48,7 +48,6 @@ static const char rom_help[] =
 typedef struct {
   cli_common c; /* --model --set --t-end --dt-out --max-rows, the integrator, --out --plot
                  * --json, --nnm --order --master --amp --plot-vars */
-  char plot_data[4200];
 } rom_args;
 
 /* --amp: its unit is checked against the master's once that is known */
@@ -67,8 +66,6 @@ static int check(void *args) {
                            c->sim.dt_out);
   if (!c->dt_out_given) c->sim.dt_out = 0; /* T / 2000, once T is known */
   if (c->plot_vars && !c->plot) return cli_usage_error("rom", "--plot-vars needs --plot FILE");
-  int rc = cli_plot_out(&c->files, "rom", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
-  if (rc != EXIT_OK) return rc;
   cli_files_plot(&c->files, "--plot", c->plot, NULL);
   return EXIT_OK;
 }
@@ -485,6 +482,6 @@ cleanup:
 
 CLI_COMMAND(cmd_rom, rom_args, .name = "rom", .help = rom_help,
             .groups = CLI_G_MODEL | CLI_G_RUN | CLI_G_SOLVER | CLI_G_TEND_REQUIRED | CLI_G_OUT |
-                      CLI_G_PLOT | CLI_G_JSON | CLI_G_NNM | CLI_G_MASTER | CLI_G_AMP |
-                      CLI_G_PLOT_VARS,
+                      CLI_G_PLOT | CLI_G_PLOT_OUT | CLI_G_JSON | CLI_G_NNM | CLI_G_MASTER |
+                      CLI_G_AMP | CLI_G_PLOT_VARS,
             .check = check, .body = rom_body, .amp = &rom_amp);

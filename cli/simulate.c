@@ -84,7 +84,6 @@ typedef struct {
   cli_road road;    /* --road, --speed */
   cli_outputs outs; /* --outputs */
   const char *events;
-  char plot_data[4096];
 } sim_args;
 
 enum { OPT_EVENTS = CLI_OWN, OPT_ROAD, OPT_SPEED, OPT_FORCE, OPT_OUTPUTS };
@@ -109,8 +108,6 @@ static int own_option(void *args, int code, const char *arg) {
 static int check(void *args) {
   sim_args *a = args;
   cli_common *c = &a->c;
-  int rc = cli_plot_out(&c->files, "simulate", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
-  if (rc != EXIT_OK) return rc;
   cli_files_output(&c->files, "--events", a->events);
   cli_files_plot(&c->files, "--plot", c->plot, NULL);
   return EXIT_OK;
@@ -308,5 +305,6 @@ cleanup:
 
 CLI_COMMAND(cmd_simulate, sim_args, .name = "simulate", .help = simulate_help,
             .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN |
-                      CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
+                      CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_PLOT_OUT |
+                      CLI_G_JSON,
             .own = own_options, .opt = own_option, .check = check, .body = run, .release = release);
