@@ -7,6 +7,7 @@
 #include <getopt.h>
 #include <stdio.h>
 
+#include "cli/road_cli.h"
 #include "jounce/jounce.h"
 
 /* Exit statuses, as documented in `jounce --help` and docs/errors.md. */
@@ -281,8 +282,9 @@ enum {
   CLI_G_AMP = 1u << 13,          /* --amp A, read by the command's cli_amp_rule */
   CLI_G_PLOT_VARS = 1u << 14,    /* --plot-vars NAME (what the figure draws) */
   CLI_G_CASES = 1u << 15,        /* --threads N (1 .. 1024), --quiet, --timing (the sweeps) */
-  CLI_G_PLOT_OUT = 1u << 16      /* --plot draws --out, which is then the image's sibling .csv
+  CLI_G_PLOT_OUT = 1u << 16,     /* --plot draws --out, which is then the image's sibling .csv
                                   * when not given (cli_plot_with_data) */
+  CLI_G_ROAD = 1u << 17          /* --road SPEC ..., --speed V into *road (cli/road_cli.h) */
 };
 #define CLI_G_RUN (CLI_G_GRID | CLI_G_INTEGRATOR)
 
@@ -300,6 +302,8 @@ typedef struct {
   double amp;
   int threads, quiet, timing;
   char plot_data[4096]; /* CLI_G_PLOT_OUT: --out when --plot gave it */
+  cli_road *road;       /* CLI_G_ROAD: the command's road, set by its defaults(); its lists are
+                         * freed by the command layer */
   cli_files files;      /* the model and --json are added by the skeleton; the rest by check() */
   FILE *report;         /* the text report: stdout, or stderr when an output is on stdout */
 } cli_common;

@@ -40,6 +40,8 @@ enum {
   O_THREADS,
   O_QUIET,
   O_TIMING,
+  O_ROAD,
+  O_SPEED,
   O_HELP
 };
 
@@ -74,6 +76,8 @@ static const struct {
     {CLI_G_CASES, {"threads", required_argument, 0, O_THREADS}},
     {CLI_G_CASES, {"quiet", no_argument, 0, O_QUIET}},
     {CLI_G_CASES, {"timing", no_argument, 0, O_TIMING}},
+    {CLI_G_ROAD, {"road", required_argument, 0, O_ROAD}},
+    {CLI_G_ROAD, {"speed", required_argument, 0, O_SPEED}},
 };
 
 int cli_int(const char *opt, const char *arg, long lo, long hi, long *out) {
@@ -145,6 +149,8 @@ static int shared_opt(const cli_command *cmd, cli_common *c, int code, const cha
   case O_THREADS: return cli_int_opt("--threads", arg, 1, 1024, &c->threads);
   case O_QUIET: c->quiet = 1; break;
   case O_TIMING: c->timing = 1; break;
+  case O_ROAD:
+  case O_SPEED: return cli_road_option(c->road, cmd->name, code == O_SPEED, arg);
   default: rc = EXIT_OTHER;
   }
   return rc;
@@ -241,6 +247,7 @@ int cli_command_main(const cli_command *cmd, void *args, size_t size, int argc, 
   jn_model_free(model);
   jn_ctx_free(ctx);
   if (cmd->release) cmd->release(args);
+  if (c->road) cli_road_lists_free(c->road);
   cli_model_args_free(&c->m);
   return rc < 0 ? EXIT_OK : rc;
 }

@@ -91,17 +91,11 @@ static void grid_free(grid *g) {
   free(g->branch);
 }
 
-enum { OPT_TITLE = CLI_OWN, OPT_ROAD, OPT_SPEED };
-
-static const struct option own_options[] = {{"title", required_argument, 0, OPT_TITLE},
-                                            {"road", required_argument, 0, OPT_ROAD},
-                                            {"speed", required_argument, 0, OPT_SPEED},
-                                            {0, 0, 0, 0}};
+static const struct option own_options[] = {{"title", required_argument, 0, CLI_OWN}, {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   cmp_args *a = args;
-  if (code == OPT_ROAD || code == OPT_SPEED)
-    return cli_road_option(&a->road, "compare", code == OPT_SPEED, arg);
+  (void)code; /* --title */
   a->title = arg;
   return EXIT_OK;
 }
@@ -292,7 +286,10 @@ static int print_summary(jn_ctx *ctx, const cmp_args *a, const jn_system_desc *d
   return JN_OK;
 }
 
-static void release(void *args) { cli_road_lists_free(&((cmp_args *)args)->road); }
+static void defaults(void *args) {
+  cmp_args *a = args;
+  a->c.road = &a->road;
+}
 
 static int compare(jn_ctx *ctx, const jn_model *model, void *args) {
   cmp_args *a = args;
@@ -374,6 +371,6 @@ cleanup:
 
 CLI_COMMAND(cmd_compare, cmp_args, .name = "compare", .help = compare_help,
             .groups = CLI_G_MODEL | CLI_G_IC | CLI_G_RUN | CLI_G_SOLVER | CLI_G_TEND_REQUIRED |
-                      CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON | CLI_G_PLOT_VARS,
-            .own = own_options, .opt = own_option, .check = check, .release = release,
+                      CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON | CLI_G_PLOT_VARS | CLI_G_ROAD,
+            .own = own_options, .opt = own_option, .check = check, .defaults = defaults,
             .body = compare);

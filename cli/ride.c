@@ -50,16 +50,11 @@ typedef struct {
   char psd_image[4096], psd_data[4096];
 } ride_args;
 
-enum { OPT_ROAD = CLI_OWN, OPT_SPEED, OPT_AT };
-
-static const struct option own_options[] = {{"road", required_argument, 0, OPT_ROAD},
-                                            {"speed", required_argument, 0, OPT_SPEED},
-                                            {"at", required_argument, 0, OPT_AT},
-                                            {0, 0, 0, 0}};
+static const struct option own_options[] = {{"at", required_argument, 0, CLI_OWN}, {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   ride_args *a = args;
-  if (code != OPT_AT) return cli_road_option(&a->road, "ride", code == OPT_SPEED, arg);
+  (void)code; /* --at X,Y */
   const char *comma = strchr(arg, ',');
   char x[64];
   if (!comma || (size_t)(comma - arg) >= sizeof x)
@@ -90,7 +85,10 @@ static int check(void *args) {
   return EXIT_OK;
 }
 
-static void release(void *args) { cli_road_lists_free(&((ride_args *)args)->road); }
+static void defaults(void *args) {
+  ride_args *a = args;
+  a->c.road = &a->road;
+}
 
 /* The figures as JSON, or as a table on the report stream. */
 /* One named record of the JSON report, {"name": name, keys[i]: v[i]...}, appended to arr. */
@@ -275,5 +273,6 @@ cleanup:
 CLI_COMMAND(cmd_ride, ride_args, .name = "ride", .help = ride_help,
             .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN |
                       CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_PLOT_OUT |
-                      CLI_G_JSON,
-            .own = own_options, .opt = own_option, .check = check, .body = run, .release = release);
+                      CLI_G_JSON | CLI_G_ROAD,
+            .own = own_options, .opt = own_option, .check = check, .body = run,
+            .defaults = defaults);

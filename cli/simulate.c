@@ -86,12 +86,12 @@ typedef struct {
   const char *events;
 } sim_args;
 
-enum { OPT_EVENTS = CLI_OWN, OPT_ROAD, OPT_SPEED, OPT_FORCE, OPT_OUTPUTS };
+enum { OPT_EVENTS = CLI_OWN, OPT_FORCE, OPT_OUTPUTS };
 
-static const struct option own_options[] = {
-    {"events", required_argument, 0, OPT_EVENTS},   {"road", required_argument, 0, OPT_ROAD},
-    {"speed", required_argument, 0, OPT_SPEED},     {"force", required_argument, 0, OPT_FORCE},
-    {"outputs", required_argument, 0, OPT_OUTPUTS}, {0, 0, 0, 0}};
+static const struct option own_options[] = {{"events", required_argument, 0, OPT_EVENTS},
+                                            {"force", required_argument, 0, OPT_FORCE},
+                                            {"outputs", required_argument, 0, OPT_OUTPUTS},
+                                            {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   sim_args *a = args;
@@ -100,7 +100,6 @@ static int own_option(void *args, int code, const char *arg) {
     a->outs.list = arg;
     return EXIT_OK;
   }
-  if (code != OPT_EVENTS) return cli_road_option(&a->road, "simulate", code == OPT_SPEED, arg);
   a->events = arg;
   return EXIT_OK;
 }
@@ -113,7 +112,10 @@ static int check(void *args) {
   return EXIT_OK;
 }
 
-static void release(void *args) { cli_road_lists_free(&((sim_args *)args)->road); }
+static void defaults(void *args) {
+  sim_args *a = args;
+  a->c.road = &a->road;
+}
 
 /* A branch for the summary: the int, or for wide branches their text (jounce/system.h). */
 static void branch_text(int b, const jn_bits *bits, int n_guards, char *buf, size_t len) {
@@ -306,5 +308,6 @@ cleanup:
 CLI_COMMAND(cmd_simulate, sim_args, .name = "simulate", .help = simulate_help,
             .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN |
                       CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_PLOT_OUT |
-                      CLI_G_JSON,
-            .own = own_options, .opt = own_option, .check = check, .body = run, .release = release);
+                      CLI_G_JSON | CLI_G_ROAD,
+            .own = own_options, .opt = own_option, .check = check, .body = run,
+            .defaults = defaults);

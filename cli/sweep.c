@@ -70,18 +70,7 @@ static const char sweep_help[] =
     "error and never stops the sweep. Exit status: 0 done (even with failed cases), 2 bad\n"
     "input, 1 other. With -DJOUNCE_MPI=ON: mpirun -n P jounce sweep ... spreads the cases.\n";
 
-enum {
-  O_JOB = CLI_OWN,
-  O_SWEEP,
-  O_RANDOM,
-  O_SAMPLES,
-  O_SEED,
-  O_TOL,
-  O_BRANCH,
-  O_PLOTVAL,
-  O_ROAD,
-  O_SPEED
-};
+enum { O_JOB = CLI_OWN, O_SWEEP, O_RANDOM, O_SAMPLES, O_SEED, O_TOL, O_BRANCH, O_PLOTVAL };
 
 /* jounce sweep on the command layer: the shared options (model, --ic, the grid, the
  * integrator, --out, --plot) come in c and are handed to the sweep's own arguments. */
@@ -99,8 +88,6 @@ static const struct option own_options[] = {
     {"tol", required_argument, 0, O_TOL},
     {"branch", required_argument, 0, O_BRANCH},
     {"plot-value", required_argument, 0, O_PLOTVAL}, /* old: --plot-vars */
-    {"road", required_argument, 0, O_ROAD},
-    {"speed", required_argument, 0, O_SPEED},
     {0, 0, 0, 0}};
 
 /* --amp: the settle job's amplitude, a number in the master's SI unit */
@@ -122,8 +109,6 @@ static int own_option(void *args, int c, const char *optarg) {
     a->seed = (unsigned long long)v;
     break;
   case O_PLOTVAL: ((sweep_cli *)args)->c.plot_vars = optarg; break;
-  case O_ROAD:
-  case O_SPEED: rc = cli_road_option(&a->road, "sweep", c == O_SPEED, optarg); break;
   case O_TOL: rc = cli_number("--tol", optarg, 1e-14, 1, &a->tol); break;
   default: rc = cli_int_opt("--branch", optarg, 0, 1 << 20, &a->branch); break;
   }
@@ -173,6 +158,7 @@ static void defaults(void *args) {
   sweep_cli *x = args;
   sweep_args_init(&x->s);
   x->c.sim = x->s.opts;
+  x->c.road = &x->s.road;
   x->c.nnm = x->s.nnm;
   x->c.order = x->s.order;
   x->c.amp = x->s.amp;
@@ -181,14 +167,13 @@ static void defaults(void *args) {
 static void release(void *args) {
   sweep_args *a = &((sweep_cli *)args)->s;
   memset(&a->base, 0, sizeof a->base);
-  cli_road_lists_free(&a->road);
   sweep_args_free(a);
 }
 
 CLI_COMMAND(cmd_sweep, sweep_cli, .name = "sweep", .help = sweep_help,
             .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN | CLI_G_OUT |
                       CLI_G_PLOT | CLI_G_JSON | CLI_G_NNM | CLI_G_AMP | CLI_G_PLOT_VARS |
-                      CLI_G_CASES,
+                      CLI_G_CASES | CLI_G_ROAD,
             .own = own_options, .opt = own_option, .check = check, .body = sweep,
             .defaults = defaults, .release = release, .amp = &sweep_amp);
 
