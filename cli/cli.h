@@ -287,6 +287,11 @@ enum {
   CLI_G_ROAD = 1u << 17          /* --road SPEC ..., --speed V into *road (cli/road_cli.h) */
 };
 #define CLI_G_RUN (CLI_G_GRID | CLI_G_INTEGRATOR)
+/* A run of the model from an initial state over a road: simulate's options, which ride takes
+ * too. */
+#define CLI_G_SIMULATE                                                                             \
+  (CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN | CLI_G_TEND_REQUIRED |        \
+   CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_PLOT_OUT | CLI_G_JSON | CLI_G_ROAD)
 
 /* What the shared options give; every command's arguments struct begins with one. */
 typedef struct {

@@ -270,9 +270,6 @@ cleanup:
   return status;
 }
 
-CLI_COMMAND(cmd_ride, ride_args, .name = "ride", .help = ride_help,
-            .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN |
-                      CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_PLOT_OUT |
-                      CLI_G_JSON | CLI_G_ROAD,
+CLI_COMMAND(cmd_ride, ride_args, .name = "ride", .help = ride_help, .groups = CLI_G_SIMULATE,
             .own = own_options, .opt = own_option, .check = check, .body = run,
             .defaults = defaults);

@@ -306,8 +306,5 @@ cleanup:
 }
 
 CLI_COMMAND(cmd_simulate, sim_args, .name = "simulate", .help = simulate_help,
-            .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN |
-                      CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_PLOT_OUT |
-                      CLI_G_JSON | CLI_G_ROAD,
-            .own = own_options, .opt = own_option, .check = check, .body = run,
-            .defaults = defaults);
+            .groups = CLI_G_SIMULATE, .own = own_options, .opt = own_option, .check = check,
+            .body = run, .defaults = defaults);
