@@ -7,6 +7,7 @@
 #include <getopt.h>
 #include <stdio.h>
 
+#include "cli/road_cli.h"
 #include "jounce/jounce.h"
 
 /* Exit statuses, as documented in `jounce --help` and docs/errors.md. */
@@ -17,6 +18,9 @@ enum { EXIT_OK = 0, EXIT_OTHER = 1, EXIT_INPUT = 2, EXIT_SOLVER = 3, EXIT_SIGNAL
  * name) are printed as escapes, so that it stays one line. */
 int cli_fail_status(int status, const char *msg);
 int cli_fail(jn_ctx *ctx); /* the context's message and status */
+/* `s` with its control characters as escapes (\n, \r, \t, \xHH) and, when quote is not 0,
+ * that quote doubled: the error lines and the literal text of a gnuplot script. */
+void cli_put_escaped(FILE *f, const char *s, int quote);
 #if defined(__GNUC__)
 #define CLI_PRINTF(i, j) __attribute__((format(printf, i, j)))
 #else
@@ -140,9 +144,9 @@ void cli_csv_table_header(FILE *f, int n, const char *const *names);
 void cli_csv_table_row(FILE *f, int n, const double *v);
 
 /* Figures (cli/plot.c), the one gnuplot runner. User text reaches a script only through
- * cli_gp_text (a literal: quotes doubled, control characters shown as \n, \xHH) and paths only
- * through cli_gp_data (refused when gnuplot cannot name them), and the terminal sets text
- * noenhanced, so an underscore is an underscore. */
+ * cli_gp_text (a literal: quotes doubled, control characters shown as \n, \xHH: cli_put_escaped)
+ * and paths only through cli_gp_data (refused when gnuplot cannot name them), and the terminal sets
+ * text noenhanced, so an underscore is an underscore. */
 /* "svg", "png" or "pdf" from the image's extension; NULL for anything else. */
 const char *cli_plot_format(const char *image);
 /* The path beside `image` with its extension replaced by `ext` ("gp", "csv"); -1 if too long. */
@@ -157,6 +161,10 @@ int cli_plot_data_arg(const char *cmd, const char *opt, const char *path);
 /* --plot with the data file it reads: the checks above, then *out = the image's sibling .csv
  * (in buf) when no --out was given; --out must be a file. EXIT_OK or a usage error. */
 int cli_plot_with_data(const char *cmd, const char *plot, const char **out, char *buf, size_t size);
+/* The same where, without --out, the command writes the figure's data itself into the image's
+ * sibling .csv (in buf; frc, skeleton): --out and --plot with that data declared in fs. */
+int cli_plot_beside(cli_files *fs, const char *cmd, const char *plot, const char *out, char *buf,
+                    size_t size);
 /* `s` as a gnuplot string literal, shown as written. */
 void cli_gp_text(FILE *f, const char *s);
 /* The data file `data` as a gnuplot file name seen from the image's folder (where gnuplot
@@ -240,6 +248,12 @@ void cli_json_warnings(struct cJSON *array, const jn_sim *sim, const char *who);
 /* Writes `root` (then freed) as indented JSON to `path`, or to stdout when path is "-";
  * through cli_out, so a failed write leaves no file. */
 int cli_write_json(jn_ctx *ctx, const char *path, struct cJSON *root);
+/* The entry of coordinate i in an NNM file (both methods): {name, X, Y}, X the series of state
+ * component i and Y that of its velocity, each made of the terms that term() gives for
+ * t = 0 .. n_terms - 1 (NULL: a zero coefficient, left out). */
+typedef struct cJSON *(*cli_json_term_fn)(const void *series, int component, int t);
+struct cJSON *cli_json_coord_series(const jn_mech *m, int i, int n_terms, cli_json_term_fn term,
+                                    const void *series);
 /* The JSON object of one degree of an NNM series: degree, rcond, resonance, resonance_nnm,
  * warn. */
 struct cJSON *cli_json_degree(int degree, const jn_nnm_order_info *info);
@@ -267,9 +281,17 @@ enum {
   CLI_G_MASTER = 1u << 12,       /* --master NAME */
   CLI_G_AMP = 1u << 13,          /* --amp A, read by the command's cli_amp_rule */
   CLI_G_PLOT_VARS = 1u << 14,    /* --plot-vars NAME (what the figure draws) */
-  CLI_G_CASES = 1u << 15         /* --threads N (1 .. 1024), --quiet, --timing (the sweeps) */
+  CLI_G_CASES = 1u << 15,        /* --threads N (1 .. 1024), --quiet, --timing (the sweeps) */
+  CLI_G_PLOT_OUT = 1u << 16,     /* --plot draws --out, which is then the image's sibling .csv
+                                  * when not given (cli_plot_with_data) */
+  CLI_G_ROAD = 1u << 17          /* --road SPEC ..., --speed V into *road (cli/road_cli.h) */
 };
 #define CLI_G_RUN (CLI_G_GRID | CLI_G_INTEGRATOR)
+/* A run of the model from an initial state over a road: simulate's options, which ride takes
+ * too. */
+#define CLI_G_SIMULATE                                                                             \
+  (CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN | CLI_G_TEND_REQUIRED |        \
+   CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_PLOT_OUT | CLI_G_JSON | CLI_G_ROAD)
 
 /* What the shared options give; every command's arguments struct begins with one. */
 typedef struct {
@@ -284,8 +306,11 @@ typedef struct {
   const char *amp_text, *amp_opt; /* --amp as given (NULL: not given) and the option's name */
   double amp;
   int threads, quiet, timing;
-  cli_files files; /* the model and --json are added by the skeleton; the rest by check() */
-  FILE *report;    /* the text report: stdout, or stderr when an output is on stdout */
+  char plot_data[4096]; /* CLI_G_PLOT_OUT: --out when --plot gave it */
+  cli_road *road;       /* CLI_G_ROAD: the command's road, set by its defaults(); its lists are
+                         * freed by the command layer */
+  cli_files files;      /* the model and --json are added by the skeleton; the rest by check() */
+  FILE *report;         /* the text report: stdout, or stderr when an output is on stdout */
 } cli_common;
 void cli_common_init(cli_common *c); /* the library's defaults, CLI_MAX_ROWS, stdout */
 

@@ -40,6 +40,8 @@ enum {
   O_THREADS,
   O_QUIET,
   O_TIMING,
+  O_ROAD,
+  O_SPEED,
   O_HELP
 };
 
@@ -74,6 +76,8 @@ static const struct {
     {CLI_G_CASES, {"threads", required_argument, 0, O_THREADS}},
     {CLI_G_CASES, {"quiet", no_argument, 0, O_QUIET}},
     {CLI_G_CASES, {"timing", no_argument, 0, O_TIMING}},
+    {CLI_G_ROAD, {"road", required_argument, 0, O_ROAD}},
+    {CLI_G_ROAD, {"speed", required_argument, 0, O_SPEED}},
 };
 
 int cli_int(const char *opt, const char *arg, long lo, long hi, long *out) {
@@ -145,6 +149,8 @@ static int shared_opt(const cli_command *cmd, cli_common *c, int code, const cha
   case O_THREADS: return cli_int_opt("--threads", arg, 1, 1024, &c->threads);
   case O_QUIET: c->quiet = 1; break;
   case O_TIMING: c->timing = 1; break;
+  case O_ROAD:
+  case O_SPEED: return cli_road_option(c->road, cmd->name, code == O_SPEED, arg);
   default: rc = EXIT_OTHER;
   }
   return rc;
@@ -216,6 +222,11 @@ int cli_command_main(const cli_command *cmd, void *args, size_t size, int argc, 
     cli_files_model(&c->files, c->m.model);
     cli_files_output(&c->files, "--json", c->json); /* "-": the text report moves to stderr */
   }
+  if (rc == EXIT_OK && (cmd->groups & CLI_G_PLOT_OUT)) {
+    rc = cli_plot_with_data(cmd->name, c->plot, &c->out, c->plot_data, sizeof c->plot_data);
+    if (rc == EXIT_OK)
+      cli_files_output(&c->files, c->out == c->plot_data ? "--plot's data" : "--out", c->out);
+  }
   if (rc == EXIT_OK && cmd->check) rc = cmd->check(args);
   if (rc == EXIT_OK && (cmd->groups & CLI_G_GRID) && c->t_end_given)
     rc = cli_check_rows(cmd->name, c->sim.t0, c->sim.t_end, c->sim.dt_out, c->max_rows);
@@ -236,6 +247,7 @@ int cli_command_main(const cli_command *cmd, void *args, size_t size, int argc, 
   jn_model_free(model);
   jn_ctx_free(ctx);
   if (cmd->release) cmd->release(args);
+  if (c->road) cli_road_lists_free(c->road);
   cli_model_args_free(&c->m);
   return rc < 0 ? EXIT_OK : rc;
 }

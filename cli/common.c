@@ -16,22 +16,28 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+void cli_put_escaped(FILE *f, const char *s, int quote) {
+  for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+    if (quote && *p == quote)
+      fprintf(f, "%c%c", quote, quote);
+    else if (*p == '\n')
+      fputs("\\n", f);
+    else if (*p == '\r')
+      fputs("\\r", f);
+    else if (*p == '\t')
+      fputs("\\t", f);
+    else if (*p < 0x20 || *p == 0x7f)
+      fprintf(f, "\\x%02x", *p);
+    else
+      fputc(*p, f);
+  }
+}
+
 /* Prints "jounce: KIND: MSG" as one line: a newline, a tab or another control character in
  * the message (a file name, a value given by the user) is written as an escape. */
 static void put_line(const char *kind, const char *msg) {
   fprintf(stderr, "jounce: %s: ", kind);
-  for (const unsigned char *p = (const unsigned char *)msg; *p; p++) {
-    if (*p == '\n')
-      fputs("\\n", stderr);
-    else if (*p == '\r')
-      fputs("\\r", stderr);
-    else if (*p == '\t')
-      fputs("\\t", stderr);
-    else if (*p < 0x20 || *p == 0x7f)
-      fprintf(stderr, "\\x%02x", *p);
-    else
-      fputc(*p, stderr);
-  }
+  cli_put_escaped(stderr, msg, 0);
   fputc('\n', stderr);
 }
 
@@ -384,6 +390,20 @@ void cli_csv_state_names(FILE *f, const jn_mech *m, int skip) {
   int n = jn_mech_ndof(m);
   for (int c = 0; c < 2 * n; c++)
     if (c % n != skip) fprintf(f, ",%s%s", jn_mech_coord_name(m, c % n), c >= n ? "_dot" : "");
+}
+
+cJSON *cli_json_coord_series(const jn_mech *m, int i, int n_terms, cli_json_term_fn term,
+                             const void *series) {
+  cJSON *s = cJSON_CreateObject(), *X = cJSON_CreateArray(), *Y = cJSON_CreateArray();
+  cJSON_AddStringToObject(s, "name", jn_mech_coord_name(m, i));
+  for (int t = 0; t < n_terms; t++)
+    for (int pass = 0; pass < 2; pass++) {
+      cJSON *item = term(series, pass ? jn_mech_ndof(m) + i : i, t);
+      if (item) cJSON_AddItemToArray(pass ? Y : X, item);
+    }
+  cJSON_AddItemToObject(s, "X", X);
+  cJSON_AddItemToObject(s, "Y", Y);
+  return s;
 }
 
 cJSON *cli_json_degree(int degree, const jn_nnm_order_info *in) {

@@ -47,19 +47,14 @@ typedef struct {
   cli_road road;
   double at[2];
   int at_given;
-  char plot_data[4096], psd_image[4096], psd_data[4096];
+  char psd_image[4096], psd_data[4096];
 } ride_args;
 
-enum { OPT_ROAD = CLI_OWN, OPT_SPEED, OPT_AT };
-
-static const struct option own_options[] = {{"road", required_argument, 0, OPT_ROAD},
-                                            {"speed", required_argument, 0, OPT_SPEED},
-                                            {"at", required_argument, 0, OPT_AT},
-                                            {0, 0, 0, 0}};
+static const struct option own_options[] = {{"at", required_argument, 0, CLI_OWN}, {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   ride_args *a = args;
-  if (code != OPT_AT) return cli_road_option(&a->road, "ride", code == OPT_SPEED, arg);
+  (void)code; /* --at X,Y */
   const char *comma = strchr(arg, ',');
   char x[64];
   if (!comma || (size_t)(comma - arg) >= sizeof x)
@@ -75,8 +70,6 @@ static int own_option(void *args, int code, const char *arg) {
 static int check(void *args) {
   ride_args *a = args;
   cli_common *c = &a->c;
-  int rc = cli_plot_with_data("ride", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
-  if (rc != EXIT_OK) return rc;
   if (c->plot) {
     char ext[16];
     snprintf(ext, sizeof ext, "psd.%s", cli_plot_format(c->plot));
@@ -84,7 +77,6 @@ static int check(void *args) {
         cli_plot_sibling(c->plot, "psd.csv", a->psd_data, sizeof a->psd_data) != 0)
       return cli_usage_error("ride", "--plot %s: the path is too long", c->plot);
   }
-  cli_files_output(&c->files, c->out == a->plot_data ? "--plot's data" : "--out", c->out);
   cli_files_plot(&c->files, "--plot", c->plot, NULL);
   if (c->plot) {
     cli_files_output(&c->files, "--plot's PSD data", a->psd_data);
@@ -93,9 +85,9 @@ static int check(void *args) {
   return EXIT_OK;
 }
 
-static void release(void *args) {
+static void defaults(void *args) {
   ride_args *a = args;
-  free((void *)a->road.specs);
+  a->c.road = &a->road;
 }
 
 /* The figures as JSON, or as a table on the report stream. */
@@ -278,7 +270,6 @@ cleanup:
   return status;
 }
 
-CLI_COMMAND(cmd_ride, ride_args, .name = "ride", .help = ride_help,
-            .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN |
-                      CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
-            .own = own_options, .opt = own_option, .check = check, .body = run, .release = release);
+CLI_COMMAND(cmd_ride, ride_args, .name = "ride", .help = ride_help, .groups = CLI_G_SIMULATE,
+            .own = own_options, .opt = own_option, .check = check, .body = run,
+            .defaults = defaults);

@@ -84,15 +84,14 @@ typedef struct {
   cli_road road;    /* --road, --speed */
   cli_outputs outs; /* --outputs */
   const char *events;
-  char plot_data[4096];
 } sim_args;
 
-enum { OPT_EVENTS = CLI_OWN, OPT_ROAD, OPT_SPEED, OPT_FORCE, OPT_OUTPUTS };
+enum { OPT_EVENTS = CLI_OWN, OPT_FORCE, OPT_OUTPUTS };
 
-static const struct option own_options[] = {
-    {"events", required_argument, 0, OPT_EVENTS},   {"road", required_argument, 0, OPT_ROAD},
-    {"speed", required_argument, 0, OPT_SPEED},     {"force", required_argument, 0, OPT_FORCE},
-    {"outputs", required_argument, 0, OPT_OUTPUTS}, {0, 0, 0, 0}};
+static const struct option own_options[] = {{"events", required_argument, 0, OPT_EVENTS},
+                                            {"force", required_argument, 0, OPT_FORCE},
+                                            {"outputs", required_argument, 0, OPT_OUTPUTS},
+                                            {0, 0, 0, 0}};
 
 static int own_option(void *args, int code, const char *arg) {
   sim_args *a = args;
@@ -101,7 +100,6 @@ static int own_option(void *args, int code, const char *arg) {
     a->outs.list = arg;
     return EXIT_OK;
   }
-  if (code != OPT_EVENTS) return cli_road_option(&a->road, "simulate", code == OPT_SPEED, arg);
   a->events = arg;
   return EXIT_OK;
 }
@@ -109,19 +107,14 @@ static int own_option(void *args, int code, const char *arg) {
 static int check(void *args) {
   sim_args *a = args;
   cli_common *c = &a->c;
-  int rc = cli_plot_with_data("simulate", c->plot, &c->out, a->plot_data, sizeof a->plot_data);
-  if (rc != EXIT_OK) return rc;
-  cli_files_output(&c->files, c->out == a->plot_data ? "--plot's data" : "--out", c->out);
   cli_files_output(&c->files, "--events", a->events);
   cli_files_plot(&c->files, "--plot", c->plot, NULL);
   return EXIT_OK;
 }
 
-/* The --road and --force lists are argv's; only the lists themselves were allocated. */
-static void release(void *args) {
+static void defaults(void *args) {
   sim_args *a = args;
-  free((void *)a->road.specs);
-  free((void *)a->road.forces);
+  a->c.road = &a->road;
 }
 
 /* A branch for the summary: the int, or for wide branches their text (jounce/system.h). */
@@ -313,6 +306,5 @@ cleanup:
 }
 
 CLI_COMMAND(cmd_simulate, sim_args, .name = "simulate", .help = simulate_help,
-            .groups = CLI_G_MODEL | CLI_G_LINEARIZED | CLI_G_IC | CLI_G_T0 | CLI_G_RUN |
-                      CLI_G_TEND_REQUIRED | CLI_G_SOLVER | CLI_G_OUT | CLI_G_PLOT | CLI_G_JSON,
-            .own = own_options, .opt = own_option, .check = check, .body = run, .release = release);
+            .groups = CLI_G_SIMULATE, .own = own_options, .opt = own_option, .check = check,
+            .body = run, .defaults = defaults);
