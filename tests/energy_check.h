@@ -9,6 +9,7 @@
 #include <math.h>
 
 #include "jounce/jounce.h"
+#include "sim_run.h"
 
 typedef struct {
   int dissipation;                                 /* JN_MECH_DISSIPATION: D is the last state */
@@ -25,32 +26,20 @@ typedef struct {
 /* Runs m from y0 (its 2 n coordinates, then D(0) = 0 with dissipation) with o's options. */
 static inline jn_energy_result jn_test_energy_run(jn_ctx *ctx, const jn_mech *m, const double *y0,
                                                   jn_energy_opts o) {
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  jn_traj *tr = NULL;
   jn_sim_opts so;
   jn_sim_opts_default(&so);
-  so.t_end = o.t_end;
-  so.dt_out = o.dt_out;
-  so.rtol = o.rtol;
-  so.atol = o.atol;
-  unsigned flags = o.dissipation ? JN_MECH_DISSIPATION : 0u;
-  assert_int_equal(jn_mech_system(ctx, m, flags, &sys), JN_OK);
-  int n = jn_system_get_desc(sys)->n;
-  assert_int_equal(jn_sim_create(ctx, sys, &so, &sim), JN_OK);
-  assert_int_equal(jn_traj_create(ctx, n, &tr), JN_OK);
-  jn_traj_attach(tr, sim);
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
-  jn_energy_result r = {jn_mech_energy(m, y0), 0.0, jn_sim_get_stats(sim)->events};
-  for (long i = 0; i < jn_traj_len(tr); i++) {
-    const double *y = jn_traj_y(tr, i);
+  so.t_end = o.t_end, so.dt_out = o.dt_out, so.rtol = o.rtol, so.atol = o.atol;
+  jn_test_run run = jn_test_run_mech(ctx, m, o.dissipation ? JN_MECH_DISSIPATION : 0u, &so, 1);
+  int n = jn_system_get_desc(run.sys)->n;
+  assert_int_equal(jn_sim_run(run.sim, y0, NULL, NULL), JN_OK);
+  jn_energy_result r = {jn_mech_energy(m, y0), 0.0, jn_sim_get_stats(run.sim)->events};
+  for (long i = 0; i < jn_traj_len(run.tr); i++) {
+    const double *y = jn_traj_y(run.tr, i);
     double E = jn_mech_energy(m, y);
     r.worst = fmax(r.worst, fabs((o.dissipation ? E + y[n - 1] : E) - r.E0));
     if (o.visit) o.visit(y, o.user_data);
   }
-  jn_traj_free(tr);
-  jn_sim_free(sim);
-  jn_system_free(sys);
+  jn_test_run_free(&run);
   return r;
 }
 

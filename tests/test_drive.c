@@ -19,6 +19,7 @@
 #include <cmocka.h>
 
 #include "jounce/jounce.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 /* A model preset cloned onto a road: spec profiles at speed v from s0 = 0. */
@@ -50,6 +51,19 @@ static void rig_close(rig *r) {
   jn_road_free(r->road);
   jn_model_free(r->model);
   jn_ctx_free(r->ctx);
+}
+
+/* The options of a run of r's model from 0 to t_end, the defaults otherwise, with the road's
+ * stop times over that span in *stops (the test frees them with jn_dealloc once the simulator
+ * has its copy): their number. */
+static long rig_opts(rig *r, double t_end, jn_sim_opts *o, double **stops) {
+  long n = 0;
+  *stops = NULL;
+  assert_int_equal(jn_mech_stop_times(r->mech, 0.0, t_end, stops, &n), JN_OK);
+  jn_sim_opts_default(o);
+  o->t_end = t_end;
+  o->stop_times = *stops, o->n_stop_times = n;
+  return n;
 }
 
 /* A spy system: the same callbacks, and every time the flow is evaluated at a stop time. */
@@ -125,23 +139,18 @@ static void test_bump_not_stepped_over(void **state) {
   for (size_t k = 0; k < sizeof integ / sizeof *integ; k++) {
     rig r;
     rig_open(&r, "quarter-car-pwc", NULL, 0, spec, 1, 10 / 3.6);
-    double *stops = NULL;
-    long n = 0;
-    assert_int_equal(jn_mech_stop_times(r.mech, 0.0, 4.0, &stops, &n), JN_OK);
-    assert_int_equal(n, 2);
+    jn_sim_opts o;
+    double *stops;
+    assert_int_equal(rig_opts(&r, 4.0, &o, &stops), 2);
     assert_close(stops[0], 1.0 / (10 / 3.6), 1e-15);
     assert_close(stops[1], 1.5 / (10 / 3.6), 1e-15);
     const double kept[2] = {1.0 / (10 / 3.6), 1.5 / (10 / 3.6)};
     spy sp = {NULL, kept, 2, {0}};
     jn_system *sys = spy_system(&r, &sp);
     assert_int_equal(jn_system_get_desc(sys)->passive, 0); /* the road feeds energy in */
-    jn_sim_opts o;
-    jn_sim_opts_default(&o);
-    o.t_end = 4.0;
     o.dt_out = 1e-3;
     o.integrator = integ[k];
     o.rtol = 1e-8, o.atol = 1e-10;
-    o.stop_times = stops, o.n_stop_times = n;
     jn_sim *sim = NULL;
     jn_traj *tr = NULL;
     assert_int_equal(jn_sim_create(r.ctx, sys, &o, &sim), JN_OK);
@@ -190,19 +199,16 @@ static void test_file_knots(void **state) {
   for (size_t k = 0; k < sizeof integ / sizeof *integ; k++) {
     rig r;
     rig_open(&r, "quarter-car-pwl", NULL, 0, specs, 1, 10.0);
-    double *stops = NULL;
-    long n = 0;
-    assert_int_equal(jn_mech_stop_times(r.mech, 0.0, 2.5, &stops, &n), JN_OK);
+    jn_sim_opts o;
+    double *stops;
+    long n = rig_opts(&r, 2.5, &o, &stops);
     assert_int_equal(n, 249); /* s = 0.1 .. 24.9 m */
     static spy sp;
     memset(&sp, 0, sizeof sp);
     sp.stops = stops, sp.n_stops = n;
     jn_system *sys = spy_system(&r, &sp);
-    jn_sim_opts o;
-    jn_sim_opts_default(&o);
-    o.t_end = 2.5, o.dt_out = 1e-2, o.rtol = 1e-8, o.atol = 1e-10;
+    o.dt_out = 1e-2, o.rtol = 1e-8, o.atol = 1e-10;
     o.integrator = integ[k];
-    o.stop_times = stops, o.n_stop_times = n;
     jn_sim *sim = NULL;
     assert_int_equal(jn_sim_create(r.ctx, sys, &o, &sim), JN_OK);
     const double y0[4] = {0, 0, 0, 0};
@@ -270,13 +276,10 @@ static void test_step_settles_higher(void **state) {
   const char *spec[1] = {"step:height=30mm,at=0.5"};
   rig r;
   rig_open(&r, "quarter-car-pwc", NULL, 0, spec, 1, 1.0);
-  double *stops = NULL;
-  long n = 0;
-  assert_int_equal(jn_mech_stop_times(r.mech, 0.0, 20.0, &stops, &n), JN_OK);
   jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.t_end = 20.0, o.dt_out = 0.0;
-  o.stop_times = stops, o.n_stop_times = n;
+  double *stops;
+  rig_opts(&r, 20.0, &o, &stops);
+  o.dt_out = 0.0;
   o.h_max = 0.05;
   jn_sim *sim = NULL;
   assert_int_equal(jn_sim_create(r.ctx, r.sys, &o, &sim), JN_OK);
@@ -360,15 +363,11 @@ static void test_unilateral_lift_off(void **state) {
   const char *spec[1] = {"pothole:depth=15cm,length=1,at=2,track=left"};
   rig r;
   rig_open(&r, "full-car-pwc", sets, 1, spec, 1, 15.0);
-  double *stops = NULL;
-  long n = 0;
-  assert_int_equal(jn_mech_stop_times(r.mech, 0.0, 2.0, &stops, &n), JN_OK);
-  assert_int_equal(n, 4);
   jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.t_end = 2.0, o.dt_out = 1e-2;
+  double *stops;
+  assert_int_equal(rig_opts(&r, 2.0, &o, &stops), 4);
+  o.dt_out = 1e-2;
   o.rtol = 1e-8, o.atol = 1e-10;
-  o.stop_times = stops, o.n_stop_times = n;
   jn_sim *sim = NULL;
   jn_traj *tr = NULL;
   assert_int_equal(jn_sim_create(r.ctx, r.sys, &o, &sim), JN_OK);
@@ -395,11 +394,9 @@ static void test_unilateral_lift_off(void **state) {
 static void test_bad_options(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
-  jn_system *sys = NULL;
+  jn_test_run r = jn_test_run_preset(ctx, "quarter-car-pwc", 0, NULL, 0);
+  jn_system *sys = r.sys;
   jn_sim *sim = NULL;
-  assert_int_equal(jn_model_load(ctx, "quarter-car-pwc", NULL, 0, 0, &model), JN_OK);
-  assert_int_equal(jn_mech_system(ctx, jn_model_mech(model), 0, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
   o.h_max = -1;
@@ -410,8 +407,7 @@ static void test_bad_options(void **state) {
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_ERR_INPUT);
   o.stop_times = NULL;
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_ERR_INPUT);
-  jn_system_free(sys);
-  jn_model_free(model);
+  jn_test_run_free(&r);
   jn_ctx_free(ctx);
 }
 

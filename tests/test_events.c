@@ -14,6 +14,7 @@
 #include <cmocka.h>
 
 #include "jounce/jounce.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 static const double PI = 3.14159265358979323846;
@@ -47,23 +48,15 @@ static double half_period(double c) {
 static void run_oscillator(jn_integrator integ, double rtol, double t_end, double tol) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = oscillators(ctx, 1);
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  jn_traj *tr = NULL;
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
-  o.t_end = t_end;
-  o.rtol = rtol;
-  o.atol = 1e-14;
-  o.integrator = integ;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
-  assert_int_equal(jn_traj_create(ctx, 2, &tr), JN_OK);
-  jn_traj_attach(tr, sim);
+  o.t_end = t_end, o.rtol = rtol, o.atol = 1e-14, o.integrator = integ;
+  jn_test_run r = jn_test_run_mech(ctx, m, 0, &o, 1);
+  const jn_traj *tr = r.tr;
   double y0[2] = {0.1, 0.0};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  assert_int_equal(jn_sim_run(r.sim, y0, NULL, NULL), JN_OK);
   /* from rest at x > 0 the mass moves down: compression (V < 0), no event at t0 */
-  assert_int_equal(jn_sim_initial_branch(sim), 0);
+  assert_int_equal(jn_sim_initial_branch(r.sim), 0);
   double t_expect = 0.0, worst = 0.0;
   int branch = 0;
   long n = jn_traj_n_events(tr), expected = 0;
@@ -91,9 +84,7 @@ static void run_oscillator(jn_integrator integ, double rtol, double t_end, doubl
     grid += jn_traj_kind(tr, i) == JN_OUT_GRID;
   assert_int_equal(grid, (long)floor(t_end / o.dt_out + 0.5) + 1);
   assert_int_equal(jn_traj_len(tr) - grid, n);
-  jn_traj_free(tr);
-  jn_sim_free(sim);
-  jn_system_free(sys);
+  jn_test_run_free(&r);
   jn_mech_free(m);
   jn_ctx_free(ctx);
 }
@@ -204,23 +195,18 @@ static int count_events(const jn_event *ev, void *ud) {
 static void test_simultaneous_guards(void **state) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = oscillators(ctx, 2);
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
-  o.integrator = integ_of(state);
-  o.t_end = 3.0;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  o.integrator = integ_of(state), o.t_end = 3.0;
+  jn_test_run r = jn_test_run_mech(ctx, m, 0, &o, 0);
   int count[1] = {0};
-  jn_sim_set_event_handler(sim, count_events, count);
+  jn_sim_set_event_handler(r.sim, count_events, count);
   double y0[4] = {0.1, 0.1, 0.0, 0.0};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  assert_int_equal(jn_sim_run(r.sim, y0, NULL, NULL), JN_OK);
   assert_true(count[0] >= 8);
-  assert_int_equal(jn_sim_get_stats(sim)->events, count[0]);
-  assert_int_equal(jn_sim_get_stats(sim)->restarts, count[0]);
-  jn_sim_free(sim);
-  jn_system_free(sys);
+  assert_int_equal(jn_sim_get_stats(r.sim)->events, count[0]);
+  assert_int_equal(jn_sim_get_stats(r.sim)->restarts, count[0]);
+  jn_test_run_free(&r);
   jn_mech_free(m);
   jn_ctx_free(ctx);
 }
@@ -229,17 +215,12 @@ static void test_simultaneous_guards(void **state) {
  * a state of the system (JN_MECH_DISSIPATION), integrated with the motion. */
 static void test_energy_balance(void **state) {
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  assert_int_equal(jn_model_load(ctx, "quarter-car-pwc", NULL, 0, 0, &model), JN_OK);
-  const jn_mech *m = jn_model_mech(model);
-  assert_int_equal(jn_mech_system(ctx, m, JN_MECH_DISSIPATION, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
-  o.integrator = integ_of(state);
-  o.t_end = 3.0;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  o.integrator = integ_of(state), o.t_end = 3.0;
+  jn_test_run r = jn_test_run_preset(ctx, "quarter-car-pwc", JN_MECH_DISSIPATION, &o, 0);
+  const jn_mech *m = jn_model_mech(r.model);
+  jn_sim *sim = r.sim;
   double y0[5] = {0.08, -0.01, 0.3, 0.0, 0.0}, y[5];
   assert_int_equal(jn_sim_run(sim, y0, y, NULL), JN_OK);
   double e0 = jn_mech_energy(m, y0), e1 = jn_mech_energy(m, y), lost = e0 - e1;
@@ -250,9 +231,7 @@ static void test_energy_balance(void **state) {
   assert_true(jn_sim_get_stats(sim)->events >= 4);
   assert_true(lost > 0.5 * e0);
   assert_true(rel < 1e-6);
-  jn_sim_free(sim);
-  jn_system_free(sys);
-  jn_model_free(model);
+  jn_test_run_free(&r);
   jn_ctx_free(ctx);
 }
 
@@ -260,23 +239,14 @@ static void test_energy_balance(void **state) {
  * gap between switches never collapses. */
 static void test_no_double_events(void **state) {
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  jn_traj *tr = NULL;
-  assert_int_equal(jn_model_load(ctx, "quarter-car-pwl", NULL, 0, 0, &model), JN_OK);
-  assert_int_equal(jn_mech_system(ctx, jn_model_mech(model), 0, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
-  o.integrator = integ_of(state);
-  o.t_end = 10.0;
-  o.rtol = 1e-6; /* coarse: the guard sits well off zero at restarts */
-  o.atol = 1e-9;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
-  assert_int_equal(jn_traj_create(ctx, 4, &tr), JN_OK);
-  jn_traj_attach(tr, sim);
+  o.integrator = integ_of(state), o.t_end = 10.0;
+  o.rtol = 1e-6, o.atol = 1e-9; /* coarse: the guard sits well off zero at restarts */
+  jn_test_run r = jn_test_run_preset(ctx, "quarter-car-pwl", 0, &o, 1);
   double y0[4] = {0.05, 0.0, 0.0, 0.0};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  assert_int_equal(jn_sim_run(r.sim, y0, NULL, NULL), JN_OK);
+  const jn_traj *tr = r.tr;
   long n = jn_traj_n_events(tr);
   assert_true(n >= 10);
   double t_prev = -1.0;
@@ -291,10 +261,7 @@ static void test_no_double_events(void **state) {
     t_prev = t;
     dir_prev = dir;
   }
-  jn_traj_free(tr);
-  jn_sim_free(sim);
-  jn_system_free(sys);
-  jn_model_free(model);
+  jn_test_run_free(&r);
   jn_ctx_free(ctx);
 }
 

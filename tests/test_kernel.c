@@ -20,6 +20,7 @@
 #include "energy_check.h"
 #include "jacobian_fd.h"
 #include "jounce/jounce.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 enum { BODY, WHEEL };
@@ -68,15 +69,9 @@ static void test_registered(void **state) {
   assert_close(jn_law_potential(&law, U), KS * U * U / 2 + P0 * pow(U, 4) / 4, 1e-12);
   /* its coefficients are checked by its own rule: no cubic damper term */
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = NULL;
-  int c[1] = {0};
-  double b[1] = {1.0};
-  assert_int_equal(jn_mech_create(ctx, 1, &m), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m, 0, "x", 1.0), JN_OK);
   law.c3[0] = 1.0;
-  assert_int_equal(jn_mech_add_element(m, "e", 1, c, b, &law), JN_ERR_INPUT);
+  assert_int_equal(jn_test_one_mass_status(ctx, &law), JN_ERR_INPUT);
   assert_non_null(strstr(jn_ctx_errmsg(ctx), "stiffening"));
-  jn_mech_free(m);
   jn_ctx_free(ctx);
 }
 

@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include "jounce/jounce.h"
+#include "sim_run.h"
 
 static int is_loaded(const char *soname) {
   void *h = dlopen(soname, RTLD_NOW | RTLD_NOLOAD);
@@ -21,17 +22,13 @@ static int is_loaded(const char *soname) {
 static void test_simulate_then_analyse(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  assert_int_equal(jn_model_load(ctx, "full-car-pwl", NULL, 0, 0, &model), JN_OK);
-  assert_int_equal(jn_mech_system(ctx, jn_model_mech(model), 0, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
   o.t_end = 1.0;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  jn_test_run r = jn_test_run_preset(ctx, "full-car-pwl", 0, &o, 0);
+  const jn_model *model = r.model;
   double y0[14] = {0.1};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  assert_int_equal(jn_sim_run(r.sim, y0, NULL, NULL), JN_OK);
   assert_false(is_loaded("liblapacke.so.3"));
   assert_false(is_loaded("liblapack.so.3"));
   assert_false(is_loaded("libblas.so.3"));
@@ -57,9 +54,7 @@ static void test_simulate_then_analyse(void **state) {
     print_message("the selected BLAS is not OpenBLAS: its thread count was not checked\n");
   }
   jn_nnm_free(nnm);
-  jn_sim_free(sim);
-  jn_system_free(sys);
-  jn_model_free(model);
+  jn_test_run_free(&r);
   jn_ctx_free(ctx);
 }
 

@@ -15,6 +15,7 @@
 #include <cmocka.h>
 
 #include "jounce/jounce.h"
+#include "sim_run.h"
 #include "switching/switching.h"
 #include "testutil.h"
 
@@ -47,19 +48,14 @@ static double duffing_energy(double x, double v) {
 static void run_symmetric(jn_integrator integ, double t_end, const double *y0) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = symmetric_pair(ctx);
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  jn_traj *tr = NULL;
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
-  o.t_end = t_end;
-  o.integrator = integ;
+  o.t_end = t_end, o.integrator = integ;
   o.max_steps = 1000000; /* one segment: arkode-dirk needs 2e4 steps a second here */
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
-  assert_int_equal(jn_traj_create(ctx, 4, &tr), JN_OK);
-  jn_traj_attach(tr, sim);
-  int status = jn_sim_run(sim, y0, NULL, NULL);
+  jn_test_run r = jn_test_run_mech(ctx, m, 0, &o, 1);
+  const jn_sim *sim = r.sim;
+  const jn_traj *tr = r.tr;
+  int status = jn_sim_run(r.sim, y0, NULL, NULL);
   if (status != JN_OK) print_error("%s: %s\n", jn_integrator_name(integ), jn_ctx_errmsg(ctx));
   assert_int_equal(status, JN_OK);
   assert_int_equal(jn_sim_get_stats(sim)->events, 0);
@@ -76,9 +72,7 @@ static void run_symmetric(jn_integrator integ, double t_end, const double *y0) {
    * integration error (2.7e-6 measured for BDF and the 8th-order pair over 10 s) */
   assert_true(worst_sym < 1e-13);
   assert_true(worst_e < 1e-5);
-  jn_traj_free(tr);
-  jn_sim_free(sim);
-  jn_system_free(sys);
+  jn_test_run_free(&r);
   jn_mech_free(m);
   jn_ctx_free(ctx);
 }
@@ -259,27 +253,18 @@ static void test_bouncing_ball_accumulates(void **state) {
 static int count_warnings(jn_integrator integ, double h, double c0, double c1, double rtol,
                           double atol, const char *want) {
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = NULL;
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  assert_int_equal(jn_mech_create(ctx, 1, &m), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m, 0, "x", 1.0), JN_OK);
   jn_law law = {0};
   law.k[1] = 100.0;
   law.damper = JN_DAMPER_PIECEWISE_LINEAR;
   law.c1[0] = c0, law.c1[1] = c1;
-  int c[1] = {0};
-  double one[1] = {1.0};
-  assert_int_equal(jn_mech_add_element(m, "e", 1, c, one, &law), JN_OK);
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
+  jn_mech *m = jn_test_one_mass(ctx, 1.0, "e", &law);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
-  o.t_end = 100.0;
-  o.integrator = integ;
-  o.h_fixed = h;
+  o.t_end = 100.0, o.integrator = integ, o.h_fixed = h;
   o.rtol = rtol, o.atol = atol;
   o.dt_out = 0.01;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  jn_test_run r = jn_test_run_mech(ctx, m, 0, &o, 0);
+  jn_sim *sim = r.sim;
   double y0[2] = {0.1, 0.0};
   int status = jn_sim_run(sim, y0, NULL, NULL), n = jn_sim_n_warnings(sim), found = !want;
   for (int i = 0; i < n; i++) {
@@ -289,8 +274,7 @@ static int count_warnings(jn_integrator integ, double h, double c0, double c1, d
   assert_null(jn_sim_warning(sim, n));
   assert_true(status == JN_OK || status == JN_ERR_CALLBACK); /* blown up to inf: fine too */
   assert_true(found);
-  jn_sim_free(sim);
-  jn_system_free(sys);
+  jn_test_run_free(&r);
   jn_mech_free(m);
   jn_ctx_free(ctx);
   return n;
@@ -322,17 +306,14 @@ static void test_tolerance_warning(void **state) {
 static void test_energy_growth_warning(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  assert_int_equal(jn_model_load(ctx, "quarter-car-pwl", NULL, 0, 0, &model), JN_OK);
-  assert_int_equal(jn_mech_system(ctx, jn_model_mech(model), 0, &sys), JN_OK);
-  assert_true(jn_system_get_desc(sys)->passive && jn_system_get_desc(sys)->energy);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
   o.integrator = JN_INT_ARKODE_ERK;
   o.rtol = 0.1, o.atol = 1.0;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  jn_test_run r = jn_test_run_preset(ctx, "quarter-car-pwl", 0, &o, 0);
+  jn_system *sys = r.sys;
+  jn_sim *sim = r.sim;
+  assert_true(jn_system_get_desc(sys)->passive && jn_system_get_desc(sys)->energy);
   double y0[4] = {0.05, 0, 0, 0};
   assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
   int energy = 0;
@@ -346,9 +327,8 @@ static void test_energy_growth_warning(void **state) {
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
   assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
   assert_int_equal(jn_sim_n_warnings(sim), 0);
-  jn_sim_free(sim);
-  jn_system_free(sys);
-  jn_model_free(model);
+  r.sim = sim; /* the second run's, freed with the rest */
+  jn_test_run_free(&r);
   jn_ctx_free(ctx);
 }
 

@@ -17,6 +17,7 @@
 #include <cmocka.h>
 
 #include "jounce/jounce.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 /* quarter-car-linear (jounce show): body, wheel, tyre, spring, damper */
@@ -176,8 +177,6 @@ static void test_accel_is_the_rate(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_model *model = NULL;
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
   double *stops = NULL;
   long ns = 0;
   static recorder rec;
@@ -195,16 +194,15 @@ static void test_accel_is_the_rate(void **state) {
   assert_int_equal(jn_mech_stop_times(mech, 0, 2, &stops, &ns), JN_OK);
   assert_int_equal(ns, 2);
   assert_int_equal(jn_outputs_create(ctx, mech, "accel", NULL, &rec.o), JN_OK);
-  assert_int_equal(jn_mech_system(ctx, mech, 0, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
   o.t_end = 1.2, o.dt_out = 2e-4, o.rtol = 1e-11, o.atol = 1e-13;
   o.stop_times = stops, o.n_stop_times = ns;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
-  rec.sim = sim;
-  jn_sim_set_output(sim, record, &rec);
+  jn_test_run r = jn_test_run_mech(ctx, mech, 0, &o, 0);
+  rec.sim = r.sim;
+  jn_sim_set_output(r.sim, record, &rec);
   const double y0[4] = {0};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  assert_int_equal(jn_sim_run(r.sim, y0, NULL, NULL), JN_OK);
   const double h = o.dt_out;
   double worst = 0.0, peak = 0.0;
   for (long k = 2; k + 2 < rec.n; k++) {
@@ -223,8 +221,7 @@ static void test_accel_is_the_rate(void **state) {
   assert_true(peak > 1.0);
   assert_true(worst < 1e-4 * peak);
   jn_dealloc(ctx, stops);
-  jn_sim_free(sim);
-  jn_system_free(sys);
+  jn_test_run_free(&r);
   jn_outputs_free(rec.o);
   jn_model_free(model);
   jn_ctx_free(ctx);

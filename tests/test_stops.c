@@ -16,6 +16,7 @@
 #include "energy_check.h"
 #include "jacobian_fd.h"
 #include "jounce/jounce.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 static const double MB = 300.0, MW = 40.0, KS = 20000.0, KT = 180000.0;
@@ -160,23 +161,17 @@ static void test_energy(void **state) {
 static void test_refused(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = NULL;
-  assert_int_equal(jn_mech_create(ctx, 1, &m), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m, 0, "x", 1.0), JN_OK);
-  int c = 0;
-  double one = 1.0;
   jn_law l = stop_law();
   memset(l.stop_k, 0, sizeof l.stop_k);
-  assert_int_equal(jn_mech_add_element(m, "a", 1, &c, &one, &l), JN_ERR_INPUT);
+  assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
   l = stop_law();
   l.gap[1] = -0.01;
-  assert_int_equal(jn_mech_add_element(m, "b", 1, &c, &one, &l), JN_ERR_INPUT);
+  assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
   l = stop_law();
   l.contact = 1;
   l.preload = 10;
-  assert_int_equal(jn_mech_add_element(m, "c", 1, &c, &one, &l), JN_ERR_INPUT);
+  assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
   assert_non_null(strstr(jn_ctx_errmsg(ctx), "not supported yet"));
-  jn_mech_free(m);
   jn_ctx_free(ctx);
 }
 

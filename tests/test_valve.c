@@ -15,6 +15,7 @@
 #include "energy_check.h"
 #include "jacobian_fd.h"
 #include "jounce/jounce.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 /* compression: 3 stages, knees 0.05 and 0.2 m/s; rebound: 2 stages, knee 0.1 m/s */
@@ -58,14 +59,8 @@ static void test_closed_form(void **state) {
 
 /* One mass on the valve element: its guards, their values and the stage the start rule picks. */
 static jn_mech *single(jn_ctx *ctx) {
-  jn_mech *m = NULL;
   jn_law l = valve();
-  int c = 0;
-  double one = 1.0;
-  assert_int_equal(jn_mech_create(ctx, 1, &m), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m, 0, "x", MASS), JN_OK);
-  assert_int_equal(jn_mech_add_element(m, "valve", 1, &c, &one, &l), JN_OK);
-  return m;
+  return jn_test_one_mass(ctx, MASS, "valve", &l);
 }
 
 static void test_guards(void **state) {
@@ -120,21 +115,15 @@ static void test_energy_balance(void **state) {
 static void test_refused(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = NULL;
-  assert_int_equal(jn_mech_create(ctx, 1, &m), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m, 0, "x", 1.0), JN_OK);
-  int c = 0;
-  double one = 1.0;
   jn_law l = valve();
   l.knee[0][1] = 0.01; /* below the first knee */
-  assert_int_equal(jn_mech_add_element(m, "a", 1, &c, &one, &l), JN_ERR_INPUT);
+  assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
   l = valve();
   l.slope[1][1] = 100; /* a third rebound stage without its knee */
-  assert_int_equal(jn_mech_add_element(m, "b", 1, &c, &one, &l), JN_ERR_INPUT);
+  assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
   l = valve();
   l.c3[0] = 1;
-  assert_int_equal(jn_mech_add_element(m, "c", 1, &c, &one, &l), JN_ERR_INPUT);
-  jn_mech_free(m);
+  assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
   jn_ctx_free(ctx);
 }
 
