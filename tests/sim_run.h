@@ -7,6 +7,8 @@
 #ifndef JOUNCE_TESTS_SIM_RUN_H
 #define JOUNCE_TESTS_SIM_RUN_H
 
+#include <stdlib.h>
+
 #include "jounce/jounce.h"
 
 /* One coordinate "x" of `mass` on one element `name` of law l to ground (B = 1) in *out: the
@@ -80,5 +82,32 @@ static inline void jn_test_run_free(jn_test_run *r) {
   jn_model_free(r->model);
   *r = (jn_test_run){NULL, NULL, NULL, NULL};
 }
+
+/* What one test of a model owns, as cmocka's state: jn_test_setup makes the context, and
+ * jn_test_teardown frees the model and the run the test left here, then the context (also
+ * when the test failed half-way). Register a test with JN_TEST(name). */
+typedef struct {
+  jn_ctx *ctx;
+  jn_mech *m;
+  jn_test_run run;
+} jn_test_fix;
+
+static inline int jn_test_setup(void **state) {
+  jn_test_fix *f = calloc(1, sizeof *f);
+  if (!f || !(f->ctx = jn_ctx_create(NULL))) return free(f), -1;
+  *state = f;
+  return 0;
+}
+
+static inline int jn_test_teardown(void **state) {
+  jn_test_fix *f = *state;
+  jn_test_run_free(&f->run);
+  jn_mech_free(f->m);
+  jn_ctx_free(f->ctx);
+  free(f);
+  return 0;
+}
+
+#define JN_TEST(name) cmocka_unit_test_setup_teardown(name, jn_test_setup, jn_test_teardown)
 
 #endif

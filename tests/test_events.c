@@ -91,26 +91,32 @@ static void run_oscillator(jn_integrator integ, double rtol, double t_end, doubl
 
 static void test_closed_form_switch_times(void **state) {
   (void)state;
-  /* BDF's phase error accumulates (about 3e-10 s per period at rtol 1e-10): a few periods
-   * at rtol 1e-10, the long run at rtol 1e-12 */
-  run_oscillator(JN_INT_CVODE_BDF_KLU, 1e-10, 2.5, 1e-9);
-  run_oscillator(JN_INT_CVODE_BDF_DENSE, 1e-10, 2.5, 1e-9);
-  run_oscillator(JN_INT_CVODE_ADAMS, 1e-10, 2.5, 1e-9);
-  run_oscillator(JN_INT_CVODE_BDF_KLU, 1e-12, 6.0, 1e-9);
-  run_oscillator(JN_INT_CVODE_ADAMS, 1e-12, 6.0, 1e-9);
-  /* ARKODE: the explicit pair locates to 1e-11; the 8th-order pair takes long steps and its
-   * degree-5 interpolant bounds the location (6e-8 s measured); SDIRK 4(3) is itself less
-   * accurate at a given rtol (6e-8 m on a linear run) */
-  run_oscillator(JN_INT_ARKODE_ERK, 1e-10, 6.0, 1e-9);
-  run_oscillator(JN_INT_ARKODE_ERK8, 1e-10, 6.0, 2e-7);
-  run_oscillator(JN_INT_ARKODE_DIRK, 1e-10, 6.0, 1e-5);
-  /* the naive baselines see a switch only at the end of the step that made it */
-  run_oscillator(JN_INT_CVODE_BDF_NOROOT, 1e-10, 6.0, 1e-4);
-  run_oscillator(JN_INT_RK4_FIXED, 1e-10, 6.0, 1.01e-4);
-  /* the native DOP853 locates on its order-7 interpolant and steps to the crossing */
-  run_oscillator(JN_INT_DOP853, 1e-10, 6.0, 1e-9);
-  run_oscillator(JN_INT_DOP853, 1e-12, 6.0, 1e-10);
-  run_oscillator(JN_INT_AUTO, 1e-10, 6.0, 1e-9);
+  /* the integrator, rtol, the run's length [s] and the largest switch-time error [s] */
+  static const struct {
+    jn_integrator integ;
+    double rtol, t_end, tol;
+  } runs[] = {/* BDF's phase error accumulates (about 3e-10 s per period at rtol 1e-10): a few
+               * periods at rtol 1e-10, the long run at rtol 1e-12 */
+              {JN_INT_CVODE_BDF_KLU, 1e-10, 2.5, 1e-9},
+              {JN_INT_CVODE_BDF_DENSE, 1e-10, 2.5, 1e-9},
+              {JN_INT_CVODE_ADAMS, 1e-10, 2.5, 1e-9},
+              {JN_INT_CVODE_BDF_KLU, 1e-12, 6.0, 1e-9},
+              {JN_INT_CVODE_ADAMS, 1e-12, 6.0, 1e-9},
+              /* ARKODE: the explicit pair locates to 1e-11; the 8th-order pair takes long steps and
+               * its degree-5 interpolant bounds the location (6e-8 s measured); SDIRK 4(3) is
+               * itself less accurate at a given rtol (6e-8 m on a linear run) */
+              {JN_INT_ARKODE_ERK, 1e-10, 6.0, 1e-9},
+              {JN_INT_ARKODE_ERK8, 1e-10, 6.0, 2e-7},
+              {JN_INT_ARKODE_DIRK, 1e-10, 6.0, 1e-5},
+              /* the naive baselines see a switch only at the end of the step that made it */
+              {JN_INT_CVODE_BDF_NOROOT, 1e-10, 6.0, 1e-4},
+              {JN_INT_RK4_FIXED, 1e-10, 6.0, 1.01e-4},
+              /* the native DOP853 locates on its order-7 interpolant and steps to the crossing */
+              {JN_INT_DOP853, 1e-10, 6.0, 1e-9},
+              {JN_INT_DOP853, 1e-12, 6.0, 1e-10},
+              {JN_INT_AUTO, 1e-10, 6.0, 1e-9}};
+  for (size_t i = 0; i < sizeof runs / sizeof *runs; i++)
+    run_oscillator(runs[i].integ, runs[i].rtol, runs[i].t_end, runs[i].tol);
 }
 
 /* auto on a stiff model: a piecewise-damped mass (k 100, dampers 1 / 4) carrying a second mass
@@ -179,8 +185,15 @@ static void test_auto_hands_over(void **state) {
   jn_ctx_free(ctx);
 }
 
-/* The tests below run on the CVODE path, the explicit path and the default (cmocka's state). */
-static jn_integrator integ_of(void **state) { return *(const jn_integrator *)*state; }
+/* The tests below run on the CVODE path, the explicit path and the default (cmocka's state):
+ * the default options on that integrator, to t_end. */
+static jn_sim_opts opts_of(void **state, double t_end) {
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.integrator = *(const jn_integrator *)*state;
+  o.t_end = t_end;
+  return o;
+}
 
 /* Two identical oscillators started identically: their guards vanish at the same instant and
  * must make one event with both bits flipped, not two. */
@@ -195,9 +208,7 @@ static int count_events(const jn_event *ev, void *ud) {
 static void test_simultaneous_guards(void **state) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = oscillators(ctx, 2);
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.integrator = integ_of(state), o.t_end = 3.0;
+  jn_sim_opts o = opts_of(state, 3.0);
   jn_test_run r = jn_test_run_mech(ctx, m, 0, &o, 0);
   int count[1] = {0};
   jn_sim_set_event_handler(r.sim, count_events, count);
@@ -215,9 +226,7 @@ static void test_simultaneous_guards(void **state) {
  * a state of the system (JN_MECH_DISSIPATION), integrated with the motion. */
 static void test_energy_balance(void **state) {
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.integrator = integ_of(state), o.t_end = 3.0;
+  jn_sim_opts o = opts_of(state, 3.0);
   jn_test_run r = jn_test_run_preset(ctx, "quarter-car-pwc", JN_MECH_DISSIPATION, &o, 0);
   const jn_mech *m = jn_model_mech(r.model);
   jn_sim *sim = r.sim;
@@ -239,9 +248,7 @@ static void test_energy_balance(void **state) {
  * gap between switches never collapses. */
 static void test_no_double_events(void **state) {
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.integrator = integ_of(state), o.t_end = 10.0;
+  jn_sim_opts o = opts_of(state, 10.0);
   o.rtol = 1e-6, o.atol = 1e-9; /* coarse: the guard sits well off zero at restarts */
   jn_test_run r = jn_test_run_preset(ctx, "quarter-car-pwl", 0, &o, 1);
   double y0[4] = {0.05, 0.0, 0.0, 0.0};
@@ -299,10 +306,7 @@ static void test_chattering_stops(void **state) {
   d.nnz = 1, d.colptr = colptr, d.rowind = rowind, d.min_period = 1.0;
   d.flow = relay_flow, d.jac = relay_jac, d.guards = relay_guard, d.transition = relay_next;
   assert_int_equal(jn_system_create(ctx, &d, &sys), JN_OK);
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.integrator = integ_of(state);
-  o.t_end = 5.0;
+  jn_sim_opts o = opts_of(state, 5.0);
   o.initial_branch = 1;
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
   double y0[1] = {1.0};

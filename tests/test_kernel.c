@@ -77,25 +77,21 @@ static void test_registered(void **state) {
 
 /* The Jacobian of both branches against central differences of the flow. */
 static void test_jacobian(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = quarter(ctx, 0);
-  jn_system *sys = NULL;
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
-  const jn_system_desc *d = jn_system_get_desc(sys);
+  jn_test_fix *fx = *state;
+  jn_ctx *ctx = fx->ctx;
+  jn_mech *m = fx->m = quarter(ctx, 0);
+  fx->run = jn_test_run_mech(ctx, m, 0, NULL, 0);
+  const jn_system_desc *d = jn_system_get_desc(fx->run.sys);
   double y[4] = {0.04, -0.01, 0.3, -0.5};
   for (int branch = 0; branch < 2; branch++)
     jn_test_jacobian_fd(d, y, branch, 1e-6, 1e-6);
-  jn_system_free(sys);
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* E(t) + dissipated(t) = E(0) along a run across switches. */
 static void test_energy_balance(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = quarter(ctx, 0);
+  jn_test_fix *fx = *state;
+  jn_ctx *ctx = fx->ctx;
+  jn_mech *m = fx->m = quarter(ctx, 0);
   double y0[5] = {0.08, 0.0, 0.0, 0.0, 0.0};
   jn_energy_result r = jn_test_energy_run(
       ctx, m, y0,
@@ -107,15 +103,13 @@ static void test_energy_balance(void **state) {
   assert_true(P0 * pow(0.08, 4) / 4 > 0.1 * E0);
   print_message("stiffening: energy balance off by %.2e J of %.3g J\n", worst, E0);
   assert_true(worst < 1e-7 * E0);
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* det(lambda^2 M + lambda C + K) = 0 for every damped eigenvalue, in each branch. */
 static void test_modes(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = quarter(ctx, 0);
+  jn_test_fix *fx = *state;
+  jn_ctx *ctx = fx->ctx;
+  jn_mech *m = fx->m = quarter(ctx, 0);
   for (int branch = 0; branch < 2; branch++) {
     jn_modes *md = NULL;
     assert_int_equal(jn_modes_damped(ctx, m, branch, &md), JN_OK);
@@ -134,8 +128,6 @@ static void test_modes(void **state) {
     }
     jn_modes_free(md);
   }
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* The invariance residual of NNM 1 to odd order K falls like A^(K+2): the forces are odd in
@@ -143,9 +135,9 @@ static void test_modes(void **state) {
  * degree K + 2; halving the amplitude divides the residual by about 2^(K+2). The stiffening
  * term is what makes it non-zero at all. */
 static void test_nnm_residual(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = quarter(ctx, 0);
+  jn_test_fix *fx = *state;
+  jn_ctx *ctx = fx->ctx;
+  jn_mech *m = fx->m = quarter(ctx, 0);
   for (int branch = 0; branch < 2; branch++) {
     jn_nnm *nn = NULL;
     const int K = 5;
@@ -171,14 +163,11 @@ static void test_nnm_residual(void **state) {
     jn_nnm_param_free(p);
     jn_nnm_free(nn);
   }
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* Settle on the toy law and on the built-in laws it decodes to: the same segments. */
 static void test_settle(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_mech *toy = quarter(ctx, 0), *ref = quarter(ctx, 1);
   jn_settle_opts o;
   jn_settle_opts_default(&o);
@@ -200,14 +189,12 @@ static void test_settle(void **state) {
   jn_settle_free(b);
   jn_mech_free(toy);
   jn_mech_free(ref);
-  jn_ctx_free(ctx);
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_registered),     cmocka_unit_test(test_jacobian),
-      cmocka_unit_test(test_energy_balance), cmocka_unit_test(test_modes),
-      cmocka_unit_test(test_nnm_residual),   cmocka_unit_test(test_settle),
+      JN_TEST(test_registered), JN_TEST(test_jacobian),     JN_TEST(test_energy_balance),
+      JN_TEST(test_modes),      JN_TEST(test_nnm_residual), JN_TEST(test_settle),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

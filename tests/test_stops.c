@@ -63,9 +63,9 @@ static jn_mech *quarter(jn_ctx *ctx) {
 static int branch_of(double U) { return (U <= -G0) | (U >= G1) << 1; }
 
 static void test_guards_and_force(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = quarter(ctx);
+  jn_test_fix *fx = *state;
+  jn_ctx *ctx = fx->ctx;
+  jn_mech *m = fx->m = quarter(ctx);
   assert_int_equal(jn_mech_n_guards(m), 2);
   assert_int_equal(jn_mech_guard_kind(m, 0), JN_GUARD_STOP);
   assert_int_equal(jn_mech_guard_kind(m, 1), JN_GUARD_STOP);
@@ -101,26 +101,20 @@ static void test_guards_and_force(void **state) {
   jn_mech_flow(m, yr, 0, f0);
   jn_mech_flow(m, yr, 2, f1);
   assert_close(f0[2], f1[2], 1e-12);
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* The analytic Jacobian against central differences of the flow, on both sides of each stop. */
 static void test_jacobian(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = quarter(ctx);
-  jn_system *sys = NULL;
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
-  const jn_system_desc *d = jn_system_get_desc(sys);
+  jn_test_fix *fx = *state;
+  jn_ctx *ctx = fx->ctx;
+  jn_mech *m = fx->m = quarter(ctx);
+  fx->run = jn_test_run_mech(ctx, m, 0, NULL, 0);
+  const jn_system_desc *d = jn_system_get_desc(fx->run.sys);
   const double Us[] = {-0.05, -0.0199, -0.0201, 0.0, 0.0299, 0.0301, 0.06};
   for (size_t i = 0; i < sizeof Us / sizeof *Us; i++) {
     double y[4] = {Us[i] + 0.004, 0.004, 0.3, -0.5};
     jn_test_jacobian_fd(d, y, branch_of(Us[i]), 1e-7, 1e-6);
   }
-  jn_system_free(sys);
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* The range of the suspension's deflection U = x1 - x2 over a run, u[0] .. u[1]. */
@@ -132,9 +126,9 @@ static void u_range(const double *y, void *user_data) {
 
 /* No damper: the energy is conserved through every entry into and exit from both stops. */
 static void test_energy(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = quarter(ctx);
+  jn_test_fix *fx = *state;
+  jn_ctx *ctx = fx->ctx;
+  jn_mech *m = fx->m = quarter(ctx);
   double y0[4] = {0.07, 0.0, 0.0, 0.0}, U[2] = {0, 0}; /* min, max */
   jn_energy_result r = jn_test_energy_run(ctx, m, y0,
                                           (jn_energy_opts){.t_end = 3.0,
@@ -152,15 +146,12 @@ static void test_energy(void **state) {
   assert_true(events >= 8);
   assert_true(Umin < -G0 && Umax > G1);
   assert_true(worst < 1e-8 * E0);
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* Stops are refused where they do not fit: a gap without a spring, a negative gap, a stop on a
  * unilateral contact. */
 static void test_refused(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_law l = stop_law();
   memset(l.stop_k, 0, sizeof l.stop_k);
   assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
@@ -172,15 +163,14 @@ static void test_refused(void **state) {
   l.preload = 10;
   assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
   assert_non_null(strstr(jn_ctx_errmsg(ctx), "not supported yet"));
-  jn_ctx_free(ctx);
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_guards_and_force),
-      cmocka_unit_test(test_jacobian),
-      cmocka_unit_test(test_energy),
-      cmocka_unit_test(test_refused),
+      JN_TEST(test_guards_and_force),
+      JN_TEST(test_jacobian),
+      JN_TEST(test_energy),
+      JN_TEST(test_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

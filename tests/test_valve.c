@@ -64,16 +64,15 @@ static jn_mech *single(jn_ctx *ctx) {
 }
 
 static void test_guards(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = single(ctx);
+  jn_test_fix *fx = *state;
+  jn_ctx *ctx = fx->ctx;
+  jn_mech *m = fx->m = single(ctx);
   assert_int_equal(jn_mech_n_guards(m), 4); /* V = 0, two compression knees, one rebound */
   assert_int_equal(jn_mech_guard_kind(m, 0), JN_GUARD_DAMPER);
   for (int j = 1; j < 4; j++)
     assert_int_equal(jn_mech_guard_kind(m, j), JN_GUARD_KNEE);
-  jn_system *sys = NULL;
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
-  const jn_system_desc *d = jn_system_get_desc(sys);
+  fx->run = jn_test_run_mech(ctx, m, 0, NULL, 0);
+  const jn_system_desc *d = jn_system_get_desc(fx->run.sys);
   assert_string_equal(d->guard_names[1], "valve_knee1_compression");
   assert_string_equal(d->guard_names[3], "valve_knee1_rebound");
   for (int i = -30; i <= 30; i++) {
@@ -88,16 +87,13 @@ static void test_guards(void **state) {
     /* the Jacobian in this stage against central differences */
     jn_test_jacobian_fd(d, y, b, 1e-7, 1e-5);
   }
-  jn_system_free(sys);
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* E(t) + dissipated(t) = E(0) through the knee switches of a decaying oscillation. */
 static void test_energy_balance(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = single(ctx);
+  jn_test_fix *fx = *state;
+  jn_ctx *ctx = fx->ctx;
+  jn_mech *m = fx->m = single(ctx);
   double y0[3] = {0.0, -0.6, 0.0};
   jn_energy_result r = jn_test_energy_run(
       ctx, m, y0,
@@ -108,13 +104,10 @@ static void test_energy_balance(void **state) {
   print_message("valve: %ld switches, energy balance off by %.2e J of %.3g J\n", events, worst, E0);
   assert_true(events >= 5); /* both compression knees on the way in and out, V = 0, ... */
   assert_true(worst < 1e-9 * E0);
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 static void test_refused(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_law l = valve();
   l.knee[0][1] = 0.01; /* below the first knee */
   assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
@@ -124,15 +117,14 @@ static void test_refused(void **state) {
   l = valve();
   l.c3[0] = 1;
   assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
-  jn_ctx_free(ctx);
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_closed_form),
-      cmocka_unit_test(test_guards),
-      cmocka_unit_test(test_energy_balance),
-      cmocka_unit_test(test_refused),
+      JN_TEST(test_closed_form),
+      JN_TEST(test_guards),
+      JN_TEST(test_energy_balance),
+      JN_TEST(test_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
