@@ -91,32 +91,32 @@ static void run_oscillator(jn_integrator integ, double rtol, double t_end, doubl
 
 static void test_closed_form_switch_times(void **state) {
   (void)state;
-  /* the integrator, rtol, the run's length [s] and the largest switch-time error [s] */
+  /* each integrator's runs: rtol, the run's length [s], the largest switch-time error [s] */
   static const struct {
     jn_integrator integ;
-    double rtol, t_end, tol;
-  } runs[] = {/* BDF's phase error accumulates (about 3e-10 s per period at rtol 1e-10): a few
-               * periods at rtol 1e-10, the long run at rtol 1e-12 */
-              {JN_INT_CVODE_BDF_KLU, 1e-10, 2.5, 1e-9},
-              {JN_INT_CVODE_BDF_DENSE, 1e-10, 2.5, 1e-9},
-              {JN_INT_CVODE_ADAMS, 1e-10, 2.5, 1e-9},
-              {JN_INT_CVODE_BDF_KLU, 1e-12, 6.0, 1e-9},
-              {JN_INT_CVODE_ADAMS, 1e-12, 6.0, 1e-9},
-              /* ARKODE: the explicit pair locates to 1e-11; the 8th-order pair takes long steps and
-               * its degree-5 interpolant bounds the location (6e-8 s measured); SDIRK 4(3) is
-               * itself less accurate at a given rtol (6e-8 m on a linear run) */
-              {JN_INT_ARKODE_ERK, 1e-10, 6.0, 1e-9},
-              {JN_INT_ARKODE_ERK8, 1e-10, 6.0, 2e-7},
-              {JN_INT_ARKODE_DIRK, 1e-10, 6.0, 1e-5},
-              /* the naive baselines see a switch only at the end of the step that made it */
-              {JN_INT_CVODE_BDF_NOROOT, 1e-10, 6.0, 1e-4},
-              {JN_INT_RK4_FIXED, 1e-10, 6.0, 1.01e-4},
-              /* the native DOP853 locates on its order-7 interpolant and steps to the crossing */
-              {JN_INT_DOP853, 1e-10, 6.0, 1e-9},
-              {JN_INT_DOP853, 1e-12, 6.0, 1e-10},
-              {JN_INT_AUTO, 1e-10, 6.0, 1e-9}};
+    double run[2][3];
+  } runs[] = {
+      /* BDF's phase error accumulates (about 3e-10 s per period at rtol 1e-10): a few periods
+       * at rtol 1e-10, the long run at rtol 1e-12 */
+      {JN_INT_CVODE_BDF_KLU, {{1e-10, 2.5, 1e-9}, {1e-12, 6.0, 1e-9}}},
+      {JN_INT_CVODE_BDF_DENSE, {{1e-10, 2.5, 1e-9}}},
+      {JN_INT_CVODE_ADAMS, {{1e-10, 2.5, 1e-9}, {1e-12, 6.0, 1e-9}}},
+      /* ARKODE: the explicit pair locates to 1e-11; the 8th-order pair takes long steps and its
+       * degree-5 interpolant bounds the location (6e-8 s measured); SDIRK 4(3) is itself less
+       * accurate at a given rtol (6e-8 m on a linear run) */
+      {JN_INT_ARKODE_ERK, {{1e-10, 6.0, 1e-9}}},
+      {JN_INT_ARKODE_ERK8, {{1e-10, 6.0, 2e-7}}},
+      {JN_INT_ARKODE_DIRK, {{1e-10, 6.0, 1e-5}}},
+      /* the naive baselines see a switch only at the end of the step that made it */
+      {JN_INT_CVODE_BDF_NOROOT, {{1e-10, 6.0, 1e-4}}},
+      {JN_INT_RK4_FIXED, {{1e-10, 6.0, 1.01e-4}}},
+      /* the native DOP853 locates on its order-7 interpolant and steps to the crossing */
+      {JN_INT_DOP853, {{1e-10, 6.0, 1e-9}, {1e-12, 6.0, 1e-10}}},
+      {JN_INT_AUTO, {{1e-10, 6.0, 1e-9}}},
+  };
   for (size_t i = 0; i < sizeof runs / sizeof *runs; i++)
-    run_oscillator(runs[i].integ, runs[i].rtol, runs[i].t_end, runs[i].tol);
+    for (int k = 0; k < 2 && runs[i].run[k][0] > 0; k++) /* an absent second run is zeros */
+      run_oscillator(runs[i].integ, runs[i].run[k][0], runs[i].run[k][1], runs[i].run[k][2]);
 }
 
 /* auto on a stiff model: a piecewise-damped mass (k 100, dampers 1 / 4) carrying a second mass
