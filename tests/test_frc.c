@@ -342,15 +342,9 @@ static void test_impact_saltation(void **state) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   impact p = {0.05, 1.0, 0.8, 1.0, 0.8};
   static const int dir[] = {JN_DIR_RISING};
-  jn_system_desc d = {.n_branches = 2,
-                      .n_guards = 1,
-                      .guard_dir = dir,
-                      .flow = imp_flow,
-                      .jac = imp_jac,
-                      .guards = imp_guard,
-                      .transition = imp_transition,
-                      .reset = imp_reset,
-                      .user_data = &p};
+  jn_system_desc d = {.n_branches = 2, .n_guards = 1, .guard_dir = dir, .user_data = &p};
+  d.flow = imp_flow, d.jac = imp_jac, d.guards = imp_guard;
+  d.transition = imp_transition, d.reset = imp_reset;
   double T = 2 * PI / p.w, y[2];
   jn_system *sys = oscillator(ctx, &d, T, y);
   jn_shoot_opts o;

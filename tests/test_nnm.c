@@ -23,6 +23,7 @@
 #include "jounce/jounce.h"
 #include "jounce/nnm.h"
 #include "nnm_models.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 #define PI 3.14159265358979323846
@@ -190,25 +191,19 @@ static int on_out(double t, const double *y, int branch, int kind, void *ud) {
  * started on the order-K manifold at u = A, v = 0. */
 static double drift(jn_ctx *ctx, const jn_mech *m, int j, int K, double A) {
   jn_nnm *nn = make(ctx, m, 0, j, -1, K);
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
   double li, lr;
   jn_nnm_lambda(nn, 0, &lr, &li);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
-  o.t_end = 10 * 2 * PI / li;
+  o.t_end = 10 * 2 * PI / li, o.rtol = 1e-12, o.atol = 1e-15;
   o.dt_out = o.t_end / 2000;
-  o.rtol = 1e-12;
-  o.atol = 1e-15;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  jn_test_run r = jn_test_run_mech(ctx, m, 0, &o, 0);
   drift_acc acc = {nn, 0.0};
-  jn_sim_set_output(sim, on_out, &acc);
+  jn_sim_set_output(r.sim, on_out, &acc);
   double w[2] = {A, 0}, y0[64];
   jn_nnm_eval(nn, w, y0);
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
-  jn_sim_free(sim);
-  jn_system_free(sys);
+  assert_int_equal(jn_sim_run(r.sim, y0, NULL, NULL), JN_OK);
+  jn_test_run_free(&r);
   jn_nnm_free(nn);
   return acc.max_r;
 }

@@ -69,20 +69,6 @@ static void jacobian_dense(const double *y, int branch, double J[NS][NS]) {
     J[NQ + 3 + i][3 + i] -= C_TYRE * inv_m[3 + i];
 }
 
-static int jac_dense(double t, N_Vector Y, N_Vector fy, SUNMatrix Jm, void *ud, N_Vector t1,
-                     N_Vector t2, N_Vector t3) {
-  (void)t, (void)fy, (void)t1, (void)t2, (void)t3;
-  car *c = ud;
-  double J[NS][NS];
-  jacobian_dense(N_VGetArrayPointer(Y), c->branch, J);
-  for (int col = 0; col < NS; col++) {
-    double *dst = SM_COLUMN_D(Jm, col);
-    for (int r = 0; r < NS; r++)
-      dst[r] = J[r][col];
-  }
-  return 0;
-}
-
 /* The CSC pattern: every entry the dense Jacobian can make non-zero, and the diagonal. */
 static int pattern_colptr[NS + 1], pattern_rowind[NS * NS], pattern_nnz;
 
@@ -101,12 +87,21 @@ static void make_pattern(void) {
   pattern_colptr[NS] = pattern_nnz;
 }
 
-static int jac_sparse(double t, N_Vector Y, N_Vector fy, SUNMatrix Jm, void *ud, N_Vector t1,
-                      N_Vector t2, N_Vector t3) {
+/* The Jacobian into CVODE's matrix from the one dense form: dense, or in the CSC pattern. */
+static int jac(double t, N_Vector Y, N_Vector fy, SUNMatrix Jm, void *ud, N_Vector t1, N_Vector t2,
+               N_Vector t3) {
   (void)t, (void)fy, (void)t1, (void)t2, (void)t3;
   car *c = ud;
   double J[NS][NS];
   jacobian_dense(N_VGetArrayPointer(Y), c->branch, J);
+  if (SUNMatGetID(Jm) == SUNMATRIX_DENSE) {
+    for (int col = 0; col < NS; col++) {
+      double *dst = SM_COLUMN_D(Jm, col);
+      for (int r = 0; r < NS; r++)
+        dst[r] = J[r][col];
+    }
+    return 0;
+  }
   sunindextype *cp = SM_INDEXPTRS_S(Jm), *ri = SM_INDEXVALS_S(Jm);
   double *v = SM_DATA_S(Jm);
   for (int col = 0; col <= NS; col++)
@@ -256,12 +251,12 @@ int main(int argc, char **argv) {
       J = SUNSparseMatrix(NS, NS, pattern_nnz, CSC_MAT, sunctx);
       LS = SUNLinSol_KLU(y, J, sunctx);
       CVodeSetLinearSolver(mem, LS, J);
-      CVodeSetJacFn(mem, jac_sparse);
+      CVodeSetJacFn(mem, jac);
     } else {
       J = SUNDenseMatrix(NS, NS, sunctx);
       LS = SUNLinSol_Dense(y, J, sunctx);
       CVodeSetLinearSolver(mem, LS, J);
-      if (cfg.lsolver == 1) CVodeSetJacFn(mem, jac_dense);
+      if (cfg.lsolver == 1) CVodeSetJacFn(mem, jac);
     }
     struct cvode_run arg = {mem, !cfg.adams, y, y0, &c, rec};
     double walls[64], cpus[64];

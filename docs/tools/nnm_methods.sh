@@ -45,6 +45,13 @@ if [ "${NNM_METHODS_NO_FIGURE:-0}" = 1 ]; then
   echo "wrote $csv, $bb"
   exit 0
 fi
+# the plot of the three methods at orders 5, 9, 15 against the amplitude: column $1 of the CSV
+curves() {
+  local k='for [k in "5 9 15"]' u="using 1:$1 with linespoints" lc='lc (k == 5 ? 1 : k == 9 ? 2 : 7)'
+  echo "plot $k f('graph', k+0) $u lw 2 pt 7 $lc title 'graph, K = '.k," \
+    "     $k f('param-nf', k+0) $u lw 2 pt 4 dt 2 $lc title 'normal form, K = '.k," \
+    "     $k f('param-graph', k+0) $u lw 1 pt 2 dt 3 $lc title 'param., graph style, K = '.k"
+}
 gnuplot <<GP
 set terminal pngcairo size 1200,600 noenhanced font 'Sans,10' background rgb 'white'
 set output '$out/nnm-methods.png'
@@ -60,15 +67,11 @@ set yrange [1e-16:2]
 f(m, k) = sprintf('< awk -F, ''\$2 == "%s" && \$3 == %d'' $csv', m, k)
 set title 'invariance residual over the disc |(u, v/w)| <= A'
 set ylabel 'residual [m]'
-plot for [k in "5 9 15"] f('graph', k+0) using 1:4 with linespoints lw 2 pt 7 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'graph, K = '.k, \
-     for [k in "5 9 15"] f('param-nf', k+0) using 1:4 with linespoints lw 2 pt 4 dt 2 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'normal form, K = '.k, \
-     for [k in "5 9 15"] f('param-graph', k+0) using 1:4 with linespoints lw 1 pt 2 dt 3 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'param., graph style, K = '.k
+$(curves 4)
 unset key
 set title 'drift off the manifold over ten periods from u = A'
 set ylabel 'drift [m]'
-plot for [k in "5 9 15"] f('graph', k+0) using 1:5 with linespoints lw 2 pt 7 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'graph, K = '.k, \
-     for [k in "5 9 15"] f('param-nf', k+0) using 1:5 with linespoints lw 2 pt 4 dt 2 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'normal form, K = '.k, \
-     for [k in "5 9 15"] f('param-graph', k+0) using 1:5 with linespoints lw 1 pt 2 dt 3 lc (k == 5 ? 1 : k == 9 ? 2 : 7) title 'param., graph style, K = '.k
+$(curves 5)
 unset multiplot
 GP
 echo "wrote $csv, $bb, $out/nnm-methods.png"
