@@ -33,6 +33,7 @@ static inline jn_energy_result jn_test_energy_run(jn_ctx *ctx, const jn_mech *m,
   int n = jn_system_get_desc(run.sys)->n;
   assert_int_equal(jn_sim_run(run.sim, y0, NULL, NULL), JN_OK);
   jn_energy_result r = {jn_mech_energy(m, y0), 0.0, jn_sim_get_stats(run.sim)->events};
+  assert_true(jn_traj_len(run.tr) > 1); /* an empty output would check nothing */
   for (long i = 0; i < jn_traj_len(run.tr); i++) {
     const double *y = jn_traj_y(run.tr, i);
     double E = jn_mech_energy(m, y);

@@ -61,6 +61,7 @@ static void run_symmetric(jn_integrator integ, double t_end, const double *y0) {
   assert_int_equal(jn_sim_get_stats(sim)->events, 0);
   assert_int_equal(jn_sim_n_warnings(sim), 0);
   double e0 = duffing_energy(y0[0], y0[2]), worst_sym = 0.0, worst_e = 0.0;
+  assert_true(jn_traj_len(tr) > 1); /* an empty output would check nothing */
   for (long i = 0; i < jn_traj_len(tr); i++) {
     const double *y = jn_traj_y(tr, i);
     worst_sym = fmax(worst_sym, fmax(fabs(y[0] - y[1]), fabs(y[2] - y[3])));
