@@ -19,6 +19,7 @@
 #include "jounce/modes.h"
 #include "jounce/outputs.h"
 #include "jounce/sim.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 #define MAXEV 256
@@ -79,8 +80,7 @@ static int run(jn_ctx *ctx, const jn_mech *mech, const double *y0, double t_end,
  * first impact comes at cos(w t1) = (P/k) / (x0 + P/k) with speed v0 = (x0 + P/k) w sin(w t1);
  * a flight that leaves at speed v lasts (2/w) atan(v w m / P) and lands at speed v. */
 static void test_zeno_drop(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   const double m = 1.0, k = 4 * JN_PI * JN_PI, P = 9.81, e = 0.5, x0 = 0.1;
   const double w = sqrt(k / m), d = P / k;
   jn_mech *mech = one_mass(ctx, m, k);
@@ -121,15 +121,13 @@ static void test_zeno_drop(void **state) {
   assert_close(y[0], 0.0, 1e-14);
   assert_close(y[1], 0.0, 1e-14);
   jn_mech_free(mech);
-  jn_ctx_free(ctx);
 }
 
 /* Coulomb damping: from rest at A0 the mass slides about -+F/k, so the turning points are
  * x_n = (-1)^n (A0 - 2 n F/k) at t = n pi / w, until the first with k |x_n| <= F_s: there it
  * sticks for good. */
 static void test_coulomb_oscillator(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   const double m = 1.0, k = 4 * JN_PI * JN_PI, F = 1.0, Fs = 1.5, A0 = 1.0;
   const double w = sqrt(k / m);
   jn_mech *mech = one_mass(ctx, m, k);
@@ -156,15 +154,13 @@ static void test_coulomb_oscillator(void **state) {
   assert_true(y[1] == 0.0);
   print_message("coulomb: stuck after %d half-periods at x = %.12f\n", N, y[0]);
   jn_mech_free(mech);
-  jn_ctx_free(ctx);
 }
 
 /* Held on the stop, then pulled off: mass a (x_a = 0 on its preloaded stop) carries mass b
  * on a spring k; b leaves upward at v_b, so while a is held x_b = (v_b / w) sin(w t),
  * w^2 = k / m_b, and the stop's force P - k x_b reaches zero at sin(w t_r) = P w / (k v_b). */
 static void test_pulled_off(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   const double ma = 1.0, mb = 0.5, k = 200.0, P = 5.0, vb = 2.0, w = sqrt(k / mb);
   jn_mech *mech = NULL;
   assert_int_equal(jn_mech_create(ctx, 2, &mech), JN_OK);
@@ -194,14 +190,12 @@ static void test_pulled_off(void **state) {
   assert_close(E.t[0], tr, 1e-9);
   assert_true(y[0] > 0); /* off the stop */
   jn_mech_free(mech);
-  jn_ctx_free(ctx);
 }
 
 /* Two free masses joined by a stop element (no spring): the impact conserves momentum and
  * reverses the relative velocity times e; with e = 0 they then move together, held. */
 static void test_impact_momentum(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_mech *mech = NULL;
   assert_int_equal(jn_mech_create(ctx, 2, &mech), JN_OK);
   jn_mech_set_coord(mech, 0, "a", 2.0);
@@ -223,13 +217,11 @@ static void test_impact_momentum(void **state) {
   assert_close(p1, p0, 1e-12);
   assert_close(y[2] - y[3], 0.6 * 1.5, 1e-12);
   jn_mech_free(mech);
-  jn_ctx_free(ctx);
 }
 
 /* The Jacobian of a held and of a stuck branch against central differences of the flow. */
 static void test_jacobian(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_mech *mech = NULL;
   assert_int_equal(jn_mech_create(ctx, 3, &mech), JN_OK);
   for (int i = 0; i < 3; i++) {
@@ -292,15 +284,13 @@ static void test_jacobian(void **state) {
   free(J);
   jn_system_free(sys);
   jn_mech_free(mech);
-  jn_ctx_free(ctx);
 }
 
 /* Modes of held branches against closed forms: ga holding a (b alone on k_ab + k_gb), ab
  * holding a and b together (one body of m_a + m_b on k_ga + k_gb); damped, the chain's linear
  * dampers c_ga + c_gb on the one body: lambda = -c / 2m +- i sqrt(k/m - (c/2m)^2). */
 static void test_held_modes(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   const double ma = 1.0, mb = 2.0, kga = 100, kab = 50, kgb = 30, c = 3.0;
   jn_mech *mech = NULL;
   assert_int_equal(jn_mech_create(ctx, 2, &mech), JN_OK);
@@ -339,12 +329,10 @@ static void test_held_modes(void **state) {
   jn_modes_free(md);
   assert_int_equal(jn_modes_held(ctx, mech, ga_stuck | ab_stuck, 0, &md), JN_ERR_INPUT);
   jn_mech_free(mech);
-  jn_ctx_free(ctx);
 }
 
 static void test_bad_parameters(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_mech *mech = one_mass(ctx, 1.0, 1.0);
   jn_stop bad[] = {{HUGE_VAL, HUGE_VAL, 0.5, 0},
                    {-1, HUGE_VAL, 0.5, 0},
@@ -366,7 +354,6 @@ static void test_bad_parameters(void **state) {
   assert_int_not_equal(run(ctx, m2, y0, 1.0, &E, NULL, NULL), JN_OK);
   jn_mech_free(m2);
   jn_mech_free(mech);
-  jn_ctx_free(ctx);
 }
 
 /* F_s and x_ddot of `mech` at (x, v) in `branch`. */
@@ -448,11 +435,16 @@ static void test_contact_refused(void **st) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_zeno_drop),      cmocka_unit_test(test_coulomb_oscillator),
-      cmocka_unit_test(test_pulled_off),     cmocka_unit_test(test_impact_momentum),
-      cmocka_unit_test(test_jacobian),       cmocka_unit_test(test_held_modes),
-      cmocka_unit_test(test_bad_parameters), cmocka_unit_test(test_friction_outputs),
-      cmocka_unit_test(test_stop_outputs),   cmocka_unit_test(test_contact_refused),
+      JN_TEST(test_zeno_drop),
+      JN_TEST(test_coulomb_oscillator),
+      JN_TEST(test_pulled_off),
+      JN_TEST(test_impact_momentum),
+      JN_TEST(test_jacobian),
+      JN_TEST(test_held_modes),
+      JN_TEST(test_bad_parameters),
+      cmocka_unit_test(test_friction_outputs),
+      cmocka_unit_test(test_stop_outputs),
+      cmocka_unit_test(test_contact_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -12,6 +12,7 @@
 #include <cmocka.h>
 
 #include "jounce/jounce.h"
+#include "sim_run.h"
 
 static int alternate(const jn_event *ev, void *ud) {
   int *last = ud;
@@ -21,8 +22,7 @@ static int alternate(const jn_event *ev, void *ud) {
 }
 
 static void test_ten_thousand_switches(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = NULL;
   jn_system *sys = NULL;
   jn_sim *sim = NULL;
@@ -48,7 +48,6 @@ static void test_ten_thousand_switches(void **state) {
   jn_sim_free(sim);
   jn_system_free(sys);
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 static void nnm_at(const char *preset, int order) {
@@ -175,7 +174,7 @@ static void test_load_ten_thousand_elements(void **state) {
 }
 
 int main(void) {
-  const struct CMUnitTest tests[] = {cmocka_unit_test(test_ten_thousand_switches),
+  const struct CMUnitTest tests[] = {JN_TEST(test_ten_thousand_switches),
                                      cmocka_unit_test(test_series_orders),
                                      cmocka_unit_test(test_chain_of_ten_thousand),
                                      cmocka_unit_test(test_load_ten_thousand_elements)};

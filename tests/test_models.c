@@ -15,6 +15,7 @@
 #include <cmocka.h>
 
 #include "jounce/jounce.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 static void same_mech(const jn_mech *a, const jn_mech *b) {
@@ -29,8 +30,7 @@ static void same_mech(const jn_mech *a, const jn_mech *b) {
 }
 
 static void test_round_trip(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   for (int i = 0; i < jn_model_n_presets(); i++) {
     jn_model *a = NULL, *b = NULL;
     const char *name = jn_model_preset_name(i);
@@ -47,12 +47,10 @@ static void test_round_trip(void **state) {
     jn_model_free(a);
     jn_model_free(b);
   }
-  jn_ctx_free(ctx);
 }
 
 static void test_quarter_car_tables(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = NULL;
   assert_int_equal(jn_model_load(ctx, "quarter-car-pwc", NULL, 0, 0, &model), JN_OK);
   const jn_mech *m = jn_model_mech(model);
@@ -83,7 +81,6 @@ static void test_quarter_car_tables(void **state) {
   s = jn_mech_element_law(jn_model_mech(model), 0);
   assert_true(s->k[3] == 0 && s->c3[0] == 0 && s->c3[1] == 0 && s->c1[0] == 2000);
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 static void test_numbers(void **state) {
@@ -187,7 +184,7 @@ static void test_input_kinds(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_round_trip),  cmocka_unit_test(test_quarter_car_tables),
+      JN_TEST(test_round_trip),           JN_TEST(test_quarter_car_tables),
       cmocka_unit_test(test_numbers),     cmocka_unit_test(test_units),
       cmocka_unit_test(test_input_kinds),
   };

@@ -37,8 +37,7 @@ static int index_of(const jn_outputs *o, const char *name) {
 
 /* The quarter car on a half-sine bump at a state: every column against its formula. */
 static void test_quarter_car_columns(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = NULL;
   jn_mech *mech = NULL;
   jn_road *road = NULL;
@@ -96,7 +95,6 @@ static void test_quarter_car_columns(void **state) {
   jn_road_free(road);
   jn_mech_free(mech);
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 /* The full car's static tyre loads: the lever rule on l1, l2 plus the unsprung weight, the
@@ -174,8 +172,7 @@ static int record(double t, const double *y, int branch, int kind, void *ud) {
 }
 
 static void test_accel_is_the_rate(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = NULL;
   double *stops = NULL;
   long ns = 0;
@@ -224,7 +221,6 @@ static void test_accel_is_the_rate(void **state) {
   jn_test_run_free(&r);
   jn_outputs_free(rec.o);
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 /* The linear quarter car started on its steady state over r = A sin(w t): the body moves as
@@ -346,8 +342,7 @@ static void test_road_section_errors(void **state) {
 /* Welch's PSD: a sine on a bin carries A^2 / 2 in its peak's neighbourhood (Parseval), and the
  * whole spectrum sums to the mean square of the record. */
 static void test_psd(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   const long n = 8192, seg = 1024;
   const double dt = 1e-2, A = 0.3, f = 12.5; /* bin 128 of 1024 at 100 Hz */
   double *x = calloc((size_t)n, sizeof *x), *p = calloc((size_t)seg / 2 + 1, sizeof *p);
@@ -372,14 +367,16 @@ static void test_psd(void **state) {
   assert_int_equal(jn_ride_psd(ctx, x, 100, dt, 128, p, NULL), JN_ERR_INPUT);
   free(x);
   free(p);
-  jn_ctx_free(ctx);
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_quarter_car_columns), cmocka_unit_test(test_full_car_loads),
-      cmocka_unit_test(test_accel_is_the_rate),   cmocka_unit_test(test_ride_steady_sine),
-      cmocka_unit_test(test_road_section_errors), cmocka_unit_test(test_psd),
+      JN_TEST(test_quarter_car_columns),
+      cmocka_unit_test(test_full_car_loads),
+      JN_TEST(test_accel_is_the_rate),
+      cmocka_unit_test(test_ride_steady_sine),
+      cmocka_unit_test(test_road_section_errors),
+      JN_TEST(test_psd),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -21,6 +21,7 @@
 #include "jounce/jounce.h"
 #include "jounce/modes.h"
 #include "nnm_models.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 static const double M = 592.25, MW = 108.5, KT = 258000.0, K = 55000.0;
@@ -60,8 +61,7 @@ static void random_state(unsigned *seed, double *y) {
 }
 
 static void test_forces(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   for (int l = 0; l < 4; l++) {
     jn_mech *m = law_quarter(ctx, l);
     assert_int_equal(jn_mech_n_guards(m), 3);
@@ -84,15 +84,13 @@ static void test_forces(void **state) {
     assert_true(seen_mid); /* the clipped laws' middle piece, c_ref W, was exercised */
     jn_mech_free(m);
   }
-  jn_ctx_free(ctx);
 }
 
 /* Sliding on W = 0 in the quarter car: skyhook's W = x1' keeps x1'' = 0, so the damper
  * carries lambda = -K U and the wheel feels only its tyre; groundhook's W = -x2' keeps
  * x2'' = 0, lambda = KT x2 - K U, and the body feels only -KT x2. */
 static void test_quarter_sliding(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   for (int ground = 0; ground < 2; ground++) {
     jn_mech *m = quarter(ctx, ground ? "groundhook" : "skyhook", ground);
     double y[4] = {0.012, -0.004, ground ? 0.3 : 0.0, ground ? 0.0 : -0.2}, f[4];
@@ -107,7 +105,6 @@ static void test_quarter_sliding(void **state) {
     }
     jn_mech_free(m);
   }
-  jn_ctx_free(ctx);
 }
 
 static const char *full_car_text(const char *law) {
@@ -146,8 +143,7 @@ static const jn_mech *full_car_skyhook(jn_ctx *ctx, jn_model **model) {
  * body velocity H_i q' keeps a zero rate (H written out from the geometry), which takes the
  * forces of all of them together (the corners share the body). */
 static void test_full_car_sliding(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = NULL;
   const jn_mech *m = full_car_skyhook(ctx, &model);
   assert_int_equal(jn_mech_n_guards(m), 12);
@@ -165,7 +161,6 @@ static void test_full_car_sliding(void **state) {
     }
   }
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 /* The Jacobian of the automaton in branch b against central differences of its flow, where
@@ -196,8 +191,7 @@ static void check_jacobian(jn_ctx *ctx, const jn_mech *m, int branch, const doub
 }
 
 static void test_jacobians(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   for (int l = 0; l < 4; l++) {
     jn_mech *m = law_quarter(ctx, l);
     unsigned seed = 99u + (unsigned)l;
@@ -211,15 +205,13 @@ static void test_jacobians(void **state) {
     }
     jn_mech_free(m);
   }
-  jn_ctx_free(ctx);
 }
 
 /* The skyhook quarter car sliding on x1' = 0: the body's net force is zero, so the wheel feels
  * its tyre alone: one mode, lambda = i sqrt(kt / m2), the body still in its shape. Groundhook
  * (x2' = 0): the body feels the constant tyre force and nothing restores it: zeros only. */
 static void test_sliding_modes_quarter(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   for (int ground = 0; ground < 2; ground++) {
     jn_mech *m = quarter(ctx, ground ? "groundhook" : "skyhook", ground);
     for (unsigned side = 0; side < 4; side++) { /* V and W bits do not matter while sliding */
@@ -245,7 +237,6 @@ static void test_sliding_modes_quarter(void **state) {
     }
     jn_mech_free(m);
   }
-  jn_ctx_free(ctx);
 }
 
 /* The full car with skyhook, corners sliding (one, two, all four): the Jacobian of the sliding
@@ -254,8 +245,7 @@ static void test_sliding_modes_quarter(void **state) {
  * R x = 0 for every sliding corner (H written out from the geometry); 7 - k modes left. All
  * four corners cannot slide on one rigid body (three of them hold the fourth): refused. */
 static void test_sliding_modes_full_car(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = NULL;
   const jn_mech *m = full_car_skyhook(ctx, &model);
   const int masks[3] = {1, 5, 7};
@@ -310,7 +300,6 @@ static void test_sliding_modes_full_car(void **state) {
   assert_int_equal(jn_modes_damped_bits(ctx, m, &all, &md), JN_ERR_INPUT);
   assert_non_null(strstr(jn_ctx_errmsg(ctx), "not determined"));
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 /* NNMs of the full car's sliding branches (graph method; tests/peer/slide_modes.py checks both
@@ -320,8 +309,7 @@ static void test_sliding_modes_full_car(void **state) {
  * laws); with three the body is held and NNM 1 is the rear-left wheel on its tyre alone,
  * sqrt(258000 / 108.5) rad/s, residual zero; all four: refused, as for the modes. */
 static void test_sliding_nnm_full_car(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = NULL;
   const jn_mech *m = full_car_skyhook(ctx, &model);
   const int masks[4] = {1, 5, 7, 15};
@@ -357,12 +345,10 @@ static void test_sliding_nnm_full_car(void **state) {
     }
   }
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 static void test_refused(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = NULL;
   /* c_max below c_min */
   const char *set1[] = {"front.c_max=100"};
@@ -395,7 +381,6 @@ static void test_refused(void **state) {
   co[1] = c0;
   assert_int_equal(jn_mech_add_element_rows(m, "s", 2, nt, co, cf, &susp), JN_ERR_INPUT);
   jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* The payload s (MS) on a mount (KM, friction) on the quarter car's body. */
@@ -508,14 +493,14 @@ static void test_impact_ends_slide(void **st) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_forces),
-      cmocka_unit_test(test_quarter_sliding),
-      cmocka_unit_test(test_full_car_sliding),
-      cmocka_unit_test(test_jacobians),
-      cmocka_unit_test(test_sliding_modes_quarter),
-      cmocka_unit_test(test_sliding_modes_full_car),
-      cmocka_unit_test(test_sliding_nnm_full_car),
-      cmocka_unit_test(test_refused),
+      JN_TEST(test_forces),
+      JN_TEST(test_quarter_sliding),
+      JN_TEST(test_full_car_sliding),
+      JN_TEST(test_jacobians),
+      JN_TEST(test_sliding_modes_quarter),
+      JN_TEST(test_sliding_modes_full_car),
+      JN_TEST(test_sliding_nnm_full_car),
+      JN_TEST(test_refused),
       cmocka_unit_test(test_payload_joint),
       cmocka_unit_test(test_impact_ends_slide),
   };

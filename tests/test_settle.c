@@ -22,6 +22,7 @@
 #include "jounce/jounce.h"
 #include "jounce/settle.h"
 #include "nnm_models.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 #define PI 3.14159265358979323846
@@ -128,8 +129,7 @@ static double linsys_delta(const linsys *L, const double *y) {
 /* ---- deliverable 4: the pwl branch manifolds are the eigenplanes ------------------------ */
 
 static void test_pwl_eigenplanes(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = load(ctx, "quarter-car-pwl", NULL, 0);
   jn_nnm_table *t = NULL;
   assert_int_equal(jn_nnm_table_create(ctx, jn_model_mech(model), 1, -1, 7, &t), JN_OK);
@@ -156,7 +156,6 @@ static void test_pwl_eigenplanes(void **state) {
   }
   jn_nnm_table_free(t);
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 /* ---- check (b) against the closed form ------------------------------------------------- */
@@ -164,8 +163,7 @@ static void test_pwl_eigenplanes(void **state) {
 static double V_of(const double *y) { return y[2] - y[3]; }
 
 static void test_pwl_closed_form(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = load(ctx, "quarter-car-pwl", NULL, 0);
   /* at rtol 1e-10 the integration error alone moves delta by a few 1e-9 over a segment */
   jn_settle_opts o;
@@ -227,14 +225,12 @@ static void test_pwl_closed_form(void **state) {
   }
   jn_settle_free(s);
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 /* ---- the time-to-settle of a linear run against its closed form ------------------------ */
 
 static void test_tau_closed_form(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = load(ctx, "quarter-car-linear", NULL, 0);
   const jn_mech *m = jn_model_mech(model);
   linsys L;
@@ -296,47 +292,42 @@ static void test_tau_closed_form(void **state) {
   jn_settle_free(s);
   jn_nnm_table_free(t);
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 /* ---- check (a): one branch in effect ---------------------------------------------------- */
 
-static void test_equal_coefficients(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  const char *sets[1] = {"damper.c1_rebound=1000"};
-  jn_model *model = load(ctx, "quarter-car-pwl", sets, 1);
-  jn_settle *s = run(ctx, jn_model_mech(model), 1, 0.05, 7, 1e-3, 1e-3, 3.0);
-  assert_true(jn_settle_n_segments(s) >= 6); /* the guard still fires ... */
+/* A preset whose sets give every branch the same laws, settled from NNM 1 at amp to order
+ * (tol 1e-3, grid 1e-3 s) over t_end at rtol / atol: the guard still fires (at least
+ * `segments` segments), but the motion stays on the one manifold (delta_max < 1e-8 on each),
+ * and with zero_tau each segment's tau is 0. */
+static void one_manifold(jn_ctx *ctx, const char *preset, const char *const *sets, int n_sets,
+                         double amp, int order, double t_end, double rtol, double atol,
+                         int segments, int zero_tau) {
+  jn_model *model = load(ctx, preset, sets, n_sets);
+  jn_settle *s = run_tols(ctx, jn_model_mech(model), 1, amp, order, 1e-3, 1e-3, t_end, rtol, atol);
+  assert_true(jn_settle_n_segments(s) >= segments);
   for (int i = 0; i < jn_settle_n_segments(s); i++) {
     const jn_settle_segment *g = jn_settle_segment_at(s, i);
-    assert_true(g->delta_max < 1e-8); /* ... but the motion stays on the one manifold */
-    assert_true(g->tau == 0.0);
+    assert_true(g->delta_max < 1e-8);
+    if (zero_tau) assert_true(g->tau == 0.0);
   }
   jn_settle_free(s);
   jn_model_free(model);
+}
+
+static void test_equal_coefficients(void **state) {
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
+  const char *sets[1] = {"damper.c1_rebound=1000"};
+  one_manifold(ctx, "quarter-car-pwl", sets, 1, 0.05, 7, 3.0, 1e-10, 1e-12, 6, 1);
   /* the same for the cubic quarter car with equal laws, at an amplitude its series resolves;
    * here and for the full car the tolerances are tighter than the default, so that the
    * integration error on the grid (DOP853's order-7 interpolant: about 100 rtol on it) stays
    * below the bound for every integrator */
   const char *sets3[2] = {"damper.c1_rebound=1000", "damper.c3_rebound=4000"};
-  model = load(ctx, "quarter-car-pwc", sets3, 2);
-  s = run_tols(ctx, jn_model_mech(model), 1, 0.002, 9, 1e-3, 1e-3, 2.0, 1e-10, 1e-14);
-  assert_true(jn_settle_n_segments(s) >= 4);
-  for (int i = 0; i < jn_settle_n_segments(s); i++)
-    assert_true(jn_settle_segment_at(s, i)->delta_max < 1e-8);
-  jn_settle_free(s);
-  jn_model_free(model);
+  one_manifold(ctx, "quarter-car-pwc", sets3, 2, 0.002, 9, 2.0, 1e-10, 1e-14, 4, 0);
   /* and the full car: four dampers switching, every branch the same flow */
   const char *setsf[2] = {"front.c1_rebound=700", "rear.c1_rebound=900"};
-  model = load(ctx, "full-car-pwl", setsf, 2);
-  s = run_tols(ctx, jn_model_mech(model), 1, 0.005, 9, 1e-3, 1e-3, 2.0, 1e-12, 1e-14);
-  assert_true(jn_settle_n_segments(s) >= 8);
-  for (int i = 0; i < jn_settle_n_segments(s); i++)
-    assert_true(jn_settle_segment_at(s, i)->delta_max < 1e-8);
-  jn_settle_free(s);
-  jn_model_free(model);
-  jn_ctx_free(ctx);
+  one_manifold(ctx, "full-car-pwl", setsf, 2, 0.005, 9, 2.0, 1e-12, 1e-14, 8, 0);
 }
 
 /* ---- check (b): delta after each switch, directly --------------------------------------- */
@@ -449,8 +440,7 @@ static int count_branches(double t, const double *y, int branch, const jn_bits *
 }
 
 static void test_table_lazy(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = load(ctx, "full-car-pwl", NULL, 0);
   const jn_mech *m = jn_model_mech(model);
   jn_nnm_table *t = NULL;
@@ -519,14 +509,12 @@ static void test_table_lazy(void **state) {
   assert_int_equal(jn_nnm_table_get(t, 256, &nn), JN_ERR_INPUT);
   jn_nnm_table_free(t);
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 /* ---- the start rule --------------------------------------------------------------------- */
 
 static void test_start_rule(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = load(ctx, "quarter-car-pwl", NULL, 0);
   const jn_mech *m = jn_model_mech(model);
   jn_nnm_table *t = NULL;
@@ -570,14 +558,12 @@ static void test_start_rule(void **state) {
   assert_non_null(strstr(jn_ctx_errmsg(ctx), "no branch is self-consistent"));
   assert_non_null(strstr(jn_ctx_errmsg(ctx), "unreliable"));
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 /* ---- the order / radius check ----------------------------------------------------------- */
 
 static void test_reliability(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = load(ctx, "quarter-car-pwc", NULL, 0);
   const jn_mech *m = jn_model_mech(model);
   const struct {
@@ -604,12 +590,10 @@ static void test_reliability(void **state) {
     jn_settle_free(s);
   }
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 static void test_bad_input(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = load(ctx, "quarter-car-pwl", NULL, 0);
   const jn_mech *m = jn_model_mech(model);
   jn_nnm_table *t = NULL;
@@ -631,15 +615,13 @@ static void test_bad_input(void **state) {
   jn_nnm_table_free(NULL);
   jn_nnm_table_free(t);
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 /* The analysis keeps its run for the run's warnings: tolerances looser than the documented
  * range (rtol 1e-3) give one, rtol 1e-3 itself none, and the run's statistics are the kept
  * simulator's. An observer attached by hand (jn_settle_create) has no run of its own. */
 static void test_run_warnings(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_model *model = load(ctx, "quarter-car-pwl", NULL, 0);
   const jn_mech *m = jn_model_mech(model);
   const double rtol[2] = {2e-3, 1e-3};
@@ -660,17 +642,21 @@ static void test_run_warnings(void **state) {
   jn_settle_free(s);
   jn_nnm_table_free(t);
   jn_model_free(model);
-  jn_ctx_free(ctx);
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_pwl_eigenplanes),    cmocka_unit_test(test_pwl_closed_form),
-      cmocka_unit_test(test_tau_closed_form),    cmocka_unit_test(test_equal_coefficients),
-      cmocka_unit_test(test_delta_after_direct), cmocka_unit_test(test_grid_convergence),
-      cmocka_unit_test(test_table_lazy),         cmocka_unit_test(test_start_rule),
-      cmocka_unit_test(test_reliability),        cmocka_unit_test(test_bad_input),
-      cmocka_unit_test(test_run_warnings),
+      JN_TEST(test_pwl_eigenplanes),
+      JN_TEST(test_pwl_closed_form),
+      JN_TEST(test_tau_closed_form),
+      JN_TEST(test_equal_coefficients),
+      cmocka_unit_test(test_delta_after_direct),
+      cmocka_unit_test(test_grid_convergence),
+      JN_TEST(test_table_lazy),
+      JN_TEST(test_start_rule),
+      JN_TEST(test_reliability),
+      JN_TEST(test_bad_input),
+      JN_TEST(test_run_warnings),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
