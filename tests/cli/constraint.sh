@@ -9,22 +9,9 @@ set -u
 J=$(realpath "$1")
 . "$(dirname "$0")/expect.sh"
 scratch
-cat > road.ini <<'INI'
-[model]
-type = network
-[mass.b]
-mass = 500
-[mass.w]
-mass = 50
-[element.s]
-between = b w
-k1 = 50000
-c = 2000
-[element.t]
-between = w road
-k1 = 250000
-friction = 10
-INI
+network road.ini "b=500 w=50" \
+  "s: between = b w; k1 = 50000; c = 2000" \
+  "t: between = w road; k1 = 250000; friction = 10"
 expect 2 "element t: a stop or dry friction on an element on the road is not there yet \(holding it would need the road's acceleration\)" -- \
   "$J" simulate --model road.ini --t-end 0.1 --road bump:height=0.05,length=1 --speed 10
 # 29 two-branch dampers and one rigid stop (two bits): 31 branch bits
@@ -48,31 +35,10 @@ printf 'gap_compression = 0.1\nrestitution = 0.5\n' >> wide.ini
 if "$J" simulate --model wide.ini --t-end 0.1 --ic m0_dot=1 > /dev/null 2>&1; then ok; else bad "30 branch bits with a stop did not run"; fi
 # a payload on a friction mount above a skyhook suspension: branch 20 = the skyhook sliding
 # (bit 2) and the mount stuck (code 2 at bits 3-4); held-branch modes do not take the slide
-cat > pay.ini <<'INI'
-[model]
-type = network
-[mass.s]
-mass = 300
-[mass.b]
-mass = 592.25
-[mass.w]
-mass = 108.5
-[element.mount]
-between = s b
-k1 = 20000
-friction = 100
-friction_static = 1000
-[element.suspension]
-between = b w
-k1 = 55000
-damper = skyhook
-c_min = 300
-c_max = 3000
-reference = b
-[element.tyre]
-between = w ground
-k1 = 258000
-INI
+network pay.ini "s=300 b=592.25 w=108.5" \
+  "mount: between = s b; k1 = 20000; friction = 100; friction_static = 1000" \
+  "suspension: between = b w; k1 = 55000; damper = skyhook; c_min = 300; c_max = 3000; reference = b" \
+  "tyre: between = w ground; k1 = 258000"
 for d in "" "--damped"; do
   expect 2 "branch 20: damper suspension slides on its switching surface while a stop or dry friction is held there: modes of such a branch are not yet there; take the branch without bit 2" -- \
     "$J" modes $d --branch 20 --model pay.ini

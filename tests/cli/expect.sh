@@ -2,7 +2,7 @@
 # pass when it exits with STATUS and prints exactly one line "jounce: error: ..." on stderr
 # that matches the extended regular expression PATTERN; pass and fail hold the counts, ok and
 # bad add to them; try and refused count a command's success and its refusal (exit 2);
-# refuse_each runs a table of refused options; scratch makes a folder removed at exit ($dir)
+# refuse_each runs a table of refused options; network writes a network model file; scratch makes a folder removed at exit ($dir)
 # and enters it, tmpdir one ($tmp) without entering it; die fails and stops; PY is the Python
 # with NumPy and SciPy.
 pass=${pass:-0} fail=${fail:-0}
@@ -18,6 +18,17 @@ tmpdir() {
 die() {
   echo "FAIL: $*"
   exit 1
+}
+# network FILE MASSES ELEMENT...: a network model file, MASSES "name=kg ..." and each ELEMENT
+# "name: key = value; key = value; ..." (the form of tests/peer/peer_run.py's network()).
+network() {
+  local f=$1 m e
+  {
+    printf '[model]\ntype = network\n'
+    for m in $2; do printf '[mass.%s]\nmass = %s\n' "${m%%=*}" "${m#*=}"; done
+    shift 2
+    for e in "$@"; do printf '[element.%s]\n%s\n' "${e%%: *}" "${e#*: }" | sed 's/; /\n/g'; done
+  } > "$f" || die "cannot write $f"
 }
 scratch() {
   dir=$(mktemp -d)

@@ -13,33 +13,14 @@ scratch
 one_mass() {
   local f=$1
   shift
-  printf '[model]\ntype = network\n[mass.x]\nmass = 1\n[element.s]\nbetween = x ground\n' > "$f"
-  printf 'k1 = 39.47841760435743\n' >> "$f"
-  printf '%s\n' "$@" >> "$f"
+  network "$f" "x=1" "s: between = x ground; k1 = 39.47841760435743$(printf '; %s' "$@")"
 }
 one_mass drop.ini "gap_compression = 0" "restitution = 0.5" "stop_preload = 9.81"
 one_mass coulomb.ini "friction = 1" "friction_static = 1.5"
-cat > chain.ini <<'INI'
-[model]
-type = network
-[mass.a]
-mass = 1
-[mass.b]
-mass = 2
-[element.ga]
-between = a ground
-k1 = 100
-friction = 2
-friction_static = 2.5
-[element.ab]
-between = a b
-k1 = 50
-friction = 1.5
-friction_static = 2
-[element.gb]
-between = b ground
-k1 = 30
-INI
+network chain.ini "a=1 b=2" \
+  "ga: between = a ground; k1 = 100; friction = 2; friction_static = 2.5" \
+  "ab: between = a b; k1 = 50; friction = 1.5; friction_static = 2" \
+  "gb: between = b ground; k1 = 30"
 sim() { "$J" simulate --t-end 0.1 --model "$@"; }
 
 # ---- keys and their refusals ----------------------------------------------------------------

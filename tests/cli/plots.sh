@@ -10,6 +10,7 @@
 # Usage: plots.sh PATH/TO/jounce
 set -u
 J=$(realpath "$1")
+. "$(dirname "$0")/expect.sh" # network; ok, no and expect are this script's own, below
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 cd "$dir" || exit 1
@@ -46,18 +47,8 @@ ok "$J" simulate --model "$mfile" --ic x1=0.05 --t-end 0.5 --plot m.png > /dev/n
 no test -e R
 ok test -s m.png
 # a mass name with an underscore: set literally (noenhanced), never a subscript
-cat > net.ini <<'EOF'
-[model]
-type = network
-[mass.front_body]
-mass = 100
-[element.to_ground]
-between = front_body ground
-k1 = 10000
-damper = piecewise-linear
-c1_compression = 100
-c1_rebound = 300
-EOF
+network net.ini "front_body=100" \
+  "to_ground: between = front_body ground; k1 = 10000; damper = piecewise-linear; c1_compression = 100; c1_rebound = 300"
 ok "$J" simulate --model net.ini --ic front_body=0.01 --t-end 0.5 --plot n.png > /dev/null
 ok grep -q "noenhanced" n.gp
 ok grep -qF "title 'front_body'" n.gp
@@ -151,28 +142,10 @@ done
 
 # ---- item 2: a skeleton method with no point ---------------------------------------------
 # the issue's network: the stiff spring k3 = 1e30 leaves every method without a first point
-cat > F.ini <<'EOF'
-[model]
-type = network
-[mass.a]
-mass = 1
-[mass.b]
-mass = 1
-[element.ga]
-between = a ground
-k1 = 1000
-k3 = 1e-12
-[element.gb]
-between = b ground
-k1 = 1000
-k3 = 1e30
-[element.ab]
-between = a b
-k1 = 2
-damper = piecewise-linear
-c1_compression = 1
-c1_rebound = 2
-EOF
+network F.ini "a=1 b=1" \
+  "ga: between = a ground; k1 = 1000; k3 = 1e-12" \
+  "gb: between = b ground; k1 = 1000; k3 = 1e30" \
+  "ab: between = a b; k1 = 2; damper = piecewise-linear; c1_compression = 1; c1_rebound = 2"
 "$J" skeleton --model F.ini --nnm 1 --amp-max 0.05 --points 10 > sk0.txt 2> sk0.err; rc=$?
 ok test "$rc" -eq 0
 ok grep -q "^shooting  *0 .* shooting: no periodic orbit" sk0.txt
