@@ -78,8 +78,4 @@ static void test_full_car(void **state) {
   run_all("full-car-pwl", 7);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {cmocka_unit_test(test_quarter_car),
-                                     cmocka_unit_test(test_full_car)};
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_quarter_car), cmocka_unit_test(test_full_car))

@@ -198,12 +198,5 @@ static void test_quarter_tyre(void **state) {
   jn_ctx_free(ctx);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_roll_static),
-      cmocka_unit_test(test_heave_unchanged),
-      cmocka_unit_test(test_combination),
-      cmocka_unit_test(test_quarter_tyre),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_roll_static), cmocka_unit_test(test_heave_unchanged),
+             cmocka_unit_test(test_combination), cmocka_unit_test(test_quarter_tyre))

@@ -148,13 +148,6 @@ static void test_drop_redundant(void **st) {
   assert_int_equal(jn_dense_solve(G, JN_DENSE_ROW_MAJOR, 3, r, 2, 0.0, JN_DENSE_STRICT), 3);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_random_against_lapack),
-      cmocka_unit_test(test_cramer),
-      cmocka_unit_test(test_singular),
-      cmocka_unit_test(test_near_singular),
-      cmocka_unit_test(test_drop_redundant),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_random_against_lapack), cmocka_unit_test(test_cramer),
+             cmocka_unit_test(test_singular), cmocka_unit_test(test_near_singular),
+             cmocka_unit_test(test_drop_redundant))

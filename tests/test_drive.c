@@ -411,12 +411,7 @@ static void test_bad_options(void **state) {
   jn_ctx_free(ctx);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_bump_not_stepped_over), cmocka_unit_test(test_step_settles_higher),
-      cmocka_unit_test(test_full_car_wheels),       cmocka_unit_test(test_unilateral_lift_off),
-      cmocka_unit_test(test_bad_options),           cmocka_unit_test(test_file_knots),
-      cmocka_unit_test(test_system_stop_times),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_bump_not_stepped_over),
+             cmocka_unit_test(test_step_settles_higher), cmocka_unit_test(test_full_car_wheels),
+             cmocka_unit_test(test_unilateral_lift_off), cmocka_unit_test(test_bad_options),
+             cmocka_unit_test(test_file_knots), cmocka_unit_test(test_system_stop_times))

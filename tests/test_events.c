@@ -496,24 +496,18 @@ static jn_integrator int_bdf = JN_INT_CVODE_BDF_KLU, int_erk = JN_INT_ARKODE_ERK
                      int_dop = JN_INT_DOP853, int_auto = JN_INT_AUTO;
 static int wide_reset_on = 0;
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_closed_form_switch_times),
-      cmocka_unit_test_prestate(test_simultaneous_guards, &int_bdf),
-      cmocka_unit_test_prestate(test_simultaneous_guards, &int_erk),
-      cmocka_unit_test_prestate(test_simultaneous_guards, &int_dop),
-      cmocka_unit_test_prestate(test_simultaneous_guards, &int_auto),
-      cmocka_unit_test_prestate(test_energy_balance, &int_bdf),
-      cmocka_unit_test_prestate(test_energy_balance, &int_dop),
-      cmocka_unit_test_prestate(test_energy_balance, &int_auto),
-      cmocka_unit_test_prestate(test_no_double_events, &int_bdf),
-      cmocka_unit_test_prestate(test_no_double_events, &int_dop),
-      cmocka_unit_test_prestate(test_chattering_stops, &int_bdf),
-      cmocka_unit_test_prestate(test_chattering_stops, &int_dop),
-      cmocka_unit_test_prestate(test_chattering_stops, &int_auto),
-      cmocka_unit_test(test_start_rule),
-      cmocka_unit_test(test_auto_hands_over),
-      cmocka_unit_test_prestate(test_wide_rules, &wide_reset_on),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_closed_form_switch_times),
+             cmocka_unit_test_prestate(test_simultaneous_guards, &int_bdf),
+             cmocka_unit_test_prestate(test_simultaneous_guards, &int_erk),
+             cmocka_unit_test_prestate(test_simultaneous_guards, &int_dop),
+             cmocka_unit_test_prestate(test_simultaneous_guards, &int_auto),
+             cmocka_unit_test_prestate(test_energy_balance, &int_bdf),
+             cmocka_unit_test_prestate(test_energy_balance, &int_dop),
+             cmocka_unit_test_prestate(test_energy_balance, &int_auto),
+             cmocka_unit_test_prestate(test_no_double_events, &int_bdf),
+             cmocka_unit_test_prestate(test_no_double_events, &int_dop),
+             cmocka_unit_test_prestate(test_chattering_stops, &int_bdf),
+             cmocka_unit_test_prestate(test_chattering_stops, &int_dop),
+             cmocka_unit_test_prestate(test_chattering_stops, &int_auto),
+             cmocka_unit_test(test_start_rule), cmocka_unit_test(test_auto_hands_over),
+             cmocka_unit_test_prestate(test_wide_rules, &wide_reset_on))

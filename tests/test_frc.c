@@ -514,14 +514,7 @@ static void test_bad_inputs(void **state) {
   jn_ctx_free(ctx);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_linear_quarter_car),
-      cmocka_unit_test(test_force_on_mass),
-      cmocka_unit_test(test_floquet_vs_fd_and_saltation_identity),
-      cmocka_unit_test(test_impact_saltation),
-      cmocka_unit_test(test_wide_shooting),
-      cmocka_unit_test(test_bad_inputs),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_linear_quarter_car), cmocka_unit_test(test_force_on_mass),
+             cmocka_unit_test(test_floquet_vs_fd_and_saltation_identity),
+             cmocka_unit_test(test_impact_saltation), cmocka_unit_test(test_wide_shooting),
+             cmocka_unit_test(test_bad_inputs))

@@ -687,22 +687,14 @@ static void test_heave_one_event_per_instant(void **state) {
 static jn_integrator int_bdf = JN_INT_CVODE_BDF_KLU, int_dop = JN_INT_DOP853,
                      int_auto = JN_INT_AUTO;
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_structure),
-      cmocka_unit_test(test_jacobian_all_branches),
-      cmocka_unit_test(test_heave_symmetry),
-      cmocka_unit_test(test_front_rear_identical),
-      cmocka_unit_test(test_linearized_presets),
-      cmocka_unit_test(test_energy_balance),
-      cmocka_unit_test_prestate(test_reference_smooth, &int_bdf),
-      cmocka_unit_test_prestate(test_reference_smooth, &int_dop),
-      cmocka_unit_test_prestate(test_reference_dampers, &int_bdf),
-      cmocka_unit_test_prestate(test_reference_dampers, &int_dop),
-      cmocka_unit_test_prestate(test_reference_dampers, &int_auto),
-      cmocka_unit_test_prestate(test_reference_liftoff, &int_bdf),
-      cmocka_unit_test_prestate(test_reference_liftoff, &int_dop),
-      cmocka_unit_test(test_heave_one_event_per_instant),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_structure), cmocka_unit_test(test_jacobian_all_branches),
+             cmocka_unit_test(test_heave_symmetry), cmocka_unit_test(test_front_rear_identical),
+             cmocka_unit_test(test_linearized_presets), cmocka_unit_test(test_energy_balance),
+             cmocka_unit_test_prestate(test_reference_smooth, &int_bdf),
+             cmocka_unit_test_prestate(test_reference_smooth, &int_dop),
+             cmocka_unit_test_prestate(test_reference_dampers, &int_bdf),
+             cmocka_unit_test_prestate(test_reference_dampers, &int_dop),
+             cmocka_unit_test_prestate(test_reference_dampers, &int_auto),
+             cmocka_unit_test_prestate(test_reference_liftoff, &int_bdf),
+             cmocka_unit_test_prestate(test_reference_liftoff, &int_dop),
+             cmocka_unit_test(test_heave_one_event_per_instant))

@@ -139,11 +139,5 @@ static void test_branch_laws(void **state) {
   jn_ctx_free(ctx);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_layout),
-      cmocka_unit_test(test_values),
-      cmocka_unit_test(test_branch_laws),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_layout), cmocka_unit_test(test_values),
+             cmocka_unit_test(test_branch_laws))

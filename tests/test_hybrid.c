@@ -433,18 +433,7 @@ static void test_contact_refused(void **st) {
   jn_ctx_free(ctx);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      JN_TEST(test_zeno_drop),
-      JN_TEST(test_coulomb_oscillator),
-      JN_TEST(test_pulled_off),
-      JN_TEST(test_impact_momentum),
-      JN_TEST(test_jacobian),
-      JN_TEST(test_held_modes),
-      JN_TEST(test_bad_parameters),
-      cmocka_unit_test(test_friction_outputs),
-      cmocka_unit_test(test_stop_outputs),
-      cmocka_unit_test(test_contact_refused),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(JN_TEST(test_zeno_drop), JN_TEST(test_coulomb_oscillator), JN_TEST(test_pulled_off),
+             JN_TEST(test_impact_momentum), JN_TEST(test_jacobian), JN_TEST(test_held_modes),
+             JN_TEST(test_bad_parameters), cmocka_unit_test(test_friction_outputs),
+             cmocka_unit_test(test_stop_outputs), cmocka_unit_test(test_contact_refused))

@@ -191,10 +191,5 @@ static void test_settle(void **state) {
   jn_mech_free(ref);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      JN_TEST(test_registered), JN_TEST(test_jacobian),     JN_TEST(test_energy_balance),
-      JN_TEST(test_modes),      JN_TEST(test_nnm_residual), JN_TEST(test_settle),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(JN_TEST(test_registered), JN_TEST(test_jacobian), JN_TEST(test_energy_balance),
+             JN_TEST(test_modes), JN_TEST(test_nnm_residual), JN_TEST(test_settle))

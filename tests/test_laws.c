@@ -138,12 +138,5 @@ static void test_jacobian_network(void **state) {
   jn_ctx_free(ctx);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_law_values),
-      cmocka_unit_test(test_law_derivatives),
-      cmocka_unit_test(test_jacobian_quarter_cars),
-      cmocka_unit_test(test_jacobian_network),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_law_values), cmocka_unit_test(test_law_derivatives),
+             cmocka_unit_test(test_jacobian_quarter_cars), cmocka_unit_test(test_jacobian_network))

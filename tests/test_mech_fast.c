@@ -409,12 +409,7 @@ static void test_driven(void **state) {
                 0xd1b54a32d192ed03ull);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_presets),         cmocka_unit_test(test_shared_rows),
-      cmocka_unit_test(test_law_variants),    cmocka_unit_test(test_semiactive),
-      cmocka_unit_test(test_random_networks), cmocka_unit_test(test_wide_chain),
-      cmocka_unit_test(test_driven),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_presets), cmocka_unit_test(test_shared_rows),
+             cmocka_unit_test(test_law_variants), cmocka_unit_test(test_semiactive),
+             cmocka_unit_test(test_random_networks), cmocka_unit_test(test_wide_chain),
+             cmocka_unit_test(test_driven))

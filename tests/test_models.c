@@ -182,11 +182,6 @@ static void test_input_kinds(void **state) {
   rmdir(dir);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      JN_TEST(test_round_trip),           JN_TEST(test_quarter_car_tables),
-      cmocka_unit_test(test_numbers),     cmocka_unit_test(test_units),
-      cmocka_unit_test(test_input_kinds),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(JN_TEST(test_round_trip), JN_TEST(test_quarter_car_tables),
+             cmocka_unit_test(test_numbers), cmocka_unit_test(test_units),
+             cmocka_unit_test(test_input_kinds))

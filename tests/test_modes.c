@@ -163,12 +163,5 @@ static void test_full_car(void **state) {
   jn_mech_free(m);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      TM_TEST(test_quarter_undamped),
-      TM_TEST(test_quarter_damped),
-      TM_TEST(test_undamped_limit),
-      TM_TEST(test_full_car),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(TM_TEST(test_quarter_undamped), TM_TEST(test_quarter_damped),
+             TM_TEST(test_undamped_limit), TM_TEST(test_full_car))

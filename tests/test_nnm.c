@@ -373,17 +373,7 @@ static void test_clipped_between_clips(void **state) {
   jn_mech_free(cub);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      TM_TEST(test_linear_is_eigenplane),
-      TM_TEST(test_symmetric_chain),
-      TM_TEST(test_hand_cubic),
-      TM_TEST(test_residual_scaling),
-      TM_TEST(test_trajectory_stays_on),
-      TM_TEST(test_full_car),
-      TM_TEST(test_pair_manifold),
-      TM_TEST(test_clipped_between_clips),
-      TM_TEST(test_bad_input),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(TM_TEST(test_linear_is_eigenplane), TM_TEST(test_symmetric_chain),
+             TM_TEST(test_hand_cubic), TM_TEST(test_residual_scaling),
+             TM_TEST(test_trajectory_stays_on), TM_TEST(test_full_car), TM_TEST(test_pair_manifold),
+             TM_TEST(test_clipped_between_clips), TM_TEST(test_bad_input))

@@ -428,15 +428,6 @@ static void test_bad_input(void **state) {
   jn_mech_free(fc);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      TM_TEST(test_linear_is_eigenplane),
-      TM_TEST(test_duffing_normal_form),
-      TM_TEST(test_symmetric_chain),
-      TM_TEST(test_residual_falls),
-      TM_TEST(test_agrees_with_graph),
-      TM_TEST(test_full_car_check),
-      TM_TEST(test_bad_input),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(TM_TEST(test_linear_is_eigenplane), TM_TEST(test_duffing_normal_form),
+             TM_TEST(test_symmetric_chain), TM_TEST(test_residual_falls),
+             TM_TEST(test_agrees_with_graph), TM_TEST(test_full_car_check), TM_TEST(test_bad_input))

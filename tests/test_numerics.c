@@ -333,15 +333,8 @@ static void test_energy_growth_warning(void **state) {
   jn_ctx_free(ctx);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_symmetric_guard_stays_zero),
-      cmocka_unit_test(test_guard_band_from_rows),
-      cmocka_unit_test(test_zeno_verdicts),
-      cmocka_unit_test(test_bouncing_ball_accumulates),
-      cmocka_unit_test(test_fixed_step_stability),
-      cmocka_unit_test(test_tolerance_warning),
-      cmocka_unit_test(test_energy_growth_warning),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_symmetric_guard_stays_zero),
+             cmocka_unit_test(test_guard_band_from_rows), cmocka_unit_test(test_zeno_verdicts),
+             cmocka_unit_test(test_bouncing_ball_accumulates),
+             cmocka_unit_test(test_fixed_step_stability), cmocka_unit_test(test_tolerance_warning),
+             cmocka_unit_test(test_energy_growth_warning))

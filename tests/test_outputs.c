@@ -369,14 +369,6 @@ static void test_psd(void **state) {
   free(p);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      JN_TEST(test_quarter_car_columns),
-      cmocka_unit_test(test_full_car_loads),
-      JN_TEST(test_accel_is_the_rate),
-      cmocka_unit_test(test_ride_steady_sine),
-      cmocka_unit_test(test_road_section_errors),
-      JN_TEST(test_psd),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(JN_TEST(test_quarter_car_columns), cmocka_unit_test(test_full_car_loads),
+             JN_TEST(test_accel_is_the_rate), cmocka_unit_test(test_ride_steady_sine),
+             cmocka_unit_test(test_road_section_errors), JN_TEST(test_psd))

@@ -177,12 +177,5 @@ static void test_bad_series(void **state) {
   jn_ctx_free(ctx);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_wk_gain),
-      cmocka_unit_test(test_sine_figures),
-      cmocka_unit_test(test_travel_and_wheel),
-      cmocka_unit_test(test_bad_series),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_wk_gain), cmocka_unit_test(test_sine_figures),
+             cmocka_unit_test(test_travel_and_wheel), cmocka_unit_test(test_bad_series))

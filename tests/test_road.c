@@ -492,19 +492,9 @@ static void test_allocation_failures(void **state) {
   free(path);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_shapes),
-      cmocka_unit_test(test_tracks_and_sums),
-      cmocka_unit_test(test_wheelbase_delay),
-      cmocka_unit_test(test_stop_times),
-      cmocka_unit_test(test_file_profile),
-      cmocka_unit_test(test_bad_files),
-      cmocka_unit_test(test_bad_specs),
-      cmocka_unit_test(test_units),
-      cmocka_unit_test(test_iso_reproducible),
-      cmocka_unit_test(test_iso_variance),
-      cmocka_unit_test(test_allocation_failures),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_shapes), cmocka_unit_test(test_tracks_and_sums),
+             cmocka_unit_test(test_wheelbase_delay), cmocka_unit_test(test_stop_times),
+             cmocka_unit_test(test_file_profile), cmocka_unit_test(test_bad_files),
+             cmocka_unit_test(test_bad_specs), cmocka_unit_test(test_units),
+             cmocka_unit_test(test_iso_reproducible), cmocka_unit_test(test_iso_variance),
+             cmocka_unit_test(test_allocation_failures))

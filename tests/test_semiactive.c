@@ -491,18 +491,8 @@ static void test_impact_ends_slide(void **st) {
   jn_ctx_free(ctx);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      JN_TEST(test_forces),
-      JN_TEST(test_quarter_sliding),
-      JN_TEST(test_full_car_sliding),
-      JN_TEST(test_jacobians),
-      JN_TEST(test_sliding_modes_quarter),
-      JN_TEST(test_sliding_modes_full_car),
-      JN_TEST(test_sliding_nnm_full_car),
-      JN_TEST(test_refused),
-      cmocka_unit_test(test_payload_joint),
-      cmocka_unit_test(test_impact_ends_slide),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(JN_TEST(test_forces), JN_TEST(test_quarter_sliding), JN_TEST(test_full_car_sliding),
+             JN_TEST(test_jacobians), JN_TEST(test_sliding_modes_quarter),
+             JN_TEST(test_sliding_modes_full_car), JN_TEST(test_sliding_nnm_full_car),
+             JN_TEST(test_refused), cmocka_unit_test(test_payload_joint),
+             cmocka_unit_test(test_impact_ends_slide))

@@ -644,19 +644,8 @@ static void test_run_warnings(void **state) {
   jn_model_free(model);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      JN_TEST(test_pwl_eigenplanes),
-      JN_TEST(test_pwl_closed_form),
-      JN_TEST(test_tau_closed_form),
-      JN_TEST(test_equal_coefficients),
-      cmocka_unit_test(test_delta_after_direct),
-      cmocka_unit_test(test_grid_convergence),
-      JN_TEST(test_table_lazy),
-      JN_TEST(test_start_rule),
-      JN_TEST(test_reliability),
-      JN_TEST(test_bad_input),
-      JN_TEST(test_run_warnings),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(JN_TEST(test_pwl_eigenplanes), JN_TEST(test_pwl_closed_form),
+             JN_TEST(test_tau_closed_form), JN_TEST(test_equal_coefficients),
+             cmocka_unit_test(test_delta_after_direct), cmocka_unit_test(test_grid_convergence),
+             JN_TEST(test_table_lazy), JN_TEST(test_start_rule), JN_TEST(test_reliability),
+             JN_TEST(test_bad_input), JN_TEST(test_run_warnings))

@@ -281,9 +281,5 @@ static void test_stiffening_law(void **state) {
   jn_mech_free(m);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {TM_TEST(test_duffing), TM_TEST(test_full_car),
-                                     TM_TEST(test_integrators), TM_TEST(test_soft_stop),
-                                     TM_TEST(test_stiffening_law)};
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(TM_TEST(test_duffing), TM_TEST(test_full_car), TM_TEST(test_integrators),
+             TM_TEST(test_soft_stop), TM_TEST(test_stiffening_law))

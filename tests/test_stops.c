@@ -165,12 +165,5 @@ static void test_refused(void **state) {
   assert_non_null(strstr(jn_ctx_errmsg(ctx), "not supported yet"));
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      JN_TEST(test_guards_and_force),
-      JN_TEST(test_jacobian),
-      JN_TEST(test_energy),
-      JN_TEST(test_refused),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(JN_TEST(test_guards_and_force), JN_TEST(test_jacobian), JN_TEST(test_energy),
+             JN_TEST(test_refused))

@@ -119,12 +119,5 @@ static void test_refused(void **state) {
   assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      JN_TEST(test_closed_form),
-      JN_TEST(test_guards),
-      JN_TEST(test_energy_balance),
-      JN_TEST(test_refused),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(JN_TEST(test_closed_form), JN_TEST(test_guards), JN_TEST(test_energy_balance),
+             JN_TEST(test_refused))

@@ -1,6 +1,6 @@
 /* Small helpers shared by the tests: a double-precision closeness assertion that reports the
- * numbers (cmocka 1.1's float assertion rounds to float), and a counting allocator that fails
- * on demand. */
+ * numbers (cmocka 1.1's float assertion rounds to float), a counting allocator that fails on
+ * demand, and the main() of a test program. */
 #ifndef JOUNCE_TESTUTIL_H
 #define JOUNCE_TESTUTIL_H
 
@@ -46,5 +46,13 @@ static inline void *jn_test_realloc(void *ptr, size_t size, void *ud) {
   size_t *p = realloc((size_t *)ptr - 2, size + sizeof(size_t) * 2);
   return p ? p + 2 : NULL;
 }
+
+/* The main() of a test program: runs the tests listed (cmocka_unit_test(...) or sim_run.h's
+ * JN_TEST(...)) as one group, its status the number that failed. */
+#define JN_TEST_MAIN(...)                                                                          \
+  int main(void) {                                                                                 \
+    const struct CMUnitTest tests[] = {__VA_ARGS__};                                               \
+    return cmocka_run_group_tests(tests, NULL, NULL);                                              \
+  }
 
 #endif
