@@ -14,6 +14,7 @@
 #include <cmocka.h>
 
 #include "jounce/jounce.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 static const double PI = 3.14159265358979323846;
@@ -47,23 +48,15 @@ static double half_period(double c) {
 static void run_oscillator(jn_integrator integ, double rtol, double t_end, double tol) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = oscillators(ctx, 1);
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  jn_traj *tr = NULL;
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
   jn_sim_opts o;
   jn_sim_opts_default(&o);
-  o.t_end = t_end;
-  o.rtol = rtol;
-  o.atol = 1e-14;
-  o.integrator = integ;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
-  assert_int_equal(jn_traj_create(ctx, 2, &tr), JN_OK);
-  jn_traj_attach(tr, sim);
+  o.t_end = t_end, o.rtol = rtol, o.atol = 1e-14, o.integrator = integ;
+  jn_test_run r = jn_test_run_mech(ctx, m, 0, &o, 1);
+  const jn_traj *tr = r.tr;
   double y0[2] = {0.1, 0.0};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  assert_int_equal(jn_sim_run(r.sim, y0, NULL, NULL), JN_OK);
   /* from rest at x > 0 the mass moves down: compression (V < 0), no event at t0 */
-  assert_int_equal(jn_sim_initial_branch(sim), 0);
+  assert_int_equal(jn_sim_initial_branch(r.sim), 0);
   double t_expect = 0.0, worst = 0.0;
   int branch = 0;
   long n = jn_traj_n_events(tr), expected = 0;
@@ -91,35 +84,39 @@ static void run_oscillator(jn_integrator integ, double rtol, double t_end, doubl
     grid += jn_traj_kind(tr, i) == JN_OUT_GRID;
   assert_int_equal(grid, (long)floor(t_end / o.dt_out + 0.5) + 1);
   assert_int_equal(jn_traj_len(tr) - grid, n);
-  jn_traj_free(tr);
-  jn_sim_free(sim);
-  jn_system_free(sys);
+  jn_test_run_free(&r);
   jn_mech_free(m);
   jn_ctx_free(ctx);
 }
 
 static void test_closed_form_switch_times(void **state) {
   (void)state;
-  /* BDF's phase error accumulates (about 3e-10 s per period at rtol 1e-10): a few periods
-   * at rtol 1e-10, the long run at rtol 1e-12 */
-  run_oscillator(JN_INT_CVODE_BDF_KLU, 1e-10, 2.5, 1e-9);
-  run_oscillator(JN_INT_CVODE_BDF_DENSE, 1e-10, 2.5, 1e-9);
-  run_oscillator(JN_INT_CVODE_ADAMS, 1e-10, 2.5, 1e-9);
-  run_oscillator(JN_INT_CVODE_BDF_KLU, 1e-12, 6.0, 1e-9);
-  run_oscillator(JN_INT_CVODE_ADAMS, 1e-12, 6.0, 1e-9);
-  /* ARKODE: the explicit pair locates to 1e-11; the 8th-order pair takes long steps and its
-   * degree-5 interpolant bounds the location (6e-8 s measured); SDIRK 4(3) is itself less
-   * accurate at a given rtol (6e-8 m on a linear run) */
-  run_oscillator(JN_INT_ARKODE_ERK, 1e-10, 6.0, 1e-9);
-  run_oscillator(JN_INT_ARKODE_ERK8, 1e-10, 6.0, 2e-7);
-  run_oscillator(JN_INT_ARKODE_DIRK, 1e-10, 6.0, 1e-5);
-  /* the naive baselines see a switch only at the end of the step that made it */
-  run_oscillator(JN_INT_CVODE_BDF_NOROOT, 1e-10, 6.0, 1e-4);
-  run_oscillator(JN_INT_RK4_FIXED, 1e-10, 6.0, 1.01e-4);
-  /* the native DOP853 locates on its order-7 interpolant and steps to the crossing */
-  run_oscillator(JN_INT_DOP853, 1e-10, 6.0, 1e-9);
-  run_oscillator(JN_INT_DOP853, 1e-12, 6.0, 1e-10);
-  run_oscillator(JN_INT_AUTO, 1e-10, 6.0, 1e-9);
+  /* each integrator's runs: rtol, the run's length [s], the largest switch-time error [s] */
+  static const struct {
+    jn_integrator integ;
+    double run[2][3];
+  } runs[] = {
+      /* BDF's phase error accumulates (about 3e-10 s per period at rtol 1e-10): a few periods
+       * at rtol 1e-10, the long run at rtol 1e-12 */
+      {JN_INT_CVODE_BDF_KLU, {{1e-10, 2.5, 1e-9}, {1e-12, 6.0, 1e-9}}},
+      {JN_INT_CVODE_BDF_DENSE, {{1e-10, 2.5, 1e-9}}},
+      {JN_INT_CVODE_ADAMS, {{1e-10, 2.5, 1e-9}, {1e-12, 6.0, 1e-9}}},
+      /* ARKODE: the explicit pair locates to 1e-11; the 8th-order pair takes long steps and its
+       * degree-5 interpolant bounds the location (6e-8 s measured); SDIRK 4(3) is itself less
+       * accurate at a given rtol (6e-8 m on a linear run) */
+      {JN_INT_ARKODE_ERK, {{1e-10, 6.0, 1e-9}}},
+      {JN_INT_ARKODE_ERK8, {{1e-10, 6.0, 2e-7}}},
+      {JN_INT_ARKODE_DIRK, {{1e-10, 6.0, 1e-5}}},
+      /* the naive baselines see a switch only at the end of the step that made it */
+      {JN_INT_CVODE_BDF_NOROOT, {{1e-10, 6.0, 1e-4}}},
+      {JN_INT_RK4_FIXED, {{1e-10, 6.0, 1.01e-4}}},
+      /* the native DOP853 locates on its order-7 interpolant and steps to the crossing */
+      {JN_INT_DOP853, {{1e-10, 6.0, 1e-9}, {1e-12, 6.0, 1e-10}}},
+      {JN_INT_AUTO, {{1e-10, 6.0, 1e-9}}},
+  };
+  for (size_t i = 0; i < sizeof runs / sizeof *runs; i++)
+    for (int k = 0; k < 2 && runs[i].run[k][0] > 0; k++) /* an absent second run is zeros */
+      run_oscillator(runs[i].integ, runs[i].run[k][0], runs[i].run[k][1], runs[i].run[k][2]);
 }
 
 /* auto on a stiff model: a piecewise-damped mass (k 100, dampers 1 / 4) carrying a second mass
@@ -188,8 +185,15 @@ static void test_auto_hands_over(void **state) {
   jn_ctx_free(ctx);
 }
 
-/* The tests below run on the CVODE path, the explicit path and the default (cmocka's state). */
-static jn_integrator integ_of(void **state) { return *(const jn_integrator *)*state; }
+/* The tests below run on the CVODE path, the explicit path and the default (cmocka's state):
+ * the default options on that integrator, to t_end. */
+static jn_sim_opts opts_of(void **state, double t_end) {
+  jn_sim_opts o;
+  jn_sim_opts_default(&o);
+  o.integrator = *(const jn_integrator *)*state;
+  o.t_end = t_end;
+  return o;
+}
 
 /* Two identical oscillators started identically: their guards vanish at the same instant and
  * must make one event with both bits flipped, not two. */
@@ -204,23 +208,16 @@ static int count_events(const jn_event *ev, void *ud) {
 static void test_simultaneous_guards(void **state) {
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_mech *m = oscillators(ctx, 2);
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.integrator = integ_of(state);
-  o.t_end = 3.0;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  jn_sim_opts o = opts_of(state, 3.0);
+  jn_test_run r = jn_test_run_mech(ctx, m, 0, &o, 0);
   int count[1] = {0};
-  jn_sim_set_event_handler(sim, count_events, count);
+  jn_sim_set_event_handler(r.sim, count_events, count);
   double y0[4] = {0.1, 0.1, 0.0, 0.0};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  assert_int_equal(jn_sim_run(r.sim, y0, NULL, NULL), JN_OK);
   assert_true(count[0] >= 8);
-  assert_int_equal(jn_sim_get_stats(sim)->events, count[0]);
-  assert_int_equal(jn_sim_get_stats(sim)->restarts, count[0]);
-  jn_sim_free(sim);
-  jn_system_free(sys);
+  assert_int_equal(jn_sim_get_stats(r.sim)->events, count[0]);
+  assert_int_equal(jn_sim_get_stats(r.sim)->restarts, count[0]);
+  jn_test_run_free(&r);
   jn_mech_free(m);
   jn_ctx_free(ctx);
 }
@@ -229,17 +226,10 @@ static void test_simultaneous_guards(void **state) {
  * a state of the system (JN_MECH_DISSIPATION), integrated with the motion. */
 static void test_energy_balance(void **state) {
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  assert_int_equal(jn_model_load(ctx, "quarter-car-pwc", NULL, 0, 0, &model), JN_OK);
-  const jn_mech *m = jn_model_mech(model);
-  assert_int_equal(jn_mech_system(ctx, m, JN_MECH_DISSIPATION, &sys), JN_OK);
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.integrator = integ_of(state);
-  o.t_end = 3.0;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  jn_sim_opts o = opts_of(state, 3.0);
+  jn_test_run r = jn_test_run_preset(ctx, "quarter-car-pwc", JN_MECH_DISSIPATION, &o, 0);
+  const jn_mech *m = jn_model_mech(r.model);
+  jn_sim *sim = r.sim;
   double y0[5] = {0.08, -0.01, 0.3, 0.0, 0.0}, y[5];
   assert_int_equal(jn_sim_run(sim, y0, y, NULL), JN_OK);
   double e0 = jn_mech_energy(m, y0), e1 = jn_mech_energy(m, y), lost = e0 - e1;
@@ -250,9 +240,7 @@ static void test_energy_balance(void **state) {
   assert_true(jn_sim_get_stats(sim)->events >= 4);
   assert_true(lost > 0.5 * e0);
   assert_true(rel < 1e-6);
-  jn_sim_free(sim);
-  jn_system_free(sys);
-  jn_model_free(model);
+  jn_test_run_free(&r);
   jn_ctx_free(ctx);
 }
 
@@ -260,23 +248,12 @@ static void test_energy_balance(void **state) {
  * gap between switches never collapses. */
 static void test_no_double_events(void **state) {
   jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_model *model = NULL;
-  jn_system *sys = NULL;
-  jn_sim *sim = NULL;
-  jn_traj *tr = NULL;
-  assert_int_equal(jn_model_load(ctx, "quarter-car-pwl", NULL, 0, 0, &model), JN_OK);
-  assert_int_equal(jn_mech_system(ctx, jn_model_mech(model), 0, &sys), JN_OK);
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.integrator = integ_of(state);
-  o.t_end = 10.0;
-  o.rtol = 1e-6; /* coarse: the guard sits well off zero at restarts */
-  o.atol = 1e-9;
-  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
-  assert_int_equal(jn_traj_create(ctx, 4, &tr), JN_OK);
-  jn_traj_attach(tr, sim);
+  jn_sim_opts o = opts_of(state, 10.0);
+  o.rtol = 1e-6, o.atol = 1e-9; /* coarse: the guard sits well off zero at restarts */
+  jn_test_run r = jn_test_run_preset(ctx, "quarter-car-pwl", 0, &o, 1);
   double y0[4] = {0.05, 0.0, 0.0, 0.0};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  assert_int_equal(jn_sim_run(r.sim, y0, NULL, NULL), JN_OK);
+  const jn_traj *tr = r.tr;
   long n = jn_traj_n_events(tr);
   assert_true(n >= 10);
   double t_prev = -1.0;
@@ -291,10 +268,7 @@ static void test_no_double_events(void **state) {
     t_prev = t;
     dir_prev = dir;
   }
-  jn_traj_free(tr);
-  jn_sim_free(sim);
-  jn_system_free(sys);
-  jn_model_free(model);
+  jn_test_run_free(&r);
   jn_ctx_free(ctx);
 }
 
@@ -332,10 +306,7 @@ static void test_chattering_stops(void **state) {
   d.nnz = 1, d.colptr = colptr, d.rowind = rowind, d.min_period = 1.0;
   d.flow = relay_flow, d.jac = relay_jac, d.guards = relay_guard, d.transition = relay_next;
   assert_int_equal(jn_system_create(ctx, &d, &sys), JN_OK);
-  jn_sim_opts o;
-  jn_sim_opts_default(&o);
-  o.integrator = integ_of(state);
-  o.t_end = 5.0;
+  jn_sim_opts o = opts_of(state, 5.0);
   o.initial_branch = 1;
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
   double y0[1] = {1.0};
@@ -525,24 +496,18 @@ static jn_integrator int_bdf = JN_INT_CVODE_BDF_KLU, int_erk = JN_INT_ARKODE_ERK
                      int_dop = JN_INT_DOP853, int_auto = JN_INT_AUTO;
 static int wide_reset_on = 0;
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_closed_form_switch_times),
-      cmocka_unit_test_prestate(test_simultaneous_guards, &int_bdf),
-      cmocka_unit_test_prestate(test_simultaneous_guards, &int_erk),
-      cmocka_unit_test_prestate(test_simultaneous_guards, &int_dop),
-      cmocka_unit_test_prestate(test_simultaneous_guards, &int_auto),
-      cmocka_unit_test_prestate(test_energy_balance, &int_bdf),
-      cmocka_unit_test_prestate(test_energy_balance, &int_dop),
-      cmocka_unit_test_prestate(test_energy_balance, &int_auto),
-      cmocka_unit_test_prestate(test_no_double_events, &int_bdf),
-      cmocka_unit_test_prestate(test_no_double_events, &int_dop),
-      cmocka_unit_test_prestate(test_chattering_stops, &int_bdf),
-      cmocka_unit_test_prestate(test_chattering_stops, &int_dop),
-      cmocka_unit_test_prestate(test_chattering_stops, &int_auto),
-      cmocka_unit_test(test_start_rule),
-      cmocka_unit_test(test_auto_hands_over),
-      cmocka_unit_test_prestate(test_wide_rules, &wide_reset_on),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(cmocka_unit_test(test_closed_form_switch_times),
+             cmocka_unit_test_prestate(test_simultaneous_guards, &int_bdf),
+             cmocka_unit_test_prestate(test_simultaneous_guards, &int_erk),
+             cmocka_unit_test_prestate(test_simultaneous_guards, &int_dop),
+             cmocka_unit_test_prestate(test_simultaneous_guards, &int_auto),
+             cmocka_unit_test_prestate(test_energy_balance, &int_bdf),
+             cmocka_unit_test_prestate(test_energy_balance, &int_dop),
+             cmocka_unit_test_prestate(test_energy_balance, &int_auto),
+             cmocka_unit_test_prestate(test_no_double_events, &int_bdf),
+             cmocka_unit_test_prestate(test_no_double_events, &int_dop),
+             cmocka_unit_test_prestate(test_chattering_stops, &int_bdf),
+             cmocka_unit_test_prestate(test_chattering_stops, &int_dop),
+             cmocka_unit_test_prestate(test_chattering_stops, &int_auto),
+             cmocka_unit_test(test_start_rule), cmocka_unit_test(test_auto_hands_over),
+             cmocka_unit_test_prestate(test_wide_rules, &wide_reset_on))

@@ -15,6 +15,7 @@
 #include "energy_check.h"
 #include "jacobian_fd.h"
 #include "jounce/jounce.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 /* compression: 3 stages, knees 0.05 and 0.2 m/s; rebound: 2 stages, knee 0.1 m/s */
@@ -58,27 +59,20 @@ static void test_closed_form(void **state) {
 
 /* One mass on the valve element: its guards, their values and the stage the start rule picks. */
 static jn_mech *single(jn_ctx *ctx) {
-  jn_mech *m = NULL;
   jn_law l = valve();
-  int c = 0;
-  double one = 1.0;
-  assert_int_equal(jn_mech_create(ctx, 1, &m), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m, 0, "x", MASS), JN_OK);
-  assert_int_equal(jn_mech_add_element(m, "valve", 1, &c, &one, &l), JN_OK);
-  return m;
+  return jn_test_one_mass(ctx, MASS, "valve", &l);
 }
 
 static void test_guards(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = single(ctx);
+  jn_test_fix *fx = *state;
+  jn_ctx *ctx = fx->ctx;
+  jn_mech *m = fx->m = single(ctx);
   assert_int_equal(jn_mech_n_guards(m), 4); /* V = 0, two compression knees, one rebound */
   assert_int_equal(jn_mech_guard_kind(m, 0), JN_GUARD_DAMPER);
   for (int j = 1; j < 4; j++)
     assert_int_equal(jn_mech_guard_kind(m, j), JN_GUARD_KNEE);
-  jn_system *sys = NULL;
-  assert_int_equal(jn_mech_system(ctx, m, 0, &sys), JN_OK);
-  const jn_system_desc *d = jn_system_get_desc(sys);
+  fx->run = jn_test_run_mech(ctx, m, 0, NULL, 0);
+  const jn_system_desc *d = jn_system_get_desc(fx->run.sys);
   assert_string_equal(d->guard_names[1], "valve_knee1_compression");
   assert_string_equal(d->guard_names[3], "valve_knee1_rebound");
   for (int i = -30; i <= 30; i++) {
@@ -93,16 +87,13 @@ static void test_guards(void **state) {
     /* the Jacobian in this stage against central differences */
     jn_test_jacobian_fd(d, y, b, 1e-7, 1e-5);
   }
-  jn_system_free(sys);
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 /* E(t) + dissipated(t) = E(0) through the knee switches of a decaying oscillation. */
 static void test_energy_balance(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = single(ctx);
+  jn_test_fix *fx = *state;
+  jn_ctx *ctx = fx->ctx;
+  jn_mech *m = fx->m = single(ctx);
   double y0[3] = {0.0, -0.6, 0.0};
   jn_energy_result r = jn_test_energy_run(
       ctx, m, y0,
@@ -113,37 +104,20 @@ static void test_energy_balance(void **state) {
   print_message("valve: %ld switches, energy balance off by %.2e J of %.3g J\n", events, worst, E0);
   assert_true(events >= 5); /* both compression knees on the way in and out, V = 0, ... */
   assert_true(worst < 1e-9 * E0);
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
 }
 
 static void test_refused(void **state) {
-  (void)state;
-  jn_ctx *ctx = jn_ctx_create(NULL);
-  jn_mech *m = NULL;
-  assert_int_equal(jn_mech_create(ctx, 1, &m), JN_OK);
-  assert_int_equal(jn_mech_set_coord(m, 0, "x", 1.0), JN_OK);
-  int c = 0;
-  double one = 1.0;
+  jn_ctx *ctx = ((jn_test_fix *)*state)->ctx;
   jn_law l = valve();
   l.knee[0][1] = 0.01; /* below the first knee */
-  assert_int_equal(jn_mech_add_element(m, "a", 1, &c, &one, &l), JN_ERR_INPUT);
+  assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
   l = valve();
   l.slope[1][1] = 100; /* a third rebound stage without its knee */
-  assert_int_equal(jn_mech_add_element(m, "b", 1, &c, &one, &l), JN_ERR_INPUT);
+  assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
   l = valve();
   l.c3[0] = 1;
-  assert_int_equal(jn_mech_add_element(m, "c", 1, &c, &one, &l), JN_ERR_INPUT);
-  jn_mech_free(m);
-  jn_ctx_free(ctx);
+  assert_int_equal(jn_test_one_mass_status(ctx, &l), JN_ERR_INPUT);
 }
 
-int main(void) {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_closed_form),
-      cmocka_unit_test(test_guards),
-      cmocka_unit_test(test_energy_balance),
-      cmocka_unit_test(test_refused),
-  };
-  return cmocka_run_group_tests(tests, NULL, NULL);
-}
+JN_TEST_MAIN(JN_TEST(test_closed_form), JN_TEST(test_guards), JN_TEST(test_energy_balance),
+             JN_TEST(test_refused))
