@@ -120,9 +120,10 @@ void cli_csv_row(FILE *f, double t, const double *y, int n, int branch);
 /* The same with n_more further columns after mode (--outputs); the column kind_col (-1: none)
  * is the row's kind, written grid (0) or switch (non-zero). */
 void cli_csv_header_more(FILE *f, const jn_system_desc *d, int n_more, const char *const *more);
-void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int n_more,
+void cli_csv_row_more(FILE *f, double t, const double *y, int n, const char *branch, int n_more,
                       const double *more, int kind_col);
-void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to);
+/* from and to are branch names (jn_bits_format: the text --branch takes), for any width. */
+void cli_csv_event(FILE *f, double t, const char *guard, int dir, const char *from, const char *to);
 /* For the files of a shape of their own (rom, skeleton, the NNM surface): the numbers of a row
  * after its leading fields, ",v0,v1,...", at `digits` significant digits (the file's
  * precision); and the header fields ",x1,...,x1_dot,..." of the 2 ndof states of `m`, without

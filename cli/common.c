@@ -266,12 +266,13 @@ static void put_num(FILE *f, double v, int comma) {
   fwrite(buf + !comma, 1, (size_t)cli_fmt_g15(v, buf + 1) + (size_t)comma, f);
 }
 
-void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int n_more,
+void cli_csv_row_more(FILE *f, double t, const double *y, int n, const char *branch, int n_more,
                       const double *more, int kind_col) {
   put_num(f, t, 0);
   for (int i = 0; i < n; i++)
     put_num(f, y[i], 1);
-  fprintf(f, ",%d", branch);
+  fputc(',', f);
+  fputs(branch, f);
   for (int i = 0; i < n_more; i++)
     if (i == kind_col)
       fprintf(f, ",%s", more[i] != 0 ? "switch" : "grid");
@@ -281,7 +282,9 @@ void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int
 }
 
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
-  cli_csv_row_more(f, t, y, n, branch, 0, NULL, -1);
+  char text[16];
+  snprintf(text, sizeof text, "%d", branch);
+  cli_csv_row_more(f, t, y, n, text, 0, NULL, -1);
 }
 
 void cli_csv_table_header(FILE *f, int n, const char *const *names) {
@@ -296,8 +299,9 @@ void cli_csv_table_row(FILE *f, int n, const double *v) {
   fputc('\n', f);
 }
 
-void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to) {
-  fprintf(f, "%.15g,%s,%s,%d,%d\n", t, guard, dir > 0 ? "rising" : "falling", from, to);
+void cli_csv_event(FILE *f, double t, const char *guard, int dir, const char *from,
+                   const char *to) {
+  fprintf(f, "%.15g,%s,%s,%s,%s\n", t, guard, dir > 0 ? "rising" : "falling", from, to);
 }
 
 void cli_warn_sim(const jn_sim *sim, const char *who) {

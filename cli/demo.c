@@ -36,8 +36,11 @@ static int write_files(jn_ctx *ctx, const char *dir, const jn_system_desc *d, co
   for (long i = 0; i < jn_traj_n_events(tr); i++) {
     double t;
     int guard, dir_, from, to;
+    char from_text[16], to_text[16]; /* the quarter car's int branches */
     jn_traj_event(tr, i, &t, &guard, &dir_, &from, &to);
-    cli_csv_event(f, t, d->guard_names[guard], dir_, from, to);
+    snprintf(from_text, sizeof from_text, "%d", from);
+    snprintf(to_text, sizeof to_text, "%d", to);
+    cli_csv_event(f, t, d->guard_names[guard], dir_, from_text, to_text);
   }
   return cli_out_commit(ctx, o);
 }

@@ -56,26 +56,39 @@ typedef struct {
   double switch_rows, max_rows; /* the grid was checked up front, the switch rows here */
   cli_outputs *outs;            /* --outputs */
   const jn_sim *sim;
+  char *from, *to; /* a branch name each, for any number of guards (name_len bytes) */
+  size_t name_len;
 } sink;
+
+/* The branch's name in the buffer: the text --branch takes (jounce/system.h), for any width. */
+static const char *branch_name(const sink *s, const jn_bits *bits, char *buf) {
+  jn_bits_format(bits, s->d->n_guards, buf, s->name_len);
+  return buf;
+}
 
 static int on_output(double t, const double *y, int branch, int kind, void *ud) {
   sink *s = ud;
   if (!s->traj) return 0;
   if (kind != JN_OUT_GRID && ++s->switch_rows > s->max_rows) return 1;
-  cli_outputs_eval(s->outs, t, y, jn_sim_branch_bits(s->sim), kind);
-  cli_csv_row_more(s->traj, t, y, s->d->n, branch, s->outs->n, s->outs->vals, s->outs->kind_col);
+  const jn_bits *bits = jn_sim_branch_bits(s->sim);
+  cli_outputs_eval(s->outs, t, y, bits, kind);
+  char text[16];
+  if (branch >= 0) /* the int form, printed as ever */
+    snprintf(text, sizeof text, "%d", branch);
+  cli_csv_row_more(s->traj, t, y, s->d->n, branch >= 0 ? text : branch_name(s, bits, s->to),
+                   s->outs->n, s->outs->vals, s->outs->kind_col);
   return ferror(s->traj) ? 1 : 0;
 }
 
 static int on_event(const jn_event *ev, void *ud) {
   sink *s = ud;
-  for (int i = 0; i < ev->n_fired; i++) {
-    s->n_events++;
-    if (s->events)
-      cli_csv_event(s->events, ev->t, s->d->guard_names[ev->guard[i]], ev->dir[i], ev->from,
-                    ev->to);
-  }
-  return s->events && ferror(s->events) ? 1 : 0;
+  s->n_events += ev->n_fired;
+  if (!s->events) return 0;
+  branch_name(s, ev->from_bits, s->from);
+  branch_name(s, ev->to_bits, s->to);
+  for (int i = 0; i < ev->n_fired; i++)
+    cli_csv_event(s->events, ev->t, s->d->guard_names[ev->guard[i]], ev->dir[i], s->from, s->to);
+  return ferror(s->events) ? 1 : 0;
 }
 
 typedef struct {
@@ -236,6 +249,7 @@ static int run(jn_ctx *ctx, const jn_model *model, void *args) {
   jn_sim *sim = NULL;
   cli_out *traj = NULL, *events = NULL;
   double *y0 = NULL, *y = NULL;
+  char *names = NULL;
   int status, b = 0;
   const jn_mech *mech = NULL;
   if ((status = cli_road_setup(ctx, &a->road, model, a->c.sim.t0, a->c.sim.t_end, &mech)) ||
@@ -253,7 +267,14 @@ static int run(jn_ctx *ctx, const jn_model *model, void *args) {
   if ((status = cli_initial_state(ctx, model, sys, &a->c.m, y0)) ||
       (status = jn_sim_create(ctx, sys, &a->c.sim, &sim)))
     goto cleanup;
-  sink s = {NULL, NULL, d, 0, 0, a->c.max_rows, &a->outs, sim};
+  /* "0x" and a hexadecimal digit per 4 guards, or a decimal int, and the nul */
+  size_t name_len = (size_t)d->n_guards / 4 + 16;
+  names = malloc(2 * name_len);
+  if (!names) {
+    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
+    goto cleanup;
+  }
+  sink s = {NULL, NULL, d, 0, 0, a->c.max_rows, &a->outs, sim, names, names + name_len, name_len};
   if (a->c.out) {
     if (!(traj = cli_out_open(ctx, a->c.out))) {
       status = jn_ctx_status(ctx);
@@ -305,6 +326,7 @@ cleanup:
   cli_out_abort(events);
   free(y0);
   free(y);
+  free(names);
   jn_sim_free(sim);
   jn_system_free(sys);
   cli_outputs_free(&a->outs);

@@ -72,20 +72,28 @@ static int check_fixed_step(jn_sim *s, double t0, const double *y0) {
   const jn_system_desc *d = &s->sys->d;
   int n = d->n, worst_b = -1, all = !s->wide && d->n_branches <= 64;
   double worst = 0.0, *v = s->rk, *w = s->rk + n, h = s->opts.h_fixed;
-  for (int b = all ? 0 : s->branch; b < (all ? d->n_branches : s->branch + 1); b++) {
-    int failed = s->wide ? d->jac_bits(t0, y0, s->jac_values, s->bits, d->user_data)
-                         : d->jac(t0, y0, s->jac_values, b, d->user_data);
-    if (failed != 0)
-      return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's Jacobian failed at t0 in branch %d", b);
+  char text[JN_SIM_BRANCH_TEXT] = "";
+  for (int b = 0; b < (all ? d->n_branches : 1); b++) {
+    /* every int branch in word 0 (the int adapter reads no other), or the start branch */
+    jn_bits one = (jn_bits)(unsigned)b;
+    const jn_bits *bits = all ? &one : s->bits;
+    if (s->jac(t0, y0, s->jac_values, bits, s->flow_ud) != 0) {
+      jn_bits_format(bits, d->n_guards, text, sizeof text);
+      return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's Jacobian failed at t0 in branch %s",
+                     text);
+    }
     double rho = spectral_radius(n, d->colptr, d->rowind, s->jac_values, v, w);
     if (rho > worst) worst = rho, worst_b = b;
   }
-  if (h * worst > RK4_LIMIT)
+  if (h * worst > RK4_LIMIT) {
+    jn_bits one = (jn_bits)(unsigned)worst_b;
+    jn_bits_format(all ? &one : s->bits, d->n_guards, text, sizeof text);
     warn(&s->diag,
          "rk4-fixed: the step %g s is beyond RK4's stability limit: h times the spectral "
-         "radius of the Jacobian (%.4g 1/s in branch %d at the start) is %.3g > 2.83, so the "
+         "radius of the Jacobian (%.4g 1/s in branch %s at the start) is %.3g > 2.83, so the "
          "numerical solution grows without bound; take --h-fixed below %.3g s",
-         h, worst, worst_b, h * worst, RK4_LIMIT / worst);
+         h, worst, text, h * worst, RK4_LIMIT / worst);
+  }
   return JN_OK;
 }
 

@@ -38,21 +38,6 @@ static const char *flag_name(jn_family fam, int flag, char *buf, size_t len) {
   return buf;
 }
 
-int jn_sim_state_branch(jn_sim *s, double t, const double *y, int *branch) {
-  const jn_system_desc *d = &s->sys->d;
-  if (d->n_guards == 0) {
-    *branch = 0;
-    return JN_OK;
-  }
-  /* the sign beyond the band: a guard inside it keeps its bit */
-  if (jn_sim_guards(s, t, y, s->g) != JN_OK) return JN_ERR_CALLBACK;
-  int b = 0;
-  for (int j = 0; j < d->n_guards; j++)
-    if (s->g[j] >= 0) b |= 1 << j;
-  *branch = b;
-  return JN_OK;
-}
-
 int jn_sim_state_bits(jn_sim *s, double t, const double *y, jn_bits *bits) {
   const jn_system_desc *d = &s->sys->d;
   memset(bits, 0, (size_t)s->nwords * sizeof *bits);
@@ -108,12 +93,18 @@ static const char *state_text(const jn_system_desc *d, const double *y, char *bu
   return buf;
 }
 
+/* The branch as text for a message: the int, or the hexadecimal mask of a wide one. */
+static const char *branch_text(const jn_sim *s, const jn_bits *bits, char *buf, size_t len) {
+  jn_bits_format(bits, s->sys->d.n_guards, buf, len);
+  return buf;
+}
+
 /* A right-hand side with a non-finite value i: the message, away from the hot path. */
 static void __attribute__((noinline, cold))
-flow_not_finite(jn_sim *s, double t, const double *y, const double *yd, int branch, int i,
+flow_not_finite(jn_sim *s, double t, const double *y, const double *yd, const jn_bits *bits, int i,
                 char *msg, size_t size) {
   const jn_system_desc *d = &s->sys->d;
-  char state[512];
+  char state[512], branch[JN_SIM_BRANCH_TEXT];
   int k = first_nonfinite(y, d->n);
   if (k >= 0) /* the run only ever hands finite states on: this one is an integrator's trial */
     snprintf(msg, size,
@@ -122,29 +113,29 @@ flow_not_finite(jn_sim *s, double t, const double *y, const double *yd, int bran
              s->t_accepted, d->names[k], y[k]);
   else
     snprintf(msg, size,
-             "the right-hand side is not finite at t = %.9g: d/dt %s = %g in branch %d, at the "
+             "the right-hand side is not finite at t = %.9g: d/dt %s = %g in branch %s, at the "
              "state %s",
-             t, d->names[i], yd[i], branch, state_text(d, y, state, sizeof state));
+             t, d->names[i], yd[i], branch_text(s, bits, branch, sizeof branch),
+             state_text(d, y, state, sizeof state));
 }
 
 /* The flow at (t, y). A non-finite value stops the run, except at a trial stage of DOP853
  * (trial = 1): there it returns 1, and the step is rejected and tried shorter, as an
  * explicit method must when a too-long step throws its stages far off the motion (a stiff
  * spring beyond its range); the message is kept for the case where no shorter step helps. */
-static int eval_flow(jn_sim *s, double t, const double *y, double *yd, int branch,
-                     const jn_bits *bits, int trial) {
-  const jn_system_desc *d = &s->sys->d;
-  int failed = s->wide ? d->flow_bits(t, y, yd, bits, d->user_data)
-                       : d->flow(t, y, yd, branch, d->user_data);
-  if (failed != 0) return callback_failed(s, t, "the model's flow failed");
-  int i = first_nonfinite(yd, d->n);
+static int eval_flow(jn_sim *s, double t, const double *y, double *yd, const jn_bits *bits,
+                     int trial) {
+  /* one call for every system: an int one is behind the adapter jn_system_create chose */
+  if (s->flow(t, y, yd, bits, s->flow_ud) != 0)
+    return callback_failed(s, t, "the model's flow failed");
+  int i = first_nonfinite(yd, s->sys->d.n);
   if (i < 0) return 0;
   if (trial) {
-    flow_not_finite(s, t, y, yd, branch, i, s->trial_msg, sizeof s->trial_msg);
+    flow_not_finite(s, t, y, yd, bits, i, s->trial_msg, sizeof s->trial_msg);
     return 1;
   }
   char msg[sizeof s->trial_msg];
-  flow_not_finite(s, t, y, yd, branch, i, msg, sizeof msg);
+  flow_not_finite(s, t, y, yd, bits, i, msg, sizeof msg);
   jn_fail(s->ctx, JN_ERR_CALLBACK, "%s", msg);
   return callback_failed(s, t, NULL);
 }
@@ -157,26 +148,21 @@ static void keep_message(int code, const char *module, const char *function, cha
 }
 
 /* The branch the model is evaluated in: the simulator's, or the state's for naive runs. */
-static int eval_branch(jn_sim *s, double t, const double *y, int *branch, const jn_bits **bits) {
-  *branch = s->branch;
+static int eval_branch(jn_sim *s, double t, const double *y, const jn_bits **bits) {
   *bits = s->bits;
   if (!s->naive) return 0;
-  if (s->wide) {
-    *bits = s->nbits;
-    if (jn_sim_state_bits(s, t, y, s->nbits) != JN_OK)
-      return callback_failed(s, t, "the model's guards failed");
-  } else if (jn_sim_state_branch(s, t, y, branch) != JN_OK)
+  *bits = s->nbits;
+  if (jn_sim_state_bits(s, t, y, s->nbits) != JN_OK)
     return callback_failed(s, t, "the model's guards failed");
   return 0;
 }
 
 static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud) {
   jn_sim *s = ud;
-  int b;
   const jn_bits *bits;
   const double *yy = N_VGetArrayPointer(y);
-  if (eval_branch(s, t, yy, &b, &bits) != 0) return -1;
-  return eval_flow(s, t, yy, N_VGetArrayPointer(ydot), b, bits, 0);
+  if (eval_branch(s, t, yy, &bits) != 0) return -1;
+  return eval_flow(s, t, yy, N_VGetArrayPointer(ydot), bits, 0);
 }
 
 int jn_sim_guards(jn_sim *s, double t, const double *y, double *g) {
@@ -197,7 +183,7 @@ static int guard_fn(sunrealtype t, N_Vector y, sunrealtype *g, void *ud) {
 /* The same two for the native integrator, on plain arrays. */
 static int erk_rhs(double t, const double *y, double *f, void *ud) {
   jn_sim *s = ud;
-  return eval_flow(s, t, y, f, s->branch, s->bits, 1);
+  return eval_flow(s, t, y, f, s->bits, 1);
 }
 
 static int erk_guards(double t, const double *y, double *g, void *ud) {
@@ -208,24 +194,22 @@ static int erk_guards(double t, const double *y, double *g, void *ud) {
 
 static int eval_jac(jn_sim *s, double t, const double *y, double *values) {
   const jn_system_desc *d = &s->sys->d;
-  int b;
   const jn_bits *bits;
-  if (eval_branch(s, t, y, &b, &bits) != 0) return -1;
-  int failed = s->wide ? d->jac_bits(t, y, values, bits, d->user_data)
-                       : d->jac(t, y, values, b, d->user_data);
-  if (failed != 0) return callback_failed(s, t, "the model's Jacobian failed");
+  if (eval_branch(s, t, y, &bits) != 0) return -1;
+  if (s->jac(t, y, values, bits, s->flow_ud) != 0)
+    return callback_failed(s, t, "the model's Jacobian failed");
   /* a non-finite Jacobian turns the Newton iteration's states into NaN: named here, at the
    * finite state where it arises, not later at a state of NaNs */
   int k = first_nonfinite(values, d->nnz), c = 0;
   if (k < 0) return 0;
   while (d->colptr[c + 1] <= k)
     c++;
-  char state[512];
+  char state[512], branch[JN_SIM_BRANCH_TEXT];
   jn_fail(s->ctx, JN_ERR_CALLBACK,
-          "the Jacobian is not finite at t = %.9g: d(d/dt %s)/d %s = %g in branch %d, at the "
+          "the Jacobian is not finite at t = %.9g: d(d/dt %s)/d %s = %g in branch %s, at the "
           "state %s",
-          t, d->names[d->rowind[k]], d->names[c], values[k], b,
-          state_text(d, y, state, sizeof state));
+          t, d->names[d->rowind[k]], d->names[c], values[k],
+          branch_text(s, bits, branch, sizeof branch), state_text(d, y, state, sizeof state));
   return callback_failed(s, t, NULL);
 }
 
@@ -468,7 +452,7 @@ int jn_integ_continue(jn_sim *s, double t) {
 
 /* One classic RK4 step in the branch of its start, and f at its end for Hermite output. */
 static int rk4_step(jn_sim *s, double t_end, double *t) {
-  int n = s->sys->d.n, b = s->branch;
+  int n = s->sys->d.n;
   const jn_bits *bits = s->bits;
   double *k1 = s->rk, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n, *y0 = k4 + n, *f0 = y0 + n;
   double *f1 = f0 + n, *tmp = f1 + n, *y = N_VGetArrayPointer(s->y);
@@ -478,20 +462,20 @@ static int rk4_step(jn_sim *s, double t_end, double *t) {
   if (t1 > t_end || t_end - t1 < 1e-9 * s->opts.h_fixed) t1 = t_end;
   double h = t1 - t0;
   memcpy(y0, y, (size_t)n * sizeof *y);
-  if (eval_flow(s, t0, y0, k1, b, bits, 0)) return s->cb_status;
+  if (eval_flow(s, t0, y0, k1, bits, 0)) return s->cb_status;
   for (int i = 0; i < n; i++)
     tmp[i] = y0[i] + 0.5 * h * k1[i];
-  if (eval_flow(s, t0 + 0.5 * h, tmp, k2, b, bits, 0)) return s->cb_status;
+  if (eval_flow(s, t0 + 0.5 * h, tmp, k2, bits, 0)) return s->cb_status;
   for (int i = 0; i < n; i++)
     tmp[i] = y0[i] + 0.5 * h * k2[i];
-  if (eval_flow(s, t0 + 0.5 * h, tmp, k3, b, bits, 0)) return s->cb_status;
+  if (eval_flow(s, t0 + 0.5 * h, tmp, k3, bits, 0)) return s->cb_status;
   for (int i = 0; i < n; i++)
     tmp[i] = y0[i] + h * k3[i];
-  if (eval_flow(s, t0 + h, tmp, k4, b, bits, 0)) return s->cb_status;
+  if (eval_flow(s, t0 + h, tmp, k4, bits, 0)) return s->cb_status;
   for (int i = 0; i < n; i++)
     y[i] = y0[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
   memcpy(f0, k1, (size_t)n * sizeof *f0);
-  if (eval_flow(s, t0 + h, y, f1, b, bits, 0)) return s->cb_status;
+  if (eval_flow(s, t0 + h, y, f1, bits, 0)) return s->cb_status;
   s->rk_t = t0;
   s->rk_h = h;
   s->rk_k++;

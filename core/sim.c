@@ -88,7 +88,7 @@ void jn_sim_free(jn_sim *s) {
   jn_dealloc(ctx, s->fired_guard);
   jn_dealloc(ctx, s->fired_dir);
   jn_dealloc(ctx, s->bits);
-  jn_dealloc(ctx, s->nbits); /* and tbits */
+  jn_dealloc(ctx, s->nbits); /* and tbits, pbits */
   jn_dealloc(ctx, s->tau);
   jn_dealloc(ctx, s->shift);
   jn_dealloc(ctx, s->gband);
@@ -198,17 +198,19 @@ int jn_sim_create(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *opts, jn
   s->fired_guard = jn_calloc(ctx, ng, sizeof *s->fired_guard);
   s->fired_dir = jn_calloc(ctx, ng, sizeof *s->fired_dir);
   s->bits = jn_calloc(ctx, (size_t)s->nwords, sizeof *s->bits);
-  /* nbits and tbits, one block */
-  s->nbits = jn_calloc(ctx, 2 * (size_t)s->nwords, sizeof *s->nbits);
+  /* nbits, tbits and pbits, one block */
+  s->nbits = jn_calloc(ctx, 3 * (size_t)s->nwords, sizeof *s->nbits);
   s->tbits = s->nbits ? s->nbits + s->nwords : NULL;
+  s->pbits = s->nbits ? s->tbits + s->nwords : NULL;
+  s->flow = sys->flow, s->jac = sys->jac, s->flow_ud = sys->flow_ud;
   s->tau = jn_calloc(ctx, ng, sizeof *s->tau);
   s->shift = jn_calloc(ctx, ng, sizeof *s->shift);
   s->gband = jn_calloc(ctx, 2 * ng, sizeof *s->gband);
   s->xg = jn_calloc(ctx, 7 * ng, sizeof *s->xg);
   s->xy0 = jn_calloc(ctx, 2 * (size_t)d->n, sizeof *s->xy0);
   if (!s->colptr || !s->rowind || !s->jac_values || !s->g || !s->roots || !s->dirs ||
-      !s->fired_guard || !s->fired_dir || !s->bits || !s->nbits || !s->tbits || !s->tau ||
-      !s->shift || !s->gband || !s->xg || !s->xy0) {
+      !s->fired_guard || !s->fired_dir || !s->bits || !s->nbits || !s->tau || !s->shift ||
+      !s->gband || !s->xg || !s->xy0) {
     status = JN_ERR_NOMEM;
     goto cleanup;
   }
@@ -251,14 +253,25 @@ static int emit(jn_sim *s, double t, const double *y, int kind) {
   return JN_OK;
 }
 
+/* The int form of the branch `bits`: word 0 of an int system; of a wide one, the mask where
+ * it is below 2^30 (where jn_bits_format writes a number), else -1. */
+static int branch_int(const jn_sim *s, const jn_bits *bits) {
+  if (!s->wide) return (int)bits[0];
+  for (int w = 1; w < s->nwords; w++)
+    if (bits[w]) return -1;
+  return bits[0] >> JN_BRANCH_MAX_BITS ? -1 : (int)bits[0];
+}
+
 /* Reports a switch from the current branch to `next` (bits, already in the state y) and
  * watches for chattering; the caller restarts the integrator when it locates events. */
 static int record_event(jn_sim *s, double t, const double *y, const jn_bits *next, int n_fired) {
   const jn_system_desc *d = &s->sys->d;
-  int to = s->wide ? -1 : (int)next[0];
-  jn_event ev = {t, s->branch, to, n_fired, s->fired_guard, s->fired_dir, y};
-  s->branch = to;
-  if (next != s->bits) memcpy(s->bits, next, (size_t)s->nwords * sizeof *s->bits);
+  size_t nb = (size_t)s->nwords * sizeof *s->bits;
+  memcpy(s->pbits, s->bits, nb); /* next is never s->bits: tbits or nbits */
+  memcpy(s->bits, next, nb);
+  jn_event ev = {t,        s->branch, branch_int(s, next), n_fired, s->fired_guard, s->fired_dir, y,
+                 s->pbits, s->bits};
+  s->branch = ev.to;
   s->stats.events++;
   if (s->ev_fn && s->ev_fn(&ev, s->ev_ud) != 0)
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the event observer stopped the run at t = %.9g", t);
@@ -272,12 +285,15 @@ static int record_event(jn_sim *s, double t, const double *y, const jn_bits *nex
                s->zeno.t_limit);
     else
       snprintf(why, sizeof why, "at most 2 integrator steps apart (no motion resolved between)");
+    char from[JN_SIM_BRANCH_TEXT], to[JN_SIM_BRANCH_TEXT];
+    jn_bits_format(ev.from_bits, d->n_guards, from, sizeof from);
+    jn_bits_format(ev.to_bits, d->n_guards, to, sizeof to);
     return jn_fail(s->ctx, JN_ERR_ZENO,
                    "chattering: more than %d switches within %.3g s, %s, the last at t = %.12g on "
-                   "guard %s (branch %d -> %d); the model may need a sliding mode, or raise "
+                   "guard %s (branch %s -> %s); the model may need a sliding mode, or raise "
                    "--zeno-events / lower --zeno-window",
-                   s->zeno.limit, s->zeno.window, why, t, d->guard_names[s->fired_guard[0]],
-                   ev.from, ev.to);
+                   s->zeno.limit, s->zeno.window, why, t, d->guard_names[s->fired_guard[0]], from,
+                   to);
   }
   if (s->opts.max_events > 0 && s->stats.events >= s->opts.max_events)
     return jn_fail(s->ctx, JN_ERR_ZENO, "the event limit (%ld) was reached at t = %.9g",
@@ -341,28 +357,16 @@ static int handle_root(jn_sim *s, double t) {
 static int naive_switch(jn_sim *s, double t) {
   const jn_system_desc *d = &s->sys->d;
   const double *y = N_VGetArrayPointer(s->y);
-  int next, n_fired = 0;
-  if (s->wide) {
-    if (jn_sim_state_bits(s, t, y, s->nbits) != JN_OK)
-      return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);
-    for (int j = 0; j < d->n_guards; j++)
-      if (JN_BITS_GET(s->nbits, j) != JN_BITS_GET(s->bits, j)) {
-        s->fired_guard[n_fired] = j;
-        s->fired_dir[n_fired++] = JN_BITS_GET(s->nbits, j) ? JN_DIR_RISING : JN_DIR_FALLING;
-      }
-    if (n_fired == 0) return JN_OK;
-    int status = record_event(s, t, y, s->nbits, n_fired);
-    return status == JN_OK ? jn_sim_band_update(s, t) : status;
-  }
-  if (jn_sim_state_branch(s, t, y, &next) != JN_OK)
+  int n_fired = 0;
+  if (jn_sim_state_bits(s, t, y, s->nbits) != JN_OK)
     return jn_fail(s->ctx, JN_ERR_CALLBACK, "the model's guards failed at t = %.9g", t);
-  if (next == s->branch) return JN_OK;
   for (int j = 0; j < d->n_guards; j++)
-    if (((next ^ s->branch) >> j) & 1) {
+    if (JN_BITS_GET(s->nbits, j) != JN_BITS_GET(s->bits, j)) {
       s->fired_guard[n_fired] = j;
-      s->fired_dir[n_fired++] = ((next >> j) & 1) ? JN_DIR_RISING : JN_DIR_FALLING;
+      s->fired_dir[n_fired++] = JN_BITS_GET(s->nbits, j) ? JN_DIR_RISING : JN_DIR_FALLING;
     }
-  int status = record_event(s, t, y, int_bits(s, next), n_fired);
+  if (n_fired == 0) return JN_OK;
+  int status = record_event(s, t, y, s->nbits, n_fired);
   return status == JN_OK ? jn_sim_band_update(s, t) : status;
 }
 
@@ -396,9 +400,9 @@ static int start_branch(jn_sim *s, const double *y0) {
   const jn_system_desc *d = &s->sys->d;
   memset(s->bits, 0, (size_t)s->nwords * sizeof *s->bits);
   if (s->wide) {
-    s->branch = s->branch0 = -1;
     if (d->initial_bits && d->initial_bits(s->opts.t0, y0, s->bits, d->user_data) != 0)
       return jn_fail(s->ctx, JN_ERR_CALLBACK, "the start rule failed at t0");
+    s->branch = s->branch0 = branch_int(s, s->bits);
     return JN_OK;
   }
   int b = s->opts.initial_branch >= 0 ? s->opts.initial_branch : 0;

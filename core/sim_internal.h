@@ -33,6 +33,10 @@ typedef struct {
   double e0, e_max, t_max; /* energy at t0, the largest seen after it and when */
 } jn_diag;
 
+/* A branch in a message: "0x" and the hexadecimal digits of up to 628 guards (longer masks
+ * are cut, jn_bits_format). */
+#define JN_SIM_BRANCH_TEXT 160
+
 /* What one step ended with. */
 enum { STEP_OK = 0, STEP_ROOT = 1, STEP_TSTOP = 2 };
 
@@ -68,6 +72,11 @@ struct jn_sim {
   int nwords;            /* JN_BITS_WORDS(n_guards), at least 1 */
   jn_bits *bits, *nbits; /* the branch as bits (for every system); scratch for naive runs */
   jn_bits *tbits;        /* the branch a located crossing leads to (switching/) */
+  jn_bits *pbits;        /* the branch before the last switch (jn_event.from_bits) */
+  /* the flow and the Jacobian over bits, the system's for every width (core/system.c) */
+  jn_flow_bits_fn flow;
+  jn_jac_bits_fn jac;
+  void *flow_ud;
   jn_zeno zeno;
   long seg_steps; /* integrator steps since the last switch (the segment's length) */
   double *stops;  /* opts.stop_times sorted, without repeats */
@@ -92,9 +101,8 @@ struct jn_sim {
   jn_sim_stats stats;
 };
 
-/* The branch that the signs of the guards at y give (systems with sign_branches), as an int
- * (narrow systems) or as bits (every system; bits has s->nwords words). */
-int jn_sim_state_branch(jn_sim *s, double t, const double *y, int *branch);
+/* The branch that the signs of the guards at y give (systems with sign_branches), as bits
+ * (bits has s->nwords words), for every system. */
 int jn_sim_state_bits(jn_sim *s, double t, const double *y, jn_bits *bits);
 /* The crossing directions that count in the current branch (CVODE's +1, -1, 0). */
 int jn_sim_directions(jn_sim *s, int *dir);

@@ -49,6 +49,17 @@ static char **copy_names(jn_ctx *ctx, int n, const char *const *src, const char 
   return names;
 }
 
+/* An int system seen over bits: its branch is word 0 (at most 30 guards, or the int slot of
+ * its own transition rule), ud the system's description. */
+static int int_flow(double t, const double *y, double *ydot, const jn_bits *bits, void *ud) {
+  const jn_system_desc *d = ud;
+  return d->flow(t, y, ydot, (int)bits[0], d->user_data);
+}
+static int int_jac(double t, const double *y, double *values, const jn_bits *bits, void *ud) {
+  const jn_system_desc *d = ud;
+  return d->jac(t, y, values, (int)bits[0], d->user_data);
+}
+
 static void free_names(jn_ctx *ctx, char **names, int n) {
   if (!names) return;
   for (int i = 0; i < n; i++)
@@ -121,6 +132,11 @@ int jn_system_create(jn_ctx *ctx, const jn_system_desc *desc, jn_system **out) {
   sys->d.colptr = sys->colptr;
   sys->d.rowind = sys->rowind;
   sys->d.guard_dir = sys->guard_dir;
+  /* an int system's own flow_bits and jac_bits, if any, are not called: a copy of its
+   * description with flow and jac replaced (a wrapper) must run the replacements */
+  sys->flow = desc->wide ? desc->flow_bits : int_flow;
+  sys->jac = desc->wide ? desc->jac_bits : int_jac;
+  sys->flow_ud = desc->wide ? desc->user_data : &sys->d;
   *out = sys;
   return JN_OK;
 

@@ -427,6 +427,7 @@ typedef struct {
   int n[BALLS];
   double worst;
   int bad;
+  jn_bits last; /* the branch after the previous event (all balls start in flight, bit clear) */
 } balls_seen;
 
 static double ball_height(int i) { return 0.3 + 0.02 * i; }
@@ -441,8 +442,13 @@ static double ball_bounce(int i, int k) {
 
 static int balls_event(const jn_event *ev, void *ud) {
   balls_seen *s = ud;
-  if (ev->from != -1 || ev->to != -1 || ev->n_fired != 1) s->bad++;
   int i = ev->guard[0];
+  /* the branches as bits (40 guards: one word): the previous event's after, and this ball's
+   * bit toggled by its bounce; their int forms only below 2^30, -1 beyond */
+  jn_bits from = ev->from_bits[0], to = ev->to_bits[0];
+  if (ev->n_fired != 1 || from != s->last || to != (from ^ ((jn_bits)1 << i))) s->bad++;
+  if (ev->from != (from >> 30 ? -1 : (int)from) || ev->to != (to >> 30 ? -1 : (int)to)) s->bad++;
+  s->last = to;
   s->worst = fmax(s->worst, fabs(ev->t - ball_bounce(i, ++s->n[i])));
   if (ev->dir[0] != JN_DIR_FALLING || fabs(ev->y[i]) > 1e-9 || !(ev->y[BALLS + i] > 0)) s->bad++;
   return 0;
@@ -491,7 +497,7 @@ static void test_wide_rules(void **state) {
   o.rtol = 1e-12;
   o.atol = 1e-12;
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
-  balls_seen seen = {{0}, 0.0, 0};
+  balls_seen seen = {{0}, 0.0, 0, 0};
   jn_sim_set_event_handler(sim, balls_event, &seen);
   double y0[2 * BALLS] = {0}, y1[2 * BALLS];
   for (int i = 0; i < BALLS; i++)

@@ -88,18 +88,24 @@ typedef struct {
  * h_fixed 1e-4, restart JN_RESTART_AUTO, no maximum step, no stop times. */
 JN_API void jn_sim_opts_default(jn_sim_opts *opts);
 
-/* One event: one or more guards that fired at the same instant, handled as one switch. */
+/* One event: one or more guards that fired at the same instant, handled as one switch. The
+ * branches before and after are bit vectors (JN_BITS_WORDS(n_guards) words, at least one) for
+ * every system; from and to are their int form, -1 only where a branch does not fit one (a
+ * wide branch with a bit at 30 or beyond). */
 typedef struct {
   double t;
-  int from, to;     /* branches before and after (-1 for wide branches: see guard and dir) */
+  int from, to;     /* the int forms of from_bits and to_bits, or -1 */
   int n_fired;      /* how many guards fired */
   const int *guard; /* their indices */
   const int *dir;   /* their directions, JN_DIR_RISING or JN_DIR_FALLING */
   const double *y;  /* the state at t after the reset (n values) */
+  /* the branches before and after, valid during the call (to_bits is jn_sim_branch_bits) */
+  const jn_bits *from_bits, *to_bits;
 } jn_event;
 
 /* Called for every output point (kind JN_OUT_GRID) and at every event instant (kind
- * JN_OUT_EVENT, with the branch after the switch). Return non-zero to stop the run. */
+ * JN_OUT_EVENT, with the branch after the switch): branch is the int form, -1 where it does
+ * not fit one (jn_sim_branch_bits has the bits). Return non-zero to stop the run. */
 enum { JN_OUT_GRID = 0, JN_OUT_EVENT = 1 };
 typedef int (*jn_output_fn)(double t, const double *y, int branch, int kind, void *user_data);
 typedef int (*jn_event_fn)(const jn_event *ev, void *user_data);
@@ -128,8 +134,8 @@ JN_API void jn_sim_set_output(jn_sim *sim, jn_output_fn fn, void *user_data);
 JN_API void jn_sim_set_event_handler(jn_sim *sim, jn_event_fn fn, void *user_data);
 
 /* Runs from y0 (n values) at opts.t0. On return y_final (may be NULL) holds the last state and
- * *branch_final (may be NULL) the last branch. On failure the context names the time and the
- * cause; the statistics still describe the part that ran. */
+ * *branch_final (may be NULL) the last branch (the int form, or -1: jn_sim_branch_bits). On failure
+ * the context names the time and the cause; the statistics still describe the part that ran. */
 JN_API int jn_sim_run(jn_sim *sim, const double *y0, double *y_final, int *branch_final);
 JN_API const jn_sim_stats *jn_sim_get_stats(const jn_sim *sim);
 /* Warnings of the last run: what its own diagnostics show to be wrong with an answer that
@@ -139,7 +145,8 @@ JN_API const jn_sim_stats *jn_sim_get_stats(const jn_sim *sim);
  * printed. */
 JN_API int jn_sim_n_warnings(const jn_sim *sim);
 JN_API const char *jn_sim_warning(const jn_sim *sim, int i);
-/* The branch the run started in (after the start rule); -1 for a system with wide branches. */
+/* The branch the run started in (after the start rule), in the int form; -1 where it does not
+ * fit one (a wide branch with a bit at 30 or beyond). */
 JN_API int jn_sim_initial_branch(const jn_sim *sim);
 /* The current branch as a bit vector (JN_BITS_WORDS(n_guards) words), for every system: for
  * wide branches the only form, otherwise word 0 holds the int branch. Valid during a run (in

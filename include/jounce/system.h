@@ -126,7 +126,9 @@ typedef struct {
    * set exactly where g_j >= 0, a crossing of guard j flips bit j, and with bit j set only a
    * falling crossing counts, with it clear only a rising one), with it the rule is the
    * system's and reset_bits (optional, identity when absent) is applied after it. The
-   * simulator reports branch -1 in events and output, and jn_sim_branch_bits gives the bits.
+   * simulator reports the bits in events (jn_event.from_bits, to_bits) and jn_sim_branch_bits,
+   * the int form only where the mask is below 2^30 (-1 otherwise). It calls one flow over bits
+   * for every system: an int system's flow and jac are adapted once, by jn_system_create.
    * switching/ owns applying these rules, for int and wide branches alike. */
   int wide;
   jn_flow_bits_fn flow_bits;

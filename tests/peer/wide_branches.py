@@ -13,6 +13,13 @@ parameters, with NumPy and SciPy, never from jounce's output:
   simulate: the final state against solve_ivp (DOP853, rtol 1e-12) of the same piecewise
     right-hand side (continuous: a damper's force vanishes at V = 0), and the branch it
     reports at the end against the signs of the dampers' V there;
+  simulate --events --out: every instant of the events CSV against the crossings of solve_ivp's
+    events on the three pairs' V, the guards named at it against the dampers of the pairs that
+    cross there, its from and to as --branch writes them (a number below 2^30, 0x... beyond),
+    to = from with exactly the named guards' bits toggled (rising sets, falling clears) and
+    against the signs of the pairs' V just after, each to the next instant's from (the first
+    from the JSON's initial branch, the last to its final one), and the trajectory's mode
+    column, row by row, the branch of the last instant at or before the row;
   compare: its linearised twin (mean damping, springs linear) against solve_ivp of that ODE;
   sweep: each row's final-state norm against solve_ivp from that start;
   skeleton --method harmonic: at small amplitude, the undamped linear frequency;
@@ -181,6 +188,70 @@ def pair_signs_to_bits(N, signs):
 
 def pair_rows():
     return np.array([row(p, q) for p, q in PAIRS])
+
+
+def branch_name(v):
+    """A branch as --branch takes it and jounce writes it: the number below 2^30, else 0x..."""
+    return str(v) if v < 2 ** 30 else "0x%x" % v
+
+
+def check_events(N, model, tmp):
+    ev, tr = os.path.join(tmp, "ev.csv"), os.path.join(tmp, "tr.csv")
+    p = run("simulate", "--model", model, "--ic", "a=0.1", "--t-end", 1, "--events", ev, "--out",
+            tr, "--json")
+    if not p:
+        return
+    js = json.loads(p.stdout)
+    rows = [l.strip().split(",") for l in open(ev)][1:]
+    instants, split = [], 0  # (t, from, to, {guard index: direction}), one per switch
+    for t, guard, direction, fr, to in rows:
+        if not instants or float(t) != instants[-1][0]:
+            instants.append((float(t), fr, to, {}))
+        split += fr != instants[-1][1] or to != instants[-1][2]
+        instants[-1][3][int(guard[1:])] = direction
+    check(split == 0, "N=%d events: %d rows whose from, to differ from their instant's" % (N, split))
+    texts = [x for _, fr, to, _ in instants for x in (fr, to)]
+    named = all(x == branch_name(int(x, 0)) for x in texts)
+    check(named and any(x.startswith("0x") for x in texts),
+          "N=%d events: from and to written as --branch takes them" % N)
+    if not named:
+        return
+    f, _ = rhs(N)
+    P = pair_rows()
+    sol = solve_ivp(f, (0, 1), np.array([0.1, 0, 0, 0, 0, 0]), method="DOP853", rtol=1e-12,
+                    atol=1e-14, events=[lambda t, y, r=r: r @ y[3:] for r in P], dense_output=True)
+    cross = sorted((t, k) for k, te in enumerate(sol.t_events) for t in te if t > 0)
+    times = sorted(set(round(t, 7) for t, _ in cross))
+    check(len(instants) == len(times) and len(times) > 5 and
+          all(abs(a[0] - b) < 1e-7 for a, b in zip(instants, times)),
+          "N=%d events: %d instants vs %d crossing instants of SciPy" % (N, len(instants),
+                                                                       len(times)))
+    prev = js["initial_branch"]
+    for t, fr, to, fired in instants:
+        a, b = int(fr, 0), int(to, 0)
+        flips = sum(1 << j for j in fired)
+        dirs_ok = all(((b >> j) & 1) == (d == "rising") for j, d in fired.items())
+        pairs = {k for tc, k in cross if abs(tc - t) < 1e-7}
+        want = {j for j in range(N) if j % 3 in pairs}
+        signs = P @ sol.sol(t + 1e-7)[3:] >= 0
+        check(fr == branch_name(int(str(prev), 0)) and b == a ^ flips and dirs_ok and
+              set(fired) == want and bits_of(b, N) == pair_signs_to_bits(N, signs),
+              "N=%d events at t = %.9g: %s -> %s with guards %s" % (N, t, fr, to, sorted(fired)))
+        prev = to
+    check(str(prev) == str(js["final_branch"]) or int(str(prev), 0) == js["final_branch"],
+          "N=%d events: the last to %s vs the final branch %s" % (N, prev, js["final_branch"]))
+    head, bad, k, mode = None, 0, 0, str(js["initial_branch"])
+    for line in open(tr):
+        r = line.strip().split(",")
+        if head is None:
+            head = r
+            continue
+        t = float(r[0])
+        while k < len(instants) and instants[k][0] <= t:
+            mode = instants[k][2]
+            k += 1
+        bad += r[head.index("mode")] != branch_name(int(mode, 0))
+    check(bad == 0, "N=%d trajectory: %d rows whose mode is not the branch of the events" % (N, bad))
 
 
 def check_settle(N, model, tmp):
@@ -531,6 +602,7 @@ def main():
             V = Bd @ y[3:]
             check(js["events"] > 0 and js["final_branch"] == json_branch(list(V >= 0)),
                   "N=%d simulate: final branch %s" % (N, js["final_branch"]))
+        check_events(N, model, tmp)
         # compare: the linearised twin
         csv = os.path.join(tmp, "c.csv")
         if run("compare", "--model", model, "--ic", "a=0.1", "--t-end", 1, "--dt-out", 0.5,
