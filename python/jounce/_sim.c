@@ -42,6 +42,14 @@ typedef struct {
   PyObject *exc_type, *exc_value, *exc_tb; /* what the callback raised */
   int stopped;                             /* the callback asked to stop */
   int since_signals;                       /* observer calls since the last signal check */
+  /* A branch with a bit at 30 or beyond has no int form (the columns hold -1 there): the
+   * branches of such a model (wide) are kept as bits too, nwords words a row, and become
+   * Python ints, of any width. */
+  const jn_sim *sim;
+  int wide, nwords, n_guards;
+  jn_bits *bits[3]; /* the trajectory's branch, the events' from and to */
+  long bcap[3];     /* their rows */
+  jn_bits *bits0;   /* the start branch (the first output point's) */
 } run_state;
 
 /* Every few thousand observer calls the GIL is taken for a moment to run Python's signal
@@ -71,7 +79,40 @@ static int resize(run_state *s, int first, int last, long cap) {
   return 0;
 }
 
+/* Row `row` of bits buffer k holds `bits`; -1 when out of memory. */
+static int push_bits(run_state *s, int k, long row, const jn_bits *bits) {
+  size_t w = (size_t)s->nwords * sizeof *bits;
+  if (row >= s->bcap[k]) {
+    long cap = 2 * row + 64;
+    void *q = realloc(s->bits[k], (size_t)cap * w);
+    if (!q) return -1;
+    s->bits[k] = q;
+    s->bcap[k] = cap;
+  }
+  memcpy((char *)s->bits[k] + (size_t)row * w, bits, w);
+  return 0;
+}
+
+/* A branch as a Python int (bit j = guard j), for any number of guards. */
+static PyObject *bits_long(const run_state *s, const jn_bits *bits) {
+  char *text = malloc((size_t)s->n_guards / 4 + 16);
+  if (!text) return PyErr_NoMemory();
+  jn_bits_format(bits, s->n_guards, text, (size_t)s->n_guards / 4 + 16);
+  PyObject *v = PyLong_FromString(text, NULL, 0);
+  free(text);
+  return v;
+}
+
+/* The branch for Python: the int, or for a wide model the Python int of its bits. */
+static PyObject *branch_object(const run_state *s, int branch, const jn_bits *bits) {
+  return s->wide ? bits_long(s, bits) : PyLong_FromLong(branch);
+}
+
 static int push_row(run_state *s, double t, const double *y, int branch, int kind) {
+  if (s->wide && !s->bits0) {
+    if (!(s->bits0 = malloc((size_t)s->nwords * sizeof *s->bits0))) return s->nomem = 1;
+    memcpy(s->bits0, jn_sim_branch_bits(s->sim), (size_t)s->nwords * sizeof *s->bits0);
+  }
   if (!s->keep) {
     for (int i = 0; i < s->ndof; i++)
       if (fabs(y[i]) > s->max_abs[i]) s->max_abs[i] = fabs(y[i]);
@@ -84,6 +125,7 @@ static int push_row(run_state *s, double t, const double *y, int branch, int kin
     }
     s->cap *= 2;
   }
+  if (s->wide && push_bits(s, 0, s->len, jn_sim_branch_bits(s->sim))) return s->nomem = 1;
   ((double *)s->col[C_T])[s->len] = t;
   memcpy((double *)s->col[C_Y] + s->len * s->n, y, (size_t)s->n * sizeof *y);
   ((int *)s->col[C_BRANCH])[s->len] = branch;
@@ -99,8 +141,10 @@ static int call_back(run_state *s, double t, const double *y, int branch, PyObje
   double *copy = malloc((size_t)n * sizeof *copy);
   if (copy) memcpy(copy, y, (size_t)n * sizeof *y);
   PyObject *arr = jn_py_array_own(copy, 1, &n, NPY_DOUBLE);
-  PyObject *r = arr ? PyObject_CallFunction(s->callback, "dOiO", t, arr, branch, event) : NULL;
+  PyObject *b = arr ? branch_object(s, branch, jn_sim_branch_bits(s->sim)) : NULL;
+  PyObject *r = b ? PyObject_CallFunction(s->callback, "dOOO", t, arr, b, event) : NULL;
   Py_XDECREF(arr);
+  Py_XDECREF(b);
   if (!r) {
     PyErr_Fetch(&s->exc_type, &s->exc_value, &s->exc_tb);
     stop = 1;
@@ -139,6 +183,10 @@ static int on_event(const jn_event *ev, void *ud) {
     s->ecap = cap;
   }
   for (int i = 0; s->keep && i < ev->n_fired; i++, s->ne++) {
+    if (s->wide && (push_bits(s, 1, s->ne, ev->from_bits) || push_bits(s, 2, s->ne, ev->to_bits))) {
+      s->nomem = 1;
+      return 1;
+    }
     ((double *)s->col[C_EV_T])[s->ne] = ev->t;
     ((int *)s->col[C_EV_GUARD])[s->ne] = ev->guard[i];
     ((signed char *)s->col[C_EV_DIR])[s->ne] = (signed char)ev->dir[i];
@@ -151,7 +199,10 @@ static int on_event(const jn_event *ev, void *ud) {
   PyObject *list = PyList_New(ev->n_fired);
   for (int i = 0; list && i < ev->n_fired; i++) {
     PyObject *name = PyTuple_GetItem(s->guard_names, ev->guard[i]);
-    PyObject *item = name ? Py_BuildValue("(Oiii)", name, ev->dir[i], ev->from, ev->to) : NULL;
+    PyObject *item =
+        name ? Py_BuildValue("(OiNN)", name, ev->dir[i], branch_object(s, ev->from, ev->from_bits),
+                             branch_object(s, ev->to, ev->to_bits))
+             : NULL;
     if (!item) {
       Py_CLEAR(list);
       break;
@@ -172,6 +223,9 @@ static int on_event(const jn_event *ev, void *ud) {
 static void state_free(run_state *s) {
   for (int c = 0; c < N_COLS; c++)
     free(s->col[c]);
+  for (int k = 0; k < 3; k++)
+    free(s->bits[k]);
+  free(s->bits0);
   free(s->max_abs);
   Py_XDECREF(s->exc_type);
   Py_XDECREF(s->exc_value);
@@ -180,11 +234,27 @@ static void state_free(run_state *s) {
 
 /* The arrays of the trajectory and the event log, by column key; the buffers pass to the
  * arrays. */
+/* A wide model's branch column k (rows of bits) as an object array of Python ints. */
+static PyObject *bits_array(const run_state *s, int k, npy_intp rows) {
+  PyObject *a = PyArray_SimpleNew(1, &rows, NPY_OBJECT);
+  for (npy_intp i = 0; a && i < rows; i++) {
+    PyObject *v = bits_long(s, s->bits[k] + (size_t)i * (size_t)s->nwords);
+    if (!v || PyArray_SETITEM((PyArrayObject *)a, PyArray_GETPTR1((PyArrayObject *)a, i), v) < 0)
+      Py_CLEAR(a);
+    Py_XDECREF(v);
+  }
+  return a;
+}
+
 static PyObject *build_arrays(run_state *s) {
   PyObject *d = PyDict_New();
   for (int c = 0; d && c < N_COLS; c++) {
     npy_intp dims[2] = {c < FIRST_EVENT_COL ? s->len : s->ne, s->n};
-    PyObject *a = jn_py_array_own(s->col[c], cols[c].per_state ? 2 : 1, dims, cols[c].type);
+    int k = c == C_BRANCH ? 0 : c == C_EV_FROM ? 1 : c == C_EV_TO ? 2 : -1;
+    PyObject *a = s->wide && k >= 0
+                      ? bits_array(s, k, dims[0])
+                      : jn_py_array_own(s->col[c], cols[c].per_state ? 2 : 1, dims, cols[c].type);
+    if (s->wide && k >= 0) free(s->col[c]);
     s->col[c] = NULL;
     if (!a || PyDict_SetItemString(d, cols[c].key, a) < 0) Py_CLEAR(d);
     Py_XDECREF(a);
@@ -192,18 +262,26 @@ static PyObject *build_arrays(run_state *s) {
   return d;
 }
 
-static PyObject *stats_dict(const jn_sim_stats *st, int b0, int b, const double *yf, int n) {
+static PyObject *stats_dict(const run_state *s, const jn_sim_stats *st, int b0, int b,
+                            const double *yf, int n) {
   npy_intp dn = n;
   double *copy = malloc((size_t)n * sizeof *copy);
   if (copy) memcpy(copy, yf, (size_t)n * sizeof *copy);
   PyObject *yarr = jn_py_array_own(copy, 1, &dn, NPY_DOUBLE);
   if (!yarr) return NULL;
+  /* a wide model's branches as Python ints of their bits (the start one as the run began) */
+  PyObject *o0 = s->wide && s->bits0 ? bits_long(s, s->bits0) : PyLong_FromLong(b0);
+  PyObject *o1 = branch_object(s, b, jn_sim_branch_bits(s->sim));
+  if (!o0 || !o1) {
+    Py_XDECREF(o0), Py_XDECREF(o1), Py_DECREF(yarr);
+    return NULL;
+  }
   PyObject *d = Py_BuildValue(
-      "{s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:d,s:d,s:i,s:i,s:O,s:s,s:d}", "steps", st->steps,
+      "{s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:l,s:d,s:d,s:N,s:N,s:O,s:s,s:d}", "steps", st->steps,
       "rhs_evals", st->rhs_evals, "jac_evals", st->jac_evals, "lin_setups", st->lin_setups,
       "root_evals", st->root_evals, "err_test_fails", st->err_test_fails, "nonlin_conv_fails",
       st->nonlin_conv_fails, "events", st->events, "restarts", st->restarts, "t_final", st->t_final,
-      "wall_time", st->wall_time, "initial_branch", b0, "final_branch", b, "final_state", yarr,
+      "wall_time", st->wall_time, "initial_branch", o0, "final_branch", o1, "final_state", yarr,
       "integrator", jn_integrator_name(st->integrator), "t_stiff", st->t_stiff);
   Py_DECREF(yarr);
   return d;
@@ -405,6 +483,10 @@ PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
   s.keep = keep;
   s.callback = callback == Py_None ? NULL : callback;
   s.guard_names = pm->guards;
+  s.sim = rn->sim;
+  s.n_guards = jn_system_get_desc(rn->sys)->n_guards;
+  s.wide = jn_system_get_desc(rn->sys)->wide;
+  s.nwords = s.n_guards > 0 ? JN_BITS_WORDS(s.n_guards) : 1;
   /* room for the whole grid at once (plus some switches): no reallocation in the usual run */
   double n_grid = op->dt_out > 0 ? (op->t_end - op->t0) / op->dt_out : 1.0;
   s.cap = n_grid > 0 && n_grid < 4e6 ? (long)n_grid + 256 : 4096;
@@ -449,7 +531,7 @@ PyObject *jn_py_simulate(PyObject *self, PyObject *args, PyObject *kw) {
     goto cleanup;
   }
   const jn_sim_stats *st = jn_sim_get_stats(sim);
-  PyObject *stats = stats_dict(st, jn_sim_initial_branch(sim), b, yf, s.n);
+  PyObject *stats = stats_dict(&s, st, jn_sim_initial_branch(sim), b, yf, s.n);
   PyObject *warnings = stats ? jn_py_warnings(sim) : NULL;
   if (!warnings || PyDict_SetItemString(stats, "warnings", warnings) < 0) Py_CLEAR(stats);
   Py_XDECREF(warnings);

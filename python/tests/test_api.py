@@ -91,3 +91,44 @@ def test_sweep_failed_cases_are_rows():
                        {"set.body.mass": [592.25, -1.0]}, t_end=0.5, as_array=True)
     assert arr["events"][1] == -1 and np.isnan(arr["final_state_norm"][1])
     assert isinstance(pandas.DataFrame(rows), pandas.DataFrame)
+
+
+def test_wide_branches_are_python_ints():
+    # 33 piecewise dampers on three pairs of a three-mass network: beyond an int's 30 bits the
+    # branches are Python ints of the bits (bit j = damper j in rebound), checked here against
+    # what the events say and against the signs of the pairs' velocities, not against jounce
+    pairs = [("a", "b"), ("b", "c"), ("a", "ground")]
+    ini = ["[model]", "type = network"]
+    for m, mass in (("a", 2.0), ("b", 1.0), ("c", 1.5)):
+        ini += [f"[mass.{m}]", f"mass = {mass}"]
+    for name, p, q, k in (("ga", "a", "ground", 1000), ("ab", "a", "b", 500), ("cg", "c", "ground", 600)):
+        ini += [f"[element.{name}]", f"between = {p} {q}", f"k1 = {k}"]
+    for i in range(33):
+        p, q = pairs[i % 3]
+        ini += [f"[element.d{i}]", f"between = {p} {q}", "damper = piecewise-linear",
+                f"c1_compression = {0.05 + 0.001 * i}", f"c1_rebound = {0.15 + 0.002 * i}"]
+    model = jounce.Model.from_ini("\n".join(ini) + "\n")
+    seen = []
+    r = jounce.simulate(model, ic={"a": 0.1}, t_end=1,
+                        callback=lambda t, y, b, e: seen.append((b, e)) and None)
+    ev = r.events
+    assert r.branch.dtype == object and ev.from_branch.dtype == object and len(ev) > 30
+    assert any(b >= 2 ** 30 for b in ev.to_branch)
+    prev = r.stats["initial_branch"]
+    for t in np.unique(ev.t):
+        at = ev.t == t
+        (fr,), (to,) = set(ev.from_branch[at]), set(ev.to_branch[at])
+        flips = sum(1 << int(j) for j in ev.guard_index[at])
+        assert fr == prev and to == fr ^ flips
+        assert all(((to >> int(j)) & 1) == (d > 0) for j, d in zip(ev.guard_index[at], ev.direction[at]))
+        # the row at the switch is in the new branch, as is the callback's branch there
+        assert to in r.branch[(r.t == t) & (r.kind == jounce.EVENT)]
+        prev = to
+    assert r.stats["final_branch"] == prev == r.branch[-1]
+    v = dict(zip(model.states, r.y[-1]))
+    vel = {"ground": 0.0, **{m: v[m + "_dot"] for m in "abc"}}
+    signs = [vel[p] - vel[q] >= 0 for p, q in pairs]
+    assert prev == sum(1 << i for i in range(33) if signs[i % 3])
+    switches = [(b, e) for b, e in seen if e]
+    assert len(switches) == len(np.unique(ev.t))
+    assert all(b == e[0][3] and all(x[3] == b for x in e) for b, e in switches)
