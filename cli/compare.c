@@ -57,12 +57,15 @@ typedef struct {
   cli_road road; /* --road, --speed: both runs drive over the same road */
 } cmp_args;
 
-/* The grid rows of one run. */
+/* The grid rows of one run; a branch with no int form (-1: a bit at 30 or beyond) is kept as
+ * its bits (nwords words a row) from the simulator. */
 typedef struct {
-  int n;
+  int n, nwords;
   long len, cap;
   double *t, *y;
   int *branch;
+  jn_bits *bits; /* NULL for an int system, whose branches all have the int form */
+  const jn_sim *sim;
 } grid;
 
 static int on_grid(double t, const double *y, int branch, int kind, void *ud) {
@@ -76,11 +79,16 @@ static int on_grid(double t, const double *y, int branch, int kind, void *ud) {
     if (ny) g->y = ny;
     int *nb = realloc(g->branch, (size_t)cap * sizeof *nb);
     if (nb) g->branch = nb;
-    if (!nt || !ny || !nb) return 1;
+    jn_bits *nw = g->nwords ? realloc(g->bits, (size_t)cap * (size_t)g->nwords * sizeof *nw) : NULL;
+    if (nw) g->bits = nw;
+    if (!nt || !ny || !nb || (g->nwords && !nw)) return 1;
     g->cap = cap;
   }
   g->t[g->len] = t;
   memcpy(g->y + g->len * g->n, y, (size_t)g->n * sizeof *y);
+  if (g->nwords)
+    memcpy(g->bits + g->len * g->nwords, jn_sim_branch_bits(g->sim),
+           (size_t)g->nwords * sizeof *g->bits);
   g->branch[g->len++] = branch;
   return 0;
 }
@@ -89,6 +97,7 @@ static void grid_free(grid *g) {
   free(g->t);
   free(g->y);
   free(g->branch);
+  free(g->bits);
 }
 
 enum { OPT_VARS = CLI_OWN, OPT_TITLE, OPT_ROAD, OPT_SPEED };
@@ -185,9 +194,12 @@ static int write_csv(jn_ctx *ctx, const char *path, const jn_system_desc *d, con
                      const grid *lin) {
   cli_out *o = cli_out_open(ctx, path);
   double *row = malloc(2 * (size_t)d->n * sizeof *row);
-  if (!o || !row) {
+  size_t name_len = (size_t)d->n_guards / 4 + 16; /* 0x and a digit per 4 guards */
+  char *name = malloc(name_len);
+  if (!o || !row || !name) {
     cli_out_abort(o);
     free(row);
+    free(name);
     return o ? jn_fail(ctx, JN_ERR_NOMEM, "out of memory") : jn_ctx_status(ctx);
   }
   FILE *f = cli_out_file(o);
@@ -197,9 +209,16 @@ static int write_csv(jn_ctx *ctx, const char *path, const jn_system_desc *d, con
       row[2 * i] = nl->y[r * nl->n + i];
       row[2 * i + 1] = lin->y[r * lin->n + i];
     }
-    cli_csv_row(f, nl->t[r], row, 2 * d->n, nl->branch[r]);
+    if (nl->branch[r] >= 0 || !nl->bits) {
+      cli_csv_row(f, nl->t[r], row, 2 * d->n, nl->branch[r]);
+      continue;
+    }
+    /* the name --branch takes, as simulate writes it */
+    jn_bits_format(nl->bits + r * nl->nwords, d->n_guards, name, name_len);
+    cli_csv_row_more(f, nl->t[r], row, 2 * d->n, name, 0, NULL, -1);
   }
   free(row);
+  free(name);
   return cli_out_commit(ctx, o);
 }
 
@@ -234,6 +253,9 @@ static int run_one(jn_ctx *ctx, const jn_system *sys, const jn_sim_opts *o, cons
   jn_sim *sim = NULL;
   int status = jn_sim_create(ctx, sys, o, &sim);
   if (status == JN_OK) {
+    g->sim = sim;
+    g->nwords =
+        jn_system_get_desc(sys)->wide ? JN_BITS_WORDS(jn_system_get_desc(sys)->n_guards) : 0;
     jn_sim_set_output(sim, on_grid, g);
     status = jn_sim_run(sim, y0, NULL, NULL);
     if (status == JN_ERR_CALLBACK && g->len == g->cap)

@@ -385,7 +385,6 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
   jn_sim *s_rom = NULL, *s_full = NULL;
   jn_traj *t_rom = NULL, *t_full = NULL;
   cli_out *out = NULL;
-  jn_bits *fbits = NULL;
   rom_result r;
   memset(&r, 0, sizeof r);
   const jn_mech *m = jn_model_mech(model);
@@ -415,12 +414,6 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
   }
   jn_rom_branch_name(rom, r.b0, r.b0_name, sizeof r.b0_name);
   int ng = jn_mech_n_guards(m), wide = ng > JN_BRANCH_MAX_BITS;
-  /* wide: the full model's branch, from its start rule and the guards it reports crossing */
-  if (wide && (!(fbits = calloc((size_t)JN_BITS_WORDS(ng), sizeof *fbits)) ||
-               jn_mech_initial_bits(m, y0, fbits) != JN_OK)) {
-    status = jn_fail(ctx, JN_ERR_NOMEM, "out of memory");
-    goto cleanup;
-  }
   if ((status = jn_sim_create(ctx, jn_rom_system(rom), &o, &s_rom)) ||
       (status = jn_sim_create(ctx, full, &o, &s_full)) ||
       (status = jn_traj_create(ctx, 2, &t_rom)) || (status = jn_traj_create(ctx, 2 * n, &t_full)))
@@ -443,7 +436,7 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
     fprintf(cli_out_file(out), "\n");
   }
   double y[JN_NNM_MAX_STATES], pair[2 * JN_NNM_MAX_STATES];
-  long i = 0, k = 0, fe = 0;
+  long i = 0, k = 0;
   char rn[CLI_BRANCH_NAME_MAX], fn[CLI_BRANCH_NAME_MAX];
   /* walk both grids together (event rows differ between the two runs) */
   while (i < jn_traj_len(t_rom) && k < jn_traj_len(t_full)) {
@@ -464,21 +457,8 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
     if (out) {
       FILE *f = cli_out_file(out);
       jn_rom_branch_name(rom, jn_traj_branch(t_rom, i), rn, sizeof rn);
-      if (wide) {
-        /* the crossings before this row (one at the row's own time is handled after it) */
-        for (double te; fe < jn_traj_n_events(t_full); fe++) {
-          int g, d;
-          jn_traj_event(t_full, fe, &te, &g, &d, NULL, NULL);
-          if (!(te < jn_traj_t(t_full, k))) break;
-          if (d == JN_DIR_RISING)
-            fbits[g >> 6] |= (jn_bits)1 << (g & 63);
-          else
-            fbits[g >> 6] &= ~((jn_bits)1 << (g & 63));
-        }
-        cli_bits_name(fbits, ng, fn, sizeof fn);
-      } else {
-        snprintf(fn, sizeof fn, "%d", jn_traj_branch(t_full, k));
-      }
+      /* the full model's branch at the row, for any number of guards */
+      cli_bits_name(jn_traj_branch_bits(t_full, k), ng, fn, sizeof fn);
       fprintf(f, "%.10g,%.10g,%.10g,%s,%s", jn_traj_t(t_rom, i), w[0], w[1], rn, fn);
       for (int c = 0; c < 2 * n; c++) /* each state reduced beside full */
         pair[2 * c] = y[c], pair[2 * c + 1] = yf[c];
@@ -503,7 +483,6 @@ static int rom_body(jn_ctx *ctx, const jn_model *model, void *args) {
   if (status == JN_OK && a->c.plot) status = draw(ctx, a, model, rom, r.b0, slave);
 
 cleanup:
-  free(fbits);
   cli_out_abort(out);
   jn_traj_free(t_rom);
   jn_traj_free(t_full);

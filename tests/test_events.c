@@ -522,6 +522,43 @@ static void test_wide_rules(void **state) {
   assert_int_equal(missing + seen.bad, 0);
   assert_true(seen.worst < 1e-9);
   assert_true(ud.resets > BALLS);
+  /* again into a jn_traj: every row's bits hold each ball's bounces so far mod 2 (the closed
+   * form's, on the grid; an event row is its event's after), every event's from and to the
+   * previous event's to and that with the ball's bit toggled */
+  jn_traj *tr = NULL;
+  assert_int_equal(jn_traj_create(ctx, 2 * BALLS, &tr), JN_OK);
+  jn_traj_attach(tr, sim);
+  assert_int_equal(jn_sim_run(sim, y0, y1, NULL), JN_OK);
+  jn_bits last = 0;
+  long e = 0, bad = 0;
+  for (long r = 0; r < jn_traj_len(tr); r++) {
+    double t = jn_traj_t(tr, r);
+    jn_bits row = jn_traj_branch_bits(tr, r)[0], want = 0;
+    if (jn_traj_kind(tr, r) == JN_OUT_EVENT) {
+      const jn_bits *from, *to;
+      int guard;
+      jn_traj_event(tr, e, NULL, &guard, NULL, NULL, NULL);
+      jn_traj_event_bits(tr, e++, &from, &to);
+      bad += from[0] != last || to[0] != (last ^ ((jn_bits)1 << guard)) || row != to[0];
+      last = to[0];
+      continue;
+    }
+    for (int i = 0; i < BALLS; i++) {
+      int bounces = 0;
+      while (ball_bounce(i, bounces + 1) < t)
+        bounces++;
+      want |= (jn_bits)(bounces % 2) << i;
+    }
+    bad += row != want;
+  }
+  const jn_bits *none_from = &last;
+  jn_traj_event_bits(tr, e, &none_from, NULL);
+  print_message("wide rules into a jn_traj: %ld rows, %ld events, %ld misfits\n", jn_traj_len(tr),
+                e, bad);
+  assert_int_equal(bad, 0);
+  assert_int_equal(e, jn_traj_n_events(tr));
+  assert_true(e > BALLS && none_from == NULL && jn_traj_branch_bits(tr, -1) == NULL);
+  jn_traj_free(tr);
   jn_sim_free(sim);
   jn_system_free(sys);
   jn_ctx_free(ctx);

@@ -172,6 +172,12 @@ JN_API int jn_traj_kind(const jn_traj *tr, long i);
 JN_API long jn_traj_n_events(const jn_traj *tr);
 JN_API void jn_traj_event(const jn_traj *tr, long i, double *t, int *guard, int *dir, int *from,
                           int *to);
+/* The branches as bits (JN_BITS_WORDS(n_guards) words, at least one), for every system: row i's,
+ * and event i's before and after (from and to may be NULL); NULL outside the rows. A trajectory
+ * keeps the width of the first simulator attached: attaching one of another number of branch
+ * words clears it. */
+JN_API const jn_bits *jn_traj_branch_bits(const jn_traj *tr, long i);
+JN_API void jn_traj_event_bits(const jn_traj *tr, long i, const jn_bits **from, const jn_bits **to);
 
 #ifdef __cplusplus
 }

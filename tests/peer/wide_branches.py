@@ -20,7 +20,8 @@ parameters, with NumPy and SciPy, never from jounce's output:
     against the signs of the pairs' V just after, each to the next instant's from (the first
     from the JSON's initial branch, the last to its final one), and the trajectory's mode
     column, row by row, the branch of the last instant at or before the row;
-  compare: its linearised twin (mean damping, springs linear) against solve_ivp of that ODE;
+  compare: its linearised twin (mean damping, springs linear) against solve_ivp of that ODE,
+    and its mode column at the end against the signs of the dampers' V of solve_ivp's state;
   sweep: each row's final-state norm against solve_ivp from that start;
   skeleton --method harmonic: at small amplitude, the undamped linear frequency;
   settle: its start branch against the signs of the dampers' V at its start state, and every
@@ -614,6 +615,13 @@ def main():
                             ["a", "b", "c", "a_dot", "b_dot", "c_dot"]])
             check(float(last[0]) == 1.0 and np.max(np.abs(got - lin)) < 1e-6,
                   "N=%d compare: linearised twin off by %g" % (N, np.max(np.abs(got - lin))))
+            # its mode column is the nonlinear run's branch, named as --branch takes it
+            _, Bd = rhs(N)
+            V = Bd @ reference(N, y0, 1.0)[3:]
+            want = branch_name(sum(1 << j for j in range(N) if V[j] >= 0))
+            check(last[head.index("mode")] == want,
+                  "N=%d compare: mode %s at t = 1, the signs of V give %s"
+                  % (N, last[head.index("mode")], want))
         # sweep over the start
         csv = os.path.join(tmp, "s.csv")
         if run("sweep", "--job", "simulate", "--model", model, "--sweep", "ic.a=0.02:0.1:3",
