@@ -292,36 +292,27 @@ static void row_num(csv_row *r, double v, int comma) {
   r->len += (size_t)cli_fmt_g15(v, r->buf + r->len);
 }
 
-/* text: a few characters of the program's own (a separator, an integer, a row kind) */
+/* text: a separator, a row kind or a branch name (any length: 200 guards make 50 digits) */
 static void row_text(csv_row *r, const char *text) {
   size_t n = strlen(text);
   if (r->len + n > sizeof r->buf) row_flush(r);
+  if (n > sizeof r->buf) {
+    fwrite(text, 1, n, r->f);
+    return;
+  }
   memcpy(r->buf + r->len, text, n);
   r->len += n;
 }
 
-/* ",%d" without printf's format machinery (a third of a row's own cost) */
-static void row_int(csv_row *r, int v) {
-  char text[16];
-  int at = (int)sizeof text - 1;
-  unsigned u = v < 0 ? 0u - (unsigned)v : (unsigned)v;
-  text[at] = '\0';
-  do
-    text[--at] = (char)('0' + u % 10);
-  while ((u /= 10) != 0);
-  if (v < 0) text[--at] = '-';
-  text[--at] = ',';
-  row_text(r, text + at);
-}
-
-void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int n_more,
+void cli_csv_row_more(FILE *f, double t, const double *y, int n, const char *branch, int n_more,
                       const double *more, int kind_col) {
   csv_row r;
   row_start(&r, f);
   row_num(&r, t, 0);
   for (int i = 0; i < n; i++)
     row_num(&r, y[i], 1);
-  row_int(&r, branch);
+  row_text(&r, ",");
+  row_text(&r, branch);
   for (int i = 0; i < n_more; i++)
     if (i == kind_col)
       row_text(&r, more[i] != 0 ? ",switch" : ",grid");
@@ -332,7 +323,9 @@ void cli_csv_row_more(FILE *f, double t, const double *y, int n, int branch, int
 }
 
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
-  cli_csv_row_more(f, t, y, n, branch, 0, NULL, -1);
+  char text[16];
+  cli_fmt_int(branch, text);
+  cli_csv_row_more(f, t, y, n, text, 0, NULL, -1);
 }
 
 void cli_csv_table_header(FILE *f, int n, const char *const *names) {
@@ -350,8 +343,9 @@ void cli_csv_table_row(FILE *f, int n, const double *v) {
   row_flush(&r);
 }
 
-void cli_csv_event(FILE *f, double t, const char *guard, int dir, int from, int to) {
-  fprintf(f, "%.15g,%s,%s,%d,%d\n", t, guard, dir > 0 ? "rising" : "falling", from, to);
+void cli_csv_event(FILE *f, double t, const char *guard, int dir, const char *from,
+                   const char *to) {
+  fprintf(f, "%.15g,%s,%s,%s,%s\n", t, guard, dir > 0 ? "rising" : "falling", from, to);
 }
 
 void cli_warn_sim(const jn_sim *sim, const char *who) {

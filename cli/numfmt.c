@@ -126,3 +126,17 @@ int cli_fmt_g15(double x, char *out) {
   out[len] = '\0';
   return len;
 }
+
+int cli_fmt_int(int v, char *out) {
+  char text[12];
+  int at = (int)sizeof text;
+  unsigned u = v < 0 ? 0u - (unsigned)v : (unsigned)v;
+  do
+    text[--at] = (char)('0' + u % 10);
+  while ((u /= 10) != 0);
+  if (v < 0) text[--at] = '-';
+  int len = (int)sizeof text - at;
+  memcpy(out, text + at, (size_t)len);
+  out[len] = '\0';
+  return len;
+}

@@ -9,4 +9,8 @@
  * bytes, any of which it may write (fixed-size copies). */
 int cli_fmt_g15(double x, char *out);
 
+/* Writes v as printf("%d", v) would into out (at least 12 bytes, NUL-terminated) and returns
+ * the length: the branch column of every row, without printf's format machinery. */
+int cli_fmt_int(int v, char *out);
+
 #endif
