@@ -275,16 +275,23 @@ static int make_dense(jn_erk *e) {
   return JN_OK;
 }
 
-static void dense_eval(const jn_erk *e, double t, double *out) {
-  int n = e->n;
+/* Hairer's contd8: the order-7 interpolant in x = (t - t_old) / h, nested in x and 1 - x in
+ * turn, written out over the seven coefficient rows so that the components go two at a time. */
+static void dense_eval(const jn_erk *e, double t, double *restrict out) {
+  _Static_assert(DOP_DENSE_POWER == 7, "dense_eval nests seven rows");
+  size_t n = (size_t)e->n;
   double x = e->h_old > 0 ? (t - e->t_old) / e->h_old : 0.0, x1 = 1.0 - x;
-  for (int i = 0; i < n; i++) {
-    double v = 0.0;
-    for (int r = DOP_DENSE_POWER - 1; r >= 0; r--) {
-      v += e->F[(size_t)r * n + i];
-      v *= ((DOP_DENSE_POWER - 1 - r) % 2 == 0) ? x : x1;
-    }
-    out[i] = v + e->y_old[i];
+  const double *restrict F0 = e->F, *restrict F1 = F0 + n, *restrict F2 = F1 + n,
+                         *restrict F3 = F2 + n, *restrict F4 = F3 + n, *restrict F5 = F4 + n,
+                         *restrict F6 = F5 + n, *restrict y0 = e->y_old;
+  for (size_t i = 0; i < n; i++) {
+    double v = F6[i] * x;
+    v = (v + F5[i]) * x1;
+    v = (v + F4[i]) * x;
+    v = (v + F3[i]) * x1;
+    v = (v + F2[i]) * x;
+    v = (v + F1[i]) * x1;
+    out[i] = (v + F0[i]) * x + y0[i];
   }
 }
 

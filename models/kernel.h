@@ -196,12 +196,10 @@ void jn_law_epot(const jn_law *law, jn_epot *out);
 /* The stops' part of both (models/law_stop.c). */
 void jn_law_stop_epot(const jn_law *law, jn_epot *out);
 double jn_epot_stops(const jn_epot *p, double U);
-/* The spring's potential, sum_p k_p U^(p+1) / (p + 1) by Horner from its degree. */
+/* The spring's potential, sum_p k_p U^(p+1) / (p + 1) by Horner from its degree (the spring's
+ * Horner, unrolled, times U). */
 static inline double jn_epot_spring(const jn_epot *p, double U) {
-  double s = 0.0;
-  for (int q = p->deg; q >= 1; q--)
-    s = (s + p->k[q]) * U;
-  return s * U;
+  return jn_spring_horner(p->k + 1, p->deg, U) * U;
 }
 /* The element's potential at U: the spring's and the stops', or across a contact's lift-off
  * the potential at the lift plus the preload's work beyond it. */

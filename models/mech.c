@@ -958,8 +958,10 @@ static int mech_initial(double t, const double *y, int *branch, void *ud) {
   return 0;
 }
 
+/* The energy watch reads it at every output point: through the specialised runs, the same
+ * numbers as jn_mech_energy. */
 static double mech_energy_of(const double *y, void *ud) {
-  return jn_mech_energy(((const mech_sys *)ud)->m, y);
+  return jn_mech_fast_energy(((const mech_sys *)ud)->fast, y);
 }
 
 static int mech_initial_bits(double t, const double *y, jn_bits *bits, void *ud) {

@@ -303,3 +303,50 @@ void jn_mech_fast_accel_shift(const jn_mech_fast *f, const double *y, const jn_b
                               const double *sh, double *a) {
   fast_accel(f, y, bits, sh, a);
 }
+
+/* The potentials of one run's elements added to E in element order, each at U = B_e x summed
+ * as jn_kernel_row_dot sums it (from 0, term by term): the shared coordinates are only held in
+ * registers, so the numbers are jn_mech_energy's. */
+static inline __attribute__((always_inline)) double
+run_energy(int NT, int SHARED, const run *r, const jn_epot *restrict pot, const int *restrict col,
+           const double *restrict val, const double *restrict x, double E) {
+  int nt = NT ? NT : r->nt, S = SHARED ? NT - 1 : 0;
+  double xs[3] = {0};
+  for (int k = 0; k < S; k++)
+    xs[k] = x[col[k]];
+  for (int i = 0; i < r->count; i++, col += nt, val += nt) {
+    double U = 0.0;
+#pragma GCC unroll 4
+    for (int k = 0; k < nt; k++)
+      U += val[k] * (k < S ? xs[k] : x[col[k]]);
+    E += jn_epot_eval(&pot[i], U);
+  }
+  return E;
+}
+
+#define ENERGY_CASE(NTK, NT, SH)                                                                   \
+  case (NTK)*2 + (SH): E = run_energy(NT, SH, r, pot, col, val, y, E); break;
+
+double jn_mech_fast_energy(const jn_mech_fast *f, const double *y) {
+  const jn_mech *m = f->m;
+  double E = 0.0;
+  for (int i = 0; i < m->n; i++)
+    E += 0.5 * m->mass[i] * y[m->n + i] * y[m->n + i];
+  for (int q = 0; q < f->nrun; q++) {
+    const run *r = &f->runs[q];
+    const jn_epot *pot = m->pot + r->e0;
+    const int *col = m->col + r->k0;
+    const double *val = m->val + r->k0;
+    switch (r->kind / (SPRING_KINDS * DAMPER_KINDS)) {
+      ENERGY_CASE(NT_1, 1, 0)
+      ENERGY_CASE(NT_2, 2, 0)
+      ENERGY_CASE(NT_2, 2, 1)
+      ENERGY_CASE(NT_3, 3, 0)
+      ENERGY_CASE(NT_3, 3, 1)
+      ENERGY_CASE(NT_4, 4, 0)
+      ENERGY_CASE(NT_4, 4, 1)
+    default: E = run_energy(0, 0, r, pot, col, val, y, E); break;
+    }
+  }
+  return E;
+}

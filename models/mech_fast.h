@@ -23,6 +23,9 @@ void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *b
  * on a road (the harmonic forces are added after it, as the general flow adds them). */
 void jn_mech_fast_accel_shift(const jn_mech_fast *f, const double *y, const jn_bits *bits,
                               const double *sh, double *a);
+/* The energy, kinetic plus the elements' potentials (jn_mech_energy's numbers: the same sums
+ * in the same order), with each deflection from the runs. */
+double jn_mech_fast_energy(const jn_mech_fast *f, const double *y);
 /* How many runs f has, and (into *shared) how many of them share coordinates (tests). */
 int jn_mech_fast_runs(const jn_mech_fast *f, int *shared);
 

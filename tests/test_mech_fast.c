@@ -10,9 +10,9 @@
  * equality is exact, not a tolerance. The system's flow, which the simulator calls, must equal
  * jn_mech_flow_bits (the general path) the same way, and the energy, whose potentials are now
  * decoded once per element, must equal the sum of jn_law_element_potential (which decodes the
- * law at each call). Driven models (every preset over a bump, a sine road and an ISO 8608 road,
- * and under a harmonic force) must give jn_kernel_accel_shift's and jn_mech_accel_at's numbers
- * the same way. */
+ * law at each call), both as jn_mech_energy and as the specialised runs compute it. Driven models
+ * (every preset over a bump, a sine road and an ISO 8608 road, and under a harmonic force) must
+ * give jn_kernel_accel_shift's and jn_mech_accel_at's numbers the same way. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -111,10 +111,14 @@ static long check_mech(const jn_mech *m, const char *what, uint64_t seed, int *s
       E += 0.5 * jn_mech_mass(m, i) * y[n + i] * y[n + i];
     for (int e = 0; e < jn_mech_n_elements(m); e++)
       E += jn_law_element_potential(jn_mech_element_law(m, e), U[e]);
-    if (!(jn_mech_energy(m, y) == E)) {
-      print_error("%s: energy %.17g against %.17g\n", what, jn_mech_energy(m, y), E);
-      fail();
-    }
+    /* the general sum, the runs' (what the energy watch reads), the system's */
+    double got[3] = {jn_mech_energy(m, y), jn_mech_fast_energy(fast, y),
+                     d->energy ? d->energy(y, d->user_data) : E};
+    for (int w = 0; w < 3; w++)
+      if (!(got[w] == E)) {
+        print_error("%s: energy %d %.17g against %.17g\n", what, w, got[w], E);
+        fail();
+      }
   }
   jn_system_free(sys);
   jn_mech_fast_free(fast);
