@@ -9,7 +9,7 @@
  *   jn_bench list [--quick]
  *   jn_bench ref --case C --dir D [--ref-rtol R] [--budget S]
  *   jn_bench run --case C --integrator I [--restart P] [--rtol a,b,..] [--repeats R] --dir D
- *                [--min-time S] [--budget S] [--stock] [--header]
+ *                [--min-time S] [--budget S] [--stock] [--warnings] [--header]
  *   jn_bench score --dir D [--runs DIR] < peer-rows.csv
  *   jn_bench header
  *   jn_bench smoke */
@@ -45,6 +45,7 @@ typedef struct {
   event_list ev;
   double deadline; /* CLOCK_MONOTONIC seconds; a run past it is stopped */
   int over;
+  long calls; /* outputs seen: the clock is read at every 64th (it costs what a grid row does) */
 } recorder;
 
 static double now(void) {
@@ -87,7 +88,7 @@ static int on_output(double t, const double *y, int branch, int kind, void *ud) 
     }
     r->rows++;
   }
-  if (now() > r->deadline) {
+  if ((++r->calls & 63) == 0 && now() > r->deadline) {
     r->over = 1;
     return 1;
   }
@@ -318,6 +319,7 @@ typedef struct {
   double ref_rtol;
   const char *runs;
   int stock;
+  int warnings;
   double min_time;
 } bench_args;
 
@@ -409,6 +411,9 @@ static int cmd_run(jn_ctx *ctx, const bench_args *a) {
     jn_sim *sim = NULL;
     set_opts(&c, integ, restart, rtol, h > 0 ? h : 1e-4, &o);
     o.stock_kernels = a->stock;
+    /* the run's own warnings are never read here, and no peer keeps any: the energy watch
+     * (the energy at every grid point) is left out unless --warnings asks for it */
+    o.no_warnings = !a->warnings;
     const char *state = "ok";
     char fail[64] = "";
     double walls[64], cpus[64], wall = 0;
@@ -707,7 +712,7 @@ static void usage(void) {
       "       jn_bench ref --case C --dir D [--ref-rtol R] [--budget S] [--header]\n"
       "       jn_bench run --case C --integrator I [--restart auto|reinit|keep-step|continue]\n"
       "                    [--rtol a,b,...] [--repeats R] [--min-time S] [--budget S] [--stock]\n"
-      "                    --dir D [--header]\n"
+      "                    [--warnings] --dir D [--header]\n"
       "       jn_bench score --dir D [--runs DIR] < peer-rows.csv\n"
       "       jn_bench header\n"
       "       jn_bench smoke\n");
@@ -729,14 +734,21 @@ int main(int argc, char **argv) {
     return 2;
   }
   const char *cmd = argv[1];
-  static const struct option longopts[] = {
-      {"case", required_argument, NULL, 'c'},     {"integrator", required_argument, NULL, 'i'},
-      {"restart", required_argument, NULL, 'p'},  {"rtol", required_argument, NULL, 't'},
-      {"repeats", required_argument, NULL, 'r'},  {"budget", required_argument, NULL, 'b'},
-      {"dir", required_argument, NULL, 'd'},      {"header", no_argument, NULL, 'H'},
-      {"quick", no_argument, NULL, 'q'},          {"ref-rtol", required_argument, NULL, 'R'},
-      {"runs", required_argument, NULL, 'U'},     {"stock", no_argument, NULL, 'S'},
-      {"min-time", required_argument, NULL, 'M'}, {NULL, 0, NULL, 0}};
+  static const struct option longopts[] = {{"case", required_argument, NULL, 'c'},
+                                           {"integrator", required_argument, NULL, 'i'},
+                                           {"restart", required_argument, NULL, 'p'},
+                                           {"rtol", required_argument, NULL, 't'},
+                                           {"repeats", required_argument, NULL, 'r'},
+                                           {"budget", required_argument, NULL, 'b'},
+                                           {"dir", required_argument, NULL, 'd'},
+                                           {"header", no_argument, NULL, 'H'},
+                                           {"quick", no_argument, NULL, 'q'},
+                                           {"ref-rtol", required_argument, NULL, 'R'},
+                                           {"runs", required_argument, NULL, 'U'},
+                                           {"stock", no_argument, NULL, 'S'},
+                                           {"warnings", no_argument, NULL, 'W'},
+                                           {"min-time", required_argument, NULL, 'M'},
+                                           {NULL, 0, NULL, 0}};
   int opt;
   optind = 2;
   while ((opt = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
@@ -757,6 +769,7 @@ int main(int argc, char **argv) {
     case 'q': a.quick = 1; break;
     case 'U': a.runs = optarg; break;
     case 'S': a.stock = 1; break;
+    case 'W': a.warnings = 1; break;
     case 'M': a.min_time = strtod(optarg, NULL); break;
     case 'R':
       a.ref_rtol = strtod(optarg, NULL);
