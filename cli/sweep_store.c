@@ -38,7 +38,7 @@ static unsigned long long fnv(unsigned long long h, const char *s) {
 
 /* Every option that determines a row, as text. A new field of jn_sim_opts must be added
  * here: the assertion below makes the build say so. */
-_Static_assert(sizeof(jn_sim_opts) == 120, "a jn_sim_opts field changed: update the sweep "
+_Static_assert(sizeof(jn_sim_opts) == 128, "a jn_sim_opts field changed: update the sweep "
                                            "signature in cli/sweep_store.c, then this size");
 static unsigned long long options_hash(const sweep_args *a) {
   sweep_text t = {0};
@@ -67,6 +67,7 @@ static unsigned long long options_hash(const sweep_args *a) {
                     o->h_fixed, (int)o->restart, o->stock_kernels);
   /* only when set, so that the journals of runs without them keep their signature */
   if (o->h_max > 0) sweep_text_printf(&t, "h_max=%a\n", o->h_max);
+  if (o->no_warnings) sweep_text_printf(&t, "no_warnings=1\n"); /* rows count the warnings */
   for (long i = 0; i < o->n_stop_times; i++)
     sweep_text_printf(&t, "stop=%a\n", o->stop_times[i]);
   for (int i = 0; i < a->road.n_specs; i++)

@@ -94,6 +94,7 @@ int jn_diag_start(jn_sim *s, double t0, const double *y0) {
   const jn_sim_opts *o = &s->opts;
   jn_diag *g = &s->diag;
   memset(g, 0, sizeof *g);
+  if (o->no_warnings) return JN_OK; /* nothing watched: jn_diag_observe returns at once */
   if (o->integrator != JN_INT_RK4_FIXED && (o->rtol > RTOL_DOCUMENTED || o->atol > ATOL_DOCUMENTED))
     warn(g,
          "the tolerances (rtol %g, atol %g) are looser than the range results are documented "

@@ -318,7 +318,7 @@ static void test_tolerance_warning(void **state) {
 }
 
 /* The issue's arkode-erk case: rtol 0.1, atol 1 on the quarter car; the energy of a model
- * that only dissipates grows, and the run says so. */
+ * that only dissipates grows, and the run says so (and says nothing with no_warnings). */
 static void test_energy_growth_warning(void **state) {
   (void)state;
   jn_ctx *ctx = jn_ctx_create(NULL);
@@ -334,11 +334,20 @@ static void test_energy_growth_warning(void **state) {
   o.rtol = 0.1, o.atol = 1.0;
   assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
   double y0[4] = {0.05, 0, 0, 0};
-  assert_int_equal(jn_sim_run(sim, y0, NULL, NULL), JN_OK);
+  double y1[4], y2[4];
+  assert_int_equal(jn_sim_run(sim, y0, y1, NULL), JN_OK);
   int energy = 0;
   for (int i = 0; i < jn_sim_n_warnings(sim); i++)
     energy += strstr(jn_sim_warning(sim, i), "energy rose") != NULL;
   assert_int_equal(energy, 1);
+  /* no_warnings: none kept (neither this nor the tolerances'), the same trajectory */
+  jn_sim_free(sim);
+  o.no_warnings = 1;
+  assert_int_equal(jn_sim_create(ctx, sys, &o, &sim), JN_OK);
+  assert_int_equal(jn_sim_run(sim, y0, y2, NULL), JN_OK);
+  assert_int_equal(jn_sim_n_warnings(sim), 0);
+  for (int i = 0; i < 4; i++)
+    assert_true(y1[i] == y2[i]);
   /* the default tolerances: no warning, and a second run clears the first one's */
   jn_sim_free(sim);
   jn_sim_opts_default(&o);

@@ -81,11 +81,16 @@ typedef struct {
    * stepped over. NULL when n_stop_times is 0. */
   const double *stop_times;
   long n_stop_times;
+  /* Non-zero: the run keeps no warnings of its own (jn_sim_n_warnings is 0) and spends nothing
+   * on them, for a caller that never reads them. The energy watch evaluates the system's
+   * energy at every output point and switch: 6% of a 5 s full-car run at rtol 1e-6 with 1000
+   * output points (bench/README.md). The trajectory is the same either way. */
+  int no_warnings;
 } jn_sim_opts;
 
 /* Defaults: t0 0, t_end 1, rtol 1e-10, atol 1e-12 (switch times to about 1e-9 s), dt_out
  * 1e-3, auto, max_steps 100000, zeno_events 50, zeno_window from min_period, max_events 0,
- * h_fixed 1e-4, restart JN_RESTART_AUTO, no maximum step, no stop times. */
+ * h_fixed 1e-4, restart JN_RESTART_AUTO, no maximum step, no stop times, warnings kept. */
 JN_API void jn_sim_opts_default(jn_sim_opts *opts);
 
 /* One event: one or more guards that fired at the same instant, handled as one switch. */
