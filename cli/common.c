@@ -282,8 +282,8 @@ void cli_csv_row_more(FILE *f, double t, const double *y, int n, const char *bra
 }
 
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
-  char text[16];
-  snprintf(text, sizeof text, "%d", branch);
+  char text[12];
+  cli_fmt_int(branch, text);
   cli_csv_row_more(f, t, y, n, text, 0, NULL, -1);
 }
 

@@ -119,3 +119,17 @@ int cli_fmt_g15(double x, char *out) {
   out[len] = '\0';
   return len;
 }
+
+int cli_fmt_int(int v, char *out) {
+  char tmp[12];
+  int n = 0, len = 0;
+  unsigned u = v < 0 ? 0u - (unsigned)v : (unsigned)v;
+  do
+    tmp[n++] = (char)('0' + u % 10);
+  while (u /= 10);
+  if (v < 0) out[len++] = '-';
+  while (n)
+    out[len++] = tmp[--n];
+  out[len] = '\0';
+  return len;
+}

@@ -7,5 +7,8 @@
 
 /* Writes x as printf("%.15g", x) would into out (at least 32 bytes) and returns the length. */
 int cli_fmt_g15(double x, char *out);
+/* Writes v as printf("%d", v) would into out (at least 12 bytes, nul-terminated) and returns
+ * the length: a branch's int form on every row, where snprintf's set-up cost more than it. */
+int cli_fmt_int(int v, char *out);
 
 #endif

@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 
 #include "cli/cli.h"
+#include "cli/numfmt.h"
 #include "cli/road_cli.h"
 
 static const char simulate_help[] =
@@ -72,11 +73,13 @@ static int on_output(double t, const double *y, int branch, int kind, void *ud) 
   if (kind != JN_OUT_GRID && ++s->switch_rows > s->max_rows) return 1;
   const jn_bits *bits = jn_sim_branch_bits(s->sim);
   cli_outputs_eval(s->outs, t, y, bits, kind);
-  char text[16];
-  if (branch >= 0) /* the int form, printed as ever */
-    snprintf(text, sizeof text, "%d", branch);
-  cli_csv_row_more(s->traj, t, y, s->d->n, branch >= 0 ? text : branch_name(s, bits, s->to),
-                   s->outs->n, s->outs->vals, s->outs->kind_col);
+  /* the int form as ever, else the bits' name; in the sink's buffer, not a local array, which
+   * would cost every call a stack guard before the early return above */
+  if (branch >= 0)
+    cli_fmt_int(branch, s->to);
+  else
+    branch_name(s, bits, s->to);
+  cli_csv_row_more(s->traj, t, y, s->d->n, s->to, s->outs->n, s->outs->vals, s->outs->kind_col);
   return ferror(s->traj) ? 1 : 0;
 }
 

@@ -2,7 +2,8 @@
  * patterns over the whole range of doubles, random values in the range it handles itself
  * (1e-17 .. 1e15, where the rounding is its own), decimal ties and near-ties (integers and
  * halves around 15 and 16 digits), powers of two and ten and their neighbours, and the values
- * it hands back to printf (zeros, subnormals, infinities, NaN). */
+ * it hands back to printf (zeros, subnormals, infinities, NaN); and cli_fmt_int against
+ * printf("%d") over the int range's ends, powers of ten and their neighbours, and a sweep. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -90,7 +91,32 @@ static void test_against_printf(void **state) {
   assert_int_equal(failed, 0);
 }
 
+static void test_int_against_printf(void **state) {
+  (void)state;
+  long bad = 0, ints = 0;
+  char want[16], got[16];
+  int ends[] = {0, 1, -1, 9, 10, -10, INT32_MAX, INT32_MIN, INT32_MAX - 1, INT32_MIN + 1};
+  for (int k = 0; k < 100000 + (int)(sizeof ends / sizeof *ends); k++) {
+    /* the ends, then a sweep through the range's orders of magnitude, each sign */
+    int v = k < (int)(sizeof ends / sizeof *ends) ? ends[k]
+                                                  : (int)((uint32_t)k * 2654435761u >> (k % 31));
+    snprintf(want, sizeof want, "%d", v);
+    int len = cli_fmt_int(v, got);
+    bad += strcmp(want, got) != 0 || len != (int)strlen(want);
+    ints++;
+  }
+  for (int p = 1, e = 0; e < 10; e++, p *= 10)
+    for (int d = -1; d <= 1; d++) {
+      snprintf(want, sizeof want, "%d", p + d);
+      bad += cli_fmt_int(p + d, got) != (int)strlen(want) || strcmp(want, got) != 0;
+      ints++;
+    }
+  print_message("%ld ints, %ld differ\n", ints, bad);
+  assert_int_equal(bad, 0);
+}
+
 int main(void) {
-  const struct CMUnitTest tests[] = {cmocka_unit_test(test_against_printf)};
+  const struct CMUnitTest tests[] = {cmocka_unit_test(test_against_printf),
+                                     cmocka_unit_test(test_int_against_printf)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
