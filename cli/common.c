@@ -292,7 +292,8 @@ static void row_num(csv_row *r, double v, int comma) {
   r->len += (size_t)cli_fmt_g15(v, r->buf + r->len);
 }
 
-/* text: a separator, a row kind or a branch name (any length: 200 guards make 50 digits) */
+/* text: a separator, a row kind or a branch's name (that of a wide branch may be longer than
+ * the buffer: then it goes out by itself) */
 static void row_text(csv_row *r, const char *text) {
   size_t n = strlen(text);
   if (r->len + n > sizeof r->buf) row_flush(r);
@@ -323,7 +324,7 @@ void cli_csv_row_more(FILE *f, double t, const double *y, int n, const char *bra
 }
 
 void cli_csv_row(FILE *f, double t, const double *y, int n, int branch) {
-  char text[16];
+  char text[12];
   cli_fmt_int(branch, text);
   cli_csv_row_more(f, t, y, n, text, 0, NULL, -1);
 }

@@ -128,15 +128,15 @@ int cli_fmt_g15(double x, char *out) {
 }
 
 int cli_fmt_int(int v, char *out) {
-  char text[12];
-  int at = (int)sizeof text;
+  char tmp[12];
+  int n = 0, len = 0;
   unsigned u = v < 0 ? 0u - (unsigned)v : (unsigned)v;
   do
-    text[--at] = (char)('0' + u % 10);
-  while ((u /= 10) != 0);
-  if (v < 0) text[--at] = '-';
-  int len = (int)sizeof text - at;
-  memcpy(out, text + at, (size_t)len);
+    tmp[n++] = (char)('0' + u % 10);
+  while (u /= 10);
+  if (v < 0) out[len++] = '-';
+  while (n)
+    out[len++] = tmp[--n];
   out[len] = '\0';
   return len;
 }

@@ -8,9 +8,8 @@
 /* Writes x as printf("%.15g", x) would into out and returns the length; out has at least 32
  * bytes, any of which it may write (fixed-size copies). */
 int cli_fmt_g15(double x, char *out);
-
-/* Writes v as printf("%d", v) would into out (at least 12 bytes, NUL-terminated) and returns
- * the length: the branch column of every row, without printf's format machinery. */
+/* Writes v as printf("%d", v) would into out (at least 12 bytes, nul-terminated) and returns
+ * the length: a branch's int form on every row, where snprintf's set-up cost more than it. */
 int cli_fmt_int(int v, char *out);
 
 #endif
