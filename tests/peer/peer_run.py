@@ -1,11 +1,10 @@
-"""What the peers share on jounce's side: a network model file's text from its masses and
-elements (the network peers); one `jounce simulate` run writing its
-trajectory and its events to files in a scratch folder and reading both back, with its JSON
-summary where asked (laws_quarter.py, road_bump.py, exact_hybrid.py, wide_hybrid.py), the
-largest difference of its trajectory from a reference on the output grid, and the closing
-verdict line and exit status of a peer (the road and hybrid peers). Nothing here computes a
-reference: each peer's own
-integration or closed form is the expected value."""
+"""What the peers share on jounce's side, never a reference (each peer's own integration or
+closed form is the expected value): a network model file's text from its masses and elements
+(network: the network peers), one `jounce simulate` run whose trajectory (simulate_rows: the
+road peers), and its events and JSON summary (simulate_json, simulate: laws_quarter.py,
+road_bump.py, exact_hybrid.py, wide_hybrid.py) are read back from a scratch folder, the
+largest difference of a trajectory from a reference on the output grid (max_error), a check's
+ok/FAIL line (report) and a peer's closing verdict line and exit status (verdict)."""
 import csv
 import json
 import os
