@@ -356,17 +356,17 @@ static void test_bad_parameters(void **state) {
   jn_mech_free(mech);
 }
 
-/* F_s and x_ddot of `mech` at (x, v) in `branch`. */
-static void outputs_at(jn_ctx *ctx, const jn_mech *mech, double x, double v, int branch, double *F,
-                       double *a) {
+/* F_s and x_ddot of `mech` at (x, v) in `branch` against F and a, to 1e-15. */
+static void expect_outputs(jn_ctx *ctx, const jn_mech *mech, double x, double v, int branch,
+                           double F, double a) {
   jn_outputs *o = NULL;
   assert_int_equal(jn_outputs_create(ctx, mech, "F_s,x_ddot", NULL, &o), JN_OK);
   double y[2] = {x, v}, vals[2];
   jn_bits bits = (jn_bits)branch;
   jn_outputs_eval(o, 0.0, y, &bits, JN_OUT_GRID, vals);
-  *F = vals[0];
-  *a = vals[1];
   jn_outputs_free(o);
+  assert_close(vals[0], F, 1e-15);
+  assert_close(vals[1], a, 1e-15);
 }
 
 static void test_friction_outputs(void **st) {
@@ -375,17 +375,10 @@ static void test_friction_outputs(void **st) {
   const double m = 2.0, k = 4.0, Fc = 1.0, x = 0.3;
   jn_mech *mech = one_mass(ctx, m, k);
   assert_int_equal(jn_mech_set_element_friction(mech, 0, Fc, 1.5), JN_OK);
-  double F, a;
-  outputs_at(ctx, mech, x, 0.2, JN_FRICTION_SLIDE_POS, &F,
-             &a); /* no guards: the code is bits 0-1 */
-  assert_close(F, k * x + Fc, 1e-15);
-  assert_close(a, -(k * x + Fc) / m, 1e-15);
-  outputs_at(ctx, mech, x, -0.2, JN_FRICTION_SLIDE_NEG, &F, &a);
-  assert_close(F, k * x - Fc, 1e-15);
-  assert_close(a, -(k * x - Fc) / m, 1e-15);
-  outputs_at(ctx, mech, x, 0.0, JN_FRICTION_STUCK, &F, &a); /* the friction holds the spring */
-  assert_close(F, 0.0, 1e-15);
-  assert_close(a, 0.0, 1e-15);
+  /* no guards: the code is bits 0-1 */
+  expect_outputs(ctx, mech, x, 0.2, JN_FRICTION_SLIDE_POS, k * x + Fc, -(k * x + Fc) / m);
+  expect_outputs(ctx, mech, x, -0.2, JN_FRICTION_SLIDE_NEG, k * x - Fc, -(k * x - Fc) / m);
+  expect_outputs(ctx, mech, x, 0.0, JN_FRICTION_STUCK, 0.0, 0.0); /* it holds the spring */
   jn_mech_free(mech);
   jn_ctx_free(ctx);
 }
@@ -397,13 +390,8 @@ static void test_stop_outputs(void **st) {
   jn_mech *mech = one_mass(ctx, m, k);
   jn_stop stop = {gap, HUGE_VAL, 0.5, 0.0};
   assert_int_equal(jn_mech_set_element_stop(mech, 0, &stop), JN_OK);
-  double F, a;
-  outputs_at(ctx, mech, -0.02, -0.1, JN_STOP_FREE, &F, &a);
-  assert_close(F, -0.02 * k, 1e-15);
-  assert_close(a, 0.02 * k / m, 1e-15);
-  outputs_at(ctx, mech, -gap, 0.0, JN_STOP_HELD, &F, &a); /* the stop carries the spring */
-  assert_close(F, 0.0, 1e-15);
-  assert_close(a, 0.0, 1e-15);
+  expect_outputs(ctx, mech, -0.02, -0.1, JN_STOP_FREE, -0.02 * k, 0.02 * k / m);
+  expect_outputs(ctx, mech, -gap, 0.0, JN_STOP_HELD, 0.0, 0.0); /* the stop carries the spring */
   jn_mech_free(mech);
   jn_ctx_free(ctx);
 }
