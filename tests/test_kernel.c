@@ -53,6 +53,14 @@ static jn_mech *quarter(jn_ctx *ctx, int builtin) {
   return m;
 }
 
+/* The quarter car on the toy law as the model of the test's fixture (freed with it), and the
+ * fixture's context in *ctx. */
+static jn_mech *toy(void **state, jn_ctx **ctx) {
+  jn_test_fix *fx = *state;
+  *ctx = fx->ctx;
+  return fx->m = quarter(fx->ctx, 0);
+}
+
 static void test_registered(void **state) {
   (void)state;
   jn_damper_law id;
@@ -77,9 +85,9 @@ static void test_registered(void **state) {
 
 /* The Jacobian of both branches against central differences of the flow. */
 static void test_jacobian(void **state) {
+  jn_ctx *ctx;
+  jn_mech *m = toy(state, &ctx);
   jn_test_fix *fx = *state;
-  jn_ctx *ctx = fx->ctx;
-  jn_mech *m = fx->m = quarter(ctx, 0);
   fx->run = jn_test_run_mech(ctx, m, 0, NULL, 0);
   const jn_system_desc *d = jn_system_get_desc(fx->run.sys);
   double y[4] = {0.04, -0.01, 0.3, -0.5};
@@ -89,9 +97,8 @@ static void test_jacobian(void **state) {
 
 /* E(t) + dissipated(t) = E(0) along a run across switches. */
 static void test_energy_balance(void **state) {
-  jn_test_fix *fx = *state;
-  jn_ctx *ctx = fx->ctx;
-  jn_mech *m = fx->m = quarter(ctx, 0);
+  jn_ctx *ctx;
+  jn_mech *m = toy(state, &ctx);
   double y0[5] = {0.08, 0.0, 0.0, 0.0, 0.0};
   jn_energy_result r = jn_test_energy_run(
       ctx, m, y0,
@@ -107,9 +114,8 @@ static void test_energy_balance(void **state) {
 
 /* det(lambda^2 M + lambda C + K) = 0 for every damped eigenvalue, in each branch. */
 static void test_modes(void **state) {
-  jn_test_fix *fx = *state;
-  jn_ctx *ctx = fx->ctx;
-  jn_mech *m = fx->m = quarter(ctx, 0);
+  jn_ctx *ctx;
+  jn_mech *m = toy(state, &ctx);
   for (int branch = 0; branch < 2; branch++) {
     jn_modes *md = NULL;
     assert_int_equal(jn_modes_damped(ctx, m, branch, &md), JN_OK);
@@ -135,9 +141,8 @@ static void test_modes(void **state) {
  * degree K + 2; halving the amplitude divides the residual by about 2^(K+2). The stiffening
  * term is what makes it non-zero at all. */
 static void test_nnm_residual(void **state) {
-  jn_test_fix *fx = *state;
-  jn_ctx *ctx = fx->ctx;
-  jn_mech *m = fx->m = quarter(ctx, 0);
+  jn_ctx *ctx;
+  jn_mech *m = toy(state, &ctx);
   for (int branch = 0; branch < 2; branch++) {
     jn_nnm *nn = NULL;
     const int K = 5;
