@@ -269,6 +269,18 @@ def explicit_section(w, rows, R, case):
         tot = [sum(float(x[3]) for x in pr if x[0] == a and x[1] == b) for a, b in runs]
         w("| total | " + " | ".join(f"{t:.3g}" for t in tot) + " |")
         w("")
+    ir = read_csv(os.path.join(R, "instr_ratio.csv"))
+    eq = [r for r in ir if r and r[0] == "equal_error"]
+    if len(eq) > 1:
+        w("**The same ratio in instructions** (`bench/tools/instr_ratio.py`: callgrind, warm-up "
+          "and three runs, the interpolation above on instructions instead of CPU time; the "
+          "load of the machine does not change it). Target: at most 2.\n")
+        w("| state error | auto | hand-written loop | auto / loop |")
+        w("|---|---|---|---|")
+        for _, e, ia, il, ratio in eq[1:]:
+            m = [f"{float(x) / 1e6:.2f} M" if float(x) > 0 else "—" for x in (ia, il)]
+            w(f"| {e} | {m[0]} | {m[1]} | {'**' + ratio + '**' if ratio else '—'} |")
+        w("")
 
 
 def main():
