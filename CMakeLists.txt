@@ -78,19 +78,78 @@ target_link_libraries(jounce_shared PRIVATE ${JOUNCE_DEPS})
 set_target_properties(jounce_shared PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
                                                EXPORT_NAME jounce)
 
+# The program's start-up: every shared library costs the dynamic loader its mapping, its
+# symbol look-ups and its relocations, which every command pays (`jounce version` 1.50 M
+# instructions with SUNDIALS, KLU and inih shared, 0.25 M with them static; bench/README.md).
+# So the program links the static archives Debian's -dev packages ship (the same code as the
+# shared libraries); libjounce.so, the tests and python/ keep the shared ones.
+option(JOUNCE_STATIC_DEPS "Link the jounce program against static SUNDIALS, KLU, inih, libgomp"
+       ON)
+set(JOUNCE_PROGRAM_LIB jounce_static)
+if(JOUNCE_STATIC_DEPS)
+  set(JOUNCE_ARCHIVES)
+  foreach(a sundials_cvode sundials_arkode sundials_sunlinsolklu sundials_sunmatrixsparse
+            sundials_sunlinsoldense sundials_sunmatrixdense sundials_sunnonlinsolfixedpoint
+            sundials_nvecserial klu amd colamd btf suitesparseconfig inih)
+    find_library(JOUNCE_ARCHIVE_${a} lib${a}.a)
+    if(NOT JOUNCE_ARCHIVE_${a})
+      message(FATAL_ERROR "lib${a}.a not found (scripts/setup-deps; or -DJOUNCE_STATIC_DEPS=OFF)")
+    endif()
+    list(APPEND JOUNCE_ARCHIVES ${JOUNCE_ARCHIVE_${a}})
+  endforeach()
+  # the same objects as libjounce.a, an archive of the program's own so that it does not
+  # inherit libjounce.a's shared dependencies (cJSON has no archive in Debian: it stays shared)
+  add_library(jounce_program STATIC $<TARGET_OBJECTS:jounce_obj>)
+  target_include_directories(jounce_program PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(jounce_program PUBLIC ${JOUNCE_ARCHIVES} PkgConfig::CJSON
+                        ${CMAKE_DL_LIBS} m)
+  set(JOUNCE_PROGRAM_LIB jounce_program)
+endif()
+
 file(GLOB JOUNCE_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
 add_executable(jounce ${JOUNCE_CLI_SOURCES})
 target_include_directories(jounce PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(jounce PRIVATE ${JOUNCE_WARNINGS})
-target_link_libraries(jounce PRIVATE jounce_static)
-# The sweep runs its cases on OpenMP threads and, with JOUNCE_MPI, over MPI ranks.
+target_link_libraries(jounce PRIVATE ${JOUNCE_PROGRAM_LIB})
+# The sweep runs its cases on OpenMP threads and, with JOUNCE_MPI, over MPI ranks. GCC's
+# runtime is linked static too where it is there (libgomp.a, GCC's own package): the program
+# exports none of its symbols, so an OpenMP library that LAPACK may load later keeps its own.
 find_package(OpenMP REQUIRED COMPONENTS C)
-target_link_libraries(jounce PRIVATE OpenMP::OpenMP_C)
+set(JOUNCE_GOMP_ARCHIVE)
+# (not with JOUNCE_MPI: the MPI module's OpenMP threads and the program's must be one runtime)
+if(JOUNCE_STATIC_DEPS AND NOT JOUNCE_MPI AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libgomp.a
+                  OUTPUT_VARIABLE JOUNCE_GOMP_ARCHIVE OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(NOT IS_ABSOLUTE "${JOUNCE_GOMP_ARCHIVE}" OR NOT EXISTS "${JOUNCE_GOMP_ARCHIVE}")
+    set(JOUNCE_GOMP_ARCHIVE)
+  endif()
+endif()
+if(JOUNCE_GOMP_ARCHIVE)
+  find_package(Threads REQUIRED)
+  target_compile_options(jounce PRIVATE ${OpenMP_C_FLAGS})
+  target_link_libraries(jounce PRIVATE ${JOUNCE_GOMP_ARCHIVE} Threads::Threads)
+else()
+  target_link_libraries(jounce PRIVATE OpenMP::OpenMP_C)
+endif()
 option(JOUNCE_MPI "Build jounce sweep with MPI (Debian's OpenMPI)" OFF)
 if(JOUNCE_MPI)
+  # libmpi and its seven libraries in a module of their own, jounce-mpi.so beside the program,
+  # loaded only by a sweep under mpirun (cli/sweep_mpi.h)
   find_package(MPI REQUIRED COMPONENTS C)
-  target_link_libraries(jounce PRIVATE MPI::MPI_C)
-  target_compile_definitions(jounce PRIVATE JOUNCE_HAVE_MPI=1)
+  include(GNUInstallDirs)
+  add_library(jounce_mpi MODULE cli/mpi/distribute.c)
+  set_target_properties(jounce_mpi PROPERTIES PREFIX "" OUTPUT_NAME jounce-mpi
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR} C_VISIBILITY_PRESET hidden)
+  target_include_directories(jounce_mpi PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/include)
+  target_compile_options(jounce_mpi PRIVATE ${JOUNCE_WARNINGS})
+  target_link_libraries(jounce_mpi PRIVATE MPI::MPI_C OpenMP::OpenMP_C)
+  file(RELATIVE_PATH JOUNCE_MPI_MODULE ${CMAKE_INSTALL_FULL_BINDIR}
+       ${CMAKE_INSTALL_FULL_LIBDIR}/jounce/jounce-mpi.so)
+  target_compile_definitions(jounce PRIVATE JOUNCE_HAVE_MPI=1
+                                            JOUNCE_MPI_MODULE="${JOUNCE_MPI_MODULE}")
+  target_link_libraries(jounce PRIVATE ${CMAKE_DL_LIBS})
+  add_dependencies(jounce jounce_mpi)
+  install(TARGETS jounce_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/jounce)
 endif()
 
 # Install: the program, both libraries, the headers, a pkg-config file and a CMake package
