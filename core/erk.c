@@ -51,6 +51,9 @@ struct jn_erk {
   double *bt0, *bg0, *bt1, *bg1;    /* each crossing's bracket before location: times, values */
   int sp_ready;                     /* sp holds the slopes at the current step start */
   int *active, *dirs, *roots;
+  int *twin;    /* while guard twin_of is located: 1 for the guards whose values match it so far */
+  int twin_of;  /* the guard being located (its twins' candidates in twin) */
+  int *located; /* located already, as a twin of an earlier guard */
   int stiff_hits, nonstiff_hits;
   int trial_failed; /* the last right-hand side could not be evaluated at its trial state */
   jn_erk_stats st;
@@ -97,7 +100,7 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
    * ev (2 n) */
   e->y = jn_calloc(ctx, (10 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
   e->gp = jn_calloc(ctx, 11 * ng, sizeof *e->gp);
-  e->active = jn_calloc(ctx, 3 * ng, sizeof *e->active);
+  e->active = jn_calloc(ctx, 5 * ng, sizeof *e->active);
   if (!e->y || !e->gp || !e->active) {
     jn_erk_free(e);
     return JN_ERR_NOMEM;
@@ -109,7 +112,8 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   e->gn = e->gp + ng, e->gm = e->gn + ng, e->glo = e->gm + ng, e->ghi = e->glo + ng;
   e->sp = e->ghi + ng, e->sn = e->sp + ng, e->bt0 = e->sn + ng, e->bg0 = e->bt0 + ng;
   e->bt1 = e->bg0 + ng, e->bg1 = e->bt1 + ng;
-  e->dirs = e->active + ng, e->roots = e->dirs + ng;
+  e->dirs = e->active + ng, e->roots = e->dirs + ng, e->twin = e->roots + ng,
+  e->located = e->twin + ng;
   *out = e;
   return JN_OK;
 }
@@ -312,13 +316,35 @@ static int guards_on_dense(double t, double *g, void *ud) {
   return guards(e, t, e->tmp, g);
 }
 
+/* The same, and every twin candidate whose value differs from the located guard's loses it. */
+static int guards_on_dense_twins(double t, double *g, void *ud) {
+  jn_erk *e = ud;
+  int r = guards_on_dense(t, g, ud);
+  for (int k = 0; r == 0 && k < e->ng; k++)
+    if (e->twin[k] && !(g[k] == g[e->twin_of])) e->twin[k] = 0;
+  return r;
+}
+
 /* The crossing of guard j inside its bracket [bt0, bt1] of the last step, on the interpolant
- * to CVODE's time tolerance: [*lo, *hi], *hi on the far side. */
-static int locate(jn_erk *e, int j, double *lo, double *hi) {
+ * to CVODE's time tolerance: [*lo, *hi], *hi on the far side. A later crossing guard with the
+ * same bracket whose values equal j's at every iterate (the left and right dampers of a
+ * symmetric motion) would take the same iterates to the same result: it gets j's, and
+ * *twins says so (its glo and ghi are set; the caller skips it). */
+static int locate(jn_erk *e, int j, double *lo, double *hi, int *twins) {
   double ttol = 100 * DBL_EPSILON * (fabs(e->bt1[j]) + fabs(e->h_old));
-  int r = jn_excursion_locate(guards_on_dense, e, j, e->bt0[j], e->bg0[j], e->bt1[j], e->bg1[j],
-                              ttol, e->gm, lo, hi);
-  return r == 0 ? JN_OK : JN_ERR_CALLBACK;
+  *twins = 0;
+  for (int k = 0; k < e->ng; k++) {
+    e->twin[k] = k > j && e->roots[k] && e->bt0[k] == e->bt0[j] && e->bg0[k] == e->bg0[j] &&
+                 e->bt1[k] == e->bt1[j] && e->bg1[k] == e->bg1[j];
+    *twins |= e->twin[k];
+  }
+  e->twin_of = j;
+  int r = jn_excursion_locate(*twins ? guards_on_dense_twins : guards_on_dense, e, j, e->bt0[j],
+                              e->bg0[j], e->bt1[j], e->bg1[j], ttol, e->gm, lo, hi);
+  if (r != 0) return JN_ERR_CALLBACK;
+  for (int k = 0; *twins && k < e->ng; k++)
+    if (e->twin[k]) e->glo[k] = *lo, e->ghi[k] = *hi;
+  return JN_OK;
 }
 
 /* Whether a crossing in direction `rising` (1) or falling (0) counts for guard j. */
@@ -402,9 +428,15 @@ static int check_guards(jn_erk *e, int *rooted) {
   /* every crossing located; guards whose crossing is bracketed within JN_SIMULTANEOUS of the
    * earliest fire with it, at the latest of their located times */
   double t_first = e->t, t_ev = e->t_old;
+  memset(e->located, 0, (size_t)e->ng * sizeof *e->located);
   for (int j = 0; j < e->ng; j++) {
     if (!e->roots[j]) continue;
-    if ((status = locate(e, j, &e->glo[j], &e->ghi[j])) != JN_OK) return status;
+    if (!e->located[j]) {
+      int twins;
+      if ((status = locate(e, j, &e->glo[j], &e->ghi[j], &twins)) != JN_OK) return status;
+      for (int k = j + 1; twins && k < e->ng; k++)
+        e->located[k] |= e->twin[k];
+    }
     if (e->ghi[j] < t_first) t_first = e->ghi[j];
   }
   double window = t_first + JN_SIMULTANEOUS * (fabs(t_first) + e->h_old);
