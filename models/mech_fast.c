@@ -256,6 +256,10 @@ run_elements(int NT, int SHARED, int SPRING, int DAMPER, const run *r, const int
 #define RUN_SPRINGS(NTK, NT, SH)                                                                   \
   RUN_DAMPERS(NTK, NT, SH, SPRING_LINEAR)                                                          \
   RUN_DAMPERS(NTK, NT, SH, SPRING_POLY)
+/* The row kinds unrolled at compile time, (NT kind, NT, shared), for each pass over the runs
+ * (the flow, the energy); NT_ANY is each pass's default. */
+#define ROW_KINDS(X)                                                                               \
+  X(NT_1, 1, 0) X(NT_2, 2, 0) X(NT_2, 2, 1) X(NT_3, 3, 0) X(NT_3, 3, 1) X(NT_4, 4, 0) X(NT_4, 4, 1)
 
 /* One body for the flow with and without the road's shift (sh NULL), inlined into each. */
 static inline __attribute__((always_inline)) void fast_accel(const jn_mech_fast *f, const double *y,
@@ -279,13 +283,7 @@ static inline __attribute__((always_inline)) void fast_accel(const jn_mech_fast 
     const double *val = m->val + r->k0;
     const double *she = sh ? sh + r->e0 : NULL;
     switch (r->kind) {
-      RUN_SPRINGS(NT_1, 1, 0)
-      RUN_SPRINGS(NT_2, 2, 0)
-      RUN_SPRINGS(NT_2, 2, 1)
-      RUN_SPRINGS(NT_3, 3, 0)
-      RUN_SPRINGS(NT_3, 3, 1)
-      RUN_SPRINGS(NT_4, 4, 0)
-      RUN_SPRINGS(NT_4, 4, 1)
+      ROW_KINDS(RUN_SPRINGS)
       RUN_SPRINGS(NT_ANY, 0, 0)
     default: break;
     }
@@ -338,13 +336,7 @@ double jn_mech_fast_energy(const jn_mech_fast *f, const double *y) {
     const int *col = m->col + r->k0;
     const double *val = m->val + r->k0;
     switch (r->kind / (SPRING_KINDS * DAMPER_KINDS)) {
-      ENERGY_CASE(NT_1, 1, 0)
-      ENERGY_CASE(NT_2, 2, 0)
-      ENERGY_CASE(NT_2, 2, 1)
-      ENERGY_CASE(NT_3, 3, 0)
-      ENERGY_CASE(NT_3, 3, 1)
-      ENERGY_CASE(NT_4, 4, 0)
-      ENERGY_CASE(NT_4, 4, 1)
+      ROW_KINDS(ENERGY_CASE)
     default: E = run_energy(0, 0, r, pot, col, val, y, E); break;
     }
   }
