@@ -188,5 +188,19 @@ for c in "simulate ${q[*]} --t-end 1" "compare ${q[*]} --t-end 1" "modes ${q[*]}
   expect 2 "--plot f.txt: unknown image format; use .svg, .png or .pdf" -- "$J" $c --plot f.txt
 done
 
+# the mode options are one table entry each (cli/command.c): the same range and the same error in
+# every command that takes them (1 .. 40 as the --help texts say), refused by name elsewhere
+for c in "nnm ${q[*]}" "settle ${q[*]} --amp 0.05" "skeleton ${q[*]} --amp 0.05" \
+  "rom ${q[*]} --amp 0.05 --t-end 1" "frc ${q[*]} --force mass=x1,amplitude=1 --freq 1:2 --method rom" \
+  "sweep --job settle ${q[*]} --sweep amp=0.01,0.02 --t-end 1 --out s.csv"; do
+  # shellcheck disable=SC2086
+  expect 2 "--order 41: out of range, allowed 1 .. 40" -- "$J" $c --nnm 1 --order 41
+  # shellcheck disable=SC2086
+  expect 2 "--nnm 1001: out of range, allowed 1 .. 1000" -- "$J" $c --nnm 1001
+done
+expect 2 "unknown or incomplete option '--master'" -- "$J" frc "${q[@]}" --force mass=x1,amplitude=1 --freq 1:2 --master x1
+expect 2 "--threads 0: out of range, allowed 1 .. 1024" -- "$J" settle "${q[@]}" --nnm 1 --amp 0.05 --sweep amp=0.01,0.02 --out m.csv --threads 0
+expect 2 "--threads 0: out of range, allowed 1 .. 1024" -- "${sw[@]}" --threads 0
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
