@@ -329,13 +329,8 @@ PyObject *jn_py_frc(PyObject *self, PyObject *args, PyObject *kw) {
   if (integ && jn_integrator_from_name(integ, &o.shoot.integrator) != JN_OK)
     return PyErr_Format(jn_py_input_error, "integrator %s: unknown", integ);
   const char *force = NULL;
-  Py_ssize_t len;
-  if (force_o != Py_None &&
-      (!PyUnicode_Check(force_o) || !(force = PyUnicode_AsUTF8AndSize(force_o, &len)) ||
-       strlen(force) != (size_t)len)) {
-    PyErr_Clear();
+  if (force_o != Py_None && !(force = jn_py_text(force_o)))
     return PyErr_Format(jn_py_input_error, "force: not a string without NUL characters");
-  }
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_frc *curve = NULL, *rcurve = NULL;
   curve_cols c = {0}, rc = {0};

@@ -41,6 +41,9 @@ extern PyObject *jn_py_error, *jn_py_input_error, *jn_py_solver_error;
 PyObject *jn_py_fail(const jn_ctx *ctx, int status);
 /* The exception type for a status (borrowed). */
 PyObject *jn_py_error_type(int status);
+/* The UTF-8 text of `o` when it is a str without NUL characters (a C string says the same),
+ * else NULL with no Python error set: the caller names what was wrong. */
+const char *jn_py_text(PyObject *o);
 
 typedef struct {
   PyObject_HEAD jn_ctx *ctx; /* the context the model was loaded in (its mech refers to it) */

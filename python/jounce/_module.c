@@ -151,6 +151,14 @@ static int model_describe(jn_py_model *self) {
   return self->states && self->guards && self->coords && !PyErr_Occurred() ? 0 : -1;
 }
 
+const char *jn_py_text(PyObject *o) {
+  Py_ssize_t len;
+  const char *s = PyUnicode_Check(o) ? PyUnicode_AsUTF8AndSize(o, &len) : NULL;
+  if (s && strlen(s) == (size_t)len) return s;
+  PyErr_Clear();
+  return NULL;
+}
+
 /* load(name, text, source, sets, linearized): name is a preset or a path (text None), or
  * text is INI text named `source` in messages. */
 static PyObject *py_load(PyObject *self, PyObject *args) {
@@ -167,28 +175,16 @@ static PyObject *py_load(PyObject *self, PyObject *args) {
   const char *name = NULL, *text = NULL;
   jn_py_model *m = NULL;
   if (!sets) return PyErr_NoMemory();
-  for (Py_ssize_t i = 0; i < n_sets; i++) {
-    Py_ssize_t len;
-    PyObject *s = PyTuple_GET_ITEM(sets_o, i);
-    if (!PyUnicode_Check(s) || !(sets[i] = PyUnicode_AsUTF8AndSize(s, &len)) ||
-        strlen(sets[i]) != (size_t)len) {
-      PyErr_Clear();
+  for (Py_ssize_t i = 0; i < n_sets; i++)
+    if (!(sets[i] = jn_py_text(PyTuple_GET_ITEM(sets_o, i)))) {
       PyErr_SetString(jn_py_input_error, "an override is not a string without NUL characters");
       goto fail;
     }
-  }
-  Py_ssize_t len;
-  if (name_o != Py_None &&
-      (!PyUnicode_Check(name_o) || !(name = PyUnicode_AsUTF8AndSize(name_o, &len)) ||
-       strlen(name) != (size_t)len)) {
-    PyErr_Clear();
+  if (name_o != Py_None && !(name = jn_py_text(name_o))) {
     PyErr_SetString(jn_py_input_error, "the model name is not a string without NUL characters");
     goto fail;
   }
-  if (text_o != Py_None &&
-      (!PyUnicode_Check(text_o) || !(text = PyUnicode_AsUTF8AndSize(text_o, &len)) ||
-       strlen(text) != (size_t)len)) {
-    PyErr_Clear();
+  if (text_o != Py_None && !(text = jn_py_text(text_o))) {
     PyErr_SetString(jn_py_input_error, "the INI text contains a NUL character");
     goto fail;
   }
@@ -354,14 +350,9 @@ static PyObject *py_integrators(PyObject *self, PyObject *unused) {
 
 /* The number `parse` reads from a str, or None when it does not parse. */
 static PyObject *parsed(PyObject *arg, int (*parse)(const char *, double *)) {
-  Py_ssize_t len;
-  const char *s = PyUnicode_Check(arg) ? PyUnicode_AsUTF8AndSize(arg, &len) : NULL;
+  const char *s = jn_py_text(arg);
   double v;
-  if (!s) {
-    PyErr_Clear();
-    Py_RETURN_NONE;
-  }
-  if (strlen(s) != (size_t)len || parse(s, &v) != JN_OK) Py_RETURN_NONE;
+  if (!s || parse(s, &v) != JN_OK) Py_RETURN_NONE;
   return PyFloat_FromDouble(v);
 }
 

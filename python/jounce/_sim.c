@@ -274,11 +274,7 @@ int jn_py_strings(PyObject *tuple, const char *what, const char ***out, Py_ssize
     return -1;
   }
   for (Py_ssize_t i = 0; i < *n; i++) {
-    Py_ssize_t len;
-    PyObject *s = PyTuple_GET_ITEM(tuple, i);
-    if (!PyUnicode_Check(s) || !((*out)[i] = PyUnicode_AsUTF8AndSize(s, &len)) ||
-        strlen((*out)[i]) != (size_t)len) {
-      PyErr_Clear();
+    if (!((*out)[i] = jn_py_text(PyTuple_GET_ITEM(tuple, i)))) {
       PyErr_Format(jn_py_input_error, "%s: a spec is not a string without NUL characters", what);
       free((void *)*out);
       *out = NULL;
