@@ -105,10 +105,13 @@ static void test_int_against_printf(void **state) {
     bad += strcmp(want, got) != 0 || len != (int)strlen(want);
     ints++;
   }
-  for (int p = 1, e = 0; e < 10; e++, p *= 10)
+  /* around each power of ten (p is wider than int: the last step past 10^9 would overflow) */
+  long long p = 1;
+  for (int e = 0; e < 10; e++, p *= 10)
     for (int d = -1; d <= 1; d++) {
-      snprintf(want, sizeof want, "%d", p + d);
-      bad += cli_fmt_int(p + d, got) != (int)strlen(want) || strcmp(want, got) != 0;
+      int v = (int)(p + d);
+      snprintf(want, sizeof want, "%d", v);
+      bad += cli_fmt_int(v, got) != (int)strlen(want) || strcmp(want, got) != 0;
       ints++;
     }
   print_message("%ld ints, %ld differ\n", ints, bad);

@@ -19,31 +19,43 @@ static double *alloc_doubles(npy_intp n) {
 PyObject *jn_py_modes(PyObject *self, PyObject *args, PyObject *kw) {
   (void)self;
   static char *kwlist[] = {"model", "damped", "branch", NULL};
-  PyObject *model_o;
-  int damped = 0, branch = 0;
-  if (!PyArg_ParseTupleAndKeywords(args, kw, "Opi", kwlist, &model_o, &damped, &branch))
+  PyObject *model_o, *branch_o;
+  int damped = 0, branch;
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "OpO", kwlist, &model_o, &damped, &branch_o))
     return NULL;
   jn_py_model *pm = jn_py_model_check(model_o);
   if (!pm) return NULL;
+  const jn_mech *m = jn_model_mech(pm->model);
+  int nbits = jn_mech_hybrid_n_bits(m);
+  jn_bits *bits = NULL; /* a branch beyond the int form (jn_py_branch) */
+  if (jn_py_branch(branch_o, nbits, &branch, &bits) < 0) return NULL;
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_modes *md = NULL;
   PyObject *r = NULL;
   int status;
-  if (!ctx) return PyErr_NoMemory();
-  const jn_mech *m = jn_model_mech(pm->model);
+  if (!ctx) {
+    free(bits);
+    return PyErr_NoMemory();
+  }
   /* as jounce modes --branch B: a branch that holds a stop or stuck friction has modes of its
    * own, damped or not; otherwise undamped modes have no branch */
-  int held = jn_mech_n_hybrid(m) > 0 && branch >= 0 && jn_mech_hybrid_constrained(m, branch);
+  int held = jn_mech_n_hybrid(m) > 0 && (bits ? jn_mech_hybrid_constrained_bits(m, bits)
+                                              : jn_mech_hybrid_constrained(m, branch));
+  if (!held && !damped && (bits || branch != 0)) {
+    PyErr_Format(jn_py_input_error,
+                 "branch=%S needs damped=True (undamped modes have no branch, except one that "
+                 "holds a rigid stop or stuck dry friction)",
+                 branch_o);
+    goto cleanup;
+  }
   Py_BEGIN_ALLOW_THREADS;
   if (held)
-    status = jn_modes_held(ctx, m, branch, damped, &md);
-  else if (!damped && branch != 0)
-    status = jn_fail(ctx, JN_ERR_INPUT,
-                     "branch=%d needs damped=True (undamped modes have no branch, except one that "
-                     "holds a rigid stop or stuck dry friction)",
-                     branch);
+    status = bits ? jn_modes_held_bits(ctx, m, bits, damped, &md)
+                  : jn_modes_held(ctx, m, branch, damped, &md);
+  else if (!damped)
+    status = jn_modes_undamped(ctx, m, &md);
   else
-    status = damped ? jn_modes_damped(ctx, m, branch, &md) : jn_modes_undamped(ctx, m, &md);
+    status = bits ? jn_modes_damped_bits(ctx, m, bits, &md) : jn_modes_damped(ctx, m, branch, &md);
   Py_END_ALLOW_THREADS;
   if (status != JN_OK) {
     jn_py_fail(ctx, status);
@@ -73,7 +85,7 @@ PyObject *jn_py_modes(PyObject *self, PyObject *args, PyObject *kw) {
     if (!t || PyList_Append(pairs, t) < 0) Py_CLEAR(pairs);
     Py_XDECREF(t);
   }
-  r = Py_BuildValue("{s:N,s:N,s:N,s:N,s:N,s:N,s:N,s:N,s:N,s:N,s:i,s:i}", "omega",
+  r = Py_BuildValue("{s:N,s:N,s:N,s:N,s:N,s:N,s:N,s:N,s:N,s:N,s:i,s:N}", "omega",
                     jn_py_array_own(w, 1, &cnt, NPY_DOUBLE), "frequency_hz",
                     jn_py_array_own(hz, 1, &cnt, NPY_DOUBLE), "damping_ratio",
                     jn_py_array_own(zeta, 1, &cnt, NPY_DOUBLE), "lambda_re",
@@ -84,10 +96,11 @@ PyObject *jn_py_modes(PyObject *self, PyObject *args, PyObject *kw) {
                     jn_py_array_own(osc, 1, &cnt, NPY_INT), "dominant",
                     jn_py_array_own(dom, 1, &cnt, NPY_INT), "pairs",
                     pairs ? pairs : (Py_INCREF(Py_None), Py_None), "damped", damped, "branch",
-                    damped || held ? branch : -1);
+                    damped || held ? Py_NewRef(branch_o) : PyLong_FromLong(-1));
 cleanup:
   jn_modes_free(md);
   jn_ctx_free(ctx);
+  free(bits);
   return r;
 }
 
@@ -96,7 +109,7 @@ cleanup:
 typedef struct {
   PyObject_HEAD jn_ctx *ctx;
   jn_nnm *nnm;
-  int ndof, dim;
+  int ndof, dim, n_guards;
 } jn_py_nnm;
 
 static void nnm_dealloc(jn_py_nnm *self) {
@@ -108,30 +121,40 @@ static void nnm_dealloc(jn_py_nnm *self) {
 PyObject *jn_py_nnm_create(PyObject *self, PyObject *args, PyObject *kw) {
   (void)self;
   static char *kwlist[] = {"model", "branch", "nnm", "master", "order", "nnm2", "master2", NULL};
-  PyObject *model_o;
+  PyObject *model_o, *branch_o;
   int branch, number, master, order, number2 = 0, master2 = -1;
-  if (!PyArg_ParseTupleAndKeywords(args, kw, "Oiiii|ii", kwlist, &model_o, &branch, &number,
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "OOiii|ii", kwlist, &model_o, &branch_o, &number,
                                    &master, &order, &number2, &master2))
     return NULL;
   jn_py_model *pm = jn_py_model_check(model_o);
   if (!pm) return NULL;
+  const jn_mech *m = jn_model_mech(pm->model);
+  jn_bits *bits = NULL; /* a branch beyond the int form (jn_py_branch) */
+  if (jn_py_branch(branch_o, jn_mech_hybrid_n_bits(m), &branch, &bits) < 0) return NULL;
   jn_py_nnm *o = PyObject_New(jn_py_nnm, &jn_py_nnm_type);
-  if (!o) return NULL;
+  if (!o) {
+    free(bits);
+    return NULL;
+  }
   o->nnm = NULL;
+  o->n_guards = jn_mech_n_guards(m);
   if (!(o->ctx = jn_ctx_create(NULL))) {
+    free(bits);
     Py_DECREF(o);
     return PyErr_NoMemory();
   }
-  const jn_mech *m = jn_model_mech(pm->model);
   int status;
   Py_BEGIN_ALLOW_THREADS;
   if (number2 > 0) {
     const int nn[2] = {number, number2}, ms[2] = {master, master2};
-    status = jn_nnm_create_pair(o->ctx, m, branch, nn, ms, order, &o->nnm);
+    status = bits ? jn_nnm_create_pair_bits(o->ctx, m, bits, nn, ms, order, &o->nnm)
+                  : jn_nnm_create_pair(o->ctx, m, branch, nn, ms, order, &o->nnm);
   } else {
-    status = jn_nnm_create(o->ctx, m, branch, number, master, order, &o->nnm);
+    status = bits ? jn_nnm_create_bits(o->ctx, m, bits, number, master, order, &o->nnm)
+                  : jn_nnm_create(o->ctx, m, branch, number, master, order, &o->nnm);
   }
   Py_END_ALLOW_THREADS;
+  free(bits);
   if (status != JN_OK) {
     jn_py_fail(o->ctx, status);
     Py_DECREF(o);
@@ -165,9 +188,12 @@ static PyObject *nnm_info(jn_py_nnm *self, PyObject *unused) {
     Py_XDECREF(lambda);
     return PyErr_NoMemory();
   }
-  return Py_BuildValue("{s:i,s:i,s:i,s:i,s:N,s:N,s:N,s:N,s:i,s:d}", "ndof", self->ndof, "dim",
-                       self->dim, "order", jn_nnm_order(n), "branch", jn_nnm_branch(n), "numbers",
-                       numbers, "masters", masters, "omega", omega, "lambda", lambda, "n_terms",
+  /* the int form, or beyond 2^30 the Python int of the branch's bits */
+  PyObject *branch = jn_nnm_branch(n) >= 0 ? PyLong_FromLong(jn_nnm_branch(n))
+                                           : jn_py_bits_long(jn_nnm_branch_bits(n), self->n_guards);
+  return Py_BuildValue("{s:i,s:i,s:i,s:N,s:N,s:N,s:N,s:N,s:i,s:d}", "ndof", self->ndof, "dim",
+                       self->dim, "order", jn_nnm_order(n), "branch", branch, "numbers", numbers,
+                       "masters", masters, "omega", omega, "lambda", lambda, "n_terms",
                        jn_nnm_n_terms(n), "linear_residual", jn_nnm_linear_residual(n));
 }
 

@@ -46,11 +46,11 @@ class Modes:
 def modes(model, damped=False, branch=0):
     """Linear modes of `model` (as `jounce modes`); damped=True: of damper branch `branch`; a
     branch that holds a rigid stop or stuck dry friction: the modes of the constrained system
-    there, damped or not (as `jounce modes --branch B`, for branches below 2^30)."""
+    there, damped or not (as `jounce modes --branch B`; an int of any width, bit j = guard j)."""
     model = _model(model)
     if not isinstance(damped, (bool, int)) or isinstance(damped, int) and damped not in (0, 1):
         raise InputError(f"damped={_check._show(damped)}: expected True or False")
-    branch = _check.integer("branch", branch, 0, 2**30 - 1)
+    branch = _check.integer("branch", branch, 0, None)
     return Modes(model, _jounce.modes(model._c, bool(damped), branch))
 
 
@@ -146,7 +146,7 @@ def nnm(model, nnm=1, branch=0, master=None, order=7, pair=None, master2=None):
     number for the 4-D manifold of two modes (master2 its master)."""
     model = _model(model)
     number = _check.integer("nnm", nnm, 1, 2 * len(model.coords))
-    branch = _check.integer("branch", branch, 0, 2**30 - 1)
+    branch = _check.integer("branch", branch, 0, None)
     order = _check.integer("order", order, 1, 40)
     m1 = _coord(model, master, "master")
     n2 = 0 if pair is None else _check.integer("pair", pair, 1, 2 * len(model.coords))

@@ -34,15 +34,17 @@ def number(name, value, lo=-math.inf, hi=math.inf):
 
 
 def integer(name, value, lo, hi):
-    """An int in [lo, hi] (an integral float such as 3.0 is refused: say what you mean)."""
+    """An int in [lo, hi] (hi None: no upper end; an integral float such as 3.0 is refused: say
+    what you mean)."""
     if isinstance(value, bool):
         raise InputError(f"{name}={_show(value)}: not an integer")
     try:
         v = operator.index(value)
     except TypeError:
         raise InputError(f"{name}={_show(value)}: not an integer") from None
-    if v < lo or v > hi:
-        raise InputError(f"{name}={_show(value)}: out of range, allowed {lo} .. {hi}")
+    if v < lo or (hi is not None and v > hi):
+        allowed = f"{lo} .. {hi}" if hi is not None else f"{lo} or more"
+        raise InputError(f"{name}={_show(value)}: out of range, allowed {allowed}")
     return int(v)
 
 

@@ -44,6 +44,13 @@ PyObject *jn_py_error_type(int status);
 /* The UTF-8 text of `o` when it is a str without NUL characters (a C string says the same),
  * else NULL with no Python error set: the caller names what was wrong. */
 const char *jn_py_text(PyObject *o);
+/* A branch given from Python (an int >= 0 of any width, checked by _check.branch): below 2^30
+ * the int form (*branch, *bits NULL); beyond, *bits (n_bits branch bits: guards, then two per
+ * stop or friction; free() it) and *branch -1. -1 with InputError set where it is no branch
+ * of the model. */
+int jn_py_branch(PyObject *o, int n_bits, int *branch, jn_bits **bits);
+/* A branch of n_bits bits as the Python int of its bits. */
+PyObject *jn_py_bits_long(const jn_bits *bits, int n_bits);
 
 typedef struct {
   PyObject_HEAD jn_ctx *ctx; /* the context the model was loaded in (its mech refers to it) */

@@ -159,6 +159,49 @@ const char *jn_py_text(PyObject *o) {
   return NULL;
 }
 
+int jn_py_branch(PyObject *o, int n_bits, int *branch, jn_bits **bits) {
+  int overflow;
+  long v = PyLong_AsLongAndOverflow(o, &overflow);
+  *bits = NULL;
+  *branch = -1;
+  if (v == -1 && PyErr_Occurred()) return -1;
+  if (!overflow && v >= 0 && v < 1L << JN_BRANCH_MAX_BITS) {
+    *branch = (int)v;
+    return 0;
+  }
+  PyObject *hex = PyNumber_ToBase(o, 16);
+  const char *text = hex ? PyUnicode_AsUTF8(hex) : NULL;
+  int status = -1;
+  if (!text) goto cleanup;
+  if (!(*bits = calloc((size_t)JN_BITS_WORDS(n_bits > 0 ? n_bits : 1), sizeof **bits))) {
+    PyErr_NoMemory();
+    goto cleanup;
+  }
+  if (jn_bits_parse(text, n_bits, *bits) != JN_OK) {
+    PyErr_Format(jn_py_input_error,
+                 "branch=%s: not a branch of this model (%d branch bits: bit j = guard j, then "
+                 "two bits per stop or friction element)",
+                 text, n_bits);
+    free(*bits);
+    *bits = NULL;
+    goto cleanup;
+  }
+  status = 0;
+cleanup:
+  Py_XDECREF(hex);
+  return status;
+}
+
+PyObject *jn_py_bits_long(const jn_bits *bits, int n_bits) {
+  size_t len = (size_t)jn_bits_format(bits, n_bits, NULL, 0) + 1;
+  char *text = malloc(len);
+  if (!text) return PyErr_NoMemory();
+  jn_bits_format(bits, n_bits, text, len);
+  PyObject *v = PyLong_FromString(text, NULL, 0);
+  free(text);
+  return v;
+}
+
 /* load(name, text, source, sets, linearized): name is a preset or a path (text None), or
  * text is INI text named `source` in messages. */
 static PyObject *py_load(PyObject *self, PyObject *args) {

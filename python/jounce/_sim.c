@@ -95,12 +95,7 @@ static int push_bits(run_state *s, int k, long row, const jn_bits *bits) {
 
 /* A branch as a Python int (bit j = guard j), for any number of guards. */
 static PyObject *bits_long(const run_state *s, const jn_bits *bits) {
-  char *text = malloc((size_t)s->n_guards / 4 + 16);
-  if (!text) return PyErr_NoMemory();
-  jn_bits_format(bits, s->n_guards, text, (size_t)s->n_guards / 4 + 16);
-  PyObject *v = PyLong_FromString(text, NULL, 0);
-  free(text);
-  return v;
+  return jn_py_bits_long(bits, s->n_guards);
 }
 
 /* The branch for Python: the int, or for a wide model the Python int of its bits. */

@@ -116,21 +116,32 @@ def test_sweep_failed_cases_are_rows():
     assert isinstance(pandas.DataFrame(rows), pandas.DataFrame)
 
 
-def test_wide_branches_are_python_ints():
-    # 33 piecewise dampers on three pairs of a three-mass network: beyond an int's 30 bits the
-    # branches are Python ints of the bits (bit j = damper j in rebound), checked here against
-    # what the events say and against the signs of the pairs' velocities, not against jounce
-    pairs = [("a", "b"), ("b", "c"), ("a", "ground")]
+WIDE_PAIRS = [("a", "b"), ("b", "c"), ("a", "ground")]
+WIDE_MASS = {"a": 2.0, "b": 1.0, "c": 1.5}
+WIDE_SPRINGS = (("ga", "a", "ground", 1000), ("ab", "a", "b", 500), ("cg", "c", "ground", 600))
+
+
+def wide_model():
+    """33 piecewise dampers (c1_compression, c1_rebound of damper i below) on three pairs of a
+    three-mass network, WIDE_PAIRS[i % 3]."""
     ini = ["[model]", "type = network"]
-    for m, mass in (("a", 2.0), ("b", 1.0), ("c", 1.5)):
+    for m, mass in WIDE_MASS.items():
         ini += [f"[mass.{m}]", f"mass = {mass}"]
-    for name, p, q, k in (("ga", "a", "ground", 1000), ("ab", "a", "b", 500), ("cg", "c", "ground", 600)):
+    for name, p, q, k in WIDE_SPRINGS:
         ini += [f"[element.{name}]", f"between = {p} {q}", f"k1 = {k}"]
     for i in range(33):
-        p, q = pairs[i % 3]
+        p, q = WIDE_PAIRS[i % 3]
         ini += [f"[element.d{i}]", f"between = {p} {q}", "damper = piecewise-linear",
                 f"c1_compression = {0.05 + 0.001 * i}", f"c1_rebound = {0.15 + 0.002 * i}"]
-    model = jounce.Model.from_ini("\n".join(ini) + "\n")
+    return jounce.Model.from_ini("\n".join(ini) + "\n")
+
+
+def test_wide_branches_are_python_ints():
+    # beyond an int's 30 bits the branches are Python ints of the bits (bit j = damper j in
+    # rebound), checked here against what the events say and against the signs of the pairs'
+    # velocities, not against jounce
+    pairs = WIDE_PAIRS
+    model = wide_model()
     seen = []
     r = jounce.simulate(model, ic={"a": 0.1}, t_end=1,
                         callback=lambda t, y, b, e: seen.append((b, e)) and None)
@@ -155,3 +166,45 @@ def test_wide_branches_are_python_ints():
     switches = [(b, e) for b, e in seen if e]
     assert len(switches) == len(np.unique(ev.t))
     assert all(b == e[0][3] and all(x[3] == b for x in e) for b, e in switches)
+
+
+def test_wide_branch_modes_and_nnm():
+    # modes and nnm take a branch of any width: the damped modes of a branch beyond 2^30 against
+    # numpy's eigenvalues of the state matrix assembled here from the network's parameters
+    model = wide_model()
+    coords = list(WIDE_MASS)
+    ix = {c: i for i, c in enumerate(coords)}
+
+    def vec(p, q):
+        b = np.zeros(3)
+        b[ix[p]] = 1.0
+        if q != "ground":
+            b[ix[q]] = -1.0
+        return b
+
+    K = sum(k * np.outer(vec(p, q), vec(p, q)) for _, p, q, k in WIDE_SPRINGS)
+    M = np.diag([WIDE_MASS[c] for c in coords])
+    for branch in (2**33 - 1, (2**33 - 1) ^ 0b101, 2**31):
+        assert branch >= 2**30
+        C = np.zeros((3, 3))
+        for i in range(33):
+            c = 0.15 + 0.002 * i if branch >> i & 1 else 0.05 + 0.001 * i
+            b = vec(*WIDE_PAIRS[i % 3])
+            C += c * np.outer(b, b)
+        A = np.block([[np.zeros((3, 3)), np.eye(3)],
+                      [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+        lam = np.linalg.eigvals(A)
+        want = sorted(lam[lam.imag > 0], key=abs)
+        md = jounce.modes(model, damped=True, branch=branch)
+        assert md.branch == branch and len(md) == 3
+        got = sorted(md.eigenvalue, key=abs)
+        assert max(abs(g - w) / abs(w) for g, w in zip(got, want)) < 1e-10
+        nn = jounce.nnm(model, nnm=1, branch=branch, order=3)
+        assert nn.branch == branch
+        assert abs(nn.eigenvalue - want[0]) < 1e-10 * abs(want[0])
+    with pytest.raises(jounce.InputError, match="not a branch of this model"):
+        jounce.modes(model, damped=True, branch=2**33)
+    with pytest.raises(jounce.InputError, match="needs damped=True"):
+        jounce.modes(model, branch=2**31)
+    with pytest.raises(jounce.InputError, match="out of range, allowed 0 or more"):
+        jounce.nnm(model, branch=-1)
