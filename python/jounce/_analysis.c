@@ -295,16 +295,23 @@ static PyObject *opt_float(double v) {
   return isnan(v) ? Py_NewRef(Py_None) : PyFloat_FromDouble(v);
 }
 
-static PyObject *segments_list(const jn_settle *s) {
+/* A branch of a settle result: its int form, or beyond 2^30 the Python int of its bits
+ * (n_guards of them); -1 where there is none (the first segment's from). */
+static PyObject *settle_branch(int branch, const jn_bits *bits, int n_guards) {
+  return branch >= 0 || !bits ? PyLong_FromLong(branch) : jn_py_bits_long(bits, n_guards);
+}
+
+static PyObject *segments_list(const jn_settle *s, int ng) {
   PyObject *l = PyList_New(0);
   for (int i = 0; l && i < jn_settle_n_segments(s); i++) {
     const jn_settle_segment *g = jn_settle_segment_at(s, i);
-    PyObject *x =
-        Py_BuildValue("{s:d,s:i,s:i,s:d,s:N,s:d,s:O,s:d,s:d,s:d,s:l,s:i}", "t", g->t, "from",
-                      g->from, "to", g->to, "delta_after", g->delta_after, "tau", opt_float(g->tau),
-                      "t_next", g->t_next, "next_is_switch", g->next_is_switch ? Py_True : Py_False,
-                      "delta_before_next", g->delta_before_next, "delta_max", g->delta_max,
-                      "amp_max", g->amp_max, "n_samples", g->n_samples, "n_events", g->n_events);
+    PyObject *x = Py_BuildValue("{s:d,s:N,s:N,s:d,s:N,s:d,s:O,s:d,s:d,s:d,s:l,s:i}", "t", g->t,
+                                "from", settle_branch(g->from, g->from_bits, ng), "to",
+                                settle_branch(g->to, g->to_bits, ng), "delta_after", g->delta_after,
+                                "tau", opt_float(g->tau), "t_next", g->t_next, "next_is_switch",
+                                g->next_is_switch ? Py_True : Py_False, "delta_before_next",
+                                g->delta_before_next, "delta_max", g->delta_max, "amp_max",
+                                g->amp_max, "n_samples", g->n_samples, "n_events", g->n_events);
     if (!x || PyList_Append(l, x) < 0) Py_CLEAR(l);
     Py_XDECREF(x);
   }
@@ -317,13 +324,13 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
                            "tol",         "branch",      "refine", "t0",         "t_end",
                            "dt_out",      "rtol",        "atol",   "integrator", "max_steps",
                            "zeno_events", "zeno_window", "road",   "speed",      NULL};
-  PyObject *model_o, *road_o = NULL;
+  PyObject *model_o, *branch_o, *road_o = NULL;
   const char *integ;
   double speed = NAN;
   jn_settle_opts o;
   jn_settle_opts_default(&o);
-  if (!PyArg_ParseTupleAndKeywords(args, kw, "Oiiiddiidddddsdid|Od", kwlist, &model_o, &o.nnm,
-                                   &o.order, &o.master, &o.amp, &o.tol, &o.branch, &o.refine,
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "OiiiddOidddddsdid|Od", kwlist, &model_o, &o.nnm,
+                                   &o.order, &o.master, &o.amp, &o.tol, &branch_o, &o.refine,
                                    &o.sim.t0, &o.sim.t_end, &o.sim.dt_out, &o.sim.rtol, &o.sim.atol,
                                    &integ, &o.sim.max_steps, &o.sim.zeno_events, &o.sim.zeno_window,
                                    &road_o, &speed))
@@ -332,9 +339,21 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
   if (!pm) return NULL;
   if (jn_integrator_from_name(integ, &o.sim.integrator) != JN_OK)
     return PyErr_Format(jn_py_input_error, "integrator %s: unknown", integ);
+  int ng = jn_mech_n_guards(jn_model_mech(pm->model));
+  jn_bits *bits = NULL;             /* a start branch beyond the int form (jn_py_branch) */
+  long b = PyLong_AsLong(branch_o); /* -1: the lowest self-consistent branch */
+  if (b == -1 && PyErr_Occurred()) PyErr_Clear();
+  if (b == -1)
+    o.branch = -1;
+  else if (jn_py_branch(branch_o, ng, &o.branch, &bits) < 0)
+    return NULL;
+  o.branch_bits = bits;
   int on_road = road_o && road_o != Py_None; /* a tuple, () for the model file's [road] */
   jn_py_inputs in;
-  if (jn_py_inputs_get(on_road ? road_o : NULL, speed, NULL, &in) < 0) return NULL;
+  if (jn_py_inputs_get(on_road ? road_o : NULL, speed, NULL, &in) < 0) {
+    free(bits);
+    return NULL;
+  }
   jn_ctx *ctx = jn_ctx_create(NULL);
   jn_settle *s = NULL;
   jn_mech *mech = NULL;
@@ -345,6 +364,7 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
   jn_settle_residual *res = NULL;
   if (!ctx) {
     jn_py_inputs_free(&in);
+    free(bits);
     return PyErr_NoMemory();
   }
   Py_BEGIN_ALLOW_THREADS;
@@ -370,22 +390,25 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
   }
   PyObject *cons = PyList_New(0), *rl = PyList_New(0);
   for (int i = 0; cons && i < jn_settle_n_consistent(s); i++) {
-    PyObject *v = PyLong_FromLong(jn_settle_consistent_branch(s, i));
+    PyObject *v =
+        settle_branch(jn_settle_consistent_branch(s, i), jn_settle_consistent_bits(s, i), ng);
     if (!v || PyList_Append(cons, v) < 0) Py_CLEAR(cons);
     Py_XDECREF(v);
   }
   for (int i = 0; rl && i < nres; i++) {
-    PyObject *x = Py_BuildValue("{s:i,s:d,s:d,s:d}", "branch", res[i].branch, "amp", res[i].amp,
+    PyObject *x = Py_BuildValue("{s:N,s:d,s:d,s:d}", "branch",
+                                settle_branch(res[i].branch, res[i].bits, ng), "amp", res[i].amp,
                                 "residual", res[i].residual, "relative_residual", res[i].relative);
     if (!x || PyList_Append(rl, x) < 0) Py_CLEAR(rl);
     Py_XDECREF(x);
   }
   const jn_sim_stats *st = jn_settle_stats(s);
   jn_nnm_table *tab = jn_settle_table(s);
-  r = Py_BuildValue("{s:N,s:i,s:d,s:i,s:N,s:N,s:O,s:l,s:l,s:d,s:i}", "consistent",
-                    cons ? cons : Py_NewRef(Py_None), "initial_branch", jn_settle_initial_branch(s),
+  r = Py_BuildValue("{s:N,s:N,s:d,s:i,s:N,s:N,s:O,s:l,s:l,s:d,s:i}", "consistent",
+                    cons ? cons : Py_NewRef(Py_None), "initial_branch",
+                    settle_branch(jn_settle_initial_branch(s), jn_settle_initial_bits(s), ng),
                     "t_end", jn_settle_t_end(s), "master", jn_nnm_table_master(tab), "segments",
-                    segments_list(s), "residuals", rl ? rl : Py_NewRef(Py_None), "reliable",
+                    segments_list(s, ng), "residuals", rl ? rl : Py_NewRef(Py_None), "reliable",
                     jn_settle_reliable(res, nres, o.tol) ? Py_True : Py_False, "steps", st->steps,
                     "events", st->events, "wall_time", st->wall_time, "nnms_computed",
                     jn_nnm_table_n_computed(tab));
@@ -394,6 +417,7 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
   Py_XDECREF(w);
 cleanup:
   free(res);
+  free(bits);
   jn_settle_free(s);
   jn_mech_free(mech);
   jn_road_free(road);

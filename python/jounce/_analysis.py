@@ -248,7 +248,7 @@ def settle_args(model, nnm, amp, order, master, tol, branch, t_end, dt_out, rtol
     tol = _check.number("tol", tol, 1e-300, 1e300)
     if not tol > 0:
         raise InputError(f"tol={tol:g}: must be > 0")
-    b = -1 if branch is None else _check.integer("branch", branch, 0, 2**30 - 1)
+    b = -1 if branch is None else _check.integer("branch", branch, 0, None)
     t0v = _check.number("t0", t0, -1e12, 1e12)
     o = sim_options(t0v + 1.0 if t_end is None else t_end, t0v, dt_out, integrator, rtol, atol)
     kw = dict(nnm=number, order=order, master=m_index, amp=a, tol=tol, branch=b,

@@ -247,8 +247,11 @@ _INT_COLUMNS = {"case", "events", "steps", "initial_branch", "n_consistent", "n_
 
 def _structured(rows, keys, columns):
     names = ["case"] + keys + ["status"] + columns + ["error"]
-    dtype = [(n, "i8" if n in _INT_COLUMNS else "O" if n in ("status", "error", "master")
-              else "f8") for n in names]
+    # a branch of a model of more than 63 dampers does not fit i8: that column holds Python ints
+    wide = {n for n in _INT_COLUMNS
+            if any(isinstance(r.get(n), int) and not -2**63 <= r[n] < 2**63 for r in rows)}
+    dtype = [(n, "O" if n in wide or n in ("status", "error", "master") else
+              "i8" if n in _INT_COLUMNS else "f8") for n in names]
 
     def conv(n, v):
         if v is None:

@@ -208,3 +208,28 @@ def test_wide_branch_modes_and_nnm():
         jounce.modes(model, branch=2**31)
     with pytest.raises(jounce.InputError, match="out of range, allowed 0 or more"):
         jounce.nnm(model, branch=-1)
+
+
+def test_wide_settle():
+    # settle on the 33-damper network gives its branches as Python ints (they were -1 beyond
+    # 2^30): the start branch is the signs of the pairs' velocities at the manifold point
+    # (u = amp, v = 0) of its own NNM (the self-consistency settle promises, computed here),
+    # the switches chain from it, and the start branch given back in is the one taken
+    model = wide_model()
+    r = jounce.settle(model, nnm=1, amp=0.05)
+    b0 = r.initial_branch
+    assert b0 >= 2**30 and b0 in r.consistent_branches
+    n = len(model.coords)
+    y = jounce.nnm(model, nnm=1, branch=b0, master=r.master).evaluate(0.05, 0.0)
+    vel = {"ground": 0.0, **{c: y[n + i] for i, c in enumerate(model.coords)}}
+    signs = [vel[p] - vel[q] >= 0 for p, q in WIDE_PAIRS]
+    assert b0 == sum(1 << i for i in range(33) if signs[i % 3])
+    assert r.start["from"] == -1 and r.start["to"] == b0 and len(r.switches) > 3
+    prev = b0
+    for s in r.switches:
+        assert s["from"] == prev and s["to"] != prev
+        prev = s["to"]
+    assert all(x["branch"] >= 0 for x in r.series_check["branches"])
+    again = jounce.settle(model, nnm=1, amp=0.05, branch=b0)
+    assert again.initial_branch == b0
+    assert [s["to"] for s in again.switches] == [s["to"] for s in r.switches]
