@@ -340,10 +340,11 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
   if (jn_integrator_from_name(integ, &o.sim.integrator) != JN_OK)
     return PyErr_Format(jn_py_input_error, "integrator %s: unknown", integ);
   int ng = jn_mech_n_guards(jn_model_mech(pm->model));
-  jn_bits *bits = NULL;             /* a start branch beyond the int form (jn_py_branch) */
-  long b = PyLong_AsLong(branch_o); /* -1: the lowest self-consistent branch */
-  if (b == -1 && PyErr_Occurred()) PyErr_Clear();
-  if (b == -1)
+  jn_bits *bits = NULL; /* a start branch beyond the int form (jn_py_branch) */
+  int wide;             /* beyond a long: jn_py_branch takes its bits */
+  long b = PyLong_AsLongAndOverflow(branch_o, &wide);
+  if (b == -1 && PyErr_Occurred()) return NULL;
+  if (b == -1 && !wide) /* the lowest self-consistent branch */
     o.branch = -1;
   else if (jn_py_branch(branch_o, ng, &o.branch, &bits) < 0)
     return NULL;

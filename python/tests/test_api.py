@@ -233,3 +233,5 @@ def test_wide_settle():
     again = jounce.settle(model, nnm=1, amp=0.05, branch=b0)
     assert again.initial_branch == b0
     assert [s["to"] for s in again.switches] == [s["to"] for s in r.switches]
+    with pytest.raises(jounce.InputError, match="not a branch of this model"):
+        jounce.settle(model, nnm=1, amp=0.05, branch=2**64 - 1)  # beyond a long, beyond 33 bits
