@@ -188,9 +188,7 @@ static PyObject *nnm_info(jn_py_nnm *self, PyObject *unused) {
     Py_XDECREF(lambda);
     return PyErr_NoMemory();
   }
-  /* the int form, or beyond 2^30 the Python int of the branch's bits */
-  PyObject *branch = jn_nnm_branch(n) >= 0 ? PyLong_FromLong(jn_nnm_branch(n))
-                                           : jn_py_bits_long(jn_nnm_branch_bits(n), self->n_guards);
+  PyObject *branch = jn_py_branch_long(jn_nnm_branch(n), jn_nnm_branch_bits(n), self->n_guards);
   return Py_BuildValue("{s:i,s:i,s:i,s:N,s:N,s:N,s:N,s:N,s:i,s:d}", "ndof", self->ndof, "dim",
                        self->dim, "order", jn_nnm_order(n), "branch", branch, "numbers", numbers,
                        "masters", masters, "omega", omega, "lambda", lambda, "n_terms",
@@ -295,23 +293,18 @@ static PyObject *opt_float(double v) {
   return isnan(v) ? Py_NewRef(Py_None) : PyFloat_FromDouble(v);
 }
 
-/* A branch of a settle result: its int form, or beyond 2^30 the Python int of its bits
- * (n_guards of them); -1 where there is none (the first segment's from). */
-static PyObject *settle_branch(int branch, const jn_bits *bits, int n_guards) {
-  return branch >= 0 || !bits ? PyLong_FromLong(branch) : jn_py_bits_long(bits, n_guards);
-}
-
 static PyObject *segments_list(const jn_settle *s, int ng) {
   PyObject *l = PyList_New(0);
   for (int i = 0; l && i < jn_settle_n_segments(s); i++) {
     const jn_settle_segment *g = jn_settle_segment_at(s, i);
-    PyObject *x = Py_BuildValue("{s:d,s:N,s:N,s:d,s:N,s:d,s:O,s:d,s:d,s:d,s:l,s:i}", "t", g->t,
-                                "from", settle_branch(g->from, g->from_bits, ng), "to",
-                                settle_branch(g->to, g->to_bits, ng), "delta_after", g->delta_after,
-                                "tau", opt_float(g->tau), "t_next", g->t_next, "next_is_switch",
-                                g->next_is_switch ? Py_True : Py_False, "delta_before_next",
-                                g->delta_before_next, "delta_max", g->delta_max, "amp_max",
-                                g->amp_max, "n_samples", g->n_samples, "n_events", g->n_events);
+    PyObject *x =
+        Py_BuildValue("{s:d,s:N,s:N,s:d,s:N,s:d,s:O,s:d,s:d,s:d,s:l,s:i}", "t", g->t, "from",
+                      jn_py_branch_long(g->from, g->from_bits, ng), "to",
+                      jn_py_branch_long(g->to, g->to_bits, ng), "delta_after", g->delta_after,
+                      "tau", opt_float(g->tau), "t_next", g->t_next, "next_is_switch",
+                      g->next_is_switch ? Py_True : Py_False, "delta_before_next",
+                      g->delta_before_next, "delta_max", g->delta_max, "amp_max", g->amp_max,
+                      "n_samples", g->n_samples, "n_events", g->n_events);
     if (!x || PyList_Append(l, x) < 0) Py_CLEAR(l);
     Py_XDECREF(x);
   }
@@ -392,14 +385,14 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
   PyObject *cons = PyList_New(0), *rl = PyList_New(0);
   for (int i = 0; cons && i < jn_settle_n_consistent(s); i++) {
     PyObject *v =
-        settle_branch(jn_settle_consistent_branch(s, i), jn_settle_consistent_bits(s, i), ng);
+        jn_py_branch_long(jn_settle_consistent_branch(s, i), jn_settle_consistent_bits(s, i), ng);
     if (!v || PyList_Append(cons, v) < 0) Py_CLEAR(cons);
     Py_XDECREF(v);
   }
   for (int i = 0; rl && i < nres; i++) {
-    PyObject *x = Py_BuildValue("{s:N,s:d,s:d,s:d}", "branch",
-                                settle_branch(res[i].branch, res[i].bits, ng), "amp", res[i].amp,
-                                "residual", res[i].residual, "relative_residual", res[i].relative);
+    PyObject *x = Py_BuildValue(
+        "{s:N,s:d,s:d,s:d}", "branch", jn_py_branch_long(res[i].branch, res[i].bits, ng), "amp",
+        res[i].amp, "residual", res[i].residual, "relative_residual", res[i].relative);
     if (!x || PyList_Append(rl, x) < 0) Py_CLEAR(rl);
     Py_XDECREF(x);
   }
@@ -407,7 +400,7 @@ PyObject *jn_py_settle(PyObject *self, PyObject *args, PyObject *kw) {
   jn_nnm_table *tab = jn_settle_table(s);
   r = Py_BuildValue("{s:N,s:N,s:d,s:i,s:N,s:N,s:O,s:l,s:l,s:d,s:i}", "consistent",
                     cons ? cons : Py_NewRef(Py_None), "initial_branch",
-                    settle_branch(jn_settle_initial_branch(s), jn_settle_initial_bits(s), ng),
+                    jn_py_branch_long(jn_settle_initial_branch(s), jn_settle_initial_bits(s), ng),
                     "t_end", jn_settle_t_end(s), "master", jn_nnm_table_master(tab), "segments",
                     segments_list(s, ng), "residuals", rl ? rl : Py_NewRef(Py_None), "reliable",
                     jn_settle_reliable(res, nres, o.tol) ? Py_True : Py_False, "steps", st->steps,

@@ -49,8 +49,9 @@ const char *jn_py_text(PyObject *o);
  * stop or friction; free() it) and *branch -1. -1 with InputError set where it is no branch
  * of the model. */
 int jn_py_branch(PyObject *o, int n_bits, int *branch, jn_bits **bits);
-/* A branch of n_bits bits as the Python int of its bits. */
-PyObject *jn_py_bits_long(const jn_bits *bits, int n_bits);
+/* A branch for Python: its int form `branch` where it is one (>= 0) or there are no bits (-1:
+ * none), else the Python int of its n_bits bits (beyond 2^30). */
+PyObject *jn_py_branch_long(int branch, const jn_bits *bits, int n_bits);
 
 typedef struct {
   PyObject_HEAD jn_ctx *ctx; /* the context the model was loaded in (its mech refers to it) */

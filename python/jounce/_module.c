@@ -192,7 +192,8 @@ cleanup:
   return status;
 }
 
-PyObject *jn_py_bits_long(const jn_bits *bits, int n_bits) {
+PyObject *jn_py_branch_long(int branch, const jn_bits *bits, int n_bits) {
+  if (branch >= 0 || !bits) return PyLong_FromLong(branch);
   size_t len = (size_t)jn_bits_format(bits, n_bits, NULL, 0) + 1;
   char *text = malloc(len);
   if (!text) return PyErr_NoMemory();

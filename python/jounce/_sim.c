@@ -93,14 +93,10 @@ static int push_bits(run_state *s, int k, long row, const jn_bits *bits) {
   return 0;
 }
 
-/* A branch as a Python int (bit j = guard j), for any number of guards. */
-static PyObject *bits_long(const run_state *s, const jn_bits *bits) {
-  return jn_py_bits_long(bits, s->n_guards);
-}
-
-/* The branch for Python: the int, or for a wide model the Python int of its bits. */
+/* The branch for Python (jn_py_branch_long): the int, or beyond 2^30 the Python int of its
+ * bits; for a wide model's stored rows of bits, branch -1. */
 static PyObject *branch_object(const run_state *s, int branch, const jn_bits *bits) {
-  return s->wide ? bits_long(s, bits) : PyLong_FromLong(branch);
+  return jn_py_branch_long(branch, bits, s->n_guards);
 }
 
 static int push_row(run_state *s, double t, const double *y, int branch, int kind) {
@@ -233,7 +229,7 @@ static void state_free(run_state *s) {
 static PyObject *bits_array(const run_state *s, int k, npy_intp rows) {
   PyObject *a = PyArray_SimpleNew(1, &rows, NPY_OBJECT);
   for (npy_intp i = 0; a && i < rows; i++) {
-    PyObject *v = bits_long(s, s->bits[k] + (size_t)i * (size_t)s->nwords);
+    PyObject *v = branch_object(s, -1, s->bits[k] + (size_t)i * (size_t)s->nwords);
     if (!v || PyArray_SETITEM((PyArrayObject *)a, PyArray_GETPTR1((PyArrayObject *)a, i), v) < 0)
       Py_CLEAR(a);
     Py_XDECREF(v);
@@ -265,7 +261,7 @@ static PyObject *stats_dict(const run_state *s, const jn_sim_stats *st, int b0, 
   PyObject *yarr = jn_py_array_own(copy, 1, &dn, NPY_DOUBLE);
   if (!yarr) return NULL;
   /* a wide model's branches as Python ints of their bits (the start one as the run began) */
-  PyObject *o0 = s->wide && s->bits0 ? bits_long(s, s->bits0) : PyLong_FromLong(b0);
+  PyObject *o0 = branch_object(s, b0, s->wide ? s->bits0 : NULL);
   PyObject *o1 = branch_object(s, b, jn_sim_branch_bits(s->sim));
   if (!o0 || !o1) {
     Py_XDECREF(o0), Py_XDECREF(o1), Py_DECREF(yarr);
