@@ -72,6 +72,7 @@ int jn_sim_band_update(jn_sim *s, double t) {
 static inline int first_nonfinite(const double *v, int n) {
   const uint64_t EXP = 0x7ff0000000000000u, ONE = (uint64_t)1 << 52;
   uint64_t acc = 0;
+#pragma GCC unroll 4
   for (int i = 0; i < n; i++) {
     uint64_t u;
     memcpy(&u, &v[i], sizeof u);
@@ -119,17 +120,14 @@ flow_not_finite(jn_sim *s, double t, const double *y, const double *yd, const jn
              state_text(d, y, state, sizeof state));
 }
 
-/* The flow at (t, y). A non-finite value stops the run, except at a trial stage of DOP853
- * (trial = 1): there it returns 1, and the step is rejected and tried shorter, as an
- * explicit method must when a too-long step throws its stages far off the motion (a stiff
- * spring beyond its range); the message is kept for the case where no shorter step helps. */
-static int eval_flow(jn_sim *s, double t, const double *y, double *yd, const jn_bits *bits,
-                     int trial) {
-  /* one call for every system: an int one is behind the adapter jn_system_create chose */
-  if (s->flow(t, y, yd, bits, s->flow_ud) != 0)
-    return callback_failed(s, t, "the model's flow failed");
-  int i = first_nonfinite(yd, s->sys->d.n);
-  if (i < 0) return 0;
+/* A right-hand side with non-finite value i: at a trial stage of DOP853 (trial = 1) returns 1,
+ * and the step is rejected and tried shorter, as an explicit method must when a too-long step
+ * throws its stages far off the motion (a stiff spring beyond its range); the message is kept
+ * for the case where no shorter step helps. Anywhere else the run stops. Out of line: the hot
+ * path keeps no message buffer. */
+static int __attribute__((noinline, cold))
+flow_rejected(jn_sim *s, double t, const double *y, const double *yd, const jn_bits *bits, int i,
+              int trial) {
   if (trial) {
     flow_not_finite(s, t, y, yd, bits, i, s->trial_msg, sizeof s->trial_msg);
     return 1;
@@ -138,6 +136,17 @@ static int eval_flow(jn_sim *s, double t, const double *y, double *yd, const jn_
   flow_not_finite(s, t, y, yd, bits, i, msg, sizeof msg);
   jn_fail(s->ctx, JN_ERR_CALLBACK, "%s", msg);
   return callback_failed(s, t, NULL);
+}
+
+/* The flow at (t, y): 0, -1 where the model failed, or flow_rejected's answer to a non-finite
+ * value. */
+static int eval_flow(jn_sim *s, double t, const double *y, double *yd, const jn_bits *bits,
+                     int trial) {
+  /* one call for every system: an int one is behind the adapter jn_system_create chose */
+  if (s->flow(t, y, yd, bits, s->flow_ud) != 0)
+    return callback_failed(s, t, "the model's flow failed");
+  int i = first_nonfinite(yd, s->sys->d.n);
+  return i < 0 ? 0 : flow_rejected(s, t, y, yd, bits, i, trial);
 }
 
 /* The integrators' own messages are kept, not printed: the run's error quotes the last. */

@@ -30,9 +30,8 @@ typedef struct {
   double cw;
 } jn_elaw;
 
-/* sum_{p=1..deg} c[p - 1] U^p by Horner, unrolled (the same operations as the loop from
- * deg): the one spring evaluation of the kernel and of the specialised flow (models/mech_fast.c,
- * whose lower states' zero leading coefficients only add and multiply zeros). */
+/* sum_{p=1..deg} c[p - 1] U^p by Horner in U, unrolled (the same operations as the loop from
+ * deg): the potentials' polynomial (jn_epot_spring), in the kernel and the specialised flow. */
 static inline double jn_spring_horner(const double *c, int deg, double U) {
   double s = 0.0;
   switch (deg) {
@@ -50,9 +49,22 @@ static inline double jn_spring_horner(const double *c, int deg, double U) {
   return s;
 }
 
-/* sum_{p=1..deg} k[p] U^p. */
+/* sum_{p=1..deg} k[p] U^p (k[0] is not read) as its odd and even halves, U (k1 + U2 (k3 + ...)) +
+ * U2 (k2 + U2 (k4 + ...)), each by Horner in U2 = U^2: the spring evaluation of the kernel and of
+ * the specialised flow (models/mech_fast.c). The presets' springs are odd (k1 U + k3 U^3 + ... + k7
+ * U^7), so a half is zero and the other takes half of Horner's multiplications in U; the
+ * specialised flow drops a half that is zero in every state of a run (here it adds U2 * 0 = +0,
+ * so the numbers are the same up to the sign of a zero). */
+static inline double jn_spring_eval(const double *k, int deg, double U) {
+  double U2 = U * U, o = 0.0, e = 0.0;
+  for (int p = deg - !(deg & 1); p >= 1; p -= 2)
+    o = o * U2 + k[p];
+  for (int p = deg - (deg & 1); p >= 2; p -= 2)
+    e = e * U2 + k[p];
+  return U * o + U2 * e;
+}
 static inline double jn_elaw_spring(const jn_elaw *l, double U) {
-  return jn_spring_horner(l->k + 1, l->deg, U);
+  return jn_spring_eval(l->k, l->deg, U);
 }
 
 /* The effective law's force, dF/dU and dF/dV: the only place these are written. */

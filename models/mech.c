@@ -721,8 +721,8 @@ static int slide_flow(const mech_sys *s, double t, const double *y, const jn_bit
 }
 
 /* The flow of branch `bits`, and the sliding dampers' forces into lam (may be NULL). */
-static int flow_bits_lam(const mech_sys *s, double t, const double *y, double *ydot,
-                         const jn_bits *bits, double *lam) {
+static int __attribute__((noinline)) flow_bits_lam(const mech_sys *s, double t, const double *y,
+                                                   double *ydot, const jn_bits *bits, double *lam) {
   if (driven(s->m)) {
     if (driven_flow(s, t, y, ydot, bits) != 0) return -1;
     return slide_flow(s, t, y, bits, ydot, lam);
@@ -745,8 +745,15 @@ static int flow_branch(const mech_sys *s, double t, const double *y, double *ydo
   return flow_bits_lam(s, t, y, ydot, &w, lam);
 }
 
+/* An undriven model without a dissipation state or sliding dampers, the simulator's common
+ * case, takes the specialised flow without flow_bits_lam's other paths. */
 static int mech_flow(double t, const double *y, double *ydot, int branch, void *ud) {
-  return flow_branch(ud, t, y, ydot, branch, NULL);
+  const mech_sys *s = ud;
+  if (driven(s->m) || s->diss || s->m->nslide) return flow_branch(s, t, y, ydot, branch, NULL);
+  jn_bits w = (jn_bits)(unsigned)branch;
+  memcpy(ydot, y + s->n, (size_t)s->n * sizeof *ydot);
+  jn_mech_fast_accel(s->fast, y, &w, ydot + s->n);
+  return 0;
 }
 
 static int find_slot(const mech_sys *s, int row, int col);

@@ -19,13 +19,21 @@
 /* Row lengths unrolled at compile time (a full car's corners have 4 terms, an anti-roll bar
  * 3, a network's links 2, its grounded elements and the tyres 1); any other length loops. */
 enum { NT_1, NT_2, NT_3, NT_4, NT_ANY, NT_KINDS };
-/* A spring of degree <= 1 is k1 U; a higher one is Horner's scheme from its degree. */
-enum { SPRING_LINEAR, SPRING_POLY, SPRING_KINDS };
+/* A spring of degree <= 1 is k1 U; an odd one (no even term in any state of the run) of
+ * degree 3, or 5 to 7, is U (k1 + U2 (k3 + ...)) with its degree fixed at compile time (a
+ * degree 5 as a degree 7 with k7 = 0: the extra step adds k5 to 0 U2, exactly); any other is
+ * jn_spring_eval from its degree. */
+enum { SPRING_LINEAR, SPRING_ODD3, SPRING_ODD7, SPRING_POLY, SPRING_KINDS };
+/* coefficients a spring kind keeps (POLY: deg + 1, k0 = 0 first, so that c[p] = k_p) */
+static const int spring_coefs[SPRING_POLY] = {1, 2, 4};
 /* The damper forms, each the general law with terms that are zero in every state dropped:
  * NONE F = spring; LINEAR + c1 V; CUBIC + V (c1 + c3 V^2); FULL f0 + (spring + (d0 + V (c1 +
  * c3 V^2))), the kernel's own formula (stops, contacts, valves). */
 enum { DAMPER_NONE, DAMPER_LINEAR, DAMPER_CUBIC, DAMPER_FULL, DAMPER_KINDS };
 static const int damper_coefs[DAMPER_KINDS] = {0, 1, 2, 4};
+
+/* what one step of a kind's row part adds to it */
+#define ROW_STRIDE (SPRING_KINDS * DAMPER_KINDS)
 
 /* Most guards a run of several elements may have (one element alone may have more): its
  * coefficients take 2^guards blocks, so this bounds the table at 16 times the elements'
@@ -33,11 +41,14 @@ static const int damper_coefs[DAMPER_KINDS] = {0, 1, 2, 4};
 #define RUN_MAX_GUARDS 4
 
 typedef struct {
-  int kind;       /* ((nt kind * 2 + shared) * SPRING_KINDS + spring) * DAMPER_KINDS + damper */
-  int nt, deg;    /* terms per element, spring degree (>= 1) */
+  int kind;       /* (row * SPRING_KINDS + spring) * DAMPER_KINDS + damper, row (nt kind * 2 +
+                     shared) * 2 + unit */
+  int nt, deg;    /* terms per element, spring degree (>= 1; 3 or 7 for the odd kinds) */
   int e0, count;  /* elements e0 .. e0 + count - 1 */
-  int stride;     /* coefficients per element: deg spring ones, then the damper's */
+  int stride;     /* coefficients per element: the spring's, then the damper's */
   int k0;         /* the run's first term in the mechanical form's col / val */
+  const int *col; /* m->col + k0, m->val + k0 */
+  const double *val;
   int word;       /* its guards: bits shift .. of word `word` of the branch (and of the next */
   unsigned shift; /* one where `two`), masked (mask 0: no guards, one block) */
   int two;
@@ -57,34 +68,65 @@ static int nt_kind(int nt) {
   return nt >= 1 && nt <= 4 ? nt - 1 : NT_ANY; /* NT_1 .. NT_4 are 0 .. 3 */
 }
 
-/* What element e is, as a run sees it: its row kind, spring degree (the highest over the
- * states of its guards; at least 1) and damper form. */
-static void classify(const jn_mech *m, int e, int *ntk, int *deg, int *damper) {
+/* What element e is, as a run sees it: its row kind, spring kind and degree (the highest over
+ * the states of its guards; at least 1; 3 or 7 for the odd kinds) and damper form. */
+static void classify(const jn_mech *m, int e, int *ntk, int *spring, int *deg, int *damper) {
   const jn_elaw *l = m->eff + m->eoff[e];
-  int ns = 1 << m->gcount[e], d = 1, f0 = 0, c1 = 0, c3 = 0;
+  int ns = 1 << m->gcount[e], d = 1, even = 0, f0 = 0, c1 = 0, c3 = 0;
   for (int s = 0; s < ns; s++) {
     if (l[s].deg > d) d = l[s].deg;
+    for (int p = 2; p <= l[s].deg; p += 2)
+      even |= l[s].k[p] != 0.0;
     f0 |= l[s].f0 != 0.0 || l[s].d0 != 0.0;
     c1 |= l[s].c1 != 0.0;
     c3 |= l[s].c3 != 0.0;
   }
   *ntk = nt_kind(m->row[e + 1] - m->row[e]);
-  *deg = d;
+  *spring = d == 1          ? SPRING_LINEAR
+            : even || d > 7 ? SPRING_POLY
+            : d == 3        ? SPRING_ODD3
+                            : SPRING_ODD7;
+  *deg = *spring == SPRING_ODD7 ? 7 : d;
   *damper = f0 ? DAMPER_FULL : c3 ? DAMPER_CUBIC : c1 ? DAMPER_LINEAR : DAMPER_NONE;
 }
 
-/* Element e's coefficients in the state `st` of its guards: k1 .. k_deg, then its damper's. */
-static void put_coefs(const jn_mech *m, int e, unsigned st, int deg, int damper, double *c) {
+/* Element e's coefficients in the state `st` of its guards: its spring's (k1, k3, .. for the
+ * odd kinds; k0 = 0, k1 .. k_deg for POLY), then its damper's. */
+static void put_coefs(const jn_mech *m, int e, unsigned st, int spring, int deg, int damper,
+                      double *c) {
   const jn_elaw *l = m->eff + m->eoff[e] + st;
-  for (int p = 1; p <= deg; p++)
-    c[p - 1] = l->k[p];
-  double *d = c + deg;
+  int nk = spring == SPRING_POLY ? deg + 1 : spring_coefs[spring];
+  for (int i = 0; i < nk; i++)
+    c[i] = l->k[spring == SPRING_POLY ? i : 2 * i + 1]; /* k[0] is 0 */
+  double *d = c + nk;
   switch (damper) {
   case DAMPER_LINEAR: d[0] = l->c1; break;
   case DAMPER_CUBIC: d[0] = l->c1, d[1] = l->c3; break;
   case DAMPER_FULL: d[0] = l->f0, d[1] = l->d0, d[2] = l->c1, d[3] = l->c3; break;
   default: break;
   }
+}
+
+/* The rows whose runs also come with unit coefficients (a run's `unit` bit): every element's
+ * first term is +1 and, with two terms or more, its last -1, the relative deflection x_a - x_b
+ * of a body's corner over a wheel, a network's link, or a tyre's x alone. Multiplying by +-1
+ * is exact, so these runs leave those products out and take the same numbers. (NT kind, NT,
+ * shared), as ROW_KINDS. */
+#define UNIT_ROWS(X) X(NT_1, 1, 0) X(NT_2, 2, 0) X(NT_2, 2, 1) X(NT_4, 4, 1)
+#define UNIT_ROW(NTK, NT, SH) (NTK) * 2 + (SH),
+static const int unit_rows[] = {UNIT_ROWS(UNIT_ROW)};
+
+/* Non-zero when the run of `count` elements of `nt` terms from term k0 has unit coefficients
+ * (UNIT_ROWS) and its row kind is one of those unrolled with them. */
+static int unit_row(const jn_mech *m, int k0, int nt, int count, int row) {
+  int listed = 0;
+  for (size_t i = 0; i < sizeof unit_rows / sizeof *unit_rows; i++)
+    listed |= unit_rows[i] == row;
+  for (int i = 0; listed && i < count; i++) {
+    const double *w = m->val + k0 + i * nt;
+    if (w[0] != 1.0 || (nt > 1 && w[nt - 1] != -1.0)) return 0;
+  }
+  return listed;
 }
 
 /* Non-zero when the `count` elements of `nt` terms from term k0 on (2 <= nt <= 4) have the
@@ -107,12 +149,14 @@ static long cut_runs(const jn_mech *m, run *runs, int *nrun) {
   run cur = {0};
   int open = 0, gfirst = 0, gcount = 0;
   for (int e = 0; e <= m->ne; e++) {
-    int ntk = 0, deg = 0, damper = 0, g = e < m->ne ? m->gcount[e] : 0;
-    if (e < m->ne) classify(m, e, &ntk, &deg, &damper);
-    int kind = (ntk * 2 * SPRING_KINDS + (deg > 1)) * DAMPER_KINDS + damper;
+    int ntk = 0, spring = 0, deg = 0, damper = 0, g = e < m->ne ? m->gcount[e] : 0;
+    if (e < m->ne) classify(m, e, &ntk, &spring, &deg, &damper);
+    int kind = (ntk * 4 * SPRING_KINDS + spring) * DAMPER_KINDS + damper;
     int fits = open && kind == cur.kind && deg == cur.deg && gcount + g <= RUN_MAX_GUARDS;
     if (open && (e == m->ne || !fits)) {
-      if (shares(m, cur.k0, cur.nt, cur.count)) cur.kind += SPRING_KINDS * DAMPER_KINDS;
+      int shared = shares(m, cur.k0, cur.nt, cur.count), row = cur.kind / ROW_STRIDE / 2;
+      cur.kind += shared * 2 * ROW_STRIDE;
+      if (unit_row(m, cur.k0, cur.nt, cur.count, row + shared)) cur.kind += ROW_STRIDE;
       cur.word = gfirst >> 6;
       cur.shift = (unsigned)(gfirst & 63);
       cur.two = (int)cur.shift + gcount > 64;
@@ -130,7 +174,7 @@ static long cut_runs(const jn_mech *m, run *runs, int *nrun) {
       cur.nt = m->row[e + 1] - m->row[e];
       cur.deg = deg;
       cur.count = 0;
-      cur.stride = deg + damper_coefs[damper];
+      cur.stride = (spring == SPRING_POLY ? deg + 1 : spring_coefs[spring]) + damper_coefs[damper];
       cur.k0 = m->row[e];
       cur.e0 = e;
       gfirst = gcount = 0;
@@ -146,14 +190,14 @@ static long cut_runs(const jn_mech *m, run *runs, int *nrun) {
 
 /* The coefficients of run r, one block per state of its guards. */
 static void fill_run(const jn_mech *m, const run *r, int e0, double *coef) {
-  int damper = r->kind % DAMPER_KINDS;
+  int damper = r->kind % DAMPER_KINDS, spring = r->kind / DAMPER_KINDS % SPRING_KINDS;
   int gbase = (int)r->shift + 64 * r->word;
   for (jn_bits st = 0; st <= r->mask; st++) {
     double *c = coef + r->coef + (long)st * r->block;
     for (int i = 0; i < r->count; i++) {
       int e = e0 + i, g = m->gcount[e];
       unsigned s = g ? (unsigned)(st >> (m->gfirst[e] - gbase)) & ((1u << g) - 1u) : 0u;
-      put_coefs(m, e, s, r->deg, damper, c + (long)i * r->stride);
+      put_coefs(m, e, s, spring, r->deg, damper, c + (long)i * r->stride);
     }
   }
 }
@@ -172,8 +216,11 @@ int jn_mech_fast_create(const jn_mech *m, jn_mech_fast **out) {
     return JN_ERR_NOMEM;
   }
   cut_runs(m, f->runs, &f->nrun);
-  for (int r = 0; r < f->nrun; r++)
+  for (int r = 0; r < f->nrun; r++) {
     fill_run(m, &f->runs[r], f->runs[r].e0, f->coef);
+    f->runs[r].col = m->col + f->runs[r].k0;
+    f->runs[r].val = m->val + f->runs[r].k0;
+  }
   *out = f;
   return JN_OK;
 }
@@ -181,7 +228,7 @@ int jn_mech_fast_create(const jn_mech *m, jn_mech_fast **out) {
 int jn_mech_fast_runs(const jn_mech_fast *f, int *shared) {
   *shared = 0;
   for (int q = 0; q < f->nrun; q++)
-    *shared += (f->runs[q].kind / (SPRING_KINDS * DAMPER_KINDS)) % 2;
+    *shared += f->runs[q].kind / ROW_STRIDE / 2 % 2;
   return f->nrun;
 }
 
@@ -194,17 +241,20 @@ void jn_mech_fast_free(jn_mech_fast *f) {
 }
 
 /* The elements of one run, with its row length NT (0: r->nt at run time), whether its
- * elements share all coordinates but the last (SHARED; shares()), spring SPRING and damper
- * DAMPER fixed at compile time. The shared coordinates' accelerations take the run's
+ * elements share all coordinates but the last (SHARED; shares()), whether its coefficients are
+ * unit ones (UNIT; UNIT_ROWS), spring SPRING and damper DAMPER fixed at compile time. Each
+ * row sum starts from its first product (the general kernel's 0 + p differs from p only in
+ * the sign of a zero). The shared coordinates' accelerations take the run's
  * subtractions in a register in element order, which is the order they take them in a[]:
  * no other term of the run touches them (a row names a coordinate once). sh (the run's first
  * element's dU; its dV ne further on) is the road's shift, NULL (known at compile time in each
  * caller) without one: added after the row sums, as the general kernel adds it, to every
  * element, on the road or not (a zero shift leaves the sum as it is). */
 static inline __attribute__((always_inline)) void
-run_elements(int NT, int SHARED, int SPRING, int DAMPER, const run *r, const int *restrict col,
-             const double *restrict val, const double *restrict c, const double *restrict x,
-             const double *restrict v, const double *restrict sh, int ne, double *restrict a) {
+run_elements(int NT, int SHARED, int UNIT, int SPRING, int DAMPER, const run *r,
+             const int *restrict col, const double *restrict val, const double *restrict c,
+             const double *restrict x, const double *restrict v, const double *restrict sh, int ne,
+             double *restrict a) {
   int nt = NT ? NT : r->nt, deg = r->deg, stride = r->stride, S = SHARED ? NT - 1 : 0;
   double xs[3] = {0}, vs[3] = {0}, acc[3] = {0};
   const int *col0 = col;
@@ -213,19 +263,30 @@ run_elements(int NT, int SHARED, int SPRING, int DAMPER, const run *r, const int
     vs[k] = v[col0[k]];
     acc[k] = a[col0[k]];
   }
-  for (int i = 0; i < r->count; i++, col += nt, val += nt, c += stride) {
-    double U = 0.0, V = 0.0;
 #pragma GCC unroll 4
-    for (int k = 0; k < nt; k++) {
-      U += val[k] * (k < S ? xs[k] : x[col[k]]);
-      if (DAMPER != DAMPER_NONE) V += val[k] * (k < S ? vs[k] : v[col[k]]);
+  for (int i = 0; i < r->count; i++, col += nt, val += nt, c += stride) {
+    /* term k's coefficient: +1 first and -1 last in a unit run, which the compiler folds */
+#define W(k) (UNIT && (k) == 0 ? 1.0 : UNIT && (k) == NT - 1 ? -1.0 : val[k])
+#define XK(k) ((k) < S ? xs[k] : x[col[k]])
+#define VK(k) ((k) < S ? vs[k] : v[col[k]])
+    double U = W(0) * XK(0), V = DAMPER != DAMPER_NONE ? W(0) * VK(0) : 0.0;
+#pragma GCC unroll 4
+    for (int k = 1; k < nt; k++) {
+      U += W(k) * XK(k);
+      if (DAMPER != DAMPER_NONE) V += W(k) * VK(k);
     }
     if (sh) {
       U += sh[i];
       if (DAMPER != DAMPER_NONE) V += sh[ne + i];
     }
-    double s = SPRING == SPRING_LINEAR ? c[0] * U : jn_spring_horner(c, deg, U), F;
-    const double *d = c + deg;
+    double s, F, U2 = U * U;
+    const double *d = c + (SPRING == SPRING_POLY ? deg + 1 : spring_coefs[SPRING]);
+    switch (SPRING) {
+    case SPRING_LINEAR: s = c[0] * U; break;
+    case SPRING_ODD3: s = U * (c[1] * U2 + c[0]); break;
+    case SPRING_ODD7: s = U * (((c[3] * U2 + c[2]) * U2 + c[1]) * U2 + c[0]); break;
+    default: s = jn_spring_eval(c, deg, U); break;
+    }
     switch (DAMPER) {
     case DAMPER_LINEAR: F = s + V * d[0]; break;
     case DAMPER_CUBIC: F = s + V * (d[0] + d[1] * V * V); break;
@@ -235,27 +296,34 @@ run_elements(int NT, int SHARED, int SPRING, int DAMPER, const run *r, const int
 #pragma GCC unroll 4
     for (int k = 0; k < nt; k++) {
       if (k < S)
-        acc[k] -= val[k] * F;
+        acc[k] -= W(k) * F;
       else
-        a[col[k]] -= val[k] * F;
+        a[col[k]] -= W(k) * F;
     }
+#undef W
+#undef XK
+#undef VK
   }
   for (int k = 0; k < S; k++)
     a[col0[k]] = acc[k];
 }
 
-#define RUN_CASE(NTK, NT, SH, SP, DM)                                                              \
-  case (((NTK)*2 + (SH)) * SPRING_KINDS + (SP)) * DAMPER_KINDS + (DM):                             \
-    run_elements(NT, SH, SP, DM, r, col, val, c, x, v, she, ne, a);                                \
+#define RUN_CASE(NTK, NT, SH, UN, SP, DM)                                                          \
+  case ((((NTK)*2 + (SH)) * 2 + (UN)) * SPRING_KINDS + (SP)) * DAMPER_KINDS + (DM):                \
+    run_elements(NT, SH, UN, SP, DM, r, r->col, r->val, c, x, v, she, ne, a);                      \
     break;
-#define RUN_DAMPERS(NTK, NT, SH, SP)                                                               \
-  RUN_CASE(NTK, NT, SH, SP, DAMPER_NONE)                                                           \
-  RUN_CASE(NTK, NT, SH, SP, DAMPER_LINEAR)                                                         \
-  RUN_CASE(NTK, NT, SH, SP, DAMPER_CUBIC)                                                          \
-  RUN_CASE(NTK, NT, SH, SP, DAMPER_FULL)
-#define RUN_SPRINGS(NTK, NT, SH)                                                                   \
-  RUN_DAMPERS(NTK, NT, SH, SPRING_LINEAR)                                                          \
-  RUN_DAMPERS(NTK, NT, SH, SPRING_POLY)
+#define RUN_DAMPERS(NTK, NT, SH, UN, SP)                                                           \
+  RUN_CASE(NTK, NT, SH, UN, SP, DAMPER_NONE)                                                       \
+  RUN_CASE(NTK, NT, SH, UN, SP, DAMPER_LINEAR)                                                     \
+  RUN_CASE(NTK, NT, SH, UN, SP, DAMPER_CUBIC)                                                      \
+  RUN_CASE(NTK, NT, SH, UN, SP, DAMPER_FULL)
+#define RUN_SPRINGS_UN(NTK, NT, SH, UN)                                                            \
+  RUN_DAMPERS(NTK, NT, SH, UN, SPRING_LINEAR)                                                      \
+  RUN_DAMPERS(NTK, NT, SH, UN, SPRING_ODD3)                                                        \
+  RUN_DAMPERS(NTK, NT, SH, UN, SPRING_ODD7)                                                        \
+  RUN_DAMPERS(NTK, NT, SH, UN, SPRING_POLY)
+#define RUN_SPRINGS(NTK, NT, SH) RUN_SPRINGS_UN(NTK, NT, SH, 0)
+#define RUN_SPRINGS_UNIT(NTK, NT, SH) RUN_SPRINGS_UN(NTK, NT, SH, 1)
 /* The row kinds unrolled at compile time, (NT kind, NT, shared), for each pass over the runs
  * (the flow, the energy); NT_ANY is each pass's default. */
 #define ROW_KINDS(X)                                                                               \
@@ -279,11 +347,10 @@ static inline __attribute__((always_inline)) void fast_accel(const jn_mech_fast 
       st &= r->mask;
     }
     const double *c = f->coef + r->coef + (long)st * r->block;
-    const int *col = m->col + r->k0;
-    const double *val = m->val + r->k0;
     const double *she = sh ? sh + r->e0 : NULL;
     switch (r->kind) {
       ROW_KINDS(RUN_SPRINGS)
+      UNIT_ROWS(RUN_SPRINGS_UNIT)
       RUN_SPRINGS(NT_ANY, 0, 0)
     default: break;
     }
@@ -335,7 +402,7 @@ double jn_mech_fast_energy(const jn_mech_fast *f, const double *y) {
     const jn_epot *pot = m->pot + r->e0;
     const int *col = m->col + r->k0;
     const double *val = m->val + r->k0;
-    switch (r->kind / (SPRING_KINDS * DAMPER_KINDS)) {
+    switch (r->kind / ROW_STRIDE / 2) {
       ROW_KINDS(ENERGY_CASE)
     default: E = run_energy(0, 0, r, pot, col, val, y, E); break;
     }
