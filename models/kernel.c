@@ -75,9 +75,10 @@ static inline __attribute__((always_inline)) void accel(const jn_mech *m, const 
     }
   }
   ref_forces(m, bits, v, a);
-  const double *restrict mass = m->mass;
+  /* times the inverse masses: a multiplication costs a fraction of a division */
+  const double *restrict imass = m->imass;
   for (int i = 0; i < n; i++)
-    a[i] /= mass[i];
+    a[i] *= imass[i];
 }
 
 void jn_kernel_ref_forces(const jn_mech *m, const jn_bits *bits, const double *v, double *a) {

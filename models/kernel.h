@@ -237,6 +237,7 @@ struct jn_mech {
   int n;
   char **names;
   double *mass;
+  double *imass; /* 1 / mass, the accelerations' factor (the second half of mass's block) */
   int ne, cap, nnzb, capb;
   char **ename;
   jn_law *law;  /* ne: as given */

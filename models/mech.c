@@ -28,8 +28,9 @@ int jn_mech_create(jn_ctx *ctx, int ndof, jn_mech **out) {
   m->ctx = ctx;
   m->n = ndof;
   m->names = jn_calloc(ctx, (size_t)ndof, sizeof *m->names);
-  m->mass = jn_calloc(ctx, (size_t)ndof, sizeof *m->mass);
+  m->mass = jn_calloc(ctx, 2 * (size_t)ndof, sizeof *m->mass); /* the masses, their inverses */
   m->row = jn_calloc(ctx, 1, sizeof *m->row);
+  if (m->mass) m->imass = m->mass + ndof;
   if (!m->names || !m->mass || !m->row) {
     jn_mech_free(m);
     return JN_ERR_NOMEM;
@@ -58,14 +59,16 @@ void jn_mech_free(jn_mech *m) {
 
 int jn_mech_set_coord(jn_mech *m, int i, const char *name, double mass) {
   if (i < 0 || i >= m->n) return jn_fail(m->ctx, JN_ERR_INPUT, "coordinate %d out of range", i);
-  if (!(mass > 0) || !isfinite(mass))
-    return jn_fail(m->ctx, JN_ERR_INPUT, "mass of %s must be positive and finite (got %g)", name,
+  if (!(mass > 0) || !isfinite(mass) || !isfinite(1.0 / mass))
+    return jn_fail(m->ctx, JN_ERR_INPUT,
+                   "mass of %s must be positive and finite, with a finite inverse (got %g)", name,
                    mass);
   char *copy = jn_strdup(m->ctx, name);
   if (!copy) return JN_ERR_NOMEM;
   jn_dealloc(m->ctx, m->names[i]);
   m->names[i] = copy;
   m->mass[i] = mass;
+  m->imass[i] = 1.0 / mass;
   return JN_OK;
 }
 

@@ -357,7 +357,7 @@ static inline __attribute__((always_inline)) void fast_accel(const jn_mech_fast 
   }
   if (m->nref) jn_kernel_ref_forces(m, bits, v, a);
   for (int i = 0; i < m->n; i++)
-    a[i] /= m->mass[i];
+    a[i] *= m->imass[i]; /* as jn_kernel_accel */
 }
 
 void jn_mech_fast_accel(const jn_mech_fast *f, const double *y, const jn_bits *bits, double *a) {
