@@ -866,6 +866,31 @@ static int slide_guards(const mech_sys *s, double t, const double *y, const jn_b
  * preload (minus its load), a function of the position only, evaluated with the contact
  * spring in both branches so that it is smooth. For both, bit j is set exactly where g_j >= 0.
  * Only the sliding dampers' guards depend on the branch (bits: NULL where there are none). */
+/* jn_kernel_row_dot's sum over NT terms (0: nt at run time), unrolled at compile time. */
+static inline __attribute__((always_inline)) double row_dot_n(int NT, const int *restrict col,
+                                                              const double *restrict val, int nt,
+                                                              const double *restrict v) {
+  double u = 0.0;
+  for (int k = 0; k < (NT ? NT : nt); k++)
+    u += val[k] * v[col[k]];
+  return u;
+}
+
+/* V_e of a damper's element, jn_kernel_row_dot's numbers with the common row lengths (a
+ * corner's 4, a link's 2, a grounded element's 1) unrolled: guards are evaluated at every
+ * step and at every iteration of an event's location. */
+static inline double damper_v(const jn_mech *m, int e, const double *v) {
+  int k0 = m->row[e], nt = m->row[e + 1] - k0;
+  const int *col = m->col + k0;
+  const double *val = m->val + k0;
+  switch (nt) {
+  case 1: return row_dot_n(1, col, val, nt, v);
+  case 2: return row_dot_n(2, col, val, nt, v);
+  case 4: return row_dot_n(4, col, val, nt, v);
+  default: return row_dot_n(0, col, val, nt, v);
+  }
+}
+
 static int mech_guards_bits(double t, const double *y, double *g, const jn_bits *bits, void *ud) {
   const mech_sys *s = ud;
   const jn_mech *m = s->m;
@@ -877,7 +902,7 @@ static int mech_guards_bits(double t, const double *y, double *g, const jn_bits 
       g[j] = jn_mech_guard_value(m, j, t, y);
       continue;
     }
-    g[j] = jn_kernel_row_dot(m, e, v); /* a damper's guard, V_e, inline */
+    g[j] = damper_v(m, e, v); /* a damper's guard, V_e, inline */
   }
   return m->nslide ? slide_guards(s, t, y, bits, g) : 0;
 }
