@@ -31,20 +31,20 @@ struct jn_erk {
   void *ud;
   double rtol, atol;
   double t, h_next;
-  double h_max;          /* the largest step allowed, > 0; HUGE_VAL without a limit */
-  double t_old, h_old;   /* the last accepted step: [t_old, t_old + h_old] */
+  double h_max;        /* the largest step allowed, > 0; HUGE_VAL without a limit */
+  double t_old, h_old; /* the last accepted step: [t_old, t_old + h_old] */
+  /* The buffers below change roles by pointer swaps, never by copies: an accepted step makes
+   * y_new the state and the old y the start; stage 12 (f at the step's end) becomes fy. */
   double *y, *fy;        /* state at t and f there (FSAL) */
   double *y_old, *f_old; /* at t_old */
-  double *y_new;         /* the end of the last step (y may be moved back to a crossing) */
-  double *K;             /* NK stages of n values; K[12] is f(t_old + h_old, y_new) */
+  double *y_new;         /* the end of the step being tried; after it, scratch */
+  double *f_spare;       /* the third f buffer: stage 12 of the next step tried */
+  double *k[NK];         /* the stages; k[0] is the step's f at its start (fy, then f_old) and
+                            k[12] f at its end (fy once accepted): views, not buffers */
   double *tmp, *y12;     /* a stage argument; the argument of stage 12 (stiffness test) */
   double *F;             /* DOP_DENSE_POWER x n dense-output coefficients */
-  double *zero;          /* n zeros */
-  /* the coefficient rows without their zeros (compact_rows): their stages, values, count */
-  const double *row_k[NK + 7][NK];
-  double row_c[NK + 7][NK];
-  int row_n[NK + 7];
-  double *ev; /* 2 n: the two error estimates of the last step */
+  double *ev;            /* 2 n: scratch of error_norm */
+  double *block;         /* the one allocation all of these point into */
   int dense_ready;
   double *gp, *gn, *gm, *glo, *ghi; /* guards at the step start, its end, scratch; brackets */
   double *sp, *sn;                  /* the guards' slopes dg/dt at the step start and end */
@@ -59,29 +59,10 @@ struct jn_erk {
   jn_erk_stats st;
 };
 
-/* The Butcher rows with their zeros dropped: the 16 stage rows of dop_a, then b, the 4 rows
- * of dop_d and the two error rows; made once per integrator, so that no step scans the zeros. */
-enum { ROW_B = NK, ROW_D = NK + 1, ROW_E5 = NK + 5, ROW_E3 = NK + 6, N_ROWS = NK + 7 };
-
-static void compact_rows(jn_erk *e) {
-  for (int r = 0; r < N_ROWS; r++) {
-    const double *coef = r < NK        ? dop_a[r]
-                         : r == ROW_B  ? dop_b
-                         : r == ROW_E5 ? dop_e5
-                         : r == ROW_E3 ? dop_e3
-                                       : dop_d[r - ROW_D];
-    int m = r < NK ? r : r == ROW_B ? DOP_STAGES : r >= ROW_E5 ? DOP_STAGES + 1 : NK, nz = 0;
-    for (int j = 0; j < m; j++)
-      if (coef[j] != 0.0)
-        e->row_k[r][nz] = e->K + (size_t)j * (size_t)e->n, e->row_c[r][nz++] = coef[j];
-    e->row_n[r] = nz;
-  }
-}
-
 void jn_erk_free(jn_erk *e) {
   if (!e) return;
   jn_ctx *ctx = e->ctx;
-  jn_dealloc(ctx, e->y);
+  jn_dealloc(ctx, e->block);
   jn_dealloc(ctx, e->gp);
   jn_dealloc(ctx, e->active);
   jn_dealloc(ctx, e);
@@ -96,19 +77,22 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   e->ctx = ctx, e->n = n, e->ng = n_guards, e->f = f, e->g = g, e->ud = ud;
   e->rtol = rtol, e->atol = atol;
   e->h_max = HUGE_VAL;
-  /* one block of doubles: y fy y_old f_old y_new tmp y12 (7 n), K (NK n), F (7 n), zero (n),
-   * ev (2 n) */
-  e->y = jn_calloc(ctx, (10 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
+  /* one block of doubles: y fy y_old f_old y_new f_spare tmp y12 (8 n), stages 1-11 and
+   * 13-15 (NK - 2 n), F (7 n), ev (2 n) */
+  e->y = e->block = jn_calloc(ctx, (8 + NK - 2 + DOP_DENSE_POWER + 2) * nn, sizeof *e->y);
   e->gp = jn_calloc(ctx, 11 * ng, sizeof *e->gp);
   e->active = jn_calloc(ctx, 5 * ng, sizeof *e->active);
-  if (!e->y || !e->gp || !e->active) {
+  if (!e->block || !e->gp || !e->active) {
     jn_erk_free(e);
     return JN_ERR_NOMEM;
   }
   e->fy = e->y + nn, e->y_old = e->fy + nn, e->f_old = e->y_old + nn, e->y_new = e->f_old + nn;
-  e->tmp = e->y_new + nn, e->y12 = e->tmp + nn, e->K = e->y12 + nn, e->F = e->K + NK * nn;
-  e->zero = e->F + DOP_DENSE_POWER * nn, e->ev = e->zero + nn;
-  compact_rows(e);
+  e->f_spare = e->y_new + nn, e->tmp = e->f_spare + nn, e->y12 = e->tmp + nn;
+  double *next = e->y12 + nn;
+  for (int s = 1; s < NK; s++)
+    if (s != DOP_STAGES) e->k[s] = next, next += nn;
+  e->k[0] = e->fy, e->k[DOP_STAGES] = e->f_spare;
+  e->F = next, e->ev = e->F + DOP_DENSE_POWER * nn;
   e->gn = e->gp + ng, e->gm = e->gn + ng, e->glo = e->gm + ng, e->ghi = e->glo + ng;
   e->sp = e->ghi + ng, e->sn = e->sp + ng, e->bt0 = e->sn + ng, e->bg0 = e->bt0 + ng;
   e->bt1 = e->bg0 + ng, e->bg1 = e->bt1 + ng;
@@ -148,10 +132,11 @@ static int initial_step(jn_erk *e, double t_stop, double *h) {
   h0 = fmin(h0, t_stop - e->t);
   for (int i = 0; i < n; i++)
     e->tmp[i] = e->y[i] + h0 * e->fy[i];
-  if ((status = rhs(e, e->t + h0, e->tmp, e->K + n)) != JN_OK) return status;
+  double *df = e->k[1]; /* scratch: stage 1 of the first step overwrites it */
+  if ((status = rhs(e, e->t + h0, e->tmp, df)) != JN_OK) return status;
   for (int i = 0; i < n; i++)
-    e->K[n + i] -= e->fy[i];
-  double d2 = scaled_norm(e, e->K + n, e->y) / h0;
+    df[i] -= e->fy[i];
+  double d2 = scaled_norm(e, df, e->y) / h0;
   double h1 = (d1 <= 1e-15 && d2 <= 1e-15) ? fmax(1e-6, h0 * 1e-3)
                                            : pow(0.01 / fmax(d1, d2), 1.0 / (7 + 1));
   *h = fmin(100 * h0, h1);
@@ -177,104 +162,159 @@ int jn_erk_restart(jn_erk *e, double t, const double *y, double h0, const int *d
   return JN_OK;
 }
 
-/* One pass of combine: out = src + c0 k0 + ... (the terms left to right), nt terms (1 to 4);
- * src is out itself (in place) or does not overlap it, and no k overlaps out. Written for a
- * fixed nt and with restrict, so that each loop is one vectorised pass. */
-static inline __attribute__((always_inline)) void pass_terms(int nt, int n, double *restrict out,
-                                                             const double *restrict src,
-                                                             const double *c,
-                                                             const double *const *k) {
-  const double *restrict k0 = k[0], *restrict k1 = k[nt > 1], *restrict k2 = k[nt > 2 ? 2 : 0],
-                         *restrict k3 = k[nt > 3 ? 3 : 0];
-  double c0 = c[0], c1 = c[nt > 1], c2 = c[nt > 2 ? 2 : 0], c3 = c[nt > 3 ? 3 : 0];
+/* The sums over the stages, with the rows of the DOP853 table fixed at compile time: each
+ * kernel below is an always_inline body written out by FOR_STAGES for the stages 0..15, each
+ * term kept only where its coefficient is not zero (a condition on a constant of the table,
+ * which the compiler folds), so that a row is one vectorised pass over the components with its
+ * terms, their count and their coefficients fixed, and rows that read the same stages share
+ * one pass. In every sum the terms are added left to right in the order of the stages, each
+ * the product (h a_ij) K_j[i], the same operations as adding the stages one at a time: the
+ * results do not depend on how the passes are arranged. */
+#define FOR_STAGES(X)                                                                              \
+  X(0) X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15)
+/* coefficient j of the row A of m entries; 0 beyond them */
+#define COEF(A, m, j) ((j) < (m) ? (A)[(j) < (m) ? (j) : 0] : 0.0)
+
+/* out = base + (h A_0) k_0 + (h A_1) k_1 + ... over the non-zero A_j (m entries). */
+static inline __attribute__((always_inline)) void row_sum(const double *A, int m, int n, double h,
+                                                          const double *restrict base,
+                                                          double *const *k, double *restrict out) {
+#define ROW_DECL(j)                                                                                \
+  const double *restrict K##j = k[j];                                                              \
+  const double c##j = h * COEF(A, m, j);
+#define ROW_TERM(j)                                                                                \
+  if (COEF(A, m, j) != 0.0) v += c##j * K##j[i];
+  FOR_STAGES(ROW_DECL)
   for (int i = 0; i < n; i++) {
-    double v = (src ? src[i] : out[i]) + c0 * k0[i];
-    if (nt > 1) v += c1 * k1[i];
-    if (nt > 2) v += c2 * k2[i];
-    if (nt > 3) v += c3 * k3[i];
+    double v = base[i];
+    FOR_STAGES(ROW_TERM)
     out[i] = v;
   }
-}
-static inline __attribute__((always_inline)) void
-pass(int nt, int n, double *out, const double *src, const double *c, const double *const *k) {
-  if (src == out)
-    pass_terms(nt, n, out, NULL, c, k);
-  else
-    pass_terms(nt, n, out, src, c, k);
+#undef ROW_DECL
+#undef ROW_TERM
 }
 
-/* out = base + sum_j h coef[j] K_j over row r's stages with a non-zero coefficient, each
- * component summed in the order of j: the same operations in the same order as adding the
- * stages one at a time, but four stages per pass over the components (fewer loads and
- * stores). base may be out. */
-static void combine(const jn_erk *e, const double *base, int r, double h, double *out) {
-  int n = e->n, nz = e->row_n[r];
-  double c[NK];
-  const double *const *kp = e->row_k[r];
-  for (int q = 0; q < nz; q++)
-    c[q] = h * e->row_c[r][q];
-  if (nz == 0 && out != base) memcpy(out, base, (size_t)n * sizeof *out);
-  const double *src = base;
-  for (int q = 0; q < nz; q += 4, src = out) {
-    switch (nz - q) {
-    case 1: pass(1, n, out, src, c + q, kp + q); break;
-    case 2: pass(2, n, out, src, c + q, kp + q); break;
-    case 3: pass(3, n, out, src, c + q, kp + q); break;
-    default: pass(4, n, out, src, c + q, kp + q); break;
-    }
+/* The argument of stage s (1..11, 13..15) of a step of h from y0, into out: one instance of
+ * row_sum per row of dop_a. */
+static void stage_arg(const jn_erk *e, int s, const double *y0, double h, double *out) {
+  switch (s) {
+#define STAGE_CASE(j)                                                                              \
+  case j: row_sum(dop_a[j], j, e->n, h, y0, e->k, out); break;
+    STAGE_CASE(1)
+    STAGE_CASE(2)
+    STAGE_CASE(3)
+    STAGE_CASE(4)
+    STAGE_CASE(5) STAGE_CASE(6) STAGE_CASE(7) STAGE_CASE(8) STAGE_CASE(9) STAGE_CASE(10)
+        STAGE_CASE(11) STAGE_CASE(13) STAGE_CASE(14) STAGE_CASE(15)
+#undef STAGE_CASE
+            default : break;
   }
 }
 
-/* Stages 1..11, y_new, f_new = K[12]; K[0] = f(t, y) on entry. */
-static int rk_step(jn_erk *e, double h) {
-  int n = e->n, status;
-  double *K = e->K;
-  memcpy(K, e->fy, (size_t)n * sizeof *K);
+/* A step of h from (t0, y0, f0 = f(t0, y0)): stages 1..11, y_new, and f there into stage 12,
+ * which is the spare f buffer (k[0] and k[12] are set here, so that the step reads its start
+ * in place instead of a copy). */
+static int rk_step(jn_erk *e, double t0, const double *y0, double *f0, double h) {
+  int status;
+  e->k[0] = f0, e->k[DOP_STAGES] = e->f_spare;
   for (int s = 1; s < DOP_STAGES; s++) {
     double *arg = s == DOP_STAGES - 1 ? e->y12 : e->tmp;
-    combine(e, e->y, s, h, arg);
-    if ((status = rhs(e, e->t + dop_c[s] * h, arg, K + (size_t)s * n)) != JN_OK) return status;
+    stage_arg(e, s, y0, h, arg);
+    if ((status = rhs(e, t0 + dop_c[s] * h, arg, e->k[s])) != JN_OK) return status;
   }
-  combine(e, e->y, ROW_B, h, e->y_new);
-  return rhs(e, e->t + h, e->y_new, K + (size_t)DOP_STAGES * n);
+  row_sum(dop_b, DOP_STAGES, e->n, h, y0, e->k, e->y_new);
+  return rhs(e, t0 + h, e->y_new, e->k[DOP_STAGES]);
+}
+
+/* fmax(|a|, |b|) without the library call that would keep the loop scalar: the same value for
+ * every input (a NaN loses to a number, as in fmax); `|`, not `||`, so that it is a select and
+ * not a branch. */
+static inline double max_abs(double a, double b) {
+  a = fabs(a), b = fabs(b);
+  return (b != b) | (a > b) ? a : b;
+}
+
+/* The squares of the two error estimates of a step from y to yn (their rows read the same
+ * stages) scaled by atol + rtol max(|y|, |yn|), in one vectorised pass; restrict parameters of
+ * an inlined function for the reason given at dense_rows. */
+static inline __attribute__((always_inline)) void
+error_squares(int n, double atol, double rtol, const double *restrict y, const double *restrict yn,
+              double *const *k, double *restrict q5, double *restrict q3) {
+#define ERR_DECL(j) const double *restrict K##j = k[j];
+#define ERR_TERM(j)                                                                                \
+  if (COEF(dop_e5, 13, j) != 0.0) v5 += COEF(dop_e5, 13, j) * K##j[i];                             \
+  if (COEF(dop_e3, 13, j) != 0.0) v3 += COEF(dop_e3, 13, j) * K##j[i];
+  FOR_STAGES(ERR_DECL)
+  for (int i = 0; i < n; i++) {
+    double v5 = 0.0, v3 = 0.0;
+    FOR_STAGES(ERR_TERM)
+    double sc = atol + rtol * max_abs(y[i], yn[i]);
+    double a5 = v5 / sc, a3 = v3 / sc;
+    q5[i] = a5 * a5, q3[i] = a3 * a3;
+  }
+#undef ERR_DECL
+#undef ERR_TERM
 }
 
 /* Hairer's error norm: the 5th-order estimate, damped by the 3rd-order one where they
- * disagree, which makes it behave like an order-8 estimate. */
+ * disagree, which makes it behave like an order-8 estimate; the squares summed in the order of
+ * the components. */
 static double error_norm(const jn_erk *e, double h) {
-  double e5 = 0.0, e3 = 0.0, *v5 = e->ev, *v3 = e->ev + e->n;
-  /* the estimates by the passes of combine (unit step: the coefficients as they are) */
-  combine(e, e->zero, ROW_E5, 1.0, v5);
-  combine(e, e->zero, ROW_E3, 1.0, v3);
-  for (int i = 0; i < e->n; i++) {
-    double sc = e->atol + e->rtol * fmax(fabs(e->y[i]), fabs(e->y_new[i]));
-    double a5 = v5[i] / sc, a3 = v3[i] / sc;
-    e5 += a5 * a5, e3 += a3 * a3;
-  }
+  int n = e->n;
+  double *q5 = e->ev, *q3 = e->ev + n, e5 = 0.0, e3 = 0.0;
+  error_squares(n, e->atol, e->rtol, e->y, e->y_new, e->k, q5, q3);
+  for (int i = 0; i < n; i++)
+    e5 += q5[i], e3 += q3[i];
   if (e5 == 0.0 && e3 == 0.0) return 0.0;
-  return fabs(h) * e5 / sqrt((e5 + 0.01 * e3) * e->n);
+  return fabs(h) * e5 / sqrt((e5 + 0.01 * e3) * n);
+}
+
+/* The seven coefficient rows of the interpolant of a step of h from (y0, f0) to (y1, f1),
+ * whose stages are k (k[0] is f0, k[12] f1): the first three from the ends, the four of dop_d
+ * in one pass that loads each stage once for all four. The rows are restrict parameters (of an
+ * inlined function: the compiler keeps what they say), without which the pass would not be
+ * vectorised: their alias checks against the stages would be too many. */
+static inline __attribute__((always_inline)) void
+dense_rows(int n, double h, const double *restrict y0, const double *restrict y1,
+           const double *restrict f0, const double *restrict f1, double *const *k,
+           double *restrict F0, double *restrict F1, double *restrict F2, double *restrict F3,
+           double *restrict F4, double *restrict F5, double *restrict F6) {
+#define D_DECL(j)                                                                                  \
+  const double *restrict K##j = k[j];                                                              \
+  const double d0_##j = h * dop_d[0][j], d1_##j = h * dop_d[1][j], d2_##j = h * dop_d[2][j],       \
+               d3_##j = h * dop_d[3][j];
+#define D_TERM(j)                                                                                  \
+  if (dop_d[0][j] != 0.0) r0 += d0_##j * K##j[i];                                                  \
+  if (dop_d[1][j] != 0.0) r1 += d1_##j * K##j[i];                                                  \
+  if (dop_d[2][j] != 0.0) r2 += d2_##j * K##j[i];                                                  \
+  if (dop_d[3][j] != 0.0) r3 += d3_##j * K##j[i];
+  FOR_STAGES(D_DECL)
+  for (int i = 0; i < n; i++) {
+    double dy = y1[i] - y0[i];
+    F0[i] = dy;
+    F1[i] = h * f0[i] - dy;
+    F2[i] = 2 * dy - h * (f1[i] + f0[i]);
+    double r0 = 0.0, r1 = 0.0, r2 = 0.0, r3 = 0.0;
+    FOR_STAGES(D_TERM)
+    F3[i] = r0, F4[i] = r1, F5[i] = r2, F6[i] = r3;
+  }
+#undef D_DECL
+#undef D_TERM
 }
 
 /* The three extra stages and the coefficients of the order-7 interpolant of the last step. */
 static int make_dense(jn_erk *e) {
   if (e->dense_ready) return JN_OK;
-  int n = e->n, status;
-  double h = e->h_old, *K = e->K;
+  int status;
+  double h = e->h_old;
   for (int s = DOP_STAGES + 1; s < NK; s++) {
-    combine(e, e->y_old, s, h, e->tmp);
-    if ((status = rhs(e, e->t_old + dop_c[s] * h, e->tmp, K + (size_t)s * n)) != JN_OK)
-      return status;
+    stage_arg(e, s, e->y_old, h, e->tmp);
+    if ((status = rhs(e, e->t_old + dop_c[s] * h, e->tmp, e->k[s])) != JN_OK) return status;
   }
-  const double *fn = K + (size_t)DOP_STAGES * n;
+  size_t n = (size_t)e->n;
   double *F = e->F;
-  for (int i = 0; i < n; i++) {
-    double dy = e->y_new[i] - e->y_old[i];
-    F[i] = dy;
-    F[n + i] = h * e->f_old[i] - dy;
-    F[2 * n + i] = 2 * dy - h * (fn[i] + e->f_old[i]);
-  }
-  for (int r = 0; r < DOP_DENSE_POWER - 3; r++)
-    combine(e, e->zero, ROW_D + r, h, F + (size_t)(3 + r) * n);
+  dense_rows(e->n, h, e->y_old, e->y, e->f_old, e->fy, e->k, F, F + n, F + 2 * n, F + 3 * n,
+             F + 4 * n, F + 5 * n, F + 6 * n);
   e->dense_ready = 1;
   return JN_OK;
 }
@@ -449,14 +489,13 @@ static int check_guards(jn_erk *e, int *rooted) {
   }
   /* the state at the crossing by a step of full order from the step's start rather than from
    * the order-7 interpolant, whose error is not controlled: a switch must not cost accuracy */
-  memcpy(e->y, e->y_old, (size_t)e->n * sizeof *e->y);
-  memcpy(e->fy, e->f_old, (size_t)e->n * sizeof *e->fy);
-  e->t = e->t_old;
-  if ((status = rk_step(e, t_ev - e->t_old)) != JN_OK) return status;
+  if ((status = rk_step(e, e->t_old, e->y_old, e->f_old, t_ev - e->t_old)) != JN_OK) return status;
   e->h_old = t_ev - e->t_old;
   e->t = t_ev;
-  memcpy(e->y, e->y_new, (size_t)e->n * sizeof *e->y);
-  memcpy(e->fy, e->K + (size_t)DOP_STAGES * e->n, (size_t)e->n * sizeof *e->fy);
+  /* the step's end becomes the state (the old end is scratch), its f the state's */
+  double *y_end = e->y, *f_end = e->fy;
+  e->y = e->y_new, e->y_new = y_end;
+  e->fy = e->k[DOP_STAGES], e->f_spare = f_end;
   e->dense_ready = 0, e->sp_ready = 0;
   if ((status = guards(e, t_ev, e->y, e->gp)) != JN_OK) return status;
   for (int j = 0; j < e->ng; j++)
@@ -466,13 +505,13 @@ static int check_guards(jn_erk *e, int *rooted) {
 }
 
 /* Hairer's test: h |f(y_new) - f(y12)| / |y_new - y12| estimates h times the dominant
- * eigenvalue (stage 12 is evaluated at t + h, like y_new). */
+ * eigenvalue (stage 12 is evaluated at t + h, like y_new); called on the accepted step, whose
+ * y_new and f there are y and fy. */
 static int stiff_check(jn_erk *e, double h) {
-  const double *fn = e->K + (size_t)DOP_STAGES * e->n,
-               *k12 = e->K + (size_t)(DOP_STAGES - 1) * e->n;
+  const double *fn = e->fy, *k12 = e->k[DOP_STAGES - 1];
   double num = 0.0, den = 0.0;
   for (int i = 0; i < e->n; i++) {
-    double a = fn[i] - k12[i], b = e->y_new[i] - e->y12[i];
+    double a = fn[i] - k12[i], b = e->y[i] - e->y12[i];
     num += a * a, den += b * b;
   }
   if (den > 0 && h * sqrt(num / den) > STIFF_BOUND) {
@@ -484,7 +523,7 @@ static int stiff_check(jn_erk *e, double h) {
 }
 
 int jn_erk_step(jn_erk *e, double t_stop, int detect_stiff) {
-  int status, n = e->n, rejected = 0, stop = 0;
+  int status, rejected = 0, stop = 0;
   double h = e->h_next;
   if (!(h > 0) && (status = initial_step(e, t_stop, &h)) != JN_OK) return status;
   double min_step = 10 * fabs(nextafter(e->t, HUGE_VAL) - e->t), err;
@@ -496,7 +535,7 @@ int jn_erk_step(jn_erk *e, double t_stop, int detect_stiff) {
                      "DOP853 failed at t = %.9g: the step size fell below %.3g (the flow may be "
                      "stiff or singular here; try --integrator cvode-bdf-klu)",
                      e->t, min_step);
-    status = rk_step(e, h);
+    status = rk_step(e, e->t, e->y, e->fy, h);
     if (status != JN_OK && !e->trial_failed) return status;
     /* a stage the flow cannot take (not finite): as a step far too long, shortened most */
     err = status == JN_OK ? error_norm(e, h) : HUGE_VAL;
@@ -510,10 +549,10 @@ int jn_erk_step(jn_erk *e, double t_stop, int detect_stiff) {
   if (rejected) factor = fmin(1.0, factor);
   e->st.steps++;
   e->t_old = e->t, e->h_old = h;
-  memcpy(e->y_old, e->y, (size_t)n * sizeof *e->y);
-  memcpy(e->f_old, e->fy, (size_t)n * sizeof *e->fy);
-  memcpy(e->y, e->y_new, (size_t)n * sizeof *e->y);
-  memcpy(e->fy, e->K + (size_t)DOP_STAGES * n, (size_t)n * sizeof *e->fy);
+  /* the start becomes the old state, the end the state (k[0] is f_old now, k[12] fy) */
+  double *y_spare = e->y_old, *f_spare = e->f_old;
+  e->y_old = e->y, e->y = e->y_new, e->y_new = y_spare;
+  e->f_old = e->fy, e->fy = e->k[DOP_STAGES], e->f_spare = f_spare;
   e->t = stop ? t_stop : e->t_old + h;
   e->dense_ready = 0;
   /* keep the grown step only if the stop time did not cut this one short */
