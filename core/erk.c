@@ -43,7 +43,7 @@ struct jn_erk {
                             k[12] f at its end (fy once accepted): views, not buffers */
   double *tmp, *y12;     /* a stage argument; the argument of stage 12 (stiffness test) */
   double *F;             /* DOP_DENSE_POWER x n dense-output coefficients */
-  double *ev;            /* 2 n: scratch of error_norm */
+  double *ev;            /* 2 n: the squares of the last step's error estimates */
   double *block;         /* the one allocation all of these point into */
   int dense_ready;
   double *gp, *gn, *gm, *glo, *ghi; /* guards at the step start, its end, scratch; brackets */
@@ -197,33 +197,25 @@ static inline __attribute__((always_inline)) void row_sum(const double *A, int m
 /* The argument of stage s (1..11, 13..15) of a step of h from y0, into out: one instance of
  * row_sum per row of dop_a. */
 static void stage_arg(const jn_erk *e, int s, const double *y0, double h, double *out) {
+#define STAGE_ROW(j) row_sum(dop_a[j], j, e->n, h, y0, e->k, out)
   switch (s) {
-#define STAGE_CASE(j)                                                                              \
-  case j: row_sum(dop_a[j], j, e->n, h, y0, e->k, out); break;
-    STAGE_CASE(1)
-    STAGE_CASE(2)
-    STAGE_CASE(3)
-    STAGE_CASE(4)
-    STAGE_CASE(5) STAGE_CASE(6) STAGE_CASE(7) STAGE_CASE(8) STAGE_CASE(9) STAGE_CASE(10)
-        STAGE_CASE(11) STAGE_CASE(13) STAGE_CASE(14) STAGE_CASE(15)
-#undef STAGE_CASE
-            default : break;
+  case 1: STAGE_ROW(1); break;
+  case 2: STAGE_ROW(2); break;
+  case 3: STAGE_ROW(3); break;
+  case 4: STAGE_ROW(4); break;
+  case 5: STAGE_ROW(5); break;
+  case 6: STAGE_ROW(6); break;
+  case 7: STAGE_ROW(7); break;
+  case 8: STAGE_ROW(8); break;
+  case 9: STAGE_ROW(9); break;
+  case 10: STAGE_ROW(10); break;
+  case 11: STAGE_ROW(11); break;
+  case 13: STAGE_ROW(13); break;
+  case 14: STAGE_ROW(14); break;
+  case 15: STAGE_ROW(15); break;
+  default: break;
   }
-}
-
-/* A step of h from (t0, y0, f0 = f(t0, y0)): stages 1..11, y_new, and f there into stage 12,
- * which is the spare f buffer (k[0] and k[12] are set here, so that the step reads its start
- * in place instead of a copy). */
-static int rk_step(jn_erk *e, double t0, const double *y0, double *f0, double h) {
-  int status;
-  e->k[0] = f0, e->k[DOP_STAGES] = e->f_spare;
-  for (int s = 1; s < DOP_STAGES; s++) {
-    double *arg = s == DOP_STAGES - 1 ? e->y12 : e->tmp;
-    stage_arg(e, s, y0, h, arg);
-    if ((status = rhs(e, t0 + dop_c[s] * h, arg, e->k[s])) != JN_OK) return status;
-  }
-  row_sum(dop_b, DOP_STAGES, e->n, h, y0, e->k, e->y_new);
-  return rhs(e, t0 + h, e->y_new, e->k[DOP_STAGES]);
+#undef STAGE_ROW
 }
 
 /* fmax(|a|, |b|) without the library call that would keep the loop scalar: the same value for
@@ -234,35 +226,58 @@ static inline double max_abs(double a, double b) {
   return (b != b) | (a > b) ? a : b;
 }
 
-/* The squares of the two error estimates of a step from y to yn (their rows read the same
- * stages) scaled by atol + rtol max(|y|, |yn|), in one vectorised pass; restrict parameters of
- * an inlined function for the reason given at dense_rows. */
+/* The solution y1 = y0 + (h b_0) k_0 + ... of a step from y0 and the squares of its two error
+ * estimates (dop_e5, dop_e3) scaled by atol + rtol max(|y0|, |y1|), in one vectorised pass:
+ * the three rows read the same stages (0 and 5..11; not 12, so the error is known before f at
+ * y1). Restrict parameters of an inlined function for the reason given at dense_rows. */
 static inline __attribute__((always_inline)) void
-error_squares(int n, double atol, double rtol, const double *restrict y, const double *restrict yn,
-              double *const *k, double *restrict q5, double *restrict q3) {
-#define ERR_DECL(j) const double *restrict K##j = k[j];
-#define ERR_TERM(j)                                                                                \
+solution_and_error(int n, double h, double atol, double rtol, const double *restrict y0,
+                   double *const *k, double *restrict y1, double *restrict q5,
+                   double *restrict q3) {
+#define SOL_DECL(j)                                                                                \
+  const double *restrict K##j = k[j];                                                              \
+  const double b##j = h * COEF(dop_b, DOP_STAGES, j);
+#define SOL_TERM(j)                                                                                \
+  if (COEF(dop_b, DOP_STAGES, j) != 0.0) v += b##j * K##j[i];                                      \
   if (COEF(dop_e5, 13, j) != 0.0) v5 += COEF(dop_e5, 13, j) * K##j[i];                             \
   if (COEF(dop_e3, 13, j) != 0.0) v3 += COEF(dop_e3, 13, j) * K##j[i];
-  FOR_STAGES(ERR_DECL)
+  _Static_assert(sizeof dop_e5 / sizeof *dop_e5 == 13 && sizeof dop_e3 / sizeof *dop_e3 == 13,
+                 "the error rows have 13 entries");
+  FOR_STAGES(SOL_DECL)
   for (int i = 0; i < n; i++) {
-    double v5 = 0.0, v3 = 0.0;
-    FOR_STAGES(ERR_TERM)
-    double sc = atol + rtol * max_abs(y[i], yn[i]);
+    double v = y0[i], v5 = 0.0, v3 = 0.0;
+    FOR_STAGES(SOL_TERM)
+    y1[i] = v;
+    double sc = atol + rtol * max_abs(y0[i], v);
     double a5 = v5 / sc, a3 = v3 / sc;
     q5[i] = a5 * a5, q3[i] = a3 * a3;
   }
-#undef ERR_DECL
-#undef ERR_TERM
+#undef SOL_DECL
+#undef SOL_TERM
 }
 
-/* Hairer's error norm: the 5th-order estimate, damped by the 3rd-order one where they
- * disagree, which makes it behave like an order-8 estimate; the squares summed in the order of
- * the components. */
+/* A step of h from (t0, y0, f0 = f(t0, y0)): stages 1..11, y_new with the squares of its error
+ * estimates into ev, and f at y_new into stage 12, which is the spare f buffer (k[0] and k[12]
+ * are set here, so that the step reads its start in place instead of a copy). */
+static int rk_step(jn_erk *e, double t0, const double *y0, double *f0, double h) {
+  int status;
+  e->k[0] = f0, e->k[DOP_STAGES] = e->f_spare;
+  for (int s = 1; s < DOP_STAGES; s++) {
+    double *arg = s == DOP_STAGES - 1 ? e->y12 : e->tmp;
+    stage_arg(e, s, y0, h, arg);
+    if ((status = rhs(e, t0 + dop_c[s] * h, arg, e->k[s])) != JN_OK) return status;
+  }
+  solution_and_error(e->n, h, e->atol, e->rtol, y0, e->k, e->y_new, e->ev, e->ev + e->n);
+  return rhs(e, t0 + h, e->y_new, e->k[DOP_STAGES]);
+}
+
+/* Hairer's error norm of the step rk_step made: the 5th-order estimate, damped by the
+ * 3rd-order one where they disagree, which makes it behave like an order-8 estimate; the
+ * squares summed in the order of the components. */
 static double error_norm(const jn_erk *e, double h) {
   int n = e->n;
-  double *q5 = e->ev, *q3 = e->ev + n, e5 = 0.0, e3 = 0.0;
-  error_squares(n, e->atol, e->rtol, e->y, e->y_new, e->k, q5, q3);
+  const double *q5 = e->ev, *q3 = e->ev + n;
+  double e5 = 0.0, e3 = 0.0;
   for (int i = 0; i < n; i++)
     e5 += q5[i], e3 += q3[i];
   if (e5 == 0.0 && e3 == 0.0) return 0.0;
