@@ -223,7 +223,7 @@ static void stage_arg(const jn_erk *e, int s, const double *y0, double h, double
  * not a branch. */
 static inline double max_abs(double a, double b) {
   a = fabs(a), b = fabs(b);
-  return (b != b) | (a > b) ? a : b;
+  return ((b != b) | (a > b)) ? a : b;
 }
 
 /* The solution y1 = y0 + (h b_0) k_0 + ... of a step from y0 and the squares of its two error
