@@ -26,6 +26,9 @@ static const double STIFF_BOUND = 6.1; /* DOP853's stability boundary on the neg
 struct jn_erk {
   jn_ctx *ctx;
   int n, ng;
+  int n2; /* n rounded up to even: the length of the buffers below and of the passes over
+             them, which then need no scalar tail; the pad (where n is odd) stays 0, as every
+             pass writes base + 0-terms there and the callbacks never see it */
   jn_erk_rhs_fn f;
   jn_erk_guard_fn g;
   void *ud;
@@ -73,12 +76,12 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   *out = NULL;
   jn_erk *e = jn_calloc(ctx, 1, sizeof *e);
   if (!e) return JN_ERR_NOMEM;
-  size_t nn = (size_t)n, ng = (size_t)(n_guards > 0 ? n_guards : 1);
-  e->ctx = ctx, e->n = n, e->ng = n_guards, e->f = f, e->g = g, e->ud = ud;
+  size_t nn = (size_t)(n + 1) / 2 * 2, ng = (size_t)(n_guards > 0 ? n_guards : 1);
+  e->ctx = ctx, e->n = n, e->n2 = (int)nn, e->ng = n_guards, e->f = f, e->g = g, e->ud = ud;
   e->rtol = rtol, e->atol = atol;
   e->h_max = HUGE_VAL;
-  /* one block of doubles: y fy y_old f_old y_new f_spare tmp y12 (8 n), stages 1-11 and
-   * 13-15 (NK - 2 n), F (7 n), ev (2 n) */
+  /* one block of doubles, each buffer n2 long: y fy y_old f_old y_new f_spare tmp y12 (8), stages
+   * 1-11 and 13-15 (NK - 2), F (7), ev (2) */
   e->y = e->block = jn_calloc(ctx, (8 + NK - 2 + DOP_DENSE_POWER + 2) * nn, sizeof *e->y);
   e->gp = jn_calloc(ctx, 11 * ng, sizeof *e->gp);
   e->active = jn_calloc(ctx, 5 * ng, sizeof *e->active);
@@ -169,7 +172,8 @@ int jn_erk_restart(jn_erk *e, double t, const double *y, double h0, const int *d
  * terms, their count and their coefficients fixed, and rows that read the same stages share
  * one pass. In every sum the terms are added left to right in the order of the stages, each
  * the product (h a_ij) K_j[i], the same operations as adding the stages one at a time: the
- * results do not depend on how the passes are arranged. */
+ * results do not depend on how the passes are arranged. Their n is the even n2, and says so
+ * (n &= ~1), so that the compiler emits the two-at-a-time loop alone. */
 #define FOR_STAGES(X)                                                                              \
   X(0) X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15)
 /* coefficient j of the row A of m entries; 0 beyond them */
@@ -185,6 +189,7 @@ static inline __attribute__((always_inline)) void row_sum(const double *A, int m
 #define ROW_TERM(j)                                                                                \
   if (COEF(A, m, j) != 0.0) v += c##j * K##j[i];
   FOR_STAGES(ROW_DECL)
+  n &= ~1;
   for (int i = 0; i < n; i++) {
     double v = base[i];
     FOR_STAGES(ROW_TERM)
@@ -197,7 +202,7 @@ static inline __attribute__((always_inline)) void row_sum(const double *A, int m
 /* The argument of stage s (1..11, 13..15) of a step of h from y0, into out: one instance of
  * row_sum per row of dop_a. */
 static void stage_arg(const jn_erk *e, int s, const double *y0, double h, double *out) {
-#define STAGE_ROW(j) row_sum(dop_a[j], j, e->n, h, y0, e->k, out)
+#define STAGE_ROW(j) row_sum(dop_a[j], j, e->n2, h, y0, e->k, out)
   switch (s) {
   case 1: STAGE_ROW(1); break;
   case 2: STAGE_ROW(2); break;
@@ -244,6 +249,7 @@ solution_and_error(int n, double h, double atol, double rtol, const double *rest
   _Static_assert(sizeof dop_e5 / sizeof *dop_e5 == 13 && sizeof dop_e3 / sizeof *dop_e3 == 13,
                  "the error rows have 13 entries");
   FOR_STAGES(SOL_DECL)
+  n &= ~1;
   for (int i = 0; i < n; i++) {
     double v = y0[i], v5 = 0.0, v3 = 0.0;
     FOR_STAGES(SOL_TERM)
@@ -267,7 +273,7 @@ static int rk_step(jn_erk *e, double t0, const double *y0, double *f0, double h)
     stage_arg(e, s, y0, h, arg);
     if ((status = rhs(e, t0 + dop_c[s] * h, arg, e->k[s])) != JN_OK) return status;
   }
-  solution_and_error(e->n, h, e->atol, e->rtol, y0, e->k, e->y_new, e->ev, e->ev + e->n);
+  solution_and_error(e->n2, h, e->atol, e->rtol, y0, e->k, e->y_new, e->ev, e->ev + e->n2);
   return rhs(e, t0 + h, e->y_new, e->k[DOP_STAGES]);
 }
 
@@ -276,7 +282,7 @@ static int rk_step(jn_erk *e, double t0, const double *y0, double *f0, double h)
  * squares summed in the order of the components. */
 static double error_norm(const jn_erk *e, double h) {
   int n = e->n;
-  const double *q5 = e->ev, *q3 = e->ev + n;
+  const double *q5 = e->ev, *q3 = e->ev + e->n2;
   double e5 = 0.0, e3 = 0.0;
   for (int i = 0; i < n; i++)
     e5 += q5[i], e3 += q3[i];
@@ -304,6 +310,7 @@ dense_rows(int n, double h, const double *restrict y0, const double *restrict y1
   if (dop_d[2][j] != 0.0) r2 += d2_##j * K##j[i];                                                  \
   if (dop_d[3][j] != 0.0) r3 += d3_##j * K##j[i];
   FOR_STAGES(D_DECL)
+  n &= ~1;
   for (int i = 0; i < n; i++) {
     double dy = y1[i] - y0[i];
     F0[i] = dy;
@@ -326,9 +333,9 @@ static int make_dense(jn_erk *e) {
     stage_arg(e, s, e->y_old, h, e->tmp);
     if ((status = rhs(e, e->t_old + dop_c[s] * h, e->tmp, e->k[s])) != JN_OK) return status;
   }
-  size_t n = (size_t)e->n;
+  size_t n = (size_t)e->n2;
   double *F = e->F;
-  dense_rows(e->n, h, e->y_old, e->y, e->f_old, e->fy, e->k, F, F + n, F + 2 * n, F + 3 * n,
+  dense_rows(e->n2, h, e->y_old, e->y, e->f_old, e->fy, e->k, F, F + n, F + 2 * n, F + 3 * n,
              F + 4 * n, F + 5 * n, F + 6 * n);
   e->dense_ready = 1;
   return JN_OK;
@@ -338,11 +345,11 @@ static int make_dense(jn_erk *e) {
  * turn, written out over the seven coefficient rows so that the components go two at a time. */
 static void dense_eval(const jn_erk *e, double t, double *restrict out) {
   _Static_assert(DOP_DENSE_POWER == 7, "dense_eval nests seven rows");
-  size_t n = (size_t)e->n;
+  size_t n = (size_t)e->n, s = (size_t)e->n2; /* out has n values, the rows s */
   double x = e->h_old > 0 ? (t - e->t_old) / e->h_old : 0.0, x1 = 1.0 - x;
-  const double *restrict F0 = e->F, *restrict F1 = F0 + n, *restrict F2 = F1 + n,
-                         *restrict F3 = F2 + n, *restrict F4 = F3 + n, *restrict F5 = F4 + n,
-                         *restrict F6 = F5 + n, *restrict y0 = e->y_old;
+  const double *restrict F0 = e->F, *restrict F1 = F0 + s, *restrict F2 = F1 + s,
+                         *restrict F3 = F2 + s, *restrict F4 = F3 + s, *restrict F5 = F4 + s,
+                         *restrict F6 = F5 + s, *restrict y0 = e->y_old;
   for (size_t i = 0; i < n; i++) {
     double v = F6[i] * x;
     v = (v + F5[i]) * x1;
