@@ -26,25 +26,28 @@ static const double STIFF_BOUND = 6.1; /* DOP853's stability boundary on the neg
 struct jn_erk {
   jn_ctx *ctx;
   int n, ng;
+  int n2; /* n rounded up to even: the length of the buffers below and of the passes over
+             them, which then need no scalar tail; the pad (where n is odd) stays 0, as every
+             pass writes base + 0-terms there and the callbacks never see it */
   jn_erk_rhs_fn f;
   jn_erk_guard_fn g;
   void *ud;
   double rtol, atol;
   double t, h_next;
-  double h_max;          /* the largest step allowed, > 0; HUGE_VAL without a limit */
-  double t_old, h_old;   /* the last accepted step: [t_old, t_old + h_old] */
+  double h_max;        /* the largest step allowed, > 0; HUGE_VAL without a limit */
+  double t_old, h_old; /* the last accepted step: [t_old, t_old + h_old] */
+  /* The buffers below change roles by pointer swaps, never by copies: an accepted step makes
+   * y_new the state and the old y the start; stage 12 (f at the step's end) becomes fy. */
   double *y, *fy;        /* state at t and f there (FSAL) */
   double *y_old, *f_old; /* at t_old */
-  double *y_new;         /* the end of the last step (y may be moved back to a crossing) */
-  double *K;             /* NK stages of n values; K[12] is f(t_old + h_old, y_new) */
+  double *y_new;         /* the end of the step being tried; after it, scratch */
+  double *f_spare;       /* the third f buffer: stage 12 of the next step tried */
+  double *k[NK];         /* the stages; k[0] is the step's f at its start (fy, then f_old) and
+                            k[12] f at its end (fy once accepted): views, not buffers */
   double *tmp, *y12;     /* a stage argument; the argument of stage 12 (stiffness test) */
   double *F;             /* DOP_DENSE_POWER x n dense-output coefficients */
-  double *zero;          /* n zeros */
-  /* the coefficient rows without their zeros (compact_rows): their stages, values, count */
-  const double *row_k[NK + 7][NK];
-  double row_c[NK + 7][NK];
-  int row_n[NK + 7];
-  double *ev; /* 2 n: the two error estimates of the last step */
+  double *ev;            /* 2 n: the squares of the last step's error estimates */
+  double *block;         /* the one allocation all of these point into */
   int dense_ready;
   double *gp, *gn, *gm, *glo, *ghi; /* guards at the step start, its end, scratch; brackets */
   double *sp, *sn;                  /* the guards' slopes dg/dt at the step start and end */
@@ -59,29 +62,10 @@ struct jn_erk {
   jn_erk_stats st;
 };
 
-/* The Butcher rows with their zeros dropped: the 16 stage rows of dop_a, then b, the 4 rows
- * of dop_d and the two error rows; made once per integrator, so that no step scans the zeros. */
-enum { ROW_B = NK, ROW_D = NK + 1, ROW_E5 = NK + 5, ROW_E3 = NK + 6, N_ROWS = NK + 7 };
-
-static void compact_rows(jn_erk *e) {
-  for (int r = 0; r < N_ROWS; r++) {
-    const double *coef = r < NK        ? dop_a[r]
-                         : r == ROW_B  ? dop_b
-                         : r == ROW_E5 ? dop_e5
-                         : r == ROW_E3 ? dop_e3
-                                       : dop_d[r - ROW_D];
-    int m = r < NK ? r : r == ROW_B ? DOP_STAGES : r >= ROW_E5 ? DOP_STAGES + 1 : NK, nz = 0;
-    for (int j = 0; j < m; j++)
-      if (coef[j] != 0.0)
-        e->row_k[r][nz] = e->K + (size_t)j * (size_t)e->n, e->row_c[r][nz++] = coef[j];
-    e->row_n[r] = nz;
-  }
-}
-
 void jn_erk_free(jn_erk *e) {
   if (!e) return;
   jn_ctx *ctx = e->ctx;
-  jn_dealloc(ctx, e->y);
+  jn_dealloc(ctx, e->block);
   jn_dealloc(ctx, e->gp);
   jn_dealloc(ctx, e->active);
   jn_dealloc(ctx, e);
@@ -92,23 +76,26 @@ int jn_erk_create(jn_ctx *ctx, int n, int n_guards, jn_erk_rhs_fn f, jn_erk_guar
   *out = NULL;
   jn_erk *e = jn_calloc(ctx, 1, sizeof *e);
   if (!e) return JN_ERR_NOMEM;
-  size_t nn = (size_t)n, ng = (size_t)(n_guards > 0 ? n_guards : 1);
-  e->ctx = ctx, e->n = n, e->ng = n_guards, e->f = f, e->g = g, e->ud = ud;
+  size_t nn = (size_t)(n + 1) / 2 * 2, ng = (size_t)(n_guards > 0 ? n_guards : 1);
+  e->ctx = ctx, e->n = n, e->n2 = (int)nn, e->ng = n_guards, e->f = f, e->g = g, e->ud = ud;
   e->rtol = rtol, e->atol = atol;
   e->h_max = HUGE_VAL;
-  /* one block of doubles: y fy y_old f_old y_new tmp y12 (7 n), K (NK n), F (7 n), zero (n),
-   * ev (2 n) */
-  e->y = jn_calloc(ctx, (10 + NK + DOP_DENSE_POWER) * nn, sizeof *e->y);
+  /* one block of doubles, each buffer n2 long: y fy y_old f_old y_new f_spare tmp y12 (8), stages
+   * 1-11 and 13-15 (NK - 2), F (7), ev (2) */
+  e->y = e->block = jn_calloc(ctx, (8 + NK - 2 + DOP_DENSE_POWER + 2) * nn, sizeof *e->y);
   e->gp = jn_calloc(ctx, 11 * ng, sizeof *e->gp);
   e->active = jn_calloc(ctx, 5 * ng, sizeof *e->active);
-  if (!e->y || !e->gp || !e->active) {
+  if (!e->block || !e->gp || !e->active) {
     jn_erk_free(e);
     return JN_ERR_NOMEM;
   }
   e->fy = e->y + nn, e->y_old = e->fy + nn, e->f_old = e->y_old + nn, e->y_new = e->f_old + nn;
-  e->tmp = e->y_new + nn, e->y12 = e->tmp + nn, e->K = e->y12 + nn, e->F = e->K + NK * nn;
-  e->zero = e->F + DOP_DENSE_POWER * nn, e->ev = e->zero + nn;
-  compact_rows(e);
+  e->f_spare = e->y_new + nn, e->tmp = e->f_spare + nn, e->y12 = e->tmp + nn;
+  double *next = e->y12 + nn;
+  for (int s = 1; s < NK; s++)
+    if (s != DOP_STAGES) e->k[s] = next, next += nn;
+  e->k[0] = e->fy, e->k[DOP_STAGES] = e->f_spare;
+  e->F = next, e->ev = e->F + DOP_DENSE_POWER * nn;
   e->gn = e->gp + ng, e->gm = e->gn + ng, e->glo = e->gm + ng, e->ghi = e->glo + ng;
   e->sp = e->ghi + ng, e->sn = e->sp + ng, e->bt0 = e->sn + ng, e->bg0 = e->bt0 + ng;
   e->bt1 = e->bg0 + ng, e->bg1 = e->bt1 + ng;
@@ -148,10 +135,11 @@ static int initial_step(jn_erk *e, double t_stop, double *h) {
   h0 = fmin(h0, t_stop - e->t);
   for (int i = 0; i < n; i++)
     e->tmp[i] = e->y[i] + h0 * e->fy[i];
-  if ((status = rhs(e, e->t + h0, e->tmp, e->K + n)) != JN_OK) return status;
+  double *df = e->k[1]; /* scratch: stage 1 of the first step overwrites it */
+  if ((status = rhs(e, e->t + h0, e->tmp, df)) != JN_OK) return status;
   for (int i = 0; i < n; i++)
-    e->K[n + i] -= e->fy[i];
-  double d2 = scaled_norm(e, e->K + n, e->y) / h0;
+    df[i] -= e->fy[i];
+  double d2 = scaled_norm(e, df, e->y) / h0;
   double h1 = (d1 <= 1e-15 && d2 <= 1e-15) ? fmax(1e-6, h0 * 1e-3)
                                            : pow(0.01 / fmax(d1, d2), 1.0 / (7 + 1));
   *h = fmin(100 * h0, h1);
@@ -177,104 +165,178 @@ int jn_erk_restart(jn_erk *e, double t, const double *y, double h0, const int *d
   return JN_OK;
 }
 
-/* One pass of combine: out = src + c0 k0 + ... (the terms left to right), nt terms (1 to 4);
- * src is out itself (in place) or does not overlap it, and no k overlaps out. Written for a
- * fixed nt and with restrict, so that each loop is one vectorised pass. */
-static inline __attribute__((always_inline)) void pass_terms(int nt, int n, double *restrict out,
-                                                             const double *restrict src,
-                                                             const double *c,
-                                                             const double *const *k) {
-  const double *restrict k0 = k[0], *restrict k1 = k[nt > 1], *restrict k2 = k[nt > 2 ? 2 : 0],
-                         *restrict k3 = k[nt > 3 ? 3 : 0];
-  double c0 = c[0], c1 = c[nt > 1], c2 = c[nt > 2 ? 2 : 0], c3 = c[nt > 3 ? 3 : 0];
+/* The sums over the stages, with the rows of the DOP853 table fixed at compile time: each
+ * kernel below is an always_inline body written out by FOR_STAGES for the stages 0..15, each
+ * term kept only where its coefficient is not zero (a condition on a constant of the table,
+ * which the compiler folds), so that a row is one vectorised pass over the components with its
+ * terms, their count and their coefficients fixed, and rows that read the same stages share
+ * one pass. In every sum the terms are added left to right in the order of the stages, each
+ * the product (h a_ij) K_j[i], the same operations as adding the stages one at a time: the
+ * results do not depend on how the passes are arranged. Their n is the even n2, and says so
+ * (n &= ~1), so that the compiler emits the two-at-a-time loop alone. */
+#define FOR_STAGES(X)                                                                              \
+  X(0) X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15)
+/* coefficient j of the row A of m entries; 0 beyond them */
+#define COEF(A, m, j) ((j) < (m) ? (A)[(j) < (m) ? (j) : 0] : 0.0)
+
+/* out = base + (h A_0) k_0 + (h A_1) k_1 + ... over the non-zero A_j (m entries). */
+static inline __attribute__((always_inline)) void row_sum(const double *A, int m, int n, double h,
+                                                          const double *restrict base,
+                                                          double *const *k, double *restrict out) {
+#define ROW_DECL(j)                                                                                \
+  const double *restrict K##j = k[j];                                                              \
+  const double c##j = h * COEF(A, m, j);
+#define ROW_TERM(j)                                                                                \
+  if (COEF(A, m, j) != 0.0) v += c##j * K##j[i];
+  FOR_STAGES(ROW_DECL)
+  n &= ~1;
   for (int i = 0; i < n; i++) {
-    double v = (src ? src[i] : out[i]) + c0 * k0[i];
-    if (nt > 1) v += c1 * k1[i];
-    if (nt > 2) v += c2 * k2[i];
-    if (nt > 3) v += c3 * k3[i];
+    double v = base[i];
+    FOR_STAGES(ROW_TERM)
     out[i] = v;
   }
-}
-static inline __attribute__((always_inline)) void
-pass(int nt, int n, double *out, const double *src, const double *c, const double *const *k) {
-  if (src == out)
-    pass_terms(nt, n, out, NULL, c, k);
-  else
-    pass_terms(nt, n, out, src, c, k);
+#undef ROW_DECL
+#undef ROW_TERM
 }
 
-/* out = base + sum_j h coef[j] K_j over row r's stages with a non-zero coefficient, each
- * component summed in the order of j: the same operations in the same order as adding the
- * stages one at a time, but four stages per pass over the components (fewer loads and
- * stores). base may be out. */
-static void combine(const jn_erk *e, const double *base, int r, double h, double *out) {
-  int n = e->n, nz = e->row_n[r];
-  double c[NK];
-  const double *const *kp = e->row_k[r];
-  for (int q = 0; q < nz; q++)
-    c[q] = h * e->row_c[r][q];
-  if (nz == 0 && out != base) memcpy(out, base, (size_t)n * sizeof *out);
-  const double *src = base;
-  for (int q = 0; q < nz; q += 4, src = out) {
-    switch (nz - q) {
-    case 1: pass(1, n, out, src, c + q, kp + q); break;
-    case 2: pass(2, n, out, src, c + q, kp + q); break;
-    case 3: pass(3, n, out, src, c + q, kp + q); break;
-    default: pass(4, n, out, src, c + q, kp + q); break;
-    }
+/* The argument of stage s (1..11, 13..15) of a step of h from y0, into out: one instance of
+ * row_sum per row of dop_a. */
+static void stage_arg(const jn_erk *e, int s, const double *y0, double h, double *out) {
+#define STAGE_ROW(j) row_sum(dop_a[j], j, e->n2, h, y0, e->k, out)
+  switch (s) {
+  case 1: STAGE_ROW(1); break;
+  case 2: STAGE_ROW(2); break;
+  case 3: STAGE_ROW(3); break;
+  case 4: STAGE_ROW(4); break;
+  case 5: STAGE_ROW(5); break;
+  case 6: STAGE_ROW(6); break;
+  case 7: STAGE_ROW(7); break;
+  case 8: STAGE_ROW(8); break;
+  case 9: STAGE_ROW(9); break;
+  case 10: STAGE_ROW(10); break;
+  case 11: STAGE_ROW(11); break;
+  case 13: STAGE_ROW(13); break;
+  case 14: STAGE_ROW(14); break;
+  case 15: STAGE_ROW(15); break;
+  default: break;
   }
+#undef STAGE_ROW
 }
 
-/* Stages 1..11, y_new, f_new = K[12]; K[0] = f(t, y) on entry. */
-static int rk_step(jn_erk *e, double h) {
-  int n = e->n, status;
-  double *K = e->K;
-  memcpy(K, e->fy, (size_t)n * sizeof *K);
+/* fmax(|a|, |b|) without the library call that would keep the loop scalar: the same value for
+ * every input (a NaN loses to a number, as in fmax); `|`, not `||`, so that it is a select and
+ * not a branch. */
+static inline double max_abs(double a, double b) {
+  a = fabs(a), b = fabs(b);
+  return ((b != b) | (a > b)) ? a : b;
+}
+
+/* The solution y1 = y0 + (h b_0) k_0 + ... of a step from y0 and the squares of its two error
+ * estimates (dop_e5, dop_e3) scaled by atol + rtol max(|y0|, |y1|), in one vectorised pass:
+ * the three rows read the same stages (0 and 5..11; not 12, so the error is known before f at
+ * y1). Restrict parameters of an inlined function for the reason given at dense_rows. */
+static inline __attribute__((always_inline)) void
+solution_and_error(int n, double h, double atol, double rtol, const double *restrict y0,
+                   double *const *k, double *restrict y1, double *restrict q5,
+                   double *restrict q3) {
+#define SOL_DECL(j)                                                                                \
+  const double *restrict K##j = k[j];                                                              \
+  const double b##j = h * COEF(dop_b, DOP_STAGES, j);
+#define SOL_TERM(j)                                                                                \
+  if (COEF(dop_b, DOP_STAGES, j) != 0.0) v += b##j * K##j[i];                                      \
+  if (COEF(dop_e5, 13, j) != 0.0) v5 += COEF(dop_e5, 13, j) * K##j[i];                             \
+  if (COEF(dop_e3, 13, j) != 0.0) v3 += COEF(dop_e3, 13, j) * K##j[i];
+  _Static_assert(sizeof dop_e5 / sizeof *dop_e5 == 13 && sizeof dop_e3 / sizeof *dop_e3 == 13,
+                 "the error rows have 13 entries");
+  FOR_STAGES(SOL_DECL)
+  n &= ~1;
+  for (int i = 0; i < n; i++) {
+    double v = y0[i], v5 = 0.0, v3 = 0.0;
+    FOR_STAGES(SOL_TERM)
+    y1[i] = v;
+    double sc = atol + rtol * max_abs(y0[i], v);
+    double a5 = v5 / sc, a3 = v3 / sc;
+    q5[i] = a5 * a5, q3[i] = a3 * a3;
+  }
+#undef SOL_DECL
+#undef SOL_TERM
+}
+
+/* A step of h from (t0, y0, f0 = f(t0, y0)): stages 1..11, y_new with the squares of its error
+ * estimates into ev, and f at y_new into stage 12, which is the spare f buffer (k[0] and k[12]
+ * are set here, so that the step reads its start in place instead of a copy). */
+static int rk_step(jn_erk *e, double t0, const double *y0, double *f0, double h) {
+  int status;
+  e->k[0] = f0, e->k[DOP_STAGES] = e->f_spare;
   for (int s = 1; s < DOP_STAGES; s++) {
     double *arg = s == DOP_STAGES - 1 ? e->y12 : e->tmp;
-    combine(e, e->y, s, h, arg);
-    if ((status = rhs(e, e->t + dop_c[s] * h, arg, K + (size_t)s * n)) != JN_OK) return status;
+    stage_arg(e, s, y0, h, arg);
+    if ((status = rhs(e, t0 + dop_c[s] * h, arg, e->k[s])) != JN_OK) return status;
   }
-  combine(e, e->y, ROW_B, h, e->y_new);
-  return rhs(e, e->t + h, e->y_new, K + (size_t)DOP_STAGES * n);
+  solution_and_error(e->n2, h, e->atol, e->rtol, y0, e->k, e->y_new, e->ev, e->ev + e->n2);
+  return rhs(e, t0 + h, e->y_new, e->k[DOP_STAGES]);
 }
 
-/* Hairer's error norm: the 5th-order estimate, damped by the 3rd-order one where they
- * disagree, which makes it behave like an order-8 estimate. */
+/* Hairer's error norm of the step rk_step made: the 5th-order estimate, damped by the
+ * 3rd-order one where they disagree, which makes it behave like an order-8 estimate; the
+ * squares summed in the order of the components. */
 static double error_norm(const jn_erk *e, double h) {
-  double e5 = 0.0, e3 = 0.0, *v5 = e->ev, *v3 = e->ev + e->n;
-  /* the estimates by the passes of combine (unit step: the coefficients as they are) */
-  combine(e, e->zero, ROW_E5, 1.0, v5);
-  combine(e, e->zero, ROW_E3, 1.0, v3);
-  for (int i = 0; i < e->n; i++) {
-    double sc = e->atol + e->rtol * fmax(fabs(e->y[i]), fabs(e->y_new[i]));
-    double a5 = v5[i] / sc, a3 = v3[i] / sc;
-    e5 += a5 * a5, e3 += a3 * a3;
-  }
+  int n = e->n;
+  const double *q5 = e->ev, *q3 = e->ev + e->n2;
+  double e5 = 0.0, e3 = 0.0;
+  for (int i = 0; i < n; i++)
+    e5 += q5[i], e3 += q3[i];
   if (e5 == 0.0 && e3 == 0.0) return 0.0;
-  return fabs(h) * e5 / sqrt((e5 + 0.01 * e3) * e->n);
+  return fabs(h) * e5 / sqrt((e5 + 0.01 * e3) * n);
+}
+
+/* The seven coefficient rows of the interpolant of a step of h from (y0, f0) to (y1, f1),
+ * whose stages are k (k[0] is f0, k[12] f1): the first three from the ends, the four of dop_d
+ * in one pass that loads each stage once for all four. The rows are restrict parameters (of an
+ * inlined function: the compiler keeps what they say), without which the pass would not be
+ * vectorised: their alias checks against the stages would be too many. */
+static inline __attribute__((always_inline)) void
+dense_rows(int n, double h, const double *restrict y0, const double *restrict y1,
+           const double *restrict f0, const double *restrict f1, double *const *k,
+           double *restrict F0, double *restrict F1, double *restrict F2, double *restrict F3,
+           double *restrict F4, double *restrict F5, double *restrict F6) {
+#define D_DECL(j)                                                                                  \
+  const double *restrict K##j = k[j];                                                              \
+  const double d0_##j = h * dop_d[0][j], d1_##j = h * dop_d[1][j], d2_##j = h * dop_d[2][j],       \
+               d3_##j = h * dop_d[3][j];
+#define D_TERM(j)                                                                                  \
+  if (dop_d[0][j] != 0.0) r0 += d0_##j * K##j[i];                                                  \
+  if (dop_d[1][j] != 0.0) r1 += d1_##j * K##j[i];                                                  \
+  if (dop_d[2][j] != 0.0) r2 += d2_##j * K##j[i];                                                  \
+  if (dop_d[3][j] != 0.0) r3 += d3_##j * K##j[i];
+  FOR_STAGES(D_DECL)
+  n &= ~1;
+  for (int i = 0; i < n; i++) {
+    double dy = y1[i] - y0[i];
+    F0[i] = dy;
+    F1[i] = h * f0[i] - dy;
+    F2[i] = 2 * dy - h * (f1[i] + f0[i]);
+    double r0 = 0.0, r1 = 0.0, r2 = 0.0, r3 = 0.0;
+    FOR_STAGES(D_TERM)
+    F3[i] = r0, F4[i] = r1, F5[i] = r2, F6[i] = r3;
+  }
+#undef D_DECL
+#undef D_TERM
 }
 
 /* The three extra stages and the coefficients of the order-7 interpolant of the last step. */
 static int make_dense(jn_erk *e) {
   if (e->dense_ready) return JN_OK;
-  int n = e->n, status;
-  double h = e->h_old, *K = e->K;
+  int status;
+  double h = e->h_old;
   for (int s = DOP_STAGES + 1; s < NK; s++) {
-    combine(e, e->y_old, s, h, e->tmp);
-    if ((status = rhs(e, e->t_old + dop_c[s] * h, e->tmp, K + (size_t)s * n)) != JN_OK)
-      return status;
+    stage_arg(e, s, e->y_old, h, e->tmp);
+    if ((status = rhs(e, e->t_old + dop_c[s] * h, e->tmp, e->k[s])) != JN_OK) return status;
   }
-  const double *fn = K + (size_t)DOP_STAGES * n;
+  size_t n = (size_t)e->n2;
   double *F = e->F;
-  for (int i = 0; i < n; i++) {
-    double dy = e->y_new[i] - e->y_old[i];
-    F[i] = dy;
-    F[n + i] = h * e->f_old[i] - dy;
-    F[2 * n + i] = 2 * dy - h * (fn[i] + e->f_old[i]);
-  }
-  for (int r = 0; r < DOP_DENSE_POWER - 3; r++)
-    combine(e, e->zero, ROW_D + r, h, F + (size_t)(3 + r) * n);
+  dense_rows(e->n2, h, e->y_old, e->y, e->f_old, e->fy, e->k, F, F + n, F + 2 * n, F + 3 * n,
+             F + 4 * n, F + 5 * n, F + 6 * n);
   e->dense_ready = 1;
   return JN_OK;
 }
@@ -283,11 +345,11 @@ static int make_dense(jn_erk *e) {
  * turn, written out over the seven coefficient rows so that the components go two at a time. */
 static void dense_eval(const jn_erk *e, double t, double *restrict out) {
   _Static_assert(DOP_DENSE_POWER == 7, "dense_eval nests seven rows");
-  size_t n = (size_t)e->n;
+  size_t n = (size_t)e->n, s = (size_t)e->n2; /* out has n values, the rows s */
   double x = e->h_old > 0 ? (t - e->t_old) / e->h_old : 0.0, x1 = 1.0 - x;
-  const double *restrict F0 = e->F, *restrict F1 = F0 + n, *restrict F2 = F1 + n,
-                         *restrict F3 = F2 + n, *restrict F4 = F3 + n, *restrict F5 = F4 + n,
-                         *restrict F6 = F5 + n, *restrict y0 = e->y_old;
+  const double *restrict F0 = e->F, *restrict F1 = F0 + s, *restrict F2 = F1 + s,
+                         *restrict F3 = F2 + s, *restrict F4 = F3 + s, *restrict F5 = F4 + s,
+                         *restrict F6 = F5 + s, *restrict y0 = e->y_old;
   for (size_t i = 0; i < n; i++) {
     double v = F6[i] * x;
     v = (v + F5[i]) * x1;
@@ -449,14 +511,13 @@ static int check_guards(jn_erk *e, int *rooted) {
   }
   /* the state at the crossing by a step of full order from the step's start rather than from
    * the order-7 interpolant, whose error is not controlled: a switch must not cost accuracy */
-  memcpy(e->y, e->y_old, (size_t)e->n * sizeof *e->y);
-  memcpy(e->fy, e->f_old, (size_t)e->n * sizeof *e->fy);
-  e->t = e->t_old;
-  if ((status = rk_step(e, t_ev - e->t_old)) != JN_OK) return status;
+  if ((status = rk_step(e, e->t_old, e->y_old, e->f_old, t_ev - e->t_old)) != JN_OK) return status;
   e->h_old = t_ev - e->t_old;
   e->t = t_ev;
-  memcpy(e->y, e->y_new, (size_t)e->n * sizeof *e->y);
-  memcpy(e->fy, e->K + (size_t)DOP_STAGES * e->n, (size_t)e->n * sizeof *e->fy);
+  /* the step's end becomes the state (the old end is scratch), its f the state's */
+  double *y_end = e->y, *f_end = e->fy;
+  e->y = e->y_new, e->y_new = y_end;
+  e->fy = e->k[DOP_STAGES], e->f_spare = f_end;
   e->dense_ready = 0, e->sp_ready = 0;
   if ((status = guards(e, t_ev, e->y, e->gp)) != JN_OK) return status;
   for (int j = 0; j < e->ng; j++)
@@ -466,13 +527,13 @@ static int check_guards(jn_erk *e, int *rooted) {
 }
 
 /* Hairer's test: h |f(y_new) - f(y12)| / |y_new - y12| estimates h times the dominant
- * eigenvalue (stage 12 is evaluated at t + h, like y_new). */
+ * eigenvalue (stage 12 is evaluated at t + h, like y_new); called on the accepted step, whose
+ * y_new and f there are y and fy. */
 static int stiff_check(jn_erk *e, double h) {
-  const double *fn = e->K + (size_t)DOP_STAGES * e->n,
-               *k12 = e->K + (size_t)(DOP_STAGES - 1) * e->n;
+  const double *fn = e->fy, *k12 = e->k[DOP_STAGES - 1];
   double num = 0.0, den = 0.0;
   for (int i = 0; i < e->n; i++) {
-    double a = fn[i] - k12[i], b = e->y_new[i] - e->y12[i];
+    double a = fn[i] - k12[i], b = e->y[i] - e->y12[i];
     num += a * a, den += b * b;
   }
   if (den > 0 && h * sqrt(num / den) > STIFF_BOUND) {
@@ -484,7 +545,7 @@ static int stiff_check(jn_erk *e, double h) {
 }
 
 int jn_erk_step(jn_erk *e, double t_stop, int detect_stiff) {
-  int status, n = e->n, rejected = 0, stop = 0;
+  int status, rejected = 0, stop = 0;
   double h = e->h_next;
   if (!(h > 0) && (status = initial_step(e, t_stop, &h)) != JN_OK) return status;
   double min_step = 10 * fabs(nextafter(e->t, HUGE_VAL) - e->t), err;
@@ -496,7 +557,7 @@ int jn_erk_step(jn_erk *e, double t_stop, int detect_stiff) {
                      "DOP853 failed at t = %.9g: the step size fell below %.3g (the flow may be "
                      "stiff or singular here; try --integrator cvode-bdf-klu)",
                      e->t, min_step);
-    status = rk_step(e, h);
+    status = rk_step(e, e->t, e->y, e->fy, h);
     if (status != JN_OK && !e->trial_failed) return status;
     /* a stage the flow cannot take (not finite): as a step far too long, shortened most */
     err = status == JN_OK ? error_norm(e, h) : HUGE_VAL;
@@ -510,10 +571,10 @@ int jn_erk_step(jn_erk *e, double t_stop, int detect_stiff) {
   if (rejected) factor = fmin(1.0, factor);
   e->st.steps++;
   e->t_old = e->t, e->h_old = h;
-  memcpy(e->y_old, e->y, (size_t)n * sizeof *e->y);
-  memcpy(e->f_old, e->fy, (size_t)n * sizeof *e->fy);
-  memcpy(e->y, e->y_new, (size_t)n * sizeof *e->y);
-  memcpy(e->fy, e->K + (size_t)DOP_STAGES * n, (size_t)n * sizeof *e->fy);
+  /* the start becomes the old state, the end the state (k[0] is f_old now, k[12] fy) */
+  double *y_spare = e->y_old, *f_spare = e->f_old;
+  e->y_old = e->y, e->y = e->y_new, e->y_new = y_spare;
+  e->f_old = e->fy, e->fy = e->k[DOP_STAGES], e->f_spare = f_spare;
   e->t = stop ? t_stop : e->t_old + h;
   e->dense_ready = 0;
   /* keep the grown step only if the stop time did not cut this one short */
