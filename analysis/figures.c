@@ -109,14 +109,11 @@ cleanup:
   return status;
 }
 
-int jn_fig_nnm_at(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int order, double amp,
-                  jn_fig_nnm *out) {
-  jn_nnm *nn = NULL;
+/* The figures of nn, which the caller created with status `status` (freed here either way). */
+static int fig_nnm(jn_ctx *ctx, int status, jn_nnm *nn, double amp, jn_fig_nnm *out) {
   jn_nnm_check_result chk;
   double re, im;
-  int status;
-  if ((status = jn_nnm_create(ctx, m, branch, nnm, -1, order, &nn)) != JN_OK ||
-      (status = jn_nnm_check(ctx, nn, amp, JN_FIG_NNM_PERIODS, &chk)) != JN_OK)
+  if (status != JN_OK || (status = jn_nnm_check(ctx, nn, amp, JN_FIG_NNM_PERIODS, &chk)) != JN_OK)
     goto cleanup;
   jn_nnm_lambda(nn, 0, &re, &im);
   double w = hypot(re, im);
@@ -130,6 +127,20 @@ int jn_fig_nnm_at(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int order,
 cleanup:
   jn_nnm_free(nn);
   return status;
+}
+
+int jn_fig_nnm_at(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int order, double amp,
+                  jn_fig_nnm *out) {
+  jn_nnm *nn = NULL;
+  int status = jn_nnm_create(ctx, m, branch, nnm, -1, order, &nn);
+  return fig_nnm(ctx, status, nn, amp, out);
+}
+
+int jn_fig_nnm_at_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int nnm, int order,
+                       double amp, jn_fig_nnm *out) {
+  jn_nnm *nn = NULL;
+  int status = jn_nnm_create_bits(ctx, m, branch, nnm, -1, order, &nn);
+  return fig_nnm(ctx, status, nn, amp, out);
 }
 
 static int peak_of(const jn_frc *c) {

@@ -58,6 +58,10 @@ typedef struct {
  * invariance residual, the drift and the largest deviation. */
 JN_API int jn_fig_nnm_at(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int order, double amp,
                          jn_fig_nnm *out);
+/* The same for a branch given as a bit vector of jn_mech_hybrid_n_bits(m) bits (any number of
+ * guards, jounce/system.h), as jn_nnm_create_bits takes it; jn_fig_nnm_at is its int form. */
+JN_API int jn_fig_nnm_at_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int nnm,
+                              int order, double amp, jn_fig_nnm *out);
 
 /* A curve's amplitude error against a reference curve (the forced ROM's against shooting), in
  * the continued parameter p (the frequency, or the forcing amplitude): at every point of `c`

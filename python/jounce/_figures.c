@@ -10,7 +10,9 @@
 
 #include "jounce/figures.h"
 
-/* figures(model, job, nnm, amp, branch, order, integrator, rtol, atol) -> dict:
+/* figures(model, job, nnm, amp, branch, order, integrator, rtol, atol) -> dict (branch: the nnm
+ * job's, an int of any width as jn_py_branch reads it; the other two jobs have none and ignore
+ * it):
  * transmissibility: peak, peak_hz (arrays, one value per coordinate); skeleton: f_linear_hz,
  * f_hz, relative_shift, floquet_max, n_unstable; nnm: frequency_hz, zeta, master (the
  * coordinate's index), residual, drift, max_delta. */
@@ -18,12 +20,12 @@ PyObject *jn_py_figures(PyObject *self, PyObject *args, PyObject *kw) {
   (void)self;
   static char *kwlist[] = {"model", "job",        "nnm",  "amp",  "branch",
                            "order", "integrator", "rtol", "atol", NULL};
-  PyObject *model_o;
+  PyObject *model_o, *branch_o;
   const char *job, *integ;
-  int nnm, branch, order;
+  int nnm, branch = 0, order;
   double amp, rtol, atol;
-  if (!PyArg_ParseTupleAndKeywords(args, kw, "Osidiisdd", kwlist, &model_o, &job, &nnm, &amp,
-                                   &branch, &order, &integ, &rtol, &atol))
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "OsidOisdd", kwlist, &model_o, &job, &nnm, &amp,
+                                   &branch_o, &order, &integ, &rtol, &atol))
     return NULL;
   jn_py_model *pm = jn_py_model_check(model_o);
   if (!pm) return NULL;
@@ -35,9 +37,12 @@ PyObject *jn_py_figures(PyObject *self, PyObject *args, PyObject *kw) {
              : !strcmp(job, "nnm")            ? 2
                                               : -1;
   /* the Python layer's checks, again, where C could crash or run for ever */
-  if (kind < 0 || nnm < 1 || nnm > 2 * pm->ndof || branch < 0 || order < 1 ||
-      order > JN_NNM_MAX_ORDER)
+  if (kind < 0 || nnm < 1 || nnm > 2 * pm->ndof || order < 1 || order > JN_NNM_MAX_ORDER)
     return PyErr_Format(jn_py_input_error, "figures: arguments out of range");
+  const jn_mech *m = jn_model_mech(pm->model);
+  jn_bits *bits = NULL; /* the nnm job's branch beyond the int form (jn_py_branch) */
+  if (kind == 2 && jn_py_branch(branch_o, jn_mech_hybrid_n_bits(m), &branch, &bits) < 0)
+    return NULL;
   int n = pm->ndof, status = JN_OK;
   double *peak = calloc(2 * (size_t)n, sizeof *peak);
   jn_ctx *ctx = jn_ctx_create(NULL);
@@ -48,14 +53,14 @@ PyObject *jn_py_figures(PyObject *self, PyObject *args, PyObject *kw) {
     PyErr_NoMemory();
     goto cleanup;
   }
-  const jn_mech *m = jn_model_mech(pm->model);
   Py_BEGIN_ALLOW_THREADS;
   if (kind == 0)
     status = jn_fig_transmissibility(ctx, m, peak, peak + n);
   else if (kind == 1)
     status = jn_fig_skeleton_at(ctx, m, nnm, amp, in, rtol, atol, &sk);
   else
-    status = jn_fig_nnm_at(ctx, m, branch, nnm, order, amp, &nn);
+    status = bits ? jn_fig_nnm_at_bits(ctx, m, bits, nnm, order, amp, &nn)
+                  : jn_fig_nnm_at(ctx, m, branch, nnm, order, amp, &nn);
   Py_END_ALLOW_THREADS;
   if (status != JN_OK) {
     jn_py_fail(ctx, status);
@@ -80,6 +85,7 @@ PyObject *jn_py_figures(PyObject *self, PyObject *args, PyObject *kw) {
                       nn.max_delta);
   }
 cleanup:
+  free(bits);
   free(peak);
   jn_ctx_free(ctx);
   return r;

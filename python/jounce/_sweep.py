@@ -40,6 +40,12 @@ NO_TIME_SPAN = {"transmissibility": "runs no simulation (the linear response is 
                 "skeleton": "takes its periods from the orbits (no time span)",
                 "nnm": "checks its manifold over 10 periods of the mode (no time span)"}
 ROAD_JOBS = ("simulate", "settle", "ride")
+# the jobs whose figures come from a twin of the model without branches, and why
+NO_BRANCH = {"transmissibility": "is the linearised twin's response, in which each piecewise "
+                                 "damper is linear with the mean of its two branches' "
+                                 "coefficients",
+             "skeleton": "is the backbone of the conservative twin, which has no dampers; its "
+                         "orbits cross the stops' guards as they come"}
 
 
 def _axes(grid):
@@ -92,6 +98,9 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
         raise InputError(f"road=: job={job} takes no road (it drives the model over none)")
     if job in NO_TIME_SPAN and t_end is not None:
         raise InputError(f"t_end: job={job} {NO_TIME_SPAN[job]}; drop it")
+    if job in NO_BRANCH and branch is not None:
+        raise InputError(f"branch={_check._show(branch)}: job={job} takes no branch (its figure "
+                         f"{NO_BRANCH[job]}); drop it")
     axes = _axes(grid)
     if threads is None:
         threads = os.cpu_count() or 1
@@ -109,7 +118,8 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
     if job in NO_TIME_SPAN:
         fig = {"nnm": _check.integer("nnm", nnm, 1, 2 * len(model.coords)),
                "order": _check.integer("order", order, 1, 40),
-               "branch": 0 if branch is None else _check.integer("branch", branch, 0, 2**30 - 1),
+               # the nnm job's branch, an int of any width (the C layer reads its bits)
+               "branch": 0 if branch is None else _check.integer("branch", branch, 0, None),
                "integrator": opts["integrator"], "rtol": opts["rtol"], "atol": opts["atol"]}
     base_amp = settle_kw["amp"] if job == "settle" else _check.number("amp", amp, -1e3, 1e3)
     cases = list(itertools.product(*[vals for _, vals in axes]))

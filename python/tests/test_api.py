@@ -121,9 +121,9 @@ WIDE_MASS = {"a": 2.0, "b": 1.0, "c": 1.5}
 WIDE_SPRINGS = (("ga", "a", "ground", 1000), ("ab", "a", "b", 500), ("cg", "c", "ground", 600))
 
 
-def wide_model():
+def wide_model(extra=()):
     """33 piecewise dampers (c1_compression, c1_rebound of damper i below) on three pairs of a
-    three-mass network, WIDE_PAIRS[i % 3]."""
+    three-mass network, WIDE_PAIRS[i % 3]; `extra`: more INI lines."""
     ini = ["[model]", "type = network"]
     for m, mass in WIDE_MASS.items():
         ini += [f"[mass.{m}]", f"mass = {mass}"]
@@ -133,7 +133,35 @@ def wide_model():
         p, q = WIDE_PAIRS[i % 3]
         ini += [f"[element.d{i}]", f"between = {p} {q}", "damper = piecewise-linear",
                 f"c1_compression = {0.05 + 0.001 * i}", f"c1_rebound = {0.15 + 0.002 * i}"]
-    return jounce.Model.from_ini("\n".join(ini) + "\n")
+    return jounce.Model.from_ini("\n".join(ini + list(extra)) + "\n")
+
+
+def wide_eigenvalues(branch, rebound=None):
+    """The eigenvalues (Im > 0, by |lambda|) of the state matrix of wide_model's branch
+    `branch`, assembled here from the network's parameters (bit i: damper i in rebound);
+    rebound {i: c1}: damper i's c1_rebound instead of wide_model's."""
+    coords = list(WIDE_MASS)
+    ix = {c: i for i, c in enumerate(coords)}
+
+    def vec(p, q):
+        b = np.zeros(3)
+        b[ix[p]] = 1.0
+        if q != "ground":
+            b[ix[q]] = -1.0
+        return b
+
+    K = sum(k * np.outer(vec(p, q), vec(p, q)) for _, p, q, k in WIDE_SPRINGS)
+    M = np.diag([WIDE_MASS[c] for c in coords])
+    C = np.zeros((3, 3))
+    for i in range(33):
+        c = ((rebound or {}).get(i, 0.15 + 0.002 * i) if branch >> i & 1 else
+             0.05 + 0.001 * i)
+        b = vec(*WIDE_PAIRS[i % 3])
+        C += c * np.outer(b, b)
+    A = np.block([[np.zeros((3, 3)), np.eye(3)],
+                  [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    lam = np.linalg.eigvals(A)
+    return sorted(lam[lam.imag > 0], key=abs)
 
 
 def test_wide_branches_are_python_ints():
@@ -172,29 +200,9 @@ def test_wide_branch_modes_and_nnm():
     # modes and nnm take a branch of any width: the damped modes of a branch beyond 2^30 against
     # numpy's eigenvalues of the state matrix assembled here from the network's parameters
     model = wide_model()
-    coords = list(WIDE_MASS)
-    ix = {c: i for i, c in enumerate(coords)}
-
-    def vec(p, q):
-        b = np.zeros(3)
-        b[ix[p]] = 1.0
-        if q != "ground":
-            b[ix[q]] = -1.0
-        return b
-
-    K = sum(k * np.outer(vec(p, q), vec(p, q)) for _, p, q, k in WIDE_SPRINGS)
-    M = np.diag([WIDE_MASS[c] for c in coords])
     for branch in (2**33 - 1, (2**33 - 1) ^ 0b101, 2**31):
         assert branch >= 2**30
-        C = np.zeros((3, 3))
-        for i in range(33):
-            c = 0.15 + 0.002 * i if branch >> i & 1 else 0.05 + 0.001 * i
-            b = vec(*WIDE_PAIRS[i % 3])
-            C += c * np.outer(b, b)
-        A = np.block([[np.zeros((3, 3)), np.eye(3)],
-                      [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
-        lam = np.linalg.eigvals(A)
-        want = sorted(lam[lam.imag > 0], key=abs)
+        want = wide_eigenvalues(branch)
         md = jounce.modes(model, damped=True, branch=branch)
         assert md.branch == branch and len(md) == 3
         got = sorted(md.eigenvalue, key=abs)
@@ -208,6 +216,55 @@ def test_wide_branch_modes_and_nnm():
         jounce.modes(model, branch=2**31)
     with pytest.raises(jounce.InputError, match="out of range, allowed 0 or more"):
         jounce.nnm(model, branch=-1)
+
+
+def test_wide_branch_sweep_jobs():
+    # sweep's nnm job takes a branch of any width. Each case against numpy's eigenvalues of its
+    # own state matrix (damper 32's c1_rebound is swept, and bit 32 puts it in rebound), against
+    # jounce.nnm of the same case and branch, and its check against the closed form: every
+    # branch of the network is linear, so the manifold is the eigenplane and the flow from it
+    # stays on it (residual, drift and deviation at round-off)
+    model = wide_model()
+    grid = {"set.element.d32.c1_rebound": [0.1, 0.9], "amp": [0.01, 0.03]}
+    for branch in (2**33 - 1, 2**32 + 0b101, 2**31 + 1):
+        rows = jounce.sweep(model, grid, job="nnm", branch=branch, order=3, threads=2)
+        assert [r["status"] for r in rows] == ["ok"] * 4
+        for r in rows:
+            c1 = r["set.element.d32.c1_rebound"]
+            lam = wide_eigenvalues(branch, {32: c1})[0]
+            assert abs(r["frequency_hz"] - abs(lam) / (2 * np.pi)) < 1e-10 * abs(lam)
+            assert abs(r["zeta"] + lam.real / abs(lam)) < 1e-10
+            one = jounce.nnm(model.copy().set("element.d32.c1_rebound", c1), nnm=1,
+                             branch=branch, order=3)
+            assert one.branch == branch and r["master"] == one.master
+            assert r["frequency_hz"] == pytest.approx(one.frequency_hz, rel=1e-14)
+            assert r["zeta"] == pytest.approx(one.damping_ratio, rel=1e-12)
+            assert r["residual"] < 1e-12 and r["drift"] < 1e-12 and r["max_delta"] < 1e-10
+        # damper 32 acts with its c1_rebound only where bit 32 is set
+        assert (rows[0]["zeta"] != rows[2]["zeta"]) == bool(branch >> 32 & 1)
+    for bad, match in ((2**64 - 1, "not a branch of this model"), (2**33, "not a branch of this"),
+                       (-1, "out of range, allowed 0 or more"), (-2**70, "allowed 0 or more"),
+                       (1.5, "not an integer"), ("0x1", "not an integer")):
+        with pytest.raises(ValueError if isinstance(bad, int) else TypeError, match=match):
+            jounce.sweep(model, {"amp": [0.01]}, job="nnm", branch=bad)
+    # where a branch cannot have an NNM, the reason: bit 33 engages a soft stop (a constant
+    # force), and a rigid stop is an impact whatever the branch
+    soft = wide_model(["[element.stop]", "between = a ground", "k1 = 0", "gap_rebound = 0.02",
+                       "stop_k1 = 1e5"])
+    assert jounce.sweep(soft, {"amp": [0.01]}, job="nnm", branch=2**33 - 1)[0]["status"] == "ok"
+    with pytest.raises(jounce.InputError, match="0x3ffffffff has element stop in a stop"):
+        jounce.sweep(soft, {"amp": [0.01]}, job="nnm", branch=2**34 - 1)
+    rigid = wide_model(["[element.stop]", "between = a ground", "gap = 0.02",
+                        "restitution = 0.5"])
+    with pytest.raises(jounce.InputError, match="rigid stop .* an impact is a jump"):
+        jounce.sweep(rigid, {"amp": [0.01]}, job="nnm", branch=2**33 - 1)
+    # the skeleton and the transmissibility have no branch: a branch is refused, with why
+    q = jounce.Model.preset("quarter-car-pwl")
+    for job, why in (("skeleton", "conservative twin, which has no dampers"),
+                     ("transmissibility", "linearised twin")):
+        for b in (0, 2**33 - 1):
+            with pytest.raises(jounce.InputError, match=f"job={job} takes no branch .*{why}"):
+                jounce.sweep(q, {"amp": [0.01]}, job=job, branch=b)
 
 
 def test_wide_settle():
@@ -235,3 +292,7 @@ def test_wide_settle():
     assert [s["to"] for s in again.switches] == [s["to"] for s in r.switches]
     with pytest.raises(jounce.InputError, match="not a branch of this model"):
         jounce.settle(model, nnm=1, amp=0.05, branch=2**64 - 1)  # beyond a long, beyond 33 bits
+    # the sweep's settle job starts from the same branch (b0, checked above) and gives it back
+    for branch in (None, b0):
+        row, = jounce.sweep(model, {"amp": [0.05]}, job="settle", t_end=r.t_end, branch=branch)
+        assert row["initial_branch"] == b0 and row["n_switches"] == len(r.switches)
