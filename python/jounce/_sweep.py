@@ -85,8 +85,9 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
     order: case, the keys, status ("ok" or "failed"), the job's columns and error.
     t_end: required by simulate, settle and ride; refused by the other three, which take no
     time span. amp: settle's master amplitude, the skeleton's end, nnm's check (SI); nnm,
-    order, tol, branch: settle's (branch None: the lowest self-consistent one) and the
-    skeleton's and nnm's. road, speed: every simulate, settle and ride case drives over this
+    order, tol: settle's and the skeleton's and nnm's. branch: settle's and nnm's, an int of
+    any width (bit j = guard j; None: settle's lowest self-consistent branch, nnm's 0); the
+    transmissibility and the skeleton have none and refuse it. road, speed: every simulate, settle and ride case drives over this
     road, as jounce.simulate's road= and speed= (the model file's [road] without them; ride
     needs one). threads: the pool's size (default the number of CPUs).
     as_array=True: a NumPy structured array instead (None becomes NaN, or -1 for counts)."""
