@@ -58,8 +58,8 @@ typedef struct {
  * invariance residual, the drift and the largest deviation. */
 JN_API int jn_fig_nnm_at(jn_ctx *ctx, const jn_mech *m, int branch, int nnm, int order, double amp,
                          jn_fig_nnm *out);
-/* The same for a branch given as a bit vector of jn_mech_hybrid_n_bits(m) bits (any number of
- * guards, jounce/system.h), as jn_nnm_create_bits takes it; jn_fig_nnm_at is its int form. */
+/* The same for a branch given as a bit vector (any number of guards, jounce/system.h), as
+ * jn_nnm_create_bits takes it; jn_fig_nnm_at is its int form. */
 JN_API int jn_fig_nnm_at_bits(jn_ctx *ctx, const jn_mech *m, const jn_bits *branch, int nnm,
                               int order, double amp, jn_fig_nnm *out);
 

@@ -40,12 +40,14 @@ NO_TIME_SPAN = {"transmissibility": "runs no simulation (the linear response is 
                 "skeleton": "takes its periods from the orbits (no time span)",
                 "nnm": "checks its manifold over 10 periods of the mode (no time span)"}
 ROAD_JOBS = ("simulate", "settle", "ride")
-# the jobs whose figures come from a twin of the model without branches, and why
-NO_BRANCH = {"transmissibility": "is the linearised twin's response, in which each piecewise "
-                                 "damper is linear with the mean of its two branches' "
+# the jobs that take no branch, and why (settle and nnm take one)
+NO_BRANCH = {"simulate": "each run starts in the branch its initial state enters",
+             "ride": "each run starts in the branch its initial state enters",
+             "transmissibility": "its figure is the linearised twin's response, in which each "
+                                 "piecewise damper is linear with the mean of its two branches' "
                                  "coefficients",
-             "skeleton": "is the backbone of the conservative twin, which has no dampers; its "
-                         "orbits cross the stops' guards as they come"}
+             "skeleton": "its figure is the backbone of the conservative twin, which has no "
+                         "dampers; its orbits cross the stops' guards as they come"}
 
 
 def _axes(grid):
@@ -87,7 +89,7 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
     time span. amp: settle's master amplitude, the skeleton's end, nnm's check (SI); nnm,
     order, tol: settle's and the skeleton's and nnm's. branch: settle's and nnm's, an int of
     any width (bit j = guard j; None: settle's lowest self-consistent branch, nnm's 0); the
-    transmissibility and the skeleton have none and refuse it. road, speed: every simulate, settle and ride case drives over this
+    other jobs have none and refuse it. road, speed: every simulate, settle and ride case drives over this
     road, as jounce.simulate's road= and speed= (the model file's [road] without them; ride
     needs one). threads: the pool's size (default the number of CPUs).
     as_array=True: a NumPy structured array instead (None becomes NaN, or -1 for counts)."""
@@ -100,8 +102,8 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
     if job in NO_TIME_SPAN and t_end is not None:
         raise InputError(f"t_end: job={job} {NO_TIME_SPAN[job]}; drop it")
     if job in NO_BRANCH and branch is not None:
-        raise InputError(f"branch={_check._show(branch)}: job={job} takes no branch (its figure "
-                         f"{NO_BRANCH[job]}); drop it")
+        raise InputError(f"branch={_check._show(branch)}: job={job} takes no branch "
+                         f"({NO_BRANCH[job]}); drop it")
     axes = _axes(grid)
     if threads is None:
         threads = os.cpu_count() or 1

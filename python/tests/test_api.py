@@ -258,13 +258,15 @@ def test_wide_branch_sweep_jobs():
                         "restitution = 0.5"])
     with pytest.raises(jounce.InputError, match="rigid stop .* an impact is a jump"):
         jounce.sweep(rigid, {"amp": [0.01]}, job="nnm", branch=2**33 - 1)
-    # the skeleton and the transmissibility have no branch: a branch is refused, with why
+    # the other jobs have no branch: a branch is refused, with why
     q = jounce.Model.preset("quarter-car-pwl")
     for job, why in (("skeleton", "conservative twin, which has no dampers"),
-                     ("transmissibility", "linearised twin")):
+                     ("transmissibility", "linearised twin"),
+                     ("simulate", "the branch its initial state enters"), ("ride", "initial")):
+        kw = {"t_end": 0.1} if job in ("simulate", "ride") else {}
         for b in (0, 2**33 - 1):
             with pytest.raises(jounce.InputError, match=f"job={job} takes no branch .*{why}"):
-                jounce.sweep(q, {"amp": [0.01]}, job=job, branch=b)
+                jounce.sweep(q, {"amp": [0.01]}, job=job, branch=b, **kw)
 
 
 def test_wide_settle():
