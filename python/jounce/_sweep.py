@@ -89,9 +89,9 @@ def sweep(model, grid, job="simulate", t_end=None, threads=None, ic=None, dt_out
     time span. amp: settle's master amplitude, the skeleton's end, nnm's check (SI); nnm,
     order, tol: settle's and the skeleton's and nnm's. branch: settle's and nnm's, an int of
     any width (bit j = guard j; None: settle's lowest self-consistent branch, nnm's 0); the
-    other jobs have none and refuse it. road, speed: every simulate, settle and ride case drives over this
-    road, as jounce.simulate's road= and speed= (the model file's [road] without them; ride
-    needs one). threads: the pool's size (default the number of CPUs).
+    other jobs have none and refuse it. road, speed: every simulate, settle and ride case
+    drives over this road, as jounce.simulate's road= and speed= (the model file's [road]
+    without them; ride needs one). threads: the pool's size (default the number of CPUs).
     as_array=True: a NumPy structured array instead (None becomes NaN, or -1 for counts)."""
     model = _model(model)
     if not isinstance(job, str) or job not in JOBS:
