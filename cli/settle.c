@@ -73,6 +73,7 @@ typedef struct {
   cli_common c;     /* --model --set --t-end --dt-out --max-rows, the integrator, --out --plot
                      * --json, --nnm --order --master --amp --plot-vars, --threads --quiet --timing */
   jn_settle_opts o; /* the mode's options are copied in by the body */
+  cli_branch br;    /* --branch (any width), resolved against the model by the body */
   const char **sweeps;
   int n_sweeps;
 } settle_args;
@@ -93,7 +94,7 @@ static int own_option(void *args, int code, const char *arg) {
   settle_args *a = args;
   switch (code) {
   case OPT_TOL: return cli_number("--tol", arg, 1e-14, 1, &a->o.tol);
-  case OPT_BRANCH: return cli_int_opt("--branch", arg, 0, 1 << 20, &a->o.branch);
+  case OPT_BRANCH: a->br.text = arg; break;
   case OPT_SHOW: a->c.plot_vars = arg; break; /* --plot-vars */
   default: return cli_push(&a->sweeps, &a->n_sweeps, arg) ? EXIT_OTHER : EXIT_OK;
   }
@@ -190,7 +191,7 @@ static int print_json(jn_ctx *ctx, const settle_args *a, const jn_settle *s,
     cJSON_AddItemToArray(cons, cli_bits_json(jn_settle_consistent_bits(s, i), ng));
   cJSON_AddItemToObject(root, "initial_branch", cli_bits_json(jn_settle_initial_bits(s), ng));
   cJSON_AddStringToObject(root, "initial_branch_choice",
-                          a->o.branch >= 0                 ? "--branch"
+                          a->br.text                       ? "--branch"
                           : ng <= JN_TABLE_MAX_ENUM_GUARDS ? "lowest self-consistent"
                                                            : "start rule from branch 0");
   const jn_settle_segment *g0 = jn_settle_segment_at(s, 0);
@@ -263,7 +264,7 @@ static void print_text(const settle_args *a, const jn_settle *s, const jn_settle
             cli_bits_name(jn_settle_consistent_bits(s, i), ng, b0, sizeof b0));
   fprintf(a->c.report, "; starting in branch %s (%s)\n",
           cli_bits_name(jn_settle_initial_bits(s), ng, b0, sizeof b0),
-          a->o.branch >= 0                 ? "--branch"
+          a->br.text                       ? "--branch"
           : ng <= JN_TABLE_MAX_ENUM_GUARDS ? "the lowest; --branch B for another"
                                            : "where the start rule leads from branch 0; "
                                              "--branch B for another");
@@ -440,7 +441,9 @@ static int run_sweep(jn_ctx *ctx, const jn_model *model, settle_args *a) {
     if (status == JN_OK && nb > 0 && nb <= (int)(sizeof cons / sizeof cons[0]))
       status = jn_nnm_table_consistent(t, a->o.amp, cons, &ncons, NULL);
     int b0 = a->o.branch >= 0 ? a->o.branch : ncons ? cons[0] : 0;
-    if (status == JN_OK) status = jn_nnm_table_get(t, b0, &nn);
+    if (status == JN_OK)
+      status = a->o.branch_bits ? jn_nnm_table_get_bits(t, a->o.branch_bits, &nn)
+                                : jn_nnm_table_get(t, b0, &nn);
     if (status == JN_OK) {
       double re, im;
       jn_nnm_lambda(nn, 0, &re, &im);
@@ -466,7 +469,7 @@ static int run_sweep(jn_ctx *ctx, const jn_model *model, settle_args *a) {
   sw.order = a->o.order;
   sw.tol = a->o.tol;
   sw.amp = a->o.amp;
-  sw.branch = a->o.branch;
+  sw.branch = a->br.text;
   sw.threads = a->c.threads;
   sw.quiet = a->c.quiet;
   sw.timing = a->c.timing;
@@ -486,8 +489,15 @@ static int settle(jn_ctx *ctx, const jn_model *model, void *args) {
   a.o.nnm = a.c.nnm;
   a.o.order = a.c.order;
   a.o.amp = a.c.amp;
-  if (a.n_sweeps) {
-    return run_sweep(ctx, model, &a);
+  /* --branch of any width: its int form where it fits (as before), else its bits */
+  if (a.br.text && (status = cli_branch_resolve(ctx, jn_model_mech(model), &a.br)) == JN_OK) {
+    a.o.branch = a.br.branch;
+    a.o.branch_bits = a.br.branch < 0 ? a.br.bits : NULL;
+  }
+  if (status != JN_OK || a.n_sweeps) {
+    if (status == JN_OK) status = run_sweep(ctx, model, &a);
+    cli_branch_free(&a.br);
+    return status;
   }
   jn_nnm_table *table = NULL;
   jn_settle *s = NULL;
@@ -572,6 +582,7 @@ cleanup:
   free(res);
   jn_settle_free(s);
   jn_nnm_table_free(table);
+  cli_branch_free(&a.br);
   return status;
 }
 

@@ -39,7 +39,7 @@ static const char sweep_help[] =
     "                      [road] without --road); --sweep speed=... sweeps the speed (m/s)\n"
     "  --nnm J, --order K, --tol T, --branch B   settle's parameters, as in jounce settle\n"
     "                      (defaults 1, 7, 1e-3, the lowest self-consistent branch), and\n"
-    "                      the skeleton's and nnm's (branch default 0)\n"
+    "                      the skeleton's (no B) and nnm's (B default 0); B of any width\n"
     "  --threads N         OpenMP threads (default: all cores)\n"
     "  --timing            add a wall_time column (then files differ from run to run)\n"
     "  --quiet             no progress line (it is shown only when stderr is a terminal)\n"
@@ -110,7 +110,7 @@ static int own_option(void *args, int c, const char *optarg) {
     break;
   case O_PLOTVAL: ((sweep_cli *)args)->c.plot_vars = optarg; break;
   case O_TOL: rc = cli_number("--tol", optarg, 1e-14, 1, &a->tol); break;
-  default: rc = cli_int_opt("--branch", optarg, 0, 1 << 20, &a->branch); break;
+  default: a->branch = optarg; break; /* --branch: read against each case's model */
   }
   return rc;
 }
@@ -145,6 +145,9 @@ static int check(void *args) {
   } else if (!x->c.t_end_given) {
     return cli_usage_error("sweep", "--t-end is required");
   }
+  if (job && job->no_branch && a->branch)
+    return cli_usage_error("sweep", "--branch: --job %s takes no branch (%s); drop it", a->job,
+                           job->no_branch);
   return sweep_check(a);
 }
 
@@ -191,7 +194,6 @@ void sweep_args_init(sweep_args *a) {
   a->nnm = 1;
   a->order = 7;
   a->tol = 1e-3;
-  a->branch = -1;
   a->max_rows = CLI_MAX_ROWS;
 }
 
@@ -278,8 +280,7 @@ static int plot_results(const sweep_args *a, const sweep_job *job) {
   cli_model_args base = a->base;
   base.model = a->model;
   if (cli_load_model(ctx, &base, &model) == JN_OK && strcmp(a->job, "settle") == 0 &&
-      jn_nnm_create(ctx, jn_model_mech(model), a->branch > 0 ? a->branch : 0, a->nnm, -1, 1, &nn) ==
-          JN_OK)
+      jn_nnm_create(ctx, jn_model_mech(model), 0, a->nnm, -1, 1, &nn) == JN_OK) /* the table's */
     master = jn_mech_coord_name(jn_model_mech(model), jn_nnm_master(nn, 0));
   char lx[300], ly[300], lz[300];
   double sx, sy, sz;

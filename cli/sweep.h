@@ -36,7 +36,9 @@ typedef struct {
   double max_rows; /* --max-rows: the bound on each case's output grid (CLI_MAX_ROWS) */
   /* job parameters with defaults, overridable per case by a swept bare key */
   double amp, tol;
-  int nnm, order, branch;
+  int nnm, order;
+  const char *branch; /* --branch as given (cli/branch.h: any width), resolved against each
+                         case's model; NULL: the job's default */
   long n_cases;
   /* --road, --speed for every case (only the list and the speed: each case builds its own
    * road); a swept bare key `speed` replaces the speed per case */
@@ -89,6 +91,8 @@ typedef struct {
   int (*run)(const sweep_args *a, const double *values, sweep_text *row, char *err, size_t errcap);
   /* Not NULL for a job that takes no time span (--t-end refused): why, for the message. */
   const char *no_time_span;
+  /* Not NULL for a job that takes no branch (--branch refused): why. */
+  const char *no_branch;
 } sweep_job;
 
 const sweep_job *sweep_find_job(const char *name);

@@ -12,6 +12,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "cli/branch.h"
 #include "cli/settle_cli.h"
 #include "cli/sweep.h"
 
@@ -88,6 +89,18 @@ static int case_build(const sweep_args *a, const double *values, case_setup *c, 
 fail:
   snprintf(err, errcap, "%s", c->ctx ? jn_ctx_errmsg(c->ctx) : "out of memory");
   if (status == JN_OK) status = JN_ERR_NOMEM;
+  return status;
+}
+
+/* --branch against the case's model (cli/branch.h: any width); without one, b->text is NULL
+ * and nothing is resolved. The caller frees b, whatever the status. */
+static int case_branch(const sweep_args *a, const case_setup *c, cli_branch *b, char *err,
+                       size_t errcap) {
+  memset(b, 0, sizeof *b);
+  b->text = a->branch;
+  if (!a->branch) return JN_OK;
+  int status = cli_branch_resolve(c->ctx, c->mech, b);
+  if (status != JN_OK) snprintf(err, errcap, "%s", jn_ctx_errmsg(c->ctx));
   return status;
 }
 
@@ -201,11 +214,14 @@ cleanup:
 static int fixed_prepare(const sweep_args *a, const char *columns, sweep_text *header,
                          sweep_text *model_ini, char *err, size_t errcap) {
   case_setup c;
+  cli_branch b;
   int status = prepare_first(a, &c, model_ini, err, errcap);
   if (status != JN_OK) return status;
+  status = case_branch(a, &c, &b, err, errcap); /* a bad --branch fails every case: exit 2 */
+  cli_branch_free(&b);
   case_free(&c);
   sweep_text_printf(header, "%s%s", columns, a->timing ? ",wall_time" : "");
-  return JN_OK;
+  return status;
 }
 
 static int settle_prepare(const sweep_args *a, sweep_text *header, sweep_text *model_ini, char *err,
@@ -222,14 +238,17 @@ static double wall_now(void) {
 static int settle_run(const sweep_args *a, const double *values, sweep_text *row, char *err,
                       size_t errcap) {
   case_setup c;
+  cli_branch b = {0};
   int status = case_build(a, values, &c, err, errcap);
+  if (status == JN_OK) status = case_branch(a, &c, &b, err, errcap);
   if (status == JN_OK) {
     jn_settle_opts o;
     jn_settle_opts_default(&o);
     o.nnm = a->nnm;
     o.order = a->order;
     o.tol = a->tol;
-    o.branch = a->branch;
+    o.branch = b.text ? b.branch : -1; /* the int form where it fits, else the bits */
+    o.branch_bits = b.text && b.branch < 0 ? b.bits : NULL;
     o.amp = a->amp;
     o.sim = a->opts;
     cli_road_opts(&c.road, &o.sim);
@@ -244,6 +263,7 @@ static int settle_run(const sweep_args *a, const double *values, sweep_text *row
       sweep_text_printf(row, "%s", buf);
     if (status == JN_OK && a->timing) sweep_text_printf(row, ",%.6f", wall_now() - t0);
   }
+  cli_branch_free(&b);
   case_free(&c);
   return status;
 }
@@ -423,13 +443,16 @@ static int nnm_prepare(const sweep_args *a, sweep_text *header, sweep_text *mode
 static int nnm_run(const sweep_args *a, const double *values, sweep_text *row, char *err,
                    size_t errcap) {
   case_setup c;
+  cli_branch b = {0};
   int status = case_build(a, values, &c, err, errcap);
-  if (status != JN_OK) goto cleanup;
+  if (status != JN_OK || (status = case_branch(a, &c, &b, err, errcap)) != JN_OK) goto cleanup;
   const jn_mech *m = jn_model_mech(c.model);
   jn_fig_nnm f;
-  double t0 = wall_now();
-  if ((status = jn_fig_nnm_at(c.ctx, m, a->branch >= 0 ? a->branch : 0, a->nnm, a->order,
-                              case_amp(a, values), &f)) != JN_OK) {
+  double t0 = wall_now(), amp = case_amp(a, values);
+  if ((status = b.text && b.branch < 0
+                    ? jn_fig_nnm_at_bits(c.ctx, m, b.bits, a->nnm, a->order, amp, &f)
+                    : jn_fig_nnm_at(c.ctx, m, b.text ? b.branch : 0, a->nnm, a->order, amp, &f)) !=
+      JN_OK) {
     snprintf(err, errcap, "%s", jn_ctx_errmsg(c.ctx));
     goto cleanup;
   }
@@ -438,26 +461,34 @@ static int nnm_run(const sweep_args *a, const double *values, sweep_text *row, c
   if (a->timing) sweep_text_printf(row, ",%.6f", wall_now() - t0);
 
 cleanup:
+  cli_branch_free(&b);
   case_free(&c);
   return status;
 }
 
+/* Why the jobs without a branch refuse --branch (the binding's jounce.sweep says the same). */
+#define RUN_NO_BRANCH "each run starts in the branch its initial state enters"
+
 static const sweep_job jobs[] = {
     {"simulate", "events, final_state_norm, max_abs_<coordinate>..., steps, warnings",
-     "final_state_norm", simulate_prepare, simulate_run, NULL},
+     "final_state_norm", simulate_prepare, simulate_run, NULL, RUN_NO_BRANCH},
     {"settle",
      "initial_branch, n_consistent, n_switches, first_switch_t, first_tau, mean_tau, n_settled, "
      "delta_after_first_switch, max_relative_residual, reliable, warnings",
-     "mean_tau", settle_prepare, settle_run, NULL},
+     "mean_tau", settle_prepare, settle_run, NULL, NULL},
     {"transmissibility",
      "peak_<coordinate>, peak_hz_<coordinate>... (the linearised twin on a sine road, 0.1-50 Hz)",
-     "peak_x1", tr_prepare, tr_run, "runs no simulation (the linear response is exact)"},
+     "peak_x1", tr_prepare, tr_run, "runs no simulation (the linear response is exact)",
+     "its figure is the linearised twin's response, in which each piecewise damper is linear "
+     "with the mean of its two branches' coefficients"},
     {"ride", "aw, rms, vdv, peak, crest, max_working_space, max_load_ratio, max_off_fraction", "aw",
-     ride_prepare, ride_run, NULL},
+     ride_prepare, ride_run, NULL, RUN_NO_BRANCH},
     {"skeleton", "f_linear_hz, f_hz, relative_shift, floquet_max, n_unstable", "f_hz", skel_prepare,
-     skel_run, "takes its periods from the orbits (no time span)"},
+     skel_run, "takes its periods from the orbits (no time span)",
+     "its figure is the backbone of the conservative twin, which has no dampers; its orbits "
+     "cross the stops' guards as they come"},
     {"nnm", "frequency_hz, zeta, master, residual, drift, max_delta", "residual", nnm_prepare,
-     nnm_run, "checks its manifold over 10 periods of the mode (no time span)"},
+     nnm_run, "checks its manifold over 10 periods of the mode (no time span)", NULL},
 };
 
 const sweep_job *sweep_find_job(const char *name) {

@@ -56,8 +56,9 @@ static unsigned long long options_hash(const sweep_args *a) {
     sweep_text_printf(&t, "\n");
   }
   sweep_text_printf(&t, "samples=%ld seed=%llu timing=%d\n", a->samples, a->seed, a->timing);
-  sweep_text_printf(&t, "amp=%a tol=%a nnm=%d order=%d branch=%d\n", a->amp, a->tol, a->nnm,
-                    a->order, a->branch);
+  /* -1: the default, as the int option wrote it, so that those journals keep their signature */
+  sweep_text_printf(&t, "amp=%a tol=%a nnm=%d order=%d branch=%s\n", a->amp, a->tol, a->nnm,
+                    a->order, a->branch ? a->branch : "-1");
   sweep_text_printf(&t, "t0=%a t_end=%a rtol=%a atol=%a dt_out=%a integrator=%s\n", o->t0, o->t_end,
                     o->rtol, o->atol, o->dt_out, jn_integrator_name(o->integrator));
   sweep_text_printf(&t,

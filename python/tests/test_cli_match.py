@@ -293,3 +293,57 @@ def test_road_step_settles_on_the_step():
         assert abs(f[name + "_dot"]) < 1e-6, name
     before = r.t < 0.1 - 1e-12  # at rest on the flat before the wheel meets the step at 0.1 s
     assert abs(r.y[before]).max() == 0.0 and len(r.events) > 0
+
+
+def test_wide_branch_sweeps_match(tmp_path, cli):
+    """`jounce sweep --branch` and `jounce settle --branch` take a branch of any width, as the
+    binding does: the nnm job's rows of a branch beyond 2^30 are the binding's (which
+    test_api.py checks against numpy's eigenvalues, as here), settle's start branch is the
+    one given, and the jobs without a branch refuse one, as jounce.sweep does."""
+    from test_api import wide_eigenvalues, wide_model
+
+    model = wide_model()
+    ini = tmp_path / "wide.ini"
+    ini.write_text(model.ini())
+    out = tmp_path / "n.csv"
+    branch = 2**33 - 1
+    cli("sweep", "--job", "nnm", "--model", ini, "--sweep", "set.element.d32.c1_rebound=0.1,0.9",
+        "--branch", hex(branch), "--order", 3, "--quiet", "--out", out)
+    rows = read_csv(out)
+    mine = jounce.sweep(model, {"set.element.d32.c1_rebound": [0.1, 0.9]}, job="nnm",
+                        branch=branch, order=3)
+    assert rows[0] == list(mine[0].keys()) and len(rows) == 3
+    for row, m in zip(rows[1:], mine):
+        lam = wide_eigenvalues(branch, {32: m["set.element.d32.c1_rebound"]})[0]
+        assert abs(float(row[3]) - abs(lam) / (2 * math.pi)) < 1e-11 * abs(lam)
+        conv = [str(m[h]) if isinstance(m[h], (int, str)) else
+                ("%.6g" if h in ("residual", "drift", "max_delta") else "%.12g") % m[h]
+                for h in rows[0]]
+        assert row == conv
+    assert rows[1][3] != rows[2][3]  # bit 32 puts damper 32's swept c1_rebound in
+    # settle: the start branch as given, beyond 2^30, and the binding's run from it
+    b0 = jounce.settle(model, nnm=1, amp=0.05).initial_branch
+    assert b0 >= 2**30
+    s = jounce.settle(model, nnm=1, amp=0.05, branch=b0)
+    cj = json.loads(cli("settle", "--model", ini, "--nnm", 1, "--amp", 0.05, "--branch", hex(b0),
+                        "--json").stdout)
+    assert cj["initial_branch"] == hex(b0) and cj["initial_branch_choice"] == "--branch"
+    assert cj["t_end"] == js(s.t_end) and len(cj["switches"]) == len(s.switches)
+    cli("sweep", "--job", "settle", "--model", ini, "--sweep", "amp=0.05", "--t-end", s.t_end,
+        "--branch", b0, "--quiet", "--out", out)  # decimal beyond 2^30 too
+    rows = read_csv(out)
+    assert rows[1][rows[0].index("initial_branch")] == hex(b0)
+    cli("settle", "--model", ini, "--nnm", 1, "--amp", 0.05, "--branch", hex(b0), "--sweep",
+        "amp=0.05", "--quiet", "--out", out)  # the map: the same sweep, its end time from b0
+    assert read_csv(out)[1] == rows[1]
+    p = cli("sweep", "--job", "nnm", "--model", ini, "--sweep", "amp=0.01", "--branch",
+            hex(2**33), "--out", out, check=False)
+    assert p.returncode == 2 and "--branch 0x200000000: not a branch of this model" in p.stderr
+    for job, why in (("skeleton", "conservative twin, which has no dampers"),
+                     ("transmissibility", "linearised twin"),
+                     ("simulate", "the branch its initial state enters"), ("ride", "initial")):
+        span = ["--t-end", 0.1] if job in ("simulate", "ride") else []
+        p = cli("sweep", "--job", job, "--model", "quarter-car-pwl", "--sweep", "amp=0.01",
+                *span, "--branch", 0, "--out", out, check=False)
+        assert p.returncode == 2 and f"--job {job} takes no branch (" in p.stderr, p.stderr
+        assert why in p.stderr

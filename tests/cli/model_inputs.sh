@@ -116,7 +116,7 @@ expect 2 "^jounce: error: notype.ini:2: model.type: missing; allowed: quarter-ca
 # ---- low: the limits messages state ---------------------------------------------------------
 expect 2 "--sweep ic.x1=0:1:1000000000: .*N a whole number from 1 to 10000000" -- "$J" sweep --job simulate --model quarter-car-pwl --sweep ic.x1=0:1:1000000000 --t-end 1 --out s.csv
 expect 2 "--seed 1e17: out of range, allowed 0 .. 9007199254740992$" -- "$J" sweep --job simulate --model quarter-car-pwl --seed 1e17 --t-end 1 --out s.csv
-expect 2 "--branch 2000000: out of range, allowed 0 .. 1048576$" -- "$J" settle --model quarter-car-pwl --nnm 1 --amp 0.05 --branch 2000000
+expect 2 "branch 2000000: out of range, the model has branches 0 .. 1$" -- "$J" settle --model quarter-car-pwl --nnm 1 --amp 0.05 --branch 2000000
 expect 2 "--set body.mass=-592.2500001: -592.2500001 is out of range: allowed > 0$" -- sim quarter-car-pwl --set body.mass=-592.2500001
 expect 2 "more than 100000000 cases" -- "$J" sweep --job simulate --model quarter-car-pwl --sweep ic.x1=0:1:10000 --sweep ic.x2=0:1:20000 --t-end 1 --out s.csv
 # the largest grid the message states is accepted by the parser (then refused by the case limit

@@ -28,7 +28,7 @@ expect 2 "--points 10.5: not an integer" -- "$J" skeleton --model quarter-car-pw
 expect 2 "--order 3.5: not an integer" -- "$J" skeleton --model quarter-car-pwc --nnm 1 --amp 0.02 --order 3.5
 expect 2 "--nnm 1.5: not an integer" -- "$J" skeleton --model quarter-car-pwc --nnm 1.5 --amp 0.02
 expect 2 "--nnm 1.5: not an integer" -- "$J" settle "${q[@]}" --nnm 1.5 --amp 0.05
-expect 2 "--branch 0.5: not an integer" -- "$J" settle "${q[@]}" --nnm 1 --amp 0.05 --branch 0.5
+expect 2 "--branch 0.5: not a branch of this model" -- "$J" settle "${q[@]}" --nnm 1 --amp 0.05 --branch 0.5
 expect 2 "--branch 0.5: not a branch of this model" -- "$J" modes "${q[@]}" --damped --branch 0.5
 expect 2 "--max-steps 2.5: not an integer" -- "$J" compare "${q[@]}" --t-end 1 --max-steps 2.5
 expect 2 "--max-steps 2.5: not an integer" -- "$J" rom "${q[@]}" --nnm 1 --amp 0.02 --t-end 1 --max-steps 2.5
@@ -39,7 +39,7 @@ expect 2 "--samples 2.5: not an integer" -- "${sw[@]}" --samples 2.5
 expect 2 "--seed 1.5: not an integer" -- "${sw[@]}" --seed 1.5
 expect 2 "--nnm 1.5: not an integer" -- "${sw[@]}" --nnm 1.5
 expect 2 "--order 2.5: not an integer" -- "${sw[@]}" --order 2.5
-expect 2 "--branch 0.5: not an integer" -- "${sw[@]}" --branch 0.5
+expect 2 "--branch 0.5: not a branch of this model" -- "$J" sweep --job nnm "${q[@]}" --sweep amp=0.01 --out s.csv --branch 0.5
 # 1e3 is a whole number, and is accepted as one
 "$J" simulate "${q[@]}" --t-end 0.1 --max-steps 1e3 > /dev/null 2>&1 && ok || bad "--max-steps 1e3 refused"
 
