@@ -1,17 +1,19 @@
 /* The mechanical form's flow specialised per model (models/mech_fast.h). At creation the
- * elements are cut into runs of consecutive elements with the same row length, spring degree
- * and damper form (none, c1 V, V (c1 + c3 V^2), or the general f0 + d0 + V (c1 + c3 V^2)), and
- * each run's effective laws (models/kernel.h) are laid out as plain coefficients, one block
- * per state of the run's guards (a run's guards are consecutive bits of the branch, since
- * guards are numbered in element order). A call then reads each run's state from the branch
- * once and evaluates the run with its row length, spring and damper form fixed at compile
- * time: no law pointer, no row offsets, no terms known to be zero. The elements stay in their
- * order and every kept operation is the general kernel's, in its order (a spring's zero leading
- * coefficients and the zero terms dropped only ever add or multiply a zero), so the numbers are
- * jn_kernel_accel's; tests/test_mech_fast.c holds them equal on every preset. A driven model
- * (a road, harmonic forces) takes the same runs with the road's shift of every deflection and
- * rate added where the general kernel adds it (jn_kernel_accel_shift): the coefficients do not
- * depend on the road, so the road may be set or changed after the flow is made. */
+ * elements are cut into runs of consecutive elements with the same row length, spring kind
+ * (linear, odd of degree 3 or 5-7, general) and damper form (none, c1 V, V (c1 + c3 V^2), or
+ * the general f0 + d0 + V (c1 + c3 V^2)), and each run's effective laws (models/kernel.h) are
+ * laid out as plain coefficients, one block per state of the run's guards (a run's guards are
+ * consecutive bits of the branch, since guards are numbered in element order). A call then
+ * reads each run's state from the branch once and evaluates the run with its row length,
+ * spring, damper form and, for rows +1 first and -1 last, those unit coefficients fixed at
+ * compile time: no law pointer, no row offsets, no terms known to be zero, no products by +-1.
+ * The elements stay in their order and every kept operation is the general kernel's, in its
+ * order (the terms dropped only ever add or multiply a zero or multiply by +-1), so the
+ * numbers are jn_kernel_accel's up to the sign of a zero; tests/test_mech_fast.c holds them
+ * equal on every preset. A driven model (a road, harmonic forces) takes the same runs with the
+ * road's shift of every deflection and rate added where the general kernel adds it
+ * (jn_kernel_accel_shift): the coefficients do not depend on the road, so the road may be set
+ * or changed after the flow is made. */
 #include "models/mech_fast.h"
 
 #include <string.h>
