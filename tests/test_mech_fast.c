@@ -12,7 +12,9 @@
  * decoded once per element, must equal the sum of jn_law_element_potential (which decodes the
  * law at each call), both as jn_mech_energy and as the specialised runs compute it. Driven models
  * (every preset over a bump, a sine road and an ISO 8608 road, and under a harmonic force) must
- * give jn_kernel_accel_shift's and jn_mech_accel_at's numbers the same way. */
+ * give jn_kernel_accel_shift's and jn_mech_accel_at's numbers the same way. Both kernels
+ * against what does not come from them: one mass on the presets' law kinds against its force
+ * written out. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -27,6 +29,7 @@
 #include "jounce/jounce.h"
 #include "models/hybrid.h"
 #include "models/mech_fast.h"
+#include "sim_run.h"
 #include "testutil.h"
 
 /* xorshift64*: reproducible random numbers without global state */
@@ -413,7 +416,41 @@ static void test_driven(void **state) {
                 0xd1b54a32d192ed03ull);
 }
 
+/* One mass on a piecewise-linear damper and an odd spring of degree 7 (the kinds the presets
+ * take: the odd spring in U^2 and a unit row) against the force written out: a = -F / m to a
+ * few roundings, in both branches, by the specialised flow and the general kernel. A mass
+ * whose inverse is not finite (a subnormal) is refused, since both scale by 1 / m. */
+static void test_closed_form(void **state) {
+  (void)state;
+  jn_ctx *ctx = jn_ctx_create(NULL);
+  jn_law law = {0};
+  law.k[1] = 5.5e4, law.k[3] = 1.0e6, law.k[7] = 1.0e10;
+  law.damper = JN_DAMPER_PIECEWISE_LINEAR, law.c1[0] = 700, law.c1[1] = 2100;
+  const double mass = 77.0;
+  jn_mech *m = jn_test_one_mass(ctx, mass, "corner", &law);
+  jn_mech_fast *f = NULL;
+  assert_int_equal(jn_mech_fast_create(m, &f), JN_OK);
+  const double cases[4][2] = {{0.031, -0.7}, {-0.047, 0.4}, {0.12, 1.3}, {-0.003, -2.1}};
+  for (int c = 0; c < 4; c++) {
+    double y[2] = {cases[c][0], cases[c][1]}, U = y[0], V = y[1], a[1], g[1];
+    jn_bits bits = V >= 0; /* bit 0 set: rebound */
+    double F = law.k[1] * U + law.k[3] * pow(U, 3) + law.k[7] * pow(U, 7) + law.c1[V >= 0] * V;
+    jn_mech_fast_accel(f, y, &bits, a);
+    jn_kernel_accel(m, y, &bits, g);
+    assert_true(fabs(a[0] + F / mass) <= 4e-16 * (fabs(F) / mass));
+    assert_true(a[0] == g[0]);
+  }
+  jn_mech_fast_free(f);
+  jn_mech_free(m);
+  jn_mech *tiny = NULL;
+  assert_int_equal(jn_mech_create(ctx, 1, &tiny), JN_OK);
+  assert_int_equal(jn_mech_set_coord(tiny, 0, "x", 1e-310), JN_ERR_INPUT);
+  assert_non_null(strstr(jn_ctx_errmsg(ctx), "finite inverse"));
+  jn_mech_free(tiny);
+  jn_ctx_free(ctx);
+}
+
 JN_TEST_MAIN(cmocka_unit_test(test_presets), cmocka_unit_test(test_shared_rows),
              cmocka_unit_test(test_law_variants), cmocka_unit_test(test_semiactive),
              cmocka_unit_test(test_random_networks), cmocka_unit_test(test_wide_chain),
-             cmocka_unit_test(test_driven))
+             cmocka_unit_test(test_driven), cmocka_unit_test(test_closed_form))
