@@ -199,28 +199,12 @@ static inline __attribute__((always_inline)) void row_sum(const double *A, int m
 #undef ROW_TERM
 }
 
-/* The argument of stage s (1..11, 13..15) of a step of h from y0, into out: one instance of
- * row_sum per row of dop_a. */
-static void stage_arg(const jn_erk *e, int s, const double *y0, double h, double *out) {
-#define STAGE_ROW(j) row_sum(dop_a[j], j, e->n2, h, y0, e->k, out)
-  switch (s) {
-  case 1: STAGE_ROW(1); break;
-  case 2: STAGE_ROW(2); break;
-  case 3: STAGE_ROW(3); break;
-  case 4: STAGE_ROW(4); break;
-  case 5: STAGE_ROW(5); break;
-  case 6: STAGE_ROW(6); break;
-  case 7: STAGE_ROW(7); break;
-  case 8: STAGE_ROW(8); break;
-  case 9: STAGE_ROW(9); break;
-  case 10: STAGE_ROW(10); break;
-  case 11: STAGE_ROW(11); break;
-  case 13: STAGE_ROW(13); break;
-  case 14: STAGE_ROW(14); break;
-  case 15: STAGE_ROW(15); break;
-  default: break;
-  }
-#undef STAGE_ROW
+/* Stage s (1..11, 13..15) of a step of h from (t0, y0): its argument into arg (row s of dop_a
+ * by row_sum), f there into k[s]. Called with a constant s, each call is that row's pass. */
+static inline __attribute__((always_inline)) int stage(jn_erk *e, int s, double t0,
+                                                       const double *y0, double h, double *arg) {
+  row_sum(dop_a[s], s, e->n2, h, y0, e->k, arg);
+  return rhs(e, t0 + dop_c[s] * h, arg, e->k[s]);
 }
 
 /* fmax(|a|, |b|) without the library call that would keep the loop scalar: the same value for
@@ -268,11 +252,22 @@ solution_and_error(int n, double h, double atol, double rtol, const double *rest
 static int rk_step(jn_erk *e, double t0, const double *y0, double *f0, double h) {
   int status;
   e->k[0] = f0, e->k[DOP_STAGES] = e->f_spare;
-  for (int s = 1; s < DOP_STAGES; s++) {
-    double *arg = s == DOP_STAGES - 1 ? e->y12 : e->tmp;
-    stage_arg(e, s, y0, h, arg);
-    if ((status = rhs(e, t0 + dop_c[s] * h, arg, e->k[s])) != JN_OK) return status;
-  }
+  /* the stages written out, not looped over, each its own pass; the argument of the last in
+   * y12 for the stiffness test */
+#define STAGE(s, arg)                                                                              \
+  if ((status = stage(e, s, t0, y0, h, arg)) != JN_OK) return status
+  STAGE(1, e->tmp);
+  STAGE(2, e->tmp);
+  STAGE(3, e->tmp);
+  STAGE(4, e->tmp);
+  STAGE(5, e->tmp);
+  STAGE(6, e->tmp);
+  STAGE(7, e->tmp);
+  STAGE(8, e->tmp);
+  STAGE(9, e->tmp);
+  STAGE(10, e->tmp);
+  STAGE(11, e->y12);
+#undef STAGE
   solution_and_error(e->n2, h, e->atol, e->rtol, y0, e->k, e->y_new, e->ev, e->ev + e->n2);
   return rhs(e, t0 + h, e->y_new, e->k[DOP_STAGES]);
 }
@@ -329,10 +324,11 @@ static int make_dense(jn_erk *e) {
   if (e->dense_ready) return JN_OK;
   int status;
   double h = e->h_old;
-  for (int s = DOP_STAGES + 1; s < NK; s++) {
-    stage_arg(e, s, e->y_old, h, e->tmp);
-    if ((status = rhs(e, e->t_old + dop_c[s] * h, e->tmp, e->k[s])) != JN_OK) return status;
-  }
+  _Static_assert(NK == DOP_STAGES + 4, "three extra stages, 13..15");
+  if ((status = stage(e, 13, e->t_old, e->y_old, h, e->tmp)) != JN_OK ||
+      (status = stage(e, 14, e->t_old, e->y_old, h, e->tmp)) != JN_OK ||
+      (status = stage(e, 15, e->t_old, e->y_old, h, e->tmp)) != JN_OK)
+    return status;
   size_t n = (size_t)e->n2;
   double *F = e->F;
   dense_rows(e->n2, h, e->y_old, e->y, e->f_old, e->fy, e->k, F, F + n, F + 2 * n, F + 3 * n,
