@@ -74,7 +74,10 @@ grep -q "written by another version of jounce" v.err && cmp -s t1.csv v.csv && o
 # edit the file, run again: nothing of the old model is resumed, and the file equals an
 # uninterrupted run of the new model (which differs from the old model's)
 "$J" show --model full-car-pwl > fc.ini
-mlong=(--job simulate --model fc.ini --sweep ic.z=0.01:0.1:120 --t-end 3 --threads 1 --quiet)
+# (the same cases and the slow integrator of the kill above: under the default a case takes
+# about 1 ms and the sweep could end between two polls of its journal)
+mlong=(--job simulate --model fc.ini --sweep ic.z=0.01:0.1:24 --t-end 3 --threads 1 --quiet
+  --integrator cvode-bdf-klu --rtol 1e-13 --atol 1e-15)
 kill_halfway() { # OUT: start the sweep, kill it once 6 cases are in the journal
   "$J" sweep "${mlong[@]}" --out "$1" & local p=$!
   for _ in $(seq 1 200); do [ -f "$1.journal" ] && [ "$(wc -l < "$1.journal")" -ge 7 ] && break; sleep 0.05; done
