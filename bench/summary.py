@@ -231,8 +231,9 @@ def explicit_section(w, rows, R, case):
     st = read_csv(os.path.join(R, "startup.csv"))
     if len(st) > 1:
         w("**Start-up**: whole processes, median CPU time (user + system, wait4) of repeated "
-          "runs (`bench/tools/proc_cpu.py`); the simulate process runs the case above with a "
-          "1000-interval grid written to a file.\n")
+          "runs (`bench/tools/proc_cpu.py`; the three jounce processes 41 times in turn, so "
+          "that they are compared under the same machine state, the SciPy ones 5 times); the "
+          "simulate process runs the case above with a 1000-interval grid written to a file.\n")
         w("| process | median | min | instructions (callgrind, loader included) |")
         w("|---|---|---|---|")
         t = {}
