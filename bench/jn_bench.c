@@ -9,7 +9,7 @@
  *   jn_bench list [--quick]
  *   jn_bench ref --case C --dir D [--ref-rtol R] [--budget S]
  *   jn_bench run --case C --integrator I [--restart P] [--rtol a,b,..] [--repeats R] --dir D
- *                [--min-time S] [--budget S] [--stock] [--warnings] [--header]
+ *                [--min-time S] [--budget S] [--stock] [--no-warnings] [--header]
  *   jn_bench score --dir D [--runs DIR] < peer-rows.csv
  *   jn_bench header
  *   jn_bench smoke */
@@ -319,7 +319,7 @@ typedef struct {
   double ref_rtol;
   const char *runs;
   int stock;
-  int warnings;
+  int no_warnings;
   double min_time;
 } bench_args;
 
@@ -411,9 +411,10 @@ static int cmd_run(jn_ctx *ctx, const bench_args *a) {
     jn_sim *sim = NULL;
     set_opts(&c, integ, restart, rtol, h > 0 ? h : 1e-4, &o);
     o.stock_kernels = a->stock;
-    /* the run's own warnings are never read here, and no peer keeps any: the energy watch
-     * (the energy at every grid point) is left out unless --warnings asks for it */
-    o.no_warnings = !a->warnings;
+    /* jounce as it is shipped: the energy watch (the energy of a passive model at every grid
+     * point, for the warnings the CLI and Python print) stays on, though no peer keeps one;
+     * --no-warnings leaves it out, to compare the integrators alone */
+    o.no_warnings = a->no_warnings;
     const char *state = "ok";
     char fail[64] = "";
     double walls[64], cpus[64], wall = 0;
@@ -712,7 +713,7 @@ static void usage(void) {
       "       jn_bench ref --case C --dir D [--ref-rtol R] [--budget S] [--header]\n"
       "       jn_bench run --case C --integrator I [--restart auto|reinit|keep-step|continue]\n"
       "                    [--rtol a,b,...] [--repeats R] [--min-time S] [--budget S] [--stock]\n"
-      "                    [--warnings] --dir D [--header]\n"
+      "                    [--no-warnings] --dir D [--header]\n"
       "       jn_bench score --dir D [--runs DIR] < peer-rows.csv\n"
       "       jn_bench header\n"
       "       jn_bench smoke\n");
@@ -746,7 +747,7 @@ int main(int argc, char **argv) {
                                            {"ref-rtol", required_argument, NULL, 'R'},
                                            {"runs", required_argument, NULL, 'U'},
                                            {"stock", no_argument, NULL, 'S'},
-                                           {"warnings", no_argument, NULL, 'W'},
+                                           {"no-warnings", no_argument, NULL, 'W'},
                                            {"min-time", required_argument, NULL, 'M'},
                                            {NULL, 0, NULL, 0}};
   int opt;
@@ -769,7 +770,7 @@ int main(int argc, char **argv) {
     case 'q': a.quick = 1; break;
     case 'U': a.runs = optarg; break;
     case 'S': a.stock = 1; break;
-    case 'W': a.warnings = 1; break;
+    case 'W': a.no_warnings = 1; break;
     case 'M': a.min_time = strtod(optarg, NULL); break;
     case 'R':
       a.ref_rtol = strtod(optarg, NULL);

@@ -7,7 +7,7 @@ the ratio at equal tolerance and at equal achieved state error, by the same log-
 interpolation on the Pareto front as bench/summary.py's CPU-time table. Prints CSV rows
 `rtol,what,instructions_per_run,state_err,steps,rhs` and then `equal_error,E,auto,loop,ratio`.
 Needs the Release build of bench/run (build-bench/) and a reference in --dir (`jn_bench ref`).
-  bench/tools/instr_ratio.py --dir bench/results/ref [--integrator auto] [--warnings]
+  bench/tools/instr_ratio.py --dir bench/results/ref [--integrator auto] [--no-warnings]
                              [--rtol 1e-4,1e-6,1e-8,1e-10,1e-11,1e-12]"""
 import argparse
 import os
@@ -42,7 +42,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--dir", required=True)
     ap.add_argument("--integrator", default="auto")
-    ap.add_argument("--warnings", action="store_true")
+    ap.add_argument("--no-warnings", action="store_true")
     ap.add_argument("--rtol", default="1e-4,1e-6,1e-8,1e-10,1e-11,1e-12")
     a = ap.parse_args()
     vg = ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null"]
@@ -52,7 +52,7 @@ def main():
         for tol in a.rtol.split(","):
             cmd = vg + ["--toggle-collect=run_once", B, "run", "--case", "fc-pwl-heave",
                         "--integrator", a.integrator, "--rtol", tol, "--repeats", "3",
-                        "--min-time", "0", "--dir", a.dir] + (["--warnings"] if a.warnings else [])
+                        "--min-time", "0", "--dir", a.dir] + (["--no-warnings"] if a.no_warnings else [])
             p = subprocess.run(cmd, capture_output=True, text=True)
             ins = collected(p.stderr) / CALLS
             err, steps, rhs = row(p.stdout, "fc-pwl-heave")
