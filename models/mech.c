@@ -723,6 +723,13 @@ static int slide_flow(const mech_sys *s, double t, const double *y, const jn_bit
   return 0;
 }
 
+/* The undriven flow, [x', a]: the specialised accelerations (models/mech_fast.h). */
+static inline void plain_flow(const mech_sys *s, const double *y, const jn_bits *bits,
+                              double *ydot) {
+  memcpy(ydot, y + s->n, (size_t)s->n * sizeof *ydot);
+  jn_mech_fast_accel(s->fast, y, bits, ydot + s->n);
+}
+
 /* The flow of branch `bits`, and the sliding dampers' forces into lam (may be NULL). */
 static int __attribute__((noinline)) flow_bits_lam(const mech_sys *s, double t, const double *y,
                                                    double *ydot, const jn_bits *bits, double *lam) {
@@ -730,10 +737,8 @@ static int __attribute__((noinline)) flow_bits_lam(const mech_sys *s, double t, 
     if (driven_flow(s, t, y, ydot, bits) != 0) return -1;
     return slide_flow(s, t, y, bits, ydot, lam);
   }
-  int n = s->n;
-  memcpy(ydot, y + n, (size_t)n * sizeof *ydot);
-  jn_mech_fast_accel(s->fast, y, bits, ydot + n);
-  if (s->diss) ydot[2 * n] = jn_kernel_dissipation(s->m, y, bits);
+  plain_flow(s, y, bits, ydot);
+  if (s->diss) ydot[2 * s->n] = jn_kernel_dissipation(s->m, y, bits);
   return s->m->nslide ? slide_flow(s, t, y, bits, ydot, lam) : 0;
 }
 
@@ -754,8 +759,7 @@ static int mech_flow(double t, const double *y, double *ydot, int branch, void *
   const mech_sys *s = ud;
   if (driven(s->m) || s->diss || s->m->nslide) return flow_branch(s, t, y, ydot, branch, NULL);
   jn_bits w = (jn_bits)(unsigned)branch;
-  memcpy(ydot, y + s->n, (size_t)s->n * sizeof *ydot);
-  jn_mech_fast_accel(s->fast, y, &w, ydot + s->n);
+  plain_flow(s, y, &w, ydot);
   return 0;
 }
 
@@ -862,10 +866,6 @@ static int mech_jac(double t, const double *y, double *val, int branch, void *ud
 static int slide_guards(const mech_sys *s, double t, const double *y, const jn_bits *bits,
                         double *g);
 
-/* A damper's guard is V_e; a contact's is the tension it would have to carry, spring(U_e) -
- * preload (minus its load), a function of the position only, evaluated with the contact
- * spring in both branches so that it is smooth. For both, bit j is set exactly where g_j >= 0.
- * Only the sliding dampers' guards depend on the branch (bits: NULL where there are none). */
 /* jn_kernel_row_dot's sum over NT terms (0: nt at run time), unrolled at compile time. */
 static inline __attribute__((always_inline)) double row_dot_n(int NT, const int *restrict col,
                                                               const double *restrict val, int nt,
@@ -891,6 +891,10 @@ static inline double damper_v(const jn_mech *m, int e, const double *v) {
   }
 }
 
+/* A damper's guard is V_e; a contact's is the tension it would have to carry, spring(U_e) -
+ * preload (minus its load), a function of the position only, evaluated with the contact
+ * spring in both branches so that it is smooth. For both, bit j is set exactly where g_j >= 0.
+ * Only the sliding dampers' guards depend on the branch (bits: NULL where there are none). */
 static int mech_guards_bits(double t, const double *y, double *g, const jn_bits *bits, void *ud) {
   const mech_sys *s = ud;
   const jn_mech *m = s->m;
