@@ -204,6 +204,8 @@ static void fill_run(const jn_mech *m, const run *r, int e0, double *coef) {
   }
 }
 
+static void general_where_missing(jn_mech_fast *f);
+
 int jn_mech_fast_create(const jn_mech *m, jn_mech_fast **out) {
   jn_ctx *ctx = m->ctx;
   *out = NULL;
@@ -223,6 +225,7 @@ int jn_mech_fast_create(const jn_mech *m, jn_mech_fast **out) {
     f->runs[r].col = m->col + f->runs[r].k0;
     f->runs[r].val = m->val + f->runs[r].k0;
   }
+  general_where_missing(f);
   *out = f;
   return JN_OK;
 }
@@ -265,7 +268,6 @@ run_elements(int NT, int SHARED, int UNIT, int SPRING, int DAMPER, const run *r,
     vs[k] = v[col0[k]];
     acc[k] = a[col0[k]];
   }
-#pragma GCC unroll 4
   for (int i = 0; i < r->count; i++, col += nt, val += nt, c += stride) {
     /* term k's coefficient: +1 first and -1 last in a unit run, which the compiler folds */
 #define W(k) (UNIT && (k) == 0 ? 1.0 : UNIT && (k) == NT - 1 ? -1.0 : val[k])
@@ -310,26 +312,58 @@ run_elements(int NT, int SHARED, int UNIT, int SPRING, int DAMPER, const run *r,
     a[col0[k]] = acc[k];
 }
 
-#define RUN_CASE(NTK, NT, SH, UN, SP, DM)                                                          \
-  case ((((NTK)*2 + (SH)) * 2 + (UN)) * SPRING_KINDS + (SP)) * DAMPER_KINDS + (DM):                \
-    run_elements(NT, SH, UN, SP, DM, r, r->col, r->val, c, x, v, she, ne, a);                      \
-    break;
-#define RUN_DAMPERS(NTK, NT, SH, UN, SP)                                                           \
-  RUN_CASE(NTK, NT, SH, UN, SP, DAMPER_NONE)                                                       \
-  RUN_CASE(NTK, NT, SH, UN, SP, DAMPER_LINEAR)                                                     \
-  RUN_CASE(NTK, NT, SH, UN, SP, DAMPER_CUBIC)                                                      \
-  RUN_CASE(NTK, NT, SH, UN, SP, DAMPER_FULL)
-#define RUN_SPRINGS_UN(NTK, NT, SH, UN)                                                            \
-  RUN_DAMPERS(NTK, NT, SH, UN, SPRING_LINEAR)                                                      \
-  RUN_DAMPERS(NTK, NT, SH, UN, SPRING_ODD3)                                                        \
-  RUN_DAMPERS(NTK, NT, SH, UN, SPRING_ODD7)                                                        \
-  RUN_DAMPERS(NTK, NT, SH, UN, SPRING_POLY)
-#define RUN_SPRINGS(NTK, NT, SH) RUN_SPRINGS_UN(NTK, NT, SH, 0)
-#define RUN_SPRINGS_UNIT(NTK, NT, SH) RUN_SPRINGS_UN(NTK, NT, SH, 1)
+/* One function per kind, instantiated from run_elements with and without the road's shift,
+ * and a table of them by kind: each is a small function of its own (one function holding
+ * every kind inlined behind a switch took the sanitizer builds many minutes to compile), and
+ * a call costs an indirect call where the switch cost an indirect jump. */
+typedef void (*run_fn)(const run *r, const double *c, const double *x, const double *v,
+                       const double *sh, int ne, double *a);
+#define KIND(NTK, SH, UN, SP, DM)                                                                  \
+  (((((NTK)*2 + (SH)) * 2 + (UN)) * SPRING_KINDS + (SP)) * DAMPER_KINDS + (DM))
+#define RUN_NAME(NTK, SH, UN, SP, DM) run_##NTK##_##SH##_##UN##_##SP##_##DM
+#define RUN_DEF(NTK, NT, SH, UN, SP, DM)                                                           \
+  static void RUN_NAME(NTK, SH, UN, SP, DM)(const run *r, const double *c, const double *x,        \
+                                            const double *v, const double *sh, int ne,             \
+                                            double *a) {                                           \
+    if (sh)                                                                                        \
+      run_elements(NT, SH, UN, SP, DM, r, r->col, r->val, c, x, v, sh, ne, a);                     \
+    else                                                                                           \
+      run_elements(NT, SH, UN, SP, DM, r, r->col, r->val, c, x, v, NULL, ne, a);                   \
+  }
+#define RUN_TAB(NTK, NT, SH, UN, SP, DM)                                                           \
+  [KIND(NTK, SH, UN, SP, DM)] = RUN_NAME(NTK, SH, UN, SP, DM),
+#define RUN_DAMPERS(L, NTK, NT, SH, UN, SP)                                                        \
+  L(NTK, NT, SH, UN, SP, DAMPER_NONE)                                                              \
+  L(NTK, NT, SH, UN, SP, DAMPER_LINEAR)                                                            \
+  L(NTK, NT, SH, UN, SP, DAMPER_CUBIC)                                                             \
+  L(NTK, NT, SH, UN, SP, DAMPER_FULL)
+#define RUN_SPRINGS(L, NTK, NT, SH, UN)                                                            \
+  RUN_DAMPERS(L, NTK, NT, SH, UN, SPRING_LINEAR)                                                   \
+  RUN_DAMPERS(L, NTK, NT, SH, UN, SPRING_ODD3)                                                     \
+  RUN_DAMPERS(L, NTK, NT, SH, UN, SPRING_ODD7)                                                     \
+  RUN_DAMPERS(L, NTK, NT, SH, UN, SPRING_POLY)
 /* The row kinds unrolled at compile time, (NT kind, NT, shared), for each pass over the runs
  * (the flow, the energy); NT_ANY is each pass's default. */
 #define ROW_KINDS(X)                                                                               \
   X(NT_1, 1, 0) X(NT_2, 2, 0) X(NT_2, 2, 1) X(NT_3, 3, 0) X(NT_3, 3, 1) X(NT_4, 4, 0) X(NT_4, 4, 1)
+#define DEF_ROW(NTK, NT, SH) RUN_SPRINGS(RUN_DEF, NTK, NT, SH, 0)
+#define DEF_UNIT(NTK, NT, SH) RUN_SPRINGS(RUN_DEF, NTK, NT, SH, 1)
+#define TAB_ROW(NTK, NT, SH) RUN_SPRINGS(RUN_TAB, NTK, NT, SH, 0)
+#define TAB_UNIT(NTK, NT, SH) RUN_SPRINGS(RUN_TAB, NTK, NT, SH, 1)
+ROW_KINDS(DEF_ROW)
+UNIT_ROWS(DEF_UNIT)
+DEF_ROW(NT_ANY, 0, 0)
+static const run_fn run_fns[KIND(NT_KINDS, 0, 0, 0, 0)] = {ROW_KINDS(TAB_ROW) UNIT_ROWS(TAB_UNIT)
+                                                               TAB_ROW(NT_ANY, 0, 0)};
+
+/* Every kind cut_runs makes has its function; one without would take the general row's. */
+static void general_where_missing(jn_mech_fast *f) {
+  for (int q = 0; q < f->nrun; q++) {
+    run *r = &f->runs[q];
+    if (!run_fns[r->kind])
+      r->kind = KIND(NT_ANY, 0, 0, r->kind / DAMPER_KINDS % SPRING_KINDS, r->kind % DAMPER_KINDS);
+  }
+}
 
 /* One body for the flow with and without the road's shift (sh NULL), inlined into each. */
 static inline __attribute__((always_inline)) void fast_accel(const jn_mech_fast *f, const double *y,
@@ -348,14 +382,8 @@ static inline __attribute__((always_inline)) void fast_accel(const jn_mech_fast 
       if (r->two) st |= bits[r->word + 1] << (64 - r->shift);
       st &= r->mask;
     }
-    const double *c = f->coef + r->coef + (long)st * r->block;
-    const double *she = sh ? sh + r->e0 : NULL;
-    switch (r->kind) {
-      ROW_KINDS(RUN_SPRINGS)
-      UNIT_ROWS(RUN_SPRINGS_UNIT)
-      RUN_SPRINGS(NT_ANY, 0, 0)
-    default: break;
-    }
+    run_fns[r->kind](r, f->coef + r->coef + (long)st * r->block, x, v, sh ? sh + r->e0 : NULL, ne,
+                     a);
   }
   if (m->nref) jn_kernel_ref_forces(m, bits, v, a);
   for (int i = 0; i < m->n; i++)
