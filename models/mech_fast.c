@@ -430,8 +430,8 @@ double jn_mech_fast_energy(const jn_mech_fast *f, const double *y) {
   for (int q = 0; q < f->nrun; q++) {
     const run *r = &f->runs[q];
     const jn_epot *pot = m->pot + r->e0;
-    const int *col = m->col + r->k0;
-    const double *val = m->val + r->k0;
+    const int *col = r->col;
+    const double *val = r->val;
     switch (r->kind / ROW_STRIDE / 2) {
       ROW_KINDS(ENERGY_CASE)
     default: E = run_energy(0, 0, r, pot, col, val, y, E); break;
